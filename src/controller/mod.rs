@@ -1,0 +1,204 @@
+//! Controllers: the sliding-mode law shared by all, classical SMC and the paper's ASMC-RBF.
+//!
+//! Every controller here uses the sliding surface of eq (21), `S = ė + Λ e` with `e = β − β_d`,
+//! and the control law (the paper's garbled eq (22), corrected)
+//!
+//! `u = B(φ)⁻¹ (β̈_d − Λ ė − Â β̇ − η ⊙ sw(S))`,
+//!
+//! which gives `Ṡ = (A − Â) β̇ + d − η ⊙ sw(S)` on the plant. The controllers differ in the model
+//! estimate `Â = [[f1, −f2 φ̇, 0], [f2 φ̇, f1, 0], [0, 0, f3]]`: the nominal coefficients, zero, or
+//! three RBF networks trained online.
+
+mod asmc_rbf;
+mod smc;
+
+pub use asmc_rbf::{AsmcRbf, AsmcRbfSettings, NET_INPUTS, NEURONS};
+pub use smc::{ModelCompensation, Smc};
+
+use nalgebra::{SMatrix, Vector3};
+
+use crate::error::{check, check_each, Error, Expected};
+use crate::plant::{Plant, State};
+use crate::real::Real;
+use crate::trajectory::Reference;
+
+/// What a controller computed at one sample: the input and the signals behind it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Diagnostics<T> {
+    /// Wheel inputs `u = [u₁, u₂, u₃]` to hold until the next sample.
+    pub u: Vector3<T>,
+    /// Tracking error `e = β − β_d`, m, m, rad.
+    pub error: Vector3<T>,
+    /// Its rate `ė`, m/s, m/s, rad/s.
+    pub error_rate: Vector3<T>,
+    /// Sliding variable `S = ė + Λ e`, m/s, m/s, rad/s.
+    pub sliding: Vector3<T>,
+    /// The model estimate `[f1, f2, f3]` behind `Â` (≈ a1, a2, a3): nominal, zero, or the RBF
+    /// network outputs.
+    pub estimate: Vector3<T>,
+    /// The RBF output weights after this sample, columns `[W, V, Z]` (zero for fixed-model
+    /// controllers).
+    pub weights: SMatrix<T, NEURONS, 3>,
+}
+
+impl<T: Real> Default for Diagnostics<T> {
+    fn default() -> Self {
+        Self {
+            u: Vector3::zeros(),
+            error: Vector3::zeros(),
+            error_rate: Vector3::zeros(),
+            sliding: Vector3::zeros(),
+            estimate: Vector3::zeros(),
+            weights: SMatrix::zeros(),
+        }
+    }
+}
+
+/// A sampled tracking controller: settings fixed at construction, state advanced by `update`.
+pub trait Controller<T: Real> {
+    /// One control sample at time `t` (s), from the measured `state`, the `reference` sample at
+    /// `t` and the sample period `period` (s, the time until the next call). Returns the input to
+    /// hold until then, with the signals behind it.
+    fn update(
+        &mut self,
+        t: T,
+        state: &State<T>,
+        reference: &Reference<T>,
+        period: T,
+    ) -> Diagnostics<T>;
+
+    /// Back to the state at construction (adaptation history cleared).
+    fn reset(&mut self);
+}
+
+impl<T: Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
+    fn update(&mut self, t: T, s: &State<T>, r: &Reference<T>, p: T) -> Diagnostics<T> {
+        (**self).update(t, s, r, p)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
+/// The switching function `sw(S)` of the reaching term.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Switching<T> {
+    /// `sgn(S)` (the paper), with `sgn(0) = 0`.
+    Sign,
+    /// `sat(S / φ)`: linear inside the boundary layer `|S| < φ`, sign outside. `φ` > 0 in the
+    /// units of `S` (m/s, rad/s).
+    Saturation(T),
+    /// `tanh(S / ε)`, `ε` > 0 in the units of `S`.
+    Tanh(T),
+}
+
+impl<T: Real> Switching<T> {
+    /// `sw(s)` for one axis.
+    #[inline]
+    pub fn apply(&self, s: T) -> T {
+        match *self {
+            Switching::Sign => {
+                if s > T::zero() {
+                    T::one()
+                } else if s < T::zero() {
+                    -T::one()
+                } else {
+                    T::zero()
+                }
+            }
+            Switching::Saturation(width) => (s / width).clamp(-T::one(), T::one()),
+            Switching::Tanh(width) => (s / width).tanh(),
+        }
+    }
+
+    fn validate(&self) -> Result<(), Error> {
+        match *self {
+            Switching::Sign => Ok(()),
+            Switching::Saturation(w) => check("boundary_layer", w, Expected::Positive).map(|_| ()),
+            Switching::Tanh(w) => check("tanh_width", w, Expected::Positive).map(|_| ()),
+        }
+    }
+}
+
+/// `(e, ė, S)`: tracking error, its rate and the sliding variable.
+pub type Errors<T> = (Vector3<T>, Vector3<T>, Vector3<T>);
+
+/// The sliding surface and reaching law: `S = ė + Λ e`, reaching term `η ⊙ sw(S)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlidingSurface<T> {
+    /// `Λ = diag(k_x, k_y, k_φ)`, 1/s, each > 0 (Table 2: 25, 25, 58).
+    pub lambda: Vector3<T>,
+    /// `η = diag(η_x, η_y, η_φ)`, m/s², m/s², rad/s², each > 0 (Table 2: 20, 20, 20).
+    pub eta: Vector3<T>,
+    /// The switching function (the paper: sign).
+    pub switching: Switching<T>,
+}
+
+impl<T: Real> SlidingSurface<T> {
+    /// Table 2 of the paper: Λ = diag(25, 25, 58), η = diag(20, 20, 20), sign switching.
+    pub fn paper() -> Self {
+        Self {
+            lambda: Vector3::new(crate::lit(25.0), crate::lit(25.0), crate::lit(58.0)),
+            eta: Vector3::new(crate::lit(20.0), crate::lit(20.0), crate::lit(20.0)),
+            switching: Switching::Sign,
+        }
+    }
+
+    /// Checks every gain.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_each(
+            ["lambda[0]", "lambda[1]", "lambda[2]"],
+            &self.lambda,
+            Expected::Positive,
+        )?;
+        check_each(
+            ["eta[0]", "eta[1]", "eta[2]"],
+            &self.eta,
+            Expected::Positive,
+        )?;
+        self.switching.validate()
+    }
+
+    /// `(e, ė, S)` for a measured state and reference sample.
+    #[inline]
+    pub fn errors(&self, state: &State<T>, reference: &Reference<T>) -> Errors<T> {
+        let e = state.fixed_rows::<3>(0) - reference.position;
+        let de = state.fixed_rows::<3>(3) - reference.velocity;
+        let s = de + self.lambda.component_mul(&e);
+        (e, de, s)
+    }
+
+    /// The control law `u = B(φ)⁻¹ (β̈_d − Λ ė − Â β̇ − η ⊙ sw(S))`, with `B` from `model`,
+    /// `(e, ė, S)` from [`SlidingSurface::errors`] and `Â` built from `estimate = [f1, f2, f3]`
+    /// and the measured yaw rate.
+    #[inline]
+    pub fn control(
+        &self,
+        model: &Plant<T>,
+        state: &State<T>,
+        reference: &Reference<T>,
+        errors: &Errors<T>,
+        estimate: Vector3<T>,
+    ) -> Diagnostics<T> {
+        let (e, de, s) = *errors;
+        let (vx, vy, w) = (state[3], state[4], state[5]);
+        let a_hat_v = Vector3::new(
+            estimate[0] * vx - estimate[1] * w * vy,
+            estimate[1] * w * vx + estimate[0] * vy,
+            estimate[2] * w,
+        );
+        let sw = s.map(|si| self.switching.apply(si));
+        let v = reference.acceleration
+            - self.lambda.component_mul(&de)
+            - a_hat_v
+            - self.eta.component_mul(&sw);
+        Diagnostics {
+            u: model.b_inverse(state[2]) * v,
+            error: e,
+            error_rate: de,
+            sliding: s,
+            estimate,
+            weights: SMatrix::zeros(),
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! The crate's one error type.
+
+use core::fmt;
+
+/// What a value was expected to be, for [`Error::InvalidParameter`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Expected {
+    /// Finite (not NaN, not infinite).
+    Finite,
+    /// Finite and strictly greater than zero.
+    Positive,
+    /// Finite and greater than or equal to zero.
+    NonNegative,
+    /// A whole multiple of the integration step (the control period).
+    MultipleOfStep,
+    /// At least one integration step.
+    AtLeastOneStep,
+}
+
+impl fmt::Display for Expected {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Expected::Finite => "a finite number",
+            Expected::Positive => "a finite number > 0",
+            Expected::NonNegative => "a finite number >= 0",
+            Expected::MultipleOfStep => "a whole multiple (>= 1) of the integration step dt",
+            Expected::AtLeastOneStep => "a duration of at least one integration step dt",
+        })
+    }
+}
+
+/// Everything that can go wrong in omnismc.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Error {
+    /// A setting failed validation at construction. `field` names it as the API does.
+    InvalidParameter {
+        /// The field, e.g. `"mass"` or `"eta[1]"`.
+        field: &'static str,
+        /// The offending value (converted to `f64`).
+        value: f64,
+        /// What the value should have been.
+        expected: Expected,
+    },
+    /// The closed loop left the finite region or the configured state bound.
+    Diverged {
+        /// The integration step at which the bad state appeared (state index, 0 = initial).
+        step: u64,
+        /// Simulation time of that state, s.
+        time: f64,
+        /// The state `[x, y, φ, ẋ, ẏ, φ̇]` that failed the check (SI units).
+        state: [f64; 6],
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::InvalidParameter {
+                field,
+                value,
+                expected,
+            } => write!(f, "invalid {field} = {value}: expected {expected}"),
+            Error::Diverged { step, time, state } => write!(
+                f,
+                "simulation diverged at t = {time} s (step {step}): state [x, y, phi, xdot, ydot, phidot] = {state:?}"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for Error {}
+
+/// Checks one scalar setting; returns it unchanged when it passes.
+pub(crate) fn check<T: crate::Real>(
+    field: &'static str,
+    value: T,
+    expected: Expected,
+) -> Result<T, Error> {
+    let ok = value.is_finite()
+        && match expected {
+            Expected::Positive => value > T::zero(),
+            Expected::NonNegative => value >= T::zero(),
+            _ => true,
+        };
+    if ok {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            field,
+            value: crate::real::to_f64(value),
+            expected,
+        })
+    }
+}
+
+/// Checks each entry of a fixed-size vector; `fields[i]` names entry `i`.
+pub(crate) fn check_each<T: crate::Real, const N: usize>(
+    fields: [&'static str; N],
+    values: &nalgebra::SVector<T, N>,
+    expected: Expected,
+) -> Result<(), Error> {
+    for (field, value) in fields.iter().zip(values.iter()) {
+        check(field, *value, expected)?;
+    }
+    Ok(())
+}

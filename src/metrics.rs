@@ -1,0 +1,228 @@
+//! Tracking metrics, accumulated online from every step of a run (a [`Recorder`]).
+
+use crate::error::{check, Error, Expected};
+use crate::real::{to_f64, Real};
+use crate::sim::{Recorder, Sample};
+
+/// Where the metrics start counting "steady state" and what "settled" means.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetricsSettings {
+    /// Steady state starts here, s (issue default: 2 s of a 5 s run).
+    pub steady_state_from: f64,
+    /// Settling band on the position error `max(|e_x|, |e_y|)`, m (default 6 mm: 2 % of the
+    /// paper's 0.3 m radius).
+    pub settling_band: f64,
+}
+
+impl Default for MetricsSettings {
+    fn default() -> Self {
+        Self {
+            steady_state_from: 2.0,
+            settling_band: 6e-3,
+        }
+    }
+}
+
+impl MetricsSettings {
+    /// Checks both settings.
+    pub fn validate(&self) -> Result<(), Error> {
+        check(
+            "steady_state_from",
+            self.steady_state_from,
+            Expected::NonNegative,
+        )?;
+        check("settling_band", self.settling_band, Expected::Positive)?;
+        Ok(())
+    }
+}
+
+/// Performance figures of one run. Errors are the true `e = β − β_d` (not the measured one);
+/// integrals are rectangle sums over every integration step of length `dt`.
+/// Per-axis arrays are `[x, y, φ]` in m, m, rad.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metrics {
+    /// The first time after which `max(|e_x|, |e_y|)` stays inside the settling band, s
+    /// (0 when it never leaves it, `+∞` when it is outside at the end).
+    pub settling_time: f64,
+    /// `max |e_x|, |e_y|` over `t ≥ steady_state_from`, m (the paper's "steady-state error").
+    pub steady_state_error: f64,
+    /// `max |e_φ|` over `t ≥ steady_state_from`, rad.
+    pub steady_state_yaw_error: f64,
+    /// Peak position error over the whole run relative to the reference amplitude
+    /// `max |x_d|, |y_d|`, in % (the paper does not define its "overshoot" for a tracking task).
+    pub overshoot_percent: f64,
+    /// Integral of absolute error `∫ |eᵢ| dt`, per axis.
+    pub iae: [f64; 3],
+    /// Integral of squared error `∫ eᵢ² dt`, per axis.
+    pub ise: [f64; 3],
+    /// Integral of time-weighted absolute error `∫ t |eᵢ| dt`, per axis.
+    pub itae: [f64; 3],
+    /// Root-mean-square error over all steps, per axis.
+    pub rmse: [f64; 3],
+    /// Root-mean-square error over `t ≥ steady_state_from`, per axis.
+    pub steady_state_rmse: [f64; 3],
+    /// `max |Sᵢ|` over `t ≥ steady_state_from`, per axis (m/s, m/s, rad/s).
+    pub sliding_max: [f64; 3],
+    /// RMS of `Sᵢ` over `t ≥ steady_state_from`, per axis.
+    pub sliding_rms: [f64; 3],
+    /// Control energy `∫ uᵀu dt` (input units² · s).
+    pub control_energy: f64,
+    /// `max |uᵢ|` over the run.
+    pub max_control: f64,
+    /// Chattering index: total variation of the input per second,
+    /// `Σₖ ‖u_k − u_{k−1}‖₁ / t_end` over control samples (input units / s).
+    pub chattering: f64,
+    /// Duration covered, s.
+    pub duration: f64,
+    /// Steps recorded (including the initial state).
+    pub samples: u64,
+}
+
+/// Accumulates [`Metrics`] from every step of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetricsRecorder {
+    settings: MetricsSettings,
+    dt: f64,
+    n: u64,
+    n_ss: u64,
+    t_last: f64,
+    outside_band: bool,
+    settling_time: f64,
+    ss_err: f64,
+    ss_yaw: f64,
+    peak_err: f64,
+    amplitude: f64,
+    iae: [f64; 3],
+    ise: [f64; 3],
+    itae: [f64; 3],
+    ise_ss: [f64; 3],
+    s_max: [f64; 3],
+    s_sq: [f64; 3],
+    energy: f64,
+    max_u: f64,
+    variation: f64,
+    last_u: Option<[f64; 3]>,
+}
+
+impl MetricsRecorder {
+    /// A recorder for a run with integration step `dt` (s).
+    pub fn new(settings: MetricsSettings, dt: f64) -> Result<Self, Error> {
+        settings.validate()?;
+        check("dt", dt, Expected::Positive)?;
+        Ok(Self {
+            settings,
+            dt,
+            n: 0,
+            n_ss: 0,
+            t_last: 0.0,
+            outside_band: false,
+            settling_time: 0.0,
+            ss_err: 0.0,
+            ss_yaw: 0.0,
+            peak_err: 0.0,
+            amplitude: 0.0,
+            iae: [0.0; 3],
+            ise: [0.0; 3],
+            itae: [0.0; 3],
+            ise_ss: [0.0; 3],
+            s_max: [0.0; 3],
+            s_sq: [0.0; 3],
+            energy: 0.0,
+            max_u: 0.0,
+            variation: 0.0,
+            last_u: None,
+        })
+    }
+
+    /// The figures so far.
+    pub fn metrics(&self) -> Metrics {
+        let n = self.n.max(1) as f64;
+        let n_ss = self.n_ss.max(1) as f64;
+        let duration = self.t_last;
+        Metrics {
+            settling_time: if self.outside_band {
+                f64::INFINITY
+            } else {
+                self.settling_time
+            },
+            steady_state_error: self.ss_err,
+            steady_state_yaw_error: self.ss_yaw,
+            overshoot_percent: if self.amplitude > 0.0 {
+                100.0 * self.peak_err / self.amplitude
+            } else {
+                0.0
+            },
+            iae: self.iae,
+            ise: self.ise,
+            itae: self.itae,
+            rmse: self.ise.map(|v| libm_sqrt(v / (self.dt * n))),
+            steady_state_rmse: self.ise_ss.map(|v| libm_sqrt(v / (self.dt * n_ss))),
+            sliding_max: self.s_max,
+            sliding_rms: self.s_sq.map(|v| libm_sqrt(v / n_ss)),
+            control_energy: self.energy,
+            max_control: self.max_u,
+            chattering: if duration > 0.0 {
+                self.variation / duration
+            } else {
+                0.0
+            },
+            duration,
+            samples: self.n,
+        }
+    }
+}
+
+/// `sqrt` on `f64` in both std and no_std builds.
+fn libm_sqrt(x: f64) -> f64 {
+    nalgebra::ComplexField::sqrt(x)
+}
+
+impl<T: Real> Recorder<T> for MetricsRecorder {
+    fn record(&mut self, sample: &Sample<T>) {
+        let t = to_f64(sample.t);
+        let e = sample.error().map(to_f64);
+        let s = sample.diagnostics.sliding.map(to_f64);
+        let u = sample.diagnostics.u.map(to_f64);
+        let pos_err = e[0].abs().max(e[1].abs());
+        self.n += 1;
+        self.t_last = t;
+        if pos_err > self.settings.settling_band {
+            self.outside_band = true;
+        } else if self.outside_band {
+            self.outside_band = false;
+            self.settling_time = t;
+        }
+        self.peak_err = self.peak_err.max(pos_err);
+        let r = &sample.reference.position;
+        self.amplitude = self
+            .amplitude
+            .max(to_f64(r[0]).abs())
+            .max(to_f64(r[1]).abs());
+        let steady = t >= self.settings.steady_state_from;
+        if steady {
+            self.n_ss += 1;
+            self.ss_err = self.ss_err.max(pos_err);
+            self.ss_yaw = self.ss_yaw.max(e[2].abs());
+        }
+        for i in 0..3 {
+            let a = e[i].abs();
+            self.iae[i] += a * self.dt;
+            self.ise[i] += a * a * self.dt;
+            self.itae[i] += t * a * self.dt;
+            if steady {
+                self.ise_ss[i] += a * a * self.dt;
+                self.s_max[i] = self.s_max[i].max(s[i].abs());
+                self.s_sq[i] += s[i] * s[i];
+            }
+        }
+        self.energy += u.norm_squared() * self.dt;
+        self.max_u = self.max_u.max(u.amax());
+        if sample.control_sample {
+            let u = [u[0], u[1], u[2]];
+            if let Some(prev) = self.last_u {
+                self.variation += (0..3).map(|i| (u[i] - prev[i]).abs()).sum::<f64>();
+            }
+            self.last_u = Some(u);
+        }
+    }
+}

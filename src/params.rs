@@ -1,0 +1,185 @@
+//! Physical parameters of the robot (Table 1 of the paper) and the coefficients derived from them.
+
+use crate::error::{check, Error, Expected};
+use crate::real::{lit, Real};
+
+/// Physical parameters of the three-wheeled omnidirectional robot, SI units.
+///
+/// The default is Table 1 of the paper (the Watanabe et al. 1998 platform). Its body inertia,
+/// 11.25 kg·m², is large against M·L² ≈ 0.30 kg·m² (a uniform disc of this mass and radius would
+/// have ≈ 0.15); we keep the printed value, as the paper's results depend on it.
+///
+/// Construct with [`RobotParams::new`], which validates every field; the fields are read through
+/// accessors so that a `RobotParams` is always valid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotParams<T> {
+    mass: T,
+    body_inertia: T,
+    wheel_distance: T,
+    drive_gain: T,
+    wheel_friction: T,
+    wheel_inertia: T,
+    wheel_radius: T,
+}
+
+/// Coefficients of the plant, derived from [`RobotParams`] (see the crate's errata).
+///
+/// With `den = 3 I_w + 2 M r²` and `den_φ = 3 I_w L² + I_v r²`:
+/// `a1 = −3c/den`, `a2 = 3 I_w/den` (world frame), `a2_body = 2 M r²/den = 1 − a2`,
+/// `a3 = −3 c L²/den_φ`, `b1 = k r/den`, `b2 = k r L/den_φ` (the paper prints `3I_w + I_v r²`
+/// for `den_φ` in `b2`: the `L²` is missing).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients<T> {
+    /// Translational damping, 1/s (negative).
+    pub a1: T,
+    /// World-frame Coriolis-like coupling of the wheel inertia, dimensionless.
+    pub a2: T,
+    /// Body-frame coupling `1 − a2`, dimensionless.
+    pub a2_body: T,
+    /// Rotational damping, 1/s (negative).
+    pub a3: T,
+    /// Translational input gain, m/s² per unit input.
+    pub b1: T,
+    /// Rotational input gain, rad/s² per unit input.
+    pub b2: T,
+}
+
+impl<T: Real> RobotParams<T> {
+    /// Validated parameters.
+    ///
+    /// * `mass` M, kg, > 0
+    /// * `body_inertia` I_v, kg·m² about the centre, > 0
+    /// * `wheel_distance` L, m from the centre to each wheel, > 0
+    /// * `drive_gain` k, N·m per unit input (driving gain factor), > 0
+    /// * `wheel_friction` c, N·m·s/rad (the paper's kg·m²/s) viscous friction per wheel, ≥ 0
+    /// * `wheel_inertia` I_w, kg·m² about the wheel axle, ≥ 0 (a massless wheel is allowed)
+    /// * `wheel_radius` r, m, > 0
+    pub fn new(
+        mass: T,
+        body_inertia: T,
+        wheel_distance: T,
+        drive_gain: T,
+        wheel_friction: T,
+        wheel_inertia: T,
+        wheel_radius: T,
+    ) -> Result<Self, Error> {
+        Ok(Self {
+            mass: check("mass", mass, Expected::Positive)?,
+            body_inertia: check("body_inertia", body_inertia, Expected::Positive)?,
+            wheel_distance: check("wheel_distance", wheel_distance, Expected::Positive)?,
+            drive_gain: check("drive_gain", drive_gain, Expected::Positive)?,
+            wheel_friction: check("wheel_friction", wheel_friction, Expected::NonNegative)?,
+            wheel_inertia: check("wheel_inertia", wheel_inertia, Expected::NonNegative)?,
+            wheel_radius: check("wheel_radius", wheel_radius, Expected::Positive)?,
+        })
+    }
+
+    /// Table 1 of the paper: M = 9.4 kg, I_v = 11.25 kg·m², L = 0.178 m, k = 0.448,
+    /// c = 0.1889 kg·m²/s, I_w = 0.02108 kg·m², r = 0.0245 m.
+    pub fn table1() -> Self {
+        Self {
+            mass: lit(9.4),
+            body_inertia: lit(11.25),
+            wheel_distance: lit(0.178),
+            drive_gain: lit(0.448),
+            wheel_friction: lit(0.1889),
+            wheel_inertia: lit(0.02108),
+            wheel_radius: lit(0.0245),
+        }
+    }
+
+    /// The same robot with mass, wheel friction and body inertia multiplied by the given factors
+    /// (a model-mismatch study); each factor must be > 0 (friction's may be 0).
+    pub fn scaled(&self, mass: T, wheel_friction: T, body_inertia: T) -> Result<Self, Error> {
+        Self::new(
+            self.mass * check("mass_factor", mass, Expected::Positive)?,
+            self.body_inertia * check("body_inertia_factor", body_inertia, Expected::Positive)?,
+            self.wheel_distance,
+            self.drive_gain,
+            self.wheel_friction
+                * check(
+                    "wheel_friction_factor",
+                    wheel_friction,
+                    Expected::NonNegative,
+                )?,
+            self.wheel_inertia,
+            self.wheel_radius,
+        )
+    }
+
+    /// The convex combination `(1 − s)·self + s·other`, `s` in [0, 1] (clamped): every field stays
+    /// valid. Used for plant parameters that drift in time.
+    pub fn lerp(&self, other: &Self, s: T) -> Self {
+        let s = s.clamp(T::zero(), T::one());
+        let mix = |a: T, b: T| a + (b - a) * s;
+        Self {
+            mass: mix(self.mass, other.mass),
+            body_inertia: mix(self.body_inertia, other.body_inertia),
+            wheel_distance: mix(self.wheel_distance, other.wheel_distance),
+            drive_gain: mix(self.drive_gain, other.drive_gain),
+            wheel_friction: mix(self.wheel_friction, other.wheel_friction),
+            wheel_inertia: mix(self.wheel_inertia, other.wheel_inertia),
+            wheel_radius: mix(self.wheel_radius, other.wheel_radius),
+        }
+    }
+
+    /// Robot mass M, kg.
+    pub fn mass(&self) -> T {
+        self.mass
+    }
+    /// Body moment of inertia about the centre I_v, kg·m².
+    pub fn body_inertia(&self) -> T {
+        self.body_inertia
+    }
+    /// Centre-to-wheel distance L, m.
+    pub fn wheel_distance(&self) -> T {
+        self.wheel_distance
+    }
+    /// Driving gain k, N·m per unit input.
+    pub fn drive_gain(&self) -> T {
+        self.drive_gain
+    }
+    /// Viscous friction of one wheel c, N·m·s/rad.
+    pub fn wheel_friction(&self) -> T {
+        self.wheel_friction
+    }
+    /// Wheel moment of inertia I_w, kg·m².
+    pub fn wheel_inertia(&self) -> T {
+        self.wheel_inertia
+    }
+    /// Wheel radius r, m.
+    pub fn wheel_radius(&self) -> T {
+        self.wheel_radius
+    }
+
+    /// The plant coefficients a1, a2, a2', a3, b1, b2.
+    pub fn coefficients(&self) -> Coefficients<T> {
+        let three: T = lit(3.0);
+        let two: T = lit(2.0);
+        let (m, iv, l, k, c, iw, r) = (
+            self.mass,
+            self.body_inertia,
+            self.wheel_distance,
+            self.drive_gain,
+            self.wheel_friction,
+            self.wheel_inertia,
+            self.wheel_radius,
+        );
+        let den = three * iw + two * m * r * r;
+        let den_phi = three * iw * l * l + iv * r * r;
+        Coefficients {
+            a1: -three * c / den,
+            a2: three * iw / den,
+            a2_body: two * m * r * r / den,
+            a3: -three * c * l * l / den_phi,
+            b1: k * r / den,
+            b2: k * r * l / den_phi,
+        }
+    }
+}
+
+impl<T: Real> Default for RobotParams<T> {
+    fn default() -> Self {
+        Self::table1()
+    }
+}

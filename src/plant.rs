@@ -1,0 +1,191 @@
+//! The plant: the robot's world-frame dynamics, corrected from the paper's eqs (6)–(19).
+
+use nalgebra::{Matrix3, SVector, Vector3};
+
+use crate::params::{Coefficients, RobotParams};
+use crate::real::{lit, Real};
+
+/// The plant state `[x, y, φ, ẋ, ẏ, φ̇]` in the world frame: m, m, rad, m/s, m/s, rad/s.
+pub type State<T> = SVector<T, 6>;
+
+/// The world-frame model `β̈ = A(φ̇) β̇ + B(φ) u + d`, with `β = [x, y, φ]`.
+///
+/// `A(φ̇) = [[a1, −a2 φ̇, 0], [a2 φ̇, a1, 0], [0, 0, a3]]` uses the **true** yaw rate (the
+/// paper's eq (19) prints the desired one, a linearisation); `B(φ)` is eq (19) as printed, with
+/// the corrected `b2`. It follows from Newton–Euler in the body frame (eqs 6–11), the wheel drive
+/// `I_w ẇ + c w = k u − r D` (eq 12) and the inverse kinematics `r w = J v` (eqs 13–15); the test
+/// suite re-derives it numerically.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plant<T> {
+    params: RobotParams<T>,
+    coeffs: Coefficients<T>,
+    /// `J`, rows are wheels: `r wᵢ = J[i] · [v_x, v_y, φ̇]` (body velocity).
+    jacobian: Matrix3<T>,
+    /// The body-frame input matrix inverse `B_b⁻¹`, where `B(φ) = R_z(φ) B_b`.
+    b_body_inverse: Matrix3<T>,
+}
+
+/// `J` of eqs (13)–(15) for centre-to-wheel distance `l`.
+fn wheel_jacobian<T: Real>(l: T) -> Matrix3<T> {
+    let half: T = lit(0.5);
+    let s3 = lit::<T>(3.0).sqrt() * half;
+    Matrix3::new(-half, s3, l, -half, -s3, l, T::one(), T::zero(), l)
+}
+
+/// The rotation about z by `phi` acting on `[x, y, φ]`-shaped vectors.
+#[inline]
+fn rot_z<T: Real>(phi: T) -> Matrix3<T> {
+    let (s, c) = phi.sin_cos();
+    Matrix3::new(
+        c,
+        -s,
+        T::zero(),
+        s,
+        c,
+        T::zero(),
+        T::zero(),
+        T::zero(),
+        T::one(),
+    )
+}
+
+impl<T: Real> Plant<T> {
+    /// The plant of a (validated) robot.
+    pub fn new(params: RobotParams<T>) -> Self {
+        let coeffs = params.coefficients();
+        let l = params.wheel_distance();
+        let jacobian = wheel_jacobian(l);
+        // B_b = diag(2 b1, 2 b1, b2/L) Jᵀ and JᵀJ = diag(3/2, 3/2, 3L²), hence
+        // B_b⁻¹ = J diag(1/(3 b1), 1/(3 b1), 1/(3 L b2)). Both b's are > 0 for valid params.
+        let three: T = lit(3.0);
+        let b_body_inverse = jacobian
+            * Matrix3::from_diagonal(&Vector3::new(
+                T::one() / (three * coeffs.b1),
+                T::one() / (three * coeffs.b1),
+                T::one() / (three * l * coeffs.b2),
+            ));
+        Self {
+            params,
+            coeffs,
+            jacobian,
+            b_body_inverse,
+        }
+    }
+
+    /// The physical parameters.
+    pub fn params(&self) -> &RobotParams<T> {
+        &self.params
+    }
+
+    /// The derived coefficients a1 … b2.
+    pub fn coefficients(&self) -> &Coefficients<T> {
+        &self.coeffs
+    }
+
+    /// `A(φ̇)` of eq (19), with the true yaw rate `phi_rate` (rad/s).
+    pub fn a_matrix(&self, phi_rate: T) -> Matrix3<T> {
+        let Coefficients { a1, a2, a3, .. } = self.coeffs;
+        let z = T::zero();
+        Matrix3::new(a1, -a2 * phi_rate, z, a2 * phi_rate, a1, z, z, z, a3)
+    }
+
+    /// `B(φ)` of eq (19) (with γ₁…γ₄ and the corrected `b2`).
+    pub fn b_matrix(&self, phi: T) -> Matrix3<T> {
+        let Coefficients { b1, b2, .. } = self.coeffs;
+        let (s, c) = phi.sin_cos();
+        let s3 = lit::<T>(3.0).sqrt();
+        let two: T = lit(2.0);
+        Matrix3::new(
+            b1 * (-s3 * s - c),
+            b1 * (s3 * s - c),
+            two * b1 * c,
+            b1 * (s3 * c - s),
+            b1 * (-s3 * c - s),
+            two * b1 * s,
+            b2,
+            b2,
+            b2,
+        )
+    }
+
+    /// `B(φ)⁻¹ = B_b⁻¹ R_z(φ)ᵀ`: `B` is invertible at every φ (det B = 6√3 b1² b2).
+    pub fn b_inverse(&self, phi: T) -> Matrix3<T> {
+        self.b_body_inverse * rot_z(phi).transpose()
+    }
+
+    /// The world-frame acceleration `β̈ = A(φ̇) β̇ + B(φ) u + d`.
+    ///
+    /// `u` is the wheel input (units of the drive gain's input), `d` the disturbance
+    /// `[D_fx, D_fy, D_fφ]` in m/s², m/s², rad/s².
+    #[inline]
+    pub fn acceleration(&self, state: &State<T>, u: &Vector3<T>, d: &Vector3<T>) -> Vector3<T> {
+        let Coefficients {
+            a1, a2, a3, b1, b2, ..
+        } = self.coeffs;
+        let (vx, vy, w) = (state[3], state[4], state[5]);
+        // B(φ) u = R_z(φ) B_b u, written out: B_b u = [−b1(u1 + u2 − 2u3), √3 b1 (u1 − u2), b2 Σu].
+        let two: T = lit(2.0);
+        let s3 = lit::<T>(3.0).sqrt();
+        let fx = -b1 * (u[0] + u[1] - two * u[2]);
+        let fy = s3 * b1 * (u[0] - u[1]);
+        let (s, c) = state[2].sin_cos();
+        Vector3::new(
+            a1 * vx - a2 * w * vy + c * fx - s * fy + d[0],
+            a1 * vy + a2 * w * vx + s * fx + c * fy + d[1],
+            a3 * w + b2 * (u[0] + u[1] + u[2]) + d[2],
+        )
+    }
+
+    /// The state derivative `[ẋ, ẏ, φ̇, ẍ, ÿ, φ̈]`.
+    #[inline]
+    pub fn derivative(&self, state: &State<T>, u: &Vector3<T>, d: &Vector3<T>) -> State<T> {
+        let acc = self.acceleration(state, u, d);
+        State::from([state[3], state[4], state[5], acc[0], acc[1], acc[2]])
+    }
+
+    /// Wheel angular speeds `w` (rad/s) of eqs (13)–(15): `r w = J [v_x, v_y, φ̇]`, with the body
+    /// velocity `v = R(φ)ᵀ [ẋ, ẏ]`.
+    pub fn wheel_speeds(&self, state: &State<T>) -> Vector3<T> {
+        let body = rot_z(state[2]).transpose() * Vector3::new(state[3], state[4], state[5]);
+        self.jacobian * body / self.params.wheel_radius()
+    }
+
+    /// The inverse of [`Plant::wheel_speeds`]: the world velocity `[ẋ, ẏ, φ̇]` at heading `phi`
+    /// that gives the wheel speeds `w` (rad/s).
+    pub fn velocity_from_wheel_speeds(&self, phi: T, w: &Vector3<T>) -> Vector3<T> {
+        // J⁻¹ = diag(2/3, 2/3, 1/(3L²)) Jᵀ.
+        let l = self.params.wheel_distance();
+        let two_thirds: T = lit(2.0 / 3.0);
+        let inv = Matrix3::from_diagonal(&Vector3::new(
+            two_thirds,
+            two_thirds,
+            T::one() / (lit::<T>(3.0) * l * l),
+        )) * self.jacobian.transpose();
+        rot_z(phi) * (inv * w * self.params.wheel_radius())
+    }
+
+    /// Kinetic energy of body and wheels, J:
+    /// `½ M (ẋ² + ẏ²) + ½ I_v φ̇² + ½ I_w Σ wᵢ²`.
+    pub fn kinetic_energy(&self, state: &State<T>) -> T {
+        let p = &self.params;
+        let half: T = lit(0.5);
+        let w = self.wheel_speeds(state);
+        half * (p.mass() * (state[3] * state[3] + state[4] * state[4])
+            + p.body_inertia() * state[5] * state[5]
+            + p.wheel_inertia() * w.norm_squared())
+    }
+
+    /// Power delivered by the drives net of wheel friction, W: `Σ (k uᵢ − c wᵢ) wᵢ`. With no
+    /// disturbance, `dE/dt` equals this exactly.
+    pub fn drive_power(&self, state: &State<T>, u: &Vector3<T>) -> T {
+        let p = &self.params;
+        let w = self.wheel_speeds(state);
+        (u * p.drive_gain() - w * p.wheel_friction()).dot(&w)
+    }
+}
+
+impl<T: Real> Default for Plant<T> {
+    fn default() -> Self {
+        Self::new(RobotParams::table1())
+    }
+}

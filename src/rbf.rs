@@ -1,0 +1,115 @@
+//! A Gaussian radial-basis-function network and the gradient step with momentum that trains it.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::error::{check, Error, Expected};
+use crate::real::{lit, Real};
+
+/// A Gaussian RBF hidden layer with `I` inputs and `J` neurons (eq 23):
+/// `h_j(x) = exp(−‖x − c_j‖² / (2 b_j²))`.
+///
+/// The output layer's weights are kept apart, as adaptation state ([`MomentumWeights`]), so that
+/// the network itself is pure settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RbfNet<T, const I: usize, const J: usize> {
+    /// Column `j` is the centre `c_j` of neuron `j`, in input units.
+    centers: SMatrix<T, I, J>,
+    /// `1 / (2 b_j²)`, precomputed from the widths `b_j`.
+    inv_two_width_sq: SVector<T, J>,
+}
+
+impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
+    /// `centers`: column `j` is `c_j` (finite); `widths`: `b_j` (> 0), in input units.
+    pub fn new(centers: SMatrix<T, I, J>, widths: SVector<T, J>) -> Result<Self, Error> {
+        for c in centers.iter() {
+            check("centers", *c, Expected::Finite)?;
+        }
+        for b in widths.iter() {
+            check("widths", *b, Expected::Positive)?;
+        }
+        let two: T = lit(2.0);
+        Ok(Self {
+            centers,
+            inv_two_width_sq: widths.map(|b| T::one() / (two * b * b)),
+        })
+    }
+
+    /// The neuron centres, column `j` = `c_j`.
+    pub fn centers(&self) -> &SMatrix<T, I, J> {
+        &self.centers
+    }
+
+    /// The widths `b_j`.
+    pub fn widths(&self) -> SVector<T, J> {
+        let two: T = lit(2.0);
+        self.inv_two_width_sq.map(|k| (T::one() / (two * k)).sqrt())
+    }
+
+    /// Hidden-layer activations `h(x)`, each in (0, 1].
+    #[inline]
+    pub fn activations(&self, x: &SVector<T, I>) -> SVector<T, J> {
+        SVector::<T, J>::from_fn(|j, _| {
+            let d2 = (x - self.centers.column(j)).norm_squared();
+            (-d2 * self.inv_two_width_sq[j]).exp()
+        })
+    }
+}
+
+/// Output weights trained by gradient descent with momentum:
+/// `W_k = W_{k−1} + ΔW_k + α (W_{k−1} − W_{k−2})`.
+///
+/// `W_{k−1}` and `W_{k−2}` are kept as separate state and shifted in that order after the new
+/// weights are formed, so the momentum term is the true previous step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MomentumWeights<T, const J: usize> {
+    initial: SVector<T, J>,
+    /// `W_{k−1}`.
+    current: SVector<T, J>,
+    /// `W_{k−2}`.
+    previous: SVector<T, J>,
+}
+
+impl<T: Real, const J: usize> MomentumWeights<T, J> {
+    /// Weights starting at `initial` with no history (`W_{−1} = W_{−2} = initial`).
+    pub fn new(initial: SVector<T, J>) -> Result<Self, Error> {
+        for w in initial.iter() {
+            check("initial_weights", *w, Expected::Finite)?;
+        }
+        Ok(Self {
+            initial,
+            current: initial,
+            previous: initial,
+        })
+    }
+
+    /// The latest weights `W_{k−1}` (before the next step).
+    pub fn current(&self) -> &SVector<T, J> {
+        &self.current
+    }
+
+    /// The weights one step older, `W_{k−2}`.
+    pub fn previous(&self) -> &SVector<T, J> {
+        &self.previous
+    }
+
+    /// The momentum term the next step will add, `α (W_{k−1} − W_{k−2})`.
+    pub fn momentum_term(&self, alpha: T) -> SVector<T, J> {
+        (self.current - self.previous) * alpha
+    }
+
+    /// Applies one step with gradient increment `delta` (already scaled by the learning rate)
+    /// and momentum factor `alpha`; returns the new weights `W_k`.
+    #[inline]
+    pub fn step(&mut self, delta: &SVector<T, J>, alpha: T) -> SVector<T, J> {
+        let next = self.current + delta + self.momentum_term(alpha);
+        self.previous = self.current;
+        self.current = next;
+        next
+    }
+
+    /// Back to the initial weights, history cleared.
+    pub fn reset(&mut self) {
+        self.current = self.initial;
+        self.previous = self.initial;
+    }
+}

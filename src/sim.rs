@@ -1,0 +1,337 @@
+//! The closed loop: plant integrated by RK4, controller sampled and held (zero-order hold),
+//! samples pushed to a caller-supplied recorder. Nothing in the step loop allocates.
+
+use nalgebra::Vector3;
+
+use crate::controller::{Controller, Diagnostics};
+use crate::error::{check, Error, Expected};
+use crate::integrate::rk4_step;
+use crate::plant::{Plant, State};
+use crate::real::{lit, to_f64, Real};
+use crate::trajectory::{Reference, Trajectory};
+
+/// Continuous-time dynamics `ẋ = f(t, x, u)` of the 6-state plant.
+pub trait Dynamics<T: Real> {
+    /// The state derivative at time `t` (s) with input `u` held.
+    fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T>;
+}
+
+impl<T: Real> Dynamics<T> for Plant<T> {
+    #[inline]
+    fn derivative(&self, _t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
+        Plant::derivative(self, state, u, &Vector3::zeros())
+    }
+}
+
+impl<T: Real, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
+    #[inline]
+    fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
+        (**self).derivative(t, state, u)
+    }
+}
+
+/// An additive disturbance `d(t, x) = [D_fx, D_fy, D_fφ]` on the accelerations (m/s², rad/s²).
+pub trait Disturbance<T: Real> {
+    /// The disturbance at time `t` and state `state`.
+    fn at(&self, t: T, state: &State<T>) -> Vector3<T>;
+}
+
+impl<T: Real, F: Fn(T, &State<T>) -> Vector3<T>> Disturbance<T> for F {
+    #[inline]
+    fn at(&self, t: T, state: &State<T>) -> Vector3<T> {
+        self(t, state)
+    }
+}
+
+/// A plant with an additive disturbance: `β̈ = A β̇ + B u + d(t, x)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Disturbed<P, D> {
+    /// The undisturbed plant.
+    pub plant: P,
+    /// The disturbance.
+    pub disturbance: D,
+}
+
+impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
+    #[inline]
+    fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
+        self.plant
+            .derivative(state, u, &self.disturbance.at(t, state))
+    }
+}
+
+/// What the controller sees of the state.
+pub trait Sensor<T: Real> {
+    /// The measurement of `state` at time `t`.
+    fn measure(&mut self, t: T, state: &State<T>) -> State<T>;
+}
+
+/// A sensor that reports the true state.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PerfectSensor;
+
+impl<T: Real> Sensor<T> for PerfectSensor {
+    #[inline]
+    fn measure(&mut self, _t: T, state: &State<T>) -> State<T> {
+        *state
+    }
+}
+
+/// One recorded instant of the closed loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<T> {
+    /// Integration step index, 0 = the initial state.
+    pub step: u64,
+    /// Time, s.
+    pub t: T,
+    /// True plant state.
+    pub state: State<T>,
+    /// Reference at `t`.
+    pub reference: Reference<T>,
+    /// The controller output in force over `[t, t + dt)` (computed at the latest sample, from
+    /// the measured state).
+    pub diagnostics: Diagnostics<T>,
+    /// Whether the controller was sampled at this step.
+    pub control_sample: bool,
+}
+
+impl<T: Real> Sample<T> {
+    /// The true tracking error `β − β_d` (not the measured one), m, m, rad.
+    pub fn error(&self) -> Vector3<T> {
+        self.state.fixed_rows::<3>(0) - self.reference.position
+    }
+}
+
+/// Receives every integration step's [`Sample`].
+pub trait Recorder<T: Real> {
+    /// Called once per step, from step 0 (the initial state) to the last.
+    fn record(&mut self, sample: &Sample<T>);
+}
+
+impl<T: Real, F: FnMut(&Sample<T>)> Recorder<T> for F {
+    #[inline]
+    fn record(&mut self, sample: &Sample<T>) {
+        self(sample)
+    }
+}
+
+/// A recorder that keeps nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Discard;
+
+impl<T: Real> Recorder<T> for Discard {
+    #[inline]
+    fn record(&mut self, _sample: &Sample<T>) {}
+}
+
+/// Passes every `every`-th step (and the last) to `inner`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Decimate<R> {
+    /// Keep steps whose index is a multiple of this (≥ 1).
+    pub every: u64,
+    /// Index of the final step, always kept.
+    pub last: u64,
+    /// Where kept samples go.
+    pub inner: R,
+}
+
+impl<T: Real, R: Recorder<T>> Recorder<T> for Decimate<R> {
+    #[inline]
+    fn record(&mut self, sample: &Sample<T>) {
+        if sample.step.is_multiple_of(self.every.max(1)) || sample.step == self.last {
+            self.inner.record(sample);
+        }
+    }
+}
+
+/// Sends every sample to both recorders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tee<A, B>(pub A, pub B);
+
+impl<T: Real, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
+    #[inline]
+    fn record(&mut self, sample: &Sample<T>) {
+        self.0.record(sample);
+        self.1.record(sample);
+    }
+}
+
+/// Timing of a run: integration step, duration, control period, divergence bound.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimConfig<T> {
+    dt: T,
+    steps: u64,
+    control_every: u64,
+    state_bound: T,
+}
+
+impl<T: Real> SimConfig<T> {
+    /// `dt` s (> 0), `t_end` s (≥ dt; rounded to whole steps), `control_period` s (a whole
+    /// multiple of `dt`). The divergence bound defaults to 1e6 on every state component.
+    pub fn new(dt: T, t_end: T, control_period: T) -> Result<Self, Error> {
+        check("dt", dt, Expected::Positive)?;
+        check("t_end", t_end, Expected::Positive)?;
+        check("control_period", control_period, Expected::Positive)?;
+        let tol = T::default_epsilon().sqrt();
+        let steps = (t_end / dt).round();
+        if steps < T::one() || to_f64(steps) > 1e15 {
+            return Err(Error::InvalidParameter {
+                field: "t_end",
+                value: to_f64(t_end),
+                expected: Expected::AtLeastOneStep,
+            });
+        }
+        let ratio = control_period / dt;
+        let every = ratio.round();
+        if every < T::one() || (ratio - every).abs() > tol * every || to_f64(every) > 1e15 {
+            return Err(Error::InvalidParameter {
+                field: "control_period",
+                value: to_f64(control_period),
+                expected: Expected::MultipleOfStep,
+            });
+        }
+        Ok(Self {
+            dt,
+            steps: to_f64(steps) as u64,
+            control_every: to_f64(every) as u64,
+            state_bound: lit(1e6),
+        })
+    }
+
+    /// The same timing with a divergence bound: a run stops with [`Error::Diverged`] once any
+    /// state component's magnitude exceeds `bound` (> 0, SI units) or is not finite.
+    pub fn with_state_bound(mut self, bound: T) -> Result<Self, Error> {
+        self.state_bound = check("state_bound", bound, Expected::Positive)?;
+        Ok(self)
+    }
+
+    /// Integration step, s.
+    pub fn dt(&self) -> T {
+        self.dt
+    }
+    /// Number of integration steps (the run records `steps + 1` instants).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Integration steps per control sample.
+    pub fn control_every(&self) -> u64 {
+        self.control_every
+    }
+    /// Control period, s.
+    pub fn control_period(&self) -> T {
+        self.dt * lit::<T>(self.control_every as f64)
+    }
+    /// Final time, s.
+    pub fn t_end(&self) -> T {
+        self.time(self.steps)
+    }
+    /// Divergence bound on each state component.
+    pub fn state_bound(&self) -> T {
+        self.state_bound
+    }
+    /// Time of step `k`, s (computed as `k·dt`, not accumulated).
+    #[inline]
+    pub fn time(&self, k: u64) -> T {
+        self.dt * lit::<T>(k as f64)
+    }
+}
+
+/// The pieces of a closed loop: plant, controller, reference, sensor.
+#[derive(Clone, Copy, Debug)]
+pub struct ClosedLoop<P, C, R, S = PerfectSensor> {
+    /// The true plant.
+    pub plant: P,
+    /// The controller.
+    pub controller: C,
+    /// The reference trajectory.
+    pub reference: R,
+    /// What the controller sees.
+    pub sensor: S,
+}
+
+impl<P, C, R> ClosedLoop<P, C, R, PerfectSensor> {
+    /// A loop with perfect measurements.
+    pub fn new(plant: P, controller: C, reference: R) -> Self {
+        Self {
+            plant,
+            controller,
+            reference,
+            sensor: PerfectSensor,
+        }
+    }
+}
+
+impl<P, C, R, S> ClosedLoop<P, C, R, S> {
+    /// The same loop with another sensor.
+    pub fn with_sensor<S2>(self, sensor: S2) -> ClosedLoop<P, C, R, S2> {
+        ClosedLoop {
+            plant: self.plant,
+            controller: self.controller,
+            reference: self.reference,
+            sensor,
+        }
+    }
+
+    /// Runs from `initial` for `config.steps()` steps, recording every step (0 to last) into
+    /// `recorder`; returns the final state. The controller is sampled at steps that are
+    /// multiples of `config.control_every()` and its input held across the RK4 stages.
+    ///
+    /// Stops with [`Error::Diverged`] when a state is not finite or leaves the bound; the
+    /// recorder then holds everything up to the last good step.
+    pub fn run<T, K>(
+        &mut self,
+        initial: &State<T>,
+        config: &SimConfig<T>,
+        recorder: &mut K,
+    ) -> Result<State<T>, Error>
+    where
+        T: Real,
+        P: Dynamics<T>,
+        C: Controller<T>,
+        R: Trajectory<T>,
+        S: Sensor<T>,
+        K: Recorder<T>,
+    {
+        let bound = config.state_bound;
+        let diverged = |step: u64, x: &State<T>| -> Result<(), Error> {
+            if x.iter().all(|v| v.is_finite() && v.abs() <= bound) {
+                Ok(())
+            } else {
+                Err(Error::Diverged {
+                    step,
+                    time: to_f64(config.time(step)),
+                    state: [0, 1, 2, 3, 4, 5].map(|i| to_f64(x[i])),
+                })
+            }
+        };
+        diverged(0, initial)?;
+        let (dt, period) = (config.dt, config.control_period());
+        let mut x = *initial;
+        let mut diagnostics = Diagnostics::default();
+        for k in 0..=config.steps {
+            let t = config.time(k);
+            let reference = self.reference.sample(t);
+            let control_sample = k.is_multiple_of(config.control_every);
+            if control_sample {
+                let measured = self.sensor.measure(t, &x);
+                diagnostics = self.controller.update(t, &measured, &reference, period);
+            }
+            recorder.record(&Sample {
+                step: k,
+                t,
+                state: x,
+                reference,
+                diagnostics,
+                control_sample,
+            });
+            if k == config.steps {
+                break;
+            }
+            let u = diagnostics.u;
+            let plant = &self.plant;
+            x = rk4_step(|tt, xx| plant.derivative(tt, xx, &u), t, &x, dt);
+            diverged(k + 1, &x)?;
+        }
+        Ok(x)
+    }
+}

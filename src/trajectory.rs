@@ -1,0 +1,98 @@
+//! Reference trajectories: `β_d(t)` with its first two derivatives.
+
+use nalgebra::Vector3;
+
+use crate::error::{check, Error, Expected};
+use crate::real::{lit, Real};
+
+/// One sample of a reference: `β_d`, `β̇_d`, `β̈_d` for `[x, y, φ]` (m, m, rad and their rates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference<T> {
+    /// `β_d = [x_d, y_d, φ_d]`, m, m, rad.
+    pub position: Vector3<T>,
+    /// `β̇_d`, m/s, m/s, rad/s.
+    pub velocity: Vector3<T>,
+    /// `β̈_d`, m/s², m/s², rad/s².
+    pub acceleration: Vector3<T>,
+}
+
+impl<T: Real> Reference<T> {
+    /// A reference that holds still at `position`.
+    pub fn at_rest(position: Vector3<T>) -> Self {
+        Self {
+            position,
+            velocity: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+        }
+    }
+}
+
+/// Something that gives a [`Reference`] at any time `t` (s).
+pub trait Trajectory<T: Real> {
+    /// The reference at time `t`, s.
+    fn sample(&self, t: T) -> Reference<T>;
+}
+
+impl<T: Real, R: Trajectory<T> + ?Sized> Trajectory<T> for &R {
+    fn sample(&self, t: T) -> Reference<T> {
+        (**self).sample(t)
+    }
+}
+
+/// The paper's reference (31), generalised: a circle of `radius` about the origin traversed
+/// `frequency` times per second counter-clockwise, starting at `(radius, 0)`, while the heading
+/// turns at the constant `yaw_rate` from zero:
+/// `x_d = R cos 2πft`, `y_d = R sin 2πft`, `φ_d = ω_φ t`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circle<T> {
+    radius: T,
+    frequency: T,
+    yaw_rate: T,
+}
+
+impl<T: Real> Circle<T> {
+    /// `radius` m (> 0), `frequency` Hz (≥ 0), `yaw_rate` rad/s (finite).
+    pub fn new(radius: T, frequency: T, yaw_rate: T) -> Result<Self, Error> {
+        Ok(Self {
+            radius: check("radius", radius, Expected::Positive)?,
+            frequency: check("frequency", frequency, Expected::NonNegative)?,
+            yaw_rate: check("yaw_rate", yaw_rate, Expected::Finite)?,
+        })
+    }
+
+    /// Eq (31): R = 0.3 m, f = 1 Hz, φ̇_d = −0.2π rad/s.
+    pub fn paper() -> Self {
+        Self {
+            radius: lit(0.3),
+            frequency: T::one(),
+            yaw_rate: lit(-0.2 * core::f64::consts::PI),
+        }
+    }
+
+    /// Radius, m.
+    pub fn radius(&self) -> T {
+        self.radius
+    }
+    /// Laps per second, Hz.
+    pub fn frequency(&self) -> T {
+        self.frequency
+    }
+    /// Heading rate, rad/s.
+    pub fn yaw_rate(&self) -> T {
+        self.yaw_rate
+    }
+}
+
+impl<T: Real> Trajectory<T> for Circle<T> {
+    #[inline]
+    fn sample(&self, t: T) -> Reference<T> {
+        let w = T::two_pi() * self.frequency;
+        let (s, c) = (w * t).sin_cos();
+        let r = self.radius;
+        Reference {
+            position: Vector3::new(r * c, r * s, self.yaw_rate * t),
+            velocity: Vector3::new(-r * w * s, r * w * c, self.yaw_rate),
+            acceleration: Vector3::new(-r * w * w * c, -r * w * w * s, T::zero()),
+        }
+    }
+}

@@ -1,0 +1,220 @@
+//! The controllers do what their equations say: RBF activations, the momentum term, the
+//! adaptation direction, the sign conventions of the sliding-mode law.
+
+#![allow(clippy::needless_range_loop)] // axis loops read like the equations
+
+use nalgebra::{SMatrix, SVector, Vector3};
+use omnismc::rbf::{MomentumWeights, RbfNet};
+use omnismc::{
+    AsmcRbf, AsmcRbfSettings, Circle, Controller, ModelCompensation, Plant, Reference, RobotParams,
+    SlidingSurface, Smc, State, Switching, Trajectory,
+};
+
+fn paper_net() -> RbfNet<f64, 5, 5> {
+    *AsmcRbf::<f64>::paper().unwrap().net()
+}
+
+#[test]
+fn rbf_activation_at_hand_computed_points() {
+    let net = paper_net();
+    // At a centre its neuron fires 1.
+    for (j, c) in [-1.0, -0.5, 0.0, 0.5, 1.0].iter().enumerate() {
+        let h = net.activations(&SVector::repeat(*c));
+        assert!((h[j] - 1.0).abs() < 1e-15);
+    }
+    // At the origin: ‖0 − c_j‖² = 5 c², b = 1 → exp(−5c²/2).
+    let h = net.activations(&SVector::zeros());
+    let want = [-1.0f64, -0.5, 0.0, 0.5, 1.0].map(|c| (-5.0 * c * c / 2.0).exp());
+    for j in 0..5 {
+        assert!((h[j] - want[j]).abs() < 1e-15, "h[{j}] = {}", h[j]);
+    }
+    assert!((h[1] - (-0.625f64).exp()).abs() < 1e-15);
+    // An off-grid point, width 2: x = [1, 0, 0, 0, 0], centre 0: exp(−1/8).
+    let wide = RbfNet::new(SMatrix::<f64, 5, 5>::zeros(), SVector::repeat(2.0)).unwrap();
+    let h = wide.activations(&SVector::from([1.0, 0.0, 0.0, 0.0, 0.0]));
+    assert!((h[0] - (-0.125f64).exp()).abs() < 1e-15);
+    assert!((wide.widths()[0] - 2.0).abs() < 1e-15);
+    // The paper's inputs sit far from the centres: at peak reference acceleration the
+    // x-net's activations vanish.
+    let r = Circle::<f64>::paper().sample(0.0);
+    let x = SVector::from([0.0, 0.0, r.position[0], r.velocity[0], r.acceleration[0]]);
+    assert!(net.activations(&x).max() < 1e-20);
+}
+
+#[test]
+fn rbf_rejects_bad_widths() {
+    let e = RbfNet::<f64, 2, 2>::new(SMatrix::zeros(), SVector::from([1.0, 0.0])).unwrap_err();
+    assert!(e.to_string().contains("widths"));
+}
+
+#[test]
+fn momentum_term_is_alpha_times_last_step() {
+    let mut w = MomentumWeights::new(SVector::<f64, 3>::repeat(0.5)).unwrap();
+    let alpha = 0.05;
+    let d1 = SVector::from([0.1, -0.2, 0.3]);
+    let d2 = SVector::from([0.01, 0.02, -0.03]);
+    assert_eq!(w.momentum_term(alpha), SVector::<f64, 3>::zeros());
+    let w1 = w.step(&d1, alpha);
+    assert_eq!(w1, SVector::<f64, 3>::repeat(0.5) + d1);
+    let m = w.momentum_term(alpha);
+    assert!(
+        m.norm() > 0.0,
+        "the momentum term must not vanish after a step"
+    );
+    assert!((m - d1 * alpha).norm() < 1e-16);
+    let w0 = *w.previous();
+    let w2 = w.step(&d2, alpha);
+    assert!((w2 - (w1 + d2 + (w1 - w0) * alpha)).norm() < 1e-16);
+    assert_eq!(*w.previous(), w1);
+    w.reset();
+    assert_eq!(*w.current(), SVector::<f64, 3>::repeat(0.5));
+}
+
+/// A state and reference where the paper's net is active (inputs near the centres), so that
+/// adaptation has a visible effect.
+fn active_sample() -> (State<f64>, Reference<f64>) {
+    let state = State::from([0.1, -0.2, 0.05, 0.4, -0.3, 0.8]);
+    let reference = Reference {
+        position: Vector3::new(0.2, -0.1, 0.0),
+        velocity: Vector3::new(0.1, 0.2, 0.3),
+        acceleration: Vector3::new(-0.2, 0.1, 0.0),
+    };
+    (state, reference)
+}
+
+#[test]
+fn adaptation_step_lowers_the_lyapunov_rate_as_derived() {
+    // V̇ = Sᵀ Ṡ with Ṡ = (A − Â)β̇ + d − η sw(S) depends on the weights only through −Sᵀ Â β̇.
+    // One step from a history-free start (no momentum) changes it by
+    // −T (μ₁|h₁|²g₁² + μ₂|h₂|²g₂² + μ₃|h₃|²g₃²) ≤ 0.
+    let (state, reference) = active_sample();
+    let mut c = AsmcRbf::<f64>::paper().unwrap();
+    let period = 1e-2;
+    let surface = c.settings().surface;
+    let errors = surface.errors(&state, &reference);
+    let s = errors.2;
+    let h = c.activations(&errors, &reference);
+    let a_hat_v = |f: &Vector3<f64>| {
+        Vector3::new(
+            f[0] * state[3] - f[1] * state[5] * state[4],
+            f[1] * state[5] * state[3] + f[0] * state[4],
+            f[2] * state[5],
+        )
+    };
+    let f_before = Vector3::from_fn(|i, _| c.weights()[i].current().dot(&h[i]));
+    let out = c.update(0.0, &state, &reference, period);
+    let f_after = out.estimate;
+    let term_before = -s.dot(&a_hat_v(&f_before));
+    let term_after = -s.dot(&a_hat_v(&f_after));
+    let (vx, vy, w) = (state[3], state[4], state[5]);
+    let g = [s[0] * vx + s[1] * vy, w * (s[1] * vx - s[0] * vy), s[2] * w];
+    let predicted: f64 = (0..3)
+        .map(|i| -period * 0.5 * h[i].norm_squared() * g[i] * g[i])
+        .sum();
+    assert!(
+        predicted < -1e-6,
+        "the sample must adapt visibly ({predicted})"
+    );
+    let change = term_after - term_before;
+    assert!(
+        (change - predicted).abs() <= 1e-12 * predicted.abs(),
+        "change {change} vs predicted {predicted}"
+    );
+    // The reported S is the surface's, and the estimate is Wᵀh with the new weights.
+    assert_eq!(out.sliding, s);
+    for i in 0..3 {
+        assert!((out.estimate[i] - out.weights.column(i).dot(&h[i])).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn asmc_second_step_carries_momentum() {
+    let (state, reference) = active_sample();
+    let mut c = AsmcRbf::<f64>::paper().unwrap();
+    let period = 1e-2;
+    c.update(0.0, &state, &reference, period);
+    let w1 = *c.weights()[0].current();
+    let w0 = *c.weights()[0].previous();
+    assert!((w1 - w0).norm() > 0.0);
+    let errors = c.settings().surface.errors(&state, &reference);
+    let h = c.activations(&errors, &reference);
+    let delta = c.gradient(&h, &errors.2, &state, period);
+    c.update(period, &state, &reference, period);
+    let w2 = *c.weights()[0].current();
+    let momentum = w2 - w1 - delta[0];
+    assert!((momentum - (w1 - w0) * 0.05).norm() < 1e-15);
+    assert!(momentum.norm() > 0.0);
+    c.reset();
+    assert_eq!(*c.weights()[0].current(), SVector::<f64, 5>::repeat(0.5));
+}
+
+#[test]
+fn sliding_law_gives_the_designed_surface_dynamics() {
+    // Plugging u into the true plant, Ṡ = β̈ − β̈_d + Λ ė must equal (A − Â)β̇ − η sw(S).
+    let (state, reference) = active_sample();
+    let plant = Plant::<f64>::default();
+    for compensation in [ModelCompensation::Nominal, ModelCompensation::None] {
+        let mut smc = Smc::paper(compensation);
+        let out = smc.update(0.0, &state, &reference, 1e-4);
+        let acc = plant.acceleration(&state, &out.u, &Vector3::zeros());
+        let lambda = Vector3::new(25.0, 25.0, 58.0);
+        let s_dot = acc - reference.acceleration + lambda.component_mul(&out.error_rate);
+        let v = Vector3::new(state[3], state[4], state[5]);
+        let a = plant.a_matrix(state[5]);
+        let a_hat = match compensation {
+            ModelCompensation::Nominal => a,
+            ModelCompensation::None => nalgebra::Matrix3::zeros(),
+        };
+        let sw = out.sliding.map(f64::signum);
+        let want = (a - a_hat) * v - sw * 20.0;
+        assert!(
+            (s_dot - want).norm() < 1e-10,
+            "{compensation:?}: {s_dot} vs {want}"
+        );
+        // Sign convention: e = β − β_d.
+        assert_eq!(out.error, state.fixed_rows::<3>(0) - reference.position);
+        // The reaching term drives S toward zero wherever the model is exact.
+        if compensation == ModelCompensation::Nominal {
+            for i in 0..3 {
+                assert!(out.sliding[i] * s_dot[i] < 0.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn switching_functions() {
+    assert_eq!(Switching::Sign.apply(0.0), 0.0);
+    assert_eq!(Switching::Sign.apply(-3.0), -1.0);
+    assert_eq!(Switching::Saturation(0.1).apply(0.05), 0.5);
+    assert_eq!(Switching::Saturation(0.1).apply(-7.0), -1.0);
+    assert!((Switching::Tanh(0.5).apply(0.5) - 1f64.tanh()).abs() < 1e-15);
+    let mut surface = SlidingSurface::<f64>::paper();
+    surface.switching = Switching::Tanh(0.0);
+    assert!(
+        Smc::new(RobotParams::table1(), surface, ModelCompensation::None)
+            .unwrap_err()
+            .to_string()
+            .contains("tanh_width")
+    );
+}
+
+#[test]
+fn settings_are_validated_with_field_names() {
+    let mut s = AsmcRbfSettings::<f64>::paper();
+    s.surface.eta[1] = -1.0;
+    let e = AsmcRbf::new(RobotParams::table1(), s).unwrap_err();
+    assert!(e.to_string().contains("eta[1]"), "{e}");
+    let mut s = AsmcRbfSettings::<f64>::paper();
+    s.momentum = f64::INFINITY;
+    assert!(AsmcRbf::new(RobotParams::table1(), s)
+        .unwrap_err()
+        .to_string()
+        .contains("momentum"));
+    let mut s = AsmcRbfSettings::<f64>::paper();
+    s.input_scale[(2, 1)] = 0.0;
+    assert!(AsmcRbf::new(RobotParams::table1(), s)
+        .unwrap_err()
+        .to_string()
+        .contains("input_scale"));
+}
