@@ -45,10 +45,15 @@ pub mod controller;
 mod error;
 pub mod integrate;
 mod metrics;
+mod noise;
 mod params;
 pub mod plant;
+#[cfg(feature = "python")]
+mod python;
 pub mod rbf;
 mod real;
+#[cfg(feature = "std")]
+pub mod scenario;
 pub mod sim;
 pub mod trajectory;
 
@@ -59,6 +64,7 @@ pub use controller::{
 pub use error::{Error, Expected};
 pub use integrate::{rk4, rk4_step};
 pub use metrics::{Metrics, MetricsRecorder, MetricsSettings};
+pub use noise::PoseNoise;
 pub use params::{Coefficients, RobotParams};
 pub use plant::{Plant, State};
 pub use real::{lit, to_f64, Real};

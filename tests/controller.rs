@@ -90,7 +90,7 @@ fn adaptation_step_lowers_the_lyapunov_rate_as_derived() {
     let (state, reference) = active_sample();
     let mut c = AsmcRbf::<f64>::paper().unwrap();
     let period = 1e-2;
-    let surface = c.settings().surface;
+    let surface = *c.surface();
     let errors = surface.errors(&state, &reference);
     let s = errors.2;
     let h = c.activations(&errors, &reference);
@@ -136,7 +136,7 @@ fn asmc_second_step_carries_momentum() {
     let w1 = *c.weights()[0].current();
     let w0 = *c.weights()[0].previous();
     assert!((w1 - w0).norm() > 0.0);
-    let errors = c.settings().surface.errors(&state, &reference);
+    let errors = c.surface().errors(&state, &reference);
     let h = c.activations(&errors, &reference);
     let delta = c.gradient(&h, &errors.2, &state, period);
     c.update(period, &state, &reference, period);
@@ -201,20 +201,24 @@ fn switching_functions() {
 
 #[test]
 fn settings_are_validated_with_field_names() {
-    let mut s = AsmcRbfSettings::<f64>::paper();
-    s.surface.eta[1] = -1.0;
-    let e = AsmcRbf::new(RobotParams::table1(), s).unwrap_err();
+    let mut surface = SlidingSurface::<f64>::paper();
+    surface.eta[1] = -1.0;
+    let e = AsmcRbf::new(RobotParams::table1(), surface, AsmcRbfSettings::paper()).unwrap_err();
     assert!(e.to_string().contains("eta[1]"), "{e}");
     let mut s = AsmcRbfSettings::<f64>::paper();
     s.momentum = f64::INFINITY;
-    assert!(AsmcRbf::new(RobotParams::table1(), s)
-        .unwrap_err()
-        .to_string()
-        .contains("momentum"));
+    assert!(
+        AsmcRbf::new(RobotParams::table1(), SlidingSurface::paper(), s)
+            .unwrap_err()
+            .to_string()
+            .contains("momentum")
+    );
     let mut s = AsmcRbfSettings::<f64>::paper();
     s.input_scale[(2, 1)] = 0.0;
-    assert!(AsmcRbf::new(RobotParams::table1(), s)
-        .unwrap_err()
-        .to_string()
-        .contains("input_scale"));
+    assert!(
+        AsmcRbf::new(RobotParams::table1(), SlidingSurface::paper(), s)
+            .unwrap_err()
+            .to_string()
+            .contains("input_scale")
+    );
 }

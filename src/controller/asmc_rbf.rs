@@ -15,11 +15,10 @@ pub const NEURONS: usize = 5;
 /// Inputs per network: `[eᵢ, ėᵢ, β_d,i, β̇_d,i, β̈_d,i]` (Table 3: 5).
 pub const NET_INPUTS: usize = 5;
 
-/// Settings of [`AsmcRbf`]; `paper()` is Tables 2 and 3.
+/// Network and adaptation settings of [`AsmcRbf`] (the sliding surface is passed apart);
+/// `paper()` is Table 3.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AsmcRbfSettings<T> {
-    /// Sliding surface and reaching law (Table 2).
-    pub surface: SlidingSurface<T>,
     /// Learning rates μ of the three nets `[W (f1 ≈ a1), V (f2 ≈ a2), Z (f3 ≈ a3)]`, ≥ 0
     /// (Table 3: 0.5 each). Units: 1/(m²/s²) of `S·β̇` per second.
     pub learning_rate: Vector3<T>,
@@ -38,11 +37,10 @@ pub struct AsmcRbfSettings<T> {
 }
 
 impl<T: Real> AsmcRbfSettings<T> {
-    /// Tables 2 and 3 of the paper.
+    /// Table 3 of the paper.
     pub fn paper() -> Self {
         let levels = [-1.0, -0.5, 0.0, 0.5, 1.0];
         Self {
-            surface: SlidingSurface::paper(),
             learning_rate: Vector3::repeat(lit(0.5)),
             momentum: lit(0.05),
             centers: SMatrix::from_fn(|_, j| lit(levels[j])),
@@ -54,7 +52,6 @@ impl<T: Real> AsmcRbfSettings<T> {
 
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), Error> {
-        self.surface.validate()?;
         check_each(
             ["learning_rate[0]", "learning_rate[1]", "learning_rate[2]"],
             &self.learning_rate,
@@ -93,6 +90,7 @@ impl<T: Real> Default for AsmcRbfSettings<T> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AsmcRbf<T> {
     model: Plant<T>,
+    surface: SlidingSurface<T>,
     settings: AsmcRbfSettings<T>,
     net: RbfNet<T, NET_INPUTS, NEURONS>,
     inv_scale: SMatrix<T, NET_INPUTS, 3>,
@@ -101,12 +99,18 @@ pub struct AsmcRbf<T> {
 
 impl<T: Real> AsmcRbf<T> {
     /// An ASMC-RBF for the robot `model` (used for `B(φ)⁻¹` only; `A` is learned).
-    pub fn new(model: RobotParams<T>, settings: AsmcRbfSettings<T>) -> Result<Self, Error> {
+    pub fn new(
+        model: RobotParams<T>,
+        surface: SlidingSurface<T>,
+        settings: AsmcRbfSettings<T>,
+    ) -> Result<Self, Error> {
+        surface.validate()?;
         settings.validate()?;
         let net = RbfNet::new(settings.centers, settings.widths)?;
         let column = |i: usize| MomentumWeights::new(settings.initial_weights.column(i).into());
         Ok(Self {
             model: Plant::new(model),
+            surface,
             settings,
             net,
             inv_scale: settings.input_scale.map(|s| T::one() / s),
@@ -116,10 +120,19 @@ impl<T: Real> AsmcRbf<T> {
 
     /// The paper's controller: Tables 2 and 3 on the Table 1 model.
     pub fn paper() -> Result<Self, Error> {
-        Self::new(RobotParams::table1(), AsmcRbfSettings::paper())
+        Self::new(
+            RobotParams::table1(),
+            SlidingSurface::paper(),
+            AsmcRbfSettings::paper(),
+        )
     }
 
-    /// The settings.
+    /// The sliding surface and reaching law.
+    pub fn surface(&self) -> &SlidingSurface<T> {
+        &self.surface
+    }
+
+    /// The network and adaptation settings.
     pub fn settings(&self) -> &AsmcRbfSettings<T> {
         &self.settings
     }
@@ -187,7 +200,7 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         reference: &Reference<T>,
         period: T,
     ) -> Diagnostics<T> {
-        let surface = self.settings.surface;
+        let surface = self.surface;
         let errors = surface.errors(state, reference);
         let h = self.activations(&errors, reference);
         let delta = self.gradient(&h, &errors.2, state, period);

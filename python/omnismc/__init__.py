@@ -1,0 +1,33 @@
+"""omnismc: adaptive sliding-mode control with RBF networks for a three-wheeled omnidirectional
+robot, on a Rust core.
+
+>>> import omnismc
+>>> result = omnismc.simulate(omnismc.paper_scenario("asmc_rbf", t_end=1.0))
+>>> result.metrics.settling_time < 0.3
+True
+"""
+
+from ._core import Plant, RobotParams, Scenario, __version__
+from ._api import Metrics, SimResult, controller_names, paper_scenario, scenario_names, simulate, simulate_metrics
+from .errors import DivergenceError, OmnismcError, ParameterError, SimulationError
+from .paper import PaperReport, validate_paper
+
+__all__ = [
+    "Plant",
+    "RobotParams",
+    "Scenario",
+    "Metrics",
+    "SimResult",
+    "PaperReport",
+    "paper_scenario",
+    "simulate",
+    "simulate_metrics",
+    "validate_paper",
+    "controller_names",
+    "scenario_names",
+    "OmnismcError",
+    "ParameterError",
+    "SimulationError",
+    "DivergenceError",
+    "__version__",
+]

@@ -1,0 +1,75 @@
+//! Seeded measurement noise.
+
+use nalgebra::Vector3;
+use rand_distr::{Distribution, StandardNormal};
+use rand_xoshiro::rand_core::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+use crate::error::{check, Error, Expected};
+use crate::plant::State;
+use crate::real::{lit, to_f64, Real};
+use crate::sim::Sensor;
+
+/// Band-limited white noise on the measured pose `[x, y, φ]`, as Simulink's block of that name:
+/// a zero-mean Gaussian of variance `power / sample_time`, drawn afresh every `sample_time`
+/// seconds and held in between. Velocities are measured clean.
+///
+/// The stream is Xoshiro256++ seeded with `seed`: the same seed gives the same noise on every
+/// platform and thread count.
+#[derive(Clone, Debug)]
+pub struct PoseNoise<T> {
+    std_dev: T,
+    sample_time: T,
+    seed: u64,
+    rng: Xoshiro256PlusPlus,
+    held: Vector3<T>,
+    interval: Option<u64>,
+}
+
+impl<T: Real> PoseNoise<T> {
+    /// `power` (≥ 0, the PSD height: m²·s for position), `sample_time` s (> 0), `seed`.
+    pub fn new(power: T, sample_time: T, seed: u64) -> Result<Self, Error> {
+        check("noise_power", power, Expected::NonNegative)?;
+        check("noise_sample_time", sample_time, Expected::Positive)?;
+        Ok(Self {
+            std_dev: (power / sample_time).sqrt(),
+            sample_time,
+            seed,
+            rng: Xoshiro256PlusPlus::seed_from_u64(seed),
+            held: Vector3::zeros(),
+            interval: None,
+        })
+    }
+
+    /// Standard deviation of each pose component, m (rad for φ).
+    pub fn std_dev(&self) -> T {
+        self.std_dev
+    }
+
+    /// Back to the start of the stream.
+    pub fn reset(&mut self) {
+        self.rng = Xoshiro256PlusPlus::seed_from_u64(self.seed);
+        self.held = Vector3::zeros();
+        self.interval = None;
+    }
+}
+
+impl<T: Real> Sensor<T> for PoseNoise<T> {
+    fn measure(&mut self, t: T, state: &State<T>) -> State<T> {
+        // Index of the hold interval containing t (with a little slack for rounding of k·dt).
+        let k = (t / self.sample_time + lit(1e-9)).floor();
+        let k = to_f64(k).max(0.0) as u64;
+        if self.interval != Some(k) {
+            self.interval = Some(k);
+            for i in 0..3 {
+                let z: f64 = StandardNormal.sample(&mut self.rng);
+                self.held[i] = lit::<T>(z) * self.std_dev;
+            }
+        }
+        let mut y = *state;
+        for i in 0..3 {
+            y[i] += self.held[i];
+        }
+        y
+    }
+}

@@ -1,0 +1,866 @@
+//! PyO3 bindings, built by maturin as `omnismc._core`. Thin: validation, physics and runs live
+//! in the core; this module converts types and maps errors to `omnismc.errors`.
+
+use std::format;
+use std::string::{String, ToString};
+use std::vec::Vec;
+
+use nalgebra::{Matrix3, Vector3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyType};
+
+use crate::controller::Switching;
+use crate::scenario::{self, ControllerKind, DisturbanceSpec, ParameterDrift, PAPER_SCENARIOS};
+use crate::{Error, Plant as CorePlant, RobotParams as CoreParams, State};
+
+/// Raises the `omnismc.errors` class `name` with `msg`.
+fn raise(py: Python<'_>, name: &str, msg: String) -> PyErr {
+    let cls = py
+        .import("omnismc.errors")
+        .and_then(|m| m.getattr(name))
+        .and_then(|c| c.cast_into::<PyType>().map_err(PyErr::from));
+    match cls {
+        Ok(cls) => PyErr::from_type(cls, msg),
+        Err(e) => e,
+    }
+}
+
+fn parameter_error(py: Python<'_>, msg: String) -> PyErr {
+    raise(py, "ParameterError", msg)
+}
+
+fn core_error(py: Python<'_>, e: Error) -> PyErr {
+    match e {
+        Error::InvalidParameter { .. } => parameter_error(py, e.to_string()),
+        Error::Diverged { .. } => raise(py, "DivergenceError", e.to_string()),
+    }
+}
+
+/// `N` floats from any sequence (list, tuple, 1-d array); a clear error naming `field` otherwise.
+fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; N]> {
+    let py = obj.py();
+    let bad = |got: String| {
+        parameter_error(
+            py,
+            format!("invalid {field}: expected a sequence of {N} numbers, got {got}"),
+        )
+    };
+    if obj.is_instance_of::<pyo3::types::PyString>() {
+        return Err(bad("a string".into()));
+    }
+    let v: Vec<f64> = obj.extract().map_err(|_| {
+        let shape = obj
+            .getattr("shape")
+            .map(|s| format!("an array of shape {s}"))
+            .unwrap_or_else(|_| {
+                obj.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
+            });
+        bad(shape)
+    })?;
+    <[f64; N]>::try_from(v.as_slice()).map_err(|_| bad(format!("{} numbers", v.len())))
+}
+
+fn float(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<f64> {
+    obj.extract::<f64>().map_err(|_| {
+        parameter_error(
+            obj.py(),
+            format!("invalid {field}: expected a number, got {}", repr(obj)),
+        )
+    })
+}
+
+fn repr(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr().map(|r| r.to_string()).unwrap_or_default()
+}
+
+/// Physical parameters of the robot (Table 1 by default), SI units; validated on construction.
+#[pyclass(module = "omnismc._core", frozen, eq, from_py_object)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct RobotParams {
+    inner: CoreParams<f64>,
+}
+
+#[pymethods]
+impl RobotParams {
+    #[new]
+    #[pyo3(signature = (*, mass=9.4, body_inertia=11.25, wheel_distance=0.178, drive_gain=0.448, wheel_friction=0.1889, wheel_inertia=0.02108, wheel_radius=0.0245))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        mass: f64,
+        body_inertia: f64,
+        wheel_distance: f64,
+        drive_gain: f64,
+        wheel_friction: f64,
+        wheel_inertia: f64,
+        wheel_radius: f64,
+    ) -> PyResult<Self> {
+        CoreParams::new(
+            mass,
+            body_inertia,
+            wheel_distance,
+            drive_gain,
+            wheel_friction,
+            wheel_inertia,
+            wheel_radius,
+        )
+        .map(|inner| Self { inner })
+        .map_err(|e| core_error(py, e))
+    }
+
+    /// Robot mass M, kg.
+    #[getter]
+    fn mass(&self) -> f64 {
+        self.inner.mass()
+    }
+    /// Body moment of inertia I_v, kg·m².
+    #[getter]
+    fn body_inertia(&self) -> f64 {
+        self.inner.body_inertia()
+    }
+    /// Centre-to-wheel distance L, m.
+    #[getter]
+    fn wheel_distance(&self) -> f64 {
+        self.inner.wheel_distance()
+    }
+    /// Driving gain k.
+    #[getter]
+    fn drive_gain(&self) -> f64 {
+        self.inner.drive_gain()
+    }
+    /// Viscous wheel friction c, kg·m²/s.
+    #[getter]
+    fn wheel_friction(&self) -> f64 {
+        self.inner.wheel_friction()
+    }
+    /// Wheel moment of inertia I_w, kg·m².
+    #[getter]
+    fn wheel_inertia(&self) -> f64 {
+        self.inner.wheel_inertia()
+    }
+    /// Wheel radius r, m.
+    #[getter]
+    fn wheel_radius(&self) -> f64 {
+        self.inner.wheel_radius()
+    }
+
+    /// The derived coefficients a1, a2, a2_body, a3, b1, b2.
+    fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.inner.coefficients();
+        let d = PyDict::new(py);
+        for (k, v) in [
+            ("a1", c.a1),
+            ("a2", c.a2),
+            ("a2_body", c.a2_body),
+            ("a3", c.a3),
+            ("b1", c.b1),
+            ("b2", c.b2),
+        ] {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// The same robot with mass, wheel friction and body inertia multiplied by factors.
+    #[pyo3(signature = (mass=1.0, wheel_friction=1.0, body_inertia=1.0))]
+    fn scaled(
+        &self,
+        py: Python<'_>,
+        mass: f64,
+        wheel_friction: f64,
+        body_inertia: f64,
+    ) -> PyResult<Self> {
+        self.inner
+            .scaled(mass, wheel_friction, body_inertia)
+            .map(|inner| Self { inner })
+            .map_err(|e| core_error(py, e))
+    }
+
+    fn __repr__(&self) -> String {
+        let p = &self.inner;
+        format!(
+            "RobotParams(mass={}, body_inertia={}, wheel_distance={}, drive_gain={}, wheel_friction={}, wheel_inertia={}, wheel_radius={})",
+            p.mass(), p.body_inertia(), p.wheel_distance(), p.drive_gain(), p.wheel_friction(), p.wheel_inertia(), p.wheel_radius()
+        )
+    }
+}
+
+/// `(A, B)` as numpy arrays.
+type MatrixPair<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+fn mat3<'py>(py: Python<'py>, m: &Matrix3<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows: Vec<Vec<f64>> = (0..3)
+        .map(|i| (0..3).map(|j| m[(i, j)]).collect())
+        .collect();
+    Ok(PyArray2::from_vec2(py, &rows)?)
+}
+
+/// The world-frame plant β̈ = A(φ̇) β̇ + B(φ) u + d, state [x, y, φ, ẋ, ẏ, φ̇].
+#[pyclass(module = "omnismc._core", frozen)]
+pub struct Plant {
+    inner: CorePlant<f64>,
+    params: RobotParams,
+}
+
+#[pymethods]
+impl Plant {
+    #[new]
+    #[pyo3(signature = (params=None))]
+    fn new(params: Option<RobotParams>) -> Self {
+        let params = params.unwrap_or(RobotParams {
+            inner: CoreParams::table1(),
+        });
+        Self {
+            inner: CorePlant::new(params.inner),
+            params,
+        }
+    }
+
+    /// The robot parameters.
+    #[getter]
+    fn params(&self) -> RobotParams {
+        self.params
+    }
+
+    /// The state derivative [ẋ, ẏ, φ̇, ẍ, ÿ, φ̈], shape (6,).
+    #[pyo3(signature = (state, u, disturbance=None))]
+    fn derivative<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        disturbance: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = State::from(floats::<6>(state, "state")?);
+        let u = Vector3::from(floats::<3>(u, "u")?);
+        let d = match disturbance {
+            Some(d) => Vector3::from(floats::<3>(d, "disturbance")?),
+            None => Vector3::zeros(),
+        };
+        Ok(self
+            .inner
+            .derivative(&x, &u, &d)
+            .as_slice()
+            .to_vec()
+            .into_pyarray(py))
+    }
+
+    /// (A, B) at the state, each (3, 3): A(φ̇) with the true yaw rate, B(φ).
+    fn matrices<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+    ) -> PyResult<MatrixPair<'py>> {
+        let x = floats::<6>(state, "state")?;
+        Ok((
+            mat3(py, &self.inner.a_matrix(x[5]))?,
+            mat3(py, &self.inner.b_matrix(x[2]))?,
+        ))
+    }
+
+    /// Wheel angular speeds, rad/s, shape (3,).
+    fn wheel_speeds<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = State::from(floats::<6>(state, "state")?);
+        Ok(self
+            .inner
+            .wheel_speeds(&x)
+            .as_slice()
+            .to_vec()
+            .into_pyarray(py))
+    }
+
+    /// Kinetic energy of body and wheels, J.
+    fn kinetic_energy(&self, state: &Bound<'_, PyAny>) -> PyResult<f64> {
+        Ok(self
+            .inner
+            .kinetic_energy(&State::from(floats::<6>(state, "state")?)))
+    }
+
+    /// RK4 with u (and the disturbance) held constant: shape (steps + 1, 6).
+    #[pyo3(signature = (state, u, dt, steps, disturbance=None))]
+    fn integrate<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: &Bound<'py, PyAny>,
+        steps: &Bound<'py, PyAny>,
+        disturbance: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let x0 = State::from(floats::<6>(state, "state")?);
+        let u = Vector3::from(floats::<3>(u, "u")?);
+        let d = match disturbance {
+            Some(d) => Vector3::from(floats::<3>(d, "disturbance")?),
+            None => Vector3::zeros(),
+        };
+        let dt = float(dt, "dt")?;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(parameter_error(
+                py,
+                format!("invalid dt = {dt}: expected a finite number > 0"),
+            ));
+        }
+        let steps: usize = steps.extract().map_err(|_| {
+            parameter_error(
+                py,
+                format!(
+                    "invalid steps = {}: expected a whole number >= 0",
+                    repr(steps)
+                ),
+            )
+        })?;
+        if steps > 100_000_000 {
+            return Err(parameter_error(
+                py,
+                format!("invalid steps = {steps}: expected at most 1e8"),
+            ));
+        }
+        let plant = self.inner;
+        let out = py.detach(move || {
+            let mut out = Vec::with_capacity(6 * (steps + 1));
+            let mut x = x0;
+            out.extend_from_slice(x.as_slice());
+            for _ in 0..steps {
+                x = crate::rk4_step(|_, s| plant.derivative(s, &u, &d), 0.0, &x, dt);
+                out.extend_from_slice(x.as_slice());
+            }
+            out
+        });
+        out.into_pyarray(py).reshape([steps + 1, 6])
+    }
+}
+
+/// A closed-loop scenario: all settings of one run (see `omnismc.paper_scenario`).
+#[pyclass(module = "omnismc._core", frozen)]
+#[derive(Clone)]
+pub struct Scenario {
+    inner: scenario::Scenario,
+}
+
+const OVERRIDES: [&str; 27] = [
+    "name",
+    "controller",
+    "dt",
+    "t_end",
+    "control_period",
+    "initial_state",
+    "params",
+    "plant_params",
+    "drift",
+    "disturbance",
+    "noise_power",
+    "noise_sample_time",
+    "seed",
+    "lambda_",
+    "eta",
+    "switching",
+    "boundary_layer",
+    "learning_rate",
+    "momentum",
+    "rbf_widths",
+    "input_scale",
+    "radius",
+    "frequency",
+    "yaw_rate",
+    "steady_state_from",
+    "settling_band",
+    "record_every",
+];
+
+fn switching_name(s: &Switching<f64>) -> (&'static str, f64) {
+    match s {
+        Switching::Sign => ("sign", 0.0),
+        Switching::Saturation(w) => ("saturation", *w),
+        Switching::Tanh(w) => ("tanh", *w),
+    }
+}
+
+impl Scenario {
+    fn apply(s: &mut scenario::Scenario, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        let py = v.py();
+        match key {
+            "name" => {
+                s.name = v
+                    .extract()
+                    .map_err(|_| parameter_error(py, "invalid name: expected a string".into()))?
+            }
+            "controller" => {
+                let name: String = v.extract().map_err(|_| {
+                    parameter_error(py, "invalid controller: expected a string".into())
+                })?;
+                s.controller = ControllerKind::from_name(&name).ok_or_else(|| {
+                    parameter_error(
+                        py,
+                        format!(
+                            "unknown controller {name:?}: expected one of {:?}",
+                            ControllerKind::NAMES
+                        ),
+                    )
+                })?;
+            }
+            "dt" => s.dt = float(v, key)?,
+            "t_end" => s.t_end = float(v, key)?,
+            "control_period" => s.control_period = float(v, key)?,
+            "initial_state" => s.initial_state = floats::<6>(v, key)?,
+            "params" | "plant_params" => {
+                let p: RobotParams = v.extract().map_err(|_| {
+                    parameter_error(
+                        py,
+                        format!(
+                            "invalid {key}: expected omnismc.RobotParams, got {}",
+                            repr(v)
+                        ),
+                    )
+                })?;
+                if key == "params" {
+                    s.params = p.inner
+                } else {
+                    s.plant_params = p.inner
+                }
+            }
+            "drift" => {
+                s.drift = if v.is_none() {
+                    None
+                } else {
+                    let d = v.cast::<PyDict>().map_err(|_| {
+                        parameter_error(
+                            py,
+                            "invalid drift: expected None or a dict with target, start, duration"
+                                .into(),
+                        )
+                    })?;
+                    let get = |k: &str| {
+                        d.get_item(k).ok().flatten().ok_or_else(|| {
+                            parameter_error(py, format!("invalid drift: missing {k:?}"))
+                        })
+                    };
+                    let target: RobotParams = get("target")?.extract().map_err(|_| {
+                        parameter_error(
+                            py,
+                            "invalid drift.target: expected omnismc.RobotParams".into(),
+                        )
+                    })?;
+                    Some(ParameterDrift {
+                        target: target.inner,
+                        start: float(&get("start")?, "drift.start")?,
+                        duration: float(&get("duration")?, "drift.duration")?,
+                    })
+                }
+            }
+            "disturbance" => {
+                s.disturbance = if v.is_none() {
+                    DisturbanceSpec::default()
+                } else if let Ok(d) = v.cast::<PyDict>() {
+                    let mut spec = DisturbanceSpec::default();
+                    for (k, val) in d.iter() {
+                        let k: String = k.extract()?;
+                        let arr = floats::<3>(&val, &format!("disturbance.{k}"))?;
+                        match k.as_str() {
+                            "offset" => spec.offset = arr,
+                            "amplitude" => spec.amplitude = arr,
+                            "frequency" => spec.frequency = arr,
+                            "phase" => spec.phase = arr,
+                            _ => return Err(parameter_error(py, format!("unknown disturbance key {k:?}: expected offset, amplitude, frequency, phase"))),
+                        }
+                    }
+                    spec
+                } else {
+                    DisturbanceSpec {
+                        offset: floats::<3>(v, key)?,
+                        ..Default::default()
+                    }
+                }
+            }
+            "noise_power" => s.noise_power = float(v, key)?,
+            "noise_sample_time" => s.noise_sample_time = float(v, key)?,
+            "seed" => {
+                s.seed = v.extract().map_err(|_| {
+                    parameter_error(
+                        py,
+                        format!(
+                            "invalid seed = {}: expected a whole number in [0, 2**64)",
+                            repr(v)
+                        ),
+                    )
+                })?
+            }
+            "lambda_" => s.surface.lambda = Vector3::from(floats::<3>(v, "lambda")?),
+            "eta" => s.surface.eta = Vector3::from(floats::<3>(v, key)?),
+            "switching" => {
+                let name: String = v.extract().map_err(|_| {
+                    parameter_error(py, "invalid switching: expected a string".into())
+                })?;
+                let (_, w) = switching_name(&s.surface.switching);
+                let w = if w > 0.0 { w } else { 0.01 };
+                s.surface.switching = match name.as_str() {
+                    "sign" => Switching::Sign,
+                    "saturation" => Switching::Saturation(w),
+                    "tanh" => Switching::Tanh(w),
+                    _ => return Err(parameter_error(py, format!("unknown switching {name:?}: expected one of [\"sign\", \"saturation\", \"tanh\"]"))),
+                };
+            }
+            "boundary_layer" => {
+                let w = float(v, key)?;
+                s.surface.switching = match s.surface.switching {
+                    Switching::Tanh(_) => Switching::Tanh(w),
+                    _ => Switching::Saturation(w),
+                };
+            }
+            "learning_rate" => s.asmc.learning_rate = Vector3::from(floats::<3>(v, key)?),
+            "momentum" => s.asmc.momentum = float(v, key)?,
+            "rbf_widths" => s.asmc.widths = floats::<5>(v, key)?.into(),
+            "input_scale" => {
+                let rows: Vec<Bound<'_, PyAny>> =
+                    v.try_iter().and_then(|it| it.collect()).map_err(|_| {
+                        parameter_error(
+                            py,
+                            "invalid input_scale: expected 3 rows of 5 numbers".into(),
+                        )
+                    })?;
+                if rows.len() != 3 {
+                    return Err(parameter_error(
+                        py,
+                        format!(
+                            "invalid input_scale: expected 3 rows of 5 numbers, got {} rows",
+                            rows.len()
+                        ),
+                    ));
+                }
+                for (i, row) in rows.iter().enumerate() {
+                    let r = floats::<5>(row, "input_scale row")?;
+                    for (j, x) in r.iter().enumerate() {
+                        s.asmc.input_scale[(j, i)] = *x;
+                    }
+                }
+            }
+            "radius" | "frequency" | "yaw_rate" => {
+                let (mut r, mut f, mut w) = (
+                    s.reference.radius(),
+                    s.reference.frequency(),
+                    s.reference.yaw_rate(),
+                );
+                let x = float(v, key)?;
+                match key {
+                    "radius" => r = x,
+                    "frequency" => f = x,
+                    _ => w = x,
+                }
+                s.reference = crate::Circle::new(r, f, w).map_err(|e| core_error(py, e))?;
+            }
+            "steady_state_from" => s.metrics.steady_state_from = float(v, key)?,
+            "settling_band" => s.metrics.settling_band = float(v, key)?,
+            "record_every" => {
+                s.record_every = v.extract().map_err(|_| {
+                    parameter_error(
+                        py,
+                        format!(
+                            "invalid record_every = {}: expected a whole number >= 1",
+                            repr(v)
+                        ),
+                    )
+                })?
+            }
+            _ => {
+                return Err(parameter_error(
+                    py,
+                    format!("unknown scenario field {key:?}: expected one of {OVERRIDES:?}"),
+                ))
+            }
+        }
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl Scenario {
+    /// One of the paper's scenarios ("nominal", "disturbance", "varying", "noise").
+    #[staticmethod]
+    #[pyo3(signature = (name="nominal", controller="asmc_rbf"))]
+    fn paper(py: Python<'_>, name: &str, controller: &str) -> PyResult<Self> {
+        let kind = ControllerKind::from_name(controller).ok_or_else(|| {
+            parameter_error(
+                py,
+                format!(
+                    "unknown controller {controller:?}: expected one of {:?}",
+                    ControllerKind::NAMES
+                ),
+            )
+        })?;
+        let inner = scenario::Scenario::paper(name, kind).ok_or_else(|| {
+            parameter_error(
+                py,
+                format!("unknown scenario {name:?}: expected one of {PAPER_SCENARIOS:?}"),
+            )
+        })?;
+        Ok(Self { inner })
+    }
+
+    /// A copy with the given fields replaced; validated as a whole.
+    #[pyo3(signature = (**overrides))]
+    fn replace(&self, py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let mut s = self.inner.clone();
+        if let Some(o) = overrides {
+            for (k, v) in o.iter() {
+                let k: String = k.extract()?;
+                Self::apply(&mut s, &k, &v)?;
+            }
+        }
+        s.validate().map_err(|e| core_error(py, e))?;
+        Ok(Self { inner: s })
+    }
+
+    /// Every field as a dict: `replace(**s.to_dict())` gives an equal scenario.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.inner;
+        let d = PyDict::new(py);
+        d.set_item("name", &s.name)?;
+        d.set_item("controller", s.controller.name())?;
+        d.set_item("dt", s.dt)?;
+        d.set_item("t_end", s.t_end)?;
+        d.set_item("control_period", s.control_period)?;
+        d.set_item("initial_state", s.initial_state.to_vec())?;
+        d.set_item("params", RobotParams { inner: s.params })?;
+        d.set_item(
+            "plant_params",
+            RobotParams {
+                inner: s.plant_params,
+            },
+        )?;
+        match &s.drift {
+            None => d.set_item("drift", py.None())?,
+            Some(dr) => {
+                let x = PyDict::new(py);
+                x.set_item("target", RobotParams { inner: dr.target })?;
+                x.set_item("start", dr.start)?;
+                x.set_item("duration", dr.duration)?;
+                d.set_item("drift", x)?;
+            }
+        }
+        let dist = PyDict::new(py);
+        dist.set_item("offset", s.disturbance.offset.to_vec())?;
+        dist.set_item("amplitude", s.disturbance.amplitude.to_vec())?;
+        dist.set_item("frequency", s.disturbance.frequency.to_vec())?;
+        dist.set_item("phase", s.disturbance.phase.to_vec())?;
+        d.set_item("disturbance", dist)?;
+        d.set_item("noise_power", s.noise_power)?;
+        d.set_item("noise_sample_time", s.noise_sample_time)?;
+        d.set_item("seed", s.seed)?;
+        d.set_item("lambda_", s.surface.lambda.as_slice().to_vec())?;
+        d.set_item("eta", s.surface.eta.as_slice().to_vec())?;
+        let (sw, w) = switching_name(&s.surface.switching);
+        d.set_item("switching", sw)?;
+        if w > 0.0 {
+            d.set_item("boundary_layer", w)?;
+        }
+        d.set_item("learning_rate", s.asmc.learning_rate.as_slice().to_vec())?;
+        d.set_item("momentum", s.asmc.momentum)?;
+        d.set_item("rbf_widths", s.asmc.widths.as_slice().to_vec())?;
+        let scale: Vec<Vec<f64>> = (0..3)
+            .map(|i| s.asmc.input_scale.column(i).iter().copied().collect())
+            .collect();
+        d.set_item("input_scale", scale)?;
+        d.set_item("radius", s.reference.radius())?;
+        d.set_item("frequency", s.reference.frequency())?;
+        d.set_item("yaw_rate", s.reference.yaw_rate())?;
+        d.set_item("steady_state_from", s.metrics.steady_state_from)?;
+        d.set_item("settling_band", s.metrics.settling_band)?;
+        d.set_item("record_every", s.record_every)?;
+        Ok(d)
+    }
+
+    /// Scenario name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+    /// Controller name.
+    #[getter]
+    fn controller(&self) -> &'static str {
+        self.inner.controller.name()
+    }
+    /// Integration step, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.dt
+    }
+    /// Duration, s.
+    #[getter]
+    fn t_end(&self) -> f64 {
+        self.inner.t_end
+    }
+    /// Control period, s.
+    #[getter]
+    fn control_period(&self) -> f64 {
+        self.inner.control_period
+    }
+    /// Noise power on the measured pose.
+    #[getter]
+    fn noise_power(&self) -> f64 {
+        self.inner.noise_power
+    }
+    /// Noise seed.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.seed
+    }
+    /// Trace decimation.
+    #[getter]
+    fn record_every(&self) -> u64 {
+        self.inner.record_every
+    }
+    /// Controller's model.
+    #[getter]
+    fn params(&self) -> RobotParams {
+        RobotParams {
+            inner: self.inner.params,
+        }
+    }
+    /// True plant at t = 0.
+    #[getter]
+    fn plant_params(&self) -> RobotParams {
+        RobotParams {
+            inner: self.inner.plant_params,
+        }
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name={:?}, controller={:?}, dt={}, t_end={}, control_period={})",
+            self.inner.name,
+            self.inner.controller.name(),
+            self.inner.dt,
+            self.inner.t_end,
+            self.inner.control_period
+        )
+    }
+}
+
+fn rows<'py>(py: Python<'py>, v: Vec<f64>, n: usize, m: usize) -> PyResult<Bound<'py, PyAny>> {
+    Ok(v.into_pyarray(py).reshape([n, m])?.into_any())
+}
+
+/// Runs a scenario with the GIL released. Returns a dict of arrays ("t", "state", "reference",
+/// "error", "control", "sliding", "estimate", "weights"), "metrics" (a dict) and "failure"
+/// (None, or a dict with "message", "step", "time", "state" when the run diverged).
+#[pyfunction]
+#[pyo3(signature = (scenario, trace=true))]
+fn simulate<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    trace: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario.inner.clone();
+    let outcome = py
+        .detach(move || s.run_with(trace))
+        .map_err(|e| core_error(py, e))?;
+    let tr = outcome.trace;
+    let n = tr.len();
+    let d = PyDict::new(py);
+    d.set_item("t", tr.t.into_pyarray(py))?;
+    d.set_item("state", rows(py, tr.state, n, 6)?)?;
+    d.set_item("reference", rows(py, tr.reference, n, 3)?)?;
+    d.set_item("error", rows(py, tr.error, n, 3)?)?;
+    d.set_item("control", rows(py, tr.control, n, 3)?)?;
+    d.set_item("sliding", rows(py, tr.sliding, n, 3)?)?;
+    d.set_item("estimate", rows(py, tr.estimate, n, 3)?)?;
+    // Stored per row as W, V, Z (5 each): shape (N, 3, 5).
+    d.set_item(
+        "weights",
+        tr.weights
+            .into_pyarray(py)
+            .reshape([n, 3, crate::controller::NEURONS])?,
+    )?;
+    let m = &outcome.metrics;
+    let md = PyDict::new(py);
+    md.set_item("settling_time", m.settling_time)?;
+    md.set_item("steady_state_error", m.steady_state_error)?;
+    md.set_item("steady_state_yaw_error", m.steady_state_yaw_error)?;
+    md.set_item("overshoot_percent", m.overshoot_percent)?;
+    md.set_item("iae", m.iae.to_vec())?;
+    md.set_item("ise", m.ise.to_vec())?;
+    md.set_item("itae", m.itae.to_vec())?;
+    md.set_item("rmse", m.rmse.to_vec())?;
+    md.set_item("steady_state_rmse", m.steady_state_rmse.to_vec())?;
+    md.set_item("sliding_max", m.sliding_max.to_vec())?;
+    md.set_item("sliding_rms", m.sliding_rms.to_vec())?;
+    md.set_item("control_energy", m.control_energy)?;
+    md.set_item("max_control", m.max_control)?;
+    md.set_item("chattering", m.chattering)?;
+    md.set_item("duration", m.duration)?;
+    md.set_item("samples", m.samples)?;
+    d.set_item("metrics", md)?;
+    match outcome.error {
+        None => d.set_item("failure", py.None())?,
+        Some(e) => {
+            let ed = PyDict::new(py);
+            ed.set_item("message", e.to_string())?;
+            if let Error::Diverged { step, time, state } = e {
+                ed.set_item("step", step)?;
+                ed.set_item("time", time)?;
+                ed.set_item("state", state.to_vec())?;
+            }
+            d.set_item("failure", ed)?;
+        }
+    }
+    Ok(d)
+}
+
+/// The controller names `paper_scenario` accepts.
+#[pyfunction]
+fn controller_names() -> Vec<&'static str> {
+    ControllerKind::NAMES.to_vec()
+}
+
+/// The paper's scenario names.
+#[pyfunction]
+fn scenario_names() -> Vec<&'static str> {
+    PAPER_SCENARIOS.to_vec()
+}
+
+/// The scenario fields `Scenario.replace` accepts.
+#[pyfunction]
+fn scenario_fields() -> Vec<&'static str> {
+    OVERRIDES.to_vec()
+}
+
+/// Label of a controller name for tables and figures.
+#[pyfunction]
+fn controller_label(py: Python<'_>, name: &str) -> PyResult<&'static str> {
+    ControllerKind::from_name(name)
+        .map(|k| k.label())
+        .ok_or_else(|| {
+            parameter_error(
+                py,
+                format!(
+                    "unknown controller {name:?}: expected one of {:?}",
+                    ControllerKind::NAMES
+                ),
+            )
+        })
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<RobotParams>()?;
+    m.add_class::<Plant>()?;
+    m.add_class::<Scenario>()?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(controller_names, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(controller_label, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

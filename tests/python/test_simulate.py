@@ -1,0 +1,157 @@
+"""Scenarios through the Python API: paper bounds, determinism, the GIL, errors, the CLI."""
+
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import omnismc
+
+
+@pytest.mark.parametrize("controller", ["asmc_rbf", "smc", "smc_no_model"])
+def test_paper_bounds(controller: str) -> None:
+    r = omnismc.simulate(omnismc.paper_scenario(controller))
+    m = r.metrics
+    assert m.settling_time <= 0.3
+    assert m.steady_state_error <= 6.25e-5
+    assert max(m.sliding_max) <= 1e-2
+    n = len(r.t)
+    assert r.state.shape == (n, 6) and r.error.shape == (n, 3) and r.weights.shape == (n, 3, 5)
+    np.testing.assert_allclose(r.error, r.state[:, :3] - r.reference, atol=1e-15)
+    late = r.t >= 2.0
+    assert np.abs(r.error[late, :2]).max() <= m.steady_state_error + 1e-15
+    assert r.t[-1] == pytest.approx(5.0)
+
+
+def test_asmc_weights_move_and_smc_has_none() -> None:
+    a = omnismc.simulate(omnismc.paper_scenario("asmc_rbf", t_end=1.0))
+    assert np.abs(a.weights[-1] - 0.5).max() > 0
+    s = omnismc.simulate(omnismc.paper_scenario("smc", t_end=1.0))
+    assert not s.weights.any()
+
+
+def test_noise_is_seeded_and_reproducible() -> None:
+    sc = omnismc.paper_scenario("asmc_rbf", "noise", t_end=1.0, seed=7)
+    a, b = omnismc.simulate(sc), omnismc.simulate(sc)
+    for k in ("state", "control", "sliding", "weights"):
+        np.testing.assert_array_equal(getattr(a, k), getattr(b, k))
+    c = omnismc.simulate(sc.replace(seed=8))
+    assert not np.array_equal(a.state, c.state)
+
+
+def test_gil_is_released_during_simulate() -> None:
+    sc = omnismc.paper_scenario("asmc_rbf", t_end=30.0, record_every=1000)
+    ticks = 0
+    done = threading.Event()
+
+    def count() -> None:
+        nonlocal ticks
+        while not done.is_set():
+            ticks += 1
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        start = time.perf_counter()
+        omnismc.simulate(sc)
+        elapsed = time.perf_counter() - start
+    finally:
+        done.set()
+        t.join()
+    # The other thread ran throughout: at least a third of the 1 ms ticks it could have made.
+    assert ticks >= elapsed / 0.001 / 3, (ticks, elapsed)
+
+
+def test_decimation_and_summary_only() -> None:
+    sc = omnismc.paper_scenario("smc", t_end=1.0)
+    full = omnismc.simulate(sc, record_every=1)
+    thin = omnismc.simulate(sc, record_every=100)
+    assert len(full.t) == 10_001 and len(thin.t) == 101
+    np.testing.assert_array_equal(full.state[::100], thin.state)
+    assert full.metrics == thin.metrics == omnismc.simulate_metrics(sc)
+
+
+def test_overrides_and_round_trip() -> None:
+    sc = omnismc.paper_scenario("asmc_rbf", t_end=2.0, dt=5e-4, control_period=1e-3,
+                                initial_state=[0.25, 0.05, 0.1, 0, 0, 0],
+                                plant_params=omnismc.RobotParams().scaled(1.1, 1.2, 1.0),
+                                disturbance={"amplitude": [1, 1, 0], "frequency": [1, 1, 0]},
+                                switching="saturation", boundary_layer=0.05)
+    assert sc.controller == "asmc_rbf" and sc.t_end == 2.0 and sc.control_period == 1e-3
+    again = omnismc.Scenario.paper().replace(**sc.to_dict())
+    assert again == sc
+    r = omnismc.simulate(sc)
+    assert r.metrics.steady_state_error < 2e-3
+
+
+@pytest.mark.parametrize(
+    "overrides, field",
+    [
+        ({"dt": 0.0}, "dt"),
+        ({"control_period": 1.5e-4}, "control_period"),
+        ({"t_end": float("nan")}, "t_end"),
+        ({"initial_state": [0.0] * 5}, "initial_state"),
+        ({"noise_power": -1.0}, "noise_power"),
+        ({"seed": -1}, "seed"),
+        ({"eta": [1.0, -1.0, 1.0]}, "eta[1]"),
+        ({"no_such_field": 1}, "no_such_field"),
+        ({"params": 3}, "params"),
+    ],
+)
+def test_bad_overrides_raise_parameter_error(overrides: dict, field: str) -> None:
+    with pytest.raises(omnismc.ParameterError, match=field.replace("[", r"\[").replace("]", r"\]")):
+        omnismc.paper_scenario("smc", **overrides)
+
+
+def test_unknown_names_list_the_valid_ones() -> None:
+    with pytest.raises(omnismc.ParameterError, match="asmc_rbf"):
+        omnismc.Scenario.paper().replace(controller="pid")
+    with pytest.raises(omnismc.ParameterError, match="asmc_rbf"):
+        omnismc.paper_scenario("pid")
+    with pytest.raises(omnismc.ParameterError, match="nominal"):
+        omnismc.paper_scenario("smc", "circle")
+
+
+def test_divergence_carries_time_state_and_partial_result() -> None:
+    # A controller whose model believes the drive 450 times weaker than it is: its inputs
+    # are 450 times too large and the loop blows up.
+    sc = omnismc.Scenario.paper("nominal", "smc")
+    weak = sc.replace(eta=[1e-3, 1e-3, 1e-3], lambda_=[1e-3, 1e-3, 1e-3], t_end=1.0,
+                      params=omnismc.RobotParams(drive_gain=1e-3))
+    with pytest.raises(omnismc.DivergenceError) as info:
+        omnismc.simulate(weak.replace(record_every=1))
+    e = info.value
+    assert isinstance(e, omnismc.SimulationError) and isinstance(e, RuntimeError)
+    assert e.time > 0 and len(e.state) == 6
+    assert e.result is not None and e.result.t[-1] < e.time
+
+
+def test_validate_paper_holds() -> None:
+    report = omnismc.validate_paper()
+    assert report.passed, report.table()
+    assert "steady_state_error" in str(report)
+
+
+def test_cli_paper(tmp_path: Path) -> None:
+    out = subprocess.run([sys.executable, "-m", "omnismc", "paper", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "Table 4" in out.stdout
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        assert "pip install" in out.stdout
+    else:
+        assert len(list(tmp_path.glob("fig*.png"))) == 6
+
+
+def test_stubs_match_the_extension() -> None:
+    pytest.importorskip("mypy")
+    out = subprocess.run([sys.executable, "-m", "mypy.stubtest", "omnismc._core"], capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr
