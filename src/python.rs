@@ -339,13 +339,13 @@ impl Plant {
 }
 
 /// A closed-loop scenario: all settings of one run (see `omnismc.paper_scenario`).
-#[pyclass(module = "omnismc._core", frozen)]
+#[pyclass(module = "omnismc._core", frozen, from_py_object)]
 #[derive(Clone)]
 pub struct Scenario {
     inner: scenario::Scenario,
 }
 
-const OVERRIDES: [&str; 27] = [
+const OVERRIDES: [&str; 28] = [
     "name",
     "controller",
     "dt",
@@ -373,6 +373,7 @@ const OVERRIDES: [&str; 27] = [
     "steady_state_from",
     "settling_band",
     "record_every",
+    "state_bound",
 ];
 
 fn switching_name(s: &Switching<f64>) -> (&'static str, f64) {
@@ -557,6 +558,7 @@ impl Scenario {
             }
             "steady_state_from" => s.metrics.steady_state_from = float(v, key)?,
             "settling_band" => s.metrics.settling_band = float(v, key)?,
+            "state_bound" => s.state_bound = float(v, key)?,
             "record_every" => {
                 s.record_every = v.extract().map_err(|_| {
                     parameter_error(
@@ -673,6 +675,7 @@ impl Scenario {
         d.set_item("steady_state_from", s.metrics.steady_state_from)?;
         d.set_item("settling_band", s.metrics.settling_band)?;
         d.set_item("record_every", s.record_every)?;
+        d.set_item("state_bound", s.state_bound)?;
         Ok(d)
     }
 
@@ -751,20 +754,10 @@ fn rows<'py>(py: Python<'py>, v: Vec<f64>, n: usize, m: usize) -> PyResult<Bound
     Ok(v.into_pyarray(py).reshape([n, m])?.into_any())
 }
 
-/// Runs a scenario with the GIL released. Returns a dict of arrays ("t", "state", "reference",
-/// "error", "control", "sliding", "estimate", "weights"), "metrics" (a dict) and "failure"
-/// (None, or a dict with "message", "step", "time", "state" when the run diverged).
-#[pyfunction]
-#[pyo3(signature = (scenario, trace=true))]
-fn simulate<'py>(
-    py: Python<'py>,
-    scenario: &Scenario,
-    trace: bool,
-) -> PyResult<Bound<'py, PyDict>> {
-    let s = scenario.inner.clone();
-    let outcome = py
-        .detach(move || s.run_with(trace))
-        .map_err(|e| core_error(py, e))?;
+/// The Python view of an outcome: a dict of arrays ("t", "state", "reference", "error",
+/// "control", "sliding", "estimate", "weights"), "metrics" (a dict) and "failure" (None, or a
+/// dict with "message", "step", "time", "state" when the run diverged).
+fn outcome_dict<'py>(py: Python<'py>, outcome: scenario::Outcome) -> PyResult<Bound<'py, PyDict>> {
     let tr = outcome.trace;
     let n = tr.len();
     let d = PyDict::new(py);
@@ -784,21 +777,29 @@ fn simulate<'py>(
     )?;
     let m = &outcome.metrics;
     let md = PyDict::new(py);
-    md.set_item("settling_time", m.settling_time)?;
-    md.set_item("steady_state_error", m.steady_state_error)?;
-    md.set_item("steady_state_yaw_error", m.steady_state_yaw_error)?;
-    md.set_item("overshoot_percent", m.overshoot_percent)?;
-    md.set_item("iae", m.iae.to_vec())?;
-    md.set_item("ise", m.ise.to_vec())?;
-    md.set_item("itae", m.itae.to_vec())?;
-    md.set_item("rmse", m.rmse.to_vec())?;
-    md.set_item("steady_state_rmse", m.steady_state_rmse.to_vec())?;
-    md.set_item("sliding_max", m.sliding_max.to_vec())?;
-    md.set_item("sliding_rms", m.sliding_rms.to_vec())?;
-    md.set_item("control_energy", m.control_energy)?;
-    md.set_item("max_control", m.max_control)?;
-    md.set_item("chattering", m.chattering)?;
-    md.set_item("duration", m.duration)?;
+    for (k, v) in [
+        ("settling_time", m.settling_time),
+        ("steady_state_error", m.steady_state_error),
+        ("steady_state_yaw_error", m.steady_state_yaw_error),
+        ("overshoot_percent", m.overshoot_percent),
+        ("control_energy", m.control_energy),
+        ("max_control", m.max_control),
+        ("chattering", m.chattering),
+        ("duration", m.duration),
+    ] {
+        md.set_item(k, v)?;
+    }
+    for (k, v) in [
+        ("iae", m.iae),
+        ("ise", m.ise),
+        ("itae", m.itae),
+        ("rmse", m.rmse),
+        ("steady_state_rmse", m.steady_state_rmse),
+        ("sliding_max", m.sliding_max),
+        ("sliding_rms", m.sliding_rms),
+    ] {
+        md.set_item(k, v.to_vec())?;
+    }
     md.set_item("samples", m.samples)?;
     d.set_item("metrics", md)?;
     match outcome.error {
@@ -815,6 +816,53 @@ fn simulate<'py>(
         }
     }
     Ok(d)
+}
+
+/// Runs a scenario with the GIL released; see `outcome_dict` for the result.
+#[pyfunction]
+#[pyo3(signature = (scenario, trace=true))]
+fn simulate<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    trace: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario.inner.clone();
+    let outcome = py
+        .detach(move || s.run_with(trace))
+        .map_err(|e| core_error(py, e))?;
+    outcome_dict(py, outcome)
+}
+
+/// Runs scenarios in parallel on `threads` threads (None: one per core) with the GIL released;
+/// a list of results as `simulate` gives, in input order.
+#[pyfunction]
+#[pyo3(signature = (scenarios, threads=None, trace=true))]
+fn simulate_batch<'py>(
+    py: Python<'py>,
+    scenarios: Vec<Scenario>,
+    threads: Option<usize>,
+    trace: bool,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    if threads == Some(0) {
+        return Err(parameter_error(
+            py,
+            "invalid threads = 0: expected None or a whole number >= 1".into(),
+        ));
+    }
+    let inner: Vec<scenario::Scenario> = scenarios.into_iter().map(|s| s.inner).collect();
+    let outcomes = py
+        .detach(move || scenario::run_batch(&inner, threads, trace))
+        .map_err(|e| {
+            raise(
+                py,
+                "SimulationError",
+                format!("could not start the thread pool: {e}"),
+            )
+        })?;
+    outcomes
+        .into_iter()
+        .map(|o| outcome_dict(py, o.map_err(|e| core_error(py, e))?))
+        .collect()
 }
 
 /// The controller names `paper_scenario` accepts.
@@ -857,6 +905,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Plant>()?;
     m.add_class::<Scenario>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(controller_names, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_fields, m)?)?;

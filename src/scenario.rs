@@ -324,6 +324,22 @@ impl Scenario {
     }
 }
 
+/// Runs every scenario on a rayon pool of `threads` threads (`None`: one per core), results in
+/// input order. Each run is independent and deterministic, so the results are bit-identical to
+/// running the scenarios one by one, whatever the thread count.
+#[cfg(feature = "parallel")]
+pub fn run_batch(
+    scenarios: &[Scenario],
+    threads: Option<usize>,
+    trace: bool,
+) -> Result<Vec<Result<Outcome, Error>>, rayon::ThreadPoolBuildError> {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?;
+    Ok(pool.install(|| scenarios.par_iter().map(|s| s.run_with(trace)).collect()))
+}
+
 fn run_loop<S: Sensor<f64>>(
     plant: ScenarioPlant,
     controller: AnyController,

@@ -8,7 +8,17 @@ True
 """
 
 from ._core import Plant, RobotParams, Scenario, __version__
-from ._api import Metrics, SimResult, controller_names, paper_scenario, scenario_names, simulate, simulate_metrics
+from ._api import (
+    Metrics,
+    SimResult,
+    controller_names,
+    paper_scenario,
+    scenario_names,
+    simulate,
+    simulate_batch,
+    simulate_metrics,
+)
+from .montecarlo import MonteCarloResult, monte_carlo
 from .errors import DivergenceError, OmnismcError, ParameterError, SimulationError
 from .paper import PaperReport, validate_paper
 
@@ -22,6 +32,9 @@ __all__ = [
     "paper_scenario",
     "simulate",
     "simulate_metrics",
+    "simulate_batch",
+    "monte_carlo",
+    "MonteCarloResult",
     "validate_paper",
     "controller_names",
     "scenario_names",

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import copyreg
 from dataclasses import dataclass, fields
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -11,6 +12,23 @@ from . import _core
 from .errors import DivergenceError
 
 Scenario = _core.Scenario
+RobotParams = _core.RobotParams
+
+PARAM_FIELDS = ("mass", "body_inertia", "wheel_distance", "drive_gain", "wheel_friction", "wheel_inertia",
+                "wheel_radius")
+
+
+def _robot_params(kwargs: Dict[str, float]) -> RobotParams:
+    return RobotParams(**kwargs)
+
+
+def _scenario(fields_: Dict[str, Any]) -> Scenario:
+    return Scenario.paper().replace(**fields_)
+
+
+# Pickling (for process pools and dask workers): by value, through the validated constructors.
+copyreg.pickle(RobotParams, lambda p: (_robot_params, ({f: getattr(p, f) for f in PARAM_FIELDS},)))
+copyreg.pickle(Scenario, lambda s: (_scenario, (s.to_dict(),)))
 
 
 def paper_scenario(controller: str = "asmc_rbf", scenario: str = "nominal", **overrides: Any) -> Scenario:
@@ -111,6 +129,16 @@ class SimResult:
     metrics: Metrics
 
 
+def _raise_failure(raw: Dict[str, Any], result: Optional[SimResult], index: Optional[int] = None) -> None:
+    err = raw["failure"]
+    if err is not None:
+        where = "" if index is None else f"scenario {index}: "
+        raise DivergenceError(
+            where + err["message"], time=err.get("time", float("nan")), step=err.get("step", -1),
+            state=err.get("state"), result=result,
+        )
+
+
 def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
     arrays = {k: raw[k] for k in ("t", "state", "reference", "error", "control", "sliding", "estimate", "weights")}
     return SimResult(scenario=scenario, metrics=Metrics._from_dict(raw["metrics"]), **arrays)
@@ -126,20 +154,26 @@ def simulate(scenario: Scenario, *, record_every: int | None = None) -> SimResul
         scenario = scenario.replace(record_every=record_every)
     raw = _core.simulate(scenario)
     result = _result(scenario, raw)
-    err = raw["failure"]
-    if err is not None:
-        raise DivergenceError(
-            err["message"], time=err.get("time", float("nan")), step=err.get("step", -1),
-            state=err.get("state"), result=result,
-        )
+    _raise_failure(raw, result)
     return result
 
 
 def simulate_metrics(scenario: Scenario) -> Metrics:
-    """The metrics of a run without its trace (a few hundred bytes a run)."""
+    """The metrics of a run without its trace (about 300 bytes a run in Rust)."""
     raw = _core.simulate(scenario, trace=False)
-    err = raw["failure"]
-    if err is not None:
-        raise DivergenceError(err["message"], time=err.get("time", float("nan")), step=err.get("step", -1),
-                              state=err.get("state"), result=None)
+    _raise_failure(raw, None)
     return Metrics._from_dict(raw["metrics"])
+
+
+def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None, *,
+                   trace: bool = True) -> List[SimResult]:
+    """Runs ``scenarios`` in parallel in Rust (rayon, GIL released), results in input order,
+    bit-identical to running each with :func:`simulate` whatever ``threads`` is (None: one
+    thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
+    The first diverging scenario raises :class:`omnismc.DivergenceError` naming its index."""
+    scenarios = list(scenarios)
+    raws = _core.simulate_batch(scenarios, threads, trace)
+    results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
+    for i, (raw, result) in enumerate(zip(raws, results)):
+        _raise_failure(raw, result, i)
+    return results

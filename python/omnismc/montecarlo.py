@@ -1,0 +1,174 @@
+"""Monte Carlo sweeps: seeded perturbations, chunked batches, any executor (dask, processes)."""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from ._api import PARAM_FIELDS, Metrics, RobotParams, Scenario, SimResult, _result
+from .errors import ParameterError
+
+#: Measured cost of one closed-loop step of the paper's ASMC-RBF in the Rust core, s (a 2-core
+#: x86_64 machine; see the README's benchmarks). Used only to size chunks.
+STEP_COST = 250e-9
+#: Work per chunk that pays for a task's overhead in dask or a process pool, s.
+CHUNK_SECONDS = 0.1
+
+
+@dataclass
+class MonteCarloResult:
+    """A sweep of ``n`` runs. ``metrics`` maps each :class:`omnismc.Metrics` field to an array of
+    shape (n,) or (n, 3) (NaN where a run diverged); ``diverged`` (n,) marks runs stopped by
+    :class:`omnismc.DivergenceError`; ``factors`` maps each perturbed parameter to its sampled
+    multipliers (n,); ``disturbance`` holds the sampled constant offsets (n, 3) and ``seeds`` the
+    noise seeds (n,), all distinct. ``results`` holds the runs' traces when asked for."""
+
+    metrics: Dict[str, np.ndarray]
+    diverged: np.ndarray
+    factors: Dict[str, np.ndarray]
+    disturbance: np.ndarray
+    seeds: np.ndarray
+    chunks: int
+    results: Optional[List[SimResult]] = field(default=None, repr=False)
+
+
+def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool) -> List[Dict[str, Any]]:
+    """One task: a Rust batch; module-level so that it pickles for remote workers."""
+    return list(_core.simulate_batch(scenarios, threads, trajectories))
+
+
+def _run_chunk_args(args: tuple) -> List[Dict[str, Any]]:
+    return _run_chunk(*args)
+
+
+def _sample(base: Scenario, n: int, perturb: Dict[str, float], seed: int) -> tuple:
+    for key, spread in perturb.items():
+        if key not in PARAM_FIELDS and key != "disturbance":
+            raise ParameterError(f"unknown perturb key {key!r}: expected one of {list(PARAM_FIELDS) + ['disturbance']}")
+        if not (isinstance(spread, (int, float)) and math.isfinite(spread) and spread >= 0):
+            raise ParameterError(f"invalid perturb[{key!r}] = {spread!r}: expected a finite number >= 0")
+        if key != "disturbance" and spread >= 1:
+            raise ParameterError(f"invalid perturb[{key!r}] = {spread!r}: a relative spread must be < 1")
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+    keys = sorted(k for k in perturb if k != "disturbance")
+    factors = {k: rng.uniform(1 - perturb[k], 1 + perturb[k], n) for k in keys}
+    amp = float(perturb.get("disturbance", 0.0))
+    disturbance = rng.uniform(-amp, amp, (n, 3)) if amp > 0 else np.zeros((n, 3))
+    # Distinct by construction: consecutive seeds from a random base (Xoshiro expands each
+    # through SplitMix64, so neighbouring seeds give unrelated streams).
+    base_seed = int(rng.integers(0, 2**63))
+    seeds = (np.uint64(base_seed) + np.arange(n, dtype=np.uint64)).astype(np.uint64)
+    plant = base.plant_params
+    scenarios = []
+    for j in range(n):
+        kw = {f: getattr(plant, f) for f in PARAM_FIELDS}
+        for k in keys:
+            kw[k] *= factors[k][j]
+        over: Dict[str, Any] = {"plant_params": RobotParams(**kw), "seed": int(seeds[j])}
+        if amp > 0:
+            over["disturbance"] = {"offset": disturbance[j].tolist()}
+        scenarios.append(base.replace(**over))
+    return scenarios, factors, disturbance, seeds
+
+
+def _chunks(items: List[Scenario], size: int) -> Iterator[List[Scenario]]:
+    for i in range(0, len(items), size):
+        yield items[i : i + size]
+
+
+def monte_carlo(
+    scenario: Scenario,
+    n: int,
+    perturb: Optional[Dict[str, float]] = None,
+    seed: int = 0,
+    executor: Optional[Executor] = None,
+    chunk_size: Union[int, str] = "auto",
+    progress: bool = True,
+    *,
+    map: Optional[Callable[[Callable[[Any], Any], Iterable[Any]], Iterable[Any]]] = None,
+    trajectories: bool = False,
+    threads: Optional[int] = None,
+) -> MonteCarloResult:
+    """``n`` runs of ``scenario`` with the true plant, disturbance and noise seed sampled from
+    a stream seeded by ``seed``.
+
+    ``perturb`` maps a :class:`omnismc.RobotParams` field to a relative spread ``r`` (its true
+    value is multiplied by ``U(1 − r, 1 + r)``) and ``"disturbance"`` to an amplitude ``a``
+    (a constant disturbance ``U(−a, a)`` per axis, m/s², rad/s²); e.g. ``{"mass": 0.3,
+    "wheel_friction": 0.3, "body_inertia": 0.3}``. Every run gets its own noise seed.
+
+    Runs go in chunks of ``chunk_size`` (``"auto"``: about 0.1 s of work each) through
+    ``executor.submit`` (any :class:`concurrent.futures.Executor`, e.g.
+    ``dask.distributed.Client.get_executor()``), or through ``map(fn, chunks)`` (e.g. a Ray pool's
+    ``map``), or, with neither, in this process on ``threads`` threads. The results are identical
+    whichever way and whatever the chunk size. ``progress`` shows a tqdm bar when tqdm is
+    installed and there is more than one chunk.
+    """
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise ParameterError(f"invalid n = {n!r}: expected a whole number >= 1")
+    if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**64:
+        raise ParameterError(f"invalid seed = {seed!r}: expected a whole number in [0, 2**64)")
+    if executor is not None and map is not None:
+        raise ParameterError("give executor or map, not both")
+    scenarios, factors, disturbance, seeds = _sample(scenario, n, dict(perturb or {}), seed)
+    if chunk_size == "auto":
+        steps = scenario.t_end / scenario.dt
+        size = max(1, int(CHUNK_SECONDS / max(steps * STEP_COST, 1e-9)))
+        if executor is None and map is None:
+            size *= 8  # in-process: bigger batches keep every thread busy
+    elif isinstance(chunk_size, int) and not isinstance(chunk_size, bool) and chunk_size >= 1:
+        size = chunk_size
+    else:
+        raise ParameterError(f"invalid chunk_size = {chunk_size!r}: expected 'auto' or a whole number >= 1")
+    chunks = list(_chunks(scenarios, size))
+
+    bar = None
+    if progress and len(chunks) > 1:
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:  # progress is optional
+            bar = None
+        else:
+            bar = tqdm(total=n, unit="run", desc="monte carlo")
+    raws: List[Dict[str, Any]] = []
+    try:
+        if executor is not None:
+            futures = [executor.submit(_run_chunk, c, 1, trajectories) for c in chunks]
+            for c, f in zip(chunks, futures):
+                raws.extend(f.result())
+                if bar is not None:
+                    bar.update(len(c))
+        elif map is not None:
+            for c, out in zip(chunks, map(_run_chunk_args, [(c, 1, trajectories) for c in chunks])):
+                raws.extend(out)
+                if bar is not None:
+                    bar.update(len(c))
+        else:
+            for c in chunks:
+                raws.extend(_run_chunk(c, threads, trajectories))
+                if bar is not None:
+                    bar.update(len(c))
+    finally:
+        if bar is not None:
+            bar.close()
+
+    diverged = np.array([raw["failure"] is not None for raw in raws], dtype=bool)
+    metrics: Dict[str, np.ndarray] = {}
+    for f in Metrics.__dataclass_fields__:
+        col = np.array([raw["metrics"][f] for raw in raws], dtype=float)
+        if col.ndim == 1:
+            col[diverged] = np.nan
+        else:
+            col[diverged, :] = np.nan
+        metrics[f] = col
+    results = [_result(s, raw) for s, raw in zip(scenarios, raws)] if trajectories else None
+    return MonteCarloResult(metrics=metrics, diverged=diverged, factors=factors, disturbance=disturbance,
+                            seeds=seeds, chunks=len(chunks), results=results)
+
+
+__all__ = ["monte_carlo", "MonteCarloResult"]
