@@ -70,8 +70,36 @@ fn bench_paper_run(c: &mut Criterion) {
             .unwrap()
         })
     });
+    group.bench_function("scenario_metrics_only", |b| {
+        let sc = omnismc::scenario::Scenario {
+            t_end: 10.0,
+            ..omnismc::scenario::Scenario::nominal(omnismc::scenario::ControllerKind::AsmcRbf)
+        };
+        b.iter(|| sc.run_with(false).unwrap())
+    });
     group.finish();
 }
 
-criterion_group!(benches, bench_core, bench_paper_run);
+/// The floor: the transcendental calls one closed-loop step of the paper's ASMC-RBF must make:
+/// the reference's sin_cos(2πft), the plant's sin_cos(φ) (once a step: the other RK4 stages use
+/// the addition formula), the controller's sin_cos(φ) for B(φ)⁻¹, and 15 RBF exp.
+fn bench_floor(c: &mut Criterion) {
+    let mut x = 0.1f64;
+    c.bench_function("transcendental_floor_per_step", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for _ in 0..3 {
+                let (s, co) = black_box(x).sin_cos();
+                acc += s + co;
+            }
+            for j in 0..15 {
+                acc += (-black_box(x) * j as f64).exp();
+            }
+            x = black_box(x + 1e-9);
+            acc
+        })
+    });
+}
+
+criterion_group!(benches, bench_core, bench_paper_run, bench_floor);
 criterion_main!(benches);

@@ -15,6 +15,10 @@ pub enum Expected {
     MultipleOfStep,
     /// At least one integration step.
     AtLeastOneStep,
+    /// Within the divergence bound `state_bound` (each component's magnitude).
+    WithinStateBound,
+    /// A decimation that keeps a recorded trace within [`crate::MAX_TRACE_ROWS`] rows.
+    TraceFits,
 }
 
 impl fmt::Display for Expected {
@@ -25,6 +29,10 @@ impl fmt::Display for Expected {
             Expected::NonNegative => "a finite number >= 0",
             Expected::MultipleOfStep => "a whole multiple (>= 1) of the integration step dt",
             Expected::AtLeastOneStep => "a duration of at least one integration step dt",
+            Expected::WithinStateBound => "a value within state_bound in magnitude",
+            Expected::TraceFits => {
+                "a decimation that keeps the trace under 10 million rows (raise record_every, or run metrics only)"
+            }
         })
     }
 }

@@ -34,6 +34,19 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// No panics reachable from the public API: no unwrap/expect/panic, no unchecked indexing.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented
+    )
+)]
 
 #[cfg(feature = "std")]
 extern crate std;
@@ -66,10 +79,13 @@ pub use integrate::{rk4, rk4_step};
 pub use metrics::{Metrics, MetricsRecorder, MetricsSettings};
 pub use noise::PoseNoise;
 pub use params::{Coefficients, RobotParams};
-pub use plant::{Plant, State};
+pub use plant::{Heading, Plant, State};
 pub use real::{lit, to_f64, Real};
 pub use sim::{
     ClosedLoop, Decimate, Discard, Disturbance, Disturbed, Dynamics, PerfectSensor, Recorder,
     Sample, Sensor, SimConfig, Tee,
 };
 pub use trajectory::{Circle, Reference, Trajectory};
+
+#[cfg(feature = "std")]
+pub use scenario::MAX_TRACE_ROWS;

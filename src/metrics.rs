@@ -1,5 +1,7 @@
 //! Tracking metrics, accumulated online from every step of a run (a [`Recorder`]).
 
+use nalgebra::Vector3;
+
 use crate::error::{check, Error, Expected};
 use crate::real::{to_f64, Real};
 use crate::sim::{Recorder, Sample};
@@ -92,16 +94,16 @@ pub struct MetricsRecorder {
     ss_yaw: f64,
     peak_err: f64,
     amplitude: f64,
-    iae: [f64; 3],
-    ise: [f64; 3],
-    itae: [f64; 3],
-    ise_ss: [f64; 3],
-    s_max: [f64; 3],
-    s_sq: [f64; 3],
+    iae: Vector3<f64>,
+    ise: Vector3<f64>,
+    itae: Vector3<f64>,
+    ise_ss: Vector3<f64>,
+    s_max: Vector3<f64>,
+    s_sq: Vector3<f64>,
     energy: f64,
     max_u: f64,
     variation: f64,
-    last_u: Option<[f64; 3]>,
+    last_u: Option<Vector3<f64>>,
 }
 
 impl MetricsRecorder {
@@ -121,12 +123,12 @@ impl MetricsRecorder {
             ss_yaw: 0.0,
             peak_err: 0.0,
             amplitude: 0.0,
-            iae: [0.0; 3],
-            ise: [0.0; 3],
-            itae: [0.0; 3],
-            ise_ss: [0.0; 3],
-            s_max: [0.0; 3],
-            s_sq: [0.0; 3],
+            iae: Vector3::zeros(),
+            ise: Vector3::zeros(),
+            itae: Vector3::zeros(),
+            ise_ss: Vector3::zeros(),
+            s_max: Vector3::zeros(),
+            s_sq: Vector3::zeros(),
             energy: 0.0,
             max_u: 0.0,
             variation: 0.0,
@@ -152,13 +154,13 @@ impl MetricsRecorder {
             } else {
                 0.0
             },
-            iae: self.iae,
-            ise: self.ise,
-            itae: self.itae,
-            rmse: self.ise.map(|v| libm_sqrt(v / (self.dt * n))),
-            steady_state_rmse: self.ise_ss.map(|v| libm_sqrt(v / (self.dt * n_ss))),
-            sliding_max: self.s_max,
-            sliding_rms: self.s_sq.map(|v| libm_sqrt(v / n_ss)),
+            iae: self.iae.into(),
+            ise: self.ise.into(),
+            itae: self.itae.into(),
+            rmse: self.ise.map(|v| libm_sqrt(v / (self.dt * n))).into(),
+            steady_state_rmse: self.ise_ss.map(|v| libm_sqrt(v / (self.dt * n_ss))).into(),
+            sliding_max: self.s_max.into(),
+            sliding_rms: self.s_sq.map(|v| libm_sqrt(v / n_ss)).into(),
             control_energy: self.energy,
             max_control: self.max_u,
             chattering: if duration > 0.0 {
@@ -178,13 +180,13 @@ fn libm_sqrt(x: f64) -> f64 {
 }
 
 impl<T: Real> Recorder<T> for MetricsRecorder {
-    fn record(&mut self, sample: &Sample<T>) {
+    fn record(&mut self, sample: &Sample<'_, T>) {
         let t = to_f64(sample.t);
         let e = sample.error().map(to_f64);
         let s = sample.diagnostics.sliding.map(to_f64);
         let u = sample.diagnostics.u.map(to_f64);
-        let pos_err = e[0].abs().max(e[1].abs());
-        self.n += 1;
+        let pos_err = e.x.abs().max(e.y.abs());
+        self.n = self.n.saturating_add(1);
         self.t_last = t;
         if pos_err > self.settings.settling_band {
             self.outside_band = true;
@@ -194,33 +196,25 @@ impl<T: Real> Recorder<T> for MetricsRecorder {
         }
         self.peak_err = self.peak_err.max(pos_err);
         let r = &sample.reference.position;
-        self.amplitude = self
-            .amplitude
-            .max(to_f64(r[0]).abs())
-            .max(to_f64(r[1]).abs());
-        let steady = t >= self.settings.steady_state_from;
-        if steady {
-            self.n_ss += 1;
+        self.amplitude = self.amplitude.max(to_f64(r.x).abs()).max(to_f64(r.y).abs());
+        let abs = e.abs();
+        let sq = e.component_mul(&e);
+        self.iae += abs * self.dt;
+        self.ise += sq * self.dt;
+        self.itae += abs * (t * self.dt);
+        if t >= self.settings.steady_state_from {
+            self.n_ss = self.n_ss.saturating_add(1);
             self.ss_err = self.ss_err.max(pos_err);
-            self.ss_yaw = self.ss_yaw.max(e[2].abs());
-        }
-        for i in 0..3 {
-            let a = e[i].abs();
-            self.iae[i] += a * self.dt;
-            self.ise[i] += a * a * self.dt;
-            self.itae[i] += t * a * self.dt;
-            if steady {
-                self.ise_ss[i] += a * a * self.dt;
-                self.s_max[i] = self.s_max[i].max(s[i].abs());
-                self.s_sq[i] += s[i] * s[i];
-            }
+            self.ss_yaw = self.ss_yaw.max(abs.z);
+            self.ise_ss += sq * self.dt;
+            self.s_max = self.s_max.sup(&s.abs());
+            self.s_sq += s.component_mul(&s);
         }
         self.energy += u.norm_squared() * self.dt;
         self.max_u = self.max_u.max(u.amax());
         if sample.control_sample {
-            let u = [u[0], u[1], u[2]];
             if let Some(prev) = self.last_u {
-                self.variation += (0..3).map(|i| (u[i] - prev[i]).abs()).sum::<f64>();
+                self.variation += (u - prev).abs().sum();
             }
             self.last_u = Some(u);
         }

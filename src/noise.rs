@@ -6,7 +6,7 @@ use rand_xoshiro::rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::error::{check, Error, Expected};
-use crate::plant::State;
+use crate::plant::{pose, state_of, velocity, State};
 use crate::real::{lit, to_f64, Real};
 use crate::sim::Sensor;
 
@@ -61,15 +61,12 @@ impl<T: Real> Sensor<T> for PoseNoise<T> {
         let k = to_f64(k).max(0.0) as u64;
         if self.interval != Some(k) {
             self.interval = Some(k);
-            for i in 0..3 {
-                let z: f64 = StandardNormal.sample(&mut self.rng);
-                self.held[i] = lit::<T>(z) * self.std_dev;
-            }
+            let (rng, sd) = (&mut self.rng, self.std_dev);
+            self.held = Vector3::from_fn(|_, _| {
+                let z: f64 = StandardNormal.sample(rng);
+                lit::<T>(z) * sd
+            });
         }
-        let mut y = *state;
-        for i in 0..3 {
-            y[i] += self.held[i];
-        }
-        y
+        state_of(&(pose(state) + self.held), &velocity(state))
     }
 }

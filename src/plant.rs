@@ -25,6 +25,24 @@ pub struct Plant<T> {
     b_body_inverse: Matrix3<T>,
 }
 
+/// The pose `[x, y, φ]` of a state.
+#[inline]
+pub fn pose<T: Real>(state: &State<T>) -> Vector3<T> {
+    state.fixed_rows::<3>(0).into_owned()
+}
+
+/// The velocity `[ẋ, ẏ, φ̇]` of a state.
+#[inline]
+pub fn velocity<T: Real>(state: &State<T>) -> Vector3<T> {
+    state.fixed_rows::<3>(3).into_owned()
+}
+
+/// The state `[pose, velocity]`.
+#[inline]
+pub fn state_of<T: Real>(pose: &Vector3<T>, velocity: &Vector3<T>) -> State<T> {
+    State::from([pose.x, pose.y, pose.z, velocity.x, velocity.y, velocity.z])
+}
+
 /// `J` of eqs (13)–(15) for centre-to-wheel distance `l`.
 fn wheel_jacobian<T: Real>(l: T) -> Matrix3<T> {
     let half: T = lit(0.5);
@@ -113,26 +131,48 @@ impl<T: Real> Plant<T> {
         self.b_body_inverse * rot_z(phi).transpose()
     }
 
+    /// `B(φ)⁻¹ v` without forming the matrix: `B_b⁻¹ (R_z(φ)ᵀ v)`.
+    #[inline]
+    pub fn solve_input(&self, phi: T, v: &Vector3<T>) -> Vector3<T> {
+        let (s, c) = phi.sin_cos();
+        let body = Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z);
+        self.b_body_inverse * body
+    }
+
     /// The world-frame acceleration `β̈ = A(φ̇) β̇ + B(φ) u + d`.
     ///
     /// `u` is the wheel input (units of the drive gain's input), `d` the disturbance
     /// `[D_fx, D_fy, D_fφ]` in m/s², m/s², rad/s².
     #[inline]
     pub fn acceleration(&self, state: &State<T>, u: &Vector3<T>, d: &Vector3<T>) -> Vector3<T> {
+        self.acceleration_at(&Heading::new(pose(state).z), state, u, d)
+    }
+
+    /// As [`Plant::acceleration`], with `sin φ` and `cos φ` supplied (`heading` must be the
+    /// state's φ).
+    #[inline]
+    pub fn acceleration_at(
+        &self,
+        heading: &Heading<T>,
+        state: &State<T>,
+        u: &Vector3<T>,
+        d: &Vector3<T>,
+    ) -> Vector3<T> {
         let Coefficients {
             a1, a2, a3, b1, b2, ..
         } = self.coeffs;
-        let (vx, vy, w) = (state[3], state[4], state[5]);
+        let v = velocity(state);
+        let (vx, vy, w) = (v.x, v.y, v.z);
         // B(φ) u = R_z(φ) B_b u, written out: B_b u = [−b1(u1 + u2 − 2u3), √3 b1 (u1 − u2), b2 Σu].
         let two: T = lit(2.0);
         let s3 = lit::<T>(3.0).sqrt();
-        let fx = -b1 * (u[0] + u[1] - two * u[2]);
-        let fy = s3 * b1 * (u[0] - u[1]);
-        let (s, c) = state[2].sin_cos();
+        let fx = -b1 * (u.x + u.y - two * u.z);
+        let fy = s3 * b1 * (u.x - u.y);
+        let (s, c) = (heading.sin, heading.cos);
         Vector3::new(
-            a1 * vx - a2 * w * vy + c * fx - s * fy + d[0],
-            a1 * vy + a2 * w * vx + s * fx + c * fy + d[1],
-            a3 * w + b2 * (u[0] + u[1] + u[2]) + d[2],
+            a1 * vx - a2 * w * vy + c * fx - s * fy + d.x,
+            a1 * vy + a2 * w * vx + s * fx + c * fy + d.y,
+            a3 * w + b2 * (u.x + u.y + u.z) + d.z,
         )
     }
 
@@ -140,13 +180,40 @@ impl<T: Real> Plant<T> {
     #[inline]
     pub fn derivative(&self, state: &State<T>, u: &Vector3<T>, d: &Vector3<T>) -> State<T> {
         let acc = self.acceleration(state, u, d);
-        State::from([state[3], state[4], state[5], acc[0], acc[1], acc[2]])
+        state_of(&velocity(state), &acc)
+    }
+
+    /// One classical RK4 step of length `h` from `(t, x)` with `u` held and the disturbance
+    /// `d(t, x)`. The same arithmetic as [`crate::rk4_step`] on [`Plant::derivative`], except
+    /// that the stages' `sin φ`, `cos φ` come from the first stage's by the angle-addition
+    /// formula ([`Heading::offset`]): one `sin_cos` a step instead of four, equal to rounding.
+    #[inline]
+    pub fn rk4_step<F>(&self, t: T, x: &State<T>, u: &Vector3<T>, h: T, mut d: F) -> State<T>
+    where
+        F: FnMut(T, &State<T>) -> Vector3<T>,
+    {
+        let half: T = lit(0.5);
+        let hh = h * half;
+        let stage = |heading: &Heading<T>, s: &State<T>, dist: &Vector3<T>| {
+            let a = self.acceleration_at(heading, s, u, dist);
+            state_of(&velocity(s), &a)
+        };
+        let h1 = Heading::new(pose(x).z);
+        let k1 = stage(&h1, x, &d(t, x));
+        let x2 = x + k1 * hh;
+        let k2 = stage(&h1.offset(pose(&k1).z * hh), &x2, &d(t + hh, &x2));
+        let x3 = x + k2 * hh;
+        let k3 = stage(&h1.offset(pose(&k2).z * hh), &x3, &d(t + hh, &x3));
+        let x4 = x + k3 * h;
+        let k4 = stage(&h1.offset(pose(&k3).z * h), &x4, &d(t + h, &x4));
+        let two: T = lit(2.0);
+        x + (k1 + (k2 + k3) * two + k4) * (h * lit::<T>(1.0 / 6.0))
     }
 
     /// Wheel angular speeds `w` (rad/s) of eqs (13)–(15): `r w = J [v_x, v_y, φ̇]`, with the body
     /// velocity `v = R(φ)ᵀ [ẋ, ẏ]`.
     pub fn wheel_speeds(&self, state: &State<T>) -> Vector3<T> {
-        let body = rot_z(state[2]).transpose() * Vector3::new(state[3], state[4], state[5]);
+        let body = rot_z(pose(state).z).transpose() * velocity(state);
         self.jacobian * body / self.params.wheel_radius()
     }
 
@@ -170,8 +237,9 @@ impl<T: Real> Plant<T> {
         let p = &self.params;
         let half: T = lit(0.5);
         let w = self.wheel_speeds(state);
-        half * (p.mass() * (state[3] * state[3] + state[4] * state[4])
-            + p.body_inertia() * state[5] * state[5]
+        let v = velocity(state);
+        half * (p.mass() * (v.x * v.x + v.y * v.y)
+            + p.body_inertia() * v.z * v.z
             + p.wheel_inertia() * w.norm_squared())
     }
 
@@ -181,6 +249,47 @@ impl<T: Real> Plant<T> {
         let p = &self.params;
         let w = self.wheel_speeds(state);
         (u * p.drive_gain() - w * p.wheel_friction()).dot(&w)
+    }
+}
+
+/// A heading angle with its sine and cosine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Heading<T> {
+    /// φ, rad.
+    pub phi: T,
+    /// sin φ.
+    pub sin: T,
+    /// cos φ.
+    pub cos: T,
+}
+
+impl<T: Real> Heading<T> {
+    /// `phi` with its sine and cosine.
+    #[inline]
+    pub fn new(phi: T) -> Self {
+        let (sin, cos) = phi.sin_cos();
+        Self { phi, sin, cos }
+    }
+
+    /// The heading `phi + delta`. For `|delta| ≤ 1e-3` rad (an RK4 stage at any sensible step)
+    /// by the addition formula with Taylor series of `sin δ` to δ⁵ and `cos δ` to δ⁶, whose
+    /// truncation (≤ δ⁷/5040 ≈ 2e-25) is far below `f64` rounding; otherwise directly.
+    #[inline]
+    pub fn offset(&self, delta: T) -> Self {
+        if delta.abs() > lit(1e-3) {
+            return Self::new(self.phi + delta);
+        }
+        let d2 = delta * delta;
+        let one = T::one();
+        let sd = delta * (one - d2 * lit::<T>(1.0 / 6.0) * (one - d2 * lit::<T>(1.0 / 20.0)));
+        let cd = one
+            - d2 * lit::<T>(0.5)
+                * (one - d2 * lit::<T>(1.0 / 12.0) * (one - d2 * lit::<T>(1.0 / 30.0)));
+        Self {
+            phi: self.phi + delta,
+            sin: self.sin * cd + self.cos * sd,
+            cos: self.cos * cd - self.sin * sd,
+        }
     }
 }
 

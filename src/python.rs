@@ -61,7 +61,75 @@ fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64;
             });
         bad(shape)
     })?;
-    <[f64; N]>::try_from(v.as_slice()).map_err(|_| bad(format!("{} numbers", v.len())))
+    let arr =
+        <[f64; N]>::try_from(v.as_slice()).map_err(|_| bad(format!("{} numbers", v.len())))?;
+    if let Some((i, x)) = arr.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(parameter_error(
+            py,
+            format!("invalid {field}[{i}] = {x}: expected a finite number"),
+        ));
+    }
+    Ok(arr)
+}
+
+/// A whole number in `[lo, hi]`, or a clear error naming `field`.
+fn whole(obj: &Bound<'_, PyAny>, field: &str, lo: u64, hi: u64) -> PyResult<u64> {
+    let bad = || {
+        parameter_error(
+            obj.py(),
+            format!(
+                "invalid {field} = {}: expected a whole number in [{lo}, {hi}]",
+                repr(obj)
+            ),
+        )
+    };
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(bad());
+    }
+    let v: u64 = obj.extract().map_err(|_| bad())?;
+    if v < lo || v > hi {
+        return Err(bad());
+    }
+    Ok(v)
+}
+
+fn string(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<String> {
+    obj.extract::<String>().map_err(|_| {
+        parameter_error(
+            obj.py(),
+            format!("invalid {field} = {}: expected a string", repr(obj)),
+        )
+    })
+}
+
+fn scenario_arg(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<scenario::Scenario> {
+    obj.extract::<Scenario>().map(|s| s.inner).map_err(|_| {
+        parameter_error(
+            obj.py(),
+            format!(
+                "invalid {field}: expected omnismc.Scenario, got {}",
+                repr(obj)
+            ),
+        )
+    })
+}
+
+/// Runs `f` with the GIL released; a panic (a bug) becomes `SimulationError`, not pyo3's
+/// `PanicException`.
+fn detached<R: Send>(py: Python<'_>, f: impl FnOnce() -> R + Send) -> PyResult<R> {
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
+        .map_err(|payload| {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            raise(
+                py,
+                "SimulationError",
+                format!("internal error in omnismc (please report it): {what}"),
+            )
+        })
 }
 
 fn float(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<f64> {
@@ -87,26 +155,31 @@ pub struct RobotParams {
 #[pymethods]
 impl RobotParams {
     #[new]
-    #[pyo3(signature = (*, mass=9.4, body_inertia=11.25, wheel_distance=0.178, drive_gain=0.448, wheel_friction=0.1889, wheel_inertia=0.02108, wheel_radius=0.0245))]
+    #[pyo3(signature = (*, mass=None, body_inertia=None, wheel_distance=None, drive_gain=None, wheel_friction=None, wheel_inertia=None, wheel_radius=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        mass: f64,
-        body_inertia: f64,
-        wheel_distance: f64,
-        drive_gain: f64,
-        wheel_friction: f64,
-        wheel_inertia: f64,
-        wheel_radius: f64,
+        mass: Option<&Bound<'_, PyAny>>,
+        body_inertia: Option<&Bound<'_, PyAny>>,
+        wheel_distance: Option<&Bound<'_, PyAny>>,
+        drive_gain: Option<&Bound<'_, PyAny>>,
+        wheel_friction: Option<&Bound<'_, PyAny>>,
+        wheel_inertia: Option<&Bound<'_, PyAny>>,
+        wheel_radius: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let t = CoreParams::<f64>::table1();
+        let get = |v: Option<&Bound<'_, PyAny>>, name: &str, default: f64| match v {
+            Some(v) if !v.is_none() => float(v, name),
+            _ => Ok(default),
+        };
         CoreParams::new(
-            mass,
-            body_inertia,
-            wheel_distance,
-            drive_gain,
-            wheel_friction,
-            wheel_inertia,
-            wheel_radius,
+            get(mass, "mass", t.mass())?,
+            get(body_inertia, "body_inertia", t.body_inertia())?,
+            get(wheel_distance, "wheel_distance", t.wheel_distance())?,
+            get(drive_gain, "drive_gain", t.drive_gain())?,
+            get(wheel_friction, "wheel_friction", t.wheel_friction())?,
+            get(wheel_inertia, "wheel_inertia", t.wheel_inertia())?,
+            get(wheel_radius, "wheel_radius", t.wheel_radius())?,
         )
         .map(|inner| Self { inner })
         .map_err(|e| core_error(py, e))
@@ -166,16 +239,24 @@ impl RobotParams {
     }
 
     /// The same robot with mass, wheel friction and body inertia multiplied by factors.
-    #[pyo3(signature = (mass=1.0, wheel_friction=1.0, body_inertia=1.0))]
+    #[pyo3(signature = (mass=None, wheel_friction=None, body_inertia=None))]
     fn scaled(
         &self,
         py: Python<'_>,
-        mass: f64,
-        wheel_friction: f64,
-        body_inertia: f64,
+        mass: Option<&Bound<'_, PyAny>>,
+        wheel_friction: Option<&Bound<'_, PyAny>>,
+        body_inertia: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let get = |v: Option<&Bound<'_, PyAny>>, name: &str| match v {
+            Some(v) if !v.is_none() => float(v, name),
+            _ => Ok(1.0),
+        };
         self.inner
-            .scaled(mass, wheel_friction, body_inertia)
+            .scaled(
+                get(mass, "mass")?,
+                get(wheel_friction, "wheel_friction")?,
+                get(body_inertia, "body_inertia")?,
+            )
             .map(|inner| Self { inner })
             .map_err(|e| core_error(py, e))
     }
@@ -210,14 +291,25 @@ pub struct Plant {
 impl Plant {
     #[new]
     #[pyo3(signature = (params=None))]
-    fn new(params: Option<RobotParams>) -> Self {
-        let params = params.unwrap_or(RobotParams {
-            inner: CoreParams::table1(),
-        });
-        Self {
+    fn new(params: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let params = match params {
+            Some(p) if !p.is_none() => p.extract::<RobotParams>().map_err(|_| {
+                parameter_error(
+                    p.py(),
+                    format!(
+                        "invalid params: expected omnismc.RobotParams, got {}",
+                        repr(p)
+                    ),
+                )
+            })?,
+            _ => RobotParams {
+                inner: CoreParams::table1(),
+            },
+        };
+        Ok(Self {
             inner: CorePlant::new(params.inner),
             params,
-        }
+        })
     }
 
     /// The robot parameters.
@@ -308,32 +400,19 @@ impl Plant {
                 format!("invalid dt = {dt}: expected a finite number > 0"),
             ));
         }
-        let steps: usize = steps.extract().map_err(|_| {
-            parameter_error(
-                py,
-                format!(
-                    "invalid steps = {}: expected a whole number >= 0",
-                    repr(steps)
-                ),
-            )
-        })?;
-        if steps > 100_000_000 {
-            return Err(parameter_error(
-                py,
-                format!("invalid steps = {steps}: expected at most 1e8"),
-            ));
-        }
+        // At most 2e7 steps: a trajectory of about 1 GB.
+        let steps = whole(steps, "steps", 0, 20_000_000)? as usize;
         let plant = self.inner;
-        let out = py.detach(move || {
+        let out = detached(py, move || {
             let mut out = Vec::with_capacity(6 * (steps + 1));
             let mut x = x0;
             out.extend_from_slice(x.as_slice());
-            for _ in 0..steps {
-                x = crate::rk4_step(|_, s| plant.derivative(s, &u, &d), 0.0, &x, dt);
+            for k in 0..steps {
+                x = plant.rk4_step(k as f64 * dt, &x, &u, dt, |_, _| d);
                 out.extend_from_slice(x.as_slice());
             }
             out
-        });
+        })?;
         out.into_pyarray(py).reshape([steps + 1, 6])
     }
 }
@@ -535,11 +614,9 @@ impl Scenario {
                         ),
                     ));
                 }
-                for (i, row) in rows.iter().enumerate() {
-                    let r = floats::<5>(row, "input_scale row")?;
-                    for (j, x) in r.iter().enumerate() {
-                        s.asmc.input_scale[(j, i)] = *x;
-                    }
+                // Row i of the argument is net i's scale: column i of the settings.
+                for (mut column, row) in s.asmc.input_scale.column_iter_mut().zip(&rows) {
+                    column.copy_from_slice(&floats::<5>(row, "input_scale row")?);
                 }
             }
             "radius" | "frequency" | "yaw_rate" => {
@@ -585,8 +662,15 @@ impl Scenario {
 impl Scenario {
     /// One of the paper's scenarios ("nominal", "disturbance", "varying", "noise").
     #[staticmethod]
-    #[pyo3(signature = (name="nominal", controller="asmc_rbf"))]
-    fn paper(py: Python<'_>, name: &str, controller: &str) -> PyResult<Self> {
+    #[pyo3(signature = (name=None, controller=None))]
+    fn paper(
+        py: Python<'_>,
+        name: Option<&Bound<'_, PyAny>>,
+        controller: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let name = name.map_or(Ok("nominal".into()), |n| string(n, "scenario"))?;
+        let controller = controller.map_or(Ok("asmc_rbf".into()), |c| string(c, "controller"))?;
+        let (name, controller) = (name.as_str(), controller.as_str());
         let kind = ControllerKind::from_name(controller).ok_or_else(|| {
             parameter_error(
                 py,
@@ -823,13 +907,11 @@ fn outcome_dict<'py>(py: Python<'py>, outcome: scenario::Outcome) -> PyResult<Bo
 #[pyo3(signature = (scenario, trace=true))]
 fn simulate<'py>(
     py: Python<'py>,
-    scenario: &Scenario,
+    scenario: &Bound<'py, PyAny>,
     trace: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let s = scenario.inner.clone();
-    let outcome = py
-        .detach(move || s.run_with(trace))
-        .map_err(|e| core_error(py, e))?;
+    let s = scenario_arg(scenario, "scenario")?;
+    let outcome = detached(py, move || s.run_with(trace))?.map_err(|e| core_error(py, e))?;
     outcome_dict(py, outcome)
 }
 
@@ -839,20 +921,36 @@ fn simulate<'py>(
 #[pyo3(signature = (scenarios, threads=None, trace=true))]
 fn simulate_batch<'py>(
     py: Python<'py>,
-    scenarios: Vec<Scenario>,
-    threads: Option<usize>,
+    scenarios: &Bound<'py, PyAny>,
+    threads: Option<&Bound<'py, PyAny>>,
     trace: bool,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    if threads == Some(0) {
-        return Err(parameter_error(
+    let threads = match threads {
+        Some(t) if !t.is_none() => Some(whole(t, "threads", 1, 1024)? as usize),
+        _ => None,
+    };
+    let not_a_list = || {
+        parameter_error(
             py,
-            "invalid threads = 0: expected None or a whole number >= 1".into(),
-        ));
+            format!(
+                "invalid scenarios: expected a sequence of omnismc.Scenario, got {}",
+                repr(scenarios)
+            ),
+        )
+    };
+    if scenarios.is_instance_of::<pyo3::types::PyString>() {
+        return Err(not_a_list());
     }
-    let inner: Vec<scenario::Scenario> = scenarios.into_iter().map(|s| s.inner).collect();
-    let outcomes = py
-        .detach(move || scenario::run_batch(&inner, threads, trace))
-        .map_err(|e| {
+    let items: Vec<Bound<'py, PyAny>> = scenarios
+        .try_iter()
+        .and_then(|it| it.collect())
+        .map_err(|_| not_a_list())?;
+    let mut inner = Vec::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
+        inner.push(scenario_arg(item, &format!("scenarios[{i}]"))?);
+    }
+    let outcomes =
+        detached(py, move || scenario::run_batch(&inner, threads, trace))?.map_err(|e| {
             raise(
                 py,
                 "SimulationError",
@@ -885,8 +983,9 @@ fn scenario_fields() -> Vec<&'static str> {
 
 /// Label of a controller name for tables and figures.
 #[pyfunction]
-fn controller_label(py: Python<'_>, name: &str) -> PyResult<&'static str> {
-    ControllerKind::from_name(name)
+fn controller_label(py: Python<'_>, name: &Bound<'_, PyAny>) -> PyResult<&'static str> {
+    let name = string(name, "controller")?;
+    ControllerKind::from_name(&name)
         .map(|k| k.label())
         .ok_or_else(|| {
             parameter_error(

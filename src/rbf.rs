@@ -48,30 +48,44 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
     /// Hidden-layer activations `h(x)`, each in (0, 1].
     #[inline]
     pub fn activations(&self, x: &SVector<T, I>) -> SVector<T, J> {
-        SVector::<T, J>::from_fn(|j, _| {
-            let d2 = (x - self.centers.column(j)).norm_squared();
-            (-d2 * self.inv_two_width_sq[j]).exp()
-        })
+        SVector::<T, J>::from_iterator(
+            self.centers
+                .column_iter()
+                .zip(self.inv_two_width_sq.iter())
+                .map(|(c, k)| (-(x - c).norm_squared() * *k).exp()),
+        )
+    }
+
+    /// Activations of `K` inputs at once: column `k` of the result is `h(x_k)` for column `k`
+    /// of `x` (one net per column, sharing centres and widths).
+    #[inline]
+    pub fn activations_each<const K: usize>(&self, x: &SMatrix<T, I, K>) -> SMatrix<T, J, K> {
+        let mut out = SMatrix::<T, J, K>::zeros();
+        for (mut h, xk) in out.column_iter_mut().zip(x.column_iter()) {
+            h.copy_from(&self.activations(&xk.into_owned()));
+        }
+        out
     }
 }
 
 /// Output weights trained by gradient descent with momentum:
-/// `W_k = W_{k−1} + ΔW_k + α (W_{k−1} − W_{k−2})`.
+/// `W_k = W_{k−1} + ΔW_k + α (W_{k−1} − W_{k−2})`, for a `J × C` weight matrix (one column per
+/// network; `C = 1` for a single net).
 ///
 /// `W_{k−1}` and `W_{k−2}` are kept as separate state and shifted in that order after the new
 /// weights are formed, so the momentum term is the true previous step.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MomentumWeights<T, const J: usize> {
-    initial: SVector<T, J>,
+pub struct MomentumWeights<T, const J: usize, const C: usize = 1> {
+    initial: SMatrix<T, J, C>,
     /// `W_{k−1}`.
-    current: SVector<T, J>,
+    current: SMatrix<T, J, C>,
     /// `W_{k−2}`.
-    previous: SVector<T, J>,
+    previous: SMatrix<T, J, C>,
 }
 
-impl<T: Real, const J: usize> MomentumWeights<T, J> {
+impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
     /// Weights starting at `initial` with no history (`W_{−1} = W_{−2} = initial`).
-    pub fn new(initial: SVector<T, J>) -> Result<Self, Error> {
+    pub fn new(initial: SMatrix<T, J, C>) -> Result<Self, Error> {
         for w in initial.iter() {
             check("initial_weights", *w, Expected::Finite)?;
         }
@@ -83,24 +97,24 @@ impl<T: Real, const J: usize> MomentumWeights<T, J> {
     }
 
     /// The latest weights `W_{k−1}` (before the next step).
-    pub fn current(&self) -> &SVector<T, J> {
+    pub fn current(&self) -> &SMatrix<T, J, C> {
         &self.current
     }
 
     /// The weights one step older, `W_{k−2}`.
-    pub fn previous(&self) -> &SVector<T, J> {
+    pub fn previous(&self) -> &SMatrix<T, J, C> {
         &self.previous
     }
 
     /// The momentum term the next step will add, `α (W_{k−1} − W_{k−2})`.
-    pub fn momentum_term(&self, alpha: T) -> SVector<T, J> {
+    pub fn momentum_term(&self, alpha: T) -> SMatrix<T, J, C> {
         (self.current - self.previous) * alpha
     }
 
     /// Applies one step with gradient increment `delta` (already scaled by the learning rate)
     /// and momentum factor `alpha`; returns the new weights `W_k`.
     #[inline]
-    pub fn step(&mut self, delta: &SVector<T, J>, alpha: T) -> SVector<T, J> {
+    pub fn step(&mut self, delta: &SMatrix<T, J, C>, alpha: T) -> SMatrix<T, J, C> {
         let next = self.current + delta + self.momentum_term(alpha);
         self.previous = self.current;
         self.current = next;

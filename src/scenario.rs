@@ -80,11 +80,14 @@ impl DisturbanceSpec {
     /// The disturbance at time `t`, s.
     #[inline]
     pub fn at(&self, t: f64) -> Vector3<f64> {
-        Vector3::from_fn(|i, _| {
-            self.offset[i]
-                + self.amplitude[i]
-                    * (core::f64::consts::TAU * self.frequency[i] * t + self.phase[i]).sin()
-        })
+        Vector3::from_iterator(
+            self.offset
+                .iter()
+                .zip(&self.amplitude)
+                .zip(&self.frequency)
+                .zip(&self.phase)
+                .map(|(((o, a), f), p)| o + a * (core::f64::consts::TAU * f * t + p).sin()),
+        )
     }
 
     /// Whether it is identically zero.
@@ -96,15 +99,17 @@ impl DisturbanceSpec {
     }
 
     fn validate(&self) -> Result<(), Error> {
-        for i in 0..3 {
-            check("disturbance.offset", self.offset[i], Expected::Finite)?;
-            check("disturbance.amplitude", self.amplitude[i], Expected::Finite)?;
-            check(
-                "disturbance.frequency",
-                self.frequency[i],
-                Expected::NonNegative,
-            )?;
-            check("disturbance.phase", self.phase[i], Expected::Finite)?;
+        for (((o, a), f), p) in self
+            .offset
+            .iter()
+            .zip(&self.amplitude)
+            .zip(&self.frequency)
+            .zip(&self.phase)
+        {
+            check("disturbance.offset", *o, Expected::Finite)?;
+            check("disturbance.amplitude", *a, Expected::Finite)?;
+            check("disturbance.frequency", *f, Expected::NonNegative)?;
+            check("disturbance.phase", *p, Expected::Finite)?;
         }
         Ok(())
     }
@@ -165,6 +170,9 @@ pub struct Scenario {
     pub state_bound: f64,
 }
 
+/// The most rows a recorded trace may have (37 `f64` a row: about 3 GB).
+pub const MAX_TRACE_ROWS: u64 = 10_000_000;
+
 /// The paper's scenario names, in the order of its figures.
 pub const PAPER_SCENARIOS: [&str; 4] = ["nominal", "disturbance", "varying", "noise"];
 
@@ -180,7 +188,7 @@ impl Scenario {
             dt: 1e-4,
             t_end: 5.0,
             control_period: 1e-4,
-            initial_state: [p0[0], p0[1], p0[2], 0.0, 0.0, 0.0],
+            initial_state: [p0.x, p0.y, p0.z, 0.0, 0.0, 0.0],
             params: RobotParams::table1(),
             plant_params: RobotParams::table1(),
             drift: None,
@@ -249,6 +257,13 @@ impl Scenario {
         ];
         for (name, v) in NAMES.iter().zip(self.initial_state.iter()) {
             check(name, *v, Expected::Finite)?;
+            if v.abs() > self.state_bound {
+                return Err(Error::InvalidParameter {
+                    field: name,
+                    value: *v,
+                    expected: Expected::WithinStateBound,
+                });
+            }
         }
         if let Some(d) = &self.drift {
             check("drift.start", d.start, Expected::NonNegative)?;
@@ -280,15 +295,20 @@ impl Scenario {
     /// a run).
     pub fn run_with(&self, trace: bool) -> Result<Outcome, Error> {
         let config = self.validate()?;
-        let capacity = if trace {
-            (config.steps() / self.record_every + 2) as usize
-        } else {
-            0
-        };
+        let rows = (config.steps() / self.record_every.max(1)).saturating_add(2);
+        if trace && rows > MAX_TRACE_ROWS {
+            return Err(Error::InvalidParameter {
+                field: "record_every",
+                value: self.record_every as f64,
+                expected: Expected::TraceFits,
+            });
+        }
+        let capacity = if trace { rows as usize } else { 0 };
         let mut rec = RunRecorder {
             metrics: MetricsRecorder::new(self.metrics, self.dt)?,
             trace: Trace::with_capacity(capacity),
             every: if trace { self.record_every } else { 0 },
+            to_record: 0,
             last: config.steps(),
         };
         let plant = ScenarioPlant::new(self);
@@ -414,7 +434,7 @@ impl Trace {
         self.t.is_empty()
     }
 
-    fn push(&mut self, s: &Sample<f64>) {
+    fn push(&mut self, s: &Sample<'_, f64>) {
         self.t.push(s.t);
         self.state.extend_from_slice(s.state.as_slice());
         self.reference
@@ -433,16 +453,26 @@ struct RunRecorder {
     metrics: MetricsRecorder,
     trace: Trace,
     every: u64,
+    to_record: u64,
     last: u64,
 }
 
 impl Recorder<f64> for RunRecorder {
     #[inline]
-    fn record(&mut self, sample: &Sample<f64>) {
+    fn record(&mut self, sample: &Sample<'_, f64>) {
         self.metrics.record(sample);
-        if self.every > 0 && (sample.step.is_multiple_of(self.every) || sample.step == self.last) {
+        if self.every == 0 {
+            return;
+        }
+        // Steps arrive in order from 0: a countdown instead of a division per step.
+        if self.to_record == 0 || sample.step == self.last {
             self.trace.push(sample);
         }
+        self.to_record = if self.to_record == 0 {
+            self.every.saturating_sub(1)
+        } else {
+            self.to_record.saturating_sub(1)
+        };
     }
 }
 
@@ -484,6 +514,27 @@ impl Dynamics<f64> for ScenarioPlant {
                 }
             }
             _ => self.initial.derivative(x, u, &d),
+        }
+    }
+
+    #[inline]
+    fn rk4_step(&self, t: f64, x: &State<f64>, u: &Vector3<f64>, h: f64) -> State<f64> {
+        let dist = |tt: f64, _: &State<f64>| {
+            if self.disturbed {
+                self.disturbance.at(tt)
+            } else {
+                Vector3::zeros()
+            }
+        };
+        match &self.drift {
+            // Parameters change within the step: the generic RK4 on the drifting derivative.
+            Some((drift, _)) if t + h > drift.start && t < drift.start + drift.duration => {
+                crate::integrate::rk4_step(|tt, xx| self.derivative(tt, xx, u), t, x, h)
+            }
+            Some((drift, target)) if t >= drift.start + drift.duration => {
+                target.rk4_step(t, x, u, h, dist)
+            }
+            _ => self.initial.rk4_step(t, x, u, h, dist),
         }
     }
 }

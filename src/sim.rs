@@ -14,6 +14,13 @@ use crate::trajectory::{Reference, Trajectory};
 pub trait Dynamics<T: Real> {
     /// The state derivative at time `t` (s) with input `u` held.
     fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T>;
+
+    /// One RK4 step of length `h` from `(t, state)` with `u` held. The default is
+    /// [`rk4_step`] on [`Dynamics::derivative`]; a dynamics may provide a faster equivalent.
+    #[inline]
+    fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
+        rk4_step(|tt, xx| self.derivative(tt, xx, u), t, state, h)
+    }
 }
 
 impl<T: Real> Dynamics<T> for Plant<T> {
@@ -21,12 +28,22 @@ impl<T: Real> Dynamics<T> for Plant<T> {
     fn derivative(&self, _t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
         Plant::derivative(self, state, u, &Vector3::zeros())
     }
+
+    #[inline]
+    fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
+        Plant::rk4_step(self, t, state, u, h, |_, _| Vector3::zeros())
+    }
 }
 
 impl<T: Real, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
     #[inline]
     fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
         (**self).derivative(t, state, u)
+    }
+
+    #[inline]
+    fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
+        (**self).rk4_step(t, state, u, h)
     }
 }
 
@@ -58,6 +75,12 @@ impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
         self.plant
             .derivative(state, u, &self.disturbance.at(t, state))
     }
+
+    #[inline]
+    fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
+        self.plant
+            .rk4_step(t, state, u, h, |tt, xx| self.disturbance.at(tt, xx))
+    }
 }
 
 /// What the controller sees of the state.
@@ -77,25 +100,26 @@ impl<T: Real> Sensor<T> for PerfectSensor {
     }
 }
 
-/// One recorded instant of the closed loop.
+/// One instant of the closed loop, lent to the recorder (a view: nothing is copied per step;
+/// copy out what you keep).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample<T> {
+pub struct Sample<'a, T> {
     /// Integration step index, 0 = the initial state.
     pub step: u64,
     /// Time, s.
     pub t: T,
     /// True plant state.
-    pub state: State<T>,
+    pub state: &'a State<T>,
     /// Reference at `t`.
-    pub reference: Reference<T>,
+    pub reference: &'a Reference<T>,
     /// The controller output in force over `[t, t + dt)` (computed at the latest sample, from
     /// the measured state).
-    pub diagnostics: Diagnostics<T>,
+    pub diagnostics: &'a Diagnostics<T>,
     /// Whether the controller was sampled at this step.
     pub control_sample: bool,
 }
 
-impl<T: Real> Sample<T> {
+impl<T: Real> Sample<'_, T> {
     /// The true tracking error `β − β_d` (not the measured one), m, m, rad.
     pub fn error(&self) -> Vector3<T> {
         self.state.fixed_rows::<3>(0) - self.reference.position
@@ -105,12 +129,12 @@ impl<T: Real> Sample<T> {
 /// Receives every integration step's [`Sample`].
 pub trait Recorder<T: Real> {
     /// Called once per step, from step 0 (the initial state) to the last.
-    fn record(&mut self, sample: &Sample<T>);
+    fn record(&mut self, sample: &Sample<'_, T>);
 }
 
-impl<T: Real, F: FnMut(&Sample<T>)> Recorder<T> for F {
+impl<T: Real, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
     #[inline]
-    fn record(&mut self, sample: &Sample<T>) {
+    fn record(&mut self, sample: &Sample<'_, T>) {
         self(sample)
     }
 }
@@ -121,7 +145,7 @@ pub struct Discard;
 
 impl<T: Real> Recorder<T> for Discard {
     #[inline]
-    fn record(&mut self, _sample: &Sample<T>) {}
+    fn record(&mut self, _sample: &Sample<'_, T>) {}
 }
 
 /// Passes every `every`-th step (and the last) to `inner`.
@@ -137,7 +161,7 @@ pub struct Decimate<R> {
 
 impl<T: Real, R: Recorder<T>> Recorder<T> for Decimate<R> {
     #[inline]
-    fn record(&mut self, sample: &Sample<T>) {
+    fn record(&mut self, sample: &Sample<'_, T>) {
         if sample.step.is_multiple_of(self.every.max(1)) || sample.step == self.last {
             self.inner.record(sample);
         }
@@ -150,7 +174,7 @@ pub struct Tee<A, B>(pub A, pub B);
 
 impl<T: Real, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
     #[inline]
-    fn record(&mut self, sample: &Sample<T>) {
+    fn record(&mut self, sample: &Sample<'_, T>) {
         self.0.record(sample);
         self.1.record(sample);
     }
@@ -300,7 +324,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
                 Err(Error::Diverged {
                     step,
                     time: to_f64(config.time(step)),
-                    state: [0, 1, 2, 3, 4, 5].map(|i| to_f64(x[i])),
+                    state: <[T; 6]>::from(*x).map(to_f64),
                 })
             }
         };
@@ -308,10 +332,17 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
         let (dt, period) = (config.dt, config.control_period());
         let mut x = *initial;
         let mut diagnostics = Diagnostics::default();
+        // Steps until the next control sample (a countdown, not a division per step).
+        let mut to_control = 0u64;
         for k in 0..=config.steps {
             let t = config.time(k);
             let reference = self.reference.sample(t);
-            let control_sample = k.is_multiple_of(config.control_every);
+            let control_sample = to_control == 0;
+            to_control = if control_sample {
+                config.control_every.saturating_sub(1)
+            } else {
+                to_control.saturating_sub(1)
+            };
             if control_sample {
                 let measured = self.sensor.measure(t, &x);
                 diagnostics = self.controller.update(t, &measured, &reference, period);
@@ -319,18 +350,16 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
             recorder.record(&Sample {
                 step: k,
                 t,
-                state: x,
-                reference,
-                diagnostics,
+                state: &x,
+                reference: &reference,
+                diagnostics: &diagnostics,
                 control_sample,
             });
             if k == config.steps {
                 break;
             }
-            let u = diagnostics.u;
-            let plant = &self.plant;
-            x = rk4_step(|tt, xx| plant.derivative(tt, xx, &u), t, &x, dt);
-            diverged(k + 1, &x)?;
+            x = self.plant.rk4_step(t, &x, &diagnostics.u, dt);
+            diverged(k.saturating_add(1), &x)?;
         }
         Ok(x)
     }

@@ -14,7 +14,7 @@ fn closed_loop_allocates_nothing() {
     let p0 = [0.3, 0.0, 0.0, 0.0, 0.0, 0.0];
     let x0 = State::from(p0);
     // A preallocated buffer for the decimated trace: pushing within capacity does not allocate.
-    let mut trace: Vec<Sample<f64>> = Vec::with_capacity(1_000);
+    let mut trace: Vec<(u64, State<f64>)> = Vec::with_capacity(1_000);
     let metrics = MetricsRecorder::new(MetricsSettings::default(), 1e-4).unwrap();
     let mut samples = 0;
     let asmc = AsmcRbf::paper().unwrap();
@@ -30,7 +30,7 @@ fn closed_loop_allocates_nothing() {
             Decimate {
                 every: 100,
                 last: config.steps(),
-                inner: |s: &Sample<f64>| trace.push(*s),
+                inner: |s: &Sample<'_, f64>| trace.push((s.step, *s.state)),
             },
         );
         ClosedLoop::new(Plant::default(), asmc, Circle::paper())
@@ -54,13 +54,13 @@ fn closed_loop_allocates_nothing() {
 fn the_counter_sees_allocations() {
     // The measurement is live: a recorder that grows a Vec is caught.
     let config = SimConfig::new(1e-4, 0.01, 1e-4).unwrap();
-    let mut trace: Vec<Sample<f64>> = Vec::new();
+    let mut trace: Vec<(u64, State<f64>)> = Vec::new();
     let info = allocation_counter::measure(|| {
         ClosedLoop::new(Plant::default(), AsmcRbf::paper().unwrap(), Circle::paper())
             .run(
                 &State::from([0.3, 0.0, 0.0, 0.0, 0.0, 0.0]),
                 &config,
-                &mut |s: &Sample<f64>| trace.push(*s),
+                &mut |s: &Sample<'_, f64>| trace.push((s.step, *s.state)),
             )
             .unwrap();
     });

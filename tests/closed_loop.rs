@@ -93,30 +93,30 @@ fn zero_order_hold_and_decimation() {
     // sees every 100th step and the last.
     let config = SimConfig::new(1e-4, 0.5, 1e-3).unwrap();
     assert_eq!(config.control_every(), 10);
-    let mut all: Vec<Sample<f64>> = Vec::with_capacity(5002);
+    let mut all: Vec<(u64, bool, Vector3<f64>, Vector3<f64>)> = Vec::with_capacity(5002);
     let mut kept: Vec<u64> = Vec::new();
     let mut rec = Tee(
-        |s: &Sample<f64>| all.push(*s),
+        |s: &Sample<'_, f64>| all.push((s.step, s.control_sample, s.diagnostics.u, s.error())),
         Decimate {
             every: 100,
             last: config.steps(),
-            inner: |s: &Sample<f64>| kept.push(s.step),
+            inner: |s: &Sample<'_, f64>| kept.push(s.step),
         },
     );
     ClosedLoop::new(Plant::default(), AsmcRbf::paper().unwrap(), Circle::paper())
         .run(&start(), &config, &mut rec)
         .unwrap();
     assert_eq!(all.len(), 5001);
-    for s in &all {
-        assert_eq!(s.control_sample, s.step % 10 == 0);
-        let sample_step = s.step - s.step % 10;
-        assert_eq!(s.diagnostics.u, all[sample_step as usize].diagnostics.u);
+    for &(step, control_sample, u, _) in &all {
+        assert_eq!(control_sample, step % 10 == 0);
+        let sample_step = step - step % 10;
+        assert_eq!(u, all[sample_step as usize].2);
     }
     assert_eq!(kept.len(), 51);
     assert_eq!(kept.last(), Some(&5000));
     // Sampled ten times slower, sgn SMC still tracks, with a larger band.
     let last = all.last().unwrap();
-    assert!(last.error().fixed_rows::<2>(0).amax() < 5e-3);
+    assert!(last.3.fixed_rows::<2>(0).amax() < 5e-3);
 }
 
 #[test]
@@ -163,7 +163,7 @@ fn divergence_stops_with_time_and_state() {
         .unwrap();
     let mut n = 0u64;
     let err = ClosedLoop::new(Plant::default(), Runaway, Circle::paper())
-        .run(&start(), &config, &mut |_: &Sample<f64>| n += 1)
+        .run(&start(), &config, &mut |_: &Sample<'_, f64>| n += 1)
         .unwrap_err();
     match err {
         Error::Diverged { step, time, state } => {

@@ -101,7 +101,7 @@ fn adaptation_step_lowers_the_lyapunov_rate_as_derived() {
             f[2] * state[5],
         )
     };
-    let f_before = Vector3::from_fn(|i, _| c.weights()[i].current().dot(&h[i]));
+    let f_before = Vector3::from_fn(|i, _| c.weights().current().column(i).dot(&h.column(i)));
     let out = c.update(0.0, &state, &reference, period);
     let f_after = out.estimate;
     let term_before = -s.dot(&a_hat_v(&f_before));
@@ -109,7 +109,7 @@ fn adaptation_step_lowers_the_lyapunov_rate_as_derived() {
     let (vx, vy, w) = (state[3], state[4], state[5]);
     let g = [s[0] * vx + s[1] * vy, w * (s[1] * vx - s[0] * vy), s[2] * w];
     let predicted: f64 = (0..3)
-        .map(|i| -period * 0.5 * h[i].norm_squared() * g[i] * g[i])
+        .map(|i| -period * 0.5 * h.column(i).norm_squared() * g[i] * g[i])
         .sum();
     assert!(
         predicted < -1e-6,
@@ -123,7 +123,7 @@ fn adaptation_step_lowers_the_lyapunov_rate_as_derived() {
     // The reported S is the surface's, and the estimate is Wᵀh with the new weights.
     assert_eq!(out.sliding, s);
     for i in 0..3 {
-        assert!((out.estimate[i] - out.weights.column(i).dot(&h[i])).abs() < 1e-15);
+        assert!((out.estimate[i] - out.weights.column(i).dot(&h.column(i))).abs() < 1e-15);
     }
 }
 
@@ -133,19 +133,19 @@ fn asmc_second_step_carries_momentum() {
     let mut c = AsmcRbf::<f64>::paper().unwrap();
     let period = 1e-2;
     c.update(0.0, &state, &reference, period);
-    let w1 = *c.weights()[0].current();
-    let w0 = *c.weights()[0].previous();
+    let w1 = *c.weights().current();
+    let w0 = *c.weights().previous();
     assert!((w1 - w0).norm() > 0.0);
     let errors = c.surface().errors(&state, &reference);
     let h = c.activations(&errors, &reference);
     let delta = c.gradient(&h, &errors.2, &state, period);
     c.update(period, &state, &reference, period);
-    let w2 = *c.weights()[0].current();
-    let momentum = w2 - w1 - delta[0];
+    let w2 = *c.weights().current();
+    let momentum = w2 - w1 - delta;
     assert!((momentum - (w1 - w0) * 0.05).norm() < 1e-15);
     assert!(momentum.norm() > 0.0);
     c.reset();
-    assert_eq!(*c.weights()[0].current(), SVector::<f64, 5>::repeat(0.5));
+    assert_eq!(*c.weights().current(), SMatrix::<f64, 5, 3>::repeat(0.5));
 }
 
 #[test]

@@ -86,3 +86,31 @@ fn rk4_runs_in_f32() {
         assert!((f64::from(x[i]) - x64[i]).abs() <= 1e-4 * (1.0 + x64[i].abs()));
     }
 }
+
+#[test]
+fn plant_rk4_step_equals_the_generic_step_to_rounding() {
+    use omnismc::Heading;
+    let plant = Plant::<f64>::default();
+    let d = |t: f64, x: &State<f64>| Vector3::new(t.sin(), x[0], -0.5);
+    for (i, h) in [1e-4, 1e-3, 1e-2, 0.2].iter().enumerate() {
+        // 0.2 s with φ̇ = 3 rad/s exceeds the series' range and takes the direct path.
+        let x = State::from([0.3, -0.1, 2.0 + i as f64, 0.5, -1.0, 3.0]);
+        let u = Vector3::new(20.0, -5.0, 12.0);
+        let fast = plant.rk4_step(0.7, &x, &u, *h, d);
+        let generic = omnismc::rk4_step(|t, s| plant.derivative(s, &u, &d(t, s)), 0.7, &x, *h);
+        assert!(
+            (fast - generic).amax() <= 1e-14 * (1.0 + generic.amax()),
+            "h = {h}"
+        );
+    }
+    // The addition formula against direct evaluation across its range.
+    for k in -100..=100 {
+        let delta = k as f64 * 1e-5;
+        let h = Heading::new(1.234).offset(delta);
+        let (s, c) = (1.234 + delta).sin_cos();
+        assert!(
+            (h.sin - s).abs() <= 4e-16 && (h.cos - c).abs() <= 4e-16,
+            "δ = {delta}"
+        );
+    }
+}

@@ -9,7 +9,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
-from .errors import DivergenceError
+from .errors import DivergenceError, ParameterError
 
 Scenario = _core.Scenario
 RobotParams = _core.RobotParams
@@ -171,7 +171,12 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     bit-identical to running each with :func:`simulate` whatever ``threads`` is (None: one
     thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
     The first diverging scenario raises :class:`omnismc.DivergenceError` naming its index."""
-    scenarios = list(scenarios)
+    if isinstance(scenarios, (str, bytes, Scenario)):
+        raise ParameterError(f"invalid scenarios: expected a sequence of omnismc.Scenario, got {scenarios!r}")
+    try:
+        scenarios = list(scenarios)
+    except TypeError:
+        raise ParameterError(f"invalid scenarios: expected a sequence of omnismc.Scenario, got {scenarios!r}") from None
     raws = _core.simulate_batch(scenarios, threads, trace)
     results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
     for i, (raw, result) in enumerate(zip(raws, results)):

@@ -27,14 +27,16 @@ class RobotParams:
     def __new__(
         cls,
         *,
-        mass: float = 9.4,
-        body_inertia: float = 11.25,
-        wheel_distance: float = 0.178,
-        drive_gain: float = 0.448,
-        wheel_friction: float = 0.1889,
-        wheel_inertia: float = 0.02108,
-        wheel_radius: float = 0.0245,
-    ) -> RobotParams: ...
+        mass: Optional[float] = None,
+        body_inertia: Optional[float] = None,
+        wheel_distance: Optional[float] = None,
+        drive_gain: Optional[float] = None,
+        wheel_friction: Optional[float] = None,
+        wheel_inertia: Optional[float] = None,
+        wheel_radius: Optional[float] = None,
+    ) -> RobotParams:
+        """Table 1 values where None: M 9.4 kg, I_v 11.25 kg·m², L 0.178 m, k 0.448,
+        c 0.1889 kg·m²/s, I_w 0.02108 kg·m², r 0.0245 m."""
     @property
     def mass(self) -> float: ...
     @property
@@ -50,7 +52,12 @@ class RobotParams:
     @property
     def wheel_radius(self) -> float: ...
     def coefficients(self) -> dict[str, float]: ...
-    def scaled(self, mass: float = 1.0, wheel_friction: float = 1.0, body_inertia: float = 1.0) -> RobotParams: ...
+    def scaled(
+        self,
+        mass: Optional[float] = None,
+        wheel_friction: Optional[float] = None,
+        body_inertia: Optional[float] = None,
+    ) -> RobotParams: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
 
@@ -77,7 +84,8 @@ class Plant:
 @final
 class Scenario:
     @staticmethod
-    def paper(name: str = "nominal", controller: str = "asmc_rbf") -> Scenario: ...
+    def paper(name: Optional[str] = None, controller: Optional[str] = None) -> Scenario:
+        """None: "nominal" and "asmc_rbf"."""
     def replace(self, **overrides: Any) -> Scenario: ...
     def to_dict(self) -> dict[str, Any]: ...
     @property

@@ -39,11 +39,11 @@ pub struct AsmcRbfSettings<T> {
 impl<T: Real> AsmcRbfSettings<T> {
     /// Table 3 of the paper.
     pub fn paper() -> Self {
-        let levels = [-1.0, -0.5, 0.0, 0.5, 1.0];
         Self {
             learning_rate: Vector3::repeat(lit(0.5)),
             momentum: lit(0.05),
-            centers: SMatrix::from_fn(|_, j| lit(levels[j])),
+            // Neuron j sits at −1 + 0.5 j on every input: −1, −0.5, 0, 0.5, 1.
+            centers: SMatrix::from_fn(|_, j| lit(-1.0 + 0.5 * j as f64)),
             widths: SVector::repeat(T::one()),
             initial_weights: SMatrix::repeat(lit(0.5)),
             input_scale: SMatrix::repeat(T::one()),
@@ -94,7 +94,7 @@ pub struct AsmcRbf<T> {
     settings: AsmcRbfSettings<T>,
     net: RbfNet<T, NET_INPUTS, NEURONS>,
     inv_scale: SMatrix<T, NET_INPUTS, 3>,
-    weights: [MomentumWeights<T, NEURONS>; 3],
+    weights: MomentumWeights<T, NEURONS, 3>,
 }
 
 impl<T: Real> AsmcRbf<T> {
@@ -107,14 +107,13 @@ impl<T: Real> AsmcRbf<T> {
         surface.validate()?;
         settings.validate()?;
         let net = RbfNet::new(settings.centers, settings.widths)?;
-        let column = |i: usize| MomentumWeights::new(settings.initial_weights.column(i).into());
         Ok(Self {
             model: Plant::new(model),
             surface,
             settings,
             net,
             inv_scale: settings.input_scale.map(|s| T::one() / s),
-            weights: [column(0)?, column(1)?, column(2)?],
+            weights: MomentumWeights::new(settings.initial_weights)?,
         })
     }
 
@@ -142,52 +141,56 @@ impl<T: Real> AsmcRbf<T> {
         &self.net
     }
 
-    /// Adaptation state of `[W, V, Z]`.
-    pub fn weights(&self) -> &[MomentumWeights<T, NEURONS>; 3] {
+    /// Adaptation state of the weights, columns `[W, V, Z]`.
+    pub fn weights(&self) -> &MomentumWeights<T, NEURONS, 3> {
         &self.weights
     }
 
-    /// The (scaled) input vector of net `axis` (0 = x, 1 = y, 2 = φ).
-    pub fn net_input(
+    /// The (scaled) inputs of the three nets, column `i` for axis `i` (x, y, φ):
+    /// `[eᵢ, ėᵢ, β_d,i, β̇_d,i, β̈_d,i] ⊘ scaleᵢ`.
+    pub fn net_inputs(
         &self,
-        axis: usize,
         errors: &super::Errors<T>,
         reference: &Reference<T>,
-    ) -> SVector<T, NET_INPUTS> {
+    ) -> SMatrix<T, NET_INPUTS, 3> {
         let (e, de, _) = errors;
-        let i = axis.min(2);
-        SVector::<T, NET_INPUTS>::from([
-            e[i],
-            de[i],
-            reference.position[i],
-            reference.velocity[i],
-            reference.acceleration[i],
+        SMatrix::<T, NET_INPUTS, 3>::from_rows(&[
+            e.transpose(),
+            de.transpose(),
+            reference.position.transpose(),
+            reference.velocity.transpose(),
+            reference.acceleration.transpose(),
         ])
-        .component_mul(&self.inv_scale.column(i))
+        .component_mul(&self.inv_scale)
     }
 
-    /// The activations `[h₁, h₂, h₃]` of the three nets for this sample.
+    /// The activations of the three nets for this sample, column `i` = `hᵢ`.
     pub fn activations(
         &self,
         errors: &super::Errors<T>,
         reference: &Reference<T>,
-    ) -> [SVector<T, NEURONS>; 3] {
-        [0, 1, 2].map(|i| self.net.activations(&self.net_input(i, errors, reference)))
+    ) -> SMatrix<T, NEURONS, 3> {
+        self.net
+            .activations_each(&self.net_inputs(errors, reference))
     }
 
-    /// The gradient increments `[ΔW, ΔV, ΔZ]` for activations `h`, sliding variable `s`,
-    /// measured state and sample period (see the type's documentation).
+    /// The gradient increments, columns `[ΔW, ΔV, ΔZ]`, for activations `h`, sliding variable
+    /// `s`, measured state and sample period (see the type's documentation).
     pub fn gradient(
         &self,
-        h: &[SVector<T, NEURONS>; 3],
+        h: &SMatrix<T, NEURONS, 3>,
         s: &Vector3<T>,
         state: &State<T>,
         period: T,
-    ) -> [SVector<T, NEURONS>; 3] {
-        let (vx, vy, w) = (state[3], state[4], state[5]);
-        let mu = self.settings.learning_rate * period;
-        let g = [s[0] * vx + s[1] * vy, w * (s[1] * vx - s[0] * vy), s[2] * w];
-        [0, 1, 2].map(|i| h[i] * (mu[i] * g[i]))
+    ) -> SMatrix<T, NEURONS, 3> {
+        let v = crate::plant::velocity(state);
+        let g = Vector3::new(
+            s.x * v.x + s.y * v.y,
+            v.z * (s.y * v.x - s.x * v.y),
+            s.z * v.z,
+        );
+        let gain = self.settings.learning_rate.component_mul(&g) * period;
+        h * SMatrix::<T, 3, 3>::from_diagonal(&gain)
     }
 }
 
@@ -204,22 +207,15 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         let errors = surface.errors(state, reference);
         let h = self.activations(&errors, reference);
         let delta = self.gradient(&h, &errors.2, state, period);
-        let alpha = self.settings.momentum;
-        let mut weights = SMatrix::<T, NEURONS, 3>::zeros();
-        let mut estimate = Vector3::zeros();
-        for i in 0..3 {
-            let w = self.weights[i].step(&delta[i], alpha);
-            estimate[i] = w.dot(&h[i]);
-            weights.set_column(i, &w);
-        }
+        let weights = self.weights.step(&delta, self.settings.momentum);
+        // fᵢ = wᵢ · hᵢ, column by column.
+        let estimate = weights.component_mul(&h).row_sum().transpose();
         let mut out = surface.control(&self.model, state, reference, &errors, estimate);
         out.weights = weights;
         out
     }
 
     fn reset(&mut self) {
-        for w in &mut self.weights {
-            w.reset();
-        }
+        self.weights.reset();
     }
 }

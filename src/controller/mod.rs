@@ -98,13 +98,11 @@ impl<T: Real> Switching<T> {
     pub fn apply(&self, s: T) -> T {
         match *self {
             Switching::Sign => {
-                if s > T::zero() {
-                    T::one()
-                } else if s < T::zero() {
-                    -T::one()
-                } else {
-                    T::zero()
-                }
+                // Two selects rather than a branch: S changes sign every few samples on the
+                // sliding surface, which a branch predictor cannot follow.
+                let pos = if s > T::zero() { T::one() } else { T::zero() };
+                let neg = if s < T::zero() { T::one() } else { T::zero() };
+                pos - neg
             }
             Switching::Saturation(width) => (s / width).clamp(-T::one(), T::one()),
             Switching::Tanh(width) => (s / width).tanh(),
@@ -181,11 +179,12 @@ impl<T: Real> SlidingSurface<T> {
         estimate: Vector3<T>,
     ) -> Diagnostics<T> {
         let (e, de, s) = *errors;
-        let (vx, vy, w) = (state[3], state[4], state[5]);
+        let rate = crate::plant::velocity(state);
+        let (vx, vy, w) = (rate.x, rate.y, rate.z);
         let a_hat_v = Vector3::new(
-            estimate[0] * vx - estimate[1] * w * vy,
-            estimate[1] * w * vx + estimate[0] * vy,
-            estimate[2] * w,
+            estimate.x * vx - estimate.y * w * vy,
+            estimate.y * w * vx + estimate.x * vy,
+            estimate.z * w,
         );
         let sw = s.map(|si| self.switching.apply(si));
         let v = reference.acceleration
@@ -193,7 +192,7 @@ impl<T: Real> SlidingSurface<T> {
             - a_hat_v
             - self.eta.component_mul(&sw);
         Diagnostics {
-            u: model.b_inverse(state[2]) * v,
+            u: model.solve_input(crate::plant::pose(state).z, &v),
             error: e,
             error_rate: de,
             sliding: s,

@@ -1,0 +1,381 @@
+"""The paper's closed loop (ASMC-RBF, dt 1e-4 s, controller sampled every step and held) run by
+omnismc and by what a user would write instead, side by side in one process.
+
+    pip install '.[bench]' && python benches/compare.py [--t-end 10] [--slow-t-end 1] [--repeat 5]
+
+Prints medians and ratios to omnismc and writes ``benches/compare.json``. Fast peers (omnismc,
+numba) run the full horizon; the slow ones (numpy loop, solve_ivp, python-control) run
+``--slow-t-end`` seconds and are compared per step (their per-step cost does not depend on the
+horizon: every step does the same work).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Callable, Dict, List, Tuple
+
+import numpy as np
+
+import omnismc
+
+# ---- the model, written from the paper (corrected; see the README's errata) --------------------
+P = omnismc.RobotParams()
+C = P.coefficients()
+A1, A2, A3, B1, B2 = C["a1"], C["a2"], C["a3"], C["b1"], C["b2"]
+L = P.wheel_distance
+LAM = np.array([25.0, 25.0, 58.0])
+ETA = np.array([20.0, 20.0, 20.0])
+MU, ALPHA = 0.5, 0.05
+CENTERS = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])  # neuron j: all five inputs at CENTERS[j]
+R0, W0, YAW = 0.3, 2 * math.pi, -0.2 * math.pi
+S3 = math.sqrt(3.0)
+# B_b⁻¹ = J diag(1/(3 b1), 1/(3 b1), 1/(3 L b2)); B(φ)⁻¹ = B_b⁻¹ R(φ)ᵀ.
+J = np.array([[-0.5, S3 / 2, L], [-0.5, -S3 / 2, L], [1.0, 0.0, L]])
+BB_INV = J @ np.diag([1 / (3 * B1), 1 / (3 * B1), 1 / (3 * L * B2)])
+
+
+def reference(t: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    s, c = math.sin(W0 * t), math.cos(W0 * t)
+    return (np.array([R0 * c, R0 * s, YAW * t]), np.array([-R0 * W0 * s, R0 * W0 * c, YAW]),
+            np.array([-R0 * W0 * W0 * c, -R0 * W0 * W0 * s, 0.0]))
+
+
+def plant(x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    s, c = math.sin(x[2]), math.cos(x[2])
+    fx = -B1 * (u[0] + u[1] - 2 * u[2])
+    fy = S3 * B1 * (u[0] - u[1])
+    return np.array([x[3], x[4], x[5],
+                     A1 * x[3] - A2 * x[5] * x[4] + c * fx - s * fy,
+                     A1 * x[4] + A2 * x[5] * x[3] + s * fx + c * fy,
+                     A3 * x[5] + B2 * (u[0] + u[1] + u[2])])
+
+
+class NumpyAsmc:
+    """The ASMC-RBF controller with numpy arrays."""
+
+    def __init__(self) -> None:
+        self.w = np.full((3, 5), 0.5)
+        self.w_prev = self.w.copy()
+
+    def __call__(self, t: float, x: np.ndarray, period: float) -> Tuple[np.ndarray, np.ndarray]:
+        pd, vd, ad = reference(t)
+        e = x[:3] - pd
+        de = x[3:] - vd
+        s = de + LAM * e
+        inputs = np.stack([e, de, pd, vd, ad], axis=1)  # (3 nets, 5 inputs)
+        h = np.exp(-((inputs[:, :, None] - CENTERS[None, None, :]) ** 2).sum(axis=1) / 2.0)  # (3, 5)
+        g = np.array([s[0] * x[3] + s[1] * x[4], x[5] * (s[1] * x[3] - s[0] * x[4]), s[2] * x[5]])
+        new = self.w + MU * period * h * g[:, None] + ALPHA * (self.w - self.w_prev)
+        self.w_prev, self.w = self.w, new
+        f = (new * h).sum(axis=1)
+        a_hat_v = np.array([f[0] * x[3] - f[1] * x[5] * x[4], f[1] * x[5] * x[3] + f[0] * x[4], f[2] * x[5]])
+        v = ad - LAM * de - a_hat_v - ETA * np.sign(s)
+        sn, cs = math.sin(x[2]), math.cos(x[2])
+        rt = np.array([[cs, sn, 0.0], [-sn, cs, 0.0], [0.0, 0.0, 1.0]])
+        return BB_INV @ (rt @ v), e
+
+
+def x0() -> np.ndarray:
+    return np.array([0.3, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def run_numpy(t_end: float, dt: float) -> np.ndarray:
+    n = int(round(t_end / dt))
+    ctrl = NumpyAsmc()
+    x = x0()
+    out = np.empty((n + 1, 6))
+    out[0] = x
+    for k in range(n):
+        t = k * dt
+        u, _ = ctrl(t, x, dt)
+        k1 = plant(x, u)
+        k2 = plant(x + 0.5 * dt * k1, u)
+        k3 = plant(x + 0.5 * dt * k2, u)
+        k4 = plant(x + dt * k3, u)
+        x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        out[k + 1] = x
+    return out
+
+
+def run_solve_ivp_zoh(t_end: float, dt: float) -> Tuple[np.ndarray, Dict[str, int]]:
+    from scipy.integrate import solve_ivp
+
+    n = int(round(t_end / dt))
+    ctrl = NumpyAsmc()
+    x = x0()
+    out = np.empty((n + 1, 6))
+    out[0] = x
+    nfev = 0
+    for k in range(n):
+        t = k * dt
+        u, _ = ctrl(t, x, dt)
+        sol = solve_ivp(lambda _t, y: plant(y, u), (t, t + dt), x, method="RK45", rtol=1e-8, atol=1e-10)
+        nfev += sol.nfev
+        x = sol.y[:, -1]
+        out[k + 1] = x
+    return out, {"steps": n, "evaluations": nfev}
+
+
+def run_solve_ivp_rhs(t_end: float, dt: float) -> Tuple[np.ndarray, Dict[str, int]]:
+    """The controller evaluated inside the right-hand side (no hold): what many users write.
+    Adaptation uses the solver's own evaluation spacing, so it is not the same controller."""
+    from scipy.integrate import solve_ivp
+
+    ctrl = NumpyAsmc()
+    last = [0.0]
+
+    def rhs(t: float, x: np.ndarray) -> np.ndarray:
+        period = max(t - last[0], 0.0)
+        last[0] = t
+        u, _ = ctrl(t, x, period)
+        return plant(x, u)
+
+    t_eval = np.arange(int(round(t_end / dt)) + 1) * dt
+    sol = solve_ivp(rhs, (0.0, t_end), x0(), method="RK45", rtol=1e-6, atol=1e-9, t_eval=t_eval)
+    return sol.y.T, {"steps": int(sol.t.size), "evaluations": int(sol.nfev), "status": int(sol.status)}
+
+
+def run_control(t_end: float, dt: float) -> np.ndarray:
+    """python-control: the sampled-data loop as one discrete-time nonlinear I/O system whose
+    update is one RK4 step of the plant under the held controller output."""
+    import control as ct
+
+    ctrl = NumpyAsmc()
+    n = int(round(t_end / dt))
+
+    def update(t: float, x: np.ndarray, u_in: np.ndarray, params: dict) -> np.ndarray:
+        u, _ = ctrl(t, x, dt)
+        k1 = plant(x, u)
+        k2 = plant(x + 0.5 * dt * k1, u)
+        k3 = plant(x + 0.5 * dt * k2, u)
+        k4 = plant(x + dt * k3, u)
+        return x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    sys_ = ct.nlsys(update, lambda t, x, u, p: x, states=6, inputs=1, outputs=6, dt=dt)
+    T = np.arange(n + 1) * dt
+    resp = ct.input_output_response(sys_, T, np.zeros(n + 1), x0())
+    return np.asarray(resp.states).T
+
+
+def numba_runner() -> Callable[[float, float], np.ndarray]:
+    from numba import njit
+
+    @njit(cache=False, fastmath=False)
+    def deriv(x, u, out):  # type: ignore[no-untyped-def]
+        s, c = math.sin(x[2]), math.cos(x[2])
+        fx = -B1 * (u[0] + u[1] - 2 * u[2])
+        fy = S3 * B1 * (u[0] - u[1])
+        out[0], out[1], out[2] = x[3], x[4], x[5]
+        out[3] = A1 * x[3] - A2 * x[5] * x[4] + c * fx - s * fy
+        out[4] = A1 * x[4] + A2 * x[5] * x[3] + s * fx + c * fy
+        out[5] = A3 * x[5] + B2 * (u[0] + u[1] + u[2])
+
+    bb = BB_INV.copy()
+    lam, eta, centers = LAM.copy(), ETA.copy(), CENTERS.copy()
+
+    @njit(cache=False)
+    def run(t_end, dt):  # type: ignore[no-untyped-def]
+        n = int(round(t_end / dt))
+        out = np.empty((n + 1, 6))
+        x = np.array([0.3, 0.0, 0.0, 0.0, 0.0, 0.0])
+        w = np.full((3, 5), 0.5)
+        wp = w.copy()
+        h = np.empty((3, 5))
+        inp = np.empty(5)
+        e, de, s, v, u, f = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+        k1, k2, k3, k4, tmp = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
+        out[0] = x
+        for k in range(n):
+            t = k * dt
+            sw, cw = math.sin(W0 * t), math.cos(W0 * t)
+            pd = (R0 * cw, R0 * sw, YAW * t)
+            vd = (-R0 * W0 * sw, R0 * W0 * cw, YAW)
+            ad = (-R0 * W0 * W0 * cw, -R0 * W0 * W0 * sw, 0.0)
+            for i in range(3):
+                e[i] = x[i] - pd[i]
+                de[i] = x[3 + i] - vd[i]
+                s[i] = de[i] + lam[i] * e[i]
+            g = (s[0] * x[3] + s[1] * x[4], x[5] * (s[1] * x[3] - s[0] * x[4]), s[2] * x[5])
+            for i in range(3):
+                inp[0], inp[1], inp[2], inp[3], inp[4] = e[i], de[i], pd[i], vd[i], ad[i]
+                acc = 0.0
+                for j in range(5):
+                    d2 = 0.0
+                    for q in range(5):
+                        d2 += (inp[q] - centers[j]) ** 2
+                    h[i, j] = math.exp(-d2 / 2.0)
+                    nw = w[i, j] + MU * dt * h[i, j] * g[i] + ALPHA * (w[i, j] - wp[i, j])
+                    wp[i, j] = w[i, j]
+                    w[i, j] = nw
+                    acc += nw * h[i, j]
+                f[i] = acc
+            ahv = (f[0] * x[3] - f[1] * x[5] * x[4], f[1] * x[5] * x[3] + f[0] * x[4], f[2] * x[5])
+            for i in range(3):
+                sg = 1.0 if s[i] > 0 else (-1.0 if s[i] < 0 else 0.0)
+                v[i] = ad[i] - lam[i] * de[i] - ahv[i] - eta[i] * sg
+            sn, cs = math.sin(x[2]), math.cos(x[2])
+            r0, r1, r2 = cs * v[0] + sn * v[1], -sn * v[0] + cs * v[1], v[2]
+            for i in range(3):
+                u[i] = bb[i, 0] * r0 + bb[i, 1] * r1 + bb[i, 2] * r2
+            deriv(x, u, k1)
+            for i in range(6):
+                tmp[i] = x[i] + 0.5 * dt * k1[i]
+            deriv(tmp, u, k2)
+            for i in range(6):
+                tmp[i] = x[i] + 0.5 * dt * k2[i]
+            deriv(tmp, u, k3)
+            for i in range(6):
+                tmp[i] = x[i] + dt * k3[i]
+            deriv(tmp, u, k4)
+            for i in range(6):
+                x[i] = x[i] + dt / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+            out[k + 1] = x
+        return out
+
+    return run
+
+
+def median_time(fn: Callable[[], object], repeat: int) -> Tuple[float, object]:
+    times, result = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), result
+
+
+def main(argv: List[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--t-end", type=float, default=10.0)
+    ap.add_argument("--slow-t-end", type=float, default=1.0)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--slow-repeat", type=int, default=3)
+    ap.add_argument("--rhs-t-end", type=float, default=0.005,
+                    help="horizon of solve_ivp with the controller in the RHS (sgn makes it crawl)")
+    ap.add_argument("--json", default=str(Path(__file__).with_name("compare.json")))
+    args = ap.parse_args(argv)
+    dt = 1e-4
+    steps = int(round(args.t_end / dt))
+    slow_steps = int(round(args.slow_t_end / dt))
+    rows: List[Dict[str, object]] = []
+
+    sc = omnismc.paper_scenario("asmc_rbf", t_end=args.t_end, record_every=1)
+    t_ours, ours = median_time(lambda: omnismc.simulate(sc), args.repeat)
+    ref_states = ours.state  # type: ignore[attr-defined]
+    sc_default = omnismc.paper_scenario("asmc_rbf", t_end=args.t_end)
+    t_default, _ = median_time(lambda: omnismc.simulate(sc_default), args.repeat)
+    sc_none = omnismc.paper_scenario("asmc_rbf", t_end=args.t_end, record_every=steps)
+    t_thin, _ = median_time(lambda: omnismc.simulate(sc_none), args.repeat)
+    t_summary, _ = median_time(lambda: omnismc.simulate_metrics(sc_none), args.repeat)
+    sc_dec = omnismc.paper_scenario("asmc_rbf", t_end=args.t_end, record_every=100)
+    t_dec, _ = median_time(lambda: omnismc.simulate(sc_dec), args.repeat)
+    tiny = omnismc.paper_scenario("asmc_rbf", t_end=10 * dt, record_every=1)
+    t_tiny, _ = median_time(lambda: omnismc.simulate(tiny), 2000)
+    batch = [omnismc.paper_scenario("asmc_rbf", "noise", t_end=args.t_end / 4, seed=i) for i in range(32)]
+    b1, b2 = [], []
+    for _ in range(7):  # interleaved, so that machine noise hits both alike
+        b1.append(median_time(lambda: omnismc.simulate_batch(batch, threads=1, trace=False), 1)[0])
+        b2.append(median_time(lambda: omnismc.simulate_batch(batch, threads=2, trace=False), 1)[0])
+    t_b1, t_b2 = statistics.median(b1), statistics.median(b2)
+
+    def add(name: str, seconds: float, n: int, states: np.ndarray | None, extra: Dict[str, object] | None = None) -> None:
+        per_step = seconds / n
+        err = None
+        if states is not None:
+            m = min(len(states), len(ref_states))
+            err = float(np.abs(states[:m, :2] - ref_states[:m, :2]).max())
+        rows.append({"name": name, "seconds": seconds, "steps": n, "ns_per_step": per_step * 1e9,
+                     "max_position_diff_vs_omnismc_m": err, **(extra or {})})
+
+    add("omnismc (default: every 10th step kept)", t_default, steps, None)
+    add("omnismc (full trace)", t_ours, steps, ref_states)
+    add("omnismc (decimated 1/100)", t_dec, steps, None)
+    add("omnismc (metrics only)", t_summary, steps, None)
+
+    try:
+        run = numba_runner()
+        t0 = time.perf_counter()
+        run(10 * dt, dt)
+        compile_s = time.perf_counter() - t0
+        t_nb, nb = median_time(lambda: run(args.t_end, dt), args.repeat)
+        add("numba @njit loop", t_nb, steps, nb, {"compile_seconds": compile_s})  # type: ignore[arg-type]
+    except ImportError as e:
+        print(f"numba skipped: {e}")
+
+    t_np, npx = median_time(lambda: run_numpy(args.slow_t_end, dt), args.slow_repeat)
+    add("numpy RK4 loop", t_np, slow_steps, npx)  # type: ignore[arg-type]
+    try:
+        t_ivp, (ivp, info) = median_time(lambda: run_solve_ivp_zoh(args.slow_t_end, dt), 1)  # type: ignore[misc]
+        add("scipy solve_ivp per sample (ZOH)", t_ivp, slow_steps, ivp, info)
+        rhs_steps = int(round(args.rhs_t_end / dt))
+        t_rhs, (rhs, info2) = median_time(lambda: run_solve_ivp_rhs(args.rhs_t_end, dt), 1)  # type: ignore[misc]
+        add("scipy solve_ivp, controller in RHS", t_rhs, rhs_steps, rhs, info2)
+    except ImportError as e:
+        print(f"scipy skipped: {e}")
+    try:
+        t_ct, ctx = median_time(lambda: run_control(args.slow_t_end, dt), 1)
+        add("python-control input_output_response", t_ct, slow_steps, ctx)  # type: ignore[arg-type]
+    except ImportError as e:
+        print(f"python-control skipped: {e}")
+
+    base = rows[0]["ns_per_step"]
+    print(f"closed loop: ASMC-RBF, dt = {dt} s, controller every step; "
+          f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {sys.version.split()[0]}\n")
+    print(f"{'implementation':<40} {'steps':>8} {'median s':>10} {'ns/step':>10} {'× omnismc':>10} {'max |Δp| m':>11}")
+    for r in rows:
+        ratio = float(r["ns_per_step"]) / float(base)  # type: ignore[arg-type]
+        r["ratio_to_omnismc"] = ratio
+        diff = r["max_position_diff_vs_omnismc_m"]
+        print(f"{r['name']:<40} {r['steps']:>8} {float(r['seconds']):>10.4f} {float(r['ns_per_step']):>10.0f} "  # type: ignore[arg-type]
+              f"{ratio:>10.2f} {'—' if diff is None else f'{diff:.1e}':>11}")
+        extras = {k: v for k, v in r.items() if k in ("compile_seconds", "evaluations", "status")}
+        if extras:
+            print(f"{'':<40} {extras}")
+    by_name = {str(r["name"]): float(r["ns_per_step"]) for r in rows}  # type: ignore[arg-type]
+    floor_ns = None
+    est = Path(__file__).resolve().parents[1] / "target/criterion/transcendental_floor_per_step/new/estimates.json"
+    if est.exists():
+        floor_ns = json.loads(est.read_text())["median"]["point_estimate"]
+    goals = [
+        ("wheel / numba (goal <= 1.0)", base / by_name.get("numba @njit loop", math.nan)),
+        ("numpy loop / wheel (goal >= 250)", by_name["numpy RK4 loop"] / base),
+        ("faithful solve_ivp / wheel (goal >= 300)",
+         by_name.get("scipy solve_ivp per sample (ZOH)", math.nan) / base),
+        ("wheel per step / transcendental floor (goal <= 1.3)",
+         by_name["omnismc (metrics only)"] / floor_ns if floor_ns else math.nan),
+    ]
+    summary = {
+        "call_overhead_10_steps_us": t_tiny * 1e6,
+        "decimated_recording_overhead": t_dec / t_summary - 1,
+        "full_trace_overhead": t_ours / t_summary - 1,
+        "no_recording_run_s": t_thin,
+        "batch16_1thread_s": t_b1,
+        "batch16_2threads_s": t_b2,
+        "batch_speedup_2_threads": t_b1 / t_b2,
+    }
+    print()
+    for k, v in summary.items():
+        print(f"{k:<32} {v:.4g}")
+    print()
+    for k, v in goals:
+        print(f"{k:<52} {v:.3g}")
+    if floor_ns is None:
+        print("(the floor comes from `cargo bench --bench core -- floor`; run it first to see that ratio)")
+    summary.update({k: v for k, v in goals})
+    Path(args.json).write_text(json.dumps({"machine": {"cpu": platform.processor() or platform.machine(),
+                                                       "cores": os.cpu_count(), "python": sys.version},
+                                           "rows": rows, "summary": summary}, indent=2))
+    print(f"\nwritten {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,58 @@
+"""The exception tree, limits that protect memory, and a long run that keeps memory flat."""
+
+import resource
+
+import numpy as np
+import pytest
+
+import omnismc
+
+
+def test_exception_tree() -> None:
+    assert issubclass(omnismc.ParameterError, omnismc.OmnismcError)
+    assert issubclass(omnismc.ParameterError, ValueError)
+    assert issubclass(omnismc.SimulationError, omnismc.OmnismcError)
+    assert issubclass(omnismc.SimulationError, RuntimeError)
+    assert issubclass(omnismc.DivergenceError, omnismc.SimulationError)
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: omnismc.RobotParams(mass="heavy"), "mass"),
+        (lambda: omnismc.RobotParams(drive_gain=-1.0), "drive_gain = -1"),
+        (lambda: omnismc.Plant("not params"), "params"),
+        (lambda: omnismc.Plant().derivative([0, 0, 0, float("inf"), 0, 0], [0, 0, 0]), r"state\[3\] = inf"),
+        (lambda: omnismc.Plant().integrate([0] * 6, [0] * 3, 1e-3, 10**9), "steps"),
+        (lambda: omnismc.Plant().integrate([0] * 6, [0] * 3, 1e-3, True), "steps"),
+        (lambda: omnismc.Scenario.paper(3), "scenario"),
+        (lambda: omnismc.simulate("nominal"), "Scenario"),
+        (lambda: omnismc.simulate_batch([omnismc.Scenario.paper(), 1]), r"scenarios\[1\]"),
+        (lambda: omnismc.simulate_batch(omnismc.Scenario.paper()), "sequence"),
+        (lambda: omnismc.paper_scenario(initial_state=[2e6, 0, 0, 0, 0, 0]), "state_bound"),
+        (lambda: omnismc.paper_scenario(record_every=0), "record_every"),
+        (lambda: omnismc.paper_scenario(control_period=1.5e-4), "multiple"),
+    ],
+)
+def test_bad_input_names_the_field(call, match) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(omnismc.ParameterError, match=match):
+        call()
+
+
+def test_a_trace_that_would_not_fit_is_refused_before_running() -> None:
+    sc = omnismc.paper_scenario(t_end=1e4, record_every=1)  # 1e8 steps kept: ~30 GB
+    with pytest.raises(omnismc.ParameterError, match="record_every"):
+        omnismc.simulate(sc)
+
+
+def test_ten_million_steps_keep_memory_flat() -> None:
+    sc = omnismc.paper_scenario("asmc_rbf", t_end=1000.0, record_every=100_000)  # 1e7 steps
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+    r = omnismc.simulate(sc)
+    grown_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    assert r.metrics.samples == 10_000_001
+    assert len(r.t) == 101
+    assert grown_kib < 20 * 1024, f"peak memory grew by {grown_kib} KiB"
+    assert np.isfinite(r.state).all()
+    # Still tracking after 1000 laps.
+    assert r.metrics.steady_state_error < 1e-4
