@@ -15,6 +15,8 @@ pub enum Expected {
     MultipleOfStep,
     /// At least one integration step.
     AtLeastOneStep,
+    /// Physical parameters whose derived coefficients a1 … b2 are finite, with b1, b2 > 0.
+    FiniteCoefficients,
     /// Within the divergence bound `state_bound` (each component's magnitude).
     WithinStateBound,
     /// A decimation that keeps a recorded trace within [`crate::MAX_TRACE_ROWS`] rows.
@@ -29,6 +31,9 @@ impl fmt::Display for Expected {
             Expected::NonNegative => "a finite number >= 0",
             Expected::MultipleOfStep => "a whole multiple (>= 1) of the integration step dt",
             Expected::AtLeastOneStep => "a duration of at least one integration step dt",
+            Expected::FiniteCoefficients => {
+                "parameters whose derived coefficients a1 ... b2 are finite with b1, b2 > 0 (values too small or too large)"
+            }
             Expected::WithinStateBound => "a value within state_bound in magnitude",
             Expected::TraceFits => {
                 "a decimation that keeps the trace under 10 million rows (raise record_every, or run metrics only)"

@@ -77,6 +77,8 @@ pub use controller::{
 pub use error::{Error, Expected};
 pub use integrate::{rk4, rk4_step};
 pub use metrics::{Metrics, MetricsRecorder, MetricsSettings};
+/// The linear-algebra crate of the public API (`Vector3`, `SVector`, `SMatrix`).
+pub use nalgebra;
 pub use noise::PoseNoise;
 pub use params::{Coefficients, RobotParams};
 pub use plant::{Heading, Plant, State};

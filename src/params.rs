@@ -63,7 +63,7 @@ impl<T: Real> RobotParams<T> {
         wheel_inertia: T,
         wheel_radius: T,
     ) -> Result<Self, Error> {
-        Ok(Self {
+        let params = Self {
             mass: check("mass", mass, Expected::Positive)?,
             body_inertia: check("body_inertia", body_inertia, Expected::Positive)?,
             wheel_distance: check("wheel_distance", wheel_distance, Expected::Positive)?,
@@ -71,7 +71,28 @@ impl<T: Real> RobotParams<T> {
             wheel_friction: check("wheel_friction", wheel_friction, Expected::NonNegative)?,
             wheel_inertia: check("wheel_inertia", wheel_inertia, Expected::NonNegative)?,
             wheel_radius: check("wheel_radius", wheel_radius, Expected::Positive)?,
-        })
+        };
+        // Each value may be valid while their combination under- or overflows (r = 1e-300
+        // makes 2Mr² vanish): the derived coefficients must be usable too.
+        let c = params.coefficients();
+        let coefficients = [c.a1, c.a2, c.a2_body, c.a3, c.b1, c.b2];
+        if let Some(bad) = coefficients.iter().find(|v| !v.is_finite()) {
+            return Err(Error::InvalidParameter {
+                field: "parameters",
+                value: crate::real::to_f64(*bad),
+                expected: Expected::FiniteCoefficients,
+            });
+        }
+        for b in [c.b1, c.b2] {
+            if b <= T::zero() {
+                return Err(Error::InvalidParameter {
+                    field: "parameters",
+                    value: crate::real::to_f64(b),
+                    expected: Expected::FiniteCoefficients,
+                });
+            }
+        }
+        Ok(params)
     }
 
     /// Table 1 of the paper: M = 9.4 kg, I_v = 11.25 kg·m², L = 0.178 m, k = 0.448,

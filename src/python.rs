@@ -141,6 +141,14 @@ fn float(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<f64> {
     })
 }
 
+fn optional_float(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<Option<f64>> {
+    if obj.is_none() {
+        Ok(None)
+    } else {
+        float(obj, field).map(Some)
+    }
+}
+
 fn repr(obj: &Bound<'_, PyAny>) -> String {
     obj.repr().map(|r| r.to_string()).unwrap_or_default()
 }
@@ -424,7 +432,7 @@ pub struct Scenario {
     inner: scenario::Scenario,
 }
 
-const OVERRIDES: [&str; 28] = [
+const OVERRIDES: [&str; 31] = [
     "name",
     "controller",
     "dt",
@@ -453,6 +461,9 @@ const OVERRIDES: [&str; 28] = [
     "settling_band",
     "record_every",
     "state_bound",
+    "leakage",
+    "weight_bound",
+    "input_limit",
 ];
 
 fn switching_name(s: &Switching<f64>) -> (&'static str, f64) {
@@ -476,7 +487,7 @@ impl Scenario {
                 let name: String = v.extract().map_err(|_| {
                     parameter_error(py, "invalid controller: expected a string".into())
                 })?;
-                s.controller = ControllerKind::from_name(&name).ok_or_else(|| {
+                let kind = ControllerKind::from_name(&name).ok_or_else(|| {
                     parameter_error(
                         py,
                         format!(
@@ -485,6 +496,7 @@ impl Scenario {
                         ),
                     )
                 })?;
+                s.set_controller(kind);
             }
             "dt" => s.dt = float(v, key)?,
             "t_end" => s.t_end = float(v, key)?,
@@ -596,7 +608,11 @@ impl Scenario {
             }
             "learning_rate" => s.asmc.learning_rate = Vector3::from(floats::<3>(v, key)?),
             "momentum" => s.asmc.momentum = float(v, key)?,
+            "leakage" => s.asmc.leakage = float(v, key)?,
+            "weight_bound" => s.asmc.weight_bound = optional_float(v, key)?,
+            "input_limit" => s.asmc.input_limit = optional_float(v, key)?,
             "rbf_widths" => s.asmc.widths = floats::<5>(v, key)?.into(),
+            "input_scale" if v.is_none() => s.derive_input_scale = true,
             "input_scale" => {
                 let rows: Vec<Bound<'_, PyAny>> =
                     v.try_iter().and_then(|it| it.collect()).map_err(|_| {
@@ -614,6 +630,7 @@ impl Scenario {
                         ),
                     ));
                 }
+                s.derive_input_scale = false;
                 // Row i of the argument is net i's scale: column i of the settings.
                 for (mut column, row) in s.asmc.input_scale.column_iter_mut().zip(&rows) {
                     column.copy_from_slice(&floats::<5>(row, "input_scale row")?);
@@ -694,9 +711,15 @@ impl Scenario {
     fn replace(&self, py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut s = self.inner.clone();
         if let Some(o) = overrides {
+            // The controller first: switching presets must not undo the other overrides.
+            if let Some(c) = o.get_item("controller")? {
+                Self::apply(&mut s, "controller", &c)?;
+            }
             for (k, v) in o.iter() {
                 let k: String = k.extract()?;
-                Self::apply(&mut s, &k, &v)?;
+                if k != "controller" {
+                    Self::apply(&mut s, &k, &v)?;
+                }
             }
         }
         s.validate().map_err(|e| core_error(py, e))?;
@@ -748,11 +771,21 @@ impl Scenario {
         }
         d.set_item("learning_rate", s.asmc.learning_rate.as_slice().to_vec())?;
         d.set_item("momentum", s.asmc.momentum)?;
+        d.set_item("leakage", s.asmc.leakage)?;
+        d.set_item("weight_bound", s.asmc.weight_bound)?;
+        d.set_item("input_limit", s.asmc.input_limit)?;
         d.set_item("rbf_widths", s.asmc.widths.as_slice().to_vec())?;
-        let scale: Vec<Vec<f64>> = (0..3)
-            .map(|i| s.asmc.input_scale.column(i).iter().copied().collect())
-            .collect();
-        d.set_item("input_scale", scale)?;
+        if s.derive_input_scale {
+            d.set_item("input_scale", py.None())?;
+        } else {
+            let scale: Vec<Vec<f64>> = s
+                .asmc
+                .input_scale
+                .column_iter()
+                .map(|c| c.iter().copied().collect())
+                .collect();
+            d.set_item("input_scale", scale)?;
+        }
         d.set_item("radius", s.reference.radius())?;
         d.set_item("frequency", s.reference.frequency())?;
         d.set_item("yaw_rate", s.reference.yaw_rate())?;

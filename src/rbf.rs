@@ -121,6 +121,12 @@ impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
         next
     }
 
+    /// Maps the latest weights `W_k` in place (a projection, e.g. clipping to a box); the
+    /// history `W_{k−1}` is untouched.
+    pub fn project(&mut self, f: impl FnMut(T) -> T) {
+        self.current = self.current.map(f);
+    }
+
     /// Back to the initial weights, history cleared.
     pub fn reset(&mut self) {
         self.current = self.initial;

@@ -27,11 +27,14 @@ pub enum ControllerKind {
     Smc,
     /// Classical SMC with `Â = 0`.
     SmcNoModel,
+    /// ASMC-RBF with each net input scaled by its operating range, σ-modification and
+    /// projection ([`AsmcRbfSettings::normalized`]).
+    AsmcRbfNormalized,
 }
 
 impl ControllerKind {
     /// The names accepted by [`ControllerKind::from_name`], in the order of the variants.
-    pub const NAMES: [&'static str; 3] = ["asmc_rbf", "smc", "smc_no_model"];
+    pub const NAMES: [&'static str; 4] = ["asmc_rbf", "smc", "smc_no_model", "asmc_rbf_normalized"];
 
     /// The kind of a name in [`ControllerKind::NAMES`].
     pub fn from_name(name: &str) -> Option<Self> {
@@ -39,6 +42,7 @@ impl ControllerKind {
             "asmc_rbf" => Some(Self::AsmcRbf),
             "smc" => Some(Self::Smc),
             "smc_no_model" => Some(Self::SmcNoModel),
+            "asmc_rbf_normalized" => Some(Self::AsmcRbfNormalized),
             _ => None,
         }
     }
@@ -49,6 +53,7 @@ impl ControllerKind {
             Self::AsmcRbf => "asmc_rbf",
             Self::Smc => "smc",
             Self::SmcNoModel => "smc_no_model",
+            Self::AsmcRbfNormalized => "asmc_rbf_normalized",
         }
     }
 
@@ -58,6 +63,7 @@ impl ControllerKind {
             Self::AsmcRbf => "ASMC-RBF",
             Self::Smc => "SMC",
             Self::SmcNoModel => "SMC (no model)",
+            Self::AsmcRbfNormalized => "ASMC-RBF (normalised)",
         }
     }
 }
@@ -158,8 +164,11 @@ pub struct Scenario {
     pub seed: u64,
     /// Sliding surface and reaching law.
     pub surface: SlidingSurface<f64>,
-    /// RBF network and adaptation (used by `asmc_rbf`).
+    /// RBF network and adaptation (used by `asmc_rbf` and `asmc_rbf_normalized`).
     pub asmc: AsmcRbfSettings<f64>,
+    /// Replace `asmc.input_scale` at run time by [`Scenario::input_ranges`] (the default of
+    /// `asmc_rbf_normalized`; an explicit `input_scale` turns it off).
+    pub derive_input_scale: bool,
     /// The reference circle.
     pub reference: Circle<f64>,
     /// Metrics windows.
@@ -197,12 +206,56 @@ impl Scenario {
             noise_sample_time: 0.1,
             seed: 0,
             surface: SlidingSurface::paper(),
-            asmc: AsmcRbfSettings::paper(),
+            asmc: Self::preset(controller),
+            derive_input_scale: controller == ControllerKind::AsmcRbfNormalized,
             reference,
             metrics: MetricsSettings::default(),
             record_every: 10,
             state_bound: 1e6,
         }
+    }
+
+    /// The RBF settings a controller kind starts from: Table 3, or the normalised preset.
+    pub fn preset(controller: ControllerKind) -> AsmcRbfSettings<f64> {
+        match controller {
+            ControllerKind::AsmcRbfNormalized => {
+                AsmcRbfSettings::normalized(nalgebra::SMatrix::repeat(1.0))
+            }
+            _ => AsmcRbfSettings::paper(),
+        }
+    }
+
+    /// Switches the controller; switching between the paper's and the normalised ASMC-RBF
+    /// also switches their RBF presets.
+    pub fn set_controller(&mut self, controller: ControllerKind) {
+        let normalized = ControllerKind::AsmcRbfNormalized;
+        if (controller == normalized) != (self.controller == normalized) {
+            self.asmc = Self::preset(controller);
+            self.derive_input_scale = controller == normalized;
+        }
+        self.controller = controller;
+    }
+
+    /// Operating ranges of the net inputs over the run, column `i` for axis `i`:
+    /// `[e, ė, β_d, β̇_d, β̈_d]` ranges. The errors' are fixed at 1 cm (0.01 rad) and 10 cm/s
+    /// (0.1 rad/s), the tracking band the controller should work in; the reference's are the
+    /// largest magnitudes it takes on `[0, t_end]` (sampled at 2001 points; 1 where it is
+    /// identically 0).
+    pub fn input_ranges(&self) -> nalgebra::SMatrix<f64, 5, 3> {
+        let mut peak = nalgebra::SMatrix::<f64, 3, 3>::zeros();
+        for k in 0..=2000u32 {
+            let r = self.reference.sample(self.t_end * f64::from(k) / 2000.0);
+            let sample = nalgebra::Matrix3::from_columns(&[r.position, r.velocity, r.acceleration]);
+            peak = peak.sup(&sample.abs());
+        }
+        let peak = peak.map(|v| if v > 1e-9 { v } else { 1.0 });
+        nalgebra::SMatrix::<f64, 5, 3>::from_rows(&[
+            nalgebra::RowVector3::repeat(0.01),
+            nalgebra::RowVector3::repeat(0.1),
+            peak.column(0).transpose(),
+            peak.column(1).transpose(),
+            peak.column(2).transpose(),
+        ])
     }
 
     /// One of [`PAPER_SCENARIOS`] (the paper gives no values for any but the nominal one; the
@@ -551,7 +604,13 @@ enum AnyController {
 impl AnyController {
     fn new(s: &Scenario) -> Result<Self, Error> {
         Ok(match s.controller {
-            ControllerKind::AsmcRbf => Self::AsmcRbf(AsmcRbf::new(s.params, s.surface, s.asmc)?),
+            ControllerKind::AsmcRbf | ControllerKind::AsmcRbfNormalized => {
+                let mut settings = s.asmc;
+                if s.derive_input_scale {
+                    settings.input_scale = s.input_ranges();
+                }
+                Self::AsmcRbf(AsmcRbf::new(s.params, s.surface, settings)?)
+            }
             ControllerKind::Smc => {
                 Self::Smc(Smc::new(s.params, s.surface, ModelCompensation::Nominal)?)
             }

@@ -222,3 +222,67 @@ fn settings_are_validated_with_field_names() {
             .contains("input_scale")
     );
 }
+
+#[test]
+fn leakage_projection_and_anti_windup() {
+    let (state, reference) = active_sample();
+    let surface = SlidingSurface::<f64>::paper();
+    // σ-modification alone (no learning): W₁ = W₀ (1 − σT).
+    let mut s = AsmcRbfSettings::<f64>::paper();
+    s.learning_rate = Vector3::zeros();
+    s.leakage = 2.0;
+    let mut c = AsmcRbf::new(RobotParams::table1(), surface, s).unwrap();
+    c.update(0.0, &state, &reference, 0.01);
+    let want = SMatrix::<f64, 5, 3>::repeat(0.5 * (1.0 - 2.0 * 0.01));
+    assert!((c.weights().current() - want).amax() < 1e-15);
+    // Projection: huge learning rate, weights stay in the box.
+    let mut s = AsmcRbfSettings::<f64>::paper();
+    s.learning_rate = Vector3::repeat(1e9);
+    s.weight_bound = Some(0.75);
+    let mut c = AsmcRbf::new(RobotParams::table1(), surface, s).unwrap();
+    for k in 0..5 {
+        c.update(k as f64 * 0.01, &state, &reference, 0.01);
+        assert!(c.weights().current().amax() <= 0.75);
+    }
+    assert!(c.weights().current().amax() == 0.75, "the bound is reached");
+    // Anti-windup: when the input would exceed the limit, it is clipped and nothing adapts.
+    let mut s = AsmcRbfSettings::<f64>::paper();
+    s.input_limit = Some(1.0);
+    let mut c = AsmcRbf::new(RobotParams::table1(), surface, s).unwrap();
+    let out = c.update(0.0, &state, &reference, 0.01);
+    assert!(out.u.amax() <= 1.0);
+    assert_eq!(*c.weights().current(), SMatrix::<f64, 5, 3>::repeat(0.5));
+    // Without the limit the same sample adapts and asks for more than 1.
+    let mut free = AsmcRbf::paper().unwrap();
+    let out = free.update(0.0, &state, &reference, 0.01);
+    assert!(out.u.amax() > 1.0);
+    assert_ne!(*free.weights().current(), SMatrix::<f64, 5, 3>::repeat(0.5));
+}
+
+#[test]
+fn normalized_inputs_reach_the_centres() {
+    // With the inputs divided by their ranges, the paper's reference excites the nets.
+    let r = Circle::<f64>::paper().sample(0.1);
+    let mut scale = SMatrix::<f64, 5, 3>::repeat(1.0);
+    for i in 0..2 {
+        scale[(2, i)] = 0.3;
+        scale[(3, i)] = 0.3 * std::f64::consts::TAU;
+        scale[(4, i)] = 0.3 * std::f64::consts::TAU.powi(2);
+    }
+    let c = AsmcRbf::new(
+        RobotParams::table1(),
+        SlidingSurface::paper(),
+        AsmcRbfSettings::normalized(scale),
+    )
+    .unwrap();
+    let state = State::from([r.position[0], r.position[1], r.position[2], 0.0, 0.0, 0.0]);
+    let errors = c.surface().errors(&state, &r);
+    let h = c.activations(&errors, &r);
+    assert!(
+        h.column(0).max() > 0.05,
+        "x-net activations {}",
+        h.column(0)
+    );
+    let raw = AsmcRbf::<f64>::paper().unwrap().activations(&errors, &r);
+    assert!(raw.column(0).max() < 1e-10);
+}

@@ -248,3 +248,11 @@ fn invalid_parameters_name_the_field() {
     assert!(t.scaled(1.3, 2.0, 1.2).is_ok());
     assert!(t.scaled(-1.0, 1.0, 1.0).is_err());
 }
+
+#[test]
+fn parameters_whose_coefficients_overflow_are_refused() {
+    // Found by cargo fuzz: each value positive, but 3 I_w + 2 M r² underflows to 0.
+    let e = RobotParams::new(6.5e-319, 3.7e-294, 1.6e-311, 5e-324, 0.0, 0.0, 2.5e-319).unwrap_err();
+    assert!(e.to_string().contains("parameters"), "{e}");
+    assert!(e.to_string().contains("coefficients"), "{e}");
+}

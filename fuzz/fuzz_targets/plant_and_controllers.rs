@@ -4,7 +4,7 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use nalgebra::Vector3;
+use omnismc::nalgebra::Vector3;
 use omnismc::{
     AsmcRbf, AsmcRbfSettings, Controller, Heading, ModelCompensation, Plant, Reference,
     RobotParams, SlidingSurface, Smc, State, Switching,
@@ -38,8 +38,11 @@ fuzz_target!(|inp: Input| {
     let u = Vector3::from(inp.u);
     let d = Vector3::from(inp.d);
     let dx = plant.derivative(&x, &u, &d);
-    let finite_in = inp.state.iter().chain(&inp.u).chain(&inp.d).all(|v| v.abs() < 1e100);
-    if finite_in {
+    // Physical magnitudes (parameters within 1e-6..1e6 of SI, inputs within 1e6) give a finite
+    // derivative; beyond that, overflow to ±inf is the honest answer.
+    let physical = p.iter().all(|v| (1e-6..=1e6).contains(v))
+        && inp.state.iter().chain(&inp.u).chain(&inp.d).all(|v| v.abs() <= 1e6);
+    if physical {
         assert!(dx.iter().all(|v| v.is_finite()), "derivative {dx} at {x}");
     }
     let _ = plant.rk4_step(0.0, &x, &u, inp.h, |_, _| d);

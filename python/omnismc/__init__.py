@@ -21,6 +21,7 @@ from ._api import (
 from .montecarlo import MonteCarloResult, monte_carlo
 from .errors import DivergenceError, OmnismcError, ParameterError, SimulationError
 from .paper import PaperReport, validate_paper
+from .robustness import RobustnessReport, robustness_study
 
 __all__ = [
     "Plant",
@@ -35,6 +36,8 @@ __all__ = [
     "simulate_batch",
     "monte_carlo",
     "MonteCarloResult",
+    "robustness_study",
+    "RobustnessReport",
     "validate_paper",
     "controller_names",
     "scenario_names",

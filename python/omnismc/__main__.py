@@ -28,6 +28,25 @@ def _paper(args: argparse.Namespace) -> int:
     return 0 if report.passed else 1
 
 
+def _robustness(args: argparse.Namespace) -> int:
+    from .robustness import robustness_study, switching_study, switching_table
+
+    report = robustness_study(n=args.n, seed=args.seed, t_end=args.t_end, progress=not args.quiet)
+    print(report.table())
+    print("\nSwitching functions (nominal plant): chattering against tracking\n")
+    print(switching_table(switching_study(t_end=args.t_end)))
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        print("\nfigures skipped: matplotlib is not installed (pip install 'omnismc[plot]')")
+    else:
+        from .robustness import write_robustness_figures
+
+        for p in write_robustness_figures(report, Path(args.out)):
+            print(f"wrote {p}")
+    return 0 if report.passed else 1
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="omnismc", description="ASMC-RBF for an omnidirectional robot")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -35,6 +54,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument("--out", default="out", help="folder for the figures (default: ./out)")
     p.add_argument("--t-end", type=float, default=5.0, help="run length, s (default 5)")
     p.set_defaults(func=_paper)
+    r = sub.add_parser("robustness", help="model mismatch, Monte Carlo over parameter spread, switching")
+    r.add_argument("--out", default="out", help="folder for the figures (default: ./out)")
+    r.add_argument("--n", type=int, default=200, help="Monte Carlo plants (default 200)")
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--t-end", type=float, default=5.0)
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=_robustness)
     args = parser.parse_args(argv)
     return int(args.func(args))
 

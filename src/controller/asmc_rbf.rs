@@ -34,6 +34,17 @@ pub struct AsmcRbfSettings<T> {
     /// Per-net input scales, column `i` divides net `i`'s input vector element-wise before the
     /// activations are computed; each > 0 (the paper: 1, i.e. raw SI inputs).
     pub input_scale: SMatrix<T, NET_INPUTS, 3>,
+    /// σ-modification (leakage) σ ≥ 0, a forgetting rate in 1/s: the update becomes
+    /// `ΔW = μ T h g − σ T W`, which keeps the weights bounded without persistent excitation
+    /// (the paper: 0).
+    pub leakage: T,
+    /// Projection: after each update every weight is clipped to `[−bound, bound]` (> 0;
+    /// `None`: no projection, the paper).
+    pub weight_bound: Option<T>,
+    /// Anti-windup: the wheel input limit the actuators impose (> 0). A sample whose input
+    /// exceeds it in any wheel is clipped to it and does not adapt, so that the weights do not
+    /// wind up while the actuators are saturated (`None`: unlimited, the paper).
+    pub input_limit: Option<T>,
 }
 
 impl<T: Real> AsmcRbfSettings<T> {
@@ -47,6 +58,25 @@ impl<T: Real> AsmcRbfSettings<T> {
             widths: SVector::repeat(T::one()),
             initial_weights: SMatrix::repeat(lit(0.5)),
             input_scale: SMatrix::repeat(T::one()),
+            leakage: T::zero(),
+            weight_bound: None,
+            input_limit: None,
+        }
+    }
+
+    /// The normalised variant: each net's inputs divided by `input_scale` (their operating
+    /// ranges, so that they span the centres at ±1), weights from zero, a learning rate of 1000
+    /// (the nets learn within a fraction of a second), σ-modification 0.01/s and projection
+    /// onto ±100.
+    /// See `Scenario::input_ranges` for scales derived from a reference.
+    pub fn normalized(input_scale: SMatrix<T, NET_INPUTS, 3>) -> Self {
+        Self {
+            learning_rate: Vector3::repeat(lit(1000.0)),
+            initial_weights: SMatrix::zeros(),
+            input_scale,
+            leakage: lit(0.01),
+            weight_bound: Some(lit(100.0)),
+            ..Self::paper()
         }
     }
 
@@ -63,6 +93,13 @@ impl<T: Real> AsmcRbfSettings<T> {
         }
         for s in self.input_scale.iter() {
             check("input_scale", *s, Expected::Positive)?;
+        }
+        check("leakage", self.leakage, Expected::NonNegative)?;
+        if let Some(b) = self.weight_bound {
+            check("weight_bound", b, Expected::Positive)?;
+        }
+        if let Some(u) = self.input_limit {
+            check("input_limit", u, Expected::Positive)?;
         }
         RbfNet::new(self.centers, self.widths).map(|_| ())
     }
@@ -194,6 +231,25 @@ impl<T: Real> AsmcRbf<T> {
     }
 }
 
+impl<T: Real> AsmcRbf<T> {
+    /// The control law with the current weights: `fᵢ = wᵢ · hᵢ` column by column.
+    fn output(
+        &self,
+        state: &State<T>,
+        reference: &Reference<T>,
+        errors: &super::Errors<T>,
+        h: &SMatrix<T, NEURONS, 3>,
+    ) -> Diagnostics<T> {
+        let weights = *self.weights.current();
+        let estimate = weights.component_mul(h).row_sum().transpose();
+        let mut out = self
+            .surface
+            .control(&self.model, state, reference, errors, estimate);
+        out.weights = weights;
+        out
+    }
+}
+
 impl<T: Real> Controller<T> for AsmcRbf<T> {
     #[inline]
     fn update(
@@ -207,11 +263,27 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         let errors = surface.errors(state, reference);
         let h = self.activations(&errors, reference);
         let delta = self.gradient(&h, &errors.2, state, period);
-        let weights = self.weights.step(&delta, self.settings.momentum);
-        // fᵢ = wᵢ · hᵢ, column by column.
-        let estimate = weights.component_mul(&h).row_sum().transpose();
-        let mut out = surface.control(&self.model, state, reference, &errors, estimate);
-        out.weights = weights;
+        let before = self.weights;
+        let cfg = self.settings;
+        // σ-modification: ΔW −= σ T W.
+        let delta = if cfg.leakage > T::zero() {
+            delta - before.current() * (period * cfg.leakage)
+        } else {
+            delta
+        };
+        self.weights.step(&delta, cfg.momentum);
+        if let Some(bound) = cfg.weight_bound {
+            self.weights.project(|w| w.clamp(-bound, bound));
+        }
+        let mut out = self.output(state, reference, &errors, &h);
+        if let Some(limit) = cfg.input_limit {
+            if out.u.amax() > limit {
+                // Saturated: keep the weights of the last sample and clip the input.
+                self.weights = before;
+                out = self.output(state, reference, &errors, &h);
+                out.u = out.u.map(|u| u.clamp(-limit, limit));
+            }
+        }
         out
     }
 

@@ -1,0 +1,152 @@
+"""Beyond the paper: model mismatch, a Monte Carlo over parameter spread, and switching functions."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+from ._api import RobotParams, SimResult, paper_scenario, simulate
+from .montecarlo import MonteCarloResult, monte_carlo
+
+#: The true plant of the mismatch study: the controller keeps the Table 1 model.
+MISMATCH = {"mass": 1.3, "wheel_friction": 2.0, "body_inertia": 1.2}
+CONTROLLERS = ["asmc_rbf", "smc", "smc_no_model", "asmc_rbf_normalized"]
+MC_CONTROLLERS = ["smc", "asmc_rbf", "asmc_rbf_normalized"]
+
+
+@dataclass
+class RobustnessReport:
+    """Mismatch runs per controller, Monte Carlo sweeps per controller (common random plants),
+    the checked claims, and ``passed``."""
+
+    mismatch: Dict[str, SimResult]
+    monte_carlo: Dict[str, MonteCarloResult]
+    claims: List[tuple] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return all(ok for _, ok in self.claims)
+
+    def table(self) -> str:
+        lines = ["Model mismatch: true plant mass x1.3, wheel friction x2, body inertia x1.2; "
+                 "controllers keep Table 1\n",
+                 f"{'controller':<22} {'steady-state error m':>21} {'settling s':>11} {'control energy':>15}"]
+        for c, r in self.mismatch.items():
+            m = r.metrics
+            lines.append(f"{c:<22} {m.steady_state_error:>21.3e} {m.settling_time:>11.3f} {m.control_energy:>15.4g}")
+        if self.monte_carlo:
+            n = len(next(iter(self.monte_carlo.values())).diverged)
+            lines += ["", f"Monte Carlo: {n} plants, mass, wheel friction, body inertia each x U(0.7, 1.3)\n",
+                      f"{'controller':<22} {'ss error median':>16} {'p95':>10} {'max':>10} "
+                      f"{'energy median':>14} {'p95':>10} {'diverged':>9}"]
+            for c, mc in self.monte_carlo.items():
+                e, u = mc.metrics["steady_state_error"], mc.metrics["control_energy"]
+                lines.append(f"{c:<22} {np.nanmedian(e):>16.3e} {np.nanpercentile(e, 95):>10.3e} {np.nanmax(e):>10.3e} "
+                             f"{np.nanmedian(u):>14.4g} {np.nanpercentile(u, 95):>10.4g} {int(mc.diverged.sum()):>9}")
+        lines += ["", "claims:"] + [f"  [{'ok' if ok else 'MISSED'}] {text}" for text, ok in self.claims]
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.table()
+
+
+def robustness_study(n: int = 200, seed: int = 0, t_end: float = 5.0, spread: float = 0.3,
+                     executor: Any = None, progress: bool = True) -> RobustnessReport:
+    """Runs the mismatch scenario for every controller and a Monte Carlo of ``n`` plants with
+    mass, wheel friction and body inertia spread by ±``spread`` for SMC, the paper's ASMC-RBF
+    and the normalised ASMC-RBF (the same plants for each: common random numbers)."""
+    true_plant = RobotParams().scaled(**MISMATCH)
+    mismatch = {c: simulate(paper_scenario(c, plant_params=true_plant, t_end=t_end)) for c in CONTROLLERS}
+    perturb = {"mass": spread, "wheel_friction": spread, "body_inertia": spread}
+    mcs = {c: monte_carlo(paper_scenario(c, t_end=t_end), n, perturb=perturb, seed=seed, executor=executor,
+                          progress=progress) for c in MC_CONTROLLERS} if n > 0 else {}
+    report = RobustnessReport(mismatch=mismatch, monte_carlo=mcs)
+    paper_err = mismatch["asmc_rbf"].metrics.steady_state_error
+    norm_err = mismatch["asmc_rbf_normalized"].metrics.steady_state_error
+    report.claims.append((f"the paper's ASMC-RBF loses tracking under mismatch (steady-state error "
+                          f"{paper_err:.2e} m > 1e-3 m)", paper_err > 1e-3))
+    report.claims.append((f"the normalised ASMC-RBF holds it (steady-state error {norm_err:.2e} m <= 1e-4 m)",
+                          norm_err <= 1e-4))
+    if "asmc_rbf_normalized" in mcs:
+        worst = float(np.nanmax(mcs["asmc_rbf_normalized"].metrics["steady_state_error"]))
+        report.claims.append((f"the normalised ASMC-RBF tracks every Monte Carlo plant (worst {worst:.2e} m "
+                              f"<= 1e-4 m, none diverged)",
+                              worst <= 1e-4 and not mcs["asmc_rbf_normalized"].diverged.any()))
+    return report
+
+
+def switching_study(t_end: float = 5.0, widths: tuple = (0.005, 0.02, 0.1)) -> List[Dict[str, Any]]:
+    """Sign, saturation and tanh switching for the normalised ASMC-RBF: chattering index against
+    tracking error. Returns one row per (switching, width)."""
+    rows = []
+    for sw, w in [("sign", None)] + [(k, w) for k in ("saturation", "tanh") for w in widths]:
+        over: Dict[str, Any] = {"switching": sw, "t_end": t_end}
+        if w is not None:
+            over["boundary_layer"] = w
+        for c in ("smc", "asmc_rbf_normalized"):
+            m = simulate(paper_scenario(c, **over)).metrics
+            rows.append({"controller": c, "switching": sw, "width": w, "chattering": m.chattering,
+                         "steady_state_error": m.steady_state_error, "rmse_x": m.steady_state_rmse[0],
+                         "control_energy": m.control_energy})
+    return rows
+
+
+def switching_table(rows: List[Dict[str, Any]]) -> str:
+    lines = [f"{'controller':<22} {'switching':<11} {'width m/s':>9} {'chattering /s':>14} "
+             f"{'ss error m':>11} {'ss RMSE x m':>12}"]
+    for r in rows:
+        w = "—" if r["width"] is None else f"{r['width']:g}"
+        lines.append(f"{r['controller']:<22} {r['switching']:<11} {w:>9} {r['chattering']:>14.4g} "
+                     f"{r['steady_state_error']:>11.3e} {r['rmse_x']:>12.3e}")
+    return "\n".join(lines)
+
+
+def write_robustness_figures(report: RobustnessReport, out: Path) -> List[Path]:
+    """Mismatch error traces and the Monte Carlo distributions, as PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for (c, r), style in zip(report.mismatch.items(), ["-", "--", ":", "-."]):
+        ax.semilogy(r.t, np.maximum(np.abs(r.error[:, :2]).max(axis=1), 1e-9), style, lw=1.0, label=c)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("max(|e_x|, |e_y|) (m)")
+    ax.set_title("Model mismatch: mass x1.3, friction x2, inertia x1.2")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    p = out / "robustness_mismatch.png"
+    fig.savefig(p, dpi=120)
+    plt.close(fig)
+    paths.append(p)
+    if report.monte_carlo:
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+        names = list(report.monte_carlo)
+        errs = [np.log10(report.monte_carlo[c].metrics["steady_state_error"]) for c in names]
+        energy = [report.monte_carlo[c].metrics["control_energy"] for c in names]
+        axes[0].boxplot([e[np.isfinite(e)] for e in errs])
+        axes[0].set_ylabel("log10 steady-state error (m)")
+        axes[1].boxplot([u[np.isfinite(u)] for u in energy])
+        axes[1].set_ylabel("control energy ∫uᵀu dt")
+        for a in axes:
+            a.set_xticks(range(1, len(names) + 1), names)
+            a.tick_params(axis="x", labelsize=8)
+            a.grid(alpha=0.3)
+        fig.suptitle("Monte Carlo: ±30 % mass, wheel friction, body inertia")
+        fig.tight_layout()
+        p = out / "robustness_monte_carlo.png"
+        fig.savefig(p, dpi=120)
+        plt.close(fig)
+        paths.append(p)
+    return paths
+
+
+__all__ = ["robustness_study", "RobustnessReport", "switching_study", "switching_table",
+           "write_robustness_figures", "MISMATCH"]

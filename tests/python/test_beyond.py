@@ -1,0 +1,66 @@
+"""Beyond the paper: the normalised ASMC-RBF, the robustness study, switching functions."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import omnismc
+from omnismc.robustness import MISMATCH, robustness_study, switching_study
+
+TRUE_PLANT = omnismc.RobotParams().scaled(**MISMATCH)
+
+
+def test_paper_config_loses_tracking_under_mismatch_and_normalised_holds_it() -> None:
+    paper = omnismc.simulate(omnismc.paper_scenario("asmc_rbf", plant_params=TRUE_PLANT)).metrics
+    norm = omnismc.simulate(omnismc.paper_scenario("asmc_rbf_normalized", plant_params=TRUE_PLANT))
+    assert paper.steady_state_error > 1e-2  # centimetres
+    assert norm.metrics.steady_state_error <= 1e-4
+    assert norm.metrics.settling_time <= 0.3
+    # It learned: f1 moved from 0 toward the true a1 (−14.5), weights stayed in the box.
+    a1 = TRUE_PLANT.coefficients()["a1"]
+    assert norm.estimate[-1, 0] < 0.5 * a1
+    assert np.abs(norm.weights).max() <= 100.0
+
+
+def test_normalised_scales_are_derived_unless_given() -> None:
+    sc = omnismc.paper_scenario("asmc_rbf_normalized")
+    assert sc.to_dict()["input_scale"] is None
+    assert sc.to_dict()["learning_rate"] == [1000.0] * 3
+    fixed = sc.replace(input_scale=[[1.0] * 5] * 3)
+    assert fixed.to_dict()["input_scale"] == [[1.0] * 5] * 3
+    # Switching controllers switches the RBF preset, whatever the keyword order.
+    back = sc.replace(momentum=0.1, controller="asmc_rbf")
+    assert back.to_dict()["learning_rate"] == [0.5] * 3 and back.to_dict()["momentum"] == 0.1
+    with pytest.raises(omnismc.ParameterError, match="weight_bound"):
+        sc.replace(weight_bound=-1.0)
+    with pytest.raises(omnismc.ParameterError, match="leakage"):
+        sc.replace(leakage=float("nan"))
+
+
+def test_robustness_study_claims_hold() -> None:
+    report = robustness_study(n=16, seed=5, t_end=3.0, progress=False)
+    assert report.passed, report.table()
+    assert set(report.monte_carlo) == {"smc", "asmc_rbf", "asmc_rbf_normalized"}
+    # Common random numbers: every controller saw the same plants.
+    f = [mc.factors["mass"] for mc in report.monte_carlo.values()]
+    assert all(np.array_equal(f[0], x) for x in f)
+
+
+def test_boundary_layers_remove_chattering() -> None:
+    rows = {(r["controller"], r["switching"], r["width"]): r for r in switching_study(t_end=2.0, widths=(0.02,))}
+    sign = rows[("smc", "sign", None)]
+    sat = rows[("smc", "saturation", 0.02)]
+    tanh = rows[("smc", "tanh", 0.02)]
+    assert sign["chattering"] > 100 * sat["chattering"]
+    assert sign["chattering"] > 100 * tanh["chattering"]
+    assert sat["steady_state_error"] < 1e-4
+
+
+def test_cli_robustness(tmp_path: Path) -> None:
+    out = subprocess.run([sys.executable, "-m", "omnismc", "robustness", "--n", "8", "--t-end", "3",
+                          "--quiet", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "claims" in out.stdout
