@@ -17,6 +17,8 @@ pub enum Expected {
     AtLeastOneStep,
     /// Physical parameters whose derived coefficients a1 … b2 are finite, with b1, b2 > 0.
     FiniteCoefficients,
+    /// Above what the reference's feed-forward needs (see `Scenario::feedforward`).
+    Feasible,
     /// Within the divergence bound `state_bound` (each component's magnitude).
     WithinStateBound,
     /// A decimation that keeps a recorded trace within [`crate::MAX_TRACE_ROWS`] rows.
@@ -33,6 +35,9 @@ impl fmt::Display for Expected {
             Expected::AtLeastOneStep => "a duration of at least one integration step dt",
             Expected::FiniteCoefficients => {
                 "parameters whose derived coefficients a1 ... b2 are finite with b1, b2 > 0 (values too small or too large)"
+            }
+            Expected::Feasible => {
+                "a limit the reference can meet: its feed-forward input needs more (see omnismc.feasibility)"
             }
             Expected::WithinStateBound => "a value within state_bound in magnitude",
             Expected::TraceFits => {

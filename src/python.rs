@@ -432,7 +432,7 @@ pub struct Scenario {
     inner: scenario::Scenario,
 }
 
-const OVERRIDES: [&str; 31] = [
+const OVERRIDES: [&str; 32] = [
     "name",
     "controller",
     "dt",
@@ -464,6 +464,7 @@ const OVERRIDES: [&str; 31] = [
     "leakage",
     "weight_bound",
     "input_limit",
+    "rate_limit",
 ];
 
 fn switching_name(s: &Switching<f64>) -> (&'static str, f64) {
@@ -610,7 +611,8 @@ impl Scenario {
             "momentum" => s.asmc.momentum = float(v, key)?,
             "leakage" => s.asmc.leakage = float(v, key)?,
             "weight_bound" => s.asmc.weight_bound = optional_float(v, key)?,
-            "input_limit" => s.asmc.input_limit = optional_float(v, key)?,
+            "input_limit" => s.input_limit = optional_float(v, key)?,
+            "rate_limit" => s.rate_limit = optional_float(v, key)?,
             "rbf_widths" => s.asmc.widths = floats::<5>(v, key)?.into(),
             "input_scale" if v.is_none() => s.derive_input_scale = true,
             "input_scale" => {
@@ -773,7 +775,8 @@ impl Scenario {
         d.set_item("momentum", s.asmc.momentum)?;
         d.set_item("leakage", s.asmc.leakage)?;
         d.set_item("weight_bound", s.asmc.weight_bound)?;
-        d.set_item("input_limit", s.asmc.input_limit)?;
+        d.set_item("input_limit", s.input_limit)?;
+        d.set_item("rate_limit", s.rate_limit)?;
         d.set_item("rbf_widths", s.asmc.widths.as_slice().to_vec())?;
         if s.derive_input_scale {
             d.set_item("input_scale", py.None())?;
@@ -996,6 +999,18 @@ fn simulate_batch<'py>(
         .collect()
 }
 
+/// What the scenario's reference needs of the actuators: a dict with "peak_input" and
+/// "peak_rate" (of the feed-forward on the controller's model).
+#[pyfunction]
+fn feasibility<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario_arg(scenario, "scenario")?;
+    let ff = detached(py, move || s.feedforward())?;
+    let d = PyDict::new(py);
+    d.set_item("peak_input", ff.peak_input)?;
+    d.set_item("peak_rate", ff.peak_rate)?;
+    Ok(d)
+}
+
 /// The controller names `paper_scenario` accepts.
 #[pyfunction]
 fn controller_names() -> Vec<&'static str> {
@@ -1038,6 +1053,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Scenario>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(feasibility, m)?)?;
     m.add_function(wrap_pyfunction!(controller_names, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_fields, m)?)?;

@@ -177,6 +177,11 @@ pub struct Scenario {
     pub record_every: u64,
     /// Divergence bound on every state component (SI units).
     pub state_bound: f64,
+    /// Wheel input saturation `|uᵢ| ≤ input_limit` in the loop (also the ASMC-RBF's
+    /// anti-windup limit); `None`: unlimited (the paper).
+    pub input_limit: Option<f64>,
+    /// Wheel input rate limit, input units per second; `None`: unlimited (the paper).
+    pub rate_limit: Option<f64>,
 }
 
 /// The most rows a recorded trace may have (37 `f64` a row: about 3 GB).
@@ -212,6 +217,8 @@ impl Scenario {
             metrics: MetricsSettings::default(),
             record_every: 10,
             state_bound: 1e6,
+            input_limit: None,
+            rate_limit: None,
         }
     }
 
@@ -258,6 +265,29 @@ impl Scenario {
         ])
     }
 
+    /// The feed-forward input the reference needs on the controller's model,
+    /// `u_ff = B(φ_d)⁻¹ (β̈_d − A(φ̇_d) β̇_d)`, sampled at 2001 points over `[0, t_end]`: its
+    /// peak magnitude and peak rate (finite differences). A limit below these cannot be met
+    /// by any controller once on the reference.
+    pub fn feedforward(&self) -> Feedforward {
+        let model = Plant::new(self.params);
+        let n = 2000u32;
+        let h = self.t_end / f64::from(n);
+        let mut out = Feedforward::default();
+        let mut previous: Option<Vector3<f64>> = None;
+        for k in 0..=n {
+            let r = self.reference.sample(h * f64::from(k));
+            let v = r.acceleration - model.a_matrix(r.velocity.z) * r.velocity;
+            let u = model.solve_input(r.position.z, &v);
+            out.peak_input = out.peak_input.max(u.amax());
+            if let Some(p) = previous {
+                out.peak_rate = out.peak_rate.max((u - p).amax() / h);
+            }
+            previous = Some(u);
+        }
+        out
+    }
+
     /// One of [`PAPER_SCENARIOS`] (the paper gives no values for any but the nominal one; the
     /// choices are documented in the README's "Scenarios" section):
     ///
@@ -299,7 +329,8 @@ impl Scenario {
     /// Checks every setting and returns the run's timing.
     pub fn validate(&self) -> Result<SimConfig<f64>, Error> {
         let config = SimConfig::new(self.dt, self.t_end, self.control_period)?
-            .with_state_bound(self.state_bound)?;
+            .with_state_bound(self.state_bound)?
+            .with_actuator_limits(self.input_limit, self.rate_limit)?;
         const NAMES: [&str; 6] = [
             "initial_state[0]",
             "initial_state[1]",
@@ -327,6 +358,30 @@ impl Scenario {
         self.surface.validate()?;
         self.asmc.validate()?;
         self.metrics.validate()?;
+        let limited = self.input_limit.is_some() || self.rate_limit.is_some();
+        let ff = if limited {
+            self.feedforward()
+        } else {
+            Feedforward::default()
+        };
+        if let Some(limit) = self.input_limit {
+            if ff.peak_input > limit {
+                return Err(Error::InvalidParameter {
+                    field: "input_limit",
+                    value: limit,
+                    expected: Expected::Feasible,
+                });
+            }
+        }
+        if let Some(limit) = self.rate_limit {
+            if ff.peak_rate > limit {
+                return Err(Error::InvalidParameter {
+                    field: "rate_limit",
+                    value: limit,
+                    expected: Expected::Feasible,
+                });
+            }
+        }
         if self.record_every == 0 {
             return Err(Error::InvalidParameter {
                 field: "record_every",
@@ -429,6 +484,15 @@ fn run_loop<S: Sensor<f64>>(
         sensor,
     }
     .run(x0, config, rec)
+}
+
+/// What a reference asks of the actuators ([`Scenario::feedforward`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Feedforward {
+    /// `max |u_ff,i|` over the run, input units.
+    pub peak_input: f64,
+    /// `max |du_ff,i/dt|`, input units per second.
+    pub peak_rate: f64,
 }
 
 /// The result of [`Scenario::run`].
@@ -606,6 +670,7 @@ impl AnyController {
         Ok(match s.controller {
             ControllerKind::AsmcRbf | ControllerKind::AsmcRbfNormalized => {
                 let mut settings = s.asmc;
+                settings.input_limit = s.input_limit;
                 if s.derive_input_scale {
                     settings.input_scale = s.input_ranges();
                 }

@@ -187,6 +187,8 @@ pub struct SimConfig<T> {
     steps: u64,
     control_every: u64,
     state_bound: T,
+    max_input: Option<T>,
+    max_rate: Option<T>,
 }
 
 impl<T: Real> SimConfig<T> {
@@ -219,7 +221,51 @@ impl<T: Real> SimConfig<T> {
             steps: to_f64(steps) as u64,
             control_every: to_f64(every) as u64,
             state_bound: lit(1e6),
+            max_input: None,
+            max_rate: None,
         })
+    }
+
+    /// The same timing with actuator limits in the loop: each wheel input is clipped to
+    /// `|uᵢ| ≤ max_input` and may change by at most `max_rate · period` per control sample
+    /// (`max_rate` in input units per second; the actuators start from 0). `None`: unlimited.
+    pub fn with_actuator_limits(
+        mut self,
+        max_input: Option<T>,
+        max_rate: Option<T>,
+    ) -> Result<Self, Error> {
+        if let Some(u) = max_input {
+            check("input_limit", u, Expected::Positive)?;
+        }
+        if let Some(r) = max_rate {
+            check("rate_limit", r, Expected::Positive)?;
+        }
+        self.max_input = max_input;
+        self.max_rate = max_rate;
+        Ok(self)
+    }
+
+    /// What the actuators deliver when `command` follows `previous` one control period later.
+    #[inline]
+    pub fn actuate(&self, command: &Vector3<T>, previous: &Vector3<T>) -> Vector3<T> {
+        let mut u = *command;
+        if let Some(rate) = self.max_rate {
+            let step = rate * self.control_period();
+            u = u.zip_map(previous, |c, p| c.clamp(p - step, p + step));
+        }
+        if let Some(max) = self.max_input {
+            u = u.map(|c| c.clamp(-max, max));
+        }
+        u
+    }
+
+    /// Wheel input limit, if any.
+    pub fn max_input(&self) -> Option<T> {
+        self.max_input
+    }
+    /// Wheel input rate limit (per second), if any.
+    pub fn max_rate(&self) -> Option<T> {
+        self.max_rate
     }
 
     /// The same timing with a divergence bound: a run stops with [`Error::Diverged`] once any
@@ -298,7 +344,9 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
 
     /// Runs from `initial` for `config.steps()` steps, recording every step (0 to last) into
     /// `recorder`; returns the final state. The controller is sampled at steps that are
-    /// multiples of `config.control_every()` and its input held across the RK4 stages.
+    /// multiples of `config.control_every()`, its command passed through the actuator limits
+    /// ([`SimConfig::actuate`]; the recorded `u` is the delivered input) and held across the
+    /// RK4 stages.
     ///
     /// Stops with [`Error::Diverged`] when a state is not finite or leaves the bound; the
     /// recorder then holds everything up to the last good step.
@@ -345,7 +393,11 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
             };
             if control_sample {
                 let measured = self.sensor.measure(t, &x);
+                let previous = diagnostics.u;
                 diagnostics = self.controller.update(t, &measured, &reference, period);
+                if config.max_input.is_some() || config.max_rate.is_some() {
+                    diagnostics.u = config.actuate(&diagnostics.u, &previous);
+                }
             }
             recorder.record(&Sample {
                 step: k,

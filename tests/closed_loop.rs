@@ -188,3 +188,40 @@ fn timing_is_validated() {
     assert_eq!(c.steps(), 50_000);
     assert!((c.t_end() - 5.0).abs() < 1e-12);
 }
+
+#[test]
+fn actuator_limits_clip_and_rate_limit_the_delivered_input() {
+    let config = SimConfig::new(1e-4, 0.5, 1e-4)
+        .unwrap()
+        .with_actuator_limits(Some(60.0), Some(5_000.0))
+        .unwrap();
+    let step = 5_000.0 * 1e-4;
+    assert_eq!(
+        config.actuate(
+            &Vector3::new(100.0, -100.0, 0.2),
+            &Vector3::new(59.9, -10.0, 0.0)
+        ),
+        Vector3::new(60.0, -10.0 - step, 0.2)
+    );
+    let mut prev = Vector3::zeros();
+    let mut worst_rate: f64 = 0.0;
+    let mut worst: f64 = 0.0;
+    ClosedLoop::new(Plant::default(), AsmcRbf::paper().unwrap(), Circle::paper())
+        .run(&start(), &config, &mut |s: &Sample<'_, f64>| {
+            worst = worst.max(s.diagnostics.u.amax());
+            worst_rate = worst_rate.max((s.diagnostics.u - prev).amax());
+            prev = s.diagnostics.u;
+        })
+        .unwrap();
+    assert!(
+        worst <= 60.0 && worst > 59.0,
+        "saturates at the limit: {worst}"
+    );
+    assert!(worst_rate <= step * (1.0 + 1e-12), "rate {worst_rate}");
+    assert!(SimConfig::new(1e-4, 1.0, 1e-4)
+        .unwrap()
+        .with_actuator_limits(Some(-1.0), None)
+        .unwrap_err()
+        .to_string()
+        .contains("input_limit"));
+}

@@ -12,6 +12,7 @@ from ._api import (
     Metrics,
     SimResult,
     controller_names,
+    feasibility,
     paper_scenario,
     scenario_names,
     simulate,
@@ -19,7 +20,7 @@ from ._api import (
     simulate_metrics,
 )
 from .montecarlo import MonteCarloResult, monte_carlo
-from .errors import DivergenceError, OmnismcError, ParameterError, SimulationError
+from .errors import DivergenceError, FeasibilityWarning, OmnismcError, ParameterError, SimulationError
 from .paper import PaperReport, validate_paper
 from .robustness import RobustnessReport, robustness_study
 
@@ -45,5 +46,7 @@ __all__ = [
     "ParameterError",
     "SimulationError",
     "DivergenceError",
+    "FeasibilityWarning",
+    "feasibility",
     "__version__",
 ]

@@ -9,7 +9,9 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
-from .errors import DivergenceError, ParameterError
+import warnings
+
+from .errors import DivergenceError, FeasibilityWarning, ParameterError
 
 Scenario = _core.Scenario
 RobotParams = _core.RobotParams
@@ -129,6 +131,34 @@ class SimResult:
     metrics: Metrics
 
 
+def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
+    """What the reference needs of the actuators against the scenario's limits:
+    ``peak_input`` and ``peak_rate`` of the feed-forward ``u_ff = B(φ_d)⁻¹(β̈_d − A β̇_d)`` on the
+    controller's model, ``input_limit``, ``rate_limit`` and ``margin`` (the smallest
+    limit / need ratio; None without limits). A scenario whose limits are below the need is
+    refused with :class:`omnismc.ParameterError` when it is built."""
+    need = dict(_core.feasibility(scenario))
+    d = scenario.to_dict()
+    ratios = []
+    if d["input_limit"] is not None:
+        ratios.append(d["input_limit"] / max(need["peak_input"], 1e-300))
+    if d["rate_limit"] is not None:
+        ratios.append(d["rate_limit"] / max(need["peak_rate"], 1e-300))
+    return {**need, "input_limit": d["input_limit"], "rate_limit": d["rate_limit"],
+            "margin": min(ratios) if ratios else None}
+
+
+def _warn_if_tight(scenario: Scenario) -> None:
+    d = scenario.to_dict()
+    if d["input_limit"] is None and d["rate_limit"] is None:
+        return
+    f = feasibility(scenario)
+    if f["margin"] is not None and f["margin"] < 1.25:
+        warnings.warn(f"the reference needs {1 / f['margin']:.0%} of an actuator limit (peak feed-forward "
+                      f"input {f['peak_input']:.3g}, rate {f['peak_rate']:.3g}/s): little is left for feedback",
+                      FeasibilityWarning, stacklevel=3)
+
+
 def _raise_failure(raw: Dict[str, Any], result: Optional[SimResult], index: Optional[int] = None) -> None:
     err = raw["failure"]
     if err is not None:
@@ -152,6 +182,7 @@ def simulate(scenario: Scenario, *, record_every: int | None = None) -> SimResul
     """
     if record_every is not None:
         scenario = scenario.replace(record_every=record_every)
+    _warn_if_tight(scenario)
     raw = _core.simulate(scenario)
     result = _result(scenario, raw)
     _raise_failure(raw, result)

@@ -41,4 +41,8 @@ class DivergenceError(SimulationError):
         self.result = result
 
 
-__all__ = ["OmnismcError", "ParameterError", "SimulationError", "DivergenceError"]
+class FeasibilityWarning(UserWarning):
+    """The reference needs more than 80 % of an actuator limit: little is left for feedback."""
+
+
+__all__ = ["OmnismcError", "ParameterError", "SimulationError", "DivergenceError", "FeasibilityWarning"]

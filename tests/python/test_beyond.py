@@ -64,3 +64,21 @@ def test_cli_robustness(tmp_path: Path) -> None:
                           "--quiet", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "claims" in out.stdout
+
+
+def test_feasibility_refuses_warns_and_limits_hold() -> None:
+    sc = omnismc.paper_scenario("asmc_rbf_normalized")
+    need = omnismc.feasibility(sc)
+    assert 40 < need["peak_input"] < 50  # the circle's feed-forward peaks near 46
+    with pytest.raises(omnismc.ParameterError, match="input_limit"):
+        sc.replace(input_limit=0.9 * need["peak_input"])
+    with pytest.raises(omnismc.ParameterError, match="rate_limit"):
+        sc.replace(rate_limit=0.5 * need["peak_rate"])
+    with pytest.warns(omnismc.FeasibilityWarning):
+        omnismc.simulate(sc.replace(input_limit=1.1 * need["peak_input"], t_end=0.5))
+    # The mismatched plant needs about 75 (its friction doubled): at 80 the start saturates,
+    # adaptation pauses while it does, and tracking is still reached.
+    assert 70 < omnismc.feasibility(sc.replace(params=TRUE_PLANT))["peak_input"] < 80
+    r = omnismc.simulate(sc.replace(input_limit=80.0, plant_params=TRUE_PLANT))
+    assert np.abs(r.control).max() == 80.0
+    assert r.metrics.steady_state_error <= 1e-4
