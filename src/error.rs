@@ -17,6 +17,12 @@ pub enum Expected {
     AtLeastOneStep,
     /// Physical parameters whose derived coefficients a1 … b2 are finite, with b1, b2 > 0.
     FiniteCoefficients,
+    /// At least two points.
+    AtLeastTwoPoints,
+    /// Strictly increasing.
+    Increasing,
+    /// As many entries as there are times.
+    OnePerTime,
     /// Above what the reference's feed-forward needs (see `Scenario::feedforward`).
     Feasible,
     /// Within the divergence bound `state_bound` (each component's magnitude).
@@ -36,6 +42,9 @@ impl fmt::Display for Expected {
             Expected::FiniteCoefficients => {
                 "parameters whose derived coefficients a1 ... b2 are finite with b1, b2 > 0 (values too small or too large)"
             }
+            Expected::AtLeastTwoPoints => "at least 2 points",
+            Expected::Increasing => "strictly increasing times",
+            Expected::OnePerTime => "one pose [x, y, phi] per time",
             Expected::Feasible => {
                 "a limit the reference can meet: its feed-forward input needs more (see omnismc.feasibility)"
             }

@@ -68,6 +68,8 @@ mod real;
 #[cfg(feature = "std")]
 pub mod scenario;
 pub mod sim;
+#[cfg(feature = "std")]
+mod spline;
 pub mod trajectory;
 
 pub use controller::{
@@ -87,7 +89,9 @@ pub use sim::{
     ClosedLoop, Decimate, Discard, Disturbance, Disturbed, Dynamics, PerfectSensor, Recorder,
     Sample, Sensor, SimConfig, Tee,
 };
-pub use trajectory::{Circle, Reference, Trajectory};
+#[cfg(feature = "std")]
+pub use spline::{SampledReference, Waypoints};
+pub use trajectory::{Circle, FigureEight, Line, Reference, Trajectory};
 
 #[cfg(feature = "std")]
 pub use scenario::MAX_TRACE_ROWS;

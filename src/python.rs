@@ -153,6 +153,147 @@ fn repr(obj: &Bound<'_, PyAny>) -> String {
     obj.repr().map(|r| r.to_string()).unwrap_or_default()
 }
 
+/// Rows of 3 numbers (an (N, 3) array or a list of triples).
+fn triples(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<Vector3<f64>>> {
+    let rows: Vec<Bound<'_, PyAny>> = obj.try_iter().and_then(|it| it.collect()).map_err(|_| {
+        parameter_error(
+            obj.py(),
+            format!("invalid {field}: expected rows of 3 numbers"),
+        )
+    })?;
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| floats::<3>(r, &format!("{field}[{i}]")).map(Vector3::from))
+        .collect()
+}
+
+fn numbers(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
+    if obj.is_instance_of::<pyo3::types::PyString>() {
+        return Err(parameter_error(
+            obj.py(),
+            format!("invalid {field}: expected numbers, got a string"),
+        ));
+    }
+    obj.extract::<Vec<f64>>().map_err(|_| {
+        parameter_error(
+            obj.py(),
+            format!("invalid {field}: expected a sequence of numbers"),
+        )
+    })
+}
+
+/// A reference from its dict: {"kind": "circle", "radius", "frequency", "yaw_rate"},
+/// {"kind": "line", "start", "velocity"}, {"kind": "figure_eight", "width", "height",
+/// "frequency", "yaw_rate"}, {"kind": "waypoints", "times", "points"} or
+/// {"kind": "samples", "times", "values"}.
+fn reference_spec(obj: &Bound<'_, PyAny>) -> PyResult<crate::scenario::ReferenceSpec> {
+    use crate::scenario::ReferenceSpec as R;
+    let py = obj.py();
+    let d = obj.cast::<PyDict>().map_err(|_| {
+        parameter_error(
+            py,
+            format!(
+                "invalid reference: expected a dict with a \"kind\" among {:?}",
+                R::KINDS
+            ),
+        )
+    })?;
+    let get = |k: &str| {
+        d.get_item(k)
+            .ok()
+            .flatten()
+            .ok_or_else(|| parameter_error(py, format!("invalid reference: missing {k:?}")))
+    };
+    let kind = string(&get("kind")?, "reference kind")?;
+    let core = |e: Error| core_error(py, e);
+    let spec = match kind.as_str() {
+        "circle" => R::Circle(
+            crate::Circle::new(
+                float(&get("radius")?, "radius")?,
+                float(&get("frequency")?, "frequency")?,
+                float(&get("yaw_rate")?, "yaw_rate")?,
+            )
+            .map_err(core)?,
+        ),
+        "line" => R::Line(
+            crate::Line::new(
+                floats::<3>(&get("start")?, "reference.start")?.into(),
+                floats::<3>(&get("velocity")?, "reference.velocity")?.into(),
+            )
+            .map_err(core)?,
+        ),
+        "figure_eight" => R::FigureEight(
+            crate::FigureEight::new(
+                float(&get("width")?, "width")?,
+                float(&get("height")?, "height")?,
+                float(&get("frequency")?, "frequency")?,
+                float(&get("yaw_rate")?, "yaw_rate")?,
+            )
+            .map_err(core)?,
+        ),
+        "waypoints" => R::Waypoints(
+            crate::Waypoints::new(
+                numbers(&get("times")?, "reference.times")?,
+                triples(&get("points")?, "reference.points")?,
+            )
+            .map_err(core)?,
+        ),
+        "samples" => R::Samples(
+            crate::SampledReference::new(
+                numbers(&get("times")?, "reference.times")?,
+                triples(&get("values")?, "reference.values")?,
+            )
+            .map_err(core)?,
+        ),
+        _ => {
+            return Err(parameter_error(
+                py,
+                format!(
+                    "unknown reference kind {kind:?}: expected one of {:?}",
+                    R::KINDS
+                ),
+            ))
+        }
+    };
+    Ok(spec)
+}
+
+fn reference_dict<'py>(
+    py: Python<'py>,
+    r: &crate::scenario::ReferenceSpec,
+) -> PyResult<Bound<'py, PyDict>> {
+    use crate::scenario::ReferenceSpec as R;
+    let d = PyDict::new(py);
+    d.set_item("kind", r.kind())?;
+    let rows = |v: &[Vector3<f64>]| v.iter().map(|p| p.as_slice().to_vec()).collect::<Vec<_>>();
+    match r {
+        R::Circle(c) => {
+            d.set_item("radius", c.radius())?;
+            d.set_item("frequency", c.frequency())?;
+            d.set_item("yaw_rate", c.yaw_rate())?;
+        }
+        R::Line(l) => {
+            d.set_item("start", l.start().as_slice().to_vec())?;
+            d.set_item("velocity", l.velocity().as_slice().to_vec())?;
+        }
+        R::FigureEight(f) => {
+            d.set_item("width", f.width())?;
+            d.set_item("height", f.height())?;
+            d.set_item("frequency", f.frequency())?;
+            d.set_item("yaw_rate", f.yaw_rate())?;
+        }
+        R::Waypoints(w) => {
+            d.set_item("times", w.times().to_vec())?;
+            d.set_item("points", rows(w.points()))?;
+        }
+        R::Samples(s) => {
+            d.set_item("times", s.times().to_vec())?;
+            d.set_item("values", rows(s.values()))?;
+        }
+    }
+    Ok(d)
+}
+
 /// Physical parameters of the robot (Table 1 by default), SI units; validated on construction.
 #[pyclass(module = "omnismc._core", frozen, eq, from_py_object)]
 #[derive(Clone, Copy, PartialEq)]
@@ -432,7 +573,7 @@ pub struct Scenario {
     inner: scenario::Scenario,
 }
 
-const OVERRIDES: [&str; 32] = [
+const OVERRIDES: [&str; 33] = [
     "name",
     "controller",
     "dt",
@@ -461,6 +602,7 @@ const OVERRIDES: [&str; 32] = [
     "settling_band",
     "record_every",
     "state_bound",
+    "reference",
     "leakage",
     "weight_bound",
     "input_limit",
@@ -502,7 +644,14 @@ impl Scenario {
             "dt" => s.dt = float(v, key)?,
             "t_end" => s.t_end = float(v, key)?,
             "control_period" => s.control_period = float(v, key)?,
-            "initial_state" => s.initial_state = floats::<6>(v, key)?,
+            "initial_state" => {
+                s.initial_state = if v.is_none() {
+                    None
+                } else {
+                    Some(floats::<6>(v, key)?)
+                }
+            }
+            "reference" => s.reference = reference_spec(v)?,
             "params" | "plant_params" => {
                 let p: RobotParams = v.extract().map_err(|_| {
                     parameter_error(
@@ -639,18 +788,25 @@ impl Scenario {
                 }
             }
             "radius" | "frequency" | "yaw_rate" => {
-                let (mut r, mut f, mut w) = (
-                    s.reference.radius(),
-                    s.reference.frequency(),
-                    s.reference.yaw_rate(),
-                );
+                let crate::scenario::ReferenceSpec::Circle(c) = &s.reference else {
+                    return Err(parameter_error(
+                        py,
+                        format!(
+                            "invalid {key}: the reference is a {}, not a circle (set reference=...)",
+                            s.reference.kind()
+                        ),
+                    ));
+                };
+                let (mut r, mut f, mut w) = (c.radius(), c.frequency(), c.yaw_rate());
                 let x = float(v, key)?;
                 match key {
                     "radius" => r = x,
                     "frequency" => f = x,
                     _ => w = x,
                 }
-                s.reference = crate::Circle::new(r, f, w).map_err(|e| core_error(py, e))?;
+                s.reference = crate::scenario::ReferenceSpec::Circle(
+                    crate::Circle::new(r, f, w).map_err(|e| core_error(py, e))?,
+                );
             }
             "steady_state_from" => s.metrics.steady_state_from = float(v, key)?,
             "settling_band" => s.metrics.settling_band = float(v, key)?,
@@ -737,7 +893,7 @@ impl Scenario {
         d.set_item("dt", s.dt)?;
         d.set_item("t_end", s.t_end)?;
         d.set_item("control_period", s.control_period)?;
-        d.set_item("initial_state", s.initial_state.to_vec())?;
+        d.set_item("initial_state", s.initial_state.map(|x| x.to_vec()))?;
         d.set_item("params", RobotParams { inner: s.params })?;
         d.set_item(
             "plant_params",
@@ -789,9 +945,7 @@ impl Scenario {
                 .collect();
             d.set_item("input_scale", scale)?;
         }
-        d.set_item("radius", s.reference.radius())?;
-        d.set_item("frequency", s.reference.frequency())?;
-        d.set_item("yaw_rate", s.reference.yaw_rate())?;
+        d.set_item("reference", reference_dict(py, &s.reference)?)?;
         d.set_item("steady_state_from", s.metrics.steady_state_from)?;
         d.set_item("settling_band", s.metrics.settling_band)?;
         d.set_item("record_every", s.record_every)?;

@@ -16,7 +16,52 @@ use crate::noise::PoseNoise;
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
 use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, Recorder, Sample, Sensor, SimConfig};
-use crate::trajectory::{Circle, Reference, Trajectory};
+use crate::spline::{SampledReference, Waypoints};
+use crate::trajectory::{Circle, FigureEight, Line, Reference, Trajectory};
+
+/// The reference of a scenario: one of the built-in trajectories or data.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReferenceSpec {
+    /// The paper's circle (31), generalised.
+    Circle(Circle<f64>),
+    /// A straight line at constant velocity.
+    Line(Line<f64>),
+    /// A figure-eight.
+    FigureEight(FigureEight<f64>),
+    /// Waypoints with a minimum-jerk time law.
+    Waypoints(Waypoints),
+    /// User samples through a natural cubic spline.
+    Samples(SampledReference),
+}
+
+impl ReferenceSpec {
+    /// The names of the kinds, as the Python API spells them.
+    pub const KINDS: [&'static str; 5] = ["circle", "line", "figure_eight", "waypoints", "samples"];
+
+    /// This reference's kind name.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Circle(_) => "circle",
+            Self::Line(_) => "line",
+            Self::FigureEight(_) => "figure_eight",
+            Self::Waypoints(_) => "waypoints",
+            Self::Samples(_) => "samples",
+        }
+    }
+}
+
+impl Trajectory<f64> for ReferenceSpec {
+    #[inline]
+    fn sample(&self, t: f64) -> Reference<f64> {
+        match self {
+            Self::Circle(c) => c.sample(t),
+            Self::Line(l) => l.sample(t),
+            Self::FigureEight(f) => f.sample(t),
+            Self::Waypoints(w) => w.sample(t),
+            Self::Samples(s) => s.sample(t),
+        }
+    }
+}
 
 /// Which controller a scenario runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -146,8 +191,8 @@ pub struct Scenario {
     pub t_end: f64,
     /// Control period, s (a whole multiple of `dt`).
     pub control_period: f64,
-    /// Initial state `[x, y, φ, ẋ, ẏ, φ̇]`.
-    pub initial_state: [f64; 6],
+    /// Initial state `[x, y, φ, ẋ, ẏ, φ̇]`; `None`: at rest on the reference's start pose.
+    pub initial_state: Option<[f64; 6]>,
     /// The robot the controller believes in (its model).
     pub params: RobotParams<f64>,
     /// The true plant at `t = 0`.
@@ -169,8 +214,8 @@ pub struct Scenario {
     /// Replace `asmc.input_scale` at run time by [`Scenario::input_ranges`] (the default of
     /// `asmc_rbf_normalized`; an explicit `input_scale` turns it off).
     pub derive_input_scale: bool,
-    /// The reference circle.
-    pub reference: Circle<f64>,
+    /// The reference.
+    pub reference: ReferenceSpec,
     /// Metrics windows.
     pub metrics: MetricsSettings,
     /// Keep every `record_every`-th step in the trace (≥ 1; metrics use every step).
@@ -194,15 +239,13 @@ impl Scenario {
     /// The paper's nominal scenario for `controller`: Table 1 plant and model, Tables 2–3 gains,
     /// circle (31), dt = 1e-4 s, 5 s, controller every step, at rest on (0.3, 0, 0).
     pub fn nominal(controller: ControllerKind) -> Self {
-        let reference = Circle::paper();
-        let p0 = reference.sample(0.0).position;
         Self {
             name: String::from("nominal"),
             controller,
             dt: 1e-4,
             t_end: 5.0,
             control_period: 1e-4,
-            initial_state: [p0.x, p0.y, p0.z, 0.0, 0.0, 0.0],
+            initial_state: None,
             params: RobotParams::table1(),
             plant_params: RobotParams::table1(),
             drift: None,
@@ -213,13 +256,21 @@ impl Scenario {
             surface: SlidingSurface::paper(),
             asmc: Self::preset(controller),
             derive_input_scale: controller == ControllerKind::AsmcRbfNormalized,
-            reference,
+            reference: ReferenceSpec::Circle(Circle::paper()),
             metrics: MetricsSettings::default(),
             record_every: 10,
             state_bound: 1e6,
             input_limit: None,
             rate_limit: None,
         }
+    }
+
+    /// The initial state: `initial_state`, or at rest on the reference's pose at t = 0.
+    pub fn start_state(&self) -> [f64; 6] {
+        self.initial_state.unwrap_or_else(|| {
+            let p = self.reference.sample(0.0).position;
+            [p.x, p.y, p.z, 0.0, 0.0, 0.0]
+        })
     }
 
     /// The RBF settings a controller kind starts from: Table 3, or the normalised preset.
@@ -339,7 +390,7 @@ impl Scenario {
             "initial_state[4]",
             "initial_state[5]",
         ];
-        for (name, v) in NAMES.iter().zip(self.initial_state.iter()) {
+        for (name, v) in NAMES.iter().zip(self.start_state().iter()) {
             check(name, *v, Expected::Finite)?;
             if v.abs() > self.state_bound {
                 return Err(Error::InvalidParameter {
@@ -420,14 +471,14 @@ impl Scenario {
             last: config.steps(),
         };
         let plant = ScenarioPlant::new(self);
-        let x0 = State::from(self.initial_state);
+        let x0 = State::from(self.start_state());
         let controller = AnyController::new(self)?;
         let result = if self.noise_power > 0.0 {
             let sensor = PoseNoise::new(self.noise_power, self.noise_sample_time, self.seed)?;
             run_loop(
                 plant,
                 controller,
-                self.reference,
+                &self.reference,
                 sensor,
                 &x0,
                 &config,
@@ -437,7 +488,7 @@ impl Scenario {
             run_loop(
                 plant,
                 controller,
-                self.reference,
+                &self.reference,
                 PerfectSensor,
                 &x0,
                 &config,
@@ -471,7 +522,7 @@ pub fn run_batch(
 fn run_loop<S: Sensor<f64>>(
     plant: ScenarioPlant,
     controller: AnyController,
-    reference: Circle<f64>,
+    reference: &ReferenceSpec,
     sensor: S,
     x0: &State<f64>,
     config: &SimConfig<f64>,

@@ -96,3 +96,96 @@ impl<T: Real> Trajectory<T> for Circle<T> {
         }
     }
 }
+
+/// A straight line at constant velocity: `β_d(t) = start + velocity · t`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Line<T> {
+    start: Vector3<T>,
+    velocity: Vector3<T>,
+}
+
+impl<T: Real> Line<T> {
+    /// From pose `start` `[x, y, φ]` (m, m, rad) at `velocity` `[ẋ, ẏ, φ̇]` (m/s, m/s, rad/s).
+    pub fn new(start: Vector3<T>, velocity: Vector3<T>) -> Result<Self, Error> {
+        for v in start.iter().chain(velocity.iter()) {
+            check("line", *v, Expected::Finite)?;
+        }
+        Ok(Self { start, velocity })
+    }
+
+    /// Start pose `[x, y, φ]`.
+    pub fn start(&self) -> Vector3<T> {
+        self.start
+    }
+    /// Velocity `[ẋ, ẏ, φ̇]`.
+    pub fn velocity(&self) -> Vector3<T> {
+        self.velocity
+    }
+}
+
+impl<T: Real> Trajectory<T> for Line<T> {
+    #[inline]
+    fn sample(&self, t: T) -> Reference<T> {
+        Reference {
+            position: self.start + self.velocity * t,
+            velocity: self.velocity,
+            acceleration: Vector3::zeros(),
+        }
+    }
+}
+
+/// A figure-eight (a 1:2 Lissajous curve) through the origin:
+/// `x_d = A sin ωt`, `y_d = (B/2) sin 2ωt`, `φ_d = ω_φ t`, with `ω = 2π f`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FigureEight<T> {
+    width: T,
+    height: T,
+    frequency: T,
+    yaw_rate: T,
+}
+
+impl<T: Real> FigureEight<T> {
+    /// Half-width `A` (m, > 0), height `B` (m, > 0: y spans ±B/2), laps per second `f` (Hz,
+    /// ≥ 0), heading rate (rad/s).
+    pub fn new(width: T, height: T, frequency: T, yaw_rate: T) -> Result<Self, Error> {
+        Ok(Self {
+            width: check("width", width, Expected::Positive)?,
+            height: check("height", height, Expected::Positive)?,
+            frequency: check("frequency", frequency, Expected::NonNegative)?,
+            yaw_rate: check("yaw_rate", yaw_rate, Expected::Finite)?,
+        })
+    }
+
+    /// Half-width `A`, m.
+    pub fn width(&self) -> T {
+        self.width
+    }
+    /// Height `B`, m.
+    pub fn height(&self) -> T {
+        self.height
+    }
+    /// Laps per second, Hz.
+    pub fn frequency(&self) -> T {
+        self.frequency
+    }
+    /// Heading rate, rad/s.
+    pub fn yaw_rate(&self) -> T {
+        self.yaw_rate
+    }
+}
+
+impl<T: Real> Trajectory<T> for FigureEight<T> {
+    #[inline]
+    fn sample(&self, t: T) -> Reference<T> {
+        let w = T::two_pi() * self.frequency;
+        let two: T = lit(2.0);
+        let (s1, c1) = (w * t).sin_cos();
+        let (s2, c2) = (two * w * t).sin_cos();
+        let (a, b) = (self.width, self.height * lit(0.5));
+        Reference {
+            position: Vector3::new(a * s1, b * s2, self.yaw_rate * t),
+            velocity: Vector3::new(a * w * c1, b * two * w * c2, self.yaw_rate),
+            acceleration: Vector3::new(-a * w * w * s1, -b * lit::<T>(4.0) * w * w * s2, T::zero()),
+        }
+    }
+}

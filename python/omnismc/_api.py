@@ -149,6 +149,8 @@ def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
 
 
 def _warn_if_tight(scenario: Scenario) -> None:
+    if not isinstance(scenario, Scenario):
+        raise ParameterError(f"invalid scenario: expected omnismc.Scenario, got {scenario!r}")
     d = scenario.to_dict()
     if d["input_limit"] is None and d["rate_limit"] is None:
         return
@@ -180,9 +182,9 @@ def simulate(scenario: Scenario, *, record_every: int | None = None) -> SimResul
     ``record_every`` overrides the scenario's trace decimation. A diverging run raises
     :class:`omnismc.DivergenceError` carrying ``time``, ``state`` and the partial ``result``.
     """
+    _warn_if_tight(scenario)
     if record_every is not None:
         scenario = scenario.replace(record_every=record_every)
-    _warn_if_tight(scenario)
     raw = _core.simulate(scenario)
     result = _result(scenario, raw)
     _raise_failure(raw, result)

@@ -82,3 +82,37 @@ def test_feasibility_refuses_warns_and_limits_hold() -> None:
     r = omnismc.simulate(sc.replace(input_limit=80.0, plant_params=TRUE_PLANT))
     assert np.abs(r.control).max() == 80.0
     assert r.metrics.steady_state_error <= 1e-4
+
+
+REFERENCES = {
+    "line": {"kind": "line", "start": [0.0, 0.0, 0.0], "velocity": [0.5, 0.2, 0.1]},
+    "figure_eight": {"kind": "figure_eight", "width": 0.4, "height": 0.3, "frequency": 0.5, "yaw_rate": 0.2},
+    "waypoints": {"kind": "waypoints", "times": [0, 1, 2, 3], "points": [[0, 0, 0], [0.5, 0, 0.5], [0.5, 0.5, 1], [0, 0, 0]]},
+    "samples": {"kind": "samples", "times": np.linspace(0, 3, 61),
+                "values": np.stack([0.2 * np.sin(np.linspace(0, 3, 61)), np.linspace(0, 0.3, 61), np.zeros(61)], 1)},
+}
+
+
+@pytest.mark.parametrize("name", list(REFERENCES))
+@pytest.mark.parametrize("controller", ["smc", "asmc_rbf_normalized"])
+def test_other_references_are_tracked(name: str, controller: str) -> None:
+    sc = omnismc.paper_scenario(controller, reference=REFERENCES[name], t_end=3.0, steady_state_from=1.0)
+    r = omnismc.simulate(sc)
+    assert r.metrics.steady_state_error < 1e-4
+    # The robot starts at rest on the reference's start pose unless told otherwise.
+    np.testing.assert_allclose(r.state[0, :3], r.reference[0], atol=1e-15)
+    again = omnismc.Scenario.paper().replace(**sc.to_dict())
+    assert again == sc
+
+
+def test_reference_errors() -> None:
+    line = omnismc.paper_scenario(reference=REFERENCES["line"])
+    with pytest.raises(omnismc.ParameterError, match="not a circle"):
+        line.replace(radius=0.5)
+    with pytest.raises(omnismc.ParameterError, match="kind"):
+        omnismc.paper_scenario(reference={"kind": "spiral"})
+    with pytest.raises(omnismc.ParameterError, match="increasing"):
+        omnismc.paper_scenario(reference={"kind": "samples", "times": [0, 2, 1], "values": [[0, 0, 0]] * 3})
+    with pytest.raises(omnismc.ParameterError, match="points"):
+        omnismc.paper_scenario(reference={"kind": "waypoints", "times": [0, 1], "points": [[0, 0]] * 2})
+    assert omnismc.paper_scenario(radius=0.5).to_dict()["reference"]["radius"] == 0.5
