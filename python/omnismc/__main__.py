@@ -47,6 +47,67 @@ def _robustness(args: argparse.Namespace) -> int:
     return 0 if report.passed else 1
 
 
+def _metrics_table(m) -> str:  # type: ignore[no-untyped-def]
+    from dataclasses import fields
+
+    rows = []
+    for f in fields(m):
+        v = getattr(m, f.name)
+        text = ", ".join(f"{x:.4g}" for x in v) if isinstance(v, tuple) else f"{v:.6g}"
+        rows.append(f"  {f.name:<24} {text}")
+    return "\n".join(rows)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from ._api import simulate
+    from .errors import OmnismcError
+    from .files import load_scenario
+
+    try:
+        scenario, _ = load_scenario(args.file)
+        result = simulate(scenario)
+    except OmnismcError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(f"{scenario!r}\n")
+    print(_metrics_table(result.metrics))
+    if args.csv:
+        import numpy as np
+
+        table = np.column_stack([result.t, result.state, result.reference, result.error, result.control])
+        header = "t,x,y,phi,xdot,ydot,phidot,x_d,y_d,phi_d,e_x,e_y,e_phi,u1,u2,u3"
+        np.savetxt(args.csv, table, delimiter=",", header=header, comments="")
+        print(f"\ntrace written to {args.csv}")
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .errors import OmnismcError
+    from .files import load_scenario
+    from .montecarlo import monte_carlo
+
+    try:
+        scenario, sweep = load_scenario(args.file)
+        sweep = dict(sweep or {})
+        n = int(args.n if args.n is not None else sweep.pop("n", 100))
+        sweep.pop("n", None)
+        mc = monte_carlo(scenario, n, perturb=sweep.pop("perturb", None), seed=int(sweep.pop("seed", 0)),
+                         chunk_size=sweep.pop("chunk_size", "auto"), progress=not args.quiet)
+    except OmnismcError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    if sweep:
+        print(f"note: unused [sweep] keys {sorted(sweep)}", file=sys.stderr)
+    print(f"{scenario!r}: {n} runs, {int(mc.diverged.sum())} diverged\n")
+    print(f"  {'metric':<24} {'median':>11} {'p95':>11} {'max':>11}")
+    for k in ("steady_state_error", "settling_time", "control_energy", "chattering", "max_control"):
+        v = mc.metrics[k]
+        print(f"  {k:<24} {np.nanmedian(v):>11.4g} {np.nanpercentile(v, 95):>11.4g} {np.nanmax(v):>11.4g}")
+    return 0
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="omnismc", description="ASMC-RBF for an omnidirectional robot")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -61,6 +122,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     r.add_argument("--t-end", type=float, default=5.0)
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_robustness)
+    run = sub.add_parser("run", help="simulate a scenario file (TOML) and report its metrics")
+    run.add_argument("file")
+    run.add_argument("--csv", help="also write the trace as CSV")
+    run.set_defaults(func=_run)
+    sw = sub.add_parser("sweep", help="Monte Carlo over a scenario file's [sweep] table")
+    sw.add_argument("file")
+    sw.add_argument("--n", type=int, help="runs (default: the file's sweep.n, else 100)")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=_sweep)
     args = parser.parse_args(argv)
     return int(args.func(args))
 
