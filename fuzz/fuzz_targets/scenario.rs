@@ -30,7 +30,7 @@ fuzz_target!(|inp: Input| {
     s.t_end = inp.t_end;
     s.control_period = inp.control_period;
     s.state_bound = inp.bound;
-    s.initial_state = inp.initial;
+    s.initial_state = Some(inp.initial);
     s.noise_power = inp.noise.0;
     s.noise_sample_time = inp.noise.1;
     s.seed = inp.noise.2;

@@ -56,7 +56,8 @@ def test_robot_params(kwargs) -> None:  # type: ignore[no-untyped-def]
         assert p.mass > 0 and p.wheel_radius > 0 and p.wheel_friction >= 0
         assert all(math.isfinite(v) for v in p.coefficients().values())
     else:
-        assert any(n in str(p) for n in PARAM_NAMES)
+        # A single value names its field; a combination whose coefficients overflow says so.
+        assert any(n in str(p) for n in PARAM_NAMES + ["parameters"])
 
 
 @SETTINGS
