@@ -20,6 +20,28 @@ fn segment(times: &[f64], t: f64) -> usize {
     }
 }
 
+/// Checks a time series: `times` strictly increasing (at least 2, named `times_field`), one
+/// finite pose per time (named `poses_field`).
+fn check_series(
+    times: &[f64],
+    times_field: &'static str,
+    poses: &[Vector3<f64>],
+    poses_field: &'static str,
+) -> Result<(), Error> {
+    check_times(times, times_field)?;
+    if poses.len() != times.len() {
+        return Err(Error::InvalidParameter {
+            field: poses_field,
+            value: poses.len() as f64,
+            expected: Expected::OnePerTime,
+        });
+    }
+    for v in poses.iter().flat_map(|p| p.iter()) {
+        check(poses_field, *v, Expected::Finite)?;
+    }
+    Ok(())
+}
+
 fn check_times(times: &[f64], field: &'static str) -> Result<(), Error> {
     if times.len() < 2 {
         return Err(Error::InvalidParameter {
@@ -57,19 +79,7 @@ pub struct Waypoints {
 impl Waypoints {
     /// `times` strictly increasing (s), one pose per time.
     pub fn new(times: Vec<f64>, points: Vec<Vector3<f64>>) -> Result<Self, Error> {
-        check_times(&times, "waypoint times")?;
-        if points.len() != times.len() {
-            return Err(Error::InvalidParameter {
-                field: "waypoints",
-                value: points.len() as f64,
-                expected: Expected::OnePerTime,
-            });
-        }
-        for p in &points {
-            for v in p.iter() {
-                check("waypoints", *v, Expected::Finite)?;
-            }
-        }
+        check_series(&times, "waypoint times", &points, "waypoints")?;
         Ok(Self { times, points })
     }
 
@@ -123,19 +133,7 @@ pub struct SampledReference {
 impl SampledReference {
     /// `times` strictly increasing (s, at least 2), one pose `[x, y, φ]` per time.
     pub fn new(times: Vec<f64>, values: Vec<Vector3<f64>>) -> Result<Self, Error> {
-        check_times(&times, "sample times")?;
-        if values.len() != times.len() {
-            return Err(Error::InvalidParameter {
-                field: "samples",
-                value: values.len() as f64,
-                expected: Expected::OnePerTime,
-            });
-        }
-        for p in &values {
-            for v in p.iter() {
-                check("samples", *v, Expected::Finite)?;
-            }
-        }
+        check_series(&times, "sample times", &values, "samples")?;
         let curvature = natural_curvatures(&times, &values);
         Ok(Self {
             times,
