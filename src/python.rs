@@ -573,7 +573,7 @@ pub struct Scenario {
     inner: scenario::Scenario,
 }
 
-const OVERRIDES: [&str; 33] = [
+const OVERRIDES: [&str; 34] = [
     "name",
     "controller",
     "dt",
@@ -594,6 +594,7 @@ const OVERRIDES: [&str; 33] = [
     "learning_rate",
     "momentum",
     "rbf_widths",
+    "rbf_centers",
     "input_scale",
     "radius",
     "frequency",
@@ -763,6 +764,33 @@ impl Scenario {
             "input_limit" => s.input_limit = optional_float(v, key)?,
             "rate_limit" => s.rate_limit = optional_float(v, key)?,
             "rbf_widths" => s.asmc.widths = floats::<5>(v, key)?.into(),
+            "rbf_centers" => {
+                // Five levels (neuron j at level j on every input), or rows of 5 per input.
+                s.asmc.centers = if let Ok(levels) = floats::<5>(v, key) {
+                    nalgebra::SMatrix::<f64, 5, 5>::from_fn(|_, j| {
+                        levels.get(j).copied().unwrap_or(0.0)
+                    })
+                } else {
+                    let rows: Vec<Bound<'_, PyAny>> =
+                        v.try_iter().and_then(|it| it.collect()).map_err(|_| {
+                            parameter_error(
+                                py,
+                                "invalid rbf_centers: expected 5 levels or 5 rows of 5".into(),
+                            )
+                        })?;
+                    if rows.len() != 5 {
+                        return Err(parameter_error(
+                            py,
+                            "invalid rbf_centers: expected 5 levels or 5 rows of 5".into(),
+                        ));
+                    }
+                    let mut c = nalgebra::SMatrix::<f64, 5, 5>::zeros();
+                    for (mut row, r) in c.row_iter_mut().zip(&rows) {
+                        row.copy_from_slice(&floats::<5>(r, "rbf_centers row")?);
+                    }
+                    c
+                };
+            }
             "input_scale" if v.is_none() => s.derive_input_scale = true,
             "input_scale" => {
                 let rows: Vec<Bound<'_, PyAny>> =
@@ -934,6 +962,13 @@ impl Scenario {
         d.set_item("input_limit", s.input_limit)?;
         d.set_item("rate_limit", s.rate_limit)?;
         d.set_item("rbf_widths", s.asmc.widths.as_slice().to_vec())?;
+        let centers: Vec<Vec<f64>> = s
+            .asmc
+            .centers
+            .row_iter()
+            .map(|r| r.iter().copied().collect())
+            .collect();
+        d.set_item("rbf_centers", centers)?;
         if s.derive_input_scale {
             d.set_item("input_scale", py.None())?;
         } else {

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Iterable, Iterator, List, Optional, Sequence, Union
+from typing import Any, Callable, Dict, Iterable, List, Optional, Union
 
 import numpy as np
 
@@ -64,21 +64,23 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, float], seed: int) -> tup
     base_seed = int(rng.integers(0, 2**63))
     seeds = (np.uint64(base_seed) + np.arange(n, dtype=np.uint64)).astype(np.uint64)
     plant = base.plant_params
-    scenarios = []
-    for j in range(n):
-        kw = {f: getattr(plant, f) for f in PARAM_FIELDS}
+    base_kw = {f: getattr(plant, f) for f in PARAM_FIELDS}
+
+    def build(j: int) -> Scenario:
+        kw = dict(base_kw)
         for k in keys:
             kw[k] *= factors[k][j]
         over: Dict[str, Any] = {"plant_params": RobotParams(**kw), "seed": int(seeds[j])}
         if amp > 0:
             over["disturbance"] = {"offset": disturbance[j].tolist()}
-        scenarios.append(base.replace(**over))
-    return scenarios, factors, disturbance, seeds
+        return base.replace(**over)
+
+    return build, factors, disturbance, seeds
 
 
-def _chunks(items: List[Scenario], size: int) -> Iterator[List[Scenario]]:
-    for i in range(0, len(items), size):
-        yield items[i : i + size]
+#: Chunks in flight at once on an executor: enough to keep a cluster busy, few enough that
+#: the scenarios and results of a large sweep are never all in memory.
+MAX_IN_FLIGHT = 64
 
 
 def monte_carlo(
@@ -115,7 +117,7 @@ def monte_carlo(
         raise ParameterError(f"invalid seed = {seed!r}: expected a whole number in [0, 2**64)")
     if executor is not None and map is not None:
         raise ParameterError("give executor or map, not both")
-    scenarios, factors, disturbance, seeds = _sample(scenario, n, dict(perturb or {}), seed)
+    build, factors, disturbance, seeds = _sample(scenario, n, dict(perturb or {}), seed)
     if chunk_size == "auto":
         steps = scenario.t_end / scenario.dt
         size = max(1, int(CHUNK_SECONDS / max(steps * STEP_COST, 1e-9)))
@@ -125,50 +127,75 @@ def monte_carlo(
         size = chunk_size
     else:
         raise ParameterError(f"invalid chunk_size = {chunk_size!r}: expected 'auto' or a whole number >= 1")
-    chunks = list(_chunks(scenarios, size))
+    bounds = [(i, min(i + size, n)) for i in range(0, n, size)]
+
+    def chunk(k: int) -> List[Scenario]:
+        lo, hi = bounds[k]
+        return [build(j) for j in range(lo, hi)]
+
+    # Results go straight into arrays as chunks finish: a sweep keeps ~1 KB a run.
+    fields_ = list(Metrics.__dataclass_fields__)
+    metrics: Dict[str, np.ndarray] = {}
+    diverged = np.zeros(n, dtype=bool)
+    results: Optional[List[SimResult]] = [] if trajectories else None
+
+    def store(k: int, raws: List[Dict[str, Any]], scenarios: Optional[List[Scenario]]) -> None:
+        lo, hi = bounds[k]
+        for j, raw in zip(range(lo, hi), raws):
+            failed = raw["failure"] is not None
+            diverged[j] = failed
+            for f in fields_:
+                v = np.asarray(raw["metrics"][f], dtype=float)
+                if f not in metrics:
+                    metrics[f] = np.full((n,) + v.shape, np.nan)
+                if not failed:
+                    metrics[f][j] = v
+        if results is not None and scenarios is not None:
+            results.extend(_result(s, raw) for s, raw in zip(scenarios, raws))
 
     bar = None
-    if progress and len(chunks) > 1:
+    if progress and len(bounds) > 1:
         try:
             from tqdm.auto import tqdm
         except ImportError:  # progress is optional
             bar = None
         else:
             bar = tqdm(total=n, unit="run", desc="monte carlo")
-    raws: List[Dict[str, Any]] = []
     try:
         if executor is not None:
-            futures = [executor.submit(_run_chunk, c, 1, trajectories) for c in chunks]
-            for c, f in zip(chunks, futures):
-                raws.extend(f.result())
+            pending: Dict[int, Any] = {}
+            kept: Dict[int, List[Scenario]] = {}
+            for k in range(len(bounds)):
+                c = chunk(k)
+                pending[k] = executor.submit(_run_chunk, c, 1, trajectories)
+                if trajectories:
+                    kept[k] = c
+                done = k - MAX_IN_FLIGHT + 1
+                if done >= 0:
+                    store(done, pending.pop(done).result(), kept.pop(done, None))
+                    if bar is not None:
+                        bar.update(bounds[done][1] - bounds[done][0])
+            for k in sorted(pending):
+                store(k, pending.pop(k).result(), kept.pop(k, None))
                 if bar is not None:
-                    bar.update(len(c))
-        elif map is not None:
-            for c, out in zip(chunks, map(_run_chunk_args, [(c, 1, trajectories) for c in chunks])):
-                raws.extend(out)
-                if bar is not None:
-                    bar.update(len(c))
+                    bar.update(bounds[k][1] - bounds[k][0])
         else:
-            for c in chunks:
-                raws.extend(_run_chunk(c, threads, trajectories))
+            chunks_in = ((chunk(k), 1 if map is not None else threads, trajectories) for k in range(len(bounds)))
+            if map is not None:
+                args = list(chunks_in)
+                outs: Iterable[Any] = map(_run_chunk_args, args)
+                pairs = zip(range(len(bounds)), args, outs)
+            else:
+                pairs = ((k, a, _run_chunk_args(a)) for k, a in enumerate(chunks_in))
+            for k, a, out in pairs:
+                store(k, out, a[0] if trajectories else None)
                 if bar is not None:
-                    bar.update(len(c))
+                    bar.update(bounds[k][1] - bounds[k][0])
     finally:
         if bar is not None:
             bar.close()
-
-    diverged = np.array([raw["failure"] is not None for raw in raws], dtype=bool)
-    metrics: Dict[str, np.ndarray] = {}
-    for f in Metrics.__dataclass_fields__:
-        col = np.array([raw["metrics"][f] for raw in raws], dtype=float)
-        if col.ndim == 1:
-            col[diverged] = np.nan
-        else:
-            col[diverged, :] = np.nan
-        metrics[f] = col
-    results = [_result(s, raw) for s, raw in zip(scenarios, raws)] if trajectories else None
     return MonteCarloResult(metrics=metrics, diverged=diverged, factors=factors, disturbance=disturbance,
-                            seeds=seeds, chunks=len(chunks), results=results)
+                            seeds=seeds, chunks=len(bounds), results=results)
 
 
 __all__ = ["monte_carlo", "MonteCarloResult"]

@@ -116,3 +116,20 @@ def test_reference_errors() -> None:
     with pytest.raises(omnismc.ParameterError, match="points"):
         omnismc.paper_scenario(reference={"kind": "waypoints", "times": [0, 1], "points": [[0, 0]] * 2})
     assert omnismc.paper_scenario(radius=0.5).to_dict()["reference"]["radius"] == 0.5
+
+
+def test_centres_and_widths_are_configurable() -> None:
+    sc = omnismc.paper_scenario("asmc_rbf_normalized", rbf_centers=[-2, -1, 0, 1, 2], rbf_widths=[0.5] * 5)
+    d = sc.to_dict()
+    assert d["rbf_centers"][0] == [-2.0, -1.0, 0.0, 1.0, 2.0] and d["rbf_widths"] == [0.5] * 5
+    grid = [[float(i + j) for j in range(5)] for i in range(5)]
+    assert sc.replace(rbf_centers=grid).to_dict()["rbf_centers"] == grid
+    with pytest.raises(omnismc.ParameterError, match="rbf_centers"):
+        sc.replace(rbf_centers=[1, 2, 3])
+    with pytest.raises(omnismc.ParameterError, match="widths"):
+        sc.replace(rbf_widths=[0.0] * 5)
+    # The settings take effect: narrow neurons on a wider grid see less of the operating range
+    # and learn less of the mismatch than the default net.
+    narrow = omnismc.simulate(sc.replace(plant_params=TRUE_PLANT, t_end=2.0))
+    default = omnismc.simulate(omnismc.paper_scenario("asmc_rbf_normalized", plant_params=TRUE_PLANT, t_end=2.0))
+    assert abs(narrow.estimate[-1, 0]) < abs(default.estimate[-1, 0])
