@@ -1023,6 +1023,16 @@ impl Scenario {
     fn seed(&self) -> u64 {
         self.inner.seed
     }
+    /// Wheel input limit in the loop, or None.
+    #[getter]
+    fn input_limit(&self) -> Option<f64> {
+        self.inner.input_limit
+    }
+    /// Wheel input rate limit (per second), or None.
+    #[getter]
+    fn rate_limit(&self) -> Option<f64> {
+        self.inner.rate_limit
+    }
     /// Trace decimation.
     #[getter]
     fn record_every(&self) -> u64 {

@@ -138,21 +138,19 @@ def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
     limit / need ratio; None without limits). A scenario whose limits are below the need is
     refused with :class:`omnismc.ParameterError` when it is built."""
     need = dict(_core.feasibility(scenario))
-    d = scenario.to_dict()
     ratios = []
-    if d["input_limit"] is not None:
-        ratios.append(d["input_limit"] / max(need["peak_input"], 1e-300))
-    if d["rate_limit"] is not None:
-        ratios.append(d["rate_limit"] / max(need["peak_rate"], 1e-300))
-    return {**need, "input_limit": d["input_limit"], "rate_limit": d["rate_limit"],
+    if scenario.input_limit is not None:
+        ratios.append(scenario.input_limit / max(need["peak_input"], 1e-300))
+    if scenario.rate_limit is not None:
+        ratios.append(scenario.rate_limit / max(need["peak_rate"], 1e-300))
+    return {**need, "input_limit": scenario.input_limit, "rate_limit": scenario.rate_limit,
             "margin": min(ratios) if ratios else None}
 
 
 def _warn_if_tight(scenario: Scenario) -> None:
     if not isinstance(scenario, Scenario):
         raise ParameterError(f"invalid scenario: expected omnismc.Scenario, got {scenario!r}")
-    d = scenario.to_dict()
-    if d["input_limit"] is None and d["rate_limit"] is None:
+    if scenario.input_limit is None and scenario.rate_limit is None:
         return
     f = feasibility(scenario)
     if f["margin"] is not None and f["margin"] < 1.25:
