@@ -73,9 +73,11 @@ fn bench_paper_run(c: &mut Criterion) {
     group.bench_function("scenario_metrics_only", |b| {
         let sc = omnismc::scenario::Scenario {
             t_end: 10.0,
-            ..omnismc::scenario::Scenario::nominal(omnismc::scenario::ControllerKind::AsmcRbf)
-        };
-        b.iter(|| sc.run_with(false).unwrap())
+            ..Default::default()
+        }
+        .validate()
+        .unwrap();
+        b.iter(|| sc.run(false).unwrap())
     });
     group.finish();
 }

@@ -1,12 +1,13 @@
 //! A long paper run for profilers: `cargo run --release --example profile_run`.
-use omnismc::scenario::{ControllerKind, Scenario};
+use omnismc::scenario::Scenario;
 
-fn main() -> Result<(), omnismc::Error> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sc = Scenario {
         t_end: 50.0,
-        ..Scenario::nominal(ControllerKind::AsmcRbf)
-    };
-    let out = sc.run_with(false)?;
+        ..Scenario::default()
+    }
+    .validate()?;
+    let out = sc.run(false)?;
     println!(
         "steady-state error {:.3e} m",
         out.metrics.steady_state_error

@@ -15,8 +15,8 @@ pub enum Expected {
     MultipleOfStep,
     /// At least one integration step.
     AtLeastOneStep,
-    /// Physical parameters whose derived coefficients a1 … b2 are finite, with b1, b2 > 0.
-    FiniteCoefficients,
+    /// Physical parameters whose derived coefficient (named) is finite, and > 0 for b1, b2.
+    FiniteCoefficient(&'static str),
     /// At least two points.
     AtLeastTwoPoints,
     /// Strictly increasing.
@@ -39,8 +39,12 @@ impl fmt::Display for Expected {
             Expected::NonNegative => "a finite number >= 0",
             Expected::MultipleOfStep => "a whole multiple (>= 1) of the integration step dt",
             Expected::AtLeastOneStep => "a duration of at least one integration step dt",
-            Expected::FiniteCoefficients => {
-                "parameters whose derived coefficients a1 ... b2 are finite with b1, b2 > 0 (values too small or too large)"
+            Expected::FiniteCoefficient(name) => {
+                return write!(
+                    f,
+                    "parameters whose derived coefficient {name} is finite{} (some values are too small or too large together)",
+                    if name.starts_with('b') { " and > 0" } else { "" }
+                )
             }
             Expected::AtLeastTwoPoints => "at least 2 points",
             Expected::Increasing => "strictly increasing times",
@@ -61,7 +65,8 @@ impl fmt::Display for Expected {
 pub enum Error {
     /// A setting failed validation at construction. `field` names it as the API does.
     InvalidParameter {
-        /// The field, e.g. `"mass"` or `"eta[1]"`.
+        /// The field, e.g. `"mass"` or `"eta[1]"`; empty when the value is the whole input (a
+        /// set of parameters that is invalid together).
         field: &'static str,
         /// The offending value (converted to `f64`).
         value: f64,
@@ -76,21 +81,48 @@ pub enum Error {
         time: f64,
         /// The state `[x, y, φ, ẋ, ẏ, φ̇]` that failed the check (SI units).
         state: [f64; 6],
+        /// Index of the first component that tripped: not finite, or beyond `bound`.
+        component: usize,
+        /// The divergence bound `state_bound` in force.
+        bound: f64,
     },
 }
+
+/// The names of the state components `[x, y, φ, ẋ, ẏ, φ̇]`, as errors and traces spell them.
+pub const STATE_NAMES: [&str; 6] = ["x", "y", "phi", "xdot", "ydot", "phidot"];
 
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::InvalidParameter {
+                field: "",
+                value,
+                expected,
+            } => write!(f, "invalid value {value}: expected {expected}"),
+            Error::InvalidParameter {
                 field,
                 value,
                 expected,
             } => write!(f, "invalid {field} = {value}: expected {expected}"),
-            Error::Diverged { step, time, state } => write!(
-                f,
-                "simulation diverged at t = {time} s (step {step}): state [x, y, phi, xdot, ydot, phidot] = {state:?}"
-            ),
+            Error::Diverged {
+                step,
+                time,
+                state,
+                component,
+                bound,
+            } => {
+                let name = STATE_NAMES.get(*component).copied().unwrap_or("?");
+                let v = state.get(*component).copied().unwrap_or(f64::NAN);
+                let why = if v.is_finite() {
+                    "beyond state_bound"
+                } else {
+                    "not finite"
+                };
+                write!(
+                    f,
+                    "simulation diverged at t = {time} s (step {step}): {name} = {v} is {why} ({bound}); state [x, y, phi, xdot, ydot, phidot] = {state:?}"
+                )
+            }
         }
     }
 }

@@ -62,7 +62,7 @@ mod noise;
 mod params;
 pub mod plant;
 #[cfg(feature = "python")]
-mod python;
+mod py;
 pub mod rbf;
 mod real;
 #[cfg(feature = "std")]
@@ -76,7 +76,7 @@ pub use controller::{
     AsmcRbf, AsmcRbfSettings, Controller, Diagnostics, ModelCompensation, SlidingSurface, Smc,
     Switching,
 };
-pub use error::{Error, Expected};
+pub use error::{Error, Expected, STATE_NAMES};
 pub use integrate::{rk4, rk4_step};
 pub use metrics::{Metrics, MetricsRecorder, MetricsSettings};
 /// The linear-algebra crate of the public API (`Vector3`, `SVector`, `SMatrix`).

@@ -8,6 +8,11 @@ use crate::sim::{Recorder, Sample};
 
 /// Where the metrics start counting "steady state" and what "settled" means.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "std",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct MetricsSettings {
     /// Steady state starts here, s (issue default: 2 s of a 5 s run).
     pub steady_state_from: f64,
@@ -42,6 +47,7 @@ impl MetricsSettings {
 /// integrals are rectangle sums over every integration step of length `dt`.
 /// Per-axis arrays are `[x, y, φ]` in m, m, rad.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "std", derive(serde::Serialize))]
 pub struct Metrics {
     /// The first time after which `max(|e_x|, |e_y|)` stays inside the settling band, s
     /// (0 when it never leaves it, `+∞` when it is outside at the end).

@@ -29,8 +29,8 @@ pub struct PoseNoise<T> {
 impl<T: Real> PoseNoise<T> {
     /// `power` (≥ 0, the PSD height: m²·s for position), `sample_time` s (> 0), `seed`.
     pub fn new(power: T, sample_time: T, seed: u64) -> Result<Self, Error> {
-        check("noise_power", power, Expected::NonNegative)?;
-        check("noise_sample_time", sample_time, Expected::Positive)?;
+        check("power", power, Expected::NonNegative)?;
+        check("sample_time", sample_time, Expected::Positive)?;
         Ok(Self {
             std_dev: (power / sample_time).sqrt(),
             sample_time,

@@ -29,6 +29,7 @@ pub struct RobotParams<T> {
 /// `a3 = −3 c L²/den_φ`, `b1 = k r/den`, `b2 = k r L/den_φ` (the paper prints `3I_w + I_v r²`
 /// for `den_φ` in `b2`: the `L²` is missing).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "std", derive(serde::Serialize))]
 pub struct Coefficients<T> {
     /// Translational damping, 1/s (negative).
     pub a1: T,
@@ -75,20 +76,20 @@ impl<T: Real> RobotParams<T> {
         // Each value may be valid while their combination under- or overflows (r = 1e-300
         // makes 2Mr² vanish): the derived coefficients must be usable too.
         let c = params.coefficients();
-        let coefficients = [c.a1, c.a2, c.a2_body, c.a3, c.b1, c.b2];
-        if let Some(bad) = coefficients.iter().find(|v| !v.is_finite()) {
-            return Err(Error::InvalidParameter {
-                field: "parameters",
-                value: crate::real::to_f64(*bad),
-                expected: Expected::FiniteCoefficients,
-            });
-        }
-        for b in [c.b1, c.b2] {
-            if b <= T::zero() {
+        let coefficients = [
+            ("a1", c.a1, false),
+            ("a2", c.a2, false),
+            ("a2_body", c.a2_body, false),
+            ("a3", c.a3, false),
+            ("b1", c.b1, true),
+            ("b2", c.b2, true),
+        ];
+        for (name, v, positive) in coefficients {
+            if !v.is_finite() || (positive && v <= T::zero()) {
                 return Err(Error::InvalidParameter {
-                    field: "parameters",
-                    value: crate::real::to_f64(b),
-                    expected: Expected::FiniteCoefficients,
+                    field: "",
+                    value: crate::real::to_f64(v),
+                    expected: Expected::FiniteCoefficient(name),
                 });
             }
         }

@@ -210,6 +210,25 @@ impl<T: Real> Plant<T> {
         x + (k1 + (k2 + k3) * two + k4) * (h * lit::<T>(1.0 / 6.0))
     }
 
+    /// Open-loop RK4 with `u` and the disturbance `d` held: the states at `0, dt, 2·dt, …`,
+    /// starting with `x0` (an endless iterator: take what you need). `dt` must be > 0.
+    pub fn integrate_held(
+        &self,
+        x0: &State<T>,
+        u: &Vector3<T>,
+        d: &Vector3<T>,
+        dt: T,
+    ) -> Result<impl Iterator<Item = State<T>> + '_, crate::Error> {
+        let dt = crate::error::check("dt", dt, crate::Expected::Positive)?;
+        let (u, d) = (*u, *d);
+        let mut k = 0u64;
+        Ok(core::iter::successors(Some(*x0), move |x| {
+            let t = dt * crate::lit::<T>(k as f64);
+            k = k.saturating_add(1);
+            Some(self.rk4_step(t, x, &u, dt, |_, _| d))
+        }))
+    }
+
     /// Wheel angular speeds `w` (rad/s) of eqs (13)–(15): `r w = J [v_x, v_y, φ̇]`, with the body
     /// velocity `v = R(φ)ᵀ [ẋ, ẏ]`.
     pub fn wheel_speeds(&self, state: &State<T>) -> Vector3<T> {

@@ -115,6 +115,8 @@ pub struct Sample<'a, T> {
     /// The controller output in force over `[t, t + dt)` (computed at the latest sample, from
     /// the measured state).
     pub diagnostics: &'a Diagnostics<T>,
+    /// The controller's adaptation state after its latest sample ([`Controller::adaptation`]).
+    pub adaptation: &'a [T],
     /// Whether the controller was sampled at this step.
     pub control_sample: bool,
 }
@@ -366,14 +368,15 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
     {
         let bound = config.state_bound;
         let diverged = |step: u64, x: &State<T>| -> Result<(), Error> {
-            if x.iter().all(|v| v.is_finite() && v.abs() <= bound) {
-                Ok(())
-            } else {
-                Err(Error::Diverged {
+            match x.iter().position(|v| !(v.is_finite() && v.abs() <= bound)) {
+                None => Ok(()),
+                Some(component) => Err(Error::Diverged {
                     step,
                     time: to_f64(config.time(step)),
                     state: <[T; 6]>::from(*x).map(to_f64),
-                })
+                    component,
+                    bound: to_f64(bound),
+                }),
             }
         };
         diverged(0, initial)?;
@@ -405,6 +408,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
                 state: &x,
                 reference: &reference,
                 diagnostics: &diagnostics,
+                adaptation: self.controller.adaptation(),
                 control_sample,
             });
             if k == config.steps {

@@ -79,7 +79,7 @@ pub struct Waypoints {
 impl Waypoints {
     /// `times` strictly increasing (s), one pose per time.
     pub fn new(times: Vec<f64>, points: Vec<Vector3<f64>>) -> Result<Self, Error> {
-        check_series(&times, "waypoint times", &points, "waypoints")?;
+        check_series(&times, "times", &points, "points")?;
         Ok(Self { times, points })
     }
 
@@ -133,7 +133,7 @@ pub struct SampledReference {
 impl SampledReference {
     /// `times` strictly increasing (s, at least 2), one pose `[x, y, φ]` per time.
     pub fn new(times: Vec<f64>, values: Vec<Vector3<f64>>) -> Result<Self, Error> {
-        check_series(&times, "sample times", &values, "samples")?;
+        check_series(&times, "times", &values, "values")?;
         let curvature = natural_curvatures(&times, &values);
         Ok(Self {
             times,

@@ -107,8 +107,11 @@ pub struct Line<T> {
 impl<T: Real> Line<T> {
     /// From pose `start` `[x, y, φ]` (m, m, rad) at `velocity` `[ẋ, ẏ, φ̇]` (m/s, m/s, rad/s).
     pub fn new(start: Vector3<T>, velocity: Vector3<T>) -> Result<Self, Error> {
-        for v in start.iter().chain(velocity.iter()) {
-            check("line", *v, Expected::Finite)?;
+        for v in start.iter() {
+            check("start", *v, Expected::Finite)?;
+        }
+        for v in velocity.iter() {
+            check("velocity", *v, Expected::Finite)?;
         }
         Ok(Self { start, velocity })
     }

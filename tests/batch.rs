@@ -1,23 +1,32 @@
 //! The rayon batch gives the serial results, bit for bit, whatever the thread count.
 #![cfg(feature = "parallel")]
 
-use omnismc::scenario::{run_batch, ControllerKind, Scenario};
+use omnismc::scenario::{run_batch, ControllerSpec, NoiseSpec, Scenario, ValidScenario};
 
 #[test]
 fn batch_results_are_independent_of_threads() {
-    let scenarios: Vec<Scenario> = (0..8)
-        .map(|seed| Scenario {
-            t_end: 0.3,
-            seed,
-            noise_power: 1e-4,
-            ..Scenario::nominal(if seed % 2 == 0 {
-                ControllerKind::AsmcRbf
+    let scenarios: Vec<ValidScenario> = (0..8)
+        .map(|seed| {
+            let preset = if seed % 2 == 0 {
+                "asmc_rbf"
             } else {
-                ControllerKind::AsmcRbfNormalized
-            })
+                "asmc_rbf_normalized"
+            };
+            Scenario {
+                t_end: 0.3,
+                seed,
+                noise: Some(NoiseSpec {
+                    power: 1e-4,
+                    sample_time: 0.1,
+                }),
+                controller: ControllerSpec::preset(preset).unwrap(),
+                ..Scenario::default()
+            }
+            .validate()
+            .unwrap()
         })
         .collect();
-    let serial: Vec<_> = scenarios.iter().map(|s| s.run().unwrap()).collect();
+    let serial: Vec<_> = scenarios.iter().map(|s| s.run(true).unwrap()).collect();
     for threads in [Some(1), Some(2), Some(3), None] {
         let batch = run_batch(&scenarios, threads, true).unwrap();
         for (a, b) in serial.iter().zip(batch) {

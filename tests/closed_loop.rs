@@ -166,10 +166,24 @@ fn divergence_stops_with_time_and_state() {
         .run(&start(), &config, &mut |_: &Sample<'_, f64>| n += 1)
         .unwrap_err();
     match err {
-        Error::Diverged { step, time, state } => {
+        Error::Diverged {
+            step,
+            time,
+            state,
+            component,
+            bound,
+        } => {
             assert!(step > 0 && step < 10_000);
             assert!((time - step as f64 * 1e-3).abs() < 1e-12);
             assert!(state.iter().any(|v| v.abs() > 100.0));
+            assert_eq!(bound, 100.0);
+            // The first component past the bound is named in the message.
+            let first = state
+                .iter()
+                .position(|v| v.is_nan() || v.abs() > 100.0)
+                .unwrap();
+            assert_eq!(component, first);
+            assert!(err.to_string().contains(omnismc::STATE_NAMES[first]));
             assert_eq!(n, step, "everything before the bad state was recorded");
             assert!(err.to_string().contains("diverged"));
         }

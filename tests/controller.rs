@@ -120,10 +120,13 @@ fn adaptation_step_lowers_the_lyapunov_rate_as_derived() {
         (change - predicted).abs() <= 1e-12 * predicted.abs(),
         "change {change} vs predicted {predicted}"
     );
-    // The reported S is the surface's, and the estimate is Wᵀh with the new weights.
+    // The reported S is the surface's, and the estimate is Wᵀh with the new weights, which
+    // are the controller's adaptation state (W, V, Z one after the other).
     assert_eq!(out.sliding, s);
+    let w = *c.weights().current();
+    assert_eq!(c.adaptation(), w.as_slice());
     for i in 0..3 {
-        assert!((out.estimate[i] - out.weights.column(i).dot(&h.column(i))).abs() < 1e-15);
+        assert!((out.estimate[i] - w.column(i).dot(&h.column(i))).abs() < 1e-15);
     }
 }
 
@@ -195,7 +198,7 @@ fn switching_functions() {
         Smc::new(RobotParams::table1(), surface, ModelCompensation::None)
             .unwrap_err()
             .to_string()
-            .contains("tanh_width")
+            .contains("switching.tanh")
     );
 }
 

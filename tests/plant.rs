@@ -254,5 +254,18 @@ fn parameters_whose_coefficients_overflow_are_refused() {
     // Found by cargo fuzz: each value positive, but 3 I_w + 2 M r² underflows to 0.
     let e = RobotParams::new(6.5e-319, 3.7e-294, 1.6e-311, 5e-324, 0.0, 0.0, 2.5e-319).unwrap_err();
     assert!(e.to_string().contains("parameters"), "{e}");
-    assert!(e.to_string().contains("coefficients"), "{e}");
+    assert!(e.to_string().contains("coefficient a1"), "{e}");
+    // A single huge value: the message names the coefficient that breaks (a3 = inf/inf).
+    let t = RobotParams::<f64>::table1();
+    let e = RobotParams::new(
+        t.mass(),
+        t.body_inertia(),
+        1e300,
+        t.drive_gain(),
+        t.wheel_friction(),
+        t.wheel_inertia(),
+        t.wheel_radius(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("coefficient a3"), "{e}");
 }

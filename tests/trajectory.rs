@@ -88,5 +88,5 @@ fn sampled_reference_reproduces_the_data_and_its_derivatives() {
     assert_eq!(s.sample(5.0).velocity, Vector3::zeros());
     assert!(SampledReference::new(vec![0.0, 1.0, 0.5], values[..3].to_vec()).is_err());
     let e = SampledReference::new(vec![0.0, f64::NAN], values[..2].to_vec()).unwrap_err();
-    assert!(e.to_string().contains("sample times"), "{e}");
+    assert!(e.to_string().contains("times"), "{e}");
 }

@@ -3,7 +3,7 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use omnismc::scenario::{ControllerKind, Scenario};
+use omnismc::scenario::{ControllerSpec, NoiseSpec, Scenario};
 use omnismc::SimConfig;
 
 #[derive(Arbitrary, Debug)]
@@ -21,26 +21,28 @@ struct Input {
 
 fuzz_target!(|inp: Input| {
     let _ = SimConfig::new(inp.dt, inp.t_end, inp.control_period);
-    let mut s = Scenario::nominal(match inp.controller % 3 {
-        0 => ControllerKind::AsmcRbf,
-        1 => ControllerKind::Smc,
-        _ => ControllerKind::SmcNoModel,
-    });
+    let preset = ControllerSpec::PRESETS[usize::from(inp.controller) % ControllerSpec::PRESETS.len()];
+    let mut s = Scenario {
+        controller: ControllerSpec::preset(preset).unwrap(),
+        ..Scenario::default()
+    };
     s.dt = inp.dt;
     s.t_end = inp.t_end;
     s.control_period = inp.control_period;
     s.state_bound = inp.bound;
     s.initial_state = Some(inp.initial);
-    s.noise_power = inp.noise.0;
-    s.noise_sample_time = inp.noise.1;
+    s.noise = Some(NoiseSpec {
+        power: inp.noise.0,
+        sample_time: inp.noise.1,
+    });
     s.seed = inp.noise.2;
     s.record_every = inp.record_every;
     s.surface.eta = inp.eta.into();
-    if let Ok(config) = s.validate() {
+    if let Ok(valid) = s.validate() {
         // Keep each case short: the runner's cost is linear in the steps.
-        if config.steps() <= 2_000 {
-            let _ = s.run();
-            let _ = s.run_with(false);
+        if valid.config().steps() <= 2_000 {
+            let _ = valid.run(true);
+            let _ = valid.run(false);
         }
     }
 });

@@ -21,8 +21,7 @@ from ._api import (
 )
 from .montecarlo import MonteCarloResult, monte_carlo
 from .errors import DivergenceError, FeasibilityWarning, OmnismcError, ParameterError, SimulationError
-from .paper import PaperReport, validate_paper
-from .robustness import RobustnessReport, robustness_study
+from .studies import PaperReport, RobustnessReport, robustness_study, validate_paper
 
 __all__ = [
     "Plant",

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import List, Optional
 
-from .paper import validate_paper
+from .studies.paper import validate_paper
 
 
 def _paper(args: argparse.Namespace) -> int:
@@ -19,7 +19,7 @@ def _paper(args: argparse.Namespace) -> int:
     except ImportError:
         print("\nfigures skipped: matplotlib is not installed (pip install 'omnismc[plot]')")
     else:
-        from .figures import write_figures
+        from .plotting import write_figures
 
         paths = write_figures(report, Path(args.out))
         print(f"\nfigures 5–10 written to {Path(args.out).resolve()}:")
@@ -29,7 +29,7 @@ def _paper(args: argparse.Namespace) -> int:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    from .robustness import robustness_study, switching_study, switching_table
+    from .studies.robustness import robustness_study, switching_study, switching_table
 
     report = robustness_study(n=args.n, seed=args.seed, t_end=args.t_end, progress=not args.quiet)
     print(report.table())
@@ -40,7 +40,7 @@ def _robustness(args: argparse.Namespace) -> int:
     except ImportError:
         print("\nfigures skipped: matplotlib is not installed (pip install 'omnismc[plot]')")
     else:
-        from .robustness import write_robustness_figures
+        from .plotting import write_robustness_figures
 
         for p in write_robustness_figures(report, Path(args.out)):
             print(f"wrote {p}")

@@ -1,58 +1,43 @@
-"""Scenarios, runs and metrics: the Python face of the Rust core."""
+"""Scenarios, runs and metrics: the Python face of the Rust core. Scenario fields are defined
+once, in Rust (``src/scenario/``); nothing here lists them."""
 
 from __future__ import annotations
 
-import copyreg
 from dataclasses import dataclass, fields
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
 from . import _core
-import warnings
-
-from .errors import DivergenceError, FeasibilityWarning, ParameterError
+from .errors import DivergenceError, ParameterError
 
 Scenario = _core.Scenario
 RobotParams = _core.RobotParams
 
-PARAM_FIELDS = ("mass", "body_inertia", "wheel_distance", "drive_gain", "wheel_friction", "wheel_inertia",
-                "wheel_radius")
 
-
-def _robot_params(kwargs: Dict[str, float]) -> RobotParams:
-    return RobotParams(**kwargs)
-
-
-def _scenario(fields_: Dict[str, Any]) -> Scenario:
-    return Scenario.paper().replace(**fields_)
-
-
-# Pickling (for process pools and dask workers): by value, through the validated constructors.
-copyreg.pickle(RobotParams, lambda p: (_robot_params, ({f: getattr(p, f) for f in PARAM_FIELDS},)))
-copyreg.pickle(Scenario, lambda s: (_scenario, (s.to_dict(),)))
-
-
-def paper_scenario(controller: str = "asmc_rbf", scenario: str = "nominal", **overrides: Any) -> Scenario:
+def paper_scenario(controller: Union[str, Dict[str, Any]] = "asmc_rbf", scenario: str = "nominal",
+                   **overrides: Any) -> Scenario:
     """One of the paper's scenarios, with fields overridden.
 
-    ``controller``: one of :func:`controller_names` (``"asmc_rbf"``, ``"smc"`` with the nominal
-    model, ``"smc_no_model"``). ``scenario``: one of :func:`scenario_names` (``"nominal"``,
-    ``"disturbance"``, ``"varying"``, ``"noise"``). Overrides: any of
-    :func:`omnismc._core.scenario_fields`, e.g. ``t_end``, ``dt``, ``control_period``,
-    ``initial_state``, ``params`` (the controller's model), ``plant_params`` (the true plant),
-    ``disturbance``, ``noise_power``, ``seed``. Invalid values raise
-    :class:`omnismc.ParameterError`.
+    ``controller``: a preset of :func:`controller_names` (``"asmc_rbf"``, ``"smc"`` with the
+    nominal model, ``"smc_no_model"``, ``"asmc_rbf_normalized"``) or a controller table such as
+    ``{"asmc_rbf": {"learning_rate": [1, 1, 1]}}`` (merged into the paper's ASMC-RBF).
+    ``scenario``: one of :func:`scenario_names`. ``overrides``: any scenario field (see
+    ``Scenario.to_dict()``), e.g. ``t_end``, ``plant_params``, ``surface={"eta": [30, 30, 30]}``,
+    ``reference={"line": {...}}``, applied by the override rules of ``Scenario.replace``.
+    Invalid values raise :class:`omnismc.ParameterError` naming the field.
     """
-    return _core.Scenario.paper(scenario, controller).replace(**overrides)
+    if isinstance(controller, str):
+        return _core.Scenario.paper(scenario, controller).replace(**overrides)
+    return _core.Scenario.paper(scenario).replace(controller=controller, **overrides)
 
 
-def controller_names() -> list[str]:
-    """The controller names :func:`paper_scenario` accepts."""
+def controller_names() -> List[str]:
+    """The controller presets :func:`paper_scenario` accepts."""
     return list(_core.controller_names())
 
 
-def scenario_names() -> list[str]:
+def scenario_names() -> List[str]:
     """The paper's scenario names."""
     return list(_core.scenario_names())
 
@@ -74,19 +59,19 @@ class Metrics:
     overshoot_percent: float
     """Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference amplitude
     ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking."""
-    iae: Tuple[float, float, float]
+    iae: tuple
     """``∫ |eᵢ| dt`` per axis."""
-    ise: Tuple[float, float, float]
+    ise: tuple
     """``∫ eᵢ² dt`` per axis."""
-    itae: Tuple[float, float, float]
+    itae: tuple
     """``∫ t |eᵢ| dt`` per axis."""
-    rmse: Tuple[float, float, float]
+    rmse: tuple
     """Root-mean-square error over the run, per axis."""
-    steady_state_rmse: Tuple[float, float, float]
+    steady_state_rmse: tuple
     """Root-mean-square error over ``t ≥ steady_state_from``, per axis."""
-    sliding_max: Tuple[float, float, float]
+    sliding_max: tuple
     """``max |Sᵢ|`` over ``t ≥ steady_state_from``, per axis (m/s, m/s, rad/s)."""
-    sliding_rms: Tuple[float, float, float]
+    sliding_rms: tuple
     """RMS of ``Sᵢ`` over ``t ≥ steady_state_from``, per axis."""
     control_energy: float
     """``∫ uᵀu dt`` (input units² · s)."""
@@ -102,8 +87,7 @@ class Metrics:
 
     @classmethod
     def _from_dict(cls, d: Dict[str, Any]) -> "Metrics":
-        kw = {f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name] for f in fields(cls)}
-        return cls(**kw)
+        return cls(**{f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name] for f in fields(cls)})
 
 
 @dataclass(frozen=True)
@@ -127,8 +111,11 @@ class SimResult:
     estimate: np.ndarray
     """Model estimate ``[f1, f2, f3]`` (≈ a1, a2, a3), (N, 3)."""
     weights: np.ndarray
-    """RBF output weights ``[W, V, Z]`` after each sample, (N, 3, 5); zero for SMC."""
+    """The controller's adaptation state after each sample: for ASMC-RBF the output weights
+    ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt."""
     metrics: Metrics
+    failure: Optional[DivergenceError] = None
+    """Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``)."""
 
 
 def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
@@ -136,80 +123,61 @@ def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
     ``peak_input`` and ``peak_rate`` of the feed-forward ``u_ff = B(φ_d)⁻¹(β̈_d − A β̇_d)`` on the
     controller's model, ``input_limit``, ``rate_limit`` and ``margin`` (the smallest
     limit / need ratio; None without limits). A scenario whose limits are below the need is
-    refused with :class:`omnismc.ParameterError` when it is built."""
-    need = dict(_core.feasibility(scenario))
-    ratios = []
-    if scenario.input_limit is not None:
-        ratios.append(scenario.input_limit / max(need["peak_input"], 1e-300))
-    if scenario.rate_limit is not None:
-        ratios.append(scenario.rate_limit / max(need["peak_rate"], 1e-300))
-    return {**need, "input_limit": scenario.input_limit, "rate_limit": scenario.rate_limit,
-            "margin": min(ratios) if ratios else None}
-
-
-def _warn_if_tight(scenario: Scenario) -> None:
-    if not isinstance(scenario, Scenario):
-        raise ParameterError(f"invalid scenario: expected omnismc.Scenario, got {scenario!r}")
-    if scenario.input_limit is None and scenario.rate_limit is None:
-        return
-    f = feasibility(scenario)
-    if f["margin"] is not None and f["margin"] < 1.25:
-        warnings.warn(f"the reference needs {1 / f['margin']:.0%} of an actuator limit (peak feed-forward "
-                      f"input {f['peak_input']:.3g}, rate {f['peak_rate']:.3g}/s): little is left for feedback",
-                      FeasibilityWarning, stacklevel=3)
-
-
-def _raise_failure(raw: Dict[str, Any], result: Optional[SimResult], index: Optional[int] = None) -> None:
-    err = raw["failure"]
-    if err is not None:
-        where = "" if index is None else f"scenario {index}: "
-        raise DivergenceError(
-            where + err["message"], time=err.get("time", float("nan")), step=err.get("step", -1),
-            state=err.get("state"), result=result,
-        )
+    refused with :class:`omnismc.ParameterError` when it is built; a margin under 1.25 warns
+    with :class:`omnismc.FeasibilityWarning` when it runs."""
+    return dict(_core.feasibility(scenario))
 
 
 def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
+    failure = raw["failure"]
     arrays = {k: raw[k] for k in ("t", "state", "reference", "error", "control", "sliding", "estimate", "weights")}
-    return SimResult(scenario=scenario, metrics=Metrics._from_dict(raw["metrics"]), **arrays)
+    result = SimResult(scenario=scenario, metrics=Metrics._from_dict(raw["metrics"]), failure=failure, **arrays)
+    if failure is not None:
+        failure.result = result
+    return result
 
 
-def simulate(scenario: Scenario, *, record_every: int | None = None) -> SimResult:
+def simulate(scenario: Scenario, *, record_every: Optional[int] = None) -> SimResult:
     """Runs ``scenario`` in the Rust core with the GIL released.
 
     ``record_every`` overrides the scenario's trace decimation. A diverging run raises
-    :class:`omnismc.DivergenceError` carrying ``time``, ``state`` and the partial ``result``.
+    :class:`omnismc.DivergenceError` carrying ``time``, ``state``, ``component`` and the
+    partial ``result``.
     """
-    _warn_if_tight(scenario)
     if record_every is not None:
         scenario = scenario.replace(record_every=record_every)
-    raw = _core.simulate(scenario)
-    result = _result(scenario, raw)
-    _raise_failure(raw, result)
+    result = _result(scenario, _core.simulate(scenario))
+    if result.failure is not None:
+        raise result.failure
     return result
 
 
 def simulate_metrics(scenario: Scenario) -> Metrics:
     """The metrics of a run without its trace (about 300 bytes a run in Rust)."""
-    raw = _core.simulate(scenario, trace=False)
-    _raise_failure(raw, None)
-    return Metrics._from_dict(raw["metrics"])
+    result = _result(scenario, _core.simulate(scenario, trace=False))
+    if result.failure is not None:
+        raise result.failure
+    return result.metrics
 
 
-def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None, *,
-                   trace: bool = True) -> List[SimResult]:
+def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None, *, trace: bool = True,
+                   raise_on_divergence: bool = True) -> List[SimResult]:
     """Runs ``scenarios`` in parallel in Rust (rayon, GIL released), results in input order,
     bit-identical to running each with :func:`simulate` whatever ``threads`` is (None: one
     thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
-    The first diverging scenario raises :class:`omnismc.DivergenceError` naming its index."""
+    The first diverging scenario raises its :class:`omnismc.DivergenceError` (the message names
+    its index); with ``raise_on_divergence=False`` it comes back with ``failure`` set."""
     if isinstance(scenarios, (str, bytes, Scenario)):
-        raise ParameterError(f"invalid scenarios: expected a sequence of omnismc.Scenario, got {scenarios!r}")
-    try:
-        scenarios = list(scenarios)
-    except TypeError:
-        raise ParameterError(f"invalid scenarios: expected a sequence of omnismc.Scenario, got {scenarios!r}") from None
-    raws = _core.simulate_batch(scenarios, threads, trace)
-    results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
-    for i, (raw, result) in enumerate(zip(raws, results)):
-        _raise_failure(raw, result, i)
+        scenarios = _core.simulate_batch(scenarios)  # raises the ParameterError
+    scenarios = list(scenarios)
+    results = [_result(s, raw) for s, raw in zip(scenarios, _core.simulate_batch(scenarios, threads, trace))]
+    if raise_on_divergence:
+        for i, r in enumerate(results):
+            if r.failure is not None:
+                r.failure.args = (f"scenario {i}: {r.failure.args[0]}",)
+                raise r.failure
     return results
+
+
+__all__ = ["Scenario", "RobotParams", "paper_scenario", "controller_names", "scenario_names", "Metrics",
+           "SimResult", "feasibility", "simulate", "simulate_metrics", "simulate_batch", "ParameterError"]

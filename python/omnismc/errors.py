@@ -1,4 +1,5 @@
-"""The exceptions omnismc raises. Every one is an :class:`OmnismcError`."""
+"""The exceptions omnismc raises. Every one is an :class:`OmnismcError`; the extension creates
+them (``src/py/errors.rs``), Python code only re-raises them."""
 
 from __future__ import annotations
 
@@ -10,8 +11,19 @@ class OmnismcError(Exception):
 
 
 class ParameterError(OmnismcError, ValueError):
-    """A setting or an input failed validation; the message names the field, the value and
-    what was expected."""
+    """A setting or an input failed validation.
+
+    Attributes: ``field`` (the API's path of the field, e.g. ``"surface.eta[1]"`` or
+    ``"reference.circle.radius"``; empty for the input as a whole), ``value`` (what it held,
+    None when there was nothing, e.g. a missing field or an unknown key) and ``expected``
+    (what it should have been; for an unknown key, the valid ones).
+    """
+
+    def __init__(self, message: str, *, field: str = "", value: Any = None, expected: str = "") -> None:
+        super().__init__(message)
+        self.field = field
+        self.value = value
+        self.expected = expected
 
 
 class SimulationError(OmnismcError, RuntimeError):
@@ -22,7 +34,9 @@ class DivergenceError(SimulationError):
     """The closed loop left the finite region or the state bound.
 
     Attributes: ``time`` (s) and ``step`` of the bad state, ``state`` (the state that failed),
-    ``result`` (the :class:`omnismc.SimResult` up to the last good step, when available).
+    ``component`` (the name of the first component that tripped: ``x``, ``y``, ``phi``,
+    ``xdot``, ``ydot`` or ``phidot``), ``bound`` (the scenario's ``state_bound``) and
+    ``result`` (the :class:`omnismc.SimResult` up to the last good step).
     """
 
     def __init__(
@@ -32,12 +46,16 @@ class DivergenceError(SimulationError):
         time: float = float("nan"),
         step: int = -1,
         state: Optional[Sequence[float]] = None,
+        component: str = "",
+        bound: float = float("nan"),
         result: Any = None,
     ) -> None:
         super().__init__(message)
         self.time = time
         self.step = step
         self.state = list(state) if state is not None else []
+        self.component = component
+        self.bound = bound
         self.result = result
 
 

@@ -9,8 +9,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Union
 
 import numpy as np
 
-from . import _core
-from ._api import PARAM_FIELDS, Metrics, RobotParams, Scenario, SimResult, _result
+from ._api import Metrics, Scenario, SimResult, simulate_batch
 from .errors import ParameterError
 
 #: Measured cost of one closed-loop step of the paper's ASMC-RBF in the Rust core, s (a 2-core
@@ -37,23 +36,27 @@ class MonteCarloResult:
     results: Optional[List[SimResult]] = field(default=None, repr=False)
 
 
-def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool) -> List[Dict[str, Any]]:
+def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool) -> List[SimResult]:
     """One task: a Rust batch; module-level so that it pickles for remote workers."""
-    return list(_core.simulate_batch(scenarios, threads, trajectories))
+    return simulate_batch(scenarios, threads, trace=trajectories, raise_on_divergence=False)
 
 
-def _run_chunk_args(args: tuple) -> List[Dict[str, Any]]:
+def _run_chunk_args(args: tuple) -> List[SimResult]:
     return _run_chunk(*args)
 
 
 def _sample(base: Scenario, n: int, perturb: Dict[str, float], seed: int) -> tuple:
+    plant = base.plant_params  # a dict of the RobotParams fields
     for key, spread in perturb.items():
-        if key not in PARAM_FIELDS and key != "disturbance":
-            raise ParameterError(f"unknown perturb key {key!r}: expected one of {list(PARAM_FIELDS) + ['disturbance']}")
+        if key not in plant and key != "disturbance":
+            raise ParameterError(f"unknown perturb key {key!r}: expected one of {list(plant) + ['disturbance']}",
+                                 field=f"perturb.{key}", expected=f"one of {list(plant) + ['disturbance']}")
         if not (isinstance(spread, (int, float)) and math.isfinite(spread) and spread >= 0):
-            raise ParameterError(f"invalid perturb[{key!r}] = {spread!r}: expected a finite number >= 0")
+            raise ParameterError(f"invalid perturb[{key!r}] = {spread!r}: expected a finite number >= 0",
+                                 field=f"perturb.{key}", value=spread, expected="a finite number >= 0")
         if key != "disturbance" and spread >= 1:
-            raise ParameterError(f"invalid perturb[{key!r}] = {spread!r}: a relative spread must be < 1")
+            raise ParameterError(f"invalid perturb[{key!r}] = {spread!r}: a relative spread must be < 1",
+                                 field=f"perturb.{key}", value=spread, expected="a relative spread < 1")
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
     keys = sorted(k for k in perturb if k != "disturbance")
     factors = {k: rng.uniform(1 - perturb[k], 1 + perturb[k], n) for k in keys}
@@ -61,18 +64,15 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, float], seed: int) -> tup
     disturbance = rng.uniform(-amp, amp, (n, 3)) if amp > 0 else np.zeros((n, 3))
     # Distinct by construction: consecutive seeds from a random base (Xoshiro expands each
     # through SplitMix64, so neighbouring seeds give unrelated streams).
-    base_seed = int(rng.integers(0, 2**63))
+    # Seeds are below 2**63 (TOML's integers), n of them from a base below 2**62.
+    base_seed = int(rng.integers(0, 2**62))
     seeds = (np.uint64(base_seed) + np.arange(n, dtype=np.uint64)).astype(np.uint64)
-    plant = base.plant_params
-    base_kw = {f: getattr(plant, f) for f in PARAM_FIELDS}
 
     def build(j: int) -> Scenario:
-        kw = dict(base_kw)
-        for k in keys:
-            kw[k] *= factors[k][j]
-        over: Dict[str, Any] = {"plant_params": RobotParams(**kw), "seed": int(seeds[j])}
+        over: Dict[str, Any] = {"plant_params": {k: plant[k] * factors[k][j] for k in keys}, "seed": int(seeds[j])}
         if amp > 0:
-            over["disturbance"] = {"offset": disturbance[j].tolist()}
+            # Merged into the scenario's disturbance: its sinusoid, if any, is kept.
+            over["disturbance"] = {"sinusoid": {"offset": disturbance[j].tolist()}}
         return base.replace(**over)
 
     return build, factors, disturbance, seeds
@@ -112,11 +112,13 @@ def monte_carlo(
     installed and there is more than one chunk.
     """
     if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-        raise ParameterError(f"invalid n = {n!r}: expected a whole number >= 1")
+        raise ParameterError(f"invalid n = {n!r}: expected a whole number >= 1", field="n", value=n,
+                             expected="a whole number >= 1")
     if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**64:
-        raise ParameterError(f"invalid seed = {seed!r}: expected a whole number in [0, 2**64)")
+        raise ParameterError(f"invalid seed = {seed!r}: expected a whole number in [0, 2**64)", field="seed",
+                             value=seed, expected="a whole number in [0, 2**64)")
     if executor is not None and map is not None:
-        raise ParameterError("give executor or map, not both")
+        raise ParameterError("give executor or map, not both", field="map", expected="executor or map, not both")
     build, factors, disturbance, seeds = _sample(scenario, n, dict(perturb or {}), seed)
     if chunk_size == "auto":
         steps = scenario.t_end / scenario.dt
@@ -126,7 +128,8 @@ def monte_carlo(
     elif isinstance(chunk_size, int) and not isinstance(chunk_size, bool) and chunk_size >= 1:
         size = chunk_size
     else:
-        raise ParameterError(f"invalid chunk_size = {chunk_size!r}: expected 'auto' or a whole number >= 1")
+        raise ParameterError(f"invalid chunk_size = {chunk_size!r}: expected 'auto' or a whole number >= 1",
+                             field="chunk_size", value=chunk_size, expected="'auto' or a whole number >= 1")
     bounds = [(i, min(i + size, n)) for i in range(0, n, size)]
 
     def chunk(k: int) -> List[Scenario]:
@@ -139,19 +142,19 @@ def monte_carlo(
     diverged = np.zeros(n, dtype=bool)
     results: Optional[List[SimResult]] = [] if trajectories else None
 
-    def store(k: int, raws: List[Dict[str, Any]], scenarios: Optional[List[Scenario]]) -> None:
+    def store(k: int, runs: List[SimResult], scenarios: Optional[List[Scenario]]) -> None:
         lo, hi = bounds[k]
-        for j, raw in zip(range(lo, hi), raws):
-            failed = raw["failure"] is not None
+        for j, run in zip(range(lo, hi), runs):
+            failed = run.failure is not None
             diverged[j] = failed
             for f in fields_:
-                v = np.asarray(raw["metrics"][f], dtype=float)
+                v = np.asarray(getattr(run.metrics, f), dtype=float)
                 if f not in metrics:
                     metrics[f] = np.full((n,) + v.shape, np.nan)
                 if not failed:
                     metrics[f][j] = v
-        if results is not None and scenarios is not None:
-            results.extend(_result(s, raw) for s, raw in zip(scenarios, raws))
+        if results is not None:
+            results.extend(runs)
 
     bar = None
     if progress and len(bounds) > 1:

@@ -240,13 +240,14 @@ impl<T: Real> AsmcRbf<T> {
         errors: &super::Errors<T>,
         h: &SMatrix<T, NEURONS, 3>,
     ) -> Diagnostics<T> {
-        let weights = *self.weights.current();
-        let estimate = weights.component_mul(h).row_sum().transpose();
-        let mut out = self
-            .surface
-            .control(&self.model, state, reference, errors, estimate);
-        out.weights = weights;
-        out
+        let estimate = self
+            .weights
+            .current()
+            .component_mul(h)
+            .row_sum()
+            .transpose();
+        self.surface
+            .control(&self.model, state, reference, errors, estimate)
     }
 }
 
@@ -289,5 +290,10 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
 
     fn reset(&mut self) {
         self.weights.reset();
+    }
+
+    /// The output weights after the latest sample: `W`, then `V`, then `Z` (5 each).
+    fn adaptation(&self) -> &[T] {
+        self.weights.current().as_slice()
     }
 }

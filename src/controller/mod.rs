@@ -15,14 +15,16 @@ mod smc;
 pub use asmc_rbf::{AsmcRbf, AsmcRbfSettings, NET_INPUTS, NEURONS};
 pub use smc::{ModelCompensation, Smc};
 
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::Vector3;
 
 use crate::error::{check, check_each, Error, Expected};
 use crate::plant::{Plant, State};
 use crate::real::Real;
 use crate::trajectory::Reference;
 
-/// What a controller computed at one sample: the input and the signals behind it.
+/// What a controller computed at one sample: the input and the signals every sliding-mode
+/// controller has. Adaptation state (e.g. RBF weights) is the controller's own, read through
+/// [`Controller::adaptation`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Diagnostics<T> {
     /// Wheel inputs `u = [u₁, u₂, u₃]` to hold until the next sample.
@@ -36,9 +38,6 @@ pub struct Diagnostics<T> {
     /// The model estimate `[f1, f2, f3]` behind `Â` (≈ a1, a2, a3): nominal, zero, or the RBF
     /// network outputs.
     pub estimate: Vector3<T>,
-    /// The RBF output weights after this sample, columns `[W, V, Z]` (zero for fixed-model
-    /// controllers).
-    pub weights: SMatrix<T, NEURONS, 3>,
 }
 
 impl<T: Real> Default for Diagnostics<T> {
@@ -49,7 +48,6 @@ impl<T: Real> Default for Diagnostics<T> {
             error_rate: Vector3::zeros(),
             sliding: Vector3::zeros(),
             estimate: Vector3::zeros(),
-            weights: SMatrix::zeros(),
         }
     }
 }
@@ -69,6 +67,12 @@ pub trait Controller<T: Real> {
 
     /// Back to the state at construction (adaptation history cleared).
     fn reset(&mut self);
+
+    /// The adaptation state after the latest sample, flattened (for [`AsmcRbf`]: the output
+    /// weights `[W, V, Z]`, net by net); empty for a controller that does not adapt.
+    fn adaptation(&self) -> &[T] {
+        &[]
+    }
 }
 
 impl<T: Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
@@ -78,10 +82,19 @@ impl<T: Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
     fn reset(&mut self) {
         (**self).reset()
     }
+    fn adaptation(&self) -> &[T] {
+        (**self).adaptation()
+    }
 }
 
-/// The switching function `sw(S)` of the reaching term.
+/// The switching function `sw(S)` of the reaching term. In a scenario file: `"sign"`,
+/// `{ saturation = 0.05 }` or `{ tanh = 0.02 }` (the boundary-layer width).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "std",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum Switching<T> {
     /// `sgn(S)` (the paper), with `sgn(0) = 0`.
     Sign,
@@ -112,8 +125,10 @@ impl<T: Real> Switching<T> {
     fn validate(&self) -> Result<(), Error> {
         match *self {
             Switching::Sign => Ok(()),
-            Switching::Saturation(w) => check("boundary_layer", w, Expected::Positive).map(|_| ()),
-            Switching::Tanh(w) => check("tanh_width", w, Expected::Positive).map(|_| ()),
+            Switching::Saturation(w) => {
+                check("switching.saturation", w, Expected::Positive).map(|_| ())
+            }
+            Switching::Tanh(w) => check("switching.tanh", w, Expected::Positive).map(|_| ()),
         }
     }
 }
@@ -122,7 +137,20 @@ impl<T: Real> Switching<T> {
 pub type Errors<T> = (Vector3<T>, Vector3<T>, Vector3<T>);
 
 /// The sliding surface and reaching law: `S = ė + Λ e`, reaching term `η ⊙ sw(S)`.
+/// Missing fields of a scenario's `surface` table take Table 2's values.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "std",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(
+        deny_unknown_fields,
+        default,
+        bound(
+            serialize = "T: Real + serde::Serialize",
+            deserialize = "T: Real + serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct SlidingSurface<T> {
     /// `Λ = diag(k_x, k_y, k_φ)`, 1/s, each > 0 (Table 2: 25, 25, 58).
     pub lambda: Vector3<T>,
@@ -197,7 +225,12 @@ impl<T: Real> SlidingSurface<T> {
             error_rate: de,
             sliding: s,
             estimate,
-            weights: SMatrix::zeros(),
         }
+    }
+}
+
+impl<T: Real> Default for SlidingSurface<T> {
+    fn default() -> Self {
+        Self::paper()
     }
 }

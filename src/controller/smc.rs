@@ -10,10 +10,16 @@ use crate::real::Real;
 use crate::trajectory::Reference;
 
 /// Which fixed model `Â` a classical SMC compensates. The paper's "traditional SMC" does not say;
-/// both readings are offered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// both readings are offered. In a scenario: `"nominal"` or `"none"`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "std",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum ModelCompensation {
     /// `Â = A(φ̇)` of the controller's model parameters (equivalent-control SMC).
+    #[default]
     Nominal,
     /// `Â = 0`: only `B` is known; the reaching term must cover `A β̇`.
     None,

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import omnismc
-from omnismc.robustness import MISMATCH, robustness_study, switching_study
+from omnismc.studies.robustness import MISMATCH, robustness_study, switching_study
 
 TRUE_PLANT = omnismc.RobotParams().scaled(**MISMATCH)
 
@@ -25,19 +25,27 @@ def test_paper_config_loses_tracking_under_mismatch_and_normalised_holds_it() ->
     assert np.abs(norm.weights).max() <= 100.0
 
 
+def rbf(sc: omnismc.Scenario) -> dict:
+    return sc.to_dict()["controller"]["asmc_rbf"]
+
+
 def test_normalised_scales_are_derived_unless_given() -> None:
     sc = omnismc.paper_scenario("asmc_rbf_normalized")
-    assert sc.to_dict()["input_scale"] is None
-    assert sc.to_dict()["learning_rate"] == [1000.0] * 3
-    fixed = sc.replace(input_scale=[[1.0] * 5] * 3)
-    assert fixed.to_dict()["input_scale"] == [[1.0] * 5] * 3
-    # Switching controllers switches the RBF preset, whatever the keyword order.
-    back = sc.replace(momentum=0.1, controller="asmc_rbf")
-    assert back.to_dict()["learning_rate"] == [0.5] * 3 and back.to_dict()["momentum"] == 0.1
-    with pytest.raises(omnismc.ParameterError, match="weight_bound"):
-        sc.replace(weight_bound=-1.0)
-    with pytest.raises(omnismc.ParameterError, match="leakage"):
-        sc.replace(leakage=float("nan"))
+    assert rbf(sc)["input_scale"] == "auto"
+    assert rbf(sc)["learning_rate"] == [1000.0] * 3
+    fixed = sc.replace(controller={"asmc_rbf": {"input_scale": [[1.0] * 5] * 3}})
+    assert rbf(fixed)["input_scale"] == [[1.0] * 5] * 3
+    # A preset name replaces the controller, settings and all; a table merges into it.
+    back = sc.replace(controller="asmc_rbf")
+    assert rbf(back)["learning_rate"] == [0.5] * 3 and rbf(back)["momentum"] == 0.05
+    tuned = back.replace(controller={"asmc_rbf": {"momentum": 0.1}})
+    assert rbf(tuned)["learning_rate"] == [0.5] * 3 and rbf(tuned)["momentum"] == 0.1
+    with pytest.raises(omnismc.ParameterError) as e:
+        sc.replace(controller={"asmc_rbf": {"weight_bound": -1.0}})
+    assert e.value.field == "controller.asmc_rbf.weight_bound" and e.value.value == -1.0
+    with pytest.raises(omnismc.ParameterError) as e:
+        sc.replace(controller={"asmc_rbf": {"leakage": float("nan")}})
+    assert e.value.field == "controller.asmc_rbf.leakage"
 
 
 def test_robustness_study_claims_hold() -> None:
@@ -70,10 +78,12 @@ def test_feasibility_refuses_warns_and_limits_hold() -> None:
     sc = omnismc.paper_scenario("asmc_rbf_normalized")
     need = omnismc.feasibility(sc)
     assert 40 < need["peak_input"] < 50  # the circle's feed-forward peaks near 46
-    with pytest.raises(omnismc.ParameterError, match="input_limit"):
+    with pytest.raises(omnismc.ParameterError) as e:
         sc.replace(input_limit=0.9 * need["peak_input"])
-    with pytest.raises(omnismc.ParameterError, match="rate_limit"):
+    assert e.value.field == "input_limit"
+    with pytest.raises(omnismc.ParameterError) as e:
         sc.replace(rate_limit=0.5 * need["peak_rate"])
+    assert e.value.field == "rate_limit"
     with pytest.warns(omnismc.FeasibilityWarning):
         omnismc.simulate(sc.replace(input_limit=1.1 * need["peak_input"], t_end=0.5))
     # The mismatched plant needs about 75 (its friction doubled): at 80 the start saturates,
@@ -85,18 +95,19 @@ def test_feasibility_refuses_warns_and_limits_hold() -> None:
 
 
 REFERENCES = {
-    "line": {"kind": "line", "start": [0.0, 0.0, 0.0], "velocity": [0.5, 0.2, 0.1]},
-    "figure_eight": {"kind": "figure_eight", "width": 0.4, "height": 0.3, "frequency": 0.5, "yaw_rate": 0.2},
-    "waypoints": {"kind": "waypoints", "times": [0, 1, 2, 3], "points": [[0, 0, 0], [0.5, 0, 0.5], [0.5, 0.5, 1], [0, 0, 0]]},
-    "samples": {"kind": "samples", "times": np.linspace(0, 3, 61),
-                "values": np.stack([0.2 * np.sin(np.linspace(0, 3, 61)), np.linspace(0, 0.3, 61), np.zeros(61)], 1)},
+    "line": {"line": {"start": [0.0, 0.0, 0.0], "velocity": [0.5, 0.2, 0.1]}},
+    "figure_eight": {"figure_eight": {"width": 0.4, "height": 0.3, "frequency": 0.5, "yaw_rate": 0.2}},
+    "waypoints": {"waypoints": {"times": [0, 1, 2, 3], "points": [[0, 0, 0], [0.5, 0, 0.5], [0.5, 0.5, 1], [0, 0, 0]]}},
+    "samples": {"samples": {"times": np.linspace(0, 3, 61),
+                            "values": np.stack([0.2 * np.sin(np.linspace(0, 3, 61)), np.linspace(0, 0.3, 61),
+                                                np.zeros(61)], 1)}},
 }
 
 
 @pytest.mark.parametrize("name", list(REFERENCES))
 @pytest.mark.parametrize("controller", ["smc", "asmc_rbf_normalized"])
 def test_other_references_are_tracked(name: str, controller: str) -> None:
-    sc = omnismc.paper_scenario(controller, reference=REFERENCES[name], t_end=3.0, steady_state_from=1.0)
+    sc = omnismc.paper_scenario(controller, reference=REFERENCES[name], t_end=3.0, metrics={"steady_state_from": 1.0})
     r = omnismc.simulate(sc)
     assert r.metrics.steady_state_error < 1e-4
     # The robot starts at rest on the reference's start pose unless told otherwise.
@@ -105,29 +116,37 @@ def test_other_references_are_tracked(name: str, controller: str) -> None:
     assert again == sc
 
 
+def field_of(call) -> str:  # type: ignore[no-untyped-def]
+    with pytest.raises(omnismc.ParameterError) as e:
+        call()
+    return e.value.field
+
+
 def test_reference_errors() -> None:
     line = omnismc.paper_scenario(reference=REFERENCES["line"])
-    with pytest.raises(omnismc.ParameterError, match="not a circle"):
-        line.replace(radius=0.5)
-    with pytest.raises(omnismc.ParameterError, match="kind"):
-        omnismc.paper_scenario(reference={"kind": "spiral"})
-    with pytest.raises(omnismc.ParameterError, match="increasing"):
-        omnismc.paper_scenario(reference={"kind": "samples", "times": [0, 2, 1], "values": [[0, 0, 0]] * 3})
-    with pytest.raises(omnismc.ParameterError, match="points"):
-        omnismc.paper_scenario(reference={"kind": "waypoints", "times": [0, 1], "points": [[0, 0]] * 2})
-    assert omnismc.paper_scenario(radius=0.5).to_dict()["reference"]["radius"] == 0.5
+    # A typo in a nested dict names the typo; the valid keys are listed.
+    with pytest.raises(omnismc.ParameterError) as e:
+        line.replace(reference={"line": {"velocty": [0, 0, 0]}})
+    assert e.value.field == "reference.line.velocty" and "velocity" in e.value.expected
+    assert field_of(lambda: omnismc.paper_scenario(reference={"spiral": {}})) == "reference.spiral"
+    assert field_of(lambda: omnismc.paper_scenario(
+        reference={"samples": {"times": [0, 2, 1], "values": [[0, 0, 0]] * 3}})) == "reference.samples.times"
+    assert field_of(lambda: omnismc.paper_scenario(
+        reference={"waypoints": {"times": [0, 1], "points": [[0, 0]] * 2}})) == "reference.waypoints.points[0]"
+    assert field_of(lambda: omnismc.paper_scenario(reference={"circle": {"radus": 0.5}})) == "reference.circle.radus"
+    circle = omnismc.paper_scenario(reference={"circle": {"radius": 0.5}}).to_dict()["reference"]["circle"]
+    assert circle["radius"] == 0.5 and circle["frequency"] == 1.0
 
 
 def test_centres_and_widths_are_configurable() -> None:
-    sc = omnismc.paper_scenario("asmc_rbf_normalized", rbf_centers=[-2, -1, 0, 1, 2], rbf_widths=[0.5] * 5)
-    d = sc.to_dict()
-    assert d["rbf_centers"][0] == [-2.0, -1.0, 0.0, 1.0, 2.0] and d["rbf_widths"] == [0.5] * 5
+    sc = omnismc.paper_scenario("asmc_rbf_normalized").replace(
+        controller={"asmc_rbf": {"centers": [[-2, -1, 0, 1, 2]] * 5, "widths": [0.5] * 5}})
+    d = rbf(sc)
+    assert d["centers"][0] == [-2.0, -1.0, 0.0, 1.0, 2.0] and d["widths"] == [0.5] * 5
     grid = [[float(i + j) for j in range(5)] for i in range(5)]
-    assert sc.replace(rbf_centers=grid).to_dict()["rbf_centers"] == grid
-    with pytest.raises(omnismc.ParameterError, match="rbf_centers"):
-        sc.replace(rbf_centers=[1, 2, 3])
-    with pytest.raises(omnismc.ParameterError, match="widths"):
-        sc.replace(rbf_widths=[0.0] * 5)
+    assert rbf(sc.replace(controller={"asmc_rbf": {"centers": grid}}))["centers"] == grid
+    assert field_of(lambda: sc.replace(controller={"asmc_rbf": {"centers": [1, 2, 3]}})) == "controller.asmc_rbf.centers[0]"
+    assert field_of(lambda: sc.replace(controller={"asmc_rbf": {"widths": [0.0] * 5}})) == "controller.asmc_rbf.widths"
     # The settings take effect: narrow neurons on a wider grid see less of the operating range
     # and learn less of the mismatch than the default net.
     narrow = omnismc.simulate(sc.replace(plant_params=TRUE_PLANT, t_end=2.0))

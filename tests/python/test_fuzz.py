@@ -77,7 +77,7 @@ def test_plant_methods(state, u, d, dt, steps) -> None:  # type: ignore[no-untyp
         assert traj.ndim == 2 and traj.shape[1] == 6
 
 
-FIELDS = omnismc._core.scenario_fields()
+FIELDS = list(omnismc.Scenario().to_dict())
 
 
 @SETTINGS
@@ -105,14 +105,15 @@ def test_scenario_overrides(overrides, controller, name) -> None:  # type: ignor
     friction=st.floats(0, 100),
     x0=st.lists(st.floats(-1e3, 1e3), min_size=6, max_size=6),
     noise=st.floats(0, 10),
-    seed=st.integers(0, 2**64 - 1),
+    seed=st.integers(0, 2**63 - 1),
     controller=st.sampled_from(["asmc_rbf", "smc", "smc_no_model"]),
     bound=st.floats(1e-3, 1e9),
 )
 def test_runs_end_cleanly(t_end, dt, every, eta, lam, mass, friction, x0, noise, seed, controller, bound) -> None:  # type: ignore[no-untyped-def]
-    sc = call(omnismc.paper_scenario, controller, t_end=t_end, dt=dt, control_period=dt * every, eta=eta,
-              lambda_=lam, plant_params=call(omnismc.RobotParams, mass=mass, wheel_friction=friction),
-              initial_state=x0, noise_power=noise, seed=seed, state_bound=bound)
+    plant = call(omnismc.RobotParams, mass=mass, wheel_friction=friction)
+    sc = call(omnismc.paper_scenario, controller, t_end=t_end, dt=dt, control_period=dt * every,
+              surface={"eta": eta, "lambda": lam}, plant_params=plant, initial_state=x0,
+              noise={"power": noise}, seed=seed, state_bound=bound)
     if not isinstance(sc, omnismc.Scenario):
         return
     try:

@@ -21,6 +21,8 @@ def test_exception_tree() -> None:
     [
         (lambda: omnismc.RobotParams(mass="heavy"), "mass"),
         (lambda: omnismc.RobotParams(drive_gain=-1.0), "drive_gain = -1"),
+        (lambda: omnismc.RobotParams(wheel_distance=1e300), "coefficient a3"),
+        (lambda: omnismc.RobotParams(mas=1.0), "mas"),
         (lambda: omnismc.Plant("not params"), "params"),
         (lambda: omnismc.Plant().derivative([0, 0, 0, float("inf"), 0, 0], [0, 0, 0]), r"state\[3\] = inf"),
         (lambda: omnismc.Plant().integrate([0] * 6, [0] * 3, 1e-3, 10**9), "steps"),
@@ -30,6 +32,8 @@ def test_exception_tree() -> None:
         (lambda: omnismc.simulate_batch([omnismc.Scenario.paper(), 1]), r"scenarios\[1\]"),
         (lambda: omnismc.simulate_batch(omnismc.Scenario.paper()), "sequence"),
         (lambda: omnismc.paper_scenario(initial_state=[2e6, 0, 0, 0, 0, 0]), "state_bound"),
+        (lambda: omnismc.paper_scenario(t_end=float("inf")), "t_end"),
+        (lambda: omnismc.paper_scenario(seed=2**64), "seed"),
         (lambda: omnismc.paper_scenario(record_every=0), "record_every"),
         (lambda: omnismc.paper_scenario(control_period=1.5e-4), "multiple"),
     ],

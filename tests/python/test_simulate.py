@@ -20,7 +20,9 @@ def test_paper_bounds(controller: str) -> None:
     assert m.steady_state_error <= 6.25e-5
     assert max(m.sliding_max) <= 1e-2
     n = len(r.t)
-    assert r.state.shape == (n, 6) and r.error.shape == (n, 3) and r.weights.shape == (n, 3, 5)
+    assert r.state.shape == (n, 6) and r.error.shape == (n, 3)
+    # The adaptation state is the controller's own: RBF weights, nothing for SMC.
+    assert r.weights.shape == ((n, 3, 5) if controller == "asmc_rbf" else (n, 0))
     np.testing.assert_allclose(r.error, r.state[:, :3] - r.reference, atol=1e-15)
     late = r.t >= 2.0
     assert np.abs(r.error[late, :2]).max() <= m.steady_state_error + 1e-15
@@ -80,9 +82,9 @@ def test_overrides_and_round_trip() -> None:
     sc = omnismc.paper_scenario("asmc_rbf", t_end=2.0, dt=5e-4, control_period=1e-3,
                                 initial_state=[0.25, 0.05, 0.1, 0, 0, 0],
                                 plant_params=omnismc.RobotParams().scaled(1.1, 1.2, 1.0),
-                                disturbance={"amplitude": [1, 1, 0], "frequency": [1, 1, 0]},
-                                switching="saturation", boundary_layer=0.05)
-    assert sc.controller == "asmc_rbf" and sc.t_end == 2.0 and sc.control_period == 1e-3
+                                disturbance={"sinusoid": {"amplitude": [1, 1, 0], "frequency": [1, 1, 0]}},
+                                surface={"switching": {"saturation": 0.05}})
+    assert list(sc.controller) == ["asmc_rbf"] and sc.t_end == 2.0 and sc.control_period == 1e-3
     again = omnismc.Scenario.paper().replace(**sc.to_dict())
     assert again == sc
     r = omnismc.simulate(sc)
@@ -96,38 +98,46 @@ def test_overrides_and_round_trip() -> None:
         ({"control_period": 1.5e-4}, "control_period"),
         ({"t_end": float("nan")}, "t_end"),
         ({"initial_state": [0.0] * 5}, "initial_state"),
-        ({"noise_power": -1.0}, "noise_power"),
+        ({"noise": {"power": -1.0}}, "noise.power"),
         ({"seed": -1}, "seed"),
-        ({"eta": [1.0, -1.0, 1.0]}, "eta[1]"),
+        ({"surface": {"eta": [1.0, -1.0, 1.0]}}, "surface.eta[1]"),
         ({"no_such_field": 1}, "no_such_field"),
         ({"params": 3}, "params"),
+        ({"params": {"mass": "heavy"}}, "params.mass"),
+        ({"controller": {"smc": {"model": "full"}}}, "controller.smc.model"),
+        ({"drift": {"start": 1.0, "duration": 1.0, "traget": {}}}, "drift.traget"),
+        ({"disturbance": {"sinusoid": {"ofset": [1, 1, 1]}}}, "disturbance.sinusoid.ofset"),
     ],
 )
 def test_bad_overrides_raise_parameter_error(overrides: dict, field: str) -> None:
-    with pytest.raises(omnismc.ParameterError, match=field.replace("[", r"\[").replace("]", r"\]")):
-        omnismc.paper_scenario("smc", **overrides)
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.paper_scenario("smc").replace(**overrides)
+    assert e.value.field == field, str(e.value)
+    assert e.value.expected and field in str(e.value)
 
 
 def test_unknown_names_list_the_valid_ones() -> None:
-    with pytest.raises(omnismc.ParameterError, match="asmc_rbf"):
-        omnismc.Scenario.paper().replace(controller="pid")
-    with pytest.raises(omnismc.ParameterError, match="asmc_rbf"):
-        omnismc.paper_scenario("pid")
-    with pytest.raises(omnismc.ParameterError, match="nominal"):
-        omnismc.paper_scenario("smc", "circle")
+    for call, field, valid in [(lambda: omnismc.Scenario.paper().replace(controller="pid"), "controller", "asmc_rbf"),
+                               (lambda: omnismc.paper_scenario("pid"), "controller", "asmc_rbf"),
+                               (lambda: omnismc.paper_scenario("smc", "circle"), "scenario", "nominal")]:
+        with pytest.raises(omnismc.ParameterError) as e:
+            call()
+        assert e.value.field == field and valid in e.value.expected
 
 
 def test_divergence_carries_time_state_and_partial_result() -> None:
     # A controller whose model believes the drive 450 times weaker than it is: its inputs
     # are 450 times too large and the loop blows up.
     sc = omnismc.Scenario.paper("nominal", "smc")
-    weak = sc.replace(eta=[1e-3, 1e-3, 1e-3], lambda_=[1e-3, 1e-3, 1e-3], t_end=1.0,
+    weak = sc.replace(surface={"eta": [1e-3, 1e-3, 1e-3], "lambda": [1e-3, 1e-3, 1e-3]}, t_end=1.0,
                       params=omnismc.RobotParams(drive_gain=1e-3))
     with pytest.raises(omnismc.DivergenceError) as info:
         omnismc.simulate(weak.replace(record_every=1))
     e = info.value
     assert isinstance(e, omnismc.SimulationError) and isinstance(e, RuntimeError)
     assert e.time > 0 and len(e.state) == 6
+    assert e.component in ("x", "y", "phi", "xdot", "ydot", "phidot") and e.bound == 1e6
+    assert e.component in str(e)
     assert e.result is not None and e.result.t[-1] < e.time
 
 
@@ -152,6 +162,8 @@ def test_cli_paper(tmp_path: Path) -> None:
 
 def test_stubs_match_the_extension() -> None:
     pytest.importorskip("mypy")
-    out = subprocess.run([sys.executable, "-m", "mypy.stubtest", "omnismc._core"], capture_output=True,
-                         text=True, timeout=300)
+    # The allowlist names what stubtest cannot see: __getattr__ lives in a type slot.
+    allow = Path(omnismc.__file__).with_name("stubtest-allowlist.txt")
+    out = subprocess.run([sys.executable, "-m", "mypy.stubtest", "omnismc._core", "--allowlist", str(allow)],
+                         capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr

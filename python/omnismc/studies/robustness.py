@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-from ._api import RobotParams, SimResult, paper_scenario, simulate
-from .montecarlo import MonteCarloResult, monte_carlo
+from .._api import RobotParams, SimResult, paper_scenario, simulate
+from ..montecarlo import MonteCarloResult, monte_carlo
 
 #: The true plant of the mismatch study: the controller keeps the Table 1 model.
 MISMATCH = {"mass": 1.3, "wheel_friction": 2.0, "body_inertia": 1.2}
@@ -83,9 +82,7 @@ def switching_study(t_end: float = 5.0, widths: tuple = (0.005, 0.02, 0.1)) -> L
     tracking error. Returns one row per (switching, width)."""
     rows = []
     for sw, w in [("sign", None)] + [(k, w) for k in ("saturation", "tanh") for w in widths]:
-        over: Dict[str, Any] = {"switching": sw, "t_end": t_end}
-        if w is not None:
-            over["boundary_layer"] = w
+        over: Dict[str, Any] = {"surface": {"switching": sw if w is None else {sw: w}}, "t_end": t_end}
         for c in ("smc", "asmc_rbf_normalized"):
             m = simulate(paper_scenario(c, **over)).metrics
             rows.append({"controller": c, "switching": sw, "width": w, "chattering": m.chattering,
@@ -104,49 +101,5 @@ def switching_table(rows: List[Dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def write_robustness_figures(report: RobustnessReport, out: Path) -> List[Path]:
-    """Mismatch error traces and the Monte Carlo distributions, as PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out.mkdir(parents=True, exist_ok=True)
-    paths = []
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for (c, r), style in zip(report.mismatch.items(), ["-", "--", ":", "-."]):
-        ax.semilogy(r.t, np.maximum(np.abs(r.error[:, :2]).max(axis=1), 1e-9), style, lw=1.0, label=c)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("max(|e_x|, |e_y|) (m)")
-    ax.set_title("Model mismatch: mass x1.3, friction x2, inertia x1.2")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    p = out / "robustness_mismatch.png"
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    paths.append(p)
-    if report.monte_carlo:
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-        names = list(report.monte_carlo)
-        errs = [np.log10(report.monte_carlo[c].metrics["steady_state_error"]) for c in names]
-        energy = [report.monte_carlo[c].metrics["control_energy"] for c in names]
-        axes[0].boxplot([e[np.isfinite(e)] for e in errs])
-        axes[0].set_ylabel("log10 steady-state error (m)")
-        axes[1].boxplot([u[np.isfinite(u)] for u in energy])
-        axes[1].set_ylabel("control energy ∫uᵀu dt")
-        for a in axes:
-            a.set_xticks(range(1, len(names) + 1), names)
-            a.tick_params(axis="x", labelsize=8)
-            a.grid(alpha=0.3)
-        fig.suptitle("Monte Carlo: ±30 % mass, wheel friction, body inertia")
-        fig.tight_layout()
-        p = out / "robustness_monte_carlo.png"
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        paths.append(p)
-    return paths
-
-
 __all__ = ["robustness_study", "RobustnessReport", "switching_study", "switching_table",
-           "write_robustness_figures", "MISMATCH"]
+           "MISMATCH"]

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
-from ._api import SimResult, paper_scenario, simulate
+from .._api import SimResult, paper_scenario, simulate
 
 #: Table 4 of the paper: steady-state error (m), settling time (s), overshoot (%).
 PAPER_TABLE4: Dict[str, Dict[str, float]] = {

@@ -1,0 +1,142 @@
+"""Typed views of a scenario's dicts (``Scenario.to_dict()`` and ``replace`` arguments), for
+type checkers and editors. The scenario is defined in Rust (``src/scenario/``); a test checks
+these against what the core writes. Units and defaults: see the Rust documentation of each
+field, or ``docs/architecture.md``."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any, Dict, List, Optional, Union
+
+if sys.version_info >= (3, 11):
+    from typing import TypedDict
+else:  # pragma: no cover
+    from typing_extensions import TypedDict
+
+Vec3 = List[float]
+
+
+class RobotParamsDict(TypedDict, total=False):
+    mass: float
+    body_inertia: float
+    wheel_distance: float
+    drive_gain: float
+    wheel_friction: float
+    wheel_inertia: float
+    wheel_radius: float
+
+
+class DriftDict(TypedDict, total=False):
+    target: RobotParamsDict
+    start: float
+    duration: float
+
+
+class SinusoidDict(TypedDict, total=False):
+    offset: Vec3
+    amplitude: Vec3
+    frequency: Vec3
+    phase: Vec3
+
+
+class DisturbanceDict(TypedDict, total=False):
+    sinusoid: SinusoidDict
+
+
+class NoiseDict(TypedDict, total=False):
+    power: float
+    sample_time: float
+
+
+#: ``"sign"``, ``{"saturation": width}`` or ``{"tanh": width}`` (m/s, rad/s).
+SwitchingValue = Union[str, Dict[str, float]]
+
+
+# "lambda" is a Python keyword: the functional form gives the key.
+SurfaceDict = TypedDict("SurfaceDict", {"lambda": Vec3, "eta": Vec3, "switching": SwitchingValue}, total=False)
+
+
+class SmcDict(TypedDict, total=False):
+    model: str
+
+
+class AsmcRbfDict(TypedDict, total=False):
+    learning_rate: Vec3
+    momentum: float
+    centers: List[List[float]]
+    widths: List[float]
+    initial_weights: List[List[float]]
+    input_scale: Union[str, List[List[float]]]
+    leakage: float
+    weight_bound: Optional[float]
+
+
+class ControllerDict(TypedDict, total=False):
+    smc: SmcDict
+    asmc_rbf: AsmcRbfDict
+
+
+class CircleDict(TypedDict, total=False):
+    radius: float
+    frequency: float
+    yaw_rate: float
+
+
+class LineDict(TypedDict, total=False):
+    start: Vec3
+    velocity: Vec3
+
+
+class FigureEightDict(TypedDict, total=False):
+    width: float
+    height: float
+    frequency: float
+    yaw_rate: float
+
+
+class WaypointsDict(TypedDict, total=False):
+    times: List[float]
+    points: List[Vec3]
+
+
+class SamplesDict(TypedDict, total=False):
+    times: List[float]
+    values: List[Vec3]
+
+
+class ReferenceDict(TypedDict, total=False):
+    circle: CircleDict
+    line: LineDict
+    figure_eight: FigureEightDict
+    waypoints: WaypointsDict
+    samples: SamplesDict
+
+
+class MetricsSettingsDict(TypedDict, total=False):
+    steady_state_from: float
+    settling_band: float
+
+
+class ScenarioDict(TypedDict, total=False):
+    name: str
+    dt: float
+    t_end: float
+    control_period: float
+    initial_state: Optional[List[float]]
+    params: RobotParamsDict
+    plant_params: RobotParamsDict
+    drift: Optional[DriftDict]
+    disturbance: Optional[DisturbanceDict]
+    noise: Optional[NoiseDict]
+    seed: int
+    surface: SurfaceDict
+    controller: Union[str, ControllerDict]
+    reference: ReferenceDict
+    metrics: MetricsSettingsDict
+    record_every: int
+    state_bound: float
+    input_limit: Optional[float]
+    rate_limit: Optional[float]
+
+
+__all__ = [name for name in dir() if name.endswith("Dict")] + ["Vec3", "SwitchingValue", "Any"]

@@ -1,0 +1,146 @@
+//! Python values to and from the core's: scenario inputs, numbers, arrays.
+
+use std::format;
+use std::string::{String, ToString};
+use std::vec::Vec;
+
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+use super::errors;
+use crate::scenario::{Input, ParameterError};
+
+/// Any Python value as a scenario input: dicts, sequences and numpy arrays, numbers, strings,
+/// None; `RobotParams` as its table. Anything else becomes `Input::Unsupported` (refused,
+/// with its path, when read).
+pub fn input(obj: &Bound<'_, PyAny>) -> PyResult<Input> {
+    if obj.is_none() {
+        return Ok(Input::Null);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Input::Bool(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyInt>() || obj.hasattr("__index__")? && !obj.hasattr("shape")? {
+        return Ok(match obj.extract::<i128>() {
+            Ok(i) => Input::Int(i),
+            Err(_) => Input::Unsupported(repr(obj)),
+        });
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(Input::Float(obj.extract()?));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Input::Str(s.to_string()));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut entries = Vec::with_capacity(d.len());
+        for (k, v) in d.iter() {
+            let Ok(key) = k.extract::<String>() else {
+                return Ok(Input::Unsupported(format!(
+                    "a table with the key {}",
+                    repr(&k)
+                )));
+            };
+            entries.push((key, input(&v)?));
+        }
+        return Ok(Input::Map(entries));
+    }
+    if let Ok(p) = obj.extract::<super::plant::RobotParams>() {
+        return Ok(p.as_input());
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
+        return Ok(Input::List(
+            items.iter().map(input).collect::<PyResult<_>>()?,
+        ));
+    }
+    // numpy arrays and scalars: through their Python equivalents.
+    if obj.hasattr("tolist")? {
+        let plain = obj.call_method0("tolist")?;
+        if !plain.is(obj) {
+            return input(&plain);
+        }
+    }
+    if let Ok(x) = obj.extract::<f64>() {
+        return Ok(Input::Float(x));
+    }
+    Ok(Input::Unsupported(repr(obj)))
+}
+
+/// Keyword arguments as an input table.
+pub fn kwargs(kw: Option<&Bound<'_, PyDict>>) -> PyResult<Input> {
+    match kw {
+        Some(d) => input(d.as_any()),
+        None => Ok(Input::Map(Vec::new())),
+    }
+}
+
+/// An input back as a Python value.
+pub fn input_to_py<'py>(py: Python<'py>, v: &Input) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Input::Null => py.None().into_bound(py),
+        Input::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Input::Int(i) => i.into_pyobject(py)?.into_any(),
+        Input::Float(x) => PyFloat::new(py, *x).into_any(),
+        Input::Str(s) | Input::Unsupported(s) => PyString::new(py, s).into_any(),
+        Input::List(items) => {
+            let out = PyList::empty(py);
+            for x in items {
+                out.append(input_to_py(py, x)?)?;
+            }
+            out.into_any()
+        }
+        Input::Map(entries) => {
+            let out = PyDict::new(py);
+            for (k, x) in entries {
+                out.set_item(k, input_to_py(py, x)?)?;
+            }
+            out.into_any()
+        }
+    })
+}
+
+/// Any serialisable core value (a scenario, metrics) as plain Python data.
+pub fn to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {
+    pythonize::pythonize(py, v).map_err(|e| errors::simulation(py, e.to_string()))
+}
+
+pub fn repr(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr().map(|r| r.to_string()).unwrap_or_default()
+}
+
+/// `N` finite floats from any sequence (list, tuple, 1-d array), or a `ParameterError` naming
+/// `field` (and `field[i]` for a bad entry).
+pub fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; N]> {
+    let py = obj.py();
+    let bad = |value: Input, expected: String| {
+        errors::parameter(py, &ParameterError::new(field, value, expected))
+    };
+    let shape = format!("a sequence of {N} numbers");
+    let got = || match obj.getattr("shape") {
+        Ok(s) => Input::Unsupported(format!("an array of shape {}", repr(&s))),
+        Err(_) => Input::Unsupported(repr(obj)),
+    };
+    let Input::List(items) = input(obj)? else {
+        return Err(bad(got(), shape));
+    };
+    if items.len() != N {
+        return Err(bad(got(), shape));
+    }
+    let mut out = [0.0; N];
+    for (i, (slot, item)) in out.iter_mut().zip(&items).enumerate() {
+        let x = match item {
+            Input::Float(x) => *x,
+            Input::Int(v) => *v as f64,
+            _ => f64::NAN,
+        };
+        if !x.is_finite() {
+            return Err(errors::parameter(
+                py,
+                &ParameterError::new(format!("{field}[{i}]"), item.clone(), "a finite number"),
+            ));
+        }
+        *slot = x;
+    }
+    Ok(out)
+}

@@ -1,0 +1,21 @@
+//! PyO3 bindings, built by maturin as `omnismc._core`. Thin: scenarios, validation, physics
+//! and runs live in the core; this module converts values and maps errors (`errors`), and
+//! exposes the plant (`plant`), the scenario (`scenario`) and the runs (`run`).
+
+mod convert;
+mod errors;
+mod plant;
+mod run;
+mod scenario;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<plant::RobotParams>()?;
+    m.add_class::<plant::Plant>()?;
+    m.add_class::<scenario::Scenario>()?;
+    run::register(m)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,196 @@
+//! The plain-data pieces of a scenario: robot parameters, drift, disturbance, noise.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use super::ParameterError;
+use crate::error::{check, Expected};
+use crate::noise::PoseNoise;
+use crate::params::RobotParams;
+
+/// Physical parameters of the robot as data, SI units (see [`RobotParams`]); missing fields
+/// take Table 1's values.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotSpec {
+    /// Robot mass M, kg (> 0). Table 1: 9.4.
+    pub mass: f64,
+    /// Body moment of inertia I_v, kg·m² (> 0). Table 1: 11.25.
+    pub body_inertia: f64,
+    /// Centre-to-wheel distance L, m (> 0). Table 1: 0.178.
+    pub wheel_distance: f64,
+    /// Driving gain k, N·m per unit input (> 0). Table 1: 0.448.
+    pub drive_gain: f64,
+    /// Viscous friction per wheel c, N·m·s/rad (≥ 0). Table 1: 0.1889.
+    pub wheel_friction: f64,
+    /// Wheel moment of inertia I_w, kg·m² (≥ 0). Table 1: 0.02108.
+    pub wheel_inertia: f64,
+    /// Wheel radius r, m (> 0). Table 1: 0.0245.
+    pub wheel_radius: f64,
+}
+
+impl From<RobotParams<f64>> for RobotSpec {
+    fn from(p: RobotParams<f64>) -> Self {
+        Self {
+            mass: p.mass(),
+            body_inertia: p.body_inertia(),
+            wheel_distance: p.wheel_distance(),
+            drive_gain: p.drive_gain(),
+            wheel_friction: p.wheel_friction(),
+            wheel_inertia: p.wheel_inertia(),
+            wheel_radius: p.wheel_radius(),
+        }
+    }
+}
+
+impl Default for RobotSpec {
+    fn default() -> Self {
+        RobotParams::table1().into()
+    }
+}
+
+impl RobotSpec {
+    /// Table 1 with mass, wheel friction and body inertia multiplied by the given factors.
+    pub fn table1_scaled(mass: f64, wheel_friction: f64, body_inertia: f64) -> Self {
+        let t = Self::default();
+        Self {
+            mass: t.mass * mass,
+            wheel_friction: t.wheel_friction * wheel_friction,
+            body_inertia: t.body_inertia * body_inertia,
+            ..t
+        }
+    }
+
+    /// The validated parameters; errors name the field under `at`.
+    pub fn build(&self, at: &str) -> Result<RobotParams<f64>, ParameterError> {
+        RobotParams::new(
+            self.mass,
+            self.body_inertia,
+            self.wheel_distance,
+            self.drive_gain,
+            self.wheel_friction,
+            self.wheel_inertia,
+            self.wheel_radius,
+        )
+        .map_err(|e| ParameterError::at(at, e))
+    }
+}
+
+/// The true plant's parameters drifting from `plant_params` to `target`, linearly over
+/// `[start, start + duration]`, then held.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriftSpec {
+    /// Parameters at the end of the drift.
+    pub target: RobotSpec,
+    /// Drift start, s (≥ 0).
+    pub start: f64,
+    /// Drift duration, s (≥ 0; 0 is a step change).
+    pub duration: f64,
+}
+
+impl DriftSpec {
+    pub(crate) fn build(&self) -> Result<(RobotParams<f64>, f64, f64), ParameterError> {
+        let at = |e| ParameterError::at("drift", e);
+        Ok((
+            self.target.build("drift.target")?,
+            check("start", self.start, Expected::NonNegative).map_err(at)?,
+            check("duration", self.duration, Expected::NonNegative).map_err(at)?,
+        ))
+    }
+}
+
+/// An additive disturbance on the accelerations `β̈` (m/s², m/s², rad/s²).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DisturbanceSpec {
+    /// A constant plus a sinusoid per axis.
+    Sinusoid(SinusoidSpec),
+}
+
+/// Per axis `[x, y, φ]`: `dᵢ(t) = offsetᵢ + amplitudeᵢ · sin(2π frequencyᵢ t + phaseᵢ)`.
+/// Missing fields are zero.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SinusoidSpec {
+    /// Constant part, m/s², m/s², rad/s².
+    pub offset: [f64; 3],
+    /// Sinusoid amplitude, same units.
+    pub amplitude: [f64; 3],
+    /// Sinusoid frequency, Hz (≥ 0).
+    pub frequency: [f64; 3],
+    /// Sinusoid phase, rad.
+    pub phase: [f64; 3],
+}
+
+impl DisturbanceSpec {
+    /// The disturbance at time `t`, s.
+    #[inline]
+    pub fn at(&self, t: f64) -> Vector3<f64> {
+        match self {
+            Self::Sinusoid(s) => Vector3::from_fn(|i, _| {
+                let get = |a: &[f64; 3]| a.get(i).copied().unwrap_or(0.0);
+                get(&s.offset)
+                    + get(&s.amplitude)
+                        * (core::f64::consts::TAU * get(&s.frequency) * t + get(&s.phase)).sin()
+            }),
+        }
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), ParameterError> {
+        let Self::Sinusoid(s) = self;
+        let rows: [(&'static [&'static str; 3], &[f64; 3], Expected); 4] = [
+            (
+                &["offset[0]", "offset[1]", "offset[2]"],
+                &s.offset,
+                Expected::Finite,
+            ),
+            (
+                &["amplitude[0]", "amplitude[1]", "amplitude[2]"],
+                &s.amplitude,
+                Expected::Finite,
+            ),
+            (
+                &["frequency[0]", "frequency[1]", "frequency[2]"],
+                &s.frequency,
+                Expected::NonNegative,
+            ),
+            (
+                &["phase[0]", "phase[1]", "phase[2]"],
+                &s.phase,
+                Expected::Finite,
+            ),
+        ];
+        for (names, values, expected) in rows {
+            for (name, v) in names.iter().zip(values) {
+                check(name, *v, expected)
+                    .map_err(|e| ParameterError::at("disturbance.sinusoid", e))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Band-limited white noise on the measured pose (see [`PoseNoise`]): a zero-mean Gaussian of
+/// variance `power / sample_time`, drawn afresh every `sample_time` and held; velocities are
+/// measured clean. Seeded by the scenario's `seed`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    /// Noise power (PSD height), m²·s for position (≥ 0).
+    pub power: f64,
+    /// Hold time, s (> 0). Default 0.1 (Simulink's default sample time).
+    #[serde(default = "default_sample_time")]
+    pub sample_time: f64,
+}
+
+fn default_sample_time() -> f64 {
+    0.1
+}
+
+impl NoiseSpec {
+    pub(crate) fn build(&self, seed: u64) -> Result<PoseNoise<f64>, ParameterError> {
+        PoseNoise::new(self.power, self.sample_time, seed)
+            .map_err(|e| ParameterError::at("noise", e))
+    }
+}

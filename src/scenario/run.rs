@@ -1,0 +1,468 @@
+//! A validated scenario and its runs: the true plant, the controller, the sensor, the trace.
+
+use std::string::ToString;
+use std::vec::Vec;
+
+use nalgebra::{Matrix3, RowVector3, SMatrix, Vector3};
+
+use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
+use super::{Input, ParameterError, Scenario};
+use crate::controller::NET_INPUTS;
+use crate::error::{Error, Expected};
+use crate::metrics::{Metrics, MetricsRecorder};
+use crate::noise::PoseNoise;
+use crate::params::RobotParams;
+use crate::plant::{Plant, State};
+use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, Recorder, Sample, Sensor, SimConfig};
+use crate::trajectory::Trajectory;
+
+/// The most rows a recorded trace may have (about 3 GB at 37 `f64` a row).
+pub const MAX_TRACE_ROWS: u64 = 10_000_000;
+
+/// A limit whose margin over the feed-forward's need is below this leaves little for feedback
+/// (Python warns with `FeasibilityWarning`).
+pub const TIGHT_MARGIN: f64 = 1.25;
+
+/// What a reference asks of the actuators: the feed-forward `u_ff = B(φ_d)⁻¹(β̈_d − A β̇_d)` on
+/// the controller's model, sampled at 2001 points over the run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Feasibility {
+    /// `max |u_ff,i|`, input units.
+    pub peak_input: f64,
+    /// `max |du_ff,i/dt|`, input units per second.
+    pub peak_rate: f64,
+    /// The smallest limit / need ratio over `input_limit` and `rate_limit`; `None` without
+    /// limits. Below 1 the scenario is refused; below [`TIGHT_MARGIN`] it is tight.
+    pub margin: Option<f64>,
+}
+
+/// A scenario whose every field was checked, with what its runs need built once: the timing,
+/// the plant, the controller, the reference, the sensor. Obtained from [`Scenario::validate`]
+/// (or [`Scenario::with`]); the only input of [`ValidScenario::run`] and [`run_batch`].
+#[derive(Clone, Debug)]
+pub struct ValidScenario {
+    scenario: Scenario,
+    config: SimConfig<f64>,
+    model: RobotParams<f64>,
+    metrics: MetricsRecorder,
+    start: State<f64>,
+    plant: ScenarioPlant,
+    controller: AnyController,
+    reference: AnyReference,
+    noise: Option<PoseNoise<f64>>,
+    feasibility: Option<Feasibility>,
+}
+
+impl PartialEq for ValidScenario {
+    /// Equal settings (everything else is built from them).
+    fn eq(&self, other: &Self) -> bool {
+        self.scenario == other.scenario
+    }
+}
+
+impl Scenario {
+    /// Checks every field once; errors name the field as the API spells it.
+    pub fn validate(&self) -> Result<ValidScenario, ParameterError> {
+        let top = |e| ParameterError::at("", e);
+        if self.seed > i64::MAX as u64 {
+            return Err(ParameterError::new(
+                "seed",
+                Input::Int(self.seed.into()),
+                "a whole number in [0, 2**63)",
+            ));
+        }
+        let config = SimConfig::new(self.dt, self.t_end, self.control_period)
+            .and_then(|c| c.with_state_bound(self.state_bound))
+            .and_then(|c| c.with_actuator_limits(self.input_limit, self.rate_limit))
+            .map_err(top)?;
+        if self.record_every == 0 {
+            return Err(ParameterError::new(
+                "record_every",
+                Input::Int(0),
+                "a whole number >= 1",
+            ));
+        }
+        let model = self.params.build("params")?;
+        let plant = ScenarioPlant {
+            initial: Plant::new(self.plant_params.build("plant_params")?),
+            drift: match &self.drift {
+                None => None,
+                Some(d) => {
+                    let (target, start, duration) = d.build()?;
+                    Some((Plant::new(target), start, duration))
+                }
+            },
+            disturbance: match &self.disturbance {
+                None => None,
+                Some(d) => {
+                    d.validate()?;
+                    Some(*d)
+                }
+            },
+        };
+        let noise = match &self.noise {
+            None => None,
+            Some(n) => Some(n.build(self.seed)?),
+        };
+        self.surface
+            .validate()
+            .map_err(|e| ParameterError::at("surface", e))?;
+        self.metrics
+            .validate()
+            .map_err(|e| ParameterError::at("metrics", e))?;
+        let metrics = MetricsRecorder::new(self.metrics, self.dt)
+            .map_err(|e| ParameterError::at("metrics", e))?;
+        let reference = self.reference.build()?;
+        let start = match self.initial_state {
+            Some(x) => x,
+            None => {
+                let p = reference.sample(0.0).position;
+                [p.x, p.y, p.z, 0.0, 0.0, 0.0]
+            }
+        };
+        for (i, v) in start.iter().enumerate() {
+            if v.abs() > self.state_bound {
+                return Err(ParameterError::new(
+                    std::format!("initial_state[{i}]"),
+                    Input::Float(*v),
+                    Expected::WithinStateBound.to_string(),
+                ));
+            }
+        }
+        let ranges = if self.controller.needs_ranges() {
+            Some(input_ranges(&reference, self.t_end))
+        } else {
+            None
+        };
+        let controller = self
+            .controller
+            .build(model, self.surface, self.input_limit, ranges)?;
+        let mut valid = ValidScenario {
+            scenario: self.clone(),
+            config,
+            model,
+            metrics,
+            start: State::from(start),
+            plant,
+            controller,
+            reference,
+            noise,
+            feasibility: None,
+        };
+        if self.input_limit.is_some() || self.rate_limit.is_some() {
+            let f = valid.feasibility();
+            let refuse = |field: &str, v: f64| {
+                ParameterError::new(field, Input::Float(v), Expected::Feasible.to_string())
+            };
+            if let Some(limit) = self.input_limit.filter(|l| f.peak_input > *l) {
+                return Err(refuse("input_limit", limit));
+            }
+            if let Some(limit) = self.rate_limit.filter(|l| f.peak_rate > *l) {
+                return Err(refuse("rate_limit", limit));
+            }
+            valid.feasibility = Some(f);
+        }
+        Ok(valid)
+    }
+}
+
+/// Operating ranges of the net inputs over `[0, t_end]`, column `i` for axis `i`:
+/// `[e, ė, β_d, β̇_d, β̈_d]` ranges. The errors' are fixed at 1 cm (0.01 rad) and 10 cm/s
+/// (0.1 rad/s), the tracking band the controller should work in; the reference's are the
+/// largest magnitudes it takes (sampled at 2001 points; 1 where it is identically 0).
+fn input_ranges(reference: &AnyReference, t_end: f64) -> SMatrix<f64, NET_INPUTS, 3> {
+    let mut peak = Matrix3::<f64>::zeros();
+    for k in 0..=2000u32 {
+        let r = reference.sample(t_end * f64::from(k) / 2000.0);
+        let sample = Matrix3::from_columns(&[r.position, r.velocity, r.acceleration]);
+        peak = peak.sup(&sample.abs());
+    }
+    let peak = peak.map(|v| if v > 1e-9 { v } else { 1.0 });
+    SMatrix::<f64, NET_INPUTS, 3>::from_rows(&[
+        RowVector3::repeat(0.01),
+        RowVector3::repeat(0.1),
+        peak.column(0).transpose(),
+        peak.column(1).transpose(),
+        peak.column(2).transpose(),
+    ])
+}
+
+impl ValidScenario {
+    /// The settings.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The run's timing and limits.
+    pub fn config(&self) -> &SimConfig<f64> {
+        &self.config
+    }
+
+    /// The initial state `[x, y, φ, ẋ, ẏ, φ̇]`.
+    pub fn start_state(&self) -> [f64; 6] {
+        self.start.into()
+    }
+
+    /// The controller's model.
+    pub fn model(&self) -> RobotParams<f64> {
+        self.model
+    }
+
+    /// The operating ranges `input_scale = "auto"` divides the net inputs by (column `i` for
+    /// net `i`, rows `[e, ė, β_d, β̇_d, β̈_d]`).
+    pub fn input_ranges(&self) -> SMatrix<f64, NET_INPUTS, 3> {
+        input_ranges(&self.reference, self.scenario.t_end)
+    }
+
+    /// What the reference asks of the actuators, against the scenario's limits.
+    pub fn feasibility(&self) -> Feasibility {
+        if let Some(f) = self.feasibility {
+            return f;
+        }
+        let model = Plant::new(self.model);
+        let n = 2000u32;
+        let h = self.scenario.t_end / f64::from(n);
+        let mut out = Feasibility::default();
+        let mut previous: Option<Vector3<f64>> = None;
+        for k in 0..=n {
+            let r = self.reference.sample(h * f64::from(k));
+            let v = r.acceleration - model.a_matrix(r.velocity.z) * r.velocity;
+            let u = model.solve_input(r.position.z, &v);
+            out.peak_input = out.peak_input.max(u.amax());
+            if let Some(p) = previous {
+                out.peak_rate = out.peak_rate.max((u - p).amax() / h);
+            }
+            previous = Some(u);
+        }
+        let ratios = [
+            self.scenario
+                .input_limit
+                .map(|l| l / out.peak_input.max(1e-300)),
+            self.scenario
+                .rate_limit
+                .map(|l| l / out.peak_rate.max(1e-300)),
+        ];
+        out.margin = ratios.into_iter().flatten().reduce(f64::min);
+        out
+    }
+
+    /// Shape of one trace row of the controller's adaptation state.
+    pub fn adaptation_shape(&self) -> &'static [usize] {
+        self.scenario.controller.adaptation_shape()
+    }
+
+    /// Runs the scenario, recording the metrics (every step) and, with `trace`, the trace
+    /// (every `record_every`-th step and the last). A divergence ends the run early: the
+    /// outcome then holds the partial trace and the error. A trace over [`MAX_TRACE_ROWS`]
+    /// is refused before running (`record_every`, [`Expected::TraceFits`]).
+    pub fn run(&self, trace: bool) -> Result<Outcome, Error> {
+        let s = &self.scenario;
+        let steps = self.config.steps();
+        let rows = (steps / s.record_every).saturating_add(2);
+        if trace && rows > MAX_TRACE_ROWS {
+            return Err(Error::InvalidParameter {
+                field: "record_every",
+                value: s.record_every as f64,
+                expected: Expected::TraceFits,
+            });
+        }
+        let width = crate::controller::Controller::adaptation(&self.controller).len();
+        let capacity = if trace { rows as usize } else { 0 };
+        let mut rec = RunRecorder {
+            metrics: self.metrics,
+            trace: Trace::with_capacity(capacity, width),
+            every: if trace { s.record_every } else { 0 },
+            to_record: 0,
+            last: steps,
+        };
+        let result = match self.noise.clone() {
+            Some(sensor) => self.run_loop(sensor, &mut rec),
+            None => self.run_loop(PerfectSensor, &mut rec),
+        };
+        Ok(Outcome {
+            metrics: rec.metrics.metrics(),
+            trace: rec.trace,
+            error: result.err(),
+        })
+    }
+
+    fn run_loop<S: Sensor<f64>>(
+        &self,
+        sensor: S,
+        rec: &mut RunRecorder,
+    ) -> Result<State<f64>, Error> {
+        ClosedLoop {
+            plant: self.plant,
+            controller: self.controller,
+            reference: &self.reference,
+            sensor,
+        }
+        .run(&self.start, &self.config, rec)
+    }
+}
+
+/// Runs every scenario on a rayon pool of `threads` threads (`None`: one per core), results in
+/// input order. Each run is independent and deterministic, so the results are bit-identical to
+/// running the scenarios one by one, whatever the thread count.
+#[cfg(feature = "parallel")]
+pub fn run_batch(
+    scenarios: &[ValidScenario],
+    threads: Option<usize>,
+    trace: bool,
+) -> Result<Vec<Result<Outcome, Error>>, rayon::ThreadPoolBuildError> {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?;
+    Ok(pool.install(|| scenarios.par_iter().map(|s| s.run(trace)).collect()))
+}
+
+/// The result of [`ValidScenario::run`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// The recorded trace (empty in metrics-only runs).
+    pub trace: Trace,
+    /// Metrics over every step run.
+    pub metrics: Metrics,
+    /// Why the run stopped early, if it did.
+    pub error: Option<Error>,
+}
+
+/// A recorded run, row-major: row `k` of a field with `m` columns is `[k·m, (k+1)·m)`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    /// Time, s (N).
+    pub t: Vec<f64>,
+    /// True state `[x, y, φ, ẋ, ẏ, φ̇]` (N × 6).
+    pub state: Vec<f64>,
+    /// Reference `β_d` (N × 3).
+    pub reference: Vec<f64>,
+    /// True tracking error `β − β_d` (N × 3).
+    pub error: Vec<f64>,
+    /// Input in force (N × 3).
+    pub control: Vec<f64>,
+    /// Sliding variable at the latest control sample (N × 3).
+    pub sliding: Vec<f64>,
+    /// Model estimate `[f1, f2, f3]` (N × 3).
+    pub estimate: Vec<f64>,
+    /// The controller's adaptation state (N × its length; for ASMC-RBF the weights W, V, Z
+    /// one after the other, 5 each; nothing for SMC).
+    pub adaptation: Vec<f64>,
+}
+
+impl Trace {
+    fn with_capacity(n: usize, width: usize) -> Self {
+        Self {
+            t: Vec::with_capacity(n),
+            state: Vec::with_capacity(6 * n),
+            reference: Vec::with_capacity(3 * n),
+            error: Vec::with_capacity(3 * n),
+            control: Vec::with_capacity(3 * n),
+            sliding: Vec::with_capacity(3 * n),
+            estimate: Vec::with_capacity(3 * n),
+            adaptation: Vec::with_capacity(width * n),
+        }
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    fn push(&mut self, s: &Sample<'_, f64>) {
+        self.t.push(s.t);
+        self.state.extend_from_slice(s.state.as_slice());
+        self.reference
+            .extend_from_slice(s.reference.position.as_slice());
+        self.error.extend_from_slice(s.error().as_slice());
+        let d = &s.diagnostics;
+        self.control.extend_from_slice(d.u.as_slice());
+        self.sliding.extend_from_slice(d.sliding.as_slice());
+        self.estimate.extend_from_slice(d.estimate.as_slice());
+        self.adaptation.extend_from_slice(s.adaptation);
+    }
+}
+
+struct RunRecorder {
+    metrics: MetricsRecorder,
+    trace: Trace,
+    every: u64,
+    to_record: u64,
+    last: u64,
+}
+
+impl Recorder<f64> for RunRecorder {
+    #[inline]
+    fn record(&mut self, sample: &Sample<'_, f64>) {
+        self.metrics.record(sample);
+        if self.every == 0 {
+            return;
+        }
+        // Steps arrive in order from 0: a countdown instead of a division per step.
+        if self.to_record == 0 || sample.step == self.last {
+            self.trace.push(sample);
+        }
+        self.to_record = if self.to_record == 0 {
+            self.every.saturating_sub(1)
+        } else {
+            self.to_record.saturating_sub(1)
+        };
+    }
+}
+
+/// The scenario's true plant: fixed or drifting parameters, plus the disturbance.
+#[derive(Clone, Copy, Debug)]
+struct ScenarioPlant {
+    initial: Plant<f64>,
+    /// The plant at the end of the drift, its start and its duration (s).
+    drift: Option<(Plant<f64>, f64, f64)>,
+    disturbance: Option<DisturbanceSpec>,
+}
+
+impl ScenarioPlant {
+    #[inline]
+    fn disturbance(&self, t: f64) -> Vector3<f64> {
+        match &self.disturbance {
+            Some(d) => d.at(t),
+            None => Vector3::zeros(),
+        }
+    }
+}
+
+impl Dynamics<f64> for ScenarioPlant {
+    #[inline]
+    fn derivative(&self, t: f64, x: &State<f64>, u: &Vector3<f64>) -> State<f64> {
+        let d = self.disturbance(t);
+        match &self.drift {
+            Some((target, start, duration)) if t >= *start => {
+                if t >= start + duration {
+                    target.derivative(x, u, &d)
+                } else {
+                    let s = (t - start) / duration;
+                    Plant::new(self.initial.params().lerp(target.params(), s)).derivative(x, u, &d)
+                }
+            }
+            _ => self.initial.derivative(x, u, &d),
+        }
+    }
+
+    #[inline]
+    fn rk4_step(&self, t: f64, x: &State<f64>, u: &Vector3<f64>, h: f64) -> State<f64> {
+        let dist = |tt: f64, _: &State<f64>| self.disturbance(tt);
+        match &self.drift {
+            // Parameters change within the step: the generic RK4 on the drifting derivative.
+            Some((_, start, duration)) if t + h > *start && t < start + duration => {
+                crate::integrate::rk4_step(|tt, xx| self.derivative(tt, xx, u), t, x, h)
+            }
+            Some((target, start, duration)) if t >= start + duration => {
+                target.rk4_step(t, x, u, h, dist)
+            }
+            _ => self.initial.rk4_step(t, x, u, h, dist),
+        }
+    }
+}

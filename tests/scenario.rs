@@ -1,0 +1,442 @@
+//! The scenario layer itself: presets, validation of every field, override rules, serde and
+//! TOML round trips, unknown keys refused at every depth, every example file loads.
+
+use omnismc::scenario::{
+    ControllerSpec, Input, InputScale, ParameterError, ReferenceSpec, Scenario, PAPER_SCENARIOS,
+};
+
+fn f(x: f64) -> Input {
+    Input::Float(x)
+}
+
+fn list(xs: &[f64]) -> Input {
+    Input::List(xs.iter().map(|x| Input::Float(*x)).collect())
+}
+
+fn map<const N: usize>(entries: [(&str, Input); N]) -> Input {
+    Input::map(entries)
+}
+
+fn err(patch: Input) -> ParameterError {
+    match Scenario::default().with(&patch) {
+        Ok(_) => panic!("accepted {patch}"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn presets_validate_and_differ() {
+    for name in PAPER_SCENARIOS {
+        for c in ControllerSpec::PRESETS {
+            let v = Scenario::paper(name, c).unwrap();
+            assert_eq!(v.scenario().name, name);
+            assert_eq!(v.start_state(), [0.3, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        }
+    }
+    let n = Scenario::paper("noise", "asmc_rbf_normalized").unwrap();
+    let s = n.scenario();
+    assert!(s.noise.is_some() && s.disturbance.is_none() && s.drift.is_none());
+    let ControllerSpec::AsmcRbf(a) = s.controller else {
+        panic!()
+    };
+    assert_eq!(a.input_scale, InputScale::Auto);
+    assert_eq!(a.weight_bound, Some(100.0));
+    assert!(Scenario::paper("circle", "smc").unwrap_err().field == "scenario");
+    assert!(Scenario::paper("nominal", "pid").unwrap_err().field == "controller");
+}
+
+#[test]
+fn every_field_is_validated_and_named() {
+    let cases: Vec<(Input, &str)> = vec![
+        (map([("dt", f(0.0))]), "dt"),
+        (map([("t_end", f(-1.0))]), "t_end"),
+        (map([("t_end", f(f64::NAN))]), "t_end"),
+        (map([("control_period", f(1.5e-4))]), "control_period"),
+        (map([("initial_state", list(&[0.0; 5]))]), "initial_state"),
+        (
+            map([("initial_state", list(&[2e6, 0.0, 0.0, 0.0, 0.0, 0.0]))]),
+            "initial_state[0]",
+        ),
+        (map([("params", map([("mass", f(-1.0))]))]), "params.mass"),
+        (
+            map([("plant_params", map([("wheel_radius", f(0.0))]))]),
+            "plant_params.wheel_radius",
+        ),
+        (
+            map([("params", map([("wheel_distance", f(1e300))]))]),
+            "params",
+        ),
+        (
+            map([(
+                "drift",
+                map([
+                    ("target", map([])),
+                    ("start", f(-1.0)),
+                    ("duration", f(1.0)),
+                ]),
+            )]),
+            "drift.start",
+        ),
+        (
+            map([("drift", map([("start", f(1.0)), ("duration", f(1.0))]))]),
+            "drift.target",
+        ),
+        (
+            map([(
+                "disturbance",
+                map([("sinusoid", map([("frequency", list(&[1.0, -1.0, 0.0]))]))]),
+            )]),
+            "disturbance.sinusoid.frequency[1]",
+        ),
+        (map([("noise", map([("power", f(-1.0))]))]), "noise.power"),
+        (
+            map([("noise", map([("power", f(1.0)), ("sample_time", f(0.0))]))]),
+            "noise.sample_time",
+        ),
+        (map([("seed", Input::Int(-1))]), "seed"),
+        (map([("seed", Input::Int(1 << 63))]), "seed"),
+        (
+            map([("surface", map([("eta", list(&[1.0, -1.0, 1.0]))]))]),
+            "surface.eta[1]",
+        ),
+        (
+            map([("surface", map([("lambda", list(&[0.0, 1.0, 1.0]))]))]),
+            "surface.lambda[0]",
+        ),
+        (
+            map([("surface", map([("switching", map([("tanh", f(0.0))]))]))]),
+            "surface.switching.tanh",
+        ),
+        (
+            map([("surface", map([("switching", Input::from("sat"))]))]),
+            "surface.switching",
+        ),
+        (
+            map([(
+                "controller",
+                map([("asmc_rbf", map([("widths", list(&[0.0; 5]))]))]),
+            )]),
+            "controller.asmc_rbf.widths",
+        ),
+        (
+            map([(
+                "controller",
+                map([("asmc_rbf", map([("momentum", f(-0.1))]))]),
+            )]),
+            "controller.asmc_rbf.momentum",
+        ),
+        (
+            map([(
+                "controller",
+                map([(
+                    "asmc_rbf",
+                    map([("learning_rate", list(&[1.0, 1.0, -1.0]))]),
+                )]),
+            )]),
+            "controller.asmc_rbf.learning_rate[2]",
+        ),
+        (
+            map([(
+                "controller",
+                map([("asmc_rbf", map([("weight_bound", f(0.0))]))]),
+            )]),
+            "controller.asmc_rbf.weight_bound",
+        ),
+        (
+            map([(
+                "controller",
+                map([("asmc_rbf", map([("input_scale", Input::from("automatic"))]))]),
+            )]),
+            "controller.asmc_rbf.input_scale",
+        ),
+        (
+            map([(
+                "controller",
+                map([("smc", map([("model", Input::from("full"))]))]),
+            )]),
+            "controller.smc.model",
+        ),
+        (map([("controller", Input::from("pid"))]), "controller"),
+        (
+            map([("reference", map([("circle", map([("radius", f(0.0))]))]))]),
+            "reference.circle.radius",
+        ),
+        (
+            map([(
+                "reference",
+                map([("line", map([("start", list(&[0.0; 3]))]))]),
+            )]),
+            "reference.line.velocity",
+        ),
+        (
+            map([(
+                "reference",
+                map([(
+                    "samples",
+                    map([
+                        ("times", list(&[0.0, 2.0, 1.0])),
+                        ("values", Input::List(vec![list(&[0.0; 3]); 3])),
+                    ]),
+                )]),
+            )]),
+            "reference.samples.times",
+        ),
+        (
+            map([("metrics", map([("settling_band", f(0.0))]))]),
+            "metrics.settling_band",
+        ),
+        (map([("record_every", Input::Int(0))]), "record_every"),
+        (map([("record_every", f(2.0))]), "record_every"),
+        (map([("state_bound", f(0.0))]), "state_bound"),
+        (map([("input_limit", f(10.0))]), "input_limit"),
+        (map([("rate_limit", f(1.0))]), "rate_limit"),
+        (map([("name", f(1.0))]), "name"),
+        (Input::List(vec![]), ""),
+    ];
+    for (patch, field) in cases {
+        let e = err(patch.clone());
+        assert_eq!(e.field, field, "{patch}: {e}");
+        assert!(!e.expected.is_empty());
+    }
+}
+
+#[test]
+fn typos_are_refused_at_every_depth_with_the_valid_keys() {
+    for (patch, field, known) in [
+        (map([("t_ned", f(1.0))]), "t_ned", "t_end"),
+        (
+            map([("params", map([("mas", f(1.0))]))]),
+            "params.mas",
+            "mass",
+        ),
+        (
+            map([("reference", map([("circle", map([("radus", f(1.0))]))]))]),
+            "reference.circle.radus",
+            "radius",
+        ),
+        (
+            map([("reference", map([("spiral", map([]))]))]),
+            "reference.spiral",
+            "figure_eight",
+        ),
+        (
+            map([(
+                "drift",
+                map([
+                    ("target", map([("mass", f(1.0))])),
+                    ("start", f(1.0)),
+                    ("duration", f(1.0)),
+                    ("durration", f(1.0)),
+                ]),
+            )]),
+            "drift.durration",
+            "duration",
+        ),
+        (
+            map([("controller", map([("asmc_rbf", map([("widht", f(1.0))]))]))]),
+            "controller.asmc_rbf.widht",
+            "widths",
+        ),
+        (
+            map([("surface", map([("etta", f(1.0))]))]),
+            "surface.etta",
+            "eta",
+        ),
+        (
+            map([("metrics", map([("steady_state", f(1.0))]))]),
+            "metrics.steady_state",
+            "steady_state_from",
+        ),
+    ] {
+        let e = err(patch);
+        assert_eq!(e.field, field, "{e}");
+        assert!(e.expected.contains(known), "{e}");
+    }
+}
+
+#[test]
+fn override_rules() {
+    let base = Scenario::paper("nominal", "asmc_rbf").unwrap();
+    // A set value survives later overrides of other fields, and of the same table.
+    let a = base
+        .scenario()
+        .with(&map([(
+            "controller",
+            map([("asmc_rbf", map([("learning_rate", list(&[2.0; 3]))]))]),
+        )]))
+        .unwrap();
+    let b = a
+        .scenario()
+        .with(&map([(
+            "controller",
+            map([("asmc_rbf", map([("momentum", f(0.1))]))]),
+        )]))
+        .unwrap();
+    let ControllerSpec::AsmcRbf(s) = b.scenario().controller else {
+        panic!()
+    };
+    assert_eq!((s.learning_rate, s.momentum), ([2.0; 3], 0.1));
+    // A preset name replaces the controller, settings and all.
+    let c = b
+        .scenario()
+        .with(&map([("controller", Input::from("asmc_rbf"))]))
+        .unwrap();
+    assert_eq!(
+        c.scenario().controller,
+        ControllerSpec::preset("asmc_rbf").unwrap()
+    );
+    // Switching the reference's kind replaces it; the same kind merges.
+    let line = base
+        .scenario()
+        .with(&map([(
+            "reference",
+            map([(
+                "line",
+                map([
+                    ("start", list(&[0.0; 3])),
+                    ("velocity", list(&[0.1, 0.0, 0.0])),
+                ]),
+            )]),
+        )]))
+        .unwrap();
+    assert!(matches!(line.scenario().reference, ReferenceSpec::Line(_)));
+    let r = base
+        .scenario()
+        .with(&map([(
+            "reference",
+            map([("circle", map([("radius", f(0.5))]))]),
+        )]))
+        .unwrap();
+    let ReferenceSpec::Circle(c) = r.scenario().reference else {
+        panic!()
+    };
+    assert_eq!((c.radius, c.frequency), (0.5, 1.0));
+    // None unsets an optional field; the switching function is one value, never a guess.
+    let sat = base
+        .scenario()
+        .with(&map([(
+            "surface",
+            map([("switching", map([("saturation", f(0.05))]))]),
+        )]))
+        .unwrap();
+    let back = sat
+        .scenario()
+        .with(&map([(
+            "surface",
+            map([("switching", Input::from("sign"))]),
+        )]))
+        .unwrap();
+    assert_eq!(back.scenario().surface, base.scenario().surface);
+    let bounded = base
+        .scenario()
+        .with(&map([
+            ("input_limit", f(60.0)),
+            ("initial_state", list(&[0.3, 0.0, 0.0, 0.0, 0.0, 0.0])),
+        ]))
+        .unwrap();
+    let unset = bounded
+        .scenario()
+        .with(&map([
+            ("input_limit", Input::Null),
+            ("initial_state", Input::Null),
+        ]))
+        .unwrap();
+    assert_eq!(unset, base);
+}
+
+#[test]
+fn value_and_toml_round_trips_are_exact() {
+    let rich = Scenario::paper("varying", "asmc_rbf_normalized")
+        .unwrap()
+        .scenario()
+        .with(&map([
+            ("t_end", f(0.7)),
+            ("seed", Input::Int(i64::MAX.into())),
+            ("input_limit", f(300.0)),
+            ("noise", map([("power", f(1e-7)), ("sample_time", f(0.01))])),
+            (
+                "disturbance",
+                map([(
+                    "sinusoid",
+                    map([("phase", list(&[0.1 + 0.2, 1e-300, -3.0]))]),
+                )]),
+            ),
+            (
+                "reference",
+                map([(
+                    "samples",
+                    map([
+                        ("times", list(&[0.0, 0.3, 1.0])),
+                        (
+                            "values",
+                            Input::List(vec![
+                                list(&[0.1, 0.0, 0.0]),
+                                list(&[0.2, 0.1, 0.3]),
+                                list(&[0.0, 0.2, 0.1]),
+                            ]),
+                        ),
+                    ]),
+                )]),
+            ),
+        ]))
+        .unwrap();
+    for v in [Scenario::default().validate().unwrap(), rich.clone()] {
+        let s = v.scenario();
+        let again = Scenario::from_input(&Input::from(&s.to_value())).unwrap();
+        assert_eq!(&again, &v);
+        let text = s.to_toml();
+        let back = Scenario::from_toml(&text).unwrap();
+        assert_eq!(back.scenario(), s, "{text}");
+        assert_eq!(back.run(false).unwrap(), v.run(false).unwrap());
+    }
+    // Leaving an optional field out is the same as None: weight_bound and input_scale keep
+    // their values through TOML.
+    let none = Scenario::default()
+        .with(&map([(
+            "controller",
+            map([(
+                "asmc_rbf",
+                map([
+                    ("input_scale", Input::from("auto")),
+                    ("weight_bound", Input::Null),
+                ]),
+            )]),
+        )]))
+        .unwrap();
+    assert_eq!(
+        Scenario::from_toml(&none.scenario().to_toml()).unwrap(),
+        none
+    );
+}
+
+#[test]
+fn broken_toml_is_a_parameter_error() {
+    for (text, field) in [
+        ("dt = [", ""),
+        ("[params]\ngravity = 9.8", "params.gravity"),
+        ("t_end = -1.0", "t_end"),
+        ("controller = 'pid'", "controller"),
+        ("t_end = inf", "t_end"),
+        ("when = 1979-05-27", "when"),
+    ] {
+        let e = Scenario::from_toml(text).unwrap_err();
+        assert_eq!(e.field, field, "{text}: {e}");
+    }
+}
+
+#[test]
+fn every_example_file_loads() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios");
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let (s, _) = Scenario::from_toml_with(&text, &["sweep"])
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert!(s.config().steps() > 0);
+            n += 1;
+        }
+    }
+    assert!(n >= 5, "{n} example files");
+}
