@@ -191,6 +191,16 @@ fn every_field_is_validated_and_named() {
         (map([("input_limit", f(10.0))]), "input_limit"),
         (map([("rate_limit", f(1.0))]), "rate_limit"),
         (map([("name", f(1.0))]), "name"),
+        // A list is never read as a table (serde would take it positionally).
+        (map([("params", list(&[1.0, 2.0]))]), "params"),
+        (
+            map([("drift", Input::List(vec![map([]), f(1.0), f(1.0)]))]),
+            "drift",
+        ),
+        (
+            map([("reference", map([("circle", list(&[0.5]))]))]),
+            "reference.circle",
+        ),
         (Input::List(vec![]), ""),
     ];
     for (patch, field) in cases {

@@ -167,10 +167,13 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
     The first diverging scenario raises its :class:`omnismc.DivergenceError` (the message names
     its index); with ``raise_on_divergence=False`` it comes back with ``failure`` set."""
-    if isinstance(scenarios, (str, bytes, Scenario)):
-        scenarios = _core.simulate_batch(scenarios)  # raises the ParameterError
-    scenarios = list(scenarios)
-    results = [_result(s, raw) for s, raw in zip(scenarios, _core.simulate_batch(scenarios, threads, trace))]
+    if not isinstance(scenarios, (str, bytes, Scenario)):
+        try:
+            scenarios = list(scenarios)
+        except TypeError:
+            pass  # the core refuses it, naming the argument
+    raws = _core.simulate_batch(scenarios, threads, trace)
+    results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
     if raise_on_divergence:
         for i, r in enumerate(results):
             if r.failure is not None:

@@ -6,7 +6,7 @@ field, or ``docs/architecture.md``."""
 from __future__ import annotations
 
 import sys
-from typing import Any, Dict, List, Optional, Union
+from typing import Dict, List, Optional, Union
 
 if sys.version_info >= (3, 11):
     from typing import TypedDict
@@ -139,4 +139,4 @@ class ScenarioDict(TypedDict, total=False):
     rate_limit: Optional[float]
 
 
-__all__ = [name for name in dir() if name.endswith("Dict")] + ["Vec3", "SwitchingValue", "Any"]
+__all__ = [name for name in dir() if name.endswith("Dict")] + ["Vec3", "SwitchingValue"]

@@ -105,6 +105,21 @@ pub fn to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound
     pythonize::pythonize(py, v).map_err(|e| errors::simulation(py, e.to_string()))
 }
 
+/// Field `name` of a serialised value (`getattr` on `RobotParams` and `Scenario`).
+pub fn field<'py, T: serde::Serialize>(
+    py: Python<'py>,
+    of: &T,
+    type_name: &str,
+    name: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    match serde_json::to_value(of) {
+        Ok(serde_json::Value::Object(m)) if m.contains_key(name) => to_py(py, &m.get(name)),
+        _ => Err(pyo3::exceptions::PyAttributeError::new_err(format!(
+            "{type_name} has no field {name:?}"
+        ))),
+    }
+}
+
 pub fn repr(obj: &Bound<'_, PyAny>) -> String {
     obj.repr().map(|r| r.to_string()).unwrap_or_default()
 }

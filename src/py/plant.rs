@@ -6,7 +6,6 @@ use std::vec::Vec;
 
 use nalgebra::{Matrix3, Vector3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
-use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -47,12 +46,7 @@ impl RobotParams {
     /// A field: `mass` (kg), `body_inertia` (kg·m²), `wheel_distance` (m), `drive_gain`,
     /// `wheel_friction` (kg·m²/s), `wheel_inertia` (kg·m²), `wheel_radius` (m).
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        match serde_json::to_value(RobotSpec::from(self.inner)) {
-            Ok(serde_json::Value::Object(m)) if m.contains_key(name) => to_py(py, &m.get(name)),
-            _ => Err(PyAttributeError::new_err(format!(
-                "RobotParams has no field {name:?}"
-            ))),
-        }
+        convert::field(py, &RobotSpec::from(self.inner), "RobotParams", name)
     }
 
     /// Every field as a dict: `RobotParams(**p.to_dict()) == p`.
@@ -227,16 +221,17 @@ impl Plant {
         let x0 = State::from(floats::<6>(state, "state")?);
         let u = Vector3::from(floats::<3>(u, "u")?);
         let d = self::disturbance(disturbance)?;
-        let dt = floats::<1>(&PyTuple::new(py, [dt])?.into_any(), "dt").map_err(|_| {
-            errors::parameter(
-                py,
-                &scenario::ParameterError::new(
-                    "dt",
-                    input(dt).unwrap_or(Input::Null),
-                    "a finite number > 0",
-                ),
-            )
-        })?[0];
+        // A number here; its range is the core's to check (`integrate_held`).
+        let dt = match input(dt)? {
+            Input::Float(x) => x,
+            Input::Int(i) => i as f64,
+            other => {
+                return Err(errors::parameter(
+                    py,
+                    &scenario::ParameterError::new("dt", other, "a finite number > 0"),
+                ))
+            }
+        };
         // At most 2e7 steps: a trajectory of about 1 GB.
         let bad_steps = || {
             errors::parameter(

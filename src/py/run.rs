@@ -12,7 +12,7 @@ use pyo3::types::{PyDict, PyString};
 use super::convert::{input, repr, to_py};
 use super::errors;
 use super::scenario::{self, Scenario};
-use crate::scenario::{Input, Outcome, ParameterError, ValidScenario, TIGHT_MARGIN};
+use crate::scenario::{Input, Outcome, ParameterError, ValidScenario};
 use crate::Error;
 
 /// Runs `f` with the GIL released; a panic (a bug) becomes `SimulationError`, not pyo3's
@@ -70,8 +70,8 @@ fn outcome_dict<'py>(
 }
 
 fn warn_if_tight(py: Python<'_>, s: &ValidScenario) -> PyResult<()> {
-    match s.feasibility() {
-        f if f.margin.is_some_and(|m| m < TIGHT_MARGIN) => errors::warn_feasibility(
+    match s.tight_limits() {
+        Some(f) => errors::warn_feasibility(
             py,
             &format!(
                 "the reference needs {:.0}% of an actuator limit (peak feed-forward input {:.3}, rate {:.3}/s): little is left for feedback",
@@ -80,7 +80,7 @@ fn warn_if_tight(py: Python<'_>, s: &ValidScenario) -> PyResult<()> {
                 f.peak_rate
             ),
         ),
-        _ => Ok(()),
+        None => Ok(()),
     }
 }
 

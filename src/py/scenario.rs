@@ -5,7 +5,6 @@ use std::string::String;
 use std::sync::Arc;
 use std::vec::Vec;
 
-use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -112,12 +111,7 @@ impl Scenario {
 
     /// A field of the scenario, as `to_dict()` gives it.
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        match self.inner.scenario().to_value() {
-            serde_json::Value::Object(m) if m.contains_key(name) => to_py(py, &m.get(name)),
-            _ => Err(PyAttributeError::new_err(format!(
-                "Scenario has no field {name:?}"
-            ))),
-        }
+        super::convert::field(py, self.inner.scenario(), "Scenario", name)
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {

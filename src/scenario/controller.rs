@@ -71,16 +71,27 @@ pub struct AsmcRbfSpec {
 impl Default for AsmcRbfSpec {
     /// Table 3 of the paper.
     fn default() -> Self {
-        let p = AsmcRbfSettings::<f64>::paper();
+        let paper = AsmcRbfSettings::<f64>::paper();
+        Self::from_settings(
+            &paper,
+            InputScale::Fixed(rows(&paper.input_scale.transpose())),
+        )
+    }
+}
+
+impl AsmcRbfSpec {
+    /// The settings of a core [`AsmcRbfSettings`] as data, with `input_scale` in its place
+    /// (its anti-windup limit is the scenario's `input_limit`).
+    pub fn from_settings(s: &AsmcRbfSettings<f64>, input_scale: InputScale) -> Self {
         Self {
-            learning_rate: p.learning_rate.into(),
-            momentum: p.momentum,
-            centers: rows(&p.centers),
-            widths: p.widths.into(),
-            initial_weights: rows(&p.initial_weights.transpose()),
-            input_scale: InputScale::Fixed(rows(&p.input_scale.transpose())),
-            leakage: p.leakage,
-            weight_bound: p.weight_bound,
+            learning_rate: s.learning_rate.into(),
+            momentum: s.momentum,
+            centers: rows(&s.centers),
+            widths: s.widths.into(),
+            initial_weights: rows(&s.initial_weights.transpose()),
+            input_scale,
+            leakage: s.leakage,
+            weight_bound: s.weight_bound,
         }
     }
 }
@@ -155,14 +166,10 @@ impl ControllerSpec {
             "smc_no_model" => Self::Smc(SmcSpec {
                 model: ModelCompensation::None,
             }),
-            "asmc_rbf_normalized" => Self::AsmcRbf(AsmcRbfSpec {
-                learning_rate: [1000.0; 3],
-                initial_weights: [[0.0; NEURONS]; 3],
-                input_scale: InputScale::Auto,
-                leakage: 0.01,
-                weight_bound: Some(100.0),
-                ..AsmcRbfSpec::default()
-            }),
+            "asmc_rbf_normalized" => Self::AsmcRbf(AsmcRbfSpec::from_settings(
+                &AsmcRbfSettings::normalized(SMatrix::repeat(1.0)),
+                InputScale::Auto,
+            )),
             _ => return None,
         })
     }

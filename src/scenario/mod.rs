@@ -165,8 +165,11 @@ impl Scenario {
                 }))
             }
             "varying" => {
+                let target = crate::RobotParams::table1()
+                    .scaled(1.2, 1.25, 1.1)
+                    .map_err(|e| ParameterError::at("drift.target", e))?;
                 s.drift = Some(DriftSpec {
-                    target: RobotSpec::table1_scaled(1.2, 1.25, 1.1),
+                    target: target.into(),
                     start: 1.0,
                     duration: 2.0,
                 })

@@ -50,17 +50,6 @@ impl Default for RobotSpec {
 }
 
 impl RobotSpec {
-    /// Table 1 with mass, wheel friction and body inertia multiplied by the given factors.
-    pub fn table1_scaled(mass: f64, wheel_friction: f64, body_inertia: f64) -> Self {
-        let t = Self::default();
-        Self {
-            mass: t.mass * mass,
-            wheel_friction: t.wheel_friction * wheel_friction,
-            body_inertia: t.body_inertia * body_inertia,
-            ..t
-        }
-    }
-
     /// The validated parameters; errors name the field under `at`.
     pub fn build(&self, at: &str) -> Result<RobotParams<f64>, ParameterError> {
         RobotParams::new(

@@ -246,6 +246,13 @@ impl ValidScenario {
         out
     }
 
+    /// The feasibility of a scenario with actuator limits when its margin is below
+    /// [`TIGHT_MARGIN`] (computed once, in `validate`); `None` otherwise.
+    pub fn tight_limits(&self) -> Option<Feasibility> {
+        self.feasibility
+            .filter(|f| f.margin.is_some_and(|m| m < TIGHT_MARGIN))
+    }
+
     /// Shape of one trace row of the controller's adaptation state.
     pub fn adaptation_shape(&self) -> &'static [usize] {
         self.scenario.controller.adaptation_shape()

@@ -149,12 +149,12 @@ fn merge(base: &mut Value, patch: Value) {
 }
 
 /// `scenario` with `patch` applied (not yet validated).
-pub(super) fn apply(scenario: &Scenario, patch: &Input) -> Result<Scenario, ParameterError> {
-    let mut patch = to_value(patch, "")?;
+pub(super) fn apply(scenario: &Scenario, input: &Input) -> Result<Scenario, ParameterError> {
+    let mut patch = to_value(input, "")?;
     let Value::Object(fields) = &mut patch else {
         return Err(ParameterError::new(
             "",
-            patch_input(&patch),
+            input.clone(),
             "a table of scenario fields",
         ));
     };
@@ -194,11 +194,33 @@ pub fn patch<T: Serialize + DeserializeOwned>(
 fn merged<T: Serialize + DeserializeOwned>(base: &T, patch: Value) -> Result<T, ParameterError> {
     let mut value = serde_json::to_value(base).unwrap_or(Value::Null);
     merge(&mut value, patch);
-    serde_path_to_error::deserialize::<_, T>(&value).map_err(|e| from_serde(&e, &value))
+    let out =
+        serde_path_to_error::deserialize::<_, T>(&value).map_err(|e| from_serde(&e, &value))?;
+    let read = serde_json::to_value(&out).unwrap_or(Value::Null);
+    tables_are_tables(&value, &read, "")?;
+    Ok(out)
 }
 
-fn patch_input(v: &Value) -> Input {
-    Input::from(v)
+/// serde reads a struct from a list too (positionally): `params = [1, 2]` would be a mass of 1
+/// and a body inertia of 2. A table is given as a table, so a list read as one is refused.
+fn tables_are_tables(given: &Value, read: &Value, path: &str) -> Result<(), ParameterError> {
+    match (given, read) {
+        (Value::Array(_), Value::Object(_)) => Err(ParameterError::new(
+            path,
+            Input::from(given),
+            "a table (a dict of named fields), not a list",
+        )),
+        (Value::Object(g), Value::Object(r)) => g.iter().try_for_each(|(k, v)| match r.get(k) {
+            Some(x) => tables_are_tables(v, x, &join(path, k)),
+            None => Ok(()),
+        }),
+        (Value::Array(g), Value::Array(r)) => g
+            .iter()
+            .zip(r)
+            .enumerate()
+            .try_for_each(|(i, (v, x))| tables_are_tables(v, x, &std::format!("{path}[{i}]"))),
+        _ => Ok(()),
+    }
 }
 
 /// A serde error as a [`ParameterError`] at its path, with the value found there.

@@ -60,3 +60,26 @@ def test_ten_million_steps_keep_memory_flat() -> None:
     assert np.isfinite(r.state).all()
     # Still tracking after 1000 laps.
     assert r.metrics.steady_state_error < 1e-4
+
+
+@pytest.mark.parametrize(
+    "overrides, field",
+    [
+        ({"params": [1.0, 2.0]}, "params"),  # a list is never read as a table
+        ({"controller": {"smc": {}, "asmc_rbf": {}}}, "controller"),
+        ({"surface": {"switching": {"saturation": 0.1, "tanh": 0.1}}}, "surface.switching"),
+        ({"reference": None}, "reference"),
+        ({"initial_state": np.zeros((2, 3))}, "initial_state[0]"),
+        ({"controller": 3}, "controller"),
+        ({"drift": {"target": {"mass": -3.0}, "start": 0.0, "duration": 1.0}}, "drift.target.mass"),
+    ],
+)
+def test_hostile_overrides_name_the_field(overrides: dict, field: str) -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.Scenario().replace(**overrides)
+    assert e.value.field == field, str(e.value)
+
+
+def test_numpy_scalars_are_numbers() -> None:
+    sc = omnismc.Scenario().replace(seed=np.int64(5), t_end=np.float32(1.5))
+    assert sc.seed == 5 and sc.t_end == 1.5
