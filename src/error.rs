@@ -27,8 +27,16 @@ pub enum Expected {
     Feasible,
     /// Within the divergence bound `state_bound` (each component's magnitude).
     WithinStateBound,
-    /// A decimation that keeps a recorded trace within [`crate::MAX_TRACE_ROWS`] rows.
+    /// A decimation that keeps a recorded trace within the scenario layer's `MAX_TRACE_ROWS`.
     TraceFits,
+    /// A step that gives at most 1e15 steps over the run.
+    NotTooManySteps,
+    /// Times far enough apart that the reference's derivatives stay finite.
+    ResolvableTimes,
+    /// Parameters whose noise standard deviation `sqrt(power / sample_time)` is finite.
+    FiniteNoise,
+    /// A leakage σ with `σ · control_period ≤ 1` (a larger one overshoots every sample).
+    StableLeakage,
 }
 
 impl fmt::Display for Expected {
@@ -56,6 +64,14 @@ impl fmt::Display for Expected {
             Expected::TraceFits => {
                 "a decimation that keeps the trace under 10 million rows (raise record_every, or run metrics only)"
             }
+            Expected::NotTooManySteps => "a step that gives at most 1e15 steps over t_end",
+            Expected::ResolvableTimes => {
+                "times far enough apart that the reference's velocity and acceleration stay finite"
+            }
+            Expected::FiniteNoise => {
+                "a hold time for which the noise's standard deviation sqrt(power / sample_time) is finite"
+            }
+            Expected::StableLeakage => "a leakage with leakage * control_period <= 1",
         })
     }
 }
@@ -85,6 +101,18 @@ pub enum Error {
         component: usize,
         /// The divergence bound `state_bound` in force.
         bound: f64,
+    },
+    /// The run was asked to stop (e.g. Ctrl-C) before its end.
+    Interrupted {
+        /// The last integration step run.
+        step: u64,
+        /// Its time, s.
+        time: f64,
+    },
+    /// A buffer whose size comes from the settings could not be allocated.
+    OutOfMemory {
+        /// Its size, bytes.
+        bytes: u64,
     },
 }
 
@@ -123,6 +151,14 @@ impl fmt::Display for Error {
                     "simulation diverged at t = {time} s (step {step}): {name} = {v} is {why} ({bound}); state [x, y, phi, xdot, ydot, phidot] = {state:?}"
                 )
             }
+            Error::Interrupted { step, time } => {
+                write!(f, "run interrupted at t = {time} s (step {step})")
+            }
+            Error::OutOfMemory { bytes } => write!(
+                f,
+                "cannot allocate {:.3} GB for the trace: raise record_every, or run metrics only (simulate_metrics, trace=False)",
+                *bytes as f64 / 1e9
+            ),
         }
     }
 }

@@ -87,7 +87,7 @@ pub use plant::{Heading, Plant, State};
 pub use real::{lit, to_f64, Real};
 pub use sim::{
     ClosedLoop, Decimate, Discard, Disturbance, Disturbed, Dynamics, PerfectSensor, Recorder,
-    Sample, Sensor, SimConfig, Tee,
+    Sample, Sensor, SimConfig, Tee, CHECK_EVERY,
 };
 #[cfg(feature = "std")]
 pub use spline::{SampledReference, Waypoints};

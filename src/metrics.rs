@@ -142,12 +142,13 @@ impl MetricsRecorder {
         })
     }
 
-    /// The figures so far.
+    /// The figures so far. A figure over a window with no samples (the steady state of a
+    /// run shorter than `steady_state_from`, or a run with no step) is NaN, never 0.
     pub fn metrics(&self) -> Metrics {
         let n = self.n.max(1) as f64;
         let n_ss = self.n_ss.max(1) as f64;
         let duration = self.t_last;
-        Metrics {
+        let m = Metrics {
             settling_time: if self.outside_band {
                 f64::INFINITY
             } else {
@@ -176,6 +177,35 @@ impl MetricsRecorder {
             },
             duration,
             samples: self.n,
+        };
+        let nan3 = [f64::NAN; 3];
+        match (self.n, self.n_ss) {
+            (0, _) => Metrics {
+                settling_time: f64::NAN,
+                overshoot_percent: f64::NAN,
+                iae: nan3,
+                ise: nan3,
+                itae: nan3,
+                rmse: nan3,
+                control_energy: f64::NAN,
+                max_control: f64::NAN,
+                chattering: f64::NAN,
+                steady_state_error: f64::NAN,
+                steady_state_yaw_error: f64::NAN,
+                steady_state_rmse: nan3,
+                sliding_max: nan3,
+                sliding_rms: nan3,
+                ..m
+            },
+            (_, 0) => Metrics {
+                steady_state_error: f64::NAN,
+                steady_state_yaw_error: f64::NAN,
+                steady_state_rmse: nan3,
+                sliding_max: nan3,
+                sliding_rms: nan3,
+                ..m
+            },
+            _ => m,
         }
     }
 }

@@ -31,8 +31,16 @@ impl<T: Real> PoseNoise<T> {
     pub fn new(power: T, sample_time: T, seed: u64) -> Result<Self, Error> {
         check("power", power, Expected::NonNegative)?;
         check("sample_time", sample_time, Expected::Positive)?;
+        let std_dev = (power / sample_time).sqrt();
+        if !std_dev.is_finite() {
+            return Err(Error::InvalidParameter {
+                field: "sample_time",
+                value: to_f64(sample_time),
+                expected: Expected::FiniteNoise,
+            });
+        }
         Ok(Self {
-            std_dev: (power / sample_time).sqrt(),
+            std_dev,
             sample_time,
             seed,
             rng: Xoshiro256PlusPlus::seed_from_u64(seed),

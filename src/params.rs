@@ -83,6 +83,9 @@ impl<T: Real> RobotParams<T> {
             ("a3", c.a3, false),
             ("b1", c.b1, true),
             ("b2", c.b2, true),
+            // A controller inverts B: its gains' inverses must be finite too.
+            ("1/b1", T::one() / c.b1, true),
+            ("1/b2", T::one() / c.b2, true),
         ];
         for (name, v, positive) in coefficients {
             if !v.is_finite() || (positive && v <= T::zero()) {

@@ -132,7 +132,17 @@ impl<T: Real> Sample<'_, T> {
 pub trait Recorder<T: Real> {
     /// Called once per step, from step 0 (the initial state) to the last.
     fn record(&mut self, sample: &Sample<'_, T>);
+
+    /// Asked every [`CHECK_EVERY`] steps: `true` stops the run with [`Error::Interrupted`]
+    /// (e.g. a stop flag set by Ctrl-C). The default never stops.
+    #[inline]
+    fn should_stop(&mut self) -> bool {
+        false
+    }
 }
+
+/// Steps between two [`Recorder::should_stop`] questions (about 1 ms of a paper run).
+pub const CHECK_EVERY: u64 = 4096;
 
 impl<T: Real, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
     #[inline]
@@ -180,6 +190,11 @@ impl<T: Real, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
         self.0.record(sample);
         self.1.record(sample);
     }
+
+    #[inline]
+    fn should_stop(&mut self) -> bool {
+        self.0.should_stop() || self.1.should_stop()
+    }
 }
 
 /// Timing of a run: integration step, duration, control period, divergence bound.
@@ -202,11 +217,18 @@ impl<T: Real> SimConfig<T> {
         check("control_period", control_period, Expected::Positive)?;
         let tol = T::default_epsilon().sqrt();
         let steps = (t_end / dt).round();
-        if steps < T::one() || to_f64(steps) > 1e15 {
+        if steps < T::one() {
             return Err(Error::InvalidParameter {
                 field: "t_end",
                 value: to_f64(t_end),
                 expected: Expected::AtLeastOneStep,
+            });
+        }
+        if to_f64(steps) > 1e15 {
+            return Err(Error::InvalidParameter {
+                field: "dt",
+                value: to_f64(dt),
+                expected: Expected::NotTooManySteps,
             });
         }
         let ratio = control_period / dt;
@@ -383,8 +405,10 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
         let (dt, period) = (config.dt, config.control_period());
         let mut x = *initial;
         let mut diagnostics = Diagnostics::default();
-        // Steps until the next control sample (a countdown, not a division per step).
+        // Steps until the next control sample and the next stop question (countdowns, not
+        // divisions per step).
         let mut to_control = 0u64;
+        let mut to_check = CHECK_EVERY;
         for k in 0..=config.steps {
             let t = config.time(k);
             let reference = self.reference.sample(t);
@@ -413,6 +437,16 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
             });
             if k == config.steps {
                 break;
+            }
+            to_check = to_check.saturating_sub(1);
+            if to_check == 0 {
+                to_check = CHECK_EVERY;
+                if recorder.should_stop() {
+                    return Err(Error::Interrupted {
+                        step: k,
+                        time: to_f64(t),
+                    });
+                }
             }
             x = self.plant.rk4_step(t, &x, &diagnostics.u, dt);
             diverged(k.saturating_add(1), &x)?;

@@ -61,6 +61,15 @@ fn check_times(times: &[f64], field: &'static str) -> Result<(), Error> {
                     expected: Expected::Increasing,
                 });
             }
+            // The time laws divide by the span squared (and the spline by its cube).
+            let h = b - a;
+            if !(1.0 / (h * h * h)).is_finite() {
+                return Err(Error::InvalidParameter {
+                    field,
+                    value: *b,
+                    expected: Expected::ResolvableTimes,
+                });
+            }
         }
     }
     Ok(())

@@ -1,7 +1,10 @@
 //! The rayon batch gives the serial results, bit for bit, whatever the thread count.
 #![cfg(feature = "parallel")]
 
-use omnismc::scenario::{run_batch, ControllerSpec, NoiseSpec, Scenario, ValidScenario};
+use omnismc::scenario::{
+    run_batch, ControllerSpec, NoiseSpec, RunControl, Scenario, ValidScenario,
+};
+use omnismc::MetricsSettings;
 
 #[test]
 fn batch_results_are_independent_of_threads() {
@@ -20,6 +23,11 @@ fn batch_results_are_independent_of_threads() {
                     sample_time: 0.1,
                 }),
                 controller: ControllerSpec::preset(preset).unwrap(),
+                // A steady-state window inside the run: its metrics are numbers, not NaN.
+                metrics: MetricsSettings {
+                    steady_state_from: 0.1,
+                    ..Default::default()
+                },
                 ..Scenario::default()
             }
             .validate()
@@ -28,7 +36,7 @@ fn batch_results_are_independent_of_threads() {
         .collect();
     let serial: Vec<_> = scenarios.iter().map(|s| s.run(true).unwrap()).collect();
     for threads in [Some(1), Some(2), Some(3), None] {
-        let batch = run_batch(&scenarios, threads, true).unwrap();
+        let batch = run_batch(&scenarios, threads, true, &RunControl::default()).unwrap();
         for (a, b) in serial.iter().zip(batch) {
             assert_eq!(a, &b.unwrap(), "threads = {threads:?}");
         }

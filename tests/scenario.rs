@@ -361,6 +361,7 @@ fn value_and_toml_round_trips_are_exact() {
         .scenario()
         .with(&map([
             ("t_end", f(0.7)),
+            ("metrics", map([("steady_state_from", f(0.2))])),
             ("seed", Input::Int(i64::MAX.into())),
             ("input_limit", f(300.0)),
             ("noise", map([("power", f(1e-7)), ("sample_time", f(0.01))])),
@@ -449,4 +450,147 @@ fn every_example_file_loads() {
         }
     }
     assert!(n >= 5, "{n} example files");
+}
+
+fn valid(patch: Input) -> omnismc::scenario::ValidScenario {
+    Scenario::default()
+        .with(&patch)
+        .unwrap_or_else(|e| panic!("{patch}: {e}"))
+}
+
+#[test]
+fn values_that_would_break_the_controller_are_refused_by_name() {
+    for (patch, field) in [
+        // The controller inverts B: a radius whose 1/b1 overflows is refused for the model too.
+        (
+            map([("params", map([("wheel_radius", f(1e-319))]))]),
+            "params",
+        ),
+        (
+            map([(
+                "noise",
+                map([("power", f(1.0)), ("sample_time", f(5e-324))]),
+            )]),
+            "noise.sample_time",
+        ),
+        (
+            map([(
+                "controller",
+                map([("asmc_rbf", map([("leakage", f(1e300))]))]),
+            )]),
+            "controller.asmc_rbf.leakage",
+        ),
+        (
+            map([(
+                "reference",
+                map([(
+                    "waypoints",
+                    map([
+                        ("times", list(&[0.0, 1e-300])),
+                        (
+                            "points",
+                            Input::List(vec![list(&[0.0; 3]), list(&[1.0, 0.0, 0.0])]),
+                        ),
+                    ]),
+                )]),
+            )]),
+            "reference.waypoints.times",
+        ),
+        (
+            map([
+                ("controller", Input::from("asmc_rbf_normalized")),
+                ("initial_state", list(&[0.0; 6])),
+                (
+                    "reference",
+                    map([(
+                        "circle",
+                        map([("radius", f(1e300)), ("frequency", f(1e200))]),
+                    )]),
+                ),
+            ]),
+            "reference",
+        ),
+    ] {
+        let e = err(patch.clone());
+        assert_eq!(e.field, field, "{patch}: {e}");
+    }
+    // Too many steps is named as such, on dt.
+    let e = err(map([("dt", f(1e-300)), ("control_period", f(1e-300))]));
+    assert_eq!(e.field, "dt");
+    assert!(e.expected.contains("1e15"), "{e}");
+}
+
+#[test]
+fn an_empty_metric_window_is_nan_not_perfect() {
+    let short = valid(map([("t_end", f(1.0))])).run(false).unwrap();
+    let m = short.metrics;
+    assert!(m.steady_state_error.is_nan() && m.steady_state_yaw_error.is_nan());
+    assert!(m
+        .steady_state_rmse
+        .iter()
+        .chain(&m.sliding_max)
+        .chain(&m.sliding_rms)
+        .all(|v| v.is_nan()));
+    assert!(m.rmse.iter().all(|v| v.is_finite()) && m.settling_time.is_finite());
+}
+
+#[test]
+fn a_stopped_run_ends_with_interrupted_and_keeps_its_trace() {
+    let v = valid(map([("t_end", f(10.0))]));
+    let control = omnismc::scenario::RunControl::default();
+    control.stop();
+    let out = v.run_with(true, &control).unwrap();
+    match out.error {
+        Some(omnismc::Error::Interrupted { step, .. }) => {
+            assert!(step < 2 * omnismc::CHECK_EVERY);
+            assert!(!out.trace.is_empty() && control.steps_done() >= omnismc::CHECK_EVERY);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn feasibility_finds_the_true_peaks_whatever_the_horizon() {
+    let short = valid(map([])).feasibility();
+    let long = valid(map([("t_end", f(1000.0))])).feasibility();
+    // The circle's feed-forward peaks near 45.5 and 301/s on the Table 1 model.
+    for need in [short, long] {
+        assert!((need.peak_input - 45.5).abs() < 0.5, "{need:?}");
+        assert!((need.peak_rate - 301.0).abs() < 5.0, "{need:?}");
+    }
+    assert_eq!(
+        err(map([("t_end", f(1000.0)), ("rate_limit", f(250.0))])).field,
+        "rate_limit"
+    );
+    // A heavier true plant than the model: accepted (the model says it fits), flagged tight.
+    let heavy = valid(map([
+        (
+            "plant_params",
+            map([("mass", f(20.0)), ("wheel_friction", f(0.5))]),
+        ),
+        ("input_limit", f(60.0)),
+    ]));
+    let need = heavy
+        .tight_limits()
+        .expect("the true plant needs more than the limit");
+    assert!(
+        need.margin.unwrap() > 1.25 && need.plant_margin.unwrap() < 1.0,
+        "{need:?}"
+    );
+    assert!(valid(map([("input_limit", f(60.0))]))
+        .tight_limits()
+        .is_none());
+}
+
+#[cfg(feature = "parallel")]
+#[test]
+fn a_batch_whose_traces_together_do_not_fit_is_refused() {
+    let one = valid(map([("t_end", f(100.0)), ("record_every", Input::Int(1))]));
+    let many = vec![one; 11]; // 11 × 1e6 rows > 1e7
+    match omnismc::scenario::run_batch(&many, Some(1), true, &Default::default()) {
+        Err(omnismc::scenario::BatchError::Refused(e)) => {
+            assert!(e.to_string().contains("record_every"))
+        }
+        other => panic!("{:?}", other.map(|v| v.len())),
+    }
 }

@@ -20,7 +20,8 @@ from ._api import (
     simulate_metrics,
 )
 from .montecarlo import MonteCarloResult, monte_carlo
-from .errors import DivergenceError, FeasibilityWarning, OmnismcError, ParameterError, SimulationError
+from .errors import (DivergenceError, FeasibilityWarning, OmnismcError, ParameterError, SimulationError,
+                     SweepError)
 from .studies import PaperReport, RobustnessReport, robustness_study, validate_paper
 
 __all__ = [
@@ -45,6 +46,7 @@ __all__ = [
     "ParameterError",
     "SimulationError",
     "DivergenceError",
+    "SweepError",
     "FeasibilityWarning",
     "feasibility",
     "__version__",

@@ -1,28 +1,65 @@
-"""Command line: ``python -m omnismc paper [--out DIR]`` (also the ``omnismc`` script)."""
+"""Command line: ``omnismc paper|robustness|run|sweep`` (also ``python -m omnismc``).
+
+Every mistake (a bad argument, an unreadable or invalid file, an output that cannot be
+written) is one ``error:`` line on stderr and exit code 2, found before any long work."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from pathlib import Path
-from typing import List, Optional
+from typing import Any, List, Optional
 
-from .studies.paper import validate_paper
+from .errors import OmnismcError, ParameterError
 
 
-def _paper(args: argparse.Namespace) -> int:
-    report = validate_paper(t_end=args.t_end)
-    print("Table 4 of the paper next to our runs (dt 1e-4 s, controller every step):\n")
-    print(report.table())
+def _out_dir(path: str) -> Path:
+    """A folder figures can be written to, made now (not after the run)."""
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        probe = p / ".omnismc-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        raise ParameterError(f"cannot write to the folder {path!r}: {e.strerror or e}", field="out", value=path,
+                             expected="a folder that can be written") from None
+    return p
+
+
+def _out_file(path: str) -> Path:
+    """A file that can be written, opened now (not after the run)."""
+    p = Path(path)
+    try:
+        with p.open("a"):
+            pass
+    except OSError as e:
+        raise ParameterError(f"cannot write the file {path!r}: {e.strerror or e}", field="csv", value=path,
+                             expected="a file that can be written") from None
+    return p
+
+
+def _has_matplotlib() -> bool:
     try:
         import matplotlib  # noqa: F401
     except ImportError:
         print("\nfigures skipped: matplotlib is not installed (pip install 'omnismc[plot]')")
-    else:
+        return False
+    return True
+
+
+def _paper(args: argparse.Namespace) -> int:
+    from .studies.paper import validate_paper
+
+    out = _out_dir(args.out)
+    report = validate_paper(t_end=args.t_end)
+    print("Table 4 of the paper next to our runs (dt 1e-4 s, controller every step):\n")
+    print(report.table())
+    if _has_matplotlib():
         from .plotting import write_figures
 
-        paths = write_figures(report, Path(args.out))
-        print(f"\nfigures 5–10 written to {Path(args.out).resolve()}:")
+        paths = write_figures(report, out)
+        print(f"\nfigures 5–10 written to {out.resolve()}:")
         for p in paths:
             print(f"  {p.name}")
     return 0 if report.passed else 1
@@ -31,23 +68,26 @@ def _paper(args: argparse.Namespace) -> int:
 def _robustness(args: argparse.Namespace) -> int:
     from .studies.robustness import robustness_study, switching_study, switching_table
 
+    out = _out_dir(args.out)
+    if not args.t_end > 2.0:
+        raise ParameterError(f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
+                             field="t_end", value=args.t_end, expected="a number > 2")
+    if args.n < 0:
+        raise ParameterError(f"invalid --n = {args.n}: expected a whole number >= 0", field="n", value=args.n,
+                             expected="a whole number >= 0")
     report = robustness_study(n=args.n, seed=args.seed, t_end=args.t_end, progress=not args.quiet)
     print(report.table())
     print("\nSwitching functions (nominal plant): chattering against tracking\n")
     print(switching_table(switching_study(t_end=args.t_end)))
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        print("\nfigures skipped: matplotlib is not installed (pip install 'omnismc[plot]')")
-    else:
+    if _has_matplotlib():
         from .plotting import write_robustness_figures
 
-        for p in write_robustness_figures(report, Path(args.out)):
+        for p in write_robustness_figures(report, out):
             print(f"wrote {p}")
     return 0 if report.passed else 1
 
 
-def _metrics_table(m) -> str:  # type: ignore[no-untyped-def]
+def _metrics_table(m: Any) -> str:
     from dataclasses import fields
 
     rows = []
@@ -60,50 +100,48 @@ def _metrics_table(m) -> str:  # type: ignore[no-untyped-def]
 
 def _run(args: argparse.Namespace) -> int:
     from ._api import simulate
-    from .errors import OmnismcError
     from .files import load_scenario
 
-    try:
-        scenario, _ = load_scenario(args.file)
-        result = simulate(scenario)
-    except OmnismcError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+    scenario, _ = load_scenario(args.file)
+    csv = _out_file(args.csv) if args.csv else None
+    result = simulate(scenario, progress=not args.quiet)
     print(f"{scenario!r}\n")
     print(_metrics_table(result.metrics))
-    if args.csv:
+    if csv is not None:
         import numpy as np
 
         table = np.column_stack([result.t, result.state, result.reference, result.error, result.control])
         header = "t,x,y,phi,xdot,ydot,phidot,x_d,y_d,phi_d,e_x,e_y,e_phi,u1,u2,u3"
-        np.savetxt(args.csv, table, delimiter=",", header=header, comments="")
-        print(f"\ntrace written to {args.csv}")
+        np.savetxt(csv, table, delimiter=",", header=header, comments="")
+        print(f"\ntrace written to {csv}")
     return 0
+
+
+SWEEP_KEYS = ("n", "seed", "chunk_size", "perturb")
 
 
 def _sweep(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from .errors import OmnismcError
     from .files import load_scenario
     from .montecarlo import monte_carlo
 
-    try:
-        scenario, sweep = load_scenario(args.file)
-        sweep = dict(sweep or {})
-        n = int(args.n if args.n is not None else sweep.pop("n", 100))
-        sweep.pop("n", None)
-        mc = monte_carlo(scenario, n, perturb=sweep.pop("perturb", None), seed=int(sweep.pop("seed", 0)),
-                         chunk_size=sweep.pop("chunk_size", "auto"), progress=not args.quiet)
-    except OmnismcError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    if sweep:
-        print(f"note: unused [sweep] keys {sorted(sweep)}", file=sys.stderr)
+    scenario, sweep = load_scenario(args.file)
+    sweep = dict(sweep or {})
+    unknown = sorted(set(sweep) - set(SWEEP_KEYS))
+    if unknown:
+        raise ParameterError(f"unknown [sweep] key(s) {unknown}: expected {list(SWEEP_KEYS)}",
+                             field=f"sweep.{unknown[0]}", expected=f"one of {list(SWEEP_KEYS)}")
+    n = args.n if args.n is not None else sweep.get("n", 100)
+    mc = monte_carlo(scenario, n, perturb=sweep.get("perturb"), seed=sweep.get("seed", 0),
+                     chunk_size=sweep.get("chunk_size", "auto"), progress=not args.quiet)
     print(f"{scenario!r}: {n} runs, {int(mc.diverged.sum())} diverged\n")
     print(f"  {'metric':<24} {'median':>11} {'p95':>11} {'max':>11}")
     for k in ("steady_state_error", "settling_time", "control_energy", "chattering", "max_control"):
         v = mc.metrics[k]
+        if np.isnan(v).all():
+            print(f"  {k:<24} {'—':>11} {'—':>11} {'—':>11}   (no samples in its window)")
+            continue
         print(f"  {k:<24} {np.nanmedian(v):>11.4g} {np.nanpercentile(v, 95):>11.4g} {np.nanmax(v):>11.4g}")
     return 0
 
@@ -113,7 +151,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("paper", help="reproduce the paper: Table 4 and Figures 5-10")
     p.add_argument("--out", default="out", help="folder for the figures (default: ./out)")
-    p.add_argument("--t-end", type=float, default=5.0, help="run length, s (default 5)")
+    p.add_argument("--t-end", type=float, default=5.0, help="run length, s (default 5; more than 2)")
     p.set_defaults(func=_paper)
     r = sub.add_parser("robustness", help="model mismatch, Monte Carlo over parameter spread, switching")
     r.add_argument("--out", default="out", help="folder for the figures (default: ./out)")
@@ -125,6 +163,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     run = sub.add_parser("run", help="simulate a scenario file (TOML) and report its metrics")
     run.add_argument("file")
     run.add_argument("--csv", help="also write the trace as CSV")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
     sw = sub.add_parser("sweep", help="Monte Carlo over a scenario file's [sweep] table")
     sw.add_argument("file")
@@ -132,7 +171,17 @@ def main(argv: Optional[List[str]] = None) -> int:
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=_sweep)
     args = parser.parse_args(argv)
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except OmnismcError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except MemoryError as e:
+        print(f"error: out of memory: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

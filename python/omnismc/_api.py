@@ -90,10 +90,11 @@ class Metrics:
         return cls(**{f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name] for f in fields(cls)})
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class SimResult:
     """A closed-loop run: arrays of N recorded instants (every ``record_every``-th step and the
-    last) and the metrics over every step."""
+    last) and the metrics over every step. Compared by identity (its arrays have no single
+    truth value)."""
 
     scenario: Scenario
     t: np.ndarray
@@ -117,6 +118,13 @@ class SimResult:
     failure: Optional[DivergenceError] = None
     """Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``)."""
 
+    def __repr__(self) -> str:
+        span = f"{self.t[0]:g}–{self.t[-1]:g} s" if len(self.t) else "no trace"
+        m = self.metrics
+        end = "" if self.failure is None else f", failed at t = {self.failure.time:g} s"
+        return (f"SimResult({self.scenario!r}, {len(self.t)} rows over {span}, "
+                f"steady_state_error={m.steady_state_error:.3g} m, settling_time={m.settling_time:.3g} s{end})")
+
 
 def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
     """What the reference needs of the actuators against the scenario's limits:
@@ -137,27 +145,57 @@ def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
     return result
 
 
-def simulate(scenario: Scenario, *, record_every: Optional[int] = None) -> SimResult:
-    """Runs ``scenario`` in the Rust core with the GIL released.
+#: Measured cost of one closed-loop step of the paper's ASMC-RBF in the Rust core, s (a 2-core
+#: x86_64 machine; see the README's benchmarks). Used to size chunks and to decide on progress bars.
+STEP_COST = 250e-9
+#: A run estimated longer than this shows a progress bar when ``progress=True``, s.
+PROGRESS_AFTER = 2.0
 
-    ``record_every`` overrides the scenario's trace decimation. A diverging run raises
-    :class:`omnismc.DivergenceError` carrying ``time``, ``state``, ``component`` and the
-    partial ``result``.
-    """
-    if record_every is not None:
-        scenario = scenario.replace(record_every=record_every)
-    result = _result(scenario, _core.simulate(scenario))
+
+def _bar(scenario: Scenario, progress: bool) -> Any:
+    """A tqdm bar for a long run (None for a short one, or without tqdm)."""
+    steps = round(scenario.t_end / scenario.dt)
+    if not progress or steps * STEP_COST < PROGRESS_AFTER:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:  # progress is optional
+        return None
+    return tqdm(total=steps, unit="step", unit_scale=True, desc=scenario.name)
+
+
+def _run(scenario: Scenario, trace: bool, progress: bool) -> SimResult:
+    if not isinstance(scenario, Scenario):
+        _core.simulate(scenario)  # raises the ParameterError naming the argument
+    bar = _bar(scenario, progress)
+    try:
+        update = None if bar is None else (lambda done, total: bar.update(done - bar.n))
+        result = _result(scenario, _core.simulate(scenario, trace, update))
+    finally:
+        if bar is not None:
+            bar.close()
     if result.failure is not None:
         raise result.failure
     return result
 
 
-def simulate_metrics(scenario: Scenario) -> Metrics:
+def simulate(scenario: Scenario, *, record_every: Optional[int] = None, progress: bool = False) -> SimResult:
+    """Runs ``scenario`` in the Rust core with the GIL released; Ctrl-C stops it within about
+    20 ms (``KeyboardInterrupt``).
+
+    ``record_every`` overrides the scenario's trace decimation. ``progress=True`` shows a tqdm
+    bar for a run estimated over 2 s. A diverging run raises :class:`omnismc.DivergenceError`
+    carrying ``time``, ``state``, ``component`` and the partial ``result``; a trace that does
+    not fit in memory raises ``MemoryError`` naming its size.
+    """
+    if record_every is not None:
+        scenario = scenario.replace(record_every=record_every)
+    return _run(scenario, True, progress)
+
+
+def simulate_metrics(scenario: Scenario, *, progress: bool = False) -> Metrics:
     """The metrics of a run without its trace (about 300 bytes a run in Rust)."""
-    result = _result(scenario, _core.simulate(scenario, trace=False))
-    if result.failure is not None:
-        raise result.failure
-    return result.metrics
+    return _run(scenario, False, progress).metrics
 
 
 def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None, *, trace: bool = True,
@@ -165,8 +203,10 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     """Runs ``scenarios`` in parallel in Rust (rayon, GIL released), results in input order,
     bit-identical to running each with :func:`simulate` whatever ``threads`` is (None: one
     thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
-    The first diverging scenario raises its :class:`omnismc.DivergenceError` (the message names
-    its index); with ``raise_on_divergence=False`` it comes back with ``failure`` set."""
+    The first diverging scenario raises its :class:`omnismc.DivergenceError`: its message and
+    ``index`` name the scenario, its ``results`` hold every run of the batch (the others
+    complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``
+    set. The traces together may have at most 10 million rows."""
     if not isinstance(scenarios, (str, bytes, Scenario)):
         try:
             scenarios = list(scenarios)
@@ -178,9 +218,11 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
         for i, r in enumerate(results):
             if r.failure is not None:
                 r.failure.args = (f"scenario {i}: {r.failure.args[0]}",)
+                r.failure.index = i
+                r.failure.results = results
                 raise r.failure
     return results
 
 
 __all__ = ["Scenario", "RobotParams", "paper_scenario", "controller_names", "scenario_names", "Metrics",
-           "SimResult", "feasibility", "simulate", "simulate_metrics", "simulate_batch", "ParameterError"]
+           "SimResult", "STEP_COST", "feasibility", "simulate", "simulate_metrics", "simulate_batch", "ParameterError"]

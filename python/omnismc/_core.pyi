@@ -1,6 +1,6 @@
 """Typed stubs of the Rust extension ``omnismc._core`` (checked by ``mypy.stubtest``)."""
 
-from typing import Any, Optional, Sequence, Union, final
+from typing import Any, Callable, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -80,7 +80,9 @@ class Scenario:
     def __getnewargs_ex__(self) -> tuple[tuple[()], ScenarioDict]: ...
     def __eq__(self, other: object, /) -> bool: ...  # type: ignore[override]
 
-def simulate(scenario: Scenario, trace: bool = True) -> dict[str, Any]: ...
+def simulate(
+    scenario: Scenario, trace: bool = True, progress: Optional[Callable[[int, int], Any]] = None
+) -> dict[str, Any]: ...
 def simulate_batch(
     scenarios: Sequence[Scenario], threads: Optional[int] = None, trace: bool = True
 ) -> list[dict[str, Any]]: ...

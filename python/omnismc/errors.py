@@ -57,10 +57,23 @@ class DivergenceError(SimulationError):
         self.component = component
         self.bound = bound
         self.result = result
+        self.index: Optional[int] = None
+        self.results: Optional[list] = None
+
+
+class SweepError(OmnismcError):
+    """A Monte Carlo sweep stopped on a failed task. ``partial`` is the
+    :class:`omnismc.MonteCarloResult` of every run that finished (the others NaN, marked in its
+    ``completed``); the cause is chained (``__cause__``)."""
+
+    def __init__(self, message: str, *, partial: Any = None) -> None:
+        super().__init__(message)
+        self.partial = partial
 
 
 class FeasibilityWarning(UserWarning):
     """The reference needs more than 80 % of an actuator limit: little is left for feedback."""
 
 
-__all__ = ["OmnismcError", "ParameterError", "SimulationError", "DivergenceError", "FeasibilityWarning"]
+__all__ = ["OmnismcError", "ParameterError", "SimulationError", "DivergenceError", "SweepError",
+           "FeasibilityWarning"]

@@ -3,29 +3,31 @@
 from __future__ import annotations
 
 import math
-from concurrent.futures import Executor
+import numbers
+import os
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Iterable, List, Optional, Union
 
 import numpy as np
 
-from ._api import Metrics, Scenario, SimResult, simulate_batch
-from .errors import ParameterError
+from ._api import STEP_COST, Metrics, Scenario, SimResult, simulate_batch
+from .errors import ParameterError, SweepError
 
-#: Measured cost of one closed-loop step of the paper's ASMC-RBF in the Rust core, s (a 2-core
-#: x86_64 machine; see the README's benchmarks). Used only to size chunks.
-STEP_COST = 250e-9
 #: Work per chunk that pays for a task's overhead in dask or a process pool, s.
 CHUNK_SECONDS = 0.1
+#: Bytes a sweep keeps per run (metrics, factors, offsets, seed, flags), for the memory check.
+BYTES_PER_RUN = 8 * (8 + 7 * 3) + 8 * 7 + 8 * 3 + 8 + 2
 
 
 @dataclass
 class MonteCarloResult:
     """A sweep of ``n`` runs. ``metrics`` maps each :class:`omnismc.Metrics` field to an array of
-    shape (n,) or (n, 3) (NaN where a run diverged); ``diverged`` (n,) marks runs stopped by
-    :class:`omnismc.DivergenceError`; ``factors`` maps each perturbed parameter to its sampled
-    multipliers (n,); ``disturbance`` holds the sampled constant offsets (n, 3) and ``seeds`` the
-    noise seeds (n,), all distinct. ``results`` holds the runs' traces when asked for."""
+    shape (n,) or (n, 3) (NaN where a run diverged or did not complete); ``diverged`` (n,) marks
+    runs stopped by :class:`omnismc.DivergenceError`; ``completed`` (n,) marks runs that
+    finished (all of them, unless the sweep failed: see :class:`omnismc.SweepError`);
+    ``factors`` maps each perturbed parameter to its sampled multipliers (n,); ``disturbance``
+    holds the sampled constant offsets (n, 3) and ``seeds`` the noise seeds (n,), all distinct.
+    ``results`` holds the runs' traces when asked for."""
 
     metrics: Dict[str, np.ndarray]
     diverged: np.ndarray
@@ -34,6 +36,7 @@ class MonteCarloResult:
     seeds: np.ndarray
     chunks: int
     results: Optional[List[SimResult]] = field(default=None, repr=False)
+    completed: Optional[np.ndarray] = None
 
 
 def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool) -> List[SimResult]:
@@ -45,26 +48,42 @@ def _run_chunk_args(args: tuple) -> List[SimResult]:
     return _run_chunk(*args)
 
 
-def _sample(base: Scenario, n: int, perturb: Dict[str, float], seed: int) -> tuple:
+def _whole(name: str, v: Any, lo: int, hi: Optional[int] = None) -> int:
+    """The one rule for whole-number arguments: Python or numpy integers (not bool) in range."""
+    if isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_)) and v >= lo and (hi is None or v < hi):
+        return int(v)
+    span = f"in [{lo}, {hi})" if hi is not None else f">= {lo}"
+    raise ParameterError(f"invalid {name} = {v!r}: expected a whole number {span}", field=name, value=v,
+                         expected=f"a whole number {span}")
+
+
+def _real(name: str, v: Any) -> float:
+    """The one rule for real arguments: Python or numpy reals (not bool, bytes or complex), finite, >= 0."""
+    if isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and math.isfinite(v) and v >= 0:
+        return float(v)
+    raise ParameterError(f"invalid {name} = {v!r}: expected a finite number >= 0", field=name, value=v,
+                         expected="a finite number >= 0")
+
+
+def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> tuple:
     plant = base.plant_params  # a dict of the RobotParams fields
+    known = list(plant) + ["disturbance"]
+    spreads: Dict[str, float] = {}
     for key, spread in perturb.items():
-        if key not in plant and key != "disturbance":
-            raise ParameterError(f"unknown perturb key {key!r}: expected one of {list(plant) + ['disturbance']}",
-                                 field=f"perturb.{key}", expected=f"one of {list(plant) + ['disturbance']}")
-        if not (isinstance(spread, (int, float)) and math.isfinite(spread) and spread >= 0):
-            raise ParameterError(f"invalid perturb[{key!r}] = {spread!r}: expected a finite number >= 0",
-                                 field=f"perturb.{key}", value=spread, expected="a finite number >= 0")
-        if key != "disturbance" and spread >= 1:
-            raise ParameterError(f"invalid perturb[{key!r}] = {spread!r}: a relative spread must be < 1",
+        if key not in known:
+            raise ParameterError(f"unknown perturb key {key!r}: expected one of {known}",
+                                 field=f"perturb.{key}", expected=f"one of {known}")
+        spreads[key] = _real(f"perturb.{key}", spread)
+        if key != "disturbance" and spreads[key] >= 1:
+            raise ParameterError(f"invalid perturb.{key} = {spread!r}: a relative spread must be < 1",
                                  field=f"perturb.{key}", value=spread, expected="a relative spread < 1")
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
-    keys = sorted(k for k in perturb if k != "disturbance")
-    factors = {k: rng.uniform(1 - perturb[k], 1 + perturb[k], n) for k in keys}
-    amp = float(perturb.get("disturbance", 0.0))
+    keys = sorted(k for k in spreads if k != "disturbance")
+    factors = {k: rng.uniform(1 - spreads[k], 1 + spreads[k], n) for k in keys}
+    amp = spreads.get("disturbance", 0.0)
     disturbance = rng.uniform(-amp, amp, (n, 3)) if amp > 0 else np.zeros((n, 3))
     # Distinct by construction: consecutive seeds from a random base (Xoshiro expands each
-    # through SplitMix64, so neighbouring seeds give unrelated streams).
-    # Seeds are below 2**63 (TOML's integers), n of them from a base below 2**62.
+    # through SplitMix64, so neighbouring seeds give unrelated streams); below 2**63 for TOML.
     base_seed = int(rng.integers(0, 2**62))
     seeds = (np.uint64(base_seed) + np.arange(n, dtype=np.uint64)).astype(np.uint64)
 
@@ -78,6 +97,14 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, float], seed: int) -> tup
     return build, factors, disturbance, seeds
 
 
+def _memory_limit() -> int:
+    """Half the physical memory, bytes (what a sweep may keep)."""
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")) // 2
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
+        return 8 << 30
+
+
 #: Chunks in flight at once on an executor: enough to keep a cluster busy, few enough that
 #: the scenarios and results of a large sweep are never all in memory.
 MAX_IN_FLIGHT = 64
@@ -88,7 +115,7 @@ def monte_carlo(
     n: int,
     perturb: Optional[Dict[str, float]] = None,
     seed: int = 0,
-    executor: Optional[Executor] = None,
+    executor: Optional[Any] = None,
     chunk_size: Union[int, str] = "auto",
     progress: bool = True,
     *,
@@ -101,8 +128,9 @@ def monte_carlo(
 
     ``perturb`` maps a :class:`omnismc.RobotParams` field to a relative spread ``r`` (its true
     value is multiplied by ``U(1 − r, 1 + r)``) and ``"disturbance"`` to an amplitude ``a``
-    (a constant disturbance ``U(−a, a)`` per axis, m/s², rad/s²); e.g. ``{"mass": 0.3,
-    "wheel_friction": 0.3, "body_inertia": 0.3}``. Every run gets its own noise seed.
+    (a constant disturbance ``U(−a, a)`` per axis, m/s², rad/s², added to the scenario's); e.g.
+    ``{"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3}``. Every run gets its own noise
+    seed.
 
     Runs go in chunks of ``chunk_size`` (``"auto"``: about 0.1 s of work each) through
     ``executor.submit`` (any :class:`concurrent.futures.Executor`, e.g.
@@ -110,43 +138,63 @@ def monte_carlo(
     ``map``), or, with neither, in this process on ``threads`` threads. The results are identical
     whichever way and whatever the chunk size. ``progress`` shows a tqdm bar when tqdm is
     installed and there is more than one chunk.
+
+    A sweep whose results would take more than half the physical memory is refused up front.
+    A task that fails raises :class:`omnismc.SweepError` whose ``partial`` keeps every finished
+    run; the chunks not yet started are cancelled. Ctrl-C stops an in-process sweep within
+    about 20 ms (``KeyboardInterrupt``).
     """
-    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-        raise ParameterError(f"invalid n = {n!r}: expected a whole number >= 1", field="n", value=n,
-                             expected="a whole number >= 1")
-    if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**64:
-        raise ParameterError(f"invalid seed = {seed!r}: expected a whole number in [0, 2**64)", field="seed",
-                             value=seed, expected="a whole number in [0, 2**64)")
+    if not isinstance(scenario, Scenario):
+        raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
+                             value=scenario, expected="an omnismc.Scenario")
+    n = _whole("n", n, 1)
+    seed = _whole("seed", seed, 0, 2**64)
     if executor is not None and map is not None:
         raise ParameterError("give executor or map, not both", field="map", expected="executor or map, not both")
-    build, factors, disturbance, seeds = _sample(scenario, n, dict(perturb or {}), seed)
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ParameterError(f"invalid executor = {executor!r}: expected a concurrent.futures.Executor (with submit)",
+                             field="executor", value=executor, expected="an object with submit(fn, *args)")
+    if map is not None and not callable(map):
+        raise ParameterError(f"invalid map = {map!r}: expected a callable map(fn, iterable)", field="map", value=map,
+                             expected="a callable map(fn, iterable)")
+    if perturb is not None and not isinstance(perturb, dict):
+        raise ParameterError(f"invalid perturb = {perturb!r}: expected a dict of spreads", field="perturb",
+                             value=perturb, expected="a dict of spreads")
+    need = n * BYTES_PER_RUN
+    if need > _memory_limit():
+        raise ParameterError(f"invalid n = {n}: the sweep's results need {need / 1e9:.3g} GB, more than half of this "
+                             f"machine's memory; split it into smaller sweeps", field="n", value=n,
+                             expected=f"at most {_memory_limit() // BYTES_PER_RUN} runs on this machine")
     if chunk_size == "auto":
         steps = scenario.t_end / scenario.dt
         size = max(1, int(CHUNK_SECONDS / max(steps * STEP_COST, 1e-9)))
         if executor is None and map is None:
             size *= 8  # in-process: bigger batches keep every thread busy
-    elif isinstance(chunk_size, int) and not isinstance(chunk_size, bool) and chunk_size >= 1:
-        size = chunk_size
     else:
-        raise ParameterError(f"invalid chunk_size = {chunk_size!r}: expected 'auto' or a whole number >= 1",
-                             field="chunk_size", value=chunk_size, expected="'auto' or a whole number >= 1")
+        size = _whole("chunk_size", chunk_size, 1)
+    build, factors, disturbance, seeds = _sample(scenario, n, dict(perturb or {}), seed)
     bounds = [(i, min(i + size, n)) for i in range(0, n, size)]
 
     def chunk(k: int) -> List[Scenario]:
         lo, hi = bounds[k]
         return [build(j) for j in range(lo, hi)]
 
-    # Results go straight into arrays as chunks finish: a sweep keeps ~1 KB a run.
+    # Results go straight into arrays as chunks finish: a sweep keeps ~0.3 KB a run.
     fields_ = list(Metrics.__dataclass_fields__)
     metrics: Dict[str, np.ndarray] = {}
     diverged = np.zeros(n, dtype=bool)
+    completed = np.zeros(n, dtype=bool)
     results: Optional[List[SimResult]] = [] if trajectories else None
 
-    def store(k: int, runs: List[SimResult], scenarios: Optional[List[Scenario]]) -> None:
+    def store(k: int, runs: List[SimResult]) -> None:
         lo, hi = bounds[k]
+        if not isinstance(runs, list) or len(runs) != hi - lo:
+            raise SweepError(f"chunk {k} came back with {len(runs) if isinstance(runs, list) else runs!r} results "
+                             f"for {hi - lo} runs")
         for j, run in zip(range(lo, hi), runs):
             failed = run.failure is not None
             diverged[j] = failed
+            completed[j] = True
             for f in fields_:
                 v = np.asarray(getattr(run.metrics, f), dtype=float)
                 if f not in metrics:
@@ -155,6 +203,14 @@ def monte_carlo(
                     metrics[f][j] = v
         if results is not None:
             results.extend(runs)
+        if bar is not None:
+            bar.update(hi - lo)
+
+    def partial() -> MonteCarloResult:
+        for f, spec in Metrics.__dataclass_fields__.items():  # per-axis fields are tuples
+            metrics.setdefault(f, np.full((n, 3) if spec.type in (tuple, "tuple") else (n,), np.nan))
+        return MonteCarloResult(metrics=metrics, diverged=diverged, factors=factors, disturbance=disturbance,
+                                seeds=seeds, chunks=len(bounds), results=results, completed=completed)
 
     bar = None
     if progress and len(bounds) > 1:
@@ -164,41 +220,48 @@ def monte_carlo(
             bar = None
         else:
             bar = tqdm(total=n, unit="run", desc="monte carlo")
+    pending: Dict[int, Any] = {}
     try:
         if executor is not None:
-            pending: Dict[int, Any] = {}
-            kept: Dict[int, List[Scenario]] = {}
             for k in range(len(bounds)):
-                c = chunk(k)
-                pending[k] = executor.submit(_run_chunk, c, 1, trajectories)
-                if trajectories:
-                    kept[k] = c
+                pending[k] = executor.submit(_run_chunk, chunk(k), 1, trajectories)
                 done = k - MAX_IN_FLIGHT + 1
                 if done >= 0:
-                    store(done, pending.pop(done).result(), kept.pop(done, None))
-                    if bar is not None:
-                        bar.update(bounds[done][1] - bounds[done][0])
+                    store(done, pending.pop(done).result())
             for k in sorted(pending):
-                store(k, pending.pop(k).result(), kept.pop(k, None))
-                if bar is not None:
-                    bar.update(bounds[k][1] - bounds[k][0])
+                store(k, pending[k].result())
+                del pending[k]
         else:
-            chunks_in = ((chunk(k), 1 if map is not None else threads, trajectories) for k in range(len(bounds)))
-            if map is not None:
-                args = list(chunks_in)
-                outs: Iterable[Any] = map(_run_chunk_args, args)
-                pairs = zip(range(len(bounds)), args, outs)
-            else:
-                pairs = ((k, a, _run_chunk_args(a)) for k, a in enumerate(chunks_in))
-            for k, a, out in pairs:
-                store(k, out, a[0] if trajectories else None)
-                if bar is not None:
-                    bar.update(bounds[k][1] - bounds[k][0])
+            args = ((chunk(k), 1 if map is not None else threads, trajectories) for k in range(len(bounds)))
+            outs: Iterable[Any] = map(_run_chunk_args, args) if map is not None else (_run_chunk_args(a) for a in args)
+            count = 0
+            for k, out in enumerate(outs):
+                if k >= len(bounds):
+                    raise SweepError(f"map gave more results than the {len(bounds)} chunks it was given")
+                store(k, out)
+                count += 1
+            if count != len(bounds):
+                raise SweepError(f"map gave {count} results for {len(bounds)} chunks")
+    except (SweepError, ParameterError) as e:
+        for f in pending.values():
+            f.cancel()
+        if isinstance(e, SweepError):
+            e.partial = partial()
+        raise
+    except Exception as e:
+        for f in pending.values():
+            f.cancel()
+        done_runs = int(completed.sum())
+        raise SweepError(f"a sweep task failed after {done_runs} of {n} runs: {type(e).__name__}: {e}",
+                         partial=partial()) from e
+    except BaseException:  # KeyboardInterrupt: stop what has not started
+        for f in pending.values():
+            f.cancel()
+        raise
     finally:
         if bar is not None:
             bar.close()
-    return MonteCarloResult(metrics=metrics, diverged=diverged, factors=factors, disturbance=disturbance,
-                            seeds=seeds, chunks=len(bounds), results=results)
+    return partial()
 
 
 __all__ = ["monte_carlo", "MonteCarloResult"]

@@ -144,15 +144,20 @@ pub fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[
     }
     let mut out = [0.0; N];
     for (i, (slot, item)) in out.iter_mut().zip(&items).enumerate() {
+        // The one rule for numbers: int or float (numpy's too), not bool, str or complex.
         let x = match item {
             Input::Float(x) => *x,
             Input::Int(v) => *v as f64,
             _ => f64::NAN,
         };
         if !x.is_finite() {
+            let expected = match item {
+                Input::Bool(_) => "a finite number, not a bool",
+                _ => "a finite number",
+            };
             return Err(errors::parameter(
                 py,
-                &ParameterError::new(format!("{field}[{i}]"), item.clone(), "a finite number"),
+                &ParameterError::new(format!("{field}[{i}]"), item.clone(), expected),
             ));
         }
         *slot = x;

@@ -46,6 +46,8 @@ pub fn parameter(py: Python<'_>, e: &ParameterError) -> PyErr {
 pub fn core(py: Python<'_>, prefix: &str, e: Error) -> PyErr {
     match e {
         Error::InvalidParameter { .. } => parameter(py, &ParameterError::at(prefix, e)),
+        Error::OutOfMemory { .. } => pyo3::exceptions::PyMemoryError::new_err(e.to_string()),
+        Error::Interrupted { .. } => simulation(py, e.to_string()),
         Error::Diverged { .. } => match divergence(py, &e, py.None().into_bound(py)) {
             Ok(err) => PyErr::from_value(err),
             Err(err) => err,

@@ -12,6 +12,9 @@ use pyo3::prelude::*;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Load numpy's C API now: loaded lazily, its first use could meet a pending KeyboardInterrupt
+    // and fail inside rust-numpy (a panic).
+    let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<plant::RobotParams>()?;
     m.add_class::<plant::Plant>()?;
     m.add_class::<scenario::Scenario>()?;

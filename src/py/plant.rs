@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use super::convert::{self, floats, input, to_py};
-use super::{errors, run::detached};
+use super::{errors, run::interruptible};
 use crate::scenario::{self, Input, RobotSpec};
 use crate::{Plant as CorePlant, RobotParams as CoreParams, State};
 
@@ -248,14 +248,22 @@ impl Plant {
             _ => return Err(bad_steps()),
         };
         let plant = self.inner;
-        let out = detached(py, move || {
-            plant.integrate_held(&x0, &u, &d, dt).map(|states| {
-                let mut out = Vec::with_capacity(6 * (steps + 1));
-                for x in states.take(steps + 1) {
-                    out.extend_from_slice(x.as_slice());
+        let out = interruptible(py, steps as u64, None, move |control| {
+            let states = plant.integrate_held(&x0, &u, &d, dt)?;
+            let mut out = Vec::new();
+            let bytes = 48 * (steps as u64 + 1);
+            out.try_reserve_exact(6 * (steps + 1))
+                .map_err(|_| crate::Error::OutOfMemory { bytes })?;
+            for (k, x) in states.take(steps + 1).enumerate() {
+                if k % (crate::CHECK_EVERY as usize) == 0 && control.stopped() {
+                    return Err(crate::Error::Interrupted {
+                        step: k as u64,
+                        time: dt * k as f64,
+                    });
                 }
-                out
-            })
+                out.extend_from_slice(x.as_slice());
+            }
+            Ok(out)
         })?
         .map_err(|e| errors::core(py, "", e))?;
         out.into_pyarray(py).reshape([steps + 1, 6])

@@ -12,24 +12,87 @@ use pyo3::types::{PyDict, PyString};
 use super::convert::{input, repr, to_py};
 use super::errors;
 use super::scenario::{self, Scenario};
-use crate::scenario::{Input, Outcome, ParameterError, ValidScenario};
+use crate::scenario::{BatchError, Input, Outcome, ParameterError, RunControl, ValidScenario};
 use crate::Error;
 
-/// Runs `f` with the GIL released; a panic (a bug) becomes `SimulationError`, not pyo3's
-/// `PanicException`.
+/// A panic (a bug) as `SimulationError`, not pyo3's `PanicException`.
+fn panicked(py: Python<'_>, payload: std::boxed::Box<dyn std::any::Any + Send>) -> PyErr {
+    let what = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into());
+    errors::simulation(
+        py,
+        format!("internal error in omnismc (please report it): {what}"),
+    )
+}
+
+/// Runs `f` with the GIL released (for short work: it cannot be interrupted).
 pub fn detached<R: Send>(py: Python<'_>, f: impl FnOnce() -> R + Send) -> PyResult<R> {
     py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
-        .map_err(|payload| {
-            let what = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            errors::simulation(
-                py,
-                format!("internal error in omnismc (please report it): {what}"),
-            )
-        })
+        .map_err(|payload| panicked(py, payload))
+}
+
+/// Work below this many steps (about 25 ms) runs without a watcher.
+const SHORT_RUN: u64 = 100_000;
+/// How often the watcher wakes to run Python's signal handlers and report progress.
+const WATCH: std::time::Duration = std::time::Duration::from_millis(20);
+
+/// Runs `f` on a worker thread with the GIL released while this thread watches: every 20 ms it
+/// runs Python's signal handlers (Ctrl-C, alarms) and calls `progress(steps_done, total)`.
+/// An exception from either stops `f` through its [`RunControl`] (within about a millisecond)
+/// and is raised. Short work runs directly.
+pub fn interruptible<R: Send>(
+    py: Python<'_>,
+    total_steps: u64,
+    progress: Option<&Bound<'_, PyAny>>,
+    f: impl FnOnce(&RunControl) -> R + Send,
+) -> PyResult<R> {
+    let control = RunControl::default();
+    if total_steps < SHORT_RUN && progress.is_none() {
+        return detached(py, || f(&control));
+    }
+    std::thread::scope(|scope| {
+        let (done, finished) = std::sync::mpsc::channel::<()>();
+        // A receiver is not `Sync`; the watcher lends it to its GIL-free waits.
+        let finished = std::sync::Mutex::new(finished);
+        let control = &control;
+        let worker = scope.spawn(move || {
+            let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(control)));
+            let _ = done.send(());
+            out
+        });
+        let watch = || -> PyResult<()> {
+            loop {
+                let timed_out = py.detach(|| {
+                    finished.lock().is_ok_and(|r| {
+                        matches!(
+                            r.recv_timeout(WATCH),
+                            Err(std::sync::mpsc::RecvTimeoutError::Timeout)
+                        )
+                    })
+                });
+                if !timed_out {
+                    return Ok(());
+                }
+                py.check_signals()?;
+                if let Some(p) = progress {
+                    p.call1((control.steps_done().min(total_steps), total_steps))?;
+                }
+            }
+        };
+        let watched = watch();
+        if watched.is_err() {
+            control.stop();
+        }
+        let out = py.detach(|| worker.join());
+        watched?;
+        match out {
+            Ok(Ok(r)) => Ok(r),
+            Ok(Err(payload)) | Err(payload) => Err(panicked(py, payload)),
+        }
+    })
 }
 
 fn rows<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
@@ -70,32 +133,44 @@ fn outcome_dict<'py>(
 }
 
 fn warn_if_tight(py: Python<'_>, s: &ValidScenario) -> PyResult<()> {
-    match s.tight_limits() {
-        Some(f) => errors::warn_feasibility(
-            py,
-            &format!(
-                "the reference needs {:.0}% of an actuator limit (peak feed-forward input {:.3}, rate {:.3}/s): little is left for feedback",
-                100.0 / f.margin.unwrap_or(1.0),
-                f.peak_input,
-                f.peak_rate
-            ),
+    let Some(f) = s.tight_limits() else {
+        return Ok(());
+    };
+    let msg = match f.plant_margin {
+        Some(m) if m < 1.0 => format!(
+            "the true plant (plant_params) needs {:.0}% of an actuator limit (peak feed-forward input {:.3}, rate {:.3}/s): the reference is out of its reach, though the controller's model needs only {:.0}%",
+            100.0 / m,
+            f.plant_peak_input,
+            f.plant_peak_rate,
+            100.0 / f.margin.unwrap_or(1.0)
         ),
-        None => Ok(()),
-    }
+        _ => format!(
+            "the reference needs {:.0}% of an actuator limit (peak feed-forward input {:.3}, rate {:.3}/s): little is left for feedback",
+            100.0 / f.margin.unwrap_or(1.0),
+            f.peak_input,
+            f.peak_rate
+        ),
+    };
+    errors::warn_feasibility(py, &msg)
 }
 
-/// Runs a scenario with the GIL released; see `outcome_dict` for the result.
+/// Runs a scenario with the GIL released, interruptible (Ctrl-C), calling
+/// `progress(steps_done, steps)` every 20 ms when given; see `outcome_dict` for the result.
 #[pyfunction]
-#[pyo3(signature = (scenario, trace=true))]
+#[pyo3(signature = (scenario, trace=true, progress=None))]
 fn simulate<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     trace: bool,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = Scenario::arg(scenario, "scenario")?;
     warn_if_tight(py, &s)?;
     let run = Arc::clone(&s);
-    let outcome = detached(py, move || run.run(trace))?.map_err(|e| errors::core(py, "", e))?;
+    let progress = progress.filter(|p| !p.is_none());
+    let steps = s.config().steps();
+    let outcome = interruptible(py, steps, progress, move |c| run.run_with(trace, c))?
+        .map_err(|e| errors::core(py, "", e))?;
     outcome_dict(py, &s, outcome)
 }
 
@@ -142,8 +217,19 @@ fn simulate_batch<'py>(
         warn_if_tight(py, &s)?;
         inner.push((*s).clone());
     }
-    let outcomes = detached(py, || crate::scenario::run_batch(&inner, threads, trace))?
-        .map_err(|e| errors::simulation(py, format!("could not start the thread pool: {e}")))?;
+    let steps = inner
+        .iter()
+        .map(|s| s.config().steps())
+        .fold(0u64, u64::saturating_add);
+    let outcomes = interruptible(py, steps, None, |c| {
+        crate::scenario::run_batch(&inner, threads, trace, c)
+    })?
+    .map_err(|e| match e {
+        BatchError::Refused(e) => errors::core(py, "", e),
+        BatchError::ThreadPool(e) => {
+            errors::simulation(py, format!("could not start the thread pool: {e}"))
+        }
+    })?;
     inner
         .iter()
         .zip(outcomes)
@@ -165,6 +251,9 @@ fn feasibility<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<B
     d.set_item("input_limit", s.scenario().input_limit)?;
     d.set_item("rate_limit", s.scenario().rate_limit)?;
     d.set_item("margin", f.margin)?;
+    d.set_item("plant_peak_input", f.plant_peak_input)?;
+    d.set_item("plant_peak_rate", f.plant_peak_rate)?;
+    d.set_item("plant_margin", f.plant_margin)?;
     Ok(d)
 }
 

@@ -1,6 +1,5 @@
 //! `Scenario`: a validated scenario; every field through serde, none listed here.
 
-use std::format;
 use std::string::String;
 use std::sync::Arc;
 use std::vec::Vec;
@@ -128,15 +127,7 @@ impl Scenario {
     }
 
     fn __repr__(&self) -> String {
-        let s = self.inner.scenario();
-        format!(
-            "Scenario(name={:?}, controller={:?}, dt={}, t_end={}, control_period={})",
-            s.name,
-            s.controller.kind(),
-            s.dt,
-            s.t_end,
-            s.control_period
-        )
+        self.inner.scenario().summary()
     }
 }
 

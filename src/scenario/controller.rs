@@ -202,16 +202,39 @@ impl ControllerSpec {
         )
     }
 
-    /// The controller, for the model `params`; `ranges` are the operating ranges used by
-    /// `input_scale = "auto"` (column `i` for net `i`).
+    /// The controller, for the model `params`, sampled every `period` s; `ranges` are the
+    /// operating ranges used by `input_scale = "auto"` (column `i` for net `i`).
     pub(crate) fn build(
         &self,
         params: RobotParams<f64>,
         surface: SlidingSurface<f64>,
         input_limit: Option<f64>,
+        period: f64,
         ranges: Option<SMatrix<f64, NET_INPUTS, 3>>,
     ) -> Result<AnyController, ParameterError> {
         let at = |e| ParameterError::at(&std::format!("controller.{}", self.kind()), e);
+        if let Self::AsmcRbf(a) = self {
+            // W ← W (1 − σT) + …: past σT = 1 the leakage overshoots zero every sample.
+            if a.leakage.is_finite() && a.leakage * period > 1.0 {
+                return Err(at(crate::Error::InvalidParameter {
+                    field: "leakage",
+                    value: a.leakage,
+                    expected: crate::Expected::StableLeakage,
+                }));
+            }
+        }
+        if let Some(r) = ranges.filter(|r| r.iter().any(|v| !v.is_finite())) {
+            let bad = r
+                .iter()
+                .copied()
+                .find(|v| !v.is_finite())
+                .unwrap_or(f64::NAN);
+            return Err(ParameterError::new(
+                "reference",
+                super::Input::Float(bad),
+                "a reference whose position, velocity and acceleration stay finite over the run (input_scale = \"auto\" divides by their peaks)",
+            ));
+        }
         Ok(match self {
             Self::Smc(s) => AnyController::Smc(Smc::new(params, surface, s.model).map_err(at)?),
             Self::AsmcRbf(a) => {

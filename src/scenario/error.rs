@@ -42,7 +42,7 @@ impl ParameterError {
                 expected.to_string(),
             ),
             // Not reachable from validation; kept whole rather than lost.
-            Error::Diverged { .. } => Self {
+            _ => Self {
                 field: String::from(prefix),
                 value: None,
                 expected: e.to_string(),

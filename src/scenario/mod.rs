@@ -45,8 +45,11 @@ pub use reference::{
     AnyReference, CircleSpec, FigureEightSpec, LineSpec, ReferenceSpec, SamplesSpec, WaypointsSpec,
 };
 #[cfg(feature = "parallel")]
-pub use run::run_batch;
-pub use run::{Feasibility, Outcome, Trace, ValidScenario, MAX_TRACE_ROWS, TIGHT_MARGIN};
+pub use run::{run_batch, BatchError};
+pub use run::{
+    Feasibility, Outcome, RunControl, Trace, ValidScenario, DENSE_SAMPLES, MAX_TRACE_ROWS,
+    TIGHT_MARGIN,
+};
 pub use value::{patch, Input};
 
 use crate::controller::SlidingSurface;
@@ -200,6 +203,46 @@ impl Scenario {
     /// A scenario from a table of fields (missing fields take their defaults), validated.
     pub fn from_input(fields: &Input) -> Result<ValidScenario, ParameterError> {
         Self::default().with(fields)
+    }
+
+    /// A one-line summary: the name, the controller's kind, the timing, and every other field
+    /// that differs from [`Scenario::default`].
+    pub fn summary(&self) -> String {
+        let mut v = self.to_value();
+        if let serde_json::Value::Object(m) = &mut v {
+            // Always shown, first.
+            for k in ["name", "controller", "dt", "t_end", "control_period"] {
+                m.shift_remove(k);
+            }
+        }
+        let changed = value::changes(&v, &Self::default().to_value());
+        let rest = match changed {
+            Some(serde_json::Value::Object(m)) => m
+                .iter()
+                .map(|(k, x)| std::format!(", {k}={}", value::compact(x)))
+                .collect::<String>(),
+            _ => String::new(),
+        };
+        let ctrl = self
+            .to_value()
+            .get("controller")
+            .cloned()
+            .unwrap_or_default();
+        let base_ctrl = serde_json::to_value(
+            ControllerSpec::preset(self.controller.kind()).unwrap_or_default(),
+        )
+        .unwrap_or_default();
+        let ctrl = match value::changes(&ctrl, &base_ctrl) {
+            Some(c) => value::compact(&c),
+            None => String::from(self.controller.kind()),
+        };
+        std::format!(
+            "Scenario(name={:?}, controller={ctrl}, dt={}, t_end={}, control_period={}{rest})",
+            self.name,
+            self.dt,
+            self.t_end,
+            self.control_period
+        )
     }
 
     /// Every field as a generic value (`None` fields as `Null`): what Python's `to_dict` shows.

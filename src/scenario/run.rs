@@ -1,6 +1,7 @@
 //! A validated scenario and its runs: the true plant, the controller, the sensor, the trace.
 
 use std::string::ToString;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::vec::Vec;
 
 use nalgebra::{Matrix3, RowVector3, SMatrix, Vector3};
@@ -13,7 +14,9 @@ use crate::metrics::{Metrics, MetricsRecorder};
 use crate::noise::PoseNoise;
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
-use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, Recorder, Sample, Sensor, SimConfig};
+use crate::sim::{
+    ClosedLoop, Dynamics, PerfectSensor, Recorder, Sample, Sensor, SimConfig, CHECK_EVERY,
+};
 use crate::trajectory::Trajectory;
 
 /// The most rows a recorded trace may have (about 3 GB at 37 `f64` a row).
@@ -23,17 +26,96 @@ pub const MAX_TRACE_ROWS: u64 = 10_000_000;
 /// (Python warns with `FeasibilityWarning`).
 pub const TIGHT_MARGIN: f64 = 1.25;
 
-/// What a reference asks of the actuators: the feed-forward `u_ff = B(φ_d)⁻¹(β̈_d − A β̇_d)` on
-/// the controller's model, sampled at 2001 points over the run.
+/// What a caller sees of runs under way and how it stops them: shared between threads (the
+/// Python binding's Ctrl-C watcher sets `stop`; runs add their steps to `steps`).
+#[derive(Debug, Default)]
+pub struct RunControl {
+    stop: AtomicBool,
+    steps: AtomicU64,
+}
+
+impl RunControl {
+    /// Asks every run using this control to stop ([`Error::Interrupted`]) within
+    /// [`CHECK_EVERY`] steps.
+    pub fn stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`RunControl::stop`] was called.
+    pub fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
+    /// Integration steps done so far by the runs using this control (counted in blocks of
+    /// [`CHECK_EVERY`]).
+    pub fn steps_done(&self) -> u64 {
+        self.steps.load(Ordering::Relaxed)
+    }
+
+    /// Counts `n` more steps done.
+    pub fn add_steps(&self, n: u64) {
+        self.steps.fetch_add(n, Ordering::Relaxed);
+    }
+}
+
+/// What a reference asks of the actuators: the feed-forward `u_ff = B(φ_d)⁻¹(β̈_d − A β̇_d)`,
+/// on the controller's model and on the true plant. Sampled at every control period over the
+/// first [`DENSE_SAMPLES`] periods and at as many more instants spread over the whole run (a
+/// Kronecker sequence, so that a periodic reference is seen at all its phases however long the
+/// run); the rate is the change over one control period, which is what a rate limit bounds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Feasibility {
-    /// `max |u_ff,i|`, input units.
+    /// `max |u_ff,i|` on the controller's model, input units.
     pub peak_input: f64,
-    /// `max |du_ff,i/dt|`, input units per second.
+    /// `max |Δu_ff,i| / control_period` on the controller's model, input units per second.
     pub peak_rate: f64,
-    /// The smallest limit / need ratio over `input_limit` and `rate_limit`; `None` without
-    /// limits. Below 1 the scenario is refused; below [`TIGHT_MARGIN`] it is tight.
+    /// The same peaks on the true plant (`plant_params`; the larger of its start and drift
+    /// target).
+    pub plant_peak_input: f64,
+    /// See `plant_peak_input`.
+    pub plant_peak_rate: f64,
+    /// The smallest limit / need ratio over `input_limit` and `rate_limit` on the model;
+    /// `None` without limits. Below 1 the scenario is refused; below [`TIGHT_MARGIN`] it is
+    /// tight.
     pub margin: Option<f64>,
+    /// The same ratio on the true plant: below 1 the reference is out of reach of the real
+    /// actuators although the controller's model thinks otherwise (a warning, not an error).
+    pub plant_margin: Option<f64>,
+}
+
+/// Instants of the feasibility check at the control period from t = 0 (and as many more over
+/// the whole run).
+pub const DENSE_SAMPLES: u32 = 50_000;
+
+/// `(max |u_ff|, max |Δu_ff| / period)` of `reference` on `plant` (see [`Feasibility`]).
+fn feedforward_peaks(
+    plant: &Plant<f64>,
+    reference: &AnyReference,
+    t_end: f64,
+    period: f64,
+) -> (f64, f64) {
+    let u = |t: f64| {
+        let r = reference.sample(t);
+        let v = r.acceleration - plant.a_matrix(r.velocity.z) * r.velocity;
+        plant.solve_input(r.position.z, &v)
+    };
+    let (mut input, mut rate) = (0.0f64, 0.0f64);
+    let mut at = |t: f64| {
+        let (a, b) = (u(t), u(t + period));
+        input = input.max(a.amax()).max(b.amax());
+        rate = rate.max((b - a).amax() / period);
+    };
+    let dense = (t_end / period).min(f64::from(DENSE_SAMPLES)) as u32;
+    for k in 0..=dense {
+        at(period * f64::from(k));
+    }
+    // The golden ratio's fractional part: t_k = frac(k·α)·t_end covers [0, t_end] evenly, and
+    // so do the phases of any period incommensurate with α·t_end.
+    let alpha = 0.618_033_988_749_894_8;
+    for k in 1..=DENSE_SAMPLES {
+        at((f64::from(k) * alpha).fract() * (t_end - period).max(0.0));
+    }
+    (input, rate)
 }
 
 /// A scenario whose every field was checked, with what its runs need built once: the timing,
@@ -134,9 +216,13 @@ impl Scenario {
         } else {
             None
         };
-        let controller = self
-            .controller
-            .build(model, self.surface, self.input_limit, ranges)?;
+        let controller = self.controller.build(
+            model,
+            self.surface,
+            self.input_limit,
+            config.control_period(),
+            ranges,
+        )?;
         let mut valid = ValidScenario {
             scenario: self.clone(),
             config,
@@ -214,43 +300,47 @@ impl ValidScenario {
         input_ranges(&self.reference, self.scenario.t_end)
     }
 
-    /// What the reference asks of the actuators, against the scenario's limits.
+    /// What the reference asks of the actuators, against the scenario's limits (computed in
+    /// `validate` when there are limits).
     pub fn feasibility(&self) -> Feasibility {
         if let Some(f) = self.feasibility {
             return f;
         }
-        let model = Plant::new(self.model);
-        let n = 2000u32;
-        let h = self.scenario.t_end / f64::from(n);
-        let mut out = Feasibility::default();
-        let mut previous: Option<Vector3<f64>> = None;
-        for k in 0..=n {
-            let r = self.reference.sample(h * f64::from(k));
-            let v = r.acceleration - model.a_matrix(r.velocity.z) * r.velocity;
-            let u = model.solve_input(r.position.z, &v);
-            out.peak_input = out.peak_input.max(u.amax());
-            if let Some(p) = previous {
-                out.peak_rate = out.peak_rate.max((u - p).amax() / h);
-            }
-            previous = Some(u);
+        let (t_end, period) = (self.scenario.t_end, self.config.control_period());
+        let (peak_input, peak_rate) =
+            feedforward_peaks(&Plant::new(self.model), &self.reference, t_end, period);
+        let mut plants = std::vec![self.plant.initial];
+        plants.extend(self.plant.drift.map(|(target, _, _)| target));
+        let (plant_peak_input, plant_peak_rate) = plants
+            .iter()
+            .map(|p| feedforward_peaks(p, &self.reference, t_end, period))
+            .fold((0.0f64, 0.0f64), |(a, b), (c, d)| (a.max(c), b.max(d)));
+        let margin = |input: f64, rate: f64| {
+            [
+                self.scenario.input_limit.map(|l| l / input.max(1e-300)),
+                self.scenario.rate_limit.map(|l| l / rate.max(1e-300)),
+            ]
+            .into_iter()
+            .flatten()
+            .reduce(f64::min)
+        };
+        Feasibility {
+            peak_input,
+            peak_rate,
+            plant_peak_input,
+            plant_peak_rate,
+            margin: margin(peak_input, peak_rate),
+            plant_margin: margin(plant_peak_input, plant_peak_rate),
         }
-        let ratios = [
-            self.scenario
-                .input_limit
-                .map(|l| l / out.peak_input.max(1e-300)),
-            self.scenario
-                .rate_limit
-                .map(|l| l / out.peak_rate.max(1e-300)),
-        ];
-        out.margin = ratios.into_iter().flatten().reduce(f64::min);
-        out
     }
 
-    /// The feasibility of a scenario with actuator limits when its margin is below
-    /// [`TIGHT_MARGIN`] (computed once, in `validate`); `None` otherwise.
+    /// The feasibility of a scenario with actuator limits when its margin on the model is
+    /// below [`TIGHT_MARGIN`] or the true plant needs more than a limit (computed once, in
+    /// `validate`); `None` otherwise.
     pub fn tight_limits(&self) -> Option<Feasibility> {
-        self.feasibility
-            .filter(|f| f.margin.is_some_and(|m| m < TIGHT_MARGIN))
+        self.feasibility.filter(|f| {
+            f.margin.is_some_and(|m| m < TIGHT_MARGIN) || f.plant_margin.is_some_and(|m| m < 1.0)
+        })
     }
 
     /// Shape of one trace row of the controller's adaptation state.
@@ -261,12 +351,27 @@ impl ValidScenario {
     /// Runs the scenario, recording the metrics (every step) and, with `trace`, the trace
     /// (every `record_every`-th step and the last). A divergence ends the run early: the
     /// outcome then holds the partial trace and the error. A trace over [`MAX_TRACE_ROWS`]
-    /// is refused before running (`record_every`, [`Expected::TraceFits`]).
+    /// is refused before running (`record_every`, [`Expected::TraceFits`]), one that cannot be
+    /// allocated is [`Error::OutOfMemory`].
     pub fn run(&self, trace: bool) -> Result<Outcome, Error> {
+        self.run_with(trace, &RunControl::default())
+    }
+
+    /// Rows the trace of a run would have (0 without a trace).
+    pub fn trace_rows(&self, trace: bool) -> u64 {
+        if trace {
+            (self.config.steps() / self.scenario.record_every).saturating_add(2)
+        } else {
+            0
+        }
+    }
+
+    /// As [`ValidScenario::run`], stopped by `control` ([`Error::Interrupted`] in the outcome,
+    /// with the partial trace) and counting its steps there.
+    pub fn run_with(&self, trace: bool, control: &RunControl) -> Result<Outcome, Error> {
         let s = &self.scenario;
-        let steps = self.config.steps();
-        let rows = (steps / s.record_every).saturating_add(2);
-        if trace && rows > MAX_TRACE_ROWS {
+        let rows = self.trace_rows(trace);
+        if rows > MAX_TRACE_ROWS {
             return Err(Error::InvalidParameter {
                 field: "record_every",
                 value: s.record_every as f64,
@@ -274,13 +379,13 @@ impl ValidScenario {
             });
         }
         let width = crate::controller::Controller::adaptation(&self.controller).len();
-        let capacity = if trace { rows as usize } else { 0 };
         let mut rec = RunRecorder {
             metrics: self.metrics,
-            trace: Trace::with_capacity(capacity, width),
+            trace: Trace::try_with_capacity(rows as usize, width)?,
             every: if trace { s.record_every } else { 0 },
             to_record: 0,
-            last: steps,
+            last: self.config.steps(),
+            control,
         };
         let result = match self.noise.clone() {
             Some(sensor) => self.run_loop(sensor, &mut rec),
@@ -308,20 +413,50 @@ impl ValidScenario {
     }
 }
 
+/// Why a batch did not start.
+#[cfg(feature = "parallel")]
+#[derive(Debug)]
+pub enum BatchError {
+    /// The traces together would exceed [`MAX_TRACE_ROWS`] (`record_every`,
+    /// [`Expected::TraceFits`]).
+    Refused(Error),
+    /// The thread pool could not be built.
+    ThreadPool(rayon::ThreadPoolBuildError),
+}
+
 /// Runs every scenario on a rayon pool of `threads` threads (`None`: one per core), results in
-/// input order. Each run is independent and deterministic, so the results are bit-identical to
-/// running the scenarios one by one, whatever the thread count.
+/// input order, stopped and counted by `control`. Each run is independent and deterministic, so
+/// the results are bit-identical to running the scenarios one by one, whatever the thread
+/// count. The traces together may have at most [`MAX_TRACE_ROWS`] rows.
 #[cfg(feature = "parallel")]
 pub fn run_batch(
     scenarios: &[ValidScenario],
     threads: Option<usize>,
     trace: bool,
-) -> Result<Vec<Result<Outcome, Error>>, rayon::ThreadPoolBuildError> {
+    control: &RunControl,
+) -> Result<Vec<Result<Outcome, Error>>, BatchError> {
     use rayon::prelude::*;
+    let rows = scenarios
+        .iter()
+        .map(|s| s.trace_rows(trace))
+        .fold(0u64, u64::saturating_add);
+    if rows > MAX_TRACE_ROWS {
+        return Err(BatchError::Refused(Error::InvalidParameter {
+            field: "record_every",
+            value: rows as f64,
+            expected: Expected::TraceFits,
+        }));
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
-        .build()?;
-    Ok(pool.install(|| scenarios.par_iter().map(|s| s.run(trace)).collect()))
+        .build()
+        .map_err(BatchError::ThreadPool)?;
+    Ok(pool.install(|| {
+        scenarios
+            .par_iter()
+            .map(|s| s.run_with(trace, control))
+            .collect()
+    }))
 }
 
 /// The result of [`ValidScenario::run`].
@@ -358,17 +493,26 @@ pub struct Trace {
 }
 
 impl Trace {
-    fn with_capacity(n: usize, width: usize) -> Self {
-        Self {
-            t: Vec::with_capacity(n),
-            state: Vec::with_capacity(6 * n),
-            reference: Vec::with_capacity(3 * n),
-            error: Vec::with_capacity(3 * n),
-            control: Vec::with_capacity(3 * n),
-            sliding: Vec::with_capacity(3 * n),
-            estimate: Vec::with_capacity(3 * n),
-            adaptation: Vec::with_capacity(width * n),
+    /// Room for `n` rows, or [`Error::OutOfMemory`] with the whole size (never an abort).
+    fn try_with_capacity(n: usize, width: usize) -> Result<Self, Error> {
+        let mut t = Self::default();
+        let bytes = (n as u64)
+            .saturating_mul(19u64.saturating_add(width as u64))
+            .saturating_mul(8);
+        let oom = |_| Error::OutOfMemory { bytes };
+        t.t.try_reserve_exact(n).map_err(oom)?;
+        for (v, m) in [
+            (&mut t.state, 6),
+            (&mut t.reference, 3),
+            (&mut t.error, 3),
+            (&mut t.control, 3),
+            (&mut t.sliding, 3),
+            (&mut t.estimate, 3),
+            (&mut t.adaptation, width),
+        ] {
+            v.try_reserve_exact(n.saturating_mul(m)).map_err(oom)?;
         }
+        Ok(t)
     }
 
     /// Number of rows.
@@ -395,15 +539,22 @@ impl Trace {
     }
 }
 
-struct RunRecorder {
+struct RunRecorder<'a> {
     metrics: MetricsRecorder,
     trace: Trace,
     every: u64,
     to_record: u64,
     last: u64,
+    control: &'a RunControl,
 }
 
-impl Recorder<f64> for RunRecorder {
+impl Recorder<f64> for RunRecorder<'_> {
+    #[inline]
+    fn should_stop(&mut self) -> bool {
+        self.control.add_steps(CHECK_EVERY);
+        self.control.stopped()
+    }
+
     #[inline]
     fn record(&mut self, sample: &Sample<'_, f64>) {
         self.metrics.record(sample);

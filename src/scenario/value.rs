@@ -295,6 +295,70 @@ fn from_serde(e: &serde_path_to_error::Error<serde_json::Error>, root: &Value) -
     }
 }
 
+/// What `value` changes in `base`: the keys whose values differ, recursively for tables that
+/// share their kind (`None` where nothing differs).
+pub(super) fn changes(value: &Value, base: &Value) -> Option<Value> {
+    match (value, base) {
+        (Value::Object(v), Value::Object(b)) if v.keys().all(|k| b.contains_key(k)) => {
+            let m: Map<String, Value> = v
+                .iter()
+                .filter_map(|(k, x)| Some((k.clone(), changes(x, b.get(k)?)?)))
+                .collect();
+            (!m.is_empty()).then_some(Value::Object(m))
+        }
+        _ => (value != base).then(|| value.clone()),
+    }
+}
+
+/// A compact one-line rendering: keys unquoted, numbers to 6 significant digits.
+pub(super) fn compact(v: &Value) -> String {
+    match v {
+        Value::Object(m) => {
+            let items: Vec<String> = m
+                .iter()
+                .map(|(k, x)| std::format!("{k}: {}", compact(x)))
+                .collect();
+            std::format!("{{{}}}", items.join(", "))
+        }
+        Value::Array(a) => {
+            let items: Vec<String> = a.iter().map(compact).collect();
+            std::format!("[{}]", items.join(", "))
+        }
+        Value::Number(n) => match n.as_f64() {
+            Some(x) if !n.is_i64() && !n.is_u64() => std::format!("{}", Sig6(x)),
+            _ => n.to_string(),
+        },
+        Value::Null => String::from("None"),
+        other => other.to_string(),
+    }
+}
+
+/// `{:.6}` in significant digits, trailing zeros dropped.
+struct Sig6(f64);
+
+impl fmt::Display for Sig6 {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let text = std::format!("{:.5e}", self.0);
+        let (mantissa, exp) = text.split_once('e').unwrap_or((&text, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        let exp: i32 = exp.parse().unwrap_or(0);
+        if (-4..6).contains(&exp) {
+            let plain = std::format!("{:.*}", (5 - exp).max(0) as usize, self.0);
+            let plain = if plain.contains('.') {
+                plain
+                    .trim_end_matches('0')
+                    .trim_end_matches('.')
+                    .to_string()
+            } else {
+                plain
+            };
+            f.write_str(&plain)
+        } else {
+            write!(f, "{mantissa}e{exp}")
+        }
+    }
+}
+
 #[cfg(feature = "toml")]
 fn from_toml_value(v: toml::Value) -> Input {
     match v {

@@ -134,6 +134,7 @@ def test_round_trips_are_exact_for_random_scenarios() -> None:
             sc = omnismc.paper_scenario(
                 controller, t_end=t_end, reference={"circle": {"radius": radius}}, input_limit=limit, seed=seed,
                 noise=None if noise is None else {"power": noise}, surface={"eta": eta, "switching": switching},
+                metrics={"steady_state_from": 0.005},
             )
             if bound is not None and controller.startswith("asmc"):
                 sc = sc.replace(controller={"asmc_rbf": {"weight_bound": bound}})

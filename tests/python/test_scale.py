@@ -11,7 +11,9 @@ PERTURB = {"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3}
 
 
 def noisy_scenarios(k: int) -> list:
-    return [omnismc.paper_scenario("asmc_rbf", "noise", t_end=0.5, seed=i) for i in range(k)]
+    # Steady state from 0.1 s: inside the run, so its metrics are numbers (an empty window is NaN).
+    return [omnismc.paper_scenario("asmc_rbf", "noise", t_end=0.5, seed=i, metrics={"steady_state_from": 0.1})
+            for i in range(k)]
 
 
 @pytest.mark.parametrize("threads", [1, 2, None])

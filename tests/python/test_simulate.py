@@ -70,7 +70,7 @@ def test_gil_is_released_during_simulate() -> None:
 
 
 def test_decimation_and_summary_only() -> None:
-    sc = omnismc.paper_scenario("smc", t_end=1.0)
+    sc = omnismc.paper_scenario("smc", t_end=1.0, metrics={"steady_state_from": 0.5})
     full = omnismc.simulate(sc, record_every=1)
     thin = omnismc.simulate(sc, record_every=100)
     assert len(full.t) == 10_001 and len(thin.t) == 101

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 from .._api import SimResult, paper_scenario, simulate
+from ..errors import ParameterError
 
 #: Table 4 of the paper: steady-state error (m), settling time (s), overshoot (%).
 PAPER_TABLE4: Dict[str, Dict[str, float]] = {
@@ -45,7 +46,8 @@ class PaperReport:
 
     @property
     def passed(self) -> bool:
-        return all(c.passed is not False for c in self.checks)
+        """Every checked claim holds, and there is at least one."""
+        return any(c.passed for c in self.checks) and all(c.passed is not False for c in self.checks)
 
     def table(self) -> str:
         """The report as a fixed-width text table."""
@@ -74,6 +76,12 @@ def validate_paper(t_end: float = 5.0, scenarios: Optional[List[str]] = None) ->
     parameter drift and noise: the run stays bounded with the steady-state error under
     :data:`ROBUSTNESS_BOUND` (the paper claims stability and shows figures only).
     """
+    steady = paper_scenario().metrics["steady_state_from"]
+    if not (isinstance(t_end, (int, float)) and t_end > steady):
+        # Every claim is about t >= steady_state_from: a shorter run cannot check any.
+        raise ParameterError(f"invalid t_end = {t_end!r}: expected a run longer than the steady-state window's "
+                             f"start ({steady} s), or no claim can be checked",
+                             field="t_end", value=t_end, expected=f"a number > {steady}")
     report = PaperReport()
     names = scenarios or ["nominal", "disturbance", "varying", "noise"]
     for controller in ("asmc_rbf", "smc"):
