@@ -46,7 +46,9 @@ def scenario_names() -> List[str]:
 class Metrics:
     """Performance of one run. Errors are the true ``e = β − β_d`` (not the measured one), in
     m, m, rad; per-axis tuples are ``(x, y, φ)``; integrals are rectangle sums over every
-    integration step ``dt`` (the trace's decimation does not matter)."""
+    integration step ``dt`` (the trace's decimation does not matter). A figure over a window
+    with no samples (the ``steady_state_*`` and ``sliding_*`` ones when the run ends before
+    ``steady_state_from``) is NaN, never 0."""
 
     settling_time: float
     """First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band`` (default
