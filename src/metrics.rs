@@ -148,7 +148,7 @@ impl MetricsRecorder {
         let n = self.n.max(1) as f64;
         let n_ss = self.n_ss.max(1) as f64;
         let duration = self.t_last;
-        let m = Metrics {
+        let mut m = Metrics {
             settling_time: if self.outside_band {
                 f64::INFINITY
             } else {
@@ -179,34 +179,25 @@ impl MetricsRecorder {
             samples: self.n,
         };
         let nan3 = [f64::NAN; 3];
-        match (self.n, self.n_ss) {
-            (0, _) => Metrics {
-                settling_time: f64::NAN,
-                overshoot_percent: f64::NAN,
-                iae: nan3,
-                ise: nan3,
-                itae: nan3,
-                rmse: nan3,
-                control_energy: f64::NAN,
-                max_control: f64::NAN,
-                chattering: f64::NAN,
-                steady_state_error: f64::NAN,
-                steady_state_yaw_error: f64::NAN,
-                steady_state_rmse: nan3,
-                sliding_max: nan3,
-                sliding_rms: nan3,
-                ..m
-            },
-            (_, 0) => Metrics {
-                steady_state_error: f64::NAN,
-                steady_state_yaw_error: f64::NAN,
-                steady_state_rmse: nan3,
-                sliding_max: nan3,
-                sliding_rms: nan3,
-                ..m
-            },
-            _ => m,
+        if self.n_ss == 0 {
+            m.steady_state_error = f64::NAN;
+            m.steady_state_yaw_error = f64::NAN;
+            m.steady_state_rmse = nan3;
+            m.sliding_max = nan3;
+            m.sliding_rms = nan3;
         }
+        if self.n == 0 {
+            m.settling_time = f64::NAN;
+            m.overshoot_percent = f64::NAN;
+            m.iae = nan3;
+            m.ise = nan3;
+            m.itae = nan3;
+            m.rmse = nan3;
+            m.control_energy = f64::NAN;
+            m.max_control = f64::NAN;
+            m.chattering = f64::NAN;
+        }
+        m
     }
 }
 
