@@ -133,15 +133,22 @@ pub trait Recorder<T: Real> {
     /// Called once per step, from step 0 (the initial state) to the last.
     fn record(&mut self, sample: &Sample<'_, T>);
 
-    /// Asked every [`CHECK_EVERY`] steps: `true` stops the run with [`Error::Interrupted`]
-    /// (e.g. a stop flag set by Ctrl-C). The default never stops.
+    /// Asked every [`Recorder::check_interval`] steps: `true` stops the run with
+    /// [`Error::Interrupted`] (e.g. a stop flag set by Ctrl-C). The default never stops.
     #[inline]
     fn should_stop(&mut self) -> bool {
         false
     }
+
+    /// Steps between two [`Recorder::should_stop`] questions (≥ 1; read once per run).
+    #[inline]
+    fn check_interval(&self) -> u64 {
+        CHECK_EVERY
+    }
 }
 
-/// Steps between two [`Recorder::should_stop`] questions (about 1 ms of a paper run).
+/// The default steps between two [`Recorder::should_stop`] questions (about 1 ms of a paper
+/// run).
 pub const CHECK_EVERY: u64 = 4096;
 
 impl<T: Real, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
@@ -194,6 +201,11 @@ impl<T: Real, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
     #[inline]
     fn should_stop(&mut self) -> bool {
         self.0.should_stop() || self.1.should_stop()
+    }
+
+    #[inline]
+    fn check_interval(&self) -> u64 {
+        self.0.check_interval().min(self.1.check_interval())
     }
 }
 
@@ -408,7 +420,8 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
         // Steps until the next control sample and the next stop question (countdowns, not
         // divisions per step).
         let mut to_control = 0u64;
-        let mut to_check = CHECK_EVERY;
+        let check_every = recorder.check_interval().max(1);
+        let mut to_check = check_every;
         for k in 0..=config.steps {
             let t = config.time(k);
             let reference = self.reference.sample(t);
@@ -440,7 +453,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
             }
             to_check = to_check.saturating_sub(1);
             if to_check == 0 {
-                to_check = CHECK_EVERY;
+                to_check = check_every;
                 if recorder.should_stop() {
                     return Err(Error::Interrupted {
                         step: k,

@@ -166,24 +166,48 @@ def _bar(scenario: Scenario, progress: bool) -> Any:
     return tqdm(total=steps, unit="step", unit_scale=True, desc=scenario.name)
 
 
-def _run(scenario: Scenario, trace: bool, progress: bool) -> SimResult:
+def _run(scenario: Scenario, trace: bool, progress: bool, controller: Any = None, reference: Any = None) -> SimResult:
     if not isinstance(scenario, Scenario):
         _core.simulate(scenario)  # raises the ParameterError naming the argument
-    bar = _bar(scenario, progress)
+    user = controller is not None or reference is not None
+    bar = None if user else _bar(scenario, progress)
     try:
         update = None if bar is None else (lambda done, total: bar.update(done - bar.n))
-        result = _result(scenario, _core.simulate(scenario, trace, update))
+        raw = _core.simulate(scenario, trace, update, controller, reference)
+    except BaseException as e:
+        # The user's own exception, unchanged, with the run up to it attached.
+        partial = getattr(e, "omnismc_partial", None)
+        if partial is not None:
+            del e.omnismc_partial
+            e.result = _result(scenario, partial)  # type: ignore[attr-defined]
+        raise
     finally:
         if bar is not None:
             bar.close()
+    result = _result(scenario, raw)
     if result.failure is not None:
         raise result.failure
     return result
 
 
-def simulate(scenario: Scenario, *, record_every: Optional[int] = None, progress: bool = False) -> SimResult:
+def simulate(scenario: Scenario, *, controller: Any = None, reference: Any = None,
+             record_every: Optional[int] = None, progress: bool = False) -> SimResult:
     """Runs ``scenario`` in the Rust core with the GIL released; Ctrl-C stops it within about
     20 ms (``KeyboardInterrupt``).
+
+    ``controller``: your own, in place of the scenario's: ``fn(t, state, reference) -> u`` (3
+    wheel inputs), or an object with ``update(t, state, reference, period) -> u`` and
+    ``reset()`` (called before the run). ``state`` is the measured ``[x, y, φ, ẋ, ẏ, φ̇]``
+    (numpy), ``reference`` has ``.position``, ``.velocity``, ``.acceleration`` (numpy, 3 each),
+    ``period`` is the control period, s. It is sampled every ``control_period`` and held, like
+    the built-in controllers, against the Rust plant with the scenario's disturbance, noise,
+    actuator limits and metrics (the sliding variable from the scenario's ``surface``).
+
+    ``reference``: your own, in place of the scenario's: ``fn(t) -> (position, velocity,
+    acceleration)``, 3 numbers each; the actuator limits are checked against it.
+
+    Either runs with the GIL held (each call is Python); an exception it raises propagates
+    unchanged, with the run up to it as its ``result``.
 
     ``record_every`` overrides the scenario's trace decimation. ``progress=True`` shows a tqdm
     bar for a run estimated over 2 s. A diverging run raises :class:`omnismc.DivergenceError`
@@ -192,30 +216,39 @@ def simulate(scenario: Scenario, *, record_every: Optional[int] = None, progress
     """
     if record_every is not None:
         scenario = scenario.replace(record_every=record_every)
-    return _run(scenario, True, progress)
+    return _run(scenario, True, progress, controller, reference)
 
 
-def simulate_metrics(scenario: Scenario, *, progress: bool = False) -> Metrics:
-    """The metrics of a run without its trace (about 300 bytes a run in Rust)."""
-    return _run(scenario, False, progress).metrics
+def simulate_metrics(scenario: Scenario, *, controller: Any = None, reference: Any = None,
+                     progress: bool = False) -> Metrics:
+    """The metrics of a run without its trace (about 300 bytes a run in Rust); ``controller``
+    and ``reference`` as for :func:`simulate`."""
+    return _run(scenario, False, progress, controller, reference).metrics
 
 
 def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None, *, trace: bool = True,
-                   raise_on_divergence: bool = True) -> List[SimResult]:
+                   raise_on_divergence: bool = True, controller: Any = None, reference: Any = None) -> List[SimResult]:
     """Runs ``scenarios`` in parallel in Rust (rayon, GIL released), results in input order,
     bit-identical to running each with :func:`simulate` whatever ``threads`` is (None: one
     thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
     The first diverging scenario raises its :class:`omnismc.DivergenceError`: its message and
     ``index`` name the scenario, its ``results`` hold every run of the batch (the others
     complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``
-    set. The traces together may have at most 10 million rows."""
+    set. The traces together may have at most 10 million rows. With a Python ``controller`` or
+    ``reference`` (see :func:`simulate`) the runs go one by one in this thread."""
     if not isinstance(scenarios, (str, bytes, Scenario)):
         try:
             scenarios = list(scenarios)
         except TypeError:
             pass  # the core refuses it, naming the argument
-    raws = _core.simulate_batch(scenarios, threads, trace)
-    results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
+    if controller is not None or reference is not None:
+        if isinstance(scenarios, (str, bytes, Scenario)):
+            _core.simulate_batch(scenarios)  # raises the ParameterError naming the argument
+        results = [_run(s, trace, False, controller, reference) if raise_on_divergence
+                   else _result(s, _core.simulate(s, trace, None, controller, reference)) for s in scenarios]
+    else:
+        raws = _core.simulate_batch(scenarios, threads, trace)
+        results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
     if raise_on_divergence:
         for i, r in enumerate(results):
             if r.failure is not None:

@@ -13,6 +13,7 @@ __all__ = [
     "RobotParams",
     "Plant",
     "Scenario",
+    "ReferenceSample",
     "simulate",
     "simulate_batch",
     "feasibility",
@@ -80,8 +81,21 @@ class Scenario:
     def __getnewargs_ex__(self) -> tuple[tuple[()], ScenarioDict]: ...
     def __eq__(self, other: object, /) -> bool: ...  # type: ignore[override]
 
+@final
+class ReferenceSample:
+    @property
+    def position(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def acceleration(self) -> npt.NDArray[np.float64]: ...
+
 def simulate(
-    scenario: Scenario, trace: bool = True, progress: Optional[Callable[[int, int], Any]] = None
+    scenario: Scenario,
+    trace: bool = True,
+    progress: Optional[Callable[[int, int], Any]] = None,
+    controller: Any = None,
+    reference: Optional[Callable[[float], Any]] = None,
 ) -> dict[str, Any]: ...
 def simulate_batch(
     scenarios: Sequence[Scenario], threads: Optional[int] = None, trace: bool = True

@@ -7,6 +7,7 @@ mod errors;
 mod plant;
 mod run;
 mod scenario;
+mod user;
 
 use pyo3::prelude::*;
 
@@ -18,6 +19,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plant::RobotParams>()?;
     m.add_class::<plant::Plant>()?;
     m.add_class::<scenario::Scenario>()?;
+    m.add_class::<user::ReferenceSample>()?;
     run::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -12,8 +12,12 @@ use pyo3::types::{PyDict, PyString};
 use super::convert::{input, repr, to_py};
 use super::errors;
 use super::scenario::{self, Scenario};
-use crate::scenario::{BatchError, Input, Outcome, ParameterError, RunControl, ValidScenario};
+use super::user::{PyController, PyReference};
+use crate::scenario::{
+    AnyController, BatchError, Input, Outcome, ParameterError, RunControl, ValidScenario,
+};
 use crate::Error;
+use crate::{State, Trajectory};
 
 /// A panic (a bug) as `SimulationError`, not pyo3's `PanicException`.
 fn panicked(py: Python<'_>, payload: std::boxed::Box<dyn std::any::Any + Send>) -> PyErr {
@@ -103,7 +107,7 @@ fn rows<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'p
 /// or the `DivergenceError` that stopped the run, not raised, its `result` this dict).
 fn outcome_dict<'py>(
     py: Python<'py>,
-    s: &ValidScenario,
+    adaptation_shape: &[usize],
     outcome: Outcome,
 ) -> PyResult<Bound<'py, PyDict>> {
     let tr = outcome.trace;
@@ -121,7 +125,7 @@ fn outcome_dict<'py>(
         d.set_item(key, rows(py, v, &[n, m])?)?;
     }
     let shape: Vec<usize> = core::iter::once(n)
-        .chain(s.adaptation_shape().iter().copied())
+        .chain(adaptation_shape.iter().copied())
         .collect();
     d.set_item("weights", rows(py, tr.adaptation, &shape)?)?;
     d.set_item("metrics", to_py(py, &outcome.metrics)?)?;
@@ -156,22 +160,115 @@ fn warn_if_tight(py: Python<'_>, s: &ValidScenario) -> PyResult<()> {
 
 /// Runs a scenario with the GIL released, interruptible (Ctrl-C), calling
 /// `progress(steps_done, steps)` every 20 ms when given; see `outcome_dict` for the result.
+/// With a Python `controller` or `reference` (see `user.rs`) it runs with the GIL held.
 #[pyfunction]
-#[pyo3(signature = (scenario, trace=true, progress=None))]
+#[pyo3(signature = (scenario, trace=true, progress=None, controller=None, reference=None))]
 fn simulate<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     trace: bool,
     progress: Option<&Bound<'py, PyAny>>,
+    controller: Option<&Bound<'py, PyAny>>,
+    reference: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = Scenario::arg(scenario, "scenario")?;
+    let (controller, reference) = (
+        controller.filter(|c| !c.is_none()),
+        reference.filter(|r| !r.is_none()),
+    );
+    if controller.is_some() || reference.is_some() {
+        return simulate_user(py, &s, trace, controller, reference);
+    }
     warn_if_tight(py, &s)?;
     let run = Arc::clone(&s);
     let progress = progress.filter(|p| !p.is_none());
     let steps = s.config().steps();
     let outcome = interruptible(py, steps, progress, move |c| run.run_with(trace, c))?
         .map_err(|e| errors::core(py, "", e))?;
-    outcome_dict(py, &s, outcome)
+    outcome_dict(py, s.adaptation_shape(), outcome)
+}
+
+/// A run with the user's controller and/or reference. Their first exception is raised
+/// unchanged, its attribute `omnismc_partial` holding the outcome up to the stop.
+fn simulate_user<'py>(
+    py: Python<'py>,
+    s: &ValidScenario,
+    trace: bool,
+    controller: Option<&Bound<'py, PyAny>>,
+    reference: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let control = RunControl::every_step();
+    let user_reference = reference.map(|f| PyReference::new(f, &control));
+    let (outcome, user_error, shape) = match &user_reference {
+        Some(r) => {
+            let parts = s.parts_for(r);
+            if let Some(e) = r.take_error() {
+                return Err(e);
+            }
+            let parts = parts.map_err(|e| errors::parameter(py, &e))?;
+            run_user(
+                s,
+                trace,
+                &control,
+                controller,
+                r,
+                &parts.start,
+                parts.controller,
+            )?
+        }
+        None => {
+            let start = State::from(s.start_state());
+            run_user(
+                s,
+                trace,
+                &control,
+                controller,
+                s.reference(),
+                &start,
+                s.controller(),
+            )?
+        }
+    };
+    let outcome = outcome.map_err(|e| errors::core(py, "", e))?;
+    let error = user_error.or_else(|| user_reference.as_ref().and_then(|r| r.take_error()));
+    let shape = if controller.is_some() {
+        &[0usize][..]
+    } else {
+        shape
+    };
+    let d = outcome_dict(py, shape, outcome)?;
+    match error {
+        Some(e) => {
+            e.value(py).setattr("omnismc_partial", d)?;
+            Err(e)
+        }
+        None => Ok(d),
+    }
+}
+
+type UserRun = (Result<Outcome, Error>, Option<PyErr>, &'static [usize]);
+
+fn run_user<'py, R: Trajectory<f64> + ?Sized>(
+    s: &ValidScenario,
+    trace: bool,
+    control: &'py RunControl,
+    controller: Option<&Bound<'py, PyAny>>,
+    reference: &R,
+    start: &State<f64>,
+    builtin: AnyController,
+) -> PyResult<UserRun> {
+    Ok(match controller {
+        Some(obj) => {
+            let mut c = PyController::new(obj, s.scenario().surface, control)?;
+            let out = s.run_parts(trace, control, &mut c, reference, start);
+            (out, c.error.take(), &[0])
+        }
+        None => (
+            s.run_parts(trace, control, builtin, reference, start),
+            None,
+            s.adaptation_shape(),
+        ),
+    })
 }
 
 /// Runs scenarios in parallel on `threads` threads (None: one per core) with the GIL released;
@@ -233,7 +330,13 @@ fn simulate_batch<'py>(
     inner
         .iter()
         .zip(outcomes)
-        .map(|(s, o)| outcome_dict(py, s, o.map_err(|e: Error| errors::core(py, "", e))?))
+        .map(|(s, o)| {
+            outcome_dict(
+                py,
+                s.adaptation_shape(),
+                o.map_err(|e: Error| errors::core(py, "", e))?,
+            )
+        })
         .collect()
 }
 

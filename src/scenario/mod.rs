@@ -47,8 +47,8 @@ pub use reference::{
 #[cfg(feature = "parallel")]
 pub use run::{run_batch, BatchError};
 pub use run::{
-    Feasibility, Outcome, RunControl, Trace, ValidScenario, DENSE_SAMPLES, MAX_TRACE_ROWS,
-    TIGHT_MARGIN,
+    Feasibility, Outcome, RunControl, RunParts, Trace, ValidScenario, DENSE_SAMPLES,
+    MAX_TRACE_ROWS, TIGHT_MARGIN,
 };
 pub use value::{patch, Input};
 

@@ -8,15 +8,13 @@ use nalgebra::{Matrix3, RowVector3, SMatrix, Vector3};
 
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
-use crate::controller::NET_INPUTS;
+use crate::controller::{Controller, NET_INPUTS};
 use crate::error::{Error, Expected};
 use crate::metrics::{Metrics, MetricsRecorder};
 use crate::noise::PoseNoise;
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
-use crate::sim::{
-    ClosedLoop, Dynamics, PerfectSensor, Recorder, Sample, Sensor, SimConfig, CHECK_EVERY,
-};
+use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, Recorder, Sample, SimConfig, CHECK_EVERY};
 use crate::trajectory::Trajectory;
 
 /// The most rows a recorded trace may have (about 3 GB at 37 `f64` a row).
@@ -28,13 +26,33 @@ pub const TIGHT_MARGIN: f64 = 1.25;
 
 /// What a caller sees of runs under way and how it stops them: shared between threads (the
 /// Python binding's Ctrl-C watcher sets `stop`; runs add their steps to `steps`).
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct RunControl {
     stop: AtomicBool,
     steps: AtomicU64,
+    check_every: u64,
+}
+
+impl Default for RunControl {
+    fn default() -> Self {
+        Self {
+            stop: AtomicBool::new(false),
+            steps: AtomicU64::new(0),
+            check_every: CHECK_EVERY,
+        }
+    }
 }
 
 impl RunControl {
+    /// A control its runs read at every step: for runs whose callbacks may ask to stop (a
+    /// user's Python code), so that nothing runs past the request.
+    pub fn every_step() -> Self {
+        Self {
+            check_every: 1,
+            ..Self::default()
+        }
+    }
+
     /// Asks every run using this control to stop ([`Error::Interrupted`]) within
     /// [`CHECK_EVERY`] steps.
     pub fn stop(&self) {
@@ -88,9 +106,9 @@ pub struct Feasibility {
 pub const DENSE_SAMPLES: u32 = 50_000;
 
 /// `(max |u_ff|, max |Δu_ff| / period)` of `reference` on `plant` (see [`Feasibility`]).
-fn feedforward_peaks(
+fn feedforward_peaks<R: Trajectory<f64> + ?Sized>(
     plant: &Plant<f64>,
-    reference: &AnyReference,
+    reference: &R,
     t_end: f64,
     period: f64,
 ) -> (f64, f64) {
@@ -195,68 +213,143 @@ impl Scenario {
         let metrics = MetricsRecorder::new(self.metrics, self.dt)
             .map_err(|e| ParameterError::at("metrics", e))?;
         let reference = self.reference.build()?;
-        let start = match self.initial_state {
-            Some(x) => x,
-            None => {
-                let p = reference.sample(0.0).position;
-                [p.x, p.y, p.z, 0.0, 0.0, 0.0]
-            }
-        };
-        for (i, v) in start.iter().enumerate() {
-            if v.abs() > self.state_bound {
-                return Err(ParameterError::new(
-                    std::format!("initial_state[{i}]"),
-                    Input::Float(*v),
-                    Expected::WithinStateBound.to_string(),
-                ));
-            }
-        }
-        let ranges = if self.controller.needs_ranges() {
-            Some(input_ranges(&reference, self.t_end))
-        } else {
-            None
-        };
-        let controller = self.controller.build(
-            model,
-            self.surface,
-            self.input_limit,
-            config.control_period(),
-            ranges,
-        )?;
-        let mut valid = ValidScenario {
+        let plants = plant.plants();
+        let start = start_state(self, &reference)?;
+        let controller = build_controller(self, model, config.control_period(), &reference)?;
+        let feasibility = check_limits(self, model, &plants, config.control_period(), &reference)?;
+        let valid = ValidScenario {
             scenario: self.clone(),
             config,
             model,
             metrics,
-            start: State::from(start),
+            start,
             plant,
             controller,
             reference,
             noise,
-            feasibility: None,
+            feasibility,
         };
-        if self.input_limit.is_some() || self.rate_limit.is_some() {
-            let f = valid.feasibility();
-            let refuse = |field: &str, v: f64| {
-                ParameterError::new(field, Input::Float(v), Expected::Feasible.to_string())
-            };
-            if let Some(limit) = self.input_limit.filter(|l| f.peak_input > *l) {
-                return Err(refuse("input_limit", limit));
-            }
-            if let Some(limit) = self.rate_limit.filter(|l| f.peak_rate > *l) {
-                return Err(refuse("rate_limit", limit));
-            }
-            valid.feasibility = Some(f);
-        }
         Ok(valid)
     }
+}
+
+/// The initial state: `initial_state`, or at rest on `reference`'s pose at t = 0; each
+/// component within `state_bound`.
+fn start_state<R: Trajectory<f64> + ?Sized>(
+    s: &Scenario,
+    reference: &R,
+) -> Result<State<f64>, ParameterError> {
+    let start = match s.initial_state {
+        Some(x) => x,
+        None => {
+            let p = reference.sample(0.0).position;
+            [p.x, p.y, p.z, 0.0, 0.0, 0.0]
+        }
+    };
+    for (i, v) in start.iter().enumerate() {
+        if v.is_nan() || v.abs() > s.state_bound {
+            return Err(ParameterError::new(
+                std::format!("initial_state[{i}]"),
+                Input::Float(*v),
+                Expected::WithinStateBound.to_string(),
+            ));
+        }
+    }
+    Ok(State::from(start))
+}
+
+/// The scenario's controller for `reference` (`input_scale = "auto"` takes its ranges).
+fn build_controller<R: Trajectory<f64> + ?Sized>(
+    s: &Scenario,
+    model: RobotParams<f64>,
+    period: f64,
+    reference: &R,
+) -> Result<AnyController, ParameterError> {
+    let ranges = if s.controller.needs_ranges() {
+        Some(input_ranges(reference, s.t_end))
+    } else {
+        None
+    };
+    s.controller
+        .build(model, s.surface, s.input_limit, period, ranges)
+}
+
+/// The feasibility of `reference` on the model and the true `plants` (see [`Feasibility`]).
+fn feasibility_of<R: Trajectory<f64> + ?Sized>(
+    s: &Scenario,
+    model: RobotParams<f64>,
+    plants: &[Plant<f64>],
+    period: f64,
+    reference: &R,
+) -> Feasibility {
+    let (peak_input, peak_rate) = feedforward_peaks(&Plant::new(model), reference, s.t_end, period);
+    let (plant_peak_input, plant_peak_rate) = plants
+        .iter()
+        .map(|p| feedforward_peaks(p, reference, s.t_end, period))
+        .fold((0.0f64, 0.0f64), |(a, b), (c, d)| (a.max(c), b.max(d)));
+    let margin = |input: f64, rate: f64| {
+        [
+            s.input_limit.map(|l| l / input.max(1e-300)),
+            s.rate_limit.map(|l| l / rate.max(1e-300)),
+        ]
+        .into_iter()
+        .flatten()
+        .reduce(f64::min)
+    };
+    Feasibility {
+        peak_input,
+        peak_rate,
+        plant_peak_input,
+        plant_peak_rate,
+        margin: margin(peak_input, peak_rate),
+        plant_margin: margin(plant_peak_input, plant_peak_rate),
+    }
+}
+
+/// With actuator limits: the feasibility, or the limit the reference's feed-forward exceeds
+/// on the model refused. Without: `None` (nothing to check).
+fn check_limits<R: Trajectory<f64> + ?Sized>(
+    s: &Scenario,
+    model: RobotParams<f64>,
+    plants: &[Plant<f64>],
+    period: f64,
+    reference: &R,
+) -> Result<Option<Feasibility>, ParameterError> {
+    if s.input_limit.is_none() && s.rate_limit.is_none() {
+        return Ok(None);
+    }
+    let f = feasibility_of(s, model, plants, period, reference);
+    let refuse = |field: &str, v: f64| {
+        ParameterError::new(field, Input::Float(v), Expected::Feasible.to_string())
+    };
+    if let Some(limit) = s.input_limit.filter(|l| f.peak_input > *l) {
+        return Err(refuse("input_limit", limit));
+    }
+    if let Some(limit) = s.rate_limit.filter(|l| f.peak_rate > *l) {
+        return Err(refuse("rate_limit", limit));
+    }
+    Ok(Some(f))
+}
+
+/// What a run needs that depends on its reference (see [`ValidScenario::parts_for`]).
+#[derive(Clone, Debug)]
+pub struct RunParts {
+    /// The initial state.
+    pub start: State<f64>,
+    /// The scenario's controller for this reference.
+    pub controller: AnyController,
+    /// The feasibility of the actuator limits (`None` without limits).
+    pub feasibility: Option<Feasibility>,
 }
 
 /// Operating ranges of the net inputs over `[0, t_end]`, column `i` for axis `i`:
 /// `[e, ė, β_d, β̇_d, β̈_d]` ranges. The errors' are fixed at 1 cm (0.01 rad) and 10 cm/s
 /// (0.1 rad/s), the tracking band the controller should work in; the reference's are the
 /// largest magnitudes it takes (sampled at 2001 points; 1 where it is identically 0).
-fn input_ranges(reference: &AnyReference, t_end: f64) -> SMatrix<f64, NET_INPUTS, 3> {
+fn input_ranges<R: Trajectory<f64> + ?Sized>(
+    reference: &R,
+    t_end: f64,
+) -> SMatrix<f64, NET_INPUTS, 3> {
     let mut peak = Matrix3::<f64>::zeros();
     for k in 0..=2000u32 {
         let r = reference.sample(t_end * f64::from(k) / 2000.0);
@@ -277,6 +370,16 @@ impl ValidScenario {
     /// The settings.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
+    }
+
+    /// The built reference.
+    pub fn reference(&self) -> &AnyReference {
+        &self.reference
+    }
+
+    /// The built controller, in its initial state.
+    pub fn controller(&self) -> AnyController {
+        self.controller
     }
 
     /// The run's timing and limits.
@@ -303,35 +406,36 @@ impl ValidScenario {
     /// What the reference asks of the actuators, against the scenario's limits (computed in
     /// `validate` when there are limits).
     pub fn feasibility(&self) -> Feasibility {
-        if let Some(f) = self.feasibility {
-            return f;
-        }
-        let (t_end, period) = (self.scenario.t_end, self.config.control_period());
-        let (peak_input, peak_rate) =
-            feedforward_peaks(&Plant::new(self.model), &self.reference, t_end, period);
-        let mut plants = std::vec![self.plant.initial];
-        plants.extend(self.plant.drift.map(|(target, _, _)| target));
-        let (plant_peak_input, plant_peak_rate) = plants
-            .iter()
-            .map(|p| feedforward_peaks(p, &self.reference, t_end, period))
-            .fold((0.0f64, 0.0f64), |(a, b), (c, d)| (a.max(c), b.max(d)));
-        let margin = |input: f64, rate: f64| {
-            [
-                self.scenario.input_limit.map(|l| l / input.max(1e-300)),
-                self.scenario.rate_limit.map(|l| l / rate.max(1e-300)),
-            ]
-            .into_iter()
-            .flatten()
-            .reduce(f64::min)
-        };
-        Feasibility {
-            peak_input,
-            peak_rate,
-            plant_peak_input,
-            plant_peak_rate,
-            margin: margin(peak_input, peak_rate),
-            plant_margin: margin(plant_peak_input, plant_peak_rate),
-        }
+        self.feasibility.unwrap_or_else(|| {
+            let period = self.config.control_period();
+            feasibility_of(
+                &self.scenario,
+                self.model,
+                &self.plant.plants(),
+                period,
+                &self.reference,
+            )
+        })
+    }
+
+    /// The start, controller and limit check of this scenario with another `reference` (a
+    /// user's, e.g. a Python function): the same rules as `validate` applies to its own.
+    pub fn parts_for<R: Trajectory<f64> + ?Sized>(
+        &self,
+        reference: &R,
+    ) -> Result<RunParts, ParameterError> {
+        let period = self.config.control_period();
+        Ok(RunParts {
+            start: start_state(&self.scenario, reference)?,
+            controller: build_controller(&self.scenario, self.model, period, reference)?,
+            feasibility: check_limits(
+                &self.scenario,
+                self.model,
+                &self.plant.plants(),
+                period,
+                reference,
+            )?,
+        })
     }
 
     /// The feasibility of a scenario with actuator limits when its margin on the model is
@@ -369,6 +473,26 @@ impl ValidScenario {
     /// As [`ValidScenario::run`], stopped by `control` ([`Error::Interrupted`] in the outcome,
     /// with the partial trace) and counting its steps there.
     pub fn run_with(&self, trace: bool, control: &RunControl) -> Result<Outcome, Error> {
+        self.run_parts(
+            trace,
+            control,
+            self.controller,
+            &self.reference,
+            &self.start,
+        )
+    }
+
+    /// The scenario's run (its plant, timing, sensor, actuator limits, metrics and trace)
+    /// with any `controller` and `reference` from `start`: the built-in ones are one case, a
+    /// user's controller or reference another (see [`ValidScenario::parts_for`]).
+    pub fn run_parts<C: Controller<f64>, R: Trajectory<f64> + ?Sized>(
+        &self,
+        trace: bool,
+        control: &RunControl,
+        controller: C,
+        reference: &R,
+        start: &State<f64>,
+    ) -> Result<Outcome, Error> {
         let s = &self.scenario;
         let rows = self.trace_rows(trace);
         if rows > MAX_TRACE_ROWS {
@@ -378,7 +502,7 @@ impl ValidScenario {
                 expected: Expected::TraceFits,
             });
         }
-        let width = crate::controller::Controller::adaptation(&self.controller).len();
+        let width = controller.adaptation().len();
         let mut rec = RunRecorder {
             metrics: self.metrics,
             trace: Trace::try_with_capacity(rows as usize, width)?,
@@ -387,29 +511,23 @@ impl ValidScenario {
             last: self.config.steps(),
             control,
         };
+        let mut closed = ClosedLoop {
+            plant: self.plant,
+            controller,
+            reference,
+            sensor: PerfectSensor,
+        };
         let result = match self.noise.clone() {
-            Some(sensor) => self.run_loop(sensor, &mut rec),
-            None => self.run_loop(PerfectSensor, &mut rec),
+            Some(sensor) => closed
+                .with_sensor(sensor)
+                .run(start, &self.config, &mut rec),
+            None => closed.run(start, &self.config, &mut rec),
         };
         Ok(Outcome {
             metrics: rec.metrics.metrics(),
             trace: rec.trace,
             error: result.err(),
         })
-    }
-
-    fn run_loop<S: Sensor<f64>>(
-        &self,
-        sensor: S,
-        rec: &mut RunRecorder,
-    ) -> Result<State<f64>, Error> {
-        ClosedLoop {
-            plant: self.plant,
-            controller: self.controller,
-            reference: &self.reference,
-            sensor,
-        }
-        .run(&self.start, &self.config, rec)
     }
 }
 
@@ -551,8 +669,13 @@ struct RunRecorder<'a> {
 impl Recorder<f64> for RunRecorder<'_> {
     #[inline]
     fn should_stop(&mut self) -> bool {
-        self.control.add_steps(CHECK_EVERY);
+        self.control.add_steps(self.control.check_every);
         self.control.stopped()
+    }
+
+    #[inline]
+    fn check_interval(&self) -> u64 {
+        self.control.check_every
     }
 
     #[inline]
@@ -583,6 +706,13 @@ struct ScenarioPlant {
 }
 
 impl ScenarioPlant {
+    /// The true plant's parameter sets: at the start, and at the end of a drift.
+    fn plants(&self) -> Vec<Plant<f64>> {
+        let mut v = std::vec![self.initial];
+        v.extend(self.drift.map(|(target, _, _)| target));
+        v
+    }
+
     #[inline]
     fn disturbance(&self, t: f64) -> Vector3<f64> {
         match &self.disturbance {

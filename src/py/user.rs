@@ -1,0 +1,229 @@
+//! The user's own controller and reference, written in Python, run in the Rust loop.
+//!
+//! They run with the GIL held (each sample calls Python). An exception they raise (Ctrl-C
+//! included: Python handles signals while it runs their code) stops the run through its
+//! [`RunControl`] and is raised unchanged once the loop has stopped.
+
+use std::cell::RefCell;
+use std::string::String;
+use std::vec::Vec;
+
+use nalgebra::Vector3;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+
+use super::convert::floats;
+use crate::controller::{Controller, Diagnostics, SlidingSurface};
+use crate::scenario::RunControl;
+use crate::{Reference, State, Trajectory};
+
+/// One sample of the reference, as a user's controller sees it.
+#[pyclass(module = "omnismc._core", frozen)]
+pub struct ReferenceSample {
+    r: Reference<f64>,
+}
+
+#[pymethods]
+impl ReferenceSample {
+    /// `β_d = [x_d, y_d, φ_d]`, m, m, rad.
+    #[getter]
+    fn position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.r.position.as_slice())
+    }
+    /// `β̇_d`, m/s, m/s, rad/s.
+    #[getter]
+    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.r.velocity.as_slice())
+    }
+    /// `β̈_d`, m/s², m/s², rad/s².
+    #[getter]
+    fn acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.r.acceleration.as_slice())
+    }
+
+    fn __repr__(&self) -> String {
+        let r = &self.r;
+        std::format!(
+            "ReferenceSample(position={:?}, velocity={:?}, acceleration={:?})",
+            r.position.as_slice(),
+            r.velocity.as_slice(),
+            r.acceleration.as_slice()
+        )
+    }
+}
+
+/// Three numbers from what Python returned: a fast path for tuples, lists and float arrays,
+/// the general conversion (with its error naming `field`) otherwise.
+fn three(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vector3<f64>> {
+    if let Ok(a) = v.extract::<[f64; 3]>() {
+        return Ok(a.into());
+    }
+    if let Ok(a) = v.cast::<PyArray1<f64>>() {
+        if let Ok(ro) = a.try_readonly() {
+            if let Ok([x, y, z]) = <[f64; 3]>::try_from(ro.as_slice().unwrap_or(&[])) {
+                return Ok(Vector3::new(x, y, z));
+            }
+        }
+    }
+    floats::<3>(v, field).map(Vector3::from)
+}
+
+/// A controller written in Python: `fn(t, state, reference) -> u`, or an object with
+/// `update(t, state, reference, period) -> u` and `reset()`. Sampled and held by the loop like
+/// the built-in ones; its diagnostics use the scenario's sliding surface.
+pub struct PyController<'py> {
+    call: Bound<'py, PyAny>,
+    with_period: bool,
+    surface: SlidingSurface<f64>,
+    control: &'py RunControl,
+    last: Vector3<f64>,
+    /// The first exception it raised.
+    pub error: Option<PyErr>,
+}
+
+impl<'py> PyController<'py> {
+    /// From a callable or an object with `update` (whose `reset()` is called now).
+    pub fn new(
+        obj: &Bound<'py, PyAny>,
+        surface: SlidingSurface<f64>,
+        control: &'py RunControl,
+    ) -> PyResult<Self> {
+        let (call, with_period) = match obj.getattr("update") {
+            Ok(update) if update.is_callable() => {
+                if let Ok(reset) = obj.getattr("reset") {
+                    reset.call0()?;
+                }
+                (update, true)
+            }
+            _ if obj.is_callable() => (obj.clone(), false),
+            _ => {
+                return Err(super::errors::parameter(
+                    obj.py(),
+                    &crate::scenario::ParameterError::new(
+                        "controller",
+                        crate::scenario::Input::Unsupported(super::convert::repr(obj)),
+                        "fn(t, state, reference) -> u, or an object with update(t, state, reference, period) and reset()",
+                    ),
+                ))
+            }
+        };
+        Ok(Self {
+            call,
+            with_period,
+            surface,
+            control,
+            last: Vector3::zeros(),
+            error: None,
+        })
+    }
+
+    fn ask(
+        &self,
+        t: f64,
+        state: &State<f64>,
+        reference: &Reference<f64>,
+        period: f64,
+    ) -> PyResult<Vector3<f64>> {
+        let py = self.call.py();
+        let x = PyArray1::from_slice(py, state.as_slice());
+        let r = Bound::new(py, ReferenceSample { r: *reference })?;
+        let u = if self.with_period {
+            self.call.call1((t, x, r, period))?
+        } else {
+            self.call.call1((t, x, r))?
+        };
+        three(&u, "controller output")
+    }
+}
+
+impl Controller<f64> for PyController<'_> {
+    fn update(
+        &mut self,
+        t: f64,
+        state: &State<f64>,
+        reference: &Reference<f64>,
+        period: f64,
+    ) -> Diagnostics<f64> {
+        if self.error.is_none() {
+            match self.ask(t, state, reference, period) {
+                Ok(u) => self.last = u,
+                Err(e) => {
+                    self.error = Some(e);
+                    self.control.stop();
+                }
+            }
+        }
+        let (error, error_rate, sliding) = self.surface.errors(state, reference);
+        Diagnostics {
+            u: self.last,
+            error,
+            error_rate,
+            sliding,
+            estimate: Vector3::zeros(),
+        }
+    }
+
+    fn reset(&mut self) {}
+}
+
+/// A reference written in Python: `fn(t) -> (position, velocity, acceleration)`, each 3
+/// numbers (`[x, y, φ]` and their rates).
+pub struct PyReference<'py> {
+    call: Bound<'py, PyAny>,
+    control: &'py RunControl,
+    last: RefCell<Reference<f64>>,
+    /// The first exception it raised (or a malformed return value).
+    pub error: RefCell<Option<PyErr>>,
+}
+
+impl<'py> PyReference<'py> {
+    /// From a callable.
+    pub fn new(call: &Bound<'py, PyAny>, control: &'py RunControl) -> Self {
+        Self {
+            call: call.clone(),
+            control,
+            last: RefCell::new(Reference::at_rest(Vector3::zeros())),
+            error: RefCell::new(None),
+        }
+    }
+
+    fn ask(&self, t: f64) -> PyResult<Reference<f64>> {
+        let out = self.call.call1((t,))?;
+        let parts: Vec<Bound<'_, PyAny>> = out.try_iter()?.collect::<PyResult<_>>()?;
+        let [p, v, a] = parts.as_slice() else {
+            return Err(super::errors::parameter(
+                out.py(),
+                &crate::scenario::ParameterError::new(
+                    "reference",
+                    crate::scenario::Input::Unsupported(super::convert::repr(&out)),
+                    "fn(t) returning (position, velocity, acceleration), 3 numbers each",
+                ),
+            ));
+        };
+        Ok(Reference {
+            position: three(p, "reference position")?,
+            velocity: three(v, "reference velocity")?,
+            acceleration: three(a, "reference acceleration")?,
+        })
+    }
+
+    /// The first exception, taken.
+    pub fn take_error(&self) -> Option<PyErr> {
+        self.error.borrow_mut().take()
+    }
+}
+
+impl Trajectory<f64> for PyReference<'_> {
+    fn sample(&self, t: f64) -> Reference<f64> {
+        if self.error.borrow().is_none() {
+            match self.ask(t) {
+                Ok(r) => *self.last.borrow_mut() = r,
+                Err(e) => {
+                    *self.error.borrow_mut() = Some(e);
+                    self.control.stop();
+                }
+            }
+        }
+        *self.last.borrow()
+    }
+}
