@@ -110,6 +110,9 @@ pub struct Sample<'a, T> {
     pub t: T,
     /// True plant state.
     pub state: &'a State<T>,
+    /// What the controller saw at its latest sample (the sensor's output; the true state with
+    /// a perfect sensor).
+    pub measured: &'a State<T>,
     /// Reference at `t`.
     pub reference: &'a Reference<T>,
     /// The controller output in force over `[t, t + dt)` (computed at the latest sample, from
@@ -417,6 +420,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
         let (dt, period) = (config.dt, config.control_period());
         let mut x = *initial;
         let mut diagnostics = Diagnostics::default();
+        let mut measured = *initial;
         // Steps until the next control sample and the next stop question (countdowns, not
         // divisions per step).
         let mut to_control = 0u64;
@@ -432,7 +436,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
                 to_control.saturating_sub(1)
             };
             if control_sample {
-                let measured = self.sensor.measure(t, &x);
+                measured = self.sensor.measure(t, &x);
                 let previous = diagnostics.u;
                 diagnostics = self.controller.update(t, &measured, &reference, period);
                 if config.max_input.is_some() || config.max_rate.is_some() {
@@ -443,6 +447,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
                 step: k,
                 t,
                 state: &x,
+                measured: &measured,
                 reference: &reference,
                 diagnostics: &diagnostics,
                 adaptation: self.controller.adaptation(),

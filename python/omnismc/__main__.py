@@ -58,7 +58,7 @@ def _paper(args: argparse.Namespace) -> int:
     if _has_matplotlib():
         from .plotting import write_figures
 
-        paths = write_figures(report, out)
+        paths = write_figures(report, out, args.format)
         print(f"\nfigures 5–10 written to {out.resolve()}:")
         for p in paths:
             print(f"  {p.name}")
@@ -82,7 +82,7 @@ def _robustness(args: argparse.Namespace) -> int:
     if _has_matplotlib():
         from .plotting import write_robustness_figures
 
-        for p in write_robustness_figures(report, out):
+        for p in write_robustness_figures(report, out, args.format):
             print(f"wrote {p}")
     return 0 if report.passed else 1
 
@@ -110,10 +110,12 @@ def _run(args: argparse.Namespace) -> int:
     if csv is not None:
         import numpy as np
 
-        table = np.column_stack([result.t, result.state, result.reference, result.error, result.control])
-        header = "t,x,y,phi,xdot,ydot,phidot,x_d,y_d,phi_d,e_x,e_y,e_phi,u1,u2,u3"
+        columns, units = result.columns, result.units
+        names = ["t", *columns]
+        table = np.column_stack([result.t, *columns.values()])
+        header = ",".join(f"{n} ({units[n]})" for n in names)
         np.savetxt(csv, table, delimiter=",", header=header, comments="")
-        print(f"\ntrace written to {csv}")
+        print(f"\ntrace written to {csv}: {len(names)} signals, units in the header")
     return 0
 
 
@@ -127,6 +129,7 @@ def _sweep(args: argparse.Namespace) -> int:
     from .montecarlo import monte_carlo
 
     scenario, sweep = load_scenario(args.file)
+    csv = _out_file(args.csv) if args.csv else None
     sweep = dict(sweep or {})
     unknown = sorted(set(sweep) - set(SWEEP_KEYS))
     if unknown:
@@ -143,18 +146,36 @@ def _sweep(args: argparse.Namespace) -> int:
             print(f"  {k:<24} {'—':>11} {'—':>11} {'—':>11}   (no samples in its window)")
             continue
         print(f"  {k:<24} {np.nanmedian(v):>11.4g} {np.nanpercentile(v, 95):>11.4g} {np.nanmax(v):>11.4g}")
+    if csv is not None:
+        cols = {"run": np.arange(n), "seed": mc.seeds, "diverged": mc.diverged.astype(int)}
+        cols.update({f"{k}_factor": v for k, v in mc.factors.items()})
+        cols.update({f"offset_{a}": mc.disturbance[:, i] for i, a in enumerate(("x", "y", "phi"))})
+        for k, v in mc.metrics.items():
+            if v.ndim == 1:
+                cols[k] = v
+            else:
+                cols.update({f"{k}_{a}": v[:, i] for i, a in enumerate(("x", "y", "phi"))})
+        np.savetxt(csv, np.column_stack(list(cols.values())), delimiter=",", header=",".join(cols), comments="",
+                   fmt="%.17g")
+        print(f"\none row per run written to {csv}")
     return 0
 
 
 def main(argv: Optional[List[str]] = None) -> int:
+    from . import __version__
+    from .plotting import FORMATS
+
     parser = argparse.ArgumentParser(prog="omnismc", description="ASMC-RBF for an omnidirectional robot")
+    parser.add_argument("--version", action="version", version=f"omnismc {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("paper", help="reproduce the paper: Table 4 and Figures 5-10")
     p.add_argument("--out", default="out", help="folder for the figures (default: ./out)")
+    p.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default png)")
     p.add_argument("--t-end", type=float, default=5.0, help="run length, s (default 5; more than 2)")
     p.set_defaults(func=_paper)
     r = sub.add_parser("robustness", help="model mismatch, Monte Carlo over parameter spread, switching")
     r.add_argument("--out", default="out", help="folder for the figures (default: ./out)")
+    r.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default png)")
     r.add_argument("--n", type=int, default=200, help="Monte Carlo plants (default 200)")
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--t-end", type=float, default=5.0)
@@ -168,6 +189,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     sw = sub.add_parser("sweep", help="Monte Carlo over a scenario file's [sweep] table")
     sw.add_argument("file")
     sw.add_argument("--n", type=int, help="runs (default: the file's sweep.n, else 100)")
+    sw.add_argument("--csv", help="also write one row per run: seed, factors, offsets, metrics")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=_sweep)
     args = parser.parse_args(argv)

@@ -87,6 +87,10 @@ class Metrics:
     samples: int
     """Integration steps seen, including the initial state."""
 
+    def to_dict(self) -> Dict[str, Any]:
+        """Every figure by name (per-axis ones as tuples ``(x, y, φ)``)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
     @classmethod
     def _from_dict(cls, d: Dict[str, Any]) -> "Metrics":
         return cls(**{f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name] for f in fields(cls)})
@@ -105,6 +109,9 @@ class SimResult:
     """True state ``[x, y, φ, ẋ, ẏ, φ̇]``, (N, 6)."""
     reference: np.ndarray
     """Reference ``β_d = [x_d, y_d, φ_d]``, (N, 3)."""
+    measured: np.ndarray
+    """The pose ``[x, y, φ]`` the controller measured at its latest sample, (N, 3): the true
+    pose plus the scenario's noise."""
     error: np.ndarray
     """True tracking error ``β − β_d``, (N, 3)."""
     control: np.ndarray
@@ -119,6 +126,62 @@ class SimResult:
     metrics: Metrics
     failure: Optional[DivergenceError] = None
     """Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``)."""
+
+    #: Names of the state components, in the order of ``state``'s columns.
+    state_labels = ("x", "y", "phi", "vx", "vy", "omega")
+    #: Names of the wheel inputs, in the order of ``control``'s columns.
+    input_labels = ("u1", "u2", "u3")
+
+    @property
+    def columns(self) -> Dict[str, np.ndarray]:
+        """Every recorded signal as one named column (N,): the state (world frame: ``vx``,
+        ``vy`` are ẋ, ẏ), the reference, the errors, the inputs, the sliding variables, the
+        model estimate ``f1, f2, f3`` and, for an adaptive controller, its weights ``W0 … Z4``."""
+        cols: Dict[str, np.ndarray] = {}
+        groups = [(self.state_labels, self.state), (("x_ref", "y_ref", "phi_ref"), self.reference),
+                  (("x_meas", "y_meas", "phi_meas"), self.measured),
+                  (("e_x", "e_y", "e_phi"), self.error), (self.input_labels, self.control),
+                  (("s_x", "s_y", "s_phi"), self.sliding), (("f1", "f2", "f3"), self.estimate)]
+        for names, data in groups:
+            cols.update({n: data[:, i] for i, n in enumerate(names)})
+        if self.weights.ndim == 3 and self.weights.shape[2] > 0:
+            for i, net in enumerate("WVZ"):
+                cols.update({f"{net}{j}": self.weights[:, i, j] for j in range(self.weights.shape[2])})
+        return cols
+
+    @property
+    def units(self) -> Dict[str, str]:
+        """The unit of each column of :attr:`columns` and of ``t``. ``u`` is the wheels' drive
+        input: the drive applies a torque ``k·u`` (N·m, ``k`` the robot's ``drive_gain``); a
+        motor command is ``u`` scaled by the motor's torque constant and driver gain."""
+        units = {"t": "s", "x": "m", "y": "m", "phi": "rad", "vx": "m/s", "vy": "m/s", "omega": "rad/s",
+                 "x_ref": "m", "y_ref": "m", "phi_ref": "rad", "x_meas": "m", "y_meas": "m", "phi_meas": "rad",
+                 "e_x": "m", "e_y": "m", "e_phi": "rad",
+                 "u1": "drive input", "u2": "drive input", "u3": "drive input",
+                 "s_x": "m/s", "s_y": "m/s", "s_phi": "rad/s", "f1": "1/s", "f2": "1", "f3": "1/s"}
+        for name in self.columns:
+            units.setdefault(name, {"W": "1/s", "V": "1", "Z": "1/s"}.get(name[0], ""))
+        return units
+
+    def to_pandas(self) -> Any:
+        """The trace as a ``pandas.DataFrame`` indexed by ``t`` (s), one column per signal of
+        :attr:`columns`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
+        (``pip install 'omnismc[pandas]'``)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - pandas is an optional extra
+            raise ImportError("to_pandas needs pandas: pip install 'omnismc[pandas]'") from e
+        df = pd.DataFrame(self.columns, index=pd.Index(self.t, name="t"))
+        df.attrs["units"] = self.units
+        return df
+
+    def plot(self, **kwargs: Any) -> Any:
+        """A matplotlib ``Figure`` of the run: the path against the reference, the tracking
+        errors on a log scale, the wheel inputs and the sliding variables (see
+        :func:`omnismc.plotting.plot_result` for ``kwargs``). Needs matplotlib."""
+        from .plotting import plot_result
+
+        return plot_result(self, **kwargs)
 
     def __repr__(self) -> str:
         span = f"{self.t[0]:g}–{self.t[-1]:g} s" if len(self.t) else "no trace"
@@ -140,7 +203,8 @@ def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
 
 def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
     failure = raw["failure"]
-    arrays = {k: raw[k] for k in ("t", "state", "reference", "error", "control", "sliding", "estimate", "weights")}
+    arrays = {k: raw[k] for k in ("t", "state", "reference", "measured", "error", "control", "sliding", "estimate",
+                                  "weights")}
     result = SimResult(scenario=scenario, metrics=Metrics._from_dict(raw["metrics"]), failure=failure, **arrays)
     if failure is not None:
         failure.result = result

@@ -39,9 +39,10 @@ class MonteCarloResult:
     completed: Optional[np.ndarray] = None
 
 
-def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool) -> List[SimResult]:
+def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool,
+               controller: Any = None) -> List[SimResult]:
     """One task: a Rust batch; module-level so that it pickles for remote workers."""
-    return simulate_batch(scenarios, threads, trace=trajectories, raise_on_divergence=False)
+    return simulate_batch(scenarios, threads, trace=trajectories, raise_on_divergence=False, controller=controller)
 
 
 def _run_chunk_args(args: tuple) -> List[SimResult]:
@@ -122,6 +123,7 @@ def monte_carlo(
     map: Optional[Callable[[Callable[[Any], Any], Iterable[Any]], Iterable[Any]]] = None,
     trajectories: bool = False,
     threads: Optional[int] = None,
+    controller: Any = None,
 ) -> MonteCarloResult:
     """``n`` runs of ``scenario`` with the true plant, disturbance and noise seed sampled from
     a stream seeded by ``seed``.
@@ -137,7 +139,8 @@ def monte_carlo(
     ``dask.distributed.Client.get_executor()``), or through ``map(fn, chunks)`` (e.g. a Ray pool's
     ``map``), or, with neither, in this process on ``threads`` threads. The results are identical
     whichever way and whatever the chunk size. ``progress`` shows a tqdm bar when tqdm is
-    installed and there is more than one chunk.
+    installed and there is more than one chunk. ``controller``: your own, as for
+    :func:`omnismc.simulate` (it must pickle to go to an executor's workers).
 
     A sweep whose results would take more than half the physical memory is refused up front.
     A task that fails raises :class:`omnismc.SweepError` whose ``partial`` keeps every finished
@@ -224,7 +227,7 @@ def monte_carlo(
     try:
         if executor is not None:
             for k in range(len(bounds)):
-                pending[k] = executor.submit(_run_chunk, chunk(k), 1, trajectories)
+                pending[k] = executor.submit(_run_chunk, chunk(k), 1, trajectories, controller)
                 done = k - MAX_IN_FLIGHT + 1
                 if done >= 0:
                     store(done, pending.pop(done).result())
@@ -232,7 +235,8 @@ def monte_carlo(
                 store(k, pending[k].result())
                 del pending[k]
         else:
-            args = ((chunk(k), 1 if map is not None else threads, trajectories) for k in range(len(bounds)))
+            args = ((chunk(k), 1 if map is not None else threads, trajectories, controller)
+                    for k in range(len(bounds)))
             outs: Iterable[Any] = map(_run_chunk_args, args) if map is not None else (_run_chunk_args(a) for a in args)
             count = 0
             for k, out in enumerate(outs):

@@ -117,6 +117,7 @@ fn outcome_dict<'py>(
     for (key, v, m) in [
         ("state", tr.state, 6),
         ("reference", tr.reference, 3),
+        ("measured", tr.measured, 3),
         ("error", tr.error, 3),
         ("control", tr.control, 3),
         ("sliding", tr.sliding, 3),

@@ -597,6 +597,9 @@ pub struct Trace {
     pub state: Vec<f64>,
     /// Reference `β_d` (N × 3).
     pub reference: Vec<f64>,
+    /// The pose the controller measured at its latest sample (N × 3; the true pose without
+    /// noise).
+    pub measured: Vec<f64>,
     /// True tracking error `β − β_d` (N × 3).
     pub error: Vec<f64>,
     /// Input in force (N × 3).
@@ -615,13 +618,14 @@ impl Trace {
     fn try_with_capacity(n: usize, width: usize) -> Result<Self, Error> {
         let mut t = Self::default();
         let bytes = (n as u64)
-            .saturating_mul(19u64.saturating_add(width as u64))
+            .saturating_mul(22u64.saturating_add(width as u64))
             .saturating_mul(8);
         let oom = |_| Error::OutOfMemory { bytes };
         t.t.try_reserve_exact(n).map_err(oom)?;
         for (v, m) in [
             (&mut t.state, 6),
             (&mut t.reference, 3),
+            (&mut t.measured, 3),
             (&mut t.error, 3),
             (&mut t.control, 3),
             (&mut t.sliding, 3),
@@ -648,6 +652,8 @@ impl Trace {
         self.state.extend_from_slice(s.state.as_slice());
         self.reference
             .extend_from_slice(s.reference.position.as_slice());
+        self.measured
+            .extend_from_slice(s.measured.fixed_rows::<3>(0).as_slice());
         self.error.extend_from_slice(s.error().as_slice());
         let d = &s.diagnostics;
         self.control.extend_from_slice(d.u.as_slice());

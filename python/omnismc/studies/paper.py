@@ -51,13 +51,13 @@ class PaperReport:
 
     def table(self) -> str:
         """The report as a fixed-width text table."""
-        head = f"{'controller':<10} {'scenario':<12} {'quantity':<20} {'paper':>11} {'ours':>11} {'bound':>11}  result"
+        head = f"{'controller':<12} {'scenario':<12} {'quantity':<20} {'paper':>11} {'ours':>11} {'bound':>11}  result"
         lines = [head, "-" * len(head)]
         fmt = lambda v: "—" if v is None else f"{v:.4g}"  # noqa: E731
         for c in self.checks:
             verdict = {True: "ok", False: "MISSED", None: "reported"}[c.passed]
             lines.append(
-                f"{c.controller:<10} {c.scenario:<12} {c.quantity:<20} {fmt(c.paper):>11} {fmt(c.ours):>11} "
+                f"{c.controller:<12} {c.scenario:<12} {c.quantity:<20} {fmt(c.paper):>11} {fmt(c.ours):>11} "
                 f"{fmt(c.bound):>11}  {verdict}{'  (' + c.note + ')' if c.note else ''}"
             )
         lines.append("")
@@ -84,12 +84,17 @@ def validate_paper(t_end: float = 5.0, scenarios: Optional[List[str]] = None) ->
                              field="t_end", value=t_end, expected=f"a number > {steady}")
     report = PaperReport()
     names = scenarios or ["nominal", "disturbance", "varying", "noise"]
-    for controller in ("asmc_rbf", "smc"):
-        for name in names:
+    for controller in ("asmc_rbf", "smc", "smc_no_model"):
+        for name in names if controller != "smc_no_model" else ["nominal"]:
             result = simulate(paper_scenario(controller, name, t_end=t_end))
             report.results[f"{controller}/{name}"] = result
             m = result.metrics
-            if name == "nominal":
+            if controller == "smc_no_model":
+                # The paper's "traditional SMC" may be this one (README, errata 8): reported.
+                for q in ("steady_state_error", "settling_time", "overshoot_percent"):
+                    report.checks.append(Check(controller, name, q, PAPER_TABLE4["smc"][q], getattr(m, q), None, None,
+                                               "another reading of the paper's SMC"))
+            elif name == "nominal":
                 paper = PAPER_TABLE4[controller]
                 report.checks.append(Check(controller, name, "steady_state_error", paper["steady_state_error"],
                                            m.steady_state_error, paper["steady_state_error"],
