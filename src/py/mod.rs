@@ -7,6 +7,7 @@ mod errors;
 mod plant;
 mod run;
 mod scenario;
+mod step;
 mod user;
 
 use pyo3::prelude::*;
@@ -20,6 +21,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plant::Plant>()?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<user::ReferenceSample>()?;
+    m.add_class::<step::Stepper>()?;
     run::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

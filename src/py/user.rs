@@ -54,7 +54,7 @@ impl ReferenceSample {
 
 /// Three numbers from what Python returned: a fast path for tuples, lists and float arrays,
 /// the general conversion (with its error naming `field`) otherwise.
-fn three(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vector3<f64>> {
+pub fn three(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vector3<f64>> {
     if let Ok(a) = v.extract::<[f64; 3]>() {
         return Ok(a.into());
     }

@@ -32,6 +32,7 @@ mod error;
 mod parts;
 mod reference;
 mod run;
+mod step;
 mod value;
 
 use std::string::String;
@@ -50,6 +51,7 @@ pub use run::{
     Feasibility, Outcome, RunControl, RunParts, Trace, ValidScenario, DENSE_SAMPLES,
     MAX_TRACE_ROWS, TIGHT_MARGIN,
 };
+pub use step::Stepper;
 pub use value::{patch, Input};
 
 use crate::controller::SlidingSurface;

@@ -141,15 +141,15 @@ fn feedforward_peaks<R: Trajectory<f64> + ?Sized>(
 /// (or [`Scenario::with`]); the only input of [`ValidScenario::run`] and [`run_batch`].
 #[derive(Clone, Debug)]
 pub struct ValidScenario {
-    scenario: Scenario,
-    config: SimConfig<f64>,
+    pub(super) scenario: Scenario,
+    pub(super) config: SimConfig<f64>,
     model: RobotParams<f64>,
     metrics: MetricsRecorder,
     start: State<f64>,
-    plant: ScenarioPlant,
+    pub(super) plant: ScenarioPlant,
     controller: AnyController,
-    reference: AnyReference,
-    noise: Option<PoseNoise<f64>>,
+    pub(super) reference: AnyReference,
+    pub(super) noise: Option<PoseNoise<f64>>,
     feasibility: Option<Feasibility>,
 }
 
@@ -704,7 +704,7 @@ impl Recorder<f64> for RunRecorder<'_> {
 
 /// The scenario's true plant: fixed or drifting parameters, plus the disturbance.
 #[derive(Clone, Copy, Debug)]
-struct ScenarioPlant {
+pub(super) struct ScenarioPlant {
     initial: Plant<f64>,
     /// The plant at the end of the drift, its start and its duration (s).
     drift: Option<(Plant<f64>, f64, f64)>,

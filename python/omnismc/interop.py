@@ -1,0 +1,43 @@
+"""The plant for python-control (the ``control`` extra): linearise it, compute margins, design
+an LQR baseline against the sliding-mode controllers.
+
+>>> import omnismc.interop, control   # doctest: +SKIP
+>>> sys = omnismc.interop.control_system()
+>>> lin = sys.linearize([0, 0, 0, 0, 0, 0], [0, 0, 0])
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import numpy as np
+
+from ._api import RobotParams
+from ._core import Plant
+
+STATES = ("x", "y", "phi", "vx", "vy", "omega")
+"""The state ``[x, y, φ, ẋ, ẏ, φ̇]`` (m, m, rad, m/s, m/s, rad/s), world frame."""
+INPUTS = ("u1", "u2", "u3")
+"""The wheels' drive inputs (the drive applies a torque k·u, N·m)."""
+
+
+def control_system(params: Optional[RobotParams] = None, *, name: str = "omni", disturbance: bool = False) -> Any:
+    """The world-frame plant ``β̈ = A(φ̇)β̇ + B(φ)u (+ d)`` as a ``control.NonlinearIOSystem``:
+    6 states, 3 inputs (plus ``d_x, d_y, d_phi`` with ``disturbance=True``), every state an
+    output, signals named as in :data:`STATES` and :data:`INPUTS`. ``params``: the robot
+    (Table 1 by default). The right-hand side is the Rust plant's ``Plant.derivative``."""
+    try:
+        import control
+    except ImportError as e:  # pragma: no cover - an optional extra
+        raise ImportError("control_system needs python-control: pip install 'omnismc[control]'") from e
+    plant = Plant(params)
+    inputs = list(INPUTS) + (["d_x", "d_y", "d_phi"] if disturbance else [])
+
+    def update(t: float, x: np.ndarray, u: np.ndarray, p: Any) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        return plant.derivative(x, u[:3], u[3:] if disturbance else None)
+
+    return control.nlsys(update, None, states=list(STATES), inputs=inputs, outputs=list(STATES), name=name)
+
+
+__all__ = ["control_system", "STATES", "INPUTS"]
