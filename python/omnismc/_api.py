@@ -4,12 +4,13 @@ once, in Rust (``src/scenario/``); nothing here lists them."""
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import Any, Dict, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _core
 from .errors import DivergenceError, ParameterError
+from .types import ControllerDict, ControllerName, ScenarioName
 
 Scenario = _core.Scenario
 RobotParams = _core.RobotParams
@@ -42,6 +43,10 @@ def scenario_names() -> List[str]:
     return list(_core.scenario_names())
 
 
+#: A per-axis figure: ``(x, y, φ)``.
+Axes = Tuple[float, float, float]
+
+
 @dataclass(frozen=True)
 class Metrics:
     """Performance of one run. Errors are the true ``e = β − β_d`` (not the measured one), in
@@ -61,19 +66,19 @@ class Metrics:
     overshoot_percent: float
     """Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference amplitude
     ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking."""
-    iae: tuple
+    iae: Axes
     """``∫ |eᵢ| dt`` per axis."""
-    ise: tuple
+    ise: Axes
     """``∫ eᵢ² dt`` per axis."""
-    itae: tuple
+    itae: Axes
     """``∫ t |eᵢ| dt`` per axis."""
-    rmse: tuple
+    rmse: Axes
     """Root-mean-square error over the run, per axis."""
-    steady_state_rmse: tuple
+    steady_state_rmse: Axes
     """Root-mean-square error over ``t ≥ steady_state_from``, per axis."""
-    sliding_max: tuple
+    sliding_max: Axes
     """``max |Sᵢ|`` over ``t ≥ steady_state_from``, per axis (m/s, m/s, rad/s)."""
-    sliding_rms: tuple
+    sliding_rms: Axes
     """RMS of ``Sᵢ`` over ``t ≥ steady_state_from``, per axis."""
     control_energy: float
     """``∫ uᵀu dt`` (input units² · s)."""
@@ -93,7 +98,9 @@ class Metrics:
 
     @classmethod
     def _from_dict(cls, d: Dict[str, Any]) -> "Metrics":
-        return cls(**{f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name] for f in fields(cls)})
+        values: Dict[str, Any] = {f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name]
+                                  for f in fields(cls)}
+        return cls(**values)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -224,7 +231,7 @@ def _bar(scenario: Scenario, progress: bool) -> Any:
     if not progress or steps * STEP_COST < PROGRESS_AFTER:
         return None
     try:
-        from tqdm.auto import tqdm
+        from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
     except ImportError:  # progress is optional
         return None
     return tqdm(total=steps, unit="step", unit_scale=True, desc=scenario.name)
@@ -242,8 +249,8 @@ def _run(scenario: Scenario, trace: bool, progress: bool, controller: Any = None
         # The user's own exception, unchanged, with the run up to it attached.
         partial = getattr(e, "omnismc_partial", None)
         if partial is not None:
-            del e.omnismc_partial
-            e.result = _result(scenario, partial)  # type: ignore[attr-defined]
+            delattr(e, "omnismc_partial")
+            setattr(e, "result", _result(scenario, partial))
         raise
     finally:
         if bar is not None:

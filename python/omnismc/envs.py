@@ -43,7 +43,7 @@ def default_scenario() -> Scenario:
     return paper_scenario("smc", control_period=1e-3, t_end=5.0)
 
 
-class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg]
+class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
     """Reference tracking with the omnidirectional robot (see the module documentation)."""
 
     metadata: Dict[str, Any] = {"render_modes": []}
@@ -72,8 +72,8 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg]
             u = self._stepper.builtin() + u
         try:
             self._stepper.step(u)
-        except DivergenceError as e:
-            return self._stepper.observe(), -1e6, True, False, {"t": e.time, "diverged": True}
+        except DivergenceError as diverged:
+            return self._stepper.observe(), -1e6, True, False, {"t": diverged.time, "diverged": True}
         e = self._stepper.error()
         applied = self._stepper.input
         reward = -((e[0] ** 2 + e[1] ** 2) / 1e-4 + e[2] ** 2 / 1e-2 + 1e-5 * float(applied @ applied))

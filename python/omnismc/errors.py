@@ -3,7 +3,10 @@ them (``src/py/errors.rs``), Python code only re-raises them."""
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence
+from typing import TYPE_CHECKING, Any, List, Optional, Sequence
+
+if TYPE_CHECKING:  # the results live in _api, which imports this module
+    from ._api import SimResult
 
 
 class OmnismcError(Exception):
@@ -48,7 +51,7 @@ class DivergenceError(SimulationError):
         state: Optional[Sequence[float]] = None,
         component: str = "",
         bound: float = float("nan"),
-        result: Any = None,
+        result: Optional["SimResult"] = None,
     ) -> None:
         super().__init__(message)
         self.time = time
@@ -58,7 +61,7 @@ class DivergenceError(SimulationError):
         self.bound = bound
         self.result = result
         self.index: Optional[int] = None
-        self.results: Optional[list] = None
+        self.results: Optional[List["SimResult"]] = None
 
 
 class SweepError(OmnismcError):

@@ -6,7 +6,7 @@ import math
 import numbers
 import os
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Iterable, List, Optional, Union
+from typing import Any, Callable, Dict, Iterable, List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -45,14 +45,16 @@ def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: 
     return simulate_batch(scenarios, threads, trace=trajectories, raise_on_divergence=False, controller=controller)
 
 
-def _run_chunk_args(args: tuple) -> List[SimResult]:
+def _run_chunk_args(args: Tuple[Any, ...]) -> List[SimResult]:
     return _run_chunk(*args)
 
 
 def _whole(name: str, v: Any, lo: int, hi: Optional[int] = None) -> int:
     """The one rule for whole-number arguments: Python or numpy integers (not bool) in range."""
-    if isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_)) and v >= lo and (hi is None or v < hi):
-        return int(v)
+    if isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_)):
+        whole = int(v)
+        if whole >= lo and (hi is None or whole < hi):
+            return whole
     span = f"in [{lo}, {hi})" if hi is not None else f">= {lo}"
     raise ParameterError(f"invalid {name} = {v!r}: expected a whole number {span}", field=name, value=v,
                          expected=f"a whole number {span}")
@@ -60,13 +62,15 @@ def _whole(name: str, v: Any, lo: int, hi: Optional[int] = None) -> int:
 
 def _real(name: str, v: Any) -> float:
     """The one rule for real arguments: Python or numpy reals (not bool, bytes or complex), finite, >= 0."""
-    if isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and math.isfinite(v) and v >= 0:
-        return float(v)
+    if isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)):
+        real = float(v)
+        if math.isfinite(real) and real >= 0:
+            return real
     raise ParameterError(f"invalid {name} = {v!r}: expected a finite number >= 0", field=name, value=v,
                          expected="a finite number >= 0")
 
 
-def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> tuple:
+def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple[Any, ...]:
     plant = base.plant_params  # a dict of the RobotParams fields
     known = list(plant) + ["disturbance"]
     spreads: Dict[str, float] = {}
@@ -218,7 +222,7 @@ def monte_carlo(
     bar = None
     if progress and len(bounds) > 1:
         try:
-            from tqdm.auto import tqdm
+            from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
         except ImportError:  # progress is optional
             bar = None
         else:

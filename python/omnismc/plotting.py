@@ -34,7 +34,8 @@ def _figure(**kw: Any) -> Any:
 
 
 def _log_abs(v: np.ndarray) -> np.ndarray:
-    return np.maximum(np.abs(v), LOG_FLOOR)
+    out: np.ndarray = np.maximum(np.abs(v), LOG_FLOOR)
+    return out
 
 
 def _path(ax: Any, runs: Sequence[Tuple[str, SimResult]], label_of: Dict[str, str]) -> None:

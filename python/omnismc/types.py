@@ -6,12 +6,17 @@ field, or ``docs/architecture.md``."""
 from __future__ import annotations
 
 import sys
-from typing import Dict, List, Optional, Union
+from typing import Dict, List, Literal, Optional, Union
 
 if sys.version_info >= (3, 11):
     from typing import TypedDict
 else:  # pragma: no cover
     from typing_extensions import TypedDict
+
+#: The controller presets (``omnismc.controller_names()``).
+ControllerName = Literal["asmc_rbf", "smc", "smc_no_model", "asmc_rbf_normalized"]
+#: The paper's scenarios (``omnismc.scenario_names()``).
+ScenarioName = Literal["nominal", "disturbance", "varying", "noise"]
 
 Vec3 = List[float]
 
@@ -130,7 +135,7 @@ class ScenarioDict(TypedDict, total=False):
     noise: Optional[NoiseDict]
     seed: int
     surface: SurfaceDict
-    controller: Union[str, ControllerDict]
+    controller: Union[ControllerName, ControllerDict]
     reference: ReferenceDict
     metrics: MetricsSettingsDict
     record_every: int
@@ -139,4 +144,5 @@ class ScenarioDict(TypedDict, total=False):
     rate_limit: Optional[float]
 
 
-__all__ = [name for name in dir() if name.endswith("Dict")] + ["Vec3", "SwitchingValue"]
+__all__ = [name for name in dir() if name.endswith("Dict")] + ["Vec3", "SwitchingValue", "ControllerName",
+                                                                 "ScenarioName"]

@@ -160,6 +160,13 @@ def test_cli_paper(tmp_path: Path) -> None:
         assert len(list(tmp_path.glob("fig*.png"))) == 6
 
 
+def test_the_package_type_checks_strictly() -> None:
+    pytest.importorskip("mypy")
+    out = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental", "-p", "omnismc"],
+                         capture_output=True, text=True, timeout=600, cwd=Path(omnismc.__file__).parents[1])
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
 def test_stubs_match_the_extension() -> None:
     pytest.importorskip("mypy")
     # The allowlist names what stubtest cannot see: __getattr__ lives in a type slot.

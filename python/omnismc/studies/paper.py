@@ -53,7 +53,9 @@ class PaperReport:
         """The report as a fixed-width text table."""
         head = f"{'controller':<12} {'scenario':<12} {'quantity':<20} {'paper':>11} {'ours':>11} {'bound':>11}  result"
         lines = [head, "-" * len(head)]
-        fmt = lambda v: "—" if v is None else f"{v:.4g}"  # noqa: E731
+        def fmt(v: Optional[float]) -> str:
+            return "—" if v is None else f"{v:.4g}"
+
         for c in self.checks:
             verdict = {True: "ok", False: "MISSED", None: "reported"}[c.passed]
             lines.append(

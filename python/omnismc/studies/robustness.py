@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -23,7 +23,7 @@ class RobustnessReport:
 
     mismatch: Dict[str, SimResult]
     monte_carlo: Dict[str, MonteCarloResult]
-    claims: List[tuple] = field(default_factory=list)
+    claims: List[Tuple[str, bool]] = field(default_factory=list)
 
     @property
     def passed(self) -> bool:
@@ -77,11 +77,12 @@ def robustness_study(n: int = 200, seed: int = 0, t_end: float = 5.0, spread: fl
     return report
 
 
-def switching_study(t_end: float = 5.0, widths: tuple = (0.005, 0.02, 0.1)) -> List[Dict[str, Any]]:
+def switching_study(t_end: float = 5.0, widths: Tuple[float, ...] = (0.005, 0.02, 0.1)) -> List[Dict[str, Any]]:
     """Sign, saturation and tanh switching for the normalised ASMC-RBF: chattering index against
     tracking error. Returns one row per (switching, width)."""
-    rows = []
-    for sw, w in [("sign", None)] + [(k, w) for k in ("saturation", "tanh") for w in widths]:
+    rows: List[Dict[str, Any]] = []
+    sweeps: List[Tuple[str, Optional[float]]] = [("sign", None)] + [(k, w) for k in ("saturation", "tanh") for w in widths]
+    for sw, w in sweeps:
         over: Dict[str, Any] = {"surface": {"switching": sw if w is None else {sw: w}}, "t_end": t_end}
         for c in ("smc", "asmc_rbf_normalized"):
             m = simulate(paper_scenario(c, **over)).metrics
