@@ -123,6 +123,38 @@ class MetricsSettingsDict(TypedDict, total=False):
 
 
 class ScenarioDict(TypedDict, total=False):
+    """Every field of a scenario (``Scenario.to_dict()``), its unit and default (the paper's
+    nominal scenario with its ASMC-RBF). Defined in Rust, ``src/scenario/mod.rs``.
+
+    - ``name``: for reports. Default ``"nominal"``.
+    - ``dt``: integration step, s (> 0). Default 1e-4.
+    - ``t_end``: duration, s (at least one step). Default 5.
+    - ``control_period``: a whole multiple of ``dt``, s; the controller is sampled and held.
+      Default 1e-4.
+    - ``initial_state``: ``[x, y, φ, ẋ, ẏ, φ̇]`` (m, m, rad, m/s, m/s, rad/s), or None: at rest
+      on the reference's start pose (default).
+    - ``params``: the robot the controller believes in (:class:`RobotParamsDict`). Table 1.
+    - ``plant_params``: the true plant at t = 0. Table 1.
+    - ``drift``: the true plant's parameters drifting to ``target`` over ``[start, start +
+      duration]`` s (:class:`DriftDict`), or None (default).
+    - ``disturbance``: ``{"sinusoid": {offset, amplitude, frequency, phase}}`` on the
+      accelerations (m/s², rad/s²; Hz; rad), or None (default).
+    - ``noise``: ``{power (m²·s), sample_time (s)}`` band-limited white noise on the measured
+      pose, or None (default).
+    - ``seed``: of the noise, in [0, 2⁶³). Default 0.
+    - ``surface``: ``lambda`` (1/s), ``eta`` (m/s², rad/s²), ``switching`` (``"sign"``,
+      ``{"saturation": w}``, ``{"tanh": w}``, w in m/s). Table 2.
+    - ``controller``: a preset name or ``{"smc": {...}}`` / ``{"asmc_rbf": {...}}``
+      (:class:`ControllerDict`). The paper's ASMC-RBF.
+    - ``reference``: ``{"circle" | "line" | "figure_eight" | "waypoints" | "samples": {...}}``
+      (:class:`ReferenceDict`). The paper's circle (31).
+    - ``metrics``: ``steady_state_from`` (s, default 2), ``settling_band`` (m, default 0.006).
+    - ``record_every``: trace decimation (≥ 1). Default 10.
+    - ``state_bound``: divergence bound on every state component, SI units. Default 1e6.
+    - ``input_limit``: wheel input saturation (drive input units), or None (default).
+    - ``rate_limit``: wheel input rate limit (per second), or None (default).
+    """
+
     name: str
     dt: float
     t_end: float

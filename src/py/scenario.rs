@@ -13,7 +13,8 @@ use crate::scenario::{self, ControllerSpec, Input, ValidScenario, PAPER_SCENARIO
 
 /// A closed-loop scenario: all settings of one run, validated (see `omnismc.paper_scenario`).
 /// `Scenario(**fields)` builds one from its fields (missing ones take the paper's nominal
-/// values); each field is also an attribute.
+/// values); each field is also an attribute. Every field, its unit and default:
+/// `help(omnismc.types.ScenarioDict)`; the rules of `replace`: `docs/guide.md`.
 #[pyclass(module = "omnismc._core", frozen, from_py_object)]
 #[derive(Clone)]
 pub struct Scenario {
