@@ -7,6 +7,7 @@ from dataclasses import dataclass, fields
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from .errors import DivergenceError, ParameterError
@@ -53,44 +54,44 @@ class Metrics:
     m, m, rad; per-axis tuples are ``(x, y, φ)``; integrals are rectangle sums over every
     integration step ``dt`` (the trace's decimation does not matter). A figure over a window
     with no samples (the ``steady_state_*`` and ``sliding_*`` ones when the run ends before
-    ``steady_state_from``) is NaN, never 0."""
+    ``steady_state_from``) is NaN, never 0.
+
+    Attributes:
+
+    - ``settling_time``: First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band`` (default 6 mm, 2 % of the radius), s; 0 if it never leaves, ``inf`` if outside at the end.
+    - ``steady_state_error``: ``max(|e_x|, |e_y|)`` over ``t ≥ steady_state_from`` (default 2 s), m: the paper's "steady-state error".
+    - ``steady_state_yaw_error``: ``max |e_φ|`` over ``t ≥ steady_state_from``, rad.
+    - ``overshoot_percent``: Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference amplitude ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking.
+    - ``iae``: ``∫ |eᵢ| dt`` per axis.
+    - ``ise``: ``∫ eᵢ² dt`` per axis.
+    - ``itae``: ``∫ t |eᵢ| dt`` per axis.
+    - ``rmse``: Root-mean-square error over the run, per axis.
+    - ``steady_state_rmse``: Root-mean-square error over ``t ≥ steady_state_from``, per axis.
+    - ``sliding_max``: ``max |Sᵢ|`` over ``t ≥ steady_state_from``, per axis (m/s, m/s, rad/s).
+    - ``sliding_rms``: RMS of ``Sᵢ`` over ``t ≥ steady_state_from``, per axis.
+    - ``control_energy``: ``∫ uᵀu dt`` (input units² · s).
+    - ``max_control``: ``max |uᵢ|`` over the run.
+    - ``chattering``: Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over control samples (input units / s): large for sign switching, small for a boundary layer.
+    - ``duration``: Time covered, s.
+    - ``samples``: Integration steps seen, including the initial state.
+    """
 
     settling_time: float
-    """First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band`` (default
-    6 mm, 2 % of the radius), s; 0 if it never leaves, ``inf`` if outside at the end."""
     steady_state_error: float
-    """``max(|e_x|, |e_y|)`` over ``t ≥ steady_state_from`` (default 2 s), m: the paper's
-    "steady-state error"."""
     steady_state_yaw_error: float
-    """``max |e_φ|`` over ``t ≥ steady_state_from``, rad."""
     overshoot_percent: float
-    """Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference amplitude
-    ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking."""
     iae: Axes
-    """``∫ |eᵢ| dt`` per axis."""
     ise: Axes
-    """``∫ eᵢ² dt`` per axis."""
     itae: Axes
-    """``∫ t |eᵢ| dt`` per axis."""
     rmse: Axes
-    """Root-mean-square error over the run, per axis."""
     steady_state_rmse: Axes
-    """Root-mean-square error over ``t ≥ steady_state_from``, per axis."""
     sliding_max: Axes
-    """``max |Sᵢ|`` over ``t ≥ steady_state_from``, per axis (m/s, m/s, rad/s)."""
     sliding_rms: Axes
-    """RMS of ``Sᵢ`` over ``t ≥ steady_state_from``, per axis."""
     control_energy: float
-    """``∫ uᵀu dt`` (input units² · s)."""
     max_control: float
-    """``max |uᵢ|`` over the run."""
     chattering: float
-    """Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over control
-    samples (input units / s): large for sign switching, small for a boundary layer."""
     duration: float
-    """Time covered, s."""
     samples: int
-    """Integration steps seen, including the initial state."""
 
     def to_dict(self) -> Dict[str, Any]:
         """Every figure by name (per-axis ones as tuples ``(x, y, φ)``)."""
@@ -107,32 +108,34 @@ class Metrics:
 class SimResult:
     """A closed-loop run: arrays of N recorded instants (every ``record_every``-th step and the
     last) and the metrics over every step. Compared by identity (its arrays have no single
-    truth value)."""
+    truth value).
+
+    Attributes:
+
+    - ``t``: Time, s, (N,).
+    - ``state``: True state ``[x, y, φ, ẋ, ẏ, φ̇]``, (N, 6).
+    - ``reference``: Reference ``β_d = [x_d, y_d, φ_d]``, (N, 3).
+    - ``measured``: The pose ``[x, y, φ]`` the controller measured at its latest sample, (N, 3): the true pose plus the scenario's noise.
+    - ``error``: True tracking error ``β − β_d``, (N, 3).
+    - ``control``: Wheel inputs in force, (N, 3).
+    - ``sliding``: Sliding variable ``S = ė + Λe`` at the latest control sample, (N, 3).
+    - ``estimate``: Model estimate ``[f1, f2, f3]`` (≈ a1, a2, a3), (N, 3).
+    - ``weights``: The controller's adaptation state after each sample: for ASMC-RBF the output weights ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt.
+    - ``failure``: Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``).
+    """
 
     scenario: Scenario
-    t: np.ndarray
-    """Time, s, (N,)."""
-    state: np.ndarray
-    """True state ``[x, y, φ, ẋ, ẏ, φ̇]``, (N, 6)."""
-    reference: np.ndarray
-    """Reference ``β_d = [x_d, y_d, φ_d]``, (N, 3)."""
-    measured: np.ndarray
-    """The pose ``[x, y, φ]`` the controller measured at its latest sample, (N, 3): the true
-    pose plus the scenario's noise."""
-    error: np.ndarray
-    """True tracking error ``β − β_d``, (N, 3)."""
-    control: np.ndarray
-    """Wheel inputs in force, (N, 3)."""
-    sliding: np.ndarray
-    """Sliding variable ``S = ė + Λe`` at the latest control sample, (N, 3)."""
-    estimate: np.ndarray
-    """Model estimate ``[f1, f2, f3]`` (≈ a1, a2, a3), (N, 3)."""
-    weights: np.ndarray
-    """The controller's adaptation state after each sample: for ASMC-RBF the output weights
-    ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt."""
+    t: npt.NDArray[np.float64]
+    state: npt.NDArray[np.float64]
+    reference: npt.NDArray[np.float64]
+    measured: npt.NDArray[np.float64]
+    error: npt.NDArray[np.float64]
+    control: npt.NDArray[np.float64]
+    sliding: npt.NDArray[np.float64]
+    estimate: npt.NDArray[np.float64]
+    weights: npt.NDArray[np.float64]
     metrics: Metrics
     failure: Optional[DivergenceError] = None
-    """Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``)."""
 
     #: Names of the state components, in the order of ``state``'s columns.
     state_labels = ("x", "y", "phi", "vx", "vy", "omega")
@@ -140,11 +143,11 @@ class SimResult:
     input_labels = ("u1", "u2", "u3")
 
     @property
-    def columns(self) -> Dict[str, np.ndarray]:
+    def columns(self) -> Dict[str, npt.NDArray[np.float64]]:
         """Every recorded signal as one named column (N,): the state (world frame: ``vx``,
         ``vy`` are ẋ, ẏ), the reference, the errors, the inputs, the sliding variables, the
         model estimate ``f1, f2, f3`` and, for an adaptive controller, its weights ``W0 … Z4``."""
-        cols: Dict[str, np.ndarray] = {}
+        cols: Dict[str, npt.NDArray[np.float64]] = {}
         groups = [(self.state_labels, self.state), (("x_ref", "y_ref", "phi_ref"), self.reference),
                   (("x_meas", "y_meas", "phi_meas"), self.measured),
                   (("e_x", "e_y", "e_phi"), self.error), (self.input_labels, self.control),
