@@ -443,7 +443,7 @@ fn every_example_file_loads() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
             let text = std::fs::read_to_string(&path).unwrap();
-            let (s, _) = Scenario::from_toml_with(&text, &["sweep"])
+            let (s, _) = Scenario::from_toml_with(&text, &["sweep", "tune"])
                 .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             assert!(s.config().steps() > 0);
             n += 1;

@@ -23,6 +23,7 @@ from .montecarlo import MonteCarloResult, monte_carlo
 from .errors import (DivergenceError, FeasibilityWarning, OmnismcError, ParameterError, SimulationError,
                      SweepError)
 from .studies import PaperReport, RobustnessReport, robustness_study, validate_paper
+from .tuning import TuneResult, tune
 
 __all__ = [
     "Plant",
@@ -38,6 +39,8 @@ __all__ = [
     "monte_carlo",
     "MonteCarloResult",
     "robustness_study",
+    "tune",
+    "TuneResult",
     "RobustnessReport",
     "validate_paper",
     "controller_names",

@@ -161,6 +161,34 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+TUNE_KEYS = ("space", "perturb", "n_plants", "objective", "seed", "max_evaluations", "time_limit", "method",
+             "penalties")
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from .files import load_scenario
+    from .tuning import tune
+
+    scenario, extra = load_scenario(args.file, tables=("sweep", "tune"))
+    table = dict(extra.get("tune") or {})
+    if not table:
+        raise ParameterError(f"{args.file} has no [tune] table (space, perturb, n_plants, ...)", field="tune",
+                             expected="a [tune] table with at least a [tune.space] table")
+    unknown = sorted(set(table) - set(TUNE_KEYS))
+    if unknown:
+        raise ParameterError(f"unknown [tune] key(s) {unknown}: expected {list(TUNE_KEYS)}",
+                             field=f"tune.{unknown[0]}", expected=f"one of {list(TUNE_KEYS)}")
+    out = _out_file(args.out) if args.out else None
+    result = tune(scenario, table.pop("space", None), progress=not args.quiet, **table)
+    print(result.table())
+    if out is not None:
+        from .files import scenario_to_toml
+
+        out.write_text(scenario_to_toml(result.best), encoding="utf-8")
+        print(f"\ntuned scenario written to {out}")
+    return 0
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     from . import __version__
     from .plotting import FORMATS
@@ -192,6 +220,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     sw.add_argument("--csv", help="also write one row per run: seed, factors, offsets, metrics")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=_sweep)
+    tn = sub.add_parser("tune", help="tune a scenario file's [tune] space over perturbed plants")
+    tn.add_argument("file")
+    tn.add_argument("--out", help="write the tuned scenario as TOML")
+    tn.add_argument("--quiet", action="store_true", help="no progress bar")
+    tn.set_defaults(func=_tune)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))

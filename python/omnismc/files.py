@@ -16,15 +16,18 @@ from ._api import Scenario
 from .errors import ParameterError
 
 
-def load_scenario(path: Union[str, Path]) -> Tuple[Scenario, Optional[Dict[str, Any]]]:
-    """Reads a scenario file; returns the scenario and its ``[sweep]`` table (or None)."""
+def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = None) -> Tuple[Scenario, Any]:
+    """Reads a scenario file; returns the scenario and its ``[sweep]`` table (or None). With
+    ``tables``, the named top-level tables are taken out instead, returned as a dict."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise ParameterError(f"cannot read scenario file {str(p)!r}: {e}", field="", value=str(p),
                              expected="a readable UTF-8 TOML file") from None
-    scenario, extra = _core.read_toml(text, ["sweep"])
+    scenario, extra = _core.read_toml(text, list(tables or ("sweep",)))
+    if tables is not None:
+        return scenario, extra
     sweep = extra.get("sweep")
     if sweep is not None and not isinstance(sweep, dict):
         raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")

@@ -27,7 +27,7 @@ def control_system(params: Optional[RobotParams] = None, *, name: str = "omni", 
     output, signals named as in :data:`STATES` and :data:`INPUTS`. ``params``: the robot
     (Table 1 by default). The right-hand side is the Rust plant's ``Plant.derivative``."""
     try:
-        import control  # type: ignore[import-untyped, unused-ignore]
+        import control  # type: ignore[import-untyped, import-not-found, unused-ignore]
     except ImportError as e:  # pragma: no cover - an optional extra
         raise ImportError("control_system needs python-control: pip install 'omnismc[control]'") from e
     plant = Plant(params)

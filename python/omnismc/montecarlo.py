@@ -92,14 +92,18 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple
     base_seed = int(rng.integers(0, 2**62))
     seeds = (np.uint64(base_seed) + np.arange(n, dtype=np.uint64)).astype(np.uint64)
 
-    def build(j: int) -> Scenario:
+    def draw(j: int) -> Dict[str, Any]:
+        """Run j's overrides: its plant, its noise seed, its constant disturbance."""
         over: Dict[str, Any] = {"plant_params": {k: plant[k] * factors[k][j] for k in keys}, "seed": int(seeds[j])}
         if amp > 0:
             # Merged into the scenario's disturbance: its sinusoid, if any, is kept.
             over["disturbance"] = {"sinusoid": {"offset": disturbance[j].tolist()}}
-        return base.replace(**over)
+        return over
 
-    return build, factors, disturbance, seeds
+    def build(j: int) -> Scenario:
+        return base.replace(**draw(j))
+
+    return build, factors, disturbance, seeds, draw
 
 
 def _memory_limit() -> int:
@@ -179,7 +183,7 @@ def monte_carlo(
             size *= 8  # in-process: bigger batches keep every thread busy
     else:
         size = _whole("chunk_size", chunk_size, 1)
-    build, factors, disturbance, seeds = _sample(scenario, n, dict(perturb or {}), seed)
+    build, factors, disturbance, seeds, _ = _sample(scenario, n, dict(perturb or {}), seed)
     bounds = [(i, min(i + size, n)) for i in range(0, n, size)]
 
     def chunk(k: int) -> List[Scenario]:

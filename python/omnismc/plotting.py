@@ -214,4 +214,21 @@ def write_robustness_figures(report: RobustnessReport, out: Path, fmt: str = "pn
     return paths
 
 
-__all__ = ["plot_result", "write_figures", "write_robustness_figures", "FORMATS"]
+def plot_tuning(result: Any) -> Any:
+    """The convergence of a tuning (:class:`omnismc.TuneResult`): the best score against the
+    candidates scored, with the untuned and tuned held-out scores."""
+    fig = _figure(figsize=(7, 4))
+    ax = fig.subplots()
+    evals, best = zip(*result.history) if result.history else ((), ())
+    ax.semilogy(evals, best, "o-", ms=3, label="best on the tuning plants")
+    ax.axhline(result.baseline_test, color="k", ls="--", lw=1, label="untuned, held-out plants")
+    ax.axhline(result.test, color="C3", ls=":", lw=1.5, label="tuned, held-out plants")
+    ax.set_xlabel("candidates scored")
+    ax.set_ylabel("objective")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    ax.set_title(f"Tuning by {result.method}", fontsize=10)
+    return fig
+
+
+__all__ = ["plot_result", "plot_tuning", "write_figures", "write_robustness_figures", "FORMATS"]

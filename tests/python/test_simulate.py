@@ -160,10 +160,11 @@ def test_cli_paper(tmp_path: Path) -> None:
         assert len(list(tmp_path.glob("fig*.png"))) == 6
 
 
-def test_the_package_type_checks_strictly() -> None:
+def test_the_package_type_checks_strictly(tmp_path: Path) -> None:
     pytest.importorskip("mypy")
+    # From an empty folder: mypy checks the installed package (PEP 561), as a user's project would.
     out = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental", "-p", "omnismc"],
-                         capture_output=True, text=True, timeout=600, cwd=Path(omnismc.__file__).parents[1])
+                         capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert out.returncode == 0, out.stdout + out.stderr
 
 
