@@ -127,6 +127,14 @@ impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
         self.current = self.current.map(f);
     }
 
+    /// Column `c` (and its history) back to `from`'s: an update of one net discarded.
+    pub fn keep_column(&mut self, c: usize, from: &Self) {
+        if c < C {
+            self.current.set_column(c, &from.current.column(c));
+            self.previous.set_column(c, &from.previous.column(c));
+        }
+    }
+
     /// Back to the initial weights, history cleared.
     pub fn reset(&mut self) {
         self.current = self.initial;

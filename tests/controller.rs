@@ -289,3 +289,75 @@ fn normalized_inputs_reach_the_centres() {
     let raw = AsmcRbf::<f64>::paper().unwrap().activations(&errors, &r);
     assert!(raw.column(0).max() < 1e-10);
 }
+
+#[test]
+fn the_estimates_stay_in_their_physical_range() {
+    // A far start under an input limit wound f2 up to -20 (true a2 = 0.85) before the range.
+    let model = RobotParams::<f64>::table1();
+    let c = model.coefficients();
+    let mut settings = AsmcRbfSettings::normalized(SMatrix::repeat(1.0));
+    settings.estimate_range = Some(5.0);
+    let mut ctl = AsmcRbf::new(model, SlidingSurface::paper(), settings).unwrap();
+    let reference = omnismc::Reference {
+        position: Vector3::new(0.3, 0.0, 0.0),
+        velocity: Vector3::new(0.0, 1.9, -0.6),
+        acceleration: Vector3::new(-11.8, 0.0, 0.0),
+    };
+    for k in 0..2000 {
+        // Far off the surface, moving: the gradient is large and of one sign.
+        let state = State::from([1.3, 0.0, 0.5, 0.5 * (k as f64 * 1e-3).sin(), -1.5, 1.2]);
+        let out = ctl.update(k as f64 * 1e-4, &state, &reference, 1e-4);
+        assert!(
+            out.estimate.x <= 0.0 && out.estimate.x >= 5.0 * c.a1 - 1.0,
+            "{}",
+            out.estimate
+        );
+        assert!((0.0..=1.0).contains(&out.estimate.y), "{}", out.estimate);
+        assert!(
+            out.estimate.z <= 0.0 && out.estimate.z >= 5.0 * c.a3 - 1.0,
+            "{}",
+            out.estimate
+        );
+    }
+}
+
+#[test]
+fn e_modification_and_the_adaptation_band_act_as_written() {
+    let model = RobotParams::<f64>::table1();
+    let mut base = AsmcRbfSettings::<f64>::paper();
+    base.learning_rate = Vector3::zeros();
+    let state = State::from([0.35, 0.0, 0.0, 0.2, 0.1, 0.3]);
+    let reference = omnismc::Reference::at_rest(Vector3::new(0.3, 0.0, 0.0));
+    // e-modification alone (no gradient): W ← W − σₑ T ‖S_xy‖ W on W and V, |S_φ| on Z.
+    let mut e = base;
+    e.e_modification = 2.0;
+    let mut ctl = AsmcRbf::new(model, SlidingSurface::paper(), e).unwrap();
+    let (_, _, s) = SlidingSurface::<f64>::paper().errors(&state, &reference);
+    ctl.update(0.0, &state, &reference, 1e-3);
+    let w = *ctl.weights().current();
+    let xy = (s.x * s.x + s.y * s.y).sqrt();
+    assert!((w[(0, 0)] - 0.5 * (1.0 - 2.0 * 1e-3 * xy)).abs() < 1e-15);
+    assert!((w[(0, 2)] - 0.5 * (1.0 - 2.0 * 1e-3 * s.z.abs())).abs() < 1e-15);
+    // The band scales the gradient by s₀ / max(s₀, ‖S‖).
+    let mut plain = AsmcRbfSettings::<f64>::paper();
+    plain.momentum = 0.0;
+    let mut banded = plain;
+    banded.adaptation_band = Some(0.1);
+    let mut a = AsmcRbf::new(model, SlidingSurface::paper(), plain).unwrap();
+    let mut b = AsmcRbf::new(model, SlidingSurface::paper(), banded).unwrap();
+    a.update(0.0, &state, &reference, 1e-3);
+    b.update(0.0, &state, &reference, 1e-3);
+    let da = a.weights().current() - SMatrix::<f64, 5, 3>::repeat(0.5);
+    let db = b.weights().current() - SMatrix::<f64, 5, 3>::repeat(0.5);
+    let scale = 0.1 / xy.max(0.1);
+    assert!((db.column(0) - da.column(0) * scale).amax() < 1e-15);
+    assert!(AsmcRbf::new(
+        model,
+        SlidingSurface::paper(),
+        AsmcRbfSettings {
+            e_modification: -1.0,
+            ..plain
+        }
+    )
+    .is_err());
+}

@@ -74,6 +74,9 @@ class AsmcRbfDict(TypedDict, total=False):
     input_scale: Union[str, List[List[float]]]
     leakage: float
     weight_bound: Optional[float]
+    adaptation_band: Optional[float]
+    e_modification: float
+    estimate_range: Optional[float]
 
 
 class ControllerDict(TypedDict, total=False):

@@ -41,6 +41,25 @@ pub struct AsmcRbfSettings<T> {
     /// Projection: after each update every weight is clipped to `[−bound, bound]` (> 0;
     /// `None`: no projection, the paper).
     pub weight_bound: Option<T>,
+    /// Adaptation band `s₀` (> 0, m/s; `None`: none, the paper): the gradient step of the
+    /// translational nets (W, V) is scaled by `s₀ / max(s₀, ‖(S_x, S_y)‖)` and that of the
+    /// rotational net (Z) by `s₀ / max(s₀, |S_φ|)`. On the sliding surface the nets learn at
+    /// full rate; while the state is still reaching it (S large: a far start, a shove) the
+    /// gradient, which the reaching transient and not the model error dominates, is kept from
+    /// winding the weights up. See `docs/adaptation.md`.
+    pub adaptation_band: Option<T>,
+    /// e-modification `σₑ ≥ 0` (1/m): a leakage in proportion to the distance from the sliding
+    /// surface, `ΔW −= σₑ T ‖S‖ W` (`‖(S_x, S_y)‖` for W and V, `|S_φ|` for Z, in m/s). It pulls
+    /// the weights back while the state is far from the surface and vanishes on it (the paper:
+    /// 0). See `docs/adaptation.md`.
+    pub e_modification: T,
+    /// Physical range of the estimates, `κ ≥ 1` (`None`: none, the paper). The true
+    /// coefficients have known signs: `a1 ≤ 0`, `0 ≤ a2 < 1`, `a3 ≤ 0`. With `κ`, the estimates
+    /// are kept in `f1 ∈ [κ·a1 − 1, 0]`, `f2 ∈ [0, 1]`, `f3 ∈ [κ·a3 − 1, 0]` (1/s, 1, 1/s; `aᵢ`
+    /// from the controller's model): a net's update that would take its estimate further out
+    /// of its range is discarded, and the control law uses the estimate clipped to it. See
+    /// `docs/adaptation.md`.
+    pub estimate_range: Option<T>,
     /// Anti-windup: the wheel input limit the actuators impose (> 0). A sample whose input
     /// exceeds it in any wheel is clipped to it and does not adapt, so that the weights do not
     /// wind up while the actuators are saturated (`None`: unlimited, the paper).
@@ -60,14 +79,17 @@ impl<T: Real> AsmcRbfSettings<T> {
             input_scale: SMatrix::repeat(T::one()),
             leakage: T::zero(),
             weight_bound: None,
+            adaptation_band: None,
+            e_modification: T::zero(),
+            estimate_range: None,
             input_limit: None,
         }
     }
 
     /// The normalised variant: each net's inputs divided by `input_scale` (their operating
     /// ranges, so that they span the centres at ±1), weights from zero, a learning rate of 1000
-    /// (the nets learn within a fraction of a second), σ-modification 0.01/s and projection
-    /// onto ±100.
+    /// (the nets learn within a fraction of a second), σ-modification 0.01/s, projection
+    /// onto ±100 and the estimates kept in their physical range with `κ = 5`.
     /// See `Scenario::input_ranges` for scales derived from a reference.
     pub fn normalized(input_scale: SMatrix<T, NET_INPUTS, 3>) -> Self {
         Self {
@@ -76,6 +98,7 @@ impl<T: Real> AsmcRbfSettings<T> {
             input_scale,
             leakage: lit(0.01),
             weight_bound: Some(lit(100.0)),
+            estimate_range: Some(lit(5.0)),
             ..Self::paper()
         }
     }
@@ -97,6 +120,13 @@ impl<T: Real> AsmcRbfSettings<T> {
         check("leakage", self.leakage, Expected::NonNegative)?;
         if let Some(b) = self.weight_bound {
             check("weight_bound", b, Expected::Positive)?;
+        }
+        if let Some(b) = self.adaptation_band {
+            check("adaptation_band", b, Expected::Positive)?;
+        }
+        check("e_modification", self.e_modification, Expected::NonNegative)?;
+        if let Some(k) = self.estimate_range {
+            check("estimate_range", k, Expected::Positive)?;
         }
         if let Some(u) = self.input_limit {
             check("input_limit", u, Expected::Positive)?;
@@ -132,6 +162,8 @@ pub struct AsmcRbf<T> {
     net: RbfNet<T, NET_INPUTS, NEURONS>,
     inv_scale: SMatrix<T, NET_INPUTS, 3>,
     weights: MomentumWeights<T, NEURONS, 3>,
+    /// `(low, high)` of the estimates (see [`AsmcRbfSettings::estimate_range`]).
+    range: Option<(Vector3<T>, Vector3<T>)>,
 }
 
 impl<T: Real> AsmcRbf<T> {
@@ -144,7 +176,15 @@ impl<T: Real> AsmcRbf<T> {
         surface.validate()?;
         settings.validate()?;
         let net = RbfNet::new(settings.centers, settings.widths)?;
+        let c = model.coefficients();
+        let range = settings.estimate_range.map(|k| {
+            (
+                Vector3::new(k * c.a1 - T::one(), T::zero(), k * c.a3 - T::one()),
+                Vector3::new(T::zero(), T::one(), T::zero()),
+            )
+        });
         Ok(Self {
+            range,
             model: Plant::new(model),
             surface,
             settings,
@@ -226,12 +266,26 @@ impl<T: Real> AsmcRbf<T> {
             v.z * (s.y * v.x - s.x * v.y),
             s.z * v.z,
         );
-        let gain = self.settings.learning_rate.component_mul(&g) * period;
+        let mut gain = self.settings.learning_rate.component_mul(&g) * period;
+        if let Some(band) = self.settings.adaptation_band {
+            let scale = |size: T| band / size.max(band);
+            let xy = scale((s.x * s.x + s.y * s.y).sqrt());
+            gain = Vector3::new(gain.x * xy, gain.y * xy, gain.z * scale(s.z.abs()));
+        }
         h * SMatrix::<T, 3, 3>::from_diagonal(&gain)
     }
 }
 
 impl<T: Real> AsmcRbf<T> {
+    /// `fᵢ = wᵢ · hᵢ` with the current weights.
+    fn estimate(&self, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
+        self.weights
+            .current()
+            .component_mul(h)
+            .row_sum()
+            .transpose()
+    }
+
     /// The control law with the current weights: `fᵢ = wᵢ · hᵢ` column by column.
     fn output(
         &self,
@@ -240,12 +294,10 @@ impl<T: Real> AsmcRbf<T> {
         errors: &super::Errors<T>,
         h: &SMatrix<T, NEURONS, 3>,
     ) -> Diagnostics<T> {
-        let estimate = self
-            .weights
-            .current()
-            .component_mul(h)
-            .row_sum()
-            .transpose();
+        let mut estimate = self.estimate(h);
+        if let Some((low, high)) = &self.range {
+            estimate = estimate.zip_zip_map(low, high, |f, lo, hi| f.clamp(lo, hi));
+        }
         self.surface
             .control(&self.model, state, reference, errors, estimate)
     }
@@ -266,8 +318,14 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         let delta = self.gradient(&h, &errors.2, state, period);
         let before = self.weights;
         let cfg = self.settings;
-        // σ-modification: ΔW −= σ T W.
-        let delta = if cfg.leakage > T::zero() {
+        // σ-modification: ΔW −= σ T W; e-modification: ΔW −= σₑ T ‖S‖ W, per net.
+        let s = errors.2;
+        let delta = if cfg.e_modification > T::zero() {
+            let xy = (s.x * s.x + s.y * s.y).sqrt();
+            let leak =
+                Vector3::new(xy, xy, s.z.abs()) * cfg.e_modification + Vector3::repeat(cfg.leakage);
+            delta - before.current() * SMatrix::<T, 3, 3>::from_diagonal(&(leak * period))
+        } else if cfg.leakage > T::zero() {
             delta - before.current() * (period * cfg.leakage)
         } else {
             delta
@@ -275,6 +333,19 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         self.weights.step(&delta, cfg.momentum);
         if let Some(bound) = cfg.weight_bound {
             self.weights.project(|w| w.clamp(-bound, bound));
+        }
+        if let Some((low, high)) = self.range {
+            // A net whose estimate this update takes further out of its range keeps its weights.
+            let outside = |f: Vector3<T>| {
+                f.zip_zip_map(&low, &high, |f, lo, hi| (lo - f).max(f - hi).max(T::zero()))
+            };
+            let was = outside(before.current().component_mul(&h).row_sum().transpose());
+            let now = outside(self.estimate(&h));
+            for (i, (n, w)) in now.iter().zip(was.iter()).enumerate() {
+                if n > w {
+                    self.weights.keep_column(i, &before);
+                }
+            }
         }
         let mut out = self.output(state, reference, &errors, &h);
         if let Some(limit) = cfg.input_limit {

@@ -66,6 +66,15 @@ pub struct AsmcRbfSpec {
     pub leakage: f64,
     /// Projection of every weight onto `[−bound, bound]` (> 0); `None`: none (the paper).
     pub weight_bound: Option<f64>,
+    /// Adaptation band `s₀`, m/s (> 0): the gradient scaled by `s₀ / max(s₀, |S|)`, so that
+    /// the nets do not learn from the reaching transient; `None`: none (the paper).
+    pub adaptation_band: Option<f64>,
+    /// e-modification `σₑ ≥ 0`, 1/m: a leakage `σₑ ‖S‖` that pulls the weights back while far
+    /// from the sliding surface (the paper: 0).
+    pub e_modification: f64,
+    /// Physical range of the estimates `κ ≥ 1`: `f1 ∈ [κ·a1 − 1, 0]`, `f2 ∈ [0, 1]`,
+    /// `f3 ∈ [κ·a3 − 1, 0]` from the controller's model (`None`: none, the paper).
+    pub estimate_range: Option<f64>,
 }
 
 impl Default for AsmcRbfSpec {
@@ -92,6 +101,9 @@ impl AsmcRbfSpec {
             input_scale,
             leakage: s.leakage,
             weight_bound: s.weight_bound,
+            adaptation_band: s.adaptation_band,
+            e_modification: s.e_modification,
+            estimate_range: s.estimate_range,
         }
     }
 }
@@ -252,6 +264,9 @@ impl ControllerSpec {
                     input_scale,
                     leakage: a.leakage,
                     weight_bound: a.weight_bound,
+                    adaptation_band: a.adaptation_band,
+                    e_modification: a.e_modification,
+                    estimate_range: a.estimate_range,
                     input_limit,
                 };
                 AnyController::AsmcRbf(AsmcRbf::new(params, surface, settings).map_err(at)?)

@@ -152,3 +152,22 @@ def test_centres_and_widths_are_configurable() -> None:
     narrow = omnismc.simulate(sc.replace(plant_params=TRUE_PLANT, t_end=2.0))
     default = omnismc.simulate(omnismc.paper_scenario("asmc_rbf_normalized", plant_params=TRUE_PLANT, t_end=2.0))
     assert abs(narrow.estimate[-1, 0]) < abs(default.estimate[-1, 0])
+
+
+def test_the_normalised_asmc_rbf_survives_a_far_start() -> None:
+    # 1 m and 0.5 rad off the circle with the actuators limited: it reaches and tracks.
+    far = omnismc.paper_scenario("asmc_rbf_normalized", initial_state=[1.3, 0.0, 0.5, 0, 0, 0], input_limit=68.24,
+                                 metrics={"steady_state_from": 3.0})
+    r = omnismc.simulate(far)
+    assert r.metrics.steady_state_error <= 1e-4 and r.metrics.settling_time < 2.5
+    # Its estimates stayed physical: 0 <= f2 <= 1 (the true a2 is 0.85), f1 and f3 <= 0.
+    assert (r.estimate[:, 1] >= 0).all() and (r.estimate[:, 1] <= 1).all()
+    assert (r.estimate[:, [0, 2]] <= 0).all()
+    # Without the range it winds up and loses the robot (what the issue measured).
+    old = omnismc.simulate_metrics(far.replace(controller={"asmc_rbf": {"estimate_range": None}}))
+    assert old.steady_state_error > 1e-2
+    # Mismatch and the paper's nominal claims still hold.
+    mismatch = omnismc.simulate_metrics(omnismc.paper_scenario("asmc_rbf_normalized", plant_params=TRUE_PLANT))
+    assert mismatch.steady_state_error <= 5e-5
+    nominal = omnismc.simulate_metrics(omnismc.paper_scenario("asmc_rbf_normalized"))
+    assert nominal.steady_state_error <= 6.25e-5 and nominal.settling_time <= 0.3
