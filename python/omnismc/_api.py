@@ -178,7 +178,7 @@ class SimResult:
         :attr:`columns`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
         (``pip install 'omnismc[pandas]'``)."""
         try:
-            import pandas as pd
+            import pandas as pd  # type: ignore[import-untyped, unused-ignore]
         except ImportError as e:  # pragma: no cover - pandas is an optional extra
             raise ImportError("to_pandas needs pandas: pip install 'omnismc[pandas]'") from e
         df = pd.DataFrame(self.columns, index=pd.Index(self.t, name="t"))
