@@ -117,7 +117,10 @@ class _Space:
                                      "e.g. 'surface.eta' or 'controller.asmc_rbf.learning_rate'",
                                      field=f"space.{path}", value=b, expected="a numeric scenario field") from None
             pair = cls._pair(path, b)
-            if isinstance(current, list) and all(isinstance(v, (int, float)) for v in current):
+            if isinstance(current, int) and not isinstance(current, bool):
+                raise ParameterError(f"field {path!r} is a whole number: only real-valued fields can be tuned",
+                                     field=f"space.{path}", value=b, expected="a real-valued scenario field")
+            if isinstance(current, list) and all(isinstance(v, float) for v in current):
                 if pair is not None:
                     out._add(path, 1, len(current), [pair])
                 elif isinstance(b, (list, tuple)) and len(b) == len(current):
@@ -127,7 +130,7 @@ class _Space:
                     out._add(path, len(current), len(current), [p for p in pairs if p is not None])
                 else:
                     raise cls._bad(path, b, f"(low, high), or {len(current)} of them (one per axis)")
-            elif isinstance(current, (int, float)) and not isinstance(current, bool):
+            elif isinstance(current, float):
                 if pair is None:
                     raise cls._bad(path, b)
                 out._add(path, 1, None, [pair])
@@ -302,7 +305,11 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     finally:
         if bar is not None:
             bar.close()
-    best = train.scenario(x)
+    try:
+        best = train.scenario(x)
+    except ParameterError as e:
+        raise ParameterError(f"no candidate in the space gives a valid scenario (the best one: {e})",
+                             field="space", value=space, expected="bounds with valid scenarios inside") from e
     base_train = _score(objective, penalties, *train.runs(scenario))
     return TuneResult(best=best, settings=parsed.settings(x), train=train(x), test=_score(objective, penalties,
                       *test.runs(best)), baseline_train=base_train,

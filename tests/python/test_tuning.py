@@ -69,7 +69,8 @@ def test_a_diverging_plant_is_a_failure_never_a_good_score() -> None:
     [({"space": {"surface.etta": (1, 2)}}, "space.surface.etta"), ({"space": {"surface.eta": (2, 1)}}, "space.surface.eta"),
      ({"space": {"name": (1, 2)}}, "space.name"), ({"space": {}}, "space"), ({"objective": "fast"}, "objective"),
      ({"n_plants": 0}, "n_plants"), ({"method": "pso"}, "method"), ({"max_evaluations": 3}, "max_evaluations"),
-     ({"penalties": {"speed": 1}}, "penalties.speed")],
+     ({"penalties": {"speed": 1}}, "penalties.speed"), ({"space": {"seed": (0, 9)}}, "space.seed"),
+     ({"space": {"record_every": (1, 9)}}, "space.record_every")],
 )
 def test_bad_tuning_input_names_the_field(kwargs: dict, field: str) -> None:
     with pytest.raises(omnismc.ParameterError) as e:
