@@ -30,6 +30,8 @@
 mod controller;
 mod error;
 mod parts;
+mod prepare;
+mod record;
 mod reference;
 mod run;
 mod step;
@@ -42,15 +44,14 @@ use serde::{Deserialize, Serialize};
 pub use controller::{AnyController, AsmcRbfSpec, ControllerSpec, InputScale, SmcSpec};
 pub use error::ParameterError;
 pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, RobotSpec, SinusoidSpec};
+pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};
+pub use record::{RunControl, Trace, MAX_TRACE_ROWS};
 pub use reference::{
     AnyReference, CircleSpec, FigureEightSpec, LineSpec, ReferenceSpec, SamplesSpec, WaypointsSpec,
 };
 #[cfg(feature = "parallel")]
 pub use run::{run_batch, BatchError};
-pub use run::{
-    Feasibility, Outcome, RunControl, RunParts, Trace, ValidScenario, DENSE_SAMPLES,
-    MAX_TRACE_ROWS, TIGHT_MARGIN,
-};
+pub use run::{Outcome, ValidScenario};
 pub use step::Stepper;
 pub use value::{patch, Input};
 

@@ -1,0 +1,210 @@
+//! What a run needs from its reference, checked and built before it starts: the initial state,
+//! the controller (its input scales), the feasibility of the actuator limits.
+
+use std::string::ToString;
+
+use nalgebra::{Matrix3, RowVector3, SMatrix};
+
+use super::{controller::AnyController, Input, ParameterError, Scenario};
+use crate::controller::NET_INPUTS;
+use crate::error::Expected;
+use crate::params::RobotParams;
+use crate::plant::{Plant, State};
+use crate::trajectory::Trajectory;
+
+/// A limit whose margin over the feed-forward's need is below this leaves little for feedback
+/// (Python warns with `FeasibilityWarning`).
+pub const TIGHT_MARGIN: f64 = 1.25;
+
+/// What a reference asks of the actuators: the feed-forward `u_ff = B(φ_d)⁻¹(β̈_d − A β̇_d)`,
+/// on the controller's model and on the true plant. Sampled at every control period over the
+/// first [`DENSE_SAMPLES`] periods and at as many more instants spread over the whole run (a
+/// Kronecker sequence, so that a periodic reference is seen at all its phases however long the
+/// run); the rate is the change over one control period, which is what a rate limit bounds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Feasibility {
+    /// `max |u_ff,i|` on the controller's model, input units.
+    pub peak_input: f64,
+    /// `max |Δu_ff,i| / control_period` on the controller's model, input units per second.
+    pub peak_rate: f64,
+    /// The same peaks on the true plant (`plant_params`; the larger of its start and drift
+    /// target).
+    pub plant_peak_input: f64,
+    /// See `plant_peak_input`.
+    pub plant_peak_rate: f64,
+    /// The smallest limit / need ratio over `input_limit` and `rate_limit` on the model;
+    /// `None` without limits. Below 1 the scenario is refused; below [`TIGHT_MARGIN`] it is
+    /// tight.
+    pub margin: Option<f64>,
+    /// The same ratio on the true plant: below 1 the reference is out of reach of the real
+    /// actuators although the controller's model thinks otherwise (a warning, not an error).
+    pub plant_margin: Option<f64>,
+}
+
+/// Instants of the feasibility check at the control period from t = 0 (and as many more over
+/// the whole run).
+pub const DENSE_SAMPLES: u32 = 50_000;
+
+/// `(max |u_ff|, max |Δu_ff| / period)` of `reference` on `plant` (see [`Feasibility`]).
+pub(super) fn feedforward_peaks<R: Trajectory<f64> + ?Sized>(
+    plant: &Plant<f64>,
+    reference: &R,
+    t_end: f64,
+    period: f64,
+) -> (f64, f64) {
+    let u = |t: f64| {
+        let r = reference.sample(t);
+        let v = r.acceleration - plant.a_matrix(r.velocity.z) * r.velocity;
+        plant.solve_input(r.position.z, &v)
+    };
+    let (mut input, mut rate) = (0.0f64, 0.0f64);
+    let mut at = |t: f64| {
+        let (a, b) = (u(t), u(t + period));
+        input = input.max(a.amax()).max(b.amax());
+        rate = rate.max((b - a).amax() / period);
+    };
+    let dense = (t_end / period).min(f64::from(DENSE_SAMPLES)) as u32;
+    for k in 0..=dense {
+        at(period * f64::from(k));
+    }
+    // The golden ratio's fractional part: t_k = frac(k·α)·t_end covers [0, t_end] evenly, and
+    // so do the phases of any period incommensurate with α·t_end.
+    let alpha = 0.618_033_988_749_894_8;
+    for k in 1..=DENSE_SAMPLES {
+        at((f64::from(k) * alpha).fract() * (t_end - period).max(0.0));
+    }
+    (input, rate)
+}
+
+/// The initial state: `initial_state`, or at rest on `reference`'s pose at t = 0; each
+/// component within `state_bound`.
+pub(super) fn start_state<R: Trajectory<f64> + ?Sized>(
+    s: &Scenario,
+    reference: &R,
+) -> Result<State<f64>, ParameterError> {
+    let start = match s.initial_state {
+        Some(x) => x,
+        None => {
+            let p = reference.sample(0.0).position;
+            [p.x, p.y, p.z, 0.0, 0.0, 0.0]
+        }
+    };
+    for (i, v) in start.iter().enumerate() {
+        if v.is_nan() || v.abs() > s.state_bound {
+            return Err(ParameterError::new(
+                std::format!("initial_state[{i}]"),
+                Input::Float(*v),
+                Expected::WithinStateBound.to_string(),
+            ));
+        }
+    }
+    Ok(State::from(start))
+}
+
+/// The scenario's controller for `reference` (`input_scale = "auto"` takes its ranges).
+pub(super) fn build_controller<R: Trajectory<f64> + ?Sized>(
+    s: &Scenario,
+    model: RobotParams<f64>,
+    period: f64,
+    reference: &R,
+) -> Result<AnyController, ParameterError> {
+    let ranges = if s.controller.needs_ranges() {
+        Some(input_ranges(reference, s.t_end))
+    } else {
+        None
+    };
+    s.controller
+        .build(model, s.surface, s.input_limit, period, ranges)
+}
+
+/// The feasibility of `reference` on the model and the true `plants` (see [`Feasibility`]).
+pub(super) fn feasibility_of<R: Trajectory<f64> + ?Sized>(
+    s: &Scenario,
+    model: RobotParams<f64>,
+    plants: &[Plant<f64>],
+    period: f64,
+    reference: &R,
+) -> Feasibility {
+    let (peak_input, peak_rate) = feedforward_peaks(&Plant::new(model), reference, s.t_end, period);
+    let (plant_peak_input, plant_peak_rate) = plants
+        .iter()
+        .map(|p| feedforward_peaks(p, reference, s.t_end, period))
+        .fold((0.0f64, 0.0f64), |(a, b), (c, d)| (a.max(c), b.max(d)));
+    let margin = |input: f64, rate: f64| {
+        [
+            s.input_limit.map(|l| l / input.max(1e-300)),
+            s.rate_limit.map(|l| l / rate.max(1e-300)),
+        ]
+        .into_iter()
+        .flatten()
+        .reduce(f64::min)
+    };
+    Feasibility {
+        peak_input,
+        peak_rate,
+        plant_peak_input,
+        plant_peak_rate,
+        margin: margin(peak_input, peak_rate),
+        plant_margin: margin(plant_peak_input, plant_peak_rate),
+    }
+}
+
+/// With actuator limits: the feasibility, or the limit the reference's feed-forward exceeds
+/// on the model refused. Without: `None` (nothing to check).
+pub(super) fn check_limits<R: Trajectory<f64> + ?Sized>(
+    s: &Scenario,
+    model: RobotParams<f64>,
+    plants: &[Plant<f64>],
+    period: f64,
+    reference: &R,
+) -> Result<Option<Feasibility>, ParameterError> {
+    if s.input_limit.is_none() && s.rate_limit.is_none() {
+        return Ok(None);
+    }
+    let f = feasibility_of(s, model, plants, period, reference);
+    let refuse = |field: &str, v: f64| {
+        ParameterError::new(field, Input::Float(v), Expected::Feasible.to_string())
+    };
+    if let Some(limit) = s.input_limit.filter(|l| f.peak_input > *l) {
+        return Err(refuse("input_limit", limit));
+    }
+    if let Some(limit) = s.rate_limit.filter(|l| f.peak_rate > *l) {
+        return Err(refuse("rate_limit", limit));
+    }
+    Ok(Some(f))
+}
+
+/// What a run needs that depends on its reference (see [`ValidScenario::parts_for`](super::ValidScenario::parts_for)).
+#[derive(Clone, Debug)]
+pub struct RunParts {
+    /// The initial state.
+    pub start: State<f64>,
+    /// The scenario's controller for this reference.
+    pub controller: AnyController,
+    /// The feasibility of the actuator limits (`None` without limits).
+    pub feasibility: Option<Feasibility>,
+}
+
+/// Operating ranges of the net inputs over `[0, t_end]`, column `i` for axis `i`:
+/// `[e, ė, β_d, β̇_d, β̈_d]` ranges. The errors' are fixed at 1 cm (0.01 rad) and 10 cm/s
+/// (0.1 rad/s), the tracking band the controller should work in; the reference's are the
+/// largest magnitudes it takes (sampled at 2001 points; 1 where it is identically 0).
+pub(super) fn input_ranges<R: Trajectory<f64> + ?Sized>(
+    reference: &R,
+    t_end: f64,
+) -> SMatrix<f64, NET_INPUTS, 3> {
+    let mut peak = Matrix3::<f64>::zeros();
+    for k in 0..=2000u32 {
+        let r = reference.sample(t_end * f64::from(k) / 2000.0);
+        let sample = Matrix3::from_columns(&[r.position, r.velocity, r.acceleration]);
+        peak = peak.sup(&sample.abs());
+    }
+    let peak = peak.map(|v| if v > 1e-9 { v } else { 1.0 });
+    SMatrix::<f64, NET_INPUTS, 3>::from_rows(&[
+        RowVector3::repeat(0.01),
+        RowVector3::repeat(0.1),
+        peak.column(0).transpose(),
+        peak.column(1).transpose(),
+        peak.column(2).transpose(),
+    ])
+}

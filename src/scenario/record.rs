@@ -1,0 +1,177 @@
+//! What a run records and how a caller stops it: the trace, the recorder, the run control.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::vec::Vec;
+
+use crate::error::Error;
+use crate::metrics::MetricsRecorder;
+use crate::sim::{Recorder, Sample, CHECK_EVERY};
+
+/// The most rows a recorded trace may have (about 3 GB at 37 `f64` a row).
+pub const MAX_TRACE_ROWS: u64 = 10_000_000;
+
+/// What a caller sees of runs under way and how it stops them: shared between threads (the
+/// Python binding's Ctrl-C watcher sets `stop`; runs add their steps to `steps`).
+#[derive(Debug)]
+pub struct RunControl {
+    stop: AtomicBool,
+    steps: AtomicU64,
+    check_every: u64,
+}
+
+impl Default for RunControl {
+    fn default() -> Self {
+        Self {
+            stop: AtomicBool::new(false),
+            steps: AtomicU64::new(0),
+            check_every: CHECK_EVERY,
+        }
+    }
+}
+
+impl RunControl {
+    /// A control its runs read at every step: for runs whose callbacks may ask to stop (a
+    /// user's Python code), so that nothing runs past the request.
+    pub fn every_step() -> Self {
+        Self {
+            check_every: 1,
+            ..Self::default()
+        }
+    }
+
+    /// Asks every run using this control to stop ([`Error::Interrupted`]) within
+    /// [`CHECK_EVERY`] steps.
+    pub fn stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`RunControl::stop`] was called.
+    pub fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
+    /// Integration steps done so far by the runs using this control (counted in blocks of
+    /// [`CHECK_EVERY`]).
+    pub fn steps_done(&self) -> u64 {
+        self.steps.load(Ordering::Relaxed)
+    }
+
+    /// Counts `n` more steps done.
+    pub fn add_steps(&self, n: u64) {
+        self.steps.fetch_add(n, Ordering::Relaxed);
+    }
+}
+
+/// A recorded run, row-major: row `k` of a field with `m` columns is `[k·m, (k+1)·m)`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    /// Time, s (N).
+    pub t: Vec<f64>,
+    /// True state `[x, y, φ, ẋ, ẏ, φ̇]` (N × 6).
+    pub state: Vec<f64>,
+    /// Reference `β_d` (N × 3).
+    pub reference: Vec<f64>,
+    /// The pose the controller measured at its latest sample (N × 3; the true pose without
+    /// noise).
+    pub measured: Vec<f64>,
+    /// True tracking error `β − β_d` (N × 3).
+    pub error: Vec<f64>,
+    /// Input in force (N × 3).
+    pub control: Vec<f64>,
+    /// Sliding variable at the latest control sample (N × 3).
+    pub sliding: Vec<f64>,
+    /// Model estimate `[f1, f2, f3]` (N × 3).
+    pub estimate: Vec<f64>,
+    /// The controller's adaptation state (N × its length; for ASMC-RBF the weights W, V, Z
+    /// one after the other, 5 each; nothing for SMC).
+    pub adaptation: Vec<f64>,
+}
+
+impl Trace {
+    /// Room for `n` rows, or [`Error::OutOfMemory`] with the whole size (never an abort).
+    pub(super) fn try_with_capacity(n: usize, width: usize) -> Result<Self, Error> {
+        let mut t = Self::default();
+        let bytes = (n as u64)
+            .saturating_mul(22u64.saturating_add(width as u64))
+            .saturating_mul(8);
+        let oom = |_| Error::OutOfMemory { bytes };
+        t.t.try_reserve_exact(n).map_err(oom)?;
+        for (v, m) in [
+            (&mut t.state, 6),
+            (&mut t.reference, 3),
+            (&mut t.measured, 3),
+            (&mut t.error, 3),
+            (&mut t.control, 3),
+            (&mut t.sliding, 3),
+            (&mut t.estimate, 3),
+            (&mut t.adaptation, width),
+        ] {
+            v.try_reserve_exact(n.saturating_mul(m)).map_err(oom)?;
+        }
+        Ok(t)
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    fn push(&mut self, s: &Sample<'_, f64>) {
+        self.t.push(s.t);
+        self.state.extend_from_slice(s.state.as_slice());
+        self.reference
+            .extend_from_slice(s.reference.position.as_slice());
+        self.measured
+            .extend_from_slice(s.measured.fixed_rows::<3>(0).as_slice());
+        self.error.extend_from_slice(s.error().as_slice());
+        let d = &s.diagnostics;
+        self.control.extend_from_slice(d.u.as_slice());
+        self.sliding.extend_from_slice(d.sliding.as_slice());
+        self.estimate.extend_from_slice(d.estimate.as_slice());
+        self.adaptation.extend_from_slice(s.adaptation);
+    }
+}
+
+pub(super) struct RunRecorder<'a> {
+    pub(super) metrics: MetricsRecorder,
+    pub(super) trace: Trace,
+    pub(super) every: u64,
+    pub(super) to_record: u64,
+    pub(super) last: u64,
+    pub(super) control: &'a RunControl,
+}
+
+impl Recorder<f64> for RunRecorder<'_> {
+    #[inline]
+    fn should_stop(&mut self) -> bool {
+        self.control.add_steps(self.control.check_every);
+        self.control.stopped()
+    }
+
+    #[inline]
+    fn check_interval(&self) -> u64 {
+        self.control.check_every
+    }
+
+    #[inline]
+    fn record(&mut self, sample: &Sample<'_, f64>) {
+        self.metrics.record(sample);
+        if self.every == 0 {
+            return;
+        }
+        // Steps arrive in order from 0: a countdown instead of a division per step.
+        if self.to_record == 0 || sample.step == self.last {
+            self.trace.push(sample);
+        }
+        self.to_record = if self.to_record == 0 {
+            self.every.saturating_sub(1)
+        } else {
+            self.to_record.saturating_sub(1)
+        };
+    }
+}
