@@ -37,6 +37,12 @@ pub enum Expected {
     FiniteNoise,
     /// A leakage σ with `σ · control_period ≤ 1` (a larger one overshoots every sample).
     StableLeakage,
+    /// A whole multiple of `dt` from 0 up to the control period.
+    DelayWithinPeriod,
+    /// A probability in [0, 1).
+    Probability,
+    /// Set together with another field (named).
+    Needs(&'static str),
 }
 
 impl fmt::Display for Expected {
@@ -72,6 +78,11 @@ impl fmt::Display for Expected {
                 "a hold time for which the noise's standard deviation sqrt(power / sample_time) is finite"
             }
             Expected::StableLeakage => "a leakage with leakage * control_period <= 1",
+            Expected::DelayWithinPeriod => {
+                "a whole multiple of dt from 0 up to control_period (a slower controller overruns its period)"
+            }
+            Expected::Probability => "a probability in [0, 1)",
+            Expected::Needs(other) => return write!(f, "a value set together with {other}"),
         })
     }
 }

@@ -54,7 +54,9 @@ extern crate std;
 #[cfg(not(any(feature = "std", feature = "libm")))]
 compile_error!("omnismc needs maths: enable the `std` feature (default) or the `libm` feature");
 
+pub mod angle;
 pub mod controller;
+pub mod encoder;
 mod error;
 pub mod integrate;
 mod metrics;
@@ -72,10 +74,12 @@ pub mod sim;
 mod spline;
 pub mod trajectory;
 
+pub use angle::{angle_error, wrap_angle, HeadingUnwrapper, PhaseAccumulator};
 pub use controller::{
     AsmcRbf, AsmcRbfSettings, Controller, Diagnostics, ModelCompensation, SlidingSurface, Smc,
-    Switching,
+    Status, Switching,
 };
+pub use encoder::{encoder_count, EncoderObserver};
 pub use error::{Error, Expected, STATE_NAMES};
 pub use integrate::{rk4, rk4_step};
 pub use metrics::{Metrics, MetricsRecorder, MetricsSettings};

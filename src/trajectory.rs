@@ -83,17 +83,29 @@ impl<T: Real> Circle<T> {
     }
 }
 
+impl<T: Real> Circle<T> {
+    /// The reference at lap angle `phase = 2πf·t` (rad, any range) and heading `heading =
+    /// ω_φ·t` (rad): what [`Trajectory::sample`] computes from `t`, for firmware that keeps
+    /// both angles in [`PhaseAccumulator`](crate::PhaseAccumulator)s (wrapped, exact at any
+    /// run length) instead of a float time that loses precision as it grows.
+    #[inline]
+    pub fn sample_at(&self, phase: T, heading: T) -> Reference<T> {
+        let w = T::two_pi() * self.frequency;
+        let (s, c) = phase.sin_cos();
+        let r = self.radius;
+        Reference {
+            position: Vector3::new(r * c, r * s, heading),
+            velocity: Vector3::new(-r * w * s, r * w * c, self.yaw_rate),
+            acceleration: Vector3::new(-r * w * w * c, -r * w * w * s, T::zero()),
+        }
+    }
+}
+
 impl<T: Real> Trajectory<T> for Circle<T> {
     #[inline]
     fn sample(&self, t: T) -> Reference<T> {
         let w = T::two_pi() * self.frequency;
-        let (s, c) = (w * t).sin_cos();
-        let r = self.radius;
-        Reference {
-            position: Vector3::new(r * c, r * s, self.yaw_rate * t),
-            velocity: Vector3::new(-r * w * s, r * w * c, self.yaw_rate),
-            acceleration: Vector3::new(-r * w * w * c, -r * w * w * s, T::zero()),
-        }
+        self.sample_at(w * t, self.yaw_rate * t)
     }
 }
 

@@ -1,4 +1,4 @@
-"""Command line: ``omnismc paper|robustness|run|sweep`` (also ``python -m omnismc``).
+"""Command line: ``omnismc paper|robustness|firmware|run|sweep|tune`` (also ``python -m omnismc``).
 
 Every mistake (a bad argument, an unreadable or invalid file, an output that cannot be
 written) is one ``error:`` line on stderr and exit code 2, found before any long work."""
@@ -83,6 +83,23 @@ def _robustness(args: argparse.Namespace) -> int:
         from .plotting import write_robustness_figures
 
         for p in write_robustness_figures(report, out, args.format):
+            print(f"wrote {p}")
+    return 0 if report.passed else 1
+
+
+def _firmware(args: argparse.Namespace) -> int:
+    from .studies.firmware import firmware_study
+
+    out = _out_dir(args.out)
+    if not args.t_end > 2.0:
+        raise ParameterError(f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
+                             field="t_end", value=args.t_end, expected="a number > 2")
+    report = firmware_study(t_end=args.t_end)
+    print(report.table())
+    if _has_matplotlib():
+        from .plotting import write_firmware_figure
+
+        for p in write_firmware_figure(report, out, args.format):
             print(f"wrote {p}")
     return 0 if report.passed else 1
 
@@ -209,6 +226,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     r.add_argument("--t-end", type=float, default=5.0)
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_robustness)
+    fw = sub.add_parser("firmware", help="software in the loop: delay, encoder resolution, observer bandwidth")
+    fw.add_argument("--out", default="out", help="folder for the figure (default: ./out)")
+    fw.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default png)")
+    fw.add_argument("--t-end", type=float, default=5.0, help="run length, s (default 5; more than 2)")
+    fw.set_defaults(func=_firmware)
     run = sub.add_parser("run", help="simulate a scenario file (TOML) and report its metrics")
     run.add_argument("file")
     run.add_argument("--csv", help="also write the trace as CSV")

@@ -12,6 +12,7 @@ import numpy as np
 
 from ._api import SimResult
 from .studies.paper import PaperReport
+from .studies.firmware import BOUNDS, FirmwareReport
 from .studies.robustness import RobustnessReport
 
 LABELS = {"asmc_rbf": "ASMC-RBF", "smc": "SMC", "smc_no_model": "SMC (no model)",
@@ -211,6 +212,41 @@ def write_robustness_figures(report: RobustnessReport, out: Path, fmt: str = "pn
         n = len(report.monte_carlo[names[0]].diverged)
         fig.suptitle(f"Monte Carlo: {n} plants, ±30 % mass, wheel friction, body inertia")
         _save(fig, out / f"robustness_monte_carlo.{fmt}", paths)
+    return paths
+
+
+def write_firmware_figure(report: FirmwareReport, out: Path, fmt: str = "png") -> List[Path]:
+    """Steady-state error against each swept software-in-the-loop field, one line per
+    controller, the bound of the firmware operating point dashed; as ``fmt``."""
+    if fmt not in FORMATS:
+        raise ValueError(f"invalid format {fmt!r}: expected one of {FORMATS}")
+    out.mkdir(parents=True, exist_ok=True)
+    paths: List[Path] = []
+    fig = _figure(figsize=(12, 4.2))
+    axes = fig.subplots(1, len(report.sweeps), sharey=True)
+    titles = {"compute_delay": ("computation delay (ms)", 1e3),
+              "encoder_resolution": ("encoder resolution (counts/rev)", 1.0),
+              "encoder_bandwidth": ("encoder observer bandwidth (rad/s)", 1.0)}
+    for ax, sweep in zip(axes, report.sweeps):
+        xlabel, scale = titles.get(sweep.field, (sweep.field, 1.0))
+        finite = [v for v in sweep.values if v is not None]
+        exact = 4.0 * max(finite) if len(finite) < len(sweep.values) else None
+        x = np.array([exact if v is None else v * scale for v in sweep.values], dtype=float)
+        for c, e in sweep.position.items():
+            ax.plot(x, e, marker="o", label=LABELS.get(c, c), **STYLES.get(c, {}))
+        ax.axhline(BOUNDS[0], color="k", ls="--", lw=0.8)
+        if sweep.field != "compute_delay":
+            ax.set_xscale("log")
+            ax.minorticks_off()
+            ax.set_xticks(x, ["exact" if v is None else f"{v:g}" for v in sweep.values], fontsize=8)
+        ax.set_yscale("log")
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3, which="both")
+    axes[0].set_ylabel("steady-state position error (m)")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Software in the loop at 1 kHz, yaw wrapped to ±π: each panel varies one field, the others at "
+                 "1 ms delay, 4096 counts/rev, 1000 rad/s (dashed: the 1 mm bound)", fontsize=9)
+    _save(fig, out / f"firmware_sil.{fmt}", paths)
     return paths
 
 

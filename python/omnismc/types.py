@@ -156,6 +156,15 @@ class ScenarioDict(TypedDict, total=False):
     - ``state_bound``: divergence bound on every state component, SI units. Default 1e6.
     - ``input_limit``: wheel input saturation (drive input units), or None (default).
     - ``rate_limit``: wheel input rate limit (per second), or None (default).
+    - ``compute_delay``: software in the loop, s: each output takes effect this long after its
+      sample (a whole multiple of ``dt``, at most ``control_period``), or None (default).
+    - ``encoder_resolution``: wheel encoders of this many counts per revolution; the
+      controller's velocities come from an observer on the counts. None (default): exact.
+    - ``encoder_bandwidth``: that observer's bandwidth, rad/s, or None (default: 1000).
+    - ``heading_wrap``: the measured yaw wrapped to (−π, π]. Default False.
+    - ``pwm_resolution``: inputs quantised to ``input_limit / pwm_resolution``, or None.
+    - ``sensor_dropout``: probability a sample's measurement is lost (NaN; the controller
+      holds), or None (default).
     """
 
     name: str
@@ -177,6 +186,12 @@ class ScenarioDict(TypedDict, total=False):
     state_bound: float
     input_limit: Optional[float]
     rate_limit: Optional[float]
+    compute_delay: Optional[float]
+    encoder_resolution: Optional[int]
+    encoder_bandwidth: Optional[float]
+    heading_wrap: bool
+    pwm_resolution: Optional[int]
+    sensor_dropout: Optional[float]
 
 
 __all__ = [name for name in dir() if name.endswith("Dict")] + ["Vec3", "SwitchingValue", "ControllerName",

@@ -1,6 +1,6 @@
 //! The paper's adaptive sliding-mode controller with RBF networks (ASMC-RBF), eqs (20)–(27).
 
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, RowVector3, SMatrix, SVector, Vector3};
 
 use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, check_each, Error, Expected};
@@ -8,7 +8,7 @@ use crate::params::RobotParams;
 use crate::plant::{Plant, State};
 use crate::rbf::{MomentumWeights, RbfNet};
 use crate::real::{lit, Real};
-use crate::trajectory::Reference;
+use crate::trajectory::{Reference, Trajectory};
 
 /// Neurons per network (Table 3: 5).
 pub const NEURONS: usize = 5;
@@ -103,6 +103,32 @@ impl<T: Real> AsmcRbfSettings<T> {
         }
     }
 
+    /// Operating ranges of the net inputs over `[0, t_end]` (s), column `i` for axis `i`:
+    /// `[e, ė, β_d, β̇_d, β̈_d]` ranges, the scales of [`AsmcRbfSettings::normalized`] (what
+    /// a scenario's `input_scale = "auto"` uses). The errors' are fixed at 1 cm (0.01 rad) and
+    /// 10 cm/s (0.1 rad/s), the tracking band the controller should work in; the reference's
+    /// are the largest magnitudes it takes (sampled at 2001 points; 1 where it is identically
+    /// 0). Needs no `std`: firmware computes its scales as the analysis does.
+    pub fn operating_ranges<R: Trajectory<T> + ?Sized>(
+        reference: &R,
+        t_end: T,
+    ) -> SMatrix<T, NET_INPUTS, 3> {
+        let mut peak = Matrix3::<T>::zeros();
+        for k in 0..=2000u32 {
+            let r = reference.sample(t_end * lit(f64::from(k)) / lit(2000.0));
+            let sample = Matrix3::from_columns(&[r.position, r.velocity, r.acceleration]);
+            peak = peak.sup(&sample.abs());
+        }
+        let peak = peak.map(|v| if v > lit(1e-9) { v } else { T::one() });
+        SMatrix::<T, NET_INPUTS, 3>::from_rows(&[
+            RowVector3::repeat(lit(0.01)),
+            RowVector3::repeat(lit(0.1)),
+            peak.column(0).transpose(),
+            peak.column(1).transpose(),
+            peak.column(2).transpose(),
+        ])
+    }
+
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), Error> {
         check_each(
@@ -164,6 +190,8 @@ pub struct AsmcRbf<T> {
     weights: MomentumWeights<T, NEURONS, 3>,
     /// `(low, high)` of the estimates (see [`AsmcRbfSettings::estimate_range`]).
     range: Option<(Vector3<T>, Vector3<T>)>,
+    /// The latest output, held when a measurement is refused.
+    last: Diagnostics<T>,
 }
 
 impl<T: Real> AsmcRbf<T> {
@@ -185,6 +213,7 @@ impl<T: Real> AsmcRbf<T> {
         });
         Ok(Self {
             range,
+            last: Diagnostics::default(),
             model: Plant::new(model),
             surface,
             settings,
@@ -312,6 +341,9 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         reference: &Reference<T>,
         period: T,
     ) -> Diagnostics<T> {
+        if !Diagnostics::usable(state, reference) {
+            return self.last.held();
+        }
         let surface = self.surface;
         let errors = surface.errors(state, reference);
         let h = self.activations(&errors, reference);
@@ -356,11 +388,13 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
                 out.u = out.u.map(|u| u.clamp(-limit, limit));
             }
         }
+        self.last = out;
         out
     }
 
     fn reset(&mut self) {
         self.weights.reset();
+        self.last = Diagnostics::default();
     }
 
     /// The output weights after the latest sample: `W`, then `V`, then `Z` (5 each).

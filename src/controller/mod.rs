@@ -38,6 +38,41 @@ pub struct Diagnostics<T> {
     /// The model estimate `[f1, f2, f3]` behind `Â` (≈ a1, a2, a3): nominal, zero, or the RBF
     /// network outputs.
     pub estimate: Vector3<T>,
+    /// Whether this sample's measurement was used ([`Status::Ok`]) or refused and the last
+    /// safe output held ([`Status::HeldLast`]).
+    pub status: Status,
+}
+
+/// What a controller did with a sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Status {
+    /// The measurement and reference were finite: a new output.
+    #[default]
+    Ok,
+    /// A measured state or reference value was not finite (a sensor dropout, a NaN from a
+    /// driver): the controller kept its state (no adaptation) and holds its last output
+    /// (zero before any good sample). Never NaN.
+    HeldLast,
+}
+
+impl<T: Real> Diagnostics<T> {
+    /// Whether `state` and `reference` can be used: every value finite.
+    #[inline]
+    pub fn usable(state: &State<T>, reference: &Reference<T>) -> bool {
+        state.iter().all(|v| v.is_finite())
+            && reference.position.iter().all(|v| v.is_finite())
+            && reference.velocity.iter().all(|v| v.is_finite())
+            && reference.acceleration.iter().all(|v| v.is_finite())
+    }
+
+    /// These diagnostics held for a refused sample: the same output, [`Status::HeldLast`].
+    #[inline]
+    pub fn held(&self) -> Self {
+        Self {
+            status: Status::HeldLast,
+            ..*self
+        }
+    }
 }
 
 impl<T: Real> Default for Diagnostics<T> {
@@ -48,6 +83,7 @@ impl<T: Real> Default for Diagnostics<T> {
             error_rate: Vector3::zeros(),
             sliding: Vector3::zeros(),
             estimate: Vector3::zeros(),
+            status: Status::Ok,
         }
     }
 }
@@ -56,7 +92,8 @@ impl<T: Real> Default for Diagnostics<T> {
 pub trait Controller<T: Real> {
     /// One control sample at time `t` (s), from the measured `state`, the `reference` sample at
     /// `t` and the sample period `period` (s, the time until the next call). Returns the input to
-    /// hold until then, with the signals behind it.
+    /// hold until then, with the signals behind it. A non-finite measurement or reference is
+    /// refused: the built-in controllers then hold their last output ([`Status::HeldLast`]).
     fn update(
         &mut self,
         t: T,
@@ -185,10 +222,14 @@ impl<T: Real> SlidingSurface<T> {
         self.switching.validate()
     }
 
-    /// `(e, ė, S)` for a measured state and reference sample.
+    /// `(e, ė, S)` for a measured state and reference sample. The heading error is taken
+    /// modulo 2π, in (−π, π] ([`crate::angle_error`]): a measured yaw wrapped to ±π (an IMU's)
+    /// works as well as a continuous one, and a heading far off turns the short way. (The
+    /// paper's `e = β − β_d` is the same while |e_φ| < π, bit for bit.)
     #[inline]
     pub fn errors(&self, state: &State<T>, reference: &Reference<T>) -> Errors<T> {
-        let e = state.fixed_rows::<3>(0) - reference.position;
+        let mut e = state.fixed_rows::<3>(0) - reference.position;
+        e.z = crate::angle::wrap_angle(e.z);
         let de = state.fixed_rows::<3>(3) - reference.velocity;
         let s = de + self.lambda.component_mul(&e);
         (e, de, s)
@@ -225,6 +266,7 @@ impl<T: Real> SlidingSurface<T> {
             error_rate: de,
             sliding: s,
             estimate,
+            status: Status::Ok,
         }
     }
 }

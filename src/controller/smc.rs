@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use super::{Controller, Diagnostics, SlidingSurface};
-use crate::error::Error;
+use crate::error::{check, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
 use crate::real::Real;
@@ -25,13 +25,17 @@ pub enum ModelCompensation {
     None,
 }
 
-/// Classical SMC: `u = B⁻¹(β̈_d − Λė − Â β̇ − η sw(S))` with a fixed `Â`. It holds no state.
+/// Classical SMC: `u = B⁻¹(β̈_d − Λė − Â β̇ − η sw(S))` with a fixed `Â`, the output clipped to
+/// an optional input limit. Its only state is the last output, held when a measurement is
+/// refused ([`crate::Status::HeldLast`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Smc<T> {
     model: Plant<T>,
     surface: SlidingSurface<T>,
     compensation: ModelCompensation,
     estimate: Vector3<T>,
+    input_limit: Option<T>,
+    last: Diagnostics<T>,
 }
 
 impl<T: Real> Smc<T> {
@@ -66,7 +70,21 @@ impl<T: Real> Smc<T> {
             surface,
             compensation,
             estimate,
+            input_limit: None,
+            last: Diagnostics::default(),
         }
+    }
+
+    /// The same controller with its output clipped to `|uᵢ| ≤ limit` (> 0, input units), the
+    /// actuators' range.
+    pub fn with_input_limit(mut self, limit: T) -> Result<Self, Error> {
+        self.input_limit = Some(check("input_limit", limit, Expected::Positive)?);
+        Ok(self)
+    }
+
+    /// The output limit, if any.
+    pub fn input_limit(&self) -> Option<T> {
+        self.input_limit
     }
 
     /// The sliding surface and reaching law.
@@ -89,10 +107,21 @@ impl<T: Real> Controller<T> for Smc<T> {
         reference: &Reference<T>,
         _p: T,
     ) -> Diagnostics<T> {
+        if !Diagnostics::usable(state, reference) {
+            return self.last.held();
+        }
         let errors = self.surface.errors(state, reference);
-        self.surface
-            .control(&self.model, state, reference, &errors, self.estimate)
+        let mut out = self
+            .surface
+            .control(&self.model, state, reference, &errors, self.estimate);
+        if let Some(limit) = self.input_limit {
+            out.u = out.u.map(|u| u.clamp(-limit, limit));
+        }
+        self.last = out;
+        out
     }
 
-    fn reset(&mut self) {}
+    fn reset(&mut self) {
+        self.last = Diagnostics::default();
+    }
 }

@@ -248,7 +248,13 @@ impl ControllerSpec {
             ));
         }
         Ok(match self {
-            Self::Smc(s) => AnyController::Smc(Smc::new(params, surface, s.model).map_err(at)?),
+            Self::Smc(s) => {
+                let smc = Smc::new(params, surface, s.model).map_err(at)?;
+                AnyController::Smc(match input_limit {
+                    Some(limit) => smc.with_input_limit(limit).map_err(at)?,
+                    None => smc,
+                })
+            }
             Self::AsmcRbf(a) => {
                 let input_scale = match (&a.input_scale, ranges) {
                     (InputScale::Fixed(rows), _) => matrix(rows).transpose(),

@@ -34,6 +34,7 @@ mod prepare;
 mod record;
 mod reference;
 mod run;
+mod sil;
 mod step;
 mod value;
 
@@ -52,6 +53,7 @@ pub use reference::{
 #[cfg(feature = "parallel")]
 pub use run::{run_batch, BatchError};
 pub use run::{Outcome, ValidScenario};
+pub use sil::DEFAULT_ENCODER_BANDWIDTH;
 pub use step::Stepper;
 pub use value::{patch, Input};
 
@@ -107,6 +109,30 @@ pub struct Scenario {
     pub input_limit: Option<f64>,
     /// Wheel input rate limit, input units per second (> 0); `None` (default): unlimited.
     pub rate_limit: Option<f64>,
+    /// Software in the loop: computation delay, s. Each control sample's output takes effect
+    /// this long after the sample (≥ 0, a whole multiple of `dt`, at most `control_period`);
+    /// `None` (default): at once.
+    pub compute_delay: Option<f64>,
+    /// Software in the loop: wheel encoders of this many counts per revolution (≥ 1). The
+    /// controller's velocities are then estimated from the quantised wheel angles by an
+    /// [`EncoderObserver`](crate::EncoderObserver), as firmware does; `None` (default): the
+    /// velocities are measured exactly.
+    pub encoder_resolution: Option<u32>,
+    /// The encoder observer's bandwidth, rad/s (> 0; only with `encoder_resolution`); `None`
+    /// (default): 1000 rad/s (chosen for 1 kHz sampling of 4096-count encoders: the README's
+    /// software-in-the-loop study).
+    pub encoder_bandwidth: Option<f64>,
+    /// Software in the loop: the measured yaw wrapped to (−π, π], as an IMU reports it.
+    /// Default false.
+    pub heading_wrap: bool,
+    /// Software in the loop: PWM resolution, steps per polarity (≥ 1; needs `input_limit`).
+    /// The delivered inputs are quantised to whole multiples of `input_limit / pwm_resolution`;
+    /// `None` (default): continuous.
+    pub pwm_resolution: Option<u32>,
+    /// Software in the loop: probability in [0, 1) that a control sample's measurement is
+    /// lost. The controller then gets NaN and holds its last output (seeded by `seed`);
+    /// `None` (default): none lost.
+    pub sensor_dropout: Option<f64>,
 }
 
 impl Default for Scenario {
@@ -133,6 +159,12 @@ impl Default for Scenario {
             state_bound: 1e6,
             input_limit: None,
             rate_limit: None,
+            compute_delay: None,
+            encoder_resolution: None,
+            encoder_bandwidth: None,
+            heading_wrap: false,
+            pwm_resolution: None,
+            sensor_dropout: None,
         }
     }
 }

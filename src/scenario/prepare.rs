@@ -3,7 +3,7 @@
 
 use std::string::ToString;
 
-use nalgebra::{Matrix3, RowVector3, SMatrix};
+use nalgebra::SMatrix;
 
 use super::{controller::AnyController, Input, ParameterError, Scenario};
 use crate::controller::NET_INPUTS;
@@ -185,26 +185,10 @@ pub struct RunParts {
     pub feasibility: Option<Feasibility>,
 }
 
-/// Operating ranges of the net inputs over `[0, t_end]`, column `i` for axis `i`:
-/// `[e, ė, β_d, β̇_d, β̈_d]` ranges. The errors' are fixed at 1 cm (0.01 rad) and 10 cm/s
-/// (0.1 rad/s), the tracking band the controller should work in; the reference's are the
-/// largest magnitudes it takes (sampled at 2001 points; 1 where it is identically 0).
+/// The operating ranges `input_scale = "auto"` uses ([`AsmcRbfSettings::operating_ranges`]).
 pub(super) fn input_ranges<R: Trajectory<f64> + ?Sized>(
     reference: &R,
     t_end: f64,
 ) -> SMatrix<f64, NET_INPUTS, 3> {
-    let mut peak = Matrix3::<f64>::zeros();
-    for k in 0..=2000u32 {
-        let r = reference.sample(t_end * f64::from(k) / 2000.0);
-        let sample = Matrix3::from_columns(&[r.position, r.velocity, r.acceleration]);
-        peak = peak.sup(&sample.abs());
-    }
-    let peak = peak.map(|v| if v > 1e-9 { v } else { 1.0 });
-    SMatrix::<f64, NET_INPUTS, 3>::from_rows(&[
-        RowVector3::repeat(0.01),
-        RowVector3::repeat(0.1),
-        peak.column(0).transpose(),
-        peak.column(1).transpose(),
-        peak.column(2).transpose(),
-    ])
+    crate::AsmcRbfSettings::operating_ranges(reference, t_end)
 }

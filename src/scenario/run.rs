@@ -9,6 +9,7 @@ use super::prepare::{
     RunParts, TIGHT_MARGIN,
 };
 use super::record::{RunControl, RunRecorder, Trace, MAX_TRACE_ROWS};
+use super::sil::{with_output_effects, SilSensor};
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
 use crate::controller::{Controller, NET_INPUTS};
@@ -34,6 +35,8 @@ pub struct ValidScenario {
     controller: AnyController,
     pub(super) reference: AnyReference,
     pub(super) noise: Option<PoseNoise<f64>>,
+    /// The software-in-the-loop sensor (noise included), when the scenario asks for one.
+    sil: Option<SilSensor>,
     feasibility: Option<Feasibility>,
 }
 
@@ -59,6 +62,7 @@ impl Scenario {
             .and_then(|c| c.with_state_bound(self.state_bound))
             .and_then(|c| c.with_actuator_limits(self.input_limit, self.rate_limit))
             .map_err(top)?;
+        let config = with_output_effects(self, config)?;
         if self.record_every == 0 {
             return Err(ParameterError::new(
                 "record_every",
@@ -101,6 +105,7 @@ impl Scenario {
         let start = start_state(self, &reference)?;
         let controller = build_controller(self, model, config.control_period(), &reference)?;
         let feasibility = check_limits(self, model, &plants, config.control_period(), &reference)?;
+        let sil = SilSensor::of(self, plant.initial, Plant::new(model), noise.as_ref())?;
         let valid = ValidScenario {
             scenario: self.clone(),
             config,
@@ -111,6 +116,7 @@ impl Scenario {
             controller,
             reference,
             noise,
+            sil,
             feasibility,
         };
         Ok(valid)
@@ -268,11 +274,14 @@ impl ValidScenario {
             reference,
             sensor: PerfectSensor,
         };
-        let result = match self.noise.clone() {
-            Some(sensor) => closed
+        let result = match (self.sil.clone(), self.noise.clone()) {
+            (Some(sensor), _) => closed
                 .with_sensor(sensor)
                 .run(start, &self.config, &mut rec),
-            None => closed.run(start, &self.config, &mut rec),
+            (None, Some(sensor)) => closed
+                .with_sensor(sensor)
+                .run(start, &self.config, &mut rec),
+            (None, None) => closed.run(start, &self.config, &mut rec),
         };
         Ok(Outcome {
             metrics: rec.metrics.metrics(),

@@ -241,7 +241,7 @@ def test_batch_divergence_names_the_scenario_and_keeps_the_others() -> None:
     [["paper", "--t-end", "-1"], ["paper", "--t-end", "0"], ["paper", "--out", "/proc/no/such/dir"],
      ["run", "BAD"], ["run", "EXAMPLE", "--csv", "/proc/no/such/dir/x.csv"],
      ["sweep", "SW:n = 'many'"], ["sweep", "SW:n = 5.7"], ["sweep", "SW:perturb = 0.3"], ["sweep", "SW:nn = 3"],
-     ["sweep", "EXAMPLE_SWEEP", "--n", "1000000000000"]],
+     ["sweep", "EXAMPLE_SWEEP", "--n", "1000000000000"], ["firmware", "--t-end", "1"]],
 )
 def test_every_cli_mistake_is_one_error_line(tmp_path: Path, args: list) -> None:
     examples = Path(__file__).resolve().parents[2] / "examples" / "scenarios"

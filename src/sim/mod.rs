@@ -4,11 +4,15 @@
 use nalgebra::Vector3;
 
 use crate::controller::{Controller, Diagnostics};
-use crate::error::{check, Error, Expected};
+use crate::error::Error;
 use crate::integrate::rk4_step;
 use crate::plant::{Plant, State};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{to_f64, Real};
 use crate::trajectory::{Reference, Trajectory};
+
+mod config;
+
+pub use config::SimConfig;
 
 /// Continuous-time dynamics `ẋ = f(t, x, u)` of the 6-state plant.
 pub trait Dynamics<T: Real> {
@@ -85,8 +89,13 @@ impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
 
 /// What the controller sees of the state.
 pub trait Sensor<T: Real> {
-    /// The measurement of `state` at time `t`.
+    /// The measurement of `state` at time `t` (at control samples).
     fn measure(&mut self, t: T, state: &State<T>) -> State<T>;
+
+    /// Sees the true `state` at every integration step, before any sample at that step (for
+    /// sensors that integrate, e.g. wheel encoders). Default: nothing.
+    #[inline]
+    fn observe(&mut self, _t: T, _state: &State<T>) {}
 }
 
 /// A sensor that reports the true state.
@@ -212,137 +221,18 @@ impl<T: Real, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
     }
 }
 
-/// Timing of a run: integration step, duration, control period, divergence bound.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SimConfig<T> {
-    dt: T,
-    steps: u64,
-    control_every: u64,
-    state_bound: T,
-    max_input: Option<T>,
-    max_rate: Option<T>,
-}
-
-impl<T: Real> SimConfig<T> {
-    /// `dt` s (> 0), `t_end` s (≥ dt; rounded to whole steps), `control_period` s (a whole
-    /// multiple of `dt`). The divergence bound defaults to 1e6 on every state component.
-    pub fn new(dt: T, t_end: T, control_period: T) -> Result<Self, Error> {
-        check("dt", dt, Expected::Positive)?;
-        check("t_end", t_end, Expected::Positive)?;
-        check("control_period", control_period, Expected::Positive)?;
-        let tol = T::default_epsilon().sqrt();
-        let steps = (t_end / dt).round();
-        if steps < T::one() {
-            return Err(Error::InvalidParameter {
-                field: "t_end",
-                value: to_f64(t_end),
-                expected: Expected::AtLeastOneStep,
-            });
-        }
-        if to_f64(steps) > 1e15 {
-            return Err(Error::InvalidParameter {
-                field: "dt",
-                value: to_f64(dt),
-                expected: Expected::NotTooManySteps,
-            });
-        }
-        let ratio = control_period / dt;
-        let every = ratio.round();
-        if every < T::one() || (ratio - every).abs() > tol * every || to_f64(every) > 1e15 {
-            return Err(Error::InvalidParameter {
-                field: "control_period",
-                value: to_f64(control_period),
-                expected: Expected::MultipleOfStep,
-            });
-        }
-        Ok(Self {
-            dt,
-            steps: to_f64(steps) as u64,
-            control_every: to_f64(every) as u64,
-            state_bound: lit(1e6),
-            max_input: None,
-            max_rate: None,
-        })
+/// The controller's output `next` as the actuators deliver it after `previous`.
+#[inline(always)]
+fn delivered<T: Real>(
+    config: &SimConfig<T>,
+    shapes: bool,
+    mut next: Diagnostics<T>,
+    previous: &Vector3<T>,
+) -> Diagnostics<T> {
+    if shapes {
+        next.u = config.actuate(&next.u, previous);
     }
-
-    /// The same timing with actuator limits in the loop: each wheel input is clipped to
-    /// `|uᵢ| ≤ max_input` and may change by at most `max_rate · period` per control sample
-    /// (`max_rate` in input units per second; the actuators start from 0). `None`: unlimited.
-    pub fn with_actuator_limits(
-        mut self,
-        max_input: Option<T>,
-        max_rate: Option<T>,
-    ) -> Result<Self, Error> {
-        if let Some(u) = max_input {
-            check("input_limit", u, Expected::Positive)?;
-        }
-        if let Some(r) = max_rate {
-            check("rate_limit", r, Expected::Positive)?;
-        }
-        self.max_input = max_input;
-        self.max_rate = max_rate;
-        Ok(self)
-    }
-
-    /// What the actuators deliver when `command` follows `previous` one control period later.
-    #[inline]
-    pub fn actuate(&self, command: &Vector3<T>, previous: &Vector3<T>) -> Vector3<T> {
-        let mut u = *command;
-        if let Some(rate) = self.max_rate {
-            let step = rate * self.control_period();
-            u = u.zip_map(previous, |c, p| c.clamp(p - step, p + step));
-        }
-        if let Some(max) = self.max_input {
-            u = u.map(|c| c.clamp(-max, max));
-        }
-        u
-    }
-
-    /// Wheel input limit, if any.
-    pub fn max_input(&self) -> Option<T> {
-        self.max_input
-    }
-    /// Wheel input rate limit (per second), if any.
-    pub fn max_rate(&self) -> Option<T> {
-        self.max_rate
-    }
-
-    /// The same timing with a divergence bound: a run stops with [`Error::Diverged`] once any
-    /// state component's magnitude exceeds `bound` (> 0, SI units) or is not finite.
-    pub fn with_state_bound(mut self, bound: T) -> Result<Self, Error> {
-        self.state_bound = check("state_bound", bound, Expected::Positive)?;
-        Ok(self)
-    }
-
-    /// Integration step, s.
-    pub fn dt(&self) -> T {
-        self.dt
-    }
-    /// Number of integration steps (the run records `steps + 1` instants).
-    pub fn steps(&self) -> u64 {
-        self.steps
-    }
-    /// Integration steps per control sample.
-    pub fn control_every(&self) -> u64 {
-        self.control_every
-    }
-    /// Control period, s.
-    pub fn control_period(&self) -> T {
-        self.dt * lit::<T>(self.control_every as f64)
-    }
-    /// Final time, s.
-    pub fn t_end(&self) -> T {
-        self.time(self.steps)
-    }
-    /// Divergence bound on each state component.
-    pub fn state_bound(&self) -> T {
-        self.state_bound
-    }
-    /// Time of step `k`, s (computed as `k·dt`, not accumulated).
-    #[inline]
-    pub fn time(&self, k: u64) -> T {
-        self.dt * lit::<T>(k as f64)
-    }
+    next
 }
 
 /// The pieces of a closed loop: plant, controller, reference, sensor.
@@ -383,9 +273,10 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
 
     /// Runs from `initial` for `config.steps()` steps, recording every step (0 to last) into
     /// `recorder`; returns the final state. The controller is sampled at steps that are
-    /// multiples of `config.control_every()`, its command passed through the actuator limits
-    /// ([`SimConfig::actuate`]; the recorded `u` is the delivered input) and held across the
-    /// RK4 stages.
+    /// multiples of `config.control_every()`; its command takes effect after the computation
+    /// delay ([`SimConfig::with_compute_delay`], none by default), passed through the actuator
+    /// limits and quantisation ([`SimConfig::actuate`]; the recorded diagnostics are those in
+    /// force, with the delivered input) and held across the RK4 stages.
     ///
     /// Stops with [`Error::Diverged`] when a state is not finite or leaves the bound; the
     /// recorder then holds everything up to the last good step.
@@ -426,6 +317,9 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
         let mut to_control = 0u64;
         let check_every = recorder.check_interval().max(1);
         let mut to_check = check_every;
+        // With a computation delay: the latest sample's output and the step it takes effect.
+        let mut pending: Option<(u64, Diagnostics<T>)> = None;
+        let shapes = config.shapes_input();
         for k in 0..=config.steps {
             let t = config.time(k);
             let reference = self.reference.sample(t);
@@ -435,12 +329,20 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
             } else {
                 to_control.saturating_sub(1)
             };
+            self.sensor.observe(t, &x);
+            if let Some((at, next)) = pending {
+                if at == k {
+                    pending = None;
+                    diagnostics = delivered(config, shapes, next, &diagnostics.u);
+                }
+            }
             if control_sample {
                 measured = self.sensor.measure(t, &x);
-                let previous = diagnostics.u;
-                diagnostics = self.controller.update(t, &measured, &reference, period);
-                if config.max_input.is_some() || config.max_rate.is_some() {
-                    diagnostics.u = config.actuate(&diagnostics.u, &previous);
+                let next = self.controller.update(t, &measured, &reference, period);
+                if config.delay_steps == 0 {
+                    diagnostics = delivered(config, shapes, next, &diagnostics.u);
+                } else {
+                    pending = Some((k.saturating_add(config.delay_steps), next));
                 }
             }
             recorder.record(&Sample {

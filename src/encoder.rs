@@ -1,0 +1,177 @@
+//! Wheel speeds from quantised encoder counts, as firmware estimates them.
+//!
+//! Differencing counts is not enough at control rates: at 1 kHz one count of a 4096-count
+//! encoder is 1.5 rad/s of wheel speed. [`EncoderObserver`] is a third-order tracking observer
+//! per wheel (angle, speed and acceleration; the critically damped α-β-γ filter, all three poles
+//! at `z = e^{−ω_o T}`): it follows a constant acceleration with no steady-state error and lags a
+//! changing one, by about `3/ω_o²` s² times the jerk in speed. Its input is the raw counter, so
+//! counter wrap-around (e.g. a 32-bit timer) is harmless, and its state is kept relative to the
+//! latest count, so an `f32` observer does not lose precision as the wheels turn.
+
+use nalgebra::Vector3;
+
+use crate::error::{check, Error, Expected};
+use crate::real::{lit, Real};
+
+/// Wheel speed observer for three encoders: `update` takes the three counters once per control
+/// sample and returns the estimated wheel speeds, rad/s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EncoderObserver<T> {
+    /// rad per count, `2π / counts_per_rev`.
+    rad_per_count: T,
+    /// Sample period `T`, s.
+    period: T,
+    /// Gains `(g, h/T, 2k/T²)` on the residual (counts).
+    gains: (T, T, T),
+    /// Counters at the latest sample, or `None` before the first.
+    last: Option<[i32; 3]>,
+    /// Angle estimate minus the latest count, counts.
+    angle: Vector3<T>,
+    /// Speed estimate, counts/s.
+    speed: Vector3<T>,
+    /// Acceleration estimate, counts/s².
+    acceleration: Vector3<T>,
+}
+
+impl<T: Real> EncoderObserver<T> {
+    /// An observer for encoders of `counts_per_rev` counts per wheel revolution (≥ 1), sampled
+    /// every `period` s (> 0), with bandwidth `bandwidth` rad/s (> 0: the poles at
+    /// `e^{−bandwidth·period}`).
+    pub fn new(counts_per_rev: u32, period: T, bandwidth: T) -> Result<Self, Error> {
+        if counts_per_rev == 0 {
+            return Err(Error::InvalidParameter {
+                field: "encoder_resolution",
+                value: 0.0,
+                expected: Expected::Positive,
+            });
+        }
+        let period = check("control_period", period, Expected::Positive)?;
+        let bandwidth = check("encoder_bandwidth", bandwidth, Expected::Positive)?;
+        let theta = (-bandwidth * period).exp();
+        let one = T::one();
+        let q = one - theta;
+        // Critically damped g-h-k filter (Brookner, "Tracking and Kalman filtering made
+        // easy", §1.3): g = 1 − θ³, h = 1.5 (1 − θ)² (1 + θ), k = 0.5 (1 − θ)³.
+        let g = one - theta * theta * theta;
+        let h = lit::<T>(1.5) * q * q * (one + theta);
+        let k = lit::<T>(0.5) * q * q * q;
+        Ok(Self {
+            rad_per_count: T::two_pi() / lit(f64::from(counts_per_rev)),
+            period,
+            gains: (g, h / period, lit::<T>(2.0) * k / (period * period)),
+            last: None,
+            angle: Vector3::zeros(),
+            speed: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+        })
+    }
+
+    /// One sample of the three counters; returns the wheel speeds, rad/s. The first sample
+    /// only sets the reference counts (speed 0, or the speeds given to [`Self::start_at`]).
+    pub fn update(&mut self, counts: [i32; 3]) -> Vector3<T> {
+        let Some(last) = self.last else {
+            self.last = Some(counts);
+            return self.speed();
+        };
+        let t = self.period;
+        let (g, h, k) = self.gains;
+        let half: T = lit(0.5);
+        let states = self
+            .angle
+            .iter_mut()
+            .zip(self.speed.iter_mut())
+            .zip(self.acceleration.iter_mut());
+        for ((now, before), ((a, v), acc)) in counts.iter().zip(last.iter()).zip(states) {
+            let moved: T = lit(f64::from(now.wrapping_sub(*before)));
+            let predicted = *a + t * *v + half * t * t * *acc;
+            let speed = *v + t * *acc;
+            let r = moved - predicted;
+            *a = predicted + g * r - moved;
+            *v = speed + h * r;
+            *acc += k * r;
+        }
+        self.last = Some(counts);
+        self.speed()
+    }
+
+    /// Starts the observer at known wheel speeds (rad/s), e.g. at rest: the next `update` then
+    /// sets the reference counts.
+    pub fn start_at(&mut self, speeds: &Vector3<T>) {
+        self.reset();
+        self.speed = speeds / self.rad_per_count;
+    }
+
+    /// The wheel speed estimates, rad/s.
+    pub fn speed(&self) -> Vector3<T> {
+        self.speed * self.rad_per_count
+    }
+
+    /// Back to no sample, estimates zero.
+    pub fn reset(&mut self) {
+        self.last = None;
+        self.angle = Vector3::zeros();
+        self.speed = Vector3::zeros();
+        self.acceleration = Vector3::zeros();
+    }
+}
+
+/// The counter of an encoder of `counts_per_rev` counts per revolution at wheel angle `angle`
+/// (rad from its zero): `floor(angle / (2π) · counts_per_rev)`, wrapping as a 32-bit counter.
+#[inline]
+pub fn encoder_count<T: Real>(angle: T, counts_per_rev: u32) -> i32 {
+    let counts = (angle / T::two_pi() * lit(f64::from(counts_per_rev))).floor();
+    // Wrap like the hardware counter: the low 32 bits, as i32.
+    (crate::real::to_f64(counts) as i64) as u32 as i32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tracks_constant_acceleration_without_lag() {
+        // Exact (unquantised-to-the-count) angles from a fine encoder: 2²⁰ counts per turn.
+        let n = 1 << 20;
+        let period = 1e-3;
+        let mut obs = EncoderObserver::<f64>::new(n, period, 300.0).expect("valid");
+        let accel = 40.0; // rad/s²
+        let mut err = 0.0;
+        for k in 0..2000 {
+            let t = period * f64::from(k);
+            let angle = 5.0 * t + 0.5 * accel * t * t;
+            let w = obs.update([encoder_count(angle, n), 0, encoder_count(-angle, n)]);
+            err = (w.x - (5.0 + accel * t)).abs();
+            assert!((w.x + w.z).abs() < 1e-3 * (1.0 + w.x.abs()));
+        }
+        // One count is 6e-6 rad: the steady-state error is quantisation, not lag.
+        assert!(err < 0.05, "speed error {err} rad/s");
+    }
+
+    #[test]
+    fn counter_wrap_around_is_harmless() {
+        let mut obs = EncoderObserver::<f32>::new(4096, 1e-3, 300.0).expect("valid");
+        let mut count = i32::MAX - 5000;
+        let mut w = Vector3::zeros();
+        for _ in 0..3000 {
+            count = count.wrapping_add(10); // 10 counts/ms = 15.3 rad/s
+            w = obs.update([count, -count, 0]);
+        }
+        let expected = 10.0 * 1000.0 * core::f32::consts::TAU / 4096.0;
+        assert!(
+            (w.x - expected).abs() < 1e-3 * expected,
+            "{} vs {expected}",
+            w.x
+        );
+        assert!((w.y + expected).abs() < 1e-3 * expected);
+    }
+
+    #[test]
+    fn counts_floor_and_wrap() {
+        assert_eq!(encoder_count(0.0, 4096), 0);
+        assert_eq!(encoder_count(-1e-9, 4096), -1);
+        assert_eq!(encoder_count(core::f64::consts::TAU, 4096), 4096);
+        let big = core::f64::consts::TAU * (f64::from(u32::MAX) + 10.0) / 4096.0;
+        assert_eq!(encoder_count(big, 4096), 9);
+        assert!(EncoderObserver::<f64>::new(0, 1e-3, 1.0).is_err());
+    }
+}
