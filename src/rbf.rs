@@ -14,8 +14,8 @@ use crate::real::{lit, Real};
 pub struct RbfNet<T, const I: usize, const J: usize> {
     /// Column `j` is the centre `c_j` of neuron `j`, in input units.
     centers: SMatrix<T, I, J>,
-    /// `1 / (2 b_j²)`, precomputed from the widths `b_j`.
-    inv_two_width_sq: SVector<T, J>,
+    /// `−1 / (2 b_j²)`, precomputed from the widths `b_j`.
+    neg_inv_two_width_sq: SVector<T, J>,
 }
 
 impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
@@ -30,7 +30,7 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
         let two: T = lit(2.0);
         Ok(Self {
             centers,
-            inv_two_width_sq: widths.map(|b| T::one() / (two * b * b)),
+            neg_inv_two_width_sq: widths.map(|b| -(T::one() / (two * b * b))),
         })
     }
 
@@ -42,7 +42,8 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
     /// The widths `b_j`.
     pub fn widths(&self) -> SVector<T, J> {
         let two: T = lit(2.0);
-        self.inv_two_width_sq.map(|k| (T::one() / (two * k)).sqrt())
+        self.neg_inv_two_width_sq
+            .map(|k| (T::one() / (-two * k)).sqrt())
     }
 
     /// Hidden-layer activations `h(x)`, each in (0, 1].
@@ -51,8 +52,9 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
         SVector::<T, J>::from_iterator(
             self.centers
                 .column_iter()
-                .zip(self.inv_two_width_sq.iter())
-                .map(|(c, k)| (-(x - c).norm_squared() * *k).exp()),
+                .zip(self.neg_inv_two_width_sq.iter())
+                // −(d² k) = d² (−k) exactly: the sign is folded into the constant.
+                .map(|(c, k)| ((x - c).norm_squared() * *k).exp()),
         )
     }
 

@@ -301,8 +301,18 @@ impl<T: Real> AsmcRbf<T> {
             let xy = scale((s.x * s.x + s.y * s.y).sqrt());
             gain = Vector3::new(gain.x * xy, gain.y * xy, gain.z * scale(s.z.abs()));
         }
-        h * SMatrix::<T, 3, 3>::from_diagonal(&gain)
+        scale_columns(h, &gain)
     }
+}
+
+/// `m` with column `i` multiplied by `g[i]` (`m · diag(g)` without the 30 products by zero).
+#[inline]
+fn scale_columns<T: Real>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix<T, NEURONS, 3> {
+    let mut out = *m;
+    for (mut col, gi) in out.column_iter_mut().zip(g.iter()) {
+        col *= *gi;
+    }
+    out
 }
 
 impl<T: Real> AsmcRbf<T> {
@@ -349,14 +359,14 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         let h = self.activations(&errors, reference);
         let delta = self.gradient(&h, &errors.2, state, period);
         let before = self.weights;
-        let cfg = self.settings;
+        let cfg = &self.settings;
         // σ-modification: ΔW −= σ T W; e-modification: ΔW −= σₑ T ‖S‖ W, per net.
         let s = errors.2;
         let delta = if cfg.e_modification > T::zero() {
             let xy = (s.x * s.x + s.y * s.y).sqrt();
             let leak =
                 Vector3::new(xy, xy, s.z.abs()) * cfg.e_modification + Vector3::repeat(cfg.leakage);
-            delta - before.current() * SMatrix::<T, 3, 3>::from_diagonal(&(leak * period))
+            delta - scale_columns(before.current(), &(leak * period))
         } else if cfg.leakage > T::zero() {
             delta - before.current() * (period * cfg.leakage)
         } else {

@@ -58,11 +58,17 @@ pub enum Status {
 impl<T: Real> Diagnostics<T> {
     /// Whether `state` and `reference` can be used: every value finite.
     #[inline]
+    #[allow(clippy::eq_op)] // `v − v` is the test itself: NaN exactly when `v` is not finite
     pub fn usable(state: &State<T>, reference: &Reference<T>) -> bool {
-        state.iter().all(|v| v.is_finite())
-            && reference.position.iter().all(|v| v.is_finite())
-            && reference.velocity.iter().all(|v| v.is_finite())
-            && reference.acceleration.iter().all(|v| v.is_finite())
+        // `v − v` is 0 for a finite `v` and NaN for an infinite or NaN one, so the sum is 0
+        // exactly when every value is finite: no branch per value (the check is ~30
+        // instructions of an ASMC-RBF update's ~1500 in f32).
+        let zero = |v: &Vector3<T>| (v - v).sum();
+        let probe = (state - state).sum()
+            + zero(&reference.position)
+            + zero(&reference.velocity)
+            + zero(&reference.acceleration);
+        probe == T::zero()
     }
 
     /// These diagnostics held for a refused sample: the same output, [`Status::HeldLast`].
