@@ -3,8 +3,9 @@
 //! Differencing counts is not enough at control rates: at 1 kHz one count of a 4096-count
 //! encoder is 1.5 rad/s of wheel speed. [`EncoderObserver`] is a third-order tracking observer
 //! per wheel (angle, speed and acceleration; the critically damped α-β-γ filter, all three poles
-//! at `z = e^{−ω_o T}`): it follows a constant acceleration with no steady-state error and lags a
-//! changing one, by about `3/ω_o²` s² times the jerk in speed. Its input is the raw counter, so
+//! at `z = e^{−ω_o T}`): it follows a constant acceleration with no steady-state error, and its
+//! speed error under a changing one is about `3/ω_o²` times the speed's second derivative (the
+//! continuous-time limit). Its input is the raw counter, so
 //! counter wrap-around (e.g. a 32-bit timer) is harmless, and its state is kept relative to the
 //! latest count, so an `f32` observer does not lose precision as the wheels turn.
 
@@ -145,6 +146,28 @@ mod tests {
         }
         // One count is 6e-6 rad: the steady-state error is quantisation, not lag.
         assert!(err < 0.05, "speed error {err} rad/s");
+    }
+
+    #[test]
+    fn lag_under_a_changing_acceleration_is_as_documented() {
+        // θ = A sin Ωt: the speed's second derivative has amplitude A Ω³, so the speed error
+        // should be about 3 A Ω³ / ω_o² once the start-up transient has gone.
+        let (n, period, bandwidth) = (1 << 24, 1e-3, 300.0);
+        let (a, w) = (10.0, core::f64::consts::TAU);
+        let mut obs = EncoderObserver::<f64>::new(n, period, bandwidth).expect("valid");
+        let mut worst = 0.0f64;
+        for k in 0..3000 {
+            let t = period * f64::from(k);
+            let est = obs.update([encoder_count(a * (w * t).sin(), n), 0, 0]);
+            if t > 1.0 {
+                worst = worst.max((est.x - a * w * (w * t).cos()).abs());
+            }
+        }
+        let predicted = 3.0 * a * w * w * w / (bandwidth * bandwidth);
+        assert!(
+            worst > 0.5 * predicted && worst < 2.0 * predicted,
+            "speed error {worst} rad/s, predicted {predicted}"
+        );
     }
 
     #[test]

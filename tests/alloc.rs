@@ -66,3 +66,32 @@ fn the_counter_sees_allocations() {
     });
     assert!(info.count_total > 0);
 }
+
+#[test]
+fn software_in_the_loop_runs_allocate_nothing_per_step() {
+    // A scenario run allocates its set-up (the sensor's copy, the metrics) once; with every
+    // software-in-the-loop field set, a run ten times longer allocates no more.
+    use omnismc::scenario::{Input, Scenario};
+    let run_of = |t_end: f64| {
+        let s = Scenario::default()
+            .with(&Input::map([
+                ("t_end", Input::Float(t_end)),
+                ("control_period", Input::Float(1e-3)),
+                ("compute_delay", Input::Float(1e-3)),
+                ("encoder_resolution", Input::Int(4096)),
+                ("heading_wrap", Input::Bool(true)),
+                ("input_limit", Input::Float(300.0)),
+                ("pwm_resolution", Input::Int(1000)),
+                ("sensor_dropout", Input::Float(0.05)),
+                ("noise", Input::map([("power", Input::Float(1e-9))])),
+            ]))
+            .unwrap();
+        allocation_counter::measure(|| {
+            let out = s.run(false).unwrap();
+            assert!(out.error.is_none());
+        })
+        .count_total
+    };
+    let (short, long) = (run_of(0.5), run_of(5.0));
+    assert_eq!(short, long, "allocations: {short} in 0.5 s, {long} in 5 s");
+}

@@ -25,10 +25,12 @@ impl Stepper {
         })
     }
 
-    /// Back to the start; `seed` re-seeds the measurement noise.
+    /// Back to the start; `seed` re-seeds the sensor's random streams (noise, lost samples).
     #[pyo3(signature = (seed=None))]
     fn reset(&mut self, py: Python<'_>, seed: Option<u64>) -> PyResult<()> {
-        self.inner.reset(seed).map_err(|e| errors::core(py, "", e))
+        self.inner
+            .reset(seed)
+            .map_err(|e| errors::parameter(py, &e))
     }
 
     /// Holds `u` for one control period; raises `DivergenceError` as a run does.
@@ -42,7 +44,9 @@ impl Stepper {
     fn observe<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let (m, r) = (self.inner.measured(), self.inner.reference());
         let (pose, rate) = (m.fixed_rows::<3>(0), m.fixed_rows::<3>(3));
-        let e = pose - r.position;
+        let mut e = pose - r.position;
+        // The heading error modulo 2π, as the controllers take it (a wrapped yaw works).
+        e.z = crate::wrap_angle(e.z);
         let de = rate - r.velocity;
         let out: Vec<f64> = e
             .iter()

@@ -9,13 +9,12 @@ use super::prepare::{
     RunParts, TIGHT_MARGIN,
 };
 use super::record::{RunControl, RunRecorder, Trace, MAX_TRACE_ROWS};
-use super::sil::{with_output_effects, SilSensor};
+use super::sil::{with_output_effects, ScenarioSensor};
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
 use crate::controller::{Controller, NET_INPUTS};
 use crate::error::{Error, Expected};
 use crate::metrics::{Metrics, MetricsRecorder};
-use crate::noise::PoseNoise;
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
 use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, SimConfig};
@@ -34,9 +33,10 @@ pub struct ValidScenario {
     pub(super) plant: ScenarioPlant,
     controller: AnyController,
     pub(super) reference: AnyReference,
-    pub(super) noise: Option<PoseNoise<f64>>,
-    /// The software-in-the-loop sensor (noise included), when the scenario asks for one.
-    sil: Option<SilSensor>,
+    /// What the controller sees (seeded by the scenario's `seed`).
+    pub(super) sensor: ScenarioSensor,
+    /// The controller's model as a plant (the encoders' kinematics).
+    pub(super) model_plant: Plant<f64>,
     feasibility: Option<Feasibility>,
 }
 
@@ -88,10 +88,6 @@ impl Scenario {
                 }
             },
         };
-        let noise = match &self.noise {
-            None => None,
-            Some(n) => Some(n.build(self.seed)?),
-        };
         self.surface
             .validate()
             .map_err(|e| ParameterError::at("surface", e))?;
@@ -105,7 +101,8 @@ impl Scenario {
         let start = start_state(self, &reference)?;
         let controller = build_controller(self, model, config.control_period(), &reference)?;
         let feasibility = check_limits(self, model, &plants, config.control_period(), &reference)?;
-        let sil = SilSensor::of(self, plant.initial, Plant::new(model), noise.as_ref())?;
+        let model_plant = Plant::new(model);
+        let sensor = ScenarioSensor::of(self, self.seed, plant.initial, model_plant)?;
         let valid = ValidScenario {
             scenario: self.clone(),
             config,
@@ -115,8 +112,8 @@ impl Scenario {
             plant,
             controller,
             reference,
-            noise,
-            sil,
+            sensor,
+            model_plant,
             feasibility,
         };
         Ok(valid)
@@ -274,14 +271,11 @@ impl ValidScenario {
             reference,
             sensor: PerfectSensor,
         };
-        let result = match (self.sil.clone(), self.noise.clone()) {
-            (Some(sensor), _) => closed
-                .with_sensor(sensor)
-                .run(start, &self.config, &mut rec),
-            (None, Some(sensor)) => closed
-                .with_sensor(sensor)
-                .run(start, &self.config, &mut rec),
-            (None, None) => closed.run(start, &self.config, &mut rec),
+        // Each kind of sensor its own loop (static dispatch in the step loop).
+        let result = match self.sensor.clone() {
+            ScenarioSensor::Perfect => closed.run(start, &self.config, &mut rec),
+            ScenarioSensor::Noise(n) => closed.with_sensor(n).run(start, &self.config, &mut rec),
+            ScenarioSensor::Sil(s) => closed.with_sensor(s).run(start, &self.config, &mut rec),
         };
         Ok(Outcome {
             metrics: rec.metrics.metrics(),
@@ -351,7 +345,7 @@ pub struct Outcome {
 /// The scenario's true plant: fixed or drifting parameters, plus the disturbance.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct ScenarioPlant {
-    initial: Plant<f64>,
+    pub(super) initial: Plant<f64>,
     /// The plant at the end of the drift, its start and its duration (s).
     drift: Option<(Plant<f64>, f64, f64)>,
     disturbance: Option<DisturbanceSpec>,

@@ -17,6 +17,61 @@ use crate::sim::{Sensor, SimConfig};
 /// The encoder observer's bandwidth when `encoder_bandwidth` is not set, rad/s.
 pub const DEFAULT_ENCODER_BANDWIDTH: f64 = 1000.0;
 
+/// What the controller of a scenario sees: the true state, the state with pose noise, or the
+/// software-in-the-loop sensor. Built in one place ([`ScenarioSensor::of`]) for runs and the
+/// [`Stepper`](super::Stepper) alike.
+#[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)] // one per run, copied at its start: no box, no heap
+pub(super) enum ScenarioSensor {
+    /// The true state.
+    Perfect,
+    /// Pose noise only.
+    Noise(PoseNoise<f64>),
+    /// Any software-in-the-loop field (with the noise, if any).
+    Sil(SilSensor),
+}
+
+impl ScenarioSensor {
+    /// The sensor of scenario `s` with its random streams seeded by `seed`: `truth` is the
+    /// true plant at t = 0, `model` the controller's.
+    pub(super) fn of(
+        s: &Scenario,
+        seed: u64,
+        truth: Plant<f64>,
+        model: Plant<f64>,
+    ) -> Result<Self, ParameterError> {
+        let noise = match &s.noise {
+            None => None,
+            Some(n) => Some(n.build(seed)?),
+        };
+        Ok(
+            match (SilSensor::of(s, seed, truth, model, noise.as_ref())?, noise) {
+                (Some(sil), _) => Self::Sil(sil),
+                (None, Some(noise)) => Self::Noise(noise),
+                (None, None) => Self::Perfect,
+            },
+        )
+    }
+}
+
+impl Sensor<f64> for ScenarioSensor {
+    #[inline]
+    fn observe(&mut self, t: f64, state: &State<f64>) {
+        if let Self::Sil(s) = self {
+            s.observe(t, state);
+        }
+    }
+
+    #[inline]
+    fn measure(&mut self, t: f64, state: &State<f64>) -> State<f64> {
+        match self {
+            Self::Perfect => *state,
+            Self::Noise(n) => n.measure(t, state),
+            Self::Sil(s) => s.measure(t, state),
+        }
+    }
+}
+
 /// The scenario's sensor when any software-in-the-loop field is set: pose noise, then the
 /// velocities from the encoders, the yaw wrapped, and the whole sample lost with the dropout
 /// probability.
@@ -47,8 +102,9 @@ struct Encoders {
 impl SilSensor {
     /// The sensor of scenario `s`, or `None` when it sets no software-in-the-loop field (its
     /// runs then use the pose noise alone, as before these fields existed).
-    pub(super) fn of(
+    fn of(
         s: &Scenario,
+        seed: u64,
         truth: Plant<f64>,
         model: Plant<f64>,
         noise: Option<&PoseNoise<f64>>,
@@ -89,7 +145,7 @@ impl SilSensor {
                     ));
                 }
                 // A stream apart from the noise's (same seed, jumped by 2¹²⁸ draws).
-                let mut rng = Xoshiro256PlusPlus::seed_from_u64(s.seed);
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
                 rng.jump();
                 Some((p, rng))
             }

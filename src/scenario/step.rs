@@ -1,13 +1,14 @@
 //! A scenario advanced one control period at a time by the caller (a reinforcement-learning
-//! environment, a co-simulation): the true plant with its disturbance, the sensor and the
-//! actuator limits as in a run, the input from outside.
+//! environment, a co-simulation): the true plant with its disturbance, the sensor (noise and
+//! software in the loop), the computation delay and the actuator limits and quantisation as in
+//! a run, the input from outside.
 
 use nalgebra::Vector3;
 
-use super::{controller::AnyController, ValidScenario};
+use super::sil::ScenarioSensor;
+use super::{controller::AnyController, ParameterError, ValidScenario};
 use crate::controller::Controller;
 use crate::error::Error;
-use crate::noise::PoseNoise;
 use crate::plant::State;
 use crate::sim::{Dynamics, Sensor};
 use crate::trajectory::{Reference, Trajectory};
@@ -20,7 +21,9 @@ pub struct Stepper {
     measured: State<f64>,
     sample: u64,
     u: Vector3<f64>,
-    sensor: Option<PoseNoise<f64>>,
+    /// A command still waiting for its computation delay, and the step it takes effect.
+    pending: Option<(u64, Vector3<f64>)>,
+    sensor: ScenarioSensor,
     controller: AnyController,
 }
 
@@ -33,34 +36,35 @@ impl Stepper {
             measured: State::from(valid.start_state()),
             sample: 0,
             u: Vector3::zeros(),
-            sensor: valid.noise.clone(),
+            pending: None,
+            sensor: valid.sensor.clone(),
             controller: valid.controller(),
         };
-        s.measure();
+        s.observe_and_measure();
         s
     }
 
-    /// Back to the start; `seed` (if any) re-seeds the sensor's noise.
-    pub fn reset(&mut self, seed: Option<u64>) -> Result<(), Error> {
-        let mut sensor = self.valid.noise.clone();
-        if let (Some(seed), Some(spec)) = (seed, &self.valid.scenario.noise) {
-            sensor = Some(PoseNoise::new(spec.power, spec.sample_time, seed)?);
-        }
-        self.sensor = sensor;
-        self.x = State::from(self.valid.start_state());
+    /// Back to the start; `seed` (if any) re-seeds the sensor's random streams (noise, lost
+    /// samples).
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<(), ParameterError> {
+        let v = &self.valid;
+        self.sensor = match seed {
+            None => v.sensor.clone(),
+            Some(seed) => ScenarioSensor::of(&v.scenario, seed, v.plant.initial, v.model_plant)?,
+        };
+        self.x = State::from(v.start_state());
         self.sample = 0;
         self.u = Vector3::zeros();
-        self.controller = self.valid.controller();
-        self.measure();
+        self.pending = None;
+        self.controller = v.controller();
+        self.observe_and_measure();
         Ok(())
     }
 
-    fn measure(&mut self) {
+    fn observe_and_measure(&mut self) {
         let t = self.time();
-        self.measured = match &mut self.sensor {
-            Some(s) => s.measure(t, &self.x),
-            None => self.x,
-        };
+        self.sensor.observe(t, &self.x);
+        self.measured = self.sensor.measure(t, &self.x);
     }
 
     /// The time now, s.
@@ -103,18 +107,34 @@ impl Stepper {
         self.controller.update(t, &m, &r, period).u
     }
 
-    /// Applies `u` through the actuator limits and holds it for one control period; then
-    /// measures. Stops with [`Error::Diverged`] as a run does.
+    /// Applies `u` through the actuator limits and quantisation, after the computation delay
+    /// (the previous input holding until then), for one control period; then measures. Stops
+    /// with [`Error::Diverged`] as a run does.
     pub fn step(&mut self, u: &Vector3<f64>) -> Result<(), Error> {
         let config = self.valid.config;
-        self.u = if config.max_input().is_some() || config.max_rate().is_some() {
-            config.actuate(u, &self.u)
-        } else {
-            *u
-        };
         let first = self.sample * config.control_every();
+        // The command of the previous sample (a delay of a whole period) and this one's.
+        let mut queue = [
+            self.pending.take(),
+            Some((first + config.delay_steps(), *u)),
+        ];
         for k in first..first + config.control_every() {
+            for slot in queue.iter_mut() {
+                if let Some((at, command)) = *slot {
+                    if at == k {
+                        *slot = None;
+                        self.u = if config.shapes_input() {
+                            config.actuate(&command, &self.u)
+                        } else {
+                            command
+                        };
+                    }
+                }
+            }
             let t = config.time(k);
+            if k > first {
+                self.sensor.observe(t, &self.x);
+            }
             self.x = self.valid.plant.rk4_step(t, &self.x, &self.u, config.dt());
             if let Some(component) = self
                 .x
@@ -130,8 +150,10 @@ impl Stepper {
                 });
             }
         }
+        let [old, new] = queue;
+        self.pending = new.or(old);
         self.sample += 1;
-        self.measure();
+        self.observe_and_measure();
         Ok(())
     }
 }

@@ -141,6 +141,11 @@ impl<T: Real> SimConfig<T> {
         self.time(self.delay_steps)
     }
 
+    /// The computation delay in integration steps.
+    pub fn delay_steps(&self) -> u64 {
+        self.delay_steps
+    }
+
     /// Wheel input limit, if any.
     pub fn max_input(&self) -> Option<T> {
         self.max_input

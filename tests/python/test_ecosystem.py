@@ -55,11 +55,19 @@ def test_the_environment_passes_gymnasiums_checks_and_reproduces_seeded_episodes
     assert not np.array_equal(a, c) and len(a) == 501
 
 
-def test_a_zero_residual_is_the_built_in_controller() -> None:
+@pytest.mark.parametrize("sil", [
+    {},
+    # Software in the loop applies to the environment as to a run: delay (a whole period and a
+    # part of one), encoders, wrapped yaw, PWM and lost samples.
+    dict(compute_delay=1e-3, encoder_resolution=4096, heading_wrap=True, pwm_resolution=500,
+         sensor_dropout=0.1, seed=3),
+    dict(compute_delay=5e-4, encoder_resolution=1024, encoder_bandwidth=500.0),
+])
+def test_a_zero_residual_is_the_built_in_controller(sil: dict) -> None:
     pytest.importorskip("gymnasium")
     from omnismc.envs import OmniTrackEnv
 
-    sc = omnismc.paper_scenario("smc", "disturbance", control_period=1e-3, t_end=1.0, input_limit=150.0)
+    sc = omnismc.paper_scenario("smc", "disturbance", control_period=1e-3, t_end=1.0, input_limit=150.0, **sil)
     env = OmniTrackEnv(sc, residual=True)
     env.reset()
     states = []
