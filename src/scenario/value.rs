@@ -286,6 +286,7 @@ fn from_serde(e: &serde_path_to_error::Error<serde_json::Error>, root: &Value) -
     let expected = match expected {
         "f64" => "a number",
         "u64" => "a whole number >= 0",
+        "u32" => "a whole number in [0, 2**32)",
         other => other,
     };
     ParameterError {
