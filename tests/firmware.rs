@@ -335,3 +335,27 @@ fn sil_fields_default_to_the_ideal_loop_and_are_validated_by_name() {
     );
     assert!((a - b).abs() <= 1e-3 * a, "{a} vs {b}");
 }
+
+#[test]
+fn a_start_a_whole_turn_off_is_on_track() {
+    // The controller and the metrics take the heading error modulo 2π: a robot started one
+    // turn away from the reference's heading is already on it, and is not turned round.
+    let turned = run(map([
+        ("controller", Input::from("smc")),
+        (
+            "initial_state",
+            Input::List(
+                [0.3, 0.0, std::f64::consts::TAU, 0.0, 0.0, 0.0]
+                    .map(Input::Float)
+                    .to_vec(),
+            ),
+        ),
+    ]));
+    let plain = run(map([("controller", Input::from("smc"))]));
+    let (a, b) = (
+        turned.metrics.steady_state_yaw_error,
+        plain.metrics.steady_state_yaw_error,
+    );
+    assert!(a < 1e-4 && (a - b).abs() < 1e-6, "{a} vs {b}");
+    assert!(turned.metrics.rmse[2] < 1e-2, "{:?}", turned.metrics.rmse);
+}

@@ -134,9 +134,13 @@ pub struct Sample<'a, T> {
 }
 
 impl<T: Real> Sample<'_, T> {
-    /// The true tracking error `β − β_d` (not the measured one), m, m, rad.
+    /// The true tracking error `β − β_d` (not the measured one), m, m, rad; the heading's
+    /// modulo 2π, in (−π, π], as the controllers take it.
+    #[inline]
     pub fn error(&self) -> Vector3<T> {
-        self.state.fixed_rows::<3>(0) - self.reference.position
+        let mut e = self.state.fixed_rows::<3>(0) - self.reference.position;
+        e.z = crate::angle::wrap_angle(e.z);
+        e
     }
 }
 
