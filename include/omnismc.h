@@ -35,6 +35,12 @@
 // 64-bit words of an `OmnismcPlant`.
 #define OMNISMC_PLANT_WORDS 40
 
+// 64-bit words of an `OmnismcAsmcRbfF32`.
+#define OMNISMC_ASMC_RBF_F32_WORDS 128
+
+// 64-bit words of an `OmnismcSmcF32`.
+#define OMNISMC_SMC_F32_WORDS 40
+
 // What a call did.
 typedef enum {
   // Done.
@@ -131,6 +137,16 @@ typedef struct {
   double acceleration[3];
 } OmnismcReference;
 
+// One reference sample in `float` (see `OmnismcReference`).
+typedef struct {
+  // `[x_d, y_d, φ_d]`.
+  float position[3];
+  // Its rate.
+  float velocity[3];
+  // Its second derivative.
+  float acceleration[3];
+} OmnismcReferenceF32;
+
 // Storage for the plant (f64), initialised by `omnismc_plant_init`.
 typedef struct {
   uint64_t tag;
@@ -145,17 +161,30 @@ typedef struct {
   double value;
 } OmnismcParameterError;
 
+// Storage for an ASMC-RBF controller (f64), initialised by `omnismc_asmc_rbf_init`.
+typedef struct {
+  uint64_t tag;
+  uint64_t storage[OMNISMC_ASMC_RBF_WORDS];
+} OmnismcAsmcRbf;
+
+// Storage for an ASMC-RBF controller in `float` (firmware), initialised by
+// `omnismc_asmc_rbf_f32_init`.
+typedef struct {
+  uint64_t tag;
+  uint64_t storage[OMNISMC_ASMC_RBF_F32_WORDS];
+} OmnismcAsmcRbfF32;
+
 // Storage for a classical SMC (f64), initialised by `omnismc_smc_init`.
 typedef struct {
   uint64_t tag;
   uint64_t storage[OMNISMC_SMC_WORDS];
 } OmnismcSmc;
 
-// Storage for an ASMC-RBF controller (f64), initialised by `omnismc_asmc_rbf_init`.
+// Storage for a classical SMC in `float` (firmware), initialised by `omnismc_smc_f32_init`.
 typedef struct {
   uint64_t tag;
-  uint64_t storage[OMNISMC_ASMC_RBF_WORDS];
-} OmnismcAsmcRbf;
+  uint64_t storage[OMNISMC_SMC_F32_WORDS];
+} OmnismcSmcF32;
 
 // What a controller computed at one sample.
 typedef struct {
@@ -172,6 +201,22 @@ typedef struct {
   // `OMNISMC_STATUS_OK` or `OMNISMC_STATUS_HELD_LAST`.
   OmnismcStatus status;
 } OmnismcDiagnostics;
+
+// What a `float` controller computed at one sample (see `OmnismcDiagnostics`).
+typedef struct {
+  // Wheel inputs to hold until the next sample.
+  float u[3];
+  // Tracking error `β − β_d` (heading modulo 2π), m, m, rad.
+  float error[3];
+  // Its rate.
+  float error_rate[3];
+  // Sliding variable `S`.
+  float sliding[3];
+  // The model estimate `[f1, f2, f3]`.
+  float estimate[3];
+  // `OMNISMC_STATUS_OK` or `OMNISMC_STATUS_HELD_LAST`.
+  OmnismcStatus status;
+} OmnismcDiagnosticsF32;
 
 #ifdef __cplusplus
 extern "C" {
@@ -199,6 +244,17 @@ OmnismcCircle omnismc_circle_paper(void);
 // `out` is NULL or points to an `OmnismcReference`.
 OmnismcStatus omnismc_circle_sample(OmnismcCircle circle, double t, OmnismcReference *out);
 
+// The circle's reference in `float` at lap angle `phase` (rad, `2πf·t`) and heading
+// `heading` (rad, `ω_φ·t`), into `out`: for firmware that keeps both angles wrapped (a phase
+// accumulator) instead of a `float` time, which loses precision as it grows.
+//
+// # Safety
+// `out` is NULL or points to an `OmnismcReferenceF32`.
+OmnismcStatus omnismc_circle_sample_at_f32(OmnismcCircle circle,
+                                           float phase,
+                                           float heading,
+                                           OmnismcReferenceF32 *out);
+
 // Builds the plant of `params` in `plant`.
 //
 // # Safety
@@ -221,6 +277,29 @@ OmnismcStatus omnismc_plant_rk4_step(const OmnismcPlant *plant,
                                      double h,
                                      double *out);
 
+// A short description of a status (an `OmnismcStatus` value), NUL-terminated, static.
+const char *omnismc_status_message(int32_t status);
+
+// Builds the ASMC-RBF for the robot `model` (used for `B(φ)⁻¹`) in `controller`.
+//
+// # Safety
+// Every pointer is NULL or valid (`error` may be NULL).
+OmnismcStatus omnismc_asmc_rbf_init(OmnismcAsmcRbf *controller,
+                                    const OmnismcRobotParams *model,
+                                    const OmnismcSurface *surface,
+                                    const OmnismcAsmcRbfSettings *settings,
+                                    OmnismcParameterError *error);
+
+// As `omnismc_asmc_rbf_init`, in `float` (the settings rounded to `float`).
+//
+// # Safety
+// As `omnismc_asmc_rbf_init`.
+OmnismcStatus omnismc_asmc_rbf_f32_init(OmnismcAsmcRbfF32 *controller,
+                                        const OmnismcRobotParams *model,
+                                        const OmnismcSurface *surface,
+                                        const OmnismcAsmcRbfSettings *settings,
+                                        OmnismcParameterError *error);
+
 // Builds a classical SMC for the robot `model` in `smc`: `compensation` is
 // `OMNISMC_COMPENSATION_NOMINAL` or `_NONE`, `input_limit` clips the output (> 0; 0: none).
 //
@@ -233,18 +312,19 @@ OmnismcStatus omnismc_smc_init(OmnismcSmc *smc,
                                double input_limit,
                                OmnismcParameterError *error);
 
-// Builds the ASMC-RBF for the robot `model` (used for `B(φ)⁻¹`) in `controller`.
+// As `omnismc_smc_init`, in `float`.
 //
 // # Safety
-// Every pointer is NULL or valid (`error` may be NULL).
-OmnismcStatus omnismc_asmc_rbf_init(OmnismcAsmcRbf *controller,
-                                    const OmnismcRobotParams *model,
-                                    const OmnismcSurface *surface,
-                                    const OmnismcAsmcRbfSettings *settings,
-                                    OmnismcParameterError *error);
+// As `omnismc_smc_init`.
+OmnismcStatus omnismc_smc_f32_init(OmnismcSmcF32 *smc,
+                                   const OmnismcRobotParams *model,
+                                   const OmnismcSurface *surface,
+                                   uint32_t compensation,
+                                   double input_limit,
+                                   OmnismcParameterError *error);
 
-// One sample of the ASMC-RBF: measured `state` `[x, y, φ, ẋ, ẏ, φ̇]`, reference sample,
-// sample period `period` s; the output and its signals into `out`. Returns
+// One sample of the ASMC-RBF: measured `state` (6 doubles `[x, y, φ, ẋ, ẏ, φ̇]`), reference
+// sample, sample period `period` s; the output and its signals into `out`. Returns
 // `OMNISMC_STATUS_OK`, or `OMNISMC_STATUS_HELD_LAST` for a refused (non-finite) measurement.
 //
 // # Safety
@@ -256,6 +336,16 @@ OmnismcStatus omnismc_asmc_rbf_update(OmnismcAsmcRbf *controller,
                                       double period,
                                       OmnismcDiagnostics *out);
 
+// As `omnismc_asmc_rbf_update`, in `float` (`state`: 6 floats).
+//
+// # Safety
+// As `omnismc_asmc_rbf_update`.
+OmnismcStatus omnismc_asmc_rbf_f32_update(OmnismcAsmcRbfF32 *controller,
+                                          const float *state,
+                                          const OmnismcReferenceF32 *reference,
+                                          float period,
+                                          OmnismcDiagnosticsF32 *out);
+
 // One sample of the SMC (as `omnismc_asmc_rbf_update`).
 //
 // # Safety
@@ -266,17 +356,39 @@ OmnismcStatus omnismc_smc_update(OmnismcSmc *smc,
                                  double period,
                                  OmnismcDiagnostics *out);
 
+// One sample of the SMC in `float` (as `omnismc_asmc_rbf_f32_update`).
+//
+// # Safety
+// As `omnismc_asmc_rbf_update`.
+OmnismcStatus omnismc_smc_f32_update(OmnismcSmcF32 *smc,
+                                     const float *state,
+                                     const OmnismcReferenceF32 *reference,
+                                     float period,
+                                     OmnismcDiagnosticsF32 *out);
+
 // Back to the state at construction (weights and held output cleared).
 //
 // # Safety
 // `controller` is NULL or valid.
 OmnismcStatus omnismc_asmc_rbf_reset(OmnismcAsmcRbf *controller);
 
+// As `omnismc_asmc_rbf_reset`, in `float`.
+//
+// # Safety
+// `controller` is NULL or valid.
+OmnismcStatus omnismc_asmc_rbf_f32_reset(OmnismcAsmcRbfF32 *controller);
+
 // Back to the state at construction (held output cleared).
 //
 // # Safety
 // `smc` is NULL or valid.
 OmnismcStatus omnismc_smc_reset(OmnismcSmc *smc);
+
+// As `omnismc_smc_reset`, in `float`.
+//
+// # Safety
+// `smc` is NULL or valid.
+OmnismcStatus omnismc_smc_f32_reset(OmnismcSmcF32 *smc);
 
 // The ASMC-RBF's output weights `[W, V, Z]` (5 each) after its latest sample, into `out`
 // (15 doubles).
@@ -285,8 +397,11 @@ OmnismcStatus omnismc_smc_reset(OmnismcSmc *smc);
 // `controller` is NULL or valid; `out` NULL or 15 doubles.
 OmnismcStatus omnismc_asmc_rbf_weights(const OmnismcAsmcRbf *controller, double *out);
 
-// A short description of a status (an `OmnismcStatus` value), NUL-terminated, static.
-const char *omnismc_status_message(int32_t status);
+// As `omnismc_asmc_rbf_weights`, in `float` (15 floats).
+//
+// # Safety
+// `controller` is NULL or valid; `out` NULL or 15 floats.
+OmnismcStatus omnismc_asmc_rbf_f32_weights(const OmnismcAsmcRbfF32 *controller, float *out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -9,426 +9,26 @@
 //! `OmnismcParameterError`). An optional value is 0 when unset (`weight_bound = 0`: none).
 //! Units are SI (m, rad, s), the input in drive-gain units.
 //!
-//! The `unsafe` here is only what `extern "C"` needs: reading the caller's pointers and
-//! placing a Rust value in the caller's storage. The core crate forbids `unsafe`.
+//! The controllers come in `double` (`OmnismcAsmcRbf`, `OmnismcSmc`) and in `float` for
+//! firmware (`OmnismcAsmcRbfF32`, `OmnismcSmcF32`: the same settings structs, rounded to
+//! `float` at `init`).
+//!
+//! The `unsafe` here (`storage.rs` and the pointer reads of the `extern "C"` functions) is only
+//! what `extern "C"` needs. The core crate forbids `unsafe`.
 #![deny(unsafe_op_in_unsafe_fn)]
 
-use core::mem::{align_of, size_of};
+mod controllers;
+mod convert;
+mod storage;
+mod types;
 
-use omnismc::controller::{NET_INPUTS, NEURONS};
-use omnismc::nalgebra::{SMatrix, SVector, Vector3};
-use omnismc::{
-    AsmcRbf, AsmcRbfSettings, Circle, Controller, Diagnostics, Error, ModelCompensation, Plant,
-    Reference, RobotParams, SlidingSurface, Smc, State, Status, Switching, Trajectory,
-};
+use omnismc::nalgebra::Vector3;
+use omnismc::{AsmcRbfSettings, Circle, Plant, RobotParams, SlidingSurface, State, Trajectory};
 
-/// What a call did.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum OmnismcStatus {
-    /// Done.
-    Ok = 0,
-    /// A required pointer was NULL.
-    NullPointer = 1,
-    /// A setting is out of range (see `OmnismcParameterError`).
-    InvalidParameter = 2,
-    /// The storage was not initialised by the matching `init`.
-    NotInitialised = 3,
-    /// `update` refused a non-finite measurement or reference and held its last output
-    /// (zero before any good sample). The output is still written, and never NaN.
-    HeldLast = 4,
-}
-
-/// The field a refused setting names, NUL-terminated, and its value.
-#[repr(C)]
-#[derive(Clone, Copy, Debug)]
-pub struct OmnismcParameterError {
-    /// The field, e.g. `"learning_rate[0]"`.
-    pub field: [core::ffi::c_char; 48],
-    /// Its value.
-    pub value: f64,
-}
-
-/// Robot parameters, SI units (Table 1 of the paper: `omnismc_robot_params_table1`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug)]
-pub struct OmnismcRobotParams {
-    /// Mass M, kg (> 0).
-    pub mass: f64,
-    /// Body moment of inertia I_v, kg·m² (> 0).
-    pub body_inertia: f64,
-    /// Centre-to-wheel distance L, m (> 0).
-    pub wheel_distance: f64,
-    /// Driving gain k, N·m per input unit (> 0).
-    pub drive_gain: f64,
-    /// Viscous friction per wheel c, N·m·s/rad (≥ 0).
-    pub wheel_friction: f64,
-    /// Wheel moment of inertia I_w, kg·m² (≥ 0).
-    pub wheel_inertia: f64,
-    /// Wheel radius r, m (> 0).
-    pub wheel_radius: f64,
-}
-
-/// `sgn(S)` switching (the paper).
-pub const OMNISMC_SWITCHING_SIGN: u32 = 0;
-/// `sat(S / width)` switching.
-pub const OMNISMC_SWITCHING_SATURATION: u32 = 1;
-/// `tanh(S / width)` switching.
-pub const OMNISMC_SWITCHING_TANH: u32 = 2;
-
-/// The sliding surface `S = ė + Λe` and reaching law `η ⊙ sw(S)` (Table 2:
-/// `omnismc_surface_paper`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug)]
-pub struct OmnismcSurface {
-    /// Λ, 1/s (each > 0).
-    pub lambda: [f64; 3],
-    /// η, m/s², m/s², rad/s² (each > 0).
-    pub eta: [f64; 3],
-    /// `OMNISMC_SWITCHING_SIGN`, `_SATURATION` or `_TANH`.
-    pub switching: u32,
-    /// The boundary layer of saturation or tanh switching, m/s (> 0; unused for sign).
-    pub width: f64,
-}
-
-/// SMC compensating the nominal model `Â = A` of its model parameters.
-pub const OMNISMC_COMPENSATION_NOMINAL: u32 = 0;
-/// SMC with `Â = 0`.
-pub const OMNISMC_COMPENSATION_NONE: u32 = 1;
-
-/// Network and adaptation settings of the ASMC-RBF (Table 3:
-/// `omnismc_asmc_rbf_settings_paper`). Arrays are `[net][...]` for the nets `W, V, Z` (x, y, φ).
-#[repr(C)]
-#[derive(Clone, Copy, Debug)]
-pub struct OmnismcAsmcRbfSettings {
-    /// Learning rates μ of `W, V, Z` (≥ 0).
-    pub learning_rate: [f64; 3],
-    /// Momentum factor α (≥ 0).
-    pub momentum: f64,
-    /// Neuron centres, `centers[j][i]` = input `i` of neuron `j` (scaled input units).
-    pub centers: [[f64; 5]; 5],
-    /// Neuron widths `b_j` (> 0).
-    pub widths: [f64; 5],
-    /// Initial weights, `initial_weights[net][j]`.
-    pub initial_weights: [[f64; 5]; 3],
-    /// Input scales, `input_scale[net][i]` divides input `i` of that net (> 0).
-    pub input_scale: [[f64; 5]; 3],
-    /// σ-modification, 1/s (≥ 0).
-    pub leakage: f64,
-    /// Projection of every weight onto `[−bound, bound]` (> 0; 0: none).
-    pub weight_bound: f64,
-    /// Adaptation band `s₀`, m/s (> 0; 0: none).
-    pub adaptation_band: f64,
-    /// e-modification σₑ, 1/m (≥ 0).
-    pub e_modification: f64,
-    /// Physical range of the estimates κ (> 0; 0: none).
-    pub estimate_range: f64,
-    /// Anti-windup: the actuators' input limit (> 0; 0: none); the output is clipped to it.
-    pub input_limit: f64,
-}
-
-/// One reference sample `β_d, β̇_d, β̈_d` for `[x, y, φ]` (m, m, rad and their rates).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default)]
-pub struct OmnismcReference {
-    /// `[x_d, y_d, φ_d]`.
-    pub position: [f64; 3],
-    /// Its rate.
-    pub velocity: [f64; 3],
-    /// Its second derivative.
-    pub acceleration: [f64; 3],
-}
-
-/// The paper's reference (31), generalised: a circle of `radius` m, `frequency` laps per
-/// second, heading turning at `yaw_rate` rad/s (`omnismc_circle_paper`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug)]
-pub struct OmnismcCircle {
-    /// m (> 0).
-    pub radius: f64,
-    /// Hz (≥ 0).
-    pub frequency: f64,
-    /// rad/s.
-    pub yaw_rate: f64,
-}
-
-/// What a controller computed at one sample.
-#[repr(C)]
-#[derive(Clone, Copy, Debug)]
-pub struct OmnismcDiagnostics {
-    /// Wheel inputs to hold until the next sample.
-    pub u: [f64; 3],
-    /// Tracking error `β − β_d` (heading modulo 2π), m, m, rad.
-    pub error: [f64; 3],
-    /// Its rate.
-    pub error_rate: [f64; 3],
-    /// Sliding variable `S`.
-    pub sliding: [f64; 3],
-    /// The model estimate `[f1, f2, f3]`.
-    pub estimate: [f64; 3],
-    /// `OMNISMC_STATUS_OK` or `OMNISMC_STATUS_HELD_LAST`.
-    pub status: OmnismcStatus,
-}
-
-/// 64-bit words of an `OmnismcAsmcRbf` (room to grow without changing the ABI).
-pub const OMNISMC_ASMC_RBF_WORDS: usize = 256;
-/// 64-bit words of an `OmnismcSmc`.
-pub const OMNISMC_SMC_WORDS: usize = 80;
-/// 64-bit words of an `OmnismcPlant`.
-pub const OMNISMC_PLANT_WORDS: usize = 40;
-
-/// Storage for an ASMC-RBF controller (f64), initialised by `omnismc_asmc_rbf_init`.
-#[repr(C)]
-pub struct OmnismcAsmcRbf {
-    tag: u64,
-    storage: [u64; OMNISMC_ASMC_RBF_WORDS],
-}
-
-/// Storage for a classical SMC (f64), initialised by `omnismc_smc_init`.
-#[repr(C)]
-pub struct OmnismcSmc {
-    tag: u64,
-    storage: [u64; OMNISMC_SMC_WORDS],
-}
-
-/// Storage for the plant (f64), initialised by `omnismc_plant_init`.
-#[repr(C)]
-pub struct OmnismcPlant {
-    tag: u64,
-    storage: [u64; OMNISMC_PLANT_WORDS],
-}
-
-// The Rust values fit their storage, whose alignment (8) is enough for them.
-const _: () = assert!(size_of::<AsmcRbf<f64>>() <= 8 * OMNISMC_ASMC_RBF_WORDS);
-const _: () = assert!(size_of::<Smc<f64>>() <= 8 * OMNISMC_SMC_WORDS);
-const _: () = assert!(size_of::<Plant<f64>>() <= 8 * OMNISMC_PLANT_WORDS);
-const _: () = assert!(align_of::<AsmcRbf<f64>>() <= 8);
-const _: () = assert!(align_of::<Smc<f64>>() <= 8);
-const _: () = assert!(align_of::<Plant<f64>>() <= 8);
-
-/// A block of storage tagged with the type it holds.
-trait Slot {
-    /// The value it holds (a `Copy` type: nothing to drop when it is overwritten).
-    type Value: Copy;
-    /// Marks an initialised block of this type.
-    const TAG: u64;
-    fn parts(&mut self) -> (&mut u64, &mut [u64]);
-    fn parts_ref(&self) -> (u64, &[u64]);
-
-    /// Places `value` in the storage and tags it.
-    fn put(&mut self, value: Self::Value) {
-        let (tag, words) = self.parts();
-        // SAFETY: the storage is at least `size_of::<Value>()` bytes and 8-byte aligned,
-        // which is enough for `Value` (the const assertions above); `Value` is `Copy`, so
-        // overwriting whatever was there drops nothing.
-        unsafe { words.as_mut_ptr().cast::<Self::Value>().write(value) };
-        *tag = Self::TAG;
-    }
-
-    /// The value, if the storage was initialised for this type.
-    fn get(&mut self) -> Option<&mut Self::Value> {
-        let (tag, words) = self.parts();
-        if *tag != Self::TAG {
-            return None;
-        }
-        // SAFETY: the tag is only set by `put`, which wrote a valid `Value` here; size and
-        // alignment as in `put`; the borrow of `self` makes the reference unique.
-        Some(unsafe { &mut *words.as_mut_ptr().cast::<Self::Value>() })
-    }
-
-    /// The value, read-only, if initialised for this type.
-    fn get_ref(&self) -> Option<&Self::Value> {
-        let (tag, words) = self.parts_ref();
-        if tag != Self::TAG {
-            return None;
-        }
-        // SAFETY: as in `get`, shared.
-        Some(unsafe { &*words.as_ptr().cast::<Self::Value>() })
-    }
-}
-
-macro_rules! slot {
-    ($storage:ty, $value:ty, $tag:expr) => {
-        impl Slot for $storage {
-            type Value = $value;
-            const TAG: u64 = $tag;
-            fn parts(&mut self) -> (&mut u64, &mut [u64]) {
-                (&mut self.tag, &mut self.storage)
-            }
-            fn parts_ref(&self) -> (u64, &[u64]) {
-                (self.tag, &self.storage)
-            }
-        }
-    };
-}
-
-slot!(OmnismcAsmcRbf, AsmcRbf<f64>, 0x4f4d_4e49_4153_4d43); // "OMNIASMC"
-slot!(OmnismcSmc, Smc<f64>, 0x4f4d_4e49_534d_4300); // "OMNISMC"
-slot!(OmnismcPlant, Plant<f64>, 0x4f4d_4e49_504c_4e54); // "OMNIPLNT"
-
-/// The caller's `*const T` as a reference, or `None` for NULL.
-///
-/// # Safety
-/// A non-NULL `p` must point to a valid `T` for the duration of the call.
-unsafe fn read<'a, T>(p: *const T) -> Option<&'a T> {
-    // SAFETY: the caller's contract.
-    unsafe { p.as_ref() }
-}
-
-/// `N` doubles from the caller's pointer, or `None` for NULL.
-///
-/// # Safety
-/// A non-NULL `p` must point to `N` readable doubles.
-unsafe fn read_array<const N: usize>(p: *const f64) -> Option<[f64; N]> {
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: the caller's contract.
-    let values = unsafe { core::slice::from_raw_parts(p, N) };
-    values.try_into().ok()
-}
-
-/// Writes `values` to the caller's pointer; false for NULL.
-///
-/// # Safety
-/// A non-NULL `p` must point to `N` writable doubles.
-unsafe fn write_array<const N: usize>(p: *mut f64, values: &[f64; N]) -> bool {
-    if p.is_null() {
-        return false;
-    }
-    // SAFETY: the caller's contract; `values` is a Rust array, not the caller's memory.
-    unsafe { core::ptr::copy_nonoverlapping(values.as_ptr(), p, N) };
-    true
-}
-
-/// The caller's `*mut T` as a unique reference, or `None` for NULL.
-///
-/// # Safety
-/// A non-NULL `p` must point to a valid `T`, not aliased, for the duration of the call.
-unsafe fn write<'a, T>(p: *mut T) -> Option<&'a mut T> {
-    // SAFETY: the caller's contract.
-    unsafe { p.as_mut() }
-}
-
-/// `None` for 0 (unset), the value otherwise.
-fn optional(v: f64) -> Option<f64> {
-    (v != 0.0).then_some(v)
-}
-
-/// Reports `e` through the optional `error`.
-fn refused(e: Error, error: Option<&mut OmnismcParameterError>) -> OmnismcStatus {
-    if let (Some(out), Error::InvalidParameter { field, value, .. }) = (error, e) {
-        out.field = [0; 48];
-        // Field names are ASCII; the last byte stays NUL.
-        for (o, b) in out.field.iter_mut().take(47).zip(field.bytes()) {
-            *o = b as core::ffi::c_char;
-        }
-        out.value = value;
-    }
-    OmnismcStatus::InvalidParameter
-}
-
-fn robot(p: &OmnismcRobotParams) -> Result<RobotParams<f64>, Error> {
-    RobotParams::new(
-        p.mass,
-        p.body_inertia,
-        p.wheel_distance,
-        p.drive_gain,
-        p.wheel_friction,
-        p.wheel_inertia,
-        p.wheel_radius,
-    )
-}
-
-fn sliding_surface(s: &OmnismcSurface) -> Result<SlidingSurface<f64>, Error> {
-    let switching = match s.switching {
-        OMNISMC_SWITCHING_SIGN => Switching::Sign,
-        OMNISMC_SWITCHING_SATURATION => Switching::Saturation(s.width),
-        OMNISMC_SWITCHING_TANH => Switching::Tanh(s.width),
-        other => {
-            return Err(Error::InvalidParameter {
-                field: "switching",
-                value: f64::from(other),
-                expected: omnismc::Expected::Finite,
-            })
-        }
-    };
-    let surface = SlidingSurface {
-        lambda: s.lambda.into(),
-        eta: s.eta.into(),
-        switching,
-    };
-    surface.validate()?;
-    Ok(surface)
-}
-
-fn asmc_rbf_settings(s: &OmnismcAsmcRbfSettings) -> AsmcRbfSettings<f64> {
-    let by_net = |a: &[[f64; 5]; 3]| -> SMatrix<f64, 5, 3> { SMatrix::from_fn(|r, c| a[c][r]) };
-    AsmcRbfSettings {
-        learning_rate: s.learning_rate.into(),
-        momentum: s.momentum,
-        centers: SMatrix::<f64, NET_INPUTS, NEURONS>::from_fn(|i, j| s.centers[j][i]),
-        widths: SVector::from(s.widths),
-        initial_weights: by_net(&s.initial_weights),
-        input_scale: by_net(&s.input_scale),
-        leakage: s.leakage,
-        weight_bound: optional(s.weight_bound),
-        adaptation_band: optional(s.adaptation_band),
-        e_modification: s.e_modification,
-        estimate_range: optional(s.estimate_range),
-        input_limit: optional(s.input_limit),
-    }
-}
-
-fn settings_of(s: &AsmcRbfSettings<f64>) -> OmnismcAsmcRbfSettings {
-    let by_net = |m: &SMatrix<f64, 5, 3>| -> [[f64; 5]; 3] {
-        core::array::from_fn(|c| core::array::from_fn(|r| m[(r, c)]))
-    };
-    OmnismcAsmcRbfSettings {
-        learning_rate: s.learning_rate.into(),
-        momentum: s.momentum,
-        centers: core::array::from_fn(|j| core::array::from_fn(|i| s.centers[(i, j)])),
-        widths: s.widths.into(),
-        initial_weights: by_net(&s.initial_weights),
-        input_scale: by_net(&s.input_scale),
-        leakage: s.leakage,
-        weight_bound: s.weight_bound.unwrap_or(0.0),
-        adaptation_band: s.adaptation_band.unwrap_or(0.0),
-        e_modification: s.e_modification,
-        estimate_range: s.estimate_range.unwrap_or(0.0),
-        input_limit: s.input_limit.unwrap_or(0.0),
-    }
-}
-
-fn reference(r: &OmnismcReference) -> Reference<f64> {
-    Reference {
-        position: r.position.into(),
-        velocity: r.velocity.into(),
-        acceleration: r.acceleration.into(),
-    }
-}
-
-fn reference_of(r: &Reference<f64>) -> OmnismcReference {
-    OmnismcReference {
-        position: r.position.into(),
-        velocity: r.velocity.into(),
-        acceleration: r.acceleration.into(),
-    }
-}
-
-fn diagnostics_of(d: &Diagnostics<f64>) -> OmnismcDiagnostics {
-    OmnismcDiagnostics {
-        u: d.u.into(),
-        error: d.error.into(),
-        error_rate: d.error_rate.into(),
-        sliding: d.sliding.into(),
-        estimate: d.estimate.into(),
-        status: match d.status {
-            Status::Ok => OmnismcStatus::Ok,
-            Status::HeldLast => OmnismcStatus::HeldLast,
-        },
-    }
-}
+pub use controllers::*;
+use convert::{refused, robot, settings_of, CScalar};
+use storage::{read, read_array, write, write_array, Slot};
+pub use types::*;
 
 /// Table 1 of the paper.
 #[no_mangle]
@@ -504,7 +104,37 @@ pub unsafe extern "C" fn omnismc_circle_sample(
     };
     match Circle::new(circle.radius, circle.frequency, circle.yaw_rate) {
         Ok(c) => {
-            *out = reference_of(&c.sample(t));
+            *out = f64::reference_of(&c.sample(t));
+            OmnismcStatus::Ok
+        }
+        Err(_) => OmnismcStatus::InvalidParameter,
+    }
+}
+
+/// The circle's reference in `float` at lap angle `phase` (rad, `2πf·t`) and heading
+/// `heading` (rad, `ω_φ·t`), into `out`: for firmware that keeps both angles wrapped (a phase
+/// accumulator) instead of a `float` time, which loses precision as it grows.
+///
+/// # Safety
+/// `out` is NULL or points to an `OmnismcReferenceF32`.
+#[no_mangle]
+pub unsafe extern "C" fn omnismc_circle_sample_at_f32(
+    circle: OmnismcCircle,
+    phase: f32,
+    heading: f32,
+    out: *mut OmnismcReferenceF32,
+) -> OmnismcStatus {
+    // SAFETY: the caller's contract.
+    let Some(out) = (unsafe { write(out) }) else {
+        return OmnismcStatus::NullPointer;
+    };
+    match Circle::<f32>::new(
+        circle.radius as f32,
+        circle.frequency as f32,
+        circle.yaw_rate as f32,
+    ) {
+        Ok(c) => {
+            *out = f32::reference_of(&c.sample_at(phase, heading));
             OmnismcStatus::Ok
         }
         Err(_) => OmnismcStatus::InvalidParameter,
@@ -554,8 +184,8 @@ pub unsafe extern "C" fn omnismc_plant_rk4_step(
     // SAFETY: the caller's contract; `x` is copied before `out` is written.
     let (Some(plant), Some(x), Some(u)) = (
         unsafe { read(plant) },
-        unsafe { read_array::<6>(x) },
-        unsafe { read_array::<3>(u) },
+        unsafe { read_array::<f64, 6>(x) },
+        unsafe { read_array::<f64, 3>(u) },
     ) else {
         return OmnismcStatus::NullPointer;
     };
@@ -563,214 +193,12 @@ pub unsafe extern "C" fn omnismc_plant_rk4_step(
         return OmnismcStatus::NotInitialised;
     };
     // SAFETY: the caller's contract.
-    let d = unsafe { read_array::<3>(d) }.map_or(Vector3::zeros(), Vector3::from);
+    let d = unsafe { read_array::<f64, 3>(d) }.map_or(Vector3::zeros(), Vector3::from);
     let next: [f64; 6] = plant
         .rk4_step(0.0, &State::from(x), &Vector3::from(u), h, |_, _| d)
         .into();
     // SAFETY: the caller's contract.
     if unsafe { write_array(out, &next) } {
-        OmnismcStatus::Ok
-    } else {
-        OmnismcStatus::NullPointer
-    }
-}
-
-/// Builds a classical SMC for the robot `model` in `smc`: `compensation` is
-/// `OMNISMC_COMPENSATION_NOMINAL` or `_NONE`, `input_limit` clips the output (> 0; 0: none).
-///
-/// # Safety
-/// Every pointer is NULL or valid (`error` may be NULL).
-#[no_mangle]
-pub unsafe extern "C" fn omnismc_smc_init(
-    smc: *mut OmnismcSmc,
-    model: *const OmnismcRobotParams,
-    surface: *const OmnismcSurface,
-    compensation: u32,
-    input_limit: f64,
-    error: *mut OmnismcParameterError,
-) -> OmnismcStatus {
-    // SAFETY: the caller's contract.
-    let (Some(smc), Some(model), Some(s)) =
-        (unsafe { write(smc) }, unsafe { read(model) }, unsafe {
-            read(surface)
-        })
-    else {
-        return OmnismcStatus::NullPointer;
-    };
-    let compensation = match compensation {
-        OMNISMC_COMPENSATION_NOMINAL => Ok(ModelCompensation::Nominal),
-        OMNISMC_COMPENSATION_NONE => Ok(ModelCompensation::None),
-        other => Err(Error::InvalidParameter {
-            field: "compensation",
-            value: f64::from(other),
-            expected: omnismc::Expected::Finite,
-        }),
-    };
-    let built = compensation.and_then(|c| {
-        let controller = Smc::new(robot(model)?, sliding_surface(s)?, c)?;
-        match optional(input_limit) {
-            Some(limit) => controller.with_input_limit(limit),
-            None => Ok(controller),
-        }
-    });
-    match built {
-        Ok(c) => {
-            smc.put(c);
-            OmnismcStatus::Ok
-        }
-        // SAFETY: the caller's contract.
-        Err(e) => refused(e, unsafe { write(error) }),
-    }
-}
-
-/// Builds the ASMC-RBF for the robot `model` (used for `B(φ)⁻¹`) in `controller`.
-///
-/// # Safety
-/// Every pointer is NULL or valid (`error` may be NULL).
-#[no_mangle]
-pub unsafe extern "C" fn omnismc_asmc_rbf_init(
-    controller: *mut OmnismcAsmcRbf,
-    model: *const OmnismcRobotParams,
-    surface: *const OmnismcSurface,
-    settings: *const OmnismcAsmcRbfSettings,
-    error: *mut OmnismcParameterError,
-) -> OmnismcStatus {
-    // SAFETY: the caller's contract.
-    let (Some(c), Some(model), Some(s), Some(a)) = (
-        unsafe { write(controller) },
-        unsafe { read(model) },
-        unsafe { read(surface) },
-        unsafe { read(settings) },
-    ) else {
-        return OmnismcStatus::NullPointer;
-    };
-    match robot(model).and_then(|m| AsmcRbf::new(m, sliding_surface(s)?, asmc_rbf_settings(a))) {
-        Ok(built) => {
-            c.put(built);
-            OmnismcStatus::Ok
-        }
-        // SAFETY: the caller's contract.
-        Err(e) => refused(e, unsafe { write(error) }),
-    }
-}
-
-/// One control sample of any controller in its storage.
-///
-/// # Safety
-/// As the public `update` functions.
-unsafe fn update<S: Slot>(
-    slot: *mut S,
-    state: *const f64,
-    r: *const OmnismcReference,
-    period: f64,
-    out: *mut OmnismcDiagnostics,
-) -> OmnismcStatus
-where
-    S::Value: Controller<f64>,
-{
-    // SAFETY: the caller's contract.
-    let (Some(slot), Some(x), Some(r), Some(out)) = (
-        unsafe { write(slot) },
-        unsafe { read_array::<6>(state) },
-        unsafe { read(r) },
-        unsafe { write(out) },
-    ) else {
-        return OmnismcStatus::NullPointer;
-    };
-    let Some(c) = slot.get() else {
-        return OmnismcStatus::NotInitialised;
-    };
-    let d = c.update(0.0, &State::from(x), &reference(r), period);
-    *out = diagnostics_of(&d);
-    out.status
-}
-
-/// One sample of the ASMC-RBF: measured `state` `[x, y, φ, ẋ, ẏ, φ̇]`, reference sample,
-/// sample period `period` s; the output and its signals into `out`. Returns
-/// `OMNISMC_STATUS_OK`, or `OMNISMC_STATUS_HELD_LAST` for a refused (non-finite) measurement.
-///
-/// # Safety
-/// `controller` and `out` are NULL or valid and not aliased; `state` NULL or 6 doubles;
-/// `reference` NULL or valid.
-#[no_mangle]
-pub unsafe extern "C" fn omnismc_asmc_rbf_update(
-    controller: *mut OmnismcAsmcRbf,
-    state: *const f64,
-    reference: *const OmnismcReference,
-    period: f64,
-    out: *mut OmnismcDiagnostics,
-) -> OmnismcStatus {
-    // SAFETY: the caller's contract, passed on.
-    unsafe { update(controller, state, reference, period, out) }
-}
-
-/// One sample of the SMC (as `omnismc_asmc_rbf_update`).
-///
-/// # Safety
-/// As `omnismc_asmc_rbf_update`.
-#[no_mangle]
-pub unsafe extern "C" fn omnismc_smc_update(
-    smc: *mut OmnismcSmc,
-    state: *const f64,
-    reference: *const OmnismcReference,
-    period: f64,
-    out: *mut OmnismcDiagnostics,
-) -> OmnismcStatus {
-    // SAFETY: the caller's contract, passed on.
-    unsafe { update(smc, state, reference, period, out) }
-}
-
-/// Back to the state at construction (weights and held output cleared).
-///
-/// # Safety
-/// `controller` is NULL or valid.
-#[no_mangle]
-pub unsafe extern "C" fn omnismc_asmc_rbf_reset(controller: *mut OmnismcAsmcRbf) -> OmnismcStatus {
-    // SAFETY: the caller's contract.
-    match unsafe { write(controller) }.map(|c| c.get().map(|c| c.reset())) {
-        None => OmnismcStatus::NullPointer,
-        Some(None) => OmnismcStatus::NotInitialised,
-        Some(Some(())) => OmnismcStatus::Ok,
-    }
-}
-
-/// Back to the state at construction (held output cleared).
-///
-/// # Safety
-/// `smc` is NULL or valid.
-#[no_mangle]
-pub unsafe extern "C" fn omnismc_smc_reset(smc: *mut OmnismcSmc) -> OmnismcStatus {
-    // SAFETY: the caller's contract.
-    match unsafe { write(smc) }.map(|c| c.get().map(|c| c.reset())) {
-        None => OmnismcStatus::NullPointer,
-        Some(None) => OmnismcStatus::NotInitialised,
-        Some(Some(())) => OmnismcStatus::Ok,
-    }
-}
-
-/// The ASMC-RBF's output weights `[W, V, Z]` (5 each) after its latest sample, into `out`
-/// (15 doubles).
-///
-/// # Safety
-/// `controller` is NULL or valid; `out` NULL or 15 doubles.
-#[no_mangle]
-pub unsafe extern "C" fn omnismc_asmc_rbf_weights(
-    controller: *const OmnismcAsmcRbf,
-    out: *mut f64,
-) -> OmnismcStatus {
-    // SAFETY: the caller's contract.
-    let Some(c) = (unsafe { read(controller) }) else {
-        return OmnismcStatus::NullPointer;
-    };
-    let Some(c) = c.get_ref() else {
-        return OmnismcStatus::NotInitialised;
-    };
-    let mut w = [0.0; 15];
-    for (o, v) in w.iter_mut().zip(c.adaptation()) {
-        *o = *v;
-    }
-    // SAFETY: the caller's contract.
-    if unsafe { write_array(out, &w) } {
         OmnismcStatus::Ok
     } else {
         OmnismcStatus::NullPointer

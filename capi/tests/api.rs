@@ -209,3 +209,73 @@ fn a_nan_measurement_holds_and_the_limit_clips() {
         assert_eq!(d.status, OmnismcStatus::HeldLast);
     }
 }
+
+#[test]
+fn float_controllers_match_the_rust_f32_ones() {
+    let robot = omnismc_robot_params_table1();
+    let surface = omnismc_surface_paper();
+    let settings = omnismc_asmc_rbf_settings_paper();
+    let mut asmc = zeroed::<OmnismcAsmcRbfF32>();
+    let mut smc = zeroed::<OmnismcSmcF32>();
+    // SAFETY: valid pointers throughout.
+    unsafe {
+        assert_eq!(
+            omnismc_asmc_rbf_f32_init(&mut *asmc, &robot, &surface, &settings, null_mut()),
+            OmnismcStatus::Ok
+        );
+        assert_eq!(
+            omnismc_smc_f32_init(
+                &mut *smc,
+                &robot,
+                &surface,
+                OMNISMC_COMPENSATION_NOMINAL,
+                0.0,
+                null_mut()
+            ),
+            OmnismcStatus::Ok
+        );
+    }
+    let mut rust_asmc = AsmcRbf::<f32>::paper().unwrap();
+    let mut rust_smc = Smc::<f32>::paper(ModelCompensation::Nominal);
+    let circle = Circle::<f32>::paper();
+    for k in 0..200u16 {
+        let (phase, heading) = (0.0063 * f32::from(k), -0.00063 * f32::from(k));
+        let mut r = OmnismcReferenceF32::default();
+        // SAFETY: valid output.
+        unsafe { omnismc_circle_sample_at_f32(omnismc_circle_paper(), phase, heading, &mut r) };
+        let rr = circle.sample_at(phase, heading);
+        assert_eq!(r.position, <[f32; 3]>::from(rr.position));
+        let x = [
+            rr.position.x + 1e-3,
+            rr.position.y,
+            rr.position.z,
+            0.1,
+            rr.velocity.y,
+            -0.5,
+        ];
+        let mut d = zeroed::<OmnismcDiagnosticsF32>();
+        // SAFETY: valid pointers.
+        unsafe { omnismc_asmc_rbf_f32_update(&mut *asmc, x.as_ptr(), &r, 1e-3, &mut *d) };
+        assert_eq!(
+            d.u,
+            <[f32; 3]>::from(rust_asmc.update(0.0, &State::from(x), &rr, 1e-3).u)
+        );
+        // SAFETY: valid pointers.
+        unsafe { omnismc_smc_f32_update(&mut *smc, x.as_ptr(), &r, 1e-3, &mut *d) };
+        assert_eq!(
+            d.u,
+            <[f32; 3]>::from(rust_smc.update(0.0, &State::from(x), &rr, 1e-3).u)
+        );
+    }
+    let mut w = [0.0f32; 15];
+    // SAFETY: valid pointers; a double controller's storage is not a float one's.
+    unsafe {
+        assert_eq!(
+            omnismc_asmc_rbf_f32_weights(&*asmc, w.as_mut_ptr()),
+            OmnismcStatus::Ok
+        );
+        assert_eq!(omnismc_asmc_rbf_f32_reset(&mut *asmc), OmnismcStatus::Ok);
+        assert_eq!(omnismc_smc_f32_reset(&mut *smc), OmnismcStatus::Ok);
+    }
+    assert_eq!(&w[..], rust_asmc.adaptation());
+}

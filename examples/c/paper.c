@@ -87,6 +87,36 @@ int main(void) {
         fprintf(stderr, "a NaN measurement was not held\n");
         return 1;
     }
+    /* The same controller in float, as firmware runs it, its reference from a wrapped lap angle
+     * and heading (phase accumulators in firmware), against the double plant for 5 s. */
+    OmnismcAsmcRbfF32 firmware;
+    if (check(omnismc_asmc_rbf_f32_init(&firmware, &robot, &surface, &settings, &error), "float controller")) {
+        return 1;
+    }
+    double y[6] = {0.3, 0.0, 0.0, 0.0, 0.0, 0.0};
+    const double two_pi = 6.283185307179586;
+    double worst_f32 = 0.0;
+    for (long k = 0; k <= steps; ++k) {
+        const double t = dt * (double)k;
+        const double lap = fmod(two_pi * circle.frequency * t, two_pi);
+        const double heading = remainder(circle.yaw_rate * t, two_pi);
+        OmnismcReferenceF32 rf;
+        OmnismcDiagnosticsF32 df;
+        const float yf[6] = {(float)y[0], (float)y[1], (float)remainder(y[2], two_pi),
+                             (float)y[3], (float)y[4], (float)y[5]};
+        if (check(omnismc_circle_sample_at_f32(circle, (float)lap, (float)heading, &rf), "float reference") ||
+            check(omnismc_asmc_rbf_f32_update(&firmware, yf, &rf, (float)dt, &df), "float update")) {
+            return 1;
+        }
+        if (t >= steady_from) {
+            worst_f32 = fmax(worst_f32, fmax(fabs(y[0] - rf.position[0]), fabs(y[1] - rf.position[1])));
+        }
+        const double uf[3] = {df.u[0], df.u[1], df.u[2]};
+        if (k < steps && check(omnismc_plant_rk4_step(&plant, y, uf, NULL, dt, y), "plant step")) {
+            return 1;
+        }
+    }
+    printf("float controller: steady-state error %.3e m\n", worst_f32);
     printf("steady-state error: %.17e m\n", worst);
     return 0;
 }
