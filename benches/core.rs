@@ -5,8 +5,8 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::Vector3;
 use omnismc::{
-    rk4_step, AsmcRbf, Circle, ClosedLoop, Controller, Discard, ModelCompensation, Plant,
-    SimConfig, Smc, State, Trajectory,
+    rk4_step, AsmcRbf, Circle, ClosedLoop, Controller, Discard, EncoderObserver, ModelCompensation,
+    PhaseAccumulator, Plant, SimConfig, Smc, State, Trajectory,
 };
 
 fn state() -> State<f64> {
@@ -46,6 +46,25 @@ fn bench_core(c: &mut Criterion) {
     });
 }
 
+fn bench_firmware_kit(c: &mut Criterion) {
+    let mut observer = EncoderObserver::<f32>::new(4096, 1e-3, 1000.0).unwrap();
+    let mut count = 0i32;
+    c.bench_function("encoder_observer_update_f32", |b| {
+        b.iter(|| {
+            count = count.wrapping_add(7);
+            observer.update(black_box([count, -count, 3 * count]))
+        })
+    });
+    let mut phase = PhaseAccumulator::new(0.0, 1.0, 1000).unwrap();
+    let circle = Circle::<f32>::paper();
+    c.bench_function("phase_accumulator_reference_f32", |b| {
+        b.iter(|| {
+            phase.advance();
+            circle.sample_at(black_box(phase.angle()), 0.0)
+        })
+    });
+}
+
 fn bench_paper_run(c: &mut Criterion) {
     let config = SimConfig::new(1e-4, 10.0, 1e-4).unwrap();
     let x0 = State::from([0.3, 0.0, 0.0, 0.0, 0.0, 0.0]);
@@ -79,6 +98,23 @@ fn bench_paper_run(c: &mut Criterion) {
         .unwrap();
         b.iter(|| sc.run(false).unwrap())
     });
+    group.bench_function("scenario_firmware_point_metrics_only", |b| {
+        // 1 kHz control, 1 ms delay, 4096-count encoders, wrapped yaw, PWM, 1 % lost samples.
+        let sc = omnismc::scenario::Scenario {
+            t_end: 10.0,
+            control_period: 1e-3,
+            compute_delay: Some(1e-3),
+            encoder_resolution: Some(4096),
+            heading_wrap: true,
+            input_limit: Some(300.0),
+            pwm_resolution: Some(1000),
+            sensor_dropout: Some(0.01),
+            ..Default::default()
+        }
+        .validate()
+        .unwrap();
+        b.iter(|| sc.run(false).unwrap())
+    });
     group.finish();
 }
 
@@ -103,5 +139,11 @@ fn bench_floor(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_core, bench_paper_run, bench_floor);
+criterion_group!(
+    benches,
+    bench_core,
+    bench_firmware_kit,
+    bench_paper_run,
+    bench_floor
+);
 criterion_main!(benches);
