@@ -112,7 +112,7 @@ impl PhaseAccumulator {
         let to_fixed = |turns: f64| -> u64 {
             // The fractional turn in [−0.5, 0.5) as a signed fixed-point number, two's
             // complement: wrapping is then the integer's own.
-            let frac = turns - round(turns);
+            let frac = turns - <f64 as nalgebra::ComplexField>::round(turns);
             (frac * TURN) as i64 as u64
         };
         let initial = to_fixed(start / core::f64::consts::TAU);
@@ -139,18 +139,6 @@ impl PhaseAccumulator {
     /// Back to the start phase.
     pub fn reset(&mut self) {
         self.phase = self.initial;
-    }
-}
-
-/// `x` rounded half away from zero (no `std` needed).
-fn round(x: f64) -> f64 {
-    let t = x as i64 as f64;
-    if x - t >= 0.5 {
-        t + 1.0
-    } else if x - t <= -0.5 {
-        t - 1.0
-    } else {
-        t
     }
 }
 

@@ -9,6 +9,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .._api import paper_scenario, simulate_batch
+from .claims import ClaimsReport
 
 CONTROLLERS = ["smc", "asmc_rbf_normalized", "asmc_rbf", "smc_no_model"]
 #: The firmware operating point: 1 kHz control, 1 ms computation delay, 4096-count encoders,
@@ -34,17 +35,13 @@ class Sweep:
 
 
 @dataclass
-class FirmwareReport:
+class FirmwareReport(ClaimsReport):
     """The sweeps, the firmware operating point per controller (ideal 1 kHz loop beside it,
     and with PWM quantisation and 1 % lost samples added), the checked claims and ``passed``."""
 
     sweeps: List[Sweep]
     point: Dict[str, Dict[str, Tuple[float, float]]]
     claims: List[Tuple[str, bool]] = field(default_factory=list)
-
-    @property
-    def passed(self) -> bool:
-        return all(ok for _, ok in self.claims)
 
     def table(self) -> str:
         rows = ["Firmware operating point: 1 kHz control, 1 ms delay, 4096 counts/rev, wrapped yaw "
@@ -58,11 +55,9 @@ class FirmwareReport:
                      f"{'controller':<22} " + " ".join(f"{_label(v):>9}" for v in s.values)]
             for c, e in s.position.items():
                 rows.append(f"{c:<22} " + " ".join(f"{x:>9.2e}" for x in e))
-        rows += ["", "claims:"] + [f"  [{'ok' if ok else 'MISSED'}] {text}" for text, ok in self.claims]
+        rows += self.claim_lines()
         return "\n".join(rows)
 
-    def __str__(self) -> str:
-        return self.table()
 
 
 def _label(v: Any) -> str:

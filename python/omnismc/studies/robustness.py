@@ -9,6 +9,7 @@ import numpy as np
 
 from .._api import RobotParams, SimResult, paper_scenario, simulate
 from ..montecarlo import MonteCarloResult, monte_carlo
+from .claims import ClaimsReport
 
 #: The true plant of the mismatch study: the controller keeps the Table 1 model.
 MISMATCH = {"mass": 1.3, "wheel_friction": 2.0, "body_inertia": 1.2}
@@ -17,17 +18,13 @@ MC_CONTROLLERS = ["smc", "asmc_rbf", "asmc_rbf_normalized"]
 
 
 @dataclass
-class RobustnessReport:
+class RobustnessReport(ClaimsReport):
     """Mismatch runs per controller, Monte Carlo sweeps per controller (common random plants),
     the checked claims, and ``passed``."""
 
     mismatch: Dict[str, SimResult]
     monte_carlo: Dict[str, MonteCarloResult]
     claims: List[Tuple[str, bool]] = field(default_factory=list)
-
-    @property
-    def passed(self) -> bool:
-        return all(ok for _, ok in self.claims)
 
     def table(self) -> str:
         lines = ["Model mismatch: true plant mass x1.3, wheel friction x2, body inertia x1.2; "
@@ -45,11 +42,9 @@ class RobustnessReport:
                 e, u = mc.metrics["steady_state_error"], mc.metrics["control_energy"]
                 lines.append(f"{c:<22} {np.nanmedian(e):>16.3e} {np.nanpercentile(e, 95):>10.3e} {np.nanmax(e):>10.3e} "
                              f"{np.nanmedian(u):>14.4g} {np.nanpercentile(u, 95):>10.4g} {int(mc.diverged.sum()):>9}")
-        lines += ["", "claims:"] + [f"  [{'ok' if ok else 'MISSED'}] {text}" for text, ok in self.claims]
+        lines += self.claim_lines()
         return "\n".join(lines)
 
-    def __str__(self) -> str:
-        return self.table()
 
 
 def robustness_study(n: int = 200, seed: int = 0, t_end: float = 5.0, spread: float = 0.3,
