@@ -59,6 +59,7 @@ pub mod controller;
 pub mod encoder;
 mod error;
 pub mod integrate;
+pub mod lanes;
 mod metrics;
 mod noise;
 mod params;

@@ -1,7 +1,7 @@
 //! Physical parameters of the robot (Table 1 of the paper) and the coefficients derived from them.
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, Real};
+use crate::real::{lit, to_f64, Real};
 
 /// Physical parameters of the three-wheeled omnidirectional robot, SI units.
 ///
@@ -46,6 +46,20 @@ pub struct Coefficients<T> {
 }
 
 impl<T: Real> RobotParams<T> {
+    /// The same parameters in another precision (rounded to nearest; checked again).
+    pub fn cast<U: Real>(&self) -> Result<RobotParams<U>, Error> {
+        let c = |v: T| lit::<U>(to_f64(v));
+        RobotParams::new(
+            c(self.mass),
+            c(self.body_inertia),
+            c(self.wheel_distance),
+            c(self.drive_gain),
+            c(self.wheel_friction),
+            c(self.wheel_inertia),
+            c(self.wheel_radius),
+        )
+    }
+
     /// Validated parameters.
     ///
     /// * `mass` M, kg, > 0

@@ -22,7 +22,7 @@ pub struct Plant<T> {
     /// `J`, rows are wheels: `r wᵢ = J[i] · [v_x, v_y, φ̇]` (body velocity).
     jacobian: Matrix3<T>,
     /// The body-frame input matrix inverse `B_b⁻¹`, where `B(φ) = R_z(φ) B_b`.
-    b_body_inverse: Matrix3<T>,
+    pub(crate) b_body_inverse: Matrix3<T>,
 }
 
 /// The pose `[x, y, φ]` of a state.

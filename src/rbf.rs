@@ -13,9 +13,9 @@ use crate::real::{lit, Real};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RbfNet<T, const I: usize, const J: usize> {
     /// Column `j` is the centre `c_j` of neuron `j`, in input units.
-    centers: SMatrix<T, I, J>,
+    pub(crate) centers: SMatrix<T, I, J>,
     /// `−1 / (2 b_j²)`, precomputed from the widths `b_j`.
-    neg_inv_two_width_sq: SVector<T, J>,
+    pub(crate) neg_inv_two_width_sq: SVector<T, J>,
 }
 
 impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
@@ -80,9 +80,9 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
 pub struct MomentumWeights<T, const J: usize, const C: usize = 1> {
     initial: SMatrix<T, J, C>,
     /// `W_{k−1}`.
-    current: SMatrix<T, J, C>,
+    pub(crate) current: SMatrix<T, J, C>,
     /// `W_{k−2}`.
-    previous: SMatrix<T, J, C>,
+    pub(crate) previous: SMatrix<T, J, C>,
 }
 
 impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {

@@ -7,7 +7,7 @@ use crate::error::{check, check_each, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
 use crate::rbf::{MomentumWeights, RbfNet};
-use crate::real::{lit, Real};
+use crate::real::{lit, to_f64, Real};
 use crate::trajectory::{Reference, Trajectory};
 
 /// Neurons per network (Table 3: 5).
@@ -129,6 +129,25 @@ impl<T: Real> AsmcRbfSettings<T> {
         ])
     }
 
+    /// The same settings in another precision (rounded to nearest).
+    pub fn cast<U: Real>(&self) -> AsmcRbfSettings<U> {
+        let c = |v: T| lit::<U>(to_f64(v));
+        AsmcRbfSettings {
+            learning_rate: self.learning_rate.map(c),
+            momentum: c(self.momentum),
+            centers: self.centers.map(c),
+            widths: self.widths.map(c),
+            initial_weights: self.initial_weights.map(c),
+            input_scale: self.input_scale.map(c),
+            leakage: c(self.leakage),
+            weight_bound: self.weight_bound.map(c),
+            adaptation_band: self.adaptation_band.map(c),
+            e_modification: c(self.e_modification),
+            estimate_range: self.estimate_range.map(c),
+            input_limit: self.input_limit.map(c),
+        }
+    }
+
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), Error> {
         check_each(
@@ -182,14 +201,14 @@ impl<T: Real> Default for AsmcRbfSettings<T> {
 /// the new weights are formed first and the sample's outputs use them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AsmcRbf<T> {
-    model: Plant<T>,
-    surface: SlidingSurface<T>,
-    settings: AsmcRbfSettings<T>,
-    net: RbfNet<T, NET_INPUTS, NEURONS>,
-    inv_scale: SMatrix<T, NET_INPUTS, 3>,
-    weights: MomentumWeights<T, NEURONS, 3>,
+    pub(crate) model: Plant<T>,
+    pub(crate) surface: SlidingSurface<T>,
+    pub(crate) settings: AsmcRbfSettings<T>,
+    pub(crate) net: RbfNet<T, NET_INPUTS, NEURONS>,
+    pub(crate) inv_scale: SMatrix<T, NET_INPUTS, 3>,
+    pub(crate) weights: MomentumWeights<T, NEURONS, 3>,
     /// `(low, high)` of the estimates (see [`AsmcRbfSettings::estimate_range`]).
-    range: Option<(Vector3<T>, Vector3<T>)>,
+    pub(crate) range: Option<(Vector3<T>, Vector3<T>)>,
     /// The latest output, held when a measurement is refused.
     last: Diagnostics<T>,
 }
@@ -229,6 +248,16 @@ impl<T: Real> AsmcRbf<T> {
             RobotParams::table1(),
             SlidingSurface::paper(),
             AsmcRbfSettings::paper(),
+        )
+    }
+
+    /// The same controller, in its initial state, in another precision (every setting rounded
+    /// to nearest; checked again).
+    pub fn cast<U: Real>(&self) -> Result<AsmcRbf<U>, Error> {
+        AsmcRbf::new(
+            self.model.params().cast()?,
+            self.surface.cast(),
+            self.settings.cast(),
         )
     }
 

@@ -213,6 +213,20 @@ impl<T: Real> SlidingSurface<T> {
         }
     }
 
+    /// The same surface in another precision (rounded to nearest).
+    pub fn cast<U: Real>(&self) -> SlidingSurface<U> {
+        let c = |v: T| crate::lit::<U>(crate::to_f64(v));
+        SlidingSurface {
+            lambda: self.lambda.map(c),
+            eta: self.eta.map(c),
+            switching: match self.switching {
+                Switching::Sign => Switching::Sign,
+                Switching::Saturation(w) => Switching::Saturation(c(w)),
+                Switching::Tanh(w) => Switching::Tanh(c(w)),
+            },
+        }
+    }
+
     /// Checks every gain.
     pub fn validate(&self) -> Result<(), Error> {
         check_each(

@@ -6,7 +6,7 @@ use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
-use crate::real::Real;
+use crate::real::{lit, to_f64, Real};
 use crate::trajectory::Reference;
 
 /// Which fixed model `Â` a classical SMC compensates. The paper's "traditional SMC" does not say;
@@ -30,11 +30,11 @@ pub enum ModelCompensation {
 /// refused ([`crate::Status::HeldLast`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Smc<T> {
-    model: Plant<T>,
-    surface: SlidingSurface<T>,
+    pub(crate) model: Plant<T>,
+    pub(crate) surface: SlidingSurface<T>,
     compensation: ModelCompensation,
-    estimate: Vector3<T>,
-    input_limit: Option<T>,
+    pub(crate) estimate: Vector3<T>,
+    pub(crate) input_limit: Option<T>,
     last: Diagnostics<T>,
 }
 
@@ -72,6 +72,20 @@ impl<T: Real> Smc<T> {
             estimate,
             input_limit: None,
             last: Diagnostics::default(),
+        }
+    }
+
+    /// The same controller, in its initial state, in another precision (every setting rounded
+    /// to nearest; checked again).
+    pub fn cast<U: Real>(&self) -> Result<Smc<U>, Error> {
+        let smc = Smc::new(
+            self.model.params().cast()?,
+            self.surface.cast(),
+            self.compensation,
+        )?;
+        match self.input_limit {
+            Some(l) => smc.with_input_limit(lit(to_f64(l))),
+            None => Ok(smc),
         }
     }
 

@@ -320,7 +320,7 @@ fn simulate_batch<'py>(
         .map(|s| s.config().steps())
         .fold(0u64, u64::saturating_add);
     let outcomes = interruptible(py, steps, None, |c| {
-        crate::scenario::run_batch(&inner, threads, trace, c)
+        crate::scenario::run_batch(&inner, threads, trace, c, precision)
     })?
     .map_err(|e| match e {
         BatchError::Refused(e) => errors::core(py, "", e),

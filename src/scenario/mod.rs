@@ -29,6 +29,7 @@
 
 mod controller;
 mod error;
+mod lanes;
 mod parts;
 mod prepare;
 mod record;
@@ -51,6 +52,7 @@ pub use reference::{
     AnyReference, CircleSpec, FigureEightSpec, LineSpec, ReferenceSpec, SamplesSpec, WaypointsSpec,
 };
 #[cfg(feature = "parallel")]
+pub use lanes::Precision;
 pub use run::{run_batch, BatchError};
 pub use run::{Outcome, ValidScenario};
 pub use sil::DEFAULT_ENCODER_BANDWIDTH;

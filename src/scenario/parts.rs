@@ -119,8 +119,13 @@ impl DisturbanceSpec {
         match self {
             Self::Sinusoid(s) => Vector3::from_fn(|i, _| {
                 let get = |a: &[f64; 3]| a.get(i).copied().unwrap_or(0.0);
+                let amplitude = get(&s.amplitude);
+                if amplitude == 0.0 {
+                    // A constant (a Monte Carlo offset): no sine to evaluate.
+                    return get(&s.offset);
+                }
                 get(&s.offset)
-                    + get(&s.amplitude)
+                    + amplitude
                         * (core::f64::consts::TAU * get(&s.frequency) * t + get(&s.phase)).sin()
             }),
         }

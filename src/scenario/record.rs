@@ -161,17 +161,32 @@ impl Recorder<f64> for RunRecorder<'_> {
     #[inline]
     fn record(&mut self, sample: &Sample<'_, f64>) {
         self.metrics.record(sample);
-        if self.every == 0 {
-            return;
-        }
-        // Steps arrive in order from 0: a countdown instead of a division per step.
-        if self.to_record == 0 || sample.step == self.last {
+        if self.due(sample.step) {
             self.trace.push(sample);
         }
+    }
+}
+
+impl RunRecorder<'_> {
+    /// Whether step `step` goes into the trace (every `every`-th step from 0, and the last).
+    /// Steps must arrive in order from 0: a countdown instead of a division per step.
+    #[inline]
+    pub(super) fn due(&mut self, step: u64) -> bool {
+        if self.every == 0 {
+            return false;
+        }
+        let due = self.to_record == 0 || step == self.last;
         self.to_record = if self.to_record == 0 {
             self.every.saturating_sub(1)
         } else {
             self.to_record.saturating_sub(1)
         };
+        due
+    }
+
+    /// Appends one row to the trace (room was reserved for every row).
+    #[inline]
+    pub(super) fn push(&mut self, sample: &Sample<'_, f64>) {
+        self.trace.push(sample);
     }
 }

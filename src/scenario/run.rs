@@ -9,6 +9,7 @@ use super::prepare::{
     RunParts, TIGHT_MARGIN,
 };
 use super::record::{RunControl, RunRecorder, Trace, MAX_TRACE_ROWS};
+use super::lanes::{plan, run_item, Precision};
 use super::sil::{with_output_effects, ScenarioSensor};
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
@@ -28,10 +29,10 @@ pub struct ValidScenario {
     pub(super) scenario: Scenario,
     pub(super) config: SimConfig<f64>,
     model: RobotParams<f64>,
-    metrics: MetricsRecorder,
-    start: State<f64>,
+    pub(super) metrics: MetricsRecorder,
+    pub(super) start: State<f64>,
     pub(super) plant: ScenarioPlant,
-    controller: AnyController,
+    pub(super) controller: AnyController,
     pub(super) reference: AnyReference,
     /// What the controller sees (seeded by the scenario's `seed`).
     pub(super) sensor: ScenarioSensor,
@@ -247,24 +248,7 @@ impl ValidScenario {
         reference: &R,
         start: &State<f64>,
     ) -> Result<Outcome, Error> {
-        let s = &self.scenario;
-        let rows = self.trace_rows(trace);
-        if rows > MAX_TRACE_ROWS {
-            return Err(Error::InvalidParameter {
-                field: "record_every",
-                value: s.record_every as f64,
-                expected: Expected::TraceFits,
-            });
-        }
-        let width = controller.adaptation().len();
-        let mut rec = RunRecorder {
-            metrics: self.metrics,
-            trace: Trace::try_with_capacity(rows as usize, width)?,
-            every: if trace { s.record_every } else { 0 },
-            to_record: 0,
-            last: self.config.steps(),
-            control,
-        };
+        let mut rec = self.recorder(trace, control, controller.adaptation().len())?;
         let mut closed = ClosedLoop {
             plant: self.plant,
             controller,
@@ -285,6 +269,37 @@ impl ValidScenario {
     }
 }
 
+impl ValidScenario {
+    /// The recorder of a run: metrics, and with `trace` the trace (room for every row, an
+    /// adaptation state of `width` values a row). A trace over [`MAX_TRACE_ROWS`] is refused
+    /// (`record_every`, [`Expected::TraceFits`]), one that cannot be allocated is
+    /// [`Error::OutOfMemory`].
+    pub(super) fn recorder<'a>(
+        &self,
+        trace: bool,
+        control: &'a RunControl,
+        width: usize,
+    ) -> Result<RunRecorder<'a>, Error> {
+        let s = &self.scenario;
+        let rows = self.trace_rows(trace);
+        if rows > MAX_TRACE_ROWS {
+            return Err(Error::InvalidParameter {
+                field: "record_every",
+                value: s.record_every as f64,
+                expected: Expected::TraceFits,
+            });
+        }
+        Ok(RunRecorder {
+            metrics: self.metrics,
+            trace: Trace::try_with_capacity(rows as usize, width)?,
+            every: if trace { s.record_every } else { 0 },
+            to_record: 0,
+            last: self.config.steps(),
+            control,
+        })
+    }
+}
+
 /// Why a batch did not start.
 #[cfg(feature = "parallel")]
 #[derive(Debug)]
@@ -297,15 +312,18 @@ pub enum BatchError {
 }
 
 /// Runs every scenario on a rayon pool of `threads` threads (`None`: one per core), results in
-/// input order, stopped and counted by `control`. Each run is independent and deterministic, so
-/// the results are bit-identical to running the scenarios one by one, whatever the thread
-/// count. The traces together may have at most [`MAX_TRACE_ROWS`] rows.
+/// input order, stopped and counted by `control`. Compatible scenarios (equal but for the true
+/// plant, start, seed, disturbance, metrics and recording) are stepped together in lanes
+/// ([`Precision`]); with [`Precision::Exact`] (the default) every result is bit-identical to
+/// running the scenario alone, whatever the thread count. The traces together may have at most
+/// [`MAX_TRACE_ROWS`] rows.
 #[cfg(feature = "parallel")]
 pub fn run_batch(
     scenarios: &[ValidScenario],
     threads: Option<usize>,
     trace: bool,
     control: &RunControl,
+    precision: Precision,
 ) -> Result<Vec<Result<Outcome, Error>>, BatchError> {
     use rayon::prelude::*;
     let rows = scenarios
@@ -323,12 +341,23 @@ pub fn run_batch(
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(BatchError::ThreadPool)?;
-    Ok(pool.install(|| {
-        scenarios
+    let items = plan(scenarios, precision);
+    let done: Vec<Vec<(usize, Result<Outcome, Error>)>> = pool.install(|| {
+        items
             .par_iter()
-            .map(|s| s.run_with(trace, control))
+            .map(|item| run_item(scenarios, item, trace, control, precision))
             .collect()
-    }))
+    });
+    let mut out: Vec<Option<Result<Outcome, Error>>> = std::vec![None; scenarios.len()];
+    for (i, r) in done.into_iter().flatten() {
+        if let Some(slot) = out.get_mut(i) {
+            *slot = Some(r);
+        }
+    }
+    Ok(out
+        .into_iter()
+        .map(|r| r.unwrap_or(Err(Error::Interrupted { step: 0, time: 0.0 })))
+        .collect())
 }
 
 /// The result of [`ValidScenario::run`].
@@ -347,8 +376,8 @@ pub struct Outcome {
 pub(super) struct ScenarioPlant {
     pub(super) initial: Plant<f64>,
     /// The plant at the end of the drift, its start and its duration (s).
-    drift: Option<(Plant<f64>, f64, f64)>,
-    disturbance: Option<DisturbanceSpec>,
+    pub(super) drift: Option<(Plant<f64>, f64, f64)>,
+    pub(super) disturbance: Option<DisturbanceSpec>,
 }
 
 impl ScenarioPlant {

@@ -186,6 +186,23 @@ impl<T: Real> SimConfig<T> {
     pub fn state_bound(&self) -> T {
         self.state_bound
     }
+    /// [`Error::Diverged`] when a component of the state `x` at step `step` is not finite or
+    /// exceeds the divergence bound.
+    #[inline]
+    pub fn check_state(&self, step: u64, x: &crate::plant::State<T>) -> Result<(), Error> {
+        let bound = self.state_bound;
+        match x.iter().position(|v| !(v.is_finite() && v.abs() <= bound)) {
+            None => Ok(()),
+            Some(component) => Err(Error::Diverged {
+                step,
+                time: to_f64(self.time(step)),
+                state: <[T; 6]>::from(*x).map(to_f64),
+                component,
+                bound: to_f64(bound),
+            }),
+        }
+    }
+
     /// Time of step `k`, s (computed as `k·dt`, not accumulated).
     #[inline]
     pub fn time(&self, k: u64) -> T {

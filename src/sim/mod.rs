@@ -227,7 +227,7 @@ impl<T: Real, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
 
 /// The controller's output `next` as the actuators deliver it after `previous`.
 #[inline(always)]
-fn delivered<T: Real>(
+pub(crate) fn delivered<T: Real>(
     config: &SimConfig<T>,
     shapes: bool,
     mut next: Diagnostics<T>,
@@ -298,20 +298,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
         S: Sensor<T>,
         K: Recorder<T>,
     {
-        let bound = config.state_bound;
-        let diverged = |step: u64, x: &State<T>| -> Result<(), Error> {
-            match x.iter().position(|v| !(v.is_finite() && v.abs() <= bound)) {
-                None => Ok(()),
-                Some(component) => Err(Error::Diverged {
-                    step,
-                    time: to_f64(config.time(step)),
-                    state: <[T; 6]>::from(*x).map(to_f64),
-                    component,
-                    bound: to_f64(bound),
-                }),
-            }
-        };
-        diverged(0, initial)?;
+        config.check_state(0, initial)?;
         let (dt, period) = (config.dt, config.control_period());
         let mut x = *initial;
         let mut diagnostics = Diagnostics::default();
@@ -373,7 +360,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
                 }
             }
             x = self.plant.rk4_step(t, &x, &diagnostics.u, dt);
-            diverged(k.saturating_add(1), &x)?;
+            config.check_state(k.saturating_add(1), &x)?;
         }
         Ok(x)
     }

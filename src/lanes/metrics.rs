@@ -1,0 +1,160 @@
+//! The metrics in lanes: [`MetricsRecorder::record`]'s arithmetic, lane by lane, in `f64`.
+
+use nalgebra::Vector3;
+
+use super::{DiagnosticsLanes, Lane, StateLanes, Vector3Lanes};
+use crate::angle::wrap_angle;
+use crate::metrics::MetricsRecorder;
+use crate::trajectory::Reference;
+
+/// [`MetricsRecorder`]s of `L` runs that share their settings, time step and reference.
+#[derive(Clone, Copy, Debug)]
+pub struct MetricsLanes<const L: usize> {
+    base: MetricsRecorder,
+    n: Lane<u64, L>,
+    n_ss: Lane<u64, L>,
+    t_last: Lane<f64, L>,
+    outside_band: Lane<bool, L>,
+    settling_time: Lane<f64, L>,
+    ss_err: Lane<f64, L>,
+    ss_yaw: Lane<f64, L>,
+    peak_err: Lane<f64, L>,
+    amplitude: Lane<f64, L>,
+    iae: Vector3Lanes<f64, L>,
+    ise: Vector3Lanes<f64, L>,
+    itae: Vector3Lanes<f64, L>,
+    ise_ss: Vector3Lanes<f64, L>,
+    s_max: Vector3Lanes<f64, L>,
+    s_sq: Vector3Lanes<f64, L>,
+    energy: Lane<f64, L>,
+    max_u: Lane<f64, L>,
+    variation: Lane<f64, L>,
+    last_u: Vector3Lanes<f64, L>,
+    has_last_u: Lane<bool, L>,
+}
+
+impl<const L: usize> MetricsLanes<L> {
+    /// Every lane starts as `base` (a recorder that has recorded nothing).
+    pub fn new(base: MetricsRecorder) -> Self {
+        let z = [0.0; L];
+        Self {
+            base,
+            n: [0; L],
+            n_ss: [0; L],
+            t_last: z,
+            outside_band: [false; L],
+            settling_time: z,
+            ss_err: z,
+            ss_yaw: z,
+            peak_err: z,
+            amplitude: z,
+            iae: [z; 3],
+            ise: [z; 3],
+            itae: [z; 3],
+            ise_ss: [z; 3],
+            s_max: [z; 3],
+            s_sq: [z; 3],
+            energy: z,
+            max_u: z,
+            variation: z,
+            last_u: [z; 3],
+            has_last_u: [false; L],
+        }
+    }
+
+    /// Records the step at time `t` of the lanes where `live`: true states `x`, reference `r`,
+    /// the diagnostics in force `d`, whether the controller was sampled.
+    #[inline(always)]
+    pub fn record(
+        &mut self,
+        live: &Lane<bool, L>,
+        t: f64,
+        x: &StateLanes<f64, L>,
+        r: &Reference<f64>,
+        d: &DiagnosticsLanes<f64, L>,
+        control_sample: bool,
+    ) {
+        let dt = self.base.dt;
+        let band = self.base.settings.settling_band;
+        let steady = t >= self.base.settings.steady_state_from;
+        let rp = &r.position;
+        for l in 0..L {
+            if !live[l] {
+                continue;
+            }
+            let mut e = Vector3::new(x[0][l] - rp.x, x[1][l] - rp.y, x[2][l] - rp.z);
+            e.z = wrap_angle(e.z);
+            let pos_err = e.x.abs().max(e.y.abs());
+            self.n[l] = self.n[l].saturating_add(1);
+            self.t_last[l] = t;
+            if pos_err > band {
+                self.outside_band[l] = true;
+            } else if self.outside_band[l] {
+                self.outside_band[l] = false;
+                self.settling_time[l] = t;
+            }
+            self.peak_err[l] = self.peak_err[l].max(pos_err);
+            self.amplitude[l] = self.amplitude[l].max(rp.x.abs()).max(rp.y.abs());
+            for c in 0..3 {
+                let abs = e[c].abs();
+                let sq = e[c] * e[c];
+                self.iae[c][l] += abs * dt;
+                self.ise[c][l] += sq * dt;
+                self.itae[c][l] += abs * (t * dt);
+                if steady {
+                    self.ise_ss[c][l] += sq * dt;
+                    let s = d.sliding[c][l];
+                    self.s_max[c][l] = self.s_max[c][l].max(s.abs());
+                    self.s_sq[c][l] += s * s;
+                }
+            }
+            if steady {
+                self.n_ss[l] = self.n_ss[l].saturating_add(1);
+                self.ss_err[l] = self.ss_err[l].max(pos_err);
+                self.ss_yaw[l] = self.ss_yaw[l].max(e.z.abs());
+            }
+            let u = &d.u;
+            let (u0, u1, u2) = (u[0][l], u[1][l], u[2][l]);
+            self.energy[l] += (u0 * u0 + u1 * u1 + u2 * u2) * dt;
+            self.max_u[l] = self.max_u[l].max(u0.abs().max(u1.abs()).max(u2.abs()));
+            if control_sample {
+                if self.has_last_u[l] {
+                    let p = &self.last_u;
+                    self.variation[l] +=
+                        (u0 - p[0][l]).abs() + (u1 - p[1][l]).abs() + (u2 - p[2][l]).abs();
+                }
+                self.last_u[0][l] = u0;
+                self.last_u[1][l] = u1;
+                self.last_u[2][l] = u2;
+                self.has_last_u[l] = true;
+            }
+        }
+    }
+
+    /// Lane `l` as the recorder of a single run.
+    pub fn lane(&self, l: usize) -> MetricsRecorder {
+        let v = |a: &Vector3Lanes<f64, L>| Vector3::new(a[0][l], a[1][l], a[2][l]);
+        MetricsRecorder {
+            n: self.n[l],
+            n_ss: self.n_ss[l],
+            t_last: self.t_last[l],
+            outside_band: self.outside_band[l],
+            settling_time: self.settling_time[l],
+            ss_err: self.ss_err[l],
+            ss_yaw: self.ss_yaw[l],
+            peak_err: self.peak_err[l],
+            amplitude: self.amplitude[l],
+            iae: v(&self.iae),
+            ise: v(&self.ise),
+            itae: v(&self.itae),
+            ise_ss: v(&self.ise_ss),
+            s_max: v(&self.s_max),
+            s_sq: v(&self.s_sq),
+            energy: self.energy[l],
+            max_u: self.max_u[l],
+            variation: self.variation[l],
+            last_u: self.has_last_u[l].then(|| v(&self.last_u)),
+            ..self.base
+        }
+    }
+}

@@ -1,0 +1,412 @@
+//! Batches in lanes: compatible scenarios grouped and stepped [`LANES`] at a time (see
+//! [`crate::lanes`]), each lane recorded as its own run.
+
+use std::vec::Vec;
+
+use nalgebra::Vector3;
+
+use super::record::{RunControl, RunRecorder};
+use super::run::{Outcome, ValidScenario};
+use super::sil::ScenarioSensor;
+use super::{AnyController, Scenario};
+use crate::controller::NEURONS;
+use crate::error::Error;
+use crate::lanes::{
+    each, gather, scatter, ControllerLanes, DiagnosticsLanes, Exact, Fast, LaneMath,
+    MetricsLanes, PlantLanes, StateLanes, LANES,
+};
+use crate::plant::{Plant, State};
+use crate::real::{lit, to_f64, Real};
+use crate::sim::{delivered, Recorder, Sample, Sensor};
+use crate::trajectory::{Reference, Trajectory};
+
+/// How a batch steps its runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// Lanes with libm's `exp` and `sin_cos`: every run bit-identical to
+    /// [`ValidScenario::run`] (the default).
+    #[default]
+    Exact,
+    /// Lanes with vector `exp` and `sin_cos` ([`crate::lanes::Fast`], ≤ 1 ulp each).
+    Fast,
+    /// Lanes in `f32` (plant, controller and integration; time, reference, noise and metrics
+    /// in `f64`).
+    F32,
+    /// One run after another, no lanes (what a batch did before lanes; for comparison).
+    Scalar,
+}
+
+impl Precision {
+    /// The names as the Python API spells them.
+    pub const NAMES: [&'static str; 4] = ["exact", "fast", "f32", "scalar"];
+
+    /// From its name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Some(match name {
+            "exact" => Self::Exact,
+            "fast" => Self::Fast,
+            "f32" => Self::F32,
+            "scalar" => Self::Scalar,
+            _ => return None,
+        })
+    }
+}
+
+/// What must be equal for two scenarios to share lanes: everything but the true plant, the
+/// start, the noise seed, the disturbance and the recording.
+fn lane_key(s: &Scenario) -> Scenario {
+    let d = Scenario::default();
+    Scenario {
+        name: d.name,
+        plant_params: d.plant_params,
+        initial_state: None,
+        seed: 0,
+        disturbance: None,
+        record_every: 1,
+        ..s.clone()
+    }
+}
+
+impl ValidScenario {
+    /// Whether the lanes can run this scenario: no drift and no software-in-the-loop sensor
+    /// (those run one by one).
+    fn lane_ready(&self) -> bool {
+        self.plant.drift.is_none() && !matches!(self.sensor, ScenarioSensor::Sil(_))
+    }
+}
+
+/// Work items of a batch: groups of at most [`LANES`] compatible scenarios (indices into the
+/// batch), and the scenarios that run alone. Deterministic: a scenario's group depends only on
+/// the batch.
+pub(super) fn plan(scenarios: &[ValidScenario], precision: Precision) -> Vec<Vec<usize>> {
+    let mut groups: Vec<(Scenario, Vec<usize>)> = Vec::new();
+    let mut items = Vec::new();
+    for (i, s) in scenarios.iter().enumerate() {
+        if precision == Precision::Scalar || !s.lane_ready() {
+            items.push(std::vec![i]);
+            continue;
+        }
+        let key = lane_key(&s.scenario);
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, members)) => members.push(i),
+            None => groups.push((key, std::vec![i])),
+        }
+    }
+    for (_, members) in groups {
+        items.extend(members.chunks(LANES).map(<[usize]>::to_vec));
+    }
+    items
+}
+
+/// Runs one work item of [`plan`]: alone, or in lanes with `precision`'s maths (dispatched to
+/// the best instruction set of this CPU at run time).
+pub(super) fn run_item(
+    scenarios: &[ValidScenario],
+    item: &[usize],
+    trace: bool,
+    control: &RunControl,
+    precision: Precision,
+) -> Vec<(usize, Result<Outcome, Error>)> {
+    let members: Vec<&ValidScenario> = item.iter().filter_map(|&i| scenarios.get(i)).collect();
+    let outcomes = match (members.as_slice(), precision) {
+        ([one], _) => std::vec![one.run_with(trace, control)],
+        (group, Precision::Scalar) => group.iter().map(|s| s.run_with(trace, control)).collect(),
+        (group, Precision::Exact) => dispatch::<f64, _>(group, trace, control, Exact),
+        (group, Precision::Fast) => dispatch::<f64, _>(group, trace, control, Fast),
+        (group, Precision::F32) => dispatch::<f32, _>(group, trace, control, Fast),
+    };
+    item.iter().copied().zip(outcomes).collect()
+}
+
+/// [`run_lanes`] compiled for the best instruction set of this CPU (AVX-512, AVX2, or the
+/// baseline), chosen at run time by `pulp`: the whole step loop is inlined into the function
+/// that enables it, so that the lanes' arithmetic is vectorised with it.
+fn dispatch<T: Real, M: LaneMath<T>>(
+    group: &[&ValidScenario],
+    trace: bool,
+    control: &RunControl,
+    math: M,
+) -> Vec<Result<Outcome, Error>> {
+    struct Job<'a, 'b, T, M> {
+        group: &'a [&'b ValidScenario],
+        trace: bool,
+        control: &'a RunControl,
+        math: M,
+        real: core::marker::PhantomData<T>,
+    }
+    impl<T: Real, M: LaneMath<T>> pulp::WithSimd for Job<'_, '_, T, M> {
+        type Output = Vec<Result<Outcome, Error>>;
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
+            run_lanes::<T, M>(self.group, self.trace, self.control, self.math)
+        }
+    }
+    pulp::Arch::new().dispatch(Job {
+        group,
+        trace,
+        control,
+        math,
+        real: core::marker::PhantomData::<T>,
+    })
+}
+
+/// A lane's run as it goes: its recorder, its sensor, and its end (`None` while it runs).
+struct LaneRun<'a> {
+    recorder: RunRecorder<'a>,
+    sensor: ScenarioSensor,
+    end: Option<Result<(), Error>>,
+}
+
+/// `group` (1 to [`LANES`] compatible scenarios) stepped together in lanes of `T` with the
+/// maths `M`; lanes past the group's size compute and are thrown away.
+#[inline(always)]
+fn run_lanes<T: Real, M: LaneMath<T>>(
+    group: &[&ValidScenario],
+    trace: bool,
+    control: &RunControl,
+    math: M,
+) -> Vec<Result<Outcome, Error>> {
+    let Some(first) = group.first() else {
+        return Vec::new();
+    };
+    let n = group.len().min(LANES);
+    let lanes = &group[..n];
+    let mut controller = match lanes_controller::<T>(&first.controller) {
+        Some(c) => c,
+        None => return lanes.iter().map(|s| s.run_with(trace, control)).collect(),
+    };
+    let width = controller.adaptation_len();
+    let mut runs: Vec<LaneRun<'_>> = Vec::with_capacity(n);
+    for s in lanes {
+        match s.recorder(trace, control, width) {
+            Ok(recorder) => runs.push(LaneRun {
+                recorder,
+                sensor: s.sensor.clone(),
+                end: None,
+            }),
+            // A trace refused or out of memory: one by one, each with its own error.
+            Err(_) => return lanes.iter().map(|s| s.run_with(trace, control)).collect(),
+        }
+    }
+    let config = &first.config;
+    let plant_of = |l: usize| lanes.get(l).map_or(first.plant.initial, |s| s.plant.initial);
+    let mut plants: [Plant<T>; LANES] = [Plant::default(); LANES];
+    for (l, p) in plants.iter_mut().enumerate() {
+        match plant_of(l).params().cast() {
+            Ok(params) => *p = Plant::new(params),
+            Err(_) => return lanes.iter().map(|s| s.run_with(trace, control)).collect(),
+        }
+    }
+    let plant = PlantLanes::new(&plants);
+    let disturbance: [Option<super::DisturbanceSpec>; LANES] =
+        each!(LANES, l => lanes.get(l).and_then(|s| s.plant.disturbance));
+    let disturbed = disturbance.iter().any(Option::is_some);
+    let start = |l: usize| lanes.get(l).map_or(State::zeros(), |s| s.start);
+    let mut x: StateLanes<T, LANES> = each!(6, c => each!(LANES, l => lit(start(l)[c])));
+    // Lanes that stopped (or never ran) compute from rest, unrecorded.
+    let mut live: [bool; LANES] = each!(LANES, l => runs.get(l).is_some_and(|r| r.end.is_none()));
+    for (l, run) in runs.iter_mut().enumerate() {
+        if let Err(e) = config.check_state(0, &start(l)) {
+            run.end = Some(Err(e));
+            live[l] = false;
+        }
+    }
+    rest(&mut x, &live);
+    let perfect = runs
+        .iter()
+        .all(|r| matches!(r.sensor, ScenarioSensor::Perfect));
+    let recording = runs.iter().any(|r| r.recorder.every > 0);
+    let mut metrics = MetricsLanes::<LANES>::new(first.metrics);
+    let (dt, period) = (lit::<T>(config.dt()), lit::<T>(config.control_period()));
+    let mut diagnostics = DiagnosticsLanes::<T, LANES>::splat(&Default::default());
+    let mut measured = x;
+    let mut pending: Option<(u64, DiagnosticsLanes<T, LANES>)> = None;
+    let shapes = config.shapes_input();
+    let mut to_control = 0u64;
+    let check_every = runs
+        .first()
+        .map_or(1, |r| r.recorder.check_interval().max(1));
+    let mut to_check = check_every;
+    let mut d = [[[T::zero(); LANES]; 3]; 3];
+    let steps = config.steps();
+    for k in 0..=steps {
+        let t = config.time(k);
+        let reference64 = first.reference.sample(t);
+        let reference = convert_reference::<T>(&reference64);
+        let control_sample = to_control == 0;
+        to_control = if control_sample {
+            config.control_every().saturating_sub(1)
+        } else {
+            to_control.saturating_sub(1)
+        };
+        if let Some((at, next)) = &pending {
+            if *at == k {
+                deliver(config, shapes, next, &mut diagnostics);
+                pending = None;
+            }
+        }
+        if control_sample {
+            if perfect {
+                measured = x;
+            } else {
+                for (l, run) in runs.iter_mut().enumerate() {
+                    let state = gather(&x, l).map(to_f64);
+                    let m = run.sensor.measure(t, &state);
+                    scatter(&mut measured, l, &m.map(lit::<T>));
+                }
+            }
+            let next = controller.update(math, &measured, &reference, period);
+            if config.delay_steps() == 0 {
+                deliver(config, shapes, next, &mut diagnostics);
+            } else {
+                pending = Some((k.saturating_add(config.delay_steps()), *next));
+            }
+        }
+        let x64 = to_f64_lanes(&x);
+        let d64 = diagnostics_f64(&diagnostics);
+        metrics.record(&live, t, &x64, &reference64, &d64, control_sample);
+        if recording {
+            for (l, run) in runs.iter_mut().enumerate() {
+                if live[l] && run.recorder.due(k) {
+                    let mut weights = [T::zero(); 3 * NEURONS];
+                    controller.adaptation(l, &mut weights);
+                    let adaptation = weights.map(to_f64);
+                    run.recorder.push(&Sample {
+                        step: k,
+                        t,
+                        state: &gather(&x64, l),
+                        measured: &gather(&measured, l).map(to_f64),
+                        reference: &reference64,
+                        diagnostics: &d64.lane(l),
+                        adaptation: adaptation.get(..width).unwrap_or(&[]),
+                        control_sample,
+                    });
+                }
+            }
+        }
+        if k == steps {
+            break;
+        }
+        to_check = to_check.saturating_sub(1);
+        if to_check == 0 {
+            to_check = check_every;
+            for (l, run) in runs.iter_mut().enumerate() {
+                if live[l] && run.recorder.should_stop() {
+                    run.end = Some(Err(Error::Interrupted { step: k, time: t }));
+                    live[l] = false;
+                }
+            }
+        }
+        if disturbed {
+            let hh = config.dt() * 0.5;
+            for (when, dk) in [t, t + hh, t + config.dt()].iter().zip(d.iter_mut()) {
+                for (l, spec) in disturbance.iter().enumerate() {
+                    let v = spec.map_or(Vector3::zeros(), |s| s.at(*when));
+                    scatter(dk, l, &v.map(lit::<T>));
+                }
+            }
+        }
+        x = plant.rk4_step(math, &x, &diagnostics.u, dt, &d);
+        let mut died = false;
+        for (l, run) in runs.iter_mut().enumerate() {
+            if live[l] {
+                let state = gather(&x, l).map(to_f64);
+                if let Err(e) = config.check_state(k.saturating_add(1), &state) {
+                    run.end = Some(Err(e));
+                    live[l] = false;
+                    died = true;
+                }
+            }
+        }
+        if died || !live.iter().all(|v| *v) {
+            if !live.iter().any(|v| *v) {
+                break;
+            }
+            rest(&mut x, &live);
+        }
+    }
+    runs.into_iter()
+        .enumerate()
+        .map(|(l, run)| {
+            Ok(Outcome {
+                metrics: metrics.lane(l).metrics(),
+                trace: run.recorder.trace,
+                error: run.end.and_then(Result::err),
+            })
+        })
+        .collect()
+}
+
+/// `x` in `f64` (itself for `f64` lanes).
+#[inline(always)]
+fn to_f64_lanes<T: Real, const N: usize>(x: &[[T; LANES]; N]) -> [[f64; LANES]; N] {
+    each!(N, c => each!(LANES, l => to_f64(x[c][l])))
+}
+
+/// The diagnostics in `f64`.
+#[inline(always)]
+fn diagnostics_f64<T: Real>(d: &DiagnosticsLanes<T, LANES>) -> DiagnosticsLanes<f64, LANES> {
+    DiagnosticsLanes {
+        u: to_f64_lanes(&d.u),
+        error: to_f64_lanes(&d.error),
+        error_rate: to_f64_lanes(&d.error_rate),
+        sliding: to_f64_lanes(&d.sliding),
+        estimate: to_f64_lanes(&d.estimate),
+        held: d.held,
+    }
+}
+
+/// Lanes not `live` set to rest at the origin: whatever they compute stays finite and costs
+/// what a live lane's step does.
+fn rest<T: Real>(x: &mut StateLanes<T, LANES>, live: &[bool; LANES]) {
+    for c in x.iter_mut() {
+        for (v, live) in c.iter_mut().zip(live.iter()) {
+            if !live {
+                *v = T::zero();
+            }
+        }
+    }
+}
+
+/// `next` delivered into the diagnostics in force `now` (actuator limits and quantisation lane
+/// by lane, after the previous input in force).
+#[inline(always)]
+fn deliver<T: Real>(
+    config: &crate::SimConfig<f64>,
+    shapes: bool,
+    next: &DiagnosticsLanes<T, LANES>,
+    now: &mut DiagnosticsLanes<T, LANES>,
+) {
+    if !shapes {
+        *now = *next;
+        return;
+    }
+    for l in 0..LANES {
+        let prev: Vector3<f64> = Vector3::from_fn(|c, _| to_f64(now.u[c][l]));
+        let command = crate::controller::Diagnostics {
+            u: next.lane(l).u.map(to_f64),
+            ..Default::default()
+        };
+        let mut d = next.lane(l);
+        d.u = delivered(config, true, command, &prev).u.map(lit::<T>);
+        now.set_lane(l, &d);
+    }
+}
+
+/// The scenario's controller in lanes of `T`.
+/// The scenario's controller in lanes of `T` (`None` when its settings do not fit `T`).
+fn lanes_controller<T: Real>(c: &AnyController) -> Option<ControllerLanes<T, LANES>> {
+    Some(match c {
+        AnyController::Smc(s) => ControllerLanes::smc(s.cast().ok()?),
+        AnyController::AsmcRbf(a) => ControllerLanes::asmc_rbf(a.cast().ok()?),
+    })
+}
+
+#[inline(always)]
+fn convert_reference<T: Real>(r: &Reference<f64>) -> Reference<T> {
+    Reference {
+        position: r.position.map(lit::<T>),
+        velocity: r.velocity.map(lit::<T>),
+        acceleration: r.acceleration.map(lit::<T>),
+    }
+}
