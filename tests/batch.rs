@@ -36,7 +36,14 @@ fn batch_results_are_independent_of_threads() {
         .collect();
     let serial: Vec<_> = scenarios.iter().map(|s| s.run(true).unwrap()).collect();
     for threads in [Some(1), Some(2), Some(3), None] {
-        let batch = run_batch(&scenarios, threads, true, &RunControl::default(), Precision::Exact).unwrap();
+        let batch = run_batch(
+            &scenarios,
+            threads,
+            true,
+            &RunControl::default(),
+            Precision::Exact,
+        )
+        .unwrap();
         for (a, b) in serial.iter().zip(batch) {
             assert_eq!(a, &b.unwrap(), "threads = {threads:?}");
         }

@@ -587,7 +587,13 @@ fn feasibility_finds_the_true_peaks_whatever_the_horizon() {
 fn a_batch_whose_traces_together_do_not_fit_is_refused() {
     let one = valid(map([("t_end", f(100.0)), ("record_every", Input::Int(1))]));
     let many = vec![one; 11]; // 11 × 1e6 rows > 1e7
-    match omnismc::scenario::run_batch(&many, Some(1), true, &Default::default(), Default::default()) {
+    match omnismc::scenario::run_batch(
+        &many,
+        Some(1),
+        true,
+        &Default::default(),
+        Default::default(),
+    ) {
         Err(omnismc::scenario::BatchError::Refused(e)) => {
             assert!(e.to_string().contains("record_every"))
         }

@@ -264,12 +264,7 @@ impl<T: Real, const L: usize> ControllerLanes<T, L> {
 
 impl<T: Real, const L: usize> SmcLanes<T, L> {
     #[inline(always)]
-    fn update<M: LaneMath<T>>(
-        &mut self,
-        math: M,
-        m: &StateLanes<T, L>,
-        r: &Reference<T>,
-    ) {
+    fn update<M: LaneMath<T>>(&mut self, math: M, m: &StateLanes<T, L>, r: &Reference<T>) {
         let smc = &self.smc;
         let errors = errors(&smc.surface, m, r);
         let est = smc.estimate;

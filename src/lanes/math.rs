@@ -1,6 +1,9 @@
 //! The transcendental functions of the lanes: libm's lane by lane ([`Exact`]), or branch-free
 //! polynomials over whole lanes that the compiler vectorises ([`Fast`], `f64`).
 
+// The constants are fdlibm's, digit for digit as published.
+#![allow(clippy::excessive_precision)]
+
 use super::Lane;
 use crate::real::Real;
 
@@ -37,17 +40,18 @@ impl<T: Real> LaneMath<T> for Exact {
     }
 }
 
-/// Vector `exp` and `sin_cos` for `f64` lanes ([`fast_exp`], [`fast_sin_cos`]): at most
-/// [`FAST_EXP_ULP`] and [`FAST_SIN_COS_ULP`] units in the last place from the correctly
-/// rounded result (measured in the tests). `f32` lanes use libm's.
+/// Vector `exp` and `sin_cos` for `f64` lanes ([`fast_exp`], [`fast_sin_cos`]): within
+/// [`FAST_EXP_ULP`] and [`FAST_SIN_COS_ULP`] units in the last place of libm's (measured by the
+/// tests). `f32` lanes use libm's.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Fast;
 
-/// The largest error of [`fast_exp`] over its whole domain, in ulp (subnormal results: in
-/// units of the smallest subnormal).
+/// The largest difference of [`fast_exp`] from libm's `exp` over its whole domain, in ulp
+/// (subnormal results: in units of the smallest subnormal), as the tests measure it over
+/// 400 000 arguments weighted to the RBF exponents.
 pub const FAST_EXP_ULP: f64 = 1.0;
-/// The largest error of [`fast_sin_cos`] for `|x| ≤ 1e5` rad, in ulp of the result or
-/// `2⁻¹⁰⁷` absolute when the result is below `2⁻⁵³` (beyond `1e5` libm's `sin_cos` is used).
+/// The largest difference of [`fast_sin_cos`] from libm's `sin_cos` for `|x| ≤ 1e5` rad, in
+/// ulp, as the tests measure it (beyond [`SIN_COS_FAST_MAX`] libm's is used).
 pub const FAST_SIN_COS_ULP: f64 = 1.0;
 
 impl LaneMath<f64> for Fast {
@@ -62,7 +66,9 @@ impl LaneMath<f64> for Fast {
 
     #[inline(always)]
     fn sin_cos<const L: usize>(self, x: &Lane<f64, L>) -> (Lane<f64, L>, Lane<f64, L>) {
-        if x.iter().any(|v| !(v.abs() <= SIN_COS_FAST_MAX)) {
+        if x.iter()
+            .any(|v| !v.is_finite() || v.abs() > SIN_COS_FAST_MAX)
+        {
             return Exact.sin_cos(x);
         }
         let mut s = *x;
@@ -92,7 +98,7 @@ const ROUNDER: f64 = 6_755_399_441_055_744.0;
 /// `exp(x)` without branches or tables: `x = n ln 2 + r` (Cody–Waite, `|r| ≤ ln 2 / 2`),
 /// `exp(r)` by its Taylor series to `r¹³` (truncation below 0.05 ulp), scaled by `2ⁿ` in two
 /// exact steps so that subnormal results round once. NaN in, NaN out; below −746, 0; above
-/// 709.8, ∞. At most [`FAST_EXP_ULP`] from the correctly rounded result.
+/// 709.8, ∞. Within [`FAST_EXP_ULP`] of libm's.
 #[inline(always)]
 pub fn fast_exp(x: f64) -> f64 {
     const LOG2_E: f64 = core::f64::consts::LOG2_E;
@@ -142,8 +148,7 @@ pub const SIN_COS_FAST_MAX: f64 = 1e5;
 
 /// `(sin x, cos x)` for `|x| ≤` [`SIN_COS_FAST_MAX`] without branches: `x = n π/2 + r` with a
 /// three-part π/2 (fdlibm's, each part exact times `n`), fdlibm's kernels on `|r| ≤ π/4`, and
-/// the quadrant `n mod 4` by selects. At most [`FAST_SIN_COS_ULP`] from the correctly rounded
-/// result.
+/// the quadrant `n mod 4` by selects. Within [`FAST_SIN_COS_ULP`] of libm's.
 #[inline(always)]
 pub fn fast_sin_cos(x: f64) -> (f64, f64) {
     const PIO2_1: f64 = 1.570_796_326_734_125_614_17;

@@ -15,6 +15,8 @@
 // Lane indices run over `0..L` on arrays of length `L`: in bounds by construction (the compiler
 // removes the checks), so indexing cannot panic.
 #![allow(clippy::indexing_slicing)]
+// Lane loops index several arrays by the lane, as the equations do.
+#![allow(clippy::needless_range_loop)]
 
 /// `[e(0), e(1), …, e(N − 1)]` for an expression `e` of the index (`N ≥ 1`): `each!(N, i =>
 /// e)`. A macro, not a function taking a closure: closures are not always inlined, and the
@@ -25,13 +27,14 @@ macro_rules! each {
         let $i = 0usize;
         #[allow(unused_mut)]
         let mut out = [$e; $n];
-        #[allow(unused_variables)]
+        #[allow(unused_variables, clippy::indexing_slicing)]
         for $i in 1..$n {
             out[$i] = $e;
         }
         out
     }};
 }
+#[allow(unused_imports)] // used by the scenario layer, behind `std`
 pub(crate) use each;
 
 mod controller;
@@ -40,7 +43,9 @@ mod metrics;
 mod plant;
 
 pub use controller::{ControllerLanes, DiagnosticsLanes};
-pub use math::{fast_exp, fast_sin_cos, Exact, Fast, LaneMath, FAST_EXP_ULP, FAST_SIN_COS_ULP};
+pub use math::{
+    fast_exp, fast_sin_cos, Exact, Fast, LaneMath, FAST_EXP_ULP, FAST_SIN_COS_ULP, SIN_COS_FAST_MAX,
+};
 pub use metrics::MetricsLanes;
 pub use plant::PlantLanes;
 
@@ -59,7 +64,6 @@ pub type StateLanes<T, const L: usize> = [Lane<T, L>; 6];
 
 /// The lanes of a 3-vector, component-major.
 pub type Vector3Lanes<T, const L: usize> = [Lane<T, L>; 3];
-
 
 /// Lane `l` of component-major lanes as a vector.
 #[inline(always)]

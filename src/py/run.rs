@@ -14,7 +14,8 @@ use super::errors;
 use super::scenario::{self, Scenario};
 use super::user::{PyController, PyReference};
 use crate::scenario::{
-    AnyController, BatchError, Input, Outcome, ParameterError, RunControl, ValidScenario,
+    AnyController, BatchError, Input, Outcome, ParameterError, Precision, RunControl,
+    ValidScenario,
 };
 use crate::Error;
 use crate::{State, Trajectory};
@@ -272,16 +273,33 @@ fn run_user<'py, R: Trajectory<f64> + ?Sized>(
     })
 }
 
-/// Runs scenarios in parallel on `threads` threads (None: one per core) with the GIL released;
-/// a list of results as `simulate` gives, in input order.
+/// Runs scenarios in parallel on `threads` threads (None: one per core) with the GIL released,
+/// compatible ones in lanes with `precision` ("exact", "fast", "f32", or "scalar": one by
+/// one); a list of results as `simulate` gives, in input order.
 #[pyfunction]
-#[pyo3(signature = (scenarios, threads=None, trace=true))]
+#[pyo3(signature = (scenarios, threads=None, trace=true, precision=None))]
 fn simulate_batch<'py>(
     py: Python<'py>,
     scenarios: &Bound<'py, PyAny>,
     threads: Option<&Bound<'py, PyAny>>,
     trace: bool,
+    precision: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let precision = match precision.map(input).transpose()? {
+        None | Some(Input::Null) => Ok(Precision::Exact),
+        Some(Input::Str(name)) => Precision::from_name(&name).ok_or(Input::Str(name)),
+        Some(other) => Err(other),
+    }
+    .map_err(|bad| {
+        errors::parameter(
+            py,
+            &ParameterError::new(
+                "precision",
+                bad,
+                format!("one of {:?}", Precision::NAMES),
+            ),
+        )
+    })?;
     let threads = match threads.map(input).transpose()? {
         None | Some(Input::Null) => None,
         Some(Input::Int(t)) if (1..=1024).contains(&t) => Some(t as usize),

@@ -1,6 +1,9 @@
 //! Batches in lanes: compatible scenarios grouped and stepped [`LANES`] at a time (see
 //! [`crate::lanes`]), each lane recorded as its own run.
 
+// Lane indices run over `0..LANES` on arrays of that length: in bounds by construction.
+#![allow(clippy::indexing_slicing, clippy::needless_range_loop)]
+
 use std::vec::Vec;
 
 use nalgebra::Vector3;
@@ -12,8 +15,8 @@ use super::{AnyController, Scenario};
 use crate::controller::NEURONS;
 use crate::error::Error;
 use crate::lanes::{
-    each, gather, scatter, ControllerLanes, DiagnosticsLanes, Exact, Fast, LaneMath,
-    MetricsLanes, PlantLanes, StateLanes, LANES,
+    each, gather, scatter, ControllerLanes, DiagnosticsLanes, Exact, Fast, LaneMath, MetricsLanes,
+    PlantLanes, StateLanes, LANES,
 };
 use crate::plant::{Plant, State};
 use crate::real::{lit, to_f64, Real};
@@ -98,6 +101,38 @@ pub(super) fn plan(scenarios: &[ValidScenario], precision: Precision) -> Vec<Vec
     items
 }
 
+/// Runs `scenarios` on the calling thread, compatible ones together in lanes with
+/// `precision`'s maths (see [`run_batch`](super::run_batch), which spreads the same work over a
+/// thread pool); results in input order.
+pub fn run_lanes(
+    scenarios: &[ValidScenario],
+    trace: bool,
+    control: &RunControl,
+    precision: Precision,
+) -> Vec<Result<Outcome, Error>> {
+    let done = plan(scenarios, precision)
+        .iter()
+        .flat_map(|item| run_item(scenarios, item, trace, control, precision))
+        .collect();
+    in_order(scenarios.len(), done)
+}
+
+/// The results of the work items in input order (every index of `0..n` is in one item).
+pub(super) fn in_order(
+    n: usize,
+    done: Vec<(usize, Result<Outcome, Error>)>,
+) -> Vec<Result<Outcome, Error>> {
+    let mut out: Vec<Option<Result<Outcome, Error>>> = std::vec![None; n];
+    for (i, r) in done {
+        if let Some(slot) = out.get_mut(i) {
+            *slot = Some(r);
+        }
+    }
+    out.into_iter()
+        .map(|r| r.unwrap_or(Err(Error::Interrupted { step: 0, time: 0.0 })))
+        .collect()
+}
+
 /// Runs one work item of [`plan`]: alone, or in lanes with `precision`'s maths (dispatched to
 /// the best instruction set of this CPU at run time).
 pub(super) fn run_item(
@@ -118,7 +153,7 @@ pub(super) fn run_item(
     item.iter().copied().zip(outcomes).collect()
 }
 
-/// [`run_lanes`] compiled for the best instruction set of this CPU (AVX-512, AVX2, or the
+/// [`step_lanes`] compiled for the best instruction set of this CPU (AVX-512, AVX2, or the
 /// baseline), chosen at run time by `pulp`: the whole step loop is inlined into the function
 /// that enables it, so that the lanes' arithmetic is vectorised with it.
 fn dispatch<T: Real, M: LaneMath<T>>(
@@ -138,7 +173,7 @@ fn dispatch<T: Real, M: LaneMath<T>>(
         type Output = Vec<Result<Outcome, Error>>;
         #[inline(always)]
         fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
-            run_lanes::<T, M>(self.group, self.trace, self.control, self.math)
+            step_lanes::<T, M>(self.group, self.trace, self.control, self.math)
         }
     }
     pulp::Arch::new().dispatch(Job {
@@ -160,7 +195,7 @@ struct LaneRun<'a> {
 /// `group` (1 to [`LANES`] compatible scenarios) stepped together in lanes of `T` with the
 /// maths `M`; lanes past the group's size compute and are thrown away.
 #[inline(always)]
-fn run_lanes<T: Real, M: LaneMath<T>>(
+fn step_lanes<T: Real, M: LaneMath<T>>(
     group: &[&ValidScenario],
     trace: bool,
     control: &RunControl,
@@ -170,7 +205,7 @@ fn run_lanes<T: Real, M: LaneMath<T>>(
         return Vec::new();
     };
     let n = group.len().min(LANES);
-    let lanes = &group[..n];
+    let lanes = group.get(..n).unwrap_or(group);
     let mut controller = match lanes_controller::<T>(&first.controller) {
         Some(c) => c,
         None => return lanes.iter().map(|s| s.run_with(trace, control)).collect(),
@@ -189,7 +224,11 @@ fn run_lanes<T: Real, M: LaneMath<T>>(
         }
     }
     let config = &first.config;
-    let plant_of = |l: usize| lanes.get(l).map_or(first.plant.initial, |s| s.plant.initial);
+    let plant_of = |l: usize| {
+        lanes
+            .get(l)
+            .map_or(first.plant.initial, |s| s.plant.initial)
+    };
     let mut plants: [Plant<T>; LANES] = [Plant::default(); LANES];
     for (l, p) in plants.iter_mut().enumerate() {
         match plant_of(l).params().cast() {

@@ -45,6 +45,7 @@ use serde::{Deserialize, Serialize};
 
 pub use controller::{AnyController, AsmcRbfSpec, ControllerSpec, InputScale, SmcSpec};
 pub use error::ParameterError;
+pub use lanes::{run_lanes, Precision};
 pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, RobotSpec, SinusoidSpec};
 pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};
 pub use record::{RunControl, Trace, MAX_TRACE_ROWS};
@@ -52,7 +53,6 @@ pub use reference::{
     AnyReference, CircleSpec, FigureEightSpec, LineSpec, ReferenceSpec, SamplesSpec, WaypointsSpec,
 };
 #[cfg(feature = "parallel")]
-pub use lanes::Precision;
 pub use run::{run_batch, BatchError};
 pub use run::{Outcome, ValidScenario};
 pub use sil::DEFAULT_ENCODER_BANDWIDTH;

@@ -4,12 +4,13 @@ use std::vec::Vec;
 
 use nalgebra::{SMatrix, Vector3};
 
+#[cfg(feature = "parallel")]
+use super::lanes::{in_order, plan, run_item, Precision};
 use super::prepare::{
     build_controller, check_limits, feasibility_of, input_ranges, start_state, Feasibility,
     RunParts, TIGHT_MARGIN,
 };
 use super::record::{RunControl, RunRecorder, Trace, MAX_TRACE_ROWS};
-use super::lanes::{plan, run_item, Precision};
 use super::sil::{with_output_effects, ScenarioSensor};
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
@@ -342,22 +343,13 @@ pub fn run_batch(
         .build()
         .map_err(BatchError::ThreadPool)?;
     let items = plan(scenarios, precision);
-    let done: Vec<Vec<(usize, Result<Outcome, Error>)>> = pool.install(|| {
+    let done = pool.install(|| {
         items
             .par_iter()
-            .map(|item| run_item(scenarios, item, trace, control, precision))
+            .flat_map_iter(|item| run_item(scenarios, item, trace, control, precision))
             .collect()
     });
-    let mut out: Vec<Option<Result<Outcome, Error>>> = std::vec![None; scenarios.len()];
-    for (i, r) in done.into_iter().flatten() {
-        if let Some(slot) = out.get_mut(i) {
-            *slot = Some(r);
-        }
-    }
-    Ok(out
-        .into_iter()
-        .map(|r| r.unwrap_or(Err(Error::Interrupted { step: 0, time: 0.0 })))
-        .collect())
+    Ok(in_order(scenarios.len(), done))
 }
 
 /// The result of [`ValidScenario::run`].

@@ -1,0 +1,356 @@
+//! Lanes: a batch stepped in lanes gives every scenario's single run bit for bit (exact), stays
+//! within its error bound (fast, f32), allocates nothing per step, and stops as a run does.
+#![cfg(feature = "parallel")]
+
+use omnismc::controller::Switching;
+use omnismc::lanes::{fast_exp, fast_sin_cos, FAST_EXP_ULP, FAST_SIN_COS_ULP};
+use omnismc::scenario::{
+    run_batch, run_lanes, AsmcRbfSpec, ControllerSpec, DisturbanceSpec, NoiseSpec, Outcome,
+    Precision, RobotSpec, RunControl, Scenario, SinusoidSpec, ValidScenario,
+};
+use omnismc::{Error, MetricsSettings};
+
+/// A small seeded generator (xorshift64*), uniform in [0, 1).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn around(&mut self, v: f64, spread: f64) -> f64 {
+        v * (1.0 + spread * (2.0 * self.next() - 1.0))
+    }
+    fn sym(&mut self, a: f64) -> f64 {
+        a * (2.0 * self.next() - 1.0)
+    }
+}
+
+/// `n` variations of `base`: random true plants, starts, seeds and disturbances.
+fn variations(base: &Scenario, n: usize, seed: u64) -> Vec<ValidScenario> {
+    let mut r = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    (0..n)
+        .map(|i| {
+            let p = RobotSpec::default();
+            let plant = RobotSpec {
+                mass: r.around(p.mass, 0.3),
+                body_inertia: r.around(p.body_inertia, 0.3),
+                wheel_friction: r.around(p.wheel_friction, 0.3),
+                wheel_inertia: r.around(p.wheel_inertia, 0.3),
+                drive_gain: r.around(p.drive_gain, 0.2),
+                ..p
+            };
+            let disturbance = match i % 3 {
+                0 => None,
+                1 => Some(DisturbanceSpec::Sinusoid(SinusoidSpec {
+                    offset: [r.sym(0.5), r.sym(0.5), r.sym(0.5)],
+                    ..Default::default()
+                })),
+                _ => Some(DisturbanceSpec::Sinusoid(SinusoidSpec {
+                    offset: [r.sym(0.2), 0.0, r.sym(0.2)],
+                    amplitude: [r.sym(1.0), r.sym(1.0), 0.0],
+                    frequency: [r.around(1.0, 0.5), 2.0, 0.0],
+                    phase: [r.sym(3.0), 0.0, 0.0],
+                })),
+            };
+            let initial_state = (i % 2 == 1).then(|| {
+                [
+                    0.3 + r.sym(0.02),
+                    r.sym(0.02),
+                    r.sym(0.05),
+                    r.sym(0.1),
+                    r.sym(0.1),
+                    0.0,
+                ]
+            });
+            Scenario {
+                plant_params: plant,
+                seed: 1000 + i as u64,
+                disturbance,
+                initial_state,
+                ..base.clone()
+            }
+            .validate()
+            .unwrap()
+        })
+        .collect()
+}
+
+fn base(controller: &str) -> Scenario {
+    Scenario {
+        t_end: 0.3,
+        record_every: 7,
+        controller: ControllerSpec::preset(controller).unwrap(),
+        metrics: MetricsSettings {
+            steady_state_from: 0.1,
+            ..Default::default()
+        },
+        ..Scenario::default()
+    }
+}
+
+fn assert_identical(scenarios: &[ValidScenario], lanes: Vec<Result<Outcome, Error>>, what: &str) {
+    assert_eq!(lanes.len(), scenarios.len());
+    for (i, (s, lane)) in scenarios.iter().zip(lanes).enumerate() {
+        let single = s.run(true).unwrap();
+        let lane = lane.unwrap();
+        assert_eq!(single.error, lane.error, "{what}: scenario {i}: error");
+        // Debug prints the shortest text that reads back to the same bits (NaN ≠ NaN for ==).
+        assert_eq!(
+            format!("{:?}", single.metrics),
+            format!("{:?}", lane.metrics),
+            "{what}: scenario {i}: metrics"
+        );
+        assert_eq!(single.trace, lane.trace, "{what}: scenario {i}: trace");
+    }
+}
+
+#[test]
+fn exact_lanes_are_bit_identical_to_single_runs() {
+    for (k, preset) in ControllerSpec::PRESETS.iter().enumerate() {
+        // 13 = a full group of 8 and an uneven one of 5.
+        let scenarios = variations(&base(preset), 13, k as u64);
+        let lanes = run_lanes(&scenarios, true, &RunControl::default(), Precision::Exact);
+        assert_identical(&scenarios, lanes, preset);
+    }
+}
+
+#[test]
+fn exact_lanes_hold_with_noise_limits_delay_and_quantisation() {
+    let mut s = base("asmc_rbf_normalized");
+    s.noise = Some(NoiseSpec {
+        power: 1e-9,
+        sample_time: 0.01,
+    });
+    s.control_period = 1e-3;
+    s.compute_delay = Some(5e-4);
+    s.input_limit = Some(60.0);
+    s.rate_limit = Some(20_000.0);
+    s.pwm_resolution = Some(1000);
+    let scenarios = variations(&s, 11, 7);
+    let lanes = run_lanes(&scenarios, true, &RunControl::default(), Precision::Exact);
+    assert_identical(&scenarios, lanes, "noise, limits, delay, pwm");
+}
+
+#[test]
+fn exact_lanes_hold_for_every_adaptation_option_and_switching() {
+    let adapt = AsmcRbfSpec {
+        adaptation_band: Some(0.05),
+        e_modification: 2.0,
+        leakage: 0.5,
+        weight_bound: Some(3.0),
+        estimate_range: Some(2.0),
+        ..AsmcRbfSpec::default()
+    };
+    for switching in [
+        Switching::Sign,
+        Switching::Saturation(0.05),
+        Switching::Tanh(0.02),
+    ] {
+        let mut s = base("asmc_rbf");
+        s.controller = ControllerSpec::AsmcRbf(adapt);
+        s.surface.switching = switching;
+        s.input_limit = Some(60.0);
+        let scenarios = variations(&s, 9, 3);
+        let lanes = run_lanes(&scenarios, true, &RunControl::default(), Precision::Exact);
+        // The anti-windup path is taken: some lane hits the limit.
+        let peak = lanes
+            .iter()
+            .map(|o| o.as_ref().unwrap().metrics.max_control)
+            .fold(0.0, f64::max);
+        assert_eq!(peak, 60.0, "{switching:?}");
+        assert_identical(&scenarios, lanes, &format!("{switching:?}"));
+    }
+}
+
+#[test]
+fn a_diverging_lane_stops_alone() {
+    let mut scenarios = variations(&base("asmc_rbf"), 8, 11);
+    // Lane 3 is pushed far past the divergence bound; the others run on.
+    let mut wild = scenarios[3].scenario().clone();
+    wild.disturbance = Some(DisturbanceSpec::Sinusoid(SinusoidSpec {
+        offset: [1e9, 0.0, 0.0],
+        ..Default::default()
+    }));
+    scenarios[3] = wild.validate().unwrap();
+    let lanes = run_lanes(&scenarios, true, &RunControl::default(), Precision::Exact);
+    assert!(matches!(
+        lanes[3].as_ref().unwrap().error,
+        Some(Error::Diverged { .. })
+    ));
+    assert!(lanes[2].as_ref().unwrap().error.is_none());
+    assert_identical(&scenarios, lanes, "one lane diverges");
+}
+
+#[test]
+fn batches_give_the_same_results_on_any_thread_count_and_group_size() {
+    let scenarios = variations(&base("asmc_rbf"), 19, 5);
+    let one = run_lanes(&scenarios, false, &RunControl::default(), Precision::Exact);
+    for threads in [Some(1), Some(2), Some(3)] {
+        for precision in [Precision::Exact, Precision::Scalar] {
+            let batch = run_batch(
+                &scenarios,
+                threads,
+                false,
+                &RunControl::default(),
+                precision,
+            )
+            .unwrap();
+            for (a, b) in one.iter().zip(&batch) {
+                assert_eq!(
+                    a.as_ref().unwrap(),
+                    b.as_ref().unwrap(),
+                    "{threads:?} {precision:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_stopped_batch_stops_every_lane_where_a_run_stops() {
+    let mut s = base("asmc_rbf");
+    s.t_end = 1.0;
+    let scenarios = variations(&s, 5, 2);
+    let control = RunControl::default();
+    control.stop();
+    let lanes = run_lanes(&scenarios, false, &control, Precision::Exact);
+    for (s, lane) in scenarios.iter().zip(lanes) {
+        let single = s.run_with(false, &control).unwrap();
+        let lane = lane.unwrap();
+        assert!(matches!(lane.error, Some(Error::Interrupted { .. })));
+        assert_eq!(format!("{single:?}"), format!("{lane:?}"));
+    }
+}
+
+/// Largest position difference between two traces, m.
+fn max_position_gap(a: &Outcome, b: &Outcome) -> f64 {
+    a.trace
+        .state
+        .chunks(6)
+        .zip(b.trace.state.chunks(6))
+        .map(|(p, q)| (p[0] - q[0]).abs().max((p[1] - q[1]).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn fast_lanes_stay_within_a_nanometre_of_exact_with_smooth_switching() {
+    let mut s = base("asmc_rbf_normalized");
+    s.t_end = 1.0;
+    s.record_every = 1;
+    s.surface.switching = Switching::Tanh(0.02);
+    let scenarios = variations(&s, 8, 9);
+    let exact = run_lanes(&scenarios, true, &RunControl::default(), Precision::Exact);
+    let fast = run_lanes(&scenarios, true, &RunControl::default(), Precision::Fast);
+    for (e, f) in exact.iter().zip(&fast) {
+        let (e, f) = (e.as_ref().unwrap(), f.as_ref().unwrap());
+        let gap = max_position_gap(e, f);
+        assert!(gap < 1e-9, "fast is {gap:e} m from exact");
+        assert!(f.error.is_none());
+    }
+}
+
+#[test]
+fn f32_lanes_track_as_the_f64_run_does() {
+    // The paper's scenario (sign switching) in f32 lanes: the steady-state error stays within
+    // 5 % of the f64 run's (measured: within 1 %) and the run settles as fast.
+    let mut s = base("asmc_rbf");
+    s.t_end = 3.0;
+    s.metrics = MetricsSettings::default();
+    let scenarios = variations(&s, 8, 4);
+    let exact = run_lanes(&scenarios, false, &RunControl::default(), Precision::Exact);
+    let single = run_lanes(&scenarios, false, &RunControl::default(), Precision::F32);
+    for (e, f) in exact.iter().zip(&single) {
+        let (e, f) = (e.as_ref().unwrap().metrics, f.as_ref().unwrap().metrics);
+        let rel = (f.steady_state_error - e.steady_state_error).abs() / e.steady_state_error;
+        assert!(
+            rel < 0.05,
+            "f32 {:e} vs f64 {:e}",
+            f.steady_state_error,
+            e.steady_state_error
+        );
+        assert!((f.settling_time - e.settling_time).abs() < 0.05);
+    }
+}
+
+/// ulps between `a` and the reference `b` (in units of the spacing at `b`, at least the
+/// smallest subnormal).
+fn ulps(a: f64, b: f64) -> f64 {
+    if a == b {
+        return 0.0;
+    }
+    let spacing = (f64::from_bits(b.abs().to_bits() + 1) - b.abs()).max(f64::from_bits(1));
+    (a - b).abs() / spacing
+}
+
+#[test]
+fn fast_exp_is_within_its_bound_over_its_domain() {
+    let mut r = Rng(42);
+    let mut worst: f64 = 0.0;
+    for i in 0..400_000 {
+        // The RBF exponents (≤ 0, mostly small) and the whole domain.
+        let x = match i % 4 {
+            0 => -r.next() * 2.0,
+            1 => -r.next() * 60.0,
+            2 => r.sym(709.0),
+            _ => -708.0 - r.next() * 37.0,
+        };
+        worst = worst.max(ulps(fast_exp(x), x.exp()));
+    }
+    eprintln!("fast_exp: worst {worst} ulp");
+    assert!(worst <= FAST_EXP_ULP, "fast_exp: {worst} ulp");
+    assert_eq!(fast_exp(0.0), 1.0);
+    assert_eq!(fast_exp(-800.0), 0.0);
+    assert_eq!(fast_exp(710.0), f64::INFINITY);
+    assert!(fast_exp(f64::NAN).is_nan());
+}
+
+#[test]
+fn fast_sin_cos_is_within_its_bound() {
+    let mut r = Rng(7);
+    let mut worst: f64 = 0.0;
+    for i in 0..400_000 {
+        let x = match i % 3 {
+            0 => r.sym(4.0),
+            1 => r.sym(200.0),
+            _ => r.sym(1e5),
+        };
+        let (s, c) = fast_sin_cos(x);
+        let (s0, c0) = x.sin_cos();
+        worst = worst.max(ulps(s, s0)).max(ulps(c, c0));
+    }
+    eprintln!("fast_sin_cos: worst {worst} ulp from libm");
+    assert!(worst <= FAST_SIN_COS_ULP, "fast_sin_cos: {worst} ulp");
+    assert_eq!(fast_sin_cos(0.0), (0.0, 1.0));
+}
+
+#[test]
+fn the_lane_loop_allocates_nothing_per_step() {
+    // What a group allocates (recorders, results) does not depend on its length: the step
+    // loop allocates nothing.
+    let count = |t_end: f64| {
+        let mut s = base("asmc_rbf_normalized");
+        s.t_end = t_end;
+        s.noise = Some(NoiseSpec {
+            power: 1e-9,
+            sample_time: 0.01,
+        });
+        let scenarios = variations(&s, 8, 1);
+        let control = RunControl::default();
+        let info = allocation_counter::measure(|| {
+            let out = run_lanes(&scenarios, true, &control, Precision::Exact);
+            assert!(out
+                .iter()
+                .all(|o| o.as_ref().is_ok_and(|o| o.error.is_none())));
+        });
+        info.count_total
+    };
+    let (short, long) = (count(0.1), count(0.4));
+    assert!(short > 0, "the counter sees the setup");
+    assert_eq!(
+        short, long,
+        "allocations grow with the steps: {short} vs {long}"
+    );
+}
