@@ -298,6 +298,12 @@ impl<T: Real> Heading<T> {
         if delta.abs() > lit(1e-3) {
             return Self::new(self.phi + delta);
         }
+        self.offset_small(delta)
+    }
+
+    /// [`Heading::offset`] by the Taylor series, for `|delta| ≤ 1e-3` rad.
+    #[inline(always)]
+    pub(crate) fn offset_small(&self, delta: T) -> Self {
         let d2 = delta * delta;
         let one = T::one();
         let sd = delta * (one - d2 * lit::<T>(1.0 / 6.0) * (one - d2 * lit::<T>(1.0 / 20.0)));

@@ -104,8 +104,12 @@ fn errors<T: Real, const L: usize>(
     r: &Reference<T>,
 ) -> ErrorsLanes<T, L> {
     let mut e: Vector3Lanes<T, L> = each!(3, c => each!(L, l => m[c][l] - r.position[c]));
-    for v in e[2].iter_mut() {
-        *v = wrap_angle(*v);
+    // wrap_angle returns an angle in (−π, π] as it is: only a lane outside needs it.
+    let pi = T::pi();
+    if e[2].iter().any(|a| *a <= -pi || *a > pi || !a.is_finite()) {
+        for v in e[2].iter_mut() {
+            *v = wrap_angle(*v);
+        }
     }
     let de: Vector3Lanes<T, L> = each!(3, c => each!(L, l => m[3 + c][l] - r.velocity[c]));
     let s = each!(3, c => each!(L, l => de[c][l] + surface.lambda[c] * e[c][l]));
@@ -427,28 +431,40 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
                 }
             }
         }
-        // W_k = W_{k−1} + ΔW + α (W_{k−1} − W_{k−2}); `before` keeps (W_{k−1}, W_{k−2}) for a
-        // lane that goes back.
+        // W_k = W_{k−1} + ΔW + α (W_{k−1} − W_{k−2}) in place: `previous` becomes W_{k−1},
+        // and `older` keeps W_{k−2} when a lane may have to go back (a net's update discarded,
+        // saturation, a refused sample).
+        let ok = usable(m, r);
+        let may_restore =
+            self.asmc.range.is_some() || cfg.input_limit.is_some() || ok.iter().any(|u| !u);
+        let older = if may_restore {
+            Some(self.previous)
+        } else {
+            None
+        };
         let alpha = cfg.momentum;
-        let before = (self.current, self.previous);
-        let older = &before.1;
-        let mut next = self.current;
-        for ((nj, dj), pj) in next.iter_mut().zip(delta.iter()).zip(older.iter()) {
-            for ((ni, di), pi) in nj.iter_mut().zip(dj.iter()).zip(pj.iter()) {
-                for ((n, d), p) in ni.iter_mut().zip(di.iter()).zip(pi.iter()) {
-                    let c = *n;
-                    *n = c + *d + (c - *p) * alpha;
+        let bound = cfg.weight_bound;
+        for ((cj, pj), dj) in self
+            .current
+            .iter_mut()
+            .zip(self.previous.iter_mut())
+            .zip(delta.iter())
+        {
+            for ((ci, pi), di) in cj.iter_mut().zip(pj.iter_mut()).zip(dj.iter()) {
+                for ((c, p), d) in ci.iter_mut().zip(pi.iter_mut()).zip(di.iter()) {
+                    let w = *c;
+                    let mut next = w + *d + (w - *p) * alpha;
+                    if let Some(b) = bound {
+                        next = next.clamp(-b, b);
+                    }
+                    *p = w;
+                    *c = next;
                 }
             }
         }
-        if let Some(b) = cfg.weight_bound {
-            for v in next.iter_mut().flatten().flatten() {
-                *v = v.clamp(-b, b);
-            }
-        }
-        self.previous = self.current;
-        self.current = next;
-        if let Some((low, high)) = self.asmc.range {
+        // Nets (i, l) whose update was discarded: already back to (W_{k−1}, W_{k−2}).
+        let mut kept = [[false; L]; 3];
+        if let (Some((low, high)), Some(older)) = (self.asmc.range, &older) {
             // A net whose estimate this update takes further out of its range keeps its weights.
             let was = Self::estimate(&self.previous, &h);
             let now = Self::estimate(&self.current, &h);
@@ -458,9 +474,10 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
                     let out_now = (low[i] - n).max(n - high[i]).max(T::zero());
                     let out_was = (low[i] - w).max(w - high[i]).max(T::zero());
                     if out_now > out_was {
+                        kept[i][l] = true;
                         for j in 0..NEURONS {
-                            self.current[j][i][l] = before.0[j][i][l];
-                            self.previous[j][i][l] = before.1[j][i][l];
+                            self.current[j][i][l] = self.previous[j][i][l];
+                            self.previous[j][i][l] = older[j][i][l];
                         }
                     }
                 }
@@ -468,7 +485,7 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
         }
         let sc = math.sin_cos(&m[2]);
         let mut out = self.output(&self.current, &h, &sc, m, r, &errors);
-        if let Some(limit) = self.asmc.settings.input_limit {
+        if let (Some(limit), Some(older)) = (self.asmc.settings.input_limit, &older) {
             let mut saturated = [false; L];
             for u in out.u.iter() {
                 for (s, u) in saturated.iter_mut().zip(u.iter()) {
@@ -477,7 +494,7 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
             }
             if saturated.iter().any(|s| *s) {
                 // Saturated lanes keep the weights of the last sample and clip the input.
-                self.restore(&saturated, &before);
+                self.restore(&saturated, &mut kept, older);
                 let mut held = self.output(&self.current, &h, &sc, m, r, &errors);
                 for v in held.u.iter_mut().flatten() {
                     *v = v.clamp(-limit, limit);
@@ -485,28 +502,34 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
                 out.select(&saturated, &held);
             }
         }
-        let ok = usable(m, r);
-        if ok.iter().any(|u| !u) {
+        if let Some(older) = older.filter(|_| ok.iter().any(|u| !u)) {
             let refused = ok.map(|u| !u);
             let held = DiagnosticsLanes {
                 held: [true; L],
                 ..self.last
             };
             out.select(&refused, &held);
-            self.restore(&refused, &before);
+            self.restore(&refused, &mut kept, &older);
         }
         self.last = out;
     }
 
-    /// Lanes where `pick` back to the weights `before` this sample, `(W_{k−1}, W_{k−2})`.
+    /// Lanes where `pick` back to the weights before this sample, `(W_{k−1}, W_{k−2})`: in
+    /// `previous` and `older` after the step, except for nets already `kept` there.
     #[inline(always)]
-    fn restore(&mut self, pick: &Lane<bool, L>, before: &(WeightLanes<T, L>, WeightLanes<T, L>)) {
-        for j in 0..NEURONS {
-            for i in 0..3 {
-                for l in 0..L {
-                    if pick[l] {
-                        self.current[j][i][l] = before.0[j][i][l];
-                        self.previous[j][i][l] = before.1[j][i][l];
+    fn restore(
+        &mut self,
+        pick: &Lane<bool, L>,
+        kept: &mut [Lane<bool, L>; 3],
+        older: &WeightLanes<T, L>,
+    ) {
+        for i in 0..3 {
+            for l in 0..L {
+                if pick[l] && !kept[i][l] {
+                    kept[i][l] = true;
+                    for j in 0..NEURONS {
+                        self.current[j][i][l] = self.previous[j][i][l];
+                        self.previous[j][i][l] = older[j][i][l];
                     }
                 }
             }

@@ -1,10 +1,12 @@
-//! The metrics in lanes: [`MetricsRecorder::record`]'s arithmetic, lane by lane, in `f64`.
+//! The metrics in lanes: [`MetricsRecorder::record`]'s arithmetic, lane by lane, in `f64`
+//! (as a run of any precision records them).
 
 use nalgebra::Vector3;
 
 use super::{DiagnosticsLanes, Lane, StateLanes, Vector3Lanes};
 use crate::angle::wrap_angle;
 use crate::metrics::MetricsRecorder;
+use crate::real::{to_f64, Real};
 use crate::trajectory::Reference;
 
 /// [`MetricsRecorder`]s of `L` runs that share their settings, time step and reference.
@@ -65,13 +67,13 @@ impl<const L: usize> MetricsLanes<L> {
     /// Records the step at time `t` of the lanes where `live`: true states `x`, reference `r`,
     /// the diagnostics in force `d`, whether the controller was sampled.
     #[inline(always)]
-    pub fn record(
+    pub fn record<T: Real>(
         &mut self,
         live: &Lane<bool, L>,
         t: f64,
-        x: &StateLanes<f64, L>,
+        x: &StateLanes<T, L>,
         r: &Reference<f64>,
-        d: &DiagnosticsLanes<f64, L>,
+        d: &DiagnosticsLanes<T, L>,
         control_sample: bool,
     ) {
         let dt = self.base.dt;
@@ -82,7 +84,8 @@ impl<const L: usize> MetricsLanes<L> {
             if !live[l] {
                 continue;
             }
-            let mut e = Vector3::new(x[0][l] - rp.x, x[1][l] - rp.y, x[2][l] - rp.z);
+            let p = |c: usize| to_f64(x[c][l]);
+            let mut e = Vector3::new(p(0) - rp.x, p(1) - rp.y, p(2) - rp.z);
             e.z = wrap_angle(e.z);
             let pos_err = e.x.abs().max(e.y.abs());
             self.n[l] = self.n[l].saturating_add(1);
@@ -103,7 +106,7 @@ impl<const L: usize> MetricsLanes<L> {
                 self.itae[c][l] += abs * (t * dt);
                 if steady {
                     self.ise_ss[c][l] += sq * dt;
-                    let s = d.sliding[c][l];
+                    let s = to_f64(d.sliding[c][l]);
                     self.s_max[c][l] = self.s_max[c][l].max(s.abs());
                     self.s_sq[c][l] += s * s;
                 }
@@ -114,7 +117,7 @@ impl<const L: usize> MetricsLanes<L> {
                 self.ss_yaw[l] = self.ss_yaw[l].max(e.z.abs());
             }
             let u = &d.u;
-            let (u0, u1, u2) = (u[0][l], u[1][l], u[2][l]);
+            let (u0, u1, u2) = (to_f64(u[0][l]), to_f64(u[1][l]), to_f64(u[2][l]));
             self.energy[l] += (u0 * u0 + u1 * u1 + u2 * u2) * dt;
             self.max_u[l] = self.max_u[l].max(u0.abs().max(u1.abs()).max(u2.abs()));
             if control_sample {

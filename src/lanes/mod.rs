@@ -51,8 +51,8 @@ pub use plant::PlantLanes;
 
 use crate::real::Real;
 
-/// Simulations per lane group: 4 `f64` fill an AVX2 register; with 8 the two halves of every
-/// operation are independent, which hides latencies (measured faster on AVX2 and AVX-512).
+/// Simulations per lane group: 8 `f64` fill an AVX-512 register (two AVX2 ones). Measured on
+/// AVX-512 against 4 and 16: 4 leaves the wide registers half empty, 16 spills registers.
 pub const LANES: usize = 8;
 
 /// One value per lane.

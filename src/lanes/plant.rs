@@ -15,8 +15,42 @@ pub struct PlantLanes<T, const L: usize> {
     b2: Lane<T, L>,
 }
 
-/// Headings `(φ, sin φ, cos φ)` lane by lane.
-type HeadingLanes<T, const L: usize> = [Heading<T>; L];
+/// Headings lane by lane: `φ`, `sin φ`, `cos φ`.
+#[derive(Clone, Copy)]
+struct HeadingLanes<T, const L: usize> {
+    phi: Lane<T, L>,
+    sin: Lane<T, L>,
+    cos: Lane<T, L>,
+}
+
+impl<T: Real, const L: usize> HeadingLanes<T, L> {
+    /// [`Heading::offset`] of every lane by `delta`: the Taylor series of all lanes at once,
+    /// and `sin_cos` for a lane whose offset is too large for it.
+    #[inline(always)]
+    fn offset(&self, delta: &Lane<T, L>) -> Self {
+        let mut out = *self;
+        for l in 0..L {
+            let h = Heading {
+                phi: self.phi[l],
+                sin: self.sin[l],
+                cos: self.cos[l],
+            }
+            .offset_small(delta[l]);
+            out.phi[l] = h.phi;
+            out.sin[l] = h.sin;
+            out.cos[l] = h.cos;
+        }
+        if delta.iter().any(|d| d.abs() > lit(1e-3)) {
+            for l in 0..L {
+                if delta[l].abs() > lit(1e-3) {
+                    let h = Heading::new(self.phi[l] + delta[l]);
+                    (out.phi[l], out.sin[l], out.cos[l]) = (h.phi, h.sin, h.cos);
+                }
+            }
+        }
+        out
+    }
+}
 
 impl<T: Real, const L: usize> PlantLanes<T, L> {
     /// Lane `l` integrates `plants[l]`.
@@ -50,11 +84,11 @@ impl<T: Real, const L: usize> PlantLanes<T, L> {
             *vy,
             *w,
             each!(L, l => {
-                let (s, c) = (heading[l].sin, heading[l].cos);
+                let (s, c) = (heading.sin[l], heading.cos[l]);
                 a1[l] * vx[l] - a2[l] * w[l] * vy[l] + c * fx[l] - s * fy[l] + d[0][l]
             }),
             each!(L, l => {
-                let (s, c) = (heading[l].sin, heading[l].cos);
+                let (s, c) = (heading.sin[l], heading.cos[l]);
                 a1[l] * vy[l] + a2[l] * w[l] * vx[l] + s * fx[l] + c * fy[l] + d[1][l]
             }),
             each!(L, l => a3[l] * w[l] + b2[l] * (u[0][l] + u[1][l] + u[2][l]) + d[2][l]),
@@ -84,11 +118,11 @@ impl<T: Real, const L: usize> PlantLanes<T, L> {
             each!(L, l => s3 * b1[l] * (u[0][l] - u[1][l])),
         );
         let (sin, cos) = math.sin_cos(&x[2]);
-        let h1: HeadingLanes<T, L> = each!(L, l => Heading {
-            phi: x[2][l],
-            sin: sin[l],
-            cos: cos[l],
-        });
+        let h1 = HeadingLanes {
+            phi: x[2],
+            sin,
+            cos,
+        };
         macro_rules! advance {
             ($k:expr, $by:expr) => {
                 each!(6, c => each!(L, l => x[c][l] + $k[c][l] * $by))
@@ -96,7 +130,7 @@ impl<T: Real, const L: usize> PlantLanes<T, L> {
         }
         macro_rules! offset {
             ($k:expr, $by:expr) => {
-                each!(L, l => h1[l].offset($k[2][l] * $by))
+                h1.offset(&each!(L, l => $k[2][l] * $by))
             };
         }
         let k1 = self.stage(&h1, x, &force, u, &d[0]);

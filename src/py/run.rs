@@ -14,8 +14,7 @@ use super::errors;
 use super::scenario::{self, Scenario};
 use super::user::{PyController, PyReference};
 use crate::scenario::{
-    AnyController, BatchError, Input, Outcome, ParameterError, Precision, RunControl,
-    ValidScenario,
+    AnyController, BatchError, Input, Outcome, ParameterError, Precision, RunControl, ValidScenario,
 };
 use crate::Error;
 use crate::{State, Trajectory};
@@ -293,11 +292,7 @@ fn simulate_batch<'py>(
     .map_err(|bad| {
         errors::parameter(
             py,
-            &ParameterError::new(
-                "precision",
-                bad,
-                format!("one of {:?}", Precision::NAMES),
-            ),
+            &ParameterError::new("precision", bad, format!("one of {:?}", Precision::NAMES)),
         )
     })?;
     let threads = match threads.map(input).transpose()? {

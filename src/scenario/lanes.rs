@@ -12,7 +12,7 @@ use super::record::{RunControl, RunRecorder};
 use super::run::{Outcome, ValidScenario};
 use super::sil::ScenarioSensor;
 use super::{AnyController, Scenario};
-use crate::controller::NEURONS;
+use crate::controller::{Diagnostics, NEURONS};
 use crate::error::Error;
 use crate::lanes::{
     each, gather, scatter, ControllerLanes, DiagnosticsLanes, Exact, Fast, LaneMath, MetricsLanes,
@@ -257,6 +257,7 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
     let recording = runs.iter().any(|r| r.recorder.every > 0);
     let mut metrics = MetricsLanes::<LANES>::new(first.metrics);
     let (dt, period) = (lit::<T>(config.dt()), lit::<T>(config.control_period()));
+    let bound = lit::<T>(config.state_bound());
     let mut diagnostics = DiagnosticsLanes::<T, LANES>::splat(&Default::default());
     let mut measured = x;
     let mut pending: Option<(u64, DiagnosticsLanes<T, LANES>)> = None;
@@ -301,9 +302,7 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
                 pending = Some((k.saturating_add(config.delay_steps()), *next));
             }
         }
-        let x64 = to_f64_lanes(&x);
-        let d64 = diagnostics_f64(&diagnostics);
-        metrics.record(&live, t, &x64, &reference64, &d64, control_sample);
+        metrics.record(&live, t, &x, &reference64, &diagnostics, control_sample);
         if recording {
             for (l, run) in runs.iter_mut().enumerate() {
                 if live[l] && run.recorder.due(k) {
@@ -313,10 +312,10 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
                     run.recorder.push(&Sample {
                         step: k,
                         t,
-                        state: &gather(&x64, l),
+                        state: &gather(&x, l).map(to_f64),
                         measured: &gather(&measured, l).map(to_f64),
                         reference: &reference64,
-                        diagnostics: &d64.lane(l),
+                        diagnostics: &diagnostics_f64(&diagnostics.lane(l)),
                         adaptation: adaptation.get(..width).unwrap_or(&[]),
                         control_sample,
                     });
@@ -346,14 +345,23 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
             }
         }
         x = plant.rk4_step(math, &x, &diagnostics.u, dt, &d);
+        // SimConfig::check_state on every lane at once; the error is built for a lane that fails.
+        let mut bad = [false; LANES];
+        for c in x.iter() {
+            for (b, v) in bad.iter_mut().zip(c.iter()) {
+                *b |= !(v.is_finite() && v.abs() <= bound);
+            }
+        }
         let mut died = false;
-        for (l, run) in runs.iter_mut().enumerate() {
-            if live[l] {
-                let state = gather(&x, l).map(to_f64);
-                if let Err(e) = config.check_state(k.saturating_add(1), &state) {
-                    run.end = Some(Err(e));
-                    live[l] = false;
-                    died = true;
+        if bad.iter().zip(live.iter()).any(|(b, l)| *b && *l) {
+            for (l, run) in runs.iter_mut().enumerate() {
+                if live[l] && bad[l] {
+                    let state = gather(&x, l).map(to_f64);
+                    if let Err(e) = config.check_state(k.saturating_add(1), &state) {
+                        run.end = Some(Err(e));
+                        live[l] = false;
+                        died = true;
+                    }
                 }
             }
         }
@@ -376,22 +384,16 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
         .collect()
 }
 
-/// `x` in `f64` (itself for `f64` lanes).
+/// Diagnostics in `f64` (themselves for `f64` lanes).
 #[inline(always)]
-fn to_f64_lanes<T: Real, const N: usize>(x: &[[T; LANES]; N]) -> [[f64; LANES]; N] {
-    each!(N, c => each!(LANES, l => to_f64(x[c][l])))
-}
-
-/// The diagnostics in `f64`.
-#[inline(always)]
-fn diagnostics_f64<T: Real>(d: &DiagnosticsLanes<T, LANES>) -> DiagnosticsLanes<f64, LANES> {
-    DiagnosticsLanes {
-        u: to_f64_lanes(&d.u),
-        error: to_f64_lanes(&d.error),
-        error_rate: to_f64_lanes(&d.error_rate),
-        sliding: to_f64_lanes(&d.sliding),
-        estimate: to_f64_lanes(&d.estimate),
-        held: d.held,
+fn diagnostics_f64<T: Real>(d: &Diagnostics<T>) -> Diagnostics<f64> {
+    Diagnostics {
+        u: d.u.map(to_f64),
+        error: d.error.map(to_f64),
+        error_rate: d.error_rate.map(to_f64),
+        sliding: d.sliding.map(to_f64),
+        estimate: d.estimate.map(to_f64),
+        status: d.status,
     }
 }
 
@@ -422,7 +424,7 @@ fn deliver<T: Real>(
     }
     for l in 0..LANES {
         let prev: Vector3<f64> = Vector3::from_fn(|c, _| to_f64(now.u[c][l]));
-        let command = crate::controller::Diagnostics {
+        let command = Diagnostics {
             u: next.lane(l).u.map(to_f64),
             ..Default::default()
         };
