@@ -23,9 +23,15 @@ __all__ = [
     "read_toml",
     "write_toml",
     "__version__",
+    "LANES",
+    "PRECISIONS",
 ]
 
 __version__: str
+#: Runs a group of SIMD lanes steps together.
+LANES: int
+#: The batch precisions: "exact", "fast", "f32", "scalar".
+PRECISIONS: list[str]
 
 @final
 class RobotParams:

@@ -10,6 +10,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Tuple, Union
 
 import numpy as np
 
+from . import _core
 from ._api import STEP_COST, Metrics, Scenario, SimResult, simulate_batch
 from .errors import ParameterError, SweepError
 
@@ -40,9 +41,10 @@ class MonteCarloResult:
 
 
 def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool,
-               controller: Any = None) -> List[SimResult]:
+               controller: Any = None, precision: str = "exact") -> List[SimResult]:
     """One task: a Rust batch; module-level so that it pickles for remote workers."""
-    return simulate_batch(scenarios, threads, trace=trajectories, raise_on_divergence=False, controller=controller)
+    return simulate_batch(scenarios, threads, trace=trajectories, raise_on_divergence=False, controller=controller,
+                          precision=precision)
 
 
 def _run_chunk_args(args: Tuple[Any, ...]) -> List[SimResult]:
@@ -132,6 +134,7 @@ def monte_carlo(
     trajectories: bool = False,
     threads: Optional[int] = None,
     controller: Any = None,
+    precision: str = "exact",
 ) -> MonteCarloResult:
     """``n`` runs of ``scenario`` with the true plant, disturbance and noise seed sampled from
     a stream seeded by ``seed``.
@@ -149,6 +152,10 @@ def monte_carlo(
     whichever way and whatever the chunk size. ``progress`` shows a tqdm bar when tqdm is
     installed and there is more than one chunk. ``controller``: your own, as for
     :func:`omnismc.simulate` (it must pickle to go to an executor's workers).
+
+    The runs of a chunk step together in SIMD lanes, 8 at a time, with ``precision`` as for
+    :func:`omnismc.simulate_batch`: ``"exact"`` (the default) gives every run bit for bit as
+    :func:`omnismc.simulate` would, ``"fast"`` and ``"f32"`` trade that for speed.
 
     A sweep whose results would take more than half the physical memory is refused up front.
     A task that fails raises :class:`omnismc.SweepError` whose ``partial`` keeps every finished
@@ -171,6 +178,9 @@ def monte_carlo(
     if perturb is not None and not isinstance(perturb, dict):
         raise ParameterError(f"invalid perturb = {perturb!r}: expected a dict of spreads", field="perturb",
                              value=perturb, expected="a dict of spreads")
+    if precision not in _core.PRECISIONS:
+        raise ParameterError(f"invalid precision = {precision!r}: expected one of {_core.PRECISIONS}",
+                             field="precision", value=precision, expected=f"one of {_core.PRECISIONS}")
     need = n * BYTES_PER_RUN
     if need > _memory_limit():
         raise ParameterError(f"invalid n = {n}: the sweep's results need {need / 1e9:.3g} GB, more than half of this "
@@ -181,6 +191,7 @@ def monte_carlo(
         size = max(1, int(CHUNK_SECONDS / max(steps * STEP_COST, 1e-9)))
         if executor is None and map is None:
             size *= 8  # in-process: bigger batches keep every thread busy
+        size = -(-size // _core.LANES) * _core.LANES  # whole groups of lanes
     else:
         size = _whole("chunk_size", chunk_size, 1)
     build, factors, disturbance, seeds, _ = _sample(scenario, n, dict(perturb or {}), seed)
@@ -235,7 +246,7 @@ def monte_carlo(
     try:
         if executor is not None:
             for k in range(len(bounds)):
-                pending[k] = executor.submit(_run_chunk, chunk(k), 1, trajectories, controller)
+                pending[k] = executor.submit(_run_chunk, chunk(k), 1, trajectories, controller, precision)
                 done = k - MAX_IN_FLIGHT + 1
                 if done >= 0:
                     store(done, pending.pop(done).result())
@@ -243,7 +254,7 @@ def monte_carlo(
                 store(k, pending[k].result())
                 del pending[k]
         else:
-            args = ((chunk(k), 1 if map is not None else threads, trajectories, controller)
+            args = ((chunk(k), 1 if map is not None else threads, trajectories, controller, precision)
                     for k in range(len(bounds)))
             outs: Iterable[Any] = map(_run_chunk_args, args) if map is not None else (_run_chunk_args(a) for a in args)
             count = 0

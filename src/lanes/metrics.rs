@@ -80,56 +80,77 @@ impl<const L: usize> MetricsLanes<L> {
         let band = self.base.settings.settling_band;
         let steady = t >= self.base.settings.steady_state_from;
         let rp = &r.position;
+        // Each update below is the scalar recorder's, lane by lane, kept where `live`: written
+        // as selects, so that the loops vectorise.
+        let pick = |live: bool, new: f64, old: f64| if live { new } else { old };
+        let mut e: Vector3Lanes<f64, L> = [[0.0; L]; 3];
+        for c in 0..3 {
+            for l in 0..L {
+                e[c][l] = to_f64(x[c][l]) - rp[c];
+            }
+        }
+        let pi = core::f64::consts::PI;
+        if e[2].iter().any(|a| *a <= -pi || *a > pi || !a.is_finite()) {
+            for v in e[2].iter_mut() {
+                *v = wrap_angle(*v);
+            }
+        }
+        let amplitude = rp.x.abs();
         for l in 0..L {
-            if !live[l] {
-                continue;
-            }
-            let p = |c: usize| to_f64(x[c][l]);
-            let mut e = Vector3::new(p(0) - rp.x, p(1) - rp.y, p(2) - rp.z);
-            e.z = wrap_angle(e.z);
-            let pos_err = e.x.abs().max(e.y.abs());
-            self.n[l] = self.n[l].saturating_add(1);
-            self.t_last[l] = t;
-            if pos_err > band {
-                self.outside_band[l] = true;
-            } else if self.outside_band[l] {
-                self.outside_band[l] = false;
-                self.settling_time[l] = t;
-            }
-            self.peak_err[l] = self.peak_err[l].max(pos_err);
-            self.amplitude[l] = self.amplitude[l].max(rp.x.abs()).max(rp.y.abs());
-            for c in 0..3 {
-                let abs = e[c].abs();
-                let sq = e[c] * e[c];
-                self.iae[c][l] += abs * dt;
-                self.ise[c][l] += sq * dt;
-                self.itae[c][l] += abs * (t * dt);
-                if steady {
-                    self.ise_ss[c][l] += sq * dt;
-                    let s = to_f64(d.sliding[c][l]);
-                    self.s_max[c][l] = self.s_max[c][l].max(s.abs());
-                    self.s_sq[c][l] += s * s;
-                }
-            }
+            let live = live[l];
+            let pos_err = e[0][l].abs().max(e[1][l].abs());
+            self.n[l] += u64::from(live);
+            self.t_last[l] = pick(live, t, self.t_last[l]);
+            // outside ← |e| > band; settled at t when it comes back inside.
+            let outside = pos_err > band;
+            let settles = live && !outside && self.outside_band[l];
+            self.settling_time[l] = pick(settles, t, self.settling_time[l]);
+            self.outside_band[l] = if live { outside } else { self.outside_band[l] };
+            self.peak_err[l] = pick(live, self.peak_err[l].max(pos_err), self.peak_err[l]);
+            let a = self.amplitude[l].max(amplitude).max(rp.y.abs());
+            self.amplitude[l] = pick(live, a, self.amplitude[l]);
             if steady {
-                self.n_ss[l] = self.n_ss[l].saturating_add(1);
-                self.ss_err[l] = self.ss_err[l].max(pos_err);
-                self.ss_yaw[l] = self.ss_yaw[l].max(e.z.abs());
+                self.n_ss[l] += u64::from(live);
+                self.ss_err[l] = pick(live, self.ss_err[l].max(pos_err), self.ss_err[l]);
+                let yaw = self.ss_yaw[l].max(e[2][l].abs());
+                self.ss_yaw[l] = pick(live, yaw, self.ss_yaw[l]);
             }
-            let u = &d.u;
-            let (u0, u1, u2) = (to_f64(u[0][l]), to_f64(u[1][l]), to_f64(u[2][l]));
-            self.energy[l] += (u0 * u0 + u1 * u1 + u2 * u2) * dt;
-            self.max_u[l] = self.max_u[l].max(u0.abs().max(u1.abs()).max(u2.abs()));
-            if control_sample {
-                if self.has_last_u[l] {
-                    let p = &self.last_u;
-                    self.variation[l] +=
-                        (u0 - p[0][l]).abs() + (u1 - p[1][l]).abs() + (u2 - p[2][l]).abs();
+        }
+        for c in 0..3 {
+            for l in 0..L {
+                let live = live[l];
+                let abs = e[c][l].abs();
+                let sq = e[c][l] * e[c][l];
+                self.iae[c][l] = pick(live, self.iae[c][l] + abs * dt, self.iae[c][l]);
+                self.ise[c][l] = pick(live, self.ise[c][l] + sq * dt, self.ise[c][l]);
+                let itae = self.itae[c][l] + abs * (t * dt);
+                self.itae[c][l] = pick(live, itae, self.itae[c][l]);
+                if steady {
+                    let s = to_f64(d.sliding[c][l]);
+                    let ise_ss = self.ise_ss[c][l] + sq * dt;
+                    self.ise_ss[c][l] = pick(live, ise_ss, self.ise_ss[c][l]);
+                    self.s_max[c][l] = pick(live, self.s_max[c][l].max(s.abs()), self.s_max[c][l]);
+                    self.s_sq[c][l] = pick(live, self.s_sq[c][l] + s * s, self.s_sq[c][l]);
                 }
-                self.last_u[0][l] = u0;
-                self.last_u[1][l] = u1;
-                self.last_u[2][l] = u2;
-                self.has_last_u[l] = true;
+            }
+        }
+        let u = &d.u;
+        for l in 0..L {
+            let live = live[l];
+            let (u0, u1, u2) = (to_f64(u[0][l]), to_f64(u[1][l]), to_f64(u[2][l]));
+            let energy = self.energy[l] + (u0 * u0 + u1 * u1 + u2 * u2) * dt;
+            self.energy[l] = pick(live, energy, self.energy[l]);
+            let peak = self.max_u[l].max(u0.abs().max(u1.abs()).max(u2.abs()));
+            self.max_u[l] = pick(live, peak, self.max_u[l]);
+            if control_sample {
+                let p = &self.last_u;
+                let step = (u0 - p[0][l]).abs() + (u1 - p[1][l]).abs() + (u2 - p[2][l]).abs();
+                let counts = live && self.has_last_u[l];
+                self.variation[l] = pick(counts, self.variation[l] + step, self.variation[l]);
+                self.last_u[0][l] = pick(live, u0, p[0][l]);
+                self.last_u[1][l] = pick(live, u1, self.last_u[1][l]);
+                self.last_u[2][l] = pick(live, u2, self.last_u[2][l]);
+                self.has_last_u[l] = self.has_last_u[l] || live;
             }
         }
     }

@@ -24,5 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<step::Stepper>()?;
     run::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("LANES", crate::lanes::LANES)?;
+    m.add("PRECISIONS", crate::scenario::Precision::NAMES.to_vec())?;
     Ok(())
 }

@@ -237,9 +237,21 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
         }
     }
     let plant = PlantLanes::new(&plants);
-    let disturbance: [Option<super::DisturbanceSpec>; LANES] =
-        each!(LANES, l => lanes.get(l).and_then(|s| s.plant.disturbance));
-    let disturbed = disturbance.iter().any(Option::is_some);
+    // Disturbances that vary in time are evaluated every step; constant ones (a Monte Carlo's
+    // offsets) once, here.
+    let disturbance: [Option<super::DisturbanceSpec>; LANES] = each!(LANES, l => lanes
+        .get(l)
+        .and_then(|s| s.plant.disturbance)
+        .filter(|d| d.constant().is_none()));
+    let varying = disturbance.iter().any(Option::is_some);
+    let mut d = [[[T::zero(); LANES]; 3]; 3];
+    for (l, s) in lanes.iter().enumerate() {
+        if let Some(c) = s.plant.disturbance.and_then(|d| d.constant()) {
+            for dk in d.iter_mut() {
+                scatter(dk, l, &c.map(lit::<T>));
+            }
+        }
+    }
     let start = |l: usize| lanes.get(l).map_or(State::zeros(), |s| s.start);
     let mut x: StateLanes<T, LANES> = each!(6, c => each!(LANES, l => lit(start(l)[c])));
     // Lanes that stopped (or never ran) compute from rest, unrecorded.
@@ -267,7 +279,6 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
         .first()
         .map_or(1, |r| r.recorder.check_interval().max(1));
     let mut to_check = check_every;
-    let mut d = [[[T::zero(); LANES]; 3]; 3];
     let steps = config.steps();
     for k in 0..=steps {
         let t = config.time(k);
@@ -335,12 +346,13 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
                 }
             }
         }
-        if disturbed {
+        if varying {
             let hh = config.dt() * 0.5;
             for (when, dk) in [t, t + hh, t + config.dt()].iter().zip(d.iter_mut()) {
                 for (l, spec) in disturbance.iter().enumerate() {
-                    let v = spec.map_or(Vector3::zeros(), |s| s.at(*when));
-                    scatter(dk, l, &v.map(lit::<T>));
+                    if let Some(spec) = spec {
+                        scatter(dk, l, &spec.at(*when).map(lit::<T>));
+                    }
                 }
             }
         }

@@ -131,6 +131,16 @@ impl DisturbanceSpec {
         }
     }
 
+    /// The disturbance's value when it does not vary in time (every amplitude 0): what
+    /// [`DisturbanceSpec::at`] returns at any `t`.
+    pub fn constant(&self) -> Option<Vector3<f64>> {
+        let Self::Sinusoid(s) = self;
+        s.amplitude
+            .iter()
+            .all(|a| *a == 0.0)
+            .then(|| Vector3::from(s.offset))
+    }
+
     pub(crate) fn validate(&self) -> Result<(), ParameterError> {
         let Self::Sinusoid(s) = self;
         let rows: [(&'static [&'static str; 3], &[f64; 3], Expected); 4] = [
