@@ -139,11 +139,50 @@ fn bench_floor(c: &mut Criterion) {
     });
 }
 
+/// 64 paper runs (ASMC-RBF, 0.5 s each) on one core, their true plants spread ±30 %: one by one
+/// and in lanes of each precision. Throughput in simulation steps.
+fn bench_lanes(c: &mut Criterion) {
+    use omnismc::scenario::{run_lanes, Precision, RobotSpec, RunControl, Scenario};
+    let scenarios: Vec<_> = (0..64)
+        .map(|i| {
+            let f = 1.0 + 0.6 * ((f64::from(i) * 0.618_034).fract() - 0.5);
+            Scenario {
+                t_end: 0.5,
+                seed: u64::from(i as u32),
+                plant_params: RobotSpec {
+                    mass: 9.4 * f,
+                    wheel_friction: 0.1889 / f,
+                    ..Default::default()
+                },
+                ..Scenario::default()
+            }
+            .validate()
+            .unwrap()
+        })
+        .collect();
+    let steps: u64 = scenarios.iter().map(|s| s.config().steps() + 1).sum();
+    let mut g = c.benchmark_group("lanes_64_paper_runs");
+    g.throughput(Throughput::Elements(steps));
+    g.sample_size(10);
+    for (name, p) in [
+        ("one_by_one", Precision::Scalar),
+        ("exact", Precision::Exact),
+        ("fast", Precision::Fast),
+        ("f32", Precision::F32),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| run_lanes(black_box(&scenarios), false, &RunControl::default(), p))
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(
     benches,
     bench_core,
     bench_firmware_kit,
     bench_paper_run,
-    bench_floor
+    bench_floor,
+    bench_lanes
 );
 criterion_main!(benches);

@@ -243,23 +243,24 @@ impl<T: Real, const L: usize> ControllerLanes<T, L> {
         }
     }
 
-    /// One control sample of every lane: measured states `m`, the shared reference sample,
-    /// sample period `period` (s).
+    /// One control sample of every lane: measured states `m` with `(sin φ, cos φ)` of their
+    /// headings, the shared reference sample, sample period `period` (s).
     #[inline(always)]
     pub fn update<M: LaneMath<T>>(
         &mut self,
         math: M,
         m: &StateLanes<T, L>,
+        sc: &(Lane<T, L>, Lane<T, L>),
         r: &Reference<T>,
         period: T,
     ) -> &DiagnosticsLanes<T, L> {
         match self {
             Self::Smc(c) => {
-                c.update(math, m, r);
+                c.update(m, sc, r);
                 &c.last
             }
             Self::AsmcRbf(c) => {
-                c.update(math, m, r, period);
+                c.update(math, m, sc, r, period);
                 &c.last
             }
         }
@@ -268,13 +269,12 @@ impl<T: Real, const L: usize> ControllerLanes<T, L> {
 
 impl<T: Real, const L: usize> SmcLanes<T, L> {
     #[inline(always)]
-    fn update<M: LaneMath<T>>(&mut self, math: M, m: &StateLanes<T, L>, r: &Reference<T>) {
+    fn update(&mut self, m: &StateLanes<T, L>, sc: &(Lane<T, L>, Lane<T, L>), r: &Reference<T>) {
         let smc = &self.smc;
         let errors = errors(&smc.surface, m, r);
         let est = smc.estimate;
         let estimate = [[est.x; L], [est.y; L], [est.z; L]];
-        let sc = math.sin_cos(&m[2]);
-        let mut out = control(&smc.surface, &smc.model, &sc, m, r, &errors, &estimate);
+        let mut out = control(&smc.surface, &smc.model, sc, m, r, &errors, &estimate);
         if let Some(limit) = smc.input_limit {
             for v in out.u.iter_mut().flatten() {
                 *v = v.clamp(-limit, limit);
@@ -378,6 +378,7 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
         &mut self,
         math: M,
         m: &StateLanes<T, L>,
+        sc: &(Lane<T, L>, Lane<T, L>),
         r: &Reference<T>,
         period: T,
     ) {
@@ -483,8 +484,7 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
                 }
             }
         }
-        let sc = math.sin_cos(&m[2]);
-        let mut out = self.output(&self.current, &h, &sc, m, r, &errors);
+        let mut out = self.output(&self.current, &h, sc, m, r, &errors);
         if let (Some(limit), Some(older)) = (self.asmc.settings.input_limit, &older) {
             let mut saturated = [false; L];
             for u in out.u.iter() {
@@ -495,7 +495,7 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
             if saturated.iter().any(|s| *s) {
                 // Saturated lanes keep the weights of the last sample and clip the input.
                 self.restore(&saturated, &mut kept, older);
-                let mut held = self.output(&self.current, &h, &sc, m, r, &errors);
+                let mut held = self.output(&self.current, &h, sc, m, r, &errors);
                 for v in held.u.iter_mut().flatten() {
                     *v = v.clamp(-limit, limit);
                 }

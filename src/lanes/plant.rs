@@ -1,6 +1,6 @@
 //! The plant in lanes: one true plant per lane, integrated by [`Plant::rk4_step`]'s arithmetic.
 
-use super::{Lane, LaneMath, StateLanes, Vector3Lanes};
+use super::{Lane, StateLanes, Vector3Lanes};
 use crate::params::Coefficients;
 use crate::plant::{Heading, Plant};
 use crate::real::{lit, Real};
@@ -95,14 +95,15 @@ impl<T: Real, const L: usize> PlantLanes<T, L> {
         ]
     }
 
-    /// One RK4 step of length `h` of every lane from `x` with `u` held; `d` holds each lane's
-    /// disturbance at `t`, `t + h/2` and `t + h`. The arithmetic of [`Plant::rk4_step`]: the
-    /// stages' headings by [`Heading::offset`] from the first stage's `sin_cos`.
+    /// One RK4 step of length `h` of every lane from `x` with `u` held; `sc` is
+    /// `(sin φ, cos φ)` of `x`'s headings, `d` each lane's disturbance at `t`, `t + h/2` and
+    /// `t + h`. The arithmetic of [`Plant::rk4_step`]: the stages' headings by
+    /// [`Heading::offset`] from the first stage's.
     #[inline(always)]
-    pub fn rk4_step<M: LaneMath<T>>(
+    pub fn rk4_step(
         &self,
-        math: M,
         x: &StateLanes<T, L>,
+        (sin, cos): (Lane<T, L>, Lane<T, L>),
         u: &Vector3Lanes<T, L>,
         h: T,
         d: &[Vector3Lanes<T, L>; 3],
@@ -117,7 +118,6 @@ impl<T: Real, const L: usize> PlantLanes<T, L> {
             each!(L, l => -b1[l] * (u[0][l] + u[1][l] - two * u[2][l])),
             each!(L, l => s3 * b1[l] * (u[0][l] - u[1][l])),
         );
-        let (sin, cos) = math.sin_cos(&x[2]);
         let h1 = HeadingLanes {
             phi: x[2],
             sin,

@@ -280,6 +280,8 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
         .map_or(1, |r| r.recorder.check_interval().max(1));
     let mut to_check = check_every;
     let steps = config.steps();
+    // (sin φ, cos φ) of this step's true headings, when the controller's sample computed them.
+    let mut heading = None;
     for k in 0..=steps {
         let t = config.time(k);
         let reference64 = first.reference.sample(t);
@@ -306,7 +308,12 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
                     scatter(&mut measured, l, &m.map(lit::<T>));
                 }
             }
-            let next = controller.update(math, &measured, &reference, period);
+            // sin_cos of the measured headings: also the plant's when it measures the truth.
+            let sc = math.sin_cos(&measured[2]);
+            if perfect {
+                heading = Some(sc);
+            }
+            let next = controller.update(math, &measured, &sc, &reference, period);
             if config.delay_steps() == 0 {
                 deliver(config, shapes, next, &mut diagnostics);
             } else {
@@ -356,7 +363,8 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
                 }
             }
         }
-        x = plant.rk4_step(math, &x, &diagnostics.u, dt, &d);
+        let sc = heading.take().unwrap_or_else(|| math.sin_cos(&x[2]));
+        x = plant.rk4_step(&x, sc, &diagnostics.u, dt, &d);
         // SimConfig::check_state on every lane at once; the error is built for a lane that fails.
         let mut bad = [false; LANES];
         for c in x.iter() {

@@ -229,13 +229,19 @@ impl ValidScenario {
     /// As [`ValidScenario::run`], stopped by `control` ([`Error::Interrupted`] in the outcome,
     /// with the partial trace) and counting its steps there.
     pub fn run_with(&self, trace: bool, control: &RunControl) -> Result<Outcome, Error> {
-        self.run_parts(
-            trace,
-            control,
-            self.controller,
-            &self.reference,
-            &self.start,
-        )
+        // The concrete controller and (for the paper's circle) reference chosen once per run:
+        // the step loop dispatches statically and inlines them.
+        let start = &self.start;
+        match (self.controller, &self.reference) {
+            (AnyController::AsmcRbf(c), AnyReference::Circle(r)) => {
+                self.run_parts(trace, control, c, r, start)
+            }
+            (AnyController::Smc(c), AnyReference::Circle(r)) => {
+                self.run_parts(trace, control, c, r, start)
+            }
+            (AnyController::AsmcRbf(c), r) => self.run_parts(trace, control, c, r, start),
+            (AnyController::Smc(c), r) => self.run_parts(trace, control, c, r, start),
+        }
     }
 
     /// The scenario's run (its plant, timing, sensor, actuator limits, metrics and trace)
