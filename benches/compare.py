@@ -165,26 +165,32 @@ def run_control(t_end: float, dt: float) -> np.ndarray:
     return np.asarray(resp.states).T
 
 
-def numba_runner() -> Callable[[float, float], np.ndarray]:
-    from numba import njit
-
-    @njit(cache=False, fastmath=False)
-    def deriv(x, u, out):  # type: ignore[no-untyped-def]
-        s, c = math.sin(x[2]), math.cos(x[2])
-        fx = -B1 * (u[0] + u[1] - 2 * u[2])
-        fy = S3 * B1 * (u[0] - u[1])
-        out[0], out[1], out[2] = x[3], x[4], x[5]
-        out[3] = A1 * x[3] - A2 * x[5] * x[4] + c * fx - s * fy
-        out[4] = A1 * x[4] + A2 * x[5] * x[3] + s * fx + c * fy
-        out[5] = A3 * x[5] + B2 * (u[0] + u[1] + u[2])
+def numba_runners() -> Tuple[Callable[[float, float], np.ndarray], Callable[..., np.ndarray]]:
+    """The loop in numba: one run keeping every state, and a Monte Carlo over runs in ``prange``
+    (each run its own plant coefficients and constant disturbance; the steady-state error
+    ``max(|e_x|, |e_y|)`` over ``t >= 2`` s kept)."""
+    from numba import njit, prange
 
     bb = BB_INV.copy()
     lam, eta, centers = LAM.copy(), ETA.copy(), CENTERS.copy()
 
+    @njit(cache=False, fastmath=False)
+    def deriv(x, u, c, d, out):  # type: ignore[no-untyped-def]
+        a1, a2, a3, b1, b2 = c[0], c[1], c[2], c[3], c[4]
+        s, co = math.sin(x[2]), math.cos(x[2])
+        fx = -b1 * (u[0] + u[1] - 2 * u[2])
+        fy = S3 * b1 * (u[0] - u[1])
+        out[0], out[1], out[2] = x[3], x[4], x[5]
+        out[3] = a1 * x[3] - a2 * x[5] * x[4] + co * fx - s * fy + d[0]
+        out[4] = a1 * x[4] + a2 * x[5] * x[3] + s * fx + co * fy + d[1]
+        out[5] = a3 * x[5] + b2 * (u[0] + u[1] + u[2]) + d[2]
+
     @njit(cache=False)
-    def run(t_end, dt):  # type: ignore[no-untyped-def]
+    def simulate(t_end, dt, c, d, ss_from, out):  # type: ignore[no-untyped-def]
+        """One run with plant coefficients c and constant disturbance d: the states go into
+        out (when it has rows); returns max(|e_x|, |e_y|) over t >= ss_from."""
         n = int(round(t_end / dt))
-        out = np.empty((n + 1, 6))
+        keep = out.shape[0] > 0
         x = np.array([0.3, 0.0, 0.0, 0.0, 0.0, 0.0])
         w = np.full((3, 5), 0.5)
         wp = w.copy()
@@ -192,7 +198,9 @@ def numba_runner() -> Callable[[float, float], np.ndarray]:
         inp = np.empty(5)
         e, de, s, v, u, f = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
         k1, k2, k3, k4, tmp = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
-        out[0] = x
+        worst = 0.0
+        if keep:
+            out[0] = x
         for k in range(n):
             t = k * dt
             sw, cw = math.sin(W0 * t), math.cos(W0 * t)
@@ -203,6 +211,8 @@ def numba_runner() -> Callable[[float, float], np.ndarray]:
                 e[i] = x[i] - pd[i]
                 de[i] = x[3 + i] - vd[i]
                 s[i] = de[i] + lam[i] * e[i]
+            if t >= ss_from:
+                worst = max(worst, abs(e[0]), abs(e[1]))
             g = (s[0] * x[3] + s[1] * x[4], x[5] * (s[1] * x[3] - s[0] * x[4]), s[2] * x[5])
             for i in range(3):
                 inp[0], inp[1], inp[2], inp[3], inp[4] = e[i], de[i], pd[i], vd[i], ad[i]
@@ -225,22 +235,77 @@ def numba_runner() -> Callable[[float, float], np.ndarray]:
             r0, r1, r2 = cs * v[0] + sn * v[1], -sn * v[0] + cs * v[1], v[2]
             for i in range(3):
                 u[i] = bb[i, 0] * r0 + bb[i, 1] * r1 + bb[i, 2] * r2
-            deriv(x, u, k1)
+            deriv(x, u, c, d, k1)
             for i in range(6):
                 tmp[i] = x[i] + 0.5 * dt * k1[i]
-            deriv(tmp, u, k2)
+            deriv(tmp, u, c, d, k2)
             for i in range(6):
                 tmp[i] = x[i] + 0.5 * dt * k2[i]
-            deriv(tmp, u, k3)
+            deriv(tmp, u, c, d, k3)
             for i in range(6):
                 tmp[i] = x[i] + dt * k3[i]
-            deriv(tmp, u, k4)
+            deriv(tmp, u, c, d, k4)
             for i in range(6):
                 x[i] = x[i] + dt / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
-            out[k + 1] = x
+            if keep:
+                out[k + 1] = x
+        return worst
+
+    nominal = np.array([A1, A2, A3, B1, B2])
+
+    @njit(cache=False)
+    def run(t_end, dt):  # type: ignore[no-untyped-def]
+        out = np.empty((int(round(t_end / dt)) + 1, 6))
+        simulate(t_end, dt, nominal, np.zeros(3), 0.0, out)
         return out
 
-    return run
+    @njit(cache=False, parallel=True)
+    def monte_carlo(coeffs, dist, t_end, dt, ss_from):  # type: ignore[no-untyped-def]
+        ss = np.zeros(coeffs.shape[0])
+        for r in prange(coeffs.shape[0]):
+            ss[r] = simulate(t_end, dt, coeffs[r], dist[r], ss_from, np.empty((0, 6)))
+        return ss
+
+    return run, monte_carlo
+
+
+def monte_carlo_rows(n: int, t_end: float, threads: int, add: Callable[..., None], nb_mc: object) -> Dict[str, float]:
+    """``n`` paper runs with the true plant's mass, friction and inertia ±30 % and a constant
+    disturbance up to 0.5 m/s² (steady state from ``t_end / 2``): the runs one by one
+    (``simulate_metrics`` in a loop), omnismc's Monte Carlo on ``threads`` threads (one run after
+    another as before lanes, and in lanes exact and fast) and numba's ``prange``. Returns the
+    largest steady-state error difference between numba's runs and omnismc's."""
+    base = omnismc.paper_scenario("asmc_rbf", t_end=t_end, metrics={"steady_state_from": t_end / 2})
+    perturb = {"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3, "disturbance": 0.5}
+    steps = n * int(round(t_end / 1e-4))
+    from omnismc.montecarlo import _sample
+    build = _sample(base, n, perturb, 0)[0]
+    scenarios = [build(j) for j in range(n)]
+    t, _ = median_time(lambda: [omnismc.simulate_metrics(s) for s in scenarios], 1)
+    add(f"Monte Carlo {n} runs: simulate_metrics one by one", t, steps, None, {"runs_per_s": n / t})
+    mc: Dict[str, object] = {}
+    for precision in ("scalar", "exact", "fast"):
+        t, mc[precision] = median_time(lambda: omnismc.monte_carlo(base, n, perturb=perturb, threads=threads,
+                                                                precision=precision, progress=False), 3)
+        label = {"scalar": "runs one after another (before lanes)", "exact": "lanes, exact",
+                 "fast": "lanes, fast"}[precision]
+        add(f"Monte Carlo {n} runs: omnismc, {label}", t, steps, None, {"threads": threads, "runs_per_s": n / t})
+    exact = mc["exact"]
+    ss_ours = exact.metrics["steady_state_error"]  # type: ignore[attr-defined]
+    gap = math.nan
+    if nb_mc is not None:
+        # The plants and offsets omnismc drew, as coefficients for numba.
+        p0 = base.plant_params
+        factors = exact.factors  # type: ignore[attr-defined]
+        cs = [omnismc.RobotParams(**{**p0, **{k: p0[k] * factors[k][j] for k in factors}}).coefficients()
+              for j in range(n)]
+        coeffs = np.array([[c["a1"], c["a2"], c["a3"], c["b1"], c["b2"]] for c in cs])
+        dist = np.ascontiguousarray(exact.disturbance)  # type: ignore[attr-defined]
+        nb_mc(coeffs[:2], dist[:2], 10 * 1e-4, 1e-4, 0.0)  # compile
+        t, ss_nb = median_time(lambda: nb_mc(coeffs, dist, t_end, 1e-4, t_end / 2), 3)
+        add(f"Monte Carlo {n} runs: numba prange", t, steps, None, {"threads": threads, "runs_per_s": n / t})
+        gap = float(np.nanmax(np.abs(np.asarray(ss_nb) - ss_ours)))
+    return {"monte_carlo_ss_error_gap_vs_numba_m": gap}
 
 
 def median_time(fn: Callable[[], object], repeat: int) -> Tuple[float, object]:
@@ -260,6 +325,8 @@ def main(argv: List[str] | None = None) -> int:
     ap.add_argument("--slow-repeat", type=int, default=3)
     ap.add_argument("--rhs-t-end", type=float, default=0.005,
                     help="horizon of solve_ivp with the controller in the RHS (sgn makes it crawl)")
+    ap.add_argument("--mc-runs", type=int, default=1000, help="runs of the Monte Carlo rows")
+    ap.add_argument("--mc-t-end", type=float, default=1.0, help="horizon of each Monte Carlo run, s")
     ap.add_argument("--json", default=str(Path(__file__).with_name("compare.json")))
     args = ap.parse_args(argv)
     dt = 1e-4
@@ -292,7 +359,9 @@ def main(argv: List[str] | None = None) -> int:
         if states is not None:
             m = min(len(states), len(ref_states))
             err = float(np.abs(states[:m, :2] - ref_states[:m, :2]).max())
+        cores = float((extra or {}).get("threads", 1))  # type: ignore[arg-type]
         rows.append({"name": name, "seconds": seconds, "steps": n, "ns_per_step": per_step * 1e9,
+                     "steps_per_s_per_core": 1 / per_step / cores,
                      "max_position_diff_vs_omnismc_m": err, **(extra or {})})
 
     add("omnismc (default: every 10th step kept)", t_default, steps, None)
@@ -300,8 +369,9 @@ def main(argv: List[str] | None = None) -> int:
     add("omnismc (decimated 1/100)", t_dec, steps, None)
     add("omnismc (metrics only)", t_summary, steps, None)
 
+    nb_mc = None
     try:
-        run = numba_runner()
+        run, nb_mc = numba_runners()
         t0 = time.perf_counter()
         run(10 * dt, dt)
         compile_s = time.perf_counter() - t0
@@ -326,26 +396,30 @@ def main(argv: List[str] | None = None) -> int:
     except ImportError as e:
         print(f"python-control skipped: {e}")
 
+    threads = os.cpu_count() or 1
+    mc_summary = monte_carlo_rows(args.mc_runs, args.mc_t_end, threads, add, nb_mc)
+    by_name = {str(r["name"]): float(r["ns_per_step"]) for r in rows}  # type: ignore[arg-type]
     base = rows[0]["ns_per_step"]
     print(f"closed loop: ASMC-RBF, dt = {dt} s, controller every step; "
           f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {sys.version.split()[0]}\n")
-    print(f"{'implementation':<40} {'steps':>8} {'median s':>10} {'ns/step':>10} {'× omnismc':>10} {'max |Δp| m':>11}")
+    print(f"{'implementation':<58} {'steps':>9} {'median s':>9} {'ns/step':>8} {'Msteps/s/core':>13} "
+          f"{'× omnismc':>9} {'max |Δp| m':>10}")
     for r in rows:
         ratio = float(r["ns_per_step"]) / float(base)  # type: ignore[arg-type]
         r["ratio_to_omnismc"] = ratio
         diff = r["max_position_diff_vs_omnismc_m"]
-        print(f"{r['name']:<40} {r['steps']:>8} {float(r['seconds']):>10.4f} {float(r['ns_per_step']):>10.0f} "  # type: ignore[arg-type]
-              f"{ratio:>10.2f} {'—' if diff is None else f'{diff:.1e}':>11}")
-        extras = {k: v for k, v in r.items() if k in ("compile_seconds", "evaluations", "status")}
+        print(f"{r['name']:<58} {r['steps']:>9} {float(r['seconds']):>9.4f} {float(r['ns_per_step']):>8.0f} "  # type: ignore[arg-type]
+              f"{float(r['steps_per_s_per_core']) / 1e6:>13.2f} "  # type: ignore[arg-type]
+              f"{ratio:>9.2f} {'—' if diff is None else f'{diff:.1e}':>10}")
+        extras = {k: v for k, v in r.items() if k in ("compile_seconds", "evaluations", "status", "threads")}
         if extras:
-            print(f"{'':<40} {extras}")
-    by_name = {str(r["name"]): float(r["ns_per_step"]) for r in rows}  # type: ignore[arg-type]
+            print(f"{'':<58} {extras}")
     floor_ns = None
     est = Path(__file__).resolve().parents[1] / "target/criterion/transcendental_floor_per_step/new/estimates.json"
     if est.exists():
         floor_ns = json.loads(est.read_text())["median"]["point_estimate"]
     goals = [
-        ("wheel / numba (goal <= 1.0)", base / by_name.get("numba @njit loop", math.nan)),
+        ("wheel / numba (goal <= 0.9)", base / by_name.get("numba @njit loop", math.nan)),
         ("numpy loop / wheel (goal >= 250)", by_name["numpy RK4 loop"] / base),
         ("faithful solve_ivp / wheel (goal >= 300)",
          by_name.get("scipy solve_ivp per sample (ZOH)", math.nan) / base),
@@ -360,7 +434,12 @@ def main(argv: List[str] | None = None) -> int:
         "batch16_1thread_s": t_b1,
         "batch16_2threads_s": t_b2,
         "batch_speedup_2_threads": t_b1 / t_b2,
+        **mc_summary,
     }
+    one_by_one = by_name.get(f"Monte Carlo {args.mc_runs} runs: simulate_metrics one by one")
+    for r in rows:  # the Monte Carlo ratios
+        if one_by_one and str(r["name"]).startswith("Monte Carlo"):
+            summary[f"{r['name']}: × one by one"] = one_by_one / float(r["ns_per_step"])  # type: ignore[arg-type]
     print()
     for k, v in summary.items():
         print(f"{k:<32} {v:.4g}")
