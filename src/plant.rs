@@ -134,7 +134,13 @@ impl<T: Real> Plant<T> {
     /// `B(φ)⁻¹ v` without forming the matrix: `B_b⁻¹ (R_z(φ)ᵀ v)`.
     #[inline]
     pub fn solve_input(&self, phi: T, v: &Vector3<T>) -> Vector3<T> {
-        let (s, c) = phi.sin_cos();
+        self.solve_input_at(&Heading::new(phi), v)
+    }
+
+    /// As [`Plant::solve_input`], with `sin φ` and `cos φ` supplied.
+    #[inline]
+    pub fn solve_input_at(&self, heading: &Heading<T>, v: &Vector3<T>) -> Vector3<T> {
+        let (s, c) = (heading.sin, heading.cos);
         let body = Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z);
         self.b_body_inverse * body
     }
@@ -188,7 +194,25 @@ impl<T: Real> Plant<T> {
     /// that the stages' `sin φ`, `cos φ` come from the first stage's by the angle-addition
     /// formula ([`Heading::offset`]): one `sin_cos` a step instead of four, equal to rounding.
     #[inline]
-    pub fn rk4_step<F>(&self, t: T, x: &State<T>, u: &Vector3<T>, h: T, mut d: F) -> State<T>
+    pub fn rk4_step<F>(&self, t: T, x: &State<T>, u: &Vector3<T>, h: T, d: F) -> State<T>
+    where
+        F: FnMut(T, &State<T>) -> Vector3<T>,
+    {
+        self.rk4_step_from(t, x, &Heading::new(pose(x).z), u, h, d)
+    }
+
+    /// As [`Plant::rk4_step`], with the heading of `x` and its sine and cosine supplied
+    /// (`heading` must be [`Heading::new`] of `x`'s φ).
+    #[inline]
+    pub fn rk4_step_from<F>(
+        &self,
+        t: T,
+        x: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: T,
+        mut d: F,
+    ) -> State<T>
     where
         F: FnMut(T, &State<T>) -> Vector3<T>,
     {
@@ -198,7 +222,7 @@ impl<T: Real> Plant<T> {
             let a = self.acceleration_at(heading, s, u, dist);
             state_of(&velocity(s), &a)
         };
-        let h1 = Heading::new(pose(x).z);
+        let h1 = *heading;
         let k1 = stage(&h1, x, &d(t, x));
         let x2 = x + k1 * hh;
         let k2 = stage(&h1.offset(pose(&k1).z * hh), &x2, &d(t + hh, &x2));

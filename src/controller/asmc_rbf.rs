@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, RowVector3, SMatrix, SVector, Vector3};
 use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, check_each, Error, Expected};
 use crate::params::RobotParams;
-use crate::plant::{Plant, State};
+use crate::plant::{pose, Heading, Plant, State};
 use crate::rbf::{MomentumWeights, RbfNet};
 use crate::real::{lit, to_f64, Real};
 use crate::trajectory::{Reference, Trajectory};
@@ -358,6 +358,7 @@ impl<T: Real> AsmcRbf<T> {
     fn output(
         &self,
         state: &State<T>,
+        heading: &Heading<T>,
         reference: &Reference<T>,
         errors: &super::Errors<T>,
         h: &SMatrix<T, NEURONS, 3>,
@@ -367,16 +368,22 @@ impl<T: Real> AsmcRbf<T> {
             estimate = estimate.zip_zip_map(low, high, |f, lo, hi| f.clamp(lo, hi));
         }
         self.surface
-            .control(&self.model, state, reference, errors, estimate)
+            .control_at(&self.model, state, heading, reference, errors, estimate)
     }
 }
 
 impl<T: Real> Controller<T> for AsmcRbf<T> {
     #[inline]
-    fn update(
+    fn update(&mut self, t: T, state: &State<T>, reference: &Reference<T>, p: T) -> Diagnostics<T> {
+        self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
+    }
+
+    #[inline]
+    fn update_at(
         &mut self,
         _t: T,
         state: &State<T>,
+        heading: &Heading<T>,
         reference: &Reference<T>,
         period: T,
     ) -> Diagnostics<T> {
@@ -418,12 +425,12 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
                 }
             }
         }
-        let mut out = self.output(state, reference, &errors, &h);
+        let mut out = self.output(state, heading, reference, &errors, &h);
         if let Some(limit) = cfg.input_limit {
             if out.u.amax() > limit {
                 // Saturated: keep the weights of the last sample and clip the input.
                 self.weights = before;
-                out = self.output(state, reference, &errors, &h);
+                out = self.output(state, heading, reference, &errors, &h);
                 out.u = out.u.map(|u| u.clamp(-limit, limit));
             }
         }

@@ -18,7 +18,7 @@ pub use smc::{ModelCompensation, Smc};
 use nalgebra::Vector3;
 
 use crate::error::{check, check_each, Error, Expected};
-use crate::plant::{Plant, State};
+use crate::plant::{Heading, Plant, State};
 use crate::real::Real;
 use crate::trajectory::Reference;
 
@@ -108,6 +108,23 @@ pub trait Controller<T: Real> {
         period: T,
     ) -> Diagnostics<T>;
 
+    /// As [`Controller::update`], with the measured heading's sine and cosine supplied
+    /// (`heading` is [`Heading::new`] of `state`'s φ): the closed loop computes them once a
+    /// sample for the controller and, when it measures the true state, the plant. The default
+    /// ignores them.
+    #[inline]
+    fn update_at(
+        &mut self,
+        t: T,
+        state: &State<T>,
+        heading: &Heading<T>,
+        reference: &Reference<T>,
+        period: T,
+    ) -> Diagnostics<T> {
+        let _ = heading;
+        self.update(t, state, reference, period)
+    }
+
     /// Back to the state at construction (adaptation history cleared).
     fn reset(&mut self);
 
@@ -121,6 +138,16 @@ pub trait Controller<T: Real> {
 impl<T: Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
     fn update(&mut self, t: T, s: &State<T>, r: &Reference<T>, p: T) -> Diagnostics<T> {
         (**self).update(t, s, r, p)
+    }
+    fn update_at(
+        &mut self,
+        t: T,
+        s: &State<T>,
+        h: &Heading<T>,
+        r: &Reference<T>,
+        p: T,
+    ) -> Diagnostics<T> {
+        (**self).update_at(t, s, h, r, p)
     }
     fn reset(&mut self) {
         (**self).reset()
@@ -267,6 +294,22 @@ impl<T: Real> SlidingSurface<T> {
         errors: &Errors<T>,
         estimate: Vector3<T>,
     ) -> Diagnostics<T> {
+        let heading = Heading::new(crate::plant::pose(state).z);
+        self.control_at(model, state, &heading, reference, errors, estimate)
+    }
+
+    /// As [`SlidingSurface::control`], with the measured heading's sine and cosine supplied
+    /// (`heading` must be [`Heading::new`] of `state`'s φ).
+    #[inline]
+    pub fn control_at(
+        &self,
+        model: &Plant<T>,
+        state: &State<T>,
+        heading: &Heading<T>,
+        reference: &Reference<T>,
+        errors: &Errors<T>,
+        estimate: Vector3<T>,
+    ) -> Diagnostics<T> {
         let (e, de, s) = *errors;
         let rate = crate::plant::velocity(state);
         let (vx, vy, w) = (rate.x, rate.y, rate.z);
@@ -281,7 +324,7 @@ impl<T: Real> SlidingSurface<T> {
             - a_hat_v
             - self.eta.component_mul(&sw);
         Diagnostics {
-            u: model.solve_input(crate::plant::pose(state).z, &v),
+            u: model.solve_input_at(heading, &v),
             error: e,
             error_rate: de,
             sliding: s,

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, Error, Expected};
 use crate::params::RobotParams;
-use crate::plant::{Plant, State};
+use crate::plant::{pose, Heading, Plant, State};
 use crate::real::{lit, to_f64, Real};
 use crate::trajectory::Reference;
 
@@ -114,10 +114,16 @@ impl<T: Real> Smc<T> {
 
 impl<T: Real> Controller<T> for Smc<T> {
     #[inline]
-    fn update(
+    fn update(&mut self, t: T, state: &State<T>, reference: &Reference<T>, p: T) -> Diagnostics<T> {
+        self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
+    }
+
+    #[inline]
+    fn update_at(
         &mut self,
         _t: T,
         state: &State<T>,
+        heading: &Heading<T>,
         reference: &Reference<T>,
         _p: T,
     ) -> Diagnostics<T> {
@@ -125,9 +131,14 @@ impl<T: Real> Controller<T> for Smc<T> {
             return self.last.held();
         }
         let errors = self.surface.errors(state, reference);
-        let mut out = self
-            .surface
-            .control(&self.model, state, reference, &errors, self.estimate);
+        let mut out = self.surface.control_at(
+            &self.model,
+            state,
+            heading,
+            reference,
+            &errors,
+            self.estimate,
+        );
         if let Some(limit) = self.input_limit {
             out.u = out.u.map(|u| u.clamp(-limit, limit));
         }

@@ -306,6 +306,21 @@ impl Controller<f64> for AnyController {
         }
     }
 
+    #[inline]
+    fn update_at(
+        &mut self,
+        t: f64,
+        state: &State<f64>,
+        heading: &crate::Heading<f64>,
+        reference: &Reference<f64>,
+        period: f64,
+    ) -> Diagnostics<f64> {
+        match self {
+            Self::Smc(c) => c.update_at(t, state, heading, reference, period),
+            Self::AsmcRbf(c) => c.update_at(t, state, heading, reference, period),
+        }
+    }
+
     fn reset(&mut self) {
         match self {
             Self::Smc(c) => c.reset(),

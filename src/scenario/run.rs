@@ -426,4 +426,20 @@ impl Dynamics<f64> for ScenarioPlant {
             _ => self.initial.rk4_step(t, x, u, h, dist),
         }
     }
+
+    #[inline]
+    fn rk4_step_at(
+        &self,
+        t: f64,
+        x: &State<f64>,
+        heading: &crate::Heading<f64>,
+        u: &Vector3<f64>,
+        h: f64,
+    ) -> State<f64> {
+        if self.drift.is_some() {
+            return self.rk4_step(t, x, u, h);
+        }
+        let dist = |tt: f64, _: &State<f64>| self.disturbance(tt);
+        self.initial.rk4_step_from(t, x, heading, u, h, dist)
+    }
 }

@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use crate::controller::{Controller, Diagnostics};
 use crate::error::Error;
 use crate::integrate::rk4_step;
-use crate::plant::{Plant, State};
+use crate::plant::{pose, Heading, Plant, State};
 use crate::real::{to_f64, Real};
 use crate::trajectory::{Reference, Trajectory};
 
@@ -25,6 +25,21 @@ pub trait Dynamics<T: Real> {
     fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
         rk4_step(|tt, xx| self.derivative(tt, xx, u), t, state, h)
     }
+
+    /// As [`Dynamics::rk4_step`], with `heading` = [`Heading::new`] of `state`'s φ supplied
+    /// (computed once for the controller and the plant). The default ignores it.
+    #[inline]
+    fn rk4_step_at(
+        &self,
+        t: T,
+        state: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: T,
+    ) -> State<T> {
+        let _ = heading;
+        self.rk4_step(t, state, u, h)
+    }
 }
 
 impl<T: Real> Dynamics<T> for Plant<T> {
@@ -37,6 +52,18 @@ impl<T: Real> Dynamics<T> for Plant<T> {
     fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
         Plant::rk4_step(self, t, state, u, h, |_, _| Vector3::zeros())
     }
+
+    #[inline]
+    fn rk4_step_at(
+        &self,
+        t: T,
+        state: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: T,
+    ) -> State<T> {
+        self.rk4_step_from(t, state, heading, u, h, |_, _| Vector3::zeros())
+    }
 }
 
 impl<T: Real, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
@@ -48,6 +75,18 @@ impl<T: Real, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
     #[inline]
     fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
         (**self).rk4_step(t, state, u, h)
+    }
+
+    #[inline]
+    fn rk4_step_at(
+        &self,
+        t: T,
+        state: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: T,
+    ) -> State<T> {
+        (**self).rk4_step_at(t, state, heading, u, h)
     }
 }
 
@@ -84,6 +123,20 @@ impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
     fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
         self.plant
             .rk4_step(t, state, u, h, |tt, xx| self.disturbance.at(tt, xx))
+    }
+
+    #[inline]
+    fn rk4_step_at(
+        &self,
+        t: T,
+        state: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: T,
+    ) -> State<T> {
+        self.plant.rk4_step_from(t, state, heading, u, h, |tt, xx| {
+            self.disturbance.at(tt, xx)
+        })
     }
 }
 
@@ -327,9 +380,20 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
                     diagnostics = delivered(config, shapes, next, &diagnostics.u);
                 }
             }
+            // sin φ, cos φ of the measured heading: the controller's, and the plant's when the
+            // controller saw the true heading (computed once: bit for bit the same).
+            let mut heading = None;
             if control_sample {
                 measured = self.sensor.measure(t, &x);
-                let next = self.controller.update(t, &measured, &reference, period);
+                let h = Heading::new(pose(&measured).z);
+                let next = self
+                    .controller
+                    .update_at(t, &measured, &h, &reference, period);
+                // The plant's heading is the same number (bit for bit: ±0 told apart).
+                let (seen, true_phi) = (pose(&measured).z, pose(&x).z);
+                if seen == true_phi && seen.is_sign_negative() == true_phi.is_sign_negative() {
+                    heading = Some(h);
+                }
                 if config.delay_steps == 0 {
                     diagnostics = delivered(config, shapes, next, &diagnostics.u);
                 } else {
@@ -359,7 +423,10 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
                     });
                 }
             }
-            x = self.plant.rk4_step(t, &x, &diagnostics.u, dt);
+            x = match &heading {
+                Some(h) => self.plant.rk4_step_at(t, &x, h, &diagnostics.u, dt),
+                None => self.plant.rk4_step(t, &x, &diagnostics.u, dt),
+            };
             config.check_state(k.saturating_add(1), &x)?;
         }
         Ok(x)
