@@ -38,11 +38,13 @@ macro_rules! each {
 pub(crate) use each;
 
 mod controller;
+mod law;
 mod math;
 mod metrics;
 mod plant;
 
-pub use controller::{ControllerLanes, DiagnosticsLanes};
+pub use controller::ControllerLanes;
+pub use law::DiagnosticsLanes;
 pub use math::{
     fast_exp, fast_sin_cos, Exact, Fast, LaneMath, FAST_EXP_ULP, FAST_SIN_COS_ULP, SIN_COS_FAST_MAX,
 };
