@@ -354,3 +354,31 @@ fn the_lane_loop_allocates_nothing_per_step() {
         "allocations grow with the steps: {short} vs {long}"
     );
 }
+
+#[test]
+fn a_long_trace_written_by_the_prefaulting_run_is_the_lanes_one() {
+    // 3 s with every step kept: 9 MB of trace, past the size at which a single run prefaults
+    // its pages on a helper thread; the lanes write theirs directly. One run ends early.
+    let mut s = base("asmc_rbf");
+    s.t_end = 3.0;
+    s.record_every = 1;
+    s.input_limit = Some(500.0); // so that the disturbance below wins
+    let mut scenarios = variations(&s, 2, 8);
+    let mut wild = scenarios[1].scenario().clone();
+    wild.disturbance = Some(DisturbanceSpec::Sinusoid(SinusoidSpec {
+        offset: [0.0, 5e7, 0.0],
+        ..Default::default()
+    }));
+    scenarios[1] = wild.validate().unwrap();
+    let lanes = run_lanes(&scenarios, true, &RunControl::default(), Precision::Exact);
+    let diverged = lanes[1].as_ref().unwrap();
+    assert!(
+        matches!(diverged.error, Some(Error::Diverged { .. })),
+        "{:?} after {} rows",
+        diverged.error,
+        diverged.trace.len()
+    );
+    assert!(diverged.trace.len() > 100 && diverged.trace.len() < 30_001);
+    assert_eq!(lanes[0].as_ref().unwrap().trace.len(), 30_001);
+    assert_identical(&scenarios, lanes, "long traces");
+}

@@ -111,6 +111,90 @@ impl Trace {
         Ok(t)
     }
 
+    /// `n` rows of zeros whose pages the system maps only when first written (calloc: no page
+    /// is touched here), or [`Error::OutOfMemory`].
+    fn try_zeroed(n: usize, width: usize) -> Result<Self, Error> {
+        let bytes = (n as u64)
+            .saturating_mul(22u64.saturating_add(width as u64))
+            .saturating_mul(8);
+        let zeros = |m: usize| {
+            bytemuck::allocation::try_zeroed_vec::<f64>(n.saturating_mul(m))
+                .map_err(|()| Error::OutOfMemory { bytes })
+        };
+        Ok(Self {
+            t: zeros(1)?,
+            state: zeros(6)?,
+            reference: zeros(3)?,
+            measured: zeros(3)?,
+            error: zeros(3)?,
+            control: zeros(3)?,
+            sliding: zeros(3)?,
+            estimate: zeros(3)?,
+            adaptation: zeros(width)?,
+        })
+    }
+
+    /// The rows in chunks of `rows` rows each, every field's slice of them.
+    fn chunks(&mut self, rows: usize, width: usize) -> Vec<Rows<'_>> {
+        let r = rows.max(1);
+        let mut t = self.t.chunks_mut(r);
+        let mut state = self.state.chunks_mut(r * 6);
+        let mut fields3 = [
+            &mut self.reference,
+            &mut self.measured,
+            &mut self.error,
+            &mut self.control,
+            &mut self.sliding,
+            &mut self.estimate,
+        ]
+        .map(|v| v.chunks_mut(r * 3));
+        let mut adaptation = self.adaptation.chunks_mut((r * width).max(1));
+        let mut out = Vec::new();
+        while let (Some(t), Some(state)) = (t.next(), state.next()) {
+            let [a, b, c, d, e, f] = &mut fields3;
+            let mut next = || -> Option<[&mut [f64]; 6]> {
+                Some([
+                    a.next()?,
+                    b.next()?,
+                    c.next()?,
+                    d.next()?,
+                    e.next()?,
+                    f.next()?,
+                ])
+            };
+            let Some(three) = next() else { break };
+            let adaptation = if width > 0 {
+                adaptation.next().unwrap_or_default()
+            } else {
+                &mut []
+            };
+            out.push(Rows {
+                t,
+                state,
+                three,
+                adaptation,
+            });
+        }
+        out
+    }
+
+    /// Keeps the first `n` rows.
+    fn truncate(&mut self, n: usize, width: usize) {
+        self.t.truncate(n);
+        self.state.truncate(n * 6);
+        for v in [
+            &mut self.reference,
+            &mut self.measured,
+            &mut self.error,
+            &mut self.control,
+            &mut self.sliding,
+            &mut self.estimate,
+        ] {
+            v.truncate(n * 3);
+        }
+        self.adaptation.truncate(n * width);
+    }
+
     /// Number of rows.
     pub fn len(&self) -> usize {
         self.t.len()
@@ -134,6 +218,140 @@ impl Trace {
         self.sliding.extend_from_slice(d.sliding.as_slice());
         self.estimate.extend_from_slice(d.estimate.as_slice());
         self.adaptation.extend_from_slice(s.adaptation);
+    }
+}
+
+/// A chunk of a trace's rows: every field's slice of them (`three`: reference, measured,
+/// error, control, sliding, estimate).
+struct Rows<'a> {
+    t: &'a mut [f64],
+    state: &'a mut [f64],
+    three: [&'a mut [f64]; 6],
+    adaptation: &'a mut [f64],
+}
+
+impl Rows<'_> {
+    /// Writes `s` as row `r` of this chunk; `false` when the chunk has no row `r`.
+    fn write(&mut self, r: usize, s: &Sample<'_, f64>) -> bool {
+        let d = &s.diagnostics;
+        let e = s.error();
+        let three: [&[f64]; 6] = [
+            s.reference.position.as_slice(),
+            &[s.measured[0], s.measured[1], s.measured[2]],
+            e.as_slice(),
+            d.u.as_slice(),
+            d.sliding.as_slice(),
+            d.estimate.as_slice(),
+        ];
+        let m = s.adaptation.len();
+        let Some(t) = self.t.get_mut(r) else {
+            return false;
+        };
+        *t = s.t;
+        let put = |dst: &mut [f64], n: usize, src: &[f64]| {
+            if let Some(d) = dst.get_mut(r * n..(r + 1) * n) {
+                d.copy_from_slice(src);
+            }
+        };
+        put(self.state, 6, s.state.as_slice());
+        for (dst, src) in self.three.iter_mut().zip(three) {
+            put(dst, 3, src);
+        }
+        put(self.adaptation, m, s.adaptation);
+        true
+    }
+
+    /// Writes a zero in every page of the chunk: the page faults happen here, on the thread
+    /// that calls this.
+    fn touch(&mut self) {
+        const PAGE: usize = 512; // f64 in a 4 KiB page
+        let fields = [&mut *self.t, &mut *self.state, &mut *self.adaptation]
+            .into_iter()
+            .chain(self.three.iter_mut().map(|v| &mut **v));
+        for v in fields {
+            for x in v.iter_mut().step_by(PAGE) {
+                *x = 0.0;
+            }
+        }
+    }
+}
+
+/// Traces of at least this many bytes are prefaulted on a helper thread ([`prefaulted`]).
+pub(super) const PREFAULT_BYTES: u64 = 4 << 20;
+
+/// Runs `run` with a trace of `rows` rows (`width` adaptation values a row) whose pages a
+/// helper thread touches ahead of the writer, chunk by chunk, so that the first-touch page
+/// faults of a long trace (several µs each in a VM) are taken on another core while the run
+/// steps. `run` gets the recorder; the trace comes back cut to the rows written.
+pub(super) fn prefaulted<'c, R>(
+    rows: usize,
+    width: usize,
+    recorder: RunRecorder<'c>,
+    run: impl FnOnce(&mut RunRecorder<'c>, &mut dyn FnMut(&Sample<'_, f64>)) -> R,
+) -> Result<(R, RunRecorder<'c>), Error> {
+    let mut trace = Trace::try_zeroed(rows, width)?;
+    let mut recorder = recorder;
+    let mut written = 0usize;
+    let out = std::thread::scope(|scope| {
+        // 16 chunks: the writer faults in the first only.
+        let chunks = trace.chunks(rows.div_ceil(16).max(1), width);
+        let (tx, rx) = std::sync::mpsc::channel::<Rows<'_>>();
+        scope.spawn(move || {
+            for mut c in chunks {
+                c.touch();
+                if tx.send(c).is_err() {
+                    return; // the run stopped early
+                }
+            }
+        });
+        let mut current: Option<Rows<'_>> = None;
+        let mut row = 0usize;
+        let mut push = |s: &Sample<'_, f64>| loop {
+            if let Some(c) = current.as_mut() {
+                if c.write(row, s) {
+                    row += 1;
+                    written += 1;
+                    return;
+                }
+            }
+            match rx.recv() {
+                Ok(c) => {
+                    current = Some(c);
+                    row = 0;
+                }
+                Err(_) => return, // every row is written
+            }
+        };
+        run(&mut recorder, &mut push)
+    });
+    trace.truncate(written, width);
+    recorder.trace = trace;
+    Ok((out, recorder))
+}
+
+/// The recorder of a prefaulted run: metrics into the run's recorder, trace rows to `push`.
+pub(super) struct PrefaultedRecorder<'r, 'c, 'p> {
+    pub(super) rec: &'r mut RunRecorder<'c>,
+    pub(super) push: &'p mut dyn FnMut(&Sample<'_, f64>),
+}
+
+impl Recorder<f64> for PrefaultedRecorder<'_, '_, '_> {
+    #[inline]
+    fn record(&mut self, sample: &Sample<'_, f64>) {
+        self.rec.metrics.record(sample);
+        if self.rec.due(sample.step) {
+            (self.push)(sample);
+        }
+    }
+
+    #[inline]
+    fn should_stop(&mut self) -> bool {
+        self.rec.should_stop()
+    }
+
+    #[inline]
+    fn check_interval(&self) -> u64 {
+        self.rec.check_interval()
     }
 }
 

@@ -10,7 +10,9 @@ use super::prepare::{
     build_controller, check_limits, feasibility_of, input_ranges, start_state, Feasibility,
     RunParts, TIGHT_MARGIN,
 };
-use super::record::{RunControl, RunRecorder, Trace, MAX_TRACE_ROWS};
+use super::record::{
+    prefaulted, PrefaultedRecorder, RunControl, RunRecorder, Trace, MAX_TRACE_ROWS, PREFAULT_BYTES,
+};
 use super::sil::{with_output_effects, ScenarioSensor};
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
@@ -255,7 +257,20 @@ impl ValidScenario {
         reference: &R,
         start: &State<f64>,
     ) -> Result<Outcome, Error> {
-        let mut rec = self.recorder(trace, control, controller.adaptation().len())?;
+        let width = controller.adaptation().len();
+        let rows = self.trace_rows(trace);
+        let bytes = rows.saturating_mul(8 * (22 + width as u64));
+        if bytes >= PREFAULT_BYTES && rows <= MAX_TRACE_ROWS {
+            return self.run_prefaulted(
+                rows as usize,
+                width,
+                control,
+                controller,
+                reference,
+                start,
+            );
+        }
+        let mut rec = self.recorder(trace, control, width)?;
         let mut closed = ClosedLoop {
             plant: self.plant,
             controller,
@@ -277,6 +292,42 @@ impl ValidScenario {
 }
 
 impl ValidScenario {
+    /// [`ValidScenario::run_parts`] with a long trace prefaulted on a helper thread
+    /// ([`prefaulted`]).
+    fn run_prefaulted<C: Controller<f64>, R: Trajectory<f64> + ?Sized>(
+        &self,
+        rows: usize,
+        width: usize,
+        control: &RunControl,
+        controller: C,
+        reference: &R,
+        start: &State<f64>,
+    ) -> Result<Outcome, Error> {
+        let mut rec = self.recorder(false, control, width)?;
+        rec.every = self.scenario.record_every;
+        let mut closed = ClosedLoop {
+            plant: self.plant,
+            controller,
+            reference,
+            sensor: PerfectSensor,
+        };
+        let (result, rec) = prefaulted(rows, width, rec, |rec, push| {
+            let mut sink = PrefaultedRecorder { rec, push };
+            match self.sensor.clone() {
+                ScenarioSensor::Perfect => closed.run(start, &self.config, &mut sink),
+                ScenarioSensor::Noise(n) => {
+                    closed.with_sensor(n).run(start, &self.config, &mut sink)
+                }
+                ScenarioSensor::Sil(s) => closed.with_sensor(s).run(start, &self.config, &mut sink),
+            }
+        })?;
+        Ok(Outcome {
+            metrics: rec.metrics.metrics(),
+            trace: rec.trace,
+            error: result.err(),
+        })
+    }
+
     /// The recorder of a run: metrics, and with `trace` the trace (room for every row, an
     /// adaptation state of `width` values a row). A trace over [`MAX_TRACE_ROWS`] is refused
     /// (`record_every`, [`Expected::TraceFits`]), one that cannot be allocated is
