@@ -444,11 +444,11 @@ fn deliver<T: Real>(
     }
     for l in 0..LANES {
         let prev: Vector3<f64> = Vector3::from_fn(|c, _| to_f64(now.u[c][l]));
+        let mut d = next.lane(l);
         let command = Diagnostics {
-            u: next.lane(l).u.map(to_f64),
+            u: d.u.map(to_f64),
             ..Default::default()
         };
-        let mut d = next.lane(l);
         d.u = delivered(config, true, command, &prev).u.map(lit::<T>);
         now.set_lane(l, &d);
     }

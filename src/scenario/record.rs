@@ -87,26 +87,45 @@ pub struct Trace {
     pub adaptation: Vec<f64>,
 }
 
+/// The number of trace columns (fields), in the order of [`Trace::columns`].
+const COLUMNS: usize = 9;
+
 impl Trace {
+    /// Every field with its values per row (`width`: the adaptation state's), in one order:
+    /// t, state, reference, measured, error, control, sliding, estimate, adaptation.
+    fn columns(&mut self, width: usize) -> [(&mut Vec<f64>, usize); COLUMNS] {
+        [
+            (&mut self.t, 1),
+            (&mut self.state, 6),
+            (&mut self.reference, 3),
+            (&mut self.measured, 3),
+            (&mut self.error, 3),
+            (&mut self.control, 3),
+            (&mut self.sliding, 3),
+            (&mut self.estimate, 3),
+            (&mut self.adaptation, width),
+        ]
+    }
+
+    /// Bytes of `n` rows with an adaptation state of `width` values.
+    pub(super) fn bytes(n: u64, width: usize) -> u64 {
+        n.saturating_mul(22u64.saturating_add(width as u64))
+            .saturating_mul(8)
+    }
+
+    /// The error for `n` rows that cannot be allocated: their whole size.
+    fn out_of_memory(n: usize, width: usize) -> Error {
+        Error::OutOfMemory {
+            bytes: Self::bytes(n as u64, width),
+        }
+    }
+
     /// Room for `n` rows, or [`Error::OutOfMemory`] with the whole size (never an abort).
     pub(super) fn try_with_capacity(n: usize, width: usize) -> Result<Self, Error> {
         let mut t = Self::default();
-        let bytes = (n as u64)
-            .saturating_mul(22u64.saturating_add(width as u64))
-            .saturating_mul(8);
-        let oom = |_| Error::OutOfMemory { bytes };
-        t.t.try_reserve_exact(n).map_err(oom)?;
-        for (v, m) in [
-            (&mut t.state, 6),
-            (&mut t.reference, 3),
-            (&mut t.measured, 3),
-            (&mut t.error, 3),
-            (&mut t.control, 3),
-            (&mut t.sliding, 3),
-            (&mut t.estimate, 3),
-            (&mut t.adaptation, width),
-        ] {
-            v.try_reserve_exact(n.saturating_mul(m)).map_err(oom)?;
+        for (v, m) in t.columns(width) {
+            v.try_reserve_exact(n.saturating_mul(m))
+                .map_err(|_| Self::out_of_memory(n, width))?;
         }
         Ok(t)
     }
@@ -114,85 +133,44 @@ impl Trace {
     /// `n` rows of zeros whose pages the system maps only when first written (calloc: no page
     /// is touched here), or [`Error::OutOfMemory`].
     fn try_zeroed(n: usize, width: usize) -> Result<Self, Error> {
-        let bytes = (n as u64)
-            .saturating_mul(22u64.saturating_add(width as u64))
-            .saturating_mul(8);
-        let zeros = |m: usize| {
-            bytemuck::allocation::try_zeroed_vec::<f64>(n.saturating_mul(m))
-                .map_err(|()| Error::OutOfMemory { bytes })
-        };
-        Ok(Self {
-            t: zeros(1)?,
-            state: zeros(6)?,
-            reference: zeros(3)?,
-            measured: zeros(3)?,
-            error: zeros(3)?,
-            control: zeros(3)?,
-            sliding: zeros(3)?,
-            estimate: zeros(3)?,
-            adaptation: zeros(width)?,
-        })
+        let mut t = Self::default();
+        for (v, m) in t.columns(width) {
+            *v = bytemuck::allocation::try_zeroed_vec::<f64>(n.saturating_mul(m))
+                .map_err(|()| Self::out_of_memory(n, width))?;
+        }
+        Ok(t)
     }
 
-    /// The rows in chunks of `rows` rows each, every field's slice of them.
+    /// The rows in chunks of `rows` rows each, every column's slice of them.
     fn chunks(&mut self, rows: usize, width: usize) -> Vec<Rows<'_>> {
         let r = rows.max(1);
-        let mut t = self.t.chunks_mut(r);
-        let mut state = self.state.chunks_mut(r * 6);
-        let mut fields3 = [
-            &mut self.reference,
-            &mut self.measured,
-            &mut self.error,
-            &mut self.control,
-            &mut self.sliding,
-            &mut self.estimate,
-        ]
-        .map(|v| v.chunks_mut(r * 3));
-        let mut adaptation = self.adaptation.chunks_mut((r * width).max(1));
+        let mut columns = self
+            .columns(width)
+            .map(|(v, m)| (v.chunks_mut((r * m).max(1)), m));
         let mut out = Vec::new();
-        while let (Some(t), Some(state)) = (t.next(), state.next()) {
-            let [a, b, c, d, e, f] = &mut fields3;
-            let mut next = || -> Option<[&mut [f64]; 6]> {
-                Some([
-                    a.next()?,
-                    b.next()?,
-                    c.next()?,
-                    d.next()?,
-                    e.next()?,
-                    f.next()?,
-                ])
-            };
-            let Some(three) = next() else { break };
-            let adaptation = if width > 0 {
-                adaptation.next().unwrap_or_default()
-            } else {
-                &mut []
-            };
-            out.push(Rows {
-                t,
-                state,
-                three,
-                adaptation,
-            });
+        loop {
+            let mut chunk: [(&mut [f64], usize); COLUMNS] = Default::default();
+            for ((slot, m), (it, width)) in chunk.iter_mut().zip(columns.iter_mut()) {
+                // A column of width 0 (no adaptation state) has no chunks: an empty slice.
+                *slot = if *width == 0 {
+                    &mut []
+                } else {
+                    match it.next() {
+                        Some(c) => c,
+                        None => return out,
+                    }
+                };
+                *m = *width;
+            }
+            out.push(Rows(chunk));
         }
-        out
     }
 
     /// Keeps the first `n` rows.
     fn truncate(&mut self, n: usize, width: usize) {
-        self.t.truncate(n);
-        self.state.truncate(n * 6);
-        for v in [
-            &mut self.reference,
-            &mut self.measured,
-            &mut self.error,
-            &mut self.control,
-            &mut self.sliding,
-            &mut self.estimate,
-        ] {
-            v.truncate(n * 3);
+        for (v, m) in self.columns(width) {
+            v.truncate(n * m);
         }
-        self.adaptation.truncate(n * width);
     }
 
     /// Number of rows.
@@ -206,58 +184,49 @@ impl Trace {
     }
 
     fn push(&mut self, s: &Sample<'_, f64>) {
-        self.t.push(s.t);
-        self.state.extend_from_slice(s.state.as_slice());
-        self.reference
-            .extend_from_slice(s.reference.position.as_slice());
-        self.measured
-            .extend_from_slice(s.measured.fixed_rows::<3>(0).as_slice());
-        self.error.extend_from_slice(s.error().as_slice());
-        let d = &s.diagnostics;
-        self.control.extend_from_slice(d.u.as_slice());
-        self.sliding.extend_from_slice(d.sliding.as_slice());
-        self.estimate.extend_from_slice(d.estimate.as_slice());
-        self.adaptation.extend_from_slice(s.adaptation);
+        let width = s.adaptation.len();
+        row(s, |values| {
+            for ((v, _), x) in self.columns(width).into_iter().zip(values) {
+                v.extend_from_slice(x);
+            }
+        });
     }
 }
 
-/// A chunk of a trace's rows: every field's slice of them (`three`: reference, measured,
-/// error, control, sliding, estimate).
-struct Rows<'a> {
-    t: &'a mut [f64],
-    state: &'a mut [f64],
-    three: [&'a mut [f64]; 6],
-    adaptation: &'a mut [f64],
+/// Calls `f` with the values of one trace row of `s`, column by column (see
+/// [`Trace::columns`]).
+fn row<R>(s: &Sample<'_, f64>, f: impl FnOnce([&[f64]; COLUMNS]) -> R) -> R {
+    let d = &s.diagnostics;
+    let e = s.error();
+    f([
+        core::slice::from_ref(&s.t),
+        s.state.as_slice(),
+        s.reference.position.as_slice(),
+        s.measured.fixed_rows::<3>(0).as_slice(),
+        e.as_slice(),
+        d.u.as_slice(),
+        d.sliding.as_slice(),
+        d.estimate.as_slice(),
+        s.adaptation,
+    ])
 }
+
+/// A chunk of a trace's rows: every column's slice of them, with its values per row.
+struct Rows<'a>([(&'a mut [f64], usize); COLUMNS]);
 
 impl Rows<'_> {
     /// Writes `s` as row `r` of this chunk; `false` when the chunk has no row `r`.
     fn write(&mut self, r: usize, s: &Sample<'_, f64>) -> bool {
-        let d = &s.diagnostics;
-        let e = s.error();
-        let three: [&[f64]; 6] = [
-            s.reference.position.as_slice(),
-            &[s.measured[0], s.measured[1], s.measured[2]],
-            e.as_slice(),
-            d.u.as_slice(),
-            d.sliding.as_slice(),
-            d.estimate.as_slice(),
-        ];
-        let m = s.adaptation.len();
-        let Some(t) = self.t.get_mut(r) else {
+        if self.0.first().is_none_or(|(t, _)| t.len() <= r) {
             return false;
-        };
-        *t = s.t;
-        let put = |dst: &mut [f64], n: usize, src: &[f64]| {
-            if let Some(d) = dst.get_mut(r * n..(r + 1) * n) {
-                d.copy_from_slice(src);
-            }
-        };
-        put(self.state, 6, s.state.as_slice());
-        for (dst, src) in self.three.iter_mut().zip(three) {
-            put(dst, 3, src);
         }
-        put(self.adaptation, m, s.adaptation);
+        row(s, |values| {
+            for ((dst, m), x) in self.0.iter_mut().zip(values) {
+                if let Some(d) = dst.get_mut(r * *m..(r + 1) * *m) {
+                    d.copy_from_slice(x);
+                }
+            }
+        });
         true
     }
 
@@ -265,10 +234,7 @@ impl Rows<'_> {
     /// that calls this.
     fn touch(&mut self) {
         const PAGE: usize = 512; // f64 in a 4 KiB page
-        let fields = [&mut *self.t, &mut *self.state, &mut *self.adaptation]
-            .into_iter()
-            .chain(self.three.iter_mut().map(|v| &mut **v));
-        for v in fields {
+        for (v, _) in self.0.iter_mut() {
             for x in v.iter_mut().step_by(PAGE) {
                 *x = 0.0;
             }

@@ -21,7 +21,7 @@ use crate::error::{Error, Expected};
 use crate::metrics::{Metrics, MetricsRecorder};
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
-use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, SimConfig};
+use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, Recorder, SimConfig};
 use crate::trajectory::Trajectory;
 
 /// A scenario whose every field was checked, with what its runs need built once: the timing,
@@ -259,8 +259,7 @@ impl ValidScenario {
     ) -> Result<Outcome, Error> {
         let width = controller.adaptation().len();
         let rows = self.trace_rows(trace);
-        let bytes = rows.saturating_mul(8 * (22 + width as u64));
-        if bytes >= PREFAULT_BYTES && rows <= MAX_TRACE_ROWS {
+        if Trace::bytes(rows, width) >= PREFAULT_BYTES && rows <= MAX_TRACE_ROWS {
             return self.run_prefaulted(
                 rows as usize,
                 width,
@@ -271,18 +270,7 @@ impl ValidScenario {
             );
         }
         let mut rec = self.recorder(trace, control, width)?;
-        let mut closed = ClosedLoop {
-            plant: self.plant,
-            controller,
-            reference,
-            sensor: PerfectSensor,
-        };
-        // Each kind of sensor its own loop (static dispatch in the step loop).
-        let result = match self.sensor.clone() {
-            ScenarioSensor::Perfect => closed.run(start, &self.config, &mut rec),
-            ScenarioSensor::Noise(n) => closed.with_sensor(n).run(start, &self.config, &mut rec),
-            ScenarioSensor::Sil(s) => closed.with_sensor(s).run(start, &self.config, &mut rec),
-        };
+        let result = self.closed_loop(controller, reference, start, &mut rec);
         Ok(Outcome {
             metrics: rec.metrics.metrics(),
             trace: rec.trace,
@@ -305,27 +293,37 @@ impl ValidScenario {
     ) -> Result<Outcome, Error> {
         let mut rec = self.recorder(false, control, width)?;
         rec.every = self.scenario.record_every;
-        let mut closed = ClosedLoop {
-            plant: self.plant,
-            controller,
-            reference,
-            sensor: PerfectSensor,
-        };
         let (result, rec) = prefaulted(rows, width, rec, |rec, push| {
             let mut sink = PrefaultedRecorder { rec, push };
-            match self.sensor.clone() {
-                ScenarioSensor::Perfect => closed.run(start, &self.config, &mut sink),
-                ScenarioSensor::Noise(n) => {
-                    closed.with_sensor(n).run(start, &self.config, &mut sink)
-                }
-                ScenarioSensor::Sil(s) => closed.with_sensor(s).run(start, &self.config, &mut sink),
-            }
+            self.closed_loop(controller, reference, start, &mut sink)
         })?;
         Ok(Outcome {
             metrics: rec.metrics.metrics(),
             trace: rec.trace,
             error: result.err(),
         })
+    }
+
+    /// The scenario's closed loop with `controller` and `reference` from `start`, recorded
+    /// into `rec`: each kind of sensor its own loop (static dispatch in the step loop).
+    fn closed_loop<C: Controller<f64>, R: Trajectory<f64> + ?Sized, K: Recorder<f64>>(
+        &self,
+        controller: C,
+        reference: &R,
+        start: &State<f64>,
+        rec: &mut K,
+    ) -> Result<State<f64>, Error> {
+        let mut closed = ClosedLoop {
+            plant: self.plant,
+            controller,
+            reference,
+            sensor: PerfectSensor,
+        };
+        match self.sensor.clone() {
+            ScenarioSensor::Perfect => closed.run(start, &self.config, rec),
+            ScenarioSensor::Noise(n) => closed.with_sensor(n).run(start, &self.config, rec),
+            ScenarioSensor::Sil(s) => closed.with_sensor(s).run(start, &self.config, rec),
+        }
     }
 
     /// The recorder of a run: metrics, and with `trace` the trace (room for every row, an
