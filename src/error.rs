@@ -43,6 +43,9 @@ pub enum Expected {
     Probability,
     /// Set together with another field (named).
     Needs(&'static str),
+    /// A trace buffer with room for every row of the run (its rows × the field's values per
+    /// row).
+    TraceRoom,
 }
 
 impl fmt::Display for Expected {
@@ -83,6 +86,9 @@ impl fmt::Display for Expected {
             }
             Expected::Probability => "a probability in [0, 1)",
             Expected::Needs(other) => return write!(f, "a value set together with {other}"),
+            Expected::TraceRoom => {
+                "a buffer (its length given) with room for every trace row: trace_rows x the field's values per row"
+            }
         })
     }
 }

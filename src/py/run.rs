@@ -5,16 +5,19 @@ use std::string::{String, ToString};
 use std::sync::Arc;
 use std::vec::Vec;
 
-use numpy::{IntoPyArray, PyArrayMethods};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods};
+use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyDict, PySlice, PyString, PyTuple};
 
 use super::convert::{input, repr, to_py};
 use super::errors;
 use super::scenario::{self, Scenario};
 use super::user::{PyController, PyReference};
+use crate::metrics::Metrics;
 use crate::scenario::{
-    AnyController, BatchError, Input, Outcome, ParameterError, Precision, RunControl, ValidScenario,
+    AnyController, BatchError, Input, Outcome, ParameterError, Precision, RunControl,
+    ValidScenario, TRACE_FIELDS,
 };
 use crate::Error;
 use crate::{State, Trajectory};
@@ -99,8 +102,23 @@ pub fn interruptible<R: Send>(
     })
 }
 
-fn rows<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
-    Ok(v.into_pyarray(py).reshape(shape)?.into_any())
+/// The Python name of each trace field (the adaptation state is the ASMC-RBF's weights).
+fn key(field: &str) -> &str {
+    match field {
+        "adaptation" => "weights",
+        f => f,
+    }
+}
+
+/// The array shape of a trace field of `rows` rows: `(rows,)` for time, `(rows, m)`, and
+/// `(rows, *adaptation_shape)` for the adaptation state.
+fn shape(rows: usize, values: Option<usize>, adaptation_shape: &[usize]) -> Vec<usize> {
+    let row: &[usize] = match values {
+        Some(1) => &[],
+        Some(ref m) => core::slice::from_ref(m),
+        None => adaptation_shape,
+    };
+    core::iter::once(rows).chain(row.iter().copied()).collect()
 }
 
 /// The Python view of an outcome: the trace arrays, "metrics" (a dict) and "failure" (None,
@@ -110,31 +128,85 @@ fn outcome_dict<'py>(
     adaptation_shape: &[usize],
     outcome: Outcome,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let tr = outcome.trace;
-    let n = tr.len();
-    let d = PyDict::new(py);
-    d.set_item("t", tr.t.into_pyarray(py))?;
-    for (key, v, m) in [
-        ("state", tr.state, 6),
-        ("reference", tr.reference, 3),
-        ("measured", tr.measured, 3),
-        ("error", tr.error, 3),
-        ("control", tr.control, 3),
-        ("sliding", tr.sliding, 3),
-        ("estimate", tr.estimate, 3),
-    ] {
-        d.set_item(key, rows(py, v, &[n, m])?)?;
+    let n = outcome.trace.len();
+    let mut arrays = Vec::with_capacity(TRACE_FIELDS.len());
+    for ((_, m), v) in TRACE_FIELDS.iter().zip(outcome.trace.into_columns()) {
+        arrays.push(
+            v.into_pyarray(py)
+                .reshape(shape(n, *m, adaptation_shape))?
+                .into_any(),
+        );
     }
-    let shape: Vec<usize> = core::iter::once(n)
-        .chain(adaptation_shape.iter().copied())
-        .collect();
-    d.set_item("weights", rows(py, tr.adaptation, &shape)?)?;
-    d.set_item("metrics", to_py(py, &outcome.metrics)?)?;
-    match outcome.error {
+    result_dict(py, arrays, &outcome.metrics, outcome.error)
+}
+
+/// The result dict of a run: its trace arrays (in the order of `TRACE_FIELDS`), metrics and
+/// failure (see `outcome_dict`).
+fn result_dict<'py>(
+    py: Python<'py>,
+    arrays: Vec<Bound<'py, PyAny>>,
+    metrics: &Metrics,
+    error: Option<Error>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for ((field, _), a) in TRACE_FIELDS.iter().zip(arrays) {
+        d.set_item(key(field), a)?;
+    }
+    d.set_item("metrics", to_py(py, metrics)?)?;
+    match error {
         None => d.set_item("failure", py.None())?,
         Some(e) => d.set_item("failure", errors::divergence(py, &e, d.clone().into_any())?)?,
     }
     Ok(d)
+}
+
+/// A run of the scenario's own controller and reference whose trace is written straight into
+/// numpy arrays, allocated here uninitialised (`numpy.empty`: no zeroing, no copy after; the
+/// pages of a long trace are touched on a helper thread ahead of the writer). The arrays are
+/// cut to the rows written when the run stops early.
+fn simulate_traced<'py>(
+    py: Python<'py>,
+    s: &ValidScenario,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (rows, bytes) = s.trace_room().map_err(|e| errors::core(py, "", e))?;
+    let empty = py.import("numpy")?.getattr("empty")?;
+    let mut arrays = Vec::with_capacity(TRACE_FIELDS.len());
+    for (_, m) in TRACE_FIELDS {
+        let a = empty
+            .call1((PyTuple::new(py, shape(rows, m, s.adaptation_shape()))?,))
+            .map_err(|e| {
+                if e.is_instance_of::<PyMemoryError>(py) {
+                    errors::core(py, "", Error::OutOfMemory { bytes })
+                } else {
+                    e
+                }
+            })?;
+        arrays.push(a.cast_into::<PyArrayDyn<f64>>()?);
+    }
+    let mut guards = arrays
+        .iter()
+        .map(|a| a.try_readwrite())
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut slices = guards
+        .iter_mut()
+        .map(|g| g.as_slice_mut())
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter();
+    let buffers = core::array::from_fn(|_| slices.next().unwrap_or_default());
+    let steps = s.config().steps();
+    let recorded = interruptible(py, steps, progress, |c| s.run_into(buffers, c))?
+        .map_err(|e| errors::core(py, "", e))?;
+    drop(guards);
+    let cut = (recorded.rows < rows).then(|| PySlice::new(py, 0, recorded.rows as isize, 1));
+    let arrays = arrays
+        .into_iter()
+        .map(|a| match &cut {
+            Some(c) => a.get_item(c),
+            None => Ok(a.into_any()),
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    result_dict(py, arrays, &recorded.metrics, recorded.error)
 }
 
 fn warn_if_tight(py: Python<'_>, s: &ValidScenario) -> PyResult<()> {
@@ -181,8 +253,11 @@ fn simulate<'py>(
         return simulate_user(py, &s, trace, controller, reference);
     }
     warn_if_tight(py, &s)?;
-    let run = Arc::clone(&s);
     let progress = progress.filter(|p| !p.is_none());
+    if trace {
+        return simulate_traced(py, &s, progress);
+    }
+    let run = Arc::clone(&s);
     let steps = s.config().steps();
     let outcome = interruptible(py, steps, progress, move |c| run.run_with(trace, c))?
         .map_err(|e| errors::core(py, "", e))?;

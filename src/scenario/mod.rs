@@ -27,6 +27,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod buffers;
 mod controller;
 mod error;
 mod lanes;
@@ -43,12 +44,13 @@ use std::string::String;
 
 use serde::{Deserialize, Serialize};
 
+pub use buffers::Recorded;
 pub use controller::{AnyController, AsmcRbfSpec, ControllerSpec, InputScale, SmcSpec};
 pub use error::ParameterError;
 pub use lanes::{run_lanes, Precision};
 pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, RobotSpec, SinusoidSpec};
 pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};
-pub use record::{RunControl, Trace, MAX_TRACE_ROWS};
+pub use record::{RunControl, Trace, MAX_TRACE_ROWS, TRACE_FIELDS};
 pub use reference::{
     AnyReference, CircleSpec, FigureEightSpec, LineSpec, ReferenceSpec, SamplesSpec, WaypointsSpec,
 };

@@ -3,6 +3,7 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::vec::Vec;
 
+use super::buffers::{row, Rows, Width};
 use crate::error::Error;
 use crate::metrics::MetricsRecorder;
 use crate::sim::{Recorder, Sample, CHECK_EVERY};
@@ -87,24 +88,47 @@ pub struct Trace {
     pub adaptation: Vec<f64>,
 }
 
-/// The number of trace columns (fields), in the order of [`Trace::columns`].
-const COLUMNS: usize = 9;
+/// The trace's fields in order (that of [`Trace::into_columns`]), each with its values per row
+/// (`None`: the controller's adaptation state, [`ValidScenario::adaptation_shape`]).
+///
+/// [`ValidScenario::adaptation_shape`]: super::ValidScenario::adaptation_shape
+pub const TRACE_FIELDS: [(&str, Option<usize>); COLUMNS] = [
+    ("t", Some(1)),
+    ("state", Some(6)),
+    ("reference", Some(3)),
+    ("measured", Some(3)),
+    ("error", Some(3)),
+    ("control", Some(3)),
+    ("sliding", Some(3)),
+    ("estimate", Some(3)),
+    ("adaptation", None),
+];
+
+/// The number of trace columns (fields).
+pub(super) const COLUMNS: usize = 9;
 
 impl Trace {
-    /// Every field with its values per row (`width`: the adaptation state's), in one order:
-    /// t, state, reference, measured, error, control, sliding, estimate, adaptation.
+    /// Every field with its values per row (`width`: the adaptation state's), in the order of
+    /// [`TRACE_FIELDS`].
     fn columns(&mut self, width: usize) -> [(&mut Vec<f64>, usize); COLUMNS] {
+        let mut widths = TRACE_FIELDS.iter().map(|(_, m)| m.unwrap_or(width));
         [
-            (&mut self.t, 1),
-            (&mut self.state, 6),
-            (&mut self.reference, 3),
-            (&mut self.measured, 3),
-            (&mut self.error, 3),
-            (&mut self.control, 3),
-            (&mut self.sliding, 3),
-            (&mut self.estimate, 3),
-            (&mut self.adaptation, width),
+            &mut self.t,
+            &mut self.state,
+            &mut self.reference,
+            &mut self.measured,
+            &mut self.error,
+            &mut self.control,
+            &mut self.sliding,
+            &mut self.estimate,
+            &mut self.adaptation,
         ]
+        .map(|v| (v, widths.next().unwrap_or(width)))
+    }
+
+    /// The fields' values, in the order of [`TRACE_FIELDS`].
+    pub fn into_columns(mut self) -> [Vec<f64>; COLUMNS] {
+        self.columns(0).map(|(v, _)| core::mem::take(v))
     }
 
     /// Bytes of `n` rows with an adaptation state of `width` values.
@@ -132,7 +156,7 @@ impl Trace {
 
     /// `n` rows of zeros whose pages the system maps only when first written (calloc: no page
     /// is touched here), or [`Error::OutOfMemory`].
-    fn try_zeroed(n: usize, width: usize) -> Result<Self, Error> {
+    pub(super) fn try_zeroed(n: usize, width: usize) -> Result<Self, Error> {
         let mut t = Self::default();
         for (v, m) in t.columns(width) {
             *v = bytemuck::allocation::try_zeroed_vec::<f64>(n.saturating_mul(m))
@@ -141,33 +165,13 @@ impl Trace {
         Ok(t)
     }
 
-    /// The rows in chunks of `rows` rows each, every column's slice of them.
-    fn chunks(&mut self, rows: usize, width: usize) -> Vec<Rows<'_>> {
-        let r = rows.max(1);
-        let mut columns = self
-            .columns(width)
-            .map(|(v, m)| (v.chunks_mut((r * m).max(1)), m));
-        let mut out = Vec::new();
-        loop {
-            let mut chunk: [(&mut [f64], usize); COLUMNS] = Default::default();
-            for ((slot, m), (it, width)) in chunk.iter_mut().zip(columns.iter_mut()) {
-                // A column of width 0 (no adaptation state) has no chunks: an empty slice.
-                *slot = if *width == 0 {
-                    &mut []
-                } else {
-                    match it.next() {
-                        Some(c) => c,
-                        None => return out,
-                    }
-                };
-                *m = *width;
-            }
-            out.push(Rows(chunk));
-        }
+    /// Every row, for writing in place.
+    pub(super) fn rows_mut(&mut self, width: usize) -> Rows<'_> {
+        Rows::new(self.columns(width).map(|(v, m)| (v.as_mut_slice(), m)))
     }
 
     /// Keeps the first `n` rows.
-    fn truncate(&mut self, n: usize, width: usize) {
+    pub(super) fn truncate(&mut self, n: usize, width: usize) {
         for (v, m) in self.columns(width) {
             v.truncate(n * m);
         }
@@ -187,137 +191,14 @@ impl Trace {
         let width = s.adaptation.len();
         row(s, |values| {
             for ((v, _), x) in self.columns(width).into_iter().zip(values) {
-                v.extend_from_slice(x);
-            }
-        });
-    }
-}
-
-/// Calls `f` with the values of one trace row of `s`, column by column (see
-/// [`Trace::columns`]).
-fn row<R>(s: &Sample<'_, f64>, f: impl FnOnce([&[f64]; COLUMNS]) -> R) -> R {
-    let d = &s.diagnostics;
-    let e = s.error();
-    f([
-        core::slice::from_ref(&s.t),
-        s.state.as_slice(),
-        s.reference.position.as_slice(),
-        s.measured.fixed_rows::<3>(0).as_slice(),
-        e.as_slice(),
-        d.u.as_slice(),
-        d.sliding.as_slice(),
-        d.estimate.as_slice(),
-        s.adaptation,
-    ])
-}
-
-/// A chunk of a trace's rows: every column's slice of them, with its values per row.
-struct Rows<'a>([(&'a mut [f64], usize); COLUMNS]);
-
-impl Rows<'_> {
-    /// Writes `s` as row `r` of this chunk; `false` when the chunk has no row `r`.
-    fn write(&mut self, r: usize, s: &Sample<'_, f64>) -> bool {
-        if self.0.first().is_none_or(|(t, _)| t.len() <= r) {
-            return false;
-        }
-        row(s, |values| {
-            for ((dst, m), x) in self.0.iter_mut().zip(values) {
-                if let Some(d) = dst.get_mut(r * *m..(r + 1) * *m) {
-                    d.copy_from_slice(x);
+                match Width::of(x) {
+                    Width::One(&[a]) => v.push(a),
+                    Width::Three(x) => v.extend(*x),
+                    Width::Six(x) => v.extend(*x),
+                    Width::Any(x) => v.extend_from_slice(x),
                 }
             }
         });
-        true
-    }
-
-    /// Writes a zero in every page of the chunk: the page faults happen here, on the thread
-    /// that calls this.
-    fn touch(&mut self) {
-        const PAGE: usize = 512; // f64 in a 4 KiB page
-        for (v, _) in self.0.iter_mut() {
-            for x in v.iter_mut().step_by(PAGE) {
-                *x = 0.0;
-            }
-        }
-    }
-}
-
-/// Traces of at least this many bytes are prefaulted on a helper thread ([`prefaulted`]).
-pub(super) const PREFAULT_BYTES: u64 = 4 << 20;
-
-/// Runs `run` with a trace of `rows` rows (`width` adaptation values a row) whose pages a
-/// helper thread touches ahead of the writer, chunk by chunk, so that the first-touch page
-/// faults of a long trace (several µs each in a VM) are taken on another core while the run
-/// steps. `run` gets the recorder; the trace comes back cut to the rows written.
-pub(super) fn prefaulted<'c, R>(
-    rows: usize,
-    width: usize,
-    recorder: RunRecorder<'c>,
-    run: impl FnOnce(&mut RunRecorder<'c>, &mut dyn FnMut(&Sample<'_, f64>)) -> R,
-) -> Result<(R, RunRecorder<'c>), Error> {
-    let mut trace = Trace::try_zeroed(rows, width)?;
-    let mut recorder = recorder;
-    let mut written = 0usize;
-    let out = std::thread::scope(|scope| {
-        // 16 chunks: the writer faults in the first only.
-        let chunks = trace.chunks(rows.div_ceil(16).max(1), width);
-        let (tx, rx) = std::sync::mpsc::channel::<Rows<'_>>();
-        scope.spawn(move || {
-            for mut c in chunks {
-                c.touch();
-                if tx.send(c).is_err() {
-                    return; // the run stopped early
-                }
-            }
-        });
-        let mut current: Option<Rows<'_>> = None;
-        let mut row = 0usize;
-        let mut push = |s: &Sample<'_, f64>| loop {
-            if let Some(c) = current.as_mut() {
-                if c.write(row, s) {
-                    row += 1;
-                    written += 1;
-                    return;
-                }
-            }
-            match rx.recv() {
-                Ok(c) => {
-                    current = Some(c);
-                    row = 0;
-                }
-                Err(_) => return, // every row is written
-            }
-        };
-        run(&mut recorder, &mut push)
-    });
-    trace.truncate(written, width);
-    recorder.trace = trace;
-    Ok((out, recorder))
-}
-
-/// The recorder of a prefaulted run: metrics into the run's recorder, trace rows to `push`.
-pub(super) struct PrefaultedRecorder<'r, 'c, 'p> {
-    pub(super) rec: &'r mut RunRecorder<'c>,
-    pub(super) push: &'p mut dyn FnMut(&Sample<'_, f64>),
-}
-
-impl Recorder<f64> for PrefaultedRecorder<'_, '_, '_> {
-    #[inline]
-    fn record(&mut self, sample: &Sample<'_, f64>) {
-        self.rec.metrics.record(sample);
-        if self.rec.due(sample.step) {
-            (self.push)(sample);
-        }
-    }
-
-    #[inline]
-    fn should_stop(&mut self) -> bool {
-        self.rec.should_stop()
-    }
-
-    #[inline]
-    fn check_interval(&self) -> u64 {
-        self.rec.check_interval()
     }
 }
 

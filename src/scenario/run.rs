@@ -4,15 +4,14 @@ use std::vec::Vec;
 
 use nalgebra::{SMatrix, Vector3};
 
+use super::buffers::PREFAULT_BYTES;
 #[cfg(feature = "parallel")]
 use super::lanes::{in_order, plan, run_item, Precision};
 use super::prepare::{
     build_controller, check_limits, feasibility_of, input_ranges, start_state, Feasibility,
     RunParts, TIGHT_MARGIN,
 };
-use super::record::{
-    prefaulted, PrefaultedRecorder, RunControl, RunRecorder, Trace, MAX_TRACE_ROWS, PREFAULT_BYTES,
-};
+use super::record::{RunControl, RunRecorder, Trace, MAX_TRACE_ROWS};
 use super::sil::{with_output_effects, ScenarioSensor};
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
@@ -23,6 +22,27 @@ use crate::params::RobotParams;
 use crate::plant::{Plant, State};
 use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, Recorder, SimConfig};
 use crate::trajectory::Trajectory;
+
+/// `$body` with `$c` and `$r` bound to the scenario's controller and reference, each its
+/// concrete type (the paper's circle apart): chosen once per run, so that the step loop
+/// dispatches statically and inlines them.
+macro_rules! with_builtin {
+    ($s:expr, $c:ident, $r:ident => $body:expr) => {
+        match ($s.controller, &$s.reference) {
+            (
+                $crate::scenario::AnyController::AsmcRbf($c),
+                $crate::scenario::AnyReference::Circle($r),
+            ) => $body,
+            (
+                $crate::scenario::AnyController::Smc($c),
+                $crate::scenario::AnyReference::Circle($r),
+            ) => $body,
+            ($crate::scenario::AnyController::AsmcRbf($c), $r) => $body,
+            ($crate::scenario::AnyController::Smc($c), $r) => $body,
+        }
+    };
+}
+pub(super) use with_builtin;
 
 /// A scenario whose every field was checked, with what its runs need built once: the timing,
 /// the plant, the controller, the reference, the sensor. Obtained from [`Scenario::validate`]
@@ -228,22 +248,26 @@ impl ValidScenario {
         }
     }
 
+    /// The rows of a run's trace and their size in bytes; over [`MAX_TRACE_ROWS`] rows, the
+    /// error a run gives (`record_every`, [`Expected::TraceFits`]).
+    pub fn trace_room(&self) -> Result<(usize, u64), Error> {
+        let rows = self.trace_rows(true);
+        if rows > MAX_TRACE_ROWS {
+            return Err(Error::InvalidParameter {
+                field: "record_every",
+                value: self.scenario.record_every as f64,
+                expected: Expected::TraceFits,
+            });
+        }
+        let width = self.scenario.controller.adaptation_shape().iter().product();
+        Ok((rows as usize, Trace::bytes(rows, width)))
+    }
+
     /// As [`ValidScenario::run`], stopped by `control` ([`Error::Interrupted`] in the outcome,
     /// with the partial trace) and counting its steps there.
     pub fn run_with(&self, trace: bool, control: &RunControl) -> Result<Outcome, Error> {
-        // The concrete controller and (for the paper's circle) reference chosen once per run:
-        // the step loop dispatches statically and inlines them.
         let start = &self.start;
-        match (self.controller, &self.reference) {
-            (AnyController::AsmcRbf(c), AnyReference::Circle(r)) => {
-                self.run_parts(trace, control, c, r, start)
-            }
-            (AnyController::Smc(c), AnyReference::Circle(r)) => {
-                self.run_parts(trace, control, c, r, start)
-            }
-            (AnyController::AsmcRbf(c), r) => self.run_parts(trace, control, c, r, start),
-            (AnyController::Smc(c), r) => self.run_parts(trace, control, c, r, start),
-        }
+        with_builtin!(self, c, r => self.run_parts(trace, control, c, r, start))
     }
 
     /// The scenario's run (its plant, timing, sensor, actuator limits, metrics and trace)
@@ -260,14 +284,17 @@ impl ValidScenario {
         let width = controller.adaptation().len();
         let rows = self.trace_rows(trace);
         if Trace::bytes(rows, width) >= PREFAULT_BYTES && rows <= MAX_TRACE_ROWS {
-            return self.run_prefaulted(
-                rows as usize,
-                width,
-                control,
-                controller,
-                reference,
-                start,
-            );
+            // Zeroed (its pages mapped lazily) and written in place, the pages touched ahead
+            // of the writer on a helper thread.
+            let mut trace = Trace::try_zeroed(rows as usize, width)?;
+            let r =
+                self.record_into(trace.rows_mut(width), control, controller, reference, start)?;
+            trace.truncate(r.rows, width);
+            return Ok(Outcome {
+                metrics: r.metrics,
+                trace,
+                error: r.error,
+            });
         }
         let mut rec = self.recorder(trace, control, width)?;
         let result = self.closed_loop(controller, reference, start, &mut rec);
@@ -280,33 +307,9 @@ impl ValidScenario {
 }
 
 impl ValidScenario {
-    /// [`ValidScenario::run_parts`] with a long trace prefaulted on a helper thread
-    /// ([`prefaulted`]).
-    fn run_prefaulted<C: Controller<f64>, R: Trajectory<f64> + ?Sized>(
-        &self,
-        rows: usize,
-        width: usize,
-        control: &RunControl,
-        controller: C,
-        reference: &R,
-        start: &State<f64>,
-    ) -> Result<Outcome, Error> {
-        let mut rec = self.recorder(false, control, width)?;
-        rec.every = self.scenario.record_every;
-        let (result, rec) = prefaulted(rows, width, rec, |rec, push| {
-            let mut sink = PrefaultedRecorder { rec, push };
-            self.closed_loop(controller, reference, start, &mut sink)
-        })?;
-        Ok(Outcome {
-            metrics: rec.metrics.metrics(),
-            trace: rec.trace,
-            error: result.err(),
-        })
-    }
-
     /// The scenario's closed loop with `controller` and `reference` from `start`, recorded
     /// into `rec`: each kind of sensor its own loop (static dispatch in the step loop).
-    fn closed_loop<C: Controller<f64>, R: Trajectory<f64> + ?Sized, K: Recorder<f64>>(
+    pub(super) fn closed_loop<C: Controller<f64>, R: Trajectory<f64> + ?Sized, K: Recorder<f64>>(
         &self,
         controller: C,
         reference: &R,
@@ -337,17 +340,10 @@ impl ValidScenario {
         width: usize,
     ) -> Result<RunRecorder<'a>, Error> {
         let s = &self.scenario;
-        let rows = self.trace_rows(trace);
-        if rows > MAX_TRACE_ROWS {
-            return Err(Error::InvalidParameter {
-                field: "record_every",
-                value: s.record_every as f64,
-                expected: Expected::TraceFits,
-            });
-        }
+        let rows = if trace { self.trace_room()?.0 } else { 0 };
         Ok(RunRecorder {
             metrics: self.metrics,
-            trace: Trace::try_with_capacity(rows as usize, width)?,
+            trace: Trace::try_with_capacity(rows, width)?,
             every: if trace { s.record_every } else { 0 },
             to_record: 0,
             last: self.config.steps(),

@@ -41,6 +41,7 @@ SIGNAL = textwrap.dedent("""
     [
         ("simulate_metrics", "omnismc.simulate_metrics(omnismc.paper_scenario('smc', t_end=1e9))"),
         ("simulate", "omnismc.simulate(omnismc.paper_scenario('smc', t_end=1e5, record_every=100000))"),
+        ("simulate_full_trace", "omnismc.simulate(omnismc.paper_scenario('smc', t_end=900.0, record_every=1))"),
         ("simulate_batch", "omnismc.simulate_batch([omnismc.paper_scenario('smc', t_end=1e6)] * 4, trace=False)"),
         ("monte_carlo", "omnismc.monte_carlo(omnismc.paper_scenario('smc', t_end=20.0), 400, progress=False)"),
         ("integrate", "omnismc.Plant().integrate([0] * 6, [1, 1, 1], 1e-6, 20_000_000)"),
@@ -54,6 +55,21 @@ def test_ctrl_c_stops_every_long_call_within_half_a_second(what: str, call: str)
     name, kind, seconds = out.stdout.split()
     assert kind == "KeyboardInterrupt", out.stdout + out.stderr
     assert float(seconds) < 0.5 + 0.5, out.stdout
+
+
+def test_an_interrupted_long_trace_has_not_mapped_it_all() -> None:
+    # 1.6 GB of trace: the helper that touches its pages stays a few MB ahead of the writer, so
+    # a run stopped after half a second has not made the whole trace resident.
+    code = SIGNAL + textwrap.dedent("""
+    import resource
+    send(signal.SIGINT, 0.5)
+    timed("simulate", lambda: omnismc.simulate(omnismc.paper_scenario('smc', t_end=900.0, record_every=1)))
+    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)
+    """)
+    out = run_python(code)
+    lines = out.stdout.split()
+    assert lines[1] == "KeyboardInterrupt", out.stdout + out.stderr
+    assert int(lines[-1]) < 400, f"peak resident {lines[-1]} MB"
 
 
 def test_a_signal_handlers_own_exception_comes_through() -> None:

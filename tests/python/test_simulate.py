@@ -141,6 +141,34 @@ def test_divergence_carries_time_state_and_partial_result() -> None:
     assert e.result is not None and e.result.t[-1] < e.time
 
 
+FIELDS = ("t", "state", "reference", "measured", "error", "control", "sliding", "estimate", "weights")
+
+
+@pytest.mark.parametrize("t_end, disturbance", [(0.2, None), (2.0, None), (3.0, 5e7)])
+def test_a_trace_written_into_numpy_is_the_run_bit_for_bit(t_end: float, disturbance) -> None:
+    # simulate writes the trace straight into numpy arrays (a long one with its pages touched
+    # ahead on a helper thread); the one-by-one batch builds it in Rust and hands it over. One
+    # run diverges mid-way: its arrays are cut to the rows written.
+    sc = omnismc.paper_scenario("asmc_rbf", t_end=t_end, record_every=1, input_limit=500.0)
+    if disturbance is not None:
+        sc = sc.replace(disturbance={"sinusoid": {"offset": [0.0, disturbance, 0.0]}})
+    try:
+        ours = omnismc.simulate(sc)
+    except omnismc.DivergenceError as e:
+        assert disturbance is not None
+        ours = e.result
+    (other,) = omnismc.simulate_batch([sc], precision="scalar", raise_on_divergence=False)
+    assert (ours.failure is None) == (disturbance is None) == (other.failure is None)
+    n = len(other.t)
+    assert n == (round(t_end / 1e-4) + 1 if disturbance is None else len(ours.t)) and n > 100
+    for k in FIELDS:
+        a, b = getattr(ours, k), getattr(other, k)
+        assert a.dtype == np.float64 and a.shape == b.shape and a.shape[0] == n, k
+        assert a.flags.c_contiguous and a.flags.writeable, k
+        np.testing.assert_array_equal(a, b, err_msg=k)
+    assert repr(ours.metrics) == repr(other.metrics)  # NaN where a window is empty
+
+
 def test_validate_paper_holds() -> None:
     report = omnismc.validate_paper()
     assert report.passed, report.table()

@@ -1,0 +1,321 @@
+//! A trace written in place, into room allocated before the run: the caller's buffers
+//! ([`ValidScenario::run_into`], e.g. numpy arrays, or buffers reused from run to run) or a
+//! zeroed [`Trace`]. The pages of a long one are touched on a helper thread ahead of the
+//! writer, so that their first-touch faults (a few µs each in a VM) leave the run's thread.
+
+use std::sync::mpsc::{sync_channel, Receiver};
+
+use super::record::{RunControl, RunRecorder, COLUMNS, TRACE_FIELDS};
+use super::run::{with_builtin, ValidScenario};
+use crate::controller::Controller;
+use crate::error::{Error, Expected};
+use crate::metrics::Metrics;
+use crate::plant::State;
+use crate::sim::{Recorder, Sample};
+use crate::trajectory::Trajectory;
+
+/// Traces of at least this many bytes have their pages touched on a helper thread.
+pub(super) const PREFAULT_BYTES: u64 = 1 << 20;
+
+/// About how many bytes of rows the helper hands the writer at a time: small, so that the
+/// writer waits only for the first (the helper's start and 64 page faults).
+const CHUNK_BYTES: usize = 256 << 10;
+
+/// How many chunks the helper may touch ahead of the writer (4 MB): an interrupted run has
+/// not mapped much more than it wrote.
+const LEAD_CHUNKS: usize = 16;
+
+/// What a run recorded into buffers gives back ([`ValidScenario::run_into`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recorded {
+    /// Metrics over every step run.
+    pub metrics: Metrics,
+    /// The trace rows written: the first `rows` of each buffer (a run that stops early writes
+    /// fewer than [`ValidScenario::trace_rows`]; the rest of the buffers is left as it was,
+    /// but for a value per page).
+    pub rows: usize,
+    /// Why the run stopped early, if it did.
+    pub error: Option<Error>,
+}
+
+impl ValidScenario {
+    /// Values per trace row of the controller's adaptation state (the product of
+    /// [`ValidScenario::adaptation_shape`]).
+    pub fn adaptation_len(&self) -> usize {
+        self.adaptation_shape().iter().product()
+    }
+
+    /// As [`ValidScenario::run_with`] with a trace, written into `buffers`: one per field of
+    /// [`TRACE_FIELDS`], in that order, each with room for [`ValidScenario::trace_rows`] rows
+    /// of the field's values (row-major; the adaptation state's are
+    /// [`ValidScenario::adaptation_len`]). Nothing is allocated for the trace: reused buffers
+    /// make repeated runs allocation-free, and a caller's memory (numpy arrays) is filled in
+    /// place. A buffer too short is refused, naming its field ([`Expected::TraceRoom`]).
+    pub fn run_into(
+        &self,
+        buffers: [&mut [f64]; COLUMNS],
+        control: &RunControl,
+    ) -> Result<Recorded, Error> {
+        let rows = self.trace_rows(true) as usize;
+        let width = self.adaptation_len();
+        let mut columns: [(&mut [f64], usize); COLUMNS] = Default::default();
+        for ((slot, (name, m)), buffer) in columns.iter_mut().zip(TRACE_FIELDS).zip(buffers) {
+            let m = m.unwrap_or(width);
+            let len = buffer.len();
+            let Some(room) = buffer.get_mut(..rows.saturating_mul(m)) else {
+                return Err(Error::InvalidParameter {
+                    field: name,
+                    value: len as f64,
+                    expected: Expected::TraceRoom,
+                });
+            };
+            *slot = (room, m);
+        }
+        let start = &self.start;
+        with_builtin!(self, c, r => self.record_into(Rows::new(columns), control, c, r, start))
+    }
+
+    /// The run of [`ValidScenario::run_parts`] with its trace written into `rows` (room for
+    /// every row).
+    pub(super) fn record_into<C: Controller<f64>, R: Trajectory<f64> + ?Sized>(
+        &self,
+        rows: Rows<'_>,
+        control: &RunControl,
+        controller: C,
+        reference: &R,
+        start: &State<f64>,
+    ) -> Result<Recorded, Error> {
+        let mut rec = self.recorder(false, control, controller.adaptation().len())?;
+        rec.every = self.scenario.record_every;
+        let (result, written) = write_rows(rows, |writer| {
+            let mut sink = InPlace {
+                rec: &mut rec,
+                writer,
+            };
+            self.closed_loop(controller, reference, start, &mut sink)
+        });
+        Ok(Recorded {
+            metrics: rec.metrics.metrics(),
+            rows: written,
+            error: result.err(),
+        })
+    }
+}
+
+/// Runs `run` with a writer of trace rows into `rows`; returns its result and the rows
+/// written. A long trace ([`PREFAULT_BYTES`]) is handed to the writer chunk by chunk by a
+/// helper thread that first touches each chunk's pages, at most [`LEAD_CHUNKS`] ahead.
+fn write_rows<R>(rows: Rows<'_>, run: impl FnOnce(&mut RowWriter<'_>) -> R) -> (R, usize) {
+    if (rows.bytes() as u64) < PREFAULT_BYTES {
+        let mut writer = RowWriter::new(rows, None);
+        let out = run(&mut writer);
+        return (out, writer.written);
+    }
+    std::thread::scope(|scope| {
+        let per_chunk = (CHUNK_BYTES / rows.row_bytes().max(1)).max(1);
+        let (tx, rx) = sync_channel(LEAD_CHUNKS);
+        let mut rest = rows;
+        scope.spawn(move || {
+            while !rest.is_empty() {
+                let mut chunk = rest.split_front(per_chunk);
+                chunk.touch();
+                if tx.send(chunk).is_err() {
+                    return; // the run has ended
+                }
+            }
+        });
+        let mut writer = RowWriter::new(Rows::default(), Some(rx));
+        let out = run(&mut writer);
+        (out, writer.written)
+    })
+}
+
+/// Writes trace rows one after the other into its rows, then into those it receives.
+struct RowWriter<'a> {
+    current: Rows<'a>,
+    row: usize,
+    written: usize,
+    more: Option<Receiver<Rows<'a>>>,
+}
+
+impl<'a> RowWriter<'a> {
+    fn new(current: Rows<'a>, more: Option<Receiver<Rows<'a>>>) -> Self {
+        Self {
+            current,
+            row: 0,
+            written: 0,
+            more,
+        }
+    }
+
+    /// Writes `s` as the next row; past the last row it writes nothing.
+    #[inline]
+    fn push(&mut self, s: &Sample<'_, f64>) {
+        while !self.current.write(self.row, s) {
+            match self.more.as_ref().and_then(|rx| rx.recv().ok()) {
+                Some(chunk) => {
+                    self.current = chunk;
+                    self.row = 0;
+                }
+                None => return,
+            }
+        }
+        self.row += 1;
+        self.written += 1;
+    }
+}
+
+/// The recorder of a run written in place: metrics into the run's recorder, trace rows to
+/// the writer.
+struct InPlace<'r, 'c, 'w, 'a> {
+    rec: &'r mut RunRecorder<'c>,
+    writer: &'w mut RowWriter<'a>,
+}
+
+impl Recorder<f64> for InPlace<'_, '_, '_, '_> {
+    #[inline]
+    fn record(&mut self, sample: &Sample<'_, f64>) {
+        self.rec.metrics.record(sample);
+        if self.rec.due(sample.step) {
+            self.writer.push(sample);
+        }
+    }
+
+    #[inline]
+    fn should_stop(&mut self) -> bool {
+        self.rec.should_stop()
+    }
+
+    #[inline]
+    fn check_interval(&self) -> u64 {
+        self.rec.check_interval()
+    }
+}
+
+/// Calls `f` with the values of one trace row of `s`, column by column (in the order of
+/// [`TRACE_FIELDS`]).
+#[inline]
+pub(super) fn row<R>(s: &Sample<'_, f64>, f: impl FnOnce([&[f64]; COLUMNS]) -> R) -> R {
+    let d = &s.diagnostics;
+    let e = s.error();
+    f([
+        core::slice::from_ref(&s.t),
+        s.state.as_slice(),
+        s.reference.position.as_slice(),
+        s.measured.fixed_rows::<3>(0).as_slice(),
+        e.as_slice(),
+        d.u.as_slice(),
+        d.sliding.as_slice(),
+        d.estimate.as_slice(),
+        s.adaptation,
+    ])
+}
+
+/// A trace row's column values by their number: the common widths as arrays, so that their
+/// copies are a few moves (a slice's copy is a `memcpy` call, dearer than the values).
+pub(super) enum Width<'a> {
+    One(&'a [f64; 1]),
+    Three(&'a [f64; 3]),
+    Six(&'a [f64; 6]),
+    Any(&'a [f64]),
+}
+
+impl<'a> Width<'a> {
+    #[inline(always)]
+    pub(super) fn of(x: &'a [f64]) -> Self {
+        if let Ok(a) = x.try_into() {
+            Width::One(a)
+        } else if let Ok(a) = x.try_into() {
+            Width::Three(a)
+        } else if let Ok(a) = x.try_into() {
+            Width::Six(a)
+        } else {
+            Width::Any(x)
+        }
+    }
+
+    /// Copies the values into `dst`, as long as they are.
+    #[inline(always)]
+    fn copy_to(&self, dst: &mut [f64]) {
+        fn fixed<const N: usize>(dst: &mut [f64], src: &[f64; N]) {
+            if let Ok(d) = <&mut [f64; N]>::try_from(dst) {
+                *d = *src;
+            }
+        }
+        match self {
+            Width::One(x) => fixed(dst, x),
+            Width::Three(x) => fixed(dst, x),
+            Width::Six(x) => fixed(dst, x),
+            Width::Any(x) => dst.copy_from_slice(x),
+        }
+    }
+}
+
+/// Rows of a trace in memory: every column's slice of them, with its values per row.
+#[derive(Default)]
+pub(super) struct Rows<'a>([(&'a mut [f64], usize); COLUMNS]);
+
+impl<'a> Rows<'a> {
+    /// The columns in the order of [`TRACE_FIELDS`], each `rows ×` its values per row long.
+    pub(super) fn new(columns: [(&'a mut [f64], usize); COLUMNS]) -> Self {
+        Self(columns)
+    }
+
+    /// Number of rows.
+    fn len(&self) -> usize {
+        self.0.first().map_or(0, |(t, m)| t.len() / (*m).max(1))
+    }
+
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn row_bytes(&self) -> usize {
+        self.0.iter().map(|(_, m)| m * 8).sum()
+    }
+
+    fn bytes(&self) -> usize {
+        self.len().saturating_mul(self.row_bytes())
+    }
+
+    /// Writes `s` as row `r`; `false` when there is no row `r`.
+    #[inline]
+    fn write(&mut self, r: usize, s: &Sample<'_, f64>) -> bool {
+        if r >= self.len() {
+            return false;
+        }
+        row(s, |values| {
+            for ((dst, m), x) in self.0.iter_mut().zip(values) {
+                if let Some(d) = dst.get_mut(r * *m..(r + 1) * *m) {
+                    Width::of(x).copy_to(d);
+                }
+            }
+        });
+        true
+    }
+
+    /// The first `n` rows (all there are when fewer), split off the front.
+    fn split_front(&mut self, n: usize) -> Rows<'a> {
+        let mut front = Rows::default();
+        for ((f, fm), (rest, m)) in front.0.iter_mut().zip(self.0.iter_mut()) {
+            let all = core::mem::take(rest);
+            let (a, b) = all.split_at_mut(n.saturating_mul(*m).min(all.len()));
+            (*f, *fm, *rest) = (a, *m, b);
+        }
+        front
+    }
+
+    /// Writes a zero in every page of the rows: the page faults happen here, on the thread
+    /// that calls this.
+    fn touch(&mut self) {
+        const PAGE: usize = 512; // f64 in a 4 KiB page
+        for (v, _) in self.0.iter_mut() {
+            for x in v.iter_mut().step_by(PAGE) {
+                *x = 0.0;
+            }
+            if let Some(x) = v.last_mut() {
+                *x = 0.0;
+            }
+        }
+    }
+}
