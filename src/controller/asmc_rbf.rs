@@ -394,25 +394,28 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         let errors = surface.errors(state, reference);
         let h = self.activations(&errors, reference);
         let delta = self.gradient(&h, &errors.2, state, period);
-        let before = self.weights;
         let cfg = &self.settings;
         // σ-modification: ΔW −= σ T W; e-modification: ΔW −= σₑ T ‖S‖ W, per net.
         let s = errors.2;
+        let w = self.weights.current();
         let delta = if cfg.e_modification > T::zero() {
             let xy = (s.x * s.x + s.y * s.y).sqrt();
             let leak =
                 Vector3::new(xy, xy, s.z.abs()) * cfg.e_modification + Vector3::repeat(cfg.leakage);
-            delta - scale_columns(before.current(), &(leak * period))
+            delta - scale_columns(w, &(leak * period))
         } else if cfg.leakage > T::zero() {
-            delta - before.current() * (period * cfg.leakage)
+            delta - w * (period * cfg.leakage)
         } else {
             delta
         };
+        // The weights before this sample, copied only when they may come back: a net kept in
+        // its range, or a saturated input.
+        let before = (self.range.is_some() || cfg.input_limit.is_some()).then_some(self.weights);
         self.weights.step(&delta, cfg.momentum);
         if let Some(bound) = cfg.weight_bound {
             self.weights.project(|w| w.clamp(-bound, bound));
         }
-        if let Some((low, high)) = self.range {
+        if let (Some((low, high)), Some(before)) = (self.range, &before) {
             // A net whose estimate this update takes further out of its range keeps its weights.
             let outside = |f: Vector3<T>| {
                 f.zip_zip_map(&low, &high, |f, lo, hi| (lo - f).max(f - hi).max(T::zero()))
@@ -421,13 +424,13 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
             let now = outside(self.estimate(&h));
             for (i, (n, w)) in now.iter().zip(was.iter()).enumerate() {
                 if n > w {
-                    self.weights.keep_column(i, &before);
+                    self.weights.keep_column(i, before);
                 }
             }
         }
         let mut out = self.output(state, heading, reference, &errors, &h);
         if let Some(limit) = cfg.input_limit {
-            if out.u.amax() > limit {
+            if let (true, Some(before)) = (out.u.amax() > limit, before) {
                 // Saturated: keep the weights of the last sample and clip the input.
                 self.weights = before;
                 out = self.output(state, heading, reference, &errors, &h);
