@@ -1,10 +1,11 @@
 """The paper's closed loop (ASMC-RBF, dt 1e-4 s, controller sampled every step and held) run by
 omnismc and by what a user would write instead, side by side in one process.
 
-    pip install '.[bench]' && python benches/compare.py [--t-end 10] [--slow-t-end 1] [--repeat 5]
+    pip install '.[bench]' && python benches/compare.py [--t-end 10] [--slow-t-end 1] [--repeat 15]
 
 Prints medians and ratios to omnismc and writes ``benches/compare.json``. Fast peers (omnismc,
-numba) run the full horizon; the slow ones (numpy loop, solve_ivp, python-control) run
+numba) run the full horizon, interleaved in shuffled rounds (their ratios are the median of each
+round's own: a shared machine's swings hit both sides alike); the slow ones (numpy loop, solve_ivp, python-control) run
 ``--slow-t-end`` seconds and are compared per step (their per-step cost does not depend on the
 horizon: every step does the same work).
 """
@@ -16,6 +17,7 @@ import json
 import math
 import os
 import platform
+import random
 import statistics
 import sys
 import time
@@ -308,6 +310,27 @@ def monte_carlo_rows(n: int, t_end: float, threads: int, add: Callable[..., None
     return {"monte_carlo_ss_error_gap_vs_numba_m": gap}
 
 
+def interleaved(fns: Dict[str, Callable[[], object]], rounds: int) -> Dict[str, List[float]]:
+    """Each function once a round, in a shuffled order, for ``rounds`` rounds: the machine's
+    swings (a shared VM's can be 1.7x) hit every function alike. Returns each one's times."""
+    rng = random.Random(0)
+    times: Dict[str, List[float]] = {k: [] for k in fns}
+    for _ in range(rounds):
+        order = list(fns)
+        rng.shuffle(order)
+        for k in order:
+            t0 = time.perf_counter()
+            result = fns[k]()
+            times[k].append(time.perf_counter() - t0)
+            del result  # freed outside the timing
+    return times
+
+
+def paired(times: Dict[str, List[float]], a: str, b: str) -> float:
+    """The median over rounds of a's time over b's in the same round."""
+    return statistics.median(x / y for x, y in zip(times[a], times[b]))
+
+
 def median_time(fn: Callable[[], object], repeat: int) -> Tuple[float, object]:
     times, result = [], None
     for _ in range(repeat):
@@ -321,7 +344,7 @@ def main(argv: List[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--t-end", type=float, default=10.0)
     ap.add_argument("--slow-t-end", type=float, default=1.0)
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=15, help="interleaved rounds of the fast single runs")
     ap.add_argument("--slow-repeat", type=int, default=3)
     ap.add_argument("--rhs-t-end", type=float, default=0.005,
                     help="horizon of solve_ivp with the controller in the RHS (sgn makes it crawl)")
@@ -335,15 +358,30 @@ def main(argv: List[str] | None = None) -> int:
     rows: List[Dict[str, object]] = []
 
     sc = omnismc.paper_scenario("asmc_rbf", t_end=args.t_end, record_every=1)
-    t_ours, ours = median_time(lambda: omnismc.simulate(sc), args.repeat)
-    ref_states = ours.state  # type: ignore[attr-defined]
+    ref_states = omnismc.simulate(sc).state
     sc_default = omnismc.paper_scenario("asmc_rbf", t_end=args.t_end)
-    t_default, _ = median_time(lambda: omnismc.simulate(sc_default), args.repeat)
     sc_none = omnismc.paper_scenario("asmc_rbf", t_end=args.t_end, record_every=steps)
-    t_thin, _ = median_time(lambda: omnismc.simulate(sc_none), args.repeat)
-    t_summary, _ = median_time(lambda: omnismc.simulate_metrics(sc_none), args.repeat)
     sc_dec = omnismc.paper_scenario("asmc_rbf", t_end=args.t_end, record_every=100)
-    t_dec, _ = median_time(lambda: omnismc.simulate(sc_dec), args.repeat)
+    singles: Dict[str, Callable[[], object]] = {
+        "default": lambda: omnismc.simulate(sc_default),
+        "full": lambda: omnismc.simulate(sc),
+        "decimated": lambda: omnismc.simulate(sc_dec),
+        "thin": lambda: omnismc.simulate(sc_none),
+        "metrics": lambda: omnismc.simulate_metrics(sc_none),
+    }
+    nb_mc, nb_states, compile_s = None, None, math.nan
+    try:
+        run, nb_mc = numba_runners()
+        t0 = time.perf_counter()
+        run(10 * dt, dt)
+        compile_s = time.perf_counter() - t0
+        nb_states = run(args.t_end, dt)
+        singles["numba"] = lambda: run(args.t_end, dt)
+    except ImportError as e:
+        print(f"numba skipped: {e}")
+    single = interleaved(singles, args.repeat)
+    med = {k: statistics.median(v) for k, v in single.items()}
+    t_default, t_ours, t_dec, t_thin, t_summary = (med[k] for k in ("default", "full", "decimated", "thin", "metrics"))
     tiny = omnismc.paper_scenario("asmc_rbf", t_end=10 * dt, record_every=1)
     t_tiny, _ = median_time(lambda: omnismc.simulate(tiny), 2000)
     batch = [omnismc.paper_scenario("asmc_rbf", "noise", t_end=args.t_end / 4, seed=i) for i in range(32)]
@@ -364,21 +402,16 @@ def main(argv: List[str] | None = None) -> int:
                      "steps_per_s_per_core": 1 / per_step / cores,
                      "max_position_diff_vs_omnismc_m": err, **(extra or {})})
 
-    add("omnismc (default: every 10th step kept)", t_default, steps, None)
-    add("omnismc (full trace)", t_ours, steps, ref_states)
-    add("omnismc (decimated 1/100)", t_dec, steps, None)
-    add("omnismc (metrics only)", t_summary, steps, None)
+    def vs_default(k: str) -> Dict[str, object]:
+        return {"paired_ratio_to_default": paired(single, k, "default")}
 
-    nb_mc = None
-    try:
-        run, nb_mc = numba_runners()
-        t0 = time.perf_counter()
-        run(10 * dt, dt)
-        compile_s = time.perf_counter() - t0
-        t_nb, nb = median_time(lambda: run(args.t_end, dt), args.repeat)
-        add("numba @njit loop", t_nb, steps, nb, {"compile_seconds": compile_s})  # type: ignore[arg-type]
-    except ImportError as e:
-        print(f"numba skipped: {e}")
+    add("omnismc (default: every 10th step kept)", t_default, steps, None, vs_default("default"))
+    add("omnismc (full trace)", t_ours, steps, ref_states, vs_default("full"))
+    add("omnismc (decimated 1/100)", t_dec, steps, None, vs_default("decimated"))
+    add("omnismc (metrics only)", t_summary, steps, None, vs_default("metrics"))
+    if nb_states is not None:
+        add("numba @njit loop", med["numba"], steps, nb_states,
+            {"compile_seconds": compile_s, **vs_default("numba")})
 
     t_np, npx = median_time(lambda: run_numpy(args.slow_t_end, dt), args.slow_repeat)
     add("numpy RK4 loop", t_np, slow_steps, npx)  # type: ignore[arg-type]
@@ -405,7 +438,9 @@ def main(argv: List[str] | None = None) -> int:
     print(f"{'implementation':<58} {'steps':>9} {'median s':>9} {'ns/step':>8} {'Msteps/s/core':>13} "
           f"{'× omnismc':>9} {'max |Δp| m':>10}")
     for r in rows:
-        ratio = float(r["ns_per_step"]) / float(base)  # type: ignore[arg-type]
+        # The interleaved single runs: the median of each round's ratio (robust to the machine's
+        # swings); the others: the ratio of medians.
+        ratio = float(r.get("paired_ratio_to_default", float(r["ns_per_step"]) / float(base)))  # type: ignore[arg-type]
         r["ratio_to_omnismc"] = ratio
         diff = r["max_position_diff_vs_omnismc_m"]
         print(f"{r['name']:<58} {r['steps']:>9} {float(r['seconds']):>9.4f} {float(r['ns_per_step']):>8.0f} "  # type: ignore[arg-type]
@@ -418,8 +453,12 @@ def main(argv: List[str] | None = None) -> int:
     est = Path(__file__).resolve().parents[1] / "target/criterion/transcendental_floor_per_step/new/estimates.json"
     if est.exists():
         floor_ns = json.loads(est.read_text())["median"]["point_estimate"]
+    def t_min(k: str) -> float:
+        return min(single[k])
+
     goals = [
-        ("wheel / numba (goal <= 0.9)", base / by_name.get("numba @njit loop", math.nan)),
+        ("wheel / numba (goal <= 0.9), paired rounds", paired(single, "default", "numba") if nb_states is not None else math.nan),
+        ("wheel / numba, fastest of each", t_min("default") / t_min("numba") if nb_states is not None else math.nan),
         ("numpy loop / wheel (goal >= 250)", by_name["numpy RK4 loop"] / base),
         ("faithful solve_ivp / wheel (goal >= 300)",
          by_name.get("scipy solve_ivp per sample (ZOH)", math.nan) / base),
@@ -428,8 +467,9 @@ def main(argv: List[str] | None = None) -> int:
     ]
     summary = {
         "call_overhead_10_steps_us": t_tiny * 1e6,
-        "decimated_recording_overhead": t_dec / t_summary - 1,
-        "full_trace_overhead": t_ours / t_summary - 1,
+        "decimated_recording_overhead": paired(single, "decimated", "metrics") - 1,
+        "full_trace_overhead": paired(single, "full", "metrics") - 1,
+        "default_trace_overhead": paired(single, "default", "metrics") - 1,
         "no_recording_run_s": t_thin,
         "batch16_1thread_s": t_b1,
         "batch16_2threads_s": t_b2,
