@@ -137,6 +137,17 @@ impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
         }
     }
 
+    /// Undoes the latest [`MomentumWeights::step`] for column `c` (one net), given `older`, the
+    /// `W_{k−2}` before that step: `W_{k−1}` back from the step's `W_{k−2}` (the old `W_{k−1}`),
+    /// `W_{k−2}` from `older`. A projection after the step is undone with it.
+    pub fn undo_column(&mut self, c: usize, older: &SMatrix<T, J, C>) {
+        if c < C {
+            let back = self.previous.column(c).into_owned();
+            self.current.set_column(c, &back);
+            self.previous.set_column(c, &older.column(c));
+        }
+    }
+
     /// Back to the initial weights, history cleared.
     pub fn reset(&mut self) {
         self.current = self.initial;

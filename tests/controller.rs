@@ -70,6 +70,38 @@ fn momentum_term_is_alpha_times_last_step() {
     assert_eq!(*w.current(), SVector::<f64, 3>::repeat(0.5));
 }
 
+#[test]
+fn undoing_a_step_for_one_net_gives_back_its_weights_and_history_only() {
+    let init = SMatrix::<f64, 2, 3>::from_fn(|r, c| 0.1 * (r + 3 * c) as f64);
+    let mut w = MomentumWeights::new(init).unwrap();
+    let d = |k: f64| SMatrix::<f64, 2, 3>::from_fn(|r, c| k * (1.0 + r as f64 - c as f64));
+    w.step(&d(0.3), 0.05);
+    let before = w;
+    let older = *w.previous();
+    w.step(&d(-0.7), 0.05);
+    w.project(|x| x.clamp(-0.4, 0.4)); // the projection goes with the step
+    let stepped = w;
+    w.undo_column(1, &older);
+    for c in 0..3 {
+        let (cur, prev) = if c == 1 {
+            (&before, &before)
+        } else {
+            (&stepped, &stepped)
+        };
+        assert_eq!(w.current().column(c), cur.current().column(c), "column {c}");
+        assert_eq!(
+            w.previous().column(c),
+            prev.previous().column(c),
+            "column {c}"
+        );
+    }
+    // Every column undone: the weights before the step, bit for bit.
+    w.undo_column(0, &older);
+    w.undo_column(2, &older);
+    w.undo_column(3, &older); // no such net: nothing
+    assert_eq!(w, before);
+}
+
 /// A state and reference where the paper's net is active (inputs near the centres), so that
 /// adaptation has a visible effect.
 fn active_sample() -> (State<f64>, Reference<f64>) {

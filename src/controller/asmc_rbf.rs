@@ -408,31 +408,45 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         } else {
             delta
         };
-        // The weights before this sample, copied only when they may come back: a net kept in
-        // its range, or a saturated input.
-        let before = (self.range.is_some() || cfg.input_limit.is_some()).then_some(self.weights);
+        // W_{k−2} before this sample, kept only when the step may be undone (a net kept in its
+        // range, or a saturated input): with the step's W_{k−2} (the old W_{k−1}) it gives the
+        // weights back. 120 bytes, where the whole weights' copy was 360 (a `memcpy` call).
+        let older =
+            (self.range.is_some() || cfg.input_limit.is_some()).then_some(*self.weights.previous());
         self.weights.step(&delta, cfg.momentum);
         if let Some(bound) = cfg.weight_bound {
             self.weights.project(|w| w.clamp(-bound, bound));
         }
-        if let (Some((low, high)), Some(before)) = (self.range, &before) {
+        let mut undone = [false; 3];
+        if let (Some((low, high)), Some(older)) = (self.range, &older) {
             // A net whose estimate this update takes further out of its range keeps its weights.
             let outside = |f: Vector3<T>| {
                 f.zip_zip_map(&low, &high, |f, lo, hi| (lo - f).max(f - hi).max(T::zero()))
             };
-            let was = outside(before.current().component_mul(&h).row_sum().transpose());
+            let was = outside(
+                self.weights
+                    .previous()
+                    .component_mul(&h)
+                    .row_sum()
+                    .transpose(),
+            );
             let now = outside(self.estimate(&h));
-            for (i, (n, w)) in now.iter().zip(was.iter()).enumerate() {
+            for (i, ((n, w), undo)) in now.iter().zip(was.iter()).zip(&mut undone).enumerate() {
                 if n > w {
-                    self.weights.keep_column(i, before);
+                    self.weights.undo_column(i, older);
+                    *undo = true;
                 }
             }
         }
         let mut out = self.output(state, heading, reference, &errors, &h);
         if let Some(limit) = cfg.input_limit {
-            if let (true, Some(before)) = (out.u.amax() > limit, before) {
+            if let (true, Some(older)) = (out.u.amax() > limit, &older) {
                 // Saturated: keep the weights of the last sample and clip the input.
-                self.weights = before;
+                for (i, undo) in undone.iter().enumerate() {
+                    if !undo {
+                        self.weights.undo_column(i, older);
+                    }
+                }
                 out = self.output(state, heading, reference, &errors, &h);
                 out.u = out.u.map(|u| u.clamp(-limit, limit));
             }

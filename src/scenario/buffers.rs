@@ -152,16 +152,26 @@ impl<'a> RowWriter<'a> {
     #[inline]
     fn push(&mut self, s: &Sample<'_, f64>) {
         while !self.current.write(self.row, s) {
-            match self.more.as_ref().and_then(|rx| rx.recv().ok()) {
-                Some(chunk) => {
-                    self.current = chunk;
-                    self.row = 0;
-                }
-                None => return,
+            if !self.next_chunk() {
+                return;
             }
         }
         self.row += 1;
         self.written += 1;
+    }
+
+    /// Takes the next chunk from the helper (waiting for it); `false` when there is none.
+    #[cold]
+    #[inline(never)]
+    fn next_chunk(&mut self) -> bool {
+        match self.more.as_ref().and_then(|rx| rx.recv().ok()) {
+            Some(chunk) => {
+                self.current = chunk;
+                self.row = 0;
+                true
+            }
+            None => false,
+        }
     }
 }
 
@@ -173,7 +183,7 @@ struct InPlace<'r, 'c, 'w, 'a> {
 }
 
 impl Recorder<f64> for InPlace<'_, '_, '_, '_> {
-    #[inline]
+    #[inline(always)]
     fn record(&mut self, sample: &Sample<'_, f64>) {
         self.rec.metrics.record(sample);
         if self.rec.due(sample.step) {
