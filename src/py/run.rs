@@ -41,6 +41,9 @@ pub fn detached<R: Send>(py: Python<'_>, f: impl FnOnce() -> R + Send) -> PyResu
         .map_err(|payload| panicked(py, payload))
 }
 
+/// What no run should ever say: work handed to a thread that came back without it.
+const LOST: &str = "internal error in omnismc (please report it): the work was lost";
+
 /// Work below this many steps (about 25 ms) runs without a watcher.
 const SHORT_RUN: u64 = 100_000;
 /// How often the watcher wakes to run Python's signal handlers and report progress.
@@ -60,16 +63,28 @@ pub fn interruptible<R: Send>(
     if total_steps < SHORT_RUN && progress.is_none() {
         return detached(py, || f(&control));
     }
+    // The work goes to the worker through this slot, so that it comes back if no thread can be
+    // had (a thread or memory limit): it then runs here, not interruptible.
+    let job = std::sync::Mutex::new(Some(f));
+    let take = || job.lock().ok().and_then(|mut j| j.take());
     std::thread::scope(|scope| {
         let (done, finished) = std::sync::mpsc::channel::<()>();
         // A receiver is not `Sync`; the watcher lends it to its GIL-free waits.
         let finished = std::sync::Mutex::new(finished);
         let control = &control;
-        let worker = scope.spawn(move || {
-            let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(control)));
+        let spawned = std::thread::Builder::new().spawn_scoped(scope, move || {
+            let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                take().map(|f| f(control))
+            }));
             let _ = done.send(());
             out
         });
+        let Ok(worker) = spawned else {
+            return match take() {
+                Some(f) => detached(py, || f(control)),
+                None => Err(errors::simulation(py, LOST.into())),
+            };
+        };
         let watch = || -> PyResult<()> {
             loop {
                 let timed_out = py.detach(|| {
@@ -96,7 +111,8 @@ pub fn interruptible<R: Send>(
         let out = py.detach(|| worker.join());
         watched?;
         match out {
-            Ok(Ok(r)) => Ok(r),
+            Ok(Ok(Some(r))) => Ok(r),
+            Ok(Ok(None)) => Err(errors::simulation(py, LOST.into())),
             Ok(Err(payload)) | Err(payload) => Err(panicked(py, payload)),
         }
     })

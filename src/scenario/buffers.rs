@@ -4,6 +4,7 @@
 //! writer, so that their first-touch faults (a few µs each in a VM) leave the run's thread.
 
 use std::sync::mpsc::{sync_channel, Receiver};
+use std::sync::Mutex;
 
 use super::record::{RunControl, RunRecorder, COLUMNS, TRACE_FIELDS};
 use super::run::{with_builtin, ValidScenario};
@@ -111,11 +112,17 @@ fn write_rows<R>(rows: Rows<'_>, run: impl FnOnce(&mut RowWriter<'_>) -> R) -> (
         let out = run(&mut writer);
         return (out, writer.written);
     }
+    let per_chunk = (CHUNK_BYTES / rows.row_bytes().max(1)).max(1);
+    // The rows go to the helper through this slot, so that they come back if no thread can be
+    // had (a thread or memory limit): the writer then takes the page faults itself.
+    let slot = Mutex::new(Some(rows));
+    let take = || slot.lock().ok().and_then(|mut s| s.take());
     std::thread::scope(|scope| {
-        let per_chunk = (CHUNK_BYTES / rows.row_bytes().max(1)).max(1);
         let (tx, rx) = sync_channel(LEAD_CHUNKS);
-        let mut rest = rows;
-        scope.spawn(move || {
+        let helper = std::thread::Builder::new().spawn_scoped(scope, move || {
+            let Some(mut rest) = take() else {
+                return;
+            };
             while !rest.is_empty() {
                 let mut chunk = rest.split_front(per_chunk);
                 chunk.touch();
@@ -124,7 +131,10 @@ fn write_rows<R>(rows: Rows<'_>, run: impl FnOnce(&mut RowWriter<'_>) -> R) -> (
                 }
             }
         });
-        let mut writer = RowWriter::new(Rows::default(), Some(rx));
+        let mut writer = match helper {
+            Ok(_) => RowWriter::new(Rows::default(), Some(rx)),
+            Err(_) => RowWriter::new(take().unwrap_or_default(), None),
+        };
         let out = run(&mut writer);
         (out, writer.written)
     })
