@@ -129,14 +129,6 @@ impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
         self.current = self.current.map(f);
     }
 
-    /// Column `c` (and its history) back to `from`'s: an update of one net discarded.
-    pub fn keep_column(&mut self, c: usize, from: &Self) {
-        if c < C {
-            self.current.set_column(c, &from.current.column(c));
-            self.previous.set_column(c, &from.previous.column(c));
-        }
-    }
-
     /// Undoes the latest [`MomentumWeights::step`] for column `c` (one net), given `older`, the
     /// `W_{k−2}` before that step: `W_{k−1}` back from the step's `W_{k−2}` (the old `W_{k−1}`),
     /// `W_{k−2}` from `older`. A projection after the step is undone with it.

@@ -165,16 +165,21 @@ fn exact_lanes_hold_for_every_adaptation_option_and_switching() {
     }
 }
 
+/// `s` under a constant disturbance `offset` (m/s², m/s², rad/s²) in place of its own.
+fn pushed(s: &ValidScenario, offset: [f64; 3]) -> ValidScenario {
+    let mut wild = s.scenario().clone();
+    wild.disturbance = Some(DisturbanceSpec::Sinusoid(SinusoidSpec {
+        offset,
+        ..Default::default()
+    }));
+    wild.validate().unwrap()
+}
+
 #[test]
 fn a_diverging_lane_stops_alone() {
     let mut scenarios = variations(&base("asmc_rbf"), 8, 11);
     // Lane 3 is pushed far past the divergence bound; the others run on.
-    let mut wild = scenarios[3].scenario().clone();
-    wild.disturbance = Some(DisturbanceSpec::Sinusoid(SinusoidSpec {
-        offset: [1e9, 0.0, 0.0],
-        ..Default::default()
-    }));
-    scenarios[3] = wild.validate().unwrap();
+    scenarios[3] = pushed(&scenarios[3], [1e9, 0.0, 0.0]);
     let lanes = run_lanes(&scenarios, true, &RunControl::default(), Precision::Exact);
     assert!(matches!(
         lanes[3].as_ref().unwrap().error,
@@ -364,12 +369,7 @@ fn a_long_trace_written_by_the_prefaulting_run_is_the_lanes_one() {
     s.record_every = 1;
     s.input_limit = Some(500.0); // so that the disturbance below wins
     let mut scenarios = variations(&s, 2, 8);
-    let mut wild = scenarios[1].scenario().clone();
-    wild.disturbance = Some(DisturbanceSpec::Sinusoid(SinusoidSpec {
-        offset: [0.0, 5e7, 0.0],
-        ..Default::default()
-    }));
-    scenarios[1] = wild.validate().unwrap();
+    scenarios[1] = pushed(&scenarios[1], [0.0, 5e7, 0.0]);
     let lanes = run_lanes(&scenarios, true, &RunControl::default(), Precision::Exact);
     let diverged = lanes[1].as_ref().unwrap();
     assert!(

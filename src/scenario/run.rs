@@ -4,7 +4,6 @@ use std::vec::Vec;
 
 use nalgebra::{SMatrix, Vector3};
 
-use super::buffers::PREFAULT_BYTES;
 #[cfg(feature = "parallel")]
 use super::lanes::{in_order, plan, run_item, Precision};
 use super::prepare::{
@@ -259,8 +258,7 @@ impl ValidScenario {
                 expected: Expected::TraceFits,
             });
         }
-        let width = self.scenario.controller.adaptation_shape().iter().product();
-        Ok((rows as usize, Trace::bytes(rows, width)))
+        Ok((rows as usize, Trace::bytes(rows, self.adaptation_len())))
     }
 
     /// As [`ValidScenario::run`], stopped by `control` ([`Error::Interrupted`] in the outcome,
@@ -282,11 +280,10 @@ impl ValidScenario {
         start: &State<f64>,
     ) -> Result<Outcome, Error> {
         let width = controller.adaptation().len();
-        let rows = self.trace_rows(trace);
-        if Trace::bytes(rows, width) >= PREFAULT_BYTES && rows <= MAX_TRACE_ROWS {
-            // Zeroed (its pages mapped lazily) and written in place, the pages touched ahead
-            // of the writer on a helper thread.
-            let mut trace = Trace::try_zeroed(rows as usize, width)?;
+        if trace {
+            // Zeroed (its pages mapped lazily) and written in place (a long one's pages touched
+            // ahead of the writer on a helper thread), then cut to the rows written.
+            let mut trace = Trace::try_zeroed(self.trace_room()?.0, width)?;
             let r =
                 self.record_into(trace.rows_mut(width), control, controller, reference, start)?;
             trace.truncate(r.rows, width);
@@ -296,7 +293,7 @@ impl ValidScenario {
                 error: r.error,
             });
         }
-        let mut rec = self.recorder(trace, control, width)?;
+        let mut rec = self.recorder(false, control, width)?;
         let result = self.closed_loop(controller, reference, start, &mut rec);
         Ok(Outcome {
             metrics: rec.metrics.metrics(),
