@@ -1,19 +1,31 @@
-//! A long paper run for profilers: `cargo run --release --example profile_run [t_end] [trace]`
-//! (default 50 s, metrics only; `trace` keeps every step). Instructions per step are the
-//! difference of two horizons under `valgrind --tool=callgrind`.
-use omnismc::scenario::Scenario;
+//! A long paper run for profilers: `cargo run --release --example profile_run [t_end] [mode]`
+//! (default 50 s). `mode`: `metrics` (the default), `trace` (every step kept), or `exact`,
+//! `fast`, `f32`: eight runs in one lane group with that precision, metrics only.
+//! Instructions per step are the difference of two horizons under
+//! `valgrind --tool=callgrind` (per lane-step: divide the lanes' by 8).
+use omnismc::scenario::{run_lanes, Precision, RunControl, Scenario};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let t_end = args.next().map_or(Ok(50.0), |a| a.parse())?;
-    let trace = args.next().is_some_and(|a| a == "trace");
+    let mode = args.next().unwrap_or_else(|| "metrics".into());
     let sc = Scenario {
         t_end,
         record_every: 1,
         ..Scenario::default()
     }
     .validate()?;
-    let out = sc.run(trace)?;
+    if let Some(precision) = Precision::from_name(&mode) {
+        let batch = vec![sc; omnismc::lanes::LANES];
+        for out in run_lanes(&batch, false, &RunControl::default(), precision) {
+            println!(
+                "steady-state error {:.3e} m",
+                out?.metrics.steady_state_error
+            );
+        }
+        return Ok(());
+    }
+    let out = sc.run(mode == "trace")?;
     println!(
         "steady-state error {:.3e} m, {} trace rows",
         out.metrics.steady_state_error,

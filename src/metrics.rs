@@ -207,6 +207,7 @@ fn libm_sqrt(x: f64) -> f64 {
 }
 
 impl<T: Real> Recorder<T> for MetricsRecorder {
+    #[inline(always)]
     fn record(&mut self, sample: &Sample<'_, T>) {
         let t = to_f64(sample.t);
         let e = sample.error().map(to_f64);

@@ -203,7 +203,7 @@ impl<T: Real> Plant<T> {
 
     /// As [`Plant::rk4_step`], with the heading of `x` and its sine and cosine supplied
     /// (`heading` must be [`Heading::new`] of `x`'s φ).
-    #[inline]
+    #[inline(always)]
     pub fn rk4_step_from<F>(
         &self,
         t: T,

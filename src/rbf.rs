@@ -14,6 +14,9 @@ use crate::real::{lit, Real};
 pub struct RbfNet<T, const I: usize, const J: usize> {
     /// Column `j` is the centre `c_j` of neuron `j`, in input units.
     pub(crate) centers: SMatrix<T, I, J>,
+    /// The same centres transposed (column `q`: input `q`'s coordinate of every neuron), so
+    /// that one input's differences to all the neurons' centres are contiguous (vectorised).
+    by_input: SMatrix<T, J, I>,
     /// `−1 / (2 b_j²)`, precomputed from the widths `b_j`.
     pub(crate) neg_inv_two_width_sq: SVector<T, J>,
 }
@@ -30,6 +33,7 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
         let two: T = lit(2.0);
         Ok(Self {
             centers,
+            by_input: centers.transpose(),
             neg_inv_two_width_sq: widths.map(|b| -(T::one() / (two * b * b))),
         })
     }
@@ -60,11 +64,26 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
 
     /// Activations of `K` inputs at once: column `k` of the result is `h(x_k)` for column `k`
     /// of `x` (one net per column, sharing centres and widths).
-    #[inline]
+    ///
+    /// The same numbers as [`RbfNet::activations`] of each column, bit for bit (each neuron's
+    /// squares summed from input 0, as `norm_squared` sums them), computed input by input
+    /// across all the neurons (which vectorises), then the `J·K` exponentials.
+    #[inline(always)]
     pub fn activations_each<const K: usize>(&self, x: &SMatrix<T, I, K>) -> SMatrix<T, J, K> {
         let mut out = SMatrix::<T, J, K>::zeros();
         for (mut h, xk) in out.column_iter_mut().zip(x.column_iter()) {
-            h.copy_from(&self.activations(&xk.into_owned()));
+            for (xq, c) in xk.iter().zip(self.by_input.column_iter()) {
+                for (n, cj) in h.iter_mut().zip(c.iter()) {
+                    let d = *xq - *cj;
+                    *n += d * d;
+                }
+            }
+            for (n, k) in h.iter_mut().zip(self.neg_inv_two_width_sq.iter()) {
+                *n *= *k;
+            }
+        }
+        for n in out.iter_mut() {
+            *n = n.exp();
         }
         out
     }

@@ -355,6 +355,7 @@ impl<T: Real> AsmcRbf<T> {
     }
 
     /// The control law with the current weights: `fᵢ = wᵢ · hᵢ` column by column.
+    #[inline(always)]
     fn output(
         &self,
         state: &State<T>,
@@ -378,7 +379,7 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
     }
 
-    #[inline]
+    #[inline(always)]
     fn update_at(
         &mut self,
         _t: T,

@@ -300,7 +300,7 @@ impl<T: Real> SlidingSurface<T> {
 
     /// As [`SlidingSurface::control`], with the measured heading's sine and cosine supplied
     /// (`heading` must be [`Heading::new`] of `state`'s φ).
-    #[inline]
+    #[inline(always)]
     pub fn control_at(
         &self,
         model: &Plant<T>,

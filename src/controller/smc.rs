@@ -118,7 +118,7 @@ impl<T: Real> Controller<T> for Smc<T> {
         self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
     }
 
-    #[inline]
+    #[inline(always)]
     fn update_at(
         &mut self,
         _t: T,

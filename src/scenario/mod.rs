@@ -29,6 +29,7 @@
 
 mod buffers;
 mod controller;
+mod cpu;
 mod error;
 mod lanes;
 mod parts;

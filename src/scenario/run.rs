@@ -4,6 +4,7 @@ use std::vec::Vec;
 
 use nalgebra::{SMatrix, Vector3};
 
+use super::cpu::run_for_cpu;
 #[cfg(feature = "parallel")]
 use super::lanes::{in_order, plan, run_item, Precision};
 use super::prepare::{
@@ -313,16 +314,17 @@ impl ValidScenario {
         start: &State<f64>,
         rec: &mut K,
     ) -> Result<State<f64>, Error> {
-        let mut closed = ClosedLoop {
+        let closed = ClosedLoop {
             plant: self.plant,
             controller,
             reference,
             sensor: PerfectSensor,
         };
+        let config = &self.config;
         match self.sensor.clone() {
-            ScenarioSensor::Perfect => closed.run(start, &self.config, rec),
-            ScenarioSensor::Noise(n) => closed.with_sensor(n).run(start, &self.config, rec),
-            ScenarioSensor::Sil(s) => closed.with_sensor(s).run(start, &self.config, rec),
+            ScenarioSensor::Perfect => run_for_cpu(closed, start, config, rec),
+            ScenarioSensor::Noise(n) => run_for_cpu(closed.with_sensor(n), start, config, rec),
+            ScenarioSensor::Sil(s) => run_for_cpu(closed.with_sensor(s), start, config, rec),
         }
     }
 
@@ -469,7 +471,7 @@ impl Dynamics<f64> for ScenarioPlant {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn rk4_step_at(
         &self,
         t: f64,

@@ -337,6 +337,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
     ///
     /// Stops with [`Error::Diverged`] when a state is not finite or leaves the bound; the
     /// recorder then holds everything up to the last good step.
+    #[inline(always)]
     pub fn run<T, K>(
         &mut self,
         initial: &State<T>,
