@@ -96,8 +96,8 @@ impl LaneMath<f32> for Fast {
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
 
 /// `exp(x)` without branches or tables: `x = n ln 2 + r` (Cody–Waite, `|r| ≤ ln 2 / 2`),
-/// `exp(r)` by its Taylor series to `r¹³` (truncation below 0.05 ulp), scaled by `2ⁿ` in two
-/// exact steps so that subnormal results round once. NaN in, NaN out; below −746, 0; above
+/// `exp(r)` by its Taylor series to `r¹³` (truncation below 0.05 ulp; Horner in fused
+/// multiply-adds), scaled by `2ⁿ` in two exact steps so that subnormal results round once. NaN in, NaN out; below −746, 0; above
 /// 709.8, ∞. Within [`FAST_EXP_ULP`] of libm's.
 #[inline(always)]
 pub fn fast_exp(x: f64) -> f64 {
@@ -124,11 +124,15 @@ pub fn fast_exp(x: f64) -> f64 {
         1.0 / 6.0,
         0.5,
     ];
+    // Fused multiply-adds (one rounding each, so at least as accurate as the products and
+    // sums; FMA instructions on x86-64-v3 and above, libm's `fma` elsewhere): half the
+    // instructions of the series, the dearest part of the fast lanes.
+    let fma = |a: f64, b: f64, c: f64| nalgebra::ComplexField::mul_add(a, b, c);
     let mut p = 0.0;
     for c in C {
-        p = p * r + c;
+        p = fma(p, r, c);
     }
-    let e = 1.0 + r * (1.0 + r * p);
+    let e = fma(r, fma(r, p, 1.0), 1.0);
     // n in [−1076, 1024] as a two's-complement integer from the rounder's mantissa.
     let n_int = (k.to_bits() as i64).wrapping_sub(ROUNDER.to_bits() as i64);
     let n1 = n_int >> 1;

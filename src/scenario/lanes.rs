@@ -454,7 +454,6 @@ fn deliver<T: Real>(
     }
 }
 
-/// The scenario's controller in lanes of `T`.
 /// The scenario's controller in lanes of `T` (`None` when its settings do not fit `T`).
 fn lanes_controller<T: Real>(c: &AnyController) -> Option<ControllerLanes<T, LANES>> {
     Some(match c {
