@@ -5,7 +5,8 @@ omnismc and by what a user would write instead, side by side in one process.
 
 Prints medians and ratios to omnismc and writes ``benches/compare.json``. Fast peers (omnismc,
 numba) run the full horizon, interleaved in shuffled rounds (their ratios are the median of each
-round's own: a shared machine's swings hit both sides alike); the slow ones (numpy loop, solve_ivp, python-control) run
+round's own: a shared machine's swings hit both sides alike), and so do the Monte Carlo rows
+(``--mc-repeat`` rounds); the slow ones (numpy loop, solve_ivp, python-control) run
 ``--slow-t-end`` seconds and are compared per step (their per-step cost does not depend on the
 horizon: every step does the same work).
 """
@@ -271,30 +272,34 @@ def numba_runners() -> Tuple[Callable[[float, float], np.ndarray], Callable[...,
     return run, monte_carlo
 
 
-def monte_carlo_rows(n: int, t_end: float, threads: int, add: Callable[..., None], nb_mc: object) -> Dict[str, float]:
+def monte_carlo_rows(n: int, t_end: float, threads: int, rounds: int, add: Callable[..., None],
+                     nb_mc: object) -> Dict[str, float]:
     """``n`` paper runs with the true plant's mass, friction and inertia ±30 % and a constant
     disturbance up to 0.5 m/s² (steady state from ``t_end / 2``): the runs one by one
     (``simulate_metrics`` in a loop), omnismc's Monte Carlo on ``threads`` threads (one run after
-    another as before lanes, and in lanes exact and fast) and numba's ``prange``. Returns the
-    largest steady-state error difference between numba's runs and omnismc's."""
+    another as before lanes, and in lanes exact and fast) and numba's ``prange``, interleaved for
+    ``rounds`` rounds. Returns each one's paired ratio to the runs one by one, and the largest
+    steady-state error difference between numba's runs and omnismc's."""
     base = omnismc.paper_scenario("asmc_rbf", t_end=t_end, metrics={"steady_state_from": t_end / 2})
     perturb = {"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3, "disturbance": 0.5}
     steps = n * int(round(t_end / 1e-4))
     from omnismc.montecarlo import _sample
     build = _sample(base, n, perturb, 0)[0]
     scenarios = [build(j) for j in range(n)]
-    t, _ = median_time(lambda: [omnismc.simulate_metrics(s) for s in scenarios], 1)
-    add(f"Monte Carlo {n} runs: simulate_metrics one by one", t, steps, None, {"runs_per_s": n / t})
-    mc: Dict[str, object] = {}
-    for precision in ("scalar", "exact", "fast"):
-        t, mc[precision] = median_time(lambda: omnismc.monte_carlo(base, n, perturb=perturb, threads=threads,
-                                                                precision=precision, progress=False), 3)
-        label = {"scalar": "runs one after another (before lanes)", "exact": "lanes, exact",
-                 "fast": "lanes, fast"}[precision]
-        add(f"Monte Carlo {n} runs: omnismc, {label}", t, steps, None, {"threads": threads, "runs_per_s": n / t})
-    exact = mc["exact"]
+
+    def mc(precision: str) -> Callable[[], object]:
+        return lambda: omnismc.monte_carlo(base, n, perturb=perturb, threads=threads, precision=precision,
+                                           progress=False)
+
+    one = f"Monte Carlo {n} runs: simulate_metrics one by one"
+    fns: Dict[str, Callable[[], object]] = {one: lambda: [omnismc.simulate_metrics(s) for s in scenarios]}
+    labels = {"scalar": "runs one after another (before lanes)", "exact": "lanes, exact", "fast": "lanes, fast"}
+    for precision, label in labels.items():
+        fns[f"Monte Carlo {n} runs: omnismc, {label}"] = mc(precision)
+    exact = mc("exact")()
     ss_ours = exact.metrics["steady_state_error"]  # type: ignore[attr-defined]
     gap = math.nan
+    ss_nb: object = None
     if nb_mc is not None:
         # The plants and offsets omnismc drew, as coefficients for numba.
         p0 = base.plant_params
@@ -304,10 +309,17 @@ def monte_carlo_rows(n: int, t_end: float, threads: int, add: Callable[..., None
         coeffs = np.array([[c["a1"], c["a2"], c["a3"], c["b1"], c["b2"]] for c in cs])
         dist = np.ascontiguousarray(exact.disturbance)  # type: ignore[attr-defined]
         nb_mc(coeffs[:2], dist[:2], 10 * 1e-4, 1e-4, 0.0)  # compile
-        t, ss_nb = median_time(lambda: nb_mc(coeffs, dist, t_end, 1e-4, t_end / 2), 3)
-        add(f"Monte Carlo {n} runs: numba prange", t, steps, None, {"threads": threads, "runs_per_s": n / t})
+        fns[f"Monte Carlo {n} runs: numba prange"] = lambda: nb_mc(coeffs, dist, t_end, 1e-4, t_end / 2)
+        ss_nb = nb_mc(coeffs, dist, t_end, 1e-4, t_end / 2)
         gap = float(np.nanmax(np.abs(np.asarray(ss_nb) - ss_ours)))
-    return {"monte_carlo_ss_error_gap_vs_numba_m": gap}
+    times = interleaved(fns, rounds)
+    summary = {"monte_carlo_ss_error_gap_vs_numba_m": gap}
+    for name, ts in times.items():
+        t = statistics.median(ts)
+        extra = {"runs_per_s": n / t} if name == one else {"threads": threads, "runs_per_s": n / t}
+        add(name, t, steps, None, extra)
+        summary[f"{name}: × one by one, paired rounds"] = paired(times, one, name)
+    return summary
 
 
 def interleaved(fns: Dict[str, Callable[[], object]], rounds: int) -> Dict[str, List[float]]:
@@ -350,6 +362,7 @@ def main(argv: List[str] | None = None) -> int:
                     help="horizon of solve_ivp with the controller in the RHS (sgn makes it crawl)")
     ap.add_argument("--mc-runs", type=int, default=1000, help="runs of the Monte Carlo rows")
     ap.add_argument("--mc-t-end", type=float, default=1.0, help="horizon of each Monte Carlo run, s")
+    ap.add_argument("--mc-repeat", type=int, default=3, help="interleaved rounds of the Monte Carlo rows")
     ap.add_argument("--json", default=str(Path(__file__).with_name("compare.json")))
     args = ap.parse_args(argv)
     dt = 1e-4
@@ -430,7 +443,7 @@ def main(argv: List[str] | None = None) -> int:
         print(f"python-control skipped: {e}")
 
     threads = os.cpu_count() or 1
-    mc_summary = monte_carlo_rows(args.mc_runs, args.mc_t_end, threads, add, nb_mc)
+    mc_summary = monte_carlo_rows(args.mc_runs, args.mc_t_end, threads, args.mc_repeat, add, nb_mc)
     by_name = {str(r["name"]): float(r["ns_per_step"]) for r in rows}  # type: ignore[arg-type]
     base = rows[0]["ns_per_step"]
     print(f"closed loop: ASMC-RBF, dt = {dt} s, controller every step; "
@@ -476,10 +489,6 @@ def main(argv: List[str] | None = None) -> int:
         "batch_speedup_2_threads": t_b1 / t_b2,
         **mc_summary,
     }
-    one_by_one = by_name.get(f"Monte Carlo {args.mc_runs} runs: simulate_metrics one by one")
-    for r in rows:  # the Monte Carlo ratios
-        if one_by_one and str(r["name"]).startswith("Monte Carlo"):
-            summary[f"{r['name']}: × one by one"] = one_by_one / float(r["ns_per_step"])  # type: ignore[arg-type]
     print()
     for k, v in summary.items():
         print(f"{k:<32} {v:.4g}")
