@@ -50,24 +50,20 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
             .map(|k| (T::one() / (-two * k)).sqrt())
     }
 
-    /// Hidden-layer activations `h(x)`, each in (0, 1].
+    /// Hidden-layer activations `h(x)`, each in (0, 1]: [`RbfNet::activations_each`] of one
+    /// input.
     #[inline]
     pub fn activations(&self, x: &SVector<T, I>) -> SVector<T, J> {
-        SVector::<T, J>::from_iterator(
-            self.centers
-                .column_iter()
-                .zip(self.neg_inv_two_width_sq.iter())
-                // −(d² k) = d² (−k) exactly: the sign is folded into the constant.
-                .map(|(c, k)| ((x - c).norm_squared() * *k).exp()),
-        )
+        self.activations_each(x)
     }
 
     /// Activations of `K` inputs at once: column `k` of the result is `h(x_k)` for column `k`
     /// of `x` (one net per column, sharing centres and widths).
     ///
-    /// The same numbers as [`RbfNet::activations`] of each column, bit for bit (each neuron's
-    /// squares summed from input 0, as `norm_squared` sums them), computed input by input
-    /// across all the neurons (which vectorises), then the `J·K` exponentials.
+    /// Each neuron's `‖x − c_j‖²` is summed from input 0 (as nalgebra's `norm_squared` sums
+    /// a vector of five), input by input across all the neurons (which vectorises); then
+    /// `−(d² k) = d² (−k)` exactly, the sign folded into the constant; then the `J·K`
+    /// exponentials.
     #[inline(always)]
     pub fn activations_each<const K: usize>(&self, x: &SMatrix<T, I, K>) -> SMatrix<T, J, K> {
         let mut out = SMatrix::<T, J, K>::zeros();

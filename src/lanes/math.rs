@@ -97,8 +97,8 @@ const ROUNDER: f64 = 6_755_399_441_055_744.0;
 
 /// `exp(x)` without branches or tables: `x = n ln 2 + r` (Cody–Waite, `|r| ≤ ln 2 / 2`),
 /// `exp(r)` by its Taylor series to `r¹³` (truncation below 0.05 ulp; Horner in fused
-/// multiply-adds), scaled by `2ⁿ` in two exact steps so that subnormal results round once. NaN in, NaN out; below −746, 0; above
-/// 709.8, ∞. Within [`FAST_EXP_ULP`] of libm's.
+/// multiply-adds), scaled by `2ⁿ` in two exact steps so that subnormal results round once. NaN
+/// in, NaN out; below −746, 0; above 709.8, ∞. Within [`FAST_EXP_ULP`] of libm's.
 #[inline(always)]
 pub fn fast_exp(x: f64) -> f64 {
     const LOG2_E: f64 = core::f64::consts::LOG2_E;

@@ -11,42 +11,18 @@ use crate::trajectory::Trajectory;
 /// (VEX) forms, which save register copies, and the RBF distances get vector registers twice
 /// as wide. A paper step takes 2408 instructions instead of 2827 (callgrind), and 0.7–0.9× the
 /// time. Not AVX-512, which the lanes use: for this loop it measured 1.2–1.35× slower than AVX2
-/// on this project's machine (Intel Xeon). The results are the same bit for bit on every path: each
-/// operation is the same IEEE one (Rust never fuses a product and a sum into an FMA), and
+/// on this project's machine (Intel Xeon). The results are the same bit for bit on every path:
+/// each operation is the same IEEE one (Rust never fuses a product and a sum into an FMA), and
 /// libm's `exp` and `sin_cos` are called as before.
-pub(super) fn run_for_cpu<P, C, R, S, K>(
+pub(super) fn run_for_cpu<'a, P, C, R, S, K>(
     closed: ClosedLoop<P, C, R, S>,
-    start: &State<f64>,
-    config: &SimConfig<f64>,
-    rec: &mut K,
+    start: &'a State<f64>,
+    config: &'a SimConfig<f64>,
+    rec: &'a mut K,
 ) -> Result<State<f64>, Error>
 where
-    P: Dynamics<f64>,
-    C: Controller<f64>,
-    R: Trajectory<f64>,
-    S: Sensor<f64>,
-    K: Recorder<f64>,
+    Run<'a, P, C, R, S, K>: pulp::WithSimd<Output = Result<State<f64>, Error>>,
 {
-    struct Run<'a, P, C, R, S, K> {
-        closed: ClosedLoop<P, C, R, S>,
-        start: &'a State<f64>,
-        config: &'a SimConfig<f64>,
-        rec: &'a mut K,
-    }
-    impl<P, C, R, S, K> pulp::WithSimd for Run<'_, P, C, R, S, K>
-    where
-        P: Dynamics<f64>,
-        C: Controller<f64>,
-        R: Trajectory<f64>,
-        S: Sensor<f64>,
-        K: Recorder<f64>,
-    {
-        type Output = Result<State<f64>, Error>;
-        #[inline(always)]
-        fn with_simd<Simd: pulp::Simd>(mut self, _: Simd) -> Self::Output {
-            self.closed.run(self.start, self.config, self.rec)
-        }
-    }
     let run = Run {
         closed,
         start,
@@ -58,6 +34,30 @@ where
         return pulp::Simd::vectorize(avx2, run);
     }
     pulp::Simd::vectorize(pulp::Scalar::new(), run)
+}
+
+/// One run of [`run_for_cpu`], as `pulp` takes it: its `with_simd`, inlined into the function
+/// `pulp` compiles for the instruction set, is the step loop.
+pub(super) struct Run<'a, P, C, R, S, K> {
+    closed: ClosedLoop<P, C, R, S>,
+    start: &'a State<f64>,
+    config: &'a SimConfig<f64>,
+    rec: &'a mut K,
+}
+
+impl<P, C, R, S, K> pulp::WithSimd for Run<'_, P, C, R, S, K>
+where
+    P: Dynamics<f64>,
+    C: Controller<f64>,
+    R: Trajectory<f64>,
+    S: Sensor<f64>,
+    K: Recorder<f64>,
+{
+    type Output = Result<State<f64>, Error>;
+    #[inline(always)]
+    fn with_simd<Simd: pulp::Simd>(mut self, _: Simd) -> Self::Output {
+        self.closed.run(self.start, self.config, self.rec)
+    }
 }
 
 #[cfg(test)]
