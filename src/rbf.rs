@@ -13,7 +13,7 @@ use crate::real::{lit, Real};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RbfNet<T, const I: usize, const J: usize> {
     /// Column `j` is the centre `c_j` of neuron `j`, in input units.
-    pub(crate) centers: SMatrix<T, I, J>,
+    centers: SMatrix<T, I, J>,
     /// The same centres transposed (column `q`: input `q`'s coordinate of every neuron), so
     /// that one input's differences to all the neurons' centres are contiguous (vectorised).
     by_input: SMatrix<T, J, I>,

@@ -182,7 +182,7 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
         let shared = [r.position, r.velocity, r.acceleration];
         let mut h = [[[T::zero(); L]; 3]; NEURONS];
         for (j, hj) in h.iter_mut().enumerate() {
-            let c = a.net.centers.column(j);
+            let c = a.net.centers().column(j);
             let k = a.net.neg_inv_two_width_sq[j];
             for (i, hji) in hj.iter_mut().enumerate() {
                 let sq: [T; 3] = each!(3, q => {
