@@ -131,7 +131,7 @@ fn bench_floor(c: &mut Criterion) {
                 acc += s + co;
             }
             for j in 0..15 {
-                acc += (-black_box(x) * j as f64).exp();
+                acc += omnismc::exp::exp(-black_box(x) * j as f64);
             }
             x = black_box(x + 1e-9);
             acc

@@ -58,6 +58,7 @@ pub mod angle;
 pub mod controller;
 pub mod encoder;
 mod error;
+pub mod exp;
 pub mod integrate;
 pub mod lanes;
 mod metrics;

@@ -79,7 +79,7 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
             }
         }
         for n in out.iter_mut() {
-            *n = n.exp();
+            *n = n.rbf_exp();
         }
         out
     }

@@ -4,11 +4,60 @@ use nalgebra::RealField;
 
 /// A real scalar the plant, the controllers and the integrator can run on: `f32` or `f64`.
 ///
-/// Any `nalgebra::RealField + Copy` qualifies; transcendental functions come from `std` or, in a
-/// `no_std` build, from `libm` (the crate's `libm` feature).
-pub trait Real: RealField + Copy {}
+/// Transcendental functions come from `std` or, in a `no_std` build, from `libm` (the crate's
+/// `libm` feature), except the RBF activations' exponential ([`Real::rbf_exp`]).
+pub trait Real: RealField + Copy + sealed::Sealed {
+    /// `e^x` as the RBF activations compute it, in single runs and in lanes alike: for `f64`
+    /// the crate's table-driven [`crate::exp::exp`] (branch-free, so the lanes vectorise it
+    /// with the same result bit for bit), for `f32` libm's `expf`.
+    fn rbf_exp(self) -> Self;
 
-impl<T: RealField + Copy> Real for T {}
+    /// [`Real::rbf_exp`] of every element, bit for bit (for `f64` vectorised when every
+    /// argument is in [`crate::exp::exp_normal`]'s range).
+    #[inline(always)]
+    fn rbf_exp_each<const L: usize>(x: &mut [Self; L]) {
+        for v in x.iter_mut() {
+            *v = v.rbf_exp();
+        }
+    }
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn rbf_exp(self) -> Self {
+        crate::exp::exp(self)
+    }
+
+    #[inline(always)]
+    fn rbf_exp_each<const L: usize>(x: &mut [Self; L]) {
+        // `&`, not `&&`: no early exit, so that the test vectorises too.
+        if x.iter()
+            .fold(true, |all, v| all & (v.abs() < crate::exp::NORMAL))
+        {
+            for v in x.iter_mut() {
+                *v = crate::exp::exp_normal(*v);
+            }
+        } else {
+            for v in x.iter_mut() {
+                *v = crate::exp::exp(*v);
+            }
+        }
+    }
+}
+
+impl Real for f32 {
+    #[inline(always)]
+    fn rbf_exp(self) -> Self {
+        nalgebra::ComplexField::exp(self)
+    }
+}
+
+mod sealed {
+    /// `f32` and `f64` only: [`super::Real`] is not for other types to implement.
+    pub trait Sealed {}
+    impl Sealed for f32 {}
+    impl Sealed for f64 {}
+}
 
 /// Converts an `f64` literal into `T` (exact for `f64`, rounded to nearest for `f32`).
 #[inline(always)]

@@ -190,10 +190,12 @@ fn run(patch: Input) -> omnismc::scenario::Outcome {
 
 #[test]
 fn firmware_operating_point_tracks_within_the_bounds() {
-    // 1 kHz control, 1 ms delay, 4096-count encoders, wrapped yaw.
+    // 1 kHz control, 1 ms delay, 4096-count encoders, wrapped yaw; 5.5 s, so that the
+    // reference heading (−0.2π rad/s) passes −π by 0.1π rather than reaching it at the end.
     for preset in ["smc", "asmc_rbf_normalized"] {
         let out = run(map([
             ("controller", Input::from(preset)),
+            ("t_end", Input::Float(5.5)),
             ("control_period", Input::Float(1e-3)),
             ("compute_delay", Input::Float(1e-3)),
             ("encoder_resolution", Input::Int(4096)),

@@ -3,7 +3,7 @@
 #![cfg(feature = "parallel")]
 
 use omnismc::controller::Switching;
-use omnismc::lanes::{fast_exp, fast_sin_cos, FAST_EXP_ULP, FAST_SIN_COS_ULP};
+use omnismc::lanes::{fast_sin_cos, FAST_SIN_COS_ULP};
 use omnismc::scenario::{
     run_batch, run_lanes, AsmcRbfSpec, ControllerSpec, DisturbanceSpec, NoiseSpec, Outcome,
     Precision, RobotSpec, RunControl, Scenario, SinusoidSpec, ValidScenario,
@@ -288,28 +288,6 @@ fn ulps(a: f64, b: f64) -> f64 {
     }
     let spacing = (f64::from_bits(b.abs().to_bits() + 1) - b.abs()).max(f64::from_bits(1));
     (a - b).abs() / spacing
-}
-
-#[test]
-fn fast_exp_is_within_its_bound_over_its_domain() {
-    let mut r = Rng(42);
-    let mut worst: f64 = 0.0;
-    for i in 0..400_000 {
-        // The RBF exponents (≤ 0, mostly small) and the whole domain.
-        let x = match i % 4 {
-            0 => -r.next() * 2.0,
-            1 => -r.next() * 60.0,
-            2 => r.sym(709.0),
-            _ => -708.0 - r.next() * 37.0,
-        };
-        worst = worst.max(ulps(fast_exp(x), x.exp()));
-    }
-    eprintln!("fast_exp: worst {worst} ulp");
-    assert!(worst <= FAST_EXP_ULP, "fast_exp: {worst} ulp");
-    assert_eq!(fast_exp(0.0), 1.0);
-    assert_eq!(fast_exp(-800.0), 0.0);
-    assert_eq!(fast_exp(710.0), f64::INFINITY);
-    assert!(fast_exp(f64::NAN).is_nan());
 }
 
 #[test]

@@ -308,12 +308,12 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
 
     Scenarios that differ only in the true plant, the start, the seed, the disturbance or the
-    recording step together in SIMD lanes, 8 at a time. ``precision``: ``"exact"`` (libm per
-    lane: every result bit-identical to :func:`simulate`), ``"fast"`` (vector ``exp`` and
-    ``sin``/``cos`` within 1 ulp of libm's: about 1.5x faster again; smooth-switching runs stay
-    within 1e-9 m of exact), ``"f32"`` (single-precision lanes: faster still, the steady-state
-    error within 1 % of f64's on the paper's scenario) or ``"scalar"`` (one run after another,
-    for comparison).
+    recording step together in SIMD lanes, 8 at a time. ``precision``: ``"exact"`` (the single
+    run's arithmetic in every lane: every result bit-identical to :func:`simulate`), ``"fast"``
+    (vector ``sin``/``cos`` within 1 ulp of libm's: a little faster again; smooth-switching runs
+    stay within 1e-9 m of exact), ``"f32"`` (single-precision lanes: faster still, the
+    steady-state error within 1 % of f64's on the paper's scenario) or ``"scalar"`` (one run
+    after another, for comparison).
     The first diverging scenario raises its :class:`omnismc.DivergenceError`: its message and
     ``index`` name the scenario, its ``results`` hold every run of the batch (the others
     complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``

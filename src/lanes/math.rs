@@ -1,10 +1,12 @@
-//! The transcendental functions of the lanes: libm's lane by lane ([`Exact`]), or branch-free
-//! polynomials over whole lanes that the compiler vectorises ([`Fast`], `f64`).
+//! The transcendental functions of the lanes: those of the single run ([`Exact`]: the crate's
+//! [`exp`](crate::exp::exp), which vectorises, and libm's `sin_cos` lane by lane), or with a
+//! branch-free `sin_cos` over whole lanes that the compiler vectorises ([`Fast`], `f64`).
 
 // The constants are fdlibm's, digit for digit as published.
 #![allow(clippy::excessive_precision)]
 
 use super::Lane;
+use crate::exp::ROUNDER;
 use crate::real::Real;
 
 /// How the lanes evaluate `exp` and `sin_cos`.
@@ -15,7 +17,8 @@ pub trait LaneMath<T: Real>: Copy {
     fn sin_cos<const L: usize>(self, x: &Lane<T, L>) -> (Lane<T, L>, Lane<T, L>);
 }
 
-/// libm's `exp` and `sin_cos`, lane by lane: every lane bit-identical to the scalar code.
+/// The single run's `exp` ([`Real::rbf_exp`], vectorised for `f64`) and libm's `sin_cos`, lane
+/// by lane: every lane bit-identical to the scalar code.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Exact;
 
@@ -23,9 +26,7 @@ impl<T: Real> LaneMath<T> for Exact {
     #[inline(always)]
     fn exp<const N: usize, const L: usize>(self, x: &mut [Lane<T, L>; N]) {
         for row in x.iter_mut() {
-            for v in row.iter_mut() {
-                *v = v.exp();
-            }
+            T::rbf_exp_each(row);
         }
     }
 
@@ -40,28 +41,24 @@ impl<T: Real> LaneMath<T> for Exact {
     }
 }
 
-/// Vector `exp` and `sin_cos` for `f64` lanes ([`fast_exp`], [`fast_sin_cos`]): within
-/// [`FAST_EXP_ULP`] and [`FAST_SIN_COS_ULP`] units in the last place of libm's (measured by the
-/// tests). `f32` lanes use libm's.
+/// The exp of [`Exact`] and a vector `sin_cos` for `f64` lanes ([`fast_sin_cos`], within
+/// [`FAST_SIN_COS_ULP`] units in the last place of libm's, measured by the tests); for `f32`
+/// lanes, the `f64` exp rounded to `f32` (within [`FAST_EXPF_ULP`] of libm's `expf`) and libm's
+/// `sin_cos`.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Fast;
 
-/// The largest difference of [`fast_exp`] from libm's `exp` over its whole domain, in ulp
-/// (subnormal results: in units of the smallest subnormal), as the tests measure it over
-/// 400 000 arguments weighted to the RBF exponents.
-pub const FAST_EXP_ULP: f64 = 1.0;
 /// The largest difference of [`fast_sin_cos`] from libm's `sin_cos` for `|x| ≤ 1e5` rad, in
 /// ulp, as the tests measure it (beyond [`SIN_COS_FAST_MAX`] libm's is used).
 pub const FAST_SIN_COS_ULP: f64 = 1.0;
+/// The largest difference of [`Fast`]'s `f32` exp from libm's `expf`, in `f32` ulp (subnormal
+/// results: in units of the smallest subnormal), as the tests measure it.
+pub const FAST_EXPF_ULP: f64 = 1.0;
 
 impl LaneMath<f64> for Fast {
     #[inline(always)]
     fn exp<const N: usize, const L: usize>(self, x: &mut [Lane<f64, L>; N]) {
-        for row in x.iter_mut() {
-            for v in row.iter_mut() {
-                *v = fast_exp(*v);
-            }
-        }
+        Exact.exp(x)
     }
 
     #[inline(always)]
@@ -81,68 +78,25 @@ impl LaneMath<f64> for Fast {
 }
 
 impl LaneMath<f32> for Fast {
+    /// In `f64` by the crate's [`exp`](crate::exp::exp) (vectorised), rounded to `f32`: within
+    /// [`FAST_EXPF_ULP`] of libm's `expf`.
     #[inline(always)]
     fn exp<const N: usize, const L: usize>(self, x: &mut [Lane<f32, L>; N]) {
-        Exact.exp(x)
+        for row in x.iter_mut() {
+            let mut wide = [0.0f64; L];
+            for (w, v) in wide.iter_mut().zip(row.iter()) {
+                *w = f64::from(*v);
+            }
+            f64::rbf_exp_each(&mut wide);
+            for (v, w) in row.iter_mut().zip(wide.iter()) {
+                *v = *w as f32;
+            }
+        }
     }
 
     #[inline(always)]
     fn sin_cos<const L: usize>(self, x: &Lane<f32, L>) -> (Lane<f32, L>, Lane<f32, L>) {
         Exact.sin_cos(x)
-    }
-}
-
-/// `1.5 · 2⁵²`: adding it rounds to an integer (ties to even) held in the low mantissa bits.
-const ROUNDER: f64 = 6_755_399_441_055_744.0;
-
-/// `exp(x)` without branches or tables: `x = n ln 2 + r` (Cody–Waite, `|r| ≤ ln 2 / 2`),
-/// `exp(r)` by its Taylor series to `r¹³` (truncation below 0.05 ulp; Horner in fused
-/// multiply-adds), scaled by `2ⁿ` in two exact steps so that subnormal results round once. NaN
-/// in, NaN out; below −746, 0; above 709.8, ∞. Within [`FAST_EXP_ULP`] of libm's.
-#[inline(always)]
-pub fn fast_exp(x: f64) -> f64 {
-    const LOG2_E: f64 = core::f64::consts::LOG2_E;
-    // ln 2 split so that n · LN2_HI is exact for |n| < 2¹¹ (its low 11 bits are zero).
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
-    let xc = x.clamp(-746.0, 709.8);
-    let k = xc * LOG2_E + ROUNDER;
-    let n = k - ROUNDER;
-    let r = (xc - n * LN2_HI) - n * LN2_LO;
-    // Horner on the Taylor coefficients 1/k!, k = 13 … 2, then 1 + r (1 + r p).
-    const C: [f64; 12] = [
-        1.0 / 6_227_020_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 39_916_800.0,
-        1.0 / 3_628_800.0,
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5_040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-    ];
-    // Fused multiply-adds (one rounding each, so at least as accurate as the products and
-    // sums; FMA instructions on x86-64-v3 and above, libm's `fma` elsewhere): half the
-    // instructions of the series, the dearest part of the fast lanes.
-    let fma = |a: f64, b: f64, c: f64| nalgebra::ComplexField::mul_add(a, b, c);
-    let mut p = 0.0;
-    for c in C {
-        p = fma(p, r, c);
-    }
-    let e = fma(r, fma(r, p, 1.0), 1.0);
-    // n in [−1076, 1024] as a two's-complement integer from the rounder's mantissa.
-    let n_int = (k.to_bits() as i64).wrapping_sub(ROUNDER.to_bits() as i64);
-    let n1 = n_int >> 1;
-    let n2 = n_int - n1;
-    let pow2 = |m: i64| f64::from_bits(((m + 1023) as u64) << 52);
-    let y = e * pow2(n1) * pow2(n2);
-    if x.is_nan() {
-        x
-    } else {
-        y
     }
 }
 

@@ -6,8 +6,9 @@
 //! what they share (timing, reference, controller settings) is a scalar. Each lane's operations
 //! are those of the scalar code, in the same order ([`Plant::rk4_step`](crate::Plant::rk4_step),
 //! [`AsmcRbf`](crate::AsmcRbf)'s update, …), so with [`Exact`] maths a lane is bit-identical
-//! to the single run (tested); the vector exp and sin/cos of [`Fast`] trade that for speed
-//! within a documented error.
+//! to the single run (tested): its `exp` is the crate's own, which vectorises
+//! ([`crate::exp`]); the vector `sin_cos` of [`Fast`] trades that for speed within a documented
+//! error.
 //!
 //! The scenario layer groups compatible scenarios into lanes (`run_batch`); the kernel here is
 //! `no_std`, allocation-free and generic over `f32` and `f64`.
@@ -46,7 +47,7 @@ mod plant;
 pub use controller::ControllerLanes;
 pub use law::DiagnosticsLanes;
 pub use math::{
-    fast_exp, fast_sin_cos, Exact, Fast, LaneMath, FAST_EXP_ULP, FAST_SIN_COS_ULP, SIN_COS_FAST_MAX,
+    fast_sin_cos, Exact, Fast, LaneMath, FAST_EXPF_ULP, FAST_SIN_COS_ULP, SIN_COS_FAST_MAX,
 };
 pub use metrics::MetricsLanes;
 pub use plant::PlantLanes;
