@@ -76,6 +76,24 @@ impl<const L: usize> MetricsLanes<L> {
         d: &DiagnosticsLanes<T, L>,
         control_sample: bool,
     ) {
+        // While every lane is live (nearly always), the selects below fold away.
+        if live.iter().fold(true, |all, l| all & *l) {
+            self.record_where(&[true; L], t, x, r, d, control_sample);
+        } else {
+            self.record_where(live, t, x, r, d, control_sample);
+        }
+    }
+
+    #[inline(always)]
+    fn record_where<T: Real>(
+        &mut self,
+        live: &Lane<bool, L>,
+        t: f64,
+        x: &StateLanes<T, L>,
+        r: &Reference<f64>,
+        d: &DiagnosticsLanes<T, L>,
+        control_sample: bool,
+    ) {
         let dt = self.base.dt;
         let band = self.base.settings.settling_band;
         let steady = t >= self.base.settings.steady_state_from;
