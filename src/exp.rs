@@ -52,10 +52,9 @@ pub fn exp(x: f64) -> f64 {
 /// argument gives an unspecified value, never a panic.
 #[inline(always)]
 pub fn exp_normal(x: f64) -> f64 {
-    let (k, t) = reduce(x);
+    let (k, j, t) = reduce(x);
     // s = 2^m SCALE[j] by adding m to the exponent bits: k << 45 = (m << 52) + (j << 45), and
     // the table entry has j << 45 taken off.
-    let j = (k as usize) & (N - 1);
     let s = f64::from_bits(SCALE_BITS[j].wrapping_add((k as u64) << 45));
     s + s * t
 }
@@ -73,8 +72,7 @@ fn exp_outside(x: f64) -> f64 {
     if x < -746.0 {
         return 0.0;
     }
-    let (k, t) = reduce(x);
-    let j = (k as usize) & (N - 1);
+    let (k, j, t) = reduce(x);
     // 2^m in two steps, m = m₁ + m₂ with m₁ in [−1000, 1000], m₂ = m − m₁ in [−77, 24]: the
     // first product is normal and exact, the last rounds once (to a subnormal, or to ∞).
     let m = k >> N.trailing_zeros();
@@ -85,10 +83,10 @@ fn exp_outside(x: f64) -> f64 {
 }
 
 /// `x = k ln 2 / N + r` with `k` the nearest integer to `x N / ln 2` and `|r| ≤ ln 2 / 256`;
-/// returns `k` and `t = TAIL[k mod N] + (e^r − 1)`, so that `e^x ≈ 2^(k/N) (1 + t)`. Valid for
-/// `|x| < 2⁴³`.
+/// returns `k`, `j = k mod N` and `t = TAIL[j] + (e^r − 1)`, so that `e^x ≈ 2^(k/N) (1 + t)`.
+/// Valid for `|x| < 2⁴³`.
 #[inline(always)]
-fn reduce(x: f64) -> (i64, f64) {
+fn reduce(x: f64) -> (i64, usize, f64) {
     /// `N / ln 2`.
     const INV_LN2_N: f64 = 184.6649652337873;
     /// `−ln 2 / N` in two parts; the high one has 36 significant bits, so `k · NEG_LN2_HI_N`
@@ -109,7 +107,7 @@ fn reduce(x: f64) -> (i64, f64) {
     let r2 = r * r;
     let j = (k as usize) & (N - 1);
     let t = TAIL[j] + r + r2 * (C2 + r * C3) + r2 * r2 * (C4 + r * C5);
-    (k, t)
+    (k, j, t)
 }
 
 /// The bits of [`SCALE`]`[j]` less `j << 45` (see [`exp_normal`]).

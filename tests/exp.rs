@@ -2,31 +2,12 @@
 //! its error bound over the whole domain, its special values, and the lane path (vectorised
 //! `exp_normal` under a range test) equal to the scalar one bit for bit.
 
+mod common;
+
+use common::{ulps, Rng};
 use omnismc::exp::{exp, exp_normal, EXP_ULP, NORMAL};
 use omnismc::Real;
 use proptest::prelude::*;
-
-/// The difference of `a` from the reference `b` in units of the spacing at `b` (at least the
-/// smallest subnormal).
-fn ulps(a: f64, b: f64) -> f64 {
-    if a == b {
-        return 0.0;
-    }
-    let spacing = (f64::from_bits(b.abs().to_bits() + 1) - b.abs()).max(f64::from_bits(1));
-    (a - b).abs() / spacing
-}
-
-/// xorshift, uniform in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 #[test]
 fn within_its_bound_of_libm_over_the_whole_domain() {

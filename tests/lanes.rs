@@ -2,6 +2,9 @@
 //! within its error bound (fast, f32), allocates nothing per step, and stops as a run does.
 #![cfg(feature = "parallel")]
 
+mod common;
+
+use common::{ulps, Rng};
 use omnismc::controller::Switching;
 use omnismc::lanes::{fast_sin_cos, FAST_SIN_COS_ULP};
 use omnismc::scenario::{
@@ -9,24 +12,6 @@ use omnismc::scenario::{
     Precision, RobotSpec, RunControl, Scenario, SinusoidSpec, ValidScenario,
 };
 use omnismc::{Error, MetricsSettings};
-
-/// A small seeded generator (xorshift64*), uniform in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn around(&mut self, v: f64, spread: f64) -> f64 {
-        v * (1.0 + spread * (2.0 * self.next() - 1.0))
-    }
-    fn sym(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.next() - 1.0)
-    }
-}
 
 /// `n` variations of `base`: random true plants, starts, seeds and disturbances.
 fn variations(base: &Scenario, n: usize, seed: u64) -> Vec<ValidScenario> {
@@ -278,16 +263,6 @@ fn f32_lanes_track_as_the_f64_run_does() {
         );
         assert!((f.settling_time - e.settling_time).abs() < 0.05);
     }
-}
-
-/// ulps between `a` and the reference `b` (in units of the spacing at `b`, at least the
-/// smallest subnormal).
-fn ulps(a: f64, b: f64) -> f64 {
-    if a == b {
-        return 0.0;
-    }
-    let spacing = (f64::from_bits(b.abs().to_bits() + 1) - b.abs()).max(f64::from_bits(1));
-    (a - b).abs() / spacing
 }
 
 #[test]
