@@ -51,8 +51,11 @@ typedef enum {
   OMNISMC_STATUS_INVALID_PARAMETER = 2,
   // The storage was not initialised by the matching `init`.
   OMNISMC_STATUS_NOT_INITIALISED = 3,
-  // `update` refused a non-finite measurement or reference and held its last output
-  // (zero before any good sample). The output is still written, and never NaN.
+  // `update` refused the sample and held its last output (zero before any good sample);
+  // the controller's state (its weights) is as it was. Refused: a measurement or reference
+  // that is not finite, or a finite one whose output, errors, sliding variable or new
+  // weights are not (a glitch such as a velocity of 1e200). The output is still written,
+  // and never NaN or infinite.
   OMNISMC_STATUS_HELD_LAST = 4,
 } OmnismcStatus;
 
@@ -127,6 +130,14 @@ typedef struct {
   double yaw_rate;
 } OmnismcCircle;
 
+// The field a refused setting names, NUL-terminated, and its value.
+typedef struct {
+  // The field, e.g. `"learning_rate[0]"`.
+  char field[48];
+  // Its value.
+  double value;
+} OmnismcParameterError;
+
 // One reference sample `β_d, β̇_d, β̈_d` for `[x, y, φ]` (m, m, rad and their rates).
 typedef struct {
   // `[x_d, y_d, φ_d]`.
@@ -152,14 +163,6 @@ typedef struct {
   uint64_t tag;
   uint64_t storage[OMNISMC_PLANT_WORDS];
 } OmnismcPlant;
-
-// The field a refused setting names, NUL-terminated, and its value.
-typedef struct {
-  // The field, e.g. `"learning_rate[0]"`.
-  char field[48];
-  // Its value.
-  double value;
-} OmnismcParameterError;
 
 // Storage for an ASMC-RBF controller (f64), initialised by `omnismc_asmc_rbf_init`.
 typedef struct {
@@ -232,13 +235,25 @@ OmnismcSurface omnismc_surface_paper(void);
 OmnismcAsmcRbfSettings omnismc_asmc_rbf_settings_paper(void);
 
 // The normalised ASMC-RBF, its input scales the operating ranges of `circle` over
-// `[0, t_end]` s (as a scenario's `input_scale = "auto"`).
-OmnismcAsmcRbfSettings omnismc_asmc_rbf_settings_normalized(OmnismcCircle circle, double t_end);
+// `[0, t_end]` s (as a scenario's `input_scale = "auto"`), into `out`. Returns
+// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched, the field named in `error` when it is
+// not NULL) for a circle that is not valid (a radius that is not a finite number > 0, ...) or
+// a `t_end` that is not a finite number > 0.
+//
+// # Safety
+// `out` is NULL or points to an `OmnismcAsmcRbfSettings`; `error` is NULL or points to an
+// `OmnismcParameterError`.
+OmnismcStatus omnismc_asmc_rbf_settings_normalized(OmnismcCircle circle,
+                                                   double t_end,
+                                                   OmnismcAsmcRbfSettings *out,
+                                                   OmnismcParameterError *error);
 
 // The paper's circle (31): 0.3 m, 1 Hz, −0.2π rad/s.
 OmnismcCircle omnismc_circle_paper(void);
 
-// The circle's reference at time `t` s, into `out`.
+// The circle's reference at time `t` s, into `out`. Returns
+// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) for a circle that is not valid or a
+// `t` that is not finite.
 //
 // # Safety
 // `out` is NULL or points to an `OmnismcReference`.
@@ -246,7 +261,9 @@ OmnismcStatus omnismc_circle_sample(OmnismcCircle circle, double t, OmnismcRefer
 
 // The circle's reference in `float` at lap angle `phase` (rad, `2πf·t`) and heading
 // `heading` (rad, `ω_φ·t`), into `out`: for firmware that keeps both angles wrapped (a phase
-// accumulator) instead of a `float` time, which loses precision as it grows.
+// accumulator) instead of a `float` time, which loses precision as it grows. Returns
+// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) for a circle that is not valid in
+// `float` or an angle that is not finite.
 //
 // # Safety
 // `out` is NULL or points to an `OmnismcReferenceF32`.
@@ -266,7 +283,8 @@ OmnismcStatus omnismc_plant_init(OmnismcPlant *plant,
 
 // One RK4 step of `h` s from `x` (6 doubles: `[x, y, φ, ẋ, ẏ, φ̇]`) with the input `u` (3)
 // held and the disturbance `d` (3, m/s², m/s², rad/s²; NULL: none), into `out` (6; may be
-// `x`).
+// `x`). Returns `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) when `h`, a state, input
+// or disturbance value is not finite, or the step's result is not (values too large).
 //
 // # Safety
 // `plant` is NULL or valid; `x` and `out` are NULL or point to 6 doubles, `u` and `d` to 3.
@@ -325,7 +343,10 @@ OmnismcStatus omnismc_smc_f32_init(OmnismcSmcF32 *smc,
 
 // One sample of the ASMC-RBF: measured `state` (6 doubles `[x, y, φ, ẋ, ẏ, φ̇]`), reference
 // sample, sample period `period` s; the output and its signals into `out`. Returns
-// `OMNISMC_STATUS_OK`, or `OMNISMC_STATUS_HELD_LAST` for a refused (non-finite) measurement.
+// `OMNISMC_STATUS_OK`; `OMNISMC_STATUS_HELD_LAST` for a refused sample (a measurement or
+// reference that is not finite, or one whose computed output, sliding variable or weights are
+// not: the last output is held and the weights kept); `OMNISMC_STATUS_INVALID_PARAMETER` for a
+// `period` that is not a finite number > 0 (the last output is held too).
 //
 // # Safety
 // `controller` and `out` are NULL or valid and not aliased; `state` NULL or 6 doubles;

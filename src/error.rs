@@ -46,6 +46,8 @@ pub enum Expected {
     /// A trace buffer with room for every row of the run (its rows × the field's values per
     /// row).
     TraceRoom,
+    /// A value for which the products the controller forms with it stay finite.
+    NoOverflow,
 }
 
 impl fmt::Display for Expected {
@@ -86,6 +88,9 @@ impl fmt::Display for Expected {
             }
             Expected::Probability => "a probability in [0, 1)",
             Expected::Needs(other) => return write!(f, "a value set together with {other}"),
+            Expected::NoOverflow => {
+                "a value for which the controller's products stay finite (this one overflows them)"
+            }
             Expected::TraceRoom => {
                 "a buffer (its length given) with room for every trace row: trace_rows x the field's values per row"
             }

@@ -31,10 +31,21 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
             check("widths", *b, Expected::Positive)?;
         }
         let two: T = lit(2.0);
+        let neg_inv_two_width_sq = widths.map(|b| -(T::one() / (two * b * b)));
+        // A width so small that 1/(2b²) overflows makes h = exp(−∞ · 0) = NaN at its centre.
+        for (b, k) in widths.iter().zip(neg_inv_two_width_sq.iter()) {
+            if !k.is_finite() {
+                return Err(Error::InvalidParameter {
+                    field: "widths",
+                    value: crate::real::to_f64(*b),
+                    expected: Expected::NoOverflow,
+                });
+            }
+        }
         Ok(Self {
             centers,
             by_input: centers.transpose(),
-            neg_inv_two_width_sq: widths.map(|b| -(T::one() / (two * b * b))),
+            neg_inv_two_width_sq,
         })
     }
 
@@ -128,11 +139,38 @@ impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
         (self.current - self.previous) * alpha
     }
 
+    /// The weights one step would give, `W_k = W_{k−1} + ΔW_k + α (W_{k−1} − W_{k−2})`, for
+    /// the gradient increment `delta` (already scaled by the learning rate) and momentum factor
+    /// `alpha`, without taking the step: [`MomentumWeights::commit`] takes it.
+    #[inline(always)]
+    pub fn proposal(&self, delta: &SMatrix<T, J, C>, alpha: T) -> SMatrix<T, J, C> {
+        self.current + delta + self.momentum_term(alpha)
+    }
+
+    /// Takes the step to `next` (see [`MomentumWeights::proposal`]) for the columns (nets)
+    /// where `keep` is true: their `W_{k−2}` becomes `W_{k−1}` and their `W_{k−1}` becomes
+    /// `next`. The other columns stay as they were, history and all (their step is discarded).
+    #[inline(always)]
+    pub fn commit(&mut self, next: &SMatrix<T, J, C>, keep: &[bool; C]) {
+        if keep.iter().all(|k| *k) {
+            self.previous = self.current;
+            self.current = *next;
+            return;
+        }
+        for (c, keep) in keep.iter().enumerate() {
+            if *keep {
+                let now = self.current.column(c).into_owned();
+                self.previous.set_column(c, &now);
+                self.current.set_column(c, &next.column(c));
+            }
+        }
+    }
+
     /// Applies one step with gradient increment `delta` (already scaled by the learning rate)
     /// and momentum factor `alpha`; returns the new weights `W_k`.
     #[inline]
     pub fn step(&mut self, delta: &SMatrix<T, J, C>, alpha: T) -> SMatrix<T, J, C> {
-        let next = self.current + delta + self.momentum_term(alpha);
+        let next = self.proposal(delta, alpha);
         self.previous = self.current;
         self.current = next;
         next

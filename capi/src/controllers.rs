@@ -112,6 +112,11 @@ where
     };
     let d = c.update(T::zero(), &State::from(x), &T::reference(r), period);
     *out = T::diagnostics_of(&d);
+    // A period that is not a finite number > 0 is the caller's mistake, not a sensor's: the
+    // sample is refused (the last output held, in `out`) and said so.
+    if !(period.is_finite() && period > T::zero()) {
+        return OmnismcStatus::InvalidParameter;
+    }
     T::status(out)
 }
 
@@ -227,7 +232,10 @@ pub unsafe extern "C" fn omnismc_smc_f32_init(
 
 /// One sample of the ASMC-RBF: measured `state` (6 doubles `[x, y, φ, ẋ, ẏ, φ̇]`), reference
 /// sample, sample period `period` s; the output and its signals into `out`. Returns
-/// `OMNISMC_STATUS_OK`, or `OMNISMC_STATUS_HELD_LAST` for a refused (non-finite) measurement.
+/// `OMNISMC_STATUS_OK`; `OMNISMC_STATUS_HELD_LAST` for a refused sample (a measurement or
+/// reference that is not finite, or one whose computed output, sliding variable or weights are
+/// not: the last output is held and the weights kept); `OMNISMC_STATUS_INVALID_PARAMETER` for a
+/// `period` that is not a finite number > 0 (the last output is held too).
 ///
 /// # Safety
 /// `controller` and `out` are NULL or valid and not aliased; `state` NULL or 6 doubles;

@@ -64,17 +64,59 @@ pub extern "C" fn omnismc_asmc_rbf_settings_paper() -> OmnismcAsmcRbfSettings {
 }
 
 /// The normalised ASMC-RBF, its input scales the operating ranges of `circle` over
-/// `[0, t_end]` s (as a scenario's `input_scale = "auto"`).
+/// `[0, t_end]` s (as a scenario's `input_scale = "auto"`), into `out`. Returns
+/// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched, the field named in `error` when it is
+/// not NULL) for a circle that is not valid (a radius that is not a finite number > 0, ...) or
+/// a `t_end` that is not a finite number > 0.
+///
+/// # Safety
+/// `out` is NULL or points to an `OmnismcAsmcRbfSettings`; `error` is NULL or points to an
+/// `OmnismcParameterError`.
 #[no_mangle]
-pub extern "C" fn omnismc_asmc_rbf_settings_normalized(
+pub unsafe extern "C" fn omnismc_asmc_rbf_settings_normalized(
     circle: OmnismcCircle,
     t_end: f64,
-) -> OmnismcAsmcRbfSettings {
-    let c = Circle::new(circle.radius, circle.frequency, circle.yaw_rate)
-        .unwrap_or_else(|_| Circle::paper());
-    settings_of(&AsmcRbfSettings::normalized(
-        AsmcRbfSettings::operating_ranges(&c, t_end),
-    ))
+    out: *mut OmnismcAsmcRbfSettings,
+    error: *mut OmnismcParameterError,
+) -> OmnismcStatus {
+    // SAFETY: the caller's contract.
+    let Some(out) = (unsafe { write(out) }) else {
+        return OmnismcStatus::NullPointer;
+    };
+    let built = Circle::new(circle.radius, circle.frequency, circle.yaw_rate)
+        .and_then(|c| Ok((c, check_positive("t_end", t_end)?)))
+        .map(|(c, t_end)| AsmcRbfSettings::normalized(AsmcRbfSettings::operating_ranges(&c, t_end)))
+        .and_then(|s| {
+            // The ranges of a valid circle are finite and > 0; checked all the same.
+            s.validate()?;
+            Ok(s)
+        });
+    match built {
+        Ok(s) => {
+            *out = settings_of(&s);
+            OmnismcStatus::Ok
+        }
+        // SAFETY: the caller's contract.
+        Err(e) => refused(e, unsafe { write(error) }),
+    }
+}
+
+/// `value` when it is a finite number > 0; else the error naming `field`.
+fn check_positive(field: &'static str, value: f64) -> Result<f64, omnismc::Error> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(omnismc::Error::InvalidParameter {
+            field,
+            value,
+            expected: omnismc::Expected::Positive,
+        })
+    }
+}
+
+/// Whether every value is finite.
+fn all_finite<T: omnismc::Real>(values: &[T]) -> bool {
+    values.iter().all(|v| v.is_finite())
 }
 
 /// The paper's circle (31): 0.3 m, 1 Hz, −0.2π rad/s.
@@ -88,7 +130,9 @@ pub extern "C" fn omnismc_circle_paper() -> OmnismcCircle {
     }
 }
 
-/// The circle's reference at time `t` s, into `out`.
+/// The circle's reference at time `t` s, into `out`. Returns
+/// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) for a circle that is not valid or a
+/// `t` that is not finite.
 ///
 /// # Safety
 /// `out` is NULL or points to an `OmnismcReference`.
@@ -103,17 +147,28 @@ pub unsafe extern "C" fn omnismc_circle_sample(
         return OmnismcStatus::NullPointer;
     };
     match Circle::new(circle.radius, circle.frequency, circle.yaw_rate) {
-        Ok(c) => {
-            *out = f64::reference_of(&c.sample(t));
+        Ok(c) if t.is_finite() => {
+            let r = f64::reference_of(&c.sample(t));
+            if !reference_finite(&r.position, &r.velocity, &r.acceleration) {
+                return OmnismcStatus::InvalidParameter;
+            }
+            *out = r;
             OmnismcStatus::Ok
         }
-        Err(_) => OmnismcStatus::InvalidParameter,
+        _ => OmnismcStatus::InvalidParameter,
     }
+}
+
+/// Whether a reference sample's values are all finite.
+fn reference_finite<T: omnismc::Real>(p: &[T; 3], v: &[T; 3], a: &[T; 3]) -> bool {
+    all_finite(p) && all_finite(v) && all_finite(a)
 }
 
 /// The circle's reference in `float` at lap angle `phase` (rad, `2πf·t`) and heading
 /// `heading` (rad, `ω_φ·t`), into `out`: for firmware that keeps both angles wrapped (a phase
-/// accumulator) instead of a `float` time, which loses precision as it grows.
+/// accumulator) instead of a `float` time, which loses precision as it grows. Returns
+/// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) for a circle that is not valid in
+/// `float` or an angle that is not finite.
 ///
 /// # Safety
 /// `out` is NULL or points to an `OmnismcReferenceF32`.
@@ -133,11 +188,15 @@ pub unsafe extern "C" fn omnismc_circle_sample_at_f32(
         circle.frequency as f32,
         circle.yaw_rate as f32,
     ) {
-        Ok(c) => {
-            *out = f32::reference_of(&c.sample_at(phase, heading));
+        Ok(c) if phase.is_finite() && heading.is_finite() => {
+            let r = f32::reference_of(&c.sample_at(phase, heading));
+            if !reference_finite(&r.position, &r.velocity, &r.acceleration) {
+                return OmnismcStatus::InvalidParameter;
+            }
+            *out = r;
             OmnismcStatus::Ok
         }
-        Err(_) => OmnismcStatus::InvalidParameter,
+        _ => OmnismcStatus::InvalidParameter,
     }
 }
 
@@ -168,7 +227,8 @@ pub unsafe extern "C" fn omnismc_plant_init(
 
 /// One RK4 step of `h` s from `x` (6 doubles: `[x, y, φ, ẋ, ẏ, φ̇]`) with the input `u` (3)
 /// held and the disturbance `d` (3, m/s², m/s², rad/s²; NULL: none), into `out` (6; may be
-/// `x`).
+/// `x`). Returns `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) when `h`, a state, input
+/// or disturbance value is not finite, or the step's result is not (values too large).
 ///
 /// # Safety
 /// `plant` is NULL or valid; `x` and `out` are NULL or point to 6 doubles, `u` and `d` to 3.
@@ -193,10 +253,17 @@ pub unsafe extern "C" fn omnismc_plant_rk4_step(
         return OmnismcStatus::NotInitialised;
     };
     // SAFETY: the caller's contract.
-    let d = unsafe { read_array::<f64, 3>(d) }.map_or(Vector3::zeros(), Vector3::from);
+    let d = unsafe { read_array::<f64, 3>(d) }.unwrap_or([0.0; 3]);
+    if !(h.is_finite() && all_finite(&x) && all_finite(&u) && all_finite(&d)) {
+        return OmnismcStatus::InvalidParameter;
+    }
+    let d = Vector3::from(d);
     let next: [f64; 6] = plant
         .rk4_step(0.0, &State::from(x), &Vector3::from(u), h, |_, _| d)
         .into();
+    if !all_finite(&next) {
+        return OmnismcStatus::InvalidParameter;
+    }
     // SAFETY: the caller's contract.
     if unsafe { write_array(out, &next) } {
         OmnismcStatus::Ok
@@ -213,7 +280,7 @@ pub extern "C" fn omnismc_status_message(status: i32) -> *const core::ffi::c_cha
         1 => c"a required pointer was NULL",
         2 => c"a setting is out of range",
         3 => c"the storage was not initialised by its init function",
-        4 => c"non-finite measurement: the last output is held",
+        4 => c"sample refused (a value given or computed is not finite): the last output is held",
         _ => c"unknown status",
     };
     s.as_ptr()

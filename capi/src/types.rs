@@ -16,8 +16,11 @@ pub enum OmnismcStatus {
     InvalidParameter = 2,
     /// The storage was not initialised by the matching `init`.
     NotInitialised = 3,
-    /// `update` refused a non-finite measurement or reference and held its last output
-    /// (zero before any good sample). The output is still written, and never NaN.
+    /// `update` refused the sample and held its last output (zero before any good sample);
+    /// the controller's state (its weights) is as it was. Refused: a measurement or reference
+    /// that is not finite, or a finite one whose output, errors, sliding variable or new
+    /// weights are not (a glitch such as a velocity of 1e200). The output is still written,
+    /// and never NaN or infinite.
     HeldLast = 4,
 }
 

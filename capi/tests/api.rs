@@ -168,7 +168,7 @@ fn null_pointers_uninitialised_storage_and_bad_settings_are_refused() {
         );
         assert_eq!(
             CStr::from_ptr(omnismc_status_message(4)).to_str().unwrap(),
-            "non-finite measurement: the last output is held"
+            "sample refused (a value given or computed is not finite): the last output is held"
         );
     }
 }

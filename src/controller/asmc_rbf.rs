@@ -230,14 +230,49 @@ impl<T: Real> AsmcRbf<T> {
                 Vector3::new(T::zero(), T::one(), T::zero()),
             )
         });
+        let plant = Plant::new(model);
+        surface.check_products(&plant)?;
+        let overflows = |field: &'static str, value: T| Error::InvalidParameter {
+            field,
+            value: to_f64(value),
+            expected: Expected::NoOverflow,
+        };
+        if let Some((low, _)) = &range {
+            if !(low.x.is_finite() && low.z.is_finite()) {
+                return Err(overflows(
+                    "estimate_range",
+                    settings.estimate_range.unwrap_or(low.x),
+                ));
+            }
+        }
+        let inv_scale = settings.input_scale.map(|s| T::one() / s);
+        if let Some(s) = settings
+            .input_scale
+            .iter()
+            .zip(inv_scale.iter())
+            .find_map(|(s, i)| (!i.is_finite()).then_some(*s))
+        {
+            return Err(overflows("input_scale", s));
+        }
+        // A net's estimate sums its weights times activations in (0, 1]: the sum of their
+        // magnitudes must be finite, and so must the bound's (every weight at the bound).
+        let five: T = lit(NEURONS as f64);
+        for w in settings.initial_weights.column_iter() {
+            if !w.iter().fold(T::zero(), |sum, v| sum + v.abs()).is_finite() {
+                return Err(overflows("initial_weights", w.amax()));
+            }
+        }
+        if let Some(b) = settings.weight_bound.filter(|b| !(*b * five).is_finite()) {
+            return Err(overflows("weight_bound", b));
+        }
         Ok(Self {
             range,
             last: Diagnostics::default(),
-            model: Plant::new(model),
+            model: plant,
             surface,
             settings,
             net,
-            inv_scale: settings.input_scale.map(|s| T::one() / s),
+            inv_scale,
             weights: MomentumWeights::new(settings.initial_weights)?,
         })
     }
@@ -344,27 +379,26 @@ fn scale_columns<T: Real>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix
     out
 }
 
-impl<T: Real> AsmcRbf<T> {
-    /// `fᵢ = wᵢ · hᵢ` with the current weights.
-    fn estimate(&self, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
-        self.weights
-            .current()
-            .component_mul(h)
-            .row_sum()
-            .transpose()
-    }
+/// `fᵢ = wᵢ · hᵢ`, net by net (column by column).
+#[inline(always)]
+fn estimate_of<T: Real>(w: &SMatrix<T, NEURONS, 3>, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
+    w.component_mul(h).row_sum().transpose()
+}
 
-    /// The control law with the current weights: `fᵢ = wᵢ · hᵢ` column by column.
+impl<T: Real> AsmcRbf<T> {
+    /// The control law with the weights `w`: `fᵢ = wᵢ · hᵢ` column by column, clipped to
+    /// the estimates' range.
     #[inline(always)]
     fn output(
         &self,
+        w: &SMatrix<T, NEURONS, 3>,
         state: &State<T>,
         heading: &Heading<T>,
         reference: &Reference<T>,
         errors: &super::Errors<T>,
         h: &SMatrix<T, NEURONS, 3>,
     ) -> Diagnostics<T> {
-        let mut estimate = self.estimate(h);
+        let mut estimate = estimate_of(w, h);
         if let Some((low, high)) = &self.range {
             estimate = estimate.zip_zip_map(low, high, |f, lo, hi| f.clamp(lo, hi));
         }
@@ -388,7 +422,7 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         reference: &Reference<T>,
         period: T,
     ) -> Diagnostics<T> {
-        if !Diagnostics::usable(state, reference) {
+        if !Diagnostics::usable(state, reference, period) {
             return self.last.held();
         }
         let surface = self.surface;
@@ -398,60 +432,59 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         let cfg = &self.settings;
         // σ-modification: ΔW −= σ T W; e-modification: ΔW −= σₑ T ‖S‖ W, per net.
         let s = errors.2;
-        let w = self.weights.current();
+        let w = *self.weights.current();
         let delta = if cfg.e_modification > T::zero() {
             let xy = (s.x * s.x + s.y * s.y).sqrt();
             let leak =
                 Vector3::new(xy, xy, s.z.abs()) * cfg.e_modification + Vector3::repeat(cfg.leakage);
-            delta - scale_columns(w, &(leak * period))
+            delta - scale_columns(&w, &(leak * period))
         } else if cfg.leakage > T::zero() {
             delta - w * (period * cfg.leakage)
         } else {
             delta
         };
-        // W_{k−2} before this sample, kept only when the step may be undone (a net kept in its
-        // range, or a saturated input): with the step's W_{k−2} (the old W_{k−1}) it gives the
-        // weights back. 120 bytes, where the whole weights' copy was 360 (a `memcpy` call).
-        let older =
-            (self.range.is_some() || cfg.input_limit.is_some()).then_some(*self.weights.previous());
-        self.weights.step(&delta, cfg.momentum);
+        // The step is proposed, and taken (per net) only once the sample is accepted.
+        let mut next = self.weights.proposal(&delta, cfg.momentum);
         if let Some(bound) = cfg.weight_bound {
-            self.weights.project(|w| w.clamp(-bound, bound));
+            next = next.map(|w| w.clamp(-bound, bound));
         }
-        let mut undone = [false; 3];
-        if let (Some((low, high)), Some(older)) = (self.range, &older) {
+        let mut keep = [true; 3];
+        let mut used = next;
+        if let Some((low, high)) = self.range {
             // A net whose estimate this update takes further out of its range keeps its weights.
             let outside = |f: Vector3<T>| {
                 f.zip_zip_map(&low, &high, |f, lo, hi| (lo - f).max(f - hi).max(T::zero()))
             };
-            let was = outside(
-                self.weights
-                    .previous()
-                    .component_mul(&h)
-                    .row_sum()
-                    .transpose(),
-            );
-            let now = outside(self.estimate(&h));
-            for (i, ((n, w), undo)) in now.iter().zip(was.iter()).zip(&mut undone).enumerate() {
-                if n > w {
-                    self.weights.undo_column(i, older);
-                    *undo = true;
+            let was = outside(estimate_of(&w, &h));
+            let now = outside(estimate_of(&next, &h));
+            for (i, ((n, w_out), keep)) in now.iter().zip(was.iter()).zip(&mut keep).enumerate() {
+                if n > w_out {
+                    *keep = false;
+                    used.set_column(i, &w.column(i));
                 }
             }
         }
-        let mut out = self.output(state, heading, reference, &errors, &h);
-        if let Some(limit) = cfg.input_limit {
-            if let (true, Some(older)) = (out.u.amax() > limit, &older) {
-                // Saturated: keep the weights of the last sample and clip the input.
-                for (i, undo) in undone.iter().enumerate() {
-                    if !undo {
-                        self.weights.undo_column(i, older);
-                    }
-                }
-                out = self.output(state, heading, reference, &errors, &h);
-                out.u = out.u.map(|u| u.clamp(-limit, limit));
-            }
+        let mut out = self.output(&used, state, heading, reference, &errors, &h);
+        let saturated = cfg
+            .input_limit
+            .is_some_and(|limit| out.u.iter().any(|u| u.abs() > limit));
+        if saturated {
+            // Saturated: keep the weights of the last sample (anti-windup).
+            keep = [false; 3];
+            out = self.output(&w, state, heading, reference, &errors, &h);
         }
+        // What the sample computed must be finite (the output before any clip, the errors,
+        // the sliding variable, the estimate): else it is refused and nothing it computed is
+        // kept. The new weights are then finite too: a weight that is not makes its net's
+        // estimate NaN or infinite (h ≥ 0), or takes it out of its range (the step is then
+        // discarded), and a saturated sample discards every step.
+        if !out.is_finite() {
+            return self.last.held();
+        }
+        if let (true, Some(limit)) = (saturated, cfg.input_limit) {
+            out.u = out.u.map(|u| u.clamp(-limit, limit));
+        }
+        self.weights.commit(&next, &keep);
         self.last = out;
         out
     }

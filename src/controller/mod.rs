@@ -46,28 +46,44 @@ pub struct Diagnostics<T> {
 /// What a controller did with a sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Status {
-    /// The measurement and reference were finite: a new output.
+    /// The sample was used: a new output.
     #[default]
     Ok,
-    /// A measured state or reference value was not finite (a sensor dropout, a NaN from a
-    /// driver): the controller kept its state (no adaptation) and holds its last output
-    /// (zero before any good sample). Never NaN.
+    /// The sample was refused and the last good output is held (zero before any good sample);
+    /// the controller's state (e.g. its RBF weights) is as it was before the sample. A sample
+    /// is refused when what it is given is not usable (a measured state, reference value or
+    /// period that is not finite, or a period ≤ 0: a sensor dropout, a NaN from a driver) or
+    /// when what it computes is not finite (the output, the errors, the sliding variable or
+    /// the new weights overflow: a finite but absurd measurement, e.g. a velocity of 1e200).
+    /// Never NaN.
     HeldLast,
 }
 
 impl<T: Real> Diagnostics<T> {
-    /// Whether `state` and `reference` can be used: every value finite.
+    /// Whether `state`, `reference` and the sample `period` can be used: every value finite,
+    /// the period > 0.
     #[inline]
-    #[allow(clippy::eq_op)] // `v − v` is the test itself: NaN exactly when `v` is not finite
-    pub fn usable(state: &State<T>, reference: &Reference<T>) -> bool {
+    pub fn usable(state: &State<T>, reference: &Reference<T>, period: T) -> bool {
         // `v − v` is 0 for a finite `v` and NaN for an infinite or NaN one, so the sum is 0
         // exactly when every value is finite: no branch per value (the check is ~30
         // instructions of an ASMC-RBF update's ~1500 in f32).
-        let zero = |v: &Vector3<T>| (v - v).sum();
-        let probe = (state - state).sum()
-            + zero(&reference.position)
-            + zero(&reference.velocity)
-            + zero(&reference.acceleration);
+        let probe = zero_if_finite(state.as_slice())
+            + zero_if_finite(reference.position.as_slice())
+            + zero_if_finite(reference.velocity.as_slice())
+            + zero_if_finite(reference.acceleration.as_slice())
+            + zero_if_finite(core::slice::from_ref(&period));
+        probe == T::zero() && period > T::zero()
+    }
+
+    /// Whether every value computed is finite: the output, the errors, the sliding variable
+    /// and the estimate (the status is not looked at).
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        let probe = zero_if_finite(self.u.as_slice())
+            + zero_if_finite(self.error.as_slice())
+            + zero_if_finite(self.error_rate.as_slice())
+            + zero_if_finite(self.sliding.as_slice())
+            + zero_if_finite(self.estimate.as_slice());
         probe == T::zero()
     }
 
@@ -79,6 +95,13 @@ impl<T: Real> Diagnostics<T> {
             ..*self
         }
     }
+}
+
+/// `Σ (v − v)`: 0 when every value is finite, NaN otherwise (no branch per value).
+#[inline(always)]
+#[allow(clippy::eq_op)] // `v − v` is the test itself: NaN exactly when `v` is not finite
+pub(crate) fn zero_if_finite<T: Real>(values: &[T]) -> T {
+    values.iter().fold(T::zero(), |sum, v| sum + (*v - *v))
 }
 
 impl<T: Real> Default for Diagnostics<T> {
@@ -98,8 +121,11 @@ impl<T: Real> Default for Diagnostics<T> {
 pub trait Controller<T: Real> {
     /// One control sample at time `t` (s), from the measured `state`, the `reference` sample at
     /// `t` and the sample period `period` (s, the time until the next call). Returns the input to
-    /// hold until then, with the signals behind it. A non-finite measurement or reference is
-    /// refused: the built-in controllers then hold their last output ([`Status::HeldLast`]).
+    /// hold until then, with the signals behind it. The built-in controllers refuse a sample
+    /// whose inputs are not usable ([`Diagnostics::usable`]) or whose computed output, errors,
+    /// sliding variable or new adaptation state are not finite: they then hold their last
+    /// output and keep their state ([`Status::HeldLast`]), so that one glitched sample never
+    /// disables them.
     fn update(
         &mut self,
         t: T,
@@ -267,6 +293,32 @@ impl<T: Real> SlidingSurface<T> {
             Expected::Positive,
         )?;
         self.switching.validate()
+    }
+
+    /// Checks that the gains' products in the control law stay finite on `model`: the
+    /// reaching term `η ⊙ sw(S)` and a unit error's `Λ e` through `B(φ)⁻¹` (gains so large that
+    /// a controller's output would overflow at every sample are refused, naming the gain).
+    pub fn check_products(&self, model: &Plant<T>) -> Result<(), Error> {
+        let b = model
+            .b_body_inverse
+            .iter()
+            .fold(T::zero(), |m, v| m.max(v.abs()));
+        let three: T = crate::lit(3.0);
+        for (fields, gains) in [
+            (["lambda[0]", "lambda[1]", "lambda[2]"], &self.lambda),
+            (["eta[0]", "eta[1]", "eta[2]"], &self.eta),
+        ] {
+            for (field, g) in fields.iter().zip(gains.iter()) {
+                if !(*g * b * three).is_finite() {
+                    return Err(Error::InvalidParameter {
+                        field,
+                        value: crate::to_f64(*g),
+                        expected: Expected::NoOverflow,
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// `(e, ė, S)` for a measured state and reference sample. The heading error is taken

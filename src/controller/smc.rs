@@ -46,7 +46,9 @@ impl<T: Real> Smc<T> {
         compensation: ModelCompensation,
     ) -> Result<Self, Error> {
         surface.validate()?;
-        Ok(Self::build(model, surface, compensation))
+        let smc = Self::build(model, surface, compensation);
+        surface.check_products(&smc.model)?;
+        Ok(smc)
     }
 
     /// The paper's gains (Table 2) on the Table 1 model, with the given compensation.
@@ -125,9 +127,9 @@ impl<T: Real> Controller<T> for Smc<T> {
         state: &State<T>,
         heading: &Heading<T>,
         reference: &Reference<T>,
-        _p: T,
+        period: T,
     ) -> Diagnostics<T> {
-        if !Diagnostics::usable(state, reference) {
+        if !Diagnostics::usable(state, reference, period) {
             return self.last.held();
         }
         let errors = self.surface.errors(state, reference);
@@ -139,6 +141,11 @@ impl<T: Real> Controller<T> for Smc<T> {
             &errors,
             self.estimate,
         );
+        // What the law computed must be finite (before the clip, which would hide an
+        // overflow): a finite but absurd measurement is refused like a NaN one.
+        if !out.is_finite() {
+            return self.last.held();
+        }
         if let Some(limit) = self.input_limit {
             out.u = out.u.map(|u| u.clamp(-limit, limit));
         }

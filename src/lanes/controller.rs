@@ -91,7 +91,7 @@ impl<T: Real, const L: usize> ControllerLanes<T, L> {
     ) -> &DiagnosticsLanes<T, L> {
         match self {
             Self::Smc(c) => {
-                c.update(m, sc, r);
+                c.update(m, sc, r, period);
                 &c.last
             }
             Self::AsmcRbf(c) => {
@@ -104,18 +104,28 @@ impl<T: Real, const L: usize> ControllerLanes<T, L> {
 
 impl<T: Real, const L: usize> SmcLanes<T, L> {
     #[inline(always)]
-    fn update(&mut self, m: &StateLanes<T, L>, sc: &(Lane<T, L>, Lane<T, L>), r: &Reference<T>) {
+    fn update(
+        &mut self,
+        m: &StateLanes<T, L>,
+        sc: &(Lane<T, L>, Lane<T, L>),
+        r: &Reference<T>,
+        period: T,
+    ) {
         let smc = &self.smc;
         let errors = errors(&smc.surface, m, r);
         let est = smc.estimate;
         let estimate = [[est.x; L], [est.y; L], [est.z; L]];
         let mut out = control(&smc.surface, &smc.model, sc, m, r, &errors, &estimate);
+        // Refused: unusable inputs, or a law's result (before the clip) not finite.
+        let mut ok = usable(m, r, period);
+        for (o, f) in ok.iter_mut().zip(out.finite()) {
+            *o = *o && f;
+        }
         if let Some(limit) = smc.input_limit {
             for v in out.u.iter_mut().flatten() {
                 *v = v.clamp(-limit, limit);
             }
         }
-        let ok = usable(m, r);
         if ok.iter().any(|u| !u) {
             let held = DiagnosticsLanes {
                 held: [true; L],
@@ -268,16 +278,10 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
             }
         }
         // W_k = W_{k−1} + ΔW + α (W_{k−1} − W_{k−2}) in place: `previous` becomes W_{k−1},
-        // and `older` keeps W_{k−2} when a lane may have to go back (a net's update discarded,
-        // saturation, a refused sample).
-        let ok = usable(m, r);
-        let may_restore =
-            self.asmc.range.is_some() || cfg.input_limit.is_some() || ok.iter().any(|u| !u);
-        let older = if may_restore {
-            Some(self.previous)
-        } else {
-            None
-        };
+        // and `older` keeps W_{k−2}, so that a lane can go back (a net's update discarded,
+        // saturation, a refused sample: any lane may be refused once its output is computed).
+        let ok_in = usable(m, r, period);
+        let older = self.previous;
         let alpha = cfg.momentum;
         let bound = cfg.weight_bound;
         for ((cj, pj), dj) in self
@@ -300,7 +304,7 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
         }
         // Nets (i, l) whose update was discarded: already back to (W_{k−1}, W_{k−2}).
         let mut kept = [[false; L]; 3];
-        if let (Some((low, high)), Some(older)) = (self.asmc.range, &older) {
+        if let Some((low, high)) = self.asmc.range {
             // A net whose estimate this update takes further out of its range keeps its weights.
             let was = Self::estimate(&self.previous, &h);
             let now = Self::estimate(&self.current, &h);
@@ -320,24 +324,38 @@ impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
             }
         }
         let mut out = self.output(&self.current, &h, sc, m, r, &errors);
-        if let (Some(limit), Some(older)) = (self.asmc.settings.input_limit, &older) {
-            let mut saturated = [false; L];
+        let mut saturated = [false; L];
+        let limit = self.asmc.settings.input_limit;
+        if let Some(limit) = limit {
             for u in out.u.iter() {
                 for (s, u) in saturated.iter_mut().zip(u.iter()) {
                     *s = *s || u.abs() > limit;
                 }
             }
             if saturated.iter().any(|s| *s) {
-                // Saturated lanes keep the weights of the last sample and clip the input.
-                self.restore(&saturated, &mut kept, older);
-                let mut held = self.output(&self.current, &h, sc, m, r, &errors);
-                for v in held.u.iter_mut().flatten() {
-                    *v = v.clamp(-limit, limit);
-                }
+                // Saturated lanes keep the weights of the last sample (anti-windup).
+                self.restore(&saturated, &mut kept, &older);
+                let held = self.output(&self.current, &h, sc, m, r, &errors);
                 out.select(&saturated, &held);
             }
         }
-        if let Some(older) = older.filter(|_| ok.iter().any(|u| !u)) {
+        // Refused lanes: unusable inputs, or a computed output (before the clip) that is not
+        // finite (as `AsmcRbf::update_at`, which says why the weights are then finite too);
+        // nothing they computed is kept.
+        let mut ok = ok_in;
+        for (o, f) in ok.iter_mut().zip(out.finite()) {
+            *o = *o && f;
+        }
+        if let (Some(limit), true) = (limit, saturated.iter().any(|s| *s)) {
+            for c in out.u.iter_mut() {
+                for (u, s) in c.iter_mut().zip(saturated.iter()) {
+                    if *s {
+                        *u = u.clamp(-limit, limit);
+                    }
+                }
+            }
+        }
+        if ok.iter().any(|u| !u) {
             let refused = ok.map(|u| !u);
             let held = DiagnosticsLanes {
                 held: [true; L],

@@ -161,18 +161,46 @@ pub(super) fn control<T: Real, const L: usize>(
     }
 }
 
-/// Whether each lane's measurement is usable ([`Diagnostics::usable`]: every value finite).
+/// Whether each lane's measurement is usable ([`Diagnostics::usable`]: every value finite, the
+/// shared reference and period too).
 #[inline(always)]
 pub(super) fn usable<T: Real, const L: usize>(
     m: &StateLanes<T, L>,
     r: &Reference<T>,
+    period: T,
 ) -> Lane<bool, L> {
-    let reference = Diagnostics::usable(&crate::plant::State::zeros(), r);
-    let mut ok = [reference; L];
+    let shared = Diagnostics::usable(&crate::plant::State::zeros(), r, period);
+    let mut ok = [shared; L];
     for c in m.iter() {
         for (o, v) in ok.iter_mut().zip(c.iter()) {
             *o = *o && v.is_finite();
         }
     }
     ok
+}
+
+/// Adds `Σ (v − v)` of each lane over `rows` to `probe`: it stays 0 where every value is
+/// finite, NaN elsewhere (see [`Diagnostics::is_finite`]).
+#[inline(always)]
+#[allow(clippy::eq_op)] // `v − v` is the test itself: NaN exactly when `v` is not finite
+fn probe<T: Real, const N: usize, const L: usize>(probe: &mut Lane<T, L>, rows: &[Lane<T, L>; N]) {
+    for row in rows.iter() {
+        for l in 0..L {
+            probe[l] += row[l] - row[l];
+        }
+    }
+}
+
+impl<T: Real, const L: usize> DiagnosticsLanes<T, L> {
+    /// Lane by lane, [`Diagnostics::is_finite`] of diagnostics computed from usable inputs:
+    /// the output, the sliding variable and the estimate finite (the errors `e`, `ė` are then
+    /// finite too: `S = ė + Λ e` is not when either is not).
+    #[inline(always)]
+    pub(super) fn finite(&self) -> Lane<bool, L> {
+        let mut p = [T::zero(); L];
+        for rows in [&self.u, &self.sliding, &self.estimate] {
+            probe(&mut p, rows);
+        }
+        p.map(|p| p == T::zero())
+    }
 }
