@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any, List, Optional
+from typing import Any, Dict, List, Optional
 
 from .errors import OmnismcError, ParameterError
 
@@ -27,16 +27,23 @@ def _out_dir(path: str) -> Path:
     return p
 
 
-def _out_file(path: str) -> Path:
-    """A file that can be written, opened now (not after the run)."""
-    p = Path(path)
-    try:
-        with p.open("a"):
-            pass
-    except OSError as e:
-        raise ParameterError(f"cannot write the file {path!r}: {e.strerror or e}", field="csv", value=path,
-                             expected="a file that can be written") from None
-    return p
+def _out_file(path: Optional[str], field: str) -> Any:
+    """An output file checked now (not after the run), written whole or not at all; a no-op
+    context without a path."""
+    from contextlib import nullcontext
+
+    from .files import OutputFile
+
+    return OutputFile(path, field) if path else nullcontext()
+
+
+def _note_tables(file: str, present: Any, command: str) -> None:
+    """Says on stderr which known tables of ``file`` this command does not read."""
+    from .files import KNOWN_TABLES
+
+    for name in present or {}:
+        print(f"note: {file}: the [{name}] table is ignored by omnismc {command} (it is read by "
+              f"{KNOWN_TABLES[name]})", file=sys.stderr)
 
 
 def _has_matplotlib() -> bool:
@@ -117,36 +124,64 @@ def _metrics_table(m: Any) -> str:
 
 def _run(args: argparse.Namespace) -> int:
     from ._api import simulate
-    from .files import load_scenario
+    from .files import KNOWN_TABLES, load_scenario
 
-    scenario, _ = load_scenario(args.file)
-    csv = _out_file(args.csv) if args.csv else None
-    result = simulate(scenario, progress=not args.quiet)
-    print(f"{scenario!r}\n")
-    print(_metrics_table(result.metrics))
-    if csv is not None:
-        import numpy as np
+    scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
+    _note_tables(args.file, present, "run")
+    with _out_file(args.csv, "csv") as csv:
+        result = simulate(scenario, progress=not args.quiet)
+        print(f"{scenario!r}\n")
+        print(_metrics_table(result.metrics))
+        if csv is not None:
+            import numpy as np
 
-        columns, units = result.columns, result.units
-        names = ["t", *columns]
-        table = np.column_stack([result.t, *columns.values()])
-        header = ",".join(f"{n} ({units[n]})" for n in names)
-        np.savetxt(csv, table, delimiter=",", header=header, comments="")
-        print(f"\ntrace written to {csv}: {len(names)} signals, units in the header")
+            columns, units = result.columns, result.units
+            names = ["t", *columns]
+            table = np.column_stack([result.t, *columns.values()])
+            header = ",".join(f"{n} ({units[n]})" for n in names)
+            csv.write(lambda f: np.savetxt(f, table, delimiter=",", header=header, comments=""))
+            print(f"\ntrace written to {args.csv}: {len(names)} signals, units in the header")
     return 0
+
+
+def _csv_rows(f: Any, cols: Dict[str, Any], whole: Any = ()) -> None:
+    """Writes ``cols`` (name → array, one value a row) as CSV: integer columns, and the real
+    ones named in ``whole``, as integers (an empty field for NaN: no value), the others in the
+    shortest text that reads back the same float64."""
+    import numpy as np
+
+    f.write(",".join(cols) + "\n")
+    formats = []
+    for name, v in cols.items():
+        if np.issubdtype(v.dtype, np.integer) or v.dtype == np.bool_:
+            formats.append([str(int(x)) for x in v.tolist()])
+        elif name in whole:
+            formats.append(["" if x != x else str(int(x)) for x in v.tolist()])
+        else:
+            formats.append([repr(float(x)) for x in v.tolist()])
+    for row in zip(*formats):
+        f.write(",".join(row) + "\n")
 
 
 SWEEP_KEYS = ("n", "seed", "chunk_size", "perturb")
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from .files import load_scenario
+
+    scenario, present = load_scenario(args.file, tables=("sweep", "tune"))
+    _note_tables(args.file, {k: v for k, v in present.items() if k != "sweep"}, "sweep")
+    with _out_file(args.csv, "csv") as csv:
+        return _sweep_to(args, scenario, present.get("sweep"), csv)
+
+
+def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> int:
     import numpy as np
 
-    from .files import load_scenario
     from .montecarlo import monte_carlo
 
-    scenario, sweep = load_scenario(args.file)
-    csv = _out_file(args.csv) if args.csv else None
+    if sweep is not None and not isinstance(sweep, dict):
+        raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")
     sweep = dict(sweep or {})
     unknown = sorted(set(sweep) - set(SWEEP_KEYS))
     if unknown:
@@ -164,7 +199,8 @@ def _sweep(args: argparse.Namespace) -> int:
             continue
         print(f"  {k:<24} {np.nanmedian(v):>11.4g} {np.nanpercentile(v, 95):>11.4g} {np.nanmax(v):>11.4g}")
     if csv is not None:
-        cols = {"run": np.arange(n), "seed": mc.seeds, "diverged": mc.diverged.astype(int)}
+        cols: Dict[str, Any] = {"run": np.arange(n, dtype=np.int64), "seed": mc.seeds.astype(np.uint64),
+                                "diverged": mc.diverged.astype(np.int64)}
         cols.update({f"{k}_factor": v for k, v in mc.factors.items()})
         cols.update({f"offset_{a}": mc.disturbance[:, i] for i, a in enumerate(("x", "y", "phi"))})
         for k, v in mc.metrics.items():
@@ -172,9 +208,9 @@ def _sweep(args: argparse.Namespace) -> int:
                 cols[k] = v
             else:
                 cols.update({f"{k}_{a}": v[:, i] for i, a in enumerate(("x", "y", "phi"))})
-        np.savetxt(csv, np.column_stack(list(cols.values())), delimiter=",", header=",".join(cols), comments="",
-                   fmt="%.17g")
-        print(f"\none row per run written to {csv}")
+        # "samples" is a count: an integer, empty for a run that diverged (as its other metrics are NaN).
+        csv.write(lambda f: _csv_rows(f, cols, whole=("samples",)))
+        print(f"\none row per run written to {args.csv}")
     return 0
 
 
@@ -187,7 +223,11 @@ def _tune(args: argparse.Namespace) -> int:
     from .tuning import tune
 
     scenario, extra = load_scenario(args.file, tables=("sweep", "tune"))
-    table = dict(extra.get("tune") or {})
+    _note_tables(args.file, {k: v for k, v in extra.items() if k != "tune"}, "tune")
+    table = extra.get("tune") or {}
+    if not isinstance(table, dict):
+        raise ParameterError("invalid tune: expected a table", field="tune", value=table, expected="a table")
+    table = dict(table)
     if not table:
         raise ParameterError(f"{args.file} has no [tune] table (space, perturb, n_plants, ...)", field="tune",
                              expected="a [tune] table with at least a [tune.space] table")
@@ -195,14 +235,15 @@ def _tune(args: argparse.Namespace) -> int:
     if unknown:
         raise ParameterError(f"unknown [tune] key(s) {unknown}: expected {list(TUNE_KEYS)}",
                              field=f"tune.{unknown[0]}", expected=f"one of {list(TUNE_KEYS)}")
-    out = _out_file(args.out) if args.out else None
-    result = tune(scenario, table.pop("space", None), progress=not args.quiet, **table)
-    print(result.table())
-    if out is not None:
-        from .files import scenario_to_toml
+    with _out_file(args.out, "out") as out:
+        result = tune(scenario, table.pop("space", None), progress=not args.quiet, **table)
+        print(result.table())
+        if out is not None:
+            from .files import scenario_to_toml
 
-        out.write_text(scenario_to_toml(result.best), encoding="utf-8")
-        print(f"\ntuned scenario written to {out}")
+            text = scenario_to_toml(result.best)
+            out.write(lambda f: f.write(text))
+            print(f"\ntuned scenario written to {args.out}")
     return 0
 
 

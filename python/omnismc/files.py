@@ -1,33 +1,115 @@
-"""Scenarios as TOML files: ``omnismc run FILE.toml`` and ``omnismc sweep FILE.toml``.
+"""Scenarios as TOML files: ``omnismc run FILE.toml``, ``omnismc sweep FILE.toml`` and
+``omnismc tune FILE.toml``.
 
 A file holds scenario fields at the top level, as ``Scenario.to_toml()`` writes them (any
 subset: a missing field takes its default, the paper's nominal value), read and written by the
 Rust core; a sweep's settings go in a ``[sweep]`` table (``n``, ``seed``, ``chunk_size`` and
-``[sweep.perturb]``).
+``[sweep.perturb]``), a tuning's in a ``[tune]`` table (see :func:`omnismc.tune`).
+:func:`load_scenario` is the one reader of such files, for the command line and for Python
+(``Scenario.from_toml`` reads scenario fields only, and points here when it meets one of these
+tables).
+
+Output files (:class:`OutputFile`) are written whole or not at all: into a temporary file in the
+same folder, renamed over the target once complete.
 """
 
 from __future__ import annotations
 
+import os
+import stat
+import tempfile
 from pathlib import Path
-from typing import Any, Dict, Optional, Tuple, Union
+from typing import IO, Any, Callable, Dict, Optional, Tuple, Union
 
 from . import _core
 from ._api import Scenario
 from .errors import ParameterError
 
+#: The tables a scenario file may hold beside the scenario's fields, and who reads them.
+KNOWN_TABLES: Dict[str, str] = {"sweep": "omnismc sweep", "tune": "omnismc tune"}
 
-def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = None) -> Tuple[Scenario, Any]:
-    """Reads a scenario file; returns the scenario and its ``[sweep]`` table (or None). With
-    ``tables``, the named top-level tables are taken out instead, returned as a dict."""
+#: An error message's lines (a file's line echoed by the TOML parser) are cut to this length.
+MAX_LINE = 200
+
+
+def shorten_lines(text: str, limit: int = MAX_LINE) -> str:
+    """``text`` with every line longer than ``limit`` characters cut to a window of about
+    ``limit`` characters, marked by "…". A line echoed from a file with a caret line under it
+    (as TOML parse errors show one) keeps the window around the caret, in both lines."""
+    lines = text.split("\n")
+    if all(len(line) <= limit for line in lines):
+        return text
+    out = list(lines)
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        if len(line) <= limit:
+            i += 1
+            continue
+        caret = lines[i + 1] if i + 1 < len(lines) else ""
+        gutter = line.find("| ") + 2 if "| " in line[:12] else 0
+        at = caret.find("^")
+        if gutter and caret[:gutter].strip() == "|" and at >= gutter and not caret[at:].strip("^ "):
+            # The echoed line and its caret: the same window of both, around the caret.
+            width = limit - gutter
+            start = max(gutter, min(at - width // 2, max(len(line), at + 1) - width))
+            head = "…" if start > gutter else ""
+            tail = "…" if start + width < len(line) else ""
+            out[i] = line[:gutter] + head + line[start:start + width] + tail
+            out[i + 1] = caret[:gutter] + (" " if head else "") + caret[start:start + width].rstrip()
+            i += 2
+            continue
+        out[i] = f"{line[:limit]}… ({len(line) - limit} more characters)"
+        i += 1
+    return "\n".join(out)
+
+
+def _shortened(e: ParameterError) -> ParameterError:
+    text = str(e)
+    short = shorten_lines(text)
+    if short is not text:
+        e.args = (short,)
+    return e
+
+
+def read_text(path: Union[str, Path]) -> str:
+    """A scenario file's text; anything but a readable regular UTF-8 file (a folder,
+    ``/dev/zero``, a FIFO) is refused at once with a :class:`omnismc.ParameterError`."""
     p = Path(path)
+    expected = "a readable UTF-8 TOML file"
     try:
-        text = p.read_text(encoding="utf-8")
+        info = os.stat(p)
+    except OSError as e:
+        raise ParameterError(f"cannot read scenario file {str(p)!r}: {e.strerror or e}", field="", value=str(p),
+                             expected=expected) from None
+    if not stat.S_ISREG(info.st_mode):
+        kind = ("a folder" if stat.S_ISDIR(info.st_mode) else "a FIFO" if stat.S_ISFIFO(info.st_mode)
+                else "a device" if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode) else "not a regular file")
+        raise ParameterError(f"cannot read scenario file {str(p)!r}: it is {kind}, not a regular file", field="",
+                             value=str(p), expected=expected)
+    try:
+        return p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise ParameterError(f"cannot read scenario file {str(p)!r}: {e}", field="", value=str(p),
-                             expected="a readable UTF-8 TOML file") from None
-    scenario, extra = _core.read_toml(text, list(tables or ("sweep",)))
+                             expected=expected) from None
+
+
+def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = None) -> Tuple[Scenario, Any]:
+    """Reads a scenario file: its scenario fields and its ``[sweep]`` and ``[tune]`` tables.
+
+    Returns the scenario and its ``[sweep]`` table (or None). With ``tables``, the named
+    top-level tables are taken out, and returned as a dict of those present. A ``[sweep]`` or
+    ``[tune]`` table is always taken out, so that any file written for ``omnismc sweep`` or
+    ``omnismc tune`` also gives its scenario. An invalid file raises
+    :class:`omnismc.ParameterError` naming the field."""
+    text = read_text(path)
+    names = list(dict.fromkeys([*KNOWN_TABLES, *(tables or ())]))
+    try:
+        scenario, extra = _core.read_toml(text, names)
+    except ParameterError as e:
+        raise _shortened(e) from None
     if tables is not None:
-        return scenario, extra
+        return scenario, {k: v for k, v in extra.items() if k in tables}
     sweep = extra.get("sweep")
     if sweep is not None and not isinstance(sweep, dict):
         raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")
@@ -40,4 +122,99 @@ def scenario_to_toml(scenario: Scenario, sweep: Optional[Dict[str, Any]] = None)
     return _core.write_toml(scenario, {"sweep": sweep} if sweep else {})
 
 
-__all__ = ["load_scenario", "scenario_to_toml"]
+class OutputFile:
+    """A file to be written whole or not at all, checked when made (before any long work).
+
+    A regular file (or a new one) is written into a temporary file in its folder, made now,
+    and renamed over it by :meth:`write` once complete: a failed write (a full disk) leaves the
+    old file, or none. Anything else (``/dev/stdout``, a FIFO) is written directly. A failure
+    is a :class:`omnismc.ParameterError` naming ``field``. Call :meth:`discard` (or use it as a
+    context manager) when the output is not wanted after all: the temporary file goes."""
+
+    def __init__(self, path: Union[str, Path], field: str) -> None:
+        self.path = str(path)
+        self.field = field
+        self._tmp: Optional[str] = None
+        target = os.path.realpath(self.path)
+        try:
+            info: Optional[os.stat_result] = os.stat(target)
+        except FileNotFoundError:
+            info = None
+        except OSError as e:
+            raise self._error(e) from None
+        if info is not None and stat.S_ISDIR(info.st_mode):
+            raise self._error(IsADirectoryError(21, "Is a directory"))
+        self._direct = info is not None and not stat.S_ISREG(info.st_mode)
+        self._target = target
+        if self._direct:
+            if not os.access(target, os.W_OK):
+                raise self._error(PermissionError(13, "Permission denied"))
+            return
+        if info is not None and not os.access(target, os.W_OK):
+            raise self._error(PermissionError(13, "Permission denied"))
+        folder = os.path.dirname(target) or "."
+        try:
+            fd, self._tmp = tempfile.mkstemp(dir=folder, prefix=f".{os.path.basename(target)}.", suffix=".partial")
+            os.close(fd)
+        except OSError as e:
+            raise self._error(e) from None
+        self._mode = stat.S_IMODE(info.st_mode) if info is not None else 0o666 & ~_umask()
+
+    def _error(self, e: BaseException) -> ParameterError:
+        reason = getattr(e, "strerror", None) or str(e) or type(e).__name__
+        return ParameterError(f"cannot write the file {self.path!r}: {reason}", field=self.field, value=self.path,
+                              expected="a file that can be written")
+
+    def write(self, fill: Callable[[IO[str]], None]) -> None:
+        """Writes the file with ``fill(text_file)``; on any failure nothing is left but the old file."""
+        if self._direct:
+            try:
+                with open(self._target, "w", encoding="utf-8", newline="") as f:
+                    fill(f)
+            except OSError as e:
+                raise self._error(e) from None
+            return
+        if self._tmp is None:
+            raise ParameterError(f"the file {self.path!r} was already written or discarded", field=self.field,
+                                 value=self.path, expected="one write")
+        try:
+            with open(self._tmp, "w", encoding="utf-8", newline="") as f:
+                fill(f)
+                f.flush()
+                os.fsync(f.fileno())
+            os.chmod(self._tmp, self._mode)
+            os.replace(self._tmp, self._target)
+            self._tmp = None
+        except OSError as e:
+            self.discard()
+            raise self._error(e) from None
+        except BaseException:
+            self.discard()
+            raise
+
+    def discard(self) -> None:
+        """Removes the temporary file, if any (the target is left as it was)."""
+        if self._tmp is not None:
+            try:
+                os.unlink(self._tmp)
+            except OSError:
+                pass
+            self._tmp = None
+
+    def __enter__(self) -> "OutputFile":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.discard()
+
+    def __del__(self) -> None:
+        self.discard()
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+__all__ = ["load_scenario", "scenario_to_toml", "read_text", "OutputFile", "KNOWN_TABLES"]

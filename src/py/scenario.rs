@@ -1,6 +1,6 @@
 //! `Scenario`: a validated scenario; every field through serde, none listed here.
 
-use std::string::String;
+use std::string::{String, ToString};
 use std::sync::Arc;
 use std::vec::Vec;
 
@@ -97,10 +97,13 @@ impl Scenario {
         self.inner.scenario().to_toml()
     }
 
-    /// A scenario from TOML text (the fields at the top level).
+    /// A scenario from TOML text (the fields at the top level). A file with a `[sweep]` or
+    /// `[tune]` table is read by `omnismc.files.load_scenario`.
     #[staticmethod]
     fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
-        Self::wrap(py, scenario::Scenario::from_toml(text))
+        scenario::Scenario::from_toml(text)
+            .map(|v| Self { inner: Arc::new(v) })
+            .map_err(|e| toml_error(py, e))
     }
 
     /// The initial state `[x, y, φ, ẋ, ẏ, φ̇]` the run starts from.
@@ -130,6 +133,94 @@ impl Scenario {
     fn __repr__(&self) -> String {
         self.inner.scenario().summary()
     }
+}
+
+/// The tables a scenario file may hold beside the scenario's fields, and who reads them.
+const FILE_TABLES: [(&str, &str); 2] = [("sweep", "omnismc sweep"), ("tune", "omnismc tune")];
+
+/// A line of an error message is cut to this many characters (a file's line echoed whole could
+/// be megabytes).
+const MAX_LINE: usize = 200;
+
+/// The `ParameterError` of `Scenario.from_toml`: a `[sweep]` or `[tune]` table points to the
+/// reader of scenario files, and long lines (a file's line echoed by the parser) are cut.
+fn toml_error(py: Python<'_>, mut e: scenario::ParameterError) -> PyErr {
+    if let Some((table, reader)) = FILE_TABLES.iter().find(|(t, _)| e.field == *t) {
+        e.expected = std::format!(
+            "a scenario field: the [{table}] table is for `{reader}`; Scenario.from_toml reads the scenario's fields only, and omnismc.files.load_scenario(path) reads a whole scenario file (taking out its [sweep] and [tune] tables)"
+        );
+    }
+    let err = errors::parameter(py, &e);
+    let text = e.to_string();
+    let short = shorten_lines(&text, MAX_LINE);
+    if short != text {
+        // The attributes (field, value, expected) are kept; only the message is cut.
+        let _ = err.value(py).setattr("args", (short,));
+    }
+    err
+}
+
+/// `text` with every line longer than `limit` characters cut to a window of about `limit`
+/// characters marked by "…"; a line echoed with a caret line under it (`N | text` over
+/// `  |    ^`, as TOML parse errors show) keeps the same window of both, around the caret.
+fn shorten_lines(text: &str, limit: usize) -> String {
+    let lines: Vec<Vec<char>> = text.split('\n').map(|l| l.chars().collect()).collect();
+    // Characters `a..b` of `v` (as many as there are).
+    let take = |v: &[char], a: usize, b: usize| -> String {
+        v.iter().skip(a).take(b.saturating_sub(a)).collect()
+    };
+    let mut out: Vec<String> = Vec::with_capacity(lines.len());
+    let mut rest = lines.iter().peekable();
+    while let Some(line) = rest.next() {
+        if line.len() <= limit {
+            out.push(line.iter().collect());
+            continue;
+        }
+        let gutter = line
+            .windows(2)
+            .take(12)
+            .position(|w| w == ['|', ' '])
+            .map_or(0, |p| p + 2);
+        let caret = rest.peek().map_or(&[][..], |c| c.as_slice());
+        let at = caret.iter().position(|&c| c == '^');
+        let under_line = |at: usize| {
+            caret.len() >= gutter
+                && take(caret, 0, gutter).trim() == "|"
+                && caret.iter().skip(at).all(|&c| c == '^' || c == ' ')
+        };
+        match at {
+            Some(at) if gutter > 0 && at >= gutter && under_line(at) => {
+                let width = limit - gutter;
+                let start = (at.saturating_sub(width / 2))
+                    .min(line.len().max(at + 1) - width)
+                    .max(gutter);
+                let head = if start > gutter { "…" } else { "" };
+                let tail = if start + width < line.len() {
+                    "…"
+                } else {
+                    ""
+                };
+                out.push(std::format!(
+                    "{}{head}{}{tail}",
+                    take(line, 0, gutter),
+                    take(line, start, start + width)
+                ));
+                out.push(std::format!(
+                    "{}{}{}",
+                    take(caret, 0, gutter),
+                    if head.is_empty() { "" } else { " " },
+                    take(caret, start, start + width).trim_end()
+                ));
+                rest.next();
+            }
+            _ => out.push(std::format!(
+                "{}… ({} more characters)",
+                take(line, 0, limit),
+                line.len() - limit
+            )),
+        }
+    }
+    out.join("\n")
 }
 
 /// The paper's scenario names.
