@@ -48,7 +48,22 @@ def scenario_names() -> List[str]:
 Axes = Tuple[float, float, float]
 
 
-@dataclass(frozen=True)
+def _same(a: Any, b: Any) -> bool:
+    """Equal values, NaN equal to NaN (a figure with no samples is the same figure twice)."""
+    if isinstance(a, tuple) or isinstance(b, tuple):
+        return (isinstance(a, tuple) and isinstance(b, tuple) and len(a) == len(b)
+                and all(_same(x, y) for x, y in zip(a, b)))
+    return bool(a == b) or (isinstance(a, float) and isinstance(b, float) and a != a and b != b)
+
+
+def _key(v: Any) -> Any:
+    """A hashable stand-in for a value under :func:`_same` (every NaN alike)."""
+    if isinstance(v, tuple):
+        return tuple(_key(x) for x in v)
+    return "nan" if isinstance(v, float) and v != v else v
+
+
+@dataclass(frozen=True, eq=False)
 class Metrics:
     """Performance of one run. Errors are the true ``e = β − β_d`` (not the measured one), in
     m, m, rad; per-axis tuples are ``(x, y, φ)``; integrals are rectangle sums over every
@@ -74,6 +89,9 @@ class Metrics:
     - ``chattering``: Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over control samples (input units / s): large for sign switching, small for a boundary layer.
     - ``duration``: Time covered, s.
     - ``samples``: Integration steps seen, including the initial state.
+
+    Two ``Metrics`` are equal when every figure is, a NaN figure equal to a NaN one (so two
+    identical runs, or a ``Metrics`` and its pickled copy, compare equal).
     """
 
     settling_time: float
@@ -92,6 +110,14 @@ class Metrics:
     chattering: float
     duration: float
     samples: int
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Metrics):
+            return NotImplemented
+        return all(_same(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
+
+    def __hash__(self) -> int:
+        return hash(tuple(_key(getattr(self, f.name)) for f in fields(self)))
 
     def to_dict(self) -> Dict[str, Any]:
         """Every figure by name (per-axis ones as tuples ``(x, y, φ)``)."""

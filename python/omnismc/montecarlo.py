@@ -84,6 +84,15 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple
         if key != "disturbance" and spreads[key] >= 1:
             raise ParameterError(f"invalid perturb.{key} = {spread!r}: a relative spread must be < 1",
                                  field=f"perturb.{key}", value=spread, expected="a relative spread < 1")
+        # The draws' extremes must be numbers: U(−a, a) needs 2a, a factor gives value × (1 + r).
+        extreme = 2 * spreads[key] if key == "disturbance" else plant[key] * (1 + spreads[key])
+        if not math.isfinite(extreme):
+            what = (f"the draw U(-{spread!r}, {spread!r}) overflows" if key == "disturbance" else
+                    f"{key} × (1 + {spread!r}) = {plant[key]:g} × {1 + spreads[key]:g} overflows")
+            expected = (f"an amplitude at most {_MAX_AMPLITUDE:g}" if key == "disturbance"
+                        else "a spread whose extremes are finite")
+            raise ParameterError(f"invalid perturb.{key} = {spread!r}: {what}", field=f"perturb.{key}", value=spread,
+                                 expected=expected)
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
     keys = sorted(k for k in spreads if k != "disturbance")
     factors = {k: rng.uniform(1 - spreads[k], 1 + spreads[k], n) for k in keys}
@@ -96,16 +105,53 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple
 
     def draw(j: int) -> Dict[str, Any]:
         """Run j's overrides: its plant, its noise seed, its constant disturbance."""
-        over: Dict[str, Any] = {"plant_params": {k: plant[k] * factors[k][j] for k in keys}, "seed": int(seeds[j])}
+        over: Dict[str, Any] = {"plant_params": {k: plant[k] * float(factors[k][j]) for k in keys},
+                                "seed": int(seeds[j])}
         if amp > 0:
             # Merged into the scenario's disturbance: its sinusoid, if any, is kept.
             over["disturbance"] = {"sinusoid": {"offset": disturbance[j].tolist()}}
         return over
 
     def build(j: int) -> Scenario:
-        return base.replace(**draw(j))
+        return _build(base, draw(j), j, perturb)
 
     return build, factors, disturbance, seeds, draw
+
+
+#: The largest disturbance amplitude whose draws U(−a, a) do not overflow.
+_MAX_AMPLITUDE = np.finfo(np.float64).max / 2
+
+
+def _build(base: Scenario, over: Dict[str, Any], j: int, perturb: Dict[str, Any]) -> Scenario:
+    """``base`` with run ``j``'s draw ``over``; a draw the scenario refuses is an error naming the
+    ``perturb`` key behind it."""
+    try:
+        return base.replace(**over)
+    except ParameterError as e:
+        field_ = e.field or ""
+        key = None
+        if field_.startswith("plant_params."):
+            key = field_.split(".")[1].split("[")[0]
+        elif field_.startswith("plant_params"):
+            key = next((k for k in sorted(perturb) if k != "disturbance"), None)
+        elif field_.startswith("disturbance"):
+            key = "disturbance"
+        if key is None or key not in perturb:
+            raise
+        raise ParameterError(f"invalid perturb.{key} = {perturb[key]!r}: run {j}'s draw gives a scenario that is "
+                             f"refused: {e}", field=f"perturb.{key}", value=perturb[key],
+                             expected="a spread whose draws give valid scenarios") from e
+
+
+def _valid_draws(base: Scenario, draw: Callable[[int], Dict[str, Any]], n: int,
+                 perturb: Dict[str, Any]) -> List[Dict[str, Any]]:
+    """The draws of runs 0…n−1, each checked on ``base`` (see :func:`_build`)."""
+    out = []
+    for j in range(n):
+        over = draw(j)
+        _build(base, over, j, perturb)
+        out.append(over)
+    return out
 
 
 def _memory_limit() -> int:
