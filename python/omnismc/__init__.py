@@ -20,8 +20,8 @@ from ._api import (
     simulate_metrics,
 )
 from .montecarlo import MonteCarloResult, monte_carlo
-from .errors import (DivergenceError, FeasibilityWarning, OmnismcError, ParameterError, SimulationError,
-                     SweepError)
+from .errors import (BoundWarning, DivergenceError, FeasibilityWarning, OmnismcError, ParameterError,
+                     SimulationError, SweepError)
 from .studies import PaperReport, RobustnessReport, robustness_study, validate_paper
 from .tuning import TuneResult, tune
 
@@ -51,6 +51,7 @@ __all__ = [
     "DivergenceError",
     "SweepError",
     "FeasibilityWarning",
+    "BoundWarning",
     "feasibility",
     "__version__",
 ]

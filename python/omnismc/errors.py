@@ -78,5 +78,10 @@ class FeasibilityWarning(UserWarning):
     """The reference needs more than 80 % of an actuator limit: little is left for feedback."""
 
 
+class BoundWarning(UserWarning):
+    """A tuned value sits on a bound of its search range (:func:`omnismc.tune`): the best value
+    may lie beyond it."""
+
+
 __all__ = ["OmnismcError", "ParameterError", "SimulationError", "DivergenceError", "SweepError",
-           "FeasibilityWarning"]
+           "FeasibilityWarning", "BoundWarning"]

@@ -12,14 +12,15 @@ from __future__ import annotations
 import math
 import numbers
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ._api import Scenario, simulate_batch
-from .errors import ParameterError, SimulationError
-from .montecarlo import _sample, _whole
+from .errors import BoundWarning, ParameterError, SimulationError
+from .montecarlo import _memory_limit, _sample, _valid_draws, _whole
 
 #: The score of a candidate that fails (a plant diverges, a setting is refused, a metric has no
 #: samples): worse than any real score, finite so that the optimisers' statistics stay numbers.
@@ -30,6 +31,21 @@ Bounds = Tuple[float, float]
 Vector = Union[Sequence[float], np.ndarray]
 Objective = Union[str, Callable[[Dict[str, np.ndarray]], float]]
 OBJECTIVES = ("p95_steady_state_error", "max_steady_state_error", "mean_iae")
+#: The metric each named objective reads.
+OBJECTIVE_METRICS = {"p95_steady_state_error": "steady_state_error", "max_steady_state_error": "steady_state_error",
+                     "mean_iae": "iae"}
+#: A tuned value this close to a bound of its range (a fraction of the range's width) warns.
+AT_BOUND = 0.01
+#: Memory a tuning keeps per plant while it scores a candidate (the plant's scenario in Python
+#: and in Rust, its result), bytes: for the up-front check against the machine's memory.
+BYTES_PER_PLANT = 16 << 10
+
+
+def held_out_seed(seed: int) -> int:
+    """The seed of the held-out plants of ``tune(..., seed=seed)``: ``monte_carlo(scenario,
+    n_plants, perturb, seed=held_out_seed(seed))`` runs the plants its ``test`` (with
+    ``scenario = result.best``) and ``baseline_test`` scored."""
+    return int(np.random.SeedSequence([seed, 1]).generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
 @dataclass
@@ -38,7 +54,13 @@ class TuneResult:
     ``train`` its score on the tuning plants, ``test`` on as many other plants drawn from the
     same distribution, ``baseline_train``/``baseline_test`` the untuned scenario's on the same
     plants (lower is better, see ``objective``). ``history`` holds ``(evaluations, best score)``
-    after each generation; ``evaluations`` the candidates scored; ``seconds`` the wall time."""
+    after each generation; ``evaluations`` the candidates scored; ``seconds`` the wall time.
+
+    ``seed`` drew the tuning plants and ``test_seed`` (:func:`held_out_seed` of it) the held-out
+    ones: ``monte_carlo(result.best, n_plants, perturb, seed=result.test_seed)`` runs the very
+    plants ``test`` scored, so that it can be recomputed (``baseline_test``: the same with the
+    untuned scenario). ``at_bounds`` names the tuned values within 1 % of a bound of their
+    range (a :class:`omnismc.BoundWarning` said so)."""
 
     best: Scenario
     settings: Dict[str, Any]
@@ -50,6 +72,9 @@ class TuneResult:
     evaluations: int = 0
     seconds: float = 0.0
     method: str = "differential_evolution"
+    seed: int = 0
+    test_seed: int = 0
+    at_bounds: List[str] = field(default_factory=list)
 
     def plot(self) -> Any:
         """The convergence as a matplotlib ``Figure`` (needs matplotlib)."""
@@ -63,6 +88,8 @@ class TuneResult:
                 f"{'tuned':<10} {self.train:>11.4g} {self.test:>11.4g}", "",
                 f"{self.evaluations} candidates by {self.method} in {self.seconds:.1f} s; settings:"]
         rows += [f"  {k} = {v}" for k, v in self.settings.items()]
+        if self.at_bounds:
+            rows.append(f"on a bound of its range (widen it?): {', '.join(self.at_bounds)}")
         return "\n".join(rows)
 
 
@@ -159,6 +186,13 @@ class _Space:
         return ParameterError(f"invalid space[{path!r}] = {b!r}: expected {expected}", field=f"space.{path}",
                               value=b, expected=expected)
 
+    def names(self) -> List[str]:
+        """The name of each tuned parameter: its path, with ``[axis]`` when tuned per axis."""
+        out: List[str] = []
+        for path, size in zip(self.paths, self.sizes):
+            out += [path] if size == 1 else [f"{path}[{i}]" for i in range(size)]
+        return out
+
     def settings(self, x: Vector) -> Dict[str, Any]:
         out: Dict[str, Any] = {}
         i = 0
@@ -175,12 +209,22 @@ class _Space:
         return patch
 
 
-def _score(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, np.ndarray],
-           diverged: np.ndarray) -> float:
-    if diverged.any():
-        return FAILURE
+def _objective_name(objective: Objective) -> str:
+    return objective if isinstance(objective, str) else getattr(objective, "__qualname__", repr(objective))
+
+
+def _raw(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, np.ndarray]) -> float:
+    """The objective plus the penalties on ``metrics``, NaN or infinite as it comes."""
     if callable(objective):
-        value = float(objective(metrics))
+        out = objective(metrics)
+        if (isinstance(out, (bool, np.bool_)) or not isinstance(out, (numbers.Real, np.ndarray))
+                or np.ndim(out) != 0 or not np.isrealobj(out)):
+            shown = repr(out)
+            shown = shown if len(shown) <= 80 else shown[:80] + "…"
+            raise ParameterError(f"invalid objective = {_objective_name(objective)}: it returned {shown} "
+                                 f"({type(out).__name__}), expected one real number (a score, lower is better)",
+                                 field="objective", value=out, expected="a callable returning one real number")
+        value = float(out)
     elif objective == "p95_steady_state_error":
         value = float(np.percentile(metrics["steady_state_error"], 95))
     elif objective == "max_steady_state_error":
@@ -189,6 +233,14 @@ def _score(objective: Objective, penalties: Dict[str, float], metrics: Dict[str,
         value = float(np.mean(metrics["iae"][:, 0] + metrics["iae"][:, 1]))
     for name, weight in penalties.items():
         value += weight * float(np.mean(metrics[name]))
+    return value
+
+
+def _score(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, np.ndarray],
+           diverged: np.ndarray) -> float:
+    if diverged.any():
+        return FAILURE
+    value = _raw(objective, penalties, metrics)
     return value if math.isfinite(value) else FAILURE
 
 
@@ -206,19 +258,110 @@ class _Evaluate:
     def scenario(self, x: Vector) -> Scenario:
         return self.base.replace(**self.space.patch(x))
 
+    def plants(self, scenario: Scenario) -> List[Scenario]:
+        return [scenario.replace(**d) for d in self.draws]
+
+    def results(self, scenario: Scenario) -> List[Any]:
+        return simulate_batch(self.plants(scenario), self.threads, trace=False, raise_on_divergence=False)
+
     def runs(self, scenario: Scenario) -> Tuple[Dict[str, np.ndarray], np.ndarray]:
-        runs = simulate_batch([scenario.replace(**d) for d in self.draws], self.threads, trace=False,
-                              raise_on_divergence=False)
-        names = list(runs[0].metrics.to_dict())
-        metrics = {k: np.array([np.asarray(getattr(r.metrics, k), dtype=float) for r in runs]) for k in names}
-        return metrics, np.array([r.failure is not None for r in runs])
+        return _arrays(self.results(scenario))
 
     def __call__(self, x: Vector) -> float:
         try:
-            sc = self.scenario(x)
+            plants = self.plants(self.scenario(x))
         except ParameterError:  # e.g. a limit the candidate cannot meet
             return FAILURE
-        return _score(self.objective, self.penalties, *self.runs(sc))
+        runs = simulate_batch(plants, self.threads, trace=False, raise_on_divergence=False)
+        return _score(self.objective, self.penalties, *_arrays(runs))
+
+    def why_unscored(self, x: Vector) -> ParameterError:
+        """Why candidate ``x`` scores :data:`FAILURE`, as the error :func:`tune` raises when no
+        candidate could be scored."""
+        head = "no candidate could be scored"
+        try:
+            sc = self.scenario(x)
+        except ParameterError as e:
+            return ParameterError(f"{head}: the best candidate's settings are refused: {e}", field="space",
+                                  value=self.space.settings(x), expected="bounds with valid scenarios inside")
+        try:
+            plants = self.plants(sc)
+        except ParameterError as e:
+            return ParameterError(f"{head}: the best candidate is refused on a tuning plant: {e}", field="space",
+                                  value=self.space.settings(x), expected="bounds with valid scenarios inside")
+        runs = simulate_batch(plants, self.threads, trace=False, raise_on_divergence=False)
+        failed = [j for j, r in enumerate(runs) if r.failure is not None]
+        if failed:
+            first = runs[failed[0]].failure
+            return ParameterError(f"{head}: with every candidate tried, a plant diverges (the best: {len(failed)} of "
+                                  f"{len(runs)} plants, plant {failed[0]}: {first})", field="space",
+                                  value=self.space.settings(x), expected="bounds within which the plants track")
+        metrics, _ = _arrays(runs)
+        return _why_not_finite(head, self.base, self.objective, self.penalties, metrics)
+
+
+def _arrays(runs: List[Any]) -> Tuple[Dict[str, np.ndarray], np.ndarray]:
+    names = list(runs[0].metrics.to_dict())
+    metrics = {k: np.array([np.asarray(getattr(r.metrics, k), dtype=float) for r in runs]) for k in names}
+    return metrics, np.array([r.failure is not None for r in runs])
+
+
+def _why_not_finite(head: str, scenario: Scenario, objective: Objective, penalties: Dict[str, float],
+                    metrics: Dict[str, np.ndarray], where: str = "on every candidate tried") -> ParameterError:
+    """The error for a score that is not finite although no plant diverged: an empty metric
+    window, the objective itself, or a penalty."""
+    value = _raw(objective, {}, metrics)
+    window = (f"its window starts at metrics.steady_state_from = {scenario.metrics['steady_state_from']:g} s, "
+              f"at or after t_end = {scenario.t_end:g} s")
+    if not math.isfinite(value):
+        metric = OBJECTIVE_METRICS.get(objective) if isinstance(objective, str) else None
+        if metric is not None and np.isnan(metrics[metric]).all():
+            return ParameterError(f"{head}: the objective {objective} is NaN: {metric} has no samples ({window})",
+                                  field="metrics.steady_state_from", value=scenario.metrics["steady_state_from"],
+                                  expected=f"a time before t_end = {scenario.t_end:g} s")
+        return ParameterError(f"{head}: the objective {_objective_name(objective)} gives {value} {where}",
+                              field="objective", value=objective, expected="an objective finite on the runs")
+    for name, weight in penalties.items():
+        mean = float(np.mean(metrics[name]))
+        if not math.isfinite(weight * mean):
+            why = f" ({name} has no samples: {window})" if np.isnan(metrics[name]).all() else ""
+            return ParameterError(f"{head}: the penalty on {name} is {weight * mean}{why}", field=f"penalties.{name}",
+                                  value=weight, expected="a penalty on a metric that is finite on the runs")
+    return ParameterError(f"{head}: every candidate scored {FAILURE:g}", field="space", value=None,
+                          expected="bounds with valid scenarios inside")
+
+
+class _Escape(Exception):
+    """Carries an error of ours through the optimiser (scipy turns a ``ValueError`` raised by the
+    map into a ``RuntimeError`` of its own); :func:`tune` raises the error it carries."""
+
+    def __init__(self, error: BaseException) -> None:
+        super().__init__(str(error))
+        self.error = error
+
+
+def _checked_map(mapper: Any, executor: Any) -> Callable[[Any, Any], List[float]]:
+    """``mapper`` with its output checked: one real number per candidate given."""
+    def run(fn: Any, candidates: Any) -> List[float]:
+        try:
+            return checked(fn, candidates)
+        except ParameterError as e:  # ours (the objective's, the executor's): through scipy unchanged
+            raise _Escape(e) from None
+
+    def checked(fn: Any, candidates: Any) -> List[float]:
+        xs = list(candidates)
+        out = list(mapper(fn, xs))
+        if len(out) != len(xs):
+            raise ParameterError(f"invalid executor = {executor!r}: its map returned {len(out)} results for {len(xs)} "
+                                 "candidates", field="executor", value=executor,
+                                 expected="an executor whose map(fn, items) returns one result per item")
+        if not all(isinstance(v, numbers.Real) for v in out):
+            bad = next(v for v in out if not isinstance(v, numbers.Real))
+            raise ParameterError(f"invalid executor = {executor!r}: its map returned {bad!r}, not a score",
+                                 field="executor", value=executor,
+                                 expected="an executor whose map(fn, items) returns fn's results")
+        return [float(v) for v in out]
+    return run
 
 
 def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, float]] = None, n_plants: int = 32,
@@ -247,7 +390,20 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     generation go to its workers; the scenario must pickle).
 
     The best candidate is then scored on a separate draw of ``n_plants`` plants (``test``)
-    next to the untuned scenario (``baseline_test``), so that over-fitting shows.
+    next to the untuned scenario (``baseline_test``), so that over-fitting shows. That draw's
+    seed is ``held_out_seed(seed)`` (``result.test_seed``): ``monte_carlo(result.best,
+    n_plants, perturb, seed=result.test_seed)`` runs those plants, and the objective on its
+    metrics is ``test``.
+
+    Refused up front, naming the argument: ``n_plants`` whose runs would not fit in half the
+    machine's memory, a ``perturb`` whose draws overflow or give invalid scenarios, an
+    objective that returns anything but one real number, and an objective that is NaN on the
+    untuned scenario's runs for want of samples (a metric window after ``t_end``). An
+    ``executor`` whose ``map`` does not return one score per candidate is an error naming it.
+    When no candidate can be scored (every one has a plant that diverges, or the objective is
+    never finite), :class:`omnismc.ParameterError` says so and why, naming the field to change.
+    A tuned value within 1 % of a bound of its range warns (:class:`omnismc.BoundWarning`):
+    the best value may lie beyond it.
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
@@ -279,13 +435,30 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     if max_evaluations is None:
         max_evaluations = max(40 * ndim, population)
     max_evaluations = _whole("max_evaluations", max_evaluations, population)
-    _, _, _, _, draw = _sample(scenario, n_plants, dict(perturb or {}), seed)
-    test_seed = int(np.random.SeedSequence([seed, 1]).generate_state(1, np.uint64)[0] >> np.uint64(1))
-    _, _, _, _, draw_test = _sample(scenario, n_plants, dict(perturb or {}), test_seed)
+    # Memory: each candidate runs as a batch of n_plants scenarios, and the draws are kept.
+    need = n_plants * BYTES_PER_PLANT
+    if need > _memory_limit():
+        raise ParameterError(f"invalid n_plants = {n_plants}: scoring a candidate needs {need / 1e9:.3g} GB, more "
+                             "than half of this machine's memory", field="n_plants", value=n_plants,
+                             expected=f"at most {_memory_limit() // BYTES_PER_PLANT} plants on this machine")
+    perturb = dict(perturb or {})
+    _, _, _, _, draw = _sample(scenario, n_plants, perturb, seed)
+    test_seed = held_out_seed(seed)
+    _, _, _, _, draw_test = _sample(scenario, n_plants, perturb, test_seed)
     threads = 1 if executor is not None else None
-    train = _Evaluate(scenario, parsed, [draw(j) for j in range(n_plants)], objective, penalties, threads)
-    test = _Evaluate(scenario, parsed, [draw_test(j) for j in range(n_plants)], objective, penalties, None)
-    mapper = executor.map if executor is not None else map
+    train = _Evaluate(scenario, parsed, _valid_draws(scenario, draw, n_plants, perturb), objective, penalties,
+                      threads)
+    test = _Evaluate(scenario, parsed, _valid_draws(scenario, draw_test, n_plants, perturb), objective, penalties,
+                     None)
+    # The untuned scenario first: an objective that is no score (not one number) or a metric
+    # window without samples shows now, not after the search.
+    base_metrics, base_diverged = train.runs(scenario)
+    base_raw = _raw(objective, penalties, base_metrics)
+    base_train = base_raw if math.isfinite(base_raw) and not base_diverged.any() else FAILURE
+    if not base_diverged.any() and not math.isfinite(base_raw) and not _touches_window(parsed):
+        raise _why_not_finite("no candidate can be scored", scenario, objective, penalties, base_metrics,
+                              "on the untuned scenario's runs")
+    mapper = _checked_map(executor.map if executor is not None else map, executor)
     history: List[Tuple[int, float]] = []
     start = time.perf_counter()
     bar = _bar(progress, max_evaluations)
@@ -302,19 +475,45 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
             x = _differential_evolution(train, parsed.bounds, popsize, max_evaluations, seed, mapper, record)
         else:
             x = _cmaes(train, parsed.bounds, population, max_evaluations, seed, mapper, record)
+    except _Escape as e:
+        raise e.error from None
+    except RuntimeError as e:  # scipy's word for an error of the map it was given
+        if isinstance(e.__cause__, _Escape):
+            raise e.__cause__.error from None
+        raise
     finally:
         if bar is not None:
             bar.close()
-    try:
-        best = train.scenario(x)
-    except ParameterError as e:
-        raise ParameterError(f"no candidate in the space gives a valid scenario (the best one: {e})",
-                             field="space", value=space, expected="bounds with valid scenarios inside") from e
-    base_train = _score(objective, penalties, *train.runs(scenario))
-    return TuneResult(best=best, settings=parsed.settings(x), train=train(x), test=_score(objective, penalties,
-                      *test.runs(best)), baseline_train=base_train,
+    train_score = train(x)
+    if train_score >= FAILURE:
+        raise train.why_unscored(x)
+    best = train.scenario(x)
+    at_bounds = _at_bounds(parsed, x)
+    if at_bounds:
+        warnings.warn(f"tune: {'; '.join(at_bounds)}: the best value may lie beyond; widen the range", BoundWarning,
+                      stacklevel=2)
+    return TuneResult(best=best, settings=parsed.settings(x), train=train_score,
+                      test=_score(objective, penalties, *test.runs(best)), baseline_train=base_train,
                       baseline_test=_score(objective, penalties, *test.runs(scenario)), history=history,
-                      evaluations=history[-1][0] if history else 0, seconds=time.perf_counter() - start, method=method)
+                      evaluations=history[-1][0] if history else 0, seconds=time.perf_counter() - start, method=method,
+                      seed=seed, test_seed=test_seed, at_bounds=[a.split(" = ")[0] for a in at_bounds])
+
+
+def _touches_window(space: _Space) -> bool:
+    """Whether a tuned field moves the metric windows (then the untuned scenario's say nothing)."""
+    return any(p == "t_end" or p.startswith("metrics") for p in space.paths)
+
+
+def _at_bounds(space: _Space, x: Vector) -> List[str]:
+    """The tuned parameters within :data:`AT_BOUND` of a bound of their range, described."""
+    out = []
+    for name, (lo, hi), v in zip(space.names(), space.bounds, x):
+        v = float(v)
+        near = AT_BOUND * (hi - lo)
+        if v - lo <= near or hi - v <= near:
+            side = "lower" if v - lo <= near else "upper"
+            out.append(f"{name} = {v:.6g} is on the {side} bound of its range ({lo:g}, {hi:g})")
+    return out
 
 
 def _metric_names() -> List[str]:
@@ -378,4 +577,4 @@ def _cmaes(fn: _Evaluate, bounds: List[Bounds], population: int, max_evaluations
     return np.asarray(best_x, dtype=float)
 
 
-__all__ = ["tune", "TuneResult", "FAILURE", "OBJECTIVES"]
+__all__ = ["tune", "TuneResult", "FAILURE", "OBJECTIVES", "held_out_seed"]
