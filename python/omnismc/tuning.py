@@ -37,8 +37,9 @@ OBJECTIVE_METRICS = {"p95_steady_state_error": "steady_state_error", "max_steady
 #: A tuned value this close to a bound of its range (a fraction of the range's width) warns.
 AT_BOUND = 0.01
 #: Memory a tuning keeps per plant while it scores a candidate (the plant's scenario in Python
-#: and in Rust, its result), bytes: for the up-front check against the machine's memory.
-BYTES_PER_PLANT = 16 << 10
+#: and in Rust, its result), bytes: for the up-front check against the machine's memory
+#: (measured: 19 KB for a batch of 20 000 SMC or ASMC-RBF plants).
+BYTES_PER_PLANT = 24 << 10
 
 
 def held_out_seed(seed: int) -> int:
