@@ -2,6 +2,9 @@
 //! environment, a co-simulation): the true plant with its disturbance, the sensor (noise and
 //! software in the loop), the computation delay and the actuator limits and quantisation as in
 //! a run, the input from outside.
+//!
+//! What it observes is [`Stepper::observation`]: the measured errors and velocity, a lost sample
+//! (a measurement that is not finite, as `sensor_dropout` gives) holding the last one.
 
 use nalgebra::Vector3;
 
@@ -25,7 +28,13 @@ pub struct Stepper {
     pending: Option<(u64, Vector3<f64>)>,
     sensor: ScenarioSensor,
     controller: AnyController,
+    /// The latest finite observation (zeros before any) and whether this sample's was lost.
+    observation: [f64; OBSERVATION],
+    lost: bool,
 }
+
+/// Values of an observation: `[e, ė, β̇]` (see [`Stepper::observation`]).
+pub const OBSERVATION: usize = 9;
 
 impl Stepper {
     /// At the scenario's start, its sensor seeded by its `seed`.
@@ -39,6 +48,8 @@ impl Stepper {
             pending: None,
             sensor: valid.sensor.clone(),
             controller: valid.controller(),
+            observation: [0.0; OBSERVATION],
+            lost: false,
         };
         s.observe_and_measure();
         s
@@ -57,6 +68,7 @@ impl Stepper {
         self.u = Vector3::zeros();
         self.pending = None;
         self.controller = v.controller();
+        self.observation = [0.0; OBSERVATION];
         self.observe_and_measure();
         Ok(())
     }
@@ -65,6 +77,48 @@ impl Stepper {
         let t = self.time();
         self.sensor.observe(t, &self.x);
         self.measured = self.sensor.measure(t, &self.x);
+        let m = self.measured;
+        let r = self.reference();
+        let (pose, rate) = (m.fixed_rows::<3>(0), m.fixed_rows::<3>(3));
+        let mut e = pose - r.position;
+        // The heading error modulo 2π, as the controllers take it (a wrapped yaw works).
+        e.z = crate::wrap_angle(e.z);
+        let de = rate - r.velocity;
+        let mut next = [0.0; OBSERVATION];
+        for (slot, v) in next
+            .iter_mut()
+            .zip(e.iter().chain(de.iter()).chain(rate.iter()))
+        {
+            *slot = *v;
+        }
+        self.lost = !next.iter().all(|v| v.is_finite());
+        if !self.lost {
+            self.observation = next;
+        }
+    }
+
+    /// The scenario it runs.
+    pub fn scenario(&self) -> &ValidScenario {
+        &self.valid
+    }
+
+    /// What the controller observes now, from the measurement: `[e, ė, β̇]`, the pose error
+    /// `β − β_d` (m, m, rad; the heading's modulo 2π), its rate (m/s, m/s, rad/s) and the
+    /// velocity (m/s, m/s, rad/s). A lost sample (a measurement not finite: `sensor_dropout`)
+    /// holds the last observation ([`Stepper::lost`] says so), zeros when it is the first
+    /// sample; so every value is always finite.
+    pub fn observation(&self) -> [f64; OBSERVATION] {
+        self.observation
+    }
+
+    /// Whether this sample's measurement was lost (its observation held).
+    pub fn lost(&self) -> bool {
+        self.lost
+    }
+
+    /// The reference at time `t`, s.
+    pub fn reference_at(&self, t: f64) -> Reference<f64> {
+        self.valid.reference.sample(t)
     }
 
     /// The time now, s.

@@ -1,0 +1,164 @@
+"""Drawing the robot: its body, its three wheels, the reference path and its trail, one frame at a
+time on a matplotlib ``Axes``. The gymnasium environment's ``render()`` draws its frames with it,
+and an animation of a run can reuse it: build a :class:`RobotDrawing` on the animation's Axes
+once, then call its :meth:`RobotDrawing.update` per frame (it moves the artists it made, and
+returns them, as ``matplotlib.animation.FuncAnimation`` wants).
+
+Only ``Figure`` objects and the Agg canvas are used: pyplot's state and the backend are never
+touched (needs matplotlib: ``pip install 'omnismc[plot]'``).
+
+The geometry is the plant's: the body is a disc of radius ``wheel_distance`` (the centre-to-wheel
+distance ``L``), with a triangle pointing along the body's x axis (the heading φ), and the wheels
+sit on its rim 120° apart, where the wheel Jacobian ``J`` of eqs (13)–(15) puts them: wheel ``i``
+rolls along ``(J[i, 0], J[i, 1])`` in the body frame, so that it sits 90° clockwise of that
+direction — at 30°, 150° and 270° from the body's x axis (:data:`WHEEL_ANGLES`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, List, Optional, Sequence, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+#: The wheels' angular positions on the body, rad, in the body frame (x axis: the heading):
+#: 120° apart, each 90° clockwise of its rolling direction (rows of the plant's ``J``:
+#: ``(−½, √3/2)``, ``(−½, −√3/2)``, ``(1, 0)``).
+WHEEL_ANGLES: Tuple[float, float, float] = tuple(  # type: ignore[assignment]
+    (math.atan2(jy, jx) - math.pi / 2) % (2 * math.pi)
+    for jx, jy in ((-0.5, math.sqrt(3) / 2), (-0.5, -math.sqrt(3) / 2), (1.0, 0.0)))
+
+#: Colours: the body, its heading triangle, wheels 1–3, the reference path, the trail.
+BODY, HEADING = "#b8c4d6", "#34495e"
+WHEELS = ("#d62728", "#2ca02c", "#1f77b4")
+PATH, TRAIL = "#7f7f7f", "#ff7f0e"
+
+
+def wheel_positions(pose: Sequence[float], wheel_distance: float) -> npt.NDArray[np.float64]:
+    """The centres of the three wheels, (3, 2), m, for the body at ``pose = [x, y, φ]``."""
+    x, y, phi = (float(v) for v in pose[:3])
+    a = phi + np.asarray(WHEEL_ANGLES)
+    return np.column_stack([x + wheel_distance * np.cos(a), y + wheel_distance * np.sin(a)])
+
+
+def _rectangle(centre: npt.NDArray[np.float64], along: float, length: float, width: float) -> npt.NDArray[np.float64]:
+    """The corners of a rectangle of ``length`` along the direction ``along`` (rad) and ``width``
+    across it, centred on ``centre``."""
+    u = np.array([math.cos(along), math.sin(along)])
+    v = np.array([-u[1], u[0]])
+    h, w = length / 2, width / 2
+    return np.array([centre + h * u + w * v, centre - h * u + w * v, centre - h * u - w * v, centre + h * u - w * v])
+
+
+class RobotDrawing:
+    """The artists of a frame on ``ax``: the reference ``path`` (an (N, 2) or (N, 3) array of
+    positions, drawn dashed), the trail of the robot, its body and its three wheels.
+    ``limits`` (``(xmin, xmax, ymin, ymax)``, m) are fixed at construction, so that frames do
+    not jump (default: the path with a margin, see :func:`view_limits`)."""
+
+    def __init__(self, ax: Any, path: Any, wheel_distance: float, wheel_radius: float,
+                 limits: Optional[Tuple[float, float, float, float]] = None) -> None:
+        from matplotlib.patches import Circle, Polygon
+
+        self.ax = ax
+        self.wheel_distance = float(wheel_distance)
+        self.wheel_radius = float(wheel_radius)
+        self.path = _positions(path)
+        (self.path_line,) = ax.plot(self.path[:, 0], self.path[:, 1], "--", color=PATH, lw=1.2, zorder=1)
+        (self.trail_line,) = ax.plot([], [], "-", color=TRAIL, lw=1.5, zorder=2)
+        self.body = Circle((0.0, 0.0), self.wheel_distance, facecolor=BODY, edgecolor=HEADING, lw=1.0, zorder=3)
+        ax.add_patch(self.body)
+        self.heading = Polygon(np.zeros((3, 2)), closed=True, facecolor=HEADING, edgecolor="none", zorder=4)
+        ax.add_patch(self.heading)
+        self.wheels = [Polygon(np.zeros((4, 2)), closed=True, facecolor=c, edgecolor="black", lw=0.5, zorder=5)
+                       for c in WHEELS]
+        for w in self.wheels:
+            ax.add_patch(w)
+        xmin, xmax, ymin, ymax = limits if limits is not None else view_limits(self.path, self.wheel_distance)
+        ax.set_xlim(xmin, xmax)
+        ax.set_ylim(ymin, ymax)
+
+    def update(self, pose: Sequence[float], trail: Any = None) -> List[Any]:
+        """Moves the robot to ``pose = [x, y, φ]`` (m, m, rad) and the trail to ``trail`` (an
+        (N, 2) array of past positions, or None for none); returns the artists that changed."""
+        x, y, phi = (float(v) for v in pose[:3])
+        L = self.wheel_distance
+        self.body.center = (x, y)
+        u = np.array([math.cos(phi), math.sin(phi)])
+        v = np.array([-u[1], u[0]])
+        c = np.array([x, y])
+        self.heading.set_xy(np.array([c + 0.6 * L * u, c - 0.35 * L * u + 0.35 * L * v, c - 0.35 * L * u - 0.35 * L * v]))
+        for wheel, centre, angle in zip(self.wheels, wheel_positions((x, y, phi), L), WHEEL_ANGLES):
+            # A wheel rolls along the rim's tangent: its length along it, its width across.
+            wheel.set_xy(_rectangle(centre, phi + angle + math.pi / 2, 2 * self.wheel_radius,
+                                    max(0.8 * self.wheel_radius, 0.06 * L)))
+        if trail is None or len(trail) == 0:
+            self.trail_line.set_data([], [])
+        else:
+            t = np.asarray(trail, dtype=float)
+            self.trail_line.set_data(t[:, 0], t[:, 1])
+        return [self.trail_line, self.body, self.heading, *self.wheels]
+
+
+def _positions(path: Any) -> npt.NDArray[np.float64]:
+    p = np.asarray(path, dtype=float)
+    if p.ndim != 2 or p.shape[1] < 2:
+        raise ValueError(f"a path is an (N, 2) or (N, 3) array of positions, not of shape {p.shape}")
+    return p[:, :2]
+
+
+def view_limits(path: Any, wheel_distance: float, aspect: float = 1.0) -> Tuple[float, float, float, float]:
+    """``(xmin, xmax, ymin, ymax)`` framing ``path`` (an (N, ≥2) array) with a margin of
+    1.5 body radii and a tenth of its extent, for a frame ``aspect`` = width / height (equal
+    scales on both axes)."""
+    p = _positions(path)
+    p = p[np.isfinite(p).all(axis=1)]
+    if len(p) == 0:
+        p = np.zeros((1, 2))
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    centre, span = (lo + hi) / 2, float((hi - lo).max())
+    half = span / 2 + max(1.5 * wheel_distance, 0.1 * span)
+    hx, hy = half * max(1.0, aspect), half * max(1.0, 1.0 / aspect)
+    return centre[0] - hx, centre[0] + hx, centre[1] - hy, centre[1] + hy
+
+
+class FrameRenderer:
+    """A figure of its own (an Agg canvas, no pyplot) that renders frames as images:
+    ``renderer(pose, trail)`` is an RGB image, a ``numpy.uint8`` array of shape
+    ``(height, width, 3)``. The arguments of :class:`RobotDrawing` give the scene."""
+
+    def __init__(self, path: Any, wheel_distance: float, wheel_radius: float, width: int = 480, height: int = 480,
+                 limits: Optional[Tuple[float, float, float, float]] = None) -> None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        dpi = 100
+        self.figure = Figure(figsize=(width / dpi, height / dpi), dpi=dpi, facecolor="white")
+        self.canvas: Any = FigureCanvasAgg(self.figure)  # matplotlib's canvas is untyped
+        self.ax = self.figure.add_axes((0.0, 0.0, 1.0, 1.0))
+        self.ax.set_axis_off()
+        if limits is None:
+            limits = view_limits(_positions(path), wheel_distance, width / height)
+        self.drawing = RobotDrawing(self.ax, path, wheel_distance, wheel_radius, limits)
+        self.label = self.ax.text(0.02, 0.98, "", transform=self.ax.transAxes, va="top", ha="left", fontsize=9,
+                                  color=HEADING)
+        self.size = (height, width)
+
+    def __call__(self, pose: Sequence[float], trail: Any = None, label: str = "") -> npt.NDArray[np.uint8]:
+        self.drawing.update(pose, trail)
+        self.label.set_text(label)
+        self.canvas.draw()
+        rgba = np.asarray(self.canvas.buffer_rgba())
+        frame: npt.NDArray[np.uint8] = np.ascontiguousarray(rgba[..., :3], dtype=np.uint8)
+        return frame
+
+    def pixel(self, x: float, y: float) -> Tuple[int, int]:
+        """The ``(row, column)`` of the image where the point ``(x, y)`` (m) is drawn."""
+        px, py = self.ax.transData.transform((x, y))
+        height = self.size[0]
+        return int(height - py), int(px)
+
+
+__all__ = ["RobotDrawing", "FrameRenderer", "view_limits", "wheel_positions", "WHEEL_ANGLES", "WHEELS", "BODY",
+           "HEADING", "PATH", "TRAIL"]
