@@ -3,6 +3,7 @@
 //! zeroed [`Trace`]. The pages of a long one are touched on a helper thread ahead of the
 //! writer, so that their first-touch faults (a few µs each in a VM) leave the run's thread.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver};
 use std::sync::Mutex;
 
@@ -107,6 +108,16 @@ impl ValidScenario {
 /// written. A long trace ([`PREFAULT_BYTES`]) is handed to the writer chunk by chunk by a
 /// helper thread that first touches each chunk's pages, at most [`LEAD_CHUNKS`] ahead.
 fn write_rows<R>(rows: Rows<'_>, run: impl FnOnce(&mut RowWriter<'_>) -> R) -> (R, usize) {
+    write_rows_counted(rows, &AtomicUsize::new(0), run)
+}
+
+/// [`write_rows`], counting in `touched` the chunks whose pages the helper has touched (the
+/// bound on its lead is tested through it).
+fn write_rows_counted<R>(
+    rows: Rows<'_>,
+    touched: &AtomicUsize,
+    run: impl FnOnce(&mut RowWriter<'_>) -> R,
+) -> (R, usize) {
     if (rows.bytes() as u64) < PREFAULT_BYTES {
         let mut writer = RowWriter::new(rows, None);
         let out = run(&mut writer);
@@ -126,6 +137,7 @@ fn write_rows<R>(rows: Rows<'_>, run: impl FnOnce(&mut RowWriter<'_>) -> R) -> (
             while !rest.is_empty() {
                 let mut chunk = rest.split_front(per_chunk);
                 chunk.touch();
+                touched.fetch_add(1, Ordering::Relaxed);
                 if tx.send(chunk).is_err() {
                     return; // the run has ended
                 }
@@ -337,5 +349,107 @@ impl<'a> Rows<'a> {
                 *x = 0.0;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::Diagnostics;
+    use crate::trajectory::Reference;
+    use nalgebra::Vector3;
+    use std::vec::Vec;
+
+    /// The rows of `rows` whose values are untouched (NaN) from row `from` on: the helper
+    /// wrote a zero into every page it touched.
+    fn first_touched_after(columns: &[Vec<f64>], widths: &[usize], from: usize) -> Option<usize> {
+        columns
+            .iter()
+            .zip(widths)
+            .filter(|(_, &m)| m > 0)
+            .filter_map(|(c, &m)| {
+                c.iter()
+                    .enumerate()
+                    .skip(from * m)
+                    .rev()
+                    .find(|(_, v)| **v == 0.0)
+                    .map(|(i, _)| i / m)
+            })
+            .max()
+    }
+
+    /// The page-touching helper runs at most `LEAD_CHUNKS` chunks (and the one it is handing
+    /// over) ahead of the rows the writer has taken, however fast it is: a run stopped early
+    /// has mapped little more than it wrote. The writer waits until the helper has reached that
+    /// lead, so that the bound is met at its tightest on any host, loaded or idle.
+    #[test]
+    fn the_helper_touches_at_most_its_lead_ahead_of_the_writer() {
+        let widths: Vec<usize> = TRACE_FIELDS.iter().map(|(_, m)| m.unwrap_or(0)).collect();
+        let row_bytes: usize = widths.iter().map(|m| m * 8).sum();
+        let per_chunk = (CHUNK_BYTES / row_bytes).max(1);
+        let total_chunks = 3 * LEAD_CHUNKS + 8;
+        let rows = total_chunks * per_chunk;
+        let mut columns: Vec<Vec<f64>> = widths
+            .iter()
+            .map(|m| std::vec![f64::NAN; rows * m])
+            .collect();
+        let used_chunks = 3; // the writer takes 3 chunks, then stops (as an interrupted run)
+        let written_rows = (used_chunks - 1) * per_chunk + 1;
+        let touched = AtomicUsize::new(0);
+        let lead = LEAD_CHUNKS + 1;
+        let (reached, written) = {
+            let mut it = columns.iter_mut().zip(&widths);
+            let cols: [(&mut [f64], usize); COLUMNS] = core::array::from_fn(|_| {
+                let (c, m) = it.next().expect("a column per field");
+                (c.as_mut_slice(), *m)
+            });
+            write_rows_counted(Rows::new(cols), &touched, |writer| {
+                let state = State::from([0.5; 6]);
+                let reference = Reference::at_rest(Vector3::new(0.25, 0.25, 0.25));
+                let diagnostics = Diagnostics::default();
+                for step in 0..written_rows as u64 {
+                    writer.push(&Sample {
+                        step,
+                        t: 1.0 + step as f64,
+                        state: &state,
+                        measured: &state,
+                        reference: &reference,
+                        diagnostics: &diagnostics,
+                        adaptation: &[],
+                        control_sample: true,
+                    });
+                }
+                // Wait (without a clock) for the helper to run as far ahead as it may: it then
+                // blocks, the channel full. A minute is only a guard against a hang.
+                let start = std::time::Instant::now();
+                while touched.load(Ordering::Relaxed) < used_chunks + lead
+                    && start.elapsed() < std::time::Duration::from_secs(60)
+                {
+                    std::thread::yield_now();
+                }
+                touched.load(Ordering::Relaxed)
+            })
+        };
+        assert_eq!(written, written_rows);
+        assert_eq!(
+            reached,
+            used_chunks + lead,
+            "the helper never reached its lead"
+        );
+        let after = touched.load(Ordering::Relaxed);
+        assert!(
+            after <= used_chunks + lead,
+            "the helper touched {after} chunks, {used_chunks} taken by the writer"
+        );
+        // And in memory: no page beyond the lead was touched, nor any row left unwritten.
+        let last = first_touched_after(&columns, &widths, written_rows).unwrap_or(0);
+        assert!(
+            last < (used_chunks + lead) * per_chunk,
+            "row {last} touched, {written_rows} written, {per_chunk} a chunk"
+        );
+        assert!(columns[0][written_rows..]
+            .iter()
+            .all(|v| v.is_nan() || *v == 0.0));
+        assert_eq!(columns[0][written_rows - 1], written_rows as f64);
     }
 }

@@ -22,18 +22,38 @@ SIGNAL = textwrap.dedent("""
     import os, signal, sys, threading, time
     import omnismc
 
-    def send(sig, after):
-        threading.Timer(after, lambda: os.kill(os.getpid(), sig)).start()
+    sent = []
+
+    def send_when_busy(sig, cpu=0.3):
+        # Once this process has worked `cpu` s of CPU more than now: the call under test is then
+        # running in Rust on any host, loaded or idle (a timer could fire before it starts).
+        start = time.process_time()
+
+        def wait():
+            while time.process_time() - start < cpu:
+                time.sleep(0.002)
+            sent.append(time.process_time())
+            os.kill(os.getpid(), sig)
+
+        threading.Thread(target=wait, daemon=True).start()
 
     def timed(what, call):
+        # The CPU time the process spends from the signal to the exception: the work done after
+        # the request to stop, which the code bounds; the wall time also counts the host's load.
         t0 = time.perf_counter()
         try:
             call()
         except BaseException as e:
-            print(what, type(e).__name__, round(time.perf_counter() - t0, 3), flush=True)
+            cpu = time.process_time() - sent[0] if sent else float("nan")
+            print(what, type(e).__name__, round(cpu, 3), round(time.perf_counter() - t0, 3), flush=True)
         else:
             print(what, "finished", flush=True)
 """)
+
+#: The most CPU time a call may spend after Ctrl-C, s: the watcher looks every 20 ms and a run
+#: checks its stop flag every 4096 steps, so a stopped call does a few tens of ms of work at
+#: most (on two threads); a call that did not stop works on, far past this.
+STOP_CPU = 0.5
 
 
 @pytest.mark.parametrize(
@@ -49,27 +69,42 @@ SIGNAL = textwrap.dedent("""
 )
 def test_ctrl_c_stops_every_long_call_within_half_a_second(what: str, call: str) -> None:
     # The first run in the process: the numpy API is loaded at import, no PanicException.
-    out = run_python(SIGNAL + f"send(signal.SIGINT, 0.5)\ntimed({what!r}, lambda: {call})\n")
+    out = run_python(SIGNAL + f"send_when_busy(signal.SIGINT)\ntimed({what!r}, lambda: {call})\n")
     assert "Panic" not in out.stderr, out.stderr
     assert out.stdout, out.stderr
-    name, kind, seconds = out.stdout.split()
+    name, kind, cpu, wall = out.stdout.split()
     assert kind == "KeyboardInterrupt", out.stdout + out.stderr
-    assert float(seconds) < 0.5 + 0.5, out.stdout
+    assert float(cpu) < STOP_CPU, out.stdout
 
 
 def test_an_interrupted_long_trace_has_not_mapped_it_all() -> None:
-    # 1.6 GB of trace: the helper that touches its pages stays a few MB ahead of the writer, so
-    # a run stopped after half a second has not made the whole trace resident.
-    code = SIGNAL + textwrap.dedent("""
+    # 1.8 GB of trace: the helper that touches its pages stays at most 16 chunks (4 MB) ahead of
+    # the writer, so a run that stops early has made little more resident than it wrote. The
+    # run stops at a point fixed by the scenario (the line leaves state_bound at t = 20 s), not
+    # by the host's speed, and the bound is on the memory beyond the rows written.
+    # (src/scenario/buffers.rs tests the lead itself, chunk by chunk.)
+    code = textwrap.dedent("""
     import resource
-    send(signal.SIGINT, 0.5)
-    timed("simulate", lambda: omnismc.simulate(omnismc.paper_scenario('smc', t_end=900.0, record_every=1)))
-    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)
+    import numpy as np
+    import omnismc
+    sc = omnismc.paper_scenario("smc", t_end=900.0, record_every=1, state_bound=5.0,
+                                reference={"line": {"start": [0, 0, 0], "velocity": [0.25, 0, 0]}})
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    try:
+        omnismc.simulate(sc)
+    except omnismc.DivergenceError as e:
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        r = e.result
+        fields = ("t", "state", "reference", "measured", "error", "control", "sliding", "estimate", "weights")
+        row = sum(np.asarray(getattr(r, k)[0]).size for k in fields) * 8
+        print(len(r.t), row, (peak - before) * 1024)
     """)
     out = run_python(code)
-    lines = out.stdout.split()
-    assert lines[1] == "KeyboardInterrupt", out.stdout + out.stderr
-    assert int(lines[-1]) < 400, f"peak resident {lines[-1]} MB"
+    rows, row_bytes, grown = map(int, out.stdout.split())
+    written = rows * row_bytes
+    assert rows == 200_002 and written > 32 << 20, out.stdout + out.stderr
+    # Beyond the rows written: the helper's lead (4 MB) and a chunk, and the run's own few MB.
+    assert grown - written < 32 << 20, f"resident grew by {grown >> 20} MB for {written >> 20} MB of rows"
 
 
 def test_a_signal_handlers_own_exception_comes_through() -> None:
@@ -77,10 +112,11 @@ def test_a_signal_handlers_own_exception_comes_through() -> None:
     def limit(*_):
         raise TimeoutError("time limit")
     signal.signal(signal.SIGALRM, limit)
-    signal.setitimer(signal.ITIMER_REAL, 0.3)
+    send_when_busy(signal.SIGALRM)  # an alarm while the run works (a timer could beat its start)
     timed("alarm", lambda: omnismc.simulate_metrics(omnismc.paper_scenario("asmc_rbf", t_end=1e9)))
     # And a later run in the same process still stops.
-    send(signal.SIGINT, 0.3)
+    sent.clear()
+    send_when_busy(signal.SIGINT)
     timed("second", lambda: omnismc.simulate_metrics(omnismc.paper_scenario("asmc_rbf", t_end=1e9)))
     """)
     out = run_python(code)

@@ -3,7 +3,6 @@
 import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 
 import numpy as np
@@ -46,27 +45,43 @@ def test_noise_is_seeded_and_reproducible() -> None:
 
 
 def test_gil_is_released_during_simulate() -> None:
-    sc = omnismc.paper_scenario("asmc_rbf", t_end=30.0, record_every=1000)
-    ticks = 0
-    done = threading.Event()
+    # A handshake, no clock: while a run that cannot end by itself works in Rust, this thread
+    # runs Python (which needs the GIL), then stops the run through its progress callback. With
+    # the GIL held, this thread could run only after the run, which only the guard ends.
+    from omnismc import _core
 
-    def count() -> None:
-        nonlocal ticks
-        while not done.is_set():
-            ticks += 1
-            time.sleep(0.001)
+    sc = omnismc.paper_scenario("asmc_rbf", t_end=1e9)
+    started, stop = threading.Event(), threading.Event()
+    polls: list = []
 
-    t = threading.Thread(target=count)
+    class Stop(Exception):
+        pass
+
+    def progress(done: int, total: int) -> None:
+        polls.append(done)
+        started.set()
+        if stop.is_set() or len(polls) > 6000:  # the guard: two minutes of the watcher's 20 ms
+            raise Stop
+
+    ended: list = []
+
+    def run() -> None:
+        try:
+            _core.simulate(sc, False, progress)
+        except Stop:
+            ended.append("stopped")
+
+    t = threading.Thread(target=run)
     t.start()
     try:
-        start = time.perf_counter()
-        omnismc.simulate(sc)
-        elapsed = time.perf_counter() - start
+        assert started.wait(120)
+        work = sum(i * i for i in range(100_000))  # Python, in this thread, during the run
+        during = t.is_alive() and len(polls) <= 6000
     finally:
-        done.set()
+        stop.set()
         t.join()
-    # The other thread ran throughout: at least a third of the 1 ms ticks it could have made.
-    assert ticks >= elapsed / 0.001 / 3, (ticks, elapsed)
+    assert work > 0 and during and ended == ["stopped"]
+    assert polls[-1] > 0  # the run was stepping
 
 
 def test_decimation_and_summary_only() -> None:

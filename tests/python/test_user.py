@@ -109,16 +109,24 @@ def test_batches_take_a_python_controller() -> None:
 
 
 def test_ctrl_c_stops_a_python_controller_run() -> None:
+    # The signal once the run is working (0.3 s of CPU), whatever the host's load; the bound is
+    # on the CPU time spent after it (the work done past the request), not on the wall time.
     code = """
 import os, signal, threading, time
 import omnismc
-threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
-t0 = time.perf_counter()
+sent = []
+start = time.process_time()
+def wait():
+    while time.process_time() - start < 0.3:
+        time.sleep(0.002)
+    sent.append(time.process_time())
+    os.kill(os.getpid(), signal.SIGINT)
+threading.Thread(target=wait, daemon=True).start()
 try:
     omnismc.simulate_metrics(omnismc.paper_scenario("smc", t_end=1e6), controller=lambda t, x, r: (0, 0, 0))
 except KeyboardInterrupt:
-    print("stopped", time.perf_counter() - t0)
+    print("stopped", time.process_time() - sent[0])
 """
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.stdout.startswith("stopped"), out.stdout + out.stderr
-    assert float(out.stdout.split()[1]) < 1.0
+    assert float(out.stdout.split()[1]) < 0.5
