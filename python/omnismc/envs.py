@@ -73,6 +73,23 @@ def _positive(name: str, v: Any, allow_inf: bool = False) -> float:
     raise ParameterError(f"invalid {name} = {v!r}: expected {expected}", field=name, value=v, expected=expected)
 
 
+#: The largest bound a float32 action space holds.
+_F32_MAX = float(np.finfo(np.float32).max)
+
+
+def _action_bound(name: str, v: Any) -> float:
+    """A bound of the (float32) action space: a number > 0 that float32 holds, not as 0."""
+    x = _positive(name, v)
+    if not 0.0 < float(np.float32(x)) <= _F32_MAX or x > _F32_MAX:
+        expected = f"a number in (0, {_F32_MAX:g}] that float32 holds (the action space's type)"
+        raise ParameterError(f"invalid {name} = {v!r}: expected {expected}", field=name, value=v, expected=expected)
+    return x
+
+
+#: Action dtypes stepped without a copy (the others are checked and converted first).
+_FAST_ACTIONS = (np.dtype(np.float32), np.dtype(np.float64))
+
+
 class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
     """Reference tracking with the omnidirectional robot (see the module documentation)."""
 
@@ -93,9 +110,13 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         self.scenario = scenario if scenario is not None else default_scenario()
         self.residual = bool(residual)
         self.lost = _positive("lost", lost, allow_inf=True)
-        residual_limit = _positive("residual_limit", residual_limit)
+        residual_limit = _action_bound("residual_limit", residual_limit)
         if max_input is not None:
-            limit = _positive("max_input", max_input)
+            limit = _action_bound("max_input", max_input)
+        elif self.scenario.input_limit is not None and self.scenario.input_limit > _F32_MAX:
+            raise ParameterError(f"the scenario's input_limit = {self.scenario.input_limit:g} is beyond the float32 "
+                                 "action space: give max_input", field="max_input", value=None,
+                                 expected=f"a number in (0, {_F32_MAX:g}]")
         else:
             limit = float(self.scenario.input_limit or 300.0)
         bound = residual_limit if self.residual else limit
@@ -125,6 +146,8 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             raise gymnasium.error.ResetNeeded(
                 "the episode has ended (terminated or truncated): call reset() before step()")
         stepper = self._stepper
+        if not (type(action) is np.ndarray and action.dtype in _FAST_ACTIONS):
+            action = self._numbers(action)
         try:
             # Clipped to the action space, plus the built-in command in residual mode (in Rust).
             stepper.act(action, self._bound, self.residual)
@@ -144,6 +167,20 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
                 del self._trail[: len(self._trail) - TRAIL_POINTS]
         return (stepper.observe(), float(reward), terminated, truncated,
                 {"t": stepper.time, "u": applied, "lost": stepper.lost})
+
+    def _numbers(self, action: Any) -> np.ndarray:
+        """An action given as anything but a float array: 3 real numbers (ints or floats, not
+        bools, strings or complex), as float64."""
+        try:
+            u = np.asarray(action)
+        except Exception:  # a sequence numpy cannot read
+            u = np.asarray(None)
+        if u.dtype.kind not in "fiu" or u.shape != (3,):
+            what = f"an array of {u.dtype} of shape {u.shape}" if u.dtype.kind != "O" else repr(action)
+            raise ParameterError(f"invalid action = {what}: expected 3 real numbers (the action space "
+                                 f"{self.action_space})", field="action", value=action,
+                                 expected=f"3 real numbers in {self.action_space} (others are clipped to it)")
+        return u.astype(np.float64)
 
     def render(self) -> Optional[np.ndarray]:
         """The frame now (``render_mode="rgb_array"``): a (480, 480, 3) ``uint8`` image of the

@@ -266,12 +266,17 @@ impl Stepper {
     }
 
     /// The state `__reduce__` gave: a reset with its seed, then its log replayed.
-    fn __setstate__(
-        &mut self,
-        py: Python<'_>,
-        state: (Option<u64>, Bound<'_, PyBytes>),
-    ) -> PyResult<()> {
-        let (seed, log) = state;
+    fn __setstate__(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let Ok((seed, log)) = state.extract::<(Option<u64>, Bound<'_, PyBytes>)>() else {
+            return Err(errors::parameter(
+                py,
+                &ParameterError::new(
+                    "state",
+                    Input::Unsupported(super::convert::repr(state)),
+                    "the state a Stepper's __reduce__ gives: (seed or None, bytes of its log)",
+                ),
+            ));
+        };
         self.replay(seed, log.as_bytes())
             .map_err(|e| errors::parameter(py, &e))
     }

@@ -43,7 +43,9 @@ def test_actions_outside_the_space_are_clipped_to_it(residual: bool, bound: floa
         np.testing.assert_array_equal(wild._stepper.input, clipped[1])
 
 
-@pytest.mark.parametrize("action", [[np.nan, 0, 0], [0, 0], "left", [[0, 0, 0]], None])
+@pytest.mark.parametrize("action", [[np.nan, 0, 0], [0, 0], "left", [[0, 0, 0]], None, [True, False, True],
+                                    np.array([1j, 0, 0]), ["1", "2", "3"], np.zeros((1, 3)), object(),
+                                    np.array([np.nan, 0, 0], dtype=np.float32)])
 def test_an_action_that_is_not_three_numbers_is_refused(action) -> None:  # type: ignore[no-untyped-def]
     env = OmniTrackEnv(omnismc.paper_scenario("smc", **SHORT))
     env.reset()
@@ -55,6 +57,8 @@ def test_an_action_that_is_not_three_numbers_is_refused(action) -> None:  # type
 @pytest.mark.parametrize("kwargs, field", [
     ({"max_input": 0.0}, "max_input"), ({"max_input": -5}, "max_input"), ({"max_input": float("nan")}, "max_input"),
     ({"max_input": float("inf")}, "max_input"), ({"max_input": "300"}, "max_input"), ({"max_input": True}, "max_input"),
+    ({"max_input": 1e39}, "max_input"), ({"residual": True, "residual_limit": 1e-50}, "residual_limit"),
+    ({"scenario": omnismc.paper_scenario("smc", input_limit=1e300)}, "max_input"),
     ({"residual": True, "residual_limit": 0}, "residual_limit"),
     ({"residual": True, "residual_limit": float("nan")}, "residual_limit"),
     ({"residual_limit": [1, 2]}, "residual_limit"),
@@ -71,6 +75,18 @@ def test_keywords_are_validated_naming_them(kwargs: dict, field: str) -> None:
     if kwargs.get("render_mode") != "human":
         with pytest.raises(omnismc.ParameterError):
             gymnasium.make("omnismc/OmniTrack-v0", **kwargs)
+
+
+def test_actions_of_ints_or_float32_are_numbers() -> None:
+    sc = omnismc.paper_scenario("smc", **SHORT)
+    runs = []
+    for a in ([1, 2, 3], (1.0, 2.0, 3.0), np.array([1, 2, 3]), np.array([1, 2, 3], dtype=np.float32),
+              [np.float32(1), np.int64(2), 3.0]):
+        env = OmniTrackEnv(sc)
+        env.reset(seed=0)
+        runs.append(states(env, [a] * 5))
+    for r in runs[1:]:
+        np.testing.assert_array_equal(r, runs[0])
 
 
 def test_lost_may_be_infinite() -> None:
