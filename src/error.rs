@@ -1,6 +1,6 @@
 //! The crate's one error type.
 
-use core::fmt;
+use core::fmt::{self, Write};
 
 /// What a value was expected to be, for [`Error::InvalidParameter`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -15,7 +15,7 @@ pub enum Expected {
     MultipleOfStep,
     /// At least one integration step.
     AtLeastOneStep,
-    /// Physical parameters whose derived coefficient (named) is finite, and > 0 for b1, b2.
+    /// A parameter for which the derived coefficient (named) is finite, and > 0 for b1, b2.
     FiniteCoefficient(&'static str),
     /// At least two points.
     AtLeastTwoPoints,
@@ -29,7 +29,7 @@ pub enum Expected {
     WithinStateBound,
     /// A decimation that keeps a recorded trace within the scenario layer's `MAX_TRACE_ROWS`.
     TraceFits,
-    /// A step that gives at most 1e15 steps over the run.
+    /// A `dt` and `t_end` that give at most 1e15 integration steps.
     NotTooManySteps,
     /// Times far enough apart that the reference's derivatives stay finite.
     ResolvableTimes,
@@ -61,8 +61,8 @@ impl fmt::Display for Expected {
             Expected::FiniteCoefficient(name) => {
                 return write!(
                     f,
-                    "parameters whose derived coefficient {name} is finite{} (some values are too small or too large together)",
-                    if name.starts_with('b') { " and > 0" } else { "" }
+                    "a value for which the plant coefficient {name} it enters is finite{} with the other parameters as given (this one is too small or too large)",
+                    if name.contains('b') { " and > 0" } else { "" }
                 )
             }
             Expected::AtLeastTwoPoints => "at least 2 points",
@@ -75,7 +75,9 @@ impl fmt::Display for Expected {
             Expected::TraceFits => {
                 "a decimation that keeps the trace under 10 million rows (raise record_every, or run metrics only)"
             }
-            Expected::NotTooManySteps => "a step that gives at most 1e15 steps over t_end",
+            Expected::NotTooManySteps => {
+                "a dt and t_end that give at most 1e15 integration steps (t_end / dt)"
+            }
             Expected::ResolvableTimes => {
                 "times far enough apart that the reference's velocity and acceleration stay finite"
             }
@@ -138,6 +140,92 @@ pub enum Error {
     },
 }
 
+/// A number as C's `%.10g` writes it (Python's `f"{x:.10g}"`): at most 10 significant digits,
+/// trailing zeros dropped, an exponent beyond 1e10 or below 1e-4 (`1e+300`, `2.5e-07`): every
+/// number in a message, never 300 digits.
+#[derive(Clone, Copy, Debug)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        Digits(self.0, 10).fmt(f)
+    }
+}
+
+/// A number as C's `%.{n}g` writes it, `n` significant digits (see [`Num`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Digits(pub f64, pub i32);
+
+impl fmt::Display for Digits {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Digits(x, digits) = *self;
+        let digits = digits.clamp(1, 17);
+        if !x.is_finite() {
+            return f.write_str(if x.is_nan() {
+                "nan"
+            } else if x > 0.0 {
+                "inf"
+            } else {
+                "-inf"
+            });
+        }
+        if x == 0.0 {
+            return f.write_str(if x.is_sign_negative() { "-0" } else { "0" });
+        }
+        // The decimal exponent after rounding to `digits` significant digits.
+        let mut buf = FmtBuf::new();
+        let _ = write!(buf, "{:.*e}", (digits - 1) as usize, x);
+        let text = buf.as_str();
+        let (mantissa, exp) = text.split_once('e').unwrap_or((text, "0"));
+        let exp: i32 = exp.parse().unwrap_or(0);
+        let trim = |s: &str| -> usize {
+            if s.contains('.') {
+                s.trim_end_matches('0').trim_end_matches('.').len()
+            } else {
+                s.len()
+            }
+        };
+        if (-4..digits).contains(&exp) {
+            let mut plain = FmtBuf::new();
+            let _ = write!(plain, "{:.*}", (digits - 1 - exp).max(0) as usize, x);
+            let p = plain.as_str();
+            f.write_str(p.get(..trim(p)).unwrap_or(p))
+        } else {
+            let m = mantissa.get(..trim(mantissa)).unwrap_or(mantissa);
+            let sign = if exp < 0 { '-' } else { '+' };
+            write!(f, "{m}e{sign}{:02}", exp.unsigned_abs())
+        }
+    }
+}
+
+/// A small stack buffer to format into (no_std: no `String`).
+struct FmtBuf {
+    bytes: [u8; 64],
+    len: usize,
+}
+
+impl FmtBuf {
+    fn new() -> Self {
+        Self {
+            bytes: [0; 64],
+            len: 0,
+        }
+    }
+    fn as_str(&self) -> &str {
+        core::str::from_utf8(self.bytes.get(..self.len).unwrap_or(&[])).unwrap_or("")
+    }
+}
+
+impl fmt::Write for FmtBuf {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        let end = self.len + s.len();
+        let dst = self.bytes.get_mut(self.len..end).ok_or(fmt::Error)?;
+        dst.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
 /// The names of the state components `[x, y, φ, ẋ, ẏ, φ̇]`, as errors and traces spell them.
 pub const STATE_NAMES: [&str; 6] = ["x", "y", "phi", "xdot", "ydot", "phidot"];
 
@@ -148,12 +236,12 @@ impl fmt::Display for Error {
                 field: "",
                 value,
                 expected,
-            } => write!(f, "invalid value {value}: expected {expected}"),
+            } => write!(f, "invalid value {}: expected {expected}", Num(*value)),
             Error::InvalidParameter {
                 field,
                 value,
                 expected,
-            } => write!(f, "invalid {field} = {value}: expected {expected}"),
+            } => write!(f, "invalid {field} = {}: expected {expected}", Num(*value)),
             Error::Diverged {
                 step,
                 time,
@@ -168,13 +256,17 @@ impl fmt::Display for Error {
                 } else {
                     "not finite"
                 };
+                let [a, b, c, d, e, g] = state.map(Num);
                 write!(
                     f,
-                    "simulation diverged at t = {time} s (step {step}): {name} = {v} is {why} ({bound}); state [x, y, phi, xdot, ydot, phidot] = {state:?}"
+                    "simulation diverged at t = {} s (step {step}): {name} = {} is {why} ({}); state [x, y, phi, xdot, ydot, phidot] = [{a}, {b}, {c}, {d}, {e}, {g}]",
+                    Num(*time),
+                    Num(v),
+                    Num(*bound)
                 )
             }
             Error::Interrupted { step, time } => {
-                write!(f, "run interrupted at t = {time} s (step {step})")
+                write!(f, "run interrupted at t = {} s (step {step})", Num(*time))
             }
             Error::OutOfMemory { bytes } => write!(
                 f,

@@ -82,7 +82,7 @@ pub use controller::{
     Status, Switching,
 };
 pub use encoder::{encoder_count, EncoderObserver};
-pub use error::{Error, Expected, STATE_NAMES};
+pub use error::{Error, Expected, Num, STATE_NAMES};
 pub use integrate::{rk4, rk4_step};
 pub use metrics::{Metrics, MetricsRecorder, MetricsSettings};
 /// The linear-algebra crate of the public API (`Vector3`, `SVector`, `SMatrix`).

@@ -90,22 +90,50 @@ impl<T: Real> RobotParams<T> {
         // Each value may be valid while their combination under- or overflows (r = 1e-300
         // makes 2Mr² vanish): the derived coefficients must be usable too.
         let c = params.coefficients();
-        let coefficients = [
-            ("a1", c.a1, false),
-            ("a2", c.a2, false),
-            ("a2_body", c.a2_body, false),
-            ("a3", c.a3, false),
-            ("b1", c.b1, true),
-            ("b2", c.b2, true),
+        // Each coefficient with the parameters it is formed from (M, I_v, L, k, c, I_w, r).
+        const M: usize = 0;
+        const IV: usize = 1;
+        const L: usize = 2;
+        const K: usize = 3;
+        const C: usize = 4;
+        const IW: usize = 5;
+        const R: usize = 6;
+        let coefficients: [(&str, T, bool, &[usize]); 8] = [
+            ("a1", c.a1, false, &[C, IW, M, R]),
+            ("a2", c.a2, false, &[IW, M, R]),
+            ("a2_body", c.a2_body, false, &[M, R, IW]),
+            ("a3", c.a3, false, &[C, L, IW, IV, R]),
+            ("b1", c.b1, true, &[K, R, IW, M]),
+            ("b2", c.b2, true, &[K, R, L, IW, IV]),
             // A controller inverts B: its gains' inverses must be finite too.
-            ("1/b1", T::one() / c.b1, true),
-            ("1/b2", T::one() / c.b2, true),
+            ("1/b1", T::one() / c.b1, true, &[K, R, IW, M]),
+            ("1/b2", T::one() / c.b2, true, &[K, R, L, IW, IV]),
         ];
-        for (name, v, positive) in coefficients {
+        for (name, v, positive, inputs) in coefficients {
             if !v.is_finite() || (positive && v <= T::zero()) {
+                // Named: the parameter it is formed from that is farthest from Table 1's (in
+                // ratio), the one a user most likely mistyped.
+                let given = params.fields();
+                let table1 = Self::table1().fields();
+                let value = |fields: &[(&'static str, T); 7], i: usize| {
+                    fields.get(i).map_or(f64::NAN, |(_, v)| to_f64(*v))
+                };
+                let far = |i: usize| {
+                    let (g, t) = (value(&given, i), value(&table1, i));
+                    if g == 0.0 {
+                        f64::INFINITY
+                    } else {
+                        nalgebra::ComplexField::abs(nalgebra::ComplexField::ln(g / t))
+                    }
+                };
+                let culprit = inputs
+                    .iter()
+                    .copied()
+                    .max_by(|a, b| far(*a).total_cmp(&far(*b)))
+                    .unwrap_or(M);
                 return Err(Error::InvalidParameter {
-                    field: "",
-                    value: crate::real::to_f64(v),
+                    field: given.get(culprit).map_or("", |(n, _)| n),
+                    value: value(&given, culprit),
                     expected: Expected::FiniteCoefficient(name),
                 });
             }
@@ -160,6 +188,19 @@ impl<T: Real> RobotParams<T> {
             wheel_inertia: mix(self.wheel_inertia, other.wheel_inertia),
             wheel_radius: mix(self.wheel_radius, other.wheel_radius),
         }
+    }
+
+    /// Every parameter with its name, in the order of [`RobotParams::new`].
+    fn fields(&self) -> [(&'static str, T); 7] {
+        [
+            ("mass", self.mass),
+            ("body_inertia", self.body_inertia),
+            ("wheel_distance", self.wheel_distance),
+            ("drive_gain", self.drive_gain),
+            ("wheel_friction", self.wheel_friction),
+            ("wheel_inertia", self.wheel_inertia),
+            ("wheel_radius", self.wheel_radius),
+        ]
     }
 
     /// Robot mass M, kg.

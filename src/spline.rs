@@ -102,9 +102,42 @@ impl Waypoints {
     }
 }
 
-impl Trajectory<f64> for Waypoints {
-    fn sample(&self, t: f64) -> Reference<f64> {
-        let k = segment(&self.times, t);
+/// The largest magnitude of each component, over every sample: `[position, velocity,
+/// acceleration]` (NaN where a value is not finite).
+pub type Peaks = [Vector3<f64>; 3];
+
+fn peak_update(peaks: &mut Peaks, r: &Reference<f64>) {
+    for (p, v) in peaks
+        .iter_mut()
+        .zip([r.position, r.velocity, r.acceleration])
+    {
+        *p = p.zip_map(&v, |p, v| {
+            if p.is_nan() || !v.is_finite() {
+                f64::NAN
+            } else {
+                p.max(v.abs())
+            }
+        });
+    }
+}
+
+impl Waypoints {
+    /// The peaks of the reference ([`Peaks`]), from every segment's ends, middle and the points
+    /// of its largest acceleration (s = 1/2 ∓ √3/6), in one pass.
+    pub fn peaks(&self) -> Peaks {
+        let mut peaks = [Vector3::zeros(); 3];
+        let s_acc = 3f64.sqrt() / 6.0;
+        for (k, w) in self.times.windows(2).enumerate() {
+            if let [t0, t1] = w {
+                for s in [0.0, 0.5 - s_acc, 0.5, 0.5 + s_acc, 1.0] {
+                    peak_update(&mut peaks, &self.segment_at(k, t0 + s * (t1 - t0)));
+                }
+            }
+        }
+        peaks
+    }
+
+    fn segment_at(&self, k: usize, t: f64) -> Reference<f64> {
         let (Some(t0), Some(t1), Some(p0), Some(p1)) = (
             self.times.get(k),
             self.times.get(k + 1),
@@ -125,6 +158,12 @@ impl Trajectory<f64> for Waypoints {
             velocity: d * rate,
             acceleration: d * accel,
         }
+    }
+}
+
+impl Trajectory<f64> for Waypoints {
+    fn sample(&self, t: f64) -> Reference<f64> {
+        self.segment_at(segment(&self.times, t), t)
     }
 }
 
@@ -207,20 +246,23 @@ fn natural_curvatures(t: &[f64], y: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
     m
 }
 
-impl Trajectory<f64> for SampledReference {
-    fn sample(&self, t: f64) -> Reference<f64> {
-        let (Some(&first), Some(&last)) = (self.times.first(), self.times.last()) else {
-            return Reference::at_rest(Vector3::zeros());
-        };
-        if t <= first || t >= last {
-            let end = if t <= first {
-                self.values.first()
-            } else {
-                self.values.last()
-            };
-            return Reference::at_rest(end.copied().unwrap_or_else(Vector3::zeros));
+impl SampledReference {
+    /// The peaks of the reference ([`Peaks`]), from every segment's ends and middle, in one
+    /// pass (no search).
+    pub fn peaks(&self) -> Peaks {
+        let mut peaks = [Vector3::zeros(); 3];
+        for (k, w) in self.times.windows(2).enumerate() {
+            if let [t0, t1] = w {
+                for s in [0.0, 0.5, 1.0] {
+                    peak_update(&mut peaks, &self.segment_at(k, t0 + s * (t1 - t0)));
+                }
+            }
         }
-        let k = segment(&self.times, t);
+        peaks
+    }
+
+    /// The spline of segment `k` at `t`.
+    fn segment_at(&self, k: usize, t: f64) -> Reference<f64> {
         let (Some(t0), Some(t1), Some(y0), Some(y1), Some(m0), Some(m1)) = (
             self.times.get(k),
             self.times.get(k + 1),
@@ -243,5 +285,22 @@ impl Trajectory<f64> for SampledReference {
             velocity,
             acceleration,
         }
+    }
+}
+
+impl Trajectory<f64> for SampledReference {
+    fn sample(&self, t: f64) -> Reference<f64> {
+        let (Some(&first), Some(&last)) = (self.times.first(), self.times.last()) else {
+            return Reference::at_rest(Vector3::zeros());
+        };
+        if t <= first || t >= last {
+            let end = if t <= first {
+                self.values.first()
+            } else {
+                self.values.last()
+            };
+            return Reference::at_rest(end.copied().unwrap_or_else(Vector3::zeros));
+        }
+        self.segment_at(segment(&self.times, t), t)
     }
 }

@@ -64,7 +64,7 @@ fn every_field_is_validated_and_named() {
         ),
         (
             map([("params", map([("wheel_distance", f(1e300))]))]),
-            "params",
+            "params.wheel_distance",
         ),
         (
             map([(
@@ -464,7 +464,7 @@ fn values_that_would_break_the_controller_are_refused_by_name() {
         // The controller inverts B: a radius whose 1/b1 overflows is refused for the model too.
         (
             map([("params", map([("wheel_radius", f(1e-319))]))]),
-            "params",
+            "params.wheel_radius",
         ),
         (
             map([(
@@ -508,7 +508,7 @@ fn values_that_would_break_the_controller_are_refused_by_name() {
                     )]),
                 ),
             ]),
-            "reference",
+            "reference.circle",
         ),
     ] {
         let e = err(patch.clone());

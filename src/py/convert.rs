@@ -12,22 +12,31 @@ use crate::scenario::{Input, ParameterError};
 
 /// Any Python value as a scenario input: dicts, sequences and numpy arrays, numbers, strings,
 /// None; `RobotParams` as its table. Anything else becomes `Input::Unsupported` (refused,
-/// with its path, when read).
+/// with its path, when read). An exception raised by the value's own conversion (its
+/// `__float__`, `__index__` or `tolist`) is a `ParameterError` naming the path, the exception
+/// chained as its cause; `KeyboardInterrupt`, `MemoryError` and the other `BaseException`s
+/// pass through unchanged.
 pub fn input(obj: &Bound<'_, PyAny>) -> PyResult<Input> {
+    input_at(obj, "")
+}
+
+fn input_at(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Input> {
+    // The common cases first, cheapest test first (a float's `hasattr` would cost more than
+    // the rest of its conversion).
+    if let Ok(x) = obj.cast_exact::<PyFloat>() {
+        return Ok(Input::Float(x.value()));
+    }
     if obj.is_none() {
         return Ok(Input::Null);
     }
     if obj.is_instance_of::<PyBool>() {
         return Ok(Input::Bool(obj.extract()?));
     }
-    if obj.is_instance_of::<PyInt>() || obj.hasattr("__index__")? && !obj.hasattr("shape")? {
+    if obj.is_instance_of::<PyInt>() {
         return Ok(match obj.extract::<i128>() {
             Ok(i) => Input::Int(i),
             Err(_) => Input::Unsupported(repr(obj)),
         });
-    }
-    if obj.is_instance_of::<PyFloat>() {
-        return Ok(Input::Float(obj.extract()?));
     }
     if let Ok(s) = obj.cast::<PyString>() {
         return Ok(Input::Str(s.to_string()));
@@ -41,30 +50,102 @@ pub fn input(obj: &Bound<'_, PyAny>) -> PyResult<Input> {
                     repr(&k)
                 )));
             };
-            entries.push((key, input(&v)?));
+            let value = input_at(&v, &crate::scenario::join_path(path, &key))?;
+            entries.push((key, value));
         }
         return Ok(Input::Map(entries));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(Input::Float(obj.extract()?));
     }
     if let Ok(p) = obj.extract::<super::plant::RobotParams>() {
         return Ok(p.as_input());
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
-        return Ok(Input::List(
-            items.iter().map(input).collect::<PyResult<_>>()?,
-        ));
+        let mut out = Vec::with_capacity(items.len());
+        for (i, item) in items.iter().enumerate() {
+            out.push(input_at(item, &format!("{path}[{i}]"))?);
+        }
+        return Ok(Input::List(out));
     }
-    // numpy arrays and scalars: through their Python equivalents.
-    if obj.hasattr("tolist")? {
-        let plain = obj.call_method0("tolist")?;
+    if let Some(list) = float_array(obj) {
+        return Ok(list);
+    }
+    let ty = obj.get_type();
+    // numpy scalars and other integers by their `__index__`.
+    if ty.hasattr("__index__")? && !obj.hasattr("shape")? {
+        return match obj.extract::<i128>() {
+            Ok(i) => Ok(Input::Int(i)),
+            Err(e) => refused_conversion(obj, path, e, "__index__"),
+        };
+    }
+    // numpy arrays of other types: through their Python equivalents.
+    if ty.hasattr("tolist")? {
+        let plain = match obj.call_method0("tolist") {
+            Ok(p) => p,
+            Err(e) => return refused_conversion(obj, path, e, "tolist"),
+        };
         if !plain.is(obj) {
-            return input(&plain);
+            return input_at(&plain, path);
         }
     }
-    if let Ok(x) = obj.extract::<f64>() {
-        return Ok(Input::Float(x));
+    if ty.hasattr("__float__")? {
+        return match obj.extract::<f64>() {
+            Ok(x) => Ok(Input::Float(x)),
+            Err(e) => refused_conversion(obj, path, e, "__float__"),
+        };
     }
     Ok(Input::Unsupported(repr(obj)))
+}
+
+/// A numpy array of `float64` (1-d or more) as nested lists of numbers, read in Rust (no Python
+/// object per element); `None` for anything else.
+fn float_array(obj: &Bound<'_, PyAny>) -> Option<Input> {
+    use numpy::PyArrayMethods;
+    let a = obj.cast::<numpy::PyArrayDyn<f64>>().ok()?;
+    let ro = a.try_readonly().ok()?;
+    let view = ro.as_array();
+    fn nest(v: numpy::ndarray::ArrayViewD<'_, f64>) -> Input {
+        if v.ndim() == 0 {
+            return Input::Float(v.iter().next().copied().unwrap_or(f64::NAN));
+        }
+        if v.ndim() == 1 {
+            return Input::List(v.iter().map(|x| Input::Float(*x)).collect());
+        }
+        Input::List(v.outer_iter().map(|row| nest(row.into_dyn())).collect())
+    }
+    Some(nest(view))
+}
+
+/// The outcome of a value whose own conversion (`how`) raised `e`: a `BaseException` that is not
+/// an `Exception` (Ctrl-C, `SystemExit`) or a `MemoryError` unchanged, anything else a
+/// `ParameterError` at `path` with `e` as its cause.
+fn refused_conversion(obj: &Bound<'_, PyAny>, path: &str, e: PyErr, how: &str) -> PyResult<Input> {
+    let py = obj.py();
+    if !e.is_instance_of::<pyo3::exceptions::PyException>(py)
+        || e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py)
+    {
+        return Err(e);
+    }
+    let kind = e
+        .get_type(py)
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_default();
+    let refused = errors::parameter(
+        py,
+        &ParameterError::new(
+            path,
+            Input::Unsupported(repr(obj)),
+            format!(
+                "a value that converts to a number (its {how} raised {kind}: {})",
+                e.value(py)
+            ),
+        ),
+    );
+    refused.set_cause(py, Some(e));
+    Err(refused)
 }
 
 /// Keyword arguments as an input table.
@@ -127,9 +208,18 @@ pub fn repr(obj: &Bound<'_, PyAny>) -> String {
 /// `N` finite floats from any sequence (list, tuple, 1-d array), or a `ParameterError` naming
 /// `field` (and `field[i]` for a bad entry).
 pub fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; N]> {
+    floats_in::<N>(obj, field, "")
+}
+
+/// As [`floats`], with `context` (e.g. " (returned at t = 0.3 s)") after what was expected.
+pub fn floats_in<const N: usize>(
+    obj: &Bound<'_, PyAny>,
+    field: &str,
+    context: &str,
+) -> PyResult<[f64; N]> {
     let py = obj.py();
     let bad = |value: Input, expected: String| {
-        errors::parameter(py, &ParameterError::new(field, value, expected))
+        errors::parameter(py, &ParameterError::new(field, value, expected + context))
     };
     let shape = format!("a sequence of {N} numbers");
     let got = || match obj.getattr("shape") {
@@ -157,7 +247,11 @@ pub fn floats<const N: usize>(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<[
             };
             return Err(errors::parameter(
                 py,
-                &ParameterError::new(format!("{field}[{i}]"), item.clone(), expected),
+                &ParameterError::new(
+                    format!("{field}[{i}]"),
+                    item.clone(),
+                    String::from(expected) + context,
+                ),
             ));
         }
         *slot = x;

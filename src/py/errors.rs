@@ -89,9 +89,37 @@ pub fn simulation(py: Python<'_>, msg: String) -> PyErr {
     make(py, "SimulationError", msg, PyDict::new(py))
 }
 
-/// Warns with `omnismc.FeasibilityWarning`.
+/// Warns with `omnismc.FeasibilityWarning`, at the user's line: the first frame outside the
+/// `omnismc` package.
 pub fn warn_feasibility(py: Python<'_>, msg: &str) -> PyResult<()> {
     let cls = class(py, "FeasibilityWarning")?;
     let text = std::ffi::CString::new(msg).unwrap_or_default();
-    PyErr::warn(py, &cls, &text, 2)
+    PyErr::warn(py, &cls, &text, user_stacklevel(py))
+}
+
+/// The `stacklevel` of `warnings.warn` from the extension that names the innermost frame not
+/// in the `omnismc` package (1 is the extension's Python caller).
+fn user_stacklevel(py: Python<'_>) -> i32 {
+    let ours = |frame: &Bound<'_, PyAny>| -> bool {
+        frame
+            .getattr("f_globals")
+            .and_then(|g| g.get_item("__name__"))
+            .and_then(|n| n.extract::<String>())
+            .is_ok_and(|n| n == "omnismc" || n.starts_with("omnismc."))
+    };
+    let Ok(mut frame) = py
+        .import("sys")
+        .and_then(|sys| sys.call_method1("_getframe", (0,)))
+    else {
+        return 1;
+    };
+    let mut level = 1;
+    while ours(&frame) {
+        match frame.getattr("f_back") {
+            Ok(back) if !back.is_none() => frame = back,
+            _ => break,
+        }
+        level += 1;
+    }
+    level
 }

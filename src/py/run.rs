@@ -226,7 +226,12 @@ fn simulate_traced<'py>(
 }
 
 fn warn_if_tight(py: Python<'_>, s: &ValidScenario) -> PyResult<()> {
-    let Some(f) = s.tight_limits() else {
+    warn_if(py, s.tight_limits())
+}
+
+/// Warns with `FeasibilityWarning` when `feasibility` is tight (see [`warn_if_tight`]).
+fn warn_if(py: Python<'_>, feasibility: Option<crate::scenario::Feasibility>) -> PyResult<()> {
+    let Some(f) = feasibility.and_then(crate::scenario::Feasibility::tight) else {
         return Ok(());
     };
     let msg = match f.plant_margin {
@@ -298,6 +303,7 @@ fn simulate_user<'py>(
                 return Err(e);
             }
             let parts = parts.map_err(|e| errors::parameter(py, &e))?;
+            warn_if(py, parts.feasibility)?;
             run_user(
                 s,
                 trace,
@@ -309,6 +315,7 @@ fn simulate_user<'py>(
             )?
         }
         None => {
+            warn_if_tight(py, s)?;
             let start = State::from(s.start_state());
             run_user(
                 s,

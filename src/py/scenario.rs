@@ -47,7 +47,8 @@ impl Scenario {
     #[new]
     #[pyo3(signature = (**fields))]
     fn new(py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        Self::wrap(py, scenario::Scenario::from_input(&kwargs(fields)?))
+        let fields = kwargs(fields)?;
+        Self::wrap(py, py.detach(|| scenario::Scenario::from_input(&fields)))
     }
 
     /// One of the paper's scenarios (`scenario_names()`) with a controller preset
@@ -77,14 +78,17 @@ impl Scenario {
     /// A scenario from a dict of fields (missing ones take their defaults).
     #[staticmethod]
     fn from_dict(py: Python<'_>, fields: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Self::wrap(py, scenario::Scenario::from_input(&input(fields)?))
+        let fields = input(fields)?;
+        Self::wrap(py, py.detach(|| scenario::Scenario::from_input(&fields)))
     }
 
     /// A copy with the given fields overridden by the override rules (a dict merges into the
     /// current value, a new kind replaces it, None unsets), validated as a whole.
     #[pyo3(signature = (**overrides))]
     fn replace(&self, py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        Self::wrap(py, self.inner.scenario().with(&kwargs(overrides)?))
+        let overrides = kwargs(overrides)?;
+        let base = self.inner.scenario();
+        Self::wrap(py, py.detach(|| base.with(&overrides)))
     }
 
     /// Every field as plain data (None for unset optional fields): `Scenario(**s.to_dict()) == s`.

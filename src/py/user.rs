@@ -11,8 +11,9 @@ use std::vec::Vec;
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyFloat, PyList, PyTuple};
 
-use super::convert::floats;
+use super::convert::floats_in;
 use crate::controller::{Controller, Diagnostics, SlidingSurface};
 use crate::scenario::RunControl;
 use crate::{Reference, State, Trajectory};
@@ -52,20 +53,44 @@ impl ReferenceSample {
     }
 }
 
-/// Three numbers from what Python returned: a fast path for tuples, lists and float arrays,
-/// the general conversion (with its error naming `field`) otherwise.
+/// Three finite numbers from what Python returned: a fast path for lists and tuples of floats
+/// and float64 arrays, the general conversion otherwise, whose error names `field` (a bool, a
+/// complex number, bytes or a string is refused as everywhere else) with `context` after what
+/// was expected.
+pub fn three_in(v: &Bound<'_, PyAny>, field: &str, context: &str) -> PyResult<Vector3<f64>> {
+    let fast = if let Ok(seq) = v.cast::<PyList>() {
+        exact_floats(seq.iter())
+    } else if let Ok(seq) = v.cast::<PyTuple>() {
+        exact_floats(seq.iter())
+    } else if let Ok(a) = v.cast::<PyArray1<f64>>() {
+        a.try_readonly()
+            .ok()
+            .and_then(|ro| <[f64; 3]>::try_from(ro.as_slice().unwrap_or(&[])).ok())
+    } else {
+        None
+    };
+    match fast {
+        Some(a) if a.iter().all(|x| x.is_finite()) => Ok(a.into()),
+        _ => floats_in::<3>(v, field, context).map(Vector3::from),
+    }
+}
+
+/// Three numbers from what Python returned (see [`three_in`]).
 pub fn three(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vector3<f64>> {
-    if let Ok(a) = v.extract::<[f64; 3]>() {
-        return Ok(a.into());
+    three_in(v, field, "")
+}
+
+/// The values of exactly three Python floats (not ints, bools or anything else: those take
+/// the general conversion).
+fn exact_floats<'py>(items: impl Iterator<Item = Bound<'py, PyAny>>) -> Option<[f64; 3]> {
+    let mut out = [0.0; 3];
+    let mut n = 0;
+    for item in items {
+        let slot = out.get_mut(n)?;
+        *slot = item.cast_exact::<PyFloat>().ok()?.value();
+        n += 1;
     }
-    if let Ok(a) = v.cast::<PyArray1<f64>>() {
-        if let Ok(ro) = a.try_readonly() {
-            if let Ok([x, y, z]) = <[f64; 3]>::try_from(ro.as_slice().unwrap_or(&[])) {
-                return Ok(Vector3::new(x, y, z));
-            }
-        }
-    }
-    floats::<3>(v, field).map(Vector3::from)
+    (n == 3).then_some(out)
 }
 
 /// A controller written in Python: `fn(t, state, reference) -> u`, or an object with
@@ -76,8 +101,8 @@ pub struct PyController<'py> {
     with_period: bool,
     surface: SlidingSurface<f64>,
     control: &'py RunControl,
-    last: Vector3<f64>,
-    /// The first exception it raised.
+    last: Diagnostics<f64>,
+    /// The first exception it raised (or a malformed or non-finite output).
     pub error: Option<PyErr>,
 }
 
@@ -112,7 +137,7 @@ impl<'py> PyController<'py> {
             with_period,
             surface,
             control,
-            last: Vector3::zeros(),
+            last: Diagnostics::default(),
             error: None,
         })
     }
@@ -132,11 +157,17 @@ impl<'py> PyController<'py> {
         } else {
             self.call.call1((t, x, r))?
         };
-        three(&u, "controller output")
+        three_in(
+            &u,
+            "controller output",
+            &std::format!(" (your controller's output at t = {t} s)"),
+        )
     }
 }
 
 impl Controller<f64> for PyController<'_> {
+    /// A sample the built-in controllers would refuse (a lost measurement: NaN) is not passed
+    /// to the Python controller: its last output is held, as theirs is.
     fn update(
         &mut self,
         t: f64,
@@ -144,27 +175,33 @@ impl Controller<f64> for PyController<'_> {
         reference: &Reference<f64>,
         period: f64,
     ) -> Diagnostics<f64> {
-        if self.error.is_none() {
-            match self.ask(t, state, reference, period) {
-                Ok(u) => self.last = u,
-                Err(e) => {
-                    self.error = Some(e);
-                    self.control.stop();
-                }
-            }
+        if self.error.is_some() || !Diagnostics::usable(state, reference, period) {
+            return self.last.held();
         }
-        let (error, error_rate, sliding) = self.surface.errors(state, reference);
-        Diagnostics {
-            u: self.last,
-            error,
-            error_rate,
-            sliding,
-            estimate: Vector3::zeros(),
-            status: crate::Status::Ok,
+        match self.ask(t, state, reference, period) {
+            Ok(u) => {
+                let (error, error_rate, sliding) = self.surface.errors(state, reference);
+                self.last = Diagnostics {
+                    u,
+                    error,
+                    error_rate,
+                    sliding,
+                    estimate: Vector3::zeros(),
+                    status: crate::Status::Ok,
+                };
+                self.last
+            }
+            Err(e) => {
+                self.error = Some(e);
+                self.control.stop();
+                self.last.held()
+            }
         }
     }
 
-    fn reset(&mut self) {}
+    fn reset(&mut self) {
+        self.last = Diagnostics::default();
+    }
 }
 
 /// A reference written in Python: `fn(t) -> (position, velocity, acceleration)`, each 3
@@ -201,10 +238,11 @@ impl<'py> PyReference<'py> {
                 ),
             ));
         };
+        let context = std::format!(" (your reference's value at t = {t} s)");
         Ok(Reference {
-            position: three(p, "reference position")?,
-            velocity: three(v, "reference velocity")?,
-            acceleration: three(a, "reference acceleration")?,
+            position: three_in(p, "reference position", &context)?,
+            velocity: three_in(v, "reference velocity", &context)?,
+            acceleration: three_in(a, "reference acceleration", &context)?,
         })
     }
 

@@ -28,9 +28,12 @@
 //! ```
 
 mod buffers;
+mod columns;
 mod controller;
 mod cpu;
 mod error;
+#[cfg(feature = "toml")]
+mod files;
 mod lanes;
 mod parts;
 mod prepare;
@@ -39,7 +42,9 @@ mod reference;
 mod run;
 mod sil;
 mod step;
+mod summary;
 mod value;
+mod words;
 
 use std::string::String;
 
@@ -48,6 +53,10 @@ use serde::{Deserialize, Serialize};
 pub use buffers::Recorded;
 pub use controller::{AnyController, AsmcRbfSpec, ControllerSpec, InputScale, SmcSpec};
 pub use error::ParameterError;
+/// `prefix.field`, or either alone when the other is empty (the API's paths).
+pub fn join_path(prefix: &str, field: &str) -> String {
+    error::join(prefix, field)
+}
 pub use lanes::{run_lanes, Precision};
 pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, RobotSpec, SinusoidSpec};
 pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};
@@ -245,46 +254,6 @@ impl Scenario {
         Self::default().with(fields)
     }
 
-    /// A one-line summary: the name, the controller's kind, the timing, and every other field
-    /// that differs from [`Scenario::default`].
-    pub fn summary(&self) -> String {
-        let mut v = self.to_value();
-        if let serde_json::Value::Object(m) = &mut v {
-            // Always shown, first.
-            for k in ["name", "controller", "dt", "t_end", "control_period"] {
-                m.shift_remove(k);
-            }
-        }
-        let changed = value::changes(&v, &Self::default().to_value());
-        let rest = match changed {
-            Some(serde_json::Value::Object(m)) => m
-                .iter()
-                .map(|(k, x)| std::format!(", {k}={}", value::compact(x)))
-                .collect::<String>(),
-            _ => String::new(),
-        };
-        let ctrl = self
-            .to_value()
-            .get("controller")
-            .cloned()
-            .unwrap_or_default();
-        let base_ctrl = serde_json::to_value(
-            ControllerSpec::preset(self.controller.kind()).unwrap_or_default(),
-        )
-        .unwrap_or_default();
-        let ctrl = match value::changes(&ctrl, &base_ctrl) {
-            Some(c) => value::compact(&c),
-            None => String::from(self.controller.kind()),
-        };
-        std::format!(
-            "Scenario(name={:?}, controller={ctrl}, dt={}, t_end={}, control_period={}{rest})",
-            self.name,
-            self.dt,
-            self.t_end,
-            self.control_period
-        )
-    }
-
     /// Every field as a generic value (`None` fields as `Null`): what Python's `to_dict` shows.
     pub fn to_value(&self) -> serde_json::Value {
         // A scenario is plain data with string keys: serialising it cannot fail.
@@ -311,7 +280,7 @@ impl Scenario {
         text: &str,
         extra: &[&str],
     ) -> Result<(ValidScenario, std::vec::Vec<(String, Input)>), ParameterError> {
-        let mut fields = value::parse_toml(text)?;
+        let mut fields = files::parse_toml(text)?;
         let mut taken = std::vec::Vec::new();
         if let Input::Map(entries) = &mut fields {
             entries.retain(|(k, v)| {
@@ -328,7 +297,7 @@ impl Scenario {
     /// The scenario as TOML (`None` fields left out: they are the defaults), followed by the
     /// `extra` top-level tables; [`Scenario::from_toml_with`] reads it back equal.
     pub fn to_toml_with(&self, extra: &[(String, Input)]) -> Result<String, ParameterError> {
-        value::write_toml(self, extra)
+        files::write_toml(self, extra)
     }
 
     /// The scenario as TOML; [`Scenario::from_toml`] reads it back equal.

@@ -5,7 +5,7 @@ use std::string::ToString;
 
 use nalgebra::SMatrix;
 
-use super::{controller::AnyController, Input, ParameterError, Scenario};
+use super::{controller::AnyController, reference::AnyReference, Input, ParameterError, Scenario};
 use crate::controller::NET_INPUTS;
 use crate::error::Expected;
 use crate::params::RobotParams;
@@ -41,6 +41,16 @@ pub struct Feasibility {
     pub plant_margin: Option<f64>,
 }
 
+impl Feasibility {
+    /// `self` when its margin on the model is below [`TIGHT_MARGIN`] or the true plant needs
+    /// more than a limit; `None` otherwise.
+    pub fn tight(self) -> Option<Self> {
+        let tight = self.margin.is_some_and(|m| m < TIGHT_MARGIN)
+            || self.plant_margin.is_some_and(|m| m < 1.0);
+        tight.then_some(self)
+    }
+}
+
 /// Instants of the feasibility check at the control period from t = 0 (and as many more over
 /// the whole run).
 pub const DENSE_SAMPLES: u32 = 50_000;
@@ -74,6 +84,61 @@ pub(super) fn feedforward_peaks<R: Trajectory<f64> + ?Sized>(
         at((f64::from(k) * alpha).fract() * (t_end - period).max(0.0));
     }
     (input, rate)
+}
+
+/// Refuses a reference the robot cannot follow within the scenario's state bound: one whose
+/// position or velocity leaves it, or whose acceleration is not finite, over the run (a data
+/// reference: over its samples). A line at 1e300 m/s, samples 1e-15 s apart or near 1e300 m
+/// are refused here, naming the reference, rather than met as a divergence.
+pub(super) fn check_reference(
+    s: &Scenario,
+    reference: &AnyReference,
+) -> Result<(), ParameterError> {
+    use nalgebra::Vector3;
+    let peaks = match reference {
+        AnyReference::Samples(r) => r.peaks(),
+        AnyReference::Waypoints(r) => r.peaks(),
+        other => {
+            let mut peaks = [Vector3::<f64>::zeros(); 3];
+            for k in 0..=2000u32 {
+                let r = other.sample(s.t_end * f64::from(k) / 2000.0);
+                for (p, v) in peaks
+                    .iter_mut()
+                    .zip([r.position, r.velocity, r.acceleration])
+                {
+                    *p = p.zip_map(&v, |p, v| {
+                        if p.is_nan() || !v.is_finite() {
+                            f64::NAN
+                        } else {
+                            p.max(v.abs())
+                        }
+                    });
+                }
+            }
+            peaks
+        }
+    };
+    let names = ["position", "velocity", "acceleration"];
+    for ((peak, name), bounded) in peaks.iter().zip(names).zip([true, true, false]) {
+        for (i, v) in peak.iter().enumerate() {
+            if v.is_nan() || (bounded && *v > s.state_bound) {
+                let within = if bounded {
+                    std::format!(" and within state_bound ({})", crate::Num(s.state_bound))
+                } else {
+                    std::string::String::new()
+                };
+                return Err(ParameterError::new(
+                    std::format!("reference.{}", s.reference.kind()),
+                    super::Input::Float(*v),
+                    std::format!(
+                        "a reference whose {name} stays finite{within} over the run (its {name}[{i}] reaches {}; a robot that followed it would diverge)",
+                        crate::Num(*v)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The initial state: `initial_state`, or at rest on `reference`'s pose at t = 0; each

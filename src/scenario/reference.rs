@@ -120,6 +120,17 @@ fn poses(v: &[[f64; 3]]) -> Vec<Vector3<f64>> {
 }
 
 impl ReferenceSpec {
+    /// The kind's name, as a file spells it (`"circle"`, `"samples"`, …).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Circle(_) => "circle",
+            Self::Line(_) => "line",
+            Self::FigureEight(_) => "figure_eight",
+            Self::Waypoints(_) => "waypoints",
+            Self::Samples(_) => "samples",
+        }
+    }
+
     /// The trajectory; errors name the field as `reference.<kind>.<field>`.
     pub fn build(&self) -> Result<AnyReference, ParameterError> {
         let (kind, built) = match self {

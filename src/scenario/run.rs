@@ -8,8 +8,8 @@ use super::cpu::run_for_cpu;
 #[cfg(feature = "parallel")]
 use super::lanes::{in_order, plan, run_item, Precision};
 use super::prepare::{
-    build_controller, check_limits, feasibility_of, input_ranges, start_state, Feasibility,
-    RunParts, TIGHT_MARGIN,
+    build_controller, check_limits, check_reference, feasibility_of, input_ranges, start_state,
+    Feasibility, RunParts,
 };
 use super::record::{RunControl, RunRecorder, Trace, MAX_TRACE_ROWS};
 use super::sil::{with_output_effects, ScenarioSensor};
@@ -75,25 +75,24 @@ impl Scenario {
     /// Checks every field once; errors name the field as the API spells it.
     pub fn validate(&self) -> Result<ValidScenario, ParameterError> {
         let top = |e| ParameterError::at("", e);
+        let whole = |field: &str, v: u64| {
+            ParameterError::new(
+                field,
+                Input::Int(v.into()),
+                super::words::integer_range(field).unwrap_or("a whole number"),
+            )
+        };
         if self.seed > i64::MAX as u64 {
-            return Err(ParameterError::new(
-                "seed",
-                Input::Int(self.seed.into()),
-                "a whole number in [0, 2**63)",
-            ));
+            return Err(whole("seed", self.seed));
+        }
+        if self.record_every == 0 || self.record_every > i64::MAX as u64 {
+            return Err(whole("record_every", self.record_every));
         }
         let config = SimConfig::new(self.dt, self.t_end, self.control_period)
             .and_then(|c| c.with_state_bound(self.state_bound))
             .and_then(|c| c.with_actuator_limits(self.input_limit, self.rate_limit))
             .map_err(top)?;
         let config = with_output_effects(self, config)?;
-        if self.record_every == 0 {
-            return Err(ParameterError::new(
-                "record_every",
-                Input::Int(0),
-                "a whole number >= 1",
-            ));
-        }
         let model = self.params.build("params")?;
         let plant = ScenarioPlant {
             initial: Plant::new(self.plant_params.build("plant_params")?),
@@ -121,6 +120,7 @@ impl Scenario {
         let metrics = MetricsRecorder::new(self.metrics, self.dt)
             .map_err(|e| ParameterError::at("metrics", e))?;
         let reference = self.reference.build()?;
+        check_reference(self, &reference)?;
         let plants = plant.plants();
         let start = start_state(self, &reference)?;
         let controller = build_controller(self, model, config.control_period(), &reference)?;
@@ -217,12 +217,10 @@ impl ValidScenario {
     }
 
     /// The feasibility of a scenario with actuator limits when its margin on the model is
-    /// below [`TIGHT_MARGIN`] or the true plant needs more than a limit (computed once, in
+    /// below [`TIGHT_MARGIN`](super::TIGHT_MARGIN) or the true plant needs more than a limit (computed once, in
     /// `validate`); `None` otherwise.
     pub fn tight_limits(&self) -> Option<Feasibility> {
-        self.feasibility.filter(|f| {
-            f.margin.is_some_and(|m| m < TIGHT_MARGIN) || f.plant_margin.is_some_and(|m| m < 1.0)
-        })
+        self.feasibility.and_then(Feasibility::tight)
     }
 
     /// Shape of one trace row of the controller's adaptation state.

@@ -117,8 +117,16 @@ impl SilSensor {
                 expected: Expected::Needs("encoder_resolution"),
             }));
         }
+        let whole = |field: &str, n: u32| {
+            ParameterError::new(
+                field,
+                Input::Int(n.into()),
+                super::words::integer_range(field).unwrap_or("a whole number"),
+            )
+        };
         let encoders = match s.encoder_resolution {
             None => None,
+            Some(0) => return Err(whole("encoder_resolution", 0)),
             Some(n) => Some(Encoders {
                 truth,
                 model,
@@ -173,6 +181,13 @@ pub(super) fn with_output_effects(
         config = config.with_compute_delay(d).map_err(top)?;
     }
     if let Some(n) = s.pwm_resolution {
+        if n == 0 {
+            return Err(ParameterError::new(
+                "pwm_resolution",
+                Input::Int(0),
+                super::words::integer_range("pwm_resolution").unwrap_or("a whole number"),
+            ));
+        }
         let Some(limit) = s.input_limit else {
             return Err(top(Error::InvalidParameter {
                 field: "pwm_resolution",
@@ -180,13 +195,6 @@ pub(super) fn with_output_effects(
                 expected: Expected::Needs("input_limit"),
             }));
         };
-        if n == 0 {
-            return Err(top(Error::InvalidParameter {
-                field: "pwm_resolution",
-                value: 0.0,
-                expected: Expected::Positive,
-            }));
-        }
         config = config
             .with_input_quantum(limit / f64::from(n))
             .map_err(top)?;

@@ -2,13 +2,14 @@
 //! serde's errors into [`ParameterError`]s that name the field.
 
 use core::fmt;
-use std::string::{String, ToString};
+use std::string::String;
 use std::vec::Vec;
 
 use serde::{de::DeserializeOwned, Serialize};
 use serde_json::{Map, Number, Value};
 
-use super::{controller::ControllerSpec, error::join, ParameterError, Scenario};
+use super::words::{from_serde, integer_range};
+use super::{columns, controller::ControllerSpec, error::join, ParameterError, Scenario};
 
 /// A value as the user gave it: what a Python object, a TOML value or a Rust literal becomes
 /// before it is read into a [`Scenario`].
@@ -68,7 +69,7 @@ impl fmt::Display for Input {
             Self::Null => f.write_str("None"),
             Self::Bool(b) => f.write_str(if *b { "True" } else { "False" }),
             Self::Int(i) => write!(f, "{i}"),
-            Self::Float(x) => write!(f, "{x:?}"),
+            Self::Float(x) => write!(f, "{}", crate::Num(*x)),
             Self::Str(s) => write!(f, "{s:?}"),
             Self::Unsupported(s) => f.write_str(s),
             Self::List(items) => {
@@ -97,7 +98,16 @@ impl fmt::Display for Input {
 
 /// The generic value of an input; every number must be finite and every integer must fit
 /// 64 bits (a scenario holds nothing else).
-fn to_value(input: &Input, path: &str) -> Result<Value, ParameterError> {
+pub(super) fn to_value(input: &Input, path: &str) -> Result<Value, ParameterError> {
+    to_value_without(input, path, &[])
+}
+
+/// As [`to_value`], with an empty list at each path of `lifted` (a column taken out before).
+fn to_value_without(input: &Input, path: &str, lifted: &[String]) -> Result<Value, ParameterError> {
+    if !lifted.is_empty() && lifted.iter().any(|p| p == path) {
+        return Ok(Value::Array(Vec::new()));
+    }
+    let to_value = |input: &Input, path: &str| to_value_without(input, path, lifted);
     let bad = |expected: &str| ParameterError::new(path, input.clone(), expected);
     Ok(match input {
         Input::Null => Value::Null,
@@ -108,7 +118,9 @@ fn to_value(input: &Input, path: &str) -> Result<Value, ParameterError> {
             } else if let Ok(v) = u64::try_from(*i) {
                 Value::Number(v.into())
             } else {
-                return Err(bad("a whole number that fits in 64 bits"));
+                return Err(bad(
+                    integer_range(path).unwrap_or("a whole number that fits in 64 bits")
+                ));
             }
         }
         Input::Float(x) => {
@@ -150,7 +162,15 @@ fn merge(base: &mut Value, patch: Value) {
 
 /// `scenario` with `patch` applied (not yet validated).
 pub(super) fn apply(scenario: &Scenario, input: &Input) -> Result<Scenario, ParameterError> {
-    let mut patch = to_value(input, "")?;
+    // The data columns go beside the generic values, and back once the rules are applied.
+    let lifted = columns::lift(input)?;
+    let paths: Vec<String> = lifted
+        .iter()
+        .map(|((kind, field), _)| std::format!("reference.{kind}.{field}"))
+        .collect();
+    let mut base = scenario.clone();
+    let kept = columns::take(&mut base);
+    let mut patch = to_value_without(input, "", &paths)?;
     let Value::Object(fields) = &mut patch else {
         return Err(ParameterError::new(
             "",
@@ -175,7 +195,18 @@ pub(super) fn apply(scenario: &Scenario, input: &Input) -> Result<Scenario, Para
             serde_json::to_value(preset).unwrap_or(Value::Null),
         );
     }
-    merged(scenario, patch)
+    let mut out = merged(&base, patch)?;
+    // The scenario's own columns where the patch left them (a reference of the same kind whose
+    // field it does not name), then the patch's.
+    for (place, column) in kept {
+        if !columns::names(input, place) {
+            columns::put(&mut out, place, column);
+        }
+    }
+    for (place, column) in lifted {
+        columns::put(&mut out, place, column);
+    }
+    Ok(out)
 }
 
 /// `base` with `patch` merged by the override rules (a table of its fields), not validated:
@@ -221,201 +252,4 @@ fn tables_are_tables(given: &Value, read: &Value, path: &str) -> Result<(), Para
             .try_for_each(|(i, (v, x))| tables_are_tables(v, x, &std::format!("{path}[{i}]"))),
         _ => Ok(()),
     }
-}
-
-/// A serde error as a [`ParameterError`] at its path, with the value found there.
-fn from_serde(e: &serde_path_to_error::Error<serde_json::Error>, root: &Value) -> ParameterError {
-    use serde_path_to_error::Segment;
-    let mut path = String::new();
-    let mut at = Some(root);
-    for segment in e.path().iter() {
-        match segment {
-            Segment::Seq { index } => {
-                path.push_str(&std::format!("[{index}]"));
-                at = at.and_then(|v| v.get(*index));
-            }
-            Segment::Map { key } | Segment::Enum { variant: key } => {
-                path = join(&path, key);
-                at = at.and_then(|v| v.get(key));
-            }
-            Segment::Unknown => path.push_str(".?"),
-        }
-    }
-    let message = e.inner().to_string();
-    let quoted = |m: &str| m.split('`').nth(1).map(String::from).unwrap_or_default();
-    if let Some(rest) = message.strip_prefix("missing field ") {
-        let name = quoted(rest);
-        return ParameterError {
-            field: join(&path, &name),
-            value: None,
-            expected: String::from("a value: the field has no default"),
-        };
-    }
-    if message.starts_with("unknown field") || message.starts_with("unknown variant") {
-        let known = message
-            .split_once(", expected ")
-            .map(|(_, k)| k.to_string())
-            .unwrap_or_else(|| String::from("no fields here"));
-        let what = if message.starts_with("unknown field") {
-            "a known field"
-        } else {
-            "a known kind"
-        };
-        let expected = std::format!("{what}, {known}");
-        // serde stops at the unknown key itself for fields, at the enum for variants: a
-        // variant named by a string is that value, one named by a key is a field.
-        let name = quoted(&message);
-        if let Some(Value::String(s)) = at.filter(|_| message.starts_with("unknown variant")) {
-            return ParameterError::new(path, Input::Str(s.clone()), expected);
-        }
-        let field = if message.starts_with("unknown variant") {
-            join(&path, &name)
-        } else {
-            path
-        };
-        return ParameterError {
-            field,
-            value: None,
-            expected,
-        };
-    }
-    let expected = message
-        .rsplit_once(", expected ")
-        .map(|(_, x)| x)
-        .unwrap_or(&message);
-    let expected = match expected {
-        "f64" => "a number",
-        "u64" => "a whole number >= 0",
-        "u32" => "a whole number in [0, 2**32)",
-        other => other,
-    };
-    ParameterError {
-        field: path,
-        value: at.map(Input::from),
-        expected: expected.to_string(),
-    }
-}
-
-/// What `value` changes in `base`: the keys whose values differ, recursively for tables that
-/// share their kind (`None` where nothing differs).
-pub(super) fn changes(value: &Value, base: &Value) -> Option<Value> {
-    match (value, base) {
-        (Value::Object(v), Value::Object(b)) if v.keys().all(|k| b.contains_key(k)) => {
-            let m: Map<String, Value> = v
-                .iter()
-                .filter_map(|(k, x)| Some((k.clone(), changes(x, b.get(k)?)?)))
-                .collect();
-            (!m.is_empty()).then_some(Value::Object(m))
-        }
-        _ => (value != base).then(|| value.clone()),
-    }
-}
-
-/// A compact one-line rendering: keys unquoted, numbers to 6 significant digits.
-pub(super) fn compact(v: &Value) -> String {
-    match v {
-        Value::Object(m) => {
-            let items: Vec<String> = m
-                .iter()
-                .map(|(k, x)| std::format!("{k}: {}", compact(x)))
-                .collect();
-            std::format!("{{{}}}", items.join(", "))
-        }
-        Value::Array(a) => {
-            let items: Vec<String> = a.iter().map(compact).collect();
-            std::format!("[{}]", items.join(", "))
-        }
-        Value::Number(n) => match n.as_f64() {
-            Some(x) if !n.is_i64() && !n.is_u64() => std::format!("{}", Sig6(x)),
-            _ => n.to_string(),
-        },
-        Value::Null => String::from("None"),
-        other => other.to_string(),
-    }
-}
-
-/// `{:.6}` in significant digits, trailing zeros dropped.
-struct Sig6(f64);
-
-impl fmt::Display for Sig6 {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let text = std::format!("{:.5e}", self.0);
-        let (mantissa, exp) = text.split_once('e').unwrap_or((&text, "0"));
-        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
-        let exp: i32 = exp.parse().unwrap_or(0);
-        if (-4..6).contains(&exp) {
-            let plain = std::format!("{:.*}", (5 - exp).max(0) as usize, self.0);
-            let plain = if plain.contains('.') {
-                plain
-                    .trim_end_matches('0')
-                    .trim_end_matches('.')
-                    .to_string()
-            } else {
-                plain
-            };
-            f.write_str(&plain)
-        } else {
-            write!(f, "{mantissa}e{exp}")
-        }
-    }
-}
-
-#[cfg(feature = "toml")]
-fn from_toml_value(v: toml::Value) -> Input {
-    match v {
-        toml::Value::String(s) => Input::Str(s),
-        toml::Value::Integer(i) => Input::Int(i.into()),
-        toml::Value::Float(x) => Input::Float(x),
-        toml::Value::Boolean(b) => Input::Bool(b),
-        toml::Value::Datetime(d) => Input::Unsupported(std::format!("a date {d}")),
-        toml::Value::Array(a) => Input::List(a.into_iter().map(from_toml_value).collect()),
-        toml::Value::Table(t) => Input::Map(
-            t.into_iter()
-                .map(|(k, v)| (k, from_toml_value(v)))
-                .collect(),
-        ),
-    }
-}
-
-/// TOML text as an input table.
-#[cfg(feature = "toml")]
-pub(super) fn parse_toml(text: &str) -> Result<Input, ParameterError> {
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ParameterError {
-        field: String::new(),
-        value: None,
-        expected: std::format!("valid TOML ({})", e.to_string().trim_end()),
-    })?;
-    Ok(from_toml_value(toml::Value::Table(table)))
-}
-
-/// A scenario's value without its `Null`s (TOML has none: a missing key is `None`).
-#[cfg(feature = "toml")]
-fn strip_nulls(v: &mut Value) {
-    match v {
-        Value::Object(m) => {
-            m.retain(|_, x| !x.is_null());
-            m.values_mut().for_each(strip_nulls);
-        }
-        Value::Array(a) => a.iter_mut().for_each(strip_nulls),
-        _ => {}
-    }
-}
-
-#[cfg(feature = "toml")]
-pub(super) fn write_toml(
-    s: &Scenario,
-    extra: &[(String, Input)],
-) -> Result<String, ParameterError> {
-    let mut v = s.to_value();
-    if let Value::Object(m) = &mut v {
-        for (k, x) in extra {
-            m.insert(k.clone(), to_value(x, k)?);
-        }
-    }
-    strip_nulls(&mut v);
-    toml::to_string(&v).map_err(|e| ParameterError {
-        field: String::new(),
-        value: None,
-        expected: std::format!("a value TOML can hold ({e})"),
-    })
 }

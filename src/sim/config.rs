@@ -37,9 +37,18 @@ impl<T: Real> SimConfig<T> {
             });
         }
         if to_f64(steps) > 1e15 {
+            // Named: the one of the two farther from the paper's (1e-4 s, 5 s), in ratio.
+            let far = |v: T, usual: f64| {
+                nalgebra::ComplexField::abs(nalgebra::ComplexField::ln(to_f64(v) / usual))
+            };
+            let (field, value) = if far(t_end, 5.0) > far(dt, 1e-4) {
+                ("t_end", t_end)
+            } else {
+                ("dt", dt)
+            };
             return Err(Error::InvalidParameter {
-                field: "dt",
-                value: to_f64(dt),
+                field,
+                value: to_f64(value),
                 expected: Expected::NotTooManySteps,
             });
         }

@@ -59,7 +59,7 @@ STOP_CPU = 0.5
 @pytest.mark.parametrize(
     "what, call",
     [
-        ("simulate_metrics", "omnismc.simulate_metrics(omnismc.paper_scenario('smc', t_end=1e9))"),
+        ("simulate_metrics", "omnismc.simulate_metrics(omnismc.paper_scenario('smc', t_end=1e6))"),
         ("simulate", "omnismc.simulate(omnismc.paper_scenario('smc', t_end=1e5, record_every=100000))"),
         ("simulate_full_trace", "omnismc.simulate(omnismc.paper_scenario('smc', t_end=900.0, record_every=1))"),
         ("simulate_batch", "omnismc.simulate_batch([omnismc.paper_scenario('smc', t_end=1e6)] * 4, trace=False)"),
@@ -80,7 +80,8 @@ def test_ctrl_c_stops_every_long_call_within_half_a_second(what: str, call: str)
 def test_an_interrupted_long_trace_has_not_mapped_it_all() -> None:
     # 1.8 GB of trace: the helper that touches its pages stays at most 16 chunks (4 MB) ahead of
     # the writer, so a run that stops early has made little more resident than it wrote. The
-    # run stops at a point fixed by the scenario (the line leaves state_bound at t = 20 s), not
+    # run stops at a point fixed by the scenario (a constant push beyond the reaching margin
+    # takes x past state_bound at t = 23.9 s, step 238 892), not
     # by the host's speed, and the bound is on the memory beyond the rows written.
     # (src/scenario/buffers.rs tests the lead itself, chunk by chunk.)
     code = textwrap.dedent("""
@@ -88,7 +89,8 @@ def test_an_interrupted_long_trace_has_not_mapped_it_all() -> None:
     import numpy as np
     import omnismc
     sc = omnismc.paper_scenario("smc", t_end=900.0, record_every=1, state_bound=5.0,
-                                reference={"line": {"start": [0, 0, 0], "velocity": [0.25, 0, 0]}})
+                                reference={"circle": {"yaw_rate": 0.0}},
+                                disturbance={"sinusoid": {"offset": [25, 0, 0]}})
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     try:
         omnismc.simulate(sc)
@@ -102,7 +104,7 @@ def test_an_interrupted_long_trace_has_not_mapped_it_all() -> None:
     out = run_python(code)
     rows, row_bytes, grown = map(int, out.stdout.split())
     written = rows * row_bytes
-    assert rows == 200_002 and written > 32 << 20, out.stdout + out.stderr
+    assert rows == 238_892 and written > 32 << 20, out.stdout + out.stderr
     # Beyond the rows written: the helper's lead (4 MB) and a chunk, and the run's own few MB.
     assert grown - written < 32 << 20, f"resident grew by {grown >> 20} MB for {written >> 20} MB of rows"
 
@@ -113,11 +115,11 @@ def test_a_signal_handlers_own_exception_comes_through() -> None:
         raise TimeoutError("time limit")
     signal.signal(signal.SIGALRM, limit)
     send_when_busy(signal.SIGALRM)  # an alarm while the run works (a timer could beat its start)
-    timed("alarm", lambda: omnismc.simulate_metrics(omnismc.paper_scenario("asmc_rbf", t_end=1e9)))
+    timed("alarm", lambda: omnismc.simulate_metrics(omnismc.paper_scenario("asmc_rbf", t_end=1e6)))
     # And a later run in the same process still stops.
     sent.clear()
     send_when_busy(signal.SIGINT)
-    timed("second", lambda: omnismc.simulate_metrics(omnismc.paper_scenario("asmc_rbf", t_end=1e9)))
+    timed("second", lambda: omnismc.simulate_metrics(omnismc.paper_scenario("asmc_rbf", t_end=1e6)))
     """)
     out = run_python(code)
     lines = out.stdout.split("\n")
@@ -178,7 +180,7 @@ def test_feasibility_sees_the_true_peaks_and_the_true_plant() -> None:
 @pytest.mark.parametrize(
     "overrides, field",
     [
-        ({"params": {"wheel_radius": 1e-319}}, "params"),
+        ({"params": {"wheel_radius": 1e-319}}, "params.wheel_radius"),
         ({"noise": {"power": 1.0, "sample_time": 5e-324}}, "noise.sample_time"),
         ({"controller": {"asmc_rbf": {"leakage": 1e300}}}, "controller.asmc_rbf.leakage"),
         ({"reference": {"waypoints": {"times": [0, 1e-300], "points": [[0, 0, 0], [1, 0, 0]]}}},

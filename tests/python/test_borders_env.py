@@ -115,7 +115,7 @@ def test_stepping_after_the_end_raises_until_reset() -> None:
 
 
 def test_a_diverged_episode_holds_a_finite_observation_and_needs_a_reset() -> None:
-    env = OmniTrackEnv(omnismc.paper_scenario("smc", control_period=1e-3, t_end=5.0, state_bound=2.0),
+    env = OmniTrackEnv(omnismc.paper_scenario("smc", control_period=1e-3, t_end=5.0, state_bound=4.0),
                        lost=float("inf"))
     env.reset()
     info: dict = {}

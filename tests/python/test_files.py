@@ -80,7 +80,10 @@ def known(call) -> list:  # type: ignore[no-untyped-def]
     """The valid keys the core lists when given an unknown one."""
     with pytest.raises(omnismc.ParameterError) as e:
         call()
-    return re.findall(r"`(\w+)`", e.value.expected)
+    expected = e.value.expected
+    # A tagged field lists its forms, {"kind": {...}}; a table its fields, quoted.
+    forms = re.findall(r'"(\w+)": \{\.\.\.\}', expected)
+    return forms or re.findall(r'"(\w+)"', expected)
 
 
 def test_typed_dicts_match_the_rust_schema() -> None:

@@ -50,7 +50,7 @@ def test_gil_is_released_during_simulate() -> None:
     # the GIL held, this thread could run only after the run, which only the guard ends.
     from omnismc import _core
 
-    sc = omnismc.paper_scenario("asmc_rbf", t_end=1e9)
+    sc = omnismc.paper_scenario("asmc_rbf", t_end=1e6)
     started, stop = threading.Event(), threading.Event()
     polls: list = []
 

@@ -1,0 +1,64 @@
+//! Scenario files: TOML text read into an input table, and a scenario written as TOML.
+
+use std::string::{String, ToString};
+
+use serde_json::Value;
+
+use super::value::to_value;
+use super::{Input, ParameterError, Scenario};
+
+fn from_toml_value(v: toml::Value) -> Input {
+    match v {
+        toml::Value::String(s) => Input::Str(s),
+        toml::Value::Integer(i) => Input::Int(i.into()),
+        toml::Value::Float(x) => Input::Float(x),
+        toml::Value::Boolean(b) => Input::Bool(b),
+        toml::Value::Datetime(d) => Input::Unsupported(std::format!("a date {d}")),
+        toml::Value::Array(a) => Input::List(a.into_iter().map(from_toml_value).collect()),
+        toml::Value::Table(t) => Input::Map(
+            t.into_iter()
+                .map(|(k, v)| (k, from_toml_value(v)))
+                .collect(),
+        ),
+    }
+}
+
+/// TOML text as an input table.
+pub(super) fn parse_toml(text: &str) -> Result<Input, ParameterError> {
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ParameterError {
+        field: String::new(),
+        value: None,
+        expected: std::format!("valid TOML ({})", e.to_string().trim_end()),
+    })?;
+    Ok(from_toml_value(toml::Value::Table(table)))
+}
+
+/// A scenario's value without its `Null`s (TOML has none: a missing key is `None`).
+fn strip_nulls(v: &mut Value) {
+    match v {
+        Value::Object(m) => {
+            m.retain(|_, x| !x.is_null());
+            m.values_mut().for_each(strip_nulls);
+        }
+        Value::Array(a) => a.iter_mut().for_each(strip_nulls),
+        _ => {}
+    }
+}
+
+pub(super) fn write_toml(
+    s: &Scenario,
+    extra: &[(String, Input)],
+) -> Result<String, ParameterError> {
+    let mut v = s.to_value();
+    if let Value::Object(m) = &mut v {
+        for (k, x) in extra {
+            m.insert(k.clone(), to_value(x, k)?);
+        }
+    }
+    strip_nulls(&mut v);
+    toml::to_string(&v).map_err(|e| ParameterError {
+        field: String::new(),
+        value: None,
+        expected: std::format!("a value TOML can hold ({e})"),
+    })
+}

@@ -1,0 +1,223 @@
+//! serde's errors turned into [`ParameterError`]s in the user's words: the field's path as
+//! the API spells it, the value found there, and what it takes (the accepted forms of a tagged
+//! field with an example, one range per integer field), never serde's vocabulary.
+
+use std::string::{String, ToString};
+
+use serde::de::DeserializeOwned;
+use serde_json::{Map, Value};
+
+use super::{controller::ControllerSpec, error::join, Input, ParameterError, Scenario};
+
+/// A serde error as a [`ParameterError`] at its path, with the value found there.
+pub(super) fn from_serde(
+    e: &serde_path_to_error::Error<serde_json::Error>,
+    root: &Value,
+) -> ParameterError {
+    use serde_path_to_error::Segment;
+    let mut path = String::new();
+    let mut at = Some(root);
+    for segment in e.path().iter() {
+        match segment {
+            Segment::Seq { index } => {
+                path.push_str(&std::format!("[{index}]"));
+                at = at.and_then(|v| v.get(*index));
+            }
+            Segment::Map { key } | Segment::Enum { variant: key } => {
+                path = join(&path, key);
+                at = at.and_then(|v| v.get(key));
+            }
+            Segment::Unknown => path.push_str(".?"),
+        }
+    }
+    let message = e.inner().to_string();
+    let quoted = |m: &str| m.split('`').nth(1).map(String::from).unwrap_or_default();
+    if let Some(rest) = message.strip_prefix("missing field ") {
+        let name = quoted(rest);
+        return ParameterError {
+            field: join(&path, &name),
+            value: None,
+            expected: String::from("a value: the field has no default"),
+        };
+    }
+    if message.starts_with("unknown field") || message.starts_with("unknown variant") {
+        let known = message
+            .split_once(", expected ")
+            .map(|(_, k)| k.replace('`', "\""))
+            .unwrap_or_else(|| String::from("no fields here"));
+        let variant = message.starts_with("unknown variant");
+        let expected = match tagged_forms(&path, variant) {
+            Some(forms) => forms,
+            None if variant => std::format!("a known kind, {known}"),
+            None => std::format!("a known field, {known}"),
+        };
+        // serde stops at the unknown key itself for fields, at the enum for variants: a
+        // variant named by a string is that value, one named by a key is a field.
+        let name = quoted(&message);
+        if let Some(Value::String(s)) = at.filter(|_| message.starts_with("unknown variant")) {
+            return ParameterError::new(path, Input::Str(s.clone()), expected);
+        }
+        let field = if message.starts_with("unknown variant") {
+            join(&path, &name)
+        } else {
+            path
+        };
+        return ParameterError {
+            field,
+            value: None,
+            expected,
+        };
+    }
+    let expected = message
+        .rsplit_once(", expected ")
+        .map(|(_, x)| x)
+        .unwrap_or(&message);
+    ParameterError {
+        expected: in_users_words(&path, expected),
+        field: path,
+        value: at.map(Input::from),
+    }
+}
+
+/// What serde expected (its words: `f64`, `struct RobotSpec`, `newtype variant`, …) in the
+/// user's words, for the field at `path`.
+fn in_users_words(path: &str, expected: &str) -> String {
+    let tagged = matches!(
+        expected,
+        "newtype variant" | "unit variant" | "unit" | "string or map" | "map with a single key"
+    ) || expected.starts_with("enum ")
+        || expected.starts_with("struct variant");
+    if tagged {
+        if let Some(forms) = tagged_forms(path, true) {
+            return forms;
+        }
+    }
+    if let Some(range) = integer_range(path) {
+        if matches!(expected, "u64" | "u32" | "i64" | "u8" | "u16") {
+            return String::from(range);
+        }
+    }
+    if let Some(name) = expected.strip_prefix("struct ") {
+        return match fields_of(name) {
+            Some(fields) => std::format!("a table (a dict of named fields) of {fields}"),
+            None => String::from("a table (a dict of named fields)"),
+        };
+    }
+    if let Some(n) = expected.strip_prefix("an array of length ") {
+        return match fixed_list(path) {
+            Some(what) => what.to_string(),
+            None => std::format!("a list of {n} items"),
+        };
+    }
+    String::from(match expected {
+        "f64" | "f32" => "a number",
+        "u64" => "a whole number >= 0",
+        "u32" => "a whole number in [0, 2**32)",
+        "a boolean" => "a boolean (True or False)",
+        "a sequence" => "a list",
+        "a string" => "a string",
+        other => other,
+    })
+}
+
+/// The accepted forms of a tagged field (an enum), with an example, when `path` is one (or,
+/// with `variant`, one of its variants).
+fn tagged_forms(path: &str, variant: bool) -> Option<String> {
+    let parent = path.rsplit_once('.').map(|(p, _)| p);
+    let is = |name: &str| {
+        let last = |p: &str| p.rsplit('.').next().unwrap_or(p).to_string();
+        path == name
+            || last(path) == name
+            || (variant && parent.is_some_and(|p| p == name || last(p) == name))
+    };
+    Some(if is("switching") {
+        String::from(
+            "\"sign\", {\"saturation\": width} or {\"tanh\": width}, the boundary layer's width in m/s > 0 (e.g. {\"saturation\": 0.05})",
+        )
+    } else if path == "controller" || (variant && parent == Some("controller")) {
+        std::format!(
+            "a preset name, one of {:?}, or a table naming the algorithm, {{\"smc\": {{...}}}} or {{\"asmc_rbf\": {{...}}}} (e.g. {{\"asmc_rbf\": {{\"learning_rate\": [1, 1, 1]}}}})",
+            ControllerSpec::PRESETS
+        )
+    } else if is("model") && path.starts_with("controller.smc") {
+        String::from("\"nominal\" (the model's A) or \"none\" (A = 0)")
+    } else if path == "reference" || (variant && parent == Some("reference")) {
+        String::from(
+            "a table naming one kind: {\"circle\": {...}}, {\"line\": {...}}, {\"figure_eight\": {...}}, {\"waypoints\": {...}} or {\"samples\": {...}} (e.g. {\"line\": {\"start\": [0, 0, 0], \"velocity\": [0.5, 0, 0]}})",
+        )
+    } else if path == "disturbance" || (variant && parent == Some("disturbance")) {
+        String::from(
+            "None or {\"sinusoid\": {...}} with offset, amplitude, frequency and phase per axis (e.g. {\"sinusoid\": {\"offset\": [0.5, 0, 0]}})",
+        )
+    } else {
+        return None;
+    })
+}
+
+/// The one range of each integer field, stated the same way wherever it is checked.
+pub(crate) fn integer_range(path: &str) -> Option<&'static str> {
+    Some(match path {
+        "seed" => "a whole number in [0, 2**63)",
+        "record_every" => "a whole number in [1, 2**63)",
+        "encoder_resolution" | "pwm_resolution" => "a whole number in [1, 2**32)",
+        _ => return None,
+    })
+}
+
+/// What a fixed-length list field holds.
+fn fixed_list(path: &str) -> Option<&'static str> {
+    let last = path.rsplit('.').next().unwrap_or(path);
+    let last = last.split('[').next().unwrap_or(last);
+    let indexed = path.ends_with(']');
+    Some(match (last, indexed) {
+        ("initial_state", _) => "a list of 6 numbers [x, y, phi, xdot, ydot, phidot]",
+        ("centers", false) => "5 rows (one per net input) of 5 numbers (one per neuron)",
+        ("centers", true) => "a list of 5 numbers (one per neuron)",
+        ("initial_weights", false) | ("input_scale", false) => {
+            "3 rows (one per net: W, V, Z) of 5 numbers"
+        }
+        ("initial_weights", true) | ("input_scale", true) => "a list of 5 numbers",
+        ("widths", _) => "a list of 5 numbers (one per neuron)",
+        ("points", true) | ("values", true) => "a pose [x, y, phi]: 3 numbers",
+        ("start", _) | ("velocity", _) => "a list of 3 numbers [x, y, phi]",
+        (
+            "lambda" | "eta" | "learning_rate" | "offset" | "amplitude" | "frequency" | "phase",
+            _,
+        ) => "a list of 3 numbers, one per axis [x, y, phi]",
+        _ => return None,
+    })
+}
+
+/// The field names of a scenario table type, as a list to show.
+fn fields_of(type_name: &str) -> Option<String> {
+    use super::{parts, reference};
+    /// The fields `T` knows, from the error serde gives for a key it does not.
+    fn probe<T: DeserializeOwned>() -> Option<String> {
+        let mut m = Map::new();
+        m.insert(String::from("\u{1}"), Value::Null);
+        let e = serde_json::from_value::<T>(Value::Object(m))
+            .err()?
+            .to_string();
+        let (_, known) = e.split_once("expected ")?;
+        let known = known.strip_prefix("one of ").unwrap_or(known);
+        let known = known.split(" at line").next().unwrap_or(known);
+        Some(known.replace('`', ""))
+    }
+    match type_name {
+        "RobotSpec" => probe::<parts::RobotSpec>(),
+        "DriftSpec" => probe::<parts::DriftSpec>(),
+        "SinusoidSpec" => probe::<parts::SinusoidSpec>(),
+        "NoiseSpec" => probe::<parts::NoiseSpec>(),
+        "SmcSpec" => probe::<super::SmcSpec>(),
+        "AsmcRbfSpec" => probe::<super::AsmcRbfSpec>(),
+        "CircleSpec" => probe::<reference::CircleSpec>(),
+        "LineSpec" => probe::<reference::LineSpec>(),
+        "FigureEightSpec" => probe::<reference::FigureEightSpec>(),
+        "WaypointsSpec" => probe::<reference::WaypointsSpec>(),
+        "SamplesSpec" => probe::<reference::SamplesSpec>(),
+        "MetricsSettings" => probe::<crate::MetricsSettings>(),
+        "SlidingSurface" => probe::<crate::SlidingSurface<f64>>(),
+        "Scenario" => probe::<Scenario>(),
+        _ => None,
+    }
+}

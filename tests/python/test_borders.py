@@ -1,0 +1,203 @@
+"""Trust at the borders where Python meets the core: a user's reference or controller that
+returns something that is not three finite numbers stops the run naming it; a user's object
+whose conversion raises is reported (Ctrl-C and MemoryError pass through unchanged); errors
+speak the user's words; a long data reference is built without turning it into Python objects
+and is summarised, not listed."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import omnismc
+
+
+def circle(t: float):  # type: ignore[no-untyped-def]
+    w = 2 * np.pi
+    return ((0.3 * np.cos(w * t), 0.3 * np.sin(w * t), 0.0),
+            (-0.3 * w * np.sin(w * t), 0.3 * w * np.cos(w * t), 0.0),
+            (-0.3 * w * w * np.cos(w * t), -0.3 * w * w * np.sin(w * t), 0.0))
+
+
+SHORT = omnismc.paper_scenario("smc", t_end=0.5)
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
+@pytest.mark.parametrize("part", [0, 1, 2])
+def test_a_reference_that_turns_non_finite_stops_the_run_naming_it(part: int, bad: float) -> None:
+    def reference(t: float):  # type: ignore[no-untyped-def]
+        p, v, a = (list(x) for x in circle(t))
+        if t >= 0.3:
+            [p, v, a][part][0] = bad
+        return p, v, a
+
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, reference=reference)
+    name = ("position", "velocity", "acceleration")[part]
+    assert e.value.field == f"reference {name}[0]", str(e.value)
+    assert "t = 0.3" in str(e.value), str(e.value)
+    result = e.value.result  # type: ignore[attr-defined]
+    assert 0.29 < result.t[-1] < 0.31 and np.isfinite(result.state).all()
+
+
+def test_a_reference_infinite_from_the_start_is_refused_before_any_step() -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, reference=lambda t: ((np.inf, 0, 0), (0, 0, 0), (0, 0, 0)))
+    assert e.value.field == "reference position[0]" and "t = 0" in str(e.value)
+
+
+@pytest.mark.parametrize("bad", [(np.nan, 0, 0), (0, np.inf, 0), [0.0, 0.0, -np.inf]])
+def test_a_non_finite_controller_output_is_named_as_such(bad: object) -> None:
+    calls = []
+
+    def controller(t, state, reference):  # type: ignore[no-untyped-def]
+        calls.append(t)
+        return bad if t >= 0.2 else (0.0, 0.0, 0.0)
+
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, controller=controller)
+    assert e.value.field.startswith("controller output["), str(e.value)
+    assert "t = 0.2" in str(e.value) and "not finite" not in str(e.value)
+    assert e.value.result.t[-1] < 0.21  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize("bad", [(1j, 0, 0), b"abc", (True, False, True), np.array([1, 2, 3], dtype=complex),
+                                 "abc", (1, 2), None])
+def test_a_controller_returning_what_plant_refuses_is_refused(bad: object) -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, controller=lambda t, x, r: bad)
+    assert e.value.field.startswith("controller output"), str(e.value)
+    with pytest.raises(omnismc.ParameterError):
+        omnismc.Plant().derivative([0.0] * 6, bad)
+
+
+def test_a_python_controller_holds_on_a_lost_sample_as_the_built_in_ones_do() -> None:
+    seen = []
+
+    def controller(t, state, reference):  # type: ignore[no-untyped-def]
+        seen.append(np.isfinite(state).all())
+        return (0.5, -0.5, 0.1)
+
+    sc = omnismc.paper_scenario("smc", t_end=0.5, control_period=1e-3, sensor_dropout=0.3, seed=3)
+    r = omnismc.simulate(sc, controller=controller, record_every=1)
+    lost = int(np.isnan(r.measured[::10, 0]).sum())
+    assert all(seen) and lost > 50
+    assert len(seen) + lost == 501
+    assert np.all(r.control == r.control[-1])
+
+
+def test_feasibility_warns_for_a_python_controller_at_the_users_line() -> None:
+    tight = omnismc.paper_scenario("smc", t_end=0.2, input_limit=50.0)
+    for kwargs in ({}, {"controller": lambda t, x, r: (0, 0, 0)}, {"reference": circle}):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            omnismc.simulate(tight, **kwargs)  # the user's line
+        ours = [w for w in caught if issubclass(w.category, omnismc.FeasibilityWarning)]
+        assert len(ours) == 1, (kwargs, [str(w.message) for w in caught])
+        assert ours[0].filename == __file__, (kwargs, ours[0].filename)
+
+
+class Interrupting:
+    def __float__(self) -> float:
+        raise KeyboardInterrupt
+
+
+class OutOfMemory:
+    def __float__(self) -> float:
+        raise MemoryError("no room")
+
+
+class Broken:
+    def __float__(self) -> float:
+        raise ValueError("boom")
+
+
+class BadIndex:
+    def __index__(self) -> int:
+        raise ZeroDivisionError("index")
+
+
+def test_base_exceptions_of_a_users_conversion_pass_through_unchanged() -> None:
+    with pytest.raises(KeyboardInterrupt):
+        SHORT.replace(t_end=Interrupting())
+    with pytest.raises(MemoryError, match="no room"):
+        omnismc.RobotParams(mass=OutOfMemory())
+    with pytest.raises(KeyboardInterrupt):
+        omnismc.Plant().derivative([0.0] * 6, [Interrupting(), 0, 0])
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(surface={"eta": [Broken(), 20, 20]})
+    assert e.value.field == "surface.eta[0]" and isinstance(e.value.__cause__, ValueError)
+    assert "boom" in str(e.value)
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(seed=BadIndex())
+    assert e.value.field == "seed" and isinstance(e.value.__cause__, ZeroDivisionError)
+
+
+def test_no_serde_vocabulary_reaches_a_user() -> None:
+    cases = [
+        ({"surface": {"switching": "saturation"}}, '{"saturation": 0.05}'),
+        ({"surface": {"switching": 3}}, '"sign"'),
+        ({"controller": 3}, "smc_no_model"),
+        ({"reference": "circle"}, "figure_eight"),
+        ({"params": 3}, "wheel_radius"),
+        ({"initial_state": [1, 2]}, "6 numbers"),
+        ({"disturbance": "x"}, "sinusoid"),
+    ]
+    for overrides, says in cases:
+        with pytest.raises(omnismc.ParameterError) as e:
+            SHORT.replace(**overrides)
+        text = str(e.value)
+        assert says in text, text
+        for word in ("newtype", "variant", "struct ", "map with a single key", "string or map", "f64", "`"):
+            assert word not in text, text
+
+
+def test_a_derived_quantity_names_the_parameter_given_in_g_style() -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.RobotParams(wheel_distance=1e300)
+    assert e.value.field == "wheel_distance" and "1e+300" in str(e.value), str(e.value)
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(plant_params={"wheel_distance": 1e300})
+    assert e.value.field == "plant_params.wheel_distance", str(e.value)
+    assert max(len(w) for w in str(e.value).split()) < 40
+
+
+@pytest.mark.parametrize("field, value, says", [
+    ("seed", -1, "[0, 2**63)"), ("seed", 2**63, "[0, 2**63)"), ("seed", 2**70, "[0, 2**63)"),
+    ("record_every", 0, "[1, 2**63)"),
+    ("encoder_resolution", 0, "[1, 2**32)"), ("encoder_resolution", 2**32, "[1, 2**32)"),
+])
+def test_one_range_per_integer_field(field: str, value: int, says: str) -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(**{field: value})
+    assert e.value.field == field and e.value.expected == f"a whole number in {says}", str(e.value)
+
+
+@pytest.mark.parametrize("reference", [
+    {"line": {"start": [0, 0, 0], "velocity": [1e300, 0, 0]}},
+    {"samples": {"times": [0, 1e-15, 1], "values": [[0, 0, 0], [1e-3, 0, 0], [0, 0, 0]]}},
+    {"waypoints": {"times": [0, 1], "points": [[0, 0, 0], [1e300, 0, 0]]}},
+    {"samples": {"times": [0, 1, 2], "values": [[0, 0, 0], [1e300, 0, 0], [0, 0, 0]]}},
+])
+@pytest.mark.parametrize("controller", ["smc", "asmc_rbf_normalized"])
+def test_degenerate_references_are_refused_when_built(reference: dict, controller: str) -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.paper_scenario(controller, reference=reference)
+    assert e.value.field == "reference." + next(iter(reference)), str(e.value)
+
+
+def test_a_long_data_reference_is_kept_exactly_and_summarised() -> None:
+    n = 200_000
+    t = np.linspace(0.0, 5.0, n)
+    values = np.column_stack([0.3 * np.cos(2 * np.pi * t), 0.3 * np.sin(2 * np.pi * t), -0.2 * np.pi * t])
+    sc = omnismc.paper_scenario("smc", reference={"samples": {"times": t, "values": values}})
+    assert repr(sc).endswith("reference={samples: 200000 points})"), repr(sc)
+    kept = sc.replace(t_end=1.0).reference["samples"]
+    assert np.array_equal(np.asarray(kept["times"]), t) and np.array_equal(np.asarray(kept["values"]), values)
+    # A NaN in it is named at its index.
+    values[1234, 2] = np.nan
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.paper_scenario("smc", reference={"samples": {"times": t, "values": values}})
+    assert e.value.field == "reference.samples.values[1234][2]", str(e.value)
