@@ -7,7 +7,9 @@
 //! speed error under a changing one is about `3/ω_o²` times the speed's second derivative (the
 //! continuous-time limit). Its input is the raw counter, so
 //! counter wrap-around (e.g. a 32-bit timer) is harmless, and its state is kept relative to the
-//! latest count, so an `f32` observer does not lose precision as the wheels turn.
+//! latest count, so an `f32` observer does not lose precision as the wheels turn. It starts as
+//! firmware does: the first sample sets the reference counts, the second the speed estimate (the
+//! counts' difference over one period), so that a robot already moving is seen moving at once.
 
 use nalgebra::Vector3;
 
@@ -32,6 +34,9 @@ pub struct EncoderObserver<T> {
     speed: Vector3<T>,
     /// Acceleration estimate, counts/s².
     acceleration: Vector3<T>,
+    /// Whether the next sample after the first starts the speed estimate from the counts
+    /// (false once it did, or when [`EncoderObserver::start_at`] gave the speeds).
+    bootstrap: bool,
 }
 
 impl<T: Real> EncoderObserver<T> {
@@ -64,17 +69,28 @@ impl<T: Real> EncoderObserver<T> {
             angle: Vector3::zeros(),
             speed: Vector3::zeros(),
             acceleration: Vector3::zeros(),
+            bootstrap: true,
         })
     }
 
     /// One sample of the three counters; returns the wheel speeds, rad/s. The first sample
-    /// only sets the reference counts (speed 0, or the speeds given to [`Self::start_at`]).
+    /// only sets the reference counts (speed 0, or the speeds given to [`Self::start_at`]); the
+    /// second starts the speed estimate at the counts' difference over one period (unless
+    /// [`Self::start_at`] gave it), as firmware starts a speed estimate.
     pub fn update(&mut self, counts: [i32; 3]) -> Vector3<T> {
         let Some(last) = self.last else {
             self.last = Some(counts);
             return self.speed();
         };
         let t = self.period;
+        if self.bootstrap {
+            self.bootstrap = false;
+            for ((now, before), v) in counts.iter().zip(last.iter()).zip(self.speed.iter_mut()) {
+                *v = lit::<T>(f64::from(now.wrapping_sub(*before))) / t;
+            }
+            self.last = Some(counts);
+            return self.speed();
+        }
         let (g, h, k) = self.gains;
         let half: T = lit(0.5);
         let states = self
@@ -100,6 +116,7 @@ impl<T: Real> EncoderObserver<T> {
     pub fn start_at(&mut self, speeds: &Vector3<T>) {
         self.reset();
         self.speed = speeds / self.rad_per_count;
+        self.bootstrap = false;
     }
 
     /// The wheel speed estimates, rad/s.
@@ -113,6 +130,7 @@ impl<T: Real> EncoderObserver<T> {
         self.angle = Vector3::zeros();
         self.speed = Vector3::zeros();
         self.acceleration = Vector3::zeros();
+        self.bootstrap = true;
     }
 }
 
@@ -146,6 +164,34 @@ mod tests {
         }
         // One count is 6e-6 rad: the steady-state error is quantisation, not lag.
         assert!(err < 0.05, "speed error {err} rad/s");
+    }
+
+    #[test]
+    fn a_wheel_already_turning_is_seen_turning_from_the_second_sample() {
+        // 4096 counts at 1 kHz (one count a period is 1.53 rad/s), the wheel at 20 rad/s from
+        // before the first sample: the speed is within a count a period of it from the second
+        // sample on, not the observer's ramp from zero (which took ~28 samples to come within
+        // that).
+        let (n, period) = (4096, 1e-3);
+        let mut obs = EncoderObserver::<f64>::new(n, period, 1000.0).expect("valid");
+        let count = core::f64::consts::TAU / f64::from(n) / period;
+        for k in 0..40 {
+            let angle = 0.3 + 20.0 * period * f64::from(k);
+            let w = obs.update([encoder_count(angle, n); 3]);
+            if k == 0 {
+                assert_eq!(w.x, 0.0);
+            } else {
+                assert!((w.x - 20.0).abs() <= count, "sample {k}: {} rad/s", w.x);
+            }
+        }
+        // After a reset it starts again from the counts; start_at gives the speeds instead.
+        obs.reset();
+        obs.update([0; 3]);
+        assert!((obs.update([20; 3]).x - 20.0 * count).abs() < 1e-9);
+        obs.start_at(&Vector3::repeat(5.0));
+        obs.update([0; 3]);
+        let w = obs.update([0; 3]);
+        assert!(w.x < 5.0 && w.x > 0.0, "{}", w.x);
     }
 
     #[test]

@@ -361,3 +361,54 @@ fn a_start_a_whole_turn_off_is_on_track() {
     assert!(a < 1e-4 && (a - b).abs() < 1e-6, "{a} vs {b}");
     assert!(turned.metrics.rmse[2] < 1e-2, "{:?}", turned.metrics.rmse);
 }
+
+/// A start that moves is seen moving: the encoder observer starts its speeds from the first
+/// counts' difference, as firmware does, so the sliding variable is that of a perfect sensor
+/// (to the encoders' resolution) from the second control sample, not after a ~28-sample ramp.
+#[test]
+fn a_moving_start_is_seen_moving_by_the_encoders() {
+    let r = Circle::<f64>::paper().sample(0.0);
+    let moving = [
+        r.position.x,
+        r.position.y,
+        r.position.z,
+        r.velocity.x,
+        r.velocity.y,
+        r.velocity.z,
+    ];
+    let patch = |encoders: bool| {
+        let mut fields = vec![
+            ("controller", Input::from("smc")),
+            ("t_end", Input::Float(0.05)),
+            ("control_period", Input::Float(1e-3)),
+            ("record_every", Input::Int(10)),
+            (
+                "initial_state",
+                Input::List(moving.iter().map(|v| Input::Float(*v)).collect()),
+            ),
+        ];
+        if encoders {
+            fields.push(("encoder_resolution", Input::Int(4096)));
+        }
+        map_vec(fields)
+    };
+    let (perfect, encoded) = (run(patch(false)), run(patch(true)));
+    // From the second control sample on (rows are control samples), every row's sliding
+    // variable within what a few counts of speed error (1.53 rad/s of wheel a count at 1 kHz,
+    // about 0.04 m/s of body velocity) make of it.
+    for (k, (a, b)) in perfect
+        .trace
+        .sliding
+        .chunks(3)
+        .zip(encoded.trace.sliding.chunks(3))
+        .enumerate()
+        .skip(2)
+    {
+        let d = (a[0] - b[0]).abs().max((a[1] - b[1]).abs());
+        assert!(d < 0.15, "control sample {k}: S differs by {d} m/s");
+    }
+}
+
+fn map_vec(entries: Vec<(&str, Input)>) -> Input {
+    Input::map(entries)
+}

@@ -244,11 +244,13 @@ fn fast_lanes_stay_within_a_nanometre_of_exact_with_smooth_switching() {
 
 #[test]
 fn f32_lanes_track_as_the_f64_run_does() {
-    // The paper's scenario (sign switching) in f32 lanes: the steady-state error stays within
-    // 5 % of the f64 run's (measured: within 1 %) and the run settles as fast.
+    // f32 lanes with a boundary layer (tanh): each run's steady-state error within 1 % of the
+    // f64 run's and it settles as fast. (Under sign switching a single run is chaotic at the
+    // 1e-4 m level: tests/python/test_lanes.py checks a sweep's statistics there.)
     let mut s = base("asmc_rbf");
     s.t_end = 3.0;
     s.metrics = MetricsSettings::default();
+    s.surface.switching = omnismc::Switching::Tanh(0.02);
     let scenarios = variations(&s, 8, 4);
     let exact = run_lanes(&scenarios, false, &RunControl::default(), Precision::Exact);
     let single = run_lanes(&scenarios, false, &RunControl::default(), Precision::F32);
@@ -256,12 +258,18 @@ fn f32_lanes_track_as_the_f64_run_does() {
         let (e, f) = (e.as_ref().unwrap().metrics, f.as_ref().unwrap().metrics);
         let rel = (f.steady_state_error - e.steady_state_error).abs() / e.steady_state_error;
         assert!(
-            rel < 0.05,
+            rel < 0.01,
             "f32 {:e} vs f64 {:e}",
             f.steady_state_error,
             e.steady_state_error
         );
-        assert!((f.settling_time - e.settling_time).abs() < 0.05);
+        // (Both may never settle in the 6 mm band: a boundary layer costs tracking.)
+        assert!(
+            f.settling_time == e.settling_time || (f.settling_time - e.settling_time).abs() < 0.05,
+            "settling {} vs {}",
+            f.settling_time,
+            e.settling_time
+        );
     }
 }
 

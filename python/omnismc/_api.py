@@ -337,9 +337,15 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     recording step together in SIMD lanes, 8 at a time. ``precision``: ``"exact"`` (the single
     run's arithmetic in every lane: every result bit-identical to :func:`simulate`), ``"fast"``
     (vector ``sin``/``cos`` within 1 ulp of libm's: a little faster again; smooth-switching runs
-    stay within 1e-9 m of exact), ``"f32"`` (single-precision lanes: faster still, the
-    steady-state error within 1 % of f64's on the paper's scenario) or ``"scalar"`` (one run
-    after another, for comparison).
+    stay within 1e-9 m of exact), ``"f32"`` (single-precision lanes: faster still; see below) or
+    ``"scalar"`` (one run after another, for comparison).
+
+    What ``"f32"`` gives: with a boundary layer (``tanh`` or ``saturation`` switching) each
+    run's figures within 1 % of f64's. With sign switching (the paper's) a single run's
+    steady-state error is chaotic at the 1e-4 m level, so one run in f32 can differ from its f64
+    twin by tens of percent (up to 30 % measured over ±30 % plants); the statistics of a sweep
+    agree: the median and the 95th percentile over 64 or more plants within 3 % (measured:
+    1.2 %). Use it for sweeps, not to compare single runs.
     The first diverging scenario raises its :class:`omnismc.DivergenceError`: its message and
     ``index`` name the scenario, its ``results`` hold every run of the batch (the others
     complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``

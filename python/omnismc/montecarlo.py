@@ -201,7 +201,11 @@ def monte_carlo(
 
     The runs of a chunk step together in SIMD lanes, 8 at a time, with ``precision`` as for
     :func:`omnismc.simulate_batch`: ``"exact"`` (the default) gives every run bit for bit as
-    :func:`omnismc.simulate` would, ``"fast"`` and ``"f32"`` trade that for speed.
+    :func:`omnismc.simulate` would, ``"fast"`` and ``"f32"`` trade that for speed. With
+    ``"f32"`` under sign switching, expect the sweep's statistics (the median and 95th percentile
+    of a metric over 64 or more plants) within 3 % of f64's, not each run's: a single run's
+    steady-state error is chaotic at the 1e-4 m level and can differ by tens of percent; with
+    ``tanh`` or ``saturation`` switching each run is within 1 %.
 
     A sweep whose results would take more than half the physical memory is refused up front.
     A task that fails raises :class:`omnismc.SweepError` whose ``partial`` keeps every finished

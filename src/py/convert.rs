@@ -72,6 +72,25 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Input> {
     if let Some(list) = float_array(obj) {
         return Ok(list);
     }
+    // Any other sequence (a `range`, a user's `collections.abc.Sequence`) item by item, but
+    // bytes and the like, which are numbers only by accident.
+    if obj.is_instance(&sequence_abc(obj.py())?)?
+        && !(obj.is_instance_of::<pyo3::types::PyBytes>()
+            || obj.is_instance_of::<pyo3::types::PyByteArray>())
+    {
+        let mut out = Vec::new();
+        let items = match obj.try_iter() {
+            Ok(items) => items,
+            Err(e) => return refused_conversion(obj, path, e, "__iter__"),
+        };
+        for (i, item) in items.enumerate() {
+            match item {
+                Ok(item) => out.push(input_at(&item, &format!("{path}[{i}]"))?),
+                Err(e) => return refused_conversion(obj, path, e, "__getitem__"),
+            }
+        }
+        return Ok(Input::List(out));
+    }
     let ty = obj.get_type();
     // numpy scalars and other integers by their `__index__`.
     if ty.hasattr("__index__")? && !obj.hasattr("shape")? {
@@ -97,6 +116,11 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Input> {
         };
     }
     Ok(Input::Unsupported(repr(obj)))
+}
+
+/// `collections.abc.Sequence`.
+fn sequence_abc(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    py.import("collections.abc")?.getattr("Sequence")
 }
 
 /// A numpy array of `float64` (1-d or more) as nested lists of numbers, read in Rust (no Python

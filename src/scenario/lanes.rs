@@ -33,7 +33,10 @@ pub enum Precision {
     /// Lanes with vector `exp` and `sin_cos` ([`crate::lanes::Fast`], ≤ 1 ulp each).
     Fast,
     /// Lanes in `f32` (plant, controller and integration; time, reference, noise and metrics
-    /// in `f64`).
+    /// in `f64`). With a boundary layer each run's figures stay within 1 % of f64's; under sign
+    /// switching a single run's steady-state error is chaotic at the 1e-4 m level and can differ
+    /// by tens of percent, while a sweep's median and 95th percentile over 64 or more plants
+    /// stay within 3 % (tests/python/test_lanes.py).
     F32,
     /// One run after another, no lanes (what a batch did before lanes; for comparison).
     Scalar,

@@ -6,7 +6,9 @@ and is summarised, not listed."""
 
 from __future__ import annotations
 
+import collections.abc
 import warnings
+from typing import Optional
 
 import numpy as np
 import pytest
@@ -117,6 +119,37 @@ class Broken:
 class BadIndex:
     def __index__(self) -> int:
         raise ZeroDivisionError("index")
+
+
+class Sequence3(collections.abc.Sequence):  # type: ignore[type-arg]
+    """A user's sequence of three numbers whose item access may raise."""
+
+    def __init__(self, raises: Optional[BaseException] = None) -> None:
+        self.raises = raises
+
+    def __len__(self) -> int:
+        return 3
+
+    def __getitem__(self, i):  # type: ignore[no-untyped-def]
+        if self.raises is not None:
+            raise self.raises
+        if not 0 <= i < 3:
+            raise IndexError(i)
+        return 20.0 + i
+
+
+def test_a_users_sequence_is_read_item_by_item_and_its_exceptions_kept() -> None:
+    assert SHORT.replace(surface={"eta": Sequence3()}).surface["eta"] == [20.0, 21.0, 22.0]
+    assert SHORT.replace(surface={"eta": range(20, 23)}).surface["eta"] == [20.0, 21.0, 22.0]
+    with pytest.raises(KeyboardInterrupt):
+        SHORT.replace(surface={"eta": Sequence3(KeyboardInterrupt())})
+    with pytest.raises(MemoryError):
+        omnismc.Plant().derivative([0.0] * 6, Sequence3(MemoryError()))
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(surface={"eta": Sequence3(RuntimeError("flaky"))})
+    assert e.value.field == "surface.eta" and isinstance(e.value.__cause__, RuntimeError)
+    with pytest.raises(KeyboardInterrupt):
+        omnismc.simulate(SHORT, controller=lambda t, x, r: Sequence3(KeyboardInterrupt()))
 
 
 def test_base_exceptions_of_a_users_conversion_pass_through_unchanged() -> None:
