@@ -19,13 +19,13 @@
 use std::hint::black_box;
 
 use omnismc::{
-    lit, AsmcRbf, AsmcRbfSettings, Circle, Controller, ModelCompensation, Real, Reference,
-    RobotParams, SlidingSurface, Smc, State, Trajectory,
+    lit, AsmcRbf, AsmcRbfSettings, Circle, Controller, ModelCompensation, Reference, RobotParams,
+    Scalar, SlidingSurface, Smc, State, Trajectory,
 };
 
 /// `n` updates of `controller` over the prepared inputs; returns a checksum of the outputs.
 #[inline(never)]
-fn run<T: Real, C: Controller<T>>(
+fn run<T: Scalar, C: Controller<T>>(
     mut controller: C,
     inputs: &[(State<T>, Reference<T>)],
     n: u64,
@@ -40,7 +40,7 @@ fn run<T: Real, C: Controller<T>>(
     sum
 }
 
-fn inputs<T: Real>() -> Vec<(State<T>, Reference<T>)> {
+fn inputs<T: Scalar>() -> Vec<(State<T>, Reference<T>)> {
     let circle = Circle::<T>::paper();
     (0..64)
         .map(|i| {
@@ -55,7 +55,7 @@ fn inputs<T: Real>() -> Vec<(State<T>, Reference<T>)> {
         .collect()
 }
 
-fn go<T: Real>(kind: &str, n: u64) -> Result<f64, String> {
+fn go<T: Scalar>(kind: &str, n: u64) -> Result<f64, String> {
     let data = inputs::<T>();
     let model = RobotParams::<T>::table1();
     let sum = match kind {

@@ -8,11 +8,11 @@
 //! a [`PhaseAccumulator`] keeps a periodic reference's phase as a wrapping 64-bit integer, exact
 //! at any run length.
 
-use crate::real::{lit, Real};
+use crate::real::{lit, Scalar};
 
 /// `a` wrapped to (−π, π], rad. Exact (returns `a` itself) when `a` is already in range.
 #[inline]
-pub fn wrap_angle<T: Real>(a: T) -> T {
+pub fn wrap_angle<T: Scalar>(a: T) -> T {
     let pi = T::pi();
     if a > -pi && a <= pi {
         return a;
@@ -30,7 +30,7 @@ pub fn wrap_angle<T: Real>(a: T) -> T {
 /// The heading error `φ − φ_d` modulo 2π, in (−π, π], rad: the short way round, whether either
 /// angle is wrapped or not.
 #[inline]
-pub fn angle_error<T: Real>(phi: T, phi_d: T) -> T {
+pub fn angle_error<T: Scalar>(phi: T, phi_d: T) -> T {
     wrap_angle(phi - phi_d)
 }
 
@@ -43,7 +43,7 @@ pub struct HeadingUnwrapper<T> {
     last: Option<(T, i32)>,
 }
 
-impl<T: Real> HeadingUnwrapper<T> {
+impl<T: Scalar> HeadingUnwrapper<T> {
     /// An unwrapper with no sample yet (its first output is its first input).
     pub fn new() -> Self {
         Self { last: None }
@@ -125,7 +125,7 @@ impl PhaseAccumulator {
 
     /// The current phase angle, in (−π, π] rad (to within one unit of the scalar's rounding).
     #[inline]
-    pub fn angle<T: Real>(&self) -> T {
+    pub fn angle<T: Scalar>(&self) -> T {
         let signed = self.phase as i64;
         lit::<T>(signed as f64) * lit::<T>(core::f64::consts::TAU / TURN)
     }

@@ -14,7 +14,7 @@
 use nalgebra::Vector3;
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, Real};
+use crate::real::{lit, Scalar};
 
 /// Wheel speed observer for three encoders: `update` takes the three counters once per control
 /// sample and returns the estimated wheel speeds, rad/s.
@@ -39,7 +39,7 @@ pub struct EncoderObserver<T> {
     bootstrap: bool,
 }
 
-impl<T: Real> EncoderObserver<T> {
+impl<T: Scalar> EncoderObserver<T> {
     /// An observer for encoders of `counts_per_rev` counts per wheel revolution (≥ 1), sampled
     /// every `period` s (> 0), with bandwidth `bandwidth` rad/s (> 0: the poles at
     /// `e^{−bandwidth·period}`).
@@ -137,7 +137,7 @@ impl<T: Real> EncoderObserver<T> {
 /// The counter of an encoder of `counts_per_rev` counts per revolution at wheel angle `angle`
 /// (rad from its zero): `floor(angle / (2π) · counts_per_rev)`, wrapping as a 32-bit counter.
 #[inline]
-pub fn encoder_count<T: Real>(angle: T, counts_per_rev: u32) -> i32 {
+pub fn encoder_count<T: Scalar>(angle: T, counts_per_rev: u32) -> i32 {
     let counts = (angle / T::two_pi() * lit(f64::from(counts_per_rev))).floor();
     // Wrap like the hardware counter: the low 32 bits, as i32.
     (crate::real::to_f64(counts) as i64) as u32 as i32

@@ -280,7 +280,7 @@ impl fmt::Display for Error {
 impl core::error::Error for Error {}
 
 /// Checks one scalar setting; returns it unchanged when it passes.
-pub(crate) fn check<T: crate::Real>(
+pub(crate) fn check<T: crate::Scalar>(
     field: &'static str,
     value: T,
     expected: Expected,
@@ -303,7 +303,7 @@ pub(crate) fn check<T: crate::Real>(
 }
 
 /// Checks each entry of a fixed-size vector; `fields[i]` names entry `i`.
-pub(crate) fn check_each<T: crate::Real, const N: usize>(
+pub(crate) fn check_each<T: crate::Scalar, const N: usize>(
     fields: [&'static str; N],
     values: &nalgebra::SVector<T, N>,
     expected: Expected,

@@ -2,13 +2,13 @@
 
 use nalgebra::SVector;
 
-use crate::real::{lit, Real};
+use crate::real::{lit, Scalar};
 
 /// One classical fourth-order Runge–Kutta step of `ẋ = f(t, x)` from `(t, x)` over `h`.
 ///
 /// Everything is on the stack: `N` is the state size.
 #[inline]
-pub fn rk4_step<T: Real, const N: usize, F>(
+pub fn rk4_step<T: Scalar, const N: usize, F>(
     mut f: F,
     t: T,
     x: &SVector<T, N>,
@@ -29,7 +29,7 @@ where
 }
 
 /// `steps` RK4 steps of size `h` from `(t0, x0)`; returns the final state.
-pub fn rk4<T: Real, const N: usize, F>(
+pub fn rk4<T: Scalar, const N: usize, F>(
     mut f: F,
     t0: T,
     x0: SVector<T, N>,

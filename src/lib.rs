@@ -90,7 +90,7 @@ pub use nalgebra;
 pub use noise::PoseNoise;
 pub use params::{Coefficients, RobotParams};
 pub use plant::{Heading, Plant, State};
-pub use real::{lit, to_f64, Real};
+pub use real::{lit, to_f64, F32x8, F64x8, Mask8, Real, Scalar};
 pub use sim::{
     ClosedLoop, Decimate, Discard, Disturbance, Disturbed, Dynamics, PerfectSensor, Recorder,
     Sample, Sensor, SimConfig, Tee, CHECK_EVERY,

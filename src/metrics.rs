@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use crate::error::{check, Error, Expected};
-use crate::real::{to_f64, Real};
+use crate::real::{to_f64, Scalar};
 use crate::sim::{Recorder, Sample};
 
 /// Where the metrics start counting "steady state" and what "settled" means.
@@ -206,7 +206,7 @@ fn libm_sqrt(x: f64) -> f64 {
     nalgebra::ComplexField::sqrt(x)
 }
 
-impl<T: Real> Recorder<T> for MetricsRecorder {
+impl<T: Scalar> Recorder<T> for MetricsRecorder {
     #[inline(always)]
     fn record(&mut self, sample: &Sample<'_, T>) {
         let t = to_f64(sample.t);

@@ -7,7 +7,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::error::{check, Error, Expected};
 use crate::plant::{pose, state_of, velocity, State};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{lit, to_f64, Scalar};
 use crate::sim::Sensor;
 
 /// Band-limited white noise on the measured pose `[x, y, φ]`, as Simulink's block of that name:
@@ -26,7 +26,7 @@ pub struct PoseNoise<T> {
     interval: Option<u64>,
 }
 
-impl<T: Real> PoseNoise<T> {
+impl<T: Scalar> PoseNoise<T> {
     /// `power` (≥ 0, the PSD height: m²·s for position), `sample_time` s (> 0), `seed`.
     pub fn new(power: T, sample_time: T, seed: u64) -> Result<Self, Error> {
         check("power", power, Expected::NonNegative)?;
@@ -62,7 +62,7 @@ impl<T: Real> PoseNoise<T> {
     }
 }
 
-impl<T: Real> Sensor<T> for PoseNoise<T> {
+impl<T: Scalar> Sensor<T> for PoseNoise<T> {
     fn measure(&mut self, t: T, state: &State<T>) -> State<T> {
         // Index of the hold interval containing t (with a little slack for rounding of k·dt).
         let k = (t / self.sample_time + lit(1e-9)).floor();

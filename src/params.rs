@@ -1,7 +1,7 @@
 //! Physical parameters of the robot (Table 1 of the paper) and the coefficients derived from them.
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{lit, to_f64, Scalar};
 
 /// Physical parameters of the three-wheeled omnidirectional robot, SI units.
 ///
@@ -45,9 +45,9 @@ pub struct Coefficients<T> {
     pub b2: T,
 }
 
-impl<T: Real> RobotParams<T> {
+impl<T: Scalar> RobotParams<T> {
     /// The same parameters in another precision (rounded to nearest; checked again).
-    pub fn cast<U: Real>(&self) -> Result<RobotParams<U>, Error> {
+    pub fn cast<U: Scalar>(&self) -> Result<RobotParams<U>, Error> {
         let c = |v: T| lit::<U>(to_f64(v));
         RobotParams::new(
             c(self.mass),
@@ -258,7 +258,7 @@ impl<T: Real> RobotParams<T> {
     }
 }
 
-impl<T: Real> Default for RobotParams<T> {
+impl<T: Scalar> Default for RobotParams<T> {
     fn default() -> Self {
         Self::table1()
     }

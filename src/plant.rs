@@ -3,7 +3,7 @@
 use nalgebra::{Matrix3, SVector, Vector3};
 
 use crate::params::{Coefficients, RobotParams};
-use crate::real::{lit, Real};
+use crate::real::{lit, Scalar};
 
 /// The plant state `[x, y, φ, ẋ, ẏ, φ̇]` in the world frame: m, m, rad, m/s, m/s, rad/s.
 pub type State<T> = SVector<T, 6>;
@@ -27,24 +27,24 @@ pub struct Plant<T> {
 
 /// The pose `[x, y, φ]` of a state.
 #[inline]
-pub fn pose<T: Real>(state: &State<T>) -> Vector3<T> {
+pub fn pose<T: Scalar>(state: &State<T>) -> Vector3<T> {
     state.fixed_rows::<3>(0).into_owned()
 }
 
 /// The velocity `[ẋ, ẏ, φ̇]` of a state.
 #[inline]
-pub fn velocity<T: Real>(state: &State<T>) -> Vector3<T> {
+pub fn velocity<T: Scalar>(state: &State<T>) -> Vector3<T> {
     state.fixed_rows::<3>(3).into_owned()
 }
 
 /// The state `[pose, velocity]`.
 #[inline]
-pub fn state_of<T: Real>(pose: &Vector3<T>, velocity: &Vector3<T>) -> State<T> {
+pub fn state_of<T: Scalar>(pose: &Vector3<T>, velocity: &Vector3<T>) -> State<T> {
     State::from([pose.x, pose.y, pose.z, velocity.x, velocity.y, velocity.z])
 }
 
 /// `J` of eqs (13)–(15) for centre-to-wheel distance `l`.
-fn wheel_jacobian<T: Real>(l: T) -> Matrix3<T> {
+fn wheel_jacobian<T: Scalar>(l: T) -> Matrix3<T> {
     let half: T = lit(0.5);
     let s3 = lit::<T>(3.0).sqrt() * half;
     Matrix3::new(-half, s3, l, -half, -s3, l, T::one(), T::zero(), l)
@@ -52,7 +52,7 @@ fn wheel_jacobian<T: Real>(l: T) -> Matrix3<T> {
 
 /// The rotation about z by `phi` acting on `[x, y, φ]`-shaped vectors.
 #[inline]
-fn rot_z<T: Real>(phi: T) -> Matrix3<T> {
+fn rot_z<T: Scalar>(phi: T) -> Matrix3<T> {
     let (s, c) = phi.sin_cos();
     Matrix3::new(
         c,
@@ -67,7 +67,7 @@ fn rot_z<T: Real>(phi: T) -> Matrix3<T> {
     )
 }
 
-impl<T: Real> Plant<T> {
+impl<T: Scalar> Plant<T> {
     /// The plant of a (validated) robot.
     pub fn new(params: RobotParams<T>) -> Self {
         let coeffs = params.coefficients();
@@ -306,7 +306,7 @@ pub struct Heading<T> {
     pub cos: T,
 }
 
-impl<T: Real> Heading<T> {
+impl<T: Scalar> Heading<T> {
     /// `phi` with its sine and cosine.
     #[inline]
     pub fn new(phi: T) -> Self {
@@ -342,7 +342,7 @@ impl<T: Real> Heading<T> {
     }
 }
 
-impl<T: Real> Default for Plant<T> {
+impl<T: Scalar> Default for Plant<T> {
     fn default() -> Self {
         Self::new(RobotParams::table1())
     }

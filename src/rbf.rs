@@ -3,7 +3,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, Real};
+use crate::real::{lit, Scalar};
 
 /// A Gaussian RBF hidden layer with `I` inputs and `J` neurons (eq 23):
 /// `h_j(x) = exp(−‖x − c_j‖² / (2 b_j²))`.
@@ -21,7 +21,7 @@ pub struct RbfNet<T, const I: usize, const J: usize> {
     pub(crate) neg_inv_two_width_sq: SVector<T, J>,
 }
 
-impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
+impl<T: Scalar, const I: usize, const J: usize> RbfNet<T, I, J> {
     /// `centers`: column `j` is `c_j` (finite); `widths`: `b_j` (> 0), in input units.
     pub fn new(centers: SMatrix<T, I, J>, widths: SVector<T, J>) -> Result<Self, Error> {
         for c in centers.iter() {
@@ -111,7 +111,7 @@ pub struct MomentumWeights<T, const J: usize, const C: usize = 1> {
     pub(crate) previous: SMatrix<T, J, C>,
 }
 
-impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
+impl<T: Scalar, const J: usize, const C: usize> MomentumWeights<T, J, C> {
     /// Weights starting at `initial` with no history (`W_{−1} = W_{−2} = initial`).
     pub fn new(initial: SMatrix<T, J, C>) -> Result<Self, Error> {
         for w in initial.iter() {

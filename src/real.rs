@@ -1,33 +1,125 @@
-//! The scalar type: everything in the crate is generic over `f32` (firmware) and `f64` (analysis).
+//! The value types: one value per run.
+//!
+//! [`Real`] is what the plant, the controllers and the metrics compute with: a [`Scalar`]
+//! (`f32` for firmware, `f64` for analysis), or [`F64x8`]/[`F32x8`], eight runs side by side
+//! (SIMD lanes). It is nalgebra's own SIMD model: `simba`'s `SimdRealField`, with `AutoSimd`
+//! arrays whose every operation is the scalar one lane by lane, so that a lane computes what
+//! a single run computes, bit for bit, by construction. Settings are scalars shared by the
+//! lanes; what differs between runs (the state, the true plant, the weights) is a `Real`.
+//!
+//! Written once for both, the code uses simba's `simd_*` methods and masks: a comparison is a
+//! [`Real::Mask`] (a `bool` for a scalar), a branch on run data is a select
+//! (`a.select(mask, b)`), with an early return where every run takes it (`mask.all()`), which
+//! for a single run is the branch it always was.
+//!
+//! Two corners are decided here once, the same for scalars and lanes:
+//! * `simd_max(a, b)` is `if a >= b { a } else { b }` and `simd_min(a, b)` `if a <= b { a }
+//!   else { b }` (simba's): with a NaN they return the second argument, and of ±0 the first.
+//!   (`f64::max` would return the number beside a NaN; where the crate's arithmetic sees no NaN,
+//!   which its refusals of non-finite samples ensure, the two agree bit for bit.)
+//! * [`Real::clamp_to`] is `if x < lo { lo } else if x > hi { hi } else { x }` (`f64::clamp`'s):
+//!   a NaN passes through. (simba's `simd_clamp` on `AutoSimd` is `max` then `min`, which would
+//!   turn a NaN into `lo`: it is not used.)
 
-use nalgebra::RealField;
+use nalgebra::{RealField, SimdBool, SimdRealField};
+use simba::simd::{AutoBoolx8, AutoF32x8, AutoF64x8, AutoSimd};
 
-/// A real scalar the plant, the controllers and the integrator can run on: `f32` or `f64`.
+/// Eight `f64` runs side by side (one AVX-512 register, two AVX2 ones).
+pub type F64x8 = AutoF64x8;
+/// Eight `f32` runs side by side.
+pub type F32x8 = AutoF32x8;
+/// A truth value for each of eight runs.
+pub type Mask8 = AutoBoolx8;
+
+/// A real scalar: `f32` (firmware) or `f64` (analysis), the value of one run.
 ///
 /// Transcendental functions come from `std` or, in a `no_std` build, from `libm` (the crate's
-/// `libm` feature), except the RBF activations' exponential ([`Real::rbf_exp`]).
-pub trait Real: RealField + Copy + sealed::Sealed {
-    /// `e^x` as the RBF activations compute it, in single runs and in lanes alike: for `f64`
-    /// the crate's table-driven [`crate::exp::exp`] (branch-free, so the lanes vectorise it
-    /// with the same result bit for bit), for `f32` libm's `expf`.
-    fn rbf_exp(self) -> Self;
-
+/// `libm` feature), except the RBF activations' exponential ([`Scalar::rbf_exp`]).
+pub trait Scalar: RealField + Copy + Real<Scalar = Self, Mask = bool> + sealed::Sealed {
     /// [`Real::rbf_exp`] of every element, bit for bit (for `f64` vectorised when every
     /// argument is in [`crate::exp::exp_normal`]'s range).
     #[inline(always)]
     fn rbf_exp_each<const L: usize>(x: &mut [Self; L]) {
         for v in x.iter_mut() {
-            *v = v.rbf_exp();
+            *v = Real::rbf_exp(*v);
         }
     }
 }
 
+/// One value per run: a [`Scalar`], or eight runs side by side ([`F64x8`], [`F32x8`]).
+/// See the module documentation.
+pub trait Real:
+    SimdRealField<Element = <Self as Real>::Scalar, SimdBool = <Self as Real>::Mask>
+    + Copy
+    + sealed::Sealed
+{
+    /// The scalar of one run (the value itself for a scalar).
+    type Scalar: Scalar;
+    /// A truth value per run (`bool` for a scalar).
+    type Mask: SimdBool;
+    /// The same runs in `f64` (what the metrics accumulate in).
+    type Wide: Real<Scalar = f64>;
+
+    /// `e^x` as the RBF activations compute it, in single runs and in lanes alike: for `f64`
+    /// the crate's table-driven [`crate::exp::exp`] (branch-free, so the lanes vectorise it
+    /// with the same result bit for bit), for `f32` libm's `expf`, for `f32` lanes the `f64`
+    /// one rounded.
+    fn rbf_exp(self) -> Self;
+
+    /// `(sin x, cos x)` of every run as libm computes a scalar's: lane by lane.
+    fn sin_cos_each(self) -> (Self, Self);
+
+    /// Whether each run's value is finite.
+    fn finite(self) -> Self::Mask;
+
+    /// The value in `f64` (exact).
+    fn widen(self) -> Self::Wide;
+
+    /// The value of run `i` of `f(i)`, for every run (a scalar: `f(0)`).
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> Self::Scalar) -> Self {
+        let mut v = Self::splat(f(0));
+        for i in 1..Self::LANES {
+            v.replace(i, f(i));
+        }
+        v
+    }
+
+    /// `if x < lo { lo } else if x > hi { hi } else { x }` run by run: a NaN passes through
+    /// (see the module documentation).
+    #[inline(always)]
+    fn clamp_to(self, lo: Self, hi: Self) -> Self {
+        lo.select(self.simd_lt(lo), hi.select(self.simd_gt(hi), self))
+    }
+}
+
 impl Real for f64 {
+    type Scalar = f64;
+    type Mask = bool;
+    type Wide = f64;
+
     #[inline(always)]
     fn rbf_exp(self) -> Self {
         crate::exp::exp(self)
     }
 
+    #[inline(always)]
+    fn sin_cos_each(self) -> (Self, Self) {
+        nalgebra::ComplexField::sin_cos(self)
+    }
+
+    #[inline(always)]
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        self
+    }
+}
+
+impl Scalar for f64 {
     #[inline(always)]
     fn rbf_exp_each<const L: usize>(x: &mut [Self; L]) {
         // `&`, not `&&`: no early exit, so that the test vectorises too.
@@ -46,27 +138,118 @@ impl Real for f64 {
 }
 
 impl Real for f32 {
+    type Scalar = f32;
+    type Mask = bool;
+    type Wide = f64;
+
     #[inline(always)]
     fn rbf_exp(self) -> Self {
         nalgebra::ComplexField::exp(self)
     }
+
+    #[inline(always)]
+    fn sin_cos_each(self) -> (Self, Self) {
+        nalgebra::ComplexField::sin_cos(self)
+    }
+
+    #[inline(always)]
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+impl Scalar for f32 {}
+
+impl Real for F64x8 {
+    type Scalar = f64;
+    type Mask = Mask8;
+    type Wide = F64x8;
+
+    /// The crate's `exp` lane by lane, vectorised when every lane is in its normal range.
+    #[inline(always)]
+    fn rbf_exp(self) -> Self {
+        let mut x = self.0;
+        f64::rbf_exp_each(&mut x);
+        AutoSimd(x)
+    }
+
+    #[inline(always)]
+    fn sin_cos_each(self) -> (Self, Self) {
+        let (mut s, mut c) = (self.0, self.0);
+        for ((s, c), v) in s.iter_mut().zip(c.iter_mut()).zip(self.0.iter()) {
+            (*s, *c) = nalgebra::ComplexField::sin_cos(*v);
+        }
+        (AutoSimd(s), AutoSimd(c))
+    }
+
+    #[inline(always)]
+    fn finite(self) -> Mask8 {
+        AutoSimd(self.0.map(f64::is_finite))
+    }
+
+    #[inline(always)]
+    fn widen(self) -> F64x8 {
+        self
+    }
+}
+
+impl Real for F32x8 {
+    type Scalar = f32;
+    type Mask = Mask8;
+    type Wide = F64x8;
+
+    /// In `f64` by the crate's `exp` (vectorised), rounded to `f32`: within 1 ulp of libm's
+    /// `expf` (tests), not equal to an `f32` single run's (which uses `expf`).
+    #[inline(always)]
+    fn rbf_exp(self) -> Self {
+        let mut wide = self.0.map(f64::from);
+        f64::rbf_exp_each(&mut wide);
+        AutoSimd(wide.map(|w| w as f32))
+    }
+
+    #[inline(always)]
+    fn sin_cos_each(self) -> (Self, Self) {
+        let (mut s, mut c) = (self.0, self.0);
+        for ((s, c), v) in s.iter_mut().zip(c.iter_mut()).zip(self.0.iter()) {
+            (*s, *c) = nalgebra::ComplexField::sin_cos(*v);
+        }
+        (AutoSimd(s), AutoSimd(c))
+    }
+
+    #[inline(always)]
+    fn finite(self) -> Mask8 {
+        AutoSimd(self.0.map(f32::is_finite))
+    }
+
+    #[inline(always)]
+    fn widen(self) -> F64x8 {
+        AutoSimd(self.0.map(f64::from))
+    }
 }
 
 mod sealed {
-    /// `f32` and `f64` only: [`super::Real`] is not for other types to implement.
+    /// `f32`, `f64` and their eight-lane forms only: [`super::Real`] is not for other types.
     pub trait Sealed {}
     impl Sealed for f32 {}
     impl Sealed for f64 {}
+    impl Sealed for super::F64x8 {}
+    impl Sealed for super::F32x8 {}
 }
 
-/// Converts an `f64` literal into `T` (exact for `f64`, rounded to nearest for `f32`).
+/// Converts an `f64` literal into `T`, every run (exact for `f64`, rounded to nearest for
+/// `f32`).
 #[inline(always)]
 pub fn lit<T: Real>(x: f64) -> T {
-    nalgebra::convert(x)
+    T::splat(nalgebra::convert::<f64, T::Scalar>(x))
 }
 
-/// Converts a `T` into `f64` for reporting (exact for both `f32` and `f64`).
+/// Converts a scalar into `f64` for reporting (exact for both `f32` and `f64`).
 #[inline]
-pub fn to_f64<T: Real>(x: T) -> f64 {
+pub fn to_f64<T: Scalar>(x: T) -> f64 {
     x.to_subset().unwrap_or(f64::NAN)
 }

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, Real};
+use crate::real::{lit, Scalar};
 
 /// One sample of a reference: `β_d`, `β̇_d`, `β̈_d` for `[x, y, φ]` (m, m, rad and their rates).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,7 +16,7 @@ pub struct Reference<T> {
     pub acceleration: Vector3<T>,
 }
 
-impl<T: Real> Reference<T> {
+impl<T: Scalar> Reference<T> {
     /// A reference that holds still at `position`.
     pub fn at_rest(position: Vector3<T>) -> Self {
         Self {
@@ -28,12 +28,12 @@ impl<T: Real> Reference<T> {
 }
 
 /// Something that gives a [`Reference`] at any time `t` (s).
-pub trait Trajectory<T: Real> {
+pub trait Trajectory<T: Scalar> {
     /// The reference at time `t`, s.
     fn sample(&self, t: T) -> Reference<T>;
 }
 
-impl<T: Real, R: Trajectory<T> + ?Sized> Trajectory<T> for &R {
+impl<T: Scalar, R: Trajectory<T> + ?Sized> Trajectory<T> for &R {
     fn sample(&self, t: T) -> Reference<T> {
         (**self).sample(t)
     }
@@ -50,7 +50,7 @@ pub struct Circle<T> {
     yaw_rate: T,
 }
 
-impl<T: Real> Circle<T> {
+impl<T: Scalar> Circle<T> {
     /// `radius` m (> 0), `frequency` Hz (≥ 0), `yaw_rate` rad/s (finite).
     pub fn new(radius: T, frequency: T, yaw_rate: T) -> Result<Self, Error> {
         Ok(Self {
@@ -83,7 +83,7 @@ impl<T: Real> Circle<T> {
     }
 }
 
-impl<T: Real> Circle<T> {
+impl<T: Scalar> Circle<T> {
     /// The reference at lap angle `phase = 2πf·t` (rad, any range) and heading `heading =
     /// ω_φ·t` (rad): what [`Trajectory::sample`] computes from `t`, for firmware that keeps
     /// both angles in [`PhaseAccumulator`](crate::PhaseAccumulator)s (wrapped, exact at any
@@ -101,7 +101,7 @@ impl<T: Real> Circle<T> {
     }
 }
 
-impl<T: Real> Trajectory<T> for Circle<T> {
+impl<T: Scalar> Trajectory<T> for Circle<T> {
     #[inline]
     fn sample(&self, t: T) -> Reference<T> {
         let w = T::two_pi() * self.frequency;
@@ -116,7 +116,7 @@ pub struct Line<T> {
     velocity: Vector3<T>,
 }
 
-impl<T: Real> Line<T> {
+impl<T: Scalar> Line<T> {
     /// From pose `start` `[x, y, φ]` (m, m, rad) at `velocity` `[ẋ, ẏ, φ̇]` (m/s, m/s, rad/s).
     pub fn new(start: Vector3<T>, velocity: Vector3<T>) -> Result<Self, Error> {
         for v in start.iter() {
@@ -138,7 +138,7 @@ impl<T: Real> Line<T> {
     }
 }
 
-impl<T: Real> Trajectory<T> for Line<T> {
+impl<T: Scalar> Trajectory<T> for Line<T> {
     #[inline]
     fn sample(&self, t: T) -> Reference<T> {
         Reference {
@@ -159,7 +159,7 @@ pub struct FigureEight<T> {
     yaw_rate: T,
 }
 
-impl<T: Real> FigureEight<T> {
+impl<T: Scalar> FigureEight<T> {
     /// Half-width `A` (m, > 0), height `B` (m, > 0: y spans ±B/2), laps per second `f` (Hz,
     /// ≥ 0), heading rate (rad/s).
     pub fn new(width: T, height: T, frequency: T, yaw_rate: T) -> Result<Self, Error> {
@@ -189,7 +189,7 @@ impl<T: Real> FigureEight<T> {
     }
 }
 
-impl<T: Real> Trajectory<T> for FigureEight<T> {
+impl<T: Scalar> Trajectory<T> for FigureEight<T> {
     #[inline]
     fn sample(&self, t: T) -> Reference<T> {
         let w = T::two_pi() * self.frequency;

@@ -7,13 +7,13 @@ mod common;
 use common::Rng;
 use nalgebra::Vector3;
 use omnismc::{
-    AsmcRbf, AsmcRbfSettings, Circle, Controller, Error, Expected, ModelCompensation, Plant, Real,
-    Reference, RobotParams, SlidingSurface, Smc, State, Status, Trajectory,
+    AsmcRbf, AsmcRbfSettings, Circle, Controller, Error, Expected, ModelCompensation, Plant,
+    Reference, RobotParams, Scalar, SlidingSurface, Smc, State, Status, Trajectory,
 };
 
 /// The built-in controllers in `T`: both SMCs, the paper's ASMC-RBF, and the normalised one
 /// with an input limit (the firmware operating point's).
-fn controllers<T: Real>() -> Vec<(&'static str, Box<dyn Controller<T>>)> {
+fn controllers<T: Scalar>() -> Vec<(&'static str, Box<dyn Controller<T>>)> {
     let model = RobotParams::<T>::table1();
     let surface = SlidingSurface::<T>::paper();
     let ranges = AsmcRbfSettings::operating_ranges(&Circle::<T>::paper(), omnismc::lit(5.0));
@@ -39,7 +39,7 @@ fn controllers<T: Real>() -> Vec<(&'static str, Box<dyn Controller<T>>)> {
 /// good sample gives what it would have given without the glitch) or, for the finite ones a
 /// controller can compute with, gives a finite output; a bad period or reference is always
 /// refused. Then good samples work again.
-fn glitches_are_refused_and_held<T: Real>(huge: &[f64]) {
+fn glitches_are_refused_and_held<T: Scalar>(huge: &[f64]) {
     let lit = omnismc::lit::<T>;
     let circle = Circle::<T>::paper();
     let measured = |t: f64| {
@@ -238,7 +238,7 @@ fn settings_that_overflow_are_refused_naming_the_field() {
 
 /// Glitches of a lossy sensor, measurement by measurement: 10 % NaN, 2 % a component at
 /// ±1e300 (f32: ±1e30).
-fn glitch<T: Real>(rng: &mut Rng, x: &mut State<T>) -> bool {
+fn glitch<T: Scalar>(rng: &mut Rng, x: &mut State<T>) -> bool {
     let p = rng.next();
     if p < 0.10 {
         x[(rng.next() * 6.0) as usize % 6] = omnismc::lit(f64::NAN);
@@ -259,7 +259,7 @@ fn glitch<T: Real>(rng: &mut Rng, x: &mut State<T>) -> bool {
 
 /// The loop of [`glitched_loop`] for one controller: the worst position error after 2 s at
 /// samples at least 100 ms after the last glitch, the glitches and the refused samples.
-fn run_loop<T: Real>(c: &mut dyn Controller<T>, seed: Option<u64>) -> (f64, u32, u32) {
+fn run_loop<T: Scalar>(c: &mut dyn Controller<T>, seed: Option<u64>) -> (f64, u32, u32) {
     let circle64 = Circle::<f64>::paper();
     let circle = Circle::<T>::paper();
     let plant = Plant::new(RobotParams::<f64>::table1());
@@ -308,7 +308,7 @@ fn run_loop<T: Real>(c: &mut dyn Controller<T>, seed: Option<u64>) -> (f64, u32,
 /// A finite glitch that the law can compute with (a velocity of 1e300 into the SMC) is used:
 /// its output, clipped to the actuators' limit, kicks the robot for one period, and the
 /// tracking takes a few of Λ's time constants (1/25 s) to recover.
-fn glitched_loop<T: Real>() {
+fn glitched_loop<T: Scalar>() {
     for (name, mut c) in controllers::<T>() {
         let (glitched, glitches, refused) = run_loop(&mut *c, Some(0x5eed + name.len() as u64));
         c.reset();

@@ -5,16 +5,16 @@
 use nalgebra::Vector3;
 use omnismc::{
     AsmcRbf, Circle, ClosedLoop, Controller, Decimate, Disturbed, Error, Metrics, MetricsRecorder,
-    MetricsSettings, ModelCompensation, Plant, Real, RobotParams, Sample, SimConfig, Smc, State,
+    MetricsSettings, ModelCompensation, Plant, RobotParams, Sample, Scalar, SimConfig, Smc, State,
     Tee, Trajectory,
 };
 
-fn start<T: Real>() -> State<T> {
+fn start<T: Scalar>() -> State<T> {
     let p = Circle::<T>::paper().sample(T::zero()).position;
     State::from([p[0], p[1], p[2], T::zero(), T::zero(), T::zero()])
 }
 
-fn paper_run<T: Real, C: Controller<T>>(controller: C, dt: f64) -> Metrics {
+fn paper_run<T: Scalar, C: Controller<T>>(controller: C, dt: f64) -> Metrics {
     let config = SimConfig::new(omnismc::lit(dt), omnismc::lit(5.0), omnismc::lit(dt)).unwrap();
     let mut metrics = MetricsRecorder::new(MetricsSettings::default(), dt).unwrap();
     let plant = Plant::new(RobotParams::<T>::table1());

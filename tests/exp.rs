@@ -6,7 +6,7 @@ mod common;
 
 use common::{ulps, Rng};
 use omnismc::exp::{exp, exp_normal, EXP_ULP, NORMAL};
-use omnismc::Real;
+use omnismc::{Real, Scalar};
 use proptest::prelude::*;
 
 #[test]

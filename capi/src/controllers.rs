@@ -1,7 +1,7 @@
 //! The controllers over `extern "C"`: init, update, reset and the adaptation state, in `double`
 //! and in `float`. Each entry point is a thin call of one generic function.
 
-use omnismc::{AsmcRbf, Controller, Error, Expected, ModelCompensation, Real, Smc, State};
+use omnismc::{AsmcRbf, Controller, Error, Expected, ModelCompensation, Scalar, Smc, State};
 
 use crate::convert::{asmc_rbf_settings, optional, refused, robot, sliding_surface, CScalar};
 use crate::storage::{read, read_array, write, write_array, Slot};
@@ -11,7 +11,7 @@ use crate::types::*;
 ///
 /// # Safety
 /// Every pointer is NULL or valid (`error` may be NULL).
-unsafe fn asmc_rbf_init<T: Real, S: Slot<Value = AsmcRbf<T>>>(
+unsafe fn asmc_rbf_init<T: Scalar, S: Slot<Value = AsmcRbf<T>>>(
     slot: *mut S,
     model: *const OmnismcRobotParams,
     surface: *const OmnismcSurface,
@@ -41,7 +41,7 @@ unsafe fn asmc_rbf_init<T: Real, S: Slot<Value = AsmcRbf<T>>>(
 ///
 /// # Safety
 /// Every pointer is NULL or valid (`error` may be NULL).
-unsafe fn smc_init<T: Real, S: Slot<Value = Smc<T>>>(
+unsafe fn smc_init<T: Scalar, S: Slot<Value = Smc<T>>>(
     slot: *mut S,
     model: *const OmnismcRobotParams,
     surface: *const OmnismcSurface,
@@ -124,7 +124,7 @@ where
 ///
 /// # Safety
 /// `slot` is NULL or valid.
-unsafe fn reset<T: Real, S: Slot>(slot: *mut S) -> OmnismcStatus
+unsafe fn reset<T: Scalar, S: Slot>(slot: *mut S) -> OmnismcStatus
 where
     S::Value: Controller<T>,
 {
@@ -140,7 +140,7 @@ where
 ///
 /// # Safety
 /// `slot` is NULL or valid; `out` NULL or 15 numbers.
-unsafe fn weights<T: Real, S: Slot<Value = AsmcRbf<T>>>(
+unsafe fn weights<T: Scalar, S: Slot<Value = AsmcRbf<T>>>(
     slot: *const S,
     out: *mut T,
 ) -> OmnismcStatus {

@@ -3,14 +3,14 @@
 use omnismc::controller::{NET_INPUTS, NEURONS};
 use omnismc::nalgebra::{SMatrix, SVector};
 use omnismc::{
-    lit, AsmcRbfSettings, Diagnostics, Error, Real, Reference, RobotParams, SlidingSurface, Status,
-    Switching,
+    lit, AsmcRbfSettings, Diagnostics, Error, Reference, RobotParams, Scalar, SlidingSurface,
+    Status, Switching,
 };
 
 use crate::types::*;
 
 /// `None` for 0 (unset), the value otherwise.
-pub(crate) fn optional<T: Real>(v: f64) -> Option<T> {
+pub(crate) fn optional<T: Scalar>(v: f64) -> Option<T> {
     (v != 0.0).then(|| lit(v))
 }
 
@@ -27,7 +27,7 @@ pub(crate) fn refused(e: Error, error: Option<&mut OmnismcParameterError>) -> Om
     OmnismcStatus::InvalidParameter
 }
 
-pub(crate) fn robot<T: Real>(p: &OmnismcRobotParams) -> Result<RobotParams<T>, Error> {
+pub(crate) fn robot<T: Scalar>(p: &OmnismcRobotParams) -> Result<RobotParams<T>, Error> {
     RobotParams::new(
         lit(p.mass),
         lit(p.body_inertia),
@@ -39,7 +39,7 @@ pub(crate) fn robot<T: Real>(p: &OmnismcRobotParams) -> Result<RobotParams<T>, E
     )
 }
 
-pub(crate) fn sliding_surface<T: Real>(s: &OmnismcSurface) -> Result<SlidingSurface<T>, Error> {
+pub(crate) fn sliding_surface<T: Scalar>(s: &OmnismcSurface) -> Result<SlidingSurface<T>, Error> {
     let switching = match s.switching {
         OMNISMC_SWITCHING_SIGN => Switching::Sign,
         OMNISMC_SWITCHING_SATURATION => Switching::Saturation(lit(s.width)),
@@ -61,7 +61,7 @@ pub(crate) fn sliding_surface<T: Real>(s: &OmnismcSurface) -> Result<SlidingSurf
     Ok(surface)
 }
 
-pub(crate) fn asmc_rbf_settings<T: Real>(s: &OmnismcAsmcRbfSettings) -> AsmcRbfSettings<T> {
+pub(crate) fn asmc_rbf_settings<T: Scalar>(s: &OmnismcAsmcRbfSettings) -> AsmcRbfSettings<T> {
     let by_net = |a: &[[f64; 5]; 3]| -> SMatrix<T, 5, 3> { SMatrix::from_fn(|r, c| lit(a[c][r])) };
     AsmcRbfSettings {
         learning_rate: s.learning_rate.map(lit).into(),
@@ -100,7 +100,7 @@ pub(crate) fn settings_of(s: &AsmcRbfSettings<f64>) -> OmnismcAsmcRbfSettings {
 }
 
 /// A scalar of the C API with its sample structs (`double` and `float`).
-pub(crate) trait CScalar: Real {
+pub(crate) trait CScalar: Scalar {
     /// The reference sample in this scalar.
     type Reference;
     /// The diagnostics in this scalar.

@@ -115,7 +115,7 @@ fn check_positive(field: &'static str, value: f64) -> Result<f64, omnismc::Error
 }
 
 /// Whether every value is finite.
-fn all_finite<T: omnismc::Real>(values: &[T]) -> bool {
+fn all_finite<T: omnismc::Scalar>(values: &[T]) -> bool {
     values.iter().all(|v| v.is_finite())
 }
 
@@ -160,7 +160,7 @@ pub unsafe extern "C" fn omnismc_circle_sample(
 }
 
 /// Whether a reference sample's values are all finite.
-fn reference_finite<T: omnismc::Real>(p: &[T; 3], v: &[T; 3], a: &[T; 3]) -> bool {
+fn reference_finite<T: omnismc::Scalar>(p: &[T; 3], v: &[T; 3], a: &[T; 3]) -> bool {
     all_finite(p) && all_finite(v) && all_finite(a)
 }
 

@@ -7,7 +7,7 @@ use crate::error::{check, check_each, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
 use crate::rbf::{MomentumWeights, RbfNet};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{lit, to_f64, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
 /// Neurons per network (Table 3: 5).
@@ -66,7 +66,7 @@ pub struct AsmcRbfSettings<T> {
     pub input_limit: Option<T>,
 }
 
-impl<T: Real> AsmcRbfSettings<T> {
+impl<T: Scalar> AsmcRbfSettings<T> {
     /// Table 3 of the paper.
     pub fn paper() -> Self {
         Self {
@@ -130,7 +130,7 @@ impl<T: Real> AsmcRbfSettings<T> {
     }
 
     /// The same settings in another precision (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> AsmcRbfSettings<U> {
+    pub fn cast<U: Scalar>(&self) -> AsmcRbfSettings<U> {
         let c = |v: T| lit::<U>(to_f64(v));
         AsmcRbfSettings {
             learning_rate: self.learning_rate.map(c),
@@ -180,7 +180,7 @@ impl<T: Real> AsmcRbfSettings<T> {
     }
 }
 
-impl<T: Real> Default for AsmcRbfSettings<T> {
+impl<T: Scalar> Default for AsmcRbfSettings<T> {
     fn default() -> Self {
         Self::paper()
     }
@@ -213,7 +213,7 @@ pub struct AsmcRbf<T> {
     last: Diagnostics<T>,
 }
 
-impl<T: Real> AsmcRbf<T> {
+impl<T: Scalar> AsmcRbf<T> {
     /// An ASMC-RBF for the robot `model` (used for `B(φ)⁻¹` only; `A` is learned).
     pub fn new(
         model: RobotParams<T>,
@@ -288,7 +288,7 @@ impl<T: Real> AsmcRbf<T> {
 
     /// The same controller, in its initial state, in another precision (every setting rounded
     /// to nearest; checked again).
-    pub fn cast<U: Real>(&self) -> Result<AsmcRbf<U>, Error> {
+    pub fn cast<U: Scalar>(&self) -> Result<AsmcRbf<U>, Error> {
         AsmcRbf::new(
             self.model.params().cast()?,
             self.surface.cast(),
@@ -371,7 +371,7 @@ impl<T: Real> AsmcRbf<T> {
 
 /// `m` with column `i` multiplied by `g[i]` (`m · diag(g)` without the 30 products by zero).
 #[inline]
-fn scale_columns<T: Real>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix<T, NEURONS, 3> {
+fn scale_columns<T: Scalar>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix<T, NEURONS, 3> {
     let mut out = *m;
     for (mut col, gi) in out.column_iter_mut().zip(g.iter()) {
         col *= *gi;
@@ -381,11 +381,11 @@ fn scale_columns<T: Real>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix
 
 /// `fᵢ = wᵢ · hᵢ`, net by net (column by column).
 #[inline(always)]
-fn estimate_of<T: Real>(w: &SMatrix<T, NEURONS, 3>, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
+fn estimate_of<T: Scalar>(w: &SMatrix<T, NEURONS, 3>, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
     w.component_mul(h).row_sum().transpose()
 }
 
-impl<T: Real> AsmcRbf<T> {
+impl<T: Scalar> AsmcRbf<T> {
     /// The control law with the weights `w`: `fᵢ = wᵢ · hᵢ` column by column, clipped to
     /// the estimates' range.
     #[inline(always)]
@@ -407,7 +407,7 @@ impl<T: Real> AsmcRbf<T> {
     }
 }
 
-impl<T: Real> Controller<T> for AsmcRbf<T> {
+impl<T: Scalar> Controller<T> for AsmcRbf<T> {
     #[inline]
     fn update(&mut self, t: T, state: &State<T>, reference: &Reference<T>, p: T) -> Diagnostics<T> {
         self.update_at(t, state, &Heading::new(pose(state).z), reference, p)

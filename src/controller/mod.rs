@@ -19,7 +19,7 @@ use nalgebra::Vector3;
 
 use crate::error::{check, check_each, Error, Expected};
 use crate::plant::{Heading, Plant, State};
-use crate::real::Real;
+use crate::real::Scalar;
 use crate::trajectory::Reference;
 
 /// What a controller computed at one sample: the input and the signals every sliding-mode
@@ -59,7 +59,7 @@ pub enum Status {
     HeldLast,
 }
 
-impl<T: Real> Diagnostics<T> {
+impl<T: Scalar> Diagnostics<T> {
     /// Whether `state`, `reference` and the sample `period` can be used: every value finite,
     /// the period > 0.
     #[inline]
@@ -100,11 +100,11 @@ impl<T: Real> Diagnostics<T> {
 /// `Σ (v − v)`: 0 when every value is finite, NaN otherwise (no branch per value).
 #[inline(always)]
 #[allow(clippy::eq_op)] // `v − v` is the test itself: NaN exactly when `v` is not finite
-pub(crate) fn zero_if_finite<T: Real>(values: &[T]) -> T {
+pub(crate) fn zero_if_finite<T: Scalar>(values: &[T]) -> T {
     values.iter().fold(T::zero(), |sum, v| sum + (*v - *v))
 }
 
-impl<T: Real> Default for Diagnostics<T> {
+impl<T: Scalar> Default for Diagnostics<T> {
     fn default() -> Self {
         Self {
             u: Vector3::zeros(),
@@ -118,7 +118,7 @@ impl<T: Real> Default for Diagnostics<T> {
 }
 
 /// A sampled tracking controller: settings fixed at construction, state advanced by `update`.
-pub trait Controller<T: Real> {
+pub trait Controller<T: Scalar> {
     /// One control sample at time `t` (s), from the measured `state`, the `reference` sample at
     /// `t` and the sample period `period` (s, the time until the next call). Returns the input to
     /// hold until then, with the signals behind it. The built-in controllers refuse a sample
@@ -161,7 +161,7 @@ pub trait Controller<T: Real> {
     }
 }
 
-impl<T: Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
+impl<T: Scalar, C: Controller<T> + ?Sized> Controller<T> for &mut C {
     fn update(&mut self, t: T, s: &State<T>, r: &Reference<T>, p: T) -> Diagnostics<T> {
         (**self).update(t, s, r, p)
     }
@@ -201,7 +201,7 @@ pub enum Switching<T> {
     Tanh(T),
 }
 
-impl<T: Real> Switching<T> {
+impl<T: Scalar> Switching<T> {
     /// `sw(s)` for one axis.
     #[inline]
     pub fn apply(&self, s: T) -> T {
@@ -242,8 +242,8 @@ pub type Errors<T> = (Vector3<T>, Vector3<T>, Vector3<T>);
         deny_unknown_fields,
         default,
         bound(
-            serialize = "T: Real + serde::Serialize",
-            deserialize = "T: Real + serde::Deserialize<'de>"
+            serialize = "T: Scalar + serde::Serialize",
+            deserialize = "T: Scalar + serde::Deserialize<'de>"
         )
     )
 )]
@@ -256,7 +256,7 @@ pub struct SlidingSurface<T> {
     pub switching: Switching<T>,
 }
 
-impl<T: Real> SlidingSurface<T> {
+impl<T: Scalar> SlidingSurface<T> {
     /// Table 2 of the paper: Λ = diag(25, 25, 58), η = diag(20, 20, 20), sign switching.
     pub fn paper() -> Self {
         Self {
@@ -267,7 +267,7 @@ impl<T: Real> SlidingSurface<T> {
     }
 
     /// The same surface in another precision (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> SlidingSurface<U> {
+    pub fn cast<U: Scalar>(&self) -> SlidingSurface<U> {
         let c = |v: T| crate::lit::<U>(crate::to_f64(v));
         SlidingSurface {
             lambda: self.lambda.map(c),
@@ -386,7 +386,7 @@ impl<T: Real> SlidingSurface<T> {
     }
 }
 
-impl<T: Real> Default for SlidingSurface<T> {
+impl<T: Scalar> Default for SlidingSurface<T> {
     fn default() -> Self {
         Self::paper()
     }

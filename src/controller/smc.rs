@@ -6,7 +6,7 @@ use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{lit, to_f64, Scalar};
 use crate::trajectory::Reference;
 
 /// Which fixed model `Â` a classical SMC compensates. The paper's "traditional SMC" does not say;
@@ -38,7 +38,7 @@ pub struct Smc<T> {
     last: Diagnostics<T>,
 }
 
-impl<T: Real> Smc<T> {
+impl<T: Scalar> Smc<T> {
     /// An SMC for the robot `model` (what the controller believes the plant is).
     pub fn new(
         model: RobotParams<T>,
@@ -79,7 +79,7 @@ impl<T: Real> Smc<T> {
 
     /// The same controller, in its initial state, in another precision (every setting rounded
     /// to nearest; checked again).
-    pub fn cast<U: Real>(&self) -> Result<Smc<U>, Error> {
+    pub fn cast<U: Scalar>(&self) -> Result<Smc<U>, Error> {
         let smc = Smc::new(
             self.model.params().cast()?,
             self.surface.cast(),
@@ -114,7 +114,7 @@ impl<T: Real> Smc<T> {
     }
 }
 
-impl<T: Real> Controller<T> for Smc<T> {
+impl<T: Scalar> Controller<T> for Smc<T> {
     #[inline]
     fn update(&mut self, t: T, state: &State<T>, reference: &Reference<T>, p: T) -> Diagnostics<T> {
         self.update_at(t, state, &Heading::new(pose(state).z), reference, p)

@@ -4,7 +4,7 @@
 use super::law::{control, errors, usable, ErrorsLanes};
 use super::{DiagnosticsLanes, Lane, LaneMath, StateLanes, Vector3Lanes};
 use crate::controller::{AsmcRbf, Diagnostics, Smc, NEURONS};
-use crate::real::Real;
+use crate::real::Scalar;
 use crate::trajectory::Reference;
 
 /// [`Smc`] in lanes.
@@ -36,7 +36,7 @@ pub enum ControllerLanes<T, const L: usize> {
     AsmcRbf(AsmcRbfLanes<T, L>),
 }
 
-impl<T: Real, const L: usize> ControllerLanes<T, L> {
+impl<T: Scalar, const L: usize> ControllerLanes<T, L> {
     /// Every lane starts as `smc`.
     pub fn smc(smc: Smc<T>) -> Self {
         Self::Smc(SmcLanes {
@@ -102,7 +102,7 @@ impl<T: Real, const L: usize> ControllerLanes<T, L> {
     }
 }
 
-impl<T: Real, const L: usize> SmcLanes<T, L> {
+impl<T: Scalar, const L: usize> SmcLanes<T, L> {
     #[inline(always)]
     fn update(
         &mut self,
@@ -137,7 +137,7 @@ impl<T: Real, const L: usize> SmcLanes<T, L> {
     }
 }
 
-impl<T: Real, const L: usize> AsmcRbfLanes<T, L> {
+impl<T: Scalar, const L: usize> AsmcRbfLanes<T, L> {
     /// `fᵢ = Σⱼ w[j][i] h[j][i]` per lane, summed as nalgebra's `row_sum` does (from 0).
     #[inline(always)]
     fn estimate(w: &WeightLanes<T, L>, h: &WeightLanes<T, L>) -> Vector3Lanes<T, L> {

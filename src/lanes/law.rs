@@ -8,7 +8,7 @@ use super::{Lane, StateLanes, Vector3Lanes};
 use crate::angle::wrap_angle;
 use crate::controller::{Diagnostics, SlidingSurface, Status};
 use crate::plant::Plant;
-use crate::real::Real;
+use crate::real::Scalar;
 use crate::trajectory::Reference;
 
 /// What the controllers computed at one sample, lane by lane (see [`Diagnostics`]).
@@ -28,7 +28,7 @@ pub struct DiagnosticsLanes<T, const L: usize> {
     pub held: Lane<bool, L>,
 }
 
-impl<T: Real, const L: usize> DiagnosticsLanes<T, L> {
+impl<T: Scalar, const L: usize> DiagnosticsLanes<T, L> {
     /// Every lane at `d`.
     pub fn splat(d: &Diagnostics<T>) -> Self {
         let v = |x: &Vector3<T>| [[x.x; L], [x.y; L], [x.z; L]];
@@ -100,7 +100,7 @@ pub(super) type ErrorsLanes<T, const L: usize> =
     (Vector3Lanes<T, L>, Vector3Lanes<T, L>, Vector3Lanes<T, L>);
 
 #[inline(always)]
-pub(super) fn errors<T: Real, const L: usize>(
+pub(super) fn errors<T: Scalar, const L: usize>(
     surface: &SlidingSurface<T>,
     m: &StateLanes<T, L>,
     r: &Reference<T>,
@@ -121,7 +121,7 @@ pub(super) fn errors<T: Real, const L: usize>(
 /// The control law of [`SlidingSurface::control`] with `estimate` per lane; `B(φ)⁻¹` of the
 /// controller's `model` with `(sin φ, cos φ)` of the measured headings.
 #[inline(always)]
-pub(super) fn control<T: Real, const L: usize>(
+pub(super) fn control<T: Scalar, const L: usize>(
     surface: &SlidingSurface<T>,
     model: &Plant<T>,
     (sin, cos): &(Lane<T, L>, Lane<T, L>),
@@ -164,7 +164,7 @@ pub(super) fn control<T: Real, const L: usize>(
 /// Whether each lane's measurement is usable ([`Diagnostics::usable`]: every value finite, the
 /// shared reference and period too).
 #[inline(always)]
-pub(super) fn usable<T: Real, const L: usize>(
+pub(super) fn usable<T: Scalar, const L: usize>(
     m: &StateLanes<T, L>,
     r: &Reference<T>,
     period: T,
@@ -183,7 +183,10 @@ pub(super) fn usable<T: Real, const L: usize>(
 /// finite, NaN elsewhere (see [`Diagnostics::is_finite`]).
 #[inline(always)]
 #[allow(clippy::eq_op)] // `v − v` is the test itself: NaN exactly when `v` is not finite
-fn probe<T: Real, const N: usize, const L: usize>(probe: &mut Lane<T, L>, rows: &[Lane<T, L>; N]) {
+fn probe<T: Scalar, const N: usize, const L: usize>(
+    probe: &mut Lane<T, L>,
+    rows: &[Lane<T, L>; N],
+) {
     for row in rows.iter() {
         for l in 0..L {
             probe[l] += row[l] - row[l];
@@ -191,7 +194,7 @@ fn probe<T: Real, const N: usize, const L: usize>(probe: &mut Lane<T, L>, rows: 
     }
 }
 
-impl<T: Real, const L: usize> DiagnosticsLanes<T, L> {
+impl<T: Scalar, const L: usize> DiagnosticsLanes<T, L> {
     /// Lane by lane, [`Diagnostics::is_finite`] of diagnostics computed from usable inputs:
     /// the output, the sliding variable and the estimate finite (the errors `e`, `ė` are then
     /// finite too: `S = ė + Λ e` is not when either is not).

@@ -7,22 +7,22 @@
 
 use super::Lane;
 use crate::exp::ROUNDER;
-use crate::real::Real;
+use crate::real::Scalar;
 
 /// How the lanes evaluate `exp` and `sin_cos`.
-pub trait LaneMath<T: Real>: Copy {
+pub trait LaneMath<T: Scalar>: Copy {
     /// `x ← exp(x)` for every lane of every row.
     fn exp<const N: usize, const L: usize>(self, x: &mut [Lane<T, L>; N]);
     /// `(sin x, cos x)` lane by lane.
     fn sin_cos<const L: usize>(self, x: &Lane<T, L>) -> (Lane<T, L>, Lane<T, L>);
 }
 
-/// The single run's `exp` ([`Real::rbf_exp`], vectorised for `f64`) and libm's `sin_cos`, lane
+/// The single run's `exp` ([`Scalar::rbf_exp`], vectorised for `f64`) and libm's `sin_cos`, lane
 /// by lane: every lane bit-identical to the scalar code.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Exact;
 
-impl<T: Real> LaneMath<T> for Exact {
+impl<T: Scalar> LaneMath<T> for Exact {
     #[inline(always)]
     fn exp<const N: usize, const L: usize>(self, x: &mut [Lane<T, L>; N]) {
         for row in x.iter_mut() {

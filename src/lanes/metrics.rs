@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use super::{DiagnosticsLanes, Lane, StateLanes, Vector3Lanes};
 use crate::angle::wrap_angle;
 use crate::metrics::MetricsRecorder;
-use crate::real::{to_f64, Real};
+use crate::real::{to_f64, Scalar};
 use crate::trajectory::Reference;
 
 /// [`MetricsRecorder`]s of `L` runs that share their settings, time step and reference.
@@ -67,7 +67,7 @@ impl<const L: usize> MetricsLanes<L> {
     /// Records the step at time `t` of the lanes where `live`: true states `x`, reference `r`,
     /// the diagnostics in force `d`, whether the controller was sampled.
     #[inline(always)]
-    pub fn record<T: Real>(
+    pub fn record<T: Scalar>(
         &mut self,
         live: &Lane<bool, L>,
         t: f64,
@@ -85,7 +85,7 @@ impl<const L: usize> MetricsLanes<L> {
     }
 
     #[inline(always)]
-    fn record_where<T: Real>(
+    fn record_where<T: Scalar>(
         &mut self,
         live: &Lane<bool, L>,
         t: f64,

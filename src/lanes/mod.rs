@@ -52,7 +52,7 @@ pub use math::{
 pub use metrics::MetricsLanes;
 pub use plant::PlantLanes;
 
-use crate::real::Real;
+use crate::real::Scalar;
 
 /// Simulations per lane group: 8 `f64` fill an AVX-512 register (two AVX2 ones). Measured on
 /// AVX-512 against 4 and 16: 4 leaves the wide registers half empty, 16 spills registers.
@@ -70,7 +70,7 @@ pub type Vector3Lanes<T, const L: usize> = [Lane<T, L>; 3];
 
 /// Lane `l` of component-major lanes as a vector.
 #[inline(always)]
-pub fn gather<T: Real, const N: usize, const L: usize>(
+pub fn gather<T: Scalar, const N: usize, const L: usize>(
     v: &[Lane<T, L>; N],
     l: usize,
 ) -> nalgebra::SVector<T, N> {
@@ -79,7 +79,7 @@ pub fn gather<T: Real, const N: usize, const L: usize>(
 
 /// Writes the vector `x` into lane `l`.
 #[inline(always)]
-pub fn scatter<T: Real, const N: usize, const L: usize>(
+pub fn scatter<T: Scalar, const N: usize, const L: usize>(
     v: &mut [Lane<T, L>; N],
     l: usize,
     x: &nalgebra::SVector<T, N>,

@@ -3,7 +3,7 @@
 use super::{Lane, StateLanes, Vector3Lanes};
 use crate::params::Coefficients;
 use crate::plant::{Heading, Plant};
-use crate::real::{lit, Real};
+use crate::real::{lit, Scalar};
 
 /// The true plants of the lanes: the coefficients of each lane's [`Plant`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -23,7 +23,7 @@ struct HeadingLanes<T, const L: usize> {
     cos: Lane<T, L>,
 }
 
-impl<T: Real, const L: usize> HeadingLanes<T, L> {
+impl<T: Scalar, const L: usize> HeadingLanes<T, L> {
     /// [`Heading::offset`] of every lane by `delta`: the Taylor series of all lanes at once,
     /// and `sin_cos` for a lane whose offset is too large for it.
     #[inline(always)]
@@ -52,7 +52,7 @@ impl<T: Real, const L: usize> HeadingLanes<T, L> {
     }
 }
 
-impl<T: Real, const L: usize> PlantLanes<T, L> {
+impl<T: Scalar, const L: usize> PlantLanes<T, L> {
     /// Lane `l` integrates `plants[l]`.
     pub fn new(plants: &[Plant<T>; L]) -> Self {
         let c = |f: fn(&Coefficients<T>) -> T| each!(L, l => f(plants[l].coefficients()));

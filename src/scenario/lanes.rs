@@ -19,7 +19,7 @@ use crate::lanes::{
     PlantLanes, StateLanes, LANES,
 };
 use crate::plant::{Plant, State};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{lit, to_f64, Scalar};
 use crate::sim::{delivered, Recorder, Sample, Sensor};
 use crate::trajectory::{Reference, Trajectory};
 
@@ -159,7 +159,7 @@ pub(super) fn run_item(
 /// [`step_lanes`] compiled for the best instruction set of this CPU (AVX-512, AVX2, or the
 /// baseline), chosen at run time by `pulp`: the whole step loop is inlined into the function
 /// that enables it, so that the lanes' arithmetic is vectorised with it.
-fn dispatch<T: Real, M: LaneMath<T>>(
+fn dispatch<T: Scalar, M: LaneMath<T>>(
     group: &[&ValidScenario],
     trace: bool,
     control: &RunControl,
@@ -172,7 +172,7 @@ fn dispatch<T: Real, M: LaneMath<T>>(
         math: M,
         real: core::marker::PhantomData<T>,
     }
-    impl<T: Real, M: LaneMath<T>> pulp::WithSimd for Job<'_, '_, T, M> {
+    impl<T: Scalar, M: LaneMath<T>> pulp::WithSimd for Job<'_, '_, T, M> {
         type Output = Vec<Result<Outcome, Error>>;
         #[inline(always)]
         fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
@@ -198,7 +198,7 @@ struct LaneRun<'a> {
 /// `group` (1 to [`LANES`] compatible scenarios) stepped together in lanes of `T` with the
 /// maths `M`; lanes past the group's size compute and are thrown away.
 #[inline(always)]
-fn step_lanes<T: Real, M: LaneMath<T>>(
+fn step_lanes<T: Scalar, M: LaneMath<T>>(
     group: &[&ValidScenario],
     trace: bool,
     control: &RunControl,
@@ -409,7 +409,7 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
 
 /// Diagnostics in `f64` (themselves for `f64` lanes).
 #[inline(always)]
-fn diagnostics_f64<T: Real>(d: &Diagnostics<T>) -> Diagnostics<f64> {
+fn diagnostics_f64<T: Scalar>(d: &Diagnostics<T>) -> Diagnostics<f64> {
     Diagnostics {
         u: d.u.map(to_f64),
         error: d.error.map(to_f64),
@@ -422,7 +422,7 @@ fn diagnostics_f64<T: Real>(d: &Diagnostics<T>) -> Diagnostics<f64> {
 
 /// Lanes not `live` set to rest at the origin: whatever they compute stays finite and costs
 /// what a live lane's step does.
-fn rest<T: Real>(x: &mut StateLanes<T, LANES>, live: &[bool; LANES]) {
+fn rest<T: Scalar>(x: &mut StateLanes<T, LANES>, live: &[bool; LANES]) {
     for c in x.iter_mut() {
         for (v, live) in c.iter_mut().zip(live.iter()) {
             if !live {
@@ -435,7 +435,7 @@ fn rest<T: Real>(x: &mut StateLanes<T, LANES>, live: &[bool; LANES]) {
 /// `next` delivered into the diagnostics in force `now` (actuator limits and quantisation lane
 /// by lane, after the previous input in force).
 #[inline(always)]
-fn deliver<T: Real>(
+fn deliver<T: Scalar>(
     config: &crate::SimConfig<f64>,
     shapes: bool,
     next: &DiagnosticsLanes<T, LANES>,
@@ -458,7 +458,7 @@ fn deliver<T: Real>(
 }
 
 /// The scenario's controller in lanes of `T` (`None` when its settings do not fit `T`).
-fn lanes_controller<T: Real>(c: &AnyController) -> Option<ControllerLanes<T, LANES>> {
+fn lanes_controller<T: Scalar>(c: &AnyController) -> Option<ControllerLanes<T, LANES>> {
     Some(match c {
         AnyController::Smc(s) => ControllerLanes::smc(s.cast().ok()?),
         AnyController::AsmcRbf(a) => ControllerLanes::asmc_rbf(a.cast().ok()?),
@@ -466,7 +466,7 @@ fn lanes_controller<T: Real>(c: &AnyController) -> Option<ControllerLanes<T, LAN
 }
 
 #[inline(always)]
-fn convert_reference<T: Real>(r: &Reference<f64>) -> Reference<T> {
+fn convert_reference<T: Scalar>(r: &Reference<f64>) -> Reference<T> {
     Reference {
         position: r.position.map(lit::<T>),
         velocity: r.velocity.map(lit::<T>),

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{lit, to_f64, Scalar};
 
 /// Timing of a run: integration step, duration, control period, divergence bound.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,7 +20,7 @@ pub struct SimConfig<T> {
     pub(super) input_quantum: Option<T>,
 }
 
-impl<T: Real> SimConfig<T> {
+impl<T: Scalar> SimConfig<T> {
     /// `dt` s (> 0), `t_end` s (≥ dt; rounded to whole steps), `control_period` s (a whole
     /// multiple of `dt`). The divergence bound defaults to 1e6 on every state component.
     pub fn new(dt: T, t_end: T, control_period: T) -> Result<Self, Error> {

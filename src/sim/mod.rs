@@ -7,7 +7,7 @@ use crate::controller::{Controller, Diagnostics};
 use crate::error::Error;
 use crate::integrate::rk4_step;
 use crate::plant::{pose, Heading, Plant, State};
-use crate::real::{to_f64, Real};
+use crate::real::{to_f64, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
 mod config;
@@ -15,7 +15,7 @@ mod config;
 pub use config::SimConfig;
 
 /// Continuous-time dynamics `ẋ = f(t, x, u)` of the 6-state plant.
-pub trait Dynamics<T: Real> {
+pub trait Dynamics<T: Scalar> {
     /// The state derivative at time `t` (s) with input `u` held.
     fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T>;
 
@@ -42,7 +42,7 @@ pub trait Dynamics<T: Real> {
     }
 }
 
-impl<T: Real> Dynamics<T> for Plant<T> {
+impl<T: Scalar> Dynamics<T> for Plant<T> {
     #[inline]
     fn derivative(&self, _t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
         Plant::derivative(self, state, u, &Vector3::zeros())
@@ -66,7 +66,7 @@ impl<T: Real> Dynamics<T> for Plant<T> {
     }
 }
 
-impl<T: Real, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
+impl<T: Scalar, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
     #[inline]
     fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
         (**self).derivative(t, state, u)
@@ -91,12 +91,12 @@ impl<T: Real, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
 }
 
 /// An additive disturbance `d(t, x) = [D_fx, D_fy, D_fφ]` on the accelerations (m/s², rad/s²).
-pub trait Disturbance<T: Real> {
+pub trait Disturbance<T: Scalar> {
     /// The disturbance at time `t` and state `state`.
     fn at(&self, t: T, state: &State<T>) -> Vector3<T>;
 }
 
-impl<T: Real, F: Fn(T, &State<T>) -> Vector3<T>> Disturbance<T> for F {
+impl<T: Scalar, F: Fn(T, &State<T>) -> Vector3<T>> Disturbance<T> for F {
     #[inline]
     fn at(&self, t: T, state: &State<T>) -> Vector3<T> {
         self(t, state)
@@ -112,7 +112,7 @@ pub struct Disturbed<P, D> {
     pub disturbance: D,
 }
 
-impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
+impl<T: Scalar, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
     #[inline]
     fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
         self.plant
@@ -141,7 +141,7 @@ impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
 }
 
 /// What the controller sees of the state.
-pub trait Sensor<T: Real> {
+pub trait Sensor<T: Scalar> {
     /// The measurement of `state` at time `t` (at control samples).
     fn measure(&mut self, t: T, state: &State<T>) -> State<T>;
 
@@ -155,7 +155,7 @@ pub trait Sensor<T: Real> {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PerfectSensor;
 
-impl<T: Real> Sensor<T> for PerfectSensor {
+impl<T: Scalar> Sensor<T> for PerfectSensor {
     #[inline]
     fn measure(&mut self, _t: T, state: &State<T>) -> State<T> {
         *state
@@ -186,7 +186,7 @@ pub struct Sample<'a, T> {
     pub control_sample: bool,
 }
 
-impl<T: Real> Sample<'_, T> {
+impl<T: Scalar> Sample<'_, T> {
     /// The true tracking error `β − β_d` (not the measured one), m, m, rad; the heading's
     /// modulo 2π, in (−π, π], as the controllers take it.
     #[inline]
@@ -198,7 +198,7 @@ impl<T: Real> Sample<'_, T> {
 }
 
 /// Receives every integration step's [`Sample`].
-pub trait Recorder<T: Real> {
+pub trait Recorder<T: Scalar> {
     /// Called once per step, from step 0 (the initial state) to the last.
     fn record(&mut self, sample: &Sample<'_, T>);
 
@@ -220,7 +220,7 @@ pub trait Recorder<T: Real> {
 /// run).
 pub const CHECK_EVERY: u64 = 4096;
 
-impl<T: Real, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
+impl<T: Scalar, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
     #[inline]
     fn record(&mut self, sample: &Sample<'_, T>) {
         self(sample)
@@ -231,7 +231,7 @@ impl<T: Real, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Discard;
 
-impl<T: Real> Recorder<T> for Discard {
+impl<T: Scalar> Recorder<T> for Discard {
     #[inline]
     fn record(&mut self, _sample: &Sample<'_, T>) {}
 }
@@ -247,7 +247,7 @@ pub struct Decimate<R> {
     pub inner: R,
 }
 
-impl<T: Real, R: Recorder<T>> Recorder<T> for Decimate<R> {
+impl<T: Scalar, R: Recorder<T>> Recorder<T> for Decimate<R> {
     #[inline]
     fn record(&mut self, sample: &Sample<'_, T>) {
         if sample.step.is_multiple_of(self.every.max(1)) || sample.step == self.last {
@@ -260,7 +260,7 @@ impl<T: Real, R: Recorder<T>> Recorder<T> for Decimate<R> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Tee<A, B>(pub A, pub B);
 
-impl<T: Real, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
+impl<T: Scalar, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
     #[inline]
     fn record(&mut self, sample: &Sample<'_, T>) {
         self.0.record(sample);
@@ -280,7 +280,7 @@ impl<T: Real, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
 
 /// The controller's output `next` as the actuators deliver it after `previous`.
 #[inline(always)]
-pub(crate) fn delivered<T: Real>(
+pub(crate) fn delivered<T: Scalar>(
     config: &SimConfig<T>,
     shapes: bool,
     mut next: Diagnostics<T>,
@@ -345,7 +345,7 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
         recorder: &mut K,
     ) -> Result<State<T>, Error>
     where
-        T: Real,
+        T: Scalar,
         P: Dynamics<T>,
         C: Controller<T>,
         R: Trajectory<T>,
