@@ -2,30 +2,31 @@
 
 use nalgebra::SVector;
 
-use crate::real::{lit, Scalar};
+use crate::real::{lit, Real, Scalar};
 
 /// One classical fourth-order Runge–Kutta step of `ẋ = f(t, x)` from `(t, x)` over `h`.
 ///
 /// Everything is on the stack: `N` is the state size.
 #[inline]
-pub fn rk4_step<T: Scalar, const N: usize, F>(
+pub fn rk4_step<T: Real, const N: usize, F>(
     mut f: F,
-    t: T,
+    t: T::Scalar,
     x: &SVector<T, N>,
-    h: T,
+    h: T::Scalar,
 ) -> SVector<T, N>
 where
-    F: FnMut(T, &SVector<T, N>) -> SVector<T, N>,
+    F: FnMut(T::Scalar, &SVector<T, N>) -> SVector<T, N>,
 {
-    let half: T = lit(0.5);
-    let sixth: T = lit(1.0 / 6.0);
+    let half: T::Scalar = lit(0.5);
+    let sixth: T::Scalar = lit(1.0 / 6.0);
     let two: T = lit(2.0);
     let hh = h * half;
+    let (h_t, hh_t) = (T::splat(h), T::splat(hh));
     let k1 = f(t, x);
-    let k2 = f(t + hh, &(x + k1 * hh));
-    let k3 = f(t + hh, &(x + k2 * hh));
-    let k4 = f(t + h, &(x + k3 * h));
-    x + (k1 + (k2 + k3) * two + k4) * (h * sixth)
+    let k2 = f(t + hh, &(x + k1 * hh_t));
+    let k3 = f(t + hh, &(x + k2 * hh_t));
+    let k4 = f(t + h, &(x + k3 * h_t));
+    x + (k1 + (k2 + k3) * two + k4) * T::splat(h * sixth)
 }
 
 /// `steps` RK4 steps of size `h` from `(t0, x0)`; returns the final state.

@@ -1,7 +1,7 @@
 //! Physical parameters of the robot (Table 1 of the paper) and the coefficients derived from them.
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, to_f64, Scalar};
+use crate::real::{lit, to_f64, Real, Scalar};
 
 /// Physical parameters of the three-wheeled omnidirectional robot, SI units.
 ///
@@ -201,6 +201,29 @@ impl<T: Scalar> RobotParams<T> {
             ("wheel_inertia", self.wheel_inertia),
             ("wheel_radius", self.wheel_radius),
         ]
+    }
+}
+
+impl<T: Real> RobotParams<T> {
+    /// Parameters as given, unchecked (e.g. gathered from validated ones, run by run).
+    pub(crate) fn from_parts(
+        mass: T,
+        body_inertia: T,
+        wheel_distance: T,
+        drive_gain: T,
+        wheel_friction: T,
+        wheel_inertia: T,
+        wheel_radius: T,
+    ) -> Self {
+        Self {
+            mass,
+            body_inertia,
+            wheel_distance,
+            drive_gain,
+            wheel_friction,
+            wheel_inertia,
+            wheel_radius,
+        }
     }
 
     /// Robot mass M, kg.

@@ -2,8 +2,10 @@
 
 use nalgebra::{Matrix3, SVector, Vector3};
 
+use nalgebra::SimdBool;
+
 use crate::params::{Coefficients, RobotParams};
-use crate::real::{lit, Scalar};
+use crate::real::{lit, Real, Scalar};
 
 /// The plant state `[x, y, φ, ẋ, ẏ, φ̇]` in the world frame: m, m, rad, m/s, m/s, rad/s.
 pub type State<T> = SVector<T, 6>;
@@ -26,34 +28,34 @@ pub struct Plant<T> {
 }
 
 /// The pose `[x, y, φ]` of a state.
-#[inline]
-pub fn pose<T: Scalar>(state: &State<T>) -> Vector3<T> {
+#[inline(always)]
+pub fn pose<T: Real>(state: &State<T>) -> Vector3<T> {
     state.fixed_rows::<3>(0).into_owned()
 }
 
 /// The velocity `[ẋ, ẏ, φ̇]` of a state.
-#[inline]
-pub fn velocity<T: Scalar>(state: &State<T>) -> Vector3<T> {
+#[inline(always)]
+pub fn velocity<T: Real>(state: &State<T>) -> Vector3<T> {
     state.fixed_rows::<3>(3).into_owned()
 }
 
 /// The state `[pose, velocity]`.
-#[inline]
-pub fn state_of<T: Scalar>(pose: &Vector3<T>, velocity: &Vector3<T>) -> State<T> {
+#[inline(always)]
+pub fn state_of<T: Real>(pose: &Vector3<T>, velocity: &Vector3<T>) -> State<T> {
     State::from([pose.x, pose.y, pose.z, velocity.x, velocity.y, velocity.z])
 }
 
 /// `J` of eqs (13)–(15) for centre-to-wheel distance `l`.
-fn wheel_jacobian<T: Scalar>(l: T) -> Matrix3<T> {
+fn wheel_jacobian<T: Real>(l: T) -> Matrix3<T> {
     let half: T = lit(0.5);
-    let s3 = lit::<T>(3.0).sqrt() * half;
+    let s3 = lit::<T>(3.0).simd_sqrt() * half;
     Matrix3::new(-half, s3, l, -half, -s3, l, T::one(), T::zero(), l)
 }
 
 /// The rotation about z by `phi` acting on `[x, y, φ]`-shaped vectors.
 #[inline]
-fn rot_z<T: Scalar>(phi: T) -> Matrix3<T> {
-    let (s, c) = phi.sin_cos();
+fn rot_z<T: Real>(phi: T) -> Matrix3<T> {
+    let (s, c) = phi.sin_cos_each();
     Matrix3::new(
         c,
         -s,
@@ -67,7 +69,7 @@ fn rot_z<T: Scalar>(phi: T) -> Matrix3<T> {
     )
 }
 
-impl<T: Scalar> Plant<T> {
+impl<T: Real> Plant<T> {
     /// The plant of a (validated) robot.
     pub fn new(params: RobotParams<T>) -> Self {
         let coeffs = params.coefficients();
@@ -110,8 +112,8 @@ impl<T: Scalar> Plant<T> {
     /// `B(φ)` of eq (19) (with γ₁…γ₄ and the corrected `b2`).
     pub fn b_matrix(&self, phi: T) -> Matrix3<T> {
         let Coefficients { b1, b2, .. } = self.coeffs;
-        let (s, c) = phi.sin_cos();
-        let s3 = lit::<T>(3.0).sqrt();
+        let (s, c) = phi.sin_cos_each();
+        let s3 = lit::<T>(3.0).simd_sqrt();
         let two: T = lit(2.0);
         Matrix3::new(
             b1 * (-s3 * s - c),
@@ -156,7 +158,7 @@ impl<T: Scalar> Plant<T> {
 
     /// As [`Plant::acceleration`], with `sin φ` and `cos φ` supplied (`heading` must be the
     /// state's φ).
-    #[inline]
+    #[inline(always)]
     pub fn acceleration_at(
         &self,
         heading: &Heading<T>,
@@ -171,7 +173,7 @@ impl<T: Scalar> Plant<T> {
         let (vx, vy, w) = (v.x, v.y, v.z);
         // B(φ) u = R_z(φ) B_b u, written out: B_b u = [−b1(u1 + u2 − 2u3), √3 b1 (u1 − u2), b2 Σu].
         let two: T = lit(2.0);
-        let s3 = lit::<T>(3.0).sqrt();
+        let s3 = lit::<T>(3.0).simd_sqrt();
         let fx = -b1 * (u.x + u.y - two * u.z);
         let fy = s3 * b1 * (u.x - u.y);
         let (s, c) = (heading.sin, heading.cos);
@@ -189,14 +191,22 @@ impl<T: Scalar> Plant<T> {
         state_of(&velocity(state), &acc)
     }
 
-    /// One classical RK4 step of length `h` from `(t, x)` with `u` held and the disturbance
-    /// `d(t, x)`. The same arithmetic as [`crate::rk4_step`] on [`Plant::derivative`], except
-    /// that the stages' `sin φ`, `cos φ` come from the first stage's by the angle-addition
-    /// formula ([`Heading::offset`]): one `sin_cos` a step instead of four, equal to rounding.
+    /// One classical RK4 step of length `h` (s) from `(t, x)` with `u` held and the
+    /// disturbance `d(t, x)`. The same arithmetic as [`crate::rk4_step`] on
+    /// [`Plant::derivative`], except that the stages' `sin φ`, `cos φ` come from the first
+    /// stage's by the angle-addition formula ([`Heading::offset`]): one `sin_cos` a step instead
+    /// of four, equal to rounding. Time is shared by every run of `T` (a scalar).
     #[inline]
-    pub fn rk4_step<F>(&self, t: T, x: &State<T>, u: &Vector3<T>, h: T, d: F) -> State<T>
+    pub fn rk4_step<F>(
+        &self,
+        t: T::Scalar,
+        x: &State<T>,
+        u: &Vector3<T>,
+        h: T::Scalar,
+        d: F,
+    ) -> State<T>
     where
-        F: FnMut(T, &State<T>) -> Vector3<T>,
+        F: FnMut(T::Scalar, &State<T>) -> Vector3<T>,
     {
         self.rk4_step_from(t, x, &Heading::new(pose(x).z), u, h, d)
     }
@@ -206,51 +216,77 @@ impl<T: Scalar> Plant<T> {
     #[inline(always)]
     pub fn rk4_step_from<F>(
         &self,
-        t: T,
+        t: T::Scalar,
         x: &State<T>,
         heading: &Heading<T>,
         u: &Vector3<T>,
-        h: T,
+        h: T::Scalar,
         mut d: F,
     ) -> State<T>
     where
-        F: FnMut(T, &State<T>) -> Vector3<T>,
+        F: FnMut(T::Scalar, &State<T>) -> Vector3<T>,
     {
-        let half: T = lit(0.5);
+        let half: T::Scalar = lit(0.5);
         let hh = h * half;
-        let stage = |heading: &Heading<T>, s: &State<T>, dist: &Vector3<T>| {
-            let a = self.acceleration_at(heading, s, u, dist);
-            state_of(&velocity(s), &a)
-        };
+        let (h_t, hh_t) = (T::splat(h), T::splat(hh));
         let h1 = *heading;
-        let k1 = stage(&h1, x, &d(t, x));
-        let x2 = x + k1 * hh;
-        let k2 = stage(&h1.offset(pose(&k1).z * hh), &x2, &d(t + hh, &x2));
-        let x3 = x + k2 * hh;
-        let k3 = stage(&h1.offset(pose(&k2).z * hh), &x3, &d(t + hh, &x3));
-        let x4 = x + k3 * h;
-        let k4 = stage(&h1.offset(pose(&k3).z * h), &x4, &d(t + h, &x4));
+        let k1 = self.stage(&h1, x, u, &d(t, x));
+        let x2 = x + k1 * hh_t;
+        let k2 = self.stage(&h1.offset(pose(&k1).z * hh_t), &x2, u, &d(t + hh, &x2));
+        let x3 = x + k2 * hh_t;
+        let k3 = self.stage(&h1.offset(pose(&k2).z * hh_t), &x3, u, &d(t + hh, &x3));
+        let x4 = x + k3 * h_t;
+        let k4 = self.stage(&h1.offset(pose(&k3).z * h_t), &x4, u, &d(t + h, &x4));
         let two: T = lit(2.0);
-        x + (k1 + (k2 + k3) * two + k4) * (h * lit::<T>(1.0 / 6.0))
+        x + (k1 + (k2 + k3) * two + k4) * T::splat(h * lit::<T::Scalar>(1.0 / 6.0))
     }
 
-    /// Open-loop RK4 with `u` and the disturbance `d` held: the states at `0, dt, 2·dt, …`,
-    /// starting with `x0` (an endless iterator: take what you need). `dt` must be > 0.
-    pub fn integrate_held(
+    /// An RK4 stage: the state derivative at `s` (heading `heading`).
+    #[inline(always)]
+    fn stage(
         &self,
-        x0: &State<T>,
+        heading: &Heading<T>,
+        s: &State<T>,
         u: &Vector3<T>,
         d: &Vector3<T>,
-        dt: T,
-    ) -> Result<impl Iterator<Item = State<T>> + '_, crate::Error> {
-        let dt = crate::error::check("dt", dt, crate::Expected::Positive)?;
-        let (u, d) = (*u, *d);
-        let mut k = 0u64;
-        Ok(core::iter::successors(Some(*x0), move |x| {
-            let t = dt * crate::lit::<T>(k as f64);
-            k = k.saturating_add(1);
-            Some(self.rk4_step(t, x, &u, dt, |_, _| d))
-        }))
+    ) -> State<T> {
+        let a = self.acceleration_at(heading, s, u, d);
+        state_of(&velocity(s), &a)
+    }
+
+    /// The plant of run `i` of `f(i)` for every run of `T` (a scalar: `f(0)`): eight true
+    /// plants side by side, from their scalar plants.
+    pub fn from_fn(f: impl Fn(usize) -> Plant<T::Scalar>) -> Self {
+        let at = |g: &dyn Fn(&Plant<T::Scalar>) -> T::Scalar| T::from_fn(|i| g(&f(i)));
+        let p = |g: fn(&RobotParams<T::Scalar>) -> T::Scalar| at(&|q| g(q.params()));
+        let c = |g: fn(&Coefficients<T::Scalar>) -> T::Scalar| at(&|q| g(q.coefficients()));
+        let entry = |m: &Matrix3<T::Scalar>, r: usize, k: usize| match m.get((r, k)) {
+            Some(v) => *v,
+            None => nalgebra::zero(),
+        };
+        let jacobian = Matrix3::from_fn(|r, k| at(&|q| entry(&q.jacobian, r, k)));
+        let b_body_inverse = Matrix3::from_fn(|r, k| at(&|q| entry(&q.b_body_inverse, r, k)));
+        Self {
+            params: RobotParams::from_parts(
+                p(RobotParams::mass),
+                p(RobotParams::body_inertia),
+                p(RobotParams::wheel_distance),
+                p(RobotParams::drive_gain),
+                p(RobotParams::wheel_friction),
+                p(RobotParams::wheel_inertia),
+                p(RobotParams::wheel_radius),
+            ),
+            coeffs: Coefficients {
+                a1: c(|k| k.a1),
+                a2: c(|k| k.a2),
+                a2_body: c(|k| k.a2_body),
+                a3: c(|k| k.a3),
+                b1: c(|k| k.b1),
+                b2: c(|k| k.b2),
+            },
+            jacobian,
+            b_body_inverse,
+        }
     }
 
     /// Wheel angular speeds `w` (rad/s) of eqs (13)–(15): `r w = J [v_x, v_y, φ̇]`, with the body
@@ -306,23 +342,34 @@ pub struct Heading<T> {
     pub cos: T,
 }
 
-impl<T: Scalar> Heading<T> {
-    /// `phi` with its sine and cosine.
-    #[inline]
+impl<T: Real> Heading<T> {
+    /// `phi` with its sine and cosine (libm's, run by run).
+    #[inline(always)]
     pub fn new(phi: T) -> Self {
-        let (sin, cos) = phi.sin_cos();
+        let (sin, cos) = phi.sin_cos_each();
         Self { phi, sin, cos }
     }
 
     /// The heading `phi + delta`. For `|delta| ≤ 1e-3` rad (an RK4 stage at any sensible step)
     /// by the addition formula with Taylor series of `sin δ` to δ⁵ and `cos δ` to δ⁶, whose
-    /// truncation (≤ δ⁷/5040 ≈ 2e-25) is far below `f64` rounding; otherwise directly.
-    #[inline]
+    /// truncation (≤ δ⁷/5040 ≈ 2e-25) is far below `f64` rounding; otherwise directly (lanes:
+    /// the runs whose offset is larger, selected).
+    #[inline(always)]
     pub fn offset(&self, delta: T) -> Self {
-        if delta.abs() > lit(1e-3) {
-            return Self::new(self.phi + delta);
+        let far = delta.simd_abs().simd_gt(lit(1e-3));
+        if far.none() {
+            return self.offset_small(delta);
         }
-        self.offset_small(delta)
+        let exact = Self::new(self.phi + delta);
+        if far.all() {
+            return exact;
+        }
+        let small = self.offset_small(delta);
+        Self {
+            phi: exact.phi.select(far, small.phi),
+            sin: exact.sin.select(far, small.sin),
+            cos: exact.cos.select(far, small.cos),
+        }
     }
 
     /// [`Heading::offset`] by the Taylor series, for `|delta| ≤ 1e-3` rad.
@@ -339,6 +386,27 @@ impl<T: Scalar> Heading<T> {
             sin: self.sin * cd + self.cos * sd,
             cos: self.cos * cd - self.sin * sd,
         }
+    }
+}
+
+impl<T: Scalar> Plant<T> {
+    /// Open-loop RK4 with `u` and the disturbance `d` held: the states at `0, dt, 2·dt, …`,
+    /// starting with `x0` (an endless iterator: take what you need). `dt` must be > 0.
+    pub fn integrate_held(
+        &self,
+        x0: &State<T>,
+        u: &Vector3<T>,
+        d: &Vector3<T>,
+        dt: T,
+    ) -> Result<impl Iterator<Item = State<T>> + '_, crate::Error> {
+        let dt = crate::error::check("dt", dt, crate::Expected::Positive)?;
+        let (u, d) = (*u, *d);
+        let mut k = 0u64;
+        Ok(core::iter::successors(Some(*x0), move |x| {
+            let t = dt * crate::lit::<T>(k as f64);
+            k = k.saturating_add(1);
+            Some(self.rk4_step(t, x, &u, dt, |_, _| d))
+        }))
     }
 }
 

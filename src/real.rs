@@ -36,6 +36,15 @@ pub type Mask8 = AutoBoolx8;
 /// Transcendental functions come from `std` or, in a `no_std` build, from `libm` (the crate's
 /// `libm` feature), except the RBF activations' exponential ([`Scalar::rbf_exp`]).
 pub trait Scalar: RealField + Copy + Real<Scalar = Self, Mask = bool> + sealed::Sealed {
+    /// Eight runs of this scalar side by side.
+    type Lanes: Real<Scalar = Self, Mask = Mask8>;
+
+    /// Eight values as lanes (a move).
+    fn lanes(values: [Self; 8]) -> Self::Lanes;
+
+    /// The lanes' eight values (a move).
+    fn unlanes(lanes: Self::Lanes) -> [Self; 8];
+
     /// [`Real::rbf_exp`] of every element, bit for bit (for `f64` vectorised when every
     /// argument is in [`crate::exp::exp_normal`]'s range).
     #[inline(always)]
@@ -120,6 +129,18 @@ impl Real for f64 {
 }
 
 impl Scalar for f64 {
+    type Lanes = F64x8;
+
+    #[inline(always)]
+    fn lanes(values: [f64; 8]) -> F64x8 {
+        AutoSimd(values)
+    }
+
+    #[inline(always)]
+    fn unlanes(lanes: F64x8) -> [f64; 8] {
+        lanes.0
+    }
+
     #[inline(always)]
     fn rbf_exp_each<const L: usize>(x: &mut [Self; L]) {
         // `&`, not `&&`: no early exit, so that the test vectorises too.
@@ -163,7 +184,19 @@ impl Real for f32 {
     }
 }
 
-impl Scalar for f32 {}
+impl Scalar for f32 {
+    type Lanes = F32x8;
+
+    #[inline(always)]
+    fn lanes(values: [f32; 8]) -> F32x8 {
+        AutoSimd(values)
+    }
+
+    #[inline(always)]
+    fn unlanes(lanes: F32x8) -> [f32; 8] {
+        lanes.0
+    }
+}
 
 impl Real for F64x8 {
     type Scalar = f64;

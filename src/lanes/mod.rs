@@ -42,7 +42,6 @@ mod controller;
 mod law;
 mod math;
 mod metrics;
-mod plant;
 
 pub use controller::ControllerLanes;
 pub use law::DiagnosticsLanes;
@@ -50,7 +49,6 @@ pub use math::{
     fast_sin_cos, Exact, Fast, LaneMath, FAST_EXPF_ULP, FAST_SIN_COS_ULP, SIN_COS_FAST_MAX,
 };
 pub use metrics::MetricsLanes;
-pub use plant::PlantLanes;
 
 use crate::real::Scalar;
 

@@ -16,7 +16,7 @@ use crate::controller::{Diagnostics, NEURONS};
 use crate::error::Error;
 use crate::lanes::{
     each, gather, scatter, ControllerLanes, DiagnosticsLanes, Exact, Fast, LaneMath, MetricsLanes,
-    PlantLanes, StateLanes, LANES,
+    StateLanes, LANES,
 };
 use crate::plant::{Plant, State};
 use crate::real::{lit, to_f64, Scalar};
@@ -239,7 +239,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>>(
             Err(_) => return lanes.iter().map(|s| s.run_with(trace, control)).collect(),
         }
     }
-    let plant = PlantLanes::new(&plants);
+    let plant = Plant::<T::Lanes>::from_fn(|l| plants[l]);
     // Disturbances that vary in time are evaluated every step; constant ones (a Monte Carlo's
     // offsets) once, here.
     let disturbance: [Option<super::DisturbanceSpec>; LANES] = each!(LANES, l => lanes
@@ -271,7 +271,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>>(
         .all(|r| matches!(r.sensor, ScenarioSensor::Perfect));
     let recording = runs.iter().any(|r| r.recorder.every > 0);
     let mut metrics = MetricsLanes::<LANES>::new(first.metrics);
-    let (dt, period) = (lit::<T>(config.dt()), lit::<T>(config.control_period()));
+    let period = lit::<T>(config.control_period());
     let bound = lit::<T>(config.state_bound());
     let mut diagnostics = DiagnosticsLanes::<T, LANES>::splat(&Default::default());
     let mut measured = x;
@@ -367,7 +367,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>>(
             }
         }
         let sc = heading.take().unwrap_or_else(|| math.sin_cos(&x[2]));
-        x = plant.rk4_step(&x, sc, &diagnostics.u, dt, &d);
+        x = rk4_step_lanes(&plant, t, &x, sc, &diagnostics.u, config.dt(), &d);
         // SimConfig::check_state on every lane at once; the error is built for a lane that fails.
         let mut bad = [false; LANES];
         for c in x.iter() {
@@ -406,6 +406,39 @@ fn step_lanes<T: Scalar, M: LaneMath<T>>(
         })
         .collect()
 }
+
+/// One RK4 step of every lane on `plant` ([`Plant::rk4_step_from`]), from lanes in arrays: `sc`
+/// the `(sin φ, cos φ)` of `x`'s headings, `d` each lane's disturbance at `t`, `t + h/2` and
+/// `t + h`.
+#[inline(always)]
+fn rk4_step_lanes<T: Scalar>(
+    plant: &Plant<T::Lanes>,
+    t: f64,
+    x: &StateLanes<T, LANES>,
+    (sin, cos): (Lane<T>, Lane<T>),
+    u: &[Lane<T>; 3],
+    h: f64,
+    d: &[[Lane<T>; 3]; 3],
+) -> StateLanes<T, LANES> {
+    let v = |a: &Lane<T>| T::lanes(*a);
+    let xs = State::<T::Lanes>::from_fn(|c, _| v(&x[c]));
+    let heading = crate::Heading {
+        phi: xs[2],
+        sin: v(&sin),
+        cos: v(&cos),
+    };
+    let u = Vector3::from_fn(|c, _| v(&u[c]));
+    // The stages ask for the disturbance at t, t + h/2 twice, and t + h.
+    let mut calls = 0usize;
+    let next = plant.rk4_step_from(lit(t), &xs, &heading, &u, lit(h), |_, _| {
+        let k = [0, 1, 1, 2][calls.min(3)];
+        calls += 1;
+        Vector3::from_fn(|c, _| v(&d[k][c]))
+    });
+    each!(6, c => T::unlanes(next[c]))
+}
+
+type Lane<T> = [T; LANES];
 
 /// Diagnostics in `f64` (themselves for `f64` lanes).
 #[inline(always)]

@@ -7,22 +7,23 @@ use crate::controller::{Controller, Diagnostics};
 use crate::error::Error;
 use crate::integrate::rk4_step;
 use crate::plant::{pose, Heading, Plant, State};
-use crate::real::{to_f64, Scalar};
+use crate::real::{to_f64, Real, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
 mod config;
 
 pub use config::SimConfig;
 
-/// Continuous-time dynamics `ẋ = f(t, x, u)` of the 6-state plant.
-pub trait Dynamics<T: Scalar> {
+/// Continuous-time dynamics `ẋ = f(t, x, u)` of the 6-state plant, for one run or for
+/// several side by side (`T` a [`Real`]); time is shared by the runs (`T::Scalar`, s).
+pub trait Dynamics<T: Real> {
     /// The state derivative at time `t` (s) with input `u` held.
-    fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T>;
+    fn derivative(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>) -> State<T>;
 
     /// One RK4 step of length `h` from `(t, state)` with `u` held. The default is
     /// [`rk4_step`] on [`Dynamics::derivative`]; a dynamics may provide a faster equivalent.
     #[inline]
-    fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
+    fn rk4_step(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>, h: T::Scalar) -> State<T> {
         rk4_step(|tt, xx| self.derivative(tt, xx, u), t, state, h)
     }
 
@@ -31,74 +32,74 @@ pub trait Dynamics<T: Scalar> {
     #[inline]
     fn rk4_step_at(
         &self,
-        t: T,
+        t: T::Scalar,
         state: &State<T>,
         heading: &Heading<T>,
         u: &Vector3<T>,
-        h: T,
+        h: T::Scalar,
     ) -> State<T> {
         let _ = heading;
         self.rk4_step(t, state, u, h)
     }
 }
 
-impl<T: Scalar> Dynamics<T> for Plant<T> {
+impl<T: Real> Dynamics<T> for Plant<T> {
     #[inline]
-    fn derivative(&self, _t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
+    fn derivative(&self, _t: T::Scalar, state: &State<T>, u: &Vector3<T>) -> State<T> {
         Plant::derivative(self, state, u, &Vector3::zeros())
     }
 
     #[inline]
-    fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
+    fn rk4_step(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>, h: T::Scalar) -> State<T> {
         Plant::rk4_step(self, t, state, u, h, |_, _| Vector3::zeros())
     }
 
     #[inline]
     fn rk4_step_at(
         &self,
-        t: T,
+        t: T::Scalar,
         state: &State<T>,
         heading: &Heading<T>,
         u: &Vector3<T>,
-        h: T,
+        h: T::Scalar,
     ) -> State<T> {
         self.rk4_step_from(t, state, heading, u, h, |_, _| Vector3::zeros())
     }
 }
 
-impl<T: Scalar, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
+impl<T: Real, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
     #[inline]
-    fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
+    fn derivative(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>) -> State<T> {
         (**self).derivative(t, state, u)
     }
 
     #[inline]
-    fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
+    fn rk4_step(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>, h: T::Scalar) -> State<T> {
         (**self).rk4_step(t, state, u, h)
     }
 
     #[inline]
     fn rk4_step_at(
         &self,
-        t: T,
+        t: T::Scalar,
         state: &State<T>,
         heading: &Heading<T>,
         u: &Vector3<T>,
-        h: T,
+        h: T::Scalar,
     ) -> State<T> {
         (**self).rk4_step_at(t, state, heading, u, h)
     }
 }
 
 /// An additive disturbance `d(t, x) = [D_fx, D_fy, D_fφ]` on the accelerations (m/s², rad/s²).
-pub trait Disturbance<T: Scalar> {
+pub trait Disturbance<T: Real> {
     /// The disturbance at time `t` and state `state`.
-    fn at(&self, t: T, state: &State<T>) -> Vector3<T>;
+    fn at(&self, t: T::Scalar, state: &State<T>) -> Vector3<T>;
 }
 
-impl<T: Scalar, F: Fn(T, &State<T>) -> Vector3<T>> Disturbance<T> for F {
+impl<T: Real, F: Fn(T::Scalar, &State<T>) -> Vector3<T>> Disturbance<T> for F {
     #[inline]
-    fn at(&self, t: T, state: &State<T>) -> Vector3<T> {
+    fn at(&self, t: T::Scalar, state: &State<T>) -> Vector3<T> {
         self(t, state)
     }
 }
@@ -112,15 +113,15 @@ pub struct Disturbed<P, D> {
     pub disturbance: D,
 }
 
-impl<T: Scalar, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
+impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
     #[inline]
-    fn derivative(&self, t: T, state: &State<T>, u: &Vector3<T>) -> State<T> {
+    fn derivative(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>) -> State<T> {
         self.plant
             .derivative(state, u, &self.disturbance.at(t, state))
     }
 
     #[inline]
-    fn rk4_step(&self, t: T, state: &State<T>, u: &Vector3<T>, h: T) -> State<T> {
+    fn rk4_step(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>, h: T::Scalar) -> State<T> {
         self.plant
             .rk4_step(t, state, u, h, |tt, xx| self.disturbance.at(tt, xx))
     }
@@ -128,11 +129,11 @@ impl<T: Scalar, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
     #[inline]
     fn rk4_step_at(
         &self,
-        t: T,
+        t: T::Scalar,
         state: &State<T>,
         heading: &Heading<T>,
         u: &Vector3<T>,
-        h: T,
+        h: T::Scalar,
     ) -> State<T> {
         self.plant.rk4_step_from(t, state, heading, u, h, |tt, xx| {
             self.disturbance.at(tt, xx)
