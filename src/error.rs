@@ -48,6 +48,14 @@ pub enum Expected {
     TraceRoom,
     /// A value for which the products the controller forms with it stay finite.
     NoOverflow,
+    /// A momentum factor in [0, 1).
+    MomentumFactor,
+    /// A weight within the adaptation's plausible range, ±`MAX_WEIGHT`.
+    PlausibleWeight,
+    /// A divergence bound up to `MAX_MEASUREMENT`.
+    PlausibleBound,
+    /// A value an `f32` holds (a setting of a `float` controller).
+    FitsFloat,
 }
 
 impl fmt::Display for Expected {
@@ -82,14 +90,28 @@ impl fmt::Display for Expected {
                 "times far enough apart that the reference's velocity and acceleration stay finite"
             }
             Expected::FiniteNoise => {
-                "a hold time for which the noise's standard deviation sqrt(power / sample_time) is finite"
+                "a value for which the noise's standard deviation sqrt(power / sample_time) is finite"
             }
-            Expected::StableLeakage => "a leakage with leakage * control_period <= 1",
+            Expected::StableLeakage => {
+                "a rate with rate * control_period <= 1 (for e_modification: per m/s of the sliding variable); a larger one overshoots every sample"
+            }
             Expected::DelayWithinPeriod => {
                 "a whole multiple of dt from 0 up to control_period (a slower controller overruns its period)"
             }
             Expected::Probability => "a probability in [0, 1)",
             Expected::Needs(other) => return write!(f, "a value set together with {other}"),
+            Expected::MomentumFactor => {
+                "a momentum factor in [0, 1) (from 1 on the momentum term grows without bound)"
+            }
+            Expected::PlausibleWeight => {
+                "a weight within ±1e+06, the plausible range of the adaptation (MAX_WEIGHT)"
+            }
+            Expected::FitsFloat => {
+                "a value a float holds: within ±3.4e+38, and 0 or at least 1.2e-38 in magnitude"
+            }
+            Expected::PlausibleBound => {
+                "a bound > 0 and at most 1e+06 (the controllers refuse a measurement beyond it as a glitch: MAX_MEASUREMENT)"
+            }
             Expected::NoOverflow => {
                 "a value for which the controller's products stay finite (this one overflows them)"
             }
@@ -251,18 +273,21 @@ impl fmt::Display for Error {
             } => {
                 let name = STATE_NAMES.get(*component).copied().unwrap_or("?");
                 let v = state.get(*component).copied().unwrap_or(f64::NAN);
-                let why = if v.is_finite() {
-                    "beyond state_bound"
-                } else {
-                    "not finite"
-                };
                 let [a, b, c, d, e, g] = state.map(Num);
                 write!(
                     f,
-                    "simulation diverged at t = {} s (step {step}): {name} = {} is {why} ({}); state [x, y, phi, xdot, ydot, phidot] = [{a}, {b}, {c}, {d}, {e}, {g}]",
+                    "simulation diverged at t = {} s (step {step}): {name} = {} ",
                     Num(*time),
-                    Num(v),
-                    Num(*bound)
+                    Num(v)
+                )?;
+                if v.is_finite() {
+                    write!(f, "is beyond state_bound = {}", Num(*bound))?;
+                } else {
+                    f.write_str("is not finite")?;
+                }
+                write!(
+                    f,
+                    "; state [x, y, phi, xdot, ydot, phidot] = [{a}, {b}, {c}, {d}, {e}, {g}]"
                 )
             }
             Error::Interrupted { step, time } => {

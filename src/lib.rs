@@ -79,7 +79,7 @@ pub mod trajectory;
 pub use angle::{angle_error, wrap_angle, HeadingUnwrapper, PhaseAccumulator};
 pub use controller::{
     AsmcRbf, AsmcRbfSettings, Controller, Diagnostics, ModelCompensation, SlidingSurface, Smc,
-    Status, Switching,
+    Status, Switching, MAX_MEASUREMENT,
 };
 pub use encoder::{encoder_count, EncoderObserver};
 pub use error::{Error, Expected, Num, STATE_NAMES};

@@ -33,9 +33,18 @@ impl<T: Scalar> PoseNoise<T> {
         check("sample_time", sample_time, Expected::Positive)?;
         let std_dev = (power / sample_time).sqrt();
         if !std_dev.is_finite() {
+            // Named: the one of the two farther from Figure 10's (0.001 W, 0.1 s), in ratio.
+            let far = |v: T, usual: f64| {
+                nalgebra::ComplexField::abs(nalgebra::ComplexField::ln(to_f64(v) / usual))
+            };
+            let (field, value) = if far(power, 1e-3) > far(sample_time, 0.1) {
+                ("power", power)
+            } else {
+                ("sample_time", sample_time)
+            };
             return Err(Error::InvalidParameter {
-                field: "sample_time",
-                value: to_f64(sample_time),
+                field,
+                value: to_f64(value),
                 expected: Expected::FiniteNoise,
             });
         }

@@ -156,19 +156,15 @@ impl<T: Scalar> RobotParams<T> {
     }
 
     /// The same robot with mass, wheel friction and body inertia multiplied by the given factors
-    /// (a model-mismatch study); each factor must be > 0 (friction's may be 0).
+    /// (a model-mismatch study); each factor must be > 0 (friction's may be 0), and is named
+    /// by its parameter in an error.
     pub fn scaled(&self, mass: T, wheel_friction: T, body_inertia: T) -> Result<Self, Error> {
         Self::new(
-            self.mass * check("mass_factor", mass, Expected::Positive)?,
-            self.body_inertia * check("body_inertia_factor", body_inertia, Expected::Positive)?,
+            self.mass * check("mass", mass, Expected::Positive)?,
+            self.body_inertia * check("body_inertia", body_inertia, Expected::Positive)?,
             self.wheel_distance,
             self.drive_gain,
-            self.wheel_friction
-                * check(
-                    "wheel_friction_factor",
-                    wheel_friction,
-                    Expected::NonNegative,
-                )?,
+            self.wheel_friction * check("wheel_friction", wheel_friction, Expected::NonNegative)?,
             self.wheel_inertia,
             self.wheel_radius,
         )

@@ -5,6 +5,59 @@ use nalgebra::{SMatrix, SVector};
 use crate::error::{check, Error, Expected};
 use crate::real::{lit, Scalar};
 
+/// The largest magnitude an output weight may take: far beyond any a working controller
+/// reaches (the paper's start at 0.5, the normalised controller's projection is ±100); a sample
+/// whose step would take a weight past it is refused as implausible (a glitch), and settings
+/// beyond it are refused.
+pub const MAX_WEIGHT: f64 = 1e6;
+
+/// The widths' names, `widths[j]` for neuron `j`.
+const WIDTH_NAMES: [&str; 5] = [
+    "widths[0]",
+    "widths[1]",
+    "widths[2]",
+    "widths[3]",
+    "widths[4]",
+];
+/// The centres' names, `centers[k][j]` for input `k` of neuron `j` (as a scenario writes them).
+const CENTER_NAMES: [[&str; 5]; 5] = [
+    [
+        "centers[0][0]",
+        "centers[0][1]",
+        "centers[0][2]",
+        "centers[0][3]",
+        "centers[0][4]",
+    ],
+    [
+        "centers[1][0]",
+        "centers[1][1]",
+        "centers[1][2]",
+        "centers[1][3]",
+        "centers[1][4]",
+    ],
+    [
+        "centers[2][0]",
+        "centers[2][1]",
+        "centers[2][2]",
+        "centers[2][3]",
+        "centers[2][4]",
+    ],
+    [
+        "centers[3][0]",
+        "centers[3][1]",
+        "centers[3][2]",
+        "centers[3][3]",
+        "centers[3][4]",
+    ],
+    [
+        "centers[4][0]",
+        "centers[4][1]",
+        "centers[4][2]",
+        "centers[4][3]",
+        "centers[4][4]",
+    ],
+];
+
 /// A Gaussian RBF hidden layer with `I` inputs and `J` neurons (eq 23):
 /// `h_j(x) = exp(−‖x − c_j‖² / (2 b_j²))`.
 ///
@@ -24,19 +77,30 @@ pub struct RbfNet<T, const I: usize, const J: usize> {
 impl<T: Scalar, const I: usize, const J: usize> RbfNet<T, I, J> {
     /// `centers`: column `j` is `c_j` (finite); `widths`: `b_j` (> 0), in input units.
     pub fn new(centers: SMatrix<T, I, J>, widths: SVector<T, J>) -> Result<Self, Error> {
-        for c in centers.iter() {
-            check("centers", *c, Expected::Finite)?;
+        for (j, col) in centers.column_iter().enumerate() {
+            for (k, c) in col.iter().enumerate() {
+                let field = CENTER_NAMES
+                    .get(k)
+                    .and_then(|r| r.get(j))
+                    .copied()
+                    .unwrap_or("centers");
+                check(field, *c, Expected::Finite)?;
+            }
         }
-        for b in widths.iter() {
-            check("widths", *b, Expected::Positive)?;
+        for (j, b) in widths.iter().enumerate() {
+            check(
+                WIDTH_NAMES.get(j).copied().unwrap_or("widths"),
+                *b,
+                Expected::Positive,
+            )?;
         }
         let two: T = lit(2.0);
         let neg_inv_two_width_sq = widths.map(|b| -(T::one() / (two * b * b)));
         // A width so small that 1/(2b²) overflows makes h = exp(−∞ · 0) = NaN at its centre.
-        for (b, k) in widths.iter().zip(neg_inv_two_width_sq.iter()) {
+        for (j, (b, k)) in widths.iter().zip(neg_inv_two_width_sq.iter()).enumerate() {
             if !k.is_finite() {
                 return Err(Error::InvalidParameter {
-                    field: "widths",
+                    field: WIDTH_NAMES.get(j).copied().unwrap_or("widths"),
                     value: crate::real::to_f64(*b),
                     expected: Expected::NoOverflow,
                 });

@@ -116,7 +116,7 @@ fn every_field_is_validated_and_named() {
                 "controller",
                 map([("asmc_rbf", map([("widths", list(&[0.0; 5]))]))]),
             )]),
-            "controller.asmc_rbf.widths",
+            "controller.asmc_rbf.widths[0]",
         ),
         (
             map([(

@@ -3,7 +3,9 @@
 
 use omnismc::{AsmcRbf, Controller, Error, Expected, ModelCompensation, Scalar, Smc, State};
 
-use crate::convert::{asmc_rbf_settings, optional, refused, robot, sliding_surface, CScalar};
+use crate::convert::{
+    asmc_rbf_settings, each_setting, fits_float, optional, refused, robot, sliding_surface, CScalar,
+};
 use crate::storage::{read, read_array, write, write_array, Slot};
 use crate::types::*;
 
@@ -27,7 +29,15 @@ unsafe fn asmc_rbf_init<T: Scalar, S: Slot<Value = AsmcRbf<T>>>(
     ) else {
         return OmnismcStatus::NullPointer;
     };
-    match robot(model).and_then(|m| AsmcRbf::new(m, sliding_surface(s)?, asmc_rbf_settings(a))) {
+    // A `float` controller's settings must be floats: named with their double values.
+    let floats = || match core::mem::size_of::<T>() {
+        4 => each_setting(model, s, Some(a), fits_float),
+        _ => Ok(()),
+    };
+    let built = floats()
+        .and_then(|()| robot(model))
+        .and_then(|m| AsmcRbf::new(m, sliding_surface(s)?, asmc_rbf_settings(a)));
+    match built {
         Ok(built) => {
             c.put(built);
             OmnismcStatus::Ok
@@ -66,7 +76,13 @@ unsafe fn smc_init<T: Scalar, S: Slot<Value = Smc<T>>>(
             expected: Expected::Finite,
         }),
     };
+    let floats = || match core::mem::size_of::<T>() {
+        4 => each_setting(model, s, None, fits_float)
+            .and_then(|()| fits_float("input_limit", input_limit)),
+        _ => Ok(()),
+    };
     let built = compensation.and_then(|c| {
+        floats()?;
         let controller = Smc::new(robot(model)?, sliding_surface(s)?, c)?;
         match optional(input_limit) {
             Some(limit) => controller.with_input_limit(limit),

@@ -14,9 +14,203 @@ pub(crate) fn optional<T: Scalar>(v: f64) -> Option<T> {
     (v != 0.0).then(|| lit(v))
 }
 
+/// The settings' names as the C structs lay them out (`centers[j][i]`: input `i` of neuron
+/// `j`), for the checks made here.
+const LR: [&str; 3] = ["learning_rate[0]", "learning_rate[1]", "learning_rate[2]"];
+const LAMBDA: [&str; 3] = ["lambda[0]", "lambda[1]", "lambda[2]"];
+const ETA: [&str; 3] = ["eta[0]", "eta[1]", "eta[2]"];
+const WIDTHS: [&str; 5] = [
+    "widths[0]",
+    "widths[1]",
+    "widths[2]",
+    "widths[3]",
+    "widths[4]",
+];
+const CENTERS: [[&str; 5]; 5] = [
+    [
+        "centers[0][0]",
+        "centers[0][1]",
+        "centers[0][2]",
+        "centers[0][3]",
+        "centers[0][4]",
+    ],
+    [
+        "centers[1][0]",
+        "centers[1][1]",
+        "centers[1][2]",
+        "centers[1][3]",
+        "centers[1][4]",
+    ],
+    [
+        "centers[2][0]",
+        "centers[2][1]",
+        "centers[2][2]",
+        "centers[2][3]",
+        "centers[2][4]",
+    ],
+    [
+        "centers[3][0]",
+        "centers[3][1]",
+        "centers[3][2]",
+        "centers[3][3]",
+        "centers[3][4]",
+    ],
+    [
+        "centers[4][0]",
+        "centers[4][1]",
+        "centers[4][2]",
+        "centers[4][3]",
+        "centers[4][4]",
+    ],
+];
+const WEIGHTS: [[&str; 5]; 3] = [
+    [
+        "initial_weights[0][0]",
+        "initial_weights[0][1]",
+        "initial_weights[0][2]",
+        "initial_weights[0][3]",
+        "initial_weights[0][4]",
+    ],
+    [
+        "initial_weights[1][0]",
+        "initial_weights[1][1]",
+        "initial_weights[1][2]",
+        "initial_weights[1][3]",
+        "initial_weights[1][4]",
+    ],
+    [
+        "initial_weights[2][0]",
+        "initial_weights[2][1]",
+        "initial_weights[2][2]",
+        "initial_weights[2][3]",
+        "initial_weights[2][4]",
+    ],
+];
+const SCALES: [[&str; 5]; 3] = [
+    [
+        "input_scale[0][0]",
+        "input_scale[0][1]",
+        "input_scale[0][2]",
+        "input_scale[0][3]",
+        "input_scale[0][4]",
+    ],
+    [
+        "input_scale[1][0]",
+        "input_scale[1][1]",
+        "input_scale[1][2]",
+        "input_scale[1][3]",
+        "input_scale[1][4]",
+    ],
+    [
+        "input_scale[2][0]",
+        "input_scale[2][1]",
+        "input_scale[2][2]",
+        "input_scale[2][3]",
+        "input_scale[2][4]",
+    ],
+];
+
+/// Every number of the settings a controller is built from, with its name (C's layout).
+pub(crate) fn each_setting(
+    p: &OmnismcRobotParams,
+    s: &OmnismcSurface,
+    a: Option<&OmnismcAsmcRbfSettings>,
+    mut f: impl FnMut(&'static str, f64) -> Result<(), Error>,
+) -> Result<(), Error> {
+    for (name, v) in [
+        ("mass", p.mass),
+        ("body_inertia", p.body_inertia),
+        ("wheel_distance", p.wheel_distance),
+        ("drive_gain", p.drive_gain),
+        ("wheel_friction", p.wheel_friction),
+        ("wheel_inertia", p.wheel_inertia),
+        ("wheel_radius", p.wheel_radius),
+        ("width", s.width),
+    ] {
+        f(name, v)?;
+    }
+    for (names, values) in [(&LAMBDA, &s.lambda), (&ETA, &s.eta)] {
+        for (name, v) in names.iter().zip(values) {
+            f(name, *v)?;
+        }
+    }
+    let Some(a) = a else {
+        return Ok(());
+    };
+    for (name, v) in LR.iter().zip(&a.learning_rate) {
+        f(name, *v)?;
+    }
+    for (name, v) in WIDTHS.iter().zip(&a.widths) {
+        f(name, *v)?;
+    }
+    for (names, rows) in CENTERS.iter().zip(&a.centers) {
+        for (name, v) in names.iter().zip(rows) {
+            f(name, *v)?;
+        }
+    }
+    for (table, values) in [(&WEIGHTS, &a.initial_weights), (&SCALES, &a.input_scale)] {
+        for (names, rows) in table.iter().zip(values) {
+            for (name, v) in names.iter().zip(rows) {
+                f(name, *v)?;
+            }
+        }
+    }
+    for (name, v) in [
+        ("momentum", a.momentum),
+        ("leakage", a.leakage),
+        ("weight_bound", a.weight_bound),
+        ("adaptation_band", a.adaptation_band),
+        ("e_modification", a.e_modification),
+        ("estimate_range", a.estimate_range),
+        ("input_limit", a.input_limit),
+    ] {
+        f(name, v)?;
+    }
+    Ok(())
+}
+
+/// That a setting (a double) is a `float` too: within its range, and not so small that it
+/// becomes zero; an error names the setting with its double value (for the `float` controllers,
+/// so that `1e39` is not reported as `inf`).
+pub(crate) fn fits_float(name: &'static str, v: f64) -> Result<(), Error> {
+    let fits = !v.is_finite()
+        || v == 0.0
+        || (v.abs() <= f64::from(f32::MAX) && v.abs() >= f64::from(f32::MIN_POSITIVE));
+    if fits {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            field: name,
+            value: v,
+            expected: omnismc::Expected::FitsFloat,
+        })
+    }
+}
+
+/// The core's name of a setting in C's layout: `centers[k][j]` (input `k` of neuron `j`, as a
+/// scenario writes it) is C's `centers[j][k]`.
+fn c_field(field: &'static str) -> &'static str {
+    let Some(rest) = field.strip_prefix("centers[") else {
+        return field;
+    };
+    let mut index = rest
+        .split(['[', ']'])
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse::<usize>().ok());
+    let (Some(Some(k)), Some(Some(j))) = (index.next(), index.next()) else {
+        return field;
+    };
+    CENTERS
+        .get(j)
+        .and_then(|r| r.get(k))
+        .copied()
+        .unwrap_or(field)
+}
+
 /// Reports `e` through the optional `error`.
 pub(crate) fn refused(e: Error, error: Option<&mut OmnismcParameterError>) -> OmnismcStatus {
     if let (Some(out), Error::InvalidParameter { field, value, .. }) = (error, e) {
+        let field = c_field(field);
         out.field = [0; 48];
         // Field names are ASCII; the last byte stays NUL.
         for (o, b) in out.field.iter_mut().take(47).zip(field.bytes()) {

@@ -139,7 +139,7 @@ fn null_pointers_uninitialised_storage_and_bad_settings_are_refused() {
         );
         assert_eq!(
             CStr::from_ptr(error.field.as_ptr()).to_str().unwrap(),
-            "widths"
+            "widths[2]"
         );
         let mut bad_robot = robot;
         bad_robot.wheel_radius = -1.0;

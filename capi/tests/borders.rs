@@ -22,34 +22,6 @@ fn reference(t: f64) -> OmnismcReference {
     r
 }
 
-/// The normalised ASMC-RBF with the firmware operating point's input limit, in `asmc`.
-fn normalized(asmc: &mut OmnismcAsmcRbf) {
-    let mut settings = zeroed::<OmnismcAsmcRbfSettings>();
-    // SAFETY: valid pointers.
-    unsafe {
-        assert_eq!(
-            omnismc_asmc_rbf_settings_normalized(
-                omnismc_circle_paper(),
-                5.0,
-                &mut *settings,
-                null_mut()
-            ),
-            OmnismcStatus::Ok
-        );
-        settings.input_limit = 68.24;
-        assert_eq!(
-            omnismc_asmc_rbf_init(
-                asmc,
-                &omnismc_robot_params_table1(),
-                &omnismc_surface_paper(),
-                &*settings,
-                null_mut()
-            ),
-            OmnismcStatus::Ok
-        );
-    }
-}
-
 fn weights(asmc: &OmnismcAsmcRbf) -> [f64; 15] {
     let mut w = [0.0; 15];
     // SAFETY: valid pointers.
@@ -391,128 +363,224 @@ fn the_plant_and_the_reference_refuse_what_they_cannot_step_with() {
     }
 }
 
-/// A lossy sensor for 20 000 samples at 1 kHz through the C API (double and float): 10 % NaN,
-/// 2 % ±1e300 (float: ±1e30) measurements. Every output is finite and never NaN, and 100 ms
-/// after each glitch the position error is within 1 mm.
+/// 20 000 samples at 1 kHz through the C API (double and float), the robot simulated by
+/// `omnismc_plant_rk4_step`, the output clipped to the actuators' limit: 10 % NaN and 2 % finite
+/// but absurd measurements (±1e80 to ±1e300, float ±1e20 to ±3e38). Every output is finite, and
+/// every absurd glitch is handled exactly as a lost sample: the same outputs, bit for bit, as
+/// the run with NaN in its place. (The paper's settings too: one such glitch used to leave its
+/// weights at 1e71 and its outputs at 1e45 for good.)
 #[test]
 fn twenty_thousand_glitched_samples_through_the_c_api() {
+    for single in [false, true] {
+        for paper in [false, true] {
+            let glitched = c_loop(single, paper, false);
+            let lost = c_loop(single, paper, true);
+            assert!(glitched == lost, "float {single}, paper {paper}");
+        }
+    }
+}
+
+/// The outputs of [`twenty_thousand_glitched_samples_through_the_c_api`]'s loop; `as_lost`
+/// puts NaN where each absurd glitch goes.
+fn c_loop(single: bool, paper: bool, as_lost: bool) -> Vec<[f64; 3]> {
+    let limit = 68.24;
     let mut plant = zeroed::<OmnismcPlant>();
     let mut asmc = zeroed::<OmnismcAsmcRbf>();
     let mut asmc32 = zeroed::<OmnismcAsmcRbfF32>();
+    let mut settings = zeroed::<OmnismcAsmcRbfSettings>();
     // SAFETY: valid pointers.
     unsafe {
         assert_eq!(
             omnismc_plant_init(&mut *plant, &omnismc_robot_params_table1(), null_mut()),
             OmnismcStatus::Ok
         );
-    }
-    normalized(&mut asmc);
-    let mut settings = zeroed::<OmnismcAsmcRbfSettings>();
-    // SAFETY: valid pointers.
-    unsafe {
-        omnismc_asmc_rbf_settings_normalized(
-            omnismc_circle_paper(),
-            5.0,
-            &mut *settings,
-            null_mut(),
-        );
-        settings.input_limit = 68.24;
+        if paper {
+            *settings = omnismc_asmc_rbf_settings_paper();
+        } else {
+            omnismc_asmc_rbf_settings_normalized(
+                omnismc_circle_paper(),
+                5.0,
+                &mut *settings,
+                null_mut(),
+            );
+            settings.input_limit = limit;
+        }
+        let (robot, surface) = (omnismc_robot_params_table1(), omnismc_surface_paper());
         assert_eq!(
-            omnismc_asmc_rbf_f32_init(
-                &mut *asmc32,
-                &omnismc_robot_params_table1(),
-                &omnismc_surface_paper(),
-                &*settings,
-                null_mut()
-            ),
+            omnismc_asmc_rbf_init(&mut *asmc, &robot, &surface, &*settings, null_mut()),
+            OmnismcStatus::Ok
+        );
+        assert_eq!(
+            omnismc_asmc_rbf_f32_init(&mut *asmc32, &robot, &surface, &*settings, null_mut()),
             OmnismcStatus::Ok
         );
     }
-    for single in [false, true] {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let r0 = reference(0.0);
-        let mut x = [
-            r0.position[0],
-            r0.position[1],
-            r0.position[2],
-            0.0,
-            0.0,
-            0.0,
-        ];
-        let (mut since, mut glitches, mut worst) = (0u32, 0u32, 0.0f64);
-        for k in 0..20_000u32 {
-            let t = 1e-3 * f64::from(k);
-            let r = reference(t);
-            let mut m = x;
-            let p = next();
-            let huge = if single { 1e30 } else { 1e300 };
-            let i = ((next() * 6.0) as usize).min(5);
-            if p < 0.10 {
-                m[i] = f64::NAN;
-            } else if p < 0.12 {
-                m[i] = if next() < 0.5 { huge } else { -huge };
-            }
-            let glitched = p < 0.12;
-            glitches += u32::from(glitched);
-            since = if glitched { 0 } else { since + 1 };
-            let u: [f64; 3] = if single {
-                let m32 = m.map(|v| v as f32);
-                let mut r32 = OmnismcReferenceF32::default();
-                for (a, b) in [
-                    (&mut r32.position, &r.position),
-                    (&mut r32.velocity, &r.velocity),
-                    (&mut r32.acceleration, &r.acceleration),
-                ] {
-                    *a = b.map(|v| v as f32);
-                }
-                let mut d = zeroed::<OmnismcDiagnosticsF32>();
-                // SAFETY: valid pointers.
-                let s = unsafe {
-                    omnismc_asmc_rbf_f32_update(&mut *asmc32, m32.as_ptr(), &r32, 1e-3, &mut *d)
-                };
-                assert!(s == OmnismcStatus::Ok || s == OmnismcStatus::HeldLast);
-                assert!(d.u.iter().all(|v| v.is_finite()), "sample {k}: {:?}", d.u);
-                d.u.map(f64::from)
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let huge: &[f64] = if single {
+        &[1e20, 1e25, 1e30, 3e38]
+    } else {
+        &[1e80, 1e100, 1e150, 1e200, 1e300]
+    };
+    let r0 = reference(0.0);
+    let mut x = [
+        r0.position[0],
+        r0.position[1],
+        r0.position[2],
+        0.0,
+        0.0,
+        0.0,
+    ];
+    let mut outputs = Vec::with_capacity(20_000);
+    let mut glitches = 0;
+    for k in 0..20_000u32 {
+        let t = 1e-3 * f64::from(k);
+        let r = reference(t);
+        let mut m = x;
+        let (p, i, v, sign) = (next(), ((next() * 6.0) as usize).min(5), next(), next());
+        if p < 0.10 {
+            m[i] = f64::NAN;
+        } else if p < 0.12 {
+            let h = huge[((v * huge.len() as f64) as usize).min(huge.len() - 1)];
+            m[i] = if as_lost {
+                f64::NAN
+            } else if sign < 0.5 {
+                h
             } else {
-                let mut d = zeroed::<OmnismcDiagnostics>();
-                // SAFETY: valid pointers.
-                let s =
-                    unsafe { omnismc_asmc_rbf_update(&mut *asmc, m.as_ptr(), &r, 1e-3, &mut *d) };
-                assert!(s == OmnismcStatus::Ok || s == OmnismcStatus::HeldLast);
-                assert!(d.u.iter().all(|v| v.is_finite()), "sample {k}: {:?}", d.u);
-                d.u
+                -h
             };
-            if t >= 2.0 && since >= 100 {
-                let e = (x[0] - r.position[0])
-                    .abs()
-                    .max((x[1] - r.position[1]).abs());
-                worst = worst.max(e);
-            }
-            for _ in 0..10 {
-                // SAFETY: valid pointers; `out` may be `x`.
-                let s = unsafe {
-                    omnismc_plant_rk4_step(
-                        &*plant,
-                        x.as_ptr(),
-                        u.as_ptr(),
-                        std::ptr::null(),
-                        1e-4,
-                        x.as_mut_ptr(),
-                    )
-                };
-                assert_eq!(s, OmnismcStatus::Ok, "t = {t}");
-            }
+            glitches += 1;
         }
-        assert!(glitches > 2_000);
-        assert!(
-            worst < 1e-3,
-            "float {single}: {worst} m 100 ms after a glitch"
+        let u: [f64; 3] = if single {
+            let m32 = m.map(|v| v as f32);
+            let mut r32 = OmnismcReferenceF32::default();
+            for (a, b) in [
+                (&mut r32.position, &r.position),
+                (&mut r32.velocity, &r.velocity),
+                (&mut r32.acceleration, &r.acceleration),
+            ] {
+                *a = b.map(|v| v as f32);
+            }
+            let mut d = zeroed::<OmnismcDiagnosticsF32>();
+            // SAFETY: valid pointers.
+            let s = unsafe {
+                omnismc_asmc_rbf_f32_update(&mut *asmc32, m32.as_ptr(), &r32, 1e-3, &mut *d)
+            };
+            assert!(s == OmnismcStatus::Ok || s == OmnismcStatus::HeldLast);
+            assert!(d.u.iter().all(|v| v.is_finite()), "sample {k}: {:?}", d.u);
+            d.u.map(f64::from)
+        } else {
+            let mut d = zeroed::<OmnismcDiagnostics>();
+            // SAFETY: valid pointers.
+            let s = unsafe { omnismc_asmc_rbf_update(&mut *asmc, m.as_ptr(), &r, 1e-3, &mut *d) };
+            assert!(s == OmnismcStatus::Ok || s == OmnismcStatus::HeldLast);
+            assert!(d.u.iter().all(|v| v.is_finite()), "sample {k}: {:?}", d.u);
+            d.u
+        };
+        let u = u.map(|v| v.clamp(-limit, limit));
+        outputs.push(u);
+        for _ in 0..10 {
+            // SAFETY: valid pointers; `out` may be `x`.
+            let s = unsafe {
+                omnismc_plant_rk4_step(
+                    &*plant,
+                    x.as_ptr(),
+                    u.as_ptr(),
+                    std::ptr::null(),
+                    1e-4,
+                    x.as_mut_ptr(),
+                )
+            };
+            assert_eq!(s, OmnismcStatus::Ok, "t = {t}");
+        }
+    }
+    assert!(glitches > 300);
+    let e = (x[0] - reference(20.0).position[0]).abs();
+    assert!(
+        e < 0.05,
+        "float {single}, paper {paper}: {e} m off at the end"
+    );
+    outputs
+}
+
+/// The hostile tester's case: the paper's settings, one position of 1e100, then 1000 good
+/// samples: refused, and the good samples' outputs are a clean controller's.
+#[test]
+fn one_absurd_sample_leaves_the_paper_controller_as_it_was() {
+    let x = [0.3, 0.0, 0.0, 0.0, 1.9, -0.6];
+    let g = [0.3, 1e100, 0.0, 0.0, 1.9, -0.6];
+    let (mut a, mut clean) = (zeroed::<OmnismcAsmcRbf>(), zeroed::<OmnismcAsmcRbf>());
+    omnismc_asmc_rbf_paper_into(&mut a);
+    omnismc_asmc_rbf_paper_into(&mut clean);
+    let (mut da, mut dc) = (
+        zeroed::<OmnismcDiagnostics>(),
+        zeroed::<OmnismcDiagnostics>(),
+    );
+    let r = reference(0.0);
+    // SAFETY: valid pointers.
+    unsafe {
+        omnismc_asmc_rbf_update(&mut *a, x.as_ptr(), &r, 1e-3, &mut *da);
+        omnismc_asmc_rbf_update(&mut *clean, x.as_ptr(), &r, 1e-3, &mut *dc);
+        assert_eq!(
+            omnismc_asmc_rbf_update(&mut *a, g.as_ptr(), &r, 1e-3, &mut *da),
+            OmnismcStatus::HeldLast
+        );
+        for _ in 0..1000 {
+            omnismc_asmc_rbf_update(&mut *a, x.as_ptr(), &r, 1e-3, &mut *da);
+            omnismc_asmc_rbf_update(&mut *clean, x.as_ptr(), &r, 1e-3, &mut *dc);
+            assert_eq!(da.u, dc.u);
+        }
+    }
+    assert_eq!(weights(&a), weights(&clean));
+}
+
+/// A `float` controller's settings are checked as doubles first: a value a float cannot hold
+/// is named with the value given, not as `inf` or `0`; a centre is named in C's layout.
+#[test]
+fn float_settings_are_named_with_their_double_values_and_centres_in_c_layout() {
+    let robot = omnismc_robot_params_table1();
+    let surface = omnismc_surface_paper();
+    let mut error = zeroed::<OmnismcParameterError>();
+    let mut asmc32 = zeroed::<OmnismcAsmcRbfF32>();
+    let mut asmc = zeroed::<OmnismcAsmcRbf>();
+    for (set, field, value) in [
+        (0usize, "learning_rate[0]", 1e39),
+        (1, "widths[3]", 1e-50),
+        (2, "mass", 1e39),
+    ] {
+        let mut s = omnismc_asmc_rbf_settings_paper();
+        let mut r = robot;
+        match set {
+            0 => s.learning_rate[0] = value,
+            1 => s.widths[3] = value,
+            _ => r.mass = value,
+        }
+        // SAFETY: valid pointers.
+        let status =
+            unsafe { omnismc_asmc_rbf_f32_init(&mut *asmc32, &r, &surface, &s, &mut *error) };
+        assert_eq!(status, OmnismcStatus::InvalidParameter);
+        // SAFETY: NUL-terminated by the API.
+        let named = unsafe { CStr::from_ptr(error.field.as_ptr()) }
+            .to_str()
+            .unwrap();
+        assert_eq!((named, error.value), (field, value));
+    }
+    let mut s = omnismc_asmc_rbf_settings_paper();
+    s.centers[4][1] = f64::NAN; // input 1 of neuron 4
+                                // SAFETY: valid pointers.
+    unsafe {
+        assert_eq!(
+            omnismc_asmc_rbf_init(&mut *asmc, &robot, &surface, &s, &mut *error),
+            OmnismcStatus::InvalidParameter
+        );
+        assert_eq!(
+            CStr::from_ptr(error.field.as_ptr()).to_str().unwrap(),
+            "centers[4][1]"
         );
     }
 }

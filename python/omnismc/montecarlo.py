@@ -40,6 +40,11 @@ class MonteCarloResult:
     completed: Optional[np.ndarray] = None
 
 
+#: The largest chunk ``chunk_size="auto"`` makes, runs: enough to keep every thread and lane
+#: busy, small enough that a chunk's scenarios (a few KB each) fit under a tight memory limit.
+MAX_AUTO_CHUNK = 4096
+
+
 def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool,
                controller: Any = None, precision: str = "exact") -> List[SimResult]:
     """One task: a Rust batch; module-level so that it pickles for remote workers."""
@@ -241,6 +246,8 @@ def monte_carlo(
         size = max(1, int(CHUNK_SECONDS / max(steps * STEP_COST, 1e-9)))
         if executor is None and map is None:
             size *= 8  # in-process: bigger batches keep every thread busy
+        # At most MAX_AUTO_CHUNK runs a chunk: a batch's scenarios are held in memory at once.
+        size = min(size, MAX_AUTO_CHUNK)
         size = -(-size // _core.LANES) * _core.LANES  # whole groups of lanes
     else:
         size = _whole("chunk_size", chunk_size, 1)

@@ -6,7 +6,7 @@ use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, check_each, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
-use crate::rbf::{MomentumWeights, RbfNet};
+use crate::rbf::{MomentumWeights, RbfNet, MAX_WEIGHT};
 use crate::real::{lit, to_f64, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
@@ -156,15 +156,46 @@ impl<T: Scalar> AsmcRbfSettings<T> {
             Expected::NonNegative,
         )?;
         check("momentum", self.momentum, Expected::NonNegative)?;
-        for w in self.initial_weights.iter() {
-            check("initial_weights", *w, Expected::Finite)?;
+        if self.momentum >= T::one() {
+            return Err(Error::InvalidParameter {
+                field: "momentum",
+                value: to_f64(self.momentum),
+                expected: Expected::MomentumFactor,
+            });
         }
-        for s in self.input_scale.iter() {
-            check("input_scale", *s, Expected::Positive)?;
+        let limit: T = lit(MAX_WEIGHT);
+        // Named as a scenario writes them: row i for net i, column j for neuron j.
+        for (col, names) in self
+            .initial_weights
+            .column_iter()
+            .zip(INITIAL_WEIGHT_NAMES.iter())
+        {
+            for (w, field) in col.iter().zip(names.iter()) {
+                check(field, *w, Expected::Finite)?;
+                if w.abs() > limit {
+                    return Err(Error::InvalidParameter {
+                        field,
+                        value: to_f64(*w),
+                        expected: Expected::PlausibleWeight,
+                    });
+                }
+            }
+        }
+        for (col, names) in self.input_scale.column_iter().zip(INPUT_SCALE_NAMES.iter()) {
+            for (s, field) in col.iter().zip(names.iter()) {
+                check(field, *s, Expected::Positive)?;
+            }
         }
         check("leakage", self.leakage, Expected::NonNegative)?;
         if let Some(b) = self.weight_bound {
             check("weight_bound", b, Expected::Positive)?;
+            if b > limit {
+                return Err(Error::InvalidParameter {
+                    field: "weight_bound",
+                    value: to_f64(b),
+                    expected: Expected::PlausibleWeight,
+                });
+            }
         }
         if let Some(b) = self.adaptation_band {
             check("adaptation_band", b, Expected::Positive)?;
@@ -185,6 +216,55 @@ impl<T: Scalar> Default for AsmcRbfSettings<T> {
         Self::paper()
     }
 }
+
+/// The initial weights' names, `initial_weights[i][j]` for neuron `j` of net `i`.
+const INITIAL_WEIGHT_NAMES: [[&str; NEURONS]; 3] = [
+    [
+        "initial_weights[0][0]",
+        "initial_weights[0][1]",
+        "initial_weights[0][2]",
+        "initial_weights[0][3]",
+        "initial_weights[0][4]",
+    ],
+    [
+        "initial_weights[1][0]",
+        "initial_weights[1][1]",
+        "initial_weights[1][2]",
+        "initial_weights[1][3]",
+        "initial_weights[1][4]",
+    ],
+    [
+        "initial_weights[2][0]",
+        "initial_weights[2][1]",
+        "initial_weights[2][2]",
+        "initial_weights[2][3]",
+        "initial_weights[2][4]",
+    ],
+];
+/// The input scales' names, `input_scale[i][k]` for input `k` of net `i`.
+const INPUT_SCALE_NAMES: [[&str; NET_INPUTS]; 3] = [
+    [
+        "input_scale[0][0]",
+        "input_scale[0][1]",
+        "input_scale[0][2]",
+        "input_scale[0][3]",
+        "input_scale[0][4]",
+    ],
+    [
+        "input_scale[1][0]",
+        "input_scale[1][1]",
+        "input_scale[1][2]",
+        "input_scale[1][3]",
+        "input_scale[1][4]",
+    ],
+    [
+        "input_scale[2][0]",
+        "input_scale[2][1]",
+        "input_scale[2][2]",
+        "input_scale[2][3]",
+        "input_scale[2][4]",
+    ],
+];
 
 /// ASMC-RBF: the sliding-mode law with `Â` estimated by three Gaussian RBF networks,
 /// `f1 = Wᵀh₁ ≈ a1`, `f2 = Vᵀh₂ ≈ a2`, `f3 = Zᵀh₃ ≈ a3` (eqs 24–27), net `i` fed
@@ -246,13 +326,17 @@ impl<T: Scalar> AsmcRbf<T> {
             }
         }
         let inv_scale = settings.input_scale.map(|s| T::one() / s);
-        if let Some(s) = settings
+        for ((col, inv), names) in settings
             .input_scale
-            .iter()
-            .zip(inv_scale.iter())
-            .find_map(|(s, i)| (!i.is_finite()).then_some(*s))
+            .column_iter()
+            .zip(inv_scale.column_iter())
+            .zip(INPUT_SCALE_NAMES.iter())
         {
-            return Err(overflows("input_scale", s));
+            for ((s, i), field) in col.iter().zip(inv.iter()).zip(names.iter()) {
+                if !i.is_finite() {
+                    return Err(overflows(field, *s));
+                }
+            }
         }
         // A net's estimate sums its weights times activations in (0, 1]: the sum of their
         // magnitudes must be finite, and so must the bound's (every weight at the bound).
@@ -474,11 +558,13 @@ impl<T: Scalar> Controller<T> for AsmcRbf<T> {
             out = self.output(&w, state, heading, reference, &errors, &h);
         }
         // What the sample computed must be finite (the output before any clip, the errors,
-        // the sliding variable, the estimate): else it is refused and nothing it computed is
-        // kept. The new weights are then finite too: a weight that is not makes its net's
-        // estimate NaN or infinite (h ≥ 0), or takes it out of its range (the step is then
-        // discarded), and a saturated sample discards every step.
-        if !out.is_finite() {
+        // the sliding variable, the estimate) and its new weights plausible (within
+        // ±MAX_WEIGHT, which NaN is not): else it is refused and nothing it computed is kept.
+        // A finite but absurd measurement, reference or period (a velocity of 1e100) makes a
+        // step of that size, and is refused here rather than left in the weights.
+        let limit: T = lit(MAX_WEIGHT);
+        let plausible = next.iter().fold(true, |all, w| all & (w.abs() <= limit));
+        if !(out.is_finite() && plausible) {
             return self.last.held();
         }
         if let (true, Some(limit)) = (saturated, cfg.input_limit) {

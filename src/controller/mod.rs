@@ -22,6 +22,14 @@ use crate::plant::{Heading, Plant, State};
 use crate::real::Scalar;
 use crate::trajectory::Reference;
 
+/// The largest magnitude a measured or reference pose (m, rad), velocity (m/s, rad/s) or
+/// acceleration (m/s², rad/s²) may have: beyond any robot's range (a heading of 1e6 rad is 18
+/// days of turning at the paper's rate; firmware keeps its reference's in a phase
+/// accumulator), and the largest divergence bound a scenario may set (`state_bound`). A
+/// controller refuses a sample beyond it as a glitch (a finite but absurd measurement, e.g. a
+/// velocity of 1e100, which its law would otherwise compute with).
+pub const MAX_MEASUREMENT: f64 = 1e6;
+
 /// What a controller computed at one sample: the input and the signals every sliding-mode
 /// controller has. Adaptation state (e.g. RBF weights) is the controller's own, read through
 /// [`Controller::adaptation`].
@@ -52,27 +60,27 @@ pub enum Status {
     /// The sample was refused and the last good output is held (zero before any good sample);
     /// the controller's state (e.g. its RBF weights) is as it was before the sample. A sample
     /// is refused when what it is given is not usable (a measured state, reference value or
-    /// period that is not finite, or a period ≤ 0: a sensor dropout, a NaN from a driver) or
-    /// when what it computes is not finite (the output, the errors, the sliding variable or
-    /// the new weights overflow: a finite but absurd measurement, e.g. a velocity of 1e200).
-    /// Never NaN.
+    /// period that is not finite, a period ≤ 0, or a position, velocity or acceleration beyond
+    /// ±[`MAX_MEASUREMENT`]: a sensor dropout, a NaN from a driver, a glitch) or when what it
+    /// computes is not finite or not plausible (the output, the errors, the sliding variable
+    /// overflow; a new RBF weight beyond ±[`crate::rbf::MAX_WEIGHT`]). Never NaN.
     HeldLast,
 }
 
 impl<T: Scalar> Diagnostics<T> {
-    /// Whether `state`, `reference` and the sample `period` can be used: every value finite,
-    /// the period > 0.
+    /// Whether `state`, `reference` and the sample `period` can be used: every value within
+    /// ±[`MAX_MEASUREMENT`] (so finite; a value beyond it is no robot's: a glitch), the period
+    /// a finite number > 0.
     #[inline]
     pub fn usable(state: &State<T>, reference: &Reference<T>, period: T) -> bool {
-        // `v − v` is 0 for a finite `v` and NaN for an infinite or NaN one, so the sum is 0
-        // exactly when every value is finite: no branch per value (the check is ~30
-        // instructions of an ASMC-RBF update's ~1500 in f32).
-        let probe = zero_if_finite(state.as_slice())
-            + zero_if_finite(reference.position.as_slice())
-            + zero_if_finite(reference.velocity.as_slice())
-            + zero_if_finite(reference.acceleration.as_slice())
-            + zero_if_finite(core::slice::from_ref(&period));
-        probe == T::zero() && period > T::zero()
+        let limit: T = crate::lit(MAX_MEASUREMENT);
+        let within = |values: &[T]| values.iter().fold(true, |all, v| all & (v.abs() <= limit));
+        within(state.as_slice())
+            && within(reference.position.as_slice())
+            && within(reference.velocity.as_slice())
+            && within(reference.acceleration.as_slice())
+            && period.is_finite()
+            && period > T::zero()
     }
 
     /// Whether every value computed is finite: the output, the errors, the sliding variable

@@ -302,6 +302,17 @@ impl<T: Scalar, const L: usize> AsmcRbfLanes<T, L> {
                 }
             }
         }
+        // The new weights must be plausible, within ±MAX_WEIGHT (checked before any net goes
+        // back, as AsmcRbf::update_at checks its proposal).
+        let limit: T = crate::lit(crate::rbf::MAX_WEIGHT);
+        let mut plausible = [true; L];
+        for wj in self.current.iter() {
+            for wi in wj.iter() {
+                for (p, w) in plausible.iter_mut().zip(wi.iter()) {
+                    *p &= w.abs() <= limit;
+                }
+            }
+        }
         // Nets (i, l) whose update was discarded: already back to (W_{k−1}, W_{k−2}).
         let mut kept = [[false; L]; 3];
         if let Some((low, high)) = self.asmc.range {
@@ -343,8 +354,8 @@ impl<T: Scalar, const L: usize> AsmcRbfLanes<T, L> {
         // finite (as `AsmcRbf::update_at`, which says why the weights are then finite too);
         // nothing they computed is kept.
         let mut ok = ok_in;
-        for (o, f) in ok.iter_mut().zip(out.finite()) {
-            *o = *o && f;
+        for ((o, f), p) in ok.iter_mut().zip(out.finite()).zip(plausible.iter()) {
+            *o = *o && f && *p;
         }
         if let (Some(limit), true) = (limit, saturated.iter().any(|s| *s)) {
             for c in out.u.iter_mut() {

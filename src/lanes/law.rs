@@ -161,8 +161,8 @@ pub(super) fn control<T: Scalar, const L: usize>(
     }
 }
 
-/// Whether each lane's measurement is usable ([`Diagnostics::usable`]: every value finite, the
-/// shared reference and period too).
+/// Whether each lane's measurement is usable ([`Diagnostics::usable`]: every value within
+/// ±`MAX_MEASUREMENT`; the shared reference and period too).
 #[inline(always)]
 pub(super) fn usable<T: Scalar, const L: usize>(
     m: &StateLanes<T, L>,
@@ -170,10 +170,11 @@ pub(super) fn usable<T: Scalar, const L: usize>(
     period: T,
 ) -> Lane<bool, L> {
     let shared = Diagnostics::usable(&crate::plant::State::zeros(), r, period);
+    let limit: T = crate::lit(crate::controller::MAX_MEASUREMENT);
     let mut ok = [shared; L];
-    for c in m.iter() {
-        for (o, v) in ok.iter_mut().zip(c.iter()) {
-            *o = *o && v.is_finite();
+    for row in m.iter() {
+        for (o, v) in ok.iter_mut().zip(row.iter()) {
+            *o = *o && v.abs() <= limit;
         }
     }
     ok

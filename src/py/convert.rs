@@ -17,10 +17,28 @@ use crate::scenario::{Input, ParameterError};
 /// chained as its cause; `KeyboardInterrupt`, `MemoryError` and the other `BaseException`s
 /// pass through unchanged.
 pub fn input(obj: &Bound<'_, PyAny>) -> PyResult<Input> {
-    input_at(obj, "")
+    input_at(obj, "", 0)
 }
 
-fn input_at(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Input> {
+/// How deep a value may nest (a scenario's deepest field is a few levels down): deeper is
+/// refused, not recursed into until the stack runs out.
+const MAX_DEPTH: usize = 64;
+
+/// Items of a sequence read between two checks for a pending signal (Ctrl-C).
+const SIGNAL_EVERY: usize = 1 << 20;
+
+fn input_at(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Input> {
+    if depth > MAX_DEPTH {
+        return Err(errors::parameter(
+            obj.py(),
+            &ParameterError::new(
+                path,
+                Input::Unsupported(String::from("a value nested deeper")),
+                format!("a value nested at most {MAX_DEPTH} levels deep"),
+            ),
+        ));
+    }
+    let input_at = |obj: &Bound<'_, PyAny>, path: &str| input_at(obj, path, depth + 1);
     // The common cases first, cheapest test first (a float's `hasattr` would cost more than
     // the rest of its conversion).
     if let Ok(x) = obj.cast_exact::<PyFloat>() {
@@ -35,7 +53,7 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Input> {
     if obj.is_instance_of::<PyInt>() {
         return Ok(match obj.extract::<i128>() {
             Ok(i) => Input::Int(i),
-            Err(_) => Input::Unsupported(repr(obj)),
+            Err(_) => Input::Unsupported(big_int(obj)),
         });
     }
     if let Ok(s) = obj.cast::<PyString>() {
@@ -62,10 +80,12 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Input> {
         return Ok(p.as_input());
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
-        let items: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
-        let mut out = Vec::with_capacity(items.len());
-        for (i, item) in items.iter().enumerate() {
-            out.push(input_at(item, &format!("{path}[{i}]"))?);
+        let mut out = room(obj, path, obj.len()?)?;
+        for (i, item) in obj.try_iter()?.enumerate() {
+            if i % SIGNAL_EVERY == SIGNAL_EVERY - 1 {
+                obj.py().check_signals()?;
+            }
+            out.push(input_at(&item?, &format!("{path}[{i}]"))?);
         }
         return Ok(Input::List(out));
     }
@@ -78,12 +98,23 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Input> {
         && !(obj.is_instance_of::<pyo3::types::PyBytes>()
             || obj.is_instance_of::<pyo3::types::PyByteArray>())
     {
-        let mut out = Vec::new();
+        // Its length first: a lazy sequence of 10¹² items is refused, not read.
+        let len = match obj.len() {
+            Ok(n) => n,
+            Err(e) => return refused_conversion(obj, path, e, "__len__"),
+        };
+        let mut out = room(obj, path, len)?;
         let items = match obj.try_iter() {
             Ok(items) => items,
             Err(e) => return refused_conversion(obj, path, e, "__iter__"),
         };
         for (i, item) in items.enumerate() {
+            if i >= len {
+                break;
+            }
+            if i % SIGNAL_EVERY == SIGNAL_EVERY - 1 {
+                obj.py().check_signals()?;
+            }
             match item {
                 Ok(item) => out.push(input_at(&item, &format!("{path}[{i}]"))?),
                 Err(e) => return refused_conversion(obj, path, e, "__getitem__"),
@@ -116,6 +147,46 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Input> {
         };
     }
     Ok(Input::Unsupported(repr(obj)))
+}
+
+/// Room for a list of `len` values, or `MemoryError` (never an abort); a list longer than any
+/// scenario field could hold (10⁹ values) is refused naming `path`.
+fn room(obj: &Bound<'_, PyAny>, path: &str, len: usize) -> PyResult<Vec<Input>> {
+    const MAX_ITEMS: usize = 1_000_000_000;
+    if len > MAX_ITEMS {
+        return Err(errors::parameter(
+            obj.py(),
+            &ParameterError::new(
+                path,
+                Input::Unsupported(format!("a sequence of {} items", crate::Num(len as f64))),
+                "a list of at most 1e+09 items",
+            ),
+        ));
+    }
+    let mut out = Vec::new();
+    out.try_reserve_exact(len).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "cannot hold {path} ({len} items) in memory"
+        ))
+    })?;
+    Ok(out)
+}
+
+/// A Python integer too large for 128 bits, described by its size (its digits could be
+/// thousands).
+fn big_int(obj: &Bound<'_, PyAny>) -> String {
+    let bits = obj
+        .call_method0("bit_length")
+        .and_then(|b| b.extract::<u64>())
+        .unwrap_or(0);
+    let digits = (bits as f64 * core::f64::consts::LOG10_2).floor() as u64 + 1;
+    match obj.lt(0i32) {
+        Ok(true) => format!(
+            "a negative integer of {digits} digits (about -1e+{})",
+            digits - 1
+        ),
+        _ => format!("an integer of {digits} digits (about 1e+{})", digits - 1),
+    }
 }
 
 /// `collections.abc.Sequence`.
@@ -246,6 +317,20 @@ pub fn floats_in<const N: usize>(
         errors::parameter(py, &ParameterError::new(field, value, expected + context))
     };
     let shape = format!("a sequence of {N} numbers");
+    // A sized value of another length is refused before it is read (a lazy range of 10¹²).
+    if !obj.is_instance_of::<PyString>() {
+        if let Ok(n) = obj.len() {
+            if n != N {
+                let got = match obj.getattr("shape") {
+                    Ok(s) => Input::Unsupported(format!("an array of shape {}", repr(&s))),
+                    Err(_) => {
+                        Input::Unsupported(format!("a sequence of {} items", crate::Num(n as f64)))
+                    }
+                };
+                return Err(bad(got, shape));
+            }
+        }
+    }
     let got = || match obj.getattr("shape") {
         Ok(s) => Input::Unsupported(format!("an array of shape {}", repr(&s))),
         Err(_) => Input::Unsupported(repr(obj)),

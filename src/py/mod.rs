@@ -22,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<user::ReferenceSample>()?;
     m.add_class::<step::Stepper>()?;
+    m.add_function(pyo3::wrap_pyfunction!(plant::_robot_params, m)?)?;
     run::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("LANES", crate::lanes::LANES)?;

@@ -29,10 +29,24 @@ impl RobotParams {
 }
 
 fn build(py: Python<'_>, fields: &Input) -> PyResult<RobotParams> {
-    let spec =
-        scenario::patch(&RobotSpec::default(), fields).map_err(|e| errors::parameter(py, &e))?;
-    let inner = spec.build("").map_err(|e| errors::parameter(py, &e))?;
+    build_at(py, fields, "")
+}
+
+/// The parameters of `fields`, errors naming them under `at` (e.g. `params.mass`).
+fn build_at(py: Python<'_>, fields: &Input, at: &str) -> PyResult<RobotParams> {
+    let prefixed = |mut e: scenario::ParameterError| {
+        e.field = scenario::join_path(at, &e.field);
+        errors::parameter(py, &e)
+    };
+    let spec = scenario::patch(&RobotSpec::default(), fields).map_err(prefixed)?;
+    let inner = spec.build(at).map_err(|e| errors::parameter(py, &e))?;
     Ok(RobotParams { inner })
+}
+
+/// `RobotParams(**fields)`: what a pickled `RobotParams` is rebuilt with.
+#[pyfunction]
+pub fn _robot_params(py: Python<'_>, fields: &Bound<'_, PyAny>) -> PyResult<RobotParams> {
+    build(py, &input(fields)?)
 }
 
 #[pymethods]
@@ -75,11 +89,13 @@ impl RobotParams {
             .map_err(|e| errors::core(py, "", e))
     }
 
-    fn __getnewargs_ex__<'py>(
-        &self,
+    /// Pickles (every protocol) and copies as `RobotParams(**fields)`.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
         py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyAny>)> {
-        Ok((PyTuple::empty(py), self.to_dict(py)?))
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let make = py.import("omnismc._core")?.getattr("_robot_params")?;
+        Ok((make, PyTuple::new(py, [slf.borrow().to_dict(py)?])?))
     }
 
     fn __repr__(&self) -> String {
@@ -93,6 +109,30 @@ impl RobotParams {
         };
         format!("RobotParams({fields})")
     }
+}
+
+/// The error of a plant evaluation that is not finite at `state` with `u`: values too large.
+fn not_finite(py: Python<'_>, what: &str, state: &State<f64>, u: &Vector3<f64>) -> PyErr {
+    let big = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let (field, value) = if big(state.as_slice()) >= big(u.as_slice()) {
+        (
+            "state",
+            Input::List(state.iter().map(|v| Input::Float(*v)).collect()),
+        )
+    } else {
+        (
+            "u",
+            Input::List(u.iter().map(|v| Input::Float(*v)).collect()),
+        )
+    };
+    errors::parameter(
+        py,
+        &scenario::ParameterError::new(
+            field,
+            value,
+            format!("values for which the plant's {what} is finite (these are too large)"),
+        ),
+    )
 }
 
 /// `(A, B)` as numpy arrays.
@@ -137,21 +177,34 @@ impl Plant {
             },
             Some(p) => match p.extract::<RobotParams>() {
                 Ok(p) => p,
-                Err(_) => build(py, &input(p)?).map_err(|_| {
-                    errors::parameter(
-                        py,
-                        &scenario::ParameterError::new(
-                            "params",
-                            Input::Unsupported(convert::repr(p)),
-                            "omnismc.RobotParams or a dict of its fields",
-                        ),
-                    )
-                })?,
+                Err(_) => match input(p)? {
+                    fields @ Input::Map(_) => build_at(py, &fields, "params")?,
+                    _ => {
+                        return Err(errors::parameter(
+                            py,
+                            &scenario::ParameterError::new(
+                                "params",
+                                Input::Unsupported(convert::repr(p)),
+                                "omnismc.RobotParams or a dict of its fields",
+                            ),
+                        ))
+                    }
+                },
             },
         };
         Ok(Self {
             inner: CorePlant::new(params.inner),
         })
+    }
+
+    /// Pickles (every protocol) and copies as `Plant(params)`.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let cls = slf.get_type().into_any();
+        let params = Bound::new(py, slf.borrow().params())?.into_any();
+        Ok((cls, PyTuple::new(py, [params])?))
     }
 
     /// The robot parameters.
@@ -174,7 +227,11 @@ impl Plant {
         let x = State::from(floats::<6>(state, "state")?);
         let u = Vector3::from(floats::<3>(u, "u")?);
         let d = self::disturbance(disturbance)?;
-        Ok(vec_out(py, self.inner.derivative(&x, &u, &d).as_slice()))
+        let dx = self.inner.derivative(&x, &u, &d);
+        if !dx.iter().all(|v| v.is_finite()) {
+            return Err(not_finite(py, "derivative", &x, &u));
+        }
+        Ok(vec_out(py, dx.as_slice()))
     }
 
     /// (A, B) at the state, each (3, 3): A(φ̇) with the true yaw rate, B(φ).
@@ -259,6 +316,16 @@ impl Plant {
                     return Err(crate::Error::Interrupted {
                         step: k as u64,
                         time: dt * k as f64,
+                    });
+                }
+                // A state that is not finite ends the integration, as a run's divergence does.
+                if let Some(component) = x.iter().position(|v| !v.is_finite()) {
+                    return Err(crate::Error::Diverged {
+                        step: k as u64,
+                        time: dt * k as f64,
+                        state: x.into(),
+                        component,
+                        bound: f64::INFINITY,
                     });
                 }
                 out.extend_from_slice(x.as_slice());

@@ -295,7 +295,9 @@ fn simulate_user<'py>(
     reference: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let control = RunControl::every_step();
-    let user_reference = reference.map(|f| PyReference::new(f, &control));
+    let user_reference = reference
+        .map(|f| PyReference::new(f, &control))
+        .transpose()?;
     let (outcome, user_error, shape) = match &user_reference {
         Some(r) => {
             let parts = s.parts_for(r);
@@ -420,7 +422,13 @@ fn simulate_batch<'py>(
         .try_iter()
         .and_then(|it| it.collect())
         .map_err(|_| not_a_list())?;
-    let mut inner: Vec<ValidScenario> = Vec::with_capacity(items.len());
+    let mut inner: Vec<ValidScenario> = Vec::new();
+    inner.try_reserve_exact(items.len()).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "cannot hold {} scenarios in memory: run them in smaller batches",
+            items.len()
+        ))
+    })?;
     for (i, item) in items.iter().enumerate() {
         let s = Scenario::arg(item, &format!("scenarios[{i}]"))?;
         warn_if_tight(py, &s)?;

@@ -104,8 +104,32 @@ impl Scenario {
     /// A scenario from TOML text (the fields at the top level). A file with a `[sweep]` or
     /// `[tune]` table is read by `omnismc.files.load_scenario`.
     #[staticmethod]
-    fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
-        scenario::Scenario::from_toml(text)
+    fn from_toml(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Self> {
+        // TOML text as a str, or as UTF-8 bytes.
+        let text: String = if let Ok(b) = text.cast::<pyo3::types::PyBytes>() {
+            String::from_utf8(b.as_bytes().to_vec()).map_err(|e| {
+                errors::parameter(
+                    py,
+                    &scenario::ParameterError::new(
+                        "text",
+                        Input::Unsupported(std::format!("bytes that are not UTF-8 ({e})")),
+                        "TOML text: a str, or bytes in UTF-8",
+                    ),
+                )
+            })?
+        } else if let Ok(t) = text.extract::<String>() {
+            t
+        } else {
+            return Err(errors::parameter(
+                py,
+                &scenario::ParameterError::new(
+                    "text",
+                    Input::Unsupported(super::convert::repr(text)),
+                    "TOML text: a str, or bytes in UTF-8",
+                ),
+            ));
+        };
+        scenario::Scenario::from_toml(&text)
             .map(|v| Self { inner: Arc::new(v) })
             .map_err(|e| toml_error(py, e))
     }
@@ -127,11 +151,13 @@ impl Scenario {
             .is_ok_and(|o| o.inner.scenario() == self.inner.scenario())
     }
 
-    fn __getnewargs_ex__<'py>(
-        &self,
+    /// Pickles (every protocol) and copies as `Scenario.from_dict(fields)`.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
         py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyAny>)> {
-        Ok((PyTuple::empty(py), self.to_dict(py)?))
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let make = slf.get_type().getattr("from_dict")?;
+        Ok((make, PyTuple::new(py, [slf.borrow().to_dict(py)?])?))
     }
 
     fn __repr__(&self) -> String {

@@ -114,7 +114,24 @@ impl Stepper {
 
     /// Back to the start; `seed` re-seeds the sensor's random streams (noise, lost samples).
     #[pyo3(signature = (seed=None))]
-    fn reset(&mut self, py: Python<'_>, seed: Option<u64>) -> PyResult<()> {
+    fn reset(&mut self, py: Python<'_>, seed: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        // The scenario's seed range, stated as everywhere.
+        let seed = match seed.map(super::convert::input).transpose()? {
+            None | Some(crate::scenario::Input::Null) => None,
+            Some(crate::scenario::Input::Int(s)) if (0..=i64::MAX as i128).contains(&s) => {
+                Some(s as u64)
+            }
+            Some(other) => {
+                return Err(errors::parameter(
+                    py,
+                    &crate::scenario::ParameterError::new(
+                        "seed",
+                        other,
+                        "None or a whole number in [0, 2**63)",
+                    ),
+                ))
+            }
+        };
         self.inner
             .reset(seed)
             .map_err(|e| errors::parameter(py, &e))?;

@@ -160,7 +160,7 @@ impl<'py> PyController<'py> {
         three_in(
             &u,
             "controller output",
-            &std::format!(" (your controller's output at t = {t} s)"),
+            &std::format!(" (your controller's output at t = {} s)", crate::Num(t)),
         )
     }
 }
@@ -215,19 +215,30 @@ pub struct PyReference<'py> {
 }
 
 impl<'py> PyReference<'py> {
-    /// From a callable.
-    pub fn new(call: &Bound<'py, PyAny>, control: &'py RunControl) -> Self {
-        Self {
+    /// From a callable, or a `ParameterError` naming `reference`.
+    pub fn new(call: &Bound<'py, PyAny>, control: &'py RunControl) -> PyResult<Self> {
+        if !call.is_callable() {
+            return Err(super::errors::parameter(
+                call.py(),
+                &crate::scenario::ParameterError::new(
+                    "reference",
+                    crate::scenario::Input::Unsupported(super::convert::repr(call)),
+                    "a function fn(t) returning (position, velocity, acceleration), 3 numbers each",
+                ),
+            ));
+        }
+        Ok(Self {
             call: call.clone(),
             control,
             last: RefCell::new(Reference::at_rest(Vector3::zeros())),
             error: RefCell::new(None),
-        }
+        })
     }
 
     fn ask(&self, t: f64) -> PyResult<Reference<f64>> {
         let out = self.call.call1((t,))?;
-        let parts: Vec<Bound<'_, PyAny>> = out.try_iter()?.collect::<PyResult<_>>()?;
+        // At most four items taken (an endless iterator is refused, not read to its end).
+        let parts: Vec<Bound<'_, PyAny>> = out.try_iter()?.take(4).collect::<PyResult<_>>()?;
         let [p, v, a] = parts.as_slice() else {
             return Err(super::errors::parameter(
                 out.py(),
@@ -238,7 +249,7 @@ impl<'py> PyReference<'py> {
                 ),
             ));
         };
-        let context = std::format!(" (your reference's value at t = {t} s)");
+        let context = std::format!(" (your reference's value at t = {} s)", crate::Num(t));
         Ok(Reference {
             position: three_in(p, "reference position", &context)?,
             velocity: three_in(v, "reference velocity", &context)?,

@@ -226,13 +226,16 @@ impl ControllerSpec {
     ) -> Result<AnyController, ParameterError> {
         let at = |e| ParameterError::at(&std::format!("controller.{}", self.kind()), e);
         if let Self::AsmcRbf(a) = self {
-            // W ← W (1 − σT) + …: past σT = 1 the leakage overshoots zero every sample.
-            if a.leakage.is_finite() && a.leakage * period > 1.0 {
-                return Err(at(crate::Error::InvalidParameter {
-                    field: "leakage",
-                    value: a.leakage,
-                    expected: crate::Expected::StableLeakage,
-                }));
+            // W ← W (1 − σT) + …: past σT = 1 the leakage overshoots zero every sample; the
+            // e-modification's σₑ‖S‖T likewise, for a sliding variable of 1 m/s.
+            for (field, rate) in [("leakage", a.leakage), ("e_modification", a.e_modification)] {
+                if rate.is_finite() && rate * period > 1.0 {
+                    return Err(at(crate::Error::InvalidParameter {
+                        field,
+                        value: rate,
+                        expected: crate::Expected::StableLeakage,
+                    }));
+                }
             }
         }
         if let Some(r) = ranges.filter(|r| r.iter().any(|v| !v.is_finite())) {

@@ -28,7 +28,7 @@ pub(super) fn parse_toml(text: &str) -> Result<Input, ParameterError> {
     let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ParameterError {
         field: String::new(),
         value: None,
-        expected: std::format!("valid TOML ({})", e.to_string().trim_end()),
+        expected: std::format!("valid TOML ({})", toml_words(e.to_string().trim_end())),
     })?;
     Ok(from_toml_value(toml::Value::Table(table)))
 }
@@ -61,4 +61,20 @@ pub(super) fn write_toml(
         value: None,
         expected: std::format!("a value TOML can hold ({e})"),
     })
+}
+
+/// The toml crate's message in the user's words: an integer beyond 64 bits is said to be so,
+/// not a type error of its parser's ("as i128, expected any valid TOML value").
+fn toml_words(message: &str) -> String {
+    message
+        .lines()
+        .map(|line| {
+            if line.contains("as i128, expected any valid TOML value") {
+                String::from("an integer beyond the 64 bits TOML allows")
+            } else {
+                String::from(line)
+            }
+        })
+        .collect::<std::vec::Vec<_>>()
+        .join("\n")
 }

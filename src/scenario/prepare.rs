@@ -1,7 +1,7 @@
 //! What a run needs from its reference, checked and built before it starts: the initial state,
 //! the controller (its input scales), the feasibility of the actuator limits.
 
-use std::string::ToString;
+use std::string::{String, ToString};
 
 use nalgebra::SMatrix;
 
@@ -156,10 +156,19 @@ pub(super) fn start_state<R: Trajectory<f64> + ?Sized>(
     };
     for (i, v) in start.iter().enumerate() {
         if v.is_nan() || v.abs() > s.state_bound {
+            // At rest on the reference's start pose when no initial state is given: then it is
+            // the reference's value that is out of bounds.
+            let (field, why) = match s.initial_state {
+                Some(_) => (std::format!("initial_state[{i}]"), String::new()),
+                None => (
+                    std::format!("reference position[{i}]"),
+                    String::from(" (the reference at t = 0 s, where the run starts)"),
+                ),
+            };
             return Err(ParameterError::new(
-                std::format!("initial_state[{i}]"),
+                field,
                 Input::Float(*v),
-                Expected::WithinStateBound.to_string(),
+                Expected::WithinStateBound.to_string() + &why,
             ));
         }
     }

@@ -56,7 +56,10 @@ impl From<&Value> for Input {
                 (_, Some(u), _) => Self::Int(u.into()),
                 (_, _, f) => Self::Float(f.unwrap_or(f64::NAN)),
             },
-            Value::String(s) => Self::Str(s.clone()),
+            Value::String(s) => match s.strip_prefix(UNSUPPORTED) {
+                Some(desc) => Self::Unsupported(String::from(desc)),
+                None => Self::Str(s.clone()),
+            },
             Value::Array(a) => Self::List(a.iter().map(Self::from).collect()),
             Value::Object(m) => Self::Map(m.iter().map(|(k, v)| (k.clone(), v.into())).collect()),
         }
@@ -95,6 +98,10 @@ impl fmt::Display for Input {
         }
     }
 }
+
+/// The mark of a value no field can hold ([`Input::Unsupported`]) in a generic value: serde then
+/// refuses it as the field would any wrong value, and its error says what the field takes.
+const UNSUPPORTED: char = '\u{0}';
 
 /// The generic value of an input; every number must be finite and every integer must fit
 /// 64 bits (a scenario holds nothing else).
@@ -141,7 +148,8 @@ fn to_value_without(input: &Input, path: &str, lifted: &[String]) -> Result<Valu
             }
             Value::Object(m)
         }
-        Input::Unsupported(_) => return Err(bad("a number, a string, a list or a table")),
+        // Carried to the field, so that its error says what the field takes.
+        Input::Unsupported(desc) => Value::String(std::format!("{UNSUPPORTED}{desc}")),
     })
 }
 
@@ -179,7 +187,10 @@ pub(super) fn apply(scenario: &Scenario, input: &Input) -> Result<Scenario, Para
         ));
     };
     // A preset name stands for the preset's whole value.
-    if let Some(Value::String(name)) = fields.get("controller") {
+    if let Some(Value::String(name)) = fields
+        .get("controller")
+        .filter(|v| !v.as_str().is_some_and(|s| s.starts_with(UNSUPPORTED)))
+    {
         let preset = ControllerSpec::preset(name).ok_or_else(|| {
             ParameterError::new(
                 "controller",
@@ -229,7 +240,30 @@ fn merged<T: Serialize + DeserializeOwned>(base: &T, patch: Value) -> Result<T, 
         serde_path_to_error::deserialize::<_, T>(&value).map_err(|e| from_serde(&e, &value))?;
     let read = serde_json::to_value(&out).unwrap_or(Value::Null);
     tables_are_tables(&value, &read, "")?;
+    no_unsupported(&read, "")?;
     Ok(out)
+}
+
+/// A value no field can hold that a string field took: refused, as a string was expected.
+fn no_unsupported(read: &Value, path: &str) -> Result<(), ParameterError> {
+    match read {
+        Value::String(s) => match s.strip_prefix(UNSUPPORTED) {
+            Some(desc) => Err(ParameterError::new(
+                path,
+                Input::Unsupported(String::from(desc)),
+                "a string",
+            )),
+            None => Ok(()),
+        },
+        Value::Object(m) => m
+            .iter()
+            .try_for_each(|(k, v)| no_unsupported(v, &join(path, k))),
+        Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .try_for_each(|(i, v)| no_unsupported(v, &std::format!("{path}[{i}]"))),
+        _ => Ok(()),
+    }
 }
 
 /// serde reads a struct from a list too (positionally): `params = [1, 2]` would be a mass of 1

@@ -103,10 +103,12 @@ fn in_users_words(path: &str, expected: &str) -> String {
             None => String::from("a table (a dict of named fields)"),
         };
     }
-    if let Some(n) = expected.strip_prefix("an array of length ") {
-        return match fixed_list(path) {
-            Some(what) => what.to_string(),
-            None => std::format!("a list of {n} items"),
+    let length = expected.strip_prefix("an array of length ");
+    if length.is_some() || matches!(expected, "a matrix array" | "fewer elements in array") {
+        return match (fixed_list(path), length) {
+            (Some(what), _) => what.to_string(),
+            (None, Some(n)) => std::format!("a list of {n} items"),
+            (None, None) => String::from("a list of the field's length"),
         };
     }
     String::from(match expected {

@@ -165,9 +165,18 @@ impl<T: Scalar> SimConfig<T> {
     }
 
     /// The same timing with a divergence bound: a run stops with [`Error::Diverged`] once any
-    /// state component's magnitude exceeds `bound` (> 0, SI units) or is not finite.
+    /// state component's magnitude exceeds `bound` (> 0 and at most
+    /// [`MAX_MEASUREMENT`](crate::controller::MAX_MEASUREMENT) = 1e6, beyond which the
+    /// controllers refuse a measurement as a glitch; SI units) or is not finite.
     pub fn with_state_bound(mut self, bound: T) -> Result<Self, Error> {
         self.state_bound = check("state_bound", bound, Expected::Positive)?;
+        if bound > lit(crate::controller::MAX_MEASUREMENT) {
+            return Err(Error::InvalidParameter {
+                field: "state_bound",
+                value: to_f64(bound),
+                expected: Expected::PlausibleBound,
+            });
+        }
         Ok(self)
     }
 

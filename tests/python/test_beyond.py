@@ -146,7 +146,7 @@ def test_centres_and_widths_are_configurable() -> None:
     grid = [[float(i + j) for j in range(5)] for i in range(5)]
     assert rbf(sc.replace(controller={"asmc_rbf": {"centers": grid}}))["centers"] == grid
     assert field_of(lambda: sc.replace(controller={"asmc_rbf": {"centers": [1, 2, 3]}})) == "controller.asmc_rbf.centers[0]"
-    assert field_of(lambda: sc.replace(controller={"asmc_rbf": {"widths": [0.0] * 5}})) == "controller.asmc_rbf.widths"
+    assert field_of(lambda: sc.replace(controller={"asmc_rbf": {"widths": [0.0] * 5}})) == "controller.asmc_rbf.widths[0]"
     # The settings take effect: narrow neurons on a wider grid see less of the operating range
     # and learn less of the mismatch than the default net.
     narrow = omnismc.simulate(sc.replace(plant_params=TRUE_PLANT, t_end=2.0))

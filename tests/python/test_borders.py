@@ -234,3 +234,127 @@ def test_a_long_data_reference_is_kept_exactly_and_summarised() -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         omnismc.paper_scenario("smc", reference={"samples": {"times": t, "values": values}})
     assert e.value.field == "reference.samples.values[1234][2]", str(e.value)
+
+
+# The hostile pass's findings at these borders (each failed before).
+
+
+def test_a_lazy_sequence_is_refused_by_its_length_not_read() -> None:
+    import itertools
+
+    with pytest.raises(omnismc.ParameterError, match="1e\\+09"):
+        SHORT.replace(initial_state=range(10**12))
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, controller=lambda t, x, r: range(10**12))
+    assert e.value.field == "controller output"
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, reference=lambda t: itertools.count())
+    assert e.value.field == "reference"
+
+
+def test_deep_nesting_is_refused_not_a_crash() -> None:
+    v: object = 1.0
+    for _ in range(10_000):
+        v = [v]
+    with pytest.raises(omnismc.ParameterError, match="nested at most 64"):
+        SHORT.replace(surface={"eta": v})
+    d: dict = {}
+    for _ in range(100_000):
+        d = {"a": d}
+    with pytest.raises(omnismc.ParameterError):
+        SHORT.replace(surface=d)
+
+
+def test_a_sweep_under_a_memory_limit_does_not_abort() -> None:
+    import subprocess
+    import sys
+
+    code = ("import omnismc\n"
+            "mc = omnismc.monte_carlo(omnismc.paper_scenario('smc', t_end=0.01), 50000, progress=False)\n"
+            "print(len(mc.seeds))\n")
+    out = subprocess.run(["prlimit", "--as=1500000000", sys.executable, "-c", code], capture_output=True,
+                         text=True, timeout=600)
+    assert out.returncode in (0, 1), out.stderr[-2000:]
+    assert "memory allocation" not in out.stderr and "panicked" not in out.stderr, out.stderr[-2000:]
+    assert out.stdout.strip() == "50000" or "MemoryError" in out.stderr, out.stdout + out.stderr[-2000:]
+
+
+@pytest.mark.parametrize("overrides, says", [
+    ({"t_end": 1 + 2j}, "expected a number"),
+    ({"t_end": b"5"}, "expected a number"),
+    ({"surface": {1: 2}}, "lambda, eta, switching"),
+    ({"name": 1j}, "expected a string"),
+    ({"seed": 10**400}, "401 digits"),
+    ({"surface": {"eta": [1, 2]}}, "3 numbers"),
+    ({"initial_state": [0] * 7}, "6 numbers"),
+    ({"controller": {"asmc_rbf": {"momentum": 2}}}, "momentum factor in [0, 1)"),
+    ({"controller": {"asmc_rbf": {"e_modification": 1e308}}}, "control_period <= 1"),
+    ({"state_bound": 1e9}, "at most 1e+06"),
+])
+def test_every_refusal_says_what_the_field_takes(overrides: dict, says: str) -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(**overrides)
+    text = str(e.value)
+    assert says in text and len(text) < 400, text
+
+
+def test_the_field_named_is_the_one_the_user_gave() -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(noise={"power": 1e308})
+    assert e.value.field == "noise.power"
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, reference=lambda t: ((1e300, 0, 0), (0, 0, 0), (0, 0, 0)))
+    assert e.value.field == "reference position[0]"
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.Plant({"mass": -1})
+    assert e.value.field == "params.mass"
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.RobotParams().scaled(mass=0)
+    assert e.value.field == "mass"
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(controller={"asmc_rbf": {"input_scale": [[1] * 5, [1] * 5, [1, 1, 1, 1, -1]]}})
+    assert e.value.field == "controller.asmc_rbf.input_scale[2][4]"
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, reference=5)
+    assert e.value.field == "reference"
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, controller=lambda t, x, r: (np.nan, 0, 0) if t > 0.2 else (0, 0, 0))
+    assert "t = 0.2001 s" in str(e.value), str(e.value)
+
+
+def test_a_toml_integer_beyond_64_bits_is_said_so() -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.Scenario.from_toml("seed = 99999999999999999999")
+    assert "64 bits" in str(e.value) and "i128" not in str(e.value)
+
+
+def test_the_plant_refuses_what_it_cannot_evaluate() -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.Plant().derivative([0, 0, 0, 1e308, 1e308, 1e308], [0, 0, 0])
+    assert e.value.field == "state"
+    with pytest.raises(omnismc.DivergenceError) as d:
+        omnismc.Plant().integrate(np.zeros(6), [1e300, 0, 0], 1e-3, 10)
+    assert "not finite" in str(d.value) and "(1000000)" not in str(d.value)
+
+
+def test_pickles_of_every_protocol_and_copies() -> None:
+    import copy
+    import pickle
+
+    params = omnismc.RobotParams(mass=3.0)
+    for protocol in range(pickle.HIGHEST_PROTOCOL + 1):
+        assert pickle.loads(pickle.dumps(SHORT, protocol)) == SHORT
+        assert pickle.loads(pickle.dumps(params, protocol)) == params
+        assert pickle.loads(pickle.dumps(omnismc.Plant(params), protocol)).params == params
+    assert copy.deepcopy(omnismc.Plant(params)).params == params
+
+
+def test_a_steppers_seed_and_toml_bytes_are_read_as_elsewhere() -> None:
+    stepper = omnismc._core.Stepper(SHORT)
+    for bad in (2**64, -1, 1.5):
+        with pytest.raises(omnismc.ParameterError) as e:
+            stepper.reset(bad)
+        assert e.value.field == "seed"
+    assert omnismc.Scenario.from_toml(b"t_end = 1.0").t_end == 1.0
+    with pytest.raises(omnismc.ParameterError):
+        omnismc.Scenario.from_toml(b"\xff\xfe")
