@@ -562,8 +562,7 @@ impl<T: Scalar> Controller<T> for AsmcRbf<T> {
         // ±MAX_WEIGHT, which NaN is not): else it is refused and nothing it computed is kept.
         // A finite but absurd measurement, reference or period (a velocity of 1e100) makes a
         // step of that size, and is refused here rather than left in the weights.
-        let limit: T = lit(MAX_WEIGHT);
-        let plausible = next.iter().fold(true, |all, w| all & (w.abs() <= limit));
+        let plausible = super::within(next.as_slice(), lit(MAX_WEIGHT));
         if !(out.is_finite() && plausible) {
             return self.last.held();
         }

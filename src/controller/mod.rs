@@ -74,13 +74,13 @@ impl<T: Scalar> Diagnostics<T> {
     #[inline]
     pub fn usable(state: &State<T>, reference: &Reference<T>, period: T) -> bool {
         let limit: T = crate::lit(MAX_MEASUREMENT);
-        let within = |values: &[T]| values.iter().fold(true, |all, v| all & (v.abs() <= limit));
-        within(state.as_slice())
-            && within(reference.position.as_slice())
-            && within(reference.velocity.as_slice())
-            && within(reference.acceleration.as_slice())
-            && period.is_finite()
-            && period > T::zero()
+        let r = reference;
+        within(state.as_slice(), limit)
+            & within(r.position.as_slice(), limit)
+            & within(r.velocity.as_slice(), limit)
+            & within(r.acceleration.as_slice(), limit)
+            & (period > T::zero())
+            & period.is_finite()
     }
 
     /// Whether every value computed is finite: the output, the errors, the sliding variable
@@ -103,6 +103,13 @@ impl<T: Scalar> Diagnostics<T> {
             ..*self
         }
     }
+}
+
+/// Whether every value is within ±`limit` (so finite): `&`, not `&&`, so that no value
+/// branches.
+#[inline(always)]
+pub(crate) fn within<T: Scalar>(values: &[T], limit: T) -> bool {
+    values.iter().fold(true, |all, v| all & (v.abs() <= limit))
 }
 
 /// `Σ (v − v)`: 0 when every value is finite, NaN otherwise (no branch per value).
