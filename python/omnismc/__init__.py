@@ -21,7 +21,8 @@ from ._api import (
 )
 from .montecarlo import MonteCarloResult, monte_carlo
 from .errors import (BoundWarning, DivergenceError, FeasibilityWarning, OmnismcError, ParameterError,
-                     SimulationError, SweepError)
+                     ShortRunWarning, SimulationError, SweepError)
+from ._extras import MissingExtraError
 from .studies import PaperReport, RobustnessReport, robustness_study, validate_paper
 from .tuning import TuneResult, tune
 
@@ -52,6 +53,8 @@ __all__ = [
     "SweepError",
     "FeasibilityWarning",
     "BoundWarning",
+    "ShortRunWarning",
+    "MissingExtraError",
     "feasibility",
     "__version__",
 ]

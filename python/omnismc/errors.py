@@ -83,5 +83,27 @@ class BoundWarning(UserWarning):
     may lie beyond it."""
 
 
+class ShortRunWarning(UserWarning):
+    """A run ends before its steady-state window (``t_end`` < ``metrics.steady_state_from``): the
+    ``steady_state_*`` and ``sliding_*`` metrics have no samples and are NaN."""
+
+
+def user_stacklevel() -> int:
+    """The ``stacklevel`` that makes a ``warnings.warn`` called by this function's caller name
+    the innermost frame outside the ``omnismc`` package: the user's line, however deep in the
+    package the warning is raised."""
+    import sys
+
+    frame = sys._getframe(1)  # the caller, which calls warnings.warn (stacklevel 1)
+    level = 1
+    while frame is not None:
+        name = frame.f_globals.get("__name__", "")
+        if not (name == "omnismc" or name.startswith("omnismc.")):
+            return level
+        frame = frame.f_back  # type: ignore[assignment]
+        level += 1
+    return level
+
+
 __all__ = ["OmnismcError", "ParameterError", "SimulationError", "DivergenceError", "SweepError",
-           "FeasibilityWarning", "BoundWarning"]
+           "FeasibilityWarning", "BoundWarning", "ShortRunWarning", "user_stacklevel"]

@@ -14,6 +14,7 @@ import numpy as np
 
 from ._api import RobotParams
 from ._core import Plant
+from ._extras import require
 
 STATES = ("x", "y", "phi", "vx", "vy", "omega")
 """The state ``[x, y, φ, ẋ, ẏ, φ̇]`` (m, m, rad, m/s, m/s, rad/s), world frame."""
@@ -26,10 +27,7 @@ def control_system(params: Optional[RobotParams] = None, *, name: str = "omni", 
     6 states, 3 inputs (plus ``d_x, d_y, d_phi`` with ``disturbance=True``), every state an
     output, signals named as in :data:`STATES` and :data:`INPUTS`. ``params``: the robot
     (Table 1 by default). The right-hand side is the Rust plant's ``Plant.derivative``."""
-    try:
-        import control  # type: ignore[import-untyped, import-not-found, unused-ignore]
-    except ImportError as e:  # pragma: no cover - an optional extra
-        raise ImportError("control_system needs python-control: pip install 'omnismc[control]'") from e
+    control = require("control", "control", "omnismc.interop.control_system()")
     plant = Plant(params)
     inputs = list(INPUTS) + (["d_x", "d_y", "d_phi"] if disturbance else [])
 

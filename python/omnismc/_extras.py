@@ -1,0 +1,92 @@
+"""Optional dependencies: one helper that imports a module of an extra, and says which extra to
+install when it is missing.
+
+>>> from omnismc._extras import require
+>>> np = require("plot", "numpy")   # any module: returned as imported
+>>> require("plot", "no_such_module_xyz")
+Traceback (most recent call last):
+...
+omnismc._extras.MissingExtraError: no_such_module_xyz is not installed; it comes with omnismc's plot extra: pip install 'omnismc[plot]'
+
+Every optional import of the package goes through :func:`require` (or :func:`optional` for what
+can be done without, such as a progress bar), so that the message, the extra and the pip command
+are the same everywhere. The extras are those of ``pyproject.toml`` (:data:`EXTRAS`).
+"""
+
+from __future__ import annotations
+
+import importlib
+import warnings
+from types import ModuleType
+from typing import Dict, Optional, Set, Tuple
+
+from .errors import user_stacklevel
+
+#: What each extra of ``pyproject.toml`` is for (the modules the package imports from it).
+EXTRAS: Dict[str, str] = {
+    "plot": "figures and animations (matplotlib; pillow writes GIFs)",
+    "pandas": "results as DataFrames (pandas)",
+    "tune": "omnismc.tune (scipy's differential evolution, cmaes)",
+    "gym": "omnismc.envs, the gymnasium environment (gymnasium)",
+    "control": "omnismc.interop, the plant as a python-control system (control)",
+    "progress": "progress bars (tqdm)",
+    "dask": "Monte Carlo on a dask cluster, with a progress bar (dask, tqdm)",
+    "toml": "scenario files on Python < 3.11 (tomli)",
+    "all": "every optional dependency",
+}
+
+
+class MissingExtraError(ImportError):
+    """An optional dependency is not installed. ``extra`` names the extra that brings it,
+    ``command`` the pip command that installs it; ``name`` (as for any ``ImportError``) is the
+    missing module."""
+
+    def __init__(self, module: str, extra: str, feature: Optional[str] = None) -> None:
+        self.extra = extra
+        self.command = f"pip install 'omnismc[{extra}]'"
+        what = f"{feature} needs {module}, which" if feature else module
+        super().__init__(f"{what} is not installed; it comes with omnismc's {extra} extra: {self.command}",
+                         name=module)
+
+
+def command(extra: str) -> str:
+    """The pip command that installs ``extra``."""
+    return f"pip install 'omnismc[{extra}]'"
+
+
+def require(extra: str, module: str, feature: Optional[str] = None) -> ModuleType:
+    """``module`` imported, or :class:`MissingExtraError` (an ``ImportError``) naming ``extra``
+    and the pip command that installs it; ``feature`` names what needs it (e.g.
+    ``"SimResult.to_pandas()"``). The top-level package is imported first, so that a missing
+    one is found even when its submodules were imported before."""
+    if extra not in EXTRAS:
+        raise ValueError(f"unknown extra {extra!r}: expected one of {list(EXTRAS)}")
+    top = module.split(".")[0]
+    try:
+        importlib.import_module(top)
+        return importlib.import_module(module)
+    except ImportError as e:
+        raise MissingExtraError(module if top == module else top, extra, feature) from e
+
+
+_told: Set[Tuple[str, str]] = set()
+
+
+class ExtraWarning(UserWarning):
+    """Something optional was skipped because its extra is not installed (said once per
+    process and module)."""
+
+
+def optional(extra: str, module: str, feature: str) -> Optional[ModuleType]:
+    """``module`` imported, or None when it is missing: ``feature`` is then done without, and an
+    :class:`ExtraWarning` says once which extra brings it (e.g. a progress bar without tqdm)."""
+    try:
+        return require(extra, module)
+    except MissingExtraError as e:
+        if (extra, module) not in _told:
+            _told.add((extra, module))
+            warnings.warn(f"{feature} skipped: {e}", ExtraWarning, stacklevel=user_stacklevel())
+        return None
+
+
+__all__ = ["EXTRAS", "MissingExtraError", "ExtraWarning", "command", "require", "optional"]
