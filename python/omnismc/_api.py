@@ -4,13 +4,16 @@ once, in Rust (``src/scenario/``); nothing here lists them."""
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, cast
+
+import warnings
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _core
-from .errors import DivergenceError, ParameterError
+from ._extras import optional, require
+from .errors import DivergenceError, ParameterError, ShortRunWarning, user_stacklevel
 from .types import ControllerDict, ControllerName, ScenarioName
 
 Scenario = _core.Scenario
@@ -63,6 +66,17 @@ def _key(v: Any) -> Any:
     return "nan" if isinstance(v, float) and v != v else v
 
 
+#: The unit of each figure of :class:`Metrics` (per-axis figures: one unit per axis, ``(x, y,
+#: φ)``); ``u`` is the wheels' drive input (see :attr:`SimResult.units`).
+METRIC_UNITS: Dict[str, Union[str, Tuple[str, str, str]]] = {
+    "settling_time": "s", "steady_state_error": "m", "steady_state_yaw_error": "rad", "overshoot_percent": "%",
+    "iae": ("m·s", "m·s", "rad·s"), "ise": ("m²·s", "m²·s", "rad²·s"), "itae": ("m·s²", "m·s²", "rad·s²"),
+    "rmse": ("m", "m", "rad"), "steady_state_rmse": ("m", "m", "rad"),
+    "sliding_max": ("m/s", "m/s", "rad/s"), "sliding_rms": ("m/s", "m/s", "rad/s"),
+    "control_energy": "u²·s", "max_control": "u", "chattering": "u/s", "duration": "s", "samples": "",
+}
+
+
 @dataclass(frozen=True, eq=False)
 class Metrics:
     """Performance of one run. Errors are the true ``e = β − β_d`` (not the measured one), in
@@ -110,6 +124,11 @@ class Metrics:
     chattering: float
     duration: float
     samples: int
+
+    @property
+    def units(self) -> Dict[str, Union[str, Tuple[str, str, str]]]:
+        """The unit of each figure (:data:`METRIC_UNITS`)."""
+        return dict(METRIC_UNITS)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Metrics):
@@ -168,22 +187,41 @@ class SimResult:
     #: Names of the wheel inputs, in the order of ``control``'s columns.
     input_labels = ("u1", "u2", "u3")
 
-    @property
-    def columns(self) -> Dict[str, npt.NDArray[np.float64]]:
-        """Every recorded signal as one named column (N,): the state (world frame: ``vx``,
-        ``vy`` are ẋ, ẏ), the reference, the errors, the inputs, the sliding variables, the
-        model estimate ``f1, f2, f3`` and, for an adaptive controller, its weights ``W0 … Z4``."""
+    #: The signal groups of :attr:`columns`, in order: names and the array whose columns they are.
+    _GROUPS = (("state_labels", "state"), (("x_ref", "y_ref", "phi_ref"), "reference"),
+               (("x_meas", "y_meas", "phi_meas"), "measured"), (("e_x", "e_y", "e_phi"), "error"),
+               ("input_labels", "control"), (("s_x", "s_y", "s_phi"), "sliding"), (("f1", "f2", "f3"), "estimate"))
+
+    def _signals(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """Every recorded signal by name, as (N,) views of the arrays."""
         cols: Dict[str, npt.NDArray[np.float64]] = {}
-        groups = [(self.state_labels, self.state), (("x_ref", "y_ref", "phi_ref"), self.reference),
-                  (("x_meas", "y_meas", "phi_meas"), self.measured),
-                  (("e_x", "e_y", "e_phi"), self.error), (self.input_labels, self.control),
-                  (("s_x", "s_y", "s_phi"), self.sliding), (("f1", "f2", "f3"), self.estimate)]
-        for names, data in groups:
-            cols.update({n: data[:, i] for i, n in enumerate(names)})
+        for names, attr in self._GROUPS:
+            data = getattr(self, attr)
+            labels = getattr(self, names) if isinstance(names, str) else names
+            cols.update({n: data[:, i] for i, n in enumerate(labels)})
         if self.weights.ndim == 3 and self.weights.shape[2] > 0:
             for i, net in enumerate("WVZ"):
                 cols.update({f"{net}{j}": self.weights[:, i, j] for j in range(self.weights.shape[2])})
         return cols
+
+    @property
+    def columns(self) -> Tuple[str, ...]:
+        """The names of the recorded signals, as ``to_pandas()`` and ``omnismc run --csv`` name
+        their columns: the state (world frame: ``vx``, ``vy`` are ẋ, ẏ), the reference
+        (``x_ref`` …), the measured pose (``x_meas`` …), the errors (``e_x`` …), the inputs
+        (``u1`` …), the sliding variables (``s_x`` …), the model estimate ``f1, f2, f3`` and, for
+        an adaptive controller, its weights ``W0 … Z4``. Each one's array, (N,), is ``result[name]``
+        (``result["t"]`` too); :attr:`units` gives their units."""
+        return tuple(self._signals())
+
+    def __getitem__(self, name: str) -> npt.NDArray[np.float64]:
+        """The signal ``name`` (one of :attr:`columns`, or ``"t"``) over the N recorded instants."""
+        if name == "t":
+            return self.t
+        try:
+            return self._signals()[name]
+        except (KeyError, TypeError):
+            raise KeyError(f"no signal {name!r} in this result: expected 't' or one of {list(self.columns)}") from None
 
     @property
     def units(self) -> Dict[str, str]:
@@ -203,21 +241,29 @@ class SimResult:
         """The trace as a ``pandas.DataFrame`` indexed by ``t`` (s), one column per signal of
         :attr:`columns`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
         (``pip install 'omnismc[pandas]'``)."""
-        try:
-            import pandas as pd  # type: ignore[import-untyped, unused-ignore]
-        except ImportError as e:  # pragma: no cover - pandas is an optional extra
-            raise ImportError("to_pandas needs pandas: pip install 'omnismc[pandas]'") from e
-        df = pd.DataFrame(self.columns, index=pd.Index(self.t, name="t"))
+        pd = require("pandas", "pandas", "SimResult.to_pandas()")
+        df = pd.DataFrame(self._signals(), index=pd.Index(self.t, name="t"))
         df.attrs["units"] = self.units
         return df
 
-    def plot(self, **kwargs: Any) -> Any:
-        """A matplotlib ``Figure`` of the run: the path against the reference, the tracking
-        errors on a log scale, the wheel inputs and the sliding variables (see
-        :func:`omnismc.plotting.plot_result` for ``kwargs``). Needs matplotlib."""
+    def plot(self, signals: Sequence[str] = ("path", "error", "input", "sliding"), **kwargs: Any) -> Any:
+        """A matplotlib ``Figure`` of the run, made through pyplot (``plt.show()`` shows it):
+        by default the path against the reference, the tracking errors on a log scale, the wheel
+        inputs and the sliding variables. ``signals``: what to draw (``"path"``, groups such as
+        ``"pose"`` or ``"estimate"``, or names of :attr:`columns`); ``ax=``/``fig=`` draw into
+        yours; see :func:`omnismc.plotting.plot_result`. Needs matplotlib."""
         from .plotting import plot_result
 
-        return plot_result(self, **kwargs)
+        return plot_result(self, signals, **kwargs)
+
+    def animate(self, path: Optional[str] = None, speed: float = 1.0, **kwargs: Any) -> Any:
+        """The run as a ``matplotlib.animation.FuncAnimation`` of the robot (body, wheels, their
+        inputs as arrows), the reference and the trail; ``path``: also saved there as ``.gif``
+        (or ``.mp4`` with ffmpeg); ``speed``: simulated seconds per second. See
+        :func:`omnismc.plotting.animate` (``fps=``, ``ax=``, ``dpi=``). Needs matplotlib."""
+        from .plotting import animate
+
+        return animate(self, path, speed, **kwargs)
 
     def __repr__(self) -> str:
         span = f"{self.t[0]:g}–{self.t[-1]:g} s" if len(self.t) else "no trace"
@@ -259,11 +305,10 @@ def _bar(scenario: Scenario, progress: bool) -> Any:
     steps = round(scenario.t_end / scenario.dt)
     if not progress or steps * STEP_COST < PROGRESS_AFTER:
         return None
-    try:
-        from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
-    except ImportError:  # progress is optional
+    tqdm = optional("progress", "tqdm.auto", "the progress bar")
+    if tqdm is None:
         return None
-    return tqdm(total=steps, unit="step", unit_scale=True, desc=scenario.name)
+    return tqdm.tqdm(total=steps, unit="step", unit_scale=True, desc=scenario.name)
 
 
 def _run(scenario: Scenario, trace: bool, progress: bool, controller: Any = None, reference: Any = None) -> SimResult:
@@ -290,6 +335,25 @@ def _run(scenario: Scenario, trace: bool, progress: bool, controller: Any = None
     return result
 
 
+def _short_runs(scenarios: Sequence[Any]) -> List[int]:
+    """The indices of the scenarios that end before their steady-state window."""
+    return [i for i, s in enumerate(scenarios)
+            if isinstance(s, Scenario) and s.t_end < s.metrics["steady_state_from"]]
+
+
+def _warn_short(scenarios: Sequence[Any]) -> None:
+    """A :class:`omnismc.ShortRunWarning` at the user's line when a scenario's ``t_end`` does not
+    reach its steady-state window (its ``steady_state_*`` and ``sliding_*`` metrics will be NaN)."""
+    short = _short_runs(scenarios)
+    if not short:
+        return
+    s = scenarios[short[0]]
+    which = "" if len(scenarios) == 1 else f"{len(short)} of {len(scenarios)} scenarios (the first: scenario {short[0]}): "
+    warnings.warn(f"{which}t_end = {s.t_end:g} s ends before the steady-state window (metrics.steady_state_from = "
+                  f"{s.metrics['steady_state_from']:g} s): the steady_state_* and sliding_* metrics will be NaN; "
+                  "lengthen t_end or move metrics.steady_state_from", ShortRunWarning, stacklevel=user_stacklevel())
+
+
 def simulate(scenario: Scenario, *, controller: Any = None, reference: Any = None,
              record_every: Optional[int] = None, progress: bool = False) -> SimResult:
     """Runs ``scenario`` in the Rust core with the GIL released; Ctrl-C stops it within about
@@ -312,10 +376,13 @@ def simulate(scenario: Scenario, *, controller: Any = None, reference: Any = Non
     ``record_every`` overrides the scenario's trace decimation. ``progress=True`` shows a tqdm
     bar for a run estimated over 2 s. A diverging run raises :class:`omnismc.DivergenceError`
     carrying ``time``, ``state``, ``component`` and the partial ``result``; a trace that does
-    not fit in memory raises ``MemoryError`` naming its size.
+    not fit in memory raises ``MemoryError`` naming its size. A scenario whose ``t_end`` ends
+    before its steady-state window (``metrics.steady_state_from``, whose ``steady_state_*`` and
+    ``sliding_*`` metrics are then NaN) warns with :class:`omnismc.ShortRunWarning`.
     """
     if record_every is not None:
         scenario = scenario.replace(record_every=record_every)
+    _warn_short([scenario])
     return _run(scenario, True, progress, controller, reference)
 
 
@@ -323,6 +390,7 @@ def simulate_metrics(scenario: Scenario, *, controller: Any = None, reference: A
                      progress: bool = False) -> Metrics:
     """The metrics of a run without its trace (about 300 bytes a run in Rust); ``controller``
     and ``reference`` as for :func:`simulate`."""
+    _warn_short([scenario])
     return _run(scenario, False, progress, controller, reference).metrics
 
 
@@ -350,15 +418,26 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     ``index`` name the scenario, its ``results`` hold every run of the batch (the others
     complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``
     set. The traces together may have at most 10 million rows. With a Python ``controller`` or
-    ``reference`` (see :func:`simulate`) the runs go one by one in this thread."""
+    ``reference`` (see :func:`simulate`) the runs go one by one in this thread.
+
+    Like :func:`simulate`, warns (:class:`omnismc.ShortRunWarning`) when a scenario ends before
+    its steady-state window."""
     if not isinstance(scenarios, (str, bytes, Scenario)):
         try:
             scenarios = list(scenarios)
         except TypeError:
             pass  # the core refuses it, naming the argument
+        else:
+            _warn_short(scenarios)
+    return _batch(scenarios, threads, trace, raise_on_divergence, controller, reference, precision)
+
+
+def _batch(scenarios: Any, threads: Optional[int], trace: bool, raise_on_divergence: bool, controller: Any,
+           reference: Any, precision: str) -> List[SimResult]:
+    """:func:`simulate_batch` without its warning (for the package's own batches)."""
     if controller is not None or reference is not None:
         if isinstance(scenarios, (str, bytes, Scenario)):
-            _core.simulate_batch(scenarios)  # raises the ParameterError naming the argument
+            _core.simulate_batch(cast(Any, scenarios))  # raises the ParameterError naming the argument
         results = [_run(s, trace, False, controller, reference) if raise_on_divergence
                    else _result(s, _core.simulate(s, trace, None, controller, reference)) for s in scenarios]
     else:
@@ -374,5 +453,5 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     return results
 
 
-__all__ = ["Scenario", "RobotParams", "paper_scenario", "controller_names", "scenario_names", "Metrics",
+__all__ = ["Scenario", "RobotParams", "paper_scenario", "controller_names", "scenario_names", "Metrics", "METRIC_UNITS",
            "SimResult", "STEP_COST", "feasibility", "simulate", "simulate_metrics", "simulate_batch", "ParameterError"]

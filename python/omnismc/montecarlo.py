@@ -11,11 +11,14 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._api import STEP_COST, Metrics, Scenario, SimResult, simulate_batch
+from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _batch, _warn_short
+from ._extras import optional, require
 from .errors import ParameterError, SweepError
 
 #: Work per chunk that pays for a task's overhead in dask or a process pool, s.
 CHUNK_SECONDS = 0.1
+#: The axes of per-axis quantities, as column names end: ``iae_x``, ``offset_phi``.
+AXES = ("x", "y", "phi")
 #: Bytes a sweep keeps per run (metrics, factors, offsets, seed, flags), for the memory check.
 BYTES_PER_RUN = 8 * (8 + 7 * 3) + 8 * 7 + 8 * 3 + 8 + 2
 
@@ -39,12 +42,54 @@ class MonteCarloResult:
     results: Optional[List[SimResult]] = field(default=None, repr=False)
     completed: Optional[np.ndarray] = None
 
+    def to_dict(self) -> Dict[str, np.ndarray]:
+        """A column per quantity (name → array, a row per run), as :meth:`to_pandas` and ``omnismc sweep
+        --csv`` name them: ``seed``, ``diverged``, ``completed``, each perturbed parameter's
+        factor (``mass_factor`` …), the constant disturbance (``offset_x``, ``offset_y``,
+        ``offset_phi``) and every metric, per-axis ones as ``iae_x``, ``iae_y``, ``iae_phi``."""
+        n = len(self.diverged)
+        cols: Dict[str, np.ndarray] = {"seed": np.asarray(self.seeds, dtype=np.uint64),
+                                       "diverged": np.asarray(self.diverged, dtype=bool),
+                                       "completed": (np.ones(n, dtype=bool) if self.completed is None
+                                                     else np.asarray(self.completed, dtype=bool))}
+        cols.update({f"{k}_factor": np.asarray(v, dtype=float) for k, v in self.factors.items()})
+        cols.update({f"offset_{a}": self.disturbance[:, i] for i, a in enumerate(AXES)})
+        for k, v in self.metrics.items():
+            if v.ndim == 1:
+                cols[k] = v
+            else:
+                cols.update({f"{k}_{a}": v[:, i] for i, a in enumerate(AXES)})
+        return cols
+
+    @property
+    def units(self) -> Dict[str, str]:
+        """The unit of each column of :meth:`to_dict` (``""`` for a count, a flag or a seed, ``"1"`` for
+        a factor); ``u`` is the wheels' drive input."""
+        units: Dict[str, str] = {"run": "", "seed": "", "diverged": "", "completed": ""}
+        units.update({f"{k}_factor": "1" for k in self.factors})
+        units.update({"offset_x": "m/s²", "offset_y": "m/s²", "offset_phi": "rad/s²"})
+        for k in self.metrics:
+            unit = METRIC_UNITS.get(k, "")
+            if isinstance(unit, tuple):
+                units.update({f"{k}_{a}": u for a, u in zip(AXES, unit)})
+            else:
+                units[k] = unit
+        return units
+
+    def to_pandas(self) -> Any:
+        """A ``pandas.DataFrame`` with a row per run, indexed by ``run`` (0 … n − 1), the
+        columns of :meth:`to_dict`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
+        (``pip install 'omnismc[pandas]'``)."""
+        pd = require("pandas", "pandas", "MonteCarloResult.to_pandas()")
+        df = pd.DataFrame(self.to_dict(), index=pd.RangeIndex(len(self.diverged), name="run"))
+        df.attrs["units"] = self.units
+        return df
+
 
 def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool,
                controller: Any = None, precision: str = "exact") -> List[SimResult]:
     """One task: a Rust batch; module-level so that it pickles for remote workers."""
-    return simulate_batch(scenarios, threads, trace=trajectories, raise_on_divergence=False, controller=controller,
-                          precision=precision)
+    return _batch(scenarios, threads, trajectories, False, controller, None, precision)
 
 
 def _run_chunk_args(args: Tuple[Any, ...]) -> List[SimResult]:
@@ -207,7 +252,9 @@ def monte_carlo(
     steady-state error is chaotic at the 1e-4 m level and can differ by tens of percent; with
     ``tanh`` or ``saturation`` switching each run is within 1 %.
 
-    A sweep whose results would take more than half the physical memory is refused up front.
+    A sweep whose results would take more than half the physical memory is refused up front; a
+    ``scenario`` that ends before its steady-state window warns
+    (:class:`omnismc.ShortRunWarning`).
     A task that fails raises :class:`omnismc.SweepError` whose ``partial`` keeps every finished
     run; the chunks not yet started are cancelled. Ctrl-C stops an in-process sweep within
     about 20 ms (``KeyboardInterrupt``).
@@ -245,6 +292,7 @@ def monte_carlo(
     else:
         size = _whole("chunk_size", chunk_size, 1)
     build, factors, disturbance, seeds, _ = _sample(scenario, n, dict(perturb or {}), seed)
+    _warn_short([scenario])  # the draws change the plant, never t_end or the windows
     bounds = [(i, min(i + size, n)) for i in range(0, n, size)]
 
     def chunk(k: int) -> List[Scenario]:
@@ -286,12 +334,8 @@ def monte_carlo(
 
     bar = None
     if progress and len(bounds) > 1:
-        try:
-            from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
-        except ImportError:  # progress is optional
-            bar = None
-        else:
-            bar = tqdm(total=n, unit="run", desc="monte carlo")
+        tqdm = optional("progress", "tqdm.auto", "the progress bar")
+        bar = None if tqdm is None else tqdm.tqdm(total=n, unit="run", desc="monte carlo")
     pending: Dict[int, Any] = {}
     try:
         if executor is not None:

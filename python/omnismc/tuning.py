@@ -18,8 +18,9 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ._api import Scenario, simulate_batch
-from .errors import BoundWarning, ParameterError, SimulationError
+from ._api import Scenario, _batch
+from ._extras import optional, require
+from .errors import BoundWarning, ParameterError
 from .montecarlo import _memory_limit, _sample, _valid_draws, _whole
 
 #: The score of a candidate that fails (a plant diverges, a setting is refused, a metric has no
@@ -40,6 +41,9 @@ AT_BOUND = 0.01
 #: and in Rust, its result), bytes: for the up-front check against the machine's memory
 #: (measured: 19 KB for a batch of 20 000 SMC or ASMC-RBF plants).
 BYTES_PER_PLANT = 24 << 10
+_DE = "differential_evolution"
+#: What needs each method's package, for the message when it is missing.
+_NEEDS = {_DE: "tune(method='differential_evolution') (scipy)", "cmaes": "tune(method='cmaes') (cmaes)"}
 
 
 def held_out_seed(seed: int) -> int:
@@ -55,7 +59,10 @@ class TuneResult:
     ``train`` its score on the tuning plants, ``test`` on as many other plants drawn from the
     same distribution, ``baseline_train``/``baseline_test`` the untuned scenario's on the same
     plants (lower is better, see ``objective``). ``history`` holds ``(evaluations, best score)``
-    after each generation; ``evaluations`` the candidates scored; ``seconds`` the wall time.
+    after each generation and ``history_best`` the best candidate then, its values in the order
+    of ``parameters`` (the tuned parameters' names: a field's path, with ``[axis]`` when tuned
+    per axis); :meth:`to_pandas` puts them together. ``evaluations``: the candidates scored;
+    ``seconds``: the wall time.
 
     ``seed`` drew the tuning plants and ``test_seed`` (:func:`held_out_seed` of it) the held-out
     ones: ``monte_carlo(result.best, n_plants, perturb, seed=result.test_seed)`` runs the very
@@ -76,12 +83,28 @@ class TuneResult:
     seed: int = 0
     test_seed: int = 0
     at_bounds: List[str] = field(default_factory=list)
+    parameters: List[str] = field(default_factory=list)
+    history_best: List[List[float]] = field(default_factory=list)
 
-    def plot(self) -> Any:
-        """The convergence as a matplotlib ``Figure`` (needs matplotlib)."""
+    def to_pandas(self) -> Any:
+        """The search history as a ``pandas.DataFrame``, a row per generation indexed by
+        ``generation`` (1, 2, …): ``evaluations`` (candidates scored so far), ``best`` (the best
+        score so far) and the best candidate's value of each of :attr:`parameters`. Needs pandas
+        (``pip install 'omnismc[pandas]'``)."""
+        pd = require("pandas", "pandas", "TuneResult.to_pandas()")
+        cols: Dict[str, Any] = {"evaluations": np.array([e for e, _ in self.history], dtype=np.int64),
+                                "best": np.array([b for _, b in self.history], dtype=float)}
+        values = np.array(self.history_best, dtype=float).reshape(len(self.history_best), len(self.parameters))
+        if len(values) == len(self.history):
+            cols.update({name: values[:, i] for i, name in enumerate(self.parameters)})
+        return pd.DataFrame(cols, index=pd.RangeIndex(1, len(self.history) + 1, name="generation"))
+
+    def plot(self, **kwargs: Any) -> Any:
+        """The convergence as a matplotlib ``Figure`` (``ax=`` to draw in yours; see
+        :func:`omnismc.plotting.plot_tuning`). Needs matplotlib."""
         from .plotting import plot_tuning
 
-        return plot_tuning(self)
+        return plot_tuning(self, **kwargs)
 
     def table(self) -> str:
         rows = [f"{'':<10} {'train':>11} {'held-out':>11}",
@@ -263,7 +286,7 @@ class _Evaluate:
         return [scenario.replace(**d) for d in self.draws]
 
     def results(self, scenario: Scenario) -> List[Any]:
-        return simulate_batch(self.plants(scenario), self.threads, trace=False, raise_on_divergence=False)
+        return _batch(self.plants(scenario), self.threads, False, False, None, None, "exact")
 
     def runs(self, scenario: Scenario) -> Tuple[Dict[str, np.ndarray], np.ndarray]:
         return _arrays(self.results(scenario))
@@ -273,7 +296,7 @@ class _Evaluate:
             plants = self.plants(self.scenario(x))
         except ParameterError:  # e.g. a limit the candidate cannot meet
             return FAILURE
-        runs = simulate_batch(plants, self.threads, trace=False, raise_on_divergence=False)
+        runs = _batch(plants, self.threads, False, False, None, None, "exact")
         return _score(self.objective, self.penalties, *_arrays(runs))
 
     def why_unscored(self, x: Vector) -> ParameterError:
@@ -290,7 +313,7 @@ class _Evaluate:
         except ParameterError as e:
             return ParameterError(f"{head}: the best candidate is refused on a tuning plant: {e}", field="space",
                                   value=self.space.settings(x), expected="bounds with valid scenarios inside")
-        runs = simulate_batch(plants, self.threads, trace=False, raise_on_divergence=False)
+        runs = _batch(plants, self.threads, False, False, None, None, "exact")
         failed = [j for j, r in enumerate(runs) if r.failure is not None]
         if failed:
             first = runs[failed[0]].failure
@@ -424,6 +447,8 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     if method not in ("differential_evolution", "cmaes"):
         raise ParameterError(f"invalid method = {method!r}: expected 'differential_evolution' or 'cmaes'",
                              field="method", value=method, expected="'differential_evolution' or 'cmaes'")
+    # The optimiser's package now, before any plant is drawn or run.
+    require("tune", "scipy.optimize" if method == _DE else "cmaes", _NEEDS[method])
     if time_limit is not None and not (isinstance(time_limit, numbers.Real) and time_limit > 0):
         raise ParameterError(f"invalid time_limit = {time_limit!r}: expected seconds > 0", field="time_limit",
                              value=time_limit, expected="a number of seconds > 0")
@@ -461,11 +486,13 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
                               "on the untuned scenario's runs")
     mapper = _checked_map(executor.map if executor is not None else map, executor)
     history: List[Tuple[int, float]] = []
+    history_best: List[List[float]] = []
     start = time.perf_counter()
     bar = _bar(progress, max_evaluations)
 
-    def record(evaluations: int, best: float) -> bool:
+    def record(evaluations: int, best: float, x: Vector) -> bool:
         history.append((evaluations, best))
+        history_best.append([float(v) for v in x])
         if bar is not None:
             bar.update(evaluations - bar.n)
             bar.set_postfix(best=f"{best:.3g}")
@@ -497,7 +524,8 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
                       test=_score(objective, penalties, *test.runs(best)), baseline_train=base_train,
                       baseline_test=_score(objective, penalties, *test.runs(scenario)), history=history,
                       evaluations=history[-1][0] if history else 0, seconds=time.perf_counter() - start, method=method,
-                      seed=seed, test_seed=test_seed, at_bounds=[a.split(" = ")[0] for a in at_bounds])
+                      seed=seed, test_seed=test_seed, at_bounds=[a.split(" = ")[0] for a in at_bounds],
+                      parameters=parsed.names(), history_best=history_best)
 
 
 def _touches_window(space: _Space) -> bool:
@@ -526,16 +554,13 @@ def _metric_names() -> List[str]:
 def _bar(progress: bool, total: int) -> Any:
     if not progress:
         return None
-    try:
-        from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
-    except ImportError:
-        return None
-    return tqdm(total=total, unit="candidate", desc="tune")
+    tqdm = optional("progress", "tqdm.auto", "the progress bar")
+    return None if tqdm is None else tqdm.tqdm(total=total, unit="candidate", desc="tune")
 
 
 def _differential_evolution(fn: _Evaluate, bounds: List[Bounds], popsize: int, max_evaluations: int, seed: int,
-                            mapper: Any, record: Callable[[int, float], bool]) -> np.ndarray:
-    from scipy.optimize import differential_evolution  # type: ignore[import-untyped, import-not-found, unused-ignore]
+                            mapper: Any, record: Callable[[int, float, Vector], bool]) -> np.ndarray:
+    differential_evolution = require("tune", "scipy.optimize", _NEEDS[_DE]).differential_evolution
 
     population = popsize * len(bounds)
     generations = max_evaluations // population - 1  # the first generation is the initial population
@@ -543,22 +568,19 @@ def _differential_evolution(fn: _Evaluate, bounds: List[Bounds], popsize: int, m
 
     def callback(intermediate_result: Any) -> bool:
         done[0] += population
-        return record(done[0], float(intermediate_result.fun))
+        return record(done[0], float(intermediate_result.fun), intermediate_result.x)
 
     out = differential_evolution(fn, bounds, popsize=popsize, maxiter=max(generations, 0), seed=seed, polish=False,
                                  updating="deferred", workers=mapper, callback=callback, tol=0, atol=0)
     if done[0] == population:  # no generation after the initial population
-        record(population, float(out.fun))
+        record(population, float(out.fun), out.x)
     x: np.ndarray = np.asarray(out.x, dtype=float)
     return x
 
 
 def _cmaes(fn: _Evaluate, bounds: List[Bounds], population: int, max_evaluations: int, seed: int,
-           mapper: Any, record: Callable[[int, float], bool]) -> np.ndarray:
-    try:
-        from cmaes import CMA  # type: ignore[import-untyped, import-not-found, unused-ignore]
-    except ImportError as e:
-        raise SimulationError("method='cmaes' needs the cmaes package: pip install cmaes") from e
+           mapper: Any, record: Callable[[int, float, Vector], bool]) -> np.ndarray:
+    CMA = require("tune", "cmaes", _NEEDS["cmaes"]).CMA
     b = np.array(bounds, dtype=float)
     # CMA-ES in the unit cube: every parameter on the same scale.
     opt = CMA(mean=np.full(len(b), 0.5), sigma=0.3, bounds=np.array([[0.0, 1.0]] * len(b)), seed=seed,
@@ -573,7 +595,7 @@ def _cmaes(fn: _Evaluate, bounds: List[Bounds], population: int, max_evaluations
         k = int(np.argmin(scores))
         if scores[k] < best_f:
             best_f, best_x = scores[k], xs[k]
-        if record(evaluations, best_f):
+        if record(evaluations, best_f, best_x):
             break
     return np.asarray(best_x, dtype=float)
 

@@ -21,10 +21,15 @@ def test_columns_labels_and_units(run: omnismc.SimResult) -> None:
     cols = run.columns
     want = ["x", "y", "phi", "vx", "vy", "omega", "x_ref", "y_ref", "phi_ref", "e_x", "e_y", "e_phi",
             "u1", "u2", "u3", "s_x", "s_y", "s_phi"]
+    assert isinstance(cols, tuple) and all(isinstance(c, str) for c in cols)
     assert all(c in cols for c in want) and "W0" in cols and "Z4" in cols and "f1" in cols
     assert run.state_labels == ("x", "y", "phi", "vx", "vy", "omega") and run.input_labels == ("u1", "u2", "u3")
     assert set(run.units) == {"t", *cols} and run.units["omega"] == "rad/s" and run.units["e_x"] == "m"
-    np.testing.assert_array_equal(cols["e_y"], run.error[:, 1])
+    # Each signal by name: a view of its array.
+    np.testing.assert_array_equal(run["e_y"], run.error[:, 1])
+    assert run["t"] is run.t and run["W0"].shape == run.t.shape
+    with pytest.raises(KeyError, match="no signal 'nope'"):
+        run["nope"]
     # The measured pose is the true one plus the noise (σ = 0.1 m).
     assert 0.05 < np.std(run.measured[:, 0] - run.state[:, 0]) < 0.2
     smc = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.1))
@@ -46,9 +51,13 @@ def test_plot_returns_a_figure_and_leaves_the_backend_alone(run: omnismc.SimResu
 
     before = matplotlib.get_backend()
     fig = run.plot()
-    assert isinstance(fig, Figure) and len(fig.axes) == 4
-    assert fig.axes[1].get_yscale() == "log"
+    # The path, |e| in m and in rad (log), the inputs, S in m/s and in rad/s.
+    assert isinstance(fig, Figure) and len(fig.axes) == 6
+    assert fig.axes[1].get_yscale() == "log" and fig.axes[2].get_yscale() == "log"
     assert matplotlib.get_backend() == before
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
 
 
 def test_metrics_to_dict(run: omnismc.SimResult) -> None:
@@ -62,12 +71,13 @@ def test_cli_version_csv_and_formats(tmp_path: Path) -> None:
     csv = tmp_path / "trace.csv"
     subprocess.run([sys.executable, "-m", "omnismc", "run", str(EXAMPLES / "smc_line_short.toml"), "--csv", str(csv),
                     "--quiet"], check=True, capture_output=True)
-    header = csv.read_text().split("\n")[0].split(",")
-    assert header[0] == "t (s)" and "omega (rad/s)" in header and "u1 (drive input)" in header
+    units, header = csv.read_text().split("\n")[:2]
+    assert header.split(",") == ["t", *omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.01)).columns]
+    assert units.startswith("# units: t [s], x [m]") and "omega [rad/s]" in units and "u1 [drive input]" in units
     sweep = tmp_path / "sweep.csv"
     subprocess.run([sys.executable, "-m", "omnismc", "sweep", str(EXAMPLES / "robustness_sweep.toml"), "--n", "3",
                     "--quiet", "--csv", str(sweep)], check=True, capture_output=True)
-    rows = np.genfromtxt(sweep, delimiter=",", names=True)
+    rows = np.genfromtxt(sweep, delimiter=",", names=True, skip_header=1)
     assert len(rows) == 3 and "mass_factor" in rows.dtype.names and "steady_state_error" in rows.dtype.names
     assert np.all(np.abs(rows["mass_factor"] - 1) <= 0.3)
     paper = subprocess.run([sys.executable, "-m", "omnismc", "paper", "--out", str(tmp_path / "f"), "--format", "svg"],
