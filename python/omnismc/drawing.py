@@ -5,7 +5,8 @@ once, then call its :meth:`RobotDrawing.update` per frame (it moves the artists 
 returns them, as ``matplotlib.animation.FuncAnimation`` wants).
 
 Only ``Figure`` objects and the Agg canvas are used: pyplot's state and the backend are never
-touched (needs matplotlib: ``pip install 'omnismc[plot]'``).
+touched (needs matplotlib: ``pip install 'omnismc[plot]'``). :func:`omnismc.plotting.animate`
+draws a run's animation with the same :class:`RobotDrawing` on a pyplot figure.
 
 The geometry is the plant's: the body is a disc of radius ``wheel_distance`` (the centre-to-wheel
 distance ``L``), with a triangle pointing along the body's x axis (the heading φ), and the wheels
@@ -17,10 +18,12 @@ direction — at 30°, 150° and 270° from the body's x axis (:data:`WHEEL_ANGL
 from __future__ import annotations
 
 import math
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
+
+from ._extras import require
 
 #: The wheels' angular positions on the body, rad, in the body frame (x axis: the heading):
 #: 120° apart, each 90° clockwise of its rolling direction (rows of the plant's ``J``:
@@ -29,13 +32,19 @@ WHEEL_ANGLES: Tuple[float, float, float] = tuple(  # type: ignore[assignment]
     (math.atan2(jy, jx) - math.pi / 2) % (2 * math.pi)
     for jx, jy in ((-0.5, math.sqrt(3) / 2), (-0.5, -math.sqrt(3) / 2), (1.0, 0.0)))
 
+#: The longest input arrow, in body radii (a larger input is drawn this long).
+MAX_ARROW = 2.0
 #: Colours: the body, its heading triangle, wheels 1–3, the reference path, the trail.
 BODY, HEADING = "#b8c4d6", "#34495e"
 WHEELS = ("#d62728", "#2ca02c", "#1f77b4")
 PATH, TRAIL = "#7f7f7f", "#ff7f0e"
 
 
-def wheel_positions(pose: Sequence[float], wheel_distance: float) -> npt.NDArray[np.float64]:
+#: A pose ``[x, y, φ]`` (m, m, rad): any sequence of three numbers, or an array.
+Pose = Union[Sequence[float], npt.NDArray[np.float64]]
+
+
+def wheel_positions(pose: Pose, wheel_distance: float) -> npt.NDArray[np.float64]:
     """The centres of the three wheels, (3, 2), m, for the body at ``pose = [x, y, φ]``."""
     x, y, phi = (float(v) for v in pose[:3])
     a = phi + np.asarray(WHEEL_ANGLES)
@@ -53,12 +62,15 @@ def _rectangle(centre: npt.NDArray[np.float64], along: float, length: float, wid
 
 class RobotDrawing:
     """The artists of a frame on ``ax``: the reference ``path`` (an (N, 2) or (N, 3) array of
-    positions, drawn dashed), the trail of the robot, its body and its three wheels.
+    positions, drawn dashed), the trail of the robot, its body and its three wheels, and, when
+    :meth:`update` is given them, the wheel inputs as arrows and the reference's point now.
     ``limits`` (``(xmin, xmax, ymin, ymax)``, m) are fixed at construction, so that frames do
-    not jump (default: the path with a margin, see :func:`view_limits`)."""
+    not jump (default: the path with a margin, see :func:`view_limits`). ``input_scale``: the
+    wheel input drawn as an arrow one body radius (``wheel_distance``) long."""
 
     def __init__(self, ax: Any, path: Any, wheel_distance: float, wheel_radius: float,
-                 limits: Optional[Tuple[float, float, float, float]] = None) -> None:
+                 limits: Optional[Tuple[float, float, float, float]] = None, input_scale: float = 100.0) -> None:
+        require("plot", "matplotlib", "omnismc.drawing")
         from matplotlib.patches import Circle, Polygon
 
         self.ax = ax
@@ -75,13 +87,22 @@ class RobotDrawing:
                        for c in WHEELS]
         for w in self.wheels:
             ax.add_patch(w)
+        self.input_scale = float(input_scale) if input_scale and math.isfinite(input_scale) else 100.0
+        # The wheel inputs: an arrow per wheel along its rolling direction (hidden until given).
+        self.arrows = ax.quiver(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), color=list(WHEELS), angles="xy",
+                                scale_units="xy", scale=1.0, width=0.01, zorder=6)
+        self.arrows.set_visible(False)
+        (self.reference_mark,) = ax.plot([], [], "x", color=HEADING, ms=8, mew=1.8, zorder=7)
         xmin, xmax, ymin, ymax = limits if limits is not None else view_limits(self.path, self.wheel_distance)
         ax.set_xlim(xmin, xmax)
         ax.set_ylim(ymin, ymax)
 
-    def update(self, pose: Sequence[float], trail: Any = None) -> List[Any]:
+    def update(self, pose: Pose, trail: Any = None, inputs: Any = None, reference: Any = None) -> List[Any]:
         """Moves the robot to ``pose = [x, y, φ]`` (m, m, rad) and the trail to ``trail`` (an
-        (N, 2) array of past positions, or None for none); returns the artists that changed."""
+        (N, 2) array of past positions, or None for none); ``inputs``: the three wheel inputs,
+        drawn as arrows from each wheel along its rolling direction (a positive input drives it
+        forward), ``input_scale`` to a body radius, at most :data:`MAX_ARROW`; ``reference``: the reference's position now
+        ``(x, y)``, marked by a cross. Returns the artists that changed."""
         x, y, phi = (float(v) for v in pose[:3])
         L = self.wheel_distance
         self.body.center = (x, y)
@@ -98,7 +119,16 @@ class RobotDrawing:
         else:
             t = np.asarray(trail, dtype=float)
             self.trail_line.set_data(t[:, 0], t[:, 1])
-        return [self.trail_line, self.body, self.heading, *self.wheels]
+        if inputs is not None:
+            u = np.nan_to_num(np.asarray(inputs, dtype=float)[:3], nan=0.0, posinf=0.0, neginf=0.0)
+            rolling = phi + np.asarray(WHEEL_ANGLES) + math.pi / 2
+            length = np.clip(u / self.input_scale, -MAX_ARROW, MAX_ARROW) * L
+            self.arrows.set_offsets(wheel_positions((x, y, phi), L))
+            self.arrows.set_UVC(length * np.cos(rolling), length * np.sin(rolling))
+            self.arrows.set_visible(True)
+        if reference is not None:
+            self.reference_mark.set_data([float(reference[0])], [float(reference[1])])
+        return [self.trail_line, self.body, self.heading, *self.wheels, self.arrows, self.reference_mark]
 
 
 def _positions(path: Any) -> npt.NDArray[np.float64]:
@@ -129,7 +159,8 @@ class FrameRenderer:
     ``(height, width, 3)``. The arguments of :class:`RobotDrawing` give the scene."""
 
     def __init__(self, path: Any, wheel_distance: float, wheel_radius: float, width: int = 480, height: int = 480,
-                 limits: Optional[Tuple[float, float, float, float]] = None) -> None:
+                 limits: Optional[Tuple[float, float, float, float]] = None, input_scale: float = 100.0) -> None:
+        require("plot", "matplotlib", "omnismc.drawing.FrameRenderer")
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
@@ -140,13 +171,14 @@ class FrameRenderer:
         self.ax.set_axis_off()
         if limits is None:
             limits = view_limits(_positions(path), wheel_distance, width / height)
-        self.drawing = RobotDrawing(self.ax, path, wheel_distance, wheel_radius, limits)
+        self.drawing = RobotDrawing(self.ax, path, wheel_distance, wheel_radius, limits, input_scale)
         self.label = self.ax.text(0.02, 0.98, "", transform=self.ax.transAxes, va="top", ha="left", fontsize=9,
                                   color=HEADING)
         self.size = (height, width)
 
-    def __call__(self, pose: Sequence[float], trail: Any = None, label: str = "") -> npt.NDArray[np.uint8]:
-        self.drawing.update(pose, trail)
+    def __call__(self, pose: Pose, trail: Any = None, label: str = "", inputs: Any = None,
+                 reference: Any = None) -> npt.NDArray[np.uint8]:
+        self.drawing.update(pose, trail, inputs, reference)
         self.label.set_text(label)
         self.canvas.draw()
         rgba = np.asarray(self.canvas.buffer_rgba())
@@ -161,4 +193,4 @@ class FrameRenderer:
 
 
 __all__ = ["RobotDrawing", "FrameRenderer", "view_limits", "wheel_positions", "WHEEL_ANGLES", "WHEELS", "BODY",
-           "HEADING", "PATH", "TRAIL"]
+           "HEADING", "PATH", "TRAIL", "MAX_ARROW"]

@@ -30,9 +30,10 @@ scenario's disturbance, noise and actuator limits.
 - ``reset(seed=...)`` re-seeds the measurement noise (and gymnasium's ``np_random``): the same
   seed gives the same episode.
 - ``render_mode="rgb_array"``: ``render()`` returns the frame now, a ``numpy.uint8`` array
-  (480, 480, 3) of the robot (body, heading, its three wheels), the reference path and the
-  trail since ``reset`` (drawn by :mod:`omnismc.drawing`; needs matplotlib). ``None`` (the
-  default): no frames. Other modes are refused.
+  (480, 480, 3) of the robot (body, heading, its three wheels and their inputs in force as
+  arrows), the reference path and its point now, and the trail since ``reset``: the drawing of
+  ``SimResult.animate()`` (:mod:`omnismc.drawing`; needs matplotlib). ``None`` (the default):
+  no frames. Other modes are refused.
 - The environment copies (``copy.deepcopy``) and pickles mid-episode: the copy continues bit for
   bit as the original.
 """
@@ -43,13 +44,18 @@ import math
 import numbers
 from typing import Any, Dict, List, Optional, Tuple
 
-import gymnasium
 import numpy as np
-from gymnasium import spaces
 
 from . import _core
 from ._api import Scenario, paper_scenario
+from ._extras import require
 from .errors import DivergenceError, ParameterError
+
+# Without gymnasium, an ImportError that names the extra to install.
+require("gym", "gymnasium", "omnismc.envs")
+
+import gymnasium  # noqa: E402
+from gymnasium import spaces  # noqa: E402
 
 #: ``render_mode`` values the environment accepts (besides None).
 RENDER_MODES = ["rgb_array"]
@@ -193,10 +199,15 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             steps = max(2, min(2001, round(self.scenario.t_end / self.scenario.control_period) + 1))
             path = self._stepper.reference_path(np.linspace(0.0, self.scenario.t_end, steps))
             plant = self.scenario.plant_params or self.scenario.params
-            self._renderer = FrameRenderer(path, plant["wheel_distance"], plant["wheel_radius"])
+            # Arrows of the inputs: the reference's peak feed-forward input drawn 1.5 body radii long.
+            peak = _core.feasibility(self.scenario).get("peak_input") or 100.0
+            self._renderer = FrameRenderer(path, plant["wheel_distance"], plant["wheel_radius"],
+                                           input_scale=peak / 1.5)
         x = self._stepper.state
-        frame: np.ndarray = self._renderer((x[0], x[1], x[2]), np.array(self._trail),
-                                           label=f"t = {self._stepper.time:.3f} s")
+        now = self._stepper.time
+        frame: np.ndarray = self._renderer((x[0], x[1], x[2]), np.array(self._trail), label=f"t = {now:.3f} s",
+                                           inputs=self._stepper.input,
+                                           reference=self._stepper.reference_path([now])[0, :2])
         return frame
 
     def close(self) -> None:
