@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, Iterator, List, Optional
 
 from .errors import OmnismcError, ParameterError
 
@@ -47,10 +49,12 @@ def _note_tables(file: str, present: Any, command: str) -> None:
 
 
 def _has_matplotlib() -> bool:
+    from ._extras import MissingExtraError, require
+
     try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        print("\nfigures skipped: matplotlib is not installed (pip install 'omnismc[plot]')")
+        require("plot", "matplotlib", "figures")
+    except MissingExtraError as e:
+        print(f"\nfigures skipped: {e}")
         return False
     return True
 
@@ -111,14 +115,48 @@ def _firmware(args: argparse.Namespace) -> int:
     return 0 if report.passed else 1
 
 
+AXES = ("x", "y", "φ")
+
+
+@contextmanager
+def _notes() -> Iterator[List[str]]:
+    """Collects the ShortRunWarnings of a run as notes for its table (the others are shown as
+    warnings are)."""
+    from .errors import ShortRunWarning
+
+    notes: List[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            yield notes
+        finally:
+            for w in caught:
+                if issubclass(w.category, ShortRunWarning):
+                    notes.append(str(w.message))
+                else:
+                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+
+
+def _print_notes(notes: List[str]) -> None:
+    for n in notes:
+        print(f"\nnote: {n}")
+
+
 def _metrics_table(m: Any) -> str:
+    """The metrics, one a line, each with its unit; per-axis ones labelled x, y and φ."""
     from dataclasses import fields
 
     rows = []
     for f in fields(m):
         v = getattr(m, f.name)
-        text = ", ".join(f"{x:.4g}" for x in v) if isinstance(v, tuple) else f"{v:.6g}"
+        unit = m.units.get(f.name, "")
+        if isinstance(v, tuple):
+            units = unit if isinstance(unit, tuple) else (unit,) * len(v)
+            text = "   ".join(f"{a} {x:<10.4g} {u:<7}" for a, x, u in zip(AXES, v, units)).rstrip()
+        else:
+            text = f"{v:.6g} {unit}".rstrip()
         rows.append(f"  {f.name:<24} {text}")
+    rows.append("  (x, y, φ: the axes; u: the wheels' drive input)")
     return "\n".join(rows)
 
 
@@ -126,34 +164,61 @@ def _run(args: argparse.Namespace) -> int:
     from ._api import simulate
     from .files import KNOWN_TABLES, load_scenario
 
+    if args.speed is not None and args.animate is None:
+        raise ParameterError("--speed is the animation's: give --animate FILE.gif too", field="speed",
+                             value=args.speed, expected="--speed with --animate")
+    speed = 1.0 if args.speed is None else args.speed
+    if args.animate is not None:
+        from ._extras import require
+        from .plotting import _positive
+
+        _positive("speed", speed)  # refused now, not after the run
+        require("plot", "matplotlib", "--animate")
     scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
     _note_tables(args.file, present, "run")
-    with _out_file(args.csv, "csv") as csv:
-        result = simulate(scenario, progress=not args.quiet)
+    with _out_file(args.csv, "csv") as csv, _out_file(args.animate, "animate"):
+        with _notes() as notes:
+            result = simulate(scenario, progress=not args.quiet)
         print(f"{scenario!r}\n")
         print(_metrics_table(result.metrics))
+        _print_notes(notes)
         if csv is not None:
-            import numpy as np
+            units = result.units
+            cols = {"t": result.t, **{n: result[n] for n in result.columns}}
+            comment = _units_line(cols, units)
+            csv.write(lambda f: _csv_rows(f, cols, comment=comment))
+            print(f"\ntrace written to {args.csv}: {len(cols)} columns, their units in the first line")
+        if args.animate is not None:
+            anim = result.animate(args.animate, speed=speed)
+            import matplotlib.pyplot as plt
 
-            columns, units = result.columns, result.units
-            names = ["t", *columns]
-            table = np.column_stack([result.t, *columns.values()])
-            header = ",".join(f"{n} ({units[n]})" for n in names)
-            csv.write(lambda f: np.savetxt(f, table, delimiter=",", header=header, comments=""))
-            print(f"\ntrace written to {args.csv}: {len(names)} signals, units in the header")
+            plt.close(anim.drawing.ax.figure)
+            print(f"\nanimation written to {args.animate}: {len(anim.frame_times)} frames, {speed:g} simulated "
+                  "s per s")
     return 0
 
 
-def _csv_rows(f: Any, cols: Dict[str, Any], whole: Any = ()) -> None:
-    """Writes ``cols`` (name → array, one value a row) as CSV: integer columns, and the real
-    ones named in ``whole``, as integers (an empty field for NaN: no value), the others in the
-    shortest text that reads back the same float64."""
+def _units_line(cols: Dict[str, Any], units: Dict[str, str]) -> str:
+    """The CSV's first line: ``# units: t [s], x [m], …`` (a name without a unit stands alone)."""
+    return "# units: " + ", ".join(f"{n} [{units[n]}]" if units.get(n) else n for n in cols)
+
+
+def _csv_rows(f: Any, cols: Dict[str, Any], whole: Any = (), comment: str = "") -> None:
+    """Writes ``cols`` (name → array, one value a row) as CSV, after ``comment`` (a line
+    starting with ``#``, e.g. the units, that ``pandas.read_csv(..., comment="#")`` skips):
+    flags as ``True``/``False``, integer columns, and the real ones named in ``whole``, as
+    integers (an empty field for NaN: no value), the others in the shortest text that reads back
+    the same float64 (Python's ``repr``)."""
     import numpy as np
 
+    if comment:
+        f.write(comment.rstrip("\n") + "\n")
     f.write(",".join(cols) + "\n")
     formats = []
     for name, v in cols.items():
-        if np.issubdtype(v.dtype, np.integer) or v.dtype == np.bool_:
+        if v.dtype == np.bool_:
+            formats.append(["True" if x else "False" for x in v.tolist()])
+        elif np.issubdtype(v.dtype, np.integer):
             formats.append([str(int(x)) for x in v.tolist()])
         elif name in whole:
             formats.append(["" if x != x else str(int(x)) for x in v.tolist()])
@@ -188,8 +253,9 @@ def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> 
         raise ParameterError(f"unknown [sweep] key(s) {unknown}: expected {list(SWEEP_KEYS)}",
                              field=f"sweep.{unknown[0]}", expected=f"one of {list(SWEEP_KEYS)}")
     n = args.n if args.n is not None else sweep.get("n", 100)
-    mc = monte_carlo(scenario, n, perturb=sweep.get("perturb"), seed=sweep.get("seed", 0),
-                     chunk_size=sweep.get("chunk_size", "auto"), progress=not args.quiet)
+    with _notes() as notes:
+        mc = monte_carlo(scenario, n, perturb=sweep.get("perturb"), seed=sweep.get("seed", 0),
+                         chunk_size=sweep.get("chunk_size", "auto"), progress=not args.quiet)
     print(f"{scenario!r}: {n} runs, {int(mc.diverged.sum())} diverged\n")
     print(f"  {'metric':<24} {'median':>11} {'p95':>11} {'max':>11}")
     for k in ("steady_state_error", "settling_time", "control_energy", "chattering", "max_control"):
@@ -198,19 +264,15 @@ def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> 
             print(f"  {k:<24} {'—':>11} {'—':>11} {'—':>11}   (no samples in its window)")
             continue
         print(f"  {k:<24} {np.nanmedian(v):>11.4g} {np.nanpercentile(v, 95):>11.4g} {np.nanmax(v):>11.4g}")
+    _print_notes(notes)
     if csv is not None:
-        cols: Dict[str, Any] = {"run": np.arange(n, dtype=np.int64), "seed": mc.seeds.astype(np.uint64),
-                                "diverged": mc.diverged.astype(np.int64)}
-        cols.update({f"{k}_factor": v for k, v in mc.factors.items()})
-        cols.update({f"offset_{a}": mc.disturbance[:, i] for i, a in enumerate(("x", "y", "phi"))})
-        for k, v in mc.metrics.items():
-            if v.ndim == 1:
-                cols[k] = v
-            else:
-                cols.update({f"{k}_{a}": v[:, i] for i, a in enumerate(("x", "y", "phi"))})
+        # The columns of mc.to_pandas(), its index "run" first.
+        cols: Dict[str, Any] = {"run": np.arange(n, dtype=np.int64), **mc.to_dict()}
+        units = mc.units
+        comment = _units_line(cols, units)
         # "samples" is a count: an integer, empty for a run that diverged (as its other metrics are NaN).
-        csv.write(lambda f: _csv_rows(f, cols, whole=("samples",)))
-        print(f"\none row per run written to {args.csv}")
+        csv.write(lambda f: _csv_rows(f, cols, whole=("samples",), comment=comment))
+        print(f"\none row per run written to {args.csv}, their units in the first line")
     return 0
 
 
@@ -247,51 +309,111 @@ def _tune(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+#: Each subcommand's examples, shown under its --help.
+EPILOGS = {
+    "paper": """examples:
+  omnismc paper                          Table 4 and Figures 5-10 as PNG in ./out
+  omnismc paper --out figs --format svg  the figures as SVG in ./figs
+  omnismc paper --t-end 10               longer runs (the steady state from 2 s)""",
+    "robustness": """examples:
+  omnismc robustness                     mismatch, 200 Monte Carlo plants, switching functions
+  omnismc robustness --n 50 --quiet      a quicker sweep without a progress bar
+  omnismc robustness --seed 1 --format pdf --out figs""",
+    "firmware": """examples:
+  omnismc firmware                       delay, encoder resolution and observer bandwidth swept
+  omnismc firmware --format svg --out figs""",
+    "run": """examples:
+  omnismc run examples/scenarios/paper_nominal.toml
+  omnismc run examples/scenarios/smc_line_short.toml --csv trace.csv
+  omnismc run examples/scenarios/paper_noise.toml --animate robot.gif --speed 0.5
+
+the CSV reads back with pandas.read_csv("trace.csv", comment="#", index_col="t"): the
+same names and values as SimResult.to_pandas(), its first line the units.""",
+    "sweep": """examples:
+  omnismc sweep examples/scenarios/robustness_sweep.toml
+  omnismc sweep examples/scenarios/robustness_sweep.toml --n 1000 --csv runs.csv
+
+the CSV reads back with pandas.read_csv("runs.csv", comment="#", index_col="run"): the
+columns of MonteCarloResult.to_pandas(), its first line the units.""",
+    "tune": """examples:
+  omnismc tune examples/scenarios/tune_asmc_rbf.toml
+  omnismc tune examples/scenarios/tune_asmc_rbf.toml --out tuned.toml --quiet
+  omnismc run tuned.toml                 the tuned scenario, run""",
+}
+
+
+def _parser() -> argparse.ArgumentParser:
+    """The command line: every option with its help, every subcommand with examples."""
     from . import __version__
     from .plotting import FORMATS
 
-    parser = argparse.ArgumentParser(prog="omnismc", description="ASMC-RBF for an omnidirectional robot")
-    parser.add_argument("--version", action="version", version=f"omnismc {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("paper", help="reproduce the paper: Table 4 and Figures 5-10")
-    p.add_argument("--out", default="out", help="folder for the figures (default: ./out)")
-    p.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default png)")
-    p.add_argument("--t-end", type=float, default=5.0, help="run length, s (default 5; more than 2)")
+    parser = argparse.ArgumentParser(prog="omnismc", description="ASMC-RBF for an omnidirectional robot: the paper "
+                                     "reproduced, scenario files run, swept and tuned",
+                                     epilog="omnismc COMMAND --help shows a command's options and examples",
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"omnismc {__version__}",
+                        help="show the version and exit")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", help="one of:")
+
+    def command(name: str, text: str) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=text, description=text, epilog=EPILOGS[name],
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    def figures(p: argparse.ArgumentParser, what: str) -> None:
+        p.add_argument("--out", default="out", help=f"folder for the {what} (default: ./out)")
+        p.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default: png)")
+
+    def quiet(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    p = command("paper", "reproduce the paper: Table 4 and Figures 5-10")
+    figures(p, "figures")
+    p.add_argument("--t-end", type=float, default=5.0, help="run length, s (default: 5; more than 2)")
     p.set_defaults(func=_paper)
-    r = sub.add_parser("robustness", help="model mismatch, Monte Carlo over parameter spread, switching")
-    r.add_argument("--out", default="out", help="folder for the figures (default: ./out)")
-    r.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default png)")
-    r.add_argument("--n", type=int, default=200, help="Monte Carlo plants (default 200)")
-    r.add_argument("--seed", type=int, default=0)
-    r.add_argument("--t-end", type=float, default=5.0)
-    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r = command("robustness", "model mismatch, Monte Carlo over parameter spread, switching functions")
+    figures(r, "figures")
+    r.add_argument("--n", type=int, default=200, help="Monte Carlo plants (default: 200)")
+    r.add_argument("--seed", type=int, default=0, help="seed of the Monte Carlo draws (default: 0)")
+    r.add_argument("--t-end", type=float, default=5.0, help="run length, s (default: 5; more than 2)")
+    quiet(r)
     r.set_defaults(func=_robustness)
-    fw = sub.add_parser("firmware", help="software in the loop: delay, encoder resolution, observer bandwidth")
-    fw.add_argument("--out", default="out", help="folder for the figure (default: ./out)")
-    fw.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default png)")
-    fw.add_argument("--t-end", type=float, default=5.0, help="run length, s (default 5; more than 2)")
+    fw = command("firmware", "software in the loop: delay, encoder resolution, observer bandwidth")
+    figures(fw, "figure")
+    fw.add_argument("--t-end", type=float, default=5.0, help="run length, s (default: 5; more than 2)")
     fw.set_defaults(func=_firmware)
-    run = sub.add_parser("run", help="simulate a scenario file (TOML) and report its metrics")
-    run.add_argument("file")
-    run.add_argument("--csv", help="also write the trace as CSV")
-    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run = command("run", "simulate a scenario file (TOML) and report its metrics")
+    run.add_argument("file", help="the scenario file (TOML; its [sweep] and [tune] tables are ignored)")
+    run.add_argument("--csv", metavar="FILE", help="also write the trace as CSV: a units line, then a column per "
+                     "signal (t first) as SimResult.to_pandas() names them")
+    run.add_argument("--animate", metavar="FILE", help="also write an animation of the robot: FILE.gif, or "
+                     "FILE.mp4 with ffmpeg (needs the plot extra)")
+    run.add_argument("--speed", type=float, help="simulated seconds per second of animation (default: 1; with "
+                     "--animate)")
+    quiet(run)
     run.set_defaults(func=_run)
-    sw = sub.add_parser("sweep", help="Monte Carlo over a scenario file's [sweep] table")
-    sw.add_argument("file")
+    sw = command("sweep", "Monte Carlo over a scenario file's [sweep] table")
+    sw.add_argument("file", help="the scenario file (TOML) with an optional [sweep] table: n, seed, chunk_size, "
+                    "perturb")
     sw.add_argument("--n", type=int, help="runs (default: the file's sweep.n, else 100)")
-    sw.add_argument("--csv", help="also write one row per run: seed, factors, offsets, metrics")
-    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.add_argument("--csv", metavar="FILE", help="also write one row per run: seed, factors, offsets, metrics, as "
+                    "MonteCarloResult.to_pandas() names them")
+    quiet(sw)
     sw.set_defaults(func=_sweep)
-    tn = sub.add_parser("tune", help="tune a scenario file's [tune] space over perturbed plants")
-    tn.add_argument("file")
-    tn.add_argument("--out", help="write the tuned scenario as TOML")
-    tn.add_argument("--quiet", action="store_true", help="no progress bar")
+    tn = command("tune", "tune a scenario file's [tune] space over perturbed plants")
+    tn.add_argument("file", help="the scenario file (TOML) with a [tune] table and its [tune.space]")
+    tn.add_argument("--out", metavar="FILE", help="write the tuned scenario as TOML")
+    quiet(tn)
     tn.set_defaults(func=_tune)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    from ._extras import MissingExtraError
+
+    args = _parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except OmnismcError as e:
+    except (OmnismcError, MissingExtraError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     except MemoryError as e:

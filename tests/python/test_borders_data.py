@@ -36,15 +36,17 @@ def test_a_sweep_csv_keeps_its_integers_and_reproduces_every_run(tmp_path: Path)
     run = subprocess.run([sys.executable, "-m", "omnismc", "sweep", str(f), "--csv", str(out), "--quiet"],
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
-    rows = list(csv.DictReader(out.open()))
+    with out.open() as fh:
+        assert fh.readline().startswith("# units: run, seed, diverged, completed, mass_factor [1]")
+        rows = list(csv.DictReader(fh))
     assert len(rows) == 6
     base, sweep = load_scenario(f)
     mc = omnismc.monte_carlo(base, 6, perturb=sweep["perturb"], seed=sweep["seed"], progress=False)
     # Integer columns are integers, exactly: the seeds are distinct and the sweep's own.
     for k, row in enumerate(rows):
-        for name in ("run", "seed", "diverged", "samples"):
+        for name in ("run", "seed", "samples"):
             assert row[name].isdigit(), (name, row[name])
-        assert int(row["run"]) == k and int(row["diverged"]) == 0
+        assert int(row["run"]) == k and row["diverged"] == "False" and row["completed"] == "True"
         assert int(row["seed"]) == int(mc.seeds[k])
     assert len({row["seed"] for row in rows}) == 6
     # Run k again from its row alone, as monte_carlo builds it: the same metrics, bit for bit.
@@ -109,6 +111,7 @@ def test_a_plant_spread_that_overflows_or_breaks_the_plant_names_its_key(plant: 
     sc = omnismc.paper_scenario("smc", t_end=0.05, plant_params=plant)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        warnings.simplefilter("ignore", omnismc.ShortRunWarning)  # 0.05 s: no steady state, and that is known
         with pytest.raises(omnismc.ParameterError, match=words) as e:
             omnismc.monte_carlo(sc, 8, perturb=perturb, progress=False)
         assert e.value.field == f"perturb.{key}", str(e.value)

@@ -79,13 +79,13 @@ def test_a_full_disk_leaves_the_old_file_and_no_partial_one(tmp_path: Path, monk
     f.write_text("controller = 'smc'\nt_end = 0.05\n")
     target = tmp_path / "trace.csv"
     target.write_text("the old trace\n")
-    import numpy as np
+    import omnismc.__main__ as cli
 
-    def savetxt(fh, *args, **kwargs):  # type: ignore[no-untyped-def]
-        fh.write("t (s),x (m)\n0,0\n")  # a part, then the disk is full
+    def rows(fh, *args, **kwargs):  # type: ignore[no-untyped-def]
+        fh.write("t,x\n0,0\n")  # a part, then the disk is full
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(np, "savetxt", savetxt)
+    monkeypatch.setattr(cli, "_csv_rows", rows)
     assert main(["run", str(f), "--csv", str(target), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().split("\n")
     assert len(err) == 1 and err[0].startswith("error: cannot write the file") and "No space left" in err[0]

@@ -63,8 +63,9 @@ def test_cli_run_and_sweep(tmp_path: Path) -> None:
                           "--csv", str(tmp_path / "trace.csv")], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
     assert "steady_state_error" in run.stdout
-    trace = np.genfromtxt(tmp_path / "trace.csv", delimiter=",", names=True)
-    assert trace.dtype.names[:4] == ("t_s", "x_m", "y_m", "phi_rad") and trace["t_s"][-1] == pytest.approx(5.0)
+    # The units line first (a comment), then the names.
+    trace = np.genfromtxt(tmp_path / "trace.csv", delimiter=",", names=True, skip_header=1)
+    assert trace.dtype.names[:4] == ("t", "x", "y", "phi") and trace["t"][-1] == pytest.approx(5.0)
     assert len(trace.dtype.names) == 1 + len(omnismc.simulate(omnismc.paper_scenario(t_end=0.01)).columns)
     sweep = subprocess.run([sys.executable, "-m", "omnismc", "sweep", str(EXAMPLES / "robustness_sweep.toml"),
                             "--n", "6", "--quiet"], capture_output=True, text=True, timeout=300)
