@@ -122,7 +122,8 @@ fn peak_update(peaks: &mut Peaks, r: &Reference<f64>) {
 }
 
 impl Waypoints {
-    /// The peaks of the reference ([`Peaks`]), from every segment's ends, middle and the points
+    /// The peaks of the reference (`[position, velocity, acceleration]`, each component's largest
+    /// magnitude), from every segment's ends, middle and the points
     /// of its largest acceleration (s = 1/2 ∓ √3/6), in one pass.
     pub fn peaks(&self) -> Peaks {
         let mut peaks = [Vector3::zeros(); 3];
@@ -247,8 +248,8 @@ fn natural_curvatures(t: &[f64], y: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
 }
 
 impl SampledReference {
-    /// The peaks of the reference ([`Peaks`]), from every segment's ends and middle, in one
-    /// pass (no search).
+    /// The peaks of the reference (`[position, velocity, acceleration]`, each component's largest
+    /// magnitude), from every segment's ends and middle, in one pass (no search).
     pub fn peaks(&self) -> Peaks {
         let mut peaks = [Vector3::zeros(); 3];
         for (k, w) in self.times.windows(2).enumerate() {
