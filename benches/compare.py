@@ -120,7 +120,7 @@ def run_solve_ivp_zoh(t_end: float, dt: float) -> Tuple[np.ndarray, Dict[str, in
     for k in range(n):
         t = k * dt
         u, _ = ctrl(t, x, dt)
-        sol = solve_ivp(lambda _t, y: plant(y, u), (t, t + dt), x, method="RK45", rtol=1e-8, atol=1e-10)
+        sol = solve_ivp(lambda _t, y, u=u: plant(y, u), (t, t + dt), x, method="RK45", rtol=1e-8, atol=1e-10)
         nfev += sol.nfev
         x = sol.y[:, -1]
         out[k + 1] = x

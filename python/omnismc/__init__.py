@@ -7,7 +7,6 @@ robot, on a Rust core.
 True
 """
 
-from ._core import Plant, RobotParams, Scenario, __version__
 from ._api import (
     Metrics,
     SimResult,
@@ -19,10 +18,19 @@ from ._api import (
     simulate_batch,
     simulate_metrics,
 )
-from .montecarlo import MonteCarloResult, monte_carlo
-from .errors import (BoundWarning, DivergenceError, FeasibilityWarning, OmnismcError, ParameterError,
-                     ShortRunWarning, SimulationError, SweepError)
+from ._core import Plant, RobotParams, Scenario, __version__
 from ._extras import MissingExtraError
+from .errors import (
+    BoundWarning,
+    DivergenceError,
+    FeasibilityWarning,
+    OmnismcError,
+    ParameterError,
+    ShortRunWarning,
+    SimulationError,
+    SweepError,
+)
+from .montecarlo import MonteCarloResult, monte_carlo
 from .studies import PaperReport, RobustnessReport, robustness_study, validate_paper
 from .tuning import TuneResult, tune
 

@@ -3,10 +3,9 @@ once, in Rust (``src/scenario/``); nothing here lists them."""
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, fields
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, cast
-
-import warnings
 
 import numpy as np
 import numpy.typing as npt
@@ -14,7 +13,6 @@ import numpy.typing as npt
 from . import _core
 from ._extras import optional, require
 from .errors import DivergenceError, ParameterError, ShortRunWarning, user_stacklevel
-from .types import ControllerDict, ControllerName, ScenarioName
 
 Scenario = _core.Scenario
 RobotParams = _core.RobotParams
@@ -143,7 +141,7 @@ class Metrics:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
-    def _from_dict(cls, d: Dict[str, Any]) -> "Metrics":
+    def _from_dict(cls, d: Dict[str, Any]) -> Metrics:
         values: Dict[str, Any] = {f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name]
                                   for f in fields(cls)}
         return cls(**values)
@@ -324,7 +322,7 @@ def _run(scenario: Scenario, trace: bool, progress: bool, controller: Any = None
         partial = getattr(e, "omnismc_partial", None)
         if partial is not None:
             delattr(e, "omnismc_partial")
-            setattr(e, "result", _result(scenario, partial))
+            e.result = _result(scenario, partial)  # type: ignore[attr-defined]
         raise
     finally:
         if bar is not None:

@@ -51,7 +51,7 @@ class DivergenceError(SimulationError):
         state: Optional[Sequence[float]] = None,
         component: str = "",
         bound: float = float("nan"),
-        result: Optional["SimResult"] = None,
+        result: Optional[SimResult] = None,
     ) -> None:
         super().__init__(message)
         self.time = time
@@ -61,7 +61,7 @@ class DivergenceError(SimulationError):
         self.bound = bound
         self.result = result
         self.index: Optional[int] = None
-        self.results: Optional[List["SimResult"]] = None
+        self.results: Optional[List[SimResult]] = None
 
 
 class SweepError(OmnismcError):

@@ -201,7 +201,7 @@ class OutputFile:
                 pass
             self._tmp = None
 
-    def __enter__(self) -> "OutputFile":
+    def __enter__(self) -> OutputFile:
         return self
 
     def __exit__(self, *exc: Any) -> None:

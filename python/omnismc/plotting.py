@@ -265,7 +265,7 @@ def _time_panels(make: Callable[[int, Any], Any], panels: List[Tuple[str, str, L
         axes.append(ax)
         log = group == "error"
         banded = False
-        for j, (run_label, r, colour) in enumerate(runs):
+        for _, r, colour in runs:
             for i, n in enumerate(names):
                 one = len(runs) == 1
                 banded |= _signal(ax, r.t, r[n], log=log, color=f"C{i}" if one else colour,
@@ -706,7 +706,7 @@ def _positive(name: str, v: Any) -> float:
                          expected="a finite number > 0")
 
 
-def animate(result: SimResult, path: Union[str, "os.PathLike[str]", None] = None, speed: float = 1.0, *,
+def animate(result: SimResult, path: Union[str, os.PathLike[str], None] = None, speed: float = 1.0, *,
             fps: float = FPS, ax: Any = None, dpi: float = 80.0) -> Any:
     """The run as a ``matplotlib.animation.FuncAnimation``: the robot (its body, its heading,
     its three wheels at their angles and, as arrows along each wheel's rolling direction, the

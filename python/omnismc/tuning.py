@@ -154,7 +154,7 @@ class _Space:
     bounds: List[Bounds]
 
     @classmethod
-    def parse(cls, scenario: Scenario, space: Dict[str, Any]) -> "_Space":
+    def parse(cls, scenario: Scenario, space: Dict[str, Any]) -> _Space:
         if not isinstance(space, dict) or not space:
             raise ParameterError(f"invalid space = {space!r}: expected a dict of field paths to (low, high)",
                                  field="space", value=space, expected="a dict of field paths to (low, high) bounds")

@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 import omnismc
-from omnismc.__main__ import main
 from omnismc import files
+from omnismc.__main__ import main
 from omnismc.files import load_scenario
 
 #: What an error message's line may be: 200 characters of the file's, and the marks around them.

@@ -84,7 +84,7 @@ def test_losing_the_robot_terminates() -> None:
 
     env = OmniTrackEnv(lost=0.05)
     env.reset(seed=0)
-    for k in range(2000):
+    for _ in range(2000):
         _, reward, terminated, truncated, _ = env.step(np.full(3, 300.0, dtype=np.float32))
         assert reward < 0
         if terminated:

@@ -2,8 +2,8 @@
 
 import re
 import subprocess
-import typing
 import sys
+import typing
 from pathlib import Path
 
 import numpy as np
@@ -110,7 +110,7 @@ def test_typed_dicts_match_the_rust_schema() -> None:
         "disturbance": (types.DisturbanceDict, {"sinusoid": {}}),
     }
     for field, (td, examples) in variants.items():
-        assert set(known(lambda: sc.replace(**{field: {"?": {}}}))) == keys(td) == set(examples)
+        assert set(known(lambda field=field: sc.replace(**{field: {"?": {}}}))) == keys(td) == set(examples)
         for kind, example in examples.items():
             written = sc.replace(**{field: {kind: example}}).to_dict()[field][kind]
             assert set(written) == keys(typing.get_type_hints(td)[kind]), (field, kind)
