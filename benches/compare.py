@@ -47,18 +47,27 @@ BB_INV = J @ np.diag([1 / (3 * B1), 1 / (3 * B1), 1 / (3 * L * B2)])
 
 def reference(t: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     s, c = math.sin(W0 * t), math.cos(W0 * t)
-    return (np.array([R0 * c, R0 * s, YAW * t]), np.array([-R0 * W0 * s, R0 * W0 * c, YAW]),
-            np.array([-R0 * W0 * W0 * c, -R0 * W0 * W0 * s, 0.0]))
+    return (
+        np.array([R0 * c, R0 * s, YAW * t]),
+        np.array([-R0 * W0 * s, R0 * W0 * c, YAW]),
+        np.array([-R0 * W0 * W0 * c, -R0 * W0 * W0 * s, 0.0]),
+    )
 
 
 def plant(x: np.ndarray, u: np.ndarray) -> np.ndarray:
     s, c = math.sin(x[2]), math.cos(x[2])
     fx = -B1 * (u[0] + u[1] - 2 * u[2])
     fy = S3 * B1 * (u[0] - u[1])
-    return np.array([x[3], x[4], x[5],
-                     A1 * x[3] - A2 * x[5] * x[4] + c * fx - s * fy,
-                     A1 * x[4] + A2 * x[5] * x[3] + s * fx + c * fy,
-                     A3 * x[5] + B2 * (u[0] + u[1] + u[2])])
+    return np.array(
+        [
+            x[3],
+            x[4],
+            x[5],
+            A1 * x[3] - A2 * x[5] * x[4] + c * fx - s * fy,
+            A1 * x[4] + A2 * x[5] * x[3] + s * fx + c * fy,
+            A3 * x[5] + B2 * (u[0] + u[1] + u[2]),
+        ]
+    )
 
 
 class NumpyAsmc:
@@ -272,8 +281,9 @@ def numba_runners() -> Tuple[Callable[[float, float], np.ndarray], Callable[...,
     return run, monte_carlo
 
 
-def monte_carlo_rows(n: int, t_end: float, threads: int, rounds: int, add: Callable[..., None],
-                     nb_mc: object) -> Dict[str, float]:
+def monte_carlo_rows(
+    n: int, t_end: float, threads: int, rounds: int, add: Callable[..., None], nb_mc: object
+) -> Dict[str, float]:
     """``n`` paper runs with the true plant's mass, friction and inertia ±30 % and a constant
     disturbance up to 0.5 m/s² (steady state from ``t_end / 2``): the runs one by one
     (``simulate_metrics`` in a loop), omnismc's Monte Carlo on ``threads`` threads (one run after
@@ -284,12 +294,14 @@ def monte_carlo_rows(n: int, t_end: float, threads: int, rounds: int, add: Calla
     perturb = {"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3, "disturbance": 0.5}
     steps = n * int(round(t_end / 1e-4))
     from omnismc.montecarlo import _sample
+
     build = _sample(base, n, perturb, 0)[0]
     scenarios = [build(j) for j in range(n)]
 
     def mc(precision: str) -> Callable[[], object]:
-        return lambda: omnismc.monte_carlo(base, n, perturb=perturb, threads=threads, precision=precision,
-                                           progress=False)
+        return lambda: omnismc.monte_carlo(
+            base, n, perturb=perturb, threads=threads, precision=precision, progress=False
+        )
 
     one = f"Monte Carlo {n} runs: simulate_metrics one by one"
     fns: Dict[str, Callable[[], object]] = {one: lambda: [omnismc.simulate_metrics(s) for s in scenarios]}
@@ -304,8 +316,10 @@ def monte_carlo_rows(n: int, t_end: float, threads: int, rounds: int, add: Calla
         # The plants and offsets omnismc drew, as coefficients for numba.
         p0 = base.plant_params
         factors = exact.factors  # type: ignore[attr-defined]
-        cs = [omnismc.RobotParams(**{**p0, **{k: p0[k] * factors[k][j] for k in factors}}).coefficients()
-              for j in range(n)]
+        cs = [
+            omnismc.RobotParams(**{**p0, **{k: p0[k] * factors[k][j] for k in factors}}).coefficients()
+            for j in range(n)
+        ]
         coeffs = np.array([[c["a1"], c["a2"], c["a3"], c["b1"], c["b2"]] for c in cs])
         dist = np.ascontiguousarray(exact.disturbance)  # type: ignore[attr-defined]
         nb_mc(coeffs[:2], dist[:2], 10 * 1e-4, 1e-4, 0.0)  # compile
@@ -358,8 +372,12 @@ def main(argv: List[str] | None = None) -> int:
     ap.add_argument("--slow-t-end", type=float, default=1.0)
     ap.add_argument("--repeat", type=int, default=15, help="interleaved rounds of the fast single runs")
     ap.add_argument("--slow-repeat", type=int, default=3)
-    ap.add_argument("--rhs-t-end", type=float, default=0.005,
-                    help="horizon of solve_ivp with the controller in the RHS (sgn makes it crawl)")
+    ap.add_argument(
+        "--rhs-t-end",
+        type=float,
+        default=0.005,
+        help="horizon of solve_ivp with the controller in the RHS (sgn makes it crawl)",
+    )
     ap.add_argument("--mc-runs", type=int, default=1000, help="runs of the Monte Carlo rows")
     ap.add_argument("--mc-t-end", type=float, default=1.0, help="horizon of each Monte Carlo run, s")
     ap.add_argument("--mc-repeat", type=int, default=3, help="interleaved rounds of the Monte Carlo rows")
@@ -404,16 +422,26 @@ def main(argv: List[str] | None = None) -> int:
         b2.append(median_time(lambda: omnismc.simulate_batch(batch, threads=2, trace=False), 1)[0])
     t_b1, t_b2 = statistics.median(b1), statistics.median(b2)
 
-    def add(name: str, seconds: float, n: int, states: np.ndarray | None, extra: Dict[str, object] | None = None) -> None:
+    def add(
+        name: str, seconds: float, n: int, states: np.ndarray | None, extra: Dict[str, object] | None = None
+    ) -> None:
         per_step = seconds / n
         err = None
         if states is not None:
             m = min(len(states), len(ref_states))
             err = float(np.abs(states[:m, :2] - ref_states[:m, :2]).max())
         cores = float((extra or {}).get("threads", 1))  # type: ignore[arg-type]
-        rows.append({"name": name, "seconds": seconds, "steps": n, "ns_per_step": per_step * 1e9,
-                     "steps_per_s_per_core": 1 / per_step / cores,
-                     "max_position_diff_vs_omnismc_m": err, **(extra or {})})
+        rows.append(
+            {
+                "name": name,
+                "seconds": seconds,
+                "steps": n,
+                "ns_per_step": per_step * 1e9,
+                "steps_per_s_per_core": 1 / per_step / cores,
+                "max_position_diff_vs_omnismc_m": err,
+                **(extra or {}),
+            }
+        )
 
     def vs_default(k: str) -> Dict[str, object]:
         return {"paired_ratio_to_default": paired(single, k, "default")}
@@ -423,8 +451,7 @@ def main(argv: List[str] | None = None) -> int:
     add("omnismc (decimated 1/100)", t_dec, steps, None, vs_default("decimated"))
     add("omnismc (metrics only)", t_summary, steps, None, vs_default("metrics"))
     if nb_states is not None:
-        add("numba @njit loop", med["numba"], steps, nb_states,
-            {"compile_seconds": compile_s, **vs_default("numba")})
+        add("numba @njit loop", med["numba"], steps, nb_states, {"compile_seconds": compile_s, **vs_default("numba")})
 
     t_np, npx = median_time(lambda: run_numpy(args.slow_t_end, dt), args.slow_repeat)
     add("numpy RK4 loop", t_np, slow_steps, npx)  # type: ignore[arg-type]
@@ -446,19 +473,25 @@ def main(argv: List[str] | None = None) -> int:
     mc_summary = monte_carlo_rows(args.mc_runs, args.mc_t_end, threads, args.mc_repeat, add, nb_mc)
     by_name = {str(r["name"]): float(r["ns_per_step"]) for r in rows}  # type: ignore[arg-type]
     base = rows[0]["ns_per_step"]
-    print(f"closed loop: ASMC-RBF, dt = {dt} s, controller every step; "
-          f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {sys.version.split()[0]}\n")
-    print(f"{'implementation':<58} {'steps':>9} {'median s':>9} {'ns/step':>8} {'Msteps/s/core':>13} "
-          f"{'× omnismc':>9} {'max |Δp| m':>10}")
+    print(
+        f"closed loop: ASMC-RBF, dt = {dt} s, controller every step; "
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {sys.version.split()[0]}\n"
+    )
+    print(
+        f"{'implementation':<58} {'steps':>9} {'median s':>9} {'ns/step':>8} {'Msteps/s/core':>13} "
+        f"{'× omnismc':>9} {'max |Δp| m':>10}"
+    )
     for r in rows:
         # The interleaved single runs: the median of each round's ratio (robust to the machine's
         # swings); the others: the ratio of medians.
         ratio = float(r.get("paired_ratio_to_default", float(r["ns_per_step"]) / float(base)))  # type: ignore[arg-type]
         r["ratio_to_omnismc"] = ratio
         diff = r["max_position_diff_vs_omnismc_m"]
-        print(f"{r['name']:<58} {r['steps']:>9} {float(r['seconds']):>9.4f} {float(r['ns_per_step']):>8.0f} "  # type: ignore[arg-type]
-              f"{float(r['steps_per_s_per_core']) / 1e6:>13.2f} "  # type: ignore[arg-type]
-              f"{ratio:>9.2f} {'—' if diff is None else f'{diff:.1e}':>10}")
+        print(
+            f"{r['name']:<58} {r['steps']:>9} {float(r['seconds']):>9.4f} {float(r['ns_per_step']):>8.0f} "  # type: ignore[arg-type]
+            f"{float(r['steps_per_s_per_core']) / 1e6:>13.2f} "  # type: ignore[arg-type]
+            f"{ratio:>9.2f} {'—' if diff is None else f'{diff:.1e}':>10}"
+        )
         extras = {k: v for k, v in r.items() if k in ("compile_seconds", "evaluations", "status", "threads")}
         if extras:
             print(f"{'':<58} {extras}")
@@ -466,17 +499,22 @@ def main(argv: List[str] | None = None) -> int:
     est = Path(__file__).resolve().parents[1] / "target/criterion/transcendental_floor_per_step/new/estimates.json"
     if est.exists():
         floor_ns = json.loads(est.read_text())["median"]["point_estimate"]
+
     def t_min(k: str) -> float:
         return min(single[k])
 
     goals = [
-        ("wheel / numba (goal <= 0.9), paired rounds", paired(single, "default", "numba") if nb_states is not None else math.nan),
+        (
+            "wheel / numba (goal <= 0.9), paired rounds",
+            paired(single, "default", "numba") if nb_states is not None else math.nan,
+        ),
         ("wheel / numba, fastest of each", t_min("default") / t_min("numba") if nb_states is not None else math.nan),
         ("numpy loop / wheel (goal >= 250)", by_name["numpy RK4 loop"] / base),
-        ("faithful solve_ivp / wheel (goal >= 300)",
-         by_name.get("scipy solve_ivp per sample (ZOH)", math.nan) / base),
-        ("wheel per step / transcendental floor (goal <= 1.3)",
-         by_name["omnismc (metrics only)"] / floor_ns if floor_ns else math.nan),
+        ("faithful solve_ivp / wheel (goal >= 300)", by_name.get("scipy solve_ivp per sample (ZOH)", math.nan) / base),
+        (
+            "wheel per step / transcendental floor (goal <= 1.3)",
+            by_name["omnismc (metrics only)"] / floor_ns if floor_ns else math.nan,
+        ),
     ]
     summary = {
         "call_overhead_10_steps_us": t_tiny * 1e6,
@@ -498,9 +536,20 @@ def main(argv: List[str] | None = None) -> int:
     if floor_ns is None:
         print("(the floor comes from `cargo bench --bench core -- floor`; run it first to see that ratio)")
     summary.update({k: v for k, v in goals})
-    Path(args.json).write_text(json.dumps({"machine": {"cpu": platform.processor() or platform.machine(),
-                                                       "cores": os.cpu_count(), "python": sys.version},
-                                           "rows": rows, "summary": summary}, indent=2))
+    Path(args.json).write_text(
+        json.dumps(
+            {
+                "machine": {
+                    "cpu": platform.processor() or platform.machine(),
+                    "cores": os.cpu_count(),
+                    "python": sys.version,
+                },
+                "rows": rows,
+                "summary": summary,
+            },
+            indent=2,
+        )
+    )
     print(f"\nwritten {args.json}")
     return 0
 

@@ -1,6 +1,6 @@
 """Steps per second of the gymnasium environment (``pip install '.[gym]'``).
 
-    python benches/env_steps.py
+python benches/env_steps.py
 """
 
 import time

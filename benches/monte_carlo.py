@@ -43,8 +43,7 @@ def main(argv: List[str] | None = None) -> int:
         one_by_one = time.perf_counter() - t0
         for name, (precision, threads) in VARIANTS.items():
             t0 = time.perf_counter()
-            omnismc.monte_carlo(base, args.runs, perturb=PERTURB, threads=threads, precision=precision,
-                                progress=False)
+            omnismc.monte_carlo(base, args.runs, perturb=PERTURB, threads=threads, precision=precision, progress=False)
             ratios[name].append(one_by_one / (time.perf_counter() - t0))
     print(f"{args.runs} paper runs of {args.t_end} s, x the same runs one by one (median, range of {args.repeat}):")
     for name, v in ratios.items():

@@ -35,14 +35,29 @@ def main() -> None:
         for label, sc in (("paper", base), ("tuned", r.best)):
             mc = omnismc.monte_carlo(sc, 64, perturb=PERTURB, seed=12345, progress=False)
             e = mc.metrics["steady_state_error"]
-            rows.append((c, label, np.median(e), np.percentile(e, 95), np.max(e), int(mc.diverged.sum()),
-                         np.median(mc.metrics["chattering"]), np.median(mc.metrics["control_energy"]),
-                         seconds if label == "tuned" else None, r.settings if label == "tuned" else None))
-    print(f"{'controller':<21} {'gains':<6} {'median m':>9} {'p95 m':>9} {'max m':>9} {'div':>4} "
-          f"{'chatter /s':>11} {'energy':>8} {'tuning s':>9}")
+            rows.append(
+                (
+                    c,
+                    label,
+                    np.median(e),
+                    np.percentile(e, 95),
+                    np.max(e),
+                    int(mc.diverged.sum()),
+                    np.median(mc.metrics["chattering"]),
+                    np.median(mc.metrics["control_energy"]),
+                    seconds if label == "tuned" else None,
+                    r.settings if label == "tuned" else None,
+                )
+            )
+    print(
+        f"{'controller':<21} {'gains':<6} {'median m':>9} {'p95 m':>9} {'max m':>9} {'div':>4} "
+        f"{'chatter /s':>11} {'energy':>8} {'tuning s':>9}"
+    )
     for c, label, med, p95, mx, div, ch, en, s, settings in rows:
-        print(f"{c:<21} {label:<6} {med:>9.2e} {p95:>9.2e} {mx:>9.2e} {div:>4} {ch:>11.3g} {en:>8.3g} "
-              f"{'' if s is None else f'{s:.0f}':>9}")
+        print(
+            f"{c:<21} {label:<6} {med:>9.2e} {p95:>9.2e} {mx:>9.2e} {div:>4} {ch:>11.3g} {en:>8.3g} "
+            f"{'' if s is None else f'{s:.0f}':>9}"
+        )
         if settings:
             print("    " + ", ".join(f"{k} = {np.round(v, 2).tolist()}" for k, v in settings.items()))
     try:

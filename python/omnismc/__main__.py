@@ -24,8 +24,12 @@ def _out_dir(path: str) -> Path:
         probe.write_bytes(b"")
         probe.unlink()
     except OSError as e:
-        raise ParameterError(f"cannot write to the folder {path!r}: {e.strerror or e}", field="out", value=path,
-                             expected="a folder that can be written") from None
+        raise ParameterError(
+            f"cannot write to the folder {path!r}: {e.strerror or e}",
+            field="out",
+            value=path,
+            expected="a folder that can be written",
+        ) from None
     return p
 
 
@@ -44,8 +48,10 @@ def _note_tables(file: str, present: Any, command: str) -> None:
     from .files import KNOWN_TABLES
 
     for name in present or {}:
-        print(f"note: {file}: the [{name}] table is ignored by omnismc {command} (it is read by "
-              f"{KNOWN_TABLES[name]})", file=sys.stderr)
+        print(
+            f"note: {file}: the [{name}] table is ignored by omnismc {command} (it is read by {KNOWN_TABLES[name]})",
+            file=sys.stderr,
+        )
 
 
 def _has_matplotlib() -> bool:
@@ -81,11 +87,19 @@ def _robustness(args: argparse.Namespace) -> int:
 
     out = _out_dir(args.out)
     if not args.t_end > 2.0:
-        raise ParameterError(f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
-                             field="t_end", value=args.t_end, expected="a number > 2")
+        raise ParameterError(
+            f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
+            field="t_end",
+            value=args.t_end,
+            expected="a number > 2",
+        )
     if args.n < 0:
-        raise ParameterError(f"invalid --n = {args.n}: expected a whole number >= 0", field="n", value=args.n,
-                             expected="a whole number >= 0")
+        raise ParameterError(
+            f"invalid --n = {args.n}: expected a whole number >= 0",
+            field="n",
+            value=args.n,
+            expected="a whole number >= 0",
+        )
     report = robustness_study(n=args.n, seed=args.seed, t_end=args.t_end, progress=not args.quiet)
     print(report.table())
     print("\nSwitching functions (nominal plant): chattering against tracking\n")
@@ -103,8 +117,12 @@ def _firmware(args: argparse.Namespace) -> int:
 
     out = _out_dir(args.out)
     if not args.t_end > 2.0:
-        raise ParameterError(f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
-                             field="t_end", value=args.t_end, expected="a number > 2")
+        raise ParameterError(
+            f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
+            field="t_end",
+            value=args.t_end,
+            expected="a number > 2",
+        )
     report = firmware_study(t_end=args.t_end)
     print(report.table())
     if _has_matplotlib():
@@ -165,8 +183,12 @@ def _run(args: argparse.Namespace) -> int:
     from .files import KNOWN_TABLES, load_scenario
 
     if args.speed is not None and args.animate is None:
-        raise ParameterError("--speed is the animation's: give --animate FILE.gif too", field="speed",
-                             value=args.speed, expected="--speed with --animate")
+        raise ParameterError(
+            "--speed is the animation's: give --animate FILE.gif too",
+            field="speed",
+            value=args.speed,
+            expected="--speed with --animate",
+        )
     speed = 1.0 if args.speed is None else args.speed
     if args.animate is not None:
         from ._extras import require
@@ -193,8 +215,7 @@ def _run(args: argparse.Namespace) -> int:
             import matplotlib.pyplot as plt
 
             plt.close(anim.drawing.ax.figure)
-            print(f"\nanimation written to {args.animate}: {len(anim.frame_times)} frames, {speed:g} simulated "
-                  "s per s")
+            print(f"\nanimation written to {args.animate}: {len(anim.frame_times)} frames, {speed:g} simulated s per s")
     return 0
 
 
@@ -250,12 +271,21 @@ def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> 
     sweep = dict(sweep or {})
     unknown = sorted(set(sweep) - set(SWEEP_KEYS))
     if unknown:
-        raise ParameterError(f"unknown [sweep] key(s) {unknown}: expected {list(SWEEP_KEYS)}",
-                             field=f"sweep.{unknown[0]}", expected=f"one of {list(SWEEP_KEYS)}")
+        raise ParameterError(
+            f"unknown [sweep] key(s) {unknown}: expected {list(SWEEP_KEYS)}",
+            field=f"sweep.{unknown[0]}",
+            expected=f"one of {list(SWEEP_KEYS)}",
+        )
     n = args.n if args.n is not None else sweep.get("n", 100)
     with _notes() as notes:
-        mc = monte_carlo(scenario, n, perturb=sweep.get("perturb"), seed=sweep.get("seed", 0),
-                         chunk_size=sweep.get("chunk_size", "auto"), progress=not args.quiet)
+        mc = monte_carlo(
+            scenario,
+            n,
+            perturb=sweep.get("perturb"),
+            seed=sweep.get("seed", 0),
+            chunk_size=sweep.get("chunk_size", "auto"),
+            progress=not args.quiet,
+        )
     print(f"{scenario!r}: {n} runs, {int(mc.diverged.sum())} diverged\n")
     print(f"  {'metric':<24} {'median':>11} {'p95':>11} {'max':>11}")
     for k in ("steady_state_error", "settling_time", "control_energy", "chattering", "max_control"):
@@ -276,8 +306,17 @@ def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> 
     return 0
 
 
-TUNE_KEYS = ("space", "perturb", "n_plants", "objective", "seed", "max_evaluations", "time_limit", "method",
-             "penalties")
+TUNE_KEYS = (
+    "space",
+    "perturb",
+    "n_plants",
+    "objective",
+    "seed",
+    "max_evaluations",
+    "time_limit",
+    "method",
+    "penalties",
+)
 
 
 def _tune(args: argparse.Namespace) -> int:
@@ -291,12 +330,18 @@ def _tune(args: argparse.Namespace) -> int:
         raise ParameterError("invalid tune: expected a table", field="tune", value=table, expected="a table")
     table = dict(table)
     if not table:
-        raise ParameterError(f"{args.file} has no [tune] table (space, perturb, n_plants, ...)", field="tune",
-                             expected="a [tune] table with at least a [tune.space] table")
+        raise ParameterError(
+            f"{args.file} has no [tune] table (space, perturb, n_plants, ...)",
+            field="tune",
+            expected="a [tune] table with at least a [tune.space] table",
+        )
     unknown = sorted(set(table) - set(TUNE_KEYS))
     if unknown:
-        raise ParameterError(f"unknown [tune] key(s) {unknown}: expected {list(TUNE_KEYS)}",
-                             field=f"tune.{unknown[0]}", expected=f"one of {list(TUNE_KEYS)}")
+        raise ParameterError(
+            f"unknown [tune] key(s) {unknown}: expected {list(TUNE_KEYS)}",
+            field=f"tune.{unknown[0]}",
+            expected=f"one of {list(TUNE_KEYS)}",
+        )
     with _out_file(args.out, "out") as out:
         result = tune(scenario, table.pop("space", None), progress=not args.quiet, **table)
         print(result.table())
@@ -347,17 +392,25 @@ def _parser() -> argparse.ArgumentParser:
     from . import __version__
     from .plotting import FORMATS
 
-    parser = argparse.ArgumentParser(prog="omnismc", description="ASMC-RBF for an omnidirectional robot: the paper "
-                                     "reproduced, scenario files run, swept and tuned",
-                                     epilog="omnismc COMMAND --help shows a command's options and examples",
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--version", action="version", version=f"omnismc {__version__}",
-                        help="show the version and exit")
+    parser = argparse.ArgumentParser(
+        prog="omnismc",
+        description="ASMC-RBF for an omnidirectional robot: the paper reproduced, scenario files run, swept and tuned",
+        epilog="omnismc COMMAND --help shows a command's options and examples",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--version", action="version", version=f"omnismc {__version__}", help="show the version and exit"
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", help="one of:")
 
     def command(name: str, text: str) -> argparse.ArgumentParser:
-        return sub.add_parser(name, help=text, description=text, epilog=EPILOGS[name],
-                              formatter_class=argparse.RawDescriptionHelpFormatter)
+        return sub.add_parser(
+            name,
+            help=text,
+            description=text,
+            epilog=EPILOGS[name],
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
 
     def figures(p: argparse.ArgumentParser, what: str) -> None:
         p.add_argument("--out", default="out", help=f"folder for the {what} (default: ./out)")
@@ -383,20 +436,32 @@ def _parser() -> argparse.ArgumentParser:
     fw.set_defaults(func=_firmware)
     run = command("run", "simulate a scenario file (TOML) and report its metrics")
     run.add_argument("file", help="the scenario file (TOML; its [sweep] and [tune] tables are ignored)")
-    run.add_argument("--csv", metavar="FILE", help="also write the trace as CSV: a units line, then a column per "
-                     "signal (t first) as SimResult.to_pandas() names them")
-    run.add_argument("--animate", metavar="FILE", help="also write an animation of the robot: FILE.gif, or "
-                     "FILE.mp4 with ffmpeg (needs the plot extra)")
-    run.add_argument("--speed", type=float, help="simulated seconds per second of animation (default: 1; with "
-                     "--animate)")
+    run.add_argument(
+        "--csv",
+        metavar="FILE",
+        help="also write the trace as CSV: a units line, then a column per "
+        "signal (t first) as SimResult.to_pandas() names them",
+    )
+    run.add_argument(
+        "--animate",
+        metavar="FILE",
+        help="also write an animation of the robot: FILE.gif, or FILE.mp4 with ffmpeg (needs the plot extra)",
+    )
+    run.add_argument(
+        "--speed", type=float, help="simulated seconds per second of animation (default: 1; with --animate)"
+    )
     quiet(run)
     run.set_defaults(func=_run)
     sw = command("sweep", "Monte Carlo over a scenario file's [sweep] table")
-    sw.add_argument("file", help="the scenario file (TOML) with an optional [sweep] table: n, seed, chunk_size, "
-                    "perturb")
+    sw.add_argument(
+        "file", help="the scenario file (TOML) with an optional [sweep] table: n, seed, chunk_size, perturb"
+    )
     sw.add_argument("--n", type=int, help="runs (default: the file's sweep.n, else 100)")
-    sw.add_argument("--csv", metavar="FILE", help="also write one row per run: seed, factors, offsets, metrics, as "
-                    "MonteCarloResult.to_pandas() names them")
+    sw.add_argument(
+        "--csv",
+        metavar="FILE",
+        help="also write one row per run: seed, factors, offsets, metrics, as MonteCarloResult.to_pandas() names them",
+    )
     quiet(sw)
     sw.set_defaults(func=_sweep)
     tn = command("tune", "tune a scenario file's [tune] space over perturbed plants")

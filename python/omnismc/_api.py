@@ -18,8 +18,9 @@ Scenario = _core.Scenario
 RobotParams = _core.RobotParams
 
 
-def paper_scenario(controller: Union[str, Dict[str, Any]] = "asmc_rbf", scenario: str = "nominal",
-                   **overrides: Any) -> Scenario:
+def paper_scenario(
+    controller: Union[str, Dict[str, Any]] = "asmc_rbf", scenario: str = "nominal", **overrides: Any
+) -> Scenario:
     """One of the paper's scenarios, with fields overridden.
 
     ``controller``: a preset of :func:`controller_names` (``"asmc_rbf"``, ``"smc"`` with the
@@ -52,8 +53,12 @@ Axes = Tuple[float, float, float]
 def _same(a: Any, b: Any) -> bool:
     """Equal values, NaN equal to NaN (a figure with no samples is the same figure twice)."""
     if isinstance(a, tuple) or isinstance(b, tuple):
-        return (isinstance(a, tuple) and isinstance(b, tuple) and len(a) == len(b)
-                and all(_same(x, y) for x, y in zip(a, b)))
+        return (
+            isinstance(a, tuple)
+            and isinstance(b, tuple)
+            and len(a) == len(b)
+            and all(_same(x, y) for x, y in zip(a, b))
+        )
     return bool(a == b) or (isinstance(a, float) and isinstance(b, float) and a != a and b != b)
 
 
@@ -67,11 +72,22 @@ def _key(v: Any) -> Any:
 #: The unit of each figure of :class:`Metrics` (per-axis figures: one unit per axis, ``(x, y,
 #: φ)``); ``u`` is the wheels' drive input (see :attr:`SimResult.units`).
 METRIC_UNITS: Dict[str, Union[str, Tuple[str, str, str]]] = {
-    "settling_time": "s", "steady_state_error": "m", "steady_state_yaw_error": "rad", "overshoot_percent": "%",
-    "iae": ("m·s", "m·s", "rad·s"), "ise": ("m²·s", "m²·s", "rad²·s"), "itae": ("m·s²", "m·s²", "rad·s²"),
-    "rmse": ("m", "m", "rad"), "steady_state_rmse": ("m", "m", "rad"),
-    "sliding_max": ("m/s", "m/s", "rad/s"), "sliding_rms": ("m/s", "m/s", "rad/s"),
-    "control_energy": "u²·s", "max_control": "u", "chattering": "u/s", "duration": "s", "samples": "",
+    "settling_time": "s",
+    "steady_state_error": "m",
+    "steady_state_yaw_error": "rad",
+    "overshoot_percent": "%",
+    "iae": ("m·s", "m·s", "rad·s"),
+    "ise": ("m²·s", "m²·s", "rad²·s"),
+    "itae": ("m·s²", "m·s²", "rad·s²"),
+    "rmse": ("m", "m", "rad"),
+    "steady_state_rmse": ("m", "m", "rad"),
+    "sliding_max": ("m/s", "m/s", "rad/s"),
+    "sliding_rms": ("m/s", "m/s", "rad/s"),
+    "control_energy": "u²·s",
+    "max_control": "u",
+    "chattering": "u/s",
+    "duration": "s",
+    "samples": "",
 }
 
 
@@ -142,8 +158,9 @@ class Metrics:
 
     @classmethod
     def _from_dict(cls, d: Dict[str, Any]) -> Metrics:
-        values: Dict[str, Any] = {f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name]
-                                  for f in fields(cls)}
+        values: Dict[str, Any] = {
+            f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name] for f in fields(cls)
+        }
         return cls(**values)
 
 
@@ -186,9 +203,15 @@ class SimResult:
     input_labels = ("u1", "u2", "u3")
 
     #: The signal groups of :attr:`columns`, in order: names and the array whose columns they are.
-    _GROUPS = (("state_labels", "state"), (("x_ref", "y_ref", "phi_ref"), "reference"),
-               (("x_meas", "y_meas", "phi_meas"), "measured"), (("e_x", "e_y", "e_phi"), "error"),
-               ("input_labels", "control"), (("s_x", "s_y", "s_phi"), "sliding"), (("f1", "f2", "f3"), "estimate"))
+    _GROUPS = (
+        ("state_labels", "state"),
+        (("x_ref", "y_ref", "phi_ref"), "reference"),
+        (("x_meas", "y_meas", "phi_meas"), "measured"),
+        (("e_x", "e_y", "e_phi"), "error"),
+        ("input_labels", "control"),
+        (("s_x", "s_y", "s_phi"), "sliding"),
+        (("f1", "f2", "f3"), "estimate"),
+    )
 
     def _signals(self) -> Dict[str, npt.NDArray[np.float64]]:
         """Every recorded signal by name, as (N,) views of the arrays."""
@@ -226,11 +249,33 @@ class SimResult:
         """The unit of each column of :attr:`columns` and of ``t``. ``u`` is the wheels' drive
         input: the drive applies a torque ``k·u`` (N·m, ``k`` the robot's ``drive_gain``); a
         motor command is ``u`` scaled by the motor's torque constant and driver gain."""
-        units = {"t": "s", "x": "m", "y": "m", "phi": "rad", "vx": "m/s", "vy": "m/s", "omega": "rad/s",
-                 "x_ref": "m", "y_ref": "m", "phi_ref": "rad", "x_meas": "m", "y_meas": "m", "phi_meas": "rad",
-                 "e_x": "m", "e_y": "m", "e_phi": "rad",
-                 "u1": "drive input", "u2": "drive input", "u3": "drive input",
-                 "s_x": "m/s", "s_y": "m/s", "s_phi": "rad/s", "f1": "1/s", "f2": "1", "f3": "1/s"}
+        units = {
+            "t": "s",
+            "x": "m",
+            "y": "m",
+            "phi": "rad",
+            "vx": "m/s",
+            "vy": "m/s",
+            "omega": "rad/s",
+            "x_ref": "m",
+            "y_ref": "m",
+            "phi_ref": "rad",
+            "x_meas": "m",
+            "y_meas": "m",
+            "phi_meas": "rad",
+            "e_x": "m",
+            "e_y": "m",
+            "e_phi": "rad",
+            "u1": "drive input",
+            "u2": "drive input",
+            "u3": "drive input",
+            "s_x": "m/s",
+            "s_y": "m/s",
+            "s_phi": "rad/s",
+            "f1": "1/s",
+            "f2": "1",
+            "f3": "1/s",
+        }
         for name in self.columns:
             units.setdefault(name, {"W": "1/s", "V": "1", "Z": "1/s"}.get(name[0], ""))
         return units
@@ -267,8 +312,10 @@ class SimResult:
         span = f"{self.t[0]:g}–{self.t[-1]:g} s" if len(self.t) else "no trace"
         m = self.metrics
         end = "" if self.failure is None else f", failed at t = {self.failure.time:g} s"
-        return (f"SimResult({self.scenario!r}, {len(self.t)} rows over {span}, "
-                f"steady_state_error={m.steady_state_error:.3g} m, settling_time={m.settling_time:.3g} s{end})")
+        return (
+            f"SimResult({self.scenario!r}, {len(self.t)} rows over {span}, "
+            f"steady_state_error={m.steady_state_error:.3g} m, settling_time={m.settling_time:.3g} s{end})"
+        )
 
 
 def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
@@ -283,8 +330,9 @@ def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
 
 def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
     failure = raw["failure"]
-    arrays = {k: raw[k] for k in ("t", "state", "reference", "measured", "error", "control", "sliding", "estimate",
-                                  "weights")}
+    arrays = {
+        k: raw[k] for k in ("t", "state", "reference", "measured", "error", "control", "sliding", "estimate", "weights")
+    }
     result = SimResult(scenario=scenario, metrics=Metrics._from_dict(raw["metrics"]), failure=failure, **arrays)
     if failure is not None:
         failure.result = result
@@ -335,8 +383,7 @@ def _run(scenario: Scenario, trace: bool, progress: bool, controller: Any = None
 
 def _short_runs(scenarios: Sequence[Any]) -> List[int]:
     """The indices of the scenarios that end before their steady-state window."""
-    return [i for i, s in enumerate(scenarios)
-            if isinstance(s, Scenario) and s.t_end < s.metrics["steady_state_from"]]
+    return [i for i, s in enumerate(scenarios) if isinstance(s, Scenario) and s.t_end < s.metrics["steady_state_from"]]
 
 
 def _warn_short(scenarios: Sequence[Any]) -> None:
@@ -346,14 +393,26 @@ def _warn_short(scenarios: Sequence[Any]) -> None:
     if not short:
         return
     s = scenarios[short[0]]
-    which = "" if len(scenarios) == 1 else f"{len(short)} of {len(scenarios)} scenarios (the first: scenario {short[0]}): "
-    warnings.warn(f"{which}t_end = {s.t_end:g} s ends before the steady-state window (metrics.steady_state_from = "
-                  f"{s.metrics['steady_state_from']:g} s): the steady_state_* and sliding_* metrics will be NaN; "
-                  "lengthen t_end or move metrics.steady_state_from", ShortRunWarning, stacklevel=user_stacklevel())
+    which = (
+        "" if len(scenarios) == 1 else f"{len(short)} of {len(scenarios)} scenarios (the first: scenario {short[0]}): "
+    )
+    warnings.warn(
+        f"{which}t_end = {s.t_end:g} s ends before the steady-state window (metrics.steady_state_from = "
+        f"{s.metrics['steady_state_from']:g} s): the steady_state_* and sliding_* metrics will be NaN; "
+        "lengthen t_end or move metrics.steady_state_from",
+        ShortRunWarning,
+        stacklevel=user_stacklevel(),
+    )
 
 
-def simulate(scenario: Scenario, *, controller: Any = None, reference: Any = None,
-             record_every: Optional[int] = None, progress: bool = False) -> SimResult:
+def simulate(
+    scenario: Scenario,
+    *,
+    controller: Any = None,
+    reference: Any = None,
+    record_every: Optional[int] = None,
+    progress: bool = False,
+) -> SimResult:
     """Runs ``scenario`` in the Rust core with the GIL released; Ctrl-C stops it within about
     20 ms (``KeyboardInterrupt``).
 
@@ -384,17 +443,25 @@ def simulate(scenario: Scenario, *, controller: Any = None, reference: Any = Non
     return _run(scenario, True, progress, controller, reference)
 
 
-def simulate_metrics(scenario: Scenario, *, controller: Any = None, reference: Any = None,
-                     progress: bool = False) -> Metrics:
+def simulate_metrics(
+    scenario: Scenario, *, controller: Any = None, reference: Any = None, progress: bool = False
+) -> Metrics:
     """The metrics of a run without its trace (about 300 bytes a run in Rust); ``controller``
     and ``reference`` as for :func:`simulate`."""
     _warn_short([scenario])
     return _run(scenario, False, progress, controller, reference).metrics
 
 
-def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None, *, trace: bool = True,
-                   raise_on_divergence: bool = True, controller: Any = None, reference: Any = None,
-                   precision: str = "exact") -> List[SimResult]:
+def simulate_batch(
+    scenarios: Sequence[Scenario],
+    threads: Optional[int] = None,
+    *,
+    trace: bool = True,
+    raise_on_divergence: bool = True,
+    controller: Any = None,
+    reference: Any = None,
+    precision: str = "exact",
+) -> List[SimResult]:
     """Runs ``scenarios`` in parallel in Rust (rayon, GIL released), results in input order,
     bit-identical to running each with :func:`simulate` whatever ``threads`` is (None: one
     thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
@@ -430,14 +497,25 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     return _batch(scenarios, threads, trace, raise_on_divergence, controller, reference, precision)
 
 
-def _batch(scenarios: Any, threads: Optional[int], trace: bool, raise_on_divergence: bool, controller: Any,
-           reference: Any, precision: str) -> List[SimResult]:
+def _batch(
+    scenarios: Any,
+    threads: Optional[int],
+    trace: bool,
+    raise_on_divergence: bool,
+    controller: Any,
+    reference: Any,
+    precision: str,
+) -> List[SimResult]:
     """:func:`simulate_batch` without its warning (for the package's own batches)."""
     if controller is not None or reference is not None:
         if isinstance(scenarios, (str, bytes, Scenario)):
             _core.simulate_batch(cast(Any, scenarios))  # raises the ParameterError naming the argument
-        results = [_run(s, trace, False, controller, reference) if raise_on_divergence
-                   else _result(s, _core.simulate(s, trace, None, controller, reference)) for s in scenarios]
+        results = [
+            _run(s, trace, False, controller, reference)
+            if raise_on_divergence
+            else _result(s, _core.simulate(s, trace, None, controller, reference))
+            for s in scenarios
+        ]
     else:
         raws = _core.simulate_batch(scenarios, threads, trace, precision)
         results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
@@ -451,5 +529,19 @@ def _batch(scenarios: Any, threads: Optional[int], trace: bool, raise_on_diverge
     return results
 
 
-__all__ = ["Scenario", "RobotParams", "paper_scenario", "controller_names", "scenario_names", "Metrics", "METRIC_UNITS",
-           "SimResult", "STEP_COST", "feasibility", "simulate", "simulate_metrics", "simulate_batch", "ParameterError"]
+__all__ = [
+    "Scenario",
+    "RobotParams",
+    "paper_scenario",
+    "controller_names",
+    "scenario_names",
+    "Metrics",
+    "METRIC_UNITS",
+    "SimResult",
+    "STEP_COST",
+    "feasibility",
+    "simulate",
+    "simulate_metrics",
+    "simulate_batch",
+    "ParameterError",
+]

@@ -45,8 +45,7 @@ class MissingExtraError(ImportError):
         self.extra = extra
         self.command = f"pip install 'omnismc[{extra}]'"
         what = f"{feature} needs {module}, which" if feature else module
-        super().__init__(f"{what} is not installed; it comes with omnismc's {extra} extra: {self.command}",
-                         name=module)
+        super().__init__(f"{what} is not installed; it comes with omnismc's {extra} extra: {self.command}", name=module)
 
 
 def command(extra: str) -> str:

@@ -30,7 +30,8 @@ from ._extras import require
 #: ``(−½, √3/2)``, ``(−½, −√3/2)``, ``(1, 0)``).
 WHEEL_ANGLES: Tuple[float, float, float] = tuple(  # type: ignore[assignment]
     (math.atan2(jy, jx) - math.pi / 2) % (2 * math.pi)
-    for jx, jy in ((-0.5, math.sqrt(3) / 2), (-0.5, -math.sqrt(3) / 2), (1.0, 0.0)))
+    for jx, jy in ((-0.5, math.sqrt(3) / 2), (-0.5, -math.sqrt(3) / 2), (1.0, 0.0))
+)
 
 #: The longest input arrow, in body radii (a larger input is drawn this long).
 MAX_ARROW = 2.0
@@ -68,8 +69,15 @@ class RobotDrawing:
     not jump (default: the path with a margin, see :func:`view_limits`). ``input_scale``: the
     wheel input drawn as an arrow one body radius (``wheel_distance``) long."""
 
-    def __init__(self, ax: Any, path: Any, wheel_distance: float, wheel_radius: float,
-                 limits: Optional[Tuple[float, float, float, float]] = None, input_scale: float = 100.0) -> None:
+    def __init__(
+        self,
+        ax: Any,
+        path: Any,
+        wheel_distance: float,
+        wheel_radius: float,
+        limits: Optional[Tuple[float, float, float, float]] = None,
+        input_scale: float = 100.0,
+    ) -> None:
         require("plot", "matplotlib", "omnismc.drawing")
         from matplotlib.patches import Circle, Polygon
 
@@ -83,14 +91,25 @@ class RobotDrawing:
         ax.add_patch(self.body)
         self.heading = Polygon(np.zeros((3, 2)), closed=True, facecolor=HEADING, edgecolor="none", zorder=4)
         ax.add_patch(self.heading)
-        self.wheels = [Polygon(np.zeros((4, 2)), closed=True, facecolor=c, edgecolor="black", lw=0.5, zorder=5)
-                       for c in WHEELS]
+        self.wheels = [
+            Polygon(np.zeros((4, 2)), closed=True, facecolor=c, edgecolor="black", lw=0.5, zorder=5) for c in WHEELS
+        ]
         for w in self.wheels:
             ax.add_patch(w)
         self.input_scale = float(input_scale) if input_scale and math.isfinite(input_scale) else 100.0
         # The wheel inputs: an arrow per wheel along its rolling direction (hidden until given).
-        self.arrows = ax.quiver(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), color=list(WHEELS), angles="xy",
-                                scale_units="xy", scale=1.0, width=0.01, zorder=6)
+        self.arrows = ax.quiver(
+            np.zeros(3),
+            np.zeros(3),
+            np.zeros(3),
+            np.zeros(3),
+            color=list(WHEELS),
+            angles="xy",
+            scale_units="xy",
+            scale=1.0,
+            width=0.01,
+            zorder=6,
+        )
         self.arrows.set_visible(False)
         (self.reference_mark,) = ax.plot([], [], "x", color=HEADING, ms=8, mew=1.8, zorder=7)
         xmin, xmax, ymin, ymax = limits if limits is not None else view_limits(self.path, self.wheel_distance)
@@ -109,11 +128,16 @@ class RobotDrawing:
         u = np.array([math.cos(phi), math.sin(phi)])
         v = np.array([-u[1], u[0]])
         c = np.array([x, y])
-        self.heading.set_xy(np.array([c + 0.6 * L * u, c - 0.35 * L * u + 0.35 * L * v, c - 0.35 * L * u - 0.35 * L * v]))
+        self.heading.set_xy(
+            np.array([c + 0.6 * L * u, c - 0.35 * L * u + 0.35 * L * v, c - 0.35 * L * u - 0.35 * L * v])
+        )
         for wheel, centre, angle in zip(self.wheels, wheel_positions((x, y, phi), L), WHEEL_ANGLES):
             # A wheel rolls along the rim's tangent: its length along it, its width across.
-            wheel.set_xy(_rectangle(centre, phi + angle + math.pi / 2, 2 * self.wheel_radius,
-                                    max(0.8 * self.wheel_radius, 0.06 * L)))
+            wheel.set_xy(
+                _rectangle(
+                    centre, phi + angle + math.pi / 2, 2 * self.wheel_radius, max(0.8 * self.wheel_radius, 0.06 * L)
+                )
+            )
         if trail is None or len(trail) == 0:
             self.trail_line.set_data([], [])
         else:
@@ -158,8 +182,16 @@ class FrameRenderer:
     ``renderer(pose, trail)`` is an RGB image, a ``numpy.uint8`` array of shape
     ``(height, width, 3)``. The arguments of :class:`RobotDrawing` give the scene."""
 
-    def __init__(self, path: Any, wheel_distance: float, wheel_radius: float, width: int = 480, height: int = 480,
-                 limits: Optional[Tuple[float, float, float, float]] = None, input_scale: float = 100.0) -> None:
+    def __init__(
+        self,
+        path: Any,
+        wheel_distance: float,
+        wheel_radius: float,
+        width: int = 480,
+        height: int = 480,
+        limits: Optional[Tuple[float, float, float, float]] = None,
+        input_scale: float = 100.0,
+    ) -> None:
         require("plot", "matplotlib", "omnismc.drawing.FrameRenderer")
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -172,12 +204,14 @@ class FrameRenderer:
         if limits is None:
             limits = view_limits(_positions(path), wheel_distance, width / height)
         self.drawing = RobotDrawing(self.ax, path, wheel_distance, wheel_radius, limits, input_scale)
-        self.label = self.ax.text(0.02, 0.98, "", transform=self.ax.transAxes, va="top", ha="left", fontsize=9,
-                                  color=HEADING)
+        self.label = self.ax.text(
+            0.02, 0.98, "", transform=self.ax.transAxes, va="top", ha="left", fontsize=9, color=HEADING
+        )
         self.size = (height, width)
 
-    def __call__(self, pose: Pose, trail: Any = None, label: str = "", inputs: Any = None,
-                 reference: Any = None) -> npt.NDArray[np.uint8]:
+    def __call__(
+        self, pose: Pose, trail: Any = None, label: str = "", inputs: Any = None, reference: Any = None
+    ) -> npt.NDArray[np.uint8]:
         self.drawing.update(pose, trail, inputs, reference)
         self.label.set_text(label)
         self.canvas.draw()
@@ -192,5 +226,16 @@ class FrameRenderer:
         return int(height - py), int(px)
 
 
-__all__ = ["RobotDrawing", "FrameRenderer", "view_limits", "wheel_positions", "WHEEL_ANGLES", "WHEELS", "BODY",
-           "HEADING", "PATH", "TRAIL", "MAX_ARROW"]
+__all__ = [
+    "RobotDrawing",
+    "FrameRenderer",
+    "view_limits",
+    "wheel_positions",
+    "WHEEL_ANGLES",
+    "WHEELS",
+    "BODY",
+    "HEADING",
+    "PATH",
+    "TRAIL",
+    "MAX_ARROW",
+]

@@ -101,18 +101,37 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
 
     metadata: Dict[str, Any] = {"render_modes": list(RENDER_MODES), "render_fps": 30}
 
-    def __init__(self, scenario: Optional[Scenario] = None, *, residual: bool = False,
-                 max_input: Optional[float] = None, residual_limit: float = 20.0, lost: float = 0.5,
-                 render_mode: Optional[str] = None) -> None:
+    def __init__(
+        self,
+        scenario: Optional[Scenario] = None,
+        *,
+        residual: bool = False,
+        max_input: Optional[float] = None,
+        residual_limit: float = 20.0,
+        lost: float = 0.5,
+        render_mode: Optional[str] = None,
+    ) -> None:
         if scenario is not None and not isinstance(scenario, Scenario):
-            raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
-                                 value=scenario, expected="an omnismc.Scenario (or None: the default)")
+            raise ParameterError(
+                f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
+                field="scenario",
+                value=scenario,
+                expected="an omnismc.Scenario (or None: the default)",
+            )
         if not isinstance(residual, (bool, np.bool_)):
-            raise ParameterError(f"invalid residual = {residual!r}: expected True or False", field="residual",
-                                 value=residual, expected="True or False")
+            raise ParameterError(
+                f"invalid residual = {residual!r}: expected True or False",
+                field="residual",
+                value=residual,
+                expected="True or False",
+            )
         if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ParameterError(f"invalid render_mode = {render_mode!r}: expected None or one of {RENDER_MODES}",
-                                 field="render_mode", value=render_mode, expected=f"None or one of {RENDER_MODES}")
+            raise ParameterError(
+                f"invalid render_mode = {render_mode!r}: expected None or one of {RENDER_MODES}",
+                field="render_mode",
+                value=render_mode,
+                expected=f"None or one of {RENDER_MODES}",
+            )
         self.scenario = scenario if scenario is not None else default_scenario()
         self.residual = bool(residual)
         self.lost = _positive("lost", lost, allow_inf=True)
@@ -120,9 +139,13 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         if max_input is not None:
             limit = _action_bound("max_input", max_input)
         elif self.scenario.input_limit is not None and self.scenario.input_limit > _F32_MAX:
-            raise ParameterError(f"the scenario's input_limit = {self.scenario.input_limit:g} is beyond the float32 "
-                                 "action space: give max_input", field="max_input", value=None,
-                                 expected=f"a number in (0, {_F32_MAX:g}]")
+            raise ParameterError(
+                f"the scenario's input_limit = {self.scenario.input_limit:g} is beyond the float32 "
+                "action space: give max_input",
+                field="max_input",
+                value=None,
+                expected=f"a number in (0, {_F32_MAX:g}]",
+            )
         else:
             limit = float(self.scenario.input_limit or 300.0)
         bound = residual_limit if self.residual else limit
@@ -136,8 +159,9 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         self._trail: List[Tuple[float, float]] = []
         self._renderer: Any = None
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
-              ) -> Tuple[np.ndarray, Dict[str, Any]]:
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
         super().reset(seed=seed)
         noise_seed = None if seed is None else int(self.np_random.integers(0, 2**63))
         self._stepper.reset(noise_seed)
@@ -150,7 +174,8 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         if self._needs_reset:
             raise gymnasium.error.ResetNeeded(
-                "the episode has ended (terminated or truncated): call reset() before step()")
+                "the episode has ended (terminated or truncated): call reset() before step()"
+            )
         stepper = self._stepper
         if not (type(action) is np.ndarray and action.dtype in _FAST_ACTIONS):
             action = self._numbers(action)
@@ -171,8 +196,13 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             self._trail.append((float(x[0]), float(x[1])))
             if len(self._trail) > TRAIL_POINTS:
                 del self._trail[: len(self._trail) - TRAIL_POINTS]
-        return (stepper.observe(), float(reward), terminated, truncated,
-                {"t": stepper.time, "u": applied, "lost": stepper.lost})
+        return (
+            stepper.observe(),
+            float(reward),
+            terminated,
+            truncated,
+            {"t": stepper.time, "u": applied, "lost": stepper.lost},
+        )
 
     def _numbers(self, action: Any) -> np.ndarray:
         """An action given as anything but a float array: 3 real numbers (ints or floats, not
@@ -183,9 +213,12 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             u = np.asarray(None)
         if u.dtype.kind not in "fiu" or u.shape != (3,):
             what = f"an array of {u.dtype} of shape {u.shape}" if u.dtype.kind != "O" else repr(action)
-            raise ParameterError(f"invalid action = {what}: expected 3 real numbers (the action space "
-                                 f"{self.action_space})", field="action", value=action,
-                                 expected=f"3 real numbers in {self.action_space} (others are clipped to it)")
+            raise ParameterError(
+                f"invalid action = {what}: expected 3 real numbers (the action space {self.action_space})",
+                field="action",
+                value=action,
+                expected=f"3 real numbers in {self.action_space} (others are clipped to it)",
+            )
         return u.astype(np.float64)
 
     def render(self) -> Optional[np.ndarray]:
@@ -201,13 +234,16 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             plant = self.scenario.plant_params or self.scenario.params
             # Arrows of the inputs: the reference's peak feed-forward input drawn 1.5 body radii long.
             peak = _core.feasibility(self.scenario).get("peak_input") or 100.0
-            self._renderer = FrameRenderer(path, plant["wheel_distance"], plant["wheel_radius"],
-                                           input_scale=peak / 1.5)
+            self._renderer = FrameRenderer(path, plant["wheel_distance"], plant["wheel_radius"], input_scale=peak / 1.5)
         x = self._stepper.state
         now = self._stepper.time
-        frame: np.ndarray = self._renderer((x[0], x[1], x[2]), np.array(self._trail), label=f"t = {now:.3f} s",
-                                           inputs=self._stepper.input,
-                                           reference=self._stepper.reference_path([now])[0, :2])
+        frame: np.ndarray = self._renderer(
+            (x[0], x[1], x[2]),
+            np.array(self._trail),
+            label=f"t = {now:.3f} s",
+            inputs=self._stepper.input,
+            reference=self._stepper.reference_path([now])[0, :2],
+        )
         return frame
 
     def close(self) -> None:

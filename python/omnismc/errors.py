@@ -105,5 +105,14 @@ def user_stacklevel() -> int:
     return level
 
 
-__all__ = ["OmnismcError", "ParameterError", "SimulationError", "DivergenceError", "SweepError",
-           "FeasibilityWarning", "BoundWarning", "ShortRunWarning", "user_stacklevel"]
+__all__ = [
+    "OmnismcError",
+    "ParameterError",
+    "SimulationError",
+    "DivergenceError",
+    "SweepError",
+    "FeasibilityWarning",
+    "BoundWarning",
+    "ShortRunWarning",
+    "user_stacklevel",
+]

@@ -55,8 +55,8 @@ def shorten_lines(text: str, limit: int = MAX_LINE) -> str:
             start = max(gutter, min(at - width // 2, max(len(line), at + 1) - width))
             head = "…" if start > gutter else ""
             tail = "…" if start + width < len(line) else ""
-            out[i] = line[:gutter] + head + line[start:start + width] + tail
-            out[i + 1] = caret[:gutter] + (" " if head else "") + caret[start:start + width].rstrip()
+            out[i] = line[:gutter] + head + line[start : start + width] + tail
+            out[i + 1] = caret[:gutter] + (" " if head else "") + caret[start : start + width].rstrip()
             i += 2
             continue
         out[i] = f"{line[:limit]}… ({len(line) - limit} more characters)"
@@ -80,18 +80,31 @@ def read_text(path: Union[str, Path]) -> str:
     try:
         info = os.stat(p)
     except OSError as e:
-        raise ParameterError(f"cannot read scenario file {str(p)!r}: {e.strerror or e}", field="", value=str(p),
-                             expected=expected) from None
+        raise ParameterError(
+            f"cannot read scenario file {str(p)!r}: {e.strerror or e}", field="", value=str(p), expected=expected
+        ) from None
     if not stat.S_ISREG(info.st_mode):
-        kind = ("a folder" if stat.S_ISDIR(info.st_mode) else "a FIFO" if stat.S_ISFIFO(info.st_mode)
-                else "a device" if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode) else "not a regular file")
-        raise ParameterError(f"cannot read scenario file {str(p)!r}: it is {kind}, not a regular file", field="",
-                             value=str(p), expected=expected)
+        kind = (
+            "a folder"
+            if stat.S_ISDIR(info.st_mode)
+            else "a FIFO"
+            if stat.S_ISFIFO(info.st_mode)
+            else "a device"
+            if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode)
+            else "not a regular file"
+        )
+        raise ParameterError(
+            f"cannot read scenario file {str(p)!r}: it is {kind}, not a regular file",
+            field="",
+            value=str(p),
+            expected=expected,
+        )
     try:
         return p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
-        raise ParameterError(f"cannot read scenario file {str(p)!r}: {e}", field="", value=str(p),
-                             expected=expected) from None
+        raise ParameterError(
+            f"cannot read scenario file {str(p)!r}: {e}", field="", value=str(p), expected=expected
+        ) from None
 
 
 def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = None) -> Tuple[Scenario, Any]:
@@ -162,8 +175,12 @@ class OutputFile:
 
     def _error(self, e: BaseException) -> ParameterError:
         reason = getattr(e, "strerror", None) or str(e) or type(e).__name__
-        return ParameterError(f"cannot write the file {self.path!r}: {reason}", field=self.field, value=self.path,
-                              expected="a file that can be written")
+        return ParameterError(
+            f"cannot write the file {self.path!r}: {reason}",
+            field=self.field,
+            value=self.path,
+            expected="a file that can be written",
+        )
 
     def write(self, fill: Callable[[IO[str]], None]) -> None:
         """Writes the file with ``fill(text_file)``; on any failure nothing is left but the old file."""
@@ -175,8 +192,12 @@ class OutputFile:
                 raise self._error(e) from None
             return
         if self._tmp is None:
-            raise ParameterError(f"the file {self.path!r} was already written or discarded", field=self.field,
-                                 value=self.path, expected="one write")
+            raise ParameterError(
+                f"the file {self.path!r} was already written or discarded",
+                field=self.field,
+                value=self.path,
+                expected="one write",
+            )
         try:
             with open(self._tmp, "w", encoding="utf-8", newline="") as f:
                 fill(f)

@@ -48,10 +48,11 @@ class MonteCarloResult:
         factor (``mass_factor`` …), the constant disturbance (``offset_x``, ``offset_y``,
         ``offset_phi``) and every metric, per-axis ones as ``iae_x``, ``iae_y``, ``iae_phi``."""
         n = len(self.diverged)
-        cols: Dict[str, np.ndarray] = {"seed": np.asarray(self.seeds, dtype=np.uint64),
-                                       "diverged": np.asarray(self.diverged, dtype=bool),
-                                       "completed": (np.ones(n, dtype=bool) if self.completed is None
-                                                     else np.asarray(self.completed, dtype=bool))}
+        cols: Dict[str, np.ndarray] = {
+            "seed": np.asarray(self.seeds, dtype=np.uint64),
+            "diverged": np.asarray(self.diverged, dtype=bool),
+            "completed": (np.ones(n, dtype=bool) if self.completed is None else np.asarray(self.completed, dtype=bool)),
+        }
         cols.update({f"{k}_factor": np.asarray(v, dtype=float) for k, v in self.factors.items()})
         cols.update({f"offset_{a}": self.disturbance[:, i] for i, a in enumerate(AXES)})
         for k, v in self.metrics.items():
@@ -86,8 +87,13 @@ class MonteCarloResult:
         return df
 
 
-def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool,
-               controller: Any = None, precision: str = "exact") -> List[SimResult]:
+def _run_chunk(
+    scenarios: List[Scenario],
+    threads: Optional[int],
+    trajectories: bool,
+    controller: Any = None,
+    precision: str = "exact",
+) -> List[SimResult]:
     """One task: a Rust batch; module-level so that it pickles for remote workers."""
     return _batch(scenarios, threads, trajectories, False, controller, None, precision)
 
@@ -103,8 +109,12 @@ def _whole(name: str, v: Any, lo: int, hi: Optional[int] = None) -> int:
         if whole >= lo and (hi is None or whole < hi):
             return whole
     span = f"in [{lo}, {hi})" if hi is not None else f">= {lo}"
-    raise ParameterError(f"invalid {name} = {v!r}: expected a whole number {span}", field=name, value=v,
-                         expected=f"a whole number {span}")
+    raise ParameterError(
+        f"invalid {name} = {v!r}: expected a whole number {span}",
+        field=name,
+        value=v,
+        expected=f"a whole number {span}",
+    )
 
 
 def _real(name: str, v: Any) -> float:
@@ -113,8 +123,9 @@ def _real(name: str, v: Any) -> float:
         real = float(v)
         if math.isfinite(real) and real >= 0:
             return real
-    raise ParameterError(f"invalid {name} = {v!r}: expected a finite number >= 0", field=name, value=v,
-                         expected="a finite number >= 0")
+    raise ParameterError(
+        f"invalid {name} = {v!r}: expected a finite number >= 0", field=name, value=v, expected="a finite number >= 0"
+    )
 
 
 def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple[Any, ...]:
@@ -123,21 +134,35 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple
     spreads: Dict[str, float] = {}
     for key, spread in perturb.items():
         if key not in known:
-            raise ParameterError(f"unknown perturb key {key!r}: expected one of {known}",
-                                 field=f"perturb.{key}", expected=f"one of {known}")
+            raise ParameterError(
+                f"unknown perturb key {key!r}: expected one of {known}",
+                field=f"perturb.{key}",
+                expected=f"one of {known}",
+            )
         spreads[key] = _real(f"perturb.{key}", spread)
         if key != "disturbance" and spreads[key] >= 1:
-            raise ParameterError(f"invalid perturb.{key} = {spread!r}: a relative spread must be < 1",
-                                 field=f"perturb.{key}", value=spread, expected="a relative spread < 1")
+            raise ParameterError(
+                f"invalid perturb.{key} = {spread!r}: a relative spread must be < 1",
+                field=f"perturb.{key}",
+                value=spread,
+                expected="a relative spread < 1",
+            )
         # The draws' extremes must be numbers: U(−a, a) needs 2a, a factor gives value × (1 + r).
         extreme = 2 * spreads[key] if key == "disturbance" else plant[key] * (1 + spreads[key])
         if not math.isfinite(extreme):
-            what = (f"the draw U(-{spread!r}, {spread!r}) overflows" if key == "disturbance" else
-                    f"{key} × (1 + {spread!r}) = {plant[key]:g} × {1 + spreads[key]:g} overflows")
-            expected = (f"an amplitude at most {_MAX_AMPLITUDE:g}" if key == "disturbance"
-                        else "a spread whose extremes are finite")
-            raise ParameterError(f"invalid perturb.{key} = {spread!r}: {what}", field=f"perturb.{key}", value=spread,
-                                 expected=expected)
+            what = (
+                f"the draw U(-{spread!r}, {spread!r}) overflows"
+                if key == "disturbance"
+                else f"{key} × (1 + {spread!r}) = {plant[key]:g} × {1 + spreads[key]:g} overflows"
+            )
+            expected = (
+                f"an amplitude at most {_MAX_AMPLITUDE:g}"
+                if key == "disturbance"
+                else "a spread whose extremes are finite"
+            )
+            raise ParameterError(
+                f"invalid perturb.{key} = {spread!r}: {what}", field=f"perturb.{key}", value=spread, expected=expected
+            )
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
     keys = sorted(k for k in spreads if k != "disturbance")
     factors = {k: rng.uniform(1 - spreads[k], 1 + spreads[k], n) for k in keys}
@@ -150,8 +175,10 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple
 
     def draw(j: int) -> Dict[str, Any]:
         """Run j's overrides: its plant, its noise seed, its constant disturbance."""
-        over: Dict[str, Any] = {"plant_params": {k: plant[k] * float(factors[k][j]) for k in keys},
-                                "seed": int(seeds[j])}
+        over: Dict[str, Any] = {
+            "plant_params": {k: plant[k] * float(factors[k][j]) for k in keys},
+            "seed": int(seeds[j]),
+        }
         if amp > 0:
             # Merged into the scenario's disturbance: its sinusoid, if any, is kept.
             over["disturbance"] = {"sinusoid": {"offset": disturbance[j].tolist()}}
@@ -183,13 +210,17 @@ def _build(base: Scenario, over: Dict[str, Any], j: int, perturb: Dict[str, Any]
             key = "disturbance"
         if key is None or key not in perturb:
             raise
-        raise ParameterError(f"invalid perturb.{key} = {perturb[key]!r}: run {j}'s draw gives a scenario that is "
-                             f"refused: {e}", field=f"perturb.{key}", value=perturb[key],
-                             expected="a spread whose draws give valid scenarios") from e
+        raise ParameterError(
+            f"invalid perturb.{key} = {perturb[key]!r}: run {j}'s draw gives a scenario that is refused: {e}",
+            field=f"perturb.{key}",
+            value=perturb[key],
+            expected="a spread whose draws give valid scenarios",
+        ) from e
 
 
-def _valid_draws(base: Scenario, draw: Callable[[int], Dict[str, Any]], n: int,
-                 perturb: Dict[str, Any]) -> List[Dict[str, Any]]:
+def _valid_draws(
+    base: Scenario, draw: Callable[[int], Dict[str, Any]], n: int, perturb: Dict[str, Any]
+) -> List[Dict[str, Any]]:
     """The draws of runs 0…n−1, each checked on ``base`` (see :func:`_build`)."""
     out = []
     for j in range(n):
@@ -260,29 +291,53 @@ def monte_carlo(
     about 20 ms (``KeyboardInterrupt``).
     """
     if not isinstance(scenario, Scenario):
-        raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
-                             value=scenario, expected="an omnismc.Scenario")
+        raise ParameterError(
+            f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
+            field="scenario",
+            value=scenario,
+            expected="an omnismc.Scenario",
+        )
     n = _whole("n", n, 1)
     seed = _whole("seed", seed, 0, 2**64)
     if executor is not None and map is not None:
         raise ParameterError("give executor or map, not both", field="map", expected="executor or map, not both")
     if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise ParameterError(f"invalid executor = {executor!r}: expected a concurrent.futures.Executor (with submit)",
-                             field="executor", value=executor, expected="an object with submit(fn, *args)")
+        raise ParameterError(
+            f"invalid executor = {executor!r}: expected a concurrent.futures.Executor (with submit)",
+            field="executor",
+            value=executor,
+            expected="an object with submit(fn, *args)",
+        )
     if map is not None and not callable(map):
-        raise ParameterError(f"invalid map = {map!r}: expected a callable map(fn, iterable)", field="map", value=map,
-                             expected="a callable map(fn, iterable)")
+        raise ParameterError(
+            f"invalid map = {map!r}: expected a callable map(fn, iterable)",
+            field="map",
+            value=map,
+            expected="a callable map(fn, iterable)",
+        )
     if perturb is not None and not isinstance(perturb, dict):
-        raise ParameterError(f"invalid perturb = {perturb!r}: expected a dict of spreads", field="perturb",
-                             value=perturb, expected="a dict of spreads")
+        raise ParameterError(
+            f"invalid perturb = {perturb!r}: expected a dict of spreads",
+            field="perturb",
+            value=perturb,
+            expected="a dict of spreads",
+        )
     if precision not in _core.PRECISIONS:
-        raise ParameterError(f"invalid precision = {precision!r}: expected one of {_core.PRECISIONS}",
-                             field="precision", value=precision, expected=f"one of {_core.PRECISIONS}")
+        raise ParameterError(
+            f"invalid precision = {precision!r}: expected one of {_core.PRECISIONS}",
+            field="precision",
+            value=precision,
+            expected=f"one of {_core.PRECISIONS}",
+        )
     need = n * BYTES_PER_RUN
     if need > _memory_limit():
-        raise ParameterError(f"invalid n = {n}: the sweep's results need {need / 1e9:.3g} GB, more than half of this "
-                             f"machine's memory; split it into smaller sweeps", field="n", value=n,
-                             expected=f"at most {_memory_limit() // BYTES_PER_RUN} runs on this machine")
+        raise ParameterError(
+            f"invalid n = {n}: the sweep's results need {need / 1e9:.3g} GB, more than half of this "
+            f"machine's memory; split it into smaller sweeps",
+            field="n",
+            value=n,
+            expected=f"at most {_memory_limit() // BYTES_PER_RUN} runs on this machine",
+        )
     if chunk_size == "auto":
         steps = scenario.t_end / scenario.dt
         size = max(1, int(CHUNK_SECONDS / max(steps * STEP_COST, 1e-9)))
@@ -309,8 +364,9 @@ def monte_carlo(
     def store(k: int, runs: List[SimResult]) -> None:
         lo, hi = bounds[k]
         if not isinstance(runs, list) or len(runs) != hi - lo:
-            raise SweepError(f"chunk {k} came back with {len(runs) if isinstance(runs, list) else runs!r} results "
-                             f"for {hi - lo} runs")
+            raise SweepError(
+                f"chunk {k} came back with {len(runs) if isinstance(runs, list) else runs!r} results for {hi - lo} runs"
+            )
         for j, run in zip(range(lo, hi), runs):
             failed = run.failure is not None
             diverged[j] = failed
@@ -329,8 +385,16 @@ def monte_carlo(
     def partial() -> MonteCarloResult:
         for f, spec in Metrics.__dataclass_fields__.items():  # per-axis fields are tuples
             metrics.setdefault(f, np.full((n, 3) if spec.type in (tuple, "tuple") else (n,), np.nan))
-        return MonteCarloResult(metrics=metrics, diverged=diverged, factors=factors, disturbance=disturbance,
-                                seeds=seeds, chunks=len(bounds), results=results, completed=completed)
+        return MonteCarloResult(
+            metrics=metrics,
+            diverged=diverged,
+            factors=factors,
+            disturbance=disturbance,
+            seeds=seeds,
+            chunks=len(bounds),
+            results=results,
+            completed=completed,
+        )
 
     bar = None
     if progress and len(bounds) > 1:
@@ -348,8 +412,10 @@ def monte_carlo(
                 store(k, pending[k].result())
                 del pending[k]
         else:
-            args = ((chunk(k), 1 if map is not None else threads, trajectories, controller, precision)
-                    for k in range(len(bounds)))
+            args = (
+                (chunk(k), 1 if map is not None else threads, trajectories, controller, precision)
+                for k in range(len(bounds))
+            )
             outs: Iterable[Any] = map(_run_chunk_args, args) if map is not None else (_run_chunk_args(a) for a in args)
             count = 0
             for k, out in enumerate(outs):
@@ -369,8 +435,9 @@ def monte_carlo(
         for f in pending.values():
             f.cancel()
         done_runs = int(completed.sum())
-        raise SweepError(f"a sweep task failed after {done_runs} of {n} runs: {type(e).__name__}: {e}",
-                         partial=partial()) from e
+        raise SweepError(
+            f"a sweep task failed after {done_runs} of {n} runs: {type(e).__name__}: {e}", partial=partial()
+        ) from e
     except BaseException:  # KeyboardInterrupt: stop what has not started
         for f in pending.values():
             f.cancel()

@@ -38,10 +38,18 @@ from .studies.firmware import BOUNDS, FirmwareReport
 from .studies.paper import PaperReport
 from .studies.robustness import RobustnessReport
 
-LABELS = {"asmc_rbf": "ASMC-RBF", "smc": "SMC", "smc_no_model": "SMC (no model)",
-          "asmc_rbf_normalized": "ASMC-RBF (normalised)"}
-STYLES: Dict[str, Dict[str, Any]] = {"asmc_rbf": dict(color="C0", ls="-", lw=1.4), "smc": dict(color="C1", ls="--", lw=1.2),
-          "smc_no_model": dict(color="C2", ls=":", lw=2.0), "asmc_rbf_normalized": dict(color="C3", ls="-.", lw=1.2)}
+LABELS = {
+    "asmc_rbf": "ASMC-RBF",
+    "smc": "SMC",
+    "smc_no_model": "SMC (no model)",
+    "asmc_rbf_normalized": "ASMC-RBF (normalised)",
+}
+STYLES: Dict[str, Dict[str, Any]] = {
+    "asmc_rbf": dict(color="C0", ls="-", lw=1.4),
+    "smc": dict(color="C1", ls="--", lw=1.2),
+    "smc_no_model": dict(color="C2", ls=":", lw=2.0),
+    "asmc_rbf_normalized": dict(color="C3", ls="-.", lw=1.2),
+}
 REFERENCE: Dict[str, Any] = dict(color="k", ls=(0, (4, 3)), lw=1.0, zorder=5)
 FORMATS = ("png", "svg", "pdf")
 #: Floor of the log-scale error axes: below it an error is drawn at the floor.
@@ -64,9 +72,17 @@ GROUPS: Dict[str, Tuple[str, ...]] = {
     "estimate": ("f1", "f2", "f3"),
 }
 #: What each group's axis is labelled.
-GROUP_TITLES = {"pose": "pose", "velocity": "velocity", "reference": "reference", "measured": "measured pose",
-                "error": "|error|", "input": "wheel input u", "sliding": "sliding variable S",
-                "estimate": "model estimate", "weights": "RBF weights"}
+GROUP_TITLES = {
+    "pose": "pose",
+    "velocity": "velocity",
+    "reference": "reference",
+    "measured": "measured pose",
+    "error": "|error|",
+    "input": "wheel input u",
+    "sliding": "sliding variable S",
+    "estimate": "model estimate",
+    "weights": "RBF weights",
+}
 #: The figure of a run at a glance: what :func:`plot_result` draws by default.
 DEFAULT_SIGNALS = ("path", "error", "input", "sliding")
 
@@ -110,9 +126,13 @@ def _area(ax: Any, fig: Any, figsize: Tuple[float, float], feature: str) -> Tupl
         _matplotlib(feature)
         spec = ax.get_subplotspec()
         if spec is None:
-            raise ParameterError(f"{feature} draws several panels: ax must be an Axes of a grid (from plt.subplots "
-                                 "or fig.add_subplot), whose place they share; or give fig=", field="ax", value=ax,
-                                 expected="an Axes of a grid, or fig=")
+            raise ParameterError(
+                f"{feature} draws several panels: ax must be an Axes of a grid (from plt.subplots "
+                "or fig.add_subplot), whose place they share; or give fig=",
+                field="ax",
+                value=ax,
+                expected="an Axes of a grid, or fig=",
+            )
         parent = ax.figure
         ax.remove()
         return _root(parent), parent.add_subfigure(spec)
@@ -189,8 +209,9 @@ def _unit_text(unit: str) -> str:
     return "dimensionless" if unit == "1" else unit
 
 
-def _panels(result: SimResult, signals: Sequence[str], split: bool = False
-            ) -> Tuple[bool, List[Tuple[str, str, List[str]]]]:
+def _panels(
+    result: SimResult, signals: Sequence[str], split: bool = False
+) -> Tuple[bool, List[Tuple[str, str, List[str]]]]:
     """``(path, panels)``: whether the path is drawn, and the time panels as ``(group, unit,
     names)`` in the order the signals come, one unit per panel; ``split``: one signal per panel
     but for the errors (runs overlaid as bands would hide each other)."""
@@ -207,9 +228,13 @@ def _panels(result: SimResult, signals: Sequence[str], split: bool = False
         expanded = GROUPS.get(s) or (weights if s == "weights" else (s,) if s in known else None)
         if expanded is None or (s == "weights" and not weights):
             choices = ["path", *GROUPS, "weights", *result.columns]
-            raise ParameterError(f"invalid signals entry {s!r}: expected 'path', a group ({', '.join(GROUPS)}, "
-                                 "weights for an adaptive controller) or a column of SimResult.columns",
-                                 field="signals", value=s, expected=f"one of {choices}")
+            raise ParameterError(
+                f"invalid signals entry {s!r}: expected 'path', a group ({', '.join(GROUPS)}, "
+                "weights for an adaptive controller) or a column of SimResult.columns",
+                field="signals",
+                value=s,
+                expected=f"one of {choices}",
+            )
         names += [n for n in expanded if n not in names]
     units = result.units
     panels: Dict[Tuple[str, ...], List[str]] = {}
@@ -232,8 +257,17 @@ def _bins(t: np.ndarray, y: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndar
     return centre, lo, hi, mean
 
 
-def _signal(ax: Any, t: np.ndarray, y: np.ndarray, *, log: bool, color: str, ls: str = "-", lw: float = 1.0,
-            label: Optional[str] = None) -> bool:
+def _signal(
+    ax: Any,
+    t: np.ndarray,
+    y: np.ndarray,
+    *,
+    log: bool,
+    color: str,
+    ls: str = "-",
+    lw: float = 1.0,
+    label: Optional[str] = None,
+) -> bool:
     """Draws one signal against time; returns whether it was drawn as an envelope. A long
     signal: the range of each bin filled and its mean on top (log: the largest ``|y|`` of each
     bin, the envelope of an error); a short one: as it is."""
@@ -251,8 +285,11 @@ def _signal(ax: Any, t: np.ndarray, y: np.ndarray, *, log: bool, color: str, ls:
     return True
 
 
-def _time_panels(make: Callable[[int, Any], Any], panels: List[Tuple[str, str, List[str]]],
-                 runs: Sequence[Tuple[str, SimResult, str]]) -> List[Any]:
+def _time_panels(
+    make: Callable[[int, Any], Any],
+    panels: List[Tuple[str, str, List[str]]],
+    runs: Sequence[Tuple[str, SimResult, str]],
+) -> List[Any]:
     """Draws ``panels`` of ``runs`` (``(label, result, colour)``) stacked in the Axes
     ``make(k, first)`` gives (``first``: the Axes to share the time axis with, None for the
     first). One run: a colour per signal; several: a colour per run, a line style per signal."""
@@ -268,9 +305,15 @@ def _time_panels(make: Callable[[int, Any], Any], panels: List[Tuple[str, str, L
         for _, r, colour in runs:
             for i, n in enumerate(names):
                 one = len(runs) == 1
-                banded |= _signal(ax, r.t, r[n], log=log, color=f"C{i}" if one else colour,
-                                  ls="-" if one else SIGNAL_STYLES[i % len(SIGNAL_STYLES)],
-                                  label=(_pretty(n) if one else None))
+                banded |= _signal(
+                    ax,
+                    r.t,
+                    r[n],
+                    log=log,
+                    color=f"C{i}" if one else colour,
+                    ls="-" if one else SIGNAL_STYLES[i % len(SIGNAL_STYLES)],
+                    label=(_pretty(n) if one else None),
+                )
         if log:
             ax.set_yscale("log")
         name = _pretty(names[0]) if len(runs) > 1 and len(names) == 1 and not log else GROUP_TITLES.get(group, group)
@@ -281,8 +324,9 @@ def _time_panels(make: Callable[[int, Any], Any], panels: List[Tuple[str, str, L
             handles = [Line2D([], [], color=c, lw=1.5) for _, _, c in runs]
             labels = [lab for lab, _, _ in runs]
             if len(names) > 1:
-                handles += [Line2D([], [], color="0.3", ls=SIGNAL_STYLES[i % len(SIGNAL_STYLES)]) for i in
-                            range(len(names))]
+                handles += [
+                    Line2D([], [], color="0.3", ls=SIGNAL_STYLES[i % len(SIGNAL_STYLES)]) for i in range(len(names))
+                ]
                 labels += [_pretty(n) for n in names]
         if banded and not log:
             handles += [Patch(color="0.5", alpha=0.3), Line2D([], [], color="0.3", lw=1.0)]
@@ -318,16 +362,27 @@ def _draw_path(ax: Any, runs: Sequence[Tuple[str, SimResult, Dict[str, Any]]]) -
     extent = max(float(np.ptp(ref, axis=0).max()), 1e-12) if len(ref) else 1.0
     away: Any = np.nonzero(np.linalg.norm(ref - ref[0], axis=1) > 0.12 * extent)[0] if len(ref) else []
     if len(away):
-        ax.annotate("", xy=tuple(ref[away[0]]), xytext=tuple(ref[0]),
-                    arrowprops=dict(arrowstyle="-|>", color="k", lw=1.5), zorder=6)
+        ax.annotate(
+            "",
+            xy=tuple(ref[away[0]]),
+            xytext=tuple(ref[0]),
+            arrowprops=dict(arrowstyle="-|>", color="k", lw=1.5),
+            zorder=6,
+        )
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.grid(alpha=0.3)
 
 
-def _overview(result_runs: Sequence[Tuple[str, SimResult, str]], signals: Sequence[str], ax: Any, fig: Any,
-              title: str, feature: str) -> Any:
+def _overview(
+    result_runs: Sequence[Tuple[str, SimResult, str]],
+    signals: Sequence[str],
+    ax: Any,
+    fig: Any,
+    title: str,
+    feature: str,
+) -> Any:
     """The figure of :func:`plot_result` and :func:`compare`: the path on the left, the time
     panels stacked on the right."""
     split = len(result_runs) > 1
@@ -335,12 +390,19 @@ def _overview(result_runs: Sequence[Tuple[str, SimResult, str]], signals: Sequen
     for _, r, _ in result_runs[1:]:
         _panels(r, signals)  # every run has the signals asked for
     if not path and not panels:
-        raise ParameterError("signals is empty: expected 'path', groups or column names", field="signals",
-                             value=list(signals), expected="at least one signal")
+        raise ParameterError(
+            "signals is empty: expected 'path', groups or column names",
+            field="signals",
+            value=list(signals),
+            expected="at least one signal",
+        )
+
     def draw_path(where: Any) -> None:
         single = len(result_runs) == 1
-        _draw_path(where, [("robot" if single else lab, r, dict(color="C0" if single else c, lw=1.3))
-                           for lab, r, c in result_runs])
+        _draw_path(
+            where,
+            [("robot" if single else lab, r, dict(color="C0" if single else c, lw=1.3)) for lab, r, c in result_runs],
+        )
         _legend_below(where)
 
     if ax is not None and fig is None and len(panels) + path == 1:
@@ -369,8 +431,14 @@ def _overview(result_runs: Sequence[Tuple[str, SimResult, str]], signals: Sequen
     return figure
 
 
-def plot_result(result: SimResult, signals: Sequence[str] = DEFAULT_SIGNALS, *, ax: Any = None, fig: Any = None,
-                title: Optional[str] = None) -> Any:
+def plot_result(
+    result: SimResult,
+    signals: Sequence[str] = DEFAULT_SIGNALS,
+    *,
+    ax: Any = None,
+    fig: Any = None,
+    title: Optional[str] = None,
+) -> Any:
     """One run at a glance; returns the ``Figure``.
 
     ``signals``: what to draw, in order — ``"path"`` (the robot's path against the reference,
@@ -381,16 +449,19 @@ def plot_result(result: SimResult, signals: Sequence[str] = DEFAULT_SIGNALS, *, 
     the sliding variables. Signals of one group and unit share a panel: metres and radians never
     do. ``ax``/``fig``: where to draw (see the module's documentation); ``title``: instead of
     :func:`describe` of the scenario."""
-    return _overview([("run", result, "C0")], signals, ax, fig, title or describe(result.scenario),
-                     "SimResult.plot()")
+    return _overview([("run", result, "C0")], signals, ax, fig, title or describe(result.scenario), "SimResult.plot()")
 
 
 def _labels(runs: Sequence[SimResult], labels: Optional[Sequence[str]]) -> List[str]:
     if labels is not None:
         out = [str(v) for v in labels]
         if len(out) != len(runs):
-            raise ParameterError(f"invalid labels: {len(out)} labels for {len(runs)} runs", field="labels",
-                                 value=list(labels), expected=f"{len(runs)} labels, one per run")
+            raise ParameterError(
+                f"invalid labels: {len(out)} labels for {len(runs)} runs",
+                field="labels",
+                value=list(labels),
+                expected=f"{len(runs)} labels, one per run",
+            )
         return out
     out = [controller_label(r.scenario) for r in runs]
     if len(set(out)) < len(out):
@@ -400,9 +471,15 @@ def _labels(runs: Sequence[SimResult], labels: Optional[Sequence[str]]) -> List[
     return out
 
 
-def compare(runs: Union[Sequence[SimResult], Mapping[str, SimResult]], labels: Optional[Sequence[str]] = None, *,
-            signals: Sequence[str] = ("path", "error", "input"), ax: Any = None, fig: Any = None,
-            title: Optional[str] = None) -> Any:
+def compare(
+    runs: Union[Sequence[SimResult], Mapping[str, SimResult]],
+    labels: Optional[Sequence[str]] = None,
+    *,
+    signals: Sequence[str] = ("path", "error", "input"),
+    ax: Any = None,
+    fig: Any = None,
+    title: Optional[str] = None,
+) -> Any:
     """Runs overlaid, one colour each (e.g. your controller against SMC); returns the
     ``Figure``. ``runs``: SimResults, or a mapping label → SimResult; ``labels``: one per run
     (default: each run's controller, see :func:`controller_label`). ``signals`` as for
@@ -413,15 +490,25 @@ def compare(runs: Union[Sequence[SimResult], Mapping[str, SimResult]], labels: O
         runs = list(runs.values())
     runs = list(runs)
     if not runs or not all(isinstance(r, SimResult) for r in runs):
-        raise ParameterError("invalid runs: expected one or more omnismc.SimResult", field="runs", value=runs,
-                             expected="a sequence of SimResult, or a mapping label → SimResult")
+        raise ParameterError(
+            "invalid runs: expected one or more omnismc.SimResult",
+            field="runs",
+            value=runs,
+            expected="a sequence of SimResult, or a mapping label → SimResult",
+        )
     names = _labels(runs, labels)
     if title is None:
         scenarios = {r.scenario.name for r in runs}
         where = f"{scenarios.pop()}: " if len(scenarios) == 1 else ""
         title = f"{where}{' vs '.join(names)}"
-    return _overview([(lab, r, f"C{i}") for i, (lab, r) in enumerate(zip(names, runs))], signals, ax, fig, title,
-                     "omnismc.plotting.compare()")
+    return _overview(
+        [(lab, r, f"C{i}") for i, (lab, r) in enumerate(zip(names, runs))],
+        signals,
+        ax,
+        fig,
+        title,
+        "omnismc.plotting.compare()",
+    )
 
 
 # --- the paper's figures ------------------------------------------------------------------------
@@ -433,8 +520,18 @@ def _runs(runs: Runs) -> List[Tuple[str, SimResult]]:
     return list(runs.items()) if isinstance(runs, Mapping) else [(n, r) for n, r in runs]
 
 
-def _three(runs: Runs, data: Any, labels: Sequence[str], title: str, ax: Any, fig: Any, feature: str, *,
-           ref: bool = False, log: bool = False) -> Any:
+def _three(
+    runs: Runs,
+    data: Any,
+    labels: Sequence[str],
+    title: str,
+    ax: Any,
+    fig: Any,
+    feature: str,
+    *,
+    ref: bool = False,
+    log: bool = False,
+) -> Any:
     """Three panels over time (x, y in m; φ in rad), one line per run (envelopes when long)."""
     pairs = _runs(runs)
     figure, area = _area(ax, fig, (9.0, 7.0), feature)
@@ -442,8 +539,16 @@ def _three(runs: Runs, data: Any, labels: Sequence[str], title: str, ax: Any, fi
     for i, a in enumerate(axes):
         for name, r in pairs:
             style = STYLES.get(name, {})
-            _signal(a, r.t, data(r)[:, i], log=log, color=style.get("color", "C0"), ls=style.get("ls", "-"),
-                    lw=style.get("lw", 1.0), label=LABELS.get(name, name))
+            _signal(
+                a,
+                r.t,
+                data(r)[:, i],
+                log=log,
+                color=style.get("color", "C0"),
+                ls=style.get("ls", "-"),
+                lw=style.get("lw", 1.0),
+                label=LABELS.get(name, name),
+            )
         if ref:
             r0 = pairs[0][1]
             a.plot(r0.t, r0.reference[:, i], label="reference", **REFERENCE)
@@ -459,21 +564,43 @@ def _three(runs: Runs, data: Any, labels: Sequence[str], title: str, ax: Any, fi
 
 def plot_states(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
     """Figure 5: x, y and φ of each run (``{"asmc_rbf": result, ...}``) against the reference."""
-    return _three(runs, lambda r: r.state[:, :3], ["x (m)", "y (m)", "φ (rad)"], "Figure 5: control state performance",
-                  ax, fig, "plot_states", ref=True)
+    return _three(
+        runs,
+        lambda r: r.state[:, :3],
+        ["x (m)", "y (m)", "φ (rad)"],
+        "Figure 5: control state performance",
+        ax,
+        fig,
+        "plot_states",
+        ref=True,
+    )
 
 
 def plot_errors(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
     """Figure 6: ``|e_x|``, ``|e_y|``, ``|e_φ|`` of each run on log scales."""
-    return _three(runs, lambda r: r.error, ["|e_x| (m)", "|e_y| (m)", "|e_φ| (rad)"],
-                  "Figure 6: error response (log scale: the start-up is 44 mm, the steady state ~5e-5 m)", ax, fig,
-                  "plot_errors", log=True)
+    return _three(
+        runs,
+        lambda r: r.error,
+        ["|e_x| (m)", "|e_y| (m)", "|e_φ| (rad)"],
+        "Figure 6: error response (log scale: the start-up is 44 mm, the steady state ~5e-5 m)",
+        ax,
+        fig,
+        "plot_errors",
+        log=True,
+    )
 
 
 def plot_sliding(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
     """Figure 7: the sliding variables of each run (their chattering as a band)."""
-    return _three(runs, lambda r: r.sliding, ["S_x (m/s)", "S_y (m/s)", "S_φ (rad/s)"], "Figure 7: sliding surface", ax,
-                  fig, "plot_sliding")
+    return _three(
+        runs,
+        lambda r: r.sliding,
+        ["S_x (m/s)", "S_y (m/s)", "S_φ (rad/s)"],
+        "Figure 7: sliding surface",
+        ax,
+        fig,
+        "plot_sliding",
+    )
 
 
 def plot_path(runs: Runs, *, ax: Any = None, title: str = "Figure 8: trajectory tracking") -> Any:
@@ -501,8 +628,14 @@ def plot_path_zoom(runs: Runs, at: float = 3.0, *, ax: Any = None) -> Any:
         rel = (r.state[window, :2] - centre) * 1e6
         a.plot(rel[:, 0], rel[:, 1], marker="o", ms=4, label=LABELS.get(name, name), **style)
         gap = np.linalg.norm(r.error[k, :2]) * 1e6
-        a.annotate(f"{gap:.0f} µm", xy=tuple((r.state[k, :2] - centre) * 1e6), xytext=(6, -12),
-                   textcoords="offset points", fontsize=8, color=style["color"])
+        a.annotate(
+            f"{gap:.0f} µm",
+            xy=tuple((r.state[k, :2] - centre) * 1e6),
+            xytext=(6, -12),
+            textcoords="offset points",
+            fontsize=8,
+            color=style["color"],
+        )
     rel = (r0.reference[window, :2] - centre) * 1e6
     a.plot(rel[:, 0], rel[:, 1], marker="x", ms=6, label="reference", **REFERENCE)
     half = 4 * max(max(abs(r.error[k, :2]).max() for _, r in pairs), 1e-6) * 1e6
@@ -514,8 +647,7 @@ def plot_path_zoom(runs: Runs, at: float = 3.0, *, ax: Any = None) -> Any:
     a.grid(alpha=0.3)
     _legend_below(a, ncol=3)
     step = float(r0.t[1] - r0.t[0]) if len(r0.t) > 1 else 0.0
-    a.set_title(f"Figure 9: the steady-state gap at t = {r0.t[k]:.2f} s (samples {step * 1e3:g} ms apart)",
-                fontsize=10)
+    a.set_title(f"Figure 9: the steady-state gap at t = {r0.t[k]:.2f} s (samples {step * 1e3:g} ms apart)", fontsize=10)
     return figure
 
 
@@ -576,13 +708,24 @@ def plot_mismatch(report: RobustnessReport, *, ax: Any = None) -> Any:
     figure, a = _one_axes(ax, (9.0, 4.5), "plot_mismatch")
     for c, r in report.mismatch.items():
         style = STYLES.get(c, {})
-        _signal(a, r.t, np.abs(r.error[:, :2]).max(axis=1), log=True, color=style.get("color", "C0"),
-                ls=style.get("ls", "-"), lw=style.get("lw", 1.0), label=LABELS.get(c, c))
+        _signal(
+            a,
+            r.t,
+            np.abs(r.error[:, :2]).max(axis=1),
+            log=True,
+            color=style.get("color", "C0"),
+            ls=style.get("ls", "-"),
+            lw=style.get("lw", 1.0),
+            label=LABELS.get(c, c),
+        )
     a.set_yscale("log")
     a.set_xlabel("t (s)")
     a.set_ylabel("max(|e_x|, |e_y|) (m)")
-    a.set_title("Model mismatch: mass ×1.3, friction ×2, inertia ×1.2\n"
-                "(ASMC-RBF and SMC without a model coincide: the paper's nets output ≈ 0)", fontsize=9)
+    a.set_title(
+        "Model mismatch: mass ×1.3, friction ×2, inertia ×1.2\n"
+        "(ASMC-RBF and SMC without a model coincide: the paper's nets output ≈ 0)",
+        fontsize=9,
+    )
     a.grid(alpha=0.3, which="both")
     _legend_right(a)
     return figure
@@ -626,9 +769,11 @@ def plot_firmware(report: FirmwareReport, *, ax: Any = None, fig: Any = None) ->
     controller, the bound of the firmware operating point dashed."""
     figure, area = _area(ax, fig, (12.0, 4.6), "plot_firmware")
     axes = np.atleast_1d(area.subplots(1, max(len(report.sweeps), 1), sharey=True))
-    titles = {"compute_delay": ("computation delay (ms)", 1e3),
-              "encoder_resolution": ("encoder resolution (counts/rev)", 1.0),
-              "encoder_bandwidth": ("encoder observer bandwidth (rad/s)", 1.0)}
+    titles = {
+        "compute_delay": ("computation delay (ms)", 1e3),
+        "encoder_resolution": ("encoder resolution (counts/rev)", 1.0),
+        "encoder_bandwidth": ("encoder observer bandwidth (rad/s)", 1.0),
+    }
     for a, sweep in zip(axes, report.sweeps):
         xlabel, scale = titles.get(sweep.field, (sweep.field, 1.0))
         finite = [v for v in sweep.values if v is not None]
@@ -646,8 +791,11 @@ def plot_firmware(report: FirmwareReport, *, ax: Any = None, fig: Any = None) ->
         a.grid(alpha=0.3, which="both")
     axes[0].set_ylabel("steady-state position error (m)")
     _legend_right(axes[-1])
-    area.suptitle("Software in the loop at 1 kHz, yaw wrapped to ±π: each panel varies one field, the others at "
-                  "1 ms delay, 4096 counts/rev, 1000 rad/s", fontsize=9)
+    area.suptitle(
+        "Software in the loop at 1 kHz, yaw wrapped to ±π: each panel varies one field, the others at "
+        "1 ms delay, 4096 counts/rev, 1000 rad/s",
+        fontsize=9,
+    )
     return figure
 
 
@@ -702,12 +850,20 @@ def _positive(name: str, v: Any) -> float:
         x = float(v)
         if math.isfinite(x) and x > 0:
             return x
-    raise ParameterError(f"invalid {name} = {v!r}: expected a finite number > 0", field=name, value=v,
-                         expected="a finite number > 0")
+    raise ParameterError(
+        f"invalid {name} = {v!r}: expected a finite number > 0", field=name, value=v, expected="a finite number > 0"
+    )
 
 
-def animate(result: SimResult, path: Union[str, os.PathLike[str], None] = None, speed: float = 1.0, *,
-            fps: float = FPS, ax: Any = None, dpi: float = 80.0) -> Any:
+def animate(
+    result: SimResult,
+    path: Union[str, os.PathLike[str], None] = None,
+    speed: float = 1.0,
+    *,
+    fps: float = FPS,
+    ax: Any = None,
+    dpi: float = 80.0,
+) -> Any:
     """The run as a ``matplotlib.animation.FuncAnimation``: the robot (its body, its heading,
     its three wheels at their angles and, as arrows along each wheel's rolling direction, the
     mean wheel input of the frame's interval: the 95th percentile of them 1.5 body radii long,
@@ -729,16 +885,28 @@ def animate(result: SimResult, path: Union[str, os.PathLike[str], None] = None, 
     if path is not None:
         suffix = Path(path).suffix.lower()
         if suffix not in (".gif", ".mp4"):
-            raise ParameterError(f"invalid path = {str(path)!r}: expected a .gif or .mp4 file", field="path",
-                                 value=str(path), expected="a file name ending in .gif or .mp4")
+            raise ParameterError(
+                f"invalid path = {str(path)!r}: expected a .gif or .mp4 file",
+                field="path",
+                value=str(path),
+                expected="a file name ending in .gif or .mp4",
+            )
     if len(result.t) < 1:
-        raise ParameterError("the run has no trace to animate (run it with a trace)", field="result",
-                             value=result, expected="a SimResult with a trace")
+        raise ParameterError(
+            "the run has no trace to animate (run it with a trace)",
+            field="result",
+            value=result,
+            expected="a SimResult with a trace",
+        )
     times = frame_times(result, speed, fps)
     if len(times) > MAX_FRAMES:
-        raise ParameterError(f"invalid speed = {speed:g}: {len(times)} frames at {fps:g} frames/s, more than "
-                             f"{MAX_FRAMES}; raise speed or lower fps", field="speed", value=speed,
-                             expected=f"at most {MAX_FRAMES} frames")
+        raise ParameterError(
+            f"invalid speed = {speed:g}: {len(times)} frames at {fps:g} frames/s, more than "
+            f"{MAX_FRAMES}; raise speed or lower fps",
+            field="speed",
+            value=speed,
+            expected=f"at most {MAX_FRAMES} frames",
+        )
     _matplotlib("SimResult.animate()")
     writer = tmp = None
     if path is not None:
@@ -765,8 +933,9 @@ def _animation(result: SimResult, times: np.ndarray, ax: Any, fps: float) -> Any
     rows = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 1)
     # The mean input of each frame's interval (a chattering input averages to what it drives).
     starts = np.concatenate([[0], rows[:-1] + 1])
-    inputs = np.array([control[min(s, e):e + 1].mean(axis=0) if len(control) else np.zeros(3)
-                       for s, e in zip(starts, rows)])
+    inputs = np.array(
+        [control[min(s, e) : e + 1].mean(axis=0) if len(control) else np.zeros(3) for s, e in zip(starts, rows)]
+    )
     plant = result.scenario.plant_params or result.scenario.params
     wheel_distance, wheel_radius = float(plant["wheel_distance"]), float(plant["wheel_radius"])
     # An arrow 1.5 body radii long for the 95th percentile of the inputs drawn (the start-up's
@@ -803,8 +972,12 @@ def _writer(path: Path, suffix: str, fps: float) -> Any:
 
     if suffix == ".mp4":
         if not animation.writers.is_available("ffmpeg"):
-            raise ParameterError(f"cannot write {str(path)!r}: an MP4 needs ffmpeg, which is not installed; write a "
-                                 ".gif instead", field="path", value=str(path), expected="a .gif, or ffmpeg installed")
+            raise ParameterError(
+                f"cannot write {str(path)!r}: an MP4 needs ffmpeg, which is not installed; write a .gif instead",
+                field="path",
+                value=str(path),
+                expected="a .gif, or ffmpeg installed",
+            )
         return animation.FFMpegWriter(fps=cast(Any, fps))  # a float rate is fine for ffmpeg
     return animation.PillowWriter(fps=cast(Any, fps))
 
@@ -816,8 +989,12 @@ def _temporary(path: Path, suffix: str) -> str:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=f".partial{suffix}")
         os.close(fd)
     except OSError as e:
-        raise ParameterError(f"cannot write the file {str(path)!r}: {e.strerror or e}", field="path",
-                             value=str(path), expected="a file that can be written") from None
+        raise ParameterError(
+            f"cannot write the file {str(path)!r}: {e.strerror or e}",
+            field="path",
+            value=str(path),
+            expected="a file that can be written",
+        ) from None
     return tmp
 
 
@@ -828,11 +1005,36 @@ def _save_animation(anim: Any, writer: Any, tmp: str, path: Path, dpi: float) ->
         os.chmod(tmp, 0o666 & ~_umask())  # as a new file would be (mkstemp makes it 0600)
         os.replace(tmp, path)
     except OSError as e:
-        raise ParameterError(f"cannot write the file {str(path)!r}: {e.strerror or e}", field="path",
-                             value=str(path), expected="a file that can be written") from None
+        raise ParameterError(
+            f"cannot write the file {str(path)!r}: {e.strerror or e}",
+            field="path",
+            value=str(path),
+            expected="a file that can be written",
+        ) from None
 
 
-__all__ = ["plot_result", "compare", "animate", "frame_times", "describe", "controller_label", "plot_states",
-           "plot_errors", "plot_sliding", "plot_path", "plot_path_zoom", "plot_noise", "plot_mismatch",
-           "plot_monte_carlo", "plot_firmware", "plot_tuning", "write_figures", "write_robustness_figures",
-           "write_firmware_figure", "FORMATS", "GROUPS", "BINS", "DEFAULT_SIGNALS"]
+__all__ = [
+    "plot_result",
+    "compare",
+    "animate",
+    "frame_times",
+    "describe",
+    "controller_label",
+    "plot_states",
+    "plot_errors",
+    "plot_sliding",
+    "plot_path",
+    "plot_path_zoom",
+    "plot_noise",
+    "plot_mismatch",
+    "plot_monte_carlo",
+    "plot_firmware",
+    "plot_tuning",
+    "write_figures",
+    "write_robustness_figures",
+    "write_firmware_figure",
+    "FORMATS",
+    "GROUPS",
+    "BINS",
+    "DEFAULT_SIGNALS",
+]

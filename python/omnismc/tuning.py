@@ -33,8 +33,11 @@ Vector = Union[Sequence[float], np.ndarray]
 Objective = Union[str, Callable[[Dict[str, np.ndarray]], float]]
 OBJECTIVES = ("p95_steady_state_error", "max_steady_state_error", "mean_iae")
 #: The metric each named objective reads.
-OBJECTIVE_METRICS = {"p95_steady_state_error": "steady_state_error", "max_steady_state_error": "steady_state_error",
-                     "mean_iae": "iae"}
+OBJECTIVE_METRICS = {
+    "p95_steady_state_error": "steady_state_error",
+    "max_steady_state_error": "steady_state_error",
+    "mean_iae": "iae",
+}
 #: A tuned value this close to a bound of its range (a fraction of the range's width) warns.
 AT_BOUND = 0.01
 #: Memory a tuning keeps per plant while it scores a candidate (the plant's scenario in Python
@@ -92,8 +95,10 @@ class TuneResult:
         score so far) and the best candidate's value of each of :attr:`parameters`. Needs pandas
         (``pip install 'omnismc[pandas]'``)."""
         pd = require("pandas", "pandas", "TuneResult.to_pandas()")
-        cols: Dict[str, Any] = {"evaluations": np.array([e for e, _ in self.history], dtype=np.int64),
-                                "best": np.array([b for _, b in self.history], dtype=float)}
+        cols: Dict[str, Any] = {
+            "evaluations": np.array([e for e, _ in self.history], dtype=np.int64),
+            "best": np.array([b for _, b in self.history], dtype=float),
+        }
         values = np.array(self.history_best, dtype=float).reshape(len(self.history_best), len(self.parameters))
         if len(values) == len(self.history):
             cols.update({name: values[:, i] for i, name in enumerate(self.parameters)})
@@ -107,10 +112,13 @@ class TuneResult:
         return plot_tuning(self, **kwargs)
 
     def table(self) -> str:
-        rows = [f"{'':<10} {'train':>11} {'held-out':>11}",
-                f"{'baseline':<10} {self.baseline_train:>11.4g} {self.baseline_test:>11.4g}",
-                f"{'tuned':<10} {self.train:>11.4g} {self.test:>11.4g}", "",
-                f"{self.evaluations} candidates by {self.method} in {self.seconds:.1f} s; settings:"]
+        rows = [
+            f"{'':<10} {'train':>11} {'held-out':>11}",
+            f"{'baseline':<10} {self.baseline_train:>11.4g} {self.baseline_test:>11.4g}",
+            f"{'tuned':<10} {self.train:>11.4g} {self.test:>11.4g}",
+            "",
+            f"{self.evaluations} candidates by {self.method} in {self.seconds:.1f} s; settings:",
+        ]
         rows += [f"  {k} = {v}" for k, v in self.settings.items()]
         if self.at_bounds:
             rows.append(f"on a bound of its range (widen it?): {', '.join(self.at_bounds)}")
@@ -156,21 +164,33 @@ class _Space:
     @classmethod
     def parse(cls, scenario: Scenario, space: Dict[str, Any]) -> _Space:
         if not isinstance(space, dict) or not space:
-            raise ParameterError(f"invalid space = {space!r}: expected a dict of field paths to (low, high)",
-                                 field="space", value=space, expected="a dict of field paths to (low, high) bounds")
+            raise ParameterError(
+                f"invalid space = {space!r}: expected a dict of field paths to (low, high)",
+                field="space",
+                value=space,
+                expected="a dict of field paths to (low, high) bounds",
+            )
         fields = scenario.to_dict()
         out = cls([], [], [], [])
         for path, b in space.items():
             try:
                 current = _lookup(fields, path)
             except KeyError:
-                raise ParameterError(f"unknown field {path!r} in space: expected a path of Scenario.to_dict(), "
-                                     "e.g. 'surface.eta' or 'controller.asmc_rbf.learning_rate'",
-                                     field=f"space.{path}", value=b, expected="a numeric scenario field") from None
+                raise ParameterError(
+                    f"unknown field {path!r} in space: expected a path of Scenario.to_dict(), "
+                    "e.g. 'surface.eta' or 'controller.asmc_rbf.learning_rate'",
+                    field=f"space.{path}",
+                    value=b,
+                    expected="a numeric scenario field",
+                ) from None
             pair = cls._pair(path, b)
             if isinstance(current, int) and not isinstance(current, bool):
-                raise ParameterError(f"field {path!r} is a whole number: only real-valued fields can be tuned",
-                                     field=f"space.{path}", value=b, expected="a real-valued scenario field")
+                raise ParameterError(
+                    f"field {path!r} is a whole number: only real-valued fields can be tuned",
+                    field=f"space.{path}",
+                    value=b,
+                    expected="a real-valued scenario field",
+                )
             if isinstance(current, list) and all(isinstance(v, float) for v in current):
                 if pair is not None:
                     out._add(path, 1, len(current), [pair])
@@ -186,8 +206,12 @@ class _Space:
                     raise cls._bad(path, b)
                 out._add(path, 1, None, [pair])
             else:
-                raise ParameterError(f"field {path!r} holds {current!r}: only numbers and vectors of numbers can be tuned",
-                                     field=f"space.{path}", value=b, expected="a numeric scenario field")
+                raise ParameterError(
+                    f"field {path!r} holds {current!r}: only numbers and vectors of numbers can be tuned",
+                    field=f"space.{path}",
+                    value=b,
+                    expected="a numeric scenario field",
+                )
         return out
 
     def _add(self, path: str, size: int, vector: Optional[int], bounds: List[Bounds]) -> None:
@@ -198,8 +222,11 @@ class _Space:
 
     @staticmethod
     def _pair(path: str, b: Any) -> Optional[Bounds]:
-        if (isinstance(b, (list, tuple)) and len(b) == 2 and all(isinstance(v, numbers.Real) and
-                                                                  not isinstance(v, bool) for v in b)):
+        if (
+            isinstance(b, (list, tuple))
+            and len(b) == 2
+            and all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in b)
+        ):
             lo, hi = float(b[0]), float(b[1])
             if math.isfinite(lo) and math.isfinite(hi) and lo < hi:
                 return lo, hi
@@ -207,8 +234,9 @@ class _Space:
 
     @staticmethod
     def _bad(path: str, b: Any, expected: str = "(low, high) with low < high, both finite") -> ParameterError:
-        return ParameterError(f"invalid space[{path!r}] = {b!r}: expected {expected}", field=f"space.{path}",
-                              value=b, expected=expected)
+        return ParameterError(
+            f"invalid space[{path!r}] = {b!r}: expected {expected}", field=f"space.{path}", value=b, expected=expected
+        )
 
     def names(self) -> List[str]:
         """The name of each tuned parameter: its path, with ``[axis]`` when tuned per axis."""
@@ -221,7 +249,7 @@ class _Space:
         out: Dict[str, Any] = {}
         i = 0
         for path, size, vector in zip(self.paths, self.sizes, self.vectors):
-            values = [float(v) for v in x[i:i + size]]
+            values = [float(v) for v in x[i : i + size]]
             i += size
             out[path] = values[0] if vector is None else (values * vector if size == 1 else values)
         return out
@@ -241,13 +269,21 @@ def _raw(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, n
     """The objective plus the penalties on ``metrics``, NaN or infinite as it comes."""
     if callable(objective):
         out = objective(metrics)
-        if (isinstance(out, (bool, np.bool_)) or not isinstance(out, (numbers.Real, np.ndarray))
-                or np.ndim(out) != 0 or not np.isrealobj(out)):
+        if (
+            isinstance(out, (bool, np.bool_))
+            or not isinstance(out, (numbers.Real, np.ndarray))
+            or np.ndim(out) != 0
+            or not np.isrealobj(out)
+        ):
             shown = repr(out)
             shown = shown if len(shown) <= 80 else shown[:80] + "…"
-            raise ParameterError(f"invalid objective = {_objective_name(objective)}: it returned {shown} "
-                                 f"({type(out).__name__}), expected one real number (a score, lower is better)",
-                                 field="objective", value=out, expected="a callable returning one real number")
+            raise ParameterError(
+                f"invalid objective = {_objective_name(objective)}: it returned {shown} "
+                f"({type(out).__name__}), expected one real number (a score, lower is better)",
+                field="objective",
+                value=out,
+                expected="a callable returning one real number",
+            )
         value = float(out)
     elif objective == "p95_steady_state_error":
         value = float(np.percentile(metrics["steady_state_error"], 95))
@@ -260,8 +296,9 @@ def _raw(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, n
     return value
 
 
-def _score(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, np.ndarray],
-           diverged: np.ndarray) -> float:
+def _score(
+    objective: Objective, penalties: Dict[str, float], metrics: Dict[str, np.ndarray], diverged: np.ndarray
+) -> float:
     if diverged.any():
         return FAILURE
     value = _raw(objective, penalties, metrics)
@@ -306,20 +343,32 @@ class _Evaluate:
         try:
             sc = self.scenario(x)
         except ParameterError as e:
-            return ParameterError(f"{head}: the best candidate's settings are refused: {e}", field="space",
-                                  value=self.space.settings(x), expected="bounds with valid scenarios inside")
+            return ParameterError(
+                f"{head}: the best candidate's settings are refused: {e}",
+                field="space",
+                value=self.space.settings(x),
+                expected="bounds with valid scenarios inside",
+            )
         try:
             plants = self.plants(sc)
         except ParameterError as e:
-            return ParameterError(f"{head}: the best candidate is refused on a tuning plant: {e}", field="space",
-                                  value=self.space.settings(x), expected="bounds with valid scenarios inside")
+            return ParameterError(
+                f"{head}: the best candidate is refused on a tuning plant: {e}",
+                field="space",
+                value=self.space.settings(x),
+                expected="bounds with valid scenarios inside",
+            )
         runs = _batch(plants, self.threads, False, False, None, None, "exact")
         failed = [j for j, r in enumerate(runs) if r.failure is not None]
         if failed:
             first = runs[failed[0]].failure
-            return ParameterError(f"{head}: with every candidate tried, a plant diverges (the best: {len(failed)} of "
-                                  f"{len(runs)} plants, plant {failed[0]}: {first})", field="space",
-                                  value=self.space.settings(x), expected="bounds within which the plants track")
+            return ParameterError(
+                f"{head}: with every candidate tried, a plant diverges (the best: {len(failed)} of "
+                f"{len(runs)} plants, plant {failed[0]}: {first})",
+                field="space",
+                value=self.space.settings(x),
+                expected="bounds within which the plants track",
+            )
         metrics, _ = _arrays(runs)
         return _why_not_finite(head, self.base, self.objective, self.penalties, metrics)
 
@@ -330,29 +379,52 @@ def _arrays(runs: List[Any]) -> Tuple[Dict[str, np.ndarray], np.ndarray]:
     return metrics, np.array([r.failure is not None for r in runs])
 
 
-def _why_not_finite(head: str, scenario: Scenario, objective: Objective, penalties: Dict[str, float],
-                    metrics: Dict[str, np.ndarray], where: str = "on every candidate tried") -> ParameterError:
+def _why_not_finite(
+    head: str,
+    scenario: Scenario,
+    objective: Objective,
+    penalties: Dict[str, float],
+    metrics: Dict[str, np.ndarray],
+    where: str = "on every candidate tried",
+) -> ParameterError:
     """The error for a score that is not finite although no plant diverged: an empty metric
     window, the objective itself, or a penalty."""
     value = _raw(objective, {}, metrics)
-    window = (f"its window starts at metrics.steady_state_from = {scenario.metrics['steady_state_from']:g} s, "
-              f"at or after t_end = {scenario.t_end:g} s")
+    window = (
+        f"its window starts at metrics.steady_state_from = {scenario.metrics['steady_state_from']:g} s, "
+        f"at or after t_end = {scenario.t_end:g} s"
+    )
     if not math.isfinite(value):
         metric = OBJECTIVE_METRICS.get(objective) if isinstance(objective, str) else None
         if metric is not None and np.isnan(metrics[metric]).all():
-            return ParameterError(f"{head}: the objective {objective} is NaN: {metric} has no samples ({window})",
-                                  field="metrics.steady_state_from", value=scenario.metrics["steady_state_from"],
-                                  expected=f"a time before t_end = {scenario.t_end:g} s")
-        return ParameterError(f"{head}: the objective {_objective_name(objective)} gives {value} {where}",
-                              field="objective", value=objective, expected="an objective finite on the runs")
+            return ParameterError(
+                f"{head}: the objective {objective} is NaN: {metric} has no samples ({window})",
+                field="metrics.steady_state_from",
+                value=scenario.metrics["steady_state_from"],
+                expected=f"a time before t_end = {scenario.t_end:g} s",
+            )
+        return ParameterError(
+            f"{head}: the objective {_objective_name(objective)} gives {value} {where}",
+            field="objective",
+            value=objective,
+            expected="an objective finite on the runs",
+        )
     for name, weight in penalties.items():
         mean = float(np.mean(metrics[name]))
         if not math.isfinite(weight * mean):
             why = f" ({name} has no samples: {window})" if np.isnan(metrics[name]).all() else ""
-            return ParameterError(f"{head}: the penalty on {name} is {weight * mean}{why}", field=f"penalties.{name}",
-                                  value=weight, expected="a penalty on a metric that is finite on the runs")
-    return ParameterError(f"{head}: every candidate scored {FAILURE:g}", field="space", value=None,
-                          expected="bounds with valid scenarios inside")
+            return ParameterError(
+                f"{head}: the penalty on {name} is {weight * mean}{why}",
+                field=f"penalties.{name}",
+                value=weight,
+                expected="a penalty on a metric that is finite on the runs",
+            )
+    return ParameterError(
+        f"{head}: every candidate scored {FAILURE:g}",
+        field="space",
+        value=None,
+        expected="bounds with valid scenarios inside",
+    )
 
 
 class _Escape(Exception):
@@ -366,6 +438,7 @@ class _Escape(Exception):
 
 def _checked_map(mapper: Any, executor: Any) -> Callable[[Any, Any], List[float]]:
     """``mapper`` with its output checked: one real number per candidate given."""
+
     def run(fn: Any, candidates: Any) -> List[float]:
         try:
             return checked(fn, candidates)
@@ -376,22 +449,41 @@ def _checked_map(mapper: Any, executor: Any) -> Callable[[Any, Any], List[float]
         xs = list(candidates)
         out = list(mapper(fn, xs))
         if len(out) != len(xs):
-            raise ParameterError(f"invalid executor = {executor!r}: its map returned {len(out)} results for {len(xs)} "
-                                 "candidates", field="executor", value=executor,
-                                 expected="an executor whose map(fn, items) returns one result per item")
+            raise ParameterError(
+                f"invalid executor = {executor!r}: its map returned {len(out)} results for {len(xs)} candidates",
+                field="executor",
+                value=executor,
+                expected="an executor whose map(fn, items) returns one result per item",
+            )
         if not all(isinstance(v, numbers.Real) for v in out):
             bad = next(v for v in out if not isinstance(v, numbers.Real))
-            raise ParameterError(f"invalid executor = {executor!r}: its map returned {bad!r}, not a score",
-                                 field="executor", value=executor,
-                                 expected="an executor whose map(fn, items) returns fn's results")
+            raise ParameterError(
+                f"invalid executor = {executor!r}: its map returned {bad!r}, not a score",
+                field="executor",
+                value=executor,
+                expected="an executor whose map(fn, items) returns fn's results",
+            )
         return [float(v) for v in out]
+
     return run
 
 
-def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, float]] = None, n_plants: int = 32,
-         objective: Objective = "p95_steady_state_error", seed: int = 0, max_evaluations: Optional[int] = None,
-         time_limit: Optional[float] = None, method: str = "differential_evolution", executor: Any = None,
-         progress: bool = True, *, penalties: Optional[Dict[str, float]] = None, popsize: int = 10) -> TuneResult:
+def tune(
+    scenario: Scenario,
+    space: Dict[str, Any],
+    perturb: Optional[Dict[str, float]] = None,
+    n_plants: int = 32,
+    objective: Objective = "p95_steady_state_error",
+    seed: int = 0,
+    max_evaluations: Optional[int] = None,
+    time_limit: Optional[float] = None,
+    method: str = "differential_evolution",
+    executor: Any = None,
+    progress: bool = True,
+    *,
+    penalties: Optional[Dict[str, float]] = None,
+    popsize: int = 10,
+) -> TuneResult:
     """Tunes ``scenario``'s ``space`` over ``n_plants`` plants drawn from ``perturb`` (as
     :func:`omnismc.monte_carlo` draws them) by ``seed``: the same plants for every candidate.
 
@@ -430,31 +522,55 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     the best value may lie beyond it.
     """
     if not isinstance(scenario, Scenario):
-        raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
-                             value=scenario, expected="an omnismc.Scenario")
+        raise ParameterError(
+            f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
+            field="scenario",
+            value=scenario,
+            expected="an omnismc.Scenario",
+        )
     n_plants = _whole("n_plants", n_plants, 1)
     seed = _whole("seed", seed, 0, 2**63)
     popsize = _whole("popsize", popsize, 2)
     if not (callable(objective) or objective in OBJECTIVES):
-        raise ParameterError(f"invalid objective = {objective!r}: expected one of {list(OBJECTIVES)} or a callable",
-                             field="objective", value=objective, expected=f"one of {list(OBJECTIVES)} or a callable")
+        raise ParameterError(
+            f"invalid objective = {objective!r}: expected one of {list(OBJECTIVES)} or a callable",
+            field="objective",
+            value=objective,
+            expected=f"one of {list(OBJECTIVES)} or a callable",
+        )
     penalties = dict(penalties or {})
     known = _metric_names()
     for name, w in penalties.items():
         if name not in known or not isinstance(w, numbers.Real) or not w >= 0:
-            raise ParameterError(f"invalid penalties[{name!r}] = {w!r}: expected a metric name and a weight >= 0",
-                                 field=f"penalties.{name}", value=w, expected=f"a weight >= 0 on one of {known}")
+            raise ParameterError(
+                f"invalid penalties[{name!r}] = {w!r}: expected a metric name and a weight >= 0",
+                field=f"penalties.{name}",
+                value=w,
+                expected=f"a weight >= 0 on one of {known}",
+            )
     if method not in ("differential_evolution", "cmaes"):
-        raise ParameterError(f"invalid method = {method!r}: expected 'differential_evolution' or 'cmaes'",
-                             field="method", value=method, expected="'differential_evolution' or 'cmaes'")
+        raise ParameterError(
+            f"invalid method = {method!r}: expected 'differential_evolution' or 'cmaes'",
+            field="method",
+            value=method,
+            expected="'differential_evolution' or 'cmaes'",
+        )
     # The optimiser's package now, before any plant is drawn or run.
     require("tune", "scipy.optimize" if method == _DE else "cmaes", _NEEDS[method])
     if time_limit is not None and not (isinstance(time_limit, numbers.Real) and time_limit > 0):
-        raise ParameterError(f"invalid time_limit = {time_limit!r}: expected seconds > 0", field="time_limit",
-                             value=time_limit, expected="a number of seconds > 0")
+        raise ParameterError(
+            f"invalid time_limit = {time_limit!r}: expected seconds > 0",
+            field="time_limit",
+            value=time_limit,
+            expected="a number of seconds > 0",
+        )
     if executor is not None and not callable(getattr(executor, "map", None)):
-        raise ParameterError(f"invalid executor = {executor!r}: expected a concurrent.futures.Executor",
-                             field="executor", value=executor, expected="an object with map(fn, iterable)")
+        raise ParameterError(
+            f"invalid executor = {executor!r}: expected a concurrent.futures.Executor",
+            field="executor",
+            value=executor,
+            expected="an object with map(fn, iterable)",
+        )
     parsed = _Space.parse(scenario, space)
     ndim = len(parsed.bounds)
     population = popsize * ndim
@@ -464,26 +580,29 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     # Memory: each candidate runs as a batch of n_plants scenarios, and the draws are kept.
     need = n_plants * BYTES_PER_PLANT
     if need > _memory_limit():
-        raise ParameterError(f"invalid n_plants = {n_plants}: scoring a candidate needs {need / 1e9:.3g} GB, more "
-                             "than half of this machine's memory", field="n_plants", value=n_plants,
-                             expected=f"at most {_memory_limit() // BYTES_PER_PLANT} plants on this machine")
+        raise ParameterError(
+            f"invalid n_plants = {n_plants}: scoring a candidate needs {need / 1e9:.3g} GB, more "
+            "than half of this machine's memory",
+            field="n_plants",
+            value=n_plants,
+            expected=f"at most {_memory_limit() // BYTES_PER_PLANT} plants on this machine",
+        )
     perturb = dict(perturb or {})
     _, _, _, _, draw = _sample(scenario, n_plants, perturb, seed)
     test_seed = held_out_seed(seed)
     _, _, _, _, draw_test = _sample(scenario, n_plants, perturb, test_seed)
     threads = 1 if executor is not None else None
-    train = _Evaluate(scenario, parsed, _valid_draws(scenario, draw, n_plants, perturb), objective, penalties,
-                      threads)
-    test = _Evaluate(scenario, parsed, _valid_draws(scenario, draw_test, n_plants, perturb), objective, penalties,
-                     None)
+    train = _Evaluate(scenario, parsed, _valid_draws(scenario, draw, n_plants, perturb), objective, penalties, threads)
+    test = _Evaluate(scenario, parsed, _valid_draws(scenario, draw_test, n_plants, perturb), objective, penalties, None)
     # The untuned scenario first: an objective that is no score (not one number) or a metric
     # window without samples shows now, not after the search.
     base_metrics, base_diverged = train.runs(scenario)
     base_raw = _raw(objective, penalties, base_metrics)
     base_train = base_raw if math.isfinite(base_raw) and not base_diverged.any() else FAILURE
     if not base_diverged.any() and not math.isfinite(base_raw) and not _touches_window(parsed):
-        raise _why_not_finite("no candidate can be scored", scenario, objective, penalties, base_metrics,
-                              "on the untuned scenario's runs")
+        raise _why_not_finite(
+            "no candidate can be scored", scenario, objective, penalties, base_metrics, "on the untuned scenario's runs"
+        )
     mapper = _checked_map(executor.map if executor is not None else map, executor)
     history: List[Tuple[int, float]] = []
     history_best: List[List[float]] = []
@@ -518,14 +637,26 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     best = train.scenario(x)
     at_bounds = _at_bounds(parsed, x)
     if at_bounds:
-        warnings.warn(f"tune: {'; '.join(at_bounds)}: the best value may lie beyond; widen the range", BoundWarning,
-                      stacklevel=2)
-    return TuneResult(best=best, settings=parsed.settings(x), train=train_score,
-                      test=_score(objective, penalties, *test.runs(best)), baseline_train=base_train,
-                      baseline_test=_score(objective, penalties, *test.runs(scenario)), history=history,
-                      evaluations=history[-1][0] if history else 0, seconds=time.perf_counter() - start, method=method,
-                      seed=seed, test_seed=test_seed, at_bounds=[a.split(" = ")[0] for a in at_bounds],
-                      parameters=parsed.names(), history_best=history_best)
+        warnings.warn(
+            f"tune: {'; '.join(at_bounds)}: the best value may lie beyond; widen the range", BoundWarning, stacklevel=2
+        )
+    return TuneResult(
+        best=best,
+        settings=parsed.settings(x),
+        train=train_score,
+        test=_score(objective, penalties, *test.runs(best)),
+        baseline_train=base_train,
+        baseline_test=_score(objective, penalties, *test.runs(scenario)),
+        history=history,
+        evaluations=history[-1][0] if history else 0,
+        seconds=time.perf_counter() - start,
+        method=method,
+        seed=seed,
+        test_seed=test_seed,
+        at_bounds=[a.split(" = ")[0] for a in at_bounds],
+        parameters=parsed.names(),
+        history_best=history_best,
+    )
 
 
 def _touches_window(space: _Space) -> bool:
@@ -558,8 +689,15 @@ def _bar(progress: bool, total: int) -> Any:
     return None if tqdm is None else tqdm.tqdm(total=total, unit="candidate", desc="tune")
 
 
-def _differential_evolution(fn: _Evaluate, bounds: List[Bounds], popsize: int, max_evaluations: int, seed: int,
-                            mapper: Any, record: Callable[[int, float, Vector], bool]) -> np.ndarray:
+def _differential_evolution(
+    fn: _Evaluate,
+    bounds: List[Bounds],
+    popsize: int,
+    max_evaluations: int,
+    seed: int,
+    mapper: Any,
+    record: Callable[[int, float, Vector], bool],
+) -> np.ndarray:
     differential_evolution = require("tune", "scipy.optimize", _NEEDS[_DE]).differential_evolution
 
     population = popsize * len(bounds)
@@ -570,21 +708,44 @@ def _differential_evolution(fn: _Evaluate, bounds: List[Bounds], popsize: int, m
         done[0] += population
         return record(done[0], float(intermediate_result.fun), intermediate_result.x)
 
-    out = differential_evolution(fn, bounds, popsize=popsize, maxiter=max(generations, 0), seed=seed, polish=False,
-                                 updating="deferred", workers=mapper, callback=callback, tol=0, atol=0)
+    out = differential_evolution(
+        fn,
+        bounds,
+        popsize=popsize,
+        maxiter=max(generations, 0),
+        seed=seed,
+        polish=False,
+        updating="deferred",
+        workers=mapper,
+        callback=callback,
+        tol=0,
+        atol=0,
+    )
     if done[0] == population:  # no generation after the initial population
         record(population, float(out.fun), out.x)
     x: np.ndarray = np.asarray(out.x, dtype=float)
     return x
 
 
-def _cmaes(fn: _Evaluate, bounds: List[Bounds], population: int, max_evaluations: int, seed: int,
-           mapper: Any, record: Callable[[int, float, Vector], bool]) -> np.ndarray:
+def _cmaes(
+    fn: _Evaluate,
+    bounds: List[Bounds],
+    population: int,
+    max_evaluations: int,
+    seed: int,
+    mapper: Any,
+    record: Callable[[int, float, Vector], bool],
+) -> np.ndarray:
     CMA = require("tune", "cmaes", _NEEDS["cmaes"]).CMA
     b = np.array(bounds, dtype=float)
     # CMA-ES in the unit cube: every parameter on the same scale.
-    opt = CMA(mean=np.full(len(b), 0.5), sigma=0.3, bounds=np.array([[0.0, 1.0]] * len(b)), seed=seed,
-              population_size=max(population, 4))
+    opt = CMA(
+        mean=np.full(len(b), 0.5),
+        sigma=0.3,
+        bounds=np.array([[0.0, 1.0]] * len(b)),
+        seed=seed,
+        population_size=max(population, 4),
+    )
     best_x, best_f, evaluations = b.mean(axis=1), math.inf, 0
     while evaluations + opt.population_size <= max_evaluations:
         unit = [opt.ask() for _ in range(opt.population_size)]

@@ -194,5 +194,9 @@ class ScenarioDict(TypedDict, total=False):
     sensor_dropout: Optional[float]
 
 
-__all__ = [name for name in dir() if name.endswith("Dict")] + ["Vec3", "SwitchingValue", "ControllerName",
-                                                                 "ScenarioName"]
+__all__ = [name for name in dir() if name.endswith("Dict")] + [
+    "Vec3",
+    "SwitchingValue",
+    "ControllerName",
+    "ScenarioName",
+]

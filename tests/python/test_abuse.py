@@ -169,8 +169,9 @@ def test_feasibility_sees_the_true_peaks_and_the_true_plant() -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         omnismc.paper_scenario("smc", t_end=1000.0, rate_limit=250.0)  # the circle needs ~301/s
     assert e.value.field == "rate_limit"
-    heavy = omnismc.paper_scenario("smc", t_end=0.2, input_limit=60.0,
-                                   plant_params=omnismc.RobotParams(mass=20.0, wheel_friction=0.5))
+    heavy = omnismc.paper_scenario(
+        "smc", t_end=0.2, input_limit=60.0, plant_params=omnismc.RobotParams(mass=20.0, wheel_friction=0.5)
+    )
     need = omnismc.feasibility(heavy)
     assert need["margin"] > 1.25 and need["plant_margin"] < 1.0
     with pytest.warns(omnismc.FeasibilityWarning, match="true plant"):
@@ -183,8 +184,10 @@ def test_feasibility_sees_the_true_peaks_and_the_true_plant() -> None:
         ({"params": {"wheel_radius": 1e-319}}, "params.wheel_radius"),
         ({"noise": {"power": 1.0, "sample_time": 5e-324}}, "noise.sample_time"),
         ({"controller": {"asmc_rbf": {"leakage": 1e300}}}, "controller.asmc_rbf.leakage"),
-        ({"reference": {"waypoints": {"times": [0, 1e-300], "points": [[0, 0, 0], [1, 0, 0]]}}},
-         "reference.waypoints.times"),
+        (
+            {"reference": {"waypoints": {"times": [0, 1e-300], "points": [[0, 0, 0], [1, 0, 0]]}}},
+            "reference.waypoints.times",
+        ),
         ({"dt": 1e-300, "control_period": 1e-300}, "dt"),
     ],
 )
@@ -208,9 +211,16 @@ def test_one_rule_for_numbers(bad) -> None:  # type: ignore[no-untyped-def]
     assert mc.completed.all()
 
 
-@pytest.mark.parametrize("kwargs, field", [({"scenario": "x"}, "scenario"), ({"executor": object()}, "executor"),
-                                           ({"n": True}, "n"), ({"perturb": 0.3}, "perturb"),
-                                           ({"perturb": {"mass": 1j}}, "perturb.mass")])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"scenario": "x"}, "scenario"),
+        ({"executor": object()}, "executor"),
+        ({"n": True}, "n"),
+        ({"perturb": 0.3}, "perturb"),
+        ({"perturb": {"mass": 1j}}, "perturb.mass"),
+    ],
+)
 def test_monte_carlo_arguments(kwargs: dict, field: str) -> None:
     args = {"scenario": omnismc.paper_scenario(t_end=0.01), "n": 2, "progress": False, **kwargs}
     with pytest.raises(omnismc.ParameterError) as e:
@@ -292,10 +302,19 @@ def test_batch_divergence_names_the_scenario_and_keeps_the_others() -> None:
 
 @pytest.mark.parametrize(
     "args",
-    [["paper", "--t-end", "-1"], ["paper", "--t-end", "0"], ["paper", "--out", "/proc/no/such/dir"],
-     ["run", "BAD"], ["run", "EXAMPLE", "--csv", "/proc/no/such/dir/x.csv"],
-     ["sweep", "SW:n = 'many'"], ["sweep", "SW:n = 5.7"], ["sweep", "SW:perturb = 0.3"], ["sweep", "SW:nn = 3"],
-     ["sweep", "EXAMPLE_SWEEP", "--n", "1000000000000"], ["firmware", "--t-end", "1"]],
+    [
+        ["paper", "--t-end", "-1"],
+        ["paper", "--t-end", "0"],
+        ["paper", "--out", "/proc/no/such/dir"],
+        ["run", "BAD"],
+        ["run", "EXAMPLE", "--csv", "/proc/no/such/dir/x.csv"],
+        ["sweep", "SW:n = 'many'"],
+        ["sweep", "SW:n = 5.7"],
+        ["sweep", "SW:perturb = 0.3"],
+        ["sweep", "SW:nn = 3"],
+        ["sweep", "EXAMPLE_SWEEP", "--n", "1000000000000"],
+        ["firmware", "--t-end", "1"],
+    ],
 )
 def test_every_cli_mistake_is_one_error_line(tmp_path: Path, args: list) -> None:
     examples = Path(__file__).resolve().parents[2] / "examples" / "scenarios"

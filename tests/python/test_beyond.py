@@ -68,8 +68,12 @@ def test_boundary_layers_remove_chattering() -> None:
 
 
 def test_cli_robustness(tmp_path: Path) -> None:
-    out = subprocess.run([sys.executable, "-m", "omnismc", "robustness", "--n", "8", "--t-end", "3",
-                          "--quiet", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-m", "omnismc", "robustness", "--n", "8", "--t-end", "3", "--quiet", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert out.returncode == 0, out.stdout + out.stderr
     assert "claims" in out.stdout
 
@@ -98,9 +102,12 @@ REFERENCES = {
     "line": {"line": {"start": [0.0, 0.0, 0.0], "velocity": [0.5, 0.2, 0.1]}},
     "figure_eight": {"figure_eight": {"width": 0.4, "height": 0.3, "frequency": 0.5, "yaw_rate": 0.2}},
     "waypoints": {"waypoints": {"times": [0, 1, 2, 3], "points": [[0, 0, 0], [0.5, 0, 0.5], [0.5, 0.5, 1], [0, 0, 0]]}},
-    "samples": {"samples": {"times": np.linspace(0, 3, 61),
-                            "values": np.stack([0.2 * np.sin(np.linspace(0, 3, 61)), np.linspace(0, 0.3, 61),
-                                                np.zeros(61)], 1)}},
+    "samples": {
+        "samples": {
+            "times": np.linspace(0, 3, 61),
+            "values": np.stack([0.2 * np.sin(np.linspace(0, 3, 61)), np.linspace(0, 0.3, 61), np.zeros(61)], 1),
+        }
+    },
 }
 
 
@@ -129,10 +136,14 @@ def test_reference_errors() -> None:
         line.replace(reference={"line": {"velocty": [0, 0, 0]}})
     assert e.value.field == "reference.line.velocty" and "velocity" in e.value.expected
     assert field_of(lambda: omnismc.paper_scenario(reference={"spiral": {}})) == "reference.spiral"
-    assert field_of(lambda: omnismc.paper_scenario(
-        reference={"samples": {"times": [0, 2, 1], "values": [[0, 0, 0]] * 3}})) == "reference.samples.times"
-    assert field_of(lambda: omnismc.paper_scenario(
-        reference={"waypoints": {"times": [0, 1], "points": [[0, 0]] * 2}})) == "reference.waypoints.points[0]"
+    assert (
+        field_of(lambda: omnismc.paper_scenario(reference={"samples": {"times": [0, 2, 1], "values": [[0, 0, 0]] * 3}}))
+        == "reference.samples.times"
+    )
+    assert (
+        field_of(lambda: omnismc.paper_scenario(reference={"waypoints": {"times": [0, 1], "points": [[0, 0]] * 2}}))
+        == "reference.waypoints.points[0]"
+    )
     assert field_of(lambda: omnismc.paper_scenario(reference={"circle": {"radus": 0.5}})) == "reference.circle.radus"
     circle = omnismc.paper_scenario(reference={"circle": {"radius": 0.5}}).to_dict()["reference"]["circle"]
     assert circle["radius"] == 0.5 and circle["frequency"] == 1.0
@@ -140,12 +151,16 @@ def test_reference_errors() -> None:
 
 def test_centres_and_widths_are_configurable() -> None:
     sc = omnismc.paper_scenario("asmc_rbf_normalized").replace(
-        controller={"asmc_rbf": {"centers": [[-2, -1, 0, 1, 2]] * 5, "widths": [0.5] * 5}})
+        controller={"asmc_rbf": {"centers": [[-2, -1, 0, 1, 2]] * 5, "widths": [0.5] * 5}}
+    )
     d = rbf(sc)
     assert d["centers"][0] == [-2.0, -1.0, 0.0, 1.0, 2.0] and d["widths"] == [0.5] * 5
     grid = [[float(i + j) for j in range(5)] for i in range(5)]
     assert rbf(sc.replace(controller={"asmc_rbf": {"centers": grid}}))["centers"] == grid
-    assert field_of(lambda: sc.replace(controller={"asmc_rbf": {"centers": [1, 2, 3]}})) == "controller.asmc_rbf.centers[0]"
+    assert (
+        field_of(lambda: sc.replace(controller={"asmc_rbf": {"centers": [1, 2, 3]}}))
+        == "controller.asmc_rbf.centers[0]"
+    )
     assert field_of(lambda: sc.replace(controller={"asmc_rbf": {"widths": [0.0] * 5}})) == "controller.asmc_rbf.widths"
     # The settings take effect: narrow neurons on a wider grid see less of the operating range
     # and learn less of the mismatch than the default net.
@@ -156,8 +171,12 @@ def test_centres_and_widths_are_configurable() -> None:
 
 def test_the_normalised_asmc_rbf_survives_a_far_start() -> None:
     # 1 m and 0.5 rad off the circle with the actuators limited: it reaches and tracks.
-    far = omnismc.paper_scenario("asmc_rbf_normalized", initial_state=[1.3, 0.0, 0.5, 0, 0, 0], input_limit=68.24,
-                                 metrics={"steady_state_from": 3.0})
+    far = omnismc.paper_scenario(
+        "asmc_rbf_normalized",
+        initial_state=[1.3, 0.0, 0.5, 0, 0, 0],
+        input_limit=68.24,
+        metrics={"steady_state_from": 3.0},
+    )
     r = omnismc.simulate(far)
     assert r.metrics.steady_state_error <= 1e-4 and r.metrics.settling_time < 2.5
     # Its estimates stayed physical: 0 <= f2 <= 1 (the true a2 is 0.85), f1 and f3 <= 0.

@@ -18,9 +18,11 @@ import omnismc
 
 def circle(t: float):  # type: ignore[no-untyped-def]
     w = 2 * np.pi
-    return ((0.3 * np.cos(w * t), 0.3 * np.sin(w * t), 0.0),
-            (-0.3 * w * np.sin(w * t), 0.3 * w * np.cos(w * t), 0.0),
-            (-0.3 * w * w * np.cos(w * t), -0.3 * w * w * np.sin(w * t), 0.0))
+    return (
+        (0.3 * np.cos(w * t), 0.3 * np.sin(w * t), 0.0),
+        (-0.3 * w * np.sin(w * t), 0.3 * w * np.cos(w * t), 0.0),
+        (-0.3 * w * w * np.cos(w * t), -0.3 * w * w * np.sin(w * t), 0.0),
+    )
 
 
 SHORT = omnismc.paper_scenario("smc", t_end=0.5)
@@ -65,8 +67,9 @@ def test_a_non_finite_controller_output_is_named_as_such(bad: object) -> None:
     assert e.value.result.t[-1] < 0.21  # type: ignore[attr-defined]
 
 
-@pytest.mark.parametrize("bad", [(1j, 0, 0), b"abc", (True, False, True), np.array([1, 2, 3], dtype=complex),
-                                 "abc", (1, 2), None])
+@pytest.mark.parametrize(
+    "bad", [(1j, 0, 0), b"abc", (True, False, True), np.array([1, 2, 3], dtype=complex), "abc", (1, 2), None]
+)
 def test_a_controller_returning_what_plant_refuses_is_refused(bad: object) -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         omnismc.simulate(SHORT, controller=lambda t, x, r: bad)
@@ -197,23 +200,32 @@ def test_a_derived_quantity_names_the_parameter_given_in_g_style() -> None:
     assert max(len(w) for w in str(e.value).split()) < 40
 
 
-@pytest.mark.parametrize("field, value, says", [
-    ("seed", -1, "[0, 2**63)"), ("seed", 2**63, "[0, 2**63)"), ("seed", 2**70, "[0, 2**63)"),
-    ("record_every", 0, "[1, 2**63)"),
-    ("encoder_resolution", 0, "[1, 2**32)"), ("encoder_resolution", 2**32, "[1, 2**32)"),
-])
+@pytest.mark.parametrize(
+    "field, value, says",
+    [
+        ("seed", -1, "[0, 2**63)"),
+        ("seed", 2**63, "[0, 2**63)"),
+        ("seed", 2**70, "[0, 2**63)"),
+        ("record_every", 0, "[1, 2**63)"),
+        ("encoder_resolution", 0, "[1, 2**32)"),
+        ("encoder_resolution", 2**32, "[1, 2**32)"),
+    ],
+)
 def test_one_range_per_integer_field(field: str, value: int, says: str) -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         SHORT.replace(**{field: value})
     assert e.value.field == field and e.value.expected == f"a whole number in {says}", str(e.value)
 
 
-@pytest.mark.parametrize("reference", [
-    {"line": {"start": [0, 0, 0], "velocity": [1e300, 0, 0]}},
-    {"samples": {"times": [0, 1e-15, 1], "values": [[0, 0, 0], [1e-3, 0, 0], [0, 0, 0]]}},
-    {"waypoints": {"times": [0, 1], "points": [[0, 0, 0], [1e300, 0, 0]]}},
-    {"samples": {"times": [0, 1, 2], "values": [[0, 0, 0], [1e300, 0, 0], [0, 0, 0]]}},
-])
+@pytest.mark.parametrize(
+    "reference",
+    [
+        {"line": {"start": [0, 0, 0], "velocity": [1e300, 0, 0]}},
+        {"samples": {"times": [0, 1e-15, 1], "values": [[0, 0, 0], [1e-3, 0, 0], [0, 0, 0]]}},
+        {"waypoints": {"times": [0, 1], "points": [[0, 0, 0], [1e300, 0, 0]]}},
+        {"samples": {"times": [0, 1, 2], "values": [[0, 0, 0], [1e300, 0, 0], [0, 0, 0]]}},
+    ],
+)
 @pytest.mark.parametrize("controller", ["smc", "asmc_rbf_normalized"])
 def test_degenerate_references_are_refused_when_built(reference: dict, controller: str) -> None:
     with pytest.raises(omnismc.ParameterError) as e:

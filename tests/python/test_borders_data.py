@@ -33,8 +33,12 @@ def test_a_sweep_csv_keeps_its_integers_and_reproduces_every_run(tmp_path: Path)
     f = tmp_path / "sweep.toml"
     f.write_text(SWEEP)
     out = tmp_path / "runs.csv"
-    run = subprocess.run([sys.executable, "-m", "omnismc", "sweep", str(f), "--csv", str(out), "--quiet"],
-                         capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        [sys.executable, "-m", "omnismc", "sweep", str(f), "--csv", str(out), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode == 0, run.stderr
     with out.open() as fh:
         assert fh.readline().startswith("# units: run, seed, diverged, completed, mass_factor [1]")
@@ -56,7 +60,8 @@ def test_a_sweep_csv_keeps_its_integers_and_reproduces_every_run(tmp_path: Path)
         sc = base.replace(
             plant_params={p: plant[p] * float(row[f"{p}_factor"]) for p in ("mass", "wheel_friction")},
             seed=int(row["seed"]),
-            disturbance={"sinusoid": {"offset": [float(row[f"offset_{a}"]) for a in ("x", "y", "phi")]}})
+            disturbance={"sinusoid": {"offset": [float(row[f"offset_{a}"]) for a in ("x", "y", "phi")]}},
+        )
         m = omnismc.simulate_metrics(sc)
         for name, value in m.to_dict().items():
             if isinstance(value, tuple):
@@ -83,11 +88,14 @@ def test_metrics_of_identical_runs_are_equal_even_with_nan_and_survive_pickling(
     assert a.__eq__(3) is NotImplemented
 
 
-@pytest.mark.parametrize("perturb, key", [
-    ({"disturbance": 1e308}, "disturbance"),
-    ({"disturbance": float(np.finfo(float).max)}, "disturbance"),
-    ({"mass": 0.5, "disturbance": 9e307}, "disturbance"),
-])
+@pytest.mark.parametrize(
+    "perturb, key",
+    [
+        ({"disturbance": 1e308}, "disturbance"),
+        ({"disturbance": float(np.finfo(float).max)}, "disturbance"),
+        ({"mass": 0.5, "disturbance": 9e307}, "disturbance"),
+    ],
+)
 def test_an_overflowing_spread_names_its_perturb_key(perturb: dict, key: str) -> None:
     sc = omnismc.paper_scenario("smc", t_end=0.05)
     with warnings.catch_warnings():
@@ -101,12 +109,16 @@ def test_an_overflowing_spread_names_its_perturb_key(perturb: dict, key: str) ->
         assert e.value.field == f"perturb.{key}", str(e.value)
 
 
-@pytest.mark.parametrize("plant, perturb, words", [
-    ({"body_inertia": 1e308}, {"body_inertia": 0.9}, "overflows"),  # 1.9e308 is no float
-    ({"mass": 8.9e307}, {"mass": 0.5}, "refused"),  # a float, but no valid plant
-])
-def test_a_plant_spread_that_overflows_or_breaks_the_plant_names_its_key(plant: dict, perturb: dict,
-                                                                        words: str) -> None:
+@pytest.mark.parametrize(
+    "plant, perturb, words",
+    [
+        ({"body_inertia": 1e308}, {"body_inertia": 0.9}, "overflows"),  # 1.9e308 is no float
+        ({"mass": 8.9e307}, {"mass": 0.5}, "refused"),  # a float, but no valid plant
+    ],
+)
+def test_a_plant_spread_that_overflows_or_breaks_the_plant_names_its_key(
+    plant: dict, perturb: dict, words: str
+) -> None:
     key = next(iter(perturb))
     sc = omnismc.paper_scenario("smc", t_end=0.05, plant_params=plant)
     with warnings.catch_warnings():

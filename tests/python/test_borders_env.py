@@ -43,9 +43,22 @@ def test_actions_outside_the_space_are_clipped_to_it(residual: bool, bound: floa
         np.testing.assert_array_equal(wild._stepper.input, clipped[1])
 
 
-@pytest.mark.parametrize("action", [[np.nan, 0, 0], [0, 0], "left", [[0, 0, 0]], None, [True, False, True],
-                                    np.array([1j, 0, 0]), ["1", "2", "3"], np.zeros((1, 3)), object(),
-                                    np.array([np.nan, 0, 0], dtype=np.float32)])
+@pytest.mark.parametrize(
+    "action",
+    [
+        [np.nan, 0, 0],
+        [0, 0],
+        "left",
+        [[0, 0, 0]],
+        None,
+        [True, False, True],
+        np.array([1j, 0, 0]),
+        ["1", "2", "3"],
+        np.zeros((1, 3)),
+        object(),
+        np.array([np.nan, 0, 0], dtype=np.float32),
+    ],
+)
 def test_an_action_that_is_not_three_numbers_is_refused(action) -> None:  # type: ignore[no-untyped-def]
     env = OmniTrackEnv(omnismc.paper_scenario("smc", **SHORT))
     env.reset()
@@ -54,19 +67,32 @@ def test_an_action_that_is_not_three_numbers_is_refused(action) -> None:  # type
     assert e.value.field == "action"
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    ({"max_input": 0.0}, "max_input"), ({"max_input": -5}, "max_input"), ({"max_input": float("nan")}, "max_input"),
-    ({"max_input": float("inf")}, "max_input"), ({"max_input": "300"}, "max_input"), ({"max_input": True}, "max_input"),
-    ({"max_input": 1e39}, "max_input"), ({"residual": True, "residual_limit": 1e-50}, "residual_limit"),
-    ({"scenario": omnismc.paper_scenario("smc", input_limit=1e300)}, "max_input"),
-    ({"residual": True, "residual_limit": 0}, "residual_limit"),
-    ({"residual": True, "residual_limit": float("nan")}, "residual_limit"),
-    ({"residual_limit": [1, 2]}, "residual_limit"),
-    ({"lost": float("nan")}, "lost"), ({"lost": 0.0}, "lost"), ({"lost": -1.0}, "lost"), ({"lost": "far"}, "lost"),
-    ({"scenario": "paper"}, "scenario"), ({"scenario": {"t_end": 1.0}}, "scenario"),
-    ({"render_mode": "human"}, "render_mode"), ({"render_mode": "rgb"}, "render_mode"),
-    ({"residual": "yes"}, "residual"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"max_input": 0.0}, "max_input"),
+        ({"max_input": -5}, "max_input"),
+        ({"max_input": float("nan")}, "max_input"),
+        ({"max_input": float("inf")}, "max_input"),
+        ({"max_input": "300"}, "max_input"),
+        ({"max_input": True}, "max_input"),
+        ({"max_input": 1e39}, "max_input"),
+        ({"residual": True, "residual_limit": 1e-50}, "residual_limit"),
+        ({"scenario": omnismc.paper_scenario("smc", input_limit=1e300)}, "max_input"),
+        ({"residual": True, "residual_limit": 0}, "residual_limit"),
+        ({"residual": True, "residual_limit": float("nan")}, "residual_limit"),
+        ({"residual_limit": [1, 2]}, "residual_limit"),
+        ({"lost": float("nan")}, "lost"),
+        ({"lost": 0.0}, "lost"),
+        ({"lost": -1.0}, "lost"),
+        ({"lost": "far"}, "lost"),
+        ({"scenario": "paper"}, "scenario"),
+        ({"scenario": {"t_end": 1.0}}, "scenario"),
+        ({"render_mode": "human"}, "render_mode"),
+        ({"render_mode": "rgb"}, "render_mode"),
+        ({"residual": "yes"}, "residual"),
+    ],
+)
 def test_keywords_are_validated_naming_them(kwargs: dict, field: str) -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         OmniTrackEnv(**kwargs)
@@ -80,8 +106,13 @@ def test_keywords_are_validated_naming_them(kwargs: dict, field: str) -> None:
 def test_actions_of_ints_or_float32_are_numbers() -> None:
     sc = omnismc.paper_scenario("smc", **SHORT)
     runs = []
-    for a in ([1, 2, 3], (1.0, 2.0, 3.0), np.array([1, 2, 3]), np.array([1, 2, 3], dtype=np.float32),
-              [np.float32(1), np.int64(2), 3.0]):
+    for a in (
+        [1, 2, 3],
+        (1.0, 2.0, 3.0),
+        np.array([1, 2, 3]),
+        np.array([1, 2, 3], dtype=np.float32),
+        [np.float32(1), np.int64(2), 3.0],
+    ):
         env = OmniTrackEnv(sc)
         env.reset(seed=0)
         runs.append(states(env, [a] * 5))
@@ -115,8 +146,9 @@ def test_stepping_after_the_end_raises_until_reset() -> None:
 
 
 def test_a_diverged_episode_holds_a_finite_observation_and_needs_a_reset() -> None:
-    env = OmniTrackEnv(omnismc.paper_scenario("smc", control_period=1e-3, t_end=5.0, state_bound=4.0),
-                       lost=float("inf"))
+    env = OmniTrackEnv(
+        omnismc.paper_scenario("smc", control_period=1e-3, t_end=5.0, state_bound=4.0), lost=float("inf")
+    )
     env.reset()
     info: dict = {}
     for _ in range(5000):
@@ -130,8 +162,9 @@ def test_a_diverged_episode_holds_a_finite_observation_and_needs_a_reset() -> No
 
 
 def test_under_sensor_dropout_the_observation_stays_in_the_space_and_says_it_was_held() -> None:
-    sc = omnismc.paper_scenario("smc", "noise", control_period=1e-3, t_end=1.0, sensor_dropout=0.3, seed=5,
-                                encoder_resolution=4096)
+    sc = omnismc.paper_scenario(
+        "smc", "noise", control_period=1e-3, t_end=1.0, sensor_dropout=0.3, seed=5, encoder_resolution=4096
+    )
     env = OmniTrackEnv(sc, residual=True)
     obs, info = env.reset(seed=2)
     assert env.observation_space.contains(obs)
@@ -161,8 +194,17 @@ def test_an_episode_starting_on_a_lost_sample_observes_zeros() -> None:
 
 def sil_env() -> OmniTrackEnv:
     # Every piece of state: the ASMC-RBF's weights, noise, encoders, a delay, lost samples.
-    sc = omnismc.paper_scenario("asmc_rbf", "noise", control_period=1e-3, t_end=0.6, compute_delay=5e-4,
-                                encoder_resolution=2048, sensor_dropout=0.1, heading_wrap=True, seed=9)
+    sc = omnismc.paper_scenario(
+        "asmc_rbf",
+        "noise",
+        control_period=1e-3,
+        t_end=0.6,
+        compute_delay=5e-4,
+        encoder_resolution=2048,
+        sensor_dropout=0.1,
+        heading_wrap=True,
+        seed=9,
+    )
     return OmniTrackEnv(sc, residual=True, render_mode="rgb_array")
 
 
@@ -211,8 +253,9 @@ def test_rgb_array_frames_show_the_robot_its_wheels_the_path_and_the_trail() -> 
     pytest.importorskip("matplotlib")
     from omnismc import drawing
 
-    env = OmniTrackEnv(omnismc.paper_scenario("smc", control_period=1e-3, t_end=2.0), residual=True,
-                       render_mode="rgb_array")
+    env = OmniTrackEnv(
+        omnismc.paper_scenario("smc", control_period=1e-3, t_end=2.0), residual=True, render_mode="rgb_array"
+    )
     env.reset(seed=0)
     for _ in range(600):
         env.step(np.zeros(3))
@@ -226,7 +269,7 @@ def test_rgb_array_frames_show_the_robot_its_wheels_the_path_and_the_trail() -> 
         return frame[px[0], px[1]].astype(int)
 
     def rgb(hex_: str) -> np.ndarray:
-        return np.array([int(hex_[i:i + 2], 16) for i in (1, 3, 5)])
+        return np.array([int(hex_[i : i + 2], 16) for i in (1, 3, 5)])
 
     # The heading triangle at the body's centre, the body between it and the rim.
     assert np.abs(colour(renderer.pixel(x[0], x[1])) - rgb(drawing.HEADING)).max() < 30
@@ -247,7 +290,7 @@ def test_rgb_array_frames_show_the_robot_its_wheels_the_path_and_the_trail() -> 
 
     def near(p: np.ndarray, hex_: str) -> bool:
         r, c = renderer.pixel(*p)
-        patch = frame[r - 2:r + 3, c - 2:c + 3].reshape(-1, 3).astype(int)
+        patch = frame[r - 2 : r + 3, c - 2 : c + 3].reshape(-1, 3).astype(int)
         return bool((np.abs(patch - rgb(hex_)).max(axis=1) < 60).any())
 
     assert near(far, drawing.PATH)
@@ -286,7 +329,9 @@ def test_render_modes_and_gymnasiums_checks() -> None:
     assert env.render() is None and env.render_mode is None
     assert OmniTrackEnv.metadata["render_modes"] == ["rgb_array"]
     check_env(OmniTrackEnv(omnismc.paper_scenario("smc", **SHORT), render_mode="rgb_array"))
-    made = gymnasium.make("omnismc/OmniTrack-v0", render_mode="rgb_array", scenario=omnismc.paper_scenario("smc", **SHORT))
+    made = gymnasium.make(
+        "omnismc/OmniTrack-v0", render_mode="rgb_array", scenario=omnismc.paper_scenario("smc", **SHORT)
+    )
     made.reset(seed=0)
     assert made.render().shape == (480, 480, 3)
 
@@ -305,7 +350,12 @@ def test_rendering_uses_no_pyplot_and_leaves_the_backend() -> None:
         import matplotlib
         print(frame.shape, "matplotlib.pyplot" in sys.modules, matplotlib.get_backend())
     """)
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "MPLBACKEND": "svg"})
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "MPLBACKEND": "svg"},
+    )
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["(480,", "480,", "3)", "False", "svg"], out.stdout

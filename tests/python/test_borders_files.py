@@ -64,8 +64,10 @@ def test_writing_to_a_full_device_is_one_error_line(tmp_path: Path, command: str
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
     f = tmp_path / "s.toml"
-    f.write_text("controller = 'smc'\nt_end = 0.3\n[metrics]\nsteady_state_from = 0.2\n[sweep]\nn = 3\n"
-                 "[tune]\nn_plants = 2\nmax_evaluations = 10\n[tune.space]\n'surface.lambda' = [5.0, 100.0]\n")
+    f.write_text(
+        "controller = 'smc'\nt_end = 0.3\n[metrics]\nsteady_state_from = 0.2\n[sweep]\nn = 3\n"
+        "[tune]\nn_plants = 2\nmax_evaluations = 10\n[tune.space]\n'surface.lambda' = [5.0, 100.0]\n"
+    )
     option = "--out" if command == "tune" else "--csv"
     out = cli(command, str(f), option, "/dev/full", "--quiet")
     assert out.returncode == 2, out.stdout + out.stderr
@@ -73,8 +75,9 @@ def test_writing_to_a_full_device_is_one_error_line(tmp_path: Path, command: str
     assert len(errors) == 1 and errors[0].startswith("error:") and "No space left" in errors[0], out.stderr
 
 
-def test_a_full_disk_leaves_the_old_file_and_no_partial_one(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                                            capsys: pytest.CaptureFixture) -> None:
+def test_a_full_disk_leaves_the_old_file_and_no_partial_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
     f = tmp_path / "s.toml"
     f.write_text("controller = 'smc'\nt_end = 0.05\n")
     target = tmp_path / "trace.csv"

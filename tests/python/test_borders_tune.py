@@ -18,8 +18,9 @@ SHORT = dict(t_end=1.5, metrics={"steady_state_from": 1.0})
 
 
 def small(scenario=None, **kw):  # type: ignore[no-untyped-def]
-    args = dict(space={"surface.lambda": (5, 100)}, perturb=PERTURB, n_plants=3, seed=3, max_evaluations=20,
-                progress=False)
+    args = dict(
+        space={"surface.lambda": (5, 100)}, perturb=PERTURB, n_plants=3, seed=3, max_evaluations=20, progress=False
+    )
     args.update(kw)
     return omnismc.tune(scenario or omnismc.paper_scenario("smc", **SHORT), **args)
 
@@ -86,8 +87,9 @@ class WrongMap:
 
 
 @pytest.mark.parametrize("method", ["differential_evolution", "cmaes"])
-@pytest.mark.parametrize("executor, words", [(ShortMap(), "returned 9 results for 10 candidates"),
-                                             (WrongMap(), "not a score")])
+@pytest.mark.parametrize(
+    "executor, words", [(ShortMap(), "returned 9 results for 10 candidates"), (WrongMap(), "not a score")]
+)
 def test_an_executor_whose_map_misbehaves_is_named(method: str, executor, words: str) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(omnismc.ParameterError, match=words) as e:
         small(executor=executor, method=method)
@@ -119,10 +121,20 @@ def test_too_many_plants_for_memory_are_refused_up_front() -> None:
 
 def test_a_tuned_value_on_a_bound_warns() -> None:
     sc = omnismc.paper_scenario("asmc_rbf", **SHORT)
-    with pytest.warns(omnismc.BoundWarning, match=r"surface.lambda = 99\.\d+ is on the upper bound of its range "
-                                                  r"\(5, 100\)") as w:
-        r = omnismc.tune(sc, {"surface.lambda": (5, 100), "surface.eta": (5, 60)}, PERTURB, n_plants=4, seed=3,
-                         max_evaluations=40, progress=False)
+    with pytest.warns(
+        omnismc.BoundWarning,
+        match=r"surface.lambda = 99\.\d+ is on the upper bound of its range "
+        r"\(5, 100\)",
+    ) as w:
+        r = omnismc.tune(
+            sc,
+            {"surface.lambda": (5, 100), "surface.eta": (5, 60)},
+            PERTURB,
+            n_plants=4,
+            seed=3,
+            max_evaluations=40,
+            progress=False,
+        )
     assert r.at_bounds == ["surface.lambda"] and "surface.lambda" in r.table()
     assert w[0].filename == __file__  # reported at the caller's line
     # Inside the range: no warning.

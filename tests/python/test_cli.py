@@ -42,8 +42,12 @@ def test_the_epilogs_examples_name_files_that_exist() -> None:
 
 
 def test_run_prints_metrics_with_units_and_axes() -> None:
-    out = subprocess.run([sys.executable, "-m", "omnismc", "run", str(EXAMPLES / "smc_line_short.toml"), "--quiet"],
-                         capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [sys.executable, "-m", "omnismc", "run", str(EXAMPLES / "smc_line_short.toml"), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr
     lines = {line.split()[0]: line for line in out.stdout.splitlines() if line.startswith("  ") and line.split()}
     assert lines["settling_time"].rstrip().endswith(" s")
@@ -63,6 +67,7 @@ def test_run_prints_metrics_with_units_and_axes() -> None:
 
 @pytest.mark.parametrize("command", ["paper", "robustness", "firmware", "run", "sweep", "tune"])
 def test_help_shows_the_examples(command: str) -> None:
-    out = subprocess.run([sys.executable, "-m", "omnismc", command, "--help"], capture_output=True, text=True,
-                         timeout=60)
+    out = subprocess.run(
+        [sys.executable, "-m", "omnismc", command, "--help"], capture_output=True, text=True, timeout=60
+    )
     assert out.returncode == 0 and "examples:\n  omnismc " + command in out.stdout

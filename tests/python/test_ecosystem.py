@@ -20,10 +20,12 @@ def test_the_control_system_linearises_like_finite_differences() -> None:
         x0, u0 = rng.uniform(-1, 1, 6) * [1, 1, 3, 1, 1, 2], rng.uniform(-50, 50, 3)
         lin = sys_.linearize(x0, u0)
         h = 1e-6
-        a = np.column_stack([(plant.derivative(x0 + h * e, u0) - plant.derivative(x0 - h * e, u0)) / (2 * h)
-                             for e in np.eye(6)])
-        b = np.column_stack([(plant.derivative(x0, u0 + h * e) - plant.derivative(x0, u0 - h * e)) / (2 * h)
-                             for e in np.eye(3)])
+        a = np.column_stack(
+            [(plant.derivative(x0 + h * e, u0) - plant.derivative(x0 - h * e, u0)) / (2 * h) for e in np.eye(6)]
+        )
+        b = np.column_stack(
+            [(plant.derivative(x0, u0 + h * e) - plant.derivative(x0, u0 - h * e)) / (2 * h) for e in np.eye(3)]
+        )
         np.testing.assert_allclose(lin.A, a, rtol=1e-5, atol=1e-6)
         np.testing.assert_allclose(lin.B, b, rtol=1e-5, atol=1e-6)
     with_d = control_system(disturbance=True)
@@ -55,14 +57,23 @@ def test_the_environment_passes_gymnasiums_checks_and_reproduces_seeded_episodes
     assert not np.array_equal(a, c) and len(a) == 501
 
 
-@pytest.mark.parametrize("sil", [
-    {},
-    # Software in the loop applies to the environment as to a run: delay (a whole period and a
-    # part of one), encoders, wrapped yaw, PWM and lost samples.
-    dict(compute_delay=1e-3, encoder_resolution=4096, heading_wrap=True, pwm_resolution=500,
-         sensor_dropout=0.1, seed=3),
-    dict(compute_delay=5e-4, encoder_resolution=1024, encoder_bandwidth=500.0),
-])
+@pytest.mark.parametrize(
+    "sil",
+    [
+        {},
+        # Software in the loop applies to the environment as to a run: delay (a whole period and a
+        # part of one), encoders, wrapped yaw, PWM and lost samples.
+        dict(
+            compute_delay=1e-3,
+            encoder_resolution=4096,
+            heading_wrap=True,
+            pwm_resolution=500,
+            sensor_dropout=0.1,
+            seed=3,
+        ),
+        dict(compute_delay=5e-4, encoder_resolution=1024, encoder_bandwidth=500.0),
+    ],
+)
 def test_a_zero_residual_is_the_built_in_controller(sil: dict) -> None:
     pytest.importorskip("gymnasium")
     from omnismc.envs import OmniTrackEnv

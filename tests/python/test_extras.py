@@ -50,9 +50,13 @@ def test_figures_and_animations_name_the_plot_extra(monkeypatch: pytest.MonkeyPa
     from omnismc import drawing, plotting
 
     _missing(monkeypatch, "matplotlib")
-    for call in (run.plot, lambda: plotting.compare([run, run]), run.animate,
-                 lambda: plotting.plot_path({"smc": run}),
-                 lambda: drawing.FrameRenderer(run.reference, 0.178, 0.0245)):
+    for call in (
+        run.plot,
+        lambda: plotting.compare([run, run]),
+        run.animate,
+        lambda: plotting.plot_path({"smc": run}),
+        lambda: drawing.FrameRenderer(run.reference, 0.178, 0.0245),
+    ):
         with pytest.raises(MissingExtraError) as e:
             call()
         _says(e, "plot", "matplotlib")
@@ -60,11 +64,15 @@ def test_figures_and_animations_name_the_plot_extra(monkeypatch: pytest.MonkeyPa
 
 def test_tables_name_the_pandas_extra(monkeypatch: pytest.MonkeyPatch, run: omnismc.SimResult) -> None:
     mc = omnismc.monte_carlo(omnismc.paper_scenario("smc", **QUICK), 2, progress=False)
-    tuned = omnismc.tuning.TuneResult(best=run.scenario, settings={}, train=0.0, test=0.0, baseline_train=0.0,
-                                      baseline_test=0.0)
+    tuned = omnismc.tuning.TuneResult(
+        best=run.scenario, settings={}, train=0.0, test=0.0, baseline_train=0.0, baseline_test=0.0
+    )
     _missing(monkeypatch, "pandas")
-    for call, feature in ((run.to_pandas, "SimResult.to_pandas()"), (mc.to_pandas, "MonteCarloResult.to_pandas()"),
-                          (tuned.to_pandas, "TuneResult.to_pandas()")):
+    for call, feature in (
+        (run.to_pandas, "SimResult.to_pandas()"),
+        (mc.to_pandas, "MonteCarloResult.to_pandas()"),
+        (tuned.to_pandas, "TuneResult.to_pandas()"),
+    ):
         with pytest.raises(MissingExtraError) as e:
             call()
         _says(e, "pandas", "pandas")
@@ -77,8 +85,9 @@ def test_tune_names_the_tune_extra_before_it_runs(monkeypatch: pytest.MonkeyPatc
     calls = []
     monkeypatch.setattr(omnismc.tuning, "_valid_draws", lambda *a: calls.append(a) or [])
     with pytest.raises(MissingExtraError) as e:
-        omnismc.tune(omnismc.paper_scenario("smc", **QUICK), {"surface.lambda": (5, 100)}, method=method,
-                     progress=False)
+        omnismc.tune(
+            omnismc.paper_scenario("smc", **QUICK), {"surface.lambda": (5, 100)}, method=method, progress=False
+        )
     _says(e, "tune", module)
     assert calls == []  # said before any plant is drawn or run
 
@@ -105,7 +114,9 @@ def test_a_progress_bar_without_tqdm_says_once_which_extra_brings_it(monkeypatch
     _missing(monkeypatch, "tqdm")
     monkeypatch.setattr(_extras, "_told", set())
     sc = omnismc.paper_scenario("smc", **QUICK)
-    with pytest.warns(_extras.ExtraWarning, match=r"the progress bar skipped: .*pip install 'omnismc\[progress\]'") as w:
+    with pytest.warns(
+        _extras.ExtraWarning, match=r"the progress bar skipped: .*pip install 'omnismc\[progress\]'"
+    ) as w:
         mc = omnismc.monte_carlo(sc, 16, chunk_size=8, progress=True)  # two chunks: a bar, if it could
     assert len(w) == 1 and w[0].filename == __file__  # at the user's line
     assert not mc.diverged.any()
@@ -116,8 +127,9 @@ def test_a_progress_bar_without_tqdm_says_once_which_extra_brings_it(monkeypatch
         omnismc.monte_carlo(sc, 16, chunk_size=8, progress=True)  # said once
 
 
-def test_the_cli_says_which_extra_its_figures_need(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture,
-                                                   tmp_path: Path) -> None:
+def test_the_cli_says_which_extra_its_figures_need(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture, tmp_path: Path
+) -> None:
     from omnismc.__main__ import _has_matplotlib, main
 
     _missing(monkeypatch, "matplotlib")

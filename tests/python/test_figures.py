@@ -42,15 +42,31 @@ def runs() -> Dict[str, omnismc.SimResult]:
 
 @pytest.fixture(scope="module")
 def reports(runs: Dict[str, omnismc.SimResult]) -> Dict[str, Any]:
-    mc = {c: omnismc.monte_carlo(omnismc.paper_scenario(c, t_end=0.6, metrics={"steady_state_from": 0.3}), 4,
-                                 perturb={"mass": 0.2}, progress=False) for c in ("smc", "asmc_rbf")}
-    firmware = FirmwareReport(sweeps=[Sweep("compute_delay", [0.0, 1e-3], {"smc": np.array([1e-5, 1e-4])},
-                                            {"smc": np.array([1e-4, 1e-3])}),
-                                      Sweep("encoder_resolution", [1024, None], {"smc": np.array([1e-4, 1e-5])},
-                                            {"smc": np.array([1e-3, 1e-4])})], point={})
-    tuned = omnismc.tune(omnismc.paper_scenario("smc", t_end=0.6, metrics={"steady_state_from": 0.3}),
-                         {"surface.lambda": (5, 100)}, {"mass": 0.2}, n_plants=2, max_evaluations=20, popsize=10,
-                         progress=False)
+    mc = {
+        c: omnismc.monte_carlo(
+            omnismc.paper_scenario(c, t_end=0.6, metrics={"steady_state_from": 0.3}),
+            4,
+            perturb={"mass": 0.2},
+            progress=False,
+        )
+        for c in ("smc", "asmc_rbf")
+    }
+    firmware = FirmwareReport(
+        sweeps=[
+            Sweep("compute_delay", [0.0, 1e-3], {"smc": np.array([1e-5, 1e-4])}, {"smc": np.array([1e-4, 1e-3])}),
+            Sweep("encoder_resolution", [1024, None], {"smc": np.array([1e-4, 1e-5])}, {"smc": np.array([1e-3, 1e-4])}),
+        ],
+        point={},
+    )
+    tuned = omnismc.tune(
+        omnismc.paper_scenario("smc", t_end=0.6, metrics={"steady_state_from": 0.3}),
+        {"surface.lambda": (5, 100)},
+        {"mass": 0.2},
+        n_plants=2,
+        max_evaluations=20,
+        popsize=10,
+        progress=False,
+    )
     return {"robustness": RobustnessReport(mismatch=runs, monte_carlo=mc), "firmware": firmware, "tune": tuned}
 
 
@@ -75,12 +91,34 @@ def _calls(runs: Dict[str, omnismc.SimResult], reports: Dict[str, Any]) -> Dict[
     }
 
 
-PLOTS = ["plot_result", "SimResult.plot", "compare", "plot_states", "plot_errors", "plot_sliding", "plot_path",
-         "plot_path_zoom", "plot_noise", "plot_mismatch", "plot_monte_carlo", "plot_firmware", "plot_tuning",
-         "TuneResult.plot"]
+PLOTS = [
+    "plot_result",
+    "SimResult.plot",
+    "compare",
+    "plot_states",
+    "plot_errors",
+    "plot_sliding",
+    "plot_path",
+    "plot_path_zoom",
+    "plot_noise",
+    "plot_mismatch",
+    "plot_monte_carlo",
+    "plot_firmware",
+    "plot_tuning",
+    "TuneResult.plot",
+]
 #: Those that draw several panels, and so take fig= too.
-PANELS = ["plot_result", "SimResult.plot", "compare", "plot_states", "plot_errors", "plot_sliding", "plot_noise",
-          "plot_monte_carlo", "plot_firmware"]
+PANELS = [
+    "plot_result",
+    "SimResult.plot",
+    "compare",
+    "plot_states",
+    "plot_errors",
+    "plot_sliding",
+    "plot_noise",
+    "plot_monte_carlo",
+    "plot_firmware",
+]
 
 
 def test_every_plotting_function_is_tested_here() -> None:
@@ -89,8 +127,9 @@ def test_every_plotting_function_is_tested_here() -> None:
 
 
 @pytest.mark.parametrize("name", PLOTS)
-def test_every_plotting_function_accepts_ax_and_returns_a_figure_pyplot_knows(name: str, runs: Any,
-                                                                               reports: Any) -> None:
+def test_every_plotting_function_accepts_ax_and_returns_a_figure_pyplot_knows(
+    name: str, runs: Any, reports: Any
+) -> None:
     before = matplotlib.get_backend()
     call = _calls(runs, reports)[name]
     # Without ax: a figure of pyplot's own (plt.show() shows it, fig.show() works).
@@ -217,8 +256,13 @@ def test_write_figures_uses_no_pyplot(runs: Any, tmp_path: Path) -> None:
     report = PaperReport(results={f"{c}/nominal": r for c, r in runs.items()})
     before = plt.get_fignums()
     paths = plotting.write_figures(report, tmp_path, "png")
-    assert [p.name for p in paths] == ["fig5_states.png", "fig6_errors.png", "fig7_sliding.png", "fig8_path.png",
-                                       "fig9_path_zoom.png"]
+    assert [p.name for p in paths] == [
+        "fig5_states.png",
+        "fig6_errors.png",
+        "fig7_sliding.png",
+        "fig8_path.png",
+        "fig9_path_zoom.png",
+    ]
     assert plt.get_fignums() == before  # nothing kept open in pyplot
 
 
@@ -236,8 +280,13 @@ def test_figures_show_in_a_headless_pyplot_session() -> None:
         import matplotlib
         print(matplotlib.get_backend(), len(plt.get_fignums()))
     """)
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "MPLBACKEND": "agg"})
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "MPLBACKEND": "agg"},
+    )
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["agg", "1"]
 
@@ -272,8 +321,13 @@ def test_the_animation_writes_a_gif_of_the_expected_frames(tmp_path: Path) -> No
 
 def test_the_animation_refuses_what_it_cannot_write(tmp_path: Path) -> None:
     r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.2, metrics={"steady_state_from": 0.1}))
-    for kw, field in [({"path": tmp_path / "a.avi"}, "path"), ({"speed": 0.0}, "speed"), ({"speed": np.inf}, "speed"),
-                      ({"fps": -1}, "fps"), ({"speed": 1e-6}, "speed")]:
+    for kw, field in [
+        ({"path": tmp_path / "a.avi"}, "path"),
+        ({"speed": 0.0}, "speed"),
+        ({"speed": np.inf}, "speed"),
+        ({"fps": -1}, "fps"),
+        ({"speed": 1e-6}, "speed"),
+    ]:
         with pytest.raises(omnismc.ParameterError) as e:
             r.animate(**kw)
         assert e.value.field == field, kw
@@ -288,12 +342,17 @@ def test_cli_run_animates(tmp_path: Path) -> None:
     f = tmp_path / "s.toml"
     f.write_text("controller = 'smc'\nt_end = 0.4\n[metrics]\nsteady_state_from = 0.2\n")
     out = tmp_path / "robot.gif"
-    run = subprocess.run([sys.executable, "-m", "omnismc", "run", str(f), "--animate", str(out), "--speed", "2",
-                          "--quiet"], capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        [sys.executable, "-m", "omnismc", "run", str(f), "--animate", str(out), "--speed", "2", "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode == 0, run.stderr
     assert "animation written to" in run.stdout and "7 frames" in run.stdout
     with Image.open(out) as gif:
         assert gif.n_frames == 7  # 0.4 s at twice the speed: 0.2 s at 30 frames/s, and the last
-    bad = subprocess.run([sys.executable, "-m", "omnismc", "run", str(f), "--speed", "2"], capture_output=True,
-                         text=True)
+    bad = subprocess.run(
+        [sys.executable, "-m", "omnismc", "run", str(f), "--speed", "2"], capture_output=True, text=True
+    )
     assert bad.returncode == 2 and bad.stderr.startswith("error: --speed")

@@ -25,12 +25,23 @@ def test_example_files_are_the_paper_scenarios(name: str) -> None:
 def test_every_field_round_trips(tmp_path: Path) -> None:
     t = np.linspace(0, 2, 21)
     sc = omnismc.paper_scenario(
-        "asmc_rbf_normalized", "varying", t_end=2.0, dt=2e-4, control_period=4e-4, seed=42,
-        initial_state=[0.1, 0.0, 0.2, 0.0, 0.0, 0.0], noise={"power": 1e-4}, input_limit=300.0, rate_limit=1e5,
-        disturbance={"sinusoid": {"offset": [0.1, 0, 0], "amplitude": [1, 2, 3], "frequency": [0.5, 1, 2],
-                                  "phase": [0, 1, 2]}},
+        "asmc_rbf_normalized",
+        "varying",
+        t_end=2.0,
+        dt=2e-4,
+        control_period=4e-4,
+        seed=42,
+        initial_state=[0.1, 0.0, 0.2, 0.0, 0.0, 0.0],
+        noise={"power": 1e-4},
+        input_limit=300.0,
+        rate_limit=1e5,
+        disturbance={
+            "sinusoid": {"offset": [0.1, 0, 0], "amplitude": [1, 2, 3], "frequency": [0.5, 1, 2], "phase": [0, 1, 2]}
+        },
         reference={"samples": {"times": t, "values": np.stack([np.sin(t), t, 0 * t], 1)}},
-        surface={"switching": {"tanh": 0.02}}, record_every=7, params=omnismc.RobotParams(mass=10.0),
+        surface={"switching": {"tanh": 0.02}},
+        record_every=7,
+        params=omnismc.RobotParams(mass=10.0),
         metrics={"steady_state_from": 1.0, "settling_band": 0.01},
     ).replace(controller={"asmc_rbf": {"weight_bound": 50.0, "leakage": 0.1}})
     path = tmp_path / "s.toml"
@@ -44,9 +55,14 @@ def test_every_field_round_trips(tmp_path: Path) -> None:
 
 def test_bad_files_raise_parameter_error(tmp_path: Path) -> None:
     bad = tmp_path / "bad.toml"
-    for text, field in [("dt = [", ""), ("[params]\ngravity = 9.8", "params.gravity"), ("t_end = -1.0", "t_end"),
-                        ("controller = 'pid'", "controller"), ("[reference.circle]\nradus = 1", "reference.circle.radus"),
-                        ("t_end = nan", "t_end")]:
+    for text, field in [
+        ("dt = [", ""),
+        ("[params]\ngravity = 9.8", "params.gravity"),
+        ("t_end = -1.0", "t_end"),
+        ("controller = 'pid'", "controller"),
+        ("[reference.circle]\nradus = 1", "reference.circle.radus"),
+        ("t_end = nan", "t_end"),
+    ]:
         bad.write_text(text)
         with pytest.raises(omnismc.ParameterError) as e:
             load_scenario(bad)
@@ -59,16 +75,32 @@ def test_bad_files_raise_parameter_error(tmp_path: Path) -> None:
 
 
 def test_cli_run_and_sweep(tmp_path: Path) -> None:
-    run = subprocess.run([sys.executable, "-m", "omnismc", "run", str(EXAMPLES / "paper_nominal.toml"),
-                          "--csv", str(tmp_path / "trace.csv")], capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "omnismc",
+            "run",
+            str(EXAMPLES / "paper_nominal.toml"),
+            "--csv",
+            str(tmp_path / "trace.csv"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode == 0, run.stderr
     assert "steady_state_error" in run.stdout
     # The units line first (a comment), then the names.
     trace = np.genfromtxt(tmp_path / "trace.csv", delimiter=",", names=True, skip_header=1)
     assert trace.dtype.names[:4] == ("t", "x", "y", "phi") and trace["t"][-1] == pytest.approx(5.0)
     assert len(trace.dtype.names) == 1 + len(omnismc.simulate(omnismc.paper_scenario(t_end=0.01)).columns)
-    sweep = subprocess.run([sys.executable, "-m", "omnismc", "sweep", str(EXAMPLES / "robustness_sweep.toml"),
-                            "--n", "6", "--quiet"], capture_output=True, text=True, timeout=300)
+    sweep = subprocess.run(
+        [sys.executable, "-m", "omnismc", "sweep", str(EXAMPLES / "robustness_sweep.toml"), "--n", "6", "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert sweep.returncode == 0, sweep.stderr
     assert "6 runs, 0 diverged" in sweep.stdout
     bad = tmp_path / "bad.toml"
@@ -101,11 +133,16 @@ def test_typed_dicts_match_the_rust_schema() -> None:
     assert keys(types.MetricsSettingsDict) == set(d["metrics"])
     # Every variant the core knows, with its fields as the core writes them.
     variants = {
-        "reference": (types.ReferenceDict, {
-            "circle": {}, "line": {"start": [0, 0, 0], "velocity": [0.1, 0, 0]},
-            "figure_eight": {"width": 0.3, "height": 0.2, "frequency": 0.5, "yaw_rate": 0.0},
-            "waypoints": {"times": [0, 1], "points": [[0, 0, 0], [0.1, 0, 0]]},
-            "samples": {"times": [0, 1], "values": [[0, 0, 0], [0.1, 0, 0]]}}),
+        "reference": (
+            types.ReferenceDict,
+            {
+                "circle": {},
+                "line": {"start": [0, 0, 0], "velocity": [0.1, 0, 0]},
+                "figure_eight": {"width": 0.3, "height": 0.2, "frequency": 0.5, "yaw_rate": 0.0},
+                "waypoints": {"times": [0, 1], "points": [[0, 0, 0], [0.1, 0, 0]]},
+                "samples": {"times": [0, 1], "values": [[0, 0, 0], [0.1, 0, 0]]},
+            },
+        ),
         "controller": (types.ControllerDict, {"smc": {}, "asmc_rbf": {}}),
         "disturbance": (types.DisturbanceDict, {"sinusoid": {}}),
     }
@@ -129,16 +166,27 @@ def test_round_trips_are_exact_for_random_scenarios() -> None:
     num = st.floats(1e-3, 10.0)
 
     @settings(max_examples=40, deadline=None)
-    @given(t_end=st.floats(0.01, 0.05), radius=num, eta=st.lists(num, min_size=3, max_size=3),
-           limit=st.one_of(st.none(), st.floats(200, 1e4)), noise=st.one_of(st.none(), st.floats(0, 1e-3)),
-           controller=st.sampled_from(omnismc.controller_names()), seed=st.integers(0, 2**63 - 1),
-           bound=st.one_of(st.none(), st.floats(1.0, 1e3)),
-           switching=st.sampled_from(["sign", {"saturation": 0.05}, {"tanh": 0.01}]))
+    @given(
+        t_end=st.floats(0.01, 0.05),
+        radius=num,
+        eta=st.lists(num, min_size=3, max_size=3),
+        limit=st.one_of(st.none(), st.floats(200, 1e4)),
+        noise=st.one_of(st.none(), st.floats(0, 1e-3)),
+        controller=st.sampled_from(omnismc.controller_names()),
+        seed=st.integers(0, 2**63 - 1),
+        bound=st.one_of(st.none(), st.floats(1.0, 1e3)),
+        switching=st.sampled_from(["sign", {"saturation": 0.05}, {"tanh": 0.01}]),
+    )
     def check(t_end, radius, eta, limit, noise, controller, seed, bound, switching):  # type: ignore[no-untyped-def]
         try:
             sc = omnismc.paper_scenario(
-                controller, t_end=t_end, reference={"circle": {"radius": radius}}, input_limit=limit, seed=seed,
-                noise=None if noise is None else {"power": noise}, surface={"eta": eta, "switching": switching},
+                controller,
+                t_end=t_end,
+                reference={"circle": {"radius": radius}},
+                input_limit=limit,
+                seed=seed,
+                noise=None if noise is None else {"power": noise},
+                surface={"eta": eta, "switching": switching},
                 metrics={"steady_state_from": 0.005},
             )
             if bound is not None and controller.startswith("asmc"):
@@ -147,8 +195,11 @@ def test_round_trips_are_exact_for_random_scenarios() -> None:
             assert e.field == "input_limit"  # an infeasible limit: refused, not guessed
             return
         m = omnismc.simulate_metrics(sc)
-        for back in (omnismc.Scenario(**sc.to_dict()), pickle.loads(pickle.dumps(sc)),
-                     omnismc.Scenario.from_toml(sc.to_toml())):
+        for back in (
+            omnismc.Scenario(**sc.to_dict()),
+            pickle.loads(pickle.dumps(sc)),
+            omnismc.Scenario.from_toml(sc.to_toml()),
+        ):
             assert back == sc and back.to_dict() == sc.to_dict()
             assert omnismc.simulate_metrics(back) == m
 

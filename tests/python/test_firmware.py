@@ -25,16 +25,19 @@ def test_fields_round_trip_and_default_to_the_ideal_loop() -> None:
     assert plain["compute_delay"] is None and plain["heading_wrap"] is False
 
 
-@pytest.mark.parametrize("kw, field", [
-    (dict(compute_delay=1.5e-4), "compute_delay"),
-    (dict(control_period=1e-3, compute_delay=2e-3), "compute_delay"),
-    (dict(pwm_resolution=100), "pwm_resolution"),
-    (dict(sensor_dropout=1.0), "sensor_dropout"),
-    (dict(encoder_resolution=0), "encoder_resolution"),
-    (dict(encoder_resolution=4096.5), "encoder_resolution"),
-    (dict(encoder_bandwidth=500.0), "encoder_bandwidth"),
-    (dict(heading_wrap="yes"), "heading_wrap"),
-])
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        (dict(compute_delay=1.5e-4), "compute_delay"),
+        (dict(control_period=1e-3, compute_delay=2e-3), "compute_delay"),
+        (dict(pwm_resolution=100), "pwm_resolution"),
+        (dict(sensor_dropout=1.0), "sensor_dropout"),
+        (dict(encoder_resolution=0), "encoder_resolution"),
+        (dict(encoder_resolution=4096.5), "encoder_resolution"),
+        (dict(encoder_bandwidth=500.0), "encoder_bandwidth"),
+        (dict(heading_wrap="yes"), "heading_wrap"),
+    ],
+)
 def test_bad_values_name_their_field(kw: dict, field: str) -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         omnismc.paper_scenario("smc", **kw)
@@ -43,8 +46,9 @@ def test_bad_values_name_their_field(kw: dict, field: str) -> None:
 
 
 def test_lost_samples_hold_the_output_and_never_give_nan() -> None:
-    r = omnismc.simulate(omnismc.paper_scenario("asmc_rbf_normalized", **FIRMWARE, sensor_dropout=0.1, seed=7,
-                                                record_every=1))
+    r = omnismc.simulate(
+        omnismc.paper_scenario("asmc_rbf_normalized", **FIRMWARE, sensor_dropout=0.1, seed=7, record_every=1)
+    )
     lost = np.isnan(r.measured[::10, 0])
     assert 0.05 < lost.mean() < 0.15
     assert np.isfinite(r.control).all() and np.isfinite(r.state).all()
@@ -66,11 +70,16 @@ def test_firmware_study_claims_hold(tmp_path: Path) -> None:
     assert res.position["smc"][0] > 2 * res.position["smc"][2]
     pytest.importorskip("matplotlib")
     from omnismc.plotting import write_firmware_figure
+
     assert [p.name for p in write_firmware_figure(report, tmp_path, "svg")] == ["firmware_sil.svg"]
 
 
 def test_cli_firmware(tmp_path: Path) -> None:
-    out = subprocess.run([sys.executable, "-m", "omnismc", "firmware", "--t-end", "2.5", "--out", str(tmp_path)],
-                         capture_output=True, text=True, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-m", "omnismc", "firmware", "--t-end", "2.5", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert out.returncode == 0, out.stdout + out.stderr
     assert "[ok] smc at the firmware operating point" in out.stdout

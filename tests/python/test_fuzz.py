@@ -42,8 +42,15 @@ def call(fn, *args, **kwargs):  # type: ignore[no-untyped-def]
         return e
 
 
-PARAM_NAMES = ["mass", "body_inertia", "wheel_distance", "drive_gain", "wheel_friction", "wheel_inertia",
-               "wheel_radius"]
+PARAM_NAMES = [
+    "mass",
+    "body_inertia",
+    "wheel_distance",
+    "drive_gain",
+    "wheel_friction",
+    "wheel_inertia",
+    "wheel_radius",
+]
 
 
 @SETTINGS
@@ -81,9 +88,11 @@ FIELDS = list(omnismc.Scenario().to_dict())
 
 
 @SETTINGS
-@given(st.dictionaries(st.sampled_from(FIELDS), ODD, max_size=3),
-       st.sampled_from(["asmc_rbf", "smc", "smc_no_model", "pid", ""]),
-       st.sampled_from(["nominal", "disturbance", "varying", "noise", "x"]))
+@given(
+    st.dictionaries(st.sampled_from(FIELDS), ODD, max_size=3),
+    st.sampled_from(["asmc_rbf", "smc", "smc_no_model", "pid", ""]),
+    st.sampled_from(["nominal", "disturbance", "varying", "noise", "x"]),
+)
 def test_scenario_overrides(overrides, controller, name) -> None:  # type: ignore[no-untyped-def]
     base = call(omnismc.Scenario.paper, name, controller)
     if not isinstance(base, omnismc.Scenario):
@@ -111,9 +120,19 @@ def test_scenario_overrides(overrides, controller, name) -> None:  # type: ignor
 )
 def test_runs_end_cleanly(t_end, dt, every, eta, lam, mass, friction, x0, noise, seed, controller, bound) -> None:  # type: ignore[no-untyped-def]
     plant = call(omnismc.RobotParams, mass=mass, wheel_friction=friction)
-    sc = call(omnismc.paper_scenario, controller, t_end=t_end, dt=dt, control_period=dt * every,
-              surface={"eta": eta, "lambda": lam}, plant_params=plant, initial_state=x0,
-              noise={"power": noise}, seed=seed, state_bound=bound)
+    sc = call(
+        omnismc.paper_scenario,
+        controller,
+        t_end=t_end,
+        dt=dt,
+        control_period=dt * every,
+        surface={"eta": eta, "lambda": lam},
+        plant_params=plant,
+        initial_state=x0,
+        noise={"power": noise},
+        seed=seed,
+        state_bound=bound,
+    )
     if not isinstance(sc, omnismc.Scenario):
         return
     try:

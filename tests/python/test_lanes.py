@@ -11,14 +11,18 @@ PERTURB = {"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3, "disturbance
 def perturbed(n: int, t_end: float = 0.4, **overrides) -> list:
     """n paper scenarios with their own true plant, disturbance and seed (one group of lanes,
     or more: n need not be a multiple of the lanes)."""
-    base = omnismc.paper_scenario("asmc_rbf_normalized", "noise", t_end=t_end,
-                                  metrics={"steady_state_from": t_end / 2}, **overrides)
+    base = omnismc.paper_scenario(
+        "asmc_rbf_normalized", "noise", t_end=t_end, metrics={"steady_state_from": t_end / 2}, **overrides
+    )
     rng = np.random.default_rng(3)
-    return [base.replace(plant_params={"mass": 9.4 * rng.uniform(0.7, 1.3),
-                                       "wheel_friction": 0.1889 * rng.uniform(0.7, 1.3)},
-                         disturbance={"sinusoid": {"offset": rng.uniform(-0.5, 0.5, 3).tolist()}},
-                         seed=100 + i)
-            for i in range(n)]
+    return [
+        base.replace(
+            plant_params={"mass": 9.4 * rng.uniform(0.7, 1.3), "wheel_friction": 0.1889 * rng.uniform(0.7, 1.3)},
+            disturbance={"sinusoid": {"offset": rng.uniform(-0.5, 0.5, 3).tolist()}},
+            seed=100 + i,
+        )
+        for i in range(n)
+    ]
 
 
 def test_the_module_says_its_lanes_and_precisions() -> None:
@@ -60,8 +64,9 @@ def test_f32_lanes_give_the_sweeps_statistics_under_sign_switching(controller: s
     # normalised ASMC-RBF 13 %, the paper's 3.7 %). What holds is the sweep's: the median and
     # the 95th percentile over 64 plants agree within 3 % (measured: within 1.2 %).
     sc = omnismc.paper_scenario(controller, t_end=3.0)
-    runs = {p: omnismc.monte_carlo(sc, 64, perturb=SPREAD, seed=7, progress=False, precision=p)
-            for p in ("exact", "f32")}
+    runs = {
+        p: omnismc.monte_carlo(sc, 64, perturb=SPREAD, seed=7, progress=False, precision=p) for p in ("exact", "f32")
+    }
     e, f = (runs[p].metrics["steady_state_error"] for p in ("exact", "f32"))
     assert np.isfinite(f).all() and not runs["f32"].diverged.any()
     for q in (50, 95):
@@ -74,8 +79,9 @@ def test_f32_lanes_follow_each_run_under_smooth_switching(switching: dict) -> No
     # With a boundary layer there is no chattering to amplify rounding: each run within 1 %
     # (measured over 128 plants: 0.006 % for tanh, 0.7 % for saturation at worst).
     sc = omnismc.paper_scenario("asmc_rbf", t_end=3.0, surface={"switching": switching})
-    runs = {p: omnismc.monte_carlo(sc, 64, perturb=SPREAD, seed=7, progress=False, precision=p)
-            for p in ("exact", "f32")}
+    runs = {
+        p: omnismc.monte_carlo(sc, 64, perturb=SPREAD, seed=7, progress=False, precision=p) for p in ("exact", "f32")
+    }
     e, f = (runs[p].metrics["steady_state_error"] for p in ("exact", "f32"))
     rel = np.abs(f - e) / e
     assert rel.max() < 0.01, rel.max()

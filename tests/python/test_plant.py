@@ -10,8 +10,15 @@ import omnismc
 def numpy_derivative(p: omnismc.RobotParams, s: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Body-frame Newton–Euler (6–11) with the wheel drive (12) and kinematics (13–15), solved
     for [v̇x, v̇y, ω̇, D1, D2, D3]; then rotated to the world frame and the disturbance added."""
-    M, Iv, L, k, c, Iw, r = (p.mass, p.body_inertia, p.wheel_distance, p.drive_gain,
-                             p.wheel_friction, p.wheel_inertia, p.wheel_radius)
+    M, Iv, L, k, c, Iw, r = (
+        p.mass,
+        p.body_inertia,
+        p.wheel_distance,
+        p.drive_gain,
+        p.wheel_friction,
+        p.wheel_inertia,
+        p.wheel_radius,
+    )
     phi, om = s[2], s[5]
     R = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
     vx, vy = R.T @ s[3:5]
@@ -36,8 +43,12 @@ def numpy_derivative(p: omnismc.RobotParams, s: np.ndarray, u: np.ndarray, d: np
 
 def random_params(rng: np.random.Generator) -> omnismc.RobotParams:
     return omnismc.RobotParams(
-        mass=rng.uniform(1, 30), body_inertia=rng.uniform(0.05, 20), wheel_distance=rng.uniform(0.05, 0.5),
-        drive_gain=rng.uniform(0.1, 2), wheel_friction=rng.uniform(0, 0.5), wheel_inertia=rng.uniform(0, 0.1),
+        mass=rng.uniform(1, 30),
+        body_inertia=rng.uniform(0.05, 20),
+        wheel_distance=rng.uniform(0.05, 0.5),
+        drive_gain=rng.uniform(0.1, 2),
+        wheel_friction=rng.uniform(0, 0.5),
+        wheel_inertia=rng.uniform(0, 0.1),
         wheel_radius=rng.uniform(0.01, 0.1),
     )
 
@@ -68,9 +79,15 @@ def test_matrices_and_wheels() -> None:
     phi = s[2]
     v_body = np.array([[np.cos(phi), np.sin(phi)], [-np.sin(phi), np.cos(phi)]]) @ s[3:5]
     L, r = 0.178, 0.0245
-    np.testing.assert_allclose(w * r, [-v_body[0] / 2 + np.sqrt(3) / 2 * v_body[1] + L * s[5],
-                                       -v_body[0] / 2 - np.sqrt(3) / 2 * v_body[1] + L * s[5],
-                                       v_body[0] + L * s[5]], rtol=1e-12)
+    np.testing.assert_allclose(
+        w * r,
+        [
+            -v_body[0] / 2 + np.sqrt(3) / 2 * v_body[1] + L * s[5],
+            -v_body[0] / 2 - np.sqrt(3) / 2 * v_body[1] + L * s[5],
+            v_body[0] + L * s[5],
+        ],
+        rtol=1e-12,
+    )
 
 
 @pytest.mark.parametrize("u", [[5.0, -3.0, 8.0], [0.0, 0.0, 0.0], [40.0, 40.0, -20.0]])
@@ -81,9 +98,15 @@ def test_integrate_matches_solve_ivp(u: list) -> None:
     traj = plant.integrate(x0, u, dt, steps)
     assert traj.shape == (steps + 1, 6)
     np.testing.assert_array_equal(traj[0], x0)
-    ref = solve_ivp(lambda t, x: numpy_derivative(plant.params, x, np.asarray(u), np.zeros(3)),
-                    (0, dt * steps), x0, method="DOP853", rtol=1e-12, atol=1e-12,
-                    t_eval=np.linspace(0, dt * steps, 11))
+    ref = solve_ivp(
+        lambda t, x: numpy_derivative(plant.params, x, np.asarray(u), np.zeros(3)),
+        (0, dt * steps),
+        x0,
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+        t_eval=np.linspace(0, dt * steps, 11),
+    )
     np.testing.assert_allclose(traj[::200], ref.y.T, rtol=1e-8, atol=1e-9)
 
 

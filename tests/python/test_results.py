@@ -19,8 +19,26 @@ def run() -> omnismc.SimResult:
 
 def test_columns_labels_and_units(run: omnismc.SimResult) -> None:
     cols = run.columns
-    want = ["x", "y", "phi", "vx", "vy", "omega", "x_ref", "y_ref", "phi_ref", "e_x", "e_y", "e_phi",
-            "u1", "u2", "u3", "s_x", "s_y", "s_phi"]
+    want = [
+        "x",
+        "y",
+        "phi",
+        "vx",
+        "vy",
+        "omega",
+        "x_ref",
+        "y_ref",
+        "phi_ref",
+        "e_x",
+        "e_y",
+        "e_phi",
+        "u1",
+        "u2",
+        "u3",
+        "s_x",
+        "s_y",
+        "s_phi",
+    ]
     assert isinstance(cols, tuple) and all(isinstance(c, str) for c in cols)
     assert all(c in cols for c in want) and "W0" in cols and "Z4" in cols and "f1" in cols
     assert run.state_labels == ("x", "y", "phi", "vx", "vy", "omega") and run.input_labels == ("u1", "u2", "u3")
@@ -69,19 +87,40 @@ def test_cli_version_csv_and_formats(tmp_path: Path) -> None:
     out = subprocess.run([sys.executable, "-m", "omnismc", "--version"], capture_output=True, text=True)
     assert out.stdout.strip() == f"omnismc {omnismc.__version__}"
     csv = tmp_path / "trace.csv"
-    subprocess.run([sys.executable, "-m", "omnismc", "run", str(EXAMPLES / "smc_line_short.toml"), "--csv", str(csv),
-                    "--quiet"], check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "omnismc", "run", str(EXAMPLES / "smc_line_short.toml"), "--csv", str(csv), "--quiet"],
+        check=True,
+        capture_output=True,
+    )
     units, header = csv.read_text().split("\n")[:2]
     assert header.split(",") == ["t", *omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.01)).columns]
     assert units.startswith("# units: t [s], x [m]") and "omega [rad/s]" in units and "u1 [drive input]" in units
     sweep = tmp_path / "sweep.csv"
-    subprocess.run([sys.executable, "-m", "omnismc", "sweep", str(EXAMPLES / "robustness_sweep.toml"), "--n", "3",
-                    "--quiet", "--csv", str(sweep)], check=True, capture_output=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "omnismc",
+            "sweep",
+            str(EXAMPLES / "robustness_sweep.toml"),
+            "--n",
+            "3",
+            "--quiet",
+            "--csv",
+            str(sweep),
+        ],
+        check=True,
+        capture_output=True,
+    )
     rows = np.genfromtxt(sweep, delimiter=",", names=True, skip_header=1)
     assert len(rows) == 3 and "mass_factor" in rows.dtype.names and "steady_state_error" in rows.dtype.names
     assert np.all(np.abs(rows["mass_factor"] - 1) <= 0.3)
-    paper = subprocess.run([sys.executable, "-m", "omnismc", "paper", "--out", str(tmp_path / "f"), "--format", "svg"],
-                           capture_output=True, text=True, timeout=300)
+    paper = subprocess.run(
+        [sys.executable, "-m", "omnismc", "paper", "--out", str(tmp_path / "f"), "--format", "svg"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert paper.returncode == 0 and "smc_no_model" in paper.stdout
     pytest.importorskip("matplotlib")
     assert len(list((tmp_path / "f").glob("fig*.svg"))) == 6

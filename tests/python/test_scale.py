@@ -12,8 +12,10 @@ PERTURB = {"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3}
 
 def noisy_scenarios(k: int) -> list:
     # Steady state from 0.1 s: inside the run, so its metrics are numbers (an empty window is NaN).
-    return [omnismc.paper_scenario("asmc_rbf", "noise", t_end=0.5, seed=i, metrics={"steady_state_from": 0.1})
-            for i in range(k)]
+    return [
+        omnismc.paper_scenario("asmc_rbf", "noise", t_end=0.5, seed=i, metrics={"steady_state_from": 0.1})
+        for i in range(k)
+    ]
 
 
 @pytest.mark.parametrize("threads", [1, 2, None])
@@ -35,8 +37,7 @@ def test_batch_summary_only_and_errors() -> None:
     assert [r.metrics for r in thin] == [omnismc.simulate_metrics(s) for s in scs]
     with pytest.raises(omnismc.ParameterError, match="threads"):
         omnismc.simulate_batch(scs, threads=0)
-    bad = omnismc.Scenario.paper("nominal", "smc").replace(
-        t_end=1.0, params=omnismc.RobotParams(drive_gain=1e-3))
+    bad = omnismc.Scenario.paper("nominal", "smc").replace(t_end=1.0, params=omnismc.RobotParams(drive_gain=1e-3))
     with pytest.raises(omnismc.DivergenceError, match="scenario 1"):
         omnismc.simulate_batch([scs[0], bad])
 
@@ -44,8 +45,7 @@ def test_batch_summary_only_and_errors() -> None:
 def test_monte_carlo_is_reproducible_whatever_the_chunks() -> None:
     base = omnismc.paper_scenario("smc", "noise", t_end=0.5)
     a = omnismc.monte_carlo(base, 12, perturb={**PERTURB, "disturbance": 2.0}, seed=3, progress=False)
-    b = omnismc.monte_carlo(base, 12, perturb={**PERTURB, "disturbance": 2.0}, seed=3, chunk_size=5,
-                            progress=True)
+    b = omnismc.monte_carlo(base, 12, perturb={**PERTURB, "disturbance": 2.0}, seed=3, chunk_size=5, progress=True)
     assert b.chunks == 3
     for k in a.metrics:
         np.testing.assert_array_equal(a.metrics[k], b.metrics[k])
@@ -62,8 +62,7 @@ def test_monte_carlo_on_a_process_pool_and_with_trajectories() -> None:
     base = omnismc.paper_scenario("asmc_rbf", t_end=0.3)
     serial = omnismc.monte_carlo(base, 6, perturb=PERTURB, seed=1, progress=False, trajectories=True)
     with ProcessPoolExecutor(2) as pool:
-        pooled = omnismc.monte_carlo(base, 6, perturb=PERTURB, seed=1, executor=pool, chunk_size=2,
-                                     progress=False)
+        pooled = omnismc.monte_carlo(base, 6, perturb=PERTURB, seed=1, executor=pool, chunk_size=2, progress=False)
     for k in serial.metrics:
         np.testing.assert_array_equal(serial.metrics[k], pooled.metrics[k])
     assert serial.results is not None and len(serial.results) == 6
@@ -76,10 +75,13 @@ def test_monte_carlo_on_a_dask_cluster() -> None:
     distributed = pytest.importorskip("dask.distributed")
     base = omnismc.paper_scenario("smc", "noise", t_end=0.5)
     serial = omnismc.monte_carlo(base, 10, perturb=PERTURB, seed=11, progress=False)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
-        remote = omnismc.monte_carlo(base, 10, perturb=PERTURB, seed=11, executor=client.get_executor(),
-                                     chunk_size=3, progress=False)
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        remote = omnismc.monte_carlo(
+            base, 10, perturb=PERTURB, seed=11, executor=client.get_executor(), chunk_size=3, progress=False
+        )
         workers = client.run(lambda: __import__("os").getpid())
     assert len(workers) == 2
     assert remote.chunks == 4
@@ -95,8 +97,13 @@ def test_monte_carlo_records_divergence_instead_of_raising() -> None:
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [({"n": 0}, "n"), ({"perturb": {"gravity": 0.1}}, "gravity"), ({"perturb": {"mass": 1.5}}, "mass"),
-     ({"seed": -1}, "seed"), ({"chunk_size": 0}, "chunk_size")],
+    [
+        ({"n": 0}, "n"),
+        ({"perturb": {"gravity": 0.1}}, "gravity"),
+        ({"perturb": {"mass": 1.5}}, "mass"),
+        ({"seed": -1}, "seed"),
+        ({"chunk_size": 0}, "chunk_size"),
+    ],
 )
 def test_monte_carlo_validates(kwargs, match) -> None:
     args = {"n": 2, **kwargs}

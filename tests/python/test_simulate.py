@@ -94,11 +94,16 @@ def test_decimation_and_summary_only() -> None:
 
 
 def test_overrides_and_round_trip() -> None:
-    sc = omnismc.paper_scenario("asmc_rbf", t_end=2.0, dt=5e-4, control_period=1e-3,
-                                initial_state=[0.25, 0.05, 0.1, 0, 0, 0],
-                                plant_params=omnismc.RobotParams().scaled(1.1, 1.2, 1.0),
-                                disturbance={"sinusoid": {"amplitude": [1, 1, 0], "frequency": [1, 1, 0]}},
-                                surface={"switching": {"saturation": 0.05}})
+    sc = omnismc.paper_scenario(
+        "asmc_rbf",
+        t_end=2.0,
+        dt=5e-4,
+        control_period=1e-3,
+        initial_state=[0.25, 0.05, 0.1, 0, 0, 0],
+        plant_params=omnismc.RobotParams().scaled(1.1, 1.2, 1.0),
+        disturbance={"sinusoid": {"amplitude": [1, 1, 0], "frequency": [1, 1, 0]}},
+        surface={"switching": {"saturation": 0.05}},
+    )
     assert list(sc.controller) == ["asmc_rbf"] and sc.t_end == 2.0 and sc.control_period == 1e-3
     again = omnismc.Scenario.paper().replace(**sc.to_dict())
     assert again == sc
@@ -132,9 +137,11 @@ def test_bad_overrides_raise_parameter_error(overrides: dict, field: str) -> Non
 
 
 def test_unknown_names_list_the_valid_ones() -> None:
-    for call, field, valid in [(lambda: omnismc.Scenario.paper().replace(controller="pid"), "controller", "asmc_rbf"),
-                               (lambda: omnismc.paper_scenario("pid"), "controller", "asmc_rbf"),
-                               (lambda: omnismc.paper_scenario("smc", "circle"), "scenario", "nominal")]:
+    for call, field, valid in [
+        (lambda: omnismc.Scenario.paper().replace(controller="pid"), "controller", "asmc_rbf"),
+        (lambda: omnismc.paper_scenario("pid"), "controller", "asmc_rbf"),
+        (lambda: omnismc.paper_scenario("smc", "circle"), "scenario", "nominal"),
+    ]:
         with pytest.raises(omnismc.ParameterError) as e:
             call()
         assert e.value.field == field and valid in e.value.expected
@@ -144,8 +151,11 @@ def test_divergence_carries_time_state_and_partial_result() -> None:
     # A controller whose model believes the drive 450 times weaker than it is: its inputs
     # are 450 times too large and the loop blows up.
     sc = omnismc.Scenario.paper("nominal", "smc")
-    weak = sc.replace(surface={"eta": [1e-3, 1e-3, 1e-3], "lambda": [1e-3, 1e-3, 1e-3]}, t_end=1.0,
-                      params=omnismc.RobotParams(drive_gain=1e-3))
+    weak = sc.replace(
+        surface={"eta": [1e-3, 1e-3, 1e-3], "lambda": [1e-3, 1e-3, 1e-3]},
+        t_end=1.0,
+        params=omnismc.RobotParams(drive_gain=1e-3),
+    )
     with pytest.raises(omnismc.DivergenceError) as info:
         omnismc.simulate(weak.replace(record_every=1))
     e = info.value
@@ -191,8 +201,9 @@ def test_validate_paper_holds() -> None:
 
 
 def test_cli_paper(tmp_path: Path) -> None:
-    out = subprocess.run([sys.executable, "-m", "omnismc", "paper", "--out", str(tmp_path)],
-                         capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [sys.executable, "-m", "omnismc", "paper", "--out", str(tmp_path)], capture_output=True, text=True, timeout=300
+    )
     assert out.returncode == 0, out.stdout + out.stderr
     assert "Table 4" in out.stdout
     try:
@@ -206,8 +217,13 @@ def test_cli_paper(tmp_path: Path) -> None:
 def test_the_package_type_checks_strictly(tmp_path: Path) -> None:
     pytest.importorskip("mypy")
     # From an empty folder: mypy checks the installed package (PEP 561), as a user's project would.
-    out = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental", "-p", "omnismc"],
-                         capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    out = subprocess.run(
+        [sys.executable, "-m", "mypy", "--strict", "--no-incremental", "-p", "omnismc"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=tmp_path,
+    )
     assert out.returncode == 0, out.stdout + out.stderr
 
 
@@ -215,6 +231,10 @@ def test_stubs_match_the_extension() -> None:
     pytest.importorskip("mypy")
     # The allowlist names what stubtest cannot see: __getattr__ lives in a type slot.
     allow = Path(omnismc.__file__).with_name("stubtest-allowlist.txt")
-    out = subprocess.run([sys.executable, "-m", "mypy.stubtest", "omnismc._core", "--allowlist", str(allow)],
-                         capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "omnismc._core", "--allowlist", str(allow)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode == 0, out.stdout + out.stderr

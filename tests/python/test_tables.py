@@ -28,8 +28,9 @@ def test_a_runs_columns_are_names_and_its_arrays_are_reached_by_name() -> None:
 
 
 def test_a_sweep_to_pandas_has_a_row_per_run() -> None:
-    mc = omnismc.monte_carlo(omnismc.paper_scenario("smc", **QUICK), 5, perturb={"mass": 0.2, "disturbance": 0.5},
-                             seed=4, progress=False)
+    mc = omnismc.monte_carlo(
+        omnismc.paper_scenario("smc", **QUICK), 5, perturb={"mass": 0.2, "disturbance": 0.5}, seed=4, progress=False
+    )
     df = mc.to_pandas()
     assert len(df) == 5 and df.index.name == "run" and list(df.index) == [0, 1, 2, 3, 4]
     assert list(df.columns[:5]) == ["seed", "diverged", "completed", "mass_factor", "offset_x"]
@@ -50,14 +51,23 @@ def test_a_sweep_to_pandas_has_a_row_per_run() -> None:
     # Run 3 again from its row: the same metrics.
     row = df.loc[3]
     sc = omnismc.paper_scenario("smc", **QUICK).replace(
-        plant_params={"mass": omnismc.paper_scenario().plant_params["mass"] * row["mass_factor"]}, seed=int(row["seed"]),
-        disturbance={"sinusoid": {"offset": [row["offset_x"], row["offset_y"], row["offset_phi"]]}})
+        plant_params={"mass": omnismc.paper_scenario().plant_params["mass"] * row["mass_factor"]},
+        seed=int(row["seed"]),
+        disturbance={"sinusoid": {"offset": [row["offset_x"], row["offset_y"], row["offset_phi"]]}},
+    )
     assert omnismc.simulate_metrics(sc).steady_state_error == row["steady_state_error"]
 
 
 def test_a_tuning_to_pandas_is_its_search_history() -> None:
-    r = omnismc.tune(omnismc.paper_scenario("smc", **QUICK), {"surface.lambda": (5, 100), "surface.eta": [(5, 60)] * 3},
-                     {"mass": 0.2}, n_plants=2, max_evaluations=80, popsize=5, progress=False)
+    r = omnismc.tune(
+        omnismc.paper_scenario("smc", **QUICK),
+        {"surface.lambda": (5, 100), "surface.eta": [(5, 60)] * 3},
+        {"mass": 0.2},
+        n_plants=2,
+        max_evaluations=80,
+        popsize=5,
+        progress=False,
+    )
     df = r.to_pandas()
     assert df.index.name == "generation" and list(df.index) == list(range(1, len(r.history) + 1))
     assert r.parameters == ["surface.lambda", "surface.eta[0]", "surface.eta[1]", "surface.eta[2]"]
@@ -73,8 +83,12 @@ def test_a_tuning_to_pandas_is_its_search_history() -> None:
 def test_the_run_csv_reads_back_into_pandas_with_the_same_names_and_values(tmp_path: Path) -> None:
     f = EXAMPLES / "smc_line_short.toml"
     out = tmp_path / "trace.csv"
-    run = subprocess.run([sys.executable, "-m", "omnismc", "run", str(f), "--csv", str(out), "--quiet"],
-                         capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        [sys.executable, "-m", "omnismc", "run", str(f), "--csv", str(out), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode == 0, run.stderr
     from omnismc.files import load_scenario
 
@@ -97,14 +111,21 @@ def test_the_run_csv_reads_back_into_pandas_with_the_same_names_and_values(tmp_p
 
 def test_the_sweep_csv_reads_back_as_to_pandas(tmp_path: Path) -> None:
     f = tmp_path / "sweep.toml"
-    f.write_text("controller = 'smc'\nt_end = 0.6\n[metrics]\nsteady_state_from = 0.3\n"
-                 "[sweep]\nn = 4\nseed = 2\nperturb = { mass = 0.2, disturbance = 0.1 }\n")
+    f.write_text(
+        "controller = 'smc'\nt_end = 0.6\n[metrics]\nsteady_state_from = 0.3\n"
+        "[sweep]\nn = 4\nseed = 2\nperturb = { mass = 0.2, disturbance = 0.1 }\n"
+    )
     out = tmp_path / "runs.csv"
-    run = subprocess.run([sys.executable, "-m", "omnismc", "sweep", str(f), "--csv", str(out), "--quiet"],
-                         capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        [sys.executable, "-m", "omnismc", "sweep", str(f), "--csv", str(out), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode == 0, run.stderr
-    want = omnismc.monte_carlo(omnismc.paper_scenario("smc", **QUICK), 4, perturb={"mass": 0.2, "disturbance": 0.1},
-                               seed=2, progress=False).to_pandas()
+    want = omnismc.monte_carlo(
+        omnismc.paper_scenario("smc", **QUICK), 4, perturb={"mass": 0.2, "disturbance": 0.1}, seed=2, progress=False
+    ).to_pandas()
     back = pd.read_csv(out, comment="#", index_col="run")
     assert list(back.columns) == list(want.columns)
     # The same values; the seeds read back as int64 (they are < 2**63), the counts as integers.
@@ -114,11 +135,14 @@ def test_the_sweep_csv_reads_back_as_to_pandas(tmp_path: Path) -> None:
 
 def test_short_runs_warn_at_the_users_line(tmp_path: Path) -> None:
     short = omnismc.paper_scenario("smc", t_end=0.1)  # the window starts at 2 s
-    calls = [lambda: omnismc.simulate(short),
-             lambda: omnismc.simulate_metrics(short),
-             lambda: omnismc.simulate_batch([omnismc.paper_scenario("smc", t_end=0.1, metrics={"steady_state_from": 0.0}),
-                                             short]),
-             lambda: omnismc.monte_carlo(short, 2, perturb={"mass": 0.1}, progress=False)]
+    calls = [
+        lambda: omnismc.simulate(short),
+        lambda: omnismc.simulate_metrics(short),
+        lambda: omnismc.simulate_batch(
+            [omnismc.paper_scenario("smc", t_end=0.1, metrics={"steady_state_from": 0.0}), short]
+        ),
+        lambda: omnismc.monte_carlo(short, 2, perturb={"mass": 0.1}, progress=False),
+    ]
     for call in calls:
         with pytest.warns(omnismc.ShortRunWarning) as caught:
             call()
@@ -137,7 +161,8 @@ def test_short_runs_warn_at_the_users_line(tmp_path: Path) -> None:
         omnismc.monte_carlo(omnismc.paper_scenario("smc", **QUICK), 2, progress=False)
     f = tmp_path / "short.toml"
     f.write_text("controller = 'smc'\nt_end = 0.1\n")
-    out = subprocess.run([sys.executable, "-m", "omnismc", "run", str(f), "--quiet"], capture_output=True, text=True,
-                         timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-m", "omnismc", "run", str(f), "--quiet"], capture_output=True, text=True, timeout=120
+    )
     assert out.returncode == 0 and out.stderr == ""
     assert "note: t_end = 0.1 s ends before the steady-state window" in out.stdout

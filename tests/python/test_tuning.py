@@ -17,8 +17,14 @@ SHORT = dict(t_end=1.5, metrics={"steady_state_from": 1.0})
 
 
 def small(**kw):  # type: ignore[no-untyped-def]
-    args = dict(space={"surface.lambda": (5, 100), "surface.eta": (5, 60)}, perturb=PERTURB, n_plants=4, seed=3,
-                max_evaluations=40, progress=False)
+    args = dict(
+        space={"surface.lambda": (5, 100), "surface.eta": (5, 60)},
+        perturb=PERTURB,
+        n_plants=4,
+        seed=3,
+        max_evaluations=40,
+        progress=False,
+    )
     args.update(kw)
     return omnismc.tune(omnismc.paper_scenario("asmc_rbf", **SHORT), **args)
 
@@ -44,8 +50,11 @@ def test_the_same_seed_gives_the_same_result_whatever_the_executor() -> None:
 
 
 def test_per_axis_bounds_callable_objectives_and_cmaes() -> None:
-    r = small(space={"surface.eta": [(5, 60), (5, 60), (10, 30)]}, objective=lambda m: float(np.mean(m["rmse"])),
-              penalties={"chattering": 1e-9})
+    r = small(
+        space={"surface.eta": [(5, 60), (5, 60), (10, 30)]},
+        objective=lambda m: float(np.mean(m["rmse"])),
+        penalties={"chattering": 1e-9},
+    )
     assert len(set(r.settings["surface.eta"])) == 3 and 10 <= r.settings["surface.eta"][2] <= 30
     pytest.importorskip("cmaes")
     c = small(method="cmaes")
@@ -59,18 +68,25 @@ def test_a_diverging_plant_is_a_failure_never_a_good_score() -> None:
     assert _score("max_steady_state_error", {}, metrics, np.array([False, True])) == FAILURE
     assert _score("max_steady_state_error", {}, metrics, np.array([False, False])) == FAILURE  # NaN: no samples
     # Gains so weak that every plant is lost score FAILURE, and are not chosen.
-    r = small(space={"surface.eta": (1e-3, 2e-3)}, max_evaluations=20,
-              objective="max_steady_state_error")
+    r = small(space={"surface.eta": (1e-3, 2e-3)}, max_evaluations=20, objective="max_steady_state_error")
     assert r.train == FAILURE or r.train > 1e-3
 
 
 @pytest.mark.parametrize(
     "kwargs, field",
-    [({"space": {"surface.etta": (1, 2)}}, "space.surface.etta"), ({"space": {"surface.eta": (2, 1)}}, "space.surface.eta"),
-     ({"space": {"name": (1, 2)}}, "space.name"), ({"space": {}}, "space"), ({"objective": "fast"}, "objective"),
-     ({"n_plants": 0}, "n_plants"), ({"method": "pso"}, "method"), ({"max_evaluations": 3}, "max_evaluations"),
-     ({"penalties": {"speed": 1}}, "penalties.speed"), ({"space": {"seed": (0, 9)}}, "space.seed"),
-     ({"space": {"record_every": (1, 9)}}, "space.record_every")],
+    [
+        ({"space": {"surface.etta": (1, 2)}}, "space.surface.etta"),
+        ({"space": {"surface.eta": (2, 1)}}, "space.surface.eta"),
+        ({"space": {"name": (1, 2)}}, "space.name"),
+        ({"space": {}}, "space"),
+        ({"objective": "fast"}, "objective"),
+        ({"n_plants": 0}, "n_plants"),
+        ({"method": "pso"}, "method"),
+        ({"max_evaluations": 3}, "max_evaluations"),
+        ({"penalties": {"speed": 1}}, "penalties.speed"),
+        ({"space": {"seed": (0, 9)}}, "space.seed"),
+        ({"space": {"record_every": (1, 9)}}, "space.record_every"),
+    ],
 )
 def test_bad_tuning_input_names_the_field(kwargs: dict, field: str) -> None:
     with pytest.raises(omnismc.ParameterError) as e:
@@ -80,11 +96,17 @@ def test_bad_tuning_input_names_the_field(kwargs: dict, field: str) -> None:
 
 def test_cli_tune(tmp_path: Path) -> None:
     f = tmp_path / "t.toml"
-    f.write_text("controller = 'smc'\nt_end = 1.5\n[metrics]\nsteady_state_from = 1.0\n[tune]\nn_plants = 3\n"
-                 "max_evaluations = 20\n[tune.space]\n'surface.lambda' = [5.0, 100.0]\n[tune.perturb]\nmass = 0.2\n")
+    f.write_text(
+        "controller = 'smc'\nt_end = 1.5\n[metrics]\nsteady_state_from = 1.0\n[tune]\nn_plants = 3\n"
+        "max_evaluations = 20\n[tune.space]\n'surface.lambda' = [5.0, 100.0]\n[tune.perturb]\nmass = 0.2\n"
+    )
     out = tmp_path / "best.toml"
-    run = subprocess.run([sys.executable, "-m", "omnismc", "tune", str(f), "--quiet", "--out", str(out)],
-                         capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        [sys.executable, "-m", "omnismc", "tune", str(f), "--quiet", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode == 0, run.stderr
     assert "held-out" in run.stdout
     best = omnismc.Scenario.from_toml(out.read_text())

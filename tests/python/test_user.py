@@ -27,9 +27,17 @@ def python_smc(scenario: omnismc.Scenario, width: float):  # type: ignore[no-unt
 
 def test_a_python_smc_reproduces_the_built_in_one() -> None:
     # With the scenario's disturbance, noise, actuator limits and a held control period.
-    sc = omnismc.paper_scenario("smc", "disturbance", t_end=1.5, control_period=5e-4, record_every=1,
-                                metrics={"steady_state_from": 1.0},
-                                surface={"switching": {"tanh": 0.02}}, noise={"power": 1e-8}, input_limit=200.0)
+    sc = omnismc.paper_scenario(
+        "smc",
+        "disturbance",
+        t_end=1.5,
+        control_period=5e-4,
+        record_every=1,
+        metrics={"steady_state_from": 1.0},
+        surface={"switching": {"tanh": 0.02}},
+        noise={"power": 1e-8},
+        input_limit=200.0,
+    )
     built_in = omnismc.simulate(sc)
     mine = omnismc.simulate(sc, controller=python_smc(sc, 0.02))
     assert np.abs(mine.state[:, :3] - built_in.state[:, :3]).max() <= 1e-9
@@ -79,8 +87,11 @@ def test_a_python_reference_is_tracked_like_the_built_in_one() -> None:
 
     def circle(t):  # type: ignore[no-untyped-def]
         c, s = np.cos(w * t), np.sin(w * t)
-        return ([radius * c, radius * s, yaw * t], [-radius * w * s, radius * w * c, yaw],
-                [-radius * w * w * c, -radius * w * w * s, 0.0])
+        return (
+            [radius * c, radius * s, yaw * t],
+            [-radius * w * s, radius * w * c, yaw],
+            [-radius * w * w * c, -radius * w * w * s, 0.0],
+        )
 
     mine, built_in = omnismc.simulate(sc, reference=circle), omnismc.simulate(sc)
     # The same trajectory (numpy's sin/cos against Rust's: rounding).
@@ -89,8 +100,11 @@ def test_a_python_reference_is_tracked_like_the_built_in_one() -> None:
 
 
 def test_a_python_reference_is_checked() -> None:
-    fast = lambda t: ([np.cos(10 * t), np.sin(10 * t), 0.0], [-10 * np.sin(10 * t), 10 * np.cos(10 * t), 0.0],  # noqa: E731
-                      [-100 * np.cos(10 * t), -100 * np.sin(10 * t), 0.0])
+    fast = lambda t: (
+        [np.cos(10 * t), np.sin(10 * t), 0.0],
+        [-10 * np.sin(10 * t), 10 * np.cos(10 * t), 0.0],  # noqa: E731
+        [-100 * np.cos(10 * t), -100 * np.sin(10 * t), 0.0],
+    )
     with pytest.raises(omnismc.ParameterError) as e:
         omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.1, input_limit=100.0), reference=fast)
     assert e.value.field == "input_limit"

@@ -6,5 +6,13 @@ from .firmware import FirmwareReport, firmware_study
 from .paper import PaperReport, validate_paper
 from .robustness import RobustnessReport, robustness_study, switching_study, switching_table
 
-__all__ = ["FirmwareReport", "firmware_study", "PaperReport", "validate_paper", "RobustnessReport", "robustness_study", "switching_study",
-           "switching_table"]
+__all__ = [
+    "FirmwareReport",
+    "firmware_study",
+    "PaperReport",
+    "validate_paper",
+    "RobustnessReport",
+    "robustness_study",
+    "switching_study",
+    "switching_table",
+]

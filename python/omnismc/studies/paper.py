@@ -53,6 +53,7 @@ class PaperReport:
         """The report as a fixed-width text table."""
         head = f"{'controller':<12} {'scenario':<12} {'quantity':<20} {'paper':>11} {'ours':>11} {'bound':>11}  result"
         lines = [head, "-" * len(head)]
+
         def fmt(v: Optional[float]) -> str:
             return "—" if v is None else f"{v:.4g}"
 
@@ -81,9 +82,13 @@ def validate_paper(t_end: float = 5.0, scenarios: Optional[List[str]] = None) ->
     steady = paper_scenario().metrics["steady_state_from"]
     if not (isinstance(t_end, (int, float)) and t_end > steady):
         # Every claim is about t >= steady_state_from: a shorter run cannot check any.
-        raise ParameterError(f"invalid t_end = {t_end!r}: expected a run longer than the steady-state window's "
-                             f"start ({steady} s), or no claim can be checked",
-                             field="t_end", value=t_end, expected=f"a number > {steady}")
+        raise ParameterError(
+            f"invalid t_end = {t_end!r}: expected a run longer than the steady-state window's "
+            f"start ({steady} s), or no claim can be checked",
+            field="t_end",
+            value=t_end,
+            expected=f"a number > {steady}",
+        )
     report = PaperReport()
     names = scenarios or ["nominal", "disturbance", "varying", "noise"]
     for controller in ("asmc_rbf", "smc", "smc_no_model"):
@@ -94,20 +99,69 @@ def validate_paper(t_end: float = 5.0, scenarios: Optional[List[str]] = None) ->
             if controller == "smc_no_model":
                 # The paper's "traditional SMC" may be this one (README, errata 8): reported.
                 for q in ("steady_state_error", "settling_time", "overshoot_percent"):
-                    report.checks.append(Check(controller, name, q, PAPER_TABLE4["smc"][q], getattr(m, q), None, None,
-                                               "another reading of the paper's SMC"))
+                    report.checks.append(
+                        Check(
+                            controller,
+                            name,
+                            q,
+                            PAPER_TABLE4["smc"][q],
+                            getattr(m, q),
+                            None,
+                            None,
+                            "another reading of the paper's SMC",
+                        )
+                    )
             elif name == "nominal":
                 paper = PAPER_TABLE4[controller]
-                report.checks.append(Check(controller, name, "steady_state_error", paper["steady_state_error"],
-                                           m.steady_state_error, paper["steady_state_error"],
-                                           m.steady_state_error <= paper["steady_state_error"], "max |e_x|,|e_y| for t >= 2 s"))
-                report.checks.append(Check(controller, name, "settling_time", paper["settling_time"], m.settling_time,
-                                           paper["settling_time"], m.settling_time <= paper["settling_time"], "6 mm band"))
-                report.checks.append(Check(controller, name, "overshoot_percent", paper["overshoot_percent"],
-                                           m.overshoot_percent, None, None, "definition differs, see docs"))
+                report.checks.append(
+                    Check(
+                        controller,
+                        name,
+                        "steady_state_error",
+                        paper["steady_state_error"],
+                        m.steady_state_error,
+                        paper["steady_state_error"],
+                        m.steady_state_error <= paper["steady_state_error"],
+                        "max |e_x|,|e_y| for t >= 2 s",
+                    )
+                )
+                report.checks.append(
+                    Check(
+                        controller,
+                        name,
+                        "settling_time",
+                        paper["settling_time"],
+                        m.settling_time,
+                        paper["settling_time"],
+                        m.settling_time <= paper["settling_time"],
+                        "6 mm band",
+                    )
+                )
+                report.checks.append(
+                    Check(
+                        controller,
+                        name,
+                        "overshoot_percent",
+                        paper["overshoot_percent"],
+                        m.overshoot_percent,
+                        None,
+                        None,
+                        "definition differs, see docs",
+                    )
+                )
             else:
                 bound = ROBUSTNESS_BOUND[name]
                 ok = math.isfinite(m.steady_state_error) and m.steady_state_error <= bound
-                report.checks.append(Check(controller, name, "steady_state_error", None, m.steady_state_error, bound, ok,
-                                           "paper: tracking is kept"))
+                report.checks.append(
+                    Check(
+                        controller,
+                        name,
+                        "steady_state_error",
+                        None,
+                        m.steady_state_error,
+                        bound,
+                        ok,
+                        "paper: tracking is kept",
+                    )
+                )
     return report

@@ -27,48 +27,71 @@ class RobustnessReport(ClaimsReport):
     claims: List[Tuple[str, bool]] = field(default_factory=list)
 
     def table(self) -> str:
-        lines = ["Model mismatch: true plant mass x1.3, wheel friction x2, body inertia x1.2; "
-                 "controllers keep Table 1\n",
-                 f"{'controller':<22} {'steady-state error m':>21} {'settling s':>11} {'control energy':>15}"]
+        lines = [
+            "Model mismatch: true plant mass x1.3, wheel friction x2, body inertia x1.2; controllers keep Table 1\n",
+            f"{'controller':<22} {'steady-state error m':>21} {'settling s':>11} {'control energy':>15}",
+        ]
         for c, r in self.mismatch.items():
             m = r.metrics
             lines.append(f"{c:<22} {m.steady_state_error:>21.3e} {m.settling_time:>11.3f} {m.control_energy:>15.4g}")
         if self.monte_carlo:
             n = len(next(iter(self.monte_carlo.values())).diverged)
-            lines += ["", f"Monte Carlo: {n} plants, mass, wheel friction, body inertia each x U(0.7, 1.3)\n",
-                      f"{'controller':<22} {'ss error median':>16} {'p95':>10} {'max':>10} "
-                      f"{'energy median':>14} {'p95':>10} {'diverged':>9}"]
+            lines += [
+                "",
+                f"Monte Carlo: {n} plants, mass, wheel friction, body inertia each x U(0.7, 1.3)\n",
+                f"{'controller':<22} {'ss error median':>16} {'p95':>10} {'max':>10} "
+                f"{'energy median':>14} {'p95':>10} {'diverged':>9}",
+            ]
             for c, mc in self.monte_carlo.items():
                 e, u = mc.metrics["steady_state_error"], mc.metrics["control_energy"]
-                lines.append(f"{c:<22} {np.nanmedian(e):>16.3e} {np.nanpercentile(e, 95):>10.3e} {np.nanmax(e):>10.3e} "
-                             f"{np.nanmedian(u):>14.4g} {np.nanpercentile(u, 95):>10.4g} {int(mc.diverged.sum()):>9}")
+                lines.append(
+                    f"{c:<22} {np.nanmedian(e):>16.3e} {np.nanpercentile(e, 95):>10.3e} {np.nanmax(e):>10.3e} "
+                    f"{np.nanmedian(u):>14.4g} {np.nanpercentile(u, 95):>10.4g} {int(mc.diverged.sum()):>9}"
+                )
         lines += self.claim_lines()
         return "\n".join(lines)
 
 
-
-def robustness_study(n: int = 200, seed: int = 0, t_end: float = 5.0, spread: float = 0.3,
-                     executor: Any = None, progress: bool = True) -> RobustnessReport:
+def robustness_study(
+    n: int = 200, seed: int = 0, t_end: float = 5.0, spread: float = 0.3, executor: Any = None, progress: bool = True
+) -> RobustnessReport:
     """Runs the mismatch scenario for every controller and a Monte Carlo of ``n`` plants with
     mass, wheel friction and body inertia spread by ±``spread`` for SMC, the paper's ASMC-RBF
     and the normalised ASMC-RBF (the same plants for each: common random numbers)."""
     true_plant = RobotParams().scaled(**MISMATCH)
     mismatch = {c: simulate(paper_scenario(c, plant_params=true_plant, t_end=t_end)) for c in CONTROLLERS}
     perturb = {"mass": spread, "wheel_friction": spread, "body_inertia": spread}
-    mcs = {c: monte_carlo(paper_scenario(c, t_end=t_end), n, perturb=perturb, seed=seed, executor=executor,
-                          progress=progress) for c in MC_CONTROLLERS} if n > 0 else {}
+    mcs = (
+        {
+            c: monte_carlo(
+                paper_scenario(c, t_end=t_end), n, perturb=perturb, seed=seed, executor=executor, progress=progress
+            )
+            for c in MC_CONTROLLERS
+        }
+        if n > 0
+        else {}
+    )
     report = RobustnessReport(mismatch=mismatch, monte_carlo=mcs)
     paper_err = mismatch["asmc_rbf"].metrics.steady_state_error
     norm_err = mismatch["asmc_rbf_normalized"].metrics.steady_state_error
-    report.claims.append((f"the paper's ASMC-RBF loses tracking under mismatch (steady-state error "
-                          f"{paper_err:.2e} m > 1e-3 m)", paper_err > 1e-3))
-    report.claims.append((f"the normalised ASMC-RBF holds it (steady-state error {norm_err:.2e} m <= 1e-4 m)",
-                          norm_err <= 1e-4))
+    report.claims.append(
+        (
+            f"the paper's ASMC-RBF loses tracking under mismatch (steady-state error {paper_err:.2e} m > 1e-3 m)",
+            paper_err > 1e-3,
+        )
+    )
+    report.claims.append(
+        (f"the normalised ASMC-RBF holds it (steady-state error {norm_err:.2e} m <= 1e-4 m)", norm_err <= 1e-4)
+    )
     if "asmc_rbf_normalized" in mcs:
         worst = float(np.nanmax(mcs["asmc_rbf_normalized"].metrics["steady_state_error"]))
-        report.claims.append((f"the normalised ASMC-RBF tracks every Monte Carlo plant (worst {worst:.2e} m "
-                              f"<= 1e-4 m, none diverged)",
-                              worst <= 1e-4 and not mcs["asmc_rbf_normalized"].diverged.any()))
+        report.claims.append(
+            (
+                f"the normalised ASMC-RBF tracks every Monte Carlo plant (worst {worst:.2e} m "
+                f"<= 1e-4 m, none diverged)",
+                worst <= 1e-4 and not mcs["asmc_rbf_normalized"].diverged.any(),
+            )
+        )
     return report
 
 
@@ -76,26 +99,39 @@ def switching_study(t_end: float = 5.0, widths: Tuple[float, ...] = (0.005, 0.02
     """Sign, saturation and tanh switching for the normalised ASMC-RBF: chattering index against
     tracking error. Returns one row per (switching, width)."""
     rows: List[Dict[str, Any]] = []
-    sweeps: List[Tuple[str, Optional[float]]] = [("sign", None)] + [(k, w) for k in ("saturation", "tanh") for w in widths]
+    sweeps: List[Tuple[str, Optional[float]]] = [("sign", None)] + [
+        (k, w) for k in ("saturation", "tanh") for w in widths
+    ]
     for sw, w in sweeps:
         over: Dict[str, Any] = {"surface": {"switching": sw if w is None else {sw: w}}, "t_end": t_end}
         for c in ("smc", "asmc_rbf_normalized"):
             m = simulate(paper_scenario(c, **over)).metrics
-            rows.append({"controller": c, "switching": sw, "width": w, "chattering": m.chattering,
-                         "steady_state_error": m.steady_state_error, "rmse_x": m.steady_state_rmse[0],
-                         "control_energy": m.control_energy})
+            rows.append(
+                {
+                    "controller": c,
+                    "switching": sw,
+                    "width": w,
+                    "chattering": m.chattering,
+                    "steady_state_error": m.steady_state_error,
+                    "rmse_x": m.steady_state_rmse[0],
+                    "control_energy": m.control_energy,
+                }
+            )
     return rows
 
 
 def switching_table(rows: List[Dict[str, Any]]) -> str:
-    lines = [f"{'controller':<22} {'switching':<11} {'width m/s':>9} {'chattering /s':>14} "
-             f"{'ss error m':>11} {'ss RMSE x m':>12}"]
+    lines = [
+        f"{'controller':<22} {'switching':<11} {'width m/s':>9} {'chattering /s':>14} "
+        f"{'ss error m':>11} {'ss RMSE x m':>12}"
+    ]
     for r in rows:
         w = "—" if r["width"] is None else f"{r['width']:g}"
-        lines.append(f"{r['controller']:<22} {r['switching']:<11} {w:>9} {r['chattering']:>14.4g} "
-                     f"{r['steady_state_error']:>11.3e} {r['rmse_x']:>12.3e}")
+        lines.append(
+            f"{r['controller']:<22} {r['switching']:<11} {w:>9} {r['chattering']:>14.4g} "
+            f"{r['steady_state_error']:>11.3e} {r['rmse_x']:>12.3e}"
+        )
     return "\n".join(lines)
 
 
-__all__ = ["robustness_study", "RobustnessReport", "switching_study", "switching_table",
-           "MISMATCH"]
+__all__ = ["robustness_study", "RobustnessReport", "switching_study", "switching_table", "MISMATCH"]
