@@ -101,10 +101,13 @@ class Metrics:
 
     Attributes:
 
-    - ``settling_time``: First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band`` (default 6 mm, 2 % of the radius), s; 0 if it never leaves, ``inf`` if outside at the end.
-    - ``steady_state_error``: ``max(|e_x|, |e_y|)`` over ``t ≥ steady_state_from`` (default 2 s), m: the paper's "steady-state error".
+    - ``settling_time``: First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band``
+      (default 6 mm, 2 % of the radius), s; 0 if it never leaves, ``inf`` if outside at the end.
+    - ``steady_state_error``: ``max(|e_x|, |e_y|)`` over ``t ≥ steady_state_from`` (default 2 s), m:
+      the paper's "steady-state error".
     - ``steady_state_yaw_error``: ``max |e_φ|`` over ``t ≥ steady_state_from``, rad.
-    - ``overshoot_percent``: Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference amplitude ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking.
+    - ``overshoot_percent``: Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference
+      amplitude ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking.
     - ``iae``: ``∫ |eᵢ| dt`` per axis.
     - ``ise``: ``∫ eᵢ² dt`` per axis.
     - ``itae``: ``∫ t |eᵢ| dt`` per axis.
@@ -114,7 +117,8 @@ class Metrics:
     - ``sliding_rms``: RMS of ``Sᵢ`` over ``t ≥ steady_state_from``, per axis.
     - ``control_energy``: ``∫ uᵀu dt`` (input units² · s).
     - ``max_control``: ``max |uᵢ|`` over the run.
-    - ``chattering``: Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over control samples (input units / s): large for sign switching, small for a boundary layer.
+    - ``chattering``: Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over
+      control samples (input units / s): large for sign switching, small for a boundary layer.
     - ``duration``: Time covered, s.
     - ``samples``: Integration steps seen, including the initial state.
 
@@ -175,12 +179,14 @@ class SimResult:
     - ``t``: Time, s, (N,).
     - ``state``: True state ``[x, y, φ, ẋ, ẏ, φ̇]``, (N, 6).
     - ``reference``: Reference ``β_d = [x_d, y_d, φ_d]``, (N, 3).
-    - ``measured``: The pose ``[x, y, φ]`` the controller measured at its latest sample, (N, 3): the true pose plus the scenario's noise.
+    - ``measured``: The pose ``[x, y, φ]`` the controller measured at its latest sample, (N, 3): the
+      true pose plus the scenario's noise.
     - ``error``: True tracking error ``β − β_d``, (N, 3).
     - ``control``: Wheel inputs in force, (N, 3).
     - ``sliding``: Sliding variable ``S = ė + Λe`` at the latest control sample, (N, 3).
     - ``estimate``: Model estimate ``[f1, f2, f3]`` (≈ a1, a2, a3), (N, 3).
-    - ``weights``: The controller's adaptation state after each sample: for ASMC-RBF the output weights ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt.
+    - ``weights``: The controller's adaptation state after each sample: for ASMC-RBF the output
+      weights ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt.
     - ``failure``: Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``).
     """
 

@@ -3,10 +3,10 @@ install when it is missing.
 
 >>> from omnismc._extras import require
 >>> np = require("plot", "numpy")   # any module: returned as imported
->>> require("plot", "no_such_module_xyz")
+>>> require("plot", "xyz")
 Traceback (most recent call last):
 ...
-omnismc._extras.MissingExtraError: no_such_module_xyz is not installed; it comes with omnismc's plot extra: pip install 'omnismc[plot]'
+omnismc._extras.MissingExtraError: xyz is not installed; it comes with omnismc's plot extra: pip install 'omnismc[plot]'
 
 Every optional import of the package goes through :func:`require` (or :func:`optional` for what
 can be done without, such as a progress bar), so that the message, the extra and the pip command

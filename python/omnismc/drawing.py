@@ -120,8 +120,9 @@ class RobotDrawing:
         """Moves the robot to ``pose = [x, y, φ]`` (m, m, rad) and the trail to ``trail`` (an
         (N, 2) array of past positions, or None for none); ``inputs``: the three wheel inputs,
         drawn as arrows from each wheel along its rolling direction (a positive input drives it
-        forward), ``input_scale`` to a body radius, at most :data:`MAX_ARROW`; ``reference``: the reference's position now
-        ``(x, y)``, marked by a cross. Returns the artists that changed."""
+        forward), ``input_scale`` to a body radius, at most :data:`MAX_ARROW`; ``reference``:
+        the reference's position now ``(x, y)``, marked by a cross. Returns the artists that
+        changed."""
         x, y, phi = (float(v) for v in pose[:3])
         L = self.wheel_distance
         self.body.center = (x, y)

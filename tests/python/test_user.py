@@ -100,9 +100,9 @@ def test_a_python_reference_is_tracked_like_the_built_in_one() -> None:
 
 
 def test_a_python_reference_is_checked() -> None:
-    fast = lambda t: (
+    fast = lambda t: (  # noqa: E731
         [np.cos(10 * t), np.sin(10 * t), 0.0],
-        [-10 * np.sin(10 * t), 10 * np.cos(10 * t), 0.0],  # noqa: E731
+        [-10 * np.sin(10 * t), 10 * np.cos(10 * t), 0.0],
         [-100 * np.cos(10 * t), -100 * np.sin(10 * t), 0.0],
     )
     with pytest.raises(omnismc.ParameterError) as e:
