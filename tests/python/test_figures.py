@@ -309,14 +309,28 @@ def test_the_animation_writes_a_gif_of_the_expected_frames(tmp_path: Path) -> No
         assert gif.n_frames == 11 and gif.format == "GIF"
         assert gif.info["duration"] == 100  # ms a frame: 10 frames/s
     assert sorted(p.name for p in tmp_path.iterdir()) == ["robot.gif"]  # no temporary file left
-    # The drawing is the environment's: body, three wheels, arrows of the inputs, the reference.
+    # The drawing is the environment's: body, three wheels, arrows of the inputs, the reference
+    # (as the last frame left them).
     assert isinstance(anim.drawing, RobotDrawing) and len(anim.drawing.wheels) == 3
-    anim._func(4)
     assert anim.drawing.arrows.get_visible() and np.abs(anim.drawing.arrows.U).max() > 0
     assert len(anim.drawing.trail_line.get_xdata()) > 1 and len(anim.drawing.reference_mark.get_xdata()) == 1
     assert plt.fignum_exists(anim.drawing.ax.figure.number)
     # Frames fall every speed / fps s of the run, the last at its end.
     assert len(plotting.frame_times(r, 1.0, 30)) == 16
+
+
+def test_an_mp4_needs_ffmpeg(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from matplotlib import animation
+
+    r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.2, metrics={"steady_state_from": 0.1}))
+    if animation.writers.is_available("ffmpeg"):
+        r.animate(tmp_path / "robot.mp4", fps=10)
+        assert (tmp_path / "robot.mp4").stat().st_size > 0
+        assert (tmp_path / "robot.mp4").read_bytes()[4:8] == b"ftyp"  # an MP4 container
+    monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
+    with pytest.raises(omnismc.ParameterError, match="needs ffmpeg") as e:
+        r.animate(tmp_path / "other.mp4")
+    assert e.value.field == "path" and not (tmp_path / "other.mp4").exists()
 
 
 def test_the_animation_refuses_what_it_cannot_write(tmp_path: Path) -> None:
