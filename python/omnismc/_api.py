@@ -3,22 +3,24 @@ once, in Rust (``src/scenario/``); nothing here lists them."""
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, fields
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, cast
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _core
-from .errors import DivergenceError, ParameterError
-from .types import ControllerDict, ControllerName, ScenarioName
+from ._extras import optional, require
+from .errors import DivergenceError, ParameterError, ShortRunWarning, user_stacklevel
 
 Scenario = _core.Scenario
 RobotParams = _core.RobotParams
 
 
-def paper_scenario(controller: Union[str, Dict[str, Any]] = "asmc_rbf", scenario: str = "nominal",
-                   **overrides: Any) -> Scenario:
+def paper_scenario(
+    controller: Union[str, Dict[str, Any]] = "asmc_rbf", scenario: str = "nominal", **overrides: Any
+) -> Scenario:
     """One of the paper's scenarios, with fields overridden.
 
     ``controller``: a preset of :func:`controller_names` (``"asmc_rbf"``, ``"smc"`` with the
@@ -51,8 +53,12 @@ Axes = Tuple[float, float, float]
 def _same(a: Any, b: Any) -> bool:
     """Equal values, NaN equal to NaN (a figure with no samples is the same figure twice)."""
     if isinstance(a, tuple) or isinstance(b, tuple):
-        return (isinstance(a, tuple) and isinstance(b, tuple) and len(a) == len(b)
-                and all(_same(x, y) for x, y in zip(a, b)))
+        return (
+            isinstance(a, tuple)
+            and isinstance(b, tuple)
+            and len(a) == len(b)
+            and all(_same(x, y) for x, y in zip(a, b))
+        )
     return bool(a == b) or (isinstance(a, float) and isinstance(b, float) and a != a and b != b)
 
 
@@ -61,6 +67,28 @@ def _key(v: Any) -> Any:
     if isinstance(v, tuple):
         return tuple(_key(x) for x in v)
     return "nan" if isinstance(v, float) and v != v else v
+
+
+#: The unit of each figure of :class:`Metrics` (per-axis figures: one unit per axis, ``(x, y,
+#: φ)``); ``u`` is the wheels' drive input (see :attr:`SimResult.units`).
+METRIC_UNITS: Dict[str, Union[str, Tuple[str, str, str]]] = {
+    "settling_time": "s",
+    "steady_state_error": "m",
+    "steady_state_yaw_error": "rad",
+    "overshoot_percent": "%",
+    "iae": ("m·s", "m·s", "rad·s"),
+    "ise": ("m²·s", "m²·s", "rad²·s"),
+    "itae": ("m·s²", "m·s²", "rad·s²"),
+    "rmse": ("m", "m", "rad"),
+    "steady_state_rmse": ("m", "m", "rad"),
+    "sliding_max": ("m/s", "m/s", "rad/s"),
+    "sliding_rms": ("m/s", "m/s", "rad/s"),
+    "control_energy": "u²·s",
+    "max_control": "u",
+    "chattering": "u/s",
+    "duration": "s",
+    "samples": "",
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,10 +101,13 @@ class Metrics:
 
     Attributes:
 
-    - ``settling_time``: First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band`` (default 6 mm, 2 % of the radius), s; 0 if it never leaves, ``inf`` if outside at the end.
-    - ``steady_state_error``: ``max(|e_x|, |e_y|)`` over ``t ≥ steady_state_from`` (default 2 s), m: the paper's "steady-state error".
+    - ``settling_time``: First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band``
+      (default 6 mm, 2 % of the radius), s; 0 if it never leaves, ``inf`` if outside at the end.
+    - ``steady_state_error``: ``max(|e_x|, |e_y|)`` over ``t ≥ steady_state_from`` (default 2 s), m:
+      the paper's "steady-state error".
     - ``steady_state_yaw_error``: ``max |e_φ|`` over ``t ≥ steady_state_from``, rad.
-    - ``overshoot_percent``: Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference amplitude ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking.
+    - ``overshoot_percent``: Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference
+      amplitude ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking.
     - ``iae``: ``∫ |eᵢ| dt`` per axis.
     - ``ise``: ``∫ eᵢ² dt`` per axis.
     - ``itae``: ``∫ t |eᵢ| dt`` per axis.
@@ -86,7 +117,8 @@ class Metrics:
     - ``sliding_rms``: RMS of ``Sᵢ`` over ``t ≥ steady_state_from``, per axis.
     - ``control_energy``: ``∫ uᵀu dt`` (input units² · s).
     - ``max_control``: ``max |uᵢ|`` over the run.
-    - ``chattering``: Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over control samples (input units / s): large for sign switching, small for a boundary layer.
+    - ``chattering``: Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over
+      control samples (input units / s): large for sign switching, small for a boundary layer.
     - ``duration``: Time covered, s.
     - ``samples``: Integration steps seen, including the initial state.
 
@@ -111,6 +143,11 @@ class Metrics:
     duration: float
     samples: int
 
+    @property
+    def units(self) -> Dict[str, Union[str, Tuple[str, str, str]]]:
+        """The unit of each figure (:data:`METRIC_UNITS`)."""
+        return dict(METRIC_UNITS)
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Metrics):
             return NotImplemented
@@ -124,9 +161,10 @@ class Metrics:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
-    def _from_dict(cls, d: Dict[str, Any]) -> "Metrics":
-        values: Dict[str, Any] = {f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name]
-                                  for f in fields(cls)}
+    def _from_dict(cls, d: Dict[str, Any]) -> Metrics:
+        values: Dict[str, Any] = {
+            f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name] for f in fields(cls)
+        }
         return cls(**values)
 
 
@@ -141,12 +179,14 @@ class SimResult:
     - ``t``: Time, s, (N,).
     - ``state``: True state ``[x, y, φ, ẋ, ẏ, φ̇]``, (N, 6).
     - ``reference``: Reference ``β_d = [x_d, y_d, φ_d]``, (N, 3).
-    - ``measured``: The pose ``[x, y, φ]`` the controller measured at its latest sample, (N, 3): the true pose plus the scenario's noise.
+    - ``measured``: The pose ``[x, y, φ]`` the controller measured at its latest sample, (N, 3): the
+      true pose plus the scenario's noise.
     - ``error``: True tracking error ``β − β_d``, (N, 3).
     - ``control``: Wheel inputs in force, (N, 3).
     - ``sliding``: Sliding variable ``S = ė + Λe`` at the latest control sample, (N, 3).
     - ``estimate``: Model estimate ``[f1, f2, f3]`` (≈ a1, a2, a3), (N, 3).
-    - ``weights``: The controller's adaptation state after each sample: for ASMC-RBF the output weights ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt.
+    - ``weights``: The controller's adaptation state after each sample: for ASMC-RBF the output
+      weights ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt.
     - ``failure``: Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``).
     """
 
@@ -168,33 +208,80 @@ class SimResult:
     #: Names of the wheel inputs, in the order of ``control``'s columns.
     input_labels = ("u1", "u2", "u3")
 
-    @property
-    def columns(self) -> Dict[str, npt.NDArray[np.float64]]:
-        """Every recorded signal as one named column (N,): the state (world frame: ``vx``,
-        ``vy`` are ẋ, ẏ), the reference, the errors, the inputs, the sliding variables, the
-        model estimate ``f1, f2, f3`` and, for an adaptive controller, its weights ``W0 … Z4``."""
+    #: The signal groups of :attr:`columns`, in order: names and the array whose columns they are.
+    _GROUPS = (
+        ("state_labels", "state"),
+        (("x_ref", "y_ref", "phi_ref"), "reference"),
+        (("x_meas", "y_meas", "phi_meas"), "measured"),
+        (("e_x", "e_y", "e_phi"), "error"),
+        ("input_labels", "control"),
+        (("s_x", "s_y", "s_phi"), "sliding"),
+        (("f1", "f2", "f3"), "estimate"),
+    )
+
+    def _signals(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """Every recorded signal by name, as (N,) views of the arrays."""
         cols: Dict[str, npt.NDArray[np.float64]] = {}
-        groups = [(self.state_labels, self.state), (("x_ref", "y_ref", "phi_ref"), self.reference),
-                  (("x_meas", "y_meas", "phi_meas"), self.measured),
-                  (("e_x", "e_y", "e_phi"), self.error), (self.input_labels, self.control),
-                  (("s_x", "s_y", "s_phi"), self.sliding), (("f1", "f2", "f3"), self.estimate)]
-        for names, data in groups:
-            cols.update({n: data[:, i] for i, n in enumerate(names)})
+        for names, attr in self._GROUPS:
+            data = getattr(self, attr)
+            labels = getattr(self, names) if isinstance(names, str) else names
+            cols.update({n: data[:, i] for i, n in enumerate(labels)})
         if self.weights.ndim == 3 and self.weights.shape[2] > 0:
             for i, net in enumerate("WVZ"):
                 cols.update({f"{net}{j}": self.weights[:, i, j] for j in range(self.weights.shape[2])})
         return cols
 
     @property
+    def columns(self) -> Tuple[str, ...]:
+        """The names of the recorded signals, as ``to_pandas()`` and ``omnismc run --csv`` name
+        their columns: the state (world frame: ``vx``, ``vy`` are ẋ, ẏ), the reference
+        (``x_ref`` …), the measured pose (``x_meas`` …), the errors (``e_x`` …), the inputs
+        (``u1`` …), the sliding variables (``s_x`` …), the model estimate ``f1, f2, f3`` and, for
+        an adaptive controller, its weights ``W0 … Z4``. Each one's array, (N,), is ``result[name]``
+        (``result["t"]`` too); :attr:`units` gives their units."""
+        return tuple(self._signals())
+
+    def __getitem__(self, name: str) -> npt.NDArray[np.float64]:
+        """The signal ``name`` (one of :attr:`columns`, or ``"t"``) over the N recorded instants."""
+        if name == "t":
+            return self.t
+        try:
+            return self._signals()[name]
+        except (KeyError, TypeError):
+            raise KeyError(f"no signal {name!r} in this result: expected 't' or one of {list(self.columns)}") from None
+
+    @property
     def units(self) -> Dict[str, str]:
         """The unit of each column of :attr:`columns` and of ``t``. ``u`` is the wheels' drive
         input: the drive applies a torque ``k·u`` (N·m, ``k`` the robot's ``drive_gain``); a
         motor command is ``u`` scaled by the motor's torque constant and driver gain."""
-        units = {"t": "s", "x": "m", "y": "m", "phi": "rad", "vx": "m/s", "vy": "m/s", "omega": "rad/s",
-                 "x_ref": "m", "y_ref": "m", "phi_ref": "rad", "x_meas": "m", "y_meas": "m", "phi_meas": "rad",
-                 "e_x": "m", "e_y": "m", "e_phi": "rad",
-                 "u1": "drive input", "u2": "drive input", "u3": "drive input",
-                 "s_x": "m/s", "s_y": "m/s", "s_phi": "rad/s", "f1": "1/s", "f2": "1", "f3": "1/s"}
+        units = {
+            "t": "s",
+            "x": "m",
+            "y": "m",
+            "phi": "rad",
+            "vx": "m/s",
+            "vy": "m/s",
+            "omega": "rad/s",
+            "x_ref": "m",
+            "y_ref": "m",
+            "phi_ref": "rad",
+            "x_meas": "m",
+            "y_meas": "m",
+            "phi_meas": "rad",
+            "e_x": "m",
+            "e_y": "m",
+            "e_phi": "rad",
+            "u1": "drive input",
+            "u2": "drive input",
+            "u3": "drive input",
+            "s_x": "m/s",
+            "s_y": "m/s",
+            "s_phi": "rad/s",
+            "f1": "1/s",
+            "f2": "1",
+            "f3": "1/s",
+        }
         for name in self.columns:
             units.setdefault(name, {"W": "1/s", "V": "1", "Z": "1/s"}.get(name[0], ""))
         return units
@@ -203,28 +290,38 @@ class SimResult:
         """The trace as a ``pandas.DataFrame`` indexed by ``t`` (s), one column per signal of
         :attr:`columns`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
         (``pip install 'omnismc[pandas]'``)."""
-        try:
-            import pandas as pd  # type: ignore[import-untyped, unused-ignore]
-        except ImportError as e:  # pragma: no cover - pandas is an optional extra
-            raise ImportError("to_pandas needs pandas: pip install 'omnismc[pandas]'") from e
-        df = pd.DataFrame(self.columns, index=pd.Index(self.t, name="t"))
+        pd = require("pandas", "pandas", "SimResult.to_pandas()")
+        df = pd.DataFrame(self._signals(), index=pd.Index(self.t, name="t"))
         df.attrs["units"] = self.units
         return df
 
-    def plot(self, **kwargs: Any) -> Any:
-        """A matplotlib ``Figure`` of the run: the path against the reference, the tracking
-        errors on a log scale, the wheel inputs and the sliding variables (see
-        :func:`omnismc.plotting.plot_result` for ``kwargs``). Needs matplotlib."""
+    def plot(self, signals: Sequence[str] = ("path", "error", "input", "sliding"), **kwargs: Any) -> Any:
+        """A matplotlib ``Figure`` of the run, made through pyplot (``plt.show()`` shows it):
+        by default the path against the reference, the tracking errors on a log scale, the wheel
+        inputs and the sliding variables. ``signals``: what to draw (``"path"``, groups such as
+        ``"pose"`` or ``"estimate"``, or names of :attr:`columns`); ``ax=``/``fig=`` draw into
+        yours; see :func:`omnismc.plotting.plot_result`. Needs matplotlib."""
         from .plotting import plot_result
 
-        return plot_result(self, **kwargs)
+        return plot_result(self, signals, **kwargs)
+
+    def animate(self, path: Optional[str] = None, speed: float = 1.0, **kwargs: Any) -> Any:
+        """The run as a ``matplotlib.animation.FuncAnimation`` of the robot (body, wheels, their
+        inputs as arrows), the reference and the trail; ``path``: also saved there as ``.gif``
+        (or ``.mp4`` with ffmpeg); ``speed``: simulated seconds per second. See
+        :func:`omnismc.plotting.animate` (``fps=``, ``ax=``, ``dpi=``). Needs matplotlib."""
+        from .plotting import animate
+
+        return animate(self, path, speed, **kwargs)
 
     def __repr__(self) -> str:
         span = f"{self.t[0]:g}–{self.t[-1]:g} s" if len(self.t) else "no trace"
         m = self.metrics
         end = "" if self.failure is None else f", failed at t = {self.failure.time:g} s"
-        return (f"SimResult({self.scenario!r}, {len(self.t)} rows over {span}, "
-                f"steady_state_error={m.steady_state_error:.3g} m, settling_time={m.settling_time:.3g} s{end})")
+        return (
+            f"SimResult({self.scenario!r}, {len(self.t)} rows over {span}, "
+            f"steady_state_error={m.steady_state_error:.3g} m, settling_time={m.settling_time:.3g} s{end})"
+        )
 
 
 def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
@@ -239,8 +336,9 @@ def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
 
 def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
     failure = raw["failure"]
-    arrays = {k: raw[k] for k in ("t", "state", "reference", "measured", "error", "control", "sliding", "estimate",
-                                  "weights")}
+    arrays = {
+        k: raw[k] for k in ("t", "state", "reference", "measured", "error", "control", "sliding", "estimate", "weights")
+    }
     result = SimResult(scenario=scenario, metrics=Metrics._from_dict(raw["metrics"]), failure=failure, **arrays)
     if failure is not None:
         failure.result = result
@@ -259,11 +357,10 @@ def _bar(scenario: Scenario, progress: bool) -> Any:
     steps = round(scenario.t_end / scenario.dt)
     if not progress or steps * STEP_COST < PROGRESS_AFTER:
         return None
-    try:
-        from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
-    except ImportError:  # progress is optional
+    tqdm = optional("progress", "tqdm.auto", "the progress bar")
+    if tqdm is None:
         return None
-    return tqdm(total=steps, unit="step", unit_scale=True, desc=scenario.name)
+    return tqdm.tqdm(total=steps, unit="step", unit_scale=True, desc=scenario.name)
 
 
 def _run(scenario: Scenario, trace: bool, progress: bool, controller: Any = None, reference: Any = None) -> SimResult:
@@ -279,7 +376,7 @@ def _run(scenario: Scenario, trace: bool, progress: bool, controller: Any = None
         partial = getattr(e, "omnismc_partial", None)
         if partial is not None:
             delattr(e, "omnismc_partial")
-            setattr(e, "result", _result(scenario, partial))
+            e.result = _result(scenario, partial)  # type: ignore[attr-defined]
         raise
     finally:
         if bar is not None:
@@ -290,8 +387,38 @@ def _run(scenario: Scenario, trace: bool, progress: bool, controller: Any = None
     return result
 
 
-def simulate(scenario: Scenario, *, controller: Any = None, reference: Any = None,
-             record_every: Optional[int] = None, progress: bool = False) -> SimResult:
+def _short_runs(scenarios: Sequence[Any]) -> List[int]:
+    """The indices of the scenarios that end before their steady-state window."""
+    return [i for i, s in enumerate(scenarios) if isinstance(s, Scenario) and s.t_end < s.metrics["steady_state_from"]]
+
+
+def _warn_short(scenarios: Sequence[Any]) -> None:
+    """A :class:`omnismc.ShortRunWarning` at the user's line when a scenario's ``t_end`` does not
+    reach its steady-state window (its ``steady_state_*`` and ``sliding_*`` metrics will be NaN)."""
+    short = _short_runs(scenarios)
+    if not short:
+        return
+    s = scenarios[short[0]]
+    which = (
+        "" if len(scenarios) == 1 else f"{len(short)} of {len(scenarios)} scenarios (the first: scenario {short[0]}): "
+    )
+    warnings.warn(
+        f"{which}t_end = {s.t_end:g} s ends before the steady-state window (metrics.steady_state_from = "
+        f"{s.metrics['steady_state_from']:g} s): the steady_state_* and sliding_* metrics will be NaN; "
+        "lengthen t_end or move metrics.steady_state_from",
+        ShortRunWarning,
+        stacklevel=user_stacklevel(),
+    )
+
+
+def simulate(
+    scenario: Scenario,
+    *,
+    controller: Any = None,
+    reference: Any = None,
+    record_every: Optional[int] = None,
+    progress: bool = False,
+) -> SimResult:
     """Runs ``scenario`` in the Rust core with the GIL released; Ctrl-C stops it within about
     20 ms (``KeyboardInterrupt``).
 
@@ -312,23 +439,35 @@ def simulate(scenario: Scenario, *, controller: Any = None, reference: Any = Non
     ``record_every`` overrides the scenario's trace decimation. ``progress=True`` shows a tqdm
     bar for a run estimated over 2 s. A diverging run raises :class:`omnismc.DivergenceError`
     carrying ``time``, ``state``, ``component`` and the partial ``result``; a trace that does
-    not fit in memory raises ``MemoryError`` naming its size.
+    not fit in memory raises ``MemoryError`` naming its size. A scenario whose ``t_end`` ends
+    before its steady-state window (``metrics.steady_state_from``, whose ``steady_state_*`` and
+    ``sliding_*`` metrics are then NaN) warns with :class:`omnismc.ShortRunWarning`.
     """
     if record_every is not None:
         scenario = scenario.replace(record_every=record_every)
+    _warn_short([scenario])
     return _run(scenario, True, progress, controller, reference)
 
 
-def simulate_metrics(scenario: Scenario, *, controller: Any = None, reference: Any = None,
-                     progress: bool = False) -> Metrics:
+def simulate_metrics(
+    scenario: Scenario, *, controller: Any = None, reference: Any = None, progress: bool = False
+) -> Metrics:
     """The metrics of a run without its trace (about 300 bytes a run in Rust); ``controller``
     and ``reference`` as for :func:`simulate`."""
+    _warn_short([scenario])
     return _run(scenario, False, progress, controller, reference).metrics
 
 
-def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None, *, trace: bool = True,
-                   raise_on_divergence: bool = True, controller: Any = None, reference: Any = None,
-                   precision: str = "exact") -> List[SimResult]:
+def simulate_batch(
+    scenarios: Sequence[Scenario],
+    threads: Optional[int] = None,
+    *,
+    trace: bool = True,
+    raise_on_divergence: bool = True,
+    controller: Any = None,
+    reference: Any = None,
+    precision: str = "exact",
+) -> List[SimResult]:
     """Runs ``scenarios`` in parallel in Rust (rayon, GIL released), results in input order,
     bit-identical to running each with :func:`simulate` whatever ``threads`` is (None: one
     thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
@@ -350,17 +489,39 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     ``index`` name the scenario, its ``results`` hold every run of the batch (the others
     complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``
     set. The traces together may have at most 10 million rows. With a Python ``controller`` or
-    ``reference`` (see :func:`simulate`) the runs go one by one in this thread."""
+    ``reference`` (see :func:`simulate`) the runs go one by one in this thread.
+
+    Like :func:`simulate`, warns (:class:`omnismc.ShortRunWarning`) when a scenario ends before
+    its steady-state window."""
     if not isinstance(scenarios, (str, bytes, Scenario)):
         try:
             scenarios = list(scenarios)
         except TypeError:
             pass  # the core refuses it, naming the argument
+        else:
+            _warn_short(scenarios)
+    return _batch(scenarios, threads, trace, raise_on_divergence, controller, reference, precision)
+
+
+def _batch(
+    scenarios: Any,
+    threads: Optional[int],
+    trace: bool,
+    raise_on_divergence: bool,
+    controller: Any,
+    reference: Any,
+    precision: str,
+) -> List[SimResult]:
+    """:func:`simulate_batch` without its warning (for the package's own batches)."""
     if controller is not None or reference is not None:
         if isinstance(scenarios, (str, bytes, Scenario)):
-            _core.simulate_batch(scenarios)  # raises the ParameterError naming the argument
-        results = [_run(s, trace, False, controller, reference) if raise_on_divergence
-                   else _result(s, _core.simulate(s, trace, None, controller, reference)) for s in scenarios]
+            _core.simulate_batch(cast(Any, scenarios))  # raises the ParameterError naming the argument
+        results = [
+            _run(s, trace, False, controller, reference)
+            if raise_on_divergence
+            else _result(s, _core.simulate(s, trace, None, controller, reference))
+            for s in scenarios
+        ]
     else:
         raws = _core.simulate_batch(scenarios, threads, trace, precision)
         results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
@@ -374,5 +535,19 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None,
     return results
 
 
-__all__ = ["Scenario", "RobotParams", "paper_scenario", "controller_names", "scenario_names", "Metrics",
-           "SimResult", "STEP_COST", "feasibility", "simulate", "simulate_metrics", "simulate_batch", "ParameterError"]
+__all__ = [
+    "Scenario",
+    "RobotParams",
+    "paper_scenario",
+    "controller_names",
+    "scenario_names",
+    "Metrics",
+    "METRIC_UNITS",
+    "SimResult",
+    "STEP_COST",
+    "feasibility",
+    "simulate",
+    "simulate_metrics",
+    "simulate_batch",
+    "ParameterError",
+]

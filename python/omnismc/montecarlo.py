@@ -11,11 +11,14 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._api import STEP_COST, Metrics, Scenario, SimResult, simulate_batch
+from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _batch, _warn_short
+from ._extras import optional, require
 from .errors import ParameterError, SweepError
 
 #: Work per chunk that pays for a task's overhead in dask or a process pool, s.
 CHUNK_SECONDS = 0.1
+#: The axes of per-axis quantities, as column names end: ``iae_x``, ``offset_phi``.
+AXES = ("x", "y", "phi")
 #: Bytes a sweep keeps per run (metrics, factors, offsets, seed, flags), for the memory check.
 BYTES_PER_RUN = 8 * (8 + 7 * 3) + 8 * 7 + 8 * 3 + 8 + 2
 
@@ -39,17 +42,65 @@ class MonteCarloResult:
     results: Optional[List[SimResult]] = field(default=None, repr=False)
     completed: Optional[np.ndarray] = None
 
+    def to_dict(self) -> Dict[str, np.ndarray]:
+        """A column per quantity (name → array, a row per run), as :meth:`to_pandas` and ``omnismc sweep
+        --csv`` name them: ``seed``, ``diverged``, ``completed``, each perturbed parameter's
+        factor (``mass_factor`` …), the constant disturbance (``offset_x``, ``offset_y``,
+        ``offset_phi``) and every metric, per-axis ones as ``iae_x``, ``iae_y``, ``iae_phi``."""
+        n = len(self.diverged)
+        cols: Dict[str, np.ndarray] = {
+            "seed": np.asarray(self.seeds, dtype=np.uint64),
+            "diverged": np.asarray(self.diverged, dtype=bool),
+            "completed": (np.ones(n, dtype=bool) if self.completed is None else np.asarray(self.completed, dtype=bool)),
+        }
+        cols.update({f"{k}_factor": np.asarray(v, dtype=float) for k, v in self.factors.items()})
+        cols.update({f"offset_{a}": self.disturbance[:, i] for i, a in enumerate(AXES)})
+        for k, v in self.metrics.items():
+            if v.ndim == 1:
+                cols[k] = v
+            else:
+                cols.update({f"{k}_{a}": v[:, i] for i, a in enumerate(AXES)})
+        return cols
+
+    @property
+    def units(self) -> Dict[str, str]:
+        """The unit of each column of :meth:`to_dict` (``""`` for a count, a flag or a seed, ``"1"`` for
+        a factor); ``u`` is the wheels' drive input."""
+        units: Dict[str, str] = {"run": "", "seed": "", "diverged": "", "completed": ""}
+        units.update({f"{k}_factor": "1" for k in self.factors})
+        units.update({"offset_x": "m/s²", "offset_y": "m/s²", "offset_phi": "rad/s²"})
+        for k in self.metrics:
+            unit = METRIC_UNITS.get(k, "")
+            if isinstance(unit, tuple):
+                units.update({f"{k}_{a}": u for a, u in zip(AXES, unit)})
+            else:
+                units[k] = unit
+        return units
+
+    def to_pandas(self) -> Any:
+        """A ``pandas.DataFrame`` with a row per run, indexed by ``run`` (0 … n − 1), the
+        columns of :meth:`to_dict`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
+        (``pip install 'omnismc[pandas]'``)."""
+        pd = require("pandas", "pandas", "MonteCarloResult.to_pandas()")
+        df = pd.DataFrame(self.to_dict(), index=pd.RangeIndex(len(self.diverged), name="run"))
+        df.attrs["units"] = self.units
+        return df
+
 
 #: The largest chunk ``chunk_size="auto"`` makes, runs: enough to keep every thread and lane
 #: busy, small enough that a chunk's scenarios (a few KB each) fit under a tight memory limit.
 MAX_AUTO_CHUNK = 4096
 
 
-def _run_chunk(scenarios: List[Scenario], threads: Optional[int], trajectories: bool,
-               controller: Any = None, precision: str = "exact") -> List[SimResult]:
+def _run_chunk(
+    scenarios: List[Scenario],
+    threads: Optional[int],
+    trajectories: bool,
+    controller: Any = None,
+    precision: str = "exact",
+) -> List[SimResult]:
     """One task: a Rust batch; module-level so that it pickles for remote workers."""
-    return simulate_batch(scenarios, threads, trace=trajectories, raise_on_divergence=False, controller=controller,
-                          precision=precision)
+    return _batch(scenarios, threads, trajectories, False, controller, None, precision)
 
 
 def _run_chunk_args(args: Tuple[Any, ...]) -> List[SimResult]:
@@ -63,8 +114,12 @@ def _whole(name: str, v: Any, lo: int, hi: Optional[int] = None) -> int:
         if whole >= lo and (hi is None or whole < hi):
             return whole
     span = f"in [{lo}, {hi})" if hi is not None else f">= {lo}"
-    raise ParameterError(f"invalid {name} = {v!r}: expected a whole number {span}", field=name, value=v,
-                         expected=f"a whole number {span}")
+    raise ParameterError(
+        f"invalid {name} = {v!r}: expected a whole number {span}",
+        field=name,
+        value=v,
+        expected=f"a whole number {span}",
+    )
 
 
 def _real(name: str, v: Any) -> float:
@@ -73,8 +128,9 @@ def _real(name: str, v: Any) -> float:
         real = float(v)
         if math.isfinite(real) and real >= 0:
             return real
-    raise ParameterError(f"invalid {name} = {v!r}: expected a finite number >= 0", field=name, value=v,
-                         expected="a finite number >= 0")
+    raise ParameterError(
+        f"invalid {name} = {v!r}: expected a finite number >= 0", field=name, value=v, expected="a finite number >= 0"
+    )
 
 
 def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple[Any, ...]:
@@ -83,21 +139,35 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple
     spreads: Dict[str, float] = {}
     for key, spread in perturb.items():
         if key not in known:
-            raise ParameterError(f"unknown perturb key {key!r}: expected one of {known}",
-                                 field=f"perturb.{key}", expected=f"one of {known}")
+            raise ParameterError(
+                f"unknown perturb key {key!r}: expected one of {known}",
+                field=f"perturb.{key}",
+                expected=f"one of {known}",
+            )
         spreads[key] = _real(f"perturb.{key}", spread)
         if key != "disturbance" and spreads[key] >= 1:
-            raise ParameterError(f"invalid perturb.{key} = {spread!r}: a relative spread must be < 1",
-                                 field=f"perturb.{key}", value=spread, expected="a relative spread < 1")
+            raise ParameterError(
+                f"invalid perturb.{key} = {spread!r}: a relative spread must be < 1",
+                field=f"perturb.{key}",
+                value=spread,
+                expected="a relative spread < 1",
+            )
         # The draws' extremes must be numbers: U(−a, a) needs 2a, a factor gives value × (1 + r).
         extreme = 2 * spreads[key] if key == "disturbance" else plant[key] * (1 + spreads[key])
         if not math.isfinite(extreme):
-            what = (f"the draw U(-{spread!r}, {spread!r}) overflows" if key == "disturbance" else
-                    f"{key} × (1 + {spread!r}) = {plant[key]:g} × {1 + spreads[key]:g} overflows")
-            expected = (f"an amplitude at most {_MAX_AMPLITUDE:g}" if key == "disturbance"
-                        else "a spread whose extremes are finite")
-            raise ParameterError(f"invalid perturb.{key} = {spread!r}: {what}", field=f"perturb.{key}", value=spread,
-                                 expected=expected)
+            what = (
+                f"the draw U(-{spread!r}, {spread!r}) overflows"
+                if key == "disturbance"
+                else f"{key} × (1 + {spread!r}) = {plant[key]:g} × {1 + spreads[key]:g} overflows"
+            )
+            expected = (
+                f"an amplitude at most {_MAX_AMPLITUDE:g}"
+                if key == "disturbance"
+                else "a spread whose extremes are finite"
+            )
+            raise ParameterError(
+                f"invalid perturb.{key} = {spread!r}: {what}", field=f"perturb.{key}", value=spread, expected=expected
+            )
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
     keys = sorted(k for k in spreads if k != "disturbance")
     factors = {k: rng.uniform(1 - spreads[k], 1 + spreads[k], n) for k in keys}
@@ -110,8 +180,10 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple
 
     def draw(j: int) -> Dict[str, Any]:
         """Run j's overrides: its plant, its noise seed, its constant disturbance."""
-        over: Dict[str, Any] = {"plant_params": {k: plant[k] * float(factors[k][j]) for k in keys},
-                                "seed": int(seeds[j])}
+        over: Dict[str, Any] = {
+            "plant_params": {k: plant[k] * float(factors[k][j]) for k in keys},
+            "seed": int(seeds[j]),
+        }
         if amp > 0:
             # Merged into the scenario's disturbance: its sinusoid, if any, is kept.
             over["disturbance"] = {"sinusoid": {"offset": disturbance[j].tolist()}}
@@ -143,13 +215,17 @@ def _build(base: Scenario, over: Dict[str, Any], j: int, perturb: Dict[str, Any]
             key = "disturbance"
         if key is None or key not in perturb:
             raise
-        raise ParameterError(f"invalid perturb.{key} = {perturb[key]!r}: run {j}'s draw gives a scenario that is "
-                             f"refused: {e}", field=f"perturb.{key}", value=perturb[key],
-                             expected="a spread whose draws give valid scenarios") from e
+        raise ParameterError(
+            f"invalid perturb.{key} = {perturb[key]!r}: run {j}'s draw gives a scenario that is refused: {e}",
+            field=f"perturb.{key}",
+            value=perturb[key],
+            expected="a spread whose draws give valid scenarios",
+        ) from e
 
 
-def _valid_draws(base: Scenario, draw: Callable[[int], Dict[str, Any]], n: int,
-                 perturb: Dict[str, Any]) -> List[Dict[str, Any]]:
+def _valid_draws(
+    base: Scenario, draw: Callable[[int], Dict[str, Any]], n: int, perturb: Dict[str, Any]
+) -> List[Dict[str, Any]]:
     """The draws of runs 0…n−1, each checked on ``base`` (see :func:`_build`)."""
     out = []
     for j in range(n):
@@ -212,35 +288,61 @@ def monte_carlo(
     steady-state error is chaotic at the 1e-4 m level and can differ by tens of percent; with
     ``tanh`` or ``saturation`` switching each run is within 1 %.
 
-    A sweep whose results would take more than half the physical memory is refused up front.
+    A sweep whose results would take more than half the physical memory is refused up front; a
+    ``scenario`` that ends before its steady-state window warns
+    (:class:`omnismc.ShortRunWarning`).
     A task that fails raises :class:`omnismc.SweepError` whose ``partial`` keeps every finished
     run; the chunks not yet started are cancelled. Ctrl-C stops an in-process sweep within
     about 20 ms (``KeyboardInterrupt``).
     """
     if not isinstance(scenario, Scenario):
-        raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
-                             value=scenario, expected="an omnismc.Scenario")
+        raise ParameterError(
+            f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
+            field="scenario",
+            value=scenario,
+            expected="an omnismc.Scenario",
+        )
     n = _whole("n", n, 1)
     seed = _whole("seed", seed, 0, 2**64)
     if executor is not None and map is not None:
         raise ParameterError("give executor or map, not both", field="map", expected="executor or map, not both")
     if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise ParameterError(f"invalid executor = {executor!r}: expected a concurrent.futures.Executor (with submit)",
-                             field="executor", value=executor, expected="an object with submit(fn, *args)")
+        raise ParameterError(
+            f"invalid executor = {executor!r}: expected a concurrent.futures.Executor (with submit)",
+            field="executor",
+            value=executor,
+            expected="an object with submit(fn, *args)",
+        )
     if map is not None and not callable(map):
-        raise ParameterError(f"invalid map = {map!r}: expected a callable map(fn, iterable)", field="map", value=map,
-                             expected="a callable map(fn, iterable)")
+        raise ParameterError(
+            f"invalid map = {map!r}: expected a callable map(fn, iterable)",
+            field="map",
+            value=map,
+            expected="a callable map(fn, iterable)",
+        )
     if perturb is not None and not isinstance(perturb, dict):
-        raise ParameterError(f"invalid perturb = {perturb!r}: expected a dict of spreads", field="perturb",
-                             value=perturb, expected="a dict of spreads")
+        raise ParameterError(
+            f"invalid perturb = {perturb!r}: expected a dict of spreads",
+            field="perturb",
+            value=perturb,
+            expected="a dict of spreads",
+        )
     if precision not in _core.PRECISIONS:
-        raise ParameterError(f"invalid precision = {precision!r}: expected one of {_core.PRECISIONS}",
-                             field="precision", value=precision, expected=f"one of {_core.PRECISIONS}")
+        raise ParameterError(
+            f"invalid precision = {precision!r}: expected one of {_core.PRECISIONS}",
+            field="precision",
+            value=precision,
+            expected=f"one of {_core.PRECISIONS}",
+        )
     need = n * BYTES_PER_RUN
     if need > _memory_limit():
-        raise ParameterError(f"invalid n = {n}: the sweep's results need {need / 1e9:.3g} GB, more than half of this "
-                             f"machine's memory; split it into smaller sweeps", field="n", value=n,
-                             expected=f"at most {_memory_limit() // BYTES_PER_RUN} runs on this machine")
+        raise ParameterError(
+            f"invalid n = {n}: the sweep's results need {need / 1e9:.3g} GB, more than half of this "
+            f"machine's memory; split it into smaller sweeps",
+            field="n",
+            value=n,
+            expected=f"at most {_memory_limit() // BYTES_PER_RUN} runs on this machine",
+        )
     if chunk_size == "auto":
         steps = scenario.t_end / scenario.dt
         size = max(1, int(CHUNK_SECONDS / max(steps * STEP_COST, 1e-9)))
@@ -252,6 +354,7 @@ def monte_carlo(
     else:
         size = _whole("chunk_size", chunk_size, 1)
     build, factors, disturbance, seeds, _ = _sample(scenario, n, dict(perturb or {}), seed)
+    _warn_short([scenario])  # the draws change the plant, never t_end or the windows
     bounds = [(i, min(i + size, n)) for i in range(0, n, size)]
 
     def chunk(k: int) -> List[Scenario]:
@@ -268,8 +371,9 @@ def monte_carlo(
     def store(k: int, runs: List[SimResult]) -> None:
         lo, hi = bounds[k]
         if not isinstance(runs, list) or len(runs) != hi - lo:
-            raise SweepError(f"chunk {k} came back with {len(runs) if isinstance(runs, list) else runs!r} results "
-                             f"for {hi - lo} runs")
+            raise SweepError(
+                f"chunk {k} came back with {len(runs) if isinstance(runs, list) else runs!r} results for {hi - lo} runs"
+            )
         for j, run in zip(range(lo, hi), runs):
             failed = run.failure is not None
             diverged[j] = failed
@@ -288,17 +392,21 @@ def monte_carlo(
     def partial() -> MonteCarloResult:
         for f, spec in Metrics.__dataclass_fields__.items():  # per-axis fields are tuples
             metrics.setdefault(f, np.full((n, 3) if spec.type in (tuple, "tuple") else (n,), np.nan))
-        return MonteCarloResult(metrics=metrics, diverged=diverged, factors=factors, disturbance=disturbance,
-                                seeds=seeds, chunks=len(bounds), results=results, completed=completed)
+        return MonteCarloResult(
+            metrics=metrics,
+            diverged=diverged,
+            factors=factors,
+            disturbance=disturbance,
+            seeds=seeds,
+            chunks=len(bounds),
+            results=results,
+            completed=completed,
+        )
 
     bar = None
     if progress and len(bounds) > 1:
-        try:
-            from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
-        except ImportError:  # progress is optional
-            bar = None
-        else:
-            bar = tqdm(total=n, unit="run", desc="monte carlo")
+        tqdm = optional("progress", "tqdm.auto", "the progress bar")
+        bar = None if tqdm is None else tqdm.tqdm(total=n, unit="run", desc="monte carlo")
     pending: Dict[int, Any] = {}
     try:
         if executor is not None:
@@ -311,8 +419,10 @@ def monte_carlo(
                 store(k, pending[k].result())
                 del pending[k]
         else:
-            args = ((chunk(k), 1 if map is not None else threads, trajectories, controller, precision)
-                    for k in range(len(bounds)))
+            args = (
+                (chunk(k), 1 if map is not None else threads, trajectories, controller, precision)
+                for k in range(len(bounds))
+            )
             outs: Iterable[Any] = map(_run_chunk_args, args) if map is not None else (_run_chunk_args(a) for a in args)
             count = 0
             for k, out in enumerate(outs):
@@ -332,8 +442,9 @@ def monte_carlo(
         for f in pending.values():
             f.cancel()
         done_runs = int(completed.sum())
-        raise SweepError(f"a sweep task failed after {done_runs} of {n} runs: {type(e).__name__}: {e}",
-                         partial=partial()) from e
+        raise SweepError(
+            f"a sweep task failed after {done_runs} of {n} runs: {type(e).__name__}: {e}", partial=partial()
+        ) from e
     except BaseException:  # KeyboardInterrupt: stop what has not started
         for f in pending.values():
             f.cancel()

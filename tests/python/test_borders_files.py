@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 import omnismc
-from omnismc.__main__ import main
 from omnismc import files
+from omnismc.__main__ import main
 from omnismc.files import load_scenario
 
 #: What an error message's line may be: 200 characters of the file's, and the marks around them.
@@ -64,8 +64,10 @@ def test_writing_to_a_full_device_is_one_error_line(tmp_path: Path, command: str
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
     f = tmp_path / "s.toml"
-    f.write_text("controller = 'smc'\nt_end = 0.3\n[metrics]\nsteady_state_from = 0.2\n[sweep]\nn = 3\n"
-                 "[tune]\nn_plants = 2\nmax_evaluations = 10\n[tune.space]\n'surface.lambda' = [5.0, 100.0]\n")
+    f.write_text(
+        "controller = 'smc'\nt_end = 0.3\n[metrics]\nsteady_state_from = 0.2\n[sweep]\nn = 3\n"
+        "[tune]\nn_plants = 2\nmax_evaluations = 10\n[tune.space]\n'surface.lambda' = [5.0, 100.0]\n"
+    )
     option = "--out" if command == "tune" else "--csv"
     out = cli(command, str(f), option, "/dev/full", "--quiet")
     assert out.returncode == 2, out.stdout + out.stderr
@@ -73,19 +75,20 @@ def test_writing_to_a_full_device_is_one_error_line(tmp_path: Path, command: str
     assert len(errors) == 1 and errors[0].startswith("error:") and "No space left" in errors[0], out.stderr
 
 
-def test_a_full_disk_leaves_the_old_file_and_no_partial_one(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                                            capsys: pytest.CaptureFixture) -> None:
+def test_a_full_disk_leaves_the_old_file_and_no_partial_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
     f = tmp_path / "s.toml"
     f.write_text("controller = 'smc'\nt_end = 0.05\n")
     target = tmp_path / "trace.csv"
     target.write_text("the old trace\n")
-    import numpy as np
+    import omnismc.__main__ as cli
 
-    def savetxt(fh, *args, **kwargs):  # type: ignore[no-untyped-def]
-        fh.write("t (s),x (m)\n0,0\n")  # a part, then the disk is full
+    def rows(fh, *args, **kwargs):  # type: ignore[no-untyped-def]
+        fh.write("t,x\n0,0\n")  # a part, then the disk is full
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(np, "savetxt", savetxt)
+    monkeypatch.setattr(cli, "_csv_rows", rows)
     assert main(["run", str(f), "--csv", str(target), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().split("\n")
     assert len(err) == 1 and err[0].startswith("error: cannot write the file") and "No space left" in err[0]
