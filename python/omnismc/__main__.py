@@ -178,7 +178,7 @@ def _sweep(args: argparse.Namespace) -> int:
 def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> int:
     import numpy as np
 
-    from .montecarlo import monte_carlo
+    from .montecarlo import SEED_END, _whole, monte_carlo
 
     if sweep is not None and not isinstance(sweep, dict):
         raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")
@@ -188,7 +188,8 @@ def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> 
         raise ParameterError(f"unknown [sweep] key(s) {unknown}: expected {list(SWEEP_KEYS)}",
                              field=f"sweep.{unknown[0]}", expected=f"one of {list(SWEEP_KEYS)}")
     n = args.n if args.n is not None else sweep.get("n", 100)
-    mc = monte_carlo(scenario, n, perturb=sweep.get("perturb"), seed=sweep.get("seed", 0),
+    seed = _whole("sweep.seed", sweep.get("seed", 0), 0, SEED_END)
+    mc = monte_carlo(scenario, n, perturb=sweep.get("perturb"), seed=seed,
                      chunk_size=sweep.get("chunk_size", "auto"), progress=not args.quiet)
     print(f"{scenario!r}: {n} runs, {int(mc.diverged.sum())} diverged\n")
     print(f"  {'metric':<24} {'median':>11} {'p95':>11} {'max':>11}")
@@ -220,6 +221,7 @@ TUNE_KEYS = ("space", "perturb", "n_plants", "objective", "seed", "max_evaluatio
 
 def _tune(args: argparse.Namespace) -> int:
     from .files import load_scenario
+    from .montecarlo import SEED_END, _whole
     from .tuning import tune
 
     scenario, extra = load_scenario(args.file, tables=("sweep", "tune"))
@@ -235,6 +237,8 @@ def _tune(args: argparse.Namespace) -> int:
     if unknown:
         raise ParameterError(f"unknown [tune] key(s) {unknown}: expected {list(TUNE_KEYS)}",
                              field=f"tune.{unknown[0]}", expected=f"one of {list(TUNE_KEYS)}")
+    if "seed" in table:
+        table["seed"] = _whole("tune.seed", table["seed"], 0, SEED_END)
     with _out_file(args.out, "out") as out:
         result = tune(scenario, table.pop("space", None), progress=not args.quiet, **table)
         print(result.table())

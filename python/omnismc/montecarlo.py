@@ -51,13 +51,22 @@ def _run_chunk_args(args: Tuple[Any, ...]) -> List[SimResult]:
     return _run_chunk(*args)
 
 
+#: Every seed (a scenario's, a sweep's, a tuning's) is a whole number in [0, SEED_END).
+SEED_END = 2**63
+
+
+def _bound_text(x: int) -> str:
+    """A range's bound as the messages write it: a large power of two as ``2**k``."""
+    return f"2**{x.bit_length() - 1}" if x >= 2**16 and x & (x - 1) == 0 else str(x)
+
+
 def _whole(name: str, v: Any, lo: int, hi: Optional[int] = None) -> int:
     """The one rule for whole-number arguments: Python or numpy integers (not bool) in range."""
     if isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_)):
         whole = int(v)
         if whole >= lo and (hi is None or whole < hi):
             return whole
-    span = f"in [{lo}, {hi})" if hi is not None else f">= {lo}"
+    span = f"in [{_bound_text(lo)}, {_bound_text(hi)})" if hi is not None else f">= {_bound_text(lo)}"
     raise ParameterError(f"invalid {name} = {v!r}: expected a whole number {span}", field=name, value=v,
                          expected=f"a whole number {span}")
 
@@ -183,7 +192,7 @@ def monte_carlo(
     precision: str = "exact",
 ) -> MonteCarloResult:
     """``n`` runs of ``scenario`` with the true plant, disturbance and noise seed sampled from
-    a stream seeded by ``seed``.
+    a stream seeded by ``seed`` (a whole number in [0, 2**63), as a scenario's seed is).
 
     ``perturb`` maps a :class:`omnismc.RobotParams` field to a relative spread ``r`` (its true
     value is multiplied by ``U(1 − r, 1 + r)``) and ``"disturbance"`` to an amplitude ``a``
@@ -216,7 +225,7 @@ def monte_carlo(
         raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
                              value=scenario, expected="an omnismc.Scenario")
     n = _whole("n", n, 1)
-    seed = _whole("seed", seed, 0, 2**64)
+    seed = _whole("seed", seed, 0, SEED_END)
     if executor is not None and map is not None:
         raise ParameterError("give executor or map, not both", field="map", expected="executor or map, not both")
     if executor is not None and not callable(getattr(executor, "submit", None)):

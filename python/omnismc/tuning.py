@@ -20,7 +20,7 @@ import numpy as np
 
 from ._api import Scenario, simulate_batch
 from .errors import BoundWarning, ParameterError, SimulationError
-from .montecarlo import _memory_limit, _sample, _valid_draws, _whole
+from .montecarlo import SEED_END, _memory_limit, _sample, _valid_draws, _whole
 
 #: The score of a candidate that fails (a plant diverges, a setting is refused, a metric has no
 #: samples): worse than any real score, finite so that the optimisers' statistics stay numbers.
@@ -47,6 +47,13 @@ def held_out_seed(seed: int) -> int:
     n_plants, perturb, seed=held_out_seed(seed))`` runs the plants its ``test`` (with
     ``scenario = result.best``) and ``baseline_test`` scored."""
     return int(np.random.SeedSequence([seed, 1]).generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+
+def _optimiser_seed(seed: int) -> int:
+    """The 32-bit seed the optimiser (scipy's or CMA-ES, both take 32 bits) gets for
+    ``tune(..., seed=seed)``: ``seed`` itself below 2**32, else
+    ``numpy.random.SeedSequence(seed).generate_state(1)[0]``."""
+    return seed if seed < 2**32 else int(np.random.SeedSequence(seed).generate_state(1)[0])
 
 
 @dataclass
@@ -370,7 +377,8 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
          time_limit: Optional[float] = None, method: str = "differential_evolution", executor: Any = None,
          progress: bool = True, *, penalties: Optional[Dict[str, float]] = None, popsize: int = 10) -> TuneResult:
     """Tunes ``scenario``'s ``space`` over ``n_plants`` plants drawn from ``perturb`` (as
-    :func:`omnismc.monte_carlo` draws them) by ``seed``: the same plants for every candidate.
+    :func:`omnismc.monte_carlo` draws them) by ``seed`` (a whole number in [0, 2**63), as
+    monte_carlo's and a scenario's seed): the same plants for every candidate.
 
     ``space`` maps a field path of ``Scenario.to_dict()`` to ``(low, high)``: one value for all
     axes of a vector field, or a list of bounds per axis; e.g. ``{"surface.lambda": (5, 100),
@@ -383,7 +391,9 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     ``{"chattering": 1e-9, "control_energy": 1e-7}``. Lower is better. A candidate any of whose
     plants diverges, or that a setting refuses, scores :data:`FAILURE`.
 
-    ``method``: ``"differential_evolution"`` (scipy) or ``"cmaes"`` (the ``cmaes`` package).
+    ``method``: ``"differential_evolution"`` (scipy) or ``"cmaes"`` (the ``cmaes`` package). Both
+    take a 32-bit seed: below 2**32 they get ``seed`` itself, above it
+    ``numpy.random.SeedSequence(seed).generate_state(1)[0]``.
     ``max_evaluations`` bounds the candidates scored (default 40 per tuned parameter, at least
     one generation); ``time_limit`` (s) stops after the generation that passes it, which makes
     the result depend on the machine. The same ``seed`` and ``max_evaluations`` give the same
@@ -410,7 +420,7 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
         raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
                              value=scenario, expected="an omnismc.Scenario")
     n_plants = _whole("n_plants", n_plants, 1)
-    seed = _whole("seed", seed, 0, 2**63)
+    seed = _whole("seed", seed, 0, SEED_END)
     popsize = _whole("popsize", popsize, 2)
     if not (callable(objective) or objective in OBJECTIVES):
         raise ParameterError(f"invalid objective = {objective!r}: expected one of {list(OBJECTIVES)} or a callable",
@@ -545,8 +555,9 @@ def _differential_evolution(fn: _Evaluate, bounds: List[Bounds], popsize: int, m
         done[0] += population
         return record(done[0], float(intermediate_result.fun))
 
-    out = differential_evolution(fn, bounds, popsize=popsize, maxiter=max(generations, 0), seed=seed, polish=False,
-                                 updating="deferred", workers=mapper, callback=callback, tol=0, atol=0)
+    out = differential_evolution(fn, bounds, popsize=popsize, maxiter=max(generations, 0),
+                                 seed=_optimiser_seed(seed), polish=False, updating="deferred", workers=mapper,
+                                 callback=callback, tol=0, atol=0)
     if done[0] == population:  # no generation after the initial population
         record(population, float(out.fun))
     x: np.ndarray = np.asarray(out.x, dtype=float)
@@ -561,7 +572,7 @@ def _cmaes(fn: _Evaluate, bounds: List[Bounds], population: int, max_evaluations
         raise SimulationError("method='cmaes' needs the cmaes package: pip install cmaes") from e
     b = np.array(bounds, dtype=float)
     # CMA-ES in the unit cube: every parameter on the same scale.
-    opt = CMA(mean=np.full(len(b), 0.5), sigma=0.3, bounds=np.array([[0.0, 1.0]] * len(b)), seed=seed,
+    opt = CMA(mean=np.full(len(b), 0.5), sigma=0.3, bounds=np.array([[0.0, 1.0]] * len(b)), seed=_optimiser_seed(seed),
               population_size=max(population, 4))
     best_x, best_f, evaluations = b.mean(axis=1), math.inf, 0
     while evaluations + opt.population_size <= max_evaluations:
