@@ -269,9 +269,16 @@ def monte_carlo(
 
     def store(k: int, runs: List[SimResult]) -> None:
         lo, hi = bounds[k]
-        if not isinstance(runs, list) or len(runs) != hi - lo:
-            raise SweepError(f"chunk {k} came back with {len(runs) if isinstance(runs, list) else runs!r} results "
-                             f"for {hi - lo} runs")
+        if not isinstance(runs, list):
+            try:
+                shown = repr(runs)
+            except Exception:  # a repr that fails: the object's own
+                shown = object.__repr__(runs)
+            shown = shown if len(shown) <= 80 else shown[:80] + "…"
+            raise SweepError(f"chunk {k} came back as {shown} ({type(runs).__name__}), not a list of {hi - lo} "
+                             "results")
+        if len(runs) != hi - lo:
+            raise SweepError(f"chunk {k} came back with {len(runs)} results for {hi - lo} runs")
         for j, run in zip(range(lo, hi), runs):
             failed = run.failure is not None
             diverged[j] = failed

@@ -69,6 +69,13 @@ def test_p12_the_file_tables_name_their_seed(tmp_path: Path, capsys: pytest.Capt
     assert code == 2 and err.strip() == f"error: invalid tune.seed = -1: expected {SEED_TEXT}", err
 
 
+# P13 (D35): a chunk that comes back as no list says what it came back as.
+
+def test_p13_a_chunk_that_is_not_a_list_says_what_it_was() -> None:
+    with pytest.raises(omnismc.SweepError, match=r"chunk 0 came back as 5 \(int\), not a list of 8 results"):
+        omnismc.monte_carlo(scenario(), 20, chunk_size=8, map=lambda f, it: [5 for _ in it], progress=False)
+
+
 # P18 (F19): cmaes with any documented seed.
 
 def test_p18_cmaes_takes_a_seed_beyond_32_bits() -> None:
