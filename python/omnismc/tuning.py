@@ -109,6 +109,17 @@ def _lookup(d: Any, path: str) -> Any:
     return d
 
 
+def _tunable(d: Any, prefix: str = "") -> List[str]:
+    """The paths of ``d`` (a ``Scenario.to_dict()``) that hold a real number or a vector of them."""
+    out: List[str] = []
+    for key, v in d.items():
+        if isinstance(v, dict):
+            out += _tunable(v, f"{prefix}{key}.")
+        elif isinstance(v, float) or (isinstance(v, list) and v and all(isinstance(x, float) for x in v)):
+            out.append(f"{prefix}{key}")
+    return out
+
+
 def _nested(path: str, value: Any) -> Dict[str, Any]:
     out: Dict[str, Any] = {}
     head = out
@@ -148,9 +159,7 @@ class _Space:
             try:
                 current = _lookup(fields, path)
             except KeyError:
-                raise ParameterError(f"unknown field {path!r} in space: expected a path of Scenario.to_dict(), "
-                                     "e.g. 'surface.eta' or 'controller.asmc_rbf.learning_rate'",
-                                     field=f"space.{path}", value=b, expected="a numeric scenario field") from None
+                raise cls._unknown(fields, path, b) from None
             pair = cls._pair(path, b)
             if isinstance(current, int) and not isinstance(current, bool):
                 raise ParameterError(f"field {path!r} is a whole number: only real-valued fields can be tuned",
@@ -158,13 +167,16 @@ class _Space:
             if isinstance(current, list) and all(isinstance(v, float) for v in current):
                 if pair is not None:
                     out._add(path, 1, len(current), [pair])
-                elif isinstance(b, (list, tuple)) and len(b) == len(current):
+                elif (isinstance(b, (list, tuple)) and len(b) == len(current)
+                      and all(isinstance(x, (list, tuple)) for x in b)):
                     pairs = [cls._pair(f"{path}[{i}]", x) for i, x in enumerate(b)]
-                    if any(p is None for p in pairs):
-                        raise cls._bad(path, b)
+                    bad = next((i for i, p in enumerate(pairs) if p is None), None)
+                    if bad is not None:
+                        raise cls._bad(f"{path}[{bad}]", b[bad])
                     out._add(path, len(current), len(current), [p for p in pairs if p is not None])
                 else:
-                    raise cls._bad(path, b, f"(low, high), or {len(current)} of them (one per axis)")
+                    raise cls._bad(path, b, f"(low, high) with low < high, both finite, or {len(current)} of them "
+                                            "(one per axis)")
             elif isinstance(current, float):
                 if pair is None:
                     raise cls._bad(path, b)
@@ -173,6 +185,26 @@ class _Space:
                 raise ParameterError(f"field {path!r} holds {current!r}: only numbers and vectors of numbers can be tuned",
                                      field=f"space.{path}", value=b, expected="a numeric scenario field")
         return out
+
+    @staticmethod
+    def _unknown(fields: Any, path: str, b: Any) -> ParameterError:
+        """The error for a path this scenario does not have: where it stops, and the paths it has."""
+        d: Any = fields
+        keys = path.split(".")
+        for i, key in enumerate(keys):
+            if not isinstance(d, dict) or key not in d:
+                break
+            d = d[key]
+        where = ".".join(keys[:i])
+        if isinstance(d, dict):
+            inside = f"{where!r} holds {sorted(d)}" if where else "the scenario has no such field"
+            why = f"{inside}, not {key!r}" if where else inside
+        else:
+            why = f"{where!r} is {d!r} in this scenario"
+        tunable = ", ".join(_tunable(fields))
+        return ParameterError(f"unknown field {path!r} in space: {why}; the real-valued fields of this scenario "
+                              f"are {tunable}", field=f"space.{path}", value=b,
+                              expected=f"a real-valued field of this scenario: {tunable}")
 
     def _add(self, path: str, size: int, vector: Optional[int], bounds: List[Bounds]) -> None:
         self.paths.append(path)
@@ -348,12 +380,22 @@ class _Escape(Exception):
         self.error = error
 
 
+def _is_score(v: Any) -> bool:
+    """What a candidate's score is (see :func:`_score`): a finite real number, not a bool."""
+    if not isinstance(v, numbers.Real) or isinstance(v, (bool, np.bool_)):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except Exception:  # a number whose float() fails
+        return False
+
+
 def _checked_map(mapper: Any, executor: Any) -> Callable[[Any, Any], List[float]]:
     """``mapper`` with its output checked: one real number per candidate given."""
     def run(fn: Any, candidates: Any) -> List[float]:
         try:
             return checked(fn, candidates)
-        except ParameterError as e:  # ours (the objective's, the executor's): through scipy unchanged
+        except Exception as e:  # ours, the objective's, the executor's: through scipy unchanged
             raise _Escape(e) from None
 
     def checked(fn: Any, candidates: Any) -> List[float]:
@@ -363,10 +405,10 @@ def _checked_map(mapper: Any, executor: Any) -> Callable[[Any, Any], List[float]
             raise ParameterError(f"invalid executor = {executor!r}: its map returned {len(out)} results for {len(xs)} "
                                  "candidates", field="executor", value=executor,
                                  expected="an executor whose map(fn, items) returns one result per item")
-        if not all(isinstance(v, numbers.Real) for v in out):
-            bad = next(v for v in out if not isinstance(v, numbers.Real))
-            raise ParameterError(f"invalid executor = {executor!r}: its map returned {bad!r}, not a score",
-                                 field="executor", value=executor,
+        bad = next((i for i, v in enumerate(out) if not _is_score(v)), None)
+        if bad is not None:
+            raise ParameterError(f"invalid executor = {executor!r}: its map returned {out[bad]!r}, not a score "
+                                 "(a finite number)", field="executor", value=executor,
                                  expected="an executor whose map(fn, items) returns fn's results")
         return [float(v) for v in out]
     return run
@@ -428,13 +470,14 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     penalties = dict(penalties or {})
     known = _metric_names()
     for name, w in penalties.items():
-        if name not in known or not isinstance(w, numbers.Real) or not w >= 0:
+        if name not in known or not isinstance(w, numbers.Real) or isinstance(w, (bool, np.bool_)) or not w >= 0:
             raise ParameterError(f"invalid penalties[{name!r}] = {w!r}: expected a metric name and a weight >= 0",
                                  field=f"penalties.{name}", value=w, expected=f"a weight >= 0 on one of {known}")
     if method not in ("differential_evolution", "cmaes"):
         raise ParameterError(f"invalid method = {method!r}: expected 'differential_evolution' or 'cmaes'",
                              field="method", value=method, expected="'differential_evolution' or 'cmaes'")
-    if time_limit is not None and not (isinstance(time_limit, numbers.Real) and time_limit > 0):
+    if time_limit is not None and not (isinstance(time_limit, numbers.Real) and
+                                       not isinstance(time_limit, (bool, np.bool_)) and time_limit > 0):
         raise ParameterError(f"invalid time_limit = {time_limit!r}: expected seconds > 0", field="time_limit",
                              value=time_limit, expected="a number of seconds > 0")
     if executor is not None and not callable(getattr(executor, "map", None)):
@@ -481,20 +524,23 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
             bar.set_postfix(best=f"{best:.3g}")
         return time_limit is not None and time.perf_counter() - start > time_limit
 
+    escaped: Optional[BaseException] = None
     try:
         if method == "differential_evolution":
             x = _differential_evolution(train, parsed.bounds, popsize, max_evaluations, seed, mapper, record)
         else:
             x = _cmaes(train, parsed.bounds, population, max_evaluations, seed, mapper, record)
     except _Escape as e:
-        raise e.error from None
+        escaped = e.error
     except RuntimeError as e:  # scipy's word for an error of the map it was given
-        if isinstance(e.__cause__, _Escape):
-            raise e.__cause__.error from None
-        raise
+        if not isinstance(e.__cause__, _Escape):
+            raise
+        escaped = e.__cause__.error
     finally:
         if bar is not None:
             bar.close()
+    if escaped is not None:  # raised here, out of the handler: the error as it was, its own cause kept
+        raise escaped
     train_score = train(x)
     if train_score >= FAILURE:
         raise train.why_unscored(x)

@@ -34,6 +34,28 @@ def run_cli(capsys: pytest.CaptureFixture, *args: str) -> Any:
     return code, out.out, out.err
 
 
+# B6 (F23): an executor's map that returns no score is refused, naming executor.
+
+class Returns:
+    def __init__(self, value: Any) -> None:
+        self.value = value
+
+    def map(self, fn: Any, xs: Any) -> List[Any]:
+        return [self.value for _ in xs]
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, np.float64("nan"), True, np.bool_(True), "x", None])
+def test_b6_an_executor_returning_no_score_is_refused(bad: Any) -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        tune(executor=Returns(bad))
+    assert e.value.field == "executor" and "not a score" in str(e.value), str(e.value)
+
+
+def test_b6_an_executor_returning_finite_scores_still_tunes() -> None:
+    r = tune(executor=Returns(0.5))
+    assert r.history and all(math.isfinite(v) for _, v in r.history)
+
+
 # P12 (D27, F18, H52): one seed range, stated one way, everywhere.
 
 SEED_TEXT = "a whole number in [0, 2**63)"
@@ -76,8 +98,76 @@ def test_p13_a_chunk_that_is_not_a_list_says_what_it_was() -> None:
         omnismc.monte_carlo(scenario(), 20, chunk_size=8, map=lambda f, it: [5 for _ in it], progress=False)
 
 
+# P16 (F6): the objective's own exception comes out of the search unchanged.
+
+@pytest.mark.parametrize("method", ["differential_evolution", "cmaes"])
+def test_p16_an_objective_that_raises_during_the_search_is_the_users_error(method: str) -> None:
+    calls = [0]
+
+    def objective(m: Any) -> float:
+        calls[0] += 1
+        if calls[0] > 1:
+            raise ValueError("my objective broke") from KeyError("inner")
+        return 1.0
+
+    with pytest.raises(ValueError, match="my objective broke") as e:
+        tune(objective=objective, method=method)
+    assert type(e.value) is ValueError and isinstance(e.value.__cause__, KeyError)
+
+
+# P17 (F12, F13): bounds that are not low < high, both finite, say so, naming the path.
+
+@pytest.mark.parametrize("path", ["surface.lambda", "reference.circle.radius"])
+@pytest.mark.parametrize("bounds", [(50, 5), (5, math.nan), (5, math.inf), (5, 5)])
+def test_p17_bad_bounds_say_low_below_high_both_finite(path: str, bounds: Any) -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        tune(space={path: bounds})
+    assert e.value.field == f"space.{path}" and "low < high" in str(e.value) and "finite" in str(e.value), str(e.value)
+
+
+def test_p17_a_bad_axis_is_named() -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        tune(space={"surface.eta": [(5, 60), (60, 5), (5, 60)]})
+    assert e.value.field == "space.surface.eta[1]" and "low < high" in str(e.value), str(e.value)
+
+
 # P18 (F19): cmaes with any documented seed.
 
 def test_p18_cmaes_takes_a_seed_beyond_32_bits() -> None:
     r = tune(method="cmaes", seed=2**40)
     assert r.seed == 2**40 and r.method == "cmaes" and math.isfinite(r.train)
+
+
+# P19 (F25, F27): bools are not numbers in tune.
+
+@pytest.mark.parametrize("flag", [True, np.bool_(True)])
+def test_p19_bools_are_refused_as_weights_and_time_limits(flag: Any) -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        tune(penalties={"chattering": flag})
+    assert e.value.field == "penalties.chattering"
+    with pytest.raises(omnismc.ParameterError) as e:
+        tune(time_limit=flag)
+    assert e.value.field == "time_limit"
+
+
+# P20 (F38): an unknown path's hint names only paths the scenario has.
+
+def test_p20_the_hint_names_only_paths_of_this_scenario() -> None:
+    sc = scenario("smc")
+    with pytest.raises(omnismc.ParameterError) as e:
+        tune(scenario=sc, space={"controller.asmc_rbf.learning_rate": (1, 10)})
+    text = str(e.value)
+    assert e.value.field == "space.controller.asmc_rbf.learning_rate"
+    hint = text.split(" in space: ", 1)[1]
+    assert "asmc_rbf" not in hint.replace("not 'asmc_rbf'", ""), hint
+    fields = sc.to_dict()
+    named = re.findall(r"\b[a-z_]+(?:\.[a-z_]+)+\b", hint)
+    assert "surface.lambda" in named
+    for path in named:
+        d: Any = fields
+        for key in path.split("."):
+            assert isinstance(d, dict) and key in d, (path, hint)
+            d = d[key]
+    # On an ASMC-RBF scenario the same list holds its learning rate.
+    with pytest.raises(omnismc.ParameterError, match=r"controller\.asmc_rbf\.learning_rate"):
+        tune(scenario=scenario("asmc_rbf"), space={"controller.asmc_rbf.learning_rat": (1, 10)})
