@@ -80,7 +80,8 @@ _F32_MAX = float(np.finfo(np.float32).max)
 def _action_bound(name: str, v: Any) -> float:
     """A bound of the (float32) action space: a number > 0 that float32 holds, not as 0."""
     x = _positive(name, v)
-    if not 0.0 < float(np.float32(x)) <= _F32_MAX or x > _F32_MAX:
+    # Compared before the cast: a number beyond float32 is refused, not cast (numpy would warn).
+    if x > _F32_MAX or not 0.0 < float(np.float32(x)) <= _F32_MAX:
         expected = f"a number in (0, {_F32_MAX:g}] that float32 holds (the action space's type)"
         raise ParameterError(f"invalid {name} = {v!r}: expected {expected}", field=name, value=v, expected=expected)
     return x
@@ -180,7 +181,9 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             raise ParameterError(f"invalid action = {what}: expected 3 real numbers (the action space "
                                  f"{self.action_space})", field="action", value=action,
                                  expected=f"3 real numbers in {self.action_space} (others are clipped to it)")
-        return u.astype(np.float64)
+        # Beyond float64 (a longdouble 1e4000) is ±inf, clipped as documented: no numpy warning.
+        with np.errstate(over="ignore"):
+            return u.astype(np.float64)
 
     def render(self) -> Optional[np.ndarray]:
         """The frame now (``render_mode="rgb_array"``): a (480, 480, 3) ``uint8`` image of the

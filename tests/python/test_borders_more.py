@@ -171,3 +171,21 @@ def test_p20_the_hint_names_only_paths_of_this_scenario() -> None:
     # On an ASMC-RBF scenario the same list holds its learning rate.
     with pytest.raises(omnismc.ParameterError, match=r"controller\.asmc_rbf\.learning_rate"):
         tune(scenario=scenario("asmc_rbf"), space={"controller.asmc_rbf.learning_rat": (1, 10)})
+
+
+# P21 (G13, G19): no numpy warning from the environment's own checks.
+
+def test_p21_the_env_leaks_no_numpy_overflow_warning() -> None:
+    envs = pytest.importorskip("omnismc.envs")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for bound in (1e39, np.float64(1e300), 3.5e38):
+            with pytest.raises(omnismc.ParameterError) as e:
+                envs.OmniTrackEnv(max_input=bound)
+            assert e.value.field == "max_input"
+        env = envs.OmniTrackEnv()
+        env.reset(seed=0)
+        for sign in (1, -1):
+            action = np.array([sign * np.longdouble("1e4000"), 0, 0], dtype=np.longdouble)
+            _, _, _, _, info = env.step(action)
+            assert info["u"][0] == sign * 300.0  # clipped, as documented
