@@ -28,14 +28,22 @@ from .errors import ParameterError
 #: The tables a scenario file may hold beside the scenario's fields, and who reads them.
 KNOWN_TABLES: Dict[str, str] = {"sweep": "omnismc sweep", "tune": "omnismc tune"}
 
-#: An error message's lines (a file's line echoed by the TOML parser) are cut to this length.
+#: An error message's lines echoed from a file (by the TOML parser), and a key or value it quotes,
+#: are cut to this length.
 MAX_LINE = 200
 
 
+def _echo_gutter(line: str) -> int:
+    """Where the text of a line echoed from a file starts (after its ``N | `` gutter), else 0."""
+    bar = line.find("| ", 0, 12)
+    return bar + 2 if bar > 0 and line[:bar].strip().isdigit() and line[bar - 1] == " " else 0
+
+
 def shorten_lines(text: str, limit: int = MAX_LINE) -> str:
-    """``text`` with every line longer than ``limit`` characters cut to a window of about
-    ``limit`` characters, marked by "…". A line echoed from a file with a caret line under it
-    (as TOML parse errors show one) keeps the window around the caret, in both lines."""
+    """``text`` with every line echoed from a file (``N | text``, as TOML parse errors show
+    one) longer than ``limit`` characters cut to a window of about ``limit`` characters, marked
+    by "…"; with a caret line under it, the same window of both, around the caret. The
+    message's own lines (what is wrong, the valid keys, a hint) are never cut."""
     lines = text.split("\n")
     if all(len(line) <= limit for line in lines):
         return text
@@ -43,15 +51,15 @@ def shorten_lines(text: str, limit: int = MAX_LINE) -> str:
     i = 0
     while i < len(lines):
         line = lines[i]
-        if len(line) <= limit:
+        gutter = _echo_gutter(line)
+        if len(line) <= limit or not gutter:
             i += 1
             continue
         caret = lines[i + 1] if i + 1 < len(lines) else ""
-        gutter = line.find("| ") + 2 if "| " in line[:12] else 0
         at = caret.find("^")
-        if gutter and caret[:gutter].strip() == "|" and at >= gutter and not caret[at:].strip("^ "):
+        width = max(limit - gutter, 1)
+        if caret[:gutter].strip() == "|" and at >= gutter and not caret[at:].strip("^ "):
             # The echoed line and its caret: the same window of both, around the caret.
-            width = limit - gutter
             start = max(gutter, min(at - width // 2, max(len(line), at + 1) - width))
             head = "…" if start > gutter else ""
             tail = "…" if start + width < len(line) else ""
@@ -59,15 +67,29 @@ def shorten_lines(text: str, limit: int = MAX_LINE) -> str:
             out[i + 1] = caret[:gutter] + (" " if head else "") + caret[start:start + width].rstrip()
             i += 2
             continue
-        out[i] = f"{line[:limit]}… ({len(line) - limit} more characters)"
+        out[i] = f"{line[:gutter + width]}… ({len(line) - gutter - width} more characters)"
         i += 1
     return "\n".join(out)
 
 
+def _cut(text: str, limit: int = MAX_LINE) -> str:
+    return text if len(text) <= limit else f"{text[:limit]}… ({len(text) - limit} more characters)"
+
+
 def _shortened(e: ParameterError) -> ParameterError:
+    """``e`` with what its message quotes from the file cut: a long key or value (``invalid
+    KEY = VALUE: expected ...``) and the lines the parser echoed; its own words never."""
     text = str(e)
-    short = shorten_lines(text)
-    if short is not text:
+    short = text
+    name = e.field or "scenario"
+    head, tail = f"invalid {name}", f": expected {e.expected}"
+    if text.startswith(head) and text.endswith(tail) and len(head) + len(tail) <= len(text):
+        body = text[len(head):len(text) - len(tail)]
+        if body.startswith(" = "):
+            body = " = " + _cut(body[3:])
+        short = f"invalid {_cut(name)}{body}{tail}"
+    short = shorten_lines(short)
+    if short != text:
         e.args = (short,)
     return e
 

@@ -147,7 +147,8 @@ const FILE_TABLES: [(&str, &str); 2] = [("sweep", "omnismc sweep"), ("tune", "om
 const MAX_LINE: usize = 200;
 
 /// The `ParameterError` of `Scenario.from_toml`: a `[sweep]` or `[tune]` table points to the
-/// reader of scenario files, and long lines (a file's line echoed by the parser) are cut.
+/// reader of scenario files; what the message quotes from the file (a long key or value, the
+/// parser's echoed lines) is cut, its own words (the valid keys, a hint) never.
 fn toml_error(py: Python<'_>, mut e: scenario::ParameterError) -> PyErr {
     if let Some((table, reader)) = FILE_TABLES.iter().find(|(t, _)| e.field == *t) {
         e.expected = std::format!(
@@ -156,7 +157,36 @@ fn toml_error(py: Python<'_>, mut e: scenario::ParameterError) -> PyErr {
     }
     let err = errors::parameter(py, &e);
     let text = e.to_string();
-    let short = shorten_lines(&text, MAX_LINE);
+    let cut = |s: &str| -> String {
+        let n = s.chars().count();
+        if n <= MAX_LINE {
+            return String::from(s);
+        }
+        let head: String = s.chars().take(MAX_LINE).collect();
+        std::format!("{head}… ({} more characters)", n - MAX_LINE)
+    };
+    // `invalid KEY = VALUE: expected ...` (as ParameterError writes it): KEY and VALUE cut.
+    let name = if e.field.is_empty() {
+        "scenario"
+    } else {
+        e.field.as_str()
+    };
+    let tail = std::format!(": expected {}", e.expected);
+    let body = text
+        .strip_prefix("invalid ")
+        .and_then(|t| t.strip_prefix(name))
+        .and_then(|t| t.strip_suffix(tail.as_str()));
+    let quoted = match body {
+        Some(body) => {
+            let body = match body.strip_prefix(" = ") {
+                Some(value) => std::format!(" = {}", cut(value)),
+                None => String::from(body),
+            };
+            std::format!("invalid {}{body}{tail}", cut(name))
+        }
+        None => text.clone(),
+    };
+    let short = shorten_lines(&quoted, MAX_LINE);
     if short != text {
         // The attributes (field, value, expected) are kept; only the message is cut.
         let _ = err.value(py).setattr("args", (short,));
@@ -164,27 +194,40 @@ fn toml_error(py: Python<'_>, mut e: scenario::ParameterError) -> PyErr {
     err
 }
 
-/// `text` with every line longer than `limit` characters cut to a window of about `limit`
-/// characters marked by "…"; a line echoed with a caret line under it (`N | text` over
-/// `  |    ^`, as TOML parse errors show) keeps the same window of both, around the caret.
+/// `text` with every line echoed from a file (`N | text`, as TOML parse errors show one) longer
+/// than `limit` characters cut to a window of about `limit` characters marked by "…"; with a
+/// caret line under it (`  |    ^`), the same window of both, around the caret. The message's
+/// own lines are never cut.
 fn shorten_lines(text: &str, limit: usize) -> String {
     let lines: Vec<Vec<char>> = text.split('\n').map(|l| l.chars().collect()).collect();
     // Characters `a..b` of `v` (as many as there are).
     let take = |v: &[char], a: usize, b: usize| -> String {
         v.iter().skip(a).take(b.saturating_sub(a)).collect()
     };
+    // Where the text of an echoed line starts (after its `N | ` gutter), else 0.
+    let echo_gutter = |line: &[char]| -> usize {
+        match line.windows(2).take(11).position(|w| w == ['|', ' ']) {
+            Some(bar) if bar > 0 && line.get(bar - 1) == Some(&' ') => {
+                let number = take(line, 0, bar);
+                let number = number.trim();
+                if !number.is_empty() && number.chars().all(|c| c.is_ascii_digit()) {
+                    bar + 2
+                } else {
+                    0
+                }
+            }
+            _ => 0,
+        }
+    };
     let mut out: Vec<String> = Vec::with_capacity(lines.len());
     let mut rest = lines.iter().peekable();
     while let Some(line) = rest.next() {
-        if line.len() <= limit {
+        let gutter = echo_gutter(line);
+        if line.len() <= limit || gutter == 0 {
             out.push(line.iter().collect());
             continue;
         }
-        let gutter = line
-            .windows(2)
-            .take(12)
-            .position(|w| w == ['|', ' '])
-            .map_or(0, |p| p + 2);
+        let width = limit.saturating_sub(gutter).max(1);
         let caret = rest.peek().map_or(&[][..], |c| c.as_slice());
         let at = caret.iter().position(|&c| c == '^');
         let under_line = |at: usize| {
@@ -193,8 +236,7 @@ fn shorten_lines(text: &str, limit: usize) -> String {
                 && caret.iter().skip(at).all(|&c| c == '^' || c == ' ')
         };
         match at {
-            Some(at) if gutter > 0 && at >= gutter && under_line(at) => {
-                let width = limit - gutter;
+            Some(at) if at >= gutter && under_line(at) => {
                 let start = (at.saturating_sub(width / 2))
                     .min(line.len().max(at + 1) - width)
                     .max(gutter);
@@ -219,8 +261,8 @@ fn shorten_lines(text: &str, limit: usize) -> String {
             }
             _ => out.push(std::format!(
                 "{}… ({} more characters)",
-                take(line, 0, limit),
-                line.len() - limit
+                take(line, 0, gutter + width),
+                line.len() - gutter - width
             )),
         }
     }

@@ -189,3 +189,40 @@ def test_p21_the_env_leaks_no_numpy_overflow_warning() -> None:
             action = np.array([sign * np.longdouble("1e4000"), 0, 0], dtype=np.longdouble)
             _, _, _, _, info = env.step(action)
             assert info["u"][0] == sign * 300.0  # clipped, as documented
+
+
+# P22 (H5, H20, H43, H57, M6): only what is echoed from the file is cut, never the message.
+
+ALL_KEYS = '"pwm_resolution", "sensor_dropout"'
+
+
+@pytest.mark.parametrize("text", ["t_ned = 1\n", "t_end = 1.0\n[plot]\nx = 1\n",
+                                  "junk = [" + ", ".join(["1.0"] * 3000) + "]\n", "k" * 3000 + " = 1\n"])
+def test_p22_an_unknown_key_lists_every_valid_key(text: str, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    f = tmp_path / "s.toml"
+    f.write_text(text)
+    for read in (lambda: omnismc.Scenario.from_toml(text), lambda: load_scenario(f)):
+        with pytest.raises(omnismc.ParameterError) as e:
+            read()
+        assert str(e.value).endswith(ALL_KEYS), str(e.value)
+        assert len(str(e.value)) < 1000  # a long key is what is cut
+    code, _, err = run_cli(capsys, "run", str(f), "--quiet")
+    assert code == 2 and err.strip().endswith(ALL_KEYS), err
+
+
+def test_p22_the_hint_for_a_sweep_table_is_whole() -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.Scenario.from_toml("t_end = 1.0\n[sweep]\nn = 3\n")
+    assert str(e.value).endswith("reads a whole scenario file (taking out its [sweep] and [tune] tables)"), str(e.value)
+
+
+def test_p22_a_long_value_from_the_file_is_still_cut(tmp_path: Path) -> None:
+    text = "t_end = [" + ", ".join(["1.0"] * 30000) + "]\n"
+    f = tmp_path / "s.toml"
+    f.write_text(text)
+    for read in (lambda: omnismc.Scenario.from_toml(text), lambda: load_scenario(f)):
+        with pytest.raises(omnismc.ParameterError) as e:
+            read()
+        assert str(e.value).startswith("invalid t_end = [1, 1") and str(e.value).endswith(": expected a number")
+        assert "more characters" in str(e.value) and len(str(e.value)) < 400
+        assert len(e.value.value) == 30000  # the attribute keeps it all
