@@ -55,10 +55,18 @@ def _has_matplotlib() -> bool:
     return True
 
 
+def _t_end(args: argparse.Namespace) -> None:
+    """The one check of ``--t-end`` (paper, robustness, firmware), in the option's name."""
+    if not args.t_end > 2.0:
+        raise ParameterError(f"invalid --t-end = {args.t_end:g}: expected more than the steady-state window's start "
+                             "(2 s)", field="t_end", value=args.t_end, expected="a number > 2")
+
+
 def _paper(args: argparse.Namespace) -> int:
     from .studies.paper import validate_paper
 
     out = _out_dir(args.out)
+    _t_end(args)
     report = validate_paper(t_end=args.t_end)
     print("Table 4 of the paper next to our runs (dt 1e-4 s, controller every step):\n")
     print(report.table())
@@ -76,9 +84,7 @@ def _robustness(args: argparse.Namespace) -> int:
     from .studies.robustness import robustness_study, switching_study, switching_table
 
     out = _out_dir(args.out)
-    if not args.t_end > 2.0:
-        raise ParameterError(f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
-                             field="t_end", value=args.t_end, expected="a number > 2")
+    _t_end(args)
     if args.n < 0:
         raise ParameterError(f"invalid --n = {args.n}: expected a whole number >= 0", field="n", value=args.n,
                              expected="a whole number >= 0")
@@ -98,9 +104,7 @@ def _firmware(args: argparse.Namespace) -> int:
     from .studies.firmware import firmware_study
 
     out = _out_dir(args.out)
-    if not args.t_end > 2.0:
-        raise ParameterError(f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
-                             field="t_end", value=args.t_end, expected="a number > 2")
+    _t_end(args)
     report = firmware_study(t_end=args.t_end)
     print(report.table())
     if _has_matplotlib():

@@ -226,3 +226,15 @@ def test_p22_a_long_value_from_the_file_is_still_cut(tmp_path: Path) -> None:
         assert str(e.value).startswith("invalid t_end = [1, 1") and str(e.value).endswith(": expected a number")
         assert "more characters" in str(e.value) and len(str(e.value)) < 400
         assert len(e.value.value) == 30000  # the attribute keeps it all
+
+
+# P24 (H40): one --t-end message, in the option's name.
+
+@pytest.mark.parametrize("command,value,shown", [("paper", "nan", "nan"), ("robustness", "1", "1"),
+                                                 ("firmware", "2.0", "2")])
+def test_p24_every_command_says_the_same_about_t_end(command: str, value: str, shown: str, tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture) -> None:
+    code, _, err = run_cli(capsys, command, "--t-end", value, "--out", str(tmp_path))
+    assert code == 2
+    assert err.strip() == (f"error: invalid --t-end = {shown}: expected more than the steady-state window's "
+                           "start (2 s)"), err

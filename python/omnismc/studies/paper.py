@@ -82,8 +82,8 @@ def validate_paper(t_end: float = 5.0, scenarios: Optional[List[str]] = None) ->
     if not (isinstance(t_end, (int, float)) and t_end > steady):
         # Every claim is about t >= steady_state_from: a shorter run cannot check any.
         raise ParameterError(f"invalid t_end = {t_end!r}: expected a run longer than the steady-state window's "
-                             f"start ({steady} s), or no claim can be checked",
-                             field="t_end", value=t_end, expected=f"a number > {steady}")
+                             f"start ({steady:g} s), or no claim can be checked",
+                             field="t_end", value=t_end, expected=f"a number > {steady:g}")
     report = PaperReport()
     names = scenarios or ["nominal", "disturbance", "varying", "noise"]
     for controller in ("asmc_rbf", "smc", "smc_no_model"):
