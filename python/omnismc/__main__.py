@@ -196,13 +196,26 @@ def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> 
     mc = monte_carlo(scenario, n, perturb=sweep.get("perturb"), seed=seed,
                      chunk_size=sweep.get("chunk_size", "auto"), progress=not args.quiet)
     print(f"{scenario!r}: {n} runs, {int(mc.diverged.sum())} diverged\n")
+
+    def percentile(x: Any, q: float) -> float:
+        """numpy's (linear) percentile of the runs' values, inf where it lies on or past an inf
+        (settling_time of a run that never settles) rather than numpy's NaN and warning."""
+        import math
+
+        x = np.sort(x)
+        at = q / 100 * (len(x) - 1)
+        lo = int(at)
+        a, b = float(x[lo]), float(x[min(lo + 1, len(x) - 1)])
+        return a if at == lo or a == b or math.isinf(a) else b if math.isinf(b) else a + (at - lo) * (b - a)
+
     print(f"  {'metric':<24} {'median':>11} {'p95':>11} {'max':>11}")
     for k in ("steady_state_error", "settling_time", "control_energy", "chattering", "max_control"):
         v = mc.metrics[k]
         if np.isnan(v).all():
             print(f"  {k:<24} {'—':>11} {'—':>11} {'—':>11}   (no samples in its window)")
             continue
-        print(f"  {k:<24} {np.nanmedian(v):>11.4g} {np.nanpercentile(v, 95):>11.4g} {np.nanmax(v):>11.4g}")
+        v = v[~np.isnan(v)]
+        print(f"  {k:<24} {percentile(v, 50):>11.4g} {percentile(v, 95):>11.4g} {np.max(v):>11.4g}")
     if csv is not None:
         cols: Dict[str, Any] = {"run": np.arange(n, dtype=np.int64), "seed": mc.seeds.astype(np.uint64),
                                 "diverged": mc.diverged.astype(np.int64)}

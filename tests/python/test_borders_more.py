@@ -228,6 +228,21 @@ def test_p22_a_long_value_from_the_file_is_still_cut(tmp_path: Path) -> None:
         assert len(e.value.value) == 30000  # the attribute keeps it all
 
 
+# P23 (H31, H44): a sweep whose metric is inf in every run.
+
+def test_p23_an_all_inf_metric_prints_inf_without_a_numpy_warning(tmp_path: Path,
+                                                                  capsys: pytest.CaptureFixture) -> None:
+    f = tmp_path / "s.toml"
+    f.write_text("t_end = 0.2\n[sweep]\nn = 3\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        code, out, _ = run_cli(capsys, "sweep", str(f), "--quiet")
+    assert code == 0
+    assert not [w for w in caught if issubclass(w.category, RuntimeWarning)], [str(w.message) for w in caught]
+    row = next(line for line in out.split("\n") if line.strip().startswith("settling_time"))
+    assert row.split()[1:] == ["inf", "inf", "inf"], row
+
+
 # P24 (H40): one --t-end message, in the option's name.
 
 @pytest.mark.parametrize("command,value,shown", [("paper", "nan", "nan"), ("robustness", "1", "1"),
