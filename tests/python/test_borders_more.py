@@ -253,3 +253,17 @@ def test_p24_every_command_says_the_same_about_t_end(command: str, value: str, s
     assert code == 2
     assert err.strip() == (f"error: invalid --t-end = {shown}: expected more than the steady-state window's "
                            "start (2 s)"), err
+
+
+# P30 (N14): robustness_study checks n itself, as the CLI does.
+
+@pytest.mark.parametrize("n", [-1, 1.5, True])
+def test_p30_robustness_study_refuses_a_negative_n(n: Any, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from omnismc.studies.robustness import robustness_study
+
+    with pytest.raises(omnismc.ParameterError) as e:
+        robustness_study(n=n, t_end=2.5, progress=False)
+    assert e.value.field == "n" and e.value.expected == "a whole number >= 0"
+    assert str(e.value) == f"invalid n = {n!r}: expected a whole number >= 0"
+    code, _, err = run_cli(capsys, "robustness", "--n", "-1", "--out", str(tmp_path))
+    assert code == 2 and err.strip() == "error: invalid --n = -1: expected a whole number >= 0"

@@ -8,7 +8,7 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 from .._api import RobotParams, SimResult, paper_scenario, simulate
-from ..montecarlo import MonteCarloResult, monte_carlo
+from ..montecarlo import SEED_END, MonteCarloResult, _whole, monte_carlo
 from .claims import ClaimsReport
 
 #: The true plant of the mismatch study: the controller keeps the Table 1 model.
@@ -51,7 +51,11 @@ def robustness_study(n: int = 200, seed: int = 0, t_end: float = 5.0, spread: fl
                      executor: Any = None, progress: bool = True) -> RobustnessReport:
     """Runs the mismatch scenario for every controller and a Monte Carlo of ``n`` plants with
     mass, wheel friction and body inertia spread by ±``spread`` for SMC, the paper's ASMC-RBF
-    and the normalised ASMC-RBF (the same plants for each: common random numbers)."""
+    and the normalised ASMC-RBF (the same plants for each: common random numbers). ``n`` is a
+    whole number >= 0 (0: no Monte Carlo), ``seed`` one in [0, 2**63); both checked before
+    any run."""
+    n = _whole("n", n, 0)
+    seed = _whole("seed", seed, 0, SEED_END)
     true_plant = RobotParams().scaled(**MISMATCH)
     mismatch = {c: simulate(paper_scenario(c, plant_params=true_plant, t_end=t_end)) for c in CONTROLLERS}
     perturb = {"mass": spread, "wheel_friction": spread, "body_inertia": spread}
