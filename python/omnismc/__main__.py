@@ -65,10 +65,22 @@ def _has_matplotlib() -> bool:
     return True
 
 
+def _t_end(args: argparse.Namespace) -> None:
+    """The one check of ``--t-end`` (paper, robustness, firmware), in the option's name."""
+    if not args.t_end > 2.0:
+        raise ParameterError(
+            f"invalid --t-end = {args.t_end:g}: expected more than the steady-state window's start (2 s)",
+            field="t_end",
+            value=args.t_end,
+            expected="a number > 2",
+        )
+
+
 def _paper(args: argparse.Namespace) -> int:
     from .studies.paper import validate_paper
 
     out = _out_dir(args.out)
+    _t_end(args)
     report = validate_paper(t_end=args.t_end)
     print("Table 4 of the paper next to our runs (dt 1e-4 s, controller every step):\n")
     print(report.table())
@@ -86,13 +98,7 @@ def _robustness(args: argparse.Namespace) -> int:
     from .studies.robustness import robustness_study, switching_study, switching_table
 
     out = _out_dir(args.out)
-    if not args.t_end > 2.0:
-        raise ParameterError(
-            f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
-            field="t_end",
-            value=args.t_end,
-            expected="a number > 2",
-        )
+    _t_end(args)
     if args.n < 0:
         raise ParameterError(
             f"invalid --n = {args.n}: expected a whole number >= 0",
@@ -116,13 +122,7 @@ def _firmware(args: argparse.Namespace) -> int:
     from .studies.firmware import firmware_study
 
     out = _out_dir(args.out)
-    if not args.t_end > 2.0:
-        raise ParameterError(
-            f"invalid --t-end = {args.t_end}: expected more than the steady-state window's start (2 s)",
-            field="t_end",
-            value=args.t_end,
-            expected="a number > 2",
-        )
+    _t_end(args)
     report = firmware_study(t_end=args.t_end)
     print(report.table())
     if _has_matplotlib():
@@ -264,7 +264,7 @@ def _sweep(args: argparse.Namespace) -> int:
 def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> int:
     import numpy as np
 
-    from .montecarlo import monte_carlo
+    from .montecarlo import SEED_END, _whole, monte_carlo
 
     if sweep is not None and not isinstance(sweep, dict):
         raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")
@@ -277,23 +277,37 @@ def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> 
             expected=f"one of {list(SWEEP_KEYS)}",
         )
     n = args.n if args.n is not None else sweep.get("n", 100)
+    seed = _whole("sweep.seed", sweep.get("seed", 0), 0, SEED_END)
     with _notes() as notes:
         mc = monte_carlo(
             scenario,
             n,
             perturb=sweep.get("perturb"),
-            seed=sweep.get("seed", 0),
+            seed=seed,
             chunk_size=sweep.get("chunk_size", "auto"),
             progress=not args.quiet,
         )
     print(f"{scenario!r}: {n} runs, {int(mc.diverged.sum())} diverged\n")
+
+    def percentile(x: Any, q: float) -> float:
+        """numpy's (linear) percentile of the runs' values, inf where it lies on or past an inf
+        (settling_time of a run that never settles) rather than numpy's NaN and warning."""
+        import math
+
+        x = np.sort(x)
+        at = q / 100 * (len(x) - 1)
+        lo = int(at)
+        a, b = float(x[lo]), float(x[min(lo + 1, len(x) - 1)])
+        return a if at == lo or a == b or math.isinf(a) else b if math.isinf(b) else a + (at - lo) * (b - a)
+
     print(f"  {'metric':<24} {'median':>11} {'p95':>11} {'max':>11}")
     for k in ("steady_state_error", "settling_time", "control_energy", "chattering", "max_control"):
         v = mc.metrics[k]
         if np.isnan(v).all():
             print(f"  {k:<24} {'—':>11} {'—':>11} {'—':>11}   (no samples in its window)")
             continue
-        print(f"  {k:<24} {np.nanmedian(v):>11.4g} {np.nanpercentile(v, 95):>11.4g} {np.nanmax(v):>11.4g}")
+        v = v[~np.isnan(v)]
+        print(f"  {k:<24} {percentile(v, 50):>11.4g} {percentile(v, 95):>11.4g} {np.max(v):>11.4g}")
     _print_notes(notes)
     if csv is not None:
         # The columns of mc.to_pandas(), its index "run" first.
@@ -321,6 +335,7 @@ TUNE_KEYS = (
 
 def _tune(args: argparse.Namespace) -> int:
     from .files import load_scenario
+    from .montecarlo import SEED_END, _whole
     from .tuning import tune
 
     scenario, extra = load_scenario(args.file, tables=("sweep", "tune"))
@@ -342,6 +357,8 @@ def _tune(args: argparse.Namespace) -> int:
             field=f"tune.{unknown[0]}",
             expected=f"one of {list(TUNE_KEYS)}",
         )
+    if "seed" in table:
+        table["seed"] = _whole("tune.seed", table["seed"], 0, SEED_END)
     with _out_file(args.out, "out") as out:
         result = tune(scenario, table.pop("space", None), progress=not args.quiet, **table)
         print(result.table())

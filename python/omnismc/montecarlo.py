@@ -107,13 +107,22 @@ def _run_chunk_args(args: Tuple[Any, ...]) -> List[SimResult]:
     return _run_chunk(*args)
 
 
+#: Every seed (a scenario's, a sweep's, a tuning's) is a whole number in [0, SEED_END).
+SEED_END = 2**63
+
+
+def _bound_text(x: int) -> str:
+    """A range's bound as the messages write it: a large power of two as ``2**k``."""
+    return f"2**{x.bit_length() - 1}" if x >= 2**16 and x & (x - 1) == 0 else str(x)
+
+
 def _whole(name: str, v: Any, lo: int, hi: Optional[int] = None) -> int:
     """The one rule for whole-number arguments: Python or numpy integers (not bool) in range."""
     if isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_)):
         whole = int(v)
         if whole >= lo and (hi is None or whole < hi):
             return whole
-    span = f"in [{lo}, {hi})" if hi is not None else f">= {lo}"
+    span = f"in [{_bound_text(lo)}, {_bound_text(hi)})" if hi is not None else f">= {_bound_text(lo)}"
     raise ParameterError(
         f"invalid {name} = {v!r}: expected a whole number {span}",
         field=name,
@@ -264,7 +273,7 @@ def monte_carlo(
     precision: str = "exact",
 ) -> MonteCarloResult:
     """``n`` runs of ``scenario`` with the true plant, disturbance and noise seed sampled from
-    a stream seeded by ``seed``.
+    a stream seeded by ``seed`` (a whole number in [0, 2**63), as a scenario's seed is).
 
     ``perturb`` maps a :class:`omnismc.RobotParams` field to a relative spread ``r`` (its true
     value is multiplied by ``U(1 − r, 1 + r)``) and ``"disturbance"`` to an amplitude ``a``
@@ -303,7 +312,7 @@ def monte_carlo(
             expected="an omnismc.Scenario",
         )
     n = _whole("n", n, 1)
-    seed = _whole("seed", seed, 0, 2**64)
+    seed = _whole("seed", seed, 0, SEED_END)
     if executor is not None and map is not None:
         raise ParameterError("give executor or map, not both", field="map", expected="executor or map, not both")
     if executor is not None and not callable(getattr(executor, "submit", None)):
@@ -370,10 +379,15 @@ def monte_carlo(
 
     def store(k: int, runs: List[SimResult]) -> None:
         lo, hi = bounds[k]
-        if not isinstance(runs, list) or len(runs) != hi - lo:
-            raise SweepError(
-                f"chunk {k} came back with {len(runs) if isinstance(runs, list) else runs!r} results for {hi - lo} runs"
-            )
+        if not isinstance(runs, list):
+            try:
+                shown = repr(runs)
+            except Exception:  # a repr that fails: the object's own
+                shown = object.__repr__(runs)
+            shown = shown if len(shown) <= 80 else shown[:80] + "…"
+            raise SweepError(f"chunk {k} came back as {shown} ({type(runs).__name__}), not a list of {hi - lo} results")
+        if len(runs) != hi - lo:
+            raise SweepError(f"chunk {k} came back with {len(runs)} results for {hi - lo} runs")
         for j, run in zip(range(lo, hi), runs):
             failed = run.failure is not None
             diverged[j] = failed

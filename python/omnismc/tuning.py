@@ -21,7 +21,7 @@ import numpy as np
 from ._api import Scenario, _batch
 from ._extras import optional, require
 from .errors import BoundWarning, ParameterError
-from .montecarlo import _memory_limit, _sample, _valid_draws, _whole
+from .montecarlo import SEED_END, _memory_limit, _sample, _valid_draws, _whole
 
 #: The score of a candidate that fails (a plant diverges, a setting is refused, a metric has no
 #: samples): worse than any real score, finite so that the optimisers' statistics stay numbers.
@@ -54,6 +54,13 @@ def held_out_seed(seed: int) -> int:
     n_plants, perturb, seed=held_out_seed(seed))`` runs the plants its ``test`` (with
     ``scenario = result.best``) and ``baseline_test`` scored."""
     return int(np.random.SeedSequence([seed, 1]).generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+
+def _optimiser_seed(seed: int) -> int:
+    """The 32-bit seed the optimiser (scipy's or CMA-ES, both take 32 bits) gets for
+    ``tune(..., seed=seed)``: ``seed`` itself below 2**32, else
+    ``numpy.random.SeedSequence(seed).generate_state(1)[0]``."""
+    return seed if seed < 2**32 else int(np.random.SeedSequence(seed).generate_state(1)[0])
 
 
 @dataclass
@@ -133,6 +140,17 @@ def _lookup(d: Any, path: str) -> Any:
     return d
 
 
+def _tunable(d: Any, prefix: str = "") -> List[str]:
+    """The paths of ``d`` (a ``Scenario.to_dict()``) that hold a real number or a vector of them."""
+    out: List[str] = []
+    for key, v in d.items():
+        if isinstance(v, dict):
+            out += _tunable(v, f"{prefix}{key}.")
+        elif isinstance(v, float) or (isinstance(v, list) and v and all(isinstance(x, float) for x in v)):
+            out.append(f"{prefix}{key}")
+    return out
+
+
 def _nested(path: str, value: Any) -> Dict[str, Any]:
     out: Dict[str, Any] = {}
     head = out
@@ -176,13 +194,7 @@ class _Space:
             try:
                 current = _lookup(fields, path)
             except KeyError:
-                raise ParameterError(
-                    f"unknown field {path!r} in space: expected a path of Scenario.to_dict(), "
-                    "e.g. 'surface.eta' or 'controller.asmc_rbf.learning_rate'",
-                    field=f"space.{path}",
-                    value=b,
-                    expected="a numeric scenario field",
-                ) from None
+                raise cls._unknown(fields, path, b) from None
             pair = cls._pair(path, b)
             if isinstance(current, int) and not isinstance(current, bool):
                 raise ParameterError(
@@ -194,13 +206,20 @@ class _Space:
             if isinstance(current, list) and all(isinstance(v, float) for v in current):
                 if pair is not None:
                     out._add(path, 1, len(current), [pair])
-                elif isinstance(b, (list, tuple)) and len(b) == len(current):
+                elif (
+                    isinstance(b, (list, tuple))
+                    and len(b) == len(current)
+                    and all(isinstance(x, (list, tuple)) for x in b)
+                ):
                     pairs = [cls._pair(f"{path}[{i}]", x) for i, x in enumerate(b)]
-                    if any(p is None for p in pairs):
-                        raise cls._bad(path, b)
+                    bad = next((i for i, p in enumerate(pairs) if p is None), None)
+                    if bad is not None:
+                        raise cls._bad(f"{path}[{bad}]", b[bad])
                     out._add(path, len(current), len(current), [p for p in pairs if p is not None])
                 else:
-                    raise cls._bad(path, b, f"(low, high), or {len(current)} of them (one per axis)")
+                    raise cls._bad(
+                        path, b, f"(low, high) with low < high, both finite, or {len(current)} of them (one per axis)"
+                    )
             elif isinstance(current, float):
                 if pair is None:
                     raise cls._bad(path, b)
@@ -213,6 +232,31 @@ class _Space:
                     expected="a numeric scenario field",
                 )
         return out
+
+    @staticmethod
+    def _unknown(fields: Any, path: str, b: Any) -> ParameterError:
+        """The error for a path this scenario does not have: where it stops, and the paths it has."""
+        d: Any = fields
+        keys = path.split(".")
+        depth, key = 0, keys[0]
+        for key in keys:
+            if not isinstance(d, dict) or key not in d:
+                break
+            d = d[key]
+            depth += 1
+        where = ".".join(keys[:depth])
+        if isinstance(d, dict):
+            inside = f"{where!r} holds {sorted(d)}" if where else "the scenario has no such field"
+            why = f"{inside}, not {key!r}" if where else inside
+        else:
+            why = f"{where!r} is {d!r} in this scenario"
+        tunable = ", ".join(_tunable(fields))
+        return ParameterError(
+            f"unknown field {path!r} in space: {why}; the real-valued fields of this scenario are {tunable}",
+            field=f"space.{path}",
+            value=b,
+            expected=f"a real-valued field of this scenario: {tunable}",
+        )
 
     def _add(self, path: str, size: int, vector: Optional[int], bounds: List[Bounds]) -> None:
         self.paths.append(path)
@@ -436,13 +480,23 @@ class _Escape(Exception):
         self.error = error
 
 
+def _is_score(v: Any) -> bool:
+    """What a candidate's score is (see :func:`_score`): a finite real number, not a bool."""
+    if not isinstance(v, numbers.Real) or isinstance(v, (bool, np.bool_)):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except Exception:  # a number whose float() fails
+        return False
+
+
 def _checked_map(mapper: Any, executor: Any) -> Callable[[Any, Any], List[float]]:
     """``mapper`` with its output checked: one real number per candidate given."""
 
     def run(fn: Any, candidates: Any) -> List[float]:
         try:
             return checked(fn, candidates)
-        except ParameterError as e:  # ours (the objective's, the executor's): through scipy unchanged
+        except Exception as e:  # ours, the objective's, the executor's: through scipy unchanged
             raise _Escape(e) from None
 
     def checked(fn: Any, candidates: Any) -> List[float]:
@@ -455,10 +509,10 @@ def _checked_map(mapper: Any, executor: Any) -> Callable[[Any, Any], List[float]
                 value=executor,
                 expected="an executor whose map(fn, items) returns one result per item",
             )
-        if not all(isinstance(v, numbers.Real) for v in out):
-            bad = next(v for v in out if not isinstance(v, numbers.Real))
+        bad = next((i for i, v in enumerate(out) if not _is_score(v)), None)
+        if bad is not None:
             raise ParameterError(
-                f"invalid executor = {executor!r}: its map returned {bad!r}, not a score",
+                f"invalid executor = {executor!r}: its map returned {out[bad]!r}, not a score (a finite number)",
                 field="executor",
                 value=executor,
                 expected="an executor whose map(fn, items) returns fn's results",
@@ -485,7 +539,8 @@ def tune(
     popsize: int = 10,
 ) -> TuneResult:
     """Tunes ``scenario``'s ``space`` over ``n_plants`` plants drawn from ``perturb`` (as
-    :func:`omnismc.monte_carlo` draws them) by ``seed``: the same plants for every candidate.
+    :func:`omnismc.monte_carlo` draws them) by ``seed`` (a whole number in [0, 2**63), as
+    monte_carlo's and a scenario's seed): the same plants for every candidate.
 
     ``space`` maps a field path of ``Scenario.to_dict()`` to ``(low, high)``: one value for all
     axes of a vector field, or a list of bounds per axis; e.g. ``{"surface.lambda": (5, 100),
@@ -498,7 +553,9 @@ def tune(
     ``{"chattering": 1e-9, "control_energy": 1e-7}``. Lower is better. A candidate any of whose
     plants diverges, or that a setting refuses, scores :data:`FAILURE`.
 
-    ``method``: ``"differential_evolution"`` (scipy) or ``"cmaes"`` (the ``cmaes`` package).
+    ``method``: ``"differential_evolution"`` (scipy) or ``"cmaes"`` (the ``cmaes`` package). Both
+    take a 32-bit seed: below 2**32 they get ``seed`` itself, above it
+    ``numpy.random.SeedSequence(seed).generate_state(1)[0]``.
     ``max_evaluations`` bounds the candidates scored (default 40 per tuned parameter, at least
     one generation); ``time_limit`` (s) stops after the generation that passes it, which makes
     the result depend on the machine. The same ``seed`` and ``max_evaluations`` give the same
@@ -529,7 +586,7 @@ def tune(
             expected="an omnismc.Scenario",
         )
     n_plants = _whole("n_plants", n_plants, 1)
-    seed = _whole("seed", seed, 0, 2**63)
+    seed = _whole("seed", seed, 0, SEED_END)
     popsize = _whole("popsize", popsize, 2)
     if not (callable(objective) or objective in OBJECTIVES):
         raise ParameterError(
@@ -541,7 +598,7 @@ def tune(
     penalties = dict(penalties or {})
     known = _metric_names()
     for name, w in penalties.items():
-        if name not in known or not isinstance(w, numbers.Real) or not w >= 0:
+        if name not in known or not isinstance(w, numbers.Real) or isinstance(w, (bool, np.bool_)) or not w >= 0:
             raise ParameterError(
                 f"invalid penalties[{name!r}] = {w!r}: expected a metric name and a weight >= 0",
                 field=f"penalties.{name}",
@@ -557,7 +614,9 @@ def tune(
         )
     # The optimiser's package now, before any plant is drawn or run.
     require("tune", "scipy.optimize" if method == _DE else "cmaes", _NEEDS[method])
-    if time_limit is not None and not (isinstance(time_limit, numbers.Real) and time_limit > 0):
+    if time_limit is not None and not (
+        isinstance(time_limit, numbers.Real) and not isinstance(time_limit, (bool, np.bool_)) and time_limit > 0
+    ):
         raise ParameterError(
             f"invalid time_limit = {time_limit!r}: expected seconds > 0",
             field="time_limit",
@@ -617,20 +676,23 @@ def tune(
             bar.set_postfix(best=f"{best:.3g}")
         return time_limit is not None and time.perf_counter() - start > time_limit
 
+    escaped: Optional[BaseException] = None
     try:
         if method == "differential_evolution":
             x = _differential_evolution(train, parsed.bounds, popsize, max_evaluations, seed, mapper, record)
         else:
             x = _cmaes(train, parsed.bounds, population, max_evaluations, seed, mapper, record)
     except _Escape as e:
-        raise e.error from None
+        escaped = e.error
     except RuntimeError as e:  # scipy's word for an error of the map it was given
-        if isinstance(e.__cause__, _Escape):
-            raise e.__cause__.error from None
-        raise
+        if not isinstance(e.__cause__, _Escape):
+            raise
+        escaped = e.__cause__.error
     finally:
         if bar is not None:
             bar.close()
+    if escaped is not None:  # raised here, out of the handler: the error as it was, its own cause kept
+        raise escaped
     train_score = train(x)
     if train_score >= FAILURE:
         raise train.why_unscored(x)
@@ -713,7 +775,7 @@ def _differential_evolution(
         bounds,
         popsize=popsize,
         maxiter=max(generations, 0),
-        seed=seed,
+        seed=_optimiser_seed(seed),
         polish=False,
         updating="deferred",
         workers=mapper,
@@ -743,7 +805,7 @@ def _cmaes(
         mean=np.full(len(b), 0.5),
         sigma=0.3,
         bounds=np.array([[0.0, 1.0]] * len(b)),
-        seed=seed,
+        seed=_optimiser_seed(seed),
         population_size=max(population, 4),
     )
     best_x, best_f, evaluations = b.mean(axis=1), math.inf, 0
