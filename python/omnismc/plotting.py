@@ -385,6 +385,14 @@ def _overview(
 ) -> Any:
     """The figure of :func:`plot_result` and :func:`compare`: the path on the left, the time
     panels stacked on the right."""
+    for label, r, _ in result_runs:
+        if len(r.t) < 1:
+            raise ParameterError(
+                f"run {label!r} has no trace to plot (it ran with trace=False): run it with a trace",
+                field="runs" if len(result_runs) > 1 else "result",
+                value=r,
+                expected="a SimResult with a trace (simulate, or simulate_batch(..., trace=True))",
+            )
     split = len(result_runs) > 1
     path, panels = _panels(result_runs[0][1], signals, split)
     for _, r, _ in result_runs[1:]:

@@ -376,3 +376,11 @@ def test_a_steppers_seed_and_toml_bytes_are_read_as_elsewhere() -> None:
     assert omnismc.Scenario.from_toml(b"t_end = 1.0").t_end == 1.0
     with pytest.raises(omnismc.ParameterError):
         omnismc.Scenario.from_toml(b"\xff\xfe")
+
+
+def test_a_run_without_a_trace_is_refused_by_the_figures() -> None:
+    pytest.importorskip("matplotlib")
+    r = omnismc.simulate_batch([SHORT], trace=False)[0]
+    for draw in (r.plot, lambda: omnismc.plotting.compare([r, r])):
+        with pytest.raises(omnismc.ParameterError, match="no trace"):
+            draw()
