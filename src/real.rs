@@ -34,7 +34,7 @@ pub type Mask8 = AutoBoolx8;
 /// A real scalar: `f32` (firmware) or `f64` (analysis), the value of one run.
 ///
 /// Transcendental functions come from `std` or, in a `no_std` build, from `libm` (the crate's
-/// `libm` feature), except the RBF activations' exponential ([`Scalar::rbf_exp`]).
+/// `libm` feature), except the RBF activations' exponential ([`Real::rbf_exp`]).
 pub trait Scalar: RealField + Copy + Real<Scalar = Self, Mask = bool> + sealed::Sealed {
     /// Eight runs of this scalar side by side.
     type Lanes: Real<Scalar = Self, Mask = Mask8>;

@@ -17,7 +17,7 @@ pub trait LaneMath<T: Scalar>: Copy {
     fn sin_cos<const L: usize>(self, x: &Lane<T, L>) -> (Lane<T, L>, Lane<T, L>);
 }
 
-/// The single run's `exp` ([`Scalar::rbf_exp`], vectorised for `f64`) and libm's `sin_cos`, lane
+/// The single run's `exp` ([`Real::rbf_exp`](crate::Real::rbf_exp), vectorised for `f64`) and libm's `sin_cos`, lane
 /// by lane: every lane bit-identical to the scalar code.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Exact;
