@@ -8,29 +8,31 @@
 //! a [`PhaseAccumulator`] keeps a periodic reference's phase as a wrapping 64-bit integer, exact
 //! at any run length.
 
-use crate::real::{lit, Scalar};
+use nalgebra::SimdBool;
 
-/// `a` wrapped to (−π, π], rad. Exact (returns `a` itself) when `a` is already in range.
-#[inline]
-pub fn wrap_angle<T: Scalar>(a: T) -> T {
-    let pi = T::pi();
-    if a > -pi && a <= pi {
+use crate::real::{lit, Real, Scalar};
+
+/// `a` wrapped to (−π, π], rad (run by run). Exact (returns `a` itself) when `a` is already in
+/// range.
+#[inline(always)]
+pub fn wrap_angle<T: Real>(a: T) -> T {
+    let pi = T::simd_pi();
+    let inside = a.simd_gt(-pi) & a.simd_le(pi);
+    if inside.all() {
         return a;
     }
-    let two_pi = T::two_pi();
-    let mut r = a - two_pi * (a / two_pi).round();
-    if r <= -pi {
-        r += two_pi;
-    } else if r > pi {
-        r -= two_pi;
-    }
-    r
+    let two_pi = T::simd_two_pi();
+    let r = a - two_pi * (a / two_pi).simd_round();
+    // r ≤ −π and r > π cannot both hold after the first correction: the else-if, as selects.
+    let r = (r + two_pi).select(r.simd_le(-pi), r);
+    let r = (r - two_pi).select(r.simd_gt(pi), r);
+    a.select(inside, r)
 }
 
 /// The heading error `φ − φ_d` modulo 2π, in (−π, π], rad: the short way round, whether either
 /// angle is wrapped or not.
 #[inline]
-pub fn angle_error<T: Scalar>(phi: T, phi_d: T) -> T {
+pub fn angle_error<T: Real>(phi: T, phi_d: T) -> T {
     wrap_angle(phi - phi_d)
 }
 

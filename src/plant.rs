@@ -140,11 +140,15 @@ impl<T: Real> Plant<T> {
     }
 
     /// As [`Plant::solve_input`], with `sin φ` and `cos φ` supplied.
-    #[inline]
+    #[inline(always)]
     pub fn solve_input_at(&self, heading: &Heading<T>, v: &Vector3<T>) -> Vector3<T> {
         let (s, c) = (heading.sin, heading.cos);
         let body = Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z);
-        self.b_body_inverse * body
+        // `B_body⁻¹ · body` summed from column 0 as nalgebra's product sums it, written out:
+        // over lanes nalgebra's product stayed out of line.
+        let m = &self.b_body_inverse;
+        let row = |i: usize| m[(i, 0)] * body.x + m[(i, 1)] * body.y + m[(i, 2)] * body.z;
+        Vector3::new(row(0), row(1), row(2))
     }
 
     /// The world-frame acceleration `β̈ = A(φ̇) β̇ + B(φ) u + d`.

@@ -1,9 +1,9 @@
 //! A Gaussian radial-basis-function network and the gradient step with momentum that trains it.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{SMatrix, SVector, SimdBool};
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, Scalar};
+use crate::real::{lit, Real, Scalar};
 
 /// The largest magnitude an output weight may take: far beyond any a working controller
 /// reaches (the paper's start at 0.5, the normalised controller's projection is ±100); a sample
@@ -62,7 +62,8 @@ const CENTER_NAMES: [[&str; 5]; 5] = [
 /// `h_j(x) = exp(−‖x − c_j‖² / (2 b_j²))`.
 ///
 /// The output layer's weights are kept apart, as adaptation state ([`MomentumWeights`]), so that
-/// the network itself is pure settings.
+/// the network itself is pure settings. Over any [`Real`]: the layer of one run, or the same
+/// layer for several runs side by side ([`RbfNet::splat`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RbfNet<T, const I: usize, const J: usize> {
     /// Column `j` is the centre `c_j` of neuron `j`, in input units.
@@ -125,6 +126,17 @@ impl<T: Scalar, const I: usize, const J: usize> RbfNet<T, I, J> {
             .map(|k| (T::one() / (-two * k)).sqrt())
     }
 
+    /// The same layer for the runs of `U` side by side (each run's the same).
+    pub fn splat<U: Real<Scalar = T>>(&self) -> RbfNet<U, I, J> {
+        RbfNet {
+            centers: self.centers.map(U::splat),
+            by_input: self.by_input.map(U::splat),
+            neg_inv_two_width_sq: self.neg_inv_two_width_sq.map(U::splat),
+        }
+    }
+}
+
+impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
     /// Hidden-layer activations `h(x)`, each in (0, 1]: [`RbfNet::activations_each`] of one
     /// input.
     #[inline]
@@ -142,21 +154,33 @@ impl<T: Scalar, const I: usize, const J: usize> RbfNet<T, I, J> {
     #[inline(always)]
     pub fn activations_each<const K: usize>(&self, x: &SMatrix<T, I, K>) -> SMatrix<T, J, K> {
         let mut out = SMatrix::<T, J, K>::zeros();
-        for (mut h, xk) in out.column_iter_mut().zip(x.column_iter()) {
-            for (xq, c) in xk.iter().zip(self.by_input.column_iter()) {
+        self.activations_into(x, &mut out);
+        out
+    }
+
+    /// [`RbfNet::activations_each`] written into `out` (where a copy of the result costs).
+    #[inline(always)]
+    pub fn activations_into<const K: usize>(
+        &self,
+        x: &SMatrix<T, I, K>,
+        out: &mut SMatrix<T, J, K>,
+    ) {
+        // Over the storage's arrays (fixed lengths, fully unrolled), not nalgebra's iterators:
+        // over lanes the iterators' bookkeeping kept the loop from vectorising.
+        let by_input = &self.by_input.data.0;
+        let k = &self.neg_inv_two_width_sq.data.0[0];
+        for (h, xk) in out.data.0.iter_mut().zip(x.data.0.iter()) {
+            h.fill(T::zero());
+            for (xq, c) in xk.iter().zip(by_input.iter()) {
                 for (n, cj) in h.iter_mut().zip(c.iter()) {
                     let d = *xq - *cj;
                     *n += d * d;
                 }
             }
-            for (n, k) in h.iter_mut().zip(self.neg_inv_two_width_sq.iter()) {
-                *n *= *k;
+            for (n, k) in h.iter_mut().zip(k.iter()) {
+                *n = (*n * *k).rbf_exp();
             }
         }
-        for n in out.iter_mut() {
-            *n = n.rbf_exp();
-        }
-        out
     }
 }
 
@@ -166,6 +190,7 @@ impl<T: Scalar, const I: usize, const J: usize> RbfNet<T, I, J> {
 ///
 /// `W_{k−1}` and `W_{k−2}` are kept as separate state and shifted in that order after the new
 /// weights are formed, so the momentum term is the true previous step.
+/// Over any [`Real`]: one run's weights, or several runs' side by side.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MomentumWeights<T, const J: usize, const C: usize = 1> {
     initial: SMatrix<T, J, C>,
@@ -188,6 +213,18 @@ impl<T: Scalar, const J: usize, const C: usize> MomentumWeights<T, J, C> {
         })
     }
 
+    /// The same weights, history and all, for the runs of `U` side by side (each run's the
+    /// same).
+    pub fn splat<U: Real<Scalar = T>>(&self) -> MomentumWeights<U, J, C> {
+        MomentumWeights {
+            initial: self.initial.map(U::splat),
+            current: self.current.map(U::splat),
+            previous: self.previous.map(U::splat),
+        }
+    }
+}
+
+impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
     /// The latest weights `W_{k−1}` (before the next step).
     pub fn current(&self) -> &SMatrix<T, J, C> {
         &self.current
@@ -208,24 +245,41 @@ impl<T: Scalar, const J: usize, const C: usize> MomentumWeights<T, J, C> {
     /// `alpha`, without taking the step: [`MomentumWeights::commit`] takes it.
     #[inline(always)]
     pub fn proposal(&self, delta: &SMatrix<T, J, C>, alpha: T) -> SMatrix<T, J, C> {
-        self.current + delta + self.momentum_term(alpha)
+        // Element by element over the arrays (see `RbfNet::activations_each`).
+        let mut next = SMatrix::<T, J, C>::zeros();
+        let columns = self.current.data.0.iter().zip(self.previous.data.0.iter());
+        for ((n, d), (w, p)) in next.data.0.iter_mut().zip(delta.data.0.iter()).zip(columns) {
+            for (((n, d), w), p) in n.iter_mut().zip(d.iter()).zip(w.iter()).zip(p.iter()) {
+                *n = *w + *d + (*w - *p) * alpha;
+            }
+        }
+        next
     }
 
     /// Takes the step to `next` (see [`MomentumWeights::proposal`]) for the columns (nets)
-    /// where `keep` is true: their `W_{k−2}` becomes `W_{k−1}` and their `W_{k−1}` becomes
-    /// `next`. The other columns stay as they were, history and all (their step is discarded).
+    /// and runs where `keep` is set: their `W_{k−2}` becomes `W_{k−1}` and their `W_{k−1}`
+    /// becomes `next`. The others stay as they were, history and all (their step is
+    /// discarded: a select, column by column).
     #[inline(always)]
-    pub fn commit(&mut self, next: &SMatrix<T, J, C>, keep: &[bool; C]) {
-        if keep.iter().all(|k| *k) {
-            self.previous = self.current;
-            self.current = *next;
-            return;
-        }
-        for (c, keep) in keep.iter().enumerate() {
-            if *keep {
-                let now = self.current.column(c).into_owned();
-                self.previous.set_column(c, &now);
-                self.current.set_column(c, &next.column(c));
+    pub fn commit(&mut self, next: &SMatrix<T, J, C>, keep: &[T::Mask; C]) {
+        let all = keep.iter().fold(true, |all, k| all & k.all());
+        let columns = self
+            .current
+            .data
+            .0
+            .iter_mut()
+            .zip(self.previous.data.0.iter_mut());
+        for (((now, old), next), keep) in columns.zip(next.data.0.iter()).zip(keep.iter()) {
+            let elements = now.iter_mut().zip(old.iter_mut()).zip(next.iter());
+            if all {
+                for ((w, p), n) in elements {
+                    (*p, *w) = (*w, *n);
+                }
+            } else if keep.any() {
+                for ((w, p), n) in elements {
+                    *p = w.select(*keep, *p);
+                    *w = n.select(*keep, *w);
+                }
             }
         }
     }
@@ -238,23 +292,6 @@ impl<T: Scalar, const J: usize, const C: usize> MomentumWeights<T, J, C> {
         self.previous = self.current;
         self.current = next;
         next
-    }
-
-    /// Maps the latest weights `W_k` in place (a projection, e.g. clipping to a box); the
-    /// history `W_{k−1}` is untouched.
-    pub fn project(&mut self, f: impl FnMut(T) -> T) {
-        self.current = self.current.map(f);
-    }
-
-    /// Undoes the latest [`MomentumWeights::step`] for column `c` (one net), given `older`, the
-    /// `W_{k−2}` before that step: `W_{k−1}` back from the step's `W_{k−2}` (the old `W_{k−1}`),
-    /// `W_{k−2}` from `older`. A projection after the step is undone with it.
-    pub fn undo_column(&mut self, c: usize, older: &SMatrix<T, J, C>) {
-        if c < C {
-            let back = self.previous.column(c).into_owned();
-            self.current.set_column(c, &back);
-            self.previous.set_column(c, &older.column(c));
-        }
     }
 
     /// Back to the initial weights, history cleared.

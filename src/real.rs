@@ -21,7 +21,7 @@
 //!   a NaN passes through. (simba's `simd_clamp` on `AutoSimd` is `max` then `min`, which would
 //!   turn a NaN into `lo`: it is not used.)
 
-use nalgebra::{RealField, SimdBool, SimdRealField};
+use nalgebra::{RealField, SimdBool, SimdRealField, SimdValue};
 use simba::simd::{AutoBoolx8, AutoF32x8, AutoF64x8, AutoSimd};
 
 /// Eight `f64` runs side by side (one AVX-512 register, two AVX2 ones).
@@ -65,7 +65,10 @@ pub trait Real:
     /// The scalar of one run (the value itself for a scalar).
     type Scalar: Scalar;
     /// A truth value per run (`bool` for a scalar).
-    type Mask: SimdBool;
+    type Mask: SimdBool
+        + SimdValue<Element = bool, SimdBool = <Self as Real>::Mask>
+        + core::fmt::Debug
+        + PartialEq;
     /// The same runs in `f64` (what the metrics accumulate in).
     type Wide: Real<Scalar = f64>;
 

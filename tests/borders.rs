@@ -79,7 +79,7 @@ fn glitches_are_refused_and_held<T: Scalar>(huge: &[f64]) {
             for k in 0..20 {
                 let t = 1e-3 * f64::from(k);
                 let d = c.update(lit(t), &measured(t), &circle.sample(lit(t)), period);
-                assert_eq!(d.status, Status::Ok, "{name}");
+                assert_eq!(d.status(), Status::Ok, "{name}");
             }
             (name, c)
         };
@@ -92,12 +92,12 @@ fn glitches_are_refused_and_held<T: Scalar>(huge: &[f64]) {
             assert!(d.is_finite(), "{name}, {what}: {d:?}");
             let must_refuse = !p.is_finite() || *p <= T::zero() || !r.velocity.y.is_finite();
             if must_refuse {
-                assert_eq!(d.status, Status::HeldLast, "{name}, {what}");
+                assert_eq!(d.status(), Status::HeldLast, "{name}, {what}");
             }
             let next = c.update(lit(t), &good, &circle.sample(lit(t)), period);
-            assert_eq!(next.status, Status::Ok, "{name}, after {what}");
+            assert_eq!(next.status(), Status::Ok, "{name}, after {what}");
             assert!(next.is_finite(), "{name}, after {what}");
-            if d.status == Status::HeldLast {
+            if d.status() == Status::HeldLast {
                 assert_eq!(
                     after, weights,
                     "{name}, {what}: a refused sample changed the weights"
@@ -130,7 +130,7 @@ fn the_issues_glitches_are_refused() {
             let mut x = good;
             x[i] = v;
             let d = asmc.update(0.1, &x, &r, 1e-3);
-            assert_eq!(d.status, Status::HeldLast, "velocity[{i}] = {v:e}");
+            assert_eq!(d.status(), Status::HeldLast, "velocity[{i}] = {v:e}");
             assert_eq!(d.u, ok.u);
             assert!(asmc.adaptation().iter().all(|w| w.is_finite()));
         }
@@ -141,7 +141,7 @@ fn the_issues_glitches_are_refused() {
         let mut x = good;
         x[i] = 1e308;
         let d = smc.update(0.1, &x, &r, 1e-3);
-        assert_eq!(d.status, Status::HeldLast, "state[{i}] = 1e308");
+        assert_eq!(d.status(), Status::HeldLast, "state[{i}] = 1e308");
         assert_eq!(d.u, ok.u);
     }
 }
@@ -318,7 +318,7 @@ fn run_loop<T: Scalar>(
         let d = c.update(omnismc::lit(t), &m, &r, omnismc::lit(1e-3));
         assert!(d.is_finite(), "sample {k}: {d:?}");
         out.glitches += u32::from(g.is_some());
-        out.refused += u32::from(d.status == Status::HeldLast);
+        out.refused += u32::from(d.status() == Status::HeldLast);
         since = if g.is_some() && g != Some(Glitch::Lost) {
             0
         } else {
@@ -453,7 +453,7 @@ fn one_finite_glitch_leaves_no_trace_in_the_weights() {
         a.update(0.0, &good, &r.sample(0.0), 1e-3);
         clean.update(0.0, &good, &r.sample(0.0), 1e-3);
         assert_eq!(
-            a.update(0.0, &glitch, &r.sample(0.0), 1e-3).status,
+            a.update(0.0, &glitch, &r.sample(0.0), 1e-3).status(),
             Status::HeldLast
         );
         for k in 1..1000 {
@@ -470,12 +470,12 @@ fn one_finite_glitch_leaves_no_trace_in_the_weights() {
     a.update(0.0, &good, &r.sample(0.0), 1e-3);
     let w = a.adaptation().to_vec();
     assert_eq!(
-        a.update(0.0, &good, &r.sample(0.0), 1e100).status,
+        a.update(0.0, &good, &r.sample(0.0), 1e100).status(),
         Status::HeldLast
     );
     let mut far = r.sample(0.0);
     far.velocity.x = 1e150;
-    assert_eq!(a.update(0.0, &good, &far, 1e-3).status, Status::HeldLast);
+    assert_eq!(a.update(0.0, &good, &far, 1e-3).status(), Status::HeldLast);
     assert_eq!(a.adaptation(), &w[..]);
 }
 

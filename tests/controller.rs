@@ -71,35 +71,72 @@ fn momentum_term_is_alpha_times_last_step() {
 }
 
 #[test]
-fn undoing_a_step_for_one_net_gives_back_its_weights_and_history_only() {
+fn a_step_discarded_for_one_net_keeps_its_weights_and_history_only() {
     let init = SMatrix::<f64, 2, 3>::from_fn(|r, c| 0.1 * (r + 3 * c) as f64);
     let mut w = MomentumWeights::new(init).unwrap();
     let d = |k: f64| SMatrix::<f64, 2, 3>::from_fn(|r, c| k * (1.0 + r as f64 - c as f64));
     w.step(&d(0.3), 0.05);
     let before = w;
-    let older = *w.previous();
-    w.step(&d(-0.7), 0.05);
-    w.project(|x| x.clamp(-0.4, 0.4)); // the projection goes with the step
-    let stepped = w;
-    w.undo_column(1, &older);
+    let next = w.proposal(&d(-0.7), 0.05).map(|x| x.clamp(-0.4, 0.4)); // projected
+    let mut all = w;
+    all.commit(&next, &[true; 3]);
+    assert_eq!(*all.current(), next);
+    assert_eq!(all.previous(), before.current());
+    w.commit(&next, &[true, false, true]);
     for c in 0..3 {
-        let (cur, prev) = if c == 1 {
-            (&before, &before)
-        } else {
-            (&stepped, &stepped)
-        };
-        assert_eq!(w.current().column(c), cur.current().column(c), "column {c}");
+        let expected = if c == 1 { &before } else { &all };
+        assert_eq!(
+            w.current().column(c),
+            expected.current().column(c),
+            "column {c}"
+        );
         assert_eq!(
             w.previous().column(c),
-            prev.previous().column(c),
+            expected.previous().column(c),
             "column {c}"
         );
     }
-    // Every column undone: the weights before the step, bit for bit.
-    w.undo_column(0, &older);
-    w.undo_column(2, &older);
-    w.undo_column(3, &older); // no such net: nothing
-    assert_eq!(w, before);
+    // No column kept: the weights before the step, bit for bit.
+    let mut none = before;
+    none.commit(&next, &[false; 3]);
+    assert_eq!(none, before);
+}
+
+/// The same step for eight runs side by side, each run keeping or discarding each net's step
+/// on its own, lands on each run's weights as one run's commit does.
+#[test]
+fn a_step_committed_in_lanes_is_each_runs_commit() {
+    use omnismc::nalgebra::SimdValue;
+    use omnismc::{F64x8, Mask8, Real};
+    let init = SMatrix::<f64, 2, 3>::from_fn(|r, c| 0.1 * (r + 3 * c) as f64);
+    let d = |k: f64| SMatrix::<f64, 2, 3>::from_fn(|r, c| k * (1.0 + r as f64 - c as f64));
+    let one = {
+        let mut w = MomentumWeights::new(init).unwrap();
+        w.step(&d(0.3), 0.05);
+        w
+    };
+    let mut lanes = one.splat::<F64x8>();
+    let delta = d(-0.7).map(|v| F64x8::from_fn(|l| v * (1.0 + l as f64)));
+    let next = lanes.proposal(&delta, F64x8::splat(0.05));
+    let keep = |i: usize, l: usize| !(l + i).is_multiple_of(3);
+    let masks: [Mask8; 3] =
+        core::array::from_fn(|i| Mask8::from(core::array::from_fn(|l| keep(i, l))));
+    lanes.commit(&next, &masks);
+    for l in 0..8 {
+        let mut w = one;
+        let next_l = w.proposal(&d(-0.7).map(|v| v * (1.0 + l as f64)), 0.05);
+        w.commit(&next_l, &core::array::from_fn(|i| keep(i, l)));
+        assert_eq!(
+            lanes.current().map(|v| v.extract(l)),
+            *w.current(),
+            "run {l}"
+        );
+        assert_eq!(
+            lanes.previous().map(|v| v.extract(l)),
+            *w.previous(),
+            "run {l}"
+        );
+    }
 }
 
 /// A state and reference where the paper's net is active (inputs near the centres), so that

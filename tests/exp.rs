@@ -102,7 +102,9 @@ fn ulps32(a: f32, b: f32) -> f64 {
 
 #[test]
 fn f32_lanes_exp_within_its_bound_of_libm() {
-    use omnismc::lanes::{Fast, LaneMath, FAST_EXPF_ULP};
+    use omnismc::lanes::FAST_EXPF_ULP;
+    use omnismc::{F32x8, Real};
+    let exp8 = |x: &mut [[f32; 8]; 1]| x[0] = F32x8::from(x[0]).rbf_exp().0;
     let mut r = Rng(3);
     let (mut worst, mut differ) = (0.0f64, 0usize);
     let rows = 50_000;
@@ -120,7 +122,7 @@ fn f32_lanes_exp_within_its_bound_of_libm() {
             x[0][3] = -1e30;
         }
         let args = x;
-        Fast.exp(&mut x);
+        exp8(&mut x);
         for (y, a) in x[0].iter().zip(&args[0]) {
             let d = ulps32(*y, a.exp());
             worst = worst.max(d);
@@ -142,7 +144,7 @@ fn f32_lanes_exp_within_its_bound_of_libm() {
         1.0,
         -0.0,
     ]];
-    Fast.exp(&mut x);
+    exp8(&mut x);
     assert!(x[0][0].is_nan());
     assert_eq!(
         &x[0][1..],

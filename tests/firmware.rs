@@ -31,17 +31,17 @@ fn a_non_finite_measurement_holds_the_last_output_and_adapts_nothing() {
         let mut bad = good;
         bad[4] = f64::NAN;
         let first = c.update(0.0, &bad, &r, 1e-3);
-        assert_eq!(first.status, Status::HeldLast);
+        assert_eq!(first.status(), Status::HeldLast);
         assert_eq!(first.u, Vector3::zeros());
         let ok = c.update(0.0, &good, &r, 1e-3);
-        assert_eq!(ok.status, Status::Ok);
+        assert_eq!(ok.status(), Status::Ok);
         let weights = c.adaptation().to_vec();
         for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             for i in 0..6 {
                 let mut bad = good;
                 bad[i] = v;
                 let held = c.update(0.001, &bad, &r, 1e-3);
-                assert_eq!(held.status, Status::HeldLast);
+                assert_eq!(held.status(), Status::HeldLast);
                 assert_eq!(held.u, ok.u, "component {i} = {v}");
                 assert_eq!(
                     c.adaptation(),

@@ -353,7 +353,7 @@ macro_rules! c_scalar {
                     error_rate: d.error_rate.into(),
                     sliding: d.sliding.into(),
                     estimate: d.estimate.into(),
-                    status: status_of(d.status),
+                    status: status_of(d.status()),
                 }
             }
         }

@@ -1,13 +1,13 @@
 //! The paper's adaptive sliding-mode controller with RBF networks (ASMC-RBF), eqs (20)–(27).
 
-use nalgebra::{Matrix3, RowVector3, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, RowVector3, SMatrix, SVector, SimdBool, SimdValue, Vector3};
 
-use super::{Controller, Diagnostics, SlidingSurface};
+use super::{Controller, Diagnostics, Errors, SlidingSurface};
 use crate::error::{check, check_each, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
 use crate::rbf::{MomentumWeights, RbfNet, MAX_WEIGHT};
-use crate::real::{lit, to_f64, Scalar};
+use crate::real::{lit, to_f64, Real, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
 /// Neurons per network (Table 3: 5).
@@ -279,11 +279,14 @@ const INPUT_SCALE_NAMES: [[&str; NET_INPUTS]; 3] = [
 ///
 /// then `W_k = W_{k−1} + ΔW + α (W_{k−1} − W_{k−2})` (likewise V, Z). As in Liu's reference code,
 /// the new weights are formed first and the sample's outputs use them.
+///
+/// Over any [`Real`]: one run, or several side by side with the same settings
+/// ([`AsmcRbf::splat`]), each run's weights its own.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AsmcRbf<T> {
+pub struct AsmcRbf<T: Real> {
     pub(crate) model: Plant<T>,
     pub(crate) surface: SlidingSurface<T>,
-    pub(crate) settings: AsmcRbfSettings<T>,
+    pub(crate) settings: AsmcRbfSettings<T::Scalar>,
     pub(crate) net: RbfNet<T, NET_INPUTS, NEURONS>,
     pub(crate) inv_scale: SMatrix<T, NET_INPUTS, 3>,
     pub(crate) weights: MomentumWeights<T, NEURONS, 3>,
@@ -380,13 +383,34 @@ impl<T: Scalar> AsmcRbf<T> {
         )
     }
 
+    /// The same controller, in its initial state, for the runs of `U` side by side (eight
+    /// lanes of `T`): every run with these settings and the initial weights.
+    pub fn splat<U: Real<Scalar = T>>(&self) -> AsmcRbf<U> {
+        let mut weights = self.weights;
+        weights.reset();
+        AsmcRbf {
+            model: Plant::from_fn(|_| self.model),
+            surface: self.surface.cast(),
+            settings: self.settings,
+            net: self.net.splat(),
+            inv_scale: self.inv_scale.map(U::splat),
+            weights: weights.splat(),
+            range: self
+                .range
+                .map(|(lo, hi)| (lo.map(U::splat), hi.map(U::splat))),
+            last: Diagnostics::default(),
+        }
+    }
+}
+
+impl<T: Real> AsmcRbf<T> {
     /// The sliding surface and reaching law.
     pub fn surface(&self) -> &SlidingSurface<T> {
         &self.surface
     }
 
     /// The network and adaptation settings.
-    pub fn settings(&self) -> &AsmcRbfSettings<T> {
+    pub fn settings(&self) -> &AsmcRbfSettings<T::Scalar> {
         &self.settings
     }
 
@@ -402,26 +426,40 @@ impl<T: Scalar> AsmcRbf<T> {
 
     /// The (scaled) inputs of the three nets, column `i` for axis `i` (x, y, φ):
     /// `[eᵢ, ėᵢ, β_d,i, β̇_d,i, β̈_d,i] ⊘ scaleᵢ`.
+    #[inline(always)]
     pub fn net_inputs(
         &self,
-        errors: &super::Errors<T>,
+        errors: &Errors<T>,
         reference: &Reference<T>,
     ) -> SMatrix<T, NET_INPUTS, 3> {
         let (e, de, _) = errors;
-        SMatrix::<T, NET_INPUTS, 3>::from_rows(&[
-            e.transpose(),
-            de.transpose(),
-            reference.position.transpose(),
-            reference.velocity.transpose(),
-            reference.acceleration.transpose(),
-        ])
-        .component_mul(&self.inv_scale)
+        let rows = [
+            e,
+            de,
+            &reference.position,
+            &reference.velocity,
+            &reference.acceleration,
+        ];
+        let mut x = SMatrix::<T, NET_INPUTS, 3>::zeros();
+        for (i, (col, inv)) in x
+            .data
+            .0
+            .iter_mut()
+            .zip(self.inv_scale.data.0.iter())
+            .enumerate()
+        {
+            for ((xk, row), s) in col.iter_mut().zip(rows.iter()).zip(inv.iter()) {
+                *xk = row[i] * *s;
+            }
+        }
+        x
     }
 
     /// The activations of the three nets for this sample, column `i` = `hᵢ`.
+    #[inline(always)]
     pub fn activations(
         &self,
-        errors: &super::Errors<T>,
+        errors: &Errors<T>,
         reference: &Reference<T>,
     ) -> SMatrix<T, NEURONS, 3> {
         self.net
@@ -429,47 +467,40 @@ impl<T: Scalar> AsmcRbf<T> {
     }
 
     /// The gradient increments, columns `[ΔW, ΔV, ΔZ]`, for activations `h`, sliding variable
-    /// `s`, measured state and sample period (see the type's documentation).
+    /// `s`, measured state and sample period (s; see the type's documentation).
+    #[inline(always)]
     pub fn gradient(
         &self,
         h: &SMatrix<T, NEURONS, 3>,
         s: &Vector3<T>,
         state: &State<T>,
-        period: T,
+        period: T::Scalar,
     ) -> SMatrix<T, NEURONS, 3> {
+        let mut delta = SMatrix::zeros();
+        scale_columns(h, &self.gain(s, state, period), &mut delta);
+        delta
+    }
+
+    /// Each net's factor of its activations in [`AsmcRbf::gradient`].
+    #[inline(always)]
+    fn gain(&self, s: &Vector3<T>, state: &State<T>, period: T::Scalar) -> Vector3<T> {
         let v = crate::plant::velocity(state);
         let g = Vector3::new(
             s.x * v.x + s.y * v.y,
             v.z * (s.y * v.x - s.x * v.y),
             s.z * v.z,
         );
-        let mut gain = self.settings.learning_rate.component_mul(&g) * period;
+        let rate = self.settings.learning_rate.map(T::splat);
+        let mut gain = rate.component_mul(&g) * T::splat(period);
         if let Some(band) = self.settings.adaptation_band {
-            let scale = |size: T| band / size.max(band);
-            let xy = scale((s.x * s.x + s.y * s.y).sqrt());
-            gain = Vector3::new(gain.x * xy, gain.y * xy, gain.z * scale(s.z.abs()));
+            let band = T::splat(band);
+            let scale = |size: T| band / size.simd_max(band);
+            let xy = scale((s.x * s.x + s.y * s.y).simd_sqrt());
+            gain = Vector3::new(gain.x * xy, gain.y * xy, gain.z * scale(s.z.simd_abs()));
         }
-        scale_columns(h, &gain)
+        gain
     }
-}
 
-/// `m` with column `i` multiplied by `g[i]` (`m · diag(g)` without the 30 products by zero).
-#[inline]
-fn scale_columns<T: Scalar>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix<T, NEURONS, 3> {
-    let mut out = *m;
-    for (mut col, gi) in out.column_iter_mut().zip(g.iter()) {
-        col *= *gi;
-    }
-    out
-}
-
-/// `fᵢ = wᵢ · hᵢ`, net by net (column by column).
-#[inline(always)]
-fn estimate_of<T: Scalar>(w: &SMatrix<T, NEURONS, 3>, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
-    w.component_mul(h).row_sum().transpose()
-}
-
-impl<T: Scalar> AsmcRbf<T> {
     /// The control law with the weights `w`: `fᵢ = wᵢ · hᵢ` column by column, clipped to
     /// the estimates' range.
     #[inline(always)]
@@ -479,99 +510,186 @@ impl<T: Scalar> AsmcRbf<T> {
         state: &State<T>,
         heading: &Heading<T>,
         reference: &Reference<T>,
-        errors: &super::Errors<T>,
+        errors: &Errors<T>,
         h: &SMatrix<T, NEURONS, 3>,
     ) -> Diagnostics<T> {
         let mut estimate = estimate_of(w, h);
         if let Some((low, high)) = &self.range {
-            estimate = estimate.zip_zip_map(low, high, |f, lo, hi| f.clamp(lo, hi));
+            estimate = estimate.zip_zip_map(low, high, |f, lo, hi| f.clamp_to(lo, hi));
         }
         self.surface
             .control_at(&self.model, state, heading, reference, errors, estimate)
     }
+
+    /// The leakage terms of this sample's step: σ-modification `−σ T W` and e-modification
+    /// `−σₑ T ‖S‖ W`, per net, added to the gradient `delta`.
+    #[inline(always)]
+    fn leak(&self, delta: &mut SMatrix<T, NEURONS, 3>, s: &Vector3<T>, period: T) {
+        let cfg = &self.settings;
+        let w = self.weights.current();
+        let zero = nalgebra::zero::<T::Scalar>();
+        if cfg.e_modification > zero {
+            let xy = (s.x * s.x + s.y * s.y).simd_sqrt();
+            let (em, leakage) = (T::splat(cfg.e_modification), T::splat(cfg.leakage));
+            let leak = |size: T| (size * em + leakage) * period;
+            less_scaled(
+                delta,
+                w,
+                &Vector3::new(leak(xy), leak(xy), leak(s.z.simd_abs())),
+            );
+        } else if cfg.leakage > zero {
+            less_scaled(delta, w, &Vector3::repeat(period * T::splat(cfg.leakage)));
+        }
+    }
 }
 
-impl<T: Scalar> Controller<T> for AsmcRbf<T> {
+// The weight matrices' kernels loop over the storage's arrays (fixed lengths, unrolled), not
+// through nalgebra's iterators or operators: over lanes those were left out of line, and not
+// vectorised.
+
+/// `out = m · diag(g)`: `m` with column `i` multiplied by `g[i]` (without the 30 products by
+/// zero).
+#[inline(always)]
+fn scale_columns<T: Real>(
+    m: &SMatrix<T, NEURONS, 3>,
+    g: &Vector3<T>,
+    out: &mut SMatrix<T, NEURONS, 3>,
+) {
+    for ((o, m), g) in out.data.0.iter_mut().zip(m.data.0.iter()).zip(g.iter()) {
+        for (o, m) in o.iter_mut().zip(m.iter()) {
+            *o = *m * *g;
+        }
+    }
+}
+
+/// `delta − m · diag(g)`, in place: column `i` of `delta` less `g[i]` times that of `m`.
+#[inline(always)]
+fn less_scaled<T: Real>(
+    delta: &mut SMatrix<T, NEURONS, 3>,
+    m: &SMatrix<T, NEURONS, 3>,
+    g: &Vector3<T>,
+) {
+    for ((d, m), g) in delta.data.0.iter_mut().zip(m.data.0.iter()).zip(g.iter()) {
+        for (d, m) in d.iter_mut().zip(m.iter()) {
+            *d -= *m * *g;
+        }
+    }
+}
+
+/// `fᵢ = wᵢ · hᵢ`, net by net (column by column), summed from neuron 0 as nalgebra sums.
+#[inline(always)]
+fn estimate_of<T: Real>(w: &SMatrix<T, NEURONS, 3>, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
+    let mut f = Vector3::<T>::zeros();
+    for ((f, w), h) in f.iter_mut().zip(w.data.0.iter()).zip(h.data.0.iter()) {
+        for (w, h) in w.iter().zip(h.iter()) {
+            *f += *w * *h;
+        }
+    }
+    f
+}
+
+impl<T: Real> Controller<T> for AsmcRbf<T> {
     #[inline]
-    fn update(&mut self, t: T, state: &State<T>, reference: &Reference<T>, p: T) -> Diagnostics<T> {
+    fn update(
+        &mut self,
+        t: T::Scalar,
+        state: &State<T>,
+        reference: &Reference<T>,
+        p: T::Scalar,
+    ) -> Diagnostics<T> {
         self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
     }
 
+    /// Run by run: a run's sample is refused (its output held, its weights kept) when its
+    /// inputs are not usable, or its output, errors, sliding variable or estimate are not
+    /// finite, or its new weights are not plausible; a net's step is discarded when it takes
+    /// its estimate further out of range, and every net's when the run's input saturates.
     #[inline(always)]
     fn update_at(
         &mut self,
-        _t: T,
+        _t: T::Scalar,
         state: &State<T>,
         heading: &Heading<T>,
         reference: &Reference<T>,
-        period: T,
+        period: T::Scalar,
     ) -> Diagnostics<T> {
-        if !Diagnostics::usable(state, reference, period) {
+        let usable = Diagnostics::usable(state, reference, period);
+        if usable.none() {
             return self.last.held();
         }
-        let surface = self.surface;
-        let errors = surface.errors(state, reference);
-        let h = self.activations(&errors, reference);
-        let delta = self.gradient(&h, &errors.2, state, period);
+        let errors = self.surface.errors(state, reference);
+        // Written in place (over lanes a copy of a 5 × 3 matrix is a kilobyte).
+        let mut h = SMatrix::zeros();
+        self.net
+            .activations_into(&self.net_inputs(&errors, reference), &mut h);
+        let p = T::splat(period);
+        let mut delta = SMatrix::zeros();
+        scale_columns(&h, &self.gain(&errors.2, state, period), &mut delta);
+        self.leak(&mut delta, &errors.2, p);
         let cfg = &self.settings;
-        // σ-modification: ΔW −= σ T W; e-modification: ΔW −= σₑ T ‖S‖ W, per net.
-        let s = errors.2;
-        let w = *self.weights.current();
-        let delta = if cfg.e_modification > T::zero() {
-            let xy = (s.x * s.x + s.y * s.y).sqrt();
-            let leak =
-                Vector3::new(xy, xy, s.z.abs()) * cfg.e_modification + Vector3::repeat(cfg.leakage);
-            delta - scale_columns(&w, &(leak * period))
-        } else if cfg.leakage > T::zero() {
-            delta - w * (period * cfg.leakage)
-        } else {
-            delta
-        };
+        let w = self.weights.current();
         // The step is proposed, and taken (per net) only once the sample is accepted.
-        let mut next = self.weights.proposal(&delta, cfg.momentum);
+        let mut next = self.weights.proposal(&delta, T::splat(cfg.momentum));
         if let Some(bound) = cfg.weight_bound {
-            next = next.map(|w| w.clamp(-bound, bound));
+            let b = T::splat(bound);
+            for w in next.data.0.iter_mut().flatten() {
+                *w = w.clamp_to(-b, b);
+            }
         }
-        let mut keep = [true; 3];
-        let mut used = next;
-        if let Some((low, high)) = self.range {
+        let mut keep = [T::Mask::splat(true); 3];
+        let mut used = None;
+        if let Some((low, high)) = &self.range {
             // A net whose estimate this update takes further out of its range keeps its weights.
             let outside = |f: Vector3<T>| {
-                f.zip_zip_map(&low, &high, |f, lo, hi| (lo - f).max(f - hi).max(T::zero()))
+                f.zip_zip_map(low, high, |f, lo, hi| {
+                    (lo - f).simd_max(f - hi).simd_max(T::zero())
+                })
             };
-            let was = outside(estimate_of(&w, &h));
+            let was = outside(estimate_of(w, &h));
             let now = outside(estimate_of(&next, &h));
-            for (i, ((n, w_out), keep)) in now.iter().zip(was.iter()).zip(&mut keep).enumerate() {
-                if n > w_out {
-                    *keep = false;
-                    used.set_column(i, &w.column(i));
+            for (i, ((keep, now), was)) in
+                keep.iter_mut().zip(now.iter()).zip(was.iter()).enumerate()
+            {
+                let grows = now.simd_gt(*was);
+                if grows.any() {
+                    *keep = !grows;
+                    let used = used.get_or_insert(next);
+                    for j in 0..NEURONS {
+                        used[(j, i)] = w[(j, i)].select(grows, used[(j, i)]);
+                    }
                 }
             }
         }
-        let mut out = self.output(&used, state, heading, reference, &errors, &h);
-        let saturated = cfg
-            .input_limit
-            .is_some_and(|limit| out.u.iter().any(|u| u.abs() > limit));
-        if saturated {
-            // Saturated: keep the weights of the last sample (anti-windup).
-            keep = [false; 3];
-            out = self.output(&w, state, heading, reference, &errors, &h);
+        let used = used.as_ref().unwrap_or(&next);
+        let mut out = self.output(used, state, heading, reference, &errors, &h);
+        let mut saturated = T::Mask::splat(false);
+        if let Some(limit) = cfg.input_limit {
+            let limit = T::splat(limit);
+            saturated = out
+                .u
+                .iter()
+                .fold(saturated, |any, u| any | u.simd_abs().simd_gt(limit));
+            if saturated.any() {
+                // Saturated: keep the weights of the last sample (anti-windup).
+                keep = keep.map(|k| k & !saturated);
+                let held = self.output(w, state, heading, reference, &errors, &h);
+                out = held.select(saturated, out);
+            }
         }
         // What the sample computed must be finite (the output before any clip, the errors,
         // the sliding variable, the estimate) and its new weights plausible (within
         // ±MAX_WEIGHT, which NaN is not): else it is refused and nothing it computed is kept.
         // A finite but absurd measurement, reference or period (a velocity of 1e100) makes a
         // step of that size, and is refused here rather than left in the weights.
-        let plausible = super::within(next.as_slice(), lit(MAX_WEIGHT));
-        if !(out.is_finite() && plausible) {
-            return self.last.held();
+        let ok = usable & out.finite() & super::within(next.as_slice(), lit(MAX_WEIGHT));
+        if let (true, Some(limit)) = (saturated.any(), cfg.input_limit) {
+            let limit = T::splat(limit);
+            out.u = out
+                .u
+                .map(|u| u.clamp_to(-limit, limit).select(saturated, u));
         }
-        if let (true, Some(limit)) = (saturated, cfg.input_limit) {
-            out.u = out.u.map(|u| u.clamp(-limit, limit));
-        }
-        self.weights.commit(&next, &keep);
-        self.last = out;
-        out
+        self.weights.commit(&next, &keep.map(|k| k & ok));
+        out.accept(ok, &mut self.last)
     }
 
     fn reset(&mut self) {

@@ -15,12 +15,11 @@ mod smc;
 pub use asmc_rbf::{AsmcRbf, AsmcRbfSettings, NET_INPUTS, NEURONS};
 pub use smc::{ModelCompensation, Smc};
 
-use nalgebra::Vector3;
-
 use crate::error::{check, check_each, Error, Expected};
 use crate::plant::{Heading, Plant, State};
-use crate::real::Scalar;
+use crate::real::{Real, Scalar};
 use crate::trajectory::Reference;
+use nalgebra::{SimdBool, SimdValue, Vector3};
 
 /// The largest magnitude a measured or reference pose (m, rad), velocity (m/s, rad/s) or
 /// acceleration (m/s², rad/s²) may have: beyond any robot's range (a heading of 1e6 rad is 18
@@ -30,11 +29,11 @@ use crate::trajectory::Reference;
 /// velocity of 1e100, which its law would otherwise compute with).
 pub const MAX_MEASUREMENT: f64 = 1e6;
 
-/// What a controller computed at one sample: the input and the signals every sliding-mode
-/// controller has. Adaptation state (e.g. RBF weights) is the controller's own, read through
-/// [`Controller::adaptation`].
+/// What a controller computed at one sample (for each run, when `T` is several side by side):
+/// the input and the signals every sliding-mode controller has. Adaptation state (e.g. RBF
+/// weights) is the controller's own, read through [`Controller::adaptation`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Diagnostics<T> {
+pub struct Diagnostics<T: Real> {
     /// Wheel inputs `u = [u₁, u₂, u₃]` to hold until the next sample.
     pub u: Vector3<T>,
     /// Tracking error `e = β − β_d`, m, m, rad.
@@ -46,9 +45,9 @@ pub struct Diagnostics<T> {
     /// The model estimate `[f1, f2, f3]` behind `Â` (≈ a1, a2, a3): nominal, zero, or the RBF
     /// network outputs.
     pub estimate: Vector3<T>,
-    /// Whether this sample's measurement was used ([`Status::Ok`]) or refused and the last
-    /// safe output held ([`Status::HeldLast`]).
-    pub status: Status,
+    /// Whether this sample's measurement was refused and the last safe output held
+    /// ([`Status::HeldLast`]), run by run; see [`Diagnostics::status`].
+    pub held: T::Mask,
 }
 
 /// What a controller did with a sample.
@@ -67,59 +66,124 @@ pub enum Status {
     HeldLast,
 }
 
-impl<T: Scalar> Diagnostics<T> {
-    /// Whether `state`, `reference` and the sample `period` can be used: every value within
-    /// ±[`MAX_MEASUREMENT`] (so finite; a value beyond it is no robot's: a glitch), the period
-    /// a finite number > 0.
-    #[inline]
-    pub fn usable(state: &State<T>, reference: &Reference<T>, period: T) -> bool {
+impl<T: Real> Diagnostics<T> {
+    /// Whether `state`, `reference` and the sample `period` (s, shared by the runs) can be
+    /// used, run by run: every value within ±[`MAX_MEASUREMENT`] (so finite; a value beyond it
+    /// is no robot's: a glitch), the period a finite number > 0.
+    #[inline(always)]
+    pub fn usable(state: &State<T>, reference: &Reference<T>, period: T::Scalar) -> T::Mask {
         let limit: T = crate::lit(MAX_MEASUREMENT);
         let r = reference;
+        let period_ok =
+            period > nalgebra::zero::<T::Scalar>() && nalgebra::ComplexField::is_finite(&period);
         within(state.as_slice(), limit)
             & within(r.position.as_slice(), limit)
             & within(r.velocity.as_slice(), limit)
             & within(r.acceleration.as_slice(), limit)
-            & (period > T::zero())
-            & period.is_finite()
+            & T::Mask::splat(period_ok)
     }
 
-    /// Whether every value computed is finite: the output, the errors, the sliding variable
-    /// and the estimate (the status is not looked at).
-    #[inline]
-    pub fn is_finite(&self) -> bool {
+    /// Whether every value computed is finite, run by run: the output, the errors, the
+    /// sliding variable and the estimate (the held flags are not looked at).
+    #[inline(always)]
+    pub fn finite(&self) -> T::Mask {
         let probe = zero_if_finite(self.u.as_slice())
             + zero_if_finite(self.error.as_slice())
             + zero_if_finite(self.error_rate.as_slice())
             + zero_if_finite(self.sliding.as_slice())
             + zero_if_finite(self.estimate.as_slice());
-        probe == T::zero()
+        probe.simd_eq(T::zero())
     }
 
-    /// These diagnostics held for a refused sample: the same output, [`Status::HeldLast`].
-    #[inline]
+    /// These diagnostics held for a refused sample: the same output, held.
+    #[inline(always)]
     pub fn held(&self) -> Self {
         Self {
-            status: Status::HeldLast,
+            held: T::Mask::splat(true),
             ..*self
+        }
+    }
+
+    /// Run by run, `self` where `pick` is set, `other` elsewhere.
+    #[inline(always)]
+    pub fn select(self, pick: T::Mask, other: Self) -> Self {
+        let v = |a: Vector3<T>, b: Vector3<T>| a.zip_map(&b, |a, b| a.select(pick, b));
+        Self {
+            u: v(self.u, other.u),
+            error: v(self.error, other.error),
+            error_rate: v(self.error_rate, other.error_rate),
+            sliding: v(self.sliding, other.sliding),
+            estimate: v(self.estimate, other.estimate),
+            held: self.held.select(pick, other.held),
+        }
+    }
+
+    /// Run `l`'s diagnostics (of several side by side; `l` < [`SimdValue::LANES`]).
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> Diagnostics<T::Scalar> {
+        let v = |x: &Vector3<T>| x.map(|x| x.extract(l));
+        Diagnostics {
+            u: v(&self.u),
+            error: v(&self.error),
+            error_rate: v(&self.error_rate),
+            sliding: v(&self.sliding),
+            estimate: v(&self.estimate),
+            held: self.held.extract(l),
+        }
+    }
+
+    /// The sample's result where `ok` (which becomes the output to hold next), the last
+    /// output held elsewhere (`last` as it was there): what a controller returns.
+    #[inline(always)]
+    pub fn accept(self, ok: T::Mask, last: &mut Self) -> Self {
+        if ok.all() {
+            *last = self;
+            return self;
+        }
+        let held = last.held();
+        if ok.none() {
+            return held;
+        }
+        *last = self.select(ok, *last);
+        self.select(ok, held)
+    }
+}
+
+impl<T: Scalar> Diagnostics<T> {
+    /// Whether every value computed is finite ([`Diagnostics::finite`] of one run).
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        self.finite()
+    }
+
+    /// What the controller did with the sample.
+    #[inline]
+    pub fn status(&self) -> Status {
+        if self.held {
+            Status::HeldLast
+        } else {
+            Status::Ok
         }
     }
 }
 
-/// Whether every value is within ±`limit` (so finite): `&`, not `&&`, so that no value
-/// branches.
+/// Whether every value is within ±`limit` (so finite), run by run: `&`, not `&&`, so that no
+/// value branches.
 #[inline(always)]
-pub(crate) fn within<T: Scalar>(values: &[T], limit: T) -> bool {
-    values.iter().fold(true, |all, v| all & (v.abs() <= limit))
+pub(crate) fn within<T: Real>(values: &[T], limit: T) -> T::Mask {
+    values.iter().fold(T::Mask::splat(true), |all, v| {
+        all & v.simd_abs().simd_le(limit)
+    })
 }
 
 /// `Σ (v − v)`: 0 when every value is finite, NaN otherwise (no branch per value).
 #[inline(always)]
 #[allow(clippy::eq_op)] // `v − v` is the test itself: NaN exactly when `v` is not finite
-pub(crate) fn zero_if_finite<T: Scalar>(values: &[T]) -> T {
+pub(crate) fn zero_if_finite<T: Real>(values: &[T]) -> T {
     values.iter().fold(T::zero(), |sum, v| sum + (*v - *v))
 }
 
-impl<T: Scalar> Default for Diagnostics<T> {
+impl<T: Real> Default for Diagnostics<T> {
     fn default() -> Self {
         Self {
             u: Vector3::zeros(),
@@ -127,26 +191,28 @@ impl<T: Scalar> Default for Diagnostics<T> {
             error_rate: Vector3::zeros(),
             sliding: Vector3::zeros(),
             estimate: Vector3::zeros(),
-            status: Status::Ok,
+            held: T::Mask::splat(false),
         }
     }
 }
 
 /// A sampled tracking controller: settings fixed at construction, state advanced by `update`.
-pub trait Controller<T: Scalar> {
+/// `T` is one value per run: one run (a [`Scalar`]) or several side by side (lanes), which a
+/// controller written once over [`Real`] serves alike.
+pub trait Controller<T: Real> {
     /// One control sample at time `t` (s), from the measured `state`, the `reference` sample at
     /// `t` and the sample period `period` (s, the time until the next call). Returns the input to
     /// hold until then, with the signals behind it. The built-in controllers refuse a sample
     /// whose inputs are not usable ([`Diagnostics::usable`]) or whose computed output, errors,
-    /// sliding variable or new adaptation state are not finite: they then hold their last
-    /// output and keep their state ([`Status::HeldLast`]), so that one glitched sample never
-    /// disables them.
+    /// sliding variable or new adaptation state are not finite or plausible: they then hold
+    /// their last output and keep their state ([`Status::HeldLast`]), so that one glitched
+    /// sample never disables them. Time and period are shared by the runs.
     fn update(
         &mut self,
-        t: T,
+        t: T::Scalar,
         state: &State<T>,
         reference: &Reference<T>,
-        period: T,
+        period: T::Scalar,
     ) -> Diagnostics<T>;
 
     /// As [`Controller::update`], with the measured heading's sine and cosine supplied
@@ -156,11 +222,11 @@ pub trait Controller<T: Scalar> {
     #[inline]
     fn update_at(
         &mut self,
-        t: T,
+        t: T::Scalar,
         state: &State<T>,
         heading: &Heading<T>,
         reference: &Reference<T>,
-        period: T,
+        period: T::Scalar,
     ) -> Diagnostics<T> {
         let _ = heading;
         self.update(t, state, reference, period)
@@ -176,17 +242,23 @@ pub trait Controller<T: Scalar> {
     }
 }
 
-impl<T: Scalar, C: Controller<T> + ?Sized> Controller<T> for &mut C {
-    fn update(&mut self, t: T, s: &State<T>, r: &Reference<T>, p: T) -> Diagnostics<T> {
+impl<T: Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
+    fn update(
+        &mut self,
+        t: T::Scalar,
+        s: &State<T>,
+        r: &Reference<T>,
+        p: T::Scalar,
+    ) -> Diagnostics<T> {
         (**self).update(t, s, r, p)
     }
     fn update_at(
         &mut self,
-        t: T,
+        t: T::Scalar,
         s: &State<T>,
         h: &Heading<T>,
         r: &Reference<T>,
-        p: T,
+        p: T::Scalar,
     ) -> Diagnostics<T> {
         (**self).update_at(t, s, h, r, p)
     }
@@ -216,23 +288,35 @@ pub enum Switching<T> {
     Tanh(T),
 }
 
-impl<T: Scalar> Switching<T> {
+impl<T: Real> Switching<T> {
     /// `sw(s)` for one axis.
-    #[inline]
+    #[inline(always)]
     pub fn apply(&self, s: T) -> T {
         match *self {
             Switching::Sign => {
                 // Two selects rather than a branch: S changes sign every few samples on the
                 // sliding surface, which a branch predictor cannot follow.
-                let pos = if s > T::zero() { T::one() } else { T::zero() };
-                let neg = if s < T::zero() { T::one() } else { T::zero() };
+                let (zero, one) = (T::zero(), T::one());
+                let pos = one.select(s.simd_gt(zero), zero);
+                let neg = one.select(s.simd_lt(zero), zero);
                 pos - neg
             }
-            Switching::Saturation(width) => (s / width).clamp(-T::one(), T::one()),
-            Switching::Tanh(width) => (s / width).tanh(),
+            Switching::Saturation(width) => (s / width).clamp_to(-T::one(), T::one()),
+            Switching::Tanh(width) => (s / width).simd_tanh(),
         }
     }
 
+    /// The same switching with its width in `U` (`f` converts it).
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Switching<U> {
+        match *self {
+            Switching::Sign => Switching::Sign,
+            Switching::Saturation(w) => Switching::Saturation(f(w)),
+            Switching::Tanh(w) => Switching::Tanh(f(w)),
+        }
+    }
+}
+
+impl<T: Scalar> Switching<T> {
     fn validate(&self) -> Result<(), Error> {
         match *self {
             Switching::Sign => Ok(()),
@@ -281,17 +365,14 @@ impl<T: Scalar> SlidingSurface<T> {
         }
     }
 
-    /// The same surface in another precision (rounded to nearest).
-    pub fn cast<U: Scalar>(&self) -> SlidingSurface<U> {
+    /// The same surface in another precision (rounded to nearest), or for several runs side
+    /// by side (each run the same).
+    pub fn cast<U: Real>(&self) -> SlidingSurface<U> {
         let c = |v: T| crate::lit::<U>(crate::to_f64(v));
         SlidingSurface {
             lambda: self.lambda.map(c),
             eta: self.eta.map(c),
-            switching: match self.switching {
-                Switching::Sign => Switching::Sign,
-                Switching::Saturation(w) => Switching::Saturation(c(w)),
-                Switching::Tanh(w) => Switching::Tanh(c(w)),
-            },
+            switching: self.switching.map(c),
         }
     }
 
@@ -335,12 +416,14 @@ impl<T: Scalar> SlidingSurface<T> {
         }
         Ok(())
     }
+}
 
+impl<T: Real> SlidingSurface<T> {
     /// `(e, ė, S)` for a measured state and reference sample. The heading error is taken
     /// modulo 2π, in (−π, π] ([`crate::angle_error`]): a measured yaw wrapped to ±π (an IMU's)
     /// works as well as a continuous one, and a heading far off turns the short way. (The
     /// paper's `e = β − β_d` is the same while |e_φ| < π, bit for bit.)
-    #[inline]
+    #[inline(always)]
     pub fn errors(&self, state: &State<T>, reference: &Reference<T>) -> Errors<T> {
         let mut e = state.fixed_rows::<3>(0) - reference.position;
         e.z = crate::angle::wrap_angle(e.z);
@@ -385,7 +468,11 @@ impl<T: Scalar> SlidingSurface<T> {
             estimate.y * w * vx + estimate.x * vy,
             estimate.z * w,
         );
-        let sw = s.map(|si| self.switching.apply(si));
+        let sw = Vector3::new(
+            self.switching.apply(s.x),
+            self.switching.apply(s.y),
+            self.switching.apply(s.z),
+        );
         let v = reference.acceleration
             - self.lambda.component_mul(&de)
             - a_hat_v
@@ -396,7 +483,7 @@ impl<T: Scalar> SlidingSurface<T> {
             error_rate: de,
             sliding: s,
             estimate,
-            status: Status::Ok,
+            held: T::Mask::splat(false),
         }
     }
 }

@@ -6,7 +6,9 @@ use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
-use crate::real::{lit, to_f64, Scalar};
+use nalgebra::SimdBool;
+
+use crate::real::{lit, to_f64, Real, Scalar};
 use crate::trajectory::Reference;
 
 /// Which fixed model `Â` a classical SMC compensates. The paper's "traditional SMC" does not say;
@@ -27,9 +29,10 @@ pub enum ModelCompensation {
 
 /// Classical SMC: `u = B⁻¹(β̈_d − Λė − Â β̇ − η sw(S))` with a fixed `Â`, the output clipped to
 /// an optional input limit. Its only state is the last output, held when a measurement is
-/// refused ([`crate::Status::HeldLast`]).
+/// refused ([`crate::Status::HeldLast`]). Over any [`Real`]: one run, or several side by side
+/// with the same settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Smc<T> {
+pub struct Smc<T: Real> {
     pub(crate) model: Plant<T>,
     pub(crate) surface: SlidingSurface<T>,
     compensation: ModelCompensation,
@@ -91,6 +94,19 @@ impl<T: Scalar> Smc<T> {
         }
     }
 
+    /// The same controller, in its initial state, for the runs of `U` side by side (eight lanes
+    /// of `T`): every run with these settings.
+    pub fn splat<U: Real<Scalar = T>>(&self) -> Smc<U> {
+        Smc {
+            model: Plant::from_fn(|_| self.model),
+            surface: self.surface.cast(),
+            compensation: self.compensation,
+            estimate: self.estimate.map(U::splat),
+            input_limit: self.input_limit.map(U::splat),
+            last: Diagnostics::default(),
+        }
+    }
+
     /// The same controller with its output clipped to `|uᵢ| ≤ limit` (> 0, input units), the
     /// actuators' range.
     pub fn with_input_limit(mut self, limit: T) -> Result<Self, Error> {
@@ -102,7 +118,9 @@ impl<T: Scalar> Smc<T> {
     pub fn input_limit(&self) -> Option<T> {
         self.input_limit
     }
+}
 
+impl<T: Real> Smc<T> {
     /// The sliding surface and reaching law.
     pub fn surface(&self) -> &SlidingSurface<T> {
         &self.surface
@@ -114,22 +132,29 @@ impl<T: Scalar> Smc<T> {
     }
 }
 
-impl<T: Scalar> Controller<T> for Smc<T> {
+impl<T: Real> Controller<T> for Smc<T> {
     #[inline]
-    fn update(&mut self, t: T, state: &State<T>, reference: &Reference<T>, p: T) -> Diagnostics<T> {
+    fn update(
+        &mut self,
+        t: T::Scalar,
+        state: &State<T>,
+        reference: &Reference<T>,
+        p: T::Scalar,
+    ) -> Diagnostics<T> {
         self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
     }
 
     #[inline(always)]
     fn update_at(
         &mut self,
-        _t: T,
+        _t: T::Scalar,
         state: &State<T>,
         heading: &Heading<T>,
         reference: &Reference<T>,
-        period: T,
+        period: T::Scalar,
     ) -> Diagnostics<T> {
-        if !Diagnostics::usable(state, reference, period) {
+        let usable = Diagnostics::usable(state, reference, period);
+        if usable.none() {
             return self.last.held();
         }
         let errors = self.surface.errors(state, reference);
@@ -143,14 +168,11 @@ impl<T: Scalar> Controller<T> for Smc<T> {
         );
         // What the law computed must be finite (before the clip, which would hide an
         // overflow): a finite but absurd measurement is refused like a NaN one.
-        if !out.is_finite() {
-            return self.last.held();
-        }
+        let ok = usable & out.finite();
         if let Some(limit) = self.input_limit {
-            out.u = out.u.map(|u| u.clamp(-limit, limit));
+            out.u = out.u.map(|u| u.clamp_to(-limit, limit));
         }
-        self.last = out;
-        out
+        out.accept(ok, &mut self.last)
     }
 
     fn reset(&mut self) {

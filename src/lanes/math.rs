@@ -1,76 +1,55 @@
-//! The transcendental functions of the lanes: those of the single run ([`Exact`]: the crate's
-//! [`exp`](crate::exp::exp), which vectorises, and libm's `sin_cos` lane by lane), or with a
-//! branch-free `sin_cos` over whole lanes that the compiler vectorises ([`Fast`], `f64`).
+//! The headings' `sin_cos` in lanes: the single run's ([`Exact`]: libm's lane by lane), or a
+//! branch-free one over whole lanes that the compiler vectorises ([`Fast`], `f64`).
 
 // The constants are fdlibm's, digit for digit as published.
 #![allow(clippy::excessive_precision)]
 
-use super::Lane;
 use crate::exp::ROUNDER;
-use crate::real::Scalar;
+use crate::real::{F64x8, Real, Scalar};
 
-/// How the lanes evaluate `exp` and `sin_cos`.
+/// How the lanes evaluate the headings' `sin_cos` (the RBF `exp` is each lane type's own,
+/// [`Real::rbf_exp`]).
 pub trait LaneMath<T: Scalar>: Copy {
-    /// `x ← exp(x)` for every lane of every row.
-    fn exp<const N: usize, const L: usize>(self, x: &mut [Lane<T, L>; N]);
     /// `(sin x, cos x)` lane by lane.
-    fn sin_cos<const L: usize>(self, x: &Lane<T, L>) -> (Lane<T, L>, Lane<T, L>);
+    fn sin_cos(self, x: T::Lanes) -> (T::Lanes, T::Lanes);
 }
 
-/// The single run's `exp` ([`Real::rbf_exp`](crate::Real::rbf_exp), vectorised for `f64`) and libm's `sin_cos`, lane
-/// by lane: every lane bit-identical to the scalar code.
+/// libm's `sin_cos` lane by lane: every lane bit-identical to the single run.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Exact;
 
 impl<T: Scalar> LaneMath<T> for Exact {
     #[inline(always)]
-    fn exp<const N: usize, const L: usize>(self, x: &mut [Lane<T, L>; N]) {
-        for row in x.iter_mut() {
-            T::rbf_exp_each(row);
-        }
-    }
-
-    #[inline(always)]
-    fn sin_cos<const L: usize>(self, x: &Lane<T, L>) -> (Lane<T, L>, Lane<T, L>) {
-        let mut s = *x;
-        let mut c = *x;
-        for ((s, c), v) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
-            (*s, *c) = v.sin_cos();
-        }
-        (s, c)
+    fn sin_cos(self, x: T::Lanes) -> (T::Lanes, T::Lanes) {
+        x.sin_cos_each()
     }
 }
 
-/// The exp of [`Exact`] and a vector `sin_cos` for `f64` lanes ([`fast_sin_cos`], within
-/// [`FAST_SIN_COS_ULP`] units in the last place of libm's, measured by the tests); for `f32`
-/// lanes, the `f64` exp rounded to `f32` (within [`FAST_EXPF_ULP`] of libm's `expf`) and libm's
-/// `sin_cos`.
+/// A vector `sin_cos` for `f64` lanes ([`fast_sin_cos`], within [`FAST_SIN_COS_ULP`] units in
+/// the last place of libm's, measured by the tests); for `f32` lanes libm's (their `exp` is
+/// the `f64` one rounded, within [`FAST_EXPF_ULP`] of libm's `expf`: [`Real::rbf_exp`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Fast;
 
 /// The largest difference of [`fast_sin_cos`] from libm's `sin_cos` for `|x| ≤ 1e5` rad, in
 /// ulp, as the tests measure it (beyond [`SIN_COS_FAST_MAX`] libm's is used).
 pub const FAST_SIN_COS_ULP: f64 = 1.0;
-/// The largest difference of [`Fast`]'s `f32` exp from libm's `expf`, in `f32` ulp (subnormal
-/// results: in units of the smallest subnormal), as the tests measure it.
+/// The largest difference of the `f32` lanes' exp ([`crate::F32x8`]'s [`Real::rbf_exp`]) from
+/// libm's `expf`, in `f32` ulp (subnormal results: in units of the smallest subnormal), as the
+/// tests measure it.
 pub const FAST_EXPF_ULP: f64 = 1.0;
 
 impl LaneMath<f64> for Fast {
     #[inline(always)]
-    fn exp<const N: usize, const L: usize>(self, x: &mut [Lane<f64, L>; N]) {
-        Exact.exp(x)
-    }
-
-    #[inline(always)]
-    fn sin_cos<const L: usize>(self, x: &Lane<f64, L>) -> (Lane<f64, L>, Lane<f64, L>) {
-        if x.iter()
+    fn sin_cos(self, x: F64x8) -> (F64x8, F64x8) {
+        if x.0
+            .iter()
             .any(|v| !v.is_finite() || v.abs() > SIN_COS_FAST_MAX)
         {
-            return Exact.sin_cos(x);
+            return x.sin_cos_each();
         }
-        let mut s = *x;
-        let mut c = *x;
-        for ((s, c), v) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
+        let (mut s, mut c) = (x, x);
+        for ((s, c), v) in s.0.iter_mut().zip(c.0.iter_mut()).zip(x.0.iter()) {
             (*s, *c) = fast_sin_cos(*v);
         }
         (s, c)
@@ -78,25 +57,9 @@ impl LaneMath<f64> for Fast {
 }
 
 impl LaneMath<f32> for Fast {
-    /// In `f64` by the crate's [`exp`](crate::exp::exp) (vectorised), rounded to `f32`: within
-    /// [`FAST_EXPF_ULP`] of libm's `expf`.
     #[inline(always)]
-    fn exp<const N: usize, const L: usize>(self, x: &mut [Lane<f32, L>; N]) {
-        for row in x.iter_mut() {
-            let mut wide = [0.0f64; L];
-            for (w, v) in wide.iter_mut().zip(row.iter()) {
-                *w = f64::from(*v);
-            }
-            f64::rbf_exp_each(&mut wide);
-            for (v, w) in row.iter_mut().zip(wide.iter()) {
-                *v = *w as f32;
-            }
-        }
-    }
-
-    #[inline(always)]
-    fn sin_cos<const L: usize>(self, x: &Lane<f32, L>) -> (Lane<f32, L>, Lane<f32, L>) {
-        Exact.sin_cos(x)
+    fn sin_cos(self, x: crate::real::F32x8) -> (crate::real::F32x8, crate::real::F32x8) {
+        x.sin_cos_each()
     }
 }
 

@@ -3,11 +3,20 @@
 
 use nalgebra::Vector3;
 
-use super::{DiagnosticsLanes, Lane, StateLanes, Vector3Lanes};
 use crate::angle::wrap_angle;
+use crate::controller::Diagnostics;
 use crate::metrics::MetricsRecorder;
+use crate::plant::State;
 use crate::real::{to_f64, Scalar};
 use crate::trajectory::Reference;
+
+type Lane<T, const L: usize> = [T; L];
+type Vector3Lanes<T, const L: usize> = [Lane<T, L>; 3];
+
+/// Component-major arrays of a vector of lanes.
+fn arrays<T: Scalar, const N: usize>(v: &nalgebra::SVector<T::Lanes, N>) -> [[T; 8]; N] {
+    core::array::from_fn(|c| T::unlanes(v[c]))
+}
 
 /// [`MetricsRecorder`]s of `L` runs that share their settings, time step and reference.
 #[derive(Clone, Copy, Debug)]
@@ -71,11 +80,14 @@ impl<const L: usize> MetricsLanes<L> {
         &mut self,
         live: &Lane<bool, L>,
         t: f64,
-        x: &StateLanes<T, L>,
+        x: &State<T::Lanes>,
         r: &Reference<f64>,
-        d: &DiagnosticsLanes<T, L>,
+        d: &Diagnostics<T::Lanes>,
         control_sample: bool,
     ) {
+        let x = arrays::<T, 6>(x);
+        let d = (arrays::<T, 3>(&d.sliding), arrays::<T, 3>(&d.u));
+        let (x, d) = (&x, &d);
         // While every lane is live (nearly always), the selects below fold away.
         if live.iter().fold(true, |all, l| all & *l) {
             self.record_where(&[true; L], t, x, r, d, control_sample);
@@ -89,9 +101,9 @@ impl<const L: usize> MetricsLanes<L> {
         &mut self,
         live: &Lane<bool, L>,
         t: f64,
-        x: &StateLanes<T, L>,
+        x: &[[T; 8]; 6],
         r: &Reference<f64>,
-        d: &DiagnosticsLanes<T, L>,
+        d: &([[T; 8]; 3], [[T; 8]; 3]),
         control_sample: bool,
     ) {
         let dt = self.base.dt;
@@ -144,7 +156,7 @@ impl<const L: usize> MetricsLanes<L> {
                 let itae = self.itae[c][l] + abs * (t * dt);
                 self.itae[c][l] = pick(live, itae, self.itae[c][l]);
                 if steady {
-                    let s = to_f64(d.sliding[c][l]);
+                    let s = to_f64(d.0[c][l]);
                     let ise_ss = self.ise_ss[c][l] + sq * dt;
                     self.ise_ss[c][l] = pick(live, ise_ss, self.ise_ss[c][l]);
                     self.s_max[c][l] = pick(live, self.s_max[c][l].max(s.abs()), self.s_max[c][l]);
@@ -152,7 +164,7 @@ impl<const L: usize> MetricsLanes<L> {
                 }
             }
         }
-        let u = &d.u;
+        let u = &d.1;
         for l in 0..L {
             let live = live[l];
             let (u0, u1, u2) = (to_f64(u[0][l]), to_f64(u[1][l]), to_f64(u[2][l]));

@@ -187,7 +187,7 @@ impl Controller<f64> for PyController<'_> {
                     error_rate,
                     sliding,
                     estimate: Vector3::zeros(),
-                    status: crate::Status::Ok,
+                    held: false,
                 };
                 self.last
             }

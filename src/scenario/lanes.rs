@@ -1,26 +1,20 @@
 //! Batches in lanes: compatible scenarios grouped and stepped [`LANES`] at a time (see
 //! [`crate::lanes`]), each lane recorded as its own run.
 
-// Lane indices run over `0..LANES` on arrays of that length: in bounds by construction.
-#![allow(clippy::indexing_slicing, clippy::needless_range_loop)]
-
 use std::vec::Vec;
 
-use nalgebra::Vector3;
+use nalgebra::{SimdBool, SimdValue, Vector3};
 
 use super::record::{RunControl, RunRecorder};
 use super::run::{Outcome, ValidScenario};
 use super::sil::ScenarioSensor;
-use super::{AnyController, Scenario};
-use crate::controller::{Diagnostics, NEURONS};
+use super::{AnyController, DisturbanceSpec, Scenario};
+use crate::controller::{within, Controller, Diagnostics};
 use crate::error::Error;
-use crate::lanes::{
-    each, gather, scatter, ControllerLanes, DiagnosticsLanes, Exact, Fast, LaneMath, MetricsLanes,
-    StateLanes, LANES,
-};
-use crate::plant::{Plant, State};
-use crate::real::{lit, to_f64, Scalar};
-use crate::sim::{delivered, Recorder, Sample, Sensor};
+use crate::lanes::{gather, scatter, Exact, Fast, LaneMath, MetricsLanes, LANES};
+use crate::plant::{Heading, Plant, State};
+use crate::real::{lit, to_f64, Real, Scalar};
+use crate::sim::{Recorder, Sample, Sensor};
 use crate::trajectory::{Reference, Trajectory};
 
 /// How a batch steps its runs.
@@ -146,44 +140,71 @@ pub(super) fn run_item(
     precision: Precision,
 ) -> Vec<(usize, Result<Outcome, Error>)> {
     let members: Vec<&ValidScenario> = item.iter().filter_map(|&i| scenarios.get(i)).collect();
-    let outcomes = match (members.as_slice(), precision) {
-        ([one], _) => std::vec![one.run_with(trace, control)],
-        (group, Precision::Scalar) => group.iter().map(|s| s.run_with(trace, control)).collect(),
-        (group, Precision::Exact) => dispatch::<f64, _>(group, trace, control, Exact),
-        (group, Precision::Fast) => dispatch::<f64, _>(group, trace, control, Fast),
-        (group, Precision::F32) => dispatch::<f32, _>(group, trace, control, Fast),
+    let one_by_one = |group: &[&ValidScenario]| -> Vec<Result<Outcome, Error>> {
+        group.iter().map(|s| s.run_with(trace, control)).collect()
     };
+    let outcomes = match (members.as_slice(), precision) {
+        ([_], _) | (_, Precision::Scalar) => Some(one_by_one(&members)),
+        (group, Precision::Exact) => in_lanes::<f64, _>(group, trace, control, Exact),
+        (group, Precision::Fast) => in_lanes::<f64, _>(group, trace, control, Fast),
+        (group, Precision::F32) => in_lanes::<f32, _>(group, trace, control, Fast),
+    }
+    .unwrap_or_else(|| one_by_one(&members));
     item.iter().copied().zip(outcomes).collect()
 }
 
-/// [`step_lanes`] compiled for the best instruction set of this CPU (AVX-512, AVX2, or the
-/// baseline), chosen at run time by `pulp`: the whole step loop is inlined into the function
-/// that enables it, so that the lanes' arithmetic is vectorised with it.
-fn dispatch<T: Scalar, M: LaneMath<T>>(
+/// The group's controller in lanes of `T` (`None` when its settings do not fit `T`), then
+/// [`step_lanes`] with it.
+fn in_lanes<T: Scalar, M: LaneMath<T>>(
     group: &[&ValidScenario],
     trace: bool,
     control: &RunControl,
     math: M,
-) -> Vec<Result<Outcome, Error>> {
-    struct Job<'a, 'b, T, M> {
-        group: &'a [&'b ValidScenario],
-        trace: bool,
-        control: &'a RunControl,
-        math: M,
-        real: core::marker::PhantomData<T>,
-    }
-    impl<T: Scalar, M: LaneMath<T>> pulp::WithSimd for Job<'_, '_, T, M> {
-        type Output = Vec<Result<Outcome, Error>>;
-        #[inline(always)]
-        fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
-            step_lanes::<T, M>(self.group, self.trace, self.control, self.math)
-        }
-    }
-    pulp::Arch::new().dispatch(Job {
+) -> Option<Vec<Result<Outcome, Error>>> {
+    let run = Run {
         group,
         trace,
         control,
         math,
+    };
+    match group.first()?.controller {
+        AnyController::Smc(c) => dispatch(run, c.cast::<T>().ok()?.splat::<T::Lanes>()),
+        AnyController::AsmcRbf(c) => dispatch(run, c.cast::<T>().ok()?.splat::<T::Lanes>()),
+    }
+}
+
+/// What [`step_lanes`] runs, with what.
+struct Run<'a, 'b, M> {
+    group: &'a [&'b ValidScenario],
+    trace: bool,
+    control: &'a RunControl,
+    math: M,
+}
+
+/// [`step_lanes`] compiled for the best instruction set of this CPU (AVX-512, AVX2, or the
+/// baseline), chosen at run time by `pulp`: the whole step loop is inlined into the function
+/// that enables it, so that the lanes' arithmetic is vectorised with it. `None` where a lane's
+/// plant does not fit `T` or a recorder cannot be made (the runs then go one by one, each with
+/// its own error).
+fn dispatch<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
+    run: Run<'_, '_, M>,
+    controller: C,
+) -> Option<Vec<Result<Outcome, Error>>> {
+    struct Job<'a, 'b, T, M, C> {
+        run: Run<'a, 'b, M>,
+        controller: C,
+        real: core::marker::PhantomData<T>,
+    }
+    impl<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>> pulp::WithSimd for Job<'_, '_, T, M, C> {
+        type Output = Option<Vec<Result<Outcome, Error>>>;
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
+            step_lanes::<T, M, C>(self.run, self.controller)
+        }
+    }
+    pulp::Arch::new().dispatch(Job {
+        run,
+        controller,
         real: core::marker::PhantomData::<T>,
     })
 }
@@ -196,73 +217,61 @@ struct LaneRun<'a> {
 }
 
 /// `group` (1 to [`LANES`] compatible scenarios) stepped together in lanes of `T` with the
-/// maths `M`; lanes past the group's size compute and are thrown away.
+/// maths `M` and `controller` (every lane's, in its initial state): the closed loop of
+/// [`crate::ClosedLoop::run`] lane by lane, on the same plant, controller and metrics code.
+/// Lanes past the group's size, and lanes that stopped, compute from rest, unrecorded.
+// Every index is a lane `l < LANES` (from enumerating `runs`, at most LANES long, or a
+// `0..LANES` range) into a `[_; LANES]`, or a component `c < 3` of a 3-vector.
+#[allow(clippy::indexing_slicing)]
 #[inline(always)]
-fn step_lanes<T: Scalar, M: LaneMath<T>>(
-    group: &[&ValidScenario],
-    trace: bool,
-    control: &RunControl,
-    math: M,
-) -> Vec<Result<Outcome, Error>> {
-    let Some(first) = group.first() else {
-        return Vec::new();
-    };
-    let n = group.len().min(LANES);
-    let lanes = group.get(..n).unwrap_or(group);
-    let mut controller = match lanes_controller::<T>(&first.controller) {
-        Some(c) => c,
-        None => return lanes.iter().map(|s| s.run_with(trace, control)).collect(),
-    };
-    let width = controller.adaptation_len();
-    let mut runs: Vec<LaneRun<'_>> = Vec::with_capacity(n);
+fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
+    run: Run<'_, '_, M>,
+    mut controller: C,
+) -> Option<Vec<Result<Outcome, Error>>> {
+    let Run {
+        group,
+        trace,
+        control,
+        math,
+    } = run;
+    let first = group.first()?;
+    let lanes = group.get(..group.len().min(LANES))?;
+    let width = controller.adaptation().len();
+    let mut runs: Vec<LaneRun<'_>> = Vec::with_capacity(lanes.len());
     for s in lanes {
-        match s.recorder(trace, control, width) {
-            Ok(recorder) => runs.push(LaneRun {
-                recorder,
-                sensor: s.sensor.clone(),
-                end: None,
-            }),
-            // A trace refused or out of memory: one by one, each with its own error.
-            Err(_) => return lanes.iter().map(|s| s.run_with(trace, control)).collect(),
-        }
+        runs.push(LaneRun {
+            recorder: s.recorder(trace, control, width).ok()?,
+            sensor: s.sensor.clone(),
+            end: None,
+        });
     }
     let config = &first.config;
-    let plant_of = |l: usize| {
-        lanes
-            .get(l)
-            .map_or(first.plant.initial, |s| s.plant.initial)
-    };
-    let mut plants: [Plant<T>; LANES] = [Plant::default(); LANES];
+    let scenario = |l: usize| lanes.get(l).unwrap_or(first);
+    let mut plants = [Plant::<T>::default(); LANES];
     for (l, p) in plants.iter_mut().enumerate() {
-        match plant_of(l).params().cast() {
-            Ok(params) => *p = Plant::new(params),
-            Err(_) => return lanes.iter().map(|s| s.run_with(trace, control)).collect(),
-        }
+        *p = Plant::new(scenario(l).plant.initial.params().cast().ok()?);
     }
-    let plant = Plant::<T::Lanes>::from_fn(|l| plants[l]);
+    let plant = Plant::<T::Lanes>::from_fn(|l| plants.get(l).copied().unwrap_or_default());
     // Disturbances that vary in time are evaluated every step; constant ones (a Monte Carlo's
     // offsets) once, here.
-    let disturbance: [Option<super::DisturbanceSpec>; LANES] = each!(LANES, l => lanes
-        .get(l)
-        .and_then(|s| s.plant.disturbance)
-        .filter(|d| d.constant().is_none()));
-    let varying = disturbance.iter().any(Option::is_some);
-    let mut d = [[[T::zero(); LANES]; 3]; 3];
-    for (l, s) in lanes.iter().enumerate() {
-        if let Some(c) = s.plant.disturbance.and_then(|d| d.constant()) {
-            for dk in d.iter_mut() {
-                scatter(dk, l, &c.map(lit::<T>));
-            }
-        }
-    }
+    let varying: [Option<DisturbanceSpec>; LANES] = core::array::from_fn(|l| {
+        let d = lanes.get(l).and_then(|s| s.plant.disturbance);
+        d.filter(|d| d.constant().is_none())
+    });
+    let constant = Vector3::from_fn(|c, _| {
+        T::Lanes::from_fn(|l| {
+            let d = lanes.get(l).and_then(|s| s.plant.disturbance?.constant());
+            d.map_or(T::zero(), |d| lit(d[c]))
+        })
+    });
+    let mut d = [constant; 3];
     let start = |l: usize| lanes.get(l).map_or(State::zeros(), |s| s.start);
-    let mut x: StateLanes<T, LANES> = each!(6, c => each!(LANES, l => lit(start(l)[c])));
-    // Lanes that stopped (or never ran) compute from rest, unrecorded.
-    let mut live: [bool; LANES] = each!(LANES, l => runs.get(l).is_some_and(|r| r.end.is_none()));
+    let mut x = State::<T::Lanes>::from_fn(|c, _| T::Lanes::from_fn(|l| lit(start(l)[c])));
+    let mut live = [false; LANES];
     for (l, run) in runs.iter_mut().enumerate() {
-        if let Err(e) = config.check_state(0, &start(l)) {
-            run.end = Some(Err(e));
-            live[l] = false;
+        match config.check_state(0, &start(l)) {
+            Ok(()) => live[l] = true,
+            Err(e) => run.end = Some(Err(e)),
         }
     }
     rest(&mut x, &live);
@@ -270,12 +279,15 @@ fn step_lanes<T: Scalar, M: LaneMath<T>>(
         .iter()
         .all(|r| matches!(r.sensor, ScenarioSensor::Perfect));
     let recording = runs.iter().any(|r| r.recorder.every > 0);
+    let mut adaptation = std::vec![0.0; width];
     let mut metrics = MetricsLanes::<LANES>::new(first.metrics);
-    let period = lit::<T>(config.control_period());
-    let bound = lit::<T>(config.state_bound());
-    let mut diagnostics = DiagnosticsLanes::<T, LANES>::splat(&Default::default());
+    let (period, bound) = (
+        config.control_period(),
+        lit::<T::Lanes>(config.state_bound()),
+    );
+    let mut diagnostics = Diagnostics::<T::Lanes>::default();
     let mut measured = x;
-    let mut pending: Option<(u64, DiagnosticsLanes<T, LANES>)> = None;
+    let mut pending: Option<(u64, Diagnostics<T::Lanes>)> = None;
     let shapes = config.shapes_input();
     let mut to_control = 0u64;
     let check_every = runs
@@ -283,61 +295,79 @@ fn step_lanes<T: Scalar, M: LaneMath<T>>(
         .map_or(1, |r| r.recorder.check_interval().max(1));
     let mut to_check = check_every;
     let steps = config.steps();
-    // (sin φ, cos φ) of this step's true headings, when the controller's sample computed them.
+    // The true headings' sin and cos, when the controller's sample computed them.
     let mut heading = None;
     for k in 0..=steps {
         let t = config.time(k);
         let reference64 = first.reference.sample(t);
-        let reference = convert_reference::<T>(&reference64);
+        let reference = Reference {
+            position: reference64.position.map(lit),
+            velocity: reference64.velocity.map(lit),
+            acceleration: reference64.acceleration.map(lit),
+        };
         let control_sample = to_control == 0;
         to_control = if control_sample {
             config.control_every().saturating_sub(1)
         } else {
             to_control.saturating_sub(1)
         };
-        if let Some((at, next)) = &pending {
-            if *at == k {
-                deliver(config, shapes, next, &mut diagnostics);
+        if let Some((at, next)) = pending {
+            if at == k {
+                deliver(config, shapes, &next, &mut diagnostics);
                 pending = None;
             }
         }
         if control_sample {
             if perfect {
-                measured = x;
+                if recording {
+                    measured = x;
+                }
             } else {
                 for (l, run) in runs.iter_mut().enumerate() {
-                    let state = gather(&x, l).map(to_f64);
-                    let m = run.sensor.measure(t, &state);
-                    scatter(&mut measured, l, &m.map(lit::<T>));
+                    let m = run.sensor.measure(t, &gather(&x, l).map(to_f64));
+                    scatter(&mut measured, l, &m.map(lit));
                 }
             }
-            // sin_cos of the measured headings: also the plant's when it measures the truth.
-            let sc = math.sin_cos(&measured[2]);
+            let sample = if perfect { &x } else { &measured };
+            let (sin, cos) = math.sin_cos(sample[2]);
+            let h = Heading {
+                phi: sample[2],
+                sin,
+                cos,
+            };
             if perfect {
-                heading = Some(sc);
+                heading = Some(h);
             }
-            let next = controller.update(math, &measured, &sc, &reference, period);
+            let next = controller.update_at(lit(t), sample, &h, &reference, lit(period));
             if config.delay_steps() == 0 {
-                deliver(config, shapes, next, &mut diagnostics);
+                deliver(config, shapes, &next, &mut diagnostics);
             } else {
-                pending = Some((k.saturating_add(config.delay_steps()), *next));
+                pending = Some((k.saturating_add(config.delay_steps()), next));
             }
         }
-        metrics.record(&live, t, &x, &reference64, &diagnostics, control_sample);
+        metrics.record::<T>(&live, t, &x, &reference64, &diagnostics, control_sample);
         if recording {
             for (l, run) in runs.iter_mut().enumerate() {
                 if live[l] && run.recorder.due(k) {
-                    let mut weights = [T::zero(); 3 * NEURONS];
-                    controller.adaptation(l, &mut weights);
-                    let adaptation = weights.map(to_f64);
+                    for (a, w) in adaptation.iter_mut().zip(controller.adaptation()) {
+                        *a = to_f64(w.extract(l));
+                    }
+                    let d = diagnostics.lane(l);
                     run.recorder.push(&Sample {
                         step: k,
                         t,
                         state: &gather(&x, l).map(to_f64),
                         measured: &gather(&measured, l).map(to_f64),
                         reference: &reference64,
-                        diagnostics: &diagnostics_f64(&diagnostics.lane(l)),
-                        adaptation: adaptation.get(..width).unwrap_or(&[]),
+                        diagnostics: &Diagnostics {
+                            u: d.u.map(to_f64),
+                            error: d.error.map(to_f64),
+                            error_rate: d.error_rate.map(to_f64),
+                            sliding: d.sliding.map(to_f64),
+                            estimate: d.estimate.map(to_f64),
+                            held: d.held,
+                        },
+                        adaptation: &adaptation,
                         control_sample,
                     });
                 }
@@ -356,153 +386,87 @@ fn step_lanes<T: Scalar, M: LaneMath<T>>(
                 }
             }
         }
-        if varying {
-            let hh = config.dt() * 0.5;
-            for (when, dk) in [t, t + hh, t + config.dt()].iter().zip(d.iter_mut()) {
-                for (l, spec) in disturbance.iter().enumerate() {
+        if varying.iter().any(Option::is_some) {
+            let half = config.dt() * 0.5;
+            for (when, dk) in [t, t + half, t + config.dt()].iter().zip(d.iter_mut()) {
+                for (l, spec) in varying.iter().enumerate() {
                     if let Some(spec) = spec {
-                        scatter(dk, l, &spec.at(*when).map(lit::<T>));
+                        scatter(dk, l, &spec.at(*when).map(lit));
                     }
                 }
             }
         }
-        let sc = heading.take().unwrap_or_else(|| math.sin_cos(&x[2]));
-        x = rk4_step_lanes(&plant, t, &x, sc, &diagnostics.u, config.dt(), &d);
-        // SimConfig::check_state on every lane at once; the error is built for a lane that fails.
-        let mut bad = [false; LANES];
-        for c in x.iter() {
-            for (b, v) in bad.iter_mut().zip(c.iter()) {
-                *b |= !(v.is_finite() && v.abs() <= bound);
+        let h = heading.take().unwrap_or_else(|| {
+            let (sin, cos) = math.sin_cos(x[2]);
+            Heading {
+                phi: x[2],
+                sin,
+                cos,
             }
-        }
-        let mut died = false;
-        if bad.iter().zip(live.iter()).any(|(b, l)| *b && *l) {
+        });
+        // The stages ask for the disturbance at t, t + h/2 twice, and t + h.
+        let mut stage = 0usize;
+        x = plant.rk4_step_from(lit(t), &x, &h, &diagnostics.u, lit(config.dt()), |_, _| {
+            let dk = [d[0], d[1], d[1], d[2]][stage.min(3)];
+            stage += 1;
+            dk
+        });
+        // SimConfig::check_state on every lane at once; the error is built for a lane that fails.
+        let fine = within(x.as_slice(), bound);
+        if !fine.all() {
             for (l, run) in runs.iter_mut().enumerate() {
-                if live[l] && bad[l] {
+                if live[l] && !fine.extract(l) {
                     let state = gather(&x, l).map(to_f64);
                     if let Err(e) = config.check_state(k.saturating_add(1), &state) {
                         run.end = Some(Err(e));
                         live[l] = false;
-                        died = true;
                     }
                 }
             }
         }
-        if died || !live.iter().all(|v| *v) {
+        if !live.iter().all(|v| *v) {
             if !live.iter().any(|v| *v) {
                 break;
             }
             rest(&mut x, &live);
         }
     }
-    runs.into_iter()
-        .enumerate()
-        .map(|(l, run)| {
-            Ok(Outcome {
-                metrics: metrics.lane(l).metrics(),
-                trace: run.recorder.trace,
-                error: run.end.and_then(Result::err),
-            })
+    let outcomes = runs.into_iter().enumerate().map(|(l, run)| {
+        Ok(Outcome {
+            metrics: metrics.lane(l).metrics(),
+            trace: run.recorder.trace,
+            error: run.end.and_then(Result::err),
         })
-        .collect()
-}
-
-/// One RK4 step of every lane on `plant` ([`Plant::rk4_step_from`]), from lanes in arrays: `sc`
-/// the `(sin φ, cos φ)` of `x`'s headings, `d` each lane's disturbance at `t`, `t + h/2` and
-/// `t + h`.
-#[inline(always)]
-fn rk4_step_lanes<T: Scalar>(
-    plant: &Plant<T::Lanes>,
-    t: f64,
-    x: &StateLanes<T, LANES>,
-    (sin, cos): (Lane<T>, Lane<T>),
-    u: &[Lane<T>; 3],
-    h: f64,
-    d: &[[Lane<T>; 3]; 3],
-) -> StateLanes<T, LANES> {
-    let v = |a: &Lane<T>| T::lanes(*a);
-    let xs = State::<T::Lanes>::from_fn(|c, _| v(&x[c]));
-    let heading = crate::Heading {
-        phi: xs[2],
-        sin: v(&sin),
-        cos: v(&cos),
-    };
-    let u = Vector3::from_fn(|c, _| v(&u[c]));
-    // The stages ask for the disturbance at t, t + h/2 twice, and t + h.
-    let mut calls = 0usize;
-    let next = plant.rk4_step_from(lit(t), &xs, &heading, &u, lit(h), |_, _| {
-        let k = [0, 1, 1, 2][calls.min(3)];
-        calls += 1;
-        Vector3::from_fn(|c, _| v(&d[k][c]))
     });
-    each!(6, c => T::unlanes(next[c]))
-}
-
-type Lane<T> = [T; LANES];
-
-/// Diagnostics in `f64` (themselves for `f64` lanes).
-#[inline(always)]
-fn diagnostics_f64<T: Scalar>(d: &Diagnostics<T>) -> Diagnostics<f64> {
-    Diagnostics {
-        u: d.u.map(to_f64),
-        error: d.error.map(to_f64),
-        error_rate: d.error_rate.map(to_f64),
-        sliding: d.sliding.map(to_f64),
-        estimate: d.estimate.map(to_f64),
-        status: d.status,
-    }
+    Some(outcomes.collect())
 }
 
 /// Lanes not `live` set to rest at the origin: whatever they compute stays finite and costs
 /// what a live lane's step does.
-fn rest<T: Scalar>(x: &mut StateLanes<T, LANES>, live: &[bool; LANES]) {
-    for c in x.iter_mut() {
-        for (v, live) in c.iter_mut().zip(live.iter()) {
-            if !live {
-                *v = T::zero();
-            }
+fn rest<V: Real>(x: &mut State<V>, live: &[bool; LANES]) {
+    for (l, live) in live.iter().enumerate() {
+        if !live {
+            scatter(x, l, &State::zeros());
         }
     }
 }
 
 /// `next` delivered into the diagnostics in force `now` (actuator limits and quantisation lane
-/// by lane, after the previous input in force).
+/// by lane, after the previous input in force, as [`crate::SimConfig::actuate`] in `f64`).
 #[inline(always)]
-fn deliver<T: Scalar>(
+fn deliver<V: Real>(
     config: &crate::SimConfig<f64>,
     shapes: bool,
-    next: &DiagnosticsLanes<T, LANES>,
-    now: &mut DiagnosticsLanes<T, LANES>,
+    next: &Diagnostics<V>,
+    now: &mut Diagnostics<V>,
 ) {
-    if !shapes {
-        *now = *next;
-        return;
-    }
-    for l in 0..LANES {
-        let prev: Vector3<f64> = Vector3::from_fn(|c, _| to_f64(now.u[c][l]));
-        let mut d = next.lane(l);
-        let command = Diagnostics {
-            u: d.u.map(to_f64),
-            ..Default::default()
-        };
-        d.u = delivered(config, true, command, &prev).u.map(lit::<T>);
-        now.set_lane(l, &d);
-    }
-}
-
-/// The scenario's controller in lanes of `T` (`None` when its settings do not fit `T`).
-fn lanes_controller<T: Scalar>(c: &AnyController) -> Option<ControllerLanes<T, LANES>> {
-    Some(match c {
-        AnyController::Smc(s) => ControllerLanes::smc(s.cast().ok()?),
-        AnyController::AsmcRbf(a) => ControllerLanes::asmc_rbf(a.cast().ok()?),
-    })
-}
-
-#[inline(always)]
-fn convert_reference<T: Scalar>(r: &Reference<f64>) -> Reference<T> {
-    Reference {
-        position: r.position.map(lit::<T>),
-        velocity: r.velocity.map(lit::<T>),
-        acceleration: r.acceleration.map(lit::<T>),
+    let previous = now.u;
+    *now = *next;
+    if shapes {
+        for l in 0..LANES {
+            let command = gather(&next.u, l).map(to_f64);
+            let u = config.actuate(&command, &gather(&previous, l).map(to_f64));
+            scatter(&mut now.u, l, &u.map(lit));
+        }
     }
 }

@@ -166,7 +166,7 @@ impl<T: Scalar> Sensor<T> for PerfectSensor {
 /// One instant of the closed loop, lent to the recorder (a view: nothing is copied per step;
 /// copy out what you keep).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample<'a, T> {
+pub struct Sample<'a, T: Real> {
     /// Integration step index, 0 = the initial state.
     pub step: u64,
     /// Time, s.
