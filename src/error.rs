@@ -54,6 +54,8 @@ pub enum Expected {
     PlausibleWeight,
     /// A divergence bound up to `MAX_MEASUREMENT`.
     PlausibleBound,
+    /// A learning rate in [0, `MAX_LEARNING_RATE`].
+    PlausibleRate,
     /// A value an `f32` holds (a setting of a `float` controller).
     FitsFloat,
 }
@@ -108,6 +110,10 @@ impl fmt::Display for Expected {
             }
             Expected::FitsFloat => {
                 "a value a float holds: within ±3.4e+38, and 0 or at least 1.2e-38 in magnitude"
+            }
+            Expected::PlausibleRate => {
+                "a learning rate in [0, 1e+06] (MAX_LEARNING_RATE: beyond it a sample's step \
+                 leaves the weights' plausible range and every sample would be refused)"
             }
             Expected::PlausibleBound => {
                 "a bound > 0 and at most 1e+06 (the controllers refuse a measurement beyond it as a glitch: MAX_MEASUREMENT)"

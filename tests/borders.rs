@@ -180,7 +180,7 @@ fn settings_that_overflow_are_refused_naming_the_field() {
         refused(AsmcRbf::new(model, lambda, paper)),
         ("lambda[2]", Expected::NoOverflow)
     );
-    let cases: [(&str, AsmcRbfSettings<f64>); 5] = [
+    let cases: [(&str, AsmcRbfSettings<f64>); 7] = [
         (
             "initial_weights[0][0]",
             AsmcRbfSettings {
@@ -203,6 +203,22 @@ fn settings_that_overflow_are_refused_naming_the_field() {
             },
         ),
         (
+            // A rate whose every step leaves ±MAX_WEIGHT: each sample would be refused and the
+            // first output held for good (found by a hostile pass: 1e100 ran "fine", 1.7 m off).
+            "learning_rate[0]",
+            AsmcRbfSettings {
+                learning_rate: nalgebra::Vector3::new(1e100, 1.0, 1.0),
+                ..paper
+            },
+        ),
+        (
+            "learning_rate[2]",
+            AsmcRbfSettings {
+                learning_rate: nalgebra::Vector3::new(0.5, 0.5, 1.1e6),
+                ..paper
+            },
+        ),
+        (
             "widths[0]",
             AsmcRbfSettings {
                 widths: nalgebra::SVector::repeat(1e-200),
@@ -221,7 +237,10 @@ fn settings_that_overflow_are_refused_naming_the_field() {
         let (named, why) = refused(AsmcRbf::new(model, surface, settings));
         assert_eq!(named, field);
         assert!(
-            matches!(why, Expected::NoOverflow | Expected::PlausibleWeight),
+            matches!(
+                why,
+                Expected::NoOverflow | Expected::PlausibleWeight | Expected::PlausibleRate
+            ),
             "{field}: {why:?}"
         );
     }

@@ -20,7 +20,12 @@ pub enum OmnismcStatus {
     /// the controller's state (its weights) is as it was. Refused: a measurement or reference
     /// that is not finite, or a finite one whose output, errors, sliding variable or new
     /// weights are not (a glitch such as a velocity of 1e200). The output is still written,
-    /// and never NaN or infinite.
+    /// and never NaN or infinite. A finite glitch within the plausible ranges (a pose up to
+    /// ±1e6, a step that keeps the weights within ±1e6) is computed with, as any sample: the
+    /// paper's ASMC-RBF settings bound nothing, and one position of 9.9e5 m moves their weights
+    /// to ~360 and leaves the tracking 0.05 m off for good (measured). Firmware that can see
+    /// such glitches uses the normalised settings (`omnismc_asmc_rbf_settings_normalized`:
+    /// `weight_bound` ±100 with σ-modification), which recover from them.
     HeldLast = 4,
 }
 

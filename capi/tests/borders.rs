@@ -208,6 +208,24 @@ fn settings_that_overflow_are_refused_at_init_naming_the_field() {
             CStr::from_ptr(error.field.as_ptr()).to_str().unwrap(),
             "weight_bound"
         );
+        // A learning rate whose every step would be refused (each update HELD_LAST for good).
+        let mut settings = omnismc_asmc_rbf_settings_paper();
+        settings.learning_rate[0] = 1e300;
+        assert_eq!(
+            omnismc_asmc_rbf_init(
+                &mut *asmc,
+                &robot,
+                &omnismc_surface_paper(),
+                &settings,
+                &mut *error
+            ),
+            OmnismcStatus::InvalidParameter
+        );
+        assert_eq!(
+            CStr::from_ptr(error.field.as_ptr()).to_str().unwrap(),
+            "learning_rate[0]"
+        );
+        assert_eq!(error.value, 1e300);
         // In float, a gain that fits a double overflows.
         let mut smc32 = zeroed::<OmnismcSmcF32>();
         surface.eta[1] = 1e38;

@@ -43,6 +43,36 @@ def _out_file(path: Optional[str], field: str) -> Any:
     return OutputFile(path, field) if path else nullcontext()
 
 
+def _distinct_outputs(file: str, **outputs: Optional[str]) -> None:
+    """Refuses, before any work, an output that is the input ``file`` itself (it would be
+    overwritten) or two outputs on one path (the first would be lost)."""
+    import os
+
+    def same(a: str, b: str) -> bool:
+        try:
+            return os.path.samefile(a, b)
+        except OSError:  # one does not exist (yet)
+            return os.path.realpath(a) == os.path.realpath(b)
+
+    given = [(name, path) for name, path in outputs.items() if path]
+    for i, (name, path) in enumerate(given):
+        if same(path, file):
+            raise ParameterError(
+                f"invalid --{name} = {path!r}: it is the scenario file itself, which it would overwrite",
+                field=name,
+                value=path,
+                expected="a path other than the scenario file's",
+            )
+        for other, earlier in given[:i]:
+            if same(path, earlier):
+                raise ParameterError(
+                    f"invalid --{name} = {path!r}: --{other} writes there too, and one would be lost",
+                    field=name,
+                    value=path,
+                    expected=f"a path other than --{other}'s",
+                )
+
+
 def _note_tables(file: str, present: Any, command: str) -> None:
     """Says on stderr which known tables of ``file`` this command does not read."""
     from .files import KNOWN_TABLES
@@ -190,11 +220,14 @@ def _run(args: argparse.Namespace) -> int:
             expected="--speed with --animate",
         )
     speed = 1.0 if args.speed is None else args.speed
+    _distinct_outputs(args.file, csv=args.csv, animate=args.animate)
     if args.animate is not None:
         from ._extras import require
-        from .plotting import _positive
+        from .plotting import _animation_suffix, _positive
 
-        _positive("speed", speed)  # refused now, not after the run
+        # Refused now, not after the run.
+        _positive("speed", speed)
+        _animation_suffix(args.animate, "animate")
         require("plot", "matplotlib", "--animate")
     scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
     _note_tables(args.file, present, "run")
@@ -255,6 +288,7 @@ SWEEP_KEYS = ("n", "seed", "chunk_size", "perturb")
 def _sweep(args: argparse.Namespace) -> int:
     from .files import load_scenario
 
+    _distinct_outputs(args.file, csv=args.csv)
     scenario, present = load_scenario(args.file, tables=("sweep", "tune"))
     _note_tables(args.file, {k: v for k, v in present.items() if k != "sweep"}, "sweep")
     with _out_file(args.csv, "csv") as csv:
@@ -338,6 +372,7 @@ def _tune(args: argparse.Namespace) -> int:
     from .montecarlo import SEED_END, _whole
     from .tuning import tune
 
+    _distinct_outputs(args.file, out=args.out)
     scenario, extra = load_scenario(args.file, tables=("sweep", "tune"))
     _note_tables(args.file, {k: v for k, v in extra.items() if k != "tune"}, "tune")
     table = extra.get("tune") or {}

@@ -484,7 +484,9 @@ def simulate_batch(
     steady-state error is chaotic at the 1e-4 m level, so one run in f32 can differ from its f64
     twin by tens of percent (up to 30 % measured over ±30 % plants); the statistics of a sweep
     agree: the median and the 95th percentile over 64 or more plants within 3 % (measured:
-    1.2 %). Use it for sweeps, not to compare single runs.
+    1.2 %). Use it for sweeps, not to compare single runs. A scenario that forms a lane group of
+    its own runs as a single f32 run (``expf`` where lanes round the f64 ``exp``): how the
+    scenarios group can move an f32 run by float rounding.
     The first diverging scenario raises its :class:`omnismc.DivergenceError`: its message and
     ``index`` name the scenario, its ``results`` hold every run of the batch (the others
     complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``

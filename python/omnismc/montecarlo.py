@@ -285,7 +285,8 @@ def monte_carlo(
     ``executor.submit`` (any :class:`concurrent.futures.Executor`, e.g.
     ``dask.distributed.Client.get_executor()``), or through ``map(fn, chunks)`` (e.g. a Ray pool's
     ``map``), or, with neither, in this process on ``threads`` threads. The results are identical
-    whichever way and whatever the chunk size. ``progress`` shows a tqdm bar when tqdm is
+    whichever way and on any number of threads; with ``"exact"`` and ``"fast"`` whatever the
+    chunk size too, with ``"f32"`` not quite (see below). ``progress`` shows a tqdm bar when tqdm is
     installed and there is more than one chunk. ``controller``: your own, as for
     :func:`omnismc.simulate` (it must pickle to go to an executor's workers).
 
@@ -295,7 +296,10 @@ def monte_carlo(
     ``"f32"`` under sign switching, expect the sweep's statistics (the median and 95th percentile
     of a metric over 64 or more plants) within 3 % of f64's, not each run's: a single run's
     steady-state error is chaotic at the 1e-4 m level and can differ by tens of percent; with
-    ``tanh`` or ``saturation`` switching each run is within 1 %.
+    ``tanh`` or ``saturation`` switching each run is within 1 %. An f32 run alone (a chunk's
+    last, a group of one) takes ``expf`` where a lane takes the f64 ``exp`` rounded, so
+    ``chunk_size`` can move an f32 run by float rounding (measured: up to 3e-7 m), not the
+    threads or the executor.
 
     A sweep whose results would take more than half the physical memory is refused up front; a
     ``scenario`` that ends before its steady-state window warns

@@ -863,6 +863,19 @@ def _positive(name: str, v: Any) -> float:
     )
 
 
+def _animation_suffix(path: Union[str, os.PathLike[str]], field: str = "path") -> str:
+    """The animation file's suffix, ``.gif`` or ``.mp4``; anything else refused, naming ``field``."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ParameterError(
+            f"invalid {field} = {str(path)!r}: expected a .gif or .mp4 file",
+            field=field,
+            value=str(path),
+            expected="a file name ending in .gif or .mp4",
+        )
+    return suffix
+
+
 def animate(
     result: SimResult,
     path: Union[str, os.PathLike[str], None] = None,
@@ -889,16 +902,7 @@ def animate(
     speed = _positive("speed", speed)
     fps = _positive("fps", fps)
     dpi = _positive("dpi", dpi)
-    suffix = None
-    if path is not None:
-        suffix = Path(path).suffix.lower()
-        if suffix not in (".gif", ".mp4"):
-            raise ParameterError(
-                f"invalid path = {str(path)!r}: expected a .gif or .mp4 file",
-                field="path",
-                value=str(path),
-                expected="a file name ending in .gif or .mp4",
-            )
+    suffix = None if path is None else _animation_suffix(path)
     if len(result.t) < 1:
         raise ParameterError(
             "the run has no trace to animate (run it with a trace)",

@@ -6,7 +6,7 @@ use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, check_each, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
-use crate::rbf::{MomentumWeights, RbfNet, MAX_WEIGHT};
+use crate::rbf::{MomentumWeights, RbfNet, MAX_LEARNING_RATE, MAX_WEIGHT};
 use crate::real::{lit, to_f64, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
@@ -150,11 +150,17 @@ impl<T: Scalar> AsmcRbfSettings<T> {
 
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), Error> {
-        check_each(
-            ["learning_rate[0]", "learning_rate[1]", "learning_rate[2]"],
-            &self.learning_rate,
-            Expected::NonNegative,
-        )?;
+        const RATE_NAMES: [&str; 3] = ["learning_rate[0]", "learning_rate[1]", "learning_rate[2]"];
+        check_each(RATE_NAMES, &self.learning_rate, Expected::NonNegative)?;
+        for (rate, field) in self.learning_rate.iter().zip(RATE_NAMES) {
+            if *rate > lit(MAX_LEARNING_RATE) {
+                return Err(Error::InvalidParameter {
+                    field,
+                    value: to_f64(*rate),
+                    expected: Expected::PlausibleRate,
+                });
+            }
+        }
         check("momentum", self.momentum, Expected::NonNegative)?;
         if self.momentum >= T::one() {
             return Err(Error::InvalidParameter {

@@ -319,7 +319,19 @@ pub fn floats_in<const N: usize>(
     let shape = format!("a sequence of {N} numbers");
     // A sized value of another length is refused before it is read (a lazy range of 10¹²).
     if !obj.is_instance_of::<PyString>() {
-        if let Ok(n) = obj.len() {
+        let len = match obj.len() {
+            Ok(n) => Some(n),
+            // A MemoryError or a BaseException (KeyboardInterrupt) from `__len__` passes
+            // through; another error means "no length": the value is read below.
+            Err(e)
+                if !e.is_instance_of::<pyo3::exceptions::PyException>(py)
+                    || e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) =>
+            {
+                return Err(e)
+            }
+            Err(_) => None,
+        };
+        if let Some(n) = len {
             if n != N {
                 let got = match obj.getattr("shape") {
                     Ok(s) => Input::Unsupported(format!("an array of shape {}", repr(&s))),

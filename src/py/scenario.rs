@@ -21,6 +21,49 @@ pub struct Scenario {
     pub inner: Arc<ValidScenario>,
 }
 
+/// The numbers an input holds (the size of its data, for [`headroom`]).
+fn numbers(input: &Input) -> usize {
+    match input {
+        Input::Int(_) | Input::Float(_) | Input::Bool(_) => 1,
+        Input::List(items) => items.iter().map(numbers).sum(),
+        Input::Map(entries) => entries.iter().map(|(_, v)| numbers(v)).sum(),
+        _ => 0,
+    }
+}
+
+/// Refuses, as a `MemoryError`, building a scenario that would not fit in the memory left
+/// (Rust aborts the process on a failed allocation: a large sampled reference under a memory
+/// limit did). Room for `bytes` is reserved and released first, which under an address-space
+/// limit fails where building would; without one it reserves address space and touches no
+/// page. Measured peaks: ~85 bytes a number given in Python (arrays included), ~46 bytes a
+/// byte of TOML text; the reservations are 128 and 64.
+fn headroom(bytes: usize, what: &str) -> PyResult<()> {
+    if bytes < (64 << 20) {
+        return Ok(());
+    }
+    let mut probe: Vec<u8> = Vec::new();
+    probe.try_reserve_exact(bytes).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(std::format!(
+            "not enough memory to build a scenario from {what} (about {} MB needed)",
+            bytes >> 20
+        ))
+    })
+}
+
+/// [`headroom`] for a scenario of the input's numbers.
+fn room_for(fields: &Input) -> PyResult<()> {
+    let n = numbers(fields);
+    headroom(n.saturating_mul(128), &std::format!("{n} values"))
+}
+
+/// [`headroom`] for a scenario read from TOML text.
+fn room_for_toml(text: &str) -> PyResult<()> {
+    headroom(
+        text.len().saturating_mul(64),
+        &std::format!("{} MB of TOML", text.len() >> 20),
+    )
+}
+
 impl Scenario {
     fn wrap(py: Python<'_>, r: Result<ValidScenario, scenario::ParameterError>) -> PyResult<Self> {
         r.map(|v| Self { inner: Arc::new(v) })
@@ -48,6 +91,7 @@ impl Scenario {
     #[pyo3(signature = (**fields))]
     fn new(py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let fields = kwargs(fields)?;
+        room_for(&fields)?;
         Self::wrap(py, py.detach(|| scenario::Scenario::from_input(&fields)))
     }
 
@@ -79,6 +123,7 @@ impl Scenario {
     #[staticmethod]
     fn from_dict(py: Python<'_>, fields: &Bound<'_, PyAny>) -> PyResult<Self> {
         let fields = input(fields)?;
+        room_for(&fields)?;
         Self::wrap(py, py.detach(|| scenario::Scenario::from_input(&fields)))
     }
 
@@ -87,6 +132,7 @@ impl Scenario {
     #[pyo3(signature = (**overrides))]
     fn replace(&self, py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let overrides = kwargs(overrides)?;
+        room_for(&overrides)?;
         let base = self.inner.scenario();
         Self::wrap(py, py.detach(|| base.with(&overrides)))
     }
@@ -129,6 +175,7 @@ impl Scenario {
                 ),
             ));
         };
+        room_for_toml(&text)?;
         scenario::Scenario::from_toml(&text)
             .map(|v| Self { inner: Arc::new(v) })
             .map_err(|e| toml_error(py, e))
@@ -315,6 +362,7 @@ pub fn read_toml<'py>(
     text: &str,
     extra: Vec<String>,
 ) -> PyResult<(Scenario, Bound<'py, PyDict>)> {
+    room_for_toml(text)?;
     let names: Vec<&str> = extra.iter().map(String::as_str).collect();
     let (valid, taken) =
         scenario::Scenario::from_toml_with(text, &names).map_err(|e| errors::parameter(py, &e))?;

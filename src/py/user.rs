@@ -238,7 +238,12 @@ impl<'py> PyReference<'py> {
     fn ask(&self, t: f64) -> PyResult<Reference<f64>> {
         let out = self.call.call1((t,))?;
         // At most four items taken (an endless iterator is refused, not read to its end).
-        let parts: Vec<Bound<'_, PyAny>> = out.try_iter()?.take(4).collect::<PyResult<_>>()?;
+        // Not iterable at all (None, a number): refused below as a wrong shape, in its words.
+        let parts: Vec<Bound<'_, PyAny>> = match out.try_iter() {
+            Ok(items) => items.take(4).collect::<PyResult<_>>()?,
+            Err(e) if e.is_instance_of::<pyo3::exceptions::PyTypeError>(out.py()) => Vec::new(),
+            Err(e) => return Err(e),
+        };
         let [p, v, a] = parts.as_slice() else {
             return Err(super::errors::parameter(
                 out.py(),

@@ -71,6 +71,9 @@ fn toml_words(message: &str) -> String {
         .map(|line| {
             if line.contains("as i128, expected any valid TOML value") {
                 String::from("an integer beyond the 64 bits TOML allows")
+            } else if line.trim() == "u64 value was too large" {
+                // TOML's integers are signed 64-bit: up to 2**63 − 1 (a seed's range too).
+                String::from("an integer beyond TOML's range, ±(2**63 − 1)")
             } else {
                 String::from(line)
             }

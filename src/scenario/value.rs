@@ -234,8 +234,12 @@ pub fn patch<T: Serialize + DeserializeOwned>(
 }
 
 fn merged<T: Serialize + DeserializeOwned>(base: &T, patch: Value) -> Result<T, ParameterError> {
-    let mut value = serde_json::to_value(base).unwrap_or(Value::Null);
+    let base = serde_json::to_value(base).unwrap_or(Value::Null);
+    let mut value = base.clone();
     merge(&mut value, patch);
+    // A list where the base has a table is refused as such before serde reads it (serde takes
+    // a list for a struct, field by field, and would speak of its first field instead).
+    tables_are_tables(&value, &base, "")?;
     let out =
         serde_path_to_error::deserialize::<_, T>(&value).map_err(|e| from_serde(&e, &value))?;
     let read = serde_json::to_value(&out).unwrap_or(Value::Null);

@@ -7,7 +7,10 @@ and is summarised, not listed."""
 from __future__ import annotations
 
 import collections.abc
+import subprocess
+import sys
 import warnings
+from pathlib import Path
 from typing import Optional
 
 import numpy as np
@@ -155,6 +158,30 @@ def test_a_users_sequence_is_read_item_by_item_and_its_exceptions_kept() -> None
         omnismc.simulate(SHORT, controller=lambda t, x, r: Sequence3(KeyboardInterrupt()))
 
 
+class LengthOutOfMemory:
+    """A controller's output whose ``__len__`` (and iteration) runs out of memory."""
+
+    def __len__(self) -> int:
+        raise MemoryError("no room for a length")
+
+    def __iter__(self):  # type: ignore[no-untyped-def]
+        raise MemoryError("no room to iterate")
+
+
+def test_a_memory_error_from_an_outputs_len_passes_through() -> None:
+    # Found by a hostile pass: it became "expected a sequence of 3 numbers", its cause lost.
+    with pytest.raises(MemoryError, match="no room for a length"):
+        omnismc.simulate(SHORT, controller=lambda t, x, r: LengthOutOfMemory())
+
+
+@pytest.mark.parametrize("returned", [None, 3.0, object()])
+def test_a_reference_returning_what_is_not_three_parts_is_refused_naming_it(returned: object) -> None:
+    # None was a bare TypeError ("'NoneType' object is not iterable").
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, reference=lambda t: returned)
+    assert e.value.field == "reference" and "(position, velocity, acceleration)" in str(e.value), str(e.value)
+
+
 def test_base_exceptions_of_a_users_conversion_pass_through_unchanged() -> None:
     with pytest.raises(KeyboardInterrupt):
         SHORT.replace(t_end=Interrupting())
@@ -294,6 +321,34 @@ def test_a_sweep_under_a_memory_limit_does_not_abort() -> None:
     assert out.stdout.strip() == "50000" or "MemoryError" in out.stderr, out.stdout + out.stderr[-2000:]
 
 
+def test_a_large_sampled_reference_under_a_memory_limit_is_a_memory_error_not_an_abort(tmp_path: Path) -> None:
+    # Found by a hostile pass: building one aborted the process (SIGABRT, "memory allocation of
+    # 24000000 bytes failed"), in Python and in the CLI's TOML reader.
+    code = (
+        "import numpy as np, omnismc\n"
+        "n = 10**6\n"
+        "try:\n"
+        "    omnismc.Scenario(reference={'samples': {'times': np.linspace(0, 10, n), 'values': np.zeros((n, 3))}})\n"
+        "    print('built')\n"
+        "except MemoryError as e:\n"
+        "    print('MemoryError', e)\n"
+    )
+    out = subprocess.run(
+        ["prlimit", "--as=450000000", sys.executable, "-c", code], capture_output=True, text=True, timeout=600
+    )
+    assert out.returncode == 0 and "memory allocation" not in out.stderr, out.stderr[-2000:]
+    assert out.stdout.startswith(("built", "MemoryError not enough memory")), out.stdout
+    n = 10**6
+    big = tmp_path / "big.toml"
+    with open(big, "w") as f:
+        f.write("t_end = 1.0\n[reference.samples]\ntimes = [")
+        f.write(", ".join(f"{i * 1e-5:.6f}" for i in range(n)))
+        f.write("]\nvalues = [" + ", ".join(["[0.1, 0.2, 0.3]"] * n) + "]\n")
+    cli = [sys.executable, "-m", "omnismc", "run", str(big), "--quiet"]
+    out = subprocess.run(["prlimit", "--as=700000000", *cli], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 2 and out.stderr.startswith("error: out of memory"), out.stderr[-2000:]
+
+
 @pytest.mark.parametrize(
     "overrides, says",
     [
@@ -306,6 +361,7 @@ def test_a_sweep_under_a_memory_limit_does_not_abort() -> None:
         ({"initial_state": [0] * 7}, "6 numbers"),
         ({"controller": {"asmc_rbf": {"momentum": 2}}}, "momentum factor in [0, 1)"),
         ({"controller": {"asmc_rbf": {"e_modification": 1e308}}}, "control_period <= 1"),
+        ({"controller": {"asmc_rbf": {"learning_rate": [1e100, 1, 1]}}}, "learning rate in [0, 1e+06]"),
         ({"state_bound": 1e9}, "at most 1e+06"),
     ],
 )
@@ -344,6 +400,10 @@ def test_a_toml_integer_beyond_64_bits_is_said_so() -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         omnismc.Scenario.from_toml("seed = 99999999999999999999")
     assert "64 bits" in str(e.value) and "i128" not in str(e.value)
+    # Between 2**63 and 2**64 the toml crate said "u64 value was too large".
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.Scenario.from_toml("seed = 18446744073709551615")
+    assert "TOML's range, ±(2**63 − 1)" in str(e.value) and "u64" not in str(e.value), str(e.value)
 
 
 def test_the_plant_refuses_what_it_cannot_evaluate() -> None:
@@ -384,3 +444,14 @@ def test_a_run_without_a_trace_is_refused_by_the_figures() -> None:
     for draw in (r.plot, lambda: omnismc.plotting.compare([r, r])):
         with pytest.raises(omnismc.ParameterError, match="no trace"):
             draw()
+
+
+@pytest.mark.parametrize("field", ["surface", "plant_params", "params", "metrics"])
+def test_a_list_where_a_table_goes_is_refused_as_a_list(field: str) -> None:
+    # Found by a hostile pass: surface=[{"eta": 1}] said "expected a list of the field's length".
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(**{field: [{"eta": 1}]})
+    assert e.value.field == field and "a table (a dict of named fields), not a list" in str(e.value), str(e.value)
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.Scenario.from_toml(f"[[{field}]]\neta = 1\n")
+    assert e.value.field == field and "not a list" in str(e.value), str(e.value)

@@ -142,3 +142,39 @@ def test_an_echoed_file_line_is_cut(tmp_path: Path) -> None:
     assert max(map(len, str(e.value).split("\n"))) <= MAX_LINE + 40
     out = cli("run", str(f))
     assert out.returncode == 2 and max(map(len, out.stderr.split("\n"))) <= MAX_LINE + 40
+
+
+@pytest.mark.parametrize(
+    "command, option, says",
+    [
+        ("run", "--csv", "it is the scenario file itself"),
+        ("sweep", "--csv", "it is the scenario file itself"),
+        ("tune", "--out", "it is the scenario file itself"),
+    ],
+)
+def test_an_output_on_the_scenario_file_is_refused_before_any_work(
+    tmp_path: Path, command: str, option: str, says: str
+) -> None:
+    # Found by a hostile pass: `omnismc run s.toml --csv s.toml` replaced the scenario with its trace.
+    f = tmp_path / "s.toml"
+    text = "controller = 'smc'\nt_end = 60.0\n[sweep]\nn = 2\n"
+    text += "[tune]\nn_plants = 2\n[tune.space]\n'surface.eta' = [5, 60]\n"
+    f.write_text(text)
+    for path in (str(f), str(tmp_path / "." / "s.toml")):
+        assert main([command, str(f), option, path, "--quiet"]) == 2
+        assert f.read_text() == text
+    assert sorted(os.listdir(tmp_path)) == ["s.toml"]
+
+
+def test_two_outputs_on_one_path_and_a_bad_animation_suffix_are_refused_before_the_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    f = tmp_path / "s.toml"
+    f.write_text("controller = 'smc'\nt_end = 600.0\n")  # minutes if it ran
+    gif = str(tmp_path / "x.gif")
+    assert main(["run", str(f), "--csv", gif, "--animate", gif, "--quiet"]) == 2
+    assert "--csv writes there too" in capsys.readouterr().err
+    assert main(["run", str(f), "--animate", str(tmp_path / "out.txt"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "invalid animate = " in err and ".gif or .mp4" in err, err
+    assert sorted(os.listdir(tmp_path)) == ["s.toml"]
