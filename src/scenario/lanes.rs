@@ -105,8 +105,10 @@ pub(super) fn plan(scenarios: &[ValidScenario], precision: Precision) -> Vec<Vec
 }
 
 /// Runs `scenarios` on the calling thread, compatible ones together in lanes with
-/// `precision`'s maths (see [`run_batch`](super::run_batch), which spreads the same work over a
-/// thread pool); results in input order.
+/// `precision`'s maths (see
+#[cfg_attr(feature = "parallel", doc = "[`run_batch`](super::run_batch),")]
+#[cfg_attr(not(feature = "parallel"), doc = "`run_batch` (feature `parallel`),")]
+/// which spreads the same work over a thread pool); results in input order.
 pub fn run_lanes(
     scenarios: &[ValidScenario],
     trace: bool,

@@ -4,7 +4,12 @@
 //! A [`Scenario`] is plain serde data: each field once, with its unit and default in its doc
 //! comment, named as the Python API and the files name it. [`Scenario::validate`] checks every
 //! field once and returns a [`ValidScenario`], the only thing [`ValidScenario::run`] and
-//! [`run_batch`] accept. Every way in — a dict, a TOML file, keyword overrides — goes through
+#![cfg_attr(feature = "parallel", doc = "[`run_batch`] accept.")]
+#![cfg_attr(
+    not(feature = "parallel"),
+    doc = "`run_batch` (feature `parallel`) accept."
+)]
+//! Every way in — a dict, a TOML file, keyword overrides — goes through
 //! [`Scenario::with`], so the rules of `docs/architecture.md` ("Override rules") hold for all:
 //!
 //! * a table merges into the current value key by key; a value that is not a table replaces it;

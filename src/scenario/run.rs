@@ -46,7 +46,9 @@ pub(super) use with_builtin;
 
 /// A scenario whose every field was checked, with what its runs need built once: the timing,
 /// the plant, the controller, the reference, the sensor. Obtained from [`Scenario::validate`]
-/// (or [`Scenario::with`]); the only input of [`ValidScenario::run`] and [`run_batch`].
+/// (or [`Scenario::with`]); the only input of [`ValidScenario::run`] and
+#[cfg_attr(feature = "parallel", doc = "[`run_batch`].")]
+#[cfg_attr(not(feature = "parallel"), doc = "`run_batch` (feature `parallel`).")]
 #[derive(Clone, Debug)]
 pub struct ValidScenario {
     pub(super) scenario: Scenario,
