@@ -36,29 +36,40 @@ PRECISIONS: list[str]
 
 @final
 class RobotParams:
+    """Physical parameters of the robot (Table 1 where not given), SI units; validated on
+    construction. The fields are those of a scenario's `params` table."""
     def __new__(cls, **fields: Any) -> RobotParams:
         """Fields of :class:`omnismc.types.RobotParamsDict`; Table 1 values where not given:
         M 9.4 kg, I_v 11.25 kg·m², L 0.178 m, k 0.448, c 0.1889 kg·m²/s, I_w 0.02108 kg·m²,
         r 0.0245 m."""
     def __getattr__(self, name: str) -> float: ...
-    def to_dict(self) -> RobotParamsDict: ...
-    def coefficients(self) -> dict[str, float]: ...
-    def scaled(self, mass: float = 1.0, wheel_friction: float = 1.0, body_inertia: float = 1.0) -> RobotParams: ...
+    def to_dict(self) -> RobotParamsDict:
+        """Every field as a dict: `RobotParams(**p.to_dict()) == p`."""
+    def coefficients(self) -> dict[str, float]:
+        """The derived coefficients a1, a2, a2_body, a3, b1, b2."""
+    def scaled(self, mass: float = 1.0, wheel_friction: float = 1.0, body_inertia: float = 1.0) -> RobotParams:
+        """The same robot with mass, wheel friction and body inertia multiplied by factors."""
     def __reduce__(self) -> tuple[Any, tuple[RobotParamsDict]]: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
 
 @final
 class Plant:
+    """The world-frame plant β̈ = A(φ̇) β̇ + B(φ) u + d, state [x, y, φ, ẋ, ẏ, φ̇]."""
     def __new__(cls, params: Optional[Union[RobotParams, RobotParamsDict]] = None) -> Plant: ...
     @property
-    def params(self) -> RobotParams: ...
+    def params(self) -> RobotParams:
+        """The robot parameters."""
     def derivative(
         self, state: _ArrayLike, u: _ArrayLike, disturbance: Optional[_ArrayLike] = None
-    ) -> npt.NDArray[np.float64]: ...
-    def matrices(self, state: _ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-    def wheel_speeds(self, state: _ArrayLike) -> npt.NDArray[np.float64]: ...
-    def kinetic_energy(self, state: _ArrayLike) -> float: ...
+    ) -> npt.NDArray[np.float64]:
+        """The state derivative [ẋ, ẏ, φ̇, ẍ, ÿ, φ̈], shape (6,)."""
+    def matrices(self, state: _ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """(A, B) at the state, each (3, 3): A(φ̇) with the true yaw rate, B(φ)."""
+    def wheel_speeds(self, state: _ArrayLike) -> npt.NDArray[np.float64]:
+        """Wheel angular speeds, rad/s, shape (3,)."""
+    def kinetic_energy(self, state: _ArrayLike) -> float:
+        """Kinetic energy of body and wheels, J."""
     def integrate(
         self,
         state: _ArrayLike,
@@ -66,25 +77,39 @@ class Plant:
         dt: float,
         steps: int,
         disturbance: Optional[_ArrayLike] = None,
-    ) -> npt.NDArray[np.float64]: ...
+    ) -> npt.NDArray[np.float64]:
+        """RK4 with u (and the disturbance) held constant: shape (steps + 1, 6)."""
 
 @final
 class Scenario:
+    """A closed-loop scenario: all settings of one run, validated (see `omnismc.paper_scenario`).
+    `Scenario(**fields)` builds one from its fields (missing ones take the paper's nominal
+    values); each field is also an attribute. Every field, its unit and default:
+    `help(omnismc.types.ScenarioDict)`; the rules of `replace`: `docs/guide.md`."""
     def __new__(cls, **fields: Any) -> Scenario:
         """Fields of :class:`omnismc.types.ScenarioDict`; missing ones take the paper's
         nominal values."""
     @staticmethod
     def paper(name: Optional[str] = None, controller: Optional[str] = None) -> Scenario:
-        """None: "nominal" and "asmc_rbf"."""
+        """One of the paper's scenarios (`scenario_names()`) with a controller preset
+        (`controller_names()`)."""
     @staticmethod
-    def from_dict(fields: ScenarioDict) -> Scenario: ...
+    def from_dict(fields: ScenarioDict) -> Scenario:
+        """A scenario from a dict of fields (missing ones take their defaults)."""
     @staticmethod
-    def from_toml(text: str | bytes) -> Scenario: ...
-    def replace(self, **overrides: Any) -> Scenario: ...
-    def to_dict(self) -> ScenarioDict: ...
-    def to_toml(self) -> str: ...
+    def from_toml(text: str | bytes) -> Scenario:
+        """A scenario from TOML text (the fields at the top level). A file with a `[sweep]` or
+        `[tune]` table is read by `omnismc.files.load_scenario`."""
+    def replace(self, **overrides: Any) -> Scenario:
+        """A copy with the given fields overridden by the override rules (a dict merges into the
+        current value, a new kind replaces it, None unsets), validated as a whole."""
+    def to_dict(self) -> ScenarioDict:
+        """Every field as plain data (None for unset optional fields): `Scenario(**s.to_dict()) == s`."""
+    def to_toml(self) -> str:
+        """The scenario as TOML text; `Scenario.from_toml` reads it back equal."""
     @property
-    def start_state(self) -> list[float]: ...
+    def start_state(self) -> list[float]:
+        """The initial state `[x, y, φ, ẋ, ẏ, φ̇]` the run starts from."""
     def __getattr__(self, name: str) -> Any: ...
     def __reduce__(self) -> tuple[Any, tuple[ScenarioDict]]: ...
     def __eq__(self, other: object, /) -> bool: ...
@@ -94,37 +119,64 @@ def _robot_params(fields: RobotParamsDict) -> RobotParams:
 
 @final
 class ReferenceSample:
+    """One sample of the reference, as a user's controller sees it."""
     @property
-    def position(self) -> npt.NDArray[np.float64]: ...
+    def position(self) -> npt.NDArray[np.float64]:
+        """`β_d = [x_d, y_d, φ_d]`, m, m, rad."""
     @property
-    def velocity(self) -> npt.NDArray[np.float64]: ...
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """`β̇_d`, m/s, m/s, rad/s."""
     @property
-    def acceleration(self) -> npt.NDArray[np.float64]: ...
+    def acceleration(self) -> npt.NDArray[np.float64]:
+        """`β̈_d`, m/s², m/s², rad/s²."""
 
 @final
 class Stepper:
+    """A scenario advanced one control period at a time: `step(u)` holds the wheel inputs `u` for
+    one control period on the true plant (disturbance, actuator limits) and measures.
+
+    It copies (`copy.copy`, `copy.deepcopy`) and pickles with its whole state: the plant, the
+    controller, the sensor and its random streams, the time. A pickle holds the scenario, the
+    seed of the last `reset` and every `step` and `builtin` since (25 bytes a step), replayed
+    when it is loaded: the copy continues bit for bit as the original would."""
     def __new__(cls, scenario: Scenario) -> Stepper: ...
-    def reset(self, seed: Optional[int] = None) -> None: ...
-    def step(self, u: _ArrayLike) -> None: ...
-    def act(self, action: Any, bound: float, residual: bool = False) -> None: ...
-    def observe(self) -> npt.NDArray[np.float64]: ...
+    def reset(self, seed: Optional[int] = None) -> None:
+        """Back to the start; `seed` re-seeds the sensor's random streams (noise, lost samples)."""
+    def step(self, u: _ArrayLike) -> None:
+        """Holds `u` for one control period; raises `DivergenceError` as a run does."""
+    def act(self, action: Any, bound: float, residual: bool = False) -> None:
+        """An environment's step: `action` (3 numbers, ±inf allowed, NaN refused naming `action`)
+        clipped to `[−bound, bound]`, plus the scenario's own controller's command when
+        `residual`, held for one control period; raises `DivergenceError` as a run does."""
+    def observe(self) -> npt.NDArray[np.float64]:
+        """`[e, ė, β̇]` from the measurement: pose error (m, m, rad), its rate (m/s, m/s, rad/s)
+        and the velocity (m/s, m/s, rad/s), shape (9,). A lost sample holds the last one
+        (`lost` says so; zeros before any), so that every value is finite."""
     @property
-    def lost(self) -> bool: ...
-    def error(self) -> npt.NDArray[np.float64]: ...
-    def builtin(self) -> npt.NDArray[np.float64]: ...
-    def reference_path(self, times: _ArrayLike) -> npt.NDArray[np.float64]: ...
+    def lost(self) -> bool:
+        """Whether this sample's measurement was lost (`sensor_dropout`): `observe()` holds the last."""
+    def error(self) -> npt.NDArray[np.float64]:
+        """The true pose error `β − β_d` now, shape (3,)."""
+    def builtin(self) -> npt.NDArray[np.float64]:
+        """The scenario's own controller's command now (its adaptation advances)."""
+    def reference_path(self, times: _ArrayLike) -> npt.NDArray[np.float64]:
+        """The reference pose `[x_d, y_d, φ_d]` at each of `times` (s), shape (len(times), 3)."""
     def __copy__(self) -> Stepper: ...
     def __deepcopy__(self, memo: Any) -> Stepper: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __setstate__(self, state: Any) -> None: ...
     @property
-    def input(self) -> npt.NDArray[np.float64]: ...
+    def input(self) -> npt.NDArray[np.float64]:
+        """The input in force (after the actuator limits)."""
     @property
-    def state(self) -> npt.NDArray[np.float64]: ...
+    def state(self) -> npt.NDArray[np.float64]:
+        """The true state `[x, y, φ, ẋ, ẏ, φ̇]` now."""
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """The time now, s."""
     @property
-    def done(self) -> bool: ...
+    def done(self) -> bool:
+        """Whether the scenario's `t_end` is reached."""
 
 def simulate(
     scenario: Scenario,
