@@ -150,5 +150,5 @@ def test_the_all_extra_holds_every_other_extra() -> None:
     extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
     # Each extra the helper names is one of pyproject.toml's, and [all] holds every runtime one.
     assert set(_extras.EXTRAS) <= set(extras)
-    runtime = set(extras) - {"all", "test", "bench"}
+    runtime = set(extras) - {"all", "test", "bench", "docs"}
     assert {r for e in runtime for r in extras[e]} == set(extras["all"])
