@@ -26,25 +26,31 @@ VARIANTS: Dict[str, Tuple[str, int]] = {
 }
 
 
-def main(argv: List[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--runs", type=int, default=128)
-    ap.add_argument("--t-end", type=float, default=1.0)
-    ap.add_argument("--repeat", type=int, default=5)
-    args = ap.parse_args(argv)
-    base = omnismc.paper_scenario("asmc_rbf", t_end=args.t_end, metrics={"steady_state_from": args.t_end / 2})
-    build = _sample(base, args.runs, PERTURB, 0)[0]
-    scenarios = [build(j) for j in range(args.runs)]
+def measure(runs: int = 128, t_end: float = 1.0, repeat: int = 5) -> Dict[str, List[float]]:
+    """Each variant's speed-up over the same runs one by one, one value per interleaved repeat."""
+    base = omnismc.paper_scenario("asmc_rbf", t_end=t_end, metrics={"steady_state_from": t_end / 2})
+    build = _sample(base, runs, PERTURB, 0)[0]
+    scenarios = [build(j) for j in range(runs)]
     ratios: Dict[str, List[float]] = {k: [] for k in VARIANTS}
-    for _ in range(args.repeat):
+    for _ in range(repeat):
         t0 = time.perf_counter()
         for s in scenarios:
             omnismc.simulate_metrics(s)
         one_by_one = time.perf_counter() - t0
         for name, (precision, threads) in VARIANTS.items():
             t0 = time.perf_counter()
-            omnismc.monte_carlo(base, args.runs, perturb=PERTURB, threads=threads, precision=precision, progress=False)
+            omnismc.monte_carlo(base, runs, perturb=PERTURB, threads=threads, precision=precision, progress=False)
             ratios[name].append(one_by_one / (time.perf_counter() - t0))
+    return ratios
+
+
+def main(argv: List[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=128)
+    ap.add_argument("--t-end", type=float, default=1.0)
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args(argv)
+    ratios = measure(args.runs, args.t_end, args.repeat)
     print(f"{args.runs} paper runs of {args.t_end} s, x the same runs one by one (median, range of {args.repeat}):")
     for name, v in ratios.items():
         print(f"  {name:<32} {statistics.median(v):5.2f}x  ({min(v):.2f}-{max(v):.2f})")
