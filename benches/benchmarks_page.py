@@ -162,7 +162,9 @@ def page(
     summary: Dict[str, object] = data["summary"]  # type: ignore[assignment]
     flags: set = info["flags"]  # type: ignore[assignment]
     commit = git("rev-parse", "--short", "HEAD") or "unknown"
-    dirty = " (with uncommitted changes)" if git("status", "--porcelain", "--untracked-files=no") else ""
+    # This script's own outputs do not count as changes to the code measured.
+    outputs = (":!benches/compare.json", ":!docs/benchmarks.md")
+    dirty = " (with uncommitted changes)" if git("status", "--porcelain", "--untracked-files=no", "--", ".", *outputs) else ""
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
 
     def s(key: str) -> float:
