@@ -164,7 +164,8 @@ def page(
     commit = git("rev-parse", "--short", "HEAD") or "unknown"
     # This script's own outputs do not count as changes to the code measured.
     outputs = (":!benches/compare.json", ":!docs/benchmarks.md")
-    dirty = " (with uncommitted changes)" if git("status", "--porcelain", "--untracked-files=no", "--", ".", *outputs) else ""
+    changed = git("status", "--porcelain", "--untracked-files=no", "--", ".", *outputs)
+    dirty = " (with uncommitted changes)" if changed else ""
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
 
     def s(key: str) -> float:
