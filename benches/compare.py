@@ -29,7 +29,7 @@ import numpy as np
 
 import omnismc
 
-# ---- the model, written from the paper (corrected; see the README's errata) --------------------
+# ---- the model, written from the paper (corrected; see docs/paper.md's errata) --------------------
 P = omnismc.RobotParams()
 C = P.coefficients()
 A1, A2, A3, B1, B2 = C["a1"], C["a2"], C["a3"], C["b1"], C["b2"]

@@ -13,7 +13,7 @@
 //! valgrind --tool=callgrind --callgrind-out-file=/dev/null target/release/examples/update_cost 11000
 //! ```
 //!
-//! (`collected` of the second minus the first, over 10 000). The README's "Firmware" section
+//! (`collected` of the second minus the first, over 10 000). docs/firmware.md
 //! lists the counts.
 
 use std::hint::black_box;

@@ -101,3 +101,8 @@ pub use trajectory::{Circle, FigureEight, Line, Reference, Trajectory};
 
 #[cfg(feature = "std")]
 pub use scenario::MAX_TRACE_ROWS;
+
+/// The README's Rust example, compiled and run as a doctest (`cargo test`), as written.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -346,7 +346,7 @@ def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
 
 
 #: Measured cost of one closed-loop step of the paper's ASMC-RBF in the Rust core, s (a 2-core
-#: x86_64 machine; see the README's benchmarks). Used to size chunks and to decide on progress bars.
+#: x86_64 machine; see docs/benchmarks.md). Used to size chunks and to decide on progress bars.
 STEP_COST = 250e-9
 #: A run estimated longer than this shows a progress bar when ``progress=True``, s.
 PROGRESS_AFTER = 2.0

@@ -162,7 +162,7 @@ fn matrix<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> SMatrix<f64, R, 
 }
 
 impl ControllerSpec {
-    /// The named presets, in the order of the README.
+    /// The named presets, in the order of the docs (docs/getting-started.md).
     pub const PRESETS: [&'static str; 4] =
         ["asmc_rbf", "smc", "smc_no_model", "asmc_rbf_normalized"];
 

@@ -138,7 +138,7 @@ pub struct Scenario {
     /// velocities are measured exactly.
     pub encoder_resolution: Option<u32>,
     /// The encoder observer's bandwidth, rad/s (> 0; only with `encoder_resolution`); `None`
-    /// (default): 1000 rad/s (chosen for 1 kHz sampling of 4096-count encoders: the README's
+    /// (default): 1000 rad/s (chosen for 1 kHz sampling of 4096-count encoders: docs/firmware.md's
     /// software-in-the-loop study).
     pub encoder_bandwidth: Option<f64>,
     /// Software in the loop: the measured yaw wrapped to (−π, π], as an IMU reports it.
@@ -194,7 +194,7 @@ pub const PAPER_SCENARIOS: [&str; 4] = ["nominal", "disturbance", "varying", "no
 impl Scenario {
     /// One of [`PAPER_SCENARIOS`] with the controller preset `controller` (one of
     /// [`ControllerSpec::PRESETS`]). The paper gives values only for the nominal one; the
-    /// choices are documented in the README's "Scenarios" section:
+    /// choices are documented in docs/paper.md's "The scenarios" section:
     ///
     /// * `nominal`: as [`Scenario::default`].
     /// * `disturbance`: `D_f = [3 sin(πt), 3 cos(πt), sin(2πt)]` (m/s², m/s², rad/s²).
