@@ -56,6 +56,8 @@ pub enum Expected {
     PlausibleBound,
     /// A learning rate in [0, `MAX_LEARNING_RATE`].
     PlausibleRate,
+    /// A leakage rate (σ or σₑ) in [0, `MAX_LEARNING_RATE`] per s.
+    PlausibleLeakage,
     /// A value an `f32` holds (a setting of a `float` controller).
     FitsFloat,
 }
@@ -92,7 +94,9 @@ impl fmt::Display for Expected {
                 "times far enough apart that the reference's velocity and acceleration stay finite"
             }
             Expected::FiniteNoise => {
-                "a value for which the noise's standard deviation sqrt(power / sample_time) is finite"
+                "a value for which the noise's standard deviation sqrt(power / sample_time) is at \
+                 most 1e+05 (a tenth of MAX_MEASUREMENT, beyond which the controllers refuse a \
+                 measurement as a glitch)"
             }
             Expected::StableLeakage => {
                 "a rate with rate * control_period <= 1 (for e_modification: per m/s of the sliding variable); a larger one overshoots every sample"
@@ -112,8 +116,13 @@ impl fmt::Display for Expected {
                 "a value a float holds: within ±3.4e+38, and 0 or at least 1.2e-38 in magnitude"
             }
             Expected::PlausibleRate => {
-                "a learning rate in [0, 1e+06] (MAX_LEARNING_RATE: beyond it a sample's step \
-                 leaves the weights' plausible range and every sample would be refused)"
+                "a learning rate in [0, 1e+06] without a weight_bound (MAX_LEARNING_RATE: beyond \
+                 it a sample's step leaves the weights' plausible range and every sample would be \
+                 refused)"
+            }
+            Expected::PlausibleLeakage => {
+                "a rate in [0, 1e+06] per s (beyond it rate · period > 1 at any sampling slower \
+                 than 1 MHz: every sample's step would overshoot, and be refused)"
             }
             Expected::PlausibleBound => {
                 "a bound > 0 and at most 1e+06 (the controllers refuse a measurement beyond it as a glitch: MAX_MEASUREMENT)"

@@ -32,7 +32,9 @@ impl<T: Scalar> PoseNoise<T> {
         check("power", power, Expected::NonNegative)?;
         check("sample_time", sample_time, Expected::Positive)?;
         let std_dev = (power / sample_time).sqrt();
-        if !std_dev.is_finite() {
+        // A deviation past ±MAX_MEASUREMENT (or not finite) makes nearly every sample a glitch
+        // the controllers refuse: the output held for the whole run (a hostile pass's 1e14).
+        if !std_dev.is_finite() || std_dev > crate::lit(crate::MAX_MEASUREMENT / 10.0) {
             // Named: the one of the two farther from Figure 10's (0.001 W, 0.1 s), in ratio.
             let far = |v: T, usual: f64| {
                 nalgebra::ComplexField::abs(nalgebra::ComplexField::ln(to_f64(v) / usual))

@@ -11,10 +11,11 @@ use crate::real::{lit, Scalar};
 /// beyond it are refused.
 pub const MAX_WEIGHT: f64 = 1e6;
 
-/// The largest learning rate the ASMC-RBF accepts: far beyond any a working controller uses
-/// (the paper's 0.5, the normalised controller's 1000, `tune` searches up to 1e4). Beyond it,
-/// an ordinary sample's step leaves ±[`MAX_WEIGHT`], so that every sample would be refused
-/// and the controller would hold its first output for good.
+/// The largest learning rate the ASMC-RBF accepts without a projection (`weight_bound`): far
+/// beyond any a working controller uses (the paper's 0.5, the normalised controller's 1000,
+/// `tune` searches up to 1e4). Beyond it, an ordinary sample's step leaves ±[`MAX_WEIGHT`], so
+/// that every sample would be refused and the controller would hold its first output for
+/// good; with a projection every step lands inside its box.
 pub const MAX_LEARNING_RATE: f64 = 1e6;
 
 /// The widths' names, `widths[j]` for neuron `j`.

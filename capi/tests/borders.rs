@@ -226,6 +226,29 @@ fn settings_that_overflow_are_refused_at_init_naming_the_field() {
             "learning_rate[0]"
         );
         assert_eq!(error.value, 1e300);
+        // Leakage rates whose every step would overshoot (found by a hostile pass: each update
+        // then returned HELD_LAST with u = 0, nothing named).
+        for (field, leakage, e_modification) in
+            [("leakage", 1e300, 0.0), ("e_modification", 0.0, 1e200)]
+        {
+            let mut settings = omnismc_asmc_rbf_settings_paper();
+            settings.leakage = leakage;
+            settings.e_modification = e_modification;
+            assert_eq!(
+                omnismc_asmc_rbf_init(
+                    &mut *asmc,
+                    &robot,
+                    &omnismc_surface_paper(),
+                    &settings,
+                    &mut *error
+                ),
+                OmnismcStatus::InvalidParameter
+            );
+            assert_eq!(
+                CStr::from_ptr(error.field.as_ptr()).to_str().unwrap(),
+                field
+            );
+        }
         // In float, a gain that fits a double overflows.
         let mut smc32 = zeroed::<OmnismcSmcF32>();
         surface.eta[1] = 1e38;

@@ -40,7 +40,11 @@ def _out_file(path: Optional[str], field: str) -> Any:
 
     from .files import OutputFile
 
-    return OutputFile(path, field) if path else nullcontext()
+    if path == "":
+        raise ParameterError(
+            f"invalid --{field} = '': expected a file path", field=field, value=path, expected="a file path"
+        )
+    return OutputFile(path, field) if path is not None else nullcontext()
 
 
 def _distinct_outputs(file: str, **outputs: Optional[str]) -> None:
@@ -539,6 +543,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (`omnismc sweep ... | head`): quietly, as a Unix tool does; stdout
+        # is pointed at devnull so that Python's flush at exit does not complain again.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

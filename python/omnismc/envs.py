@@ -156,7 +156,9 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         # The action space's bound as float64 (an action is clipped to it in float64).
         self._bound = float(self.action_space.high[0])
         self._stepper = _core.Stepper(self.scenario)
-        self._needs_reset = False
+        # gymnasium's contract: reset() first (its PassiveEnvChecker says so only through make).
+        self._needs_reset = True
+        self._started = False
         self._trail: List[Tuple[float, float]] = []
         self._renderer: Any = None
 
@@ -167,6 +169,7 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         noise_seed = None if seed is None else int(self.np_random.integers(0, 2**63))
         self._stepper.reset(noise_seed)
         self._needs_reset = False
+        self._started = True
         if self.render_mode is not None:
             x = self._stepper.state
             self._trail = [(float(x[0]), float(x[1]))]
@@ -176,6 +179,8 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         if self._needs_reset:
             raise gymnasium.error.ResetNeeded(
                 "the episode has ended (terminated or truncated): call reset() before step()"
+                if self._started
+                else "call reset() before the first step()"
             )
         stepper = self._stepper
         if not (type(action) is np.ndarray and action.dtype in _FAST_ACTIONS):

@@ -152,8 +152,9 @@ impl<T: Scalar> AsmcRbfSettings<T> {
     pub fn validate(&self) -> Result<(), Error> {
         const RATE_NAMES: [&str; 3] = ["learning_rate[0]", "learning_rate[1]", "learning_rate[2]"];
         check_each(RATE_NAMES, &self.learning_rate, Expected::NonNegative)?;
+        // Without a projection: with one (weight_bound) every step lands inside the box.
         for (rate, field) in self.learning_rate.iter().zip(RATE_NAMES) {
-            if *rate > lit(MAX_LEARNING_RATE) {
+            if self.weight_bound.is_none() && *rate > lit(MAX_LEARNING_RATE) {
                 return Err(Error::InvalidParameter {
                     field,
                     value: to_f64(*rate),
@@ -193,6 +194,19 @@ impl<T: Scalar> AsmcRbfSettings<T> {
             }
         }
         check("leakage", self.leakage, Expected::NonNegative)?;
+        check("e_modification", self.e_modification, Expected::NonNegative)?;
+        for (field, rate) in [
+            ("leakage", self.leakage),
+            ("e_modification", self.e_modification),
+        ] {
+            if rate > lit(MAX_LEARNING_RATE) {
+                return Err(Error::InvalidParameter {
+                    field,
+                    value: to_f64(rate),
+                    expected: Expected::PlausibleLeakage,
+                });
+            }
+        }
         if let Some(b) = self.weight_bound {
             check("weight_bound", b, Expected::Positive)?;
             if b > limit {
@@ -206,7 +220,6 @@ impl<T: Scalar> AsmcRbfSettings<T> {
         if let Some(b) = self.adaptation_band {
             check("adaptation_band", b, Expected::Positive)?;
         }
-        check("e_modification", self.e_modification, Expected::NonNegative)?;
         if let Some(k) = self.estimate_range {
             check("estimate_range", k, Expected::Positive)?;
         }

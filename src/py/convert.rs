@@ -89,7 +89,7 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Input>
         }
         return Ok(Input::List(out));
     }
-    if let Some(list) = float_array(obj) {
+    if let Some(list) = float_array(obj, path)? {
         return Ok(list);
     }
     // Any other sequence (a `range`, a user's `collections.abc.Sequence`) item by item, but
@@ -149,6 +149,26 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Input>
     Ok(Input::Unsupported(repr(obj)))
 }
 
+/// Refuses, as a `MemoryError`, building a scenario that would not fit in the memory left
+/// (Rust aborts the process on a failed allocation: a large sampled reference under a memory
+/// limit did). Room for `bytes` is reserved and released first, which under an address-space
+/// limit fails where building would; without one it reserves address space and touches no
+/// page. Measured peaks: ~85 bytes a number given in Python (arrays included), ~46 bytes a
+/// byte of TOML text; the reservations are 128 and 64, and 512 an item of a long list while it
+/// is read (a row of an array, read into values of its own, then built).
+pub(super) fn headroom(bytes: usize, what: &str) -> PyResult<()> {
+    if bytes < (64 << 20) {
+        return Ok(());
+    }
+    let mut probe: Vec<u8> = Vec::new();
+    probe.try_reserve_exact(bytes).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(std::format!(
+            "not enough memory for {what} (about {} MB needed)",
+            bytes >> 20
+        ))
+    })
+}
+
 /// Room for a list of `len` values, or `MemoryError` (never an abort); a list longer than any
 /// scenario field could hold (10⁹ values) is refused naming `path`.
 fn room(obj: &Bound<'_, PyAny>, path: &str, len: usize) -> PyResult<Vec<Input>> {
@@ -162,6 +182,14 @@ fn room(obj: &Bound<'_, PyAny>, path: &str, len: usize) -> PyResult<Vec<Input>> 
                 "a list of at most 1e+09 items",
             ),
         ));
+    }
+    // A long list (a sampled reference's) is checked for room to read and build it whole
+    // before any of it is read: the conversion itself ran out of memory and aborted.
+    if len >= 100_000 {
+        headroom(
+            len.saturating_mul(512),
+            &format!("reading {path} ({len} items)"),
+        )?;
     }
     let mut out = Vec::new();
     out.try_reserve_exact(len).map_err(|_| {
@@ -195,12 +223,26 @@ fn sequence_abc(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 }
 
 /// A numpy array of `float64` (1-d or more) as nested lists of numbers, read in Rust (no Python
-/// object per element); `None` for anything else.
-fn float_array(obj: &Bound<'_, PyAny>) -> Option<Input> {
+/// object per element); `None` for anything else. A large one is checked for room first (160
+/// bytes an element: its value here, ~32, and what building a scenario from it takes, ~85
+/// measured): reading 10⁶ rows under a 300 MB limit aborted.
+fn float_array(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Option<Input>> {
     use numpy::PyArrayMethods;
-    let a = obj.cast::<numpy::PyArrayDyn<f64>>().ok()?;
-    let ro = a.try_readonly().ok()?;
+    let Ok(a) = obj.cast::<numpy::PyArrayDyn<f64>>() else {
+        return Ok(None);
+    };
+    let Ok(ro) = a.try_readonly() else {
+        return Ok(None);
+    };
     let view = ro.as_array();
+    let elements = view.len();
+    headroom(
+        elements.saturating_mul(160),
+        &format!(
+            "reading {} (an array of {elements} numbers)",
+            if path.is_empty() { "the input" } else { path }
+        ),
+    )?;
     fn nest(v: numpy::ndarray::ArrayViewD<'_, f64>) -> Input {
         if v.ndim() == 0 {
             return Input::Float(v.iter().next().copied().unwrap_or(f64::NAN));
@@ -210,7 +252,7 @@ fn float_array(obj: &Bound<'_, PyAny>) -> Option<Input> {
         }
         Input::List(v.outer_iter().map(|row| nest(row.into_dyn())).collect())
     }
-    Some(nest(view))
+    Ok(Some(nest(view)))
 }
 
 /// The outcome of a value whose own conversion (`how`) raised `e`: a `BaseException` that is not

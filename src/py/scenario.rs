@@ -7,7 +7,7 @@ use std::vec::Vec;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use super::convert::{input, input_to_py, kwargs, to_py};
+use super::convert::{headroom, input, input_to_py, kwargs, to_py};
 use super::errors;
 use crate::scenario::{self, ControllerSpec, Input, ValidScenario, PAPER_SCENARIOS};
 
@@ -31,36 +31,20 @@ fn numbers(input: &Input) -> usize {
     }
 }
 
-/// Refuses, as a `MemoryError`, building a scenario that would not fit in the memory left
-/// (Rust aborts the process on a failed allocation: a large sampled reference under a memory
-/// limit did). Room for `bytes` is reserved and released first, which under an address-space
-/// limit fails where building would; without one it reserves address space and touches no
-/// page. Measured peaks: ~85 bytes a number given in Python (arrays included), ~46 bytes a
-/// byte of TOML text; the reservations are 128 and 64.
-fn headroom(bytes: usize, what: &str) -> PyResult<()> {
-    if bytes < (64 << 20) {
-        return Ok(());
-    }
-    let mut probe: Vec<u8> = Vec::new();
-    probe.try_reserve_exact(bytes).map_err(|_| {
-        pyo3::exceptions::PyMemoryError::new_err(std::format!(
-            "not enough memory to build a scenario from {what} (about {} MB needed)",
-            bytes >> 20
-        ))
-    })
-}
-
 /// [`headroom`] for a scenario of the input's numbers.
 fn room_for(fields: &Input) -> PyResult<()> {
     let n = numbers(fields);
-    headroom(n.saturating_mul(128), &std::format!("{n} values"))
+    headroom(
+        n.saturating_mul(128),
+        &std::format!("a scenario of {n} values"),
+    )
 }
 
 /// [`headroom`] for a scenario read from TOML text.
 fn room_for_toml(text: &str) -> PyResult<()> {
     headroom(
         text.len().saturating_mul(64),
-        &std::format!("{} MB of TOML", text.len() >> 20),
+        &std::format!("a scenario from {} MB of TOML", text.len() >> 20),
     )
 }
 

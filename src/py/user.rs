@@ -255,10 +255,32 @@ impl<'py> PyReference<'py> {
             ));
         };
         let context = std::format!(" (your reference's value at t = {} s)", crate::Num(t));
+        let read = |part: &Bound<'_, PyAny>, field: &str| -> PyResult<Vector3<f64>> {
+            let v = three_in(part, field, &context)?;
+            // A value the controllers would refuse as a glitch at every sample (they would
+            // hold their output for good): refused here, naming it.
+            match v
+                .iter()
+                .enumerate()
+                .find(|(_, x)| x.abs() > crate::MAX_MEASUREMENT)
+            {
+                None => Ok(v),
+                Some((i, x)) => Err(super::errors::parameter(
+                    part.py(),
+                    &crate::scenario::ParameterError::new(
+                        std::format!("{field}[{i}]"),
+                        crate::scenario::Input::Float(*x),
+                        std::format!(
+                            "a value within ±1e+06 (MAX_MEASUREMENT: the controllers refuse a reference beyond it as a glitch){context}"
+                        ),
+                    ),
+                )),
+            }
+        };
         Ok(Reference {
-            position: three_in(p, "reference position", &context)?,
-            velocity: three_in(v, "reference velocity", &context)?,
-            acceleration: three_in(a, "reference acceleration", &context)?,
+            position: read(p, "reference position")?,
+            velocity: read(v, "reference velocity")?,
+            acceleration: read(a, "reference acceleration")?,
         })
     }
 

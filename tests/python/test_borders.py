@@ -333,11 +333,14 @@ def test_a_large_sampled_reference_under_a_memory_limit_is_a_memory_error_not_an
         "except MemoryError as e:\n"
         "    print('MemoryError', e)\n"
     )
-    out = subprocess.run(
-        ["prlimit", "--as=450000000", sys.executable, "-c", code], capture_output=True, text=True, timeout=600
-    )
-    assert out.returncode == 0 and "memory allocation" not in out.stderr, out.stderr[-2000:]
-    assert out.stdout.startswith(("built", "MemoryError not enough memory")), out.stdout
+    # At 300 MB it aborted while the arrays were read, before any check: a long list is checked
+    # for room before it is read.
+    for limit in ("300000000", "450000000"):
+        out = subprocess.run(
+            ["prlimit", f"--as={limit}", sys.executable, "-c", code], capture_output=True, text=True, timeout=600
+        )
+        assert out.returncode == 0 and "memory allocation" not in out.stderr, (limit, out.stderr[-2000:])
+        assert out.stdout.startswith(("built", "MemoryError not enough memory")), (limit, out.stdout)
     n = 10**6
     big = tmp_path / "big.toml"
     with open(big, "w") as f:
@@ -455,3 +458,23 @@ def test_a_list_where_a_table_goes_is_refused_as_a_list(field: str) -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         omnismc.Scenario.from_toml(f"[[{field}]]\neta = 1\n")
     assert e.value.field == field and "not a list" in str(e.value), str(e.value)
+
+
+@pytest.mark.parametrize("part", [0, 1, 2])
+def test_a_python_reference_beyond_the_plausible_range_is_refused_naming_it(part: int) -> None:
+    # Found by a hostile pass: a velocity of 1e7 m/s ran to the end with the output held at 0
+    # (every sample refused as a glitch) and metrics of a perfect run.
+    values = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    values[part][1] = -2e6
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(SHORT, reference=lambda t: values)
+    name = ("position", "velocity", "acceleration")[part]
+    assert e.value.field == f"reference {name}[1]" and "±1e+06" in str(e.value), str(e.value)
+
+
+def test_a_noise_whose_deviation_every_controller_would_refuse_is_refused() -> None:
+    # noise.power = 1e14 (σ = 3e7 m) held the output at 0 for the whole run, without a word.
+    with pytest.raises(omnismc.ParameterError) as e:
+        SHORT.replace(noise={"power": 1e14})
+    assert e.value.field == "noise.power" and "at most 1e+05" in str(e.value), str(e.value)
+    assert SHORT.replace(noise={"power": 1e-3}).noise is not None

@@ -359,3 +359,12 @@ def test_rendering_uses_no_pyplot_and_leaves_the_backend() -> None:
     )
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["(480,", "480,", "3)", "False", "svg"], out.stdout
+
+
+def test_a_step_before_the_first_reset_raises() -> None:
+    # gymnasium's contract; it was enforced only through gymnasium.make's checker.
+    env = OmniTrackEnv()
+    with pytest.raises(gymnasium.error.ResetNeeded, match="before the first step"):
+        env.step(np.zeros(3))
+    env.reset(seed=1)
+    env.step(np.zeros(3))

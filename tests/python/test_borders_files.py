@@ -178,3 +178,18 @@ def test_two_outputs_on_one_path_and_a_bad_animation_suffix_are_refused_before_t
     err = capsys.readouterr().err
     assert "invalid animate = " in err and ".gif or .mp4" in err, err
     assert sorted(os.listdir(tmp_path)) == ["s.toml"]
+
+
+def test_an_empty_output_path_is_refused_and_a_closed_pipe_ends_quietly(tmp_path: Path) -> None:
+    f = tmp_path / "s.toml"
+    f.write_text("controller = 'smc'\nt_end = 0.5\n")
+    # `--csv ""` wrote nothing and said nothing, with exit 0.
+    assert main(["run", str(f), "--csv", "", "--quiet"]) == 2
+    # `omnismc run ... | head -n 1`: no BrokenPipeError traceback.
+    run = subprocess.Popen(
+        [sys.executable, "-m", "omnismc", "run", str(f), "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    assert run.stdout is not None and run.stderr is not None
+    run.stdout.close()
+    err = run.stderr.read().decode()
+    assert run.wait(timeout=300) in (0, 141) and "Traceback" not in err and "BrokenPipe" not in err, err
