@@ -308,11 +308,20 @@ impl fmt::Display for Error {
             Error::Interrupted { step, time } => {
                 write!(f, "run interrupted at t = {} s (step {step})", Num(*time))
             }
-            Error::OutOfMemory { bytes } => write!(
-                f,
-                "cannot allocate {:.3} GB for the trace: raise record_every, or run metrics only (simulate_metrics, trace=False)",
-                *bytes as f64 / 1e9
-            ),
+            Error::OutOfMemory { bytes } => {
+                // In the unit that reads ("0.000 GB" said nothing of a small trace).
+                let b = *bytes as f64;
+                let (size, unit) = match b {
+                    _ if b >= 1e9 => (b / 1e9, "GB"),
+                    _ if b >= 1e6 => (b / 1e6, "MB"),
+                    _ => (b, "bytes"),
+                };
+                write!(
+                    f,
+                    "cannot allocate {} {unit} for the trace: raise record_every, or run metrics only (simulate_metrics, trace=False)",
+                    Digits(size, 3)
+                )
+            }
         }
     }
 }

@@ -159,12 +159,35 @@ impl<T: Scalar> RobotParams<T> {
     /// (a model-mismatch study); each factor must be > 0 (friction's may be 0), and is named
     /// by its parameter in an error.
     pub fn scaled(&self, mass: T, wheel_friction: T, body_inertia: T) -> Result<Self, Error> {
+        // A factor whose product overflows is named with the factor given, not the product.
+        let times = |field: &'static str, base: T, factor: T, expected| {
+            let product = base * check(field, factor, expected)?;
+            if product.is_finite() {
+                Ok(product)
+            } else {
+                Err(Error::InvalidParameter {
+                    field,
+                    value: crate::real::to_f64(factor),
+                    expected: Expected::NoOverflow,
+                })
+            }
+        };
         Self::new(
-            self.mass * check("mass", mass, Expected::Positive)?,
-            self.body_inertia * check("body_inertia", body_inertia, Expected::Positive)?,
+            times("mass", self.mass, mass, Expected::Positive)?,
+            times(
+                "body_inertia",
+                self.body_inertia,
+                body_inertia,
+                Expected::Positive,
+            )?,
             self.wheel_distance,
             self.drive_gain,
-            self.wheel_friction * check("wheel_friction", wheel_friction, Expected::NonNegative)?,
+            times(
+                "wheel_friction",
+                self.wheel_friction,
+                wheel_friction,
+                Expected::NonNegative,
+            )?,
             self.wheel_inertia,
             self.wheel_radius,
         )

@@ -23,6 +23,9 @@ from ._extras import optional, require
 from .errors import BoundWarning, ParameterError
 from .montecarlo import SEED_END, _memory_limit, _sample, _valid_draws, _whole
 
+#: The most candidates a generation may hold (``popsize`` times the parameters searched).
+MAX_POPULATION = 100_000
+
 #: The score of a candidate that fails (a plant diverges, a setting is refused, a metric has no
 #: samples): worse than any real score, finite so that the optimisers' statistics stay numbers.
 FAILURE = 1e9
@@ -633,6 +636,16 @@ def tune(
     parsed = _Space.parse(scenario, space)
     ndim = len(parsed.bounds)
     population = popsize * ndim
+    # A generation is a population of candidates, each a batch of n_plants runs: one beyond
+    # MAX_POPULATION is no search but a memory error (popsize = 10**9 blamed max_evaluations).
+    if population > MAX_POPULATION:
+        raise ParameterError(
+            f"invalid popsize = {popsize}: a generation of {population} candidates ({ndim} parameters), "
+            f"more than {MAX_POPULATION}",
+            field="popsize",
+            value=popsize,
+            expected=f"a whole number in [2, {MAX_POPULATION // ndim}] for {ndim} parameters",
+        )
     if max_evaluations is None:
         max_evaluations = max(40 * ndim, population)
     max_evaluations = _whole("max_evaluations", max_evaluations, population)

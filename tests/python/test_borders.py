@@ -478,3 +478,10 @@ def test_a_noise_whose_deviation_every_controller_would_refuse_is_refused() -> N
         SHORT.replace(noise={"power": 1e14})
     assert e.value.field == "noise.power" and "at most 1e+05" in str(e.value), str(e.value)
     assert SHORT.replace(noise={"power": 1e-3}).noise is not None
+
+
+def test_a_scale_factor_that_overflows_is_named_with_the_factor_given() -> None:
+    # It said "mass = inf", a value the user never gave.
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.RobotParams().scaled(mass=1e308)
+    assert e.value.field == "mass" and e.value.value == 1e308, str(e.value)

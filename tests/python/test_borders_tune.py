@@ -157,3 +157,16 @@ def test_the_held_out_score_can_be_recomputed_with_monte_carlo() -> None:
     # And the training plants are monte_carlo's with the tuning's own seed.
     train = omnismc.monte_carlo(r.best, 5, perturb=PERTURB, seed=r.seed, progress=False)
     assert float(np.percentile(train.metrics["steady_state_error"], 95)) == r.train
+
+
+def test_a_population_beyond_any_search_is_refused_naming_popsize() -> None:
+    # Found by a hostile pass: popsize=10**9 blamed max_evaluations, or numpy ran out of memory.
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.tune(
+            omnismc.paper_scenario("smc", t_end=2.5),
+            {"surface.eta": [(5, 60)] * 3},
+            n_plants=2,
+            popsize=10**9,
+            progress=False,
+        )
+    assert e.value.field == "popsize" and "candidates" in str(e.value), str(e.value)
