@@ -268,4 +268,273 @@ impl Plant {
         .map_err(|e| errors::core(py, "", e))?;
         out.into_pyarray(py).reshape([steps + 1, 6])
     }
+
+    /// Many open-loop segments at once, each from its own start state, with the logged inputs
+    /// held piecewise constant (zero-order hold): the output-error model of identification.
+    ///
+    /// `times` (N,) s, strictly increasing; `inputs` (N, 3): `inputs[i]` is held over
+    /// `[times[i], times[i+1])`; segment `j` starts at sample `first[j]` from `starts[j]`
+    /// (6 values) and covers `lengths[j]` samples (≥ 1, `first[j] + lengths[j] ≤ N`); each
+    /// sample interval takes `substeps` RK4 steps (1 to 10 000). Returns the states at every
+    /// segment's samples, segment after segment, shape (Σ lengths, 6) (the first row of a
+    /// segment is its start). The GIL is released while it runs; Ctrl-C stops a long call.
+    /// Invalid arguments raise `omnismc.ParameterError` naming the argument (and the entry).
+    #[pyo3(signature = (starts, inputs, times, first, lengths, substeps=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate_segments<'py>(
+        &self,
+        py: Python<'py>,
+        starts: &Bound<'py, PyAny>,
+        inputs: &Bound<'py, PyAny>,
+        times: &Bound<'py, PyAny>,
+        first: &Bound<'py, PyAny>,
+        lengths: &Bound<'py, PyAny>,
+        substeps: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let refuse = |field: &str, value: Input, expected: &str| {
+            errors::parameter(
+                py,
+                &scenario::ParameterError::new(field, value, String::from(expected)),
+            )
+        };
+        let (times, _) = real_array(times, "times", 1, "an array of N times, s", true)?;
+        let n = times.len();
+        if n < 1 {
+            return Err(refuse(
+                "times",
+                Input::Unsupported(String::from("an empty array")),
+                "an array of N >= 1 times, s",
+            ));
+        }
+        if let Some((i, w)) = times
+            .windows(2)
+            .enumerate()
+            .find(|(_, w)| w.get(1) <= w.first())
+        {
+            let (a, b) = (w.first().copied(), w.get(1).copied());
+            return Err(refuse(
+                &format!("times[{}]", i + 1),
+                Input::Float(b.unwrap_or(f64::NAN)),
+                &format!(
+                    "a time after times[{i}] = {} (strictly increasing)",
+                    a.unwrap_or(f64::NAN)
+                ),
+            ));
+        }
+        let (inputs, shape) = real_array(inputs, "inputs", 2, "an array of shape (N, 3)", true)?;
+        if shape != [n, 3] {
+            return Err(refuse(
+                "inputs",
+                Input::Unsupported(format!("an array of shape {shape:?}")),
+                &format!("an array of shape ({n}, 3): one input per time"),
+            ));
+        }
+        let (starts, shape) = real_array(starts, "starts", 2, "an array of shape (S, 6)", true)?;
+        let segments = shape.first().copied().unwrap_or(0);
+        if shape.get(1) != Some(&6) {
+            return Err(refuse(
+                "starts",
+                Input::Unsupported(format!("an array of shape {shape:?}")),
+                "an array of shape (S, 6): one start state per segment",
+            ));
+        }
+        let first = index_array(first, "first", "an integer array of shape (S,)")?;
+        let lengths = index_array(lengths, "lengths", "an integer array of shape (S,)")?;
+        for (name, v) in [("first", &first), ("lengths", &lengths)] {
+            if v.len() != segments {
+                return Err(refuse(
+                    name,
+                    Input::Unsupported(format!("an array of shape ({},)", v.len())),
+                    &format!("an integer array of shape ({segments},): one per segment"),
+                ));
+            }
+        }
+        let mut rows = 0usize;
+        for (j, (&f, &l)) in first.iter().zip(&lengths).enumerate() {
+            if f < 0 || f as u64 >= n as u64 {
+                return Err(refuse(
+                    &format!("first[{j}]"),
+                    Input::Int(f.into()),
+                    &format!("a sample index in [0, {n})"),
+                ));
+            }
+            if l < 1 || (f as u64).saturating_add(l as u64) > n as u64 {
+                return Err(refuse(
+                    &format!("lengths[{j}]"),
+                    Input::Int(l.into()),
+                    &format!(
+                        "a whole number in [1, {}] (the segment must end within the {n} samples)",
+                        n as i64 - f
+                    ),
+                ));
+            }
+            rows = rows.saturating_add(l as usize);
+        }
+        let substeps = match substeps.map(input).transpose()?.unwrap_or(Input::Int(1)) {
+            Input::Int(k) if (1..=10_000).contains(&k) => k as usize,
+            other => return Err(refuse("substeps", other, "a whole number in [1, 10000]")),
+        };
+        if rows > MAX_SEGMENT_ROWS {
+            return Err(refuse(
+                "lengths",
+                Input::Int(rows as i128),
+                &format!("at most {MAX_SEGMENT_ROWS} states in all"),
+            ));
+        }
+        let plant = self.inner;
+        let work = (rows as u64).saturating_mul(substeps as u64);
+        let out = interruptible(py, work, None, move |control| {
+            let mut out: Vec<f64> = Vec::new();
+            out.try_reserve_exact(6 * rows)
+                .map_err(|_| crate::Error::OutOfMemory {
+                    bytes: 48 * rows as u64,
+                })?;
+            let zero = Vector3::zeros();
+            let mut done = 0u64;
+            let segments = first.iter().zip(&lengths).zip(starts.chunks_exact(6));
+            for (j, ((&f, &l), start)) in segments.enumerate() {
+                let mut x = State::from_column_slice(start);
+                out.extend_from_slice(x.as_slice());
+                let (f, l) = (f as usize, l as usize);
+                let span = times.get(f..f + l).unwrap_or_default();
+                let held = inputs.get(3 * f..3 * (f + l - 1)).unwrap_or_default();
+                for (w, u) in span.windows(2).zip(held.chunks_exact(3)) {
+                    let (t0, t1) = (w.first().copied(), w.get(1).copied());
+                    let (t0, t1) = (t0.unwrap_or(0.0), t1.unwrap_or(0.0));
+                    let u = Vector3::from_column_slice(u);
+                    let h = (t1 - t0) / substeps as f64;
+                    for s in 0..substeps {
+                        x = plant.rk4_step(t0 + h * s as f64, &x, &u, h, |_, _| zero);
+                    }
+                    out.extend_from_slice(x.as_slice());
+                }
+                let work = (l as u64).saturating_mul(substeps as u64);
+                done = done.saturating_add(work);
+                control.add_steps(work);
+                if j % 64 == 63 && control.stopped() {
+                    return Err(crate::Error::Interrupted {
+                        step: done,
+                        time: span.first().copied().unwrap_or(0.0),
+                    });
+                }
+            }
+            Ok(out)
+        })?
+        .map_err(|e| errors::core(py, "", e))?;
+        out.into_pyarray(py).reshape([rows, 6])
+    }
 }
+
+/// A numpy array (or anything `numpy.asarray` takes) of real numbers as `f64`s in row-major
+/// order with its shape, or a `ParameterError` naming `field`: not numbers (bools, complex,
+/// strings, objects), another number of dimensions, or (with `finite`) a value that is not
+/// finite, named with its index (`starts[3][2]`).
+fn real_array(
+    obj: &Bound<'_, PyAny>,
+    field: &str,
+    ndim: usize,
+    expected: &str,
+    finite: bool,
+) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    let py = obj.py();
+    let refuse = |value: Input, what: String| {
+        errors::parameter(py, &scenario::ParameterError::new(field, value, what))
+    };
+    let np = py.import("numpy")?;
+    let arr = match np.call_method1("asarray", (obj,)) {
+        Ok(a) => a,
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyException>(py) => {
+            return Err(refuse(
+                Input::Unsupported(convert::repr(obj)),
+                String::from(expected),
+            ))
+        }
+        Err(e) => return Err(e),
+    };
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    if !matches!(kind.as_str(), "f" | "i" | "u") || shape.len() != ndim {
+        let got = if matches!(kind.as_str(), "f" | "i" | "u") {
+            format!("an array of shape {shape:?}")
+        } else {
+            format!("an array of dtype kind {kind:?} (not real numbers)")
+        };
+        return Err(refuse(Input::Unsupported(got), String::from(expected)));
+    }
+    let floats = np.call_method1("ascontiguousarray", (arr, "float64"))?;
+    let floats = floats
+        .cast_into::<numpy::PyArrayDyn<f64>>()
+        .map_err(PyErr::from)?;
+    let ro = floats.try_readonly()?;
+    let data = ro.as_slice()?;
+    let mut out = Vec::new();
+    out.try_reserve_exact(data.len())
+        .map_err(|_| pyo3::exceptions::PyMemoryError::new_err(format!("{field}: out of memory")))?;
+    out.extend_from_slice(data);
+    if finite {
+        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+            let mut index = String::new();
+            let mut rest = i;
+            let mut strides: Vec<usize> = Vec::with_capacity(shape.len());
+            let mut acc = 1usize;
+            for d in shape.iter().rev() {
+                strides.push(acc);
+                acc = acc.saturating_mul(*d);
+            }
+            strides.reverse();
+            for s in strides {
+                let s = s.max(1);
+                index.push_str(&format!("[{}]", rest / s));
+                rest %= s;
+            }
+            return Err(errors::parameter(
+                py,
+                &scenario::ParameterError::new(
+                    format!("{field}{index}"),
+                    Input::Float(out.get(i).copied().unwrap_or(f64::NAN)),
+                    "a finite number",
+                ),
+            ));
+        }
+    }
+    Ok((out, shape))
+}
+
+/// Whole numbers from an integer array (not floats or bools), or a `ParameterError` naming
+/// `field`.
+fn index_array(obj: &Bound<'_, PyAny>, field: &str, expected: &str) -> PyResult<Vec<i64>> {
+    let py = obj.py();
+    let refuse = |value: Input| {
+        errors::parameter(
+            py,
+            &scenario::ParameterError::new(field, value, String::from(expected)),
+        )
+    };
+    let np = py.import("numpy")?;
+    let arr = match np.call_method1("asarray", (obj,)) {
+        Ok(a) => a,
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyException>(py) => {
+            return Err(refuse(Input::Unsupported(convert::repr(obj))))
+        }
+        Err(e) => return Err(e),
+    };
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    if !matches!(kind.as_str(), "i" | "u") || shape.len() != 1 {
+        return Err(refuse(Input::Unsupported(format!(
+            "an array of dtype kind {kind:?} and shape {shape:?}"
+        ))));
+    }
+    if kind == "u" {
+        // Beyond i64 is beyond any log's length: refused below as out of range.
+        let big: Vec<u64> = arr.call_method0("tolist")?.extract()?;
+        return Ok(big
+            .into_iter()
+            .map(|v| i64::try_from(v).unwrap_or(i64::MAX))
+            .collect());
+    }
+    arr.call_method0("tolist")?.extract()
+}
+
+/// At most this many states in one `simulate_segments` answer (1.2 GB).
+const MAX_SEGMENT_ROWS: usize = 25_000_000;

@@ -116,6 +116,16 @@ impl Scenario {
         self.inner.start_state().to_vec()
     }
 
+    /// The operating ranges `input_scale = "auto"` divides the ASMC-RBF's net inputs by: row
+    /// `i` for net `i` (W, V, Z), columns `[e, ė, β_d, β̇_d, β̈_d]` (the layout of
+    /// `controller.asmc_rbf.input_scale`), from the reference over `[0, t_end]`.
+    fn input_ranges(&self) -> Vec<Vec<f64>> {
+        let r = self.inner.input_ranges().transpose();
+        r.row_iter()
+            .map(|row| row.iter().copied().collect())
+            .collect()
+    }
+
     /// A field of the scenario, as `to_dict()` gives it.
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
         super::convert::field(py, self.inner.scenario(), "Scenario", name)

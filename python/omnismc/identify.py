@@ -1,0 +1,703 @@
+"""System identification: the robot's mass, body inertia, wheel friction and wheel inertia from a
+recorded log, with their uncertainty, for the model-based controllers and the robust tuner.
+
+>>> import omnismc   # doctest: +SKIP
+>>> ident = omnismc.identify(log, known={"wheel_distance": 0.2, "wheel_radius": 0.03, "drive_gain": 0.5})
+>>> ident.params, ident.interval, ident.fit        # RobotParams, 95 % intervals, held-out NRMSE %
+>>> omnismc.tune(ident.scenario(base), space, perturb=ident.perturb())
+
+The plant is linear in its coefficients ``a1, a2, a3, b1, b2`` (``src/params.rs``); with the wheel
+distance ``L``, the wheel radius ``r`` and the drive gain ``k`` known, ``b1 = kr/(3I_w + 2Mr²)``
+and ``a2 = 3I_w/(3I_w + 2Mr²)`` give the wheel inertia and the mass, ``b2 = krL/(3I_wL² + I_v r²)``
+the body inertia, and ``a1``, ``a3`` each the wheel friction. The four physical parameters are
+fitted directly (in logarithms: each stays positive), so the five coefficients are consistent
+by construction.
+
+The fit is **multiple-shooting output error**: the estimation part of the log is cut into
+segments (0.2 s by default); each segment's start state (pose and velocity) is a free parameter,
+and the plant (the Rust core's, :meth:`omnismc.Plant.simulate_segments`) is simulated over the
+segment with the logged inputs held (zero-order hold); the residuals are the simulated pose minus
+the measured one, weighted by each channel's noise. Nothing is differentiated, so the noise of
+the pose does not bias the estimate (equation error on smoothed derivatives does: the smoothing
+eats the excitation; ``method="equation_error"`` is kept as the yardstick). The segment starts
+only affect their own segment: ``scipy.optimize.least_squares`` gets that sparse structure.
+
+Confidence intervals come from the covariance ``σ² (JᵀJ)⁻¹`` at the optimum (the segment starts
+eliminated by their Schur complement), as intervals of the logarithms (so they stay positive);
+``fit`` simulates the identified plant on the held-out end of the log.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+from ._api import RobotParams, Scenario
+from ._core import Plant
+from .errors import ParameterError
+from .logs import Log
+
+Array = npt.NDArray[np.float64]
+
+#: The parameters the identification estimates (those not ``known``).
+ESTIMABLE = ("mass", "body_inertia", "wheel_friction", "wheel_inertia")
+#: The parameters that must be known: the geometry and the drive gain (scaling every inertia,
+#: the friction and the gain together leaves the motion unchanged, so one of them must be fixed).
+REQUIRED = ("wheel_distance", "wheel_radius", "drive_gain")
+#: The plant coefficients reported beside the parameters.
+COEFFICIENTS = ("a1", "a2", "a3", "b1", "b2")
+METHODS = ("output_error", "equation_error")
+AXES = ("x", "y", "phi")
+#: What each parameter needs from the log, for the message of an unidentifiable one.
+NEEDS = {"mass": "the robot accelerating while it turns (the mass enters only through 1 − a2, the body's share "
+                 "of the translational inertia)",
+         "body_inertia": "the heading rate changing (turning and stopping to turn)",
+         "wheel_friction": "the speed changing (the friction is the decay of speed against the inputs)",
+         "wheel_inertia": "the robot moving while it turns (the wheels' inertia couples the axes through a2 φ̇)"}
+#: The trust-region steps' inner solver (scipy's LSMR) to this tolerance: its default (1e-6)
+#: leaves the steps inexact and the fit takes ten times the iterations.
+LSMR = {"atol": 1e-10, "btol": 1e-10}
+#: Integration steps within a sample interval are at most this long, s (RK4: the fastest pole
+#: of a real robot, ~20 /s, is resolved to 1e-8 a step).
+MAX_STEP = 5e-3
+#: A parameter whose estimate's relative standard deviation exceeds this is refused as not
+#: identifiable from the log.
+MAX_RELATIVE_STD = 0.5
+
+
+def _z(level: float) -> float:
+    from scipy.stats import norm  # type: ignore[import-untyped, unused-ignore]
+
+    return float(norm.ppf(0.5 + level / 2.0))
+
+
+def coefficients_of(params: Mapping[str, float]) -> Dict[str, float]:
+    """The coefficients ``a1, a2, a3, b1, b2`` of a parameter dict (as ``RobotParams.coefficients``
+    computes them, for numbers that need not make a valid ``RobotParams``)."""
+    M, Iv, L, k, c, Iw, r = (params[n] for n in ("mass", "body_inertia", "wheel_distance", "drive_gain",
+                                                  "wheel_friction", "wheel_inertia", "wheel_radius"))
+    den = 3.0 * Iw + 2.0 * M * r * r
+    den_phi = 3.0 * Iw * L * L + Iv * r * r
+    return {"a1": -3.0 * c / den, "a2": 3.0 * Iw / den, "a3": -3.0 * c * L * L / den_phi, "b1": k * r / den,
+            "b2": k * r * L / den_phi}
+
+
+def params_of_coefficients(coeffs: Mapping[str, float], known: Mapping[str, float]) -> Dict[str, float]:
+    """The physical parameters from the coefficients and the known ``wheel_distance``,
+    ``wheel_radius``, ``drive_gain``: ``den = kr/b1``, ``I_w = a2·den/3``, ``M = (1 − a2)·den/(2r²)``,
+    ``den_φ = krL/b2``, ``I_v = (den_φ − 3I_wL²)/r²``, and the friction as the mean of
+    ``−a1·den/3`` and ``−a3·den_φ/(3L²)`` (over-determined by one). Values may come out
+    non-positive for poor coefficients: the caller checks."""
+    L, r, k = known["wheel_distance"], known["wheel_radius"], known["drive_gain"]
+    den = k * r / coeffs["b1"]
+    Iw = coeffs["a2"] * den / 3.0
+    M = (1.0 - coeffs["a2"]) * den / (2.0 * r * r)
+    den_phi = k * r * L / coeffs["b2"]
+    Iv = (den_phi - 3.0 * Iw * L * L) / (r * r)
+    c = 0.5 * (-coeffs["a1"] * den / 3.0 - coeffs["a3"] * den_phi / (3.0 * L * L))
+    return {"mass": M, "body_inertia": Iv, "wheel_friction": c, "wheel_inertia": Iw}
+
+
+@dataclass(frozen=True, eq=False)
+class Identification:
+    """What :func:`identify` found.
+
+    - ``params``: the identified :class:`omnismc.RobotParams` (the known values as given).
+    - ``estimate``, ``std``: each estimated parameter's value and standard deviation (linearised).
+    - ``interval``: each estimated parameter's confidence interval at ``level``, ``(low, high)``
+      (from the covariance of its logarithm: positive, asymmetric).
+    - ``coefficients``, ``coefficient_std``, ``coefficient_interval``: the same for ``a1, a2, a3,
+      b1, b2`` (symmetric intervals, by the delta method).
+    - ``covariance``: the covariance of the logarithms of ``names`` (the estimated parameters).
+    - ``fit``: the identified plant simulated with the logged inputs on the held-out part of the
+      log, NRMSE fit per axis, % (100: perfect, 0: no better than the mean; see
+      :func:`identify`'s ``horizon``); empty when ``validation=0``.
+    - ``residual_rms``: the estimation residuals' RMS per axis (m, m, rad), beside ``noise``,
+      the pose noise estimated from the log itself (its fourth differences); ``whiteness``: the
+      residuals' autocorrelation at lags 1…10 (mean over the axes and segments; near 0 when the
+      model explains the motion and only the sensor's noise is left); ``residuals`` (N, 3).
+    - ``segments``, ``samples``: the fit's segments and estimation samples; ``method``;
+      ``evaluations``: simulations of the log the fit took.
+    """
+
+    params: RobotParams
+    names: Tuple[str, ...]
+    estimate: Dict[str, float]
+    std: Dict[str, float]
+    interval: Dict[str, Tuple[float, float]]
+    level: float
+    coefficients: Dict[str, float]
+    coefficient_std: Dict[str, float]
+    coefficient_interval: Dict[str, Tuple[float, float]]
+    covariance: Array
+    fit: Dict[str, float]
+    residual_rms: Tuple[float, float, float]
+    noise: Tuple[float, float, float]
+    whiteness: Array
+    residuals: Array = field(repr=False)
+    known: Dict[str, float] = field(default_factory=dict)
+    segments: int = 0
+    samples: int = 0
+    method: str = "output_error"
+    evaluations: int = 0
+
+    def perturb(self, level: Optional[float] = None) -> Dict[str, float]:
+        """The relative spread of each estimated parameter for :func:`omnismc.monte_carlo` and
+        :func:`omnismc.tune` (``perturb=``): ``z·std/value`` at ``level`` (default: this
+        identification's), i.e. the half-width of the symmetric interval, capped at 0.99 (a
+        spread must stay under 1). The draws are then uniform over the interval, each parameter
+        on its own (their correlation, strong between mass and wheel inertia, is not kept:
+        the spread covers more than the estimate allows, which is the safe side for a robust
+        tuning). Use it with a scenario whose ``plant_params`` is :attr:`params`
+        (:meth:`scenario`)."""
+        lv = self.level if level is None else _level(level)
+        z = _z(lv)
+        return {n: min(0.99, z * self.std[n] / self.estimate[n]) for n in self.names}
+
+    def scenario(self, base: Scenario, plant: bool = True) -> Scenario:
+        """``base`` with the controller's model (``params``) set to the identified robot and, with
+        ``plant`` (default), the true plant (``plant_params``) too, so that ``monte_carlo`` and
+        ``tune`` with :meth:`perturb` draw plants around the estimate."""
+        if not isinstance(base, Scenario):
+            raise ParameterError(f"invalid base = {base!r}: expected an omnismc.Scenario", field="base",
+                                 value=repr(base)[:80], expected="an omnismc.Scenario")
+        over: Dict[str, Any] = {"params": self.params.to_dict()}
+        if plant:
+            over["plant_params"] = self.params.to_dict()
+        return base.replace(**over)
+
+    def table(self, truth: Optional[RobotParams] = None) -> str:
+        """The estimates with their intervals (and their error against ``truth`` when given)."""
+        pct = int(round(self.level * 100))
+        head = f"{'':<16} {'estimate':>12} {f'{pct} % interval':>27}"
+        rows = [head + (f" {'truth':>12} {'error':>8}" if truth is not None else "")]
+        tc = coefficients_of({k: float(v) for k, v in truth.to_dict().items()}) if truth is not None else {}
+        for name, value, (lo, hi), ref in (
+                [(n, self.estimate[n], self.interval[n], getattr(truth, n) if truth is not None else None)
+                 for n in self.names]
+                + [(c, self.coefficients[c], self.coefficient_interval[c], tc.get(c)) for c in COEFFICIENTS]):
+            row = f"{name:<16} {value:>12.6g} [{lo:>11.5g}, {hi:>11.5g}]"
+            if ref is not None:
+                row += f" {ref:>12.6g} {100 * (value - ref) / ref:>+7.2f}%"
+            rows.append(row)
+        if self.fit:
+            rows.append("held-out fit (NRMSE %): " + ", ".join(f"{a} {v:.2f}" for a, v in self.fit.items()))
+        rows.append("residual RMS " + ", ".join(f"{a} {v:.3g}" for a, v in zip(AXES, self.residual_rms))
+                    + " (noise estimated from the log: " + ", ".join(f"{v:.3g}" for v in self.noise) + ")")
+        return "\n".join(rows)
+
+    def __repr__(self) -> str:
+        est = ", ".join(f"{n}={self.estimate[n]:.5g}±{self.std[n]:.2g}" for n in self.names)
+        fit = ", ".join(f"{v:.1f}" for v in self.fit.values())
+        return f"Identification({est}; fit {fit} %, {self.method}, {self.samples} samples)"
+
+
+def _level(level: Any) -> float:
+    if not (isinstance(level, (int, float)) and not isinstance(level, bool) and 0 < level < 1):
+        raise ParameterError(f"invalid level = {level!r}: expected a probability in (0, 1), e.g. 0.95",
+                             field="level", value=level, expected="a number in (0, 1)")
+    return float(level)
+
+
+def _positive(name: str, v: Any) -> float:
+    if isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool):
+        f = float(v)
+        if math.isfinite(f) and f > 0:
+            return f
+    raise ParameterError(f"invalid {name} = {v!r}: expected a finite number > 0", field=name, value=v,
+                         expected="a finite number > 0")
+
+
+def noise_of(pose: Array) -> Array:
+    """Each column's white-noise standard deviation, estimated from its fourth differences (a
+    smooth motion sampled fast has almost none; white noise has variance 70σ² there), robustly
+    (median absolute deviation)."""
+    d4 = np.diff(pose, n=4, axis=0)
+    mad = np.median(np.abs(d4 - np.median(d4, axis=0)), axis=0)
+    return np.asarray(mad / 0.6744897501960817 / math.sqrt(70.0), dtype=np.float64)
+
+
+def _wrap(a: Array) -> Array:
+    return np.asarray(np.remainder(a + math.pi, 2.0 * math.pi) - math.pi, dtype=np.float64)
+
+
+def _excitation(t: Array, y: Array, u: Array, noise: Array, L: float) -> None:
+    """Refuses a log that cannot identify the plant, saying what is missing."""
+    heading_span = float(np.ptp(y[:, 2]))
+    span = float(np.max(np.hypot(y[:, 0] - y[0, 0], y[:, 1] - y[0, 1])))
+    missing: List[str] = []
+    if not np.any(np.abs(u) > 0):
+        raise ParameterError("the inputs are zero throughout the log: nothing is identifiable (the plant's response "
+                             "to its inputs is what identifies it)", field="log.inputs", value=0.0,
+                             expected="a log whose wheel inputs move the robot")
+    if span < max(0.01, 20 * float(max(noise[0], noise[1]))):
+        missing.append(f"the robot never moves (it stays within {span:.3g} m of its start): mass, wheel friction "
+                       "and wheel inertia are not identifiable")
+    if heading_span < max(0.02, 20 * float(noise[2])):
+        missing.append(f"the heading never changes (it spans {heading_span:.3g} rad): body inertia is not "
+                       "identifiable, nor, without turning while moving, the wheel inertia and the mass")
+    elif span >= 0.01:
+        # Turning while moving: |v|·|φ̇| from a coarse difference over 0.1 s.
+        step = max(1, int(round(0.1 / float(np.median(np.diff(t))))))
+        v = np.hypot(*(np.diff(y[::step, :2], axis=0).T)) / np.diff(t[::step])
+        w = np.abs(np.diff(y[::step, 2])) / np.diff(t[::step])
+        coupling = float(np.max(v * w)) if len(v) else 0.0
+        if coupling * L < 1e-3:
+            missing.append("the robot never turns while it moves (speed × heading rate stays under "
+                           f"{coupling:.2g} m/s·rad/s): the wheel inertia and the mass are not identifiable")
+    if missing:
+        raise ParameterError("the log does not excite the plant enough: " + "; ".join(missing), field="log",
+                             value=None, expected="a log that moves, turns, and turns while moving, with "
+                                                  "changing speeds (e.g. a figure-eight with yaw and a multisine "
+                                                  "on the inputs)")
+
+
+class _Problem:
+    """The output-error problem on a log's estimation rows: residuals of the pose over segments,
+    each from its own start state, for the logarithms of the estimated parameters."""
+
+    def __init__(self, t: Array, y: Array, u: Array, known: Dict[str, float], names: Sequence[str],
+                 length: int, sigma: Array, substeps: int) -> None:
+        n = len(t)
+        self.t, self.y, self.u = t, y, u
+        self.known, self.names = known, list(names)
+        self.p = len(self.names)
+        self.length = length
+        self.first = np.arange(0, n - length + 1, length, dtype=np.int64)
+        self.S = len(self.first)
+        self.lengths = np.full(self.S, length, dtype=np.int64)
+        idx = self.first[:, None] + np.arange(length)[None, :]
+        self.y_seg = y[idx]  # (S, n, 3)
+        self.sigma = sigma
+        self.substeps = substeps
+        self.evaluations = 0
+
+    def params(self, theta: Array) -> Dict[str, float]:
+        values = dict(self.known)
+        values.update({n: float(math.exp(v)) for n, v in zip(self.names, theta)})
+        return values
+
+    def simulate(self, theta: Array, starts: Array) -> Array:
+        """The simulated poses (S, n, 3)."""
+        self.evaluations += 1
+        try:
+            plant = Plant(RobotParams(**self.params(theta)))
+        except ParameterError:
+            return np.full((self.S, self.length, 3), np.nan)
+        x = plant.simulate_segments(starts.reshape(self.S, 6), self.u, self.t, self.first, self.lengths,
+                                    self.substeps)
+        return np.asarray(x.reshape(self.S, self.length, 6)[:, :, :3])
+
+    def residuals(self, x: Array) -> Array:
+        sim = self.simulate(x[:self.p], x[self.p:])
+        d = sim - self.y_seg
+        d[..., 2] = _wrap(d[..., 2])
+        r = (d / self.sigma).ravel()
+        # A parameter set that blows the plant up (or is refused) is a large, finite residual.
+        return np.where(np.isfinite(r), r, 1e6)
+
+    def sparsity(self) -> Any:
+        from scipy.sparse import coo_matrix  # type: ignore[import-untyped, unused-ignore]
+
+        rows_per = 3 * self.length
+        m = self.S * rows_per
+        r = np.arange(m)
+        seg = r // rows_per
+        rows = [np.repeat(r, self.p), np.repeat(r, 6)]
+        cols = [np.tile(np.arange(self.p), m), (self.p + 6 * seg[:, None] + np.arange(6)[None, :]).ravel()]
+        rr, cc = np.concatenate(rows), np.concatenate(cols)
+        return coo_matrix((np.ones(len(rr)), (rr, cc)), shape=(m, self.p + 6 * self.S)).tocsr()
+
+    def reduced_information(self, jac: Any) -> Array:
+        """``JᵀJ`` of the parameters with the segment starts eliminated (Schur complement)."""
+        rows_per = 3 * self.length
+        J = jac.tocoo()
+        theta = np.zeros((self.S, rows_per, self.p))
+        starts = np.zeros((self.S, rows_per, 6))
+        seg, local = np.divmod(J.row, rows_per)
+        in_theta = J.col < self.p
+        theta[seg[in_theta], local[in_theta], J.col[in_theta]] = J.data[in_theta]
+        c = J.col[~in_theta] - self.p - 6 * seg[~in_theta]
+        ok = (c >= 0) & (c < 6)
+        starts[seg[~in_theta][ok], local[~in_theta][ok], c[ok]] = J.data[~in_theta][ok]
+        h_tt = np.einsum("sri,srj->ij", theta, theta)
+        h_ts = np.einsum("sri,srj->sij", theta, starts)
+        h_ss = np.einsum("sri,srj->sij", starts, starts)
+        inv = np.linalg.pinv(h_ss)
+        return np.asarray(h_tt - np.einsum("sij,sjk,slk->il", h_ts, inv, h_ts), dtype=np.float64)
+
+
+def _savgol(y: Array, t: Array, window: float) -> Tuple[Array, Array, Array]:
+    """Smoothed pose, velocity and acceleration by Savitzky–Golay (cubic, ``window`` s)."""
+    from scipy.signal import savgol_filter  # type: ignore[import-untyped, unused-ignore]
+
+    h = float(np.median(np.diff(t)))
+    w = max(7, int(round(window / h)) | 1)
+    w = min(w, (len(t) - 1) | 1 if len(t) % 2 == 0 else len(t))
+    if w < 5:
+        w = 5
+    order = min(3, w - 2)
+    pos = savgol_filter(y, w, order, axis=0, mode="interp")
+    vel = savgol_filter(y, w, order, deriv=1, delta=h, axis=0, mode="interp")
+    acc = savgol_filter(y, w, order, deriv=2, delta=h, axis=0, mode="interp")
+    return pos, vel, acc
+
+
+def _equation_error(y: Array, t: Array, u: Array, known: Dict[str, float], window: float = 0.1) -> Dict[str, float]:
+    """Least squares of ``β̈ = A(φ̇)β̇ + B(φ)u`` on Savitzky–Golay derivatives, in the five
+    coefficients (linear), mapped to the physical parameters."""
+    _, v, a = _savgol(y, t, window)
+    phi = y[:, 2]
+    c, s = np.cos(phi), np.sin(phi)
+    fx = -(u[:, 0] + u[:, 1] - 2.0 * u[:, 2])
+    fy = math.sqrt(3.0) * (u[:, 0] - u[:, 1])
+    # ẍ = a1 ẋ − a2 φ̇ ẏ + b1 (c fx − s fy);  ÿ = a1 ẏ + a2 φ̇ ẋ + b1 (s fx + c fy).
+    X = np.vstack([np.column_stack([v[:, 0], -v[:, 2] * v[:, 1], c * fx - s * fy]),
+                   np.column_stack([v[:, 1], v[:, 2] * v[:, 0], s * fx + c * fy])])
+    Y = np.concatenate([a[:, 0], a[:, 1]])
+    (a1, a2, b1), *_ = np.linalg.lstsq(X, Y, rcond=None)
+    Xp = np.column_stack([v[:, 2], u.sum(axis=1)])
+    (a3, b2), *_ = np.linalg.lstsq(Xp, a[:, 2], rcond=None)
+    return params_of_coefficients({"a1": a1, "a2": a2, "a3": a3, "b1": b1, "b2": b2}, known)
+
+
+def _fallback(values: Dict[str, float], known: Dict[str, float]) -> Dict[str, float]:
+    """A usable start for the fit: each non-positive or non-finite first guess replaced by a
+    value of the right scale for the known geometry (Table 1's ratios)."""
+    t1 = RobotParams().to_dict()
+    scale = known["wheel_radius"] / t1["wheel_radius"]
+    guess = {"mass": t1["mass"], "body_inertia": t1["mass"] * known["wheel_distance"] ** 2,
+             "wheel_friction": t1["wheel_friction"] * scale, "wheel_inertia": t1["wheel_inertia"] * scale ** 2}
+    return {n: v if (math.isfinite(v) and v > 0) else guess[n] for n, v in values.items()}
+
+
+def _nrmse(y: Array, yhat: Array) -> float:
+    den = float(np.linalg.norm(y - y.mean()))
+    return 100.0 * (1.0 - float(np.linalg.norm(y - yhat)) / den) if den > 0 else float("nan")
+
+
+def _fit_starts(problem: _Problem, theta: Array, starts: Array) -> Array:
+    """The segment starts that fit best with the parameters fixed."""
+    from scipy.optimize import least_squares  # type: ignore[import-untyped, unused-ignore]
+
+    p = problem.p
+    sparsity = problem.sparsity()[:, p:]
+    res = least_squares(lambda s: problem.residuals(np.concatenate([theta, s])), starts, jac_sparsity=sparsity,
+                        method="trf", x_scale="jac", xtol=1e-10, ftol=1e-10, tr_options=LSMR, max_nfev=50)
+    return np.asarray(res.x)
+
+
+def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, segment: float = 0.2,
+             level: float = 0.95, method: str = "output_error", horizon: float = 2.0,
+             substeps: Optional[int] = None, initial: Optional[Mapping[str, float]] = None,
+             max_evaluations: int = 2000) -> Identification:
+    """The robot's mass, body inertia, wheel friction and wheel inertia from ``log`` (an
+    :class:`omnismc.logs.Log`), with confidence intervals.
+
+    ``known``: ``wheel_distance`` (m), ``wheel_radius`` (m) and ``drive_gain`` (required), and
+    any estimable parameter that is known too (then held). ``validation``: the fraction of the
+    log at its end held out (not fitted) to score the identified plant (``fit``); 0 for none.
+    ``segment``: the multiple-shooting segments' length, s (at least 3 samples). ``level``: the
+    confidence intervals' level. ``method``: ``"output_error"`` (default, see the module) or
+    ``"equation_error"`` (the yardstick: least squares on Savitzky–Golay derivatives, biased by
+    the smoothing; its intervals only say how well it fits its own biased equation).
+    ``horizon``: the held-out part is scored in windows of this many seconds, each simulated
+    open-loop from a start state fitted on its first segment (a pose integrates the velocity,
+    so any model drifts over a long open-loop run). ``substeps``: RK4 steps per sample interval
+    (default: steps of at most 5 ms). ``initial``: a first guess (default: the equation-error
+    estimate). ``max_evaluations``: a bound on the simulations of the log.
+
+    A log that does not excite the plant (a straight line, a robot at rest, a heading that never
+    changes) is refused with :class:`omnismc.ParameterError` saying what is missing, as is one whose
+    fit leaves a parameter's relative standard deviation above 50 %. Needs scipy
+    (``pip install 'omnismc[tune]'``)."""
+    try:
+        from scipy.optimize import least_squares  # type: ignore[import-untyped, unused-ignore]
+    except ImportError as e:  # pragma: no cover - scipy is an optional extra
+        raise ImportError("identify needs scipy: pip install 'omnismc[tune]'") from e
+    if not isinstance(log, Log):
+        raise ParameterError(f"invalid log = {type(log).__name__}: expected an omnismc.logs.Log (read_csv, "
+                             "read_rosbag or Log(...))", field="log", value=repr(log)[:80],
+                             expected="an omnismc.logs.Log")
+    if method not in METHODS:
+        raise ParameterError(f"invalid method = {method!r}: expected one of {list(METHODS)}", field="method",
+                             value=method, expected=f"one of {list(METHODS)}")
+    if not isinstance(known, Mapping):
+        raise ParameterError(f"invalid known = {known!r}: expected a dict of known parameters", field="known",
+                             value=repr(known)[:80], expected=f"a dict with {list(REQUIRED)}")
+    fields = list(RobotParams().to_dict())
+    for k in known:
+        if k not in fields:
+            raise ParameterError(f"unknown parameter {k!r} in known: expected one of {fields}", field=f"known.{k}",
+                                 value=known[k], expected=f"one of {fields}")
+    missing = [k for k in REQUIRED if k not in known]
+    if missing:
+        raise ParameterError(f"known needs {missing}: the geometry and the drive gain must be known (scaling every "
+                             "inertia, the friction and the gain together leaves the motion unchanged)",
+                             field=f"known.{missing[0]}", value=None, expected="a finite number > 0")
+    fixed = {k: _positive(f"known.{k}", v) for k, v in known.items()}
+    names = tuple(n for n in ESTIMABLE if n not in fixed)
+    if not names:
+        raise ParameterError("known holds every parameter: there is nothing to identify", field="known",
+                             value=None, expected=f"at most three of {list(ESTIMABLE)}")
+    if not (isinstance(validation, (int, float)) and not isinstance(validation, bool) and 0 <= validation < 0.9):
+        raise ParameterError(f"invalid validation = {validation!r}: expected a fraction in [0, 0.9)",
+                             field="validation", value=validation, expected="a number in [0, 0.9)")
+    level = _level(level)
+    segment = _positive("segment", segment)
+    horizon = _positive("horizon", horizon)
+    if not (isinstance(max_evaluations, int) and not isinstance(max_evaluations, bool) and max_evaluations >= 10):
+        raise ParameterError(f"invalid max_evaluations = {max_evaluations!r}: expected a whole number >= 10",
+                             field="max_evaluations", value=max_evaluations, expected="a whole number >= 10")
+    h = float(np.median(np.diff(log.t)))
+    length = int(round(segment / h)) + 1
+    if length < 4:
+        raise ParameterError(f"invalid segment = {segment!r} s: {length - 1} sample interval(s) at this log's "
+                             f"{1 / h:.4g} Hz; expected at least 3", field="segment", value=segment,
+                             expected=f"at least {3 * h:.3g} s")
+    if substeps is None:
+        substeps = max(1, int(math.ceil(float(np.max(np.diff(log.t))) / MAX_STEP - 1e-9)))
+    elif not (isinstance(substeps, int) and not isinstance(substeps, bool) and 1 <= substeps <= 10_000):
+        raise ParameterError(f"invalid substeps = {substeps!r}: expected a whole number in [1, 10000]",
+                             field="substeps", value=substeps, expected="a whole number in [1, 10000]")
+    n = len(log)
+    n_est = int(math.floor((1.0 - validation) * n))
+    if n_est < 3 * length:
+        raise ParameterError(f"the log's estimation part has {n_est} samples: expected at least 3 segments of "
+                             f"{length} ({3 * length} samples; a longer log, a smaller validation or segment)",
+                             field="log", value=n, expected=f"at least {3 * length} samples to fit")
+    y_all = np.column_stack([log.pose[:, :2], log.heading])
+    t_all, u_all = log.t, log.inputs
+    t, y, u = t_all[:n_est], y_all[:n_est], u_all[:n_est]
+    noise = noise_of(y)
+    L = fixed["wheel_distance"]
+    _excitation(t, y, u, noise, L)
+
+    # The first guess: equation error on smoothed derivatives, its failures replaced.
+    eq = _equation_error(y, t, u, fixed)
+    if initial is not None:
+        for k, v in initial.items():
+            if k not in ESTIMABLE:
+                raise ParameterError(f"unknown parameter {k!r} in initial: expected one of {list(ESTIMABLE)}",
+                                     field=f"initial.{k}", value=v, expected=f"one of {list(ESTIMABLE)}")
+            eq[k] = _positive(f"initial.{k}", v)
+    guess = _fallback({k: v for k, v in eq.items() if k in names}, fixed)
+    sigma = np.maximum(noise, 1e-9 * np.maximum(np.ptp(y, axis=0), 1e-3))
+    # Equal weights in metres and radians to start: the heading's noise seen over the wheel distance.
+    problem = _Problem(t, y, u, fixed, names, length, sigma, substeps)
+    theta0 = np.log([guess[k] for k in names])
+    pos, vel, _ = _savgol(y, t, 0.1)
+    starts0 = np.column_stack([y[problem.first], vel[problem.first]]).ravel()
+
+    if method == "equation_error":
+        values = {**fixed, **{k: v for k, v in _equation_error(y, t, u, fixed).items() if k in names}}
+        bad = [k for k in names if not (math.isfinite(values[k]) and values[k] > 0)]
+        if bad:
+            raise ParameterError(f"the equation-error estimate of {bad[0]} is {values[bad[0]]:.3g}, not a positive "
+                                 f"number: not identifiable by this method from this log ({NEEDS[bad[0]]})",
+                                 field=bad[0], value=values[bad[0]], expected="a log with more excitation")
+        theta = np.log([values[k] for k in names])
+        starts = _fit_starts(problem, theta, starts0)
+        x = np.concatenate([theta, starts])
+        cov = _covariance_at(problem, x)
+        nfev = problem.evaluations
+    else:
+        sparsity = problem.sparsity()
+        x0 = np.concatenate([theta0, starts0])
+        res = None
+        for _ in range(2):
+            res = least_squares(problem.residuals, x0, jac_sparsity=sparsity, method="trf", x_scale="jac",
+                                xtol=1e-10, ftol=1e-10, gtol=1e-10, tr_options=LSMR,
+                                max_nfev=max(2, max_evaluations // 11))
+            # Reweight by each channel's residual RMS (the fit's own noise estimate), and refit.
+            d = res.fun.reshape(problem.S, length, 3) * problem.sigma
+            problem.sigma = np.maximum(np.sqrt(np.mean(d ** 2, axis=(0, 1))), 1e-12)
+            x0 = res.x
+        assert res is not None
+        x = res.x
+        cov = _covariance(problem, res)
+        nfev = problem.evaluations
+    theta = x[:problem.p]
+    sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    for name, s in zip(names, sd):
+        if not (s <= MAX_RELATIVE_STD):
+            raise ParameterError(f"{name} is not identifiable from this log: its estimate's relative standard "
+                                 f"deviation is {100 * s:.0f} % (the log needs {NEEDS[name]})", field=name,
+                                 value=float(math.exp(theta[names.index(name)])),
+                                 expected=f"a log that identifies it within {100 * MAX_RELATIVE_STD:.0f} %")
+    z = _z(level)
+    values = problem.params(theta)
+    estimate = {k: values[k] for k in names}
+    std = {k: estimate[k] * float(s) for k, s in zip(names, sd)}
+    interval = {k: (float(math.exp(th - z * s)), float(math.exp(th + z * s))) for k, th, s in zip(names, theta, sd)}
+    coeffs = coefficients_of(values)
+    # Delta method: the coefficients' sensitivities to the logarithms.
+    G = np.zeros((len(COEFFICIENTS), problem.p))
+    for j in range(problem.p):
+        step = 1e-6
+        up, down = theta.copy(), theta.copy()
+        up[j] += step
+        down[j] -= step
+        cu, cd = coefficients_of(problem.params(up)), coefficients_of(problem.params(down))
+        G[:, j] = [(cu[c] - cd[c]) / (2 * step) for c in COEFFICIENTS]
+    ccov = G @ cov @ G.T
+    csd = np.sqrt(np.maximum(np.diag(ccov), 0.0))
+    coefficient_std = {c: float(s) for c, s in zip(COEFFICIENTS, csd)}
+    coefficient_interval = {c: (coeffs[c] - z * coefficient_std[c], coeffs[c] + z * coefficient_std[c])
+                            for c in COEFFICIENTS}
+    # Residuals, in SI units.
+    sim = problem.simulate(theta, x[problem.p:])
+    resid = sim - problem.y_seg
+    resid[..., 2] = _wrap(resid[..., 2])
+    rms = np.sqrt(np.mean(resid ** 2, axis=(0, 1)))
+    whiteness = _autocorrelation(resid, 10)
+    params = RobotParams(**values)
+    fit = _validate(log, y_all, values, problem, n_est, horizon, substeps) if validation > 0 else {}
+    return Identification(params=params, names=names, estimate=estimate, std=std, interval=interval, level=level,
+                          coefficients=coeffs, coefficient_std=coefficient_std,
+                          coefficient_interval=coefficient_interval, covariance=cov, fit=fit,
+                          residual_rms=(float(rms[0]), float(rms[1]), float(rms[2])),
+                          noise=(float(noise[0]), float(noise[1]), float(noise[2])), whiteness=whiteness,
+                          residuals=resid.reshape(-1, 3), known=fixed, segments=problem.S,
+                          samples=problem.S * length, method=method, evaluations=nfev)
+
+
+def _covariance(problem: _Problem, res: Any) -> Array:
+    m, k = len(res.fun), len(res.x)
+    dof = max(1, m - k)
+    s2 = float(np.sum(res.fun ** 2)) / dof
+    info = problem.reduced_information(res.jac)
+    return np.asarray(s2 * np.linalg.pinv(info), dtype=np.float64)
+
+
+def _covariance_at(problem: _Problem, x: Array) -> Array:
+    """The covariance at ``x`` from a finite-difference Jacobian with the problem's structure."""
+    from scipy.optimize._numdiff import approx_derivative  # type: ignore[import-untyped, unused-ignore]
+
+    r = problem.residuals(x)
+    jac = approx_derivative(problem.residuals, x, f0=r, sparsity=problem.sparsity(), method="2-point")
+
+    class _R:
+        fun = r
+
+    _R.x = x  # type: ignore[attr-defined]
+    _R.jac = jac  # type: ignore[attr-defined]
+    return _covariance(problem, _R)
+
+
+def _autocorrelation(resid: Array, lags: int) -> Array:
+    """The residuals' autocorrelation at lags 1…``lags`` within segments, averaged over the
+    segments and the axes."""
+    r = resid - resid.mean(axis=1, keepdims=True)
+    var = np.sum(r * r, axis=1)
+    out = []
+    for lag in range(1, lags + 1):
+        if lag >= r.shape[1]:
+            out.append(np.nan)
+            continue
+        c = np.sum(r[:, lag:] * r[:, :-lag], axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out.append(float(np.nanmean(c / var)))
+    return np.asarray(out, dtype=np.float64)
+
+
+def _validate(log: Log, y_all: Array, values: Dict[str, float], est: _Problem, n_est: int, horizon: float,
+              substeps: int) -> Dict[str, float]:
+    """NRMSE per axis of the identified plant on the held-out rows, in windows of ``horizon`` s
+    from a start state fitted on each window's first segment (the parameters fixed)."""
+    t, u = log.t[n_est:], log.inputs[n_est:]
+    y = y_all[n_est:]
+    h = float(np.median(np.diff(log.t)))
+    window = max(est.length + 2, int(round(horizon / h)) + 1)
+    if len(t) < window:
+        window = len(t)
+    if window <= est.length:
+        warnings.warn("the held-out part is shorter than one segment: no fit reported", stacklevel=3)
+        return {}
+    first = np.arange(0, len(t) - window + 1, window, dtype=np.int64)
+    # The windows' start states, fitted on their first segment.
+    fit_problem = _Problem(t, y, u, {**est.known, **{k: values[k] for k in est.names}}, [], est.length, est.sigma,
+                           substeps)
+    fit_problem.first = first
+    fit_problem.S = len(first)
+    fit_problem.lengths = np.full(len(first), est.length, dtype=np.int64)
+    fit_problem.y_seg = y[first[:, None] + np.arange(est.length)[None, :]]
+    _, vel, _ = _savgol(y, t, 0.1)
+    starts = _fit_starts(fit_problem, np.zeros(0), np.column_stack([y[first], vel[first]]).ravel())
+    plant = Plant(RobotParams(**{**est.known, **values}))
+    sim = plant.simulate_segments(starts.reshape(-1, 6), u, t, first, np.full(len(first), window, dtype=np.int64),
+                                  substeps).reshape(len(first), window, 6)[:, :, :3]
+    scored = slice(est.length, window)
+    pred = sim[:, scored].reshape(-1, 3)
+    meas = y[first[:, None] + np.arange(window)[None, scored]].reshape(-1, 3)
+    pred[:, 2] = meas[:, 2] + _wrap(pred[:, 2] - meas[:, 2])
+    return {a: _nrmse(meas[:, i], pred[:, i]) for i, a in enumerate(AXES)}
+
+
+# ----- identification experiments (simulated robots) -------------------------------------------
+
+
+class _Exciter:
+    """The experiment's controller: computed torque on a model (PD on the pose error, the
+    reference's feed-forward) plus a multisine on each wheel input."""
+
+    def __init__(self, model: RobotParams, amplitude: float, seed: int, band: Tuple[float, float],
+                 tones: int, bandwidth: float) -> None:
+        self.plant = Plant(model)
+        rng = np.random.default_rng(seed)
+        self.freqs = np.geomspace(band[0], band[1], tones)
+        self.phases = rng.uniform(0, 2 * math.pi, (3, tones))
+        # Each wheel's multisine has RMS `amplitude`.
+        self.amp = amplitude * math.sqrt(2.0 / tones)
+        self.kp, self.kd = bandwidth ** 2, 2.0 * bandwidth
+
+    def reset(self) -> None:
+        pass
+
+    def update(self, t: float, state: Any, reference: Any, period: float) -> Any:
+        A, B = self.plant.matrices(state)
+        e = state[:3] - reference.position
+        e[2] = (e[2] + math.pi) % (2 * math.pi) - math.pi
+        de = state[3:] - reference.velocity
+        acc = reference.acceleration - self.kp * e - self.kd * de
+        u = np.linalg.solve(B, acc - A @ state[3:])
+        u += self.amp * np.sin(2 * math.pi * self.freqs[None, :] * t + self.phases).sum(axis=1)
+        return u
+
+
+def simulate_experiment(plant: RobotParams, duration: float = 30.0, rate: float = 200.0, noise: float = 5e-4,
+                        heading_noise: Optional[float] = None, seed: int = 0, *, model: Optional[RobotParams] = None,
+                        excitation: float = 0.5, reference: Optional[Dict[str, Any]] = None) -> Log:
+    """A simulated identification experiment on the robot ``plant``: ``duration`` s of a
+    figure-eight with yaw (1 m × 1 m, one lap in 15 s, heading at 0.6 rad/s) tracked by a
+    computed-torque controller on ``model`` (default: ``plant``) at ``rate`` Hz, with a multisine
+    (20 tones, 0.1–5 Hz, random phases from ``seed``) added on each wheel input whose RMS is
+    ``excitation`` times the feed-forward's; logged at ``rate`` Hz with Gaussian pose noise
+    ``noise`` m (x, y) and ``heading_noise`` rad (default ``noise / 0.2``: two markers 0.2 m
+    apart). The inputs are logged as held (each until the next sample). ``reference``: another
+    scenario reference (e.g. ``{"line": {...}}``, an under-exciting experiment)."""
+    from ._api import simulate
+
+    duration, rate = _positive("duration", duration), _positive("rate", rate)
+    period = 1.0 / rate
+    every = max(1, int(math.ceil(period / 1e-3 - 1e-9)))
+    dt = period / every
+    ref = reference or {"figure_eight": {"width": 1.0, "height": 1.0, "frequency": 1.0 / 15.0, "yaw_rate": 0.6}}
+    model = plant if model is None else model
+    sc = Scenario(name="identification_experiment", dt=dt, control_period=period, t_end=duration,
+                  record_every=every, params=model.to_dict(), plant_params=plant.to_dict(), reference=ref,
+                  controller="smc")
+    # The multisine's size: the feed-forward's RMS on the model over the run.
+    probe = simulate(sc.replace(t_end=min(duration, 15.0)), controller=_Exciter(model, 0.0, seed, (0.1, 5.0), 20, 4.0))
+    amplitude = excitation * float(np.sqrt(np.mean(probe.control ** 2)))
+    result = simulate(sc, controller=_Exciter(model, amplitude, seed, (0.1, 5.0), 20, 4.0))
+    return Log.from_result(result, noise=noise, heading_noise=heading_noise, seed=seed + 1)
+
+
+__all__ = ["identify", "Identification", "simulate_experiment", "coefficients_of", "params_of_coefficients",
+           "noise_of", "ESTIMABLE", "REQUIRED", "COEFFICIENTS"]
