@@ -176,7 +176,7 @@ class Identification:
         pct = int(round(self.level * 100))
         head = f"{'':<16} {'estimate':>12} {f'{pct} % interval':>27}"
         rows = [head + (f" {'truth':>12} {'error':>8}" if truth is not None else "")]
-        tc = coefficients_of({k: float(v) for k, v in truth.to_dict().items()}) if truth is not None else {}
+        tc = coefficients_of({k: float(getattr(truth, k)) for k in truth.to_dict()}) if truth is not None else {}
         for name, value, (lo, hi), ref in (
                 [(n, self.estimate[n], self.interval[n], getattr(truth, n) if truth is not None else None)
                  for n in self.names]

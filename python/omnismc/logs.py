@@ -91,9 +91,10 @@ class Log:
         if bad.size:
             i = int(bad[0]) + 1
             name = self.columns["t"]
-            raise _refuse(f"{name}[{i}]", float(self.t[i]), f"a time after {self.t[i - 1]!r} (strictly increasing)",
-                          f"invalid log: {name} at row {i} is {self.t[i]!r}, not after row {i - 1}'s "
-                          f"{self.t[i - 1]!r}: time must increase strictly")
+            now, before = float(self.t[i]), float(self.t[i - 1])
+            raise _refuse(f"{name}[{i}]", now, f"a time after {before!r} (strictly increasing)",
+                          f"invalid log: {name} at row {i} is {now!r}, not after row {i - 1}'s {before!r}: time "
+                          "must increase strictly")
         self.pose = self._reals(pose, POSE, "pose", n)
         self.inputs = self._reals(inputs, INPUTS, "inputs", n)
         self.wheel_speeds = None if wheel_speeds is None else self._reals(wheel_speeds, WHEELS, "wheel_speeds", n)
@@ -105,7 +106,7 @@ class Log:
                 i, j = (int(v) for v in np.argwhere(~whole)[0])
                 name = self.columns[COUNTS[j]]
                 raise _refuse(f"{name}[{i}]", float(counts[i, j]), "a whole number of counts",
-                              f"invalid log: {name} at row {i} (t = {self.t[i]:g} s) is {counts[i, j]!r}: "
+                              f"invalid log: {name} at row {i} (t = {self.t[i]:g} s) is {float(counts[i, j])!r}: "
                               "expected a whole number of counts")
             self.encoder_counts = counts.astype(np.int64)
             if counts_per_rev is None:
@@ -151,7 +152,7 @@ class Log:
             i, j = (int(v) for v in np.argwhere(bad)[0])
             when = "" if what == "t" else f" (t = {self.t[i]:g} s)"
             raise _refuse(f"{names[j]}[{i}]", float(a[i, j]), "a finite number",
-                          f"invalid log: {names[j]} at row {i}{when} is {a[i, j]!r}: expected a finite number")
+                          f"invalid log: {names[j]} at row {i}{when} is {float(a[i, j])!r}: expected a finite number")
         return a
 
     @property
@@ -360,6 +361,11 @@ def _stamp(msg: Any, fallback: int) -> int:
     return ns if ns > 0 else fallback
 
 
+def _no_bag(path: Path) -> ParameterError:
+    return ParameterError(f"cannot read the bag {str(path)!r}: no such bag (a folder with metadata.yaml, or a .mcap "
+                          "or .db3 file)", field="path", value=str(path), expected="a ROS 2 bag")
+
+
 def _corrupt(path: Path, e: BaseException) -> ParameterError:
     return ParameterError(f"cannot read the bag {str(path)!r}: it is truncated or corrupt ({type(e).__name__}: {e})",
                           field="path", value=str(path), expected="a complete ROS 2 bag (sqlite3 or MCAP storage)")
@@ -373,9 +379,7 @@ def _messages(path: Path, topics: Dict[str, str]) -> Tuple[Dict[str, str], Dict[
     try:
         reader = rb.rosbag2.Reader(path)
     except FileNotFoundError:
-        raise ParameterError(f"cannot read the bag {str(path)!r}: no such bag (a folder with metadata.yaml, or a "
-                             ".mcap or .db3 file)", field="path", value=str(path),
-                             expected="a ROS 2 bag") from None
+        raise _no_bag(path) from None
     except Exception as e:  # rosbags' ReaderError: not a bag it knows
         raise _corrupt(path, e) from None
     out: Dict[str, List[Tuple[int, Any]]] = {}
@@ -403,9 +407,14 @@ def _messages(path: Path, topics: Dict[str, str]) -> Tuple[Dict[str, str], Dict[
     return types, out
 
 
-def _pick(types: Mapping[str, str], kinds: Sequence[str], what: str) -> Optional[str]:
-    found = [t for t, k in types.items() if k in kinds]
-    return found[0] if len(found) == 1 else None
+def _pick(types: Mapping[str, str], kinds: Sequence[str]) -> Optional[str]:
+    """The one topic of the first of ``kinds`` (in order of preference) the bag has; None when
+    there is none, or several of that kind."""
+    for kind in kinds:
+        found = [t for t, k in types.items() if k == kind]
+        if found:
+            return found[0] if len(found) == 1 else None
+    return None
 
 
 def read_rosbag(path: Union[str, Path], pose_topic: Optional[str] = None, input_topic: Optional[str] = None, *,
@@ -436,19 +445,24 @@ def read_rosbag(path: Union[str, Path], pose_topic: Optional[str] = None, input_
             with rb.rosbag2.Reader(p) as r:
                 probe = {c.topic: c.msgtype for c in r.connections}
         except FileNotFoundError:
-            probe = {}
+            raise _no_bag(p) from None
         except Exception as e:
             raise _corrupt(p, e) from None
-    for arg, topic, kinds in (("pose_topic", pose_topic, POSE_TYPES), ("input_topic", input_topic, INPUT_TYPES)):
-        if topic is None and probe:
-            found = _pick(probe, kinds, arg)
-            if found is None:
-                raise ParameterError(f"the bag {str(p)!r} has {'no' if not any(k in kinds for k in probe.values()) else 'several'} "
-                                     f"topic(s) of type {' or '.join(kinds)}: name it with {arg}=; its topics: "
-                                     f"{dict(sorted(probe.items()))}", field=arg, value=None,
-                                     expected=f"a topic of type {' or '.join(kinds)}")
-    pose_topic = pose_topic or _pick(probe, POSE_TYPES, "pose_topic") or "/odom"
-    input_topic = input_topic or _pick(probe, INPUT_TYPES, "input_topic") or "/wheel_commands"
+    preference = {"pose_topic": POSE_TYPES, "input_topic": ("sensor_msgs/msg/JointState", "std_msgs/msg/Float64MultiArray")}
+    chosen: Dict[str, str] = {}
+    for arg, topic in (("pose_topic", pose_topic), ("input_topic", input_topic)):
+        kinds = preference[arg]
+        if topic is not None:
+            chosen[arg] = topic
+            continue
+        found = _pick(probe, kinds) if probe else None
+        if found is None:
+            how = "several" if any(k in kinds for k in probe.values()) else "no"
+            raise ParameterError(f"the bag {str(p)!r} has {how} topic(s) of type {' or '.join(kinds)}: name it with "
+                                 f"{arg}=; its topics: {dict(sorted(probe.items()))}", field=arg, value=None,
+                                 expected=f"a topic of type {' or '.join(kinds)}")
+        chosen[arg] = found
+    pose_topic, input_topic = chosen["pose_topic"], chosen["input_topic"]
     topics = {"pose_topic": pose_topic, "input_topic": input_topic}
     if wheel_topic is not None:
         topics["wheel_topic"] = wheel_topic
