@@ -35,6 +35,9 @@
 // 64-bit words of an `OmnismcPlant`.
 #define OMNISMC_PLANT_WORDS 40
 
+// 64-bit words of an `OmnismcEncoderObserver`.
+#define OMNISMC_ENCODER_OBSERVER_WORDS 32
+
 // 64-bit words of an `OmnismcAsmcRbfF32`.
 #define OMNISMC_ASMC_RBF_F32_WORDS 128
 
@@ -220,6 +223,13 @@ typedef struct {
   // `OMNISMC_STATUS_OK` or `OMNISMC_STATUS_HELD_LAST`.
   OmnismcStatus status;
 } OmnismcDiagnosticsF32;
+
+// Storage for the wheel-speed observer of three encoders (f64), initialised by
+// `omnismc_encoder_observer_init`.
+typedef struct {
+  uint64_t tag;
+  uint64_t storage[OMNISMC_ENCODER_OBSERVER_WORDS];
+} OmnismcEncoderObserver;
 
 #ifdef __cplusplus
 extern "C" {
@@ -423,6 +433,62 @@ OmnismcStatus omnismc_asmc_rbf_weights(const OmnismcAsmcRbf *controller, double 
 // # Safety
 // `controller` is NULL or valid; `out` NULL or 15 floats.
 OmnismcStatus omnismc_asmc_rbf_f32_weights(const OmnismcAsmcRbfF32 *controller, float *out);
+
+// Builds the wheel-speed observer for three encoders of `counts_per_rev` counts per wheel
+// revolution (≥ 1), sampled every `period` s (> 0), bandwidth `bandwidth` rad/s (> 0; the
+// scenario's default is 1000), in `observer`. Returns `OMNISMC_STATUS_INVALID_PARAMETER`
+// naming the field in `error` (when not NULL) otherwise.
+//
+// # Safety
+// `observer` is NULL or valid; `error` is NULL or points to an `OmnismcParameterError`.
+OmnismcStatus omnismc_encoder_observer_init(OmnismcEncoderObserver *observer,
+                                            uint32_t counts_per_rev,
+                                            double period,
+                                            double bandwidth,
+                                            OmnismcParameterError *error);
+
+// One sample of the three raw counters `counts` (3 `int32_t`, wrapping as hardware counters
+// do); the estimated wheel speeds, rad/s, into `out` (3 doubles). The first sample sets the
+// reference counts (speeds 0), the second starts the speeds at the counts' difference over one
+// period, as firmware does.
+//
+// # Safety
+// `observer` is NULL or valid; `counts` NULL or 3 `int32_t`; `out` NULL or 3 doubles.
+OmnismcStatus omnismc_encoder_observer_update(OmnismcEncoderObserver *observer,
+                                              const int32_t *counts,
+                                              double *out);
+
+// The counter of an encoder of `counts_per_rev` counts per revolution (≥ 1) at wheel angle
+// `angle` rad from its zero (`floor(angle / 2π · counts_per_rev)`, wrapped to 32 bits as the
+// hardware counter), into `out`. Returns `OMNISMC_STATUS_INVALID_PARAMETER` for an angle that
+// is not finite or a resolution of 0.
+//
+// # Safety
+// `out` is NULL or points to an `int32_t`.
+OmnismcStatus omnismc_encoder_count(double angle, uint32_t counts_per_rev, int32_t *out);
+
+// The wheel angular speeds (rad/s, 3 doubles into `out`) of the state `x` (6 doubles) of the
+// plant in `plant`: `r w = J R(φ)ᵀ β̇`. Returns `OMNISMC_STATUS_INVALID_PARAMETER` (`out`
+// untouched) for a state that is not finite.
+//
+// # Safety
+// `plant` is NULL or valid; `x` NULL or 6 doubles; `out` NULL or 3 doubles.
+OmnismcStatus omnismc_plant_wheel_speeds(const OmnismcPlant *plant, const double *x, double *out);
+
+// The world velocity `[ẋ, ẏ, φ̇]` (3 doubles into `out`) at heading `phi` rad that gives the
+// wheel speeds `w` (3 doubles, rad/s), by the geometry of the plant in `plant` (e.g. the
+// controller's model, as the software-in-the-loop sensor uses it). Returns
+// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) for values that are not finite.
+//
+// # Safety
+// `plant` is NULL or valid; `w` NULL or 3 doubles; `out` NULL or 3 doubles.
+OmnismcStatus omnismc_plant_velocity_from_wheel_speeds(const OmnismcPlant *plant,
+                                                       double phi,
+                                                       const double *w,
+                                                       double *out);
+
+// `angle` wrapped to (−π, π] rad (a yaw as an IMU reports it); NaN stays NaN.
+double omnismc_wrap_angle(double angle);
 
 #ifdef __cplusplus
 }  // extern "C"

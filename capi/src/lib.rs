@@ -19,6 +19,7 @@
 
 mod controllers;
 mod convert;
+mod firmware;
 mod storage;
 mod types;
 
@@ -27,6 +28,7 @@ use omnismc::{AsmcRbfSettings, Circle, Plant, RobotParams, SlidingSurface, State
 
 pub use controllers::*;
 use convert::{refused, robot, settings_of, CScalar};
+pub use firmware::*;
 use storage::{read, read_array, write, write_array, Slot};
 pub use types::*;
 

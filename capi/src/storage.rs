@@ -1,8 +1,11 @@
 //! Rust values in the caller's storage, and the caller's pointers read: the crate's `unsafe`.
 
-use omnismc::{AsmcRbf, Plant, Smc};
+use omnismc::{AsmcRbf, EncoderObserver, Plant, Smc};
 
-use crate::types::{OmnismcAsmcRbf, OmnismcAsmcRbfF32, OmnismcPlant, OmnismcSmc, OmnismcSmcF32};
+use crate::types::{
+    OmnismcAsmcRbf, OmnismcAsmcRbfF32, OmnismcEncoderObserver, OmnismcPlant, OmnismcSmc,
+    OmnismcSmcF32,
+};
 
 /// A block of storage tagged with the type it holds.
 pub(crate) trait Slot {
@@ -65,6 +68,11 @@ slot!(OmnismcSmc, Smc<f64>, 0x4f4d_4e49_534d_4300); // "OMNISMC"
 slot!(OmnismcPlant, Plant<f64>, 0x4f4d_4e49_504c_4e54); // "OMNIPLNT"
 slot!(OmnismcAsmcRbfF32, AsmcRbf<f32>, 0x4f4d_4e49_4153_3332); // "OMNIAS32"
 slot!(OmnismcSmcF32, Smc<f32>, 0x4f4d_4e49_534d_3332); // "OMNISM32"
+slot!(
+    OmnismcEncoderObserver,
+    EncoderObserver<f64>,
+    0x4f4d_4e49_454e_434f
+); // "OMNIENCO"
 
 /// The caller's `*const T` as a reference, or `None` for NULL.
 ///

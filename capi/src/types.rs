@@ -2,7 +2,7 @@
 
 use core::mem::{align_of, size_of};
 
-use omnismc::{AsmcRbf, Plant, Smc};
+use omnismc::{AsmcRbf, EncoderObserver, Plant, Smc};
 
 /// What a call did.
 #[repr(C)]
@@ -192,6 +192,9 @@ pub const OMNISMC_SMC_WORDS: usize = 80;
 /// 64-bit words of an `OmnismcPlant`.
 pub const OMNISMC_PLANT_WORDS: usize = 40;
 
+/// 64-bit words of an `OmnismcEncoderObserver`.
+pub const OMNISMC_ENCODER_OBSERVER_WORDS: usize = 32;
+
 /// 64-bit words of an `OmnismcAsmcRbfF32`.
 pub const OMNISMC_ASMC_RBF_F32_WORDS: usize = 128;
 /// 64-bit words of an `OmnismcSmcF32`.
@@ -218,6 +221,14 @@ pub struct OmnismcPlant {
     pub(crate) storage: [u64; OMNISMC_PLANT_WORDS],
 }
 
+/// Storage for the wheel-speed observer of three encoders (f64), initialised by
+/// `omnismc_encoder_observer_init`.
+#[repr(C)]
+pub struct OmnismcEncoderObserver {
+    pub(crate) tag: u64,
+    pub(crate) storage: [u64; OMNISMC_ENCODER_OBSERVER_WORDS],
+}
+
 /// Storage for an ASMC-RBF controller in `float` (firmware), initialised by
 /// `omnismc_asmc_rbf_f32_init`.
 #[repr(C)]
@@ -240,6 +251,8 @@ const _: () = assert!(size_of::<Plant<f64>>() <= 8 * OMNISMC_PLANT_WORDS);
 const _: () = assert!(align_of::<AsmcRbf<f64>>() <= 8);
 const _: () = assert!(align_of::<Smc<f64>>() <= 8);
 const _: () = assert!(align_of::<Plant<f64>>() <= 8);
+const _: () = assert!(size_of::<EncoderObserver<f64>>() <= 8 * OMNISMC_ENCODER_OBSERVER_WORDS);
+const _: () = assert!(align_of::<EncoderObserver<f64>>() <= 8);
 const _: () = assert!(size_of::<AsmcRbf<f32>>() <= 8 * OMNISMC_ASMC_RBF_F32_WORDS);
 const _: () = assert!(size_of::<Smc<f32>>() <= 8 * OMNISMC_SMC_F32_WORDS);
 const _: () = assert!(align_of::<AsmcRbf<f32>>() <= 8);
