@@ -24,6 +24,9 @@ from .errors import (BoundWarning, DivergenceError, FeasibilityWarning, OmnismcE
                      SimulationError, SweepError)
 from .studies import PaperReport, RobustnessReport, robustness_study, validate_paper
 from .tuning import TuneResult, tune
+from . import logs
+from .identify import Identification, identify
+from .export import export_c, export_rust
 
 __all__ = [
     "Plant",
@@ -53,5 +56,10 @@ __all__ = [
     "FeasibilityWarning",
     "BoundWarning",
     "feasibility",
+    "logs",
+    "identify",
+    "Identification",
+    "export_c",
+    "export_rust",
     "__version__",
 ]

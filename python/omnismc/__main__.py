@@ -1,4 +1,4 @@
-"""Command line: ``omnismc paper|robustness|firmware|run|sweep|tune`` (also ``python -m omnismc``).
+"""Command line: ``omnismc paper|robustness|firmware|run|sweep|tune|export`` (also ``python -m omnismc``).
 
 Every mistake (a bad argument, an unreadable or invalid file, an output that cannot be
 written) is one ``error:`` line on stderr and exit code 2, found before any long work."""
@@ -247,6 +247,23 @@ def _tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    from .export import export_c, export_rust
+    from .files import KNOWN_TABLES, load_scenario
+
+    scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
+    _note_tables(args.file, present, "export")
+    write = export_c if args.language == "c" else export_rust
+    with _out_file(args.out, "out") as out:
+        text = write(scenario, source=args.file, reference=not args.no_reference)
+        if out is None:
+            sys.stdout.write(text)
+        else:
+            out.write(lambda f: f.write(text))
+            print(f"{args.language} settings of {args.file} written to {args.out}")
+    return 0
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     from . import __version__
     from .plotting import FORMATS
@@ -288,6 +305,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     tn.add_argument("--out", help="write the tuned scenario as TOML")
     tn.add_argument("--quiet", action="store_true", help="no progress bar")
     tn.set_defaults(func=_tune)
+    ex = sub.add_parser("export", help="a scenario file's controller as C initialisers or Rust consts for firmware")
+    ex.add_argument("language", choices=("c", "rust"), help="c: for the C API's settings structs; rust: for a "
+                    "no_std crate")
+    ex.add_argument("file")
+    ex.add_argument("--out", help="write it here (default: standard output)")
+    ex.add_argument("--no-reference", action="store_true", help="leave the reference out (the firmware samples its own)")
+    ex.set_defaults(func=_export)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))

@@ -1,0 +1,200 @@
+"""Export for firmware: C headers that compile as strict C11 and reproduce the Python run bit for bit
+through the C API, Rust modules current with their scenario files, refusals naming what."""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import omnismc
+from omnismc.export import _Spec, export_c, export_rust, num
+from omnismc.files import load_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+STRICT = ["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic"]
+
+
+def _cc():
+    return shutil.which("cc") or shutil.which("gcc")
+
+
+@pytest.fixture(scope="module")
+def c_library():
+    """The C API's static library: ``OMNISMC_C_LIB`` when set, else the workspace's release build
+    (built here if needed: a no-op after ``examples/c/check.sh``)."""
+    if _cc() is None:
+        pytest.skip("no C compiler")
+    given = os.environ.get("OMNISMC_C_LIB")
+    if given:
+        return Path(given)
+    if shutil.which("cargo") is None:
+        pytest.skip("no cargo to build the C API")
+    subprocess.run(["cargo", "build", "--quiet", "--release", "-p", "omnismc-capi", "--lib"], cwd=ROOT, check=True)
+    return ROOT / "target" / "release" / "libomnismc_capi.a"
+
+
+def _compile(header_text, library, tmp_path, name="sil"):
+    folder = tmp_path / name
+    folder.mkdir()
+    (folder / "settings.h").write_text(header_text)
+    exe = folder / "firmware_sil"
+    out = subprocess.run([_cc(), *STRICT, "-I", str(ROOT / "include"), "-I", str(folder),
+                          str(ROOT / "examples" / "c" / "firmware_sil.c"), str(library), "-lm", "-lpthread", "-ldl",
+                          "-o", str(exe)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    return exe
+
+
+def _run(exe):
+    out = subprocess.run([str(exe)], capture_output=True, text=True)
+    return out.returncode, out.stdout, out.stderr
+
+
+def _figures(stdout):
+    values = dict(re.findall(r"steady-state (error|yaw error): (\S+)", stdout))
+    return float(values["error"]), float(values["yaw error"])
+
+
+SCENARIOS = {
+    "paper ASMC-RBF": lambda: omnismc.paper_scenario("asmc_rbf", t_end=2.5),
+    "normalised, limited, awkward gains": lambda: omnismc.paper_scenario(
+        "asmc_rbf_normalized", t_end=2.5, input_limit=120.0, control_period=5e-4,
+        surface={"lambda": [0.1 + 0.2, 25.0, 58.0], "eta": [20.0 / 3.0, 20.0, 20.0]}),
+    "SMC, tanh, rate limit": lambda: omnismc.paper_scenario(
+        "smc", t_end=2.5, surface={"switching": {"tanh": 0.02}}, rate_limit=5000.0, input_limit=80.0,
+        plant_params=omnismc.RobotParams().scaled(mass=1.2, wheel_friction=1.3).to_dict()),
+    "SMC without a model": lambda: omnismc.paper_scenario("smc_no_model", t_end=2.5, initial_state=[0.25, 0.05, 0.1, 0, 0, 0]),
+    "firmware operating point": lambda: omnismc.paper_scenario(
+        "asmc_rbf_normalized", t_end=2.5, control_period=1e-3, compute_delay=1e-3, encoder_resolution=4096,
+        heading_wrap=True, input_limit=300.0, pwm_resolution=1000),
+}
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_the_exported_header_reproduces_the_python_run_bit_for_bit(name, c_library, tmp_path):
+    scenario = SCENARIOS[name]()
+    exe = _compile(export_c(scenario), c_library, tmp_path)
+    code, stdout, stderr = _run(exe)
+    assert code == 0, stderr
+    error, yaw = _figures(stdout)
+    m = omnismc.simulate_metrics(scenario)
+    assert error == m.steady_state_error, (name, error, m.steady_state_error)
+    assert yaw == m.steady_state_yaw_error
+
+
+def test_values_are_exact_and_refusals_name_what(c_library, tmp_path):
+    sc = omnismc.paper_scenario("smc", surface={"lambda": [0.1 + 0.2, 1 / 3, 58.0]})
+    text = export_c(sc)
+    assert "{0.30000000000000004, 0.3333333333333333, 58.0}" in text
+    assert num(1e-5) == "1e-05" and num(25) == "25.0" and num(-0.0) == "-0.0"
+    eight = sc.replace(reference={"figure_eight": {"width": 1.0, "height": 1.0, "frequency": 0.1, "yaw_rate": 0.5}})
+    with pytest.raises(omnismc.ParameterError, match="circles only") as e:
+        export_c(eight)
+    assert e.value.field == "reference.figure_eight"
+    # Without the reference it exports; its loop says it cannot reproduce the run.
+    text = export_c(eight, reference=False)
+    assert "#define OMNISMC_SIM_REPRODUCIBLE 0" in text and "omnismc_settings_circle" not in text
+    rust = export_rust(eight)
+    assert "FigureEight::new" in rust
+    way = sc.replace(reference={"waypoints": {"times": [0.0, 1.0], "points": [[0, 0, 0], [1, 0, 0]]}})
+    with pytest.raises(omnismc.ParameterError) as e:
+        export_rust(way)
+    assert e.value.field == "reference.waypoints"
+    noisy = export_c(omnismc.paper_scenario("smc", scenario="noise"))
+    assert "#define OMNISMC_SIM_REPRODUCIBLE 0" in noisy and "noise" in noisy
+    code, _, stderr = _run(_compile(noisy, c_library, tmp_path))
+    assert code == 3 and "does not model" in stderr
+    with pytest.raises(omnismc.ParameterError):
+        export_c("nominal")
+
+
+def test_a_controller_the_c_api_cannot_express_is_refused(monkeypatch):
+    sc = omnismc.paper_scenario("asmc_rbf")
+    d = sc.to_dict()
+
+    class Fake:
+        """A scenario whose controller has a setting the C structs do not hold, or another kind."""
+
+        def __init__(self, controller):
+            self.controller = controller
+
+        def to_dict(self):
+            return {**d, "controller": self.controller}
+
+        start_state = sc.start_state
+
+        def input_ranges(self):
+            return sc.input_ranges()
+
+    monkeypatch.setattr("omnismc.export.Scenario", Fake)
+    extra = {"asmc_rbf": {**d["controller"]["asmc_rbf"], "dead_zone": 0.1}}
+    with pytest.raises(omnismc.ParameterError, match="have no dead_zone") as e:
+        _Spec(Fake(extra), "c", True)
+    assert e.value.field == "controller.asmc_rbf.dead_zone"
+    with pytest.raises(omnismc.ParameterError, match="no mpc controller") as e:
+        _Spec(Fake({"mpc": {}}), "c", True)
+    assert e.value.field == "controller.mpc"
+
+
+def test_the_committed_exports_are_current():
+    """examples/c/exported/settings.h and examples/nostd/src/settings*.rs are their scenario files exported
+    now (OMNISMC_BLESS=1 rewrites them)."""
+    targets = [("examples/scenarios/firmware_export.toml", "examples/c/exported/settings.h", export_c),
+               ("examples/scenarios/firmware_export.toml", "examples/nostd/src/settings.rs", export_rust),
+               ("examples/scenarios/firmware_export_smc.toml", "examples/nostd/src/settings_smc.rs", export_rust)]
+    for source, target, export in targets:
+        scenario, _ = load_scenario(ROOT / source)
+        text = export(scenario, source=source)
+        path = ROOT / target
+        if os.environ.get("OMNISMC_BLESS"):
+            path.write_text(text)
+        assert path.read_text() == text, f"{target} is stale: OMNISMC_BLESS=1 python -m pytest {__file__}"
+
+
+def test_the_committed_header_compiles_and_tracks(c_library, tmp_path):
+    scenario, _ = load_scenario(ROOT / "examples/scenarios/firmware_export.toml")
+    code, stdout, stderr = _run(_compile((ROOT / "examples/c/exported/settings.h").read_text(), c_library, tmp_path))
+    assert code == 0, stderr
+    assert _figures(stdout)[0] == omnismc.simulate_metrics(scenario).steady_state_error
+
+
+def test_the_command_line(tmp_path):
+    out = tmp_path / "settings.h"
+    src = ROOT / "examples/scenarios/firmware_export.toml"
+    run = lambda *a: subprocess.run([sys.executable, "-m", "omnismc", "export", *a], capture_output=True,  # noqa: E731
+                                    text=True)
+    r = run("c", str(src), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    scenario, _ = load_scenario(src)
+    assert out.read_text() == export_c(scenario, source=str(src))
+    r = run("rust", str(src))
+    assert r.returncode == 0 and r.stdout == export_rust(scenario, source=str(src))
+    r = run("c", str(ROOT / "examples/scenarios/smc_line_short.toml"))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("error: cannot export reference.line")
+    r = run("c", str(ROOT / "examples/scenarios/smc_line_short.toml"), "--no-reference")
+    assert r.returncode == 0 and "OMNISMC_SIM_REPRODUCIBLE 0" in r.stdout
+    r = run("c", str(tmp_path / "missing.toml"))
+    assert r.returncode == 2 and r.stderr.startswith("error:") and r.stderr.count("\n") == 1
+    (tmp_path / "folder").mkdir()
+    r = run("c", str(src), "--out", str(tmp_path / "folder"))
+    assert r.returncode == 2 and r.stderr.startswith("error: cannot write")
+    # Nothing half-written: a refused export leaves no file.
+    bad = tmp_path / "bad.h"
+    r = run("c", str(ROOT / "examples/scenarios/smc_line_short.toml"), "--out", str(bad))
+    assert r.returncode == 2 and not bad.exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".partial")]
+
+
+def test_the_end_to_end_example_on_a_small_budget(c_library, tmp_path):
+    """examples/python/robot_to_firmware.py: log → bag → identify → tune → export → C in the loop;
+    it exits 0 only when every stage holds its claim (C equal to Python bit for bit among them)."""
+    pytest.importorskip("rosbags")
+    out = subprocess.run([sys.executable, str(ROOT / "examples/python/robot_to_firmware.py"), "--budget", "small",
+                          "--c-lib", str(c_library), "--out", str(tmp_path)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "bit for bit" in out.stdout and out.stdout.count("[ok]") == 4
+    assert (tmp_path / "exported" / "settings.h").exists() and (tmp_path / "robot_log" / "metadata.yaml").exists()
