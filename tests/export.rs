@@ -17,7 +17,9 @@ use omnismc::{
 
 fn plant(p: &[f64; 7]) -> Plant<f64> {
     let [m, iv, l, k, c, iw, r] = *p;
-    Plant::new(RobotParams::new(lit(m), lit(iv), lit(l), lit(k), lit(c), lit(iw), lit(r)).expect("valid"))
+    Plant::new(
+        RobotParams::new(lit(m), lit(iv), lit(l), lit(k), lit(c), lit(iw), lit(r)).expect("valid"),
+    )
 }
 
 /// The exported controller's run: its steady-state error and that of its scenario.
@@ -60,7 +62,12 @@ fn the_exported_asmc_rbf_is_its_scenarios_controller() {
         settings::reference::<f64>().expect("valid"),
         &sim::PLANT,
         &sim::INITIAL_STATE,
-        (sim::DT, sim::T_END, settings::CONTROL_PERIOD, sim::STEADY_STATE_FROM),
+        (
+            sim::DT,
+            sim::T_END,
+            settings::CONTROL_PERIOD,
+            sim::STEADY_STATE_FROM,
+        ),
         (settings::INPUT_LIMIT, settings::RATE_LIMIT),
     );
     assert!(sim::REPRODUCIBLE);
@@ -76,7 +83,12 @@ fn the_exported_smc_is_its_scenarios_controller() {
         settings_smc::reference::<f64>().expect("valid"),
         &sim::PLANT,
         &sim::INITIAL_STATE,
-        (sim::DT, sim::T_END, settings_smc::CONTROL_PERIOD, sim::STEADY_STATE_FROM),
+        (
+            sim::DT,
+            sim::T_END,
+            settings_smc::CONTROL_PERIOD,
+            sim::STEADY_STATE_FROM,
+        ),
         (settings_smc::INPUT_LIMIT, settings_smc::RATE_LIMIT),
     );
     assert_eq!(got.to_bits(), expected.to_bits(), "{got} vs {expected}");

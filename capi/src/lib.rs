@@ -15,7 +15,29 @@
 //!
 //! The `unsafe` here (`storage.rs` and the pointer reads of the `extern "C"` functions) is only
 //! what `extern "C"` needs. The core crate forbids `unsafe`.
+//!
+//! Without the `std` feature (`--no-default-features --features libm`) the crate is `no_std`:
+//! the lean firmware library, built with the workspace's `firmware` profile (panic = "abort").
+#![cfg_attr(not(feature = "std"), no_std)]
 #![deny(unsafe_op_in_unsafe_fn)]
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!("omnismc-capi needs maths: the `std` feature (default) or `libm` (firmware)");
+
+/// Without `std`, a panic (which the C API never reaches: every input is checked) stops here;
+/// the `firmware` profile aborts on panic, so nothing unwinds into C.
+#[cfg(not(feature = "std"))]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    loop {}
+}
+
+/// On a hosted target (the firmware archive linked into a test program on Linux) the
+/// precompiled `compiler_builtins` names a personality routine in its unwind tables; with
+/// panic = "abort" nothing unwinds, so it is never called. Bare-metal targets need none.
+#[cfg(all(not(feature = "std"), not(target_os = "none")))]
+#[no_mangle]
+extern "C" fn rust_eh_personality() {}
 
 mod controllers;
 mod convert;

@@ -1,0 +1,142 @@
+#!/usr/bin/env bash
+# Builds the C API and installs it as C users expect, under a prefix:
+#
+#   include/omnismc.h                         the header (cbindgen, checked by a test)
+#   lib/libomnismc.so.X.Y.Z (+ .so.X, .so)    the shared library, SONAME libomnismc.so.X
+#   lib/libomnismc.a                          the static library (hosted: std; needs -lm -lpthread -ldl)
+#   lib/libomnismc_firmware.a                 with --firmware: the lean no_std archive (libm crate's
+#                                             maths, panic = "abort", LTO; needs nothing else)
+#   lib/pkgconfig/omnismc.pc                  pkg-config: `pkg-config --cflags --libs omnismc`
+#                                             (`--static` for the static library's system libraries)
+#   lib/pkgconfig/omnismc-firmware.pc         with --firmware
+#   lib/cmake/omnismc/omnismc-config.cmake    CMake: find_package(omnismc) gives omnismc::omnismc (shared),
+#                                             omnismc::static and, with --firmware, omnismc::firmware
+#   lib/cmake/omnismc/omnismc-config-version.cmake
+#
+# Usage: capi/install.sh [--prefix DIR] [--destdir DIR] [--firmware]
+#   --prefix   where the files will live (default /usr/local); recorded in omnismc.pc
+#   --destdir  a staging root to copy into (packaging: DESTDIR), default none
+#   --firmware also build and install the lean firmware archive
+#
+# This does what cargo-c's `cargo cinstall` would, with cargo alone: cargo-c is not a Rust
+# toolchain component and compiling it from crates.io costs CI many minutes (see the README).
+set -euo pipefail
+prefix=/usr/local
+destdir=
+firmware=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --prefix) prefix=${2:?--prefix needs a folder}; shift 2 ;;
+    --prefix=*) prefix=${1#--prefix=}; shift ;;
+    --destdir) destdir=${2:?--destdir needs a folder}; shift 2 ;;
+    --destdir=*) destdir=${1#--destdir=}; shift ;;
+    --firmware) firmware=1; shift ;;
+    -h|--help) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "error: unknown argument $1 (capi/install.sh --help)" >&2; exit 2 ;;
+  esac
+done
+case "$prefix" in
+  /*) ;;
+  *) echo "error: --prefix must be an absolute path (got $prefix)" >&2; exit 2 ;;
+esac
+root=$(cd "$(dirname "$0")/.." && pwd)
+version=$(sed -n 's/^version = "\(.*\)"/\1/p' "$root/capi/Cargo.toml" | head -n 1)
+major=${version%%.*}
+target_dir=${CARGO_TARGET_DIR:-$root/target}
+
+cargo build --release -p omnismc-capi --lib --manifest-path "$root/Cargo.toml"
+if [ "$firmware" = 1 ]; then
+  # `cargo rustc --crate-type staticlib`: rustc skips LTO when an rlib is built beside (the crate's
+  # crate-type lists three), and the archive would carry every crate's objects unoptimised.
+  cargo rustc --profile firmware -p omnismc-capi --lib --no-default-features --features libm \
+    --crate-type staticlib --manifest-path "$root/Cargo.toml"
+fi
+
+out=$destdir$prefix
+libdir=$out/lib
+install -d "$out/include" "$libdir/pkgconfig" "$libdir/cmake/omnismc"
+install -m 644 "$root/include/omnismc.h" "$out/include/omnismc.h"
+install -m 644 "$target_dir/release/libomnismc_capi.a" "$libdir/libomnismc.a"
+install -m 755 "$target_dir/release/libomnismc_capi.so" "$libdir/libomnismc.so.$version"
+ln -sf "libomnismc.so.$version" "$libdir/libomnismc.so.$major"
+ln -sf "libomnismc.so.$major" "$libdir/libomnismc.so"
+if [ "$firmware" = 1 ]; then
+  install -m 644 "$target_dir/firmware/libomnismc_capi.a" "$libdir/libomnismc_firmware.a"
+fi
+
+cat > "$libdir/pkgconfig/omnismc.pc" <<EOF
+prefix=$prefix
+exec_prefix=\${prefix}
+libdir=\${exec_prefix}/lib
+includedir=\${prefix}/include
+
+Name: omnismc
+Description: ASMC-RBF and SMC for a three-wheeled omnidirectional robot: the plant, the controllers and the firmware kit in caller-provided storage
+Version: $version
+Libs: -L\${libdir} -lomnismc
+Libs.private: -lm -lpthread -ldl
+Cflags: -I\${includedir}
+EOF
+if [ "$firmware" = 1 ]; then
+  cat > "$libdir/pkgconfig/omnismc-firmware.pc" <<EOF
+prefix=$prefix
+exec_prefix=\${prefix}
+libdir=\${exec_prefix}/lib
+includedir=\${prefix}/include
+
+Name: omnismc-firmware
+Description: omnismc's C API as a lean no_std static library for firmware (no heap, no std, abort on panic)
+Version: $version
+Libs: \${libdir}/libomnismc_firmware.a
+Cflags: -I\${includedir}
+EOF
+fi
+
+cat > "$libdir/cmake/omnismc/omnismc-config.cmake" <<'EOF'
+# omnismc's C API. find_package(omnismc) defines the imported targets
+#   omnismc::omnismc   the shared library
+#   omnismc::static    the static library (hosted; brings its system libraries)
+#   omnismc::firmware  the lean no_std static library, when installed (capi/install.sh --firmware)
+# each with the header's folder as its include directory.
+get_filename_component(_omnismc_prefix "${CMAKE_CURRENT_LIST_DIR}/../../.." ABSOLUTE)
+if(NOT TARGET omnismc::omnismc)
+  add_library(omnismc::omnismc SHARED IMPORTED)
+  set_target_properties(omnismc::omnismc PROPERTIES
+    IMPORTED_LOCATION "${_omnismc_prefix}/lib/libomnismc.so.@VERSION@"
+    IMPORTED_SONAME "libomnismc.so.@MAJOR@"
+    INTERFACE_INCLUDE_DIRECTORIES "${_omnismc_prefix}/include")
+  add_library(omnismc::static STATIC IMPORTED)
+  set_target_properties(omnismc::static PROPERTIES
+    IMPORTED_LOCATION "${_omnismc_prefix}/lib/libomnismc.a"
+    INTERFACE_INCLUDE_DIRECTORIES "${_omnismc_prefix}/include"
+    INTERFACE_LINK_LIBRARIES "m;pthread;dl")
+  if(EXISTS "${_omnismc_prefix}/lib/libomnismc_firmware.a")
+    add_library(omnismc::firmware STATIC IMPORTED)
+    set_target_properties(omnismc::firmware PROPERTIES
+      IMPORTED_LOCATION "${_omnismc_prefix}/lib/libomnismc_firmware.a"
+      INTERFACE_INCLUDE_DIRECTORIES "${_omnismc_prefix}/include")
+  endif()
+endif()
+unset(_omnismc_prefix)
+EOF
+sed -i "s/@VERSION@/$version/; s/@MAJOR@/$major/" "$libdir/cmake/omnismc/omnismc-config.cmake"
+
+minor=${version#*.}
+minor=${minor%%.*}
+cat > "$libdir/cmake/omnismc/omnismc-config-version.cmake" <<EOF
+# omnismc $version: compatible with a request for the same major version at or below it (before
+# 1.0, the same minor version too, as semantic versioning has it).
+set(PACKAGE_VERSION "$version")
+set(PACKAGE_VERSION_COMPATIBLE FALSE)
+if(NOT PACKAGE_FIND_VERSION VERSION_GREATER PACKAGE_VERSION
+   AND "\${PACKAGE_FIND_VERSION_MAJOR}" STREQUAL "$major"
+   AND ("$major" STREQUAL "0" AND "\${PACKAGE_FIND_VERSION_MINOR}" STREQUAL "$minor" OR NOT "$major" STREQUAL "0"))
+  set(PACKAGE_VERSION_COMPATIBLE TRUE)
+endif()
+if(PACKAGE_FIND_VERSION STREQUAL PACKAGE_VERSION)
+  set(PACKAGE_VERSION_EXACT TRUE)
+endif()
+EOF
+
+echo "installed omnismc $version under $out:"
+(cd "$out" && find include lib -maxdepth 4 \( -name 'omnismc*' -o -name 'libomnismc*' \) | sort | sed 's/^/  /')
