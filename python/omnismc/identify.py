@@ -14,7 +14,7 @@ fitted directly (in logarithms: each stays positive), so the five coefficients a
 by construction.
 
 The fit is **multiple-shooting output error**: the estimation part of the log is cut into
-segments (0.2 s by default); each segment's start state (pose and velocity) is a free parameter,
+segments (0.5 s by default); each segment's start state (pose and velocity) is a free parameter,
 and the plant (the Rust core's, :meth:`omnismc.Plant.simulate_segments`) is simulated over the
 segment with the logged inputs held (zero-order hold); the residuals are the simulated pose minus
 the measured one, weighted by each channel's noise. Nothing is differentiated, so the noise of
@@ -392,7 +392,7 @@ def _fit_starts(problem: _Problem, theta: Array, starts: Array) -> Array:
     return np.asarray(res.x)
 
 
-def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, segment: float = 0.2,
+def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, segment: float = 0.5,
              level: float = 0.95, method: str = "output_error", horizon: float = 2.0,
              substeps: Optional[int] = None, initial: Optional[Mapping[str, float]] = None,
              max_evaluations: int = 2000) -> Identification:
@@ -402,7 +402,11 @@ def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, s
     ``known``: ``wheel_distance`` (m), ``wheel_radius`` (m) and ``drive_gain`` (required), and
     any estimable parameter that is known too (then held). ``validation``: the fraction of the
     log at its end held out (not fitted) to score the identified plant (``fit``); 0 for none.
-    ``segment``: the multiple-shooting segments' length, s (at least 3 samples). ``level``: the
+    ``segment``: the multiple-shooting segments' length, s (at least 3 samples). Each segment
+    spends six of its samples' worth of information on its start state: 0.5 s segments gave 3 to
+    5 times smaller errors and standard deviations than 0.2 s ones on a 200 Hz log (the README's
+    table); shorter ones tolerate more of what the model lacks (wheel slip, a disturbance), which
+    a segment integrates for its length. ``level``: the
     confidence intervals' level. ``method``: ``"output_error"`` (default, see the module) or
     ``"equation_error"`` (the yardstick: least squares on Savitzky–Golay derivatives, biased by
     the smoothing; its intervals only say how well it fits its own biased equation).

@@ -117,28 +117,23 @@ def test_the_issues_accuracy_at_half_a_millimetre(clean):
 
 
 @pytest.mark.parametrize("rate", [100.0, 200.0])
-def test_within_one_percent_at_five_hundredths_of_a_millimetre(clean, rate):
-    """0.05 mm: friction and wheel inertia within 1 % with the default 0.2 s segments, body
-    inertia and mass within 2 % (their standard deviations are 0.5 % here); every parameter
-    within 1 % with 0.5 s segments, whose fewer free start states leave more of the log to the
-    parameters (5 times smaller standard deviations)."""
+def test_every_parameter_within_one_percent_at_five_hundredths_of_a_millimetre(clean, rate):
+    """0.05 mm: every parameter within 1 % (with the default 0.5 s segments); 0.2 s segments,
+    whose many free start states take more of the log, leave larger standard deviations."""
     log = _noisy(clean[rate], 5e-5, 2)
     ident = identify(log, KNOWN)
-    for name in ("wheel_friction", "wheel_inertia"):
-        assert _error(ident, ROBOT, name) < 0.01, (rate, name, ident.table(ROBOT))
-    for name in ("body_inertia", "mass"):
-        assert _error(ident, ROBOT, name) < 0.02, (rate, name, ident.table(ROBOT))
-    long = identify(log, KNOWN, segment=0.5)
     for name in PARAMS:
-        assert _error(long, ROBOT, name) < 0.01, (rate, name, long.table(ROBOT))
-        assert long.std[name] < ident.std[name]
+        assert _error(ident, ROBOT, name) < 0.01, (rate, name, ident.table(ROBOT))
+    short = identify(log, KNOWN, segment=0.2)
+    for name in PARAMS:
+        assert short.std[name] > ident.std[name]
+        assert abs(short.estimate[name] - getattr(ROBOT, name)) < 3 * short.std[name], (name, short.table(ROBOT))
 
 
 def test_another_plant_and_a_coarser_rate(clean):
     """Table 1's robot, 100 Hz, 0.5 mm: friction and wheel inertia within 3 %; its body inertia
-    (11.25 kg·m²: a heading time constant of 0.5 s, slow against 0.2 s segments) and mass are
-    known less well (8 % and 18 % standard deviations), and each estimate lies within three
-    of its standard deviations of the truth."""
+    (11.25 kg·m²: a heading time constant of 0.5 s) and mass are known less well, and each
+    estimate lies within three of its standard deviations of the truth."""
     table1 = omnismc.RobotParams()
     log = simulate_experiment(table1, duration=30.0, rate=100.0, noise=5e-4, seed=4)
     known = {k: getattr(table1, k) for k in KNOWN}
@@ -161,26 +156,28 @@ def test_equation_error_is_the_biased_yardstick(clean):
 
 
 def test_intervals_cover_the_truth_at_their_level(clean):
-    """95 % intervals over 30 noise seeds (10 s logs): each parameter's covers the truth at least
+    """95 % intervals over 30 noise seeds (10 s logs, 0.5 and 0.2 s segments): each parameter's
+    covers the truth at least
     24 times (a correct 95 % interval misses more than 6 of 30 with probability 1e-3), all of
     them together at least 106 of 120; and they are not wider than they must be: each stated
     standard deviation within a factor 2 of the spread of the estimates over the seeds."""
     base = clean[200.0].slice(0, 2001)
-    hits = {n: 0 for n in PARAMS}
-    est = {n: [] for n in PARAMS}
-    stated = {n: [] for n in PARAMS}
-    for seed in range(30):
-        ident = identify(_noisy(base, 5e-4, 100 + seed), KNOWN, validation=0.0)
+    for segment in (0.5, 0.2):
+        hits = {n: 0 for n in PARAMS}
+        est = {n: [] for n in PARAMS}
+        stated = {n: [] for n in PARAMS}
+        for seed in range(30):
+            ident = identify(_noisy(base, 5e-4, 100 + seed), KNOWN, validation=0.0, segment=segment)
+            for n in PARAMS:
+                lo, hi = ident.interval[n]
+                hits[n] += lo <= getattr(ROBOT, n) <= hi
+                est[n].append(ident.estimate[n])
+                stated[n].append(ident.std[n])
         for n in PARAMS:
-            lo, hi = ident.interval[n]
-            hits[n] += lo <= getattr(ROBOT, n) <= hi
-            est[n].append(ident.estimate[n])
-            stated[n].append(ident.std[n])
-    for n in PARAMS:
-        assert hits[n] >= 24, (n, hits)
-        ratio = np.median(stated[n]) / np.std(est[n])
-        assert 0.5 < ratio < 2.0, (n, ratio)
-    assert sum(hits.values()) >= 106, hits
+            assert hits[n] >= 24, (segment, n, hits)
+            ratio = np.median(stated[n]) / np.std(est[n])
+            assert 0.5 < ratio < 2.0, (segment, n, ratio)
+        assert sum(hits.values()) >= 106, (segment, hits)
 
 
 # ----- refusals ---------------------------------------------------------------------------------
