@@ -70,7 +70,7 @@ fn the_exported_asmc_rbf_is_its_scenarios_controller() {
         ),
         (settings::INPUT_LIMIT, settings::RATE_LIMIT),
     );
-    assert!(sim::REPRODUCIBLE);
+    const { assert!(sim::REPRODUCIBLE) };
     assert_eq!(got.to_bits(), expected.to_bits(), "{got} vs {expected}");
 }
 
