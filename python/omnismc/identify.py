@@ -416,6 +416,10 @@ def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, s
     (default: steps of at most 5 ms). ``initial``: a first guess (default: the equation-error
     estimate). ``max_evaluations``: a bound on the simulations of the log.
 
+    The fit uses the log's pose and inputs; its wheel speeds or encoder counts, when it has
+    them, are not used (they would need the encoders' own noise model), nor is its first
+    guess refined from them.
+
     A log that does not excite the plant (a straight line, a robot at rest, a heading that never
     changes) is refused with :class:`omnismc.ParameterError` saying what is missing, as is one whose
     fit leaves a parameter's relative standard deviation above 50 %. Needs scipy
