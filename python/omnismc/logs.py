@@ -156,6 +156,14 @@ class Log:
         return a
 
     @property
+    def units(self) -> Dict[str, str]:
+        """The unit of each column the log has (SI: the readers convert), by role."""
+        roles = ["t", *POSE, *INPUTS]
+        roles += list(WHEELS) if self.wheel_speeds is not None else []
+        roles += list(COUNTS) if self.encoder_counts is not None else []
+        return {r: UNITS[r] for r in roles}
+
+    @property
     def heading(self) -> Array:
         """The heading, unwrapped (continuous), rad, (N,)."""
         return np.unwrap(self.pose[:, 2])

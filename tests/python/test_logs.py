@@ -32,6 +32,9 @@ def test_a_valid_log_keeps_its_columns():
     assert len(log) == 50 and log.pose.shape == (50, 3) and log.inputs.shape == (50, 3)
     assert log.rate == pytest.approx(100.0) and log.duration == pytest.approx(0.49)
     assert "50 rows" in repr(log)
+    assert log.units == {"t": "s", "x": "m", "y": "m", "phi": "rad", "u1": "drive input", "u2": "drive input",
+                         "u3": "drive input"}
+    assert _log(wheel_speeds=np.zeros((50, 3))).units["w2"] == "rad/s"
 
 
 def test_a_nan_names_the_column_and_the_row():
