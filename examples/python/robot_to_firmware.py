@@ -49,7 +49,7 @@ GEOMETRY = ("wheel_distance", "wheel_radius", "drive_gain")
 #: The firmware operating point (the README's software-in-the-loop study) with an input limit.
 FIRMWARE = {"control_period": 1e-3, "compute_delay": 1e-3, "encoder_resolution": 4096, "heading_wrap": True,
             "input_limit": 200.0}
-SPACE = {"surface.lambda": (5.0, 100.0), "surface.eta": (5.0, 60.0)}
+SPACE = {"surface.lambda": (5.0, 250.0), "surface.eta": (5.0, 60.0)}
 BUDGETS = {"small": {"duration": 20.0, "n_plants": 6, "max_evaluations": 40, "t_end": 3.0, "held_out": 8},
            "full": {"duration": 30.0, "n_plants": 16, "max_evaluations": 200, "t_end": 4.0, "held_out": 32}}
 
@@ -110,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     cerr = {c: 100 * (ident.coefficients[c] / truth_c[c] - 1) for c in COEFFICIENTS}
     inside = {n: ident.interval[n][0] <= getattr(ROBOT, n) <= ident.interval[n][1] for n in ident.names}
     report.append(f"2. identified in {seconds:.1f} s ({ident.segments} segments): "
-                  + ", ".join(f"{n} {ident.estimate[n]:.4g} ({errors[n]:+.2f} %, ±{196 * ident.std[n] / ident.estimate[n]:.1f} %)"
+                  + ", ".join(f"{n} {ident.estimate[n]:.4g} ({errors[n]:+.2f} %, ±{196 * ident.std[n] / ident.estimate[n]:.2g} %)"
                               for n in ident.names)
                   + "; coefficients within " + f"{max(abs(v) for v in cerr.values()):.2f} %"
                   + "; held-out fit " + ", ".join(f"{a} {v:.1f} %" for a, v in ident.fit.items()))
@@ -129,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     before = omnismc.monte_carlo(model_based, held, perturb=spread, seed=tuned.test_seed, progress=False)
     after = omnismc.monte_carlo(tuned.best, held, perturb=spread, seed=tuned.test_seed, progress=False)
     p95 = lambda mc: float(np.percentile(mc.metrics["steady_state_error"], 95))  # noqa: E731
-    report.append(f"3. tuned {list(SPACE)} over " + ", ".join(f"{k} ±{100 * v:.1f} %" for k, v in spread.items())
+    report.append(f"3. tuned {list(SPACE)} over " + ", ".join(f"{k} ±{100 * v:.2g} %" for k, v in spread.items())
                   + f" ({budget['n_plants']} plants, {tuned.evaluations} candidates, {seconds:.0f} s): "
                   + ", ".join(f"{k} = {np.round(v, 1).tolist()}" for k, v in tuned.settings.items())
                   + f"; p95 steady-state error on {held} held-out plants {p95(before):.3g} m untuned → "
