@@ -18,8 +18,8 @@
 #   --destdir  a staging root to copy into (packaging: DESTDIR), default none
 #   --firmware also build and install the lean firmware archive
 #
-# This does what cargo-c's `cargo cinstall` would, with cargo alone: cargo-c is not a Rust
-# toolchain component and compiling it from crates.io costs CI many minutes (see the README).
+# This does what cargo-c's `cargo cinstall` would, with cargo alone: cargo-c is no part of the Rust
+# toolchain and would first be built from crates.io (see the README).
 set -euo pipefail
 prefix=/usr/local
 destdir=

@@ -495,11 +495,11 @@ def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, s
                                      field=f"initial.{k}", value=v, expected=f"one of {list(ESTIMABLE)}")
             eq[k] = _positive(f"initial.{k}", v)
     guess = _fallback({k: v for k, v in eq.items() if k in names}, fixed)
+    # Each channel weighted by its noise as the log shows it (refined from the residuals below).
     sigma = np.maximum(noise, 1e-9 * np.maximum(np.ptp(y, axis=0), 1e-3))
-    # Equal weights in metres and radians to start: the heading's noise seen over the wheel distance.
     problem = _Problem(t, y, u, fixed, names, length, sigma, substeps)
     theta0 = np.log([guess[k] for k in names])
-    pos, vel, _ = _savgol(y, t, 0.1)
+    _, vel, _ = _savgol(y, t, 0.1)
     starts0 = np.column_stack([y[problem.first], vel[problem.first]]).ravel()
 
     if method == "equation_error":
