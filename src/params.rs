@@ -1,7 +1,7 @@
 //! Physical parameters of the robot (Table 1 of the paper) and the coefficients derived from them.
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{lit, to_f64, Real, Scalar};
 
 /// Physical parameters of the three-wheeled omnidirectional robot, SI units.
 ///
@@ -45,9 +45,9 @@ pub struct Coefficients<T> {
     pub b2: T,
 }
 
-impl<T: Real> RobotParams<T> {
+impl<T: Scalar> RobotParams<T> {
     /// The same parameters in another precision (rounded to nearest; checked again).
-    pub fn cast<U: Real>(&self) -> Result<RobotParams<U>, Error> {
+    pub fn cast<U: Scalar>(&self) -> Result<RobotParams<U>, Error> {
         let c = |v: T| lit::<U>(to_f64(v));
         RobotParams::new(
             c(self.mass),
@@ -156,19 +156,15 @@ impl<T: Real> RobotParams<T> {
     }
 
     /// The same robot with mass, wheel friction and body inertia multiplied by the given factors
-    /// (a model-mismatch study); each factor must be > 0 (friction's may be 0).
+    /// (a model-mismatch study); each factor must be > 0 (friction's may be 0), and is named
+    /// by its parameter in an error.
     pub fn scaled(&self, mass: T, wheel_friction: T, body_inertia: T) -> Result<Self, Error> {
         Self::new(
-            self.mass * check("mass_factor", mass, Expected::Positive)?,
-            self.body_inertia * check("body_inertia_factor", body_inertia, Expected::Positive)?,
+            self.mass * check("mass", mass, Expected::Positive)?,
+            self.body_inertia * check("body_inertia", body_inertia, Expected::Positive)?,
             self.wheel_distance,
             self.drive_gain,
-            self.wheel_friction
-                * check(
-                    "wheel_friction_factor",
-                    wheel_friction,
-                    Expected::NonNegative,
-                )?,
+            self.wheel_friction * check("wheel_friction", wheel_friction, Expected::NonNegative)?,
             self.wheel_inertia,
             self.wheel_radius,
         )
@@ -201,6 +197,29 @@ impl<T: Real> RobotParams<T> {
             ("wheel_inertia", self.wheel_inertia),
             ("wheel_radius", self.wheel_radius),
         ]
+    }
+}
+
+impl<T: Real> RobotParams<T> {
+    /// Parameters as given, unchecked (e.g. gathered from validated ones, run by run).
+    pub(crate) fn from_parts(
+        mass: T,
+        body_inertia: T,
+        wheel_distance: T,
+        drive_gain: T,
+        wheel_friction: T,
+        wheel_inertia: T,
+        wheel_radius: T,
+    ) -> Self {
+        Self {
+            mass,
+            body_inertia,
+            wheel_distance,
+            drive_gain,
+            wheel_friction,
+            wheel_inertia,
+            wheel_radius,
+        }
     }
 
     /// Robot mass M, kg.
@@ -258,7 +277,7 @@ impl<T: Real> RobotParams<T> {
     }
 }
 
-impl<T: Real> Default for RobotParams<T> {
+impl<T: Scalar> Default for RobotParams<T> {
     fn default() -> Self {
         Self::table1()
     }

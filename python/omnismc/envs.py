@@ -30,9 +30,10 @@ scenario's disturbance, noise and actuator limits.
 - ``reset(seed=...)`` re-seeds the measurement noise (and gymnasium's ``np_random``): the same
   seed gives the same episode.
 - ``render_mode="rgb_array"``: ``render()`` returns the frame now, a ``numpy.uint8`` array
-  (480, 480, 3) of the robot (body, heading, its three wheels), the reference path and the
-  trail since ``reset`` (drawn by :mod:`omnismc.drawing`; needs matplotlib). ``None`` (the
-  default): no frames. Other modes are refused.
+  (480, 480, 3) of the robot (body, heading, its three wheels and their inputs in force as
+  arrows), the reference path and its point now, and the trail since ``reset``: the drawing of
+  ``SimResult.animate()`` (:mod:`omnismc.drawing`; needs matplotlib). ``None`` (the default):
+  no frames. Other modes are refused.
 - The environment copies (``copy.deepcopy``) and pickles mid-episode: the copy continues bit for
   bit as the original.
 """
@@ -43,13 +44,18 @@ import math
 import numbers
 from typing import Any, Dict, List, Optional, Tuple
 
-import gymnasium
 import numpy as np
-from gymnasium import spaces
 
 from . import _core
 from ._api import Scenario, paper_scenario
+from ._extras import require
 from .errors import DivergenceError, ParameterError
+
+# Without gymnasium, an ImportError that names the extra to install.
+require("gym", "gymnasium", "omnismc.envs")
+
+import gymnasium  # noqa: E402
+from gymnasium import spaces  # noqa: E402
 
 #: ``render_mode`` values the environment accepts (besides None).
 RENDER_MODES = ["rgb_array"]
@@ -80,7 +86,8 @@ _F32_MAX = float(np.finfo(np.float32).max)
 def _action_bound(name: str, v: Any) -> float:
     """A bound of the (float32) action space: a number > 0 that float32 holds, not as 0."""
     x = _positive(name, v)
-    if not 0.0 < float(np.float32(x)) <= _F32_MAX or x > _F32_MAX:
+    # Compared before the cast: a number beyond float32 is refused, not cast (numpy would warn).
+    if x > _F32_MAX or not 0.0 < float(np.float32(x)) <= _F32_MAX:
         expected = f"a number in (0, {_F32_MAX:g}] that float32 holds (the action space's type)"
         raise ParameterError(f"invalid {name} = {v!r}: expected {expected}", field=name, value=v, expected=expected)
     return x
@@ -95,18 +102,37 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
 
     metadata: Dict[str, Any] = {"render_modes": list(RENDER_MODES), "render_fps": 30}
 
-    def __init__(self, scenario: Optional[Scenario] = None, *, residual: bool = False,
-                 max_input: Optional[float] = None, residual_limit: float = 20.0, lost: float = 0.5,
-                 render_mode: Optional[str] = None) -> None:
+    def __init__(
+        self,
+        scenario: Optional[Scenario] = None,
+        *,
+        residual: bool = False,
+        max_input: Optional[float] = None,
+        residual_limit: float = 20.0,
+        lost: float = 0.5,
+        render_mode: Optional[str] = None,
+    ) -> None:
         if scenario is not None and not isinstance(scenario, Scenario):
-            raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
-                                 value=scenario, expected="an omnismc.Scenario (or None: the default)")
+            raise ParameterError(
+                f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
+                field="scenario",
+                value=scenario,
+                expected="an omnismc.Scenario (or None: the default)",
+            )
         if not isinstance(residual, (bool, np.bool_)):
-            raise ParameterError(f"invalid residual = {residual!r}: expected True or False", field="residual",
-                                 value=residual, expected="True or False")
+            raise ParameterError(
+                f"invalid residual = {residual!r}: expected True or False",
+                field="residual",
+                value=residual,
+                expected="True or False",
+            )
         if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ParameterError(f"invalid render_mode = {render_mode!r}: expected None or one of {RENDER_MODES}",
-                                 field="render_mode", value=render_mode, expected=f"None or one of {RENDER_MODES}")
+            raise ParameterError(
+                f"invalid render_mode = {render_mode!r}: expected None or one of {RENDER_MODES}",
+                field="render_mode",
+                value=render_mode,
+                expected=f"None or one of {RENDER_MODES}",
+            )
         self.scenario = scenario if scenario is not None else default_scenario()
         self.residual = bool(residual)
         self.lost = _positive("lost", lost, allow_inf=True)
@@ -114,9 +140,13 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         if max_input is not None:
             limit = _action_bound("max_input", max_input)
         elif self.scenario.input_limit is not None and self.scenario.input_limit > _F32_MAX:
-            raise ParameterError(f"the scenario's input_limit = {self.scenario.input_limit:g} is beyond the float32 "
-                                 "action space: give max_input", field="max_input", value=None,
-                                 expected=f"a number in (0, {_F32_MAX:g}]")
+            raise ParameterError(
+                f"the scenario's input_limit = {self.scenario.input_limit:g} is beyond the float32 "
+                "action space: give max_input",
+                field="max_input",
+                value=None,
+                expected=f"a number in (0, {_F32_MAX:g}]",
+            )
         else:
             limit = float(self.scenario.input_limit or 300.0)
         bound = residual_limit if self.residual else limit
@@ -130,8 +160,9 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         self._trail: List[Tuple[float, float]] = []
         self._renderer: Any = None
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
-              ) -> Tuple[np.ndarray, Dict[str, Any]]:
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
         super().reset(seed=seed)
         noise_seed = None if seed is None else int(self.np_random.integers(0, 2**63))
         self._stepper.reset(noise_seed)
@@ -144,7 +175,8 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         if self._needs_reset:
             raise gymnasium.error.ResetNeeded(
-                "the episode has ended (terminated or truncated): call reset() before step()")
+                "the episode has ended (terminated or truncated): call reset() before step()"
+            )
         stepper = self._stepper
         if not (type(action) is np.ndarray and action.dtype in _FAST_ACTIONS):
             action = self._numbers(action)
@@ -165,8 +197,13 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             self._trail.append((float(x[0]), float(x[1])))
             if len(self._trail) > TRAIL_POINTS:
                 del self._trail[: len(self._trail) - TRAIL_POINTS]
-        return (stepper.observe(), float(reward), terminated, truncated,
-                {"t": stepper.time, "u": applied, "lost": stepper.lost})
+        return (
+            stepper.observe(),
+            float(reward),
+            terminated,
+            truncated,
+            {"t": stepper.time, "u": applied, "lost": stepper.lost},
+        )
 
     def _numbers(self, action: Any) -> np.ndarray:
         """An action given as anything but a float array: 3 real numbers (ints or floats, not
@@ -177,10 +214,15 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             u = np.asarray(None)
         if u.dtype.kind not in "fiu" or u.shape != (3,):
             what = f"an array of {u.dtype} of shape {u.shape}" if u.dtype.kind != "O" else repr(action)
-            raise ParameterError(f"invalid action = {what}: expected 3 real numbers (the action space "
-                                 f"{self.action_space})", field="action", value=action,
-                                 expected=f"3 real numbers in {self.action_space} (others are clipped to it)")
-        return u.astype(np.float64)
+            raise ParameterError(
+                f"invalid action = {what}: expected 3 real numbers (the action space {self.action_space})",
+                field="action",
+                value=action,
+                expected=f"3 real numbers in {self.action_space} (others are clipped to it)",
+            )
+        # Beyond float64 (a longdouble 1e4000) is ±inf, clipped as documented: no numpy warning.
+        with np.errstate(over="ignore"):
+            return u.astype(np.float64)
 
     def render(self) -> Optional[np.ndarray]:
         """The frame now (``render_mode="rgb_array"``): a (480, 480, 3) ``uint8`` image of the
@@ -193,10 +235,18 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             steps = max(2, min(2001, round(self.scenario.t_end / self.scenario.control_period) + 1))
             path = self._stepper.reference_path(np.linspace(0.0, self.scenario.t_end, steps))
             plant = self.scenario.plant_params or self.scenario.params
-            self._renderer = FrameRenderer(path, plant["wheel_distance"], plant["wheel_radius"])
+            # Arrows of the inputs: the reference's peak feed-forward input drawn 1.5 body radii long.
+            peak = _core.feasibility(self.scenario).get("peak_input") or 100.0
+            self._renderer = FrameRenderer(path, plant["wheel_distance"], plant["wheel_radius"], input_scale=peak / 1.5)
         x = self._stepper.state
-        frame: np.ndarray = self._renderer((x[0], x[1], x[2]), np.array(self._trail),
-                                           label=f"t = {self._stepper.time:.3f} s")
+        now = self._stepper.time
+        frame: np.ndarray = self._renderer(
+            (x[0], x[1], x[2]),
+            np.array(self._trail),
+            label=f"t = {now:.3f} s",
+            inputs=self._stepper.input,
+            reference=self._stepper.reference_path([now])[0, :2],
+        )
         return frame
 
     def close(self) -> None:

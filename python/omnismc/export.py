@@ -287,7 +287,7 @@ def export_rust(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, 
     and are refused otherwise)."""
     spec = _Spec(scenario, "rust", reference)
     s, g = spec.settings, spec
-    uses = ["lit", "Error", "Real", "RobotParams", "SlidingSurface", "Switching"]
+    uses = ["lit", "Error", "RobotParams", "Scalar", "SlidingSurface", "Switching"]
     if g.kind == "asmc_rbf":
         uses += ["AsmcRbf", "AsmcRbfSettings"]
     else:
@@ -324,18 +324,18 @@ def export_rust(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, 
         "/// The switching function.",
         f"pub const SWITCHING: Switching<f64> = {sw};",
         "",
-        "fn robot<T: Real>(p: &[f64; 7]) -> Result<RobotParams<T>, Error> {",
+        "fn robot<T: Scalar>(p: &[f64; 7]) -> Result<RobotParams<T>, Error> {",
         "    let [m, iv, l, k, c, iw, r] = *p;",
         "    RobotParams::new(lit(m), lit(iv), lit(l), lit(k), lit(c), lit(iw), lit(r))",
         "}",
         "",
         "/// The controller's model in `T`.",
-        "pub fn model<T: Real>() -> Result<RobotParams<T>, Error> {",
+        "pub fn model<T: Scalar>() -> Result<RobotParams<T>, Error> {",
         "    robot(&MODEL)",
         "}",
         "",
         "/// The sliding surface in `T`.",
-        "pub fn surface<T: Real>() -> SlidingSurface<T> {",
+        "pub fn surface<T: Scalar>() -> SlidingSurface<T> {",
         "    let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));",
         "    let switching = match SWITCHING {",
         "        Switching::Sign => Switching::Sign,",
@@ -376,7 +376,7 @@ def export_rust(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, 
             f"pub const ESTIMATE_RANGE: Option<f64> = {_r_option(s['estimate_range'])};",
             "",
             "/// The ASMC-RBF's settings in `T`.",
-            "pub fn settings<T: Real>() -> AsmcRbfSettings<T> {",
+            "pub fn settings<T: Scalar>() -> AsmcRbfSettings<T> {",
             "    let o = |v: Option<f64>| v.map(lit::<T>);",
             "    AsmcRbfSettings {",
             "        learning_rate: Vector3::new(lit(LEARNING_RATE[0]), lit(LEARNING_RATE[1]), lit(LEARNING_RATE[2])),",
@@ -395,7 +395,7 @@ def export_rust(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, 
             "}",
             "",
             "/// The controller in `T`, in its initial state.",
-            "pub fn controller<T: Real>() -> Result<AsmcRbf<T>, Error> {",
+            "pub fn controller<T: Scalar>() -> Result<AsmcRbf<T>, Error> {",
             "    AsmcRbf::new(model()?, surface(), settings())",
             "}",
             "",
@@ -407,7 +407,7 @@ def export_rust(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, 
             f"pub const COMPENSATION: ModelCompensation = {comp};",
             "",
             "/// The controller in `T`, in its initial state.",
-            "pub fn controller<T: Real>() -> Result<Smc<T>, Error> {",
+            "pub fn controller<T: Scalar>() -> Result<Smc<T>, Error> {",
             "    let smc = Smc::new(model()?, surface(), COMPENSATION)?;",
             "    match INPUT_LIMIT {",
             "        Some(limit) => smc.with_input_limit(lit(limit)),",
@@ -421,20 +421,20 @@ def export_rust(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, 
         if g.reference_kind == "circle":
             out += ["/// The reference: radius m, laps per second, heading rate rad/s.",
                     f"pub const CIRCLE: [f64; 3] = {_r_array([r['radius'], r['frequency'], r['yaw_rate']])};",
-                    "", "/// The reference in `T`.", "pub fn reference<T: Real>() -> Result<Circle<T>, Error> {",
+                    "", "/// The reference in `T`.", "pub fn reference<T: Scalar>() -> Result<Circle<T>, Error> {",
                     "    Circle::new(lit(CIRCLE[0]), lit(CIRCLE[1]), lit(CIRCLE[2]))", "}", ""]
         elif g.reference_kind == "line":
             out += ["/// The reference: a line from START (m, m, rad) at VELOCITY.",
                     f"pub const LINE_START: [f64; 3] = {_r_array(r['start'])};",
                     f"pub const LINE_VELOCITY: [f64; 3] = {_r_array(r['velocity'])};", "",
-                    "/// The reference in `T`.", "pub fn reference<T: Real>() -> Result<Line<T>, Error> {",
+                    "/// The reference in `T`.", "pub fn reference<T: Scalar>() -> Result<Line<T>, Error> {",
                     "    let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));",
                     "    Line::new(v(LINE_START), v(LINE_VELOCITY))", "}", ""]
         else:
             out += ["/// The reference: a figure-eight of width m, height m, laps per second, heading rate rad/s.",
                     f"pub const FIGURE_EIGHT: [f64; 4] = "
                     f"{_r_array([r['width'], r['height'], r['frequency'], r['yaw_rate']])};", "",
-                    "/// The reference in `T`.", "pub fn reference<T: Real>() -> Result<FigureEight<T>, Error> {",
+                    "/// The reference in `T`.", "pub fn reference<T: Scalar>() -> Result<FigureEight<T>, Error> {",
                     "    let [w, h, f, y] = FIGURE_EIGHT;", "    FigureEight::new(lit(w), lit(h), lit(f), lit(y))", "}",
                     ""]
     d = g.d

@@ -424,10 +424,9 @@ def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, s
     changes) is refused with :class:`omnismc.ParameterError` saying what is missing, as is one whose
     fit leaves a parameter's relative standard deviation above 50 %. Needs scipy
     (``pip install 'omnismc[tune]'``)."""
-    try:
-        from scipy.optimize import least_squares  # type: ignore[import-untyped, unused-ignore]
-    except ImportError as e:  # pragma: no cover - scipy is an optional extra
-        raise ImportError("identify needs scipy: pip install 'omnismc[tune]'") from e
+    from ._extras import require
+
+    least_squares = require("tune", "scipy.optimize", "omnismc.identify").least_squares
     if not isinstance(log, Log):
         raise ParameterError(f"invalid log = {type(log).__name__}: expected an omnismc.logs.Log (read_csv, "
                              "read_rosbag or Log(...))", field="log", value=repr(log)[:80],

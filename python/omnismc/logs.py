@@ -7,8 +7,8 @@ counts; SI units inside (the readers convert). The input ``inputs[i]`` is taken 
 identification (:func:`omnismc.identify`) simulates the plant with the inputs held so.
 
 - :func:`read_csv`: a CSV file whose columns default to ``SimResult.to_pandas()``'s names
-  (``t, x, y, phi, u1, u2, u3``; ``w1, w2, w3`` for wheel speeds when present), or ``omnismc run
-  --csv``'s (``x (m)``: a unit in parentheses is read and converted).
+  (``t, x, y, phi, u1, u2, u3``; ``w1, w2, w3`` for wheel speeds when present), as ``omnismc run
+  --csv`` writes them too; units from its ``# units:`` line or the header (``x (m)``), converted.
 - :func:`read_rosbag` and :func:`write_rosbag`: ROS 2 bags, sqlite3 or MCAP storage, through the
   ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed.
 
@@ -209,7 +209,9 @@ class Log:
 
     def to_csv(self, path: Union[str, Path]) -> None:
         """Writes the log as CSV with :func:`read_csv`'s default columns (and ``w1..w3``,
-        ``c1..c3`` when present), units in SI, values in their shortest round-trip text;
+        ``c1..c3`` when present) after a ``# units:`` line (units in SI; as ``omnismc run --csv``
+        writes it, ``pandas.read_csv(path, comment="#")`` skips it), values in their shortest
+        round-trip text;
         whole or not at all (see :class:`omnismc.files.OutputFile`)."""
         from .files import OutputFile
 
@@ -223,6 +225,7 @@ class Log:
             cols += list(self.encoder_counts.T)
 
         def fill(f: Any) -> None:
+            f.write(UNITS_COMMENT + " " + ", ".join(f"{n} [{UNITS[n]}]" for n in names) + "\n")
             f.write(",".join(names) + "\n")
             text = [[repr(float(v)) if c.dtype.kind == "f" else str(int(v)) for v in c.tolist()] for c in cols]
             for row in zip(*text):
@@ -239,12 +242,30 @@ class Log:
 
 
 def _split_unit(header: str) -> Tuple[str, Optional[str]]:
-    """``"x (m)"`` → ``("x", "m")``; ``"x"`` → ``("x", None)``."""
+    """``"x (m)"`` or ``"x [m]"`` → ``("x", "m")``; ``"x"`` → ``("x", None)``."""
     h = header.strip()
-    if h.endswith(")") and "(" in h:
-        name, unit = h[:-1].rsplit("(", 1)
-        return name.strip(), unit.strip()
+    for opening, closing in ("()", "[]"):
+        if h.endswith(closing) and opening in h:
+            name, unit = h[:-1].rsplit(opening, 1)
+            return name.strip(), unit.strip()
     return h, None
+
+
+#: The comment line that names each column's unit, as ``omnismc run --csv`` and
+#: :meth:`Log.to_csv` write it before the header: ``# units: t [s], x [m], …``.
+UNITS_COMMENT = "# units:"
+
+
+def _units_comment(line: str, delimiter: str) -> Dict[str, str]:
+    """Column name → unit from a ``# units: t [s], x [m], …`` line (a name without a unit
+    stands alone and is left out)."""
+    text = line.strip()[len(UNITS_COMMENT):]
+    found = {}
+    for item in text.split("," if delimiter == "," else delimiter):
+        name, unit = _split_unit(item)
+        if name and unit is not None:
+            found[name] = unit
+    return found
 
 
 def _factor(role: str, unit: Optional[str], column: str) -> float:
@@ -267,10 +288,12 @@ def read_csv(path: Union[str, Path], columns: Optional[Mapping[str, str]] = None
     ``columns`` maps a role (``t, x, y, phi, u1, u2, u3``, optionally ``w1, w2, w3`` wheel
     speeds or ``c1, c2, c3`` encoder counts) to the file's column name; a role not given takes
     its own name, so a file written from ``SimResult.to_pandas()`` (``df.to_csv(path)``), by
-    ``omnismc run --csv`` (headers such as ``x (m)``) or by :meth:`Log.to_csv` reads as is. A unit
-    in the header's parentheses, or given in ``units`` (role → unit: ``ms``, ``mm``, ``deg``,
-    ``rpm``, …), is converted to SI. Wheel speeds and counts are read when their three columns
-    are there. Errors name the file's column and row (the first data row is row 0)."""
+    ``omnismc run --csv`` or by :meth:`Log.to_csv` reads as is. Lines starting with ``#`` are
+    comments; one before the header that starts ``# units:`` (``# units: t [s], x [m], …``, as
+    those two write it) gives the columns' units. A unit there, in the header itself (``x (m)``
+    or ``x [m]``), or given in ``units`` (role → unit: ``ms``, ``mm``, ``deg``, ``rpm``, …; this
+    one first) is converted to SI. Wheel speeds and counts are read when their three columns
+    are there. Errors name the file's column and row (the first data row is row 0) and line."""
     p = Path(path)
     from .files import read_text
 
@@ -279,11 +302,24 @@ def read_csv(path: Union[str, Path], columns: Optional[Mapping[str, str]] = None
     except ParameterError as e:
         raise ParameterError(str(e).replace("scenario file", "log file"), field="path", value=str(p),
                              expected="a readable CSV file") from None
-    rows = list(csv.reader(text.splitlines(), delimiter=delimiter))
-    rows = [r for r in rows if any(cell.strip() for cell in r)]
+    # Each non-empty, non-comment line with its line number (from 1); a units comment before the
+    # header gives the columns' units.
+    rows: List[List[str]] = []
+    lines: List[int] = []
+    commented: Dict[str, str] = {}
+    for number, line in enumerate(text.splitlines(), start=1):
+        if line.lstrip().startswith("#"):
+            if not rows and line.strip().startswith(UNITS_COMMENT):
+                commented.update(_units_comment(line, delimiter))
+            continue
+        row = next(csv.reader([line], delimiter=delimiter), [])
+        if any(cell.strip() for cell in row):
+            rows.append(row)
+            lines.append(number)
     if not rows:
         raise _refuse("path", str(p), "a CSV file with a header line", f"{p}: the file is empty")
     header = [_split_unit(h) for h in rows[0]]
+    header = [(name, unit if unit is not None else commented.get(name)) for name, unit in header]
     index = {name: i for i, (name, _) in enumerate(header)}
     wanted = dict(columns or {})
     for role in wanted:
@@ -313,7 +349,7 @@ def read_csv(path: Union[str, Path], columns: Optional[Mapping[str, str]] = None
                 data[k, j] = float(cell) if cell else math.nan
             except ValueError:
                 raise _refuse(f"{names[role]}[{k}]", cell, "a number",
-                              f"{p}: {names[role]} at row {k} (line {k + 2}) is {cell!r}: expected a number") from None
+                              f"{p}: {names[role]} at row {k} (line {lines[k + 1]}) is {cell!r}: expected a number") from None
     for j, role in enumerate(roles):
         unit = (units or {}).get(role, header[index[names[role]]][1])
         data[:, j] *= _factor(role, unit, names[role])
@@ -342,12 +378,12 @@ WHEEL_NAMES = ("wheel_1", "wheel_2", "wheel_3")
 
 
 def _rosbags() -> Any:
-    try:
-        import rosbags.rosbag2  # type: ignore[import-not-found, import-untyped, unused-ignore]
-        import rosbags.typesys  # type: ignore[import-not-found, import-untyped, unused-ignore]
-    except ImportError as e:  # pragma: no cover - the optional extra
-        raise ImportError("ROS 2 bags need the rosbags library: pip install 'omnismc[ros]'") from e
-    return rosbags
+    """The rosbags package with its rosbag2 and typesys modules, or MissingExtraError naming the ros extra."""
+    from ._extras import require
+
+    for module in ("rosbags.rosbag2", "rosbags.typesys"):
+        require("ros", module, "reading or writing a ROS 2 bag")
+    return require("ros", "rosbags", "reading or writing a ROS 2 bag")
 
 
 def _typestore() -> Any:

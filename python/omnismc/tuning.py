@@ -18,9 +18,10 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ._api import Scenario, simulate_batch
-from .errors import BoundWarning, ParameterError, SimulationError
-from .montecarlo import _memory_limit, _sample, _valid_draws, _whole
+from ._api import Scenario, _batch
+from ._extras import optional, require
+from .errors import BoundWarning, ParameterError
+from .montecarlo import SEED_END, _memory_limit, _sample, _valid_draws, _whole
 
 #: The score of a candidate that fails (a plant diverges, a setting is refused, a metric has no
 #: samples): worse than any real score, finite so that the optimisers' statistics stay numbers.
@@ -32,14 +33,20 @@ Vector = Union[Sequence[float], np.ndarray]
 Objective = Union[str, Callable[[Dict[str, np.ndarray]], float]]
 OBJECTIVES = ("p95_steady_state_error", "max_steady_state_error", "mean_iae")
 #: The metric each named objective reads.
-OBJECTIVE_METRICS = {"p95_steady_state_error": "steady_state_error", "max_steady_state_error": "steady_state_error",
-                     "mean_iae": "iae"}
+OBJECTIVE_METRICS = {
+    "p95_steady_state_error": "steady_state_error",
+    "max_steady_state_error": "steady_state_error",
+    "mean_iae": "iae",
+}
 #: A tuned value this close to a bound of its range (a fraction of the range's width) warns.
 AT_BOUND = 0.01
 #: Memory a tuning keeps per plant while it scores a candidate (the plant's scenario in Python
 #: and in Rust, its result), bytes: for the up-front check against the machine's memory
 #: (measured: 19 KB for a batch of 20 000 SMC or ASMC-RBF plants).
 BYTES_PER_PLANT = 24 << 10
+_DE = "differential_evolution"
+#: What needs each method's package, for the message when it is missing.
+_NEEDS = {_DE: "tune(method='differential_evolution') (scipy)", "cmaes": "tune(method='cmaes') (cmaes)"}
 
 
 def held_out_seed(seed: int) -> int:
@@ -49,13 +56,23 @@ def held_out_seed(seed: int) -> int:
     return int(np.random.SeedSequence([seed, 1]).generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
+def _optimiser_seed(seed: int) -> int:
+    """The 32-bit seed the optimiser (scipy's or CMA-ES, both take 32 bits) gets for
+    ``tune(..., seed=seed)``: ``seed`` itself below 2**32, else
+    ``numpy.random.SeedSequence(seed).generate_state(1)[0]``."""
+    return seed if seed < 2**32 else int(np.random.SeedSequence(seed).generate_state(1)[0])
+
+
 @dataclass
 class TuneResult:
     """A tuning. ``best`` is the tuned scenario and ``settings`` its tuned fields (path → value);
     ``train`` its score on the tuning plants, ``test`` on as many other plants drawn from the
     same distribution, ``baseline_train``/``baseline_test`` the untuned scenario's on the same
     plants (lower is better, see ``objective``). ``history`` holds ``(evaluations, best score)``
-    after each generation; ``evaluations`` the candidates scored; ``seconds`` the wall time.
+    after each generation and ``history_best`` the best candidate then, its values in the order
+    of ``parameters`` (the tuned parameters' names: a field's path, with ``[axis]`` when tuned
+    per axis); :meth:`to_pandas` puts them together. ``evaluations``: the candidates scored;
+    ``seconds``: the wall time.
 
     ``seed`` drew the tuning plants and ``test_seed`` (:func:`held_out_seed` of it) the held-out
     ones: ``monte_carlo(result.best, n_plants, perturb, seed=result.test_seed)`` runs the very
@@ -76,18 +93,39 @@ class TuneResult:
     seed: int = 0
     test_seed: int = 0
     at_bounds: List[str] = field(default_factory=list)
+    parameters: List[str] = field(default_factory=list)
+    history_best: List[List[float]] = field(default_factory=list)
 
-    def plot(self) -> Any:
-        """The convergence as a matplotlib ``Figure`` (needs matplotlib)."""
+    def to_pandas(self) -> Any:
+        """The search history as a ``pandas.DataFrame``, a row per generation indexed by
+        ``generation`` (1, 2, …): ``evaluations`` (candidates scored so far), ``best`` (the best
+        score so far) and the best candidate's value of each of :attr:`parameters`. Needs pandas
+        (``pip install 'omnismc[pandas]'``)."""
+        pd = require("pandas", "pandas", "TuneResult.to_pandas()")
+        cols: Dict[str, Any] = {
+            "evaluations": np.array([e for e, _ in self.history], dtype=np.int64),
+            "best": np.array([b for _, b in self.history], dtype=float),
+        }
+        values = np.array(self.history_best, dtype=float).reshape(len(self.history_best), len(self.parameters))
+        if len(values) == len(self.history):
+            cols.update({name: values[:, i] for i, name in enumerate(self.parameters)})
+        return pd.DataFrame(cols, index=pd.RangeIndex(1, len(self.history) + 1, name="generation"))
+
+    def plot(self, **kwargs: Any) -> Any:
+        """The convergence as a matplotlib ``Figure`` (``ax=`` to draw in yours; see
+        :func:`omnismc.plotting.plot_tuning`). Needs matplotlib."""
         from .plotting import plot_tuning
 
-        return plot_tuning(self)
+        return plot_tuning(self, **kwargs)
 
     def table(self) -> str:
-        rows = [f"{'':<10} {'train':>11} {'held-out':>11}",
-                f"{'baseline':<10} {self.baseline_train:>11.4g} {self.baseline_test:>11.4g}",
-                f"{'tuned':<10} {self.train:>11.4g} {self.test:>11.4g}", "",
-                f"{self.evaluations} candidates by {self.method} in {self.seconds:.1f} s; settings:"]
+        rows = [
+            f"{'':<10} {'train':>11} {'held-out':>11}",
+            f"{'baseline':<10} {self.baseline_train:>11.4g} {self.baseline_test:>11.4g}",
+            f"{'tuned':<10} {self.train:>11.4g} {self.test:>11.4g}",
+            "",
+            f"{self.evaluations} candidates by {self.method} in {self.seconds:.1f} s; settings:",
+        ]
         rows += [f"  {k} = {v}" for k, v in self.settings.items()]
         if self.at_bounds:
             rows.append(f"on a bound of its range (widen it?): {', '.join(self.at_bounds)}")
@@ -100,6 +138,17 @@ def _lookup(d: Any, path: str) -> Any:
             raise KeyError(key)
         d = d[key]
     return d
+
+
+def _tunable(d: Any, prefix: str = "") -> List[str]:
+    """The paths of ``d`` (a ``Scenario.to_dict()``) that hold a real number or a vector of them."""
+    out: List[str] = []
+    for key, v in d.items():
+        if isinstance(v, dict):
+            out += _tunable(v, f"{prefix}{key}.")
+        elif isinstance(v, float) or (isinstance(v, list) and v and all(isinstance(x, float) for x in v)):
+            out.append(f"{prefix}{key}")
+    return out
 
 
 def _nested(path: str, value: Any) -> Dict[str, Any]:
@@ -131,41 +180,83 @@ class _Space:
     bounds: List[Bounds]
 
     @classmethod
-    def parse(cls, scenario: Scenario, space: Dict[str, Any]) -> "_Space":
+    def parse(cls, scenario: Scenario, space: Dict[str, Any]) -> _Space:
         if not isinstance(space, dict) or not space:
-            raise ParameterError(f"invalid space = {space!r}: expected a dict of field paths to (low, high)",
-                                 field="space", value=space, expected="a dict of field paths to (low, high) bounds")
+            raise ParameterError(
+                f"invalid space = {space!r}: expected a dict of field paths to (low, high)",
+                field="space",
+                value=space,
+                expected="a dict of field paths to (low, high) bounds",
+            )
         fields = scenario.to_dict()
         out = cls([], [], [], [])
         for path, b in space.items():
             try:
                 current = _lookup(fields, path)
             except KeyError:
-                raise ParameterError(f"unknown field {path!r} in space: expected a path of Scenario.to_dict(), "
-                                     "e.g. 'surface.eta' or 'controller.asmc_rbf.learning_rate'",
-                                     field=f"space.{path}", value=b, expected="a numeric scenario field") from None
+                raise cls._unknown(fields, path, b) from None
             pair = cls._pair(path, b)
             if isinstance(current, int) and not isinstance(current, bool):
-                raise ParameterError(f"field {path!r} is a whole number: only real-valued fields can be tuned",
-                                     field=f"space.{path}", value=b, expected="a real-valued scenario field")
+                raise ParameterError(
+                    f"field {path!r} is a whole number: only real-valued fields can be tuned",
+                    field=f"space.{path}",
+                    value=b,
+                    expected="a real-valued scenario field",
+                )
             if isinstance(current, list) and all(isinstance(v, float) for v in current):
                 if pair is not None:
                     out._add(path, 1, len(current), [pair])
-                elif isinstance(b, (list, tuple)) and len(b) == len(current):
+                elif (
+                    isinstance(b, (list, tuple))
+                    and len(b) == len(current)
+                    and all(isinstance(x, (list, tuple)) for x in b)
+                ):
                     pairs = [cls._pair(f"{path}[{i}]", x) for i, x in enumerate(b)]
-                    if any(p is None for p in pairs):
-                        raise cls._bad(path, b)
+                    bad = next((i for i, p in enumerate(pairs) if p is None), None)
+                    if bad is not None:
+                        raise cls._bad(f"{path}[{bad}]", b[bad])
                     out._add(path, len(current), len(current), [p for p in pairs if p is not None])
                 else:
-                    raise cls._bad(path, b, f"(low, high), or {len(current)} of them (one per axis)")
+                    raise cls._bad(
+                        path, b, f"(low, high) with low < high, both finite, or {len(current)} of them (one per axis)"
+                    )
             elif isinstance(current, float):
                 if pair is None:
                     raise cls._bad(path, b)
                 out._add(path, 1, None, [pair])
             else:
-                raise ParameterError(f"field {path!r} holds {current!r}: only numbers and vectors of numbers can be tuned",
-                                     field=f"space.{path}", value=b, expected="a numeric scenario field")
+                raise ParameterError(
+                    f"field {path!r} holds {current!r}: only numbers and vectors of numbers can be tuned",
+                    field=f"space.{path}",
+                    value=b,
+                    expected="a numeric scenario field",
+                )
         return out
+
+    @staticmethod
+    def _unknown(fields: Any, path: str, b: Any) -> ParameterError:
+        """The error for a path this scenario does not have: where it stops, and the paths it has."""
+        d: Any = fields
+        keys = path.split(".")
+        depth, key = 0, keys[0]
+        for key in keys:
+            if not isinstance(d, dict) or key not in d:
+                break
+            d = d[key]
+            depth += 1
+        where = ".".join(keys[:depth])
+        if isinstance(d, dict):
+            inside = f"{where!r} holds {sorted(d)}" if where else "the scenario has no such field"
+            why = f"{inside}, not {key!r}" if where else inside
+        else:
+            why = f"{where!r} is {d!r} in this scenario"
+        tunable = ", ".join(_tunable(fields))
+        return ParameterError(
+            f"unknown field {path!r} in space: {why}; the real-valued fields of this scenario are {tunable}",
+            field=f"space.{path}",
+            value=b,
+            expected=f"a real-valued field of this scenario: {tunable}",
+        )
 
     def _add(self, path: str, size: int, vector: Optional[int], bounds: List[Bounds]) -> None:
         self.paths.append(path)
@@ -175,8 +266,11 @@ class _Space:
 
     @staticmethod
     def _pair(path: str, b: Any) -> Optional[Bounds]:
-        if (isinstance(b, (list, tuple)) and len(b) == 2 and all(isinstance(v, numbers.Real) and
-                                                                  not isinstance(v, bool) for v in b)):
+        if (
+            isinstance(b, (list, tuple))
+            and len(b) == 2
+            and all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in b)
+        ):
             lo, hi = float(b[0]), float(b[1])
             if math.isfinite(lo) and math.isfinite(hi) and lo < hi:
                 return lo, hi
@@ -184,8 +278,9 @@ class _Space:
 
     @staticmethod
     def _bad(path: str, b: Any, expected: str = "(low, high) with low < high, both finite") -> ParameterError:
-        return ParameterError(f"invalid space[{path!r}] = {b!r}: expected {expected}", field=f"space.{path}",
-                              value=b, expected=expected)
+        return ParameterError(
+            f"invalid space[{path!r}] = {b!r}: expected {expected}", field=f"space.{path}", value=b, expected=expected
+        )
 
     def names(self) -> List[str]:
         """The name of each tuned parameter: its path, with ``[axis]`` when tuned per axis."""
@@ -198,7 +293,7 @@ class _Space:
         out: Dict[str, Any] = {}
         i = 0
         for path, size, vector in zip(self.paths, self.sizes, self.vectors):
-            values = [float(v) for v in x[i:i + size]]
+            values = [float(v) for v in x[i : i + size]]
             i += size
             out[path] = values[0] if vector is None else (values * vector if size == 1 else values)
         return out
@@ -218,13 +313,21 @@ def _raw(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, n
     """The objective plus the penalties on ``metrics``, NaN or infinite as it comes."""
     if callable(objective):
         out = objective(metrics)
-        if (isinstance(out, (bool, np.bool_)) or not isinstance(out, (numbers.Real, np.ndarray))
-                or np.ndim(out) != 0 or not np.isrealobj(out)):
+        if (
+            isinstance(out, (bool, np.bool_))
+            or not isinstance(out, (numbers.Real, np.ndarray))
+            or np.ndim(out) != 0
+            or not np.isrealobj(out)
+        ):
             shown = repr(out)
             shown = shown if len(shown) <= 80 else shown[:80] + "…"
-            raise ParameterError(f"invalid objective = {_objective_name(objective)}: it returned {shown} "
-                                 f"({type(out).__name__}), expected one real number (a score, lower is better)",
-                                 field="objective", value=out, expected="a callable returning one real number")
+            raise ParameterError(
+                f"invalid objective = {_objective_name(objective)}: it returned {shown} "
+                f"({type(out).__name__}), expected one real number (a score, lower is better)",
+                field="objective",
+                value=out,
+                expected="a callable returning one real number",
+            )
         value = float(out)
     elif objective == "p95_steady_state_error":
         value = float(np.percentile(metrics["steady_state_error"], 95))
@@ -237,8 +340,9 @@ def _raw(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, n
     return value
 
 
-def _score(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, np.ndarray],
-           diverged: np.ndarray) -> float:
+def _score(
+    objective: Objective, penalties: Dict[str, float], metrics: Dict[str, np.ndarray], diverged: np.ndarray
+) -> float:
     if diverged.any():
         return FAILURE
     value = _raw(objective, penalties, metrics)
@@ -263,7 +367,7 @@ class _Evaluate:
         return [scenario.replace(**d) for d in self.draws]
 
     def results(self, scenario: Scenario) -> List[Any]:
-        return simulate_batch(self.plants(scenario), self.threads, trace=False, raise_on_divergence=False)
+        return _batch(self.plants(scenario), self.threads, False, False, None, None, "exact")
 
     def runs(self, scenario: Scenario) -> Tuple[Dict[str, np.ndarray], np.ndarray]:
         return _arrays(self.results(scenario))
@@ -273,7 +377,7 @@ class _Evaluate:
             plants = self.plants(self.scenario(x))
         except ParameterError:  # e.g. a limit the candidate cannot meet
             return FAILURE
-        runs = simulate_batch(plants, self.threads, trace=False, raise_on_divergence=False)
+        runs = _batch(plants, self.threads, False, False, None, None, "exact")
         return _score(self.objective, self.penalties, *_arrays(runs))
 
     def why_unscored(self, x: Vector) -> ParameterError:
@@ -283,20 +387,32 @@ class _Evaluate:
         try:
             sc = self.scenario(x)
         except ParameterError as e:
-            return ParameterError(f"{head}: the best candidate's settings are refused: {e}", field="space",
-                                  value=self.space.settings(x), expected="bounds with valid scenarios inside")
+            return ParameterError(
+                f"{head}: the best candidate's settings are refused: {e}",
+                field="space",
+                value=self.space.settings(x),
+                expected="bounds with valid scenarios inside",
+            )
         try:
             plants = self.plants(sc)
         except ParameterError as e:
-            return ParameterError(f"{head}: the best candidate is refused on a tuning plant: {e}", field="space",
-                                  value=self.space.settings(x), expected="bounds with valid scenarios inside")
-        runs = simulate_batch(plants, self.threads, trace=False, raise_on_divergence=False)
+            return ParameterError(
+                f"{head}: the best candidate is refused on a tuning plant: {e}",
+                field="space",
+                value=self.space.settings(x),
+                expected="bounds with valid scenarios inside",
+            )
+        runs = _batch(plants, self.threads, False, False, None, None, "exact")
         failed = [j for j, r in enumerate(runs) if r.failure is not None]
         if failed:
             first = runs[failed[0]].failure
-            return ParameterError(f"{head}: with every candidate tried, a plant diverges (the best: {len(failed)} of "
-                                  f"{len(runs)} plants, plant {failed[0]}: {first})", field="space",
-                                  value=self.space.settings(x), expected="bounds within which the plants track")
+            return ParameterError(
+                f"{head}: with every candidate tried, a plant diverges (the best: {len(failed)} of "
+                f"{len(runs)} plants, plant {failed[0]}: {first})",
+                field="space",
+                value=self.space.settings(x),
+                expected="bounds within which the plants track",
+            )
         metrics, _ = _arrays(runs)
         return _why_not_finite(head, self.base, self.objective, self.penalties, metrics)
 
@@ -307,29 +423,52 @@ def _arrays(runs: List[Any]) -> Tuple[Dict[str, np.ndarray], np.ndarray]:
     return metrics, np.array([r.failure is not None for r in runs])
 
 
-def _why_not_finite(head: str, scenario: Scenario, objective: Objective, penalties: Dict[str, float],
-                    metrics: Dict[str, np.ndarray], where: str = "on every candidate tried") -> ParameterError:
+def _why_not_finite(
+    head: str,
+    scenario: Scenario,
+    objective: Objective,
+    penalties: Dict[str, float],
+    metrics: Dict[str, np.ndarray],
+    where: str = "on every candidate tried",
+) -> ParameterError:
     """The error for a score that is not finite although no plant diverged: an empty metric
     window, the objective itself, or a penalty."""
     value = _raw(objective, {}, metrics)
-    window = (f"its window starts at metrics.steady_state_from = {scenario.metrics['steady_state_from']:g} s, "
-              f"at or after t_end = {scenario.t_end:g} s")
+    window = (
+        f"its window starts at metrics.steady_state_from = {scenario.metrics['steady_state_from']:g} s, "
+        f"at or after t_end = {scenario.t_end:g} s"
+    )
     if not math.isfinite(value):
         metric = OBJECTIVE_METRICS.get(objective) if isinstance(objective, str) else None
         if metric is not None and np.isnan(metrics[metric]).all():
-            return ParameterError(f"{head}: the objective {objective} is NaN: {metric} has no samples ({window})",
-                                  field="metrics.steady_state_from", value=scenario.metrics["steady_state_from"],
-                                  expected=f"a time before t_end = {scenario.t_end:g} s")
-        return ParameterError(f"{head}: the objective {_objective_name(objective)} gives {value} {where}",
-                              field="objective", value=objective, expected="an objective finite on the runs")
+            return ParameterError(
+                f"{head}: the objective {objective} is NaN: {metric} has no samples ({window})",
+                field="metrics.steady_state_from",
+                value=scenario.metrics["steady_state_from"],
+                expected=f"a time before t_end = {scenario.t_end:g} s",
+            )
+        return ParameterError(
+            f"{head}: the objective {_objective_name(objective)} gives {value} {where}",
+            field="objective",
+            value=objective,
+            expected="an objective finite on the runs",
+        )
     for name, weight in penalties.items():
         mean = float(np.mean(metrics[name]))
         if not math.isfinite(weight * mean):
             why = f" ({name} has no samples: {window})" if np.isnan(metrics[name]).all() else ""
-            return ParameterError(f"{head}: the penalty on {name} is {weight * mean}{why}", field=f"penalties.{name}",
-                                  value=weight, expected="a penalty on a metric that is finite on the runs")
-    return ParameterError(f"{head}: every candidate scored {FAILURE:g}", field="space", value=None,
-                          expected="bounds with valid scenarios inside")
+            return ParameterError(
+                f"{head}: the penalty on {name} is {weight * mean}{why}",
+                field=f"penalties.{name}",
+                value=weight,
+                expected="a penalty on a metric that is finite on the runs",
+            )
+    return ParameterError(
+        f"{head}: every candidate scored {FAILURE:g}",
+        field="space",
+        value=None,
+        expected="bounds with valid scenarios inside",
+    )
 
 
 class _Escape(Exception):
@@ -341,36 +480,67 @@ class _Escape(Exception):
         self.error = error
 
 
+def _is_score(v: Any) -> bool:
+    """What a candidate's score is (see :func:`_score`): a finite real number, not a bool."""
+    if not isinstance(v, numbers.Real) or isinstance(v, (bool, np.bool_)):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except Exception:  # a number whose float() fails
+        return False
+
+
 def _checked_map(mapper: Any, executor: Any) -> Callable[[Any, Any], List[float]]:
     """``mapper`` with its output checked: one real number per candidate given."""
+
     def run(fn: Any, candidates: Any) -> List[float]:
         try:
             return checked(fn, candidates)
-        except ParameterError as e:  # ours (the objective's, the executor's): through scipy unchanged
+        except Exception as e:  # ours, the objective's, the executor's: through scipy unchanged
             raise _Escape(e) from None
 
     def checked(fn: Any, candidates: Any) -> List[float]:
         xs = list(candidates)
         out = list(mapper(fn, xs))
         if len(out) != len(xs):
-            raise ParameterError(f"invalid executor = {executor!r}: its map returned {len(out)} results for {len(xs)} "
-                                 "candidates", field="executor", value=executor,
-                                 expected="an executor whose map(fn, items) returns one result per item")
-        if not all(isinstance(v, numbers.Real) for v in out):
-            bad = next(v for v in out if not isinstance(v, numbers.Real))
-            raise ParameterError(f"invalid executor = {executor!r}: its map returned {bad!r}, not a score",
-                                 field="executor", value=executor,
-                                 expected="an executor whose map(fn, items) returns fn's results")
+            raise ParameterError(
+                f"invalid executor = {executor!r}: its map returned {len(out)} results for {len(xs)} candidates",
+                field="executor",
+                value=executor,
+                expected="an executor whose map(fn, items) returns one result per item",
+            )
+        bad = next((i for i, v in enumerate(out) if not _is_score(v)), None)
+        if bad is not None:
+            raise ParameterError(
+                f"invalid executor = {executor!r}: its map returned {out[bad]!r}, not a score (a finite number)",
+                field="executor",
+                value=executor,
+                expected="an executor whose map(fn, items) returns fn's results",
+            )
         return [float(v) for v in out]
+
     return run
 
 
-def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, float]] = None, n_plants: int = 32,
-         objective: Objective = "p95_steady_state_error", seed: int = 0, max_evaluations: Optional[int] = None,
-         time_limit: Optional[float] = None, method: str = "differential_evolution", executor: Any = None,
-         progress: bool = True, *, penalties: Optional[Dict[str, float]] = None, popsize: int = 10) -> TuneResult:
+def tune(
+    scenario: Scenario,
+    space: Dict[str, Any],
+    perturb: Optional[Dict[str, float]] = None,
+    n_plants: int = 32,
+    objective: Objective = "p95_steady_state_error",
+    seed: int = 0,
+    max_evaluations: Optional[int] = None,
+    time_limit: Optional[float] = None,
+    method: str = "differential_evolution",
+    executor: Any = None,
+    progress: bool = True,
+    *,
+    penalties: Optional[Dict[str, float]] = None,
+    popsize: int = 10,
+) -> TuneResult:
     """Tunes ``scenario``'s ``space`` over ``n_plants`` plants drawn from ``perturb`` (as
-    :func:`omnismc.monte_carlo` draws them) by ``seed``: the same plants for every candidate.
+    :func:`omnismc.monte_carlo` draws them) by ``seed`` (a whole number in [0, 2**63), as
+    monte_carlo's and a scenario's seed): the same plants for every candidate.
 
     ``space`` maps a field path of ``Scenario.to_dict()`` to ``(low, high)``: one value for all
     axes of a vector field, or a list of bounds per axis; e.g. ``{"surface.lambda": (5, 100),
@@ -383,7 +553,9 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     ``{"chattering": 1e-9, "control_energy": 1e-7}``. Lower is better. A candidate any of whose
     plants diverges, or that a setting refuses, scores :data:`FAILURE`.
 
-    ``method``: ``"differential_evolution"`` (scipy) or ``"cmaes"`` (the ``cmaes`` package).
+    ``method``: ``"differential_evolution"`` (scipy) or ``"cmaes"`` (the ``cmaes`` package). Both
+    take a 32-bit seed: below 2**32 they get ``seed`` itself, above it
+    ``numpy.random.SeedSequence(seed).generate_state(1)[0]``.
     ``max_evaluations`` bounds the candidates scored (default 40 per tuned parameter, at least
     one generation); ``time_limit`` (s) stops after the generation that passes it, which makes
     the result depend on the machine. The same ``seed`` and ``max_evaluations`` give the same
@@ -407,29 +579,57 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     the best value may lie beyond it.
     """
     if not isinstance(scenario, Scenario):
-        raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
-                             value=scenario, expected="an omnismc.Scenario")
+        raise ParameterError(
+            f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
+            field="scenario",
+            value=scenario,
+            expected="an omnismc.Scenario",
+        )
     n_plants = _whole("n_plants", n_plants, 1)
-    seed = _whole("seed", seed, 0, 2**63)
+    seed = _whole("seed", seed, 0, SEED_END)
     popsize = _whole("popsize", popsize, 2)
     if not (callable(objective) or objective in OBJECTIVES):
-        raise ParameterError(f"invalid objective = {objective!r}: expected one of {list(OBJECTIVES)} or a callable",
-                             field="objective", value=objective, expected=f"one of {list(OBJECTIVES)} or a callable")
+        raise ParameterError(
+            f"invalid objective = {objective!r}: expected one of {list(OBJECTIVES)} or a callable",
+            field="objective",
+            value=objective,
+            expected=f"one of {list(OBJECTIVES)} or a callable",
+        )
     penalties = dict(penalties or {})
     known = _metric_names()
     for name, w in penalties.items():
-        if name not in known or not isinstance(w, numbers.Real) or not w >= 0:
-            raise ParameterError(f"invalid penalties[{name!r}] = {w!r}: expected a metric name and a weight >= 0",
-                                 field=f"penalties.{name}", value=w, expected=f"a weight >= 0 on one of {known}")
+        if name not in known or not isinstance(w, numbers.Real) or isinstance(w, (bool, np.bool_)) or not w >= 0:
+            raise ParameterError(
+                f"invalid penalties[{name!r}] = {w!r}: expected a metric name and a weight >= 0",
+                field=f"penalties.{name}",
+                value=w,
+                expected=f"a weight >= 0 on one of {known}",
+            )
     if method not in ("differential_evolution", "cmaes"):
-        raise ParameterError(f"invalid method = {method!r}: expected 'differential_evolution' or 'cmaes'",
-                             field="method", value=method, expected="'differential_evolution' or 'cmaes'")
-    if time_limit is not None and not (isinstance(time_limit, numbers.Real) and time_limit > 0):
-        raise ParameterError(f"invalid time_limit = {time_limit!r}: expected seconds > 0", field="time_limit",
-                             value=time_limit, expected="a number of seconds > 0")
+        raise ParameterError(
+            f"invalid method = {method!r}: expected 'differential_evolution' or 'cmaes'",
+            field="method",
+            value=method,
+            expected="'differential_evolution' or 'cmaes'",
+        )
+    # The optimiser's package now, before any plant is drawn or run.
+    require("tune", "scipy.optimize" if method == _DE else "cmaes", _NEEDS[method])
+    if time_limit is not None and not (
+        isinstance(time_limit, numbers.Real) and not isinstance(time_limit, (bool, np.bool_)) and time_limit > 0
+    ):
+        raise ParameterError(
+            f"invalid time_limit = {time_limit!r}: expected seconds > 0",
+            field="time_limit",
+            value=time_limit,
+            expected="a number of seconds > 0",
+        )
     if executor is not None and not callable(getattr(executor, "map", None)):
-        raise ParameterError(f"invalid executor = {executor!r}: expected a concurrent.futures.Executor",
-                             field="executor", value=executor, expected="an object with map(fn, iterable)")
+        raise ParameterError(
+            f"invalid executor = {executor!r}: expected a concurrent.futures.Executor",
+            field="executor",
+            value=executor,
+            expected="an object with map(fn, iterable)",
+        )
     parsed = _Space.parse(scenario, space)
     ndim = len(parsed.bounds)
     population = popsize * ndim
@@ -439,65 +639,86 @@ def tune(scenario: Scenario, space: Dict[str, Any], perturb: Optional[Dict[str, 
     # Memory: each candidate runs as a batch of n_plants scenarios, and the draws are kept.
     need = n_plants * BYTES_PER_PLANT
     if need > _memory_limit():
-        raise ParameterError(f"invalid n_plants = {n_plants}: scoring a candidate needs {need / 1e9:.3g} GB, more "
-                             "than half of this machine's memory", field="n_plants", value=n_plants,
-                             expected=f"at most {_memory_limit() // BYTES_PER_PLANT} plants on this machine")
+        raise ParameterError(
+            f"invalid n_plants = {n_plants}: scoring a candidate needs {need / 1e9:.3g} GB, more "
+            "than half of this machine's memory",
+            field="n_plants",
+            value=n_plants,
+            expected=f"at most {_memory_limit() // BYTES_PER_PLANT} plants on this machine",
+        )
     perturb = dict(perturb or {})
     _, _, _, _, draw = _sample(scenario, n_plants, perturb, seed)
     test_seed = held_out_seed(seed)
     _, _, _, _, draw_test = _sample(scenario, n_plants, perturb, test_seed)
     threads = 1 if executor is not None else None
-    train = _Evaluate(scenario, parsed, _valid_draws(scenario, draw, n_plants, perturb), objective, penalties,
-                      threads)
-    test = _Evaluate(scenario, parsed, _valid_draws(scenario, draw_test, n_plants, perturb), objective, penalties,
-                     None)
+    train = _Evaluate(scenario, parsed, _valid_draws(scenario, draw, n_plants, perturb), objective, penalties, threads)
+    test = _Evaluate(scenario, parsed, _valid_draws(scenario, draw_test, n_plants, perturb), objective, penalties, None)
     # The untuned scenario first: an objective that is no score (not one number) or a metric
     # window without samples shows now, not after the search.
     base_metrics, base_diverged = train.runs(scenario)
     base_raw = _raw(objective, penalties, base_metrics)
     base_train = base_raw if math.isfinite(base_raw) and not base_diverged.any() else FAILURE
     if not base_diverged.any() and not math.isfinite(base_raw) and not _touches_window(parsed):
-        raise _why_not_finite("no candidate can be scored", scenario, objective, penalties, base_metrics,
-                              "on the untuned scenario's runs")
+        raise _why_not_finite(
+            "no candidate can be scored", scenario, objective, penalties, base_metrics, "on the untuned scenario's runs"
+        )
     mapper = _checked_map(executor.map if executor is not None else map, executor)
     history: List[Tuple[int, float]] = []
+    history_best: List[List[float]] = []
     start = time.perf_counter()
     bar = _bar(progress, max_evaluations)
 
-    def record(evaluations: int, best: float) -> bool:
+    def record(evaluations: int, best: float, x: Vector) -> bool:
         history.append((evaluations, best))
+        history_best.append([float(v) for v in x])
         if bar is not None:
             bar.update(evaluations - bar.n)
             bar.set_postfix(best=f"{best:.3g}")
         return time_limit is not None and time.perf_counter() - start > time_limit
 
+    escaped: Optional[BaseException] = None
     try:
         if method == "differential_evolution":
             x = _differential_evolution(train, parsed.bounds, popsize, max_evaluations, seed, mapper, record)
         else:
             x = _cmaes(train, parsed.bounds, population, max_evaluations, seed, mapper, record)
     except _Escape as e:
-        raise e.error from None
+        escaped = e.error
     except RuntimeError as e:  # scipy's word for an error of the map it was given
-        if isinstance(e.__cause__, _Escape):
-            raise e.__cause__.error from None
-        raise
+        if not isinstance(e.__cause__, _Escape):
+            raise
+        escaped = e.__cause__.error
     finally:
         if bar is not None:
             bar.close()
+    if escaped is not None:  # raised here, out of the handler: the error as it was, its own cause kept
+        raise escaped
     train_score = train(x)
     if train_score >= FAILURE:
         raise train.why_unscored(x)
     best = train.scenario(x)
     at_bounds = _at_bounds(parsed, x)
     if at_bounds:
-        warnings.warn(f"tune: {'; '.join(at_bounds)}: the best value may lie beyond; widen the range", BoundWarning,
-                      stacklevel=2)
-    return TuneResult(best=best, settings=parsed.settings(x), train=train_score,
-                      test=_score(objective, penalties, *test.runs(best)), baseline_train=base_train,
-                      baseline_test=_score(objective, penalties, *test.runs(scenario)), history=history,
-                      evaluations=history[-1][0] if history else 0, seconds=time.perf_counter() - start, method=method,
-                      seed=seed, test_seed=test_seed, at_bounds=[a.split(" = ")[0] for a in at_bounds])
+        warnings.warn(
+            f"tune: {'; '.join(at_bounds)}: the best value may lie beyond; widen the range", BoundWarning, stacklevel=2
+        )
+    return TuneResult(
+        best=best,
+        settings=parsed.settings(x),
+        train=train_score,
+        test=_score(objective, penalties, *test.runs(best)),
+        baseline_train=base_train,
+        baseline_test=_score(objective, penalties, *test.runs(scenario)),
+        history=history,
+        evaluations=history[-1][0] if history else 0,
+        seconds=time.perf_counter() - start,
+        method=method,
+        seed=seed,
+        test_seed=test_seed,
+        at_bounds=[a.split(" = ")[0] for a in at_bounds],
+        parameters=parsed.names(),
+        history_best=history_best,
+    )
 
 
 def _touches_window(space: _Space) -> bool:
@@ -526,16 +747,20 @@ def _metric_names() -> List[str]:
 def _bar(progress: bool, total: int) -> Any:
     if not progress:
         return None
-    try:
-        from tqdm.auto import tqdm  # type: ignore[import-untyped, unused-ignore]
-    except ImportError:
-        return None
-    return tqdm(total=total, unit="candidate", desc="tune")
+    tqdm = optional("progress", "tqdm.auto", "the progress bar")
+    return None if tqdm is None else tqdm.tqdm(total=total, unit="candidate", desc="tune")
 
 
-def _differential_evolution(fn: _Evaluate, bounds: List[Bounds], popsize: int, max_evaluations: int, seed: int,
-                            mapper: Any, record: Callable[[int, float], bool]) -> np.ndarray:
-    from scipy.optimize import differential_evolution  # type: ignore[import-untyped, import-not-found, unused-ignore]
+def _differential_evolution(
+    fn: _Evaluate,
+    bounds: List[Bounds],
+    popsize: int,
+    max_evaluations: int,
+    seed: int,
+    mapper: Any,
+    record: Callable[[int, float, Vector], bool],
+) -> np.ndarray:
+    differential_evolution = require("tune", "scipy.optimize", _NEEDS[_DE]).differential_evolution
 
     population = popsize * len(bounds)
     generations = max_evaluations // population - 1  # the first generation is the initial population
@@ -543,26 +768,46 @@ def _differential_evolution(fn: _Evaluate, bounds: List[Bounds], popsize: int, m
 
     def callback(intermediate_result: Any) -> bool:
         done[0] += population
-        return record(done[0], float(intermediate_result.fun))
+        return record(done[0], float(intermediate_result.fun), intermediate_result.x)
 
-    out = differential_evolution(fn, bounds, popsize=popsize, maxiter=max(generations, 0), seed=seed, polish=False,
-                                 updating="deferred", workers=mapper, callback=callback, tol=0, atol=0)
+    out = differential_evolution(
+        fn,
+        bounds,
+        popsize=popsize,
+        maxiter=max(generations, 0),
+        seed=_optimiser_seed(seed),
+        polish=False,
+        updating="deferred",
+        workers=mapper,
+        callback=callback,
+        tol=0,
+        atol=0,
+    )
     if done[0] == population:  # no generation after the initial population
-        record(population, float(out.fun))
+        record(population, float(out.fun), out.x)
     x: np.ndarray = np.asarray(out.x, dtype=float)
     return x
 
 
-def _cmaes(fn: _Evaluate, bounds: List[Bounds], population: int, max_evaluations: int, seed: int,
-           mapper: Any, record: Callable[[int, float], bool]) -> np.ndarray:
-    try:
-        from cmaes import CMA  # type: ignore[import-untyped, import-not-found, unused-ignore]
-    except ImportError as e:
-        raise SimulationError("method='cmaes' needs the cmaes package: pip install cmaes") from e
+def _cmaes(
+    fn: _Evaluate,
+    bounds: List[Bounds],
+    population: int,
+    max_evaluations: int,
+    seed: int,
+    mapper: Any,
+    record: Callable[[int, float, Vector], bool],
+) -> np.ndarray:
+    CMA = require("tune", "cmaes", _NEEDS["cmaes"]).CMA
     b = np.array(bounds, dtype=float)
     # CMA-ES in the unit cube: every parameter on the same scale.
-    opt = CMA(mean=np.full(len(b), 0.5), sigma=0.3, bounds=np.array([[0.0, 1.0]] * len(b)), seed=seed,
-              population_size=max(population, 4))
+    opt = CMA(
+        mean=np.full(len(b), 0.5),
+        sigma=0.3,
+        bounds=np.array([[0.0, 1.0]] * len(b)),
+        seed=_optimiser_seed(seed),
+        population_size=max(population, 4),
+    )
     best_x, best_f, evaluations = b.mean(axis=1), math.inf, 0
     while evaluations + opt.population_size <= max_evaluations:
         unit = [opt.ask() for _ in range(opt.population_size)]
@@ -573,7 +818,7 @@ def _cmaes(fn: _Evaluate, bounds: List[Bounds], population: int, max_evaluations
         k = int(np.argmin(scores))
         if scores[k] < best_f:
             best_f, best_x = scores[k], xs[k]
-        if record(evaluations, best_f):
+        if record(evaluations, best_f, best_x):
             break
     return np.asarray(best_x, dtype=float)
 

@@ -6,8 +6,8 @@ use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, check_each, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
-use crate::rbf::{MomentumWeights, RbfNet};
-use crate::real::{lit, to_f64, Real};
+use crate::rbf::{MomentumWeights, RbfNet, MAX_WEIGHT};
+use crate::real::{lit, to_f64, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
 /// Neurons per network (Table 3: 5).
@@ -66,7 +66,7 @@ pub struct AsmcRbfSettings<T> {
     pub input_limit: Option<T>,
 }
 
-impl<T: Real> AsmcRbfSettings<T> {
+impl<T: Scalar> AsmcRbfSettings<T> {
     /// Table 3 of the paper.
     pub fn paper() -> Self {
         Self {
@@ -130,7 +130,7 @@ impl<T: Real> AsmcRbfSettings<T> {
     }
 
     /// The same settings in another precision (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> AsmcRbfSettings<U> {
+    pub fn cast<U: Scalar>(&self) -> AsmcRbfSettings<U> {
         let c = |v: T| lit::<U>(to_f64(v));
         AsmcRbfSettings {
             learning_rate: self.learning_rate.map(c),
@@ -156,15 +156,46 @@ impl<T: Real> AsmcRbfSettings<T> {
             Expected::NonNegative,
         )?;
         check("momentum", self.momentum, Expected::NonNegative)?;
-        for w in self.initial_weights.iter() {
-            check("initial_weights", *w, Expected::Finite)?;
+        if self.momentum >= T::one() {
+            return Err(Error::InvalidParameter {
+                field: "momentum",
+                value: to_f64(self.momentum),
+                expected: Expected::MomentumFactor,
+            });
         }
-        for s in self.input_scale.iter() {
-            check("input_scale", *s, Expected::Positive)?;
+        let limit: T = lit(MAX_WEIGHT);
+        // Named as a scenario writes them: row i for net i, column j for neuron j.
+        for (col, names) in self
+            .initial_weights
+            .column_iter()
+            .zip(INITIAL_WEIGHT_NAMES.iter())
+        {
+            for (w, field) in col.iter().zip(names.iter()) {
+                check(field, *w, Expected::Finite)?;
+                if w.abs() > limit {
+                    return Err(Error::InvalidParameter {
+                        field,
+                        value: to_f64(*w),
+                        expected: Expected::PlausibleWeight,
+                    });
+                }
+            }
+        }
+        for (col, names) in self.input_scale.column_iter().zip(INPUT_SCALE_NAMES.iter()) {
+            for (s, field) in col.iter().zip(names.iter()) {
+                check(field, *s, Expected::Positive)?;
+            }
         }
         check("leakage", self.leakage, Expected::NonNegative)?;
         if let Some(b) = self.weight_bound {
             check("weight_bound", b, Expected::Positive)?;
+            if b > limit {
+                return Err(Error::InvalidParameter {
+                    field: "weight_bound",
+                    value: to_f64(b),
+                    expected: Expected::PlausibleWeight,
+                });
+            }
         }
         if let Some(b) = self.adaptation_band {
             check("adaptation_band", b, Expected::Positive)?;
@@ -180,11 +211,60 @@ impl<T: Real> AsmcRbfSettings<T> {
     }
 }
 
-impl<T: Real> Default for AsmcRbfSettings<T> {
+impl<T: Scalar> Default for AsmcRbfSettings<T> {
     fn default() -> Self {
         Self::paper()
     }
 }
+
+/// The initial weights' names, `initial_weights[i][j]` for neuron `j` of net `i`.
+const INITIAL_WEIGHT_NAMES: [[&str; NEURONS]; 3] = [
+    [
+        "initial_weights[0][0]",
+        "initial_weights[0][1]",
+        "initial_weights[0][2]",
+        "initial_weights[0][3]",
+        "initial_weights[0][4]",
+    ],
+    [
+        "initial_weights[1][0]",
+        "initial_weights[1][1]",
+        "initial_weights[1][2]",
+        "initial_weights[1][3]",
+        "initial_weights[1][4]",
+    ],
+    [
+        "initial_weights[2][0]",
+        "initial_weights[2][1]",
+        "initial_weights[2][2]",
+        "initial_weights[2][3]",
+        "initial_weights[2][4]",
+    ],
+];
+/// The input scales' names, `input_scale[i][k]` for input `k` of net `i`.
+const INPUT_SCALE_NAMES: [[&str; NET_INPUTS]; 3] = [
+    [
+        "input_scale[0][0]",
+        "input_scale[0][1]",
+        "input_scale[0][2]",
+        "input_scale[0][3]",
+        "input_scale[0][4]",
+    ],
+    [
+        "input_scale[1][0]",
+        "input_scale[1][1]",
+        "input_scale[1][2]",
+        "input_scale[1][3]",
+        "input_scale[1][4]",
+    ],
+    [
+        "input_scale[2][0]",
+        "input_scale[2][1]",
+        "input_scale[2][2]",
+        "input_scale[2][3]",
+        "input_scale[2][4]",
+    ],
+];
 
 /// ASMC-RBF: the sliding-mode law with `Â` estimated by three Gaussian RBF networks,
 /// `f1 = Wᵀh₁ ≈ a1`, `f2 = Vᵀh₂ ≈ a2`, `f3 = Zᵀh₃ ≈ a3` (eqs 24–27), net `i` fed
@@ -213,7 +293,7 @@ pub struct AsmcRbf<T> {
     last: Diagnostics<T>,
 }
 
-impl<T: Real> AsmcRbf<T> {
+impl<T: Scalar> AsmcRbf<T> {
     /// An ASMC-RBF for the robot `model` (used for `B(φ)⁻¹` only; `A` is learned).
     pub fn new(
         model: RobotParams<T>,
@@ -246,13 +326,17 @@ impl<T: Real> AsmcRbf<T> {
             }
         }
         let inv_scale = settings.input_scale.map(|s| T::one() / s);
-        if let Some(s) = settings
+        for ((col, inv), names) in settings
             .input_scale
-            .iter()
-            .zip(inv_scale.iter())
-            .find_map(|(s, i)| (!i.is_finite()).then_some(*s))
+            .column_iter()
+            .zip(inv_scale.column_iter())
+            .zip(INPUT_SCALE_NAMES.iter())
         {
-            return Err(overflows("input_scale", s));
+            for ((s, i), field) in col.iter().zip(inv.iter()).zip(names.iter()) {
+                if !i.is_finite() {
+                    return Err(overflows(field, *s));
+                }
+            }
         }
         // A net's estimate sums its weights times activations in (0, 1]: the sum of their
         // magnitudes must be finite, and so must the bound's (every weight at the bound).
@@ -288,7 +372,7 @@ impl<T: Real> AsmcRbf<T> {
 
     /// The same controller, in its initial state, in another precision (every setting rounded
     /// to nearest; checked again).
-    pub fn cast<U: Real>(&self) -> Result<AsmcRbf<U>, Error> {
+    pub fn cast<U: Scalar>(&self) -> Result<AsmcRbf<U>, Error> {
         AsmcRbf::new(
             self.model.params().cast()?,
             self.surface.cast(),
@@ -371,7 +455,7 @@ impl<T: Real> AsmcRbf<T> {
 
 /// `m` with column `i` multiplied by `g[i]` (`m · diag(g)` without the 30 products by zero).
 #[inline]
-fn scale_columns<T: Real>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix<T, NEURONS, 3> {
+fn scale_columns<T: Scalar>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix<T, NEURONS, 3> {
     let mut out = *m;
     for (mut col, gi) in out.column_iter_mut().zip(g.iter()) {
         col *= *gi;
@@ -381,11 +465,11 @@ fn scale_columns<T: Real>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix
 
 /// `fᵢ = wᵢ · hᵢ`, net by net (column by column).
 #[inline(always)]
-fn estimate_of<T: Real>(w: &SMatrix<T, NEURONS, 3>, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
+fn estimate_of<T: Scalar>(w: &SMatrix<T, NEURONS, 3>, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
     w.component_mul(h).row_sum().transpose()
 }
 
-impl<T: Real> AsmcRbf<T> {
+impl<T: Scalar> AsmcRbf<T> {
     /// The control law with the weights `w`: `fᵢ = wᵢ · hᵢ` column by column, clipped to
     /// the estimates' range.
     #[inline(always)]
@@ -407,7 +491,7 @@ impl<T: Real> AsmcRbf<T> {
     }
 }
 
-impl<T: Real> Controller<T> for AsmcRbf<T> {
+impl<T: Scalar> Controller<T> for AsmcRbf<T> {
     #[inline]
     fn update(&mut self, t: T, state: &State<T>, reference: &Reference<T>, p: T) -> Diagnostics<T> {
         self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
@@ -474,11 +558,12 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
             out = self.output(&w, state, heading, reference, &errors, &h);
         }
         // What the sample computed must be finite (the output before any clip, the errors,
-        // the sliding variable, the estimate): else it is refused and nothing it computed is
-        // kept. The new weights are then finite too: a weight that is not makes its net's
-        // estimate NaN or infinite (h ≥ 0), or takes it out of its range (the step is then
-        // discarded), and a saturated sample discards every step.
-        if !out.is_finite() {
+        // the sliding variable, the estimate) and its new weights plausible (within
+        // ±MAX_WEIGHT, which NaN is not): else it is refused and nothing it computed is kept.
+        // A finite but absurd measurement, reference or period (a velocity of 1e100) makes a
+        // step of that size, and is refused here rather than left in the weights.
+        let plausible = super::within(next.as_slice(), lit(MAX_WEIGHT));
+        if !(out.is_finite() && plausible) {
             return self.last.held();
         }
         if let (true, Some(limit)) = (saturated, cfg.input_limit) {

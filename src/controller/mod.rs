@@ -19,8 +19,16 @@ use nalgebra::Vector3;
 
 use crate::error::{check, check_each, Error, Expected};
 use crate::plant::{Heading, Plant, State};
-use crate::real::Real;
+use crate::real::Scalar;
 use crate::trajectory::Reference;
+
+/// The largest magnitude a measured or reference pose (m, rad), velocity (m/s, rad/s) or
+/// acceleration (m/s², rad/s²) may have: beyond any robot's range (a heading of 1e6 rad is 18
+/// days of turning at the paper's rate; firmware keeps its reference's in a phase
+/// accumulator), and the largest divergence bound a scenario may set (`state_bound`). A
+/// controller refuses a sample beyond it as a glitch (a finite but absurd measurement, e.g. a
+/// velocity of 1e100, which its law would otherwise compute with).
+pub const MAX_MEASUREMENT: f64 = 1e6;
 
 /// What a controller computed at one sample: the input and the signals every sliding-mode
 /// controller has. Adaptation state (e.g. RBF weights) is the controller's own, read through
@@ -52,27 +60,27 @@ pub enum Status {
     /// The sample was refused and the last good output is held (zero before any good sample);
     /// the controller's state (e.g. its RBF weights) is as it was before the sample. A sample
     /// is refused when what it is given is not usable (a measured state, reference value or
-    /// period that is not finite, or a period ≤ 0: a sensor dropout, a NaN from a driver) or
-    /// when what it computes is not finite (the output, the errors, the sliding variable or
-    /// the new weights overflow: a finite but absurd measurement, e.g. a velocity of 1e200).
-    /// Never NaN.
+    /// period that is not finite, a period ≤ 0, or a position, velocity or acceleration beyond
+    /// ±[`MAX_MEASUREMENT`]: a sensor dropout, a NaN from a driver, a glitch) or when what it
+    /// computes is not finite or not plausible (the output, the errors, the sliding variable
+    /// overflow; a new RBF weight beyond ±[`crate::rbf::MAX_WEIGHT`]). Never NaN.
     HeldLast,
 }
 
-impl<T: Real> Diagnostics<T> {
-    /// Whether `state`, `reference` and the sample `period` can be used: every value finite,
-    /// the period > 0.
+impl<T: Scalar> Diagnostics<T> {
+    /// Whether `state`, `reference` and the sample `period` can be used: every value within
+    /// ±[`MAX_MEASUREMENT`] (so finite; a value beyond it is no robot's: a glitch), the period
+    /// a finite number > 0.
     #[inline]
     pub fn usable(state: &State<T>, reference: &Reference<T>, period: T) -> bool {
-        // `v − v` is 0 for a finite `v` and NaN for an infinite or NaN one, so the sum is 0
-        // exactly when every value is finite: no branch per value (the check is ~30
-        // instructions of an ASMC-RBF update's ~1500 in f32).
-        let probe = zero_if_finite(state.as_slice())
-            + zero_if_finite(reference.position.as_slice())
-            + zero_if_finite(reference.velocity.as_slice())
-            + zero_if_finite(reference.acceleration.as_slice())
-            + zero_if_finite(core::slice::from_ref(&period));
-        probe == T::zero() && period > T::zero()
+        let limit: T = crate::lit(MAX_MEASUREMENT);
+        let r = reference;
+        within(state.as_slice(), limit)
+            & within(r.position.as_slice(), limit)
+            & within(r.velocity.as_slice(), limit)
+            & within(r.acceleration.as_slice(), limit)
+            & (period > T::zero())
+            & period.is_finite()
     }
 
     /// Whether every value computed is finite: the output, the errors, the sliding variable
@@ -97,14 +105,21 @@ impl<T: Real> Diagnostics<T> {
     }
 }
 
+/// Whether every value is within ±`limit` (so finite): `&`, not `&&`, so that no value
+/// branches.
+#[inline(always)]
+pub(crate) fn within<T: Scalar>(values: &[T], limit: T) -> bool {
+    values.iter().fold(true, |all, v| all & (v.abs() <= limit))
+}
+
 /// `Σ (v − v)`: 0 when every value is finite, NaN otherwise (no branch per value).
 #[inline(always)]
 #[allow(clippy::eq_op)] // `v − v` is the test itself: NaN exactly when `v` is not finite
-pub(crate) fn zero_if_finite<T: Real>(values: &[T]) -> T {
+pub(crate) fn zero_if_finite<T: Scalar>(values: &[T]) -> T {
     values.iter().fold(T::zero(), |sum, v| sum + (*v - *v))
 }
 
-impl<T: Real> Default for Diagnostics<T> {
+impl<T: Scalar> Default for Diagnostics<T> {
     fn default() -> Self {
         Self {
             u: Vector3::zeros(),
@@ -118,7 +133,7 @@ impl<T: Real> Default for Diagnostics<T> {
 }
 
 /// A sampled tracking controller: settings fixed at construction, state advanced by `update`.
-pub trait Controller<T: Real> {
+pub trait Controller<T: Scalar> {
     /// One control sample at time `t` (s), from the measured `state`, the `reference` sample at
     /// `t` and the sample period `period` (s, the time until the next call). Returns the input to
     /// hold until then, with the signals behind it. The built-in controllers refuse a sample
@@ -161,7 +176,7 @@ pub trait Controller<T: Real> {
     }
 }
 
-impl<T: Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
+impl<T: Scalar, C: Controller<T> + ?Sized> Controller<T> for &mut C {
     fn update(&mut self, t: T, s: &State<T>, r: &Reference<T>, p: T) -> Diagnostics<T> {
         (**self).update(t, s, r, p)
     }
@@ -201,7 +216,7 @@ pub enum Switching<T> {
     Tanh(T),
 }
 
-impl<T: Real> Switching<T> {
+impl<T: Scalar> Switching<T> {
     /// `sw(s)` for one axis.
     #[inline]
     pub fn apply(&self, s: T) -> T {
@@ -242,8 +257,8 @@ pub type Errors<T> = (Vector3<T>, Vector3<T>, Vector3<T>);
         deny_unknown_fields,
         default,
         bound(
-            serialize = "T: Real + serde::Serialize",
-            deserialize = "T: Real + serde::Deserialize<'de>"
+            serialize = "T: Scalar + serde::Serialize",
+            deserialize = "T: Scalar + serde::Deserialize<'de>"
         )
     )
 )]
@@ -256,7 +271,7 @@ pub struct SlidingSurface<T> {
     pub switching: Switching<T>,
 }
 
-impl<T: Real> SlidingSurface<T> {
+impl<T: Scalar> SlidingSurface<T> {
     /// Table 2 of the paper: Λ = diag(25, 25, 58), η = diag(20, 20, 20), sign switching.
     pub fn paper() -> Self {
         Self {
@@ -267,7 +282,7 @@ impl<T: Real> SlidingSurface<T> {
     }
 
     /// The same surface in another precision (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> SlidingSurface<U> {
+    pub fn cast<U: Scalar>(&self) -> SlidingSurface<U> {
         let c = |v: T| crate::lit::<U>(crate::to_f64(v));
         SlidingSurface {
             lambda: self.lambda.map(c),
@@ -386,7 +401,7 @@ impl<T: Real> SlidingSurface<T> {
     }
 }
 
-impl<T: Real> Default for SlidingSurface<T> {
+impl<T: Scalar> Default for SlidingSurface<T> {
     fn default() -> Self {
         Self::paper()
     }

@@ -104,8 +104,32 @@ impl Scenario {
     /// A scenario from TOML text (the fields at the top level). A file with a `[sweep]` or
     /// `[tune]` table is read by `omnismc.files.load_scenario`.
     #[staticmethod]
-    fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
-        scenario::Scenario::from_toml(text)
+    fn from_toml(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Self> {
+        // TOML text as a str, or as UTF-8 bytes.
+        let text: String = if let Ok(b) = text.cast::<pyo3::types::PyBytes>() {
+            String::from_utf8(b.as_bytes().to_vec()).map_err(|e| {
+                errors::parameter(
+                    py,
+                    &scenario::ParameterError::new(
+                        "text",
+                        Input::Unsupported(std::format!("bytes that are not UTF-8 ({e})")),
+                        "TOML text: a str, or bytes in UTF-8",
+                    ),
+                )
+            })?
+        } else if let Ok(t) = text.extract::<String>() {
+            t
+        } else {
+            return Err(errors::parameter(
+                py,
+                &scenario::ParameterError::new(
+                    "text",
+                    Input::Unsupported(super::convert::repr(text)),
+                    "TOML text: a str, or bytes in UTF-8",
+                ),
+            ));
+        };
+        scenario::Scenario::from_toml(&text)
             .map(|v| Self { inner: Arc::new(v) })
             .map_err(|e| toml_error(py, e))
     }
@@ -137,11 +161,13 @@ impl Scenario {
             .is_ok_and(|o| o.inner.scenario() == self.inner.scenario())
     }
 
-    fn __getnewargs_ex__<'py>(
-        &self,
+    /// Pickles (every protocol) and copies as `Scenario.from_dict(fields)`.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
         py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyAny>)> {
-        Ok((PyTuple::empty(py), self.to_dict(py)?))
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let make = slf.get_type().getattr("from_dict")?;
+        Ok((make, PyTuple::new(py, [slf.borrow().to_dict(py)?])?))
     }
 
     fn __repr__(&self) -> String {
@@ -157,7 +183,8 @@ const FILE_TABLES: [(&str, &str); 2] = [("sweep", "omnismc sweep"), ("tune", "om
 const MAX_LINE: usize = 200;
 
 /// The `ParameterError` of `Scenario.from_toml`: a `[sweep]` or `[tune]` table points to the
-/// reader of scenario files, and long lines (a file's line echoed by the parser) are cut.
+/// reader of scenario files; what the message quotes from the file (a long key or value, the
+/// parser's echoed lines) is cut, its own words (the valid keys, a hint) never.
 fn toml_error(py: Python<'_>, mut e: scenario::ParameterError) -> PyErr {
     if let Some((table, reader)) = FILE_TABLES.iter().find(|(t, _)| e.field == *t) {
         e.expected = std::format!(
@@ -166,7 +193,36 @@ fn toml_error(py: Python<'_>, mut e: scenario::ParameterError) -> PyErr {
     }
     let err = errors::parameter(py, &e);
     let text = e.to_string();
-    let short = shorten_lines(&text, MAX_LINE);
+    let cut = |s: &str| -> String {
+        let n = s.chars().count();
+        if n <= MAX_LINE {
+            return String::from(s);
+        }
+        let head: String = s.chars().take(MAX_LINE).collect();
+        std::format!("{head}… ({} more characters)", n - MAX_LINE)
+    };
+    // `invalid KEY = VALUE: expected ...` (as ParameterError writes it): KEY and VALUE cut.
+    let name = if e.field.is_empty() {
+        "scenario"
+    } else {
+        e.field.as_str()
+    };
+    let tail = std::format!(": expected {}", e.expected);
+    let body = text
+        .strip_prefix("invalid ")
+        .and_then(|t| t.strip_prefix(name))
+        .and_then(|t| t.strip_suffix(tail.as_str()));
+    let quoted = match body {
+        Some(body) => {
+            let body = match body.strip_prefix(" = ") {
+                Some(value) => std::format!(" = {}", cut(value)),
+                None => String::from(body),
+            };
+            std::format!("invalid {}{body}{tail}", cut(name))
+        }
+        None => text.clone(),
+    };
+    let short = shorten_lines(&quoted, MAX_LINE);
     if short != text {
         // The attributes (field, value, expected) are kept; only the message is cut.
         let _ = err.value(py).setattr("args", (short,));
@@ -174,27 +230,40 @@ fn toml_error(py: Python<'_>, mut e: scenario::ParameterError) -> PyErr {
     err
 }
 
-/// `text` with every line longer than `limit` characters cut to a window of about `limit`
-/// characters marked by "…"; a line echoed with a caret line under it (`N | text` over
-/// `  |    ^`, as TOML parse errors show) keeps the same window of both, around the caret.
+/// `text` with every line echoed from a file (`N | text`, as TOML parse errors show one) longer
+/// than `limit` characters cut to a window of about `limit` characters marked by "…"; with a
+/// caret line under it (`  |    ^`), the same window of both, around the caret. The message's
+/// own lines are never cut.
 fn shorten_lines(text: &str, limit: usize) -> String {
     let lines: Vec<Vec<char>> = text.split('\n').map(|l| l.chars().collect()).collect();
     // Characters `a..b` of `v` (as many as there are).
     let take = |v: &[char], a: usize, b: usize| -> String {
         v.iter().skip(a).take(b.saturating_sub(a)).collect()
     };
+    // Where the text of an echoed line starts (after its `N | ` gutter), else 0.
+    let echo_gutter = |line: &[char]| -> usize {
+        match line.windows(2).take(11).position(|w| w == ['|', ' ']) {
+            Some(bar) if bar > 0 && line.get(bar - 1) == Some(&' ') => {
+                let number = take(line, 0, bar);
+                let number = number.trim();
+                if !number.is_empty() && number.chars().all(|c| c.is_ascii_digit()) {
+                    bar + 2
+                } else {
+                    0
+                }
+            }
+            _ => 0,
+        }
+    };
     let mut out: Vec<String> = Vec::with_capacity(lines.len());
     let mut rest = lines.iter().peekable();
     while let Some(line) = rest.next() {
-        if line.len() <= limit {
+        let gutter = echo_gutter(line);
+        if line.len() <= limit || gutter == 0 {
             out.push(line.iter().collect());
             continue;
         }
-        let gutter = line
-            .windows(2)
-            .take(12)
-            .position(|w| w == ['|', ' '])
-            .map_or(0, |p| p + 2);
+        let width = limit.saturating_sub(gutter).max(1);
         let caret = rest.peek().map_or(&[][..], |c| c.as_slice());
         let at = caret.iter().position(|&c| c == '^');
         let under_line = |at: usize| {
@@ -203,8 +272,7 @@ fn shorten_lines(text: &str, limit: usize) -> String {
                 && caret.iter().skip(at).all(|&c| c == '^' || c == ' ')
         };
         match at {
-            Some(at) if gutter > 0 && at >= gutter && under_line(at) => {
-                let width = limit - gutter;
+            Some(at) if at >= gutter && under_line(at) => {
                 let start = (at.saturating_sub(width / 2))
                     .min(line.len().max(at + 1) - width)
                     .max(gutter);
@@ -229,8 +297,8 @@ fn shorten_lines(text: &str, limit: usize) -> String {
             }
             _ => out.push(std::format!(
                 "{}… ({} more characters)",
-                take(line, 0, limit),
-                line.len() - limit
+                take(line, 0, gutter + width),
+                line.len() - gutter - width
             )),
         }
     }

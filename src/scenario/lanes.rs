@@ -16,10 +16,10 @@ use crate::controller::{Diagnostics, NEURONS};
 use crate::error::Error;
 use crate::lanes::{
     each, gather, scatter, ControllerLanes, DiagnosticsLanes, Exact, Fast, LaneMath, MetricsLanes,
-    PlantLanes, StateLanes, LANES,
+    StateLanes, LANES,
 };
 use crate::plant::{Plant, State};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{lit, to_f64, Scalar};
 use crate::sim::{delivered, Recorder, Sample, Sensor};
 use crate::trajectory::{Reference, Trajectory};
 
@@ -159,7 +159,7 @@ pub(super) fn run_item(
 /// [`step_lanes`] compiled for the best instruction set of this CPU (AVX-512, AVX2, or the
 /// baseline), chosen at run time by `pulp`: the whole step loop is inlined into the function
 /// that enables it, so that the lanes' arithmetic is vectorised with it.
-fn dispatch<T: Real, M: LaneMath<T>>(
+fn dispatch<T: Scalar, M: LaneMath<T>>(
     group: &[&ValidScenario],
     trace: bool,
     control: &RunControl,
@@ -172,7 +172,7 @@ fn dispatch<T: Real, M: LaneMath<T>>(
         math: M,
         real: core::marker::PhantomData<T>,
     }
-    impl<T: Real, M: LaneMath<T>> pulp::WithSimd for Job<'_, '_, T, M> {
+    impl<T: Scalar, M: LaneMath<T>> pulp::WithSimd for Job<'_, '_, T, M> {
         type Output = Vec<Result<Outcome, Error>>;
         #[inline(always)]
         fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
@@ -198,7 +198,7 @@ struct LaneRun<'a> {
 /// `group` (1 to [`LANES`] compatible scenarios) stepped together in lanes of `T` with the
 /// maths `M`; lanes past the group's size compute and are thrown away.
 #[inline(always)]
-fn step_lanes<T: Real, M: LaneMath<T>>(
+fn step_lanes<T: Scalar, M: LaneMath<T>>(
     group: &[&ValidScenario],
     trace: bool,
     control: &RunControl,
@@ -239,7 +239,7 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
             Err(_) => return lanes.iter().map(|s| s.run_with(trace, control)).collect(),
         }
     }
-    let plant = PlantLanes::new(&plants);
+    let plant = Plant::<T::Lanes>::from_fn(|l| plants[l]);
     // Disturbances that vary in time are evaluated every step; constant ones (a Monte Carlo's
     // offsets) once, here.
     let disturbance: [Option<super::DisturbanceSpec>; LANES] = each!(LANES, l => lanes
@@ -271,7 +271,7 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
         .all(|r| matches!(r.sensor, ScenarioSensor::Perfect));
     let recording = runs.iter().any(|r| r.recorder.every > 0);
     let mut metrics = MetricsLanes::<LANES>::new(first.metrics);
-    let (dt, period) = (lit::<T>(config.dt()), lit::<T>(config.control_period()));
+    let period = lit::<T>(config.control_period());
     let bound = lit::<T>(config.state_bound());
     let mut diagnostics = DiagnosticsLanes::<T, LANES>::splat(&Default::default());
     let mut measured = x;
@@ -367,7 +367,7 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
             }
         }
         let sc = heading.take().unwrap_or_else(|| math.sin_cos(&x[2]));
-        x = plant.rk4_step(&x, sc, &diagnostics.u, dt, &d);
+        x = rk4_step_lanes(&plant, t, &x, sc, &diagnostics.u, config.dt(), &d);
         // SimConfig::check_state on every lane at once; the error is built for a lane that fails.
         let mut bad = [false; LANES];
         for c in x.iter() {
@@ -407,9 +407,42 @@ fn step_lanes<T: Real, M: LaneMath<T>>(
         .collect()
 }
 
+/// One RK4 step of every lane on `plant` ([`Plant::rk4_step_from`]), from lanes in arrays: `sc`
+/// the `(sin φ, cos φ)` of `x`'s headings, `d` each lane's disturbance at `t`, `t + h/2` and
+/// `t + h`.
+#[inline(always)]
+fn rk4_step_lanes<T: Scalar>(
+    plant: &Plant<T::Lanes>,
+    t: f64,
+    x: &StateLanes<T, LANES>,
+    (sin, cos): (Lane<T>, Lane<T>),
+    u: &[Lane<T>; 3],
+    h: f64,
+    d: &[[Lane<T>; 3]; 3],
+) -> StateLanes<T, LANES> {
+    let v = |a: &Lane<T>| T::lanes(*a);
+    let xs = State::<T::Lanes>::from_fn(|c, _| v(&x[c]));
+    let heading = crate::Heading {
+        phi: xs[2],
+        sin: v(&sin),
+        cos: v(&cos),
+    };
+    let u = Vector3::from_fn(|c, _| v(&u[c]));
+    // The stages ask for the disturbance at t, t + h/2 twice, and t + h.
+    let mut calls = 0usize;
+    let next = plant.rk4_step_from(lit(t), &xs, &heading, &u, lit(h), |_, _| {
+        let k = [0, 1, 1, 2][calls.min(3)];
+        calls += 1;
+        Vector3::from_fn(|c, _| v(&d[k][c]))
+    });
+    each!(6, c => T::unlanes(next[c]))
+}
+
+type Lane<T> = [T; LANES];
+
 /// Diagnostics in `f64` (themselves for `f64` lanes).
 #[inline(always)]
-fn diagnostics_f64<T: Real>(d: &Diagnostics<T>) -> Diagnostics<f64> {
+fn diagnostics_f64<T: Scalar>(d: &Diagnostics<T>) -> Diagnostics<f64> {
     Diagnostics {
         u: d.u.map(to_f64),
         error: d.error.map(to_f64),
@@ -422,7 +455,7 @@ fn diagnostics_f64<T: Real>(d: &Diagnostics<T>) -> Diagnostics<f64> {
 
 /// Lanes not `live` set to rest at the origin: whatever they compute stays finite and costs
 /// what a live lane's step does.
-fn rest<T: Real>(x: &mut StateLanes<T, LANES>, live: &[bool; LANES]) {
+fn rest<T: Scalar>(x: &mut StateLanes<T, LANES>, live: &[bool; LANES]) {
     for c in x.iter_mut() {
         for (v, live) in c.iter_mut().zip(live.iter()) {
             if !live {
@@ -435,7 +468,7 @@ fn rest<T: Real>(x: &mut StateLanes<T, LANES>, live: &[bool; LANES]) {
 /// `next` delivered into the diagnostics in force `now` (actuator limits and quantisation lane
 /// by lane, after the previous input in force).
 #[inline(always)]
-fn deliver<T: Real>(
+fn deliver<T: Scalar>(
     config: &crate::SimConfig<f64>,
     shapes: bool,
     next: &DiagnosticsLanes<T, LANES>,
@@ -458,7 +491,7 @@ fn deliver<T: Real>(
 }
 
 /// The scenario's controller in lanes of `T` (`None` when its settings do not fit `T`).
-fn lanes_controller<T: Real>(c: &AnyController) -> Option<ControllerLanes<T, LANES>> {
+fn lanes_controller<T: Scalar>(c: &AnyController) -> Option<ControllerLanes<T, LANES>> {
     Some(match c {
         AnyController::Smc(s) => ControllerLanes::smc(s.cast().ok()?),
         AnyController::AsmcRbf(a) => ControllerLanes::asmc_rbf(a.cast().ok()?),
@@ -466,7 +499,7 @@ fn lanes_controller<T: Real>(c: &AnyController) -> Option<ControllerLanes<T, LAN
 }
 
 #[inline(always)]
-fn convert_reference<T: Real>(r: &Reference<f64>) -> Reference<T> {
+fn convert_reference<T: Scalar>(r: &Reference<f64>) -> Reference<T> {
     Reference {
         position: r.position.map(lit::<T>),
         velocity: r.velocity.map(lit::<T>),

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, to_f64, Real};
+use crate::real::{lit, to_f64, Scalar};
 
 /// Timing of a run: integration step, duration, control period, divergence bound.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,7 +20,7 @@ pub struct SimConfig<T> {
     pub(super) input_quantum: Option<T>,
 }
 
-impl<T: Real> SimConfig<T> {
+impl<T: Scalar> SimConfig<T> {
     /// `dt` s (> 0), `t_end` s (≥ dt; rounded to whole steps), `control_period` s (a whole
     /// multiple of `dt`). The divergence bound defaults to 1e6 on every state component.
     pub fn new(dt: T, t_end: T, control_period: T) -> Result<Self, Error> {
@@ -165,9 +165,18 @@ impl<T: Real> SimConfig<T> {
     }
 
     /// The same timing with a divergence bound: a run stops with [`Error::Diverged`] once any
-    /// state component's magnitude exceeds `bound` (> 0, SI units) or is not finite.
+    /// state component's magnitude exceeds `bound` (> 0 and at most
+    /// [`MAX_MEASUREMENT`](crate::controller::MAX_MEASUREMENT) = 1e6, beyond which the
+    /// controllers refuse a measurement as a glitch; SI units) or is not finite.
     pub fn with_state_bound(mut self, bound: T) -> Result<Self, Error> {
         self.state_bound = check("state_bound", bound, Expected::Positive)?;
+        if bound > lit(crate::controller::MAX_MEASUREMENT) {
+            return Err(Error::InvalidParameter {
+                field: "state_bound",
+                value: to_f64(bound),
+                expected: Expected::PlausibleBound,
+            });
+        }
         Ok(self)
     }
 

@@ -150,6 +150,16 @@ def test_csv_round_trip_and_conversions(tmp_path):
                    units={"t": "ms"})
     np.testing.assert_allclose(log.t, [0.0, 0.01])
     np.testing.assert_allclose(log.pose, [[1.0, 0.0, math.pi], [2.0, 0.0, math.pi / 2]])
+    # The units in a '# units:' comment before the header (as omnismc run --csv writes them),
+    # other comments skipped; a unit given to read_csv wins over the file's.
+    mine.write_text("# a robot's log\n# units: t [ms], x [mm], y [cm], phi [deg], u1, u2, u3\nt,x,y,phi,u1,u2,u3\n"
+                    "# calibrated\n0,1000,100,180,1,2,3\n10,2000,0,90,1,2,3\n")
+    log = read_csv(mine)
+    np.testing.assert_allclose(log.t, [0.0, 0.01])
+    np.testing.assert_allclose(log.pose, [[1.0, 1.0, math.pi], [2.0, 0.0, math.pi / 2]])
+    np.testing.assert_allclose(read_csv(mine, units={"x": "m"}).pose[:, 0], [1000.0, 2000.0])
+    # Log.to_csv writes the same comment: pandas reads the file with comment="#".
+    assert path.read_text().startswith("# units: t [s], x [m], y [m], phi [rad], u1 [drive input]")
 
 
 def test_csv_errors_name_the_column_and_the_row(tmp_path):
@@ -160,6 +170,13 @@ def test_csv_errors_name_the_column_and_the_row(tmp_path):
     assert e.value.field == "y[1]"
     path.write_text("t,x,y,phi,u1,u2,u3\n0,0,0,0,0,0,0\n0.1,0,,0,0,0,0\n")
     with pytest.raises(omnismc.ParameterError, match="y at row 1 .* is nan") as e:
+        read_csv(path)
+    # Rows are data rows, lines the file's own, comments and blank lines counted.
+    path.write_text("# units: t [s]\nt,x,y,phi,u1,u2,u3\n\n0,0,0,0,0,0,0\n# note\n0.1,0,oops,0,0,0,0\n")
+    with pytest.raises(omnismc.ParameterError, match=r"y at row 1 \(line 6\) is 'oops'"):
+        read_csv(path)
+    path.write_text("# units: t [s], x [furlong]\nt,x,y,phi,u1,u2,u3\n0,0,0,0,0,0,0\n")
+    with pytest.raises(omnismc.ParameterError, match="invalid unit 'furlong' for column 'x'"):
         read_csv(path)
     path.write_text("t,x,y,heading,u1,u2,u3\n0,0,0,0,0,0,0\n")
     with pytest.raises(omnismc.ParameterError, match="no column 'phi'") as e:

@@ -6,7 +6,7 @@
 #![allow(dead_code, clippy::approx_constant)]
 
 use omnismc::nalgebra::{SMatrix, SVector, Vector3};
-use omnismc::{lit, AsmcRbf, AsmcRbfSettings, Circle, Error, Real, RobotParams, SlidingSurface, Switching};
+use omnismc::{lit, AsmcRbf, AsmcRbfSettings, Circle, Error, RobotParams, Scalar, SlidingSurface, Switching};
 
 /// The sample period the controller is given, s.
 pub const CONTROL_PERIOD: f64 = 0.001;
@@ -23,18 +23,18 @@ pub const ETA: [f64; 3] = [20.0, 20.0, 20.0];
 /// The switching function.
 pub const SWITCHING: Switching<f64> = Switching::Sign;
 
-fn robot<T: Real>(p: &[f64; 7]) -> Result<RobotParams<T>, Error> {
+fn robot<T: Scalar>(p: &[f64; 7]) -> Result<RobotParams<T>, Error> {
     let [m, iv, l, k, c, iw, r] = *p;
     RobotParams::new(lit(m), lit(iv), lit(l), lit(k), lit(c), lit(iw), lit(r))
 }
 
 /// The controller's model in `T`.
-pub fn model<T: Real>() -> Result<RobotParams<T>, Error> {
+pub fn model<T: Scalar>() -> Result<RobotParams<T>, Error> {
     robot(&MODEL)
 }
 
 /// The sliding surface in `T`.
-pub fn surface<T: Real>() -> SlidingSurface<T> {
+pub fn surface<T: Scalar>() -> SlidingSurface<T> {
     let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));
     let switching = match SWITCHING {
         Switching::Sign => Switching::Sign,
@@ -86,7 +86,7 @@ pub const E_MODIFICATION: f64 = 0.0;
 pub const ESTIMATE_RANGE: Option<f64> = Some(5.0);
 
 /// The ASMC-RBF's settings in `T`.
-pub fn settings<T: Real>() -> AsmcRbfSettings<T> {
+pub fn settings<T: Scalar>() -> AsmcRbfSettings<T> {
     let o = |v: Option<f64>| v.map(lit::<T>);
     AsmcRbfSettings {
         learning_rate: Vector3::new(lit(LEARNING_RATE[0]), lit(LEARNING_RATE[1]), lit(LEARNING_RATE[2])),
@@ -105,7 +105,7 @@ pub fn settings<T: Real>() -> AsmcRbfSettings<T> {
 }
 
 /// The controller in `T`, in its initial state.
-pub fn controller<T: Real>() -> Result<AsmcRbf<T>, Error> {
+pub fn controller<T: Scalar>() -> Result<AsmcRbf<T>, Error> {
     AsmcRbf::new(model()?, surface(), settings())
 }
 
@@ -113,7 +113,7 @@ pub fn controller<T: Real>() -> Result<AsmcRbf<T>, Error> {
 pub const CIRCLE: [f64; 3] = [0.3, 1.0, -0.6283185307179586];
 
 /// The reference in `T`.
-pub fn reference<T: Real>() -> Result<Circle<T>, Error> {
+pub fn reference<T: Scalar>() -> Result<Circle<T>, Error> {
     Circle::new(lit(CIRCLE[0]), lit(CIRCLE[1]), lit(CIRCLE[2]))
 }
 

@@ -6,7 +6,7 @@
 #![allow(dead_code, clippy::approx_constant)]
 
 use omnismc::nalgebra::Vector3;
-use omnismc::{lit, Error, Line, ModelCompensation, Real, RobotParams, SlidingSurface, Smc, Switching};
+use omnismc::{lit, Error, Line, ModelCompensation, RobotParams, Scalar, SlidingSurface, Smc, Switching};
 
 /// The sample period the controller is given, s.
 pub const CONTROL_PERIOD: f64 = 0.0005;
@@ -23,18 +23,18 @@ pub const ETA: [f64; 3] = [10.0, 10.0, 10.0];
 /// The switching function.
 pub const SWITCHING: Switching<f64> = Switching::Saturation(0.02);
 
-fn robot<T: Real>(p: &[f64; 7]) -> Result<RobotParams<T>, Error> {
+fn robot<T: Scalar>(p: &[f64; 7]) -> Result<RobotParams<T>, Error> {
     let [m, iv, l, k, c, iw, r] = *p;
     RobotParams::new(lit(m), lit(iv), lit(l), lit(k), lit(c), lit(iw), lit(r))
 }
 
 /// The controller's model in `T`.
-pub fn model<T: Real>() -> Result<RobotParams<T>, Error> {
+pub fn model<T: Scalar>() -> Result<RobotParams<T>, Error> {
     robot(&MODEL)
 }
 
 /// The sliding surface in `T`.
-pub fn surface<T: Real>() -> SlidingSurface<T> {
+pub fn surface<T: Scalar>() -> SlidingSurface<T> {
     let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));
     let switching = match SWITCHING {
         Switching::Sign => Switching::Sign,
@@ -52,7 +52,7 @@ pub fn surface<T: Real>() -> SlidingSurface<T> {
 pub const COMPENSATION: ModelCompensation = ModelCompensation::Nominal;
 
 /// The controller in `T`, in its initial state.
-pub fn controller<T: Real>() -> Result<Smc<T>, Error> {
+pub fn controller<T: Scalar>() -> Result<Smc<T>, Error> {
     let smc = Smc::new(model()?, surface(), COMPENSATION)?;
     match INPUT_LIMIT {
         Some(limit) => smc.with_input_limit(lit(limit)),
@@ -65,7 +65,7 @@ pub const LINE_START: [f64; 3] = [0.0, 0.0, 0.0];
 pub const LINE_VELOCITY: [f64; 3] = [0.4, 0.2, 0.3];
 
 /// The reference in `T`.
-pub fn reference<T: Real>() -> Result<Line<T>, Error> {
+pub fn reference<T: Scalar>() -> Result<Line<T>, Error> {
     let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));
     Line::new(v(LINE_START), v(LINE_VELOCITY))
 }
