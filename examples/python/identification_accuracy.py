@@ -21,8 +21,15 @@ import omnismc
 from omnismc.identify import COEFFICIENTS, coefficients_of, identify, simulate_experiment
 from omnismc.logs import Log
 
-ROBOT = omnismc.RobotParams(mass=12.0, body_inertia=0.9, wheel_distance=0.2, drive_gain=0.5, wheel_friction=0.3,
-                            wheel_inertia=0.015, wheel_radius=0.03)
+ROBOT = omnismc.RobotParams(
+    mass=12.0,
+    body_inertia=0.9,
+    wheel_distance=0.2,
+    drive_gain=0.5,
+    wheel_friction=0.3,
+    wheel_inertia=0.015,
+    wheel_radius=0.03,
+)
 KNOWN = {k: getattr(ROBOT, k) for k in ("wheel_distance", "wheel_radius", "drive_gain")}
 PARAMS = ("mass", "body_inertia", "wheel_friction", "wheel_inertia")
 
@@ -56,8 +63,10 @@ def main() -> None:
                         hit[n] += lo <= truth[n] <= hi
                 rows[(rate, noise, method, segment)] = (err, std, hit, float(np.median(secs)))
     for method, segment in (("output_error", 0.2), ("output_error", 0.5), ("equation_error", 0.2)):
-        print(f"\n{method}, {segment} s segments: median / max |error| over {args.seeds} seeds, % "
-              "(median stated standard deviation, %)")
+        print(
+            f"\n{method}, {segment} s segments: median / max |error| over {args.seeds} seeds, % "
+            "(median stated standard deviation, %)"
+        )
         keys = [(r, n) for r in args.rates for n in args.noises]
         print(f"| parameter | " + " | ".join(f"{n * 1e3:g} mm, {r:g} Hz" for r, n in keys) + " |")
         print("|---|" + "---|" * len(keys))
@@ -73,8 +82,11 @@ def main() -> None:
         cover = [sum(rows[(r, n, method, segment)][2].values()) for r, n in keys]
         total = args.seeds * len(PARAMS)
         print("| 95 % intervals covering the truth | " + " | ".join(f"{c}/{total}" for c in cover) + " |")
-        print("| seconds per identification (median) | "
-              + " | ".join(f"{rows[(r, n, method, segment)][3]:.1f}" for r, n in keys) + " |")
+        print(
+            "| seconds per identification (median) | "
+            + " | ".join(f"{rows[(r, n, method, segment)][3]:.1f}" for r, n in keys)
+            + " |"
+        )
 
 
 if __name__ == "__main__":

@@ -26,17 +26,37 @@ from .errors import ParameterError
 
 #: The settings of each controller the C API's structs hold (``OmnismcAsmcRbfSettings``; SMC:
 #: the compensation argument of ``omnismc_smc_init``).
-C_SETTINGS = {"smc": ("model",),
-              "asmc_rbf": ("learning_rate", "momentum", "centers", "widths", "initial_weights", "input_scale",
-                           "leakage", "weight_bound", "adaptation_band", "e_modification", "estimate_range")}
+C_SETTINGS = {
+    "smc": ("model",),
+    "asmc_rbf": (
+        "learning_rate",
+        "momentum",
+        "centers",
+        "widths",
+        "initial_weights",
+        "input_scale",
+        "leakage",
+        "weight_bound",
+        "adaptation_band",
+        "e_modification",
+        "estimate_range",
+    ),
+}
 #: The references each target can build.
 C_REFERENCES = ("circle",)
 RUST_REFERENCES = ("circle", "line", "figure_eight")
 #: The simulation fields a software-in-the-loop example reproduces; the others make its run
 #: differ from the scenario's (listed in the export).
 NOT_REPRODUCED = ("drift", "disturbance", "noise", "sensor_dropout")
-ROBOT_FIELDS = ("mass", "body_inertia", "wheel_distance", "drive_gain", "wheel_friction", "wheel_inertia",
-                "wheel_radius")
+ROBOT_FIELDS = (
+    "mass",
+    "body_inertia",
+    "wheel_distance",
+    "drive_gain",
+    "wheel_friction",
+    "wheel_inertia",
+    "wheel_radius",
+)
 
 
 def num(v: Any) -> str:
@@ -44,8 +64,7 @@ def num(v: Any) -> str:
     (``25.0``, ``1e-05``, ``-0.6283185307179586``)."""
     f = float(v)
     if not math.isfinite(f):
-        raise ParameterError(f"cannot export {f!r}: not a finite number", field="", value=f,
-                             expected="a finite number")
+        raise ParameterError(f"cannot export {f!r}: not a finite number", field="", value=f, expected="a finite number")
     text = repr(f)
     return text if any(c in text for c in ".en") else text + ".0"
 
@@ -60,39 +79,56 @@ class _Spec:
 
     def __init__(self, scenario: Scenario, target: str, include_reference: bool) -> None:
         if not isinstance(scenario, Scenario):
-            raise ParameterError(f"invalid scenario = {scenario!r}: expected an omnismc.Scenario", field="scenario",
-                                 value=repr(scenario)[:80], expected="an omnismc.Scenario")
+            raise ParameterError(
+                f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
+                field="scenario",
+                value=repr(scenario)[:80],
+                expected="an omnismc.Scenario",
+            )
         d = cast(Dict[str, Any], scenario.to_dict())
         self.scenario = scenario
         self.name = str(d["name"])
         controller = d["controller"]
         if not isinstance(controller, dict) or len(controller) != 1:
             raise _refuse("controller", controller, "not a controller table", "one of " + str(list(C_SETTINGS)))
-        (kind, settings), = controller.items()
+        ((kind, settings),) = controller.items()
         if kind not in C_SETTINGS:
-            raise _refuse(f"controller.{kind}", kind, f"the C API has no {kind} controller",
-                          f"one of {list(C_SETTINGS)}")
+            raise _refuse(
+                f"controller.{kind}", kind, f"the C API has no {kind} controller", f"one of {list(C_SETTINGS)}"
+            )
         extra = sorted(set(settings) - set(C_SETTINGS[kind]))
         if extra:
-            raise _refuse(f"controller.{kind}.{extra[0]}", settings[extra[0]],
-                          f"the C API's {kind} settings have no {extra[0]}", f"settings of {list(C_SETTINGS[kind])}")
+            raise _refuse(
+                f"controller.{kind}.{extra[0]}",
+                settings[extra[0]],
+                f"the C API's {kind} settings have no {extra[0]}",
+                f"settings of {list(C_SETTINGS[kind])}",
+            )
         self.kind = kind
         self.settings = dict(settings)
         if kind == "asmc_rbf" and settings["input_scale"] == "auto":
             # What the scenario's run divides by: its operating ranges.
             self.settings["input_scale"] = scenario.input_ranges()
         if kind == "smc" and settings["model"] not in ("nominal", "none"):
-            raise _refuse("controller.smc.model", settings["model"], "the C API compensates the nominal model or none",
-                          "'nominal' or 'none'")
+            raise _refuse(
+                "controller.smc.model",
+                settings["model"],
+                "the C API compensates the nominal model or none",
+                "'nominal' or 'none'",
+            )
         surface = d["surface"]
         sw = surface["switching"]
         if sw == "sign":
             self.switching, self.width = "sign", 0.0
         elif isinstance(sw, dict) and len(sw) == 1 and next(iter(sw)) in ("saturation", "tanh"):
-            (self.switching, self.width), = sw.items()
+            ((self.switching, self.width),) = sw.items()
         else:
-            raise _refuse("surface.switching", sw, "the C API switches by sign, saturation or tanh",
-                          "'sign', {'saturation': width} or {'tanh': width}")
+            raise _refuse(
+                "surface.switching",
+                sw,
+                "the C API switches by sign, saturation or tanh",
+                "'sign', {'saturation': width} or {'tanh': width}",
+            )
         self.surface = surface
         self.model: Dict[str, Any] = d["params"]
         self.plant: Dict[str, Any] = d["plant_params"]
@@ -104,17 +140,25 @@ class _Spec:
         self.period = self.dt * float(self.every)
         self.control_period = float(d["control_period"])
         self.d = d
-        (rkind, rvalue), = d["reference"].items()
+        ((rkind, rvalue),) = d["reference"].items()
         allowed = C_REFERENCES if target == "c" else RUST_REFERENCES
         self.reference: Optional[Dict[str, Any]] = None
         self.reference_kind = rkind
         if include_reference:
             if rkind not in allowed:
-                what = ("the C API samples circles only (OmnismcCircle)" if target == "c"
-                        else "a no_std crate has no allocator for sampled references")
-                raise _refuse(f"reference.{rkind}", rkind, f"{what}; export the controller alone with "
-                              "reference=False (omnismc export ... --no-reference) and sample the reference in "
-                              "the firmware", f"a reference of {list(allowed)}, or reference=False")
+                what = (
+                    "the C API samples circles only (OmnismcCircle)"
+                    if target == "c"
+                    else "a no_std crate has no allocator for sampled references"
+                )
+                raise _refuse(
+                    f"reference.{rkind}",
+                    rkind,
+                    f"{what}; export the controller alone with "
+                    "reference=False (omnismc export ... --no-reference) and sample the reference in "
+                    "the firmware",
+                    f"a reference of {list(allowed)}, or reference=False",
+                )
             self.reference = dict(rvalue)
         self.start = [float(v) for v in scenario.start_state]
         self.not_reproduced = [k for k in NOT_REPRODUCED if d.get(k) is not None]
@@ -129,6 +173,7 @@ def _source_line(spec: _Spec, source: Optional[str]) -> str:
 
 # ----- C ----------------------------------------------------------------------------------------
 
+
 def _c_array(values: Sequence[Any]) -> str:
     return "{" + ", ".join(num(v) for v in values) + "}"
 
@@ -137,8 +182,9 @@ def _c_rows(rows: Sequence[Sequence[Any]], indent: str) -> str:
     return "{\n" + ",\n".join(indent + "    " + _c_array(r) for r in rows) + "\n" + indent + "}"
 
 
-def export_c(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, source: Optional[str] = None,
-             reference: bool = True) -> str:
+def export_c(
+    scenario: Scenario, path: Optional[Union[str, Path]] = None, *, source: Optional[str] = None, reference: bool = True
+) -> str:
     """The C header of ``scenario``'s controller for the C API (``#include "omnismc.h"``):
     ``static inline`` functions returning the initialised settings structs —
     ``omnismc_settings_model()`` (``OmnismcRobotParams``), ``omnismc_settings_surface()``
@@ -158,32 +204,50 @@ def export_c(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, sou
         " * controller built from these settings in double is the scenario's, bit for bit.",
         " * Firmware: the settings structs and the OMNISMC_SETTINGS_* macros. Simulation only (the",
         " * scenario's robot and run, for a software-in-the-loop check): OMNISMC_SIM_* and omnismc_sim_*. */",
-        "#ifndef OMNISMC_SETTINGS_H", "#define OMNISMC_SETTINGS_H", "", '#include "omnismc.h"', "",
+        "#ifndef OMNISMC_SETTINGS_H",
+        "#define OMNISMC_SETTINGS_H",
+        "",
+        '#include "omnismc.h"',
+        "",
     ]
     if g.kind == "asmc_rbf":
-        lines += ["/* The controller: the ASMC-RBF (omnismc_asmc_rbf_init with omnismc_settings_asmc_rbf()). */",
-                  "#define OMNISMC_SETTINGS_ASMC_RBF 1"]
+        lines += [
+            "/* The controller: the ASMC-RBF (omnismc_asmc_rbf_init with omnismc_settings_asmc_rbf()). */",
+            "#define OMNISMC_SETTINGS_ASMC_RBF 1",
+        ]
     else:
         comp = "OMNISMC_COMPENSATION_NOMINAL" if s["model"] == "nominal" else "OMNISMC_COMPENSATION_NONE"
-        lines += ["/* The controller: classical SMC (omnismc_smc_init with OMNISMC_SETTINGS_COMPENSATION and",
-                  " * OMNISMC_SETTINGS_INPUT_LIMIT). */", "#define OMNISMC_SETTINGS_SMC 1",
-                  f"#define OMNISMC_SETTINGS_COMPENSATION {comp}"]
+        lines += [
+            "/* The controller: classical SMC (omnismc_smc_init with OMNISMC_SETTINGS_COMPENSATION and",
+            " * OMNISMC_SETTINGS_INPUT_LIMIT). */",
+            "#define OMNISMC_SETTINGS_SMC 1",
+            f"#define OMNISMC_SETTINGS_COMPENSATION {comp}",
+        ]
     lines += [
         "/* The sample period the controller is given, s (the scenario's dt times its steps per sample). */",
         f"#define OMNISMC_SETTINGS_CONTROL_PERIOD {num(g.period)}",
         "/* Wheel input limit, input units (0: none): the controller clips to it and the actuators saturate at it. */",
         f"#define OMNISMC_SETTINGS_INPUT_LIMIT {num(g.input_limit or 0.0)}",
         "/* Wheel input rate limit, input units per second (0: none): the firmware loop applies it. */",
-        f"#define OMNISMC_SETTINGS_RATE_LIMIT {num(g.rate_limit or 0.0)}", "",
+        f"#define OMNISMC_SETTINGS_RATE_LIMIT {num(g.rate_limit or 0.0)}",
+        "",
         "/* The robot the controller believes in (the scenario's params). */",
         "static inline OmnismcRobotParams omnismc_settings_model(void) {",
         "    OmnismcRobotParams p = {" + ", ".join(f".{k} = {num(g.model[k])}" for k in ROBOT_FIELDS) + "};",
-        "    return p;", "}", "",
+        "    return p;",
+        "}",
+        "",
         "/* The sliding surface and reaching law. */",
         "static inline OmnismcSurface omnismc_settings_surface(void) {",
-        "    OmnismcSurface s = {.lambda = " + _c_array(g.surface["lambda"]) + ", .eta = " + _c_array(g.surface["eta"])
-        + f", .switching = OMNISMC_SWITCHING_{g.switching.upper()}, .width = {num(g.width)}" + "};",
-        "    return s;", "}", "",
+        "    OmnismcSurface s = {.lambda = "
+        + _c_array(g.surface["lambda"])
+        + ", .eta = "
+        + _c_array(g.surface["eta"])
+        + f", .switching = OMNISMC_SWITCHING_{g.switching.upper()}, .width = {num(g.width)}"
+        + "};",
+        "    return s;",
+        "}",
+        "",
     ]
     if g.kind == "asmc_rbf":
         centers = [list(col) for col in zip(*s["centers"])]  # [neuron][input]
@@ -208,15 +272,23 @@ def export_c(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, sou
             f"        .e_modification = {num(s['e_modification'])},",
             f"        .estimate_range = {opt(s['estimate_range'])},",
             f"        .input_limit = {opt(g.input_limit)},",
-            "    };", "    return a;", "}", "",
+            "    };",
+            "    return a;",
+            "}",
+            "",
         ]
     if g.reference is not None:
         r = g.reference
-        lines += ["/* The reference: a circle of radius m, laps per second, heading rate rad/s (omnismc_circle_sample). */",
-                  "#define OMNISMC_SETTINGS_CIRCLE 1",
-                  "static inline OmnismcCircle omnismc_settings_circle(void) {",
-                  f"    OmnismcCircle c = {{.radius = {num(r['radius'])}, .frequency = {num(r['frequency'])}, "
-                  f".yaw_rate = {num(r['yaw_rate'])}}};", "    return c;", "}", ""]
+        lines += [
+            "/* The reference: a circle of radius m, laps per second, heading rate rad/s (omnismc_circle_sample). */",
+            "#define OMNISMC_SETTINGS_CIRCLE 1",
+            "static inline OmnismcCircle omnismc_settings_circle(void) {",
+            f"    OmnismcCircle c = {{.radius = {num(r['radius'])}, .frequency = {num(r['frequency'])}, "
+            f".yaw_rate = {num(r['yaw_rate'])}}};",
+            "    return c;",
+            "}",
+            "",
+        ]
     d = g.d
     lines += [
         "/* ---- Simulation only: the scenario's robot and run, to check the firmware in the loop. ---- */",
@@ -235,18 +307,29 @@ def export_c(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, sou
         "/* PWM steps per polarity over +-OMNISMC_SETTINGS_INPUT_LIMIT (0: continuous). */",
         f"#define OMNISMC_SIM_PWM_RESOLUTION {int(d['pwm_resolution'] or 0)}",
         "/* 1 when a loop of the C API reproduces the scenario's run; 0 when the scenario uses "
-        + ("what it does not model: " + ", ".join(g.not_reproduced) if g.not_reproduced else
-           "noise, a disturbance, drift or lost samples") + ". */",
+        + (
+            "what it does not model: " + ", ".join(g.not_reproduced)
+            if g.not_reproduced
+            else "noise, a disturbance, drift or lost samples"
+        )
+        + ". */",
         f"#define OMNISMC_SIM_REPRODUCIBLE {0 if g.not_reproduced or g.reference is None else 1}",
         "/* The simulated robot (the scenario's plant_params). */",
         "static inline OmnismcRobotParams omnismc_sim_plant(void) {",
         "    OmnismcRobotParams p = {" + ", ".join(f".{k} = {num(g.plant[k])}" for k in ROBOT_FIELDS) + "};",
-        "    return p;", "}", "",
+        "    return p;",
+        "}",
+        "",
         "/* The start [x, y, phi, xdot, ydot, phidot] into out (6 doubles). */",
         "static inline void omnismc_sim_initial_state(double out[6]) {",
         "    const double x[6] = " + _c_array(g.start) + ";",
-        "    for (int i = 0; i < 6; ++i) {", "        out[i] = x[i];", "    }", "}", "",
-        "#endif /* OMNISMC_SETTINGS_H */", "",
+        "    for (int i = 0; i < 6; ++i) {",
+        "        out[i] = x[i];",
+        "    }",
+        "}",
+        "",
+        "#endif /* OMNISMC_SETTINGS_H */",
+        "",
     ]
     text = "\n".join(lines)
     _write(path, text)
@@ -254,6 +337,7 @@ def export_c(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, sou
 
 
 # ----- Rust -------------------------------------------------------------------------------------
+
 
 def _r_array(values: Sequence[Any]) -> str:
     return "[" + ", ".join(num(v) for v in values) + "]"
@@ -273,8 +357,9 @@ def _r_option(v: Any) -> str:
     return "None" if v is None else f"Some({num(v)})"
 
 
-def export_rust(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, source: Optional[str] = None,
-                reference: bool = True) -> str:
+def export_rust(
+    scenario: Scenario, path: Optional[Union[str, Path]] = None, *, source: Optional[str] = None, reference: bool = True
+) -> str:
     """The Rust module of ``scenario``'s controller for a ``no_std`` firmware crate that depends
     on ``omnismc`` (``default-features = false, features = ["libm"]``): ``const``\\ s of every
     value (``MODEL``, ``LAMBDA``, ``ETA``, ``SWITCHING``, the ASMC-RBF's nets, ``CONTROL_PERIOD``,
@@ -296,8 +381,11 @@ def export_rust(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, 
     if g.reference is not None:
         uses.append(ref_type)
     na = ["Vector3"] + (["SMatrix", "SVector"] if g.kind == "asmc_rbf" else [])
-    sw = {"sign": "Switching::Sign", "saturation": f"Switching::Saturation({num(g.width)})",
-          "tanh": f"Switching::Tanh({num(g.width)})"}[g.switching]
+    sw = {
+        "sign": "Switching::Sign",
+        "saturation": f"Switching::Saturation({num(g.width)})",
+        "tanh": f"Switching::Tanh({num(g.width)})",
+    }[g.switching]
     out: List[str] = [
         "// " + _source_line(spec, source),
         "// Every value is exact: the shortest decimal that reads back as the scenario's f64, so the",
@@ -419,24 +507,42 @@ def export_rust(scenario: Scenario, path: Optional[Union[str, Path]] = None, *, 
     if g.reference is not None:
         r = g.reference
         if g.reference_kind == "circle":
-            out += ["/// The reference: radius m, laps per second, heading rate rad/s.",
-                    f"pub const CIRCLE: [f64; 3] = {_r_array([r['radius'], r['frequency'], r['yaw_rate']])};",
-                    "", "/// The reference in `T`.", "pub fn reference<T: Scalar>() -> Result<Circle<T>, Error> {",
-                    "    Circle::new(lit(CIRCLE[0]), lit(CIRCLE[1]), lit(CIRCLE[2]))", "}", ""]
+            out += [
+                "/// The reference: radius m, laps per second, heading rate rad/s.",
+                f"pub const CIRCLE: [f64; 3] = {_r_array([r['radius'], r['frequency'], r['yaw_rate']])};",
+                "",
+                "/// The reference in `T`.",
+                "pub fn reference<T: Scalar>() -> Result<Circle<T>, Error> {",
+                "    Circle::new(lit(CIRCLE[0]), lit(CIRCLE[1]), lit(CIRCLE[2]))",
+                "}",
+                "",
+            ]
         elif g.reference_kind == "line":
-            out += ["/// The reference: a line from START (m, m, rad) at VELOCITY.",
-                    f"pub const LINE_START: [f64; 3] = {_r_array(r['start'])};",
-                    f"pub const LINE_VELOCITY: [f64; 3] = {_r_array(r['velocity'])};", "",
-                    "/// The reference in `T`.", "pub fn reference<T: Scalar>() -> Result<Line<T>, Error> {",
-                    "    let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));",
-                    "    Line::new(v(LINE_START), v(LINE_VELOCITY))", "}", ""]
+            out += [
+                "/// The reference: a line from START (m, m, rad) at VELOCITY.",
+                f"pub const LINE_START: [f64; 3] = {_r_array(r['start'])};",
+                f"pub const LINE_VELOCITY: [f64; 3] = {_r_array(r['velocity'])};",
+                "",
+                "/// The reference in `T`.",
+                "pub fn reference<T: Scalar>() -> Result<Line<T>, Error> {",
+                "    let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));",
+                "    Line::new(v(LINE_START), v(LINE_VELOCITY))",
+                "}",
+                "",
+            ]
         else:
-            out += ["/// The reference: a figure-eight of width m, height m, laps per second, heading rate rad/s.",
-                    f"pub const FIGURE_EIGHT: [f64; 4] = "
-                    f"{_r_array([r['width'], r['height'], r['frequency'], r['yaw_rate']])};", "",
-                    "/// The reference in `T`.", "pub fn reference<T: Scalar>() -> Result<FigureEight<T>, Error> {",
-                    "    let [w, h, f, y] = FIGURE_EIGHT;", "    FigureEight::new(lit(w), lit(h), lit(f), lit(y))", "}",
-                    ""]
+            out += [
+                "/// The reference: a figure-eight of width m, height m, laps per second, heading rate rad/s.",
+                f"pub const FIGURE_EIGHT: [f64; 4] = "
+                f"{_r_array([r['width'], r['height'], r['frequency'], r['yaw_rate']])};",
+                "",
+                "/// The reference in `T`.",
+                "pub fn reference<T: Scalar>() -> Result<FigureEight<T>, Error> {",
+                "    let [w, h, f, y] = FIGURE_EIGHT;",
+                "    FigureEight::new(lit(w), lit(h), lit(f), lit(y))",
+                "}",
+                "",
+            ]
     d = g.d
     out += [
         "/// Simulation only: the scenario's robot and run, to check the firmware in the loop.",

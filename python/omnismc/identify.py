@@ -54,11 +54,13 @@ COEFFICIENTS = ("a1", "a2", "a3", "b1", "b2")
 METHODS = ("output_error", "equation_error")
 AXES = ("x", "y", "phi")
 #: What each parameter needs from the log, for the message of an unidentifiable one.
-NEEDS = {"mass": "the robot accelerating while it turns (the mass enters only through 1 − a2, the body's share "
-                 "of the translational inertia)",
-         "body_inertia": "the heading rate changing (turning and stopping to turn)",
-         "wheel_friction": "the speed changing (the friction is the decay of speed against the inputs)",
-         "wheel_inertia": "the robot moving while it turns (the wheels' inertia couples the axes through a2 φ̇)"}
+NEEDS = {
+    "mass": "the robot accelerating while it turns (the mass enters only through 1 − a2, the body's share "
+    "of the translational inertia)",
+    "body_inertia": "the heading rate changing (turning and stopping to turn)",
+    "wheel_friction": "the speed changing (the friction is the decay of speed against the inputs)",
+    "wheel_inertia": "the robot moving while it turns (the wheels' inertia couples the axes through a2 φ̇)",
+}
 #: The trust-region steps' inner solver (scipy's LSMR) to this tolerance: its default (1e-6)
 #: leaves the steps inexact and the fit takes ten times the iterations.
 LSMR = {"atol": 1e-10, "btol": 1e-10}
@@ -79,12 +81,27 @@ def _z(level: float) -> float:
 def coefficients_of(params: Mapping[str, float]) -> Dict[str, float]:
     """The coefficients ``a1, a2, a3, b1, b2`` of a parameter dict (as ``RobotParams.coefficients``
     computes them, for numbers that need not make a valid ``RobotParams``)."""
-    M, Iv, L, k, c, Iw, r = (params[n] for n in ("mass", "body_inertia", "wheel_distance", "drive_gain",
-                                                  "wheel_friction", "wheel_inertia", "wheel_radius"))
+    M, Iv, L, k, c, Iw, r = (
+        params[n]
+        for n in (
+            "mass",
+            "body_inertia",
+            "wheel_distance",
+            "drive_gain",
+            "wheel_friction",
+            "wheel_inertia",
+            "wheel_radius",
+        )
+    )
     den = 3.0 * Iw + 2.0 * M * r * r
     den_phi = 3.0 * Iw * L * L + Iv * r * r
-    return {"a1": -3.0 * c / den, "a2": 3.0 * Iw / den, "a3": -3.0 * c * L * L / den_phi, "b1": k * r / den,
-            "b2": k * r * L / den_phi}
+    return {
+        "a1": -3.0 * c / den,
+        "a2": 3.0 * Iw / den,
+        "a3": -3.0 * c * L * L / den_phi,
+        "b1": k * r / den,
+        "b2": k * r * L / den_phi,
+    }
 
 
 def params_of_coefficients(coeffs: Mapping[str, float], known: Mapping[str, float]) -> Dict[str, float]:
@@ -164,8 +181,12 @@ class Identification:
         ``plant`` (default), the true plant (``plant_params``) too, so that ``monte_carlo`` and
         ``tune`` with :meth:`perturb` draw plants around the estimate."""
         if not isinstance(base, Scenario):
-            raise ParameterError(f"invalid base = {base!r}: expected an omnismc.Scenario", field="base",
-                                 value=repr(base)[:80], expected="an omnismc.Scenario")
+            raise ParameterError(
+                f"invalid base = {base!r}: expected an omnismc.Scenario",
+                field="base",
+                value=repr(base)[:80],
+                expected="an omnismc.Scenario",
+            )
         over: Dict[str, Any] = {"params": self.params.to_dict()}
         if plant:
             over["plant_params"] = self.params.to_dict()
@@ -177,18 +198,23 @@ class Identification:
         head = f"{'':<16} {'estimate':>12} {f'{pct} % interval':>27}"
         rows = [head + (f" {'truth':>12} {'error':>8}" if truth is not None else "")]
         tc = coefficients_of({k: float(getattr(truth, k)) for k in truth.to_dict()}) if truth is not None else {}
-        for name, value, (lo, hi), ref in (
-                [(n, self.estimate[n], self.interval[n], getattr(truth, n) if truth is not None else None)
-                 for n in self.names]
-                + [(c, self.coefficients[c], self.coefficient_interval[c], tc.get(c)) for c in COEFFICIENTS]):
+        for name, value, (lo, hi), ref in [
+            (n, self.estimate[n], self.interval[n], getattr(truth, n) if truth is not None else None)
+            for n in self.names
+        ] + [(c, self.coefficients[c], self.coefficient_interval[c], tc.get(c)) for c in COEFFICIENTS]:
             row = f"{name:<16} {value:>12.6g} [{lo:>11.5g}, {hi:>11.5g}]"
             if ref is not None:
                 row += f" {ref:>12.6g} {100 * (value - ref) / ref:>+7.2f}%"
             rows.append(row)
         if self.fit:
             rows.append("held-out fit (NRMSE %): " + ", ".join(f"{a} {v:.2f}" for a, v in self.fit.items()))
-        rows.append("residual RMS " + ", ".join(f"{a} {v:.3g}" for a, v in zip(AXES, self.residual_rms))
-                    + " (noise estimated from the log: " + ", ".join(f"{v:.3g}" for v in self.noise) + ")")
+        rows.append(
+            "residual RMS "
+            + ", ".join(f"{a} {v:.3g}" for a, v in zip(AXES, self.residual_rms))
+            + " (noise estimated from the log: "
+            + ", ".join(f"{v:.3g}" for v in self.noise)
+            + ")"
+        )
         return "\n".join(rows)
 
     def __repr__(self) -> str:
@@ -199,8 +225,12 @@ class Identification:
 
 def _level(level: Any) -> float:
     if not (isinstance(level, (int, float)) and not isinstance(level, bool) and 0 < level < 1):
-        raise ParameterError(f"invalid level = {level!r}: expected a probability in (0, 1), e.g. 0.95",
-                             field="level", value=level, expected="a number in (0, 1)")
+        raise ParameterError(
+            f"invalid level = {level!r}: expected a probability in (0, 1), e.g. 0.95",
+            field="level",
+            value=level,
+            expected="a number in (0, 1)",
+        )
     return float(level)
 
 
@@ -209,8 +239,9 @@ def _positive(name: str, v: Any) -> float:
         f = float(v)
         if math.isfinite(f) and f > 0:
             return f
-    raise ParameterError(f"invalid {name} = {v!r}: expected a finite number > 0", field=name, value=v,
-                         expected="a finite number > 0")
+    raise ParameterError(
+        f"invalid {name} = {v!r}: expected a finite number > 0", field=name, value=v, expected="a finite number > 0"
+    )
 
 
 def noise_of(pose: Array) -> Array:
@@ -232,15 +263,23 @@ def _excitation(t: Array, y: Array, u: Array, noise: Array, L: float) -> None:
     span = float(np.max(np.hypot(y[:, 0] - y[0, 0], y[:, 1] - y[0, 1])))
     missing: List[str] = []
     if not np.any(np.abs(u) > 0):
-        raise ParameterError("the inputs are zero throughout the log: nothing is identifiable (the plant's response "
-                             "to its inputs is what identifies it)", field="log.inputs", value=0.0,
-                             expected="a log whose wheel inputs move the robot")
+        raise ParameterError(
+            "the inputs are zero throughout the log: nothing is identifiable (the plant's response "
+            "to its inputs is what identifies it)",
+            field="log.inputs",
+            value=0.0,
+            expected="a log whose wheel inputs move the robot",
+        )
     if span < max(0.01, 20 * float(max(noise[0], noise[1]))):
-        missing.append(f"the robot never moves (it stays within {span:.3g} m of its start): mass, wheel friction "
-                       "and wheel inertia are not identifiable")
+        missing.append(
+            f"the robot never moves (it stays within {span:.3g} m of its start): mass, wheel friction "
+            "and wheel inertia are not identifiable"
+        )
     if heading_span < max(0.02, 20 * float(noise[2])):
-        missing.append(f"the heading never changes (it spans {heading_span:.3g} rad): body inertia is not "
-                       "identifiable, nor, without turning while moving, the wheel inertia and the mass")
+        missing.append(
+            f"the heading never changes (it spans {heading_span:.3g} rad): body inertia is not "
+            "identifiable, nor, without turning while moving, the wheel inertia and the mass"
+        )
     elif span >= 0.01:
         # Turning while moving: |v|·|φ̇| from a coarse difference over 0.1 s.
         step = max(1, int(round(0.1 / float(np.median(np.diff(t))))))
@@ -248,21 +287,36 @@ def _excitation(t: Array, y: Array, u: Array, noise: Array, L: float) -> None:
         w = np.abs(np.diff(y[::step, 2])) / np.diff(t[::step])
         coupling = float(np.max(v * w)) if len(v) else 0.0
         if coupling * L < 1e-3:
-            missing.append("the robot never turns while it moves (speed × heading rate stays under "
-                           f"{coupling:.2g} m/s·rad/s): the wheel inertia and the mass are not identifiable")
+            missing.append(
+                "the robot never turns while it moves (speed × heading rate stays under "
+                f"{coupling:.2g} m/s·rad/s): the wheel inertia and the mass are not identifiable"
+            )
     if missing:
-        raise ParameterError("the log does not excite the plant enough: " + "; ".join(missing), field="log",
-                             value=None, expected="a log that moves, turns, and turns while moving, with "
-                                                  "changing speeds (e.g. a figure-eight with yaw and a multisine "
-                                                  "on the inputs)")
+        raise ParameterError(
+            "the log does not excite the plant enough: " + "; ".join(missing),
+            field="log",
+            value=None,
+            expected="a log that moves, turns, and turns while moving, with "
+            "changing speeds (e.g. a figure-eight with yaw and a multisine "
+            "on the inputs)",
+        )
 
 
 class _Problem:
     """The output-error problem on a log's estimation rows: residuals of the pose over segments,
     each from its own start state, for the logarithms of the estimated parameters."""
 
-    def __init__(self, t: Array, y: Array, u: Array, known: Dict[str, float], names: Sequence[str],
-                 length: int, sigma: Array, substeps: int) -> None:
+    def __init__(
+        self,
+        t: Array,
+        y: Array,
+        u: Array,
+        known: Dict[str, float],
+        names: Sequence[str],
+        length: int,
+        sigma: Array,
+        substeps: int,
+    ) -> None:
         n = len(t)
         self.t, self.y, self.u = t, y, u
         self.known, self.names = known, list(names)
@@ -289,12 +343,11 @@ class _Problem:
             plant = Plant(RobotParams(**self.params(theta)))
         except ParameterError:
             return np.full((self.S, self.length, 3), np.nan)
-        x = plant.simulate_segments(starts.reshape(self.S, 6), self.u, self.t, self.first, self.lengths,
-                                    self.substeps)
+        x = plant.simulate_segments(starts.reshape(self.S, 6), self.u, self.t, self.first, self.lengths, self.substeps)
         return np.asarray(x.reshape(self.S, self.length, 6)[:, :, :3])
 
     def residuals(self, x: Array) -> Array:
-        sim = self.simulate(x[:self.p], x[self.p:])
+        sim = self.simulate(x[: self.p], x[self.p :])
         d = sim - self.y_seg
         d[..., 2] = _wrap(d[..., 2])
         r = (d / self.sigma).ravel()
@@ -357,8 +410,12 @@ def _equation_error(y: Array, t: Array, u: Array, known: Dict[str, float], windo
     fx = -(u[:, 0] + u[:, 1] - 2.0 * u[:, 2])
     fy = math.sqrt(3.0) * (u[:, 0] - u[:, 1])
     # ẍ = a1 ẋ − a2 φ̇ ẏ + b1 (c fx − s fy);  ÿ = a1 ẏ + a2 φ̇ ẋ + b1 (s fx + c fy).
-    X = np.vstack([np.column_stack([v[:, 0], -v[:, 2] * v[:, 1], c * fx - s * fy]),
-                   np.column_stack([v[:, 1], v[:, 2] * v[:, 0], s * fx + c * fy])])
+    X = np.vstack(
+        [
+            np.column_stack([v[:, 0], -v[:, 2] * v[:, 1], c * fx - s * fy]),
+            np.column_stack([v[:, 1], v[:, 2] * v[:, 0], s * fx + c * fy]),
+        ]
+    )
     Y = np.concatenate([a[:, 0], a[:, 1]])
     (a1, a2, b1), *_ = np.linalg.lstsq(X, Y, rcond=None)
     Xp = np.column_stack([v[:, 2], u.sum(axis=1)])
@@ -371,8 +428,12 @@ def _fallback(values: Dict[str, float], known: Dict[str, float]) -> Dict[str, fl
     value of the right scale for the known geometry (Table 1's ratios)."""
     t1 = RobotParams().to_dict()
     scale = known["wheel_radius"] / t1["wheel_radius"]
-    guess = {"mass": t1["mass"], "body_inertia": t1["mass"] * known["wheel_distance"] ** 2,
-             "wheel_friction": t1["wheel_friction"] * scale, "wheel_inertia": t1["wheel_inertia"] * scale ** 2}
+    guess = {
+        "mass": t1["mass"],
+        "body_inertia": t1["mass"] * known["wheel_distance"] ** 2,
+        "wheel_friction": t1["wheel_friction"] * scale,
+        "wheel_inertia": t1["wheel_inertia"] * scale**2,
+    }
     return {n: v if (math.isfinite(v) and v > 0) else guess[n] for n, v in values.items()}
 
 
@@ -387,15 +448,33 @@ def _fit_starts(problem: _Problem, theta: Array, starts: Array) -> Array:
 
     p = problem.p
     sparsity = problem.sparsity()[:, p:]
-    res = least_squares(lambda s: problem.residuals(np.concatenate([theta, s])), starts, jac_sparsity=sparsity,
-                        method="trf", x_scale="jac", xtol=1e-10, ftol=1e-10, tr_options=LSMR, max_nfev=50)
+    res = least_squares(
+        lambda s: problem.residuals(np.concatenate([theta, s])),
+        starts,
+        jac_sparsity=sparsity,
+        method="trf",
+        x_scale="jac",
+        xtol=1e-10,
+        ftol=1e-10,
+        tr_options=LSMR,
+        max_nfev=50,
+    )
     return np.asarray(res.x)
 
 
-def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, segment: float = 0.5,
-             level: float = 0.95, method: str = "output_error", horizon: float = 2.0,
-             substeps: Optional[int] = None, initial: Optional[Mapping[str, float]] = None,
-             max_evaluations: int = 2000) -> Identification:
+def identify(
+    log: Log,
+    known: Mapping[str, float],
+    *,
+    validation: float = 0.3,
+    segment: float = 0.5,
+    level: float = 0.95,
+    method: str = "output_error",
+    horizon: float = 2.0,
+    substeps: Optional[int] = None,
+    initial: Optional[Mapping[str, float]] = None,
+    max_evaluations: int = 2000,
+) -> Identification:
     """The robot's mass, body inertia, wheel friction and wheel inertia from ``log`` (an
     :class:`omnismc.logs.Log`), with confidence intervals.
 
@@ -428,56 +507,99 @@ def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, s
 
     least_squares = require("tune", "scipy.optimize", "omnismc.identify").least_squares
     if not isinstance(log, Log):
-        raise ParameterError(f"invalid log = {type(log).__name__}: expected an omnismc.logs.Log (read_csv, "
-                             "read_rosbag or Log(...))", field="log", value=repr(log)[:80],
-                             expected="an omnismc.logs.Log")
+        raise ParameterError(
+            f"invalid log = {type(log).__name__}: expected an omnismc.logs.Log (read_csv, read_rosbag or Log(...))",
+            field="log",
+            value=repr(log)[:80],
+            expected="an omnismc.logs.Log",
+        )
     if method not in METHODS:
-        raise ParameterError(f"invalid method = {method!r}: expected one of {list(METHODS)}", field="method",
-                             value=method, expected=f"one of {list(METHODS)}")
+        raise ParameterError(
+            f"invalid method = {method!r}: expected one of {list(METHODS)}",
+            field="method",
+            value=method,
+            expected=f"one of {list(METHODS)}",
+        )
     if not isinstance(known, Mapping):
-        raise ParameterError(f"invalid known = {known!r}: expected a dict of known parameters", field="known",
-                             value=repr(known)[:80], expected=f"a dict with {list(REQUIRED)}")
+        raise ParameterError(
+            f"invalid known = {known!r}: expected a dict of known parameters",
+            field="known",
+            value=repr(known)[:80],
+            expected=f"a dict with {list(REQUIRED)}",
+        )
     fields = list(RobotParams().to_dict())
     for k in known:
         if k not in fields:
-            raise ParameterError(f"unknown parameter {k!r} in known: expected one of {fields}", field=f"known.{k}",
-                                 value=known[k], expected=f"one of {fields}")
+            raise ParameterError(
+                f"unknown parameter {k!r} in known: expected one of {fields}",
+                field=f"known.{k}",
+                value=known[k],
+                expected=f"one of {fields}",
+            )
     missing = [k for k in REQUIRED if k not in known]
     if missing:
-        raise ParameterError(f"known needs {missing}: the geometry and the drive gain must be known (scaling every "
-                             "inertia, the friction and the gain together leaves the motion unchanged)",
-                             field=f"known.{missing[0]}", value=None, expected="a finite number > 0")
+        raise ParameterError(
+            f"known needs {missing}: the geometry and the drive gain must be known (scaling every "
+            "inertia, the friction and the gain together leaves the motion unchanged)",
+            field=f"known.{missing[0]}",
+            value=None,
+            expected="a finite number > 0",
+        )
     fixed = {k: _positive(f"known.{k}", v) for k, v in known.items()}
     names = tuple(n for n in ESTIMABLE if n not in fixed)
     if not names:
-        raise ParameterError("known holds every parameter: there is nothing to identify", field="known",
-                             value=None, expected=f"at most three of {list(ESTIMABLE)}")
+        raise ParameterError(
+            "known holds every parameter: there is nothing to identify",
+            field="known",
+            value=None,
+            expected=f"at most three of {list(ESTIMABLE)}",
+        )
     if not (isinstance(validation, (int, float)) and not isinstance(validation, bool) and 0 <= validation < 0.9):
-        raise ParameterError(f"invalid validation = {validation!r}: expected a fraction in [0, 0.9)",
-                             field="validation", value=validation, expected="a number in [0, 0.9)")
+        raise ParameterError(
+            f"invalid validation = {validation!r}: expected a fraction in [0, 0.9)",
+            field="validation",
+            value=validation,
+            expected="a number in [0, 0.9)",
+        )
     level = _level(level)
     segment = _positive("segment", segment)
     horizon = _positive("horizon", horizon)
     if not (isinstance(max_evaluations, int) and not isinstance(max_evaluations, bool) and max_evaluations >= 10):
-        raise ParameterError(f"invalid max_evaluations = {max_evaluations!r}: expected a whole number >= 10",
-                             field="max_evaluations", value=max_evaluations, expected="a whole number >= 10")
+        raise ParameterError(
+            f"invalid max_evaluations = {max_evaluations!r}: expected a whole number >= 10",
+            field="max_evaluations",
+            value=max_evaluations,
+            expected="a whole number >= 10",
+        )
     h = float(np.median(np.diff(log.t)))
     length = int(round(segment / h)) + 1
     if length < 4:
-        raise ParameterError(f"invalid segment = {segment!r} s: {length - 1} sample interval(s) at this log's "
-                             f"{1 / h:.4g} Hz; expected at least 3", field="segment", value=segment,
-                             expected=f"at least {3 * h:.3g} s")
+        raise ParameterError(
+            f"invalid segment = {segment!r} s: {length - 1} sample interval(s) at this log's "
+            f"{1 / h:.4g} Hz; expected at least 3",
+            field="segment",
+            value=segment,
+            expected=f"at least {3 * h:.3g} s",
+        )
     if substeps is None:
         substeps = max(1, int(math.ceil(float(np.max(np.diff(log.t))) / MAX_STEP - 1e-9)))
     elif not (isinstance(substeps, int) and not isinstance(substeps, bool) and 1 <= substeps <= 10_000):
-        raise ParameterError(f"invalid substeps = {substeps!r}: expected a whole number in [1, 10000]",
-                             field="substeps", value=substeps, expected="a whole number in [1, 10000]")
+        raise ParameterError(
+            f"invalid substeps = {substeps!r}: expected a whole number in [1, 10000]",
+            field="substeps",
+            value=substeps,
+            expected="a whole number in [1, 10000]",
+        )
     n = len(log)
     n_est = int(math.floor((1.0 - validation) * n))
     if n_est < 3 * length:
-        raise ParameterError(f"the log's estimation part has {n_est} samples: expected at least 3 segments of "
-                             f"{length} ({3 * length} samples; a longer log, a smaller validation or segment)",
-                             field="log", value=n, expected=f"at least {3 * length} samples to fit")
+        raise ParameterError(
+            f"the log's estimation part has {n_est} samples: expected at least 3 segments of "
+            f"{length} ({3 * length} samples; a longer log, a smaller validation or segment)",
+            field="log",
+            value=n,
+            expected=f"at least {3 * length} samples to fit",
+        )
     y_all = np.column_stack([log.pose[:, :2], log.heading])
     t_all, u_all = log.t, log.inputs
     t, y, u = t_all[:n_est], y_all[:n_est], u_all[:n_est]
@@ -490,8 +612,12 @@ def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, s
     if initial is not None:
         for k, v in initial.items():
             if k not in ESTIMABLE:
-                raise ParameterError(f"unknown parameter {k!r} in initial: expected one of {list(ESTIMABLE)}",
-                                     field=f"initial.{k}", value=v, expected=f"one of {list(ESTIMABLE)}")
+                raise ParameterError(
+                    f"unknown parameter {k!r} in initial: expected one of {list(ESTIMABLE)}",
+                    field=f"initial.{k}",
+                    value=v,
+                    expected=f"one of {list(ESTIMABLE)}",
+                )
             eq[k] = _positive(f"initial.{k}", v)
     guess = _fallback({k: v for k, v in eq.items() if k in names}, fixed)
     # Each channel weighted by its noise as the log shows it (refined from the residuals below).
@@ -505,9 +631,13 @@ def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, s
         values = {**fixed, **{k: v for k, v in _equation_error(y, t, u, fixed).items() if k in names}}
         bad = [k for k in names if not (math.isfinite(values[k]) and values[k] > 0)]
         if bad:
-            raise ParameterError(f"the equation-error estimate of {bad[0]} is {values[bad[0]]:.3g}, not a positive "
-                                 f"number: not identifiable by this method from this log ({NEEDS[bad[0]]})",
-                                 field=bad[0], value=values[bad[0]], expected="a log with more excitation")
+            raise ParameterError(
+                f"the equation-error estimate of {bad[0]} is {values[bad[0]]:.3g}, not a positive "
+                f"number: not identifiable by this method from this log ({NEEDS[bad[0]]})",
+                field=bad[0],
+                value=values[bad[0]],
+                expected="a log with more excitation",
+            )
         theta = np.log([values[k] for k in names])
         starts = _fit_starts(problem, theta, starts0)
         x = np.concatenate([theta, starts])
@@ -518,25 +648,37 @@ def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, s
         x0 = np.concatenate([theta0, starts0])
         res = None
         for _ in range(2):
-            res = least_squares(problem.residuals, x0, jac_sparsity=sparsity, method="trf", x_scale="jac",
-                                xtol=1e-10, ftol=1e-10, gtol=1e-10, tr_options=LSMR,
-                                max_nfev=max(2, max_evaluations // 11))
+            res = least_squares(
+                problem.residuals,
+                x0,
+                jac_sparsity=sparsity,
+                method="trf",
+                x_scale="jac",
+                xtol=1e-10,
+                ftol=1e-10,
+                gtol=1e-10,
+                tr_options=LSMR,
+                max_nfev=max(2, max_evaluations // 11),
+            )
             # Reweight by each channel's residual RMS (the fit's own noise estimate), and refit.
             d = res.fun.reshape(problem.S, length, 3) * problem.sigma
-            problem.sigma = np.maximum(np.sqrt(np.mean(d ** 2, axis=(0, 1))), 1e-12)
+            problem.sigma = np.maximum(np.sqrt(np.mean(d**2, axis=(0, 1))), 1e-12)
             x0 = res.x
         assert res is not None
         x = res.x
         cov = _covariance(problem, res)
         nfev = problem.evaluations
-    theta = x[:problem.p]
+    theta = x[: problem.p]
     sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
     for name, s in zip(names, sd):
         if not (s <= MAX_RELATIVE_STD):
-            raise ParameterError(f"{name} is not identifiable from this log: its estimate's relative standard "
-                                 f"deviation is {100 * s:.0f} % (the log needs {NEEDS[name]})", field=name,
-                                 value=float(math.exp(theta[names.index(name)])),
-                                 expected=f"a log that identifies it within {100 * MAX_RELATIVE_STD:.0f} %")
+            raise ParameterError(
+                f"{name} is not identifiable from this log: its estimate's relative standard "
+                f"deviation is {100 * s:.0f} % (the log needs {NEEDS[name]})",
+                field=name,
+                value=float(math.exp(theta[names.index(name)])),
+                expected=f"a log that identifies it within {100 * MAX_RELATIVE_STD:.0f} %",
+            )
     z = _z(level)
     values = problem.params(theta)
     estimate = {k: values[k] for k in names}
@@ -555,29 +697,45 @@ def identify(log: Log, known: Mapping[str, float], *, validation: float = 0.3, s
     ccov = G @ cov @ G.T
     csd = np.sqrt(np.maximum(np.diag(ccov), 0.0))
     coefficient_std = {c: float(s) for c, s in zip(COEFFICIENTS, csd)}
-    coefficient_interval = {c: (coeffs[c] - z * coefficient_std[c], coeffs[c] + z * coefficient_std[c])
-                            for c in COEFFICIENTS}
+    coefficient_interval = {
+        c: (coeffs[c] - z * coefficient_std[c], coeffs[c] + z * coefficient_std[c]) for c in COEFFICIENTS
+    }
     # Residuals, in SI units.
-    sim = problem.simulate(theta, x[problem.p:])
+    sim = problem.simulate(theta, x[problem.p :])
     resid = sim - problem.y_seg
     resid[..., 2] = _wrap(resid[..., 2])
-    rms = np.sqrt(np.mean(resid ** 2, axis=(0, 1)))
+    rms = np.sqrt(np.mean(resid**2, axis=(0, 1)))
     whiteness = _autocorrelation(resid, 10)
     params = RobotParams(**values)
     fit = _validate(log, y_all, values, problem, n_est, horizon, substeps) if validation > 0 else {}
-    return Identification(params=params, names=names, estimate=estimate, std=std, interval=interval, level=level,
-                          coefficients=coeffs, coefficient_std=coefficient_std,
-                          coefficient_interval=coefficient_interval, covariance=cov, fit=fit,
-                          residual_rms=(float(rms[0]), float(rms[1]), float(rms[2])),
-                          noise=(float(noise[0]), float(noise[1]), float(noise[2])), whiteness=whiteness,
-                          residuals=resid.reshape(-1, 3), known=fixed, segments=problem.S,
-                          samples=problem.S * length, method=method, evaluations=nfev)
+    return Identification(
+        params=params,
+        names=names,
+        estimate=estimate,
+        std=std,
+        interval=interval,
+        level=level,
+        coefficients=coeffs,
+        coefficient_std=coefficient_std,
+        coefficient_interval=coefficient_interval,
+        covariance=cov,
+        fit=fit,
+        residual_rms=(float(rms[0]), float(rms[1]), float(rms[2])),
+        noise=(float(noise[0]), float(noise[1]), float(noise[2])),
+        whiteness=whiteness,
+        residuals=resid.reshape(-1, 3),
+        known=fixed,
+        segments=problem.S,
+        samples=problem.S * length,
+        method=method,
+        evaluations=nfev,
+    )
 
 
 def _covariance(problem: _Problem, res: Any) -> Array:
     m, k = len(res.fun), len(res.x)
     dof = max(1, m - k)
-    s2 = float(np.sum(res.fun ** 2)) / dof
+    s2 = float(np.sum(res.fun**2)) / dof
     info = problem.reduced_information(res.jac)
     return np.asarray(s2 * np.linalg.pinv(info), dtype=np.float64)
 
@@ -613,8 +771,9 @@ def _autocorrelation(resid: Array, lags: int) -> Array:
     return np.asarray(out, dtype=np.float64)
 
 
-def _validate(log: Log, y_all: Array, values: Dict[str, float], est: _Problem, n_est: int, horizon: float,
-              substeps: int) -> Dict[str, float]:
+def _validate(
+    log: Log, y_all: Array, values: Dict[str, float], est: _Problem, n_est: int, horizon: float, substeps: int
+) -> Dict[str, float]:
     """NRMSE per axis of the identified plant on the held-out rows, in windows of ``horizon`` s
     from a start state fitted on each window's first segment (the parameters fixed)."""
     t, u = log.t[n_est:], log.inputs[n_est:]
@@ -628,8 +787,9 @@ def _validate(log: Log, y_all: Array, values: Dict[str, float], est: _Problem, n
         return {}
     first = np.arange(0, len(t) - window + 1, window, dtype=np.int64)
     # The windows' start states, fitted on their first segment.
-    fit_problem = _Problem(t, y, u, {**est.known, **{k: values[k] for k in est.names}}, [], est.length, est.sigma,
-                           substeps)
+    fit_problem = _Problem(
+        t, y, u, {**est.known, **{k: values[k] for k in est.names}}, [], est.length, est.sigma, substeps
+    )
     fit_problem.first = first
     fit_problem.S = len(first)
     fit_problem.lengths = np.full(len(first), est.length, dtype=np.int64)
@@ -637,8 +797,9 @@ def _validate(log: Log, y_all: Array, values: Dict[str, float], est: _Problem, n
     _, vel, _ = _savgol(y, t, 0.1)
     starts = _fit_starts(fit_problem, np.zeros(0), np.column_stack([y[first], vel[first]]).ravel())
     plant = Plant(RobotParams(**{**est.known, **values}))
-    sim = plant.simulate_segments(starts.reshape(-1, 6), u, t, first, np.full(len(first), window, dtype=np.int64),
-                                  substeps).reshape(len(first), window, 6)[:, :, :3]
+    sim = plant.simulate_segments(
+        starts.reshape(-1, 6), u, t, first, np.full(len(first), window, dtype=np.int64), substeps
+    ).reshape(len(first), window, 6)[:, :, :3]
     scored = slice(est.length, window)
     pred = sim[:, scored].reshape(-1, 3)
     meas = y[first[:, None] + np.arange(window)[None, scored]].reshape(-1, 3)
@@ -653,15 +814,16 @@ class _Exciter:
     """The experiment's controller: computed torque on a model (PD on the pose error, the
     reference's feed-forward) plus a multisine on each wheel input."""
 
-    def __init__(self, model: RobotParams, amplitude: float, seed: int, band: Tuple[float, float],
-                 tones: int, bandwidth: float) -> None:
+    def __init__(
+        self, model: RobotParams, amplitude: float, seed: int, band: Tuple[float, float], tones: int, bandwidth: float
+    ) -> None:
         self.plant = Plant(model)
         rng = np.random.default_rng(seed)
         self.freqs = np.geomspace(band[0], band[1], tones)
         self.phases = rng.uniform(0, 2 * math.pi, (3, tones))
         # Each wheel's multisine has RMS `amplitude`.
         self.amp = amplitude * math.sqrt(2.0 / tones)
-        self.kp, self.kd = bandwidth ** 2, 2.0 * bandwidth
+        self.kp, self.kd = bandwidth**2, 2.0 * bandwidth
 
     def reset(self) -> None:
         pass
@@ -677,9 +839,18 @@ class _Exciter:
         return u
 
 
-def simulate_experiment(plant: RobotParams, duration: float = 30.0, rate: float = 200.0, noise: float = 5e-4,
-                        heading_noise: Optional[float] = None, seed: int = 0, *, model: Optional[RobotParams] = None,
-                        excitation: float = 0.5, reference: Optional[Dict[str, Any]] = None) -> Log:
+def simulate_experiment(
+    plant: RobotParams,
+    duration: float = 30.0,
+    rate: float = 200.0,
+    noise: float = 5e-4,
+    heading_noise: Optional[float] = None,
+    seed: int = 0,
+    *,
+    model: Optional[RobotParams] = None,
+    excitation: float = 0.5,
+    reference: Optional[Dict[str, Any]] = None,
+) -> Log:
     """A simulated identification experiment on the robot ``plant``: ``duration`` s of a
     figure-eight with yaw (1 m × 1 m, one lap in 15 s, heading at 0.6 rad/s) tracked by a
     computed-torque controller on ``model`` (default: ``plant``) at ``rate`` Hz, with a multisine
@@ -696,15 +867,32 @@ def simulate_experiment(plant: RobotParams, duration: float = 30.0, rate: float 
     dt = period / every
     ref = reference or {"figure_eight": {"width": 1.0, "height": 1.0, "frequency": 1.0 / 15.0, "yaw_rate": 0.6}}
     model = plant if model is None else model
-    sc = Scenario(name="identification_experiment", dt=dt, control_period=period, t_end=duration,
-                  record_every=every, params=model.to_dict(), plant_params=plant.to_dict(), reference=ref,
-                  controller="smc")
+    sc = Scenario(
+        name="identification_experiment",
+        dt=dt,
+        control_period=period,
+        t_end=duration,
+        record_every=every,
+        params=model.to_dict(),
+        plant_params=plant.to_dict(),
+        reference=ref,
+        controller="smc",
+    )
     # The multisine's size: the feed-forward's RMS on the model over the run.
     probe = simulate(sc.replace(t_end=min(duration, 15.0)), controller=_Exciter(model, 0.0, seed, (0.1, 5.0), 20, 4.0))
-    amplitude = excitation * float(np.sqrt(np.mean(probe.control ** 2)))
+    amplitude = excitation * float(np.sqrt(np.mean(probe.control**2)))
     result = simulate(sc, controller=_Exciter(model, amplitude, seed, (0.1, 5.0), 20, 4.0))
     return Log.from_result(result, noise=noise, heading_noise=heading_noise, seed=seed + 1)
 
 
-__all__ = ["identify", "Identification", "simulate_experiment", "coefficients_of", "params_of_coefficients",
-           "noise_of", "ESTIMABLE", "REQUIRED", "COEFFICIENTS"]
+__all__ = [
+    "identify",
+    "Identification",
+    "simulate_experiment",
+    "coefficients_of",
+    "params_of_coefficients",
+    "noise_of",
+    "ESTIMABLE",
+    "REQUIRED",
+    "COEFFICIENTS",
+]

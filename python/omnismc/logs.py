@@ -39,9 +39,21 @@ INPUTS = ("u1", "u2", "u3")
 WHEELS = ("w1", "w2", "w3")
 COUNTS = ("c1", "c2", "c3")
 #: The SI unit of each column role.
-UNITS: Dict[str, str] = {"t": "s", "x": "m", "y": "m", "phi": "rad", "u1": "drive input", "u2": "drive input",
-                         "u3": "drive input", "w1": "rad/s", "w2": "rad/s", "w3": "rad/s", "c1": "counts",
-                         "c2": "counts", "c3": "counts"}
+UNITS: Dict[str, str] = {
+    "t": "s",
+    "x": "m",
+    "y": "m",
+    "phi": "rad",
+    "u1": "drive input",
+    "u2": "drive input",
+    "u3": "drive input",
+    "w1": "rad/s",
+    "w2": "rad/s",
+    "w3": "rad/s",
+    "c1": "counts",
+    "c2": "counts",
+    "c3": "counts",
+}
 #: Units the readers convert, as factors to the SI unit.
 CONVERSIONS: Dict[str, Dict[str, float]] = {
     "s": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "ns": 1e-9},
@@ -72,29 +84,46 @@ class Log:
     (``field`` is e.g. ``"y[12]"``, a NaN at row 12 of the ``y`` column).
     """
 
-    def __init__(self, t: Any, pose: Any, inputs: Any, *, wheel_speeds: Any = None, encoder_counts: Any = None,
-                 counts_per_rev: Optional[int] = None, columns: Optional[Mapping[str, str]] = None,
-                 start_time: float = 0.0, source: str = "") -> None:
+    def __init__(
+        self,
+        t: Any,
+        pose: Any,
+        inputs: Any,
+        *,
+        wheel_speeds: Any = None,
+        encoder_counts: Any = None,
+        counts_per_rev: Optional[int] = None,
+        columns: Optional[Mapping[str, str]] = None,
+        start_time: float = 0.0,
+        source: str = "",
+    ) -> None:
         self.columns: Dict[str, str] = {role: role for role in ("t", *POSE, *INPUTS, *WHEELS, *COUNTS)}
         for role, name in (columns or {}).items():
             if role not in self.columns:
-                raise _refuse(f"columns.{role}", name, f"one of {list(self.columns)}",
-                              f"unknown column role {role!r}: expected one of {list(self.columns)}")
+                raise _refuse(
+                    f"columns.{role}",
+                    name,
+                    f"one of {list(self.columns)}",
+                    f"unknown column role {role!r}: expected one of {list(self.columns)}",
+                )
             self.columns[role] = str(name)
         self.t = self._reals(t, ("t",), "t")[:, 0]
         n = len(self.t)
         if n < 2:
-            raise _refuse(self.columns["t"], n, "at least 2 rows",
-                          f"invalid log: {n} row(s): expected at least 2")
+            raise _refuse(self.columns["t"], n, "at least 2 rows", f"invalid log: {n} row(s): expected at least 2")
         steps = np.diff(self.t)
         bad = np.flatnonzero(~(steps > 0))
         if bad.size:
             i = int(bad[0]) + 1
             name = self.columns["t"]
             now, before = float(self.t[i]), float(self.t[i - 1])
-            raise _refuse(f"{name}[{i}]", now, f"a time after {before!r} (strictly increasing)",
-                          f"invalid log: {name} at row {i} is {now!r}, not after row {i - 1}'s {before!r}: time "
-                          "must increase strictly")
+            raise _refuse(
+                f"{name}[{i}]",
+                now,
+                f"a time after {before!r} (strictly increasing)",
+                f"invalid log: {name} at row {i} is {now!r}, not after row {i - 1}'s {before!r}: time "
+                "must increase strictly",
+            )
         self.pose = self._reals(pose, POSE, "pose", n)
         self.inputs = self._reals(inputs, INPUTS, "inputs", n)
         self.wheel_speeds = None if wheel_speeds is None else self._reals(wheel_speeds, WHEELS, "wheel_speeds", n)
@@ -105,22 +134,41 @@ class Log:
             if not whole.all():
                 i, j = (int(v) for v in np.argwhere(~whole)[0])
                 name = self.columns[COUNTS[j]]
-                raise _refuse(f"{name}[{i}]", float(counts[i, j]), "a whole number of counts",
-                              f"invalid log: {name} at row {i} (t = {self.t[i]:g} s) is {float(counts[i, j])!r}: "
-                              "expected a whole number of counts")
+                raise _refuse(
+                    f"{name}[{i}]",
+                    float(counts[i, j]),
+                    "a whole number of counts",
+                    f"invalid log: {name} at row {i} (t = {self.t[i]:g} s) is {float(counts[i, j])!r}: "
+                    "expected a whole number of counts",
+                )
             self.encoder_counts = counts.astype(np.int64)
             if counts_per_rev is None:
-                raise _refuse("counts_per_rev", None, "a whole number >= 1",
-                              "invalid log: encoder counts need counts_per_rev (counts per wheel revolution)")
+                raise _refuse(
+                    "counts_per_rev",
+                    None,
+                    "a whole number >= 1",
+                    "invalid log: encoder counts need counts_per_rev (counts per wheel revolution)",
+                )
         if counts_per_rev is not None:
-            if (not isinstance(counts_per_rev, (int, np.integer)) or isinstance(counts_per_rev, bool)
-                    or counts_per_rev < 1):
-                raise _refuse("counts_per_rev", counts_per_rev, "a whole number >= 1",
-                              f"invalid counts_per_rev = {counts_per_rev!r}: expected a whole number >= 1")
+            if (
+                not isinstance(counts_per_rev, (int, np.integer))
+                or isinstance(counts_per_rev, bool)
+                or counts_per_rev < 1
+            ):
+                raise _refuse(
+                    "counts_per_rev",
+                    counts_per_rev,
+                    "a whole number >= 1",
+                    f"invalid counts_per_rev = {counts_per_rev!r}: expected a whole number >= 1",
+                )
         self.counts_per_rev = None if counts_per_rev is None else int(counts_per_rev)
         if not (isinstance(start_time, (int, float, np.floating, np.integer)) and math.isfinite(float(start_time))):
-            raise _refuse("start_time", start_time, "a finite number, s",
-                          f"invalid start_time = {start_time!r}: expected a finite number, s")
+            raise _refuse(
+                "start_time",
+                start_time,
+                "a finite number, s",
+                f"invalid start_time = {start_time!r}: expected a finite number, s",
+            )
         self.start_time = float(start_time)
         self.source = str(source)
 
@@ -132,27 +180,40 @@ class Log:
         try:
             a = np.asarray(data)
         except Exception as e:  # numpy's own refusal of a ragged or odd object
-            raise _refuse(what, repr(data)[:80], f"an array of shape {shape}",
-                          f"invalid {what}: {e}") from None
+            raise _refuse(what, repr(data)[:80], f"an array of shape {shape}", f"invalid {what}: {e}") from None
         if a.dtype.kind not in "fiu":
-            raise _refuse(what, repr(data)[:80], f"real numbers, an array of shape {shape}",
-                          f"invalid {what}: expected real numbers ({', '.join(names)}), got an array of "
-                          f"dtype {a.dtype}")
+            raise _refuse(
+                what,
+                repr(data)[:80],
+                f"real numbers, an array of shape {shape}",
+                f"invalid {what}: expected real numbers ({', '.join(names)}), got an array of dtype {a.dtype}",
+            )
         a = a.astype(np.float64)
         if len(roles) == 1 and a.ndim == 1:
             a = a[:, None]
         if a.ndim != 2 or a.shape[1] != len(roles) or (n is not None and a.shape[0] != n):
             got = "x".join(str(d) for d in a.shape) or "a scalar"
-            rows = "" if n is None or a.ndim < 1 or a.shape[0] == n else (
-                f" ({a.shape[0]} rows against the {n} of {self.columns['t']})")
-            raise _refuse(what, f"shape {a.shape}", f"an array of shape {shape}",
-                          f"invalid {what}: shape {got}{rows}: expected {shape}, columns {', '.join(names)}")
+            rows = (
+                ""
+                if n is None or a.ndim < 1 or a.shape[0] == n
+                else (f" ({a.shape[0]} rows against the {n} of {self.columns['t']})")
+            )
+            raise _refuse(
+                what,
+                f"shape {a.shape}",
+                f"an array of shape {shape}",
+                f"invalid {what}: shape {got}{rows}: expected {shape}, columns {', '.join(names)}",
+            )
         bad = ~np.isfinite(a)
         if bad.any():
             i, j = (int(v) for v in np.argwhere(bad)[0])
             when = "" if what == "t" else f" (t = {self.t[i]:g} s)"
-            raise _refuse(f"{names[j]}[{i}]", float(a[i, j]), "a finite number",
-                          f"invalid log: {names[j]} at row {i}{when} is {float(a[i, j])!r}: expected a finite number")
+            raise _refuse(
+                f"{names[j]}[{i}]",
+                float(a[i, j]),
+                "a finite number",
+                f"invalid log: {names[j]} at row {i}{when} is {float(a[i, j])!r}: expected a finite number",
+            )
         return a
 
     @property
@@ -184,15 +245,22 @@ class Log:
     def slice(self, start: int, stop: int) -> "Log":
         """Rows ``start`` to ``stop - 1`` as a log of its own (its time kept)."""
         rows = slice(start, stop)
-        return Log(self.t[rows], self.pose[rows], self.inputs[rows],
-                   wheel_speeds=None if self.wheel_speeds is None else self.wheel_speeds[rows],
-                   encoder_counts=None if self.encoder_counts is None else self.encoder_counts[rows],
-                   counts_per_rev=self.counts_per_rev, columns=self.columns, start_time=self.start_time,
-                   source=self.source)
+        return Log(
+            self.t[rows],
+            self.pose[rows],
+            self.inputs[rows],
+            wheel_speeds=None if self.wheel_speeds is None else self.wheel_speeds[rows],
+            encoder_counts=None if self.encoder_counts is None else self.encoder_counts[rows],
+            counts_per_rev=self.counts_per_rev,
+            columns=self.columns,
+            start_time=self.start_time,
+            source=self.source,
+        )
 
     @classmethod
-    def from_result(cls, result: Any, *, noise: float = 0.0, heading_noise: Optional[float] = None,
-                    seed: int = 0) -> "Log":
+    def from_result(
+        cls, result: Any, *, noise: float = 0.0, heading_noise: Optional[float] = None, seed: int = 0
+    ) -> "Log":
         """A log of a simulated run (an :class:`omnismc.SimResult`): its recorded times, the true
         pose with Gaussian noise of ``noise`` m on x and y and ``heading_noise`` rad on φ (default
         ``noise / 0.2``: the heading of two markers 0.2 m apart), the wheel inputs in force (held
@@ -235,8 +303,12 @@ class Log:
             out.write(fill)
 
     def __repr__(self) -> str:
-        extra = "".join([", wheel speeds" if self.wheel_speeds is not None else "",
-                         ", encoder counts" if self.encoder_counts is not None else ""])
+        extra = "".join(
+            [
+                ", wheel speeds" if self.wheel_speeds is not None else "",
+                ", encoder counts" if self.encoder_counts is not None else "",
+            ]
+        )
         src = f" from {self.source}" if self.source else ""
         return f"Log({len(self)} rows over {self.duration:g} s at {self.rate:.4g} Hz{extra}{src})"
 
@@ -259,7 +331,7 @@ UNITS_COMMENT = "# units:"
 def _units_comment(line: str, delimiter: str) -> Dict[str, str]:
     """Column name → unit from a ``# units: t [s], x [m], …`` line (a name without a unit
     stands alone and is left out)."""
-    text = line.strip()[len(UNITS_COMMENT):]
+    text = line.strip()[len(UNITS_COMMENT) :]
     found = {}
     for item in text.split("," if delimiter == "," else delimiter):
         name, unit = _split_unit(item)
@@ -274,15 +346,22 @@ def _factor(role: str, unit: Optional[str], column: str) -> float:
     si = UNITS[role]
     known = CONVERSIONS[si]
     if unit not in known:
-        raise _refuse(f"units.{role}", unit, f"one of {sorted(k for k in known if k)}",
-                      f"invalid unit {unit!r} for column {column!r} ({role}): expected one of "
-                      f"{sorted(k for k in known if k)}")
+        raise _refuse(
+            f"units.{role}",
+            unit,
+            f"one of {sorted(k for k in known if k)}",
+            f"invalid unit {unit!r} for column {column!r} ({role}): expected one of {sorted(k for k in known if k)}",
+        )
     return known[unit]
 
 
-def read_csv(path: Union[str, Path], columns: Optional[Mapping[str, str]] = None,
-             units: Optional[Mapping[str, str]] = None, delimiter: str = ",",
-             counts_per_rev: Optional[int] = None) -> Log:
+def read_csv(
+    path: Union[str, Path],
+    columns: Optional[Mapping[str, str]] = None,
+    units: Optional[Mapping[str, str]] = None,
+    delimiter: str = ",",
+    counts_per_rev: Optional[int] = None,
+) -> Log:
     """A :class:`Log` from a CSV file with a header line.
 
     ``columns`` maps a role (``t, x, y, phi, u1, u2, u3``, optionally ``w1, w2, w3`` wheel
@@ -300,8 +379,9 @@ def read_csv(path: Union[str, Path], columns: Optional[Mapping[str, str]] = None
     try:
         text = read_text(p)
     except ParameterError as e:
-        raise ParameterError(str(e).replace("scenario file", "log file"), field="path", value=str(p),
-                             expected="a readable CSV file") from None
+        raise ParameterError(
+            str(e).replace("scenario file", "log file"), field="path", value=str(p), expected="a readable CSV file"
+        ) from None
     # Each non-empty, non-comment line with its line number (from 1); a units comment before the
     # header gives the columns' units.
     rows: List[List[str]] = []
@@ -324,20 +404,31 @@ def read_csv(path: Union[str, Path], columns: Optional[Mapping[str, str]] = None
     wanted = dict(columns or {})
     for role in wanted:
         if role not in UNITS:
-            raise _refuse(f"columns.{role}", wanted[role], f"one of {list(UNITS)}",
-                          f"unknown column role {role!r}: expected one of {list(UNITS)}")
+            raise _refuse(
+                f"columns.{role}",
+                wanted[role],
+                f"one of {list(UNITS)}",
+                f"unknown column role {role!r}: expected one of {list(UNITS)}",
+            )
     for role in units or {}:
         if role not in UNITS:
-            raise _refuse(f"units.{role}", (units or {})[role], f"one of {list(UNITS)}",
-                          f"unknown unit role {role!r}: expected one of {list(UNITS)}")
+            raise _refuse(
+                f"units.{role}",
+                (units or {})[role],
+                f"one of {list(UNITS)}",
+                f"unknown unit role {role!r}: expected one of {list(UNITS)}",
+            )
     names = {role: wanted.get(role, role) for role in UNITS}
     required = ["t", *POSE, *INPUTS]
     missing = [names[r] for r in required if names[r] not in index]
     if missing:
-        raise _refuse(f"columns.{[r for r in required if names[r] not in index][0]}", missing[0],
-                      f"a column of the file: {[h for h, _ in header]}",
-                      f"{p}: no column {missing[0]!r} (also missing: {missing[1:]}); the file has "
-                      f"{[h for h, _ in header]}: name yours with columns={{'x': ..., ...}}")
+        raise _refuse(
+            f"columns.{[r for r in required if names[r] not in index][0]}",
+            missing[0],
+            f"a column of the file: {[h for h, _ in header]}",
+            f"{p}: no column {missing[0]!r} (also missing: {missing[1:]}); the file has "
+            f"{[h for h, _ in header]}: name yours with columns={{'x': ..., ...}}",
+        )
     optional = [group for group in (WHEELS, COUNTS) if all(names[r] in index for r in group)]
     roles = required + [r for g in optional for r in g]
     data = np.empty((len(rows) - 1, len(roles)))
@@ -348,21 +439,35 @@ def read_csv(path: Union[str, Path], columns: Optional[Mapping[str, str]] = None
             try:
                 data[k, j] = float(cell) if cell else math.nan
             except ValueError:
-                raise _refuse(f"{names[role]}[{k}]", cell, "a number",
-                              f"{p}: {names[role]} at row {k} (line {lines[k + 1]}) is {cell!r}: expected a number") from None
+                raise _refuse(
+                    f"{names[role]}[{k}]",
+                    cell,
+                    "a number",
+                    f"{p}: {names[role]} at row {k} (line {lines[k + 1]}) is {cell!r}: expected a number",
+                ) from None
     for j, role in enumerate(roles):
         unit = (units or {}).get(role, header[index[names[role]]][1])
         data[:, j] *= _factor(role, unit, names[role])
     col = {r: data[:, j] for j, r in enumerate(roles)}
     counts = np.column_stack([col[r] for r in COUNTS]) if COUNTS in optional else None
     if counts is not None and counts_per_rev is None:
-        raise _refuse("counts_per_rev", None, "a whole number >= 1",
-                      f"{p}: the file has encoder counts ({', '.join(names[r] for r in COUNTS)}): give "
-                      "counts_per_rev= (counts per wheel revolution)")
-    return Log(col["t"], np.column_stack([col[r] for r in POSE]), np.column_stack([col[r] for r in INPUTS]),
-               wheel_speeds=np.column_stack([col[r] for r in WHEELS]) if WHEELS in optional else None,
-               encoder_counts=counts, counts_per_rev=counts_per_rev if counts is not None else None,
-               columns=names, source=str(p))
+        raise _refuse(
+            "counts_per_rev",
+            None,
+            "a whole number >= 1",
+            f"{p}: the file has encoder counts ({', '.join(names[r] for r in COUNTS)}): give "
+            "counts_per_rev= (counts per wheel revolution)",
+        )
+    return Log(
+        col["t"],
+        np.column_stack([col[r] for r in POSE]),
+        np.column_stack([col[r] for r in INPUTS]),
+        wheel_speeds=np.column_stack([col[r] for r in WHEELS]) if WHEELS in optional else None,
+        encoder_counts=counts,
+        counts_per_rev=counts_per_rev if counts is not None else None,
+        columns=names,
+        source=str(p),
+    )
 
 
 # ----- ROS 2 bags -------------------------------------------------------------------------------
@@ -406,13 +511,21 @@ def _stamp(msg: Any, fallback: int) -> int:
 
 
 def _no_bag(path: Path) -> ParameterError:
-    return ParameterError(f"cannot read the bag {str(path)!r}: no such bag (a folder with metadata.yaml, or a .mcap "
-                          "or .db3 file)", field="path", value=str(path), expected="a ROS 2 bag")
+    return ParameterError(
+        f"cannot read the bag {str(path)!r}: no such bag (a folder with metadata.yaml, or a .mcap or .db3 file)",
+        field="path",
+        value=str(path),
+        expected="a ROS 2 bag",
+    )
 
 
 def _corrupt(path: Path, e: BaseException) -> ParameterError:
-    return ParameterError(f"cannot read the bag {str(path)!r}: it is truncated or corrupt ({type(e).__name__}: {e})",
-                          field="path", value=str(path), expected="a complete ROS 2 bag (sqlite3 or MCAP storage)")
+    return ParameterError(
+        f"cannot read the bag {str(path)!r}: it is truncated or corrupt ({type(e).__name__}: {e})",
+        field="path",
+        value=str(path),
+        expected="a complete ROS 2 bag (sqlite3 or MCAP storage)",
+    )
 
 
 def _messages(path: Path, topics: Dict[str, str]) -> Tuple[Dict[str, str], Dict[str, List[Tuple[int, Any]]]]:
@@ -433,9 +546,13 @@ def _messages(path: Path, topics: Dict[str, str]) -> Tuple[Dict[str, str], Dict[
             available = {c.topic: c.msgtype for c in reader.connections}
             for arg, topic in topics.items():
                 if topic not in available:
-                    raise ParameterError(f"the bag {str(path)!r} has no topic {topic!r} ({arg}); its topics: "
-                                         f"{dict(sorted(available.items()))}", field=arg, value=topic,
-                                         expected=f"one of the bag's topics: {sorted(available)}")
+                    raise ParameterError(
+                        f"the bag {str(path)!r} has no topic {topic!r} ({arg}); its topics: "
+                        f"{dict(sorted(available.items()))}",
+                        field=arg,
+                        value=topic,
+                        expected=f"one of the bag's topics: {sorted(available)}",
+                    )
                 types[arg] = available[topic]
             wanted = {topic: arg for arg, topic in topics.items()}
             connections = [c for c in reader.connections if c.topic in wanted]
@@ -461,8 +578,14 @@ def _pick(types: Mapping[str, str], kinds: Sequence[str]) -> Optional[str]:
     return None
 
 
-def read_rosbag(path: Union[str, Path], pose_topic: Optional[str] = None, input_topic: Optional[str] = None, *,
-                wheel_topic: Optional[str] = None, joints: Optional[Sequence[str]] = None) -> Log:
+def read_rosbag(
+    path: Union[str, Path],
+    pose_topic: Optional[str] = None,
+    input_topic: Optional[str] = None,
+    *,
+    wheel_topic: Optional[str] = None,
+    joints: Optional[Sequence[str]] = None,
+) -> Log:
     """A :class:`Log` from a ROS 2 bag (a bag folder, or its ``.mcap`` or ``.db3`` file), read with
     the ``rosbags`` library: no ROS installation.
 
@@ -492,7 +615,10 @@ def read_rosbag(path: Union[str, Path], pose_topic: Optional[str] = None, input_
             raise _no_bag(p) from None
         except Exception as e:
             raise _corrupt(p, e) from None
-    preference = {"pose_topic": POSE_TYPES, "input_topic": ("sensor_msgs/msg/JointState", "std_msgs/msg/Float64MultiArray")}
+    preference = {
+        "pose_topic": POSE_TYPES,
+        "input_topic": ("sensor_msgs/msg/JointState", "std_msgs/msg/Float64MultiArray"),
+    }
     chosen: Dict[str, str] = {}
     for arg, topic in (("pose_topic", pose_topic), ("input_topic", input_topic)):
         kinds = preference[arg]
@@ -502,9 +628,13 @@ def read_rosbag(path: Union[str, Path], pose_topic: Optional[str] = None, input_
         found = _pick(probe, kinds) if probe else None
         if found is None:
             how = "several" if any(k in kinds for k in probe.values()) else "no"
-            raise ParameterError(f"the bag {str(p)!r} has {how} topic(s) of type {' or '.join(kinds)}: name it with "
-                                 f"{arg}=; its topics: {dict(sorted(probe.items()))}", field=arg, value=None,
-                                 expected=f"a topic of type {' or '.join(kinds)}")
+            raise ParameterError(
+                f"the bag {str(p)!r} has {how} topic(s) of type {' or '.join(kinds)}: name it with "
+                f"{arg}=; its topics: {dict(sorted(probe.items()))}",
+                field=arg,
+                value=None,
+                expected=f"a topic of type {' or '.join(kinds)}",
+            )
         chosen[arg] = found
     pose_topic, input_topic = chosen["pose_topic"], chosen["input_topic"]
     topics = {"pose_topic": pose_topic, "input_topic": input_topic}
@@ -512,15 +642,26 @@ def read_rosbag(path: Union[str, Path], pose_topic: Optional[str] = None, input_
         topics["wheel_topic"] = wheel_topic
     types, msgs = _messages(p, topics)
     expected_types: Tuple[Tuple[str, Sequence[str]], ...] = (
-        ("pose_topic", POSE_TYPES), ("input_topic", INPUT_TYPES), ("wheel_topic", ("sensor_msgs/msg/JointState",)))
+        ("pose_topic", POSE_TYPES),
+        ("input_topic", INPUT_TYPES),
+        ("wheel_topic", ("sensor_msgs/msg/JointState",)),
+    )
     for arg, allowed in expected_types:
         if arg in types and types[arg] not in allowed:
-            raise ParameterError(f"the topic {topics[arg]!r} ({arg}) holds {types[arg]}: expected {' or '.join(allowed)}",
-                                 field=arg, value=topics[arg], expected=f"a topic of type {' or '.join(allowed)}")
+            raise ParameterError(
+                f"the topic {topics[arg]!r} ({arg}) holds {types[arg]}: expected {' or '.join(allowed)}",
+                field=arg,
+                value=topics[arg],
+                expected=f"a topic of type {' or '.join(allowed)}",
+            )
     for arg in topics:
         if len(msgs[arg]) < 2:
-            raise ParameterError(f"the topic {topics[arg]!r} ({arg}) has {len(msgs[arg])} message(s): expected at least 2",
-                                 field=arg, value=topics[arg], expected="a topic with at least 2 messages")
+            raise ParameterError(
+                f"the topic {topics[arg]!r} ({arg}) has {len(msgs[arg])} message(s): expected at least 2",
+                field=arg,
+                value=topics[arg],
+                expected="a topic with at least 2 messages",
+            )
 
     def ordered(arg: str, msg: Any, values: Any, k: int) -> Array:
         v = np.asarray(values, dtype=np.float64)
@@ -529,11 +670,19 @@ def read_rosbag(path: Union[str, Path], pose_topic: Optional[str] = None, input_
             try:
                 v = v[[names.index(j) for j in joints]]
             except (ValueError, IndexError):
-                raise ParameterError(f"message {k} of {topics[arg]!r} names the joints {names}: expected {list(joints)}",
-                                     field="joints", value=list(joints), expected=f"joints of {names}") from None
+                raise ParameterError(
+                    f"message {k} of {topics[arg]!r} names the joints {names}: expected {list(joints)}",
+                    field="joints",
+                    value=list(joints),
+                    expected=f"joints of {names}",
+                ) from None
         if v.shape != (3,):
-            raise ParameterError(f"message {k} of {topics[arg]!r} ({arg}) has {v.size} values: expected 3 (one per wheel)",
-                                 field=arg, value=topics[arg], expected="3 values a message")
+            raise ParameterError(
+                f"message {k} of {topics[arg]!r} ({arg}) has {v.size} values: expected 3 (one per wheel)",
+                field=arg,
+                value=topics[arg],
+                expected="3 values a message",
+            )
         return v
 
     # Pose.
@@ -567,9 +716,13 @@ def read_rosbag(path: Union[str, Path], pose_topic: Optional[str] = None, input_
     iv = np.asarray(inputs, dtype=np.float64)
     inside = (it >= pt[0]) & (it <= pt[-1])
     if inside.sum() < 2:
-        raise ParameterError(f"the inputs of {input_topic!r} and the poses of {pose_topic!r} overlap in "
-                             f"{int(inside.sum())} input time(s): expected at least 2", field="input_topic",
-                             value=input_topic, expected="inputs recorded while the pose was")
+        raise ParameterError(
+            f"the inputs of {input_topic!r} and the poses of {pose_topic!r} overlap in "
+            f"{int(inside.sum())} input time(s): expected at least 2",
+            field="input_topic",
+            value=input_topic,
+            expected="inputs recorded while the pose was",
+        )
     t0 = int(it[inside][0])
 
     def rel(ns: Any) -> Array:
@@ -582,14 +735,23 @@ def read_rosbag(path: Union[str, Path], pose_topic: Optional[str] = None, input_
         st = rel(wheel_t) if wheel_t else rel(it)
         sv = np.asarray(speeds, dtype=np.float64)
         wheel = sv[inside] if not wheel_t else np.column_stack([np.interp(t, st, sv[:, j]) for j in range(3)])
-    names = {"t": f"{input_topic} stamp", "x": f"{pose_topic} x", "y": f"{pose_topic} y", "phi": f"{pose_topic} yaw",
-             **{f"u{i + 1}": f"{input_topic}[{i}]" for i in range(3)},
-             **{f"w{i + 1}": f"{wheel_topic or input_topic} velocity[{i}]" for i in range(3)}}
+    names = {
+        "t": f"{input_topic} stamp",
+        "x": f"{pose_topic} x",
+        "y": f"{pose_topic} y",
+        "phi": f"{pose_topic} yaw",
+        **{f"u{i + 1}": f"{input_topic}[{i}]" for i in range(3)},
+        **{f"w{i + 1}": f"{wheel_topic or input_topic} velocity[{i}]" for i in range(3)},
+    }
     if np.any(np.diff(t) <= 0):
         i = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
-        raise ParameterError(f"the input messages of {input_topic!r} are not in increasing time: message {i} "
-                             f"(t = {t[i]!r} s) is not after message {i - 1} (t = {t[i - 1]!r} s)",
-                             field=f"{names['t']}[{i}]", value=float(t[i]), expected="strictly increasing stamps")
+        raise ParameterError(
+            f"the input messages of {input_topic!r} are not in increasing time: message {i} "
+            f"(t = {t[i]!r} s) is not after message {i - 1} (t = {t[i - 1]!r} s)",
+            field=f"{names['t']}[{i}]",
+            value=float(t[i]),
+            expected="strictly increasing stamps",
+        )
     return Log(t, aligned, iv[inside], wheel_speeds=wheel, columns=names, start_time=t0 * 1e-9, source=str(p))
 
 
@@ -599,17 +761,29 @@ def _write_bag(path: Path, storage: str, fill: Any) -> None:
     rb = _rosbags()
     plugins = {"mcap": rb.rosbag2.StoragePlugin.MCAP, "sqlite3": rb.rosbag2.StoragePlugin.SQLITE3}
     if storage not in plugins:
-        raise ParameterError(f"invalid storage = {storage!r}: expected 'mcap' or 'sqlite3'", field="storage",
-                             value=storage, expected="'mcap' or 'sqlite3'")
+        raise ParameterError(
+            f"invalid storage = {storage!r}: expected 'mcap' or 'sqlite3'",
+            field="storage",
+            value=storage,
+            expected="'mcap' or 'sqlite3'",
+        )
     if os.path.lexists(path):
-        raise ParameterError(f"cannot write the bag {str(path)!r}: it exists (a bag is never overwritten)",
-                             field="path", value=str(path), expected="a path that does not exist yet")
+        raise ParameterError(
+            f"cannot write the bag {str(path)!r}: it exists (a bag is never overwritten)",
+            field="path",
+            value=str(path),
+            expected="a path that does not exist yet",
+        )
     folder = path.parent if str(path.parent) else Path(".")
     try:
         tmp = Path(tempfile.mkdtemp(dir=folder, prefix=f".{path.name}.", suffix=".partial"))
     except OSError as e:
-        raise ParameterError(f"cannot write the bag {str(path)!r}: {e.strerror or e}", field="path",
-                             value=str(path), expected="a folder that can be written") from None
+        raise ParameterError(
+            f"cannot write the bag {str(path)!r}: {e.strerror or e}",
+            field="path",
+            value=str(path),
+            expected="a folder that can be written",
+        ) from None
     bag = tmp / path.name
     try:
         try:
@@ -620,36 +794,51 @@ def _write_bag(path: Path, storage: str, fill: Any) -> None:
             fill(writer, _typestore())
         os.replace(bag, path)
     except OSError as e:
-        raise ParameterError(f"cannot write the bag {str(path)!r}: {e.strerror or e}", field="path",
-                             value=str(path), expected="a path that can be written") from None
+        raise ParameterError(
+            f"cannot write the bag {str(path)!r}: {e.strerror or e}",
+            field="path",
+            value=str(path),
+            expected="a path that can be written",
+        ) from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _header(store: Any, ns: int, frame: str) -> Any:
     T = store.types
-    return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000,
-                                                                           nanosec=ns % 1_000_000_000),
-                                    frame_id=frame)
+    return T["std_msgs/msg/Header"](
+        stamp=T["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000), frame_id=frame
+    )
 
 
 def _pose(store: Any, x: float, y: float, phi: float) -> Any:
     T = store.types
-    return T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0),
-                                       orientation=T["geometry_msgs/msg/Quaternion"](
-                                           x=0.0, y=0.0, z=math.sin(phi / 2.0), w=math.cos(phi / 2.0)))
+    return T["geometry_msgs/msg/Pose"](
+        position=T["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0),
+        orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(phi / 2.0), w=math.cos(phi / 2.0)),
+    )
 
 
 def _stamps(t: Array, start_time: float) -> npt.NDArray[np.int64]:
     ns = np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64) + int(round(start_time * 1e9))
     if np.any(ns < 0):
-        raise ParameterError("cannot write a bag with times before the epoch: give start_time >= -t[0]",
-                             field="start_time", value=start_time, expected="times at or after 0 since the epoch")
+        raise ParameterError(
+            "cannot write a bag with times before the epoch: give start_time >= -t[0]",
+            field="start_time",
+            value=start_time,
+            expected="times at or after 0 since the epoch",
+        )
     return ns
 
 
-def write_rosbag(run: Any, path: Union[str, Path], *, storage: str = "mcap", start_time: float = 0.0,
-                 topics: Optional[Mapping[str, str]] = None) -> Path:
+def write_rosbag(
+    run: Any,
+    path: Union[str, Path],
+    *,
+    storage: str = "mcap",
+    start_time: float = 0.0,
+    topics: Optional[Mapping[str, str]] = None,
+) -> Path:
     """A run as a ROS 2 bag at ``path`` (a new folder), in MCAP storage (``storage="sqlite3"`` for
     the older one), so that ``ros2 bag play``, RViz and Foxglove show simulation and robot side by
     side; :func:`read_rosbag` reads it back.
@@ -671,11 +860,19 @@ def write_rosbag(run: Any, path: Union[str, Path], *, storage: str = "mcap", sta
     names = dict(TOPICS)
     for key, topic in (topics or {}).items():
         if key not in TOPICS:
-            raise ParameterError(f"unknown topic key {key!r}: expected one of {list(TOPICS)}", field=f"topics.{key}",
-                                 value=topic, expected=f"one of {list(TOPICS)}")
+            raise ParameterError(
+                f"unknown topic key {key!r}: expected one of {list(TOPICS)}",
+                field=f"topics.{key}",
+                value=topic,
+                expected=f"one of {list(TOPICS)}",
+            )
         if not (isinstance(topic, str) and topic.startswith("/")):
-            raise ParameterError(f"invalid topics.{key} = {topic!r}: expected a topic name such as '/odom'",
-                                 field=f"topics.{key}", value=topic, expected="a topic name starting with '/'")
+            raise ParameterError(
+                f"invalid topics.{key} = {topic!r}: expected a topic name such as '/odom'",
+                field=f"topics.{key}",
+                value=topic,
+                expected="a topic name starting with '/'",
+            )
         names[key] = topic
     if isinstance(run, Log):
         t, pose, inputs, wheel = run.t, run.pose, run.inputs, run.wheel_speeds
@@ -690,18 +887,28 @@ def write_rosbag(run: Any, path: Union[str, Path], *, storage: str = "mcap", sta
         wheel = wheel_speeds(run.scenario.plant_params, state)
         start = start_time
     else:
-        raise ParameterError(f"invalid run = {type(run).__name__}: expected an omnismc.SimResult or an omnismc.logs.Log",
-                             field="run", value=repr(run)[:80], expected="an omnismc.SimResult or Log")
+        raise ParameterError(
+            f"invalid run = {type(run).__name__}: expected an omnismc.SimResult or an omnismc.logs.Log",
+            field="run",
+            value=repr(run)[:80],
+            expected="an omnismc.SimResult or Log",
+        )
     ns = _stamps(t, start)
 
     def fill(writer: Any, store: Any) -> None:
         T = store.types
         odom = writer.add_connection(names["odometry"], "nav_msgs/msg/Odometry", typestore=store)
         cmd = writer.add_connection(names["inputs"], "sensor_msgs/msg/JointState", typestore=store)
-        ref = None if reference is None else writer.add_connection(names["reference"], "geometry_msgs/msg/PoseStamped",
-                                                                    typestore=store)
-        sl = None if sliding is None else writer.add_connection(names["sliding"], "std_msgs/msg/Float64MultiArray",
-                                                                typestore=store)
+        ref = (
+            None
+            if reference is None
+            else writer.add_connection(names["reference"], "geometry_msgs/msg/PoseStamped", typestore=store)
+        )
+        sl = (
+            None
+            if sliding is None
+            else writer.add_connection(names["sliding"], "std_msgs/msg/Float64MultiArray", typestore=store)
+        )
         zeros36 = np.zeros(36)
         layout = T["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
         empty = np.zeros(0)
@@ -709,21 +916,30 @@ def write_rosbag(run: Any, path: Union[str, Path], *, storage: str = "mcap", sta
             stamp = int(ns[k])
             tw = (0.0, 0.0, 0.0) if twist is None else twist[k]
             msg = T["nav_msgs/msg/Odometry"](
-                header=_header(store, stamp, FRAMES[0]), child_frame_id=FRAMES[1],
+                header=_header(store, stamp, FRAMES[0]),
+                child_frame_id=FRAMES[1],
                 pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(store, *pose[k]), covariance=zeros36),
                 twist=T["geometry_msgs/msg/TwistWithCovariance"](
-                    twist=T["geometry_msgs/msg/Twist"](linear=T["geometry_msgs/msg/Vector3"](x=float(tw[0]), y=float(tw[1]), z=0.0),
-                                                       angular=T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=float(tw[2]))),
-                    covariance=zeros36))
+                    twist=T["geometry_msgs/msg/Twist"](
+                        linear=T["geometry_msgs/msg/Vector3"](x=float(tw[0]), y=float(tw[1]), z=0.0),
+                        angular=T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=float(tw[2])),
+                    ),
+                    covariance=zeros36,
+                ),
+            )
             writer.write(odom, stamp, store.serialize_cdr(msg, "nav_msgs/msg/Odometry"))
-            js = T["sensor_msgs/msg/JointState"](header=_header(store, stamp, FRAMES[1]), name=list(WHEEL_NAMES),
-                                                 position=empty,
-                                                 velocity=empty if wheel is None else np.asarray(wheel[k], dtype=np.float64),
-                                                 effort=np.asarray(inputs[k], dtype=np.float64))
+            js = T["sensor_msgs/msg/JointState"](
+                header=_header(store, stamp, FRAMES[1]),
+                name=list(WHEEL_NAMES),
+                position=empty,
+                velocity=empty if wheel is None else np.asarray(wheel[k], dtype=np.float64),
+                effort=np.asarray(inputs[k], dtype=np.float64),
+            )
             writer.write(cmd, stamp, store.serialize_cdr(js, "sensor_msgs/msg/JointState"))
             if ref is not None and reference is not None:
-                ps = T["geometry_msgs/msg/PoseStamped"](header=_header(store, stamp, FRAMES[0]),
-                                                        pose=_pose(store, *reference[k]))
+                ps = T["geometry_msgs/msg/PoseStamped"](
+                    header=_header(store, stamp, FRAMES[0]), pose=_pose(store, *reference[k])
+                )
                 writer.write(ref, stamp, store.serialize_cdr(ps, "geometry_msgs/msg/PoseStamped"))
             if sl is not None and sliding is not None:
                 arr = T["std_msgs/msg/Float64MultiArray"](layout=layout, data=np.asarray(sliding[k], dtype=np.float64))
@@ -747,5 +963,14 @@ def wheel_speeds(params: Any, state: Any) -> Array:
     return np.asarray(out, dtype=np.float64)
 
 
-__all__ = ["Log", "read_csv", "read_rosbag", "write_rosbag", "wheel_speeds", "yaw_of", "TOPICS", "POSE_TYPES",
-           "INPUT_TYPES"]
+__all__ = [
+    "Log",
+    "read_csv",
+    "read_rosbag",
+    "write_rosbag",
+    "wheel_speeds",
+    "yaw_of",
+    "TOPICS",
+    "POSE_TYPES",
+    "INPUT_TYPES",
+]

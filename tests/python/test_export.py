@@ -42,9 +42,25 @@ def _compile(header_text, library, tmp_path, name="sil"):
     folder.mkdir()
     (folder / "settings.h").write_text(header_text)
     exe = folder / "firmware_sil"
-    out = subprocess.run([_cc(), *STRICT, "-I", str(ROOT / "include"), "-I", str(folder),
-                          str(ROOT / "examples" / "c" / "firmware_sil.c"), str(library), "-lm", "-lpthread", "-ldl",
-                          "-o", str(exe)], capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            _cc(),
+            *STRICT,
+            "-I",
+            str(ROOT / "include"),
+            "-I",
+            str(folder),
+            str(ROOT / "examples" / "c" / "firmware_sil.c"),
+            str(library),
+            "-lm",
+            "-lpthread",
+            "-ldl",
+            "-o",
+            str(exe),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stderr
     return exe
 
@@ -62,15 +78,33 @@ def _figures(stdout):
 SCENARIOS = {
     "paper ASMC-RBF": lambda: omnismc.paper_scenario("asmc_rbf", t_end=2.5),
     "normalised, limited, awkward gains": lambda: omnismc.paper_scenario(
-        "asmc_rbf_normalized", t_end=2.5, input_limit=120.0, control_period=5e-4,
-        surface={"lambda": [0.1 + 0.2, 25.0, 58.0], "eta": [20.0 / 3.0, 20.0, 20.0]}),
+        "asmc_rbf_normalized",
+        t_end=2.5,
+        input_limit=120.0,
+        control_period=5e-4,
+        surface={"lambda": [0.1 + 0.2, 25.0, 58.0], "eta": [20.0 / 3.0, 20.0, 20.0]},
+    ),
     "SMC, tanh, rate limit": lambda: omnismc.paper_scenario(
-        "smc", t_end=2.5, surface={"switching": {"tanh": 0.02}}, rate_limit=5000.0, input_limit=80.0,
-        plant_params=omnismc.RobotParams().scaled(mass=1.2, wheel_friction=1.3).to_dict()),
-    "SMC without a model": lambda: omnismc.paper_scenario("smc_no_model", t_end=2.5, initial_state=[0.25, 0.05, 0.1, 0, 0, 0]),
+        "smc",
+        t_end=2.5,
+        surface={"switching": {"tanh": 0.02}},
+        rate_limit=5000.0,
+        input_limit=80.0,
+        plant_params=omnismc.RobotParams().scaled(mass=1.2, wheel_friction=1.3).to_dict(),
+    ),
+    "SMC without a model": lambda: omnismc.paper_scenario(
+        "smc_no_model", t_end=2.5, initial_state=[0.25, 0.05, 0.1, 0, 0, 0]
+    ),
     "firmware operating point": lambda: omnismc.paper_scenario(
-        "asmc_rbf_normalized", t_end=2.5, control_period=1e-3, compute_delay=1e-3, encoder_resolution=4096,
-        heading_wrap=True, input_limit=300.0, pwm_resolution=1000),
+        "asmc_rbf_normalized",
+        t_end=2.5,
+        control_period=1e-3,
+        compute_delay=1e-3,
+        encoder_resolution=4096,
+        heading_wrap=True,
+        input_limit=300.0,
+        pwm_resolution=1000,
+    ),
 }
 
 
@@ -143,9 +177,11 @@ def test_a_controller_the_c_api_cannot_express_is_refused(monkeypatch):
 def test_the_committed_exports_are_current():
     """examples/c/exported/settings.h and examples/nostd/src/settings*.rs are their scenario files exported
     now (OMNISMC_BLESS=1 rewrites them)."""
-    targets = [("examples/scenarios/firmware_export.toml", "examples/c/exported/settings.h", export_c),
-               ("examples/scenarios/firmware_export.toml", "examples/nostd/src/settings.rs", export_rust),
-               ("examples/scenarios/firmware_export_smc.toml", "examples/nostd/src/settings_smc.rs", export_rust)]
+    targets = [
+        ("examples/scenarios/firmware_export.toml", "examples/c/exported/settings.h", export_c),
+        ("examples/scenarios/firmware_export.toml", "examples/nostd/src/settings.rs", export_rust),
+        ("examples/scenarios/firmware_export_smc.toml", "examples/nostd/src/settings_smc.rs", export_rust),
+    ]
     for source, target, export in targets:
         scenario, _ = load_scenario(ROOT / source)
         text = export(scenario, source=source)
@@ -165,8 +201,11 @@ def test_the_committed_header_compiles_and_tracks(c_library, tmp_path):
 def test_the_command_line(tmp_path):
     out = tmp_path / "settings.h"
     src = ROOT / "examples/scenarios/firmware_export.toml"
-    run = lambda *a: subprocess.run([sys.executable, "-m", "omnismc", "export", *a], capture_output=True,  # noqa: E731
-                                    text=True)
+    run = lambda *a: subprocess.run(
+        [sys.executable, "-m", "omnismc", "export", *a],
+        capture_output=True,  # noqa: E731
+        text=True,
+    )
     r = run("c", str(src), "--out", str(out))
     assert r.returncode == 0, r.stderr
     scenario, _ = load_scenario(src)
@@ -174,7 +213,9 @@ def test_the_command_line(tmp_path):
     r = run("rust", str(src))
     assert r.returncode == 0 and r.stdout == export_rust(scenario, source=str(src))
     r = run("c", str(ROOT / "examples/scenarios/smc_line_short.toml"))
-    assert r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("error: cannot export reference.line")
+    assert (
+        r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("error: cannot export reference.line")
+    )
     r = run("c", str(ROOT / "examples/scenarios/smc_line_short.toml"), "--no-reference")
     assert r.returncode == 0 and "OMNISMC_SIM_REPRODUCIBLE 0" in r.stdout
     r = run("c", str(tmp_path / "missing.toml"))
@@ -193,8 +234,20 @@ def test_the_end_to_end_example_on_a_small_budget(c_library, tmp_path):
     """examples/python/robot_to_firmware.py: log → bag → identify → tune → export → C in the loop;
     it exits 0 only when every stage holds its claim (C equal to Python bit for bit among them)."""
     pytest.importorskip("rosbags")
-    out = subprocess.run([sys.executable, str(ROOT / "examples/python/robot_to_firmware.py"), "--budget", "small",
-                          "--c-lib", str(c_library), "--out", str(tmp_path)], capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "examples/python/robot_to_firmware.py"),
+            "--budget",
+            "small",
+            "--c-lib",
+            str(c_library),
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stdout + out.stderr
     assert "bit for bit" in out.stdout and out.stdout.count("[ok]") == 4
     assert (tmp_path / "exported" / "settings.h").exists() and (tmp_path / "robot_log" / "metadata.yaml").exists()

@@ -13,8 +13,15 @@ from omnismc.logs import Log
 pytest.importorskip("scipy")
 
 #: A robot unlike Table 1 (a 12 kg platform with a realistic body inertia, larger wheels).
-ROBOT = omnismc.RobotParams(mass=12.0, body_inertia=0.9, wheel_distance=0.2, drive_gain=0.5, wheel_friction=0.3,
-                            wheel_inertia=0.015, wheel_radius=0.03)
+ROBOT = omnismc.RobotParams(
+    mass=12.0,
+    body_inertia=0.9,
+    wheel_distance=0.2,
+    drive_gain=0.5,
+    wheel_friction=0.3,
+    wheel_inertia=0.015,
+    wheel_radius=0.03,
+)
 KNOWN = {k: getattr(ROBOT, k) for k in ("wheel_distance", "wheel_radius", "drive_gain")}
 PARAMS = ("mass", "body_inertia", "wheel_friction", "wheel_inertia")
 
@@ -29,6 +36,7 @@ def _coefficient_errors(ident, truth):
 
 
 # ----- the segment simulator --------------------------------------------------------------------
+
 
 def test_segments_match_the_plants_own_integration():
     plant = omnismc.Plant(ROBOT)
@@ -68,17 +76,34 @@ def test_segments_hold_each_input_until_the_next_sample():
 def test_segment_arguments_are_checked_naming_the_entry():
     plant = omnismc.Plant()
     times, inputs, starts = np.arange(10) * 0.01, np.zeros((10, 3)), np.zeros((2, 6))
-    call = lambda **kw: plant.simulate_segments(**{"starts": starts, "inputs": inputs, "times": times,  # noqa: E731
-                                                   "first": [0, 5], "lengths": [5, 5], **kw})
+    call = lambda **kw: plant.simulate_segments(
+        **{
+            "starts": starts,
+            "inputs": inputs,
+            "times": times,  # noqa: E731
+            "first": [0, 5],
+            "lengths": [5, 5],
+            **kw,
+        }
+    )
     assert call().shape == (10, 6)
     bad = starts.copy()
     bad[1, 3] = np.nan
-    cases = [({"starts": bad}, "starts[1][3]"), ({"times": np.r_[times[:3], times[2], times[4:]]}, "times[3]"),
-             ({"inputs": np.zeros((9, 3))}, "inputs"), ({"starts": np.zeros((2, 5))}, "starts"),
-             ({"first": [0, 10]}, "first[1]"), ({"lengths": [5, 6]}, "lengths[1]"), ({"lengths": [0, 5]}, "lengths[0]"),
-             ({"first": [0.0, 5.0]}, "first"), ({"first": [0]}, "first"), ({"substeps": 0}, "substeps"),
-             ({"substeps": True}, "substeps"), ({"inputs": np.full((10, 3), "x")}, "inputs"),
-             ({"starts": np.zeros((2, 6), dtype=bool)}, "starts")]
+    cases = [
+        ({"starts": bad}, "starts[1][3]"),
+        ({"times": np.r_[times[:3], times[2], times[4:]]}, "times[3]"),
+        ({"inputs": np.zeros((9, 3))}, "inputs"),
+        ({"starts": np.zeros((2, 5))}, "starts"),
+        ({"first": [0, 10]}, "first[1]"),
+        ({"lengths": [5, 6]}, "lengths[1]"),
+        ({"lengths": [0, 5]}, "lengths[0]"),
+        ({"first": [0.0, 5.0]}, "first"),
+        ({"first": [0]}, "first"),
+        ({"substeps": 0}, "substeps"),
+        ({"substeps": True}, "substeps"),
+        ({"inputs": np.full((10, 3), "x")}, "inputs"),
+        ({"starts": np.zeros((2, 6), dtype=bool)}, "starts"),
+    ]
     for kw, field in cases:
         with pytest.raises(omnismc.ParameterError) as e:
             call(**kw)
@@ -86,6 +111,7 @@ def test_segment_arguments_are_checked_naming_the_entry():
 
 
 # ----- accuracy ---------------------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def clean():
@@ -182,10 +208,17 @@ def test_intervals_cover_the_truth_at_their_level(clean):
 
 # ----- refusals ---------------------------------------------------------------------------------
 
+
 def test_a_straight_line_is_refused_saying_what_is_missing():
-    log = simulate_experiment(ROBOT, duration=10.0, rate=200.0, noise=5e-4, seed=5,
-                              reference={"line": {"start": [0.0, 0.0, 0.0], "velocity": [0.3, 0.1, 0.0]}},
-                              excitation=0.0)
+    log = simulate_experiment(
+        ROBOT,
+        duration=10.0,
+        rate=200.0,
+        noise=5e-4,
+        seed=5,
+        reference={"line": {"start": [0.0, 0.0, 0.0], "velocity": [0.3, 0.1, 0.0]}},
+        excitation=0.0,
+    )
     with pytest.raises(omnismc.ParameterError, match="the heading never changes") as e:
         identify(log, KNOWN)
     assert "body inertia is not identifiable" in str(e.value)
@@ -198,8 +231,15 @@ def test_a_robot_at_rest_or_spinning_in_place_is_refused():
     still = Log(t, rng.normal(0, 5e-4, (2000, 3)), np.zeros((2000, 3)))
     with pytest.raises(omnismc.ParameterError, match="inputs are zero"):
         identify(still, KNOWN)
-    spin = simulate_experiment(ROBOT, duration=10.0, rate=200.0, noise=5e-4, seed=6, excitation=0.0,
-                               reference={"line": {"start": [0.0, 0.0, 0.0], "velocity": [0.0, 0.0, 1.0]}})
+    spin = simulate_experiment(
+        ROBOT,
+        duration=10.0,
+        rate=200.0,
+        noise=5e-4,
+        seed=6,
+        excitation=0.0,
+        reference={"line": {"start": [0.0, 0.0, 0.0], "velocity": [0.0, 0.0, 1.0]}},
+    )
     with pytest.raises(omnismc.ParameterError, match="the robot never moves"):
         identify(spin, KNOWN)
 
@@ -215,8 +255,13 @@ def test_arguments_are_checked():
     with pytest.raises(omnismc.ParameterError) as e:
         identify(log, {**KNOWN, "drive_gain": -1})
     assert e.value.field == "known.drive_gain"
-    for kw, field in [({"validation": 0.95}, "validation"), ({"level": 1.0}, "level"), ({"method": "magic"}, "method"),
-                      ({"segment": 0.005}, "segment"), ({"substeps": 0}, "substeps")]:
+    for kw, field in [
+        ({"validation": 0.95}, "validation"),
+        ({"level": 1.0}, "level"),
+        ({"method": "magic"}, "method"),
+        ({"segment": 0.005}, "segment"),
+        ({"substeps": 0}, "substeps"),
+    ]:
         with pytest.raises(omnismc.ParameterError) as e:
             identify(log, KNOWN, **kw)
         assert e.value.field == field
@@ -231,6 +276,7 @@ def _log_ok():
 
 
 # ----- using what was identified ------------------------------------------------------------------
+
 
 def test_perturb_and_scenario_feed_monte_carlo(clean):
     ident = identify(_noisy(clean[200.0], 5e-4, 7), KNOWN)

@@ -27,13 +27,21 @@ def run():
 
 # ----- validation -------------------------------------------------------------------------------
 
+
 def test_a_valid_log_keeps_its_columns():
     log = _log()
     assert len(log) == 50 and log.pose.shape == (50, 3) and log.inputs.shape == (50, 3)
     assert log.rate == pytest.approx(100.0) and log.duration == pytest.approx(0.49)
     assert "50 rows" in repr(log)
-    assert log.units == {"t": "s", "x": "m", "y": "m", "phi": "rad", "u1": "drive input", "u2": "drive input",
-                         "u3": "drive input"}
+    assert log.units == {
+        "t": "s",
+        "x": "m",
+        "y": "m",
+        "phi": "rad",
+        "u1": "drive input",
+        "u2": "drive input",
+        "u3": "drive input",
+    }
     assert _log(wheel_speeds=np.zeros((50, 3))).units["w2"] == "rad/s"
 
 
@@ -112,6 +120,7 @@ def test_from_result_adds_seeded_noise(run):
 
 # ----- CSV --------------------------------------------------------------------------------------
 
+
 def test_csv_from_to_pandas_reads_with_the_default_columns(run, tmp_path):
     pytest.importorskip("pandas")
     path = tmp_path / "run.csv"
@@ -126,8 +135,11 @@ def test_csv_of_omnismc_run_reads_its_units(tmp_path):
     scenario = tmp_path / "s.toml"
     scenario.write_text('controller = "smc"\nt_end = 0.1\n')
     out = tmp_path / "trace.csv"
-    subprocess.run([sys.executable, "-m", "omnismc", "run", str(scenario), "--csv", str(out), "--quiet"], check=True,
-                   capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "omnismc", "run", str(scenario), "--csv", str(out), "--quiet"],
+        check=True,
+        capture_output=True,
+    )
     log = read_csv(out)
     r = omnismc.simulate(omnismc.Scenario.from_toml(scenario.read_text()))
     np.testing.assert_allclose(log.pose, r.state[:, :3], rtol=1e-15, atol=0)
@@ -146,14 +158,19 @@ def test_csv_round_trip_and_conversions(tmp_path):
     text = "time_ms,px (mm),py (mm),yaw (deg),a,b,c\n0,1000,0,180,1,2,3\n10,2000,0,90,1,2,3\n"
     mine = tmp_path / "mine.csv"
     mine.write_text(text)
-    log = read_csv(mine, columns={"t": "time_ms", "x": "px", "y": "py", "phi": "yaw", "u1": "a", "u2": "b", "u3": "c"},
-                   units={"t": "ms"})
+    log = read_csv(
+        mine,
+        columns={"t": "time_ms", "x": "px", "y": "py", "phi": "yaw", "u1": "a", "u2": "b", "u3": "c"},
+        units={"t": "ms"},
+    )
     np.testing.assert_allclose(log.t, [0.0, 0.01])
     np.testing.assert_allclose(log.pose, [[1.0, 0.0, math.pi], [2.0, 0.0, math.pi / 2]])
     # The units in a '# units:' comment before the header (as omnismc run --csv writes them),
     # other comments skipped; a unit given to read_csv wins over the file's.
-    mine.write_text("# a robot's log\n# units: t [ms], x [mm], y [cm], phi [deg], u1, u2, u3\nt,x,y,phi,u1,u2,u3\n"
-                    "# calibrated\n0,1000,100,180,1,2,3\n10,2000,0,90,1,2,3\n")
+    mine.write_text(
+        "# a robot's log\n# units: t [ms], x [mm], y [cm], phi [deg], u1, u2, u3\nt,x,y,phi,u1,u2,u3\n"
+        "# calibrated\n0,1000,100,180,1,2,3\n10,2000,0,90,1,2,3\n"
+    )
     log = read_csv(mine)
     np.testing.assert_allclose(log.t, [0.0, 0.01])
     np.testing.assert_allclose(log.pose, [[1.0, 1.0, math.pi], [2.0, 0.0, math.pi / 2]])
@@ -222,14 +239,23 @@ def test_a_run_round_trips_through_a_bag(run, tmp_path, storage):
     store = get_typestore(Stores.ROS2_HUMBLE)
     with Reader(path) as r:
         topics = {c.topic: c.msgtype for c in r.connections}
-        assert topics == {"/odom": "nav_msgs/msg/Odometry", "/reference": "geometry_msgs/msg/PoseStamped",
-                          "/wheel_commands": "sensor_msgs/msg/JointState", "/sliding": "std_msgs/msg/Float64MultiArray"}
-        sliding = [store.deserialize_cdr(raw, c.msgtype).data for c, _, raw in r.messages()
-                   if c.topic == "/sliding"]
-        refs = [store.deserialize_cdr(raw, c.msgtype).pose.position.x for c, _, raw in r.messages()
-                if c.topic == "/reference"]
-        twist = [store.deserialize_cdr(raw, c.msgtype).twist.twist.angular.z for c, _, raw in r.messages()
-                 if c.topic == "/odom"]
+        assert topics == {
+            "/odom": "nav_msgs/msg/Odometry",
+            "/reference": "geometry_msgs/msg/PoseStamped",
+            "/wheel_commands": "sensor_msgs/msg/JointState",
+            "/sliding": "std_msgs/msg/Float64MultiArray",
+        }
+        sliding = [store.deserialize_cdr(raw, c.msgtype).data for c, _, raw in r.messages() if c.topic == "/sliding"]
+        refs = [
+            store.deserialize_cdr(raw, c.msgtype).pose.position.x
+            for c, _, raw in r.messages()
+            if c.topic == "/reference"
+        ]
+        twist = [
+            store.deserialize_cdr(raw, c.msgtype).twist.twist.angular.z
+            for c, _, raw in r.messages()
+            if c.topic == "/odom"
+        ]
     np.testing.assert_array_equal(np.array(sliding), run.sliding)
     np.testing.assert_array_equal(np.array(refs), run.reference[:, 0])
     np.testing.assert_array_equal(np.array(twist), run.state[:, 5])
@@ -252,8 +278,15 @@ def test_a_log_round_trips_through_a_bag(tmp_path, storage):
     np.testing.assert_array_equal(read_rosbag(single).inputs, log.inputs)
 
 
-def _custom_bag(path, pose_rate, input_rate, duration, pose_type="geometry_msgs/msg/PoseStamped",
-                input_type="std_msgs/msg/Float64MultiArray", extra=()):
+def _custom_bag(
+    path,
+    pose_rate,
+    input_rate,
+    duration,
+    pose_type="geometry_msgs/msg/PoseStamped",
+    input_type="std_msgs/msg/Float64MultiArray",
+    extra=(),
+):
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -273,14 +306,18 @@ def _custom_bag(path, pose_rate, input_rate, duration, pose_type="geometry_msgs/
             stamp = T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
             pose = T["geometry_msgs/msg/Pose"](
                 position=T["geometry_msgs/msg/Point"](x=t, y=2 * t, z=0.0),
-                orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(phi / 2), w=math.cos(phi / 2)))
-            msg = T["geometry_msgs/msg/PoseStamped"](header=T["std_msgs/msg/Header"](stamp=stamp, frame_id="map"),
-                                                    pose=pose)
+                orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(phi / 2), w=math.cos(phi / 2)),
+            )
+            msg = T["geometry_msgs/msg/PoseStamped"](
+                header=T["std_msgs/msg/Header"](stamp=stamp, frame_id="map"), pose=pose
+            )
             w.write(pc, ns, store.serialize_cdr(msg, pose_type))
         for k in range(int(duration * input_rate) + 1):
             ns = t0 + int(round(k * 1e9 / input_rate)) + 1000
-            msg = T["std_msgs/msg/Float64MultiArray"](layout=T["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0),
-                                                      data=np.array([k, -k, 0.5 * k], dtype=np.float64))
+            msg = T["std_msgs/msg/Float64MultiArray"](
+                layout=T["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0),
+                data=np.array([k, -k, 0.5 * k], dtype=np.float64),
+            )
             w.write(ic, ns, store.serialize_cdr(msg, input_type))
     return path
 
@@ -311,8 +348,9 @@ def test_a_missing_topic_or_an_unknown_type_is_named(tmp_path, run):
     from rosbags.typesys import Stores, get_typestore
 
     T = get_typestore(Stores.ROS2_HUMBLE).types
-    odd = _custom_bag(tmp_path / "odd", 50.0, 50.0, 0.2, extra=[("/chat", "std_msgs/msg/String",
-                                                                 T["std_msgs/msg/String"](data="hi"))])
+    odd = _custom_bag(
+        tmp_path / "odd", 50.0, 50.0, 0.2, extra=[("/chat", "std_msgs/msg/String", T["std_msgs/msg/String"](data="hi"))]
+    )
     with pytest.raises(omnismc.ParameterError, match="holds std_msgs/msg/String") as e:
         read_rosbag(odd, pose_topic="/pose", input_topic="/chat")
     assert e.value.field == "input_topic"
