@@ -68,7 +68,7 @@ def main() -> None:
             "(median stated standard deviation, %)"
         )
         keys = [(r, n) for r in args.rates for n in args.noises]
-        print(f"| parameter | " + " | ".join(f"{n * 1e3:g} mm, {r:g} Hz" for r, n in keys) + " |")
+        print("| parameter | " + " | ".join(f"{n * 1e3:g} mm, {r:g} Hz" for r, n in keys) + " |")
         print("|---|" + "---|" * len(keys))
         for name in names:
             cells = []

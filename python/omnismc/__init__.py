@@ -7,6 +7,7 @@ robot, on a Rust core.
 True
 """
 
+from . import logs
 from ._api import (
     Metrics,
     SimResult,
@@ -30,12 +31,11 @@ from .errors import (
     SimulationError,
     SweepError,
 )
+from .export import export_c, export_rust
+from .identify import Identification, identify
 from .montecarlo import MonteCarloResult, monte_carlo
 from .studies import PaperReport, RobustnessReport, robustness_study, validate_paper
 from .tuning import TuneResult, tune
-from . import logs
-from .identify import Identification, identify
-from .export import export_c, export_rust
 
 __all__ = [
     "Plant",

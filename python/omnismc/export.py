@@ -343,6 +343,11 @@ def _r_array(values: Sequence[Any]) -> str:
     return "[" + ", ".join(num(v) for v in values) + "]"
 
 
+def _r_whole(value: Any) -> str:
+    """A whole number as Rust's ``Some(n)``, ``None`` as ``None``."""
+    return "None" if value is None else f"Some({int(value)})"
+
+
 def _r_rows(rows: Sequence[Sequence[Any]], indent: str = "") -> str:
     return "[\n" + "".join(f"{indent}    {_r_array(r)},\n" for r in rows) + indent + "]"
 
@@ -560,10 +565,10 @@ def export_rust(
         f"    pub const STEADY_STATE_FROM: f64 = {num(d['metrics']['steady_state_from'])};",
         "    /// Software in the loop: delay s, encoders counts/rev, observer rad/s, wrapped yaw, PWM steps.",
         f"    pub const COMPUTE_DELAY: f64 = {num(d['compute_delay'] or 0.0)};",
-        f"    pub const ENCODER_RESOLUTION: Option<u32> = {'None' if d['encoder_resolution'] is None else 'Some(' + str(int(d['encoder_resolution'])) + ')'};",
+        f"    pub const ENCODER_RESOLUTION: Option<u32> = {_r_whole(d['encoder_resolution'])};",
         f"    pub const ENCODER_BANDWIDTH: f64 = {num(d['encoder_bandwidth'] or 1000.0)};",
         f"    pub const HEADING_WRAP: bool = {'true' if d['heading_wrap'] else 'false'};",
-        f"    pub const PWM_RESOLUTION: Option<u32> = {'None' if d['pwm_resolution'] is None else 'Some(' + str(int(d['pwm_resolution'])) + ')'};",
+        f"    pub const PWM_RESOLUTION: Option<u32> = {_r_whole(d['pwm_resolution'])};",
         "    /// Whether a loop without noise, disturbance, drift and lost samples reproduces the run"
         + (f" (not here: {', '.join(g.not_reproduced)})." if g.not_reproduced else "."),
         f"    pub const REPRODUCIBLE: bool = {'false' if g.not_reproduced else 'true'};",

@@ -24,7 +24,7 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -242,7 +242,7 @@ class Log:
     def __len__(self) -> int:
         return len(self.t)
 
-    def slice(self, start: int, stop: int) -> "Log":
+    def slice(self, start: int, stop: int) -> Log:
         """Rows ``start`` to ``stop - 1`` as a log of its own (its time kept)."""
         rows = slice(start, stop)
         return Log(
@@ -260,7 +260,7 @@ class Log:
     @classmethod
     def from_result(
         cls, result: Any, *, noise: float = 0.0, heading_noise: Optional[float] = None, seed: int = 0
-    ) -> "Log":
+    ) -> Log:
         """A log of a simulated run (an :class:`omnismc.SimResult`): its recorded times, the true
         pose with Gaussian noise of ``noise`` m on x and y and ``heading_noise`` rad on φ (default
         ``noise / 0.2``: the heading of two markers 0.2 m apart), the wheel inputs in force (held
@@ -687,7 +687,7 @@ def read_rosbag(
 
     # Pose.
     pose_t, pose = [], []
-    for k, (ns, m) in enumerate(msgs["pose_topic"]):
+    for ns, m in msgs["pose_topic"]:
         pp = m.pose.pose if types["pose_topic"] == POSE_TYPES[0] else m.pose
         q = pp.orientation
         pose_t.append(ns)

@@ -201,11 +201,10 @@ def test_the_committed_header_compiles_and_tracks(c_library, tmp_path):
 def test_the_command_line(tmp_path):
     out = tmp_path / "settings.h"
     src = ROOT / "examples/scenarios/firmware_export.toml"
-    run = lambda *a: subprocess.run(
-        [sys.executable, "-m", "omnismc", "export", *a],
-        capture_output=True,  # noqa: E731
-        text=True,
-    )
+
+    def run(*a):
+        return subprocess.run([sys.executable, "-m", "omnismc", "export", *a], capture_output=True, text=True)
+
     r = run("c", str(src), "--out", str(out))
     assert r.returncode == 0, r.stderr
     scenario, _ = load_scenario(src)

@@ -76,16 +76,11 @@ def test_segments_hold_each_input_until_the_next_sample():
 def test_segment_arguments_are_checked_naming_the_entry():
     plant = omnismc.Plant()
     times, inputs, starts = np.arange(10) * 0.01, np.zeros((10, 3)), np.zeros((2, 6))
-    call = lambda **kw: plant.simulate_segments(
-        **{
-            "starts": starts,
-            "inputs": inputs,
-            "times": times,  # noqa: E731
-            "first": [0, 5],
-            "lengths": [5, 5],
-            **kw,
-        }
-    )
+
+    def call(**kw):
+        args = {"starts": starts, "inputs": inputs, "times": times, "first": [0, 5], "lengths": [5, 5], **kw}
+        return plant.simulate_segments(**args)
+
     assert call().shape == (10, 6)
     bad = starts.copy()
     bad[1, 3] = np.nan

@@ -1,10 +1,8 @@
 """Robot logs: validation naming the column and the row, CSV, and ROS 2 bags (both storages)."""
 
 import math
-import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
