@@ -528,9 +528,14 @@ def _corrupt(path: Path, e: BaseException) -> ParameterError:
     )
 
 
-def _messages(path: Path, topics: Dict[str, str]) -> Tuple[Dict[str, str], Dict[str, List[Tuple[int, Any]]]]:
+def _messages(
+    path: Path, topics: Dict[str, str], allowed: Mapping[str, Sequence[str]]
+) -> Tuple[Dict[str, str], Dict[str, List[Tuple[int, Any]]]]:
     """The messages of each named topic (argument → topic), decoded, with their times (ns):
-    the header stamp where the message has one, the bag's receive time otherwise."""
+    the header stamp where the message has one, the bag's receive time otherwise. Each topic's
+    type is checked against ``allowed`` (argument → types) before any message is decoded, so
+    that a type the typestore does not know (a robot's own message) is named as such, not
+    taken for a corrupt file."""
     rb = _rosbags()
     store = _typestore()
     try:
@@ -554,6 +559,13 @@ def _messages(path: Path, topics: Dict[str, str]) -> Tuple[Dict[str, str], Dict[
                         expected=f"one of the bag's topics: {sorted(available)}",
                     )
                 types[arg] = available[topic]
+                if types[arg] not in allowed[arg]:
+                    raise ParameterError(
+                        f"the topic {topic!r} ({arg}) holds {types[arg]}: expected {' or '.join(allowed[arg])}",
+                        field=arg,
+                        value=topic,
+                        expected=f"a topic of type {' or '.join(allowed[arg])}",
+                    )
             wanted = {topic: arg for arg, topic in topics.items()}
             connections = [c for c in reader.connections if c.topic in wanted]
             for arg in topics:
@@ -602,8 +614,9 @@ def read_rosbag(
     Messages at different rates are aligned to the **input's** times: each input is held until
     the next (zero-order hold, as the drive applies it), and the pose (and wheel speeds) are
     interpolated linearly at the input times, the heading unwrapped first; inputs outside the
-    pose's time span are dropped. A missing topic, a topic of another type, a message of the
-    wrong size or a truncated file raise :class:`omnismc.ParameterError`."""
+    pose's time span are dropped. A missing topic, a topic of another type (one of the robot's
+    own types too: named before anything is decoded), a message of the wrong size or a
+    truncated file raise :class:`omnismc.ParameterError`."""
     p = Path(path)
     rb = _rosbags()
     probe: Dict[str, str] = {}
@@ -640,20 +653,8 @@ def read_rosbag(
     topics = {"pose_topic": pose_topic, "input_topic": input_topic}
     if wheel_topic is not None:
         topics["wheel_topic"] = wheel_topic
-    types, msgs = _messages(p, topics)
-    expected_types: Tuple[Tuple[str, Sequence[str]], ...] = (
-        ("pose_topic", POSE_TYPES),
-        ("input_topic", INPUT_TYPES),
-        ("wheel_topic", ("sensor_msgs/msg/JointState",)),
-    )
-    for arg, allowed in expected_types:
-        if arg in types and types[arg] not in allowed:
-            raise ParameterError(
-                f"the topic {topics[arg]!r} ({arg}) holds {types[arg]}: expected {' or '.join(allowed)}",
-                field=arg,
-                value=topics[arg],
-                expected=f"a topic of type {' or '.join(allowed)}",
-            )
+    allowed = {"pose_topic": POSE_TYPES, "input_topic": INPUT_TYPES, "wheel_topic": ("sensor_msgs/msg/JointState",)}
+    types, msgs = _messages(p, topics, allowed)
     for arg in topics:
         if len(msgs[arg]) < 2:
             raise ParameterError(

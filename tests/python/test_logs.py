@@ -284,13 +284,21 @@ def _custom_bag(
     pose_type="geometry_msgs/msg/PoseStamped",
     input_type="std_msgs/msg/Float64MultiArray",
     extra=(),
+    storage="mcap",
+    register=None,
 ):
+    """A bag of PoseStamped and Float64MultiArray messages at their rates, and ``extra``
+    (topic, type, message) entries; ``register``: message type → definition (.msg text) of
+    types of the robot's own, for ``extra``."""
     from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
     store = get_typestore(Stores.ROS2_HUMBLE)
+    for name, text in (register or {}).items():
+        store.register(get_types_from_msg(text, name))
     T = store.types
-    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+    plugin = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}[storage]
+    with Writer(path, version=9, storage_plugin=plugin) as w:
         pc = w.add_connection("/pose", pose_type, typestore=store)
         ic = w.add_connection("/cmd", input_type, typestore=store)
         for topic, kind, msg in extra:
@@ -354,6 +362,38 @@ def test_a_missing_topic_or_an_unknown_type_is_named(tmp_path, run):
     assert e.value.field == "input_topic"
     with pytest.raises(omnismc.ParameterError, match="no such bag"):
         read_rosbag(tmp_path / "nothing")
+
+
+@needs_rosbags
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_a_message_type_of_the_robots_own_is_named_not_taken_for_corruption(tmp_path, storage):
+    """A type the typestore does not know: named as the topic's type when the topic is asked
+    for (it was 'truncated or corrupt (KeyError)'), and no obstacle on a topic not read."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    kind, definition = "my_robot/msg/WheelCommand", "float64[3] command\n"
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    store.register(get_types_from_msg(definition, kind))
+    message = store.types[kind](command=np.array([1.0, 2.0, 3.0]))
+    path = _custom_bag(
+        tmp_path / "own",
+        50.0,
+        50.0,
+        0.2,
+        storage=storage,
+        register={kind: definition},
+        extra=[("/wheel_command", kind, message)],
+    )
+    with pytest.raises(omnismc.ParameterError, match=f"'/wheel_command' \\(input_topic\\) holds {kind}: expected") as e:
+        read_rosbag(path, pose_topic="/pose", input_topic="/wheel_command")
+    assert e.value.field == "input_topic" and "corrupt" not in str(e.value)
+    with pytest.raises(omnismc.ParameterError, match=f"holds {kind}") as e:
+        read_rosbag(path, pose_topic="/wheel_command", input_topic="/cmd")
+    assert e.value.field == "pose_topic"
+    # Found by their types, the robot's own topic left alone: the inputs (each 1 µs after its
+    # pose) inside the poses' span.
+    log = read_rosbag(path)
+    assert len(log.t) == 10 and log.source == str(path)
 
 
 @needs_rosbags
