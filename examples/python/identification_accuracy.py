@@ -6,7 +6,7 @@ A robot unlike Table 1 (12 kg, I_v 0.9 kg·m², c 0.3, I_w 0.015 kg·m², r 0.03
 k 0.5) is logged through the identification experiment (30 s of a figure-eight with yaw and a
 multisine on the inputs, :func:`omnismc.identify.simulate_experiment`) at each rate, with pose
 noise of each level (the heading's: noise / 0.2 m) drawn by each seed; each log is identified
-with the default 0.2 s segments (and 0.5 s ones for comparison), the geometry and the drive gain
+with 0.5 s segments (the default) and 0.2 s ones for comparison, the geometry and the drive gain
 known. Each cell: the median and the largest |error| over the seeds, and the median stated
 standard deviation, in %; then the equation-error yardstick on the same logs and the interval
 coverage.

@@ -26,7 +26,7 @@ from .errors import user_stacklevel
 EXTRAS: Dict[str, str] = {
     "plot": "figures and animations (matplotlib; pillow writes GIFs)",
     "pandas": "results as DataFrames (pandas)",
-    "tune": "omnismc.tune (scipy's differential evolution, cmaes)",
+    "tune": "omnismc.tune (scipy's differential evolution, cmaes) and omnismc.identify (scipy, threadpoolctl)",
     "gym": "omnismc.envs, the gymnasium environment (gymnasium)",
     "control": "omnismc.interop, the plant as a python-control system (control)",
     "progress": "progress bars (tqdm)",

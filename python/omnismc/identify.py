@@ -29,10 +29,12 @@ eliminated by their Schur complement), as intervals of the logarithms (so they s
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import math
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, TypeVar, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -462,6 +464,30 @@ def _fit_starts(problem: _Problem, theta: Array, starts: Array) -> Array:
     return np.asarray(res.x)
 
 
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _one_blas_thread(f: _F) -> _F:
+    """Runs ``f`` with numpy's and scipy's BLAS on one thread (through threadpoolctl, of the tune
+    extra): the fit's BLAS work is LSMR's vector norms, a few thousand of a few thousand
+    elements, which threads only slow down, and by 8 times when another process holds a core
+    (measured: a 30 s, 200 Hz log identified in 0.3 s, in 2.4–3 s with OpenBLAS's two threads
+    beside a busy core). scipy is required first, so that its BLAS is loaded and limited too."""
+
+    @functools.wraps(f)
+    def run(*args: Any, **kwargs: Any) -> Any:
+        from ._extras import optional, require
+
+        require("tune", "scipy.optimize", "omnismc.identify")
+        pools = optional("tune", "threadpoolctl", "one BLAS thread for omnismc.identify (faster on a busy machine)")
+        limits = pools.threadpool_limits(limits=1, user_api="blas") if pools is not None else contextlib.nullcontext()
+        with limits:
+            return f(*args, **kwargs)
+
+    return cast(_F, run)
+
+
+@_one_blas_thread
 def identify(
     log: Log,
     known: Mapping[str, float],
@@ -502,7 +528,8 @@ def identify(
     A log that does not excite the plant (a straight line, a robot at rest, a heading that never
     changes) is refused with :class:`omnismc.ParameterError` saying what is missing, as is one whose
     fit leaves a parameter's relative standard deviation above 50 %. Needs scipy
-    (``pip install 'omnismc[tune]'``)."""
+    (``pip install 'omnismc[tune]'``, which brings threadpoolctl too: the fit runs with one
+    BLAS thread, many times faster on a machine whose other cores are busy)."""
     from ._extras import require
 
     least_squares = require("tune", "scipy.optimize", "omnismc.identify").least_squares

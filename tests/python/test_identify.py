@@ -311,3 +311,40 @@ def test_coefficients_and_parameters_invert_each_other():
     for k, v in coefficients_of(p).items():
         assert v == pytest.approx(c[k], rel=1e-15)
     assert math.isclose(c["a2_body"], 1 - c["a2"])
+
+
+def _blas_threads(threadpoolctl):
+    return {p["num_threads"] for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas"}
+
+
+def test_the_fit_runs_on_one_blas_thread(monkeypatch, clean):
+    """LSMR's vector norms are the fit's BLAS work: threads only slow them down (8 times beside a
+    busy core), so identify holds BLAS to one thread while it runs, and gives the rest back."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    import scipy.optimize
+
+    before = _blas_threads(threadpoolctl)
+    if before == {1}:
+        pytest.skip("BLAS runs on one thread here already")
+    seen = []
+    real = scipy.optimize.least_squares
+
+    def spy(*args, **kwargs):
+        seen.append(_blas_threads(threadpoolctl))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(scipy.optimize, "least_squares", spy)
+    identify(_noisy(clean[200.0].slice(0, 2001), 5e-4, 9), KNOWN)
+    assert seen and all(s == {1} for s in seen), seen
+    assert _blas_threads(threadpoolctl) == before
+
+
+def test_without_threadpoolctl_the_fit_runs_and_says_once_what_it_skipped(monkeypatch, clean):
+    from omnismc import _extras
+
+    monkeypatch.setitem(__import__("sys").modules, "threadpoolctl", None)
+    monkeypatch.setattr(_extras, "_told", set())
+    log = _noisy(clean[200.0].slice(0, 2001), 5e-4, 9)
+    with pytest.warns(_extras.ExtraWarning, match=r"one BLAS thread .* skipped: .*omnismc\[tune\]"):
+        ident = identify(log, KNOWN)
+    assert _error(ident, ROBOT, "wheel_friction") < 0.01
