@@ -89,6 +89,7 @@ nav:
       - Variants, sweeps and tuning: beyond.md
       - A learning law that survives large errors: adaptation.md
   - Firmware and the C API: firmware.md
+  - From your robot to your firmware: robot-to-firmware.md
   - Robustness of the package: robustness.md
   - Benchmarks: benchmarks.md
   - Architecture: architecture.md
@@ -101,3 +102,4 @@ nav:
       - Studies, tuning, Monte Carlo: reference/studies.md
       - Files, types, errors: reference/files.md
       - Interop and gymnasium: reference/interop.md
+      - Logs, identification, export: reference/robot.md

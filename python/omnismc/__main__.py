@@ -1,4 +1,4 @@
-"""Command line: ``omnismc paper|robustness|firmware|run|sweep|tune`` (also ``python -m omnismc``).
+"""Command line: ``omnismc paper|robustness|firmware|run|sweep|tune|export`` (also ``python -m omnismc``).
 
 Every mistake (a bad argument, an unreadable or invalid file, an output that cannot be
 written) is one ``error:`` line on stderr and exit code 2, found before any long work."""
@@ -410,6 +410,23 @@ def _tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    from .export import export_c, export_rust
+    from .files import KNOWN_TABLES, load_scenario
+
+    scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
+    _note_tables(args.file, present, "export")
+    write = export_c if args.language == "c" else export_rust
+    with _out_file(args.out, "out") as out:
+        text = write(scenario, source=args.file, reference=not args.no_reference)
+        if out is None:
+            sys.stdout.write(text)
+        else:
+            out.write(lambda f: f.write(text))
+            print(f"{args.language} settings of {args.file} written to {args.out}")
+    return 0
+
+
 #: Each subcommand's examples, shown under its --help.
 EPILOGS = {
     "paper": """examples:
@@ -440,6 +457,13 @@ columns of MonteCarloResult.to_pandas(), its first line the units.""",
   omnismc tune examples/scenarios/tune_asmc_rbf.toml
   omnismc tune examples/scenarios/tune_asmc_rbf.toml --out tuned.toml --quiet
   omnismc run tuned.toml                 the tuned scenario, run""",
+    "export": """examples:
+  omnismc export c examples/scenarios/paper_nominal.toml --out settings.h
+  omnismc export rust examples/scenarios/paper_nominal.toml --out settings.rs
+  omnismc export c tuned.toml --no-reference  the firmware samples its own reference
+
+C: initialisers for the C API's settings structs (include/omnismc.h); Rust: consts for a
+no_std crate; every value its shortest round-trip decimal.""",
 }
 
 
@@ -525,6 +549,16 @@ def _parser() -> argparse.ArgumentParser:
     tn.add_argument("--out", metavar="FILE", help="write the tuned scenario as TOML")
     quiet(tn)
     tn.set_defaults(func=_tune)
+    ex = command("export", "a scenario file's controller as C initialisers or Rust consts for firmware")
+    ex.add_argument(
+        "language", choices=("c", "rust"), help="c: for the C API's settings structs; rust: for a no_std crate"
+    )
+    ex.add_argument("file", help="the scenario file (TOML; its [sweep] and [tune] tables are ignored)")
+    ex.add_argument("--out", metavar="FILE", help="write it here (default: standard output)")
+    ex.add_argument(
+        "--no-reference", action="store_true", help="leave the reference out (the firmware samples its own)"
+    )
+    ex.set_defaults(func=_export)
     return parser
 
 

@@ -79,6 +79,15 @@ class Plant:
         disturbance: Optional[_ArrayLike] = None,
     ) -> npt.NDArray[np.float64]:
         """RK4 with u (and the disturbance) held constant: shape (steps + 1, 6)."""
+    def simulate_segments(
+        self,
+        starts: Any,
+        inputs: Any,
+        times: Any,
+        first: Any,
+        lengths: Any,
+        substeps: Optional[int] = None,
+    ) -> npt.NDArray[np.float64]: ...
 
 @final
 class Scenario:
@@ -110,6 +119,7 @@ class Scenario:
     @property
     def start_state(self) -> list[float]:
         """The initial state `[x, y, φ, ẋ, ẏ, φ̇]` the run starts from."""
+    def input_ranges(self) -> list[list[float]]: ...
     def __getattr__(self, name: str) -> Any: ...
     def __reduce__(self) -> tuple[Any, tuple[ScenarioDict]]: ...
     def __eq__(self, other: object, /) -> bool: ...

@@ -26,11 +26,12 @@ from .errors import user_stacklevel
 EXTRAS: Dict[str, str] = {
     "plot": "figures and animations (matplotlib; pillow writes GIFs)",
     "pandas": "results as DataFrames (pandas)",
-    "tune": "omnismc.tune (scipy's differential evolution, cmaes)",
+    "tune": "omnismc.tune (scipy's differential evolution, cmaes) and omnismc.identify (scipy, threadpoolctl)",
     "gym": "omnismc.envs, the gymnasium environment (gymnasium)",
     "control": "omnismc.interop, the plant as a python-control system (control)",
     "progress": "progress bars (tqdm)",
     "dask": "Monte Carlo on a dask cluster, with a progress bar (dask, tqdm)",
+    "ros": "ROS 2 bags in omnismc.logs (rosbags: sqlite3 and MCAP, no ROS installation)",
     "toml": "scenario files on Python < 3.11 (tomli)",
     "all": "every optional dependency",
 }

@@ -152,3 +152,23 @@ def test_the_all_extra_holds_every_other_extra() -> None:
     assert set(_extras.EXTRAS) <= set(extras)
     runtime = set(extras) - {"all", "test", "bench", "docs"}
     assert {r for e in runtime for r in extras[e]} == set(extras["all"])
+
+
+def test_bags_name_the_ros_extra(monkeypatch: pytest.MonkeyPatch, run: omnismc.SimResult, tmp_path: Path) -> None:
+    from omnismc import logs
+
+    _missing(monkeypatch, "rosbags", "rosbags.rosbag2", "rosbags.typesys")
+    for call in (lambda: logs.read_rosbag(tmp_path / "bag"), lambda: logs.write_rosbag(run, tmp_path / "out")):
+        with pytest.raises(MissingExtraError) as e:
+            call()
+        _says(e, "ros", "rosbags")
+        assert str(e.value).startswith("reading or writing a ROS 2 bag needs rosbags")
+    assert not (tmp_path / "out").exists()
+
+
+def test_identify_names_the_tune_extra_before_it_reads_the_log(monkeypatch: pytest.MonkeyPatch) -> None:
+    _missing(monkeypatch, "scipy", "scipy.optimize")
+    with pytest.raises(MissingExtraError) as e:
+        omnismc.identify(None, {})  # the missing scipy is said first, whatever the arguments
+    _says(e, "tune", "scipy")
+    assert str(e.value).startswith("omnismc.identify needs scipy")
