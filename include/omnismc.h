@@ -466,7 +466,8 @@ OmnismcStatus omnismc_encoder_observer_update(OmnismcEncoderObserver *observer,
 // The counter of an encoder of `counts_per_rev` counts per revolution (≥ 1) at wheel angle
 // `angle` rad from its zero (`floor(angle / 2π · counts_per_rev)`, wrapped to 32 bits as the
 // hardware counter), into `out`. Returns `OMNISMC_STATUS_INVALID_PARAMETER` for an angle that
-// is not finite or a resolution of 0.
+// is not finite, one whose count is 2^53 or more in magnitude (beyond it a double no longer
+// holds the count exactly), or a resolution of 0.
 //
 // # Safety
 // `out` is NULL or points to an `int32_t`.
@@ -474,7 +475,7 @@ OmnismcStatus omnismc_encoder_count(double angle, uint32_t counts_per_rev, int32
 
 // The wheel angular speeds (rad/s, 3 doubles into `out`) of the state `x` (6 doubles) of the
 // plant in `plant`: `r w = J R(φ)ᵀ β̇`. Returns `OMNISMC_STATUS_INVALID_PARAMETER` (`out`
-// untouched) for a state that is not finite.
+// untouched) for a state that is not finite, or whose wheel speeds are not.
 //
 // # Safety
 // `plant` is NULL or valid; `x` NULL or 6 doubles; `out` NULL or 3 doubles.
@@ -483,7 +484,8 @@ OmnismcStatus omnismc_plant_wheel_speeds(const OmnismcPlant *plant, const double
 // The world velocity `[ẋ, ẏ, φ̇]` (3 doubles into `out`) at heading `phi` rad that gives the
 // wheel speeds `w` (3 doubles, rad/s), by the geometry of the plant in `plant` (e.g. the
 // controller's model, as the software-in-the-loop sensor uses it). Returns
-// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) for values that are not finite.
+// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) for values that are not finite, given
+// or computed (wheel speeds of 1e308 overflow).
 //
 // # Safety
 // `plant` is NULL or valid; `w` NULL or 3 doubles; `out` NULL or 3 doubles.

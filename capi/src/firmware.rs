@@ -76,7 +76,8 @@ pub unsafe extern "C" fn omnismc_encoder_observer_update(
 /// The counter of an encoder of `counts_per_rev` counts per revolution (≥ 1) at wheel angle
 /// `angle` rad from its zero (`floor(angle / 2π · counts_per_rev)`, wrapped to 32 bits as the
 /// hardware counter), into `out`. Returns `OMNISMC_STATUS_INVALID_PARAMETER` for an angle that
-/// is not finite or a resolution of 0.
+/// is not finite, one whose count is 2^53 or more in magnitude (beyond it a double no longer
+/// holds the count exactly), or a resolution of 0.
 ///
 /// # Safety
 /// `out` is NULL or points to an `int32_t`.
@@ -90,7 +91,10 @@ pub unsafe extern "C" fn omnismc_encoder_count(
     let Some(out) = (unsafe { write(out) }) else {
         return OmnismcStatus::NullPointer;
     };
-    if !angle.is_finite() || counts_per_rev == 0 {
+    // 2^53: the counts a double holds exactly (1e17 rad at 1024 counts gave -1, with OK).
+    const EXACT: f64 = 9_007_199_254_740_992.0;
+    let counts = angle / core::f64::consts::TAU * f64::from(counts_per_rev);
+    if !angle.is_finite() || counts_per_rev == 0 || counts >= EXACT || counts <= -EXACT {
         return OmnismcStatus::InvalidParameter;
     }
     *out = encoder_count(angle, counts_per_rev);
@@ -99,7 +103,7 @@ pub unsafe extern "C" fn omnismc_encoder_count(
 
 /// The wheel angular speeds (rad/s, 3 doubles into `out`) of the state `x` (6 doubles) of the
 /// plant in `plant`: `r w = J R(φ)ᵀ β̇`. Returns `OMNISMC_STATUS_INVALID_PARAMETER` (`out`
-/// untouched) for a state that is not finite.
+/// untouched) for a state that is not finite, or whose wheel speeds are not.
 ///
 /// # Safety
 /// `plant` is NULL or valid; `x` NULL or 6 doubles; `out` NULL or 3 doubles.
@@ -121,6 +125,9 @@ pub unsafe extern "C" fn omnismc_plant_wheel_speeds(
         return OmnismcStatus::InvalidParameter;
     }
     let w: [f64; 3] = plant.wheel_speeds(&State::from(x)).into();
+    if !w.iter().all(|v| v.is_finite()) {
+        return OmnismcStatus::InvalidParameter;
+    }
     // SAFETY: the caller's contract.
     if unsafe { write_array(out, &w) } {
         OmnismcStatus::Ok
@@ -132,7 +139,8 @@ pub unsafe extern "C" fn omnismc_plant_wheel_speeds(
 /// The world velocity `[ẋ, ẏ, φ̇]` (3 doubles into `out`) at heading `phi` rad that gives the
 /// wheel speeds `w` (3 doubles, rad/s), by the geometry of the plant in `plant` (e.g. the
 /// controller's model, as the software-in-the-loop sensor uses it). Returns
-/// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) for values that are not finite.
+/// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched) for values that are not finite, given
+/// or computed (wheel speeds of 1e308 overflow).
 ///
 /// # Safety
 /// `plant` is NULL or valid; `w` NULL or 3 doubles; `out` NULL or 3 doubles.
@@ -157,6 +165,9 @@ pub unsafe extern "C" fn omnismc_plant_velocity_from_wheel_speeds(
     let v: [f64; 3] = plant
         .velocity_from_wheel_speeds(phi, &Vector3::from(w))
         .into();
+    if !v.iter().all(|x| x.is_finite()) {
+        return OmnismcStatus::InvalidParameter;
+    }
     // SAFETY: the caller's contract.
     if unsafe { write_array(out, &v) } {
         OmnismcStatus::Ok

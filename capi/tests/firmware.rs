@@ -173,3 +173,45 @@ fn wheel_kinematics_match_the_plant() {
     }
     assert!(omnismc_wrap_angle(f64::NAN).is_nan());
 }
+
+/// Found by a hostile pass: wheel speeds of ±1e308 gave OK with a NaN velocity, and an angle of
+/// 1e17 rad a counter of -1 with OK.
+#[test]
+fn kinematics_that_overflow_and_counts_a_double_cannot_hold_are_refused() {
+    let c = omnismc_robot_params_table1();
+    let mut plant = zeroed::<OmnismcPlant>();
+    let mut v = [7.0; 3];
+    let mut count = 5_i32;
+    // SAFETY: valid pointers.
+    unsafe {
+        assert_eq!(
+            omnismc_plant_init(&mut *plant, &c, null_mut()),
+            OmnismcStatus::Ok
+        );
+        for w in [[1e308, 1e308, -1e308], [f64::MAX, 0.0, 0.0]] {
+            assert_eq!(
+                omnismc_plant_velocity_from_wheel_speeds(&*plant, 0.3, w.as_ptr(), v.as_mut_ptr()),
+                OmnismcStatus::InvalidParameter
+            );
+            assert_eq!(v, [7.0; 3], "out untouched");
+        }
+        let x = [0.0, 0.0, 0.0, 1e308, -1e308, 1e308];
+        assert_eq!(
+            omnismc_plant_wheel_speeds(&*plant, x.as_ptr(), v.as_mut_ptr()),
+            OmnismcStatus::InvalidParameter
+        );
+        for angle in [1e17, -1e20, 1e300] {
+            assert_eq!(
+                omnismc_encoder_count(angle, 1024, &mut count),
+                OmnismcStatus::InvalidParameter
+            );
+            assert_eq!(count, 5);
+        }
+        // The largest angles a double counts exactly still count as the Rust function does.
+        assert_eq!(
+            omnismc_encoder_count(1e12, 1024, &mut count),
+            OmnismcStatus::Ok
+        );
+        assert_eq!(count, encoder_count(1e12, 1024));
+    }
+}

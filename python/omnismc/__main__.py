@@ -414,6 +414,7 @@ def _export(args: argparse.Namespace) -> int:
     from .export import export_c, export_rust
     from .files import KNOWN_TABLES, load_scenario
 
+    _distinct_outputs(args.file, out=args.out)
     scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
     _note_tables(args.file, present, "export")
     write = export_c if args.language == "c" else export_rust

@@ -698,10 +698,13 @@ def identify(
     theta = x[: problem.p]
     sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
     for name, s in zip(names, sd):
-        if not (s <= MAX_RELATIVE_STD):
+        # A deviation of exactly 0 is no certainty: the fit's sensitivities vanished (the log
+        # left the parameter where it started, e.g. a heading that jumps mid-log).
+        if not (0.0 < s <= MAX_RELATIVE_STD):
+            spread = "0 (the fit never moved it)" if s == 0.0 else f"{100 * s:.0f} %"
             raise ParameterError(
                 f"{name} is not identifiable from this log: its estimate's relative standard "
-                f"deviation is {100 * s:.0f} % (the log needs {NEEDS[name]})",
+                f"deviation is {spread} (the log needs {NEEDS[name]})",
                 field=name,
                 value=float(math.exp(theta[names.index(name)])),
                 expected=f"a log that identifies it within {100 * MAX_RELATIVE_STD:.0f} %",

@@ -193,3 +193,12 @@ def test_an_empty_output_path_is_refused_and_a_closed_pipe_ends_quietly(tmp_path
     run.stdout.close()
     err = run.stderr.read().decode()
     assert run.wait(timeout=300) in (0, 141) and "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def test_export_onto_the_scenario_file_is_refused(tmp_path: Path) -> None:
+    # Found by a hostile pass: `omnismc export c keep.toml --out keep.toml` replaced it.
+    f = tmp_path / "keep.toml"
+    f.write_text("t_end = 0.2\n")
+    for path in (str(f), str(tmp_path / "." / "keep.toml")):
+        assert main(["export", "c", str(f), "--out", path]) == 2
+        assert f.read_text() == "t_end = 0.2\n"

@@ -250,3 +250,14 @@ def test_the_end_to_end_example_on_a_small_budget(c_library, tmp_path):
     assert out.returncode == 0, out.stdout + out.stderr
     assert "bit for bit" in out.stdout and out.stdout.count("[ok]") == 4
     assert (tmp_path / "exported" / "settings.h").exists() and (tmp_path / "robot_log" / "metadata.yaml").exists()
+
+
+def test_a_source_name_cannot_end_the_comment_it_sits_in():
+    # Found by a hostile pass: a path with "*/" (or a line break) broke out of the header's comment.
+    sc = omnismc.paper_scenario("smc", t_end=0.2)
+    for source in ("a*/b.toml", "x.toml\nint evil = 1;", "x.toml */ int evil = 1; /*"):
+        c = omnismc.export_c(sc, source=source)
+        # The first comment closes where the header's text closes it, after the evil text.
+        assert "int evil" not in c[c.index("*/") + 2 :], c[:400]
+        rust = omnismc.export_rust(sc, source=source)
+        assert "int evil" not in "\n".join(line for line in rust.splitlines() if not line.startswith("//"))

@@ -348,3 +348,16 @@ def test_without_threadpoolctl_the_fit_runs_and_says_once_what_it_skipped(monkey
     with pytest.warns(_extras.ExtraWarning, match=r"one BLAS thread .* skipped: .*omnismc\[tune\]"):
         ident = identify(log, KNOWN)
     assert _error(ident, ROBOT, "wheel_friction") < 0.01
+
+
+def test_a_parameter_the_fit_never_moved_is_refused_not_reported_with_zero_spread():
+    # Found by a hostile pass: a 1 rad heading step halfway through the log of the paper's robot
+    # gave body_inertia 4.6e11 ± 0 and wheel_inertia 0 ± 0, with no refusal (a deviation of 0
+    # passed the 50 % test).
+    p = omnismc.RobotParams()
+    known = {"wheel_distance": p.wheel_distance, "wheel_radius": p.wheel_radius, "drive_gain": p.drive_gain}
+    log = simulate_experiment(p, duration=10.0)
+    pose = log.pose.copy()
+    pose[len(pose) // 2 :, 2] += 1.0
+    with pytest.raises(omnismc.ParameterError, match="not identifiable"):
+        identify(Log(log.t, pose, log.inputs), known)
