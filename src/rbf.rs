@@ -18,16 +18,17 @@ pub const MAX_WEIGHT: f64 = 1e6;
 /// good; with a projection every step lands inside its box.
 pub const MAX_LEARNING_RATE: f64 = 1e6;
 
-/// The widths' names, `widths[j]` for neuron `j`.
-const WIDTH_NAMES: [&str; 5] = [
+/// The widths' names, `widths[j]` for neuron `j` (the C API's too).
+pub const WIDTH_NAMES: [&str; 5] = [
     "widths[0]",
     "widths[1]",
     "widths[2]",
     "widths[3]",
     "widths[4]",
 ];
-/// The centres' names, `centers[k][j]` for input `k` of neuron `j` (as a scenario writes them).
-const CENTER_NAMES: [[&str; 5]; 5] = [
+/// The centres' names: entry `[a][b]` is `"centers[a][b]"` (a scenario's `centers[k][j]`, input
+/// `k` of neuron `j`; the C struct's `centers[j][i]`, input `i` of neuron `j`).
+pub const CENTER_NAMES: [[&str; 5]; 5] = [
     [
         "centers[0][0]",
         "centers[0][1]",

@@ -19,96 +19,9 @@ pub(crate) fn optional<T: Scalar>(v: f64) -> Option<T> {
 const LR: [&str; 3] = ["learning_rate[0]", "learning_rate[1]", "learning_rate[2]"];
 const LAMBDA: [&str; 3] = ["lambda[0]", "lambda[1]", "lambda[2]"];
 const ETA: [&str; 3] = ["eta[0]", "eta[1]", "eta[2]"];
-const WIDTHS: [&str; 5] = [
-    "widths[0]",
-    "widths[1]",
-    "widths[2]",
-    "widths[3]",
-    "widths[4]",
-];
-const CENTERS: [[&str; 5]; 5] = [
-    [
-        "centers[0][0]",
-        "centers[0][1]",
-        "centers[0][2]",
-        "centers[0][3]",
-        "centers[0][4]",
-    ],
-    [
-        "centers[1][0]",
-        "centers[1][1]",
-        "centers[1][2]",
-        "centers[1][3]",
-        "centers[1][4]",
-    ],
-    [
-        "centers[2][0]",
-        "centers[2][1]",
-        "centers[2][2]",
-        "centers[2][3]",
-        "centers[2][4]",
-    ],
-    [
-        "centers[3][0]",
-        "centers[3][1]",
-        "centers[3][2]",
-        "centers[3][3]",
-        "centers[3][4]",
-    ],
-    [
-        "centers[4][0]",
-        "centers[4][1]",
-        "centers[4][2]",
-        "centers[4][3]",
-        "centers[4][4]",
-    ],
-];
-const WEIGHTS: [[&str; 5]; 3] = [
-    [
-        "initial_weights[0][0]",
-        "initial_weights[0][1]",
-        "initial_weights[0][2]",
-        "initial_weights[0][3]",
-        "initial_weights[0][4]",
-    ],
-    [
-        "initial_weights[1][0]",
-        "initial_weights[1][1]",
-        "initial_weights[1][2]",
-        "initial_weights[1][3]",
-        "initial_weights[1][4]",
-    ],
-    [
-        "initial_weights[2][0]",
-        "initial_weights[2][1]",
-        "initial_weights[2][2]",
-        "initial_weights[2][3]",
-        "initial_weights[2][4]",
-    ],
-];
-const SCALES: [[&str; 5]; 3] = [
-    [
-        "input_scale[0][0]",
-        "input_scale[0][1]",
-        "input_scale[0][2]",
-        "input_scale[0][3]",
-        "input_scale[0][4]",
-    ],
-    [
-        "input_scale[1][0]",
-        "input_scale[1][1]",
-        "input_scale[1][2]",
-        "input_scale[1][3]",
-        "input_scale[1][4]",
-    ],
-    [
-        "input_scale[2][0]",
-        "input_scale[2][1]",
-        "input_scale[2][2]",
-        "input_scale[2][3]",
-        "input_scale[2][4]",
-    ],
-];
+// The core's tables (entry `[a][b]` names `field[a][b]`), in the C structs' layout here.
+use omnismc::controller::{INITIAL_WEIGHT_NAMES as WEIGHTS, INPUT_SCALE_NAMES as SCALES};
+use omnismc::rbf::{CENTER_NAMES as CENTERS, WIDTH_NAMES as WIDTHS};
 
 /// Every number of the settings a controller is built from, with its name (C's layout).
 pub(crate) fn each_setting(

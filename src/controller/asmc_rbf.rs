@@ -237,7 +237,7 @@ impl<T: Scalar> Default for AsmcRbfSettings<T> {
 }
 
 /// The initial weights' names, `initial_weights[i][j]` for neuron `j` of net `i`.
-const INITIAL_WEIGHT_NAMES: [[&str; NEURONS]; 3] = [
+pub const INITIAL_WEIGHT_NAMES: [[&str; NEURONS]; 3] = [
     [
         "initial_weights[0][0]",
         "initial_weights[0][1]",
@@ -261,7 +261,7 @@ const INITIAL_WEIGHT_NAMES: [[&str; NEURONS]; 3] = [
     ],
 ];
 /// The input scales' names, `input_scale[i][k]` for input `k` of net `i`.
-const INPUT_SCALE_NAMES: [[&str; NET_INPUTS]; 3] = [
+pub const INPUT_SCALE_NAMES: [[&str; NET_INPUTS]; 3] = [
     [
         "input_scale[0][0]",
         "input_scale[0][1]",

@@ -12,7 +12,9 @@
 mod asmc_rbf;
 mod smc;
 
-pub use asmc_rbf::{AsmcRbf, AsmcRbfSettings, NET_INPUTS, NEURONS};
+pub use asmc_rbf::{
+    AsmcRbf, AsmcRbfSettings, INITIAL_WEIGHT_NAMES, INPUT_SCALE_NAMES, NET_INPUTS, NEURONS,
+};
 pub use smc::{ModelCompensation, Smc};
 
 use nalgebra::Vector3;
