@@ -54,6 +54,10 @@ pub enum Expected {
     PlausibleWeight,
     /// A divergence bound up to `MAX_MEASUREMENT`.
     PlausibleBound,
+    /// A learning rate in [0, `MAX_LEARNING_RATE`].
+    PlausibleRate,
+    /// A leakage rate (σ or σₑ) in [0, `MAX_LEARNING_RATE`] per s.
+    PlausibleLeakage,
     /// A value an `f32` holds (a setting of a `float` controller).
     FitsFloat,
 }
@@ -90,7 +94,9 @@ impl fmt::Display for Expected {
                 "times far enough apart that the reference's velocity and acceleration stay finite"
             }
             Expected::FiniteNoise => {
-                "a value for which the noise's standard deviation sqrt(power / sample_time) is finite"
+                "a value for which the noise's standard deviation sqrt(power / sample_time) is at \
+                 most 1e+05 (a tenth of MAX_MEASUREMENT, beyond which the controllers refuse a \
+                 measurement as a glitch)"
             }
             Expected::StableLeakage => {
                 "a rate with rate * control_period <= 1 (for e_modification: per m/s of the sliding variable); a larger one overshoots every sample"
@@ -108,6 +114,15 @@ impl fmt::Display for Expected {
             }
             Expected::FitsFloat => {
                 "a value a float holds: within ±3.4e+38, and 0 or at least 1.2e-38 in magnitude"
+            }
+            Expected::PlausibleRate => {
+                "a learning rate in [0, 1e+06] without a weight_bound (MAX_LEARNING_RATE: beyond \
+                 it a sample's step leaves the weights' plausible range and every sample would be \
+                 refused)"
+            }
+            Expected::PlausibleLeakage => {
+                "a rate in [0, 1e+06] per s (beyond it rate · period > 1 at any sampling slower \
+                 than 1 MHz: every sample's step would overshoot, and be refused)"
             }
             Expected::PlausibleBound => {
                 "a bound > 0 and at most 1e+06 (the controllers refuse a measurement beyond it as a glitch: MAX_MEASUREMENT)"
@@ -293,11 +308,20 @@ impl fmt::Display for Error {
             Error::Interrupted { step, time } => {
                 write!(f, "run interrupted at t = {} s (step {step})", Num(*time))
             }
-            Error::OutOfMemory { bytes } => write!(
-                f,
-                "cannot allocate {:.3} GB for the trace: raise record_every, or run metrics only (simulate_metrics, trace=False)",
-                *bytes as f64 / 1e9
-            ),
+            Error::OutOfMemory { bytes } => {
+                // In the unit that reads ("0.000 GB" said nothing of a small trace).
+                let b = *bytes as f64;
+                let (size, unit) = match b {
+                    _ if b >= 1e9 => (b / 1e9, "GB"),
+                    _ if b >= 1e6 => (b / 1e6, "MB"),
+                    _ => (b, "bytes"),
+                };
+                write!(
+                    f,
+                    "cannot allocate {} {unit} for the trace: raise record_every, or run metrics only (simulate_metrics, trace=False)",
+                    Digits(size, 3)
+                )
+            }
         }
     }
 }

@@ -11,16 +11,24 @@ use crate::real::{lit, Real, Scalar};
 /// beyond it are refused.
 pub const MAX_WEIGHT: f64 = 1e6;
 
-/// The widths' names, `widths[j]` for neuron `j`.
-const WIDTH_NAMES: [&str; 5] = [
+/// The largest learning rate the ASMC-RBF accepts without a projection (`weight_bound`): far
+/// beyond any a working controller uses (the paper's 0.5, the normalised controller's 1000,
+/// `tune` searches up to 1e4). Beyond it, an ordinary sample's step leaves ±[`MAX_WEIGHT`], so
+/// that every sample would be refused and the controller would hold its first output for
+/// good; with a projection every step lands inside its box.
+pub const MAX_LEARNING_RATE: f64 = 1e6;
+
+/// The widths' names, `widths[j]` for neuron `j` (the C API's too).
+pub const WIDTH_NAMES: [&str; 5] = [
     "widths[0]",
     "widths[1]",
     "widths[2]",
     "widths[3]",
     "widths[4]",
 ];
-/// The centres' names, `centers[k][j]` for input `k` of neuron `j` (as a scenario writes them).
-const CENTER_NAMES: [[&str; 5]; 5] = [
+/// The centres' names: entry `[a][b]` is `"centers[a][b]"` (a scenario's `centers[k][j]`, input
+/// `k` of neuron `j`; the C struct's `centers[j][i]`, input `i` of neuron `j`).
+pub const CENTER_NAMES: [[&str; 5]; 5] = [
     [
         "centers[0][0]",
         "centers[0][1]",

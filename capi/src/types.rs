@@ -2,7 +2,7 @@
 
 use core::mem::{align_of, size_of};
 
-use omnismc::{AsmcRbf, Plant, Smc};
+use omnismc::{AsmcRbf, EncoderObserver, Plant, Smc};
 
 /// What a call did.
 #[repr(C)]
@@ -20,7 +20,12 @@ pub enum OmnismcStatus {
     /// the controller's state (its weights) is as it was. Refused: a measurement or reference
     /// that is not finite, or a finite one whose output, errors, sliding variable or new
     /// weights are not (a glitch such as a velocity of 1e200). The output is still written,
-    /// and never NaN or infinite.
+    /// and never NaN or infinite. A finite glitch within the plausible ranges (a pose up to
+    /// ±1e6, a step that keeps the weights within ±1e6) is computed with, as any sample: the
+    /// paper's ASMC-RBF settings bound nothing, and one position of 9.9e5 m moves their weights
+    /// to ~360 and leaves the tracking 0.05 m off for good (measured). Firmware that can see
+    /// such glitches uses the normalised settings (`omnismc_asmc_rbf_settings_normalized`:
+    /// `weight_bound` ±100 with σ-modification), which recover from them.
     HeldLast = 4,
 }
 
@@ -192,6 +197,9 @@ pub const OMNISMC_SMC_WORDS: usize = 80;
 /// 64-bit words of an `OmnismcPlant`.
 pub const OMNISMC_PLANT_WORDS: usize = 40;
 
+/// 64-bit words of an `OmnismcEncoderObserver`.
+pub const OMNISMC_ENCODER_OBSERVER_WORDS: usize = 32;
+
 /// 64-bit words of an `OmnismcAsmcRbfF32`.
 pub const OMNISMC_ASMC_RBF_F32_WORDS: usize = 128;
 /// 64-bit words of an `OmnismcSmcF32`.
@@ -218,6 +226,14 @@ pub struct OmnismcPlant {
     pub(crate) storage: [u64; OMNISMC_PLANT_WORDS],
 }
 
+/// Storage for the wheel-speed observer of three encoders (f64), initialised by
+/// `omnismc_encoder_observer_init`.
+#[repr(C)]
+pub struct OmnismcEncoderObserver {
+    pub(crate) tag: u64,
+    pub(crate) storage: [u64; OMNISMC_ENCODER_OBSERVER_WORDS],
+}
+
 /// Storage for an ASMC-RBF controller in `float` (firmware), initialised by
 /// `omnismc_asmc_rbf_f32_init`.
 #[repr(C)]
@@ -240,6 +256,8 @@ const _: () = assert!(size_of::<Plant<f64>>() <= 8 * OMNISMC_PLANT_WORDS);
 const _: () = assert!(align_of::<AsmcRbf<f64>>() <= 8);
 const _: () = assert!(align_of::<Smc<f64>>() <= 8);
 const _: () = assert!(align_of::<Plant<f64>>() <= 8);
+const _: () = assert!(size_of::<EncoderObserver<f64>>() <= 8 * OMNISMC_ENCODER_OBSERVER_WORDS);
+const _: () = assert!(align_of::<EncoderObserver<f64>>() <= 8);
 const _: () = assert!(size_of::<AsmcRbf<f32>>() <= 8 * OMNISMC_ASMC_RBF_F32_WORDS);
 const _: () = assert!(size_of::<Smc<f32>>() <= 8 * OMNISMC_SMC_F32_WORDS);
 const _: () = assert!(align_of::<AsmcRbf<f32>>() <= 8);

@@ -7,6 +7,7 @@ robot, on a Rust core.
 True
 """
 
+from . import logs
 from ._api import (
     Metrics,
     SimResult,
@@ -30,6 +31,8 @@ from .errors import (
     SimulationError,
     SweepError,
 )
+from .export import export_c, export_rust
+from .identify import Identification, identify
 from .montecarlo import MonteCarloResult, monte_carlo
 from .studies import PaperReport, RobustnessReport, robustness_study, validate_paper
 from .tuning import TuneResult, tune
@@ -64,5 +67,10 @@ __all__ = [
     "ShortRunWarning",
     "MissingExtraError",
     "feasibility",
+    "logs",
+    "identify",
+    "Identification",
+    "export_c",
+    "export_rust",
     "__version__",
 ]

@@ -1,4 +1,4 @@
-"""Command line: ``omnismc paper|robustness|firmware|run|sweep|tune`` (also ``python -m omnismc``).
+"""Command line: ``omnismc paper|robustness|firmware|run|sweep|tune|export`` (also ``python -m omnismc``).
 
 Every mistake (a bad argument, an unreadable or invalid file, an output that cannot be
 written) is one ``error:`` line on stderr and exit code 2, found before any long work."""
@@ -40,7 +40,41 @@ def _out_file(path: Optional[str], field: str) -> Any:
 
     from .files import OutputFile
 
-    return OutputFile(path, field) if path else nullcontext()
+    if path == "":
+        raise ParameterError(
+            f"invalid --{field} = '': expected a file path", field=field, value=path, expected="a file path"
+        )
+    return OutputFile(path, field) if path is not None else nullcontext()
+
+
+def _distinct_outputs(file: str, **outputs: Optional[str]) -> None:
+    """Refuses, before any work, an output that is the input ``file`` itself (it would be
+    overwritten) or two outputs on one path (the first would be lost)."""
+    import os
+
+    def same(a: str, b: str) -> bool:
+        try:
+            return os.path.samefile(a, b)
+        except OSError:  # one does not exist (yet)
+            return os.path.realpath(a) == os.path.realpath(b)
+
+    given = [(name, path) for name, path in outputs.items() if path]
+    for i, (name, path) in enumerate(given):
+        if same(path, file):
+            raise ParameterError(
+                f"invalid --{name} = {path!r}: it is the scenario file itself, which it would overwrite",
+                field=name,
+                value=path,
+                expected="a path other than the scenario file's",
+            )
+        for other, earlier in given[:i]:
+            if same(path, earlier):
+                raise ParameterError(
+                    f"invalid --{name} = {path!r}: --{other} writes there too, and one would be lost",
+                    field=name,
+                    value=path,
+                    expected=f"a path other than --{other}'s",
+                )
 
 
 def _note_tables(file: str, present: Any, command: str) -> None:
@@ -190,11 +224,14 @@ def _run(args: argparse.Namespace) -> int:
             expected="--speed with --animate",
         )
     speed = 1.0 if args.speed is None else args.speed
+    _distinct_outputs(args.file, csv=args.csv, animate=args.animate)
     if args.animate is not None:
         from ._extras import require
-        from .plotting import _positive
+        from .plotting import _animation_suffix, _positive
 
-        _positive("speed", speed)  # refused now, not after the run
+        # Refused now, not after the run.
+        _positive("speed", speed)
+        _animation_suffix(args.animate, "animate")
         require("plot", "matplotlib", "--animate")
     scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
     _note_tables(args.file, present, "run")
@@ -255,6 +292,7 @@ SWEEP_KEYS = ("n", "seed", "chunk_size", "perturb")
 def _sweep(args: argparse.Namespace) -> int:
     from .files import load_scenario
 
+    _distinct_outputs(args.file, csv=args.csv)
     scenario, present = load_scenario(args.file, tables=("sweep", "tune"))
     _note_tables(args.file, {k: v for k, v in present.items() if k != "sweep"}, "sweep")
     with _out_file(args.csv, "csv") as csv:
@@ -338,6 +376,7 @@ def _tune(args: argparse.Namespace) -> int:
     from .montecarlo import SEED_END, _whole
     from .tuning import tune
 
+    _distinct_outputs(args.file, out=args.out)
     scenario, extra = load_scenario(args.file, tables=("sweep", "tune"))
     _note_tables(args.file, {k: v for k, v in extra.items() if k != "tune"}, "tune")
     table = extra.get("tune") or {}
@@ -371,6 +410,24 @@ def _tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    from .export import export_c, export_rust
+    from .files import KNOWN_TABLES, load_scenario
+
+    _distinct_outputs(args.file, out=args.out)
+    scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
+    _note_tables(args.file, present, "export")
+    write = export_c if args.language == "c" else export_rust
+    with _out_file(args.out, "out") as out:
+        text = write(scenario, source=args.file, reference=not args.no_reference)
+        if out is None:
+            sys.stdout.write(text)
+        else:
+            out.write(lambda f: f.write(text))
+            print(f"{args.language} settings of {args.file} written to {args.out}")
+    return 0
+
+
 #: Each subcommand's examples, shown under its --help.
 EPILOGS = {
     "paper": """examples:
@@ -401,6 +458,13 @@ columns of MonteCarloResult.to_pandas(), its first line the units.""",
   omnismc tune examples/scenarios/tune_asmc_rbf.toml
   omnismc tune examples/scenarios/tune_asmc_rbf.toml --out tuned.toml --quiet
   omnismc run tuned.toml                 the tuned scenario, run""",
+    "export": """examples:
+  omnismc export c examples/scenarios/paper_nominal.toml --out settings.h
+  omnismc export rust examples/scenarios/paper_nominal.toml --out settings.rs
+  omnismc export c tuned.toml --no-reference  the firmware samples its own reference
+
+C: initialisers for the C API's settings structs (include/omnismc.h); Rust: consts for a
+no_std crate; every value its shortest round-trip decimal.""",
 }
 
 
@@ -486,6 +550,16 @@ def _parser() -> argparse.ArgumentParser:
     tn.add_argument("--out", metavar="FILE", help="write the tuned scenario as TOML")
     quiet(tn)
     tn.set_defaults(func=_tune)
+    ex = command("export", "a scenario file's controller as C initialisers or Rust consts for firmware")
+    ex.add_argument(
+        "language", choices=("c", "rust"), help="c: for the C API's settings structs; rust: for a no_std crate"
+    )
+    ex.add_argument("file", help="the scenario file (TOML; its [sweep] and [tune] tables are ignored)")
+    ex.add_argument("--out", metavar="FILE", help="write it here (default: standard output)")
+    ex.add_argument(
+        "--no-reference", action="store_true", help="leave the reference out (the firmware samples its own)"
+    )
+    ex.set_defaults(func=_export)
     return parser
 
 
@@ -504,6 +578,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (`omnismc sweep ... | head`): quietly, as a Unix tool does; stdout
+        # is pointed at devnull so that Python's flush at exit does not complain again.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

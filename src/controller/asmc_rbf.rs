@@ -6,7 +6,7 @@ use super::{Controller, Diagnostics, Errors, SlidingSurface};
 use crate::error::{check, check_each, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
-use crate::rbf::{MomentumWeights, RbfNet, MAX_WEIGHT};
+use crate::rbf::{MomentumWeights, RbfNet, MAX_LEARNING_RATE, MAX_WEIGHT};
 use crate::real::{lit, to_f64, Real, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
@@ -150,11 +150,18 @@ impl<T: Scalar> AsmcRbfSettings<T> {
 
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), Error> {
-        check_each(
-            ["learning_rate[0]", "learning_rate[1]", "learning_rate[2]"],
-            &self.learning_rate,
-            Expected::NonNegative,
-        )?;
+        const RATE_NAMES: [&str; 3] = ["learning_rate[0]", "learning_rate[1]", "learning_rate[2]"];
+        check_each(RATE_NAMES, &self.learning_rate, Expected::NonNegative)?;
+        // Without a projection: with one (weight_bound) every step lands inside the box.
+        for (rate, field) in self.learning_rate.iter().zip(RATE_NAMES) {
+            if self.weight_bound.is_none() && *rate > lit(MAX_LEARNING_RATE) {
+                return Err(Error::InvalidParameter {
+                    field,
+                    value: to_f64(*rate),
+                    expected: Expected::PlausibleRate,
+                });
+            }
+        }
         check("momentum", self.momentum, Expected::NonNegative)?;
         if self.momentum >= T::one() {
             return Err(Error::InvalidParameter {
@@ -187,6 +194,19 @@ impl<T: Scalar> AsmcRbfSettings<T> {
             }
         }
         check("leakage", self.leakage, Expected::NonNegative)?;
+        check("e_modification", self.e_modification, Expected::NonNegative)?;
+        for (field, rate) in [
+            ("leakage", self.leakage),
+            ("e_modification", self.e_modification),
+        ] {
+            if rate > lit(MAX_LEARNING_RATE) {
+                return Err(Error::InvalidParameter {
+                    field,
+                    value: to_f64(rate),
+                    expected: Expected::PlausibleLeakage,
+                });
+            }
+        }
         if let Some(b) = self.weight_bound {
             check("weight_bound", b, Expected::Positive)?;
             if b > limit {
@@ -200,7 +220,6 @@ impl<T: Scalar> AsmcRbfSettings<T> {
         if let Some(b) = self.adaptation_band {
             check("adaptation_band", b, Expected::Positive)?;
         }
-        check("e_modification", self.e_modification, Expected::NonNegative)?;
         if let Some(k) = self.estimate_range {
             check("estimate_range", k, Expected::Positive)?;
         }
@@ -218,7 +237,7 @@ impl<T: Scalar> Default for AsmcRbfSettings<T> {
 }
 
 /// The initial weights' names, `initial_weights[i][j]` for neuron `j` of net `i`.
-const INITIAL_WEIGHT_NAMES: [[&str; NEURONS]; 3] = [
+pub const INITIAL_WEIGHT_NAMES: [[&str; NEURONS]; 3] = [
     [
         "initial_weights[0][0]",
         "initial_weights[0][1]",
@@ -242,7 +261,7 @@ const INITIAL_WEIGHT_NAMES: [[&str; NEURONS]; 3] = [
     ],
 ];
 /// The input scales' names, `input_scale[i][k]` for input `k` of net `i`.
-const INPUT_SCALE_NAMES: [[&str; NET_INPUTS]; 3] = [
+pub const INPUT_SCALE_NAMES: [[&str; NET_INPUTS]; 3] = [
     [
         "input_scale[0][0]",
         "input_scale[0][1]",

@@ -7,7 +7,7 @@ use std::vec::Vec;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use super::convert::{input, input_to_py, kwargs, to_py};
+use super::convert::{headroom, input, input_to_py, kwargs, to_py};
 use super::errors;
 use crate::scenario::{self, ControllerSpec, Input, ValidScenario, PAPER_SCENARIOS};
 
@@ -19,6 +19,33 @@ use crate::scenario::{self, ControllerSpec, Input, ValidScenario, PAPER_SCENARIO
 #[derive(Clone)]
 pub struct Scenario {
     pub inner: Arc<ValidScenario>,
+}
+
+/// The numbers an input holds (the size of its data, for [`headroom`]).
+fn numbers(input: &Input) -> usize {
+    match input {
+        Input::Int(_) | Input::Float(_) | Input::Bool(_) => 1,
+        Input::List(items) => items.iter().map(numbers).sum(),
+        Input::Map(entries) => entries.iter().map(|(_, v)| numbers(v)).sum(),
+        _ => 0,
+    }
+}
+
+/// [`headroom`] for a scenario of the input's numbers.
+fn room_for(fields: &Input) -> PyResult<()> {
+    let n = numbers(fields);
+    headroom(
+        n.saturating_mul(128),
+        &std::format!("a scenario of {n} values"),
+    )
+}
+
+/// [`headroom`] for a scenario read from TOML text.
+fn room_for_toml(text: &str) -> PyResult<()> {
+    headroom(
+        text.len().saturating_mul(64),
+        &std::format!("a scenario from {} MB of TOML", text.len() >> 20),
+    )
 }
 
 impl Scenario {
@@ -48,6 +75,7 @@ impl Scenario {
     #[pyo3(signature = (**fields))]
     fn new(py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let fields = kwargs(fields)?;
+        room_for(&fields)?;
         Self::wrap(py, py.detach(|| scenario::Scenario::from_input(&fields)))
     }
 
@@ -79,6 +107,7 @@ impl Scenario {
     #[staticmethod]
     fn from_dict(py: Python<'_>, fields: &Bound<'_, PyAny>) -> PyResult<Self> {
         let fields = input(fields)?;
+        room_for(&fields)?;
         Self::wrap(py, py.detach(|| scenario::Scenario::from_input(&fields)))
     }
 
@@ -87,6 +116,7 @@ impl Scenario {
     #[pyo3(signature = (**overrides))]
     fn replace(&self, py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let overrides = kwargs(overrides)?;
+        room_for(&overrides)?;
         let base = self.inner.scenario();
         Self::wrap(py, py.detach(|| base.with(&overrides)))
     }
@@ -129,6 +159,7 @@ impl Scenario {
                 ),
             ));
         };
+        room_for_toml(&text)?;
         scenario::Scenario::from_toml(&text)
             .map(|v| Self { inner: Arc::new(v) })
             .map_err(|e| toml_error(py, e))
@@ -138,6 +169,16 @@ impl Scenario {
     #[getter]
     fn start_state(&self) -> Vec<f64> {
         self.inner.start_state().to_vec()
+    }
+
+    /// The operating ranges `input_scale = "auto"` divides the ASMC-RBF's net inputs by: row
+    /// `i` for net `i` (W, V, Z), columns `[e, ė, β_d, β̇_d, β̈_d]` (the layout of
+    /// `controller.asmc_rbf.input_scale`), from the reference over `[0, t_end]`.
+    fn input_ranges(&self) -> Vec<Vec<f64>> {
+        let r = self.inner.input_ranges().transpose();
+        r.row_iter()
+            .map(|row| row.iter().copied().collect())
+            .collect()
     }
 
     /// A field of the scenario, as `to_dict()` gives it.
@@ -315,6 +356,7 @@ pub fn read_toml<'py>(
     text: &str,
     extra: Vec<String>,
 ) -> PyResult<(Scenario, Bound<'py, PyDict>)> {
+    room_for_toml(text)?;
     let names: Vec<&str> = extra.iter().map(String::as_str).collect();
     let (valid, taken) =
         scenario::Scenario::from_toml_with(text, &names).map_err(|e| errors::parameter(py, &e))?;

@@ -238,7 +238,12 @@ impl<'py> PyReference<'py> {
     fn ask(&self, t: f64) -> PyResult<Reference<f64>> {
         let out = self.call.call1((t,))?;
         // At most four items taken (an endless iterator is refused, not read to its end).
-        let parts: Vec<Bound<'_, PyAny>> = out.try_iter()?.take(4).collect::<PyResult<_>>()?;
+        // Not iterable at all (None, a number): refused below as a wrong shape, in its words.
+        let parts: Vec<Bound<'_, PyAny>> = match out.try_iter() {
+            Ok(items) => items.take(4).collect::<PyResult<_>>()?,
+            Err(e) if e.is_instance_of::<pyo3::exceptions::PyTypeError>(out.py()) => Vec::new(),
+            Err(e) => return Err(e),
+        };
         let [p, v, a] = parts.as_slice() else {
             return Err(super::errors::parameter(
                 out.py(),
@@ -250,10 +255,32 @@ impl<'py> PyReference<'py> {
             ));
         };
         let context = std::format!(" (your reference's value at t = {} s)", crate::Num(t));
+        let read = |part: &Bound<'_, PyAny>, field: &str| -> PyResult<Vector3<f64>> {
+            let v = three_in(part, field, &context)?;
+            // A value the controllers would refuse as a glitch at every sample (they would
+            // hold their output for good): refused here, naming it.
+            match v
+                .iter()
+                .enumerate()
+                .find(|(_, x)| x.abs() > crate::MAX_MEASUREMENT)
+            {
+                None => Ok(v),
+                Some((i, x)) => Err(super::errors::parameter(
+                    part.py(),
+                    &crate::scenario::ParameterError::new(
+                        std::format!("{field}[{i}]"),
+                        crate::scenario::Input::Float(*x),
+                        std::format!(
+                            "a value within ±1e+06 (MAX_MEASUREMENT: the controllers refuse a reference beyond it as a glitch){context}"
+                        ),
+                    ),
+                )),
+            }
+        };
         Ok(Reference {
-            position: three_in(p, "reference position", &context)?,
-            velocity: three_in(v, "reference velocity", &context)?,
-            acceleration: three_in(a, "reference acceleration", &context)?,
+            position: read(p, "reference position")?,
+            velocity: read(v, "reference velocity")?,
+            acceleration: read(a, "reference acceleration")?,
         })
     }
 
