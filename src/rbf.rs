@@ -3,7 +3,7 @@
 use nalgebra::{SMatrix, SVector, SimdBool};
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, Real, Scalar};
+use crate::real::{lit, zeros, Real, Scalar};
 
 /// The largest magnitude an output weight may take: far beyond any a working controller
 /// reaches (the paper's start at 0.5, the normalised controller's projection is ±100); a sample
@@ -161,7 +161,7 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
     /// exponentials.
     #[inline(always)]
     pub fn activations_each<const K: usize>(&self, x: &SMatrix<T, I, K>) -> SMatrix<T, J, K> {
-        let mut out = SMatrix::<T, J, K>::zeros();
+        let mut out: SMatrix<T, J, K> = zeros();
         self.activations_into(x, &mut out);
         out
     }
@@ -254,7 +254,7 @@ impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
     #[inline(always)]
     pub fn proposal(&self, delta: &SMatrix<T, J, C>, alpha: T) -> SMatrix<T, J, C> {
         // Element by element over the arrays (see `RbfNet::activations_each`).
-        let mut next = SMatrix::<T, J, C>::zeros();
+        let mut next: SMatrix<T, J, C> = zeros();
         let columns = self.current.data.0.iter().zip(self.previous.data.0.iter());
         for ((n, d), (w, p)) in next.data.0.iter_mut().zip(delta.data.0.iter()).zip(columns) {
             for (((n, d), w), p) in n.iter_mut().zip(d.iter()).zip(w.iter()).zip(p.iter()) {

@@ -21,7 +21,7 @@
 //!   a NaN passes through. (simba's `simd_clamp` on `AutoSimd` is `max` then `min`, which would
 //!   turn a NaN into `lo`: it is not used.)
 
-use nalgebra::{RealField, SimdBool, SimdRealField, SimdValue};
+use nalgebra::{RealField, SMatrix, SimdBool, SimdRealField, SimdValue};
 use simba::simd::{AutoBoolx8, AutoF32x8, AutoF64x8, AutoSimd};
 
 /// Eight `f64` runs side by side (one AVX-512 register, two AVX2 ones).
@@ -288,4 +288,18 @@ pub fn lit<T: Real>(x: f64) -> T {
 #[inline]
 pub fn to_f64<T: Scalar>(x: T) -> f64 {
     x.to_subset().unwrap_or(f64::NAN)
+}
+
+/// A matrix with every element `x`, written in place. nalgebra's `repeat` and `zeros` go
+/// through an iterator, which over lanes (an element of 32 or 64 bytes) was not inlined away:
+/// a copy of the element and the iterator per entry.
+#[inline(always)]
+pub fn filled<T: Real, const R: usize, const C: usize>(x: T) -> SMatrix<T, R, C> {
+    SMatrix::from_fn(|_, _| x)
+}
+
+/// [`filled`] with zeros.
+#[inline(always)]
+pub fn zeros<T: Real, const R: usize, const C: usize>() -> SMatrix<T, R, C> {
+    filled(T::zero())
 }

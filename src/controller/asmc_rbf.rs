@@ -7,7 +7,7 @@ use crate::error::{check, check_each, Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
 use crate::rbf::{MomentumWeights, RbfNet, MAX_LEARNING_RATE, MAX_WEIGHT};
-use crate::real::{lit, to_f64, Real, Scalar};
+use crate::real::{filled, lit, to_f64, zeros, Real, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
 /// Neurons per network (Table 3: 5).
@@ -459,7 +459,7 @@ impl<T: Real> AsmcRbf<T> {
             &reference.velocity,
             &reference.acceleration,
         ];
-        let mut x = SMatrix::<T, NET_INPUTS, 3>::zeros();
+        let mut x: SMatrix<T, NET_INPUTS, 3> = zeros();
         for (i, (col, inv)) in x
             .data
             .0
@@ -495,7 +495,7 @@ impl<T: Real> AsmcRbf<T> {
         state: &State<T>,
         period: T::Scalar,
     ) -> SMatrix<T, NEURONS, 3> {
-        let mut delta = SMatrix::zeros();
+        let mut delta = zeros();
         scale_columns(h, &self.gain(s, state, period), &mut delta);
         delta
     }
@@ -557,7 +557,7 @@ impl<T: Real> AsmcRbf<T> {
                 &Vector3::new(leak(xy), leak(xy), leak(s.z.simd_abs())),
             );
         } else if cfg.leakage > zero {
-            less_scaled(delta, w, &Vector3::repeat(period * T::splat(cfg.leakage)));
+            less_scaled(delta, w, &filled(period * T::splat(cfg.leakage)));
         }
     }
 }
@@ -574,6 +574,7 @@ fn scale_columns<T: Real>(
     g: &Vector3<T>,
     out: &mut SMatrix<T, NEURONS, 3>,
 ) {
+    let [g] = &g.data.0;
     for ((o, m), g) in out.data.0.iter_mut().zip(m.data.0.iter()).zip(g.iter()) {
         for (o, m) in o.iter_mut().zip(m.iter()) {
             *o = *m * *g;
@@ -588,6 +589,7 @@ fn less_scaled<T: Real>(
     m: &SMatrix<T, NEURONS, 3>,
     g: &Vector3<T>,
 ) {
+    let [g] = &g.data.0;
     for ((d, m), g) in delta.data.0.iter_mut().zip(m.data.0.iter()).zip(g.iter()) {
         for (d, m) in d.iter_mut().zip(m.iter()) {
             *d -= *m * *g;
@@ -598,13 +600,15 @@ fn less_scaled<T: Real>(
 /// `fᵢ = wᵢ · hᵢ`, net by net (column by column), summed from neuron 0 as nalgebra sums.
 #[inline(always)]
 fn estimate_of<T: Real>(w: &SMatrix<T, NEURONS, 3>, h: &SMatrix<T, NEURONS, 3>) -> Vector3<T> {
-    let mut f = Vector3::<T>::zeros();
-    for ((f, w), h) in f.iter_mut().zip(w.data.0.iter()).zip(h.data.0.iter()) {
-        for (w, h) in w.iter().zip(h.iter()) {
-            *f += *w * *h;
-        }
-    }
-    f
+    // Accumulated in a value, not through a reference into the vector: over lanes that kept
+    // the products from vectorising.
+    let dot = |w: &[T; NEURONS], h: &[T; NEURONS]| {
+        w.iter()
+            .zip(h.iter())
+            .fold(T::zero(), |f, (w, h)| f + *w * *h)
+    };
+    let (w, h) = (&w.data.0, &h.data.0);
+    Vector3::new(dot(&w[0], &h[0]), dot(&w[1], &h[1]), dot(&w[2], &h[2]))
 }
 
 impl<T: Real> Controller<T> for AsmcRbf<T> {
@@ -638,11 +642,11 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         }
         let errors = self.surface.errors(state, reference);
         // Written in place (over lanes a copy of a 5 × 3 matrix is a kilobyte).
-        let mut h = SMatrix::zeros();
+        let mut h = zeros();
         self.net
             .activations_into(&self.net_inputs(&errors, reference), &mut h);
         let p = T::splat(period);
-        let mut delta = SMatrix::zeros();
+        let mut delta = zeros();
         scale_columns(&h, &self.gain(&errors.2, state, period), &mut delta);
         self.leak(&mut delta, &errors.2, p);
         let cfg = &self.settings;

@@ -19,7 +19,7 @@ pub use smc::{ModelCompensation, Smc};
 
 use crate::error::{check, check_each, Error, Expected};
 use crate::plant::{Heading, Plant, State};
-use crate::real::{Real, Scalar};
+use crate::real::{zeros, Real, Scalar};
 use crate::trajectory::Reference;
 use nalgebra::{SimdBool, SimdValue, Vector3};
 
@@ -188,11 +188,11 @@ pub(crate) fn zero_if_finite<T: Real>(values: &[T]) -> T {
 impl<T: Real> Default for Diagnostics<T> {
     fn default() -> Self {
         Self {
-            u: Vector3::zeros(),
-            error: Vector3::zeros(),
-            error_rate: Vector3::zeros(),
-            sliding: Vector3::zeros(),
-            estimate: Vector3::zeros(),
+            u: zeros(),
+            error: zeros(),
+            error_rate: zeros(),
+            sliding: zeros(),
+            estimate: zeros(),
             held: T::Mask::splat(false),
         }
     }

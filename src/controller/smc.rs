@@ -8,7 +8,7 @@ use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
 use nalgebra::SimdBool;
 
-use crate::real::{lit, to_f64, Real, Scalar};
+use crate::real::{lit, to_f64, zeros, Real, Scalar};
 use crate::trajectory::Reference;
 
 /// Which fixed model `Â` a classical SMC compensates. The paper's "traditional SMC" does not say;
@@ -68,7 +68,7 @@ impl<T: Scalar> Smc<T> {
         let c = model.coefficients();
         let estimate = match compensation {
             ModelCompensation::Nominal => Vector3::new(c.a1, c.a2, c.a3),
-            ModelCompensation::None => Vector3::zeros(),
+            ModelCompensation::None => zeros(),
         };
         Self {
             model,

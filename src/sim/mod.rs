@@ -7,7 +7,7 @@ use crate::controller::{Controller, Diagnostics};
 use crate::error::Error;
 use crate::integrate::rk4_step;
 use crate::plant::{pose, Heading, Plant, State};
-use crate::real::{to_f64, Real, Scalar};
+use crate::real::{to_f64, zeros, Real, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
 mod config;
@@ -46,12 +46,12 @@ pub trait Dynamics<T: Real> {
 impl<T: Real> Dynamics<T> for Plant<T> {
     #[inline]
     fn derivative(&self, _t: T::Scalar, state: &State<T>, u: &Vector3<T>) -> State<T> {
-        Plant::derivative(self, state, u, &Vector3::zeros())
+        Plant::derivative(self, state, u, &zeros())
     }
 
     #[inline]
     fn rk4_step(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>, h: T::Scalar) -> State<T> {
-        Plant::rk4_step(self, t, state, u, h, |_, _| Vector3::zeros())
+        Plant::rk4_step(self, t, state, u, h, |_, _| zeros())
     }
 
     #[inline]
@@ -63,7 +63,7 @@ impl<T: Real> Dynamics<T> for Plant<T> {
         u: &Vector3<T>,
         h: T::Scalar,
     ) -> State<T> {
-        self.rk4_step_from(t, state, heading, u, h, |_, _| Vector3::zeros())
+        self.rk4_step_from(t, state, heading, u, h, |_, _| zeros())
     }
 }
 
