@@ -3,7 +3,9 @@
 use nalgebra::Vector3;
 
 use crate::error::{check, Error, Expected};
-use crate::real::{to_f64, Scalar};
+use nalgebra::{SimdBool, SimdValue};
+
+use crate::real::{zeros, Real, Scalar};
 use crate::sim::{Recorder, Sample};
 
 /// Where the metrics start counting "steady state" and what "settled" means.
@@ -86,67 +88,177 @@ pub struct Metrics {
     pub samples: u64,
 }
 
-/// Accumulates [`Metrics`] from every step of a run.
+/// Accumulates [`Metrics`] from every step of a run, or of runs side by side: `V` is `f64` for
+/// one run (of either precision: the figures accumulate in `f64`), [`crate::F64x8`] for lanes,
+/// which record the same way run by run, a run only while it is live.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MetricsRecorder {
+pub struct MetricsRecorder<V: Real = f64> {
     pub(crate) settings: MetricsSettings,
+    /// Integration step, s.
     pub(crate) dt: f64,
-    pub(crate) n: u64,
-    pub(crate) n_ss: u64,
-    pub(crate) t_last: f64,
-    pub(crate) outside_band: bool,
-    pub(crate) settling_time: f64,
-    pub(crate) ss_err: f64,
-    pub(crate) ss_yaw: f64,
-    pub(crate) peak_err: f64,
-    pub(crate) amplitude: f64,
-    pub(crate) iae: Vector3<f64>,
-    pub(crate) ise: Vector3<f64>,
-    pub(crate) itae: Vector3<f64>,
-    pub(crate) ise_ss: Vector3<f64>,
-    pub(crate) s_max: Vector3<f64>,
-    pub(crate) s_sq: Vector3<f64>,
-    pub(crate) energy: f64,
-    pub(crate) max_u: f64,
-    pub(crate) variation: f64,
-    pub(crate) last_u: Option<Vector3<f64>>,
+    /// Steps recorded (a count, exact in `f64` to 2⁵³).
+    pub(crate) n: V,
+    /// Steps recorded in the steady state.
+    pub(crate) n_ss: V,
+    /// Time of the latest step, s.
+    pub(crate) t_last: V,
+    pub(crate) outside_band: V::Mask,
+    pub(crate) settling_time: V,
+    pub(crate) ss_err: V,
+    pub(crate) ss_yaw: V,
+    pub(crate) peak_err: V,
+    pub(crate) amplitude: V,
+    pub(crate) iae: Vector3<V>,
+    pub(crate) ise: Vector3<V>,
+    pub(crate) itae: Vector3<V>,
+    pub(crate) ise_ss: Vector3<V>,
+    pub(crate) s_max: Vector3<V>,
+    pub(crate) s_sq: Vector3<V>,
+    pub(crate) energy: V,
+    pub(crate) max_u: V,
+    pub(crate) variation: V,
+    /// The input at the latest control sample, where `has_last_u`.
+    pub(crate) last_u: Vector3<V>,
+    pub(crate) has_last_u: V::Mask,
 }
 
-impl MetricsRecorder {
+impl<V: Real<Scalar = f64>> MetricsRecorder<V> {
     /// A recorder for a run with integration step `dt` (s).
     pub fn new(settings: MetricsSettings, dt: f64) -> Result<Self, Error> {
         settings.validate()?;
         check("dt", dt, Expected::Positive)?;
+        let (zero, no) = (V::zero(), V::Mask::splat(false));
         Ok(Self {
             settings,
             dt,
-            n: 0,
-            n_ss: 0,
-            t_last: 0.0,
-            outside_band: false,
-            settling_time: 0.0,
-            ss_err: 0.0,
-            ss_yaw: 0.0,
-            peak_err: 0.0,
-            amplitude: 0.0,
-            iae: Vector3::zeros(),
-            ise: Vector3::zeros(),
-            itae: Vector3::zeros(),
-            ise_ss: Vector3::zeros(),
-            s_max: Vector3::zeros(),
-            s_sq: Vector3::zeros(),
-            energy: 0.0,
-            max_u: 0.0,
-            variation: 0.0,
-            last_u: None,
+            n: zero,
+            n_ss: zero,
+            t_last: zero,
+            outside_band: no,
+            settling_time: zero,
+            ss_err: zero,
+            ss_yaw: zero,
+            peak_err: zero,
+            amplitude: zero,
+            iae: zeros(),
+            ise: zeros(),
+            itae: zeros(),
+            ise_ss: zeros(),
+            s_max: zeros(),
+            s_sq: zeros(),
+            energy: zero,
+            max_u: zero,
+            variation: zero,
+            last_u: zeros(),
+            has_last_u: no,
         })
     }
 
+    /// Records `sample` for the runs where `live` (the others keep what they had).
+    #[inline(always)]
+    pub fn record_where<T: Real<Wide = V>>(&mut self, sample: &Sample<'_, T>, live: V::Mask) {
+        // While every run is live (nearly always; a single run always), the selects fold away.
+        if live.all() {
+            self.record_live(sample, V::Mask::splat(true));
+        } else {
+            self.record_live(sample, live);
+        }
+    }
+
+    #[inline(always)]
+    fn record_live<T: Real<Wide = V>>(&mut self, sample: &Sample<'_, T>, live: V::Mask) {
+        let keep = |new: V, old: V| new.select(live, old);
+        let keep3 = |new: Vector3<V>, old: &Vector3<V>| new.zip_map(old, &keep);
+        let dt = V::splat(self.dt);
+        let t = sample.t.widen();
+        let e = sample.error().map(Real::widen);
+        let s = sample.diagnostics.sliding.map(Real::widen);
+        let u = sample.diagnostics.u.map(Real::widen);
+        let pos_err = e.x.simd_abs().max_num(e.y.simd_abs());
+        self.n = keep(self.n + V::one(), self.n);
+        self.t_last = keep(t, self.t_last);
+        // Outside the band now; settled at t when it comes back inside.
+        let outside = pos_err.simd_gt(V::splat(self.settings.settling_band));
+        let settles = live & !outside & self.outside_band;
+        self.settling_time = t.select(settles, self.settling_time);
+        self.outside_band = (live & outside) | (!live & self.outside_band);
+        self.peak_err = keep(self.peak_err.max_num(pos_err), self.peak_err);
+        let r = &sample.reference.position;
+        let amplitude = self
+            .amplitude
+            .max_num(r.x.widen().simd_abs())
+            .max_num(r.y.widen().simd_abs());
+        self.amplitude = keep(amplitude, self.amplitude);
+        let abs = e.map(|e| e.simd_abs());
+        let sq = e.component_mul(&e);
+        self.iae = keep3(self.iae + abs * dt, &self.iae);
+        self.ise = keep3(self.ise + sq * dt, &self.ise);
+        self.itae = keep3(self.itae + abs * (t * dt), &self.itae);
+        let steady = live & t.simd_ge(V::splat(self.settings.steady_state_from));
+        if steady.any() {
+            let keep = |new: V, old: V| new.select(steady, old);
+            let keep3 = |new: Vector3<V>, old: &Vector3<V>| new.zip_map(old, &keep);
+            self.n_ss = keep(self.n_ss + V::one(), self.n_ss);
+            self.ss_err = keep(self.ss_err.max_num(pos_err), self.ss_err);
+            self.ss_yaw = keep(self.ss_yaw.max_num(abs.z), self.ss_yaw);
+            self.ise_ss = keep3(self.ise_ss + sq * dt, &self.ise_ss);
+            let s_max = self.s_max.zip_map(&s, |m, s| m.max_num(s.simd_abs()));
+            self.s_max = keep3(s_max, &self.s_max);
+            self.s_sq = keep3(self.s_sq + s.component_mul(&s), &self.s_sq);
+        }
+        let energy = self.energy + (u.x * u.x + u.y * u.y + u.z * u.z) * dt;
+        self.energy = keep(energy, self.energy);
+        let peak =
+            u.x.simd_abs()
+                .max_num(u.y.simd_abs())
+                .max_num(u.z.simd_abs());
+        self.max_u = keep(self.max_u.max_num(peak), self.max_u);
+        if sample.control_sample {
+            let d = u - self.last_u;
+            let step = d.x.simd_abs() + d.y.simd_abs() + d.z.simd_abs();
+            let counts = live & self.has_last_u;
+            self.variation = (self.variation + step).select(counts, self.variation);
+            self.last_u = keep3(u, &self.last_u);
+            self.has_last_u = self.has_last_u | live;
+        }
+    }
+
+    /// Run `l` of the runs side by side, as the recorder of that run alone.
+    pub fn lane(&self, l: usize) -> MetricsRecorder {
+        let v = |a: &Vector3<V>| a.map(|x| x.extract(l));
+        MetricsRecorder {
+            settings: self.settings,
+            dt: self.dt,
+            n: self.n.extract(l),
+            n_ss: self.n_ss.extract(l),
+            t_last: self.t_last.extract(l),
+            outside_band: self.outside_band.extract(l),
+            settling_time: self.settling_time.extract(l),
+            ss_err: self.ss_err.extract(l),
+            ss_yaw: self.ss_yaw.extract(l),
+            peak_err: self.peak_err.extract(l),
+            amplitude: self.amplitude.extract(l),
+            iae: v(&self.iae),
+            ise: v(&self.ise),
+            itae: v(&self.itae),
+            ise_ss: v(&self.ise_ss),
+            s_max: v(&self.s_max),
+            s_sq: v(&self.s_sq),
+            energy: self.energy.extract(l),
+            max_u: self.max_u.extract(l),
+            variation: self.variation.extract(l),
+            last_u: v(&self.last_u),
+            has_last_u: self.has_last_u.extract(l),
+        }
+    }
+}
+
+impl MetricsRecorder {
     /// The figures so far. A figure over a window with no samples (the steady state of a
     /// run shorter than `steady_state_from`, or a run with no step) is NaN, never 0.
     pub fn metrics(&self) -> Metrics {
-        let n = self.n.max(1) as f64;
-        let n_ss = self.n_ss.max(1) as f64;
+        let n = self.n.max(1.0);
+        let n_ss = self.n_ss.max(1.0);
         let duration = self.t_last;
         let mut m = Metrics {
             settling_time: if self.outside_band {
@@ -176,17 +288,17 @@ impl MetricsRecorder {
                 0.0
             },
             duration,
-            samples: self.n,
+            samples: self.n as u64,
         };
         let nan3 = [f64::NAN; 3];
-        if self.n_ss == 0 {
+        if self.n_ss == 0.0 {
             m.steady_state_error = f64::NAN;
             m.steady_state_yaw_error = f64::NAN;
             m.steady_state_rmse = nan3;
             m.sliding_max = nan3;
             m.sliding_rms = nan3;
         }
-        if self.n == 0 {
+        if self.n == 0.0 {
             m.settling_time = f64::NAN;
             m.overshoot_percent = f64::NAN;
             m.iae = nan3;
@@ -209,42 +321,6 @@ fn libm_sqrt(x: f64) -> f64 {
 impl<T: Scalar> Recorder<T> for MetricsRecorder {
     #[inline(always)]
     fn record(&mut self, sample: &Sample<'_, T>) {
-        let t = to_f64(sample.t);
-        let e = sample.error().map(to_f64);
-        let s = sample.diagnostics.sliding.map(to_f64);
-        let u = sample.diagnostics.u.map(to_f64);
-        let pos_err = e.x.abs().max(e.y.abs());
-        self.n = self.n.saturating_add(1);
-        self.t_last = t;
-        if pos_err > self.settings.settling_band {
-            self.outside_band = true;
-        } else if self.outside_band {
-            self.outside_band = false;
-            self.settling_time = t;
-        }
-        self.peak_err = self.peak_err.max(pos_err);
-        let r = &sample.reference.position;
-        self.amplitude = self.amplitude.max(to_f64(r.x).abs()).max(to_f64(r.y).abs());
-        let abs = e.abs();
-        let sq = e.component_mul(&e);
-        self.iae += abs * self.dt;
-        self.ise += sq * self.dt;
-        self.itae += abs * (t * self.dt);
-        if t >= self.settings.steady_state_from {
-            self.n_ss = self.n_ss.saturating_add(1);
-            self.ss_err = self.ss_err.max(pos_err);
-            self.ss_yaw = self.ss_yaw.max(abs.z);
-            self.ise_ss += sq * self.dt;
-            self.s_max = self.s_max.sup(&s.abs());
-            self.s_sq += s.component_mul(&s);
-        }
-        self.energy += u.norm_squared() * self.dt;
-        self.max_u = self.max_u.max(u.amax());
-        if sample.control_sample {
-            if let Some(prev) = self.last_u {
-                self.variation += (u - prev).abs().sum();
-            }
-            self.last_u = Some(u);
-        }
+        self.record_where(sample, true);
     }
 }

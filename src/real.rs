@@ -35,9 +35,11 @@ pub type Mask8 = AutoBoolx8;
 ///
 /// Transcendental functions come from `std` or, in a `no_std` build, from `libm` (the crate's
 /// `libm` feature), except the RBF activations' exponential ([`Real::rbf_exp`]).
-pub trait Scalar: RealField + Copy + Real<Scalar = Self, Mask = bool> + sealed::Sealed {
+pub trait Scalar:
+    RealField + Copy + Real<Scalar = Self, Mask = bool, Wide = f64> + sealed::Sealed
+{
     /// Eight runs of this scalar side by side.
-    type Lanes: Real<Scalar = Self, Mask = Mask8>;
+    type Lanes: Real<Scalar = Self, Mask = Mask8, Wide = F64x8>;
 
     /// Eight values as lanes (a move).
     fn lanes(values: [Self; 8]) -> Self::Lanes;
@@ -84,6 +86,10 @@ pub trait Real:
     /// Whether each run's value is finite.
     fn finite(self) -> Self::Mask;
 
+    /// The larger of the two, run by run, as `f64::max` (beside a NaN, the number): the
+    /// metrics' peaks. (`simd_max` would return the NaN in the second place.)
+    fn max_num(self, other: Self) -> Self;
+
     /// The value in `f64` (exact).
     fn widen(self) -> Self::Wide;
 
@@ -123,6 +129,11 @@ impl Real for f64 {
     #[inline(always)]
     fn finite(self) -> bool {
         self.is_finite()
+    }
+
+    #[inline(always)]
+    fn max_num(self, other: Self) -> Self {
+        self.max(other)
     }
 
     #[inline(always)]
@@ -182,6 +193,11 @@ impl Real for f32 {
     }
 
     #[inline(always)]
+    fn max_num(self, other: Self) -> Self {
+        self.max(other)
+    }
+
+    #[inline(always)]
     fn widen(self) -> f64 {
         f64::from(self)
     }
@@ -229,6 +245,15 @@ impl Real for F64x8 {
     }
 
     #[inline(always)]
+    fn max_num(self, other: Self) -> Self {
+        let mut m = self.0;
+        for (m, o) in m.iter_mut().zip(other.0.iter()) {
+            *m = m.max(*o);
+        }
+        AutoSimd(m)
+    }
+
+    #[inline(always)]
     fn widen(self) -> F64x8 {
         self
     }
@@ -260,6 +285,15 @@ impl Real for F32x8 {
     #[inline(always)]
     fn finite(self) -> Mask8 {
         AutoSimd(self.0.map(f32::is_finite))
+    }
+
+    #[inline(always)]
+    fn max_num(self, other: Self) -> Self {
+        let mut m = self.0;
+        for (m, o) in m.iter_mut().zip(other.0.iter()) {
+            *m = m.max(*o);
+        }
+        AutoSimd(m)
     }
 
     #[inline(always)]

@@ -17,10 +17,6 @@ mod math;
 pub use math::{
     fast_sin_cos, Exact, Fast, LaneMath, FAST_EXPF_ULP, FAST_SIN_COS_ULP, SIN_COS_FAST_MAX,
 };
-pub use metrics::MetricsLanes;
-
-#[allow(clippy::indexing_slicing, clippy::needless_range_loop)]
-mod metrics;
 
 use nalgebra::SVector;
 

@@ -11,9 +11,10 @@ use super::sil::ScenarioSensor;
 use super::{AnyController, DisturbanceSpec, Scenario};
 use crate::controller::{within, Controller, Diagnostics};
 use crate::error::Error;
-use crate::lanes::{gather, scatter, Exact, Fast, LaneMath, MetricsLanes, LANES};
+use crate::lanes::{gather, scatter, Exact, Fast, LaneMath, LANES};
+use crate::metrics::MetricsRecorder;
 use crate::plant::{Heading, Plant, State};
-use crate::real::{lit, to_f64, Real, Scalar};
+use crate::real::{lit, to_f64, F64x8, Mask8, Real, Scalar};
 use crate::sim::{Recorder, Sample, Sensor};
 use crate::trajectory::{Reference, Trajectory};
 
@@ -282,7 +283,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
         .all(|r| matches!(r.sensor, ScenarioSensor::Perfect));
     let recording = runs.iter().any(|r| r.recorder.every > 0);
     let mut adaptation = std::vec![0.0; width];
-    let mut metrics = MetricsLanes::<LANES>::new(first.metrics);
+    let mut metrics = MetricsRecorder::<F64x8>::new(first.metrics.settings, config.dt()).ok()?;
     let (period, bound) = (
         config.control_period(),
         lit::<T::Lanes>(config.state_bound()),
@@ -347,7 +348,19 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
                 pending = Some((k.saturating_add(config.delay_steps()), next));
             }
         }
-        metrics.record::<T>(&live, t, &x, &reference64, &diagnostics, control_sample);
+        metrics.record_where(
+            &Sample {
+                step: k,
+                t: lit(t),
+                state: &x,
+                measured: &measured,
+                reference: &reference,
+                diagnostics: &diagnostics,
+                adaptation: controller.adaptation(),
+                control_sample,
+            },
+            Mask8::from(live),
+        );
         if recording {
             for (l, run) in runs.iter_mut().enumerate() {
                 if live[l] && run.recorder.due(k) {
@@ -470,5 +483,156 @@ fn deliver<V: Real>(
             let u = config.actuate(&command, &gather(&previous, l).map(to_f64));
             scatter(&mut now.u, l, &u.map(lit));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! A controller written once, over [`Real`], with no lane code of its own, runs in lanes
+    //! bit for bit as it runs alone.
+
+    use std::format;
+    use std::vec::Vec;
+
+    use nalgebra::{SimdValue, Vector3};
+
+    use super::{step_lanes, Run};
+    use crate::controller::{Controller, Diagnostics};
+    use crate::lanes::Exact;
+    use crate::plant::{pose, velocity, Heading, Plant, State};
+    use crate::real::{zeros, Real};
+    use crate::scenario::{DisturbanceSpec, RunControl, Scenario, SinusoidSpec, ValidScenario};
+    use crate::trajectory::Reference;
+
+    /// Computed-torque PID on the nominal model, its input clipped to ±`limit`: a branch on run
+    /// data (the clip) and an adaptation state (the error's integral).
+    #[derive(Clone, Copy)]
+    struct Pid<T: Real> {
+        model: Plant<T>,
+        gains: [T::Scalar; 3],
+        limit: T::Scalar,
+        integral: Vector3<T>,
+    }
+
+    impl<T: Real> Controller<T> for Pid<T> {
+        fn update(
+            &mut self,
+            _: T::Scalar,
+            x: &State<T>,
+            r: &Reference<T>,
+            p: T::Scalar,
+        ) -> Diagnostics<T> {
+            let e = pose(x) - r.position;
+            let de = velocity(x) - r.velocity;
+            self.integral += e * T::splat(p);
+            let [kp, kd, ki] = self.gains.map(T::splat);
+            let v = r.acceleration
+                - e * kp
+                - de * kd
+                - self.integral * ki
+                - self.model.a_matrix(x[5]) * velocity(x);
+            let limit = T::splat(self.limit);
+            let u = self
+                .model
+                .solve_input_at(&Heading::new(x[2]), &v)
+                .map(|u| u.clamp_to(-limit, limit));
+            Diagnostics {
+                u,
+                error: e,
+                error_rate: de,
+                sliding: de + e,
+                estimate: zeros(),
+                held: T::Mask::splat(false),
+            }
+        }
+
+        fn reset(&mut self) {
+            self.integral = zeros();
+        }
+
+        fn adaptation(&self) -> &[T] {
+            self.integral.as_slice()
+        }
+    }
+
+    /// Eight runs of the paper's circle that differ in start, disturbance and seed.
+    fn group() -> Vec<ValidScenario> {
+        let base = Scenario::paper("nominal", "smc").expect("preset");
+        (0..8)
+            .map(|i| {
+                let f = i as f64;
+                Scenario {
+                    t_end: 3.0,
+                    initial_state: Some([0.3 + 0.01 * f, -0.01 * f, 0.02 * f, 0.0, 0.1, 0.0]),
+                    disturbance: Some(DisturbanceSpec::Sinusoid(SinusoidSpec {
+                        offset: [0.1 * f, -0.05 * f, 0.0],
+                        amplitude: [0.5, 0.2 * f, 0.1],
+                        frequency: [1.0 + 0.1 * f, 2.0, 0.5],
+                        phase: [f, 0.0, 0.0],
+                    })),
+                    seed: 7 + i,
+                    ..base.scenario().clone()
+                }
+                .validate()
+                .expect("valid")
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_controller_written_once_runs_in_lanes_bit_for_bit() {
+        let group = group();
+        let model = group[0].model_plant;
+        let pid = Pid::<f64> {
+            model,
+            gains: [100.0, 20.0, 10.0],
+            limit: 100.0,
+            integral: zeros(),
+        };
+        let lanes = Pid {
+            model: Plant::from_fn(|_| model),
+            gains: pid.gains,
+            limit: pid.limit,
+            integral: zeros(),
+        };
+        let control = RunControl::default();
+        let members: Vec<&ValidScenario> = group.iter().collect();
+        let run = Run {
+            group: &members,
+            trace: true,
+            control: &control,
+            math: Exact,
+        };
+        let together = step_lanes::<f64, Exact, _>(run, lanes).expect("lanes run");
+        let mut clipped = 0;
+        for (s, lane) in group.iter().zip(together) {
+            let alone = s
+                .run_parts(true, &control, pid, &s.reference, &s.start)
+                .expect("runs");
+            let lane = lane.expect("runs");
+            assert!(alone.error.is_none(), "{:?}", alone.error);
+            // It tracks (the disturbance leaves millimetres), and some runs clip, others not.
+            assert!(
+                alone.metrics.steady_state_error < 0.01,
+                "{:?}",
+                alone.metrics
+            );
+            clipped += usize::from(alone.metrics.max_control == pid.limit);
+            assert_eq!(
+                format!("{:?}", lane.metrics),
+                format!("{:?}", alone.metrics)
+            );
+            let bits = |o: super::Outcome| -> Vec<Vec<u64>> {
+                o.trace
+                    .into_columns()
+                    .iter()
+                    .map(|c| c.iter().map(|v| v.to_bits()).collect())
+                    .collect()
+            };
+            let n = alone.trace.len();
+            assert!(n > 100);
+            assert_eq!(bits(lane), bits(alone));
+        }
+        assert!((1..8).contains(&clipped), "{clipped} of 8 runs clipped");
     }
 }

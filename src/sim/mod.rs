@@ -187,7 +187,7 @@ pub struct Sample<'a, T: Real> {
     pub control_sample: bool,
 }
 
-impl<T: Scalar> Sample<'_, T> {
+impl<T: Real> Sample<'_, T> {
     /// The true tracking error `β − β_d` (not the measured one), m, m, rad; the heading's
     /// modulo 2π, in (−π, π], as the controllers take it.
     #[inline]
