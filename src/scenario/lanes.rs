@@ -1,4 +1,4 @@
-//! Batches in lanes: compatible scenarios grouped and stepped [`LANES`] at a time (see
+//! The lane loop: a group of compatible scenarios stepped [`LANES`] at a time (see
 //! [`crate::lanes`]), each lane recorded as its own run.
 
 use std::vec::Vec;
@@ -8,157 +8,19 @@ use nalgebra::{SimdBool, SimdValue, Vector3};
 use super::record::{RunControl, RunRecorder};
 use super::run::{Outcome, ValidScenario};
 use super::sil::ScenarioSensor;
-use super::{AnyController, DisturbanceSpec, Scenario};
+use super::{AnyController, DisturbanceSpec};
 use crate::controller::{within, Controller, Diagnostics};
 use crate::error::Error;
-use crate::lanes::{gather, scatter, Exact, Fast, LaneMath, LANES};
+use crate::lanes::{gather, scatter, LaneMath, LANES};
 use crate::metrics::MetricsRecorder;
 use crate::plant::{Heading, Plant, State};
 use crate::real::{lit, to_f64, F64x8, Mask8, Real, Scalar};
 use crate::sim::{Recorder, Sample, Sensor};
 use crate::trajectory::{Reference, Trajectory};
 
-/// How a batch steps its runs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Precision {
-    /// Lanes with libm's `exp` and `sin_cos`: every run bit-identical to
-    /// [`ValidScenario::run`] (the default).
-    #[default]
-    Exact,
-    /// Lanes with vector `exp` and `sin_cos` ([`crate::lanes::Fast`], ≤ 1 ulp each).
-    Fast,
-    /// Lanes in `f32` (plant, controller and integration; time, reference, noise and metrics
-    /// in `f64`). With a boundary layer each run's figures stay within 1 % of f64's; under sign
-    /// switching a single run's steady-state error is chaotic at the 1e-4 m level and can differ
-    /// by tens of percent, while a sweep's median and 95th percentile over 64 or more plants
-    /// stay within 3 % (tests/python/test_lanes.py).
-    F32,
-    /// One run after another, no lanes (what a batch did before lanes; for comparison).
-    Scalar,
-}
-
-impl Precision {
-    /// The names as the Python API spells them.
-    pub const NAMES: [&'static str; 4] = ["exact", "fast", "f32", "scalar"];
-
-    /// From its name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Some(match name {
-            "exact" => Self::Exact,
-            "fast" => Self::Fast,
-            "f32" => Self::F32,
-            "scalar" => Self::Scalar,
-            _ => return None,
-        })
-    }
-}
-
-/// What must be equal for two scenarios to share lanes: everything but the true plant, the
-/// start, the noise seed, the disturbance and the recording.
-fn lane_key(s: &Scenario) -> Scenario {
-    let d = Scenario::default();
-    Scenario {
-        name: d.name,
-        plant_params: d.plant_params,
-        initial_state: None,
-        seed: 0,
-        disturbance: None,
-        record_every: 1,
-        ..s.clone()
-    }
-}
-
-impl ValidScenario {
-    /// Whether the lanes can run this scenario: no drift and no software-in-the-loop sensor
-    /// (those run one by one).
-    fn lane_ready(&self) -> bool {
-        self.plant.drift.is_none() && !matches!(self.sensor, ScenarioSensor::Sil(_))
-    }
-}
-
-/// Work items of a batch: groups of at most [`LANES`] compatible scenarios (indices into the
-/// batch), and the scenarios that run alone. Deterministic: a scenario's group depends only on
-/// the batch.
-pub(super) fn plan(scenarios: &[ValidScenario], precision: Precision) -> Vec<Vec<usize>> {
-    let mut groups: Vec<(Scenario, Vec<usize>)> = Vec::new();
-    let mut items = Vec::new();
-    for (i, s) in scenarios.iter().enumerate() {
-        if precision == Precision::Scalar || !s.lane_ready() {
-            items.push(std::vec![i]);
-            continue;
-        }
-        let key = lane_key(&s.scenario);
-        match groups.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, members)) => members.push(i),
-            None => groups.push((key, std::vec![i])),
-        }
-    }
-    for (_, members) in groups {
-        items.extend(members.chunks(LANES).map(<[usize]>::to_vec));
-    }
-    items
-}
-
-/// Runs `scenarios` on the calling thread, compatible ones together in lanes with
-/// `precision`'s maths (see
-#[cfg_attr(feature = "parallel", doc = "[`run_batch`](super::run_batch),")]
-#[cfg_attr(not(feature = "parallel"), doc = "`run_batch` (feature `parallel`),")]
-/// which spreads the same work over a thread pool); results in input order.
-pub fn run_lanes(
-    scenarios: &[ValidScenario],
-    trace: bool,
-    control: &RunControl,
-    precision: Precision,
-) -> Vec<Result<Outcome, Error>> {
-    let done = plan(scenarios, precision)
-        .iter()
-        .flat_map(|item| run_item(scenarios, item, trace, control, precision))
-        .collect();
-    in_order(scenarios.len(), done)
-}
-
-/// The results of the work items in input order (every index of `0..n` is in one item).
-pub(super) fn in_order(
-    n: usize,
-    done: Vec<(usize, Result<Outcome, Error>)>,
-) -> Vec<Result<Outcome, Error>> {
-    let mut out: Vec<Option<Result<Outcome, Error>>> = std::vec![None; n];
-    for (i, r) in done {
-        if let Some(slot) = out.get_mut(i) {
-            *slot = Some(r);
-        }
-    }
-    out.into_iter()
-        .map(|r| r.unwrap_or(Err(Error::Interrupted { step: 0, time: 0.0 })))
-        .collect()
-}
-
-/// Runs one work item of [`plan`]: alone, or in lanes with `precision`'s maths (dispatched to
-/// the best instruction set of this CPU at run time).
-pub(super) fn run_item(
-    scenarios: &[ValidScenario],
-    item: &[usize],
-    trace: bool,
-    control: &RunControl,
-    precision: Precision,
-) -> Vec<(usize, Result<Outcome, Error>)> {
-    let members: Vec<&ValidScenario> = item.iter().filter_map(|&i| scenarios.get(i)).collect();
-    let one_by_one = |group: &[&ValidScenario]| -> Vec<Result<Outcome, Error>> {
-        group.iter().map(|s| s.run_with(trace, control)).collect()
-    };
-    let outcomes = match (members.as_slice(), precision) {
-        ([_], _) | (_, Precision::Scalar) => Some(one_by_one(&members)),
-        (group, Precision::Exact) => in_lanes::<f64, _>(group, trace, control, Exact),
-        (group, Precision::Fast) => in_lanes::<f64, _>(group, trace, control, Fast),
-        (group, Precision::F32) => in_lanes::<f32, _>(group, trace, control, Fast),
-    }
-    .unwrap_or_else(|| one_by_one(&members));
-    item.iter().copied().zip(outcomes).collect()
-}
-
 /// The group's controller in lanes of `T` (`None` when its settings do not fit `T`), then
 /// [`step_lanes`] with it.
-fn in_lanes<T: Scalar, M: LaneMath<T>>(
+pub(super) fn in_lanes<T: Scalar, M: LaneMath<T>>(
     group: &[&ValidScenario],
     trace: bool,
     control: &RunControl,

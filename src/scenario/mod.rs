@@ -32,6 +32,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod batch;
 mod buffers;
 mod columns;
 mod controller;
@@ -62,15 +63,15 @@ pub use error::ParameterError;
 pub fn join_path(prefix: &str, field: &str) -> String {
     error::join(prefix, field)
 }
-pub use lanes::{run_lanes, Precision};
+#[cfg(feature = "parallel")]
+pub use batch::{run_batch, BatchError};
+pub use batch::{run_lanes, Precision};
 pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, RobotSpec, SinusoidSpec};
 pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};
 pub use record::{RunControl, Trace, MAX_TRACE_ROWS, TRACE_FIELDS};
 pub use reference::{
     AnyReference, CircleSpec, FigureEightSpec, LineSpec, ReferenceSpec, SamplesSpec, WaypointsSpec,
 };
-#[cfg(feature = "parallel")]
-pub use run::{run_batch, BatchError};
 pub use run::{Outcome, ValidScenario};
 pub use sil::DEFAULT_ENCODER_BANDWIDTH;
 pub use step::Stepper;

@@ -5,8 +5,6 @@ use std::vec::Vec;
 use nalgebra::{SMatrix, Vector3};
 
 use super::cpu::run_for_cpu;
-#[cfg(feature = "parallel")]
-use super::lanes::{in_order, plan, run_item, Precision};
 use super::prepare::{
     build_controller, check_limits, check_reference, feasibility_of, input_ranges, start_state,
     Feasibility, RunParts,
@@ -47,7 +45,7 @@ pub(super) use with_builtin;
 /// A scenario whose every field was checked, with what its runs need built once: the timing,
 /// the plant, the controller, the reference, the sensor. Obtained from [`Scenario::validate`]
 /// (or [`Scenario::with`]); the only input of [`ValidScenario::run`] and
-#[cfg_attr(feature = "parallel", doc = "[`run_batch`].")]
+#[cfg_attr(feature = "parallel", doc = "[`run_batch`](super::run_batch).")]
 #[cfg_attr(not(feature = "parallel"), doc = "`run_batch` (feature `parallel`).")]
 #[derive(Clone, Debug)]
 pub struct ValidScenario {
@@ -349,57 +347,6 @@ impl ValidScenario {
             control,
         })
     }
-}
-
-/// Why a batch did not start.
-#[cfg(feature = "parallel")]
-#[derive(Debug)]
-pub enum BatchError {
-    /// The traces together would exceed [`MAX_TRACE_ROWS`] (`record_every`,
-    /// [`Expected::TraceFits`]).
-    Refused(Error),
-    /// The thread pool could not be built.
-    ThreadPool(rayon::ThreadPoolBuildError),
-}
-
-/// Runs every scenario on a rayon pool of `threads` threads (`None`: one per core), results in
-/// input order, stopped and counted by `control`. Compatible scenarios (equal but for the true
-/// plant, start, seed, disturbance, metrics and recording) are stepped together in lanes
-/// ([`Precision`]); with [`Precision::Exact`] (the default) every result is bit-identical to
-/// running the scenario alone, whatever the thread count. The traces together may have at most
-/// [`MAX_TRACE_ROWS`] rows.
-#[cfg(feature = "parallel")]
-pub fn run_batch(
-    scenarios: &[ValidScenario],
-    threads: Option<usize>,
-    trace: bool,
-    control: &RunControl,
-    precision: Precision,
-) -> Result<Vec<Result<Outcome, Error>>, BatchError> {
-    use rayon::prelude::*;
-    let rows = scenarios
-        .iter()
-        .map(|s| s.trace_rows(trace))
-        .fold(0u64, u64::saturating_add);
-    if rows > MAX_TRACE_ROWS {
-        return Err(BatchError::Refused(Error::InvalidParameter {
-            field: "record_every",
-            value: rows as f64,
-            expected: Expected::TraceFits,
-        }));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(BatchError::ThreadPool)?;
-    let items = plan(scenarios, precision);
-    let done = pool.install(|| {
-        items
-            .par_iter()
-            .flat_map_iter(|item| run_item(scenarios, item, trace, control, precision))
-            .collect()
-    });
-    Ok(in_order(scenarios.len(), done))
 }
 
 /// The result of [`ValidScenario::run`].
