@@ -302,7 +302,8 @@ def _sweep(args: argparse.Namespace) -> int:
 def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> int:
     import numpy as np
 
-    from .montecarlo import SEED_END, _whole, monte_carlo
+    from ._sampling import SEED_END, _whole
+    from .montecarlo import monte_carlo
 
     if sweep is not None and not isinstance(sweep, dict):
         raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")
@@ -372,8 +373,8 @@ TUNE_KEYS = (
 
 
 def _tune(args: argparse.Namespace) -> int:
+    from ._sampling import SEED_END, _whole
     from .files import load_scenario
-    from .montecarlo import SEED_END, _whole
     from .tuning import tune
 
     _distinct_outputs(args.file, out=args.out)

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import math
-import numbers
-import os
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Iterable, List, Optional, Tuple, Union
 
@@ -13,6 +10,7 @@ import numpy as np
 from . import _core
 from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _batch, _warn_short
 from ._extras import optional, require
+from ._sampling import SEED_END, _memory_limit, _sample, _whole
 from .errors import ParameterError, SweepError
 
 #: Work per chunk that pays for a task's overhead in dask or a process pool, s.
@@ -105,151 +103,6 @@ def _run_chunk(
 
 def _run_chunk_args(args: Tuple[Any, ...]) -> List[SimResult]:
     return _run_chunk(*args)
-
-
-#: Every seed (a scenario's, a sweep's, a tuning's) is a whole number in [0, SEED_END).
-SEED_END = 2**63
-
-
-def _bound_text(x: int) -> str:
-    """A range's bound as the messages write it: a large power of two as ``2**k``."""
-    return f"2**{x.bit_length() - 1}" if x >= 2**16 and x & (x - 1) == 0 else str(x)
-
-
-def _whole(name: str, v: Any, lo: int, hi: Optional[int] = None) -> int:
-    """The one rule for whole-number arguments: Python or numpy integers (not bool) in range."""
-    if isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_)):
-        whole = int(v)
-        if whole >= lo and (hi is None or whole < hi):
-            return whole
-    span = f"in [{_bound_text(lo)}, {_bound_text(hi)})" if hi is not None else f">= {_bound_text(lo)}"
-    raise ParameterError(
-        f"invalid {name} = {v!r}: expected a whole number {span}",
-        field=name,
-        value=v,
-        expected=f"a whole number {span}",
-    )
-
-
-def _real(name: str, v: Any) -> float:
-    """The one rule for real arguments: Python or numpy reals (not bool, bytes or complex), finite, >= 0."""
-    if isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)):
-        real = float(v)
-        if math.isfinite(real) and real >= 0:
-            return real
-    raise ParameterError(
-        f"invalid {name} = {v!r}: expected a finite number >= 0", field=name, value=v, expected="a finite number >= 0"
-    )
-
-
-def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple[Any, ...]:
-    plant = base.plant_params  # a dict of the RobotParams fields
-    known = list(plant) + ["disturbance"]
-    spreads: Dict[str, float] = {}
-    for key, spread in perturb.items():
-        if key not in known:
-            raise ParameterError(
-                f"unknown perturb key {key!r}: expected one of {known}",
-                field=f"perturb.{key}",
-                expected=f"one of {known}",
-            )
-        spreads[key] = _real(f"perturb.{key}", spread)
-        if key != "disturbance" and spreads[key] >= 1:
-            raise ParameterError(
-                f"invalid perturb.{key} = {spread!r}: a relative spread must be < 1",
-                field=f"perturb.{key}",
-                value=spread,
-                expected="a relative spread < 1",
-            )
-        # The draws' extremes must be numbers: U(−a, a) needs 2a, a factor gives value × (1 + r).
-        extreme = 2 * spreads[key] if key == "disturbance" else plant[key] * (1 + spreads[key])
-        if not math.isfinite(extreme):
-            what = (
-                f"the draw U(-{spread!r}, {spread!r}) overflows"
-                if key == "disturbance"
-                else f"{key} × (1 + {spread!r}) = {plant[key]:g} × {1 + spreads[key]:g} overflows"
-            )
-            expected = (
-                f"an amplitude at most {_MAX_AMPLITUDE:g}"
-                if key == "disturbance"
-                else "a spread whose extremes are finite"
-            )
-            raise ParameterError(
-                f"invalid perturb.{key} = {spread!r}: {what}", field=f"perturb.{key}", value=spread, expected=expected
-            )
-    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
-    keys = sorted(k for k in spreads if k != "disturbance")
-    factors = {k: rng.uniform(1 - spreads[k], 1 + spreads[k], n) for k in keys}
-    amp = spreads.get("disturbance", 0.0)
-    disturbance = rng.uniform(-amp, amp, (n, 3)) if amp > 0 else np.zeros((n, 3))
-    # Distinct by construction: consecutive seeds from a random base (Xoshiro expands each
-    # through SplitMix64, so neighbouring seeds give unrelated streams); below 2**63 for TOML.
-    base_seed = int(rng.integers(0, 2**62))
-    seeds = (np.uint64(base_seed) + np.arange(n, dtype=np.uint64)).astype(np.uint64)
-
-    def draw(j: int) -> Dict[str, Any]:
-        """Run j's overrides: its plant, its noise seed, its constant disturbance."""
-        over: Dict[str, Any] = {
-            "plant_params": {k: plant[k] * float(factors[k][j]) for k in keys},
-            "seed": int(seeds[j]),
-        }
-        if amp > 0:
-            # Merged into the scenario's disturbance: its sinusoid, if any, is kept.
-            over["disturbance"] = {"sinusoid": {"offset": disturbance[j].tolist()}}
-        return over
-
-    def build(j: int) -> Scenario:
-        return _build(base, draw(j), j, perturb)
-
-    return build, factors, disturbance, seeds, draw
-
-
-#: The largest disturbance amplitude whose draws U(−a, a) do not overflow.
-_MAX_AMPLITUDE = np.finfo(np.float64).max / 2
-
-
-def _build(base: Scenario, over: Dict[str, Any], j: int, perturb: Dict[str, Any]) -> Scenario:
-    """``base`` with run ``j``'s draw ``over``; a draw the scenario refuses is an error naming the
-    ``perturb`` key behind it."""
-    try:
-        return base.replace(**over)
-    except ParameterError as e:
-        field_ = e.field or ""
-        key = None
-        if field_.startswith("plant_params."):
-            key = field_.split(".")[1].split("[")[0]
-        elif field_.startswith("plant_params"):
-            key = next((k for k in sorted(perturb) if k != "disturbance"), None)
-        elif field_.startswith("disturbance"):
-            key = "disturbance"
-        if key is None or key not in perturb:
-            raise
-        raise ParameterError(
-            f"invalid perturb.{key} = {perturb[key]!r}: run {j}'s draw gives a scenario that is refused: {e}",
-            field=f"perturb.{key}",
-            value=perturb[key],
-            expected="a spread whose draws give valid scenarios",
-        ) from e
-
-
-def _valid_draws(
-    base: Scenario, draw: Callable[[int], Dict[str, Any]], n: int, perturb: Dict[str, Any]
-) -> List[Dict[str, Any]]:
-    """The draws of runs 0…n−1, each checked on ``base`` (see :func:`_build`)."""
-    out = []
-    for j in range(n):
-        over = draw(j)
-        _build(base, over, j, perturb)
-        out.append(over)
-    return out
-
-
-def _memory_limit() -> int:
-    """Half the physical memory, bytes (what a sweep may keep)."""
-    try:
-        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")) // 2
-    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
-        return 8 << 30
 
 
 #: Chunks in flight at once on an executor: enough to keep a cluster busy, few enough that

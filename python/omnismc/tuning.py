@@ -20,8 +20,8 @@ import numpy as np
 
 from ._api import Scenario, _batch
 from ._extras import optional, require
+from ._sampling import SEED_END, _memory_limit, _sample, _valid_draws, _whole
 from .errors import BoundWarning, ParameterError
-from .montecarlo import SEED_END, _memory_limit, _sample, _valid_draws, _whole
 
 #: The most candidates a generation may hold (``popsize`` times the parameters searched).
 MAX_POPULATION = 100_000

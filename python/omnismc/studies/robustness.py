@@ -8,7 +8,8 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 from .._api import RobotParams, SimResult, paper_scenario, simulate
-from ..montecarlo import SEED_END, MonteCarloResult, _whole, monte_carlo
+from .._sampling import SEED_END, _whole
+from ..montecarlo import MonteCarloResult, monte_carlo
 from .claims import ClaimsReport
 
 #: The true plant of the mismatch study: the controller keeps the Table 1 model.
