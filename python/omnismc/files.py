@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import IO, Any, Callable, Dict, Optional, Tuple, Union
 
 from . import _core
-from ._api import Scenario
+from ._core import Scenario
 from .errors import ParameterError
 
 #: The tables a scenario file may hold beside the scenario's fields, and who reads them.
