@@ -111,7 +111,7 @@ def _t_end(args: argparse.Namespace) -> None:
 
 
 def _paper(args: argparse.Namespace) -> int:
-    from .studies.paper import validate_paper
+    from .studies.paper import validate_paper, write_figures
 
     out = _out_dir(args.out)
     _t_end(args)
@@ -119,8 +119,6 @@ def _paper(args: argparse.Namespace) -> int:
     print("Table 4 of the paper next to our runs (dt 1e-4 s, controller every step):\n")
     print(report.table())
     if _has_matplotlib():
-        from .plotting import write_figures
-
         paths = write_figures(report, out, args.format)
         print(f"\nfigures 5–10 written to {out.resolve()}:")
         for p in paths:
@@ -129,7 +127,7 @@ def _paper(args: argparse.Namespace) -> int:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    from .studies.robustness import robustness_study, switching_study, switching_table
+    from .studies.robustness import robustness_study, switching_study, switching_table, write_robustness_figures
 
     out = _out_dir(args.out)
     _t_end(args)
@@ -145,23 +143,19 @@ def _robustness(args: argparse.Namespace) -> int:
     print("\nSwitching functions (nominal plant): chattering against tracking\n")
     print(switching_table(switching_study(t_end=args.t_end)))
     if _has_matplotlib():
-        from .plotting import write_robustness_figures
-
         for p in write_robustness_figures(report, out, args.format):
             print(f"wrote {p}")
     return 0 if report.passed else 1
 
 
 def _firmware(args: argparse.Namespace) -> int:
-    from .studies.firmware import firmware_study
+    from .studies.firmware import firmware_study, write_firmware_figure
 
     out = _out_dir(args.out)
     _t_end(args)
     report = firmware_study(t_end=args.t_end)
     print(report.table())
     if _has_matplotlib():
-        from .plotting import write_firmware_figure
-
         for p in write_firmware_figure(report, out, args.format):
             print(f"wrote {p}")
     return 0 if report.passed else 1
@@ -226,8 +220,8 @@ def _run(args: argparse.Namespace) -> int:
     speed = 1.0 if args.speed is None else args.speed
     _distinct_outputs(args.file, csv=args.csv, animate=args.animate)
     if args.animate is not None:
+        from ._animation import _animation_suffix, _positive
         from ._extras import require
-        from .plotting import _animation_suffix, _positive
 
         # Refused now, not after the run.
         _positive("speed", speed)
@@ -472,7 +466,7 @@ no_std crate; every value its shortest round-trip decimal.""",
 def _parser() -> argparse.ArgumentParser:
     """The command line: every option with its help, every subcommand with examples."""
     from . import __version__
-    from .plotting import FORMATS
+    from ._figure import FORMATS
 
     parser = argparse.ArgumentParser(
         prog="omnismc",

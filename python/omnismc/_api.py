@@ -10,7 +10,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, cast
 import numpy as np
 import numpy.typing as npt
 
-from . import _core
+from . import _animation, _core, _overview
 from ._extras import optional, require
 from .errors import DivergenceError, ParameterError, ShortRunWarning, user_stacklevel
 
@@ -301,18 +301,14 @@ class SimResult:
         inputs and the sliding variables. ``signals``: what to draw (``"path"``, groups such as
         ``"pose"`` or ``"estimate"``, or names of :attr:`columns`); ``ax=``/``fig=`` draw into
         yours; see :func:`omnismc.plotting.plot_result`. Needs matplotlib."""
-        from .plotting import plot_result
-
-        return plot_result(self, signals, **kwargs)
+        return _overview.plot_result(self, signals, **kwargs)
 
     def animate(self, path: Optional[str] = None, speed: float = 1.0, **kwargs: Any) -> Any:
         """The run as a ``matplotlib.animation.FuncAnimation`` of the robot (body, wheels, their
         inputs as arrows), the reference and the trail; ``path``: also saved there as ``.gif``
         (or ``.mp4`` with ffmpeg); ``speed``: simulated seconds per second. See
         :func:`omnismc.plotting.animate` (``fps=``, ``ax=``, ``dpi=``). Needs matplotlib."""
-        from .plotting import animate
-
-        return animate(self, path, speed, **kwargs)
+        return _animation.animate(self, path, speed, **kwargs)
 
     def __repr__(self) -> str:
         span = f"{self.t[0]:g}–{self.t[-1]:g} s" if len(self.t) else "no trace"

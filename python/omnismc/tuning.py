@@ -20,6 +20,7 @@ import numpy as np
 
 from ._api import Scenario, _batch
 from ._extras import optional, require
+from ._figure import _legend_right, _one_axes
 from ._sampling import SEED_END, _memory_limit, _sample, _valid_draws, _whole
 from .errors import BoundWarning, ParameterError
 
@@ -117,8 +118,6 @@ class TuneResult:
     def plot(self, **kwargs: Any) -> Any:
         """The convergence as a matplotlib ``Figure`` (``ax=`` to draw in yours; see
         :func:`omnismc.plotting.plot_tuning`). Needs matplotlib."""
-        from .plotting import plot_tuning
-
         return plot_tuning(self, **kwargs)
 
     def table(self) -> str:
@@ -133,6 +132,22 @@ class TuneResult:
         if self.at_bounds:
             rows.append(f"on a bound of its range (widen it?): {', '.join(self.at_bounds)}")
         return "\n".join(rows)
+
+
+def plot_tuning(result: TuneResult, *, ax: Any = None) -> Any:
+    """The convergence of a tuning (:class:`omnismc.TuneResult`): the best score against the
+    candidates scored, with the untuned and tuned held-out scores."""
+    figure, a = _one_axes(ax, (8.0, 4.0), "TuneResult.plot()")
+    evals, best = zip(*result.history) if result.history else ((), ())
+    a.semilogy(evals, best, "o-", ms=3, label="best on the tuning plants")
+    a.axhline(result.baseline_test, color="k", ls="--", lw=1, label="untuned, held-out plants")
+    a.axhline(result.test, color="C3", ls=":", lw=1.5, label="tuned, held-out plants")
+    a.set_xlabel("candidates scored")
+    a.set_ylabel("objective")
+    a.grid(alpha=0.3, which="both")
+    _legend_right(a)
+    a.set_title(f"Tuning by {result.method.replace('_', ' ')}: {len(result.settings)} setting(s)", fontsize=10)
+    return figure
 
 
 def _lookup(d: Any, path: str) -> Any:

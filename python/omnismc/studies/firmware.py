@@ -4,11 +4,13 @@ observer's bandwidth, at a 1 kHz control rate with the yaw wrapped to ±π as an
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .._api import paper_scenario, simulate_batch
+from .._figure import LABELS, STYLES, _area, _check_format, _legend_right, _matplotlib, _new_figure, _save
 from .claims import ClaimsReport
 
 CONTROLLERS = ["smc", "asmc_rbf_normalized", "asmc_rbf", "smc_no_model"]
@@ -133,3 +135,51 @@ def firmware_study(
         ("every run stays finite, with 1 % of the samples lost (NaN) and the output held", bool(finite))
     )
     return report
+
+
+# --- figures ------------------------------------------------------------------------------------
+
+
+def plot_firmware(report: FirmwareReport, *, ax: Any = None, fig: Any = None) -> Any:
+    """Steady-state error against each swept software-in-the-loop field, one line per
+    controller, the bound of the firmware operating point dashed."""
+    figure, area = _area(ax, fig, (12.0, 4.6), "plot_firmware")
+    axes = np.atleast_1d(area.subplots(1, max(len(report.sweeps), 1), sharey=True))
+    titles = {
+        "compute_delay": ("computation delay (ms)", 1e3),
+        "encoder_resolution": ("encoder resolution (counts/rev)", 1.0),
+        "encoder_bandwidth": ("encoder observer bandwidth (rad/s)", 1.0),
+    }
+    for a, sweep in zip(axes, report.sweeps):
+        xlabel, scale = titles.get(sweep.field, (sweep.field, 1.0))
+        finite = [v for v in sweep.values if v is not None]
+        exact = 4.0 * max(finite) if len(finite) < len(sweep.values) else None
+        x = np.array([exact if v is None else v * scale for v in sweep.values], dtype=float)
+        for c, e in sweep.position.items():
+            a.plot(x, e, marker="o", label=LABELS.get(c, c), **STYLES.get(c, {}))
+        a.axhline(BOUNDS[0], color="k", ls="--", lw=0.8, label="1 mm bound")
+        if sweep.field != "compute_delay":
+            a.set_xscale("log")
+            a.minorticks_off()
+            a.set_xticks(x, ["exact" if v is None else f"{v:g}" for v in sweep.values], fontsize=8)
+        a.set_yscale("log")
+        a.set_xlabel(xlabel)
+        a.grid(alpha=0.3, which="both")
+    axes[0].set_ylabel("steady-state position error (m)")
+    _legend_right(axes[-1])
+    area.suptitle(
+        "Software in the loop at 1 kHz, yaw wrapped to ±π: each panel varies one field, the others at "
+        "1 ms delay, 4096 counts/rev, 1000 rad/s",
+        fontsize=9,
+    )
+    return figure
+
+
+def write_firmware_figure(report: FirmwareReport, out: Path, fmt: str = "png") -> List[Path]:
+    """The software-in-the-loop figure (:func:`plot_firmware`), as ``fmt``."""
+    _check_format(fmt)
+    _matplotlib("write_firmware_figure")
+    out.mkdir(parents=True, exist_ok=True)
+    paths: List[Path] = []
+    _save(plot_firmware(report, fig=_new_figure((12, 4.6))), out / f"firmware_sil.{fmt}", paths)
+    return paths

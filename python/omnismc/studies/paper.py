@@ -4,9 +4,27 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
 
 from .._api import SimResult, paper_scenario, simulate
+from .._figure import (
+    LABELS,
+    REFERENCE,
+    STYLES,
+    _area,
+    _check_format,
+    _draw_path,
+    _legend_below,
+    _legend_right,
+    _matplotlib,
+    _new_figure,
+    _one_axes,
+    _save,
+    _signal,
+)
 from ..errors import ParameterError
 
 #: Table 4 of the paper: steady-state error (m), settling time (s), overshoot (%).
@@ -165,3 +183,175 @@ def validate_paper(t_end: float = 5.0, scenarios: Optional[List[str]] = None) ->
                     )
                 )
     return report
+
+
+# --- the paper's figures ------------------------------------------------------------------------
+
+Runs = Union[Mapping[str, SimResult], Sequence[Tuple[str, SimResult]]]
+
+
+def _runs(runs: Runs) -> List[Tuple[str, SimResult]]:
+    return list(runs.items()) if isinstance(runs, Mapping) else [(n, r) for n, r in runs]
+
+
+def _three(
+    runs: Runs,
+    data: Any,
+    labels: Sequence[str],
+    title: str,
+    ax: Any,
+    fig: Any,
+    feature: str,
+    *,
+    ref: bool = False,
+    log: bool = False,
+) -> Any:
+    """Three panels over time (x, y in m; φ in rad), one line per run (envelopes when long)."""
+    pairs = _runs(runs)
+    figure, area = _area(ax, fig, (9.0, 7.0), feature)
+    axes = area.subplots(3, 1, sharex=True)
+    for i, a in enumerate(axes):
+        for name, r in pairs:
+            style = STYLES.get(name, {})
+            _signal(
+                a,
+                r.t,
+                data(r)[:, i],
+                log=log,
+                color=style.get("color", "C0"),
+                ls=style.get("ls", "-"),
+                lw=style.get("lw", 1.0),
+                label=LABELS.get(name, name),
+            )
+        if ref:
+            r0 = pairs[0][1]
+            a.plot(r0.t, r0.reference[:, i], label="reference", **REFERENCE)
+        if log:
+            a.set_yscale("log")
+        a.set_ylabel(labels[i])
+        a.grid(alpha=0.3, which="both")
+    _legend_right(axes[0])
+    axes[-1].set_xlabel("t (s)")
+    area.suptitle(title)
+    return figure
+
+
+def plot_states(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
+    """Figure 5: x, y and φ of each run (``{"asmc_rbf": result, ...}``) against the reference."""
+    return _three(
+        runs,
+        lambda r: r.state[:, :3],
+        ["x (m)", "y (m)", "φ (rad)"],
+        "Figure 5: control state performance",
+        ax,
+        fig,
+        "plot_states",
+        ref=True,
+    )
+
+
+def plot_errors(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
+    """Figure 6: ``|e_x|``, ``|e_y|``, ``|e_φ|`` of each run on log scales."""
+    return _three(
+        runs,
+        lambda r: r.error,
+        ["|e_x| (m)", "|e_y| (m)", "|e_φ| (rad)"],
+        "Figure 6: error response (log scale: the start-up is 44 mm, the steady state ~5e-5 m)",
+        ax,
+        fig,
+        "plot_errors",
+        log=True,
+    )
+
+
+def plot_sliding(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
+    """Figure 7: the sliding variables of each run (their chattering as a band)."""
+    return _three(
+        runs,
+        lambda r: r.sliding,
+        ["S_x (m/s)", "S_y (m/s)", "S_φ (rad/s)"],
+        "Figure 7: sliding surface",
+        ax,
+        fig,
+        "plot_sliding",
+    )
+
+
+def plot_path(runs: Runs, *, ax: Any = None, title: str = "Figure 8: trajectory tracking") -> Any:
+    """Figure 8: each run's path against the reference."""
+    pairs = _runs(runs)
+    figure, a = _one_axes(ax, (6.0, 6.5), "plot_path")
+    _draw_path(a, [(LABELS.get(n, n), r, STYLES.get(n, {})) for n, r in pairs])
+    _legend_below(a)
+    a.set_title(title)
+    return figure
+
+
+def plot_path_zoom(runs: Runs, at: float = 3.0, *, ax: Any = None) -> Any:
+    """Figure 9: a steady-state gap, magnified: the positions around time ``at`` relative to the
+    reference point then, in micrometres (the paper's figure zooms on the start-up instead)."""
+    pairs = _runs(runs)
+    figure, a = _one_axes(ax, (6.0, 6.5), "plot_path_zoom")
+    r0 = pairs[0][1]
+    k = int(np.searchsorted(r0.t, min(at, r0.t[-1])))
+    k = min(k, len(r0.t) - 1)
+    centre = r0.reference[k, :2]
+    window = slice(max(k - 2, 0), k + 3)
+    for name, r in pairs:
+        style = STYLES.get(name, {"color": "C0"})
+        rel = (r.state[window, :2] - centre) * 1e6
+        a.plot(rel[:, 0], rel[:, 1], marker="o", ms=4, label=LABELS.get(name, name), **style)
+        gap = np.linalg.norm(r.error[k, :2]) * 1e6
+        a.annotate(
+            f"{gap:.0f} µm",
+            xy=tuple((r.state[k, :2] - centre) * 1e6),
+            xytext=(6, -12),
+            textcoords="offset points",
+            fontsize=8,
+            color=style["color"],
+        )
+    rel = (r0.reference[window, :2] - centre) * 1e6
+    a.plot(rel[:, 0], rel[:, 1], marker="x", ms=6, label="reference", **REFERENCE)
+    half = 4 * max(max(abs(r.error[k, :2]).max() for _, r in pairs), 1e-6) * 1e6
+    a.set_xlim(-half, half)
+    a.set_ylim(-half, half)
+    a.set_aspect("equal")
+    a.set_xlabel(f"Δx from the reference point ({centre[0]:.3f}, {centre[1]:.3f}) m (µm)")
+    a.set_ylabel("Δy (µm)")
+    a.grid(alpha=0.3)
+    _legend_below(a, ncol=3)
+    step = float(r0.t[1] - r0.t[0]) if len(r0.t) > 1 else 0.0
+    a.set_title(f"Figure 9: the steady-state gap at t = {r0.t[k]:.2f} s (samples {step * 1e3:g} ms apart)", fontsize=10)
+    return figure
+
+
+def plot_noise(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
+    """Figure 10: each run's path beside its noisy measured pose, one panel per run."""
+    pairs = _runs(runs)
+    figure, area = _area(ax, fig, (5.5 * len(pairs) + 1, 6.0), "plot_noise")
+    axes = area.subplots(1, len(pairs), sharex=True, sharey=True, squeeze=False)[0]
+    for a, (name, r) in zip(axes, pairs):
+        a.plot(r.measured[:, 0], r.measured[:, 1], ".", ms=2, color="0.6", label="measured pose (noisy)")
+        _draw_path(a, [(LABELS.get(name, name), r, STYLES.get(name, {}))])
+        a.set_title(LABELS.get(name, name))
+        _legend_below(a)
+    area.suptitle("Figure 10: tracking under measurement noise, power 0.001 m²·s held 0.1 s (σ = 0.1 m)")
+    return figure
+
+
+def write_figures(report: PaperReport, out: Path, fmt: str = "png") -> List[Path]:
+    """Writes Figures 5–10 into ``out`` as ``fmt`` (png, svg or pdf) and returns their paths."""
+    _check_format(fmt)
+    _matplotlib("write_figures")
+    out.mkdir(parents=True, exist_ok=True)
+    nominal = [(c, report.results[f"{c}/nominal"]) for c in ("asmc_rbf", "smc") if f"{c}/nominal" in report.results]
+    paths: List[Path] = []
+    _save(plot_states(nominal, fig=_new_figure((9, 7))), out / f"fig5_states.{fmt}", paths)
+    _save(plot_errors(nominal, fig=_new_figure((9, 7))), out / f"fig6_errors.{fmt}", paths)
+    _save(plot_sliding(nominal, fig=_new_figure((9, 7))), out / f"fig7_sliding.{fmt}", paths)
+    _save(plot_path(nominal, ax=_new_figure((6, 6.5)).add_subplot()), out / f"fig8_path.{fmt}", paths)
+    _save(plot_path_zoom(nominal, ax=_new_figure((6, 6.5)).add_subplot()), out / f"fig9_path_zoom.{fmt}", paths)
+    noisy = [(c, report.results[f"{c}/noise"]) for c in ("asmc_rbf", "smc") if f"{c}/noise" in report.results]
+    if noisy:
+        _save(plot_noise(noisy, fig=_new_figure((5.5 * len(noisy) + 1, 6))), out / f"fig10_path_noise.{fmt}", paths)
+    return paths

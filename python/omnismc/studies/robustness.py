@@ -3,11 +3,24 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
 from .._api import RobotParams, SimResult, paper_scenario, simulate
+from .._figure import (
+    LABELS,
+    STYLES,
+    _area,
+    _check_format,
+    _legend_right,
+    _matplotlib,
+    _new_figure,
+    _one_axes,
+    _save,
+    _signal,
+)
 from .._sampling import SEED_END, _whole
 from ..montecarlo import MonteCarloResult, monte_carlo
 from .claims import ClaimsReport
@@ -139,4 +152,77 @@ def switching_table(rows: List[Dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["robustness_study", "RobustnessReport", "switching_study", "switching_table", "MISMATCH"]
+# --- figures ------------------------------------------------------------------------------------
+
+
+def plot_mismatch(report: RobustnessReport, *, ax: Any = None) -> Any:
+    """The mismatch runs' position error ``max(|e_x|, |e_y|)`` over time, log scale."""
+    figure, a = _one_axes(ax, (9.0, 4.5), "plot_mismatch")
+    for c, r in report.mismatch.items():
+        style = STYLES.get(c, {})
+        _signal(
+            a,
+            r.t,
+            np.abs(r.error[:, :2]).max(axis=1),
+            log=True,
+            color=style.get("color", "C0"),
+            ls=style.get("ls", "-"),
+            lw=style.get("lw", 1.0),
+            label=LABELS.get(c, c),
+        )
+    a.set_yscale("log")
+    a.set_xlabel("t (s)")
+    a.set_ylabel("max(|e_x|, |e_y|) (m)")
+    a.set_title(
+        "Model mismatch: mass ×1.3, friction ×2, inertia ×1.2\n"
+        "(ASMC-RBF and SMC without a model coincide: the paper's nets output ≈ 0)",
+        fontsize=9,
+    )
+    a.grid(alpha=0.3, which="both")
+    _legend_right(a)
+    return figure
+
+
+def plot_monte_carlo(report: RobustnessReport, *, ax: Any = None, fig: Any = None) -> Any:
+    """The Monte Carlo distributions per controller: steady-state error (m) and control energy."""
+    figure, area = _area(ax, fig, (10.0, 4.5), "plot_monte_carlo")
+    axes = area.subplots(1, 2)
+    names = list(report.monte_carlo)
+    errs = [report.monte_carlo[c].metrics["steady_state_error"] for c in names]
+    energy = [report.monte_carlo[c].metrics["control_energy"] for c in names]
+    axes[0].boxplot([e[np.isfinite(e)] for e in errs])
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("steady-state error (m)")
+    axes[1].boxplot([u[np.isfinite(u)] for u in energy])
+    axes[1].set_ylabel("control energy ∫uᵀu dt (drive input² · s)")
+    for a in axes:
+        a.set_xticks(range(1, len(names) + 1), [LABELS.get(c, c) for c in names])
+        a.tick_params(axis="x", labelsize=8)
+        a.grid(alpha=0.3, which="both")
+    n = len(report.monte_carlo[names[0]].diverged) if names else 0
+    area.suptitle(f"Monte Carlo: {n} plants, ±30 % mass, wheel friction, body inertia")
+    return figure
+
+
+def write_robustness_figures(report: RobustnessReport, out: Path, fmt: str = "png") -> List[Path]:
+    """Mismatch error traces and the Monte Carlo distributions, as ``fmt``."""
+    _check_format(fmt)
+    _matplotlib("write_robustness_figures")
+    out.mkdir(parents=True, exist_ok=True)
+    paths: List[Path] = []
+    _save(plot_mismatch(report, ax=_new_figure((9, 4.5)).add_subplot()), out / f"robustness_mismatch.{fmt}", paths)
+    if report.monte_carlo:
+        _save(plot_monte_carlo(report, fig=_new_figure((10, 4.5))), out / f"robustness_monte_carlo.{fmt}", paths)
+    return paths
+
+
+__all__ = [
+    "robustness_study",
+    "RobustnessReport",
+    "switching_study",
+    "switching_table",
+    "MISMATCH",
+    "plot_mismatch",
+    "plot_monte_carlo",
+    "write_robustness_figures",
+]

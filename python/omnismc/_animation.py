@@ -1,0 +1,211 @@
+"""A run animated (:func:`animate`, ``SimResult.animate()``): the robot drawn by
+:class:`omnismc.drawing.RobotDrawing` at :func:`frame_times`, saved as a GIF or an MP4 whole or
+not at all. Imported by :mod:`omnismc._api` for ``SimResult.animate()``, so it needs no result
+at run time."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, List, Union, cast
+
+import numpy as np
+
+from ._figure import _matplotlib, _one_axes, describe
+from .errors import ParameterError
+from .files import _umask
+
+if TYPE_CHECKING:  # the results live in _api, which animates its runs through this module
+    from ._api import SimResult
+
+
+#: Frames per second of :func:`animate` (the default).
+FPS = 30
+#: An animation's frame count above which :func:`animate` refuses (lower ``fps`` or raise ``speed``).
+MAX_FRAMES = 20_000
+
+
+def frame_times(result: SimResult, speed: float = 1.0, fps: float = FPS) -> np.ndarray:
+    """The simulated instants :func:`animate` draws, s: from the trace's first to its last,
+    ``speed / fps`` apart (and the last one): ``1 + ceil(duration · fps / speed)`` frames."""
+    t = result.t
+    if len(t) == 0:
+        return np.zeros(0)
+    duration = float(t[-1] - t[0])
+    frames = 1 + math.ceil(round(duration * fps / speed, 9))
+    times: np.ndarray = np.minimum(t[0] + np.arange(frames) * (speed / fps), t[-1])
+    return times
+
+
+def _positive(name: str, v: Any) -> float:
+    if isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool):
+        x = float(v)
+        if math.isfinite(x) and x > 0:
+            return x
+    raise ParameterError(
+        f"invalid {name} = {v!r}: expected a finite number > 0", field=name, value=v, expected="a finite number > 0"
+    )
+
+
+def _animation_suffix(path: Union[str, os.PathLike[str]], field: str = "path") -> str:
+    """The animation file's suffix, ``.gif`` or ``.mp4``; anything else refused, naming ``field``."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ParameterError(
+            f"invalid {field} = {str(path)!r}: expected a .gif or .mp4 file",
+            field=field,
+            value=str(path),
+            expected="a file name ending in .gif or .mp4",
+        )
+    return suffix
+
+
+def animate(
+    result: SimResult,
+    path: Union[str, os.PathLike[str], None] = None,
+    speed: float = 1.0,
+    *,
+    fps: float = FPS,
+    ax: Any = None,
+    dpi: float = 80.0,
+) -> Any:
+    """The run as a ``matplotlib.animation.FuncAnimation``: the robot (its body, its heading,
+    its three wheels at their angles and, as arrows along each wheel's rolling direction, the
+    mean wheel input of the frame's interval: the 95th percentile of them 1.5 body radii long,
+    none longer than ``omnismc.drawing.MAX_ARROW`` radii),
+    the reference path and the reference's point now (a cross), the trail of the robot and the
+    time. Drawn by :class:`omnismc.drawing.RobotDrawing`, as the gymnasium environment's
+    frames are.
+
+    ``speed``: simulated seconds per second of animation (0.25: four times slower); ``fps``:
+    frames per second; frames fall at :func:`frame_times` (``1 + ceil(duration · fps /
+    speed)`` of them). ``path``: also save it there, ``.gif`` (pillow) or ``.mp4`` (needs
+    ffmpeg), at ``dpi`` (a 5.5-inch figure: 440 × 440 pixels at 80), written whole or not at
+    all. ``ax``: draw in that Axes (default: a new pyplot figure). In Jupyter, show it with
+    ``IPython.display.HTML(anim.to_jshtml())``."""
+    speed = _positive("speed", speed)
+    fps = _positive("fps", fps)
+    dpi = _positive("dpi", dpi)
+    suffix = None if path is None else _animation_suffix(path)
+    if len(result.t) < 1:
+        raise ParameterError(
+            "the run has no trace to animate (run it with a trace)",
+            field="result",
+            value=result,
+            expected="a SimResult with a trace",
+        )
+    times = frame_times(result, speed, fps)
+    if len(times) > MAX_FRAMES:
+        raise ParameterError(
+            f"invalid speed = {speed:g}: {len(times)} frames at {fps:g} frames/s, more than "
+            f"{MAX_FRAMES}; raise speed or lower fps",
+            field="speed",
+            value=speed,
+            expected=f"at most {MAX_FRAMES} frames",
+        )
+    _matplotlib("SimResult.animate()")
+    writer = tmp = None
+    if path is not None:
+        writer = _writer(Path(path), suffix or ".gif", fps)
+        tmp = _temporary(Path(path), suffix or ".gif")  # the folder can be written: checked before drawing
+    try:
+        anim = _animation(result, times, ax, fps)
+        if writer is not None and tmp is not None and path is not None:
+            _save_animation(anim, writer, tmp, Path(path), dpi)
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+    return anim
+
+
+def _animation(result: SimResult, times: np.ndarray, ax: Any, fps: float) -> Any:
+    """The FuncAnimation of :func:`animate`, its frames at ``times``, ``fps`` a second."""
+    figure, a = _one_axes(ax, (5.5, 5.5), "SimResult.animate()")
+    from matplotlib.animation import FuncAnimation
+
+    from .drawing import RobotDrawing, view_limits
+
+    t, state, control = result.t, result.state, result.control
+    rows = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 1)
+    # The mean input of each frame's interval (a chattering input averages to what it drives).
+    starts = np.concatenate([[0], rows[:-1] + 1])
+    inputs = np.array(
+        [control[min(s, e) : e + 1].mean(axis=0) if len(control) else np.zeros(3) for s, e in zip(starts, rows)]
+    )
+    plant = result.scenario.plant_params or result.scenario.params
+    wheel_distance, wheel_radius = float(plant["wheel_distance"]), float(plant["wheel_radius"])
+    # An arrow 1.5 body radii long for the 95th percentile of the inputs drawn (the start-up's
+    # peak would shrink the rest to nothing), at most MAX_ARROW radii.
+    finite = np.abs(inputs[np.isfinite(inputs)])
+    scale = float(np.percentile(finite, 95)) / 1.5 if finite.size else 1.0
+    limits = view_limits(np.vstack([result.reference[:, :2], state[:, :2]]), wheel_distance)
+    drawing = RobotDrawing(a, result.reference, wheel_distance, wheel_radius, limits, input_scale=scale or 1.0)
+    a.set_aspect("equal")
+    a.set_xlabel("x (m)")
+    a.set_ylabel("y (m)")
+    a.set_title(describe(result.scenario), fontsize=9)
+    clock = a.text(0.02, 0.98, "", transform=a.transAxes, va="top", ha="left", fontsize=9)
+    # Thin a long trail to about 2000 points a frame (the line looks the same).
+    stride = max(1, len(t) // 2000)
+
+    def frame(k: int) -> List[Any]:
+        i = int(rows[k])
+        trail = state[: i + 1 : stride, :2]
+        trail = np.vstack([trail, state[i, :2]])
+        artists = drawing.update(state[i, :3], trail, inputs=inputs[k], reference=result.reference[i, :2])
+        clock.set_text(f"t = {times[k]:.2f} s")
+        return [*artists, clock]
+
+    anim = FuncAnimation(figure, frame, frames=len(times), interval=1000.0 / fps, blit=False, repeat=True)
+    anim.drawing = drawing  # type: ignore[attr-defined]  # for callers that move it further
+    anim.frame_times = times  # type: ignore[attr-defined]
+    return anim
+
+
+def _writer(path: Path, suffix: str, fps: float) -> Any:
+    """The writer of ``path``'s format: pillow for a GIF, ffmpeg for an MP4."""
+    from matplotlib import animation
+
+    if suffix == ".mp4":
+        if not animation.writers.is_available("ffmpeg"):
+            raise ParameterError(
+                f"cannot write {str(path)!r}: an MP4 needs ffmpeg, which is not installed; write a .gif instead",
+                field="path",
+                value=str(path),
+                expected="a .gif, or ffmpeg installed",
+            )
+        return animation.FFMpegWriter(fps=cast(Any, fps))  # a float rate is fine for ffmpeg
+    return animation.PillowWriter(fps=cast(Any, fps))
+
+
+def _temporary(path: Path, suffix: str) -> str:
+    """A temporary file beside ``path`` (the same folder, so that a rename replaces it whole)."""
+    folder = path.parent if str(path.parent) else Path(".")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=f".partial{suffix}")
+        os.close(fd)
+    except OSError as e:
+        raise ParameterError(
+            f"cannot write the file {str(path)!r}: {e.strerror or e}",
+            field="path",
+            value=str(path),
+            expected="a file that can be written",
+        ) from None
+    return tmp
+
+
+def _save_animation(anim: Any, writer: Any, tmp: str, path: Path, dpi: float) -> None:
+    """Saves ``anim`` into ``tmp`` and renames it ``path``: the file whole or not at all."""
+    try:
+        anim.save(tmp, writer=writer, dpi=dpi)
+        os.chmod(tmp, 0o666 & ~_umask())  # as a new file would be (mkstemp makes it 0600)
+        os.replace(tmp, path)
+    except OSError as e:
+        raise ParameterError(
+            f"cannot write the file {str(path)!r}: {e.strerror or e}",
+            field="path",
+            value=str(path),
+            expected="a file that can be written",
+        ) from None

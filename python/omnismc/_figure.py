@@ -1,0 +1,235 @@
+"""What every figure of the package draws with (the ``plot`` extra: matplotlib, imported when a
+figure is drawn): the controllers' labels and line styles, the Axes or Figure to draw in
+(``ax=``/``fig=``, see :mod:`omnismc.plotting`), legends outside the data, long signals as
+their envelope, the path against the reference, titles in words, figures for files.
+
+The bottom of the figures: a run's (:mod:`omnismc._overview`, :mod:`omnismc._animation`), the
+studies' (:mod:`omnismc.studies`), the tuning's and :mod:`omnismc.plotting`, which gathers them
+all, import it; it imports none of them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ._extras import require
+from .errors import ParameterError
+
+if TYPE_CHECKING:  # the results live in _api, which draws through this module
+    from ._api import SimResult
+
+
+LABELS = {
+    "asmc_rbf": "ASMC-RBF",
+    "smc": "SMC",
+    "smc_no_model": "SMC (no model)",
+    "asmc_rbf_normalized": "ASMC-RBF (normalised)",
+}
+STYLES: Dict[str, Dict[str, Any]] = {
+    "asmc_rbf": dict(color="C0", ls="-", lw=1.4),
+    "smc": dict(color="C1", ls="--", lw=1.2),
+    "smc_no_model": dict(color="C2", ls=":", lw=2.0),
+    "asmc_rbf_normalized": dict(color="C3", ls="-.", lw=1.2),
+}
+REFERENCE: Dict[str, Any] = dict(color="k", ls=(0, (4, 3)), lw=1.0, zorder=5)
+FORMATS = ("png", "svg", "pdf")
+#: Floor of the log-scale error axes: below it an error is drawn at the floor.
+LOG_FLOOR = 1e-9
+#: Time bins of a long signal's envelope: a signal of more than twice as many samples is drawn
+#: as the range and mean of each bin (about one bin per pixel column of a figure).
+BINS = 600
+#: Line styles of the signals of one panel in :func:`omnismc.plotting.compare` (the runs differ
+#: by colour).
+SIGNAL_STYLES = ("-", "--", ":", "-.")
+
+
+def _matplotlib(feature: str) -> None:
+    require("plot", "matplotlib", feature)
+
+
+def _pyplot(feature: str) -> Any:
+    _matplotlib(feature)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _root(figure: Any) -> Any:
+    """The top-level ``Figure`` of a Figure or SubFigure."""
+    top = getattr(figure, "figure", None)
+    return figure if top is None or top is figure else _root(top)
+
+
+def _one_axes(ax: Any, figsize: Tuple[float, float], feature: str) -> Tuple[Any, Any]:
+    """``(figure, axes)`` to draw one panel in: ``ax``, or a new pyplot figure's."""
+    if ax is None:
+        plt = _pyplot(feature)
+        fig = plt.figure(figsize=figsize, layout="constrained")
+        return fig, fig.add_subplot()
+    _matplotlib(feature)
+    return _root(ax.figure), ax
+
+
+def _area(ax: Any, fig: Any, figsize: Tuple[float, float], feature: str) -> Tuple[Any, Any]:
+    """``(figure, area)``: a Figure or SubFigure to lay several panels in — ``fig``, a SubFigure
+    in the place of ``ax`` in its grid, or a new pyplot figure."""
+    if ax is not None and fig is not None:
+        raise ParameterError("give ax or fig, not both", field="ax", value=ax, expected="ax or fig, not both")
+    if fig is not None:
+        _matplotlib(feature)
+        return _root(fig), fig
+    if ax is not None:
+        _matplotlib(feature)
+        spec = ax.get_subplotspec()
+        if spec is None:
+            raise ParameterError(
+                f"{feature} draws several panels: ax must be an Axes of a grid (from plt.subplots "
+                "or fig.add_subplot), whose place they share; or give fig=",
+                field="ax",
+                value=ax,
+                expected="an Axes of a grid, or fig=",
+            )
+        parent = ax.figure
+        ax.remove()
+        return _root(parent), parent.add_subfigure(spec)
+    plt = _pyplot(feature)
+    new = plt.figure(figsize=figsize, layout="constrained")
+    return new, new
+
+
+def _legend_right(ax: Any, **kw: Any) -> Any:
+    """A legend beside the panel, to its right: never over the data."""
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8, **kw)
+
+
+def _legend_below(ax: Any, ncol: int = 2, **kw: Any) -> Any:
+    """A legend under the panel (and its x label): never over the data."""
+    return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), borderaxespad=0.0, fontsize=8, ncol=ncol, **kw)
+
+
+def _log_abs(v: np.ndarray) -> np.ndarray:
+    out: np.ndarray = np.maximum(np.abs(v), LOG_FLOOR)
+    return out
+
+
+# --- titles -------------------------------------------------------------------------------------
+
+
+def controller_label(scenario: Any) -> str:
+    """The scenario's controller in words: ``"ASMC-RBF"``, ``"ASMC-RBF (normalised)"``,
+    ``"SMC"``, ``"SMC (no model)"``."""
+    c = scenario.controller
+    kind, table = (c, {}) if isinstance(c, str) else next(iter(dict(c).items()), ("controller", {}))
+    fields: Dict[str, Any] = dict(table or {})
+    if kind == "smc":
+        model = fields.get("model", "nominal")
+        return "SMC" if model == "nominal" else "SMC (no model)" if model == "none" else f"SMC ({model} model)"
+    if kind == "asmc_rbf":
+        scale = fields.get("input_scale")
+        ones = isinstance(scale, list) and all(v == 1.0 for row in scale for v in row)
+        return "ASMC-RBF" if scale is None or ones else "ASMC-RBF (normalised)"
+    return str(kind)
+
+
+def describe(scenario: Any) -> str:
+    """A title in words: the scenario's name, its controller, its reference and its length,
+    e.g. ``"nominal — ASMC-RBF, circle reference, 5 s"``."""
+    ref = scenario.reference
+    kind = next(iter(ref)) if isinstance(ref, dict) and ref else str(ref)
+    return f"{scenario.name} — {controller_label(scenario)}, {kind.replace('_', ' ')} reference, {scenario.t_end:g} s"
+
+
+# --- signals ------------------------------------------------------------------------------------
+
+
+def _bins(t: np.ndarray, y: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The centre times, minimum, maximum and mean of :data:`BINS` bins of ``y`` (NaN ignored)."""
+    starts = np.linspace(0, len(t), BINS + 1).astype(int)[:-1]
+    finite = np.isfinite(y)
+    counts = np.add.reduceat(finite.astype(float), starts)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.add.reduceat(np.where(finite, y, 0.0), starts) / counts
+        centre = np.add.reduceat(t, starts) / np.diff(np.append(starts, len(t)))
+    lo = np.fmin.reduceat(np.where(finite, y, np.nan), starts)
+    hi = np.fmax.reduceat(np.where(finite, y, np.nan), starts)
+    return centre, lo, hi, mean
+
+
+def _signal(
+    ax: Any,
+    t: np.ndarray,
+    y: np.ndarray,
+    *,
+    log: bool,
+    color: str,
+    ls: str = "-",
+    lw: float = 1.0,
+    label: Optional[str] = None,
+) -> bool:
+    """Draws one signal against time; returns whether it was drawn as an envelope. A long
+    signal: the range of each bin filled and its mean on top (log: the largest ``|y|`` of each
+    bin, the envelope of an error); a short one: as it is."""
+    if log:
+        y = _log_abs(y)
+    if len(t) <= 2 * BINS:
+        ax.plot(t, y, color=color, ls=ls, lw=lw, label=label)
+        return False
+    centre, lo, hi, mean = _bins(t, y)
+    if log:
+        ax.plot(centre, hi, color=color, ls=ls, lw=lw, label=label)
+    else:
+        ax.fill_between(centre, lo, hi, color=color, alpha=0.22, lw=0)
+        ax.plot(centre, mean, color=color, ls=ls, lw=lw, label=label)
+    return True
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds * 1e3:.2g} ms" if seconds < 1 else f"{seconds:.3g} s"
+
+
+def _draw_path(ax: Any, runs: Sequence[Tuple[str, SimResult, Dict[str, Any]]]) -> None:
+    """Paths against the reference (drawn on top, dashed), with the start and the direction."""
+    r0 = runs[0][1]
+    for label, r, style in runs:
+        ax.plot(r.state[:, 0], r.state[:, 1], label=label, **style)
+    ax.plot(r0.reference[:, 0], r0.reference[:, 1], label="reference", **REFERENCE)
+    ax.plot(*r0.reference[0, :2], "ko", ms=5, zorder=6, label="start of the reference")
+    # The direction: a short arrow along the reference from its start.
+    ref = r0.reference[:, :2]
+    extent = max(float(np.ptp(ref, axis=0).max()), 1e-12) if len(ref) else 1.0
+    away: Any = np.nonzero(np.linalg.norm(ref - ref[0], axis=1) > 0.12 * extent)[0] if len(ref) else []
+    if len(away):
+        ax.annotate(
+            "",
+            xy=tuple(ref[away[0]]),
+            xytext=tuple(ref[0]),
+            arrowprops=dict(arrowstyle="-|>", color="k", lw=1.5),
+            zorder=6,
+        )
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(alpha=0.3)
+
+
+# --- figures for files --------------------------------------------------------------------------
+
+
+def _new_figure(figsize: Tuple[float, float]) -> Any:
+    """A figure for a file: no pyplot (nothing to show, nothing kept after it is saved)."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize, layout="constrained")
+
+
+def _save(fig: Any, path: Path, paths: List[Path]) -> None:
+    fig.savefig(path, dpi=120)
+    paths.append(path)
+
+
+def _check_format(fmt: str) -> None:
+    if fmt not in FORMATS:
+        raise ValueError(f"invalid format {fmt!r}: expected one of {FORMATS}")
