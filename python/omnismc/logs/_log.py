@@ -1,0 +1,314 @@
+"""The :class:`Log` type (see :mod:`omnismc.logs`): a robot's recorded run, validated when made,
+with its columns' roles and units, written as CSV by :meth:`Log.to_csv`; and the wheel speeds
+of simulated states. The readers, :func:`omnismc.logs.read_csv` and
+:func:`omnismc.logs.read_rosbag`, make one."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Dict, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from ..errors import ParameterError
+
+Array = npt.NDArray[np.float64]
+
+#: The roles of a log's columns, in the order of :attr:`Log.columns`.
+POSE = ("x", "y", "phi")
+INPUTS = ("u1", "u2", "u3")
+WHEELS = ("w1", "w2", "w3")
+COUNTS = ("c1", "c2", "c3")
+#: The SI unit of each column role.
+UNITS: Dict[str, str] = {
+    "t": "s",
+    "x": "m",
+    "y": "m",
+    "phi": "rad",
+    "u1": "drive input",
+    "u2": "drive input",
+    "u3": "drive input",
+    "w1": "rad/s",
+    "w2": "rad/s",
+    "w3": "rad/s",
+    "c1": "counts",
+    "c2": "counts",
+    "c3": "counts",
+}
+#: Units the readers convert, as factors to the SI unit.
+CONVERSIONS: Dict[str, Dict[str, float]] = {
+    "s": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "ns": 1e-9},
+    "m": {"m": 1.0, "cm": 1e-2, "mm": 1e-3},
+    "rad": {"rad": 1.0, "deg": math.pi / 180.0, "°": math.pi / 180.0},
+    "rad/s": {"rad/s": 1.0, "deg/s": math.pi / 180.0, "rpm": 2.0 * math.pi / 60.0},
+    "drive input": {"drive input": 1.0, "": 1.0},
+    "counts": {"counts": 1.0, "": 1.0},
+}
+
+#: The comment line that names each column's unit, as ``omnismc run --csv`` and
+#: :meth:`Log.to_csv` write it before the header: ``# units: t [s], x [m], …``.
+UNITS_COMMENT = "# units:"
+
+
+def _refuse(field: str, value: Any, expected: str, message: str) -> ParameterError:
+    return ParameterError(message, field=field, value=value, expected=expected)
+
+
+class Log:
+    """A robot's recorded run, validated on construction.
+
+    ``t`` (N,) s, strictly increasing; ``pose`` (N, 3) ``[x, y, φ]`` m, m, rad (the heading may
+    be wrapped to ±π: :attr:`heading` unwraps it); ``inputs`` (N, 3) the wheel inputs in the
+    drive's units, ``inputs[i]`` held over ``[t[i], t[i+1])``; optionally ``wheel_speeds``
+    (N, 3) rad/s and ``encoder_counts`` (N, 3) integers with ``counts_per_rev``. ``columns`` names
+    each column as its source did (a CSV file's header, a bag's topic and field), so that an
+    error names what the user wrote; ``start_time`` is the absolute time of ``t = 0`` (s, e.g.
+    a bag's first stamp since the epoch), ``source`` where the log came from.
+
+    Anything that is not so raises :class:`omnismc.ParameterError` naming the column and the row
+    (``field`` is e.g. ``"y[12]"``, a NaN at row 12 of the ``y`` column).
+    """
+
+    def __init__(
+        self,
+        t: Any,
+        pose: Any,
+        inputs: Any,
+        *,
+        wheel_speeds: Any = None,
+        encoder_counts: Any = None,
+        counts_per_rev: Optional[int] = None,
+        columns: Optional[Mapping[str, str]] = None,
+        start_time: float = 0.0,
+        source: str = "",
+    ) -> None:
+        self.columns: Dict[str, str] = {role: role for role in ("t", *POSE, *INPUTS, *WHEELS, *COUNTS)}
+        for role, name in (columns or {}).items():
+            if role not in self.columns:
+                raise _refuse(
+                    f"columns.{role}",
+                    name,
+                    f"one of {list(self.columns)}",
+                    f"unknown column role {role!r}: expected one of {list(self.columns)}",
+                )
+            self.columns[role] = str(name)
+        self.t = self._reals(t, ("t",), "t")[:, 0]
+        n = len(self.t)
+        if n < 2:
+            raise _refuse(self.columns["t"], n, "at least 2 rows", f"invalid log: {n} row(s): expected at least 2")
+        steps = np.diff(self.t)
+        bad = np.flatnonzero(~(steps > 0))
+        if bad.size:
+            i = int(bad[0]) + 1
+            name = self.columns["t"]
+            now, before = float(self.t[i]), float(self.t[i - 1])
+            raise _refuse(
+                f"{name}[{i}]",
+                now,
+                f"a time after {before!r} (strictly increasing)",
+                f"invalid log: {name} at row {i} is {now!r}, not after row {i - 1}'s {before!r}: time "
+                "must increase strictly",
+            )
+        self.pose = self._reals(pose, POSE, "pose", n)
+        self.inputs = self._reals(inputs, INPUTS, "inputs", n)
+        self.wheel_speeds = None if wheel_speeds is None else self._reals(wheel_speeds, WHEELS, "wheel_speeds", n)
+        self.encoder_counts: Optional[npt.NDArray[np.int64]] = None
+        if encoder_counts is not None:
+            counts = self._reals(encoder_counts, COUNTS, "encoder_counts", n)
+            whole = counts == np.round(counts)
+            if not whole.all():
+                i, j = (int(v) for v in np.argwhere(~whole)[0])
+                name = self.columns[COUNTS[j]]
+                raise _refuse(
+                    f"{name}[{i}]",
+                    float(counts[i, j]),
+                    "a whole number of counts",
+                    f"invalid log: {name} at row {i} (t = {self.t[i]:g} s) is {float(counts[i, j])!r}: "
+                    "expected a whole number of counts",
+                )
+            self.encoder_counts = counts.astype(np.int64)
+            if counts_per_rev is None:
+                raise _refuse(
+                    "counts_per_rev",
+                    None,
+                    "a whole number >= 1",
+                    "invalid log: encoder counts need counts_per_rev (counts per wheel revolution)",
+                )
+        if counts_per_rev is not None:
+            if (
+                not isinstance(counts_per_rev, (int, np.integer))
+                or isinstance(counts_per_rev, bool)
+                or counts_per_rev < 1
+            ):
+                raise _refuse(
+                    "counts_per_rev",
+                    counts_per_rev,
+                    "a whole number >= 1",
+                    f"invalid counts_per_rev = {counts_per_rev!r}: expected a whole number >= 1",
+                )
+        self.counts_per_rev = None if counts_per_rev is None else int(counts_per_rev)
+        if not (isinstance(start_time, (int, float, np.floating, np.integer)) and math.isfinite(float(start_time))):
+            raise _refuse(
+                "start_time",
+                start_time,
+                "a finite number, s",
+                f"invalid start_time = {start_time!r}: expected a finite number, s",
+            )
+        self.start_time = float(start_time)
+        self.source = str(source)
+
+    def _reals(self, data: Any, roles: Sequence[str], what: str, n: Optional[int] = None) -> Array:
+        """``data`` as a float64 array of ``len(roles)`` columns (one role: a 1-d array too),
+        every value a finite real number; errors name the column and the row."""
+        names = [self.columns[r] for r in roles]
+        shape = f"({'N' if n is None else n},)" if len(roles) == 1 else f"({'N' if n is None else n}, {len(roles)})"
+        try:
+            a = np.asarray(data)
+        except Exception as e:  # numpy's own refusal of a ragged or odd object
+            raise _refuse(what, repr(data)[:80], f"an array of shape {shape}", f"invalid {what}: {e}") from None
+        if a.dtype.kind not in "fiu":
+            raise _refuse(
+                what,
+                repr(data)[:80],
+                f"real numbers, an array of shape {shape}",
+                f"invalid {what}: expected real numbers ({', '.join(names)}), got an array of dtype {a.dtype}",
+            )
+        a = a.astype(np.float64)
+        if len(roles) == 1 and a.ndim == 1:
+            a = a[:, None]
+        if a.ndim != 2 or a.shape[1] != len(roles) or (n is not None and a.shape[0] != n):
+            got = "x".join(str(d) for d in a.shape) or "a scalar"
+            rows = (
+                ""
+                if n is None or a.ndim < 1 or a.shape[0] == n
+                else (f" ({a.shape[0]} rows against the {n} of {self.columns['t']})")
+            )
+            raise _refuse(
+                what,
+                f"shape {a.shape}",
+                f"an array of shape {shape}",
+                f"invalid {what}: shape {got}{rows}: expected {shape}, columns {', '.join(names)}",
+            )
+        bad = ~np.isfinite(a)
+        if bad.any():
+            i, j = (int(v) for v in np.argwhere(bad)[0])
+            when = "" if what == "t" else f" (t = {self.t[i]:g} s)"
+            raise _refuse(
+                f"{names[j]}[{i}]",
+                float(a[i, j]),
+                "a finite number",
+                f"invalid log: {names[j]} at row {i}{when} is {float(a[i, j])!r}: expected a finite number",
+            )
+        return a
+
+    @property
+    def units(self) -> Dict[str, str]:
+        """The unit of each column the log has (SI: the readers convert), by role."""
+        roles = ["t", *POSE, *INPUTS]
+        roles += list(WHEELS) if self.wheel_speeds is not None else []
+        roles += list(COUNTS) if self.encoder_counts is not None else []
+        return {r: UNITS[r] for r in roles}
+
+    @property
+    def heading(self) -> Array:
+        """The heading, unwrapped (continuous), rad, (N,)."""
+        return np.unwrap(self.pose[:, 2])
+
+    @property
+    def rate(self) -> float:
+        """The median sample rate, Hz."""
+        return float(1.0 / np.median(np.diff(self.t)))
+
+    @property
+    def duration(self) -> float:
+        """``t[-1] - t[0]``, s."""
+        return float(self.t[-1] - self.t[0])
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def slice(self, start: int, stop: int) -> Log:
+        """Rows ``start`` to ``stop - 1`` as a log of its own (its time kept)."""
+        rows = slice(start, stop)
+        return Log(
+            self.t[rows],
+            self.pose[rows],
+            self.inputs[rows],
+            wheel_speeds=None if self.wheel_speeds is None else self.wheel_speeds[rows],
+            encoder_counts=None if self.encoder_counts is None else self.encoder_counts[rows],
+            counts_per_rev=self.counts_per_rev,
+            columns=self.columns,
+            start_time=self.start_time,
+            source=self.source,
+        )
+
+    @classmethod
+    def from_result(
+        cls, result: Any, *, noise: float = 0.0, heading_noise: Optional[float] = None, seed: int = 0
+    ) -> Log:
+        """A log of a simulated run (an :class:`omnismc.SimResult`): its recorded times, the true
+        pose with Gaussian noise of ``noise`` m on x and y and ``heading_noise`` rad on φ (default
+        ``noise / 0.2``: the heading of two markers 0.2 m apart), the wheel inputs in force (held
+        until the next row: record at the control period for an exact hold) and the wheel
+        speeds are not included. ``seed`` seeds the noise."""
+        for name, v in (("noise", noise), ("heading_noise", heading_noise)):
+            if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise _refuse(name, v, "a finite number >= 0", f"invalid {name} = {v!r}: expected a finite number >= 0")
+        sigma_phi = noise / 0.2 if heading_noise is None else heading_noise
+        rng = np.random.default_rng(seed)
+        pose = np.array(result.state[:, :3], dtype=np.float64)
+        pose += rng.standard_normal(pose.shape) * np.array([noise, noise, sigma_phi])
+        return cls(np.array(result.t), pose, np.array(result.control), source=f"simulated: {result.scenario.name}")
+
+    def to_csv(self, path: Union[str, Path]) -> None:
+        """Writes the log as CSV with :func:`read_csv`'s default columns (and ``w1..w3``,
+        ``c1..c3`` when present) after a ``# units:`` line (units in SI; as ``omnismc run --csv``
+        writes it, ``pandas.read_csv(path, comment="#")`` skips it), values in their shortest
+        round-trip text;
+        whole or not at all (see :class:`omnismc.files.OutputFile`)."""
+        from ..files import OutputFile
+
+        names = ["t", *POSE, *INPUTS]
+        cols = [self.t, *self.pose.T, *self.inputs.T]
+        if self.wheel_speeds is not None:
+            names += list(WHEELS)
+            cols += list(self.wheel_speeds.T)
+        if self.encoder_counts is not None:
+            names += list(COUNTS)
+            cols += list(self.encoder_counts.T)
+
+        def fill(f: Any) -> None:
+            f.write(UNITS_COMMENT + " " + ", ".join(f"{n} [{UNITS[n]}]" for n in names) + "\n")
+            f.write(",".join(names) + "\n")
+            text = [[repr(float(v)) if c.dtype.kind == "f" else str(int(v)) for v in c.tolist()] for c in cols]
+            for row in zip(*text):
+                f.write(",".join(row) + "\n")
+
+        with OutputFile(path, "path") as out:
+            out.write(fill)
+
+    def __repr__(self) -> str:
+        extra = "".join(
+            [
+                ", wheel speeds" if self.wheel_speeds is not None else "",
+                ", encoder counts" if self.encoder_counts is not None else "",
+            ]
+        )
+        src = f" from {self.source}" if self.source else ""
+        return f"Log({len(self)} rows over {self.duration:g} s at {self.rate:.4g} Hz{extra}{src})"
+
+
+def wheel_speeds(params: Any, state: Any) -> Array:
+    """The wheel speeds (rad/s, (N, 3)) of states ``[x, y, φ, ẋ, ẏ, φ̇]`` (N, 6) for a robot's
+    ``params`` (a :class:`omnismc.RobotParams` or its dict): ``r w = J R(φ)ᵀ β̇``, eqs (13)–(15),
+    as :meth:`omnismc.Plant.wheel_speeds` computes it, for many states at once."""
+    p = params if isinstance(params, dict) else params.to_dict()
+    s = np.asarray(state, dtype=np.float64)
+    c, sn = np.cos(s[:, 2]), np.sin(s[:, 2])
+    vx, vy, w = c * s[:, 3] + sn * s[:, 4], -sn * s[:, 3] + c * s[:, 4], s[:, 5]
+    L, r = p["wheel_distance"], p["wheel_radius"]
+    h = math.sqrt(3.0) * 0.5
+    out = np.column_stack([-0.5 * vx + h * vy + L * w, -0.5 * vx - h * vy + L * w, vx + L * w]) / r
+    return np.asarray(out, dtype=np.float64)
