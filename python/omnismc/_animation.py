@@ -1,7 +1,7 @@
 """A run animated (:func:`animate`, ``SimResult.animate()``): the robot drawn by
 :class:`omnismc.drawing.RobotDrawing` at :func:`frame_times`, saved as a GIF or an MP4 whole or
-not at all. Imported by :mod:`omnismc._api` for ``SimResult.animate()``, so it needs no result
-at run time."""
+not at all. Imported by :mod:`omnismc._api` for ``SimResult.animate()``, so it names
+``SimResult`` in annotations only."""
 
 from __future__ import annotations
 

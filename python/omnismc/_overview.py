@@ -1,7 +1,7 @@
 """The figure of a run at a glance (:func:`plot_result`, ``SimResult.plot()``) and of runs
 overlaid (:func:`omnismc.plotting.compare`): the path on the left, time panels of the signals
 asked for on the right, one unit per panel. Drawn through :mod:`omnismc._figure`; imported by
-:mod:`omnismc._api` for ``SimResult.plot()``, so it needs no result at run time."""
+:mod:`omnismc._api` for ``SimResult.plot()``, so it names ``SimResult`` in annotations only."""
 
 from __future__ import annotations
 
