@@ -8,6 +8,7 @@ True
 """
 
 from . import logs
+from . import plotting as plotting  # there after `import omnismc`, as after r.plot() it was before
 from ._api import (
     Metrics,
     SimResult,
