@@ -11,6 +11,8 @@ _ArrayLike = Union[Sequence[float], npt.NDArray[np.float64]]
 
 __all__ = [
     "_robot_params",
+    "_sample_error",
+    "_ERRORS",
     "RobotParams",
     "Plant",
     "Scenario",
@@ -33,6 +35,8 @@ __version__: str
 LANES: int
 #: The batch precisions: "exact", "fast", "f32", "scalar".
 PRECISIONS: list[str]
+#: The names of the ``omnismc.errors`` classes the extension makes (``src/py/errors.rs``).
+_ERRORS: list[str]
 
 @final
 class RobotParams:
@@ -126,6 +130,10 @@ class Scenario:
 
 def _robot_params(fields: RobotParamsDict) -> RobotParams:
     """``RobotParams(**fields)``: what a pickled RobotParams is rebuilt with."""
+
+def _sample_error(name: str) -> BaseException:
+    """An instance of the ``omnismc.errors`` class ``name`` (one of ``_ERRORS``) made by the
+    extension's constructor of it, with sample values: for the binding's error contract test."""
 
 @final
 class ReferenceSample:

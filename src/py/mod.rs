@@ -17,12 +17,15 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // Load numpy's C API now: loaded lazily, its first use could meet a pending KeyboardInterrupt
     // and fail inside rust-numpy (a panic).
     let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
+    errors::load(m.py())?;
     m.add_class::<plant::RobotParams>()?;
     m.add_class::<plant::Plant>()?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<user::ReferenceSample>()?;
     m.add_class::<step::Stepper>()?;
     m.add_function(pyo3::wrap_pyfunction!(plant::_robot_params, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(errors::_sample_error, m)?)?;
+    m.add("_ERRORS", errors::CLASSES.to_vec())?;
     run::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("LANES", crate::lanes::LANES)?;
