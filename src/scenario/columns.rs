@@ -4,7 +4,7 @@
 //!
 //! [`lift`] takes them out of an input at the paths they have; [`take`] and [`put`] out of and
 //! into a scenario. The rules do not change: an array is a leaf, and a patch's array replaces
-//! the current one ([`super::value::apply`]).
+//! the current one ([`super::overrides::apply`]).
 
 use std::vec::Vec;
 

@@ -39,7 +39,9 @@ mod cpu;
 mod error;
 #[cfg(feature = "toml")]
 mod files;
+mod input;
 mod lanes;
+mod overrides;
 mod parts;
 mod prepare;
 mod record;
@@ -48,7 +50,6 @@ mod run;
 mod sil;
 mod step;
 mod summary;
-mod value;
 mod words;
 
 use std::string::String;
@@ -62,7 +63,9 @@ pub use error::ParameterError;
 pub fn join_path(prefix: &str, field: &str) -> String {
     error::join(prefix, field)
 }
+pub use input::Input;
 pub use lanes::{run_lanes, Precision};
+pub use overrides::patch;
 pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, RobotSpec, SinusoidSpec};
 pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};
 pub use record::{RunControl, Trace, MAX_TRACE_ROWS, TRACE_FIELDS};
@@ -74,7 +77,6 @@ pub use run::{run_batch, BatchError};
 pub use run::{Outcome, ValidScenario};
 pub use sil::DEFAULT_ENCODER_BANDWIDTH;
 pub use step::Stepper;
-pub use value::{patch, Input};
 
 use crate::controller::SlidingSurface;
 use crate::metrics::MetricsSettings;
@@ -251,7 +253,7 @@ impl Scenario {
     /// This scenario with `patch` applied by the override rules of the module documentation,
     /// validated as a whole. `patch` must be a table of scenario fields.
     pub fn with(&self, patch: &Input) -> Result<ValidScenario, ParameterError> {
-        value::apply(self, patch)?.validate()
+        overrides::apply(self, patch)?.validate()
     }
 
     /// A scenario from a table of fields (missing fields take their defaults), validated.

@@ -1,15 +1,15 @@
-//! Generic input values (from Python, TOML or Rust), the override rules, and the conversion of
-//! serde's errors into [`ParameterError`]s that name the field.
+//! The value of an input as the user gave it ([`Input`]: from Python, TOML or Rust), and its
+//! conversions to and from the generic values serde reads a scenario from.
 
 use core::fmt;
 use std::string::String;
 use std::vec::Vec;
 
-use serde::{de::DeserializeOwned, Serialize};
 use serde_json::{Map, Number, Value};
 
-use super::words::{from_serde, integer_range};
-use super::{columns, controller::ControllerSpec, error::join, ParameterError, Scenario};
+use super::error::join;
+use super::words::integer_range;
+use super::ParameterError;
 
 /// A value as the user gave it: what a Python object, a TOML value or a Rust literal becomes
 /// before it is read into a [`Scenario`].
@@ -56,7 +56,7 @@ impl From<&Value> for Input {
                 (_, Some(u), _) => Self::Int(u.into()),
                 (_, _, f) => Self::Float(f.unwrap_or(f64::NAN)),
             },
-            Value::String(s) => match s.strip_prefix(UNSUPPORTED) {
+            Value::String(s) => match unsupported(s) {
                 Some(desc) => Self::Unsupported(String::from(desc)),
                 None => Self::Str(s.clone()),
             },
@@ -103,6 +103,11 @@ impl fmt::Display for Input {
 /// refuses it as the field would any wrong value, and its error says what the field takes.
 const UNSUPPORTED: char = '\u{0}';
 
+/// The description of the value no field can hold that a generic string marks, if it is one.
+pub(super) fn unsupported(s: &str) -> Option<&str> {
+    s.strip_prefix(UNSUPPORTED)
+}
+
 /// The generic value of an input; every number must be finite and every integer must fit
 /// 64 bits (a scenario holds nothing else).
 pub(super) fn to_value(input: &Input, path: &str) -> Result<Value, ParameterError> {
@@ -110,7 +115,11 @@ pub(super) fn to_value(input: &Input, path: &str) -> Result<Value, ParameterErro
 }
 
 /// As [`to_value`], with an empty list at each path of `lifted` (a column taken out before).
-fn to_value_without(input: &Input, path: &str, lifted: &[String]) -> Result<Value, ParameterError> {
+pub(super) fn to_value_without(
+    input: &Input,
+    path: &str,
+    lifted: &[String],
+) -> Result<Value, ParameterError> {
     if !lifted.is_empty() && lifted.iter().any(|p| p == path) {
         return Ok(Value::Array(Vec::new()));
     }
@@ -153,105 +162,10 @@ fn to_value_without(input: &Input, path: &str, lifted: &[String]) -> Result<Valu
     })
 }
 
-/// The override rules: a table merges into a table that has every one of its keys; anything
-/// else replaces the current value.
-fn merge(base: &mut Value, patch: Value) {
-    match (base, patch) {
-        (Value::Object(b), Value::Object(p)) if p.keys().all(|k| b.contains_key(k)) => {
-            for (k, v) in p {
-                if let Some(slot) = b.get_mut(&k) {
-                    merge(slot, v);
-                }
-            }
-        }
-        (b, p) => *b = p,
-    }
-}
-
-/// `scenario` with `patch` applied (not yet validated).
-pub(super) fn apply(scenario: &Scenario, input: &Input) -> Result<Scenario, ParameterError> {
-    // The data columns go beside the generic values, and back once the rules are applied.
-    let lifted = columns::lift(input)?;
-    let paths: Vec<String> = lifted
-        .iter()
-        .map(|((kind, field), _)| std::format!("reference.{kind}.{field}"))
-        .collect();
-    let mut base = scenario.clone();
-    let kept = columns::take(&mut base);
-    let mut patch = to_value_without(input, "", &paths)?;
-    let Value::Object(fields) = &mut patch else {
-        return Err(ParameterError::new(
-            "",
-            input.clone(),
-            "a table of scenario fields",
-        ));
-    };
-    // A preset name stands for the preset's whole value.
-    if let Some(Value::String(name)) = fields
-        .get("controller")
-        .filter(|v| !v.as_str().is_some_and(|s| s.starts_with(UNSUPPORTED)))
-    {
-        let preset = ControllerSpec::preset(name).ok_or_else(|| {
-            ParameterError::new(
-                "controller",
-                Input::from(name.as_str()),
-                std::format!(
-                    "one of {:?} or a table {{smc = {{...}}}} / {{asmc_rbf = {{...}}}}",
-                    ControllerSpec::PRESETS
-                ),
-            )
-        })?;
-        fields.insert(
-            String::from("controller"),
-            serde_json::to_value(preset).unwrap_or(Value::Null),
-        );
-    }
-    let mut out = merged(&base, patch)?;
-    // The scenario's own columns where the patch left them (a reference of the same kind whose
-    // field it does not name), then the patch's.
-    for (place, column) in kept {
-        if !columns::names(input, place) {
-            columns::put(&mut out, place, column);
-        }
-    }
-    for (place, column) in lifted {
-        columns::put(&mut out, place, column);
-    }
-    Ok(out)
-}
-
-/// `base` with `patch` merged by the override rules (a table of its fields), not validated:
-/// the same rules for a whole scenario and for a part of one (e.g. robot parameters).
-pub fn patch<T: Serialize + DeserializeOwned>(
-    base: &T,
-    patch: &Input,
-) -> Result<T, ParameterError> {
-    let value = to_value(patch, "")?;
-    if !value.is_object() {
-        return Err(ParameterError::new("", patch.clone(), "a table of fields"));
-    }
-    merged(base, value)
-}
-
-fn merged<T: Serialize + DeserializeOwned>(base: &T, patch: Value) -> Result<T, ParameterError> {
-    let base = serde_json::to_value(base).unwrap_or(Value::Null);
-    let mut value = base.clone();
-    merge(&mut value, patch);
-    // A list where the base has a table is refused as such before serde reads it (serde takes
-    // a list for a struct, field by field, and would speak of its first field instead).
-    tables_are_tables(&value, &base, "")?;
-    let out =
-        serde_path_to_error::deserialize::<_, T>(&value).map_err(|e| from_serde(&e, &value))?;
-    let read = serde_json::to_value(&out).unwrap_or(Value::Null);
-    tables_are_tables(&value, &read, "")?;
-    no_unsupported(&read, "")?;
-    Ok(out)
-}
-
 /// A value no field can hold that a string field took: refused, as a string was expected.
-fn no_unsupported(read: &Value, path: &str) -> Result<(), ParameterError> {
+pub(super) fn no_unsupported(read: &Value, path: &str) -> Result<(), ParameterError> {
     match read {
-        Value::String(s) => match s.strip_prefix(UNSUPPORTED) {
+        Value::String(s) => match unsupported(s) {
             Some(desc) => Err(ParameterError::new(
                 path,
                 Input::Unsupported(String::from(desc)),
@@ -266,28 +180,6 @@ fn no_unsupported(read: &Value, path: &str) -> Result<(), ParameterError> {
             .iter()
             .enumerate()
             .try_for_each(|(i, v)| no_unsupported(v, &std::format!("{path}[{i}]"))),
-        _ => Ok(()),
-    }
-}
-
-/// serde reads a struct from a list too (positionally): `params = [1, 2]` would be a mass of 1
-/// and a body inertia of 2. A table is given as a table, so a list read as one is refused.
-fn tables_are_tables(given: &Value, read: &Value, path: &str) -> Result<(), ParameterError> {
-    match (given, read) {
-        (Value::Array(_), Value::Object(_)) => Err(ParameterError::new(
-            path,
-            Input::from(given),
-            "a table (a dict of named fields), not a list",
-        )),
-        (Value::Object(g), Value::Object(r)) => g.iter().try_for_each(|(k, v)| match r.get(k) {
-            Some(x) => tables_are_tables(v, x, &join(path, k)),
-            None => Ok(()),
-        }),
-        (Value::Array(g), Value::Array(r)) => g
-            .iter()
-            .zip(r)
-            .enumerate()
-            .try_for_each(|(i, (v, x))| tables_are_tables(v, x, &std::format!("{path}[{i}]"))),
         _ => Ok(()),
     }
 }

@@ -1,0 +1,130 @@
+//! The override rules (the module documentation's): a patch merged into a scenario, or into a
+//! part of one, as generic values, read back by serde, its errors in the user's words.
+
+use std::string::String;
+use std::vec::Vec;
+
+use serde::{de::DeserializeOwned, Serialize};
+use serde_json::Value;
+
+use super::error::join;
+use super::input::{no_unsupported, to_value, to_value_without, unsupported, Input};
+use super::words::from_serde;
+use super::{columns, controller::ControllerSpec, ParameterError, Scenario};
+
+/// The override rules: a table merges into a table that has every one of its keys; anything
+/// else replaces the current value.
+fn merge(base: &mut Value, patch: Value) {
+    match (base, patch) {
+        (Value::Object(b), Value::Object(p)) if p.keys().all(|k| b.contains_key(k)) => {
+            for (k, v) in p {
+                if let Some(slot) = b.get_mut(&k) {
+                    merge(slot, v);
+                }
+            }
+        }
+        (b, p) => *b = p,
+    }
+}
+
+/// `scenario` with `patch` applied (not yet validated).
+pub(super) fn apply(scenario: &Scenario, input: &Input) -> Result<Scenario, ParameterError> {
+    // The data columns go beside the generic values, and back once the rules are applied.
+    let lifted = columns::lift(input)?;
+    let paths: Vec<String> = lifted
+        .iter()
+        .map(|((kind, field), _)| std::format!("reference.{kind}.{field}"))
+        .collect();
+    let mut base = scenario.clone();
+    let kept = columns::take(&mut base);
+    let mut patch = to_value_without(input, "", &paths)?;
+    let Value::Object(fields) = &mut patch else {
+        return Err(ParameterError::new(
+            "",
+            input.clone(),
+            "a table of scenario fields",
+        ));
+    };
+    // A preset name stands for the preset's whole value.
+    if let Some(Value::String(name)) = fields
+        .get("controller")
+        .filter(|v| v.as_str().and_then(unsupported).is_none())
+    {
+        let preset = ControllerSpec::preset(name).ok_or_else(|| {
+            ParameterError::new(
+                "controller",
+                Input::from(name.as_str()),
+                std::format!(
+                    "one of {:?} or a table {{smc = {{...}}}} / {{asmc_rbf = {{...}}}}",
+                    ControllerSpec::PRESETS
+                ),
+            )
+        })?;
+        fields.insert(
+            String::from("controller"),
+            serde_json::to_value(preset).unwrap_or(Value::Null),
+        );
+    }
+    let mut out = merged(&base, patch)?;
+    // The scenario's own columns where the patch left them (a reference of the same kind whose
+    // field it does not name), then the patch's.
+    for (place, column) in kept {
+        if !columns::names(input, place) {
+            columns::put(&mut out, place, column);
+        }
+    }
+    for (place, column) in lifted {
+        columns::put(&mut out, place, column);
+    }
+    Ok(out)
+}
+
+/// `base` with `patch` merged by the override rules (a table of its fields), not validated:
+/// the same rules for a whole scenario and for a part of one (e.g. robot parameters).
+pub fn patch<T: Serialize + DeserializeOwned>(
+    base: &T,
+    patch: &Input,
+) -> Result<T, ParameterError> {
+    let value = to_value(patch, "")?;
+    if !value.is_object() {
+        return Err(ParameterError::new("", patch.clone(), "a table of fields"));
+    }
+    merged(base, value)
+}
+
+fn merged<T: Serialize + DeserializeOwned>(base: &T, patch: Value) -> Result<T, ParameterError> {
+    let base = serde_json::to_value(base).unwrap_or(Value::Null);
+    let mut value = base.clone();
+    merge(&mut value, patch);
+    // A list where the base has a table is refused as such before serde reads it (serde takes
+    // a list for a struct, field by field, and would speak of its first field instead).
+    tables_are_tables(&value, &base, "")?;
+    let out =
+        serde_path_to_error::deserialize::<_, T>(&value).map_err(|e| from_serde(&e, &value))?;
+    let read = serde_json::to_value(&out).unwrap_or(Value::Null);
+    tables_are_tables(&value, &read, "")?;
+    no_unsupported(&read, "")?;
+    Ok(out)
+}
+
+/// serde reads a struct from a list too (positionally): `params = [1, 2]` would be a mass of 1
+/// and a body inertia of 2. A table is given as a table, so a list read as one is refused.
+fn tables_are_tables(given: &Value, read: &Value, path: &str) -> Result<(), ParameterError> {
+    match (given, read) {
+        (Value::Array(_), Value::Object(_)) => Err(ParameterError::new(
+            path,
+            Input::from(given),
+            "a table (a dict of named fields), not a list",
+        )),
+        (Value::Object(g), Value::Object(r)) => g.iter().try_for_each(|(k, v)| match r.get(k) {
+            Some(x) => tables_are_tables(v, x, &join(path, k)),
+            None => Ok(()),
+        }),
+        (Value::Array(g), Value::Array(r)) => g
+            .iter()
+            .zip(r)
+            .enumerate()
+            .try_for_each(|(i, (v, x))| tables_are_tables(v, x, &std::format!("{path}[{i}]"))),
+        _ => Ok(()),
+    }
+}
