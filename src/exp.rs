@@ -2,7 +2,7 @@
 //! run and in every lane, so that the lanes vectorise it and stay bit-identical to single runs.
 //!
 //! libm's `exp` is a function call with branches: the lanes can only call it lane by lane, and
-//! then it is half of a lane-step's instructions. This one is the algorithm of glibc's and
+//! then it dominates a lane-step (docs/benchmarks.md). This one is the algorithm of glibc's and
 //! musl's `exp` (ARM's optimized-routines: `x = (k/N) ln 2 + r` with `N = 128`, `2^(k/N)` from
 //! a table, a degree-5 polynomial for `exp(r)` on `|r| ≤ ln 2 / 256`, the published
 //! coefficients), written without fused multiply-adds (plain IEEE products and sums give the

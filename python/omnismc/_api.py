@@ -345,8 +345,9 @@ def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
     return result
 
 
-#: Measured cost of one closed-loop step of the paper's ASMC-RBF in the Rust core, s (a 2-core
-#: x86_64 machine; see docs/benchmarks.md). Used to size chunks and to decide on progress bars.
+#: The cost of one closed-loop step of the paper's ASMC-RBF in the Rust core, s: an estimate,
+#: from the step's time on docs/benchmarks.md ("One closed loop"), to size chunks and to decide
+#: on progress bars.
 STEP_COST = 250e-9
 #: A run estimated longer than this shows a progress bar when ``progress=True``, s.
 PROGRESS_AFTER = 2.0
@@ -475,16 +476,16 @@ def simulate_batch(
     Scenarios that differ only in the true plant, the start, the seed, the disturbance or the
     recording step together in SIMD lanes, 8 at a time. ``precision``: ``"exact"`` (the single
     run's arithmetic in every lane: every result bit-identical to :func:`simulate`), ``"fast"``
-    (vector ``sin``/``cos`` within 1 ulp of libm's: a little faster again; smooth-switching runs
-    stay within 1e-9 m of exact), ``"f32"`` (single-precision lanes: faster still; see below) or
-    ``"scalar"`` (one run after another, for comparison).
+    (vector ``sin``/``cos`` within 1 ulp of libm's; smooth-switching runs stay within 1e-9 m of
+    exact), ``"f32"`` (single-precision lanes; see below) or ``"scalar"`` (one run after
+    another, for comparison); their speeds are on docs/benchmarks.md ("SIMD lanes").
 
     What ``"f32"`` gives: with a boundary layer (``tanh`` or ``saturation`` switching) each
     run's figures within 1 % of f64's. With sign switching (the paper's) a single run's
     steady-state error is chaotic at the 1e-4 m level, so one run in f32 can differ from its f64
-    twin by tens of percent (up to 30 % measured over ±30 % plants); the statistics of a sweep
-    agree: the median and the 95th percentile over 64 or more plants within 3 % (measured:
-    1.2 %). Use it for sweeps, not to compare single runs. A scenario that forms a lane group of
+    twin by tens of percent; the statistics of a sweep agree: the median and the 95th
+    percentile over 64 or more plants within 3 % (the gaps measured: docs/benchmarks.md, "SIMD
+    lanes"). Use it for sweeps, not to compare single runs. A scenario that forms a lane group of
     its own runs as a single f32 run (``expf`` where lanes round the f64 ``exp``): how the
     scenarios group can move an f32 run by float rounding.
     The first diverging scenario raises its :class:`omnismc.DivergenceError`: its message and

@@ -470,9 +470,9 @@ _F = TypeVar("_F", bound=Callable[..., Any])
 def _one_blas_thread(f: _F) -> _F:
     """Runs ``f`` with numpy's and scipy's BLAS on one thread (through threadpoolctl, of the tune
     extra): the fit's BLAS work is LSMR's vector norms, a few thousand of a few thousand
-    elements, which threads only slow down, and by 8 times when another process holds a core
-    (measured: a 30 s, 200 Hz log identified in 0.3 s, in 2.4–3 s with OpenBLAS's two threads
-    beside a busy core). scipy is required first, so that its BLAS is loaded and limited too."""
+    elements, which threads only slow down, the most when another process holds a core (the
+    figures: docs/benchmarks.md, "Memory and identification"). scipy is required first, so that
+    its BLAS is loaded and limited too."""
 
     @functools.wraps(f)
     def run(*args: Any, **kwargs: Any) -> Any:
@@ -529,7 +529,7 @@ def identify(
     changes) is refused with :class:`omnismc.ParameterError` saying what is missing, as is one whose
     fit leaves a parameter's relative standard deviation above 50 %. Needs scipy
     (``pip install 'omnismc[tune]'``, which brings threadpoolctl too: the fit runs with one
-    BLAS thread, many times faster on a machine whose other cores are busy)."""
+    BLAS thread, faster, and the more so on a machine whose other cores are busy)."""
     from ._extras import require
 
     least_squares = require("tune", "scipy.optimize", "omnismc.identify").least_squares

@@ -298,8 +298,8 @@ def monte_carlo(
     steady-state error is chaotic at the 1e-4 m level and can differ by tens of percent; with
     ``tanh`` or ``saturation`` switching each run is within 1 %. An f32 run alone (a chunk's
     last, a group of one) takes ``expf`` where a lane takes the f64 ``exp`` rounded, so
-    ``chunk_size`` can move an f32 run by float rounding (measured: up to 3e-7 m), not the
-    threads or the executor.
+    ``chunk_size`` can move an f32 run by float rounding (docs/benchmarks.md, "SIMD lanes"),
+    not the threads or the executor.
 
     A sweep whose results would take more than half the physical memory is refused up front; a
     ``scenario`` that ends before its steady-state window warns

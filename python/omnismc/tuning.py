@@ -45,7 +45,7 @@ OBJECTIVE_METRICS = {
 AT_BOUND = 0.01
 #: Memory a tuning keeps per plant while it scores a candidate (the plant's scenario in Python
 #: and in Rust, its result), bytes: for the up-front check against the machine's memory
-#: (measured: 19 KB for a batch of 20 000 SMC or ASMC-RBF plants).
+#: (above the peak measured: docs/benchmarks.md, "Memory and identification").
 BYTES_PER_PLANT = 24 << 10
 _DE = "differential_evolution"
 #: What needs each method's package, for the message when it is missing.

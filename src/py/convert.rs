@@ -153,9 +153,10 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Input>
 /// (Rust aborts the process on a failed allocation: a large sampled reference under a memory
 /// limit did). Room for `bytes` is reserved and released first, which under an address-space
 /// limit fails where building would; without one it reserves address space and touches no
-/// page. Measured peaks: ~85 bytes a number given in Python (arrays included), ~46 bytes a
-/// byte of TOML text; the reservations are 128 and 64, and 512 an item of a long list while it
-/// is read (a row of an array, read into values of its own, then built).
+/// page. The reservations, 128 bytes a number given in Python (arrays included), 64 a byte of
+/// TOML text and 512 an item of a long list while it is read (a row of an array, read into
+/// values of its own, then built), are above the peaks measured (docs/benchmarks.md, "Memory
+/// and identification").
 pub(super) fn headroom(bytes: usize, what: &str) -> PyResult<()> {
     if bytes < (64 << 20) {
         return Ok(());
@@ -224,8 +225,9 @@ fn sequence_abc(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 
 /// A numpy array of `float64` (1-d or more) as nested lists of numbers, read in Rust (no Python
 /// object per element); `None` for anything else. A large one is checked for room first (160
-/// bytes an element: its value here, ~32, and what building a scenario from it takes, ~85
-/// measured): reading 10⁶ rows under a 300 MB limit aborted.
+/// bytes an element: its value here and what building a scenario from it takes, with a margin:
+/// docs/benchmarks.md, "Memory and identification"): without the check, a large array under a
+/// memory limit aborted the process.
 fn float_array(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Option<Input>> {
     use numpy::PyArrayMethods;
     let Ok(a) = obj.cast::<numpy::PyArrayDyn<f64>>() else {

@@ -44,15 +44,16 @@ pub fn detached<R: Send>(py: Python<'_>, f: impl FnOnce() -> R + Send) -> PyResu
 /// What no run should ever say: work handed to a thread that came back without it.
 const LOST: &str = "internal error in omnismc (please report it): the work was lost";
 
-/// Work below this many steps (about 25 ms) runs without a watcher.
+/// Work below this many steps runs without a watcher: it ends before a Ctrl-C would be felt
+/// (its time on a paper run: docs/benchmarks.md, "One closed loop").
 const SHORT_RUN: u64 = 100_000;
 /// How often the watcher wakes to run Python's signal handlers and report progress.
 const WATCH: std::time::Duration = std::time::Duration::from_millis(20);
 
 /// Runs `f` on a worker thread with the GIL released while this thread watches: every 20 ms it
 /// runs Python's signal handlers (Ctrl-C, alarms) and calls `progress(steps_done, total)`.
-/// An exception from either stops `f` through its [`RunControl`] (within about a millisecond)
-/// and is raised. Short work runs directly.
+/// An exception from either stops `f` through its [`RunControl`] (at the run's next check,
+/// every [`CHECK_EVERY`](crate::CHECK_EVERY) steps) and is raised. Short work runs directly.
 pub fn interruptible<R: Send>(
     py: Python<'_>,
     total_steps: u64,

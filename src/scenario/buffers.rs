@@ -1,7 +1,8 @@
 //! A trace written in place, into room allocated before the run: the caller's buffers
 //! ([`ValidScenario::run_into`], e.g. numpy arrays, or buffers reused from run to run) or a
 //! zeroed [`Trace`]. The pages of a long one are touched on a helper thread ahead of the
-//! writer, so that their first-touch faults (a few µs each in a VM) leave the run's thread.
+//! writer, so that their first-touch faults (slow in a VM: docs/benchmarks.md, "One closed
+//! loop") leave the run's thread.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver};

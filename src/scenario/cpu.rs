@@ -9,9 +9,9 @@ use crate::trajectory::Trajectory;
 /// [`ClosedLoop::run`] compiled for AVX2 when this CPU has it (x86-64-v3, chosen at run time
 /// by `pulp`), else for the baseline: the step loop and what it inlines get the three-operand
 /// (VEX) forms, which save register copies, and the RBF distances get vector registers twice
-/// as wide. A paper step takes 2408 instructions instead of 2827 (callgrind), and 0.7–0.9× the
-/// time. Not AVX-512, which the lanes use: for this loop it measured 1.2–1.35× slower than AVX2
-/// on this project's machine (Intel Xeon). The results are the same bit for bit on every path:
+/// as wide: fewer instructions and less time a step. Not AVX-512, which the lanes use: this loop
+/// measured slower in it than in AVX2 (the figures of both choices: docs/benchmarks.md, "One
+/// closed loop"). The results are the same bit for bit on every path:
 /// each operation is the same IEEE one (Rust never fuses a product and a sum into an FMA), and
 /// libm's `exp` and `sin_cos` are called as before.
 pub(super) fn run_for_cpu<'a, P, C, R, S, K>(

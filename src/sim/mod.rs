@@ -217,8 +217,9 @@ pub trait Recorder<T: Scalar> {
     }
 }
 
-/// The default steps between two [`Recorder::should_stop`] questions (about 1 ms of a paper
-/// run).
+/// The default steps between two [`Recorder::should_stop`] questions: few enough that a stop
+/// is answered at once for a person, many enough that asking costs nothing against the steps
+/// (their time on a paper run: docs/benchmarks.md, "One closed loop").
 pub const CHECK_EVERY: u64 = 4096;
 
 impl<T: Scalar, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
