@@ -12,7 +12,7 @@ use super::words::integer_range;
 use super::ParameterError;
 
 /// A value as the user gave it: what a Python object, a TOML value or a Rust literal becomes
-/// before it is read into a [`Scenario`].
+/// before it is read into a [`Scenario`](super::Scenario).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Input {
     /// `None`: unsets an optional field.
