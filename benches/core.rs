@@ -142,17 +142,26 @@ fn bench_floor(c: &mut Criterion) {
 /// 64 paper runs (ASMC-RBF, 0.5 s each) on one core, their true plants spread ±30 %: one by one
 /// and in lanes of each precision. Throughput in simulation steps.
 fn bench_lanes(c: &mut Criterion) {
-    use omnismc::scenario::{run_lanes, Precision, RobotSpec, RunControl, Scenario};
+    use omnismc::scenario::{run_lanes, Precision, RunControl, Scenario};
+    use omnismc::RobotParams;
     let scenarios: Vec<_> = (0..64)
         .map(|i| {
             let f = 1.0 + 0.6 * ((f64::from(i) * 0.618_034).fract() - 0.5);
             Scenario {
                 t_end: 0.5,
                 seed: u64::from(i as u32),
-                plant_params: RobotSpec {
-                    mass: 9.4 * f,
-                    wheel_friction: 0.1889 / f,
-                    ..Default::default()
+                plant_params: {
+                    let p = RobotParams::<f64>::table1();
+                    RobotParams::new(
+                        p.mass() * f,
+                        p.body_inertia(),
+                        p.wheel_distance(),
+                        p.drive_gain(),
+                        p.wheel_friction() / f,
+                        p.wheel_inertia(),
+                        p.wheel_radius(),
+                    )
+                    .unwrap()
                 },
                 ..Scenario::default()
             }

@@ -11,7 +11,12 @@ use crate::real::{lit, to_f64, Real, Scalar};
 ///
 /// Construct with [`RobotParams::new`], which validates every field; the fields are read through
 /// accessors so that a `RobotParams` is always valid.
+///
+/// With the `std` feature it is serde data, a scenario's `params` table: the fields by name, a
+/// missing one Table 1's value, an unknown one refused, and the whole checked by
+/// [`RobotParams::new`] as it is read (its error as serde's message).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "std", derive(serde::Serialize))]
 pub struct RobotParams<T> {
     mass: T,
     body_inertia: T,
@@ -303,5 +308,62 @@ impl<T: Real> RobotParams<T> {
 impl<T: Scalar> Default for RobotParams<T> {
     fn default() -> Self {
         Self::table1()
+    }
+}
+
+/// A `RobotParams` read as data and checked by [`RobotParams::new`].
+#[cfg(feature = "std")]
+mod data {
+    use super::RobotParams;
+    use crate::real::Scalar;
+
+    /// The fields of a [`RobotParams`] as given, before they are checked; a missing one takes
+    /// Table 1's value. Named in serde's messages as the type it is read for.
+    #[derive(serde::Deserialize)]
+    #[serde(
+        expecting = "struct RobotParams",
+        deny_unknown_fields,
+        default,
+        bound(deserialize = "T: Scalar + serde::Deserialize<'de>")
+    )]
+    struct Fields<T> {
+        mass: T,
+        body_inertia: T,
+        wheel_distance: T,
+        drive_gain: T,
+        wheel_friction: T,
+        wheel_inertia: T,
+        wheel_radius: T,
+    }
+
+    impl<T: Scalar> Default for Fields<T> {
+        fn default() -> Self {
+            let p = RobotParams::<T>::table1();
+            Self {
+                mass: p.mass,
+                body_inertia: p.body_inertia,
+                wheel_distance: p.wheel_distance,
+                drive_gain: p.drive_gain,
+                wheel_friction: p.wheel_friction,
+                wheel_inertia: p.wheel_inertia,
+                wheel_radius: p.wheel_radius,
+            }
+        }
+    }
+
+    impl<'de, T: Scalar + serde::Deserialize<'de>> serde::Deserialize<'de> for RobotParams<T> {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            let f = Fields::<T>::deserialize(d)?;
+            RobotParams::new(
+                f.mass,
+                f.body_inertia,
+                f.wheel_distance,
+                f.drive_gain,
+                f.wheel_friction,
+                f.wheel_inertia,
+                f.wheel_radius,
+            )
+            .map_err(serde::de::Error::custom)
+        }
     }
 }

@@ -9,24 +9,32 @@ use omnismc::controller::Switching;
 use omnismc::lanes::{fast_sin_cos, FAST_SIN_COS_ULP};
 use omnismc::scenario::{
     run_batch, run_lanes, AsmcRbfSpec, ControllerSpec, DisturbanceSpec, NoiseSpec, Outcome,
-    Precision, RobotSpec, RunControl, Scenario, SinusoidSpec, ValidScenario,
+    Precision, RunControl, Scenario, SinusoidSpec, ValidScenario,
 };
-use omnismc::{Error, MetricsSettings};
+use omnismc::{Error, MetricsSettings, RobotParams};
 
 /// `n` variations of `base`: random true plants, starts, seeds and disturbances.
 fn variations(base: &Scenario, n: usize, seed: u64) -> Vec<ValidScenario> {
     let mut r = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
     (0..n)
         .map(|i| {
-            let p = RobotSpec::default();
-            let plant = RobotSpec {
-                mass: r.around(p.mass, 0.3),
-                body_inertia: r.around(p.body_inertia, 0.3),
-                wheel_friction: r.around(p.wheel_friction, 0.3),
-                wheel_inertia: r.around(p.wheel_inertia, 0.3),
-                drive_gain: r.around(p.drive_gain, 0.2),
-                ..p
-            };
+            let p = RobotParams::<f64>::table1();
+            // Drawn in this order (the seeds' plants as they were).
+            let mass = r.around(p.mass(), 0.3);
+            let body_inertia = r.around(p.body_inertia(), 0.3);
+            let wheel_friction = r.around(p.wheel_friction(), 0.3);
+            let wheel_inertia = r.around(p.wheel_inertia(), 0.3);
+            let drive_gain = r.around(p.drive_gain(), 0.2);
+            let plant = RobotParams::new(
+                mass,
+                body_inertia,
+                p.wheel_distance(),
+                drive_gain,
+                wheel_friction,
+                wheel_inertia,
+                p.wheel_radius(),
+            )
+            .unwrap();
             let disturbance = match i % 3 {
                 0 => None,
                 1 => Some(DisturbanceSpec::Sinusoid(SinusoidSpec {

@@ -350,3 +350,74 @@ fn a_long_data_reference_is_summarised_not_listed() {
     assert_eq!(a.values, b.values);
     assert_eq!(a.times[1], 2e-3);
 }
+
+/// Robot parameters are checked as they are read (`RobotParams` is serde data that is always
+/// valid): the error is the one the constructor gives, placed at the field's path, its value
+/// the one given (not the message's rounding of it), wherever the parameters are read.
+#[test]
+fn robot_parameters_refused_as_read_say_what_the_constructor_says() {
+    use omnismc::scenario::{patch, ParameterError};
+    use omnismc::RobotParams;
+    let t = RobotParams::<f64>::table1();
+    let with = |field: &str, v: f64| {
+        let mut f = [
+            ("mass", t.mass()),
+            ("body_inertia", t.body_inertia()),
+            ("wheel_distance", t.wheel_distance()),
+            ("drive_gain", t.drive_gain()),
+            ("wheel_friction", t.wheel_friction()),
+            ("wheel_inertia", t.wheel_inertia()),
+            ("wheel_radius", t.wheel_radius()),
+        ];
+        for (name, value) in &mut f {
+            if *name == field {
+                *value = v;
+            }
+        }
+        let [m, iv, l, k, c, iw, r] = f.map(|(_, v)| v);
+        RobotParams::new(m, iv, l, k, c, iw, r).expect_err(field)
+    };
+    let cases = [
+        ("mass", Input::Float(-1.0), -1.0),
+        ("mass", Input::Int(-3), -3.0),
+        (
+            "wheel_friction",
+            Input::Float(-0.123_456_789_012_345),
+            -0.123_456_789_012_345,
+        ),
+        ("wheel_radius", Input::Float(1e-320), 1e-320),
+        ("wheel_distance", Input::Float(1e300), 1e300),
+        ("mass", Input::Float(1e308), 1e308),
+    ];
+    for (field, given, value) in cases {
+        let core = with(field, value);
+        for place in ["params", "plant_params", "drift.target"] {
+            let fields = Input::map([(field, given.clone())]);
+            let input = match place.split_once('.') {
+                Some((outer, inner)) => Input::map([(
+                    outer,
+                    Input::map([
+                        (inner, fields),
+                        ("start", Input::Float(0.0)),
+                        ("duration", Input::Float(1.0)),
+                    ]),
+                )]),
+                None => Input::map([(place, fields)]),
+            };
+            let e = Scenario::default().with(&input).expect_err(place);
+            assert_eq!(e, ParameterError::at(place, core), "{place}: {e}");
+        }
+        // A part read alone (Python's `RobotParams(**fields)`), at the top level.
+        let e = patch(&t, &Input::map([(field, given.clone())])).expect_err(field);
+        assert_eq!(e, ParameterError::at("", core), "{e}");
+    }
+    // Read straight by serde: the same check, Table 1 where a field is missing, the same data
+    // written back.
+    let e = serde_json::from_str::<RobotParams<f64>>(r#"{"mass": -1}"#).expect_err("mass");
+    assert_eq!(e.to_string(), with("mass", -1.0).to_string());
+    let p: RobotParams<f64> = serde_json::from_str(r#"{"mass": 12.5}"#).expect("valid");
+    assert_eq!((p.mass(), p.wheel_radius()), (12.5, t.wheel_radius()));
+    let back: RobotParams<f64> =
+        serde_json::from_value(serde_json::to_value(p).expect("data")).expect("valid");
+    assert_eq!(back, p);
+}

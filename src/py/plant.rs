@@ -11,7 +11,7 @@ use pyo3::types::{PyDict, PyTuple};
 
 use super::convert::{self, floats, input, to_py};
 use super::{errors, run::interruptible};
-use crate::scenario::{self, Input, RobotSpec};
+use crate::scenario::{self, Input};
 use crate::{Plant as CorePlant, RobotParams as CoreParams, State};
 
 /// Physical parameters of the robot (Table 1 where not given), SI units; validated on
@@ -24,7 +24,7 @@ pub struct RobotParams {
 
 impl RobotParams {
     pub fn as_input(&self) -> Input {
-        Input::from(&serde_json::to_value(RobotSpec::from(self.inner)).unwrap_or_default())
+        Input::from(&serde_json::to_value(self.inner).unwrap_or_default())
     }
 }
 
@@ -32,14 +32,14 @@ fn build(py: Python<'_>, fields: &Input) -> PyResult<RobotParams> {
     build_at(py, fields, "")
 }
 
-/// The parameters of `fields`, errors naming them under `at` (e.g. `params.mass`).
+/// The parameters of `fields` (Table 1's where not given), errors naming them under `at`
+/// (e.g. `params.mass`).
 fn build_at(py: Python<'_>, fields: &Input, at: &str) -> PyResult<RobotParams> {
     let prefixed = |mut e: scenario::ParameterError| {
         e.field = scenario::join_path(at, &e.field);
         errors::parameter(py, &e)
     };
-    let spec = scenario::patch(&RobotSpec::default(), fields).map_err(prefixed)?;
-    let inner = spec.build(at).map_err(|e| errors::parameter(py, &e))?;
+    let inner = scenario::patch(&CoreParams::table1(), fields).map_err(prefixed)?;
     Ok(RobotParams { inner })
 }
 
@@ -60,13 +60,13 @@ impl RobotParams {
     /// A field: `mass` (kg), `body_inertia` (kg·m²), `wheel_distance` (m), `drive_gain`,
     /// `wheel_friction` (kg·m²/s), `wheel_inertia` (kg·m²), `wheel_radius` (m).
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        convert::field(py, &RobotSpec::from(self.inner), "RobotParams", name)
+        convert::field(py, &self.inner, "RobotParams", name)
     }
 
     /// Every field as a dict: `RobotParams(**p.to_dict()) == p`.
     #[allow(clippy::wrong_self_convention)] // Python's name; pyo3 passes `&self`
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &RobotSpec::from(self.inner))
+        to_py(py, &self.inner)
     }
 
     /// The derived coefficients a1, a2, a2_body, a3, b1, b2.
@@ -99,7 +99,7 @@ impl RobotParams {
     }
 
     fn __repr__(&self) -> String {
-        let fields = match serde_json::to_value(RobotSpec::from(self.inner)) {
+        let fields = match serde_json::to_value(self.inner) {
             Ok(serde_json::Value::Object(m)) => m
                 .iter()
                 .map(|(k, v)| format!("{k}={v}"))

@@ -66,7 +66,7 @@ pub fn join_path(prefix: &str, field: &str) -> String {
 pub use input::Input;
 pub use lanes::{run_lanes, Precision};
 pub use overrides::patch;
-pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, RobotSpec, SinusoidSpec};
+pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, SinusoidSpec};
 pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};
 pub use record::{RunControl, Trace, MAX_TRACE_ROWS, TRACE_FIELDS};
 pub use reference::{
@@ -80,6 +80,7 @@ pub use step::Stepper;
 
 use crate::controller::SlidingSurface;
 use crate::metrics::MetricsSettings;
+use crate::params::RobotParams;
 
 /// Everything one closed-loop run needs. Settings only: running it does not change it.
 /// Missing fields take the defaults given here (the paper's nominal scenario with its ASMC-RBF).
@@ -99,9 +100,9 @@ pub struct Scenario {
     /// `state_bound`; `None` (default): at rest on the reference's pose at t = 0.
     pub initial_state: Option<[f64; 6]>,
     /// The robot the controller believes in (its model). Default Table 1.
-    pub params: RobotSpec,
+    pub params: RobotParams<f64>,
     /// The true plant at t = 0. Default Table 1.
-    pub plant_params: RobotSpec,
+    pub plant_params: RobotParams<f64>,
     /// Drift of the true plant's parameters in time; `None` (default): fixed.
     pub drift: Option<DriftSpec>,
     /// Additive disturbance on the accelerations; `None` (default): none.
@@ -166,8 +167,8 @@ impl Default for Scenario {
             t_end: 5.0,
             control_period: 1e-4,
             initial_state: None,
-            params: RobotSpec::default(),
-            plant_params: RobotSpec::default(),
+            params: RobotParams::table1(),
+            plant_params: RobotParams::table1(),
             drift: None,
             disturbance: None,
             noise: None,
@@ -224,11 +225,11 @@ impl Scenario {
                 }))
             }
             "varying" => {
-                let target = crate::RobotParams::table1()
+                let target = RobotParams::table1()
                     .scaled(1.2, 1.25, 1.1)
                     .map_err(|e| ParameterError::at("drift.target", e))?;
                 s.drift = Some(DriftSpec {
-                    target: target.into(),
+                    target,
                     start: 1.0,
                     duration: 2.0,
                 })

@@ -1,4 +1,5 @@
-//! The plain-data pieces of a scenario: robot parameters, drift, disturbance, noise.
+//! The plain-data pieces of a scenario: drift, disturbance, noise (the robot's parameters are
+//! the core's [`RobotParams`], serde data itself).
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -8,70 +9,13 @@ use crate::error::{check, Expected};
 use crate::noise::PoseNoise;
 use crate::params::RobotParams;
 
-/// Physical parameters of the robot as data, SI units (see [`RobotParams`]); missing fields
-/// take Table 1's values.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RobotSpec {
-    /// Robot mass M, kg (> 0). Table 1: 9.4.
-    pub mass: f64,
-    /// Body moment of inertia I_v, kg·m² (> 0). Table 1: 11.25.
-    pub body_inertia: f64,
-    /// Centre-to-wheel distance L, m (> 0). Table 1: 0.178.
-    pub wheel_distance: f64,
-    /// Driving gain k, N·m per unit input (> 0). Table 1: 0.448.
-    pub drive_gain: f64,
-    /// Viscous friction per wheel c, N·m·s/rad (≥ 0). Table 1: 0.1889.
-    pub wheel_friction: f64,
-    /// Wheel moment of inertia I_w, kg·m² (≥ 0). Table 1: 0.02108.
-    pub wheel_inertia: f64,
-    /// Wheel radius r, m (> 0). Table 1: 0.0245.
-    pub wheel_radius: f64,
-}
-
-impl From<RobotParams<f64>> for RobotSpec {
-    fn from(p: RobotParams<f64>) -> Self {
-        Self {
-            mass: p.mass(),
-            body_inertia: p.body_inertia(),
-            wheel_distance: p.wheel_distance(),
-            drive_gain: p.drive_gain(),
-            wheel_friction: p.wheel_friction(),
-            wheel_inertia: p.wheel_inertia(),
-            wheel_radius: p.wheel_radius(),
-        }
-    }
-}
-
-impl Default for RobotSpec {
-    fn default() -> Self {
-        RobotParams::table1().into()
-    }
-}
-
-impl RobotSpec {
-    /// The validated parameters; errors name the field under `at`.
-    pub fn build(&self, at: &str) -> Result<RobotParams<f64>, ParameterError> {
-        RobotParams::new(
-            self.mass,
-            self.body_inertia,
-            self.wheel_distance,
-            self.drive_gain,
-            self.wheel_friction,
-            self.wheel_inertia,
-            self.wheel_radius,
-        )
-        .map_err(|e| ParameterError::at(at, e))
-    }
-}
-
 /// The true plant's parameters drifting from `plant_params` to `target`, linearly over
 /// `[start, start + duration]`, then held.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DriftSpec {
     /// Parameters at the end of the drift.
-    pub target: RobotSpec,
+    pub target: RobotParams<f64>,
     /// Drift start, s (≥ 0).
     pub start: f64,
     /// Drift duration, s (≥ 0; 0 is a step change).
@@ -82,7 +26,7 @@ impl DriftSpec {
     pub(crate) fn build(&self) -> Result<(RobotParams<f64>, f64, f64), ParameterError> {
         let at = |e| ParameterError::at("drift", e);
         Ok((
-            self.target.build("drift.target")?,
+            self.target,
             check("start", self.start, Expected::NonNegative).map_err(at)?,
             check("duration", self.duration, Expected::NonNegative).map_err(at)?,
         ))

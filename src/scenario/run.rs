@@ -95,9 +95,9 @@ impl Scenario {
             .and_then(|c| c.with_actuator_limits(self.input_limit, self.rate_limit))
             .map_err(top)?;
         let config = with_output_effects(self, config)?;
-        let model = self.params.build("params")?;
+        let model = self.params;
         let plant = ScenarioPlant {
-            initial: Plant::new(self.plant_params.build("plant_params")?),
+            initial: Plant::new(self.plant_params),
             drift: match &self.drift {
                 None => None,
                 Some(d) => {

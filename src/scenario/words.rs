@@ -68,6 +68,9 @@ pub(super) fn from_serde(
             expected,
         };
     }
+    if let Some(e) = checked_on_read(&path, &message, at) {
+        return e;
+    }
     let expected = message
         .rsplit_once(", expected ")
         .map(|(_, x)| x)
@@ -79,7 +82,36 @@ pub(super) fn from_serde(
     }
 }
 
-/// What serde expected (its words: `f64`, `struct RobotSpec`, `newtype variant`, …) in the
+/// The error of a type checked as it is read (e.g. [`RobotParams`](crate::RobotParams), by
+/// its constructor), which serde carries as its message: the core [`Error`](crate::Error)'s own
+/// words, `invalid {field} = {value}: expected {expected}`. The same [`ParameterError`] as
+/// [`ParameterError::at`] makes of that error under `path`, the value taken from the input
+/// (the message rounds it) where it is there.
+fn checked_on_read(path: &str, message: &str, at: Option<&Value>) -> Option<ParameterError> {
+    let rest = message.strip_prefix("invalid ")?;
+    let (field, rest) = match rest.strip_prefix("value ") {
+        Some(rest) => ("", rest),
+        None => rest.split_once(" = ")?,
+    };
+    let named = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '[' | ']');
+    if !field.chars().all(named) {
+        return None;
+    }
+    let (shown, expected) = rest.split_once(": expected ")?;
+    let shown: f64 = shown.parse().ok()?;
+    let value = at
+        .filter(|_| !field.is_empty())
+        .and_then(|v| v.get(field))
+        .and_then(Value::as_f64)
+        .unwrap_or(shown);
+    Some(ParameterError::new(
+        join(path, field),
+        Input::Float(value),
+        expected,
+    ))
+}
+
+/// What serde expected (its words: `f64`, `struct RobotParams`, `newtype variant`, …) in the
 /// user's words, for the field at `path`.
 fn in_users_words(path: &str, expected: &str) -> String {
     let tagged = matches!(
@@ -206,7 +238,7 @@ fn fields_of(type_name: &str) -> Option<String> {
         Some(known.replace('`', ""))
     }
     match type_name {
-        "RobotSpec" => probe::<parts::RobotSpec>(),
+        "RobotParams" => probe::<crate::RobotParams<f64>>(),
         "DriftSpec" => probe::<parts::DriftSpec>(),
         "SinusoidSpec" => probe::<parts::SinusoidSpec>(),
         "NoiseSpec" => probe::<parts::NoiseSpec>(),
