@@ -16,7 +16,8 @@
 //! * `simd_max(a, b)` is `if a >= b { a } else { b }` and `simd_min(a, b)` `if a <= b { a }
 //!   else { b }` (simba's): with a NaN they return the second argument, and of ±0 the first.
 //!   (`f64::max` would return the number beside a NaN; where the crate's arithmetic sees no NaN,
-//!   which its refusals of non-finite samples ensure, the two agree bit for bit.)
+//!   which its refusals of non-finite samples ensure, the two agree bit for bit.) The metrics'
+//!   peaks use [`Real::max_num`], which is `f64::max` run by run, as they always did.
 //! * [`Real::clamp_to`] is `if x < lo { lo } else if x > hi { hi } else { x }` (`f64::clamp`'s):
 //!   a NaN passes through. (simba's `simd_clamp` on `AutoSimd` is `max` then `min`, which would
 //!   turn a NaN into `lo`: it is not used.)

@@ -5,10 +5,10 @@ use std::vec::Vec;
 
 use super::lanes::in_lanes;
 use super::record::RunControl;
-#[cfg(feature = "parallel")]
-use super::record::MAX_TRACE_ROWS;
 use super::run::{Outcome, ValidScenario};
 use super::sil::ScenarioSensor;
+#[cfg(feature = "parallel")]
+use super::trace::MAX_TRACE_ROWS;
 use super::Scenario;
 use crate::error::Error;
 #[cfg(feature = "parallel")]

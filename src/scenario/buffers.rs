@@ -8,8 +8,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver};
 use std::sync::Mutex;
 
-use super::record::{RunControl, RunRecorder, COLUMNS, TRACE_FIELDS};
+use super::record::{RunControl, RunRecorder};
 use super::run::{with_builtin, ValidScenario};
+use super::trace::{Rows, COLUMNS, TRACE_FIELDS};
 use crate::controller::Controller;
 use crate::error::{Error, Expected};
 use crate::metrics::Metrics;
@@ -222,134 +223,6 @@ impl Recorder<f64> for InPlace<'_, '_, '_, '_> {
     #[inline]
     fn check_interval(&self) -> u64 {
         self.rec.check_interval()
-    }
-}
-
-/// Calls `f` with the values of one trace row of `s`, column by column (in the order of
-/// [`TRACE_FIELDS`]).
-#[inline]
-pub(super) fn row<R>(s: &Sample<'_, f64>, f: impl FnOnce([&[f64]; COLUMNS]) -> R) -> R {
-    let d = &s.diagnostics;
-    let e = s.error();
-    f([
-        core::slice::from_ref(&s.t),
-        s.state.as_slice(),
-        s.reference.position.as_slice(),
-        s.measured.fixed_rows::<3>(0).as_slice(),
-        e.as_slice(),
-        d.u.as_slice(),
-        d.sliding.as_slice(),
-        d.estimate.as_slice(),
-        s.adaptation,
-    ])
-}
-
-/// A trace row's column values by their number: the common widths as arrays, so that their
-/// copies are a few moves (a slice's copy is a `memcpy` call, dearer than the values).
-pub(super) enum Width<'a> {
-    One(&'a [f64; 1]),
-    Three(&'a [f64; 3]),
-    Six(&'a [f64; 6]),
-    Any(&'a [f64]),
-}
-
-impl<'a> Width<'a> {
-    #[inline(always)]
-    pub(super) fn of(x: &'a [f64]) -> Self {
-        if let Ok(a) = x.try_into() {
-            Width::One(a)
-        } else if let Ok(a) = x.try_into() {
-            Width::Three(a)
-        } else if let Ok(a) = x.try_into() {
-            Width::Six(a)
-        } else {
-            Width::Any(x)
-        }
-    }
-
-    /// Copies the values into `dst`, as long as they are.
-    #[inline(always)]
-    fn copy_to(&self, dst: &mut [f64]) {
-        fn fixed<const N: usize>(dst: &mut [f64], src: &[f64; N]) {
-            if let Ok(d) = <&mut [f64; N]>::try_from(dst) {
-                *d = *src;
-            }
-        }
-        match self {
-            Width::One(x) => fixed(dst, x),
-            Width::Three(x) => fixed(dst, x),
-            Width::Six(x) => fixed(dst, x),
-            Width::Any(x) => dst.copy_from_slice(x),
-        }
-    }
-}
-
-/// Rows of a trace in memory: every column's slice of them, with its values per row.
-#[derive(Default)]
-pub(super) struct Rows<'a>([(&'a mut [f64], usize); COLUMNS]);
-
-impl<'a> Rows<'a> {
-    /// The columns in the order of [`TRACE_FIELDS`], each `rows ×` its values per row long.
-    pub(super) fn new(columns: [(&'a mut [f64], usize); COLUMNS]) -> Self {
-        Self(columns)
-    }
-
-    /// Number of rows.
-    fn len(&self) -> usize {
-        self.0.first().map_or(0, |(t, m)| t.len() / (*m).max(1))
-    }
-
-    fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    fn row_bytes(&self) -> usize {
-        self.0.iter().map(|(_, m)| m * 8).sum()
-    }
-
-    fn bytes(&self) -> usize {
-        self.len().saturating_mul(self.row_bytes())
-    }
-
-    /// Writes `s` as row `r`; `false` when there is no row `r`.
-    #[inline]
-    fn write(&mut self, r: usize, s: &Sample<'_, f64>) -> bool {
-        if r >= self.len() {
-            return false;
-        }
-        row(s, |values| {
-            for ((dst, m), x) in self.0.iter_mut().zip(values) {
-                if let Some(d) = dst.get_mut(r * *m..(r + 1) * *m) {
-                    Width::of(x).copy_to(d);
-                }
-            }
-        });
-        true
-    }
-
-    /// The first `n` rows (all there are when fewer), split off the front.
-    fn split_front(&mut self, n: usize) -> Rows<'a> {
-        let mut front = Rows::default();
-        for ((f, fm), (rest, m)) in front.0.iter_mut().zip(self.0.iter_mut()) {
-            let all = core::mem::take(rest);
-            let (a, b) = all.split_at_mut(n.saturating_mul(*m).min(all.len()));
-            (*f, *fm, *rest) = (a, *m, b);
-        }
-        front
-    }
-
-    /// Writes a zero in every page of the rows: the page faults happen here, on the thread
-    /// that calls this.
-    fn touch(&mut self) {
-        const PAGE: usize = 512; // f64 in a 4 KiB page
-        for (v, _) in self.0.iter_mut() {
-            for x in v.iter_mut().step_by(PAGE) {
-                *x = 0.0;
-            }
-            if let Some(x) = v.last_mut() {
-                *x = 0.0;
-            }
-        }
     }
 }
 

@@ -4,7 +4,7 @@ use std::string::{String, ToString};
 
 use serde_json::Value;
 
-use super::input::to_value;
+use super::overrides::to_value;
 use super::{Input, ParameterError, Scenario};
 
 fn from_toml_value(v: toml::Value) -> Input {

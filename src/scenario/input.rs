@@ -1,15 +1,12 @@
 //! The value of an input as the user gave it ([`Input`]: from Python, TOML or Rust), and its
-//! conversions to and from the generic values serde reads a scenario from.
+//! conversion from the generic values serde reads a scenario from (the other way, with its
+//! checks, is the override rules' `overrides::to_value`).
 
 use core::fmt;
 use std::string::String;
 use std::vec::Vec;
 
-use serde_json::{Map, Number, Value};
-
-use super::error::join;
-use super::words::integer_range;
-use super::ParameterError;
+use serde_json::Value;
 
 /// A value as the user gave it: what a Python object, a TOML value or a Rust literal becomes
 /// before it is read into a [`Scenario`](super::Scenario).
@@ -101,85 +98,9 @@ impl fmt::Display for Input {
 
 /// The mark of a value no field can hold ([`Input::Unsupported`]) in a generic value: serde then
 /// refuses it as the field would any wrong value, and its error says what the field takes.
-const UNSUPPORTED: char = '\u{0}';
+pub(super) const UNSUPPORTED: char = '\u{0}';
 
 /// The description of the value no field can hold that a generic string marks, if it is one.
 pub(super) fn unsupported(s: &str) -> Option<&str> {
     s.strip_prefix(UNSUPPORTED)
-}
-
-/// The generic value of an input; every number must be finite and every integer must fit
-/// 64 bits (a scenario holds nothing else).
-pub(super) fn to_value(input: &Input, path: &str) -> Result<Value, ParameterError> {
-    to_value_without(input, path, &[])
-}
-
-/// As [`to_value`], with an empty list at each path of `lifted` (a column taken out before).
-pub(super) fn to_value_without(
-    input: &Input,
-    path: &str,
-    lifted: &[String],
-) -> Result<Value, ParameterError> {
-    if !lifted.is_empty() && lifted.iter().any(|p| p == path) {
-        return Ok(Value::Array(Vec::new()));
-    }
-    let to_value = |input: &Input, path: &str| to_value_without(input, path, lifted);
-    let bad = |expected: &str| ParameterError::new(path, input.clone(), expected);
-    Ok(match input {
-        Input::Null => Value::Null,
-        Input::Bool(b) => Value::Bool(*b),
-        Input::Int(i) => {
-            if let Ok(v) = i64::try_from(*i) {
-                Value::Number(v.into())
-            } else if let Ok(v) = u64::try_from(*i) {
-                Value::Number(v.into())
-            } else {
-                return Err(bad(
-                    integer_range(path).unwrap_or("a whole number that fits in 64 bits")
-                ));
-            }
-        }
-        Input::Float(x) => {
-            Value::Number(Number::from_f64(*x).ok_or_else(|| bad("a finite number"))?)
-        }
-        Input::Str(s) => Value::String(s.clone()),
-        Input::List(items) => Value::Array(
-            items
-                .iter()
-                .enumerate()
-                .map(|(i, v)| to_value(v, &std::format!("{path}[{i}]")))
-                .collect::<Result<_, _>>()?,
-        ),
-        Input::Map(entries) => {
-            let mut m = Map::new();
-            for (k, v) in entries {
-                m.insert(k.clone(), to_value(v, &join(path, k))?);
-            }
-            Value::Object(m)
-        }
-        // Carried to the field, so that its error says what the field takes.
-        Input::Unsupported(desc) => Value::String(std::format!("{UNSUPPORTED}{desc}")),
-    })
-}
-
-/// A value no field can hold that a string field took: refused, as a string was expected.
-pub(super) fn no_unsupported(read: &Value, path: &str) -> Result<(), ParameterError> {
-    match read {
-        Value::String(s) => match unsupported(s) {
-            Some(desc) => Err(ParameterError::new(
-                path,
-                Input::Unsupported(String::from(desc)),
-                "a string",
-            )),
-            None => Ok(()),
-        },
-        Value::Object(m) => m
-            .iter()
-            .try_for_each(|(k, v)| no_unsupported(v, &join(path, k))),
-        Value::Array(a) => a
-            .iter()
-            .enumerate()
-            .try_for_each(|(i, v)| no_unsupported(v, &std::format!("{path}[{i}]"))),
-        _ => Ok(()),
-    }
 }

@@ -51,6 +51,7 @@ mod run;
 mod sil;
 mod step;
 mod summary;
+mod trace;
 mod words;
 
 use std::string::String;
@@ -71,13 +72,14 @@ pub use input::Input;
 pub use overrides::patch;
 pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, SinusoidSpec};
 pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};
-pub use record::{RunControl, Trace, MAX_TRACE_ROWS, TRACE_FIELDS};
+pub use record::RunControl;
 pub use reference::{
     AnyReference, CircleSpec, FigureEightSpec, LineSpec, ReferenceSpec, SamplesSpec, WaypointsSpec,
 };
 pub use run::{Outcome, ValidScenario};
 pub use sil::DEFAULT_ENCODER_BANDWIDTH;
 pub use step::Stepper;
+pub use trace::{Trace, MAX_TRACE_ROWS, TRACE_FIELDS};
 
 use crate::controller::SlidingSurface;
 use crate::metrics::MetricsSettings;

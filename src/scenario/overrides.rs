@@ -5,11 +5,11 @@ use std::string::String;
 use std::vec::Vec;
 
 use serde::{de::DeserializeOwned, Serialize};
-use serde_json::Value;
+use serde_json::{Map, Number, Value};
 
 use super::error::join;
-use super::input::{no_unsupported, to_value, to_value_without, unsupported, Input};
-use super::words::from_serde;
+use super::input::{unsupported, Input, UNSUPPORTED};
+use super::words::{from_serde, integer_range};
 use super::{columns, controller::ControllerSpec, ParameterError, Scenario};
 
 /// The override rules: a table merges into a table that has every one of its keys; anything
@@ -125,6 +125,82 @@ fn tables_are_tables(given: &Value, read: &Value, path: &str) -> Result<(), Para
             .zip(r)
             .enumerate()
             .try_for_each(|(i, (v, x))| tables_are_tables(v, x, &std::format!("{path}[{i}]"))),
+        _ => Ok(()),
+    }
+}
+
+/// The generic value of an input; every number must be finite and every integer must fit
+/// 64 bits (a scenario holds nothing else).
+pub(super) fn to_value(input: &Input, path: &str) -> Result<Value, ParameterError> {
+    to_value_without(input, path, &[])
+}
+
+/// As [`to_value`], with an empty list at each path of `lifted` (a column taken out before).
+pub(super) fn to_value_without(
+    input: &Input,
+    path: &str,
+    lifted: &[String],
+) -> Result<Value, ParameterError> {
+    if !lifted.is_empty() && lifted.iter().any(|p| p == path) {
+        return Ok(Value::Array(Vec::new()));
+    }
+    let to_value = |input: &Input, path: &str| to_value_without(input, path, lifted);
+    let bad = |expected: &str| ParameterError::new(path, input.clone(), expected);
+    Ok(match input {
+        Input::Null => Value::Null,
+        Input::Bool(b) => Value::Bool(*b),
+        Input::Int(i) => {
+            if let Ok(v) = i64::try_from(*i) {
+                Value::Number(v.into())
+            } else if let Ok(v) = u64::try_from(*i) {
+                Value::Number(v.into())
+            } else {
+                return Err(bad(
+                    integer_range(path).unwrap_or("a whole number that fits in 64 bits")
+                ));
+            }
+        }
+        Input::Float(x) => {
+            Value::Number(Number::from_f64(*x).ok_or_else(|| bad("a finite number"))?)
+        }
+        Input::Str(s) => Value::String(s.clone()),
+        Input::List(items) => Value::Array(
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, v)| to_value(v, &std::format!("{path}[{i}]")))
+                .collect::<Result<_, _>>()?,
+        ),
+        Input::Map(entries) => {
+            let mut m = Map::new();
+            for (k, v) in entries {
+                m.insert(k.clone(), to_value(v, &join(path, k))?);
+            }
+            Value::Object(m)
+        }
+        // Carried to the field, so that its error says what the field takes.
+        Input::Unsupported(desc) => Value::String(std::format!("{UNSUPPORTED}{desc}")),
+    })
+}
+
+/// A value no field can hold that a string field took: refused, as a string was expected.
+pub(super) fn no_unsupported(read: &Value, path: &str) -> Result<(), ParameterError> {
+    match read {
+        Value::String(s) => match unsupported(s) {
+            Some(desc) => Err(ParameterError::new(
+                path,
+                Input::Unsupported(String::from(desc)),
+                "a string",
+            )),
+            None => Ok(()),
+        },
+        Value::Object(m) => m
+            .iter()
+            .try_for_each(|(k, v)| no_unsupported(v, &join(path, k))),
+        Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .try_for_each(|(i, v)| no_unsupported(v, &std::format!("{path}[{i}]"))),
         _ => Ok(()),
     }
 }

@@ -9,8 +9,9 @@ use super::prepare::{
     build_controller, check_limits, check_reference, feasibility_of, input_ranges, start_state,
     Feasibility, RunParts,
 };
-use super::record::{RunControl, RunRecorder, Trace, MAX_TRACE_ROWS};
+use super::record::{RunControl, RunRecorder};
 use super::sil::{with_output_effects, ScenarioSensor};
+use super::trace::{Trace, MAX_TRACE_ROWS};
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
 use crate::controller::{Controller, NET_INPUTS};
