@@ -305,7 +305,7 @@ def monte_carlo_rows(
 
     one = f"Monte Carlo {n} runs: simulate_metrics one by one"
     fns: Dict[str, Callable[[], object]] = {one: lambda: [omnismc.simulate_metrics(s) for s in scenarios]}
-    labels = {"scalar": "runs one after another (before lanes)", "exact": "lanes, exact", "fast": "lanes, fast"}
+    labels = {"one_by_one": "runs one after another (before lanes)", "exact": "lanes, exact", "fast": "lanes, fast"}
     for precision, label in labels.items():
         fns[f"Monte Carlo {n} runs: omnismc, {label}"] = mc(precision)
     exact = mc("exact")()

@@ -174,7 +174,7 @@ fn bench_lanes(c: &mut Criterion) {
     g.throughput(Throughput::Elements(steps));
     g.sample_size(10);
     for (name, p) in [
-        ("one_by_one", Precision::Scalar),
+        ("one_by_one", Precision::OneByOne),
         ("exact", Precision::Exact),
         ("fast", Precision::Fast),
         ("f32", Precision::F32),

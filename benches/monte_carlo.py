@@ -18,7 +18,7 @@ from omnismc.montecarlo import _sample
 
 PERTURB = {"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3, "disturbance": 0.5}
 VARIANTS: Dict[str, Tuple[str, int]] = {
-    "batch before lanes, 2 threads": ("scalar", 2),
+    "batch before lanes, 2 threads": ("one_by_one", 2),
     "lanes exact, 1 thread": ("exact", 1),
     "lanes exact, 2 threads": ("exact", 2),
     "lanes fast, 2 threads": ("fast", 2),

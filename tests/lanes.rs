@@ -187,7 +187,7 @@ fn batches_give_the_same_results_on_any_thread_count_and_group_size() {
     let scenarios = variations(&base("asmc_rbf"), 19, 5);
     let one = run_lanes(&scenarios, false, &RunControl::default(), Precision::Exact);
     for threads in [Some(1), Some(2), Some(3)] {
-        for precision in [Precision::Exact, Precision::Scalar] {
+        for precision in [Precision::Exact, Precision::OneByOne] {
             let batch = run_batch(
                 &scenarios,
                 threads,

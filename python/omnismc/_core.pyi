@@ -33,7 +33,8 @@ __all__ = [
 __version__: str
 #: Runs a group of SIMD lanes steps together.
 LANES: int
-#: The batch precisions: "exact", "fast", "f32", "scalar".
+#: The batch precisions: "exact", "fast", "f32", "one_by_one" ("scalar", its
+#: name before 0.2, is still accepted).
 PRECISIONS: list[str]
 #: The names of the ``omnismc.errors`` classes the extension makes (``src/py/errors.rs``).
 _ERRORS: list[str]

@@ -193,7 +193,7 @@ def monte_carlo(
             value=perturb,
             expected="a dict of spreads",
         )
-    if precision not in _core.PRECISIONS:
+    if precision not in _core.PRECISIONS and precision != "scalar":  # its name before 0.2
         raise ParameterError(
             f"invalid precision = {precision!r}: expected one of {_core.PRECISIONS}",
             field="precision",

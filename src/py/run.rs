@@ -374,7 +374,7 @@ fn run_user<'py, R: Trajectory<f64> + ?Sized>(
 }
 
 /// Runs scenarios in parallel on `threads` threads (None: one per core) with the GIL released,
-/// compatible ones in lanes with `precision` ("exact", "fast", "f32", or "scalar": one by
+/// compatible ones in lanes with `precision` ("exact", "fast", "f32", or "one_by_one": one by
 /// one); a list of results as `simulate` gives, in input order.
 #[pyfunction]
 #[pyo3(signature = (scenarios, threads=None, trace=true, precision=None))]

@@ -31,12 +31,12 @@ pub enum Precision {
     /// stay within 3 % (tests/python/test_lanes.py).
     F32,
     /// One run after another, no lanes (what a batch did before lanes; for comparison).
-    Scalar,
+    OneByOne,
 }
 
 impl Precision {
     /// The names as the Python API spells them.
-    pub const NAMES: [&'static str; 4] = ["exact", "fast", "f32", "scalar"];
+    pub const NAMES: [&'static str; 4] = ["exact", "fast", "f32", "one_by_one"];
 
     /// From its name.
     pub fn from_name(name: &str) -> Option<Self> {
@@ -44,7 +44,8 @@ impl Precision {
             "exact" => Self::Exact,
             "fast" => Self::Fast,
             "f32" => Self::F32,
-            "scalar" => Self::Scalar,
+            // "scalar": its name before 0.2, still read.
+            "one_by_one" | "scalar" => Self::OneByOne,
             _ => return None,
         })
     }
@@ -80,7 +81,7 @@ pub(super) fn plan(scenarios: &[ValidScenario], precision: Precision) -> Vec<Vec
     let mut groups: Vec<(Scenario, Vec<usize>)> = Vec::new();
     let mut items = Vec::new();
     for (i, s) in scenarios.iter().enumerate() {
-        if precision == Precision::Scalar || !s.lane_ready() {
+        if precision == Precision::OneByOne || !s.lane_ready() {
             items.push(std::vec![i]);
             continue;
         }
@@ -144,7 +145,7 @@ pub(super) fn run_item(
         group.iter().map(|s| s.run_with(trace, control)).collect()
     };
     let outcomes = match (members.as_slice(), precision) {
-        ([_], _) | (_, Precision::Scalar) => Some(one_by_one(&members)),
+        ([_], _) | (_, Precision::OneByOne) => Some(one_by_one(&members)),
         (group, Precision::Exact) => in_lanes::<f64, _>(group, trace, control, Exact),
         (group, Precision::Fast) => in_lanes::<f64, _>(group, trace, control, Fast),
         (group, Precision::F32) => in_lanes::<f32, _>(group, trace, control, Fast),

@@ -27,7 +27,7 @@ def perturbed(n: int, t_end: float = 0.4, **overrides) -> list:
 
 def test_the_module_says_its_lanes_and_precisions() -> None:
     assert omnismc._core.LANES == 8
-    assert omnismc._core.PRECISIONS == ["exact", "fast", "f32", "scalar"]
+    assert omnismc._core.PRECISIONS == ["exact", "fast", "f32", "one_by_one"]
 
 
 @pytest.mark.parametrize("threads", [1, 2])
@@ -98,10 +98,20 @@ def test_a_bad_precision_is_refused_naming_the_field() -> None:
         omnismc.monte_carlo(scs[0], 4, precision="f16", progress=False)
 
 
+def test_the_old_name_of_one_by_one_is_still_read() -> None:
+    sc = omnismc.paper_scenario("smc", t_end=0.05, metrics={"steady_state_from": 0.01})
+    (new,) = omnismc.simulate_batch([sc], precision="one_by_one")
+    (old,) = omnismc.simulate_batch([sc], precision="scalar")
+    np.testing.assert_array_equal(new["x"], old["x"])
+    old_mc = omnismc.monte_carlo(sc, 2, precision="scalar", progress=False)
+    new_mc = omnismc.monte_carlo(sc, 2, precision="one_by_one", progress=False)
+    np.testing.assert_array_equal(old_mc.metrics["iae"], new_mc.metrics["iae"])
+
+
 def test_monte_carlo_in_lanes_is_the_runs_one_by_one() -> None:
     base = omnismc.paper_scenario("asmc_rbf", t_end=0.3, metrics={"steady_state_from": 0.1})
     exact = omnismc.monte_carlo(base, 21, perturb=PERTURB, seed=5, progress=False)
-    scalar = omnismc.monte_carlo(base, 21, perturb=PERTURB, seed=5, precision="scalar", progress=False)
+    scalar = omnismc.monte_carlo(base, 21, perturb=PERTURB, seed=5, precision="one_by_one", progress=False)
     for field, values in exact.metrics.items():
         np.testing.assert_array_equal(values, scalar.metrics[field], err_msg=field)
     fast = omnismc.monte_carlo(base, 21, perturb=PERTURB, seed=5, precision="fast", progress=False)

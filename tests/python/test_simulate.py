@@ -182,7 +182,7 @@ def test_a_trace_written_into_numpy_is_the_run_bit_for_bit(t_end: float, disturb
     except omnismc.DivergenceError as e:
         assert disturbance is not None
         ours = e.result
-    (other,) = omnismc.simulate_batch([sc], precision="scalar", raise_on_divergence=False)
+    (other,) = omnismc.simulate_batch([sc], precision="one_by_one", raise_on_divergence=False)
     assert (ours.failure is None) == (disturbance is None) == (other.failure is None)
     n = len(other.t)
     assert n == (round(t_end / 1e-4) + 1 if disturbance is None else len(ours.t)) and n > 100
