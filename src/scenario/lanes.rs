@@ -145,7 +145,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
         .all(|r| matches!(r.sensor, ScenarioSensor::Perfect));
     let recording = runs.iter().any(|r| r.recorder.every > 0);
     let mut adaptation = std::vec![0.0; width];
-    let mut metrics = MetricsRecorder::<F64x8>::new(first.metrics.settings, config.dt()).ok()?;
+    let mut metrics = MetricsRecorder::<F64x8>::new(first.scenario.metrics, config.dt()).ok()?;
     let (period, bound) = (
         config.control_period(),
         lit::<T::Lanes>(config.state_bound()),

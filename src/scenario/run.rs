@@ -53,7 +53,6 @@ pub struct ValidScenario {
     pub(super) scenario: Scenario,
     pub(super) config: SimConfig<f64>,
     model: RobotParams<f64>,
-    pub(super) metrics: MetricsRecorder,
     pub(super) start: State<f64>,
     pub(super) plant: ScenarioPlant,
     pub(super) controller: AnyController,
@@ -118,8 +117,6 @@ impl Scenario {
         self.metrics
             .validate()
             .map_err(|e| ParameterError::at("metrics", e))?;
-        let metrics = MetricsRecorder::new(self.metrics, self.dt)
-            .map_err(|e| ParameterError::at("metrics", e))?;
         let reference = self.reference.build()?;
         check_reference(self, &reference)?;
         let plants = plant.plants();
@@ -132,7 +129,6 @@ impl Scenario {
             scenario: self.clone(),
             config,
             model,
-            metrics,
             start,
             plant,
             controller,
@@ -340,7 +336,8 @@ impl ValidScenario {
         let s = &self.scenario;
         let rows = if trace { self.trace_room()?.0 } else { 0 };
         Ok(RunRecorder {
-            metrics: self.metrics,
+            // Its settings checked by `validate`; `dt` once, from the run's timing.
+            metrics: MetricsRecorder::new(s.metrics, self.config.dt())?,
             trace: Trace::try_with_capacity(rows, width)?,
             every: if trace { s.record_every } else { 0 },
             to_record: 0,
