@@ -142,7 +142,7 @@ fn bench_floor(c: &mut Criterion) {
 /// 64 paper runs (ASMC-RBF, 0.5 s each) on one core, their true plants spread ±30 %: one by one
 /// and in lanes of each precision. Throughput in simulation steps.
 fn bench_lanes(c: &mut Criterion) {
-    use omnismc::scenario::{run_lanes, Precision, RunControl, Scenario};
+    use omnismc::scenario::{run_lanes, Isa, LaneSettings, Precision, RunControl, Scenario};
     use omnismc::RobotParams;
     let scenarios: Vec<_> = (0..64)
         .map(|i| {
@@ -173,15 +173,25 @@ fn bench_lanes(c: &mut Criterion) {
     let mut g = c.benchmark_group("lanes_64_paper_runs");
     g.throughput(Throughput::Elements(steps));
     g.sample_size(10);
-    for (name, p) in [
-        ("one_by_one", Precision::OneByOne),
+    let control = RunControl::default();
+    g.bench_function("one_by_one", |b| {
+        b.iter(|| run_lanes(black_box(&scenarios), false, &control, Precision::OneByOne))
+    });
+    // Each precision on each instruction set this CPU runs (named `exact/avx2` and so on).
+    for (name, precision) in [
         ("exact", Precision::Exact),
         ("fast", Precision::Fast),
         ("f32", Precision::F32),
     ] {
-        g.bench_function(name, |b| {
-            b.iter(|| run_lanes(black_box(&scenarios), false, &RunControl::default(), p))
-        });
+        for isa in Isa::available() {
+            let settings = LaneSettings {
+                precision,
+                isa: Some(isa),
+            };
+            g.bench_function(format!("{name}/{isa}"), |b| {
+                b.iter(|| run_lanes(black_box(&scenarios), false, &control, settings))
+            });
+        }
     }
     g.finish();
 }

@@ -1,6 +1,7 @@
 //! A long paper run for profilers: `cargo run --release --example profile_run [t_end] [mode]`
 //! (default 50 s). `mode`: `metrics` (the default), `trace` (every step kept), or `exact`,
-//! `fast`, `f32`: eight runs in one lane group with that precision, metrics only.
+//! `fast`, `f32`: eight runs in one lane group with that precision, metrics only, on the
+//! instruction set `OMNISMC_LANES_ISA` names (else the fastest measured).
 //! Instructions per step are the difference of two horizons under
 //! `valgrind --tool=callgrind` (per lane-step: divide the lanes' by 8).
 use omnismc::scenario::{run_lanes, Precision, RunControl, Scenario};
@@ -17,7 +18,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     .validate()?;
     if let Some(precision) = Precision::from_name(&mode) {
         let batch = vec![sc; omnismc::lanes::LANES];
-        for out in run_lanes(&batch, false, &RunControl::default(), precision) {
+        for out in run_lanes(&batch, false, &RunControl::default(), precision)? {
             println!(
                 "steady-state error {:.3e} m",
                 out?.metrics.steady_state_error

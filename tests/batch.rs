@@ -2,7 +2,7 @@
 #![cfg(feature = "parallel")]
 
 use omnismc::scenario::{
-    run_batch, ControllerSpec, NoiseSpec, Precision, RunControl, Scenario, ValidScenario,
+    run_batch, ControllerSpec, NoiseSpec, Outcome, Precision, RunControl, Scenario, ValidScenario,
 };
 use omnismc::MetricsSettings;
 
@@ -45,7 +45,12 @@ fn batch_results_are_independent_of_threads() {
         )
         .unwrap();
         for (a, b) in serial.iter().zip(batch) {
-            assert_eq!(a, &b.unwrap(), "threads = {threads:?}");
+            // The same run, whether in lanes or alone.
+            let b = Outcome {
+                lanes: None,
+                ..b.unwrap()
+            };
+            assert_eq!(a, &b, "threads = {threads:?}");
         }
     }
     assert_ne!(serial[0].trace.state, serial[2].trace.state, "seeds differ");

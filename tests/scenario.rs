@@ -592,7 +592,7 @@ fn a_batch_whose_traces_together_do_not_fit_is_refused() {
         Some(1),
         true,
         &Default::default(),
-        Default::default(),
+        omnismc::scenario::Precision::default(),
     ) {
         Err(omnismc::scenario::BatchError::Refused(e)) => {
             assert!(e.to_string().contains("record_every"))

@@ -188,6 +188,8 @@ class SimResult:
     - ``weights``: The controller's adaptation state after each sample: for ASMC-RBF the output
       weights ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt.
     - ``failure``: Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``).
+    - ``lanes_isa``: The instruction set of the SIMD lanes it ran in (``"avx512"``, ``"avx2"`` or
+      ``"baseline"``; see :func:`omnismc.lanes_info`), None when it ran alone.
     """
 
     scenario: Scenario
@@ -202,6 +204,7 @@ class SimResult:
     weights: npt.NDArray[np.float64]
     metrics: Metrics
     failure: Optional[DivergenceError] = None
+    lanes_isa: Optional[str] = None
 
     #: Names of the state components, in the order of ``state``'s columns.
     state_labels = ("x", "y", "phi", "vx", "vy", "omega")
@@ -335,7 +338,8 @@ def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
     arrays = {
         k: raw[k] for k in ("t", "state", "reference", "measured", "error", "control", "sliding", "estimate", "weights")
     }
-    result = SimResult(scenario=scenario, metrics=Metrics._from_dict(raw["metrics"]), failure=failure, **arrays)
+    metrics = Metrics._from_dict(raw["metrics"])
+    result = SimResult(scenario=scenario, metrics=metrics, failure=failure, lanes_isa=raw.get("lanes_isa"), **arrays)
     if failure is not None:
         failure.result = result
     return result
@@ -464,6 +468,7 @@ def simulate_batch(
     controller: Any = None,
     reference: Any = None,
     precision: str = "exact",
+    lanes_isa: Optional[str] = None,
 ) -> List[SimResult]:
     """Runs ``scenarios`` in parallel in Rust (rayon, GIL released), results in input order,
     bit-identical to running each with :func:`simulate` whatever ``threads`` is (None: one
@@ -475,6 +480,11 @@ def simulate_batch(
     (vector ``sin``/``cos`` within 1 ulp of libm's; smooth-switching runs stay within 1e-9 m of
     exact), ``"f32"`` (single-precision lanes; see below) or ``"one_by_one"`` (one run after
     another, for comparison); their speeds are on docs/benchmarks.md ("SIMD lanes").
+    ``lanes_isa``: the lanes' instruction set, ``"avx512"``, ``"avx2"`` or ``"baseline"`` (it
+    must run on this CPU); None or ``"auto"``: the environment variable ``OMNISMC_LANES_ISA``'s,
+    else the fastest on this CPU, measured once a process (:func:`omnismc.lanes_info`). It moves
+    speed only: every instruction set gives the same bits. Each result's ``lanes_isa`` says
+    which ran.
 
     What ``"f32"`` gives: with a boundary layer (``tanh`` or ``saturation`` switching) each
     run's figures within 1 % of f64's. With sign switching (the paper's) a single run's
@@ -499,7 +509,21 @@ def simulate_batch(
             pass  # the core refuses it, naming the argument
         else:
             _warn_short(scenarios)
-    return _batch(scenarios, threads, trace, raise_on_divergence, controller, reference, precision)
+    return _batch(scenarios, threads, trace, raise_on_divergence, controller, reference, precision, lanes_isa)
+
+
+def lanes_info() -> Dict[str, Any]:
+    """Which instruction set the SIMD lanes of :func:`simulate_batch` and
+    :func:`omnismc.monte_carlo` run with here, and why: ``"available"`` (what this CPU runs,
+    widest first), ``"env"`` (``OMNISMC_LANES_ISA``, None when unset) and, for each lane
+    precision (``"exact"``, ``"fast"``, ``"f32"``), a dict of ``"isa"`` (the one a batch takes),
+    ``"source"`` (``"env"`` or ``"measured"``), ``"measured_fastest"`` and
+    ``"ns_per_lane_step"`` (the calibration's best time of one run's step on each instruction
+    set, ns). The calibration runs once a process, at the first batch (a few milliseconds a
+    precision): a wider instruction set is not always faster (docs/benchmarks.md, "SIMD
+    lanes"). Raises :class:`omnismc.ParameterError` for an ``OMNISMC_LANES_ISA`` that is not
+    one of ``"avx512"``, ``"avx2"``, ``"baseline"``, ``"auto"`` or that this CPU does not run."""
+    return cast(Dict[str, Any], _core.lanes_info())
 
 
 def _batch(
@@ -510,6 +534,7 @@ def _batch(
     controller: Any,
     reference: Any,
     precision: str,
+    lanes_isa: Optional[str] = None,
 ) -> List[SimResult]:
     """:func:`simulate_batch` without its warning (for the package's own batches)."""
     if controller is not None or reference is not None:
@@ -522,7 +547,7 @@ def _batch(
             for s in scenarios
         ]
     else:
-        raws = _core.simulate_batch(scenarios, threads, trace, precision)
+        raws = _core.simulate_batch(scenarios, threads, trace, precision, lanes_isa)
         results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
     if raise_on_divergence:
         for i, r in enumerate(results):
@@ -548,5 +573,6 @@ __all__ = [
     "simulate",
     "simulate_metrics",
     "simulate_batch",
+    "lanes_info",
     "ParameterError",
 ]

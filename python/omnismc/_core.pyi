@@ -20,6 +20,7 @@ __all__ = [
     "Stepper",
     "simulate",
     "simulate_batch",
+    "lanes_info",
     "feasibility",
     "controller_names",
     "scenario_names",
@@ -28,6 +29,7 @@ __all__ = [
     "__version__",
     "LANES",
     "PRECISIONS",
+    "LANES_ISAS",
 ]
 
 __version__: str
@@ -36,6 +38,8 @@ LANES: int
 #: The batch precisions: "exact", "fast", "f32", "one_by_one" ("scalar", its
 #: name before 0.2, is still accepted).
 PRECISIONS: list[str]
+#: The lanes' instruction sets: "avx512", "avx2", "baseline".
+LANES_ISAS: list[str]
 #: The names of the ``omnismc.errors`` classes the extension makes (``src/py/errors.rs``).
 _ERRORS: list[str]
 
@@ -209,7 +213,9 @@ def simulate_batch(
     threads: Optional[int] = None,
     trace: bool = True,
     precision: Optional[str] = None,
+    lanes_isa: Optional[str] = None,
 ) -> list[dict[str, Any]]: ...
+def lanes_info() -> dict[str, Any]: ...
 def feasibility(scenario: Scenario) -> dict[str, Optional[float]]: ...
 def controller_names() -> list[str]: ...
 def scenario_names() -> list[str]: ...

@@ -29,7 +29,9 @@ class MonteCarloResult:
     finished (all of them, unless the sweep failed: see :class:`omnismc.SweepError`);
     ``factors`` maps each perturbed parameter to its sampled multipliers (n,); ``disturbance``
     holds the sampled constant offsets (n, 3) and ``seeds`` the noise seeds (n,), all distinct.
-    ``results`` holds the runs' traces when asked for."""
+    ``results`` holds the runs' traces when asked for; ``lanes_isa`` the instruction sets the
+    SIMD lanes ran with (sorted; empty when every run went alone: see
+    :func:`omnismc.lanes_info`)."""
 
     metrics: Dict[str, np.ndarray]
     diverged: np.ndarray
@@ -39,6 +41,7 @@ class MonteCarloResult:
     chunks: int
     results: Optional[List[SimResult]] = field(default=None, repr=False)
     completed: Optional[np.ndarray] = None
+    lanes_isa: Tuple[str, ...] = ()
 
     def to_dict(self) -> Dict[str, np.ndarray]:
         """A column per quantity (name → array, a row per run), as :meth:`to_pandas` and ``omnismc sweep
@@ -96,9 +99,10 @@ def _run_chunk(
     trajectories: bool,
     controller: Any = None,
     precision: str = "exact",
+    lanes_isa: Optional[str] = None,
 ) -> List[SimResult]:
     """One task: a Rust batch; module-level so that it pickles for remote workers."""
-    return _batch(scenarios, threads, trajectories, False, controller, None, precision)
+    return _batch(scenarios, threads, trajectories, False, controller, None, precision, lanes_isa)
 
 
 def _run_chunk_args(args: Tuple[Any, ...]) -> List[SimResult]:
@@ -124,6 +128,7 @@ def monte_carlo(
     threads: Optional[int] = None,
     controller: Any = None,
     precision: str = "exact",
+    lanes_isa: Optional[str] = None,
 ) -> MonteCarloResult:
     """``n`` runs of ``scenario`` with the true plant, disturbance and noise seed sampled from
     a stream seeded by ``seed`` (a whole number in [0, 2**63), as a scenario's seed is).
@@ -152,7 +157,9 @@ def monte_carlo(
     ``tanh`` or ``saturation`` switching each run is within 1 %. An f32 run alone (a chunk's
     last, a group of one) takes ``expf`` where a lane takes the f64 ``exp`` rounded, so
     ``chunk_size`` can move an f32 run by float rounding (docs/benchmarks.md, "SIMD lanes"),
-    not the threads or the executor.
+    not the threads or the executor. ``lanes_isa`` names the lanes' instruction set as for
+    :func:`omnismc.simulate_batch` (on an executor's workers it must run on theirs); the result's
+    ``lanes_isa`` says which ran.
 
     A sweep whose results would take more than half the physical memory is refused up front; a
     ``scenario`` that ends before its steady-state window warns
@@ -200,6 +207,13 @@ def monte_carlo(
             value=precision,
             expected=f"one of {_core.PRECISIONS}",
         )
+    if lanes_isa is not None and (not isinstance(lanes_isa, str) or lanes_isa not in (*_core.LANES_ISAS, "auto")):
+        raise ParameterError(
+            f"invalid lanes_isa = {lanes_isa!r}: expected None, 'auto' or one of {_core.LANES_ISAS}",
+            field="lanes_isa",
+            value=lanes_isa,
+            expected=f"None, 'auto' or one of {_core.LANES_ISAS}",
+        )
     need = n * BYTES_PER_RUN
     if need > _memory_limit():
         raise ParameterError(
@@ -233,6 +247,7 @@ def monte_carlo(
     diverged = np.zeros(n, dtype=bool)
     completed = np.zeros(n, dtype=bool)
     results: Optional[List[SimResult]] = [] if trajectories else None
+    isas: set = set()
 
     def store(k: int, runs: List[SimResult]) -> None:
         lo, hi = bounds[k]
@@ -246,6 +261,8 @@ def monte_carlo(
         if len(runs) != hi - lo:
             raise SweepError(f"chunk {k} came back with {len(runs)} results for {hi - lo} runs")
         for j, run in zip(range(lo, hi), runs):
+            if run.lanes_isa is not None:
+                isas.add(run.lanes_isa)
             failed = run.failure is not None
             diverged[j] = failed
             completed[j] = True
@@ -272,6 +289,7 @@ def monte_carlo(
             chunks=len(bounds),
             results=results,
             completed=completed,
+            lanes_isa=tuple(sorted(isas)),
         )
 
     bar = None
@@ -282,7 +300,7 @@ def monte_carlo(
     try:
         if executor is not None:
             for k in range(len(bounds)):
-                pending[k] = executor.submit(_run_chunk, chunk(k), 1, trajectories, controller, precision)
+                pending[k] = executor.submit(_run_chunk, chunk(k), 1, trajectories, controller, precision, lanes_isa)
                 done = k - MAX_IN_FLIGHT + 1
                 if done >= 0:
                     store(done, pending.pop(done).result())
@@ -291,7 +309,7 @@ def monte_carlo(
                 del pending[k]
         else:
             args = (
-                (chunk(k), 1 if map is not None else threads, trajectories, controller, precision)
+                (chunk(k), 1 if map is not None else threads, trajectories, controller, precision, lanes_isa)
                 for k in range(len(bounds))
             )
             outs: Iterable[Any] = map(_run_chunk_args, args) if map is not None else (_run_chunk_args(a) for a in args)

@@ -30,5 +30,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("LANES", crate::lanes::LANES)?;
     m.add("PRECISIONS", crate::scenario::Precision::NAMES.to_vec())?;
+    m.add("LANES_ISAS", crate::scenario::Isa::NAMES.to_vec())?;
     Ok(())
 }

@@ -16,8 +16,8 @@ use super::scenario::{self, Scenario};
 use super::user::{PyController, PyReference};
 use crate::metrics::Metrics;
 use crate::scenario::{
-    AnyController, BatchError, Input, Outcome, ParameterError, Precision, RunControl,
-    ValidScenario, TRACE_FIELDS,
+    AnyController, BatchError, Input, Isa, IsaSource, LaneSettings, Outcome, ParameterError,
+    Precision, RunControl, ValidScenario, TRACE_FIELDS,
 };
 use crate::Error;
 use crate::{State, Trajectory};
@@ -154,7 +154,9 @@ fn outcome_dict<'py>(
                 .into_any(),
         );
     }
-    result_dict(py, arrays, &outcome.metrics, outcome.error)
+    let d = result_dict(py, arrays, &outcome.metrics, outcome.error)?;
+    d.set_item("lanes_isa", outcome.lanes.map(Isa::name))?;
+    Ok(d)
 }
 
 /// The result dict of a run: its trace arrays (in the order of `TRACE_FIELDS`), metrics and
@@ -373,17 +375,35 @@ fn run_user<'py, R: Trajectory<f64> + ?Sized>(
     })
 }
 
+/// The lanes' instruction set a caller names: `None` or "auto" for the choice of
+/// `OMNISMC_LANES_ISA` or the calibration.
+fn asked_isa(py: Python<'_>, lanes_isa: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Isa>> {
+    match lanes_isa.map(input).transpose()? {
+        None | Some(Input::Null) => Ok(None),
+        Some(Input::Str(name)) if name.trim().eq_ignore_ascii_case("auto") => Ok(None),
+        Some(Input::Str(name)) => Isa::from_name(&name).map(Some).ok_or(Input::Str(name)),
+        Some(other) => Err(other),
+    }
+    .map_err(|bad| {
+        let expected = format!("None, \"auto\" or one of {:?}", Isa::NAMES);
+        errors::parameter(py, &ParameterError::new("lanes_isa", bad, expected))
+    })
+}
+
 /// Runs scenarios in parallel on `threads` threads (None: one per core) with the GIL released,
 /// compatible ones in lanes with `precision` ("exact", "fast", "f32", or "one_by_one": one by
-/// one); a list of results as `simulate` gives, in input order.
+/// one) on the instruction set `lanes_isa` (None: `OMNISMC_LANES_ISA`'s, else the fastest
+/// measured); a list of results as `simulate` gives, in input order, each with "lanes_isa" (the
+/// instruction set of its lanes, None when it ran alone).
 #[pyfunction]
-#[pyo3(signature = (scenarios, threads=None, trace=true, precision=None))]
+#[pyo3(signature = (scenarios, threads=None, trace=true, precision=None, lanes_isa=None))]
 fn simulate_batch<'py>(
     py: Python<'py>,
     scenarios: &Bound<'py, PyAny>,
     threads: Option<&Bound<'py, PyAny>>,
     trace: bool,
     precision: Option<&Bound<'py, PyAny>>,
+    lanes_isa: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let precision = match precision.map(input).transpose()? {
         None | Some(Input::Null) => Ok(Precision::Exact),
@@ -396,6 +416,10 @@ fn simulate_batch<'py>(
             &ParameterError::new("precision", bad, format!("one of {:?}", Precision::NAMES)),
         )
     })?;
+    let settings = LaneSettings {
+        precision,
+        isa: asked_isa(py, lanes_isa)?,
+    };
     let threads = match threads.map(input).transpose()? {
         None | Some(Input::Null) => None,
         Some(Input::Int(t)) if (1..=1024).contains(&t) => Some(t as usize),
@@ -440,10 +464,11 @@ fn simulate_batch<'py>(
         .map(|s| s.config().steps())
         .fold(0u64, u64::saturating_add);
     let outcomes = interruptible(py, steps, None, |c| {
-        crate::scenario::run_batch(&inner, threads, trace, c, precision)
+        crate::scenario::run_batch(&inner, threads, trace, c, settings)
     })?
     .map_err(|e| match e {
         BatchError::Refused(e) => errors::core(py, "", e),
+        BatchError::Isa(e) => errors::parameter(py, &e.into()),
         BatchError::ThreadPool(e) => {
             errors::simulation(py, format!("could not start the thread pool: {e}"))
         }
@@ -481,7 +506,46 @@ fn feasibility<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<B
     Ok(d)
 }
 
+/// The lanes' instruction sets: "available" (what this CPU runs, widest first), "env"
+/// (`OMNISMC_LANES_ISA`, None when unset) and, per lane precision ("exact", "fast", "f32"), the
+/// one a batch would take ("isa"), why ("source": "env" or "measured") and the calibration's
+/// best time of a lane-step on each ("ns_per_lane_step"). Runs the calibration if it has not
+/// run (a few milliseconds per precision, GIL released); an invalid `OMNISMC_LANES_ISA` raises.
+#[pyfunction]
+fn lanes_info(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let available: Vec<&str> = Isa::available().into_iter().map(Isa::name).collect();
+    d.set_item("available", available)?;
+    d.set_item("env", std::env::var(crate::scenario::ISA_ENV).ok())?;
+    for (name, precision) in [
+        ("exact", Precision::Exact),
+        ("fast", Precision::Fast),
+        ("f32", Precision::F32),
+    ] {
+        let path = detached(py, move || crate::scenario::lanes_path(precision, None))?
+            .map_err(|e| errors::parameter(py, &e.into()))?;
+        let calibration = detached(py, move || crate::scenario::calibration(precision))?;
+        let p = PyDict::new(py);
+        p.set_item("isa", path.isa.name())?;
+        let source = match path.source {
+            IsaSource::Env => "env",
+            IsaSource::Measured => "measured",
+            IsaSource::Caller => "caller",
+        };
+        p.set_item("source", source)?;
+        let times = PyDict::new(py);
+        for (isa, ns) in &calibration.ns_per_lane_step {
+            times.set_item(isa.name(), ns)?;
+        }
+        p.set_item("ns_per_lane_step", times)?;
+        p.set_item("measured_fastest", calibration.fastest.name())?;
+        d.set_item(name, p)?;
+    }
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(lanes_info, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(feasibility, m)?)?;

@@ -3,6 +3,7 @@
 
 use std::vec::Vec;
 
+use super::isa::{lanes_path, Isa, IsaError};
 use super::lanes::in_lanes;
 use super::record::RunControl;
 use super::run::{Outcome, ValidScenario};
@@ -48,6 +49,38 @@ impl Precision {
             "one_by_one" | "scalar" => Self::OneByOne,
             _ => return None,
         })
+    }
+}
+
+/// How a batch steps its runs: the lanes' precision and instruction set. A [`Precision`] alone
+/// converts into it (the instruction set then chosen by [`lanes_path`]: `OMNISMC_LANES_ISA`, else
+/// the fastest measured on this CPU).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LaneSettings {
+    /// The lanes' arithmetic.
+    pub precision: Precision,
+    /// The lanes' instruction set (`None`: [`lanes_path`]'s choice). It moves speed only: every
+    /// instruction set gives the same bits.
+    pub isa: Option<Isa>,
+}
+
+impl From<Precision> for LaneSettings {
+    fn from(precision: Precision) -> Self {
+        Self {
+            precision,
+            isa: None,
+        }
+    }
+}
+
+impl LaneSettings {
+    /// The instruction set `items` (from [`plan`]) run their lanes with: none is chosen (and
+    /// nothing measured) when no item forms lanes.
+    fn isa_for(&self, items: &[Vec<usize>]) -> Result<Isa, IsaError> {
+        if self.precision == Precision::OneByOne || items.iter().all(|i| i.len() < 2) {
+            return Ok(self.isa.unwrap_or(Isa::Baseline));
+        }
+        lanes_path(self.precision, self.isa).map(|p| p.isa)
     }
 }
 
@@ -101,18 +134,22 @@ pub(super) fn plan(scenarios: &[ValidScenario], precision: Precision) -> Vec<Vec
 /// `precision`'s maths (see
 #[cfg_attr(feature = "parallel", doc = "[`run_batch`](super::run_batch),")]
 #[cfg_attr(not(feature = "parallel"), doc = "`run_batch` (feature `parallel`),")]
-/// which spreads the same work over a thread pool); results in input order.
+/// which spreads the same work over a thread pool); results in input order. Refused when the
+/// instruction set asked for (by `settings` or `OMNISMC_LANES_ISA`) does not run here.
 pub fn run_lanes(
     scenarios: &[ValidScenario],
     trace: bool,
     control: &RunControl,
-    precision: Precision,
-) -> Vec<Result<Outcome, Error>> {
-    let done = plan(scenarios, precision)
+    settings: impl Into<LaneSettings>,
+) -> Result<Vec<Result<Outcome, Error>>, IsaError> {
+    let settings = settings.into();
+    let items = plan(scenarios, settings.precision);
+    let isa = settings.isa_for(&items)?;
+    let done = items
         .iter()
-        .flat_map(|item| run_item(scenarios, item, trace, control, precision))
+        .flat_map(|item| run_item(scenarios, item, trace, control, settings.precision, isa))
         .collect();
-    in_order(scenarios.len(), done)
+    Ok(in_order(scenarios.len(), done))
 }
 
 /// The results of the work items in input order (every index of `0..n` is in one item).
@@ -131,14 +168,15 @@ pub(super) fn in_order(
         .collect()
 }
 
-/// Runs one work item of [`plan`]: alone, or in lanes with `precision`'s maths (dispatched to
-/// the best instruction set of this CPU at run time).
+/// Runs one work item of [`plan`]: alone, or in lanes with `precision`'s maths compiled for
+/// `isa`.
 pub(super) fn run_item(
     scenarios: &[ValidScenario],
     item: &[usize],
     trace: bool,
     control: &RunControl,
     precision: Precision,
+    isa: Isa,
 ) -> Vec<(usize, Result<Outcome, Error>)> {
     let members: Vec<&ValidScenario> = item.iter().filter_map(|&i| scenarios.get(i)).collect();
     let one_by_one = |group: &[&ValidScenario]| -> Vec<Result<Outcome, Error>> {
@@ -146,9 +184,9 @@ pub(super) fn run_item(
     };
     let outcomes = match (members.as_slice(), precision) {
         ([_], _) | (_, Precision::OneByOne) => Some(one_by_one(&members)),
-        (group, Precision::Exact) => in_lanes::<f64, _>(group, trace, control, Exact),
-        (group, Precision::Fast) => in_lanes::<f64, _>(group, trace, control, Fast),
-        (group, Precision::F32) => in_lanes::<f32, _>(group, trace, control, Fast),
+        (group, Precision::Exact) => in_lanes::<f64, _>(group, trace, control, Exact, isa),
+        (group, Precision::Fast) => in_lanes::<f64, _>(group, trace, control, Fast, isa),
+        (group, Precision::F32) => in_lanes::<f32, _>(group, trace, control, Fast, isa),
     }
     .unwrap_or_else(|| one_by_one(&members));
     item.iter().copied().zip(outcomes).collect()
@@ -163,6 +201,8 @@ pub enum BatchError {
     Refused(Error),
     /// The thread pool could not be built.
     ThreadPool(rayon::ThreadPoolBuildError),
+    /// The instruction set asked for (by the caller or `OMNISMC_LANES_ISA`) does not run here.
+    Isa(IsaError),
 }
 
 /// Runs every scenario on a rayon pool of `threads` threads (`None`: one per core), results in
@@ -177,9 +217,10 @@ pub fn run_batch(
     threads: Option<usize>,
     trace: bool,
     control: &RunControl,
-    precision: Precision,
+    settings: impl Into<LaneSettings>,
 ) -> Result<Vec<Result<Outcome, Error>>, BatchError> {
     use rayon::prelude::*;
+    let settings = settings.into();
     let rows = scenarios
         .iter()
         .map(|s| s.trace_rows(trace))
@@ -195,11 +236,14 @@ pub fn run_batch(
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(BatchError::ThreadPool)?;
-    let items = plan(scenarios, precision);
+    let items = plan(scenarios, settings.precision);
+    // Chosen (and measured, the first time) here, before the pool's threads start.
+    let isa = settings.isa_for(&items).map_err(BatchError::Isa)?;
+    let precision = settings.precision;
     let done = pool.install(|| {
         items
             .par_iter()
-            .flat_map_iter(|item| run_item(scenarios, item, trace, control, precision))
+            .flat_map_iter(|item| run_item(scenarios, item, trace, control, precision, isa))
             .collect()
     });
     Ok(in_order(scenarios.len(), done))

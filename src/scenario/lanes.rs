@@ -5,6 +5,7 @@ use std::vec::Vec;
 
 use nalgebra::{SimdBool, SimdValue, Vector3};
 
+use super::isa::Isa;
 use super::record::{RunControl, RunRecorder};
 use super::run::{Outcome, ValidScenario};
 use super::sil::ScenarioSensor;
@@ -25,12 +26,14 @@ pub(super) fn in_lanes<T: Scalar, M: LaneMath<T>>(
     trace: bool,
     control: &RunControl,
     math: M,
+    isa: Isa,
 ) -> Option<Vec<Result<Outcome, Error>>> {
     let run = Run {
         group,
         trace,
         control,
         math,
+        isa,
     };
     match group.first()?.controller {
         AnyController::Smc(c) => dispatch(run, c.cast::<T>().ok()?.splat::<T::Lanes>()),
@@ -44,11 +47,13 @@ struct Run<'a, 'b, M> {
     trace: bool,
     control: &'a RunControl,
     math: M,
+    isa: Isa,
 }
 
-/// [`step_lanes`] compiled for the best instruction set of this CPU (AVX-512, AVX2, or the
-/// baseline), chosen at run time by `pulp`: the whole step loop is inlined into the function
-/// that enables it, so that the lanes' arithmetic is vectorised with it. `None` where a lane's
+/// [`step_lanes`] compiled for `run.isa` (chosen by [`super::isa::lanes_path`]; the baseline
+/// where this CPU does not run it): the whole step loop is inlined into the function that
+/// `pulp` compiles with the instruction set enabled, so that the lanes' arithmetic is vectorised
+/// with it. `None` where a lane's
 /// plant does not fit `T` or a recorder cannot be made (the runs then go one by one, each with
 /// its own error).
 fn dispatch<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
@@ -67,11 +72,29 @@ fn dispatch<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
             step_lanes::<T, M, C>(self.run, self.controller)
         }
     }
-    pulp::Arch::new().dispatch(Job {
+    let isa = run.isa;
+    let job = Job {
         run,
         controller,
         real: core::marker::PhantomData::<T>,
-    })
+    };
+    #[cfg(target_arch = "x86_64")]
+    match isa {
+        Isa::Avx512 => {
+            if let Some(simd) = pulp::x86::V4::try_new() {
+                return pulp::Simd::vectorize(simd, job);
+            }
+        }
+        Isa::Avx2 => {
+            if let Some(simd) = pulp::x86::V3::try_new() {
+                return pulp::Simd::vectorize(simd, job);
+            }
+        }
+        Isa::Baseline => {}
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = isa;
+    pulp::Simd::vectorize(pulp::Scalar::new(), job)
 }
 
 /// A lane's run as it goes: its recorder, its sensor, and its end (`None` while it runs).
@@ -98,6 +121,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
         trace,
         control,
         math,
+        isa,
     } = run;
     let first = group.first()?;
     let lanes = group.get(..group.len().min(LANES))?;
@@ -313,6 +337,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
             metrics: metrics.lane(l).metrics(),
             trace: run.recorder.trace,
             error: run.end.and_then(Result::err),
+            lanes: Some(isa),
         })
     });
     Some(outcomes.collect())
@@ -358,7 +383,7 @@ mod tests {
 
     use nalgebra::{SimdValue, Vector3};
 
-    use super::{step_lanes, Run};
+    use super::{dispatch, Isa, Run};
     use crate::controller::{Controller, Diagnostics};
     use crate::lanes::Exact;
     use crate::plant::{pose, velocity, Heading, Plant, State};
@@ -459,42 +484,49 @@ mod tests {
         };
         let control = RunControl::default();
         let members: Vec<&ValidScenario> = group.iter().collect();
-        let run = Run {
-            group: &members,
-            trace: true,
-            control: &control,
-            math: Exact,
-        };
-        let together = step_lanes::<f64, Exact, _>(run, lanes).expect("lanes run");
-        let mut clipped = 0;
-        for (s, lane) in group.iter().zip(together) {
-            let alone = s
-                .run_parts(true, &control, pid, &s.reference, &s.start)
-                .expect("runs");
-            let lane = lane.expect("runs");
-            assert!(alone.error.is_none(), "{:?}", alone.error);
-            // It tracks (the disturbance leaves millimetres), and some runs clip, others not.
-            assert!(
-                alone.metrics.steady_state_error < 0.01,
-                "{:?}",
-                alone.metrics
-            );
-            clipped += usize::from(alone.metrics.max_control == pid.limit);
-            assert_eq!(
-                format!("{:?}", lane.metrics),
-                format!("{:?}", alone.metrics)
-            );
-            let bits = |o: super::Outcome| -> Vec<Vec<u64>> {
-                o.trace
-                    .into_columns()
-                    .iter()
-                    .map(|c| c.iter().map(|v| v.to_bits()).collect())
-                    .collect()
+        for isa in Isa::available() {
+            let run = Run {
+                group: &members,
+                trace: true,
+                control: &control,
+                math: Exact,
+                isa,
             };
-            let n = alone.trace.len();
-            assert!(n > 100);
-            assert_eq!(bits(lane), bits(alone));
+            let mut clipped = 0;
+            let together = dispatch::<f64, Exact, _>(run, lanes).expect("lanes run");
+            for (s, lane) in group.iter().zip(together) {
+                let alone = s
+                    .run_parts(true, &control, pid, &s.reference, &s.start)
+                    .expect("runs");
+                let lane = lane.expect("runs");
+                assert_eq!(lane.lanes, Some(isa));
+                assert!(alone.error.is_none(), "{:?}", alone.error);
+                // It tracks (the disturbance leaves millimetres), and some runs clip, others not.
+                assert!(
+                    alone.metrics.steady_state_error < 0.01,
+                    "{:?}",
+                    alone.metrics
+                );
+                clipped += usize::from(alone.metrics.max_control == pid.limit);
+                assert_eq!(
+                    format!("{:?}", lane.metrics),
+                    format!("{:?}", alone.metrics)
+                );
+                let bits = |o: super::Outcome| -> Vec<Vec<u64>> {
+                    o.trace
+                        .into_columns()
+                        .iter()
+                        .map(|c| c.iter().map(|v| v.to_bits()).collect())
+                        .collect()
+                };
+                let n = alone.trace.len();
+                assert!(n > 100);
+                assert_eq!(bits(lane), bits(alone));
+            }
+            assert!(
+                (1..8).contains(&clipped),
+                "{isa}: {clipped} of 8 runs clipped"
+            );
         }
-        assert!((1..8).contains(&clipped), "{clipped} of 8 runs clipped");
     }
 }

@@ -41,6 +41,7 @@ mod error;
 #[cfg(feature = "toml")]
 mod files;
 mod input;
+mod isa;
 mod lanes;
 mod overrides;
 mod parts;
@@ -67,8 +68,11 @@ pub fn join_path(prefix: &str, field: &str) -> String {
 }
 #[cfg(feature = "parallel")]
 pub use batch::{run_batch, BatchError};
-pub use batch::{run_lanes, Precision};
+pub use batch::{run_lanes, LaneSettings, Precision};
 pub use input::Input;
+pub use isa::{
+    calibration, env_isa, lanes_path, Calibration, Isa, IsaError, IsaSource, LanesPath, ISA_ENV,
+};
 pub use overrides::patch;
 pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, SinusoidSpec};
 pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};

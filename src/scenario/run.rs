@@ -5,6 +5,7 @@ use std::vec::Vec;
 use nalgebra::{SMatrix, Vector3};
 
 use super::cpu::run_for_cpu;
+use super::isa::Isa;
 use super::prepare::{
     build_controller, check_limits, check_reference, feasibility_of, input_ranges, start_state,
     Feasibility, RunParts,
@@ -287,6 +288,7 @@ impl ValidScenario {
                 metrics: r.metrics,
                 trace,
                 error: r.error,
+                lanes: None,
             });
         }
         let mut rec = self.recorder(false, control, width)?;
@@ -295,6 +297,7 @@ impl ValidScenario {
             metrics: rec.metrics.metrics(),
             trace: rec.trace,
             error: result.err(),
+            lanes: None,
         })
     }
 }
@@ -356,6 +359,8 @@ pub struct Outcome {
     pub metrics: Metrics,
     /// Why the run stopped early, if it did.
     pub error: Option<Error>,
+    /// The instruction set of the lanes it ran in (`None`: it ran alone).
+    pub lanes: Option<Isa>,
 }
 
 /// The scenario's true plant: fixed or drifting parameters, plus the disturbance.
