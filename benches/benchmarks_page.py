@@ -23,13 +23,16 @@ import sys
 import tempfile
 from importlib import metadata
 from pathlib import Path
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Tuple
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
+import lanes_paths  # noqa: E402  (benches/lanes_paths.py)
 import monte_carlo  # noqa: E402  (benches/monte_carlo.py)
+
+import omnismc  # noqa: E402
 
 
 def cpuinfo() -> Dict[str, object]:
@@ -52,14 +55,13 @@ def cpuinfo() -> Dict[str, object]:
 
 
 def code_path(flags: set) -> str:
-    """What the run-time dispatch picks on this CPU (src/scenario/cpu.rs and src/scenario/lanes.rs,
-    through pulp): single runs' step loop in AVX2 when the CPU has x86-64-v3, the lanes in
-    AVX-512 when it has the x86-64-v4 set (pulp's feature), else AVX2."""
-    v3 = {"avx", "avx2", "fma", "bmi1", "bmi2", "abm", "movbe", "f16c"}  # abm: lzcnt <= flags
-    # pulp's V4 is the x86-64-v4 level: these AVX-512 subsets on top of V3.
-    v4 = v3 and {"avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl"} <= flags
+    """The code paths that ran: single runs' step loop in AVX2 when the CPU has x86-64-v3
+    (src/scenario/cpu.rs), the lanes on the instruction set the calibration measured fastest (or
+    OMNISMC_LANES_ISA named) for each precision (src/scenario/isa.rs, ``omnismc.lanes_info()``)."""
+    v3 = {"avx", "avx2", "fma", "bmi1", "bmi2", "abm", "movbe", "f16c"} <= flags  # abm: lzcnt
     single = "AVX2 (x86-64-v3)" if v3 else "baseline x86-64"
-    lanes = "AVX-512 (x86-64-v4)" if v4 else ("AVX2 (x86-64-v3)" if v3 else "baseline x86-64")
+    info = omnismc.lanes_info()
+    lanes = ", ".join(f"{p} {info[p]['isa']} ({info[p]['source']})" for p in ("exact", "fast", "f32"))
     return f"single runs: {single} step loop; lanes: {lanes}"
 
 
@@ -151,9 +153,23 @@ def lanes_table(ratios: Dict[str, List[float]]) -> List[str]:
     return out
 
 
+def paths_table(paths: Dict[Tuple[str, str, int], List[Tuple[float, float]]]) -> List[str]:
+    info = omnismc.lanes_info()
+    out = ["| precision | instruction set | threads | ns per lane-step | × one by one, median | range |"]
+    out.append("|---|---|---|---|---|---|")
+    for (precision, isa, threads), v in paths.items():
+        r = [x for _, x in v]
+        picked = " (picked)" if info[precision]["isa"] == isa else ""
+        ns = statistics.median(x for x, _ in v)
+        spread = f"{min(r):.2f}–{max(r):.2f}"
+        out.append(f"| {precision} | {isa}{picked} | {threads} | {ns:.1f} | {statistics.median(r):.2f} | {spread} |")
+    return out
+
+
 def page(
     data: Dict[str, object],
     ratios: Dict[str, List[float]],
+    paths: Dict[Tuple[str, str, int], List[Tuple[float, float]]],
     info: Dict[str, object],
     args: argparse.Namespace,
     command: str,
@@ -252,8 +268,9 @@ def page(
         "`simulate_batch`, `monte_carlo` and Rust's `run_batch`/`run_lanes` group scenarios that are",
         "equal but for the true plant, the start, the seed, the disturbance and the recording, and step",
         "each group of 8 together in structure-of-arrays lanes (`src/lanes/`): one vector instruction",
-        "advances 8 runs (one AVX-512 register, or two AVX2 ones; `pulp` picks the instruction set at",
-        "run time, in safe Rust). Each lane does the scalar code's arithmetic in its order; a diverged",
+        "advances 8 runs (one AVX-512 register, or two AVX2 ones; the instruction set is the one",
+        "measured fastest at the first batch, `src/scenario/isa.rs`). Each lane does the scalar code's",
+        "arithmetic in its order; a diverged",
         "lane is masked and ends as its own run; noise, disturbances, metrics and traces are per lane.",
         "Scenarios with a drifting plant or a software-in-the-loop sensor run one by one.",
         "",
@@ -273,6 +290,12 @@ def page(
         f"{args.lanes_repeat} interleaved repeats):",
         "",
         *lanes_table(ratios),
+        "",
+        f"Each instruction set this CPU runs, forced with `lanes_isa` (`benches/lanes_paths.py`: "
+        f"{args.lanes_runs // 2} paper runs of 0.5 s, {args.lanes_repeat} shuffled rounds; ns per lane-step is one "
+        "run's step; × one by one against `simulate_metrics` on one core):",
+        "",
+        *paths_table(paths),
         "",
         "*As measured when written*:",
         "",
@@ -345,8 +368,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         data = json.loads(out_json.read_text())
     print(f"+ monte_carlo.measure({args.lanes_runs} runs, {args.lanes_repeat} repeats)", flush=True)
     ratios = monte_carlo.measure(args.lanes_runs, 1.0, args.lanes_repeat)
+    print(f"+ lanes_paths.measure({args.lanes_runs // 2} runs, {args.lanes_repeat} rounds)", flush=True)
+    paths, _ = lanes_paths.measure(args.lanes_runs // 2, 0.5, args.lanes_repeat)
     info = {**cpuinfo(), "load_before": load_before, "load_after": loadavg()}
-    text = page(data, ratios, info, args, command)
+    text = page(data, ratios, paths, info, args, command)
     Path(args.out).write_text(text, encoding="utf-8")
     print(f"written {args.out}")
     return 0
