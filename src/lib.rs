@@ -75,6 +75,7 @@ pub mod sim;
 #[cfg(feature = "std")]
 mod spline;
 pub mod trajectory;
+pub mod trig;
 
 pub use angle::{angle_error, wrap_angle, HeadingUnwrapper, PhaseAccumulator};
 pub use controller::{

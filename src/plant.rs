@@ -347,7 +347,8 @@ pub struct Heading<T> {
 }
 
 impl<T: Real> Heading<T> {
-    /// `phi` with its sine and cosine (libm's, run by run).
+    /// `phi` with its sine and cosine ([`Real::sin_cos_each`]: for `f64` the crate's
+    /// [`crate::trig::sin_cos`], for `f32` libm's).
     #[inline(always)]
     pub fn new(phi: T) -> Self {
         let (sin, cos) = phi.sin_cos_each();

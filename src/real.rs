@@ -81,7 +81,10 @@ pub trait Real:
     /// one rounded.
     fn rbf_exp(self) -> Self;
 
-    /// `(sin x, cos x)` of every run as libm computes a scalar's: lane by lane.
+    /// `(sin x, cos x)` of every run as a single run computes it, in single runs and in lanes
+    /// alike: for `f64` the crate's branch-free [`crate::trig::sin_cos`] (vectorised over the
+    /// lanes when every lane is in its range, bit for bit the same), for `f32` libm's `sinf`
+    /// and `cosf`, lane by lane.
     fn sin_cos_each(self) -> (Self, Self);
 
     /// Whether each run's value is finite.
@@ -124,7 +127,7 @@ impl Real for f64 {
 
     #[inline(always)]
     fn sin_cos_each(self) -> (Self, Self) {
-        nalgebra::ComplexField::sin_cos(self)
+        crate::trig::sin_cos(self)
     }
 
     #[inline(always)]
@@ -234,8 +237,19 @@ impl Real for F64x8 {
     #[inline(always)]
     fn sin_cos_each(self) -> (Self, Self) {
         let (mut s, mut c) = (self.0, self.0);
-        for ((s, c), v) in s.iter_mut().zip(c.iter_mut()).zip(self.0.iter()) {
-            (*s, *c) = nalgebra::ComplexField::sin_cos(*v);
+        // `&`, not `&&`: no early exit, so that the test vectorises too (NaN fails it).
+        if self
+            .0
+            .iter()
+            .fold(true, |all, v| all & (v.abs() <= crate::trig::RANGE))
+        {
+            for ((s, c), v) in s.iter_mut().zip(c.iter_mut()).zip(self.0.iter()) {
+                (*s, *c) = crate::trig::sin_cos_in_range(*v);
+            }
+        } else {
+            for ((s, c), v) in s.iter_mut().zip(c.iter_mut()).zip(self.0.iter()) {
+                (*s, *c) = crate::trig::sin_cos(*v);
+            }
         }
         (AutoSimd(s), AutoSimd(c))
     }

@@ -4,9 +4,8 @@
 
 mod common;
 
-use common::{ulps, Rng};
+use common::Rng;
 use omnismc::controller::Switching;
-use omnismc::lanes::{fast_sin_cos, FAST_SIN_COS_ULP};
 use omnismc::scenario::{
     run_batch, run_lanes, AsmcRbfSpec, ControllerSpec, DisturbanceSpec, NoiseSpec, Outcome,
     Precision, RunControl, Scenario, SinusoidSpec, ValidScenario,
@@ -234,7 +233,9 @@ fn max_position_gap(a: &Outcome, b: &Outcome) -> f64 {
 }
 
 #[test]
-fn fast_lanes_stay_within_a_nanometre_of_exact_with_smooth_switching() {
+fn fast_f64_lanes_equal_exact_ones_bit_for_bit() {
+    // Single runs and exact lanes share the branch-free `sin_cos` that was fast's alone
+    // (omnismc::trig), so in f64 "fast" computes what "exact" does.
     let mut s = base("asmc_rbf_normalized");
     s.t_end = 1.0;
     s.record_every = 1;
@@ -244,8 +245,15 @@ fn fast_lanes_stay_within_a_nanometre_of_exact_with_smooth_switching() {
     let fast = run_lanes(&scenarios, true, &RunControl::default(), Precision::Fast);
     for (e, f) in exact.iter().zip(&fast) {
         let (e, f) = (e.as_ref().unwrap(), f.as_ref().unwrap());
-        let gap = max_position_gap(e, f);
-        assert!(gap < 1e-9, "fast is {gap:e} m from exact");
+        assert_eq!(max_position_gap(e, f), 0.0);
+        let bits = |o: &Outcome| {
+            o.trace
+                .state
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(e), bits(f));
         assert!(f.error.is_none());
     }
 }
@@ -279,25 +287,6 @@ fn f32_lanes_track_as_the_f64_run_does() {
             e.settling_time
         );
     }
-}
-
-#[test]
-fn fast_sin_cos_is_within_its_bound() {
-    let mut r = Rng(7);
-    let mut worst: f64 = 0.0;
-    for i in 0..400_000 {
-        let x = match i % 3 {
-            0 => r.sym(4.0),
-            1 => r.sym(200.0),
-            _ => r.sym(1e5),
-        };
-        let (s, c) = fast_sin_cos(x);
-        let (s0, c0) = x.sin_cos();
-        worst = worst.max(ulps(s, s0)).max(ulps(c, c0));
-    }
-    eprintln!("fast_sin_cos: worst {worst} ulp from libm");
-    assert!(worst <= FAST_SIN_COS_ULP, "fast_sin_cos: {worst} ulp");
-    assert_eq!(fast_sin_cos(0.0), (0.0, 1.0));
 }
 
 #[test]

@@ -472,8 +472,8 @@ def simulate_batch(
     Scenarios that differ only in the true plant, the start, the seed, the disturbance or the
     recording step together in SIMD lanes, 8 at a time. ``precision``: ``"exact"`` (the single
     run's arithmetic in every lane: every result bit-identical to :func:`simulate`), ``"fast"``
-    (vector ``sin``/``cos`` within 1 ulp of libm's; smooth-switching runs stay within 1e-9 m of
-    exact), ``"f32"`` (single-precision lanes; see below) or ``"one_by_one"`` (one run after
+    (the same as ``"exact"`` since single runs share the lanes' vector ``sin``/``cos``; kept so
+    that code asking for it keeps working), ``"f32"`` (single-precision lanes; see below) or ``"one_by_one"`` (one run after
     another, for comparison); their speeds are on docs/benchmarks.md ("SIMD lanes").
 
     What ``"f32"`` gives: with a boundary layer (``tanh`` or ``saturation`` switching) each

@@ -145,7 +145,8 @@ def monte_carlo(
 
     The runs of a chunk step together in SIMD lanes, 8 at a time, with ``precision`` as for
     :func:`omnismc.simulate_batch`: ``"exact"`` (the default) gives every run bit for bit as
-    :func:`omnismc.simulate` would, ``"fast"`` and ``"f32"`` trade that for speed. With
+    :func:`omnismc.simulate` would, as does ``"fast"`` (now the same), ``"f32"`` trades that for
+    speed. With
     ``"f32"`` under sign switching, expect the sweep's statistics (the median and 95th percentile
     of a metric over 64 or more plants) within 3 % of f64's, not each run's: a single run's
     steady-state error is chaotic at the 1e-4 m level and can differ by tens of percent; with

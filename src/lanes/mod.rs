@@ -6,8 +6,9 @@
 //! [`F32x8`](crate::F32x8) (simba's `AutoSimd` arrays, whose every operation is the scalar one
 //! lane by lane), so a lane with [`Exact`] maths is bit-identical to the single run by
 //! construction (tested). What only lanes have is here: their width, moving one run's vectors
-//! in and out of them, and the vector `sin_cos` of [`Fast`], which trades bit-identity for
-//! speed within a documented error.
+//! in and out of them, and the choice of the headings' `sin_cos` ([`LaneMath`]: [`Exact`], and
+//! [`Fast`], whose vector `sin_cos` the single runs now share, so that in `f64` it is
+//! [`Exact`]'s).
 //!
 //! The scenario layer groups compatible scenarios into lanes (`run_batch`); the kernel is
 //! `no_std` and allocation-free.

@@ -18,11 +18,14 @@ use crate::lanes::{Exact, Fast, LANES};
 /// How a batch steps its runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Precision {
-    /// Lanes with libm's `exp` and `sin_cos`: every run bit-identical to
-    /// [`ValidScenario::run`] (the default).
+    /// Lanes with the single run's `exp` and `sin_cos` (the crate's own, [`crate::exp`] and
+    /// [`crate::trig`], vectorised): every run bit-identical to [`ValidScenario::run`] (the
+    /// default).
     #[default]
     Exact,
-    /// Lanes with vector `exp` and `sin_cos` ([`crate::lanes::Fast`], ≤ 1 ulp each).
+    /// Lanes with the vector `sin_cos` that was theirs alone ([`crate::lanes::Fast`]): the single
+    /// runs share it now, so that these lanes are [`Precision::Exact`]'s, bit for bit (the
+    /// name is kept so that batches that ask for it keep working).
     Fast,
     /// Lanes in `f32` (plant, controller and integration; time, reference, noise and metrics
     /// in `f64`). With a boundary layer each run's figures stay within 1 % of f64's; under sign

@@ -12,8 +12,9 @@ use crate::trajectory::Trajectory;
 /// as wide: fewer instructions and less time a step. Not AVX-512, which the lanes use: this loop
 /// measured slower in it than in AVX2 (the figures of both choices: docs/benchmarks.md, "One
 /// closed loop"). The results are the same bit for bit on every path:
-/// each operation is the same IEEE one (Rust never fuses a product and a sum into an FMA), and
-/// libm's `exp` and `sin_cos` are called as before.
+/// each operation is the same IEEE one (Rust never fuses a product and a sum into an FMA), the
+/// crate's own `exp` and `sin_cos` ([`crate::exp`], [`crate::trig`]) are plain arithmetic, and
+/// libm, where it is still called (the reference's `sin_cos`), is called as before.
 pub(super) fn run_for_cpu<'a, P, C, R, S, K>(
     closed: ClosedLoop<P, C, R, S>,
     start: &'a State<f64>,
