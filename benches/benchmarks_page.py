@@ -259,10 +259,9 @@ def page(
         "",
         "| `precision` | maths | error |",
         "|---|---|---|",
-        "| `\"exact\"` (default) | the single run's: the crate's `exp` (vectorised), libm's `sin_cos` lane "
-        "by lane | none: every result bit-identical to `simulate` (tests) |",
-        '| `"fast"` | the same `exp`, a vector `sin_cos` (fdlibm\'s kernels, 3-part π/2) | `sin_cos` ≤ 1 ulp '
-        "from libm's; tanh-switching runs within 1e-9 m of exact |",
+        "| `\"exact\"` (default) | the single run's: the crate's `exp` and `sin_cos` (`src/exp.rs`, "
+        "`src/trig.rs`), vectorised | none: every result bit-identical to `simulate` (tests) |",
+        '| `"fast"` | the same as `"exact"` (its vector `sin_cos` is now every run\'s) | none |',
         '| `"f32"` | every lane in `f32` (time, reference, noise, metrics in `f64`); `exp` in `f64`, rounded '
         "| with tanh or saturation switching each run within 1 % of f64's; under sign switching a single "
         "run's steady-state error is chaotic at 1e-4 m and can differ by tens of percent, a sweep's median "
@@ -278,6 +277,14 @@ def page(
         "",
         "- libm's `exp`, called lane by lane, was half of a lane-step's instructions: hence the crate's",
         "  own `exp` (`src/exp.rs`), vectorised and bit-identical in a single run and in every lane.",
+        "- libm's `sin_cos`, called lane by lane, was about 13 % of an exact lane-step's instructions:",
+        "  hence the crate's own `sin_cos` (`src/trig.rs`, the branch-free one that only `\"fast\"` lanes",
+        "  had). On this project's machine (an Intel Xeon, cpuid family 6 model 167, 2 cores, a KVM",
+        "  guest; the lanes forced to the AVX2 path; 2 × 31 interleaved rounds, medians; the machine",
+        "  loaded): a single run 324–328 ns a step before, 319–346 after (0.99–1.00× paired, no slowdown",
+        "  beyond the noise), an exact lane-step 137–144 ns before, 119–129 after (0.90–0.93× paired);",
+        "  exact lanes 2.36–2.41× faster than their own single run before, 2.63× after. Callgrind (AVX2):",
+        "  2423 instructions a single step before, 2371 after; 947 an exact lane-step before, 844 after.",
         '- `"f32"` under sign switching (`simulate_batch`, `monte_carlo`): one run differed from its f64',
         "  twin by up to 30 % (128 plants, ±30 %: SMC 29 %, the normalised ASMC-RBF 13 %, the paper's",
         "  3.7 %); the sweep's median and 95th percentile over 64 plants within 1.2 % (what the tests",
