@@ -11,7 +11,7 @@ use omnismc::scenario::{
     run_batch, run_lanes, AsmcRbfSpec, ControllerSpec, DisturbanceSpec, NoiseSpec, Outcome,
     Precision, RunControl, Scenario, SinusoidSpec, ValidScenario,
 };
-use omnismc::{Error, MetricsSettings, RobotParams};
+use omnismc::{AsmcRbfSettings, Error, MetricsSettings, RobotParams};
 
 /// `n` variations of `base`: random true plants, starts, seeds and disturbances.
 fn variations(base: &Scenario, n: usize, seed: u64) -> Vec<ValidScenario> {
@@ -130,11 +130,14 @@ fn exact_lanes_hold_with_noise_limits_delay_and_quantisation() {
 #[test]
 fn exact_lanes_hold_for_every_adaptation_option_and_switching() {
     let adapt = AsmcRbfSpec {
-        adaptation_band: Some(0.05),
-        e_modification: 2.0,
-        leakage: 0.5,
-        weight_bound: Some(3.0),
-        estimate_range: Some(2.0),
+        settings: AsmcRbfSettings {
+            adaptation_band: Some(0.05),
+            e_modification: 2.0,
+            leakage: 0.5,
+            weight_bound: Some(3.0),
+            estimate_range: Some(2.0),
+            ..AsmcRbfSettings::paper()
+        },
         ..AsmcRbfSpec::default()
     };
     for switching in [

@@ -40,7 +40,7 @@ fn presets_validate_and_differ() {
         panic!()
     };
     assert_eq!(a.input_scale, InputScale::Auto);
-    assert_eq!(a.weight_bound, Some(100.0));
+    assert_eq!(a.settings.weight_bound, Some(100.0));
     assert!(Scenario::paper("circle", "smc").unwrap_err().field == "scenario");
     assert!(Scenario::paper("nominal", "pid").unwrap_err().field == "controller");
 }
@@ -285,7 +285,10 @@ fn override_rules() {
     let ControllerSpec::AsmcRbf(s) = b.scenario().controller else {
         panic!()
     };
-    assert_eq!((s.learning_rate, s.momentum), ([2.0; 3], 0.1));
+    assert_eq!(
+        (s.settings.learning_rate, s.settings.momentum),
+        (nalgebra::Vector3::repeat(2.0), 0.1)
+    );
     // A preset name replaces the controller, settings and all.
     let c = b
         .scenario()

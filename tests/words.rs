@@ -421,3 +421,129 @@ fn robot_parameters_refused_as_read_say_what_the_constructor_says() {
         serde_json::from_value(serde_json::to_value(p).expect("data")).expect("valid");
     assert_eq!(back, p);
 }
+
+/// The ASMC-RBF settings are checked as they are read too (`AsmcRbfSettings` is serde data, a
+/// scenario's `[controller.asmc_rbf]` its table less `input_limit`): the error is the one
+/// `AsmcRbfSettings::validate` gives, at the field's path (an element's index in it), its value
+/// the one given.
+#[test]
+fn asmc_rbf_settings_refused_as_read_say_what_validate_says() {
+    use omnismc::scenario::{AsmcRbfSpec, ParameterError};
+    use omnismc::AsmcRbfSettings;
+    let paper = AsmcRbfSettings::<f64>::paper();
+    let cases: [(&str, Value, AsmcRbfSettings<f64>); 6] = [
+        (
+            "learning_rate",
+            serde_json::json!([1, 1, -3]),
+            AsmcRbfSettings {
+                learning_rate: nalgebra::Vector3::new(1.0, 1.0, -3.0),
+                ..paper
+            },
+        ),
+        (
+            "momentum",
+            serde_json::json!(1.5),
+            AsmcRbfSettings {
+                momentum: 1.5,
+                ..paper
+            },
+        ),
+        (
+            "widths",
+            serde_json::json!([0.5, 0.5, 0.0, 0.5, 0.5]),
+            AsmcRbfSettings {
+                widths: nalgebra::SVector::from([0.5, 0.5, 0.0, 0.5, 0.5]),
+                ..paper
+            },
+        ),
+        (
+            "initial_weights",
+            serde_json::json!([
+                [0.5, 0.5, 0.5, 0.5, 0.5],
+                [0.5, 0.5, 0.5, 2_000_000.123_456_789, 0.5],
+                [0.5, 0.5, 0.5, 0.5, 0.5]
+            ]),
+            AsmcRbfSettings {
+                initial_weights: {
+                    let mut w = paper.initial_weights;
+                    w[(3, 1)] = 2_000_000.123_456_789;
+                    w
+                },
+                ..paper
+            },
+        ),
+        (
+            "input_scale",
+            serde_json::json!([
+                [1, 1, 1, 1, 1],
+                [1, 1, 1, 1, 1],
+                [1, 1, 1, 1, -0.123_456_789_012_345]
+            ]),
+            AsmcRbfSettings {
+                input_scale: {
+                    let mut s = paper.input_scale;
+                    s[(4, 2)] = -0.123_456_789_012_345;
+                    s
+                },
+                ..paper
+            },
+        ),
+        (
+            "weight_bound",
+            serde_json::json!(-1),
+            AsmcRbfSettings {
+                weight_bound: Some(-1.0),
+                ..paper
+            },
+        ),
+    ];
+    for (field, given, settings) in cases {
+        let core = settings.validate().expect_err(field);
+        let input = serde_json::json!({"controller": {"asmc_rbf": {field: given}}});
+        let e = Scenario::default()
+            .with(&input_of(&input))
+            .expect_err(field);
+        assert_eq!(e, ParameterError::at("controller.asmc_rbf", core), "{e}");
+        // Read straight by serde, the core settings say the same.
+        let table = serde_json::json!({field: input["controller"]["asmc_rbf"][field]});
+        let e = serde_json::from_value::<AsmcRbfSettings<f64>>(table).expect_err(field);
+        assert_eq!(e.to_string(), core.to_string());
+    }
+    // The core settings' table: every field, Table 3 where missing, written back as read.
+    let s: AsmcRbfSettings<f64> =
+        serde_json::from_str(r#"{"momentum": 0.1, "input_limit": 50}"#).expect("valid");
+    assert_eq!(
+        s,
+        AsmcRbfSettings {
+            momentum: 0.1,
+            input_limit: Some(50.0),
+            ..paper
+        }
+    );
+    let written = serde_json::to_value(s).expect("data");
+    assert_eq!(
+        written["initial_weights"],
+        serde_json::to_value([[0.5; 5]; 3]).expect("data")
+    );
+    let back: AsmcRbfSettings<f64> = serde_json::from_value(written.clone()).expect("valid");
+    assert_eq!(back, s);
+    // A scenario's table: the same fields but input_limit (the scenario's), input_scale
+    // also "auto".
+    let spec = serde_json::to_value(AsmcRbfSpec::default()).expect("data");
+    let mut fields: Vec<&String> = written.as_object().expect("a table").keys().collect();
+    assert_eq!(fields.pop().map(String::as_str), Some("input_limit"));
+    assert_eq!(
+        spec.as_object()
+            .expect("a table")
+            .keys()
+            .collect::<Vec<_>>(),
+        fields
+    );
+    let e = Scenario::default()
+        .with(&input_of(
+            &serde_json::json!({"controller": {"asmc_rbf": {"input_limit": 5}}}),
+        ))
+        .expect_err("input_limit");
+    assert_eq!(e.field, "controller.asmc_rbf.input_limit");
+    assert!(!e.expected.contains("input_limit"), "{}", e.expected);
+}

@@ -12,6 +12,9 @@ use crate::trajectory::Reference;
 
 mod settings;
 
+#[cfg(feature = "std")]
+pub(crate) use settings::data;
+
 pub use settings::{AsmcRbfSettings, INITIAL_WEIGHT_NAMES, INPUT_SCALE_NAMES, NET_INPUTS, NEURONS};
 
 /// ASMC-RBF: the sliding-mode law with `Â` estimated by three Gaussian RBF networks,

@@ -12,6 +12,9 @@
 mod asmc_rbf;
 mod smc;
 
+/// The table of [`AsmcRbfSettings`] as serde reads and writes it (a scenario's too).
+#[cfg(feature = "std")]
+pub(crate) use asmc_rbf::data as asmc_rbf_data;
 pub use asmc_rbf::{
     AsmcRbf, AsmcRbfSettings, INITIAL_WEIGHT_NAMES, INPUT_SCALE_NAMES, NET_INPUTS, NEURONS,
 };

@@ -6,6 +6,7 @@ use nalgebra::SMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::ParameterError;
+use crate::controller::asmc_rbf_data as data;
 use crate::controller::{
     AsmcRbf, AsmcRbfSettings, Controller, Diagnostics, ModelCompensation, SlidingSurface, Smc,
     NET_INPUTS, NEURONS,
@@ -41,102 +42,114 @@ pub struct SmcSpec {
     pub model: ModelCompensation,
 }
 
-/// Settings of [`AsmcRbf`] (see [`AsmcRbfSettings`]); missing fields take Table 3's values.
-/// Net `i` (x, y, φ) is fed `[eᵢ, ėᵢ, β_d,i, β̇_d,i, β̈_d,i]`, divided by its input scales.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// Settings of [`AsmcRbf`] in a scenario: the core [`AsmcRbfSettings`] (missing fields take
+/// Table 3's values) and how the net inputs are scaled. Net `i` (x, y, φ) is fed
+/// `[eᵢ, ėᵢ, β_d,i, β̇_d,i, β̈_d,i]`, divided by its input scales.
+///
+/// In a file, the settings' table (see [`AsmcRbfSettings`]) without `input_limit`: the
+/// controller's anti-windup limit is the scenario's `input_limit`, which
+/// [`build`](ControllerSpec::build) puts in `settings` (whatever `settings.input_limit` holds);
+/// `input_scale` is `"auto"` or the rows of `settings.input_scale`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct AsmcRbfSpec {
-    /// Learning rates μ of the nets `[W (f1 ≈ a1), V (f2 ≈ a2), Z (f3 ≈ a3)]`, ≥ 0.
-    /// Table 3: 0.5 each.
-    pub learning_rate: [f64; 3],
-    /// Momentum factor α ≥ 0. Table 3: 0.05.
-    pub momentum: f64,
-    /// Neuron centres in scaled input units: row `k` for input `k`, column `j` for neuron `j`.
-    /// Table 3: −1, −0.5, 0, 0.5, 1 on every input.
-    pub centers: [[f64; NEURONS]; NET_INPUTS],
-    /// Neuron widths `b_j` > 0, scaled input units. Table 3: 1.
-    pub widths: [f64; NEURONS],
-    /// Initial output weights, row `i` for net `i` (W, V, Z). Table 3: 0.5 everywhere.
-    pub initial_weights: [[f64; NEURONS]; 3],
-    /// What each net input is divided by: `"auto"` (the operating ranges of the run, see
-    /// [`ValidScenario::input_ranges`](super::ValidScenario::input_ranges)) or row `i` for
-    /// net `i`, each > 0. The paper: 1 (raw SI inputs).
+    /// The network and adaptation settings.
+    pub settings: AsmcRbfSettings<f64>,
+    /// What each net input is divided by: the run's operating ranges (`"auto"`) or
+    /// `settings.input_scale`.
     pub input_scale: InputScale,
-    /// σ-modification (leakage) σ ≥ 0, 1/s: `ΔW = μ T h g − σ T W`. The paper: 0.
-    pub leakage: f64,
-    /// Projection of every weight onto `[−bound, bound]` (> 0); `None`: none (the paper).
-    pub weight_bound: Option<f64>,
-    /// Adaptation band `s₀`, m/s (> 0): the gradient scaled by `s₀ / max(s₀, |S|)`, so that
-    /// the nets do not learn from the reaching transient; `None`: none (the paper).
-    pub adaptation_band: Option<f64>,
-    /// e-modification `σₑ ≥ 0`, 1/m: a leakage `σₑ ‖S‖` that pulls the weights back while far
-    /// from the sliding surface (the paper: 0).
-    pub e_modification: f64,
-    /// Physical range of the estimates `κ ≥ 1`: `f1 ∈ [κ·a1 − 1, 0]`, `f2 ∈ [0, 1]`,
-    /// `f3 ∈ [κ·a3 − 1, 0]` from the controller's model (`None`: none, the paper).
-    pub estimate_range: Option<f64>,
-}
-
-impl Default for AsmcRbfSpec {
-    /// Table 3 of the paper.
-    fn default() -> Self {
-        let paper = AsmcRbfSettings::<f64>::paper();
-        Self::from_settings(
-            &paper,
-            InputScale::Fixed(rows(&paper.input_scale.transpose())),
-        )
-    }
 }
 
 impl AsmcRbfSpec {
-    /// The settings of a core [`AsmcRbfSettings`] as data, with `input_scale` in its place
-    /// (its anti-windup limit is the scenario's `input_limit`).
-    pub fn from_settings(s: &AsmcRbfSettings<f64>, input_scale: InputScale) -> Self {
+    /// `settings` with its input scales, or with the run's operating ranges.
+    pub fn new(settings: AsmcRbfSettings<f64>, input_scale: InputScale) -> Self {
         Self {
-            learning_rate: s.learning_rate.into(),
-            momentum: s.momentum,
-            centers: rows(&s.centers),
-            widths: s.widths.into(),
-            initial_weights: rows(&s.initial_weights.transpose()),
+            settings,
             input_scale,
-            leakage: s.leakage,
-            weight_bound: s.weight_bound,
-            adaptation_band: s.adaptation_band,
-            e_modification: s.e_modification,
-            estimate_range: s.estimate_range,
         }
     }
 }
 
 /// The input scales of [`AsmcRbfSpec`]: `"auto"` or one row of 5 per net.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum InputScale {
-    /// Derived from the run's operating ranges; written `"auto"`.
+    /// Derived from the run's operating ranges (see
+    /// [`ValidScenario::input_ranges`](super::ValidScenario::input_ranges)); written `"auto"`.
+    /// The settings' own `input_scale` is not used (and is read back as Table 3's 1).
     Auto,
-    /// Row `i` divides net `i`'s inputs.
-    Fixed([[f64; NET_INPUTS]; 3]),
+    /// The settings' `input_scale`: row `i` divides net `i`'s inputs (the paper: 1, raw SI
+    /// inputs).
+    #[default]
+    Fixed,
 }
 
-impl Serialize for InputScale {
+impl Serialize for AsmcRbfSpec {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self {
-            Self::Auto => s.serialize_str("auto"),
-            Self::Fixed(rows) => rows.serialize(s),
+        use serde::ser::SerializeStruct;
+        let mut out = s.serialize_struct("AsmcRbfSpec", data::without_input_limit().len())?;
+        match self.input_scale {
+            InputScale::Auto => self.settings.write(&mut out, &"auto")?,
+            InputScale::Fixed => self
+                .settings
+                .write(&mut out, &data::net_rows(&self.settings.input_scale))?,
         }
+        out.end()
     }
 }
 
-impl<'de> Deserialize<'de> for InputScale {
+impl<'de> Deserialize<'de> for AsmcRbfSpec {
+    /// The settings' fields (their reader), `input_scale` also `"auto"`, `input_limit` an
+    /// unknown field; checked as they are read.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Table;
+        impl<'de> serde::de::Visitor<'de> for Table {
+            type Value = AsmcRbfSpec;
+            fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str("struct AsmcRbfSpec")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<AsmcRbfSpec, A::Error> {
+                let mut spec = AsmcRbfSpec::default();
+                while let Some(key) = map.next_key_seed(data::Key(data::without_input_limit()))? {
+                    match key {
+                        "input_scale" => {
+                            spec.input_scale = match map.next_value()? {
+                                ScaleValue::Auto => InputScale::Auto,
+                                ScaleValue::Rows(rows) => {
+                                    spec.settings.input_scale = data::from_net_rows(&rows);
+                                    InputScale::Fixed
+                                }
+                            }
+                        }
+                        _ => spec.settings.read(key, &mut map)?,
+                    }
+                }
+                spec.settings.validate().map_err(serde::de::Error::custom)?;
+                Ok(spec)
+            }
+        }
+        d.deserialize_struct("AsmcRbfSpec", data::without_input_limit(), Table)
+    }
+}
+
+/// An `input_scale` as given: `"auto"` or 3 rows of 5 numbers.
+enum ScaleValue {
+    Auto,
+    Rows([[f64; NET_INPUTS]; 3]),
+}
+
+impl<'de> Deserialize<'de> for ScaleValue {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct Visitor;
         impl<'de> serde::de::Visitor<'de> for Visitor {
-            type Value = InputScale;
+            type Value = ScaleValue;
             fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
                 f.write_str("\"auto\" or 3 rows of 5 numbers")
             }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<InputScale, E> {
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<ScaleValue, E> {
                 if v == "auto" {
-                    Ok(InputScale::Auto)
+                    Ok(ScaleValue::Auto)
                 } else {
                     Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
                 }
@@ -144,21 +157,13 @@ impl<'de> Deserialize<'de> for InputScale {
             fn visit_seq<A: serde::de::SeqAccess<'de>>(
                 self,
                 seq: A,
-            ) -> Result<InputScale, A::Error> {
+            ) -> Result<ScaleValue, A::Error> {
                 Deserialize::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
-                    .map(InputScale::Fixed)
+                    .map(ScaleValue::Rows)
             }
         }
         d.deserialize_any(Visitor)
     }
-}
-
-fn rows<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> [[f64; C]; R] {
-    core::array::from_fn(|i| core::array::from_fn(|j| m.get((i, j)).copied().unwrap_or(0.0)))
-}
-
-fn matrix<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> SMatrix<f64, R, C> {
-    SMatrix::from_fn(|i, j| a.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0))
 }
 
 impl ControllerSpec {
@@ -178,8 +183,8 @@ impl ControllerSpec {
             "smc_no_model" => Self::Smc(SmcSpec {
                 model: ModelCompensation::None,
             }),
-            "asmc_rbf_normalized" => Self::AsmcRbf(AsmcRbfSpec::from_settings(
-                &AsmcRbfSettings::normalized(SMatrix::repeat(1.0)),
+            "asmc_rbf_normalized" => Self::AsmcRbf(AsmcRbfSpec::new(
+                AsmcRbfSettings::normalized(SMatrix::repeat(1.0)),
                 InputScale::Auto,
             )),
             _ => return None,
@@ -228,6 +233,7 @@ impl ControllerSpec {
         if let Self::AsmcRbf(a) = self {
             // W ← W (1 − σT) + …: past σT = 1 the leakage overshoots zero every sample; the
             // e-modification's σₑ‖S‖T likewise, for a sliding variable of 1 m/s.
+            let a = &a.settings;
             for (field, rate) in [("leakage", a.leakage), ("e_modification", a.e_modification)] {
                 if rate.is_finite() && rate * period > 1.0 {
                     return Err(at(crate::Error::InvalidParameter {
@@ -259,24 +265,15 @@ impl ControllerSpec {
                 })
             }
             Self::AsmcRbf(a) => {
-                let input_scale = match (&a.input_scale, ranges) {
-                    (InputScale::Fixed(rows), _) => matrix(rows).transpose(),
+                let input_scale = match (a.input_scale, ranges) {
+                    (InputScale::Fixed, _) => a.settings.input_scale,
                     (InputScale::Auto, Some(r)) => r,
                     (InputScale::Auto, None) => SMatrix::repeat(1.0),
                 };
                 let settings = AsmcRbfSettings {
-                    learning_rate: a.learning_rate.into(),
-                    momentum: a.momentum,
-                    centers: matrix(&a.centers),
-                    widths: a.widths.into(),
-                    initial_weights: matrix(&a.initial_weights).transpose(),
                     input_scale,
-                    leakage: a.leakage,
-                    weight_bound: a.weight_bound,
-                    adaptation_band: a.adaptation_band,
-                    e_modification: a.e_modification,
-                    estimate_range: a.estimate_range,
                     input_limit,
+                    ..a.settings
                 };
                 AnyController::AsmcRbf(AsmcRbf::new(params, surface, settings).map_err(at)?)
             }

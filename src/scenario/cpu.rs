@@ -69,6 +69,7 @@ mod tests {
     use crate::scenario::ValidScenario;
     use crate::scenario::{AnyController, AsmcRbfSpec, ControllerSpec, NoiseSpec, Scenario};
     use crate::sim::{ClosedLoop, PerfectSensor, Sample};
+    use crate::AsmcRbfSettings;
     use crate::Switching;
 
     /// Every recorded value of a step, as bits.
@@ -123,11 +124,14 @@ mod tests {
         let paper = |s: &str, c: &str| Scenario::paper(s, c).expect("a preset").scenario;
         let mut options = Scenario {
             controller: ControllerSpec::AsmcRbf(AsmcRbfSpec {
-                adaptation_band: Some(0.05),
-                e_modification: 2.0,
-                leakage: 0.5,
-                weight_bound: Some(3.0),
-                estimate_range: Some(2.0),
+                settings: AsmcRbfSettings {
+                    adaptation_band: Some(0.05),
+                    e_modification: 2.0,
+                    leakage: 0.5,
+                    weight_bound: Some(3.0),
+                    estimate_range: Some(2.0),
+                    ..AsmcRbfSettings::paper()
+                },
                 ..AsmcRbfSpec::default()
             }),
             input_limit: Some(60.0),

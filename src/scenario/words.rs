@@ -101,7 +101,7 @@ fn checked_on_read(path: &str, message: &str, at: Option<&Value>) -> Option<Para
     let shown: f64 = shown.parse().ok()?;
     let value = at
         .filter(|_| !field.is_empty())
-        .and_then(|v| v.get(field))
+        .and_then(|v| element(v, field))
         .and_then(Value::as_f64)
         .unwrap_or(shown);
     Some(ParameterError::new(
@@ -109,6 +109,17 @@ fn checked_on_read(path: &str, message: &str, at: Option<&Value>) -> Option<Para
         Input::Float(value),
         expected,
     ))
+}
+
+/// The value of the field `name` in `table`, an element of a list where it is indexed
+/// (`learning_rate[2]`, `initial_weights[1][4]`).
+fn element<'v>(table: &'v Value, name: &str) -> Option<&'v Value> {
+    let mut parts = name.split('[');
+    let mut at = table.get(parts.next()?)?;
+    for index in parts {
+        at = at.get(index.strip_suffix(']')?.parse::<usize>().ok()?)?;
+    }
+    Some(at)
 }
 
 /// What serde expected (its words: `f64`, `struct RobotParams`, `newtype variant`, …) in the

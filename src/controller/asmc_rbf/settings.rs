@@ -13,8 +13,14 @@ pub const NEURONS: usize = 5;
 /// Inputs per network: `[eᵢ, ėᵢ, β_d,i, β̇_d,i, β̈_d,i]` (Table 3: 5).
 pub const NET_INPUTS: usize = 5;
 
-/// Network and adaptation settings of [`AsmcRbf`] (the sliding surface is passed apart);
-/// `paper()` is Table 3.
+/// Network and adaptation settings of [`AsmcRbf`](super::AsmcRbf) (the sliding surface is
+/// passed apart); `paper()` is Table 3.
+///
+/// With the `std` feature it is serde data, the table of a scenario's `[controller.asmc_rbf]`:
+/// the fields by name, the matrices as rows (`centers` one row per input, `initial_weights` and
+/// `input_scale` one row per net), a missing field Table 3's value, an unknown one refused, and
+/// the whole checked by [`AsmcRbfSettings::validate`] as it is read (its error as serde's
+/// message).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AsmcRbfSettings<T> {
     /// Learning rates μ of the three nets `[W (f1 ≈ a1), V (f2 ≈ a2), Z (f3 ≈ a3)]`, ≥ 0
@@ -282,3 +288,176 @@ pub const INPUT_SCALE_NAMES: [[&str; NET_INPUTS]; 3] = [
         "input_scale[2][4]",
     ],
 ];
+
+/// An [`AsmcRbfSettings`] as serde data: the one reader and writer of its table, which a
+/// scenario's `[controller.asmc_rbf]` uses too (with its `input_scale` and without
+/// `input_limit`, see `scenario::AsmcRbfSpec`).
+#[cfg(feature = "std")]
+pub(crate) mod data {
+    use core::fmt;
+    use core::marker::PhantomData;
+
+    use nalgebra::{SMatrix, SVector, Vector3};
+    use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
+    use serde::ser::SerializeStruct;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::{AsmcRbfSettings, NEURONS};
+    use crate::real::Scalar;
+
+    /// The fields of the table, in the order they are written; `input_limit` last, the one a
+    /// scenario's table does not have (its limit is the scenario's `input_limit`).
+    pub(crate) static FIELDS: [&str; 12] = [
+        "learning_rate",
+        "momentum",
+        "centers",
+        "widths",
+        "initial_weights",
+        "input_scale",
+        "leakage",
+        "weight_bound",
+        "adaptation_band",
+        "e_modification",
+        "estimate_range",
+        "input_limit",
+    ];
+
+    /// Every field but `input_limit`: the table of a scenario's controller.
+    pub(crate) fn without_input_limit() -> &'static [&'static str] {
+        FIELDS.split_last().map_or(&[], |(_, rest)| rest)
+    }
+
+    /// A matrix whose column `i` belongs to net `i` as rows, row `i` for net `i`.
+    pub(crate) fn net_rows<T: Scalar, const R: usize>(m: &SMatrix<T, R, 3>) -> [[T; R]; 3] {
+        core::array::from_fn(|i| {
+            core::array::from_fn(|k| m.get((k, i)).copied().unwrap_or(T::zero()))
+        })
+    }
+
+    /// The matrix of [`net_rows`] back: column `i` is row `i`.
+    pub(crate) fn from_net_rows<T: Scalar, const R: usize>(rows: &[[T; R]; 3]) -> SMatrix<T, R, 3> {
+        SMatrix::from_fn(|k, i| {
+            rows.get(i)
+                .and_then(|r| r.get(k))
+                .copied()
+                .unwrap_or(T::zero())
+        })
+    }
+
+    /// A field's name, one of the list (else serde's unknown-field error, at that key).
+    pub(crate) struct Key(pub(crate) &'static [&'static str]);
+
+    impl<'de> DeserializeSeed<'de> for Key {
+        type Value = &'static str;
+        fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<&'static str, D::Error> {
+            d.deserialize_identifier(self)
+        }
+    }
+
+    impl Visitor<'_> for Key {
+        type Value = &'static str;
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("field identifier")
+        }
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<&'static str, E> {
+            let known = self.0.iter().copied().find(|name| *name == v);
+            known.ok_or_else(|| E::unknown_field(v, self.0))
+        }
+    }
+
+    impl<T: Scalar> AsmcRbfSettings<T> {
+        /// Reads the value of the field `key` (one of [`FIELDS`]) from `map` into `self`.
+        pub(crate) fn read<'de, A: MapAccess<'de>>(
+            &mut self,
+            key: &str,
+            map: &mut A,
+        ) -> Result<(), A::Error>
+        where
+            T: Deserialize<'de>,
+        {
+            match key {
+                "learning_rate" => self.learning_rate = Vector3::from(map.next_value::<[T; 3]>()?),
+                "momentum" => self.momentum = map.next_value()?,
+                "centers" => {
+                    let rows: [[T; NEURONS]; super::NET_INPUTS] = map.next_value()?;
+                    self.centers = SMatrix::from_fn(|k, j| {
+                        rows.get(k)
+                            .and_then(|r| r.get(j))
+                            .copied()
+                            .unwrap_or(T::zero())
+                    });
+                }
+                "widths" => self.widths = SVector::from(map.next_value::<[T; NEURONS]>()?),
+                "initial_weights" => self.initial_weights = from_net_rows(&map.next_value()?),
+                "input_scale" => self.input_scale = from_net_rows(&map.next_value()?),
+                "leakage" => self.leakage = map.next_value()?,
+                "weight_bound" => self.weight_bound = map.next_value()?,
+                "adaptation_band" => self.adaptation_band = map.next_value()?,
+                "e_modification" => self.e_modification = map.next_value()?,
+                "estimate_range" => self.estimate_range = map.next_value()?,
+                "input_limit" => self.input_limit = map.next_value()?,
+                _ => {
+                    map.next_value::<de::IgnoredAny>()?;
+                }
+            }
+            Ok(())
+        }
+
+        /// Writes every field but `input_limit` into `out`, `input_scale` as given.
+        pub(crate) fn write<M: SerializeStruct>(
+            &self,
+            out: &mut M,
+            input_scale: &impl Serialize,
+        ) -> Result<(), M::Error>
+        where
+            T: Serialize,
+        {
+            let [learning_rate] = self.learning_rate.data.0;
+            let [widths] = self.widths.data.0;
+            let centers: [[T; NEURONS]; super::NET_INPUTS] = core::array::from_fn(|k| {
+                core::array::from_fn(|j| self.centers.get((k, j)).copied().unwrap_or(T::zero()))
+            });
+            out.serialize_field("learning_rate", &learning_rate)?;
+            out.serialize_field("momentum", &self.momentum)?;
+            out.serialize_field("centers", &centers)?;
+            out.serialize_field("widths", &widths)?;
+            out.serialize_field("initial_weights", &net_rows(&self.initial_weights))?;
+            out.serialize_field("input_scale", input_scale)?;
+            out.serialize_field("leakage", &self.leakage)?;
+            out.serialize_field("weight_bound", &self.weight_bound)?;
+            out.serialize_field("adaptation_band", &self.adaptation_band)?;
+            out.serialize_field("e_modification", &self.e_modification)?;
+            out.serialize_field("estimate_range", &self.estimate_range)
+        }
+    }
+
+    impl<T: Scalar + Serialize> Serialize for AsmcRbfSettings<T> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let mut out = s.serialize_struct("AsmcRbfSettings", FIELDS.len())?;
+            self.write(&mut out, &net_rows(&self.input_scale))?;
+            out.serialize_field("input_limit", &self.input_limit)?;
+            out.end()
+        }
+    }
+
+    impl<'de, T: Scalar + Deserialize<'de>> Deserialize<'de> for AsmcRbfSettings<T> {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct Table<T>(PhantomData<T>);
+            impl<'de, T: Scalar + Deserialize<'de>> Visitor<'de> for Table<T> {
+                type Value = AsmcRbfSettings<T>;
+                fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                    f.write_str("struct AsmcRbfSettings")
+                }
+                fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+                    let mut settings = AsmcRbfSettings::paper();
+                    while let Some(key) = map.next_key_seed(Key(&FIELDS))? {
+                        settings.read(key, &mut map)?;
+                    }
+                    settings.validate().map_err(de::Error::custom)?;
+                    Ok(settings)
+                }
+            }
+            d.deserialize_struct("AsmcRbfSettings", &FIELDS, Table(PhantomData))
+        }
+    }
+}
