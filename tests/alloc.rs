@@ -27,11 +27,9 @@ fn closed_loop_allocates_nothing() {
     let info = allocation_counter::measure(|| {
         let mut rec = Tee(
             metrics,
-            Decimate {
-                every: 100,
-                last: config.steps(),
-                inner: |s: &Sample<'_, f64>| trace.push((s.step, *s.state)),
-            },
+            Decimate::new(100, config.steps(), |s: &Sample<'_, f64>| {
+                trace.push((s.step, *s.state))
+            }),
         );
         ClosedLoop::new(Plant::default(), asmc, Circle::paper())
             .run(&x0, &config, &mut rec)

@@ -97,11 +97,7 @@ fn zero_order_hold_and_decimation() {
     let mut kept: Vec<u64> = Vec::new();
     let mut rec = Tee(
         |s: &Sample<'_, f64>| all.push((s.step, s.control_sample, s.diagnostics.u, s.error())),
-        Decimate {
-            every: 100,
-            last: config.steps(),
-            inner: |s: &Sample<'_, f64>| kept.push(s.step),
-        },
+        Decimate::new(100, config.steps(), |s: &Sample<'_, f64>| kept.push(s.step)),
     );
     ClosedLoop::new(Plant::default(), AsmcRbf::paper().unwrap(), Circle::paper())
         .run(&start(), &config, &mut rec)

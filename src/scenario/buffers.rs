@@ -89,17 +89,14 @@ impl ValidScenario {
         reference: &R,
         start: &State<f64>,
     ) -> Result<Recorded, Error> {
-        let mut rec = self.recorder(false, control, controller.adaptation().len())?;
-        rec.every = self.scenario.record_every;
-        let (result, written) = write_rows(rows, |writer| {
-            let mut sink = InPlace {
-                rec: &mut rec,
-                writer,
-            };
-            self.closed_loop(controller, reference, start, &mut sink)
+        let metrics = self.metrics_recorder()?;
+        let ((result, metrics), written) = write_rows(rows, |writer| {
+            let mut rec = RunRecorder::new(metrics, Some(self.decimate(writer)), control);
+            let result = self.closed_loop(controller, reference, start, &mut rec);
+            (result, rec.metrics.metrics())
         });
         Ok(Recorded {
-            metrics: rec.metrics.metrics(),
+            metrics,
             rows: written,
             error: result.err(),
         })
@@ -199,30 +196,11 @@ impl<'a> RowWriter<'a> {
     }
 }
 
-/// The recorder of a run written in place: metrics into the run's recorder, trace rows to
-/// the writer.
-struct InPlace<'r, 'c, 'w, 'a> {
-    rec: &'r mut RunRecorder<'c>,
-    writer: &'w mut RowWriter<'a>,
-}
-
-impl Recorder<f64> for InPlace<'_, '_, '_, '_> {
+/// The writer records the rows it is given, one after the other.
+impl Recorder<f64> for &mut RowWriter<'_> {
     #[inline(always)]
     fn record(&mut self, sample: &Sample<'_, f64>) {
-        self.rec.metrics.record(sample);
-        if self.rec.due(sample.step) {
-            self.writer.push(sample);
-        }
-    }
-
-    #[inline]
-    fn should_stop(&mut self) -> bool {
-        self.rec.should_stop()
-    }
-
-    #[inline]
-    fn check_interval(&self) -> u64 {
-        self.rec.check_interval()
+        self.push(sample);
     }
 }
 

@@ -143,7 +143,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
     let perfect = runs
         .iter()
         .all(|r| matches!(r.sensor, ScenarioSensor::Perfect));
-    let recording = runs.iter().any(|r| r.recorder.every > 0);
+    let recording = runs.iter().any(|r| r.recorder.traces());
     let mut adaptation = std::vec![0.0; width];
     let mut metrics = MetricsRecorder::<F64x8>::new(first.scenario.metrics, config.dt()).ok()?;
     let (period, bound) = (
@@ -311,7 +311,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
     let outcomes = runs.into_iter().enumerate().map(|(l, run)| {
         Ok(Outcome {
             metrics: metrics.lane(l).metrics(),
-            trace: run.recorder.trace,
+            trace: run.recorder.into_rows().unwrap_or_default(),
             error: run.end.and_then(Result::err),
         })
     });

@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use super::trace::Trace;
 use crate::metrics::MetricsRecorder;
-use crate::sim::{Recorder, Sample, CHECK_EVERY};
+use crate::sim::{Decimate, Recorder, Sample, CHECK_EVERY};
 
 /// What a caller sees of runs under way and how it stops them: shared between threads (the
 /// Python binding's Ctrl-C watcher sets `stop`; runs add their steps to `steps`).
@@ -59,16 +59,59 @@ impl RunControl {
     }
 }
 
-pub(super) struct RunRecorder<'a> {
+/// The recorder of a run: the metrics of every step and, with a trace, its rows (every
+/// `record_every`-th step and the last, as [`Decimate`] keeps them) into `W`, a [`Trace`] or a
+/// writer of rows in place; the [`RunControl`] asked whether to stop.
+pub(super) struct RunRecorder<'a, W = Trace> {
     pub(super) metrics: MetricsRecorder,
-    pub(super) trace: Trace,
-    pub(super) every: u64,
-    pub(super) to_record: u64,
-    pub(super) last: u64,
-    pub(super) control: &'a RunControl,
+    /// The trace's rows (`None`: metrics only).
+    rows: Option<Decimate<W>>,
+    control: &'a RunControl,
 }
 
-impl Recorder<f64> for RunRecorder<'_> {
+impl<'a, W> RunRecorder<'a, W> {
+    pub(super) fn new(
+        metrics: MetricsRecorder,
+        rows: Option<Decimate<W>>,
+        control: &'a RunControl,
+    ) -> Self {
+        Self {
+            metrics,
+            rows,
+            control,
+        }
+    }
+
+    /// Whether step `step` goes into the trace ([`Decimate::keeps`]: asked once per step, in
+    /// order from 0), for a caller that makes the row's sample only then and
+    /// [`push`](RunRecorder::push)es it.
+    #[inline]
+    pub(super) fn due(&mut self, step: u64) -> bool {
+        self.rows.as_mut().is_some_and(|rows| rows.keeps(step))
+    }
+
+    /// Whether the run is traced.
+    pub(super) fn traces(&self) -> bool {
+        self.rows.is_some()
+    }
+
+    /// Where the trace's rows went (`None`: metrics only).
+    pub(super) fn into_rows(self) -> Option<W> {
+        self.rows.map(|rows| rows.inner)
+    }
+}
+
+impl<W: Recorder<f64>> RunRecorder<'_, W> {
+    /// Appends one row to the trace (of a step [`due`](RunRecorder::due)).
+    #[inline]
+    pub(super) fn push(&mut self, sample: &Sample<'_, f64>) {
+        if let Some(rows) = &mut self.rows {
+            rows.inner.record(sample);
+        }
+    }
+}
+
+impl<W: Recorder<f64>> Recorder<f64> for RunRecorder<'_, W> {
     #[inline]
     fn should_stop(&mut self) -> bool {
         self.control.add_steps(self.control.check_every);
@@ -80,35 +123,11 @@ impl Recorder<f64> for RunRecorder<'_> {
         self.control.check_every
     }
 
-    #[inline]
+    #[inline(always)]
     fn record(&mut self, sample: &Sample<'_, f64>) {
         self.metrics.record(sample);
-        if self.due(sample.step) {
-            self.trace.push(sample);
+        if let Some(rows) = &mut self.rows {
+            rows.record(sample);
         }
-    }
-}
-
-impl RunRecorder<'_> {
-    /// Whether step `step` goes into the trace (every `every`-th step from 0, and the last).
-    /// Steps must arrive in order from 0: a countdown instead of a division per step.
-    #[inline]
-    pub(super) fn due(&mut self, step: u64) -> bool {
-        if self.every == 0 {
-            return false;
-        }
-        let due = self.to_record == 0 || step == self.last;
-        self.to_record = if self.to_record == 0 {
-            self.every.saturating_sub(1)
-        } else {
-            self.to_record.saturating_sub(1)
-        };
-        due
-    }
-
-    /// Appends one row to the trace (room was reserved for every row).
-    #[inline]
-    pub(super) fn push(&mut self, sample: &Sample<'_, f64>) {
-        self.trace.push(sample);
     }
 }

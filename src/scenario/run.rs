@@ -19,7 +19,7 @@ use crate::error::{Error, Expected};
 use crate::metrics::{Metrics, MetricsRecorder};
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
-use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, Recorder, SimConfig};
+use crate::sim::{ClosedLoop, Decimate, Dynamics, PerfectSensor, Recorder, SimConfig};
 use crate::trajectory::Trajectory;
 
 /// `$body` with `$c` and `$r` bound to the scenario's controller and reference, each its
@@ -293,7 +293,7 @@ impl ValidScenario {
         let result = self.closed_loop(controller, reference, start, &mut rec);
         Ok(Outcome {
             metrics: rec.metrics.metrics(),
-            trace: rec.trace,
+            trace: rec.into_rows().unwrap_or_default(),
             error: result.err(),
         })
     }
@@ -333,17 +333,29 @@ impl ValidScenario {
         control: &'a RunControl,
         width: usize,
     ) -> Result<RunRecorder<'a>, Error> {
-        let s = &self.scenario;
-        let rows = if trace { self.trace_room()?.0 } else { 0 };
-        Ok(RunRecorder {
-            // Its settings checked by `validate`; `dt` once, from the run's timing.
-            metrics: MetricsRecorder::new(s.metrics, self.config.dt())?,
-            trace: Trace::try_with_capacity(rows, width)?,
-            every: if trace { s.record_every } else { 0 },
-            to_record: 0,
-            last: self.config.steps(),
-            control,
-        })
+        let rows = if trace {
+            Some(self.trace_room()?.0)
+        } else {
+            None
+        };
+        let metrics = self.metrics_recorder()?;
+        let trace = match rows {
+            Some(n) => Some(self.decimate(Trace::try_with_capacity(n, width)?)),
+            None => None,
+        };
+        Ok(RunRecorder::new(metrics, trace, control))
+    }
+
+    /// The recorder of this scenario's metrics.
+    pub(super) fn metrics_recorder(&self) -> Result<MetricsRecorder, Error> {
+        // Its settings checked by `validate`; `dt` once, from the run's timing.
+        MetricsRecorder::new(self.scenario.metrics, self.config.dt())
+    }
+
+    /// The steps of a run that go into its trace, to `rows`: every `record_every`-th and the
+    /// last.
+    pub(super) fn decimate<W>(&self, rows: W) -> Decimate<W> {
+        Decimate::new(self.scenario.record_every, self.config.steps(), rows)
     }
 }
 

@@ -4,7 +4,7 @@
 use std::vec::Vec;
 
 use crate::error::Error;
-use crate::sim::Sample;
+use crate::sim::{Recorder, Sample};
 
 /// The most rows a recorded trace may have (about 3 GB at 37 `f64` a row).
 pub const MAX_TRACE_ROWS: u64 = 10_000_000;
@@ -145,6 +145,14 @@ impl Trace {
                 }
             }
         });
+    }
+}
+
+/// A trace records the rows it is given (room reserved for them: [`Trace::try_with_capacity`]).
+impl Recorder<f64> for Trace {
+    #[inline]
+    fn record(&mut self, sample: &Sample<'_, f64>) {
+        self.push(sample);
     }
 }
 

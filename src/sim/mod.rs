@@ -238,21 +238,62 @@ impl<T: Scalar> Recorder<T> for Discard {
     fn record(&mut self, _sample: &Sample<'_, T>) {}
 }
 
-/// Passes every `every`-th step (and the last) to `inner`.
+/// Passes every `every`-th step (and the last) to `inner`: steps 0, `every`, 2 `every`, … and
+/// `last`. The steps arrive in order from 0 (as a [`Recorder`]'s do): a countdown decides,
+/// not a division per step, and step 0 starts it again (the same decimation can record
+/// another run).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Decimate<R> {
-    /// Keep steps whose index is a multiple of this (≥ 1).
-    pub every: u64,
-    /// Index of the final step, always kept.
-    pub last: u64,
+    every: u64,
+    last: u64,
+    /// Steps to go before the next kept one (0: the next step is kept).
+    to_next: u64,
     /// Where kept samples go.
     pub inner: R,
+}
+
+impl<R> Decimate<R> {
+    /// Keeps steps whose index is a multiple of `every` (≥ 1; 0 is taken as 1) and the final
+    /// step, `last`.
+    pub fn new(every: u64, last: u64, inner: R) -> Self {
+        Self {
+            every: every.max(1),
+            last,
+            to_next: 0,
+            inner,
+        }
+    }
+
+    /// Keep steps whose index is a multiple of this (≥ 1).
+    pub fn every(&self) -> u64 {
+        self.every
+    }
+
+    /// Index of the final step, always kept.
+    pub fn last(&self) -> u64 {
+        self.last
+    }
+
+    /// Whether `step`, the next in order, is kept (counted: ask once per step). For a caller
+    /// that makes a sample only for the steps kept, then gives it to [`Decimate::inner`].
+    #[inline]
+    pub fn keeps(&mut self, step: u64) -> bool {
+        if step == 0 {
+            self.to_next = 0;
+        }
+        let kept = self.to_next == 0 || step == self.last;
+        self.to_next = match self.to_next {
+            0 => self.every - 1,
+            n => n - 1,
+        };
+        kept
+    }
 }
 
 impl<T: Scalar, R: Recorder<T>> Recorder<T> for Decimate<R> {
     #[inline]
     fn record(&mut self, sample: &Sample<'_, T>) {
-        if sample.step.is_multiple_of(self.every.max(1)) || sample.step == self.last {
+        if self.keeps(sample.step) {
             self.inner.record(sample);
         }
     }
