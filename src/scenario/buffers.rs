@@ -1,22 +1,18 @@
 //! A trace written in place, into room allocated before the run: the caller's buffers
-//! ([`ValidScenario::run_into`], e.g. numpy arrays, or buffers reused from run to run) or a
-//! zeroed [`Trace`]. The pages of a long one are touched on a helper thread ahead of the
-//! writer, so that their first-touch faults (slow in a VM: docs/benchmarks.md, "One closed
-//! loop") leave the run's thread.
+//! ([`ValidScenario::run_into`](super::ValidScenario::run_into), e.g. numpy arrays, or
+//! buffers reused from run to run) or a zeroed [`Trace`](super::Trace). The pages of a long
+//! one are touched on a helper thread ahead of the writer, so that their first-touch faults
+//! (slow in a VM: docs/benchmarks.md, "One closed loop") leave the run's thread. Below the
+//! runs: [`ValidScenario::run_into`](super::ValidScenario::run_into) writes through it.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver};
 use std::sync::Mutex;
 
-use super::record::{RunControl, RunRecorder};
-use super::run::{with_builtin, ValidScenario};
 use super::trace::{Rows, COLUMNS, TRACE_FIELDS};
-use crate::controller::Controller;
 use crate::error::{Error, Expected};
 use crate::metrics::Metrics;
-use crate::plant::State;
 use crate::sim::{Recorder, Sample};
-use crate::trajectory::Trajectory;
 
 /// Traces of at least this many bytes have their pages touched on a helper thread.
 pub(super) const PREFAULT_BYTES: u64 = 1 << 20;
@@ -29,84 +25,51 @@ const CHUNK_BYTES: usize = 256 << 10;
 /// not mapped much more than it wrote.
 const LEAD_CHUNKS: usize = 16;
 
-/// What a run recorded into buffers gives back ([`ValidScenario::run_into`]).
+/// What a run recorded into buffers gives back
+/// ([`ValidScenario::run_into`](super::ValidScenario::run_into)).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Recorded {
     /// Metrics over every step run.
     pub metrics: Metrics,
     /// The trace rows written: the first `rows` of each buffer (a run that stops early writes
-    /// fewer than [`ValidScenario::trace_rows`]; the rest of the buffers is left as it was,
-    /// but for a value per page).
+    /// fewer than [`ValidScenario::trace_rows`](super::ValidScenario::trace_rows); the rest of
+    /// the buffers is left as it was, but for a value per page).
     pub rows: usize,
     /// Why the run stopped early, if it did.
     pub error: Option<Error>,
 }
 
-impl ValidScenario {
-    /// Values per trace row of the controller's adaptation state (the product of
-    /// [`ValidScenario::adaptation_shape`]).
-    pub fn adaptation_len(&self) -> usize {
-        self.adaptation_shape().iter().product()
+/// The first `rows` rows of each of `buffers` (one per field of [`TRACE_FIELDS`], in that
+/// order, an adaptation state of `width` values a row), or the error naming the first too short
+/// ([`Expected::TraceRoom`]).
+pub(super) fn room(
+    buffers: [&mut [f64]; COLUMNS],
+    rows: usize,
+    width: usize,
+) -> Result<Rows<'_>, Error> {
+    let mut columns: [(&mut [f64], usize); COLUMNS] = Default::default();
+    for ((slot, (name, m)), buffer) in columns.iter_mut().zip(TRACE_FIELDS).zip(buffers) {
+        let m = m.unwrap_or(width);
+        let len = buffer.len();
+        let Some(room) = buffer.get_mut(..rows.saturating_mul(m)) else {
+            return Err(Error::InvalidParameter {
+                field: name,
+                value: len as f64,
+                expected: Expected::TraceRoom,
+            });
+        };
+        *slot = (room, m);
     }
-
-    /// As [`ValidScenario::run_with`] with a trace, written into `buffers`: one per field of
-    /// [`TRACE_FIELDS`], in that order, each with room for [`ValidScenario::trace_rows`] rows
-    /// of the field's values (row-major; the adaptation state's are
-    /// [`ValidScenario::adaptation_len`]). Nothing is allocated for the trace: reused buffers
-    /// make repeated runs allocation-free, and a caller's memory (numpy arrays) is filled in
-    /// place. A buffer too short is refused, naming its field ([`Expected::TraceRoom`]).
-    pub fn run_into(
-        &self,
-        buffers: [&mut [f64]; COLUMNS],
-        control: &RunControl,
-    ) -> Result<Recorded, Error> {
-        let rows = self.trace_rows(true) as usize;
-        let width = self.adaptation_len();
-        let mut columns: [(&mut [f64], usize); COLUMNS] = Default::default();
-        for ((slot, (name, m)), buffer) in columns.iter_mut().zip(TRACE_FIELDS).zip(buffers) {
-            let m = m.unwrap_or(width);
-            let len = buffer.len();
-            let Some(room) = buffer.get_mut(..rows.saturating_mul(m)) else {
-                return Err(Error::InvalidParameter {
-                    field: name,
-                    value: len as f64,
-                    expected: Expected::TraceRoom,
-                });
-            };
-            *slot = (room, m);
-        }
-        let start = &self.start;
-        with_builtin!(self, c, r => self.record_into(Rows::new(columns), control, c, r, start))
-    }
-
-    /// The run of [`ValidScenario::run_parts`] with its trace written into `rows` (room for
-    /// every row).
-    pub(super) fn record_into<C: Controller<f64>, R: Trajectory<f64> + ?Sized>(
-        &self,
-        rows: Rows<'_>,
-        control: &RunControl,
-        controller: C,
-        reference: &R,
-        start: &State<f64>,
-    ) -> Result<Recorded, Error> {
-        let metrics = self.metrics_recorder()?;
-        let ((result, metrics), written) = write_rows(rows, |writer| {
-            let mut rec = RunRecorder::new(metrics, Some(self.decimate(writer)), control);
-            let result = self.closed_loop(controller, reference, start, &mut rec);
-            (result, rec.metrics.metrics())
-        });
-        Ok(Recorded {
-            metrics,
-            rows: written,
-            error: result.err(),
-        })
-    }
+    Ok(Rows::new(columns))
 }
 
 /// Runs `run` with a writer of trace rows into `rows`; returns its result and the rows
 /// written. A long trace ([`PREFAULT_BYTES`]) is handed to the writer chunk by chunk by a
 /// helper thread that first touches each chunk's pages, at most [`LEAD_CHUNKS`] ahead.
-fn write_rows<R>(rows: Rows<'_>, run: impl FnOnce(&mut RowWriter<'_>) -> R) -> (R, usize) {
+pub(super) fn write_rows<R>(
+    rows: Rows<'_>,
+    run: impl FnOnce(&mut RowWriter<'_>) -> R,
+) -> (R, usize) {
     write_rows_counted(rows, &AtomicUsize::new(0), run)
 }
 
@@ -152,7 +115,7 @@ fn write_rows_counted<R>(
 }
 
 /// Writes trace rows one after the other into its rows, then into those it receives.
-struct RowWriter<'a> {
+pub(super) struct RowWriter<'a> {
     current: Rows<'a>,
     row: usize,
     written: usize,
@@ -208,6 +171,7 @@ impl Recorder<f64> for &mut RowWriter<'_> {
 mod tests {
     use super::*;
     use crate::controller::Diagnostics;
+    use crate::plant::State;
     use crate::trajectory::Reference;
     use nalgebra::Vector3;
     use std::vec::Vec;

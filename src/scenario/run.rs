@@ -4,6 +4,7 @@ use std::vec::Vec;
 
 use nalgebra::{SMatrix, Vector3};
 
+use super::buffers::{room, write_rows, Recorded};
 use super::cpu::run_for_cpu;
 use super::prepare::{
     build_controller, check_limits, check_reference, feasibility_of, input_ranges, start_state,
@@ -11,7 +12,7 @@ use super::prepare::{
 };
 use super::record::{RunControl, RunRecorder};
 use super::sil::{with_output_effects, ScenarioSensor};
-use super::trace::{Trace, MAX_TRACE_ROWS};
+use super::trace::{Rows, Trace, COLUMNS, MAX_TRACE_ROWS};
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
 use crate::controller::{Controller, NET_INPUTS};
@@ -41,7 +42,6 @@ macro_rules! with_builtin {
         }
     };
 }
-pub(super) use with_builtin;
 
 /// A scenario whose every field was checked, with what its runs need built once: the timing,
 /// the plant, the controller, the reference, the sensor. Obtained from [`Scenario::validate`]
@@ -323,6 +323,55 @@ impl ValidScenario {
         }
     }
 
+    /// Values per trace row of the controller's adaptation state (the product of
+    /// [`ValidScenario::adaptation_shape`]).
+    pub fn adaptation_len(&self) -> usize {
+        self.adaptation_shape().iter().product()
+    }
+
+    /// As [`ValidScenario::run_with`] with a trace, written into `buffers`: one per field of
+    /// [`TRACE_FIELDS`](super::TRACE_FIELDS), in that order, each with room for [`ValidScenario::trace_rows`] rows
+    /// of the field's values (row-major; the adaptation state's are
+    /// [`ValidScenario::adaptation_len`]). Nothing is allocated for the trace: reused buffers
+    /// make repeated runs allocation-free, and a caller's memory (numpy arrays) is filled in
+    /// place. A buffer too short is refused, naming its field ([`Expected::TraceRoom`]).
+    pub fn run_into(
+        &self,
+        buffers: [&mut [f64]; COLUMNS],
+        control: &RunControl,
+    ) -> Result<Recorded, Error> {
+        let rows = room(
+            buffers,
+            self.trace_rows(true) as usize,
+            self.adaptation_len(),
+        )?;
+        let start = &self.start;
+        with_builtin!(self, c, r => self.record_into(rows, control, c, r, start))
+    }
+
+    /// The run of [`ValidScenario::run_parts`] with its trace written into `rows` (room for
+    /// every row).
+    fn record_into<C: Controller<f64>, R: Trajectory<f64> + ?Sized>(
+        &self,
+        rows: Rows<'_>,
+        control: &RunControl,
+        controller: C,
+        reference: &R,
+        start: &State<f64>,
+    ) -> Result<Recorded, Error> {
+        let metrics = self.metrics_recorder()?;
+        let ((result, metrics), written) = write_rows(rows, |writer| {
+            let mut rec = RunRecorder::new(metrics, Some(self.decimate(writer)), control);
+            let result = self.closed_loop(controller, reference, start, &mut rec);
+            (result, rec.metrics.metrics())
+        });
+        Ok(Recorded {
+            metrics,
+            rows: written,
+            error: result.err(),
+        })
+    }
+
     /// The recorder of a run: metrics, and with `trace` the trace (room for every row, an
     /// adaptation state of `width` values a row). A trace over [`MAX_TRACE_ROWS`] is refused
     /// (`record_every`, [`Expected::TraceFits`]), one that cannot be allocated is
@@ -347,14 +396,14 @@ impl ValidScenario {
     }
 
     /// The recorder of this scenario's metrics.
-    pub(super) fn metrics_recorder(&self) -> Result<MetricsRecorder, Error> {
+    fn metrics_recorder(&self) -> Result<MetricsRecorder, Error> {
         // Its settings checked by `validate`; `dt` once, from the run's timing.
         MetricsRecorder::new(self.scenario.metrics, self.config.dt())
     }
 
     /// The steps of a run that go into its trace, to `rows`: every `record_every`-th and the
     /// last.
-    pub(super) fn decimate<W>(&self, rows: W) -> Decimate<W> {
+    fn decimate<W>(&self, rows: W) -> Decimate<W> {
         Decimate::new(self.scenario.record_every, self.config.steps(), rows)
     }
 }
