@@ -4,6 +4,7 @@ use std::vec::Vec;
 
 use nalgebra::{SMatrix, Vector3};
 
+use super::buffers::{room, write_rows, Recorded};
 use super::cpu::run_for_cpu;
 use super::isa::Isa;
 use super::prepare::{
@@ -12,7 +13,7 @@ use super::prepare::{
 };
 use super::record::{RunControl, RunRecorder};
 use super::sil::{with_output_effects, ScenarioSensor};
-use super::trace::{Trace, MAX_TRACE_ROWS};
+use super::trace::{Rows, Trace, COLUMNS, MAX_TRACE_ROWS};
 use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
 use crate::controller::{Controller, NET_INPUTS};
@@ -20,7 +21,7 @@ use crate::error::{Error, Expected};
 use crate::metrics::{Metrics, MetricsRecorder};
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
-use crate::sim::{ClosedLoop, Dynamics, PerfectSensor, Recorder, SimConfig};
+use crate::sim::{ClosedLoop, Decimate, Dynamics, PerfectSensor, Recorder, SimConfig};
 use crate::trajectory::Trajectory;
 
 /// `$body` with `$c` and `$r` bound to the scenario's controller and reference, each its
@@ -42,7 +43,6 @@ macro_rules! with_builtin {
         }
     };
 }
-pub(super) use with_builtin;
 
 /// A scenario whose every field was checked, with what its runs need built once: the timing,
 /// the plant, the controller, the reference, the sensor. Obtained from [`Scenario::validate`]
@@ -295,7 +295,7 @@ impl ValidScenario {
         let result = self.closed_loop(controller, reference, start, &mut rec);
         Ok(Outcome {
             metrics: rec.metrics.metrics(),
-            trace: rec.trace,
+            trace: rec.into_rows().unwrap_or_default(),
             error: result.err(),
             lanes: None,
         })
@@ -326,6 +326,55 @@ impl ValidScenario {
         }
     }
 
+    /// Values per trace row of the controller's adaptation state (the product of
+    /// [`ValidScenario::adaptation_shape`]).
+    pub fn adaptation_len(&self) -> usize {
+        self.adaptation_shape().iter().product()
+    }
+
+    /// As [`ValidScenario::run_with`] with a trace, written into `buffers`: one per field of
+    /// [`TRACE_FIELDS`](super::TRACE_FIELDS), in that order, each with room for [`ValidScenario::trace_rows`] rows
+    /// of the field's values (row-major; the adaptation state's are
+    /// [`ValidScenario::adaptation_len`]). Nothing is allocated for the trace: reused buffers
+    /// make repeated runs allocation-free, and a caller's memory (numpy arrays) is filled in
+    /// place. A buffer too short is refused, naming its field ([`Expected::TraceRoom`]).
+    pub fn run_into(
+        &self,
+        buffers: [&mut [f64]; COLUMNS],
+        control: &RunControl,
+    ) -> Result<Recorded, Error> {
+        let rows = room(
+            buffers,
+            self.trace_rows(true) as usize,
+            self.adaptation_len(),
+        )?;
+        let start = &self.start;
+        with_builtin!(self, c, r => self.record_into(rows, control, c, r, start))
+    }
+
+    /// The run of [`ValidScenario::run_parts`] with its trace written into `rows` (room for
+    /// every row).
+    fn record_into<C: Controller<f64>, R: Trajectory<f64> + ?Sized>(
+        &self,
+        rows: Rows<'_>,
+        control: &RunControl,
+        controller: C,
+        reference: &R,
+        start: &State<f64>,
+    ) -> Result<Recorded, Error> {
+        let metrics = self.metrics_recorder()?;
+        let ((result, metrics), written) = write_rows(rows, |writer| {
+            let mut rec = RunRecorder::new(metrics, Some(self.decimate(writer)), control);
+            let result = self.closed_loop(controller, reference, start, &mut rec);
+            (result, rec.metrics.metrics())
+        });
+        Ok(Recorded {
+            metrics,
+            rows: written,
+            error: result.err(),
+        })
+    }
+
     /// The recorder of a run: metrics, and with `trace` the trace (room for every row, an
     /// adaptation state of `width` values a row). A trace over [`MAX_TRACE_ROWS`] is refused
     /// (`record_every`, [`Expected::TraceFits`]), one that cannot be allocated is
@@ -336,17 +385,29 @@ impl ValidScenario {
         control: &'a RunControl,
         width: usize,
     ) -> Result<RunRecorder<'a>, Error> {
-        let s = &self.scenario;
-        let rows = if trace { self.trace_room()?.0 } else { 0 };
-        Ok(RunRecorder {
-            // Its settings checked by `validate`; `dt` once, from the run's timing.
-            metrics: MetricsRecorder::new(s.metrics, self.config.dt())?,
-            trace: Trace::try_with_capacity(rows, width)?,
-            every: if trace { s.record_every } else { 0 },
-            to_record: 0,
-            last: self.config.steps(),
-            control,
-        })
+        let rows = if trace {
+            Some(self.trace_room()?.0)
+        } else {
+            None
+        };
+        let metrics = self.metrics_recorder()?;
+        let trace = match rows {
+            Some(n) => Some(self.decimate(Trace::try_with_capacity(n, width)?)),
+            None => None,
+        };
+        Ok(RunRecorder::new(metrics, trace, control))
+    }
+
+    /// The recorder of this scenario's metrics.
+    fn metrics_recorder(&self) -> Result<MetricsRecorder, Error> {
+        // Its settings checked by `validate`; `dt` once, from the run's timing.
+        MetricsRecorder::new(self.scenario.metrics, self.config.dt())
+    }
+
+    /// The steps of a run that go into its trace, to `rows`: every `record_every`-th and the
+    /// last.
+    fn decimate<W>(&self, rows: W) -> Decimate<W> {
+        Decimate::new(self.scenario.record_every, self.config.steps(), rows)
     }
 }
 
