@@ -301,7 +301,7 @@ def page(
         "- libm's `exp`, called lane by lane, was half of a lane-step's instructions: hence the crate's",
         "  own `exp` (`src/exp.rs`), vectorised and bit-identical in a single run and in every lane.",
         "- libm's `sin_cos`, called lane by lane, was about 13 % of an exact lane-step's instructions:",
-        "  hence the crate's own `sin_cos` (`src/trig.rs`, the branch-free one that only `\"fast\"` lanes",
+        '  hence the crate\'s own `sin_cos` (`src/trig.rs`, the branch-free one that only `"fast"` lanes',
         "  had). On this project's machine (an Intel Xeon, cpuid family 6 model 167, 2 cores, a KVM",
         "  guest; the lanes forced to the AVX2 path; 2 × 31 interleaved rounds, medians; the machine",
         "  loaded): a single run 324–328 ns a step before, 319–346 after (0.99–1.00× paired, no slowdown",

@@ -343,6 +343,8 @@ fn f32_lanes_track_as_the_f64_run_does() {
 fn the_lane_loop_allocates_nothing_per_step() {
     // What a group allocates (recorders, results) does not depend on its length: the step
     // loop allocates nothing.
+    // (The instruction set's calibration, at the first batch of the process, is done first.)
+    omnismc::scenario::calibration(Precision::Exact);
     let count = |t_end: f64| {
         let mut s = base("asmc_rbf_normalized");
         s.t_end = t_end;

@@ -478,8 +478,8 @@ def simulate_batch(
     recording step together in SIMD lanes, 8 at a time. ``precision``: ``"exact"`` (the single
     run's arithmetic in every lane: every result bit-identical to :func:`simulate`), ``"fast"``
     (the same as ``"exact"`` since single runs share the lanes' vector ``sin``/``cos``; kept so
-    that code asking for it keeps working), ``"f32"`` (single-precision lanes; see below) or ``"one_by_one"`` (one run after
-    another, for comparison); their speeds are on docs/benchmarks.md ("SIMD lanes").
+    that code asking for it keeps working), ``"f32"`` (single-precision lanes; see below) or
+    ``"one_by_one"`` (one run after another, for comparison); their speeds are on docs/benchmarks.md ("SIMD lanes").
     ``lanes_isa``: the lanes' instruction set, ``"avx512"``, ``"avx2"`` or ``"baseline"`` (it
     must run on this CPU); None or ``"auto"``: the environment variable ``OMNISMC_LANES_ISA``'s,
     else the fastest on this CPU, measured once a process (:func:`omnismc.lanes_info`). It moves
@@ -523,7 +523,7 @@ def lanes_info() -> Dict[str, Any]:
     precision): a wider instruction set is not always faster (docs/benchmarks.md, "SIMD
     lanes"). Raises :class:`omnismc.ParameterError` for an ``OMNISMC_LANES_ISA`` that is not
     one of ``"avx512"``, ``"avx2"``, ``"baseline"``, ``"auto"`` or that this CPU does not run."""
-    return cast(Dict[str, Any], _core.lanes_info())
+    return _core.lanes_info()
 
 
 def _batch(

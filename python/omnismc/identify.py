@@ -304,6 +304,11 @@ def _excitation(t: Array, y: Array, u: Array, noise: Array, L: float) -> None:
         )
 
 
+def _from_log(v: float) -> float:
+    """``e^v``, ∞ where it overflows (a fit that wanders there is refused, not crashed)."""
+    return math.exp(v) if v < 709.0 else math.inf
+
+
 class _Problem:
     """The output-error problem on a log's estimation rows: residuals of the pose over segments,
     each from its own start state, for the logarithms of the estimated parameters."""
@@ -335,7 +340,7 @@ class _Problem:
 
     def params(self, theta: Array) -> Dict[str, float]:
         values = dict(self.known)
-        values.update({n: float(math.exp(v)) for n, v in zip(self.names, theta)})
+        values.update({n: _from_log(float(v)) for n, v in zip(self.names, theta)})
         return values
 
     def simulate(self, theta: Array, starts: Array) -> Array:
@@ -706,14 +711,14 @@ def identify(
                 f"{name} is not identifiable from this log: its estimate's relative standard "
                 f"deviation is {spread} (the log needs {NEEDS[name]})",
                 field=name,
-                value=float(math.exp(theta[names.index(name)])),
+                value=_from_log(float(theta[names.index(name)])),
                 expected=f"a log that identifies it within {100 * MAX_RELATIVE_STD:.0f} %",
             )
     z = _z(level)
     values = problem.params(theta)
     estimate = {k: values[k] for k in names}
     std = {k: estimate[k] * float(s) for k, s in zip(names, sd)}
-    interval = {k: (float(math.exp(th - z * s)), float(math.exp(th + z * s))) for k, th, s in zip(names, theta, sd)}
+    interval = {k: (_from_log(th - z * s), _from_log(th + z * s)) for k, th, s in zip(names, theta, sd)}
     coeffs = coefficients_of(values)
     # Delta method: the coefficients' sensitivities to the logarithms.
     G = np.zeros((len(COEFFICIENTS), problem.p))

@@ -248,7 +248,7 @@ def monte_carlo(
     diverged = np.zeros(n, dtype=bool)
     completed = np.zeros(n, dtype=bool)
     results: Optional[List[SimResult]] = [] if trajectories else None
-    isas: set = set()
+    isas: set[str] = set()
 
     def store(k: int, runs: List[SimResult]) -> None:
         lo, hi = bounds[k]

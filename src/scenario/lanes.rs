@@ -163,7 +163,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
             Err(e) => run.end = Some(Err(e)),
         }
     }
-    rest(&mut x, &live);
+    park_idle_lanes(&mut x, &live);
     let perfect = runs
         .iter()
         .all(|r| matches!(r.sensor, ScenarioSensor::Perfect));
@@ -329,7 +329,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
             if !live.iter().any(|v| *v) {
                 break;
             }
-            rest(&mut x, &live);
+            park_idle_lanes(&mut x, &live);
         }
     }
     let outcomes = runs.into_iter().enumerate().map(|(l, run)| {
@@ -345,7 +345,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
 
 /// Lanes not `live` set to rest at the origin: whatever they compute stays finite and costs
 /// what a live lane's step does.
-fn rest<V: Real>(x: &mut State<V>, live: &[bool; LANES]) {
+fn park_idle_lanes<V: Real>(x: &mut State<V>, live: &[bool; LANES]) {
     for (l, live) in live.iter().enumerate() {
         if !live {
             scatter(x, l, &State::zeros());

@@ -363,7 +363,7 @@ def test_a_large_sampled_reference_under_a_memory_limit_is_a_memory_error_not_an
         ({"surface": {"eta": [1, 2]}}, "3 numbers"),
         ({"initial_state": [0] * 7}, "6 numbers"),
         ({"controller": {"asmc_rbf": {"momentum": 2}}}, "momentum factor in [0, 1)"),
-        ({"controller": {"asmc_rbf": {"e_modification": 1e308}}}, "control_period <= 1"),
+        ({"controller": {"asmc_rbf": {"e_modification": 1e308}}}, "a rate in [0, 1e+06] per s"),
         ({"controller": {"asmc_rbf": {"learning_rate": [1e100, 1, 1]}}}, "learning rate in [0, 1e+06]"),
         ({"state_bound": 1e9}, "at most 1e+06"),
     ],
