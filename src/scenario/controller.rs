@@ -48,7 +48,7 @@ pub struct SmcSpec {
 ///
 /// In a file, the settings' table (see [`AsmcRbfSettings`]) without `input_limit`: the
 /// controller's anti-windup limit is the scenario's `input_limit`, which
-/// [`build`](ControllerSpec::build) puts in `settings` (whatever `settings.input_limit` holds);
+/// building the controller puts in `settings` (whatever `settings.input_limit` holds);
 /// `input_scale` is `"auto"` or the rows of `settings.input_scale`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct AsmcRbfSpec {

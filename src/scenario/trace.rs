@@ -148,7 +148,7 @@ impl Trace {
     }
 }
 
-/// A trace records the rows it is given (room reserved for them: [`Trace::try_with_capacity`]).
+/// A trace records the rows it is given (room reserved for them when the trace is made).
 impl Recorder<f64> for Trace {
     #[inline]
     fn record(&mut self, sample: &Sample<'_, f64>) {
