@@ -208,13 +208,8 @@ def monte_carlo(
             value=precision,
             expected=f"one of {_core.PRECISIONS}",
         )
-    if lanes_isa is not None and (not isinstance(lanes_isa, str) or lanes_isa not in (*_core.LANES_ISAS, "auto")):
-        raise ParameterError(
-            f"invalid lanes_isa = {lanes_isa!r}: expected None, 'auto' or one of {_core.LANES_ISAS}",
-            field="lanes_isa",
-            value=lanes_isa,
-            expected=f"None, 'auto' or one of {_core.LANES_ISAS}",
-        )
+    if lanes_isa is not None:
+        _core.simulate_batch([], lanes_isa=lanes_isa)  # the core's rules: a ParameterError naming it
     need = n * BYTES_PER_RUN
     if need > _memory_limit():
         raise ParameterError(

@@ -84,6 +84,12 @@ def test_monte_carlo_reports_the_instruction_set() -> None:
     sc = scenarios(1)[0]
     r = omnismc.monte_carlo(sc, 16, {"mass": 0.2}, progress=False, lanes_isa="baseline")
     assert r.lanes_isa == ("baseline",)
+    # The names as simulate_batch reads them: any case, "scalar" for the baseline, "auto".
+    assert omnismc.monte_carlo(sc, 8, progress=False, lanes_isa=" BaseLine ").lanes_isa == ("baseline",)
+    assert omnismc.monte_carlo(sc, 8, progress=False, lanes_isa="scalar").lanes_isa == ("baseline",)
+    assert omnismc.monte_carlo(sc, 8, progress=False, lanes_isa="auto").lanes_isa == (
+        omnismc.lanes_info()["exact"]["isa"],
+    )
     auto = omnismc.monte_carlo(sc, 16, {"mass": 0.2}, progress=False)
     assert auto.lanes_isa == (omnismc.lanes_info()["exact"]["isa"],)
     np.testing.assert_array_equal(r.metrics["iae"], auto.metrics["iae"])
