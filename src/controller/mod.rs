@@ -172,13 +172,29 @@ impl<T: Scalar> Diagnostics<T> {
     }
 }
 
-/// Whether every value is within ±`limit` (so finite), run by run: `&`, not `&&`, so that no
-/// value branches.
+/// Whether every value is within ±`limit` (so finite), run by run, without a branch: the
+/// values beyond it (or NaN) counted in a floating-point sum, 0 when there is none.
+///
+/// For lanes, not a fold of `&` over the masks: that is a reduction the compiler may reorder,
+/// and over the weights it vectorised it across the values, loading each run's values with
+/// gather instructions on AVX-512 (docs/architecture.md, lanes). A floating-point sum it may not
+/// reorder, so it vectorises over the runs (split into partial sums, it was vectorised across the
+/// values again). A single run keeps the fold (the sum's chain of additions cost it 3 % of a
+/// step's instructions); both give the same answer.
 #[inline(always)]
 pub(crate) fn within<T: Real>(values: &[T], limit: T) -> T::Mask {
-    values.iter().fold(T::Mask::splat(true), |all, v| {
-        all & v.simd_abs().simd_le(limit)
-    })
+    if T::LANES == 1 {
+        return values.iter().fold(T::Mask::splat(true), |all, v| {
+            all & v.simd_abs().simd_le(limit)
+        });
+    }
+    let (zero, one) = (T::zero(), T::one());
+    values
+        .iter()
+        .fold(zero, |beyond, v| {
+            beyond + zero.select(v.simd_abs().simd_le(limit), one)
+        })
+        .simd_eq(zero)
 }
 
 /// `Σ (v − v)`: 0 when every value is finite, NaN otherwise (no branch per value).

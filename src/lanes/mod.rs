@@ -21,7 +21,7 @@ pub use math::{
 
 use nalgebra::SVector;
 
-use crate::real::Real;
+use crate::real::{to_f64, Real};
 
 /// Simulations per lane group: 8 `f64` fill an AVX-512 register (two AVX2 ones).
 pub const LANES: usize = 8;
@@ -30,6 +30,19 @@ pub const LANES: usize = 8;
 #[inline(always)]
 pub fn gather<V: Real, const N: usize>(v: &SVector<V, N>, l: usize) -> SVector<V::Scalar, N> {
     v.map(|x| x.extract(l))
+}
+
+/// Run `l`'s value of each of `values` in `f64`, into `out` (as far as both go), such as a
+/// controller's adaptation state in a lane's trace row.
+///
+/// Never inlined: in the vectorised step loop, run `l`'s values of consecutive lane values were
+/// loaded with a gather instruction on AVX-512 (docs/architecture.md, lanes); compiled apart,
+/// without the step loop's instruction set, it loads them one by one.
+#[inline(never)]
+pub fn lane_into<V: Real>(values: &[V], l: usize, out: &mut [f64]) {
+    for (o, v) in out.iter_mut().zip(values) {
+        *o = to_f64(v.extract(l));
+    }
 }
 
 /// Writes `x` as run `l` of `v` (`l` < [`LANES`]).

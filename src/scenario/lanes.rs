@@ -12,7 +12,7 @@ use super::sil::ScenarioSensor;
 use super::{AnyController, DisturbanceSpec};
 use crate::controller::{within, Controller, Diagnostics};
 use crate::error::Error;
-use crate::lanes::{gather, scatter, LaneMath, LANES};
+use crate::lanes::{gather, lane_into, scatter, LaneMath, LANES};
 use crate::metrics::MetricsRecorder;
 use crate::plant::{Heading, Plant, State};
 use crate::real::{lit, to_f64, F64x8, Mask8, Real, Scalar};
@@ -250,9 +250,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
         if recording {
             for (l, run) in runs.iter_mut().enumerate() {
                 if live[l] && run.recorder.due(k) {
-                    for (a, w) in adaptation.iter_mut().zip(controller.adaptation()) {
-                        *a = to_f64(w.extract(l));
-                    }
+                    lane_into(controller.adaptation(), l, &mut adaptation);
                     let d = diagnostics.lane(l);
                     run.recorder.push(&Sample {
                         step: k,
