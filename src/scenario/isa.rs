@@ -228,7 +228,7 @@ pub struct Calibration {
 /// Steps of a calibration round (the paper's nominal ASMC-RBF scenario in 8 lanes).
 const ROUND_STEPS: u32 = 250;
 /// Rounds per instruction set, interleaved; the best of each is kept (the first is a warm-up).
-const ROUNDS: usize = 5;
+const ROUNDS: usize = 11;
 
 /// The calibration for `precision` (run at the first call in the process, a few milliseconds
 /// per instruction set; cached). [`Precision::OneByOne`] runs no lanes: its calibration is
