@@ -603,3 +603,35 @@ fn a_batch_whose_traces_together_do_not_fit_is_refused() {
         other => panic!("{:?}", other.map(|v| v.len())),
     }
 }
+
+#[test]
+fn a_valid_scenarios_with_skips_only_the_checks_its_patch_cannot_change() {
+    let base = Scenario::paper("nominal", "asmc_rbf").unwrap();
+    let draw = map([
+        ("seed", Input::Int(7)),
+        ("plant_params", map([("mass", f(11.0))])),
+    ]);
+    // The same scenario as from the settings, and the same run, bit for bit.
+    let fast = base.with(&draw).unwrap();
+    let slow = base.scenario().with(&draw).unwrap();
+    assert_eq!(fast, slow);
+    let short = map([("t_end", f(0.3))]);
+    let (a, b) = (
+        fast.with(&short).unwrap().run(false).unwrap(),
+        slow.with(&short).unwrap().run(false).unwrap(),
+    );
+    assert_eq!(
+        a.metrics.steady_state_error.to_bits(),
+        b.metrics.steady_state_error.to_bits()
+    );
+    assert_eq!(a.metrics.iae, b.metrics.iae);
+    // What the reference's check depends on (the reference, the horizon, the state bound) is
+    // checked again when a patch moves it: refused as from the settings, by the same field.
+    let big = map([("reference", map([("circle", map([("radius", f(1e6))]))]))]);
+    for patch in [big, map([("state_bound", f(0.5))])] {
+        let fast = base.with(&patch).expect_err("refused");
+        let slow = base.scenario().with(&patch).expect_err("refused");
+        assert_eq!(fast.to_string(), slow.to_string());
+        assert!(fast.field.starts_with("reference"), "{fast}");
+    }
+}

@@ -117,7 +117,7 @@ impl Scenario {
     fn replace(&self, py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let overrides = kwargs(overrides)?;
         room_for(&overrides)?;
-        let base = self.inner.scenario();
+        let base = &self.inner;
         Self::wrap(py, py.detach(|| base.with(&overrides)))
     }
 

@@ -276,6 +276,14 @@ impl Scenario {
     }
 }
 
+impl ValidScenario {
+    /// [`Scenario::with`] on this scenario's settings: the same result, validated faster when
+    /// the patch leaves the reference and the horizon as they are (their check is not repeated).
+    pub fn with(&self, patch: &Input) -> Result<ValidScenario, ParameterError> {
+        overrides::apply(&self.scenario, patch)?.validate_after(Some(self))
+    }
+}
+
 fn preset_list() -> String {
     std::format!("one of {:?}", ControllerSpec::PRESETS)
 }

@@ -98,34 +98,54 @@ fn merged<T: Serialize + DeserializeOwned>(base: &T, patch: Value) -> Result<T, 
     merge(&mut value, patch);
     // A list where the base has a table is refused as such before serde reads it (serde takes
     // a list for a struct, field by field, and would speak of its first field instead).
-    tables_are_tables(&value, &base, "")?;
+    tables_are_tables(&value, &base, At::Root)?;
     let out =
         serde_path_to_error::deserialize::<_, T>(&value).map_err(|e| from_serde(&e, &value))?;
     let read = serde_json::to_value(&out).unwrap_or(Value::Null);
-    tables_are_tables(&value, &read, "")?;
-    no_unsupported(&read, "")?;
+    tables_are_tables(&value, &read, At::Root)?;
+    no_unsupported(&read, At::Root)?;
     Ok(out)
 }
 
 /// serde reads a struct from a list too (positionally): `params = [1, 2]` would be a mass of 1
 /// and a body inertia of 2. A table is given as a table, so a list read as one is refused.
-fn tables_are_tables(given: &Value, read: &Value, path: &str) -> Result<(), ParameterError> {
+fn tables_are_tables(given: &Value, read: &Value, at: At<'_>) -> Result<(), ParameterError> {
     match (given, read) {
         (Value::Array(_), Value::Object(_)) => Err(ParameterError::new(
-            path,
+            at.path(),
             Input::from(given),
             "a table (a dict of named fields), not a list",
         )),
         (Value::Object(g), Value::Object(r)) => g.iter().try_for_each(|(k, v)| match r.get(k) {
-            Some(x) => tables_are_tables(v, x, &join(path, k)),
+            Some(x) => tables_are_tables(v, x, At::Key(&at, k)),
             None => Ok(()),
         }),
         (Value::Array(g), Value::Array(r)) => g
             .iter()
             .zip(r)
             .enumerate()
-            .try_for_each(|(i, (v, x))| tables_are_tables(v, x, &std::format!("{path}[{i}]"))),
+            .try_for_each(|(i, (v, x))| tables_are_tables(v, x, At::Index(&at, i))),
         _ => Ok(()),
+    }
+}
+
+/// Where a walk over a generic value is, rendered as a field path (`a.b[2]`) only when an
+/// error names it: the walks visit every element of a scenario (a sampled reference's columns
+/// among them), and formatting each path made them most of an override's cost.
+#[derive(Clone, Copy)]
+enum At<'a> {
+    Root,
+    Key(&'a At<'a>, &'a str),
+    Index(&'a At<'a>, usize),
+}
+
+impl At<'_> {
+    fn path(&self) -> String {
+        match self {
+            At::Root => String::new(),
+            At::Key(parent, k) => join(&parent.path(), k),
+            At::Index(parent, i) => std::format!("{}[{i}]", parent.path()),
+        }
     }
 }
 
@@ -184,11 +204,11 @@ pub(super) fn to_value_without(
 }
 
 /// A value no field can hold that a string field took: refused, as a string was expected.
-pub(super) fn no_unsupported(read: &Value, path: &str) -> Result<(), ParameterError> {
+fn no_unsupported(read: &Value, at: At<'_>) -> Result<(), ParameterError> {
     match read {
         Value::String(s) => match unsupported(s) {
             Some(desc) => Err(ParameterError::new(
-                path,
+                at.path(),
                 Input::Unsupported(String::from(desc)),
                 "a string",
             )),
@@ -196,11 +216,11 @@ pub(super) fn no_unsupported(read: &Value, path: &str) -> Result<(), ParameterEr
         },
         Value::Object(m) => m
             .iter()
-            .try_for_each(|(k, v)| no_unsupported(v, &join(path, k))),
+            .try_for_each(|(k, v)| no_unsupported(v, At::Key(&at, k))),
         Value::Array(a) => a
             .iter()
             .enumerate()
-            .try_for_each(|(i, v)| no_unsupported(v, &std::format!("{path}[{i}]"))),
+            .try_for_each(|(i, v)| no_unsupported(v, At::Index(&at, i))),
         _ => Ok(()),
     }
 }

@@ -75,6 +75,18 @@ impl PartialEq for ValidScenario {
 impl Scenario {
     /// Checks every field once; errors name the field as the API spells it.
     pub fn validate(&self) -> Result<ValidScenario, ParameterError> {
+        self.validate_after(None)
+    }
+
+    /// [`Scenario::validate`], where `known` (a valid scenario this one was derived from) lets
+    /// it skip the check of the reference's peaks when the reference, the horizon and the state
+    /// bound it depends on are the same: 2001 samples of the reference, 99 % of a validation and
+    /// most of a Monte Carlo draw's cost (each run's scenario is the base with a plant, a seed
+    /// and a disturbance of its own).
+    pub(super) fn validate_after(
+        &self,
+        known: Option<&ValidScenario>,
+    ) -> Result<ValidScenario, ParameterError> {
         let top = |e| ParameterError::at("", e);
         let whole = |field: &str, v: u64| {
             ParameterError::new(
@@ -119,7 +131,15 @@ impl Scenario {
             .validate()
             .map_err(|e| ParameterError::at("metrics", e))?;
         let reference = self.reference.build()?;
-        check_reference(self, &reference)?;
+        let checked = known.is_some_and(|k| {
+            let k = &k.scenario;
+            k.reference == self.reference
+                && k.t_end.to_bits() == self.t_end.to_bits()
+                && k.state_bound.to_bits() == self.state_bound.to_bits()
+        });
+        if !checked {
+            check_reference(self, &reference)?;
+        }
         let plants = plant.plants();
         let start = start_state(self, &reference)?;
         let controller = build_controller(self, model, config.control_period(), &reference)?;
