@@ -291,8 +291,8 @@ def page(
         *lanes_table(ratios),
         "",
         f"Each instruction set this CPU runs, forced with `lanes_isa` (`benches/lanes_paths.py`: "
-        f"{args.lanes_runs // 2} paper runs of 0.5 s, {args.lanes_repeat} shuffled rounds; ns per lane-step is one "
-        "run's step; × one by one against `simulate_metrics` on one core):",
+        f"{args.paths_runs} paper runs of {args.paths_t_end:g} s, {args.paths_rounds} shuffled rounds; "
+        "ns per lane-step is one run's step; × one by one against `simulate_metrics` on one core):",
         "",
         *paths_table(paths),
         "",
@@ -308,6 +308,14 @@ def page(
         "  beyond the noise), an exact lane-step 137–144 ns before, 119–129 after (0.90–0.93× paired);",
         "  exact lanes 2.36–2.41× faster than their own single run before, 2.63× after. Callgrind (AVX2):",
         "  2423 instructions a single step before, 2371 after; 947 an exact lane-step before, 844 after.",
+        "- Gathers on the AVX-512 path (the same machine, quiet): `within`'s `&` fold over the weights and",
+        "  a trace row's lane extraction made 16 and 1 gathers a kernel; without them an exact lane-step",
+        "  took 77.5–82.1 ns against 82.7–86.9 (3 paired runs), and AVX2's 838 instructions did not move.",
+        "  The `exp`'s two table reads read out of line instead (not kept): AVX-512 exact 159 → 175 ns,",
+        "  fast 134 → 144, f32 158 → 142, AVX2 exact 239 → 281 (loaded), +10 % instructions on AVX2.",
+        "- A Monte Carlo draw's scenario (`Scenario.replace` of the paper's): 195 µs, 99 % of it the",
+        "  reference's 2001-sample check, repeated for every run; 42 µs once the check is kept when the",
+        "  reference, `t_end` and `state_bound` do not change and paths are formatted only for errors.",
         '- `"f32"` under sign switching (`simulate_batch`, `monte_carlo`): one run differed from its f64',
         "  twin by up to 30 % (128 plants, ±30 %: SMC 29 %, the normalised ASMC-RBF 13 %, the paper's",
         "  3.7 %); the sweep's median and 95th percentile over 64 plants within 1.2 % (what the tests",
@@ -352,6 +360,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     args.t_end, args.slow_t_end, args.rhs_t_end = 10.0, 1.0, 0.005
     args.repeat, args.mc_runs, args.mc_t_end, args.mc_repeat = (5, 200, 1.0, 2) if quick else (15, 1000, 1.0, 3)
     args.lanes_runs, args.lanes_repeat = (64, 2) if quick else (128, 5)
+    # The per-path table: long enough that a round outlasts the host's noise (64 runs of 0.5 s
+    # gave ranges of ±30 %).
+    args.paths_runs, args.paths_t_end, args.paths_rounds = (32, 0.5, 2) if quick else (256, 1.0, 7)
     if quick:
         args.slow_t_end, args.rhs_t_end = 0.3, 0.002
     command = "python benches/benchmarks_page.py" + (" --quick" if quick else "")
@@ -375,8 +386,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         data = json.loads(out_json.read_text())
     print(f"+ monte_carlo.measure({args.lanes_runs} runs, {args.lanes_repeat} repeats)", flush=True)
     ratios = monte_carlo.measure(args.lanes_runs, 1.0, args.lanes_repeat)
-    print(f"+ lanes_paths.measure({args.lanes_runs // 2} runs, {args.lanes_repeat} rounds)", flush=True)
-    paths, _ = lanes_paths.measure(args.lanes_runs // 2, 0.5, args.lanes_repeat)
+    print(f"+ lanes_paths.measure({args.paths_runs} runs, {args.paths_rounds} rounds)", flush=True)
+    paths, _ = lanes_paths.measure(args.paths_runs, args.paths_t_end, args.paths_rounds)
     info = {**cpuinfo(), "load_before": load_before, "load_after": loadavg()}
     text = page(data, ratios, paths, info, args, command)
     Path(args.out).write_text(text, encoding="utf-8")
