@@ -82,6 +82,53 @@ fn exp_outside(x: f64) -> f64 {
     (s + s * t) * pow2(m - m1)
 }
 
+/// `e^x` for `f32` lanes, in `f32` throughout and without a branch or a table, so that eight
+/// lanes fill one AVX2 register and no gather is needed: Cephes' `expf` (`x = k ln 2 + r`, `|r| ≤
+/// ln 2 / 2`, its degree-7 polynomial for `e^r` and its coefficients), written without fused
+/// multiply-adds, so that every instruction set gives the same bits. `2^k` is applied in two
+/// factors, so that subnormal results (rounded twice) and overflow to ∞ come out of the same
+/// arithmetic. NaN in, NaN out; below −104, 0; above 88.73, ∞. Within [`EXPF_ULP`] ulp of
+/// libm's `expf` (tests).
+#[inline(always)]
+pub fn exp_f32(x: f32) -> f32 {
+    const LOG2E: f32 = core::f32::consts::LOG2_E;
+    /// `1.5 · 2²³`: adding it rounds to an integer held in the low mantissa bits.
+    const ROUNDER_F32: f32 = 12_582_912.0;
+    /// `ln 2` in two parts; the high one has 9 significant bits, so `k · LN2_HI` is exact.
+    const LN2_HI: f32 = 0.693_359_4;
+    const LN2_LO: f32 = -2.121_944_4e-4;
+    const P: [f32; 6] = [
+        1.987_569_1e-4,
+        1.398_199_9e-3,
+        8.333_452e-3,
+        4.166_579_6e-2,
+        1.666_666_5e-1,
+        5.000_000_1e-1,
+    ];
+    // Beyond [−104, 89] the result is 0 or ∞ anyway; the clamp keeps k small (NaN stays NaN).
+    let y = x.clamp(-104.0, 89.0);
+    let kr = y * LOG2E + ROUNDER_F32;
+    let kd = kr - ROUNDER_F32;
+    let k = (kr.to_bits() as i32).wrapping_sub(ROUNDER_F32.to_bits() as i32);
+    let r = (y - kd * LN2_HI) - kd * LN2_LO;
+    let p = P.iter().skip(1).fold(P[0], |p, c| p * r + *c);
+    let e = p * (r * r) + r + 1.0;
+    // 2^k = 2^k₁ 2^k₂ with both factors normal: k₁ in [−126, 127], k₂ = k − k₁ in [−24, 1].
+    let k1 = k.clamp(-126, 127);
+    let pow2 = |m: i32| f32::from_bits((m.wrapping_add(127) as u32) << 23);
+    let out = (e * pow2(k1)) * pow2(k.wrapping_sub(k1).clamp(-126, 127));
+    if x.is_nan() {
+        x
+    } else {
+        out
+    }
+}
+
+/// The largest difference of [`exp_f32`] from libm's `expf`, in ulp (subnormal results: in
+/// units of the smallest subnormal), as the tests measure it (1 ulp at worst over every 13th
+/// `f32` in [−110, 90], 172 million arguments).
+pub const EXPF_ULP: f64 = 1.0;
+
 /// `x = k ln 2 / N + r` with `k` the nearest integer to `x N / ln 2` and `|r| ≤ ln 2 / 256`;
 /// returns `k`, `j = k mod N` and `t = TAIL[j] + (e^r − 1)`, so that `e^x ≈ 2^(k/N) (1 + t)`.
 /// Valid for `|x| < 2⁴³`.

@@ -279,13 +279,12 @@ impl Real for F32x8 {
     type Mask = Mask8;
     type Wide = F64x8;
 
-    /// In `f64` by the crate's `exp` (vectorised), rounded to `f32`: within 1 ulp of libm's
-    /// `expf` (tests), not equal to an `f32` single run's (which uses `expf`).
+    /// [`crate::exp::exp_f32`], vectorised (eight lanes to an AVX2 register, no table): within
+    /// [`crate::exp::EXPF_ULP`] of libm's `expf` (tests), not equal to an `f32` single run's
+    /// (which uses `expf`).
     #[inline(always)]
     fn rbf_exp(self) -> Self {
-        let mut wide = self.0.map(f64::from);
-        f64::rbf_exp_each(&mut wide);
-        AutoSimd(wide.map(|w| w as f32))
+        AutoSimd(self.0.map(crate::exp::exp_f32))
     }
 
     #[inline(always)]

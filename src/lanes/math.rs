@@ -27,7 +27,7 @@ impl<T: Scalar> LaneMath<T> for Exact {
 /// [`FAST_SIN_COS_ULP`] units in the last place of libm's, measured by the tests): the single
 /// runs now share it ([`crate::trig`]), so for `f64` `Fast` computes what [`Exact`] does, bit
 /// for bit (kept so that code and batches that ask for it keep working). For `f32` lanes
-/// libm's, as [`Exact`] (their `exp` is the `f64` one rounded, within [`FAST_EXPF_ULP`] of
+/// libm's, as [`Exact`] (their `exp` is [`crate::exp::exp_f32`], within [`FAST_EXPF_ULP`] of
 /// libm's `expf`: [`Real::rbf_exp`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Fast;
@@ -35,10 +35,9 @@ pub struct Fast;
 /// [`crate::trig::SIN_COS_ULP`] under its name before the single runs shared the `sin_cos`:
 /// the largest difference of [`fast_sin_cos`] from libm's, in ulp, as the tests measure it.
 pub const FAST_SIN_COS_ULP: f64 = crate::trig::SIN_COS_ULP;
-/// The largest difference of the `f32` lanes' exp ([`crate::F32x8`]'s [`Real::rbf_exp`]) from
-/// libm's `expf`, in `f32` ulp (subnormal results: in units of the smallest subnormal), as the
-/// tests measure it.
-pub const FAST_EXPF_ULP: f64 = 1.0;
+/// [`crate::exp::EXPF_ULP`]: the largest difference of the `f32` lanes' exp ([`crate::F32x8`]'s
+/// [`Real::rbf_exp`]) from libm's `expf`, in `f32` ulp, as the tests measure it.
+pub const FAST_EXPF_ULP: f64 = crate::exp::EXPF_ULP;
 
 impl<T: Scalar> LaneMath<T> for Fast {
     #[inline(always)]

@@ -26,9 +26,9 @@ pytestmark = pytest.mark.skipif(
 KERNEL = {"V4": "_ZN4pulp3x862v42V49vectorize", "V3": "_ZN4pulp3x862v32V39vectorize"}
 #: The exp's table reads: 64-bit indices into a table of 64-bit entries, from a base register.
 TABLE_READ = re.compile(r"^v(p?)gatherqp?[dq]\s+(0x[0-9a-f]+)?\(%r\w+,%[xyz]mm\d+,8\)")
-#: At most this many gathers in an AVX-512 kernel: the exp's two tables, twice where a kernel
-#: computes it in two places (the f32 kernel widens to f64 for it).
-MOST_TABLE_READS = 4
+#: At most this many gathers in an AVX-512 kernel: the f64 exp's two tables (the f32 lanes' exp has
+#: none: `exp::exp_f32` is table-free).
+MOST_TABLE_READS = 2
 
 
 def gathers(disassembly: str) -> Dict[str, List[str]]:
@@ -72,7 +72,7 @@ def test_the_rule_catches_what_once_crept_in() -> None:
     pointers = "vgatherqpd 0x0(,%zmm0,1),%zmm10{%k2}"  # a `&` fold over the weights, run by run
     strided = "vgatherdpd (%r14,%ymm1,1),%zmm0{%k1}"  # a lane's trace row, from the stack
     assert offences({v4: table + [pointers]}) and offences({v4: [strided]})
-    assert offences({v4: table * 3})  # six table reads: more than the exp's
+    assert offences({v4: table * 2})  # four table reads: more than the exp's
     assert offences({KERNEL["V3"] + "3imp17h0000000000000000E": table[:1]})
     assert offences({"_ZN7omnismc5lanes4step17h0000000000000000E": table[:1]})
 
