@@ -77,8 +77,8 @@ pub trait Real:
 
     /// `e^x` as the RBF activations compute it, in single runs and in lanes alike: for `f64`
     /// the crate's table-driven [`crate::exp::exp`] (branch-free, so the lanes vectorise it
-    /// with the same result bit for bit), for `f32` libm's `expf`, for `f32` lanes the `f64`
-    /// one rounded.
+    /// with the same result bit for bit), for `f32` libm's `expf`, for `f32` lanes
+    /// [`crate::exp::exp_f32`] (branch-free and table-free).
     fn rbf_exp(self) -> Self;
 
     /// `(sin x, cos x)` of every run as a single run computes it, in single runs and in lanes

@@ -26,8 +26,9 @@ pytestmark = pytest.mark.skipif(
 KERNEL = {"V4": "_ZN4pulp3x862v42V49vectorize", "V3": "_ZN4pulp3x862v32V39vectorize"}
 #: The exp's table reads: 64-bit indices into a table of 64-bit entries, from a base register.
 TABLE_READ = re.compile(r"^v(p?)gatherqp?[dq]\s+(0x[0-9a-f]+)?\(%r\w+,%[xyz]mm\d+,8\)")
-#: At most this many gathers in an AVX-512 kernel: the f64 exp's two tables (the f32 lanes' exp has
-#: none: `exp::exp_f32` is table-free).
+#: At most this many gathers in all the AVX-512 kernels together: the f64 exp's two tables, in one
+#: kernel (the f32 lanes' exp has none, `exp::exp_f32` is table-free; a table read anywhere else,
+#: such as an f32 kernel gone back to the f64 exp, makes more).
 MOST_TABLE_READS = 2
 
 
@@ -40,7 +41,7 @@ def gathers(disassembly: str) -> Dict[str, List[str]]:
         head = re.match(r"^[0-9a-f]+ <(.+)>:$", line)
         if head:
             name = head.group(1)
-            out[name] = []
+            out.setdefault(name, [])  # a name may repeat: its gathers add up
             continue
         parts = line.split("\t")
         if name is not None and len(parts) > 1 and "gather" in parts[1].split(" ")[0]:
@@ -52,15 +53,18 @@ def offences(functions: Dict[str, List[str]]) -> List[str]:
     """What breaks the rule: any gather in a V3 kernel or outside the kernels; in a V4 kernel, one
     that is not a table read, or more than MOST_TABLE_READS."""
     found = []
+    table_reads = 0
     for name, found_here in functions.items():
         if not found_here:
             continue
         if name.startswith(KERNEL["V4"]):
-            other = [g for g in found_here if not TABLE_READ.match(g)]
-            if other or len(found_here) > MOST_TABLE_READS:
+            table_reads += len(found_here)
+            if any(not TABLE_READ.match(g) for g in found_here):
                 found.append(f"{name}: {found_here}")
         else:
             found.append(f"{name}: {found_here}")
+    if table_reads > MOST_TABLE_READS:
+        found.append(f"{table_reads} table reads in the AVX-512 kernels, more than {MOST_TABLE_READS}")
     return found
 
 
@@ -73,6 +77,10 @@ def test_the_rule_catches_what_once_crept_in() -> None:
     strided = "vgatherdpd (%r14,%ymm1,1),%zmm0{%k1}"  # a lane's trace row, from the stack
     assert offences({v4: table + [pointers]}) and offences({v4: [strided]})
     assert offences({v4: table * 2})  # four table reads: more than the exp's
+    assert offences({v4: table, v4.replace("h0", "h1", 1): table})  # the same in a second kernel
+    # A repeated name keeps the gathers of each copy.
+    listing = f"0 <{v4}>:\n  1:\t{pointers}\n\n2 <{v4}>:\n  3:\tvaddpd %zmm0,%zmm1,%zmm2\n"
+    assert gathers(listing) == {v4: [pointers]}
     assert offences({KERNEL["V3"] + "3imp17h0000000000000000E": table[:1]})
     assert offences({"_ZN7omnismc5lanes4step17h0000000000000000E": table[:1]})
 
