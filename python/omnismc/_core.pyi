@@ -30,6 +30,7 @@ __all__ = [
     "LANES",
     "PRECISIONS",
     "LANES_ISAS",
+    "ASMC_RBF_FIELDS",
 ]
 
 __version__: str
@@ -40,6 +41,9 @@ LANES: int
 PRECISIONS: list[str]
 #: The lanes' instruction sets: "avx512", "avx2", "baseline".
 LANES_ISAS: list[str]
+#: The ASMC-RBF's settings table, in order (a scenario's ``controller.asmc_rbf``, the C API's
+#: ``OmnismcAsmcRbfSettings``).
+ASMC_RBF_FIELDS: list[str]
 #: The names of the ``omnismc.errors`` classes the extension makes (``src/py/errors.rs``).
 _ERRORS: list[str]
 

@@ -22,26 +22,14 @@ from pathlib import Path
 from typing import IO, Any, Dict, List, Optional, Sequence, Union, cast
 
 from ._api import Scenario
-from ._core import __version__
+from ._core import ASMC_RBF_FIELDS, __version__
 from .errors import ParameterError
 
 #: The settings of each controller the C API's structs hold (``OmnismcAsmcRbfSettings``; SMC:
 #: the compensation argument of ``omnismc_smc_init``).
 C_SETTINGS = {
     "smc": ("model",),
-    "asmc_rbf": (
-        "learning_rate",
-        "momentum",
-        "centers",
-        "widths",
-        "initial_weights",
-        "input_scale",
-        "leakage",
-        "weight_bound",
-        "adaptation_band",
-        "e_modification",
-        "estimate_range",
-    ),
+    "asmc_rbf": tuple(ASMC_RBF_FIELDS),
 }
 #: The references each target can build.
 C_REFERENCES = ("circle",)

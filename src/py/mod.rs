@@ -31,5 +31,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LANES", crate::lanes::LANES)?;
     m.add("PRECISIONS", crate::scenario::Precision::NAMES.to_vec())?;
     m.add("LANES_ISAS", crate::scenario::Isa::NAMES.to_vec())?;
+    m.add(
+        "ASMC_RBF_FIELDS",
+        crate::controller::AsmcRbfSettings::<f64>::table_fields().to_vec(),
+    )?;
     Ok(())
 }

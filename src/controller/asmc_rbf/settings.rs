@@ -71,6 +71,14 @@ pub struct AsmcRbfSettings<T> {
 }
 
 impl<T: Scalar> AsmcRbfSettings<T> {
+    /// The fields of the settings table, in the order they are written: a scenario's
+    /// `controller.asmc_rbf`, the C API's `OmnismcAsmcRbfSettings` (Python's exports read them
+    /// here). Not `input_limit`, which a scenario holds at its top level.
+    #[cfg(feature = "std")]
+    pub fn table_fields() -> &'static [&'static str] {
+        data::without_input_limit()
+    }
+
     /// Table 3 of the paper.
     pub fn paper() -> Self {
         Self {
