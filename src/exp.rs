@@ -8,7 +8,9 @@
 //! coefficients), written without fused multiply-adds (plain IEEE products and sums give the
 //! same result on every target and in every vector width) and, for normal results, without
 //! branches: the power of two is added to the table entry's exponent bits, off the polynomial's
-//! dependency chain. Subnormal and infinite results take a cold path.
+//! dependency chain. Subnormal and infinite results take a cold path. A table entry's two
+//! values are one 16-byte entry ([`TABLE`]), which no gather instruction loads, so that over
+//! lanes each lane's entry is a scalar load (docs/architecture.md, "No gathers").
 //!
 //! Accuracy, measured by the tests against the platform's libm over the whole domain: within
 //! [`EXP_ULP`] ulp (0.51 ulp from the correctly rounded value, as published, for normal
@@ -52,10 +54,10 @@ pub fn exp(x: f64) -> f64 {
 /// argument gives an unspecified value, never a panic.
 #[inline(always)]
 pub fn exp_normal(x: f64) -> f64 {
-    let (k, j, t) = reduce(x);
+    let (k, scale_bits, t) = reduce(x);
     // s = 2^m SCALE[j] by adding m to the exponent bits: k << 45 = (m << 52) + (j << 45), and
     // the table entry has j << 45 taken off.
-    let s = f64::from_bits(SCALE_BITS[j].wrapping_add((k as u64) << 45));
+    let s = f64::from_bits(scale_bits.wrapping_add((k as u64) << 45));
     s + s * t
 }
 
@@ -72,13 +74,14 @@ fn exp_outside(x: f64) -> f64 {
     if x < -746.0 {
         return 0.0;
     }
-    let (k, j, t) = reduce(x);
+    let (k, scale_bits, t) = reduce(x);
+    let j = (k as u64 & (N as u64 - 1)) << 45;
     // 2^m in two steps, m = m₁ + m₂ with m₁ in [−1000, 1000], m₂ = m − m₁ in [−77, 24]: the
     // first product is normal and exact, the last rounds once (to a subnormal, or to ∞).
     let m = k >> N.trailing_zeros();
     let m1 = m.clamp(-1000, 1000);
     let pow2 = |e: i64| f64::from_bits(((e + 1023) as u64) << 52);
-    let s = SCALE[j] * pow2(m1);
+    let s = f64::from_bits(scale_bits.wrapping_add(j)) * pow2(m1);
     (s + s * t) * pow2(m - m1)
 }
 
@@ -130,10 +133,10 @@ pub fn exp_f32(x: f32) -> f32 {
 pub const EXPF_ULP: f64 = 1.0;
 
 /// `x = k ln 2 / N + r` with `k` the nearest integer to `x N / ln 2` and `|r| ≤ ln 2 / 256`;
-/// returns `k`, `j = k mod N` and `t = TAIL[j] + (e^r − 1)`, so that `e^x ≈ 2^(k/N) (1 + t)`.
-/// Valid for `|x| < 2⁴³`.
+/// returns `k`, [`SCALE_BITS`]`[j]` for `j = k mod N` and `t = TAIL[j] + (e^r − 1)`, so that
+/// `e^x ≈ 2^(k/N) (1 + t)`. Valid for `|x| < 2⁴³`.
 #[inline(always)]
-fn reduce(x: f64) -> (i64, usize, f64) {
+fn reduce(x: f64) -> (i64, u64, f64) {
     /// `N / ln 2`.
     const INV_LN2_N: f64 = 184.6649652337873;
     /// `−ln 2 / N` in two parts; the high one has 36 significant bits, so `k · NEG_LN2_HI_N`
@@ -152,10 +155,31 @@ fn reduce(x: f64) -> (i64, usize, f64) {
     // x − k ln 2 / N: the first difference is exact (Sterbenz), the second carries the rest.
     let r = (x + kd * NEG_LN2_HI_N) + kd * NEG_LN2_LO_N;
     let r2 = r * r;
-    let j = (k as usize) & (N - 1);
-    let t = TAIL[j] + r + r2 * (C2 + r * C3) + r2 * r2 * (C4 + r * C5);
-    (k, j, t)
+    let (scale_bits, tail) = entry((k as usize) & (N - 1));
+    let t = tail + r + r2 * (C2 + r * C3) + r2 * r2 * (C4 + r * C5);
+    (k, scale_bits, t)
 }
+
+/// [`SCALE_BITS`]`[j]` and [`TAIL`]`[j]`, read as one 16-byte entry of [`TABLE`]: no gather
+/// instruction loads 16 bytes an element, so over lanes the compiler reads each lane's entry
+/// with a scalar load (a gather of two 8-byte tables cost ~27 cycles on some AVX-512 hosts),
+/// and a single run reads both halves from one cache line.
+#[inline(always)]
+fn entry(j: usize) -> (u64, f64) {
+    let e = TABLE[j];
+    (e as u64, f64::from_bits((e >> 64) as u64))
+}
+
+/// Entry `j`: [`SCALE_BITS`]`[j]` in the low 64 bits, the bits of [`TAIL`]`[j]` in the high.
+pub(crate) static TABLE: [u128; N] = {
+    let mut table = [0; N];
+    let mut j = 0;
+    while j < N {
+        table[j] = SCALE_BITS[j] as u128 | (TAIL[j].to_bits() as u128) << 64;
+        j += 1;
+    }
+    table
+};
 
 /// The bits of [`SCALE`]`[j]` less `j << 45` (see [`exp_normal`]).
 const SCALE_BITS: [u64; N] = {

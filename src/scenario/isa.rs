@@ -3,9 +3,10 @@
 //! `OMNISMC_LANES_ISA` or the caller names one. Every path gives the same bits (tested), so the
 //! choice moves speed only.
 //!
-//! Why measure rather than take the widest: on some hosts AVX-512 loses to AVX2 (gathers that
-//! cost ~27 cycles, frequency licences), and a guest cannot see the host's microcode, so no
-//! table of CPU models would decide it right (docs/benchmarks.md, "SIMD lanes").
+//! Why measure rather than take the widest: on some hosts AVX-512 loses to AVX2 (frequency
+//! licences; gathers that cost ~27 cycles, before the kernels were rid of them), and a guest
+//! cannot see the host's microcode, so no table of CPU models would decide it right
+//! (docs/benchmarks.md, "SIMD lanes").
 
 use std::string::String;
 use std::sync::OnceLock;
