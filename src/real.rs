@@ -287,13 +287,17 @@ impl Real for F32x8 {
         AutoSimd(self.0.map(crate::exp::exp_f32))
     }
 
+    /// The `f64` lanes' [`crate::trig`] `sin_cos` of the widened (exact) angles, rounded to
+    /// `f32`: vectorised, where libm's `sincosf` went lane by lane (5 % of an f32 lane-step's
+    /// instructions); within [`crate::trig::SIN_COS_F32_ULP`] of libm's `sinf`/`cosf` (tests), not equal to
+    /// an `f32` single run's (which uses them).
     #[inline(always)]
     fn sin_cos_each(self) -> (Self, Self) {
-        let (mut s, mut c) = (self.0, self.0);
-        for ((s, c), v) in s.iter_mut().zip(c.iter_mut()).zip(self.0.iter()) {
-            (*s, *c) = nalgebra::ComplexField::sin_cos(*v);
-        }
-        (AutoSimd(s), AutoSimd(c))
+        let (s, c) = self.widen().sin_cos_each();
+        (
+            AutoSimd(s.0.map(|v| v as f32)),
+            AutoSimd(c.0.map(|v| v as f32)),
+        )
     }
 
     #[inline(always)]

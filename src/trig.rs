@@ -28,6 +28,10 @@ use crate::exp::ROUNDER;
 /// The largest difference of [`sin_cos`] from libm's `sin_cos`, in ulp, as the tests measure it.
 pub const SIN_COS_ULP: f64 = 1.0;
 
+/// The largest difference of the `f32` lanes' `sin_cos` ([`sin_cos`] of the widened angle,
+/// rounded to `f32`) from libm's `sinf`/`cosf`, in `f32` ulp, as the tests measure it.
+pub const SIN_COS_F32_ULP: f64 = 1.0;
+
 /// Up to this `|x|` (rad), [`sin_cos`] is [`sin_cos_in_range`]; beyond it, libm's (the reduction
 /// is exact up to about 1.6e6 rad; headings of any realistic run stay far below).
 pub const RANGE: f64 = 1e5;

@@ -6,8 +6,8 @@
 mod common;
 
 use common::{ulps, Rng};
-use omnismc::trig::{sin_cos, sin_cos_in_range, RANGE, SIN_COS_ULP};
-use omnismc::{F64x8, Real};
+use omnismc::trig::{sin_cos, sin_cos_in_range, RANGE, SIN_COS_F32_ULP, SIN_COS_ULP};
+use omnismc::{F32x8, F64x8, Real};
 use proptest::prelude::*;
 
 /// The worst difference of [`sin_cos`] from libm's over `xs`, in ulp, and how many differ.
@@ -95,6 +95,77 @@ fn special_values_and_the_ends_of_the_range() {
     }
     let (worst, _, _) = worst_of([RANGE, -RANGE, RANGE.next_down(), RANGE.next_up()].into_iter());
     assert!(worst <= SIN_COS_ULP, "sin_cos at ±RANGE: {worst} ulp");
+}
+
+/// `f32` ulps of `a` from `b`.
+fn ulps_f32(a: f32, b: f32) -> f64 {
+    if a == b {
+        return 0.0;
+    }
+    let spacing = (f32::from_bits(b.abs().to_bits() + 1) - b.abs()).max(f32::from_bits(1));
+    f64::from((a - b).abs()) / f64::from(spacing)
+}
+
+#[test]
+fn f32_lanes_within_their_bound_of_libms_sinf_cosf() {
+    // Headings (a few turns), long runs' headings, the range's end and beyond, next to
+    // multiples of π/2 in f32, tiny and special values, eight at a time.
+    let mut r = Rng(11);
+    let mut xs: Vec<f32> = (0..600_000)
+        .map(|i| match i % 3 {
+            0 => r.sym(4.0) as f32,
+            1 => r.sym(300.0) as f32,
+            _ => r.sym(2.0 * RANGE) as f32,
+        })
+        .collect();
+    for k in -400i32..=400 {
+        let x = (f64::from(k) * core::f64::consts::FRAC_PI_2) as f32;
+        xs.extend([x.next_down(), x, x.next_up()]);
+    }
+    xs.extend([
+        0.0,
+        -0.0,
+        1e-30,
+        -1e-30,
+        f32::from_bits(1),
+        f32::MAX,
+        f32::MIN,
+    ]);
+    xs.extend([RANGE as f32, -(RANGE as f32), 1e30]);
+    xs.resize(xs.len().next_multiple_of(8), 0.5);
+    let (mut worst, mut differ) = (0.0f64, 0usize);
+    for chunk in xs.chunks_exact(8) {
+        let x: [f32; 8] = chunk.try_into().unwrap();
+        let (s, c) = F32x8::from(x).sin_cos_each();
+        for ((s, c), v) in s.0.iter().zip(&c.0).zip(&x) {
+            let (s0, c0) = (v.sin(), v.cos());
+            let d = ulps_f32(*s, s0).max(ulps_f32(*c, c0));
+            assert!(
+                d <= SIN_COS_F32_ULP,
+                "sin_cos({v:e}): {d} ulp ({s}, {c} against {s0}, {c0})"
+            );
+            worst = worst.max(d);
+            differ += usize::from(d > 0.0);
+        }
+    }
+    eprintln!(
+        "f32 lanes' sin_cos: worst {worst} ulp from libm, {differ} of {} differ",
+        xs.len()
+    );
+    // ±∞ and NaN: NaN, as libm's; sin(−0) = −0.
+    let (s, c) = F32x8::from([
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        -0.0,
+        0.0,
+        1.0,
+        2.0,
+        3.0,
+    ])
+    .sin_cos_each();
+    assert!(s.0[..3].iter().chain(&c.0[..3]).all(|v| v.is_nan()));
+    assert_eq!((s.0[3].to_bits(), c.0[3]), ((-0.0f32).to_bits(), 1.0));
 }
 
 proptest! {

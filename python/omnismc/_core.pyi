@@ -132,6 +132,15 @@ class Scenario:
     @property
     def start_state(self) -> list[float]:
         """The initial state `[x, y, φ, ẋ, ẏ, φ̇]` the run starts from."""
+    @property
+    def t_end(self) -> float:
+        """`t_end`, s, as `to_dict()` gives it (read directly, without converting the scenario)."""
+    @property
+    def dt(self) -> float:
+        """`dt`, s, as `to_dict()` gives it (read directly)."""
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """The metrics' settings, as `to_dict()` gives them (read directly)."""
     def input_ranges(self) -> list[list[float]]: ...
     def __getattr__(self, name: str) -> Any: ...
     def __reduce__(self) -> tuple[Any, tuple[ScenarioDict]]: ...

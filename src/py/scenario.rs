@@ -181,6 +181,29 @@ impl Scenario {
             .collect()
     }
 
+    // t_end, dt and metrics are read directly: `__getattr__` converts the whole scenario
+    // (~7 µs), and every batch reads t_end and metrics of each of its scenarios.
+
+    /// `t_end`, s, as `to_dict()` gives it (read directly, without converting the scenario).
+    #[getter]
+    fn t_end(&self) -> f64 {
+        self.inner.scenario().t_end
+    }
+
+    /// `dt`, s, as `to_dict()` gives it (read directly).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.scenario().dt
+    }
+
+    /// The metrics' settings, as `to_dict()` gives them (read directly).
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        // Through serde_json, as `to_dict`, so that every value reads the same.
+        let metrics = serde_json::to_value(self.inner.scenario().metrics);
+        to_py(py, &metrics.unwrap_or(serde_json::Value::Null))
+    }
+
     /// A field of the scenario, as `to_dict()` gives it.
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
         super::convert::field(py, self.inner.scenario(), "Scenario", name)

@@ -107,6 +107,12 @@ def test_overrides_and_round_trip() -> None:
     assert list(sc.controller) == ["asmc_rbf"] and sc.t_end == 2.0 and sc.control_period == 1e-3
     again = omnismc.Scenario.paper().replace(**sc.to_dict())
     assert again == sc
+    # Every field as an attribute is to_dict()'s (t_end, dt and metrics are read directly).
+    fields = sc.replace(metrics={"steady_state_from": 0.5, "settling_band": 1e-3}).to_dict()
+    also = sc.replace(metrics={"steady_state_from": 0.5, "settling_band": 1e-3})
+    for name, value in fields.items():
+        assert getattr(also, name) == value, name
+    assert (also.t_end, also.dt, also.metrics["steady_state_from"]) == (2.0, 5e-4, 0.5)
     r = omnismc.simulate(sc)
     assert r.metrics.steady_state_error < 2e-3
 
