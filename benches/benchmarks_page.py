@@ -280,7 +280,7 @@ def page(
         "`src/trig.rs`), vectorised | none: every result bit-identical to `simulate` (tests) |",
         '| `"fast"` | the same as `"exact"` (its vector `sin_cos` is now every run\'s) | none |',
         '| `"f32"` | every lane in `f32` (time, reference, noise, metrics in `f64`); `exp` in `f32` '
-        "(`exp::exp_f32`, table-free) "
+        "(`exp::exp_f32`, table-free); `sin_cos` the `f64` lanes' of the widened angle, rounded "
         "| with tanh or saturation switching each run within 1 % of f64's; under sign switching a single "
         "run's steady-state error is chaotic at 1e-4 m and can differ by tens of percent, a sweep's median "
         "and p95 over ≥ 64 plants within 3 % |",
@@ -330,7 +330,8 @@ def page(
         "  twin by up to 30 % (128 plants, ±30 %: SMC 29 %, the normalised ASMC-RBF 13 %, the paper's",
         "  3.7 %); the sweep's median and 95th percentile over 64 plants within 1.2 % (what the tests",
         "  require: 3 %). An f32 run alone (`expf`) against the same run in a lane: up to 3e-7 m apart",
-        "  with the f64 `exp` rounded, 4.6e-6 m with `exp_f32` (8 paper runs of 5 s); `exp_f32` took an",
+        "  with the f64 `exp` rounded, 4.6e-6 m with `exp_f32`, 4.2e-6 m with the f64 `sin_cos` rounded too",
+        "  (8 paper runs of 5 s); `exp_f32` took an",
         "  f32 lane-step from 655 to 506 instructions (callgrind, AVX2).",
         "",
         "## Memory and identification",

@@ -9,8 +9,10 @@
 //! same result on every target and in every vector width) and, for normal results, without
 //! branches: the power of two is added to the table entry's exponent bits, off the polynomial's
 //! dependency chain. Subnormal and infinite results take a cold path. A table entry's two
-//! values are one 16-byte entry ([`TABLE`]), which no gather instruction loads, so that over
-//! lanes each lane's entry is a scalar load (docs/architecture.md, "No gathers").
+//! values are one 16-byte entry (`exp::TABLE`), which no gather instruction loads whole, so
+//! that over lanes the compiler reads each lane's entry with scalar loads (two 8-byte ones, as
+//! LLVM does it) instead of two gathers; `tests/python/test_no_gathers.py` is what enforces it
+//! (docs/architecture.md, "No gathers").
 //!
 //! Accuracy, measured by the tests against the platform's libm over the whole domain: within
 //! [`EXP_ULP`] ulp (0.51 ulp from the correctly rounded value, as published, for normal
@@ -162,8 +164,9 @@ fn reduce(x: f64) -> (i64, u64, f64) {
 
 /// [`SCALE_BITS`]`[j]` and [`TAIL`]`[j]`, read as one 16-byte entry of [`TABLE`]: no gather
 /// instruction loads 16 bytes an element, so over lanes the compiler reads each lane's entry
-/// with a scalar load (a gather of two 8-byte tables cost ~27 cycles on some AVX-512 hosts),
-/// and a single run reads both halves from one cache line.
+/// with scalar loads (a gather of two 8-byte tables cost ~27 cycles on some AVX-512 hosts;
+/// the gather guard test checks the compiler's choice), and a single run reads both halves
+/// from one cache line.
 #[inline(always)]
 fn entry(j: usize) -> (u64, f64) {
     let e = TABLE[j];

@@ -348,7 +348,7 @@ pub struct Heading<T> {
 
 impl<T: Real> Heading<T> {
     /// `phi` with its sine and cosine ([`Real::sin_cos_each`]: for `f64` the crate's
-    /// [`crate::trig::sin_cos`], for `f32` libm's).
+    /// [`crate::trig::sin_cos`], for `f32` libm's, for `f32` lanes the `f64` one rounded).
     #[inline(always)]
     pub fn new(phi: T) -> Self {
         let (sin, cos) = phi.sin_cos_each();

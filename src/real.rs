@@ -81,10 +81,11 @@ pub trait Real:
     /// [`crate::exp::exp_f32`] (branch-free and table-free).
     fn rbf_exp(self) -> Self;
 
-    /// `(sin x, cos x)` of every run as a single run computes it, in single runs and in lanes
-    /// alike: for `f64` the crate's branch-free [`crate::trig::sin_cos`] (vectorised over the
-    /// lanes when every lane is in its range, bit for bit the same), for `f32` libm's `sinf`
-    /// and `cosf`, lane by lane.
+    /// `(sin x, cos x)` of every run: for `f64` and `f64` lanes the crate's branch-free
+    /// [`crate::trig::sin_cos`] (vectorised over the lanes when every lane is in its range, bit
+    /// for bit the single run's); for `f32` libm's `sinf` and `cosf`; for `f32` lanes the `f64`
+    /// lanes' of the widened angle, rounded (within [`crate::trig::SIN_COS_F32_ULP`] of libm's,
+    /// not bit for bit an `f32` single run's).
     fn sin_cos_each(self) -> (Self, Self);
 
     /// Whether each run's value is finite.

@@ -492,8 +492,9 @@ def simulate_batch(
     twin by tens of percent; the statistics of a sweep agree: the median and the 95th
     percentile over 64 or more plants within 3 % (the gaps measured: docs/benchmarks.md, "SIMD
     lanes"). Use it for sweeps, not to compare single runs. A scenario that forms a lane group of
-    its own runs as a single f32 run (``expf`` where lanes take ``exp_f32``, Cephes' ``expf``): how the
-    scenarios group can move an f32 run by float rounding.
+    its own runs as a single f32 run (``expf``, ``sinf`` and ``cosf`` where lanes take ``exp_f32``,
+    Cephes' ``expf``, and the f64 ``sin_cos`` rounded): how the scenarios group can move an f32 run
+    by float rounding.
     The first diverging scenario raises its :class:`omnismc.DivergenceError`: its message and
     ``index`` name the scenario, its ``results`` hold every run of the batch (the others
     complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``

@@ -156,7 +156,8 @@ def monte_carlo(
     of a metric over 64 or more plants) within 3 % of f64's, not each run's: a single run's
     steady-state error is chaotic at the 1e-4 m level and can differ by tens of percent; with
     ``tanh`` or ``saturation`` switching each run is within 1 %. An f32 run alone (a chunk's
-    last, a group of one) takes ``expf`` where a lane takes ``exp_f32`` (Cephes' ``expf``), so
+    last, a group of one) takes ``expf``, ``sinf`` and ``cosf`` where a lane takes ``exp_f32``
+    (Cephes' ``expf``) and the f64 ``sin_cos`` rounded, so
     ``chunk_size`` can move an f32 run by float rounding (docs/benchmarks.md, "SIMD lanes"),
     not the threads or the executor. ``lanes_isa`` names the lanes' instruction set as for
     :func:`omnismc.simulate_batch` (on an executor's workers it must run on theirs); the result's

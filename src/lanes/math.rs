@@ -1,5 +1,6 @@
-//! The headings' `sin_cos` in lanes: the single run's ([`Exact`] and, since the single runs
-//! share the crate's branch-free `sin_cos` ([`crate::trig`]), [`Fast`] too).
+//! The headings' `sin_cos` in lanes: for `f64` lanes the single run's ([`Exact`] and, since the
+//! single runs share the crate's branch-free `sin_cos` ([`crate::trig`]), [`Fast`] too); for
+//! `f32` lanes the `f64` one of the widened angle, rounded ([`Real::sin_cos_each`]).
 
 use crate::real::{Real, Scalar};
 
@@ -10,9 +11,10 @@ pub trait LaneMath<T: Scalar>: Copy {
     fn sin_cos(self, x: T::Lanes) -> (T::Lanes, T::Lanes);
 }
 
-/// The single run's `sin_cos` ([`Real::sin_cos_each`]: for `f64` the crate's [`crate::trig`],
-/// vectorised over the lanes; for `f32` libm's lane by lane): every lane bit-identical to the
-/// single run.
+/// The lane type's `sin_cos` ([`Real::sin_cos_each`]): for `f64` lanes the crate's
+/// [`crate::trig`], vectorised, every lane bit-identical to the single run; for `f32` lanes the
+/// `f64` one of the widened angle, rounded (within [`crate::trig::SIN_COS_F32_ULP`] of libm's
+/// `sinf`/`cosf`, which an `f32` single run uses).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Exact;
 
@@ -26,8 +28,8 @@ impl<T: Scalar> LaneMath<T> for Exact {
 /// The vector `sin_cos` of `f64` lanes, which was theirs alone ([`fast_sin_cos`], within
 /// [`FAST_SIN_COS_ULP`] units in the last place of libm's, measured by the tests): the single
 /// runs now share it ([`crate::trig`]), so for `f64` `Fast` computes what [`Exact`] does, bit
-/// for bit (kept so that code and batches that ask for it keep working). For `f32` lanes
-/// libm's, as [`Exact`] (their `exp` is [`crate::exp::exp_f32`], within [`FAST_EXPF_ULP`] of
+/// for bit (kept so that code and batches that ask for it keep working). For `f32` lanes the
+/// same as [`Exact`] too (their `exp` is [`crate::exp::exp_f32`], within [`FAST_EXPF_ULP`] of
 /// libm's `expf`: [`Real::rbf_exp`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Fast;

@@ -1,6 +1,6 @@
 """The gather guard (docs/architecture.md, lanes): the installed extension, as pip built it,
-disassembled with objdump, holds no gather instruction, in the lane kernels of every instruction
-set (AVX-512, AVX2, baseline) or anywhere else. Gathers cost ~27 cycles on some AVX-512 hosts;
+disassembled with objdump, holds no gather instruction anywhere: in the AVX-512 and AVX2 lane
+kernels (which must be found), the baseline ones, or any other function. Gathers cost ~27 cycles on some AVX-512 hosts;
 the ones that once crept in were a reordered `&` fold loading each run's values through a vector
 of pointers, a trace row's lane extraction from the stack, and the `exp`'s two 8-byte table
 reads (now one 16-byte entry, which no gather loads)."""
