@@ -32,19 +32,28 @@ from __future__ import annotations
 import contextlib
 import functools
 import math
-import warnings
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, TypeVar, cast
+from typing import Any, Callable, Dict, Mapping, Optional, Tuple, TypeVar, cast
 
 import numpy as np
-import numpy.typing as npt
 
 from ._api import RobotParams, Scenario
 from ._core import Plant
+from ._identify_checks import AXES, _excitation, _validate
+from ._identify_fit import (
+    LSMR,
+    Array,
+    _autocorrelation,
+    _covariance,
+    _covariance_at,
+    _fit_starts,
+    _from_log,
+    _Problem,
+    _savgol,
+    _wrap,
+)
 from .errors import ParameterError
 from .logs import Log
-
-Array = npt.NDArray[np.float64]
 
 #: The parameters the identification estimates (those not ``known``).
 ESTIMABLE = ("mass", "body_inertia", "wheel_friction", "wheel_inertia")
@@ -54,7 +63,6 @@ REQUIRED = ("wheel_distance", "wheel_radius", "drive_gain")
 #: The plant coefficients reported beside the parameters.
 COEFFICIENTS = ("a1", "a2", "a3", "b1", "b2")
 METHODS = ("output_error", "equation_error")
-AXES = ("x", "y", "phi")
 #: What each parameter needs from the log, for the message of an unidentifiable one.
 NEEDS = {
     "mass": "the robot accelerating while it turns (the mass enters only through 1 − a2, the body's share "
@@ -63,9 +71,6 @@ NEEDS = {
     "wheel_friction": "the speed changing (the friction is the decay of speed against the inputs)",
     "wheel_inertia": "the robot moving while it turns (the wheels' inertia couples the axes through a2 φ̇)",
 }
-#: The trust-region steps' inner solver (scipy's LSMR) to this tolerance: its default (1e-6)
-#: leaves the steps inexact and the fit takes ten times the iterations.
-LSMR = {"atol": 1e-10, "btol": 1e-10}
 #: Integration steps within a sample interval are at most this long, s (RK4: the fastest pole
 #: of a real robot, ~20 /s, is resolved to 1e-8 a step).
 MAX_STEP = 5e-3
@@ -255,159 +260,6 @@ def noise_of(pose: Array) -> Array:
     return np.asarray(mad / 0.6744897501960817 / math.sqrt(70.0), dtype=np.float64)
 
 
-def _wrap(a: Array) -> Array:
-    return np.asarray(np.remainder(a + math.pi, 2.0 * math.pi) - math.pi, dtype=np.float64)
-
-
-def _excitation(t: Array, y: Array, u: Array, noise: Array, L: float) -> None:
-    """Refuses a log that cannot identify the plant, saying what is missing."""
-    heading_span = float(np.ptp(y[:, 2]))
-    span = float(np.max(np.hypot(y[:, 0] - y[0, 0], y[:, 1] - y[0, 1])))
-    missing: List[str] = []
-    if not np.any(np.abs(u) > 0):
-        raise ParameterError(
-            "the inputs are zero throughout the log: nothing is identifiable (the plant's response "
-            "to its inputs is what identifies it)",
-            field="log.inputs",
-            value=0.0,
-            expected="a log whose wheel inputs move the robot",
-        )
-    if span < max(0.01, 20 * float(max(noise[0], noise[1]))):
-        missing.append(
-            f"the robot never moves (it stays within {span:.3g} m of its start): mass, wheel friction "
-            "and wheel inertia are not identifiable"
-        )
-    if heading_span < max(0.02, 20 * float(noise[2])):
-        missing.append(
-            f"the heading never changes (it spans {heading_span:.3g} rad): body inertia is not "
-            "identifiable, nor, without turning while moving, the wheel inertia and the mass"
-        )
-    elif span >= 0.01:
-        # Turning while moving: |v|·|φ̇| from a coarse difference over 0.1 s.
-        step = max(1, int(round(0.1 / float(np.median(np.diff(t))))))
-        v = np.hypot(*(np.diff(y[::step, :2], axis=0).T)) / np.diff(t[::step])
-        w = np.abs(np.diff(y[::step, 2])) / np.diff(t[::step])
-        coupling = float(np.max(v * w)) if len(v) else 0.0
-        if coupling * L < 1e-3:
-            missing.append(
-                "the robot never turns while it moves (speed × heading rate stays under "
-                f"{coupling:.2g} m/s·rad/s): the wheel inertia and the mass are not identifiable"
-            )
-    if missing:
-        raise ParameterError(
-            "the log does not excite the plant enough: " + "; ".join(missing),
-            field="log",
-            value=None,
-            expected="a log that moves, turns, and turns while moving, with "
-            "changing speeds (e.g. a figure-eight with yaw and a multisine "
-            "on the inputs)",
-        )
-
-
-def _from_log(v: float) -> float:
-    """``e^v``, ∞ where it overflows (a fit that wanders there is refused, not crashed)."""
-    return math.exp(v) if v < 709.0 else math.inf
-
-
-class _Problem:
-    """The output-error problem on a log's estimation rows: residuals of the pose over segments,
-    each from its own start state, for the logarithms of the estimated parameters."""
-
-    def __init__(
-        self,
-        t: Array,
-        y: Array,
-        u: Array,
-        known: Dict[str, float],
-        names: Sequence[str],
-        length: int,
-        sigma: Array,
-        substeps: int,
-    ) -> None:
-        n = len(t)
-        self.t, self.y, self.u = t, y, u
-        self.known, self.names = known, list(names)
-        self.p = len(self.names)
-        self.length = length
-        self.first = np.arange(0, n - length + 1, length, dtype=np.int64)
-        self.S = len(self.first)
-        self.lengths = np.full(self.S, length, dtype=np.int64)
-        idx = self.first[:, None] + np.arange(length)[None, :]
-        self.y_seg = y[idx]  # (S, n, 3)
-        self.sigma = sigma
-        self.substeps = substeps
-        self.evaluations = 0
-
-    def params(self, theta: Array) -> Dict[str, float]:
-        values = dict(self.known)
-        values.update({n: _from_log(float(v)) for n, v in zip(self.names, theta)})
-        return values
-
-    def simulate(self, theta: Array, starts: Array) -> Array:
-        """The simulated poses (S, n, 3)."""
-        self.evaluations += 1
-        try:
-            plant = Plant(RobotParams(**self.params(theta)))
-        except ParameterError:
-            return np.full((self.S, self.length, 3), np.nan)
-        x = plant.simulate_segments(starts.reshape(self.S, 6), self.u, self.t, self.first, self.lengths, self.substeps)
-        return np.asarray(x.reshape(self.S, self.length, 6)[:, :, :3])
-
-    def residuals(self, x: Array) -> Array:
-        sim = self.simulate(x[: self.p], x[self.p :])
-        d = sim - self.y_seg
-        d[..., 2] = _wrap(d[..., 2])
-        r = (d / self.sigma).ravel()
-        # A parameter set that blows the plant up (or is refused) is a large, finite residual.
-        return np.where(np.isfinite(r), r, 1e6)
-
-    def sparsity(self) -> Any:
-        from scipy.sparse import coo_matrix  # type: ignore[import-untyped, unused-ignore]
-
-        rows_per = 3 * self.length
-        m = self.S * rows_per
-        r = np.arange(m)
-        seg = r // rows_per
-        rows = [np.repeat(r, self.p), np.repeat(r, 6)]
-        cols = [np.tile(np.arange(self.p), m), (self.p + 6 * seg[:, None] + np.arange(6)[None, :]).ravel()]
-        rr, cc = np.concatenate(rows), np.concatenate(cols)
-        return coo_matrix((np.ones(len(rr)), (rr, cc)), shape=(m, self.p + 6 * self.S)).tocsr()
-
-    def reduced_information(self, jac: Any) -> Array:
-        """``JᵀJ`` of the parameters with the segment starts eliminated (Schur complement)."""
-        rows_per = 3 * self.length
-        J = jac.tocoo()
-        theta = np.zeros((self.S, rows_per, self.p))
-        starts = np.zeros((self.S, rows_per, 6))
-        seg, local = np.divmod(J.row, rows_per)
-        in_theta = J.col < self.p
-        theta[seg[in_theta], local[in_theta], J.col[in_theta]] = J.data[in_theta]
-        c = J.col[~in_theta] - self.p - 6 * seg[~in_theta]
-        ok = (c >= 0) & (c < 6)
-        starts[seg[~in_theta][ok], local[~in_theta][ok], c[ok]] = J.data[~in_theta][ok]
-        h_tt = np.einsum("sri,srj->ij", theta, theta)
-        h_ts = np.einsum("sri,srj->sij", theta, starts)
-        h_ss = np.einsum("sri,srj->sij", starts, starts)
-        inv = np.linalg.pinv(h_ss)
-        return np.asarray(h_tt - np.einsum("sij,sjk,slk->il", h_ts, inv, h_ts), dtype=np.float64)
-
-
-def _savgol(y: Array, t: Array, window: float) -> Tuple[Array, Array, Array]:
-    """Smoothed pose, velocity and acceleration by Savitzky–Golay (cubic, ``window`` s)."""
-    from scipy.signal import savgol_filter  # type: ignore[import-untyped, unused-ignore]
-
-    h = float(np.median(np.diff(t)))
-    w = max(7, int(round(window / h)) | 1)
-    w = min(w, (len(t) - 1) | 1 if len(t) % 2 == 0 else len(t))
-    if w < 5:
-        w = 5
-    order = min(3, w - 2)
-    pos = savgol_filter(y, w, order, axis=0, mode="interp")
-    vel = savgol_filter(y, w, order, deriv=1, delta=h, axis=0, mode="interp")
-    acc = savgol_filter(y, w, order, deriv=2, delta=h, axis=0, mode="interp")
-    return pos, vel, acc
-
-
 def _equation_error(y: Array, t: Array, u: Array, known: Dict[str, float], window: float = 0.1) -> Dict[str, float]:
     """Least squares of ``β̈ = A(φ̇)β̇ + B(φ)u`` on Savitzky–Golay derivatives, in the five
     coefficients (linear), mapped to the physical parameters."""
@@ -442,31 +294,6 @@ def _fallback(values: Dict[str, float], known: Dict[str, float]) -> Dict[str, fl
         "wheel_inertia": t1["wheel_inertia"] * scale**2,
     }
     return {n: v if (math.isfinite(v) and v > 0) else guess[n] for n, v in values.items()}
-
-
-def _nrmse(y: Array, yhat: Array) -> float:
-    den = float(np.linalg.norm(y - y.mean()))
-    return 100.0 * (1.0 - float(np.linalg.norm(y - yhat)) / den) if den > 0 else float("nan")
-
-
-def _fit_starts(problem: _Problem, theta: Array, starts: Array) -> Array:
-    """The segment starts that fit best with the parameters fixed."""
-    from scipy.optimize import least_squares  # type: ignore[import-untyped, unused-ignore]
-
-    p = problem.p
-    sparsity = problem.sparsity()[:, p:]
-    res = least_squares(
-        lambda s: problem.residuals(np.concatenate([theta, s])),
-        starts,
-        jac_sparsity=sparsity,
-        method="trf",
-        x_scale="jac",
-        xtol=1e-10,
-        ftol=1e-10,
-        tr_options=LSMR,
-        max_nfev=50,
-    )
-    return np.asarray(res.x)
 
 
 _F = TypeVar("_F", bound=Callable[..., Any])
@@ -765,81 +592,6 @@ def identify(
         method=method,
         evaluations=nfev,
     )
-
-
-def _covariance(problem: _Problem, res: Any) -> Array:
-    m, k = len(res.fun), len(res.x)
-    dof = max(1, m - k)
-    s2 = float(np.sum(res.fun**2)) / dof
-    info = problem.reduced_information(res.jac)
-    return np.asarray(s2 * np.linalg.pinv(info), dtype=np.float64)
-
-
-def _covariance_at(problem: _Problem, x: Array) -> Array:
-    """The covariance at ``x`` from a finite-difference Jacobian with the problem's structure."""
-    from scipy.optimize._numdiff import approx_derivative  # type: ignore[import-untyped, unused-ignore]
-
-    r = problem.residuals(x)
-    jac = approx_derivative(problem.residuals, x, f0=r, sparsity=problem.sparsity(), method="2-point")
-
-    class _R:
-        fun = r
-
-    _R.x = x  # type: ignore[attr-defined]
-    _R.jac = jac  # type: ignore[attr-defined]
-    return _covariance(problem, _R)
-
-
-def _autocorrelation(resid: Array, lags: int) -> Array:
-    """The residuals' autocorrelation at lags 1…``lags`` within segments, averaged over the
-    segments and the axes."""
-    r = resid - resid.mean(axis=1, keepdims=True)
-    var = np.sum(r * r, axis=1)
-    out = []
-    for lag in range(1, lags + 1):
-        if lag >= r.shape[1]:
-            out.append(np.nan)
-            continue
-        c = np.sum(r[:, lag:] * r[:, :-lag], axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            out.append(float(np.nanmean(c / var)))
-    return np.asarray(out, dtype=np.float64)
-
-
-def _validate(
-    log: Log, y_all: Array, values: Dict[str, float], est: _Problem, n_est: int, horizon: float, substeps: int
-) -> Dict[str, float]:
-    """NRMSE per axis of the identified plant on the held-out rows, in windows of ``horizon`` s
-    from a start state fitted on each window's first segment (the parameters fixed)."""
-    t, u = log.t[n_est:], log.inputs[n_est:]
-    y = y_all[n_est:]
-    h = float(np.median(np.diff(log.t)))
-    window = max(est.length + 2, int(round(horizon / h)) + 1)
-    if len(t) < window:
-        window = len(t)
-    if window <= est.length:
-        warnings.warn("the held-out part is shorter than one segment: no fit reported", stacklevel=3)
-        return {}
-    first = np.arange(0, len(t) - window + 1, window, dtype=np.int64)
-    # The windows' start states, fitted on their first segment.
-    fit_problem = _Problem(
-        t, y, u, {**est.known, **{k: values[k] for k in est.names}}, [], est.length, est.sigma, substeps
-    )
-    fit_problem.first = first
-    fit_problem.S = len(first)
-    fit_problem.lengths = np.full(len(first), est.length, dtype=np.int64)
-    fit_problem.y_seg = y[first[:, None] + np.arange(est.length)[None, :]]
-    _, vel, _ = _savgol(y, t, 0.1)
-    starts = _fit_starts(fit_problem, np.zeros(0), np.column_stack([y[first], vel[first]]).ravel())
-    plant = Plant(RobotParams(**{**est.known, **values}))
-    sim = plant.simulate_segments(
-        starts.reshape(-1, 6), u, t, first, np.full(len(first), window, dtype=np.int64), substeps
-    ).reshape(len(first), window, 6)[:, :, :3]
-    scored = slice(est.length, window)
-    pred = sim[:, scored].reshape(-1, 3)
-    meas = y[first[:, None] + np.arange(window)[None, scored]].reshape(-1, 3)
-    pred[:, 2] = meas[:, 2] + _wrap(pred[:, 2] - meas[:, 2])
-    return {a: _nrmse(meas[:, i], pred[:, i]) for i, a in enumerate(AXES)}
 
 
 # ----- identification experiments (simulated robots) -------------------------------------------

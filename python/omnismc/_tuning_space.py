@@ -1,0 +1,193 @@
+"""The tuned fields of :func:`omnismc.tune`: their paths in a scenario's dict, sizes and bounds,
+and candidates written into scenarios."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ._api import Scenario
+from .errors import ParameterError
+
+Bounds = Tuple[float, float]
+
+
+#: A candidate: the tuned parameters in the order of the space.
+Vector = Union[Sequence[float], np.ndarray]
+
+
+def _lookup(d: Any, path: str) -> Any:
+    for key in path.split("."):
+        if not isinstance(d, dict) or key not in d:
+            raise KeyError(key)
+        d = d[key]
+    return d
+
+
+def _tunable(d: Any, prefix: str = "") -> List[str]:
+    """The paths of ``d`` (a ``Scenario.to_dict()``) that hold a real number or a vector of them."""
+    out: List[str] = []
+    for key, v in d.items():
+        if isinstance(v, dict):
+            out += _tunable(v, f"{prefix}{key}.")
+        elif isinstance(v, float) or (isinstance(v, list) and v and all(isinstance(x, float) for x in v)):
+            out.append(f"{prefix}{key}")
+    return out
+
+
+def _nested(path: str, value: Any) -> Dict[str, Any]:
+    out: Dict[str, Any] = {}
+    head = out
+    keys = path.split(".")
+    for key in keys[:-1]:
+        head[key] = {}
+        head = head[key]
+    head[keys[-1]] = value
+    return out
+
+
+def _merge(a: Dict[str, Any], b: Dict[str, Any]) -> Dict[str, Any]:
+    out = dict(a)
+    for k, v in b.items():
+        out[k] = _merge(out[k], v) if isinstance(out.get(k), dict) and isinstance(v, dict) else v
+    return out
+
+
+@dataclass
+class _Space:
+    """The tuned fields: for each, its path, how many parameters it takes (1 for a scalar or a
+    vector tuned as one, its length when tuned per axis) and whether the field is a vector."""
+
+    paths: List[str]
+    sizes: List[int]
+    vectors: List[Optional[int]]
+    bounds: List[Bounds]
+
+    @classmethod
+    def parse(cls, scenario: Scenario, space: Dict[str, Any]) -> _Space:
+        if not isinstance(space, dict) or not space:
+            raise ParameterError(
+                f"invalid space = {space!r}: expected a dict of field paths to (low, high)",
+                field="space",
+                value=space,
+                expected="a dict of field paths to (low, high) bounds",
+            )
+        fields = scenario.to_dict()
+        out = cls([], [], [], [])
+        for path, b in space.items():
+            try:
+                current = _lookup(fields, path)
+            except KeyError:
+                raise cls._unknown(fields, path, b) from None
+            pair = cls._pair(path, b)
+            if isinstance(current, int) and not isinstance(current, bool):
+                raise ParameterError(
+                    f"field {path!r} is a whole number: only real-valued fields can be tuned",
+                    field=f"space.{path}",
+                    value=b,
+                    expected="a real-valued scenario field",
+                )
+            if isinstance(current, list) and all(isinstance(v, float) for v in current):
+                if pair is not None:
+                    out._add(path, 1, len(current), [pair])
+                elif (
+                    isinstance(b, (list, tuple))
+                    and len(b) == len(current)
+                    and all(isinstance(x, (list, tuple)) for x in b)
+                ):
+                    pairs = [cls._pair(f"{path}[{i}]", x) for i, x in enumerate(b)]
+                    bad = next((i for i, p in enumerate(pairs) if p is None), None)
+                    if bad is not None:
+                        raise cls._bad(f"{path}[{bad}]", b[bad])
+                    out._add(path, len(current), len(current), [p for p in pairs if p is not None])
+                else:
+                    raise cls._bad(
+                        path, b, f"(low, high) with low < high, both finite, or {len(current)} of them (one per axis)"
+                    )
+            elif isinstance(current, float):
+                if pair is None:
+                    raise cls._bad(path, b)
+                out._add(path, 1, None, [pair])
+            else:
+                raise ParameterError(
+                    f"field {path!r} holds {current!r}: only numbers and vectors of numbers can be tuned",
+                    field=f"space.{path}",
+                    value=b,
+                    expected="a numeric scenario field",
+                )
+        return out
+
+    @staticmethod
+    def _unknown(fields: Any, path: str, b: Any) -> ParameterError:
+        """The error for a path this scenario does not have: where it stops, and the paths it has."""
+        d: Any = fields
+        keys = path.split(".")
+        depth, key = 0, keys[0]
+        for key in keys:
+            if not isinstance(d, dict) or key not in d:
+                break
+            d = d[key]
+            depth += 1
+        where = ".".join(keys[:depth])
+        if isinstance(d, dict):
+            inside = f"{where!r} holds {sorted(d)}" if where else "the scenario has no such field"
+            why = f"{inside}, not {key!r}" if where else inside
+        else:
+            why = f"{where!r} is {d!r} in this scenario"
+        tunable = ", ".join(_tunable(fields))
+        return ParameterError(
+            f"unknown field {path!r} in space: {why}; the real-valued fields of this scenario are {tunable}",
+            field=f"space.{path}",
+            value=b,
+            expected=f"a real-valued field of this scenario: {tunable}",
+        )
+
+    def _add(self, path: str, size: int, vector: Optional[int], bounds: List[Bounds]) -> None:
+        self.paths.append(path)
+        self.sizes.append(size)
+        self.vectors.append(vector)
+        self.bounds.extend(bounds)
+
+    @staticmethod
+    def _pair(path: str, b: Any) -> Optional[Bounds]:
+        if (
+            isinstance(b, (list, tuple))
+            and len(b) == 2
+            and all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in b)
+        ):
+            lo, hi = float(b[0]), float(b[1])
+            if math.isfinite(lo) and math.isfinite(hi) and lo < hi:
+                return lo, hi
+        return None
+
+    @staticmethod
+    def _bad(path: str, b: Any, expected: str = "(low, high) with low < high, both finite") -> ParameterError:
+        return ParameterError(
+            f"invalid space[{path!r}] = {b!r}: expected {expected}", field=f"space.{path}", value=b, expected=expected
+        )
+
+    def names(self) -> List[str]:
+        """The name of each tuned parameter: its path, with ``[axis]`` when tuned per axis."""
+        out: List[str] = []
+        for path, size in zip(self.paths, self.sizes):
+            out += [path] if size == 1 else [f"{path}[{i}]" for i in range(size)]
+        return out
+
+    def settings(self, x: Vector) -> Dict[str, Any]:
+        out: Dict[str, Any] = {}
+        i = 0
+        for path, size, vector in zip(self.paths, self.sizes, self.vectors):
+            values = [float(v) for v in x[i : i + size]]
+            i += size
+            out[path] = values[0] if vector is None else (values * vector if size == 1 else values)
+        return out
+
+    def patch(self, x: Vector) -> Dict[str, Any]:
+        patch: Dict[str, Any] = {}
+        for path, value in self.settings(x).items():
+            patch = _merge(patch, _nested(path, value))
+        return patch
