@@ -112,24 +112,23 @@ class _Evaluate:
         """Why candidate ``x`` scores :data:`FAILURE`, as the error :func:`tune` raises when no
         candidate could be scored."""
         head = "no candidate could be scored"
+
+        def refused(why: str, e: ParameterError) -> ParameterError:
+            return ParameterError(
+                f"{head}: {why}: {e}",
+                field="space",
+                value=self.space.settings(x),
+                expected="bounds with valid scenarios inside",
+            )
+
         try:
             sc = self.scenario(x)
         except ParameterError as e:
-            return ParameterError(
-                f"{head}: the best candidate's settings are refused: {e}",
-                field="space",
-                value=self.space.settings(x),
-                expected="bounds with valid scenarios inside",
-            )
+            return refused("the best candidate's settings are refused", e)
         try:
             plants = self.plants(sc)
         except ParameterError as e:
-            return ParameterError(
-                f"{head}: the best candidate is refused on a tuning plant: {e}",
-                field="space",
-                value=self.space.settings(x),
-                expected="bounds with valid scenarios inside",
-            )
+            return refused("the best candidate is refused on a tuning plant", e)
         runs = _batch(plants, self.threads, False, False, None, None, "exact")
         failed = [j for j, r in enumerate(runs) if r.failure is not None]
         if failed:
