@@ -152,8 +152,28 @@ def _valid_draws(
 
 
 def _memory_limit() -> int:
-    """Half the physical memory, bytes (what a sweep may keep)."""
+    """What a sweep may keep, bytes: half the physical memory, and no more than half of what the
+    process's address-space limit (``ulimit -v``, ``prlimit --as``) leaves it. Past that limit an
+    allocation in the core fails, and Rust aborts the process rather than raise."""
     try:
-        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")) // 2
+        limit = int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")) // 2
     except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
-        return 8 << 30
+        limit = 8 << 30
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    except (ImportError, OSError, ValueError):  # pragma: no cover - not POSIX
+        return limit
+    if soft == resource.RLIM_INFINITY:
+        return limit
+    return min(limit, max(0, soft - _address_space_in_use()) // 2)
+
+
+def _address_space_in_use() -> int:
+    """This process's virtual memory now, bytes (0 where /proc does not say)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return 0

@@ -214,11 +214,12 @@ def monte_carlo(
     need = n * BYTES_PER_RUN
     if need > _memory_limit():
         raise ParameterError(
-            f"invalid n = {n}: the sweep's results need {need / 1e9:.3g} GB, more than half of this "
-            f"machine's memory; split it into smaller sweeps",
+            f"invalid n = {n}: the sweep's results need {need / 1e9:.3g} GB, more than half of the "
+            f"memory this process may use (the machine's, or its address-space limit); split it into "
+            f"smaller sweeps",
             field="n",
             value=n,
-            expected=f"at most {_memory_limit() // BYTES_PER_RUN} runs on this machine",
+            expected=f"at most {_memory_limit() // BYTES_PER_RUN} runs here",
         )
     if chunk_size == "auto":
         steps = scenario.t_end / scenario.dt

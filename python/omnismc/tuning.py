@@ -277,10 +277,10 @@ def tune(
     if need > _memory_limit():
         raise ParameterError(
             f"invalid n_plants = {n_plants}: scoring a candidate needs {need / 1e9:.3g} GB, more "
-            "than half of this machine's memory",
+            "than half of the memory this process may use (the machine's, or its address-space limit)",
             field="n_plants",
             value=n_plants,
-            expected=f"at most {_memory_limit() // BYTES_PER_PLANT} plants on this machine",
+            expected=f"at most {_memory_limit() // BYTES_PER_PLANT} plants here",
         )
     perturb = dict(perturb or {})
     _, _, _, _, draw = _sample(scenario, n_plants, perturb, seed)

@@ -119,6 +119,25 @@ def test_too_many_plants_for_memory_are_refused_up_front() -> None:
     assert out.stdout.split() == ["ParameterError", "n_plants", "True"], out.stdout + out.stderr
 
 
+def test_plants_that_fit_the_machine_but_not_an_address_space_limit_are_refused_not_aborted() -> None:
+    # Found by a hostile pass: 200 000 plants (4.9 GB) fit half of this machine's memory, so the
+    # check passed, and under `prlimit --as=1.5 GB` an allocation in the core aborted the process
+    # (SIGABRT, "memory allocation of 5368 bytes failed").
+    code = textwrap.dedent("""
+        import resource
+        resource.setrlimit(resource.RLIMIT_AS, (1500 << 20, 1500 << 20))
+        import omnismc
+        try:
+            omnismc.tune(omnismc.paper_scenario("smc", t_end=0.1), {"surface.lambda": (5, 100)}, {"mass": 0.1},
+                         n_plants=200_000, max_evaluations=4, popsize=2, progress=False)
+        except omnismc.ParameterError as e:
+            print("ParameterError", e.field, "address-space limit" in str(e))
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0 and "memory allocation" not in out.stderr, out.stderr[-2000:]
+    assert out.stdout.split() == ["ParameterError", "n_plants", "True"], out.stdout + out.stderr[-2000:]
+
+
 def test_a_tuned_value_on_a_bound_warns() -> None:
     sc = omnismc.paper_scenario("asmc_rbf", **SHORT)
     with pytest.warns(
