@@ -296,7 +296,8 @@ def _sweep(args: argparse.Namespace) -> int:
 def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> int:
     import numpy as np
 
-    from ._sampling import SEED_END, _whole
+    from ._args import whole as _whole
+    from ._sampling import SEED_END
     from .montecarlo import monte_carlo
 
     if sweep is not None and not isinstance(sweep, dict):
@@ -367,7 +368,8 @@ TUNE_KEYS = (
 
 
 def _tune(args: argparse.Namespace) -> int:
-    from ._sampling import SEED_END, _whole
+    from ._args import whole as _whole
+    from ._sampling import SEED_END
     from .files import load_scenario
     from .tuning import tune
 

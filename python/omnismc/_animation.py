@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any, List, Union, cast
 
 import numpy as np
 
+from ._args import positive as _positive
 from ._figure import _matplotlib, _one_axes, describe
 from .errors import ParameterError
 from .files import _umask
@@ -37,16 +38,6 @@ def frame_times(result: SimResult, speed: float = 1.0, fps: float = FPS) -> np.n
     frames = 1 + math.ceil(round(duration * fps / speed, 9))
     times: np.ndarray = np.minimum(t[0] + np.arange(frames) * (speed / fps), t[-1])
     return times
-
-
-def _positive(name: str, v: Any) -> float:
-    if isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool):
-        x = float(v)
-        if math.isfinite(x) and x > 0:
-            return x
-    raise ParameterError(
-        f"invalid {name} = {v!r}: expected a finite number > 0", field=name, value=v, expected="a finite number > 0"
-    )
 
 
 def _animation_suffix(path: Union[str, os.PathLike[str]], field: str = "path") -> str:

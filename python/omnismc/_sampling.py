@@ -1,52 +1,21 @@
 """What Monte Carlo sweeps (:mod:`omnismc.montecarlo`) and tunings (:mod:`omnismc.tuning`) share:
-the seeded draws of perturbed plants, the rules for whole-number and real arguments, and the
-memory a sweep may keep."""
+the seeded draws of perturbed plants and the
+memory a sweep may keep (the argument rules are :mod:`omnismc._args`)."""
 
 from __future__ import annotations
 
 import math
-import numbers
 import os
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Tuple
 
 import numpy as np
 
+from ._args import nonnegative as _real
 from ._core import Scenario
 from .errors import ParameterError
 
 #: Every seed (a scenario's, a sweep's, a tuning's) is a whole number in [0, SEED_END).
 SEED_END = 2**63
-
-
-def _bound_text(x: int) -> str:
-    """A range's bound as the messages write it: a large power of two as ``2**k``."""
-    return f"2**{x.bit_length() - 1}" if x >= 2**16 and x & (x - 1) == 0 else str(x)
-
-
-def _whole(name: str, v: Any, lo: int, hi: Optional[int] = None) -> int:
-    """The one rule for whole-number arguments: Python or numpy integers (not bool) in range."""
-    if isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_)):
-        whole = int(v)
-        if whole >= lo and (hi is None or whole < hi):
-            return whole
-    span = f"in [{_bound_text(lo)}, {_bound_text(hi)})" if hi is not None else f">= {_bound_text(lo)}"
-    raise ParameterError(
-        f"invalid {name} = {v!r}: expected a whole number {span}",
-        field=name,
-        value=v,
-        expected=f"a whole number {span}",
-    )
-
-
-def _real(name: str, v: Any) -> float:
-    """The one rule for real arguments: Python or numpy reals (not bool, bytes or complex), finite, >= 0."""
-    if isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)):
-        real = float(v)
-        if math.isfinite(real) and real >= 0:
-            return real
-    raise ParameterError(
-        f"invalid {name} = {v!r}: expected a finite number >= 0", field=name, value=v, expected="a finite number >= 0"
-    )
 
 
 def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple[Any, ...]:

@@ -9,8 +9,9 @@ import numpy as np
 
 from . import _core
 from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _batch, _warn_short
+from ._args import whole as _whole
 from ._extras import optional, require
-from ._sampling import SEED_END, _memory_limit, _sample, _whole
+from ._sampling import SEED_END, _memory_limit, _sample
 from .errors import ParameterError, SweepError
 
 #: Work per chunk that pays for a task's overhead in dask or a process pool, s.

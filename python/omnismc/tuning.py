@@ -19,9 +19,10 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 
 from ._api import Scenario
+from ._args import whole as _whole
 from ._extras import optional, require
 from ._figure import _legend_right, _one_axes
-from ._sampling import SEED_END, _memory_limit, _sample, _valid_draws, _whole
+from ._sampling import SEED_END, _memory_limit, _sample, _valid_draws
 from ._tuning_objective import (
     FAILURE,
     OBJECTIVES,

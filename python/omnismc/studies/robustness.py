@@ -9,6 +9,7 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 from .._api import RobotParams, SimResult, paper_scenario, simulate
+from .._args import whole as _whole
 from .._figure import (
     LABELS,
     STYLES,
@@ -21,7 +22,7 @@ from .._figure import (
     _save,
     _signal,
 )
-from .._sampling import SEED_END, _whole
+from .._sampling import SEED_END
 from ..montecarlo import MonteCarloResult, monte_carlo
 from .claims import ClaimsReport
 
