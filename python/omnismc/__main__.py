@@ -220,7 +220,8 @@ def _run(args: argparse.Namespace) -> int:
     speed = 1.0 if args.speed is None else args.speed
     _distinct_outputs(args.file, csv=args.csv, animate=args.animate)
     if args.animate is not None:
-        from ._animation import _animation_suffix, _positive
+        from ._animation import _animation_suffix
+        from ._args import positive as _positive
         from ._extras import require
 
         # Refused now, not after the run.
