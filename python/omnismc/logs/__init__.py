@@ -16,11 +16,14 @@ Every column is validated when the log is made: monotonic time, finite values, m
 an error is a :class:`omnismc.ParameterError` naming the column and the row.
 """
 
-# The Log type in ._log, its readers and writers in ._csv_files and ._bags; every name this
-# module defined before it was split is importable here still (``X as X``: not in __all__).
+# The Log type in ._log, its readers and writers in ._csv_files and ._bags (shared), ._bags_read
+# and ._bags_write; every name this module defined before it was split is importable here still
+# (``X as X``: not in __all__).
 from ._bags import FRAMES as FRAMES
-from ._bags import INPUT_TYPES, POSE_TYPES, TOPICS, read_rosbag, write_rosbag, yaw_of
+from ._bags import INPUT_TYPES, POSE_TYPES, TOPICS, yaw_of
 from ._bags import WHEEL_NAMES as WHEEL_NAMES
+from ._bags_read import read_rosbag
+from ._bags_write import write_rosbag
 from ._csv_files import read_csv
 from ._log import CONVERSIONS as CONVERSIONS
 from ._log import COUNTS as COUNTS
