@@ -26,6 +26,7 @@ from ._extras import MissingExtraError
 from .errors import (
     BoundWarning,
     DivergenceError,
+    DroppedMessagesWarning,
     FeasibilityWarning,
     OmnismcError,
     ParameterError,
@@ -68,6 +69,7 @@ __all__ = [
     "FeasibilityWarning",
     "BoundWarning",
     "ShortRunWarning",
+    "DroppedMessagesWarning",
     "MissingExtraError",
     "feasibility",
     "logs",

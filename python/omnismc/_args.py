@@ -8,8 +8,9 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import re
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Optional, Tuple
 
 import numpy as np
 
@@ -74,4 +75,33 @@ def path(name: str, v: Any) -> Path:
     raise refuse(name, v, "a file path (str or os.PathLike), not empty")
 
 
-__all__ = ["refuse", "bound_text", "whole", "real", "nonnegative", "positive", "path"]
+def names(name: str, v: Any, count: int, what: str) -> Tuple[str, ...]:
+    """``count`` distinct, non-empty names (``what``: of what, e.g. ``"joint"``): a list or tuple
+    of ``str``. A lone ``str`` is refused, not read as its characters."""
+    if isinstance(v, (list, tuple)) and len(v) == count and all(isinstance(s, str) and s for s in v):
+        if len(set(v)) == count:
+            return tuple(v)
+    one = " (a str is one name)" if isinstance(v, str) else ""
+    raise refuse(name, v, f"a list of {count} distinct {what} names{one}")
+
+
+#: A fully qualified ROS 2 topic name: ``/``-separated tokens of letters, digits and
+#: underscores, none empty (no ``//``, no trailing ``/``) and none starting with a digit.
+_ROS_TOPIC = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+")
+
+
+def ros_topic(name: str, v: Any) -> str:
+    """A fully qualified ROS 2 topic name (``/odom``, ``/robot_1/wheel_commands``), as a bag
+    stores them: ROS 2's rules for names, absolute (no relative names, ``~`` or ``{}``
+    substitutions: a bag holds the names resolved)."""
+    if isinstance(v, str) and _ROS_TOPIC.fullmatch(v):
+        return v
+    raise refuse(
+        name,
+        v,
+        "a fully qualified ROS 2 topic name such as '/odom': '/'-separated tokens of letters, digits and "
+        "underscores, none empty (no '//', no trailing '/') and none starting with a digit",
+    )
+
+
+__all__ = ["refuse", "bound_text", "whole", "real", "nonnegative", "positive", "path", "names", "ros_topic"]

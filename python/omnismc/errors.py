@@ -88,6 +88,12 @@ class ShortRunWarning(UserWarning):
     ``steady_state_*`` and ``sliding_*`` metrics have no samples and are NaN."""
 
 
+class DroppedMessagesWarning(UserWarning):
+    """Messages of a ROS 2 bag's topic were left out of the log read from it
+    (:func:`omnismc.logs.read_rosbag`): the warning counts them and says why (inputs outside the
+    span of the poses or of the wheel speeds, wheel speeds that some messages lack)."""
+
+
 def user_stacklevel() -> int:
     """The ``stacklevel`` that makes a ``warnings.warn`` called by this function's caller name
     the innermost frame outside the ``omnismc`` package: the user's line, however deep in the
@@ -114,5 +120,6 @@ __all__ = [
     "FeasibilityWarning",
     "BoundWarning",
     "ShortRunWarning",
+    "DroppedMessagesWarning",
     "user_stacklevel",
 ]

@@ -1,15 +1,19 @@
 """Reading a ROS 2 bag into a :class:`Log` (:func:`read_rosbag`): sqlite3 or MCAP storage, through
-the ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed."""
+the ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed. The checks
+on the messages themselves are in :mod:`._bags_messages`."""
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..errors import ParameterError
-from ._bags import INPUT_TYPES, POSE_TYPES, _rosbags, _typestore, yaw_of
+from .. import _args
+from ..errors import DroppedMessagesWarning, ParameterError, user_stacklevel
+from ._bags import INPUT_TYPES, POSE_TYPES, _rosbags, _typestore
+from ._bags_messages import Message, by_stamp, joint_speeds, poses, values, when
 from ._log import Array, Log
 
 
@@ -42,12 +46,13 @@ def _corrupt(path: Path, e: BaseException) -> ParameterError:
 
 def _messages(
     path: Path, topics: Dict[str, str], allowed: Mapping[str, Sequence[str]]
-) -> Tuple[Dict[str, str], Dict[str, List[Tuple[int, Any]]]]:
-    """The messages of each named topic (argument → topic), decoded, with their times (ns):
-    the header stamp where the message has one, the bag's receive time otherwise. Each topic's
-    type is checked against ``allowed`` (argument → types) before any message is decoded, so
-    that a type the typestore does not know (a robot's own message) is named as such, not
-    taken for a corrupt file."""
+) -> Tuple[Dict[str, str], Dict[str, List[Message]]]:
+    """The messages of each named topic (argument → topic), decoded, with their index on the
+    topic and their times (ns): the header stamp where the message has one, the bag's receive
+    time otherwise. Each topic's type is checked against ``allowed`` (argument → types) before
+    any message is decoded, so that a type the typestore does not know (a robot's own message)
+    is named as such, not taken for a corrupt file; a topic with messages of several types is
+    refused."""
     rb = _rosbags()
     store = _typestore()
     try:
@@ -56,21 +61,32 @@ def _messages(
         raise _no_bag(path) from None
     except Exception as e:  # rosbags' ReaderError: not a bag it knows
         raise _corrupt(path, e) from None
-    out: Dict[str, List[Tuple[int, Any]]] = {}
+    out: Dict[str, List[Message]] = {}
     types: Dict[str, str] = {}
     try:
         with reader:
-            available = {c.topic: c.msgtype for c in reader.connections}
+            available: Dict[str, List[str]] = {}
+            for c in reader.connections:
+                if c.msgtype not in available.setdefault(c.topic, []):
+                    available[c.topic].append(c.msgtype)
+            listing = {topic: " and ".join(kinds) for topic, kinds in sorted(available.items())}
             for arg, topic in topics.items():
                 if topic not in available:
                     raise ParameterError(
-                        f"the bag {str(path)!r} has no topic {topic!r} ({arg}); its topics: "
-                        f"{dict(sorted(available.items()))}",
+                        f"the bag {str(path)!r} has no topic {topic!r} ({arg}); its topics: {listing}",
                         field=arg,
                         value=topic,
                         expected=f"one of the bag's topics: {sorted(available)}",
                     )
-                types[arg] = available[topic]
+                if len(available[topic]) > 1:
+                    raise ParameterError(
+                        f"the topic {topic!r} ({arg}) holds messages of several types, {listing[topic]}: "
+                        "expected one type a topic",
+                        field=arg,
+                        value=topic,
+                        expected="a topic of one message type",
+                    )
+                types[arg] = available[topic][0]
                 if types[arg] not in allowed[arg]:
                     raise ParameterError(
                         f"the topic {topic!r} ({arg}) holds {types[arg]}: expected {' or '.join(allowed[arg])}",
@@ -84,7 +100,8 @@ def _messages(
                 out[arg] = []
             for connection, timestamp, raw in reader.messages(connections=connections):
                 msg = store.deserialize_cdr(raw, connection.msgtype)
-                out[wanted[connection.topic]].append((_stamp(msg, int(timestamp)), msg))
+                box = out[wanted[connection.topic]]
+                box.append((len(box), _stamp(msg, int(timestamp)), msg))
     except ParameterError:
         raise
     except Exception as e:  # a truncated or corrupt storage file, or a message that does not decode
@@ -102,39 +119,12 @@ def _pick(types: Mapping[str, str], kinds: Sequence[str]) -> Optional[str]:
     return None
 
 
-def read_rosbag(
-    path: Union[str, Path],
-    pose_topic: Optional[str] = None,
-    input_topic: Optional[str] = None,
-    *,
-    wheel_topic: Optional[str] = None,
-    joints: Optional[Sequence[str]] = None,
-) -> Log:
-    """A :class:`Log` from a ROS 2 bag (a bag folder, or its ``.mcap`` or ``.db3`` file), read with
-    the ``rosbags`` library: no ROS installation.
-
-    ``pose_topic`` holds ``nav_msgs/msg/Odometry`` or ``geometry_msgs/msg/PoseStamped`` (the
-    pose's x, y and the yaw of its quaternion, unwrapped); ``input_topic`` holds
-    ``std_msgs/msg/Float64MultiArray`` (3 values, the wheel inputs) or
-    ``sensor_msgs/msg/JointState`` (its ``effort``, 3 joints, ordered by ``joints`` names when
-    given; its ``velocity``, when it has 3, gives the wheel speeds in rad/s). ``wheel_topic``: a
-    ``JointState`` topic of its own for the wheel speeds. A topic left None is found by its type
-    when the bag has exactly one of that type.
-
-    Times are the messages' header stamps (the bag's receive time for a message without a
-    header), relative to the first input's (``Log.start_time`` keeps the absolute one, s).
-    Messages at different rates are aligned to the **input's** times: each input is held until
-    the next (zero-order hold, as the drive applies it), and the pose (and wheel speeds) are
-    interpolated linearly at the input times, the heading unwrapped first; inputs outside the
-    pose's time span are dropped. A missing topic, a topic of another type (one of the robot's
-    own types too: named before anything is decoded), a message of the wrong size or a
-    truncated file raise :class:`omnismc.ParameterError`."""
-    p = Path(path)
-    rb = _rosbags()
+def _choose(p: Path, pose_topic: Optional[str], input_topic: Optional[str]) -> Tuple[str, str]:
+    """The pose and the input topics: as given, or found by their types in the bag."""
     probe: Dict[str, str] = {}
     if pose_topic is None or input_topic is None:
         try:
-            with rb.rosbag2.Reader(p) as r:
+            with _rosbags().rosbag2.Reader(p) as r:
                 probe = {c.topic: c.msgtype for c in r.connections}
         except FileNotFoundError:
             raise _no_bag(p) from None
@@ -161,12 +151,88 @@ def read_rosbag(
                 expected=f"a topic of type {' or '.join(kinds)}",
             )
         chosen[arg] = found
-    pose_topic, input_topic = chosen["pose_topic"], chosen["input_topic"]
+    return chosen["pose_topic"], chosen["input_topic"]
+
+
+def _inside(topics: Mapping[str, str], it: Any, pt: Any, wt: Any) -> Tuple[Any, str]:
+    """Which inputs (stamps ``it``, ns) lie inside the poses' span (stamps ``pt``) and the wheel
+    speeds' (``wt``, empty without a wheel topic): a mask, and why the others are left out (for
+    the warning; empty when none is)."""
+    spans = [
+        (it < pt[0], f"before the first pose of {topics['pose_topic']!r} ({when(int(pt[0]))})"),
+        (it > pt[-1], f"after the last ({when(int(pt[-1]))})"),
+    ]
+    if len(wt):
+        spans.append(
+            (
+                (it < wt[0]) | (it > wt[-1]),
+                f"outside the wheel speeds of {topics['wheel_topic']!r} ({when(int(wt[0]))} to {when(int(wt[-1]))})",
+            )
+        )
+    out = np.zeros(len(it), dtype=bool)
+    reasons = []
+    for mask, why in spans:
+        if np.any(mask & ~out):
+            reasons.append(f"{int(np.sum(mask & ~out))} {why}")
+        out |= mask
+    if not reasons:
+        return ~out, ""
+    return ~out, f"{int(out.sum())} of the {len(it)} inputs of {topics['input_topic']!r} left out: {', '.join(reasons)}"
+
+
+def read_rosbag(
+    path: Union[str, Path],
+    pose_topic: Optional[str] = None,
+    input_topic: Optional[str] = None,
+    *,
+    wheel_topic: Optional[str] = None,
+    joints: Optional[Sequence[str]] = None,
+) -> Log:
+    """A :class:`Log` from a ROS 2 bag (a bag folder, or its ``.mcap`` or ``.db3`` file), read with
+    the ``rosbags`` library: no ROS installation.
+
+    ``pose_topic`` holds ``nav_msgs/msg/Odometry`` or ``geometry_msgs/msg/PoseStamped`` (the
+    pose's x, y and the yaw of its quaternion, normalised, unwrapped); ``input_topic`` holds
+    ``std_msgs/msg/Float64MultiArray`` (3 values, the wheel inputs) or
+    ``sensor_msgs/msg/JointState`` (its ``effort``, 3 joints, ordered by ``joints`` when given:
+    the three wheel joints' names, a list; its ``velocity``, when every message has it, gives the
+    wheel speeds in rad/s). ``wheel_topic``: a ``JointState`` topic of its own for the wheel
+    speeds. A topic left None is found by its type when the bag has exactly one of that type.
+
+    Times are the messages' header stamps (the bag's receive time for a message without a
+    header), relative to the first input's (``Log.start_time`` keeps the absolute one, s).
+    Messages at different rates are aligned to the **input's** times: each input is held until
+    the next (zero-order hold, as the drive applies it), and the pose (and wheel speeds) are
+    interpolated linearly at the input times, the heading unwrapped first (poses and wheel
+    speeds sorted by stamp). Inputs outside the span of the poses (or of the wheel speeds) are
+    left out, and so are the input topic's wheel speeds when only some of its messages have
+    them: both with a :class:`omnismc.DroppedMessagesWarning` that counts them.
+
+    Refused with a :class:`omnismc.ParameterError`: a missing topic, a topic of another type
+    (one of the robot's own types too: named before anything is decoded) or of several types, a
+    message of the wrong size, a pose whose quaternion's squared norm is more than 0.01 from 1
+    (tf2's tolerance; normalised within it), zero or not finite, poses in several frames, two
+    poses (or wheel speeds) with one stamp, and a truncated file."""
+    p = _args.path("path", path)
+    wheels = None if joints is None else _args.names("joints", joints, 3, "wheel joint")
+    for arg, topic in (("pose_topic", pose_topic), ("input_topic", input_topic), ("wheel_topic", wheel_topic)):
+        if topic is not None and not (isinstance(topic, str) and topic):
+            raise _args.refuse(arg, topic, "a topic name of the bag, or None (found by its type)")
+    _rosbags()
+    pose_topic, input_topic = _choose(p, pose_topic, input_topic)
     topics = {"pose_topic": pose_topic, "input_topic": input_topic}
     if wheel_topic is not None:
         topics["wheel_topic"] = wheel_topic
     allowed = {"pose_topic": POSE_TYPES, "input_topic": INPUT_TYPES, "wheel_topic": ("sensor_msgs/msg/JointState",)}
     types, msgs = _messages(p, topics, allowed)
+    if wheels is not None and "sensor_msgs/msg/JointState" not in (types["input_topic"], types.get("wheel_topic")):
+        raise ParameterError(
+            f"joints = {list(wheels)} names joints, but no topic read holds them: {input_topic!r} (input_topic) "
+            f"holds {types['input_topic']}",
+            field="joints",
+            value=list(wheels),
+            expected="None, or a JointState input_topic or wheel_topic",
+        )
     for arg in topics:
         if len(msgs[arg]) < 2:
             raise ParameterError(
@@ -175,63 +241,50 @@ def read_rosbag(
                 value=topics[arg],
                 expected="a topic with at least 2 messages",
             )
-
-    def ordered(arg: str, msg: Any, values: Any, k: int) -> Array:
-        v = np.asarray(values, dtype=np.float64)
-        if joints is not None and getattr(msg, "name", None):
-            names = list(msg.name)
-            try:
-                v = v[[names.index(j) for j in joints]]
-            except (ValueError, IndexError):
-                raise ParameterError(
-                    f"message {k} of {topics[arg]!r} names the joints {names}: expected {list(joints)}",
-                    field="joints",
-                    value=list(joints),
-                    expected=f"joints of {names}",
-                ) from None
-        if v.shape != (3,):
-            raise ParameterError(
-                f"message {k} of {topics[arg]!r} ({arg}) has {v.size} values: expected 3 (one per wheel)",
-                field=arg,
-                value=topics[arg],
-                expected="3 values a message",
-            )
-        return v
-
-    # Pose.
-    pose_t, pose = [], []
-    for ns, m in msgs["pose_topic"]:
-        pp = m.pose.pose if types["pose_topic"] == POSE_TYPES[0] else m.pose
-        q = pp.orientation
-        pose_t.append(ns)
-        pose.append((pp.position.x, pp.position.y, float(yaw_of(q.x, q.y, q.z, q.w))))
-    # Inputs (and wheel speeds from the same JointState, when it has them).
-    in_t, inputs, speeds = [], [], []
-    for k, (ns, m) in enumerate(msgs["input_topic"]):
-        in_t.append(ns)
-        if types["input_topic"] == INPUT_TYPES[0]:
-            inputs.append(ordered("input_topic", m, m.data, k))
-        else:
-            inputs.append(ordered("input_topic", m, m.effort, k))
-            if len(m.velocity) == 3:
-                speeds.append(ordered("input_topic", m, m.velocity, k))
-    wheel_t: List[int] = []
+    pt, pv = poses(pose_topic, types["pose_topic"], msgs["pose_topic"])
+    field = "data" if types["input_topic"] == INPUT_TYPES[0] else "effort"
+    it = np.asarray([ns for _, ns, _ in msgs["input_topic"]], dtype=np.int64)
+    iv = np.asarray(
+        [
+            values("input_topic", input_topic, field, k, ns, m, getattr(m, field), wheels)
+            for k, ns, m in msgs["input_topic"]
+        ]
+    )
+    notes: List[str] = []
+    speeds: Optional[Array] = None
+    wt = np.zeros(0, dtype=np.int64)
     if "wheel_topic" in msgs:
-        speeds = []
-        for k, (ns, m) in enumerate(msgs["wheel_topic"]):
-            wheel_t.append(ns)
-            speeds.append(ordered("wheel_topic", m, m.velocity, k))
-    order = np.argsort(np.asarray(pose_t, dtype=np.int64), kind="stable")
-    pt = np.asarray(pose_t, dtype=np.int64)[order]
-    pv = np.asarray(pose, dtype=np.float64)[order]
-    pv[:, 2] = np.unwrap(pv[:, 2])
-    it = np.asarray(in_t, dtype=np.int64)
-    iv = np.asarray(inputs, dtype=np.float64)
-    inside = (it >= pt[0]) & (it <= pt[-1])
+        stamps = [ns for _, ns, _ in msgs["wheel_topic"]]
+        order, wt = by_stamp("wheel_topic", wheel_topic or "", stamps, "wheel speed")
+        rows = [
+            values("wheel_topic", wheel_topic or "", "velocity", k, ns, m, m.velocity, wheels)
+            for k, ns, m in msgs["wheel_topic"]
+        ]
+        speeds = np.asarray(rows, dtype=np.float64)[order]
+    elif field == "effort":
+        speeds, note = joint_speeds(input_topic, msgs["input_topic"], wheels)
+        notes += [note] if note else []
+    return _aligned(p, topics, (pt, pv), (it, iv), (wt, speeds), notes)
+
+
+def _aligned(
+    p: Path,
+    topics: Mapping[str, str],
+    pose: Tuple[Any, Array],
+    inputs: Tuple[Any, Array],
+    wheels: Tuple[Any, Optional[Array]],
+    notes: List[str],
+) -> Log:
+    """The log at the input times inside the spans of the poses (and of the wheel speeds of a
+    wheel topic): the pose and wheel speeds interpolated there. Each of (stamps in ns, values)."""
+    (pt, pv), (it, iv), (wt, speeds) = pose, inputs, wheels
+    pose_topic, input_topic = topics["pose_topic"], topics["input_topic"]
+    inside, note = _inside(topics, it, pt, wt)
     if inside.sum() < 2:
         raise ParameterError(
-            f"the inputs of {input_topic!r} and the poses of {pose_topic!r} overlap in "
-            f"{int(inside.sum())} input time(s): expected at least 2",
+            f"the inputs of {input_topic!r} and the poses of {pose_topic!r}"
+            + (f" and the wheel speeds of {topics['wheel_topic']!r}" if len(wt) else "")
+            + f" overlap in {int(inside.sum())} input time(s): expected at least 2",
             field="input_topic",
             value=input_topic,
             expected="inputs recorded while the pose was",
@@ -244,10 +297,11 @@ def read_rosbag(
     t = rel(it[inside])
     aligned = np.column_stack([np.interp(t, rel(pt), pv[:, j]) for j in range(3)])
     wheel = None
-    if speeds and (wheel_t or len(speeds) == len(in_t)):
-        st = rel(wheel_t) if wheel_t else rel(it)
-        sv = np.asarray(speeds, dtype=np.float64)
-        wheel = sv[inside] if not wheel_t else np.column_stack([np.interp(t, st, sv[:, j]) for j in range(3)])
+    if speeds is not None:
+        wheel = (
+            speeds[inside] if not len(wt) else np.column_stack([np.interp(t, rel(wt), speeds[:, j]) for j in range(3)])
+        )
+    wheel_topic = topics.get("wheel_topic")
     names = {
         "t": f"{input_topic} stamp",
         "x": f"{pose_topic} x",
@@ -265,4 +319,8 @@ def read_rosbag(
             value=float(t[i]),
             expected="strictly increasing stamps",
         )
-    return Log(t, aligned, iv[inside], wheel_speeds=wheel, columns=names, start_time=t0 * 1e-9, source=str(p))
+    log = Log(t, aligned, iv[inside], wheel_speeds=wheel, columns=names, start_time=t0 * 1e-9, source=str(p))
+    for text in [note, *notes]:
+        if text:
+            warnings.warn(f"read_rosbag({str(p)!r}): {text}", DroppedMessagesWarning, stacklevel=user_stacklevel())
+    return log

@@ -1,0 +1,223 @@
+"""ROS 2 bags read strictly: unit quaternions, one frame and one message a stamp, wheel joints
+named, nothing left out without a word; and written only when the bag will read back."""
+
+import importlib.util
+import math
+
+import numpy as np
+import pytest
+
+import omnismc
+from omnismc.logs import read_rosbag
+
+pytestmark = [
+    pytest.mark.skipif(importlib.util.find_spec("rosbags") is None, reason="pip install 'omnismc[ros]'"),
+    pytest.mark.filterwarnings("ignore::omnismc.ShortRunWarning"),
+]
+
+T0 = 1_700_000_000_000_000_000  # ns since the epoch
+DT = 10_000_000  # ns between messages (100 Hz)
+N = 40
+
+
+def _yaw(k):
+    return 0.8 + 0.01 * k  # rad
+
+
+def _bag(
+    path,
+    *,
+    scale=lambda k: 1.0,
+    frame=lambda k: "odom",
+    pose_ns=lambda k: T0 + k * DT,
+    input_ns=lambda k: T0 + k * DT,
+    n_inputs=N,
+    effort=lambda k: [k, -k, 0.5 * k],
+    velocity=lambda k: [0.1 * k, 0.2 * k, 0.3 * k],
+    names=("wheel_1", "wheel_2", "wheel_3"),
+    wheel_ns=None,
+):
+    """A bag: N PoseStamped on /pose (yaw :func:`_yaw`, the quaternion scaled by ``scale(k)``,
+    in ``frame(k)``) and ``n_inputs`` JointState on /cmd; ``wheel_ns``: a JointState /wheels
+    topic of velocities at those stamps."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    T = store.types
+
+    def header(ns, frame_id):
+        stamp = T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+        return T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame_id)
+
+    def joint_state(ns, eff, vel):
+        return T["sensor_msgs/msg/JointState"](
+            header=header(ns, "base_link"),
+            name=list(names),
+            position=np.zeros(0),
+            velocity=np.asarray(vel, dtype=np.float64),
+            effort=np.asarray(eff, dtype=np.float64),
+        )
+
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        pc = w.add_connection("/pose", "geometry_msgs/msg/PoseStamped", typestore=store)
+        ic = w.add_connection("/cmd", "sensor_msgs/msg/JointState", typestore=store)
+        for k in range(N):
+            ns, s, phi = pose_ns(k), scale(k), _yaw(k)
+            q = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=s * math.sin(phi / 2), w=s * math.cos(phi / 2))
+            pose = T["geometry_msgs/msg/Pose"](
+                position=T["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0), orientation=q
+            )
+            msg = T["geometry_msgs/msg/PoseStamped"](header=header(ns, frame(k)), pose=pose)
+            w.write(pc, T0 + k * DT, store.serialize_cdr(msg, "geometry_msgs/msg/PoseStamped"))
+        for k in range(n_inputs):
+            ns = input_ns(k)
+            w.write(ic, T0 + k * DT, store.serialize_cdr(joint_state(ns, effort(k), velocity(k)), ic.msgtype))
+        if wheel_ns is not None:
+            wc = w.add_connection("/wheels", "sensor_msgs/msg/JointState", typestore=store)
+            for k, ns in enumerate(wheel_ns):
+                w.write(wc, T0 + k * DT, store.serialize_cdr(joint_state(ns, [], [k, k, k]), wc.msgtype))
+    return path
+
+
+def _read(path, **kw):
+    return read_rosbag(path, pose_topic="/pose", input_topic="/cmd", **kw)
+
+
+# ----- the quaternion ---------------------------------------------------------------------------
+
+
+def test_a_unit_quaternion_gives_the_true_yaw(tmp_path):
+    log = _read(_bag(tmp_path / "b"))
+    np.testing.assert_allclose(log.heading, [_yaw(k) for k in range(N)], rtol=0, atol=1e-12)
+
+
+def test_a_quaternion_within_tf2s_tolerance_is_normalised(tmp_path):
+    # Scaled by 1.001 (squared norm 1.002): read 1.7 mrad off before; normalised, the true yaw.
+    log = _read(_bag(tmp_path / "b", scale=lambda k: 1.001 if k % 2 else 0.999))
+    np.testing.assert_allclose(log.heading, [_yaw(k) for k in range(N)], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("scale", [2.0, 1.006, 0.99, 0.0, math.nan, math.inf])
+def test_a_quaternion_far_from_unit_is_refused(tmp_path, scale):
+    path = _bag(tmp_path / "b", scale=lambda k: scale if k == 7 else 1.0)
+    with pytest.raises(omnismc.ParameterError, match="message 7 of '/pose' \\(pose_topic\\)") as e:
+        _read(path)
+    text = str(e.value)
+    assert "stamped 1700000000.070000000 s" in text and "expected a unit quaternion" in text
+    assert f"of norm {math.hypot(scale * math.sin(_yaw(7) / 2), scale * math.cos(_yaw(7) / 2))!r}" in text
+    assert e.value.field == "pose_topic" and len(e.value.value) == 4
+
+
+# ----- frames, stamps and joints ----------------------------------------------------------------
+
+
+def test_poses_in_two_frames_are_refused(tmp_path):
+    path = _bag(tmp_path / "b", frame=lambda k: "map" if k >= 12 else "odom")
+    with pytest.raises(omnismc.ParameterError, match="message 12 of '/pose'.*\\('map',\\).*\\('odom',\\)") as e:
+        _read(path)
+    assert e.value.field == "pose_topic"
+
+
+def test_two_poses_with_one_stamp_are_refused(tmp_path):
+    path = _bag(tmp_path / "b", pose_ns=lambda k: T0 + min(k, 20) * DT)
+    with pytest.raises(omnismc.ParameterError, match="two messages stamped 1700000000.200000000 s") as e:
+        _read(path)
+    assert e.value.field == "pose_topic" and e.value.value == "/pose"
+    assert "(messages 20 and 21); 19 repeated stamps in all" in str(e.value)
+
+
+def test_two_wheel_speeds_with_one_stamp_are_refused(tmp_path):
+    stamps = [T0 + k * DT for k in range(N)]
+    stamps[5] = stamps[4]
+    with pytest.raises(omnismc.ParameterError, match="'/wheels' \\(wheel_topic\\) has two messages") as e:
+        _read(_bag(tmp_path / "b", wheel_ns=stamps), wheel_topic="/wheels")
+    assert e.value.field == "wheel_topic"
+
+
+def test_wheel_speeds_out_of_order_are_sorted_by_stamp(tmp_path):
+    stamps = [T0 + k * DT for k in range(N)]
+    stamps[3], stamps[4] = stamps[4], stamps[3]  # message 3 (speed 3) stamped after message 4
+    log = _read(_bag(tmp_path / "b", wheel_ns=stamps), wheel_topic="/wheels")
+    expected = np.arange(N, dtype=float)
+    expected[[3, 4]] = [4.0, 3.0]
+    np.testing.assert_allclose(log.wheel_speeds[:, 0], expected, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "joints",
+    ["wheel_1", ("wheel_1", "wheel_2"), ["wheel_1", "wheel_2", "wheel_2"], ["a", "b", "c", "d"], [1, 2, 3], b"xyz"],
+)
+def test_joints_are_three_distinct_names_checked_up_front(tmp_path, joints):
+    # Up front: no bag at the path, and the refusal is still about joints.
+    with pytest.raises(omnismc.ParameterError, match="a list of 3 distinct wheel joint names") as e:
+        read_rosbag(tmp_path / "nothing", joints=joints)
+    assert e.value.field == "joints"
+    if isinstance(joints, str):
+        assert "a str is one name" in str(e.value)
+
+
+def test_joints_order_the_wheels_and_a_short_message_names_its_topic(tmp_path):
+    log = _read(_bag(tmp_path / "b"), joints=["wheel_3", "wheel_1", "wheel_2"])
+    np.testing.assert_array_equal(log.inputs[5], [2.5, 5.0, -5.0])
+    np.testing.assert_allclose(log.wheel_speeds[5], [1.5, 0.5, 1.0])
+    short = _bag(tmp_path / "s", effort=lambda k: [k, -k] if k == 9 else [k, -k, k])
+    with pytest.raises(
+        omnismc.ParameterError, match="message 9 of '/cmd' \\(input_topic\\).*3 joints but has 2 effort"
+    ):
+        _read(short, joints=["wheel_3", "wheel_1", "wheel_2"])
+    with pytest.raises(omnismc.ParameterError, match="has 2 effort values: expected 3") as e:
+        _read(short)
+    assert e.value.field == "input_topic"
+    with pytest.raises(omnismc.ParameterError, match="names the joints") as e:
+        _read(_bag(tmp_path / "n"), joints=["left", "right", "back"])
+    assert e.value.field == "joints"
+
+
+# ----- nothing left out without a word ----------------------------------------------------------
+
+
+def test_inputs_outside_the_poses_are_counted_in_a_warning(tmp_path):
+    path = _bag(tmp_path / "b", n_inputs=N + 4, input_ns=lambda k: T0 + (k - 2) * DT)
+    with pytest.warns(omnismc.DroppedMessagesWarning, match="4 of the 44 inputs of '/cmd' left out: 2 before") as w:
+        log = _read(path)
+    assert len(log) == N and "2 after the last (1700000000.390000000 s)" in str(w[0].message)
+
+
+def test_inputs_outside_the_wheel_speeds_are_counted_in_a_warning(tmp_path):
+    path = _bag(tmp_path / "b", wheel_ns=[T0 + k * DT for k in range(5, N)])
+    with pytest.warns(omnismc.DroppedMessagesWarning, match="5 of the 40 inputs .* 5 outside the wheel speeds"):
+        log = _read(path, wheel_topic="/wheels")
+    assert len(log) == N - 5
+    np.testing.assert_allclose(log.wheel_speeds[:, 0], np.arange(N - 5), atol=1e-9)
+
+
+def test_wheel_speeds_some_messages_lack_are_left_out_with_a_warning(tmp_path):
+    path = _bag(tmp_path / "b", velocity=lambda k: [] if k in (3, 8) else [k, k, k])
+    with pytest.warns(omnismc.DroppedMessagesWarning, match="wheel speeds of '/cmd' .* 38 of its 40 messages"):
+        log = _read(path)
+    assert log.wheel_speeds is None and len(log) == N
+
+
+def test_a_bag_that_aligns_reads_without_a_warning(tmp_path, recwarn):
+    log = _read(_bag(tmp_path / "b"))
+    assert len(log) == N and log.wheel_speeds is not None
+    assert not [w for w in recwarn if issubclass(w.category, omnismc.DroppedMessagesWarning)]
+
+
+@pytest.mark.parametrize("path", [3, b"bag", None, ""])
+def test_a_path_that_is_not_a_path_is_refused(path):
+    with pytest.raises(omnismc.ParameterError, match="expected a file path") as e:
+        read_rosbag(path)
+    assert e.value.field == "path"
+
+
+def test_joints_for_a_topic_without_names_are_refused(tmp_path):
+    with pytest.raises(omnismc.ParameterError, match="message 0 of '/cmd' .* names no joints") as e:
+        _read(_bag(tmp_path / "b", names=()), joints=["wheel_1", "wheel_2", "wheel_3"])
+    assert e.value.field == "joints"
+    run = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.05, record_every=10))
+    path = omnismc.logs.write_rosbag(run, tmp_path / "run")
+    with pytest.raises(omnismc.ParameterError, match="no topic read holds them") as e:
+        read_rosbag(path, pose_topic="/odom", input_topic="/sliding", joints=["a", "b", "c"])
+    assert e.value.field == "joints"
