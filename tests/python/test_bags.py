@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import omnismc
-from omnismc.logs import read_rosbag
+from omnismc.logs import Log, read_rosbag, write_rosbag
 
 pytestmark = [
     pytest.mark.skipif(importlib.util.find_spec("rosbags") is None, reason="pip install 'omnismc[ros]'"),
@@ -221,3 +221,93 @@ def test_joints_for_a_topic_without_names_are_refused(tmp_path):
     with pytest.raises(omnismc.ParameterError, match="no topic read holds them") as e:
         read_rosbag(path, pose_topic="/odom", input_topic="/sliding", joints=["a", "b", "c"])
     assert e.value.field == "joints"
+
+
+# ----- writing ----------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def run():
+    return omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.05, record_every=10))
+
+
+def _log(start_time=100.0):
+    return Log(np.arange(5) * 0.1, np.zeros((5, 3)), np.ones((5, 3)), start_time=start_time)
+
+
+@pytest.mark.parametrize(
+    "topics",
+    [
+        {"odometry": "/x", "reference": "/x"},
+        {"reference": "/odom"},  # the default odometry topic
+        {"inputs": "/sliding"},
+    ],
+)
+def test_two_message_types_on_one_topic_are_refused_up_front(run, tmp_path, topics):
+    with pytest.raises(omnismc.ParameterError, match="a topic holds one message type") as e:
+        write_rosbag(run, tmp_path / "b", topics=topics)
+    assert e.value.field in {f"topics.{k}" for k in topics} and not (tmp_path / "b").exists()
+
+
+def test_a_log_may_rename_a_topic_it_does_not_write(tmp_path):
+    # A log writes no /reference nor /sliding: their names are free.
+    path = write_rosbag(_log(), tmp_path / "b", topics={"inputs": "/reference"})
+    assert read_rosbag(path).inputs.shape == (5, 3)
+
+
+@pytest.mark.parametrize("name", ["odom", "/a//b", "/a/", "/1a", "/a/2b", "/a b", "/", "", "~/x", "/a-b", 3, None])
+def test_an_invalid_topic_name_is_refused(run, tmp_path, name):
+    with pytest.raises(omnismc.ParameterError, match="expected a fully qualified ROS 2 topic name") as e:
+        write_rosbag(run, tmp_path / "b", topics={"odometry": name})
+    assert e.value.field == "topics.odometry" and e.value.value == name
+
+
+def test_valid_topic_names_are_written(run, tmp_path):
+    topics = {"odometry": "/robot_1/odom", "inputs": "/_private/wheel_cmd2", "sliding": "/S", "reference": "/ref"}
+    path = write_rosbag(run, tmp_path / "b", topics=topics)
+    assert read_rosbag(path, pose_topic="/robot_1/odom", input_topic="/_private/wheel_cmd2").inputs.shape[1] == 3
+
+
+def test_an_explicit_start_time_of_zero_is_kept(tmp_path):
+    assert read_rosbag(write_rosbag(_log(100.0), tmp_path / "own")).start_time == pytest.approx(100.0)
+    assert read_rosbag(write_rosbag(_log(100.0), tmp_path / "zero", start_time=0.0)).start_time == 0.0
+
+
+@pytest.mark.parametrize(
+    "start, says",
+    [
+        (math.nan, "a finite number"),
+        (math.inf, "a finite number"),
+        ("x", "a finite number"),
+        (True, "a finite number"),
+        (-0.05, "a time >= -t\\[0\\] = 0.0 s"),
+        (1e10, "before 2\\*\\*31 s since the epoch"),
+        (1e20, "before 2\\*\\*31 s since the epoch"),
+        (2.0**31 - 0.4, "a time < 2\\*\\*31 - t\\[-1\\]"),
+    ],
+)
+def test_a_start_time_a_stamp_cannot_hold_is_refused_up_front(tmp_path, start, says):
+    with pytest.raises(omnismc.ParameterError, match=says) as e:
+        write_rosbag(_log(), tmp_path / "b", start_time=start)
+    assert e.value.field == "start_time" and not (tmp_path / "b").exists()
+
+
+def test_the_last_second_a_stamp_holds_is_written(tmp_path):
+    last = 2.0**31 - 1 - 0.4  # t[-1] = 0.4 s: the last stamp at 2**31 - 1 s
+    back = read_rosbag(write_rosbag(_log(), tmp_path / "b", start_time=last))
+    assert back.start_time == pytest.approx(last) and back.t[-1] == pytest.approx(0.4)
+
+
+def test_a_run_without_its_trace_is_refused(tmp_path):
+    (untraced,) = omnismc.simulate_batch([omnismc.paper_scenario("smc", t_end=0.05)], trace=False)
+    with pytest.raises(omnismc.ParameterError, match="trace=True") as e:
+        write_rosbag(untraced, tmp_path / "b")
+    assert e.value.field == "run" and not (tmp_path / "b").exists()
+
+
+@pytest.mark.parametrize("path", [3, b"bag", None, ""])
+def test_a_write_path_that_is_not_a_path_is_refused(run, tmp_path, monkeypatch, path):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(omnismc.ParameterError, match="expected a file path") as e:
+        write_rosbag(run, path)
+    assert e.value.field == "path" and list(tmp_path.iterdir()) == []

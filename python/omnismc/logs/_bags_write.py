@@ -8,11 +8,12 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Any, Mapping, Optional, Union
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
+from .. import _args
 from ..errors import ParameterError
 from ._bags import FRAMES, TOPICS, WHEEL_NAMES, _rosbags, _typestore
 from ._log import Array, Log, wheel_speeds
@@ -20,16 +21,10 @@ from ._log import Array, Log, wheel_speeds
 
 def _write_bag(path: Path, storage: str, fill: Any) -> None:
     """Writes a bag at ``path`` whole or not at all: into a temporary folder beside it, renamed
-    once complete; ``path`` must not exist (bags are not overwritten)."""
+    once complete; ``path`` must not exist (bags are not overwritten). ``storage``: ``"mcap"`` or
+    ``"sqlite3"`` (checked by the caller)."""
     rb = _rosbags()
     plugins = {"mcap": rb.rosbag2.StoragePlugin.MCAP, "sqlite3": rb.rosbag2.StoragePlugin.SQLITE3}
-    if storage not in plugins:
-        raise ParameterError(
-            f"invalid storage = {storage!r}: expected 'mcap' or 'sqlite3'",
-            field="storage",
-            value=storage,
-            expected="'mcap' or 'sqlite3'",
-        )
     if os.path.lexists(path):
         raise ParameterError(
             f"cannot write the bag {str(path)!r}: it exists (a bag is never overwritten)",
@@ -82,44 +77,48 @@ def _pose(store: Any, x: float, y: float, phi: float) -> Any:
     )
 
 
+#: The message type of each kind of topic :func:`write_rosbag` writes.
+TYPES = {
+    "odometry": "nav_msgs/msg/Odometry",
+    "reference": "geometry_msgs/msg/PoseStamped",
+    "inputs": "sensor_msgs/msg/JointState",
+    "sliding": "std_msgs/msg/Float64MultiArray",
+}
+
+
+#: The last second a ROS 2 stamp holds: builtin_interfaces/msg/Time's ``sec`` is an int32
+#: (2038-01-19 03:14:07 UTC).
+LAST_STAMP_SECOND = 2**31 - 1
+
+
 def _stamps(t: Array, start_time: float) -> npt.NDArray[np.int64]:
-    ns = np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64) + int(round(start_time * 1e9))
-    if np.any(ns < 0):
-        raise ParameterError(
-            "cannot write a bag with times before the epoch: give start_time >= -t[0]",
-            field="start_time",
-            value=start_time,
-            expected="times at or after 0 since the epoch",
+    """The stamps (ns since the epoch) ``start_time + t``; a first one before the epoch, or a last
+    one past :data:`LAST_STAMP_SECOND`, is refused as ``start_time``'s."""
+    start_ns = int(round(start_time * 1e9))
+    first, last = int(round(float(t[0]) * 1e9)) + start_ns, int(round(float(t[-1]) * 1e9)) + start_ns
+    if first < 0:
+        raise _args.refuse(
+            "start_time",
+            start_time,
+            f"a time >= -t[0] = {0.0 - float(t[0])!r} s: the stamps start_time + t are seconds since the epoch, and "
+            "the first may not be before it",
         )
-    return ns
+    if last // 1_000_000_000 > LAST_STAMP_SECOND:
+        raise _args.refuse(
+            "start_time",
+            start_time,
+            f"a time < 2**31 - t[-1] = {2.0**31 - float(t[-1])!r} s: the last stamp, start_time + t[-1], must be "
+            "before 2**31 s since the epoch (2038-01-19 03:14:08 UTC), the end of a ROS 2 stamp (its sec is an "
+            "int32)",
+        )
+    return np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64) + start_ns
 
 
-def write_rosbag(
-    run: Any,
-    path: Union[str, Path],
-    *,
-    storage: str = "mcap",
-    start_time: float = 0.0,
-    topics: Optional[Mapping[str, str]] = None,
-) -> Path:
-    """A run as a ROS 2 bag at ``path`` (a new folder), in MCAP storage (``storage="sqlite3"`` for
-    the older one), so that ``ros2 bag play``, RViz and Foxglove show simulation and robot side by
-    side; :func:`read_rosbag` reads it back.
-
-    ``run`` is an :class:`omnismc.SimResult` or a :class:`Log`. Topics (rename any with
-    ``topics={"odometry": ..., "reference": ..., "inputs": ..., "sliding": ...}``):
-
-    - ``/odom`` ``nav_msgs/msg/Odometry`` in frame ``odom``, child ``base_link``: the pose (the
-      heading as a quaternion about z) and, for a run, the twist in the body frame (REP 105);
-    - ``/reference`` ``geometry_msgs/msg/PoseStamped`` (a run): the reference pose;
-    - ``/wheel_commands`` ``sensor_msgs/msg/JointState``, joints ``wheel_1..3``: ``effort`` the
-      wheel inputs, ``velocity`` the wheel speeds (rad/s; a run's from its plant, a log's when it
-      has them);
-    - ``/sliding`` ``std_msgs/msg/Float64MultiArray`` (a run): the sliding variables.
-
-    Stamps are ``start_time + t`` in ns (``start_time`` s since the epoch, default 0). The bag is
-    written whole or not at all, and an existing ``path`` is refused. Returns ``path``."""
-    p = Path(path)
+def _topic_names(topics: Optional[Mapping[str, str]], written: Sequence[str]) -> Dict[str, str]:
+    """The topic of each kind (:data:`TOPICS`, renamed by ``topics``): fully qualified ROS 2
+    names, and the ``written`` ones all different (a topic holds one message type)."""
+    if topics is not None and not isinstance(topics, Mapping):
+        raise _args.refuse("topics", topics, f"None or a dict of topic names by kind, kinds {list(TOPICS)}")
     names = dict(TOPICS)
     for key, topic in (topics or {}).items():
         if key not in TOPICS:
@@ -129,34 +128,89 @@ def write_rosbag(
                 value=topic,
                 expected=f"one of {list(TOPICS)}",
             )
-        if not (isinstance(topic, str) and topic.startswith("/")):
-            raise ParameterError(
-                f"invalid topics.{key} = {topic!r}: expected a topic name such as '/odom'",
-                field=f"topics.{key}",
-                value=topic,
-                expected="a topic name starting with '/'",
+        names[key] = _args.ros_topic(f"topics.{key}", topic)
+    seen: Dict[str, str] = {}
+    for key in written:
+        if names[key] in seen:
+            other = seen[names[key]]
+            renamed = key if key in (topics or {}) else other
+            raise _args.refuse(
+                f"topics.{renamed}",
+                names[renamed],
+                f"a topic of its own: {names[key]!r} is the topic of both {other} ({TYPES[other]}) and {key} "
+                f"({TYPES[key]}), and a topic holds one message type",
             )
-        names[key] = topic
+        seen[names[key]] = key
+    return names
+
+
+def _series(run: Any) -> Tuple[Dict[str, Any], float]:
+    """The arrays of a run or a :class:`Log` to write (``t``, ``pose``, ``inputs``, ``wheel``,
+    ``twist``, ``reference``, ``sliding``; None where it has none), and its own start time (s
+    since the epoch: a log's, 0 for a run)."""
     if isinstance(run, Log):
-        t, pose, inputs, wheel = run.t, run.pose, run.inputs, run.wheel_speeds
-        twist = reference = sliding = None
-        start = start_time or run.start_time
-    elif all(hasattr(run, a) for a in ("t", "state", "control", "reference", "sliding", "scenario")):
-        t, pose, inputs = np.asarray(run.t), np.asarray(run.state)[:, :3], np.asarray(run.control)
-        state = np.asarray(run.state)
-        c, s = np.cos(state[:, 2]), np.sin(state[:, 2])
-        twist = np.column_stack([c * state[:, 3] + s * state[:, 4], -s * state[:, 3] + c * state[:, 4], state[:, 5]])
-        reference, sliding = np.asarray(run.reference), np.asarray(run.sliding)
-        wheel = wheel_speeds(run.scenario.plant_params, state)
-        start = start_time
-    else:
+        series = dict(t=run.t, pose=run.pose, inputs=run.inputs, wheel=run.wheel_speeds)
+        return {**series, "twist": None, "reference": None, "sliding": None}, float(run.start_time)
+    if not all(hasattr(run, a) for a in ("t", "state", "control", "reference", "sliding", "scenario")):
         raise ParameterError(
             f"invalid run = {type(run).__name__}: expected an omnismc.SimResult or an omnismc.logs.Log",
             field="run",
             value=repr(run)[:80],
             expected="an omnismc.SimResult or Log",
         )
-    ns = _stamps(t, start)
+    t, state = np.asarray(run.t), np.asarray(run.state)
+    if len(t) == 0:
+        raise _args.refuse(
+            "run",
+            run,
+            "a run with its trace: this one has none (simulate_batch(..., trace=False) keeps only the metrics); "
+            "simulate it with trace=True, the default, to write it as a bag",
+        )
+    c, s = np.cos(state[:, 2]), np.sin(state[:, 2])
+    twist = np.column_stack([c * state[:, 3] + s * state[:, 4], -s * state[:, 3] + c * state[:, 4], state[:, 5]])
+    series = dict(t=t, pose=state[:, :3], inputs=np.asarray(run.control), twist=twist)
+    series.update(reference=np.asarray(run.reference), sliding=np.asarray(run.sliding))
+    return {**series, "wheel": wheel_speeds(run.scenario.plant_params, state)}, 0.0
+
+
+def write_rosbag(
+    run: Any,
+    path: Union[str, Path],
+    *,
+    storage: str = "mcap",
+    start_time: Optional[float] = None,
+    topics: Optional[Mapping[str, str]] = None,
+) -> Path:
+    """A run as a ROS 2 bag at ``path`` (a new folder), in MCAP storage (``storage="sqlite3"`` for
+    the older one), so that ``ros2 bag play``, RViz and Foxglove show simulation and robot side by
+    side; :func:`read_rosbag` reads it back.
+
+    ``run`` is an :class:`omnismc.SimResult` with its trace or a :class:`Log`. Topics (rename any
+    with ``topics={"odometry": ..., "reference": ..., "inputs": ..., "sliding": ...}``: fully
+    qualified ROS 2 names, one a kind):
+
+    - ``/odom`` ``nav_msgs/msg/Odometry`` in frame ``odom``, child ``base_link``: the pose (the
+      heading as a quaternion about z) and, for a run, the twist in the body frame (REP 105);
+    - ``/reference`` ``geometry_msgs/msg/PoseStamped`` (a run): the reference pose;
+    - ``/wheel_commands`` ``sensor_msgs/msg/JointState``, joints ``wheel_1..3``: ``effort`` the
+      wheel inputs, ``velocity`` the wheel speeds (rad/s; a run's from its plant, a log's when it
+      has them);
+    - ``/sliding`` ``std_msgs/msg/Float64MultiArray`` (a run): the sliding variables.
+
+    Stamps are ``start_time + t`` in ns (``start_time`` s since the epoch; default: a log's own
+    ``start_time``, 0 for a run), from the epoch to 2038-01-19 03:14:07 UTC (a ROS 2 stamp's
+    seconds are an int32). The bag is written whole or not at all, and an existing ``path`` is
+    refused. Every argument is checked before anything is written. Returns ``path``."""
+    p = _args.path("path", path)
+    if storage not in ("mcap", "sqlite3"):
+        raise _args.refuse("storage", storage, "'mcap' or 'sqlite3'")
+    data, own_start = _series(run)
+    written = ["odometry", "inputs"] + ([] if data["reference"] is None else ["reference", "sliding"])
+    names = _topic_names(topics, written)
+    start = own_start if start_time is None else _args.real("start_time", start_time)
+    ns = _stamps(data["t"], start)
+    t, pose, inputs, wheel = data["t"], data["pose"], data["inputs"], data["wheel"]
+    twist, reference, sliding = data["twist"], data["reference"], data["sliding"]
 
     def fill(writer: Any, store: Any) -> None:
         T = store.types
