@@ -311,3 +311,16 @@ def test_a_write_path_that_is_not_a_path_is_refused(run, tmp_path, monkeypatch, 
     with pytest.raises(omnismc.ParameterError, match="expected a file path") as e:
         write_rosbag(run, path)
     assert e.value.field == "path" and list(tmp_path.iterdir()) == []
+
+
+def test_times_no_stamp_holds_are_named_as_the_runs_or_the_logs(tmp_path):
+    # t up to 1e10 s wrapped past int64 nanoseconds, reported "before the epoch".
+    long = Log(np.array([0.0, 1e10]), np.zeros((2, 3)), np.ones((2, 3)))
+    with pytest.raises(omnismc.ParameterError, match="times spanning less than 2\\*\\*31 s") as e:
+        write_rosbag(long, tmp_path / "long")
+    assert e.value.field == "run"
+    with pytest.raises(omnismc.ParameterError, match="the log's own: give start_time=") as e:
+        write_rosbag(_log(start_time=3e9), tmp_path / "late")
+    assert e.value.field == "start_time" and e.value.value == 3e9
+    assert read_rosbag(write_rosbag(_log(start_time=3e9), tmp_path / "b", start_time=1e9)).start_time == 1e9
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]

@@ -319,7 +319,7 @@ def _aligned(
             value=float(t[i]),
             expected="strictly increasing stamps",
         )
-    log = Log(t, aligned, iv[inside], wheel_speeds=wheel, columns=names, start_time=t0 * 1e-9, source=str(p))
+    log = Log(t, aligned, iv[inside], wheel_speeds=wheel, columns=names, start_time=t0 / 1_000_000_000, source=str(p))
     for text in [note, *notes]:
         if text:
             warnings.warn(f"read_rosbag({str(p)!r}): {text}", DroppedMessagesWarning, stacklevel=user_stacklevel())

@@ -91,17 +91,26 @@ TYPES = {
 LAST_STAMP_SECOND = 2**31 - 1
 
 
-def _stamps(t: Array, start_time: float) -> npt.NDArray[np.int64]:
+def _stamps(t: Array, start_time: float, own: bool) -> npt.NDArray[np.int64]:
     """The stamps (ns since the epoch) ``start_time + t``; a first one before the epoch, or a last
-    one past :data:`LAST_STAMP_SECOND`, is refused as ``start_time``'s."""
+    one past :data:`LAST_STAMP_SECOND`, is refused as ``start_time``'s (``own``: the log's own,
+    not given), or as the run's when its times span more than a stamp holds."""
+    span = float(t[-1]) - float(t[0])
+    if span >= 2.0**31:
+        raise _args.refuse(
+            "run",
+            f"times t[0] = {float(t[0])!r} s to t[-1] = {float(t[-1])!r} s",
+            "times spanning less than 2**31 s, what ROS 2 stamps hold (their sec is an int32)",
+        )
     start_ns = int(round(start_time * 1e9))
     first, last = int(round(float(t[0]) * 1e9)) + start_ns, int(round(float(t[-1]) * 1e9)) + start_ns
+    whose = " (the log's own: give start_time= to write it at another time)" if own else ""
     if first < 0:
         raise _args.refuse(
             "start_time",
             start_time,
             f"a time >= -t[0] = {0.0 - float(t[0])!r} s: the stamps start_time + t are seconds since the epoch, and "
-            "the first may not be before it",
+            f"the first may not be before it{whose}",
         )
     if last // 1_000_000_000 > LAST_STAMP_SECOND:
         raise _args.refuse(
@@ -109,7 +118,7 @@ def _stamps(t: Array, start_time: float) -> npt.NDArray[np.int64]:
             start_time,
             f"a time < 2**31 - t[-1] = {2.0**31 - float(t[-1])!r} s: the last stamp, start_time + t[-1], must be "
             "before 2**31 s since the epoch (2038-01-19 03:14:08 UTC), the end of a ROS 2 stamp (its sec is an "
-            "int32)",
+            f"int32){whose}",
         )
     return np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64) + start_ns
 
@@ -208,7 +217,7 @@ def write_rosbag(
     written = ["odometry", "inputs"] + ([] if data["reference"] is None else ["reference", "sliding"])
     names = _topic_names(topics, written)
     start = own_start if start_time is None else _args.real("start_time", start_time)
-    ns = _stamps(data["t"], start)
+    ns = _stamps(data["t"], start, own=start_time is None and isinstance(run, Log))
     t, pose, inputs, wheel = data["t"], data["pose"], data["inputs"], data["wheel"]
     twist, reference, sliding = data["twist"], data["reference"], data["sliding"]
 
