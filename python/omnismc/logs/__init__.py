@@ -10,7 +10,10 @@ identification (:func:`omnismc.identify`) simulates the plant with the inputs he
   (``t, x, y, phi, u1, u2, u3``; ``w1, w2, w3`` for wheel speeds when present), as ``omnismc run
   --csv`` writes them too; units from its ``# units:`` line or the header (``x (m)``), converted.
 - :func:`read_rosbag` and :func:`write_rosbag`: ROS 2 bags, sqlite3 or MCAP storage, through the
-  ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed.
+  ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed. Read
+  strictly (unit quaternions, one frame, one pose a stamp; what is left out counted in an
+  :class:`omnismc.DroppedMessagesWarning`), written only when the bag will read back (ROS 2
+  topic names, one type a topic, stamps a ROS 2 stamp holds).
 
 Every column is validated when the log is made: monotonic time, finite values, matching lengths;
 an error is a :class:`omnismc.ParameterError` naming the column and the row.

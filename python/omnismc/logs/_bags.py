@@ -34,5 +34,7 @@ def _typestore() -> Any:
 
 
 def yaw_of(x: Any, y: Any, z: Any, w: Any) -> Any:
-    """The yaw of the quaternion ``(x, y, z, w)``, rad in (−π, π] (about z, as ROS's REP 103)."""
+    """The yaw of the unit quaternion ``(x, y, z, w)``, rad in (−π, π] (about z, as ROS's REP
+    103). Normalise a quaternion first (:func:`read_rosbag` does): this formula is exact only on
+    unit ones (scaled by 2, a yaw of 0.8 rad reads 1.645)."""
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
