@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _animation, _core, _overview
+from ._args import flag
 from ._extras import optional, require
 from .errors import DivergenceError, ParameterError, ShortRunWarning, user_stacklevel
 
@@ -444,6 +445,7 @@ def simulate(
     before its steady-state window (``metrics.steady_state_from``, whose ``steady_state_*`` and
     ``sliding_*`` metrics are then NaN) warns with :class:`omnismc.ShortRunWarning`.
     """
+    progress = flag("progress", progress)
     if record_every is not None:
         scenario = scenario.replace(record_every=record_every)
     _warn_short([scenario])
@@ -455,6 +457,7 @@ def simulate_metrics(
 ) -> Metrics:
     """The metrics of a run without its trace (about 300 bytes a run in Rust); ``controller``
     and ``reference`` as for :func:`simulate`."""
+    progress = flag("progress", progress)
     _warn_short([scenario])
     return _run(scenario, False, progress, controller, reference).metrics
 
@@ -503,6 +506,7 @@ def simulate_batch(
 
     Like :func:`simulate`, warns (:class:`omnismc.ShortRunWarning`) when a scenario ends before
     its steady-state window."""
+    trace, raise_on_divergence = flag("trace", trace), flag("raise_on_divergence", raise_on_divergence)
     if not isinstance(scenarios, (str, bytes, Scenario)):
         try:
             scenarios = list(scenarios)

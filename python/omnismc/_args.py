@@ -65,6 +65,14 @@ def positive(name: str, v: Any, hi: float = math.inf) -> float:
     return real(name, v, 0.0, hi, open_lo=True)
 
 
+def flag(name: str, v: Any) -> bool:
+    """A yes/no switch: ``True`` or ``False`` (Python or numpy bools). A string, a number or None
+    is refused: ``reference="no"`` would otherwise read as true."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    raise refuse(name, v, "True or False")
+
+
 def path(name: str, v: Any) -> Path:
     """A file system path: a ``str`` or an ``os.PathLike`` giving one, not empty. An int, bytes
     or None is refused (``open(3)`` would take a file descriptor, ``Path(b"x")`` fails late)."""
@@ -104,4 +112,4 @@ def ros_topic(name: str, v: Any) -> str:
     )
 
 
-__all__ = ["refuse", "bound_text", "whole", "real", "nonnegative", "positive", "path", "names", "ros_topic"]
+__all__ = ["refuse", "bound_text", "whole", "real", "nonnegative", "positive", "flag", "path", "names", "ros_topic"]

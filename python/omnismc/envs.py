@@ -48,6 +48,7 @@ import numpy as np
 
 from . import _core
 from ._api import Scenario, paper_scenario
+from ._args import flag
 from ._extras import require
 from .errors import DivergenceError, ParameterError
 
@@ -119,13 +120,7 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
                 value=scenario,
                 expected="an omnismc.Scenario (or None: the default)",
             )
-        if not isinstance(residual, (bool, np.bool_)):
-            raise ParameterError(
-                f"invalid residual = {residual!r}: expected True or False",
-                field="residual",
-                value=residual,
-                expected="True or False",
-            )
+        residual = flag("residual", residual)
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ParameterError(
                 f"invalid render_mode = {render_mode!r}: expected None or one of {RENDER_MODES}",

@@ -13,6 +13,7 @@ from typing import Any, Optional
 import numpy as np
 
 from ._api import RobotParams
+from ._args import flag, refuse
 from ._core import Plant
 from ._extras import require
 
@@ -27,6 +28,9 @@ def control_system(params: Optional[RobotParams] = None, *, name: str = "omni", 
     6 states, 3 inputs (plus ``d_x, d_y, d_phi`` with ``disturbance=True``), every state an
     output, signals named as in :data:`STATES` and :data:`INPUTS`. ``params``: the robot
     (Table 1 by default). The right-hand side is the Rust plant's ``Plant.derivative``."""
+    disturbance = flag("disturbance", disturbance)
+    if not isinstance(name, str):
+        raise refuse("name", name, "a str (the system's name in python-control)")
     control = require("control", "control", "omnismc.interop.control_system()")
     plant = Plant(params)
     inputs = list(INPUTS) + (["d_x", "d_y", "d_phi"] if disturbance else [])

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import _core
 from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _batch, _warn_short
+from ._args import flag as _flag
 from ._args import whole as _whole
 from ._extras import optional, require
 from ._sampling import SEED_END, _memory_limit, _sample
@@ -178,6 +179,7 @@ def monte_carlo(
             value=scenario,
             expected="an omnismc.Scenario",
         )
+    progress, trajectories = _flag("progress", progress), _flag("trajectories", trajectories)
     n = _whole("n", n, 1)
     seed = _whole("seed", seed, 0, SEED_END)
     if executor is not None and map is not None:

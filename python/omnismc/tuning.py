@@ -19,6 +19,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 
 from ._api import Scenario
+from ._args import flag as _flag
 from ._args import whole as _whole
 from ._extras import optional, require
 from ._figure import _legend_right, _one_axes
@@ -212,6 +213,7 @@ def tune(
             value=scenario,
             expected="an omnismc.Scenario",
         )
+    progress = _flag("progress", progress)
     n_plants = _whole("n_plants", n_plants, 1)
     seed = _whole("seed", seed, 0, SEED_END)
     popsize = _whole("popsize", popsize, 2)

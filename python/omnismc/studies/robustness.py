@@ -9,6 +9,8 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 from .._api import RobotParams, SimResult, paper_scenario, simulate
+from .._args import flag as _flag
+from .._args import positive as _positive
 from .._args import whole as _whole
 from .._figure import (
     LABELS,
@@ -77,6 +79,7 @@ def robustness_study(
     any run."""
     n = _whole("n", n, 0)
     seed = _whole("seed", seed, 0, SEED_END)
+    progress, t_end = _flag("progress", progress), _positive("t_end", t_end)
     true_plant = RobotParams().scaled(**MISMATCH)
     mismatch = {c: simulate(paper_scenario(c, plant_params=true_plant, t_end=t_end)) for c in CONTROLLERS}
     perturb = {"mass": spread, "wheel_friction": spread, "body_inertia": spread}

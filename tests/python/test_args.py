@@ -1,0 +1,96 @@
+"""The one argument checker (omnismc._args) and the yes/no switches of the public functions: a
+string, a number or None given for a flag is refused naming it, before any work (``"no"`` used
+to read as true)."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import omnismc
+from omnismc import _args
+from omnismc.errors import ParameterError
+
+NOT_FLAGS = ["no", "yes", 1, 0, None, 1.0, [True]]
+
+
+@pytest.mark.parametrize("v", NOT_FLAGS)
+def test_flag_refuses_what_is_not_a_bool(v) -> None:
+    with pytest.raises(ParameterError, match="invalid trace = .*expected True or False") as e:
+        _args.flag("trace", v)
+    assert e.value.field == "trace"
+
+
+def test_flag_takes_python_and_numpy_bools() -> None:
+    assert _args.flag("f", True) is True and _args.flag("f", np.bool_(False)) is False
+
+
+@pytest.mark.parametrize("v", [3, b"out.c", None, "", "  ", "a\0b", 1.5])
+def test_path_refuses_what_is_not_a_path(v) -> None:
+    with pytest.raises(ParameterError, match="expected a file path") as e:
+        _args.path("path", v)
+    assert e.value.field == "path"
+
+
+def test_path_takes_str_and_pathlike(tmp_path) -> None:
+    assert _args.path("path", str(tmp_path)) == tmp_path and _args.path("path", tmp_path / "a") == tmp_path / "a"
+    assert isinstance(_args.path("path", "x.gif"), Path)
+
+
+@pytest.mark.parametrize("v", [math.nan, math.inf, -math.inf, "1", True, 1j, None, 0.0, -1e-300])
+def test_positive_refuses(v) -> None:
+    with pytest.raises(ParameterError, match="expected a finite number > 0"):
+        _args.positive("fps", v)
+
+
+def test_real_bounds_are_in_the_message() -> None:
+    with pytest.raises(ParameterError, match=r"expected a finite number >= 0 and <= 1"):
+        _args.real("spread", 2.0, 0.0, 1.0)
+    assert _args.real("spread", np.float32(0.5), 0.0, 1.0) == 0.5
+
+
+@pytest.mark.parametrize("v", [2.0, True, "2", -1, 2**64])
+def test_whole_refuses_floats_bools_and_out_of_range(v) -> None:
+    with pytest.raises(ParameterError, match=r"expected a whole number in \[0, 2\*\*63\)"):
+        _args.whole("seed", v, 0, 2**63)
+
+
+SC = omnismc.paper_scenario("smc", t_end=0.01)
+
+
+@pytest.mark.parametrize(
+    "call, field",
+    [
+        (lambda v: omnismc.simulate(SC, progress=v), "progress"),
+        (lambda v: omnismc.simulate_metrics(SC, progress=v), "progress"),
+        (lambda v: omnismc.simulate_batch([SC], trace=v), "trace"),
+        (lambda v: omnismc.simulate_batch([SC], raise_on_divergence=v), "raise_on_divergence"),
+        (lambda v: omnismc.monte_carlo(SC, 2, progress=v), "progress"),
+        (lambda v: omnismc.monte_carlo(SC, 2, trajectories=v), "trajectories"),
+    ],
+)
+@pytest.mark.parametrize("v", ["no", 1, None])
+def test_public_flags_refuse_non_bools(call, field, v) -> None:
+    with pytest.raises(ParameterError) as e:
+        call(v)
+    assert e.value.field == field and repr(v) in str(e.value)
+
+
+def test_tune_progress_is_a_flag() -> None:
+    pytest.importorskip("scipy")
+    with pytest.raises(ParameterError) as e:
+        omnismc.tune(SC, {"surface.lambda": (5.0, 50.0)}, n_plants=1, max_evaluations=2, progress="no")
+    assert e.value.field == "progress"
+
+
+def test_control_system_flags_and_name() -> None:
+    pytest.importorskip("control")
+    from omnismc import interop
+
+    with pytest.raises(ParameterError) as e:
+        interop.control_system(disturbance="yes")
+    assert e.value.field == "disturbance"
+    with pytest.raises(ParameterError) as e:
+        interop.control_system(name=5)
+    assert e.value.field == "name"
