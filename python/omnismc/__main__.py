@@ -281,9 +281,6 @@ def _csv_rows(f: Any, cols: Dict[str, Any], whole: Any = (), comment: str = "") 
         f.write(",".join(row) + "\n")
 
 
-SWEEP_KEYS = ("n", "seed", "chunk_size", "perturb")
-
-
 def _sweep(args: argparse.Namespace) -> int:
     from .files import load_scenario
 
@@ -299,18 +296,10 @@ def _sweep_to(args: argparse.Namespace, scenario: Any, sweep: Any, csv: Any) -> 
 
     from ._args import whole as _whole
     from ._sampling import SEED_END
+    from .files import check_sweep
     from .montecarlo import monte_carlo
 
-    if sweep is not None and not isinstance(sweep, dict):
-        raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")
-    sweep = dict(sweep or {})
-    unknown = sorted(set(sweep) - set(SWEEP_KEYS))
-    if unknown:
-        raise ParameterError(
-            f"unknown [sweep] key(s) {unknown}: expected {list(SWEEP_KEYS)}",
-            field=f"sweep.{unknown[0]}",
-            expected=f"one of {list(SWEEP_KEYS)}",
-        )
+    sweep = check_sweep(sweep)
     n = args.n if args.n is not None else sweep.get("n", 100)
     seed = _whole("sweep.seed", sweep.get("seed", 0), 0, SEED_END)
     with _notes() as notes:

@@ -21,7 +21,7 @@ import tempfile
 from pathlib import Path
 from typing import IO, Any, Callable, Dict, Optional, Tuple, Union
 
-from . import _core
+from . import _args, _core
 from ._core import Scenario
 from .errors import ParameterError
 
@@ -97,7 +97,7 @@ def _shortened(e: ParameterError) -> ParameterError:
 def read_text(path: Union[str, Path]) -> str:
     """A scenario file's text; anything but a readable regular UTF-8 file (a folder,
     ``/dev/zero``, a FIFO) is refused at once with a :class:`omnismc.ParameterError`."""
-    p = Path(path)
+    p = _args.path("path", path)
     expected = "a readable UTF-8 TOML file"
     try:
         info = os.stat(p)
@@ -146,9 +146,28 @@ def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = No
     if tables is not None:
         return scenario, {k: v for k, v in extra.items() if k in tables}
     sweep = extra.get("sweep")
-    if sweep is not None and not isinstance(sweep, dict):
+    return scenario, None if sweep is None else check_sweep(sweep)
+
+
+#: The keys of a ``[sweep]`` table (the keywords of :func:`omnismc.monte_carlo` it gives).
+SWEEP_KEYS = ("n", "seed", "chunk_size", "perturb")
+
+
+def check_sweep(sweep: Any) -> Dict[str, Any]:
+    """A ``[sweep]`` table's keys checked (a typo such as ``nn = 3`` is refused, naming
+    ``sweep.nn`` and the keys it takes); its values are checked by :func:`omnismc.monte_carlo`."""
+    if sweep is None:
+        return {}
+    if not isinstance(sweep, dict):
         raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")
-    return scenario, sweep
+    unknown = sorted(set(sweep) - set(SWEEP_KEYS))
+    if unknown:
+        raise ParameterError(
+            f"unknown [sweep] key(s) {unknown}: expected {list(SWEEP_KEYS)}",
+            field=f"sweep.{unknown[0]}",
+            expected=f"one of {list(SWEEP_KEYS)}",
+        )
+    return dict(sweep)
 
 
 def scenario_to_toml(scenario: Scenario, sweep: Optional[Dict[str, Any]] = None) -> str:
@@ -167,7 +186,7 @@ class OutputFile:
     context manager) when the output is not wanted after all: the temporary file goes."""
 
     def __init__(self, path: Union[str, Path], field: str) -> None:
-        self.path = str(path)
+        self.path = str(_args.path(field, path))
         self.field = field
         self._tmp: Optional[str] = None
         target = os.path.realpath(self.path)
@@ -260,4 +279,4 @@ def _umask() -> int:
     return mask
 
 
-__all__ = ["load_scenario", "scenario_to_toml", "read_text", "OutputFile", "KNOWN_TABLES"]
+__all__ = ["load_scenario", "scenario_to_toml", "read_text", "OutputFile", "KNOWN_TABLES", "SWEEP_KEYS", "check_sweep"]

@@ -94,3 +94,33 @@ def test_control_system_flags_and_name() -> None:
     with pytest.raises(ParameterError) as e:
         interop.control_system(name=5)
     assert e.value.field == "name"
+
+
+def test_a_sweep_table_with_a_typo_is_refused_by_load_scenario(tmp_path) -> None:
+    from omnismc.files import load_scenario, scenario_to_toml
+
+    f = tmp_path / "s.toml"
+    f.write_text(scenario_to_toml(SC) + "\n[sweep]\nnn = 3\n")
+    with pytest.raises(ParameterError, match=r"unknown \[sweep\] key\(s\) \['nn'\]") as e:
+        load_scenario(f)
+    assert e.value.field == "sweep.nn"
+    f.write_text(scenario_to_toml(SC, {"n": 3, "seed": 1}))
+    assert load_scenario(f)[1] == {"n": 3, "seed": 1}
+
+
+@pytest.mark.parametrize("v", [0, None, b"s.toml"])
+def test_load_scenario_refuses_a_path_that_is_not_one(v) -> None:
+    from omnismc.files import load_scenario
+
+    with pytest.raises(ParameterError) as e:
+        load_scenario(v)
+    assert e.value.field == "path"
+
+
+def test_an_output_file_given_an_int_writes_nothing(tmp_path, monkeypatch) -> None:
+    from omnismc.files import OutputFile
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ParameterError) as e:
+        OutputFile(3, "csv")
+    assert e.value.field == "csv" and list(tmp_path.iterdir()) == []
