@@ -20,6 +20,29 @@ Bounds = Tuple[float, float]
 Vector = Union[Sequence[float], np.ndarray]
 
 
+#: Fields that set the robot, the task or how a run is simulated and measured, not what the
+#: controller does: tuning them games the objective (a shorter ``t_end`` ends the run before
+#: its errors, a lighter true plant is easier to track). ``params``, the controller's model of
+#: the robot, stays tunable.
+UNTUNABLE = (
+    "t_end",
+    "dt",
+    "state_bound",
+    "record_every",
+    "metrics",
+    "plant_params",
+    "drift",
+    "disturbance",
+    "noise",
+    "initial_state",
+    "reference",
+)
+
+
+def _untunable(path: str) -> bool:
+    return path.split(".")[0] in UNTUNABLE
+
+
 def _lookup(d: Any, path: str) -> Any:
     for key in path.split("."):
         if not isinstance(d, dict) or key not in d:
@@ -35,7 +58,8 @@ def _tunable(d: Any, prefix: str = "") -> List[str]:
         if isinstance(v, dict):
             out += _tunable(v, f"{prefix}{key}.")
         elif isinstance(v, float) or (isinstance(v, list) and v and all(isinstance(x, float) for x in v)):
-            out.append(f"{prefix}{key}")
+            if not _untunable(f"{prefix}{key}"):
+                out.append(f"{prefix}{key}")
     return out
 
 
@@ -83,6 +107,14 @@ class _Space:
                 current = _lookup(fields, path)
             except KeyError:
                 raise cls._unknown(fields, path, b) from None
+            if _untunable(path):
+                raise ParameterError(
+                    f"field {path!r} sets the robot, the task or how the run is simulated or measured, not the "
+                    "controller: it cannot be tuned (fix it in the scenario)",
+                    field=f"space.{path}",
+                    value=b,
+                    expected="a controller, surface or other real-valued setting of the closed loop",
+                )
             pair = cls._pair(path, b)
             if isinstance(current, int) and not isinstance(current, bool):
                 raise ParameterError(

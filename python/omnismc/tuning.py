@@ -173,7 +173,9 @@ def tune(
     ``space`` maps a field path of ``Scenario.to_dict()`` to ``(low, high)``: one value for all
     axes of a vector field, or a list of bounds per axis; e.g. ``{"surface.lambda": (5, 100),
     "surface.eta": [(5, 60), (5, 60), (5, 60)], "controller.asmc_rbf.learning_rate": (1, 1e4),
-    "surface.switching.saturation": (1e-3, 0.1)}``.
+    "surface.switching.saturation": (1e-3, 0.1)}``. Fields that set the robot, the task or the run
+    itself (``t_end``, ``dt``, ``metrics.*``, ``plant_params.*``, ``reference.*``, the start,
+    disturbance, noise and drift) are refused: tuning them games the objective.
 
     ``objective``: ``"p95_steady_state_error"`` or ``"max_steady_state_error"`` (m),
     ``"mean_iae"`` (m·s, x and y), or a callable on the metrics arrays (``{name: (n_plants,)

@@ -124,3 +124,13 @@ def test_an_output_file_given_an_int_writes_nothing(tmp_path, monkeypatch) -> No
     with pytest.raises(ParameterError) as e:
         OutputFile(3, "csv")
     assert e.value.field == "csv" and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "path", ["t_end", "dt", "metrics.steady_state_from", "plant_params.mass", "reference.circle.radius"]
+)
+def test_tune_refuses_fields_that_game_the_objective(path) -> None:
+    pytest.importorskip("scipy")
+    with pytest.raises(ParameterError, match="cannot be tuned") as e:
+        omnismc.tune(SC, {path: (0.01, 0.05)}, n_plants=1, max_evaluations=2)
+    assert e.value.field == f"space.{path}"
