@@ -10,7 +10,7 @@ import numbers
 import os
 import re
 from pathlib import Path
-from typing import Any, Optional, Tuple
+from typing import Any, Collection, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -83,7 +83,7 @@ def path(name: str, v: Any) -> Path:
     raise refuse(name, v, "a file path (str or os.PathLike), not empty")
 
 
-def names(name: str, v: Any, count: int, what: str) -> Tuple[str, ...]:
+def distinct_names(name: str, v: Any, count: int, what: str) -> Tuple[str, ...]:
     """``count`` distinct, non-empty names (``what``: of what, e.g. ``"joint"``): a list or tuple
     of ``str``. A lone ``str`` is refused, not read as its characters."""
     if isinstance(v, (list, tuple)) and len(v) == count and all(isinstance(s, str) and s for s in v):
@@ -112,4 +112,93 @@ def ros_topic(name: str, v: Any) -> str:
     )
 
 
-__all__ = ["refuse", "bound_text", "whole", "real", "nonnegative", "positive", "flag", "path", "names", "ros_topic"]
+def name_map(name: str, v: Any, keys: Collection[str], what: str = "a name (str)") -> Dict[str, str]:
+    """A mapping of some of ``keys`` to non-empty strings (``what`` says what they are), as a
+    dict; None is an empty one. A list, a key not among ``keys`` or a value that is not a
+    string is refused, the field naming the key (``columns.x``)."""
+    if v is None:
+        return {}
+    if not isinstance(v, Mapping):
+        raise refuse(name, v, f"a mapping of {', '.join(keys)} to {what}, e.g. {{{next(iter(keys))!r}: ...}}")
+    found: Dict[str, str] = {}
+    for key, value in v.items():
+        if not (isinstance(key, str) and key in keys):
+            raise refuse(f"{name}.{key}", value, f"a key among {list(keys)}")
+        if not (isinstance(value, str) and value.strip()):
+            raise refuse(f"{name}.{key}", value, what + ", not empty")
+        found[key] = value
+    return found
+
+
+def character(name: str, v: Any, refused: str) -> str:
+    """A single character, not one of ``refused``."""
+    if isinstance(v, str) and len(v) == 1 and v not in refused:
+        return v
+    raise refuse(name, v, f"a single character, not one of {refused!r}")
+
+
+def unmasked(name: str, v: Any) -> Any:
+    """``v`` itself, or a masked array's values when none is masked: numpy would drop the mask,
+    and a masked value would be read as whatever the array holds under it."""
+    if not isinstance(v, np.ma.MaskedArray):
+        return v
+    mask = np.ma.getmaskarray(v)
+    if mask.any():
+        first = tuple(int(i) for i in np.argwhere(mask)[0])
+        where = first[0] if len(first) == 1 else first
+        raise ParameterError(
+            f"invalid {name}: a masked array with {int(mask.sum())} masked value(s), the first at "
+            f"index {where}: expected plain values (drop the rows, or a.filled(np.nan) to have the "
+            "NaN refused with its row)",
+            field=name,
+            value=f"a masked array, masked at {where}",
+            expected="an array without masked values",
+        )
+    return np.asarray(v.data)
+
+
+def real_array(name: str, v: Any, shape: Tuple[Optional[int], ...]) -> Any:
+    """``v`` as a float64 array of ``shape`` (None: any size there, written ``N``), real numbers
+    (int or float, not bool, complex or text), not masked; the message gives the shape expected
+    and the one given."""
+    wanted = "(" + ", ".join("N" if d is None else str(d) for d in shape) + ("," if len(shape) == 1 else "") + ")"
+    expected = f"an array of shape {wanted} of real numbers"
+    try:
+        a = np.asarray(unmasked(name, v))
+    except ParameterError:
+        raise
+    except Exception as e:  # numpy's own refusal of a ragged or odd object
+        raise refuse(name, repr(v)[:80], f"{expected} ({e})") from None
+    if a.dtype.kind not in "fiu":
+        raise ParameterError(
+            f"invalid {name}: an array of dtype {a.dtype}: expected {expected}",
+            field=name,
+            value=f"an array of dtype {a.dtype}",
+            expected=expected,
+        )
+    if a.ndim != len(shape) or any(d is not None and d != g for d, g in zip(shape, a.shape)):
+        raise ParameterError(
+            f"invalid {name}: shape {a.shape}: expected {wanted}",
+            field=name,
+            value=f"shape {a.shape}",
+            expected=expected,
+        )
+    return a.astype(np.float64, copy=False)
+
+
+__all__ = [
+    "refuse",
+    "bound_text",
+    "whole",
+    "real",
+    "nonnegative",
+    "positive",
+    "flag",
+    "path",
+    "distinct_names",
+    "ros_topic",
+    "name_map",
+    "character",
+    "unmasked",
+    "real_array",
+]

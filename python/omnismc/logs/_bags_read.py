@@ -214,7 +214,7 @@ def read_rosbag(
     (tf2's tolerance; normalised within it), zero or not finite, poses in several frames, two
     poses (or wheel speeds) with one stamp, and a truncated file."""
     p = _args.path("path", path)
-    wheels = None if joints is None else _args.names("joints", joints, 3, "wheel joint")
+    wheels = None if joints is None else _args.distinct_names("joints", joints, 3, "wheel joint")
     for arg, topic in (("pose_topic", pose_topic), ("input_topic", input_topic), ("wheel_topic", wheel_topic)):
         if topic is not None and not (isinstance(topic, str) and topic):
             raise _args.refuse(arg, topic, "a topic name of the bag, or None (found by its type)")

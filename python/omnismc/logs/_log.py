@@ -12,6 +12,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Union
 import numpy as np
 import numpy.typing as npt
 
+from .._args import name_map as _names
+from .._args import positive, real_array, unmasked
 from ..errors import ParameterError
 
 Array = npt.NDArray[np.float64]
@@ -51,6 +53,9 @@ CONVERSIONS: Dict[str, Dict[str, float]] = {
 #: :meth:`Log.to_csv` write it before the header: ``# units: t [s], x [m], …``.
 UNITS_COMMENT = "# units:"
 
+#: The largest encoder count (in magnitude) a float holds exactly: 2**53.
+EXACT_COUNT = 2**53
+
 
 def _refuse(field: str, value: Any, expected: str, message: str) -> ParameterError:
     return ParameterError(message, field=field, value=value, expected=expected)
@@ -85,15 +90,7 @@ class Log:
         source: str = "",
     ) -> None:
         self.columns: Dict[str, str] = {role: role for role in ("t", *POSE, *INPUTS, *WHEELS, *COUNTS)}
-        for role, name in (columns or {}).items():
-            if role not in self.columns:
-                raise _refuse(
-                    f"columns.{role}",
-                    name,
-                    f"one of {list(self.columns)}",
-                    f"unknown column role {role!r}: expected one of {list(self.columns)}",
-                )
-            self.columns[role] = str(name)
+        self.columns.update(_names("columns", columns, list(self.columns), "a column name (str)"))
         self.t = self._reals(t, ("t",), "t")[:, 0]
         n = len(self.t)
         if n < 2:
@@ -116,19 +113,7 @@ class Log:
         self.wheel_speeds = None if wheel_speeds is None else self._reals(wheel_speeds, WHEELS, "wheel_speeds", n)
         self.encoder_counts: Optional[npt.NDArray[np.int64]] = None
         if encoder_counts is not None:
-            counts = self._reals(encoder_counts, COUNTS, "encoder_counts", n)
-            whole = counts == np.round(counts)
-            if not whole.all():
-                i, j = (int(v) for v in np.argwhere(~whole)[0])
-                name = self.columns[COUNTS[j]]
-                raise _refuse(
-                    f"{name}[{i}]",
-                    float(counts[i, j]),
-                    "a whole number of counts",
-                    f"invalid log: {name} at row {i} (t = {self.t[i]:g} s) is {float(counts[i, j])!r}: "
-                    "expected a whole number of counts",
-                )
-            self.encoder_counts = counts.astype(np.int64)
+            self.encoder_counts = self._counts(encoder_counts, n)
             if counts_per_rev is None:
                 raise _refuse(
                     "counts_per_rev",
@@ -159,13 +144,15 @@ class Log:
         self.start_time = float(start_time)
         self.source = str(source)
 
-    def _reals(self, data: Any, roles: Sequence[str], what: str, n: Optional[int] = None) -> Array:
-        """``data`` as a float64 array of ``len(roles)`` columns (one role: a 1-d array too),
-        every value a finite real number; errors name the column and the row."""
+    def _array(self, data: Any, roles: Sequence[str], what: str, n: Optional[int]) -> npt.NDArray[Any]:
+        """``data`` as an array of real numbers (int or float) and ``len(roles)`` columns (one
+        role: a 1-d array too), not masked; errors name the columns."""
         names = [self.columns[r] for r in roles]
         shape = f"({'N' if n is None else n},)" if len(roles) == 1 else f"({'N' if n is None else n}, {len(roles)})"
         try:
-            a = np.asarray(data)
+            a = np.asarray(unmasked(what, data))
+        except ParameterError:
+            raise
         except Exception as e:  # numpy's own refusal of a ragged or odd object
             raise _refuse(what, repr(data)[:80], f"an array of shape {shape}", f"invalid {what}: {e}") from None
         if a.dtype.kind not in "fiu":
@@ -175,7 +162,6 @@ class Log:
                 f"real numbers, an array of shape {shape}",
                 f"invalid {what}: expected real numbers ({', '.join(names)}), got an array of dtype {a.dtype}",
             )
-        a = a.astype(np.float64)
         if len(roles) == 1 and a.ndim == 1:
             a = a[:, None]
         if a.ndim != 2 or a.shape[1] != len(roles) or (n is not None and a.shape[0] != n):
@@ -191,17 +177,43 @@ class Log:
                 f"an array of shape {shape}",
                 f"invalid {what}: shape {got}{rows}: expected {shape}, columns {', '.join(names)}",
             )
-        bad = ~np.isfinite(a)
-        if bad.any():
-            i, j = (int(v) for v in np.argwhere(bad)[0])
-            when = "" if what == "t" else f" (t = {self.t[i]:g} s)"
-            raise _refuse(
-                f"{names[j]}[{i}]",
-                float(a[i, j]),
-                "a finite number",
-                f"invalid log: {names[j]} at row {i}{when} is {float(a[i, j])!r}: expected a finite number",
-            )
         return a
+
+    def _reals(self, data: Any, roles: Sequence[str], what: str, n: Optional[int] = None) -> Array:
+        """``data`` as a float64 array of ``len(roles)`` columns (one role: a 1-d array too),
+        every value a finite real number; errors name the column and the row."""
+        a = self._array(data, roles, what, n).astype(np.float64)
+        self._refuse_first(~np.isfinite(a), a, roles, "a finite number", what == "t")
+        return a
+
+    def _counts(self, data: Any, n: int) -> npt.NDArray[np.int64]:
+        """Encoder counts as int64: integers within int64's range, kept exact, or floats that are
+        whole and within ±2**53 (beyond it a float is not the count the encoder gave)."""
+        a = self._array(data, COUNTS, "encoder_counts", n)
+        if a.dtype.kind == "u":
+            top = np.iinfo(np.int64).max
+            self._refuse_first(a > top, a, COUNTS, f"a count within int64's range (<= {top})")
+            return a.astype(np.int64)
+        if a.dtype.kind == "i":
+            return a.astype(np.int64)
+        counts = self._reals(a, COUNTS, "encoder_counts", n)
+        self._refuse_first(counts != np.round(counts), counts, COUNTS, "a whole number of counts")
+        self._refuse_first(
+            np.abs(counts) > EXACT_COUNT, counts, COUNTS, "a count within ±2**53 (exact as a float: give integers)"
+        )
+        return counts.astype(np.int64)
+
+    def _refuse_first(self, bad: Any, a: Any, roles: Sequence[str], expected: str, is_time: bool = False) -> None:
+        """Refuses the first (row-major) ``bad`` value of ``a``, naming its column and row."""
+        if not bad.any():
+            return
+        i, j = (int(v) for v in np.argwhere(bad)[0])
+        name = self.columns[roles[j]]
+        value = a[i, j].item()
+        when = "" if is_time else f" (t = {self.t[i]:g} s)"
+        raise _refuse(
+            f"{name}[{i}]", value, expected, f"invalid log: {name} at row {i}{when} is {value!r}: expected {expected}"
+        )
 
     @property
     def units(self) -> Dict[str, str]:
@@ -303,9 +315,27 @@ class Log:
 def wheel_speeds(params: Any, state: Any) -> Array:
     """The wheel speeds (rad/s, (N, 3)) of states ``[x, y, φ, ẋ, ẏ, φ̇]`` (N, 6) for a robot's
     ``params`` (a :class:`omnismc.RobotParams` or its dict): ``r w = J R(φ)ᵀ β̇``, eqs (13)–(15),
-    as :meth:`omnismc.Plant.wheel_speeds` computes it, for many states at once."""
-    p = params if isinstance(params, dict) else params.to_dict()
-    s = np.asarray(state, dtype=np.float64)
+    as :meth:`omnismc.Plant.wheel_speeds` computes it, for many states at once. Another shape
+    of ``state`` (one state: ``state[None]``) or params without a positive ``wheel_distance``
+    and ``wheel_radius`` is a :class:`omnismc.ParameterError` naming them."""
+    if isinstance(params, Mapping):
+        p = dict(params)
+    elif callable(getattr(params, "to_dict", None)):
+        p = params.to_dict()
+    else:
+        raise _refuse(
+            "params",
+            repr(params)[:80],
+            "an omnismc.RobotParams or its dict",
+            f"invalid params = {params!r:.80}: expected an omnismc.RobotParams or its dict",
+        )
+    for key in ("wheel_distance", "wheel_radius"):
+        if key not in p:
+            raise _refuse(
+                f"params.{key}", None, "a finite number > 0, m", f"invalid params: no {key!r} (m): expected it"
+            )
+        positive(f"params.{key}", p[key])
+    s = real_array("state", state, (None, 6))
     c, sn = np.cos(s[:, 2]), np.sin(s[:, 2])
     vx, vy, w = c * s[:, 3] + sn * s[:, 4], -sn * s[:, 3] + c * s[:, 4], s[:, 5]
     L, r = p["wheel_distance"], p["wheel_radius"]
