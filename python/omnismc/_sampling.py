@@ -124,19 +124,25 @@ def _memory_limit() -> int:
     """What a sweep may keep, bytes: half the physical memory, and no more than half of what the
     process's address-space limit (``ulimit -v``, ``prlimit --as``) leaves it. Past that limit an
     allocation in the core fails, and Rust aborts the process rather than raise."""
+    return _memory_room() // 2
+
+
+def _memory_room() -> int:
+    """What this process can still allocate, bytes: the physical memory, and no more than what
+    its address-space limit (``ulimit -v``, ``prlimit --as``) leaves it."""
     try:
-        limit = int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")) // 2
+        room = int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
     except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
-        limit = 8 << 30
+        room = 16 << 30
     try:
         import resource
 
         soft, _ = resource.getrlimit(resource.RLIMIT_AS)
     except (ImportError, OSError, ValueError):  # pragma: no cover - not POSIX
-        return limit
+        return room
     if soft == resource.RLIM_INFINITY:
-        return limit
-    return min(limit, max(0, soft - _address_space_in_use()) // 2)
+        return room
+    return min(room, max(0, soft - _address_space_in_use()))
 
 
 def _address_space_in_use() -> int:

@@ -9,14 +9,18 @@ identification (:func:`omnismc.identify`) simulates the plant with the inputs he
 - :func:`read_csv`: a CSV file whose columns default to ``SimResult.to_pandas()``'s names
   (``t, x, y, phi, u1, u2, u3``; ``w1, w2, w3`` for wheel speeds when present), as ``omnismc run
   --csv`` writes them too; units from its ``# units:`` line or the header (``x (m)``), converted.
+  Read in blocks into one array sized before the reading (by pandas' parser when it is
+  installed, numpy's otherwise, line by line where a block is not plain numbers): a file larger
+  than the memory left is refused before it is read.
 - :func:`read_rosbag` and :func:`write_rosbag`: ROS 2 bags, sqlite3 or MCAP storage, through the
   ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed. Read
   strictly (unit quaternions, one frame, one pose a stamp; what is left out counted in an
   :class:`omnismc.DroppedMessagesWarning`), written only when the bag will read back (ROS 2
   topic names, one type a topic, stamps a ROS 2 stamp holds).
 
-Every column is validated when the log is made: monotonic time, finite values, matching lengths;
-an error is a :class:`omnismc.ParameterError` naming the column and the row.
+Every column is validated when the log is made: monotonic time, finite values, matching lengths,
+no masked values, whole encoder counts a float or int64 holds exactly; an error is a
+:class:`omnismc.ParameterError` naming the column and the row.
 """
 
 # The Log type in ._log, its readers and writers in ._csv_files and ._bags (shared), ._bags_read

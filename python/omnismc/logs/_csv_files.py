@@ -4,14 +4,22 @@ to SI; :meth:`omnismc.logs.Log.to_csv` writes what this reads."""
 from __future__ import annotations
 
 import csv
-import math
+import os
+import stat
 from pathlib import Path
-from typing import Dict, List, Mapping, Optional, Tuple, Union
+from typing import BinaryIO, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from ..errors import ParameterError
+from .. import _args
+from .._sampling import _memory_room
+from ._csv_parse import BLOCK, LINE_END, Cells, count_lines
 from ._log import CONVERSIONS, COUNTS, INPUTS, POSE, UNITS, UNITS_COMMENT, WHEELS, Log, _refuse
+
+#: Bytes per value read: the array the lines are read into and the log's own copy of it.
+BYTES_PER_VALUE = 16
+#: Bytes the reading needs besides: a block's text, its numbers and the rows of a careful read.
+READING_BYTES = 16 * BLOCK
 
 
 def _split_unit(header: str) -> Tuple[str, Optional[str]]:
@@ -58,7 +66,7 @@ def read_csv(
     delimiter: str = ",",
     counts_per_rev: Optional[int] = None,
 ) -> Log:
-    """A :class:`Log` from a CSV file with a header line.
+    """A :class:`Log` from a CSV file (UTF-8, a byte order mark ignored) with a header line.
 
     ``columns`` maps a role (``t, x, y, phi, u1, u2, u3``, optionally ``w1, w2, w3`` wheel
     speeds or ``c1, c2, c3`` encoder counts) to the file's column name; a role not given takes
@@ -68,99 +76,180 @@ def read_csv(
     those two write it) gives the columns' units. A unit there, in the header itself (``x (m)``
     or ``x [m]``), or given in ``units`` (role → unit: ``ms``, ``mm``, ``deg``, ``rpm``, …; this
     one first) is converted to SI. Wheel speeds and counts are read when their three columns
-    are there. Errors name the file's column and row (the first data row is row 0) and line."""
-    p = Path(path)
-    from ..files import read_text
+    are there. A cell is a number as Python writes one (``1``, ``-2.5e-3``, ``nan``), without
+    ``_`` digit separators; an empty or missing cell is NaN, refused by the log with its row.
 
-    try:
-        text = read_text(p)
-    except ParameterError as e:
-        raise ParameterError(
-            str(e).replace("scenario file", "log file"), field="path", value=str(p), expected="a readable CSV file"
-        ) from None
-    # Each non-empty, non-comment line with its line number (from 1); a units comment before the
-    # header gives the columns' units.
-    rows: List[List[str]] = []
-    lines: List[int] = []
-    commented: Dict[str, str] = {}
-    for number, line in enumerate(text.splitlines(), start=1):
-        if line.lstrip().startswith("#"):
-            if not rows and line.strip().startswith(UNITS_COMMENT):
-                commented.update(_units_comment(line, delimiter))
-            continue
-        row = next(csv.reader([line], delimiter=delimiter), [])
-        if any(cell.strip() for cell in row):
-            rows.append(row)
-            lines.append(number)
-    if not rows:
-        raise _refuse("path", str(p), "a CSV file with a header line", f"{p}: the file is empty")
-    header = [_split_unit(h) for h in rows[0]]
-    header = [(name, unit if unit is not None else commented.get(name)) for name, unit in header]
-    index = {name: i for i, (name, _) in enumerate(header)}
-    wanted = dict(columns or {})
-    for role in wanted:
-        if role not in UNITS:
+    Refused (:class:`omnismc.ParameterError`) before the numbers are read: arguments of another
+    kind, a header naming a column twice, a file larger than the memory left to the process
+    (the physical memory, or ``ulimit -v``); then errors name the file's column and row (the
+    first data row is row 0) and line."""
+    p = _args.path("path", path)
+    wanted = _args.names("columns", columns, list(UNITS), "a column name of the file (str)")
+    given_units = _args.names("units", units, list(UNITS), "a unit (str)")
+    for role, given in given_units.items():
+        _factor(role, given, wanted.get(role, role))
+    delimiter = _args.character("delimiter", delimiter, '\r\n"#0123456789.+-eE')
+    if counts_per_rev is not None:
+        _args.whole("counts_per_rev", counts_per_rev, 1)
+    size = _regular_size(p)
+    with open(p, "rb") as f:
+        header, commented, head, first_line = _header(p, f, delimiter)
+        names = {role: wanted.get(role, role) for role in UNITS}
+        index = _columns(p, header, names, first_line - 1)
+        optional = [group for group in (WHEELS, COUNTS) if all(names[r] in index for r in group)]
+        roles = ["t", *POSE, *INPUTS] + [r for g in optional for r in g]
+        if COUNTS in optional and counts_per_rev is None:
             raise _refuse(
-                f"columns.{role}",
-                wanted[role],
-                f"one of {list(UNITS)}",
-                f"unknown column role {role!r}: expected one of {list(UNITS)}",
+                "counts_per_rev",
+                None,
+                "a whole number >= 1",
+                f"{p}: the file has encoder counts ({', '.join(names[r] for r in COUNTS)}): give "
+                "counts_per_rev= (counts per wheel revolution)",
             )
-    for role in units or {}:
-        if role not in UNITS:
-            raise _refuse(
-                f"units.{role}",
-                (units or {})[role],
-                f"one of {list(UNITS)}",
-                f"unknown unit role {role!r}: expected one of {list(UNITS)}",
+        factors = []
+        for role in roles:
+            own = header[index[names[role]]][1]
+            unit = given_units.get(role, own if own is not None else commented.get(names[role]))
+            factors.append(_factor(role, unit, names[role]))
+        start = f.tell()
+        lines = count_lines(f) + len(LINE_END.findall(head.decode("utf-8", "replace")))
+        _fits(p, size, lines, len(roles))
+        f.seek(start)
+        try:
+            cells = Cells(
+                p,
+                delimiter,
+                len(header),
+                [index[names[r]] for r in roles],
+                [names[r] for r in roles],
+                np.empty((lines, len(roles))),
+                size,
             )
-    names = {role: wanted.get(role, role) for role in UNITS}
-    required = ["t", *POSE, *INPUTS]
-    missing = [names[r] for r in required if names[r] not in index]
-    if missing:
-        raise _refuse(
-            f"columns.{[r for r in required if names[r] not in index][0]}",
-            missing[0],
-            f"a column of the file: {[h for h, _ in header]}",
-            f"{p}: no column {missing[0]!r} (also missing: {missing[1:]}); the file has "
-            f"{[h for h, _ in header]}: name yours with columns={{'x': ..., ...}}",
-        )
-    optional = [group for group in (WHEELS, COUNTS) if all(names[r] in index for r in group)]
-    roles = required + [r for g in optional for r in g]
-    data = np.empty((len(rows) - 1, len(roles)))
-    for k, row in enumerate(rows[1:]):
-        for j, role in enumerate(roles):
-            i = index[names[role]]
-            cell = row[i].strip() if i < len(row) else ""
-            try:
-                data[k, j] = float(cell) if cell else math.nan
-            except ValueError:
-                raise _refuse(
-                    f"{names[role]}[{k}]",
-                    cell,
-                    "a number",
-                    f"{p}: {names[role]} at row {k} (line {lines[k + 1]}) is {cell!r}: expected a number",
-                ) from None
-    for j, role in enumerate(roles):
-        unit = (units or {}).get(role, header[index[names[role]]][1])
-        data[:, j] *= _factor(role, unit, names[role])
-    col = {r: data[:, j] for j, r in enumerate(roles)}
-    counts = np.column_stack([col[r] for r in COUNTS]) if COUNTS in optional else None
-    if counts is not None and counts_per_rev is None:
-        raise _refuse(
-            "counts_per_rev",
-            None,
-            "a whole number >= 1",
-            f"{p}: the file has encoder counts ({', '.join(names[r] for r in COUNTS)}): give "
-            "counts_per_rev= (counts per wheel revolution)",
-        )
+            n = cells.read(f, head, first_line)
+            return _log(p, cells.out[:n], roles, factors, names, counts_per_rev)
+        except MemoryError:
+            raise _too_large(p, size, lines, len(roles), "ran out of memory reading it") from None
+
+
+def _log(
+    p: Path,
+    data: np.ndarray,
+    roles: List[str],
+    factors: List[float],
+    names: Dict[str, str],
+    counts_per_rev: Optional[int],
+) -> Log:
+    """The log of the numbers read, (rows, roles), converted to SI in place."""
+    for j, factor in enumerate(factors):
+        if factor != 1.0:
+            data[:, j] *= factor
+    at = {role: j for j, role in enumerate(roles)}
+
+    def group(g: Tuple[str, ...]) -> Optional[np.ndarray]:
+        return data[:, at[g[0]] : at[g[0]] + 3] if g[0] in at else None
+
+    counts = group(COUNTS)
     return Log(
-        col["t"],
-        np.column_stack([col[r] for r in POSE]),
-        np.column_stack([col[r] for r in INPUTS]),
-        wheel_speeds=np.column_stack([col[r] for r in WHEELS]) if WHEELS in optional else None,
+        data[:, 0],
+        group(POSE),
+        group(INPUTS),
+        wheel_speeds=group(WHEELS),
         encoder_counts=counts,
         counts_per_rev=counts_per_rev if counts is not None else None,
         columns=names,
         source=str(p),
+    )
+
+
+def _regular_size(p: Path) -> int:
+    """The size of the regular file ``p``, bytes; anything else (missing, a folder, a FIFO, a
+    device) refused at once."""
+    expected = "a readable CSV file"
+    try:
+        info = os.stat(p)
+    except OSError as e:
+        raise _refuse("path", str(p), expected, f"cannot read log file {str(p)!r}: {e.strerror or e}") from None
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+        raise _refuse("path", str(p), expected, f"cannot read log file {str(p)!r}: it is {kind}")
+    return int(info.st_size)
+
+
+def _header(p: Path, f: BinaryIO, delimiter: str) -> Tuple[List[Tuple[str, Optional[str]]], Dict[str, str], bytes, int]:
+    """The header's columns (name, unit) read from ``f``, the units of a ``# units:`` comment
+    before it, the rest of its line of the file (lines after a lone ``\r``) and the number of
+    the line after it; ``f`` left after the header's line."""
+    commented: Dict[str, str] = {}
+    number = 0
+    while True:
+        raw = f.readline()
+        if not raw:
+            raise _refuse("path", str(p), "a CSV file with a header line", f"{p}: the file is empty")
+        if number == 0 and raw.startswith(b"\xef\xbb\xbf"):
+            raw = raw[3:]
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise _refuse(
+                "path", str(p), "a UTF-8 CSV file", f"{p}: line {number + 1} is not UTF-8 text ({e.reason})"
+            ) from None
+        lines = LINE_END.split(text)
+        if lines[-1] == "":
+            lines.pop()
+        for k, line in enumerate(lines):
+            number += 1
+            if line.lstrip().startswith("#"):
+                if line.strip().startswith(UNITS_COMMENT):
+                    commented.update(_units_comment(line, delimiter))
+                continue
+            cells = next(csv.reader([line], delimiter=delimiter), [])
+            if any(cell.strip() for cell in cells):
+                rest = lines[k + 1 :]
+                head = ("\n".join(rest) + "\n").encode("utf-8") if rest else b""
+                return [_split_unit(h) for h in cells], commented, head, number + 1
+
+
+def _columns(p: Path, header: List[Tuple[str, Optional[str]]], names: Dict[str, str], line: int) -> Dict[str, int]:
+    """Each column name of the header → its cell; a name given twice, or a role's column not
+    there, refused."""
+    index: Dict[str, int] = {}
+    for i, (name, _) in enumerate(header):
+        if name in index and name:
+            raise _refuse(
+                name,
+                name,
+                "column names that differ",
+                f"{p}: line {line}: the header names column {name!r} twice (cells {index[name]} and {i}): "
+                "expected column names that differ (rename one)",
+            )
+        index[name] = i
+    required = ["t", *POSE, *INPUTS]
+    missing = [r for r in required if names[r] not in index]
+    if missing:
+        raise _refuse(
+            f"columns.{missing[0]}",
+            names[missing[0]],
+            f"a column of the file: {[h for h, _ in header]}",
+            f"{p}: no column {names[missing[0]]!r} (also missing: {[names[r] for r in missing[1:]]}); the file "
+            f"has {[h for h, _ in header]}: name yours with columns={{'x': ..., ...}}",
+        )
+    return index
+
+
+def _fits(p: Path, size: int, lines: int, roles: int) -> None:
+    """Refuses a file whose numbers would not fit in the memory the process has left."""
+    need = lines * roles * BYTES_PER_VALUE + READING_BYTES
+    room = _memory_room()
+    if need > room:
+        raise _too_large(p, size, lines, roles, f"about {need / 1e9:.2f} GB, more than the {room / 1e9:.2f} GB free")
+
+
+def _too_large(p: Path, size: int, lines: int, roles: int, why: str) -> Exception:
+    return _refuse(
+        "path",
+        str(p),
+        "a log that fits in the memory left to the process (physical memory, ulimit -v)",
+        f"{p}: {size / 1e6:.1f} MB, {lines} lines of {roles} columns: reading it needs "
+        f"{lines * roles * BYTES_PER_VALUE / 1e9:.2f} GB or more: {why} (physical memory, ulimit -v): "
+        "read a part of it (split the file)",
     )
