@@ -7,7 +7,8 @@ python benches/read_csv.py                      # 10^6 and 10^7 rows, in a tempo
 python benches/read_csv.py --rows 1e6 --as-limit 4e9 --baseline /path/to/old/python
 
 A file has the default columns ``t, x, y, phi, u1, u2, u3`` (t in ms, whole; the others with four
-decimals, ~55 bytes a row). ``--as-limit`` also reads each file with omnismc under that
+decimals, ~55 bytes a row). omnismc's is timed with pandas installed and as if it were not
+(numpy's parser). ``--as-limit`` also reads each file with omnismc under that
 address-space limit (``prlimit --as``); ``--baseline`` also times an other checkout's reader
 (its ``python`` folder first on the path).
 """
@@ -31,6 +32,8 @@ if which == "pandas":
     import pandas
     read = lambda: pandas.read_csv(path, comment="#")
 else:
+    if which == "omnismc-without-pandas":
+        sys.modules["pandas"] = None  # as if it were not installed: numpy's parser
     from omnismc.logs import read_csv
     read = lambda: read_csv(path)
 imports = time.perf_counter() - t0
@@ -100,6 +103,7 @@ def main() -> None:
             pandas = measure("pandas", path)
             report("pandas.read_csv", pandas)
             report("omnismc.logs.read_csv", measure("omnismc", path), pandas)
+            report("  without pandas", measure("omnismc-without-pandas", path), pandas)
             if args.as_limit:
                 limit = int(args.as_limit)
                 report(f"  under --as={limit / 1e9:g} GB", measure("omnismc", path, limit=limit), pandas)

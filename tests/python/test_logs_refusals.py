@@ -82,6 +82,20 @@ def test_a_masked_value_is_refused_naming_the_field(field):
     np.testing.assert_array_equal(got.get(field, log.encoder_counts), arrays[field])
 
 
+def test_a_log_keeps_copies_of_the_arrays_it_is_given_and_a_read_log_its_own(tmp_path):
+    t, pose, u = _arrays()
+    log = Log(t, pose, u, wheel_speeds=np.ones((10, 3)))
+    pose[0, 0] = t[0] = 5.0  # after the checks: the log is not changed
+    assert log.pose[0, 0] == 0.0 and log.t[0] == 0.0
+    path = tmp_path / "log.csv"
+    log.to_csv(path)
+    back = read_csv(path)  # the reader's arrays, kept as they are: C-ordered, one per group
+    for a in (back.t, back.pose, back.inputs, back.wheel_speeds):
+        assert a.flags["C_CONTIGUOUS"] and a.dtype == np.float64
+    assert not np.shares_memory(back.pose, back.inputs)
+    np.testing.assert_array_equal(back.pose, log.pose)
+
+
 def test_log_columns_must_be_a_mapping_of_names():
     t, pose, u = _arrays()
     with pytest.raises(omnismc.ParameterError, match="a mapping") as e:

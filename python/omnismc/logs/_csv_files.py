@@ -14,9 +14,10 @@ import numpy as np
 from .. import _args
 from .._sampling import _memory_room
 from ._csv_parse import BLOCK, LINE_END, Cells, count_lines
-from ._log import CONVERSIONS, COUNTS, INPUTS, POSE, UNITS, UNITS_COMMENT, WHEELS, Log, _refuse
+from ._log import CONVERSIONS, COUNTS, INPUTS, POSE, UNITS, UNITS_COMMENT, WHEELS, Log, _refuse, adopting
 
-#: Bytes per value read: the array the lines are read into and the log's own copy of it.
+#: Bytes per value read: the arrays the lines are read into, which the log keeps, and a margin
+#: as large for what the log computes from them (its checks' masks, the counts as int64).
 BYTES_PER_VALUE = 16
 #: Bytes the reading needs besides: a block's text, its numbers and the rows of a careful read.
 READING_BYTES = 16 * BLOCK
@@ -116,49 +117,48 @@ def read_csv(
         _fits(p, size, lines, len(roles))
         f.seek(start)
         try:
-            cells = Cells(
-                p,
-                delimiter,
-                len(header),
-                [index[names[r]] for r in roles],
-                [names[r] for r in roles],
-                np.empty((lines, len(roles))),
-                size,
-            )
+            picks = [index[names[r]] for r in roles]
+            widths = [1, len(POSE), len(INPUTS)] + [len(g) for g in optional]
+            cells = Cells(p, delimiter, len(header), picks, [names[r] for r in roles], lines, widths, size)
             n = cells.read(f, head, first_line)
-            return _log(p, cells.out[:n], roles, factors, names, counts_per_rev)
+            groups = [g[:n] for g in cells.out]
+            return _log(
+                p, groups, [["t"], list(POSE), list(INPUTS), *map(list, optional)], factors, names, counts_per_rev
+            )
         except MemoryError:
             raise _too_large(p, size, lines, len(roles), "ran out of memory reading it") from None
 
 
 def _log(
     p: Path,
-    data: np.ndarray,
-    roles: List[str],
+    groups: List[np.ndarray],
+    roles: List[List[str]],
     factors: List[float],
     names: Dict[str, str],
     counts_per_rev: Optional[int],
 ) -> Log:
-    """The log of the numbers read, (rows, roles), converted to SI in place."""
-    for j, factor in enumerate(factors):
-        if factor != 1.0:
-            data[:, j] *= factor
-    at = {role: j for j, role in enumerate(roles)}
-
-    def group(g: Tuple[str, ...]) -> Optional[np.ndarray]:
-        return data[:, at[g[0]] : at[g[0]] + 3] if g[0] in at else None
-
-    counts = group(COUNTS)
-    return Log(
-        data[:, 0],
-        group(POSE),
-        group(INPUTS),
-        wheel_speeds=group(WHEELS),
-        encoder_counts=counts,
-        counts_per_rev=counts_per_rev if counts is not None else None,
-        columns=names,
-        source=str(p),
-    )
+    """The log of the numbers read, a (rows, k) array for each group of ``roles`` (t, the pose,
+    the inputs, then wheel speeds and counts when there), converted to SI in place by the
+    ``factors`` of the roles in turn; the log keeps these arrays (no copy)."""
+    scale = iter(factors)
+    for group, members in zip(groups, roles):
+        for j, _ in enumerate(members):
+            factor = next(scale)
+            if factor != 1.0:
+                group[:, j] *= factor
+    by_group = {members[0]: group for group, members in zip(groups, roles)}
+    counts = by_group.get(COUNTS[0])
+    with adopting():
+        return Log(
+            by_group["t"][:, 0],
+            by_group[POSE[0]],
+            by_group[INPUTS[0]],
+            wheel_speeds=by_group.get(WHEELS[0]),
+            encoder_counts=counts,
+            counts_per_rev=counts_per_rev if counts is not None else None,
+            columns=names,
+            source=str(p),
+        )
 
 
 def _regular_size(p: Path) -> int:

@@ -91,8 +91,9 @@ def _pandas_numbers(block: bytes, delimiter: str, n_cells: int, lines: int, size
 
 class Cells:
     """Reads the cells ``picks`` (their indices in each line, ``names`` their columns) of the
-    data lines of ``path`` (``size`` bytes) into ``out`` (rows, len(picks)). :meth:`read`
-    returns the number of rows read."""
+    data lines of ``path`` (``size`` bytes) into :attr:`out`, one C-ordered array (lines, width)
+    per group of ``widths`` consecutive picks, sized for ``lines`` (grown if there are more).
+    :meth:`read` returns the number of rows read."""
 
     def __init__(
         self,
@@ -101,17 +102,21 @@ class Cells:
         n_cells: int,
         picks: Sequence[int],
         names: Sequence[str],
-        out: np.ndarray,
+        lines: int,
+        widths: Sequence[int],
         size: int = 0,
     ) -> None:
         self.path, self.delimiter, self.n_cells = path, delimiter, n_cells
-        self.picks, self.names, self.out = list(picks), list(names), out
+        self.picks, self.names = list(picks), list(names)
+        self.named: List[Tuple[int, str]] = list(zip(self.picks, self.names))
+        bounds = np.cumsum([0, *widths])
+        self.groups = [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
+        self.out = [np.empty((lines, w)) for w in widths]
         self.rows = 0
         self.line = 0
         code = delimiter.encode("utf-8")
         # Every byte a block of plain numbers may hold (a whitespace delimiter: not the other one).
-        plain = b"0123456789+-.eE\n" + code + (b"" if delimiter in " \t" else b" \t")
-        self.plain = plain
+        self.plain = b"0123456789+-.eE\n" + code + (b"" if delimiter in " \t" else b" \t")
         self.size = size
         self.code = code[0] if len(code) == 1 else -1
 
@@ -143,11 +148,8 @@ class Cells:
         if values is None:
             self._careful(block)
             return
-        n = values.shape[0]
-        self._fit(n)
-        self.out[self.rows : self.rows + n] = values[:, self.picks]
-        self.rows += n
-        self.line += n
+        self._store(values[:, self.picks])
+        self.line += values.shape[0]
 
     def _plain(self, block: bytes) -> Optional[np.ndarray]:
         """The block's numbers, (lines, n_cells), when it holds plain numbers only and every
@@ -200,15 +202,10 @@ class Cells:
             cells = next(csv.reader([text_line], delimiter=self.delimiter), [])
             if not any(cell.strip() for cell in cells):
                 continue
-            rows.append([self._number(cells, i, name, first + len(rows), number) for i, name in self._named()])
+            rows.append([self._number(cells, i, name, first + len(rows), number) for i, name in self.named])
         self.line += len(lines)
-        self._fit(len(rows))
         if rows:
-            self.out[self.rows : self.rows + len(rows)] = rows
-        self.rows += len(rows)
-
-    def _named(self) -> List[Tuple[int, str]]:
-        return list(zip(self.picks, self.names))
+            self._store(np.array(rows, dtype=np.float64))
 
     def _number(self, cells: List[str], i: int, name: str, row: int, line: int) -> float:
         cell = cells[i].strip() if i < len(cells) else ""
@@ -224,12 +221,17 @@ class Cells:
             f"{self.path}: {name} at row {row} (line {line}) is {cell!r}: expected a number{hint}",
         )
 
-    def _fit(self, n: int) -> None:
-        """Grows ``out`` when the lines counted before the reading were fewer (the file grew)."""
-        if self.rows + n > self.out.shape[0]:
-            grown = np.empty((max(2 * self.out.shape[0], self.rows + n), self.out.shape[1]))
-            grown[: self.rows] = self.out[: self.rows]
-            self.out = grown
+    def _store(self, values: np.ndarray) -> None:
+        """Rows of picked cells, (n, len(picks)), after those read; :attr:`out` grown when the
+        lines counted before the reading were fewer (the file grew)."""
+        n = values.shape[0]
+        for k, (group, columns) in enumerate(zip(self.out, self.groups)):
+            if self.rows + n > group.shape[0]:
+                grown = np.empty((max(2 * group.shape[0], self.rows + n), group.shape[1]))
+                grown[: self.rows] = group[: self.rows]
+                self.out[k] = group = grown
+            group[self.rows : self.rows + n] = values[:, columns]
+        self.rows += n
 
 
 __all__ = ["BLOCK", "NUMBER", "LINE_END", "count_lines", "Cells"]

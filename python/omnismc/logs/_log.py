@@ -5,9 +5,11 @@ of simulated states. The readers, :func:`omnismc.logs.read_csv` and
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, Iterator, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -55,6 +57,21 @@ UNITS_COMMENT = "# units:"
 
 #: The largest encoder count (in magnitude) a float holds exactly: 2**53.
 EXACT_COUNT = 2**53
+
+
+#: Set by a reader around the Log it makes of arrays of its own: the log keeps them (no copy).
+_ADOPTING = contextvars.ContextVar("omnismc_log_adopting", default=False)
+
+
+@contextlib.contextmanager
+def adopting() -> Iterator[None]:
+    """Within it, a :class:`Log` keeps the float64 arrays it is given rather than copy them: for
+    a reader's own arrays, which nothing else holds (a large file's log then takes its size once)."""
+    token = _ADOPTING.set(True)
+    try:
+        yield
+    finally:
+        _ADOPTING.reset(token)
 
 
 def _refuse(field: str, value: Any, expected: str, message: str) -> ParameterError:
@@ -182,7 +199,7 @@ class Log:
     def _reals(self, data: Any, roles: Sequence[str], what: str, n: Optional[int] = None) -> Array:
         """``data`` as a float64 array of ``len(roles)`` columns (one role: a 1-d array too),
         every value a finite real number; errors name the column and the row."""
-        a = self._array(data, roles, what, n).astype(np.float64)
+        a = self._array(data, roles, what, n).astype(np.float64, copy=not _ADOPTING.get())
         self._refuse_first(~np.isfinite(a), a, roles, "a finite number", what == "t")
         return a
 
