@@ -3,6 +3,7 @@ arrays, counts beyond a float's or int64's range, duplicate columns, a BOM, '_' 
 arguments of the wrong kind, wheel-speed shapes, files larger than the memory left)."""
 
 import math
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -321,7 +322,7 @@ def _under_limit(path, limit):
     return out.stdout
 
 
-@pytest.mark.skipif(sys.platform != "linux", reason="prlimit and /proc are Linux's")
+@pytest.mark.skipif(sys.platform != "linux" or shutil.which("prlimit") is None, reason="prlimit, /proc: Linux's")
 def test_a_file_larger_than_the_address_space_left_is_refused_naming_its_size(tmp_path):
     limit = 800 * 10**6
     big = tmp_path / "big.csv"
