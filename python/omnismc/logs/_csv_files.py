@@ -85,8 +85,8 @@ def read_csv(
     (the physical memory, or ``ulimit -v``); then errors name the file's column and row (the
     first data row is row 0) and line."""
     p = _args.path("path", path)
-    wanted = _args.names("columns", columns, list(UNITS), "a column name of the file (str)")
-    given_units = _args.names("units", units, list(UNITS), "a unit (str)")
+    wanted = _args.name_map("columns", columns, list(UNITS), "a column name of the file (str)")
+    given_units = _args.name_map("units", units, list(UNITS), "a unit (str)")
     for role, given in given_units.items():
         _factor(role, given, wanted.get(role, role))
     delimiter = _args.character("delimiter", delimiter, '\r\n"#0123456789.+-eE')
