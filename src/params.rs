@@ -3,6 +3,10 @@
 use crate::error::{check, Error, Expected};
 use crate::real::{lit, to_f64, Real, Scalar};
 
+/// The range the input gains b1 and b2 (1/(kg·m) scaled by the drive: N per unit input per
+/// kg) must lie in, and so their inverses: outside it the model-based control overflows.
+pub const GAIN_RANGE: (f64, f64) = (1e-12, 1e12);
+
 /// Physical parameters of the three-wheeled omnidirectional robot, SI units.
 ///
 /// The default is Table 1 of the paper (the Watanabe et al. 1998 platform). Its body inertia,
@@ -114,8 +118,13 @@ impl<T: Scalar> RobotParams<T> {
             ("1/b1", T::one() / c.b1, true, &[K, R, IW, M]),
             ("1/b2", T::one() / c.b2, true, &[K, R, L, IW, IV]),
         ];
+        // The input gains (and so their inverses, which a controller applies) within
+        // [1e-12, 1e12]: a mass of 1e300 kg leaves b1 finite and > 0, but the model-based
+        // control 1/b1 · (...) overflows at the first step. Physical robots sit many decades
+        // inside (Table 1: b1 ≈ 0.15, b2 ≈ 0.22).
+        let (low, high) = (lit::<T>(GAIN_RANGE.0), lit::<T>(GAIN_RANGE.1));
         for (name, v, positive, inputs) in coefficients {
-            if !v.is_finite() || (positive && v <= T::zero()) {
+            if !v.is_finite() || (positive && !(v >= low && v <= high)) {
                 // Named: the parameter it is formed from that is farthest from Table 1's (in
                 // ratio), the one a user most likely mistyped.
                 let given = params.fields();

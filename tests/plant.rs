@@ -269,3 +269,30 @@ fn parameters_whose_coefficients_overflow_are_refused() {
     .unwrap_err();
     assert!(e.to_string().contains("coefficient a3"), "{e}");
 }
+
+#[test]
+fn parameters_whose_input_gains_leave_the_gain_range_are_refused() {
+    // Found by a hostile pass: a mass of 1e300 kg left b1 ≈ 1e-300 finite and > 0, and the
+    // model-based control 1/b1 · (...) overflowed to NaN at the first step.
+    let t = RobotParams::<f64>::table1();
+    let with_mass = |m: f64| {
+        RobotParams::new(
+            m,
+            t.body_inertia(),
+            t.wheel_distance(),
+            t.drive_gain(),
+            t.wheel_friction(),
+            t.wheel_inertia(),
+            t.wheel_radius(),
+        )
+    };
+    let e = with_mass(1e300).unwrap_err();
+    assert!(e.to_string().contains("mass"), "{e}");
+    assert!(e.to_string().contains("within [1e-12, 1e12]"), "{e}");
+    // A heavy but physical robot (a tonne, a hundred tonnes) is kept.
+    assert!(with_mass(1e3).is_ok() && with_mass(1e5).is_ok());
+    let e = t.scaled(1e300, 1.0, 1.0).unwrap_err();
+    assert!(e.to_string().contains("mass"), "{e}");
+    // The same bound in f32 (its range holds 1e12).
+    assert!(RobotParams::<f32>::table1().scaled(1e3, 1.0, 1.0).is_ok());
+}

@@ -60,8 +60,11 @@ class RobotParams:
         """Every field as a dict: `RobotParams(**p.to_dict()) == p`."""
     def coefficients(self) -> dict[str, float]:
         """The derived coefficients a1, a2, a2_body, a3, b1, b2."""
-    def scaled(self, mass: float = 1.0, wheel_friction: float = 1.0, body_inertia: float = 1.0) -> RobotParams:
-        """The same robot with mass, wheel friction and body inertia multiplied by factors."""
+    def scaled(
+        self, mass: Optional[float] = None, wheel_friction: Optional[float] = None, body_inertia: Optional[float] = None
+    ) -> RobotParams:
+        """The same robot with mass, wheel friction and body inertia multiplied by factors.
+        A factor that is not a real number (a str, a bool) is refused naming it; None is 1."""
     def __reduce__(self) -> tuple[Any, tuple[RobotParamsDict]]: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...

@@ -75,16 +75,33 @@ impl RobotParams {
     }
 
     /// The same robot with mass, wheel friction and body inertia multiplied by factors.
-    #[pyo3(signature = (mass=1.0, wheel_friction=1.0, body_inertia=1.0))]
+    /// A factor that is not a real number (a str, a bool) is refused naming it; None is 1.
+    #[pyo3(signature = (mass=None, wheel_friction=None, body_inertia=None))]
     fn scaled(
         &self,
         py: Python<'_>,
-        mass: f64,
-        wheel_friction: f64,
-        body_inertia: f64,
+        mass: Option<&Bound<'_, PyAny>>,
+        wheel_friction: Option<&Bound<'_, PyAny>>,
+        body_inertia: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let factor = |name: &str, v: Option<&Bound<'_, PyAny>>| -> PyResult<f64> {
+            match v.map(input).transpose()? {
+                None => Ok(1.0),
+                Some(Input::Float(x)) => Ok(x),
+                Some(Input::Int(i)) => Ok(i as f64),
+                Some(other) => Err(errors::parameter(
+                    py,
+                    &scenario::ParameterError::new(name, other, "a real number > 0 (a factor)"),
+                )),
+            }
+        };
+        let (m, c, i) = (
+            factor("mass", mass)?,
+            factor("wheel_friction", wheel_friction)?,
+            factor("body_inertia", body_inertia)?,
+        );
         self.inner
-            .scaled(mass, wheel_friction, body_inertia)
+            .scaled(m, c, i)
             .map(|inner| Self { inner })
             .map_err(|e| errors::core(py, "", e))
     }
