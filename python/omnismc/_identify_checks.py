@@ -3,19 +3,24 @@ excitation, and the validation of the fitted model on held-out segments."""
 
 from __future__ import annotations
 
+import math
 import warnings
-from typing import Dict, List
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
 from ._api import RobotParams
 from ._core import Plant
 from ._identify_fit import (
+    GAP,
     Array,
     _fit_starts,
+    _gaps,
     _nrmse,
     _Problem,
+    _runs,
     _savgol,
+    _segment_starts,
     _wrap,
 )
 from .errors import ParameterError
@@ -69,21 +74,77 @@ def _excitation(t: Array, y: Array, u: Array, noise: Array, L: float) -> None:
         )
 
 
+#: The most RK4 steps per sample interval.
+MAX_SUBSTEPS = 10_000
+
+
+def _gap_text(t: Array, gaps: Tuple[Array, Array], most: int = 3) -> str:
+    """The log's gaps as a message gives them: ``a 40 s gap at t = 15 s`` (the longest few)."""
+    order = np.argsort(-gaps[1])[:most]
+    text = ", ".join(f"a {gaps[1][j]:.4g} s gap at t = {t[gaps[0][j]]:.6g} s" for j in order)
+    return text + (f" and {len(gaps[0]) - most} more" if len(gaps[0]) > most else "")
+
+
+def _layout(
+    t: Array, n_est: int, length: int, substeps: Optional[int], max_step: float
+) -> Tuple[Tuple[Array, Array], Array, int]:
+    """The log's gaps (indices, lengths in s), the estimation segments' first samples (segments
+    of ``length`` samples in the gap-free runs of the first ``n_est`` samples), and the RK4 steps
+    per sample interval: ``substeps``, or by default steps of at most ``max_step`` s over the
+    longest interval that is not a gap (a gap is never integrated across, so it costs nothing).
+    Refuses a log whose gaps leave fewer than three segments, naming them."""
+    gaps = _gaps(t)
+    first = _segment_starts(_runs(n_est, gaps[0]), length)
+    if len(first) < 3:
+        kept = gaps[0] < n_est - 1
+        inside = (gaps[0][kept], gaps[1][kept])
+        raise ParameterError(
+            f"the log's estimation part holds {len(first)} segment(s) of {length} samples between its "
+            f"gaps ({_gap_text(t, inside)}: no segment spans a gap); expected at least 3 (a log "
+            "with fewer or shorter gaps, or a smaller segment)",
+            field="log",
+            value=len(t),
+            expected=f"at least 3 gap-free runs of {length} samples",
+        )
+    if substeps is None:
+        d = np.diff(t)
+        longest = float(np.max(d[d <= GAP * float(np.median(d))]))
+        substeps = max(1, int(math.ceil(longest / max_step - 1e-9)))
+        if substeps > MAX_SUBSTEPS:
+            raise ParameterError(
+                f"the log's sample interval reaches {longest:.4g} s: RK4 steps of at most "
+                f"{max_step * 1e3:g} ms need {substeps} a sample interval, more than {MAX_SUBSTEPS} "
+                "(a log sampled faster, or substeps=…)",
+                field="log.t",
+                value=longest,
+                expected=f"sample intervals up to {MAX_SUBSTEPS * max_step:g} s",
+            )
+    return gaps, first, substeps
+
+
 def _validate(
-    log: Log, y_all: Array, values: Dict[str, float], est: _Problem, n_est: int, horizon: float, substeps: int
+    log: Log,
+    y_all: Array,
+    values: Dict[str, float],
+    est: _Problem,
+    n_est: int,
+    horizon: float,
+    substeps: int,
+    gaps: Array,
 ) -> Dict[str, float]:
     """NRMSE per axis of the identified plant on the held-out rows, in windows of ``horizon`` s
-    from a start state fitted on each window's first segment (the parameters fixed)."""
+    (none spanning one of the log's ``gaps``) from a start state fitted on each window's first
+    segment (the parameters fixed)."""
     t, u = log.t[n_est:], log.inputs[n_est:]
     y = y_all[n_est:]
     h = float(np.median(np.diff(log.t)))
+    runs = _runs(len(t), gaps - n_est)
     window = max(est.length + 2, int(round(horizon / h)) + 1)
-    if len(t) < window:
-        window = len(t)
+    window = min(window, max(b - a for a, b in runs))
     if window <= est.length:
-        warnings.warn("the held-out part is shorter than one segment: no fit reported", stacklevel=3)
+        warnings.warn("the held-out part (between its gaps) is shorter than one segment: no fit reported", stacklevel=3)
         return {}
-    first = np.arange(0, len(t) - window + 1, window, dtype=np.int64)
+    first = _segment_starts(runs, window)
     # The windows' start states, fitted on their first segment.
     fit_problem = _Problem(
         t, y, u, {**est.known, **{k: values[k] for k in est.names}}, [], est.length, est.sigma, substeps
@@ -92,7 +153,7 @@ def _validate(
     fit_problem.S = len(first)
     fit_problem.lengths = np.full(len(first), est.length, dtype=np.int64)
     fit_problem.y_seg = y[first[:, None] + np.arange(est.length)[None, :]]
-    _, vel, _ = _savgol(y, t, 0.1)
+    _, vel, _ = _savgol(y, t, 0.1, runs)
     starts = _fit_starts(fit_problem, np.zeros(0), np.column_stack([y[first], vel[first]]).ravel())
     plant = Plant(RobotParams(**{**est.known, **values}))
     sim = plant.simulate_segments(

@@ -5,7 +5,7 @@ statistics."""
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -20,6 +20,38 @@ Array = npt.NDArray[np.float64]
 #: The trust-region steps' inner solver (scipy's LSMR) to this tolerance: its default (1e-6)
 #: leaves the steps inexact and the fit takes ten times the iterations.
 LSMR = {"atol": 1e-10, "btol": 1e-10}
+
+
+#: A sample interval longer than this many of the log's typical (median) intervals is a gap: the
+#: fit's segments and the held-out windows end before it and start again after it (an open-loop
+#: model integrated across a gap, with the last input held, would answer for inputs nobody logged).
+GAP = 5.0
+
+Runs = List[Tuple[int, int]]
+
+
+def _gaps(t: Array) -> Tuple[Array, Array]:
+    """The gaps of the times ``t`` (s): the indices ``i`` whose interval ``t[i+1] − t[i]`` exceeds
+    :data:`GAP` median intervals, and the intervals, s."""
+    d = np.diff(t)
+    i = np.flatnonzero(d > GAP * float(np.median(d)))
+    return i, d[i]
+
+
+def _runs(n: int, gaps: Array, start: int = 0, stop: Optional[int] = None) -> Runs:
+    """The gap-free runs ``[a, b)`` of the samples ``start … stop − 1``, split after each index
+    in ``gaps``."""
+    stop = n if stop is None else stop
+    cuts = [int(g) + 1 for g in gaps if start < int(g) + 1 < stop]
+    edges = [start, *cuts, stop]
+    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+def _segment_starts(runs: Runs, length: int) -> Array:
+    """The first sample of each segment of ``length`` samples laid end to end in each run (a run's
+    tail shorter than a segment is left out)."""
+    first = [np.arange(a, b - length + 1, length) for a, b in runs if b - a >= length]
+    return np.concatenate(first).astype(np.int64) if first else np.zeros(0, dtype=np.int64)
 
 
 def _wrap(a: Array) -> Array:
@@ -45,13 +77,14 @@ class _Problem:
         length: int,
         sigma: Array,
         substeps: int,
+        first: Optional[Array] = None,
     ) -> None:
         n = len(t)
         self.t, self.y, self.u = t, y, u
         self.known, self.names = known, list(names)
         self.p = len(self.names)
         self.length = length
-        self.first = np.arange(0, n - length + 1, length, dtype=np.int64)
+        self.first = np.arange(0, n - length + 1, length, dtype=np.int64) if first is None else first
         self.S = len(self.first)
         self.lengths = np.full(self.S, length, dtype=np.int64)
         idx = self.first[:, None] + np.arange(length)[None, :]
@@ -114,8 +147,16 @@ class _Problem:
         return np.asarray(h_tt - np.einsum("sij,sjk,slk->il", h_ts, inv, h_ts), dtype=np.float64)
 
 
-def _savgol(y: Array, t: Array, window: float) -> Tuple[Array, Array, Array]:
-    """Smoothed pose, velocity and acceleration by Savitzky–Golay (cubic, ``window`` s)."""
+def _savgol(y: Array, t: Array, window: float, runs: Optional[Runs] = None) -> Tuple[Array, Array, Array]:
+    """Smoothed pose, velocity and acceleration by Savitzky–Golay (cubic, ``window`` s), each of
+    ``runs`` (gap-free ``[a, b)``, default: all the samples) on its own; a run shorter than 7
+    samples keeps its pose, with no velocity or acceleration."""
+    if runs is not None:
+        pos, vel, acc = y.copy(), np.zeros_like(y), np.zeros_like(y)
+        for a, b in runs:
+            if b - a >= 7:
+                pos[a:b], vel[a:b], acc[a:b] = _savgol(y[a:b], t[a:b], window)
+        return pos, vel, acc
     from scipy.signal import savgol_filter  # type: ignore[import-untyped, unused-ignore]
 
     h = float(np.median(np.diff(t)))

@@ -38,17 +38,20 @@ from typing import Any, Callable, Dict, Mapping, Optional, Tuple, TypeVar, cast
 import numpy as np
 
 from ._api import RobotParams, Scenario
-from ._identify_checks import AXES, _excitation, _validate
+from ._args import whole
+from ._identify_checks import AXES, MAX_SUBSTEPS, _excitation, _layout, _validate
 from ._identify_experiment import simulate_experiment
 from ._identify_fit import (
     LSMR,
     Array,
+    Runs,
     _autocorrelation,
     _covariance,
     _covariance_at,
     _fit_starts,
     _from_log,
     _Problem,
+    _runs,
     _savgol,
     _wrap,
 )
@@ -146,7 +149,11 @@ class Identification:
       residuals' autocorrelation at lags 1…10 (mean over the axes and segments; near 0 when the
       model explains the motion and only the sensor's noise is left); ``residuals`` (N, 3).
     - ``segments``, ``samples``: the fit's segments and estimation samples; ``method``;
-      ``evaluations``: simulations of the log the fit took.
+      ``evaluations``: simulations of the log the fit took; ``substeps``: the RK4 steps per
+      sample interval it took.
+    - ``gaps``: the log's gaps, ``(time, length)`` in s (a sample interval over five of its
+      median intervals): no segment or held-out window spans one, each side is fitted from
+      its own start states.
     """
 
     params: RobotParams
@@ -169,6 +176,8 @@ class Identification:
     samples: int = 0
     method: str = "output_error"
     evaluations: int = 0
+    gaps: Tuple[Tuple[float, float], ...] = ()
+    substeps: int = 0
 
     def perturb(self, level: Optional[float] = None) -> Dict[str, float]:
         """The relative spread of each estimated parameter for :func:`omnismc.monte_carlo` and
@@ -260,10 +269,15 @@ def noise_of(pose: Array) -> Array:
     return np.asarray(mad / 0.6744897501960817 / math.sqrt(70.0), dtype=np.float64)
 
 
-def _equation_error(y: Array, t: Array, u: Array, known: Dict[str, float], window: float = 0.1) -> Dict[str, float]:
+def _equation_error(
+    y: Array, t: Array, u: Array, known: Dict[str, float], runs: Runs, window: float = 0.1
+) -> Dict[str, float]:
     """Least squares of ``β̈ = A(φ̇)β̇ + B(φ)u`` on Savitzky–Golay derivatives, in the five
-    coefficients (linear), mapped to the physical parameters."""
-    _, v, a = _savgol(y, t, window)
+    coefficients (linear), mapped to the physical parameters; each gap-free run of ``runs``
+    differentiated on its own, and those too short for it left out."""
+    _, v, a = _savgol(y, t, window, runs)
+    kept = np.concatenate([np.arange(a0, b0) for a0, b0 in runs if b0 - a0 >= 7] or [np.zeros(0, dtype=np.int64)])
+    y, u, v, a = y[kept], u[kept], v[kept], a[kept]
     phi = y[:, 2]
     c, s = np.cos(phi), np.sin(phi)
     fx = -(u[:, 0] + u[:, 1] - 2.0 * u[:, 2])
@@ -350,8 +364,13 @@ def identify(
     ``horizon``: the held-out part is scored in windows of this many seconds, each simulated
     open-loop from a start state fitted on its first segment (a pose integrates the velocity,
     so any model drifts over a long open-loop run). ``substeps``: RK4 steps per sample interval
-    (default: steps of at most 5 ms). ``initial``: a first guess (default: the equation-error
+    (default: steps of at most 5 ms over the longest interval that is not a gap). ``initial``: a first guess (default: the equation-error
     estimate). ``max_evaluations``: a bound on the simulations of the log.
+
+    A gap in the log (a sample interval over five of its median intervals) is never integrated
+    across: the segments and the held-out windows end before it and start again after it, each
+    side from its own start states (``gaps`` lists them); a log whose gaps leave fewer than
+    three segments is refused, naming them.
 
     The fit uses the log's pose and inputs; its wheel speeds or encoder counts, when it has
     them, are not used (they would need the encoders' own noise model), nor is its first
@@ -440,15 +459,8 @@ def identify(
             value=segment,
             expected=f"at least {3 * h:.3g} s",
         )
-    if substeps is None:
-        substeps = max(1, int(math.ceil(float(np.max(np.diff(log.t))) / MAX_STEP - 1e-9)))
-    elif not (isinstance(substeps, int) and not isinstance(substeps, bool) and 1 <= substeps <= 10_000):
-        raise ParameterError(
-            f"invalid substeps = {substeps!r}: expected a whole number in [1, 10000]",
-            field="substeps",
-            value=substeps,
-            expected="a whole number in [1, 10000]",
-        )
+    if substeps is not None:
+        substeps = whole("substeps", substeps, 1, MAX_SUBSTEPS + 1)
     n = len(log)
     n_est = int(math.floor((1.0 - validation) * n))
     if n_est < 3 * length:
@@ -459,6 +471,9 @@ def identify(
             value=n,
             expected=f"at least {3 * length} samples to fit",
         )
+    # Segments end before each gap of the log and start again after it.
+    gaps, first, substeps = _layout(log.t, n_est, length, substeps, MAX_STEP)
+    runs = _runs(n_est, gaps[0])
     y_all = np.column_stack([log.pose[:, :2], log.heading])
     t_all, u_all = log.t, log.inputs
     t, y, u = t_all[:n_est], y_all[:n_est], u_all[:n_est]
@@ -467,7 +482,7 @@ def identify(
     _excitation(t, y, u, noise, L)
 
     # The first guess: equation error on smoothed derivatives, its failures replaced.
-    eq = _equation_error(y, t, u, fixed)
+    eq = _equation_error(y, t, u, fixed, runs)
     if initial is not None:
         for k, v in initial.items():
             if k not in ESTIMABLE:
@@ -481,13 +496,13 @@ def identify(
     guess = _fallback({k: v for k, v in eq.items() if k in names}, fixed)
     # Each channel weighted by its noise as the log shows it (refined from the residuals below).
     sigma = np.maximum(noise, 1e-9 * np.maximum(np.ptp(y, axis=0), 1e-3))
-    problem = _Problem(t, y, u, fixed, names, length, sigma, substeps)
+    problem = _Problem(t, y, u, fixed, names, length, sigma, substeps, first)
     theta0 = np.log([guess[k] for k in names])
-    _, vel, _ = _savgol(y, t, 0.1)
+    _, vel, _ = _savgol(y, t, 0.1, runs)
     starts0 = np.column_stack([y[problem.first], vel[problem.first]]).ravel()
 
     if method == "equation_error":
-        values = {**fixed, **{k: v for k, v in _equation_error(y, t, u, fixed).items() if k in names}}
+        values = {**fixed, **{k: v for k, v in _equation_error(y, t, u, fixed, runs).items() if k in names}}
         bad = [k for k in names if not (math.isfinite(values[k]) and values[k] > 0)]
         if bad:
             raise ParameterError(
@@ -569,7 +584,7 @@ def identify(
     rms = np.sqrt(np.mean(resid**2, axis=(0, 1)))
     whiteness = _autocorrelation(resid, 10)
     params = RobotParams(**values)
-    fit = _validate(log, y_all, values, problem, n_est, horizon, substeps) if validation > 0 else {}
+    fit = _validate(log, y_all, values, problem, n_est, horizon, substeps, gaps[0]) if validation > 0 else {}
     return Identification(
         params=params,
         names=names,
@@ -589,6 +604,8 @@ def identify(
         known=fixed,
         segments=problem.S,
         samples=problem.S * length,
+        gaps=tuple((float(log.t[i]), float(d)) for i, d in zip(*gaps)),
+        substeps=substeps,
         method=method,
         evaluations=nfev,
     )

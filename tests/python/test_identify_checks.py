@@ -1,0 +1,96 @@
+"""What identify checks of a log and of its own fit: gaps split, not integrated across; a fit
+whose residuals are not the sensor's noise warned of (or refused with ``strict``), naming the
+likely cause; and arguments refused for their own reason, naming the key."""
+
+import numpy as np
+import pytest
+
+import omnismc
+from omnismc import _identify_checks, _identify_fit
+from omnismc.identify import identify, simulate_experiment
+from omnismc.logs import Log
+
+pytest.importorskip("scipy")
+
+#: The robot of test_identify.py (a 12 kg platform).
+ROBOT = omnismc.RobotParams(
+    mass=12.0,
+    body_inertia=0.9,
+    wheel_distance=0.2,
+    drive_gain=0.5,
+    wheel_friction=0.3,
+    wheel_inertia=0.015,
+    wheel_radius=0.03,
+)
+KNOWN = {k: getattr(ROBOT, k) for k in ("wheel_distance", "wheel_radius", "drive_gain")}
+PARAMS = ("mass", "body_inertia", "wheel_friction", "wheel_inertia")
+
+
+@pytest.fixture(scope="module")
+def clean():
+    """15 s at 200 Hz without noise (noise added per test)."""
+    return simulate_experiment(ROBOT, duration=15.0, rate=200.0, noise=0.0, seed=0)
+
+
+def _noisy(log, noise=5e-4, seed=1, t=None, inputs=None):
+    rng = np.random.default_rng(seed)
+    pose = log.pose + rng.standard_normal(log.pose.shape) * np.array([noise, noise, noise / 0.2])
+    return Log(log.t if t is None else t, pose, log.inputs if inputs is None else inputs)
+
+
+# ----- gaps -------------------------------------------------------------------------------------
+
+
+class _CountingPlant:
+    """omnismc.Plant whose simulate_segments records the RK4 steps it is asked for (and stops a
+    fit that asks for more than ``bound`` a sample interval, so that a regression fails fast)."""
+
+    bound = 10
+    asked: list = []
+
+    def __init__(self, params):
+        self._plant = omnismc.Plant(params)
+
+    def simulate_segments(self, starts, inputs, times, first, lengths, substeps=None):
+        steps = 1 if substeps is None else substeps
+        _CountingPlant.asked.append(steps * int(np.sum(np.asarray(lengths) - 1)))
+        assert steps <= self.bound, f"{steps} RK4 steps per sample interval"
+        return self._plant.simulate_segments(starts, inputs, times, first, lengths, substeps)
+
+
+@pytest.mark.parametrize("gap", [40.0, 100.0])
+def test_a_gap_is_split_at_and_costs_nothing(monkeypatch, clean, gap):
+    # Found by a hostile pass: a 30 s log whose samples after the 3000th were shifted by 40 s ran
+    # for more than 450 s (the longest interval set the RK4 steps of every interval: 8001), and a
+    # 100 s gap was refused as "invalid substeps = 20001", an argument the user never gave.
+    monkeypatch.setattr(_identify_fit, "Plant", _CountingPlant)
+    monkeypatch.setattr(_identify_checks, "Plant", _CountingPlant)
+    log = _noisy(clean)
+    _CountingPlant.asked = []
+    whole = identify(log, KNOWN)
+    cost = sum(_CountingPlant.asked)
+    t = log.t.copy()
+    t[1000:] += gap
+    _CountingPlant.asked = []
+    split = identify(Log(t, log.pose, log.inputs), KNOWN)
+    assert split.substeps == whole.substeps == 1
+    assert sum(_CountingPlant.asked) < 1.5 * cost, (sum(_CountingPlant.asked), cost)
+    assert split.gaps == (pytest.approx((t[999], gap + t[1] - t[0])),)
+    assert whole.gaps == ()
+    for n in PARAMS:
+        # One segment's worth of samples fewer: the same estimate within a fraction of its spread.
+        assert abs(split.estimate[n] - whole.estimate[n]) < 0.5 * whole.std[n], (n, split.table(ROBOT))
+    assert all(v > 99.0 for v in split.fit.values()), split.fit
+
+
+def test_gaps_that_leave_too_few_segments_are_refused_naming_them(clean):
+    log = _noisy(clean)
+    t = log.t.copy()
+    for k in (80, 160, 240, 320):  # runs of 80 samples, shorter than a 0.5 s segment (101)
+        t[k:] += 3.0
+    t[400:] += 7.0  # the longest: after it, a run too short for three segments
+    short = Log(t[:580], log.pose[:580], log.inputs[:580])
+    with pytest.raises(omnismc.ParameterError, match=r"a 7\.005 s gap at t = 13\.995 s, a 3\.005 s gap") as e:
+        identify(short, KNOWN, validation=0.0)
+    assert e.value.field == "log"
+    assert "1 segment(s) of 101 samples" in str(e.value)
