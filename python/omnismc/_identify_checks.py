@@ -27,6 +27,9 @@ from .errors import ParameterError
 from .logs import Log
 
 AXES = ("x", "y", "phi")
+#: A log's motion (its span from the start, its heading's span) must exceed its pose noise this
+#: many times: below, noise dominates the motion.
+SNR = 20.0
 
 
 def _excitation(t: Array, y: Array, u: Array, noise: Array, L: float) -> None:
@@ -42,15 +45,28 @@ def _excitation(t: Array, y: Array, u: Array, noise: Array, L: float) -> None:
             value=0.0,
             expected="a log whose wheel inputs move the robot",
         )
-    if span < max(0.01, 20 * float(max(noise[0], noise[1]))):
+    xy_noise = float(max(noise[0], noise[1]))
+    if span < 0.01:
         missing.append(
             f"the robot never moves (it stays within {span:.3g} m of its start): mass, wheel friction "
             "and wheel inertia are not identifiable"
         )
-    if heading_span < max(0.02, 20 * float(noise[2])):
+    elif span < SNR * xy_noise:
+        missing.append(
+            f"noise dominates the motion (SNR {span / xy_noise:.3g}: the robot's {span:.3g} m from its "
+            f"start against a pose noise of {xy_noise:.3g} m; expected at least {SNR:g}): mass, wheel "
+            "friction and wheel inertia are not identifiable"
+        )
+    if heading_span < 0.02:
         missing.append(
             f"the heading never changes (it spans {heading_span:.3g} rad): body inertia is not "
             "identifiable, nor, without turning while moving, the wheel inertia and the mass"
+        )
+    elif heading_span < SNR * float(noise[2]):
+        missing.append(
+            f"noise dominates the heading (SNR {heading_span / float(noise[2]):.3g}: a span of "
+            f"{heading_span:.3g} rad against a heading noise of {float(noise[2]):.3g} rad; expected at "
+            f"least {SNR:g}): body inertia is not identifiable"
         )
     elif span >= 0.01:
         # Turning while moving: |v|·|φ̇| from a coarse difference over 0.1 s.

@@ -33,12 +33,13 @@ import contextlib
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Mapping, Optional, Tuple, TypeVar, cast
+from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, TypeVar, Union, cast
 
 import numpy as np
 
 from ._api import RobotParams, Scenario
-from ._args import whole
+from ._args import positive, whole
+from ._identify_args import check_initial, check_known
 from ._identify_checks import AXES, MAX_SUBSTEPS, _excitation, _layout, _validate
 from ._identify_experiment import simulate_experiment
 from ._identify_fit import (
@@ -250,16 +251,6 @@ def _level(level: Any) -> float:
     return float(level)
 
 
-def _positive(name: str, v: Any) -> float:
-    if isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool):
-        f = float(v)
-        if math.isfinite(f) and f > 0:
-            return f
-    raise ParameterError(
-        f"invalid {name} = {v!r}: expected a finite number > 0", field=name, value=v, expected="a finite number > 0"
-    )
-
-
 def noise_of(pose: Array) -> Array:
     """Each column's white-noise standard deviation, estimated from its fourth differences (a
     smooth motion sampled fast has almost none; white noise has variance 70σ² there), robustly
@@ -344,7 +335,7 @@ def identify(
     method: str = "output_error",
     horizon: float = 2.0,
     substeps: Optional[int] = None,
-    initial: Optional[Mapping[str, float]] = None,
+    initial: Optional[Union[Mapping[str, float], Sequence[float]]] = None,
     max_evaluations: int = 2000,
 ) -> Identification:
     """The robot's mass, body inertia, wheel friction and wheel inertia from ``log`` (an
@@ -364,8 +355,12 @@ def identify(
     ``horizon``: the held-out part is scored in windows of this many seconds, each simulated
     open-loop from a start state fitted on its first segment (a pose integrates the velocity,
     so any model drifts over a long open-loop run). ``substeps``: RK4 steps per sample interval
-    (default: steps of at most 5 ms over the longest interval that is not a gap). ``initial``: a first guess (default: the equation-error
-    estimate). ``max_evaluations``: a bound on the simulations of the log.
+    (default: steps of at most 5 ms over the longest interval that is not a gap). ``initial``: a
+    first guess, a dict or one number per estimated parameter in :data:`ESTIMABLE`'s order
+    (default: the equation-error estimate). ``max_evaluations``: a bound on the simulations of
+    the log. The values in ``known`` and ``initial`` must lie in a mobile robot's physical range
+    (``omnismc._identify_args.PHYSICAL``, e.g. a mass in [0.01, 10⁴] kg, a wheel friction in
+    (0, 1000] N·m·s): one outside it is refused, naming the key.
 
     A gap in the log (a sample interval over five of its median intervals) is never integrated
     across: the segments and the held-out windows end before it and start again after it, each
@@ -398,32 +393,7 @@ def identify(
             value=method,
             expected=f"one of {list(METHODS)}",
         )
-    if not isinstance(known, Mapping):
-        raise ParameterError(
-            f"invalid known = {known!r}: expected a dict of known parameters",
-            field="known",
-            value=repr(known)[:80],
-            expected=f"a dict with {list(REQUIRED)}",
-        )
-    fields = list(RobotParams().to_dict())
-    for k in known:
-        if k not in fields:
-            raise ParameterError(
-                f"unknown parameter {k!r} in known: expected one of {fields}",
-                field=f"known.{k}",
-                value=known[k],
-                expected=f"one of {fields}",
-            )
-    missing = [k for k in REQUIRED if k not in known]
-    if missing:
-        raise ParameterError(
-            f"known needs {missing}: the geometry and the drive gain must be known (scaling every "
-            "inertia, the friction and the gain together leaves the motion unchanged)",
-            field=f"known.{missing[0]}",
-            value=None,
-            expected="a finite number > 0",
-        )
-    fixed = {k: _positive(f"known.{k}", v) for k, v in known.items()}
+    fixed = check_known(known, list(RobotParams().to_dict()), REQUIRED)
     names = tuple(n for n in ESTIMABLE if n not in fixed)
     if not names:
         raise ParameterError(
@@ -432,6 +402,7 @@ def identify(
             value=None,
             expected=f"at most three of {list(ESTIMABLE)}",
         )
+    first_guess = check_initial(initial, names, ESTIMABLE)
     if not (isinstance(validation, (int, float)) and not isinstance(validation, bool) and 0 <= validation < 0.9):
         raise ParameterError(
             f"invalid validation = {validation!r}: expected a fraction in [0, 0.9)",
@@ -440,8 +411,8 @@ def identify(
             expected="a number in [0, 0.9)",
         )
     level = _level(level)
-    segment = _positive("segment", segment)
-    horizon = _positive("horizon", horizon)
+    segment = positive("segment", segment)
+    horizon = positive("horizon", horizon)
     if not (isinstance(max_evaluations, int) and not isinstance(max_evaluations, bool) and max_evaluations >= 10):
         raise ParameterError(
             f"invalid max_evaluations = {max_evaluations!r}: expected a whole number >= 10",
@@ -483,16 +454,7 @@ def identify(
 
     # The first guess: equation error on smoothed derivatives, its failures replaced.
     eq = _equation_error(y, t, u, fixed, runs)
-    if initial is not None:
-        for k, v in initial.items():
-            if k not in ESTIMABLE:
-                raise ParameterError(
-                    f"unknown parameter {k!r} in initial: expected one of {list(ESTIMABLE)}",
-                    field=f"initial.{k}",
-                    value=v,
-                    expected=f"one of {list(ESTIMABLE)}",
-                )
-            eq[k] = _positive(f"initial.{k}", v)
+    eq.update(first_guess)
     guess = _fallback({k: v for k, v in eq.items() if k in names}, fixed)
     # Each channel weighted by its noise as the log shows it (refined from the residuals below).
     sigma = np.maximum(noise, 1e-9 * np.maximum(np.ptp(y, axis=0), 1e-3))

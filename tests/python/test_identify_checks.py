@@ -2,6 +2,8 @@
 whose residuals are not the sensor's noise warned of (or refused with ``strict``), naming the
 likely cause; and arguments refused for their own reason, naming the key."""
 
+import importlib
+
 import numpy as np
 import pytest
 
@@ -94,3 +96,78 @@ def test_gaps_that_leave_too_few_segments_are_refused_naming_them(clean):
         identify(short, KNOWN, validation=0.0)
     assert e.value.field == "log"
     assert "1 segment(s) of 101 samples" in str(e.value)
+
+
+# ----- arguments refused for their own reason -------------------------------------------------------
+
+
+def _spy_no_work(monkeypatch):
+    """Stops the test at the first simulation: a refusal must come before any work."""
+
+    def refuse_work(*a, **k):
+        raise AssertionError("identify simulated the log before refusing")
+
+    monkeypatch.setattr(_identify_fit, "Plant", refuse_work)
+    monkeypatch.setattr(importlib.import_module("omnismc.identify"), "_equation_error", refuse_work)
+
+
+@pytest.mark.parametrize(
+    "known, field",
+    [
+        ({"wheel_friction": 1e300}, "known.wheel_friction"),  # was: "mass is not identifiable from this log"
+        ({"mass": float("nan")}, "known.mass"),
+        ({"mass": 1e6}, "known.mass"),
+        ({"wheel_distance": 200.0}, "known.wheel_distance"),
+        ({"wheel_radius": -0.03}, "known.wheel_radius"),
+        ({"drive_gain": "0.5"}, "known.drive_gain"),
+        ({"wheel_inertia": True}, "known.wheel_inertia"),
+    ],
+)
+def test_known_values_outside_a_robots_range_are_refused_naming_the_key(monkeypatch, clean, known, field):
+    _spy_no_work(monkeypatch)
+    with pytest.raises(omnismc.ParameterError) as e:
+        identify(_noisy(clean), {**KNOWN, **known})
+    assert e.value.field == field
+    assert field in str(e.value) and "a mobile robot's" in e.value.expected
+
+
+@pytest.mark.parametrize(
+    "initial, field",
+    [
+        ({"mass": 0.0}, "initial.mass"),
+        ({"mass": float("inf")}, "initial.mass"),
+        ({"weight": 3.0}, "initial.weight"),
+        ([12.0, 0.9, 0.3], "initial"),  # four parameters are estimated
+        ([12.0, 0.9, -0.3, 0.015], "initial[2] (wheel_friction)"),
+        ("12", "initial"),
+    ],
+)
+def test_an_initial_guess_is_checked_naming_the_entry(monkeypatch, clean, initial, field):
+    _spy_no_work(monkeypatch)
+    with pytest.raises(omnismc.ParameterError) as e:
+        identify(_noisy(clean), KNOWN, initial=initial)
+    assert e.value.field == field, e.value
+
+
+def test_an_initial_guess_as_a_list_is_the_estimated_parameters_in_order(clean):
+    log = _noisy(clean)
+    as_list = identify(log, {**KNOWN, "mass": ROBOT.mass}, initial=[1.0, 0.5, 0.02], validation=0.0)
+    as_dict = identify(
+        log,
+        {**KNOWN, "mass": ROBOT.mass},
+        initial={"body_inertia": 1.0, "wheel_friction": 0.5, "wheel_inertia": 0.02},
+        validation=0.0,
+    )
+    for n in as_list.names:
+        assert as_list.estimate[n] == pytest.approx(as_dict.estimate[n], rel=1e-9)
+
+
+def test_noise_that_hides_the_motion_is_told_apart_from_a_robot_at_rest(clean):
+    # Found by a hostile pass: 0.5 m of pose noise was reported as "the robot never moves".
+    with pytest.raises(omnismc.ParameterError, match=r"noise dominates the motion \(SNR [0-9.]+") as e:
+        identify(_noisy(clean, noise=0.5), KNOWN)
+    assert "never moves" not in str(e.value)
+    still = Log(clean.t, np.tile(clean.pose[0], (len(clean), 1)), clean.inputs)
+    with pytest.raises(omnismc.ParameterError, match="never moves") as e:
+        identify(_noisy(still, noise=1e-4), KNOWN)
+    assert "noise dominates" not in str(e.value)
