@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -23,7 +23,7 @@ from ._identify_fit import (
     _segment_starts,
     _wrap,
 )
-from .errors import ParameterError
+from .errors import FitWarning, ParameterError, user_stacklevel
 from .logs import Log
 
 AXES = ("x", "y", "phi")
@@ -180,3 +180,231 @@ def _validate(
     meas = y[first[:, None] + np.arange(window)[None, scored]].reshape(-1, 3)
     pred[:, 2] = meas[:, 2] + _wrap(pred[:, 2] - meas[:, 2])
     return {a: _nrmse(meas[:, i], pred[:, i]) for i, a in enumerate(AXES)}
+
+
+# ----- the fit's own check: are its residuals the sensor's noise? -------------------------------
+
+#: An axis whose residual RMS exceeds the pose noise the log shows (its fourth differences) this
+#: many times: the model misses part of the motion.
+MAX_RATIO = 1.25
+#: Every axis's residual RMS under this share of that noise: the "noise" is the motion's own
+#: fourth differences, the log holds no sensor noise (a simulated log, or one smoothed).
+NOISE_FREE_RATIO = 0.5
+#: The residuals' autocorrelation at lags 1…WHITE_LAGS (within segments) is compared per axis with
+#: the band ``WHITE_Z/√N`` of white noise (N residuals per axis; one-sided: a model that misses
+#: part of the motion leaves smooth, positively correlated residuals; 15 comparisons at 4σ: a
+#: false alarm on a correct log about once in 10⁴ fits).
+WHITE_LAGS = 5
+WHITE_Z = 4.0
+#: Freeing a known parameter lowers the fit's cost (χ², in units of the noise) by more than this:
+#: the known value disagrees with the log (by chance: χ² of one degree of freedom, above 25 with
+#: probability 6·10⁻⁷).
+MAX_FREED_DROP = 25.0
+#: A run of at least this many samples with a wheel input at its extreme value: saturated commands.
+SATURATED_RUN = 5
+#: The clip levels tried on a failed fit (percentiles of the logged inputs' magnitude).
+CLIP_PERCENTILES = (99.0, 95.0, 90.0, 80.0, 70.0)
+
+
+def _whiteness(resid: Array, lags: int) -> Array:
+    """Per axis, the residuals' autocorrelation at lags 1…``lags`` pooled over the segments (each
+    segment's mean removed): shape (3, lags)."""
+    r = resid - resid.mean(axis=1, keepdims=True)
+    var = np.sum(r * r, axis=(0, 1))
+    out = np.full((3, lags), np.nan)
+    for lag in range(1, min(lags, r.shape[1] - 1) + 1):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[:, lag - 1] = np.sum(r[:, lag:] * r[:, :-lag], axis=(0, 1)) / var
+    return out
+
+
+def _saturation(u: Array) -> Optional[str]:
+    """The wheel inputs that sit at their extreme value for runs of samples (what a clipped
+    command logs), said as a cause; None if none does."""
+    found = []
+    for j in range(u.shape[1]):
+        for limit in (float(np.max(u[:, j])), float(np.min(u[:, j]))):
+            if limit == 0.0:
+                continue
+            at = np.concatenate([[0], (u[:, j] == limit).astype(np.int8), [0]])
+            edges = np.flatnonzero(np.diff(at))
+            runs = edges[1::2] - edges[::2]
+            long = runs[runs >= SATURATED_RUN]
+            if len(long) and long.sum() >= max(SATURATED_RUN, 0.01 * len(u)):
+                found.append(f"wheel {j + 1}'s input sits at {limit:.4g} for {int(long.sum())} samples")
+    if not found:
+        return None
+    return "saturated commands (" + "; ".join(found) + "): the drive clipped them, and the model holds no limit"
+
+
+def _clipped(problem: _Problem, x: Array, noise: Array, max_nfev: int) -> Optional[str]:
+    """Commands the drive clipped, logged unclipped: the fit refitted with the logged inputs
+    clipped at a few levels (percentiles of their magnitude); said as a cause when one of them
+    explains the log (passes the residual test, or leaves under a quarter of the χ²)."""
+    from ._identify_fit import _solve
+
+    cost = float(np.sum(problem.residuals(x) ** 2))
+    best: Optional[Tuple[float, float, bool]] = None
+    for pct in CLIP_PERCENTILES:
+        level = float(np.percentile(np.abs(problem.u), pct))
+        if not level > 0:
+            continue
+        clip = _Problem(
+            problem.t, problem.y, np.clip(problem.u, -level, level), problem.known, problem.names,
+            problem.length, problem.sigma, problem.substeps, problem.first,
+        )  # fmt: skip
+        res = _solve(clip, x, max_nfev)
+        problem.evaluations += clip.evaluations
+        d = clip.simulate(res.x[: clip.p], res.x[clip.p :]) - clip.y_seg
+        d[..., 2] = _wrap(d[..., 2])
+        passed = bool(_residual_test(d, noise)["passed"])
+        c = float(np.sum(res.fun**2))
+        if best is None or c < best[0]:
+            best = (c, level, passed)
+        if passed:
+            break
+    if best is None or not (best[2] or best[0] < 0.25 * cost):
+        return None
+    return (
+        f"saturated commands: with the logged inputs clipped at ±{best[1]:.4g} the model "
+        f"{'explains the log' if best[2] else 'fits it much better'} (χ² {best[0]:.4g} against "
+        f"{cost:.4g}): the drive clips its commands at about that level, and the log holds them unclipped"
+    )
+
+
+def _residual_test(resid: Array, noise: Array) -> Dict[str, Any]:
+    """The residual test's numbers: ``residual_ratio`` (RMS over the log's noise, per axis),
+    ``whiteness`` (3, WHITE_LAGS), ``band``, ``noise_free``, ``white`` and ``sized`` (per axis
+    passed), ``passed``."""
+    rms = np.sqrt(np.mean(resid**2, axis=(0, 1)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(noise > 0, rms / np.where(noise > 0, noise, 1.0), np.inf)
+    white = _whiteness(resid, WHITE_LAGS)
+    band = WHITE_Z / math.sqrt(resid.shape[0] * resid.shape[1])
+    noise_free = bool(np.all(ratio < NOISE_FREE_RATIO))
+    white_ok = ~np.any(white > band, axis=1)
+    sized = ratio <= MAX_RATIO
+    return {
+        "residual_ratio": tuple(float(v) for v in ratio),
+        "whiteness": white,
+        "band": band,
+        "noise_free": noise_free,
+        "white": tuple(bool(v) for v in white_ok),
+        "sized": tuple(bool(v) for v in sized),
+        "passed": bool(not noise_free and np.all(white_ok) and np.all(sized)),
+    }
+
+
+def _summary(test: Dict[str, Any]) -> str:
+    ratio = ", ".join(f"{a} {v:.3g}" for a, v in zip(AXES, test["residual_ratio"]))
+    rho = ", ".join(f"{a} {np.nanmax(w):.2g}" for a, w in zip(AXES, test["whiteness"]))
+    return (
+        f"residual RMS over the log's noise {ratio} (at most {MAX_RATIO:g}); largest residual "
+        f"autocorrelation at lags 1…{WHITE_LAGS} {rho} (white noise: under {test['band']:.2g})"
+    )
+
+
+def _free(problem: _Problem, x: Array, key: str, max_nfev: int) -> Tuple[float, float, Array]:
+    """``problem`` refitted from ``x`` with the known ``key`` estimated too: the fall of the cost
+    (χ²), the value the log gives ``key``, and the freed fit's residuals (S, n, 3)."""
+    from ._identify_fit import _solve
+
+    known = {k: v for k, v in problem.known.items() if k != key}
+    freed = _Problem(
+        problem.t, problem.y, problem.u, known, [*problem.names, key], problem.length,
+        problem.sigma, problem.substeps, problem.first,
+    )  # fmt: skip
+    x0 = np.concatenate([x[: problem.p], [math.log(problem.known[key])], x[problem.p :]])
+    res = _solve(freed, x0, max_nfev)
+    cost = float(np.sum(problem.residuals(x) ** 2))
+    sim = freed.simulate(res.x[: freed.p], res.x[freed.p :])
+    d = sim - freed.y_seg
+    d[..., 2] = _wrap(d[..., 2])
+    problem.evaluations += freed.evaluations
+    return cost - float(np.sum(res.fun**2)), math.exp(float(res.x[problem.p])), d
+
+
+def _check_fit(
+    problem: _Problem,
+    x: Array,
+    resid: Array,
+    noise: Array,
+    u: Array,
+    free: List[str],
+    max_nfev: int,
+    diagnose: bool = True,
+) -> Dict[str, Any]:
+    """The fit's residual test, and the likely causes of a failed one: a noise-free log,
+    a known value that disagrees with the log (each of ``free`` refitted estimated: those
+    given among the estimable, and, when the fit fails, the wheel distance), saturated
+    commands. Returns the test's numbers with ``causes`` (``(field, text)`` pairs) and
+    ``freed`` (each refitted key's fall of χ² and the value the log gives it). Without
+    ``diagnose``, only a noise-free log is told."""
+    test = _residual_test(resid, noise)
+    causes: List[Tuple[str, str]] = []
+    freed: Dict[str, Tuple[float, float]] = {}
+    if test["noise_free"]:
+        causes.append(
+            (
+                "log",
+                "the log looks noise-free (its residuals are "
+                + ", ".join(f"{v:.2g}" for v in test["residual_ratio"])
+                + " times the noise its fourth differences show, which is then the motion's own): the "
+                "intervals would measure the integrator's error, not the parameters' uncertainty "
+                "(add the sensor's noise to a simulated log)",
+            )
+        )
+        test.update(causes=tuple(causes), freed=freed)
+        return test
+    for key in (free if test["passed"] else [*free, "wheel_distance"]) if diagnose else []:
+        if key not in problem.known or key in freed:
+            continue
+        drop, value, d = _free(problem, x, key, max_nfev)
+        freed[key] = (drop, value)
+        fixes = _residual_test(d, noise)["passed"]
+        if drop > MAX_FREED_DROP and (test["passed"] or fixes):
+            causes.append(
+                (
+                    f"known.{key}",
+                    f"the known {key} = {problem.known[key]:.6g} disagrees with the log: estimated, it "
+                    f"comes out {value:.6g} and the fit's χ² falls by {drop:.3g} (by chance: under "
+                    f"{MAX_FREED_DROP:g})",
+                )
+            )
+    if diagnose and not test["passed"] and not causes:
+        saturated = _saturation(u) or _clipped(problem, x, noise, max_nfev)
+        if saturated is not None:
+            causes.append(("log.inputs", saturated))
+    test.update(causes=tuple(causes), freed=freed)
+    return test
+
+
+def _verdict(test: Dict[str, Any], strict: bool) -> None:
+    """Warns (:class:`omnismc.FitWarning`) of a fit that failed its residual test or whose known
+    values disagree with the log, naming the likely causes; refuses it with ``strict``."""
+    causes = test["causes"]
+    if test["passed"] and not causes:
+        return
+    if test["passed"] or test["noise_free"]:
+        head = "; ".join(text for _, text in causes)
+    else:
+        head = "the identified model does not explain the log: " + _summary(test)
+        if causes:
+            head += "; likely cause: " + "; ".join(text for _, text in causes)
+        else:
+            head += (
+                "; the cause is not one identify can tell (saturated commands, a wrong known value, "
+                "wheel slip, a delay between the inputs and the pose)"
+            )
+    message = head + (
+        ". The intervals assume the model is right and the residual is white noise: they may exclude the truth"
+    )
+    field = causes[0][0] if causes else "log"
+    if strict:
+        raise ParameterError(
+            message + " (strict=True refuses such a fit)",
+            field=field,
+            value=test["residual_ratio"],
+            expected="a log the model explains: residuals at the log's noise and white",
+        )
+    warnings.warn(message + " (strict=True refuses it)", FitWarning, stacklevel=user_stacklevel())

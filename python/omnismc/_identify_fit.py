@@ -196,6 +196,38 @@ def _fit_starts(problem: _Problem, theta: Array, starts: Array) -> Array:
     return np.asarray(res.x)
 
 
+def _solve(problem: _Problem, x0: Array, max_nfev: int) -> Any:
+    """One trust-region least-squares fit of ``problem`` from ``x0`` (scipy's result)."""
+    from scipy.optimize import least_squares  # type: ignore[import-untyped, unused-ignore]
+
+    return least_squares(
+        problem.residuals,
+        x0,
+        jac_sparsity=problem.sparsity(),
+        method="trf",
+        x_scale="jac",
+        xtol=1e-10,
+        ftol=1e-10,
+        gtol=1e-10,
+        tr_options=LSMR,
+        max_nfev=max_nfev,
+    )
+
+
+def _output_error(problem: _Problem, x0: Array, max_nfev: int) -> Tuple[Array, Array]:
+    """The output-error fit (the parameters and the segment starts) and the parameters'
+    covariance: fitted, reweighted by each channel's residual RMS (the fit's own noise
+    estimate, left in ``problem.sigma``), and fitted again."""
+    res = None
+    for _ in range(2):
+        res = _solve(problem, x0, max_nfev)
+        d = res.fun.reshape(problem.S, problem.length, 3) * problem.sigma
+        problem.sigma = np.maximum(np.sqrt(np.mean(d**2, axis=(0, 1))), 1e-12)
+        x0 = res.x
+    assert res is not None
+    return np.asarray(res.x), _covariance(problem, res)
+
+
 def _covariance(problem: _Problem, res: Any) -> Array:
     m, k = len(res.fun), len(res.x)
     dof = max(1, m - k)

@@ -94,6 +94,12 @@ class DroppedMessagesWarning(UserWarning):
     span of the poses or of the wheel speeds, wheel speeds that some messages lack)."""
 
 
+class FitWarning(UserWarning):
+    """The identified model does not explain its log (:func:`omnismc.identify`): the residuals are
+    larger than the log's noise or not white, the log holds no noise, or a known value disagrees
+    with the log. The intervals then may exclude the truth; ``strict=True`` refuses such a fit."""
+
+
 def user_stacklevel() -> int:
     """The ``stacklevel`` that makes a ``warnings.warn`` called by this function's caller name
     the innermost frame outside the ``omnismc`` package: the user's line, however deep in the
@@ -121,5 +127,6 @@ __all__ = [
     "BoundWarning",
     "ShortRunWarning",
     "DroppedMessagesWarning",
+    "FitWarning",
     "user_stacklevel",
 ]

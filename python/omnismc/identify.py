@@ -38,19 +38,18 @@ from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Type
 import numpy as np
 
 from ._api import RobotParams, Scenario
-from ._args import positive, whole
+from ._args import positive, refuse, whole
 from ._identify_args import check_initial, check_known
-from ._identify_checks import AXES, MAX_SUBSTEPS, _excitation, _layout, _validate
+from ._identify_checks import AXES, MAX_SUBSTEPS, _check_fit, _excitation, _layout, _validate, _verdict
 from ._identify_experiment import simulate_experiment
 from ._identify_fit import (
-    LSMR,
     Array,
     Runs,
     _autocorrelation,
-    _covariance,
     _covariance_at,
     _fit_starts,
     _from_log,
+    _output_error,
     _Problem,
     _runs,
     _savgol,
@@ -149,6 +148,11 @@ class Identification:
       the pose noise estimated from the log itself (its fourth differences); ``whiteness``: the
       residuals' autocorrelation at lags 1…10 (mean over the axes and segments; near 0 when the
       model explains the motion and only the sensor's noise is left); ``residuals`` (N, 3).
+    - ``check``: the fit's residual test (:func:`identify`'s "Checking the fit"):
+      ``residual_ratio`` (each axis's residual RMS over ``noise``), ``whiteness`` (3 axes × lags
+      1…5, pooled over the segments) against ``band`` (white noise stays under it),
+      ``noise_free``, ``passed``, ``causes`` (``(field, text)`` of each likely cause found) and
+      ``freed`` (each known value refitted free: the fall of χ² and the value the log gives it).
     - ``segments``, ``samples``: the fit's segments and estimation samples; ``method``;
       ``evaluations``: simulations of the log the fit took; ``substeps``: the RK4 steps per
       sample interval it took.
@@ -179,6 +183,7 @@ class Identification:
     evaluations: int = 0
     gaps: Tuple[Tuple[float, float], ...] = ()
     substeps: int = 0
+    check: Dict[str, Any] = field(default_factory=dict, repr=False)
 
     def perturb(self, level: Optional[float] = None) -> Dict[str, float]:
         """The relative spread of each estimated parameter for :func:`omnismc.monte_carlo` and
@@ -337,6 +342,7 @@ def identify(
     substeps: Optional[int] = None,
     initial: Optional[Union[Mapping[str, float], Sequence[float]]] = None,
     max_evaluations: int = 2000,
+    strict: bool = False,
 ) -> Identification:
     """The robot's mass, body inertia, wheel friction and wheel inertia from ``log`` (an
     :class:`omnismc.logs.Log`), with confidence intervals.
@@ -373,12 +379,28 @@ def identify(
 
     A log that does not excite the plant (a straight line, a robot at rest, a heading that never
     changes) is refused with :class:`omnismc.ParameterError` saying what is missing, as is one whose
-    fit leaves a parameter's relative standard deviation above 50 %. Needs scipy
+    fit leaves a parameter's relative standard deviation above 50 %.
+
+    Checking the fit: the intervals assume the model is right and the residual is the sensor's
+    white noise; ``identify`` tests that on its residuals (each axis's RMS at most 1.25 times
+    the noise the log's fourth differences show, its autocorrelation at lags 1…5 under
+    ``4/√N``) and refits each given ``known`` estimable value free (χ² falling by more than 25:
+    that value disagrees with the log). A fit that fails warns with :class:`omnismc.FitWarning`
+    naming the likely cause where it can tell (a ``known`` value that disagrees with the log,
+    the wheel distance among them; saturated commands, found by refitting with the logged
+    inputs clipped; a noise-free log), or, with ``strict=True``, is refused with a
+    :class:`omnismc.ParameterError` whose ``field`` names it (``known.wheel_distance``,
+    ``log.inputs``, ``log``). The numbers are in ``check``. A noise-free log whose intervals
+    would have zero width is refused whatever ``strict`` says. The check is made of the
+    output-error fit only (``method="equation_error"``'s bias is known: its numbers are in
+    ``check``, not warned of); a failed one costs a few more fits.
+
+    Needs scipy
     (``pip install 'omnismc[tune]'``, which brings threadpoolctl too: the fit runs with one
     BLAS thread, faster, and the more so on a machine whose other cores are busy)."""
     from ._extras import require
 
-    least_squares = require("tune", "scipy.optimize", "omnismc.identify").least_squares
+    require("tune", "scipy.optimize", "omnismc.identify")
     if not isinstance(log, Log):
         raise ParameterError(
             f"invalid log = {type(log).__name__}: expected an omnismc.logs.Log (read_csv, read_rosbag or Log(...))",
@@ -411,6 +433,8 @@ def identify(
             expected="a number in [0, 0.9)",
         )
     level = _level(level)
+    if not isinstance(strict, (bool, np.bool_)):
+        raise refuse("strict", strict, "True or False")
     segment = positive("segment", segment)
     horizon = positive("horizon", horizon)
     if not (isinstance(max_evaluations, int) and not isinstance(max_evaluations, bool) and max_evaluations >= 10):
@@ -480,32 +504,29 @@ def identify(
         cov = _covariance_at(problem, x)
         nfev = problem.evaluations
     else:
-        sparsity = problem.sparsity()
-        x0 = np.concatenate([theta0, starts0])
-        res = None
-        for _ in range(2):
-            res = least_squares(
-                problem.residuals,
-                x0,
-                jac_sparsity=sparsity,
-                method="trf",
-                x_scale="jac",
-                xtol=1e-10,
-                ftol=1e-10,
-                gtol=1e-10,
-                tr_options=LSMR,
-                max_nfev=max(2, max_evaluations // 11),
-            )
-            # Reweight by each channel's residual RMS (the fit's own noise estimate), and refit.
-            d = res.fun.reshape(problem.S, length, 3) * problem.sigma
-            problem.sigma = np.maximum(np.sqrt(np.mean(d**2, axis=(0, 1))), 1e-12)
-            x0 = res.x
-        assert res is not None
-        x = res.x
-        cov = _covariance(problem, res)
+        x, cov = _output_error(problem, np.concatenate([theta0, starts0]), max(2, max_evaluations // 11))
         nfev = problem.evaluations
     theta = x[: problem.p]
     sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    # Residuals, in SI units, and the fit's own check of them.
+    sim = problem.simulate(theta, x[problem.p :])
+    resid = sim - problem.y_seg
+    resid[..., 2] = _wrap(resid[..., 2])
+    rms = np.sqrt(np.mean(resid**2, axis=(0, 1)))
+    whiteness = _autocorrelation(resid, 10)
+    # The yardstick's bias is known: its numbers are reported, not diagnosed nor warned of.
+    diagnose = method == "output_error"
+    free = [k for k in ESTIMABLE if k in fixed]
+    check = _check_fit(problem, x, resid, noise, u, free, max(2, max_evaluations // 11), diagnose)
+    z = _z(level)
+    if check["noise_free"] and not np.all(np.exp(theta + z * sd) > np.exp(theta - z * sd)):
+        # An interval of zero width is no certainty: refused whatever strict says.
+        raise ParameterError(
+            check["causes"][0][1] + f"; here the {100 * level:g} % intervals have zero width",
+            field="log",
+            value=check["residual_ratio"],
+            expected="a log with the sensor's noise",
+        )
     for name, s in zip(names, sd):
         # A deviation of exactly 0 is no certainty: the fit's sensitivities vanished (the log
         # left the parameter where it started, e.g. a heading that jumps mid-log).
@@ -518,7 +539,8 @@ def identify(
                 value=_from_log(float(theta[names.index(name)])),
                 expected=f"a log that identifies it within {100 * MAX_RELATIVE_STD:.0f} %",
             )
-    z = _z(level)
+    if diagnose:
+        _verdict(check, strict)
     values = problem.params(theta)
     estimate = {k: values[k] for k in names}
     std = {k: estimate[k] * float(s) for k, s in zip(names, sd)}
@@ -539,12 +561,6 @@ def identify(
     coefficient_interval = {
         c: (coeffs[c] - z * coefficient_std[c], coeffs[c] + z * coefficient_std[c]) for c in COEFFICIENTS
     }
-    # Residuals, in SI units.
-    sim = problem.simulate(theta, x[problem.p :])
-    resid = sim - problem.y_seg
-    resid[..., 2] = _wrap(resid[..., 2])
-    rms = np.sqrt(np.mean(resid**2, axis=(0, 1)))
-    whiteness = _autocorrelation(resid, 10)
     params = RobotParams(**values)
     fit = _validate(log, y_all, values, problem, n_est, horizon, substeps, gaps[0]) if validation > 0 else {}
     return Identification(
@@ -567,6 +583,7 @@ def identify(
         segments=problem.S,
         samples=problem.S * length,
         gaps=tuple((float(log.t[i]), float(d)) for i, d in zip(*gaps)),
+        check=check,
         substeps=substeps,
         method=method,
         evaluations=nfev,

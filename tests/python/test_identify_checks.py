@@ -171,3 +171,124 @@ def test_noise_that_hides_the_motion_is_told_apart_from_a_robot_at_rest(clean):
     with pytest.raises(omnismc.ParameterError, match="never moves") as e:
         identify(_noisy(still, noise=1e-4), KNOWN)
     assert "noise dominates" not in str(e.value)
+
+
+# ----- the fit's own check ----------------------------------------------------------------------
+
+
+def _fit_warnings(log, known, **kw):
+    """identify's result and the FitWarnings it gave."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        ident = identify(log, known, **kw)
+    return ident, [w for w in seen if issubclass(w.category, omnismc.FitWarning)]
+
+
+def _excludes_truth(ident):
+    return [n for n in ident.names if not ident.interval[n][0] <= getattr(ROBOT, n) <= ident.interval[n][1]]
+
+
+def _clipped_drive(log, limit):
+    """The log's pose had the drive clipped its commands at ±limit (the log keeps them unclipped)."""
+    plant = omnismc.Plant(ROBOT)
+    start = np.concatenate([log.pose[0, :2], [log.heading[0]], np.zeros(3)])
+    x = plant.simulate_segments(start[None, :], np.clip(log.inputs, -limit, limit), log.t, [0], [len(log)])
+    return Log(log.t, x[:, :3], log.inputs)
+
+
+def test_a_correct_noisy_log_passes_the_residual_test_over_seeds(clean):
+    """No FitWarning on correct logs (three noise seeds, with and without a known mass), and the
+    test's numbers are there to read: residuals at the noise, autocorrelation inside its band."""
+    for seed in range(3):
+        ident, warned = _fit_warnings(_noisy(clean, seed=10 + seed), {**KNOWN, "mass": ROBOT.mass} if seed else KNOWN)
+        assert not warned, [str(w.message) for w in warned]
+        check = ident.check
+        assert check["passed"] and check["causes"] == ()
+        assert all(0.8 < r < 1.25 for r in check["residual_ratio"]), check["residual_ratio"]
+        assert check["whiteness"].shape == (3, 5) and np.all(check["whiteness"] < check["band"])
+        if seed:
+            assert check["freed"]["mass"][0] < 25.0  # χ² of one degree of freedom
+    # The equation-error yardstick is biased by design: its numbers are reported, not warned of.
+    ident, warned = _fit_warnings(_noisy(clean, noise=5e-5), KNOWN, method="equation_error")
+    assert not warned and not ident.check["passed"]
+
+
+def test_a_wrong_wheel_distance_is_warned_of_and_named(clean):
+    # Found by a hostile pass: a wheel distance 10 % off gave narrow intervals that exclude the
+    # truth (the body inertia's), and no warning, although the heading's residuals were 2.4 times
+    # its noise and strongly correlated.
+    log, known = _noisy(clean), {**KNOWN, "wheel_distance": 0.22}
+    ident, warned = _fit_warnings(log, known)
+    assert _excludes_truth(ident), ident.table(ROBOT)  # what the warning is for
+    assert len(warned) == 1
+    message = str(warned[0].message)
+    assert "does not explain the log" in message and "the known wheel_distance = 0.22 disagrees" in message
+    assert ident.check["freed"]["wheel_distance"][1] == pytest.approx(0.2, rel=0.01)
+    assert not ident.check["passed"] and ident.check["residual_ratio"][2] > 1.25
+    with pytest.raises(omnismc.ParameterError, match="wheel_distance = 0.22 disagrees") as e:
+        identify(log, known, strict=True)
+    assert e.value.field == "known.wheel_distance"
+
+
+def test_a_wrong_known_mass_is_named_though_the_residuals_look_white(clean):
+    log, known = _noisy(clean), {**KNOWN, "mass": 15.0}
+    ident, warned = _fit_warnings(log, known)
+    assert _excludes_truth(ident), ident.table(ROBOT)
+    assert len(warned) == 1 and "the known mass = 15 disagrees with the log" in str(warned[0].message)
+    drop, value = ident.check["freed"]["mass"]
+    assert drop > 25.0 and value == pytest.approx(ROBOT.mass, rel=0.05)
+    with pytest.raises(omnismc.ParameterError, match="known mass") as e:
+        identify(log, known, strict=True)
+    assert e.value.field == "known.mass"
+
+
+def test_commands_the_drive_clipped_are_warned_of_as_saturated(clean):
+    limit = float(np.percentile(np.abs(clean.inputs), 80))
+    log = _noisy(_clipped_drive(clean, limit))
+    ident, warned = _fit_warnings(log, KNOWN)
+    assert _excludes_truth(ident), ident.table(ROBOT)
+    assert len(warned) == 1 and "saturated commands" in str(warned[0].message)
+    with pytest.raises(omnismc.ParameterError, match="saturated commands") as e:
+        identify(log, KNOWN, strict=True)
+    assert e.value.field == "log.inputs"
+    # Logged as the drive clipped them, the same commands are what the model expects: no warning.
+    ident, warned = _fit_warnings(Log(log.t, log.pose, np.clip(log.inputs, -limit, limit)), KNOWN)
+    assert not warned and not _excludes_truth(ident), ident.table(ROBOT)
+
+
+def test_commands_logged_at_their_limit_are_named_on_a_failed_fit():
+    from omnismc._identify_checks import _saturation
+
+    u = np.zeros((400, 3))
+    u[:, 0] = np.sin(np.arange(400) / 10.0)
+    assert _saturation(u) is None
+    u[:, 1] = np.clip(2 * np.sin(np.arange(400) / 10.0), -1.5, 1.5)
+    assert "wheel 2's input sits at 1.5" in _saturation(u)
+
+
+def test_a_noise_free_log_says_so_and_never_reports_a_zero_width_interval(clean):
+    # Found by a hostile pass: a noise-free log gave intervals of a few 1e-8 that exclude the
+    # truth (the mass's), with no warning.
+    ident, warned = _fit_warnings(clean, KNOWN)
+    assert len(warned) == 1 and "the log looks noise-free" in str(warned[0].message)
+    assert ident.check["noise_free"]
+    assert all(hi > lo for lo, hi in ident.interval.values())
+    with pytest.raises(omnismc.ParameterError, match="noise-free") as e:
+        identify(clean, KNOWN, strict=True)
+    assert e.value.field == "log"
+    # The integrator's own steps on the log's times: residuals of 1e-15 and intervals of zero
+    # width, refused whatever strict says.
+    plant = omnismc.Plant(ROBOT)
+    start = np.concatenate([clean.pose[0, :2], [clean.heading[0]], np.zeros(3)])
+    exact = plant.simulate_segments(start[None, :], clean.inputs, clean.t, [0], [len(clean)])
+    with pytest.raises(omnismc.ParameterError, match="noise-free.*zero width") as e:
+        identify(Log(clean.t, exact[:, :3], clean.inputs), KNOWN)
+    assert e.value.field == "log"
+
+
+def test_strict_is_checked():
+    with pytest.raises(omnismc.ParameterError) as e:
+        identify(Log(np.arange(100) * 0.005, np.zeros((100, 3)), np.ones((100, 3))), KNOWN, strict="yes")
+    assert e.value.field == "strict"
