@@ -14,6 +14,7 @@ from ._core import Plant
 from ._identify_fit import (
     GAP,
     Array,
+    Index,
     _fit_starts,
     _gaps,
     _nrmse,
@@ -94,7 +95,7 @@ def _excitation(t: Array, y: Array, u: Array, noise: Array, L: float) -> None:
 MAX_SUBSTEPS = 10_000
 
 
-def _gap_text(t: Array, gaps: Tuple[Array, Array], most: int = 3) -> str:
+def _gap_text(t: Array, gaps: Tuple[Index, Array], most: int = 3) -> str:
     """The log's gaps as a message gives them: ``a 40 s gap at t = 15 s`` (the longest few)."""
     order = np.argsort(-gaps[1])[:most]
     text = ", ".join(f"a {gaps[1][j]:.4g} s gap at t = {t[gaps[0][j]]:.6g} s" for j in order)
@@ -103,7 +104,7 @@ def _gap_text(t: Array, gaps: Tuple[Array, Array], most: int = 3) -> str:
 
 def _layout(
     t: Array, n_est: int, length: int, substeps: Optional[int], max_step: float
-) -> Tuple[Tuple[Array, Array], Array, int]:
+) -> Tuple[Tuple[Index, Array], Index, int]:
     """The log's gaps (indices, lengths in s), the estimation segments' first samples (segments
     of ``length`` samples in the gap-free runs of the first ``n_est`` samples), and the RK4 steps
     per sample interval: ``substeps``, or by default steps of at most ``max_step`` s over the
@@ -146,7 +147,7 @@ def _validate(
     n_est: int,
     horizon: float,
     substeps: int,
-    gaps: Array,
+    gaps: Index,
 ) -> Dict[str, float]:
     """NRMSE per axis of the identified plant on the held-out rows, in windows of ``horizon`` s
     (none spanning one of the log's ``gaps``) from a start state fitted on each window's first

@@ -15,6 +15,7 @@ from ._core import Plant
 from .errors import ParameterError
 
 Array = npt.NDArray[np.float64]
+Index = npt.NDArray[np.int64]
 
 
 #: The trust-region steps' inner solver (scipy's LSMR) to this tolerance: its default (1e-6)
@@ -30,15 +31,15 @@ GAP = 5.0
 Runs = List[Tuple[int, int]]
 
 
-def _gaps(t: Array) -> Tuple[Array, Array]:
+def _gaps(t: Array) -> Tuple[Index, Array]:
     """The gaps of the times ``t`` (s): the indices ``i`` whose interval ``t[i+1] − t[i]`` exceeds
     :data:`GAP` median intervals, and the intervals, s."""
     d = np.diff(t)
-    i = np.flatnonzero(d > GAP * float(np.median(d)))
-    return i, d[i]
+    i = np.flatnonzero(d > GAP * float(np.median(d))).astype(np.int64)
+    return i, np.asarray(d[i], dtype=np.float64)
 
 
-def _runs(n: int, gaps: Array, start: int = 0, stop: Optional[int] = None) -> Runs:
+def _runs(n: int, gaps: Index, start: int = 0, stop: Optional[int] = None) -> Runs:
     """The gap-free runs ``[a, b)`` of the samples ``start … stop − 1``, split after each index
     in ``gaps``."""
     stop = n if stop is None else stop
@@ -47,7 +48,7 @@ def _runs(n: int, gaps: Array, start: int = 0, stop: Optional[int] = None) -> Ru
     return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
 
 
-def _segment_starts(runs: Runs, length: int) -> Array:
+def _segment_starts(runs: Runs, length: int) -> Index:
     """The first sample of each segment of ``length`` samples laid end to end in each run (a run's
     tail shorter than a segment is left out)."""
     first = [np.arange(a, b - length + 1, length) for a, b in runs if b - a >= length]
@@ -77,7 +78,7 @@ class _Problem:
         length: int,
         sigma: Array,
         substeps: int,
-        first: Optional[Array] = None,
+        first: Optional[Index] = None,
     ) -> None:
         n = len(t)
         self.t, self.y, self.u = t, y, u
