@@ -88,13 +88,14 @@ typedef struct {
 // The sliding surface `S = ė + Λe` and reaching law `η ⊙ sw(S)` (Table 2:
 // `omnismc_surface_paper`).
 typedef struct {
-  // Λ, 1/s (each > 0).
+  // Λ, 1/s (each in [1e-3, 1e7]: time constants from 1000 s to 0.1 µs).
   double lambda[3];
-  // η, m/s², m/s², rad/s² (each > 0).
+  // η, m/s², m/s², rad/s² (each in [1e-9, 1e6]).
   double eta[3];
   // `OMNISMC_SWITCHING_SIGN`, `_SATURATION` or `_TANH`.
   uint32_t switching;
-  // The boundary layer of saturation or tanh switching, m/s (> 0; unused for sign).
+  // The boundary layer of saturation or tanh switching, m/s (in [1e-9, 1e6]; unused for
+  // sign).
   double width;
 } OmnismcSurface;
 
@@ -107,7 +108,7 @@ typedef struct {
   double momentum;
   // Neuron centres, `centers[j][i]` = input `i` of neuron `j` (scaled input units).
   double centers[5][5];
-  // Neuron widths `b_j` (> 0).
+  // Neuron widths `b_j` (each in [1e-9, 1e6], scaled input units).
   double widths[5];
   // Initial weights, `initial_weights[net][j]`.
   double initial_weights[3][5];
@@ -287,7 +288,10 @@ OmnismcStatus omnismc_circle_sample_at_f32(OmnismcCircle circle,
                                            float heading,
                                            OmnismcReferenceF32 *out);
 
-// Builds the plant of `params` in `plant`.
+// Builds the plant of `params` in `plant`. Returns `OMNISMC_STATUS_INVALID_PARAMETER`
+// naming the field in `error` (when not NULL) for a parameter that is not finite, not > 0
+// (friction and wheel inertia: not >= 0), subnormal (nonzero below 2.2e-308 in magnitude), or
+// one for which the plant's coefficients are not finite.
 //
 // # Safety
 // `plant` and `params` are NULL or valid; `error` is NULL or points to an
@@ -313,7 +317,11 @@ OmnismcStatus omnismc_plant_rk4_step(const OmnismcPlant *plant,
 // A short description of a status (an `OmnismcStatus` value), NUL-terminated, static.
 const char *omnismc_status_message(int32_t status);
 
-// Builds the ASMC-RBF for the robot `model` (used for `B(φ)⁻¹`) in `controller`.
+// Builds the ASMC-RBF for the robot `model` (used for `B(φ)⁻¹`) in `controller`. Returns
+// `OMNISMC_STATUS_INVALID_PARAMETER` naming the field in `error` (when not NULL) for a
+// setting the core refuses, a subnormal one (nonzero below 2.2e-308 in magnitude), a Λ
+// outside [1e-3, 1e7] 1/s, or an η, a switching width (saturation, tanh) or an RBF width
+// outside [1e-9, 1e6].
 //
 // # Safety
 // Every pointer is NULL or valid (`error` may be NULL).
@@ -335,6 +343,7 @@ OmnismcStatus omnismc_asmc_rbf_f32_init(OmnismcAsmcRbfF32 *controller,
 
 // Builds a classical SMC for the robot `model` in `smc`: `compensation` is
 // `OMNISMC_COMPENSATION_NOMINAL` or `_NONE`, `input_limit` clips the output (> 0; 0: none).
+// Its settings are refused as `omnismc_asmc_rbf_init`'s.
 //
 // # Safety
 // Every pointer is NULL or valid (`error` may be NULL).
@@ -440,9 +449,11 @@ OmnismcStatus omnismc_asmc_rbf_weights(const OmnismcAsmcRbf *controller, double 
 OmnismcStatus omnismc_asmc_rbf_f32_weights(const OmnismcAsmcRbfF32 *controller, float *out);
 
 // Builds the wheel-speed observer for three encoders of `counts_per_rev` counts per wheel
-// revolution (≥ 1), sampled every `period` s (> 0), bandwidth `bandwidth` rad/s (> 0; the
+// revolution (≥ 1), sampled every `period` s (in [1e-7, 1e3]: from a 10 MHz loop to one
+// sample per 1000 s), bandwidth `bandwidth` rad/s (in [1e-3, 1e7], the reciprocals; the
 // scenario's default is 1000), in `observer`. Returns `OMNISMC_STATUS_INVALID_PARAMETER`
-// naming the field in `error` (when not NULL) otherwise.
+// naming the field in `error` (when not NULL: `encoder_resolution`, `control_period` or
+// `encoder_bandwidth`) otherwise; a period of 1e-300 s once gave OK, then NaN speeds.
 //
 // # Safety
 // `observer` is NULL or valid; `error` is NULL or points to an `OmnismcParameterError`.

@@ -60,6 +60,9 @@ pub enum Expected {
     PlausibleLeakage,
     /// A value an `f32` holds (a setting of a `float` controller).
     FitsFloat,
+    /// A value within a plausible range, as described (the C kit's ranges, checked at init:
+    /// `capi/src/ranges.rs`).
+    Within(&'static str),
 }
 
 impl fmt::Display for Expected {
@@ -106,6 +109,7 @@ impl fmt::Display for Expected {
             }
             Expected::Probability => "a probability in [0, 1)",
             Expected::Needs(other) => return write!(f, "a value set together with {other}"),
+            Expected::Within(range) => range,
             Expected::MomentumFactor => {
                 "a momentum factor in [0, 1) (from 1 on the momentum term grows without bound)"
             }

@@ -6,6 +6,7 @@ use omnismc::{AsmcRbf, Controller, Error, Expected, ModelCompensation, Scalar, S
 use crate::convert::{
     asmc_rbf_settings, each_setting, fits_float, optional, refused, robot, sliding_surface, CScalar,
 };
+use crate::ranges;
 use crate::storage::{read, read_array, write, write_array, Slot};
 use crate::types::*;
 
@@ -35,6 +36,7 @@ unsafe fn asmc_rbf_init<T: Scalar, S: Slot<Value = AsmcRbf<T>>>(
         _ => Ok(()),
     };
     let built = floats()
+        .and_then(|()| ranges::controller(model, s, Some(a)))
         .and_then(|()| robot(model))
         .and_then(|m| AsmcRbf::new(m, sliding_surface(s)?, asmc_rbf_settings(a)));
     match built {
@@ -83,6 +85,8 @@ unsafe fn smc_init<T: Scalar, S: Slot<Value = Smc<T>>>(
     };
     let built = compensation.and_then(|c| {
         floats()?;
+        ranges::controller(model, s, None)?;
+        ranges::not_subnormal("input_limit", input_limit)?;
         let controller = Smc::new(robot(model)?, sliding_surface(s)?, c)?;
         match optional(input_limit) {
             Some(limit) => controller.with_input_limit(limit),
@@ -179,7 +183,11 @@ unsafe fn weights<T: Scalar, S: Slot<Value = AsmcRbf<T>>>(
     }
 }
 
-/// Builds the ASMC-RBF for the robot `model` (used for `B(φ)⁻¹`) in `controller`.
+/// Builds the ASMC-RBF for the robot `model` (used for `B(φ)⁻¹`) in `controller`. Returns
+/// `OMNISMC_STATUS_INVALID_PARAMETER` naming the field in `error` (when not NULL) for a
+/// setting the core refuses, a subnormal one (nonzero below 2.2e-308 in magnitude), a Λ
+/// outside [1e-3, 1e7] 1/s, or an η, a switching width (saturation, tanh) or an RBF width
+/// outside [1e-9, 1e6].
 ///
 /// # Safety
 /// Every pointer is NULL or valid (`error` may be NULL).
@@ -213,6 +221,7 @@ pub unsafe extern "C" fn omnismc_asmc_rbf_f32_init(
 
 /// Builds a classical SMC for the robot `model` in `smc`: `compensation` is
 /// `OMNISMC_COMPENSATION_NOMINAL` or `_NONE`, `input_limit` clips the output (> 0; 0: none).
+/// Its settings are refused as `omnismc_asmc_rbf_init`'s.
 ///
 /// # Safety
 /// Every pointer is NULL or valid (`error` may be NULL).

@@ -56,9 +56,12 @@ pub(crate) fn each_setting(
     for (name, v) in WIDTHS.iter().zip(&a.widths) {
         f(name, *v)?;
     }
-    for (names, rows) in CENTERS.iter().zip(&a.centers) {
-        for (name, v) in names.iter().zip(rows) {
-            f(name, *v)?;
+    for (j, row) in a.centers.iter().enumerate() {
+        for (i, v) in row.iter().enumerate() {
+            // C's `centers[j][i]` (input `i` of neuron `j`) is the core's `centers[i][j]`,
+            // which `refused` names back in C's layout.
+            let name = CENTERS.get(i).and_then(|r| r.get(j));
+            f(name.copied().unwrap_or("centers"), *v)?;
         }
     }
     for (table, values) in [(&WEIGHTS, &a.initial_weights), (&SCALES, &a.input_scale)] {

@@ -7,13 +7,16 @@ use omnismc::nalgebra::Vector3;
 use omnismc::{encoder_count, wrap_angle, EncoderObserver, State};
 
 use crate::convert::refused;
+use crate::ranges;
 use crate::storage::{read, read_array, write, write_array, Slot};
 use crate::types::*;
 
 /// Builds the wheel-speed observer for three encoders of `counts_per_rev` counts per wheel
-/// revolution (≥ 1), sampled every `period` s (> 0), bandwidth `bandwidth` rad/s (> 0; the
+/// revolution (≥ 1), sampled every `period` s (in [1e-7, 1e3]: from a 10 MHz loop to one
+/// sample per 1000 s), bandwidth `bandwidth` rad/s (in [1e-3, 1e7], the reciprocals; the
 /// scenario's default is 1000), in `observer`. Returns `OMNISMC_STATUS_INVALID_PARAMETER`
-/// naming the field in `error` (when not NULL) otherwise.
+/// naming the field in `error` (when not NULL: `encoder_resolution`, `control_period` or
+/// `encoder_bandwidth`) otherwise; a period of 1e-300 s once gave OK, then NaN speeds.
 ///
 /// # Safety
 /// `observer` is NULL or valid; `error` is NULL or points to an `OmnismcParameterError`.
@@ -29,7 +32,13 @@ pub unsafe extern "C" fn omnismc_encoder_observer_init(
     let Some(slot) = (unsafe { write(observer) }) else {
         return OmnismcStatus::NullPointer;
     };
-    match EncoderObserver::new(counts_per_rev, period, bandwidth) {
+    // The core's rules first (its names for the fields), then the kit's ranges.
+    let built = EncoderObserver::new(counts_per_rev, period, bandwidth).and_then(|o| {
+        ranges::PERIOD.check("control_period", period)?;
+        ranges::POLE.check("encoder_bandwidth", bandwidth)?;
+        Ok(o)
+    });
+    match built {
         Ok(o) => {
             slot.put(o);
             OmnismcStatus::Ok

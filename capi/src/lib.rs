@@ -42,6 +42,7 @@ extern "C" fn rust_eh_personality() {}
 mod controllers;
 mod convert;
 mod firmware;
+mod ranges;
 mod storage;
 mod types;
 
@@ -224,7 +225,10 @@ pub unsafe extern "C" fn omnismc_circle_sample_at_f32(
     }
 }
 
-/// Builds the plant of `params` in `plant`.
+/// Builds the plant of `params` in `plant`. Returns `OMNISMC_STATUS_INVALID_PARAMETER`
+/// naming the field in `error` (when not NULL) for a parameter that is not finite, not > 0
+/// (friction and wheel inertia: not >= 0), subnormal (nonzero below 2.2e-308 in magnitude), or
+/// one for which the plant's coefficients are not finite.
 ///
 /// # Safety
 /// `plant` and `params` are NULL or valid; `error` is NULL or points to an
@@ -239,7 +243,7 @@ pub unsafe extern "C" fn omnismc_plant_init(
     let (Some(plant), Some(p)) = (unsafe { write(plant) }, unsafe { read(params) }) else {
         return OmnismcStatus::NullPointer;
     };
-    match robot(p) {
+    match ranges::robot(p).and_then(|()| robot(p)) {
         Ok(p) => {
             plant.put(Plant::new(p));
             OmnismcStatus::Ok

@@ -71,13 +71,14 @@ pub const OMNISMC_SWITCHING_TANH: u32 = 2;
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct OmnismcSurface {
-    /// Λ, 1/s (each > 0).
+    /// Λ, 1/s (each in [1e-3, 1e7]: time constants from 1000 s to 0.1 µs).
     pub lambda: [f64; 3],
-    /// η, m/s², m/s², rad/s² (each > 0).
+    /// η, m/s², m/s², rad/s² (each in [1e-9, 1e6]).
     pub eta: [f64; 3],
     /// `OMNISMC_SWITCHING_SIGN`, `_SATURATION` or `_TANH`.
     pub switching: u32,
-    /// The boundary layer of saturation or tanh switching, m/s (> 0; unused for sign).
+    /// The boundary layer of saturation or tanh switching, m/s (in [1e-9, 1e6]; unused for
+    /// sign).
     pub width: f64,
 }
 
@@ -97,7 +98,7 @@ pub struct OmnismcAsmcRbfSettings {
     pub momentum: f64,
     /// Neuron centres, `centers[j][i]` = input `i` of neuron `j` (scaled input units).
     pub centers: [[f64; 5]; 5],
-    /// Neuron widths `b_j` (> 0).
+    /// Neuron widths `b_j` (each in [1e-9, 1e6], scaled input units).
     pub widths: [f64; 5],
     /// Initial weights, `initial_weights[net][j]`.
     pub initial_weights: [[f64; 5]; 3],
