@@ -261,3 +261,39 @@ def test_a_source_name_cannot_end_the_comment_it_sits_in():
         assert "int evil" not in c[c.index("*/") + 2 :], c[:400]
         rust = omnismc.export_rust(sc, source=source)
         assert "int evil" not in "\n".join(line for line in rust.splitlines() if not line.startswith("//"))
+
+
+# Found by a hostile pass: "/*" from a scenario name or source path sat in the header's comment,
+# and gcc -Wall -Werror refused the file ("/*" within comment).
+@pytest.mark.parametrize(
+    "text",
+    ["a/*b", "x*/y", "x.toml\n#include <stdio.h>", "/*/", "*/*/", "a\0b\x1b[31m\x85\u2028c", "p/**/q"],
+)
+def test_a_comment_holding_user_text_always_compiles(text, tmp_path):
+    if _cc() is None:
+        pytest.skip("no C compiler")
+    sc = omnismc.paper_scenario("smc", t_end=0.2).replace(name=text)
+    for name, source in ((text, None), ("plain", text)):
+        header = export_c(sc.replace(name=name), source=source)
+        comment = header[: header.index("*/") + 2]
+        assert "/*" not in comment[2:] and "\n#" not in comment, comment
+        (tmp_path / "settings.h").write_text(header)
+        (tmp_path / "use.c").write_text('#include "settings.h"\nint main(void) { return 0; }\n')
+        out = subprocess.run(
+            [_cc(), "-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic", f"-I{ROOT / 'include'}", "-c"]
+            + [str(tmp_path / "use.c"), "-o", str(tmp_path / "use.o")],
+            capture_output=True,
+            text=True,
+        )
+        assert out.returncode == 0, out.stderr
+
+
+# Found by a hostile pass: export_c(sc, path=123) wrote the file "./123".
+@pytest.mark.parametrize("export", [export_c, export_rust])
+@pytest.mark.parametrize("bad", [123, b"x.h", "", "  ", 1.5])
+def test_a_path_that_is_no_path_is_refused_naming_it(export, bad, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(omnismc.ParameterError) as e:
+        export(omnismc.paper_scenario("smc", t_end=0.2), path=bad)
+    assert e.value.field == "path" and "file path" in str(e.value)
+    assert list(tmp_path.iterdir()) == []
