@@ -14,7 +14,8 @@
 #   lib/cmake/omnismc/omnismc-config-version.cmake
 #
 # Usage: capi/install.sh [--prefix DIR] [--destdir DIR] [--firmware]
-#   --prefix   where the files will live (default /usr/local); recorded in omnismc.pc
+#   --prefix   where the files will live (default /usr/local); recorded in omnismc.pc, so an
+#              absolute path without a space, #, $, backslash, quote or control character
 #   --destdir  a staging root to copy into (packaging: DESTDIR), default none
 #   --firmware also build and install the lean firmware archive
 #
@@ -31,13 +32,21 @@ while [ $# -gt 0 ]; do
     --destdir) destdir=${2:?--destdir needs a folder}; shift 2 ;;
     --destdir=*) destdir=${1#--destdir=}; shift ;;
     --firmware) firmware=1; shift ;;
-    -h|--help) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "error: unknown argument $1 (capi/install.sh --help)" >&2; exit 2 ;;
   esac
 done
 case "$prefix" in
   /*) ;;
   *) echo "error: --prefix must be an absolute path (got $prefix)" >&2; exit 2 ;;
+esac
+# The prefix is written into omnismc.pc, where a space splits a value, `#` starts a comment, `$`
+# names a variable and a backslash or a quote escapes: refused before anything is built or written
+# (pkg-config's escaping of them differs between pkg-config and pkgconf), as is a control character.
+case "$prefix" in
+  *[[:space:][:cntrl:]\#\$\\\"\'\`]*)
+    printf 'error: --prefix %q holds a character omnismc.pc cannot hold (a space, tab, newline or other control character, #, $, a backslash, a quote or a backtick): install under a prefix without one (e.g. a symbolic link to that folder)\n' "$prefix" >&2
+    exit 2 ;;
 esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 version=$(sed -n 's/^version = "\(.*\)"/\1/p' "$root/capi/Cargo.toml" | head -n 1)
