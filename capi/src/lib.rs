@@ -5,8 +5,9 @@
 //! builds the controller in it, `update` and `reset` use it; nothing is allocated. Every
 //! function checks its pointers (`OMNISMC_STATUS_NULL_POINTER`) and that the storage was
 //! initialised for its type (`OMNISMC_STATUS_NOT_INITIALISED`); settings are validated as in
-//! Rust (`OMNISMC_STATUS_INVALID_PARAMETER`, with the field named in an optional
-//! `OmnismcParameterError`). An optional value is 0 when unset (`weight_bound = 0`: none).
+//! Rust and within the kit's plausible ranges (`ranges.rs`: a period in [1e-7, 1e3] s, no
+//! subnormal value, ...) at init (`OMNISMC_STATUS_INVALID_PARAMETER`, with the field named in an
+//! optional `OmnismcParameterError`). An optional value is 0 when unset (`weight_bound = 0`: none).
 //! Units are SI (m, rad, s), the input in drive-gain units.
 //!
 //! The controllers come in `double` (`OmnismcAsmcRbf`, `OmnismcSmc`) and in `float` for
