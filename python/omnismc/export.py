@@ -193,6 +193,7 @@ def export_c(
     leaves the reference out (the C API samples circles only; another reference is otherwise
     refused)."""
     checked = None if path is None else _args.path("path", path)
+    reference = _args.flag("reference", reference)
     spec = _Spec(scenario, "c", reference)
     s, g = spec.settings, spec
     lines: List[str] = [
@@ -373,6 +374,7 @@ def export_rust(
     ``reference=False`` leaves the reference out (waypoints and sampled references need ``std``
     and are refused otherwise)."""
     checked = None if path is None else _args.path("path", path)
+    reference = _args.flag("reference", reference)
     spec = _Spec(scenario, "rust", reference)
     s, g = spec.settings, spec
     uses = ["lit", "Error", "RobotParams", "Scalar", "SlidingSurface", "Switching"]

@@ -134,3 +134,12 @@ def test_tune_refuses_fields_that_game_the_objective(path) -> None:
     with pytest.raises(ParameterError, match="cannot be tuned") as e:
         omnismc.tune(SC, {path: (0.01, 0.05)}, n_plants=1, max_evaluations=2)
     assert e.value.field == f"space.{path}"
+
+
+@pytest.mark.parametrize("export", ["export_c", "export_rust"])
+def test_export_reference_is_a_flag(export) -> None:
+    from omnismc import export as ex
+
+    with pytest.raises(ParameterError) as e:
+        getattr(ex, export)(omnismc.paper_scenario("smc"), reference="no")  # "no" included the reference
+    assert e.value.field == "reference"
