@@ -10,6 +10,7 @@ use_directory_urls: false
 strict: true
 exclude_docs: |
   hooks/
+  figures/
 
 theme:
   name: material

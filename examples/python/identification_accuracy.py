@@ -34,34 +34,43 @@ KNOWN = {k: getattr(ROBOT, k) for k in ("wheel_distance", "wheel_radius", "drive
 PARAMS = ("mass", "body_inertia", "wheel_friction", "wheel_inertia")
 
 
+def identify_cell(clean: Log, noise: float, method: str, segment: float, seeds: int) -> tuple:
+    """One cell of the table: ``clean`` with pose noise of ``noise`` m (seeds 1000, 1001, …)
+    identified ``seeds`` times. Returns the |error| % per name over the seeds, the stated
+    standard deviation % per parameter, how many intervals covered the truth, and the median
+    seconds per identification."""
+    truth = {**ROBOT.to_dict(), **coefficients_of(ROBOT.to_dict())}
+    names = PARAMS + COEFFICIENTS
+    err, std, hit, secs = {n: [] for n in names}, {n: [] for n in PARAMS}, {n: 0 for n in PARAMS}, []
+    for seed in range(seeds):
+        rng = np.random.default_rng(1000 + seed)
+        pose = clean.pose + rng.standard_normal(clean.pose.shape) * np.array([noise, noise, noise / 0.2])
+        t0 = time.perf_counter()
+        ident = identify(Log(clean.t, pose, clean.inputs), KNOWN, method=method, segment=segment)
+        secs.append(time.perf_counter() - t0)
+        values = {**ident.estimate, **ident.coefficients}
+        for n in names:
+            err[n].append(abs(values[n] / truth[n] - 1) * 100)
+        for n in PARAMS:
+            std[n].append(100 * ident.std[n] / ident.estimate[n])
+            lo, hi = ident.interval[n]
+            hit[n] += lo <= truth[n] <= hi
+    return err, std, hit, float(np.median(secs))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--rates", type=float, nargs="+", default=[100.0, 200.0, 500.0])
     parser.add_argument("--noises", type=float, nargs="+", default=[5e-5, 5e-4])
     args = parser.parse_args()
-    truth = {**ROBOT.to_dict(), **coefficients_of(ROBOT.to_dict())}
     names = PARAMS + COEFFICIENTS
     rows = {}
     for rate in args.rates:
         clean = simulate_experiment(ROBOT, duration=30.0, rate=rate, noise=0.0, seed=0)
         for noise in args.noises:
             for method, segment in (("output_error", 0.2), ("output_error", 0.5), ("equation_error", 0.2)):
-                err, std, hit, secs = {n: [] for n in names}, {n: [] for n in PARAMS}, {n: 0 for n in PARAMS}, []
-                for seed in range(args.seeds):
-                    rng = np.random.default_rng(1000 + seed)
-                    pose = clean.pose + rng.standard_normal(clean.pose.shape) * np.array([noise, noise, noise / 0.2])
-                    t0 = time.perf_counter()
-                    ident = identify(Log(clean.t, pose, clean.inputs), KNOWN, method=method, segment=segment)
-                    secs.append(time.perf_counter() - t0)
-                    values = {**ident.estimate, **ident.coefficients}
-                    for n in names:
-                        err[n].append(abs(values[n] / truth[n] - 1) * 100)
-                    for n in PARAMS:
-                        std[n].append(100 * ident.std[n] / ident.estimate[n])
-                        lo, hi = ident.interval[n]
-                        hit[n] += lo <= truth[n] <= hi
-                rows[(rate, noise, method, segment)] = (err, std, hit, float(np.median(secs)))
+                rows[(rate, noise, method, segment)] = identify_cell(clean, noise, method, segment, args.seeds)
     for method, segment in (("output_error", 0.2), ("output_error", 0.5), ("equation_error", 0.2)):
         print(
             f"\n{method}, {segment} s segments: median / max |error| over {args.seeds} seeds, % "

@@ -109,6 +109,46 @@ def _sil(header: Path, library: Path, build: Path) -> tuple[float, float]:
     return float(values["error"]), float(values["yaw error"])
 
 
+def log_as_bag(budget: dict, work: Path) -> tuple:
+    """Stage 1: the robot's identification experiment (200 Hz, 0.5 mm of pose noise, seed 0)
+    written as a ROS 2 bag under ``work``. Returns (the log, the bag's folder)."""
+    log = simulate_experiment(ROBOT, duration=budget["duration"], rate=200.0, noise=5e-4, seed=0)
+    bag = work / "robot_log"
+    if bag.exists():
+        shutil.rmtree(bag)
+    write_rosbag(log, bag)
+    return log, bag
+
+
+def identify_bag(bag: Path) -> tuple:
+    """Stage 2: the bag read back and the plant identified, knowing the geometry and the drive
+    gain. Returns (the identification, its seconds with the reading)."""
+    t0 = time.perf_counter()
+    log = read_rosbag(bag)
+    known = {k: getattr(ROBOT, k) for k in GEOMETRY}
+    ident = omnismc.identify(log, known)
+    return ident, time.perf_counter() - t0
+
+
+def tune_identified(ident, budget: dict) -> tuple:
+    """Stage 3: Λ and η tuned over the identified spread at the firmware operating point (seed
+    0). Returns (the base scenario, the model-based one, the spread, the tuning, its seconds)."""
+    base = omnismc.paper_scenario("asmc_rbf_normalized", t_end=budget["t_end"], **FIRMWARE)
+    model_based = ident.scenario(base)
+    spread = ident.perturb()
+    t0 = time.perf_counter()
+    tuned = omnismc.tune(
+        model_based,
+        SPACE,
+        spread,
+        n_plants=budget["n_plants"],
+        seed=0,
+        max_evaluations=budget["max_evaluations"],
+        progress=False,
+    )
+    return base, model_based, spread, tuned, time.perf_counter() - t0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--budget", choices=list(BUDGETS), default="full")
@@ -125,11 +165,7 @@ def main(argv: list[str] | None = None) -> int:
     clock = time.perf_counter()
 
     # 1. The robot's log, as a ROS 2 bag.
-    log = simulate_experiment(ROBOT, duration=budget["duration"], rate=200.0, noise=5e-4, seed=0)
-    bag = work / "robot_log"
-    if bag.exists():
-        shutil.rmtree(bag)
-    write_rosbag(log, bag)
+    log, bag = log_as_bag(budget, work)
     size = sum(p.stat().st_size for p in bag.iterdir())
     report.append(
         f"1. log: {len(log)} samples over {log.duration:g} s at {log.rate:.0f} Hz, 0.5 mm pose noise; "
@@ -137,11 +173,7 @@ def main(argv: list[str] | None = None) -> int:
     )
 
     # 2. Identification from the bag.
-    t0 = time.perf_counter()
-    log = read_rosbag(bag)
-    known = {k: getattr(ROBOT, k) for k in GEOMETRY}
-    ident = omnismc.identify(log, known)
-    seconds = time.perf_counter() - t0
+    ident, seconds = identify_bag(bag)
     truth_c = coefficients_of(ROBOT.to_dict())
     errors = {n: 100 * (ident.estimate[n] / getattr(ROBOT, n) - 1) for n in ident.names}
     cerr = {c: 100 * (ident.coefficients[c] / truth_c[c] - 1) for c in COEFFICIENTS}
@@ -165,20 +197,7 @@ def main(argv: list[str] | None = None) -> int:
     )
 
     # 3. Tuning over the identified spread, at the firmware operating point.
-    base = omnismc.paper_scenario("asmc_rbf_normalized", t_end=budget["t_end"], **FIRMWARE)
-    model_based = ident.scenario(base)
-    spread = ident.perturb()
-    t0 = time.perf_counter()
-    tuned = omnismc.tune(
-        model_based,
-        SPACE,
-        spread,
-        n_plants=budget["n_plants"],
-        seed=0,
-        max_evaluations=budget["max_evaluations"],
-        progress=False,
-    )
-    seconds = time.perf_counter() - t0
+    base, model_based, spread, tuned, seconds = tune_identified(ident, budget)
     held = budget["held_out"]
     before = omnismc.monte_carlo(model_based, held, perturb=spread, seed=tuned.test_seed, progress=False)
     after = omnismc.monte_carlo(tuned.best, held, perturb=spread, seed=tuned.test_seed, progress=False)

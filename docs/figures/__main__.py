@@ -1,0 +1,50 @@
+"""Regenerates or checks the measured figures of docs/*.md (docs/figures/registry.py).
+
+    python docs/figures [--write] [--only SOURCE ...]
+
+Without ``--write`` it recomputes the figures and lists those a page prints differently (exit 1
+if any); with it, it writes the fresh values, and the stamps of the sources it ran, into the
+pages. ``--only`` runs only those sources (e.g. ``robot_tuned``, ``switching``): the full set
+takes several minutes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import markers  # noqa: E402
+import registry  # noqa: E402
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--write", action="store_true", help="write the fresh figures into the pages")
+    parser.add_argument("--only", nargs="+", metavar="SOURCE", help="run only these sources")
+    args = parser.parse_args(argv)
+    chosen = [registry.source_named(n) for n in args.only] if args.only else None
+    fresh, stamps = {}, {}
+    for name, figure in registry.FIGURES.items():
+        if chosen is None or figure.source in chosen:
+            fresh[name] = figure.text(figure.source())
+            stamps[figure.source.__name__] = registry.stamp(figure.source)
+    if args.write:
+        for page in markers.PAGES:
+            path = markers.ROOT / page
+            text = path.read_text(encoding="utf-8")
+            new = markers.fill(text, lambda kind, name: (stamps if kind == "stamp" else fresh).get(name))
+            if new != text:
+                path.write_text(new, encoding="utf-8")
+                print(f"wrote {page}")
+        return 0
+    checked = {n: t for n, t in fresh.items() if registry.FIGURES[n].kind == "checked"}
+    bad = markers.disagreements(markers.read_marks(), checked)
+    print("\n".join(bad) or f"{len(checked)} figures agree with a fresh run")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

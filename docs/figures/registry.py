@@ -1,0 +1,310 @@
+"""Every generated figure of the pages: its name, the source that computes it, how it is
+printed, and whether it is rechecked.
+
+Kinds: ``checked`` (deterministic: a fresh run must print the same digits, tests/python/
+test_doc_figures.py), ``timing`` and ``size`` (not rechecked; the page must carry the source's
+stamp: machine, commit, date). A source in ``SLOW`` is rechecked only when
+``OMNISMC_DOC_FIGURES=all`` (its stamp says so).
+"""
+
+from __future__ import annotations
+
+import datetime
+import subprocess
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, List
+
+import numpy as np
+import sources
+
+SLOW_ENV = "OMNISMC_DOC_FIGURES"
+
+
+@dataclass(frozen=True)
+class Figure:
+    source: Callable[[], Dict[str, Any]]
+    text: Callable[[Dict[str, Any]], str]
+    kind: str = "checked"
+
+
+def minus(s: str) -> str:
+    """A printed number with the typographic minus the pages use."""
+    return s.replace("-", "−")
+
+
+def sci(x: float, digits: int = 2) -> str:
+    """A number in the pages' scientific notation: 4.25e-5 → "4.2e-5" (two figures), 2.7e6."""
+    mantissa, _, exponent = f"{x:.{digits - 1}e}".partition("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def mm(x: float, spec: str) -> str:
+    return f"{1e3 * x:{spec}} mm"
+
+
+def _r2f_errors(v: Dict[str, Any]) -> str:
+    spec = {"mass": "+.1f", "body_inertia": "+.1f", "wheel_friction": "+.2f", "wheel_inertia": "+.1f"}
+    words = {n: n.replace("_", " ") for n in spec}
+    parts = [f"{words[n]} {minus(format(v[f'error.{n}'], s))} %" for n, s in spec.items()]
+    widths = [f"{v[f'halfwidth.{n}']:.2g}" for n in spec]
+    return (
+        ", ".join(parts)
+        + f" (95 % half-widths {', '.join(widths[:-1])} and {widths[-1]} %), held-out fit "
+        + f"{v['fit.min']:.1f}–{v['fit.max']:.1f} %"
+    )
+
+
+def _switching_table(v: Dict[str, Any]) -> str:
+    rows = v["rows"]
+    out = [
+        "| switching | width | SMC chattering /s | SMC steady-state error | "
+        "normalised ASMC-RBF chattering /s | its steady-state error |",
+        "|---|---|---|---|---|---|",
+    ]
+    for smc, norm in zip(rows[0::2], rows[1::2]):
+        width = "—" if smc["width"] is None else f"{smc['width']:g} m/s"
+        out.append(
+            f"| {smc['switching']} | {width} | {_chatter(smc['chattering'])} | {sci(smc['steady_state_error'])} m | "
+            f"{_chatter(norm['chattering'])} | {sci(norm['steady_state_error'])} m |"
+        )
+    return "\n".join(out)
+
+
+def _chatter(x: float) -> str:
+    return f"{x:.0f}" if x < 1e4 else sci(x)
+
+
+def _mismatch_table(v: Dict[str, Any]) -> str:
+    labels = {
+        "asmc_rbf": "`asmc_rbf` (the paper)",
+        "smc_no_model": "`smc_no_model`",
+        "smc": "`smc` (nominal model)",
+        "asmc_rbf_normalized": "`asmc_rbf_normalized`",
+    }
+    out = ["| controller | steady-state error | settling |", "|---|---|---|"]
+    for c, label in labels.items():
+        m = v["mismatch"][c].metrics
+        settling = "never" if not np.isfinite(m.settling_time) else f"{m.settling_time:.2f} s"
+        out.append(f"| {label} | {sci(m.steady_state_error)} m | {settling} |")
+    return "\n".join(out)
+
+
+def _monte_carlo(v: Dict[str, Any]) -> str:
+    mcs = v["monte_carlo"]
+    e = {c: mc.metrics["steady_state_error"] for c, mc in mcs.items()}
+    u = {c: float(np.nanmedian(mc.metrics["control_energy"])) for c, mc in mcs.items()}
+    med_max = {c: f"{sci(np.nanmedian(x))} / {sci(np.nanmax(x))}" for c, x in e.items()}
+    return (
+        f"SMC {med_max['smc']} m, the paper's ASMC-RBF {med_max['asmc_rbf']} m, the normalised one "
+        f"{med_max['asmc_rbf_normalized']} m; control energy medians "
+        + ", ".join(sci(u[c]) for c in ("smc", "asmc_rbf", "asmc_rbf_normalized"))
+        + f". {'None' if not any(mc.diverged.any() for mc in mcs.values()) else 'Some'} diverged"
+    )
+
+
+def _accuracy_table(v: Dict[str, Any]) -> str:
+    cells = v["cells"]
+    keys = sorted(cells)
+    out = [
+        "| | " + " | ".join(f"{n * 1e3:g} mm, {r:g} Hz" for n, r in keys) + " |",
+        "|---" * (len(keys) + 1) + "|",
+    ]
+
+    def median_max(errors: List[List[float]]) -> str:
+        return f"{max(np.median(e) for e in errors):.2f} / {max(np.max(e) for e in errors):.2f}"
+
+    for name in v["params"]:
+        out.append(
+            f"| {name.replace('_', ' ')} | " + " | ".join(median_max([cells[k]["error"][name]]) for k in keys) + " |"
+        )
+    worst = [median_max([cells[k]["error"][c] for c in v["coefficients"]]) for k in keys]
+    out.append(f"| {', '.join(v['coefficients'])} (worst) | " + " | ".join(worst) + " |")
+    return "\n".join(out)
+
+
+def _coverage(v: Dict[str, Any]) -> str:
+    cells = v["cells"].values()
+    return f"{sum(c['covered'] for c in cells)} times in {sum(c['of'] for c in cells)}"
+
+
+#: Table 4 of the paper as printed (not measured: the paper's columns beside ours).
+PAPER_PRINTED = {
+    "asmc_rbf": ("6.25e-5 m", "0.3 s", "0.0399e-4 %"),
+    "smc": ("6.66e-5 m", "0.3 s", "0.0401e-4 %"),
+}
+
+
+def _paper_table(v: Dict[str, Any]) -> str:
+    def ours(c: str) -> tuple:
+        m = v[c]
+        return (f"{sci(m.steady_state_error, 3)} m", f"{m.settling_time:.3g} s", f"{m.overshoot_percent:.3g} %*")
+
+    cols = [PAPER_PRINTED["asmc_rbf"], ours("asmc_rbf"), PAPER_PRINTED["smc"], ours("smc"), ours("smc_no_model")]
+    rows = ["steady-state error (max \\|e_x\\|, \\|e_y\\| for t ≥ 2 s)", "settling time (6 mm band)", "overshoot"]
+    out = [
+        "| | paper ASMC-RBF | ours ASMC-RBF | paper SMC | ours SMC (nominal model) | ours SMC (no model) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for i, label in enumerate(rows):
+        out.append(f"| {label} | " + " | ".join(col[i] for col in cols) + " |")
+    return "\n".join(out)
+
+
+def _sil_table(v: Dict[str, Any]) -> str:
+    labels = {
+        "smc": "SMC",
+        "asmc_rbf_normalized": "ASMC-RBF, normalised",
+        "asmc_rbf": "ASMC-RBF, paper",
+        "smc_no_model": "SMC, no model",
+    }
+    out = [
+        "| controller | ideal 1 kHz loop | firmware operating point | + PWM 1000 steps, 1 % samples lost |",
+        "|---|---|---|---|",
+    ]
+    for c, label in labels.items():
+        p = v["point"][c]
+        cells = [f"{sci(p[k][0])} ({sci(p[k][1])})" for k in ("ideal", "firmware", "harsh")]
+        if p["firmware"][0] <= 1e-3 and p["firmware"][1] <= 1e-2:  # the bounds it holds: in bold
+            cells[1] = f"**{cells[1]}**"
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def _exact_velocities(v: Dict[str, Any]) -> str:
+    sweep = v["sweeps"]["encoder_resolution"]
+    i = sweep.values.index(None)
+    smc, norm = sweep.position["smc"][i], sweep.position["asmc_rbf_normalized"][i]
+    return f"SMC reaches {sci(smc)} m and the normalised ASMC-RBF {sci(norm)} m"
+
+
+def _delay_cost(v: Dict[str, Any]) -> str:
+    sweep = v["sweeps"]["compute_delay"]
+    cost = {c: 100 * (sweep.position[c][-1] / sweep.position[c][0] - 1) for c in ("smc", "asmc_rbf_normalized")}
+    return f"{cost['smc']:.0f} % (SMC) and {cost['asmc_rbf_normalized']:.0f} % (normalised ASMC-RBF)"
+
+
+def _tuning_table(v: Dict[str, Any]) -> str:
+    out = [
+        "| controller | gains | median | p95 | max | chattering /s | energy |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    paper_p95: Dict[str, float] = {}
+    rows = [(r, "") for r in v["rows"]] + [(v["worst_case"], "tuned for the **max** over **32** plants")]
+    for i, (row, label) in enumerate(rows):
+        c, kind, median, p95, worst, _, chattering, energy, _, settings = row
+        unit = " m" if i == 0 else ""
+        if settings is None:
+            gains = "paper (Λ 25/25/58, η 20)" if c == "smc" else "paper"
+            paper_p95[c] = p95
+        else:
+            lam, eta = (float(np.ravel(settings[k])[0]) for k in ("surface.lambda", "surface.eta"))
+            gains = f"{label or 'tuned'} (Λ {lam:.4g}, η {eta:.1f})"
+        p95_cell = f"{sci(p95)}{unit}"
+        if settings is not None and p95 > paper_p95[c]:  # worse on held-out plants than the paper's gains
+            p95_cell = f"**{p95_cell}**"
+        out.append(
+            f"| `{c}` | {gains} | {sci(median)}{unit} | {p95_cell} | {sci(worst)}{unit} | "
+            f"{sci(chattering)} | {sci(energy)} |"
+        )
+    return "\n".join(out)
+
+
+def _tuning_seconds(v: Dict[str, Any]) -> str:
+    secs = [f"{r[8]:.0f}" for r in v["rows"] if r[8] is not None] + [f"{v['worst_case'][8]:.0f}"]
+    return f"{', '.join(secs[:-1])} and {secs[-1]} s"
+
+
+def size(n: int) -> str:
+    """Bytes as the pages print them: 101 KB, 3.5 MB (SI units, as ls -h --si)."""
+    return f"{n / 1e6:.1f} MB" if n >= 1e6 else f"{n / 1e3:.0f} KB"
+
+
+def _sizes(key: str) -> Callable[[Dict[str, Any]], str]:
+    return lambda v: size(v[key])
+
+
+def _far_start_table(v: Dict[str, Any]) -> str:
+    out = [
+        "| start offset | `smc` | `asmc_rbf` (paper) | `asmc_rbf_normalized` |",
+        "|---|---|---|---|",
+    ]
+    for i, (d, yaw) in enumerate(sources.FAR_STARTS):
+        label = ", ".join(([f"{d:g} m"] if d else ["0"]) + ([f"{yaw:g} rad"] if yaw else []))
+        m_, s_ = (" m", " s") if i == 0 else ("", "")
+        cells = []
+        for c in ("smc", "asmc_rbf", "asmc_rbf_normalized"):
+            m = v["runs"][(d, yaw, c)]
+            cells.append(f"{sci(m.steady_state_error)}{m_} / {m.settling_time:.2f}{s_}")
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def _far_reaching(v: Dict[str, Any]) -> str:
+    return f"{max(m.settling_time for m in v['runs'].values()):.1f} s"
+
+
+FIGURES: Dict[str, Figure] = {
+    "beyond.far_start": Figure(sources.far_start, _far_start_table),
+    "beyond.far_reaching": Figure(sources.far_start, _far_reaching),
+    "paper.table4": Figure(sources.paper_nominal, _paper_table),
+    "firmware.sil": Figure(sources.firmware_point, _sil_table),
+    "firmware.exact_velocities": Figure(sources.firmware_point, _exact_velocities),
+    "firmware.delay_cost": Figure(sources.firmware_point, _delay_cost),
+    "r2f.accuracy": Figure(sources.identification_accuracy, _accuracy_table),
+    "r2f.coverage": Figure(sources.identification_accuracy, _coverage),
+    "r2f.identified": Figure(sources.robot_identified, _r2f_errors),
+    "r2f.identify_seconds": Figure(sources.robot_identified, lambda v: f"{v['seconds']:.1f} s", "timing"),
+    "r2f.tuning_budget": Figure(sources.robot_tuned, lambda v: f"{v['n_plants']} plants, {v['candidates']} candidates"),
+    "r2f.tune_seconds": Figure(sources.robot_tuned, lambda v: f"{v['seconds']:.0f} s", "timing"),
+    "r2f.gains": Figure(sources.robot_tuned, lambda v: f"Λ {v['lambda']:.1f}, η {v['eta']:.1f}"),
+    "r2f.p95": Figure(sources.robot_tuned, lambda v: f"{mm(v['p95.before'], '.2g')} → {mm(v['p95.after'], '.2g')}"),
+    "r2f.in_loop": Figure(sources.robot_tuned, lambda v: mm(v["in_loop"], ".3g")),
+    "r2f.untuned": Figure(sources.robot_tuned, lambda v: mm(v["untuned_table1"], ".2g")),
+    "beyond.switching": Figure(sources.switching, _switching_table),
+    "beyond.mismatch": Figure(sources.robustness, _mismatch_table),
+    "beyond.monte_carlo": Figure(sources.robustness, _monte_carlo),
+}
+#: Sources too slow for the test run (> ~60 s together): rechecked with OMNISMC_DOC_FIGURES=all.
+SLOW: List[Callable[[], Dict[str, Any]]] = [sources.robot_tuned]
+
+
+def git(*args: str) -> str:
+    try:
+        return subprocess.run(
+            ["git", *args], cwd=sources.ROOT, capture_output=True, text=True, check=True
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def machine() -> str:
+    """The CPU model and its logical cores (from /proc/cpuinfo), as benches/benchmarks_page.py does."""
+    model, cores = "unknown CPU", 0
+    try:
+        for line in open("/proc/cpuinfo", encoding="utf-8"):
+            key, _, value = line.partition(":")
+            if key.strip() == "processor":
+                cores += 1
+            elif key.strip() == "model name":
+                model = value.strip()
+    except OSError:
+        pass
+    return f"{model}, {cores} cores" if cores else model
+
+
+def stamp(source: Callable[[], Dict[str, Any]]) -> str:
+    """Where and when a source's timings or sizes were measured; for a slow source, how to
+    recheck its deterministic figures."""
+    commit = git("rev-parse", "--short", "HEAD")
+    dirty = "+" if git("status", "--porcelain", "--untracked-files=no") else ""
+    text = f"measured on {machine()}, commit {commit}{dirty}, {datetime.date.today().isoformat()}"
+    if source in SLOW:
+        text += f"; rechecked by tests/python/test_doc_figures.py only with {SLOW_ENV}=all"
+    return f"({text})"
+
+
+def source_named(name: str) -> Callable[[], Dict[str, Any]]:
+    found = getattr(sources, name, None)
+    if found is None or not any(f.source is found for f in FIGURES.values()):
+        raise KeyError(f"no figure source named {name!r}")
+    return found  # type: ignore[no-any-return]
