@@ -1,4 +1,4 @@
-"""Regenerates or checks the measured figures of docs/*.md (docs/figures/registry.py).
+"""Regenerates or checks the measured figures of docs/*.md (docs/figures/doc_doc_registry.py).
 
     python docs/figures [--write] [--only SOURCE ...]
 
@@ -16,8 +16,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import markers  # noqa: E402
-import registry  # noqa: E402
+import doc_markers  # noqa: E402
+import doc_registry  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -25,23 +25,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--write", action="store_true", help="write the fresh figures into the pages")
     parser.add_argument("--only", nargs="+", metavar="SOURCE", help="run only these sources")
     args = parser.parse_args(argv)
-    chosen = [registry.source_named(n) for n in args.only] if args.only else None
+    chosen = [doc_registry.source_named(n) for n in args.only] if args.only else None
     fresh, stamps = {}, {}
-    for name, figure in registry.FIGURES.items():
+    for name, figure in doc_registry.FIGURES.items():
         if chosen is None or figure.source in chosen:
             fresh[name] = figure.text(figure.source())
-            stamps[figure.source.__name__] = registry.stamp(figure.source)
+            stamps[figure.source.__name__] = doc_registry.stamp(figure.source)
     if args.write:
-        for page in markers.PAGES:
-            path = markers.ROOT / page
+        for page in doc_markers.PAGES:
+            path = doc_markers.ROOT / page
             text = path.read_text(encoding="utf-8")
-            new = markers.fill(text, lambda kind, name: (stamps if kind == "stamp" else fresh).get(name))
+            new = doc_markers.fill(text, lambda kind, name: (stamps if kind == "stamp" else fresh).get(name))
             if new != text:
                 path.write_text(new, encoding="utf-8")
                 print(f"wrote {page}")
         return 0
-    checked = {n: t for n, t in fresh.items() if registry.FIGURES[n].kind == "checked"}
-    bad = markers.disagreements(markers.read_marks(), checked)
+    checked = {n: t for n, t in fresh.items() if doc_registry.FIGURES[n].kind == "checked"}
+    bad = doc_markers.disagreements(doc_markers.read_marks(), checked)
     print("\n".join(bad) or f"{len(checked)} figures agree with a fresh run")
     return 1 if bad else 0
 

@@ -17,67 +17,67 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "docs" / "figures"))
 
-import markers  # noqa: E402
-import registry  # noqa: E402
+import doc_markers  # noqa: E402
+import doc_registry  # noqa: E402
 
-MARKS = markers.read_marks()
+MARKS = doc_markers.read_marks()
 
 
 def test_every_marker_names_a_figure_and_every_figure_is_on_a_page() -> None:
-    stamps = {f.source.__name__ for f in registry.FIGURES.values()}
+    stamps = {f.source.__name__ for f in doc_registry.FIGURES.values()}
     unknown = [
         f"{m.page}: {m.kind} {m.name}"
         for m in MARKS
-        if m.name not in (stamps if m.kind == "stamp" else registry.FIGURES)
+        if m.name not in (stamps if m.kind == "stamp" else doc_registry.FIGURES)
     ]
     assert not unknown, f"markers naming no figure or source: {unknown}"
     shown = {m.name for m in MARKS if m.kind != "stamp"}
-    assert not set(registry.FIGURES) - shown, f"figures on no page: {sorted(set(registry.FIGURES) - shown)}"
+    assert not set(doc_registry.FIGURES) - shown, f"figures on no page: {sorted(set(doc_registry.FIGURES) - shown)}"
 
 
 def test_every_timing_size_or_slow_figure_carries_its_stamp() -> None:
     for m in MARKS:
         if m.kind == "stamp":
             continue
-        figure = registry.FIGURES[m.name]
-        if figure.kind == "checked" and figure.source not in registry.SLOW:
+        figure = doc_registry.FIGURES[m.name]
+        if figure.kind == "checked" and figure.source not in doc_registry.SLOW:
             continue
         stamps = [s for s in MARKS if s.kind == "stamp" and s.page == m.page and s.name == figure.source.__name__]
         assert stamps, f"{m.page}: figure {m.name} ({figure.kind}) has no stamp: {figure.source.__name__}"
-        assert all(markers.STAMP.search(s.printed) for s in stamps), (
+        assert all(doc_markers.STAMP.search(s.printed) for s in stamps), (
             f"{m.page}: {stamps[0].printed!r} lacks machine, commit or date"
         )
-        if figure.source in registry.SLOW:
-            assert all(registry.SLOW_ENV in s.printed for s in stamps), (
+        if figure.source in doc_registry.SLOW:
+            assert all(doc_registry.SLOW_ENV in s.printed for s in stamps), (
                 f"{m.page}: the stamp of {m.name} does not say it is slow"
             )
 
 
 def checked_sources() -> list:
-    everything = os.environ.get(registry.SLOW_ENV) == "all"
-    found = {registry.FIGURES[m.name].source for m in MARKS if m.kind != "stamp"}
-    chosen = [s for s in found if any(f.source is s and f.kind == "checked" for f in registry.FIGURES.values())]
-    return sorted((s for s in chosen if everything or s not in registry.SLOW), key=lambda s: s.__name__)
+    everything = os.environ.get(doc_registry.SLOW_ENV) == "all"
+    found = {doc_registry.FIGURES[m.name].source for m in MARKS if m.kind != "stamp"}
+    chosen = [s for s in found if any(f.source is s and f.kind == "checked" for f in doc_registry.FIGURES.values())]
+    return sorted((s for s in chosen if everything or s not in doc_registry.SLOW), key=lambda s: s.__name__)
 
 
 @pytest.mark.parametrize("source", checked_sources(), ids=lambda s: s.__name__)
 def test_the_pages_print_what_a_fresh_run_gives(source) -> None:
     values = source()
-    fresh = {n: f.text(values) for n, f in registry.FIGURES.items() if f.source is source and f.kind == "checked"}
-    bad = markers.disagreements(MARKS, fresh)
+    fresh = {n: f.text(values) for n, f in doc_registry.FIGURES.items() if f.source is source and f.kind == "checked"}
+    bad = doc_markers.disagreements(MARKS, fresh)
     assert not bad, "stale figures (python docs/figures --write --only " + source.__name__ + "):\n" + "\n".join(bad)
 
 
 def test_a_disagreement_names_page_figure_and_both_values() -> None:
     page = "docs/x.md"
     text = "error <!-- figure: a.b -->4.4e-5 m<!-- /figure --> and\n<!-- table: t -->\n\n| 1 |\n\n<!-- /table -->\n"
-    found = markers.marks(page, text)
+    found = doc_markers.marks(page, text)
     assert [(m.kind, m.name, m.printed) for m in found] == [("figure", "a.b", "4.4e-5 m"), ("table", "t", "| 1 |")]
-    assert markers.disagreements(found, {"a.b": "4.4e-5 m", "t": "| 1 |"}) == []
-    (line,) = markers.disagreements(found, {"a.b": "4.3e-5 m"})
+    assert doc_markers.disagreements(found, {"a.b": "4.4e-5 m", "t": "| 1 |"}) == []
+    (line,) = doc_markers.disagreements(found, {"a.b": "4.3e-5 m"})
     assert page in line and "a.b" in line and "'4.4e-5 m'" in line and "'4.3e-5 m'" in line
     # Filling writes the fresh text between the markers and keeps them, so a second fill is a no-op.
-    filled = markers.fill(text, lambda kind, name: {"a.b": "4.3e-5 m", "t": "| 2 |"}.get(name))
-    assert markers.fill(filled, lambda kind, name: {"a.b": "4.3e-5 m", "t": "| 2 |"}.get(name)) == filled
-    assert [m.printed for m in markers.marks(page, filled)] == ["4.3e-5 m", "| 2 |"]
+    filled = doc_markers.fill(text, lambda kind, name: {"a.b": "4.3e-5 m", "t": "| 2 |"}.get(name))
+    assert doc_markers.fill(filled, lambda kind, name: {"a.b": "4.3e-5 m", "t": "| 2 |"}.get(name)) == filled
+    assert [m.printed for m in doc_markers.marks(page, filled)] == ["4.3e-5 m", "| 2 |"]
     assert "\n<!-- table: t -->\n\n| 2 |\n\n<!-- /table -->\n" in filled

@@ -8,7 +8,7 @@ A measured number on a page sits between HTML comments that Markdown leaves out 
     <!-- /table -->
     <!-- stamp: SOURCE -->(measured on ..., commit ..., date)<!-- /stamp -->
 
-NAME is a figure of ``registry.FIGURES``; a stamp says where and when a source's timing or
+NAME is a figure of ``doc_registry.FIGURES``; a stamp says where and when a source's timing or
 size figures were measured (or that a slow source is rechecked only on request).
 """
 

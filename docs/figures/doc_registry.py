@@ -14,8 +14,8 @@ import subprocess
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List
 
+import doc_sources
 import numpy as np
-import sources
 
 SLOW_ENV = "OMNISMC_DOC_FIGURES"
 
@@ -228,7 +228,7 @@ def _far_start_table(v: Dict[str, Any]) -> str:
         "| start offset | `smc` | `asmc_rbf` (paper) | `asmc_rbf_normalized` |",
         "|---|---|---|---|",
     ]
-    for i, (d, yaw) in enumerate(sources.FAR_STARTS):
+    for i, (d, yaw) in enumerate(doc_sources.FAR_STARTS):
         label = ", ".join(([f"{d:g} m"] if d else ["0"]) + ([f"{yaw:g} rad"] if yaw else []))
         m_, s_ = (" m", " s") if i == 0 else ("", "")
         cells = []
@@ -243,35 +243,60 @@ def _far_reaching(v: Dict[str, Any]) -> str:
     return f"{max(m.settling_time for m in v['runs'].values()):.1f} s"
 
 
+def _laws_table(v: Dict[str, Any]) -> str:
+    out = ["| law | 1 m, 0.5 rad off | 0.3 m off | mismatch | nominal |", "|---|---|---|---|---|"]
+    for i, law in enumerate(doc_sources.LAWS):
+        errors = [v["errors"][(law, c)] for c in ("far", "off", "mismatch", "nominal")]
+        cells = [f"{sci(e)}{' m' if i == 0 else ''}" for e in errors]
+        # In bold: the case a law loses (over 1 mm) although it fixed the far start, and the
+        # chosen law's mismatch case (what the others trade away).
+        bold = [j for j, e in enumerate(errors) if errors[0] < 1e-3 < e]
+        if not doc_sources.LAWS[law]:  # the chosen law: its far start from 3 s too
+            cells[0] += f" ({sci(v['far_from_3s'])} from 3 s)"
+            bold.append(2)
+        cells = [f"**{c}**" if j in bold else c for j, c in enumerate(cells)]
+        out.append(f"| {law} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def _mismatch_kept(v: Dict[str, Any]) -> str:
+    chosen, before = (v["errors"][(law, "mismatch")] for law in list(doc_sources.LAWS)[::-1][:1] + ["as before"])
+    return f"{sci(chosen)} m against {sci(before)} m"
+
+
 FIGURES: Dict[str, Figure] = {
-    "beyond.far_start": Figure(sources.far_start, _far_start_table),
-    "beyond.far_reaching": Figure(sources.far_start, _far_reaching),
-    "paper.table4": Figure(sources.paper_nominal, _paper_table),
-    "firmware.sil": Figure(sources.firmware_point, _sil_table),
-    "firmware.exact_velocities": Figure(sources.firmware_point, _exact_velocities),
-    "firmware.delay_cost": Figure(sources.firmware_point, _delay_cost),
-    "r2f.accuracy": Figure(sources.identification_accuracy, _accuracy_table),
-    "r2f.coverage": Figure(sources.identification_accuracy, _coverage),
-    "r2f.identified": Figure(sources.robot_identified, _r2f_errors),
-    "r2f.identify_seconds": Figure(sources.robot_identified, lambda v: f"{v['seconds']:.1f} s", "timing"),
-    "r2f.tuning_budget": Figure(sources.robot_tuned, lambda v: f"{v['n_plants']} plants, {v['candidates']} candidates"),
-    "r2f.tune_seconds": Figure(sources.robot_tuned, lambda v: f"{v['seconds']:.0f} s", "timing"),
-    "r2f.gains": Figure(sources.robot_tuned, lambda v: f"Λ {v['lambda']:.1f}, η {v['eta']:.1f}"),
-    "r2f.p95": Figure(sources.robot_tuned, lambda v: f"{mm(v['p95.before'], '.2g')} → {mm(v['p95.after'], '.2g')}"),
-    "r2f.in_loop": Figure(sources.robot_tuned, lambda v: mm(v["in_loop"], ".3g")),
-    "r2f.untuned": Figure(sources.robot_tuned, lambda v: mm(v["untuned_table1"], ".2g")),
-    "beyond.switching": Figure(sources.switching, _switching_table),
-    "beyond.mismatch": Figure(sources.robustness, _mismatch_table),
-    "beyond.monte_carlo": Figure(sources.robustness, _monte_carlo),
+    "adaptation.laws": Figure(doc_sources.learning_laws, _laws_table),
+    "adaptation.mismatch_kept": Figure(doc_sources.learning_laws, _mismatch_kept),
+    "beyond.far_start": Figure(doc_sources.far_start, _far_start_table),
+    "beyond.far_reaching": Figure(doc_sources.far_start, _far_reaching),
+    "paper.table4": Figure(doc_sources.paper_nominal, _paper_table),
+    "firmware.sil": Figure(doc_sources.firmware_point, _sil_table),
+    "firmware.exact_velocities": Figure(doc_sources.firmware_point, _exact_velocities),
+    "firmware.delay_cost": Figure(doc_sources.firmware_point, _delay_cost),
+    "r2f.accuracy": Figure(doc_sources.identification_accuracy, _accuracy_table),
+    "r2f.coverage": Figure(doc_sources.identification_accuracy, _coverage),
+    "r2f.identified": Figure(doc_sources.robot_identified, _r2f_errors),
+    "r2f.identify_seconds": Figure(doc_sources.robot_identified, lambda v: f"{v['seconds']:.1f} s", "timing"),
+    "r2f.tuning_budget": Figure(
+        doc_sources.robot_tuned, lambda v: f"{v['n_plants']} plants, {v['candidates']} candidates"
+    ),
+    "r2f.tune_seconds": Figure(doc_sources.robot_tuned, lambda v: f"{v['seconds']:.0f} s", "timing"),
+    "r2f.gains": Figure(doc_sources.robot_tuned, lambda v: f"Λ {v['lambda']:.1f}, η {v['eta']:.1f}"),
+    "r2f.p95": Figure(doc_sources.robot_tuned, lambda v: f"{mm(v['p95.before'], '.2g')} → {mm(v['p95.after'], '.2g')}"),
+    "r2f.in_loop": Figure(doc_sources.robot_tuned, lambda v: mm(v["in_loop"], ".3g")),
+    "r2f.untuned": Figure(doc_sources.robot_tuned, lambda v: mm(v["untuned_table1"], ".2g")),
+    "beyond.switching": Figure(doc_sources.switching, _switching_table),
+    "beyond.mismatch": Figure(doc_sources.robustness, _mismatch_table),
+    "beyond.monte_carlo": Figure(doc_sources.robustness, _monte_carlo),
 }
 #: Sources too slow for the test run (> ~60 s together): rechecked with OMNISMC_DOC_FIGURES=all.
-SLOW: List[Callable[[], Dict[str, Any]]] = [sources.robot_tuned]
+SLOW: List[Callable[[], Dict[str, Any]]] = [doc_sources.robot_tuned]
 
 
 def git(*args: str) -> str:
     try:
         return subprocess.run(
-            ["git", *args], cwd=sources.ROOT, capture_output=True, text=True, check=True
+            ["git", *args], cwd=doc_sources.ROOT, capture_output=True, text=True, check=True
         ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -304,7 +329,7 @@ def stamp(source: Callable[[], Dict[str, Any]]) -> str:
 
 
 def source_named(name: str) -> Callable[[], Dict[str, Any]]:
-    found = getattr(sources, name, None)
+    found = getattr(doc_sources, name, None)
     if found is None or not any(f.source is found for f in FIGURES.values()):
         raise KeyError(f"no figure source named {name!r}")
     return found  # type: ignore[no-any-return]

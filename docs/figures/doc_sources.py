@@ -2,7 +2,7 @@
 same code as the example or study the page names) and returns its values by name.
 
 A source is deterministic (a seed, a fixed budget) unless it times something; its values are
-the numbers the figures in ``registry.py`` format. Sources are cached: a page's figures from one
+the numbers the figures in ``doc_doc_registry.py`` format. Sources are cached: a page's figures from one
 source cost one run.
 """
 
@@ -146,3 +146,38 @@ def far_start() -> Dict[str, Any]:
             )
             runs[(d, yaw, c)] = omnismc.simulate_metrics(sc)
     return {"runs": runs}
+
+
+#: docs/adaptation.md's learning laws (the normalised ASMC-RBF's ``controller.asmc_rbf``
+#: settings) and its cases (5 s runs, steady state from 2 s).
+LAWS = {
+    "as before": {"estimate_range": None},
+    "normalised gradient, band s₀ = 0.01 m/s": {"estimate_range": None, "adaptation_band": 0.01},
+    "normalised gradient, s₀ = 0.3 m/s": {"estimate_range": None, "adaptation_band": 0.3},
+    "e-modification σₑ = 10 /m": {"estimate_range": None, "e_modification": 10.0},
+    "band 0.1 + e-modification 10": {"estimate_range": None, "adaptation_band": 0.1, "e_modification": 10.0},
+    "**physical range of the estimates, κ = 5**": {},
+}
+
+
+@functools.cache
+def learning_laws() -> Dict[str, Any]:
+    """docs/adaptation.md's table: each law from 1 m and 0.5 rad off and from 0.3 m off under
+    ``input_limit = 68.24``, with the mismatch plant (``robustness.MISMATCH``) and on the
+    nominal one; the chosen law's far start also with the steady state from 3 s."""
+    from omnismc.studies.robustness import MISMATCH
+
+    cases = {
+        "far": {"initial_state": [1.3, 0.0, 0.5, 0, 0, 0], "input_limit": 68.24},
+        "off": {"initial_state": [0.6, 0.0, 0.0, 0, 0, 0], "input_limit": 68.24},
+        "mismatch": {"plant_params": omnismc.RobotParams().scaled(**MISMATCH)},
+        "nominal": {},
+    }
+    errors = {}
+    for law, settings in LAWS.items():
+        for case, kw in cases.items():
+            sc = omnismc.paper_scenario("asmc_rbf_normalized", **kw)
+            sc = sc.replace(controller={"asmc_rbf": settings}) if settings else sc
+            errors[(law, case)] = omnismc.simulate_metrics(sc).steady_state_error
+    far3 = omnismc.paper_scenario("asmc_rbf_normalized", metrics={"steady_state_from": 3.0}, **cases["far"])
+    return {"errors": errors, "far_from_3s": omnismc.simulate_metrics(far3).steady_state_error}
