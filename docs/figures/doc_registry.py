@@ -264,11 +264,55 @@ def _mismatch_kept(v: Dict[str, Any]) -> str:
     return f"{sci(chosen)} m against {sci(before)} m"
 
 
+def _short_segments(v: Dict[str, Any]) -> str:
+    """The median errors with 0.2 s segments over those with 0.5 s ones (mass, body inertia,
+    wheel inertia: the wheel friction's are near zero either way), lowest–highest over cells."""
+    cells = v["cells"]
+    ratios = [
+        np.median(err[n]) / np.median(cells[(noise, rate, m, 0.5)][n])
+        for (noise, rate, m, seg), err in cells.items()
+        if m == "output_error" and seg == 0.2
+        for n in ("mass", "body_inertia", "wheel_inertia")
+    ]
+    return f"{min(ratios):.1f}–{max(ratios):.1f} times"
+
+
+def _short_worst(v: Dict[str, Any]) -> str:
+    return f"{np.max(v['cells'][(5e-4, 200.0, 'output_error', 0.2)]['body_inertia']):.1f} %"
+
+
+def _equation_error(v: Dict[str, Any]) -> str:
+    ee = [err for (_, _, m, _), err in v["cells"].items() if m == "equation_error"]
+
+    def span(names: Any) -> str:
+        medians = [np.median(e[n]) for e in ee for n in names]
+        return f"{min(medians):.0f}–{max(medians):.0f} %"
+
+    return f"{span(v['coefficients'])} on the coefficients and {span(('mass', 'body_inertia'))}"
+
+
 FIGURES: Dict[str, Figure] = {
+    "r2f.short_segments": Figure(doc_sources.identification_variants, _short_segments),
+    "r2f.short_worst": Figure(doc_sources.identification_variants, _short_worst),
+    "r2f.equation_error": Figure(doc_sources.identification_variants, _equation_error),
     "adaptation.laws": Figure(doc_sources.learning_laws, _laws_table),
     "adaptation.mismatch_kept": Figure(doc_sources.learning_laws, _mismatch_kept),
     "beyond.far_start": Figure(doc_sources.far_start, _far_start_table),
     "beyond.far_reaching": Figure(doc_sources.far_start, _far_reaching),
+    **{
+        f"capi.{key}": Figure(doc_sources.c_library_sizes, _sizes(key), "size")
+        for key in (
+            "paper_firmware",
+            "paper_static",
+            "hosted_archive",
+            "firmware_archive",
+            "firmware_builtins",
+            "firmware_code",
+            "capi_object",
+        )
+    },
+    "beyond.tuning": Figure(doc_sources.tuning_study, _tuning_table),
+    "beyond.tuning_seconds": Figure(doc_sources.tuning_study, _tuning_seconds, "timing"),
     "paper.table4": Figure(doc_sources.paper_nominal, _paper_table),
     "firmware.sil": Figure(doc_sources.firmware_point, _sil_table),
     "firmware.exact_velocities": Figure(doc_sources.firmware_point, _exact_velocities),
@@ -290,7 +334,11 @@ FIGURES: Dict[str, Figure] = {
     "beyond.monte_carlo": Figure(doc_sources.robustness, _monte_carlo),
 }
 #: Sources too slow for the test run (> ~60 s together): rechecked with OMNISMC_DOC_FIGURES=all.
-SLOW: List[Callable[[], Dict[str, Any]]] = [doc_sources.robot_tuned]
+SLOW: List[Callable[[], Dict[str, Any]]] = [
+    doc_sources.robot_tuned,
+    doc_sources.tuning_study,
+    doc_sources.identification_variants,
+]
 
 
 def git(*args: str) -> str:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import importlib.util
+import subprocess
 import tempfile
 from pathlib import Path
 from typing import Any, Dict
@@ -129,6 +130,62 @@ def firmware_point() -> Dict[str, Any]:
     return {"point": report.point, "sweeps": {s.field: s for s in report.sweeps}}
 
 
+@functools.cache
+def tuning_study() -> Dict[str, Any]:
+    """docs/beyond.md's robust-tuning table: ``examples/python/tuning_study.py``'s rows (Λ and η
+    tuned for the p95 over 16 plants, 400 candidates, then 64 held-out plants) and the
+    normalised ASMC-RBF tuned for the max over 32 plants. Several minutes."""
+    study = example("tuning_study")
+    rows = []
+    for c in study.CONTROLLERS:
+        paper_row, tuned_row, _ = study.tune_and_hold_out(c)
+        rows += [paper_row, tuned_row]
+    _, worst_case, _ = study.tune_and_hold_out("asmc_rbf_normalized", n_plants=32, objective="max_steady_state_error")
+    return {"rows": rows, "worst_case": worst_case}
+
+
+def _code_and_data(path: Path) -> int:
+    """text + data bytes (``size -t``'s total line for an archive, its one line for a program)."""
+    out = subprocess.run(["size", "-t", str(path)], capture_output=True, text=True, check=True).stdout
+    text, data = out.strip().splitlines()[-1].split()[:2]
+    return int(text) + int(data)
+
+
+@functools.cache
+def c_library_sizes() -> Dict[str, Any]:
+    """docs/robot-to-firmware.md's library sizes: ``capi/install.sh --firmware`` into a
+    temporary prefix (a release build), then ``examples/c/paper.c`` linked against the hosted
+    and the firmware archive as ``examples/c/cmake.sh`` does (Release: -O3). Bytes."""
+    with tempfile.TemporaryDirectory(prefix="omnismc-sizes-") as tmp:
+        prefix = Path(tmp) / "prefix"
+        subprocess.run(["bash", str(ROOT / "capi" / "install.sh"), "--prefix", str(prefix), "--firmware"], check=True)
+        lib = prefix / "lib"
+        programs = {}
+        for name, archive, system in (
+            ("static", "libomnismc.a", ["-lm", "-lpthread", "-ldl"]),
+            ("firmware", "libomnismc_firmware.a", ["-lm"]),
+        ):
+            exe = Path(tmp) / f"paper_{name}"
+            cmd = ["cc", "-O3", "-DNDEBUG", "-std=c11", f"-I{prefix / 'include'}", str(ROOT / "examples/c/paper.c")]
+            subprocess.run([*cmd, str(lib / archive), *system, "-o", str(exe)], check=True)
+            programs[name] = _code_and_data(exe)
+        firmware = lib / "libomnismc_firmware.a"
+        members = subprocess.run(["ar", "tv", str(firmware)], capture_output=True, text=True, check=True).stdout
+        builtins = sum(int(line.split()[2]) for line in members.splitlines() if "compiler_builtins" in line)
+        with tempfile.TemporaryDirectory() as unpack:
+            subprocess.run(["ar", "x", str(firmware)], cwd=unpack, check=True)
+            own = sum(_code_and_data(p) for p in Path(unpack).glob("omnismc_capi*.o"))
+        return {
+            "hosted_archive": (lib / "libomnismc.a").stat().st_size,
+            "firmware_archive": firmware.stat().st_size,
+            "firmware_builtins": builtins,
+            "firmware_code": _code_and_data(firmware),
+            "capi_object": own,
+            "paper_firmware": programs["firmware"],
+            "paper_static": programs["static"],
+        }
+
+
 #: docs/beyond.md's far starts: (position offset m along x, heading offset rad) from the
 #: circle's start pose (0.3, 0, 0).
 FAR_STARTS = [(d, yaw) for d in (0.0, 0.1, 0.3, 1.0) for yaw in (0.0, 0.5)]
@@ -181,3 +238,20 @@ def learning_laws() -> Dict[str, Any]:
             errors[(law, case)] = omnismc.simulate_metrics(sc).steady_state_error
     far3 = omnismc.paper_scenario("asmc_rbf_normalized", metrics={"steady_state_from": 3.0}, **cases["far"])
     return {"errors": errors, "far_from_3s": omnismc.simulate_metrics(far3).steady_state_error}
+
+
+@functools.cache
+def identification_variants() -> Dict[str, Any]:
+    """docs/robot-to-firmware.md's comparisons beside the accuracy table: the same logs
+    identified by output error on 0.2 s segments and by equation error (the yardstick), as
+    ``examples/python/identification_accuracy.py`` does, and by output error on 0.5 s segments
+    for the ratios. Median |error| % per cell and name, and the 0.2 s segments' largest. Minutes."""
+    acc = example("identification_accuracy")
+    cells = {}
+    for rate in (100.0, 200.0, 500.0):
+        clean = simulate_experiment(acc.ROBOT, duration=30.0, rate=rate, noise=0.0, seed=0)
+        for noise in (5e-5, 5e-4):
+            for method, segment in (("output_error", 0.2), ("output_error", 0.5), ("equation_error", 0.2)):
+                err, _, _, _ = acc.identify_cell(clean, noise, method, segment, 5)
+                cells[(noise, rate, method, segment)] = err
+    return {"cells": cells, "params": acc.PARAMS, "coefficients": COEFFICIENTS}

@@ -21,34 +21,55 @@ SPACE = {"surface.lambda": (5.0, 100.0), "surface.eta": (5.0, 60.0)}
 CONTROLLERS = ["smc", "asmc_rbf", "asmc_rbf_normalized"]
 
 
+def tune_and_hold_out(
+    controller: str, n_plants: int = 16, objective: str = "p95_steady_state_error", max_evaluations: int = 400
+) -> tuple:
+    """Λ and η of ``controller`` tuned for ``objective`` over ``n_plants`` plants (seed 0), then
+    the paper's and the tuned gains on 64 held-out plants (seed 12345). Returns the two rows
+    (controller, label, median, p95, max m, diverged, chattering /s and energy medians, tuning
+    s, settings) and the tuning."""
+    base = omnismc.paper_scenario(controller, t_end=3.0)
+    t0 = time.perf_counter()
+    r = omnismc.tune(
+        base,
+        SPACE,
+        PERTURB,
+        n_plants=n_plants,
+        seed=0,
+        max_evaluations=max_evaluations,
+        objective=objective,
+        progress=False,
+    )
+    seconds = time.perf_counter() - t0
+    rows = []
+    for label, sc in (("paper", base), ("tuned", r.best)):
+        mc = omnismc.monte_carlo(sc, 64, perturb=PERTURB, seed=12345, progress=False)
+        e = mc.metrics["steady_state_error"]
+        rows.append(
+            (
+                controller,
+                label,
+                np.median(e),
+                np.percentile(e, 95),
+                np.max(e),
+                int(mc.diverged.sum()),
+                np.median(mc.metrics["chattering"]),
+                np.median(mc.metrics["control_energy"]),
+                seconds if label == "tuned" else None,
+                r.settings if label == "tuned" else None,
+            )
+        )
+    return rows[0], rows[1], r
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--out", default="docs")
     args = parser.parse_args()
     rows, tunings = [], {}
     for c in CONTROLLERS:
-        base = omnismc.paper_scenario(c, t_end=3.0)
-        t0 = time.perf_counter()
-        r = omnismc.tune(base, SPACE, PERTURB, n_plants=16, seed=0, max_evaluations=400, progress=False)
-        seconds = time.perf_counter() - t0
-        tunings[c] = r
-        for label, sc in (("paper", base), ("tuned", r.best)):
-            mc = omnismc.monte_carlo(sc, 64, perturb=PERTURB, seed=12345, progress=False)
-            e = mc.metrics["steady_state_error"]
-            rows.append(
-                (
-                    c,
-                    label,
-                    np.median(e),
-                    np.percentile(e, 95),
-                    np.max(e),
-                    int(mc.diverged.sum()),
-                    np.median(mc.metrics["chattering"]),
-                    np.median(mc.metrics["control_energy"]),
-                    seconds if label == "tuned" else None,
-                    r.settings if label == "tuned" else None,
-                )
-            )
+        paper_row, tuned_row, tunings[c] = tune_and_hold_out(c)
+        rows += [paper_row, tuned_row]
     print(
         f"{'controller':<21} {'gains':<6} {'median m':>9} {'p95 m':>9} {'max m':>9} {'div':>4} "
         f"{'chatter /s':>11} {'energy':>8} {'tuning s':>9}"
