@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from itertools import zip_longest
 from pathlib import Path
 from typing import Callable, Dict, List
 
@@ -75,11 +76,20 @@ def words(text: str) -> str:
 
 def disagreements(found: List[Mark], fresh: Dict[str, str]) -> List[str]:
     """One line per figure whose page shows other digits than a fresh run prints: page,
-    figure, printed and fresh values."""
+    figure, printed and fresh values (for a table, the rows that differ)."""
     out = []
     for m in found:
-        if m.kind != "stamp" and m.name in fresh and words(m.printed) != words(fresh[m.name]):
-            out.append(
-                f"{m.page}: figure {m.name}: the page prints {words(m.printed)!r}, a fresh run {words(fresh[m.name])!r}"
+        if m.kind == "stamp" or m.name not in fresh:
+            continue
+        page, run = words(m.printed), words(fresh[m.name])
+        if page == run:
+            continue
+        if m.kind == "table":
+            rows = list(zip_longest(page.splitlines(), run.splitlines(), fillvalue="(none)"))
+            shown = "; ".join(
+                f"row {i}: the page prints {a!r}, a fresh run {b!r}" for i, (a, b) in enumerate(rows) if a != b
             )
+            out.append(f"{m.page}: table {m.name}: {shown}")
+        else:
+            out.append(f"{m.page}: figure {m.name}: the page prints {page!r}, a fresh run {run!r}")
     return out

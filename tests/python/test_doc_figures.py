@@ -76,6 +76,8 @@ def test_a_disagreement_names_page_figure_and_both_values() -> None:
     assert doc_markers.disagreements(found, {"a.b": "4.4e-5 m", "t": "| 1 |"}) == []
     (line,) = doc_markers.disagreements(found, {"a.b": "4.3e-5 m"})
     assert page in line and "a.b" in line and "'4.4e-5 m'" in line and "'4.3e-5 m'" in line
+    (row,) = doc_markers.disagreements(found, {"t": "| 2 |"})
+    assert row == f"{page}: table t: row 0: the page prints '| 1 |', a fresh run '| 2 |'"
     # Filling writes the fresh text between the markers and keeps them, so a second fill is a no-op.
     filled = doc_markers.fill(text, lambda kind, name: {"a.b": "4.3e-5 m", "t": "| 2 |"}.get(name))
     assert doc_markers.fill(filled, lambda kind, name: {"a.b": "4.3e-5 m", "t": "| 2 |"}.get(name)) == filled
