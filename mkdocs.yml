@@ -1,6 +1,8 @@
 # The documentation site: `pip install -e '.[docs]' && mkdocs build --strict` (CI runs it; the
 # gallery's figures are drawn by the build, docs/hooks/gallery.py). The built site/ works from
-# the folder, without a network (the offline plugin; no asset from a CDN).
+# the folder, without a network (the offline plugin; no asset from a CDN). The pages' measured figures
+# sit between HTML-comment markers that `python docs/figures --write` fills (docs/figures/, not part of
+# the site); tests/python/test_doc_figures.py checks them.
 site_name: omnismc
 site_description: Adaptive sliding-mode control with RBF networks for a three-wheeled omnidirectional robot
 # No site_url: the project has no public address yet. The offline plugin needs none.
