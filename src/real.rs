@@ -42,6 +42,9 @@ pub trait Scalar:
     /// Eight runs of this scalar side by side.
     type Lanes: Real<Scalar = Self, Mask = Mask8, Wide = F64x8>;
 
+    /// The type's name, `"f64"` or `"f32"` (what a run's outcome says it ran in).
+    const NAME: &'static str;
+
     /// Eight values as lanes (a move).
     fn lanes(values: [Self; 8]) -> Self::Lanes;
 
@@ -149,6 +152,7 @@ impl Real for f64 {
 
 impl Scalar for f64 {
     type Lanes = F64x8;
+    const NAME: &'static str = "f64";
 
     #[inline(always)]
     fn lanes(values: [f64; 8]) -> F64x8 {
@@ -210,6 +214,7 @@ impl Real for f32 {
 
 impl Scalar for f32 {
     type Lanes = F32x8;
+    const NAME: &'static str = "f32";
 
     #[inline(always)]
     fn lanes(values: [f32; 8]) -> F32x8 {

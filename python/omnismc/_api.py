@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _animation, _core, _overview
-from ._args import flag
+from ._args import flag, refuse
 from ._extras import optional, require
 from .errors import DivergenceError, ParameterError, ShortRunWarning, user_stacklevel
 
@@ -191,6 +191,9 @@ class SimResult:
     - ``failure``: Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``).
     - ``lanes_isa``: The instruction set of the SIMD lanes it ran in (``"avx512"``, ``"avx2"`` or
       ``"baseline"``; see :func:`omnismc.lanes_info`), None when it ran alone.
+    - ``precision``: The floating-point type its plant, controller and integration ran in, as the
+      Rust core reports it: ``"f64"`` (:func:`simulate`, and batches with ``precision="exact"``,
+      ``"fast"`` or ``"one_by_one"``) or ``"f32"`` (every run of a ``precision="f32"`` batch).
     """
 
     scenario: Scenario
@@ -206,6 +209,7 @@ class SimResult:
     metrics: Metrics
     failure: Optional[DivergenceError] = None
     lanes_isa: Optional[str] = None
+    precision: str = "f64"
 
     #: Names of the state components, in the order of ``state``'s columns.
     state_labels = ("x", "y", "phi", "vx", "vy", "omega")
@@ -340,7 +344,14 @@ def _result(scenario: Scenario, raw: Dict[str, Any]) -> SimResult:
         k: raw[k] for k in ("t", "state", "reference", "measured", "error", "control", "sliding", "estimate", "weights")
     }
     metrics = Metrics._from_dict(raw["metrics"])
-    result = SimResult(scenario=scenario, metrics=metrics, failure=failure, lanes_isa=raw.get("lanes_isa"), **arrays)
+    result = SimResult(
+        scenario=scenario,
+        metrics=metrics,
+        failure=failure,
+        lanes_isa=raw.get("lanes_isa"),
+        precision=raw["precision"],
+        **arrays,
+    )
     if failure is not None:
         failure.result = result
     return result
@@ -489,15 +500,19 @@ def simulate_batch(
     speed only: every instruction set gives the same bits. Each result's ``lanes_isa`` says
     which ran.
 
-    What ``"f32"`` gives: with a boundary layer (``tanh`` or ``saturation`` switching) each
-    run's figures within 1 % of f64's. With sign switching (the paper's) a single run's
-    steady-state error is chaotic at the 1e-4 m level, so one run in f32 can differ from its f64
-    twin by tens of percent; the statistics of a sweep agree: the median and the 95th
-    percentile over 64 or more plants within 3 % (the gaps measured: docs/benchmarks.md, "SIMD
-    lanes"). Use it for sweeps, not to compare single runs. A scenario that forms a lane group of
-    its own runs as a single f32 run (``expf``, ``sinf`` and ``cosf`` where lanes take ``exp_f32``,
-    Cephes' ``expf``, and the f64 ``sin_cos`` rounded): how the scenarios group can move an f32 run
-    by float rounding.
+    What ``"f32"`` gives: every scenario runs in the f32 lanes (a group of one fills one lane, so
+    that an f32 run is the same alone or grouped), and each result's ``precision`` says
+    ``"f32"``. A scenario the f32 lanes cannot run (a drifting plant, a software-in-the-loop
+    sensor: ``encoder_resolution``, ``heading_wrap``, ``sensor_dropout``), and a Python
+    ``controller`` or ``reference``, are refused with :class:`omnismc.ParameterError` at
+    ``precision`` before any run. Its tracking figures differ from f64's by float rounding, which
+    no percentage bounds where a controller tracks to a few f32 ulps of the position (one ulp is
+    3e-8 m on the paper's 0.3 m circle): with a boundary layer (``tanh``, ``saturation``) the
+    steady-state error moved by at most 7 ulps, which is +23 % of the nominal SMC's 2.5e-7 m;
+    under sign switching (the paper's) the chattering amplifies it, to 16 ulps plus up to 41 % of
+    a single run's error. The measured table and the bounds the tests hold: docs/benchmarks.md
+    ("f32 accuracy"). Use it for sweeps whose errors are far above 1e-6 m, not to compare single
+    runs.
     The first diverging scenario raises its :class:`omnismc.DivergenceError`: its message and
     ``index`` name the scenario, its ``results`` hold every run of the batch (the others
     complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``
@@ -531,6 +546,18 @@ def lanes_info() -> Dict[str, Any]:
     return _core.lanes_info()
 
 
+def _refuse_f32_in_python(precision: Any, controller: Any, reference: Any) -> None:
+    """A Python ``controller`` or ``reference`` runs one by one in f64: refused with ``"f32"``
+    (at ``precision``) rather than run in f64 under an f32 batch's name."""
+    if precision == "f32" and (controller is not None or reference is not None):
+        which = "controller" if controller is not None else "reference"
+        raise refuse(
+            "precision",
+            precision,
+            f'"exact" or "one_by_one" with a Python {which}: it runs one by one in f64, not in the f32 lanes',
+        )
+
+
 def _batch(
     scenarios: Any,
     threads: Optional[int],
@@ -542,6 +569,7 @@ def _batch(
     lanes_isa: Optional[str] = None,
 ) -> List[SimResult]:
     """:func:`simulate_batch` without its warning (for the package's own batches)."""
+    _refuse_f32_in_python(precision, controller, reference)
     if controller is not None or reference is not None:
         if isinstance(scenarios, (str, bytes, Scenario)):
             _core.simulate_batch(cast(Any, scenarios))  # raises the ParameterError naming the argument

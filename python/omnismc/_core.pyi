@@ -217,6 +217,7 @@ class Stepper:
     def done(self) -> bool:
         """Whether the scenario's `t_end` is reached."""
 
+#: The result dict: the trace arrays, "metrics", "failure" and "precision" ("f64": a single run).
 def simulate(
     scenario: Scenario,
     trace: bool = True,
@@ -224,6 +225,10 @@ def simulate(
     controller: Any = None,
     reference: Optional[Callable[[float], Any]] = None,
 ) -> dict[str, Any]: ...
+
+#: Each result dict, as ``simulate``'s, has "precision": the floating-point type the run ran
+#: in, "f64" or "f32" (every run of a precision="f32" batch; a scenario the f32 lanes cannot
+#: run is refused at ``precision``), and "lanes_isa" (None when it ran alone).
 def simulate_batch(
     scenarios: Sequence[Scenario],
     threads: Optional[int] = None,

@@ -8,7 +8,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _batch, _warn_short
+from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _batch, _refuse_f32_in_python, _warn_short
 from ._args import flag as _flag
 from ._args import whole as _whole
 from ._extras import optional, require
@@ -33,7 +33,9 @@ class MonteCarloResult:
     holds the sampled constant offsets (n, 3) and ``seeds`` the noise seeds (n,), all distinct.
     ``results`` holds the runs' traces when asked for; ``lanes_isa`` the instruction sets the
     SIMD lanes ran with (sorted; empty when every run went alone: see
-    :func:`omnismc.lanes_info`)."""
+    :func:`omnismc.lanes_info`); ``precision`` the floating-point types the runs ran in, as each
+    run's :attr:`omnismc.SimResult.precision` (sorted: ``("f32",)`` for a sweep with
+    ``precision="f32"``, ``("f64",)`` otherwise)."""
 
     metrics: Dict[str, np.ndarray]
     diverged: np.ndarray
@@ -44,6 +46,7 @@ class MonteCarloResult:
     results: Optional[List[SimResult]] = field(default=None, repr=False)
     completed: Optional[np.ndarray] = None
     lanes_isa: Tuple[str, ...] = ()
+    precision: Tuple[str, ...] = ()
 
     def to_dict(self) -> Dict[str, np.ndarray]:
         """A column per quantity (name → array, a row per run), as :meth:`to_pandas` and ``omnismc sweep
@@ -145,23 +148,20 @@ def monte_carlo(
     ``executor.submit`` (any :class:`concurrent.futures.Executor`, e.g.
     ``dask.distributed.Client.get_executor()``), or through ``map(fn, chunks)`` (e.g. a Ray pool's
     ``map``), or, with neither, in this process on ``threads`` threads. The results are identical
-    whichever way and on any number of threads; with ``"exact"`` and ``"fast"`` whatever the
-    chunk size too, with ``"f32"`` not quite (see below). ``progress`` shows a tqdm bar when tqdm is
-    installed and there is more than one chunk. ``controller``: your own, as for
+    whichever way, on any number of threads and whatever the chunk size. ``progress`` shows a
+    tqdm bar when tqdm is installed and there is more than one chunk. ``controller``: your own, as for
     :func:`omnismc.simulate` (it must pickle to go to an executor's workers).
 
     The runs of a chunk step together in SIMD lanes, 8 at a time, with ``precision`` as for
     :func:`omnismc.simulate_batch`: ``"exact"`` (the default) gives every run bit for bit as
     :func:`omnismc.simulate` would, as does ``"fast"`` (now the same), ``"f32"`` trades that for
-    speed. With
-    ``"f32"`` under sign switching, expect the sweep's statistics (the median and 95th percentile
-    of a metric over 64 or more plants) within 3 % of f64's, not each run's: a single run's
-    steady-state error is chaotic at the 1e-4 m level and can differ by tens of percent; with
-    ``tanh`` or ``saturation`` switching each run is within 1 %. An f32 run alone (a chunk's
-    last, a group of one) takes ``expf``, ``sinf`` and ``cosf`` where a lane takes ``exp_f32``
-    (Cephes' ``expf``) and the f64 ``sin_cos`` rounded, so
-    ``chunk_size`` can move an f32 run by float rounding (docs/benchmarks.md, "SIMD lanes"),
-    not the threads or the executor. ``lanes_isa`` names the lanes' instruction set as for
+    speed: every run in the f32 lanes (a chunk's last group of one too), its tracking figures a
+    few f32 ulps of the position from f64's with a boundary layer, tens of ulps and of percent
+    under sign switching (the measured table: docs/benchmarks.md, "f32 accuracy"); a drifting
+    plant, a software-in-the-loop sensor or a Python ``controller`` is refused with it (at
+    ``precision``, before any run). The result's ``precision`` names the precisions the runs
+    ran in. Neither the chunk size nor the threads nor the executor moves an f32 run.
+    ``lanes_isa`` names the lanes' instruction set as for
     :func:`omnismc.simulate_batch` (on an executor's workers it must run on theirs); the result's
     ``lanes_isa`` says which ran.
 
@@ -212,6 +212,7 @@ def monte_carlo(
             value=precision,
             expected=f"one of {_core.PRECISIONS}",
         )
+    _refuse_f32_in_python(precision, controller, None)
     if lanes_isa is not None:
         _core.simulate_batch([], lanes_isa=lanes_isa)  # the core's rules: a ParameterError naming it
     need = n * BYTES_PER_RUN
@@ -249,6 +250,7 @@ def monte_carlo(
     completed = np.zeros(n, dtype=bool)
     results: Optional[List[SimResult]] = [] if trajectories else None
     isas: set[str] = set()
+    precisions: set[str] = set()
 
     def store(k: int, runs: List[SimResult]) -> None:
         lo, hi = bounds[k]
@@ -264,6 +266,7 @@ def monte_carlo(
         for j, run in zip(range(lo, hi), runs):
             if run.lanes_isa is not None:
                 isas.add(run.lanes_isa)
+            precisions.add(run.precision)
             failed = run.failure is not None
             diverged[j] = failed
             completed[j] = True
@@ -291,6 +294,7 @@ def monte_carlo(
             results=results,
             completed=completed,
             lanes_isa=tuple(sorted(isas)),
+            precision=tuple(sorted(precisions)),
         )
 
     bar = None

@@ -154,20 +154,29 @@ fn outcome_dict<'py>(
                 .into_any(),
         );
     }
-    let d = result_dict(py, arrays, &outcome.metrics, outcome.error)?;
+    let d = result_dict(
+        py,
+        arrays,
+        &outcome.metrics,
+        outcome.error,
+        outcome.arithmetic,
+    )?;
     d.set_item("lanes_isa", outcome.lanes.map(Isa::name))?;
     Ok(d)
 }
 
-/// The result dict of a run: its trace arrays (in the order of `TRACE_FIELDS`), metrics and
-/// failure (see `outcome_dict`).
+/// The result dict of a run: its trace arrays (in the order of `TRACE_FIELDS`), metrics,
+/// failure (see `outcome_dict`) and "precision", the floating-point type it ran in ("f64", or
+/// "f32" in the f32 lanes: `Outcome::arithmetic`).
 fn result_dict<'py>(
     py: Python<'py>,
     arrays: Vec<Bound<'py, PyAny>>,
     metrics: &Metrics,
     error: Option<Error>,
+    arithmetic: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    d.set_item("precision", arithmetic)?;
     for ((field, _), a) in TRACE_FIELDS.iter().zip(arrays) {
         d.set_item(key(field), a)?;
     }
@@ -225,7 +234,8 @@ fn simulate_traced<'py>(
             None => Ok(a.into_any()),
         })
         .collect::<PyResult<Vec<_>>>()?;
-    result_dict(py, arrays, &recorded.metrics, recorded.error)
+    // A single run: `f64`, as every run outside the f32 lanes.
+    result_dict(py, arrays, &recorded.metrics, recorded.error, "f64")
 }
 
 fn warn_if_tight(py: Python<'_>, s: &ValidScenario) -> PyResult<()> {
@@ -394,7 +404,8 @@ fn asked_isa(py: Python<'_>, lanes_isa: Option<&Bound<'_, PyAny>>) -> PyResult<O
 /// compatible ones in lanes with `precision` ("exact", "fast", "f32", or "one_by_one": one by
 /// one) on the instruction set `lanes_isa` (None: `OMNISMC_LANES_ISA`'s, else the fastest
 /// measured); a list of results as `simulate` gives, in input order, each with "lanes_isa" (the
-/// instruction set of its lanes, None when it ran alone).
+/// instruction set of its lanes, None when it ran alone) and "precision" ("f64" or "f32"). With
+/// "f32" every scenario runs in the f32 lanes; one they cannot run is refused at `precision`.
 #[pyfunction]
 #[pyo3(signature = (scenarios, threads=None, trace=true, precision=None, lanes_isa=None))]
 fn simulate_batch<'py>(
@@ -469,6 +480,7 @@ fn simulate_batch<'py>(
     .map_err(|e| match e {
         BatchError::Refused(e) => errors::core(py, "", e),
         BatchError::Isa(e) => errors::parameter(py, &e.into()),
+        BatchError::Precision(e) => errors::parameter(py, &e),
         BatchError::ThreadPool(e) => {
             errors::simulation(py, format!("could not start the thread pool: {e}"))
         }

@@ -10,7 +10,7 @@ use super::run::{Outcome, ValidScenario};
 use super::sil::ScenarioSensor;
 #[cfg(feature = "parallel")]
 use super::trace::MAX_TRACE_ROWS;
-use super::Scenario;
+use super::{AnyController, Input, ParameterError, Scenario};
 use crate::error::Error;
 #[cfg(feature = "parallel")]
 use crate::error::Expected;
@@ -29,10 +29,10 @@ pub enum Precision {
     /// name is kept so that batches that ask for it keep working).
     Fast,
     /// Lanes in `f32` (plant, controller and integration; time, reference, noise and metrics
-    /// in `f64`). With a boundary layer each run's figures stay within 1 % of f64's; under sign
-    /// switching a single run's steady-state error is chaotic at the 1e-4 m level and can differ
-    /// by tens of percent, while a sweep's median and 95th percentile over 64 or more plants
-    /// stay within 3 % (tests/python/test_lanes.py).
+    /// in `f64`), every scenario of the batch (a group of one fills one lane; scenarios the
+    /// lanes cannot run are refused: [`check_precision`]). How far its tracking figures are
+    /// from `f64`'s is measured, not bounded by a percentage: docs/benchmarks.md ("f32
+    /// accuracy", `benches/f32_accuracy.py`).
     F32,
     /// One run after another, no lanes (what a batch did before lanes; for comparison).
     OneByOne,
@@ -80,7 +80,8 @@ impl LaneSettings {
     /// The instruction set `items` (from [`plan`]) run their lanes with: none is chosen (and
     /// nothing measured) when no item forms lanes.
     fn isa_for(&self, items: &[Vec<usize>]) -> Result<Isa, IsaError> {
-        if self.precision == Precision::OneByOne || items.iter().all(|i| i.len() < 2) {
+        let lone = self.precision != Precision::F32 && items.iter().all(|i| i.len() < 2);
+        if self.precision == Precision::OneByOne || lone {
             return Ok(self.isa.unwrap_or(Isa::Baseline));
         }
         lanes_path(self.precision, self.isa).map(|p| p.isa)
@@ -108,11 +109,56 @@ impl ValidScenario {
     fn lane_ready(&self) -> bool {
         self.plant.drift.is_none() && !matches!(self.sensor, ScenarioSensor::Sil(_))
     }
+
+    /// Why this scenario cannot run in [`Precision::F32`] (`None`: it can). Only the `f32`
+    /// lanes run `f32`, so a scenario they cannot take is refused rather than run in `f64`.
+    pub fn f32_refusal(&self) -> Option<&'static str> {
+        if self.plant.drift.is_some() {
+            return Some("its true plant drifts (drift), which the f32 lanes do not run");
+        }
+        if matches!(self.sensor, ScenarioSensor::Sil(_)) {
+            return Some(
+                "its software-in-the-loop sensor (encoder_resolution, heading_wrap or \
+                 sensor_dropout) runs only in f64",
+            );
+        }
+        let fits = match self.controller {
+            AnyController::Smc(c) => c.cast::<f32>().is_ok(),
+            AnyController::AsmcRbf(c) => c.cast::<f32>().is_ok(),
+        };
+        if !fits || self.plant.initial.params().cast::<f32>().is_err() {
+            return Some("its controller or plant holds a value beyond f32's range");
+        }
+        None
+    }
+}
+
+/// Refuses a batch that `precision` cannot run as asked, before any work: with
+/// [`Precision::F32`], a scenario that cannot run in `f32` ([`ValidScenario::f32_refusal`]),
+/// at `precision`, naming the scenario (`scenarios[i]`) and why.
+pub fn check_precision(
+    scenarios: &[ValidScenario],
+    precision: Precision,
+) -> Result<(), ParameterError> {
+    if precision != Precision::F32 {
+        return Ok(());
+    }
+    for (i, s) in scenarios.iter().enumerate() {
+        if let Some(why) = s.f32_refusal() {
+            return Err(ParameterError::new(
+                "precision",
+                Input::Str("f32".into()),
+                std::format!("\"exact\" or \"one_by_one\" for a batch with scenarios[{i}]: {why}"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Work items of a batch: groups of at most [`LANES`] compatible scenarios (indices into the
 /// batch), and the scenarios that run alone. Deterministic: a scenario's group depends only on
-/// the batch.
+/// the batch. With [`Precision::F32`] a group of one runs in lanes too (one lane filled): an
+/// `f32` run is the same whether it is grouped or not.
 pub(super) fn plan(scenarios: &[ValidScenario], precision: Precision) -> Vec<Vec<usize>> {
     let mut groups: Vec<(Scenario, Vec<usize>)> = Vec::new();
     let mut items = Vec::new();
@@ -137,15 +183,18 @@ pub(super) fn plan(scenarios: &[ValidScenario], precision: Precision) -> Vec<Vec
 /// `precision`'s maths (see
 #[cfg_attr(feature = "parallel", doc = "[`run_batch`](super::run_batch),")]
 #[cfg_attr(not(feature = "parallel"), doc = "`run_batch` (feature `parallel`),")]
-/// which spreads the same work over a thread pool); results in input order. Refused when the
-/// instruction set asked for (by `settings` or `OMNISMC_LANES_ISA`) does not run here.
+/// which spreads the same work over a thread pool); results in input order. Refused, before any
+/// work, when the instruction set asked for (by `settings` or `OMNISMC_LANES_ISA`) does not run
+/// here (at `lanes_isa` or `OMNISMC_LANES_ISA`), or when the precision cannot run a scenario
+/// ([`check_precision`]).
 pub fn run_lanes(
     scenarios: &[ValidScenario],
     trace: bool,
     control: &RunControl,
     settings: impl Into<LaneSettings>,
-) -> Result<Vec<Result<Outcome, Error>>, IsaError> {
+) -> Result<Vec<Result<Outcome, Error>>, ParameterError> {
     let settings = settings.into();
+    check_precision(scenarios, settings.precision)?;
     let items = plan(scenarios, settings.precision);
     let isa = settings.isa_for(&items)?;
     let done = items
@@ -172,7 +221,8 @@ pub(super) fn in_order(
 }
 
 /// Runs one work item of [`plan`]: alone, or in lanes with `precision`'s maths compiled for
-/// `isa`.
+/// `isa` (with [`Precision::F32`] always in lanes: [`check_precision`] refused what they cannot
+/// run, so that only a recorder that cannot be made, whose error the run then gives, goes alone).
 pub(super) fn run_item(
     scenarios: &[ValidScenario],
     item: &[usize],
@@ -186,10 +236,10 @@ pub(super) fn run_item(
         group.iter().map(|s| s.run_with(trace, control)).collect()
     };
     let outcomes = match (members.as_slice(), precision) {
+        (group, Precision::F32) => in_lanes::<f32, _>(group, trace, control, Fast, isa),
         ([_], _) | (_, Precision::OneByOne) => Some(one_by_one(&members)),
         (group, Precision::Exact) => in_lanes::<f64, _>(group, trace, control, Exact, isa),
         (group, Precision::Fast) => in_lanes::<f64, _>(group, trace, control, Fast, isa),
-        (group, Precision::F32) => in_lanes::<f32, _>(group, trace, control, Fast, isa),
     }
     .unwrap_or_else(|| one_by_one(&members));
     item.iter().copied().zip(outcomes).collect()
@@ -206,6 +256,8 @@ pub enum BatchError {
     ThreadPool(rayon::ThreadPoolBuildError),
     /// The instruction set asked for (by the caller or `OMNISMC_LANES_ISA`) does not run here.
     Isa(IsaError),
+    /// The precision cannot run a scenario of the batch ([`check_precision`]).
+    Precision(ParameterError),
 }
 
 /// Runs every scenario on a rayon pool of `threads` threads (`None`: one per core), results in
@@ -235,6 +287,7 @@ pub fn run_batch(
             expected: Expected::TraceFits,
         }));
     }
+    check_precision(scenarios, settings.precision).map_err(BatchError::Precision)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()

@@ -336,6 +336,7 @@ fn step_lanes<T: Scalar, M: LaneMath<T>, C: Controller<T::Lanes>>(
             trace: run.recorder.into_rows().unwrap_or_default(),
             error: run.end.and_then(Result::err),
             lanes: Some(isa),
+            arithmetic: T::NAME,
         })
     });
     Some(outcomes.collect())

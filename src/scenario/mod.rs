@@ -66,9 +66,9 @@ pub use error::ParameterError;
 pub fn join_path(prefix: &str, field: &str) -> String {
     error::join(prefix, field)
 }
+pub use batch::{check_precision, run_lanes, LaneSettings, Precision};
 #[cfg(feature = "parallel")]
 pub use batch::{run_batch, BatchError};
-pub use batch::{run_lanes, LaneSettings, Precision};
 pub use input::Input;
 pub use isa::{
     calibration, env_isa, lanes_path, Calibration, Isa, IsaError, IsaSource, LanesPath, ISA_ENV,

@@ -309,6 +309,7 @@ impl ValidScenario {
                 trace,
                 error: r.error,
                 lanes: None,
+                arithmetic: "f64",
             });
         }
         let mut rec = self.recorder(false, control, width)?;
@@ -318,6 +319,7 @@ impl ValidScenario {
             trace: rec.into_rows().unwrap_or_default(),
             error: result.err(),
             lanes: None,
+            arithmetic: "f64",
         })
     }
 }
@@ -442,6 +444,11 @@ pub struct Outcome {
     pub error: Option<Error>,
     /// The instruction set of the lanes it ran in (`None`: it ran alone).
     pub lanes: Option<Isa>,
+    /// The floating-point type its plant, controller and integration ran in: `"f64"` (a single
+    /// run, and lanes with [`Precision::Exact`](super::Precision::Exact) or
+    /// [`Precision::Fast`](super::Precision::Fast)) or `"f32"` ([`Precision::F32`](super::Precision::F32)
+    /// lanes; time, reference, noise and metrics stay `f64`).
+    pub arithmetic: &'static str,
 }
 
 /// The scenario's true plant: fixed or drifting parameters, plus the disturbance.
