@@ -310,9 +310,10 @@ fn fast_f64_lanes_equal_exact_ones_bit_for_bit() {
 
 #[test]
 fn f32_lanes_track_as_the_f64_run_does() {
-    // f32 lanes with a boundary layer (tanh): each run's steady-state error within 1 % of the
-    // f64 run's and it settles as fast. (Under sign switching a single run is chaotic at the
-    // 1e-4 m level: tests/python/test_lanes.py checks a sweep's statistics there.)
+    // f32 lanes with a boundary layer (tanh) on the paper's ASMC-RBF, whose steady-state error
+    // (~1e-4 m) is thousands of f32 ulps of the 0.3 m position: within 1 % of the f64 run's
+    // and it settles as fast. (Where the error is a few ulps, as the nominal SMC's, no
+    // percentage holds: tests/python/test_f32_accuracy.py bounds every preset in ulps.)
     let mut s = base("asmc_rbf");
     s.t_end = 3.0;
     s.metrics = MetricsSettings::default();

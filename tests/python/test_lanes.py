@@ -1,4 +1,5 @@
-"""SIMD lanes from Python: batches and Monte Carlo in lanes, exact (bit for bit), fast and f32."""
+"""SIMD lanes from Python: batches and Monte Carlo in lanes, exact (bit for bit) and fast (f32:
+test_lanes_f32.py, test_f32_accuracy.py)."""
 
 import numpy as np
 import pytest
@@ -52,39 +53,6 @@ def test_fast_lanes_stay_close_to_exact() -> None:
         assert o.failure is None
         gap = abs(o.metrics.steady_state_error - e.metrics.steady_state_error)
         assert gap <= 0.02 * e.metrics.steady_state_error, gap
-
-
-SPREAD = {"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3}
-
-
-@pytest.mark.parametrize("controller", ["asmc_rbf", "smc", "asmc_rbf_normalized"])
-def test_f32_lanes_give_the_sweeps_statistics_under_sign_switching(controller: str) -> None:
-    # Under sign switching a run's steady-state error is chaotic at the 1e-4 m level: one run
-    # in f32 differs from its f64 twin by up to 30 % (128 plants, ±30 %: SMC 29 %, the
-    # normalised ASMC-RBF 13 %, the paper's 3.7 %). What holds is the sweep's: the median and
-    # the 95th percentile over 64 plants agree within 3 % (measured: within 1.2 %).
-    sc = omnismc.paper_scenario(controller, t_end=3.0)
-    runs = {
-        p: omnismc.monte_carlo(sc, 64, perturb=SPREAD, seed=7, progress=False, precision=p) for p in ("exact", "f32")
-    }
-    e, f = (runs[p].metrics["steady_state_error"] for p in ("exact", "f32"))
-    assert np.isfinite(f).all() and not runs["f32"].diverged.any()
-    for q in (50, 95):
-        gap = abs(np.percentile(f, q) - np.percentile(e, q)) / np.percentile(e, q)
-        assert gap < 0.03, (controller, q, gap)
-
-
-@pytest.mark.parametrize("switching", [{"tanh": 0.02}, {"saturation": 0.05}])
-def test_f32_lanes_follow_each_run_under_smooth_switching(switching: dict) -> None:
-    # With a boundary layer there is no chattering to amplify rounding: each run within 1 %
-    # (measured over 128 plants: 0.006 % for tanh, 0.7 % for saturation at worst).
-    sc = omnismc.paper_scenario("asmc_rbf", t_end=3.0, surface={"switching": switching})
-    runs = {
-        p: omnismc.monte_carlo(sc, 64, perturb=SPREAD, seed=7, progress=False, precision=p) for p in ("exact", "f32")
-    }
-    e, f = (runs[p].metrics["steady_state_error"] for p in ("exact", "f32"))
-    rel = np.abs(f - e) / e
-    assert rel.max() < 0.01, rel.max()
 
 
 def test_a_bad_precision_is_refused_naming_the_field() -> None:
