@@ -13,8 +13,9 @@ from typing import TYPE_CHECKING, Any, List, Union, cast
 
 import numpy as np
 
+from . import _args
 from ._args import positive as _positive
-from ._figure import _matplotlib, _one_axes, describe
+from ._figure import _matplotlib, _one_axes, _root, describe
 from .errors import ParameterError
 from .files import _umask
 
@@ -26,18 +27,65 @@ if TYPE_CHECKING:  # the results live in _api, which animates its runs through t
 FPS = 30
 #: An animation's frame count above which :func:`animate` refuses (lower ``fps`` or raise ``speed``).
 MAX_FRAMES = 20_000
+#: The largest ``dpi`` :func:`animate` takes (a 5.5-inch frame of 55 000 pixels a side).
+MAX_DPI = 10_000.0
+#: The size of :func:`animate`'s own figure, inches.
+FIGSIZE = (5.5, 5.5)
 
 
 def frame_times(result: SimResult, speed: float = 1.0, fps: float = FPS) -> np.ndarray:
     """The simulated instants :func:`animate` draws, s: from the trace's first to its last,
-    ``speed / fps`` apart (and the last one): ``1 + ceil(duration · fps / speed)`` frames."""
+    ``speed / fps`` apart (and the last one): ``1 + ceil(duration · fps / speed)`` frames. More
+    than :data:`MAX_FRAMES` are refused (before any is made)."""
+    speed = _positive("speed", speed)
+    fps = _positive("fps", fps)
     t = result.t
     if len(t) == 0:
         return np.zeros(0)
-    duration = float(t[-1] - t[0])
-    frames = 1 + math.ceil(round(duration * fps / speed, 9))
+    frames = _frame_count(result, speed, fps)
     times: np.ndarray = np.minimum(t[0] + np.arange(frames) * (speed / fps), t[-1])
     return times
+
+
+def _frame_count(result: SimResult, speed: float, fps: float) -> int:
+    """How many frames :func:`frame_times` gives, counted without making them; more than
+    :data:`MAX_FRAMES` refused, naming ``fps`` when it is above the default, else ``speed``."""
+    t = result.t
+    duration = float(t[-1] - t[0]) if len(t) else 0.0
+    seconds = duration * fps / speed  # of animation; inf for an fps of 1e308
+    frames = 1 + math.ceil(round(seconds, 9)) if seconds <= MAX_FRAMES else MAX_FRAMES + 1
+    if frames > MAX_FRAMES:
+        field, value = ("fps", fps) if fps > FPS else ("speed", speed)
+        count = f"{frames}" if seconds <= MAX_FRAMES else f"about {seconds:.3g}"
+        raise ParameterError(
+            f"invalid {field} = {value:g}: {count} frames at {fps:g} frames/s, more than "
+            f"{MAX_FRAMES}; raise speed or lower fps",
+            field=field,
+            value=value,
+            expected=f"at most {MAX_FRAMES} frames",
+        )
+    return frames
+
+
+def _frame_memory(figsize: Any, dpi: float, frames: int, suffix: str) -> None:
+    """Refuses, naming ``dpi``, an animation whose frames would not fit in memory: a frame is
+    ``width × height`` RGBA pixels (4 bytes each) at ``dpi``, and a GIF's writer keeps every
+    frame until the end (an MP4's pipes them to ffmpeg one at a time)."""
+    from ._sampling import _memory_limit
+
+    width, height = (max(1, round(float(s) * dpi)) for s in figsize)
+    kept = frames if suffix == ".gif" else 1
+    need = width * height * 4 * kept
+    limit = _memory_limit()
+    if need > limit:
+        raise ParameterError(
+            f"invalid dpi = {dpi:g}: {kept} frame{'s' if kept > 1 else ''} of {width} × {height} "
+            f"pixels need {need / 2**30:.3g} GB, more than the {limit / 2**30:.3g} GB this process may "
+            "use; lower dpi (or, for a GIF, the frame count: raise speed or lower fps)",
+            field="dpi",
+            value=dpi,
+            expected=f"a dpi whose frames fit in {limit / 2**30:.3g} GB",
+        )
 
 
 def _animation_suffix(path: Union[str, os.PathLike[str]], field: str = "path") -> str:
@@ -73,13 +121,18 @@ def animate(
     ``speed``: simulated seconds per second of animation (0.25: four times slower); ``fps``:
     frames per second; frames fall at :func:`frame_times` (``1 + ceil(duration · fps /
     speed)`` of them). ``path``: also save it there, ``.gif`` (pillow) or ``.mp4`` (needs
-    ffmpeg), at ``dpi`` (a 5.5-inch figure: 440 × 440 pixels at 80), written whole or not at
-    all. ``ax``: draw in that Axes (default: a new pyplot figure). In Jupyter, show it with
-    ``IPython.display.HTML(anim.to_jshtml())``."""
+    ffmpeg), at ``dpi`` (a 5.5-inch figure: 440 × 440 pixels at 80; at most
+    :data:`MAX_DPI`, and the frames must fit in memory: a GIF's writer keeps them all), written
+    whole or not at all. ``ax``: draw in that Axes (default: a new pyplot figure). In Jupyter,
+    show it with ``IPython.display.HTML(anim.to_jshtml())``. Every argument, the file's folder
+    included, is checked before anything is drawn."""
     speed = _positive("speed", speed)
     fps = _positive("fps", fps)
-    dpi = _positive("dpi", dpi)
-    suffix = None if path is None else _animation_suffix(path)
+    dpi = _positive("dpi", dpi, MAX_DPI)
+    target = suffix = None
+    if path is not None:
+        suffix = _animation_suffix(_args.path("path", path))
+        target = _args.output_file("path", path)  # before the drawing, not after it
     if len(result.t) < 1:
         raise ParameterError(
             "the run has no trace to animate (run it with a trace)",
@@ -87,24 +140,21 @@ def animate(
             value=result,
             expected="a SimResult with a trace",
         )
-    times = frame_times(result, speed, fps)
-    if len(times) > MAX_FRAMES:
-        raise ParameterError(
-            f"invalid speed = {speed:g}: {len(times)} frames at {fps:g} frames/s, more than "
-            f"{MAX_FRAMES}; raise speed or lower fps",
-            field="speed",
-            value=speed,
-            expected=f"at most {MAX_FRAMES} frames",
-        )
+    frames = _frame_count(result, speed, fps)
     _matplotlib("SimResult.animate()")
+    if ax is not None:
+        _args.axes("ax", ax)
     writer = tmp = None
-    if path is not None:
-        writer = _writer(Path(path), suffix or ".gif", fps)
-        tmp = _temporary(Path(path), suffix or ".gif")  # the folder can be written: checked before drawing
+    if target is not None and suffix is not None:
+        figsize = _root(ax.figure).get_size_inches() if ax is not None else FIGSIZE
+        _frame_memory(figsize, dpi, frames, suffix)
+        writer = _writer(target, suffix, fps)
+        tmp = _temporary(target, suffix)  # the folder can be written: checked before drawing
+    times = frame_times(result, speed, fps)
     try:
         anim = _animation(result, times, ax, fps)
-        if writer is not None and tmp is not None and path is not None:
-            _save_animation(anim, writer, tmp, Path(path), dpi)
+        if writer is not None and tmp is not None and target is not None:
+            _save_animation(anim, writer, tmp, target, dpi)
     finally:
         if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
@@ -113,7 +163,7 @@ def animate(
 
 def _animation(result: SimResult, times: np.ndarray, ax: Any, fps: float) -> Any:
     """The FuncAnimation of :func:`animate`, its frames at ``times``, ``fps`` a second."""
-    figure, a = _one_axes(ax, (5.5, 5.5), "SimResult.animate()")
+    figure, a = _one_axes(ax, FIGSIZE, "SimResult.animate()")
     from matplotlib.animation import FuncAnimation
 
     from .drawing import RobotDrawing, view_limits

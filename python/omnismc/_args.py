@@ -186,6 +186,90 @@ def real_array(name: str, v: Any, shape: Tuple[Optional[int], ...]) -> Any:
     return a.astype(np.float64, copy=False)
 
 
+def output_file(name: str, v: Any, suffixes: Tuple[str, ...] = ()) -> Path:
+    """A file to write: a :func:`path` that is not a directory, in a folder that exists and can
+    be written, ending in one of ``suffixes`` (any case; empty: any name). Checked before the
+    work that fills it (an animation drawn for seconds, then not saved)."""
+    p = path(name, v)
+    shown = str(p)  # the path as text, not as PosixPath(...)
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise refuse(name, shown, f"a file name ending in {' or '.join(suffixes)}")
+    if p.is_dir():
+        raise refuse(name, shown, "a file to write, not a directory (cannot write a file over it)")
+    folder = p.parent if str(p.parent) else Path(".")
+    if not folder.is_dir():
+        raise refuse(name, shown, f"a file in a folder that exists (cannot write into {str(folder)!r}: no such folder)")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise refuse(name, shown, f"a file in a folder that can be written (cannot write into {str(folder)!r})")
+    return p
+
+
+def directory(name: str, v: Any) -> Path:
+    """A folder to write into: a :func:`path` that is a directory or does not exist yet (it is
+    made), not an existing file."""
+    p = path(name, v)
+    if p.exists() and not p.is_dir():
+        raise refuse(name, str(p), "a directory (or a path to make one at), not an existing file")
+    return p
+
+
+def axes(name: str, v: Any) -> Any:
+    """A matplotlib ``Axes`` with x and y axes (from ``plt.subplots()`` or ``fig.add_subplot()``):
+    not a polar, 3-D or map projection, whose coordinates are not the metres and seconds drawn.
+    Needs matplotlib (imported here: call it once the ``plot`` extra is known there)."""
+    from matplotlib.axes import Axes
+
+    if isinstance(v, Axes) and getattr(v, "name", "") == "rectilinear":
+        return v
+    what = (
+        f"a matplotlib Axes of x and y, not a {v.name!r} projection"
+        if isinstance(v, Axes)
+        else "a matplotlib Axes (e.g. from plt.subplots()), or None"
+    )
+    raise refuse(name, v, what)
+
+
+def figure(name: str, v: Any) -> Any:
+    """A matplotlib ``Figure`` or ``SubFigure`` to fill. Needs matplotlib."""
+    from matplotlib.figure import FigureBase
+
+    if isinstance(v, FigureBase):
+        return v
+    raise refuse(name, v, "a matplotlib Figure or SubFigure (e.g. plt.figure()), or None")
+
+
+#: How far from the drawn view a pose may be, in view sizes: past it the robot is drawn nowhere
+#: near what the figure shows (a position in millimetres where metres are meant, typically).
+POSE_VIEWS = 10.0
+
+
+def pose(name: str, v: Any, view: Optional[Tuple[float, float, float, float]] = None) -> Tuple[float, float, float]:
+    """A pose ``[x, y, φ]`` (m, m, rad): three finite numbers (more entries, e.g. a whole state,
+    are ignored). With ``view`` (``(xmin, xmax, ymin, ymax)``, m), its position within
+    :data:`POSE_VIEWS` times the view's size of the view's centre."""
+    try:
+        head = list(v[:3])
+        x, y, phi = (float(c) for c in head)
+        ok = all(_is_real(c) for c in head) and all(math.isfinite(c) for c in (x, y, phi))
+    except (TypeError, ValueError, IndexError, KeyError):
+        ok = False
+    if not ok:
+        raise refuse(name, v, "a pose [x, y, phi] of three finite numbers (m, m, rad)")
+    if view is not None:
+        xmin, xmax, ymin, ymax = view
+        half = max(xmax - xmin, ymax - ymin) / 2
+        cx, cy = (xmin + xmax) / 2, (ymin + ymax) / 2
+        if max(abs(x - cx), abs(y - cy)) > POSE_VIEWS * max(half, 1e-9):
+            raise refuse(
+                name,
+                v,
+                f"a pose [x, y, phi] in metres and radians near the drawn view (x in [{xmin:.3g}, "
+                f"{xmax:.3g}] m, y in [{ymin:.3g}, {ymax:.3g}] m); it lies {math.hypot(x - cx, y - cy):.3g} m "
+                "from the view's centre: is it in millimetres? (0.3 m, not 300)",
+            )
+    return x, y, phi
+
+
 __all__ = [
     "refuse",
     "bound_text",
@@ -201,4 +285,9 @@ __all__ = [
     "character",
     "unmasked",
     "real_array",
+    "output_file",
+    "directory",
+    "axes",
+    "figure",
+    "pose",
 ]

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import _args
 from ._extras import require
 from .errors import ParameterError
 
@@ -70,6 +71,7 @@ def _one_axes(ax: Any, figsize: Tuple[float, float], feature: str) -> Tuple[Any,
         fig = plt.figure(figsize=figsize, layout="constrained")
         return fig, fig.add_subplot()
     _matplotlib(feature)
+    _args.axes("ax", ax)
     return _root(ax.figure), ax
 
 
@@ -80,9 +82,11 @@ def _area(ax: Any, fig: Any, figsize: Tuple[float, float], feature: str) -> Tupl
         raise ParameterError("give ax or fig, not both", field="ax", value=ax, expected="ax or fig, not both")
     if fig is not None:
         _matplotlib(feature)
+        _args.figure("fig", fig)
         return _root(fig), fig
     if ax is not None:
         _matplotlib(feature)
+        _args.axes("ax", ax)
         spec = ax.get_subplotspec()
         if spec is None:
             raise ParameterError(
@@ -232,4 +236,11 @@ def _save(fig: Any, path: Path, paths: List[Path]) -> None:
 
 def _check_format(fmt: str) -> None:
     if fmt not in FORMATS:
-        raise ValueError(f"invalid format {fmt!r}: expected one of {FORMATS}")
+        raise _args.refuse("fmt", fmt, f"one of {FORMATS}")
+
+
+def _out_dir(out: Any, fmt: str) -> Path:
+    """The folder the ``write_*`` functions save their figures into (made if needed), and their
+    format, checked before any figure is drawn."""
+    _check_format(fmt)
+    return _args.directory("out", out)

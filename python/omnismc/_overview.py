@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Callable, Dict, List, Optional, Sequence, Tuple
 
+from . import _args
 from ._figure import (
     BINS,
     SIGNAL_STYLES,
@@ -211,8 +212,9 @@ def _overview(
         _legend_below(where)
 
     if ax is not None and fig is None and len(panels) + path == 1:
-        # One panel: in the user's Axes, whatever it is, titled there.
+        # One panel: in the user's Axes, in a grid or not, titled there.
         _matplotlib(feature)
+        _args.axes("ax", ax)
         if path:
             draw_path(ax)
         else:

@@ -23,6 +23,7 @@ from typing import Any, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
+from . import _args
 from ._extras import require
 
 #: The wheels' angular positions on the body, rad, in the body frame (x axis: the heading):
@@ -46,8 +47,10 @@ Pose = Union[Sequence[float], npt.NDArray[np.float64]]
 
 
 def wheel_positions(pose: Pose, wheel_distance: float) -> npt.NDArray[np.float64]:
-    """The centres of the three wheels, (3, 2), m, for the body at ``pose = [x, y, φ]``."""
-    x, y, phi = (float(v) for v in pose[:3])
+    """The centres of the three wheels, (3, 2), m, for the body at ``pose = [x, y, φ]`` (m, m,
+    rad: three finite numbers) and ``wheel_distance`` (m, > 0)."""
+    x, y, phi = _args.pose("pose", pose)
+    wheel_distance = _args.positive("wheel_distance", wheel_distance)
     a = phi + np.asarray(WHEEL_ANGLES)
     return np.column_stack([x + wheel_distance * np.cos(a), y + wheel_distance * np.sin(a)])
 
@@ -81,9 +84,9 @@ class RobotDrawing:
         require("plot", "matplotlib", "omnismc.drawing")
         from matplotlib.patches import Circle, Polygon
 
-        self.ax = ax
-        self.wheel_distance = float(wheel_distance)
-        self.wheel_radius = float(wheel_radius)
+        self.ax = _args.axes("ax", ax)
+        self.wheel_distance = _args.positive("wheel_distance", wheel_distance)
+        self.wheel_radius = _args.positive("wheel_radius", wheel_radius)
         self.path = _positions(path)
         (self.path_line,) = ax.plot(self.path[:, 0], self.path[:, 1], "--", color=PATH, lw=1.2, zorder=1)
         (self.trail_line,) = ax.plot([], [], "-", color=TRAIL, lw=1.5, zorder=2)
@@ -113,6 +116,8 @@ class RobotDrawing:
         self.arrows.set_visible(False)
         (self.reference_mark,) = ax.plot([], [], "x", color=HEADING, ms=8, mew=1.8, zorder=7)
         xmin, xmax, ymin, ymax = limits if limits is not None else view_limits(self.path, self.wheel_distance)
+        #: The view ``(xmin, xmax, ymin, ymax)``, m: a pose far outside it is refused.
+        self.limits = (float(xmin), float(xmax), float(ymin), float(ymax))
         ax.set_xlim(xmin, xmax)
         ax.set_ylim(ymin, ymax)
 
@@ -122,8 +127,10 @@ class RobotDrawing:
         drawn as arrows from each wheel along its rolling direction (a positive input drives it
         forward), ``input_scale`` to a body radius, at most :data:`MAX_ARROW`; ``reference``:
         the reference's position now ``(x, y)``, marked by a cross. Returns the artists that
-        changed."""
-        x, y, phi = (float(v) for v in pose[:3])
+        changed. A pose that is not three finite numbers, or whose position lies more than
+        ``omnismc._args.POSE_VIEWS`` view sizes from the view (one in millimetres, typically),
+        is refused: :class:`omnismc.ParameterError` naming ``pose``."""
+        x, y, phi = _args.pose("pose", pose, self.limits)
         L = self.wheel_distance
         self.body.center = (x, y)
         u = np.array([math.cos(phi), math.sin(phi)])
@@ -157,9 +164,12 @@ class RobotDrawing:
 
 
 def _positions(path: Any) -> npt.NDArray[np.float64]:
-    p = np.asarray(path, dtype=float)
+    try:
+        p = np.asarray(path, dtype=float)
+    except (TypeError, ValueError):
+        raise _args.refuse("path", path, "an (N, 2) or (N, 3) array of positions, m") from None
     if p.ndim != 2 or p.shape[1] < 2:
-        raise ValueError(f"a path is an (N, 2) or (N, 3) array of positions, not of shape {p.shape}")
+        raise _args.refuse("path", path, f"an (N, 2) or (N, 3) array of positions, m (not of shape {p.shape})")
     return p[:, :2]
 
 

@@ -10,7 +10,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .._api import paper_scenario, simulate_batch
-from .._figure import LABELS, STYLES, _area, _check_format, _legend_right, _matplotlib, _new_figure, _save
+from .._figure import LABELS, STYLES, _area, _legend_right, _matplotlib, _new_figure, _out_dir, _save
 from .claims import ClaimsReport
 
 CONTROLLERS = ["smc", "asmc_rbf_normalized", "asmc_rbf", "smc_no_model"]
@@ -177,7 +177,7 @@ def plot_firmware(report: FirmwareReport, *, ax: Any = None, fig: Any = None) ->
 
 def write_firmware_figure(report: FirmwareReport, out: Path, fmt: str = "png") -> List[Path]:
     """The software-in-the-loop figure (:func:`plot_firmware`), as ``fmt``."""
-    _check_format(fmt)
+    out = _out_dir(out, fmt)
     _matplotlib("write_firmware_figure")
     out.mkdir(parents=True, exist_ok=True)
     paths: List[Path] = []

@@ -15,13 +15,13 @@ from .._figure import (
     REFERENCE,
     STYLES,
     _area,
-    _check_format,
     _draw_path,
     _legend_below,
     _legend_right,
     _matplotlib,
     _new_figure,
     _one_axes,
+    _out_dir,
     _save,
     _signal,
 )
@@ -341,7 +341,7 @@ def plot_noise(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
 
 def write_figures(report: PaperReport, out: Path, fmt: str = "png") -> List[Path]:
     """Writes Figures 5–10 into ``out`` as ``fmt`` (png, svg or pdf) and returns their paths."""
-    _check_format(fmt)
+    out = _out_dir(out, fmt)
     _matplotlib("write_figures")
     out.mkdir(parents=True, exist_ok=True)
     nominal = [(c, report.results[f"{c}/nominal"]) for c in ("asmc_rbf", "smc") if f"{c}/nominal" in report.results]

@@ -16,11 +16,11 @@ from .._figure import (
     LABELS,
     STYLES,
     _area,
-    _check_format,
     _legend_right,
     _matplotlib,
     _new_figure,
     _one_axes,
+    _out_dir,
     _save,
     _signal,
 )
@@ -210,7 +210,7 @@ def plot_monte_carlo(report: RobustnessReport, *, ax: Any = None, fig: Any = Non
 
 def write_robustness_figures(report: RobustnessReport, out: Path, fmt: str = "png") -> List[Path]:
     """Mismatch error traces and the Monte Carlo distributions, as ``fmt``."""
-    _check_format(fmt)
+    out = _out_dir(out, fmt)
     _matplotlib("write_robustness_figures")
     out.mkdir(parents=True, exist_ok=True)
     paths: List[Path] = []
