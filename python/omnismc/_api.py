@@ -573,6 +573,9 @@ def _batch(
     if controller is not None or reference is not None:
         if isinstance(scenarios, (str, bytes, Scenario)):
             _core.simulate_batch(cast(Any, scenarios))  # raises the ParameterError naming the argument
+        # The runs go one by one here, but threads, precision and lanes_isa are refused as the
+        # core refuses them without a Python controller (a batch of no scenario checks them).
+        _core.simulate_batch([], threads, trace, precision, lanes_isa)
         results = [
             _run(s, trace, False, controller, reference)
             if raise_on_divergence

@@ -187,6 +187,32 @@ def test_the_figures_folder_is_not_a_file_and_the_format_is_a_parameter_error(tm
     assert f.read_text() == "x"
 
 
+# 7. A batch's settings: refused with a Python controller as without one.
+
+
+def test_a_batch_with_a_python_controller_refuses_a_bogus_precision() -> None:
+    s = omnismc.paper_scenario(**SHORT)
+    calls = 0
+
+    def controller(t: float, state: Any, reference: Any) -> Any:
+        nonlocal calls
+        calls += 1
+        return [0.0, 0.0, 0.0]
+
+    for kw, field in (
+        ({"precision": "bogus"}, "precision"),
+        ({"lanes_isa": "zzz"}, "lanes_isa"),
+        ({"threads": 0}, "threads"),
+    ):
+        for user in (controller, None):
+            with pytest.raises(omnismc.ParameterError) as e:
+                omnismc.simulate_batch([s], controller=user, **kw)
+            assert e.value.field == field, str(e.value)
+    assert calls == 0  # refused before any run
+    omnismc.simulate_batch([s], controller=controller, precision="f32", trace=False)
+    assert calls > 0
+
+
 # 8. A pose: three finite numbers, in metres, near what is drawn.
 
 
