@@ -68,6 +68,21 @@ impl fmt::Display for ParameterError {
             &self.field
         };
         match &self.value {
+            // A float where a whole number is expected: shown as the float it is (`2.0`, not
+            // `2`, which would read as a valid value), and said to be one.
+            Some(Input::Float(x)) if self.expected.starts_with("a whole number") => {
+                let shown = std::format!("{}", crate::Num(*x));
+                let point = if shown.bytes().all(|c| c.is_ascii_digit() || c == b'-') {
+                    ".0"
+                } else {
+                    ""
+                };
+                write!(
+                    f,
+                    "invalid {field} = {shown}{point}: expected {}, an integer, not a float",
+                    self.expected
+                )
+            }
             Some(v) => write!(f, "invalid {field} = {v}: expected {}", self.expected),
             None => write!(f, "invalid {field}: expected {}", self.expected),
         }

@@ -124,8 +124,11 @@ impl Scenario {
                 }
             },
         };
+        // The gains' products on the model too, here, so that an overflowing gain is named
+        // where the user gave it (`surface.lambda[0]`), not under the controller built from it.
         self.surface
             .validate()
+            .and_then(|()| self.surface.check_products(&Plant::new(model)))
             .map_err(|e| ParameterError::at("surface", e))?;
         self.metrics
             .validate()

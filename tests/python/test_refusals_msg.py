@@ -45,6 +45,47 @@ def _no_drawing(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(_animation, "_animation", drawn)
 
 
+# 1. A float where a whole number is expected: shown as given, called a float.
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: omnismc.paper_scenario(record_every=2.0),
+        lambda: omnismc.Scenario.from_toml("record_every = 2.0\n"),
+        lambda: omnismc.paper_scenario(seed=np.float64(3.0)),
+    ],
+)
+def test_a_float_for_a_whole_number_is_shown_as_the_float_given(make: Callable[[], Any]) -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        make()
+    text = str(e.value)
+    assert e.value.field in ("record_every", "seed"), text
+    assert f"{e.value.field} = {float(e.value.value)!r}:" in text, text  # 2.0, not 2
+    assert "an integer, not a float" in text, text
+    assert e.value.expected.startswith("a whole number in ["), text
+
+
+def test_an_integer_out_of_range_is_still_shown_as_an_integer() -> None:
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.paper_scenario(record_every=0)
+    assert str(e.value).startswith("invalid record_every = 0: ") and "float" not in str(e.value)
+
+
+# 2. An overflowing surface gain, named under surface.
+
+
+@pytest.mark.parametrize("controller", ["asmc_rbf", "smc", "smc_no_model"])
+@pytest.mark.parametrize("gain,index", [("lambda", 0), ("eta", 2)])
+def test_an_overflowing_surface_gain_is_named_where_it_was_given(controller: str, gain: str, index: int) -> None:
+    values = [1.0, 1.0, 1.0]
+    values[index] = 1e308
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.paper_scenario(controller, surface={gain: values})
+    assert e.value.field == f"surface.{gain}[{index}]", str(e.value)
+    assert e.value.value == 1e308
+
+
 # 4. ax= and fig=: a matplotlib Axes (x-y), a Figure, checked up front.
 
 
