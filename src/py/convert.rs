@@ -89,6 +89,7 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Input>
         }
         return Ok(Input::List(out));
     }
+    unmasked(obj, path)?;
     if let Some(list) = float_array(obj, path)? {
         return Ok(list);
     }
@@ -216,6 +217,43 @@ fn big_int(obj: &Bound<'_, PyAny>) -> String {
         ),
         _ => format!("an integer of {digits} digits (about 1e+{})", digits - 1),
     }
+}
+
+/// Refuses a numpy masked array (`numpy.ma.MaskedArray`, `numpy.ma.masked`) as `field`: read as
+/// an array, its mask would be dropped and the values under it used as data. Every masked
+/// array is refused, one with no entry masked too (the mask is lost either way); other values,
+/// plain arrays among them, pass. Only a subclass of `numpy.ndarray` is looked at further.
+pub(super) fn unmasked(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<()> {
+    use pyo3::sync::PyOnceLock;
+    use pyo3::type_object::PyTypeInfo;
+    use pyo3::types::PyType;
+    static MASKED: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+    let py = obj.py();
+    if obj.cast::<numpy::PyUntypedArray>().is_err()
+        || obj.get_type().is(numpy::PyUntypedArray::type_object(py))
+        || !obj.is_instance(MASKED.import(py, "numpy.ma", "MaskedArray")?)?
+    {
+        return Ok(());
+    }
+    let masked = py
+        .import("numpy.ma")?
+        .call_method1("count_masked", (obj,))
+        .and_then(|n| n.extract::<u64>())
+        .unwrap_or(0);
+    let size = obj
+        .getattr("size")
+        .and_then(|n| n.extract::<u64>())
+        .unwrap_or(0);
+    Err(errors::parameter(
+        py,
+        &ParameterError::new(
+            field,
+            Input::Unsupported(format!(
+                "a numpy masked array ({masked} of its {size} entries masked)"
+            )),
+            "a plain array or list of numbers, not a masked array (its mask would be dropped and the values under it read): pass a.filled(value), or numpy.asarray(a) if no entry is masked",
+        ),
+    ))
 }
 
 /// `collections.abc.Sequence`.
@@ -391,7 +429,7 @@ pub fn floats_in<const N: usize>(
         Ok(s) => Input::Unsupported(format!("an array of shape {}", repr(&s))),
         Err(_) => Input::Unsupported(repr(obj)),
     };
-    let Input::List(items) = input(obj)? else {
+    let Input::List(items) = input_at(obj, field, 0)? else {
         return Err(bad(got(), shape));
     };
     if items.len() != N {

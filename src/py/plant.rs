@@ -524,6 +524,7 @@ fn real_array(
     let refuse = |value: Input, what: String| {
         errors::parameter(py, &scenario::ParameterError::new(field, value, what))
     };
+    convert::unmasked(obj, field)?;
     let np = py.import("numpy")?;
     let arr = match np.call_method1("asarray", (obj,)) {
         Ok(a) => a,
@@ -594,6 +595,7 @@ fn index_array(obj: &Bound<'_, PyAny>, field: &str, expected: &str) -> PyResult<
             &scenario::ParameterError::new(field, value, String::from(expected)),
         )
     };
+    convert::unmasked(obj, field)?;
     let np = py.import("numpy")?;
     let arr = match np.call_method1("asarray", (obj,)) {
         Ok(a) => a,

@@ -163,6 +163,7 @@ impl Stepper {
                 &ParameterError::new("bound", Input::Float(bound), "a number >= 0"),
             ));
         }
+        super::convert::unmasked(action, "action")?;
         let a = match action.extract::<[f64; 3]>() {
             Ok(a) => a,
             Err(_) => three(action, "action")?.into(),

@@ -58,6 +58,7 @@ impl ReferenceSample {
 /// complex number, bytes or a string is refused as everywhere else) with `context` after what
 /// was expected.
 pub fn three_in(v: &Bound<'_, PyAny>, field: &str, context: &str) -> PyResult<Vector3<f64>> {
+    super::convert::unmasked(v, field)?;
     let fast = if let Ok(seq) = v.cast::<PyList>() {
         exact_floats(seq.iter())
     } else if let Ok(seq) = v.cast::<PyTuple>() {

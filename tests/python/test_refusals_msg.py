@@ -86,6 +86,53 @@ def test_an_overflowing_surface_gain_is_named_where_it_was_given(controller: str
     assert e.value.value == 1e308
 
 
+# 3. Masked arrays: refused where an array enters the core, naming the argument.
+
+MASKED = [
+    np.ma.array([0.1, 0.0, 0.0, 0.0, 0.0, 0.0], mask=[0, 1, 0, 0, 0, 0]),
+    np.ma.array([0.1, 0.0, 0.0, 0.0, 0.0, 0.0]),  # no entry masked: refused too (documented)
+]
+
+
+@pytest.mark.parametrize("state", MASKED)
+def test_a_masked_state_is_refused_naming_it(state: Any) -> None:
+    plant = omnismc.Plant()
+    calls = {
+        "state": [
+            lambda: plant.derivative(state, [0.0, 0.0, 0.0]),
+            lambda: plant.wheel_speeds(state),
+            lambda: plant.integrate(state, [0.0, 0.0, 0.0], 1e-3, 2),
+        ],
+        "initial_state": [lambda: omnismc.paper_scenario(initial_state=state)],
+        "u": [lambda: plant.derivative([0.0] * 6, state[:3])],
+    }
+    for field, fs in calls.items():
+        for f in fs:
+            with pytest.raises(omnismc.ParameterError) as e:
+                f()
+            assert e.value.field == field, str(e.value)
+            assert "masked array" in str(e.value) and "filled" in e.value.expected, str(e.value)
+    # The same values unmasked are taken.
+    plant.derivative(np.asarray(state), [0.0, 0.0, 0.0])
+
+
+def test_a_masked_controller_output_is_refused_naming_it() -> None:
+    def controller(t: float, state: Any, reference: Any) -> Any:
+        return np.ma.array([1.0, 2.0, 3.0], mask=[0, 0, t > 0.01])
+
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate(omnismc.paper_scenario(**SHORT), controller=controller)
+    assert e.value.field == "controller output" and "masked" in str(e.value), str(e.value)
+
+
+def test_a_masked_segment_input_is_refused_naming_it() -> None:
+    plant = omnismc.Plant()
+    starts = np.ma.zeros((1, 6))
+    with pytest.raises(omnismc.ParameterError) as e:
+        plant.simulate_segments(starts, np.zeros((3, 3)), np.array([0.0, 0.01, 0.02]), [0], [2])
+    assert e.value.field == "starts" and "masked" in str(e.value), str(e.value)
+
+
 # 4. ax= and fig=: a matplotlib Axes (x-y), a Figure, checked up front.
 
 
