@@ -138,23 +138,23 @@ def character(name: str, v: Any, refused: str) -> str:
 
 
 def unmasked(name: str, v: Any) -> Any:
-    """``v`` itself, or a masked array's values when none is masked: numpy would drop the mask,
-    and a masked value would be read as whatever the array holds under it."""
-    if not isinstance(v, np.ma.MaskedArray):
-        return v
-    mask = np.ma.getmaskarray(v)
-    if mask.any():
-        first = tuple(int(i) for i in np.argwhere(mask)[0])
-        where = first[0] if len(first) == 1 else first
-        raise ParameterError(
-            f"invalid {name}: a masked array with {int(mask.sum())} masked value(s), the first at "
-            f"index {where}: expected plain values (drop the rows, or a.filled(np.nan) to have the "
-            "NaN refused with its row)",
-            field=name,
-            value=f"a masked array, masked at {where}",
-            expected="an array without masked values",
+    """Anything but a numpy masked array (``numpy.ma.MaskedArray``), which ``numpy.asarray``
+    would read with its mask dropped and the values under it used as data. Every masked array is
+    refused, one with no entry masked too, as the core refuses them (``src/py/convert.rs``)."""
+    if isinstance(v, np.ma.MaskedArray):
+        mask = np.ma.getmaskarray(v)
+        masked = int(np.count_nonzero(mask))
+        first = ""
+        if masked:
+            at = tuple(int(i) for i in np.argwhere(mask)[0])
+            first = f", the first at index {at[0] if len(at) == 1 else at}"
+        shown = f"a numpy masked array ({masked} of its {v.size} entries masked{first})"
+        expected = (
+            "a plain array or list of numbers, not a masked array (its mask would be dropped and the values "
+            "under it read): pass a.filled(value), or numpy.asarray(a) if no entry is masked"
         )
-    return np.asarray(v.data)
+        raise ParameterError(f"invalid {name} = {shown}: expected {expected}", field=name, value=v, expected=expected)
+    return v
 
 
 def real_array(name: str, v: Any, shape: Tuple[Optional[int], ...]) -> Any:

@@ -46,7 +46,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _args, _core
 from ._api import Scenario, paper_scenario
 from ._args import flag
 from ._extras import require
@@ -207,7 +207,8 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
 
     def _numbers(self, action: Any) -> np.ndarray:
         """An action given as anything but a float array: 3 real numbers (ints or floats, not
-        bools, strings or complex), as float64."""
+        bools, strings or complex), as float64; not a masked array."""
+        _args.unmasked("action", action)
         try:
             u = np.asarray(action)
         except Exception:  # a sequence numpy cannot read

@@ -72,15 +72,21 @@ def test_a_masked_value_is_refused_naming_the_field(field):
             counts_per_rev=10,
         )
 
-    with pytest.raises(omnismc.ParameterError, match=f"invalid {field}: a masked array") as e:
+    with pytest.raises(omnismc.ParameterError, match=f"invalid {field} = a numpy masked array") as e:
         make(masked)
-    assert e.value.field == field and "4" in str(e.value)
-    # Nothing masked: the values as they are.
+    assert e.value.field == field and "the first at index 4" in str(e.value)
+    # Nothing masked: refused too, as the core refuses every masked array (one rule); its values
+    # are numpy.asarray's.
     masked.mask[:] = False
-    masked.data[(4,) + (1,) * (masked.ndim - 1)] = arrays[field][(4,) + (1,) * (masked.ndim - 1)]
-    log = make(masked)
-    got = {"t": log.t, "pose": log.pose, "inputs": log.inputs, "wheel_speeds": log.wheel_speeds}
-    np.testing.assert_array_equal(got.get(field, log.encoder_counts), arrays[field])
+    with pytest.raises(omnismc.ParameterError, match=r"\(0 of its"):
+        make(masked)
+    log = make(np.asarray(masked))
+    np.testing.assert_array_equal(
+        {"t": log.t, "pose": log.pose, "inputs": log.inputs, "wheel_speeds": log.wheel_speeds}.get(
+            field, log.encoder_counts
+        ),
+        np.asarray(masked),
+    )
 
 
 def test_a_log_keeps_copies_of_the_arrays_it_is_given_and_a_read_log_its_own(tmp_path):

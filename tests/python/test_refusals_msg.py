@@ -125,6 +125,19 @@ def test_a_masked_controller_output_is_refused_naming_it() -> None:
     assert e.value.field == "controller output" and "masked" in str(e.value), str(e.value)
 
 
+def test_a_masked_gym_action_is_refused_naming_it() -> None:
+    pytest.importorskip("gymnasium")
+    from omnismc.envs import OmniTrackEnv
+
+    env = OmniTrackEnv(omnismc.paper_scenario("smc", **SHORT))
+    env.reset(seed=0)
+    for action in (np.ma.array([0.1, 0.2, 0.3], mask=[0, 1, 0]), np.ma.array([0.1, 0.2, 0.3])):
+        with pytest.raises(omnismc.ParameterError) as e:
+            env.step(action)
+        assert e.value.field == "action" and "masked" in str(e.value), str(e.value)
+    env.step(np.array([0.1, 0.2, 0.3]))
+
+
 def test_a_masked_segment_input_is_refused_naming_it() -> None:
     plant = omnismc.Plant()
     starts = np.ma.zeros((1, 6))
