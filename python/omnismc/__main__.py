@@ -360,7 +360,7 @@ TUNE_KEYS = (
 def _tune(args: argparse.Namespace) -> int:
     from ._args import whole as _whole
     from ._sampling import SEED_END
-    from .files import load_scenario
+    from .files import known_keys, load_scenario
     from .tuning import tune
 
     _distinct_outputs(args.file, out=args.out)
@@ -376,13 +376,7 @@ def _tune(args: argparse.Namespace) -> int:
             field="tune",
             expected="a [tune] table with at least a [tune.space] table",
         )
-    unknown = sorted(set(table) - set(TUNE_KEYS))
-    if unknown:
-        raise ParameterError(
-            f"unknown [tune] key(s) {unknown}: expected {list(TUNE_KEYS)}",
-            field=f"tune.{unknown[0]}",
-            expected=f"one of {list(TUNE_KEYS)}",
-        )
+    known_keys("tune", table, TUNE_KEYS)
     if "seed" in table:
         table["seed"] = _whole("tune.seed", table["seed"], 0, SEED_END)
     with _out_file(args.out, "out") as out:

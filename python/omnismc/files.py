@@ -160,14 +160,20 @@ def check_sweep(sweep: Any) -> Dict[str, Any]:
         return {}
     if not isinstance(sweep, dict):
         raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")
-    unknown = sorted(set(sweep) - set(SWEEP_KEYS))
+    known_keys("sweep", sweep, SWEEP_KEYS)
+    return dict(sweep)
+
+
+def known_keys(table: str, d: Dict[str, Any], keys: Tuple[str, ...]) -> None:
+    """Refuses a file table's unknown keys (a typo), naming the first as ``table.key`` and the
+    keys the table takes."""
+    unknown = sorted(set(d) - set(keys))
     if unknown:
         raise ParameterError(
-            f"unknown [sweep] key(s) {unknown}: expected {list(SWEEP_KEYS)}",
-            field=f"sweep.{unknown[0]}",
-            expected=f"one of {list(SWEEP_KEYS)}",
+            f"unknown [{table}] key(s) {unknown}: expected {list(keys)}",
+            field=f"{table}.{unknown[0]}",
+            expected=f"one of {list(keys)}",
         )
-    return dict(sweep)
 
 
 def scenario_to_toml(scenario: Scenario, sweep: Optional[Dict[str, Any]] = None) -> str:
@@ -279,4 +285,13 @@ def _umask() -> int:
     return mask
 
 
-__all__ = ["load_scenario", "scenario_to_toml", "read_text", "OutputFile", "KNOWN_TABLES", "SWEEP_KEYS", "check_sweep"]
+__all__ = [
+    "load_scenario",
+    "scenario_to_toml",
+    "read_text",
+    "OutputFile",
+    "KNOWN_TABLES",
+    "SWEEP_KEYS",
+    "check_sweep",
+    "known_keys",
+]

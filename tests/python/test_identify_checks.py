@@ -14,18 +14,8 @@ from omnismc.logs import Log
 
 pytest.importorskip("scipy")
 
-#: The robot of test_identify.py (a 12 kg platform).
-ROBOT = omnismc.RobotParams(
-    mass=12.0,
-    body_inertia=0.9,
-    wheel_distance=0.2,
-    drive_gain=0.5,
-    wheel_friction=0.3,
-    wheel_inertia=0.015,
-    wheel_radius=0.03,
-)
-KNOWN = {k: getattr(ROBOT, k) for k in ("wheel_distance", "wheel_radius", "drive_gain")}
-PARAMS = ("mass", "body_inertia", "wheel_friction", "wheel_inertia")
+# The robot of test_identify.py (a 12 kg platform), what is known of it and what is estimated.
+from test_identify import KNOWN, PARAMS, ROBOT  # noqa: E402
 
 
 @pytest.fixture(scope="module")
