@@ -199,7 +199,8 @@ class Stepper:
     def builtin(self) -> npt.NDArray[np.float64]:
         """The scenario's own controller's command now (its adaptation advances)."""
     def reference_path(self, times: _ArrayLike) -> npt.NDArray[np.float64]:
-        """The reference pose `[x_d, y_d, φ_d]` at each of `times` (s), shape (len(times), 3)."""
+        """The reference pose `[x_d, y_d, φ_d]` at each of `times` (s), shape (len(times), 3).
+        `times` is a sequence of numbers (a list, a 1-d array); anything else is refused naming it."""
     def __copy__(self) -> Stepper: ...
     def __deepcopy__(self, memo: Any) -> Stepper: ...
     def __reduce__(self) -> tuple[Any, ...]: ...

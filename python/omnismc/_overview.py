@@ -85,6 +85,8 @@ def _panels(
     but for the errors (runs overlaid as bands would hide each other)."""
     if isinstance(signals, str):
         signals = (signals,)
+    elif not (isinstance(signals, (list, tuple)) and all(isinstance(s, str) for s in signals)):
+        raise _args.refuse("signals", signals, "a signal name or a list of them, e.g. ['path', 'error']")
     known = set(result.columns)
     weights = tuple(n for n in result.columns if _group(n) == "weights")
     path = False

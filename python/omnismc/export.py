@@ -194,6 +194,8 @@ def export_c(
     refused)."""
     checked = None if path is None else _args.path("path", path)
     reference = _args.flag("reference", reference)
+    if source is not None and not isinstance(source, str):
+        raise _args.refuse("source", source, "a str (the scenario file named in the comment) or None")
     spec = _Spec(scenario, "c", reference)
     s, g = spec.settings, spec
     lines: List[str] = [
@@ -375,6 +377,8 @@ def export_rust(
     and are refused otherwise)."""
     checked = None if path is None else _args.path("path", path)
     reference = _args.flag("reference", reference)
+    if source is not None and not isinstance(source, str):
+        raise _args.refuse("source", source, "a str (the scenario file named in the comment) or None")
     spec = _Spec(scenario, "rust", reference)
     s, g = spec.settings, spec
     uses = ["lit", "Error", "RobotParams", "Scalar", "SlidingSurface", "Switching"]
@@ -588,7 +592,7 @@ def _write(path: Optional[Path], text: str) -> None:
     def fill(h: IO[str]) -> None:
         h.write(text)
 
-    with OutputFile(path, "out") as f:
+    with OutputFile(path, "path") as f:
         f.write(fill)
 
 

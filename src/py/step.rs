@@ -212,11 +212,34 @@ impl Stepper {
     }
 
     /// The reference pose `[x_d, y_d, φ_d]` at each of `times` (s), shape (len(times), 3).
+    /// `times` is a sequence of numbers (a list, a 1-d array); anything else is refused naming it.
     fn reference_path<'py>(
         &self,
         py: Python<'py>,
-        times: Vec<f64>,
+        times: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let refuse = |field: String, value: Input| {
+            errors::parameter(
+                py,
+                &ParameterError::new(
+                    field,
+                    value,
+                    "a sequence of finite times, s (a list or a 1-d array)",
+                ),
+            )
+        };
+        let times: Vec<f64> = match super::convert::input(times)? {
+            Input::List(items) => items
+                .into_iter()
+                .enumerate()
+                .map(|(i, v)| match v {
+                    Input::Float(t) => Ok(t),
+                    Input::Int(t) => Ok(t as f64),
+                    other => Err(refuse(std::format!("times[{i}]"), other)),
+                })
+                .collect::<PyResult<_>>()?,
+            other => return Err(refuse("times".to_string(), other)),
+        };
         if let Some((i, t)) = times.iter().enumerate().find(|(_, t)| !t.is_finite()) {
             return Err(errors::parameter(
                 py,

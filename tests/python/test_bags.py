@@ -324,3 +324,19 @@ def test_times_no_stamp_holds_are_named_as_the_runs_or_the_logs(tmp_path):
     assert e.value.field == "start_time" and e.value.value == 3e9
     assert read_rosbag(write_rosbag(_log(start_time=3e9), tmp_path / "b", start_time=1e9)).start_time == 1e9
     assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]
+
+
+def test_yaw_of_is_exact_for_any_scale_and_refuses_a_zero_quaternion() -> None:
+    # Found by a hostile pass: the unit formula read 1.761 rad for a yaw of 0.7 scaled by 3, and
+    # 0 for (0, 0, 0, 0).
+    import math
+
+    from omnismc import logs
+
+    for scale in (1.0, 3.0, 1e-3, 1.001):
+        yaw = logs.yaw_of(0.0, 0.0, scale * math.sin(0.35), scale * math.cos(0.35))
+        assert abs(yaw - 0.7) < 1e-12, (scale, yaw)
+    for bad in ((0.0, 0.0, 0.0, 0.0), (0.0, 0.0, math.nan, 1.0), (0.0, 0.0, math.inf, 1.0)):
+        with pytest.raises(omnismc.ParameterError, match="has no yaw") as e:
+            logs.yaw_of(*bad)
+        assert e.value.field == "quaternion"

@@ -297,3 +297,15 @@ def test_a_path_that_is_no_path_is_refused_naming_it(export, bad, tmp_path, monk
         export(omnismc.paper_scenario("smc", t_end=0.2), path=bad)
     assert e.value.field == "path" and "file path" in str(e.value)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_path_that_cannot_be_written_names_path_and_source_must_be_text(tmp_path) -> None:
+    # Found by a hostile pass: the error named "out" (the CLI's option), and source=5 was written.
+    sc = omnismc.paper_scenario("smc")
+    for export in (export_c, export_rust):
+        with pytest.raises(omnismc.ParameterError) as e:
+            export(sc, tmp_path)  # a directory
+        assert e.value.field == "path"
+        with pytest.raises(omnismc.ParameterError) as e:
+            export(sc, source=5)
+        assert e.value.field == "source"

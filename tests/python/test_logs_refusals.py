@@ -74,10 +74,11 @@ def test_a_masked_value_is_refused_naming_the_field(field):
 
     with pytest.raises(omnismc.ParameterError, match=f"invalid {field} = a numpy masked array") as e:
         make(masked)
-    assert e.value.field == field and "the first at index 4" in str(e.value)
+    assert e.value.field == field and "the first at index 4" in str(e.value).replace("(4", "4")
     # Nothing masked: refused too, as the core refuses every masked array (one rule); its values
     # are numpy.asarray's.
     masked.mask[:] = False
+    masked.data[(4,) + (1,) * (masked.ndim - 1)] = arrays[field][(4,) + (1,) * (masked.ndim - 1)]
     with pytest.raises(omnismc.ParameterError, match=r"\(0 of its"):
         make(masked)
     log = make(np.asarray(masked))
@@ -358,3 +359,34 @@ def test_the_memory_needed_is_estimated_from_the_lines(tmp_path, monkeypatch):
     monkeypatch.setattr(_csv_files, "_memory_room", lambda: need + 8 * 7 * 16)
     assert len(read_csv(path)) == 1000
     assert math.isfinite(read_csv(path).duration)
+
+
+@pytest.mark.parametrize("start, stop, field", [(5, 2, "stop"), (1.5, 3, "start"), (0, 11, "stop"), (-1, 3, "start")])
+def test_a_slice_names_its_bound(start, stop, field):
+    # Found by a hostile pass: (5, 2) blamed t ("0 row(s)"), 1.5 was a bare TypeError.
+    log = Log(*_arrays())
+    with pytest.raises(omnismc.ParameterError) as e:
+        log.slice(start, stop)
+    assert e.value.field == field
+    assert len(log.slice(2, 4)) == 2
+
+
+def test_from_result_names_what_is_not_a_run():
+    with pytest.raises(omnismc.ParameterError) as e:
+        Log.from_result("x")
+    assert e.value.field == "result"
+    r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.01))
+    with pytest.raises(omnismc.ParameterError) as e:
+        Log.from_result(r, seed=-1)
+    assert e.value.field == "seed"
+
+
+@pytest.mark.parametrize("have", [("w1", "w2"), ("c1",)])
+def test_a_wheel_group_given_in_part_is_refused(tmp_path, have):
+    # Found by a hostile pass: w1, w2 without w3 were dropped without a word.
+    f = tmp_path / "a.csv"
+    rows = "".join(f"{i * 0.01},0,0,0,0,0,0" + ",1" * len(have) + "\n" for i in range(5))
+    f.write_text("t,x,y,phi,u1,u2,u3," + ",".join(have) + "\n" + rows)
+    with pytest.raises(omnismc.ParameterError, match="but not") as e:
+        read_csv(f, counts_per_rev=10)
+    assert e.value.field == "columns"

@@ -310,7 +310,11 @@ def test_a_batch_with_a_python_controller_refuses_a_bogus_precision() -> None:
                 omnismc.simulate_batch([s], controller=user, **kw)
             assert e.value.field == field, str(e.value)
     assert calls == 0  # refused before any run
-    omnismc.simulate_batch([s], controller=controller, precision="f32", trace=False)
+    # f32 with a Python controller is refused too: it would run one by one in f64.
+    with pytest.raises(omnismc.ParameterError) as e:
+        omnismc.simulate_batch([s], controller=controller, precision="f32", trace=False)
+    assert e.value.field == "precision" and calls == 0
+    omnismc.simulate_batch([s], controller=controller, precision="exact", trace=False)
     assert calls > 0
 
 
@@ -342,3 +346,20 @@ def test_a_renderer_frame_of_a_pose_far_off_its_path_is_refused() -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         renderer([250.0, 0.0, 0.0])
     assert e.value.field == "pose" and "metres" in e.value.expected
+
+
+@pytest.mark.parametrize("signals", [None, 5, ["path", 3]])
+def test_plot_signals_must_be_names(signals) -> None:
+    pytest.importorskip("matplotlib")
+    r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.01))
+    with pytest.raises(omnismc.ParameterError) as e:
+        r.plot(signals=signals)
+    assert e.value.field == "signals"
+
+
+@pytest.mark.parametrize("times", [np.zeros((2, 2)), "abc", [0.0, "x"], 5.0])
+def test_a_stepper_reference_path_names_times(times) -> None:
+    st = omnismc._core.Stepper(omnismc.paper_scenario("smc", t_end=0.01))
+    with pytest.raises(omnismc.ParameterError) as e:
+        st.reference_path(times)
+    assert e.value.field.startswith("times")

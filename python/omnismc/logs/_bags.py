@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ParameterError
+
 #: Message types read as a pose, and as inputs.
 POSE_TYPES = ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseStamped")
 INPUT_TYPES = ("std_msgs/msg/Float64MultiArray", "sensor_msgs/msg/JointState")
@@ -34,7 +36,21 @@ def _typestore() -> Any:
 
 
 def yaw_of(x: Any, y: Any, z: Any, w: Any) -> Any:
-    """The yaw of the unit quaternion ``(x, y, z, w)``, rad in (−π, π] (about z, as ROS's REP
-    103). Normalise a quaternion first (:func:`read_rosbag` does): this formula is exact only on
-    unit ones (scaled by 2, a yaw of 0.8 rad reads 1.645)."""
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    """The yaw of the quaternion ``(x, y, z, w)`` (numbers or arrays), rad in (−π, π] (about z,
+    as ROS's REP 103): ``atan2(2(wz + xy), w² + x² − y² − z²)``, which is the unit formula
+    ``1 − 2(y² + z²)`` for the denominator on a unit quaternion and exact for any scale (a
+    quaternion scaled by 2 gave 1.645 rad for a yaw of 0.8 with the unit formula). A zero or
+    non-finite quaternion, which has no yaw, is refused (:func:`read_rosbag` also refuses one
+    far from unit)."""
+    x, y, z, w = (np.asarray(c, dtype=np.float64) for c in (x, y, z, w))
+    norm2 = x * x + y * y + z * z + w * w
+    bad = ~np.isfinite(norm2) | (norm2 == 0.0)
+    if np.any(bad):
+        at = "" if np.ndim(bad) == 0 else f" at index {int(np.argmax(bad))}"
+        raise ParameterError(
+            f"invalid quaternion{at}: a zero or non-finite quaternion has no yaw",
+            field="quaternion",
+            value=[float(np.ravel(c)[int(np.argmax(np.ravel(bad)))]) for c in (x, y, z, w)],
+            expected="a finite quaternion (x, y, z, w), not zero",
+        )
+    return np.arctan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)

@@ -97,6 +97,17 @@ def read_csv(
         header, commented, head, first_line = _header(p, f, delimiter)
         names = {role: wanted.get(role, role) for role in UNITS}
         index = _columns(p, header, names, first_line - 1)
+        for group, what in ((WHEELS, "wheel speeds"), (COUNTS, "encoder counts")):
+            have = [names[r] for r in group if names[r] in index]
+            if have and len(have) < len(group):
+                missing = [names[r] for r in group if names[r] not in index]
+                raise _refuse(
+                    "columns",
+                    have,
+                    f"all of {[names[r] for r in group]} or none",
+                    f"{p}: the file has {what} {have} but not {missing}: give all three columns (or rename them "
+                    "with columns=) or none",
+                )
         optional = [group for group in (WHEELS, COUNTS) if all(names[r] in index for r in group)]
         roles = ["t", *POSE, *INPUTS] + [r for g in optional for r in g]
         if COUNTS in optional and counts_per_rev is None:

@@ -15,7 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._args import name_map as _names
-from .._args import positive, real_array, unmasked
+from .._args import positive, real_array, unmasked, whole
 from ..errors import ParameterError
 
 Array = npt.NDArray[np.float64]
@@ -259,7 +259,11 @@ class Log:
         return len(self.t)
 
     def slice(self, start: int, stop: int) -> Log:
-        """Rows ``start`` to ``stop - 1`` as a log of its own (its time kept)."""
+        """Rows ``start`` to ``stop - 1`` as a log of its own (its time kept): whole numbers
+        with ``0 <= start``, ``start + 2 <= stop <= len(log)`` (a log has at least 2 rows)."""
+        n = len(self)
+        start = whole("start", start, 0, n - 1)
+        stop = whole("stop", stop, start + 2, n + 1)
         rows = slice(start, stop)
         return Log(
             self.t[rows],
@@ -282,6 +286,14 @@ class Log:
         ``noise / 0.2``: the heading of two markers 0.2 m apart), the wheel inputs in force (held
         until the next row: record at the control period for an exact hold) and the wheel
         speeds are not included. ``seed`` seeds the noise."""
+        if not (hasattr(result, "state") and hasattr(result, "t") and hasattr(result, "control")):
+            raise _refuse(
+                "result",
+                result,
+                "an omnismc.SimResult with its trace (simulate(...), or simulate_batch(..., trace=True))",
+                f"invalid result = {result!r:.80}: expected an omnismc.SimResult with its trace",
+            )
+        seed = whole("seed", seed, 0, 2**63)
         for name, v in (("noise", noise), ("heading_noise", heading_noise)):
             if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise _refuse(name, v, "a finite number >= 0", f"invalid {name} = {v!r}: expected a finite number >= 0")
