@@ -41,11 +41,14 @@ case "$prefix" in
   *) echo "error: --prefix must be an absolute path (got $prefix)" >&2; exit 2 ;;
 esac
 # The prefix is written into omnismc.pc, where a space splits a value, `#` starts a comment, `$`
-# names a variable and a backslash or a quote escapes: refused before anything is built or written
-# (pkg-config's escaping of them differs between pkg-config and pkgconf), as is a control character.
+# names a variable, a backslash or a quote escapes, and pkg-config escapes every non-ASCII byte
+# (`-I/opt/pr\�\�/include` for /opt/pré): only the characters a .pc value holds as they are
+# are taken (ASCII letters, digits and / . _ + - @ : ~ , =), the rest refused before anything is
+# built or written.
+LC_ALL=C
 case "$prefix" in
-  *[[:space:][:cntrl:]\#\$\\\"\'\`]*)
-    printf 'error: --prefix %q holds a character omnismc.pc cannot hold (a space, tab, newline or other control character, #, $, a backslash, a quote or a backtick): install under a prefix without one (e.g. a symbolic link to that folder)\n' "$prefix" >&2
+  *[!A-Za-z0-9/._+@:~,=-]*)
+    printf 'error: --prefix %q holds a character omnismc.pc cannot hold as it is (only ASCII letters, digits and / . _ + - @ : ~ , = are taken: not a space, a control character, #, $, a backslash, a quote, a backtick or a non-ASCII letter): install under a prefix without one (e.g. a symbolic link to that folder)\n' "$prefix" >&2
     exit 2 ;;
 esac
 root=$(cd "$(dirname "$0")/.." && pwd)

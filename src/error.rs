@@ -77,7 +77,7 @@ impl fmt::Display for Expected {
                 return write!(
                     f,
                     "a value for which the plant coefficient {name} it enters is finite{} with the other parameters as given (this one is too small or too large)",
-                    if name.contains('b') { " and within [1e-12, 1e12]" } else { "" }
+                    if name.contains('b') { " and within [1e-12, 1e12]" } else { " and within ±1e12" }
                 )
             }
             Expected::AtLeastTwoPoints => "at least 2 points",

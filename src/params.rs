@@ -4,7 +4,8 @@ use crate::error::{check, Error, Expected};
 use crate::real::{lit, to_f64, Real, Scalar};
 
 /// The range the input gains b1 and b2 (1/(kg·m) scaled by the drive: N per unit input per
-/// kg) must lie in, and so their inverses: outside it the model-based control overflows.
+/// kg) must lie in, and so their inverses; the other coefficients' magnitudes stay below its
+/// upper end. Outside it the model-based control or the first integration step overflows.
 pub const GAIN_RANGE: (f64, f64) = (1e-12, 1e12);
 
 /// Physical parameters of the three-wheeled omnidirectional robot, SI units.
@@ -124,7 +125,14 @@ impl<T: Scalar> RobotParams<T> {
         // inside (Table 1: b1 ≈ 0.15, b2 ≈ 0.22).
         let (low, high) = (lit::<T>(GAIN_RANGE.0), lit::<T>(GAIN_RANGE.1));
         for (name, v, positive, inputs) in coefficients {
-            if !v.is_finite() || (positive && !(v >= low && v <= high)) {
+            // The others (the friction and inertia terms) within ±1e12 too: a friction of
+            // 1e300 left a1 ≈ -1e302 finite, and the first step overflowed.
+            let usable = if positive {
+                v >= low && v <= high
+            } else {
+                v >= -high && v <= high
+            };
+            if !v.is_finite() || !usable {
                 // Named: the parameter it is formed from that is farthest from Table 1's (in
                 // ratio), the one a user most likely mistyped.
                 let given = params.fields();

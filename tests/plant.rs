@@ -296,3 +296,14 @@ fn parameters_whose_input_gains_leave_the_gain_range_are_refused() {
     // The same bound in f32 (its range holds 1e12).
     assert!(RobotParams::<f32>::table1().scaled(1e3, 1.0, 1.0).is_ok());
 }
+
+#[test]
+fn parameters_whose_other_coefficients_leave_the_range_are_refused() {
+    // Found by a hostile pass: a wheel friction of 1e300 left a1 ≈ -1e302 finite, and the run
+    // failed at its first step naming the NaN state, not the friction.
+    let t = RobotParams::<f64>::table1();
+    let e = t.scaled(1.0, 1e300, 1.0).unwrap_err();
+    assert!(e.to_string().contains("wheel_friction"), "{e}");
+    assert!(e.to_string().contains("within ±1e12"), "{e}");
+    assert!(t.scaled(1.0, 1e3, 1.0).is_ok());
+}

@@ -25,7 +25,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--write", action="store_true", help="write the fresh figures into the pages")
     parser.add_argument("--only", nargs="+", metavar="SOURCE", help="run only these sources")
     args = parser.parse_args(argv)
-    chosen = [doc_registry.source_named(n) for n in args.only] if args.only else None
+    try:
+        chosen = [doc_registry.source_named(n) for n in args.only] if args.only else None
+    except KeyError as e:
+        parser.error(f"{e.args[0]} (the sources: {', '.join(doc_registry.source_names())})")
     fresh, stamps = {}, {}
     for name, figure in doc_registry.FIGURES.items():
         if chosen is None or figure.source in chosen:

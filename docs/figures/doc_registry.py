@@ -381,3 +381,8 @@ def source_named(name: str) -> Callable[[], Dict[str, Any]]:
     if found is None or not any(f.source is found for f in FIGURES.values()):
         raise KeyError(f"no figure source named {name!r}")
     return found  # type: ignore[no-any-return]
+
+
+def source_names() -> List[str]:
+    """The names ``--only`` takes: every source a figure is computed by."""
+    return sorted({f.source.__name__ for f in FIGURES.values()})

@@ -27,8 +27,9 @@ if TYPE_CHECKING:  # the results live in _api, which animates its runs through t
 FPS = 30
 #: An animation's frame count above which :func:`animate` refuses (lower ``fps`` or raise ``speed``).
 MAX_FRAMES = 20_000
-#: The largest ``dpi`` :func:`animate` takes (a 5.5-inch frame of 55 000 pixels a side).
-MAX_DPI = 10_000.0
+#: The largest ``dpi`` :func:`animate` takes: print resolution (a 5.5-inch frame of 6 600 pixels a
+#: side). A hostile pass's 3 frames at 5 000 dpi ran over 100 s at 6.6 GB before it was stopped.
+MAX_DPI = 1_200.0
 #: The size of :func:`animate`'s own figure, inches.
 FIGSIZE = (5.5, 5.5)
 

@@ -7,7 +7,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ._args import real, refuse
+from ._args import real, refuse, unmasked
 from .errors import ParameterError
 
 #: Each parameter's physical range for a mobile robot (SI units), and its unit: a value outside it
@@ -77,7 +77,17 @@ def check_initial(initial: Any, names: Sequence[str], estimable: Sequence[str]) 
                     value=initial[k],
                     expected=f"one of {list(estimable)}",
                 )
+        for k in initial:
+            if k not in names:
+                raise ParameterError(
+                    f"initial.{k}: {k} is known (given in known), not estimated: no first guess is used; "
+                    f"expected one of the estimated {list(names)}",
+                    field=f"initial.{k}",
+                    value=initial[k],
+                    expected=f"one of the estimated parameters {list(names)}",
+                )
         return {k: physical(f"initial.{k}", k, v) for k, v in initial.items()}
+    unmasked("initial", initial)
     values: Optional[np.ndarray] = None
     if isinstance(initial, (Sequence, np.ndarray)) and not isinstance(initial, (str, bytes)):
         values = np.asarray(initial, dtype=object).ravel()
@@ -90,4 +100,23 @@ def check_initial(initial: Any, names: Sequence[str], estimable: Sequence[str]) 
     return {k: physical(f"initial[{i}] ({k})", k, v) for i, (k, v) in enumerate(zip(names, values))}
 
 
-__all__ = ["PHYSICAL", "physical", "check_known", "check_initial"]
+def plausible(estimate: Dict[str, float], known: Mapping[str, float]) -> None:
+    """Refuses a fit whose estimate leaves a mobile robot's :data:`PHYSICAL` range (a known
+    drive gain of 1e-20 gave a mass of 1.8e-19 kg, its residuals white): the model then explains
+    the log only through a known value that is wrong, which the refusal names."""
+    out = [k for k, v in estimate.items() if k in PHYSICAL and not PHYSICAL[k][0] < v <= PHYSICAL[k][1]]
+    if not out:
+        return
+    k = out[0]
+    lo, hi, unit = PHYSICAL[k]
+    given = ", ".join(f"{n} = {v:.6g}" for n, v in known.items())
+    raise ParameterError(
+        f"the identified {k} = {estimate[k]:.3g} {unit} lies outside a mobile robot's range ({lo:g}, {hi:g}] "
+        f"{unit}: a known value is likely wrong (known: {given})",
+        field="known",
+        value=dict(known),
+        expected=f"known values that leave every estimate in its physical range ({k}: ({lo:g}, {hi:g}] {unit})",
+    )
+
+
+__all__ = ["PHYSICAL", "physical", "check_known", "check_initial", "plausible"]

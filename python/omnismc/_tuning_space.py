@@ -151,7 +151,22 @@ class _Space:
                     value=b,
                     expected="a numeric scenario field",
                 )
+        out._ends_valid(scenario)
         return out
+
+    def _ends_valid(self, scenario: Scenario) -> None:
+        """Refuses bounds that reach values the fields cannot take (``surface.lambda: (-10, 10)``),
+        checked at the lows and at the highs: every candidate would score FAILURE there."""
+        for which, ends in (("low", [b[0] for b in self.bounds]), ("high", [b[1] for b in self.bounds])):
+            try:
+                scenario.replace(**self.patch(ends))
+            except ParameterError as e:
+                raise ParameterError(
+                    f"invalid space: at the {which} ends of its bounds the scenario is refused: {e}",
+                    field=f"space.{e.field}",
+                    value=e.value,
+                    expected=f"bounds within what the field takes: {e.expected}",
+                ) from None
 
     @staticmethod
     def _unknown(fields: Any, path: str, b: Any) -> ParameterError:

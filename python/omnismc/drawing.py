@@ -88,6 +88,12 @@ class RobotDrawing:
         self.wheel_distance = _args.positive("wheel_distance", wheel_distance)
         self.wheel_radius = _args.positive("wheel_radius", wheel_radius)
         self.path = _positions(path)
+        self.input_scale = 100.0 if input_scale is None else _args.positive("input_scale", input_scale)
+        xmin, xmax, ymin, ymax = limits if limits is not None else view_limits(self.path, self.wheel_distance)
+        #: The view ``(xmin, xmax, ymin, ymax)``, m: a pose far outside it is refused.
+        self.limits = (float(xmin), float(xmax), float(ymin), float(ymax))
+        if not (all(map(math.isfinite, self.limits)) and xmin < xmax and ymin < ymax):
+            raise _args.refuse("limits", limits, "(xmin, xmax, ymin, ymax), m, finite, xmin < xmax and ymin < ymax")
         (self.path_line,) = ax.plot(self.path[:, 0], self.path[:, 1], "--", color=PATH, lw=1.2, zorder=1)
         (self.trail_line,) = ax.plot([], [], "-", color=TRAIL, lw=1.5, zorder=2)
         self.body = Circle((0.0, 0.0), self.wheel_distance, facecolor=BODY, edgecolor=HEADING, lw=1.0, zorder=3)
@@ -99,7 +105,6 @@ class RobotDrawing:
         ]
         for w in self.wheels:
             ax.add_patch(w)
-        self.input_scale = float(input_scale) if input_scale and math.isfinite(input_scale) else 100.0
         # The wheel inputs: an arrow per wheel along its rolling direction (hidden until given).
         self.arrows = ax.quiver(
             np.zeros(3),
@@ -115,9 +120,6 @@ class RobotDrawing:
         )
         self.arrows.set_visible(False)
         (self.reference_mark,) = ax.plot([], [], "x", color=HEADING, ms=8, mew=1.8, zorder=7)
-        xmin, xmax, ymin, ymax = limits if limits is not None else view_limits(self.path, self.wheel_distance)
-        #: The view ``(xmin, xmax, ymin, ymax)``, m: a pose far outside it is refused.
-        self.limits = (float(xmin), float(xmax), float(ymin), float(ymax))
         ax.set_xlim(xmin, xmax)
         ax.set_ylim(ymin, ymax)
 
@@ -168,8 +170,8 @@ def _positions(path: Any) -> npt.NDArray[np.float64]:
         p = np.asarray(path, dtype=float)
     except (TypeError, ValueError):
         raise _args.refuse("path", path, "an (N, 2) or (N, 3) array of positions, m") from None
-    if p.ndim != 2 or p.shape[1] < 2:
-        raise _args.refuse("path", path, f"an (N, 2) or (N, 3) array of positions, m (not of shape {p.shape})")
+    if p.ndim != 2 or p.shape[1] not in (2, 3) or not np.isfinite(p).all():
+        raise _args.refuse("path", path, f"an (N, 2) or (N, 3) array of finite positions, m (not of shape {p.shape})")
     return p[:, :2]
 
 

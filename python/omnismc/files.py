@@ -138,6 +138,8 @@ def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = No
     ``omnismc tune`` also gives its scenario. An invalid file raises
     :class:`omnismc.ParameterError` naming the field."""
     text = read_text(path)
+    if tables is not None and not (isinstance(tables, (tuple, list)) and all(isinstance(t, str) for t in tables)):
+        raise _args.refuse("tables", tables, "a tuple of table names, e.g. ('sweep', 'mine')")
     names = list(dict.fromkeys([*KNOWN_TABLES, *(tables or ())]))
     try:
         scenario, extra = _core.read_toml(text, names)
@@ -192,9 +194,9 @@ class OutputFile:
     context manager) when the output is not wanted after all: the temporary file goes."""
 
     def __init__(self, path: Union[str, Path], field: str) -> None:
+        self._tmp: Optional[str] = None  # first: __del__ discards it even when a check below raises
         self.path = str(_args.path(field, path))
         self.field = field
-        self._tmp: Optional[str] = None
         target = os.path.realpath(self.path)
         try:
             info: Optional[os.stat_result] = os.stat(target)

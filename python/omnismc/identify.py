@@ -39,6 +39,7 @@ import numpy as np
 from ._api import RobotParams
 from ._args import positive, refuse, whole
 from ._identify_args import check_initial, check_known
+from ._identify_args import plausible as _plausible
 from ._identify_checks import MAX_SUBSTEPS, _check_fit, _excitation, _layout, _validate, _verdict
 from ._identify_experiment import simulate_experiment
 from ._identify_fit import (
@@ -379,9 +380,10 @@ def identify(
                 value=_from_log(float(theta[names.index(name)])),
                 expected=f"a log that identifies it within {100 * MAX_RELATIVE_STD:.0f} %",
             )
+    values = problem.params(theta)
+    _plausible({k: values[k] for k in names}, fixed)
     if diagnose:
         _verdict(check, strict)
-    values = problem.params(theta)
     estimate = {k: values[k] for k in names}
     std = {k: estimate[k] * float(s) for k, s in zip(names, sd)}
     interval = {k: (_from_log(th - z * s), _from_log(th + z * s)) for k, th, s in zip(names, theta, sd)}

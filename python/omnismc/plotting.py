@@ -85,6 +85,13 @@ def compare(
     (default: each run's controller, see :func:`controller_label`). ``signals`` as for
     :func:`plot_result`, one signal per panel but for the errors (whose signals differ by line
     style); ``ax``/``fig`` as there."""
+    if isinstance(runs, SimResult):
+        raise ParameterError(
+            "invalid runs: one SimResult: expected a sequence of them (compare([run]), or run.plot() for one)",
+            field="runs",
+            value=runs,
+            expected="a sequence of SimResult, or a mapping label → SimResult",
+        )
     if isinstance(runs, Mapping):
         labels = list(runs) if labels is None else labels
         runs = list(runs.values())

@@ -15,10 +15,23 @@ def _install(*args):
     return subprocess.run(["bash", str(INSTALL), *args], capture_output=True, text=True, timeout=1800)
 
 
-# Found by a hostile pass: a prefix with a space or `#` wrote a broken omnismc.pc, and returned 0.
+# Found by hostile passes: a prefix with a space, `#` or a non-ASCII letter wrote a broken omnismc.pc, and
+# returned 0.
 @pytest.mark.parametrize(
     "prefix",
-    ["/opt/my robot", "/opt/robot#2", "/opt/$HOME", "/opt/a\\b", "/opt/it's", '/opt/"q"', "/opt/a\tb", "/opt/a\nb"],
+    [
+        "/opt/my robot",
+        "/opt/robot#2",
+        "/opt/$HOME",
+        "/opt/a\\b",
+        "/opt/it's",
+        '/opt/"q"',
+        "/opt/a\tb",
+        "/opt/a\nb",
+        # pkg-config escapes each non-ASCII byte, so a .pc with one gives paths that do not exist.
+        "/opt/pré",
+        "/opt/a\u00a0b",
+    ],
 )
 def test_a_prefix_omnismc_pc_cannot_hold_is_refused_before_anything_is_written(prefix, tmp_path):
     stage = tmp_path / "stage"

@@ -36,8 +36,11 @@ def test_counts_beyond_a_floats_or_int64s_range_are_refused_with_their_row():
     with pytest.raises(omnismc.ParameterError, match=r"2\*\*53") as e:
         Log(t, pose, u, encoder_counts=counts, counts_per_rev=4096)
     assert e.value.field == "c3[6]"
-    counts[6, 2] = 2.0**53  # the edge itself is exact
-    assert Log(t, pose, u, encoder_counts=counts, counts_per_rev=4096).encoder_counts[6, 2] == 2**53
+    counts[6, 2] = 2.0**53  # the edge itself is what 2**53 + 1 rounds to: refused too
+    with pytest.raises(omnismc.ParameterError, match=r"2\*\*53"):
+        Log(t, pose, u, encoder_counts=counts, counts_per_rev=4096)
+    counts[6, 2] = 2.0**53 - 1  # the largest float count that is exact
+    assert Log(t, pose, u, encoder_counts=counts, counts_per_rev=4096).encoder_counts[6, 2] == 2**53 - 1
     counts[3, 1] = np.nan
     with pytest.raises(omnismc.ParameterError, match="finite") as e:
         Log(t, pose, u, encoder_counts=counts, counts_per_rev=4096)
@@ -390,3 +393,23 @@ def test_a_wheel_group_given_in_part_is_refused(tmp_path, have):
     with pytest.raises(omnismc.ParameterError, match="but not") as e:
         read_csv(f, counts_per_rev=10)
     assert e.value.field == "columns"
+
+
+def test_a_line_with_a_cell_too_many_is_refused_and_a_trailing_delimiter_kept(tmp_path):
+    # Found by a hostile pass: an extra cell mid-row shifted the columns after it without a word.
+    rows = ["t,x,y,phi,u1,u2,u3"] + [f"{i / 100},0.3,0.1,0.2,1,2,3" for i in range(5)]
+    bad = list(rows)
+    bad[3] = "0.02,0.3,7,0.1,0.2,1,2,3"
+    (tmp_path / "e.csv").write_text("\n".join(bad) + "\n")
+    with pytest.raises(omnismc.ParameterError, match="line 4 has 8 cells, the header 7"):
+        read_csv(tmp_path / "e.csv")
+    (tmp_path / "ok.csv").write_text("\n".join([rows[0]] + [r + "," for r in rows[1:]]) + "\n")
+    assert len(read_csv(tmp_path / "ok.csv")) == 5
+
+
+def test_csv_counts_past_what_a_float_holds_are_refused(tmp_path):
+    # Found by a hostile pass: 2**53 + 1 read back as 2**53.
+    rows = ["t,x,y,phi,u1,u2,u3,c1,c2,c3"] + [f"{i / 100},0.3,0,0,1,1,1,{2**53 + 1},2,3" for i in range(5)]
+    (tmp_path / "c.csv").write_text("\n".join(rows) + "\n")
+    with pytest.raises(omnismc.ParameterError, match=r"2\*\*53"):
+        read_csv(tmp_path / "c.csv", counts_per_rev=1024)

@@ -213,6 +213,7 @@ def test_the_robot_drawing_checks_its_axes() -> None:
         ({"fps": 1e308, "speed": 1e-308}, "fps"),
         ({"speed": 1e-300}, "speed"),
         ({"dpi": 1e6}, "dpi"),
+        ({"dpi": 5000}, "dpi"),  # a hostile pass's 3 frames ran over 100 s at 6.6 GB
         ({"dpi": math.nan}, "dpi"),
         ({"dpi": 0}, "dpi"),
         ({"dpi": "80"}, "dpi"),
@@ -236,9 +237,13 @@ def test_a_dpi_whose_frames_do_not_fit_in_memory_is_refused_naming_dpi(
 ) -> None:
     _no_drawing(monkeypatch)
     out = tmp_path / "a.gif"
-    # 9 000 dpi: 49 500 pixels a side, 9.8 GB a frame, every frame kept by the GIF writer.
+    # 1 200 dpi (the most taken): 6 600 pixels a side, 174 MB a frame, every frame kept by the GIF
+    # writer, against a process allowed 100 MB.
+    import omnismc._sampling
+
+    monkeypatch.setattr(omnismc._sampling, "_memory_limit", lambda: 100 * 2**20)
     with pytest.raises(omnismc.ParameterError) as e:
-        runs["smc"].animate(out, dpi=9000)
+        runs["smc"].animate(out, dpi=1200)
     assert e.value.field == "dpi" and "GB" in str(e.value), str(e.value)
     assert not out.exists() and list(tmp_path.iterdir()) == []
 

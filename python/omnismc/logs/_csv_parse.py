@@ -176,8 +176,9 @@ class Cells:
         return values.reshape(lines, self.n_cells)
 
     def _careful(self, block: bytes) -> None:
-        """Line by line: comments and blank lines skipped, a short line's missing cells NaN, an
-        extra cell ignored, each cell a number by :data:`NUMBER` or empty (NaN)."""
+        """Line by line: comments and blank lines skipped, a short line's missing cells NaN, a
+        line with more cells than the header refused (unless the extra ones are empty: a trailing
+        delimiter), each cell a number by :data:`NUMBER` or empty (NaN)."""
         if not block:
             return
         try:
@@ -202,6 +203,14 @@ class Cells:
             cells = next(csv.reader([text_line], delimiter=self.delimiter), [])
             if not any(cell.strip() for cell in cells):
                 continue
+            if any(cell.strip() for cell in cells[self.n_cells :]):
+                raise _refuse(
+                    "path",
+                    str(self.path),
+                    f"{self.n_cells} cells a line, as the header has",
+                    f"{self.path}: line {number} has {len(cells)} cells, the header {self.n_cells}: a cell too many "
+                    "shifts the columns after it",
+                )
             rows.append([self._number(cells, i, name, first + len(rows), number) for i, name in self.named])
         self.line += len(lines)
         if rows:

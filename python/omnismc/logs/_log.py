@@ -55,7 +55,8 @@ CONVERSIONS: Dict[str, Dict[str, float]] = {
 #: :meth:`Log.to_csv` write it before the header: ``# units: t [s], x [m], …``.
 UNITS_COMMENT = "# units:"
 
-#: The largest encoder count (in magnitude) a float holds exactly: 2**53.
+#: The bound on a float encoder count's magnitude: below 2**53 every whole number is a float of
+#: its own; 2**53 itself is also what 2**53 + 1 rounds to, so it is refused too.
 EXACT_COUNT = 2**53
 
 
@@ -159,7 +160,10 @@ class Log:
                 f"invalid start_time = {start_time!r}: expected a finite number, s",
             )
         self.start_time = float(start_time)
-        self.source = str(source)
+        if not isinstance(source, str):
+            expected = "a str (where the log came from)"
+            raise _refuse("source", source, expected, f"invalid source = {source!r}: expected {expected}")
+        self.source = source
 
     def _array(self, data: Any, roles: Sequence[str], what: str, n: Optional[int]) -> npt.NDArray[Any]:
         """``data`` as an array of real numbers (int or float) and ``len(roles)`` columns (one
@@ -205,7 +209,8 @@ class Log:
 
     def _counts(self, data: Any, n: int) -> npt.NDArray[np.int64]:
         """Encoder counts as int64: integers within int64's range, kept exact, or floats that are
-        whole and within ±2**53 (beyond it a float is not the count the encoder gave)."""
+        whole and below 2**53 in magnitude (from there a float is not the count the encoder gave:
+        2**53 + 1 reads as 2**53)."""
         a = self._array(data, COUNTS, "encoder_counts", n)
         if a.dtype.kind == "u":
             top = np.iinfo(np.int64).max
@@ -216,7 +221,10 @@ class Log:
         counts = self._reals(a, COUNTS, "encoder_counts", n)
         self._refuse_first(counts != np.round(counts), counts, COUNTS, "a whole number of counts")
         self._refuse_first(
-            np.abs(counts) > EXACT_COUNT, counts, COUNTS, "a count within ±2**53 (exact as a float: give integers)"
+            np.abs(counts) >= EXACT_COUNT,
+            counts,
+            COUNTS,
+            "a count below 2**53 in magnitude (exact as a float: give integers)",
         )
         return counts.astype(np.int64)
 
