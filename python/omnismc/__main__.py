@@ -208,7 +208,7 @@ def _metrics_table(m: Any) -> str:
 
 def _run(args: argparse.Namespace) -> int:
     from ._api import simulate
-    from .files import KNOWN_TABLES, load_scenario
+    from .files import KNOWN_TABLES, check_sweep, load_scenario
 
     if args.speed is not None and args.animate is None:
         raise ParameterError(
@@ -229,6 +229,7 @@ def _run(args: argparse.Namespace) -> int:
         _animation_suffix(args.animate, "animate")
         require("plot", "matplotlib", "--animate")
     scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
+    check_sweep(present.get("sweep"))  # a typo in the file is refused whichever command reads it
     _note_tables(args.file, present, "run")
     with _out_file(args.csv, "csv") as csv, _out_file(args.animate, "animate"):
         with _notes() as notes:

@@ -522,6 +522,8 @@ def simulate_batch(
     Like :func:`simulate`, warns (:class:`omnismc.ShortRunWarning`) when a scenario ends before
     its steady-state window."""
     trace, raise_on_divergence = flag("trace", trace), flag("raise_on_divergence", raise_on_divergence)
+    if not isinstance(precision, str):  # None ran as the default
+        raise refuse("precision", precision, f"one of {_core.PRECISIONS}")
     if not isinstance(scenarios, (str, bytes, Scenario)):
         try:
             scenarios = list(scenarios)

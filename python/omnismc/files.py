@@ -144,6 +144,8 @@ def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = No
     try:
         scenario, extra = _core.read_toml(text, names)
     except ParameterError as e:
+        if "TOML parse error" in str(e):
+            e.args = (f"{path}: {e}",)  # which file the line and column are of
         raise _shortened(e) from None
     if tables is not None:
         return scenario, {k: v for k, v in extra.items() if k in tables}

@@ -113,3 +113,35 @@ def test_the_figures_tool_names_an_unknown_source() -> None:
         [sys.executable, str(root / "docs" / "figures"), "--only", "bogus"], capture_output=True, text=True, timeout=120
     )
     assert out.returncode == 2 and "no figure source named 'bogus'" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_read_csv_refuses_two_roles_from_one_column(tmp_path: Path) -> None:
+    from omnismc.logs import read_csv
+
+    f = tmp_path / "a.csv"
+    f.write_text("t,x,y,phi,u1,u2,u3\n" + "".join(f"{i / 100},1,2,3,0,0,0\n" for i in range(5)))
+    with pytest.raises(ParameterError, match="from one column") as e:  # the file's own x was ignored
+        read_csv(f, columns={"x": "y"})
+    assert e.value.field.startswith("columns.")
+
+
+def test_files_name_the_file_of_a_toml_error_and_run_refuses_a_sweep_typo(tmp_path: Path) -> None:
+    from omnismc.files import load_scenario, scenario_to_toml
+
+    f = tmp_path / "s.toml"
+    f.write_text(scenario_to_toml(SC) + "\nbroken = = 1\n")
+    with pytest.raises(ParameterError, match=str(f)):
+        load_scenario(f)
+    f.write_text(scenario_to_toml(SC) + "\n[sweep]\nnn = 3\n")
+    out = subprocess.run([sys.executable, "-m", "omnismc", "run", str(f), "--quiet"], capture_output=True, text=True)
+    assert out.returncode == 2 and "['nn']" in out.stderr, out.stderr
+
+
+def test_from_result_names_a_run_without_its_trace_and_batches_a_none_precision() -> None:
+    (r,) = omnismc.simulate_batch([SC], trace=False)
+    with pytest.raises(ParameterError, match="without its trace") as e:
+        Log.from_result(r)
+    assert e.value.field == "result"
+    with pytest.raises(ParameterError) as e:  # None ran as the default
+        omnismc.simulate_batch([SC], precision=None)
+    assert e.value.field == "precision"

@@ -96,6 +96,15 @@ def read_csv(
     with open(p, "rb") as f:
         header, commented, head, first_line = _header(p, f, delimiter)
         names = {role: wanted.get(role, role) for role in UNITS}
+        twice = [r for r in UNITS if list(names.values()).count(names[r]) > 1]
+        if twice:
+            raise _refuse(
+                f"columns.{twice[0]}",
+                names[twice[0]],
+                "a column no other role reads",
+                f"{p}: columns reads {' and '.join(twice)} from one column, {names[twice[0]]!r}: give each role "
+                "its own column",
+            )
         index = _columns(p, header, names, first_line - 1)
         for group, what in ((WHEELS, "wheel speeds"), (COUNTS, "encoder counts")):
             have = [names[r] for r in group if names[r] in index]

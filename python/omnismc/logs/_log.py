@@ -301,6 +301,14 @@ class Log:
                 "an omnismc.SimResult with its trace (simulate(...), or simulate_batch(..., trace=True))",
                 f"invalid result = {result!r:.80}: expected an omnismc.SimResult with its trace",
             )
+        if len(result.t) < 2:
+            raise _refuse(
+                "result",
+                result,
+                "a run with its trace (at least 2 recorded rows)",
+                "invalid result: a run without its trace (simulate_batch(..., trace=False) or simulate_metrics): "
+                "a log needs its recorded rows; simulate with trace=True",
+            )
         seed = whole("seed", seed, 0, 2**63)
         for name, v in (("noise", noise), ("heading_noise", heading_noise)):
             if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
