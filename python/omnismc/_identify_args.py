@@ -17,7 +17,7 @@ PHYSICAL: Dict[str, Tuple[float, float, str]] = {
     "body_inertia": (0.0, 1e5, "kg·m²"),
     "wheel_distance": (1e-3, 10.0, "m"),
     "wheel_radius": (1e-3, 2.0, "m"),
-    "drive_gain": (0.0, 1e6, "N·m per input unit"),
+    "drive_gain": (1e-6, 1e6, "N·m per input unit"),
     "wheel_friction": (0.0, 1e3, "N·m·s"),
     "wheel_inertia": (0.0, 1e3, "kg·m²"),
 }

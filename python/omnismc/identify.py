@@ -373,9 +373,11 @@ def identify(
         # left the parameter where it started, e.g. a heading that jumps mid-log).
         if not (0.0 < s <= MAX_RELATIVE_STD):
             spread = "0 (the fit never moved it)" if s == 0.0 else f"{100 * s:.0f} %"
+            given = ", ".join(f"{k} = {v:.6g}" for k, v in fixed.items())
             raise ParameterError(
                 f"{name} is not identifiable from this log: its estimate's relative standard "
-                f"deviation is {spread} (the log needs {NEEDS[name]})",
+                f"deviation is {spread} (the log needs {NEEDS[name]}; or a known value is wrong and the fit "
+                f"left {name} where it cannot explain the log: known {given})",
                 field=name,
                 value=_from_log(float(theta[names.index(name)])),
                 expected=f"a log that identifies it within {100 * MAX_RELATIVE_STD:.0f} %",

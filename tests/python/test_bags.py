@@ -340,3 +340,11 @@ def test_yaw_of_is_exact_for_any_scale_and_refuses_a_zero_quaternion() -> None:
         with pytest.raises(omnismc.ParameterError, match="has no yaw") as e:
             logs.yaw_of(*bad)
         assert e.value.field == "quaternion"
+
+
+def test_the_input_topic_found_by_type_is_never_the_wheel_topic(tmp_path):
+    # Found by a hostile pass: with wheel_topic given and input_topic not, the wheel speeds' own
+    # topic could be taken as the inputs (then "has 0 message(s)").
+    path = _bag(tmp_path / "b", wheel_ns=[T0 + k * DT for k in range(N)])
+    log = read_rosbag(path, pose_topic="/pose", wheel_topic="/wheels")
+    assert log.columns["u1"].startswith("/cmd") and log.wheel_speeds is not None

@@ -18,15 +18,16 @@ SC = omnismc.paper_scenario("smc", t_end=0.05)
 
 
 def test_identify_refuses_an_estimate_no_robot_has_and_names_the_known_values() -> None:
-    # A known drive gain of 1e-20 returned a mass of 1.8e-19 kg, its residuals white.
+    # A known drive gain of 1e-20 returned a mass of 1.8e-19 kg, its residuals white (1e-20 is now
+    # refused up front; 1e-5, within a drive's range, still makes the mass absurd).
     pytest.importorskip("scipy")
     from omnismc.identify import simulate_experiment
 
     log = simulate_experiment(omnismc.RobotParams(), duration=6.0, rate=100.0)
     known = {"wheel_distance": 0.178, "wheel_radius": 0.0245}
     with pytest.raises(ParameterError, match="outside a mobile robot's range") as e:
-        omnismc.identify(log, {**known, "drive_gain": 1e-20}, max_evaluations=150)
-    assert e.value.field == "known" and "drive_gain = 1e-20" in str(e.value)
+        omnismc.identify(log, {**known, "drive_gain": 1e-5}, max_evaluations=150)
+    assert e.value.field == "known" and "drive_gain = 1e-05" in str(e.value)
     with pytest.raises(ParameterError) as e:  # a first guess for a known value was ignored
         omnismc.identify(log, {**known, "drive_gain": 0.448, "mass": 9.4}, initial={"mass": 9.0})
     assert e.value.field == "initial.mass"
@@ -145,3 +146,14 @@ def test_from_result_names_a_run_without_its_trace_and_batches_a_none_precision(
     with pytest.raises(ParameterError) as e:  # None ran as the default
         omnismc.simulate_batch([SC], precision=None)
     assert e.value.field == "precision"
+
+
+def test_identify_refuses_a_known_drive_gain_no_drive_has_up_front() -> None:
+    # 5e-324 was taken, and the fit then blamed the log ("mass is not identifiable").
+    pytest.importorskip("scipy")
+    from omnismc.identify import simulate_experiment
+
+    log = simulate_experiment(omnismc.RobotParams(), duration=2.0, rate=100.0)
+    with pytest.raises(ParameterError) as e:
+        omnismc.identify(log, {"wheel_distance": 0.178, "wheel_radius": 0.0245, "drive_gain": 5e-324})
+    assert e.value.field == "known.drive_gain"

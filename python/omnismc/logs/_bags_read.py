@@ -119,13 +119,16 @@ def _pick(types: Mapping[str, str], kinds: Sequence[str]) -> Optional[str]:
     return None
 
 
-def _choose(p: Path, pose_topic: Optional[str], input_topic: Optional[str]) -> Tuple[str, str]:
-    """The pose and the input topics: as given, or found by their types in the bag."""
+def _choose(
+    p: Path, pose_topic: Optional[str], input_topic: Optional[str], wheel_topic: Optional[str] = None
+) -> Tuple[str, str]:
+    """The pose and the input topics: as given, or found by their types in the bag (never the
+    ``wheel_topic``, which holds the wheel speeds, not the inputs)."""
     probe: Dict[str, str] = {}
     if pose_topic is None or input_topic is None:
         try:
             with _rosbags().rosbag2.Reader(p) as r:
-                probe = {c.topic: c.msgtype for c in r.connections}
+                probe = {c.topic: c.msgtype for c in r.connections if c.topic != wheel_topic}
         except FileNotFoundError:
             raise _no_bag(p) from None
         except Exception as e:
@@ -219,7 +222,7 @@ def read_rosbag(
         if topic is not None and not (isinstance(topic, str) and topic):
             raise _args.refuse(arg, topic, "a topic name of the bag, or None (found by its type)")
     _rosbags()
-    pose_topic, input_topic = _choose(p, pose_topic, input_topic)
+    pose_topic, input_topic = _choose(p, pose_topic, input_topic, wheel_topic)
     topics = {"pose_topic": pose_topic, "input_topic": input_topic}
     if wheel_topic is not None:
         topics["wheel_topic"] = wheel_topic
