@@ -112,8 +112,11 @@ def test_an_overflowing_spread_names_its_perturb_key(perturb: dict, key: str) ->
 @pytest.mark.parametrize(
     "plant, perturb, words",
     [
-        ({"body_inertia": 1e308}, {"body_inertia": 0.9}, "overflows"),  # 1.9e308 is no float
-        ({"mass": 8.9e307}, {"mass": 0.5}, "refused"),  # a float, but no valid plant
+        # A spread is < 1, and a valid plant's parameters sit far below 1e308 (its input gains
+        # within [1e-12, 1e12]): a spread that overflows a float is the test above. Here a
+        # draw leaves the valid plants: 8e12 kg has b1 = 1.1e-12, and 1.25 times it is refused.
+        ({"mass": 8e12}, {"mass": 0.9}, "refused"),
+        ({"body_inertia": 2e12}, {"body_inertia": 0.9}, "refused"),  # b2 = 1.6e-12
     ],
 )
 def test_a_plant_spread_that_overflows_or_breaks_the_plant_names_its_key(

@@ -124,7 +124,7 @@ def test_p16_an_objective_that_raises_during_the_search_is_the_users_error(metho
 # P17 (F12, F13): bounds that are not low < high, both finite, say so, naming the path.
 
 
-@pytest.mark.parametrize("path", ["surface.lambda", "reference.circle.radius"])
+@pytest.mark.parametrize("path", ["surface.lambda", "control_period"])
 @pytest.mark.parametrize("bounds", [(50, 5), (5, math.nan), (5, math.inf), (5, 5)])
 def test_p17_bad_bounds_say_low_below_high_both_finite(path: str, bounds: Any) -> None:
     with pytest.raises(omnismc.ParameterError) as e:
