@@ -348,3 +348,12 @@ def test_the_input_topic_found_by_type_is_never_the_wheel_topic(tmp_path):
     path = _bag(tmp_path / "b", wheel_ns=[T0 + k * DT for k in range(N)])
     log = read_rosbag(path, pose_topic="/pose", wheel_topic="/wheels")
     assert log.columns["u1"].startswith("/cmd") and log.wheel_speeds is not None
+
+
+@pytest.mark.parametrize("start_time", [1e300, -1e300, 1e20])
+def test_a_start_time_beyond_any_stamp_is_a_parameter_error(tmp_path, start_time):
+    # Found by a hostile pass: 1e300 s overflowed to inf nanoseconds (a bare OverflowError).
+    log = Log(np.arange(5) * 0.01, np.zeros((5, 3)), np.zeros((5, 3)))
+    with pytest.raises(omnismc.ParameterError) as e:
+        write_rosbag(log, tmp_path / "bag", start_time=start_time)
+    assert e.value.field == "start_time" and not (tmp_path / "bag").exists()

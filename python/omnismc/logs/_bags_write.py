@@ -102,7 +102,9 @@ def _stamps(t: Array, start_time: float, own: bool) -> npt.NDArray[np.int64]:
             f"times t[0] = {float(t[0])!r} s to t[-1] = {float(t[-1])!r} s",
             "times spanning less than 2**31 s, what ROS 2 stamps hold (their sec is an int32)",
         )
-    start_ns = int(round(start_time * 1e9))
+    # Held within ±2**40 s before the product (1e300 s was inf ns: a bare OverflowError): the stamps'
+    # checks below refuse anything that far, naming start_time as given.
+    start_ns = int(round(min(max(start_time, -(2.0**40)), 2.0**40) * 1e9))
     first, last = int(round(float(t[0]) * 1e9)) + start_ns, int(round(float(t[-1]) * 1e9)) + start_ns
     whose = " (the log's own: give start_time= to write it at another time)" if own else ""
     if first < 0:
