@@ -19,6 +19,11 @@ Scenario = _core.Scenario
 RobotParams = _core.RobotParams
 
 
+#: The robot's parameters in the core's order (``RobotParams.to_dict()``'s): the one list of
+#: their names for the exports, identification and tests.
+ROBOT_FIELDS: Tuple[str, ...] = tuple(RobotParams().to_dict())
+
+
 def paper_scenario(
     controller: Union[str, Dict[str, Any]] = "asmc_rbf", scenario: str = "nominal", **overrides: Any
 ) -> Scenario:

@@ -9,7 +9,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 import numpy.typing as npt
 
-from ._api import RobotParams, Scenario
+from ._api import ROBOT_FIELDS, RobotParams, Scenario
 from ._identify_checks import AXES
 from .errors import ParameterError
 
@@ -28,18 +28,7 @@ def _z(level: float) -> float:
 def coefficients_of(params: Mapping[str, float]) -> Dict[str, float]:
     """The coefficients ``a1, a2, a3, b1, b2`` of a parameter dict (as ``RobotParams.coefficients``
     computes them, for numbers that need not make a valid ``RobotParams``)."""
-    M, Iv, L, k, c, Iw, r = (
-        params[n]
-        for n in (
-            "mass",
-            "body_inertia",
-            "wheel_distance",
-            "drive_gain",
-            "wheel_friction",
-            "wheel_inertia",
-            "wheel_radius",
-        )
-    )
+    M, Iv, L, k, c, Iw, r = (params[n] for n in ROBOT_FIELDS)
     den = 3.0 * Iw + 2.0 * M * r * r
     den_phi = 3.0 * Iw * L * L + Iv * r * r
     return {

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import IO, Any, Dict, List, Optional, Sequence, Union, cast
 
 from . import _args
-from ._api import Scenario
+from ._api import ROBOT_FIELDS, Scenario
 from ._core import ASMC_RBF_FIELDS, __version__
 from .errors import ParameterError
 
@@ -38,15 +38,6 @@ RUST_REFERENCES = ("circle", "line", "figure_eight")
 #: The simulation fields a software-in-the-loop example reproduces; the others make its run
 #: differ from the scenario's (listed in the export).
 NOT_REPRODUCED = ("drift", "disturbance", "noise", "sensor_dropout")
-ROBOT_FIELDS = (
-    "mass",
-    "body_inertia",
-    "wheel_distance",
-    "drive_gain",
-    "wheel_friction",
-    "wheel_inertia",
-    "wheel_radius",
-)
 
 
 def num(v: Any) -> str:
