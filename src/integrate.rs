@@ -6,27 +6,29 @@ use crate::real::{lit, Real, Scalar};
 
 /// One classical fourth-order Runge–Kutta step of `ẋ = f(t, x)` from `(t, x)` over `h`.
 ///
-/// Everything is on the stack: `N` is the state size.
+/// Everything is on the stack: `N` is the state size. Time is `S` (s), shared by the runs of
+/// `T` (usually `T::Scalar`; the scenario layer's `f32` lanes keep it in `f64`).
 #[inline]
-pub fn rk4_step<T: Real, const N: usize, F>(
+pub fn rk4_step<S: Scalar, T: Real, const N: usize, F>(
     mut f: F,
-    t: T::Scalar,
+    t: S,
     x: &SVector<T, N>,
-    h: T::Scalar,
+    h: S,
 ) -> SVector<T, N>
 where
-    F: FnMut(T::Scalar, &SVector<T, N>) -> SVector<T, N>,
+    F: FnMut(S, &SVector<T, N>) -> SVector<T, N>,
 {
-    let half: T::Scalar = lit(0.5);
-    let sixth: T::Scalar = lit(1.0 / 6.0);
+    let half: S = lit(0.5);
+    let sixth: S = lit(1.0 / 6.0);
     let two: T = lit(2.0);
     let hh = h * half;
-    let (h_t, hh_t) = (T::splat(h), T::splat(hh));
+    let to = |v: S| lit::<T>(crate::real::to_f64(v));
+    let (h_t, hh_t) = (to(h), to(hh));
     let k1 = f(t, x);
     let k2 = f(t + hh, &(x + k1 * hh_t));
     let k3 = f(t + hh, &(x + k2 * hh_t));
     let k4 = f(t + h, &(x + k3 * h_t));
-    x + (k1 + (k2 + k3) * two + k4) * T::splat(h * sixth)
+    x + (k1 + (k2 + k3) * two + k4) * to(h * sixth)
 }
 
 /// `steps` RK4 steps of size `h` from `(t0, x0)`; returns the final state.

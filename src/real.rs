@@ -45,12 +45,6 @@ pub trait Scalar:
     /// The type's name, `"f64"` or `"f32"` (what a run's outcome says it ran in).
     const NAME: &'static str;
 
-    /// Eight values as lanes (a move).
-    fn lanes(values: [Self; 8]) -> Self::Lanes;
-
-    /// The lanes' eight values (a move).
-    fn unlanes(lanes: Self::Lanes) -> [Self; 8];
-
     /// [`Real::rbf_exp`] of every element, bit for bit (for `f64` vectorised when every
     /// argument is in [`crate::exp::exp_normal`]'s range).
     #[inline(always)]
@@ -93,6 +87,10 @@ pub trait Real:
 
     /// Whether each run's value is finite.
     fn finite(self) -> Self::Mask;
+
+    /// Whether each run's value is `other`'s bit for bit (±0 told apart; a NaN is only its own
+    /// bits).
+    fn same(self, other: Self) -> Self::Mask;
 
     /// The larger of the two, run by run, as `f64::max` (beside a NaN, the number): the
     /// metrics' peaks. (`simd_max` would return the NaN in the second place.)
@@ -140,6 +138,11 @@ impl Real for f64 {
     }
 
     #[inline(always)]
+    fn same(self, other: Self) -> bool {
+        self.to_bits() == other.to_bits()
+    }
+
+    #[inline(always)]
     fn max_num(self, other: Self) -> Self {
         self.max(other)
     }
@@ -153,16 +156,6 @@ impl Real for f64 {
 impl Scalar for f64 {
     type Lanes = F64x8;
     const NAME: &'static str = "f64";
-
-    #[inline(always)]
-    fn lanes(values: [f64; 8]) -> F64x8 {
-        AutoSimd(values)
-    }
-
-    #[inline(always)]
-    fn unlanes(lanes: F64x8) -> [f64; 8] {
-        lanes.0
-    }
 
     #[inline(always)]
     fn rbf_exp_each<const L: usize>(x: &mut [Self; L]) {
@@ -202,6 +195,11 @@ impl Real for f32 {
     }
 
     #[inline(always)]
+    fn same(self, other: Self) -> bool {
+        self.to_bits() == other.to_bits()
+    }
+
+    #[inline(always)]
     fn max_num(self, other: Self) -> Self {
         self.max(other)
     }
@@ -215,16 +213,6 @@ impl Real for f32 {
 impl Scalar for f32 {
     type Lanes = F32x8;
     const NAME: &'static str = "f32";
-
-    #[inline(always)]
-    fn lanes(values: [f32; 8]) -> F32x8 {
-        AutoSimd(values)
-    }
-
-    #[inline(always)]
-    fn unlanes(lanes: F32x8) -> [f32; 8] {
-        lanes.0
-    }
 }
 
 impl Real for F64x8 {
@@ -263,6 +251,15 @@ impl Real for F64x8 {
     #[inline(always)]
     fn finite(self) -> Mask8 {
         AutoSimd(self.0.map(f64::is_finite))
+    }
+
+    #[inline(always)]
+    fn same(self, other: Self) -> Mask8 {
+        let mut m = [false; 8];
+        for ((m, a), b) in m.iter_mut().zip(self.0.iter()).zip(other.0.iter()) {
+            *m = a.to_bits() == b.to_bits();
+        }
+        AutoSimd(m)
     }
 
     #[inline(always)]
@@ -309,6 +306,15 @@ impl Real for F32x8 {
     #[inline(always)]
     fn finite(self) -> Mask8 {
         AutoSimd(self.0.map(f32::is_finite))
+    }
+
+    #[inline(always)]
+    fn same(self, other: Self) -> Mask8 {
+        let mut m = [false; 8];
+        for ((m, a), b) in m.iter_mut().zip(self.0.iter()).zip(other.0.iter()) {
+            *m = a.to_bits() == b.to_bits();
+        }
+        AutoSimd(m)
     }
 
     #[inline(always)]

@@ -102,7 +102,7 @@ fn ulps32(a: f32, b: f32) -> f64 {
 
 #[test]
 fn f32_lanes_exp_within_its_bound_of_libm() {
-    use omnismc::lanes::FAST_EXPF_ULP;
+    use omnismc::exp::EXPF_ULP;
     use omnismc::{F32x8, Real};
     let exp8 = |x: &mut [[f32; 8]; 1]| x[0] = F32x8::from(x[0]).rbf_exp().0;
     let mut r = Rng(3);
@@ -133,7 +133,7 @@ fn f32_lanes_exp_within_its_bound_of_libm() {
         "f32 lanes exp: worst {worst} ulp from libm's expf, {differ} of {} differ",
         rows * 8
     );
-    assert!(worst <= FAST_EXPF_ULP, "{worst} ulp");
+    assert!(worst <= EXPF_ULP, "{worst} ulp");
     let mut x = [[
         f32::NAN,
         f32::INFINITY,

@@ -8,7 +8,7 @@ use common::Rng;
 use omnismc::scenario::{
     run_batch, run_lanes, Outcome, Precision, RunControl, Scenario, ValidScenario,
 };
-use omnismc::{Error, MetricsSettings, RobotParams};
+use omnismc::{MetricsSettings, RobotParams};
 
 /// `n` paper SMC scenarios of 0.3 s with random true plants (±30 %) and seeds: one lane group.
 fn plants(n: usize) -> Vec<ValidScenario> {
@@ -101,7 +101,7 @@ fn a_batch_says_which_arithmetic_ran_each_run() {
 }
 
 #[test]
-fn f32_refuses_what_its_lanes_cannot_run_before_any_run() {
+fn f32_runs_drift_and_the_software_in_the_loop_sensor_in_its_lanes() {
     let mut scenarios = plants(3);
     let drifting = Scenario {
         t_end: 0.3,
@@ -112,28 +112,42 @@ fn f32_refuses_what_its_lanes_cannot_run_before_any_run() {
     };
     let sil = Scenario {
         encoder_resolution: Some(4096),
+        sensor_dropout: Some(0.02),
+        heading_wrap: true,
         ..scenarios[0].scenario().clone()
     };
-    for (bad, why) in [(drifting, "drift"), (sil, "encoder_resolution")] {
-        scenarios.push(bad.validate().unwrap());
+    for (extra, what) in [(drifting, "drift"), (sil, "encoders, dropout, wrap")] {
+        scenarios.push(extra.validate().unwrap());
         let control = RunControl::default();
-        let refused = match run_batch(&scenarios, None, false, &control, Precision::F32) {
-            Err(omnismc::scenario::BatchError::Precision(e)) => e,
-            other => panic!("{why}: {other:?}"),
-        };
-        assert_eq!(refused.field, "precision");
-        let message = refused.to_string();
-        assert!(
-            message.contains("scenarios[3]") && message.contains(why),
-            "{message}"
+        let f32s = run_batch(&scenarios, None, false, &control, Precision::F32).unwrap();
+        let f64s = run_batch(&scenarios, None, false, &control, Precision::Exact).unwrap();
+        let (a, b) = (
+            f32s.last().unwrap().as_ref().unwrap(),
+            f64s.last().unwrap().as_ref().unwrap(),
         );
-        assert_eq!(control.steps_done(), 0, "refused before any step");
-        let lanes = run_lanes(&scenarios, false, &control, Precision::F32).unwrap_err();
-        assert_eq!(lanes.to_string(), message);
-        // The f64 precisions run it (one by one).
-        let out = run_batch(&scenarios, None, false, &control, Precision::Exact).unwrap();
-        let last = out.last().unwrap().as_ref().map_err(Error::clone).unwrap();
-        assert_eq!((last.lanes, last.arithmetic), (None, "f64"));
+        assert_eq!((a.lanes.is_some(), a.arithmetic), (true, "f32"), "{what}");
+        assert_eq!(a.error, None, "{what}");
+        assert_eq!(b.error, None, "{what}");
+        // It tracks as the f64 run does (the same figures undefined, the RMS error close).
+        let (ma, mb) = (&a.metrics, &b.metrics);
+        assert_eq!(
+            ma.steady_state_error.is_nan(),
+            mb.steady_state_error.is_nan(),
+            "{what}"
+        );
+        for (x, y) in ma.rmse.iter().zip(&mb.rmse) {
+            assert!(
+                (x - y).abs() <= 0.05 * y + 1e-6,
+                "{what}: rmse {x} against {y}"
+            );
+        }
+        // Alone it is its lane: an f32 run is the same grouped or not.
+        let alone = run_batch(&scenarios[3..], None, false, &control, Precision::F32).unwrap();
+        assert_eq!(
+            format!("{:?}", alone[0]),
+            format!("{:?}", f32s[3]),
+            "{what}"
+        );
         scenarios.pop();
     }
 }

@@ -4,20 +4,12 @@
 //! The plant, the controllers and the metrics are written once over [`Real`], one value per
 //! run: a lane group runs the very code of a single run with `T` = [`F64x8`](crate::F64x8) or
 //! [`F32x8`](crate::F32x8) (simba's `AutoSimd` arrays, whose every operation is the scalar one
-//! lane by lane), so a lane with [`Exact`] maths is bit-identical to the single run by
-//! construction (tested). What only lanes have is here: their width, moving one run's vectors
-//! in and out of them, and the choice of the headings' `sin_cos` ([`LaneMath`]: [`Exact`], and
-//! [`Fast`], whose vector `sin_cos` the single runs now share, so that in `f64` it is
-//! [`Exact`]'s).
+//! lane by lane), so a lane is bit-identical to the single run by
+//! construction (tested). What only lanes have is here: their width, and moving one run's
+//! vectors in and out of them.
 //!
 //! The scenario layer groups compatible scenarios into lanes (`run_batch`); the kernel is
 //! `no_std` and allocation-free.
-
-mod math;
-
-pub use math::{
-    fast_sin_cos, Exact, Fast, LaneMath, FAST_EXPF_ULP, FAST_SIN_COS_ULP, SIN_COS_FAST_MAX,
-};
 
 use nalgebra::SVector;
 

@@ -3,89 +3,28 @@
 
 use std::vec::Vec;
 
-use super::isa::{lanes_path, Isa, IsaError};
+use super::calibration::lanes_path;
+use super::isa::{Isa, IsaError};
 use super::lanes::in_lanes;
+use super::precision::{LaneSettings, Precision};
 use super::record::RunControl;
 use super::run::{Outcome, ValidScenario};
-use super::sil::ScenarioSensor;
 #[cfg(feature = "parallel")]
 use super::trace::MAX_TRACE_ROWS;
 use super::{AnyController, Input, ParameterError, Scenario};
 use crate::error::Error;
 #[cfg(feature = "parallel")]
 use crate::error::Expected;
-use crate::lanes::{Exact, Fast, LANES};
+use crate::lanes::LANES;
 
-/// How a batch steps its runs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Precision {
-    /// Lanes with the single run's `exp` and `sin_cos` (the crate's own, [`crate::exp`] and
-    /// [`crate::trig`], vectorised): every run bit-identical to [`ValidScenario::run`] (the
-    /// default).
-    #[default]
-    Exact,
-    /// Lanes with the vector `sin_cos` that was theirs alone ([`crate::lanes::Fast`]): the single
-    /// runs share it now, so that these lanes are [`Precision::Exact`]'s, bit for bit (the
-    /// name is kept so that batches that ask for it keep working).
-    Fast,
-    /// Lanes in `f32` (plant, controller and integration; time, reference, noise and metrics
-    /// in `f64`), every scenario of the batch (a group of one fills one lane; scenarios the
-    /// lanes cannot run are refused: [`check_precision`]). How far its tracking figures are
-    /// from `f64`'s is measured, not bounded by a percentage: docs/benchmarks.md ("f32
-    /// accuracy", `benches/f32_accuracy.py`).
-    F32,
-    /// One run after another, no lanes (what a batch did before lanes; for comparison).
-    OneByOne,
-}
-
-impl Precision {
-    /// The names as the Python API spells them.
-    pub const NAMES: [&'static str; 4] = ["exact", "fast", "f32", "one_by_one"];
-
-    /// From its name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Some(match name {
-            "exact" => Self::Exact,
-            "fast" => Self::Fast,
-            "f32" => Self::F32,
-            // "scalar": its name before 0.2, still read.
-            "one_by_one" | "scalar" => Self::OneByOne,
-            _ => return None,
-        })
+/// The instruction set `items` (from [`plan`]) run their lanes with under `settings`: none is
+/// chosen (and nothing measured) when no item forms lanes.
+fn isa_for(settings: &LaneSettings, items: &[Vec<usize>]) -> Result<Isa, IsaError> {
+    let lone = settings.precision != Precision::F32 && items.iter().all(|i| i.len() < 2);
+    if settings.precision == Precision::OneByOne || lone {
+        return Ok(settings.isa.unwrap_or(Isa::Baseline));
     }
-}
-
-/// How a batch steps its runs: the lanes' precision and instruction set. A [`Precision`] alone
-/// converts into it (the instruction set then chosen by [`lanes_path`]: `OMNISMC_LANES_ISA`, else
-/// the fastest measured on this CPU).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct LaneSettings {
-    /// The lanes' arithmetic.
-    pub precision: Precision,
-    /// The lanes' instruction set (`None`: [`lanes_path`]'s choice). It moves speed only: every
-    /// instruction set gives the same bits.
-    pub isa: Option<Isa>,
-}
-
-impl From<Precision> for LaneSettings {
-    fn from(precision: Precision) -> Self {
-        Self {
-            precision,
-            isa: None,
-        }
-    }
-}
-
-impl LaneSettings {
-    /// The instruction set `items` (from [`plan`]) run their lanes with: none is chosen (and
-    /// nothing measured) when no item forms lanes.
-    fn isa_for(&self, items: &[Vec<usize>]) -> Result<Isa, IsaError> {
-        let lone = self.precision != Precision::F32 && items.iter().all(|i| i.len() < 2);
-        if self.precision == Precision::OneByOne || lone {
-            return Ok(self.isa.unwrap_or(Isa::Baseline));
-        }
-        lanes_path(self.precision, self.isa).map(|p| p.isa)
-    }
+    lanes_path(settings.precision, settings.isa).map(|p| p.isa)
 }
 
 /// What must be equal for two scenarios to share lanes: everything but the true plant, the
@@ -104,29 +43,15 @@ fn lane_key(s: &Scenario) -> Scenario {
 }
 
 impl ValidScenario {
-    /// Whether the lanes can run this scenario: no drift and no software-in-the-loop sensor
-    /// (those run one by one).
-    fn lane_ready(&self) -> bool {
-        self.plant.drift.is_none() && !matches!(self.sensor, ScenarioSensor::Sil(_))
-    }
-
     /// Why this scenario cannot run in [`Precision::F32`] (`None`: it can). Only the `f32`
     /// lanes run `f32`, so a scenario they cannot take is refused rather than run in `f64`.
     pub fn f32_refusal(&self) -> Option<&'static str> {
-        if self.plant.drift.is_some() {
-            return Some("its true plant drifts (drift), which the f32 lanes do not run");
-        }
-        if matches!(self.sensor, ScenarioSensor::Sil(_)) {
-            return Some(
-                "its software-in-the-loop sensor (encoder_resolution, heading_wrap or \
-                 sensor_dropout) runs only in f64",
-            );
-        }
         let fits = match self.controller {
             AnyController::Smc(c) => c.cast::<f32>().is_ok(),
             AnyController::AsmcRbf(c) => c.cast::<f32>().is_ok(),
         };
-        if !fits || self.plant.initial.params().cast::<f32>().is_err() {
+        let plants = self.plant.plants();
+        if !fits || plants.iter().any(|p| p.params().cast::<f32>().is_err()) {
             return Some("its controller or plant holds a value beyond f32's range");
         }
         None
@@ -163,7 +88,7 @@ pub(super) fn plan(scenarios: &[ValidScenario], precision: Precision) -> Vec<Vec
     let mut groups: Vec<(Scenario, Vec<usize>)> = Vec::new();
     let mut items = Vec::new();
     for (i, s) in scenarios.iter().enumerate() {
-        if precision == Precision::OneByOne || !s.lane_ready() {
+        if precision == Precision::OneByOne {
             items.push(std::vec![i]);
             continue;
         }
@@ -196,7 +121,7 @@ pub fn run_lanes(
     let settings = settings.into();
     check_precision(scenarios, settings.precision)?;
     let items = plan(scenarios, settings.precision);
-    let isa = settings.isa_for(&items)?;
+    let isa = isa_for(&settings, &items)?;
     let done = items
         .iter()
         .flat_map(|item| run_item(scenarios, item, trace, control, settings.precision, isa))
@@ -236,10 +161,9 @@ pub(super) fn run_item(
         group.iter().map(|s| s.run_with(trace, control)).collect()
     };
     let outcomes = match (members.as_slice(), precision) {
-        (group, Precision::F32) => in_lanes::<f32, _>(group, trace, control, Fast, isa),
+        (group, Precision::F32) => in_lanes::<f32>(group, trace, control, isa),
         ([_], _) | (_, Precision::OneByOne) => Some(one_by_one(&members)),
-        (group, Precision::Exact) => in_lanes::<f64, _>(group, trace, control, Exact, isa),
-        (group, Precision::Fast) => in_lanes::<f64, _>(group, trace, control, Fast, isa),
+        (group, Precision::Exact | Precision::Fast) => in_lanes::<f64>(group, trace, control, isa),
     }
     .unwrap_or_else(|| one_by_one(&members));
     item.iter().copied().zip(outcomes).collect()
@@ -294,7 +218,7 @@ pub fn run_batch(
         .map_err(BatchError::ThreadPool)?;
     let items = plan(scenarios, settings.precision);
     // Chosen (and measured, the first time) here, before the pool's threads start.
-    let isa = settings.isa_for(&items).map_err(BatchError::Isa)?;
+    let isa = isa_for(&settings, &items).map_err(BatchError::Isa)?;
     let precision = settings.precision;
     let done = pool.install(|| {
         items

@@ -87,7 +87,7 @@ mod tests {
         macro_rules! parts {
             ($c:expr) => {
                 ClosedLoop {
-                    plant: v.plant,
+                    plant: crate::scenario::plant::LoopPlant::alone(&v.plant),
                     controller: $c,
                     reference: &v.reference,
                     sensor: PerfectSensor,

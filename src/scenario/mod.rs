@@ -34,6 +34,7 @@
 
 mod batch;
 mod buffers;
+mod calibration;
 mod columns;
 mod controller;
 mod cpu;
@@ -45,6 +46,8 @@ mod isa;
 mod lanes;
 mod overrides;
 mod parts;
+mod plant;
+mod precision;
 mod prepare;
 mod record;
 mod reference;
@@ -66,15 +69,15 @@ pub use error::ParameterError;
 pub fn join_path(prefix: &str, field: &str) -> String {
     error::join(prefix, field)
 }
-pub use batch::{check_precision, run_lanes, LaneSettings, Precision};
+pub use batch::{check_precision, run_lanes};
 #[cfg(feature = "parallel")]
 pub use batch::{run_batch, BatchError};
+pub use calibration::{calibration, lanes_path, Calibration, IsaSource, LanesPath};
 pub use input::Input;
-pub use isa::{
-    calibration, env_isa, lanes_path, Calibration, Isa, IsaError, IsaSource, LanesPath, ISA_ENV,
-};
+pub use isa::{env_isa, Isa, IsaError, ISA_ENV};
 pub use overrides::patch;
 pub use parts::{DisturbanceSpec, DriftSpec, NoiseSpec, SinusoidSpec};
+pub use precision::{LaneSettings, Precision};
 pub use prepare::{Feasibility, RunParts, DENSE_SAMPLES, TIGHT_MARGIN};
 pub use record::RunControl;
 pub use reference::{

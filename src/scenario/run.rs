@@ -1,27 +1,26 @@
 //! A validated scenario and its runs: the true plant, the controller, the sensor, the trace.
 
-use std::vec::Vec;
-
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::SMatrix;
 
 use super::buffers::{room, write_rows, Recorded};
 use super::cpu::run_for_cpu;
 use super::isa::Isa;
+use super::plant::{LoopPlant, ScenarioPlant};
 use super::prepare::{
     build_controller, check_limits, check_reference, feasibility_of, input_ranges, start_state,
     Feasibility, RunParts,
 };
 use super::record::{RunControl, RunRecorder};
-use super::sil::{with_output_effects, ScenarioSensor};
+use super::sil::{with_output_effects, LoopSensor, ScenarioSensor};
 use super::trace::{Rows, Trace, COLUMNS, MAX_TRACE_ROWS};
-use super::{controller::AnyController, parts::DisturbanceSpec, reference::AnyReference};
+use super::{controller::AnyController, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
 use crate::controller::{Controller, NET_INPUTS};
 use crate::error::{Error, Expected};
 use crate::metrics::{Metrics, MetricsRecorder};
 use crate::params::RobotParams;
 use crate::plant::{Plant, State};
-use crate::sim::{ClosedLoop, Decimate, Dynamics, PerfectSensor, Recorder, SimConfig};
+use crate::sim::{ClosedLoop, Decimate, Recorder, SimConfig};
 use crate::trajectory::Trajectory;
 
 /// `$body` with `$c` and `$r` bound to the scenario's controller and reference, each its
@@ -338,17 +337,12 @@ impl ValidScenario {
         rec: &mut K,
     ) -> Result<State<f64>, Error> {
         let closed = ClosedLoop {
-            plant: self.plant,
+            plant: LoopPlant::alone(&self.plant),
             controller,
             reference,
-            sensor: PerfectSensor,
+            sensor: LoopSensor::of(&[&self.sensor]),
         };
-        let config = &self.config;
-        match self.sensor.clone() {
-            ScenarioSensor::Perfect => run_for_cpu(closed, start, config, rec),
-            ScenarioSensor::Noise(n) => run_for_cpu(closed.with_sensor(n), start, config, rec),
-            ScenarioSensor::Sil(s) => run_for_cpu(closed.with_sensor(s), start, config, rec),
-        }
+        run_for_cpu(closed, start, &self.config, rec)
     }
 
     /// Values per trace row of the controller's adaptation state (the product of
@@ -452,79 +446,4 @@ pub struct Outcome {
     /// [`Precision::Fast`](super::Precision::Fast)) or `"f32"` ([`Precision::F32`](super::Precision::F32)
     /// lanes; time, reference, noise and metrics stay `f64`).
     pub arithmetic: &'static str,
-}
-
-/// The scenario's true plant: fixed or drifting parameters, plus the disturbance.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct ScenarioPlant {
-    pub(super) initial: Plant<f64>,
-    /// The plant at the end of the drift, its start and its duration (s).
-    pub(super) drift: Option<(Plant<f64>, f64, f64)>,
-    pub(super) disturbance: Option<DisturbanceSpec>,
-}
-
-impl ScenarioPlant {
-    /// The true plant's parameter sets: at the start, and at the end of a drift.
-    fn plants(&self) -> Vec<Plant<f64>> {
-        let mut v = std::vec![self.initial];
-        v.extend(self.drift.map(|(target, _, _)| target));
-        v
-    }
-
-    #[inline]
-    fn disturbance(&self, t: f64) -> Vector3<f64> {
-        match &self.disturbance {
-            Some(d) => d.at(t),
-            None => Vector3::zeros(),
-        }
-    }
-}
-
-impl Dynamics<f64> for ScenarioPlant {
-    #[inline]
-    fn derivative(&self, t: f64, x: &State<f64>, u: &Vector3<f64>) -> State<f64> {
-        let d = self.disturbance(t);
-        match &self.drift {
-            Some((target, start, duration)) if t >= *start => {
-                if t >= start + duration {
-                    target.derivative(x, u, &d)
-                } else {
-                    let s = (t - start) / duration;
-                    Plant::new(self.initial.params().lerp(target.params(), s)).derivative(x, u, &d)
-                }
-            }
-            _ => self.initial.derivative(x, u, &d),
-        }
-    }
-
-    #[inline]
-    fn rk4_step(&self, t: f64, x: &State<f64>, u: &Vector3<f64>, h: f64) -> State<f64> {
-        let dist = |tt: f64, _: &State<f64>| self.disturbance(tt);
-        match &self.drift {
-            // Parameters change within the step: the generic RK4 on the drifting derivative.
-            Some((_, start, duration)) if t + h > *start && t < start + duration => {
-                crate::integrate::rk4_step(|tt, xx| self.derivative(tt, xx, u), t, x, h)
-            }
-            Some((target, start, duration)) if t >= start + duration => {
-                target.rk4_step(t, x, u, h, dist)
-            }
-            _ => self.initial.rk4_step(t, x, u, h, dist),
-        }
-    }
-
-    #[inline(always)]
-    fn rk4_step_at(
-        &self,
-        t: f64,
-        x: &State<f64>,
-        heading: &crate::Heading<f64>,
-        u: &Vector3<f64>,
-        h: f64,
-    ) -> State<f64> {
-        if self.drift.is_some() {
-            return self.rk4_step(t, x, u, h);
-        }
-        let dist = |tt: f64, _: &State<f64>| self.disturbance(tt);
-        self.initial.rk4_step_from(t, x, heading, u, h, dist)
-    }
 }

@@ -10,8 +10,10 @@ use super::{Input, ParameterError, Scenario};
 use crate::angle::wrap_angle;
 use crate::encoder::{encoder_count, EncoderObserver};
 use crate::error::{check, Error, Expected};
+use crate::lanes::{gather, scatter, LANES};
 use crate::noise::PoseNoise;
 use crate::plant::{Plant, State};
+use crate::real::{to_f64, Real};
 use crate::sim::{Sensor, SimConfig};
 
 /// The encoder observer's bandwidth when `encoder_bandwidth` is not set, rad/s.
@@ -51,6 +53,66 @@ impl ScenarioSensor {
                 (None, None) => Self::Perfect,
             },
         )
+    }
+}
+
+impl ScenarioSensor {
+    /// Whether it looks at the state between samples (encoders).
+    fn observes(&self) -> bool {
+        matches!(self, Self::Sil(s) if s.encoders.is_some())
+    }
+}
+
+/// The sensors of the runs one loop steps (one run, or one per lane): each run's own
+/// [`ScenarioSensor`], in `f64` on its run's state (gathered from the lanes; a lane of `f32`
+/// widened, its measurement rounded back). Lanes past the runs measure the truth.
+#[derive(Clone, Debug)]
+pub(super) struct LoopSensor {
+    /// Lane by lane (on the stack: a run alone allocates nothing); the first `n` are the runs'.
+    runs: [ScenarioSensor; LANES],
+    n: usize,
+    perfect: bool,
+    observes: bool,
+}
+
+impl LoopSensor {
+    /// The sensors of `runs` (at most [`LANES`]), in lane order.
+    pub(super) fn of(runs: &[&ScenarioSensor]) -> Self {
+        let runs_ = runs.get(..runs.len().min(LANES)).unwrap_or_default();
+        Self {
+            perfect: runs_.iter().all(|s| matches!(s, ScenarioSensor::Perfect)),
+            observes: runs_.iter().any(|s| s.observes()),
+            runs: core::array::from_fn(|l| {
+                runs_
+                    .get(l)
+                    .map_or(ScenarioSensor::Perfect, |s| (*s).clone())
+            }),
+            n: runs_.len(),
+        }
+    }
+}
+
+impl<T: Real> Sensor<T, f64> for LoopSensor {
+    #[inline(always)]
+    fn observe(&mut self, t: f64, state: &State<T>) {
+        if self.observes {
+            for (l, s) in self.runs.iter_mut().take(self.n).enumerate() {
+                s.observe(t, &gather(state, l).map(to_f64));
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn measure(&mut self, t: f64, state: &State<T>) -> State<T> {
+        if self.perfect {
+            return *state;
+        }
+        let mut m = *state;
+        for (l, s) in self.runs.iter_mut().take(self.n).enumerate() {
+            let seen = s.measure(t, &gather(state, l).map(to_f64));
+            scatter(&mut m, l, &seen.map(nalgebra::convert));
+        }
+        m
     }
 }
 

@@ -6,27 +6,28 @@
 //! What it observes is [`Stepper::observation`]: the measured errors and velocity, a lost sample
 //! (a measurement that is not finite, as `sensor_dropout` gives) holding the last one.
 
-use nalgebra::Vector3;
+use nalgebra::{SimdBool, Vector3};
 
-use super::sil::ScenarioSensor;
+use super::plant::LoopPlant;
+use super::sil::{LoopSensor, ScenarioSensor};
 use super::{controller::AnyController, ParameterError, ValidScenario};
-use crate::controller::Controller;
+use crate::controller::{Controller, Diagnostics};
 use crate::error::Error;
 use crate::plant::State;
-use crate::sim::{Dynamics, Sensor};
+use crate::sim::{Actuators, LoopState};
 use crate::trajectory::{Reference, Trajectory};
 
-/// See the module documentation. Its time is `k · control_period`.
+/// See the module documentation. Its time is `k · control_period`. Each control period is
+/// the one closed-loop step ([`LoopState`]'s, as [`ValidScenario::run`]'s) driven by the command
+/// from outside.
 #[derive(Clone, Debug)]
 pub struct Stepper {
     valid: ValidScenario,
-    x: State<f64>,
-    measured: State<f64>,
+    state: LoopState<f64>,
+    plant: LoopPlant<f64>,
+    sensor: LoopSensor,
+    actuators: Actuators<f64>,
     sample: u64,
-    u: Vector3<f64>,
-    /// A command still waiting for its computation delay, and the step it takes effect.
-    pending: Option<(u64, Vector3<f64>)>,
-    sensor: ScenarioSensor,
     controller: AnyController,
     /// The latest finite observation (zeros before any) and whether this sample's was lost.
     observation: [f64; OBSERVATION],
@@ -36,22 +37,41 @@ pub struct Stepper {
 /// Values of an observation: `[e, ė, β̇]` (see [`Stepper::observation`]).
 pub const OBSERVATION: usize = 9;
 
+/// The command from outside, as the loop's controller: its output at a sample.
+struct Command(Vector3<f64>);
+
+impl Controller<f64> for Command {
+    fn update(&mut self, _: f64, _: &State<f64>, _: &Reference<f64>, _: f64) -> Diagnostics<f64> {
+        Diagnostics {
+            u: self.0,
+            ..Diagnostics::default()
+        }
+    }
+
+    fn reset(&mut self) {}
+}
+
 impl Stepper {
     /// At the scenario's start, its sensor seeded by its `seed`.
     pub fn new(valid: &ValidScenario) -> Self {
+        let sensor = valid.sensor.clone();
+        Self::start(valid.clone(), sensor)
+    }
+
+    /// At the start of `valid` with `sensor`.
+    fn start(valid: ValidScenario, sensor: ScenarioSensor) -> Self {
         let mut s = Self {
-            valid: valid.clone(),
-            x: State::from(valid.start_state()),
-            measured: State::from(valid.start_state()),
+            state: LoopState::new(&valid.start),
+            plant: LoopPlant::alone(&valid.plant),
+            sensor: LoopSensor::of(&[&sensor]),
+            actuators: Actuators::of(&valid.config),
             sample: 0,
-            u: Vector3::zeros(),
-            pending: None,
-            sensor: valid.sensor.clone(),
             controller: valid.controller(),
             observation: [0.0; OBSERVATION],
             lost: false,
+            valid,
         };
-        s.observe_and_measure();
+        s.sense();
         s
     }
 
@@ -59,25 +79,21 @@ impl Stepper {
     /// samples).
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(), ParameterError> {
         let v = &self.valid;
-        self.sensor = match seed {
+        let sensor = match seed {
             None => v.sensor.clone(),
             Some(seed) => ScenarioSensor::of(&v.scenario, seed, v.plant.initial, v.model_plant)?,
         };
-        self.x = State::from(v.start_state());
-        self.sample = 0;
-        self.u = Vector3::zeros();
-        self.pending = None;
-        self.controller = v.controller();
-        self.observation = [0.0; OBSERVATION];
-        self.observe_and_measure();
+        *self = Self::start(self.valid.clone(), sensor);
         Ok(())
     }
 
-    fn observe_and_measure(&mut self) {
+    /// The first part of the step at this sample (a control sample): the sensor's look and its
+    /// measurement, and the observation from it.
+    fn sense(&mut self) {
         let t = self.time();
-        self.sensor.observe(t, &self.x);
-        self.measured = self.sensor.measure(t, &self.x);
-        let m = self.measured;
+        let every = self.valid.config.control_every();
+        self.state.sense(&mut self.sensor, every, t);
+        let m = self.state.measured;
         let r = self.reference();
         let (pose, rate) = (m.fixed_rows::<3>(0), m.fixed_rows::<3>(3));
         let mut e = pose - r.position;
@@ -135,12 +151,12 @@ impl Stepper {
 
     /// The true state now.
     pub fn state(&self) -> State<f64> {
-        self.x
+        self.state.x
     }
 
     /// What the sensor measured now.
     pub fn measured(&self) -> State<f64> {
-        self.measured
+        self.state.measured
     }
 
     /// The reference now.
@@ -150,14 +166,14 @@ impl Stepper {
 
     /// The input in force (after the actuator limits).
     pub fn input(&self) -> Vector3<f64> {
-        self.u
+        self.state.diagnostics.u
     }
 
     /// The scenario's own controller's command for this sample, from the measurement (its
     /// adaptation advances: call it once per sample, or not at all).
     pub fn builtin(&mut self) -> Vector3<f64> {
         let period = self.valid.config.control_period();
-        let (t, m, r) = (self.time(), self.measured, self.reference());
+        let (t, m, r) = (self.time(), self.state.measured, self.reference());
         self.controller.update(t, &m, &r, period).u
     }
 
@@ -166,48 +182,25 @@ impl Stepper {
     /// with [`Error::Diverged`] as a run does.
     pub fn step(&mut self, u: &Vector3<f64>) -> Result<(), Error> {
         let config = self.valid.config;
-        let first = self.sample * config.control_every();
-        // The command of the previous sample (a delay of a whole period) and this one's.
-        let mut queue = [
-            self.pending.take(),
-            Some((first + config.delay_steps(), *u)),
-        ];
-        for k in first..first + config.control_every() {
-            for slot in queue.iter_mut() {
-                if let Some((at, command)) = *slot {
-                    if at == k {
-                        *slot = None;
-                        self.u = if config.shapes_input() {
-                            config.actuate(&command, &self.u)
-                        } else {
-                            command
-                        };
-                    }
-                }
-            }
+        let (every, delay) = (config.control_every(), config.delay_steps());
+        let first = self.sample * every;
+        let (period, bound) = (config.control_period(), config.state_bound());
+        let reference = self.reference();
+        let mut command = Command(*u);
+        for k in first..first + every {
             let t = config.time(k);
             if k > first {
-                self.sensor.observe(t, &self.x);
+                self.state.sense(&mut self.sensor, every, t);
             }
-            self.x = self.valid.plant.rk4_step(t, &self.x, &self.u, config.dt());
-            if let Some(component) = self
-                .x
-                .iter()
-                .position(|v| !(v.is_finite() && v.abs() <= config.state_bound()))
-            {
-                return Err(Error::Diverged {
-                    step: k + 1,
-                    time: config.time(k + 1),
-                    state: self.x.into(),
-                    component,
-                    bound: config.state_bound(),
-                });
+            let a = &self.actuators;
+            self.state
+                .act(&mut command, k, t, &reference, period, delay, a);
+            if !self.state.advance(&self.plant, t, config.dt(), bound).all() {
+                return config.check_state(k + 1, &self.state.x);
             }
         }
-        let [old, new] = queue;
-        self.pending = new.or(old);
         self.sample += 1;
-        self.observe_and_measure();
+        self.sense();
         Ok(())
     }
 }

@@ -92,21 +92,11 @@ impl<T: Scalar> SimConfig<T> {
         Ok(self)
     }
 
-    /// What the actuators deliver when `command` follows `previous` one control period later.
+    /// What the actuators deliver when `command` follows `previous` one control period later
+    /// ([`super::Actuators`], which the loop builds once).
     #[inline]
     pub fn actuate(&self, command: &Vector3<T>, previous: &Vector3<T>) -> Vector3<T> {
-        let mut u = *command;
-        if let Some(rate) = self.max_rate {
-            let step = rate * self.control_period();
-            u = u.zip_map(previous, |c, p| c.clamp(p - step, p + step));
-        }
-        if let Some(max) = self.max_input {
-            u = u.map(|c| c.clamp(-max, max));
-        }
-        if let Some(q) = self.input_quantum {
-            u = u.map(|c| (c / q).round() * q);
-        }
-        u
+        super::Actuators::of(self).actuate(command, previous)
     }
 
     /// Whether [`SimConfig::actuate`] changes anything (limits or quantisation are set).

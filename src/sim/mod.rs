@@ -6,24 +6,27 @@ use nalgebra::Vector3;
 use crate::controller::{Controller, Diagnostics};
 use crate::error::Error;
 use crate::integrate::rk4_step;
-use crate::plant::{pose, Heading, Plant, State};
-use crate::real::{to_f64, zeros, Real, Scalar};
+use crate::plant::{Heading, Plant, State};
+use crate::real::{zeros, Real, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
 mod config;
+mod step;
 
 pub use config::SimConfig;
+pub use step::{reference_in, retime, Actuators, LoopState, Runs};
 
 /// Continuous-time dynamics `ẋ = f(t, x, u)` of the 6-state plant, for one run or for
-/// several side by side (`T` a [`Real`]); time is shared by the runs (`T::Scalar`, s).
-pub trait Dynamics<T: Real> {
+/// several side by side (`T` a [`Real`]); time is shared by the runs (`S`, s: by default
+/// `T::Scalar`; the scenario layer's lanes of `f32` keep time in `f64`).
+pub trait Dynamics<T: Real, S: Scalar = <T as Real>::Scalar> {
     /// The state derivative at time `t` (s) with input `u` held.
-    fn derivative(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>) -> State<T>;
+    fn derivative(&self, t: S, state: &State<T>, u: &Vector3<T>) -> State<T>;
 
     /// One RK4 step of length `h` from `(t, state)` with `u` held. The default is
     /// [`rk4_step`] on [`Dynamics::derivative`]; a dynamics may provide a faster equivalent.
     #[inline]
-    fn rk4_step(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>, h: T::Scalar) -> State<T> {
+    fn rk4_step(&self, t: S, state: &State<T>, u: &Vector3<T>, h: S) -> State<T> {
         rk4_step(|tt, xx| self.derivative(tt, xx, u), t, state, h)
     }
 
@@ -32,11 +35,11 @@ pub trait Dynamics<T: Real> {
     #[inline]
     fn rk4_step_at(
         &self,
-        t: T::Scalar,
+        t: S,
         state: &State<T>,
         heading: &Heading<T>,
         u: &Vector3<T>,
-        h: T::Scalar,
+        h: S,
     ) -> State<T> {
         let _ = heading;
         self.rk4_step(t, state, u, h)
@@ -67,25 +70,25 @@ impl<T: Real> Dynamics<T> for Plant<T> {
     }
 }
 
-impl<T: Real, P: Dynamics<T> + ?Sized> Dynamics<T> for &P {
+impl<T: Real, S: Scalar, P: Dynamics<T, S> + ?Sized> Dynamics<T, S> for &P {
     #[inline]
-    fn derivative(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>) -> State<T> {
+    fn derivative(&self, t: S, state: &State<T>, u: &Vector3<T>) -> State<T> {
         (**self).derivative(t, state, u)
     }
 
     #[inline]
-    fn rk4_step(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>, h: T::Scalar) -> State<T> {
+    fn rk4_step(&self, t: S, state: &State<T>, u: &Vector3<T>, h: S) -> State<T> {
         (**self).rk4_step(t, state, u, h)
     }
 
     #[inline]
     fn rk4_step_at(
         &self,
-        t: T::Scalar,
+        t: S,
         state: &State<T>,
         heading: &Heading<T>,
         u: &Vector3<T>,
-        h: T::Scalar,
+        h: S,
     ) -> State<T> {
         (**self).rk4_step_at(t, state, heading, u, h)
     }
@@ -141,24 +144,25 @@ impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
     }
 }
 
-/// What the controller sees of the state.
-pub trait Sensor<T: Scalar> {
+/// What the controller sees of the state (of one run or of several side by side, `T`; time
+/// `S`, s, by default `T::Scalar`).
+pub trait Sensor<T: Real, S: Scalar = <T as Real>::Scalar> {
     /// The measurement of `state` at time `t` (at control samples).
-    fn measure(&mut self, t: T, state: &State<T>) -> State<T>;
+    fn measure(&mut self, t: S, state: &State<T>) -> State<T>;
 
     /// Sees the true `state` at every integration step, before any sample at that step (for
     /// sensors that integrate, e.g. wheel encoders). Default: nothing.
     #[inline]
-    fn observe(&mut self, _t: T, _state: &State<T>) {}
+    fn observe(&mut self, _t: S, _state: &State<T>) {}
 }
 
 /// A sensor that reports the true state.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PerfectSensor;
 
-impl<T: Scalar> Sensor<T> for PerfectSensor {
+impl<T: Real, S: Scalar> Sensor<T, S> for PerfectSensor {
     #[inline]
-    fn measure(&mut self, _t: T, state: &State<T>) -> State<T> {
+    fn measure(&mut self, _t: S, state: &State<T>) -> State<T> {
         *state
     }
 }
@@ -198,8 +202,8 @@ impl<T: Real> Sample<'_, T> {
     }
 }
 
-/// Receives every integration step's [`Sample`].
-pub trait Recorder<T: Scalar> {
+/// Receives every integration step's [`Sample`] (of one run, or of several side by side).
+pub trait Recorder<T: Real> {
     /// Called once per step, from step 0 (the initial state) to the last.
     fn record(&mut self, sample: &Sample<'_, T>);
 
@@ -222,7 +226,7 @@ pub trait Recorder<T: Scalar> {
 /// (their time on a paper run: docs/benchmarks.md, "One closed loop").
 pub const CHECK_EVERY: u64 = 4096;
 
-impl<T: Scalar, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
+impl<T: Real, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
     #[inline]
     fn record(&mut self, sample: &Sample<'_, T>) {
         self(sample)
@@ -233,7 +237,7 @@ impl<T: Scalar, F: FnMut(&Sample<'_, T>)> Recorder<T> for F {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Discard;
 
-impl<T: Scalar> Recorder<T> for Discard {
+impl<T: Real> Recorder<T> for Discard {
     #[inline]
     fn record(&mut self, _sample: &Sample<'_, T>) {}
 }
@@ -290,7 +294,7 @@ impl<R> Decimate<R> {
     }
 }
 
-impl<T: Scalar, R: Recorder<T>> Recorder<T> for Decimate<R> {
+impl<T: Real, R: Recorder<T>> Recorder<T> for Decimate<R> {
     #[inline]
     fn record(&mut self, sample: &Sample<'_, T>) {
         if self.keeps(sample.step) {
@@ -303,7 +307,7 @@ impl<T: Scalar, R: Recorder<T>> Recorder<T> for Decimate<R> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Tee<A, B>(pub A, pub B);
 
-impl<T: Scalar, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
+impl<T: Real, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
     #[inline]
     fn record(&mut self, sample: &Sample<'_, T>) {
         self.0.record(sample);
@@ -319,20 +323,6 @@ impl<T: Scalar, A: Recorder<T>, B: Recorder<T>> Recorder<T> for Tee<A, B> {
     fn check_interval(&self) -> u64 {
         self.0.check_interval().min(self.1.check_interval())
     }
-}
-
-/// The controller's output `next` as the actuators deliver it after `previous`.
-#[inline(always)]
-pub(crate) fn delivered<T: Scalar>(
-    config: &SimConfig<T>,
-    shapes: bool,
-    mut next: Diagnostics<T>,
-    previous: &Vector3<T>,
-) -> Diagnostics<T> {
-    if shapes {
-        next.u = config.actuate(&next.u, previous);
-    }
-    next
 }
 
 /// The pieces of a closed loop: plant, controller, reference, sensor.
@@ -396,83 +386,12 @@ impl<P, C, R, S> ClosedLoop<P, C, R, S> {
         K: Recorder<T>,
     {
         config.check_state(0, initial)?;
-        let (dt, period) = (config.dt, config.control_period());
-        let mut x = *initial;
-        let mut diagnostics = Diagnostics::default();
-        let mut measured = *initial;
-        // Steps until the next control sample and the next stop question (countdowns, not
-        // divisions per step).
-        let mut to_control = 0u64;
-        let check_every = recorder.check_interval().max(1);
-        let mut to_check = check_every;
-        // With a computation delay: the latest sample's output and the step it takes effect.
-        let mut pending: Option<(u64, Diagnostics<T>)> = None;
-        let shapes = config.shapes_input();
-        for k in 0..=config.steps {
-            let t = config.time(k);
-            let reference = self.reference.sample(t);
-            let control_sample = to_control == 0;
-            to_control = if control_sample {
-                config.control_every.saturating_sub(1)
-            } else {
-                to_control.saturating_sub(1)
-            };
-            self.sensor.observe(t, &x);
-            if let Some((at, next)) = pending {
-                if at == k {
-                    pending = None;
-                    diagnostics = delivered(config, shapes, next, &diagnostics.u);
-                }
-            }
-            // sin φ, cos φ of the measured heading: the controller's, and the plant's when the
-            // controller saw the true heading (computed once: bit for bit the same).
-            let mut heading = None;
-            if control_sample {
-                measured = self.sensor.measure(t, &x);
-                let h = Heading::new(pose(&measured).z);
-                let next = self
-                    .controller
-                    .update_at(t, &measured, &h, &reference, period);
-                // The plant's heading is the same number (bit for bit: ±0 told apart).
-                let (seen, true_phi) = (pose(&measured).z, pose(&x).z);
-                if seen == true_phi && seen.is_sign_negative() == true_phi.is_sign_negative() {
-                    heading = Some(h);
-                }
-                if config.delay_steps == 0 {
-                    diagnostics = delivered(config, shapes, next, &diagnostics.u);
-                } else {
-                    pending = Some((k.saturating_add(config.delay_steps), next));
-                }
-            }
-            recorder.record(&Sample {
-                step: k,
-                t,
-                state: &x,
-                measured: &measured,
-                reference: &reference,
-                diagnostics: &diagnostics,
-                adaptation: self.controller.adaptation(),
-                control_sample,
-            });
-            if k == config.steps {
-                break;
-            }
-            to_check = to_check.saturating_sub(1);
-            if to_check == 0 {
-                to_check = check_every;
-                if recorder.should_stop() {
-                    return Err(Error::Interrupted {
-                        step: k,
-                        time: to_f64(t),
-                    });
-                }
-            }
-            x = match &heading {
-                Some(h) => self.plant.rk4_step_at(t, &x, h, &diagnostics.u, dt),
-                None => self.plant.rk4_step(t, &x, &diagnostics.u, dt),
-            };
-            config.check_state(k.saturating_add(1), &x)?;
-        }
-        Ok(x)
+        let mut runs = step::One {
+            recorder,
+            config,
+            end: None,
+        };
+        let x = self.drive(initial, config, &mut runs);
+        runs.end.map_or(Ok(x), Err)
     }
 }

@@ -3,6 +3,8 @@
 // Each test crate that includes this module uses a part of it.
 #![allow(dead_code)]
 
+pub mod lanes;
+
 /// A small seeded generator (xorshift64*), uniform in [0, 1).
 pub struct Rng(pub u64);
 

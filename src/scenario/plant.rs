@@ -1,0 +1,220 @@
+//! The scenario's true plant (fixed or drifting parameters, plus the disturbance), and the true
+//! plants of the runs one loop steps ([`LoopPlant`]: one run, or one per lane).
+
+use std::vec::Vec;
+
+use nalgebra::Vector3;
+
+use super::DisturbanceSpec;
+use crate::lanes::{scatter, LANES};
+use crate::params::RobotParams;
+use crate::plant::{Heading, Plant, State};
+use crate::real::Real;
+use crate::sim::{retime, Dynamics};
+
+/// The scenario's true plant: fixed or drifting parameters, plus the disturbance.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ScenarioPlant {
+    pub(super) initial: Plant<f64>,
+    /// The plant at the end of the drift, its start and its duration (s).
+    pub(super) drift: Option<(Plant<f64>, f64, f64)>,
+    pub(super) disturbance: Option<DisturbanceSpec>,
+}
+
+impl ScenarioPlant {
+    /// The true plant's parameter sets: at the start, and at the end of a drift.
+    pub(super) fn plants(&self) -> Vec<Plant<f64>> {
+        let mut v = std::vec![self.initial];
+        v.extend(self.drift.map(|(target, _, _)| target));
+        v
+    }
+}
+
+/// The true plants of the runs one loop steps, `T` (one run, or one per lane): each run's
+/// [`ScenarioPlant`], with time in `f64`. What differs from run to run (the parameters, the
+/// disturbance) is gathered here; the arithmetic is the plant's, over `T`, so that a lane
+/// computes what its run alone computes, bit for bit.
+#[derive(Clone, Debug)]
+pub(super) struct LoopPlant<T: Real> {
+    initial: Plant<T>,
+    drift: Option<Drift<T>>,
+    /// The disturbances that are constant (zero for the runs with none or a varying one).
+    constant: Vector3<T>,
+    /// The disturbances that vary in time, run by run (evaluated at every stage time).
+    varying: [Option<DisturbanceSpec>; LANES],
+    any_varying: bool,
+}
+
+/// A drift shared by the runs (the same target, start and duration; every run drifts from its
+/// own initial parameters).
+#[derive(Clone, Debug)]
+struct Drift<T: Real> {
+    target: Plant<T>,
+    /// Each lane's parameters at the drift's two ends (the lanes past the runs the first's).
+    ends: [(RobotParams<f64>, RobotParams<f64>); LANES],
+    start: f64,
+    duration: f64,
+}
+
+impl<T: Real> LoopPlant<T> {
+    /// The plants of `runs` (1 to [`LANES`] of them, sharing any drift's target and timing; the
+    /// lanes past them padded with the first's plant, undisturbed). `None` where a run's plant
+    /// does not fit `T` (or there is no run).
+    pub(super) fn of(runs: &[ScenarioPlant]) -> Option<Self> {
+        let fits = |p: &Plant<f64>| p.params().cast::<T::Scalar>().is_ok();
+        let all = runs.iter().flat_map(|r| r.plants());
+        if runs.is_empty() || !all.into_iter().all(|p| fits(&p)) {
+            return None;
+        }
+        Some(Self::build(runs))
+    }
+
+    /// [`LoopPlant::of`] of plants that fit `T` (any other is taken as the default plant).
+    fn build(runs: &[ScenarioPlant]) -> Self {
+        let plant_of = |p: &RobotParams<f64>| -> Plant<T::Scalar> {
+            p.cast().map(Plant::new).unwrap_or_default()
+        };
+        let run = |l: usize| runs.get(l).or(runs.first());
+        let initial: [Plant<T::Scalar>; LANES] = core::array::from_fn(|l| {
+            run(l).map_or_else(Plant::default, |r| plant_of(r.initial.params()))
+        });
+        let drift = runs
+            .first()
+            .and_then(|r| r.drift)
+            .map(|(target, start, duration)| {
+                let end = plant_of(target.params());
+                Drift {
+                    target: Plant::from_fn(|_| end),
+                    ends: core::array::from_fn(|l| {
+                        let from = run(l).map_or(*target.params(), |r| *r.initial.params());
+                        (from, *target.params())
+                    }),
+                    start,
+                    duration,
+                }
+            });
+        let disturbance = |l: usize| runs.get(l).and_then(|r| r.disturbance);
+        let constant = Vector3::from_fn(|c, _| {
+            T::from_fn(|l| {
+                let d = disturbance(l).and_then(|d| d.constant());
+                d.and_then(|d| d.get(c).copied())
+                    .map_or(nalgebra::zero(), nalgebra::convert)
+            })
+        });
+        let varying = core::array::from_fn(|l| disturbance(l).filter(|d| d.constant().is_none()));
+        Self {
+            initial: Plant::from_fn(|l| initial.get(l).copied().unwrap_or_default()),
+            drift,
+            constant,
+            any_varying: varying.iter().any(Option::is_some),
+            varying,
+        }
+    }
+
+    /// Every run's disturbance at time `t`, s.
+    #[inline(always)]
+    fn disturbance(&self, t: f64) -> Vector3<T> {
+        let mut d = self.constant;
+        if self.any_varying {
+            for (l, spec) in self.varying.iter().enumerate() {
+                if let Some(spec) = spec {
+                    scatter(&mut d, l, &spec.at(t).map(nalgebra::convert));
+                }
+            }
+        }
+        d
+    }
+
+    /// Every run's plant at time `t` (s): drifting, the parameters between the drift's ends run
+    /// by run (in `f64`, as the run alone does).
+    #[inline]
+    fn plant_at(&self, t: f64) -> Plant<T> {
+        match &self.drift {
+            Some(d) if t >= d.start => {
+                if t >= d.start + d.duration {
+                    return d.target;
+                }
+                let s = (t - d.start) / d.duration;
+                let plants: [Plant<T::Scalar>; LANES] = core::array::from_fn(|l| {
+                    let (from, to) = d.ends.get(l).copied().unwrap_or_default();
+                    // Between two parameter sets that fit `T` (checked in `of`).
+                    from.lerp(&to, s).cast().map(Plant::new).unwrap_or_default()
+                });
+                Plant::from_fn(|l| plants.get(l).copied().unwrap_or_default())
+            }
+            _ => self.initial,
+        }
+    }
+
+    /// One RK4 step of `plant` from `(t, x)` with `heading` its sine and cosine, the
+    /// disturbance at the stages' times (t, t + h/2 twice, t + h).
+    #[inline(always)]
+    fn step_on(
+        &self,
+        plant: &Plant<T>,
+        t: f64,
+        x: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: f64,
+    ) -> State<T> {
+        let half = h * 0.5;
+        let (d0, d1, d2) = (
+            self.disturbance(t),
+            self.disturbance(t + half),
+            self.disturbance(t + h),
+        );
+        // The stages ask for it at t, t + h/2 twice, and t + h.
+        let mut stage = 0usize;
+        plant.rk4_step_from(retime(t), x, heading, u, retime(h), |_, _| {
+            stage += 1;
+            match stage {
+                1 => d0,
+                2 | 3 => d1,
+                _ => d2,
+            }
+        })
+    }
+}
+
+impl LoopPlant<f64> {
+    /// The true plant of one run alone (every plant fits `f64`).
+    pub(super) fn alone(run: &ScenarioPlant) -> Self {
+        Self::build(core::slice::from_ref(run))
+    }
+}
+
+impl<T: Real> Dynamics<T, f64> for LoopPlant<T> {
+    #[inline]
+    fn derivative(&self, t: f64, x: &State<T>, u: &Vector3<T>) -> State<T> {
+        self.plant_at(t).derivative(x, u, &self.disturbance(t))
+    }
+
+    #[inline]
+    fn rk4_step(&self, t: f64, x: &State<T>, u: &Vector3<T>, h: f64) -> State<T> {
+        let heading = || Heading::new(x[2]);
+        match &self.drift {
+            // Parameters change within the step: the generic RK4 on the drifting derivative.
+            Some(d) if t + h > d.start && t < d.start + d.duration => {
+                crate::integrate::rk4_step(|tt, xx| self.derivative(tt, xx, u), t, x, h)
+            }
+            Some(d) if t >= d.start + d.duration => self.step_on(&d.target, t, x, &heading(), u, h),
+            _ => self.step_on(&self.initial, t, x, &heading(), u, h),
+        }
+    }
+
+    #[inline(always)]
+    fn rk4_step_at(
+        &self,
+        t: f64,
+        x: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: f64,
+    ) -> State<T> {
+        if self.drift.is_some() {
+            return self.rk4_step(t, x, u, h);
+        }
+        self.step_on(&self.initial, t, x, heading, u, h)
+    }
+}
