@@ -1,0 +1,455 @@
+# ruff: noqa: E501  (the messages pinned are long lines, written whole)
+"""The messages users get when an argument is refused, pinned word for word (field and text)
+across the Python layer: the checks are written once (``omnismc._args``), and the rewrite that
+put them there must not change what a user reads. A representative refusal of each kind in each
+module; the core's own refusals are pinned in test_refusals_msg.py."""
+
+from __future__ import annotations
+
+import concurrent.futures
+from typing import Any, Callable
+
+import numpy as np
+import pytest
+
+import omnismc
+from omnismc import ParameterError, Plant, files, identify, monte_carlo, paper_scenario, tune
+from omnismc.logs import Log, write_rosbag, yaw_of
+from omnismc.plotting import compare
+
+SCENARIO = paper_scenario("smc", t_end=0.05)
+KNOWN = {"wheel_distance": 0.178, "wheel_radius": 0.0245, "drive_gain": 0.5}
+SPACE = {"surface.lambda": (1.0, 20.0)}
+
+
+class _Opaque:
+    """An object that is no executor, with a repr that does not change from run to run."""
+
+    def __repr__(self) -> str:
+        return "<opaque>"
+
+
+def _log() -> Log:
+    t = np.arange(200) * 0.005
+    return Log(t, np.c_[np.sin(t), np.cos(t), t], np.c_[np.sin(3 * t), np.cos(2 * t), np.sin(t)])
+
+
+def _run() -> Any:
+    return omnismc.simulate(SCENARIO)
+
+
+def _env(**kw: Any) -> Any:
+    pytest.importorskip("gymnasium")
+    from omnismc.envs import OmniTrackEnv
+
+    return OmniTrackEnv(**kw)
+
+
+def _plot(**kw: Any) -> Any:
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    return _run().plot(**kw)
+
+
+def _cli(*argv: str) -> Any:
+    from omnismc.__main__ import _parser
+
+    args = _parser().parse_args(list(argv))
+    return args.func(args)
+
+
+def _segments(**kw: Any) -> Any:
+    t = np.arange(10) * 0.01
+    args = dict(starts=np.zeros((2, 6)), inputs=np.ones((10, 3)), times=t, first=[0, 4], lengths=[10, 6])
+    args.update(kw)
+    return Plant().simulate_segments(**args)
+
+
+PINNED = [
+    pytest.param(
+        lambda: _env(scenario=3), "scenario", "invalid scenario = 3: expected an omnismc.Scenario", id="env_scenario"
+    ),
+    pytest.param(
+        lambda: _env(render_mode="human"),
+        "render_mode",
+        "invalid render_mode = 'human': expected None or one of ['rgb_array']",
+        id="env_render_mode",
+    ),
+    pytest.param(
+        lambda: _env(residual_limit=-1.0),
+        "residual_limit",
+        "invalid residual_limit = -1.0: expected a finite number > 0",
+        id="env_residual_limit",
+    ),
+    pytest.param(
+        lambda: _env(lost=float("nan")), "lost", "invalid lost = nan: expected a number > 0 (inf: never)", id="env_lost"
+    ),
+    pytest.param(
+        lambda: _env(lost="never"),
+        "lost",
+        "invalid lost = 'never': expected a number > 0 (inf: never)",
+        id="env_lost_str",
+    ),
+    pytest.param(
+        lambda: _env(max_input=1e39),
+        "max_input",
+        "invalid max_input = 1e+39: expected a number in (0, 3.40282e+38] that float32 holds (the action space's type)",
+        id="env_max_input_f32",
+    ),
+    pytest.param(
+        lambda: _env(residual="yes"),
+        "residual",
+        "invalid residual = 'yes': expected True or False",
+        id="env_residual_flag",
+    ),
+    pytest.param(
+        lambda: (lambda e: (e.reset(seed=0), e.step("abc")))(_env()),
+        "action",
+        "invalid action = an array of <U3 of shape (): expected 3 real numbers (the action space Box(-300.0, 300.0, (3,), float32))",
+        id="env_action",
+    ),
+    pytest.param(
+        lambda: identify(3, KNOWN),
+        "log",
+        "invalid log = int: expected an omnismc.logs.Log (read_csv, read_rosbag or Log(...))",
+        id="identify_log",
+    ),
+    pytest.param(
+        lambda: identify(_log(), KNOWN, method="least_squares"),
+        "method",
+        "invalid method = 'least_squares': expected one of ['output_error', 'equation_error']",
+        id="identify_method",
+    ),
+    pytest.param(
+        lambda: identify(_log(), [1, 2]),
+        "known",
+        "invalid known = [1, 2]: expected a dict of known parameters",
+        id="identify_known_type",
+    ),
+    pytest.param(
+        lambda: identify(_log(), {**KNOWN, "weight": 1.0}),
+        "known.weight",
+        "unknown parameter 'weight' in known: expected one of ['mass', 'body_inertia', 'wheel_distance', 'drive_gain', 'wheel_friction', 'wheel_inertia', 'wheel_radius']",
+        id="identify_known_unknown",
+    ),
+    pytest.param(
+        lambda: identify(_log(), {"wheel_distance": 0.178}),
+        "known.wheel_radius",
+        "known needs ['wheel_radius', 'drive_gain']: the geometry and the drive gain must be known (scaling every inertia, the friction and the gain together leaves the motion unchanged)",
+        id="identify_known_missing",
+    ),
+    pytest.param(
+        lambda: identify(_log(), KNOWN, validation=0.95),
+        "validation",
+        "invalid validation = 0.95: expected a fraction in [0, 0.9)",
+        id="identify_validation",
+    ),
+    pytest.param(
+        lambda: identify(_log(), KNOWN, level=1.5),
+        "level",
+        "invalid level = 1.5: expected a probability in (0, 1), e.g. 0.95",
+        id="identify_level",
+    ),
+    pytest.param(
+        lambda: identify(_log(), KNOWN, max_evaluations=5),
+        "max_evaluations",
+        "invalid max_evaluations = 5: expected a whole number >= 10",
+        id="identify_max_evaluations",
+    ),
+    pytest.param(
+        lambda: identify(_log(), KNOWN, initial={"weight": 1.0}),
+        "initial.weight",
+        "unknown parameter 'weight' in initial: expected one of ['mass', 'body_inertia', 'wheel_friction', 'wheel_inertia']",
+        id="identify_initial_unknown",
+    ),
+    pytest.param(
+        lambda: identify(_log(), {**KNOWN, "mass": 1.9}, initial={"mass": 1.0}),
+        "initial.mass",
+        "initial.mass: mass is known (given in known), not estimated: no first guess is used; expected one of the estimated ['body_inertia', 'wheel_friction', 'wheel_inertia']",
+        id="identify_initial_known",
+    ),
+    pytest.param(
+        lambda: identify(_log(), KNOWN, segment=0.01),
+        "segment",
+        "invalid segment = 0.01 s: 2 sample interval(s) at this log's 200 Hz; expected at least 3",
+        id="identify_segment",
+    ),
+    pytest.param(
+        lambda: identify(_log(), KNOWN, strict="yes"),
+        "strict",
+        "invalid strict = 'yes': expected True or False",
+        id="identify_strict",
+    ),
+    pytest.param(
+        lambda: identify(_log(), KNOWN, horizon=0),
+        "horizon",
+        "invalid horizon = 0: expected a finite number > 0",
+        id="identify_horizon",
+    ),
+    pytest.param(
+        lambda: monte_carlo(3, 2), "scenario", "invalid scenario = 3: expected an omnismc.Scenario", id="mc_scenario"
+    ),
+    pytest.param(
+        lambda: monte_carlo(SCENARIO, 2, executor=concurrent.futures.ThreadPoolExecutor(1), map=map),
+        "map",
+        "give executor or map, not both",
+        id="mc_executor_and_map",
+    ),
+    pytest.param(
+        lambda: monte_carlo(SCENARIO, 2, executor=_Opaque()),
+        "executor",
+        "invalid executor = <opaque>: expected a concurrent.futures.Executor (with submit)",
+        id="mc_executor",
+    ),
+    pytest.param(
+        lambda: monte_carlo(SCENARIO, 2, map=3),
+        "map",
+        "invalid map = 3: expected a callable map(fn, iterable)",
+        id="mc_map",
+    ),
+    pytest.param(
+        lambda: monte_carlo(SCENARIO, 2, perturb=[0.1]),
+        "perturb",
+        "invalid perturb = [0.1]: expected a dict of spreads",
+        id="mc_perturb_type",
+    ),
+    pytest.param(
+        lambda: monte_carlo(SCENARIO, 2, precision="fp16"),
+        "precision",
+        "invalid precision = 'fp16': expected one of ['exact', 'fast', 'f32', 'one_by_one']",
+        id="mc_precision",
+    ),
+    pytest.param(
+        lambda: monte_carlo(SCENARIO, 2, perturb={"weight": 0.1}),
+        "perturb.weight",
+        "unknown perturb key 'weight': expected one of ['mass', 'body_inertia', 'wheel_distance', 'drive_gain', 'wheel_friction', 'wheel_inertia', 'wheel_radius', 'disturbance']",
+        id="mc_perturb_key",
+    ),
+    pytest.param(
+        lambda: monte_carlo(SCENARIO, 2, perturb={"mass": 1.5}),
+        "perturb.mass",
+        "invalid perturb.mass = 1.5: a relative spread must be < 1",
+        id="mc_perturb_spread",
+    ),
+    pytest.param(
+        lambda: monte_carlo(SCENARIO, 2, perturb={"mass": -0.1}),
+        "perturb.mass",
+        "invalid perturb.mass = -0.1: expected a finite number >= 0",
+        id="mc_perturb_negative",
+    ),
+    pytest.param(
+        lambda: monte_carlo(SCENARIO, 2, progress="no"),
+        "progress",
+        "invalid progress = 'no': expected True or False",
+        id="mc_progress",
+    ),
+    pytest.param(
+        lambda: tune(3, SPACE), "scenario", "invalid scenario = 3: expected an omnismc.Scenario", id="tune_scenario"
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, SPACE, objective="fastest"),
+        "objective",
+        "invalid objective = 'fastest': expected one of ['p95_steady_state_error', 'max_steady_state_error', 'mean_iae'] or a callable",
+        id="tune_objective",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, SPACE, method="newton"),
+        "method",
+        "invalid method = 'newton': expected 'differential_evolution' or 'cmaes'",
+        id="tune_method",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, SPACE, time_limit=-1),
+        "time_limit",
+        "invalid time_limit = -1: expected seconds > 0",
+        id="tune_time_limit",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, SPACE, executor=_Opaque()),
+        "executor",
+        "invalid executor = <opaque>: expected a concurrent.futures.Executor",
+        id="tune_executor",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, SPACE, penalties={"speed": 1.0}),
+        "penalties.speed",
+        "invalid penalties['speed'] = 1.0: expected a metric name and a weight >= 0",
+        id="tune_penalties",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, []),
+        "space",
+        "invalid space = []: expected a dict of field paths to (low, high)",
+        id="tune_space_type",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, {"record_every": (1.0, 2.0)}),
+        "space.record_every",
+        "field 'record_every' sets the robot, the task or how the run is simulated or measured, not the controller: it cannot be tuned (fix it in the scenario)",
+        id="tune_space_whole",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, SPACE, progress=1),
+        "progress",
+        "invalid progress = 1: expected True or False",
+        id="tune_progress",
+    ),
+    pytest.param(
+        lambda: compare(_run()),
+        "runs",
+        "invalid runs: one SimResult: expected a sequence of them (compare([run]), or run.plot() for one)",
+        id="compare_one",
+    ),
+    pytest.param(
+        lambda: compare([]), "runs", "invalid runs: expected one or more omnismc.SimResult", id="compare_empty"
+    ),
+    pytest.param(
+        lambda: (lambda r: compare([r, r], labels=["a"]))(_run()),
+        "labels",
+        "invalid labels: 1 labels for 2 runs",
+        id="compare_labels",
+    ),
+    pytest.param(
+        lambda: _plot(signals=["speed"]),
+        "signals",
+        "invalid signals entry 'speed': expected 'path', a group (pose, velocity, reference, measured, error, input, sliding, estimate, weights for an adaptive controller) or a column of SimResult.columns",
+        id="plot_signals_entry",
+    ),
+    pytest.param(
+        lambda: _plot(signals=[]),
+        "signals",
+        "signals is empty: expected 'path', groups or column names",
+        id="plot_signals_empty",
+    ),
+    pytest.param(
+        lambda: _run().animate("run.txt"),
+        "path",
+        "invalid path = 'run.txt': expected a .gif or .mp4 file",
+        id="animate_suffix",
+    ),
+    pytest.param(
+        lambda: omnismc.export_c(3),
+        "scenario",
+        "invalid scenario = 3: expected an omnismc.Scenario",
+        id="export_scenario",
+    ),
+    pytest.param(
+        lambda: omnismc.export.num(float("inf")), "", "cannot export inf: not a finite number", id="export_num"
+    ),
+    pytest.param(
+        lambda: files.read_text("/nonexistent/scenario.toml"),
+        "",
+        "cannot read scenario file '/nonexistent/scenario.toml': No such file or directory",
+        id="files_missing",
+    ),
+    pytest.param(
+        lambda: files.read_text("/"),
+        "",
+        "cannot read scenario file '/': it is a folder, not a regular file",
+        id="files_folder",
+    ),
+    pytest.param(lambda: files.check_sweep([1]), "sweep", "invalid sweep: expected a table", id="files_sweep"),
+    pytest.param(
+        lambda: files.known_keys("sweep", {"n": 1, "colour": 2}, ("n", "seed")),
+        "sweep.colour",
+        "unknown [sweep] key(s) ['colour']: expected ['n', 'seed']",
+        id="files_known_keys",
+    ),
+    pytest.param(
+        lambda: write_rosbag(3, "/tmp/pinned-bag"),
+        "run",
+        "invalid run = int: expected an omnismc.SimResult or an omnismc.logs.Log",
+        id="bag_run",
+    ),
+    pytest.param(
+        lambda: write_rosbag(_run(), "/"),
+        "path",
+        "cannot write the bag '/': it exists (a bag is never overwritten)",
+        id="bag_exists",
+    ),
+    pytest.param(
+        lambda: write_rosbag(_run(), "/tmp/pinned-bag-none", topics={"imu": "/imu"}),
+        "topics.imu",
+        "unknown topic key 'imu': expected one of ['odometry', 'reference', 'inputs', 'sliding']",
+        id="bag_topics",
+    ),
+    pytest.param(
+        lambda: yaw_of(0.0, 0.0, 0.0, 0.0),
+        "quaternion",
+        "invalid quaternion: a zero or non-finite quaternion has no yaw",
+        id="yaw_zero",
+    ),
+    pytest.param(
+        lambda: omnismc.validate_paper(t_end=1.0),
+        "t_end",
+        "invalid t_end = 1.0: expected a run longer than the steady-state window's start (2 s), or no claim can be checked",
+        id="paper_t_end",
+    ),
+    pytest.param(
+        lambda: _cli("paper", "--t-end", "1"),
+        "t_end",
+        "invalid --t-end = 1: expected more than the steady-state window's start (2 s)",
+        id="cli_t_end",
+    ),
+    pytest.param(
+        lambda: _cli("robustness", "--n", "-1", "--t-end", "3"),
+        "n",
+        "invalid --n = -1: expected a whole number >= 0",
+        id="cli_n",
+    ),
+    pytest.param(
+        lambda: _segments(times=[0.0, 0.01, 0.01, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09]),
+        "times[2]",
+        "invalid times[2] = 0.01: expected a time after times[1] = 0.01 (strictly increasing)",
+        id="segments_times",
+    ),
+    pytest.param(
+        lambda: _segments(inputs=np.ones((9, 3))),
+        "inputs",
+        "invalid inputs = an array of shape [9, 3]: expected an array of shape (10, 3): one input per time",
+        id="segments_inputs_shape",
+    ),
+    pytest.param(
+        lambda: _segments(starts=np.array([[0.0] * 6, [0.0, 1.0, np.inf, 0.0, 0.0, 0.0]])),
+        "starts[1][2]",
+        "invalid starts[1][2] = inf: expected a finite number",
+        id="segments_starts_finite",
+    ),
+    pytest.param(
+        lambda: _segments(first=[0, 10]),
+        "first[1]",
+        "invalid first[1] = 10: expected a sample index in [0, 10)",
+        id="segments_first",
+    ),
+    pytest.param(
+        lambda: _segments(lengths=[10, 7]),
+        "lengths[1]",
+        "invalid lengths[1] = 7: expected a whole number in [1, 6] (the segment must end within the 10 samples)",
+        id="segments_lengths",
+    ),
+    pytest.param(
+        lambda: _segments(substeps=0),
+        "substeps",
+        "invalid substeps = 0: expected a whole number in [1, 10000]",
+        id="segments_substeps",
+    ),
+    pytest.param(
+        lambda: _segments(substeps=2.0),
+        "substeps",
+        "invalid substeps = 2.0: expected a whole number in [1, 10000], an integer, not a float",
+        id="segments_substeps_float",
+    ),
+]
+
+
+@pytest.mark.parametrize("call, field, message", PINNED)
+def test_the_message_is_the_one_users_get(call: Callable[[], Any], field: str, message: str) -> None:
+    with pytest.raises(ParameterError) as e:
+        call()
+    assert (e.value.field, str(e.value)) == (field, message)
+
+
+def test_enough_refusals_are_pinned() -> None:
+    assert len(PINNED) >= 40
