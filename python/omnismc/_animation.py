@@ -58,12 +58,12 @@ def _frame_count(result: SimResult, speed: float, fps: float) -> int:
     if frames > MAX_FRAMES:
         field, value = ("fps", fps) if fps > FPS else ("speed", speed)
         count = f"{frames}" if seconds <= MAX_FRAMES else f"about {seconds:.3g}"
-        raise ParameterError(
-            f"invalid {field} = {value:g}: {count} frames at {fps:g} frames/s, more than "
-            f"{MAX_FRAMES}; raise speed or lower fps",
-            field=field,
-            value=value,
-            expected=f"at most {MAX_FRAMES} frames",
+        raise _args.refuse(
+            field,
+            value,
+            f"at most {MAX_FRAMES} frames",
+            shown=f"{value:g}",
+            why=f"{count} frames at {fps:g} frames/s, more than {MAX_FRAMES}; raise speed or lower fps",
         )
     return frames
 
@@ -79,13 +79,14 @@ def _frame_memory(figsize: Any, dpi: float, frames: int, suffix: str) -> None:
     need = width * height * 4 * kept
     limit = _memory_limit()
     if need > limit:
-        raise ParameterError(
-            f"invalid dpi = {dpi:g}: {kept} frame{'s' if kept > 1 else ''} of {width} × {height} "
-            f"pixels need {need / 2**30:.3g} GB, more than the {limit / 2**30:.3g} GB this process may "
-            "use; lower dpi (or, for a GIF, the frame count: raise speed or lower fps)",
-            field="dpi",
-            value=dpi,
-            expected=f"a dpi whose frames fit in {limit / 2**30:.3g} GB",
+        raise _args.refuse(
+            "dpi",
+            dpi,
+            f"a dpi whose frames fit in {limit / 2**30:.3g} GB",
+            shown=f"{dpi:g}",
+            why=f"{kept} frame{'s' if kept > 1 else ''} of {width} × {height} pixels need {need / 2**30:.3g} GB, "
+            f"more than the {limit / 2**30:.3g} GB this process may use; lower dpi (or, for a GIF, the frame "
+            "count: raise speed or lower fps)",
         )
 
 
@@ -93,12 +94,7 @@ def _animation_suffix(path: Union[str, os.PathLike[str]], field: str = "path") -
     """The animation file's suffix, ``.gif`` or ``.mp4``; anything else refused, naming ``field``."""
     suffix = Path(path).suffix.lower()
     if suffix not in (".gif", ".mp4"):
-        raise ParameterError(
-            f"invalid {field} = {str(path)!r}: expected a .gif or .mp4 file",
-            field=field,
-            value=str(path),
-            expected="a file name ending in .gif or .mp4",
-        )
+        raise _args.refuse(field, str(path), "a .gif or .mp4 file")
     return suffix
 
 
@@ -212,12 +208,8 @@ def _writer(path: Path, suffix: str, fps: float) -> Any:
 
     if suffix == ".mp4":
         if not animation.writers.is_available("ffmpeg"):
-            raise ParameterError(
-                f"cannot write {str(path)!r}: an MP4 needs ffmpeg, which is not installed; write a .gif instead",
-                field="path",
-                value=str(path),
-                expected="a .gif, or ffmpeg installed",
-            )
+            why = "an MP4 needs ffmpeg, which is not installed; write a .gif instead"
+            raise _args.cannot("path", path, "write", why, "a .gif, or ffmpeg installed")
         return animation.FFMpegWriter(fps=cast(Any, fps))  # a float rate is fine for ffmpeg
     return animation.PillowWriter(fps=cast(Any, fps))
 
@@ -229,12 +221,7 @@ def _temporary(path: Path, suffix: str) -> str:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=f".partial{suffix}")
         os.close(fd)
     except OSError as e:
-        raise ParameterError(
-            f"cannot write the file {str(path)!r}: {e.strerror or e}",
-            field="path",
-            value=str(path),
-            expected="a file that can be written",
-        ) from None
+        raise _args.cannot("path", path, "write the file", e, "a file that can be written") from None
     return tmp
 
 
@@ -245,9 +232,4 @@ def _save_animation(anim: Any, writer: Any, tmp: str, path: Path, dpi: float) ->
         os.chmod(tmp, 0o666 & ~_umask())  # as a new file would be (mkstemp makes it 0600)
         os.replace(tmp, path)
     except OSError as e:
-        raise ParameterError(
-            f"cannot write the file {str(path)!r}: {e.strerror or e}",
-            field="path",
-            value=str(path),
-            expected="a file that can be written",
-        ) from None
+        raise _args.cannot("path", path, "write the file", e, "a file that can be written") from None

@@ -17,9 +17,55 @@ import numpy as np
 from .errors import ParameterError
 
 
-def refuse(name: str, v: Any, expected: str) -> ParameterError:
-    """The error every rule raises: ``invalid NAME = VALUE: expected EXPECTED``."""
-    return ParameterError(f"invalid {name} = {v!r}: expected {expected}", field=name, value=v, expected=expected)
+def refuse(
+    name: str,
+    v: Any,
+    expected: str,
+    *,
+    shown: Optional[str] = None,
+    why: Optional[str] = None,
+    option: Optional[str] = None,
+) -> ParameterError:
+    """The error every rule raises, its message built from its parts as the core's
+    ``ParameterError`` builds it: ``invalid NAME = VALUE: expected EXPECTED``.
+
+    ``shown``: the value as the message writes it (default ``repr(v)``: ``int`` for a wrong
+    type, ``0.01 s`` with its unit; ``""``: not shown, ``invalid NAME: ...``). ``why``: what is
+    wrong with the value, said in place of ``expected EXPECTED`` (which the error still
+    carries). ``option``: the argument's name in the message when it is not the field (the
+    command line's ``--t-end`` for ``t_end``)."""
+    said = option if option is not None else name
+    value = repr(v) if shown is None else shown
+    head = f"invalid {said} = {value}" if value else f"invalid {said}"
+    tail = why if why is not None else f"expected {expected}"
+    return ParameterError(f"{head}: {tail}", field=name, value=v, expected=expected)
+
+
+def unknown(name: str, v: Any, what: str, keys: Collection[str]) -> ParameterError:
+    """A key that is none of ``keys``: ``unknown WHAT: expected one of KEYS``, the field naming
+    the key (``perturb.weight``); ``what`` says which key where (``perturb key 'weight'``)."""
+    expected = f"one of {list(keys)}"
+    return ParameterError(f"unknown {what}: expected {expected}", field=name, value=v, expected=expected)
+
+
+def cannot(name: str, path: Any, doing: str, why: Any, expected: str) -> ParameterError:
+    """A file or folder that cannot be used: ``cannot DOING 'PATH': WHY`` (``doing``: ``write
+    the bag``, ``read scenario file``), ``why`` an ``OSError`` (said by its ``strerror``) or
+    words; the error's value is the path as text."""
+    shown = str(path)
+    reason = (why.strerror or why) if isinstance(why, OSError) else why
+    return ParameterError(f"cannot {doing} {shown!r}: {reason}", field=name, value=shown, expected=expected)
+
+
+def one_of(name: str, v: Any, choices: Collection[Any], *, also: str = "") -> Any:
+    """One of ``choices`` (``also``: what else is taken besides, checked by the caller, said
+    after them: ``or a callable``)."""
+    try:
+        if v in choices:
+            return v
+    except (TypeError, ValueError):  # an unhashable key, an array's ambiguous truth
+        pass
+    raise refuse(name, v, f"one of {list(choices)}" + (f" {also}" if also else ""))
 
 
 def bound_text(x: int) -> str:
@@ -63,6 +109,29 @@ def nonnegative(name: str, v: Any) -> float:
 def positive(name: str, v: Any, hi: float = math.inf) -> float:
     """A finite real number > 0 (and <= ``hi``)."""
     return real(name, v, 0.0, hi, open_lo=True)
+
+
+def positive_or_never(name: str, v: Any) -> float:
+    """A real number > 0, or ``inf``: a bound that is never reached."""
+    if _is_real(v) and float(v) == math.inf:
+        return math.inf
+    try:
+        return positive(name, v)
+    except ParameterError:
+        raise refuse(name, v, "a number > 0 (inf: never)") from None
+
+
+#: The largest number a float32 holds.
+F32_MAX = float(np.finfo(np.float32).max)
+
+
+def positive_f32(name: str, v: Any) -> float:
+    """A finite real number > 0 that a float32 holds, not as 0 (a bound of a float32 space)."""
+    x = positive(name, v)
+    # Compared before the cast: a number beyond float32 is refused, not cast (numpy would warn).
+    if x > F32_MAX or not 0.0 < float(np.float32(x)) <= F32_MAX:
+        raise refuse(name, v, f"a number in (0, {F32_MAX:g}] that float32 holds (the action space's type)")
+    return x
 
 
 def flag(name: str, v: Any) -> bool:
@@ -272,11 +341,16 @@ def pose(name: str, v: Any, view: Optional[Tuple[float, float, float, float]] = 
 
 __all__ = [
     "refuse",
+    "unknown",
+    "cannot",
+    "one_of",
     "bound_text",
     "whole",
     "real",
     "nonnegative",
     "positive",
+    "positive_or_never",
+    "positive_f32",
     "flag",
     "path",
     "distinct_names",

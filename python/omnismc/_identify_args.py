@@ -7,7 +7,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ._args import real, refuse, unmasked
+from ._args import real, refuse, unknown, unmasked
 from .errors import ParameterError
 
 #: Each parameter's physical range for a mobile robot (SI units), and its unit: a value outside it
@@ -37,20 +37,10 @@ def check_known(known: Any, fields: Sequence[str], required: Sequence[str]) -> D
     """The ``known`` dict: its keys among ``fields``, ``required`` all there, each value in its
     physical range."""
     if not isinstance(known, Mapping):
-        raise ParameterError(
-            f"invalid known = {known!r}: expected a dict of known parameters",
-            field="known",
-            value=repr(known)[:80],
-            expected=f"a dict with {list(required)}",
-        )
+        raise refuse("known", known, "a dict of known parameters")
     for k in known:
         if k not in fields:
-            raise ParameterError(
-                f"unknown parameter {k!r} in known: expected one of {list(fields)}",
-                field=f"known.{k}",
-                value=known[k],
-                expected=f"one of {list(fields)}",
-            )
+            raise unknown(f"known.{k}", known[k], f"parameter {k!r} in known", fields)
     missing = [k for k in required if k not in known]
     if missing:
         raise ParameterError(
@@ -71,12 +61,7 @@ def check_initial(initial: Any, names: Sequence[str], estimable: Sequence[str]) 
     if isinstance(initial, Mapping):
         for k in initial:
             if k not in estimable:
-                raise ParameterError(
-                    f"unknown parameter {k!r} in initial: expected one of {list(estimable)}",
-                    field=f"initial.{k}",
-                    value=initial[k],
-                    expected=f"one of {list(estimable)}",
-                )
+                raise unknown(f"initial.{k}", initial[k], f"parameter {k!r} in initial", estimable)
         for k in initial:
             if k not in names:
                 raise ParameterError(

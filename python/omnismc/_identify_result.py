@@ -10,8 +10,8 @@ import numpy as np
 import numpy.typing as npt
 
 from ._api import ROBOT_FIELDS, RobotParams, Scenario
+from ._args import refuse
 from ._identify_checks import AXES
-from .errors import ParameterError
 
 Array = npt.NDArray[np.float64]
 
@@ -113,12 +113,7 @@ class Identification:
         ``plant`` (default), the true plant (``plant_params``) too, so that ``monte_carlo`` and
         ``tune`` with :meth:`perturb` draw plants around the estimate."""
         if not isinstance(base, Scenario):
-            raise ParameterError(
-                f"invalid base = {base!r}: expected an omnismc.Scenario",
-                field="base",
-                value=repr(base)[:80],
-                expected="an omnismc.Scenario",
-            )
+            raise refuse("base", base, "an omnismc.Scenario")
         over: Dict[str, Any] = {"params": self.params.to_dict()}
         if plant:
             over["plant_params"] = self.params.to_dict()
@@ -157,10 +152,5 @@ class Identification:
 
 def _level(level: Any) -> float:
     if not (isinstance(level, (int, float)) and not isinstance(level, bool) and 0 < level < 1):
-        raise ParameterError(
-            f"invalid level = {level!r}: expected a probability in (0, 1), e.g. 0.95",
-            field="level",
-            value=level,
-            expected="a number in (0, 1)",
-        )
+        raise refuse("level", level, "a probability in (0, 1), e.g. 0.95")
     return float(level)

@@ -11,6 +11,7 @@ from typing import Any, Callable, Dict, List, Tuple
 import numpy as np
 
 from ._args import nonnegative as _real
+from ._args import refuse, unknown
 from ._core import Scenario
 from .errors import ParameterError
 
@@ -24,19 +25,10 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple
     spreads: Dict[str, float] = {}
     for key, spread in perturb.items():
         if key not in known:
-            raise ParameterError(
-                f"unknown perturb key {key!r}: expected one of {known}",
-                field=f"perturb.{key}",
-                expected=f"one of {known}",
-            )
+            raise unknown(f"perturb.{key}", spread, f"perturb key {key!r}", known)
         spreads[key] = _real(f"perturb.{key}", spread)
         if key != "disturbance" and spreads[key] >= 1:
-            raise ParameterError(
-                f"invalid perturb.{key} = {spread!r}: a relative spread must be < 1",
-                field=f"perturb.{key}",
-                value=spread,
-                expected="a relative spread < 1",
-            )
+            raise refuse(f"perturb.{key}", spread, "a relative spread < 1", why="a relative spread must be < 1")
         # The draws' extremes must be numbers: U(−a, a) needs 2a, a factor gives value × (1 + r).
         extreme = 2 * spreads[key] if key == "disturbance" else plant[key] * (1 + spreads[key])
         if not math.isfinite(extreme):
@@ -50,9 +42,7 @@ def _sample(base: Scenario, n: int, perturb: Dict[str, Any], seed: int) -> Tuple
                 if key == "disturbance"
                 else "a spread whose extremes are finite"
             )
-            raise ParameterError(
-                f"invalid perturb.{key} = {spread!r}: {what}", field=f"perturb.{key}", value=spread, expected=expected
-            )
+            raise refuse(f"perturb.{key}", spread, expected, why=what)
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
     keys = sorted(k for k in spreads if k != "disturbance")
     factors = {k: rng.uniform(1 - spreads[k], 1 + spreads[k], n) for k in keys}
@@ -100,11 +90,11 @@ def _build(base: Scenario, over: Dict[str, Any], j: int, perturb: Dict[str, Any]
             key = "disturbance"
         if key is None or key not in perturb:
             raise
-        raise ParameterError(
-            f"invalid perturb.{key} = {perturb[key]!r}: run {j}'s draw gives a scenario that is refused: {e}",
-            field=f"perturb.{key}",
-            value=perturb[key],
-            expected="a spread whose draws give valid scenarios",
+        raise refuse(
+            f"perturb.{key}",
+            perturb[key],
+            "a spread whose draws give valid scenarios",
+            why=f"run {j}'s draw gives a scenario that is refused: {e}",
         ) from e
 
 

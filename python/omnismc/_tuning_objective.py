@@ -11,6 +11,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 import numpy as np
 
 from ._api import Scenario, _batch
+from ._args import refuse
 from ._tuning_space import Vector, _Space
 from .errors import ParameterError
 
@@ -49,12 +50,12 @@ def _raw(objective: Objective, penalties: Dict[str, float], metrics: Dict[str, n
         ):
             shown = repr(out)
             shown = shown if len(shown) <= 80 else shown[:80] + "…"
-            raise ParameterError(
-                f"invalid objective = {_objective_name(objective)}: it returned {shown} "
-                f"({type(out).__name__}), expected one real number (a score, lower is better)",
-                field="objective",
-                value=out,
-                expected="a callable returning one real number",
+            raise refuse(
+                "objective",
+                out,
+                "a callable returning one real number",
+                shown=_objective_name(objective),
+                why=f"it returned {shown} ({type(out).__name__}), expected one real number (a score, lower is better)",
             )
         value = float(out)
     elif objective == "p95_steady_state_error":
@@ -230,19 +231,19 @@ def _checked_map(mapper: Any, executor: Any) -> Callable[[Any, Any], List[float]
         xs = list(candidates)
         out = list(mapper(fn, xs))
         if len(out) != len(xs):
-            raise ParameterError(
-                f"invalid executor = {executor!r}: its map returned {len(out)} results for {len(xs)} candidates",
-                field="executor",
-                value=executor,
-                expected="an executor whose map(fn, items) returns one result per item",
+            raise refuse(
+                "executor",
+                executor,
+                "an executor whose map(fn, items) returns one result per item",
+                why=f"its map returned {len(out)} results for {len(xs)} candidates",
             )
         bad = next((i for i, v in enumerate(out) if not _is_score(v)), None)
         if bad is not None:
-            raise ParameterError(
-                f"invalid executor = {executor!r}: its map returned {out[bad]!r}, not a score (a finite number)",
-                field="executor",
-                value=executor,
-                expected="an executor whose map(fn, items) returns fn's results",
+            raise refuse(
+                "executor",
+                executor,
+                "an executor whose map(fn, items) returns fn's results",
+                why=f"its map returned {out[bad]!r}, not a score (a finite number)",
             )
         return [float(v) for v in out]
 

@@ -11,6 +11,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ._api import Scenario
+from ._args import refuse
 from .errors import ParameterError
 
 Bounds = Tuple[float, float]
@@ -94,12 +95,7 @@ class _Space:
     @classmethod
     def parse(cls, scenario: Scenario, space: Dict[str, Any]) -> _Space:
         if not isinstance(space, dict) or not space:
-            raise ParameterError(
-                f"invalid space = {space!r}: expected a dict of field paths to (low, high)",
-                field="space",
-                value=space,
-                expected="a dict of field paths to (low, high) bounds",
-            )
+            raise refuse("space", space, "a dict of field paths to (low, high)")
         fields = scenario.to_dict()
         out = cls([], [], [], [])
         for path, b in space.items():
@@ -161,11 +157,13 @@ class _Space:
             try:
                 scenario.replace(**self.patch(ends))
             except ParameterError as e:
-                raise ParameterError(
-                    f"invalid space: at the {which} ends of its bounds the scenario is refused: {e}",
-                    field=f"space.{e.field}",
-                    value=e.value,
-                    expected=f"bounds within what the field takes: {e.expected}",
+                raise refuse(
+                    f"space.{e.field}",
+                    e.value,
+                    f"bounds within what the field takes: {e.expected}",
+                    option="space",
+                    shown="",
+                    why=f"at the {which} ends of its bounds the scenario is refused: {e}",
                 ) from None
 
     @staticmethod
@@ -213,9 +211,7 @@ class _Space:
 
     @staticmethod
     def _bad(path: str, b: Any, expected: str = "(low, high) with low < high, both finite") -> ParameterError:
-        return ParameterError(
-            f"invalid space[{path!r}] = {b!r}: expected {expected}", field=f"space.{path}", value=b, expected=expected
-        )
+        return refuse(f"space.{path}", b, expected, option=f"space[{path!r}]")
 
     def names(self) -> List[str]:
         """The name of each tuned parameter: its path, with ``[axis]`` when tuned per axis."""

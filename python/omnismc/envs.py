@@ -41,7 +41,6 @@ scenario's disturbance, noise and actuator limits.
 from __future__ import annotations
 
 import math
-import numbers
 from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
@@ -70,30 +69,6 @@ def default_scenario() -> Scenario:
     return paper_scenario("smc", control_period=1e-3, t_end=5.0)
 
 
-def _positive(name: str, v: Any, allow_inf: bool = False) -> float:
-    """A keyword that must be a real number > 0 (finite unless ``allow_inf``)."""
-    if isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)):
-        x = float(v)
-        if x > 0 and (math.isfinite(x) or (allow_inf and x == math.inf)):
-            return x
-    expected = "a number > 0 (inf: never)" if allow_inf else "a finite number > 0"
-    raise ParameterError(f"invalid {name} = {v!r}: expected {expected}", field=name, value=v, expected=expected)
-
-
-#: The largest bound a float32 action space holds.
-_F32_MAX = float(np.finfo(np.float32).max)
-
-
-def _action_bound(name: str, v: Any) -> float:
-    """A bound of the (float32) action space: a number > 0 that float32 holds, not as 0."""
-    x = _positive(name, v)
-    # Compared before the cast: a number beyond float32 is refused, not cast (numpy would warn).
-    if x > _F32_MAX or not 0.0 < float(np.float32(x)) <= _F32_MAX:
-        expected = f"a number in (0, {_F32_MAX:g}] that float32 holds (the action space's type)"
-        raise ParameterError(f"invalid {name} = {v!r}: expected {expected}", field=name, value=v, expected=expected)
-    return x
-
-
 #: Action dtypes stepped without a copy (the others are checked and converted first).
 _FAST_ACTIONS = (np.dtype(np.float32), np.dtype(np.float64))
 
@@ -114,33 +89,23 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         render_mode: Optional[str] = None,
     ) -> None:
         if scenario is not None and not isinstance(scenario, Scenario):
-            raise ParameterError(
-                f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
-                field="scenario",
-                value=scenario,
-                expected="an omnismc.Scenario (or None: the default)",
-            )
+            raise _args.refuse("scenario", scenario, "an omnismc.Scenario")
         residual = flag("residual", residual)
         if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ParameterError(
-                f"invalid render_mode = {render_mode!r}: expected None or one of {RENDER_MODES}",
-                field="render_mode",
-                value=render_mode,
-                expected=f"None or one of {RENDER_MODES}",
-            )
+            raise _args.refuse("render_mode", render_mode, f"None or one of {RENDER_MODES}")
         self.scenario = scenario if scenario is not None else default_scenario()
         self.residual = bool(residual)
-        self.lost = _positive("lost", lost, allow_inf=True)
-        residual_limit = _action_bound("residual_limit", residual_limit)
+        self.lost = _args.positive_or_never("lost", lost)
+        residual_limit = _args.positive_f32("residual_limit", residual_limit)
         if max_input is not None:
-            limit = _action_bound("max_input", max_input)
-        elif self.scenario.input_limit is not None and self.scenario.input_limit > _F32_MAX:
+            limit = _args.positive_f32("max_input", max_input)
+        elif self.scenario.input_limit is not None and self.scenario.input_limit > _args.F32_MAX:
             raise ParameterError(
                 f"the scenario's input_limit = {self.scenario.input_limit:g} is beyond the float32 "
                 "action space: give max_input",
                 field="max_input",
                 value=None,
-                expected=f"a number in (0, {_F32_MAX:g}]",
+                expected=f"a number in (0, {_args.F32_MAX:g}]",
             )
         else:
             limit = float(self.scenario.input_limit or 300.0)
@@ -215,12 +180,7 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             u = np.asarray(None)
         if u.dtype.kind not in "fiu" or u.shape != (3,):
             what = f"an array of {u.dtype} of shape {u.shape}" if u.dtype.kind != "O" else repr(action)
-            raise ParameterError(
-                f"invalid action = {what}: expected 3 real numbers (the action space {self.action_space})",
-                field="action",
-                value=action,
-                expected=f"3 real numbers in {self.action_space} (others are clipped to it)",
-            )
+            raise _args.refuse("action", action, f"3 real numbers (the action space {self.action_space})", shown=what)
         # Beyond float64 (a longdouble 1e4000) is ±inf, clipped as documented: no numpy warning.
         with np.errstate(over="ignore"):
             return u.astype(np.float64)

@@ -60,12 +60,7 @@ class _Spec:
 
     def __init__(self, scenario: Scenario, target: str, include_reference: bool) -> None:
         if not isinstance(scenario, Scenario):
-            raise ParameterError(
-                f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
-                field="scenario",
-                value=repr(scenario)[:80],
-                expected="an omnismc.Scenario",
-            )
+            raise _args.refuse("scenario", scenario, "an omnismc.Scenario")
         d = cast(Dict[str, Any], scenario.to_dict())
         self.scenario = scenario
         self.name = str(d["name"])

@@ -102,9 +102,7 @@ def read_text(path: Union[str, Path]) -> str:
     try:
         info = os.stat(p)
     except OSError as e:
-        raise ParameterError(
-            f"cannot read scenario file {str(p)!r}: {e.strerror or e}", field="", value=str(p), expected=expected
-        ) from None
+        raise _args.cannot("", p, "read scenario file", e, expected) from None
     if not stat.S_ISREG(info.st_mode):
         kind = (
             "a folder"
@@ -115,18 +113,11 @@ def read_text(path: Union[str, Path]) -> str:
             if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode)
             else "not a regular file"
         )
-        raise ParameterError(
-            f"cannot read scenario file {str(p)!r}: it is {kind}, not a regular file",
-            field="",
-            value=str(p),
-            expected=expected,
-        )
+        raise _args.cannot("", p, "read scenario file", f"it is {kind}, not a regular file", expected)
     try:
         return p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
-        raise ParameterError(
-            f"cannot read scenario file {str(p)!r}: {e}", field="", value=str(p), expected=expected
-        ) from None
+        raise _args.cannot("", p, "read scenario file", str(e), expected) from None
 
 
 def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = None) -> Tuple[Scenario, Any]:
@@ -163,7 +154,7 @@ def check_sweep(sweep: Any) -> Dict[str, Any]:
     if sweep is None:
         return {}
     if not isinstance(sweep, dict):
-        raise ParameterError("invalid sweep: expected a table", field="sweep", value=sweep, expected="a table")
+        raise _args.refuse("sweep", sweep, "a table", shown="")
     known_keys("sweep", sweep, SWEEP_KEYS)
     return dict(sweep)
 

@@ -37,7 +37,7 @@ from typing import Any, Callable, Dict, Mapping, Optional, Sequence, TypeVar, Un
 import numpy as np
 
 from ._api import RobotParams
-from ._args import positive, refuse, whole
+from ._args import flag, one_of, positive, refuse, whole
 from ._identify_args import check_initial, check_known
 from ._identify_args import plausible as _plausible
 from ._identify_checks import MAX_SUBSTEPS, _check_fit, _excitation, _layout, _validate, _verdict
@@ -243,19 +243,8 @@ def identify(
 
     require("tune", "scipy.optimize", "omnismc.identify")
     if not isinstance(log, Log):
-        raise ParameterError(
-            f"invalid log = {type(log).__name__}: expected an omnismc.logs.Log (read_csv, read_rosbag or Log(...))",
-            field="log",
-            value=repr(log)[:80],
-            expected="an omnismc.logs.Log",
-        )
-    if method not in METHODS:
-        raise ParameterError(
-            f"invalid method = {method!r}: expected one of {list(METHODS)}",
-            field="method",
-            value=method,
-            expected=f"one of {list(METHODS)}",
-        )
+        raise refuse("log", log, "an omnismc.logs.Log (read_csv, read_rosbag or Log(...))", shown=type(log).__name__)
+    one_of("method", method, METHODS)
     fixed = check_known(known, list(RobotParams().to_dict()), REQUIRED)
     names = tuple(n for n in ESTIMABLE if n not in fixed)
     if not names:
@@ -267,33 +256,21 @@ def identify(
         )
     first_guess = check_initial(initial, names, ESTIMABLE)
     if not (isinstance(validation, (int, float)) and not isinstance(validation, bool) and 0 <= validation < 0.9):
-        raise ParameterError(
-            f"invalid validation = {validation!r}: expected a fraction in [0, 0.9)",
-            field="validation",
-            value=validation,
-            expected="a number in [0, 0.9)",
-        )
+        raise refuse("validation", validation, "a fraction in [0, 0.9)")
     level = _level(level)
-    if not isinstance(strict, (bool, np.bool_)):
-        raise refuse("strict", strict, "True or False")
+    strict = flag("strict", strict)
     segment = positive("segment", segment)
     horizon = positive("horizon", horizon)
-    if not (isinstance(max_evaluations, int) and not isinstance(max_evaluations, bool) and max_evaluations >= 10):
-        raise ParameterError(
-            f"invalid max_evaluations = {max_evaluations!r}: expected a whole number >= 10",
-            field="max_evaluations",
-            value=max_evaluations,
-            expected="a whole number >= 10",
-        )
+    max_evaluations = whole("max_evaluations", max_evaluations, 10)
     h = float(np.median(np.diff(log.t)))
     length = int(round(segment / h)) + 1
     if length < 4:
-        raise ParameterError(
-            f"invalid segment = {segment!r} s: {length - 1} sample interval(s) at this log's "
-            f"{1 / h:.4g} Hz; expected at least 3",
-            field="segment",
-            value=segment,
-            expected=f"at least {3 * h:.3g} s",
+        raise refuse(
+            "segment",
+            segment,
+            f"at least {3 * h:.3g} s",
+            shown=f"{segment!r} s",
+            why=f"{length - 1} sample interval(s) at this log's {1 / h:.4g} Hz; expected at least 3",
         )
     if substeps is not None:
         substeps = whole("substeps", substeps, 1, MAX_SUBSTEPS + 1)

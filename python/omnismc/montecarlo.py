@@ -10,6 +10,8 @@ import numpy as np
 from . import _core
 from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _batch, _refuse_f32_in_python, _warn_short
 from ._args import flag as _flag
+from ._args import one_of as _one_of
+from ._args import refuse as _refuse
 from ._args import whole as _whole
 from ._extras import optional, require
 from ._sampling import SEED_END, _memory_limit, _sample
@@ -173,57 +175,31 @@ def monte_carlo(
     about 20 ms (``KeyboardInterrupt``).
     """
     if not isinstance(scenario, Scenario):
-        raise ParameterError(
-            f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
-            field="scenario",
-            value=scenario,
-            expected="an omnismc.Scenario",
-        )
+        raise _refuse("scenario", scenario, "an omnismc.Scenario")
     progress, trajectories = _flag("progress", progress), _flag("trajectories", trajectories)
     n = _whole("n", n, 1)
     seed = _whole("seed", seed, 0, SEED_END)
     if executor is not None and map is not None:
         raise ParameterError("give executor or map, not both", field="map", expected="executor or map, not both")
     if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise ParameterError(
-            f"invalid executor = {executor!r}: expected a concurrent.futures.Executor (with submit)",
-            field="executor",
-            value=executor,
-            expected="an object with submit(fn, *args)",
-        )
+        raise _refuse("executor", executor, "a concurrent.futures.Executor (with submit)")
     if map is not None and not callable(map):
-        raise ParameterError(
-            f"invalid map = {map!r}: expected a callable map(fn, iterable)",
-            field="map",
-            value=map,
-            expected="a callable map(fn, iterable)",
-        )
+        raise _refuse("map", map, "a callable map(fn, iterable)")
     if perturb is not None and not isinstance(perturb, dict):
-        raise ParameterError(
-            f"invalid perturb = {perturb!r}: expected a dict of spreads",
-            field="perturb",
-            value=perturb,
-            expected="a dict of spreads",
-        )
-    if precision not in _core.PRECISIONS and precision != "scalar":  # its name before 0.2
-        raise ParameterError(
-            f"invalid precision = {precision!r}: expected one of {_core.PRECISIONS}",
-            field="precision",
-            value=precision,
-            expected=f"one of {_core.PRECISIONS}",
-        )
+        raise _refuse("perturb", perturb, "a dict of spreads")
+    if precision != "scalar":  # its name before 0.2
+        _one_of("precision", precision, _core.PRECISIONS)
     _refuse_f32_in_python(precision, controller, None)
     if lanes_isa is not None:
         _core.simulate_batch([], lanes_isa=lanes_isa)  # the core's rules: a ParameterError naming it
     need = n * BYTES_PER_RUN
     if need > _memory_limit():
-        raise ParameterError(
-            f"invalid n = {n}: the sweep's results need {need / 1e9:.3g} GB, more than half of the "
-            f"memory this process may use (the machine's, or its address-space limit); split it into "
-            f"smaller sweeps",
-            field="n",
-            value=n,
-            expected=f"at most {_memory_limit() // BYTES_PER_RUN} runs here",
+        raise _refuse(
+            "n",
+            n,
+            f"at most {_memory_limit() // BYTES_PER_RUN} runs here",
+            why=f"the sweep's results need {need / 1e9:.3g} GB, more than half of the memory this process may use "
+            "(the machine's, or its address-space limit); split it into smaller sweeps",
         )
     if chunk_size == "auto":
         steps = scenario.t_end / scenario.dt

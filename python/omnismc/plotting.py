@@ -36,6 +36,7 @@ from ._animation import FPS as FPS
 from ._animation import MAX_FRAMES as MAX_FRAMES
 from ._animation import animate, frame_times
 from ._api import SimResult
+from ._args import refuse
 from ._figure import BINS, FORMATS, controller_label, describe
 from ._figure import LABELS as LABELS
 from ._figure import LOG_FLOOR as LOG_FLOOR
@@ -44,7 +45,6 @@ from ._figure import SIGNAL_STYLES as SIGNAL_STYLES
 from ._figure import STYLES as STYLES
 from ._overview import DEFAULT_SIGNALS, GROUPS, _overview, plot_result
 from ._overview import GROUP_TITLES as GROUP_TITLES
-from .errors import ParameterError
 from .studies.firmware import plot_firmware, write_firmware_figure
 from .studies.paper import Runs as Runs
 from .studies.paper import plot_errors, plot_noise, plot_path, plot_path_zoom, plot_sliding, plot_states, write_figures
@@ -56,12 +56,8 @@ def _labels(runs: Sequence[SimResult], labels: Optional[Sequence[str]]) -> List[
     if labels is not None:
         out = [str(v) for v in labels]
         if len(out) != len(runs):
-            raise ParameterError(
-                f"invalid labels: {len(out)} labels for {len(runs)} runs",
-                field="labels",
-                value=list(labels),
-                expected=f"{len(runs)} labels, one per run",
-            )
+            why = f"{len(out)} labels for {len(runs)} runs"
+            raise refuse("labels", list(labels), f"{len(runs)} labels, one per run", shown="", why=why)
         return out
     out = [controller_label(r.scenario) for r in runs]
     if len(set(out)) < len(out):
@@ -86,23 +82,19 @@ def compare(
     :func:`plot_result`, one signal per panel but for the errors (whose signals differ by line
     style); ``ax``/``fig`` as there."""
     if isinstance(runs, SimResult):
-        raise ParameterError(
-            "invalid runs: one SimResult: expected a sequence of them (compare([run]), or run.plot() for one)",
-            field="runs",
-            value=runs,
-            expected="a sequence of SimResult, or a mapping label → SimResult",
+        raise refuse(
+            "runs",
+            runs,
+            "a sequence of SimResult, or a mapping label → SimResult",
+            shown="",
+            why="one SimResult: expected a sequence of them (compare([run]), or run.plot() for one)",
         )
     if isinstance(runs, Mapping):
         labels = list(runs) if labels is None else labels
         runs = list(runs.values())
     runs = list(runs)
     if not runs or not all(isinstance(r, SimResult) for r in runs):
-        raise ParameterError(
-            "invalid runs: expected one or more omnismc.SimResult",
-            field="runs",
-            value=runs,
-            expected="a sequence of SimResult, or a mapping label → SimResult",
-        )
+        raise refuse("runs", runs, "one or more omnismc.SimResult", shown="")
     names = _labels(runs, labels)
     if title is None:
         scenarios = {r.scenario.name for r in runs}

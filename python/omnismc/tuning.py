@@ -20,6 +20,7 @@ import numpy as np
 
 from ._api import Scenario
 from ._args import flag as _flag
+from ._args import refuse as _refuse
 from ._args import whole as _whole
 from ._extras import optional, require
 from ._figure import _legend_right, _one_axes
@@ -36,7 +37,7 @@ from ._tuning_objective import (
     _why_not_finite,
 )
 from ._tuning_space import Bounds, Vector, _Space
-from .errors import BoundWarning, ParameterError
+from .errors import BoundWarning
 
 #: The most candidates a generation may hold (``popsize`` times the parameters searched).
 MAX_POPULATION = 100_000
@@ -209,70 +210,40 @@ def tune(
     the best value may lie beyond it.
     """
     if not isinstance(scenario, Scenario):
-        raise ParameterError(
-            f"invalid scenario = {scenario!r}: expected an omnismc.Scenario",
-            field="scenario",
-            value=scenario,
-            expected="an omnismc.Scenario",
-        )
+        raise _refuse("scenario", scenario, "an omnismc.Scenario")
     progress = _flag("progress", progress)
     n_plants = _whole("n_plants", n_plants, 1)
     seed = _whole("seed", seed, 0, SEED_END)
     popsize = _whole("popsize", popsize, 2)
     if not (callable(objective) or objective in OBJECTIVES):
-        raise ParameterError(
-            f"invalid objective = {objective!r}: expected one of {list(OBJECTIVES)} or a callable",
-            field="objective",
-            value=objective,
-            expected=f"one of {list(OBJECTIVES)} or a callable",
-        )
+        raise _refuse("objective", objective, f"one of {list(OBJECTIVES)} or a callable")
     penalties = dict(penalties or {})
     known = _metric_names()
     for name, w in penalties.items():
         if name not in known or not isinstance(w, numbers.Real) or isinstance(w, (bool, np.bool_)) or not w >= 0:
-            raise ParameterError(
-                f"invalid penalties[{name!r}] = {w!r}: expected a metric name and a weight >= 0",
-                field=f"penalties.{name}",
-                value=w,
-                expected=f"a weight >= 0 on one of {known}",
-            )
+            raise _refuse(f"penalties.{name}", w, "a metric name and a weight >= 0", option=f"penalties[{name!r}]")
     if method not in ("differential_evolution", "cmaes"):
-        raise ParameterError(
-            f"invalid method = {method!r}: expected 'differential_evolution' or 'cmaes'",
-            field="method",
-            value=method,
-            expected="'differential_evolution' or 'cmaes'",
-        )
+        raise _refuse("method", method, "'differential_evolution' or 'cmaes'")
     # The optimiser's package now, before any plant is drawn or run.
     require("tune", "scipy.optimize" if method == _DE else "cmaes", _NEEDS[method])
     if time_limit is not None and not (
         isinstance(time_limit, numbers.Real) and not isinstance(time_limit, (bool, np.bool_)) and time_limit > 0
     ):
-        raise ParameterError(
-            f"invalid time_limit = {time_limit!r}: expected seconds > 0",
-            field="time_limit",
-            value=time_limit,
-            expected="a number of seconds > 0",
-        )
+        raise _refuse("time_limit", time_limit, "seconds > 0")
     if executor is not None and not callable(getattr(executor, "map", None)):
-        raise ParameterError(
-            f"invalid executor = {executor!r}: expected a concurrent.futures.Executor",
-            field="executor",
-            value=executor,
-            expected="an object with map(fn, iterable)",
-        )
+        raise _refuse("executor", executor, "a concurrent.futures.Executor")
     parsed = _Space.parse(scenario, space)
     ndim = len(parsed.bounds)
     population = popsize * ndim
     # A generation is a population of candidates, each a batch of n_plants runs: one beyond
     # MAX_POPULATION is no search but a memory error (popsize = 10**9 blamed max_evaluations).
     if population > MAX_POPULATION:
-        raise ParameterError(
-            f"invalid popsize = {popsize}: a generation of {population} candidates ({ndim} parameters), "
-            f"more than {MAX_POPULATION}",
-            field="popsize",
-            value=popsize,
-            expected=f"a whole number in [2, {MAX_POPULATION // ndim}] for {ndim} parameters",
+        raise _refuse(
+            "popsize",
+            popsize,
+            f"a whole number in [2, {MAX_POPULATION // ndim}] for {ndim} parameters",
+            shown=f"{popsize}",
+            why=f"a generation of {population} candidates ({ndim} parameters), more than {MAX_POPULATION}",
         )
     if max_evaluations is None:
         max_evaluations = max(40 * ndim, population)
@@ -280,12 +251,13 @@ def tune(
     # Memory: each candidate runs as a batch of n_plants scenarios, and the draws are kept.
     need = n_plants * BYTES_PER_PLANT
     if need > _memory_limit():
-        raise ParameterError(
-            f"invalid n_plants = {n_plants}: scoring a candidate needs {need / 1e9:.3g} GB, more "
-            "than half of the memory this process may use (the machine's, or its address-space limit)",
-            field="n_plants",
-            value=n_plants,
-            expected=f"at most {_memory_limit() // BYTES_PER_PLANT} plants here",
+        raise _refuse(
+            "n_plants",
+            n_plants,
+            f"at most {_memory_limit() // BYTES_PER_PLANT} plants here",
+            shown=f"{n_plants}",
+            why=f"scoring a candidate needs {need / 1e9:.3g} GB, more than half of the memory this process may use "
+            "(the machine's, or its address-space limit)",
         )
     perturb = dict(perturb or {})
     _, _, _, _, draw = _sample(scenario, n_plants, perturb, seed)

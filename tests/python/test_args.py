@@ -143,3 +143,42 @@ def test_export_reference_is_a_flag(export) -> None:
     with pytest.raises(ParameterError) as e:
         getattr(ex, export)(omnismc.paper_scenario("smc"), reference="no")  # "no" included the reference
     assert e.value.field == "reference"
+
+
+def test_refuse_builds_the_message_from_its_parts() -> None:
+    e = _args.refuse("n", -1, "a whole number >= 0")
+    assert (str(e), e.field, e.value, e.expected) == (
+        "invalid n = -1: expected a whole number >= 0",
+        "n",
+        -1,
+        "a whole number >= 0",
+    )
+    # The value as the message writes it, what is wrong with it, the option's own name.
+    e = _args.refuse("t_end", 1.0, "a number > 2", shown="1", option="--t-end", why="too short")
+    assert (str(e), e.field, e.value, e.expected) == ("invalid --t-end = 1: too short", "t_end", 1.0, "a number > 2")
+    assert str(_args.refuse("sweep", [1], "a table", shown="")) == "invalid sweep: expected a table"
+
+
+def test_unknown_cannot_and_one_of() -> None:
+    e = _args.unknown("perturb.weight", 0.1, "perturb key 'weight'", ("mass", "disturbance"))
+    assert str(e) == "unknown perturb key 'weight': expected one of ['mass', 'disturbance']"
+    assert (e.field, e.value, e.expected) == ("perturb.weight", 0.1, "one of ['mass', 'disturbance']")
+    e = _args.cannot("path", Path("/x/y.gif"), "write the file", FileNotFoundError(2, "No such file or directory"), "w")
+    assert (str(e), e.value) == ("cannot write the file '/x/y.gif': No such file or directory", "/x/y.gif")
+    assert _args.one_of("method", "cmaes", ("cmaes", "de")) == "cmaes"
+    for v in ("newton", ["cmaes"], {"a": 1}, np.zeros(2)):  # unhashable and array values refused, not raised on
+        with pytest.raises(ParameterError, match=r"expected one of \['cmaes', 'de'\]") as info:
+            _args.one_of("method", v, ("cmaes", "de"))
+        assert info.value.field == "method"
+
+
+def test_positive_or_never_and_positive_f32() -> None:
+    assert _args.positive_or_never("lost", math.inf) == math.inf and _args.positive_or_never("lost", 0.5) == 0.5
+    for v in (0.0, -math.inf, math.nan, "inf", True):
+        with pytest.raises(ParameterError, match=r"expected a number > 0 \(inf: never\)"):
+            _args.positive_or_never("lost", v)
+    assert _args.positive_f32("max_input", 300) == 300.0
+    for v in (1e39, 1e-50):  # beyond float32, and one that float32 holds as 0
+        with pytest.raises(ParameterError, match="that float32 holds") as info:
+            _args.positive_f32("max_input", v)
+        assert info.value.field == "max_input"

@@ -17,6 +17,8 @@ from omnismc import ParameterError, Plant, files, identify, monte_carlo, paper_s
 from omnismc.logs import Log, write_rosbag, yaw_of
 from omnismc.plotting import compare
 
+#: A short run (its steady-state metrics NaN, which no refusal here is about).
+pytestmark = pytest.mark.filterwarnings("ignore::omnismc.ShortRunWarning")
 SCENARIO = paper_scenario("smc", t_end=0.05)
 KNOWN = {"wheel_distance": 0.178, "wheel_radius": 0.0245, "drive_gain": 0.5}
 SPACE = {"surface.lambda": (1.0, 20.0)}

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
+from .._args import refuse
 
 #: Message types read as a pose, and as inputs.
 POSE_TYPES = ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseStamped")
@@ -47,10 +47,12 @@ def yaw_of(x: Any, y: Any, z: Any, w: Any) -> Any:
     bad = ~np.isfinite(norm2) | (norm2 == 0.0)
     if np.any(bad):
         at = "" if np.ndim(bad) == 0 else f" at index {int(np.argmax(bad))}"
-        raise ParameterError(
-            f"invalid quaternion{at}: a zero or non-finite quaternion has no yaw",
-            field="quaternion",
-            value=[float(np.ravel(c)[int(np.argmax(np.ravel(bad)))]) for c in (x, y, z, w)],
-            expected="a finite quaternion (x, y, z, w), not zero",
+        raise refuse(
+            "quaternion",
+            [float(np.ravel(c)[int(np.argmax(np.ravel(bad)))]) for c in (x, y, z, w)],
+            "a finite quaternion (x, y, z, w), not zero",
+            option=f"quaternion{at}",
+            shown="",
+            why="a zero or non-finite quaternion has no yaw",
         )
     return np.arctan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)

@@ -14,7 +14,6 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import _args
-from ..errors import ParameterError
 from ._bags import FRAMES, TOPICS, WHEEL_NAMES, _rosbags, _typestore
 from ._log import Array, Log, wheel_speeds
 
@@ -26,22 +25,14 @@ def _write_bag(path: Path, storage: str, fill: Any) -> None:
     rb = _rosbags()
     plugins = {"mcap": rb.rosbag2.StoragePlugin.MCAP, "sqlite3": rb.rosbag2.StoragePlugin.SQLITE3}
     if os.path.lexists(path):
-        raise ParameterError(
-            f"cannot write the bag {str(path)!r}: it exists (a bag is never overwritten)",
-            field="path",
-            value=str(path),
-            expected="a path that does not exist yet",
+        raise _args.cannot(
+            "path", path, "write the bag", "it exists (a bag is never overwritten)", "a path that does not exist yet"
         )
     folder = path.parent if str(path.parent) else Path(".")
     try:
         tmp = Path(tempfile.mkdtemp(dir=folder, prefix=f".{path.name}.", suffix=".partial"))
     except OSError as e:
-        raise ParameterError(
-            f"cannot write the bag {str(path)!r}: {e.strerror or e}",
-            field="path",
-            value=str(path),
-            expected="a folder that can be written",
-        ) from None
+        raise _args.cannot("path", path, "write the bag", e, "a folder that can be written") from None
     bag = tmp / path.name
     try:
         try:
@@ -52,12 +43,7 @@ def _write_bag(path: Path, storage: str, fill: Any) -> None:
             fill(writer, _typestore())
         os.replace(bag, path)
     except OSError as e:
-        raise ParameterError(
-            f"cannot write the bag {str(path)!r}: {e.strerror or e}",
-            field="path",
-            value=str(path),
-            expected="a path that can be written",
-        ) from None
+        raise _args.cannot("path", path, "write the bag", e, "a path that can be written") from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -133,12 +119,7 @@ def _topic_names(topics: Optional[Mapping[str, str]], written: Sequence[str]) ->
     names = dict(TOPICS)
     for key, topic in (topics or {}).items():
         if key not in TOPICS:
-            raise ParameterError(
-                f"unknown topic key {key!r}: expected one of {list(TOPICS)}",
-                field=f"topics.{key}",
-                value=topic,
-                expected=f"one of {list(TOPICS)}",
-            )
+            raise _args.unknown(f"topics.{key}", topic, f"topic key {key!r}", TOPICS)
         names[key] = _args.ros_topic(f"topics.{key}", topic)
     seen: Dict[str, str] = {}
     for key in written:
@@ -163,12 +144,7 @@ def _series(run: Any) -> Tuple[Dict[str, Any], float]:
         series = dict(t=run.t, pose=run.pose, inputs=run.inputs, wheel=run.wheel_speeds)
         return {**series, "twist": None, "reference": None, "sliding": None}, float(run.start_time)
     if not all(hasattr(run, a) for a in ("t", "state", "control", "reference", "sliding", "scenario")):
-        raise ParameterError(
-            f"invalid run = {type(run).__name__}: expected an omnismc.SimResult or an omnismc.logs.Log",
-            field="run",
-            value=repr(run)[:80],
-            expected="an omnismc.SimResult or Log",
-        )
+        raise _args.refuse("run", run, "an omnismc.SimResult or an omnismc.logs.Log", shown=type(run).__name__)
     t, state = np.asarray(run.t), np.asarray(run.state)
     if len(t) == 0:
         raise _args.refuse(

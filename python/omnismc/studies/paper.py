@@ -10,6 +10,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from .._api import SimResult, paper_scenario, simulate
+from .._args import refuse
 from .._figure import (
     LABELS,
     REFERENCE,
@@ -25,7 +26,6 @@ from .._figure import (
     _save,
     _signal,
 )
-from ..errors import ParameterError
 
 #: Table 4 of the paper: steady-state error (m), settling time (s), overshoot (%).
 PAPER_TABLE4: Dict[str, Dict[str, float]] = {
@@ -100,13 +100,8 @@ def validate_paper(t_end: float = 5.0, scenarios: Optional[List[str]] = None) ->
     steady = paper_scenario().metrics["steady_state_from"]
     if not (isinstance(t_end, (int, float)) and t_end > steady):
         # Every claim is about t >= steady_state_from: a shorter run cannot check any.
-        raise ParameterError(
-            f"invalid t_end = {t_end!r}: expected a run longer than the steady-state window's "
-            f"start ({steady:g} s), or no claim can be checked",
-            field="t_end",
-            value=t_end,
-            expected=f"a number > {steady:g}",
-        )
+        longer = f"a run longer than the steady-state window's start ({steady:g} s), or no claim can be checked"
+        raise refuse("t_end", t_end, longer)
     report = PaperReport()
     names = scenarios or ["nominal", "disturbance", "varying", "noise"]
     for controller in ("asmc_rbf", "smc", "smc_no_model"):
