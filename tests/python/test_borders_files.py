@@ -82,7 +82,7 @@ def test_a_full_disk_leaves_the_old_file_and_no_partial_one(
     f.write_text("controller = 'smc'\nt_end = 0.05\n")
     target = tmp_path / "trace.csv"
     target.write_text("the old trace\n")
-    import omnismc.__main__ as cli
+    import omnismc._cli.scenarios as cli  # the run subcommand's module
 
     def rows(fh, *args, **kwargs):  # type: ignore[no-untyped-def]
         fh.write("t,x\n0,0\n")  # a part, then the disk is full

@@ -130,7 +130,8 @@ def test_a_progress_bar_without_tqdm_says_once_which_extra_brings_it(monkeypatch
 def test_the_cli_says_which_extra_its_figures_need(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture, tmp_path: Path
 ) -> None:
-    from omnismc.__main__ import _has_matplotlib, main
+    from omnismc.__main__ import main
+    from omnismc._cli.common import _has_matplotlib
 
     _missing(monkeypatch, "matplotlib")
     assert not _has_matplotlib()
