@@ -164,7 +164,7 @@ def test_a_controller_the_c_api_cannot_express_is_refused(monkeypatch):
         def input_ranges(self):
             return sc.input_ranges()
 
-    monkeypatch.setattr("omnismc.export.Scenario", Fake)
+    monkeypatch.setattr("omnismc._export_spec.Scenario", Fake)
     extra = {"asmc_rbf": {**d["controller"]["asmc_rbf"], "dead_zone": 0.1}}
     with pytest.raises(omnismc.ParameterError, match="have no dead_zone") as e:
         _Spec(Fake(extra), "c", True)

@@ -1,0 +1,297 @@
+"""What a run gives: :class:`SimResult` (the trace, its units and figures) and its
+:class:`Metrics`, with their units. Made by the runs of :mod:`omnismc._api`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _animation, _core, _overview
+from ._extras import require
+from .errors import DivergenceError
+
+Scenario = _core.Scenario
+
+
+#: A per-axis figure: ``(x, y, φ)``.
+Axes = Tuple[float, float, float]
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Equal values, NaN equal to NaN (a figure with no samples is the same figure twice)."""
+    if isinstance(a, tuple) or isinstance(b, tuple):
+        return (
+            isinstance(a, tuple)
+            and isinstance(b, tuple)
+            and len(a) == len(b)
+            and all(_same(x, y) for x, y in zip(a, b))
+        )
+    return bool(a == b) or (isinstance(a, float) and isinstance(b, float) and a != a and b != b)
+
+
+def _key(v: Any) -> Any:
+    """A hashable stand-in for a value under :func:`_same` (every NaN alike)."""
+    if isinstance(v, tuple):
+        return tuple(_key(x) for x in v)
+    return "nan" if isinstance(v, float) and v != v else v
+
+
+#: The unit of each figure of :class:`Metrics` (per-axis figures: one unit per axis, ``(x, y,
+#: φ)``); ``u`` is the wheels' drive input (see :attr:`SimResult.units`).
+METRIC_UNITS: Dict[str, Union[str, Tuple[str, str, str]]] = {
+    "settling_time": "s",
+    "steady_state_error": "m",
+    "steady_state_yaw_error": "rad",
+    "overshoot_percent": "%",
+    "iae": ("m·s", "m·s", "rad·s"),
+    "ise": ("m²·s", "m²·s", "rad²·s"),
+    "itae": ("m·s²", "m·s²", "rad·s²"),
+    "rmse": ("m", "m", "rad"),
+    "steady_state_rmse": ("m", "m", "rad"),
+    "sliding_max": ("m/s", "m/s", "rad/s"),
+    "sliding_rms": ("m/s", "m/s", "rad/s"),
+    "control_energy": "u²·s",
+    "max_control": "u",
+    "chattering": "u/s",
+    "duration": "s",
+    "samples": "",
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Metrics:
+    """Performance of one run. Errors are the true ``e = β − β_d`` (not the measured one), in
+    m, m, rad; per-axis tuples are ``(x, y, φ)``; integrals are rectangle sums over every
+    integration step ``dt`` (the trace's decimation does not matter). A figure over a window
+    with no samples (the ``steady_state_*`` and ``sliding_*`` ones when the run ends before
+    ``steady_state_from``) is NaN, never 0.
+
+    Attributes:
+
+    - ``settling_time``: First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band``
+      (default 6 mm, 2 % of the radius), s; 0 if it never leaves, ``inf`` if outside at the end.
+    - ``steady_state_error``: ``max(|e_x|, |e_y|)`` over ``t ≥ steady_state_from`` (default 2 s), m:
+      the paper's "steady-state error".
+    - ``steady_state_yaw_error``: ``max |e_φ|`` over ``t ≥ steady_state_from``, rad.
+    - ``overshoot_percent``: Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference
+      amplitude ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking.
+    - ``iae``: ``∫ |eᵢ| dt`` per axis.
+    - ``ise``: ``∫ eᵢ² dt`` per axis.
+    - ``itae``: ``∫ t |eᵢ| dt`` per axis.
+    - ``rmse``: Root-mean-square error over the run, per axis.
+    - ``steady_state_rmse``: Root-mean-square error over ``t ≥ steady_state_from``, per axis.
+    - ``sliding_max``: ``max |Sᵢ|`` over ``t ≥ steady_state_from``, per axis (m/s, m/s, rad/s).
+    - ``sliding_rms``: RMS of ``Sᵢ`` over ``t ≥ steady_state_from``, per axis.
+    - ``control_energy``: ``∫ uᵀu dt`` (input units² · s).
+    - ``max_control``: ``max |uᵢ|`` over the run.
+    - ``chattering``: Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over
+      control samples (input units / s): large for sign switching, small for a boundary layer.
+    - ``duration``: Time covered, s.
+    - ``samples``: Integration steps seen, including the initial state.
+
+    Two ``Metrics`` are equal when every figure is, a NaN figure equal to a NaN one (so two
+    identical runs, or a ``Metrics`` and its pickled copy, compare equal).
+    """
+
+    settling_time: float
+    steady_state_error: float
+    steady_state_yaw_error: float
+    overshoot_percent: float
+    iae: Axes
+    ise: Axes
+    itae: Axes
+    rmse: Axes
+    steady_state_rmse: Axes
+    sliding_max: Axes
+    sliding_rms: Axes
+    control_energy: float
+    max_control: float
+    chattering: float
+    duration: float
+    samples: int
+
+    @property
+    def units(self) -> Dict[str, Union[str, Tuple[str, str, str]]]:
+        """The unit of each figure (:data:`METRIC_UNITS`)."""
+        return dict(METRIC_UNITS)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Metrics):
+            return NotImplemented
+        return all(_same(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
+
+    def __hash__(self) -> int:
+        return hash(tuple(_key(getattr(self, f.name)) for f in fields(self)))
+
+    def to_dict(self) -> Dict[str, Any]:
+        """Every figure by name (per-axis ones as tuples ``(x, y, φ)``)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def _from_dict(cls, d: Dict[str, Any]) -> Metrics:
+        values: Dict[str, Any] = {
+            f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name] for f in fields(cls)
+        }
+        return cls(**values)
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class SimResult:
+    """A closed-loop run: arrays of N recorded instants (every ``record_every``-th step and the
+    last) and the metrics over every step. Compared by identity (its arrays have no single
+    truth value).
+
+    Attributes:
+
+    - ``t``: Time, s, (N,).
+    - ``state``: True state ``[x, y, φ, ẋ, ẏ, φ̇]``, (N, 6).
+    - ``reference``: Reference ``β_d = [x_d, y_d, φ_d]``, (N, 3).
+    - ``measured``: The pose ``[x, y, φ]`` the controller measured at its latest sample, (N, 3): the
+      true pose plus the scenario's noise.
+    - ``error``: True tracking error ``β − β_d``, (N, 3).
+    - ``control``: Wheel inputs in force, (N, 3).
+    - ``sliding``: Sliding variable ``S = ė + Λe`` at the latest control sample, (N, 3).
+    - ``estimate``: Model estimate ``[f1, f2, f3]`` (≈ a1, a2, a3), (N, 3).
+    - ``weights``: The controller's adaptation state after each sample: for ASMC-RBF the output
+      weights ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt.
+    - ``failure``: Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``).
+    - ``lanes_isa``: The instruction set of the SIMD lanes it ran in (``"avx512"``, ``"avx2"`` or
+      ``"baseline"``; see :func:`omnismc.lanes_info`), None when it ran alone.
+    - ``precision``: The floating-point type its plant, controller and integration ran in, as the
+      Rust core reports it: ``"f64"`` (:func:`simulate`, and batches with ``precision="exact"``,
+      ``"fast"`` or ``"one_by_one"``) or ``"f32"`` (every run of a ``precision="f32"`` batch).
+    """
+
+    scenario: Scenario
+    t: npt.NDArray[np.float64]
+    state: npt.NDArray[np.float64]
+    reference: npt.NDArray[np.float64]
+    measured: npt.NDArray[np.float64]
+    error: npt.NDArray[np.float64]
+    control: npt.NDArray[np.float64]
+    sliding: npt.NDArray[np.float64]
+    estimate: npt.NDArray[np.float64]
+    weights: npt.NDArray[np.float64]
+    metrics: Metrics
+    failure: Optional[DivergenceError] = None
+    lanes_isa: Optional[str] = None
+    precision: str = "f64"
+
+    #: Names of the state components, in the order of ``state``'s columns.
+    state_labels = ("x", "y", "phi", "vx", "vy", "omega")
+    #: Names of the wheel inputs, in the order of ``control``'s columns.
+    input_labels = ("u1", "u2", "u3")
+
+    #: The signal groups of :attr:`columns`, in order: names and the array whose columns they are.
+    _GROUPS = (
+        ("state_labels", "state"),
+        (("x_ref", "y_ref", "phi_ref"), "reference"),
+        (("x_meas", "y_meas", "phi_meas"), "measured"),
+        (("e_x", "e_y", "e_phi"), "error"),
+        ("input_labels", "control"),
+        (("s_x", "s_y", "s_phi"), "sliding"),
+        (("f1", "f2", "f3"), "estimate"),
+    )
+
+    def _signals(self) -> Dict[str, npt.NDArray[np.float64]]:
+        """Every recorded signal by name, as (N,) views of the arrays."""
+        cols: Dict[str, npt.NDArray[np.float64]] = {}
+        for names, attr in self._GROUPS:
+            data = getattr(self, attr)
+            labels = getattr(self, names) if isinstance(names, str) else names
+            cols.update({n: data[:, i] for i, n in enumerate(labels)})
+        if self.weights.ndim == 3 and self.weights.shape[2] > 0:
+            for i, net in enumerate("WVZ"):
+                cols.update({f"{net}{j}": self.weights[:, i, j] for j in range(self.weights.shape[2])})
+        return cols
+
+    @property
+    def columns(self) -> Tuple[str, ...]:
+        """The names of the recorded signals, as ``to_pandas()`` and ``omnismc run --csv`` name
+        their columns: the state (world frame: ``vx``, ``vy`` are ẋ, ẏ), the reference
+        (``x_ref`` …), the measured pose (``x_meas`` …), the errors (``e_x`` …), the inputs
+        (``u1`` …), the sliding variables (``s_x`` …), the model estimate ``f1, f2, f3`` and, for
+        an adaptive controller, its weights ``W0 … Z4``. Each one's array, (N,), is ``result[name]``
+        (``result["t"]`` too); :attr:`units` gives their units."""
+        return tuple(self._signals())
+
+    def __getitem__(self, name: str) -> npt.NDArray[np.float64]:
+        """The signal ``name`` (one of :attr:`columns`, or ``"t"``) over the N recorded instants."""
+        if name == "t":
+            return self.t
+        try:
+            return self._signals()[name]
+        except (KeyError, TypeError):
+            raise KeyError(f"no signal {name!r} in this result: expected 't' or one of {list(self.columns)}") from None
+
+    @property
+    def units(self) -> Dict[str, str]:
+        """The unit of each column of :attr:`columns` and of ``t``. ``u`` is the wheels' drive
+        input: the drive applies a torque ``k·u`` (N·m, ``k`` the robot's ``drive_gain``); a
+        motor command is ``u`` scaled by the motor's torque constant and driver gain."""
+        units = {
+            "t": "s",
+            "x": "m",
+            "y": "m",
+            "phi": "rad",
+            "vx": "m/s",
+            "vy": "m/s",
+            "omega": "rad/s",
+            "x_ref": "m",
+            "y_ref": "m",
+            "phi_ref": "rad",
+            "x_meas": "m",
+            "y_meas": "m",
+            "phi_meas": "rad",
+            "e_x": "m",
+            "e_y": "m",
+            "e_phi": "rad",
+            "u1": "drive input",
+            "u2": "drive input",
+            "u3": "drive input",
+            "s_x": "m/s",
+            "s_y": "m/s",
+            "s_phi": "rad/s",
+            "f1": "1/s",
+            "f2": "1",
+            "f3": "1/s",
+        }
+        for name in self.columns:
+            units.setdefault(name, {"W": "1/s", "V": "1", "Z": "1/s"}.get(name[0], ""))
+        return units
+
+    def to_pandas(self) -> Any:
+        """The trace as a ``pandas.DataFrame`` indexed by ``t`` (s), one column per signal of
+        :attr:`columns`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
+        (``pip install 'omnismc[pandas]'``)."""
+        pd = require("pandas", "pandas", "SimResult.to_pandas()")
+        df = pd.DataFrame(self._signals(), index=pd.Index(self.t, name="t"))
+        df.attrs["units"] = self.units
+        return df
+
+    def plot(self, signals: Sequence[str] = ("path", "error", "input", "sliding"), **kwargs: Any) -> Any:
+        """A matplotlib ``Figure`` of the run, made through pyplot (``plt.show()`` shows it):
+        by default the path against the reference, the tracking errors on a log scale, the wheel
+        inputs and the sliding variables. ``signals``: what to draw (``"path"``, groups such as
+        ``"pose"`` or ``"estimate"``, or names of :attr:`columns`); ``ax=``/``fig=`` draw into
+        yours; see :func:`omnismc.plotting.plot_result`. Needs matplotlib."""
+        return _overview.plot_result(self, signals, **kwargs)
+
+    def animate(self, path: Optional[str] = None, speed: float = 1.0, **kwargs: Any) -> Any:
+        """The run as a ``matplotlib.animation.FuncAnimation`` of the robot (body, wheels, their
+        inputs as arrows), the reference and the trail; ``path``: also saved there as ``.gif``
+        (or ``.mp4`` with ffmpeg); ``speed``: simulated seconds per second. See
+        :func:`omnismc.plotting.animate` (``fps=``, ``ax=``, ``dpi=``). Needs matplotlib."""
+        return _animation.animate(self, path, speed, **kwargs)
+
+    def __repr__(self) -> str:
+        span = f"{self.t[0]:g}–{self.t[-1]:g} s" if len(self.t) else "no trace"
+        m = self.metrics
+        end = "" if self.failure is None else f", failed at t = {self.failure.time:g} s"
+        return (
+            f"SimResult({self.scenario!r}, {len(self.t)} rows over {span}, "
+            f"steady_state_error={m.steady_state_error:.3g} m, settling_time={m.settling_time:.3g} s{end})"
+        )
