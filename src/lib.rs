@@ -71,6 +71,8 @@ pub mod rbf;
 mod real;
 #[cfg(feature = "std")]
 pub mod scenario;
+#[cfg(feature = "std")]
+pub mod segments;
 pub mod sim;
 #[cfg(feature = "std")]
 mod spline;
