@@ -76,7 +76,7 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Input>
     if obj.is_instance_of::<PyFloat>() {
         return Ok(Input::Float(obj.extract()?));
     }
-    if let Ok(p) = obj.extract::<super::plant::RobotParams>() {
+    if let Ok(p) = obj.extract::<super::params::RobotParams>() {
         return Ok(p.as_input());
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {

@@ -1,9 +1,12 @@
 //! PyO3 bindings, built by maturin as `omnismc._core`. Thin: scenarios, validation, physics
 //! and runs live in the core; this module converts values and maps errors (`errors`), and
-//! exposes the plant (`plant`), the scenario (`scenario`) and the runs (`run`).
+//! exposes the robot's parameters (`params`), the plant (`plant`), the scenario (`scenario`) and the runs (`run`).
 
+mod arrays;
 mod convert;
+mod detach;
 mod errors;
+mod params;
 mod plant;
 mod run;
 mod scenario;
@@ -18,12 +21,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // and fail inside rust-numpy (a panic).
     let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     errors::load(m.py())?;
-    m.add_class::<plant::RobotParams>()?;
+    m.add_class::<params::RobotParams>()?;
     m.add_class::<plant::Plant>()?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<user::ReferenceSample>()?;
     m.add_class::<step::Stepper>()?;
-    m.add_function(pyo3::wrap_pyfunction!(plant::_robot_params, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(params::_robot_params, m)?)?;
     m.add_function(pyo3::wrap_pyfunction!(errors::_sample_error, m)?)?;
     m.add("_ERRORS", errors::CLASSES.to_vec())?;
     run::register(m)?;

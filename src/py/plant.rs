@@ -1,132 +1,22 @@
-//! `RobotParams` and `Plant`.
+//! `Plant`: the robot's dynamics, RK4 and the segments of identification (the loop in the
+//! core, `omnismc::segments`).
 
 use std::format;
-use std::string::String;
 use std::vec::Vec;
 
 use nalgebra::{Matrix3, Vector3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyTuple;
 
-use super::convert::{self, floats, input, to_py};
-use super::{errors, run::interruptible};
+use super::arrays::{index_array, real_array};
+use super::convert::{self, floats, input};
+use super::detach::interruptible;
+use super::errors;
+use super::params::{build_at, RobotParams};
 use crate::scenario::{self, Input};
+use crate::segments::{Segments, Table};
 use crate::{Plant as CorePlant, RobotParams as CoreParams, State};
-
-/// Physical parameters of the robot (Table 1 where not given), SI units; validated on
-/// construction. The fields are those of a scenario's `params` table.
-#[pyclass(module = "omnismc._core", frozen, eq, from_py_object)]
-#[derive(Clone, Copy, PartialEq)]
-pub struct RobotParams {
-    inner: CoreParams<f64>,
-}
-
-impl RobotParams {
-    pub fn as_input(&self) -> Input {
-        Input::from(&serde_json::to_value(self.inner).unwrap_or_default())
-    }
-}
-
-fn build(py: Python<'_>, fields: &Input) -> PyResult<RobotParams> {
-    build_at(py, fields, "")
-}
-
-/// The parameters of `fields` (Table 1's where not given), errors naming them under `at`
-/// (e.g. `params.mass`).
-fn build_at(py: Python<'_>, fields: &Input, at: &str) -> PyResult<RobotParams> {
-    let prefixed = |mut e: scenario::ParameterError| {
-        e.field = scenario::join_path(at, &e.field);
-        errors::parameter(py, &e)
-    };
-    let inner = scenario::patch(&CoreParams::table1(), fields).map_err(prefixed)?;
-    Ok(RobotParams { inner })
-}
-
-/// `RobotParams(**fields)`: what a pickled `RobotParams` is rebuilt with.
-#[pyfunction]
-pub fn _robot_params(py: Python<'_>, fields: &Bound<'_, PyAny>) -> PyResult<RobotParams> {
-    build(py, &input(fields)?)
-}
-
-#[pymethods]
-impl RobotParams {
-    #[new]
-    #[pyo3(signature = (**fields))]
-    fn new(py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        build(py, &convert::kwargs(fields)?)
-    }
-
-    /// A field: `mass` (kg), `body_inertia` (kg·m²), `wheel_distance` (m), `drive_gain`,
-    /// `wheel_friction` (kg·m²/s), `wheel_inertia` (kg·m²), `wheel_radius` (m).
-    fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        convert::field(py, &self.inner, "RobotParams", name)
-    }
-
-    /// Every field as a dict: `RobotParams(**p.to_dict()) == p`.
-    #[allow(clippy::wrong_self_convention)] // Python's name; pyo3 passes `&self`
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.inner)
-    }
-
-    /// The derived coefficients a1, a2, a2_body, a3, b1, b2.
-    fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.inner.coefficients())
-    }
-
-    /// The same robot with mass, wheel friction and body inertia multiplied by factors.
-    /// A factor that is not a real number (a str, a bool) is refused naming it; None is 1.
-    #[pyo3(signature = (mass=None, wheel_friction=None, body_inertia=None))]
-    fn scaled(
-        &self,
-        py: Python<'_>,
-        mass: Option<&Bound<'_, PyAny>>,
-        wheel_friction: Option<&Bound<'_, PyAny>>,
-        body_inertia: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let factor = |name: &str, v: Option<&Bound<'_, PyAny>>| -> PyResult<f64> {
-            match v.map(input).transpose()? {
-                None => Ok(1.0),
-                Some(Input::Float(x)) => Ok(x),
-                Some(Input::Int(i)) => Ok(i as f64),
-                Some(other) => Err(errors::parameter(
-                    py,
-                    &scenario::ParameterError::new(name, other, "a real number > 0 (a factor)"),
-                )),
-            }
-        };
-        let (m, c, i) = (
-            factor("mass", mass)?,
-            factor("wheel_friction", wheel_friction)?,
-            factor("body_inertia", body_inertia)?,
-        );
-        self.inner
-            .scaled(m, c, i)
-            .map(|inner| Self { inner })
-            .map_err(|e| errors::core(py, "", e))
-    }
-
-    /// Pickles (every protocol) and copies as `RobotParams(**fields)`.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let make = py.import("omnismc._core")?.getattr("_robot_params")?;
-        Ok((make, PyTuple::new(py, [slf.borrow().to_dict(py)?])?))
-    }
-
-    fn __repr__(&self) -> String {
-        let fields = match serde_json::to_value(self.inner) {
-            Ok(serde_json::Value::Object(m)) => m
-                .iter()
-                .map(|(k, v)| format!("{k}={v}"))
-                .collect::<Vec<_>>()
-                .join(", "),
-            _ => String::new(),
-        };
-        format!("RobotParams({fields})")
-    }
-}
 
 /// The error of a plant evaluation that is not finite at `state` with `u`: values too large.
 fn not_finite(py: Python<'_>, what: &str, state: &State<f64>, u: &Vector3<f64>) -> PyErr {
@@ -375,252 +265,57 @@ impl Plant {
         lengths: &Bound<'py, PyAny>,
         substeps: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let refuse = |field: &str, value: Input, expected: &str| {
-            errors::parameter(
-                py,
-                &scenario::ParameterError::new(field, value, String::from(expected)),
-            )
-        };
-        let (times, _) = real_array(times, "times", 1, "an array of N times, s", true)?;
-        let n = times.len();
-        if n < 1 {
-            return Err(refuse(
-                "times",
-                Input::Unsupported(String::from("an empty array")),
-                "an array of N >= 1 times, s",
-            ));
-        }
-        if let Some((i, w)) = times
-            .windows(2)
-            .enumerate()
-            .find(|(_, w)| w.get(1) <= w.first())
-        {
-            let (a, b) = (w.first().copied(), w.get(1).copied());
-            return Err(refuse(
-                &format!("times[{}]", i + 1),
-                Input::Float(b.unwrap_or(f64::NAN)),
-                &format!(
-                    "a time after times[{i}] = {} (strictly increasing)",
-                    a.unwrap_or(f64::NAN)
-                ),
-            ));
-        }
-        let (inputs, shape) = real_array(inputs, "inputs", 2, "an array of shape (N, 3)", true)?;
-        if shape != [n, 3] {
-            return Err(refuse(
-                "inputs",
-                Input::Unsupported(format!("an array of shape {shape:?}")),
-                &format!("an array of shape ({n}, 3): one input per time"),
-            ));
-        }
-        let (starts, shape) = real_array(starts, "starts", 2, "an array of shape (S, 6)", true)?;
-        let segments = shape.first().copied().unwrap_or(0);
-        if shape.get(1) != Some(&6) {
-            return Err(refuse(
-                "starts",
-                Input::Unsupported(format!("an array of shape {shape:?}")),
-                "an array of shape (S, 6): one start state per segment",
-            ));
-        }
+        let (times, _) = real_array(times, "times", 1, "an array of N times, s")?;
+        let (inputs, inputs_shape) = real_array(inputs, "inputs", 2, "an array of shape (N, 3)")?;
+        let (starts, starts_shape) = real_array(starts, "starts", 2, "an array of shape (S, 6)")?;
         let first = index_array(first, "first", "an integer array of shape (S,)")?;
         let lengths = index_array(lengths, "lengths", "an integer array of shape (S,)")?;
-        for (name, v) in [("first", &first), ("lengths", &lengths)] {
-            if v.len() != segments {
-                return Err(refuse(
-                    name,
-                    Input::Unsupported(format!("an array of shape ({},)", v.len())),
-                    &format!("an integer array of shape ({segments},): one per segment"),
-                ));
-            }
-        }
-        let mut rows = 0usize;
-        for (j, (&f, &l)) in first.iter().zip(&lengths).enumerate() {
-            if f < 0 || f as u64 >= n as u64 {
-                return Err(refuse(
-                    &format!("first[{j}]"),
-                    Input::Int(f.into()),
-                    &format!("a sample index in [0, {n})"),
-                ));
-            }
-            if l < 1 || (f as u64).saturating_add(l as u64) > n as u64 {
-                return Err(refuse(
-                    &format!("lengths[{j}]"),
-                    Input::Int(l.into()),
-                    &format!(
-                        "a whole number in [1, {}] (the segment must end within the {n} samples)",
-                        n as i64 - f
-                    ),
-                ));
-            }
-            rows = rows.saturating_add(l as usize);
-        }
         let substeps = match substeps.map(input).transpose()?.unwrap_or(Input::Int(1)) {
-            Input::Int(k) if (1..=10_000).contains(&k) => k as usize,
-            other => return Err(refuse("substeps", other, "a whole number in [1, 10000]")),
-        };
-        if rows > MAX_SEGMENT_ROWS {
-            return Err(refuse(
-                "lengths",
-                Input::Int(rows as i128),
-                &format!("at most {MAX_SEGMENT_ROWS} states in all"),
-            ));
-        }
-        let plant = self.inner;
-        let work = (rows as u64).saturating_mul(substeps as u64);
-        let out = interruptible(py, work, None, move |control| {
-            let mut out: Vec<f64> = Vec::new();
-            out.try_reserve_exact(6 * rows)
-                .map_err(|_| crate::Error::OutOfMemory {
-                    bytes: 48 * rows as u64,
-                })?;
-            let zero = Vector3::zeros();
-            let mut done = 0u64;
-            let segments = first.iter().zip(&lengths).zip(starts.chunks_exact(6));
-            for (j, ((&f, &l), start)) in segments.enumerate() {
-                let mut x = State::from_column_slice(start);
-                out.extend_from_slice(x.as_slice());
-                let (f, l) = (f as usize, l as usize);
-                let span = times.get(f..f + l).unwrap_or_default();
-                let held = inputs.get(3 * f..3 * (f + l - 1)).unwrap_or_default();
-                for (w, u) in span.windows(2).zip(held.chunks_exact(3)) {
-                    let (t0, t1) = (w.first().copied(), w.get(1).copied());
-                    let (t0, t1) = (t0.unwrap_or(0.0), t1.unwrap_or(0.0));
-                    let u = Vector3::from_column_slice(u);
-                    let h = (t1 - t0) / substeps as f64;
-                    for s in 0..substeps {
-                        x = plant.rk4_step(t0 + h * s as f64, &x, &u, h, |_, _| zero);
-                    }
-                    out.extend_from_slice(x.as_slice());
-                }
-                let work = (l as u64).saturating_mul(substeps as u64);
-                done = done.saturating_add(work);
-                control.add_steps(work);
-                if j % 64 == 63 && control.stopped() {
-                    return Err(crate::Error::Interrupted {
-                        step: done,
-                        time: span.first().copied().unwrap_or(0.0),
-                    });
-                }
+            Input::Int(k) if i64::try_from(k).is_ok() => k as i64,
+            other => {
+                let expected = "a whole number in [1, 10000]";
+                let e = scenario::ParameterError::new("substeps", other, expected);
+                return Err(errors::parameter(py, &e));
             }
-            Ok(out)
+        };
+        let two = |shape: &[usize]| {
+            [shape.first().copied(), shape.get(1).copied()].map(|d| d.unwrap_or(0))
+        };
+        let segments = Segments {
+            starts: Table {
+                values: &starts,
+                shape: two(&starts_shape),
+            },
+            inputs: Table {
+                values: &inputs,
+                shape: two(&inputs_shape),
+            },
+            times: &times,
+            first: &first,
+            lengths: &lengths,
+            substeps,
+        }
+        .check()
+        .map_err(|e| errors::parameter(py, &e))?;
+        let rows = segments.rows();
+        let mut out: Vec<f64> = Vec::new();
+        out.try_reserve_exact(6 * rows).map_err(|_| {
+            errors::core(
+                py,
+                "",
+                crate::Error::OutOfMemory {
+                    bytes: 48 * rows as u64,
+                },
+            )
+        })?;
+        out.resize(6 * rows, 0.0);
+        let plant = self.inner;
+        let out = interruptible(py, segments.work(), None, |control| {
+            segments
+                .simulate_into(&plant, &mut out, control)
+                .map(|()| out)
         })?
         .map_err(|e| errors::core(py, "", e))?;
         out.into_pyarray(py).reshape([rows, 6])
     }
 }
-
-/// A numpy array (or anything `numpy.asarray` takes) of real numbers as `f64`s in row-major
-/// order with its shape, or a `ParameterError` naming `field`: not numbers (bools, complex,
-/// strings, objects), another number of dimensions, or (with `finite`) a value that is not
-/// finite, named with its index (`starts[3][2]`).
-fn real_array(
-    obj: &Bound<'_, PyAny>,
-    field: &str,
-    ndim: usize,
-    expected: &str,
-    finite: bool,
-) -> PyResult<(Vec<f64>, Vec<usize>)> {
-    let py = obj.py();
-    let refuse = |value: Input, what: String| {
-        errors::parameter(py, &scenario::ParameterError::new(field, value, what))
-    };
-    convert::unmasked(obj, field)?;
-    let np = py.import("numpy")?;
-    let arr = match np.call_method1("asarray", (obj,)) {
-        Ok(a) => a,
-        Err(e) if e.is_instance_of::<pyo3::exceptions::PyException>(py) => {
-            return Err(refuse(
-                Input::Unsupported(convert::repr(obj)),
-                String::from(expected),
-            ))
-        }
-        Err(e) => return Err(e),
-    };
-    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
-    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
-    if !matches!(kind.as_str(), "f" | "i" | "u") || shape.len() != ndim {
-        let got = if matches!(kind.as_str(), "f" | "i" | "u") {
-            format!("an array of shape {shape:?}")
-        } else {
-            format!("an array of dtype kind {kind:?} (not real numbers)")
-        };
-        return Err(refuse(Input::Unsupported(got), String::from(expected)));
-    }
-    let floats = np.call_method1("ascontiguousarray", (arr, "float64"))?;
-    let floats = floats
-        .cast_into::<numpy::PyArrayDyn<f64>>()
-        .map_err(PyErr::from)?;
-    let ro = floats.try_readonly()?;
-    let data = ro.as_slice()?;
-    let mut out = Vec::new();
-    out.try_reserve_exact(data.len())
-        .map_err(|_| pyo3::exceptions::PyMemoryError::new_err(format!("{field}: out of memory")))?;
-    out.extend_from_slice(data);
-    if finite {
-        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
-            let mut index = String::new();
-            let mut rest = i;
-            let mut strides: Vec<usize> = Vec::with_capacity(shape.len());
-            let mut acc = 1usize;
-            for d in shape.iter().rev() {
-                strides.push(acc);
-                acc = acc.saturating_mul(*d);
-            }
-            strides.reverse();
-            for s in strides {
-                let s = s.max(1);
-                index.push_str(&format!("[{}]", rest / s));
-                rest %= s;
-            }
-            return Err(errors::parameter(
-                py,
-                &scenario::ParameterError::new(
-                    format!("{field}{index}"),
-                    Input::Float(out.get(i).copied().unwrap_or(f64::NAN)),
-                    "a finite number",
-                ),
-            ));
-        }
-    }
-    Ok((out, shape))
-}
-
-/// Whole numbers from an integer array (not floats or bools), or a `ParameterError` naming
-/// `field`.
-fn index_array(obj: &Bound<'_, PyAny>, field: &str, expected: &str) -> PyResult<Vec<i64>> {
-    let py = obj.py();
-    let refuse = |value: Input| {
-        errors::parameter(
-            py,
-            &scenario::ParameterError::new(field, value, String::from(expected)),
-        )
-    };
-    convert::unmasked(obj, field)?;
-    let np = py.import("numpy")?;
-    let arr = match np.call_method1("asarray", (obj,)) {
-        Ok(a) => a,
-        Err(e) if e.is_instance_of::<pyo3::exceptions::PyException>(py) => {
-            return Err(refuse(Input::Unsupported(convert::repr(obj))))
-        }
-        Err(e) => return Err(e),
-    };
-    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
-    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
-    if !matches!(kind.as_str(), "i" | "u") || shape.len() != 1 {
-        return Err(refuse(Input::Unsupported(format!(
-            "an array of dtype kind {kind:?} and shape {shape:?}"
-        ))));
-    }
-    if kind == "u" {
-        // Beyond i64 is beyond any log's length: refused below as out of range.
-        let big: Vec<u64> = arr.call_method0("tolist")?.extract()?;
-        return Ok(big
-            .into_iter()
-            .map(|v| i64::try_from(v).unwrap_or(i64::MAX))
-            .collect());
-    }
-    arr.call_method0("tolist")?.extract()
-}
-
-/// At most this many states in one `simulate_segments` answer (1.2 GB).
-const MAX_SEGMENT_ROWS: usize = 25_000_000;
