@@ -249,3 +249,23 @@ fn more_states_than_the_answer_holds_are_refused_before_any_work() {
     assert_eq!(e.field, "lengths");
     assert_eq!(e.value, Some(Input::Int(10 * count as i128)));
 }
+
+#[test]
+fn the_simulation_allocates_nothing() {
+    let plant = Plant::new(RobotParams::<f64>::table1());
+    let (times, inputs) = log(100);
+    let starts = [0.1; 18];
+    let (first, lengths) = ([0i64, 30, 60], [100i64, 50, 40]);
+    let checked = segments(&starts, &inputs, &times, &first, &lengths, 3)
+        .check()
+        .unwrap();
+    let mut out = vec![0.0; 6 * checked.rows()];
+    let control = RunControl::default();
+    let info = allocation_counter::measure(|| {
+        checked.simulate_into(&plant, &mut out, &control).unwrap();
+    });
+    assert_eq!(info.count_total, 0, "{} allocations", info.count_total);
+    // The counter sees an allocation in the same closure (the measurement is live).
+    let info = allocation_counter::measure(|| drop(std::hint::black_box(vec![0u8; 64])));
+    assert!(info.count_total >= 1);
+}
