@@ -245,7 +245,7 @@ def page(
         "  Xeon): single runs stop at AVX2, the lanes take AVX-512.",
         "- `STEP_COST` = 250 ns (`python/omnismc/_api.py`), the estimate of a paper step that sizes",
         "  Monte Carlo chunks and decides on progress bars: a 2-core x86_64 machine.",
-        "- `SHORT_RUN` = 100 000 steps (`src/py/run.rs`), below which a run goes without a watcher",
+        "- `SHORT_RUN` = 100 000 steps (`src/py/detach.rs`), below which a run goes without a watcher",
         "  thread: about 25 ms of a paper run. `CHECK_EVERY` = 4096 steps (`src/sim/mod.rs`) between two",
         "  checks for a stop: about 1 ms of a paper run, so that an interrupted run stops within about a",
         "  millisecond.",
