@@ -24,6 +24,21 @@ KNOWN = {"wheel_distance": 0.178, "wheel_radius": 0.0245, "drive_gain": 0.5}
 SPACE = {"surface.lambda": (1.0, 20.0)}
 
 
+def _word(metrics: Any) -> str:
+    """An objective that returns no number."""
+    return "good"
+
+
+class _Short:
+    """An executor whose map loses results."""
+
+    def map(self, fn: Any, items: Any) -> Any:
+        return []
+
+    def __repr__(self) -> str:
+        return "<short>"
+
+
 class _Opaque:
     """An object that is no executor, with a repr that does not change from run to run."""
 
@@ -442,6 +457,68 @@ PINNED = [
         "substeps",
         "invalid substeps = 2.0: expected a whole number in [1, 10000], an integer, not a float",
         id="segments_substeps_float",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, SPACE, objective=_word, n_plants=1, max_evaluations=10, progress=False),
+        "objective",
+        "invalid objective = _word: it returned 'good' (str), expected one real number (a score, lower is better)",
+        id="tune_objective_returns",
+    ),
+    pytest.param(
+        lambda: tune(
+            SCENARIO, SPACE, executor=_Short(), objective=lambda m: 0.0, n_plants=1, max_evaluations=10, progress=False
+        ),
+        "executor",
+        "invalid executor = <short>: its map returned 0 results for 10 candidates",
+        id="tune_executor_count",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, SPACE, popsize=10**6),
+        "popsize",
+        "invalid popsize = 1000000: a generation of 1000000 candidates (1 parameters), more than 100000",
+        id="tune_popsize",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, {"surface.lambda": (2.0, 1.0)}),
+        "space.surface.lambda",
+        "invalid space['surface.lambda'] = (2.0, 1.0): expected (low, high) with low < high, both finite, or 3 of them (one per axis)",
+        id="tune_space_bounds",
+    ),
+    pytest.param(
+        lambda: tune(SCENARIO, {"surface.lambda": (-10.0, 10.0)}),
+        "space.surface.lambda[0]",
+        "invalid space: at the low ends of its bounds the scenario is refused: invalid surface.lambda[0] = -10: expected a finite number > 0",
+        id="tune_space_ends",
+    ),
+    pytest.param(
+        lambda: _run().animate(speed=1e-6),
+        "speed",
+        "invalid speed = 1e-06: about 1.5e+06 frames at 30 frames/s, more than 20000; raise speed or lower fps",
+        id="animate_frames",
+    ),
+    pytest.param(
+        lambda: _cli("run", "s.toml", "--csv", "s.toml"),
+        "csv",
+        "invalid --csv = 's.toml': it is the scenario file itself, which it would overwrite",
+        id="cli_output_is_input",
+    ),
+    pytest.param(
+        lambda: _cli("run", "s.toml", "--csv", "o.gif", "--animate", "o.gif"),
+        "animate",
+        "invalid --animate = 'o.gif': --csv writes there too, and one would be lost",
+        id="cli_two_outputs",
+    ),
+    pytest.param(
+        lambda: _cli("run", "s.toml", "--speed", "2"),
+        "speed",
+        "--speed is the animation's: give --animate FILE.gif too",
+        id="cli_speed_alone",
+    ),
+    pytest.param(
+        lambda: write_rosbag(_run(), "/nonexistent/folder/bag"),
+        "path",
+        "cannot write the bag '/nonexistent/folder/bag': No such file or directory",
+        id="bag_no_folder",
     ),
 ]
 
