@@ -46,7 +46,7 @@ class _Spec:
 
     def __init__(self, scenario: Scenario, target: str, include_reference: bool) -> None:
         if not isinstance(scenario, Scenario):
-            raise _args.refuse("scenario", scenario, "an omnismc.Scenario")
+            raise _args.refuse("scenario", repr(scenario)[:80], "an omnismc.Scenario", shown=repr(scenario))
         d = cast(Dict[str, Any], scenario.to_dict())
         self.scenario = scenario
         self.name = str(d["name"])

@@ -37,7 +37,7 @@ def check_known(known: Any, fields: Sequence[str], required: Sequence[str]) -> D
     """The ``known`` dict: its keys among ``fields``, ``required`` all there, each value in its
     physical range."""
     if not isinstance(known, Mapping):
-        raise refuse("known", known, "a dict of known parameters")
+        raise refuse("known", repr(known)[:80], "a dict of known parameters", shown=repr(known))
     for k in known:
         if k not in fields:
             raise unknown(f"known.{k}", known[k], f"parameter {k!r} in known", fields)

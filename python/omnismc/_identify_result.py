@@ -113,7 +113,7 @@ class Identification:
         ``plant`` (default), the true plant (``plant_params``) too, so that ``monte_carlo`` and
         ``tune`` with :meth:`perturb` draw plants around the estimate."""
         if not isinstance(base, Scenario):
-            raise refuse("base", base, "an omnismc.Scenario")
+            raise refuse("base", repr(base)[:80], "an omnismc.Scenario", shown=repr(base))
         over: Dict[str, Any] = {"params": self.params.to_dict()}
         if plant:
             over["plant_params"] = self.params.to_dict()

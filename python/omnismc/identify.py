@@ -243,7 +243,8 @@ def identify(
 
     require("tune", "scipy.optimize", "omnismc.identify")
     if not isinstance(log, Log):
-        raise refuse("log", log, "an omnismc.logs.Log (read_csv, read_rosbag or Log(...))", shown=type(log).__name__)
+        expected = "an omnismc.logs.Log (read_csv, read_rosbag or Log(...))"
+        raise refuse("log", repr(log)[:80], expected, shown=type(log).__name__)
     one_of("method", method, METHODS)
     fixed = check_known(known, list(RobotParams().to_dict()), REQUIRED)
     names = tuple(n for n in ESTIMABLE if n not in fixed)

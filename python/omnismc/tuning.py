@@ -221,7 +221,10 @@ def tune(
     known = _metric_names()
     for name, w in penalties.items():
         if name not in known or not isinstance(w, numbers.Real) or isinstance(w, (bool, np.bool_)) or not w >= 0:
-            raise _refuse(f"penalties.{name}", w, "a metric name and a weight >= 0", option=f"penalties[{name!r}]")
+            said = "expected a metric name and a weight >= 0"
+            raise _refuse(
+                f"penalties.{name}", w, f"a weight >= 0 on one of {known}", option=f"penalties[{name!r}]", why=said
+            )
     if method not in ("differential_evolution", "cmaes"):
         raise _refuse("method", method, "'differential_evolution' or 'cmaes'")
     # The optimiser's package now, before any plant is drawn or run.

@@ -532,3 +532,20 @@ def test_the_message_is_the_one_users_get(call: Callable[[], Any], field: str, m
 
 def test_enough_refusals_are_pinned() -> None:
     assert len(PINNED) >= 40
+
+
+@pytest.mark.parametrize(
+    "call, value",
+    [
+        (lambda: identify(3, KNOWN), "3"),
+        (lambda: identify(_log(), [1, 2]), "[1, 2]"),
+        (lambda: omnismc.export_c(3), "3"),
+        (lambda: write_rosbag(3, "/tmp/pinned-bag"), "3"),
+    ],
+)
+def test_an_object_of_the_wrong_type_is_kept_as_its_repr(call: Callable[[], Any], value: str) -> None:
+    """The error's value is the object's repr (cut at 80 characters), not the object: the error
+    pickles whatever was passed."""
+    with pytest.raises(ParameterError) as e:
+        call()
+    assert e.value.value == value

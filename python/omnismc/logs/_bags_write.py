@@ -144,7 +144,8 @@ def _series(run: Any) -> Tuple[Dict[str, Any], float]:
         series = dict(t=run.t, pose=run.pose, inputs=run.inputs, wheel=run.wheel_speeds)
         return {**series, "twist": None, "reference": None, "sliding": None}, float(run.start_time)
     if not all(hasattr(run, a) for a in ("t", "state", "control", "reference", "sliding", "scenario")):
-        raise _args.refuse("run", run, "an omnismc.SimResult or an omnismc.logs.Log", shown=type(run).__name__)
+        expected = "an omnismc.SimResult or an omnismc.logs.Log"
+        raise _args.refuse("run", repr(run)[:80], expected, shown=type(run).__name__)
     t, state = np.asarray(run.t), np.asarray(run.state)
     if len(t) == 0:
         raise _args.refuse(
