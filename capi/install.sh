@@ -13,11 +13,16 @@
 #                                             omnismc::static and, with --firmware, omnismc::firmware
 #   lib/cmake/omnismc/omnismc-config-version.cmake
 #
-# Usage: capi/install.sh [--prefix DIR] [--destdir DIR] [--firmware]
+# Usage: capi/install.sh [--prefix DIR] [--destdir DIR] [--firmware] [--target TRIPLE]
 #   --prefix   where the files will live (default /usr/local); recorded in omnismc.pc, so an
 #              absolute path without a space, #, $, backslash, quote or control character
 #   --destdir  a staging root to copy into (packaging: DESTDIR), default none
 #   --firmware also build and install the lean firmware archive
+#   --target   cross-build the firmware archive for a Rust target, e.g. thumbv7em-none-eabihf
+#              (Cortex-M4F, hard float) or thumbv6m-none-eabi (Cortex-M0/M0+): installs only the
+#              header, lib/libomnismc_firmware.a, omnismc-firmware.pc and the CMake files (one
+#              prefix per target); the target's standard library comes from
+#              `rustup target add TRIPLE`
 #
 # This does what cargo-c's `cargo cinstall` would, with cargo alone: cargo-c is no part of the Rust
 # toolchain and would first be built from crates.io (see docs/robot-to-firmware.md).
@@ -25,6 +30,7 @@ set -euo pipefail
 prefix=/usr/local
 destdir=
 firmware=0
+target=
 while [ $# -gt 0 ]; do
   case "$1" in
     --prefix) prefix=${2:?--prefix needs a folder}; shift 2 ;;
@@ -32,7 +38,9 @@ while [ $# -gt 0 ]; do
     --destdir) destdir=${2:?--destdir needs a folder}; shift 2 ;;
     --destdir=*) destdir=${1#--destdir=}; shift ;;
     --firmware) firmware=1; shift ;;
-    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --target) target=${2:?--target needs a Rust target triple, e.g. thumbv7em-none-eabihf}; shift 2 ;;
+    --target=*) target=${1#--target=}; shift ;;
+    -h|--help) sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "error: unknown argument $1 (capi/install.sh --help)" >&2; exit 2 ;;
   esac
 done
@@ -52,31 +60,53 @@ case "$prefix" in
     exit 2 ;;
 esac
 root=$(cd "$(dirname "$0")/.." && pwd)
+if [ -n "$target" ]; then
+  # Refused before anything is built: a triple rustc does not know, or one whose standard
+  # library (core, compiler_builtins) rustup has not installed.
+  if ! (cd "$root" && rustc --print target-list) | grep -qxF -- "$target"; then
+    printf 'error: --target %q is no Rust target (`rustc --print target-list` lists them; for firmware: thumbv7em-none-eabihf for a Cortex-M4F, thumbv6m-none-eabi for a Cortex-M0/M0+, then `rustup target add` it)\n' "$target" >&2
+    exit 2
+  fi
+  if [ ! -d "$(cd "$root" && rustc --print sysroot)/lib/rustlib/$target/lib" ]; then
+    echo "error: --target $target: its standard library is not installed; install it with \`rustup target add $target\`" >&2
+    exit 2
+  fi
+  firmware=1
+fi
 version=$(sed -n 's/^version = "\(.*\)"/\1/p' "$root/capi/Cargo.toml" | head -n 1)
 major=${version%%.*}
 target_dir=${CARGO_TARGET_DIR:-$root/target}
 
-cargo build --release -p omnismc-capi --lib --manifest-path "$root/Cargo.toml"
+# The hosted libraries are built for the host only: a cross target (--target) has no std.
+firmware_dir=$target_dir/firmware
+if [ -z "$target" ]; then
+  cargo build --release -p omnismc-capi --lib --manifest-path "$root/Cargo.toml"
+else
+  firmware_dir=$target_dir/$target/firmware
+fi
 if [ "$firmware" = 1 ]; then
   # `cargo rustc --crate-type staticlib`: rustc skips LTO when an rlib is built beside (the crate's
   # crate-type lists three), and the archive would carry every crate's objects unoptimised.
   cargo rustc --profile firmware -p omnismc-capi --lib --no-default-features --features libm \
-    --crate-type staticlib --manifest-path "$root/Cargo.toml"
+    --crate-type staticlib --manifest-path "$root/Cargo.toml" ${target:+--target "$target"}
 fi
 
 out=$destdir$prefix
 libdir=$out/lib
 install -d "$out/include" "$libdir/pkgconfig" "$libdir/cmake/omnismc"
 install -m 644 "$root/include/omnismc.h" "$out/include/omnismc.h"
-install -m 644 "$target_dir/release/libomnismc_capi.a" "$libdir/libomnismc.a"
-install -m 755 "$target_dir/release/libomnismc_capi.so" "$libdir/libomnismc.so.$version"
-ln -sf "libomnismc.so.$version" "$libdir/libomnismc.so.$major"
-ln -sf "libomnismc.so.$major" "$libdir/libomnismc.so"
+if [ -z "$target" ]; then
+  install -m 644 "$target_dir/release/libomnismc_capi.a" "$libdir/libomnismc.a"
+  install -m 755 "$target_dir/release/libomnismc_capi.so" "$libdir/libomnismc.so.$version"
+  ln -sf "libomnismc.so.$version" "$libdir/libomnismc.so.$major"
+  ln -sf "libomnismc.so.$major" "$libdir/libomnismc.so"
+fi
 if [ "$firmware" = 1 ]; then
-  install -m 644 "$target_dir/firmware/libomnismc_capi.a" "$libdir/libomnismc_firmware.a"
+  install -m 644 "$firmware_dir/libomnismc_capi.a" "$libdir/libomnismc_firmware.a"
 fi
 
-cat > "$libdir/pkgconfig/omnismc.pc" <<EOF
+if [ -z "$target" ]; then
+  cat > "$libdir/pkgconfig/omnismc.pc" <<EOF
 prefix=$prefix
 exec_prefix=\${prefix}
 libdir=\${exec_prefix}/lib
@@ -89,15 +119,17 @@ Libs: -L\${libdir} -lomnismc
 Libs.private: -lm -lpthread -ldl
 Cflags: -I\${includedir}
 EOF
+fi
 if [ "$firmware" = 1 ]; then
   cat > "$libdir/pkgconfig/omnismc-firmware.pc" <<EOF
 prefix=$prefix
 exec_prefix=\${prefix}
 libdir=\${exec_prefix}/lib
 includedir=\${prefix}/include
+target=${target:-host}
 
 Name: omnismc-firmware
-Description: omnismc's C API as a lean no_std static library for firmware (no heap, no std, abort on panic)
+Description: omnismc's C API as a lean no_std static library for firmware (no heap, no std, abort on panic), for ${target:-the host}
 Version: $version
 Libs: \${libdir}/libomnismc_firmware.a
 Cflags: -I\${includedir}
@@ -108,10 +140,11 @@ cat > "$libdir/cmake/omnismc/omnismc-config.cmake" <<'EOF'
 # omnismc's C API. find_package(omnismc) defines the imported targets
 #   omnismc::omnismc   the shared library
 #   omnismc::static    the static library (hosted; brings its system libraries)
-#   omnismc::firmware  the lean no_std static library, when installed (capi/install.sh --firmware)
+#   omnismc::firmware  the lean no_std static library, when installed (capi/install.sh --firmware,
+#                      or --target TRIPLE for a microcontroller: then the only one)
 # each with the header's folder as its include directory.
 get_filename_component(_omnismc_prefix "${CMAKE_CURRENT_LIST_DIR}/../../.." ABSOLUTE)
-if(NOT TARGET omnismc::omnismc)
+if(NOT TARGET omnismc::omnismc AND EXISTS "${_omnismc_prefix}/lib/libomnismc.so.@VERSION@")
   add_library(omnismc::omnismc SHARED IMPORTED)
   set_target_properties(omnismc::omnismc PROPERTIES
     IMPORTED_LOCATION "${_omnismc_prefix}/lib/libomnismc.so.@VERSION@"
@@ -122,12 +155,12 @@ if(NOT TARGET omnismc::omnismc)
     IMPORTED_LOCATION "${_omnismc_prefix}/lib/libomnismc.a"
     INTERFACE_INCLUDE_DIRECTORIES "${_omnismc_prefix}/include"
     INTERFACE_LINK_LIBRARIES "m;pthread;dl")
-  if(EXISTS "${_omnismc_prefix}/lib/libomnismc_firmware.a")
-    add_library(omnismc::firmware STATIC IMPORTED)
-    set_target_properties(omnismc::firmware PROPERTIES
-      IMPORTED_LOCATION "${_omnismc_prefix}/lib/libomnismc_firmware.a"
-      INTERFACE_INCLUDE_DIRECTORIES "${_omnismc_prefix}/include")
-  endif()
+endif()
+if(NOT TARGET omnismc::firmware AND EXISTS "${_omnismc_prefix}/lib/libomnismc_firmware.a")
+  add_library(omnismc::firmware STATIC IMPORTED)
+  set_target_properties(omnismc::firmware PROPERTIES
+    IMPORTED_LOCATION "${_omnismc_prefix}/lib/libomnismc_firmware.a"
+    INTERFACE_INCLUDE_DIRECTORIES "${_omnismc_prefix}/include")
 endif()
 unset(_omnismc_prefix)
 EOF
