@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# Builds the C firmware of the PIL link (main.c, startup.c, link/mps2-*.ld) with arm-none-eabi-gcc,
+# against the C API's firmware archive cross-built for the target (capi/install.sh --target) and
+# the settings `omnismc export c` writes from a scenario file (settings.h, made here).
+#
+# Usage: firmware/c/build.sh TARGET KIND OUT.elf [SCENARIO.toml]
+#   TARGET   cortex-m4f     QEMU mps2-an386, thumbv7em-none-eabihf, hard float (fpv4-sp-d16)
+#            cortex-m0plus  QEMU mps2-an385 (a Cortex-M3 running the M0+ code), thumbv6m-none-eabi
+#            host           the same main.c on this machine over standard input and output
+#                           (board_host.c), with the archive built for the host: the reference
+#                           run the firmware's outputs are checked against (firmware/c/drive.py)
+#   KIND     smc | asmc_rbf | asmc_rbf_normalized
+#   OUT.elf  the image (its directory must exist)
+#   SCENARIO default: examples/scenarios/paper_nominal.toml (the paper's)
+# Environment:
+#   PYTHON                   the Python with omnismc installed (default python3)
+#   OMNISMC_OPT_LEVEL        s (default, the crate's firmware profile) or 3: the C code's -O and the
+#                            Rust archive's opt-level
+#   OMNISMC_FIRMWARE_PREFIX  an installed prefix (capi/install.sh --target) to link instead of
+#                            building one under the cargo target directory
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+here=$root/firmware/c
+fail() {
+  echo "error: $*" >&2
+  exit 2
+}
+[ $# -ge 3 ] && [ $# -le 4 ] || fail "usage: firmware/c/build.sh TARGET KIND OUT.elf [SCENARIO.toml] (TARGET cortex-m4f or cortex-m0plus, KIND smc, asmc_rbf or asmc_rbf_normalized)"
+case "$1" in
+  cortex-m4f) triple=thumbv7em-none-eabihf board=mps2-an386
+    cpu=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16) ;;
+  cortex-m0plus) triple=thumbv6m-none-eabi board=mps2-an385
+    cpu=(-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft -masm-syntax-unified) ;;
+  host) triple=$(rustc -vV | sed -n 's/^host: //p') board= cpu=() ;;
+  *) fail "TARGET '$1' is none of cortex-m4f, cortex-m0plus (or host)" ;;
+esac
+case "$2" in
+  smc) kind=0 ;;
+  asmc_rbf) kind=1 ;;
+  asmc_rbf_normalized) kind=2 ;;
+  *) fail "KIND '$2' is none of smc, asmc_rbf, asmc_rbf_normalized" ;;
+esac
+out=$3
+[ -d "$(dirname "$out")" ] || fail "OUT.elf '$out': its folder does not exist"
+scenario=${4:-$root/examples/scenarios/paper_nominal.toml}
+[ -f "$scenario" ] || fail "SCENARIO '$scenario' is no file"
+opt=${OMNISMC_OPT_LEVEL:-s}
+case "$opt" in
+  s | 3) ;;
+  *) fail "OMNISMC_OPT_LEVEL '$opt' is neither s nor 3" ;;
+esac
+if [ -n "$board" ]; then
+  command -v arm-none-eabi-gcc > /dev/null ||
+    fail "arm-none-eabi-gcc not found: install the Arm GNU toolchain (Debian/Ubuntu: apt-get install gcc-arm-none-eabi binutils-arm-none-eabi)"
+else
+  command -v "${CC:-cc}" > /dev/null || fail "no C compiler '${CC:-cc}' for the host build: install one or set CC"
+fi
+python=${PYTHON:-python3}
+"$python" -c 'import omnismc' 2> /dev/null ||
+  fail "'$python' cannot import omnismc (it writes settings.h): install the package, or set PYTHON to a Python that has it"
+
+prefix=${OMNISMC_FIRMWARE_PREFIX:-}
+if [ -z "$prefix" ]; then
+  # One prefix per target and opt-level; install.sh names `rustup target add` for a missing target.
+  prefix=${CARGO_TARGET_DIR:-$root/target}/c-firmware/$triple-O$opt
+  CARGO_PROFILE_FIRMWARE_OPT_LEVEL=$opt "$root/capi/install.sh" --target "$triple" --prefix "$prefix" > /dev/null
+fi
+archive=$prefix/lib/libomnismc_firmware.a
+[ -f "$archive" ] || fail "no $archive: capi/install.sh --target $triple --prefix $prefix installs it"
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$python" -m omnismc export c "$scenario" --out "$work/settings.h" >&2
+common=(-std=c11 "-O$opt" -g -Wall -Wextra -Werror -DOMNISMC_FW_KIND=$kind -I"$prefix/include" -I"$work")
+if [ -z "$board" ]; then
+  "${CC:-cc}" "${common[@]}" "$here/board_host.c" "$here/main.c" "$archive" -o "$out"
+  exit 0
+fi
+# -nostdlib: the Rust archive brings memcpy, memset and the soft-float routines (compiler_builtins);
+# libgcc only backs up what it lacks. No loop is turned into a memset call before .bss is zeroed.
+arm-none-eabi-gcc "${cpu[@]}" "${common[@]}" -ffunction-sections -fdata-sections \
+  -fno-tree-loop-distribute-patterns -nostdlib -T "$here/link/$board.ld" -Wl,--gc-sections \
+  -Wl,-z,noexecstack "$here/startup.c" "$here/board_mps2.c" "$here/main.c" "$archive" -lgcc -o "$out"
+arm-none-eabi-size "$out" >&2

@@ -1,0 +1,207 @@
+"""Boots the C firmware in QEMU and replays a scenario's samples through it, checking each output bit
+for bit against the same firmware code run on the host (main.c with board_host.c, linked with the C
+API's firmware archive built for the host: the same `libm` maths), and measuring its cost.
+
+    python firmware/c/drive.py cortex-m4f asmc_rbf [--samples 400] [--scenario FILE] [--shift 3]
+
+prints one JSON object: whether every output was equal, the instructions per update (mean, max),
+the image's flash and RAM, the stack used. The open-loop replay of a `simulate` run's trace
+(measured state; the circle's reference) is enough for equality; closed-loop runs are the PIL
+runner's (`python -m omnismc pil`). Needs qemu-system-arm, arm-none-eabi-gcc and a C compiler.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import socket
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+BUILD = HERE / "build.sh"
+BOARDS = {"cortex-m4f": ("mps2-an386", "cortex-m4"), "cortex-m0plus": ("mps2-an385", "cortex-m3")}
+KINDS = {"smc": 0, "asmc_rbf": 1, "asmc_rbf_normalized": 2}
+ADAPTATION = {"smc": 0, "asmc_rbf": 15, "asmc_rbf_normalized": 15}
+STACK_RESERVE = 16 * 1024  # link/mps2-*.ld's STACK_SIZE, in .bss
+OUTPUT = struct.Struct("<B3fiI")
+BYE = struct.Struct("<BII")
+
+
+def build(target: str, kind: str, out: Path, scenario: Path | None = None) -> None:
+    """firmware/c/build.sh TARGET KIND OUT [SCENARIO]; TARGET `host` builds the host reference."""
+    args = [str(BUILD), target, kind, str(out)] + ([str(scenario)] if scenario else [])
+    env = dict(os.environ, PYTHON=os.environ.get("PYTHON", sys.executable))
+    r = subprocess.run(args, capture_output=True, text=True, env=env, timeout=900)
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(args)} failed:\n{r.stderr}")
+
+
+def image_size(elf: Path) -> dict:
+    """text, data and bss of the image (arm-none-eabi-size), as flash and RAM bytes."""
+    r = subprocess.run(["arm-none-eabi-size", str(elf)], capture_output=True, text=True, check=True)
+    text, data, bss = (int(v) for v in r.stdout.splitlines()[1].split()[:3])
+    return {"flash_bytes": text + data, "ram_bytes": data + bss - STACK_RESERVE, "stack_reserve_bytes": STACK_RESERVE}
+
+
+def circle(t: float, radius=0.3, frequency=1.0, yaw_rate=-0.6283185307179586):
+    """The paper's circle (31): position, velocity, acceleration at t s."""
+    w = 2.0 * math.pi * frequency
+    c, s = math.cos(w * t), math.sin(w * t)
+    return (
+        [radius * c, radius * s, yaw_rate * t],
+        [-radius * w * s, radius * w * c, yaw_rate],
+        [-radius * w * w * c, -radius * w * w * s, 0.0],
+    )
+
+
+def paper_samples(count: int, scenario: Path) -> list[bytes]:
+    """SAMPLE frames of a `simulate` run of the scenario: its first `count` control periods."""
+    import warnings
+
+    import omnismc
+
+    sc = omnismc.Scenario.from_toml(scenario.read_text())
+    period = sc.to_dict()["control_period"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = omnismc.simulate(sc.replace(t_end=period * count, record_every=1))
+    every = max(1, round(period / sc.dt))
+    frames = []
+    for k in range(count):
+        i = k * every
+        t = float(run["t"][i])
+        state = [float(run[n][i]) for n in ("x_meas", "y_meas", "phi_meas", "vx", "vy", "omega")]
+        pos, vel, acc = circle(t)
+        frames.append(b"S" + struct.pack("<17f", t, *state, *pos, *vel, *acc, period))
+    return frames
+
+
+def hostile_samples(good: bytes) -> list[bytes]:
+    """Samples the update refuses (NaN, infinite, a zero period), then a good one again."""
+    v = list(struct.unpack("<17f", good[1:]))
+    out = []
+    for i, bad in ((1, math.nan), (4, math.inf), (16, 0.0), (16, -1e-3), (9, 1e30)):
+        w = list(v)
+        w[i] = bad
+        out.append(b"S" + struct.pack("<17f", *w))
+    return out + [good]
+
+
+class Qemu:
+    """qemu-system-arm with UART0 on a Unix socket (QEMU the server, waiting for us)."""
+
+    def __init__(self, target: str, elf: Path, shift: int = 3, timeout: float = 20.0):
+        board, cpu = BOARDS[target]
+        self.dir = tempfile.TemporaryDirectory()
+        path = os.path.join(self.dir.name, "uart0")
+        cmd = [
+            "qemu-system-arm", "-M", board, "-cpu", cpu, "-kernel", str(elf),
+            "-nographic", "-monitor", "none", "-icount", f"shift={shift}",
+            "-semihosting-config", "enable=on,target=native",
+            "-chardev", f"socket,id=u0,path={path},server=on,wait=on", "-serial", "chardev:u0",
+        ]  # fmt: skip
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        deadline = time.monotonic() + timeout
+        while not os.path.exists(path):
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                self.close()
+                raise RuntimeError(f"QEMU did not open its UART socket: {self.proc.stderr.read().decode()}")
+            time.sleep(0.02)
+        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self.sock.settimeout(timeout)
+        self.sock.connect(path)
+
+    def read(self, n: int) -> bytes:
+        buf = b""
+        while len(buf) < n:
+            chunk = self.sock.recv(n - len(buf))
+            if not chunk:
+                raise RuntimeError(f"the firmware closed the link after {len(buf)} of {n} bytes")
+            buf += chunk
+        return buf
+
+    def send(self, frame: bytes) -> None:
+        self.sock.sendall(frame)
+
+    def close(self) -> int | None:
+        if getattr(self, "sock", None):
+            self.sock.close()
+        try:
+            return self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+            return None
+        finally:
+            self.dir.cleanup()
+
+
+def host_outputs(exe: Path, frames: list[bytes]) -> tuple[bytes, list[bytes]]:
+    """The host reference's HELLO and its answer to each frame (the same main.c over stdio)."""
+    r = subprocess.run([str(exe)], input=b"".join(frames), capture_output=True, timeout=60, check=True)
+    hello, rest = r.stdout[:12], r.stdout[12:]
+    return hello, [rest[i : i + OUTPUT.size] for i in range(0, len(rest), OUTPUT.size)]
+
+
+def run(target: str, kind: str, samples: int = 400, scenario: Path | None = None, shift: int = 3) -> dict:
+    scenario = scenario or ROOT / "examples" / "scenarios" / "paper_nominal.toml"
+    with tempfile.TemporaryDirectory() as tmp:
+        elf, exe = Path(tmp) / "fw.elf", Path(tmp) / "host"
+        build(target, kind, elf, scenario)
+        build("host", kind, exe, scenario)
+        frames = paper_samples(samples, scenario)
+        frames += hostile_samples(frames[-1])
+        host_hello, expected = host_outputs(exe, frames)
+        q = Qemu(target, elf, shift)
+        try:
+            hello = q.read(12)
+            got = []
+            for f in frames:
+                q.send(f)
+                got.append(q.read(OUTPUT.size))
+            q.send(b"x")
+            unknown = q.read(2)
+            q.send(b"Q")
+            _, stack, updates = BYE.unpack(q.read(BYE.size))
+        finally:
+            code = q.close()
+        size = image_size(elf)
+    counts = [OUTPUT.unpack(g)[5] for g in got[:samples]]
+    return {
+        "target": target,
+        "kind": kind,
+        "hello": list(hello),
+        "hello_ok": hello == b"OSMC" + bytes([1, KINDS[kind], 1, 0]) + struct.pack("<I", ADAPTATION[kind]),
+        "host_hello_equal": host_hello[:6] == hello[:6],
+        "updates": updates,
+        "sil_equal": all(g[:17] == e[:17] for g, e in zip(got, expected)) and len(expected) == len(got),
+        "statuses": [OUTPUT.unpack(g)[4] for g in got[samples:]],
+        "unknown_frame_answer": list(unknown),
+        "exit_code": code,
+        "instructions_per_update": {"mean": sum(counts) / len(counts), "max": max(counts), "min": min(counts)},
+        "stack_bytes": stack,
+        **size,
+    }
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("target", choices=sorted(BOARDS))
+    p.add_argument("kind", choices=sorted(KINDS))
+    p.add_argument("--samples", type=int, default=400)
+    p.add_argument("--scenario", type=Path)
+    p.add_argument("--shift", type=int, default=3, help="QEMU's -icount shift (2^N ns an instruction)")
+    a = p.parse_args()
+    print(json.dumps(run(a.target, a.kind, a.samples, a.scenario, a.shift)))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,156 @@
+/* The C firmware of the processor-in-the-loop link (the protocol the Rust firmware speaks too):
+ * one controller of the C API in `float`, its settings from `omnismc export c` (settings.h, made
+ * by build.sh from a scenario), fed one SAMPLE frame a control period over the board's link
+ * (board.h: UART0 of QEMU's mps2 boards, or standard input on the host) and answering each with
+ * an OUTPUT frame: the wheel inputs, the update's status and the instructions it took.
+ *
+ * Frames, little-endian, floats IEEE f32:
+ *   boot   -> HELLO  "OSMC", u8 version 1, u8 kind, u8 language 1 (C), u8 0, u32 adaptation length
+ *   'S' + 17 f32 (t, state[6], reference position[3], velocity[3], acceleration[3], period)
+ *          -> 'U' + 3 f32 u, i32 status (OmnismcStatus), u32 instructions of the update
+ *   'Q'    -> 'E' + u32 stack bytes used, u32 updates done; then the board exits
+ *   other  -> '!' + the byte; the next byte starts a frame again
+ *
+ * OMNISMC_FW_KIND (build.sh sets it): 0 the classical SMC, 1 the ASMC-RBF (the scenario's
+ * settings, or Table 3's when the scenario runs an SMC), 2 the normalised ASMC-RBF
+ * (omnismc_asmc_rbf_settings_normalized over the scenario's circle and horizon). */
+#include <stdint.h>
+#include <string.h>
+
+#include "board.h"
+#include "omnismc.h"
+#include "settings.h"
+
+#ifndef OMNISMC_FW_KIND
+#error "OMNISMC_FW_KIND: 0 (smc), 1 (asmc_rbf) or 2 (asmc_rbf_normalized); build with firmware/c/build.sh"
+#endif
+
+static void put_u32(uint32_t v) {
+    for (int i = 0; i < 4; ++i) {
+        link_put((uint8_t)(v >> (8 * i)));
+    }
+}
+
+static void put_f32(float f) {
+    uint32_t v;
+    memcpy(&v, &f, sizeof v);
+    put_u32(v);
+}
+
+static float get_f32(void) {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) {
+        v |= (uint32_t)link_get() << (8 * i);
+    }
+    float f;
+    memcpy(&f, &v, sizeof f);
+    return f;
+}
+
+/* ---- The controller ---- */
+#if OMNISMC_FW_KIND == 0
+#ifndef OMNISMC_SETTINGS_COMPENSATION
+#define OMNISMC_SETTINGS_COMPENSATION OMNISMC_COMPENSATION_NOMINAL
+#endif
+static OmnismcSmcF32 controller;
+#define ADAPTATION_LENGTH 0u
+#define UPDATE omnismc_smc_f32_update
+static OmnismcStatus controller_init(void) {
+    const OmnismcRobotParams model = omnismc_settings_model();
+    const OmnismcSurface surface = omnismc_settings_surface();
+    return omnismc_smc_f32_init(&controller, &model, &surface, OMNISMC_SETTINGS_COMPENSATION,
+                                OMNISMC_SETTINGS_INPUT_LIMIT, NULL);
+}
+#elif OMNISMC_FW_KIND == 1 || OMNISMC_FW_KIND == 2
+static OmnismcAsmcRbfF32 controller;
+#define ADAPTATION_LENGTH 15u /* the weights of W, V, Z: 3 nets of 5 neurons */
+#define UPDATE omnismc_asmc_rbf_f32_update
+static OmnismcStatus controller_init(void) {
+    const OmnismcRobotParams model = omnismc_settings_model();
+    const OmnismcSurface surface = omnismc_settings_surface();
+    OmnismcAsmcRbfSettings settings;
+#if OMNISMC_FW_KIND == 2
+#if !OMNISMC_SETTINGS_CIRCLE
+#error "asmc_rbf_normalized takes its input scales from a circle reference: this scenario has none"
+#endif
+    const OmnismcStatus made =
+        omnismc_asmc_rbf_settings_normalized(omnismc_settings_circle(), OMNISMC_SIM_T_END, &settings, NULL);
+    if (made != OMNISMC_STATUS_OK) {
+        return made;
+    }
+    settings.input_limit = OMNISMC_SETTINGS_INPUT_LIMIT;
+#elif OMNISMC_SETTINGS_ASMC_RBF
+    settings = omnismc_settings_asmc_rbf();
+#else
+    settings = omnismc_asmc_rbf_settings_paper();
+    settings.input_limit = OMNISMC_SETTINGS_INPUT_LIMIT;
+#endif
+    return omnismc_asmc_rbf_f32_init(&controller, &model, &surface, &settings, NULL);
+}
+#else
+#error "OMNISMC_FW_KIND: 0 (smc), 1 (asmc_rbf) or 2 (asmc_rbf_normalized)"
+#endif
+
+/* ---- Frames (protocol.md) ---- */
+#define SAMPLE_FLOATS 17
+
+static void hello(void) {
+    static const uint8_t head[8] = {'O', 'S', 'M', 'C', 1u, OMNISMC_FW_KIND, 1u /* C */, 0u};
+    for (unsigned i = 0; i < sizeof head; ++i) {
+        link_put(head[i]);
+    }
+    put_u32(ADAPTATION_LENGTH);
+}
+
+/* One SAMPLE: t, the measured state (6), the reference's position, velocity, acceleration (3
+ * each), the period; answered by OUTPUT. A controller that failed to build answers its status. */
+static void sample(OmnismcStatus built, uint32_t *updates) {
+    static OmnismcDiagnosticsF32 out; /* kept: a refused update leaves the held output in it */
+    float v[SAMPLE_FLOATS];
+    for (int i = 0; i < SAMPLE_FLOATS; ++i) {
+        v[i] = get_f32();
+    }
+    OmnismcReferenceF32 reference;
+    for (int i = 0; i < 3; ++i) {
+        reference.position[i] = v[7 + i];
+        reference.velocity[i] = v[10 + i];
+        reference.acceleration[i] = v[13 + i];
+    }
+    OmnismcStatus status = built;
+    uint32_t counted = 0u;
+    if (built == OMNISMC_STATUS_OK) {
+        const uint32_t before = counter_now();
+        status = UPDATE(&controller, &v[1], &reference, v[16], &out);
+        const uint32_t after = counter_now();
+        counted = counter_instructions(before, after);
+        ++*updates;
+    }
+    link_put('U');
+    for (int i = 0; i < 3; ++i) {
+        put_f32(built == OMNISMC_STATUS_OK ? out.u[i] : 0.0f);
+    }
+    put_u32((uint32_t)(int32_t)status);
+    put_u32(counted);
+}
+
+int main(void) {
+    board_init();
+    const OmnismcStatus built = controller_init();
+    uint32_t updates = 0u;
+    hello();
+    for (;;) {
+        const uint8_t b = link_get();
+        if (b == 'S') {
+            sample(built, &updates);
+        } else if (b == 'Q') {
+            link_put('E');
+            put_u32(stack_bytes_used());
+            put_u32(updates);
+            board_exit();
+            return 0;
+        } else {
+            link_put('!');
+            link_put(b);
+        }
+    }
+}
