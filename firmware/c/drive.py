@@ -32,6 +32,8 @@ KINDS = {"smc": 0, "asmc_rbf": 1, "asmc_rbf_normalized": 2}
 ADAPTATION = {"smc": 0, "asmc_rbf": 15, "asmc_rbf_normalized": 15}
 STACK_RESERVE = 16 * 1024  # link/mps2-*.ld's STACK_SIZE, in .bss
 OUTPUT = struct.Struct("<B3fiI")
+# Bytes that start no frame: each is answered b"!" and itself.
+GARBAGE = b"x\x00\xffUE!"
 BYE = struct.Struct("<BII")
 
 
@@ -98,26 +100,29 @@ def hostile_samples(good: bytes) -> list[bytes]:
 class Qemu:
     """qemu-system-arm with UART0 on a Unix socket (QEMU the server, waiting for us)."""
 
-    def __init__(self, target: str, elf: Path, shift: int = 3, timeout: float = 20.0):
+    def __init__(self, target: str, elf: Path, shift: int = 3, timeout: float = 20.0, extra=(), icount=True):
         board, cpu = BOARDS[target]
         self.dir = tempfile.TemporaryDirectory()
         path = os.path.join(self.dir.name, "uart0")
         cmd = [
             "qemu-system-arm", "-M", board, "-cpu", cpu, "-kernel", str(elf),
-            "-nographic", "-monitor", "none", "-icount", f"shift={shift}",
+            "-nographic", "-monitor", "none", *(["-icount", f"shift={shift}"] if icount else []), *extra,
             "-semihosting-config", "enable=on,target=native",
             "-chardev", f"socket,id=u0,path={path},server=on,wait=on", "-serial", "chardev:u0",
         ]  # fmt: skip
         self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         deadline = time.monotonic() + timeout
-        while not os.path.exists(path):
-            if self.proc.poll() is not None or time.monotonic() > deadline:
-                self.close()
-                raise RuntimeError(f"QEMU did not open its UART socket: {self.proc.stderr.read().decode()}")
-            time.sleep(0.02)
         self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         self.sock.settimeout(timeout)
-        self.sock.connect(path)
+        while True:  # the socket's file appears (bind) a moment before QEMU listens on it
+            try:
+                self.sock.connect(path)
+                break
+            except (FileNotFoundError, ConnectionRefusedError):
+                if self.proc.poll() is not None or time.monotonic() > deadline:
+                    self.close()
+                    raise RuntimeError(f"QEMU did not open its UART socket: {self.proc.stderr.read().decode()}")
+                time.sleep(0.02)
 
     def read(self, n: int) -> bytes:
         buf = b""
@@ -167,8 +172,8 @@ def run(target: str, kind: str, samples: int = 400, scenario: Path | None = None
             for f in frames:
                 q.send(f)
                 got.append(q.read(OUTPUT.size))
-            q.send(b"x")
-            unknown = q.read(2)
+            q.send(GARBAGE)
+            unknown = q.read(2 * len(GARBAGE))
             q.send(b"Q")
             _, stack, updates = BYE.unpack(q.read(BYE.size))
         finally:
@@ -184,7 +189,8 @@ def run(target: str, kind: str, samples: int = 400, scenario: Path | None = None
         "updates": updates,
         "sil_equal": all(g[:17] == e[:17] for g, e in zip(got, expected)) and len(expected) == len(got),
         "statuses": [OUTPUT.unpack(g)[4] for g in got[samples:]],
-        "unknown_frame_answer": list(unknown),
+        "garbage_answered": unknown == b"".join(b"!" + bytes([c]) for c in GARBAGE),
+        "distinct_outputs": len({g[1:13] for g in got[:samples]}),
         "exit_code": code,
         "instructions_per_update": {"mean": sum(counts) / len(counts), "max": max(counts), "min": min(counts)},
         "stack_bytes": stack,
