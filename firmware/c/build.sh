@@ -9,7 +9,8 @@
 #            host           the same main.c on this machine over standard input and output
 #                           (board_host.c), with the archive built for the host: the reference
 #                           run the firmware's outputs are checked against (firmware/c/drive.py)
-#   KIND     smc | asmc_rbf | asmc_rbf_normalized
+#   KIND     smc | asmc_rbf | asmc_rbf_normalized: the scenario's controller (the SMC, the
+#            ASMC-RBF with input scales all 1, any other ASMC-RBF), refused when it is not
 #   OUT.elf  the image (its directory must exist)
 #   SCENARIO default: examples/scenarios/paper_nominal.toml (the paper's)
 # Environment:
@@ -67,6 +68,24 @@ if [ -z "$prefix" ]; then
 fi
 archive=$prefix/lib/libomnismc_firmware.a
 [ -f "$archive" ] || fail "no $archive: capi/install.sh --target $triple --prefix $prefix installs it"
+
+# KIND names the scenario's controller (the protocol's kind byte): refused when it does not.
+held=$("$python" - "$scenario" <<'PY'
+import sys
+
+import omnismc
+
+with open(sys.argv[1], encoding="utf-8") as f:
+    c = omnismc.Scenario.from_toml(f.read()).to_dict()["controller"]
+if "smc" in c:
+    print("smc")
+else:
+    scale = c["asmc_rbf"]["input_scale"]  # "auto" or 3 rows of 5
+    raw = not isinstance(scale, str) and all(v == 1.0 for row in scale for v in row)
+    print("asmc_rbf" if raw else "asmc_rbf_normalized")
+PY
+) || fail "SCENARIO '$scenario' could not be read (above)"
+[ "$held" = "$2" ] || fail "KIND $2, but SCENARIO '$scenario' holds the $held controller: build it with KIND $held"
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -156,9 +156,20 @@ def host_outputs(exe: Path, frames: list[bytes]) -> tuple[bytes, list[bytes]]:
     return hello, [rest[i : i + OUTPUT.size] for i in range(0, len(rest), OUTPUT.size)]
 
 
+def paper_scenario_file(kind: str, folder: Path) -> Path:
+    """The paper's nominal scenario with the controller `kind` (its preset of that name), as a file."""
+    import omnismc
+
+    sc = omnismc.Scenario.from_toml((ROOT / "examples" / "scenarios" / "paper_nominal.toml").read_text())
+    path = folder / f"paper_{kind}.toml"
+    path.write_text((sc if kind == "asmc_rbf" else sc.replace(controller=kind)).to_toml())
+    return path
+
+
 def run(target: str, kind: str, samples: int = 400, scenario: Path | None = None, shift: int = 3) -> dict:
-    scenario = scenario or ROOT / "examples" / "scenarios" / "paper_nominal.toml"
+    """The firmware of `scenario` (default: the paper's with the controller `kind`) against the host's."""
     with tempfile.TemporaryDirectory() as tmp:
+        scenario = scenario or paper_scenario_file(kind, Path(tmp))
         elf, exe = Path(tmp) / "fw.elf", Path(tmp) / "host"
         build(target, kind, elf, scenario)
         build("host", kind, exe, scenario)
@@ -203,7 +214,7 @@ def main() -> None:
     p.add_argument("target", choices=sorted(BOARDS))
     p.add_argument("kind", choices=sorted(KINDS))
     p.add_argument("--samples", type=int, default=400)
-    p.add_argument("--scenario", type=Path)
+    p.add_argument("--scenario", type=Path, help="default: the paper's, with the controller KIND")
     p.add_argument("--shift", type=int, default=3, help="QEMU's -icount shift (2^N ns an instruction)")
     a = p.parse_args()
     print(json.dumps(run(a.target, a.kind, a.samples, a.scenario, a.shift)))

@@ -11,9 +11,8 @@
  *   'Q'    -> 'E' + u32 stack bytes used, u32 updates done; then the board exits
  *   other  -> '!' + the byte; the next byte starts a frame again
  *
- * OMNISMC_FW_KIND (build.sh sets it): 0 the classical SMC, 1 the ASMC-RBF (the scenario's
- * settings, or Table 3's when the scenario runs an SMC), 2 the normalised ASMC-RBF
- * (omnismc_asmc_rbf_settings_normalized over the scenario's circle and horizon). */
+ * OMNISMC_FW_KIND (build.sh sets it, from the scenario's controller): 0 the classical SMC, 1 the
+ * ASMC-RBF with input scales all 1 (the paper's), 2 the normalised ASMC-RBF (any other scale). */
 #include <stdint.h>
 #include <string.h>
 
@@ -47,10 +46,10 @@ static float get_f32(void) {
     return f;
 }
 
-/* ---- The controller ---- */
+/* ---- The controller: the scenario's, as `omnismc export c` wrote it ---- */
 #if OMNISMC_FW_KIND == 0
-#ifndef OMNISMC_SETTINGS_COMPENSATION
-#define OMNISMC_SETTINGS_COMPENSATION OMNISMC_COMPENSATION_NOMINAL
+#if !defined(OMNISMC_SETTINGS_SMC)
+#error "KIND smc, but settings.h holds no SMC (build.sh checks the scenario's controller)"
 #endif
 static OmnismcSmcF32 controller;
 #define ADAPTATION_LENGTH 0u
@@ -62,29 +61,16 @@ static OmnismcStatus controller_init(void) {
                                 OMNISMC_SETTINGS_INPUT_LIMIT, NULL);
 }
 #elif OMNISMC_FW_KIND == 1 || OMNISMC_FW_KIND == 2
+#if !defined(OMNISMC_SETTINGS_ASMC_RBF)
+#error "KIND asmc_rbf or asmc_rbf_normalized, but settings.h holds no ASMC-RBF"
+#endif
 static OmnismcAsmcRbfF32 controller;
-#define ADAPTATION_LENGTH 15u /* the weights of W, V, Z: 3 nets of 5 neurons */
+#define ADAPTATION_LENGTH 15u /* the output weights of W, V, Z: 3 nets of 5 neurons */
 #define UPDATE omnismc_asmc_rbf_f32_update
 static OmnismcStatus controller_init(void) {
     const OmnismcRobotParams model = omnismc_settings_model();
     const OmnismcSurface surface = omnismc_settings_surface();
-    OmnismcAsmcRbfSettings settings;
-#if OMNISMC_FW_KIND == 2
-#if !OMNISMC_SETTINGS_CIRCLE
-#error "asmc_rbf_normalized takes its input scales from a circle reference: this scenario has none"
-#endif
-    const OmnismcStatus made =
-        omnismc_asmc_rbf_settings_normalized(omnismc_settings_circle(), OMNISMC_SIM_T_END, &settings, NULL);
-    if (made != OMNISMC_STATUS_OK) {
-        return made;
-    }
-    settings.input_limit = OMNISMC_SETTINGS_INPUT_LIMIT;
-#elif OMNISMC_SETTINGS_ASMC_RBF
-    settings = omnismc_settings_asmc_rbf();
-#else
-    settings = omnismc_asmc_rbf_settings_paper();
-    settings.input_limit = OMNISMC_SETTINGS_INPUT_LIMIT;
-#endif
+    const OmnismcAsmcRbfSettings settings = omnismc_settings_asmc_rbf();
     return omnismc_asmc_rbf_f32_init(&controller, &model, &surface, &settings, NULL);
 }
 #else

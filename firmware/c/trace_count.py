@@ -75,8 +75,8 @@ def main() -> None:
     p.add_argument("--samples", type=int, default=5)
     p.add_argument("--shift", type=int, default=3)
     a = p.parse_args()
-    scenario = drive.ROOT / "examples" / "scenarios" / "paper_nominal.toml"
     with tempfile.TemporaryDirectory() as tmp:
+        scenario = drive.paper_scenario_file(a.kind, Path(tmp))
         elf = Path(tmp) / "fw.elf"
         drive.build(a.target, a.kind, elf, scenario)
         frames = drive.paper_samples(a.samples, scenario)

@@ -33,7 +33,13 @@ def _needs(target):
 
 
 @pytest.mark.parametrize(
-    ("target", "kind"), [("cortex-m4f", "asmc_rbf"), ("cortex-m0plus", "asmc_rbf"), ("cortex-m4f", "smc")]
+    ("target", "kind"),
+    [
+        ("cortex-m4f", "asmc_rbf"),
+        ("cortex-m0plus", "asmc_rbf"),
+        ("cortex-m4f", "smc"),
+        ("cortex-m4f", "asmc_rbf_normalized"),
+    ],
 )
 def test_the_c_firmware_answers_as_the_host_bit_for_bit(target, kind):
     _needs(target)
@@ -75,6 +81,19 @@ def test_build_sh_refuses_a_bad_argument_before_building(args, says):
     r = _build(*args)
     assert r.returncode == 2 and says in r.stderr, r.stderr
     assert "Compiling" not in r.stderr
+
+
+@pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None, reason="arm-none-eabi-gcc")
+def test_build_sh_refuses_a_kind_the_scenario_does_not_hold(tmp_path):
+    paper = ROOT / "examples" / "scenarios" / "paper_nominal.toml"
+    smc = ROOT / "examples" / "scenarios" / "firmware_export_smc.toml"
+    env = dict(os.environ, PYTHON=sys.executable)
+    for kind, scenario, held in [("smc", paper, "asmc_rbf"), ("asmc_rbf_normalized", paper, "asmc_rbf"),
+                                 ("asmc_rbf", smc, "smc")]:  # fmt: skip
+        r = _build("cortex-m4f", kind, str(tmp_path / "x.elf"), str(scenario), env=env)
+        assert r.returncode == 2, r.stderr
+        assert f"KIND {kind}, but SCENARIO '{scenario}' holds the {held} controller" in r.stderr
+        assert not (tmp_path / "x.elf").exists() and "Compiling" not in r.stderr
 
 
 def test_build_sh_without_the_arm_toolchain_names_what_to_install(tmp_path):
