@@ -8,6 +8,10 @@ prints one JSON object: whether every output was equal, the instructions per upd
 the image's flash and RAM, the stack used. The open-loop replay of a `simulate` run's trace
 (measured state; the circle's reference) is enough for equality; closed-loop runs are the PIL
 runner's (`python -m omnismc pil`). Needs qemu-system-arm, arm-none-eabi-gcc and a C compiler.
+
+The reference must use the firmware's maths: the hosted C library (std, the system's libm) differs
+from the `libm` crate's in a few samples' last bits (measured on 2000 samples of the paper scenario,
+open loop: 7 outputs of the ASMC-RBF, 437 of the normalised one, 5 of the SMC).
 """
 
 from __future__ import annotations
