@@ -95,9 +95,10 @@ if [ -z "$board" ]; then
   "${CC:-cc}" "${common[@]}" "$here/board_host.c" "$here/main.c" "$archive" -o "$out"
   exit 0
 fi
-# -nostdlib: the Rust archive brings memcpy, memset and the soft-float routines (compiler_builtins);
-# libgcc only backs up what it lacks. No loop is turned into a memset call before .bss is zeroed.
+# -nostdlib and no libgcc: the Rust archive brings all the image needs (compiler_builtins: memcpy,
+# memset, __aeabi_memclr4, the soft-float and 64-bit division routines), so a missing routine fails
+# the link here instead of mixing in libgcc's. No loop becomes a memset call before .bss is zeroed.
 arm-none-eabi-gcc "${cpu[@]}" "${common[@]}" -ffunction-sections -fdata-sections \
   -fno-tree-loop-distribute-patterns -nostdlib -T "$here/link/$board.ld" -Wl,--gc-sections \
-  -Wl,-z,noexecstack "$here/startup.c" "$here/board_mps2.c" "$here/main.c" "$archive" -lgcc -o "$out"
+  -Wl,-z,noexecstack "$here/startup.c" "$here/board_mps2.c" "$here/main.c" "$archive" -o "$out"
 arm-none-eabi-size "$out" >&2
