@@ -61,6 +61,8 @@ case "$prefix" in
 esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 if [ -n "$target" ]; then
+  command -v rustc > /dev/null && command -v cargo > /dev/null ||
+    { echo "error: --target $target needs rustc and cargo: install Rust with rustup (https://rustup.rs), then \`rustup target add $target\`" >&2; exit 2; }
   # Refused before anything is built: a triple rustc does not know, or one whose standard
   # library (core, compiler_builtins) rustup has not installed.
   if ! (cd "$root" && rustc --print target-list) | grep -qxF -- "$target"; then

@@ -125,3 +125,17 @@ def test_a_cross_target_installs_an_arm_archive_its_header_and_pc_files_only(tar
     assert ask("--variable=target") == target
     cmake = (root / "lib" / "cmake" / "omnismc" / "omnismc-config.cmake").read_text()
     assert 'EXISTS "${_omnismc_prefix}/lib/libomnismc.so.' in cmake
+
+
+def test_a_target_without_rust_names_rustup(tmp_path):
+    # A PATH with what the script needs before its check, and no rustc or cargo.
+    for tool in ("dirname", "sed", "head"):
+        (tmp_path / tool).symlink_to(shutil.which(tool))
+    out = subprocess.run(
+        ["/bin/bash", str(INSTALL), "--target", "thumbv6m-none-eabi", "--prefix", "/opt/fw"],
+        capture_output=True,
+        text=True,
+        env={"PATH": str(tmp_path)},
+    )
+    assert out.returncode == 2, out.stderr
+    assert "needs rustc and cargo" in out.stderr and "rustup target add thumbv6m-none-eabi" in out.stderr
