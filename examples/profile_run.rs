@@ -1,7 +1,9 @@
 //! A long paper run for profilers: `cargo run --release --example profile_run [t_end] [mode]`
 //! (default 50 s). `mode`: `metrics` (the default), `trace` (every step kept), or `exact`,
 //! `fast`, `f32`: eight runs in one lane group with that precision, metrics only, on the
-//! instruction set `OMNISMC_LANES_ISA` names (else the fastest measured).
+//! instruction set `OMNISMC_LANES_ISA` names (else the fastest measured); `realism`: those eight
+//! in exact lanes with every firmware-realism option and a drift, `realism_alone`: one of them
+//! alone.
 //! Instructions per step are the difference of two horizons under
 //! `valgrind --tool=callgrind` (per lane-step: divide the lanes' by 8).
 use omnismc::scenario::{run_lanes, Precision, RunControl, Scenario};
@@ -16,6 +18,41 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..Scenario::default()
     }
     .validate()?;
+    if mode.starts_with("realism") {
+        let mut s = sc.scenario().clone();
+        s.control_period = 1e-4;
+        s.encoder_resolution = Some(2048);
+        s.sensor_dropout = Some(0.02);
+        s.heading_wrap = true;
+        s.input_limit = Some(150.0);
+        s.pwm_resolution = Some(256);
+        s.compute_delay = Some(s.dt);
+        s.rate_limit = Some(1e5);
+        let p = omnismc::RobotParams::<f64>::table1();
+        s.drift = Some(omnismc::scenario::DriftSpec {
+            target: p.scaled(1.2, 1.1, 1.2)?,
+            start: 0.0,
+            duration: 1e3,
+        });
+        let v = s.validate()?;
+        let n = if mode == "realism" {
+            omnismc::lanes::LANES
+        } else {
+            1
+        };
+        let precision = if n == 1 {
+            Precision::OneByOne
+        } else {
+            Precision::Exact
+        };
+        for out in run_lanes(&vec![v; n], false, &RunControl::default(), precision)? {
+            println!(
+                "steady-state error {:.3e} m",
+                out?.metrics.steady_state_error
+            );
+        }
+        return Ok(());
+    }
     if let Some(precision) = Precision::from_name(&mode) {
         let batch = vec![sc; omnismc::lanes::LANES];
         for out in run_lanes(&batch, false, &RunControl::default(), precision)? {

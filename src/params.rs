@@ -215,22 +215,6 @@ impl<T: Scalar> RobotParams<T> {
         )
     }
 
-    /// The convex combination `(1 − s)·self + s·other`, `s` in [0, 1] (clamped): every field stays
-    /// valid. Used for plant parameters that drift in time.
-    pub fn lerp(&self, other: &Self, s: T) -> Self {
-        let s = s.clamp(T::zero(), T::one());
-        let mix = |a: T, b: T| a + (b - a) * s;
-        Self {
-            mass: mix(self.mass, other.mass),
-            body_inertia: mix(self.body_inertia, other.body_inertia),
-            wheel_distance: mix(self.wheel_distance, other.wheel_distance),
-            drive_gain: mix(self.drive_gain, other.drive_gain),
-            wheel_friction: mix(self.wheel_friction, other.wheel_friction),
-            wheel_inertia: mix(self.wheel_inertia, other.wheel_inertia),
-            wheel_radius: mix(self.wheel_radius, other.wheel_radius),
-        }
-    }
-
     /// Every parameter with its name, in the order of [`RobotParams::new`].
     fn fields(&self) -> [(&'static str, T); 7] {
         [
@@ -246,6 +230,23 @@ impl<T: Scalar> RobotParams<T> {
 }
 
 impl<T: Real> RobotParams<T> {
+    /// The convex combination `(1 − s)·self + s·other`, `s` in [0, 1] (clamped; run by run for
+    /// lanes): every field stays valid. Used for plant parameters that drift in time.
+    #[inline]
+    pub fn lerp(&self, other: &Self, s: T) -> Self {
+        let s = s.clamp_to(T::zero(), T::one());
+        let mix = |a: T, b: T| a + (b - a) * s;
+        Self {
+            mass: mix(self.mass, other.mass),
+            body_inertia: mix(self.body_inertia, other.body_inertia),
+            wheel_distance: mix(self.wheel_distance, other.wheel_distance),
+            drive_gain: mix(self.drive_gain, other.drive_gain),
+            wheel_friction: mix(self.wheel_friction, other.wheel_friction),
+            wheel_inertia: mix(self.wheel_inertia, other.wheel_inertia),
+            wheel_radius: mix(self.wheel_radius, other.wheel_radius),
+        }
+    }
+
     /// Parameters as given, unchecked (e.g. gathered from validated ones, run by run).
     pub(crate) fn from_parts(
         mass: T,

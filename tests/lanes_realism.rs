@@ -62,7 +62,19 @@ fn group(options: &[&str], seed: u64) -> Vec<ValidScenario> {
     for o in options {
         with(&mut s, o);
     }
+    // A drift's target is the plant's too: each run drifts to its own (they share lanes).
     variations(&s, 11, seed)
+        .into_iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let mut s = v.scenario().clone();
+            if let Some(d) = &mut s.drift {
+                let f = 1.0 + 0.02 * i as f64;
+                d.target = d.target.scaled(f, 1.0, f).unwrap();
+            }
+            s.validate().unwrap()
+        })
+        .collect()
 }
 
 /// Each scenario's lane on `isa`: the run alone bit for bit (trace, metrics, its end), and it

@@ -159,9 +159,9 @@ def monte_carlo(
     :func:`omnismc.simulate` would, as does ``"fast"`` (now the same), ``"f32"`` trades that for
     speed: every run in the f32 lanes (a chunk's last group of one too), its tracking figures a
     few f32 ulps of the position from f64's with a boundary layer, tens of ulps and of percent
-    under sign switching (the measured table: docs/benchmarks.md, "f32 accuracy"); a drifting
-    plant, a software-in-the-loop sensor or a Python ``controller`` is refused with it (at
-    ``precision``, before any run). The result's ``precision`` names the precisions the runs
+    under sign switching (the measured table: docs/benchmarks.md, "f32 accuracy"); every
+    firmware-realism option and a drifting plant run in it too, a Python ``controller`` is
+    refused with it (at ``precision``, before any run). The result's ``precision`` names the precisions the runs
     ran in. Neither the chunk size nor the threads nor the executor moves an f32 run.
     ``lanes_isa`` names the lanes' instruction set as for
     :func:`omnismc.simulate_batch` (on an executor's workers it must run on theirs); the result's

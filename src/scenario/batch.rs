@@ -11,7 +11,7 @@ use super::record::RunControl;
 use super::run::{Outcome, ValidScenario};
 #[cfg(feature = "parallel")]
 use super::trace::MAX_TRACE_ROWS;
-use super::{AnyController, Input, ParameterError, Scenario};
+use super::{AnyController, DriftSpec, Input, ParameterError, Scenario};
 use crate::error::Error;
 #[cfg(feature = "parallel")]
 use crate::error::Expected;
@@ -27,13 +27,17 @@ fn isa_for(settings: &LaneSettings, items: &[Vec<usize>]) -> Result<Isa, IsaErro
     lanes_path(settings.precision, settings.isa).map(|p| p.isa)
 }
 
-/// What must be equal for two scenarios to share lanes: everything but the true plant, the
-/// start, the noise seed, the disturbance and the recording.
+/// What must be equal for two scenarios to share lanes: everything but the true plant (its
+/// drift's target among it), the start, the noise seed, the disturbance and the recording.
 fn lane_key(s: &Scenario) -> Scenario {
     let d = Scenario::default();
     Scenario {
         name: d.name,
         plant_params: d.plant_params,
+        drift: s.drift.map(|drift| DriftSpec {
+            target: d.plant_params,
+            ..drift
+        }),
         initial_state: None,
         seed: 0,
         disturbance: None,

@@ -9,7 +9,7 @@ use super::DisturbanceSpec;
 use crate::lanes::{scatter, LANES};
 use crate::params::RobotParams;
 use crate::plant::{Heading, Plant, State};
-use crate::real::Real;
+use crate::real::{lit, Real};
 use crate::sim::{retime, Dynamics};
 
 /// The scenario's true plant: fixed or drifting parameters, plus the disturbance.
@@ -45,19 +45,20 @@ pub(super) struct LoopPlant<T: Real> {
     any_varying: bool,
 }
 
-/// A drift shared by the runs (the same target, start and duration; every run drifts from its
-/// own initial parameters).
+/// A drift of the runs (the same start and duration; every run drifts from its own initial
+/// parameters to its own target).
 #[derive(Clone, Debug)]
 struct Drift<T: Real> {
     target: Plant<T>,
-    /// Each lane's parameters at the drift's two ends (the lanes past the runs the first's).
-    ends: [(RobotParams<f64>, RobotParams<f64>); LANES],
+    /// Every lane's parameters at the drift's start (its own initial ones) and end.
+    from: RobotParams<T>,
+    to: RobotParams<T>,
     start: f64,
     duration: f64,
 }
 
 impl<T: Real> LoopPlant<T> {
-    /// The plants of `runs` (1 to [`LANES`] of them, sharing any drift's target and timing; the
+    /// The plants of `runs` (1 to [`LANES`] of them, sharing any drift's start and duration; the
     /// lanes past them padded with the first's plant, undisturbed). `None` where a run's plant
     /// does not fit `T` (or there is no run).
     pub(super) fn of(runs: &[ScenarioPlant]) -> Option<Self> {
@@ -78,17 +79,24 @@ impl<T: Real> LoopPlant<T> {
         let initial: [Plant<T::Scalar>; LANES] = core::array::from_fn(|l| {
             run(l).map_or_else(Plant::default, |r| plant_of(r.initial.params()))
         });
+        // Every run's own drift target; the start and duration are the group's (its key).
         let drift = runs
             .first()
             .and_then(|r| r.drift)
-            .map(|(target, start, duration)| {
-                let end = plant_of(target.params());
+            .map(|(_, start, duration)| {
+                let ends: [Plant<T::Scalar>; LANES] = core::array::from_fn(|l| {
+                    let d = run(l).and_then(|r| r.drift);
+                    d.map_or_else(
+                        || initial.get(l).copied().unwrap_or_default(),
+                        |(target, _, _)| plant_of(target.params()),
+                    )
+                });
+                let target = Plant::from_fn(|l| ends.get(l).copied().unwrap_or_default());
                 Drift {
-                    target: Plant::from_fn(|_| end),
-                    ends: core::array::from_fn(|l| {
-                        let from = run(l).map_or(*target.params(), |r| *r.initial.params());
-                        (from, *target.params())
-                    }),
+                    from: *Plant::<T>::from_fn(|l| initial.get(l).copied().unwrap_or_default())
+                        .params(),
+                    to: *target.params(),
+                    target,
                     start,
                     duration,
                 }
@@ -135,12 +143,8 @@ impl<T: Real> LoopPlant<T> {
                     return d.target;
                 }
                 let s = (t - d.start) / d.duration;
-                let plants: [Plant<T::Scalar>; LANES] = core::array::from_fn(|l| {
-                    let (from, to) = d.ends.get(l).copied().unwrap_or_default();
-                    // Between two parameter sets that fit `T` (checked in `of`).
-                    from.lerp(&to, s).cast().map(Plant::new).unwrap_or_default()
-                });
-                Plant::from_fn(|l| plants.get(l).copied().unwrap_or_default())
+                // Every lane's parameters between its drift's ends, in `T`.
+                Plant::new(d.from.lerp(&d.to, lit(s)))
             }
             _ => self.initial,
         }

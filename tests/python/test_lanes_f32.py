@@ -57,31 +57,30 @@ def test_every_result_says_which_precision_ran_it() -> None:
 
 
 @pytest.mark.parametrize(
-    "overrides, why",
+    "overrides",
     [
-        ({"encoder_resolution": 4096}, "encoder_resolution"),
-        ({"heading_wrap": True}, "heading_wrap"),
-        ({"sensor_dropout": 0.1}, "sensor_dropout"),
+        {"encoder_resolution": 4096},
+        {"heading_wrap": True},
+        {"sensor_dropout": 0.1},
     ],
 )
-def test_f32_refuses_a_sensor_its_lanes_cannot_run(overrides: dict, why: str) -> None:
+def test_f32_runs_the_software_in_the_loop_sensor_in_its_lanes(overrides: dict) -> None:
     scs = plants(3)
     scs.insert(1, scs[0].replace(**overrides))
-    with pytest.raises(omnismc.ParameterError, match=r"scenarios\[1\]") as info:
-        omnismc.simulate_batch(scs, precision="f32")
-    assert info.value.field == "precision" and info.value.value == "f32"
-    assert why in str(info.value)
-    # The f64 precisions run it.
-    assert all(r.precision == "f64" for r in omnismc.simulate_batch(scs, trace=False))
+    f32 = omnismc.simulate_batch(scs, precision="f32", trace=False)
+    f64 = omnismc.simulate_batch(scs, trace=False)
+    assert [r.precision for r in f32] == ["f32"] * 4
+    assert all(r.lanes_isa is not None for r in f32 + f64)  # the f64 ones in lanes too
+    a, b = f32[1].metrics.rmse, f64[1].metrics.rmse
+    np.testing.assert_allclose(a, b, rtol=0.05, atol=1e-6)
 
 
-def test_f32_refuses_a_drifting_plant_and_a_python_controller() -> None:
+def test_f32_runs_a_drifting_plant_and_refuses_a_python_controller() -> None:
     drifting = omnismc.paper_scenario("smc", "varying", t_end=0.3, metrics={"steady_state_from": 0.1})
-    with pytest.raises(omnismc.ParameterError, match=r"scenarios\[0\].*drift") as info:
-        omnismc.simulate_batch([drifting], precision="f32")
-    assert info.value.field == "precision"
-    with pytest.raises(omnismc.ParameterError, match="drift"):
-        omnismc.monte_carlo(drifting, 4, progress=False, precision="f32")
+    (r,) = omnismc.simulate_batch([drifting], precision="f32", trace=False)
+    assert r.precision == "f32" and r.lanes_isa is not None
+    mc = omnismc.monte_carlo(drifting, 4, progress=False, precision="f32")
+    assert mc.precision == ("f32",)
 
     calls = []
 
