@@ -6,6 +6,7 @@ mod arrays;
 mod convert;
 mod detach;
 mod errors;
+mod firmware;
 mod params;
 mod plant;
 mod run;
@@ -26,6 +27,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<user::ReferenceSample>()?;
     m.add_class::<step::Stepper>()?;
+    m.add_class::<firmware::FirmwareLoop>()?;
     m.add_function(pyo3::wrap_pyfunction!(params::_robot_params, m)?)?;
     m.add_function(pyo3::wrap_pyfunction!(errors::_sample_error, m)?)?;
     m.add("_ERRORS", errors::CLASSES.to_vec())?;
