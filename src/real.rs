@@ -179,14 +179,16 @@ impl Real for f32 {
     type Mask = bool;
     type Wide = f64;
 
+    /// libm's `expf` with or without `std` (the host's equals the firmware's).
     #[inline(always)]
     fn rbf_exp(self) -> Self {
-        nalgebra::ComplexField::exp(self)
+        libm::expf(self)
     }
 
+    /// libm's `sincosf` with or without `std` (the host's equals the firmware's).
     #[inline(always)]
     fn sin_cos_each(self) -> (Self, Self) {
-        nalgebra::ComplexField::sin_cos(self)
+        libm::sincosf(self)
     }
 
     #[inline(always)]
