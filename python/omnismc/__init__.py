@@ -23,6 +23,7 @@ from ._api import (
 )
 from ._core import Plant, RobotParams, Scenario, __version__
 from ._extras import MissingExtraError
+from ._pil import PilResult, pil
 from .errors import (
     BoundWarning,
     DivergenceError,
@@ -77,6 +78,8 @@ __all__ = [
     "logs",
     "identify",
     "Identification",
+    "pil",
+    "PilResult",
     "export_c",
     "export_rust",
     "__version__",

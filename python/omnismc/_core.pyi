@@ -18,6 +18,7 @@ __all__ = [
     "Scenario",
     "ReferenceSample",
     "Stepper",
+    "_FirmwareLoop",
     "simulate",
     "simulate_batch",
     "lanes_info",
@@ -217,6 +218,38 @@ class Stepper:
     @property
     def done(self) -> bool:
         """Whether the scenario's `t_end` is reached."""
+
+@final
+class _FirmwareLoop:
+    """The host's side of a PIL run: see the module documentation."""
+    def __new__(cls, scenario: Scenario) -> _FirmwareLoop: ...
+    @property
+    def kind(self) -> int:
+        """The protocol's controller kind: 0 SMC, 1 ASMC-RBF, 2 the normalised ASMC-RBF (input
+        scales other than 1)."""
+    @property
+    def adaptation_len(self) -> int:
+        """Values of the controller's adaptation state (0 for SMC)."""
+    def sample(self) -> bytes:
+        """This control period's SAMPLE payload (68 bytes: t s, the measured state, the reference
+        position, velocity and acceleration, the period s; each rounded to `f32`)."""
+    def host_update(self, payload: bytes) -> tuple[bytes, int]:
+        """The host's `f32` controller on a SAMPLE payload: `(u bytes (3 f32), status)`, the
+        status as the C API's (`0` ok, `4` held last)."""
+    def step(self, u: bytes) -> None:
+        """Holds the target's output `u` (3 f32 as little-endian bytes) for one control period on
+        the true plant (actuator limits, delay) and measures; raises `DivergenceError` as a run
+        does."""
+    @property
+    def time(self) -> float:
+        """The time now, s."""
+    @property
+    def done(self) -> bool:
+        """Whether the scenario's `t_end` is reached."""
+    @property
+    def steady_state_error(self) -> float:
+        """`max(|e_x|, |e_y|)` of the true state, sampled each control period over the metrics'
+        steady-state window so far, m (NaN before the window opens)."""
 
 #: The result dict: the trace arrays, "metrics", "failure" and "precision" ("f64": a single run).
 def simulate(

@@ -16,7 +16,7 @@ from __future__ import annotations
 from types import ModuleType
 from typing import Tuple
 
-from . import export, scenarios, studies, tuning
+from . import export, pil, scenarios, studies, tuning
 
 #: The group modules, in the order their subcommands are listed.
-GROUPS: Tuple[ModuleType, ...] = (studies, scenarios, tuning, export)
+GROUPS: Tuple[ModuleType, ...] = (studies, scenarios, tuning, export, pil)

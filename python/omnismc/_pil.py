@@ -1,0 +1,171 @@
+"""Processor in the loop (PIL): the scenario's controller as firmware on an emulated Cortex-M4F
+or Cortex-M0+ (QEMU), the scenario's true plant on the host, one measured sample and one
+output exchanged each control period over the target's UART (docs/firmware.md).
+
+``pil(scenario, target="cortex-m4f", firmware="rust")`` builds (or finds in the cache) the
+firmware for the scenario's controller, boots it, closes the loop through the scenario's
+``Stepper`` (the true plant, the sensor, the delay and the actuator limits as in ``simulate``),
+runs the host's own ``f32`` controller on exactly the inputs the target was sent, and reports
+whether every output matched bit for bit, the tracking, the instructions each update took, and
+the image's flash, RAM and stack."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Dict, Optional, Union
+
+from . import _args
+from ._core import Scenario
+from ._pil_build import FIRMWARES, KINDS, PROFILES, TARGETS, build_image, cache_dir, check_tools, size_of
+from ._pil_link import FRAME_TIMEOUT, Link
+from .errors import SimulationError
+
+
+@dataclass(frozen=True)
+class PilResult:
+    """What a PIL run measured. ``instructions_per_update`` is ``{"mean", "max"}``: QEMU counts
+    instructions (``-icount``; SysTick read around each update), a lower bound on a real
+    processor's cycles (wait states, pipeline refills and FPU latencies come on top)."""
+
+    #: ``"cortex-m4f"`` or ``"cortex-m0plus"``.
+    target: str
+    #: ``"rust"`` or ``"c"``.
+    firmware: str
+    #: ``"smc"``, ``"asmc_rbf"`` or ``"asmc_rbf_normalized"``.
+    controller: str
+    #: Control samples exchanged.
+    updates: int
+    #: Whether every output (and status) equalled the host's f32 run's, bit for bit.
+    sil_equal: bool
+    #: The first sample whose output differed (None when none did).
+    first_mismatch: Optional[int]
+    #: ``max(|e_x|, |e_y|)`` of the true plant over the metrics' steady-state window, sampled
+    #: each control period, m (NaN when the run ends before the window opens).
+    steady_state_error: float
+    #: Samples the controller refused (status 4, its output held).
+    refused: int
+    instructions_per_update: Dict[str, float]
+    #: The image's code memory (vector table, code, read-only data), bytes.
+    flash_bytes: int
+    #: Its static RAM (.data and .bss), bytes.
+    ram_bytes: int
+    #: The stack's high-water mark (painted at reset), bytes.
+    stack_bytes: int
+    #: The image run.
+    elf: str
+
+    def table(self) -> str:
+        """The result as the command line prints it."""
+        ins = self.instructions_per_update
+        same = "yes" if self.sil_equal else f"no: the first differs at sample {self.first_mismatch}"
+        return "\n".join(
+            [
+                f"{self.controller} on {self.target} ({self.firmware} firmware, {self.elf})",
+                f"  updates                   {self.updates} ({self.refused} refused)",
+                f"  equal to the host's f32   {same}",
+                f"  steady-state error        {self.steady_state_error:.3g} m",
+                f"  instructions per update   {ins['mean']:.0f} mean, {ins['max']:.0f} max (a lower bound on cycles)",
+                f"  flash, RAM, stack         {self.flash_bytes} B, {self.ram_bytes} B, {self.stack_bytes} B",
+            ]
+        )
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The fields as a dict (NaN as None, for JSON)."""
+        d = asdict(self)
+        if isinstance(d["steady_state_error"], float) and math.isnan(d["steady_state_error"]):
+            d["steady_state_error"] = None
+        return d
+
+
+def _loop(link: Link, host: Any, expect_kind: int, steps: int) -> Dict[str, Any]:
+    hello = link.hello()
+    if hello.kind != expect_kind or hello.adaptation_len != host.adaptation_len:
+        raise SimulationError(
+            f"the firmware runs controller kind {hello.kind} with {hello.adaptation_len} adaptation values: "
+            f"the scenario's is {KINDS[expect_kind]} ({expect_kind}) with {host.adaptation_len} (a stale image?)"
+        )
+    total = worst = refused = 0
+    first_mismatch = None
+    k = 0
+    while k < steps and not host.done:
+        payload = host.sample()
+        u, status, instructions = link.exchange(payload)
+        want_u, want_status = host.host_update(payload)
+        if first_mismatch is None and (u != want_u or status != want_status):
+            first_mismatch = k
+        refused += status != 0
+        total += instructions
+        worst = max(worst, instructions)
+        host.step(u)
+        k += 1
+    stack, updates = link.bye()
+    if updates != k:
+        raise SimulationError(f"the firmware counted {updates} updates, the host sent {k}")
+    return {
+        "updates": k,
+        "sil_equal": first_mismatch is None,
+        "first_mismatch": first_mismatch,
+        "refused": refused,
+        "instructions_per_update": {"mean": total / k if k else math.nan, "max": float(worst)},
+        "stack_bytes": stack,
+        "language": hello.language,
+    }
+
+
+def pil(
+    scenario: Scenario,
+    *,
+    target: str = "cortex-m4f",
+    firmware: str = "rust",
+    t_end: Optional[float] = None,
+    profile: str = "firmware",
+    cache: Optional[Union[str, Path]] = None,
+    frame_timeout: float = FRAME_TIMEOUT,
+    elf: Optional[Union[str, Path]] = None,
+) -> PilResult:
+    """Runs ``scenario`` with its controller as firmware on ``target`` (``"cortex-m4f"``:
+    QEMU's mps2-an386; ``"cortex-m0plus"``: the thumbv6m image on QEMU's mps2-an385) in QEMU,
+    against its true plant on the host, for ``t_end`` s (default: the scenario's). ``firmware``:
+    ``"rust"`` (the crate ``firmware/``, built by cargo with ``profile`` ``"firmware"``, opt-level
+    "s", or ``"firmware-o3"``) or ``"c"`` (``firmware/c/build.sh``). Images are built into
+    ``cache`` (default ``~/.cache/omnismc/firmware``). A firmware that does not answer a frame
+    within ``frame_timeout`` s, garbage on the link, or a missing QEMU, cargo target or arm
+    toolchain raises :class:`SimulationError` saying which; Ctrl-C stops QEMU. ``elf``: an image
+    built already (by ``firmware/build.sh`` or your own build) to boot instead of building one:
+    it must speak the link protocol with the scenario's controller."""
+    if not isinstance(scenario, Scenario):
+        raise _args.refuse("scenario", scenario, "an omnismc.Scenario (e.g. omnismc.files.load_scenario(path)[0])")
+    target = _args.one_of("target", target, tuple(TARGETS))
+    firmware = _args.one_of("firmware", firmware, FIRMWARES)
+    profile = _args.one_of("profile", profile, PROFILES)
+    frame_timeout = _args.positive("frame_timeout", frame_timeout, 3600.0)
+    if t_end is not None:
+        scenario = scenario.replace(t_end=_args.positive("t_end", t_end))
+    folder = cache_dir(None if cache is None else _args.directory("cache", cache))
+    given = None if elf is None else _args.path("elf", elf)
+    if given is not None and not given.is_file():
+        raise _args.refuse("elf", str(given), "an ELF image that exists (or None: build one)")
+    check_tools(None if given is not None else firmware, target)
+    from ._core import _FirmwareLoop
+
+    host = _FirmwareLoop(scenario)
+    kind = KINDS[host.kind]
+    image = size_of(given) if given is not None else build_image(scenario, target, firmware, kind, profile, folder)
+    spec = TARGETS[target]
+    steps = round(scenario.t_end / scenario.control_period)
+    with Link(image.elf, spec["board"], spec["cpu"], frame_timeout) as link:
+        run = _loop(link, host, host.kind, steps)
+    if run.pop("language") != firmware:
+        raise SimulationError(f"the image {image.elf} is not the {firmware} firmware")
+    return PilResult(
+        target=target,
+        firmware=firmware,
+        controller=kind,
+        steady_state_error=host.steady_state_error,
+        flash_bytes=image.flash_bytes,
+        ram_bytes=image.ram_bytes,
+        elf=str(image.elf),
+        **run,
+    )
