@@ -76,13 +76,13 @@ fn instructions(ticks: u32) -> u32 {
 
 /// The little-endian f32 values of a SAMPLE payload.
 fn values(payload: &[u8; 4 * SAMPLE_VALUES]) -> [f32; SAMPLE_VALUES] {
-    let mut v = [0.0f32; SAMPLE_VALUES];
-    for (slot, b) in v.iter_mut().zip(payload.chunks_exact(4)) {
-        let mut le = [0u8; 4];
-        le.copy_from_slice(b);
-        *slot = f32::from_le_bytes(le);
-    }
-    v
+    let mut words = payload.chunks_exact(4);
+    core::array::from_fn(|_| {
+        words
+            .next()
+            .and_then(|b| b.try_into().ok())
+            .map_or(0.0, f32::from_le_bytes)
+    })
 }
 
 /// The controller's answer to one sample: `(u, status, SysTick ticks of the update)`.
