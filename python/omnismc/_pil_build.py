@@ -11,6 +11,7 @@ import hashlib
 import os
 import shutil
 import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, Optional
@@ -43,20 +44,21 @@ class Image:
     ram_bytes: int
 
 
-def source_dir() -> Path:
-    """The firmware sources: ``$OMNISMC_FIRMWARE_DIR``, else ``firmware/`` of the source tree
-    this package runs from, else ``firmware/`` of the working directory (an installed package
-    run from a checkout)."""
+def source_dir(need: str = "Cargo.toml") -> Path:
+    """The firmware sources (a folder holding ``need``: the Rust crate's ``Cargo.toml`` or the C
+    firmware's ``c/build.sh``): ``$OMNISMC_FIRMWARE_DIR``, else ``firmware/`` of the source tree
+    this package runs from, else ``firmware/`` of the working directory (an installed package run
+    from a checkout)."""
     env = os.environ.get("OMNISMC_FIRMWARE_DIR")
     if env:
         candidates = [Path(env)]
     else:
         candidates = [Path(__file__).resolve().parents[2] / "firmware", Path.cwd() / "firmware"]
     for root in candidates:
-        if (root / "Cargo.toml").is_file():
+        if (root / need).is_file():
             return root
     raise SimulationError(
-        f"the firmware sources are not at {' or '.join(str(c) for c in candidates)} (no Cargo.toml): run from a "
+        f"the firmware sources are not at {' or '.join(str(c) for c in candidates)} (no {need}): run from a "
         "source checkout of omnismc, or set OMNISMC_FIRMWARE_DIR to its firmware/ folder"
     )
 
@@ -146,22 +148,27 @@ def _rust_image(scenario: Any, target: str, kind: str, profile: str, cache: Path
     return out
 
 
-def _c_image(scenario: Any, target: str, kind: str, cache: Path) -> Path:
-    script = source_dir() / "c" / "build.sh"
-    if not script.is_file():
+def _c_image(scenario: Any, target: str, kind: str, profile: str, cache: Path) -> Path:
+    try:
+        script = source_dir("c/build.sh") / "c" / "build.sh"
+    except SimulationError as e:
         raise SimulationError(
-            f"the C firmware's build script {script} is not there: --firmware c needs firmware/c/build.sh "
-            "(TARGET KIND OUT.elf SCENARIO.toml)"
-        )
+            "--firmware c needs the C firmware's build script firmware/c/build.sh "
+            f"(TARGET KIND OUT.elf SCENARIO.toml): {e}"
+        ) from None
     text = scenario.to_toml()
     key = hashlib.sha256(text.encode()).hexdigest()[:16]
     toml = cache / "scenarios" / f"{key}.toml"
     toml.parent.mkdir(parents=True, exist_ok=True)
     toml.write_text(text)
-    out = cache / "images" / f"c-{target}-{key}.elf"
+    out = cache / "images" / f"c-{target}-{profile}-{key}.elf"
     out.parent.mkdir(parents=True, exist_ok=True)
     cmd = ["bash", str(script), target, kind, str(out), str(toml)]
-    _run(cmd, dict(os.environ), script.parent, "the C firmware's build")
+    # build.sh exports the settings with this Python's omnismc, at the profile's opt-level.
+    opt = "3" if profile == "firmware-o3" else "s"
+    env = dict(os.environ, PYTHON=sys.executable, OMNISMC_OPT_LEVEL=opt)
+    env.setdefault("CARGO_TARGET_DIR", str(cache / "target"))
+    _run(cmd, env, script.parent, "the C firmware's build")
     if not out.is_file():
         raise SimulationError(f"firmware/c/build.sh wrote no {out}")
     return out
@@ -173,5 +180,5 @@ def build_image(scenario: Any, target: str, firmware: str, kind: str, profile: s
     if firmware == "rust":
         elf = _rust_image(scenario, target, kind, profile, cache)
     else:
-        elf = _c_image(scenario, target, kind, cache)
+        elf = _c_image(scenario, target, kind, profile, cache)
     return size_of(elf)

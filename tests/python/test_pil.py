@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
 import struct
 import subprocess
 import sys
@@ -36,6 +37,8 @@ import os, socket, struct, sys, time
 path = next(a.split("path=")[1].split(",")[0] for a in sys.argv if a.startswith("socket,"))
 s = socket.socket(socket.AF_UNIX); s.connect(path)
 mode = os.environ["FAKE_QEMU"]
+if "FAKE_QEMU_PID" in os.environ:
+    open(os.environ["FAKE_QEMU_PID"], "w").write(str(os.getpid()))
 if mode == "garbage":
     s.sendall(b"hello world!")
 else:
@@ -86,6 +89,27 @@ def test_a_silent_or_garbled_firmware_is_an_error_within_the_timeout(fake_tools,
     with pytest.raises(omnismc.SimulationError, match=match):
         omnismc.pil(_paper(), elf=fake_tools, t_end=0.01, frame_timeout=1.0)
     assert time.monotonic() - start < 15.0
+
+
+def test_ctrl_c_stops_the_run_and_kills_qemu(fake_tools, monkeypatch, tmp_path):
+    pid_file = tmp_path / "qemu.pid"
+    monkeypatch.setenv("FAKE_QEMU", "silent")
+    monkeypatch.setenv("FAKE_QEMU_PID", str(pid_file))
+    code = (
+        "import omnismc; from omnismc.files import load_scenario; "
+        f"omnismc.pil(load_scenario({str(PAPER)!r})[0], elf={str(fake_tools)!r}, t_end=0.01, frame_timeout=600)"
+    )
+    run = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    pid = int(pid_file.read_text())
+    time.sleep(0.5)
+    run.send_signal(signal.SIGINT)
+    _, err = run.communicate(timeout=30)
+    assert run.returncode != 0 and b"KeyboardInterrupt" in err
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)
 
 
 def test_a_sample_answered_with_a_refusal_is_garbage_named(fake_tools, monkeypatch):
