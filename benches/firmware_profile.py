@@ -26,6 +26,7 @@ from collections import Counter
 from pathlib import Path
 from typing import Dict, List
 
+import omnismc
 from omnismc._core import _FirmwareLoop
 from omnismc._pil_build import KINDS, TARGETS, build_image, cache_dir
 from omnismc._pil_link import Link
@@ -41,6 +42,10 @@ def systick_reads(elf: Path) -> List[int]:
     dis = subprocess.run(
         ["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", str(elf)], capture_output=True, text=True, check=True
     ).stdout
+    words = {
+        int(m.group(1), 16): int(m.group(2), 16)
+        for m in re.finditer(r"^\s*([0-9a-f]+):\s+\.word\s+0x([0-9a-f]+)", dis, re.MULTILINE)
+    }
     reads = []
     regs: Dict[str, int] = {}
     for line in dis.splitlines():
@@ -55,8 +60,8 @@ def systick_reads(elf: Path) -> List[int]:
         elif op.startswith("movt") and imm and dst in regs:
             regs[dst] = (regs[dst] & 0xFFFF) | (int(imm.group(1)) << 16)
         elif op.startswith("ldr") and "[pc" in args:
-            lit = re.search(r"\(([0-9a-f]{8})\)|; 0x([0-9a-f]+)", note)
-            regs[dst] = int(lit.group(1) or lit.group(2), 16) if lit else -1
+            pool = re.search(r"\(([0-9a-f]+) <", note)
+            regs[dst] = words.get(int(pool.group(1), 16), -1) if pool else -1
         else:
             mm = re.match(r"ldr(?:\.w)?$", op)
             base = re.match(r"\w+, \[(\w+)(?:, #(\d+))?\]$", args)
@@ -125,8 +130,17 @@ def main() -> None:
     ap.add_argument("--target", choices=tuple(TARGETS), default="cortex-m4f")
     ap.add_argument("--profile", default="firmware")
     ap.add_argument("--samples", type=int, default=50)
+    ap.add_argument("--controller", help="the paper's scenario with this controller preset, instead of the file's")
+    ap.add_argument(
+        "--heading", type=float, help="start at this heading, rad (libm's sincosf is quicker near 0 than elsewhere)"
+    )
     args = ap.parse_args()
     scenario, _ = load_scenario(args.file)
+    if args.controller:
+        scenario = omnismc.paper_scenario(controller=args.controller)
+    if args.heading is not None:
+        start = list(scenario.initial_state or [0.3, 0.0, 0.0, 0.0, 0.0, 0.0])
+        scenario = scenario.replace(initial_state=[*start[:2], args.heading, *start[3:]])
     host = _FirmwareLoop(scenario)
     image = build_image(scenario, args.target, "rust", KINDS[host.kind], args.profile, cache_dir(None))
     spec = TARGETS[args.target]

@@ -21,7 +21,7 @@ def _subcommands() -> dict:
 
 def test_every_option_has_help_and_every_subcommand_examples() -> None:
     commands = _subcommands()
-    assert set(commands) == {"paper", "robustness", "firmware", "run", "sweep", "tune", "export"} == set(EPILOGS)
+    assert set(commands) == {"paper", "robustness", "firmware", "run", "sweep", "tune", "export", "pil"} == set(EPILOGS)
     for parser in [_parser(), *commands.values()]:
         for action in parser._actions:
             assert action.help and action.help != argparse.SUPPRESS, (parser.prog, action.dest)
