@@ -35,7 +35,9 @@ pub type Mask8 = AutoBoolx8;
 /// A real scalar: `f32` (firmware) or `f64` (analysis), the value of one run.
 ///
 /// Transcendental functions come from `std` or, in a `no_std` build, from `libm` (the crate's
-/// `libm` feature), except the RBF activations' exponential ([`Real::rbf_exp`]).
+/// `libm` feature), except the RBF activations' exponential ([`Real::rbf_exp`]) and the
+/// heading's sine and cosine ([`Real::sin_cos_each`]): for `f64` the crate's own, for `f32`
+/// the `libm` crate's with or without `std` (so that a host's `f32` run equals a firmware's).
 pub trait Scalar:
     RealField + Copy + Real<Scalar = Self, Mask = bool, Wide = f64> + sealed::Sealed
 {
