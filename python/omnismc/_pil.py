@@ -65,7 +65,12 @@ class PilResult:
                 f"{self.controller} on {self.target} ({self.firmware} firmware, {self.elf})",
                 f"  updates                   {self.updates} ({self.refused} refused)",
                 f"  equal to the host's f32   {same}",
-                f"  steady-state error        {self.steady_state_error:.3g} m",
+                "  steady-state error        "
+                + (
+                    "none (the run ends before the metrics' steady-state window)"
+                    if math.isnan(self.steady_state_error)
+                    else f"{self.steady_state_error:.3g} m"
+                ),
                 f"  instructions per update   {ins['mean']:.0f} mean, {ins['max']:.0f} max (a lower bound on cycles)",
                 f"  flash, RAM, stack         {self.flash_bytes} B, {self.ram_bytes} B, {self.stack_bytes} B",
             ]

@@ -387,8 +387,11 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
                 if grows.any() {
                     *keep = !grows;
                     let used = used.get_or_insert(next);
-                    for j in 0..NEURONS {
-                        used[(j, i)] = w[(j, i)].select(grows, used[(j, i)]);
+                    // Net i's column back to its weights (by iterators: no index to check).
+                    if let (Some(u), Some(w)) = (used.data.0.get_mut(i), w.data.0.get(i)) {
+                        for (u, w) in u.iter_mut().zip(w.iter()) {
+                            *u = w.select(grows, *u);
+                        }
                     }
                 }
             }

@@ -173,6 +173,9 @@ def test_the_paper_controller_in_qemu_equals_the_hosts_f32_run(target):
     ins = r.instructions_per_update
     assert 100 < ins["mean"] <= ins["max"] < 200_000
     assert 0 < r.flash_bytes < 64 * 1024 and r.ram_bytes < 1024 and 0 < r.stack_bytes < 32 * 1024
+    # No panic path is left in the image (LTO dropped core::panicking: nothing can reach it).
+    symbols = subprocess.run(["arm-none-eabi-nm", r.elf], capture_output=True, text=True, check=True).stdout
+    assert "panic" not in symbols
 
 
 @needs_qemu
@@ -184,6 +187,16 @@ def test_smc_and_the_normalised_asmc_rbf_equal_the_hosts_run(file, controller):
     scenario = load_scenario(ROOT / "examples/scenarios" / file)[0]
     r = omnismc.pil(scenario, target="cortex-m4f", t_end=100 * scenario.control_period)
     assert r.controller == controller and r.sil_equal and r.updates == 100
+
+
+@needs_qemu
+@pytest.mark.skipif(
+    not (ROOT / "firmware/c/build.sh").is_file(), reason="the C firmware (firmware/c/build.sh) is not in this tree"
+)
+@pytest.mark.parametrize("target", ["cortex-m4f", "cortex-m0plus"])
+def test_the_c_firmware_equals_the_hosts_f32_run_as_the_rust_one_does(target):
+    r = omnismc.pil(_paper(), target=target, firmware="c", t_end=0.02)
+    assert r.firmware == "c" and r.sil_equal and r.updates == 200
 
 
 @needs_qemu
