@@ -84,8 +84,11 @@ class PilResult:
         return d
 
 
-def _loop(link: Link, host: Any, expect_kind: int, steps: int) -> Dict[str, Any]:
+def _loop(link: Link, host: Any, firmware: str, steps: int) -> Dict[str, Any]:
     hello = link.hello()
+    expect_kind = host.kind
+    if hello.language != firmware:
+        raise SimulationError(f"the image says it is the {hello.language} firmware, not the {firmware} one")
     if hello.kind != expect_kind or hello.adaptation_len != host.adaptation_len:
         raise SimulationError(
             f"the firmware runs controller kind {hello.kind} with {hello.adaptation_len} adaptation values: "
@@ -115,7 +118,6 @@ def _loop(link: Link, host: Any, expect_kind: int, steps: int) -> Dict[str, Any]
         "refused": refused,
         "instructions_per_update": {"mean": total / k if k else math.nan, "max": float(worst)},
         "stack_bytes": stack,
-        "language": hello.language,
     }
 
 
@@ -138,8 +140,9 @@ def pil(
     ``cache`` (default ``~/.cache/omnismc/firmware``). A firmware that does not answer a frame
     within ``frame_timeout`` s, garbage on the link, or a missing QEMU, cargo target or arm
     toolchain raises :class:`SimulationError` saying which; Ctrl-C stops QEMU. ``elf``: an image
-    built already (by ``firmware/build.sh`` or your own build) to boot instead of building one:
-    it must speak the link protocol with the scenario's controller."""
+    built already (by cargo in ``firmware/``, ``firmware/c/build.sh`` or a build of your own) to
+    boot instead of building one: it must speak the link protocol with the scenario's
+    controller."""
     if not isinstance(scenario, Scenario):
         raise _args.refuse("scenario", scenario, "an omnismc.Scenario (e.g. omnismc.files.load_scenario(path)[0])")
     target = _args.one_of("target", target, tuple(TARGETS))
@@ -161,9 +164,7 @@ def pil(
     spec = TARGETS[target]
     steps = round(scenario.t_end / scenario.control_period)
     with Link(image.elf, spec["board"], spec["cpu"], frame_timeout) as link:
-        run = _loop(link, host, host.kind, steps)
-    if run.pop("language") != firmware:
-        raise SimulationError(f"the image {image.elf} is not the {firmware} firmware")
+        run = _loop(link, host, firmware, steps)
     return PilResult(
         target=target,
         firmware=firmware,
