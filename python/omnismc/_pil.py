@@ -134,7 +134,7 @@ def pil(
 ) -> PilResult:
     """Runs ``scenario`` with its controller as firmware on ``target`` (``"cortex-m4f"``:
     QEMU's mps2-an386; ``"cortex-m0plus"``: the thumbv6m image on QEMU's mps2-an385) in QEMU,
-    against its true plant on the host, for ``t_end`` s (default: the scenario's). ``firmware``:
+    against its true plant on the host, for its first ``t_end`` s (default: all of it). ``firmware``:
     ``"rust"`` (the crate ``firmware/``, built by cargo with ``profile`` ``"firmware"``, opt-level
     "s", or ``"firmware-o3"``) or ``"c"`` (``firmware/c/build.sh``). Images are built into
     ``cache`` (default ``~/.cache/omnismc/firmware``). A firmware that does not answer a frame
@@ -149,8 +149,10 @@ def pil(
     firmware = _args.one_of("firmware", firmware, FIRMWARES)
     profile = _args.one_of("profile", profile, PROFILES)
     frame_timeout = _args.positive("frame_timeout", frame_timeout, 3600.0)
-    if t_end is not None:
-        scenario = scenario.replace(t_end=_args.positive("t_end", t_end))
+    # A shorter run is the scenario's first t_end seconds, not a scenario with another t_end: its
+    # controller stays the scenario's (input scales "auto" follow the run's length) and so does
+    # the image.
+    horizon = scenario.t_end if t_end is None else _args.positive("t_end", t_end, scenario.t_end)
     folder = cache_dir(None if cache is None else _args.directory("cache", cache))
     given = None if elf is None else _args.path("elf", elf)
     if given is not None and not given.is_file():
@@ -160,9 +162,12 @@ def pil(
 
     host = _FirmwareLoop(scenario)
     kind = KINDS[host.kind]
-    image = size_of(given) if given is not None else build_image(scenario, target, firmware, kind, profile, folder)
+    if given is not None:
+        image = size_of(given)
+    else:
+        image = build_image(scenario, target, firmware, kind, profile, folder)
     spec = TARGETS[target]
-    steps = round(scenario.t_end / scenario.control_period)
+    steps = round(horizon / scenario.control_period)
     with Link(image.elf, spec["board"], spec["cpu"], frame_timeout) as link:
         run = _loop(link, host, firmware, steps)
     return PilResult(

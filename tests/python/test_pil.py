@@ -145,6 +145,7 @@ def test_a_missing_c_build_script_is_named(fake_tools, monkeypatch, tmp_path):
         ({"firmware": "ada"}, "firmware"),
         ({"profile": "debug"}, "profile"),
         ({"t_end": -1.0}, "t_end"),
+        ({"t_end": 10.0}, "t_end"),  # beyond the scenario's 5 s: its controller would differ
         ({"frame_timeout": 0.0}, "frame_timeout"),
         ({"elf": "/no/such/image.elf"}, "elf"),
     ],
