@@ -56,9 +56,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(precision) = Precision::from_name(&mode) {
         let batch = vec![sc; omnismc::lanes::LANES];
         for out in run_lanes(&batch, false, &RunControl::default(), precision)? {
+            let out = out?;
             println!(
-                "steady-state error {:.3e} m",
-                out?.metrics.steady_state_error
+                "steady-state error {:.3e} m, {} steps{}",
+                out.metrics.steady_state_error,
+                out.metrics.samples,
+                out.error
+                    .map_or(String::new(), |e| format!(", stopped: {e}"))
             );
         }
         return Ok(());

@@ -30,13 +30,26 @@ pub struct Plant<T> {
 /// The pose `[x, y, φ]` of a state.
 #[inline(always)]
 pub fn pose<T: Real>(state: &State<T>) -> Vector3<T> {
-    state.fixed_rows::<3>(0).into_owned()
+    // By coordinates: the view's `into_owned` goes through an iterator, which over lanes was
+    // not always inlined into the step loop.
+    Vector3::new(state.x, state.y, state.z)
 }
 
 /// The velocity `[ẋ, ẏ, φ̇]` of a state.
 #[inline(always)]
 pub fn velocity<T: Real>(state: &State<T>) -> Vector3<T> {
-    state.fixed_rows::<3>(3).into_owned()
+    Vector3::new(state.w, state.a, state.b)
+}
+
+/// `x + k·h`, entry by entry (written out: nalgebra's operators over lanes were not always
+/// inlined into the step loop, a call per operation).
+#[inline(always)]
+fn plus_scaled<T: Real>(x: &State<T>, k: &State<T>, h: T) -> State<T> {
+    let mut out = *x;
+    for (o, k) in out.iter_mut().zip(k.iter()) {
+        *o += *k * h;
+    }
+    out
 }
 
 /// The state `[pose, velocity]`.
@@ -235,14 +248,19 @@ impl<T: Real> Plant<T> {
         let (h_t, hh_t) = (T::splat(h), T::splat(hh));
         let h1 = *heading;
         let k1 = self.stage(&h1, x, u, &d(t, x));
-        let x2 = x + k1 * hh_t;
-        let k2 = self.stage(&h1.offset(pose(&k1).z * hh_t), &x2, u, &d(t + hh, &x2));
-        let x3 = x + k2 * hh_t;
-        let k3 = self.stage(&h1.offset(pose(&k2).z * hh_t), &x3, u, &d(t + hh, &x3));
-        let x4 = x + k3 * h_t;
-        let k4 = self.stage(&h1.offset(pose(&k3).z * h_t), &x4, u, &d(t + h, &x4));
+        let x2 = plus_scaled(x, &k1, hh_t);
+        let k2 = self.stage(&h1.offset(k1.z * hh_t), &x2, u, &d(t + hh, &x2));
+        let x3 = plus_scaled(x, &k2, hh_t);
+        let k3 = self.stage(&h1.offset(k2.z * hh_t), &x3, u, &d(t + hh, &x3));
+        let x4 = plus_scaled(x, &k3, h_t);
+        let k4 = self.stage(&h1.offset(k3.z * h_t), &x4, u, &d(t + h, &x4));
         let two: T = lit(2.0);
-        x + (k1 + (k2 + k3) * two + k4) * T::splat(h * lit::<T::Scalar>(1.0 / 6.0))
+        // x + (k1 + (k2 + k3)·2 + k4)·h/6, entry by entry in that order.
+        let mut sum = k1;
+        for (((s, k2), k3), k4) in sum.iter_mut().zip(k2.iter()).zip(k3.iter()).zip(k4.iter()) {
+            *s = *s + (*k2 + *k3) * two + *k4;
+        }
+        plus_scaled(x, &sum, T::splat(h * lit::<T::Scalar>(1.0 / 6.0)))
     }
 
     /// An RK4 stage: the state derivative at `s` (heading `heading`).

@@ -3,7 +3,7 @@
 use nalgebra::{SMatrix, SVector, SimdBool};
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, Real, Scalar};
+use crate::real::{lit, zeros, Real, Scalar};
 
 /// The largest magnitude an output weight may take: far beyond any a working controller
 /// reaches (the paper's start at 0.5, the normalised controller's projection is ±100); a sample
@@ -161,36 +161,35 @@ impl<T: Real, const I: usize, const J: usize> RbfNet<T, I, J> {
     /// exponentials.
     #[inline(always)]
     pub fn activations_each<const K: usize>(&self, x: &SMatrix<T, I, K>) -> SMatrix<T, J, K> {
-        // Built element by element as computed (nalgebra's `from_fn`), not zeroed first and
-        // then overwritten: the zeroing was ~280 instructions an update on a Cortex-M4F. Each
-        // sum starts from input 0's square (0 + d² is d² bit for bit: d² is never −0).
-        SMatrix::from_fn(|j, col| {
-            // Every index is in range (q < I, j < J, col < K): `at`'s zero is never taken.
-            let d = |q: usize| at(x, q, col) - at(&self.by_input, j, q);
-            let first = d(0);
-            let sum = (1..I).fold(first * first, |sum, q| {
-                let d = d(q);
-                sum + d * d
-            });
-            (sum * at(&self.neg_inv_two_width_sq, j, 0)).rbf_exp()
-        })
+        let mut out: SMatrix<T, J, K> = zeros();
+        self.activations_into(x, &mut out);
+        out
     }
 
-    /// [`RbfNet::activations_each`] written into `out`.
+    /// [`RbfNet::activations_each`] written into `out` (where a copy of the result costs).
     #[inline(always)]
     pub fn activations_into<const K: usize>(
         &self,
         x: &SMatrix<T, I, K>,
         out: &mut SMatrix<T, J, K>,
     ) {
-        *out = self.activations_each(x);
+        // Over the storage's arrays (fixed lengths, fully unrolled), not nalgebra's iterators:
+        // over lanes the iterators' bookkeeping kept the loop from vectorising.
+        let by_input = &self.by_input.data.0;
+        let k = &self.neg_inv_two_width_sq.data.0[0];
+        for (h, xk) in out.data.0.iter_mut().zip(x.data.0.iter()) {
+            h.fill(T::zero());
+            for (xq, c) in xk.iter().zip(by_input.iter()) {
+                for (n, cj) in h.iter_mut().zip(c.iter()) {
+                    let d = *xq - *cj;
+                    *n += d * d;
+                }
+            }
+            for (n, k) in h.iter_mut().zip(k.iter()) {
+                *n = (*n * *k).rbf_exp();
+            }
+        }
     }
-}
-
-/// `m[(i, j)]`, or 0 out of range (for indices in range by construction: no panic path).
-#[inline(always)]
-fn at<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>, i: usize, j: usize) -> T {
-    m.get((i, j)).copied().unwrap_or_else(T::zero)
 }
 
 /// Output weights trained by gradient descent with momentum:
@@ -254,9 +253,15 @@ impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
     /// `alpha`, without taking the step: [`MomentumWeights::commit`] takes it.
     #[inline(always)]
     pub fn proposal(&self, delta: &SMatrix<T, J, C>, alpha: T) -> SMatrix<T, J, C> {
-        // Element by element, built as computed (not zeroed first, then overwritten).
-        self.current
-            .zip_zip_map(&self.previous, delta, |w, p, d| w + d + (w - p) * alpha)
+        // Element by element over the arrays (see `RbfNet::activations_each`).
+        let mut next: SMatrix<T, J, C> = zeros();
+        let columns = self.current.data.0.iter().zip(self.previous.data.0.iter());
+        for ((n, d), (w, p)) in next.data.0.iter_mut().zip(delta.data.0.iter()).zip(columns) {
+            for (((n, d), w), p) in n.iter_mut().zip(d.iter()).zip(w.iter()).zip(p.iter()) {
+                *n = *w + *d + (*w - *p) * alpha;
+            }
+        }
+        next
     }
 
     /// Takes the step to `next` (see [`MomentumWeights::proposal`]) for the columns (nets)

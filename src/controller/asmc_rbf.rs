@@ -7,7 +7,7 @@ use crate::error::{Error, Expected};
 use crate::params::RobotParams;
 use crate::plant::{pose, Heading, Plant, State};
 use crate::rbf::{MomentumWeights, RbfNet, MAX_WEIGHT};
-use crate::real::{filled, lit, to_f64, Real, Scalar};
+use crate::real::{filled, lit, to_f64, zeros, Real, Scalar};
 use crate::trajectory::Reference;
 
 mod settings;
@@ -184,17 +184,26 @@ impl<T: Real> AsmcRbf<T> {
         reference: &Reference<T>,
     ) -> SMatrix<T, NET_INPUTS, 3> {
         let (e, de, _) = errors;
-        // Built as computed (nalgebra's `map_with_location`), not zeroed first.
-        self.inv_scale.map_with_location(|i, net, inv| {
-            let row = match i {
-                0 => e,
-                1 => de,
-                2 => &reference.position,
-                3 => &reference.velocity,
-                _ => &reference.acceleration,
-            };
-            row[net] * inv
-        })
+        let rows = [
+            e,
+            de,
+            &reference.position,
+            &reference.velocity,
+            &reference.acceleration,
+        ];
+        let mut x: SMatrix<T, NET_INPUTS, 3> = zeros();
+        for (i, (col, inv)) in x
+            .data
+            .0
+            .iter_mut()
+            .zip(self.inv_scale.data.0.iter())
+            .enumerate()
+        {
+            for ((xk, row), s) in col.iter_mut().zip(rows.iter()).zip(inv.iter()) {
+                *xk = row[i] * *s;
+            }
+        }
+        x
     }
 
     /// The activations of the three nets for this sample, column `i` = `hᵢ`.
@@ -218,7 +227,9 @@ impl<T: Real> AsmcRbf<T> {
         state: &State<T>,
         period: T::Scalar,
     ) -> SMatrix<T, NEURONS, 3> {
-        scale_columns(h, &self.gain(s, state, period))
+        let mut delta = zeros();
+        scale_columns(h, &self.gain(s, state, period), &mut delta);
+        delta
     }
 
     /// Each net's factor of its activations in [`AsmcRbf::gradient`].
@@ -287,11 +298,20 @@ impl<T: Real> AsmcRbf<T> {
 // through nalgebra's iterators or operators: over lanes those were left out of line, and not
 // vectorised.
 
-/// `m · diag(g)`: `m` with column `i` multiplied by `g[i]` (without the 30 products by zero;
-/// built as computed, not zeroed first).
+/// `out = m · diag(g)`: `m` with column `i` multiplied by `g[i]` (without the 30 products by
+/// zero).
 #[inline(always)]
-fn scale_columns<T: Real>(m: &SMatrix<T, NEURONS, 3>, g: &Vector3<T>) -> SMatrix<T, NEURONS, 3> {
-    m.map_with_location(|_, net, v| v * g[net])
+fn scale_columns<T: Real>(
+    m: &SMatrix<T, NEURONS, 3>,
+    g: &Vector3<T>,
+    out: &mut SMatrix<T, NEURONS, 3>,
+) {
+    let [g] = &g.data.0;
+    for ((o, m), g) in out.data.0.iter_mut().zip(m.data.0.iter()).zip(g.iter()) {
+        for (o, m) in o.iter_mut().zip(m.iter()) {
+            *o = *m * *g;
+        }
+    }
 }
 
 /// `delta − m · diag(g)`, in place: column `i` of `delta` less `g[i]` times that of `m`.
@@ -353,11 +373,13 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
             return self.last.held();
         }
         let errors = self.surface.errors(state, reference);
-        let h = self
-            .net
-            .activations_each(&self.net_inputs(&errors, reference));
+        // Written in place (over lanes a copy of a 5 × 3 matrix is a kilobyte).
+        let mut h = zeros();
+        self.net
+            .activations_into(&self.net_inputs(&errors, reference), &mut h);
         let p = T::splat(period);
-        let mut delta = scale_columns(&h, &self.gain(&errors.2, state, period));
+        let mut delta = zeros();
+        scale_columns(&h, &self.gain(&errors.2, state, period), &mut delta);
         self.leak(&mut delta, &errors.2, p);
         let cfg = &self.settings;
         let w = self.weights.current();

@@ -287,7 +287,10 @@ impl<P, C, R, Se> ClosedLoop<P, C, R, Se> {
             }
             let fine = state.advance(&self.plant, t, config.dt, bound);
             if !fine.all() {
-                runs.diverged(k.saturating_add(1), &state.x, fine);
+                // A copy: the loop's state lent to a function not inlined would keep it in
+                // memory, not registers, at every step (measured: +25 % a lane-step).
+                let x = state.x;
+                runs.diverged(k.saturating_add(1), &x, fine);
                 let live = runs.live();
                 if live.none() {
                     break;
