@@ -196,7 +196,8 @@ class Stepper:
     def lost(self) -> bool:
         """Whether this sample's measurement was lost (`sensor_dropout`): `observe()` holds the last."""
     def error(self) -> npt.NDArray[np.float64]:
-        """The true pose error `β − β_d` now, shape (3,)."""
+        """The true pose error `β − β_d` now, shape (3,); the heading's modulo 2π, in (−π, π], as
+        a run's `error` takes it."""
     def builtin(self) -> npt.NDArray[np.float64]:
         """The scenario's own controller's command now (its adaptation advances)."""
     def reference_path(self, times: _ArrayLike) -> npt.NDArray[np.float64]:

@@ -200,10 +200,10 @@ impl Stepper {
         self.inner.lost()
     }
 
-    /// The true pose error `β − β_d` now, shape (3,).
+    /// The true pose error `β − β_d` now, shape (3,); the heading's modulo 2π, in (−π, π], as
+    /// a run's `error` takes it.
     fn error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let (x, r) = (self.inner.state(), self.inner.reference());
-        PyArray1::from_slice(py, (x.fixed_rows::<3>(0) - r.position).as_slice())
+        PyArray1::from_slice(py, self.inner.error().as_slice())
     }
 
     /// The scenario's own controller's command now (its adaptation advances).

@@ -164,6 +164,14 @@ impl Stepper {
         self.valid.reference.sample(self.time())
     }
 
+    /// The true pose error `β − β_d` now (not the measured one), m, m, rad; the heading's
+    /// modulo 2π, in (−π, π], as a run's trace and metrics and the controllers take it.
+    pub fn error(&self) -> Vector3<f64> {
+        let mut e = self.state().fixed_rows::<3>(0) - self.reference().position;
+        e.z = crate::angle::wrap_angle(e.z);
+        e
+    }
+
     /// The input in force (after the actuator limits).
     pub fn input(&self) -> Vector3<f64> {
         self.state.diagnostics.u

@@ -1,0 +1,34 @@
+"""A hostile user's pass on the one closed loop (issue 33): the environment's stepper against
+:func:`omnismc.simulate` where the two could part, the lanes at the edges of the options."""
+
+import numpy as np
+import pytest
+
+import omnismc
+
+SHORT = dict(t_end=0.05, metrics={"steady_state_from": 0.025}, control_period=1e-3, record_every=10)
+
+
+@pytest.mark.parametrize("yaw", [50.0, -7.0, 4.0])
+@pytest.mark.parametrize("heading_wrap", [False, True])
+def test_the_steppers_error_is_the_runs_error_whatever_the_start_heading(yaw, heading_wrap) -> None:
+    # A start whole turns (or more than π) from the reference's heading: the run's error (and
+    # its metrics, and the controllers, and the stepper's own observation) take the heading's
+    # modulo 2π, in (−π, π]; the stepper's error() gave the raw difference, so the
+    # environment's reward counted whole turns as heading error.
+    sc = omnismc.paper_scenario("asmc_rbf_normalized", **SHORT).replace(
+        heading_wrap=heading_wrap, initial_state=[0.3, 0.0, yaw, 0.0, 0.0, 0.0]
+    )
+    run = omnismc.simulate(sc)
+    stepper = omnismc._core.Stepper(sc)
+    for row in range(len(run.t)):
+        e = stepper.error()
+        assert -np.pi < e[2] <= np.pi, (row, e)
+        np.testing.assert_array_equal(e, run.error[row], err_msg=f"row {row}")
+        # The observation's pose error is the measured one: without noise, the true one (to
+        # rounding: a wrapped measurement is wrapped before the reference is taken off).
+        np.testing.assert_allclose(stepper.observe()[:3], e, rtol=0, atol=1e-12, err_msg=f"row {row}")
+        if stepper.done:
+            break
+        stepper.step(stepper.builtin())
+    assert row == len(run.t) - 1
