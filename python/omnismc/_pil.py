@@ -20,7 +20,7 @@ from . import _args
 from ._core import Scenario
 from ._pil_build import FIRMWARES, KINDS, PROFILES, TARGETS, build_image, cache_dir, check_tools, size_of
 from ._pil_link import FRAME_TIMEOUT, Link
-from .errors import SimulationError
+from .errors import ParameterError, SimulationError
 
 
 @dataclass(frozen=True)
@@ -134,7 +134,8 @@ def pil(
 ) -> PilResult:
     """Runs ``scenario`` with its controller as firmware on ``target`` (``"cortex-m4f"``:
     QEMU's mps2-an386; ``"cortex-m0plus"``: the thumbv6m image on QEMU's mps2-an385) in QEMU,
-    against its true plant on the host, for its first ``t_end`` s (default: all of it). ``firmware``:
+    against its true plant on the host, for its first ``t_end`` s (at least one control period;
+    default: all of it). ``firmware``:
     ``"rust"`` (the crate ``firmware/``, built by cargo with ``profile`` ``"firmware"``, opt-level
     "s", or ``"firmware-o3"``) or ``"c"`` (``firmware/c/build.sh``). Images are built into
     ``cache`` (default ``~/.cache/omnismc/firmware``). A firmware that does not answer a frame
@@ -151,8 +152,16 @@ def pil(
     frame_timeout = _args.positive("frame_timeout", frame_timeout, 3600.0)
     # A shorter run is the scenario's first t_end seconds, not a scenario with another t_end: its
     # controller stays the scenario's (input scales "auto" follow the run's length) and so does
-    # the image.
-    horizon = scenario.t_end if t_end is None else _args.positive("t_end", t_end, scenario.t_end)
+    # the image. At least one control period: a run of no sample would compare nothing and
+    # call it equal.
+    period = scenario.control_period
+    horizon = scenario.t_end
+    if t_end is not None:
+        try:
+            horizon = _args.real("t_end", t_end, period, scenario.t_end)
+        except ParameterError:
+            span = f"from the control period ({period:g}) to the scenario's t_end ({scenario.t_end:g})"
+            raise _args.refuse("t_end", t_end, f"a finite number of seconds {span}") from None
     folder = cache_dir(None if cache is None else _args.directory("cache", cache))
     given = None if elf is None else _args.path("elf", elf)
     if given is not None and not given.is_file():
@@ -167,7 +176,7 @@ def pil(
     else:
         image = build_image(scenario, target, firmware, kind, profile, folder)
     spec = TARGETS[target]
-    steps = round(horizon / scenario.control_period)
+    steps = round(horizon / period)
     with Link(image.elf, spec["board"], spec["cpu"], frame_timeout) as link:
         run = _loop(link, host, firmware, steps)
     return PilResult(

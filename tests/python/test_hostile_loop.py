@@ -32,3 +32,14 @@ def test_the_steppers_error_is_the_runs_error_whatever_the_start_heading(yaw, he
             break
         stepper.step(stepper.builtin())
     assert row == len(run.t) - 1
+
+
+@pytest.mark.parametrize("t_end", [1e-300, 4.9e-5, 9.9e-5])
+def test_a_pil_run_shorter_than_one_control_period_is_refused_before_any_work(tmp_path, t_end) -> None:
+    # It ran no sample and reported sil_equal = True: an equality of nothing. Refused before
+    # the tools are looked for or any image built (the cache stays empty).
+    sc = omnismc.paper_scenario("asmc_rbf")
+    with pytest.raises(omnismc.ParameterError, match=r"from the control period \(0\.0001\)") as e:
+        omnismc.pil(sc, t_end=t_end, cache=tmp_path / "cache")
+    assert e.value.field == "t_end"
+    assert not (tmp_path / "cache").exists()
