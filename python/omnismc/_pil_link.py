@@ -157,6 +157,10 @@ class Link:
                 chunk = self._conn.recv(n - len(data))
             except socket.timeout:
                 continue
+            except OSError as e:  # QEMU gone with our bytes unread (killed): the link reset
+                raise SimulationError(
+                    f"the link broke during the firmware's {what}: {e}; QEMU {self._qemu_said()}"
+                ) from None
             if not chunk:
                 raise SimulationError(f"the link closed during the firmware's {what}: QEMU {self._qemu_said()}")
             data += chunk

@@ -1,6 +1,9 @@
 """A hostile user's pass on the one closed loop (issue 33): the environment's stepper against
 :func:`omnismc.simulate` where the two could part, the lanes at the edges of the options."""
 
+import os
+import sys
+
 import numpy as np
 import pytest
 
@@ -43,3 +46,30 @@ def test_a_pil_run_shorter_than_one_control_period_is_refused_before_any_work(tm
         omnismc.pil(sc, t_end=t_end, cache=tmp_path / "cache")
     assert e.value.field == "t_end"
     assert not (tmp_path / "cache").exists()
+
+
+RESET_QEMU = r'''#!/usr/bin/env python3
+"""A fake qemu-system-arm that says HELLO and dies with the host's SAMPLE unread (as a QEMU
+killed mid-run does): the host's read of the OUTPUT meets a reset link."""
+import socket, struct, sys, time
+path = next(a.split("path=")[1].split(",")[0] for a in sys.argv if a.startswith("socket,"))
+s = socket.socket(socket.AF_UNIX); s.connect(path)
+s.sendall(b"OSMC" + struct.pack("<BBBBI", 1, 1, 0, 0, 15))
+time.sleep(0.5)
+'''
+SIZE = "#!/bin/sh\nprintf 'x  :\\nsection size addr\\n.text 2000 1024\\n.bss 8 536870912\\n'\n"
+
+
+def test_a_qemu_killed_mid_run_is_a_simulation_error_not_a_raw_socket_error(tmp_path, monkeypatch) -> None:
+    # It raised ConnectionResetError out of omnismc.pil (the contract: a SimulationError saying
+    # what went wrong).
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    for name, text in (("qemu-system-arm", RESET_QEMU), ("arm-none-eabi-size", SIZE)):
+        (bin_dir / name).write_text(text.replace("/usr/bin/env python3", sys.executable))
+        (bin_dir / name).chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    elf = tmp_path / "image.elf"
+    elf.write_bytes(b"\x7fELF")
+    with pytest.raises(omnismc.SimulationError, match="the link (broke|closed) during the firmware's OUTPUT frame"):
+        omnismc.pil(omnismc.paper_scenario("asmc_rbf"), elf=elf, t_end=0.01, frame_timeout=5.0)
