@@ -121,6 +121,18 @@ def _loop(link: Link, host: Any, firmware: str, steps: int) -> Dict[str, Any]:
     }
 
 
+def _make_cache(folder: Path, given: bool) -> None:
+    """The cache folder made before any build, or refused at ``cache`` saying why (and, for
+    the default folder, where it came from)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        doing = "make the firmware cache folder"
+        if not given:
+            doing += " ($XDG_CACHE_HOME/omnismc/firmware, else ~/.cache/omnismc/firmware; cache= names another)"
+        raise _args.cannot("cache", folder, doing, e, "a folder that can be made") from None
+
+
 def pil(
     scenario: Scenario,
     *,
@@ -167,6 +179,8 @@ def pil(
     if given is not None and not given.is_file():
         raise _args.refuse("elf", str(given), "an ELF image that exists (or None: build one)")
     check_tools(None if given is not None else firmware, target)
+    if given is None:
+        _make_cache(folder, cache is not None)
     from ._core import _FirmwareLoop
 
     host = _FirmwareLoop(scenario)
@@ -174,7 +188,12 @@ def pil(
     if given is not None:
         image = size_of(given)
     else:
-        image = build_image(scenario, target, firmware, kind, profile, folder)
+        try:
+            image = build_image(scenario, target, firmware, kind, profile, folder)
+        except OSError as e:  # e.g. a full disk
+            raise SimulationError(
+                f"the firmware build could not write {e.filename or folder}: {e.strerror or e} (the cache is {folder})"
+            ) from None
     spec = TARGETS[target]
     steps = round(horizon / period)
     with Link(image.elf, spec["board"], spec["cpu"], frame_timeout) as link:

@@ -73,3 +73,30 @@ def test_a_qemu_killed_mid_run_is_a_simulation_error_not_a_raw_socket_error(tmp_
     elf.write_bytes(b"\x7fELF")
     with pytest.raises(omnismc.SimulationError, match="the link (broke|closed) during the firmware's OUTPUT frame"):
         omnismc.pil(omnismc.paper_scenario("asmc_rbf"), elf=elf, t_end=0.01, frame_timeout=5.0)
+
+
+def test_a_cache_folder_that_cannot_be_made_is_refused_naming_cache(tmp_path, monkeypatch) -> None:
+    # Under a file, or from an XDG_CACHE_HOME that is a file: a raw NotADirectoryError.
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    sc = omnismc.paper_scenario("asmc_rbf")
+    with pytest.raises(omnismc.ParameterError, match="cannot make the firmware cache folder") as e:
+        omnismc.pil(sc, t_end=0.01, cache=blocker / "cache")
+    assert e.value.field == "cache"
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    with pytest.raises(omnismc.ParameterError, match="XDG_CACHE_HOME") as e:
+        omnismc.pil(sc, t_end=0.01)
+    assert e.value.field == "cache"
+
+
+def test_a_full_disk_during_the_firmware_build_is_a_simulation_error_naming_the_cache(tmp_path, monkeypatch) -> None:
+    # The C build's first write on a full disk raised a raw OSError (ENOSPC).
+    import omnismc._pil as pil_module
+
+    def full(*args, **kwargs):
+        raise OSError(28, "No space left on device", str(tmp_path / "cache" / "scenarios" / "x.toml"))
+
+    monkeypatch.setattr(pil_module, "check_tools", lambda *a: None)
+    monkeypatch.setattr(pil_module, "build_image", full)
+    with pytest.raises(omnismc.SimulationError, match=r"could not write .*x\.toml: No space left on device"):
+        omnismc.pil(omnismc.paper_scenario("asmc_rbf"), t_end=0.01, cache=tmp_path / "cache")
