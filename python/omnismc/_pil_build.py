@@ -7,14 +7,21 @@ target, the arm toolchain) is a :class:`SimulationError` naming what to install.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import shutil
 import subprocess
 import sys
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Iterator, Optional
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: builds sharing a cache are not serialised
+    fcntl = None  # type: ignore[assignment]
 
 from .errors import SimulationError
 
@@ -143,9 +150,7 @@ def _rust_image(scenario: Any, target: str, kind: str, profile: str, cache: Path
     _run(cmd, env, src, f"cargo build of the {target} firmware")
     built = cache / "target" / triple / profile / "omnismc-firmware"
     out = cache / "images" / f"rust-{target}-{profile}-{key}.elf"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(built, out)
-    return out
+    return _into_place(out, lambda path: shutil.copyfile(built, path))
 
 
 def _c_image(scenario: Any, target: str, kind: str, profile: str, cache: Path) -> Path:
@@ -162,23 +167,52 @@ def _c_image(scenario: Any, target: str, kind: str, profile: str, cache: Path) -
     toml.parent.mkdir(parents=True, exist_ok=True)
     toml.write_text(text)
     out = cache / "images" / f"c-{target}-{profile}-{key}.elf"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    cmd = ["bash", str(script), target, kind, str(out), str(toml)]
     # build.sh exports the settings with this Python's omnismc, at the profile's opt-level.
     opt = "3" if profile == "firmware-o3" else "s"
     env = dict(os.environ, PYTHON=sys.executable, OMNISMC_OPT_LEVEL=opt)
     env.setdefault("CARGO_TARGET_DIR", str(cache / "target"))
-    _run(cmd, env, script.parent, "the C firmware's build")
-    if not out.is_file():
-        raise SimulationError(f"firmware/c/build.sh wrote no {out}")
+
+    def build(path: Path) -> None:
+        path.unlink()  # build.sh writes it: none left when it writes none
+        _run(["bash", str(script), target, kind, str(path), str(toml)], env, script.parent, "the C firmware's build")
+        if not path.is_file():
+            raise SimulationError(f"firmware/c/build.sh wrote no {out}")
+
+    return _into_place(out, build)
+
+
+@contextlib.contextmanager
+def _builds_in_turn(cache: Path) -> Iterator[None]:
+    """Holds the cache's build lock (``cache/build.lock``, across processes): runs sharing a
+    cache build one at a time, since they share cargo's target folder and the C archive."""
+    cache.mkdir(parents=True, exist_ok=True)
+    with open(cache / "build.lock", "a") as lock:
+        if fcntl is not None:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+        yield
+
+
+def _into_place(out: Path, write: Any) -> Path:
+    """``write(path)`` to a fresh file beside ``out``, then renamed to ``out`` at once: a run
+    booting ``out`` meanwhile reads the old image or the new, never half of one."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}-", suffix=".elf")
+    os.close(fd)
+    try:
+        write(Path(name))
+        os.replace(name, out)
+    except BaseException:
+        Path(name).unlink(missing_ok=True)
+        raise
     return out
 
 
 def build_image(scenario: Any, target: str, firmware: str, kind: str, profile: str, cache: Path) -> Image:
     """The image of ``scenario``'s controller for ``target``: built by cargo (Rust) or
-    firmware/c/build.sh (C), or as cached; then sized."""
-    if firmware == "rust":
-        elf = _rust_image(scenario, target, kind, profile, cache)
-    else:
-        elf = _c_image(scenario, target, kind, profile, cache)
+    firmware/c/build.sh (C), or as cached; then sized. Builds sharing ``cache`` take turns."""
+    with _builds_in_turn(cache):
+        if firmware == "rust":
+            elf = _rust_image(scenario, target, kind, profile, cache)
+        else:
+            elf = _c_image(scenario, target, kind, profile, cache)
     return size_of(elf)

@@ -3,12 +3,15 @@
 
 import os
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import omnismc
 
+ROOT = Path(__file__).resolve().parents[2]
 SHORT = dict(t_end=0.05, metrics={"steady_state_from": 0.025}, control_period=1e-3, record_every=10)
 
 
@@ -100,3 +103,49 @@ def test_a_full_disk_during_the_firmware_build_is_a_simulation_error_naming_the_
     monkeypatch.setattr(pil_module, "build_image", full)
     with pytest.raises(omnismc.SimulationError, match=r"could not write .*x\.toml: No space left on device"):
         omnismc.pil(omnismc.paper_scenario("asmc_rbf"), t_end=0.01, cache=tmp_path / "cache")
+
+
+@pytest.mark.parametrize("firmware", ["rust", "c"])
+def test_two_pil_builds_sharing_a_cache_never_overlap_and_leave_whole_images(tmp_path, monkeypatch, firmware) -> None:
+    # Two PIL runs at once with one cache: three C builds of one scenario failed one in three
+    # (one build's arm-none-eabi-size read the image another's gcc was rewriting), and a Rust
+    # run could copy out the image another run's cargo had just rebuilt with its settings.
+    # The builds (a slow fake here) now take turns, and each image appears whole, at once.
+    import threading
+
+    import omnismc._pil_build as build
+
+    monkeypatch.setenv("OMNISMC_FIRMWARE_DIR", str(ROOT / "firmware"))
+    monkeypatch.setattr(build, "_tool", lambda name, install: name)
+    inside = []
+    overlaps = []
+
+    def slow_build(cmd, env, cwd, what):
+        inside.append(1)
+        overlaps.append(len(inside))
+        time.sleep(0.3)
+        target = Path(cmd[4]) if firmware == "c" else None
+        if target is None:
+            triple = cmd[cmd.index("--target") + 1]
+            target = Path(env["CARGO_TARGET_DIR"]) / triple / "firmware" / "omnismc-firmware"
+            target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(Path(env.get("OMNISMC_SETTINGS", cmd[-1])).read_bytes())
+        inside.pop()
+
+    monkeypatch.setattr(build, "_run", slow_build)
+    monkeypatch.setattr(build, "size_of", lambda elf: build.Image(elf=elf, flash_bytes=0, ram_bytes=0))
+    scenarios = [omnismc.paper_scenario("asmc_rbf").replace(surface={"lambda": [5.0 + i] * 3}) for i in range(3)]
+    images = [None] * 3
+
+    def one(i):
+        images[i] = build.build_image(scenarios[i], "cortex-m4f", firmware, "asmc_rbf", "firmware", tmp_path)
+
+    threads = [threading.Thread(target=one, args=(i,)) for i in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert max(overlaps) == 1, overlaps
+    # Each image holds its own scenario's build (here: its settings), not another run's.
+    texts = [img.elf.read_bytes() for img in images]
+    assert len(set(texts)) == 3 and all(texts)
