@@ -41,12 +41,12 @@ pub fn velocity<T: Real>(state: &State<T>) -> Vector3<T> {
     Vector3::new(state.w, state.a, state.b)
 }
 
-/// `x + k·h`, entry by entry (written out: nalgebra's operators over lanes were not always
-/// inlined into the step loop, a call per operation).
+/// `x + k·h`, entry by entry over the state's slice (nalgebra's operators over lanes were not
+/// always inlined into the step loop: a call an operation, measured).
 #[inline(always)]
 fn plus_scaled<T: Real>(x: &State<T>, k: &State<T>, h: T) -> State<T> {
     let mut out = *x;
-    for (o, k) in out.iter_mut().zip(k.iter()) {
+    for (o, k) in out.as_mut_slice().iter_mut().zip(k.as_slice()) {
         *o += *k * h;
     }
     out
@@ -257,7 +257,8 @@ impl<T: Real> Plant<T> {
         let two: T = lit(2.0);
         // x + (k1 + (k2 + k3)·2 + k4)·h/6, entry by entry in that order.
         let mut sum = k1;
-        for (((s, k2), k3), k4) in sum.iter_mut().zip(k2.iter()).zip(k3.iter()).zip(k4.iter()) {
+        let ks = k2.as_slice().iter().zip(k3.as_slice()).zip(k4.as_slice());
+        for (s, ((k2, k3), k4)) in sum.as_mut_slice().iter_mut().zip(ks) {
             *s = *s + (*k2 + *k3) * two + *k4;
         }
         plus_scaled(x, &sum, T::splat(h * lit::<T::Scalar>(1.0 / 6.0)))
