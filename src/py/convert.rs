@@ -93,6 +93,14 @@ fn input_at(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Input>
     if let Some(list) = float_array(obj, path)? {
         return Ok(list);
     }
+    by_protocol(obj, path, depth)
+}
+
+/// [`input_at`] of what is none of the common types: another sequence (a `range`, a user's
+/// `collections.abc.Sequence`) item by item, a numpy scalar or array through `__index__`,
+/// `tolist` or `__float__`; otherwise unsupported, by its repr.
+fn by_protocol(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Input> {
+    let input_at = |obj: &Bound<'_, PyAny>, path: &str| input_at(obj, path, depth + 1);
     // Any other sequence (a `range`, a user's `collections.abc.Sequence`) item by item, but
     // bytes and the like, which are numbers only by accident.
     if obj.is_instance(&sequence_abc(obj.py())?)?
