@@ -26,7 +26,7 @@ use crate::lanes::LANES;
 pub enum IsaSource {
     /// Named by the caller.
     Caller,
-    /// Named by [`ISA_ENV`].
+    /// Named by [`ISA_ENV`](crate::scenario::ISA_ENV).
     Env,
     /// The fastest of this CPU's in the calibration ([`calibration`]).
     Measured,
@@ -42,7 +42,7 @@ pub struct LanesPath {
 }
 
 /// The lanes' instruction set for `precision`: `asked` if given (it must run on this CPU), else
-/// [`ISA_ENV`]'s, else the calibration's fastest. The environment is read at every call; the
+/// [`ISA_ENV`](crate::scenario::ISA_ENV)'s, else the calibration's fastest. The environment is read at every call; the
 /// calibration runs once a process and precision.
 pub fn lanes_path(precision: Precision, asked: Option<Isa>) -> Result<LanesPath, IsaError> {
     if let Some(isa) = asked {

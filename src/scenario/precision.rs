@@ -6,7 +6,7 @@ use super::isa::Isa;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Precision {
     /// Lanes with the single run's `exp` and `sin_cos` (the crate's own, [`crate::exp`] and
-    /// [`crate::trig`], vectorised): every run bit-identical to [`ValidScenario::run`] (the
+    /// [`crate::trig`], vectorised): every run bit-identical to [`ValidScenario::run`](crate::scenario::ValidScenario::run) (the
     /// default).
     #[default]
     Exact,
@@ -16,7 +16,7 @@ pub enum Precision {
     Fast,
     /// Lanes in `f32` (plant, controller and integration; time, reference, noise and metrics
     /// in `f64`), every scenario of the batch (a group of one fills one lane; scenarios the
-    /// lanes cannot run are refused: [`check_precision`]). How far its tracking figures are
+    /// lanes cannot run are refused: [`check_precision`](crate::scenario::check_precision)). How far its tracking figures are
     /// from `f64`'s is measured, not bounded by a percentage: docs/benchmarks.md ("f32
     /// accuracy", `benches/f32_accuracy.py`).
     F32,
@@ -42,13 +42,13 @@ impl Precision {
 }
 
 /// How a batch steps its runs: the lanes' precision and instruction set. A [`Precision`] alone
-/// converts into it (the instruction set then chosen by [`lanes_path`]: `OMNISMC_LANES_ISA`, else
+/// converts into it (the instruction set then chosen by [`lanes_path`](crate::scenario::lanes_path): `OMNISMC_LANES_ISA`, else
 /// the fastest measured on this CPU).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LaneSettings {
     /// The lanes' arithmetic.
     pub precision: Precision,
-    /// The lanes' instruction set (`None`: [`lanes_path`]'s choice). It moves speed only: every
+    /// The lanes' instruction set (`None`: [`lanes_path`](crate::scenario::lanes_path)'s choice). It moves speed only: every
     /// instruction set gives the same bits.
     pub isa: Option<Isa>,
 }
