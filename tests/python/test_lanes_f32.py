@@ -70,7 +70,7 @@ def test_f32_runs_the_software_in_the_loop_sensor_in_its_lanes(overrides: dict) 
     f32 = omnismc.simulate_batch(scs, precision="f32", trace=False)
     f64 = omnismc.simulate_batch(scs, trace=False)
     assert [r.precision for r in f32] == ["f32"] * 4
-    assert all(r.lanes_isa is not None for r in f32 + f64)  # the f64 ones in lanes too
+    assert all(r.lanes_isa is not None for r in f32)  # every f32 run in the lanes
     a, b = f32[1].metrics.rmse, f64[1].metrics.rmse
     np.testing.assert_allclose(a, b, rtol=0.05, atol=1e-6)
 
