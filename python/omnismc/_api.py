@@ -227,8 +227,9 @@ def simulate_batch(
     that an f32 run is the same alone or grouped), and each result's ``precision`` says
     ``"f32"``. Every firmware-realism option and a drifting plant run in the f32 lanes too; a
     scenario whose values do not fit f32, and a Python ``controller`` or ``reference``, are
-    refused with :class:`omnismc.ParameterError` at ``precision`` before any run. Its tracking figures differ from f64's by float rounding, which
-    no percentage bounds where a controller tracks to a few f32 ulps of the position (one ulp is
+    refused with :class:`omnismc.ParameterError` at ``precision`` before any run. Its tracking
+    figures differ from f64's by float rounding, which no percentage bounds where a controller
+    tracks to a few f32 ulps of the position (one ulp is
     3e-8 m on the paper's 0.3 m circle): with a boundary layer (``tanh``, ``saturation``) the
     steady-state error moved by at most 7 ulps, which is +23 % of the nominal SMC's 2.5e-7 m;
     under sign switching (the paper's) the chattering amplifies it, to 16 ulps plus up to 41 % of

@@ -206,13 +206,6 @@ def character(name: str, v: Any, refused: str) -> str:
     raise refuse(name, v, f"a single character, not one of {refused!r}")
 
 
-def one_of(name: str, v: Any, choices: Collection[str]) -> str:
-    """One of the names ``choices`` (a ``str``, exactly as written)."""
-    if isinstance(v, str) and v in choices:
-        return v
-    raise refuse(name, v, "one of " + ", ".join(repr(c) for c in choices))
-
-
 def unmasked(name: str, v: Any) -> Any:
     """Anything but a numpy masked array (``numpy.ma.MaskedArray``), which ``numpy.asarray``
     would read with its mask dropped and the values under it used as data. Every masked array is

@@ -16,7 +16,7 @@ import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Iterator, Optional
+from typing import Any, Dict, Iterator, List, Optional
 
 try:
     import fcntl
@@ -101,7 +101,7 @@ def check_tools(firmware: Optional[str], target: str) -> None:
         _tool("arm-none-eabi-gcc", "the arm cross compiler (apt-get install gcc-arm-none-eabi)")
 
 
-def _run(cmd: list, env: Dict[str, str], cwd: Path, what: str) -> None:
+def _run(cmd: List[str], env: Dict[str, str], cwd: Path, what: str) -> None:
     try:
         done = subprocess.run(
             cmd, cwd=cwd, env=env, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=BUILD_TIMEOUT

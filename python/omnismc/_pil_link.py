@@ -85,7 +85,7 @@ class Link:
         self._path = os.path.join(self._dir.name, "uart.sock")
         self._cmd = qemu_command(elf, board, cpu, self._path, extra)
         self._timeout = frame_timeout
-        self._proc: Optional[subprocess.Popen] = None
+        self._proc: Optional[subprocess.Popen[bytes]] = None
         self._conn: Optional[socket.socket] = None
         self._log = Path(self._dir.name) / "qemu.log"
         self.sent = 0
