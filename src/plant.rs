@@ -256,11 +256,12 @@ impl<T: Real> Plant<T> {
         let k4 = self.stage(&h1.offset(k3.z * h_t), &x4, u, &d(t + h, &x4));
         let two: T = lit(2.0);
         // x + (k1 + (k2 + k3)·2 + k4)·h/6, entry by entry in that order.
-        let mut sum = k1;
-        let ks = k2.as_slice().iter().zip(k3.as_slice()).zip(k4.as_slice());
-        for (s, ((k2, k3), k4)) in sum.as_mut_slice().iter_mut().zip(ks) {
-            *s = *s + (*k2 + *k3) * two + *k4;
-        }
+        // k1 + (k2 + k3)·2 + k4 in that order, two entries at a time (`·1` is exact): a four-way
+        // zip of the slices was vectorised into gathers for f32 lanes on AVX-512
+        // (tests/python/test_no_gathers.py).
+        let one = T::one();
+        let pairs = plus_scaled(&k2, &k3, one);
+        let sum = plus_scaled(&plus_scaled(&k1, &pairs, two), &k4, one);
         plus_scaled(x, &sum, T::splat(h * lit::<T::Scalar>(1.0 / 6.0)))
     }
 

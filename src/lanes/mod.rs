@@ -19,7 +19,10 @@ use crate::real::{to_f64, Real};
 pub const LANES: usize = 8;
 
 /// Run `l`'s vector of a vector of runs side by side (`l` < [`LANES`]).
-#[inline(always)]
+///
+/// Never inlined, as [`lane_into`]: in the vectorised step loop a lane's components of an
+/// `f32` state were loaded with a gather instruction on AVX-512 (tests/python/test_no_gathers.py).
+#[inline(never)]
 pub fn gather<V: Real, const N: usize>(v: &SVector<V, N>, l: usize) -> SVector<V::Scalar, N> {
     v.map(|x| x.extract(l))
 }

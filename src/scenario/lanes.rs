@@ -199,6 +199,19 @@ impl<V: Real<Mask = Mask8, Wide = F64x8>> Runs<V> for LaneRuns<'_> {
     }
 }
 
+/// The lanes' start: each live lane's scenario's, rest for the others. Never inlined: set-up,
+/// once a group; inlined into the vectorised loop its per-lane loads became gathers
+/// (tests/python/test_no_gathers.py).
+#[inline(never)]
+fn starts<T: Scalar>(lanes: &[&ValidScenario], live: &[bool; LANES]) -> State<T::Lanes> {
+    State::<T::Lanes>::from_fn(|c, _| {
+        T::Lanes::from_fn(|l| match (lanes.get(l), live.get(l)) {
+            (Some(s), Some(true)) => lit::<T>(s.start.get(c).copied().unwrap_or(0.0)),
+            _ => T::zero(),
+        })
+    })
+}
+
 /// `group` (1 to [`LANES`] compatible scenarios) stepped together in lanes of `T` with
 /// `controller` (every lane's, in its initial state) through the one closed-loop step
 /// ([`ClosedLoop`]'s), each lane recorded as its own run. Lanes past the group's size, and
@@ -231,12 +244,7 @@ fn step_lanes<T: Scalar, C: Controller<T::Lanes>>(
         });
     }
     let plants: Vec<_> = lanes.iter().map(|s| s.plant).collect();
-    let start = State::<T::Lanes>::from_fn(|c, _| {
-        T::Lanes::from_fn(|l| match (lanes.get(l), live.get(l)) {
-            (Some(s), Some(true)) => lit::<T>(s.start.get(c).copied().unwrap_or(0.0)),
-            _ => T::zero(),
-        })
-    });
+    let start = starts::<T>(lanes, &live);
     let mut closed = ClosedLoop {
         plant: LoopPlant::<T::Lanes>::of(&plants)?,
         controller,

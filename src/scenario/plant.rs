@@ -61,6 +61,9 @@ impl<T: Real> LoopPlant<T> {
     /// The plants of `runs` (1 to [`LANES`] of them, sharing any drift's start and duration; the
     /// lanes past them padded with the first's plant, undisturbed). `None` where a run's plant
     /// does not fit `T` (or there is no run).
+    // Never inlined: set-up, once a group; inlined into the vectorised lane loop its per-lane
+    // loads became gathers (tests/python/test_no_gathers.py).
+    #[inline(never)]
     pub(super) fn of(runs: &[ScenarioPlant]) -> Option<Self> {
         let fits = |p: &Plant<f64>| p.params().cast::<T::Scalar>().is_ok();
         let all = runs.iter().flat_map(|r| r.plants());
@@ -71,6 +74,7 @@ impl<T: Real> LoopPlant<T> {
     }
 
     /// [`LoopPlant::of`] of plants that fit `T` (any other is taken as the default plant).
+    #[inline(never)]
     fn build(runs: &[ScenarioPlant]) -> Self {
         let plant_of = |p: &RobotParams<f64>| -> Plant<T::Scalar> {
             p.cast().map(Plant::new).unwrap_or_default()
