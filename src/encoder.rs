@@ -14,10 +14,12 @@
 use nalgebra::Vector3;
 
 use crate::error::{check, Error, Expected};
-use crate::real::{lit, Scalar};
+use crate::real::{lit, zeros, Real, Scalar};
 
 /// Wheel speed observer for three encoders: `update` takes the three counters once per control
-/// sample and returns the estimated wheel speeds, rad/s.
+/// sample and returns the estimated wheel speeds, rad/s. The filter is written over [`Real`]:
+/// the software-in-the-loop sensor runs it for eight lanes at once on the counts each wheel
+/// moved ([`EncoderObserver::track`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EncoderObserver<T> {
     /// rad per count, `2π / counts_per_rev`.
@@ -26,8 +28,10 @@ pub struct EncoderObserver<T> {
     period: T,
     /// Gains `(g, h/T, 2k/T²)` on the residual (counts).
     gains: (T, T, T),
-    /// Counters at the latest sample, or `None` before the first.
+    /// Counters at the latest sample, or `None` before the first (of [`EncoderObserver::update`]).
     last: Option<[i32; 3]>,
+    /// Whether a sample has been taken (the first only sets the reference counts).
+    started: bool,
     /// Angle estimate minus the latest count, counts.
     angle: Vector3<T>,
     /// Speed estimate, counts/s.
@@ -66,6 +70,7 @@ impl<T: Scalar> EncoderObserver<T> {
             period,
             gains: (g, h / period, lit::<T>(2.0) * k / (period * period)),
             last: None,
+            started: false,
             angle: Vector3::zeros(),
             speed: Vector3::zeros(),
             acceleration: Vector3::zeros(),
@@ -78,17 +83,52 @@ impl<T: Scalar> EncoderObserver<T> {
     /// second starts the speed estimate at the counts' difference over one period (unless
     /// [`Self::start_at`] gave it), as firmware starts a speed estimate.
     pub fn update(&mut self, counts: [i32; 3]) -> Vector3<T> {
-        let Some(last) = self.last else {
-            self.last = Some(counts);
+        let moved = self.last.map_or_else(Vector3::zeros, |last| {
+            Vector3::from_fn(|i, _| {
+                let (now, before) = (counts.get(i), last.get(i));
+                let d = now.zip(before).map_or(0, |(n, b)| n.wrapping_sub(*b));
+                lit::<T>(f64::from(d))
+            })
+        });
+        self.last = Some(counts);
+        self.track(&moved)
+    }
+
+    /// The same observer, in its initial state, for the runs of `U` side by side (eight lanes
+    /// of `T`): every run with these settings.
+    pub fn splat<U: Real<Scalar = T>>(&self) -> EncoderObserver<U> {
+        EncoderObserver {
+            rad_per_count: U::splat(self.rad_per_count),
+            period: U::splat(self.period),
+            gains: (
+                U::splat(self.gains.0),
+                U::splat(self.gains.1),
+                U::splat(self.gains.2),
+            ),
+            last: None,
+            started: false,
+            angle: zeros(),
+            speed: zeros(),
+            acceleration: zeros(),
+            bootstrap: true,
+        }
+    }
+}
+
+impl<T: Real> EncoderObserver<T> {
+    /// One sample given the counts each wheel `moved` since the previous sample (whole numbers;
+    /// ignored at the first sample, which only sets the reference); returns the wheel speeds,
+    /// rad/s. [`EncoderObserver::update`] is this on the counters' differences.
+    #[inline(always)] // into the lanes' loop, with its instruction set
+    pub fn track(&mut self, moved: &Vector3<T>) -> Vector3<T> {
+        if !self.started {
+            self.started = true;
             return self.speed();
-        };
+        }
         let t = self.period;
         if self.bootstrap {
             self.bootstrap = false;
-            for ((now, before), v) in counts.iter().zip(last.iter()).zip(self.speed.iter_mut()) {
-                *v = lit::<T>(f64::from(now.wrapping_sub(*before))) / t;
-            }
-            self.last = Some(counts);
+            self.speed = moved.map(|m| m / t);
             return self.speed();
         }
         let (g, h, k) = self.gains;
@@ -98,8 +138,7 @@ impl<T: Scalar> EncoderObserver<T> {
             .iter_mut()
             .zip(self.speed.iter_mut())
             .zip(self.acceleration.iter_mut());
-        for ((now, before), ((a, v), acc)) in counts.iter().zip(last.iter()).zip(states) {
-            let moved: T = lit(f64::from(now.wrapping_sub(*before)));
+        for (&moved, ((a, v), acc)) in moved.iter().zip(states) {
             let predicted = *a + t * *v + half * t * t * *acc;
             let speed = *v + t * *acc;
             let r = moved - predicted;
@@ -107,7 +146,6 @@ impl<T: Scalar> EncoderObserver<T> {
             *v = speed + h * r;
             *acc += k * r;
         }
-        self.last = Some(counts);
         self.speed()
     }
 
@@ -115,21 +153,22 @@ impl<T: Scalar> EncoderObserver<T> {
     /// sets the reference counts.
     pub fn start_at(&mut self, speeds: &Vector3<T>) {
         self.reset();
-        self.speed = speeds / self.rad_per_count;
+        self.speed = speeds.map(|s| s / self.rad_per_count);
         self.bootstrap = false;
     }
 
     /// The wheel speed estimates, rad/s.
     pub fn speed(&self) -> Vector3<T> {
-        self.speed * self.rad_per_count
+        self.speed.map(|s| s * self.rad_per_count)
     }
 
     /// Back to no sample, estimates zero.
     pub fn reset(&mut self) {
         self.last = None;
-        self.angle = Vector3::zeros();
-        self.speed = Vector3::zeros();
-        self.acceleration = Vector3::zeros();
+        self.started = false;
+        self.angle = zeros();
+        self.speed = zeros();
+        self.acceleration = zeros();
         self.bootstrap = true;
     }
 }

@@ -73,8 +73,11 @@ impl<T: Scalar> PoseNoise<T> {
     }
 }
 
-impl<T: Scalar> Sensor<T> for PoseNoise<T> {
-    fn measure(&mut self, t: T, state: &State<T>) -> State<T> {
+impl<T: Scalar> PoseNoise<T> {
+    /// The offset on the pose `[x, y, φ]` held at time `t` (s): drawn afresh when `t` enters a
+    /// new hold interval.
+    #[inline]
+    pub(crate) fn held_at(&mut self, t: T) -> Vector3<T> {
         // Index of the hold interval containing t (with a little slack for rounding of k·dt).
         let k = (t / self.sample_time + lit(1e-9)).floor();
         let k = to_f64(k).max(0.0) as u64;
@@ -86,6 +89,13 @@ impl<T: Scalar> Sensor<T> for PoseNoise<T> {
                 lit::<T>(z) * sd
             });
         }
-        state_of(&(pose(state) + self.held), &velocity(state))
+        self.held
+    }
+}
+
+impl<T: Scalar> Sensor<T> for PoseNoise<T> {
+    fn measure(&mut self, t: T, state: &State<T>) -> State<T> {
+        let held = self.held_at(t);
+        state_of(&(pose(state) + held), &velocity(state))
     }
 }

@@ -82,6 +82,16 @@ fn rot_z<T: Real>(phi: T) -> Matrix3<T> {
     )
 }
 
+/// `m v`, written out column by column (as nalgebra's product sums): inlined over lanes.
+#[inline(always)]
+fn times<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    let [c0, c1, c2] = m.data.0;
+    Vector3::from_fn(|i, _| {
+        let at = |c: &[T; 3]| c.get(i).copied().unwrap_or_else(T::zero);
+        at(&c0) * v.x + at(&c1) * v.y + at(&c2) * v.z
+    })
+}
+
 impl<T: Real> Plant<T> {
     /// The plant of a (validated) robot.
     pub fn new(params: RobotParams<T>) -> Self {
@@ -183,22 +193,7 @@ impl<T: Real> Plant<T> {
         u: &Vector3<T>,
         d: &Vector3<T>,
     ) -> Vector3<T> {
-        let Coefficients {
-            a1, a2, a3, b1, b2, ..
-        } = self.coeffs;
-        let v = velocity(state);
-        let (vx, vy, w) = (v.x, v.y, v.z);
-        // B(φ) u = R_z(φ) B_b u, written out: B_b u = [−b1(u1 + u2 − 2u3), √3 b1 (u1 − u2), b2 Σu].
-        let two: T = lit(2.0);
-        let s3 = lit::<T>(3.0).simd_sqrt();
-        let fx = -b1 * (u.x + u.y - two * u.z);
-        let fy = s3 * b1 * (u.x - u.y);
-        let (s, c) = (heading.sin, heading.cos);
-        Vector3::new(
-            a1 * vx - a2 * w * vy + c * fx - s * fy + d.x,
-            a1 * vy + a2 * w * vx + s * fx + c * fy + d.y,
-            a3 * w + b2 * (u.x + u.y + u.z) + d.z,
-        )
+        accelerate(&self.coeffs, heading, state, u, d)
     }
 
     /// The state derivative `[ẋ, ẏ, φ̇, ẍ, ÿ, φ̈]`.
@@ -238,46 +233,88 @@ impl<T: Real> Plant<T> {
         heading: &Heading<T>,
         u: &Vector3<T>,
         h: T::Scalar,
-        mut d: F,
+        d: F,
     ) -> State<T>
     where
         F: FnMut(T::Scalar, &State<T>) -> Vector3<T>,
     {
-        let half: T::Scalar = lit(0.5);
-        let hh = h * half;
-        let (h_t, hh_t) = (T::splat(h), T::splat(hh));
-        let h1 = *heading;
-        let k1 = self.stage(&h1, x, u, &d(t, x));
-        let x2 = plus_scaled(x, &k1, hh_t);
-        let k2 = self.stage(&h1.offset(k1.z * hh_t), &x2, u, &d(t + hh, &x2));
-        let x3 = plus_scaled(x, &k2, hh_t);
-        let k3 = self.stage(&h1.offset(k2.z * hh_t), &x3, u, &d(t + hh, &x3));
-        let x4 = plus_scaled(x, &k3, h_t);
-        let k4 = self.stage(&h1.offset(k3.z * h_t), &x4, u, &d(t + h, &x4));
-        let two: T = lit(2.0);
-        // x + (k1 + (k2 + k3)·2 + k4)·h/6, entry by entry in that order.
-        // k1 + (k2 + k3)·2 + k4 in that order, two entries at a time (`·1` is exact): a four-way
-        // zip of the slices was vectorised into gathers for f32 lanes on AVX-512
-        // (tests/python/test_no_gathers.py).
-        let one = T::one();
-        let pairs = plus_scaled(&k2, &k3, one);
-        let sum = plus_scaled(&plus_scaled(&k1, &pairs, two), &k4, one);
-        plus_scaled(x, &sum, T::splat(h * lit::<T::Scalar>(1.0 / 6.0)))
+        let coeffs = self.coeffs;
+        rk4_with(t, x, heading, u, h, |_, _| coeffs, d)
     }
+}
 
-    /// An RK4 stage: the state derivative at `s` (heading `heading`).
-    #[inline(always)]
-    fn stage(
-        &self,
-        heading: &Heading<T>,
-        s: &State<T>,
-        u: &Vector3<T>,
-        d: &Vector3<T>,
-    ) -> State<T> {
-        let a = self.acceleration_at(heading, s, u, d);
+/// The acceleration of eq (19) with the coefficients `coeffs`, at heading `heading` (the
+/// state's φ), input `u` and disturbance `d` (see [`Plant::acceleration`]).
+#[inline(always)]
+fn accelerate<T: Real>(
+    coeffs: &Coefficients<T>,
+    heading: &Heading<T>,
+    state: &State<T>,
+    u: &Vector3<T>,
+    d: &Vector3<T>,
+) -> Vector3<T> {
+    let Coefficients {
+        a1, a2, a3, b1, b2, ..
+    } = *coeffs;
+    let v = velocity(state);
+    let (vx, vy, w) = (v.x, v.y, v.z);
+    // B(φ) u = R_z(φ) B_b u, written out: B_b u = [−b1(u1 + u2 − 2u3), √3 b1 (u1 − u2), b2 Σu].
+    let two: T = lit(2.0);
+    let s3 = lit::<T>(3.0).simd_sqrt();
+    let fx = -b1 * (u.x + u.y - two * u.z);
+    let fy = s3 * b1 * (u.x - u.y);
+    let (s, c) = (heading.sin, heading.cos);
+    Vector3::new(
+        a1 * vx - a2 * w * vy + c * fx - s * fy + d.x,
+        a1 * vy + a2 * w * vx + s * fx + c * fy + d.y,
+        a3 * w + b2 * (u.x + u.y + u.z) + d.z,
+    )
+}
+
+/// One classical RK4 step as [`Plant::rk4_step_from`], with the coefficients of each stage
+/// from `coeffs(stage, time)` (stages 0 to 3, at t, t + h/2 twice and t + h): a plant whose
+/// parameters drift within the step.
+#[inline(always)]
+pub(crate) fn rk4_with<T: Real, C, F>(
+    t: T::Scalar,
+    x: &State<T>,
+    heading: &Heading<T>,
+    u: &Vector3<T>,
+    h: T::Scalar,
+    mut coeffs: C,
+    mut d: F,
+) -> State<T>
+where
+    C: FnMut(usize, T::Scalar) -> Coefficients<T>,
+    F: FnMut(T::Scalar, &State<T>) -> Vector3<T>,
+{
+    let half: T::Scalar = lit(0.5);
+    let hh = h * half;
+    let (h_t, hh_t) = (T::splat(h), T::splat(hh));
+    let h1 = *heading;
+    let mut stage = |i: usize, tt: T::Scalar, heading: &Heading<T>, s: &State<T>| {
+        let a = accelerate(&coeffs(i, tt), heading, s, u, &d(tt, s));
         state_of(&velocity(s), &a)
-    }
+    };
+    let k1 = stage(0, t, &h1, x);
+    let x2 = plus_scaled(x, &k1, hh_t);
+    let k2 = stage(1, t + hh, &h1.offset(k1.z * hh_t), &x2);
+    let x3 = plus_scaled(x, &k2, hh_t);
+    let k3 = stage(2, t + hh, &h1.offset(k2.z * hh_t), &x3);
+    let x4 = plus_scaled(x, &k3, h_t);
+    let k4 = stage(3, t + h, &h1.offset(k3.z * h_t), &x4);
+    let two: T = lit(2.0);
+    // x + (k1 + (k2 + k3)·2 + k4)·h/6, entry by entry in that order.
+    // k1 + (k2 + k3)·2 + k4 in that order, two entries at a time (`·1` is exact): a four-way
+    // zip of the slices was vectorised into gathers for f32 lanes on AVX-512
+    // (tests/python/test_no_gathers.py).
+    let one = T::one();
+    let pairs = plus_scaled(&k2, &k3, one);
+    let sum = plus_scaled(&plus_scaled(&k1, &pairs, two), &k4, one);
+    plus_scaled(x, &sum, T::splat(h * lit::<T::Scalar>(1.0 / 6.0)))
+}
 
+impl<T: Real> Plant<T> {
     /// The plant of run `i` of `f(i)` for every run of `T` (a scalar: `f(0)`): eight true
     /// plants side by side, from their scalar plants.
     pub fn from_fn(f: impl Fn(usize) -> Plant<T::Scalar>) -> Self {
@@ -315,23 +352,28 @@ impl<T: Real> Plant<T> {
 
     /// Wheel angular speeds `w` (rad/s) of eqs (13)–(15): `r w = J [v_x, v_y, φ̇]`, with the body
     /// velocity `v = R(φ)ᵀ [ẋ, ẏ]`.
+    #[inline(always)] // into the lanes' loop, with its instruction set
     pub fn wheel_speeds(&self, state: &State<T>) -> Vector3<T> {
-        let body = rot_z(pose(state).z).transpose() * velocity(state);
-        self.jacobian * body / self.params.wheel_radius()
+        let (s, c) = pose(state).z.sin_cos_each();
+        let v = velocity(state);
+        // Written out (R(φ)'s zeros skipped): over lanes, nalgebra's 3×3 products were not
+        // inlined in the loop, their matrices copied through memory.
+        let body = Vector3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z);
+        times(&self.jacobian, &body) / self.params.wheel_radius()
     }
 
     /// The inverse of [`Plant::wheel_speeds`]: the world velocity `[ẋ, ẏ, φ̇]` at heading `phi`
     /// that gives the wheel speeds `w` (rad/s).
+    #[inline(always)]
     pub fn velocity_from_wheel_speeds(&self, phi: T, w: &Vector3<T>) -> Vector3<T> {
         // J⁻¹ = diag(2/3, 2/3, 1/(3L²)) Jᵀ.
         let l = self.params.wheel_distance();
         let two_thirds: T = lit(2.0 / 3.0);
-        let inv = Matrix3::from_diagonal(&Vector3::new(
-            two_thirds,
-            two_thirds,
-            T::one() / (lit::<T>(3.0) * l * l),
-        )) * self.jacobian.transpose();
-        rot_z(phi) * (inv * w * self.params.wheel_radius())
+        let scale = Vector3::new(two_thirds, two_thirds, T::one() / (lit::<T>(3.0) * l * l));
+        let body =
+            times(&self.jacobian.transpose(), w).component_mul(&scale) * self.params.wheel_radius();
+        let (s, c) = phi.sin_cos_each();
+        Vector3::new(c * body.x - s * body.y, s * body.x + c * body.y, body.z)
     }
 
     /// Kinetic energy of body and wheels, J:

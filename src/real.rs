@@ -47,6 +47,10 @@ pub trait Scalar:
     /// The type's name, `"f64"` or `"f32"` (what a run's outcome says it ran in).
     const NAME: &'static str;
 
+    /// The magnitude from which every value of the type is a whole number: 2⁵² (`f64`), 2²³
+    /// (`f32`).
+    const WHOLE_FROM: f64;
+
     /// [`Real::rbf_exp`] of every element, bit for bit (for `f64` vectorised when every
     /// argument is in [`crate::exp::exp_normal`]'s range).
     #[inline(always)]
@@ -158,6 +162,7 @@ impl Real for f64 {
 impl Scalar for f64 {
     type Lanes = F64x8;
     const NAME: &'static str = "f64";
+    const WHOLE_FROM: f64 = 4_503_599_627_370_496.0;
 
     #[inline(always)]
     fn rbf_exp_each<const L: usize>(x: &mut [Self; L]) {
@@ -217,6 +222,7 @@ impl Real for f32 {
 impl Scalar for f32 {
     type Lanes = F32x8;
     const NAME: &'static str = "f32";
+    const WHOLE_FROM: f64 = 8_388_608.0;
 }
 
 impl Real for F64x8 {
@@ -343,6 +349,30 @@ mod sealed {
     impl Sealed for f64 {}
     impl Sealed for super::F64x8 {}
     impl Sealed for super::F32x8 {}
+}
+
+/// `|x|` rounded to the nearest whole number (ties to even) where `|x|` is below
+/// [`Scalar::WHOLE_FROM`]: adding and taking off that magnitude rounds away the fraction.
+#[inline(always)]
+fn nearest_magnitude<T: Real>(a: T) -> T {
+    let big: T = lit(T::Scalar::WHOLE_FROM);
+    (a + big) - big
+}
+
+/// `x` rounded to the nearest whole number, half-way cases away from zero, run by run: as
+/// `f64::round` (NaN and infinities pass through, −0 stays −0). For lanes in additions and
+/// selects: simba's `simd_round` of lanes cost 2.5 times as many instructions (callgrind, AVX2
+/// path); a single value keeps the instruction set's rounding.
+#[inline(always)]
+pub fn round<T: Real>(x: T) -> T {
+    if T::LANES == 1 {
+        return x.simd_round();
+    }
+    let a = x.simd_abs();
+    let n = nearest_magnitude(a);
+    let n = (n + T::one()).select((a - n).simd_eq(lit(0.5)), n);
+    n.simd_copysign(x)
+        .select(a.simd_lt(lit(T::Scalar::WHOLE_FROM)), x)
 }
 
 /// Converts an `f64` literal into `T`, every run (exact for `f64`, rounded to nearest for

@@ -55,7 +55,8 @@ impl ValidScenario {
             AnyController::AsmcRbf(c) => c.cast::<f32>().is_ok(),
         };
         let plants = self.plant.plants();
-        if !fits || plants.iter().any(|p| p.params().cast::<f32>().is_err()) {
+        let plants_fit = plants.iter().all(|p| p.params().cast::<f32>().is_ok());
+        if !fits || !plants_fit || !self.sensor.fits::<f32>() {
             return Some("its controller or plant holds a value beyond f32's range");
         }
         None

@@ -66,7 +66,6 @@ mod tests {
     use std::vec::Vec;
 
     use super::run_for_cpu;
-    use crate::scenario::sil::ScenarioSensor;
     use crate::scenario::ValidScenario;
     use crate::scenario::{AnyController, AsmcRbfSpec, ControllerSpec, NoiseSpec, Scenario};
     use crate::sim::{ClosedLoop, PerfectSensor, Sample};
@@ -98,16 +97,19 @@ mod tests {
         let mut a = |s: &Sample<'_, f64>| bits(s, &mut fast);
         let mut b = |s: &Sample<'_, f64>| bits(s, &mut plain);
         let (x, c) = (&v.start, &v.config);
-        let (ra, rb) = match (v.sensor.clone(), v.controller) {
-            (ScenarioSensor::Perfect, AnyController::AsmcRbf(k)) => (
+        let sensor = &v.sensor;
+        let sil = sensor.encoders.is_some() || sensor.heading_wrap || sensor.dropout.is_some();
+        assert!(!sil, "not a case of this test");
+        let (ra, rb) = match (sensor.noise.clone(), v.controller) {
+            (None, AnyController::AsmcRbf(k)) => (
                 run_for_cpu(parts!(k), x, c, &mut a),
                 parts!(k).run(x, c, &mut b),
             ),
-            (ScenarioSensor::Perfect, AnyController::Smc(k)) => (
+            (None, AnyController::Smc(k)) => (
                 run_for_cpu(parts!(k), x, c, &mut a),
                 parts!(k).run(x, c, &mut b),
             ),
-            (ScenarioSensor::Noise(n), AnyController::AsmcRbf(k)) => (
+            (Some(n), AnyController::AsmcRbf(k)) => (
                 run_for_cpu(parts!(k).with_sensor(n.clone()), x, c, &mut a),
                 parts!(k).with_sensor(n).run(x, c, &mut b),
             ),

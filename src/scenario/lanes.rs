@@ -12,7 +12,7 @@ use super::isa::Isa;
 use super::plant::LoopPlant;
 use super::record::{RunControl, RunRecorder};
 use super::run::{Outcome, ValidScenario};
-use super::sil::LoopSensor;
+use super::sensing::LoopSensor;
 use super::AnyController;
 use crate::controller::{Controller, Diagnostics};
 use crate::error::Error;
@@ -249,7 +249,7 @@ fn step_lanes<T: Scalar, C: Controller<T::Lanes>>(
         plant: LoopPlant::<T::Lanes>::of(&plants)?,
         controller,
         reference: &first.reference,
-        sensor: LoopSensor::of(&lanes.iter().map(|s| &s.sensor).collect::<Vec<_>>()),
+        sensor: LoopSensor::of(&lanes.iter().map(|s| &s.sensor).collect::<Vec<_>>())?,
     };
     let mut runs = LaneRuns {
         recording: runs.iter().any(|r| r.recorder.traces()),

@@ -52,6 +52,7 @@ mod prepare;
 mod record;
 mod reference;
 mod run;
+mod sensing;
 mod sil;
 mod step;
 mod summary;

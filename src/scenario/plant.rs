@@ -7,8 +7,8 @@ use nalgebra::Vector3;
 
 use super::DisturbanceSpec;
 use crate::lanes::{scatter, LANES};
-use crate::params::RobotParams;
-use crate::plant::{Heading, Plant, State};
+use crate::params::{Coefficients, RobotParams};
+use crate::plant::{rk4_with, Heading, Plant, State};
 use crate::real::{lit, Real};
 use crate::sim::{retime, Dynamics};
 
@@ -183,6 +183,66 @@ impl<T: Real> LoopPlant<T> {
             }
         })
     }
+
+    /// Every run's coefficients at time `t` (s) of drift `d`: the parameters between the
+    /// drift's ends run by run, in `T` (as [`LoopPlant::plant_at`]'s).
+    #[inline(always)]
+    fn coefficients_at(&self, d: &Drift<T>, t: f64) -> Coefficients<T> {
+        if t < d.start {
+            return *self.initial.coefficients();
+        }
+        if t >= d.start + d.duration {
+            return *d.target.coefficients();
+        }
+        d.from
+            .lerp(&d.to, lit((t - d.start) / d.duration))
+            .coefficients()
+    }
+
+    /// One RK4 step within drift `d`: each stage's coefficients at its time (t, t + h/2 for two
+    /// stages, t + h), with the disturbance at the stages' times.
+    #[inline(always)]
+    fn step_drifting(
+        &self,
+        d: &Drift<T>,
+        t: f64,
+        x: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: f64,
+    ) -> State<T> {
+        let half = h * 0.5;
+        let (d0, d1, d2) = (
+            self.disturbance(t),
+            self.disturbance(t + half),
+            self.disturbance(t + h),
+        );
+        let (c0, c1, c2) = (
+            self.coefficients_at(d, t),
+            self.coefficients_at(d, t + half),
+            self.coefficients_at(d, t + h),
+        );
+        let at = |stage: usize| match stage {
+            0 => (c0, d0),
+            1 | 2 => (c1, d1),
+            _ => (c2, d2),
+        };
+        // The stages ask for the disturbance in order.
+        let mut stage = 0usize;
+        let disturbance = |_, _: &State<T>| {
+            stage += 1;
+            at(stage - 1).1
+        };
+        rk4_with(
+            retime(t),
+            x,
+            heading,
+            u,
+            retime(h),
+            |i, _| at(i).0,
+            disturbance,
+        )
+    }
 }
 
 impl LoopPlant<f64> {
@@ -200,15 +260,7 @@ impl<T: Real> Dynamics<T, f64> for LoopPlant<T> {
 
     #[inline]
     fn rk4_step(&self, t: f64, x: &State<T>, u: &Vector3<T>, h: f64) -> State<T> {
-        let heading = || Heading::new(x[2]);
-        match &self.drift {
-            // Parameters change within the step: the generic RK4 on the drifting derivative.
-            Some(d) if t + h > d.start && t < d.start + d.duration => {
-                crate::integrate::rk4_step(|tt, xx| self.derivative(tt, xx, u), t, x, h)
-            }
-            Some(d) if t >= d.start + d.duration => self.step_on(&d.target, t, x, &heading(), u, h),
-            _ => self.step_on(&self.initial, t, x, &heading(), u, h),
-        }
+        self.rk4_step_at(t, x, &Heading::new(x[2]), u, h)
     }
 
     #[inline(always)]
@@ -220,9 +272,13 @@ impl<T: Real> Dynamics<T, f64> for LoopPlant<T> {
         u: &Vector3<T>,
         h: f64,
     ) -> State<T> {
-        if self.drift.is_some() {
-            return self.rk4_step(t, x, u, h);
+        match &self.drift {
+            // Parameters change within the step: each stage's plant at the stage's time.
+            Some(d) if t + h > d.start && t < d.start + d.duration => {
+                self.step_drifting(d, t, x, heading, u, h)
+            }
+            Some(d) if t >= d.start + d.duration => self.step_on(&d.target, t, x, heading, u, h),
+            _ => self.step_on(&self.initial, t, x, heading, u, h),
         }
-        self.step_on(&self.initial, t, x, heading, u, h)
     }
 }

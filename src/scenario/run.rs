@@ -11,7 +11,8 @@ use super::prepare::{
     Feasibility, RunParts,
 };
 use super::record::{RunControl, RunRecorder};
-use super::sil::{with_output_effects, LoopSensor, ScenarioSensor};
+use super::sensing::LoopSensor;
+use super::sil::{with_output_effects, ScenarioSensor};
 use super::trace::{Rows, Trace, COLUMNS, MAX_TRACE_ROWS};
 use super::{controller::AnyController, reference::AnyReference};
 use super::{Input, ParameterError, Scenario};
@@ -340,7 +341,7 @@ impl ValidScenario {
             plant: LoopPlant::alone(&self.plant),
             controller,
             reference,
-            sensor: LoopSensor::of(&[&self.sensor]),
+            sensor: LoopSensor::alone(&self.sensor),
         };
         run_for_cpu(closed, start, &self.config, rec)
     }

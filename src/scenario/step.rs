@@ -9,7 +9,8 @@
 use nalgebra::{SimdBool, Vector3};
 
 use super::plant::LoopPlant;
-use super::sil::{LoopSensor, ScenarioSensor};
+use super::sensing::LoopSensor;
+use super::sil::ScenarioSensor;
 use super::{controller::AnyController, ParameterError, ValidScenario};
 use crate::controller::{Controller, Diagnostics};
 use crate::error::Error;
@@ -25,7 +26,7 @@ pub struct Stepper {
     valid: ValidScenario,
     state: LoopState<f64>,
     plant: LoopPlant<f64>,
-    sensor: LoopSensor,
+    sensor: LoopSensor<f64>,
     actuators: Actuators<f64>,
     sample: u64,
     controller: AnyController,
@@ -63,7 +64,7 @@ impl Stepper {
         let mut s = Self {
             state: LoopState::new(&valid.start),
             plant: LoopPlant::alone(&valid.plant),
-            sensor: LoopSensor::of(&[&sensor]),
+            sensor: LoopSensor::alone(&sensor),
             actuators: Actuators::of(&valid.config),
             sample: 0,
             controller: valid.controller(),

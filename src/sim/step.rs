@@ -13,7 +13,7 @@ use super::{ClosedLoop, Dynamics, Recorder, Sample, Sensor, SimConfig};
 use crate::controller::{within, Controller, Diagnostics};
 use crate::error::Error;
 use crate::plant::{pose, Heading, State};
-use crate::real::{lit, to_f64, Real, Scalar};
+use crate::real::{lit, round, to_f64, Real, Scalar};
 use crate::trajectory::{Reference, Trajectory};
 
 /// What the actuators do to a command, in the loop's values: the rate limit (per control
@@ -57,7 +57,7 @@ impl<T: Real> Actuators<T> {
             u = u.map(|c| c.clamp_to(-max, max));
         }
         if let Some(q) = self.quantum {
-            u = u.map(|c| (c / q).simd_round() * q);
+            u = u.map(|c| round(c / q) * q);
         }
         u
     }
