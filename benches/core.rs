@@ -32,17 +32,17 @@ fn bench_core(c: &mut Criterion) {
     });
     let mut smc = Smc::paper(ModelCompensation::Nominal);
     c.bench_function("smc_update", |b| {
-        b.iter(|| smc.update(0.0, black_box(&x), black_box(&r), 1e-4))
+        b.iter(|| smc.sample(0.0, black_box(&x), black_box(&r), 1e-4))
     });
     let mut asmc = AsmcRbf::<f64>::paper().unwrap();
     c.bench_function("asmc_rbf_update", |b| {
-        b.iter(|| asmc.update(0.0, black_box(&x), black_box(&r), 1e-4))
+        b.iter(|| asmc.sample(0.0, black_box(&x), black_box(&r), 1e-4))
     });
     let mut asmc32 = AsmcRbf::<f32>::paper().unwrap();
     let x32 = x.map(|v| v as f32);
     let r32 = Circle::<f32>::paper().sample(0.123);
     c.bench_function("asmc_rbf_update_f32", |b| {
-        b.iter(|| asmc32.update(0.0, black_box(&x32), black_box(&r32), 1e-4))
+        b.iter(|| asmc32.sample(0.0, black_box(&x32), black_box(&r32), 1e-4))
     });
 }
 

@@ -93,7 +93,7 @@ impl<C: Controller<f32>> Firmware<C> {
             Clock::FloatTime => self.reference.sample(t),
             Clock::Accumulated => self.reference.sample(self.time),
         };
-        let out = self.controller.update(t, &state, &r, self.period);
+        let out = self.controller.sample(t, &state, &r, self.period);
         self.lap.advance();
         self.heading.advance();
         self.time += self.period;
@@ -136,7 +136,9 @@ fn run<C: Controller<f32>>(mut firmware: Firmware<C>, seconds: u32) -> Worst {
         let counts = wheel_angle.map(|a| encoder_count(a, COUNTS));
         let u = firmware.update(pose, [counts.x, counts.y, counts.z]);
         let u = Vector3::new(f64::from(u[0]), f64::from(u[1]), f64::from(u[2]));
-        x = plant.rk4_step(t, &x, &u, dt, |_, _| Vector3::zeros());
+        x = plant.rk4_step(t, &x, &omnismc::Heading::of(&x), &u, dt, |_, _| {
+            Vector3::zeros()
+        });
         let next_speed = plant.wheel_speeds(&x);
         wheel_angle += (wheel_speed + next_speed) * (0.5 * dt);
         wheel_speed = next_speed;

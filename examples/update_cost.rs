@@ -34,7 +34,7 @@ fn run<T: Scalar, C: Controller<T>>(
     let mut sum = T::zero();
     for k in 0..n {
         let (state, reference) = &inputs[(k % inputs.len() as u64) as usize];
-        let out = controller.update(T::zero(), black_box(state), black_box(reference), period);
+        let out = controller.sample(T::zero(), black_box(state), black_box(reference), period);
         sum += black_box(out.u).x;
     }
     sum

@@ -156,15 +156,10 @@ impl<T: Real> Plant<T> {
         self.b_body_inverse * rot_z(phi).transpose()
     }
 
-    /// `B(φ)⁻¹ v` without forming the matrix: `B_b⁻¹ (R_z(φ)ᵀ v)`.
-    #[inline]
-    pub fn solve_input(&self, phi: T, v: &Vector3<T>) -> Vector3<T> {
-        self.solve_input_at(&Heading::new(phi), v)
-    }
-
-    /// As [`Plant::solve_input`], with `sin φ` and `cos φ` supplied.
+    /// `B(φ)⁻¹ v` without forming the matrix: `B_b⁻¹ (R_z(φ)ᵀ v)`, at the heading φ of
+    /// `heading` (its sine and cosine: [`Heading::new`]).
     #[inline(always)]
-    pub fn solve_input_at(&self, heading: &Heading<T>, v: &Vector3<T>) -> Vector3<T> {
+    pub fn solve_input(&self, heading: &Heading<T>, v: &Vector3<T>) -> Vector3<T> {
         let (s, c) = (heading.sin, heading.cos);
         let body = Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z);
         // `B_body⁻¹ · body` summed from column 0 as nalgebra's product sums it, written out:
@@ -174,19 +169,13 @@ impl<T: Real> Plant<T> {
         Vector3::new(row(0), row(1), row(2))
     }
 
-    /// The world-frame acceleration `β̈ = A(φ̇) β̇ + B(φ) u + d`.
+    /// The world-frame acceleration `β̈ = A(φ̇) β̇ + B(φ) u + d`, with `heading` the state's φ
+    /// and its sine and cosine ([`Heading::of`] `state`).
     ///
     /// `u` is the wheel input (units of the drive gain's input), `d` the disturbance
     /// `[D_fx, D_fy, D_fφ]` in m/s², m/s², rad/s².
-    #[inline]
-    pub fn acceleration(&self, state: &State<T>, u: &Vector3<T>, d: &Vector3<T>) -> Vector3<T> {
-        self.acceleration_at(&Heading::new(pose(state).z), state, u, d)
-    }
-
-    /// As [`Plant::acceleration`], with `sin φ` and `cos φ` supplied (`heading` must be the
-    /// state's φ).
     #[inline(always)]
-    pub fn acceleration_at(
+    pub fn acceleration(
         &self,
         heading: &Heading<T>,
         state: &State<T>,
@@ -199,34 +188,18 @@ impl<T: Real> Plant<T> {
     /// The state derivative `[ẋ, ẏ, φ̇, ẍ, ÿ, φ̈]`.
     #[inline]
     pub fn derivative(&self, state: &State<T>, u: &Vector3<T>, d: &Vector3<T>) -> State<T> {
-        let acc = self.acceleration(state, u, d);
+        let acc = self.acceleration(&Heading::of(state), state, u, d);
         state_of(&velocity(state), &acc)
     }
 
     /// One classical RK4 step of length `h` (s) from `(t, x)` with `u` held and the
-    /// disturbance `d(t, x)`. The same arithmetic as [`crate::rk4_step`] on
+    /// disturbance `d(t, x)`, `heading` the heading of `x` with its sine and cosine
+    /// ([`Heading::of`] `x`). The same arithmetic as [`crate::rk4_step`] on
     /// [`Plant::derivative`], except that the stages' `sin φ`, `cos φ` come from the first
     /// stage's by the angle-addition formula ([`Heading::offset`]): one `sin_cos` a step instead
     /// of four, equal to rounding. Time is shared by every run of `T` (a scalar).
-    #[inline]
-    pub fn rk4_step<F>(
-        &self,
-        t: T::Scalar,
-        x: &State<T>,
-        u: &Vector3<T>,
-        h: T::Scalar,
-        d: F,
-    ) -> State<T>
-    where
-        F: FnMut(T::Scalar, &State<T>) -> Vector3<T>,
-    {
-        self.rk4_step_from(t, x, &Heading::new(pose(x).z), u, h, d)
-    }
-
-    /// As [`Plant::rk4_step`], with the heading of `x` and its sine and cosine supplied
-    /// (`heading` must be [`Heading::new`] of `x`'s φ).
     #[inline(always)]
-    pub fn rk4_step_from<F>(
+    pub fn rk4_step<F>(
         &self,
         t: T::Scalar,
         x: &State<T>,
@@ -271,7 +244,7 @@ fn accelerate<T: Real>(
     )
 }
 
-/// One classical RK4 step as [`Plant::rk4_step_from`], with the coefficients of each stage
+/// One classical RK4 step as [`Plant::rk4_step`], with the coefficients of each stage
 /// from `coeffs(stage, time)` (stages 0 to 3, at t, t + h/2 twice and t + h): a plant whose
 /// parameters drift within the step.
 #[inline(always)]
@@ -417,6 +390,12 @@ impl<T: Real> Heading<T> {
         Self { phi, sin, cos }
     }
 
+    /// The heading of `state` (its φ, `state[2]`), with its sine and cosine.
+    #[inline(always)]
+    pub fn of(state: &State<T>) -> Self {
+        Self::new(pose(state).z)
+    }
+
     /// The heading `phi + delta`. For `|delta| ≤ 1e-3` rad (an RK4 stage at any sensible step)
     /// by the addition formula with Taylor series of `sin δ` to δ⁵ and `cos δ` to δ⁶, whose
     /// truncation (≤ δ⁷/5040 ≈ 2e-25) is far below `f64` rounding; otherwise directly (lanes:
@@ -472,7 +451,7 @@ impl<T: Scalar> Plant<T> {
         Ok(core::iter::successors(Some(*x0), move |x| {
             let t = dt * crate::lit::<T>(k as f64);
             k = k.saturating_add(1);
-            Some(self.rk4_step(t, x, &u, dt, |_, _| d))
+            Some(self.rk4_step(t, x, &Heading::of(x), &u, dt, |_, _| d))
         }))
     }
 }

@@ -32,7 +32,7 @@ use std::string::String;
 use nalgebra::Vector3;
 
 use crate::scenario::{Input, ParameterError, RunControl};
-use crate::{Error, Expected, Plant, State};
+use crate::{Error, Expected, Heading, Plant, State};
 
 /// At most this many RK4 steps per sample interval.
 pub const MAX_SUBSTEPS: i64 = 10_000;
@@ -287,7 +287,7 @@ impl CheckedSegments<'_> {
                 let u = Vector3::from_column_slice(u);
                 let h = (t1 - t0) / substeps as f64;
                 for k in 0..substeps {
-                    x = plant.rk4_step(t0 + h * k as f64, &x, &u, h, |_, _| zero);
+                    x = plant.rk4_step(t0 + h * k as f64, &x, &Heading::of(&x), &u, h, |_, _| zero);
                 }
                 put(&x);
             }

@@ -78,7 +78,7 @@ fn glitches_are_refused_and_held<T: Scalar>(huge: &[f64]) {
             let (name, mut c) = controllers::<T>().swap_remove(which);
             for k in 0..20 {
                 let t = 1e-3 * f64::from(k);
-                let d = c.update(lit(t), &measured(t), &circle.sample(lit(t)), period);
+                let d = c.sample(lit(t), &measured(t), &circle.sample(lit(t)), period);
                 assert_eq!(d.status(), Status::Ok, "{name}");
             }
             (name, c)
@@ -87,14 +87,14 @@ fn glitches_are_refused_and_held<T: Scalar>(huge: &[f64]) {
             let (name, mut c) = fresh();
             let (_, mut clean) = fresh();
             let weights = c.adaptation().to_vec();
-            let d = c.update(lit(t), x, r, *p);
+            let d = c.sample(lit(t), x, r, *p);
             let after = c.adaptation().to_vec();
             assert!(d.is_finite(), "{name}, {what}: {d:?}");
             let must_refuse = !p.is_finite() || *p <= T::zero() || !r.velocity.y.is_finite();
             if must_refuse {
                 assert_eq!(d.status(), Status::HeldLast, "{name}, {what}");
             }
-            let next = c.update(lit(t), &good, &circle.sample(lit(t)), period);
+            let next = c.sample(lit(t), &good, &circle.sample(lit(t)), period);
             assert_eq!(next.status(), Status::Ok, "{name}, after {what}");
             assert!(next.is_finite(), "{name}, after {what}");
             if d.status() == Status::HeldLast {
@@ -102,7 +102,7 @@ fn glitches_are_refused_and_held<T: Scalar>(huge: &[f64]) {
                     after, weights,
                     "{name}, {what}: a refused sample changed the weights"
                 );
-                let expected = clean.update(lit(t), &good, &circle.sample(lit(t)), period);
+                let expected = clean.sample(lit(t), &good, &circle.sample(lit(t)), period);
                 assert_eq!(next, expected, "{name}, {what}: the glitch left a trace");
             }
         }
@@ -124,23 +124,23 @@ fn the_issues_glitches_are_refused() {
     let r = Circle::<f64>::paper().sample(0.1);
     let good = State::from([0.29, 0.02, -0.05, 0.1, 1.8, -0.6]);
     let mut asmc = AsmcRbf::<f64>::paper().unwrap();
-    let ok = asmc.update(0.1, &good, &r, 1e-3);
+    let ok = asmc.sample(0.1, &good, &r, 1e-3);
     for v in [1e155, 1e170, 1e200] {
         for i in 3..6 {
             let mut x = good;
             x[i] = v;
-            let d = asmc.update(0.1, &x, &r, 1e-3);
+            let d = asmc.sample(0.1, &x, &r, 1e-3);
             assert_eq!(d.status(), Status::HeldLast, "velocity[{i}] = {v:e}");
             assert_eq!(d.u, ok.u);
             assert!(asmc.adaptation().iter().all(|w| w.is_finite()));
         }
     }
     let mut smc = Smc::<f64>::paper(ModelCompensation::Nominal);
-    let ok = smc.update(0.1, &good, &r, 1e-3);
+    let ok = smc.sample(0.1, &good, &r, 1e-3);
     for i in 0..6 {
         let mut x = good;
         x[i] = 1e308;
-        let d = smc.update(0.1, &x, &r, 1e-3);
+        let d = smc.sample(0.1, &x, &r, 1e-3);
         assert_eq!(d.status(), Status::HeldLast, "state[{i}] = 1e308");
         assert_eq!(d.u, ok.u);
     }
@@ -334,7 +334,7 @@ fn run_loop<T: Scalar>(
             .as_mut()
             .and_then(|rng| glitch(rng, &mut m, extra, as_lost));
         let r = circle.sample(omnismc::lit(t));
-        let d = c.update(omnismc::lit(t), &m, &r, omnismc::lit(1e-3));
+        let d = c.sample(omnismc::lit(t), &m, &r, omnismc::lit(1e-3));
         assert!(d.is_finite(), "sample {k}: {d:?}");
         out.glitches += u32::from(g.is_some());
         out.refused += u32::from(d.status() == Status::HeldLast);
@@ -352,7 +352,9 @@ fn run_loop<T: Scalar>(
         out.outputs.push(u.into());
         for j in 0..10 {
             let tt = t + 1e-4 * f64::from(j);
-            x = plant.rk4_step(tt, &x, &u, 1e-4, |_, _| Vector3::zeros());
+            x = plant.rk4_step(tt, &x, &omnismc::Heading::of(&x), &u, 1e-4, |_, _| {
+                Vector3::zeros()
+            });
         }
         assert!(
             x.iter().all(|v| v.is_finite() && v.abs() < 1e3),
@@ -469,32 +471,32 @@ fn one_finite_glitch_leaves_no_trace_in_the_weights() {
             AsmcRbf::<f64>::paper().unwrap(),
             AsmcRbf::<f64>::paper().unwrap(),
         );
-        a.update(0.0, &good, &r.sample(0.0), 1e-3);
-        clean.update(0.0, &good, &r.sample(0.0), 1e-3);
+        a.sample(0.0, &good, &r.sample(0.0), 1e-3);
+        clean.sample(0.0, &good, &r.sample(0.0), 1e-3);
         assert_eq!(
-            a.update(0.0, &glitch, &r.sample(0.0), 1e-3).status(),
+            a.sample(0.0, &glitch, &r.sample(0.0), 1e-3).status(),
             Status::HeldLast
         );
         for k in 1..1000 {
             let t = 1e-3 * f64::from(k);
             let (da, dc) = (
-                a.update(t, &good, &r.sample(t), 1e-3),
-                clean.update(t, &good, &r.sample(t), 1e-3),
+                a.sample(t, &good, &r.sample(t), 1e-3),
+                clean.sample(t, &good, &r.sample(t), 1e-3),
             );
             assert_eq!(da, dc, "{glitch:?}, sample {k}");
         }
     }
     // An absurd period or reference makes a step of that size: refused too.
     let mut a = AsmcRbf::<f64>::paper().unwrap();
-    a.update(0.0, &good, &r.sample(0.0), 1e-3);
+    a.sample(0.0, &good, &r.sample(0.0), 1e-3);
     let w = a.adaptation().to_vec();
     assert_eq!(
-        a.update(0.0, &good, &r.sample(0.0), 1e100).status(),
+        a.sample(0.0, &good, &r.sample(0.0), 1e100).status(),
         Status::HeldLast
     );
     let mut far = r.sample(0.0);
     far.velocity.x = 1e150;
-    assert_eq!(a.update(0.0, &good, &far, 1e-3).status(), Status::HeldLast);
+    assert_eq!(a.sample(0.0, &good, &far, 1e-3).status(), Status::HeldLast);
     assert_eq!(a.adaptation(), &w[..]);
 }
 

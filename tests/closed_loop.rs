@@ -143,6 +143,7 @@ fn divergence_stops_with_time_and_state() {
             &mut self,
             t: f64,
             _: &State<f64>,
+            _: &omnismc::Heading<f64>,
             _: &omnismc::Reference<f64>,
             _: f64,
         ) -> omnismc::Diagnostics<f64> {

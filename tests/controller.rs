@@ -6,8 +6,8 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 use omnismc::rbf::{MomentumWeights, RbfNet};
 use omnismc::{
-    AsmcRbf, AsmcRbfSettings, Circle, Controller, ModelCompensation, Plant, Reference, RobotParams,
-    SlidingSurface, Smc, State, Switching, Trajectory,
+    AsmcRbf, AsmcRbfSettings, Circle, Controller, Heading, ModelCompensation, Plant, Reference,
+    RobotParams, SlidingSurface, Smc, State, Switching, Trajectory,
 };
 
 fn paper_net() -> RbfNet<f64, 5, 5> {
@@ -171,7 +171,7 @@ fn adaptation_step_lowers_the_lyapunov_rate_as_derived() {
         )
     };
     let f_before = Vector3::from_fn(|i, _| c.weights().current().column(i).dot(&h.column(i)));
-    let out = c.update(0.0, &state, &reference, period);
+    let out = c.sample(0.0, &state, &reference, period);
     let f_after = out.estimate;
     let term_before = -s.dot(&a_hat_v(&f_before));
     let term_after = -s.dot(&a_hat_v(&f_after));
@@ -204,14 +204,14 @@ fn asmc_second_step_carries_momentum() {
     let (state, reference) = active_sample();
     let mut c = AsmcRbf::<f64>::paper().unwrap();
     let period = 1e-2;
-    c.update(0.0, &state, &reference, period);
+    c.sample(0.0, &state, &reference, period);
     let w1 = *c.weights().current();
     let w0 = *c.weights().previous();
     assert!((w1 - w0).norm() > 0.0);
     let errors = c.surface().errors(&state, &reference);
     let h = c.activations(&errors, &reference);
     let delta = c.gradient(&h, &errors.2, &state, period);
-    c.update(period, &state, &reference, period);
+    c.sample(period, &state, &reference, period);
     let w2 = *c.weights().current();
     let momentum = w2 - w1 - delta;
     assert!((momentum - (w1 - w0) * 0.05).norm() < 1e-15);
@@ -227,8 +227,8 @@ fn sliding_law_gives_the_designed_surface_dynamics() {
     let plant = Plant::<f64>::default();
     for compensation in [ModelCompensation::Nominal, ModelCompensation::None] {
         let mut smc = Smc::paper(compensation);
-        let out = smc.update(0.0, &state, &reference, 1e-4);
-        let acc = plant.acceleration(&state, &out.u, &Vector3::zeros());
+        let out = smc.sample(0.0, &state, &reference, 1e-4);
+        let acc = plant.acceleration(&Heading::of(&state), &state, &out.u, &Vector3::zeros());
         let lambda = Vector3::new(25.0, 25.0, 58.0);
         let s_dot = acc - reference.acceleration + lambda.component_mul(&out.error_rate);
         let v = Vector3::new(state[3], state[4], state[5]);
@@ -304,7 +304,7 @@ fn leakage_projection_and_anti_windup() {
     s.learning_rate = Vector3::zeros();
     s.leakage = 2.0;
     let mut c = AsmcRbf::new(RobotParams::table1(), surface, s).unwrap();
-    c.update(0.0, &state, &reference, 0.01);
+    c.sample(0.0, &state, &reference, 0.01);
     let want = SMatrix::<f64, 5, 3>::repeat(0.5 * (1.0 - 2.0 * 0.01));
     assert!((c.weights().current() - want).amax() < 1e-15);
     // Projection: huge learning rate, weights stay in the box.
@@ -313,7 +313,7 @@ fn leakage_projection_and_anti_windup() {
     s.weight_bound = Some(0.75);
     let mut c = AsmcRbf::new(RobotParams::table1(), surface, s).unwrap();
     for k in 0..5 {
-        c.update(k as f64 * 0.01, &state, &reference, 0.01);
+        c.sample(k as f64 * 0.01, &state, &reference, 0.01);
         assert!(c.weights().current().amax() <= 0.75);
     }
     assert!(c.weights().current().amax() == 0.75, "the bound is reached");
@@ -321,12 +321,12 @@ fn leakage_projection_and_anti_windup() {
     let mut s = AsmcRbfSettings::<f64>::paper();
     s.input_limit = Some(1.0);
     let mut c = AsmcRbf::new(RobotParams::table1(), surface, s).unwrap();
-    let out = c.update(0.0, &state, &reference, 0.01);
+    let out = c.sample(0.0, &state, &reference, 0.01);
     assert!(out.u.amax() <= 1.0);
     assert_eq!(*c.weights().current(), SMatrix::<f64, 5, 3>::repeat(0.5));
     // Without the limit the same sample adapts and asks for more than 1.
     let mut free = AsmcRbf::paper().unwrap();
-    let out = free.update(0.0, &state, &reference, 0.01);
+    let out = free.sample(0.0, &state, &reference, 0.01);
     assert!(out.u.amax() > 1.0);
     assert_ne!(*free.weights().current(), SMatrix::<f64, 5, 3>::repeat(0.5));
 }
@@ -375,7 +375,7 @@ fn the_estimates_stay_in_their_physical_range() {
     for k in 0..2000 {
         // Far off the surface, moving: the gradient is large and of one sign.
         let state = State::from([1.3, 0.0, 0.5, 0.5 * (k as f64 * 1e-3).sin(), -1.5, 1.2]);
-        let out = ctl.update(k as f64 * 1e-4, &state, &reference, 1e-4);
+        let out = ctl.sample(k as f64 * 1e-4, &state, &reference, 1e-4);
         assert!(
             out.estimate.x <= 0.0 && out.estimate.x >= 5.0 * c.a1 - 1.0,
             "{}",
@@ -402,7 +402,7 @@ fn e_modification_and_the_adaptation_band_act_as_written() {
     e.e_modification = 2.0;
     let mut ctl = AsmcRbf::new(model, SlidingSurface::paper(), e).unwrap();
     let (_, _, s) = SlidingSurface::<f64>::paper().errors(&state, &reference);
-    ctl.update(0.0, &state, &reference, 1e-3);
+    ctl.sample(0.0, &state, &reference, 1e-3);
     let w = *ctl.weights().current();
     let xy = (s.x * s.x + s.y * s.y).sqrt();
     assert!((w[(0, 0)] - 0.5 * (1.0 - 2.0 * 1e-3 * xy)).abs() < 1e-15);
@@ -414,8 +414,8 @@ fn e_modification_and_the_adaptation_band_act_as_written() {
     banded.adaptation_band = Some(0.1);
     let mut a = AsmcRbf::new(model, SlidingSurface::paper(), plain).unwrap();
     let mut b = AsmcRbf::new(model, SlidingSurface::paper(), banded).unwrap();
-    a.update(0.0, &state, &reference, 1e-3);
-    b.update(0.0, &state, &reference, 1e-3);
+    a.sample(0.0, &state, &reference, 1e-3);
+    b.sample(0.0, &state, &reference, 1e-3);
     let da = a.weights().current() - SMatrix::<f64, 5, 3>::repeat(0.5);
     let db = b.weights().current() - SMatrix::<f64, 5, 3>::repeat(0.5);
     let scale = 0.1 / xy.max(0.1);

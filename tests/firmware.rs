@@ -30,17 +30,17 @@ fn a_non_finite_measurement_holds_the_last_output_and_adapts_nothing() {
         // Before any good sample: zero output, never NaN.
         let mut bad = good;
         bad[4] = f64::NAN;
-        let first = c.update(0.0, &bad, &r, 1e-3);
+        let first = c.sample(0.0, &bad, &r, 1e-3);
         assert_eq!(first.status(), Status::HeldLast);
         assert_eq!(first.u, Vector3::zeros());
-        let ok = c.update(0.0, &good, &r, 1e-3);
+        let ok = c.sample(0.0, &good, &r, 1e-3);
         assert_eq!(ok.status(), Status::Ok);
         let weights = c.adaptation().to_vec();
         for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             for i in 0..6 {
                 let mut bad = good;
                 bad[i] = v;
-                let held = c.update(0.001, &bad, &r, 1e-3);
+                let held = c.sample(0.001, &bad, &r, 1e-3);
                 assert_eq!(held.status(), Status::HeldLast);
                 assert_eq!(held.u, ok.u, "component {i} = {v}");
                 assert_eq!(
@@ -52,9 +52,9 @@ fn a_non_finite_measurement_holds_the_last_output_and_adapts_nothing() {
         }
         let mut bad_ref = r;
         bad_ref.acceleration.x = f64::NAN;
-        assert_eq!(c.update(0.001, &good, &bad_ref, 1e-3).u, ok.u);
+        assert_eq!(c.sample(0.001, &good, &bad_ref, 1e-3).u, ok.u);
         c.reset();
-        assert_eq!(c.update(0.0, &bad, &r, 1e-3).u, Vector3::zeros());
+        assert_eq!(c.sample(0.0, &bad, &r, 1e-3).u, Vector3::zeros());
     }
 }
 
@@ -65,11 +65,11 @@ fn every_controller_clips_its_output() {
     let smc = Smc::paper(ModelCompensation::Nominal);
     let free = {
         let mut c = smc;
-        c.update(0.0, &far, &r, 1e-3).u
+        c.sample(0.0, &far, &r, 1e-3).u
     };
     assert!(free.amax() > 50.0, "the test needs a large input: {free}");
     let mut clipped = smc.with_input_limit(50.0).unwrap();
-    let u = clipped.update(0.0, &far, &r, 1e-3).u;
+    let u = clipped.sample(0.0, &far, &r, 1e-3).u;
     assert!(u.amax() <= 50.0 && u.amax() == 50.0, "{u}");
     assert!(smc.with_input_limit(-1.0).is_err() && smc.with_input_limit(f64::NAN).is_err());
     let settings = AsmcRbfSettings {
@@ -77,7 +77,7 @@ fn every_controller_clips_its_output() {
         ..AsmcRbfSettings::paper()
     };
     let mut a = AsmcRbf::new(RobotParams::table1(), Default::default(), settings).unwrap();
-    assert!(a.update(0.0, &far, &r, 1e-3).u.amax() <= 50.0);
+    assert!(a.sample(0.0, &far, &r, 1e-3).u.amax() <= 50.0);
 }
 
 #[test]

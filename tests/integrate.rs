@@ -96,7 +96,7 @@ fn plant_rk4_step_equals_the_generic_step_to_rounding() {
         // 0.2 s with φ̇ = 3 rad/s exceeds the series' range and takes the direct path.
         let x = State::from([0.3, -0.1, 2.0 + i as f64, 0.5, -1.0, 3.0]);
         let u = Vector3::new(20.0, -5.0, 12.0);
-        let fast = plant.rk4_step(0.7, &x, &u, *h, d);
+        let fast = plant.rk4_step(0.7, &x, &omnismc::Heading::of(&x), &u, *h, d);
         let generic = omnismc::rk4_step(|t, s| plant.derivative(s, &u, &d(t, s)), 0.7, &x, *h);
         assert!(
             (fast - generic).amax() <= 1e-14 * (1.0 + generic.amax()),

@@ -4,7 +4,7 @@
 #![allow(clippy::needless_range_loop)] // axis loops read like the equations
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use omnismc::{Plant, RobotParams, State};
+use omnismc::{Heading, Plant, RobotParams, State};
 use proptest::prelude::*;
 
 /// Body-frame Newton–Euler (eqs 6–11) with the wheel drive (eq 12) and inverse kinematics
@@ -105,7 +105,7 @@ proptest! {
     #[test]
     fn plant_matches_newton_euler(p in params(), s in state(), u in input()) {
         let plant = Plant::new(p);
-        let got = plant.acceleration(&s, &u, &Vector3::zeros());
+        let got = plant.acceleration(&Heading::of(&s), &s, &u, &Vector3::zeros());
         let want = reference_acceleration(&p, &s, &u);
         // Scale: the separate contributions of input and motion, so that a cancellation
         // between them cannot make the bound vacuous or impossible.
@@ -120,7 +120,7 @@ proptest! {
     #[test]
     fn energy_balance_holds(p in params(), s in state(), u in input()) {
         let plant = Plant::new(p);
-        let acc = plant.acceleration(&s, &u, &Vector3::zeros());
+        let acc = plant.acceleration(&Heading::of(&s), &s, &u, &Vector3::zeros());
         // dE/dt by the chain rule, with ẇ from differentiating r w = J R(φ)ᵀ [ẋ, ẏ, φ̇]:
         // d/dt (Rᵀ v) = Rᵀ a + (dRᵀ/dφ) φ̇ v.
         let (sn, cs) = s[2].sin_cos();
@@ -174,7 +174,7 @@ proptest! {
         // B u as a matrix agrees with the plant's written-out product.
         let s = State::from([0.0, 0.0, phi, 0.0, 0.0, 0.0]);
         let u = Vector3::new(1.0, -2.0, 0.5);
-        let acc = plant.acceleration(&s, &u, &Vector3::zeros());
+        let acc = plant.acceleration(&Heading::of(&s), &s, &u, &Vector3::zeros());
         prop_assert!((acc - b * u).norm() <= 1e-13 * (b * u).norm().max(1.0));
     }
 
@@ -183,7 +183,7 @@ proptest! {
         let plant = Plant::new(p);
         let v = Vector3::new(s[3], s[4], s[5]);
         let u = Vector3::zeros();
-        let acc = plant.acceleration(&s, &u, &d);
+        let acc = plant.acceleration(&Heading::of(&s), &s, &u, &d);
         let want = plant.a_matrix(s[5]) * v + d;
         prop_assert!((acc - want).norm() <= 1e-13 * (1.0 + want.norm()));
         let dx = plant.derivative(&s, &u, &d);

@@ -61,7 +61,14 @@ fn by_steps(
         let u = Vector3::new(inputs[3 * i], inputs[3 * i + 1], inputs[3 * i + 2]);
         let h = (times[i + 1] - times[i]) / substeps as f64;
         for k in 0..substeps {
-            x = plant.rk4_step(times[i] + h * k as f64, &x, &u, h, |_, _| Vector3::zeros());
+            x = plant.rk4_step(
+                times[i] + h * k as f64,
+                &x,
+                &omnismc::Heading::of(&x),
+                &u,
+                h,
+                |_, _| Vector3::zeros(),
+            );
         }
         out.extend_from_slice(x.as_slice());
     }

@@ -130,7 +130,7 @@ where
     let Some(c) = slot.get() else {
         return OmnismcStatus::NotInitialised;
     };
-    let d = c.update(T::zero(), &State::from(x), &T::reference(r), period);
+    let d = c.sample(T::zero(), &State::from(x), &T::reference(r), period);
     *out = T::diagnostics_of(&d);
     // A period that is not a finite number > 0 is the caller's mistake, not a sensor's: the
     // sample is refused (the last output held, in `out`) and said so.

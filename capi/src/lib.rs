@@ -48,7 +48,9 @@ mod storage;
 mod types;
 
 use omnismc::nalgebra::Vector3;
-use omnismc::{AsmcRbfSettings, Circle, Plant, RobotParams, SlidingSurface, State, Trajectory};
+use omnismc::{
+    AsmcRbfSettings, Circle, Heading, Plant, RobotParams, SlidingSurface, State, Trajectory,
+};
 
 pub use controllers::*;
 use convert::{refused, robot, settings_of, CScalar};
@@ -286,9 +288,9 @@ pub unsafe extern "C" fn omnismc_plant_rk4_step(
     if !(h.is_finite() && all_finite(&x) && all_finite(&u) && all_finite(&d)) {
         return OmnismcStatus::InvalidParameter;
     }
-    let d = Vector3::from(d);
+    let (d, x) = (Vector3::from(d), State::from(x));
     let next: [f64; 6] = plant
-        .rk4_step(0.0, &State::from(x), &Vector3::from(u), h, |_, _| d)
+        .rk4_step(0.0, &x, &Heading::of(&x), &Vector3::from(u), h, |_, _| d)
         .into();
     if !all_finite(&next) {
         return OmnismcStatus::InvalidParameter;

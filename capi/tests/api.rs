@@ -66,13 +66,13 @@ fn controllers_match_the_rust_ones_sample_by_sample() {
         unsafe { omnismc_asmc_rbf_update(&mut *asmc, x.as_ptr(), &reference(t), 1e-3, &mut *d) };
         assert_eq!(
             d.u,
-            <[f64; 3]>::from(rust_asmc.update(t, &State::from(x), &r, 1e-3).u)
+            <[f64; 3]>::from(rust_asmc.sample(t, &State::from(x), &r, 1e-3).u)
         );
         // SAFETY: valid pointers.
         unsafe { omnismc_smc_update(&mut *smc, x.as_ptr(), &reference(t), 1e-3, &mut *d) };
         assert_eq!(
             d.u,
-            <[f64; 3]>::from(rust_smc.update(t, &State::from(x), &r, 1e-3).u)
+            <[f64; 3]>::from(rust_smc.sample(t, &State::from(x), &r, 1e-3).u)
         );
     }
     let mut w = [0.0; 15];
@@ -258,13 +258,13 @@ fn float_controllers_match_the_rust_f32_ones() {
         unsafe { omnismc_asmc_rbf_f32_update(&mut *asmc, x.as_ptr(), &r, 1e-3, &mut *d) };
         assert_eq!(
             d.u,
-            <[f32; 3]>::from(rust_asmc.update(0.0, &State::from(x), &rr, 1e-3).u)
+            <[f32; 3]>::from(rust_asmc.sample(0.0, &State::from(x), &rr, 1e-3).u)
         );
         // SAFETY: valid pointers.
         unsafe { omnismc_smc_f32_update(&mut *smc, x.as_ptr(), &r, 1e-3, &mut *d) };
         assert_eq!(
             d.u,
-            <[f32; 3]>::from(rust_smc.update(0.0, &State::from(x), &rr, 1e-3).u)
+            <[f32; 3]>::from(rust_smc.sample(0.0, &State::from(x), &rr, 1e-3).u)
         );
     }
     let mut w = [0.0f32; 15];

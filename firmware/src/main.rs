@@ -105,7 +105,7 @@ fn update<C: Controller<f32>>(
     compiler_fence(Ordering::SeqCst);
     let start = SYST::get_current();
     compiler_fence(Ordering::SeqCst);
-    let d = black_box(c.update(t, &state, &reference, period));
+    let d = black_box(c.sample(t, &state, &reference, period));
     compiler_fence(Ordering::SeqCst);
     let end = SYST::get_current();
     compiler_fence(Ordering::SeqCst);

@@ -41,14 +41,19 @@ fuzz_target!(|inp: Input| {
     // Physical magnitudes (parameters within 1e-6..1e6 of SI, inputs within 1e6) give a finite
     // derivative; beyond that, overflow to ±inf is the honest answer.
     let physical = p.iter().all(|v| (1e-6..=1e6).contains(v))
-        && inp.state.iter().chain(&inp.u).chain(&inp.d).all(|v| v.abs() <= 1e6);
+        && inp
+            .state
+            .iter()
+            .chain(&inp.u)
+            .chain(&inp.d)
+            .all(|v| v.abs() <= 1e6);
     if physical {
         assert!(dx.iter().all(|v| v.is_finite()), "derivative {dx} at {x}");
     }
-    let _ = plant.rk4_step(0.0, &x, &u, inp.h, |_, _| d);
+    let _ = plant.rk4_step(0.0, &x, &Heading::of(&x), &u, inp.h, |_, _| d);
     let _ = plant.wheel_speeds(&x);
     let _ = plant.kinetic_energy(&x);
-    let _ = plant.solve_input(inp.state[2], &u);
+    let _ = plant.solve_input(&Heading::new(inp.state[2]), &u);
     let _ = Heading::new(inp.state[2]).offset(inp.delta);
 
     let r = &inp.reference;
@@ -69,7 +74,7 @@ fuzz_target!(|inp: Input| {
     };
     for compensation in [ModelCompensation::Nominal, ModelCompensation::None] {
         if let Ok(mut smc) = Smc::new(params, surface, compensation) {
-            let _ = smc.update(0.0, &x, &reference, inp.period);
+            let _ = smc.sample(0.0, &x, &reference, inp.period);
         }
     }
     let mut settings = AsmcRbfSettings::paper();
@@ -78,23 +83,28 @@ fuzz_target!(|inp: Input| {
     settings.widths = inp.widths.into();
     if let Ok(mut asmc) = AsmcRbf::new(params, surface, settings) {
         for k in 0..3 {
-            let _ = asmc.update(k as f64 * inp.period, &x, &reference, inp.period);
+            let _ = asmc.sample(k as f64 * inp.period, &x, &reference, inp.period);
         }
         asmc.reset();
     }
     if inp.f32_too {
         let plant32 = Plant::<f32>::default();
         let x32 = x.map(|v| v as f32);
-        let _ = plant32.rk4_step(0.0, &x32, &u.map(|v| v as f32), inp.h as f32, |_, _| {
-            Vector3::zeros()
-        });
+        let _ = plant32.rk4_step(
+            0.0,
+            &x32,
+            &Heading::of(&x32),
+            &u.map(|v| v as f32),
+            inp.h as f32,
+            |_, _| Vector3::zeros(),
+        );
         if let Ok(mut asmc) = AsmcRbf::<f32>::paper() {
             let r32 = Reference {
                 position: reference.position.map(|v| v as f32),
                 velocity: reference.velocity.map(|v| v as f32),
                 acceleration: reference.acceleration.map(|v| v as f32),
             };
-            let _ = asmc.update(0.0, &x32, &r32, inp.period as f32);
+            let _ = asmc.sample(0.0, &x32, &r32, inp.period as f32);
         }
     }
 });

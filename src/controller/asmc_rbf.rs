@@ -5,7 +5,7 @@ use nalgebra::{SMatrix, SimdBool, SimdValue, Vector3};
 use super::{Controller, Diagnostics, Errors, SlidingSurface};
 use crate::error::{Error, Expected};
 use crate::params::RobotParams;
-use crate::plant::{pose, Heading, Plant, State};
+use crate::plant::{Heading, Plant, State};
 use crate::rbf::{MomentumWeights, RbfNet, MAX_WEIGHT};
 use crate::real::{filled, lit, to_f64, zeros, Real, Scalar};
 use crate::trajectory::Reference;
@@ -269,7 +269,7 @@ impl<T: Real> AsmcRbf<T> {
             estimate = estimate.zip_zip_map(low, high, |f, lo, hi| f.clamp_to(lo, hi));
         }
         self.surface
-            .control_at(&self.model, state, heading, reference, errors, estimate)
+            .control(&self.model, state, heading, reference, errors, estimate)
     }
 
     /// The leakage terms of this sample's step: σ-modification `−σ T W` and e-modification
@@ -344,23 +344,12 @@ fn estimate_of<T: Real>(w: &SMatrix<T, NEURONS, 3>, h: &SMatrix<T, NEURONS, 3>) 
 }
 
 impl<T: Real> Controller<T> for AsmcRbf<T> {
-    #[inline]
-    fn update(
-        &mut self,
-        t: T::Scalar,
-        state: &State<T>,
-        reference: &Reference<T>,
-        p: T::Scalar,
-    ) -> Diagnostics<T> {
-        self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
-    }
-
     /// Run by run: a run's sample is refused (its output held, its weights kept) when its
     /// inputs are not usable, or its output, errors, sliding variable or estimate are not
     /// finite, or its new weights are not plausible; a net's step is discarded when it takes
     /// its estimate further out of range, and every net's when the run's input saturates.
     #[inline(always)]
-    fn update_at(
+    fn update(
         &mut self,
         _t: T::Scalar,
         state: &State<T>,

@@ -221,36 +221,38 @@ impl<T: Real> Default for Diagnostics<T> {
 /// `T` is one value per run: one run (a [`Scalar`]) or several side by side (lanes), which a
 /// controller written once over [`Real`] serves alike.
 pub trait Controller<T: Real> {
-    /// One control sample at time `t` (s), from the measured `state`, the `reference` sample at
-    /// `t` and the sample period `period` (s, the time until the next call). Returns the input to
-    /// hold until then, with the signals behind it. The built-in controllers refuse a sample
-    /// whose inputs are not usable ([`Diagnostics::usable`]) or whose computed output, errors,
-    /// sliding variable or new adaptation state are not finite or plausible: they then hold
-    /// their last output and keep their state ([`Status::HeldLast`]), so that one glitched
-    /// sample never disables them. Time and period are shared by the runs.
+    /// One control sample at time `t` (s), from the measured `state` and its heading
+    /// (`heading` is [`Heading::new`] of `state`'s φ: the closed loop computes it once a sample
+    /// for the controller and, when it measures the true state, the plant), the `reference`
+    /// sample at `t` and the sample period `period` (s, the time until the next call). Returns
+    /// the input to hold until then, with the signals behind it. The built-in controllers
+    /// refuse a sample whose inputs are not usable ([`Diagnostics::usable`]) or whose computed
+    /// output, errors, sliding variable or new adaptation state are not finite or plausible:
+    /// they then hold their last output and keep their state ([`Status::HeldLast`]), so that one
+    /// glitched sample never disables them. Time and period are shared by the runs.
+    ///
+    /// The one method a controller implements; called by hand, [`Controller::sample`] computes
+    /// the heading.
     fn update(
-        &mut self,
-        t: T::Scalar,
-        state: &State<T>,
-        reference: &Reference<T>,
-        period: T::Scalar,
-    ) -> Diagnostics<T>;
-
-    /// As [`Controller::update`], with the measured heading's sine and cosine supplied
-    /// (`heading` is [`Heading::new`] of `state`'s φ): the closed loop computes them once a
-    /// sample for the controller and, when it measures the true state, the plant. The default
-    /// ignores them.
-    #[inline]
-    fn update_at(
         &mut self,
         t: T::Scalar,
         state: &State<T>,
         heading: &Heading<T>,
         reference: &Reference<T>,
         period: T::Scalar,
+    ) -> Diagnostics<T>;
+
+    /// [`Controller::update`] with the heading computed from `state` ([`Heading::of`]): a
+    /// controller called by hand (firmware, a test, a notebook). Not meant to be overridden.
+    #[inline]
+    fn sample(
+        &mut self,
+        t: T::Scalar,
+        state: &State<T>,
+        reference: &Reference<T>,
+        period: T::Scalar,
     ) -> Diagnostics<T> {
-        let _ = heading;
-        self.update(t, state, reference, period)
+        self.update(t, state, &Heading::of(state), reference, period)
     }
 
     /// Back to the state at construction (adaptation history cleared).
@@ -268,20 +270,11 @@ impl<T: Real, C: Controller<T> + ?Sized> Controller<T> for &mut C {
         &mut self,
         t: T::Scalar,
         s: &State<T>,
-        r: &Reference<T>,
-        p: T::Scalar,
-    ) -> Diagnostics<T> {
-        (**self).update(t, s, r, p)
-    }
-    fn update_at(
-        &mut self,
-        t: T::Scalar,
-        s: &State<T>,
         h: &Heading<T>,
         r: &Reference<T>,
         p: T::Scalar,
     ) -> Diagnostics<T> {
-        (**self).update_at(t, s, h, r, p)
+        (**self).update(t, s, h, r, p)
     }
     fn reset(&mut self) {
         (**self).reset()
@@ -454,25 +447,10 @@ impl<T: Real> SlidingSurface<T> {
     }
 
     /// The control law `u = B(φ)⁻¹ (β̈_d − Λ ė − Â β̇ − η ⊙ sw(S))`, with `B` from `model`,
-    /// `(e, ė, S)` from [`SlidingSurface::errors`] and `Â` built from `estimate = [f1, f2, f3]`
-    /// and the measured yaw rate.
-    #[inline]
-    pub fn control(
-        &self,
-        model: &Plant<T>,
-        state: &State<T>,
-        reference: &Reference<T>,
-        errors: &Errors<T>,
-        estimate: Vector3<T>,
-    ) -> Diagnostics<T> {
-        let heading = Heading::new(crate::plant::pose(state).z);
-        self.control_at(model, state, &heading, reference, errors, estimate)
-    }
-
-    /// As [`SlidingSurface::control`], with the measured heading's sine and cosine supplied
-    /// (`heading` must be [`Heading::new`] of `state`'s φ).
+    /// `(e, ė, S)` from [`SlidingSurface::errors`], `Â` built from `estimate = [f1, f2, f3]`
+    /// and the measured yaw rate, and `heading` the measured heading ([`Heading::of`] `state`).
     #[inline(always)]
-    pub fn control_at(
+    pub fn control(
         &self,
         model: &Plant<T>,
         state: &State<T>,
@@ -499,7 +477,7 @@ impl<T: Real> SlidingSurface<T> {
             - a_hat_v
             - self.eta.component_mul(&sw);
         Diagnostics {
-            u: model.solve_input_at(heading, &v),
+            u: model.solve_input(heading, &v),
             error: e,
             error_rate: de,
             sliding: s,

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use super::{Controller, Diagnostics, SlidingSurface};
 use crate::error::{check, Error, Expected};
 use crate::params::RobotParams;
-use crate::plant::{pose, Heading, Plant, State};
+use crate::plant::{Heading, Plant, State};
 use nalgebra::SimdBool;
 
 use crate::real::{lit, to_f64, zeros, Real, Scalar};
@@ -133,19 +133,8 @@ impl<T: Real> Smc<T> {
 }
 
 impl<T: Real> Controller<T> for Smc<T> {
-    #[inline]
-    fn update(
-        &mut self,
-        t: T::Scalar,
-        state: &State<T>,
-        reference: &Reference<T>,
-        p: T::Scalar,
-    ) -> Diagnostics<T> {
-        self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
-    }
-
     #[inline(always)]
-    fn update_at(
+    fn update(
         &mut self,
         _t: T::Scalar,
         state: &State<T>,
@@ -158,7 +147,7 @@ impl<T: Real> Controller<T> for Smc<T> {
             return self.last.held();
         }
         let errors = self.surface.errors(state, reference);
-        let mut out = self.surface.control_at(
+        let mut out = self.surface.control(
             &self.model,
             state,
             heading,

@@ -150,8 +150,8 @@ impl FirmwareLoop {
             acceleration: nalgebra::Vector3::new(ax, ay, aw),
         };
         let d = match &mut self.controller {
-            HostController::Smc(c) => c.update(t, &state, &reference, period),
-            HostController::AsmcRbf(c) => c.update(t, &state, &reference, period),
+            HostController::Smc(c) => c.sample(t, &state, &reference, period),
+            HostController::AsmcRbf(c) => c.sample(t, &state, &reference, period),
         };
         let status = match d.status() {
             Status::Ok => 0,

@@ -173,6 +173,7 @@ impl Controller<f64> for PyController<'_> {
         &mut self,
         t: f64,
         state: &State<f64>,
+        _: &crate::Heading<f64>,
         reference: &Reference<f64>,
         period: f64,
     ) -> Diagnostics<f64> {

@@ -297,27 +297,13 @@ impl Controller<f64> for AnyController {
         &mut self,
         t: f64,
         state: &State<f64>,
-        reference: &Reference<f64>,
-        period: f64,
-    ) -> Diagnostics<f64> {
-        match self {
-            Self::Smc(c) => c.update(t, state, reference, period),
-            Self::AsmcRbf(c) => c.update(t, state, reference, period),
-        }
-    }
-
-    #[inline]
-    fn update_at(
-        &mut self,
-        t: f64,
-        state: &State<f64>,
         heading: &crate::Heading<f64>,
         reference: &Reference<f64>,
         period: f64,
     ) -> Diagnostics<f64> {
         match self {
-            Self::Smc(c) => c.update_at(t, state, heading, reference, period),
-            Self::AsmcRbf(c) => c.update_at(t, state, heading, reference, period),
+            Self::Smc(c) => c.update(t, state, heading, reference, period),
+            Self::AsmcRbf(c) => c.update(t, state, heading, reference, period),
         }
     }
 

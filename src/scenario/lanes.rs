@@ -307,6 +307,7 @@ mod tests {
             &mut self,
             _: T::Scalar,
             x: &State<T>,
+            heading: &Heading<T>,
             r: &Reference<T>,
             p: T::Scalar,
         ) -> Diagnostics<T> {
@@ -322,7 +323,7 @@ mod tests {
             let limit = T::splat(self.limit);
             let u = self
                 .model
-                .solve_input_at(&Heading::new(x[2]), &v)
+                .solve_input(heading, &v)
                 .map(|u| u.clamp_to(-limit, limit));
             Diagnostics {
                 u,

@@ -174,7 +174,7 @@ impl<T: Real> LoopPlant<T> {
         );
         // The stages ask for it at t, t + h/2 twice, and t + h.
         let mut stage = 0usize;
-        plant.rk4_step_from(retime(t), x, heading, u, retime(h), |_, _| {
+        plant.rk4_step(retime(t), x, heading, u, retime(h), |_, _| {
             stage += 1;
             match stage {
                 1 => d0,
@@ -202,7 +202,7 @@ impl<T: Real> LoopPlant<T> {
     /// One RK4 step within drift `d`: each stage's coefficients at its time (t, t + h/2 for two
     /// stages, t + h), with the disturbance at the stages' times.
     #[inline(always)]
-    fn step_drifting(
+    fn step_within_drift(
         &self,
         d: &Drift<T>,
         t: f64,
@@ -258,13 +258,27 @@ impl<T: Real> Dynamics<T, f64> for LoopPlant<T> {
         self.plant_at(t).derivative(x, u, &self.disturbance(t))
     }
 
-    #[inline]
-    fn rk4_step(&self, t: f64, x: &State<T>, u: &Vector3<T>, h: f64) -> State<T> {
-        self.rk4_step_at(t, x, &Heading::new(x[2]), u, h)
-    }
-
     #[inline(always)]
-    fn rk4_step_at(
+    fn rk4_step(
+        &self,
+        t: f64,
+        x: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: f64,
+    ) -> State<T> {
+        if self.drift.is_some() {
+            return self.drifting_step(t, x, heading, u, h);
+        }
+        self.step_on(&self.initial, t, x, heading, u, h)
+    }
+}
+
+impl<T: Real> LoopPlant<T> {
+    /// [`Dynamics::rk4_step`] of drifting plants (kept apart from the fixed plants' step, which
+    /// is inlined into the step loop).
+    #[inline]
+    fn drifting_step(
         &self,
         t: f64,
         x: &State<T>,
@@ -275,7 +289,7 @@ impl<T: Real> Dynamics<T, f64> for LoopPlant<T> {
         match &self.drift {
             // Parameters change within the step: each stage's plant at the stage's time.
             Some(d) if t + h > d.start && t < d.start + d.duration => {
-                self.step_drifting(d, t, x, heading, u, h)
+                self.step_within_drift(d, t, x, heading, u, h)
             }
             Some(d) if t >= d.start + d.duration => self.step_on(&d.target, t, x, heading, u, h),
             _ => self.step_on(&self.initial, t, x, heading, u, h),

@@ -65,7 +65,7 @@ pub(super) fn feedforward_peaks<R: Trajectory<f64> + ?Sized>(
     let u = |t: f64| {
         let r = reference.sample(t);
         let v = r.acceleration - plant.a_matrix(r.velocity.z) * r.velocity;
-        plant.solve_input(r.position.z, &v)
+        plant.solve_input(&crate::Heading::new(r.position.z), &v)
     };
     let (mut input, mut rate) = (0.0f64, 0.0f64);
     let mut at = |t: f64| {

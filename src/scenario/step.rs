@@ -14,7 +14,7 @@ use super::sil::ScenarioSensor;
 use super::{controller::AnyController, ParameterError, ValidScenario};
 use crate::controller::{Controller, Diagnostics};
 use crate::error::Error;
-use crate::plant::State;
+use crate::plant::{Heading, State};
 use crate::sim::{Actuators, LoopState};
 use crate::trajectory::{Reference, Trajectory};
 
@@ -42,7 +42,14 @@ pub const OBSERVATION: usize = 9;
 struct Command(Vector3<f64>);
 
 impl Controller<f64> for Command {
-    fn update(&mut self, _: f64, _: &State<f64>, _: &Reference<f64>, _: f64) -> Diagnostics<f64> {
+    fn update(
+        &mut self,
+        _: f64,
+        _: &State<f64>,
+        _: &Heading<f64>,
+        _: &Reference<f64>,
+        _: f64,
+    ) -> Diagnostics<f64> {
         Diagnostics {
             u: self.0,
             ..Diagnostics::default()
@@ -183,7 +190,7 @@ impl Stepper {
     pub fn builtin(&mut self) -> Vector3<f64> {
         let period = self.valid.config.control_period();
         let (t, m, r) = (self.time(), self.state.measured, self.reference());
-        self.controller.update(t, &m, &r, period).u
+        self.controller.sample(t, &m, &r, period).u
     }
 
     /// Applies `u` through the actuator limits and quantisation, after the computation delay

@@ -23,17 +23,12 @@ pub trait Dynamics<T: Real, S: Scalar = <T as Real>::Scalar> {
     /// The state derivative at time `t` (s) with input `u` held.
     fn derivative(&self, t: S, state: &State<T>, u: &Vector3<T>) -> State<T>;
 
-    /// One RK4 step of length `h` from `(t, state)` with `u` held. The default is
-    /// [`rk4_step`] on [`Dynamics::derivative`]; a dynamics may provide a faster equivalent.
+    /// One RK4 step of length `h` from `(t, state)` with `u` held, `heading` the heading of
+    /// `state` with its sine and cosine ([`Heading::of`] `state`: computed once a sample for the
+    /// controller and the plant). The default is [`rk4_step`] on [`Dynamics::derivative`]
+    /// (the heading unused); a dynamics may provide a faster equivalent.
     #[inline]
-    fn rk4_step(&self, t: S, state: &State<T>, u: &Vector3<T>, h: S) -> State<T> {
-        rk4_step(|tt, xx| self.derivative(tt, xx, u), t, state, h)
-    }
-
-    /// As [`Dynamics::rk4_step`], with `heading` = [`Heading::new`] of `state`'s φ supplied
-    /// (computed once for the controller and the plant). The default ignores it.
-    #[inline]
-    fn rk4_step_at(
+    fn rk4_step(
         &self,
         t: S,
         state: &State<T>,
@@ -42,7 +37,7 @@ pub trait Dynamics<T: Real, S: Scalar = <T as Real>::Scalar> {
         h: S,
     ) -> State<T> {
         let _ = heading;
-        self.rk4_step(t, state, u, h)
+        rk4_step(|tt, xx| self.derivative(tt, xx, u), t, state, h)
     }
 }
 
@@ -53,12 +48,7 @@ impl<T: Real> Dynamics<T> for Plant<T> {
     }
 
     #[inline]
-    fn rk4_step(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>, h: T::Scalar) -> State<T> {
-        Plant::rk4_step(self, t, state, u, h, |_, _| zeros())
-    }
-
-    #[inline]
-    fn rk4_step_at(
+    fn rk4_step(
         &self,
         t: T::Scalar,
         state: &State<T>,
@@ -66,7 +56,7 @@ impl<T: Real> Dynamics<T> for Plant<T> {
         u: &Vector3<T>,
         h: T::Scalar,
     ) -> State<T> {
-        self.rk4_step_from(t, state, heading, u, h, |_, _| zeros())
+        Plant::rk4_step(self, t, state, heading, u, h, |_, _| zeros())
     }
 }
 
@@ -77,12 +67,7 @@ impl<T: Real, S: Scalar, P: Dynamics<T, S> + ?Sized> Dynamics<T, S> for &P {
     }
 
     #[inline]
-    fn rk4_step(&self, t: S, state: &State<T>, u: &Vector3<T>, h: S) -> State<T> {
-        (**self).rk4_step(t, state, u, h)
-    }
-
-    #[inline]
-    fn rk4_step_at(
+    fn rk4_step(
         &self,
         t: S,
         state: &State<T>,
@@ -90,7 +75,7 @@ impl<T: Real, S: Scalar, P: Dynamics<T, S> + ?Sized> Dynamics<T, S> for &P {
         u: &Vector3<T>,
         h: S,
     ) -> State<T> {
-        (**self).rk4_step_at(t, state, heading, u, h)
+        (**self).rk4_step(t, state, heading, u, h)
     }
 }
 
@@ -124,13 +109,7 @@ impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
     }
 
     #[inline]
-    fn rk4_step(&self, t: T::Scalar, state: &State<T>, u: &Vector3<T>, h: T::Scalar) -> State<T> {
-        self.plant
-            .rk4_step(t, state, u, h, |tt, xx| self.disturbance.at(tt, xx))
-    }
-
-    #[inline]
-    fn rk4_step_at(
+    fn rk4_step(
         &self,
         t: T::Scalar,
         state: &State<T>,
@@ -138,7 +117,7 @@ impl<T: Real, D: Disturbance<T>> Dynamics<T> for Disturbed<Plant<T>, D> {
         u: &Vector3<T>,
         h: T::Scalar,
     ) -> State<T> {
-        self.plant.rk4_step_from(t, state, heading, u, h, |tt, xx| {
+        self.plant.rk4_step(t, state, heading, u, h, |tt, xx| {
             self.disturbance.at(tt, xx)
         })
     }

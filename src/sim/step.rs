@@ -155,7 +155,7 @@ impl<T: Real> LoopState<T> {
             return;
         }
         let h = Heading::new(pose(&self.measured).z);
-        let next = controller.update_at(t, &self.measured, &h, reference, period);
+        let next = controller.update(t, &self.measured, &h, reference, period);
         // The plant's heading is the same number (bit for bit: ±0 told apart) in every run.
         if pose(&self.measured).z.same(pose(&self.x).z).all() {
             self.heading = Some(h);
@@ -210,8 +210,8 @@ impl<T: Real> LoopState<T> {
     ) -> T::Mask {
         let u = &self.diagnostics.u;
         self.x = match self.heading.take() {
-            Some(h) => plant.rk4_step_at(t, &self.x, &h, u, dt),
-            None => plant.rk4_step(t, &self.x, u, dt),
+            Some(h) => plant.rk4_step(t, &self.x, &h, u, dt),
+            None => plant.rk4_step(t, &self.x, &Heading::of(&self.x), u, dt),
         };
         within(self.x.as_slice(), bound)
     }

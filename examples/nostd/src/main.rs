@@ -53,8 +53,10 @@ fn track() -> i32 {
         let r = reference.sample_at(lap.angle(), heading.angle());
         let mut measured = x;
         measured[2] = wrap_angle(x[2]);
-        let u = controller.update(0.0, &measured, &r, dt).u;
-        x = plant.rk4_step(0.0, &x, &u, dt, |_, _| Vector3::zeros());
+        let u = controller.sample(0.0, &measured, &r, dt).u;
+        x = plant.rk4_step(0.0, &x, &omnismc::Heading::of(&x), &u, dt, |_, _| {
+            Vector3::zeros()
+        });
         lap.advance();
         heading.advance();
         if k >= RATE {
@@ -99,7 +101,7 @@ fn worst_error<C: Controller<f32>, R: Trajectory<f32>>(
         let t = (dt * step as f64) as f32;
         let r = reference.sample(t);
         if step % every == 0 {
-            let next = controller.update(t, &x, &r, period).u;
+            let next = controller.sample(t, &x, &r, period).u;
             u = match rate_limit {
                 Some(rate) => {
                     let most = rate as f32 * period;
@@ -113,7 +115,9 @@ fn worst_error<C: Controller<f32>, R: Trajectory<f32>>(
                 .max((x[0] - r.position.x).abs())
                 .max((x[1] - r.position.y).abs());
         }
-        x = plant.rk4_step(t, &x, &u, h, |_, _| Vector3::zeros());
+        x = plant.rk4_step(t, &x, &omnismc::Heading::of(&x), &u, h, |_, _| {
+            Vector3::zeros()
+        });
         if !x.iter().all(|v| v.is_finite()) {
             return None;
         }
