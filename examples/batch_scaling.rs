@@ -9,9 +9,12 @@ use std::time::Instant;
 use omnismc::scenario::{run_batch, DriftSpec, Precision, RunControl, Scenario, ValidScenario};
 use omnismc::RobotParams;
 
-/// `n` paper scenarios (normalised ASMC-RBF, 2 s), plants 0–30 % heavier; with `realism`, every
+#[path = "support/realism.rs"]
+mod realism;
+
+/// `n` paper scenarios (normalised ASMC-RBF, 2 s), plants 0–30 % heavier; with `firmware`, every
 /// firmware option.
-fn batch(n: usize, realism: bool) -> Vec<ValidScenario> {
+fn batch(n: usize, firmware: bool) -> Vec<ValidScenario> {
     let base = Scenario::paper("nominal", "asmc_rbf_normalized")
         .unwrap()
         .scenario()
@@ -26,19 +29,13 @@ fn batch(n: usize, realism: bool) -> Vec<ValidScenario> {
                 seed: i as u64,
                 ..base.clone()
             };
-            if realism {
-                s.encoder_resolution = Some(2048);
-                s.sensor_dropout = Some(0.02);
-                s.heading_wrap = true;
-                s.input_limit = Some(150.0);
-                s.pwm_resolution = Some(256);
-                s.compute_delay = Some(s.dt);
-                s.rate_limit = Some(1e5);
-                s.drift = Some(DriftSpec {
+            if firmware {
+                let drift = DriftSpec {
                     target: p.scaled(1.2 * heavier, 1.1, 1.2 * heavier).unwrap(),
                     start: 0.5,
                     duration: 1.0,
-                });
+                };
+                s = realism::firmware_realism(s, drift);
             }
             s.validate().unwrap()
         })

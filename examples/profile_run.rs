@@ -8,6 +8,9 @@
 //! `valgrind --tool=callgrind` (per lane-step: divide the lanes' by 8).
 use omnismc::scenario::{run_lanes, Precision, RunControl, Scenario};
 
+#[path = "support/realism.rs"]
+mod realism;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let t_end = args.next().map_or(Ok(50.0), |a| a.parse())?;
@@ -19,22 +22,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     .validate()?;
     if mode.starts_with("realism") {
-        let mut s = sc.scenario().clone();
-        s.control_period = 1e-4;
-        s.encoder_resolution = Some(2048);
-        s.sensor_dropout = Some(0.02);
-        s.heading_wrap = true;
-        s.input_limit = Some(150.0);
-        s.pwm_resolution = Some(256);
-        s.compute_delay = Some(s.dt);
-        s.rate_limit = Some(1e5);
         let p = omnismc::RobotParams::<f64>::table1();
-        s.drift = Some(omnismc::scenario::DriftSpec {
+        let drift = omnismc::scenario::DriftSpec {
             target: p.scaled(1.2, 1.1, 1.2)?,
             start: 0.0,
             duration: 1e3,
-        });
-        let v = s.validate()?;
+        };
+        let s = Scenario {
+            control_period: 1e-4,
+            ..sc.scenario().clone()
+        };
+        let v = realism::firmware_realism(s, drift).validate()?;
         let n = if mode == "realism" {
             omnismc::lanes::LANES
         } else {
