@@ -225,7 +225,6 @@ impl<V: Real<Scalar = f64>> MetricsRecorder<V> {
 
     /// Run `l` of the runs side by side, as the recorder of that run alone.
     pub fn lane(&self, l: usize) -> MetricsRecorder {
-        let v = |a: &Vector3<V>| a.map(|x| x.extract(l));
         MetricsRecorder {
             settings: self.settings,
             dt: self.dt,
@@ -238,16 +237,16 @@ impl<V: Real<Scalar = f64>> MetricsRecorder<V> {
             ss_yaw: self.ss_yaw.extract(l),
             peak_err: self.peak_err.extract(l),
             amplitude: self.amplitude.extract(l),
-            iae: v(&self.iae),
-            ise: v(&self.ise),
-            itae: v(&self.itae),
-            ise_ss: v(&self.ise_ss),
-            s_max: v(&self.s_max),
-            s_sq: v(&self.s_sq),
+            iae: self.iae.extract(l),
+            ise: self.ise.extract(l),
+            itae: self.itae.extract(l),
+            ise_ss: self.ise_ss.extract(l),
+            s_max: self.s_max.extract(l),
+            s_sq: self.s_sq.extract(l),
             energy: self.energy.extract(l),
             max_u: self.max_u.extract(l),
             variation: self.variation.extract(l),
-            last_u: v(&self.last_u),
+            last_u: self.last_u.extract(l),
             has_last_u: self.has_last_u.extract(l),
         }
     }

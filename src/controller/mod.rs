@@ -109,7 +109,9 @@ impl<T: Real> Diagnostics<T> {
         }
     }
 
-    /// Run by run, `self` where `pick` is set, `other` elsewhere.
+    /// Run by run, `self` where `pick` is set, `other` elsewhere: each value's
+    /// [`SimdValue::select`]. (Not nalgebra's `select` of its vectors: without an inline hint it
+    /// stayed out of line in the lanes' step loop, 132 instructions more a step of 8 lanes.)
     #[inline(always)]
     pub fn select(self, pick: T::Mask, other: Self) -> Self {
         let v = |a: Vector3<T>, b: Vector3<T>| a.zip_map(&b, |a, b| a.select(pick, b));
@@ -123,16 +125,18 @@ impl<T: Real> Diagnostics<T> {
         }
     }
 
-    /// Run `l`'s diagnostics (of several side by side; `l` < [`SimdValue::LANES`]).
+    /// Run `l`'s diagnostics (of several side by side; `l` < [`SimdValue::LANES`]): field by
+    /// field, simba's [`SimdValue::extract`]. (`Diagnostics` does not implement
+    /// [`SimdValue`] itself: the trait's `extract_unchecked` and `replace_unchecked` are
+    /// `unsafe fn`, which the crate's `forbid(unsafe_code)` refuses.)
     #[inline(always)]
     pub fn lane(&self, l: usize) -> Diagnostics<T::Scalar> {
-        let v = |x: &Vector3<T>| x.map(|x| x.extract(l));
         Diagnostics {
-            u: v(&self.u),
-            error: v(&self.error),
-            error_rate: v(&self.error_rate),
-            sliding: v(&self.sliding),
-            estimate: v(&self.estimate),
+            u: self.u.extract(l),
+            error: self.error.extract(l),
+            error_rate: self.error_rate.extract(l),
+            sliding: self.sliding.extract(l),
+            estimate: self.estimate.extract(l),
             held: self.held.extract(l),
         }
     }
@@ -159,6 +163,20 @@ impl<T: Scalar> Diagnostics<T> {
     #[inline]
     pub fn is_finite(&self) -> bool {
         self.finite()
+    }
+
+    /// The same diagnostics in `f64` (exact): a lane's trace row.
+    #[inline]
+    pub fn to_f64(&self) -> Diagnostics<f64> {
+        let w = |v: &Vector3<T>| v.map(crate::to_f64);
+        Diagnostics {
+            u: w(&self.u),
+            error: w(&self.error),
+            error_rate: w(&self.error_rate),
+            sliding: w(&self.sliding),
+            estimate: w(&self.estimate),
+            held: self.held,
+        }
     }
 
     /// What the controller did with the sample.

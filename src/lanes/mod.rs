@@ -11,20 +11,22 @@
 //! The scenario layer groups compatible scenarios into lanes (`run_batch`); the kernel is
 //! `no_std` and allocation-free.
 
-use nalgebra::SVector;
+use nalgebra::{SVector, SimdValue};
 
 use crate::real::{to_f64, Real};
 
 /// Simulations per lane group: 8 `f64` fill an AVX-512 register (two AVX2 ones).
 pub const LANES: usize = 8;
 
-/// Run `l`'s vector of a vector of runs side by side (`l` < [`LANES`]).
+/// Run `l`'s vector of a vector of runs side by side (`l` < [`LANES`]): simba's
+/// [`SimdValue::extract`] as nalgebra implements it for its vectors, compiled apart.
 ///
 /// Never inlined, as [`lane_into`]: in the vectorised step loop a lane's components of an
 /// `f32` state were loaded with a gather instruction on AVX-512 (tests/python/test_no_gathers.py).
+/// (Writing run `l` of a vector is the trait's [`SimdValue::replace`].)
 #[inline(never)]
 pub fn gather<V: Real, const N: usize>(v: &SVector<V, N>, l: usize) -> SVector<V::Scalar, N> {
-    v.map(|x| x.extract(l))
+    v.extract(l)
 }
 
 /// Run `l`'s value of each of `values` in `f64`, into `out` (as far as both go), such as a
@@ -37,17 +39,5 @@ pub fn gather<V: Real, const N: usize>(v: &SVector<V, N>, l: usize) -> SVector<V
 pub fn lane_into<V: Real>(values: &[V], l: usize, out: &mut [f64]) {
     for (o, v) in out.iter_mut().zip(values) {
         *o = to_f64(v.extract(l));
-    }
-}
-
-/// Writes `x` as run `l` of `v` (`l` < [`LANES`]).
-#[inline(always)]
-pub fn scatter<V: Real, const N: usize>(
-    v: &mut SVector<V, N>,
-    l: usize,
-    x: &SVector<V::Scalar, N>,
-) {
-    for (v, x) in v.iter_mut().zip(x.iter()) {
-        v.replace(l, *x);
     }
 }

@@ -14,7 +14,7 @@ use super::record::{RunControl, RunRecorder};
 use super::run::{Outcome, ValidScenario};
 use super::sensing::LoopSensor;
 use super::AnyController;
-use crate::controller::{Controller, Diagnostics};
+use crate::controller::Controller;
 use crate::error::Error;
 use crate::lanes::{gather, lane_into, LANES};
 use crate::metrics::MetricsRecorder;
@@ -139,14 +139,7 @@ impl<V: Real<Mask = Mask8, Wide = F64x8>> Recorder<V> for LaneRuns<'_> {
                         velocity: wide(&r.velocity),
                         acceleration: wide(&r.acceleration),
                     },
-                    diagnostics: &Diagnostics {
-                        u: d.u.map(to_f64),
-                        error: d.error.map(to_f64),
-                        error_rate: d.error_rate.map(to_f64),
-                        sliding: d.sliding.map(to_f64),
-                        estimate: d.estimate.map(to_f64),
-                        held: d.held,
-                    },
+                    diagnostics: &d.to_f64(),
                     adaptation: &self.adaptation,
                     control_sample: sample.control_sample,
                 });

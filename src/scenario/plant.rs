@@ -3,10 +3,10 @@
 
 use std::vec::Vec;
 
-use nalgebra::Vector3;
+use nalgebra::{SimdValue, Vector3};
 
 use super::DisturbanceSpec;
-use crate::lanes::{scatter, LANES};
+use crate::lanes::LANES;
 use crate::params::{Coefficients, RobotParams};
 use crate::plant::{rk4_with, Heading, Plant, State};
 use crate::real::{lit, Real};
@@ -130,7 +130,7 @@ impl<T: Real> LoopPlant<T> {
         if self.any_varying {
             for (l, spec) in self.varying.iter().enumerate() {
                 if let Some(spec) = spec {
-                    scatter(&mut d, l, &spec.at(t).map(nalgebra::convert));
+                    d.replace(l, spec.at(t).map(nalgebra::convert));
                 }
             }
         }
