@@ -81,8 +81,9 @@ pub mod trig;
 
 pub use angle::{angle_error, wrap_angle, HeadingUnwrapper, PhaseAccumulator};
 pub use controller::{
-    AsmcRbf, AsmcRbfSettings, Controller, Diagnostics, ModelCompensation, SlidingSurface, Smc,
-    Status, Switching, MAX_MEASUREMENT,
+    AsmcRbf, AsmcRbfSettings, Controller, Diagnostics, Estimator, ModelCompensation, Reaching,
+    SlidingMode, SlidingModeSettings, SlidingSurface, Smc, Status, Surface, Switching,
+    MAX_MEASUREMENT,
 };
 pub use encoder::{encoder_count, EncoderObserver};
 pub use error::{Error, Expected, Num, STATE_NAMES};

@@ -10,6 +10,7 @@
 //! three RBF networks trained online.
 
 mod asmc_rbf;
+pub mod family;
 mod smc;
 
 /// The table of [`AsmcRbfSettings`] as serde reads and writes it (a scenario's too).
@@ -18,6 +19,7 @@ pub(crate) use asmc_rbf::data as asmc_rbf_data;
 pub use asmc_rbf::{
     AsmcRbf, AsmcRbfSettings, INITIAL_WEIGHT_NAMES, INPUT_SCALE_NAMES, NET_INPUTS, NEURONS,
 };
+pub use family::{Estimator, Reaching, SlidingMode, SlidingModeSettings, Surface};
 pub use smc::{ModelCompensation, Smc};
 
 use crate::error::{check, check_each, Error, Expected};
