@@ -140,7 +140,7 @@ impl<T: Scalar> Estimator<T> {
     /// The ESO step: `(z₁, z₂)` after a sample with measured velocity `y`, the model's
     /// prediction `predicted = Â β̇ + B u₋` and the period `period` (s).
     #[inline(always)]
-    pub(crate) fn observe<R: Real<Scalar = T>>(
+    pub fn observe<R: Real<Scalar = T>>(
         bandwidth: &Vector3<T>,
         z: (&Vector3<R>, &Vector3<R>),
         y: &Vector3<R>,
@@ -170,7 +170,7 @@ impl<T: Scalar> Estimator<T> {
     /// The adaptive gain after a sample with sliding variable `s` and period `period` (s);
     /// `eta` itself for the other estimators.
     #[inline(always)]
-    pub(crate) fn adapt<R: Real<Scalar = T>>(
+    pub fn adapt<R: Real<Scalar = T>>(
         &self,
         eta: &Vector3<R>,
         s: &Vector3<R>,

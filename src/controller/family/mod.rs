@@ -14,8 +14,8 @@ mod reaching;
 mod surface;
 
 pub use estimator::Estimator;
-pub use reaching::Reaching;
-pub use surface::{signed_power, Surface};
+pub use reaching::{sign, Reaching};
+pub use surface::{signed_power, Surface, SurfaceTerms};
 
 use nalgebra::{SimdBool, SimdValue, Vector3};
 

@@ -157,7 +157,7 @@ impl<T: Scalar> Reaching<T> {
     /// The reaching term `r` for the sliding variable `s`, the super-twisting integrator `v`
     /// (zeros otherwise) and the switching gain `eta` (the law's own, or an adapted one).
     #[inline(always)]
-    pub(crate) fn term<R: Real<Scalar = T>>(
+    pub fn term<R: Real<Scalar = T>>(
         &self,
         s: &Vector3<R>,
         v: &Vector3<R>,
@@ -186,7 +186,7 @@ impl<T: Scalar> Reaching<T> {
     /// Super-twisting's integrator after a sample of period `period` (s); `v` itself for the
     /// other laws.
     #[inline(always)]
-    pub(crate) fn integrate<R: Real<Scalar = T>>(
+    pub fn integrate<R: Real<Scalar = T>>(
         &self,
         v: &Vector3<R>,
         s: &Vector3<R>,
@@ -217,7 +217,7 @@ impl<T: Scalar> Reaching<T> {
 
 /// `sign(x)` with `sign(±0) = 0`, by selects.
 #[inline(always)]
-pub(crate) fn sign<R: Real>(x: R) -> R {
+pub fn sign<R: Real>(x: R) -> R {
     let (zero, one) = (R::zero(), R::one());
     one.select(x.simd_gt(zero), zero) - one.select(x.simd_lt(zero), zero)
 }

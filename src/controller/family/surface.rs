@@ -92,8 +92,11 @@ pub enum Surface<T: Scalar> {
 }
 
 /// The surface's value `s` and its equivalent term `q`, per axis.
-pub(crate) struct SurfaceTerms<T> {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceTerms<T> {
+    /// The sliding variable `s` (m/s, m/s, rad/s; m, m, rad for the nonsingular terminal surface).
     pub s: Vector3<T>,
+    /// The equivalent term `q`, m/s², m/s², rad/s².
     pub q: Vector3<T>,
 }
 
@@ -237,7 +240,7 @@ impl<T: Scalar> Surface<T> {
 
     /// `s` and `q` for errors `e`, `ė` and the integral `∫e` (zeros unless integral).
     #[inline(always)]
-    pub(crate) fn terms<R: Real<Scalar = T>>(
+    pub fn terms<R: Real<Scalar = T>>(
         &self,
         e: &Vector3<R>,
         de: &Vector3<R>,
@@ -297,7 +300,7 @@ impl<T: Scalar> Surface<T> {
 
     /// The integral after a sample of period `period` (s) with error `e`, clamped.
     #[inline(always)]
-    pub(crate) fn integrate<R: Real<Scalar = T>>(
+    pub fn integrate<R: Real<Scalar = T>>(
         &self,
         integral: &Vector3<R>,
         e: &Vector3<R>,
