@@ -410,6 +410,17 @@ fn settings_read_back_and_refuse_typos() {
         let text = serde_json::to_string(&s).unwrap();
         let back: SlidingModeSettings<f64> = serde_json::from_str(&text).unwrap();
         assert_eq!(back, s, "{name}: {text}");
+        let mut limited = s;
+        limited.input_limit = Some(60.0);
+        let text = toml::to_string(&limited).unwrap();
+        let back: SlidingModeSettings<f64> = toml::from_str(&text).unwrap();
+        assert_eq!(back, limited, "{name}: {text}");
+        let text = toml::to_string(&s).unwrap();
+        assert_eq!(
+            toml::from_str::<SlidingModeSettings<f64>>(&text).unwrap(),
+            s,
+            "{text}"
+        );
     }
     let typo = r#"{"surface":{"linear":{"lamda":[1,1,1]}},"reaching":{"power_rate":{"k":[1,1,1],"alpha":0.5}},"estimator":"nominal"}"#;
     let e = serde_json::from_str::<SlidingModeSettings<f64>>(typo).unwrap_err();

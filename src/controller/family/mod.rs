@@ -45,7 +45,10 @@ pub struct SlidingModeSettings<T: Scalar> {
     /// The model and disturbance compensation (or adaptive gain).
     pub estimator: Estimator<T>,
     /// The output clip `|uᵢ| ≤ input_limit` (input units, > 0), if any.
-    #[cfg_attr(feature = "std", serde(default))]
+    #[cfg_attr(
+        feature = "std",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     pub input_limit: Option<T>,
 }
 
