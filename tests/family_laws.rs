@@ -446,3 +446,23 @@ fn cast_and_input_limit() {
     let out = f.update(0.0, &state, &r, 1e-4);
     assert!(out.u.amax() <= 5.0 && out.u.amax() == 5.0, "{:?}", out.u);
 }
+
+#[test]
+fn the_eso_steps_with_the_output_it_holds() {
+    // z₁ after the first sample: z₁ = β̇ there (ê = 0, z₂ = 0), then z₁ + T (Â β̇ + B u) with
+    // the sample's own output u, after the input limit: the input over the coming period.
+    let (state, r) = sample();
+    let mut s = SlidingModeSettings::<f64>::eso_smc();
+    s.input_limit = Some(5.0);
+    let mut ctl = SlidingMode::new(RobotParams::table1(), s).unwrap();
+    let t = 1e-4;
+    let out = ctl.update(0.0, &state, &r, t);
+    assert_eq!(out.u.amax(), 5.0, "the limit is reached: {:?}", out.u);
+    let plant = Plant::new(RobotParams::table1());
+    let y = state.fixed_rows::<3>(3).into_owned();
+    let predicted = plant.acceleration(&state, &out.u, &v(0.0, 0.0, 0.0));
+    let (z1, z2) = ctl.observer();
+    close3(&z1, &(y + predicted * t), "z1");
+    assert_eq!(z2, v(0.0, 0.0, 0.0));
+    assert_eq!(ctl.adaptation(), [z1.as_slice(), z2.as_slice()].concat());
+}

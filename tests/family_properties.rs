@@ -204,3 +204,30 @@ fn terminal_surfaces_converge_faster_than_linear_near_the_origin() {
         "fast terminal {fast} against linear {linear}"
     );
 }
+
+#[test]
+fn the_eso_estimates_a_constant_disturbance_and_the_control_cancels_it() {
+    let d = Vector3::new(3.0, -3.0, 1.0);
+    let plant = Disturbed {
+        plant: Plant::default(),
+        disturbance: move |_: f64, _: &State<f64>| d,
+    };
+    let config = SimConfig::new(DT, 2.0, DT).unwrap();
+    let c = SlidingMode::new(RobotParams::table1(), SlidingModeSettings::eso_smc()).unwrap();
+    let (mut z2, mut worst) = (Vector3::zeros(), 0.0f64);
+    ClosedLoop::new(plant, c, Circle::paper())
+        .run(&start(), &config, &mut |s: &Sample<'_, f64>| {
+            // The adaptation slice of an ESO composition: z₁ (3), then z₂ (3).
+            z2 = Vector3::from_column_slice(&s.adaptation[3..6]);
+            if s.t >= 1.0 {
+                worst = worst.max(s.diagnostics.error.amax());
+            }
+        })
+        .unwrap();
+    assert!(
+        (z2 - d).amax() < 0.03 * d.amax(),
+        "z₂ = {z2:?} against d = {d:?}"
+    );
+    // Cancelled: the boundary layer's offset φd/(ηλ) = 3e-4 m does not appear.
+    assert!(worst < 3e-5, "error {worst} under the disturbance");
+}

@@ -27,13 +27,14 @@ pub enum Estimator<T: Scalar> {
     /// disturbance `f = (A − Â) β̇ + d` (m/s², m/s², rad/s²) as the extended state.
     /// Per sample of period `T`, with `ê = y − z₁`:
     ///
-    /// * `z₁ ← z₁ + T (Â β̇ + B u₋ + z₂ + l₁ ê)`
+    /// * `z₁ ← z₁ + T (Â β̇ + B u + z₂ + l₁ ê)`
     /// * `z₂ ← z₂ + T l₂ ê`
     ///
-    /// with `u₋` the controller's last output (held over the period), the observer's poles
-    /// both at `−ω₀`: `l₁ = 2ω₀`, `l₂ = ω₀²`. The control cancels `d̂ = z₂` (after the step).
-    /// `z₁` starts at the first sample's measured velocity, `z₂` at 0. Forward Euler is
-    /// stable for `ω₀ T` < 1 (at the paper's 1e-4 s: `ω₀` up to 10⁴ rad/s).
+    /// with `u` this sample's output (after the input limit; held over the coming period, of
+    /// which this is the forward-Euler step) and the observer's poles both at `−ω₀`:
+    /// `l₁ = 2ω₀`, `l₂ = ω₀²`. The control cancels `d̂ = z₂` after the step (which does not
+    /// depend on `u`). `z₁` starts at the first sample's measured velocity, `z₂` at 0. Forward
+    /// Euler is stable for `ω₀ T` < 1 (at the paper's 1e-4 s: `ω₀` up to 10⁴ rad/s).
     Eso {
         /// `ω₀` per axis, rad/s, > 0.
         bandwidth: Vector3<T>,
@@ -138,7 +139,7 @@ impl<T: Scalar> Estimator<T> {
     }
 
     /// The ESO step: `(z₁, z₂)` after a sample with measured velocity `y`, the model's
-    /// prediction `predicted = Â β̇ + B u₋` and the period `period` (s).
+    /// prediction `predicted = Â β̇ + B u` and the period `period` (s).
     #[inline(always)]
     pub fn observe<R: Real<Scalar = T>>(
         bandwidth: &Vector3<T>,

@@ -308,19 +308,17 @@ impl<T: Real> Controller<T> for SlidingMode<T> {
         let mut next = self.memory;
         let terms = cfg.surface.terms(&e, &de, &integral);
         let law_eta = || cfg.reaching.eta().map_or_else(zeros, |e| e.map(T::splat));
+        let mut eso = None;
         let (d_hat, eta) = match cfg.estimator {
             Estimator::Eso { bandwidth } => {
-                let at = lay.estimator.map(|i| i + 3);
                 let z1 =
                     get3(&self.memory, lay.estimator).zip_map(&y, |z, y| z.select(self.started, y));
-                let z2 = get3(&self.memory, at);
-                let predicted = self
-                    .model
-                    .acceleration_at(heading, state, &self.last.u, &zeros());
-                let (z1, z2) = Estimator::observe(&bandwidth, (&z1, &z2), &y, &predicted, period);
-                put3(&mut next, lay.estimator, &z1);
-                put3(&mut next, at, &z2);
-                (z2, law_eta())
+                let z2 = get3(&self.memory, lay.estimator.map(|i| i + 3));
+                // z₂'s step does not depend on the input: the control cancels the stepped one;
+                // z₁'s step, which needs this sample's output, is taken once it is known.
+                let (_, d_hat) = Estimator::observe(&bandwidth, (&z1, &z2), &y, &zeros(), period);
+                eso = Some((bandwidth, z1, z2));
+                (d_hat, law_eta())
             }
             Estimator::AdaptiveGain { .. } => {
                 let eta = get3(&self.memory, lay.estimator);
@@ -355,13 +353,20 @@ impl<T: Real> Controller<T> for SlidingMode<T> {
         };
         // What the sample computed must be finite (before the clip, which would hide an
         // overflow), its new state plausible.
-        let ok = usable
-            & out.finite()
-            & within(next.get(..lay.len).unwrap_or(&[]), lit(MAX_MEASUREMENT));
+        let computed = out.finite();
         if let Some(limit) = cfg.input_limit {
             let limit = T::splat(limit);
             out.u = out.u.map(|u| u.clamp_to(-limit, limit));
         }
+        if let Some((bandwidth, z1, z2)) = eso {
+            // The ESO's step over the coming period, with the output held over it.
+            let predicted = self.model.acceleration_at(heading, state, &out.u, &zeros());
+            let (z1, z2) = Estimator::observe(&bandwidth, (&z1, &z2), &y, &predicted, period);
+            put3(&mut next, lay.estimator, &z1);
+            put3(&mut next, lay.estimator.map(|i| i + 3), &z2);
+        }
+        let ok =
+            usable & computed & within(next.get(..lay.len).unwrap_or(&[]), lit(MAX_MEASUREMENT));
         for (m, n) in self.memory.iter_mut().zip(next.iter()) {
             *m = n.select(ok, *m);
         }

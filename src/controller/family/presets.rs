@@ -12,7 +12,7 @@
 //! presets, steady-state errors nominal / heavier (m): super-twisting 1.9e-8 / 2.4e-7, integral
 //! 3.6e-5 / 1.5e-5, terminal 8.3e-6 / 6.4e-6, nonsingular terminal 2.2e-7 / 1.8e-6, fast
 //! terminal 1.3e-5 / 8.6e-6, exponential 5.1e-6 / 7.5e-6, power rate 2.1e-8 / 3.1e-6, ESO
-//! 3.1e-7 / 9.2e-7, adaptive gain 3.4e-5 / 1.6e-5 (tests/family_presets.rs checks the bound).
+//! 7.5e-8 / 7.2e-7, adaptive gain 3.4e-5 / 1.6e-5 (tests/family_presets.rs checks the bound).
 
 use nalgebra::Vector3;
 
