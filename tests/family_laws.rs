@@ -466,3 +466,33 @@ fn the_eso_steps_with_the_output_it_holds() {
     assert_eq!(z2, v(0.0, 0.0, 0.0));
     assert_eq!(ctl.adaptation(), [z1.as_slice(), z2.as_slice()].concat());
 }
+
+#[test]
+fn gains_that_overflow_the_law_are_refused_by_name() {
+    let model = RobotParams::table1();
+    let refused = |s: SlidingModeSettings<f64>| {
+        let e = SlidingMode::new(model, s).unwrap_err();
+        assert!(e.to_string().contains("overflow"), "{e}");
+        field_of(e)
+    };
+    let mut s = SlidingModeSettings::super_twisting();
+    if let Reaching::SuperTwisting { k2, .. } = &mut s.reaching {
+        k2.y = 1e308;
+    }
+    assert_eq!(refused(s), "reaching.super_twisting.k2[1]");
+    let mut s = SlidingModeSettings::fast_terminal_smc();
+    if let Surface::FastTerminal { alpha, .. } = &mut s.surface {
+        alpha.z = f64::MAX;
+    }
+    assert_eq!(refused(s), "surface.fast_terminal.alpha[2]");
+    let mut s = SlidingModeSettings::eso_smc();
+    s.estimator = Estimator::Eso {
+        bandwidth: v(1e200, 1.0, 1.0),
+    };
+    assert_eq!(refused(s), "estimator.eso.bandwidth[0]");
+    let mut s = SlidingModeSettings::adaptive_gain_smc();
+    if let Estimator::AdaptiveGain { eta_max, .. } = &mut s.estimator {
+        eta_max.x = 1e308;
+    }
+    assert_eq!(refused(s), "estimator.adaptive_gain.eta_max[0]");
+}

@@ -64,7 +64,21 @@ impl<T: Scalar> Estimator<T> {
     pub fn validate(&self) -> Result<(), Error> {
         match *self {
             Estimator::None | Estimator::Nominal => Ok(()),
-            Estimator::Eso { bandwidth } => check3(idx3!("estimator.eso.bandwidth"), &bandwidth),
+            Estimator::Eso { bandwidth } => {
+                let names = idx3!("estimator.eso.bandwidth");
+                check3(names, &bandwidth)?;
+                // `l₂ = ω₀²` must be finite.
+                for (field, w) in names.into_iter().zip(bandwidth.iter()) {
+                    if !(*w * *w).is_finite() {
+                        return Err(Error::InvalidParameter {
+                            field,
+                            value: crate::to_f64(*w),
+                            expected: Expected::NoOverflow,
+                        });
+                    }
+                }
+                Ok(())
+            }
             Estimator::AdaptiveGain {
                 gamma,
                 decay,
@@ -121,6 +135,35 @@ impl<T: Scalar> Estimator<T> {
                 eta_min: v(eta_min),
                 eta_max: v(eta_max),
             },
+        }
+    }
+
+    /// The per-axis gains with their fields' names (what [`super::SlidingMode::new`] checks
+    /// for overflow).
+    pub fn gains(&self) -> [Option<super::NamedGain<T>>; super::MAX_GAINS] {
+        match *self {
+            Estimator::None | Estimator::Nominal => [None; super::MAX_GAINS],
+            Estimator::Eso { bandwidth } => [
+                Some((
+                    idx3!("estimator.eso.bandwidth"),
+                    bandwidth.component_mul(&bandwidth),
+                )),
+                None,
+                None,
+                None,
+            ],
+            Estimator::AdaptiveGain {
+                gamma,
+                decay,
+                eta_min,
+                eta_max,
+                ..
+            } => [
+                Some((idx3!("estimator.adaptive_gain.gamma"), gamma)),
+                Some((idx3!("estimator.adaptive_gain.decay"), decay)),
+                Some((idx3!("estimator.adaptive_gain.eta_min"), eta_min)),
+                Some((idx3!("estimator.adaptive_gain.eta_max"), eta_max)),
+            ],
         }
     }
 

@@ -30,6 +30,12 @@ use crate::trajectory::Reference;
 /// (3) and the ESO's two states (6).
 pub const MAX_INTERNAL: usize = 12;
 
+/// The most per-axis gains a part has (the adaptive gain's four).
+pub const MAX_GAINS: usize = 4;
+
+/// A per-axis gain with its three fields' names (`…[0]`, `…[1]`, `…[2]`).
+pub type NamedGain<T> = ([&'static str; 3], Vector3<T>);
+
 /// A composition's settings: what a scenario's `sliding_mode` table will carry.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(
@@ -68,6 +74,34 @@ impl<T: Scalar> SlidingModeSettings<T> {
         }
         if let Some(l) = self.input_limit {
             check("input_limit", l, Expected::Positive)?;
+        }
+        Ok(())
+    }
+
+    /// Checks that the gains' products in the control law stay finite on `model`: each gain
+    /// through `B(φ)⁻¹` on a unit error (as [`crate::SlidingSurface::check_products`]: gains so
+    /// large that the output would overflow at every sample are refused, naming the gain).
+    pub fn check_products(&self, model: &Plant<T>) -> Result<(), Error> {
+        let b = model
+            .b_body_inverse
+            .iter()
+            .fold(T::zero(), |m, v| m.max(v.abs()));
+        let three: T = lit(3.0);
+        let parts = [
+            self.surface.gains(),
+            self.reaching.gains(),
+            self.estimator.gains(),
+        ];
+        for (names, gains) in parts.iter().flatten().flatten() {
+            for (field, g) in names.iter().zip(gains.iter()) {
+                if !(*g * b * three).is_finite() {
+                    return Err(Error::InvalidParameter {
+                        field,
+                        value: to_f64(*g),
+                        expected: Expected::NoOverflow,
+                    });
+                }
+            }
         }
         Ok(())
     }
@@ -172,7 +206,9 @@ impl<T: Scalar> SlidingMode<T> {
     /// is: `B`, and `A` when the estimator uses the model).
     pub fn new(model: RobotParams<T>, settings: SlidingModeSettings<T>) -> Result<Self, Error> {
         settings.validate()?;
-        Ok(Self::build(model, settings))
+        let c = Self::build(model, settings);
+        settings.check_products(&c.model)?;
+        Ok(c)
     }
 
     /// [`SlidingMode::new`] without the checks (for settings known valid).

@@ -141,6 +141,41 @@ impl<T: Scalar> Reaching<T> {
         }
     }
 
+    /// The per-axis gains with their fields' names (what [`super::SlidingMode::new`] checks
+    /// for overflow).
+    pub fn gains(&self) -> [Option<super::NamedGain<T>>; super::MAX_GAINS] {
+        match *self {
+            Reaching::Constant { eta, .. } => [
+                Some((idx3!("reaching.constant.eta"), eta)),
+                None,
+                None,
+                None,
+            ],
+            Reaching::Exponential { eta, k, .. } => [
+                Some((idx3!("reaching.exponential.eta"), eta)),
+                Some((idx3!("reaching.exponential.k"), k)),
+                None,
+                None,
+            ],
+            Reaching::PowerRate { k, .. } => {
+                [Some((idx3!("reaching.power_rate.k"), k)), None, None, None]
+            }
+            Reaching::SuperTwisting {
+                k1,
+                k2,
+                integrator_bound,
+            } => [
+                Some((idx3!("reaching.super_twisting.k1"), k1)),
+                Some((idx3!("reaching.super_twisting.k2"), k2)),
+                Some((
+                    idx3!("reaching.super_twisting.integrator_bound"),
+                    integrator_bound,
+                )),
+                None,
+            ],
+        }
+    }
+
     /// Whether the law keeps an integrator (super-twisting's `v`: 3 values of state).
     pub fn has_integrator(&self) -> bool {
         matches!(self, Reaching::SuperTwisting { .. })

@@ -233,6 +233,47 @@ impl<T: Scalar> Surface<T> {
         }
     }
 
+    /// The per-axis gains with their fields' names (what [`super::SlidingMode::new`] checks
+    /// for overflow), up to [`super::MAX_GAINS`].
+    pub fn gains(&self) -> [Option<super::NamedGain<T>>; super::MAX_GAINS] {
+        match *self {
+            Surface::Linear { lambda } => [
+                Some((idx3!("surface.linear.lambda"), lambda)),
+                None,
+                None,
+                None,
+            ],
+            Surface::Integral {
+                lambda,
+                k_i,
+                integral_bound,
+            } => [
+                Some((idx3!("surface.integral.lambda"), lambda)),
+                Some((idx3!("surface.integral.k_i"), k_i)),
+                Some((idx3!("surface.integral.integral_bound"), integral_bound)),
+                None,
+            ],
+            Surface::Terminal { beta, .. } => [
+                Some((idx3!("surface.terminal.beta"), beta)),
+                None,
+                None,
+                None,
+            ],
+            Surface::NonsingularTerminal { beta, .. } => [
+                Some((idx3!("surface.nonsingular_terminal.beta"), beta)),
+                None,
+                None,
+                None,
+            ],
+            Surface::FastTerminal { alpha, beta, .. } => [
+                Some((idx3!("surface.fast_terminal.alpha"), alpha)),
+                Some((idx3!("surface.fast_terminal.beta"), beta)),
+                None,
+                None,
+            ],
+        }
+    }
+
     /// Whether the surface keeps an integral (3 values of internal state).
     pub fn has_integral(&self) -> bool {
         matches!(self, Surface::Integral { .. })
