@@ -11,6 +11,59 @@
 #include <stdint.h>
 #include <stdlib.h>
 
+// Linear surface `s = ė + λ e` (uses `lambda`).
+#define OMNISMC_SURFACE_LINEAR 0
+
+// Integral surface `s = ė + λ e + k_i ∫e` (uses `lambda`, `k_i`, `integral_bound`).
+#define OMNISMC_SURFACE_INTEGRAL 1
+
+// Terminal surface `s = ė + β |e|^ρ sign(e)`, continued linearly inside `|e| < ε` (uses
+// `beta`, `power` = ρ, `region` = ε).
+#define OMNISMC_SURFACE_TERMINAL 2
+
+// Nonsingular terminal surface `s = e + (1/β) |ė|^γ sign(ė)` (uses `beta`, `power` = γ).
+#define OMNISMC_SURFACE_NONSINGULAR_TERMINAL 3
+
+// Fast terminal surface `s = ė + α e + β |e|^ρ sign(e)` (uses `alpha`, `beta`, `power` = ρ,
+// `region` = ε).
+#define OMNISMC_SURFACE_FAST_TERMINAL 4
+
+// Constant rate `ṡ = −η sw(s)` (uses `eta`, `switching`, `width`).
+#define OMNISMC_REACHING_CONSTANT 0
+
+// Exponential `ṡ = −η sw(s) − k s` (uses `eta`, `k`, `switching`, `width`).
+#define OMNISMC_REACHING_EXPONENTIAL 1
+
+// Power rate `ṡ = −k |s|^α sign(s)` (uses `k`, `alpha`).
+#define OMNISMC_REACHING_POWER_RATE 2
+
+// Super-twisting `r = k₁ |s|^½ sign(s) − v`, `v̇ = −k₂ sign(s)` (uses `k1`, `k2`,
+// `integrator_bound`).
+#define OMNISMC_REACHING_SUPER_TWISTING 3
+
+// No model: `Â = 0`, `d̂ = 0`.
+#define OMNISMC_ESTIMATOR_NONE 0
+
+// The nominal model `Â = A` of the controller's robot.
+#define OMNISMC_ESTIMATOR_NOMINAL 1
+
+// An extended state observer of the lumped disturbance over the nominal model (uses
+// `bandwidth`).
+#define OMNISMC_ESTIMATOR_ESO 2
+
+// An adaptive switching gain over the nominal model, for the constant and exponential
+// reaching laws (uses `gamma`, `decay`, `band`, `eta_min`, `eta_max`).
+#define OMNISMC_ESTIMATOR_ADAPTIVE_GAIN 3
+
+// The most internal state a composition keeps (`omnismc_sliding_mode_state`).
+#define OMNISMC_SLIDING_MODE_STATE_LEN 12
+
+// 64-bit words of an `OmnismcSlidingMode` (118 used today: room to grow without changing the ABI).
+#define OMNISMC_SLIDING_MODE_WORDS 192
+
+// 64-bit words of an `OmnismcSlidingModeF32` (63 used today on a 64-bit host).
+#define OMNISMC_SLIDING_MODE_F32_WORDS 96
+
 // `sgn(S)` switching (the paper).
 #define OMNISMC_SWITCHING_SIGN 0
 
@@ -230,6 +283,106 @@ typedef struct {
   OmnismcStatus status;
 } OmnismcDiagnosticsF32;
 
+// The sliding surface of a family controller, on the error `e = β − β_d` (m, m, rad) and its
+// rate `ė`; arrays are per axis `[x, y, φ]`. Only the fields its `kind` uses are read.
+typedef struct {
+  // `OMNISMC_SURFACE_LINEAR`, `_INTEGRAL`, `_TERMINAL`, `_NONSINGULAR_TERMINAL` or
+  // `_FAST_TERMINAL`.
+  uint32_t kind;
+  // λ (linear, integral), 1/s, each in [1e-3, 1e7].
+  double lambda[3];
+  // `k_i` (integral), 1/s², each in [1e-9, 1e6].
+  double k_i[3];
+  // The clamp on `∫e` (integral), m·s, m·s, rad·s, each in [1e-9, 1e6].
+  double integral_bound[3];
+  // α (fast terminal), 1/s, each in [1e-3, 1e7].
+  double alpha[3];
+  // β (terminal and fast terminal: m^{1−ρ}/s; nonsingular terminal: m^{γ−1}/s^γ; rad for m
+  // on the heading), each in [1e-9, 1e6].
+  double beta[3];
+  // The exponent: ρ in (0, 1) (terminal, fast terminal), γ in (1, 2) (nonsingular terminal).
+  double power;
+  // ε, the half-width of the linear region around `e = 0` (terminal, fast terminal), m (rad),
+  // in [1e-9, 1e6].
+  double region;
+} OmnismcSlidingModeSurface;
+
+// The reaching law of a family controller: the term `r` so that `ṡ = −r` on the model
+// (`s` in the surface's units: m/s, m/s, rad/s; m, m, rad for the nonsingular terminal one).
+// Only the fields its `kind` uses are read.
+typedef struct {
+  // `OMNISMC_REACHING_CONSTANT`, `_EXPONENTIAL`, `_POWER_RATE` or `_SUPER_TWISTING`.
+  uint32_t kind;
+  // η (constant, exponential), in the units of `ṡ` (m/s² on the linear surface), each in
+  // [1e-9, 1e6].
+  double eta[3];
+  // k: the exponential law's rate, 1/s, each in [1e-3, 1e7]; the power-rate law's gain,
+  // (units of s)^{1−α}/s, each in [1e-9, 1e6].
+  double k[3];
+  // `OMNISMC_SWITCHING_SIGN`, `_SATURATION` or `_TANH` (constant, exponential).
+  uint32_t switching;
+  // The boundary layer of saturation or tanh switching, units of `s`, in [1e-9, 1e6]
+  // (unused for sign).
+  double width;
+  // α, the power rate's exponent, in (0, 1).
+  double alpha;
+  // k₁ (super-twisting), (units of s)^{1/2}/s, each in [1e-9, 1e6].
+  double k1[3];
+  // k₂ (super-twisting), units of s/s², each in [1e-9, 1e6].
+  double k2[3];
+  // The clamp on super-twisting's integrator `v`, units of `ṡ`, each in [1e-9, 1e6]
+  // (anti-windup).
+  double integrator_bound[3];
+} OmnismcSlidingModeReaching;
+
+// What a family controller knows of the plant beyond `B`. Only the fields its `kind` uses
+// are read.
+typedef struct {
+  // `OMNISMC_ESTIMATOR_NONE`, `_NOMINAL`, `_ESO` or `_ADAPTIVE_GAIN`.
+  uint32_t kind;
+  // ω₀, the ESO's bandwidth (both poles at −ω₀), rad/s, each in [1e-3, 1e7] (forward Euler
+  // is stable for ω₀ · period < 1).
+  double bandwidth[3];
+  // γ, the adaptive gain's growth rate outside the band, 1/s² (η in m/s², s in m/s), each
+  // in [1e-9, 1e6].
+  double gamma[3];
+  // δ, its decay rate inside the band, 1/s², each 0 (hold the gain) or in [1e-9, 1e6].
+  double decay[3];
+  // ε, the band on `|s|`, units of `s`, in [1e-9, 1e6].
+  double band;
+  // η_min, the gain's floor and start, units of `ṡ`, each in [1e-9, 1e6].
+  double eta_min[3];
+  // η_max, its ceiling, units of `ṡ`, each in [1e-9, 1e6] and ≥ η_min.
+  double eta_max[3];
+} OmnismcSlidingModeEstimator;
+
+// A sliding-mode controller of the family composed of its parts
+// (`omnismc_sliding_mode_settings_preset` fills the nine presets):
+// `u = B(φ)⁻¹ (β̈_d − q − Â β̇ − d̂ − r)`, `q` the surface's equivalent term.
+typedef struct {
+  // The sliding surface.
+  OmnismcSlidingModeSurface surface;
+  // The reaching law.
+  OmnismcSlidingModeReaching reaching;
+  // The model and disturbance compensation (or adaptive gain).
+  OmnismcSlidingModeEstimator estimator;
+  // The output clip `|uᵢ| ≤ input_limit`, input units (> 0; 0: none).
+  double input_limit;
+} OmnismcSlidingModeSettings;
+
+// Storage for a family controller (f64), initialised by `omnismc_sliding_mode_init`.
+typedef struct {
+  uint64_t tag;
+  uint64_t storage[OMNISMC_SLIDING_MODE_WORDS];
+} OmnismcSlidingMode;
+
+// Storage for a family controller in `float` (firmware), initialised by
+// `omnismc_sliding_mode_f32_init`.
+typedef struct {
+  uint64_t tag;
+  uint64_t storage[OMNISMC_SLIDING_MODE_F32_WORDS];
+} OmnismcSlidingModeF32;
+
 // Storage for the wheel-speed observer of three encoders (f64), initialised by
 // `omnismc_encoder_observer_init`.
 typedef struct {
@@ -447,6 +600,110 @@ OmnismcStatus omnismc_asmc_rbf_weights(const OmnismcAsmcRbf *controller, double 
 // # Safety
 // `controller` is NULL or valid; `out` NULL or 15 floats.
 OmnismcStatus omnismc_asmc_rbf_f32_weights(const OmnismcAsmcRbfF32 *controller, float *out);
+
+// The name of preset `index` (0 to 8), NUL-terminated and static; NULL beyond the last.
+const char *omnismc_sliding_mode_preset_name(size_t index);
+
+// The settings of the preset `name` (`"super_twisting"`, `"integral_smc"`, `"terminal_smc"`,
+// `"nonsingular_terminal_smc"`, `"fast_terminal_smc"`, `"exponential_reaching_smc"`,
+// `"power_rate_smc"`, `"eso_smc"`, `"adaptive_gain_smc"`: gains chosen for the paper's robot
+// and circle, documented in the crate's `controller::family` presets) into `out`. Returns
+// `OMNISMC_STATUS_INVALID_PARAMETER` (`out` untouched, `error` naming `name`) for another
+// name.
+//
+// # Safety
+// `name` is NULL or a NUL-terminated string; `out` is NULL or valid; `error` is NULL or
+// points to an `OmnismcParameterError`.
+OmnismcStatus omnismc_sliding_mode_settings_preset(const char *name,
+                                                   OmnismcSlidingModeSettings *out,
+                                                   OmnismcParameterError *error);
+
+// Builds the family controller of `settings` for the robot `model` (its `B(φ)⁻¹`, and `A`
+// for the nominal, ESO and adaptive-gain estimators) in `controller`. Returns
+// `OMNISMC_STATUS_INVALID_PARAMETER` naming the field in C's layout in `error` (when not
+// NULL: e.g. `surface.k_i[1]`, `reaching.kind`) for an unknown kind, a setting the core
+// refuses (a gain not > 0, an exponent out of its interval, η_max < η_min, an adaptive gain
+// without a constant or exponential reaching law, gains whose products through `B⁻¹`
+// overflow), a subnormal one, or one outside the range its field's documentation gives.
+// Only the fields of the kinds chosen are read.
+//
+// # Safety
+// Every pointer is NULL or valid (`error` may be NULL).
+OmnismcStatus omnismc_sliding_mode_init(OmnismcSlidingMode *controller,
+                                        const OmnismcRobotParams *model,
+                                        const OmnismcSlidingModeSettings *settings,
+                                        OmnismcParameterError *error);
+
+// As `omnismc_sliding_mode_init`, in `float` (the settings rounded to `float`; one that is no
+// `float`, e.g. 1e39, is refused with its double value).
+//
+// # Safety
+// As `omnismc_sliding_mode_init`.
+OmnismcStatus omnismc_sliding_mode_f32_init(OmnismcSlidingModeF32 *controller,
+                                            const OmnismcRobotParams *model,
+                                            const OmnismcSlidingModeSettings *settings,
+                                            OmnismcParameterError *error);
+
+// One sample of the family controller: measured `state` (6 doubles `[x, y, φ, ẋ, ẏ, φ̇]`),
+// reference sample, sample period `period` s; the output and its signals into `out`. Returns
+// `OMNISMC_STATUS_OK`; `OMNISMC_STATUS_HELD_LAST` for a refused sample (a measurement or
+// reference that is not finite or beyond ±1e6, or one whose output, errors, sliding variable
+// or new internal state are not finite: the last output is held, the state kept);
+// `OMNISMC_STATUS_INVALID_PARAMETER` for a `period` outside [1e-7, 1e3] s (NaN, 0, negative,
+// subnormal: the last output is held too).
+//
+// # Safety
+// `controller` and `out` are NULL or valid and not aliased; `state` NULL or 6 doubles;
+// `reference` NULL or valid.
+OmnismcStatus omnismc_sliding_mode_update(OmnismcSlidingMode *controller,
+                                          const double *state,
+                                          const OmnismcReference *reference,
+                                          double period,
+                                          OmnismcDiagnostics *out);
+
+// As `omnismc_sliding_mode_update`, in `float` (`state`: 6 floats).
+//
+// # Safety
+// As `omnismc_sliding_mode_update`.
+OmnismcStatus omnismc_sliding_mode_f32_update(OmnismcSlidingModeF32 *controller,
+                                              const float *state,
+                                              const OmnismcReferenceF32 *reference,
+                                              float period,
+                                              OmnismcDiagnosticsF32 *out);
+
+// Back to the state at construction (integral, integrator, observer or adapted gain, and the
+// held output cleared).
+//
+// # Safety
+// `controller` is NULL or valid.
+OmnismcStatus omnismc_sliding_mode_reset(OmnismcSlidingMode *controller);
+
+// As `omnismc_sliding_mode_reset`, in `float`.
+//
+// # Safety
+// `controller` is NULL or valid.
+OmnismcStatus omnismc_sliding_mode_f32_reset(OmnismcSlidingModeF32 *controller);
+
+// The internal state after the latest sample into `out` (`OMNISMC_SLIDING_MODE_STATE_LEN`
+// doubles): those the composition keeps, in this order, then zeros: the integral `∫e`
+// (integral surface; m·s, m·s, rad·s), super-twisting's integrator `v` (units of `ṡ`), the
+// ESO's `z₁` (m/s, m/s, rad/s) and `z₂` (m/s², m/s², rad/s²) or the adapted gain η (units of
+// `ṡ`); how many it keeps into `len` (when not NULL: 0, 3 or 6).
+//
+// # Safety
+// `controller` is NULL or valid; `out` NULL or `OMNISMC_SLIDING_MODE_STATE_LEN` doubles;
+// `len` NULL or valid.
+OmnismcStatus omnismc_sliding_mode_state(const OmnismcSlidingMode *controller,
+                                         double *out,
+                                         size_t *len);
+
+// As `omnismc_sliding_mode_state`, in `float`.
+//
+// # Safety
+// As `omnismc_sliding_mode_state` (`out`: floats).
+OmnismcStatus omnismc_sliding_mode_f32_state(const OmnismcSlidingModeF32 *controller,
+                                             float *out,
+                                             size_t *len);
 
 // Builds the wheel-speed observer for three encoders of `counts_per_rev` counts per wheel
 // revolution (≥ 1), sampled every `period` s (in [1e-7, 1e3]: from a 10 MHz loop to one

@@ -108,7 +108,7 @@ unsafe fn smc_init<T: Scalar, S: Slot<Value = Smc<T>>>(
 /// # Safety
 /// `slot` and `out` are NULL or valid and not aliased; `state` NULL or 6 numbers; `r` NULL or
 /// valid.
-unsafe fn update<T: CScalar, S: Slot>(
+pub(crate) unsafe fn update<T: CScalar, S: Slot>(
     slot: *mut S,
     state: *const T,
     r: *const T::Reference,
@@ -144,7 +144,7 @@ where
 ///
 /// # Safety
 /// `slot` is NULL or valid.
-unsafe fn reset<T: Scalar, S: Slot>(slot: *mut S) -> OmnismcStatus
+pub(crate) unsafe fn reset<T: Scalar, S: Slot>(slot: *mut S) -> OmnismcStatus
 where
     S::Value: Controller<T>,
 {

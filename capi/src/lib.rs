@@ -42,6 +42,8 @@ extern "C" fn rust_eh_personality() {}
 
 mod controllers;
 mod convert;
+mod family;
+mod family_types;
 mod firmware;
 mod ranges;
 mod storage;
@@ -54,6 +56,8 @@ use omnismc::{
 
 pub use controllers::*;
 use convert::{refused, robot, settings_of, CScalar};
+pub use family::*;
+pub use family_types::*;
 pub use firmware::*;
 use storage::{read, read_array, write, write_array, Slot};
 pub use types::*;
