@@ -23,6 +23,8 @@ endfunction()
 # The paper's loop on the shared library, and on the static one.
 omnismc_example(paper paper.c omnismc::omnismc)
 omnismc_example(paper_static paper.c omnismc::static)
+# Every preset of the sliding-mode family, in double and float.
+omnismc_example(family family.c omnismc::omnismc)
 # The exported controller against its scenario's robot (software in the loop).
 omnismc_example(firmware_sil firmware_sil.c omnismc::omnismc)
 target_include_directories(firmware_sil PRIVATE "${OMNISMC_SETTINGS_DIR}")
