@@ -4,6 +4,7 @@
 # the settings `omnismc export c` writes from a scenario file (settings.h, made here).
 #
 # Usage: firmware/c/build.sh TARGET KIND OUT.elf [SCENARIO.toml]
+#        firmware/c/build.sh TARGET sliding_mode OUT.elf PRESET
 #   TARGET   cortex-m4f     QEMU mps2-an386, thumbv7em-none-eabihf, hard float (fpv4-sp-d16)
 #            cortex-m0plus  QEMU mps2-an385 (a Cortex-M3 running the M0+ code), thumbv6m-none-eabi
 #            host           the same main.c on this machine over standard input and output
@@ -11,6 +12,10 @@
 #                           run the firmware's outputs are checked against (firmware/c/drive.py)
 #   KIND     smc | asmc_rbf | asmc_rbf_normalized: the scenario's controller (the SMC, the
 #            ASMC-RBF with input scales all 1, any other ASMC-RBF), refused when it is not
+#            sliding_mode: a preset of the sliding-mode family (PRESET: super_twisting,
+#            integral_smc, terminal_smc, nonsingular_terminal_smc, fast_terminal_smc,
+#            exponential_reaching_smc, power_rate_smc, eso_smc, adaptive_gain_smc) on the
+#            Table 1 robot, from the C API's presets (no scenario, no Python)
 #   OUT.elf  the image (its directory must exist)
 #   SCENARIO default: examples/scenarios/paper_nominal.toml (the paper's)
 # Environment:
@@ -39,12 +44,22 @@ case "$2" in
   smc) kind=0 ;;
   asmc_rbf) kind=1 ;;
   asmc_rbf_normalized) kind=2 ;;
-  *) fail "KIND '$2' is none of smc, asmc_rbf, asmc_rbf_normalized" ;;
+  sliding_mode) kind=3 ;;
+  *) fail "KIND '$2' is none of smc, asmc_rbf, asmc_rbf_normalized, sliding_mode" ;;
 esac
 out=$3
 [ -d "$(dirname "$out")" ] || fail "OUT.elf '$out': its folder does not exist"
-scenario=${4:-$root/examples/scenarios/paper_nominal.toml}
-[ -f "$scenario" ] || fail "SCENARIO '$scenario' is no file"
+presets=" super_twisting integral_smc terminal_smc nonsingular_terminal_smc fast_terminal_smc exponential_reaching_smc power_rate_smc eso_smc adaptive_gain_smc "
+if [ "$kind" = 3 ]; then
+  preset=${4:-}
+  case "$presets" in
+    *" $preset "*) [ -n "$preset" ] ;;
+    *) false ;;
+  esac || fail "KIND sliding_mode needs a PRESET, one of:$presets(got '$preset')"
+else
+  scenario=${4:-$root/examples/scenarios/paper_nominal.toml}
+  [ -f "$scenario" ] || fail "SCENARIO '$scenario' is no file"
+fi
 opt=${OMNISMC_OPT_LEVEL:-s}
 case "$opt" in
   s | 3) ;;
@@ -57,8 +72,10 @@ else
   command -v "${CC:-cc}" > /dev/null || fail "no C compiler '${CC:-cc}' for the host build: install one or set CC"
 fi
 python=${PYTHON:-python3}
-"$python" -c 'import omnismc' 2> /dev/null ||
-  fail "'$python' cannot import omnismc (it writes settings.h): install the package, or set PYTHON to a Python that has it"
+if [ "$kind" != 3 ]; then
+  "$python" -c 'import omnismc' 2> /dev/null ||
+    fail "'$python' cannot import omnismc (it writes settings.h): install the package, or set PYTHON to a Python that has it"
+fi
 
 prefix=${OMNISMC_FIRMWARE_PREFIX:-}
 if [ -z "$prefix" ]; then
@@ -69,6 +86,12 @@ fi
 archive=$prefix/lib/libomnismc_firmware.a
 [ -f "$archive" ] || fail "no $archive: capi/install.sh --target $triple --prefix $prefix installs it"
 
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+if [ "$kind" = 3 ]; then
+  defines=(-DOMNISMC_FW_PRESET="\"$preset\"")
+else
+  defines=()
 # KIND names the scenario's controller (the protocol's kind byte): refused when it does not.
 held=$("$python" - "$scenario" <<'PY'
 import sys
@@ -86,11 +109,9 @@ else:
 PY
 ) || fail "SCENARIO '$scenario' could not be read (above)"
 [ "$held" = "$2" ] || fail "KIND $2, but SCENARIO '$scenario' holds the $held controller: build it with KIND $held"
-
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 "$python" -m omnismc export c "$scenario" --out "$work/settings.h" >&2
-common=(-std=c11 "-O$opt" -g -Wall -Wextra -Werror -DOMNISMC_FW_KIND=$kind -I"$prefix/include" -I"$work")
+fi
+common=(-std=c11 "-O$opt" -g -Wall -Wextra -Werror -DOMNISMC_FW_KIND=$kind "${defines[@]}" -I"$prefix/include" -I"$work")
 if [ -z "$board" ]; then
   "${CC:-cc}" "${common[@]}" "$here/board_host.c" "$here/main.c" "$archive" -o "$out"
   exit 0

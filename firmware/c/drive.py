@@ -3,11 +3,17 @@ for bit against the same firmware code run on the host (main.c with board_host.c
 API's firmware archive built for the host: the same `libm` maths), and measuring its cost.
 
     python firmware/c/drive.py cortex-m4f asmc_rbf [--samples 400] [--scenario FILE] [--shift 3]
+    python firmware/c/drive.py cortex-m0plus sliding_mode --preset eso_smc [--firmware rust]
 
 prints one JSON object: whether every output was equal, the instructions per update (mean, max),
 the image's flash and RAM, the stack used. The open-loop replay of a `simulate` run's trace
 (measured state; the circle's reference) is enough for equality; closed-loop runs are the PIL
 runner's (`python -m omnismc pil`). Needs qemu-system-arm, arm-none-eabi-gcc and a C compiler.
+
+KIND sliding_mode runs a preset of the sliding-mode family (`--preset`, on the Table 1 robot) fed
+the paper's SMC run as its samples; `--firmware rust` boots the Rust firmware (firmware/, built
+with OMNISMC_PRESET) instead of the C one, at `-icount shift=6` (what its instruction count
+assumes), checked against the same host reference (both run the crate's code with `libm`).
 
 The reference must use the firmware's maths: the hosted C library (std, the system's libm) differs
 from the `libm` crate's in a few samples' last bits (measured on 2000 samples of the paper scenario,
@@ -32,7 +38,8 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 BUILD = HERE / "build.sh"
 BOARDS = {"cortex-m4f": ("mps2-an386", "cortex-m4"), "cortex-m0plus": ("mps2-an385", "cortex-m3")}
-KINDS = {"smc": 0, "asmc_rbf": 1, "asmc_rbf_normalized": 2}
+KINDS = {"smc": 0, "asmc_rbf": 1, "asmc_rbf_normalized": 2, "sliding_mode": 3}
+RUST_TRIPLES = {"cortex-m4f": "thumbv7em-none-eabihf", "cortex-m0plus": "thumbv6m-none-eabi"}
 ADAPTATION = {"smc": 0, "asmc_rbf": 15, "asmc_rbf_normalized": 15}
 STACK_RESERVE = 16 * 1024  # link/mps2-*.ld's STACK_SIZE, in .bss
 OUTPUT = struct.Struct("<B3fiI")
@@ -41,13 +48,26 @@ GARBAGE = b"x\x00\xffUE!"
 BYE = struct.Struct("<BII")
 
 
-def build(target: str, kind: str, out: Path, scenario: Path | None = None) -> None:
-    """firmware/c/build.sh TARGET KIND OUT [SCENARIO]; TARGET `host` builds the host reference."""
-    args = [str(BUILD), target, kind, str(out)] + ([str(scenario)] if scenario else [])
+def build(target: str, kind: str, out: Path, scenario: Path | None = None, preset: str | None = None) -> None:
+    """firmware/c/build.sh TARGET KIND OUT [SCENARIO | PRESET]; TARGET `host` builds the host reference."""
+    last = preset if kind == "sliding_mode" else (str(scenario) if scenario else None)
+    args = [str(BUILD), target, kind, str(out)] + ([last] if last else [])
     env = dict(os.environ, PYTHON=os.environ.get("PYTHON", sys.executable))
     r = subprocess.run(args, capture_output=True, text=True, env=env, timeout=900)
     if r.returncode != 0:
         raise RuntimeError(f"{' '.join(args)} failed:\n{r.stderr}")
+
+
+def build_rust(target: str, preset: str, out: Path) -> None:
+    """The Rust firmware of a family preset (OMNISMC_PRESET), release profile, copied to `out`."""
+    triple = RUST_TRIPLES[target]
+    target_dir = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "rust-firmware"
+    env = dict(os.environ, OMNISMC_PRESET=preset, CARGO_TARGET_DIR=str(target_dir))
+    args = ["cargo", "build", "--release", "--target", triple]
+    r = subprocess.run(args, capture_output=True, text=True, env=env, cwd=ROOT / "firmware", timeout=900)
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(args)} failed:\n{r.stderr}")
+    out.write_bytes((target_dir / triple / "release" / "omnismc-firmware").read_bytes())
 
 
 def image_size(elf: Path) -> dict:
@@ -170,13 +190,30 @@ def paper_scenario_file(kind: str, folder: Path) -> Path:
     return path
 
 
-def run(target: str, kind: str, samples: int = 400, scenario: Path | None = None, shift: int = 3) -> dict:
-    """The firmware of `scenario` (default: the paper's with the controller `kind`) against the host's."""
+def run(
+    target: str,
+    kind: str,
+    samples: int = 400,
+    scenario: Path | None = None,
+    shift: int = 3,
+    preset: str | None = None,
+    firmware: str = "c",
+) -> dict:
+    """The firmware of `scenario` (default: the paper's with the controller `kind`; for
+    sliding_mode, the preset `preset` fed the paper's SMC run) against the host's."""
+    if (kind == "sliding_mode") != (preset is not None):
+        raise ValueError("--preset goes with KIND sliding_mode, and only with it")
+    if firmware == "rust" and kind != "sliding_mode":
+        raise ValueError("--firmware rust runs a family preset (KIND sliding_mode) only")
     with tempfile.TemporaryDirectory() as tmp:
-        scenario = scenario or paper_scenario_file(kind, Path(tmp))
+        scenario = scenario or paper_scenario_file("smc" if preset else kind, Path(tmp))
         elf, exe = Path(tmp) / "fw.elf", Path(tmp) / "host"
-        build(target, kind, elf, scenario)
-        build("host", kind, exe, scenario)
+        if firmware == "rust":
+            build_rust(target, preset, elf)
+            shift = 6
+        else:
+            build(target, kind, elf, scenario, preset)
+        build("host", kind, exe, scenario, preset)
         frames = paper_samples(samples, scenario)
         frames += hostile_samples(frames[-1])
         host_hello, expected = host_outputs(exe, frames)
@@ -194,15 +231,28 @@ def run(target: str, kind: str, samples: int = 400, scenario: Path | None = None
         finally:
             code = q.close()
         size = image_size(elf)
+        if firmware == "rust":  # cortex-m-rt's stack is the RAM past .bss, not a reserve in it
+            size["ram_bytes"] += STACK_RESERVE
+            size["stack_reserve_bytes"] = 0
+    same = 13 if firmware == "rust" else 17
     counts = [OUTPUT.unpack(g)[5] for g in got[:samples]]
+    # A family preset keeps 0, 3 or 6 values: the host reference's HELLO says how many.
+    adaptation = ADAPTATION[kind] if kind in ADAPTATION else struct.unpack("<I", host_hello[8:12])[0]
+    language = 0 if firmware == "rust" else 1
     return {
         "target": target,
         "kind": kind,
+        "preset": preset,
+        "firmware": firmware,
         "hello": list(hello),
-        "hello_ok": hello == b"OSMC" + bytes([1, KINDS[kind], 1, 0]) + struct.pack("<I", ADAPTATION[kind]),
-        "host_hello_equal": host_hello[:6] == hello[:6],
+        "hello_ok": hello == b"OSMC" + bytes([1, KINDS[kind], language, 0]) + struct.pack("<I", adaptation),
+        "host_hello_equal": host_hello[:5] == hello[:5] and host_hello[8:] == hello[8:],
         "updates": updates,
-        "sil_equal": all(g[:17] == e[:17] for g, e in zip(got, expected)) and len(expected) == len(got),
+        # The Rust firmware answers a refused period HELD_LAST (its controller's status), the C API
+        # INVALID_PARAMETER: for it the outputs are compared, and the statuses of good samples.
+        "sil_equal": all(g[:same] == e[:same] for g, e in zip(got, expected))
+        and all(g[:17] == e[:17] for g, e in zip(got[:samples], expected))
+        and len(expected) == len(got),
         "statuses": [OUTPUT.unpack(g)[4] for g in got[samples:]],
         "garbage_answered": unknown == b"".join(b"!" + bytes([c]) for c in GARBAGE),
         "distinct_outputs": len({g[1:13] for g in got[:samples]}),
@@ -220,8 +270,10 @@ def main() -> None:
     p.add_argument("--samples", type=int, default=400)
     p.add_argument("--scenario", type=Path, help="default: the paper's, with the controller KIND")
     p.add_argument("--shift", type=int, default=3, help="QEMU's -icount shift (2^N ns an instruction)")
+    p.add_argument("--preset", help="KIND sliding_mode: the family's preset (e.g. super_twisting, eso_smc)")
+    p.add_argument("--firmware", choices=("c", "rust"), default="c", help="the C firmware (default) or the Rust one")
     a = p.parse_args()
-    print(json.dumps(run(a.target, a.kind, a.samples, a.scenario, a.shift)))
+    print(json.dumps(run(a.target, a.kind, a.samples, a.scenario, a.shift, a.preset, a.firmware)))
 
 
 if __name__ == "__main__":

@@ -12,16 +12,20 @@
  *   other  -> '!' + the byte; the next byte starts a frame again
  *
  * OMNISMC_FW_KIND (build.sh sets it, from the scenario's controller): 0 the classical SMC, 1 the
- * ASMC-RBF with input scales all 1 (the paper's), 2 the normalised ASMC-RBF (any other scale). */
+ * ASMC-RBF with input scales all 1 (the paper's), 2 the normalised ASMC-RBF (any other scale); 3 a
+ * preset of the sliding-mode family on the Table 1 robot, named by OMNISMC_FW_PRESET (no
+ * settings.h: the preset comes from the C API). */
 #include <stdint.h>
 #include <string.h>
 
 #include "board.h"
 #include "omnismc.h"
-#include "settings.h"
 
 #ifndef OMNISMC_FW_KIND
-#error "OMNISMC_FW_KIND: 0 (smc), 1 (asmc_rbf) or 2 (asmc_rbf_normalized); build with firmware/c/build.sh"
+#error "OMNISMC_FW_KIND: 0 (smc), 1 (asmc_rbf), 2 (asmc_rbf_normalized) or 3 (sliding_mode); build with firmware/c/build.sh"
+#endif
+#if OMNISMC_FW_KIND != 3
+#include "settings.h"
 #endif
 
 static void put_u32(uint32_t v) {
@@ -73,8 +77,32 @@ static OmnismcStatus controller_init(void) {
     const OmnismcAsmcRbfSettings settings = omnismc_settings_asmc_rbf();
     return omnismc_asmc_rbf_f32_init(&controller, &model, &surface, &settings, NULL);
 }
+#elif OMNISMC_FW_KIND == 3
+#if !defined(OMNISMC_FW_PRESET)
+#error "KIND sliding_mode needs OMNISMC_FW_PRESET, the preset's name as a string (build.sh sets it)"
+#endif
+static OmnismcSlidingModeF32 controller;
+/* The internal state the preset keeps (0, 3 or 6 floats), known once it is built. */
+static uint32_t adaptation_length;
+#define ADAPTATION_LENGTH adaptation_length
+#define UPDATE omnismc_sliding_mode_f32_update
+static OmnismcStatus controller_init(void) {
+    const OmnismcRobotParams model = omnismc_robot_params_table1();
+    OmnismcSlidingModeSettings settings;
+    OmnismcStatus status = omnismc_sliding_mode_settings_preset(OMNISMC_FW_PRESET, &settings, NULL);
+    if (status == OMNISMC_STATUS_OK) {
+        status = omnismc_sliding_mode_f32_init(&controller, &model, &settings, NULL);
+    }
+    float state[OMNISMC_SLIDING_MODE_STATE_LEN];
+    size_t len = 0u;
+    if (status == OMNISMC_STATUS_OK) {
+        status = omnismc_sliding_mode_f32_state(&controller, state, &len);
+    }
+    adaptation_length = (uint32_t)len;
+    return status;
+}
 #else
-#error "OMNISMC_FW_KIND: 0 (smc), 1 (asmc_rbf) or 2 (asmc_rbf_normalized)"
+#error "OMNISMC_FW_KIND: 0 (smc), 1 (asmc_rbf), 2 (asmc_rbf_normalized) or 3 (sliding_mode)"
 #endif
 
 /* ---- Frames (protocol.md) ---- */
