@@ -40,10 +40,14 @@ fn preset_settings(name: &str) -> (String, u8) {
 }
 
 /// The protocol's kind byte of a settings file: 0 SMC, 1 ASMC-RBF (input scales all 1), 2 the
-/// normalised ASMC-RBF (any other input scale); 3, the family, is `OMNISMC_PRESET`'s.
+/// normalised ASMC-RBF (any other input scale), 3 the sliding-mode family (as
+/// `OMNISMC_PRESET`'s).
 fn kind_of(text: &str) -> u8 {
     if text.contains("Result<Smc<T>, Error>") {
         return 0;
+    }
+    if text.contains("Result<SlidingMode<T>, Error>") {
+        return 3;
     }
     let scales = text
         .split_once("pub const INPUT_SCALE")

@@ -1,5 +1,6 @@
 //! The PIL firmware: the controller of `omnismc export rust`'s settings (`OMNISMC_SETTINGS`,
-//! see build.rs) in `f32`, driven over UART0 by the host's plant (`omnismc pil`). The link
+//! see build.rs), or a preset of the sliding-mode family (`OMNISMC_PRESET=eso_smc`, ...), in
+//! `f32`, driven over UART0 by the host's plant (`omnismc pil`, or firmware/c/drive.py). The link
 //! protocol (docs/firmware.md): HELLO at boot; each SAMPLE answered by one OUTPUT (the wheel
 //! inputs, the status, the instructions the update took); `Q` answered by BYE (stack used,
 //! updates done), then semihosting's exit. A byte that starts no frame is answered `!` and
