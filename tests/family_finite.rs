@@ -105,7 +105,7 @@ fn presets_are_finite<T: Scalar>(e: [usize; 3], de: [usize; 3], scale: f64) {
             let p = position + Vector3::from_fn(|i, _| corner::<T>(e[i] + k, scale));
             let v = velocity + Vector3::from_fn(|i, _| corner::<T>(de[i] + k, scale));
             let state = State::from([p.x, p.y, p.z, v.x, v.y, v.z]);
-            let out = c.update(T::zero(), &state, &reference, omnismc::lit(1e-4));
+            let out = c.sample(T::zero(), &state, &reference, omnismc::lit(1e-4));
             assert!(out.is_finite(), "{name} ({}): {out:?}", T::NAME);
             assert_eq!(out.status(), omnismc::Status::Ok, "{name} ({})", T::NAME);
             assert!(c.adaptation().iter().all(|x| x.is_finite()), "{name}");

@@ -99,10 +99,10 @@ fn lanes_equal_single_runs<T: Scalar>() {
         let period: T = omnismc::lit(1e-3);
         for k in 0..40 {
             let (state, heading, reference) = lanes_of::<T>(k);
-            let out = lanes.update_at(T::zero(), &state, &heading, &reference, period);
+            let out = lanes.update(T::zero(), &state, &heading, &reference, period);
             for (l, run) in runs.iter_mut().enumerate() {
                 let (s1, r1) = input::<T>(l, k);
-                let single = run.update_at(T::zero(), &s1, &Heading::new(s1[2]), &r1, period);
+                let single = run.update(T::zero(), &s1, &Heading::new(s1[2]), &r1, period);
                 same(&name, k, l, &out.lane(l), &single);
                 let bits = |v: T| format!("{v:?}");
                 let lane_state: Vec<String> = lanes
@@ -119,7 +119,7 @@ fn lanes_equal_single_runs<T: Scalar>() {
         }
         assert_eq!(
             runs[3]
-                .update(T::zero(), &input::<T>(3, 5).0, &input::<T>(3, 5).1, period)
+                .sample(T::zero(), &input::<T>(3, 5).0, &input::<T>(3, 5).1, period)
                 .status(),
             omnismc::Status::HeldLast,
             "{name}: the dropout is refused"

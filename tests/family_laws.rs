@@ -295,7 +295,7 @@ fn composed_law_is_the_plant_model_inverse() {
     let a_v = plant.a_matrix(rate.z) * rate;
     for (name, settings) in SlidingModeSettings::<f64>::presets() {
         let mut ctl = SlidingMode::new(model, settings).unwrap();
-        let out = ctl.update(0.0, &state, &r, 1e-4);
+        let out = ctl.sample(0.0, &state, &r, 1e-4);
         let terms = settings.surface.terms(&e, &de, &v(0.0, 0.0, 0.0));
         let eta = settings.reaching.eta().unwrap_or_else(|| v(0.0, 0.0, 0.0));
         let eta = match settings.estimator {
@@ -309,7 +309,10 @@ fn composed_law_is_the_plant_model_inverse() {
         } else {
             a_v
         };
-        let want = plant.solve_input(state[2], &(r.acceleration - terms.q - a_hat - reach));
+        let want = plant.solve_input(
+            &omnismc::Heading::new(state[2]),
+            &(r.acceleration - terms.q - a_hat - reach),
+        );
         close3(&out.u, &want, name);
         close3(&out.sliding, &terms.s, name);
         assert_eq!(out.estimate, v(c.a1, c.a2, c.a3), "{name}");
@@ -321,16 +324,16 @@ fn a_refused_sample_keeps_the_state_and_holds_the_output() {
     let (state, r) = sample();
     for (name, settings) in SlidingModeSettings::<f64>::presets() {
         let mut ctl = SlidingMode::new(RobotParams::table1(), settings).unwrap();
-        let first = ctl.update(0.0, &state, &r, 1e-4);
+        let first = ctl.sample(0.0, &state, &r, 1e-4);
         let kept: Vec<f64> = ctl.adaptation().to_vec();
         let mut bad = state;
         bad[4] = f64::NAN;
-        let held = ctl.update(1e-4, &bad, &r, 1e-4);
+        let held = ctl.sample(1e-4, &bad, &r, 1e-4);
         assert_eq!(held.u, first.u, "{name}");
         assert_eq!(held.status(), omnismc::Status::HeldLast, "{name}");
         assert_eq!(ctl.adaptation(), &kept[..], "{name}");
         let heading = Heading::new(state[2]);
-        let again = ctl.update_at(2e-4, &state, &heading, &r, 1e-4);
+        let again = ctl.update(2e-4, &state, &heading, &r, 1e-4);
         assert!(
             again.is_finite() && again.status() == omnismc::Status::Ok,
             "{name}"
@@ -443,7 +446,7 @@ fn cast_and_input_limit() {
         velocity: r.velocity.map(|x| x as f32),
         acceleration: r.acceleration.map(|x| x as f32),
     };
-    let out = f.update(0.0, &state, &r, 1e-4);
+    let out = f.sample(0.0, &state, &r, 1e-4);
     assert!(out.u.amax() <= 5.0 && out.u.amax() == 5.0, "{:?}", out.u);
 }
 
@@ -456,11 +459,16 @@ fn the_eso_steps_with_the_output_it_holds() {
     s.input_limit = Some(5.0);
     let mut ctl = SlidingMode::new(RobotParams::table1(), s).unwrap();
     let t = 1e-4;
-    let out = ctl.update(0.0, &state, &r, t);
+    let out = ctl.sample(0.0, &state, &r, t);
     assert_eq!(out.u.amax(), 5.0, "the limit is reached: {:?}", out.u);
     let plant = Plant::new(RobotParams::table1());
     let y = state.fixed_rows::<3>(3).into_owned();
-    let predicted = plant.acceleration(&state, &out.u, &v(0.0, 0.0, 0.0));
+    let predicted = plant.acceleration(
+        &omnismc::Heading::of(&state),
+        &state,
+        &out.u,
+        &v(0.0, 0.0, 0.0),
+    );
     let (z1, z2) = ctl.observer();
     close3(&z1, &(y + predicted * t), "z1");
     assert_eq!(z2, v(0.0, 0.0, 0.0));

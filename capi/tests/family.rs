@@ -70,7 +70,7 @@ fn every_preset_equals_the_rust_controller_bit_for_bit_in_double() {
             // SAFETY: valid pointers.
             let status =
                 unsafe { omnismc_sliding_mode_update(&mut *c, m.as_ptr(), &r, PERIOD, &mut *d) };
-            let want = rust.update(t, &State::from(m), &circle.sample(t), PERIOD);
+            let want = rust.sample(t, &State::from(m), &circle.sample(t), PERIOD);
             assert_eq!(d.u, <[f64; 3]>::from(want.u), "{name} at sample {k}");
             assert_eq!(d.sliding, <[f64; 3]>::from(want.sliding), "{name} at {k}");
             assert_eq!(d.error, <[f64; 3]>::from(want.error), "{name} at {k}");
@@ -81,7 +81,14 @@ fn every_preset_equals_the_rust_controller_bit_for_bit_in_double() {
             assert_eq!(read, OmnismcStatus::Ok);
             assert_eq!(&state[..len], rust.adaptation(), "{name} at {k}");
             assert!(state[len..].iter().all(|v| *v == 0.0));
-            x = plant.rk4_step(t, &x, &Vector3::from(d.u), PERIOD, |_, _| Vector3::zeros());
+            x = plant.rk4_step(
+                t,
+                &x,
+                &omnismc::Heading::of(&x),
+                &Vector3::from(d.u),
+                PERIOD,
+                |_, _| Vector3::zeros(),
+            );
             worst = worst.max(if k > SAMPLES / 2 {
                 d.error[0].abs()
             } else {
@@ -126,7 +133,7 @@ fn every_preset_equals_the_rust_controller_bit_for_bit_in_float() {
                 velocity: r.velocity.into(),
                 acceleration: r.acceleration.into(),
             };
-            let want = rust.update(t as f32, &State::from(m), &rr, period);
+            let want = rust.sample(t as f32, &State::from(m), &rr, period);
             assert_eq!(d.u, <[f32; 3]>::from(want.u), "{name} at sample {k}");
             assert_eq!(d.sliding, <[f32; 3]>::from(want.sliding), "{name} at {k}");
             let (mut state, mut len) = ([f32::NAN; OMNISMC_SLIDING_MODE_STATE_LEN], 99);
@@ -134,7 +141,9 @@ fn every_preset_equals_the_rust_controller_bit_for_bit_in_float() {
             unsafe { omnismc_sliding_mode_f32_state(&*c, state.as_mut_ptr(), &mut len) };
             assert_eq!(&state[..len], rust.adaptation(), "{name} at {k}");
             let u = Vector3::from(d.u.map(f64::from));
-            x = plant.rk4_step(t, &x, &u, PERIOD, |_, _| Vector3::zeros());
+            x = plant.rk4_step(t, &x, &omnismc::Heading::of(&x), &u, PERIOD, |_, _| {
+                Vector3::zeros()
+            });
         }
         assert!(x.iter().all(|v| v.is_finite()), "{name}");
     }

@@ -300,22 +300,11 @@ impl<T: Real> SlidingMode<T> {
 }
 
 impl<T: Real> Controller<T> for SlidingMode<T> {
-    #[inline]
-    fn update(
-        &mut self,
-        t: T::Scalar,
-        state: &State<T>,
-        reference: &Reference<T>,
-        p: T::Scalar,
-    ) -> Diagnostics<T> {
-        self.update_at(t, state, &Heading::new(pose(state).z), reference, p)
-    }
-
     /// Run by run: a run's sample is refused (its output held, its state kept) when its inputs
     /// are not usable, or its output, errors, sliding variable or new internal state are not
     /// finite (the state within ±[`MAX_MEASUREMENT`]).
     #[inline(always)]
-    fn update_at(
+    fn update(
         &mut self,
         _t: T::Scalar,
         state: &State<T>,
@@ -380,7 +369,7 @@ impl<T: Real> Controller<T> for SlidingMode<T> {
         );
         let v = reference.acceleration - terms.q - a_hat_v - d_hat - r;
         let mut out = Diagnostics {
-            u: self.model.solve_input_at(heading, &v),
+            u: self.model.solve_input(heading, &v),
             error: e,
             error_rate: de,
             sliding: terms.s,
@@ -396,7 +385,7 @@ impl<T: Real> Controller<T> for SlidingMode<T> {
         }
         if let Some((bandwidth, z1, z2)) = eso {
             // The ESO's step over the coming period, with the output held over it.
-            let predicted = self.model.acceleration_at(heading, state, &out.u, &zeros());
+            let predicted = self.model.acceleration(heading, state, &out.u, &zeros());
             let (z1, z2) = Estimator::observe(&bandwidth, (&z1, &z2), &y, &predicted, period);
             put3(&mut next, lay.estimator, &z1);
             put3(&mut next, lay.estimator.map(|i| i + 3), &z2);
