@@ -1,6 +1,7 @@
-//! Controllers: the sliding-mode law shared by all, classical SMC and the paper's ASMC-RBF.
+//! Controllers: the sliding-mode law of the paper, classical SMC, the paper's ASMC-RBF, and the
+//! sliding-mode family ([`family`]: other surfaces, reaching laws and estimators composed).
 //!
-//! Every controller here uses the sliding surface of eq (21), `S = ė + Λ e` with `e = β − β_d`,
+//! SMC and ASMC-RBF use the sliding surface of eq (21), `S = ė + Λ e` with `e = β − β_d`,
 //! and the control law (the paper's garbled eq (22), corrected)
 //!
 //! `u = B(φ)⁻¹ (β̈_d − Λ ė − Â β̇ − η ⊙ sw(S))`,
@@ -47,7 +48,8 @@ pub struct Diagnostics<T: Real> {
     pub error: Vector3<T>,
     /// Its rate `ė`, m/s, m/s, rad/s.
     pub error_rate: Vector3<T>,
-    /// Sliding variable `S = ė + Λ e`, m/s, m/s, rad/s.
+    /// Sliding variable: `S = ė + Λ e` (m/s, m/s, rad/s) for SMC and ASMC-RBF; the family's
+    /// surface otherwise (see [`Surface`]: the nonsingular terminal one is in m, m, rad).
     pub sliding: Vector3<T>,
     /// The model estimate `[f1, f2, f3]` behind `Â` (≈ a1, a2, a3): nominal, zero, or the RBF
     /// network outputs.
