@@ -401,3 +401,91 @@ pub fn filled<T: Real, const R: usize, const C: usize>(x: T) -> SMatrix<T, R, C>
 pub fn zeros<T: Real, const R: usize, const C: usize>() -> SMatrix<T, R, C> {
     filled(T::zero())
 }
+
+#[cfg(test)]
+mod tests {
+    use std::vec::Vec;
+
+    use nalgebra::SimdValue;
+
+    use super::{round, F32x8, F64x8, Real};
+
+    /// Whether `a` and `b` are the same number (the same bits; any NaN for a NaN).
+    fn same<S: Into<f64> + Copy>(a: S, b: S) -> bool {
+        let (a, b) = (a.into(), b.into());
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    /// Ties, ±0, NaN, ±inf, subnormals, values about 2⁵²/2²³ and past them, and pseudo-random
+    /// bit patterns and fractions.
+    fn samples() -> Vec<f64> {
+        let mut v = std::vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            2.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            0.5000000000000001,
+            1.4999999999999998,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            4503599627370496.0,
+            4503599627370495.5,
+            -4503599627370495.5,
+            2251799813685247.5,
+            2251799813685248.5,
+            9007199254740993.0,
+            1e300,
+            -1e300,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            8388607.5,
+            8388608.5,
+            -8388607.5,
+            4194303.5,
+            16777217.0,
+        ];
+        let mut r = 0x1234_5678_9abc_def1_u64;
+        for _ in 0..20_000 {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            v.push(f64::from_bits(r));
+            v.push((r >> 11) as f64 / 1024.0 - 4e12);
+            v.push((r >> 40) as f64 * 0.5 - 4e6);
+        }
+        v
+    }
+
+    /// The lanes' rounding without libm is `f64::round` / `f32::round` of every lane, bit for
+    /// bit (half-way cases away from zero, −0 kept, NaN and infinities passed through), for
+    /// `f32` lanes on values rounded from `f64` and on `f32` bit patterns.
+    #[test]
+    fn lanes_round_as_a_single_value_does() {
+        let v = samples();
+        for c in v.chunks_exact(8) {
+            let at = |l: usize| c.get(l).copied().unwrap_or(0.0);
+            let y = round(F64x8::from_fn(at));
+            for (l, &x) in c.iter().enumerate() {
+                assert!(same(x.round(), y.extract(l)), "f64 {x:e}: {}", y.extract(l));
+            }
+            let narrow = |l: usize| at(l) as f32;
+            let bits = |l: usize| f32::from_bits(at(l).to_bits() as u32);
+            for f in [&narrow as &dyn Fn(usize) -> f32, &bits] {
+                let y = round(F32x8::from_fn(f));
+                for l in 0..8 {
+                    let x = f(l);
+                    assert!(same(x.round(), y.extract(l)), "f32 {x:e}: {}", y.extract(l));
+                }
+            }
+        }
+    }
+}
