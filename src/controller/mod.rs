@@ -253,6 +253,13 @@ pub trait Controller<T: Real> {
     /// they then hold their last output and keep their state ([`Status::HeldLast`]), so that one
     /// glitched sample never disables them. Time and period are shared by the runs.
     ///
+    /// The heading is not checked against `state`: the built-in controllers take the errors
+    /// from `state`'s φ and invert the model's input matrix at `heading`, so a heading of
+    /// another angle (or a sine and cosine not of its φ) gives a wrong input, used and not
+    /// refused; a heading whose sine or cosine is not finite refuses the sample as a NaN
+    /// measurement does (tests/controller_heading.rs). Build it with [`Heading::of`] `state`
+    /// (or [`Heading::new`] of its φ), never field by field.
+    ///
     /// The one method a controller implements; called by hand, [`Controller::sample`] computes
     /// the heading.
     fn update(
