@@ -10,7 +10,7 @@
 
 use nalgebra::SimdBool;
 
-use crate::real::{lit, round, Real, Scalar};
+use crate::real::{lit, Real, Scalar};
 
 /// `a` wrapped to (−π, π], rad (run by run). Exact (returns `a` itself) when `a` is already in
 /// range.
@@ -22,7 +22,7 @@ pub fn wrap_angle<T: Real>(a: T) -> T {
         return a;
     }
     let two_pi = T::simd_two_pi();
-    let r = a - two_pi * round(a / two_pi);
+    let r = a - two_pi * (a / two_pi).simd_round();
     // r ≤ −π and r > π cannot both hold after the first correction: the else-if, as selects.
     let r = (r + two_pi).select(r.simd_le(-pi), r);
     let r = (r - two_pi).select(r.simd_gt(pi), r);

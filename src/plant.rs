@@ -211,8 +211,8 @@ impl<T: Real> Plant<T> {
     where
         F: FnMut(T::Scalar, &State<T>) -> Vector3<T>,
     {
-        let coeffs = self.coeffs;
-        rk4_with(t, x, heading, u, h, |_, _| coeffs, d)
+        let c = &self.coeffs;
+        rk4_with(t, x, heading, u, h, [c, c, c], d)
     }
 }
 
@@ -244,38 +244,48 @@ fn accelerate<T: Real>(
     )
 }
 
-/// One classical RK4 step as [`Plant::rk4_step`], with the coefficients of each stage
-/// from `coeffs(stage, time)` (stages 0 to 3, at t, t + h/2 twice and t + h): a plant whose
-/// parameters drift within the step.
+/// An RK4 stage: the state derivative at `s` (heading `heading`) with the coefficients
+/// `coeffs`. A function, not a closure: over lanes LLVM kept a closure called four times out
+/// of line, its states passed through memory (+60 % of an exact lane-step's instructions).
 #[inline(always)]
-pub(crate) fn rk4_with<T: Real, C, F>(
+fn stage<T: Real>(
+    coeffs: &Coefficients<T>,
+    heading: &Heading<T>,
+    s: &State<T>,
+    u: &Vector3<T>,
+    d: &Vector3<T>,
+) -> State<T> {
+    state_of(&velocity(s), &accelerate(coeffs, heading, s, u, d))
+}
+
+/// One classical RK4 step as [`Plant::rk4_step`], with the coefficients at t, t + h/2 (two
+/// stages) and t + h: `coeffs` (the same three for a fixed plant; a plant whose parameters
+/// drift within the step has its own at each).
+#[inline(always)]
+pub(crate) fn rk4_with<T: Real, F>(
     t: T::Scalar,
     x: &State<T>,
     heading: &Heading<T>,
     u: &Vector3<T>,
     h: T::Scalar,
-    mut coeffs: C,
+    coeffs: [&Coefficients<T>; 3],
     mut d: F,
 ) -> State<T>
 where
-    C: FnMut(usize, T::Scalar) -> Coefficients<T>,
     F: FnMut(T::Scalar, &State<T>) -> Vector3<T>,
 {
+    let [c0, c1, c2] = coeffs;
     let half: T::Scalar = lit(0.5);
     let hh = h * half;
     let (h_t, hh_t) = (T::splat(h), T::splat(hh));
     let h1 = *heading;
-    let mut stage = |i: usize, tt: T::Scalar, heading: &Heading<T>, s: &State<T>| {
-        let a = accelerate(&coeffs(i, tt), heading, s, u, &d(tt, s));
-        state_of(&velocity(s), &a)
-    };
-    let k1 = stage(0, t, &h1, x);
+    let k1 = stage(c0, &h1, x, u, &d(t, x));
     let x2 = plus_scaled(x, &k1, hh_t);
-    let k2 = stage(1, t + hh, &h1.offset(k1.z * hh_t), &x2);
+    let k2 = stage(c1, &h1.offset(k1.z * hh_t), &x2, u, &d(t + hh, &x2));
     let x3 = plus_scaled(x, &k2, hh_t);
-    let k3 = stage(2, t + hh, &h1.offset(k2.z * hh_t), &x3);
+    let k3 = stage(c1, &h1.offset(k2.z * hh_t), &x3, u, &d(t + hh, &x3));
     let x4 = plus_scaled(x, &k3, h_t);
-    let k4 = stage(3, t + h, &h1.offset(k3.z * h_t), &x4);
+    let k4 = stage(c2, &h1.offset(k3.z * h_t), &x4, u, &d(t + h, &x4));
     let two: T = lit(2.0);
     // x + (k1 + (k2 + k3)·2 + k4)·h/6, entry by entry in that order.
     // k1 + (k2 + k3)·2 + k4 in that order, two entries at a time (`·1` is exact): a four-way
@@ -325,7 +335,7 @@ impl<T: Real> Plant<T> {
 
     /// Wheel angular speeds `w` (rad/s) of eqs (13)–(15): `r w = J [v_x, v_y, φ̇]`, with the body
     /// velocity `v = R(φ)ᵀ [ẋ, ẏ]`.
-    #[inline(always)] // into the lanes' loop, with its instruction set
+    #[inline]
     pub fn wheel_speeds(&self, state: &State<T>) -> Vector3<T> {
         let (s, c) = pose(state).z.sin_cos_each();
         let v = velocity(state);
@@ -337,7 +347,7 @@ impl<T: Real> Plant<T> {
 
     /// The inverse of [`Plant::wheel_speeds`]: the world velocity `[ẋ, ẏ, φ̇]` at heading `phi`
     /// that gives the wheel speeds `w` (rad/s).
-    #[inline(always)]
+    #[inline]
     pub fn velocity_from_wheel_speeds(&self, phi: T, w: &Vector3<T>) -> Vector3<T> {
         // J⁻¹ = diag(2/3, 2/3, 1/(3L²)) Jᵀ.
         let l = self.params.wheel_distance();

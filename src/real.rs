@@ -393,7 +393,9 @@ pub fn to_f64<T: Scalar>(x: T) -> f64 {
 /// a copy of the element and the iterator per entry.
 #[inline(always)]
 pub fn filled<T: Real, const R: usize, const C: usize>(x: T) -> SMatrix<T, R, C> {
-    SMatrix::from_fn(|_, _| x)
+    // Not nalgebra's `from_fn` either: over lanes it was kept out of line in the step loop
+    // (four calls a step, +14 % of an exact lane-step's instructions).
+    SMatrix::from_array_storage(nalgebra::ArrayStorage([[x; R]; C]))
 }
 
 /// [`filled`] with zeros.

@@ -205,25 +205,31 @@ impl<T: Scalar> Diagnostics<T> {
 /// step's instructions); both give the same answer.
 #[inline(always)]
 pub(crate) fn within<T: Real>(values: &[T], limit: T) -> T::Mask {
+    // Loops, not folds: over lanes `Iter::fold` was kept out of line in the step loop.
     if T::LANES == 1 {
-        return values.iter().fold(T::Mask::splat(true), |all, v| {
-            all & v.simd_abs().simd_le(limit)
-        });
+        let mut all = T::Mask::splat(true);
+        for v in values {
+            all = all & v.simd_abs().simd_le(limit);
+        }
+        return all;
     }
     let (zero, one) = (T::zero(), T::one());
-    values
-        .iter()
-        .fold(zero, |beyond, v| {
-            beyond + zero.select(v.simd_abs().simd_le(limit), one)
-        })
-        .simd_eq(zero)
+    let mut beyond = zero;
+    for v in values {
+        beyond += zero.select(v.simd_abs().simd_le(limit), one);
+    }
+    beyond.simd_eq(zero)
 }
 
 /// `Σ (v − v)`: 0 when every value is finite, NaN otherwise (no branch per value).
 #[inline(always)]
 #[allow(clippy::eq_op)] // `v − v` is the test itself: NaN exactly when `v` is not finite
 pub(crate) fn zero_if_finite<T: Real>(values: &[T]) -> T {
-    values.iter().fold(T::zero(), |sum, v| sum + (*v - *v))
+    let mut sum = T::zero();
+    for v in values {
+        sum += *v - *v;
+    }
+    sum
 }
 
 impl<T: Real> Default for Diagnostics<T> {

@@ -222,26 +222,18 @@ impl<T: Real> LoopPlant<T> {
             self.coefficients_at(d, t + half),
             self.coefficients_at(d, t + h),
         );
-        let at = |stage: usize| match stage {
-            0 => (c0, d0),
-            1 | 2 => (c1, d1),
-            _ => (c2, d2),
-        };
-        // The stages ask for the disturbance in order.
+        // The stages ask for the disturbance at t, t + h/2 twice and t + h, in order.
         let mut stage = 0usize;
         let disturbance = |_, _: &State<T>| {
             stage += 1;
-            at(stage - 1).1
+            match stage {
+                1 => d0,
+                2 | 3 => d1,
+                _ => d2,
+            }
         };
-        rk4_with(
-            retime(t),
-            x,
-            heading,
-            u,
-            retime(h),
-            |i, _| at(i).0,
-            disturbance,
-        )
+        let coeffs = [&c0, &c1, &c2];
+        rk4_with(retime(t), x, heading, u, retime(h), coeffs, disturbance)
     }
 }
 

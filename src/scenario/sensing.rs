@@ -29,6 +29,8 @@ pub(super) struct LoopSensor<T: Real> {
     heading_wrap: bool,
     /// The probability of a lost sample, and each run's stream (`None` past the runs).
     dropout: Option<(f64, [Option<Xoshiro256PlusPlus>; LANES])>,
+    /// Whether it measures the true state (no field set).
+    truth: bool,
 }
 
 /// The wheel encoders of the runs: the true plants turn the wheels, the controller's model
@@ -103,9 +105,13 @@ impl<T: Real> LoopSensor<T> {
             }
         });
         let stream = |l: usize| run(l).and_then(|r| r.dropout.as_ref()).map(|d| d.1.clone());
+        let any_noise = runs.iter().any(|r| r.noise.is_some());
+        let truth =
+            !any_noise && encoders.is_none() && !first.heading_wrap && first.dropout.is_none();
         Self {
+            truth,
             noise: core::array::from_fn(|l| run(l).and_then(|r| r.noise.clone())),
-            any_noise: runs.iter().any(|r| r.noise.is_some()),
+            any_noise,
             encoders,
             heading_wrap: first.heading_wrap,
             dropout: first
@@ -151,7 +157,7 @@ impl<T: Real> LoopSensor<T> {
 
 impl<T: Real> LoopEncoders<T> {
     /// The wheel speeds the observer estimates from the counts moved since the latest sample.
-    #[inline(always)]
+    #[inline]
     fn sample(&mut self) -> Vector3<T> {
         let two_pi = T::simd_two_pi();
         let mut moved: Vector3<T> = zeros();
@@ -170,20 +176,12 @@ impl<T: Real> LoopEncoders<T> {
     }
 }
 
-impl<T: Real> Sensor<T, f64> for LoopSensor<T> {
-    #[inline(always)]
-    fn observe(&mut self, t: f64, state: &State<T>) {
-        if let Some(e) = &mut self.encoders {
-            let w = e.truth.wheel_speeds(state);
-            if let Some((t0, w0)) = e.last {
-                e.turned += (w0 + w) * lit::<T>(0.5 * (t - t0));
-            }
-            e.last = Some((t, w));
-        }
-    }
-
-    #[inline(always)]
-    fn measure(&mut self, t: f64, state: &State<T>) -> State<T> {
+impl<T: Real> LoopSensor<T> {
+    /// [`Sensor::measure`] with a field set. Left to LLVM to inline: forced into the step loop
+    /// with the rest, it pushed the ASMC-RBF's matrix builders out of line there (+40 % of an
+    /// exact lane-step's instructions, without any field set).
+    #[inline]
+    fn measure_fields(&mut self, t: f64, state: &State<T>) -> State<T> {
         let mut m = *state;
         if self.any_noise {
             let held = self.noise_at(t);
@@ -210,6 +208,34 @@ impl<T: Real> Sensor<T, f64> for LoopSensor<T> {
     }
 }
 
+impl<T: Real> LoopEncoders<T> {
+    /// The wheels' turn over an integration step to time `t` (s), by the trapezoidal rule.
+    #[inline]
+    fn observe(&mut self, t: f64, state: &State<T>) {
+        let w = self.truth.wheel_speeds(state);
+        if let Some((t0, w0)) = self.last {
+            self.turned += (w0 + w) * lit::<T>(0.5 * (t - t0));
+        }
+        self.last = Some((t, w));
+    }
+}
+
+impl<T: Real> Sensor<T, f64> for LoopSensor<T> {
+    #[inline(always)]
+    fn observe(&mut self, t: f64, state: &State<T>) {
+        if let Some(e) = &mut self.encoders {
+            e.observe(t, state);
+        }
+    }
+
+    #[inline(always)]
+    fn measure(&mut self, t: f64, state: &State<T>) -> State<T> {
+        if self.truth {
+            return *state;
+        }
+        self.measure_fields(t, state)
+    }
+}
 #[cfg(test)]
 mod tests {
     use std::vec::Vec;
