@@ -166,22 +166,39 @@ impl<T: Real> LoopPlant<T> {
         u: &Vector3<T>,
         h: f64,
     ) -> State<T> {
+        let c = plant.coefficients();
+        self.step_with([c, c, c], t, x, heading, u, h)
+    }
+
+    /// One RK4 step with the plant's coefficients at t, t + h/2 (two stages) and t + h
+    /// (`coeffs`), the disturbance at the stages' times.
+    #[inline(always)]
+    fn step_with(
+        &self,
+        coeffs: [&Coefficients<T>; 3],
+        t: f64,
+        x: &State<T>,
+        heading: &Heading<T>,
+        u: &Vector3<T>,
+        h: f64,
+    ) -> State<T> {
         let half = h * 0.5;
         let (d0, d1, d2) = (
             self.disturbance(t),
             self.disturbance(t + half),
             self.disturbance(t + h),
         );
-        // The stages ask for it at t, t + h/2 twice, and t + h.
+        // The stages ask for it at t, t + h/2 twice, and t + h, in order.
         let mut stage = 0usize;
-        plant.rk4_step(retime(t), x, heading, u, retime(h), |_, _| {
+        let disturbance = |_, _: &State<T>| {
             stage += 1;
             match stage {
                 1 => d0,
                 2 | 3 => d1,
                 _ => d2,
             }
-        })
+        };
+        rk4_with(retime(t), x, heading, u, retime(h), coeffs, disturbance)
     }
 
     /// Every run's coefficients at time `t` (s) of drift `d`: the parameters between the
@@ -200,7 +217,7 @@ impl<T: Real> LoopPlant<T> {
     }
 
     /// One RK4 step within drift `d`: each stage's coefficients at its time (t, t + h/2 for two
-    /// stages, t + h), with the disturbance at the stages' times.
+    /// stages, t + h).
     #[inline(always)]
     fn step_within_drift(
         &self,
@@ -212,28 +229,12 @@ impl<T: Real> LoopPlant<T> {
         h: f64,
     ) -> State<T> {
         let half = h * 0.5;
-        let (d0, d1, d2) = (
-            self.disturbance(t),
-            self.disturbance(t + half),
-            self.disturbance(t + h),
-        );
         let (c0, c1, c2) = (
             self.coefficients_at(d, t),
             self.coefficients_at(d, t + half),
             self.coefficients_at(d, t + h),
         );
-        // The stages ask for the disturbance at t, t + h/2 twice and t + h, in order.
-        let mut stage = 0usize;
-        let disturbance = |_, _: &State<T>| {
-            stage += 1;
-            match stage {
-                1 => d0,
-                2 | 3 => d1,
-                _ => d2,
-            }
-        };
-        let coeffs = [&c0, &c1, &c2];
-        rk4_with(retime(t), x, heading, u, retime(h), coeffs, disturbance)
+        self.step_with([&c0, &c1, &c2], t, x, heading, u, h)
     }
 }
 
