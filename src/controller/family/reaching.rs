@@ -7,7 +7,7 @@ use crate::controller::Switching;
 use crate::error::{check, Error, Expected};
 use crate::real::{lit, Real, Scalar};
 
-use super::surface::signed_power;
+use super::surface::{signed_power, signed_sqrt};
 use super::{check3, idx3};
 
 /// A reaching law. In a scenario: a table named by its kind, e.g.
@@ -211,10 +211,7 @@ impl<T: Scalar> Reaching<T> {
             Reaching::PowerRate { k, alpha } => {
                 sp(&k).component_mul(&s.map(|s| signed_power(s, alpha)))
             }
-            Reaching::SuperTwisting { k1, .. } => {
-                let half: T = lit(0.5);
-                sp(&k1).component_mul(&s.map(|s| signed_power(s, half))) - v
-            }
+            Reaching::SuperTwisting { k1, .. } => sp(&k1).component_mul(&s.map(signed_sqrt)) - v,
         }
     }
 

@@ -22,6 +22,15 @@ pub fn signed_power<T: Real>(x: T, r: T::Scalar) -> T {
     (-m).select(x.simd_lt(T::zero()), m)
 }
 
+/// `|x|^½ sign(x)` by the square root, correctly rounded everywhere: `powf(·, 0.5)` with a
+/// constant exponent is turned into a square root by LLVM in some inlining contexts and left to
+/// libm's `pow` in others, so a lane differed from its run alone in the last bit.
+#[inline(always)]
+pub fn signed_sqrt<T: Real>(x: T) -> T {
+    let m = x.simd_abs().simd_sqrt();
+    (-m).select(x.simd_lt(T::zero()), m)
+}
+
 /// A sliding surface. In a scenario: a table named by its kind, e.g.
 /// `surface = { integral = { lambda = [25, 25, 58], k_i = [100, 100, 400], integral_bound = [0.01, 0.01, 0.01] } }`.
 #[derive(Clone, Copy, Debug, PartialEq)]
