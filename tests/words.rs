@@ -78,6 +78,19 @@ fn variants() -> Vec<Scenario> {
     vec![
         base.clone(),
         with(r#"{"controller": "smc"}"#),
+        with(r#"{"controller": "adaptive_gain_smc", "input_limit": 300}"#),
+        with(r#"{"controller": "fast_terminal_smc"}"#),
+        with(r#"{"controller": "power_rate_smc"}"#),
+        with(
+            r#"{"controller": {"sliding_mode": {
+                "surface": {"integral": {"lambda": [25, 25, 58], "k_i": [100, 100, 400], "integral_bound": [0.01, 0.01, 0.01]}},
+                "reaching": {"super_twisting": {"k1": [70, 70, 70], "k2": [2000, 2000, 2000], "integrator_bound": [50, 50, 50]}},
+                "estimator": {"eso": {"bandwidth": [200, 200, 200]}}}}}"#,
+        ),
+        with(
+            r#"{"controller": {"sliding_mode": {"surface": {"nonsingular_terminal": {"beta": [25, 25, 58], "power": 1.4}},
+                "reaching": {"exponential": {"eta": [20, 20, 20], "k": [50, 50, 50], "switching": {"tanh": 0.02}}}}}}"#,
+        ),
         with(r#"{"controller": "asmc_rbf_normalized", "input_limit": 300, "rate_limit": 1e7}"#),
         with(r#"{"reference": {"line": {"start": [0, 0, 0], "velocity": [0.1, 0, 0]}}}"#),
         with(

@@ -64,6 +64,14 @@ impl FirmwareLoop {
                     len,
                 )
             }
+            AnyController::SlidingMode(_) => {
+                return Err(refuse(
+                    py,
+                    "scenario",
+                    Input::from("a sliding_mode controller"),
+                    "a scenario whose controller is SMC or ASMC-RBF (the firmware's kinds)",
+                ))
+            }
         };
         Ok(Self {
             stepper: Stepper::new(&valid),

@@ -53,6 +53,7 @@ impl ValidScenario {
         let fits = match self.controller {
             AnyController::Smc(c) => c.cast::<f32>().is_ok(),
             AnyController::AsmcRbf(c) => c.cast::<f32>().is_ok(),
+            AnyController::SlidingMode(c) => c.cast::<f32>().is_ok(),
         };
         let plants = self.plant.plants();
         let plants_fit = plants.iter().all(|p| p.params().cast::<f32>().is_ok());

@@ -1,22 +1,25 @@
 //! The controller of a scenario: an algorithm with its settings, the named presets, and the
 //! controller they build. A new controller is a module in `src/controller/` plus one variant
-//! here (its settings, its `build` arm and its `AnyController` arm).
+//! here (its settings, its `build` arm and its `AnyController` arm). The sliding-mode family's
+//! settings are in [`super::family`].
 
 use nalgebra::SMatrix;
 use serde::{Deserialize, Serialize};
 
+use super::family::SlidingModeSpec;
 use super::ParameterError;
 use crate::controller::asmc_rbf_data as data;
 use crate::controller::{
-    AsmcRbf, AsmcRbfSettings, Controller, Diagnostics, ModelCompensation, SlidingSurface, Smc,
-    NET_INPUTS, NEURONS,
+    AsmcRbf, AsmcRbfSettings, Controller, Diagnostics, ModelCompensation, SlidingMode,
+    SlidingModeSettings, SlidingSurface, Smc, NET_INPUTS, NEURONS,
 };
 use crate::params::RobotParams;
 use crate::plant::State;
 use crate::trajectory::Reference;
 
-/// A controller and its settings. In a file: `[controller.smc]` or `[controller.asmc_rbf]`
-/// with the settings, or `controller = "<preset>"` for one of [`ControllerSpec::PRESETS`].
+/// A controller and its settings. In a file: `[controller.smc]`, `[controller.asmc_rbf]` or
+/// `[controller.sliding_mode]` with the settings, or `controller = "<preset>"` for one of
+/// [`ControllerSpec::PRESETS`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 #[allow(clippy::large_enum_variant)] // plain settings, copied once per scenario
@@ -25,6 +28,9 @@ pub enum ControllerSpec {
     Smc(SmcSpec),
     /// The paper's ASMC-RBF: `Â` estimated online by three RBF networks.
     AsmcRbf(AsmcRbfSpec),
+    /// The sliding-mode family: a surface, a reaching law and an estimator
+    /// ([`SlidingModeSettings`]).
+    SlidingMode(SlidingModeSpec),
 }
 
 impl Default for ControllerSpec {
@@ -167,14 +173,35 @@ impl<'de> Deserialize<'de> for ScaleValue {
 }
 
 impl ControllerSpec {
-    /// The named presets, in the order of the docs (docs/getting-started.md).
-    pub const PRESETS: [&'static str; 4] =
-        ["asmc_rbf", "smc", "smc_no_model", "asmc_rbf_normalized"];
+    /// The named presets, in the order of the docs (docs/getting-started.md): the paper's and
+    /// SMC's, then the sliding-mode family's ([`SlidingModeSettings::presets`]).
+    pub const PRESETS: [&'static str; 13] = [
+        "asmc_rbf",
+        "smc",
+        "smc_no_model",
+        "asmc_rbf_normalized",
+        "super_twisting",
+        "integral_smc",
+        "terminal_smc",
+        "nonsingular_terminal_smc",
+        "fast_terminal_smc",
+        "exponential_reaching_smc",
+        "power_rate_smc",
+        "eso_smc",
+        "adaptive_gain_smc",
+    ];
 
     /// A named preset: `asmc_rbf` (the paper, Table 3), `smc` (nominal model), `smc_no_model`
     /// (Â = 0), `asmc_rbf_normalized` (inputs scaled by their operating ranges, weights from
-    /// zero, μ = 1000, σ = 0.01/s, projection onto ±100).
+    /// zero, μ = 1000, σ = 0.01/s, projection onto ±100), or one of the sliding-mode family's
+    /// (see [`SlidingModeSettings::presets`] for their gains and how they were chosen).
     pub fn preset(name: &str) -> Option<Self> {
+        if let Some((_, s)) = SlidingModeSettings::presets()
+            .into_iter()
+            .find(|(n, _)| *n == name)
+        {
+            return Some(Self::SlidingMode(SlidingModeSpec::from(s)));
+        }
         Some(match name {
             "asmc_rbf" => Self::AsmcRbf(AsmcRbfSpec::default()),
             "smc" => Self::Smc(SmcSpec {
@@ -196,15 +223,37 @@ impl ControllerSpec {
         match self {
             Self::Smc(_) => "smc",
             Self::AsmcRbf(_) => "asmc_rbf",
+            Self::SlidingMode(_) => "sliding_mode",
         }
     }
 
+    /// The preset these settings are, if any (the family's presets share one kind).
+    pub fn preset_name(&self) -> Option<&'static str> {
+        Self::PRESETS
+            .into_iter()
+            .find(|n| Self::preset(n).as_ref() == Some(self))
+    }
+
     /// Shape of one sample of the controller's adaptation state ([`Controller::adaptation`]):
-    /// `[0]` for SMC, `[3, 5]` (nets × neurons) for ASMC-RBF.
+    /// `[0]` for SMC, `[3, 5]` (nets × neurons) for ASMC-RBF, `[k, 3]` (the internal state's
+    /// `k` vectors × axes x, y, φ: [`SlidingModeSpec::state_names`]) for the sliding-mode
+    /// family, `[0]` when it keeps none.
     pub fn adaptation_shape(&self) -> &'static [usize] {
         match self {
             Self::Smc(_) => &[0],
             Self::AsmcRbf(_) => &[3, NEURONS],
+            Self::SlidingMode(f) => f.adaptation_shape(),
+        }
+    }
+
+    /// The names of the rows of [`ControllerSpec::adaptation_shape`]: `["W", "V", "Z"]` (the
+    /// nets) for ASMC-RBF, the state vectors' for the family (`integral`, `twist_v`, `eso_z1`,
+    /// `eso_z2`, `eta`), none for SMC.
+    pub fn adaptation_names(&self) -> std::vec::Vec<&'static str> {
+        match self {
+            Self::Smc(_) => std::vec::Vec::new(),
+            Self::AsmcRbf(_) => std::vec!["W", "V", "Z"],
+            Self::SlidingMode(f) => f.state_names(),
         }
     }
 
@@ -230,6 +279,10 @@ impl ControllerSpec {
         ranges: Option<SMatrix<f64, NET_INPUTS, 3>>,
     ) -> Result<AnyController, ParameterError> {
         let at = |e| ParameterError::at(&std::format!("controller.{}", self.kind()), e);
+        if let Self::SlidingMode(f) = self {
+            super::family::unused_surface(&surface)?;
+            f.check_period(period).map_err(at)?;
+        }
         if let Self::AsmcRbf(a) = self {
             // W ← W (1 − σT) + …: past σT = 1 the leakage overshoots zero every sample; the
             // e-modification's σₑ‖S‖T likewise, for a sliding variable of 1 m/s.
@@ -277,6 +330,10 @@ impl ControllerSpec {
                 };
                 AnyController::AsmcRbf(AsmcRbf::new(params, surface, settings).map_err(at)?)
             }
+            // The family's surface is its own: the scenario's `surface` does not apply.
+            Self::SlidingMode(f) => AnyController::SlidingMode(
+                SlidingMode::new(params, f.settings(input_limit)).map_err(at)?,
+            ),
         })
     }
 }
@@ -289,6 +346,8 @@ pub enum AnyController {
     Smc(Smc<f64>),
     /// See [`AsmcRbf`].
     AsmcRbf(AsmcRbf<f64>),
+    /// See [`SlidingMode`].
+    SlidingMode(SlidingMode<f64>),
 }
 
 impl Controller<f64> for AnyController {
@@ -304,6 +363,7 @@ impl Controller<f64> for AnyController {
         match self {
             Self::Smc(c) => c.update(t, state, heading, reference, period),
             Self::AsmcRbf(c) => c.update(t, state, heading, reference, period),
+            Self::SlidingMode(c) => c.update(t, state, heading, reference, period),
         }
     }
 
@@ -311,6 +371,7 @@ impl Controller<f64> for AnyController {
         match self {
             Self::Smc(c) => c.reset(),
             Self::AsmcRbf(c) => c.reset(),
+            Self::SlidingMode(c) => c.reset(),
         }
     }
 
@@ -319,6 +380,7 @@ impl Controller<f64> for AnyController {
         match self {
             Self::Smc(c) => c.adaptation(),
             Self::AsmcRbf(c) => c.adaptation(),
+            Self::SlidingMode(c) => c.adaptation(),
         }
     }
 }

@@ -40,6 +40,9 @@ pub(super) fn in_lanes<T: Scalar>(
     match group.first()?.controller {
         AnyController::Smc(c) => dispatch::<T, _>(run, c.cast::<T>().ok()?.splat::<T::Lanes>()),
         AnyController::AsmcRbf(c) => dispatch::<T, _>(run, c.cast::<T>().ok()?.splat::<T::Lanes>()),
+        AnyController::SlidingMode(c) => {
+            dispatch::<T, _>(run, c.cast::<T>().ok()?.splat::<T::Lanes>())
+        }
     }
 }
 

@@ -39,6 +39,7 @@ mod columns;
 mod controller;
 mod cpu;
 mod error;
+mod family;
 #[cfg(feature = "toml")]
 mod files;
 mod input;
@@ -66,6 +67,7 @@ use serde::{Deserialize, Serialize};
 pub use buffers::Recorded;
 pub use controller::{AnyController, AsmcRbfSpec, ControllerSpec, InputScale, SmcSpec};
 pub use error::ParameterError;
+pub use family::SlidingModeSpec;
 /// `prefix.field`, or either alone when the other is empty (the API's paths).
 pub fn join_path(prefix: &str, field: &str) -> String {
     error::join(prefix, field)

@@ -55,7 +55,7 @@ pub(super) fn apply(scenario: &Scenario, input: &Input) -> Result<Scenario, Para
                 "controller",
                 Input::from(name.as_str()),
                 std::format!(
-                    "one of {:?} or a table {{smc = {{...}}}} / {{asmc_rbf = {{...}}}}",
+                    "one of {:?} or a table {{smc = {{...}}}} / {{asmc_rbf = {{...}}}} / {{sliding_mode = {{...}}}}",
                     ControllerSpec::PRESETS
                 ),
             )

@@ -38,8 +38,13 @@ macro_rules! with_builtin {
                 $crate::scenario::AnyController::Smc($c),
                 $crate::scenario::AnyReference::Circle($r),
             ) => $body,
+            (
+                $crate::scenario::AnyController::SlidingMode($c),
+                $crate::scenario::AnyReference::Circle($r),
+            ) => $body,
             ($crate::scenario::AnyController::AsmcRbf($c), $r) => $body,
             ($crate::scenario::AnyController::Smc($c), $r) => $body,
+            ($crate::scenario::AnyController::SlidingMode($c), $r) => $body,
         }
     };
 }

@@ -40,9 +40,10 @@ impl Scenario {
             ControllerSpec::preset(self.controller.kind()).unwrap_or_default(),
         )
         .unwrap_or_default();
-        let ctrl = match changes(&ctrl, &base_ctrl) {
-            Some(c) => compact(&c),
-            None => String::from(self.controller.kind()),
+        let ctrl = match (self.controller.preset_name(), changes(&ctrl, &base_ctrl)) {
+            (Some(name), _) if self.controller.kind() == "sliding_mode" => String::from(name),
+            (_, Some(c)) => compact(&c),
+            (_, None) => String::from(self.controller.kind()),
         };
         std::format!(
             "Scenario(name={:?}, controller={ctrl}, dt={}, t_end={}, control_period={}{rest})",

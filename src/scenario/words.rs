@@ -181,9 +181,11 @@ fn tagged_forms(path: &str, variant: bool) -> Option<String> {
         )
     } else if path == "controller" || (variant && parent == Some("controller")) {
         std::format!(
-            "a preset name, one of {:?}, or a table naming the algorithm, {{\"smc\": {{...}}}} or {{\"asmc_rbf\": {{...}}}} (e.g. {{\"asmc_rbf\": {{\"learning_rate\": [1, 1, 1]}}}})",
+            "a preset name, one of {:?}, or a table naming the algorithm, {{\"smc\": {{...}}}}, {{\"asmc_rbf\": {{...}}}} or {{\"sliding_mode\": {{...}}}} (e.g. {{\"asmc_rbf\": {{\"learning_rate\": [1, 1, 1]}}}})",
             ControllerSpec::PRESETS
         )
+    } else if let Some(forms) = family_forms(path, variant) {
+        forms
     } else if is("model") && path.starts_with("controller.smc") {
         String::from("\"nominal\" (the model's A) or \"none\" (A = 0)")
     } else if path == "reference" || (variant && parent == Some("reference")) {
@@ -197,6 +199,22 @@ fn tagged_forms(path: &str, variant: bool) -> Option<String> {
     } else {
         return None;
     })
+}
+
+/// The accepted forms of a part of `controller.sliding_mode` (an enum), with an example.
+fn family_forms(path: &str, variant: bool) -> Option<String> {
+    let part = path.strip_prefix("controller.sliding_mode.")?;
+    let part = match part.split_once('.') {
+        Some((p, _)) if variant => p,
+        Some(_) => return None,
+        None => part,
+    };
+    Some(String::from(match part {
+        "surface" => "a table naming one surface: {\"linear\": {...}}, {\"integral\": {...}}, {\"terminal\": {...}}, {\"nonsingular_terminal\": {...}} or {\"fast_terminal\": {...}} (e.g. {\"linear\": {\"lambda\": [25, 25, 58]}})",
+        "reaching" => "a table naming one reaching law: {\"constant\": {...}}, {\"exponential\": {...}}, {\"power_rate\": {...}} or {\"super_twisting\": {...}} (e.g. {\"power_rate\": {\"k\": [60, 60, 60], \"alpha\": 0.5}})",
+        "estimator" => "\"none\", \"nominal\", {\"eso\": {...}} or {\"adaptive_gain\": {...}} (e.g. {\"eso\": {\"bandwidth\": [200, 200, 200]}})",
+        _ => return None,
+    }))
 }
 
 /// The one range of each integer field, stated the same way wherever it is checked.
@@ -255,6 +273,7 @@ fn fields_of(type_name: &str) -> Option<String> {
         "NoiseSpec" => probe::<parts::NoiseSpec>(),
         "SmcSpec" => probe::<super::SmcSpec>(),
         "AsmcRbfSpec" => probe::<super::AsmcRbfSpec>(),
+        "SlidingModeSpec" => probe::<super::SlidingModeSpec>(),
         "CircleSpec" => probe::<reference::CircleSpec>(),
         "LineSpec" => probe::<reference::LineSpec>(),
         "FigureEightSpec" => probe::<reference::FigureEightSpec>(),
