@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Sequence
+from typing import Callable, Dict, List, Sequence, Tuple
 
 import numpy as np
 
@@ -80,17 +80,29 @@ def plants(base: omnismc.Scenario, draws: int, seed: int) -> List[omnismc.Scenar
     return out
 
 
+def switchings(preset: str) -> List[Tuple[object, Dict[str, object]]]:
+    """The switching kinds measured for ``preset`` with the overrides that set them: each of
+    :data:`SWITCHINGS` for SMC and ASMC-RBF (the scenario's ``surface``); a sliding-mode family
+    preset's own (its reaching law's; ``"sign"`` for the power-rate and super-twisting laws, whose
+    terms are ``|s|^α sign(s)``), the scenario's ``surface`` not being its."""
+    controller = omnismc.paper_scenario(preset).to_dict()["controller"]
+    if not isinstance(controller, dict) or "sliding_mode" not in controller:
+        return [(s, {"surface": {"switching": s}}) for s in SWITCHINGS]
+    ((_, law),) = controller["sliding_mode"]["reaching"].items()
+    return [(law.get("switching", "sign"), {})]
+
+
 def measure(draws: int = 8, t_end: float = 1.5, seed: int = 0) -> List[Row]:
     """Each preset × switching over ``draws`` plants, runs of ``t_end`` s (the steady-state
     window their second half), in f32 and in exact f64."""
     rows = []
     for k, preset in enumerate(omnismc.controller_names()):
-        for switching in SWITCHINGS:
+        for switching, overrides in switchings(preset):
             base = omnismc.paper_scenario(
                 preset,
                 t_end=t_end,
                 metrics={"steady_state_from": t_end / 2},
-                surface={"switching": switching},
+                **overrides,
             )
             (alone,) = omnismc.simulate_batch([base], threads=1)
             scale = float(np.abs(alone.reference[:, :2]).max())

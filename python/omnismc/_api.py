@@ -29,8 +29,12 @@ def paper_scenario(
     """One of the paper's scenarios, with fields overridden.
 
     ``controller``: a preset of :func:`controller_names` (``"asmc_rbf"``, ``"smc"`` with the
-    nominal model, ``"smc_no_model"``, ``"asmc_rbf_normalized"``) or a controller table such as
-    ``{"asmc_rbf": {"learning_rate": [1, 1, 1]}}`` (merged into the paper's ASMC-RBF).
+    nominal model, ``"smc_no_model"``, ``"asmc_rbf_normalized"``, or one of the sliding-mode
+    family's: ``"super_twisting"``, ``"integral_smc"``, ``"terminal_smc"``,
+    ``"nonsingular_terminal_smc"``, ``"fast_terminal_smc"``, ``"exponential_reaching_smc"``,
+    ``"power_rate_smc"``, ``"eso_smc"``, ``"adaptive_gain_smc"``) or a controller table such as
+    ``{"asmc_rbf": {"learning_rate": [1, 1, 1]}}`` (merged into the paper's ASMC-RBF) or
+    ``{"sliding_mode": {"surface": {...}, "reaching": {...}, "estimator": ...}}``.
     ``scenario``: one of :func:`scenario_names`. ``overrides``: any scenario field (see
     ``Scenario.to_dict()``), e.g. ``t_end``, ``plant_params``, ``surface={"eta": [30, 30, 30]}``,
     ``reference={"line": {...}}``, applied by the override rules of ``Scenario.replace``.

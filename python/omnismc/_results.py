@@ -138,6 +138,16 @@ class Metrics:
         return cls(**values)
 
 
+#: The units of the sliding-mode family's state vectors: (x and y, φ).
+_FAMILY_UNITS = {
+    "integral": ("m·s", "rad·s"),
+    "twist_v": ("m/s²", "rad/s²"),
+    "eso_z1": ("m/s", "rad/s"),
+    "eso_z2": ("m/s²", "rad/s²"),
+    "eta": ("m/s²", "rad/s²"),
+}
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class SimResult:
     """A closed-loop run: arrays of N recorded instants (every ``record_every``-th step and the
@@ -156,7 +166,10 @@ class SimResult:
     - ``sliding``: Sliding variable ``S = ė + Λe`` at the latest control sample, (N, 3).
     - ``estimate``: Model estimate ``[f1, f2, f3]`` (≈ a1, a2, a3), (N, 3).
     - ``weights``: The controller's adaptation state after each sample: for ASMC-RBF the output
-      weights ``[W, V, Z]``, (N, 3, 5); (N, 0) for SMC, which does not adapt.
+      weights ``[W, V, Z]``, (N, 3, 5); for the sliding-mode family its internal state, (N, k, 3):
+      the ``k`` vectors of ``scenario.adaptation_names`` (``integral``, ``twist_v``, ``eso_z1``,
+      ``eso_z2`` or ``eta``) by axis x, y, φ; (N, 0) for SMC, which does not adapt, and for a
+      composition without state.
     - ``failure``: Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``).
     - ``lanes_isa``: The instruction set of the SIMD lanes it ran in (``"avx512"``, ``"avx2"`` or
       ``"baseline"``; see :func:`omnismc.lanes_info`), None when it ran alone.
@@ -204,8 +217,11 @@ class SimResult:
             labels = getattr(self, names) if isinstance(names, str) else names
             cols.update({n: data[:, i] for i, n in enumerate(labels)})
         if self.weights.ndim == 3 and self.weights.shape[2] > 0:
-            for i, net in enumerate("WVZ"):
-                cols.update({f"{net}{j}": self.weights[:, i, j] for j in range(self.weights.shape[2])})
+            rows = self.scenario.adaptation_names
+            # The nets' weights W0 … Z4; the family's vectors by axis, integral[0] … eta[2].
+            label = "{}{}" if rows == ["W", "V", "Z"] else "{}[{}]"
+            for i, name in enumerate(rows):
+                cols.update({label.format(name, j): self.weights[:, i, j] for j in range(self.weights.shape[2])})
         return cols
 
     @property
@@ -214,7 +230,9 @@ class SimResult:
         their columns: the state (world frame: ``vx``, ``vy`` are ẋ, ẏ), the reference
         (``x_ref`` …), the measured pose (``x_meas`` …), the errors (``e_x`` …), the inputs
         (``u1`` …), the sliding variables (``s_x`` …), the model estimate ``f1, f2, f3`` and, for
-        an adaptive controller, its weights ``W0 … Z4``. Each one's array, (N,), is ``result[name]``
+        an adaptive controller, its weights ``W0 … Z4`` (for the sliding-mode family, its internal
+        state by axis: ``integral[0]`` … , ``twist_v[i]``, ``eso_z1[i]``, ``eso_z2[i]``,
+        ``eta[i]``). Each one's array, (N,), is ``result[name]``
         (``result["t"]`` too); :attr:`units` gives their units."""
         return tuple(self._signals())
 
@@ -260,6 +278,9 @@ class SimResult:
             "f3": "1/s",
         }
         for name in self.columns:
+            if "[" in name:
+                vector, axis = name.rstrip("]").split("[")
+                units[name] = _FAMILY_UNITS.get(vector, ("", ""))[axis == "2"]
             units.setdefault(name, {"W": "1/s", "V": "1", "Z": "1/s"}.get(name[0], ""))
         return units
 

@@ -44,6 +44,13 @@ def _untunable(path: str) -> bool:
     return path.split(".")[0] in UNTUNABLE
 
 
+def _unused(d: Any, path: str) -> bool:
+    """Whether ``path`` is the scenario's ``surface``, which the sliding-mode family does not use
+    (its surface and reaching law are ``controller.sliding_mode``'s)."""
+    controller = d.get("controller") if isinstance(d, dict) else None
+    return path.split(".")[0] == "surface" and isinstance(controller, dict) and "sliding_mode" in controller
+
+
 def _lookup(d: Any, path: str) -> Any:
     for key in path.split("."):
         if not isinstance(d, dict) or key not in d:
@@ -183,7 +190,7 @@ class _Space:
             why = f"{inside}, not {key!r}" if where else inside
         else:
             why = f"{where!r} is {d!r} in this scenario"
-        tunable = ", ".join(_tunable(fields))
+        tunable = ", ".join(p for p in _tunable(fields) if not _unused(fields, p))
         return ParameterError(
             f"unknown field {path!r} in space: {why}; the real-valued fields of this scenario are {tunable}",
             field=f"space.{path}",

@@ -14,7 +14,21 @@ else:  # pragma: no cover
     from typing_extensions import TypedDict
 
 #: The controller presets (``omnismc.controller_names()``).
-ControllerName = Literal["asmc_rbf", "smc", "smc_no_model", "asmc_rbf_normalized"]
+ControllerName = Literal[
+    "asmc_rbf",
+    "smc",
+    "smc_no_model",
+    "asmc_rbf_normalized",
+    "super_twisting",
+    "integral_smc",
+    "terminal_smc",
+    "nonsingular_terminal_smc",
+    "fast_terminal_smc",
+    "exponential_reaching_smc",
+    "power_rate_smc",
+    "eso_smc",
+    "adaptive_gain_smc",
+]
 #: The paper's scenarios (``omnismc.scenario_names()``).
 ScenarioName = Literal["nominal", "disturbance", "varying", "noise"]
 
@@ -79,9 +93,103 @@ class AsmcRbfDict(TypedDict, total=False):
     estimate_range: Optional[float]
 
 
+LinearSurfaceDict = TypedDict("LinearSurfaceDict", {"lambda": Vec3}, total=False)
+IntegralSurfaceDict = TypedDict(
+    "IntegralSurfaceDict", {"lambda": Vec3, "k_i": Vec3, "integral_bound": Vec3}, total=False
+)
+
+
+class TerminalSurfaceDict(TypedDict, total=False):
+    beta: Vec3
+    power: float
+    region: float
+
+
+class NonsingularTerminalSurfaceDict(TypedDict, total=False):
+    beta: Vec3
+    power: float
+
+
+class FastTerminalSurfaceDict(TypedDict, total=False):
+    alpha: Vec3
+    beta: Vec3
+    power: float
+    region: float
+
+
+class FamilySurfaceDict(TypedDict, total=False):
+    """One of the sliding-mode family's surfaces (``controller.sliding_mode.surface``)."""
+
+    linear: LinearSurfaceDict
+    integral: IntegralSurfaceDict
+    terminal: TerminalSurfaceDict
+    nonsingular_terminal: NonsingularTerminalSurfaceDict
+    fast_terminal: FastTerminalSurfaceDict
+
+
+class ConstantReachingDict(TypedDict, total=False):
+    eta: Vec3
+    switching: SwitchingValue
+
+
+class ExponentialReachingDict(TypedDict, total=False):
+    eta: Vec3
+    k: Vec3
+    switching: SwitchingValue
+
+
+class PowerRateReachingDict(TypedDict, total=False):
+    k: Vec3
+    alpha: float
+
+
+class SuperTwistingReachingDict(TypedDict, total=False):
+    k1: Vec3
+    k2: Vec3
+    integrator_bound: Vec3
+
+
+class ReachingDict(TypedDict, total=False):
+    """One of the family's reaching laws (``controller.sliding_mode.reaching``)."""
+
+    constant: ConstantReachingDict
+    exponential: ExponentialReachingDict
+    power_rate: PowerRateReachingDict
+    super_twisting: SuperTwistingReachingDict
+
+
+class EsoDict(TypedDict, total=False):
+    bandwidth: Vec3
+
+
+class AdaptiveGainDict(TypedDict, total=False):
+    gamma: Vec3
+    decay: Vec3
+    band: float
+    eta_min: Vec3
+    eta_max: Vec3
+
+
+class EstimatorDict(TypedDict, total=False):
+    """The family's estimator as a table (or ``"none"`` / ``"nominal"``)."""
+
+    eso: EsoDict
+    adaptive_gain: AdaptiveGainDict
+
+
+class SlidingModeDict(TypedDict, total=False):
+    """The sliding-mode family (``controller.sliding_mode``): a surface, a reaching law and an
+    estimator; the input limit is the scenario's ``input_limit``."""
+
+    surface: FamilySurfaceDict
+    reaching: ReachingDict
+    estimator: Union[Literal["none", "nominal"], EstimatorDict]
+
+
 class ControllerDict(TypedDict, total=False):
     smc: SmcDict
     asmc_rbf: AsmcRbfDict
+    sliding_mode: SlidingModeDict
 
 
 class CircleDict(TypedDict, total=False):

@@ -181,6 +181,15 @@ impl Scenario {
             .collect()
     }
 
+    /// The names of the rows of a result's `weights` (the controller's adaptation state):
+    /// `["W", "V", "Z"]` for ASMC-RBF, the sliding-mode family's state vectors (`integral`,
+    /// `twist_v`, `eso_z1`, `eso_z2`, `eta`: three values each, one per axis) for it, none for
+    /// SMC.
+    #[getter]
+    fn adaptation_names(&self) -> Vec<&'static str> {
+        self.inner.scenario().controller.adaptation_names()
+    }
+
     // t_end, dt and metrics are read directly: `__getattr__` converts the whole scenario
     // (~7 µs), and every batch reads t_end and metrics of each of its scenarios.
 

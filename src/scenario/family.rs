@@ -130,7 +130,9 @@ pub(super) fn unused_surface(
 ) -> Result<(), super::ParameterError> {
     use super::{Input, ParameterError};
     let paper = crate::SlidingSurface::<f64>::paper();
-    let why = "Table 2's value (the default): the sliding_mode controller's surface and reaching law are controller.sliding_mode.surface and .reaching";
+    let why = |default: &str| {
+        std::format!("Table 2's value, {default} (the default): the sliding_mode controller's surface and reaching law are controller.sliding_mode.surface and .reaching")
+    };
     let axes = [
         ("lambda", surface.lambda, paper.lambda),
         ("eta", surface.eta, paper.eta),
@@ -144,7 +146,7 @@ pub(super) fn unused_surface(
             return Err(ParameterError::new(
                 std::format!("surface.{name}[{i}]"),
                 Input::Float(*g),
-                std::format!("{why} ({d})"),
+                why(&std::format!("{d}")),
             ));
         }
     }
@@ -153,7 +155,7 @@ pub(super) fn unused_surface(
         return Err(ParameterError::new(
             "surface.switching",
             Input::from(&given),
-            std::format!("{why} (\"sign\")"),
+            why("\"sign\""),
         ));
     }
     Ok(())

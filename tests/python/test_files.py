@@ -143,7 +143,7 @@ def test_typed_dicts_match_the_rust_schema() -> None:
                 "samples": {"times": [0, 1], "values": [[0, 0, 0], [0.1, 0, 0]]},
             },
         ),
-        "controller": (types.ControllerDict, {"smc": {}, "asmc_rbf": {}}),
+        "controller": (types.ControllerDict, {"smc": {}, "asmc_rbf": {}, "sliding_mode": {}}),
         "disturbance": (types.DisturbanceDict, {"sinusoid": {}}),
     }
     for field, (td, examples) in variants.items():
@@ -178,6 +178,9 @@ def test_round_trips_are_exact_for_random_scenarios() -> None:
         switching=st.sampled_from(["sign", {"saturation": 0.05}, {"tanh": 0.01}]),
     )
     def check(t_end, radius, eta, limit, noise, controller, seed, bound, switching):  # type: ignore[no-untyped-def]
+        # The sliding-mode family's surface is its own: the scenario's is left at Table 2's.
+        family = "sliding_mode" in omnismc.paper_scenario(controller).to_dict()["controller"]
+        surface = {} if family else {"surface": {"eta": eta, "switching": switching}}
         try:
             sc = omnismc.paper_scenario(
                 controller,
@@ -186,8 +189,8 @@ def test_round_trips_are_exact_for_random_scenarios() -> None:
                 input_limit=limit,
                 seed=seed,
                 noise=None if noise is None else {"power": noise},
-                surface={"eta": eta, "switching": switching},
                 metrics={"steady_state_from": 0.005},
+                **surface,
             )
             if bound is not None and controller.startswith("asmc"):
                 sc = sc.replace(controller={"asmc_rbf": {"weight_bound": bound}})

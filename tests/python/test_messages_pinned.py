@@ -86,6 +86,32 @@ def _segments(**kw: Any) -> Any:
 
 PINNED = [
     pytest.param(
+        lambda: _cli("run", "--quiet"),
+        "file",
+        "invalid file: expected a scenario file (TOML), or --controller NAME (one of omnismc.controller_names()) to run the paper's nominal scenario with that preset",
+        id="cli_run_no_file",
+    ),
+    pytest.param(
+        lambda: paper_scenario(
+            {"sliding_mode": {"surface": {"terminal": {"beta": [1, 1, 1], "power": 1.5, "region": 1e-3}}}}
+        ),
+        "controller.sliding_mode.surface.terminal.power",
+        "invalid controller.sliding_mode.surface.terminal.power = 1.5: expected a number in (0, 1)",
+        id="family_terminal_power",
+    ),
+    pytest.param(
+        lambda: paper_scenario("eso_smc", control_period=1e-2, dt=1e-3),
+        "controller.sliding_mode.estimator.eso.bandwidth[0]",
+        "invalid controller.sliding_mode.estimator.eso.bandwidth[0] = 200: expected a bandwidth below 1/control_period (the observer's Euler step is unstable beyond)",
+        id="family_eso_period",
+    ),
+    pytest.param(
+        lambda: paper_scenario("super_twisting", surface={"eta": [30, 20, 20]}),
+        "surface.eta[0]",
+        "invalid surface.eta[0] = 30: expected Table 2's value, 20 (the default): the sliding_mode controller's surface and reaching law are controller.sliding_mode.surface and .reaching",
+        id="family_scenario_surface",
+    ),
+    pytest.param(
         lambda: _env(scenario=3), "scenario", "invalid scenario = 3: expected an omnismc.Scenario", id="env_scenario"
     ),
     pytest.param(

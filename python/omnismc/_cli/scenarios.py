@@ -51,7 +51,18 @@ def _run(args: argparse.Namespace) -> int:
             expected="--speed with --animate",
         )
     speed = 1.0 if args.speed is None else args.speed
-    _distinct_outputs(args.file, csv=args.csv, animate=args.animate)
+    if args.file is None and args.controller is None:
+        from .._args import refuse
+
+        raise refuse(
+            "file",
+            None,
+            "a scenario file (TOML), or --controller NAME (one of omnismc.controller_names()) to run "
+            "the paper's nominal scenario with that preset",
+            shown="",
+        )
+    # Without a file, only the outputs are compared (with each other).
+    _distinct_outputs(args.file or "", csv=args.csv, animate=args.animate)
     if args.animate is not None:
         from .._animation import _animation_suffix
         from .._args import positive as _positive
@@ -61,9 +72,17 @@ def _run(args: argparse.Namespace) -> int:
         _positive("speed", speed)
         _animation_suffix(args.animate, "animate")
         require("plot", "matplotlib", "--animate")
-    scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
-    check_sweep(present.get("sweep"))  # a typo in the file is refused whichever command reads it
-    _note_tables(args.file, present, "run")
+    if args.file is None:
+        from .._api import paper_scenario
+
+        scenario = paper_scenario(scenario="nominal")
+    else:
+        scenario, present = load_scenario(args.file, tables=tuple(KNOWN_TABLES))
+        check_sweep(present.get("sweep"))  # a typo in the file is refused whichever command reads it
+        _note_tables(args.file, present, "run")
+    if args.controller is not None:
+        # A preset name: the scenario's controller replaced by it, refused naming `controller`.
+        scenario = scenario.replace(controller=args.controller)
     with _out_file(args.csv, "csv") as csv, _out_file(args.animate, "animate"):
         with _notes() as notes:
             result = simulate(scenario, progress=not args.quiet)
@@ -154,6 +173,7 @@ EPILOGS = {
   omnismc run examples/scenarios/paper_nominal.toml
   omnismc run examples/scenarios/smc_line_short.toml --csv trace.csv
   omnismc run examples/scenarios/paper_noise.toml --animate robot.gif --speed 0.5
+  omnismc run --controller super_twisting      the paper's nominal circle, a family preset
 
 the CSV reads back with pandas.read_csv("trace.csv", comment="#", index_col="t"): the
 same names and values as SimResult.to_pandas(), its first line the units.""",
@@ -169,7 +189,18 @@ columns of MonteCarloResult.to_pandas(), its first line the units.""",
 def add(command: Command) -> None:
     """The subcommands run and sweep, made with ``command`` (see :mod:`omnismc._cli`)."""
     run = command("run", "simulate a scenario file (TOML) and report its metrics")
-    run.add_argument("file", help="the scenario file (TOML; its [sweep] and [tune] tables are ignored)")
+    run.add_argument(
+        "file",
+        nargs="?",
+        help="the scenario file (TOML; its [sweep] and [tune] tables are ignored); "
+        "without one, the paper's nominal scenario (give --controller)",
+    )
+    run.add_argument(
+        "--controller",
+        metavar="NAME",
+        help="run with this controller preset instead of the file's (one of omnismc.controller_names(), "
+        "e.g. super_twisting)",
+    )
     run.add_argument(
         "--csv",
         metavar="FILE",
