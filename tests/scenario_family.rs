@@ -188,3 +188,67 @@ fn a_typo_in_a_composition_lists_the_known_names() {
         }
     }
 }
+
+/// The trace's adaptation columns are the composition's internal state, named by vector and
+/// axis, and within what the parts allow: super-twisting's integrator within its bound, the
+/// adapted gain within [η_min, η_max], the integral within its clamp, the ESO's z₁ on the
+/// measured velocity.
+#[test]
+fn the_trace_holds_the_compositions_state_by_name() {
+    let expect: [(&str, &[&str]); 5] = [
+        ("super_twisting", &["twist_v"]),
+        ("integral_smc", &["integral"]),
+        ("eso_smc", &["eso_z1", "eso_z2"]),
+        ("adaptive_gain_smc", &["eta"]),
+        ("terminal_smc", &[]),
+    ];
+    // The nets' weights as Python has always named them; SMC keeps none.
+    let asmc = with(json!({"controller": "asmc_rbf"}))
+        .unwrap()
+        .adaptation_columns();
+    assert_eq!((asmc.len(), &asmc[0][..], &asmc[14][..]), (15, "W0", "Z4"));
+    assert!(with(json!({"controller": "smc"}))
+        .unwrap()
+        .adaptation_columns()
+        .is_empty());
+    for (name, vectors) in expect {
+        let v = with(json!({ "controller": name, "t_end": 0.5, "record_every": 1 })).unwrap();
+        let columns = v.adaptation_columns();
+        let named: Vec<String> = vectors
+            .iter()
+            .flat_map(|n| (0..3).map(move |i| format!("{n}[{i}]")))
+            .collect();
+        assert_eq!(columns, named, "{name}");
+        let out = v.run(true).unwrap();
+        let (rows, width) = (out.trace.t.len(), columns.len());
+        assert_eq!(out.trace.adaptation.len(), rows * width, "{name}");
+        let column = |c: &str| -> Vec<f64> {
+            let k = columns.iter().position(|n| n == c).unwrap();
+            (0..rows)
+                .map(|r| out.trace.adaptation[r * width + k])
+                .collect()
+        };
+        let within = |c: &str, lo: f64, hi: f64| {
+            let values = column(c);
+            assert!(values.iter().all(|x| (lo..=hi).contains(x)), "{name}: {c}");
+            assert!(values.iter().any(|x| *x != 0.0), "{name}: {c} moves");
+        };
+        match name {
+            "super_twisting" => (0..3).for_each(|i| within(&format!("twist_v[{i}]"), -50.0, 50.0)),
+            "integral_smc" => (0..3).for_each(|i| within(&format!("integral[{i}]"), -0.01, 0.01)),
+            "adaptive_gain_smc" => (0..3).for_each(|i| within(&format!("eta[{i}]"), 5.0, 60.0)),
+            "eso_smc" => {
+                // z₁ follows ẋ to a small fraction of its peak (after the first samples).
+                let z1 = column("eso_z1[0]");
+                let vx: Vec<f64> = (0..rows).map(|r| out.trace.state[r * 6 + 3]).collect();
+                let peak = vx.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let worst = z1[100..]
+                    .iter()
+                    .zip(&vx[100..])
+                    .fold(0.0f64, |m, (z, x)| m.max((z - x).abs()));
+                assert!(worst < 1e-2 * peak, "{name}: |z1 - vx| {worst} of {peak}");
+            }
+            _ => assert!(out.trace.adaptation.is_empty(), "{name}"),
+        }
+    }
+}

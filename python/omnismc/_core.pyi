@@ -152,6 +152,11 @@ class Scenario:
         `["W", "V", "Z"]` for ASMC-RBF, the sliding-mode family's state vectors (`integral`,
         `twist_v`, `eso_z1`, `eso_z2`, `eta`: three values each, one per axis) for it, none for
         SMC."""
+    @property
+    def adaptation_columns(self) -> list[str]:
+        """The names of the values of a result's `weights` row, in order: `W0` … `Z4` (net,
+        neuron) for ASMC-RBF, `integral[0]` … `eta[2]` (vector, axis x, y, φ) for the
+        sliding-mode family, none for SMC (a result's columns of the adaptation state)."""
     def __getattr__(self, name: str) -> Any: ...
     def __reduce__(self) -> tuple[Any, tuple[ScenarioDict]]: ...
     def __eq__(self, other: object, /) -> bool: ...

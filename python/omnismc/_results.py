@@ -217,11 +217,10 @@ class SimResult:
             labels = getattr(self, names) if isinstance(names, str) else names
             cols.update({n: data[:, i] for i, n in enumerate(labels)})
         if self.weights.ndim == 3 and self.weights.shape[2] > 0:
-            rows = self.scenario.adaptation_names
-            # The nets' weights W0 … Z4; the family's vectors by axis, integral[0] … eta[2].
-            label = "{}{}" if rows == ["W", "V", "Z"] else "{}[{}]"
-            for i, name in enumerate(rows):
-                cols.update({label.format(name, j): self.weights[:, i, j] for j in range(self.weights.shape[2])})
+            # The core's names: the nets' weights W0 … Z4, the family's vectors by axis integral[0] … eta[2].
+            n, rows, per_row = self.weights.shape
+            flat = self.weights.reshape(n, rows * per_row)
+            cols.update({name: flat[:, k] for k, name in enumerate(self.scenario.adaptation_columns)})
         return cols
 
     @property

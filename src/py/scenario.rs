@@ -190,6 +190,14 @@ impl Scenario {
         self.inner.scenario().controller.adaptation_names()
     }
 
+    /// The names of the values of a result's `weights` row, in order: `W0` … `Z4` (net,
+    /// neuron) for ASMC-RBF, `integral[0]` … `eta[2]` (vector, axis x, y, φ) for the
+    /// sliding-mode family, none for SMC (a result's columns of the adaptation state).
+    #[getter]
+    fn adaptation_columns(&self) -> Vec<String> {
+        self.inner.adaptation_columns()
+    }
+
     // t_end, dt and metrics are read directly: `__getattr__` converts the whole scenario
     // (~7 µs), and every batch reads t_end and metrics of each of its scenarios.
 

@@ -257,6 +257,29 @@ impl ControllerSpec {
         }
     }
 
+    /// The names of the adaptation state's values, in the order of
+    /// [`Controller::adaptation`] ([`ControllerSpec::adaptation_len`] of them): `W0` … `Z4` (net,
+    /// neuron) for ASMC-RBF, `integral[0]` … `eta[2]` (vector, axis x, y, φ) for the family.
+    pub fn adaptation_columns(&self) -> std::vec::Vec<std::string::String> {
+        let names = self.adaptation_names();
+        let per_row = self.adaptation_len() / names.len().max(1);
+        let mut out = std::vec::Vec::with_capacity(self.adaptation_len());
+        for name in names {
+            for i in 0..per_row {
+                out.push(match self {
+                    Self::SlidingMode(_) => std::format!("{name}[{i}]"),
+                    _ => std::format!("{name}{i}"),
+                });
+            }
+        }
+        out
+    }
+
+    /// Values of the adaptation state (the product of [`ControllerSpec::adaptation_shape`]).
+    pub fn adaptation_len(&self) -> usize {
+        self.adaptation_shape().iter().product()
+    }
+
     /// Whether building needs the operating ranges of the net inputs.
     pub(crate) fn needs_ranges(&self) -> bool {
         matches!(

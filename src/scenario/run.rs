@@ -254,6 +254,12 @@ impl ValidScenario {
         self.scenario.controller.adaptation_shape()
     }
 
+    /// The names of the adaptation state's values in a trace row, in their order
+    /// ([`ControllerSpec::adaptation_columns`](super::ControllerSpec::adaptation_columns)).
+    pub fn adaptation_columns(&self) -> std::vec::Vec<std::string::String> {
+        self.scenario.controller.adaptation_columns()
+    }
+
     /// Runs the scenario, recording the metrics (every step) and, with `trace`, the trace
     /// (every `record_every`-th step and the last). A divergence ends the run early: the
     /// outcome then holds the partial trace and the error. A trace over [`MAX_TRACE_ROWS`]
