@@ -28,6 +28,15 @@ LABELS = {
     "smc": "SMC",
     "smc_no_model": "SMC (no model)",
     "asmc_rbf_normalized": "ASMC-RBF (normalised)",
+    "super_twisting": "Super-twisting SMC",
+    "integral_smc": "Integral SMC",
+    "terminal_smc": "Terminal SMC",
+    "nonsingular_terminal_smc": "Nonsingular terminal SMC",
+    "fast_terminal_smc": "Fast terminal SMC",
+    "exponential_reaching_smc": "SMC, exponential reaching",
+    "power_rate_smc": "SMC, power-rate reaching",
+    "eso_smc": "SMC with ESO",
+    "adaptive_gain_smc": "SMC, adaptive gain",
 }
 STYLES: Dict[str, Dict[str, Any]] = {
     "asmc_rbf": dict(color="C0", ls="-", lw=1.4),

@@ -32,6 +32,9 @@ FAMILY: Dict[str, List[str]] = {
 def test_the_family_presets_are_controller_names() -> None:
     names = omnismc.controller_names()
     assert set(FAMILY) <= set(names) and len(names) == len(set(names)) == 4 + len(FAMILY)
+    from omnismc.plotting import LABELS
+
+    assert set(names) <= set(LABELS)  # every preset has a label in figures
 
 
 @pytest.mark.parametrize("name", list(FAMILY))
@@ -39,6 +42,11 @@ def test_each_preset_tracks_the_nominal_circle_and_names_its_state(name: str) ->
     r = omnismc.simulate(paper_scenario(name))
     assert r.failure is None and np.isfinite(r.state).all()
     assert r.metrics.steady_state_error <= 1e-4, r.metrics.steady_state_error
+    # And finite on a plant 30 % heavier (mass and body inertia) than its model.
+    table1 = paper_scenario().params
+    heavy = {"mass": 1.3 * table1["mass"], "body_inertia": 1.3 * table1["body_inertia"]}
+    h = omnismc.simulate(paper_scenario(name, plant_params=heavy))
+    assert h.failure is None and np.isfinite(h.state).all() and np.isfinite(h.weights).all()
     state = FAMILY[name]
     assert r.scenario.adaptation_names == state
     if not state:
@@ -180,3 +188,19 @@ def test_tune_searches_a_family_presets_gains_by_their_paths() -> None:
     with pytest.raises(ParameterError) as e:
         omnismc.tune(base, {"surface.lambda": (5, 50)}, n_plants=2, progress=False)
     assert "controller.sliding_mode.surface" in str(e.value)
+
+
+def test_firmware_and_export_refuse_a_family_scenario_naming_it() -> None:
+    """The C API, its exports and the firmware loop do not run the family yet: refused, naming
+    the field, before any build (not a crash on an unknown kind)."""
+    from omnismc._core import _FirmwareLoop
+    from omnismc.export import export_c, export_rust
+
+    s = paper_scenario("super_twisting", t_end=0.1)
+    with pytest.raises(ParameterError) as e:
+        _FirmwareLoop(s)
+    assert e.value.field == "scenario" and "SMC or ASMC-RBF" in e.value.expected
+    for export in (export_c, export_rust):
+        with pytest.raises(ParameterError) as e:
+            export(s)
+        assert e.value.field == "controller.sliding_mode", str(e.value)
