@@ -252,3 +252,32 @@ fn the_trace_holds_the_compositions_state_by_name() {
         }
     }
 }
+
+/// The gains `tune` spans by default: each a field of the scenario's value, a vector of three.
+#[test]
+fn every_gain_path_is_a_per_axis_field_of_the_scenario() {
+    for name in ControllerSpec::PRESETS {
+        let v = with(json!({ "controller": name })).unwrap();
+        let paths = v.scenario().controller.gain_paths();
+        assert!(paths.len() >= 2, "{name}");
+        let value = v.scenario().to_value();
+        for path in paths {
+            let at = path.split('.').fold(&value, |v, k| &v[k]);
+            assert!(
+                at.as_array()
+                    .is_some_and(|a| a.len() == 3 && a.iter().all(Value::is_f64)),
+                "{name}: {path} = {at}"
+            );
+        }
+    }
+    let v = with(json!({"controller": "integral_smc"})).unwrap();
+    assert_eq!(
+        v.scenario().controller.gain_paths(),
+        [
+            "controller.sliding_mode.surface.integral.lambda",
+            "controller.sliding_mode.surface.integral.k_i",
+            "controller.sliding_mode.surface.integral.integral_bound",
+            "controller.sliding_mode.reaching.constant.eta",
+        ]
+    );
+}

@@ -153,6 +153,11 @@ class Scenario:
         `twist_v`, `eso_z1`, `eso_z2`, `eta`: three values each, one per axis) for it, none for
         SMC."""
     @property
+    def gain_paths(self) -> list[str]:
+        """The paths of the controller's per-axis gains (`surface.lambda`, `surface.eta`, …; for the
+        sliding-mode family its parts', e.g. `controller.sliding_mode.surface.integral.k_i`):
+        the fields `omnismc.tuning.gain_space` spans."""
+    @property
     def adaptation_columns(self) -> list[str]:
         """The names of the values of a result's `weights` row, in order: `W0` … `Z4` (net,
         neuron) for ASMC-RBF, `integral[0]` … `eta[2]` (vector, axis x, y, φ) for the

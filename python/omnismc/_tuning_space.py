@@ -241,3 +241,24 @@ class _Space:
         for path, value in self.settings(x).items():
             patch = _merge(patch, _nested(path, value))
         return patch
+
+
+def gain_space(scenario: Scenario, spread: float = 4.0) -> Dict[str, List[Bounds]]:
+    """A search space for :func:`omnismc.tune` over ``scenario``'s controller gains: each of
+    ``scenario.gain_paths`` (``surface.lambda`` and ``surface.eta`` for SMC and ASMC-RBF, with the
+    ASMC-RBF's learning rate; for the sliding-mode family its parts' gains, e.g.
+    ``controller.sliding_mode.surface.integral.k_i``) per axis, from its value / ``spread`` to
+    its value × ``spread`` (``spread`` > 1). A gain that is 0 on an axis (an adaptive gain's
+    ``decay`` of 0) is left out: it has no scale."""
+    from ._args import real
+
+    if not isinstance(scenario, Scenario):
+        raise refuse("scenario", scenario, "an omnismc.Scenario")
+    spread = real("spread", spread, 1.0, open_lo=True)
+    fields = scenario.to_dict()
+    space: Dict[str, List[Bounds]] = {}
+    for path in scenario.gain_paths:
+        values = _lookup(fields, path)
+        if all(isinstance(v, float) and v > 0 for v in values):
+            space[path] = [(v / spread, v * spread) for v in values]
+    return space

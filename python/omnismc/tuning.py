@@ -37,6 +37,7 @@ from ._tuning_objective import (
     _why_not_finite,
 )
 from ._tuning_space import Bounds, Vector, _Space
+from ._tuning_space import gain_space as gain_space
 from .errors import BoundWarning
 
 #: The most candidates a generation may hold (``popsize`` times the parameters searched).

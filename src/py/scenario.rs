@@ -198,6 +198,14 @@ impl Scenario {
         self.inner.adaptation_columns()
     }
 
+    /// The paths of the controller's per-axis gains (`surface.lambda`, `surface.eta`, …; for the
+    /// sliding-mode family its parts', e.g. `controller.sliding_mode.surface.integral.k_i`):
+    /// the fields `omnismc.tuning.gain_space` spans.
+    #[getter]
+    fn gain_paths(&self) -> Vec<String> {
+        self.inner.scenario().controller.gain_paths()
+    }
+
     // t_end, dt and metrics are read directly: `__getattr__` converts the whole scenario
     // (~7 µs), and every batch reads t_end and metrics of each of its scenarios.
 

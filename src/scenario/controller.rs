@@ -280,6 +280,20 @@ impl ControllerSpec {
         self.adaptation_shape().iter().product()
     }
 
+    /// The paths of the controller's per-axis gains in a scenario: `surface.lambda` and
+    /// `surface.eta` for SMC and ASMC-RBF (and `controller.asmc_rbf.learning_rate`), the
+    /// family's parts' gains for it ([`SlidingModeSpec::gain_paths`]).
+    pub fn gain_paths(&self) -> std::vec::Vec<std::string::String> {
+        let mut out: std::vec::Vec<std::string::String> = match self {
+            Self::SlidingMode(f) => return f.gain_paths(),
+            _ => ["surface.lambda", "surface.eta"].map(Into::into).to_vec(),
+        };
+        if let Self::AsmcRbf(_) = self {
+            out.push("controller.asmc_rbf.learning_rate".into());
+        }
+        out
+    }
+
     /// Whether building needs the operating ranges of the net inputs.
     pub(crate) fn needs_ranges(&self) -> bool {
         matches!(

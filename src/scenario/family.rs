@@ -97,6 +97,23 @@ impl SlidingModeSpec {
             .unwrap_or(&[0])
     }
 
+    /// The paths of its per-axis gains in a scenario (`controller.sliding_mode.surface.integral.k_i`
+    /// …), in the order of the parts' [`Surface::gains`], [`Reaching::gains`] and
+    /// [`Estimator::gains`]: what `tune` searches by default.
+    pub fn gain_paths(&self) -> Vec<std::string::String> {
+        let s = self.settings(None);
+        let parts = [s.surface.gains(), s.reaching.gains(), s.estimator.gains()];
+        parts
+            .iter()
+            .flatten()
+            .flatten()
+            .map(|(names, _)| {
+                let field = names[0].strip_suffix("[0]").unwrap_or(names[0]);
+                std::format!("controller.sliding_mode.{field}")
+            })
+            .collect()
+    }
+
     /// Checks what depends on the control period `period` (s): the ESO's forward-Euler step is
     /// stable for `ω₀ T < 1` only.
     pub fn check_period(&self, period: f64) -> Result<(), Error> {
