@@ -28,19 +28,22 @@ def states(env: OmniTrackEnv, actions: list) -> np.ndarray:
     return np.array(out)
 
 
+@pytest.mark.parametrize("legacy", [False, True])
 @pytest.mark.parametrize("residual, bound", [(False, 50.0), (True, 5.0)])
-def test_actions_outside_the_space_are_clipped_to_it(residual: bool, bound: float) -> None:
+def test_actions_outside_the_space_are_clipped_to_it(residual: bool, bound: float, legacy: bool) -> None:
     sc = omnismc.paper_scenario("smc", **SHORT)
     kw = dict(residual=residual, max_input=bound) if not residual else dict(residual=True, residual_limit=bound)
-    wild, tame = OmniTrackEnv(sc, **kw), OmniTrackEnv(sc, **kw)
-    assert wild.action_space.high[0] == bound
+    wild, tame = OmniTrackEnv(sc, legacy=legacy, **kw), OmniTrackEnv(sc, legacy=legacy, **kw)
+    high = bound if legacy else 1.0
+    assert wild.action_space.high[0] == high and wild.action_space.low[0] == -high
     wild.reset(seed=1)
     tame.reset(seed=1)
-    big = [np.array([1e4, -1e4, 3.0]), np.array([-np.inf, 2 * bound, -2 * bound])]
-    clipped = [np.clip(a, -bound, bound) for a in big]
+    big = [np.array([1e4, -1e4, 0.06 * high]), np.array([-np.inf, 2 * high, -2 * high])]
+    clipped = [np.clip(a, -high, high) for a in big]
     np.testing.assert_array_equal(states(wild, big * 20), states(tame, clipped * 20))
     if not residual:
-        np.testing.assert_array_equal(wild._stepper.input, clipped[1])
+        # The input in force: the action in drive input units (scaled by max_input when normalised).
+        np.testing.assert_array_equal(wild._stepper.input, clipped[1] * (bound / high))
 
 
 @pytest.mark.parametrize(
@@ -145,9 +148,12 @@ def test_stepping_after_the_end_raises_until_reset() -> None:
         lost.step(np.zeros(3))
 
 
-def test_a_diverged_episode_holds_a_finite_observation_and_needs_a_reset() -> None:
+@pytest.mark.parametrize("legacy", [False, True])
+def test_a_diverged_episode_holds_a_finite_observation_and_needs_a_reset(legacy: bool) -> None:
     env = OmniTrackEnv(
-        omnismc.paper_scenario("smc", control_period=1e-3, t_end=5.0, state_bound=4.0), lost=float("inf")
+        omnismc.paper_scenario("smc", control_period=1e-3, t_end=5.0, state_bound=4.0),
+        lost=float("inf"),
+        legacy=legacy,
     )
     env.reset()
     info: dict = {}
@@ -156,7 +162,7 @@ def test_a_diverged_episode_holds_a_finite_observation_and_needs_a_reset() -> No
         assert env.observation_space.contains(obs)
         if terminated:
             break
-    assert info.get("diverged") and reward == -1e6
+    assert info.get("diverged") and reward == (-1e6 if legacy else omnismc.envs.DIVERGED_REWARD)
     with pytest.raises(gymnasium.error.ResetNeeded):
         env.step(np.zeros(3))
 

@@ -150,8 +150,20 @@ PINNED = [
     pytest.param(
         lambda: (lambda e: (e.reset(seed=0), e.step("abc")))(_env()),
         "action",
-        "invalid action = an array of <U3 of shape (): expected 3 real numbers (the action space Box(-300.0, 300.0, (3,), float32))",
+        "invalid action = an array of <U3 of shape (): expected 3 real numbers (the action space Box(-1.0, 1.0, (3,), float32))",
         id="env_action",
+    ),
+    pytest.param(
+        lambda: (lambda e: (e.reset(seed=0), e.step("abc")))(_env(legacy=True)),
+        "action",
+        "invalid action = an array of <U3 of shape (): expected 3 real numbers (the action space Box(-300.0, 300.0, (3,), float32))",
+        id="env_action_legacy",
+    ),
+    pytest.param(
+        lambda: (lambda e: (e.reset(seed=0), e.step(np.array([np.nan, 0.5, 0.0]))))(_env()),
+        "action",
+        "invalid action = array([nan, 0.5, 0. ]): expected 3 numbers, not NaN (outside the action space they are clipped to it)",
+        id="env_action_nan",
     ),
     pytest.param(
         lambda: identify(3, KNOWN),
