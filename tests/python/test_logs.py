@@ -239,6 +239,7 @@ def test_a_run_round_trips_through_a_bag(run, tmp_path, storage):
         topics = {c.topic: c.msgtype for c in r.connections}
         assert topics == {
             "/odom": "nav_msgs/msg/Odometry",
+            "/tf": "tf2_msgs/msg/TFMessage",
             "/reference": "geometry_msgs/msg/PoseStamped",
             "/wheel_commands": "sensor_msgs/msg/JointState",
             "/sliding": "std_msgs/msg/Float64MultiArray",

@@ -427,7 +427,7 @@ PINNED = [
     pytest.param(
         lambda: write_rosbag(_run(), "/tmp/pinned-bag-none", topics={"imu": "/imu"}),
         "topics.imu",
-        "unknown topic key 'imu': expected one of ['odometry', 'reference', 'inputs', 'sliding']",
+        "unknown topic key 'imu': expected one of ['odometry', 'reference', 'inputs', 'sliding', 'tf']",
         id="bag_topics",
     ),
     pytest.param(

@@ -1,4 +1,4 @@
-"""The checks :func:`read_rosbag` makes on a ROS 2 bag's messages once decoded: the poses (a unit
+"""The checks `read_rosbag` makes on a ROS 2 bag's messages once decoded: the poses (a unit
 quaternion each, normalised, one frame, one message a stamp), the inputs and the wheel speeds
 (three values a message, ordered by the joint names when given)."""
 
@@ -37,7 +37,7 @@ def _frames(kind: str, m: Any) -> Tuple[str, ...]:
 def poses(topic: str, kind: str, msgs: Sequence[Message]) -> Tuple[npt.NDArray[np.int64], Array]:
     """The stamps (ns, increasing) and the poses ``[x, y, yaw]`` (m, m, rad, the yaw unwrapped)
     of the pose topic's messages, sorted by stamp. Refused: an orientation that is not a unit
-    quaternion (within :data:`QUATERNION_TOLERANCE`; normalised within it), zero or not finite;
+    quaternion (within `QUATERNION_TOLERANCE`; normalised within it), zero or not finite;
     messages in different frames; two messages with one stamp."""
     stamps, rows = [], []
     frames: Optional[Tuple[str, ...]] = None

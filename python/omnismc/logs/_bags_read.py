@@ -1,6 +1,6 @@
-"""Reading a ROS 2 bag into a :class:`Log` (:func:`read_rosbag`): sqlite3 or MCAP storage, through
+"""Reading a ROS 2 bag into a `Log` (`read_rosbag`): sqlite3 or MCAP storage, through
 the ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed. The checks
-on the messages themselves are in :mod:`._bags_messages`."""
+on the messages themselves are in `._bags_messages`."""
 
 from __future__ import annotations
 
@@ -191,16 +191,7 @@ def read_rosbag(
     wheel_topic: Optional[str] = None,
     joints: Optional[Sequence[str]] = None,
 ) -> Log:
-    """A :class:`Log` from a ROS 2 bag (a bag folder, or its ``.mcap`` or ``.db3`` file), read with
-    the ``rosbags`` library: no ROS installation.
-
-    ``pose_topic`` holds ``nav_msgs/msg/Odometry`` or ``geometry_msgs/msg/PoseStamped`` (the
-    pose's x, y and the yaw of its quaternion, normalised, unwrapped); ``input_topic`` holds
-    ``std_msgs/msg/Float64MultiArray`` (3 values, the wheel inputs) or
-    ``sensor_msgs/msg/JointState`` (its ``effort``, 3 joints, ordered by ``joints`` when given:
-    the three wheel joints' names, a list; its ``velocity``, when every message has it, gives the
-    wheel speeds in rad/s). ``wheel_topic``: a ``JointState`` topic of its own for the wheel
-    speeds. A topic left None is found by its type when the bag has exactly one of that type.
+    """Reads a robot's log from a ROS 2 bag, with the ``rosbags`` library: no ROS installation.
 
     Times are the messages' header stamps (the bag's receive time for a message without a
     header), relative to the first input's (``Log.start_time`` keeps the absolute one, s).
@@ -209,13 +200,53 @@ def read_rosbag(
     interpolated linearly at the input times, the heading unwrapped first (poses and wheel
     speeds sorted by stamp). Inputs outside the span of the poses (or of the wheel speeds) are
     left out, and so are the input topic's wheel speeds when only some of its messages have
-    them: both with a :class:`omnismc.DroppedMessagesWarning` that counts them.
+    them: both with an ``omnismc.DroppedMessagesWarning`` that counts them. A bag that
+    ``write_rosbag`` wrote reads back as its run (its ``/tf`` is left: the odometry holds the
+    same pose).
 
-    Refused with a :class:`omnismc.ParameterError`: a missing topic, a topic of another type
-    (one of the robot's own types too: named before anything is decoded) or of several types, a
-    message of the wrong size, a pose whose quaternion's squared norm is more than 0.01 from 1
-    (tf2's tolerance; normalised within it), zero or not finite, poses in several frames, two
-    poses (or wheel speeds) with one stamp, and a truncated file."""
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A bag folder (with its ``metadata.yaml``), or its ``.mcap`` or ``.db3`` file.
+    pose_topic : str, optional
+        A ``nav_msgs/msg/Odometry`` or ``geometry_msgs/msg/PoseStamped`` topic: the pose's x, y
+        (m) and the yaw (rad) of its quaternion, normalised, unwrapped. Default: the bag's one
+        topic of those types.
+    input_topic : str, optional
+        A ``std_msgs/msg/Float64MultiArray`` (3 values, the wheel inputs) or
+        ``sensor_msgs/msg/JointState`` topic (its ``effort``, 3 joints; its ``velocity``, when
+        every message has it, gives the wheel speeds in rad/s). Default: the bag's one topic of
+        those types (never ``wheel_topic``).
+    wheel_topic : str, optional
+        A ``JointState`` topic of its own for the wheel speeds (rad/s, its ``velocity``).
+    joints : list of str, optional
+        The three wheel joints' names, ordering a ``JointState``'s values.
+
+    Returns
+    -------
+    omnismc.logs.Log
+        The log at the input times, its columns named by topic and field.
+
+    Raises
+    ------
+    omnismc.ParameterError
+        A missing topic, a topic of another type (one of the robot's own types too: named
+        before anything is decoded) or of several types, a message of the wrong size, a pose
+        whose quaternion's squared norm is more than 0.01 from 1 (tf2's tolerance; normalised
+        within it), zero or not finite, poses in several frames, two poses (or wheel speeds)
+        with one stamp, and a truncated file.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> from omnismc.logs import Log, write_rosbag
+    >>> t = np.arange(5) * 0.1
+    >>> bag = write_rosbag(Log(t, np.c_[t, 0 * t, 0 * t], np.ones((5, 3))), pathlib.Path(tempfile.mkdtemp()) / "b")
+    >>> log = read_rosbag(bag)
+    >>> np.round(log.t, 9).tolist(), log.pose[-1].tolist()
+    ([0.0, 0.1, 0.2, 0.3, 0.4], [0.4, 0.0, 0.0])
+    """
     p = _args.path("path", path)
     wheels = None if joints is None else _args.distinct_names("joints", joints, 3, "wheel joint")
     for arg, topic in (("pose_topic", pose_topic), ("input_topic", input_topic), ("wheel_topic", wheel_topic)):

@@ -1,4 +1,4 @@
-"""Writing a run or a :class:`Log` as a ROS 2 bag (:func:`write_rosbag`): sqlite3 or MCAP storage,
+"""Writing a run or a `Log` as a ROS 2 bag (`write_rosbag`): sqlite3 or MCAP storage,
 through the ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed."""
 
 from __future__ import annotations
@@ -7,6 +7,7 @@ import math
 import os
 import shutil
 import tempfile
+import time
 from pathlib import Path
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
@@ -39,6 +40,12 @@ def _write_bag(path: Path, storage: str, fill: Any) -> None:
             writer = rb.rosbag2.Writer(bag, version=9, storage_plugin=plugins[storage])
         except TypeError:  # rosbags before 0.10: no version argument
             writer = rb.rosbag2.Writer(bag, storage_plugin=plugins[storage])
+        if storage == "mcap":
+            # zstd inside the MCAP file, chunk by chunk (rosbags >= 0.10.9), the metadata saying no
+            # compression: what Foxglove and ros2 bag read as they are. (rosbag2's file or message
+            # compression, the other modes, makes files Foxglove cannot open.)
+            rb2 = rb.rosbag2
+            writer.set_compression(rb2.CompressionMode.STORAGE, rb2.CompressionFormat.ZSTD)
         with writer:
             fill(writer, _typestore())
         os.replace(bag, path)
@@ -55,20 +62,42 @@ def _header(store: Any, ns: int, frame: str) -> Any:
     )
 
 
+def _quaternion(store: Any, phi: float) -> Any:
+    """The rotation by ``phi`` (rad) about z."""
+    return store.types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(phi / 2.0), w=math.cos(phi / 2.0))
+
+
 def _pose(store: Any, x: float, y: float, phi: float) -> Any:
     T = store.types
     return T["geometry_msgs/msg/Pose"](
-        position=T["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0),
-        orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(phi / 2.0), w=math.cos(phi / 2.0)),
+        position=T["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0), orientation=_quaternion(store, phi)
     )
 
 
-#: The message type of each kind of topic :func:`write_rosbag` writes.
+def _transform(store: Any, ns: int, x: float, y: float, phi: float) -> Any:
+    """The tf2 transform odom → base_link at the stamp ``ns``: the robot at ``(x, y, phi)`` (m, m, rad)."""
+    T = store.types
+    return T["tf2_msgs/msg/TFMessage"](
+        transforms=[
+            T["geometry_msgs/msg/TransformStamped"](
+                header=_header(store, ns, FRAMES[0]),
+                child_frame_id=FRAMES[1],
+                transform=T["geometry_msgs/msg/Transform"](
+                    translation=T["geometry_msgs/msg/Vector3"](x=float(x), y=float(y), z=0.0),
+                    rotation=_quaternion(store, phi),
+                ),
+            )
+        ]
+    )
+
+
+#: The message type of each kind of topic `write_rosbag` writes.
 TYPES = {
     "odometry": "nav_msgs/msg/Odometry",
     "reference": "geometry_msgs/msg/PoseStamped",
     "inputs": "sensor_msgs/msg/JointState",
     "sliding": "std_msgs/msg/Float64MultiArray",
+    "tf": "tf2_msgs/msg/TFMessage",
 }
 
 
@@ -77,10 +106,25 @@ TYPES = {
 LAST_STAMP_SECOND = 2**31 - 1
 
 
-def _stamps(t: Array, start_time: float, own: bool) -> npt.NDArray[np.int64]:
+#: The first time (s since the epoch) read as a real one: 2000-01-01 00:00:00 UTC. A log whose
+#: ``start_time`` is 0 and whose times start before it has relative times, not a clock's.
+REAL_TIME_FROM = 946_684_800.0
+
+
+def _start(own: Optional[float], t0: float) -> Tuple[float, str]:
+    """The bag's start time (s since the epoch) when none is given, and whose it is (for an error
+    message): a log's own ``start_time`` (or its times themselves when they are a clock's: from
+    `REAL_TIME_FROM` on); the time of writing for a run (``own`` None) or a log of relative
+    times and no start time (``own`` 0)."""
+    if own is not None and (own != 0.0 or t0 >= REAL_TIME_FROM):
+        return own, "the log's own"
+    return time.time(), "the time of writing"
+
+
+def _stamps(t: Array, start_time: float, whose: str = "") -> npt.NDArray[np.int64]:
     """The stamps (ns since the epoch) ``start_time + t``; a first one before the epoch, or a last
-    one past :data:`LAST_STAMP_SECOND`, is refused as ``start_time``'s (``own``: the log's own,
-    not given), or as the run's when its times span more than a stamp holds."""
+    one past `LAST_STAMP_SECOND`, is refused as ``start_time``'s (``whose``: where it came from
+    when not given), or as the run's when its times span more than a stamp holds."""
     span = float(t[-1]) - float(t[0])
     if span >= 2.0**31:
         raise _args.refuse(
@@ -92,7 +136,7 @@ def _stamps(t: Array, start_time: float, own: bool) -> npt.NDArray[np.int64]:
     # checks below refuse anything that far, naming start_time as given.
     start_ns = int(round(min(max(start_time, -(2.0**40)), 2.0**40) * 1e9))
     first, last = int(round(float(t[0]) * 1e9)) + start_ns, int(round(float(t[-1]) * 1e9)) + start_ns
-    whose = " (the log's own: give start_time= to write it at another time)" if own else ""
+    whose = f" ({whose}: give start_time= to write it at another time)" if whose else ""
     if first < 0:
         raise _args.refuse(
             "start_time",
@@ -112,7 +156,7 @@ def _stamps(t: Array, start_time: float, own: bool) -> npt.NDArray[np.int64]:
 
 
 def _topic_names(topics: Optional[Mapping[str, str]], written: Sequence[str]) -> Dict[str, str]:
-    """The topic of each kind (:data:`TOPICS`, renamed by ``topics``): fully qualified ROS 2
+    """The topic of each kind (`TOPICS`, renamed by ``topics``): fully qualified ROS 2
     names, and the ``written`` ones all different (a topic holds one message type)."""
     if topics is not None and not isinstance(topics, Mapping):
         raise _args.refuse("topics", topics, f"None or a dict of topic names by kind, kinds {list(TOPICS)}")
@@ -136,10 +180,10 @@ def _topic_names(topics: Optional[Mapping[str, str]], written: Sequence[str]) ->
     return names
 
 
-def _series(run: Any) -> Tuple[Dict[str, Any], float]:
-    """The arrays of a run or a :class:`Log` to write (``t``, ``pose``, ``inputs``, ``wheel``,
+def _series(run: Any) -> Tuple[Dict[str, Any], Optional[float]]:
+    """The arrays of a run or a `Log` to write (``t``, ``pose``, ``inputs``, ``wheel``,
     ``twist``, ``reference``, ``sliding``; None where it has none), and its own start time (s
-    since the epoch: a log's, 0 for a run)."""
+    since the epoch: a log's; None for a run, which has none)."""
     if isinstance(run, Log):
         series = dict(t=run.t, pose=run.pose, inputs=run.inputs, wheel=run.wheel_speeds)
         return {**series, "twist": None, "reference": None, "sliding": None}, float(run.start_time)
@@ -158,7 +202,7 @@ def _series(run: Any) -> Tuple[Dict[str, Any], float]:
     twist = np.column_stack([c * state[:, 3] + s * state[:, 4], -s * state[:, 3] + c * state[:, 4], state[:, 5]])
     series = dict(t=t, pose=state[:, :3], inputs=np.asarray(run.control), twist=twist)
     series.update(reference=np.asarray(run.reference), sliding=np.asarray(run.sliding))
-    return {**series, "wheel": wheel_speeds(run.scenario.plant_params, state)}, 0.0
+    return {**series, "wheel": wheel_speeds(run.scenario.plant_params, state)}, None
 
 
 def write_rosbag(
@@ -169,40 +213,84 @@ def write_rosbag(
     start_time: Optional[float] = None,
     topics: Optional[Mapping[str, str]] = None,
 ) -> Path:
-    """A run as a ROS 2 bag at ``path`` (a new folder), in MCAP storage (``storage="sqlite3"`` for
-    the older one), so that ``ros2 bag play``, RViz and Foxglove show simulation and robot side by
-    side; :func:`read_rosbag` reads it back.
+    """Writes a run as a ROS 2 bag that ``ros2 bag play``, RViz and Foxglove show as it is.
 
-    ``run`` is an :class:`omnismc.SimResult` with its trace or a :class:`Log`. Topics (rename any
-    with ``topics={"odometry": ..., "reference": ..., "inputs": ..., "sliding": ...}``: fully
-    qualified ROS 2 names, one a kind):
+    Topics (rename any with ``topics=``):
 
     - ``/odom`` ``nav_msgs/msg/Odometry`` in frame ``odom``, child ``base_link``: the pose (the
       heading as a quaternion about z) and, for a run, the twist in the body frame (REP 105);
+    - ``/tf`` ``tf2_msgs/msg/TFMessage``: the transform odom → base_link, the same pose at the
+      same stamps (what a 3D panel draws the robot with: choose ``odom`` as its fixed frame);
     - ``/reference`` ``geometry_msgs/msg/PoseStamped`` (a run): the reference pose;
     - ``/wheel_commands`` ``sensor_msgs/msg/JointState``, joints ``wheel_1..3``: ``effort`` the
       wheel inputs, ``velocity`` the wheel speeds (rad/s; a run's from its plant, a log's when it
       has them);
     - ``/sliding`` ``std_msgs/msg/Float64MultiArray`` (a run): the sliding variables.
 
-    Stamps are ``start_time + t`` in ns (``start_time`` s since the epoch; default: a log's own
-    ``start_time``, 0 for a run), from the epoch to 2038-01-19 03:14:07 UTC (a ROS 2 stamp's
-    seconds are an int32). The bag is written whole or not at all, and an existing ``path`` is
-    refused. Every argument is checked before anything is written. Returns ``path``."""
+    Messages are CDR with their ``ros2msg`` schemas; in MCAP storage its chunks are
+    zstd-compressed inside the file (the bag's metadata says no rosbag2 compression, so the
+    ``.mcap`` file opens as it is). The bag is written whole or not at all; ``read_rosbag``
+    reads it back.
+
+    Parameters
+    ----------
+    run : omnismc.SimResult or omnismc.logs.Log
+        A simulated run with its trace, or a robot's log.
+    path : str or pathlib.Path
+        The bag's folder, which must not exist yet (a bag is never overwritten).
+    storage : {"mcap", "sqlite3"}, default "mcap"
+        The storage plugin (``"sqlite3"``: the older ``.db3``, uncompressed).
+    start_time : float, optional
+        The time of ``t = 0``, s since the epoch (UTC): the stamps are ``start_time + t``, in ns.
+        Default: a log's own ``start_time`` (or its times as they are, when they are a clock's:
+        from 2000-01-01 on); for a run, or a log of relative times with no start time, the time
+        of writing, so that a bag never starts in 1970 (give it to write the same bytes twice).
+        The stamps must lie from the epoch to 2038-01-19 03:14:07 UTC (a ROS 2 stamp's seconds
+        are an int32).
+    topics : dict of str, optional
+        Topic names by kind, keys among ``"odometry"``, ``"tf"``, ``"reference"``, ``"inputs"``,
+        ``"sliding"``: fully qualified ROS 2 names, one a kind.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    omnismc.ParameterError
+        An argument out of its range (naming it), an existing ``path``, or stamps a ROS 2 stamp
+        cannot hold: checked before anything is written.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import numpy as np
+    >>> from omnismc.logs import Log, read_rosbag, write_rosbag
+    >>> t = np.arange(5) * 0.1
+    >>> log = Log(t, np.c_[t, 0 * t, 0 * t], np.ones((5, 3)), start_time=1.7e9)
+    >>> bag = write_rosbag(log, pathlib.Path(tempfile.mkdtemp()) / "log")
+    >>> read_rosbag(bag).start_time
+    1700000000.0
+    """
     p = _args.path("path", path)
     if storage not in ("mcap", "sqlite3"):
         raise _args.refuse("storage", storage, "'mcap' or 'sqlite3'")
     data, own_start = _series(run)
-    written = ["odometry", "inputs"] + ([] if data["reference"] is None else ["reference", "sliding"])
+    written = ["odometry", "tf", "inputs"] + ([] if data["reference"] is None else ["reference", "sliding"])
     names = _topic_names(topics, written)
-    start = own_start if start_time is None else _args.real("start_time", start_time)
-    ns = _stamps(data["t"], start, own=start_time is None and isinstance(run, Log))
+    if start_time is None:
+        start, whose = _start(own_start, float(data["t"][0]))
+    else:
+        start, whose = _args.real("start_time", start_time), ""
+    ns = _stamps(data["t"], start, whose)
     t, pose, inputs, wheel = data["t"], data["pose"], data["inputs"], data["wheel"]
     twist, reference, sliding = data["twist"], data["reference"], data["sliding"]
 
     def fill(writer: Any, store: Any) -> None:
         T = store.types
         odom = writer.add_connection(names["odometry"], "nav_msgs/msg/Odometry", typestore=store)
+        tf = writer.add_connection(names["tf"], TYPES["tf"], typestore=store)
         cmd = writer.add_connection(names["inputs"], "sensor_msgs/msg/JointState", typestore=store)
         ref = (
             None
@@ -233,6 +321,7 @@ def write_rosbag(
                 ),
             )
             writer.write(odom, stamp, store.serialize_cdr(msg, "nav_msgs/msg/Odometry"))
+            writer.write(tf, stamp, store.serialize_cdr(_transform(store, stamp, *pose[k]), TYPES["tf"]))
             js = T["sensor_msgs/msg/JointState"](
                 header=_header(store, stamp, FRAMES[1]),
                 name=list(WHEEL_NAMES),
