@@ -247,6 +247,23 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        """Starts an episode at the scenario's initial state.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Re-seeds gymnasium's ``np_random`` and, from it, the measurement noise: the same seed
+            gives the same episode.
+        options : dict, optional
+            Unused (gymnasium's signature).
+
+        Returns
+        -------
+        observation : numpy.ndarray
+            The first observation (9, float32; zeros when its sample is lost).
+        info : dict
+            ``"t"`` the time (s) and ``"lost"`` whether the sample was lost.
+        """
         super().reset(seed=seed)
         noise_seed = None if seed is None else int(self.np_random.integers(0, 2**63))
         self._stepper.reset(noise_seed)
@@ -258,6 +275,36 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         return self._observe(), {"t": self._stepper.time, "lost": self._stepper.lost}
 
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        """Holds ``action`` for one control period.
+
+        Parameters
+        ----------
+        action : array_like
+            3 numbers in [−1, 1] (fractions of ``max_input``, or of ``residual_limit`` with
+            ``residual=True``; drive input units with ``legacy=True``), clipped to the action
+            space.
+
+        Returns
+        -------
+        observation : numpy.ndarray
+            The observation after the period (9, float32).
+        reward : float
+            The step's reward (the module documentation has its scale).
+        terminated : bool
+            The robot is lost (its position error beyond ``lost``) or the loop diverged.
+        truncated : bool
+            The scenario's ``t_end`` is reached.
+        info : dict
+            ``"t"`` the time (s), ``"u"`` the input in force (drive input units), ``"lost"``
+            whether the sample was lost; ``"diverged"`` True on a divergence.
+
+        Raises
+        ------
+        omnismc.ParameterError
+            ``action`` is not 3 real numbers, or holds a NaN.
+        gymnasium.error.ResetNeeded
+            A step before ``reset``, or after the episode's end.
+        """
         if self._needs_reset:
             raise gymnasium.error.ResetNeeded(
                 "the episode has ended (terminated or truncated): call reset() before step()"
@@ -386,6 +433,7 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         return frame
 
     def close(self) -> None:
+        """Drops the renderer (made again by the next ``render``)."""
         self._renderer = None
 
     def __getstate__(self) -> Dict[str, Any]:
