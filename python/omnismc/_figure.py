@@ -10,6 +10,7 @@ all, import it; it imports none of them.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Tuple
 
@@ -147,12 +148,159 @@ def controller_label(scenario: Any) -> str:
     return str(kind)
 
 
+#: The robot's parameters as the paper writes them (Table 1), for titles.
+SYMBOLS = {
+    "mass": "M",
+    "body_inertia": "I_v",
+    "wheel_distance": "L",
+    "drive_gain": "k",
+    "wheel_friction": "c",
+    "wheel_inertia": "I_w",
+    "wheel_radius": "r",
+}
+
+
+def _ratio_text(symbol: str, ratio: float) -> str:
+    """A parameter's plant-to-model ratio in words: ``"M +30 %"``, ``"c ×2"``, ``"r −10 %"``."""
+    if 0.5 <= ratio <= 1.5:
+        percent = (ratio - 1.0) * 100.0
+        sign = "+" if percent > 0 else "−"
+        return f"{symbol} {sign}{abs(percent):.3g} %"
+    return f"{symbol} ×{ratio:.3g}"
+
+
+def plant_difference(model: Any, plant: Any) -> List[str]:
+    """How ``plant`` differs from ``model`` (two ``RobotParams`` dicts), parameter by
+    parameter in the paper's symbols.
+
+    Parameters
+    ----------
+    model, plant : mapping
+        The robot's parameters (``Scenario.to_dict()["params"]`` and ``["plant_params"]``), SI
+        units.
+
+    Returns
+    -------
+    list of str
+        One entry per parameter that differs by more than 0.05 %, e.g. ``["M +30 %", "c ×2"]``;
+        empty when the plant is the model.
+    """
+    out = []
+    for name, symbol in SYMBOLS.items():
+        m, p = float(model.get(name, math.nan)), float(plant.get(name, math.nan))
+        if math.isfinite(m) and math.isfinite(p) and m != 0.0 and abs(p / m - 1.0) > 5e-4:
+            out.append(_ratio_text(symbol, p / m))
+    return out
+
+
+def conditions(scenario: Any) -> str:
+    """What the controller faces, in words: the plant's difference from its model, the drift,
+    the disturbance and the measurement noise; not the scenario's name.
+
+    Parameters
+    ----------
+    scenario : omnismc.Scenario
+        The scenario run.
+
+    Returns
+    -------
+    str
+        e.g. ``"plant M +30 %, c ×2; disturbance up to 0.5 m/s² at 1 Hz; noise σ = 0.1 m"``,
+        or ``"plant = model"`` when nothing differs.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import conditions
+    >>> conditions(omnismc.paper_scenario("smc"))
+    'plant = model'
+    >>> conditions(omnismc.paper_scenario("smc", plant_params=omnismc.RobotParams().scaled(mass=1.3)))
+    'plant M +30 %'
+    """
+    d = scenario.to_dict()
+    parts = []
+    differs = plant_difference(d.get("params") or {}, d.get("plant_params") or {})
+    if differs:
+        parts.append("plant " + ", ".join(differs))
+    drift = d.get("drift")
+    if drift:
+        to = plant_difference(d.get("plant_params") or {}, drift.get("target") or {})
+        start, length = float(drift.get("start", 0.0)), float(drift.get("duration", 0.0))
+        parts.append(f"drift {', '.join(to) or 'none'} over {start:g}–{start + length:g} s")
+    disturbance = (d.get("disturbance") or {}).get("sinusoid")
+    if disturbance:
+        amplitude = max(abs(float(a)) for a in disturbance.get("amplitude", [0.0]))
+        offset = max(abs(float(a)) for a in disturbance.get("offset", [0.0]))
+        hz = sorted({float(f) for f in disturbance.get("frequency", [0.0])})
+        text = f"disturbance up to {amplitude:.3g} m/s² at {'/'.join(f'{f:g}' for f in hz)} Hz"
+        parts.append(text + (f", offset {offset:.3g} m/s²" if offset else ""))
+    noise = d.get("noise")
+    if noise:
+        sigma = math.sqrt(float(noise["power"]) / float(noise["sample_time"]))
+        parts.append(f"noise σ = {sigma:.3g} m")
+    return "; ".join(parts) if parts else "plant = model"
+
+
 def describe(scenario: Any) -> str:
-    """A title in words: the scenario's name, its controller, its reference and its length,
-    e.g. ``"nominal — ASMC-RBF, circle reference, 5 s"``."""
+    """A title in words: the scenario's controller, its :func:`conditions`, its reference and
+    its length; never its name (which stays ``"nominal"`` when the plant changes).
+
+    Parameters
+    ----------
+    scenario : omnismc.Scenario
+        The scenario run.
+
+    Returns
+    -------
+    str
+        e.g. ``"ASMC-RBF — plant M +30 %, c ×2; circle reference, 5 s"``.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import describe
+    >>> describe(omnismc.paper_scenario("smc", "noise"))
+    'SMC — noise σ = 0.1 m; circle reference, 5 s'
+    """
+    return f"{controller_label(scenario)} — {conditions(scenario)}; {_run_text(scenario)}"
+
+
+def _run_text(scenario: Any) -> str:
+    """The scenario's reference and length: ``"circle reference, 5 s"``."""
     ref = scenario.reference
     kind = next(iter(ref)) if isinstance(ref, dict) and ref else str(ref)
-    return f"{scenario.name} — {controller_label(scenario)}, {kind.replace('_', ' ')} reference, {scenario.t_end:g} s"
+    return f"{kind.replace('_', ' ')} reference, {scenario.t_end:g} s"
+
+
+def shared_title(labels: Sequence[str], scenarios: Sequence[Any]) -> str:
+    """The title of runs overlaid: their labels, then the :func:`conditions` they share (each
+    label with its own when they differ), then the reference and length when shared.
+
+    Parameters
+    ----------
+    labels : sequence of str
+        One per run, as the legend names them.
+    scenarios : sequence of omnismc.Scenario
+        The runs' scenarios, in the same order.
+
+    Returns
+    -------
+    str
+        e.g. ``"ASMC-RBF vs SMC — plant M +30 %, c ×2; circle reference, 5 s"``.
+    """
+    said = [conditions(s) for s in scenarios]
+    runs = [_run_text(s) for s in scenarios]
+    tail = f"; {runs[0]}" if len(set(runs)) == 1 else ""
+    if len(set(said)) == 1:
+        return f"{' vs '.join(labels)} — {said[0]}{tail}"
+    return " vs ".join(f"{lab} ({c})" for lab, c in zip(labels, said)) + (f" — {runs[0]}" if tail else "")
+
+
+def titled(title: str, scenarios: Sequence[Any]) -> str:
+    """``title`` followed by the :func:`conditions` the ``scenarios`` share (``title`` alone
+    when they differ, as each run's label then says its own)."""
+    said = {conditions(s) for s in scenarios}
+    return f"{title} — {said.pop()}" if len(said) == 1 else title
 
 
 # --- signals ------------------------------------------------------------------------------------

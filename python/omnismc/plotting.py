@@ -11,7 +11,8 @@ They follow matplotlib's habits:
   ``plt.show()``, ``fig.show()`` and Jupyter all show it. Each returns the ``Figure`` drawn in
   (:func:`animate`: the ``FuncAnimation``). The backend is never changed.
 - one unit per axis (metres and radians on separate axes), legends outside the data, a title in
-  words (the scenario and the controller, see :func:`describe`).
+  words (the controller and what it faces: the plant's difference from its model, disturbance,
+  noise; see :func:`describe` and :func:`conditions`), never the scenario's name.
 - long signals are drawn as their envelope: the range of each of :data:`BINS` time bins filled,
   its mean on top, so that a chattering input reads as a band around the input it averages to;
   errors, on a log scale, as the largest ``|e|`` of each bin (the error's envelope).
@@ -37,7 +38,7 @@ from ._animation import MAX_FRAMES as MAX_FRAMES
 from ._animation import animate, frame_times
 from ._api import SimResult
 from ._args import refuse
-from ._figure import BINS, FORMATS, controller_label, describe
+from ._figure import BINS, FORMATS, conditions, controller_label, describe, plant_difference, shared_title
 from ._figure import LABELS as LABELS
 from ._figure import LOG_FLOOR as LOG_FLOOR
 from ._figure import REFERENCE as REFERENCE
@@ -61,7 +62,7 @@ def _labels(runs: Sequence[SimResult], labels: Optional[Sequence[str]]) -> List[
         return out
     out = [controller_label(r.scenario) for r in runs]
     if len(set(out)) < len(out):
-        out = [f"{lab}, {r.scenario.name}" for lab, r in zip(out, runs)]
+        out = [f"{lab}, {conditions(r.scenario)}" for lab, r in zip(out, runs)]
     if len(set(out)) < len(out):
         out = [f"{lab} #{i + 1}" for i, lab in enumerate(out)]
     return out
@@ -97,9 +98,7 @@ def compare(
         raise refuse("runs", runs, "one or more omnismc.SimResult", shown="")
     names = _labels(runs, labels)
     if title is None:
-        scenarios = {r.scenario.name for r in runs}
-        where = f"{scenarios.pop()}: " if len(scenarios) == 1 else ""
-        title = f"{where}{' vs '.join(names)}"
+        title = shared_title(names, [r.scenario for r in runs])
     return _overview(
         [(lab, r, f"C{i}") for i, (lab, r) in enumerate(zip(names, runs))],
         signals,
@@ -116,6 +115,9 @@ __all__ = [
     "animate",
     "frame_times",
     "describe",
+    "conditions",
+    "plant_difference",
+    "shared_title",
     "controller_label",
     "plot_states",
     "plot_errors",

@@ -195,8 +195,10 @@ def test_the_overview_has_one_unit_per_axis_legends_outside_and_a_title_in_words
             assert not _overlap(legend.get_window_extent(renderer), ax.get_window_extent(renderer)), ax.get_ylabel()
     assert legends == len(fig.axes)
     title = fig._suptitle.get_text()
-    assert "Scenario(" not in title and "nominal" in title and "ASMC-RBF" in title and "circle" in title, title
-    assert plotting.describe(omnismc.paper_scenario("smc_no_model", "noise")).startswith("noise — SMC (no model)")
+    assert "Scenario(" not in title and "plant = model" in title and "ASMC-RBF" in title and "circle" in title, title
+    assert plotting.describe(omnismc.paper_scenario("smc_no_model", "noise")).startswith(
+        "SMC (no model) — noise σ = 0.1 m"
+    )
     assert plotting.controller_label(omnismc.paper_scenario("asmc_rbf_normalized")) == "ASMC-RBF (normalised)"
 
 
@@ -241,7 +243,7 @@ def test_compare_overlays_runs_with_their_labels(runs: Any) -> None:
     assert len(fig.axes) == 4
     texts = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
     assert texts[:4] == ["asmc_rbf", "smc", "e_x", "e_y"]
-    assert "nominal: asmc_rbf vs smc" == fig._suptitle.get_text()
+    assert "asmc_rbf vs smc — plant = model; circle reference, 1 s" == fig._suptitle.get_text()
     fig = plotting.compare(list(runs.values()), labels=["mine", "theirs"], signals=["u1"])
     assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()][:2] == ["mine", "theirs"]
     assert fig.axes[0].get_ylabel() == "u1 (drive input)"

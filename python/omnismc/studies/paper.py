@@ -25,6 +25,8 @@ from .._figure import (
     _out_dir,
     _save,
     _signal,
+    conditions,
+    titled,
 )
 
 #: Table 4 of the paper: steady-state error (m), settling time (s), overshoot (%).
@@ -227,7 +229,7 @@ def _three(
         a.grid(alpha=0.3, which="both")
     _legend_right(axes[0])
     axes[-1].set_xlabel("t (s)")
-    area.suptitle(title)
+    area.suptitle(titled(title, [r.scenario for _, r in pairs]))
     return figure
 
 
@@ -278,7 +280,7 @@ def plot_path(runs: Runs, *, ax: Any = None, title: str = "Figure 8: trajectory 
     figure, a = _one_axes(ax, (6.0, 6.5), "plot_path")
     _draw_path(a, [(LABELS.get(n, n), r, STYLES.get(n, {})) for n, r in pairs])
     _legend_below(a)
-    a.set_title(title)
+    a.set_title(titled(title, [r.scenario for _, r in pairs]))
     return figure
 
 
@@ -328,9 +330,9 @@ def plot_noise(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
     for a, (name, r) in zip(axes, pairs):
         a.plot(r.measured[:, 0], r.measured[:, 1], ".", ms=2, color="0.6", label="measured pose (noisy)")
         _draw_path(a, [(LABELS.get(name, name), r, STYLES.get(name, {}))])
-        a.set_title(LABELS.get(name, name))
+        a.set_title(f"{LABELS.get(name, name)}: {conditions(r.scenario)}", fontsize=10)
         _legend_below(a)
-    area.suptitle("Figure 10: tracking under measurement noise, power 0.001 m²·s held 0.1 s (σ = 0.1 m)")
+    area.suptitle("Figure 10: tracking under measurement noise")
     return figure
 
 
