@@ -10,7 +10,7 @@ import numbers
 import os
 import re
 from pathlib import Path
-from typing import Any, Collection, Dict, Mapping, Optional, Tuple
+from typing import Any, Collection, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -296,6 +296,48 @@ def axes(name: str, v: Any) -> Any:
         else "a matplotlib Axes (e.g. from plt.subplots()), or None"
     )
     raise refuse(name, v, what)
+
+
+def axes_array(name: str, v: Any, panels: Sequence[str]) -> List[Any]:
+    """Several matplotlib Axes, one per panel, as ``plt.subplots`` returns them.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name (``"ax"``).
+    v : numpy.ndarray or sequence of Axes
+        Of any shape (flattened in row order); each an x-y :func:`axes`.
+    panels : sequence of str
+        What each Axes will hold, in order: their count is the count taken.
+
+    Returns
+    -------
+    list of matplotlib.axes.Axes
+        The Axes, flattened.
+
+    Raises
+    ------
+    omnismc.ParameterError
+        Naming ``name``: not Axes, or not one per panel.
+    """
+    try:
+        grid = np.asarray(v, dtype=object)
+    except ValueError:  # rows of different lengths
+        raise refuse(name, v, "a matplotlib Axes, or an array of them (e.g. from plt.subplots())") from None
+    flat = list(grid.ravel())
+    for item in flat:
+        axes(name, item)
+    if len(flat) != len(panels):
+        shape = f" ({' × '.join(str(n) for n in grid.shape)})" if grid.ndim > 1 else ""
+        expected = f"{len(panels)} Axes, one per panel ({', '.join(panels)})"
+        raise refuse(
+            name,
+            v,
+            expected,
+            shown=f"{len(flat)} Axes{shape}",
+            why=f"expected {expected}; or one Axes, whose place they share",
+        )
+    return flat
 
 
 def figure(name: str, v: Any) -> Any:

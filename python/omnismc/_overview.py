@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Callable, Dict, List, Optional, Sequence, Tuple
 
+import numpy as np
+
 from . import _args
 from ._figure import (
     BINS,
@@ -118,10 +120,12 @@ def _time_panels(
     make: Callable[[int, Any], Any],
     panels: List[Tuple[str, str, List[str]]],
     runs: Sequence[Tuple[str, SimResult, str]],
+    stacked: bool = True,
 ) -> List[Any]:
-    """Draws ``panels`` of ``runs`` (``(label, result, colour)``) stacked in the Axes
-    ``make(k, first)`` gives (``first``: the Axes to share the time axis with, None for the
-    first). One run: a colour per signal; several: a colour per run, a line style per signal."""
+    """Draws ``panels`` of ``runs`` (``(label, result, colour)``) in the Axes ``make(k,
+    first)`` gives (``first``: the Axes to share the time axis with, None for the first);
+    ``stacked``: one above the other, the time labelled under the last only (else under each).
+    One run: a colour per signal; several: a colour per run, a line style per signal."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -164,11 +168,47 @@ def _time_panels(
             handles.append(Line2D([], [], color="0.3", lw=1.0))
             labels.append(f"largest per {_duration(_bin_width(runs[0][1]))}")
         _legend_right(ax, handles=handles, labels=labels)
-        if k < len(panels) - 1:
+        if stacked and k < len(panels) - 1:
             ax.tick_params(labelbottom=False)
+        elif not stacked:
+            ax.set_xlabel("t (s)")
     if axes:
         axes[-1].set_xlabel("t (s)")
     return axes
+
+
+def _panel_names(path: bool, panels: List[Tuple[str, str, List[str]]]) -> List[str]:
+    """What each panel shows, in the order they are drawn: ``"path"``, then each time panel's
+    group (with its unit when the group is split by unit: ``"error in m"``, ``"error in
+    rad"``; its signals when it holds some of a group)."""
+    groups = [g for g, _, _ in panels]
+    names = ["path"] if path else []
+    for g, unit, ns in panels:
+        if len(ns) == 1 and g != "error" and groups.count(g) == len(GROUPS.get(g, ns)) > 1:
+            names.append(ns[0])  # one signal a panel (runs overlaid)
+        elif groups.count(g) > 1:
+            names.append(f"{g} in {_unit_text(unit)}")
+        else:
+            names.append(g if len(ns) == len(GROUPS.get(g, ns)) else ", ".join(ns))
+    return names
+
+
+def _in_axes(
+    cells: Any,
+    path: bool,
+    panels: List[Tuple[str, str, List[str]]],
+    runs: Sequence[Tuple[str, SimResult, str]],
+    draw_path: Callable[[Any], None],
+    title: str,
+) -> Any:
+    """The panels drawn one in each of the user's Axes (``cells``: as ``plt.subplots`` returns
+    them, any shape, flattened; one per panel, the path first), the title over their figure."""
+    axes = _args.axes_array("ax", cells, _panel_names(path, panels))
+    if path:
+        draw_path(axes[0])
+    _time_panels(lambda k, first: axes[path + k], panels, runs, stacked=False)
+    axes[0].figure.suptitle(title, fontsize=10)
+    return _root(axes[0].figure)
 
 
 def _bin_width(r: SimResult) -> float:
@@ -213,6 +253,10 @@ def _overview(
         )
         _legend_below(where)
 
+    if fig is None and isinstance(ax, (list, tuple, np.ndarray)):
+        # Several Axes (plt.subplots' array): one panel in each.
+        _matplotlib(feature)
+        return _in_axes(ax, path, panels, result_runs, draw_path, title)
     if ax is not None and fig is None and len(panels) + path == 1:
         # One panel: in the user's Axes, in a grid or not, titled there.
         _matplotlib(feature)
@@ -256,6 +300,9 @@ def plot_result(
     :attr:`SimResult.columns` (e.g. ``"e_phi"``, ``"u2"``). The default: the path, the errors
     (log scale: the steady state is 1000 times smaller than the start-up), the wheel inputs and
     the sliding variables. Signals of one group and unit share a panel: metres and radians never
-    do. ``ax``/``fig``: where to draw (see the module's documentation); ``title``: instead of
-    :func:`describe` of the scenario."""
+    do. ``ax``/``fig``: where to draw (see the module's documentation); ``ax`` may also be
+    the array of Axes ``plt.subplots`` returns (any shape, flattened), one panel in each: the
+    path first, then the time panels in order, as many Axes as panels (else
+    :class:`omnismc.ParameterError` naming ``ax``); ``title``: instead of :func:`describe` of
+    the scenario."""
     return _overview([("run", result, "C0")], signals, ax, fig, title or describe(result.scenario), "SimResult.plot()")

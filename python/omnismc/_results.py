@@ -293,11 +293,39 @@ class SimResult:
         return df
 
     def plot(self, signals: Sequence[str] = ("path", "error", "input", "sliding"), **kwargs: Any) -> Any:
-        """A matplotlib ``Figure`` of the run, made through pyplot (``plt.show()`` shows it):
-        by default the path against the reference, the tracking errors on a log scale, the wheel
-        inputs and the sliding variables. ``signals``: what to draw (``"path"``, groups such as
-        ``"pose"`` or ``"estimate"``, or names of :attr:`columns`); ``ax=``/``fig=`` draw into
-        yours; see :func:`omnismc.plotting.plot_result`. Needs matplotlib."""
+        """A matplotlib ``Figure`` of the run, made through pyplot (``plt.show()`` shows it).
+
+        Parameters
+        ----------
+        signals : sequence of str
+            What to draw: ``"path"``, groups such as ``"pose"`` or ``"estimate"``, or names of
+            :attr:`columns`. Default: the path against the reference, the tracking errors on a
+            log scale, the wheel inputs and the sliding variables.
+        **kwargs
+            ``ax=`` (an Axes whose place the panels share, or the array ``plt.subplots``
+            returns: one panel in each, the path first), ``fig=``, ``title=``; see
+            :func:`omnismc.plotting.plot_result`.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn in.
+
+        Raises
+        ------
+        omnismc.ParameterError
+            Naming ``ax`` when an array of Axes does not hold one per panel; naming
+            ``signals`` for an unknown signal.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt
+        >>> import omnismc
+        >>> r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.3, metrics={"steady_state_from": 0.1}))
+        >>> fig, axs = plt.subplots(2, 3, figsize=(14, 7))
+        >>> r.plot(ax=axs) is fig
+        True
+        """
         return _overview.plot_result(self, signals, **kwargs)
 
     def animate(self, path: Optional[str] = None, speed: float = 1.0, **kwargs: Any) -> Any:

@@ -55,6 +55,14 @@ def _run() -> Any:
     return omnismc.simulate(SCENARIO)
 
 
+def _plot_in(rows: int, cols: int) -> Any:
+    """``SimResult.plot`` into the array of ``plt.subplots(rows, cols)``."""
+    pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    return _run().plot(ax=Figure().subplots(rows, cols))
+
+
 def _env(**kw: Any) -> Any:
     pytest.importorskip("gymnasium")
     from omnismc.envs import OmniTrackEnv
@@ -551,6 +559,12 @@ PINNED = [
         "speed",
         "--speed is the animation's: give --animate FILE.gif too",
         id="cli_speed_alone",
+    ),
+    pytest.param(
+        lambda: _plot_in(2, 2),
+        "ax",
+        "invalid ax = 4 Axes (2 × 2): expected 6 Axes, one per panel (path, error in m, error in rad, input, sliding in m/s, sliding in rad/s); or one Axes, whose place they share",
+        id="plot_axes_count",
     ),
     pytest.param(
         lambda: write_rosbag(_run(), "/nonexistent/folder/bag"),
