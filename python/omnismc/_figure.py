@@ -386,8 +386,23 @@ def _new_figure(figsize: Tuple[float, float]) -> Any:
     return Figure(figsize=figsize, layout="constrained")
 
 
+#: The resolution figures are written at, dots per inch.
+SAVE_DPI = 120
+
+
+def _settle(fig: Any) -> None:
+    """Lays ``fig`` out at :data:`SAVE_DPI` before it is written: constrained layout learns
+    its texts' sizes from a drawing, and from the first one alone an equal-aspect panel's
+    title (Figure 8's) and the legend under it end outside the picture."""
+    fig.set_dpi(SAVE_DPI)
+    fig.draw_without_rendering()
+
+
 def _save(fig: Any, path: Path, paths: List[Path]) -> None:
-    fig.savefig(path, dpi=120)
+    """Writes ``fig`` to ``path`` (its suffix the format), laid out first (:func:`_settle`),
+    and adds ``path`` to ``paths``."""
+    _settle(fig)
+    fig.savefig(path, dpi=SAVE_DPI)
     paths.append(path)
 
 

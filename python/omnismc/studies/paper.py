@@ -336,19 +336,55 @@ def plot_noise(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
     return figure
 
 
+def paper_figures(report: PaperReport) -> List[Tuple[str, Any]]:
+    """Figures 5–10 of ``report``'s runs, each in a figure of its own (no pyplot).
+
+    Parameters
+    ----------
+    report : PaperReport
+        What :func:`validate_paper` gave (its nominal runs; its noise runs for Figure 10).
+
+    Returns
+    -------
+    list of (str, matplotlib.figure.Figure)
+        Each figure's file stem (``"fig5_states"`` …) and the figure, in order.
+    """
+    _matplotlib("write_figures")
+    nominal = [(c, report.results[f"{c}/nominal"]) for c in ("asmc_rbf", "smc") if f"{c}/nominal" in report.results]
+    figures = [
+        ("fig5_states", plot_states(nominal, fig=_new_figure((9, 7)))),
+        ("fig6_errors", plot_errors(nominal, fig=_new_figure((9, 7)))),
+        ("fig7_sliding", plot_sliding(nominal, fig=_new_figure((9, 7)))),
+        ("fig8_path", plot_path(nominal, ax=_new_figure((6, 6.5)).add_subplot())),
+        ("fig9_path_zoom", plot_path_zoom(nominal, ax=_new_figure((6, 6.5)).add_subplot())),
+    ]
+    noisy = [(c, report.results[f"{c}/noise"]) for c in ("asmc_rbf", "smc") if f"{c}/noise" in report.results]
+    if noisy:
+        figures.append(("fig10_path_noise", plot_noise(noisy, fig=_new_figure((5.5 * len(noisy) + 1, 6)))))
+    return figures
+
+
 def write_figures(report: PaperReport, out: Path, fmt: str = "png") -> List[Path]:
-    """Writes Figures 5–10 into ``out`` as ``fmt`` (png, svg or pdf) and returns their paths."""
+    """Writes Figures 5–10 (:func:`paper_figures`) into ``out``.
+
+    Parameters
+    ----------
+    report : PaperReport
+        What :func:`validate_paper` gave.
+    out : path
+        The folder (made if needed).
+    fmt : {"png", "svg", "pdf"}
+        The files' format.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in order; every text of each inside its picture.
+    """
     out = _out_dir(out, fmt)
     _matplotlib("write_figures")
     out.mkdir(parents=True, exist_ok=True)
-    nominal = [(c, report.results[f"{c}/nominal"]) for c in ("asmc_rbf", "smc") if f"{c}/nominal" in report.results]
     paths: List[Path] = []
-    _save(plot_states(nominal, fig=_new_figure((9, 7))), out / f"fig5_states.{fmt}", paths)
-    _save(plot_errors(nominal, fig=_new_figure((9, 7))), out / f"fig6_errors.{fmt}", paths)
-    _save(plot_sliding(nominal, fig=_new_figure((9, 7))), out / f"fig7_sliding.{fmt}", paths)
-    _save(plot_path(nominal, ax=_new_figure((6, 6.5)).add_subplot()), out / f"fig8_path.{fmt}", paths)
-    _save(plot_path_zoom(nominal, ax=_new_figure((6, 6.5)).add_subplot()), out / f"fig9_path_zoom.{fmt}", paths)
-    noisy = [(c, report.results[f"{c}/noise"]) for c in ("asmc_rbf", "smc") if f"{c}/noise" in report.results]
-    if noisy:
-        _save(plot_noise(noisy, fig=_new_figure((5.5 * len(noisy) + 1, 6))), out / f"fig10_path_noise.{fmt}", paths)
+    for stem, figure in paper_figures(report):
+        _save(figure, out / f"{stem}.{fmt}", paths)
     return paths
