@@ -15,6 +15,7 @@ import numpy as np
 
 from . import _args
 from ._args import positive as _positive
+from ._extras import optional
 from ._figure import _matplotlib, _one_axes, _root, describe
 from .errors import ParameterError
 from .files import _umask
@@ -106,6 +107,7 @@ def animate(
     fps: float = FPS,
     ax: Any = None,
     dpi: float = 80.0,
+    progress: bool = True,
 ) -> Any:
     """The run as a ``matplotlib.animation.FuncAnimation``: the robot (its body, its heading,
     its three wheels at their angles and, as arrows along each wheel's rolling direction, the
@@ -120,9 +122,15 @@ def animate(
     speed)`` of them). ``path``: also save it there, ``.gif`` (pillow) or ``.mp4`` (needs
     ffmpeg), at ``dpi`` (a 5.5-inch figure: 440 × 440 pixels at 80; at most
     :data:`MAX_DPI`, and the frames must fit in memory: a GIF's writer keeps them all), written
-    whole or not at all. ``ax``: draw in that Axes (default: a new pyplot figure). In Jupyter,
-    show it with ``IPython.display.HTML(anim.to_jshtml())``. Every argument, the file's folder
-    included, is checked before anything is drawn."""
+    whole or not at all. A GIF is drawn by blitting (the still parts once, the robot, trail and
+    clock per frame) and plays at ``speed`` exactly: each frame lasts until the next one's
+    simulated time (divided by ``speed``), rounded so that the frames' durations add up to the
+    run's duration / ``speed`` to 10 ms (a GIF counts in hundredths of a second).
+    ``progress``: a progress bar (tqdm, the ``progress`` extra) while a file of more than
+    :data:`LONG` frames is written. ``ax``: draw in that Axes (default: a new pyplot figure).
+    In Jupyter, show it with ``IPython.display.HTML(anim.to_jshtml())``. Every argument, the
+    file's folder included, is checked before anything is drawn."""
+    progress = _args.flag("progress", progress)
     speed = _positive("speed", speed)
     fps = _positive("fps", fps)
     dpi = _positive("dpi", dpi, MAX_DPI)
@@ -150,7 +158,9 @@ def animate(
     times = frame_times(result, speed, fps)
     try:
         anim = _animation(result, times, ax, fps)
-        if writer is not None and tmp is not None and target is not None:
+        if suffix == ".gif" and tmp is not None and target is not None:
+            _write_gif(anim, times, speed, fps, tmp, target, dpi, progress)
+        elif writer is not None and tmp is not None and target is not None:
             _save_animation(anim, writer, tmp, target, dpi)
     finally:
         if tmp is not None and os.path.exists(tmp):
@@ -199,7 +209,84 @@ def _animation(result: SimResult, times: np.ndarray, ax: Any, fps: float) -> Any
     anim = FuncAnimation(figure, frame, frames=len(times), interval=1000.0 / fps, blit=False, repeat=True)
     anim.drawing = drawing  # type: ignore[attr-defined]  # for callers that move it further
     anim.frame_times = times  # type: ignore[attr-defined]
+    anim.draw_frame = frame  # type: ignore[attr-defined]  # what a file's blitting loop draws
     return anim
+
+
+#: A file of more frames than this is written with a progress bar (when tqdm is installed).
+LONG = 300
+
+
+def gif_durations(times: np.ndarray, speed: float, fps: float) -> np.ndarray:
+    """How long each frame at ``times`` (simulated s) is shown in a GIF, ms: until the next
+    frame's time, divided by ``speed`` (the last one ``1 / fps``), in whole hundredths of a
+    second (a GIF's unit) rounded on the running total, so that they add up to the run's
+    duration / ``speed`` to 10 ms. A frame whose share rounds to nothing gets 0 (it is left
+    out of the file)."""
+    shown = np.append(np.diff(times) / speed, 1.0 / fps) * 1000.0
+    ends = np.round(np.cumsum(shown) / 10.0).astype(np.int64)
+    out: np.ndarray = np.diff(np.concatenate([[0], ends])) * 10
+    return out
+
+
+def _write_gif(
+    anim: Any, times: np.ndarray, speed: float, fps: float, tmp: str, path: Path, dpi: float, progress: bool
+) -> None:
+    """Writes ``anim``'s frames at ``times`` as a GIF into ``tmp``, then renames it ``path``:
+    on an Agg canvas of its own at ``dpi``, the still parts drawn once and the moving artists
+    blitted over them per frame; each frame shown for :func:`gif_durations`."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image
+
+    figure = anim._fig
+    durations = gif_durations(times, speed, fps)
+    bar = None
+    if progress and len(times) > LONG:
+        tqdm = optional("progress", "tqdm.auto", "the animation's progress bar")
+        bar = None if tqdm is None else tqdm.tqdm(total=len(times), unit="frame", desc="animate")
+    canvas, dpi_was = figure.canvas, figure.dpi
+    moving = anim.draw_frame(0)
+    images = []
+    try:
+        agg = FigureCanvasAgg(figure)  # the figure's own canvas (pyplot's) is put back after
+        figure.dpi = dpi
+        for artist in moving:
+            artist.set_animated(True)
+        agg.draw()  # everything that does not move, once
+        still = agg.copy_from_bbox(figure.bbox)
+        for k in range(len(times)):
+            artists = anim.draw_frame(k)
+            if durations[k] > 0:
+                agg.restore_region(still)
+                for artist in sorted(artists, key=lambda a: a.get_zorder()):
+                    figure.draw_artist(artist)
+                rgb = np.asarray(agg.buffer_rgba())[..., :3]
+                images.append((Image.fromarray(np.ascontiguousarray(rgb)), int(durations[k])))
+            if bar is not None:
+                bar.update(1)
+    finally:
+        for artist in moving:
+            artist.set_animated(False)
+        figure.dpi = dpi_was
+        figure.set_canvas(canvas)
+        if bar is not None:
+            bar.close()
+    anim._draw_was_started = True  # the file is its drawing: no "deleted without rendering" warning
+    # One palette for every frame, from the first, middle and last (the trail grown, the
+    # arrows shown): each frame then maps to it (fast), not quantised on its own (slow).
+    frames = [im for im, _ in images]
+    picks = [frames[0], frames[len(frames) // 2], frames[-1]]
+    montage = Image.new("RGB", (sum(im.width for im in picks), frames[0].height))
+    for i, im in enumerate(picks):
+        montage.paste(im, (i * frames[0].width, 0))
+    palette = montage.quantize(colors=255, method=Image.Quantize.FASTOCTREE)
+    first, *rest = (im.quantize(palette=palette, dither=Image.Dither.NONE) for im in frames)
+    try:
+        first.save(tmp, format="GIF", save_all=True, append_images=rest, duration=[d for _, d in images], loop=0)
+        os.chmod(tmp, 0o666 & ~_umask())  # as a new file would be (mkstemp makes it 0600)
+        os.replace(tmp, path)
+    except OSError as e:
+        raise _args.cannot("path", path, "write the file", e, "a file that can be written") from None
 
 
 def _writer(path: Path, suffix: str, fps: float) -> Any:

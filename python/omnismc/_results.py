@@ -330,9 +330,38 @@ class SimResult:
 
     def animate(self, path: Optional[str] = None, speed: float = 1.0, **kwargs: Any) -> Any:
         """The run as a ``matplotlib.animation.FuncAnimation`` of the robot (body, wheels, their
-        inputs as arrows), the reference and the trail; ``path``: also saved there as ``.gif``
-        (or ``.mp4`` with ffmpeg); ``speed``: simulated seconds per second. See
-        :func:`omnismc.plotting.animate` (``fps=``, ``ax=``, ``dpi=``). Needs matplotlib."""
+        inputs as arrows), the reference and the trail.
+
+        Parameters
+        ----------
+        path : str or path, optional
+            Also save it there: ``.gif`` (blitted, a few seconds for the paper's 5 s run) or
+            ``.mp4`` (needs ffmpeg).
+        speed : float
+            Simulated seconds per second of animation (> 0); a GIF plays at it exactly, its
+            frames lasting until the next one's simulated time.
+        **kwargs
+            ``fps=`` (frames per second), ``ax=``, ``dpi=``, ``progress=`` (a bar on long
+            files); see :func:`omnismc.plotting.animate`.
+
+        Returns
+        -------
+        matplotlib.animation.FuncAnimation
+            With ``frame_times`` (s) and ``drawing`` (its :class:`omnismc.drawing.RobotDrawing`).
+
+        Raises
+        ------
+        omnismc.ParameterError
+            Naming the argument (``path``, ``speed``, ``fps``, ``dpi``, ``ax``), before
+            anything is drawn.
+
+        Examples
+        --------
+        >>> import omnismc
+        >>> r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.3, metrics={"steady_state_from": 0.1}))
+        >>> len(r.animate(fps=10).frame_times)
+        4
+        """
         return _animation.animate(self, path, speed, **kwargs)
 
     def __repr__(self) -> str:
