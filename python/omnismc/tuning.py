@@ -20,6 +20,7 @@ import numpy as np
 
 from ._api import Scenario
 from ._args import flag as _flag
+from ._args import one_of as _one_of
 from ._args import refuse as _refuse
 from ._args import whole as _whole
 from ._extras import optional, require
@@ -38,6 +39,7 @@ from ._tuning_objective import (
 )
 from ._tuning_space import Bounds, Vector, _Space
 from ._tuning_space import gain_space as gain_space
+from ._tuning_table import Candidate, candidates_frame, generations_frame, objective_unit, recording
 from .errors import BoundWarning
 
 #: The most candidates a generation may hold (``popsize`` times the parameters searched).
@@ -77,8 +79,9 @@ class TuneResult:
     plants (lower is better, see ``objective``). ``history`` holds ``(evaluations, best score)``
     after each generation and ``history_best`` the best candidate then, its values in the order
     of ``parameters`` (the tuned parameters' names: a field's path, with ``[axis]`` when tuned
-    per axis); :meth:`to_pandas` puts them together. ``evaluations``: the candidates scored;
-    ``seconds``: the wall time.
+    per axis); ``candidates`` every candidate scored, ``(generation, values, score)``, and
+    ``objective_unit`` the score's unit ("" when none is on record); :meth:`to_pandas` puts
+    them in a table. ``evaluations``: the candidates scored; ``seconds``: the wall time.
 
     ``seed`` drew the tuning plants and ``test_seed`` (:func:`held_out_seed` of it) the held-out
     ones: ``monte_carlo(result.best, n_plants, perturb, seed=result.test_seed)`` runs the very
@@ -101,21 +104,50 @@ class TuneResult:
     at_bounds: List[str] = field(default_factory=list)
     parameters: List[str] = field(default_factory=list)
     history_best: List[List[float]] = field(default_factory=list)
+    candidates: List[Candidate] = field(default_factory=list)
+    objective_unit: str = ""
 
-    def to_pandas(self) -> Any:
-        """The search history as a ``pandas.DataFrame``, a row per generation indexed by
-        ``generation`` (1, 2, …): ``evaluations`` (candidates scored so far), ``best`` (the best
-        score so far) and the best candidate's value of each of :attr:`parameters`. Needs pandas
-        (``pip install 'omnismc[pandas]'``)."""
-        pd = require("pandas", "pandas", "TuneResult.to_pandas()")
-        cols: Dict[str, Any] = {
-            "evaluations": np.array([e for e, _ in self.history], dtype=np.int64),
-            "best": np.array([b for _, b in self.history], dtype=float),
-        }
-        values = np.array(self.history_best, dtype=float).reshape(len(self.history_best), len(self.parameters))
-        if len(values) == len(self.history):
-            cols.update({name: values[:, i] for i, name in enumerate(self.parameters)})
-        return pd.DataFrame(cols, index=pd.RangeIndex(1, len(self.history) + 1, name="generation"))
+    def to_pandas(self, per: str = "candidate") -> Any:
+        """The search as a ``pandas.DataFrame``. Needs pandas.
+
+        Parameters
+        ----------
+        per : {"candidate", "generation"}
+            ``"candidate"``: a row per candidate scored, in the order scored (indexed by
+            ``evaluation``, from 0), with ``generation`` (1, 2, …: the batches scored
+            together, the initial population the first), ``candidate`` (its index in it),
+            each of :attr:`parameters` by its field path, ``objective`` (its score on the
+            tuning plants, lower is better) and ``best_so_far`` (no candidate before scored
+            lower). ``"generation"``: the history as before, a row per
+            generation indexed by ``generation``: ``evaluations`` (candidates scored so far),
+            ``best`` (the best score so far) and the best candidate's parameters.
+
+        Returns
+        -------
+        pandas.DataFrame
+            ``attrs["units"]``: each column's unit ("" for a count, or when none is on
+            record: a callable objective's); per candidate, ``attrs`` also holds ``seed`` (the
+            tuning plants' draw, the same for every candidate), ``test_seed`` and ``method``.
+
+        Raises
+        ------
+        omnismc.ParameterError
+            Naming ``per`` when it is neither.
+
+        Examples
+        --------
+        >>> import omnismc
+        >>> sc = omnismc.paper_scenario("smc", t_end=0.6, metrics={"steady_state_from": 0.3})
+        >>> r = omnismc.tune(sc, {"surface.lambda": (5, 100)}, {"mass": 0.2}, n_plants=2,
+        ...                  max_evaluations=20, popsize=10, progress=False)
+        >>> df = r.to_pandas()
+        >>> len(df), list(df.columns)
+        (20, ['generation', 'candidate', 'surface.lambda', 'objective', 'best_so_far'])
+        >>> df.attrs["units"]["surface.lambda"], df.attrs["units"]["objective"]
+        ('1/s', 'm')
+        """
+        per = _one_of("per", per, ("candidate", "generation"))
+        return candidates_frame(self) if per == "candidate" else generations_frame(self)
 
     def plot(self, **kwargs: Any) -> Any:
         """The convergence as a matplotlib ``Figure`` (``ax=`` to draw in yours; see
@@ -279,7 +311,8 @@ def tune(
         raise _why_not_finite(
             "no candidate can be scored", scenario, objective, penalties, base_metrics, "on the untuned scenario's runs"
         )
-    mapper = _checked_map(executor.map if executor is not None else map, executor)
+    scored: List[Candidate] = []
+    mapper = recording(_checked_map(executor.map if executor is not None else map, executor), scored)
     history: List[Tuple[int, float]] = []
     history_best: List[List[float]] = []
     start = time.perf_counter()
@@ -335,6 +368,8 @@ def tune(
         at_bounds=[a.split(" = ")[0] for a in at_bounds],
         parameters=parsed.names(),
         history_best=history_best,
+        candidates=scored,
+        objective_unit=objective_unit(objective, penalties),
     )
 
 

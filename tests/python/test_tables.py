@@ -58,7 +58,7 @@ def test_a_sweep_to_pandas_has_a_row_per_run() -> None:
     assert omnismc.simulate_metrics(sc).steady_state_error == row["steady_state_error"]
 
 
-def test_a_tuning_to_pandas_is_its_search_history() -> None:
+def test_a_tuning_to_pandas_per_generation_is_its_search_history() -> None:
     r = omnismc.tune(
         omnismc.paper_scenario("smc", **QUICK),
         {"surface.lambda": (5, 100), "surface.eta": [(5, 60)] * 3},
@@ -68,7 +68,7 @@ def test_a_tuning_to_pandas_is_its_search_history() -> None:
         popsize=5,
         progress=False,
     )
-    df = r.to_pandas()
+    df = r.to_pandas(per="generation")  # the table to_pandas() gave before it went per candidate
     assert df.index.name == "generation" and list(df.index) == list(range(1, len(r.history) + 1))
     assert r.parameters == ["surface.lambda", "surface.eta[0]", "surface.eta[1]", "surface.eta[2]"]
     assert list(df.columns) == ["evaluations", "best", *r.parameters]
