@@ -47,7 +47,7 @@ GROUP_TITLES = {
     "reference": "reference",
     "measured": "measured pose",
     "error": "|error|",
-    "input": "wheel input u",
+    "input": "wheel input torque u",
     "sliding": "sliding variable S",
     "estimate": "model estimate",
     "weights": "RBF weights",

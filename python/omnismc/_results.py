@@ -40,7 +40,8 @@ def _key(v: Any) -> Any:
 
 
 #: The unit of each figure of :class:`Metrics` (per-axis figures: one unit per axis, ``(x, y,
-#: φ)``); ``u`` is the wheels' drive input (see :attr:`SimResult.units`).
+#: φ)``); the wheels' input ``u`` is the paper's driving input torque, N·m (see
+#: :attr:`SimResult.units`).
 METRIC_UNITS: Dict[str, Union[str, Tuple[str, str, str]]] = {
     "settling_time": "s",
     "steady_state_error": "m",
@@ -53,9 +54,9 @@ METRIC_UNITS: Dict[str, Union[str, Tuple[str, str, str]]] = {
     "steady_state_rmse": ("m", "m", "rad"),
     "sliding_max": ("m/s", "m/s", "rad/s"),
     "sliding_rms": ("m/s", "m/s", "rad/s"),
-    "control_energy": "u²·s",
-    "max_control": "u",
-    "chattering": "u/s",
+    "control_energy": "N²·m²·s",
+    "max_control": "N·m",
+    "chattering": "N·m/s",
     "duration": "s",
     "samples": "",
 }
@@ -246,9 +247,11 @@ class SimResult:
 
     @property
     def units(self) -> Dict[str, str]:
-        """The unit of each column of :attr:`columns` and of ``t``. ``u`` is the wheels' drive
-        input: the drive applies a torque ``k·u`` (N·m, ``k`` the robot's ``drive_gain``); a
-        motor command is ``u`` scaled by the motor's torque constant and driver gain."""
+        """The unit of each column of :attr:`columns` and of ``t``. ``u`` is each wheel's
+        driving input torque, N·m, as the paper's drive model (its eq. 12, ``I_w ẇ + c w = k u −
+        r D``) defines it: the wheel receives ``k·u`` (``k`` the robot's ``drive_gain``, a
+        factor, 0.448 in Table 1). A motor command is ``u`` divided by the motor's torque
+        constant and driver gain."""
         units = {
             "t": "s",
             "x": "m",
@@ -266,9 +269,9 @@ class SimResult:
             "e_x": "m",
             "e_y": "m",
             "e_phi": "rad",
-            "u1": "drive input",
-            "u2": "drive input",
-            "u3": "drive input",
+            "u1": "N·m",
+            "u2": "N·m",
+            "u3": "N·m",
             "s_x": "m/s",
             "s_y": "m/s",
             "s_phi": "rad/s",

@@ -54,7 +54,7 @@ def test_run_prints_metrics_with_units_and_axes() -> None:
     assert lines["steady_state_error"].rstrip().endswith(" m")
     assert lines["steady_state_yaw_error"].rstrip().endswith(" rad")
     assert lines["overshoot_percent"].rstrip().endswith(" %")
-    assert lines["control_energy"].rstrip().endswith(" u²·s") and lines["chattering"].rstrip().endswith(" u/s")
+    assert lines["control_energy"].rstrip().endswith(" N²·m²·s") and lines["chattering"].rstrip().endswith(" N·m/s")
     iae = lines["iae"].split()
     # iae  x <value> m·s   y <value> m·s   φ <value> rad·s
     assert iae[1::3] == ["x", "y", "φ"] and iae[3::3] == ["m·s", "m·s", "rad·s"]
@@ -62,7 +62,7 @@ def test_run_prints_metrics_with_units_and_axes() -> None:
         float(word)
     sliding = lines["sliding_max"].split()
     assert sliding[3::3] == ["m/s", "m/s", "rad/s"]
-    assert "u: the wheels' drive input" in out.stdout
+    assert "u: the wheels' input torque, N·m" in out.stdout
 
 
 @pytest.mark.parametrize("command", ["paper", "robustness", "firmware", "run", "sweep", "tune", "export"])

@@ -34,7 +34,7 @@ def test_the_array_of_plt_subplots_gets_one_panel_in_each_axes(run: Any, shape: 
     assert len(fig.axes) == 6  # no Axes added, none removed: the user's grid is kept
     assert flat[0].get_xlabel() == "x (m)" and flat[0].get_aspect() == 1.0  # the path first
     labels = [a.get_ylabel() for a in flat[1:]]
-    groups = ["|error|", "|error|", "wheel input u", "sliding variable S", "sliding variable S"]
+    groups = ["|error|", "|error|", "wheel input torque u", "sliding variable S", "sliding variable S"]
     assert [lab.split(" (")[0] for lab in labels] == groups, labels
     assert all(a.get_xlabel() == "t (s)" for a in flat[1:])  # each panel says its time axis
     assert all(a.get_lines() for a in flat)

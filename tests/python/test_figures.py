@@ -184,7 +184,7 @@ def test_the_overview_has_one_unit_per_axis_legends_outside_and_a_title_in_words
     fig.canvas.draw()
     units = _ylabel_units(fig)
     # Metres and radians never share an axis: |e| in m and in rad, S in m/s and in rad/s.
-    assert units == ["m", "m", "rad", "drive input", "m/s", "rad/s"], units
+    assert units == ["m", "m", "rad", "N·m", "m/s", "rad/s"], units
     assert all("," not in u for u in units)
     renderer = fig.canvas.get_renderer()
     legends = 0
@@ -246,7 +246,7 @@ def test_compare_overlays_runs_with_their_labels(runs: Any) -> None:
     assert "asmc_rbf vs smc — plant = model; circle reference, 1 s" == fig._suptitle.get_text()
     fig = plotting.compare(list(runs.values()), labels=["mine", "theirs"], signals=["u1"])
     assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()][:2] == ["mine", "theirs"]
-    assert fig.axes[0].get_ylabel() == "u1 (drive input)"
+    assert fig.axes[0].get_ylabel() == "u1 (N·m)"
     default = plotting.compare(list(runs.values()), signals=["path"])
     assert [t.get_text() for t in default.axes[0].get_legend().get_texts()][:2] == ["ASMC-RBF", "SMC"]
     with pytest.raises(omnismc.ParameterError) as e:

@@ -36,9 +36,9 @@ def test_a_valid_log_keeps_its_columns():
         "x": "m",
         "y": "m",
         "phi": "rad",
-        "u1": "drive input",
-        "u2": "drive input",
-        "u3": "drive input",
+        "u1": "N·m",
+        "u2": "N·m",
+        "u3": "N·m",
     }
     assert _log(wheel_speeds=np.zeros((50, 3))).units["w2"] == "rad/s"
 
@@ -174,7 +174,7 @@ def test_csv_round_trip_and_conversions(tmp_path):
     np.testing.assert_allclose(log.pose, [[1.0, 1.0, math.pi], [2.0, 0.0, math.pi / 2]])
     np.testing.assert_allclose(read_csv(mine, units={"x": "m"}).pose[:, 0], [1000.0, 2000.0])
     # Log.to_csv writes the same comment: pandas reads the file with comment="#".
-    assert path.read_text().startswith("# units: t [s], x [m], y [m], phi [rad], u1 [drive input]")
+    assert path.read_text().startswith("# units: t [s], x [m], y [m], phi [rad], u1 [N·m]")
 
 
 def test_csv_errors_name_the_column_and_the_row(tmp_path):

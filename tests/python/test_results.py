@@ -94,7 +94,7 @@ def test_cli_version_csv_and_formats(tmp_path: Path) -> None:
     )
     units, header = csv.read_text().split("\n")[:2]
     assert header.split(",") == ["t", *omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.01)).columns]
-    assert units.startswith("# units: t [s], x [m]") and "omega [rad/s]" in units and "u1 [drive input]" in units
+    assert units.startswith("# units: t [s], x [m]") and "omega [rad/s]" in units and "u1 [N·m]" in units
     sweep = tmp_path / "sweep.csv"
     subprocess.run(
         [

@@ -35,7 +35,7 @@ def _metrics_table(m: Any) -> str:
         else:
             text = f"{v:.6g} {unit}".rstrip()
         rows.append(f"  {f.name:<24} {text}")
-    rows.append("  (x, y, φ: the axes; u: the wheels' drive input)")
+    rows.append("  (x, y, φ: the axes; u: the wheels' input torque, N·m)")
     return "\n".join(rows)
 
 

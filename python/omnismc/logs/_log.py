@@ -31,9 +31,9 @@ UNITS: Dict[str, str] = {
     "x": "m",
     "y": "m",
     "phi": "rad",
-    "u1": "drive input",
-    "u2": "drive input",
-    "u3": "drive input",
+    "u1": "N·m",
+    "u2": "N·m",
+    "u3": "N·m",
     "w1": "rad/s",
     "w2": "rad/s",
     "w3": "rad/s",
@@ -47,7 +47,8 @@ CONVERSIONS: Dict[str, Dict[str, float]] = {
     "m": {"m": 1.0, "cm": 1e-2, "mm": 1e-3},
     "rad": {"rad": 1.0, "deg": math.pi / 180.0, "°": math.pi / 180.0},
     "rad/s": {"rad/s": 1.0, "deg/s": math.pi / 180.0, "rpm": 2.0 * math.pi / 60.0},
-    "drive input": {"drive input": 1.0, "": 1.0},
+    # The wheels' input torque (the paper's u); "drive input": its name in files written before.
+    "N·m": {"N·m": 1.0, "Nm": 1.0, "N m": 1.0, "drive input": 1.0, "": 1.0},
     "counts": {"counts": 1.0, "": 1.0},
 }
 

@@ -198,7 +198,7 @@ def plot_monte_carlo(report: RobustnessReport, *, ax: Any = None, fig: Any = Non
     axes[0].set_yscale("log")
     axes[0].set_ylabel("steady-state error (m)")
     axes[1].boxplot([u[np.isfinite(u)] for u in energy])
-    axes[1].set_ylabel("control energy ∫uᵀu dt (drive input² · s)")
+    axes[1].set_ylabel("control energy ∫uᵀu dt (N²·m²·s)")
     for a in axes:
         a.set_xticks(range(1, len(names) + 1), [LABELS.get(c, c) for c in names])
         a.tick_params(axis="x", labelsize=8)
