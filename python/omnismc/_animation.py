@@ -222,10 +222,27 @@ def gif_durations(times: np.ndarray, speed: float, fps: float) -> np.ndarray:
     frame's time, divided by ``speed`` (the last one ``1 / fps``), in whole hundredths of a
     second (a GIF's unit) rounded on the running total, so that they add up to the run's
     duration / ``speed`` to 10 ms. A frame whose share rounds to nothing gets 0 (it is left
-    out of the file)."""
+    out of the file); the last gets 10 when all would.
+
+    Parameters
+    ----------
+    times : numpy.ndarray
+        The frames' simulated times, s, increasing (:func:`frame_times`).
+    speed : float
+        Simulated seconds per second of animation.
+    fps : float
+        Frames per second (the last frame is shown ``1 / fps``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Each frame's duration, ms, a whole multiple of 10.
+    """
     shown = np.append(np.diff(times) / speed, 1.0 / fps) * 1000.0
     ends = np.round(np.cumsum(shown) / 10.0).astype(np.int64)
     out: np.ndarray = np.diff(np.concatenate([[0], ends])) * 10
+    if len(out) and out.sum() == 0:
+        out[-1] = 10  # one frame shown at least: a GIF's shortest
     return out
 
 

@@ -63,6 +63,8 @@ def test_durations_add_up_on_the_running_total() -> None:
     # Frames faster than a GIF counts (200 frames/s) get 0 where their share rounds to nothing.
     fast = _animation.gif_durations(np.arange(201) / 200.0, 1.0, 200.0)
     assert abs(fast.sum() - 1005) <= 10 and set(fast.tolist()) <= {0, 10}
+    # A run of one sample at 1000 frames/s: one frame, shown for a GIF's shortest.
+    assert _animation.gif_durations(np.zeros(1), 1.0, 1000.0).tolist() == [10]
 
 
 def test_the_still_parts_are_drawn_once_and_the_canvas_is_put_back(run: Any, tmp_path: Path, monkeypatch: Any) -> None:
@@ -75,6 +77,13 @@ def test_the_still_parts_are_drawn_once_and_the_canvas_is_put_back(run: Any, tmp
     assert len(anim.frame_times) == 11 and len(draws) == 1  # one full drawing for 11 frames
     assert fig.canvas is canvas and fig.dpi == dpi and plt.fignum_exists(fig.number)
     assert not any(a.get_animated() for a in fig.axes[0].get_children())
+
+
+def test_a_run_of_one_sample_animates_at_any_rate(tmp_path: Path) -> None:
+    one = omnismc.simulate(omnismc.paper_scenario("smc", t_end=1e-4), record_every=10)
+    assert len(one.t) == 2
+    one.animate(tmp_path / "one.gif", fps=5000, dpi=30)
+    assert sum(_durations(tmp_path / "one.gif")) >= 10
 
 
 def test_a_long_one_shows_a_progress_bar(run: Any, tmp_path: Path, monkeypatch: Any, capsys: Any) -> None:
