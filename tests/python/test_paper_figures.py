@@ -65,3 +65,9 @@ def test_every_text_of_every_figure_lies_inside_its_picture(report: Any) -> None
         texts = _drawn_texts(fig)
         assert any(t.get_text().startswith("Figure") for t in texts), stem  # a title, drawn
         assert _outside(fig) == [], stem
+
+
+def test_figure_9_says_its_reference_point_without_a_negative_zero(report: Any) -> None:
+    fig = dict(paper_figures(report))["fig9_path_zoom"]
+    label = fig.axes[0].get_xlabel()
+    assert "(0.300, 0.000) m" in label and "-0.000" not in label, label

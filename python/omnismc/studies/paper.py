@@ -313,7 +313,8 @@ def plot_path_zoom(runs: Runs, at: float = 3.0, *, ax: Any = None) -> Any:
     a.set_xlim(-half, half)
     a.set_ylim(-half, half)
     a.set_aspect("equal")
-    a.set_xlabel(f"Δx from the reference point ({centre[0]:.3f}, {centre[1]:.3f}) m (µm)")
+    x0, y0 = (round(float(v), 3) + 0.0 for v in centre)  # + 0.0: no "-0.000" for a tiny negative
+    a.set_xlabel(f"Δx from the reference point ({x0:.3f}, {y0:.3f}) m (µm)")
     a.set_ylabel("Δy (µm)")
     a.grid(alpha=0.3)
     _legend_below(a, ncol=3)
