@@ -134,7 +134,9 @@ def _log_abs(v: np.ndarray) -> np.ndarray:
 
 def controller_label(scenario: Any) -> str:
     """The scenario's controller in words: ``"ASMC-RBF"``, ``"ASMC-RBF (normalised)"``,
-    ``"SMC"``, ``"SMC (no model)"``."""
+    ``"SMC"``, ``"SMC (no model)"``, a family preset's (``"Super-twisting SMC"``, see
+    :data:`FAMILY`) or a composition's parts (``"SMC (integral surface, exponential reaching,
+    eso model)"``)."""
     c = scenario.controller
     kind, table = (c, {}) if isinstance(c, str) else next(iter(dict(c).items()), ("controller", {}))
     fields: Dict[str, Any] = dict(table or {})
@@ -145,7 +147,33 @@ def controller_label(scenario: Any) -> str:
         scale = fields.get("input_scale")
         ones = isinstance(scale, list) and all(v == 1.0 for row in scale for v in row)
         return "ASMC-RBF" if scale is None or ones else "ASMC-RBF (normalised)"
+    if kind == "sliding_mode":
+        surface, reaching, estimator = (_kind(fields.get(p, "")) for p in ("surface", "reaching", "estimator"))
+        parts = (surface, reaching, estimator)
+        preset = FAMILY.get(parts)
+        if preset is not None:
+            return LABELS[preset]
+        return f"SMC ({parts[0]} surface, {parts[1]} reaching, {parts[2]} model)".replace("_", " ")
     return str(kind)
+
+
+def _kind(part: Any) -> str:
+    """A part of the sliding-mode family by its kind: ``"eso"`` or ``{"eso": {...}}`` → ``"eso"``."""
+    return part if isinstance(part, str) else next(iter(dict(part or {"": None})))
+
+
+#: The sliding-mode family's presets by their parts' kinds (surface, reaching law, estimator).
+FAMILY = {
+    ("linear", "super_twisting", "nominal"): "super_twisting",
+    ("integral", "constant", "nominal"): "integral_smc",
+    ("terminal", "constant", "nominal"): "terminal_smc",
+    ("nonsingular_terminal", "constant", "nominal"): "nonsingular_terminal_smc",
+    ("fast_terminal", "constant", "nominal"): "fast_terminal_smc",
+    ("linear", "exponential", "nominal"): "exponential_reaching_smc",
+    ("linear", "power_rate", "nominal"): "power_rate_smc",
+    ("linear", "constant", "eso"): "eso_smc",
+    ("linear", "constant", "adaptive_gain"): "adaptive_gain_smc",
+}
 
 
 #: The robot's parameters as the paper writes them (Table 1), for titles.

@@ -61,6 +61,7 @@ def test_disturbance_drift_and_noise_are_said(name: str, words: list) -> None:
         assert w in said, said
 
 
+@pytest.mark.filterwarnings("ignore:Animation was deleted without rendering")
 def test_every_figure_of_a_run_uses_the_same_words() -> None:
     r = omnismc.simulate(omnismc.paper_scenario("smc", "noise", **SHORT))
     said = plotting.conditions(r.scenario)
@@ -70,3 +71,17 @@ def test_every_figure_of_a_run_uses_the_same_words() -> None:
     assert said in plotting.plot_path({"smc": r}).axes[0].get_title()
     assert said in plotting.plot_states({"smc": r})._suptitle.get_text()
     assert said in plotting.plot_noise({"smc": r}).axes[0].get_title()
+
+
+@pytest.mark.parametrize("preset", sorted(set(plotting.LABELS) - {"asmc_rbf", "smc", "smc_no_model"}))
+def test_the_family_presets_are_named_not_sliding_mode(preset: str) -> None:
+    assert plotting.describe(omnismc.paper_scenario(preset)).startswith(plotting.LABELS[preset] + " — ")
+
+
+def test_a_composition_of_the_family_names_its_parts() -> None:
+    d = omnismc.paper_scenario("integral_smc").to_dict()
+    d["controller"]["sliding_mode"]["reaching"] = omnismc.paper_scenario("power_rate_smc").to_dict()["controller"][
+        "sliding_mode"
+    ]["reaching"]
+    said = plotting.controller_label(omnismc.Scenario.from_dict(d))
+    assert said == "SMC (integral surface, power rate reaching, nominal model)", said
