@@ -2,6 +2,7 @@
 plant's difference from its model, the drift, the disturbance, the noise), never from its name,
 which stays "nominal" when the plant changes (issue 36)."""
 
+import gc
 from typing import Any
 
 import pytest
@@ -68,6 +69,8 @@ def test_every_figure_of_a_run_uses_the_same_words() -> None:
     assert said in r.plot()._suptitle.get_text()
     anim = r.animate(fps=2)
     assert said in anim.drawing.ax.get_title()
+    del anim  # not shown: let it go here, where its warning is filtered
+    gc.collect()
     assert said in plotting.plot_path({"smc": r}).axes[0].get_title()
     assert said in plotting.plot_states({"smc": r})._suptitle.get_text()
     assert said in plotting.plot_noise({"smc": r}).axes[0].get_title()
