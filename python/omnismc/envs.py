@@ -26,7 +26,7 @@ default scenario's 5 s at 1 ms; the environment truncates at its own scenario's 
   1 m, or a faster robot) the observation saturates. A lost sample (the scenario's
   ``sensor_dropout``) holds the last observation (zeros if it is the episode's first) and
   ``info["lost"]`` is True.
-- **Action** (3, float32, in [−1, 1]): the wheels' drive inputs as fractions of ``max_input``
+- **Action** (3, float32, in [−1, 1]): the wheels' input torques as fractions of ``max_input``
   (default the scenario's ``input_limit``, else 300): ``u = action · max_input``; with
   ``residual=True`` a correction of ``action · residual_limit`` (default 20) added to the
   scenario's own controller (its command, e.g. SMC's, is computed from the same measurement).
@@ -45,7 +45,7 @@ default scenario's 5 s at 1 ms; the environment truncates at its own scenario's 
   or the loop diverges (``info["diverged"]``, the last observation held); **truncation** at the
   scenario's ``t_end``. A step after either, without ``reset``, raises
   ``gymnasium.error.ResetNeeded``.
-- ``legacy=True``: the spaces and reward of omnismc 0.1.0 (an action of drive inputs in
+- ``legacy=True``: the spaces and reward of omnismc 0.1.0 (an action of input torques in
   ``[−max_input, max_input]``, or ``[−residual_limit, residual_limit]`` with ``residual=True``;
   an unbounded float64 observation; the reward ``−(‖e_xy‖ / 1 cm)² − (e_φ / 0.1 rad)² −
   1e-5 ‖u‖²`` per step and −1e6 on divergence). ``gymnasium.utils.env_checker.check_env``
@@ -160,17 +160,17 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
     residual : bool, default False
         Whether the action corrects the scenario's own controller instead of driving alone.
     max_input : float, optional
-        The drive input an action of 1 commands (default the scenario's ``input_limit``, else
+        The input torque (N·m) an action of 1 commands (default the scenario's ``input_limit``, else
         300); a number a float32 holds.
     residual_limit : float, default 20.0
-        The correction an action of 1 adds with ``residual=True`` (drive input units).
+        The correction an action of 1 adds with ``residual=True`` (N·m).
     lost : float, default 0.5
         The true position error (m) that terminates the episode; ``inf``: never.
     render_mode : {None, "rgb_array"}, optional
         ``"rgb_array"``: `render` returns frames.
     legacy : bool, default False
         The spaces and reward of omnismc 0.1.0 (unnormalised float64 observation, actions in
-        drive input units, the squared-error reward).
+        N·m, the squared-error reward).
 
     Raises
     ------
@@ -221,7 +221,7 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
             )
         else:
             limit = float(self.scenario.input_limit or 300.0)
-        #: The drive input an action of 1 commands (the input limit of the reward's effort).
+        #: The input torque (N·m) an action of 1 commands (the input limit of the reward's effort).
         self.max_input = limit
         bound = residual_limit if self.residual else limit
         self.render_mode = render_mode
@@ -281,7 +281,7 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         ----------
         action : array_like
             3 numbers in [−1, 1] (fractions of ``max_input``, or of ``residual_limit`` with
-            ``residual=True``; drive input units with ``legacy=True``), clipped to the action
+            ``residual=True``; N·m with ``legacy=True``), clipped to the action
             space.
 
         Returns
@@ -295,7 +295,7 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
         truncated : bool
             The scenario's ``t_end`` is reached.
         info : dict
-            ``"t"`` the time (s), ``"u"`` the input in force (drive input units), ``"lost"``
+            ``"t"`` the time (s), ``"u"`` the input in force (N·m), ``"lost"``
             whether the sample was lost; ``"diverged"`` True on a divergence.
 
         Raises

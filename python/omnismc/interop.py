@@ -20,7 +20,7 @@ from ._extras import require
 STATES = ("x", "y", "phi", "vx", "vy", "omega")
 """The state ``[x, y, φ, ẋ, ẏ, φ̇]`` (m, m, rad, m/s, m/s, rad/s), world frame."""
 INPUTS = ("u1", "u2", "u3")
-"""The wheels' drive inputs (the drive applies a torque k·u, N·m)."""
+"""The wheels' inputs ``u`` (N·m): the paper's driving input torque (eq. 12, ``I_w ẇ + c w = k u − r D``)."""
 
 
 def control_system(params: Optional[RobotParams] = None, *, name: str = "omni", disturbance: bool = False) -> Any:
