@@ -52,7 +52,12 @@ plugins:
             separate_signature: true
             members_order: source
             filters: ["!^_"]
-            docstring_style: sphinx
+            # numpydoc: Parameters, Returns, Raises and Examples render as sections; a parameter's
+            # type links to its class. Cross-references in the prose are autorefs,
+            # [`Scenario`][omnismc.Scenario]: `mkdocs build --strict` fails on a broken one.
+            docstring_style: numpy
+            docstring_section_style: table
+            signature_crossrefs: true
             merge_init_into_class: true
             show_if_no_docstring: true
 

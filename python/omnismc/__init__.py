@@ -14,13 +14,12 @@ from ._api import (
     SimResult,
     controller_names,
     feasibility,
-    lanes_info,
     paper_scenario,
     scenario_names,
     simulate,
-    simulate_batch,
     simulate_metrics,
 )
+from ._batch import lanes_info, simulate_batch
 from ._core import Plant, RobotParams, Scenario, __version__
 from ._extras import MissingExtraError
 from ._pil import PilResult, pil

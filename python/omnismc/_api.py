@@ -4,10 +4,10 @@ once, in Rust (``src/scenario/``); nothing here lists them."""
 from __future__ import annotations
 
 import warnings
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, cast
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 from . import _core
-from ._args import flag, refuse
+from ._args import flag
 from ._extras import optional
 from ._results import METRIC_UNITS as METRIC_UNITS
 from ._results import Axes as Axes
@@ -28,17 +28,39 @@ def paper_scenario(
 ) -> Scenario:
     """One of the paper's scenarios, with fields overridden.
 
-    ``controller``: a preset of :func:`controller_names` (``"asmc_rbf"``, ``"smc"`` with the
-    nominal model, ``"smc_no_model"``, ``"asmc_rbf_normalized"``, or one of the sliding-mode
-    family's: ``"super_twisting"``, ``"integral_smc"``, ``"terminal_smc"``,
-    ``"nonsingular_terminal_smc"``, ``"fast_terminal_smc"``, ``"exponential_reaching_smc"``,
-    ``"power_rate_smc"``, ``"eso_smc"``, ``"adaptive_gain_smc"``) or a controller table such as
-    ``{"asmc_rbf": {"learning_rate": [1, 1, 1]}}`` (merged into the paper's ASMC-RBF) or
-    ``{"sliding_mode": {"surface": {...}, "reaching": {...}, "estimator": ...}}``.
-    ``scenario``: one of :func:`scenario_names`. ``overrides``: any scenario field (see
-    ``Scenario.to_dict()``), e.g. ``t_end``, ``plant_params``, ``surface={"eta": [30, 30, 30]}``,
-    ``reference={"line": {...}}``, applied by the override rules of ``Scenario.replace``.
-    Invalid values raise :class:`omnismc.ParameterError` naming the field.
+    Parameters
+    ----------
+    controller : str or dict, default "asmc_rbf"
+        A preset of [`controller_names`][omnismc.controller_names] (``"asmc_rbf"``, ``"smc"``
+        with the nominal model, ``"smc_no_model"``, ``"asmc_rbf_normalized"``, or one of the
+        sliding-mode family's: ``"super_twisting"``, ``"integral_smc"``, ``"terminal_smc"``,
+        ``"nonsingular_terminal_smc"``, ``"fast_terminal_smc"``, ``"exponential_reaching_smc"``,
+        ``"power_rate_smc"``, ``"eso_smc"``, ``"adaptive_gain_smc"``), or a controller table such
+        as ``{"asmc_rbf": {"learning_rate": [1, 1, 1]}}`` (merged into the paper's ASMC-RBF) or
+        ``{"sliding_mode": {"surface": {...}, "reaching": {...}, "estimator": ...}}``.
+    scenario : str, default "nominal"
+        One of [`scenario_names`][omnismc.scenario_names].
+    **overrides
+        Any scenario field (see ``Scenario.to_dict()``), e.g. ``t_end`` (s), ``plant_params``,
+        ``surface={"eta": [30, 30, 30]}``, ``reference={"line": {...}}``, applied by the
+        override rules of [`Scenario.replace`][omnismc.Scenario.replace].
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    ParameterError
+        An unknown preset or scenario, or an invalid field value, naming the field.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> s = omnismc.paper_scenario("smc", "disturbance", t_end=2.0)
+    >>> s.name, s.t_end
+    ('disturbance', 2.0)
     """
     if isinstance(controller, str):
         return _core.Scenario.paper(scenario, controller).replace(**overrides)
@@ -46,22 +68,71 @@ def paper_scenario(
 
 
 def controller_names() -> List[str]:
-    """The controller presets :func:`paper_scenario` accepts."""
+    """The controller presets [`paper_scenario`][omnismc.paper_scenario] accepts.
+
+    Returns
+    -------
+    list of str
+        The presets' names, the paper's first.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> omnismc.controller_names()[:3]
+    ['asmc_rbf', 'smc', 'smc_no_model']
+    """
     return list(_core.controller_names())
 
 
 def scenario_names() -> List[str]:
-    """The paper's scenario names."""
+    """The paper's scenario names.
+
+    Returns
+    -------
+    list of str
+        The names [`paper_scenario`][omnismc.paper_scenario] accepts as ``scenario``.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> omnismc.scenario_names()
+    ['nominal', 'disturbance', 'varying', 'noise']
+    """
     return list(_core.scenario_names())
 
 
 def feasibility(scenario: Scenario) -> Dict[str, Optional[float]]:
-    """What the reference needs of the actuators against the scenario's limits:
-    ``peak_input`` and ``peak_rate`` of the feed-forward ``u_ff = B(φ_d)⁻¹(β̈_d − A β̇_d)`` on the
-    controller's model, ``input_limit``, ``rate_limit`` and ``margin`` (the smallest
-    limit / need ratio; None without limits). A scenario whose limits are below the need is
-    refused with :class:`omnismc.ParameterError` when it is built; a margin under 1.25 warns
-    with :class:`omnismc.FeasibilityWarning` when it runs."""
+    """What the reference needs of the actuators against the scenario's limits.
+
+    A scenario whose limits are below the need is refused with
+    [`ParameterError`][omnismc.errors.ParameterError] when it is built; a margin under 1.25 warns
+    with [`FeasibilityWarning`][omnismc.errors.FeasibilityWarning] when it runs.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose reference and actuator limits are compared.
+
+    Returns
+    -------
+    dict of str to float or None
+        ``peak_input`` and ``peak_rate`` of the feed-forward ``u_ff = B(φ_d)⁻¹(β̈_d − A β̇_d)``
+        on the controller's model (input units, input units/s), ``input_limit``, ``rate_limit``
+        and ``margin`` (the smallest limit / need ratio; None without limits), and the same
+        figures on the true plant (``plant_peak_input``, ``plant_peak_rate``, ``plant_margin``).
+
+    Raises
+    ------
+    ParameterError
+        ``scenario`` is not a [`Scenario`][omnismc.Scenario].
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> need = omnismc.feasibility(omnismc.paper_scenario())
+    >>> need["peak_input"] > 0, need["margin"] is None
+    (True, True)
+    """
     return dict(_core.feasibility(scenario))
 
 
@@ -133,7 +204,7 @@ def _short_runs(scenarios: Sequence[Any]) -> List[int]:
 
 
 def _warn_short(scenarios: Sequence[Any]) -> None:
-    """A :class:`omnismc.ShortRunWarning` at the user's line when a scenario's ``t_end`` does not
+    """A ``ShortRunWarning`` at the user's line when a scenario's ``t_end`` does not
     reach its steady-state window (its ``steady_state_*`` and ``sliding_*`` metrics will be NaN)."""
     short = _short_runs(scenarios)
     if not short:
@@ -159,29 +230,66 @@ def simulate(
     record_every: Optional[int] = None,
     progress: bool = False,
 ) -> SimResult:
-    """Runs ``scenario`` in the Rust core with the GIL released; Ctrl-C stops it within about
-    20 ms (``KeyboardInterrupt``).
+    """Runs ``scenario`` in the Rust core with the GIL released.
 
-    ``controller``: your own, in place of the scenario's: ``fn(t, state, reference) -> u`` (3
-    wheel inputs), or an object with ``update(t, state, reference, period) -> u`` and
-    ``reset()`` (called before the run). ``state`` is the measured ``[x, y, φ, ẋ, ẏ, φ̇]``
-    (numpy), ``reference`` has ``.position``, ``.velocity``, ``.acceleration`` (numpy, 3 each),
-    ``period`` is the control period, s. It is sampled every ``control_period`` and held, like
-    the built-in controllers, against the Rust plant with the scenario's disturbance, noise,
-    actuator limits and metrics (the sliding variable from the scenario's ``surface``).
+    Ctrl-C stops it within about 20 ms (``KeyboardInterrupt``). A Python ``controller`` or
+    ``reference`` runs with the GIL held (each call is Python); an exception it raises
+    propagates unchanged, with the run up to it as its ``result``.
 
-    ``reference``: your own, in place of the scenario's: ``fn(t) -> (position, velocity,
-    acceleration)``, 3 numbers each; the actuator limits are checked against it.
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's settings (see [`paper_scenario`][omnismc.paper_scenario]).
+    controller : callable or object, optional
+        Your own, in place of the scenario's: ``fn(t, state, reference) -> u`` (3 wheel
+        inputs), or an object with ``update(t, state, reference, period) -> u`` and ``reset()``
+        (called before the run). ``state`` is the measured ``[x, y, φ, ẋ, ẏ, φ̇]`` (m, m, rad,
+        m/s, m/s, rad/s; numpy), ``reference`` has ``.position``, ``.velocity``,
+        ``.acceleration`` (numpy, 3 each), ``period`` is the control period, s. It is sampled
+        every ``control_period`` and held, like the built-in controllers, against the Rust plant
+        with the scenario's disturbance, noise, actuator limits and metrics (the sliding
+        variable from the scenario's ``surface``).
+    reference : callable, optional
+        Your own, in place of the scenario's: ``fn(t) -> (position, velocity, acceleration)``,
+        3 numbers each (m, m, rad and their rates); the actuator limits are checked against it.
+    record_every : int, optional
+        Overrides the scenario's trace decimation: every ``record_every``-th step is recorded.
+    progress : bool, default False
+        Shows a tqdm bar for a run estimated over 2 s.
 
-    Either runs with the GIL held (each call is Python); an exception it raises propagates
-    unchanged, with the run up to it as its ``result``.
+    Returns
+    -------
+    SimResult
+        The trace and its [`Metrics`][omnismc.Metrics].
 
-    ``record_every`` overrides the scenario's trace decimation. ``progress=True`` shows a tqdm
-    bar for a run estimated over 2 s. A diverging run raises :class:`omnismc.DivergenceError`
-    carrying ``time``, ``state``, ``component`` and the partial ``result``; a trace that does
-    not fit in memory raises ``MemoryError`` naming its size. A scenario whose ``t_end`` ends
-    before its steady-state window (``metrics.steady_state_from``, whose ``steady_state_*`` and
-    ``sliding_*`` metrics are then NaN) warns with :class:`omnismc.ShortRunWarning`.
+    Raises
+    ------
+    ParameterError
+        An argument that is not what it should be, naming it.
+    DivergenceError
+        The run diverged; it carries ``time``, ``state``, ``component`` and the partial
+        ``result``.
+    MemoryError
+        The trace does not fit in memory (the message names its size).
+
+    Warns
+    -----
+    ShortRunWarning
+        ``t_end`` ends before the steady-state window (``metrics.steady_state_from``): the
+        ``steady_state_*`` and ``sliding_*`` metrics are then NaN.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> result = omnismc.simulate(omnismc.paper_scenario("asmc_rbf", t_end=3.0))
+    >>> result.state.shape[1], result.metrics.steady_state_error < 1e-3
+    (6, True)
+
+    Your own controller in place of the scenario's (here one that does nothing):
+
+    >>> idle = omnismc.simulate(omnismc.paper_scenario(t_end=3.0), controller=lambda t, x, ref: [0.0, 0.0, 0.0])
+    >>> idle.metrics.steady_state_error > 0.1
+    True
     """
     progress = flag("progress", progress)
     if record_every is not None:
@@ -193,135 +301,41 @@ def simulate(
 def simulate_metrics(
     scenario: Scenario, *, controller: Any = None, reference: Any = None, progress: bool = False
 ) -> Metrics:
-    """The metrics of a run without its trace (about 300 bytes a run in Rust); ``controller``
-    and ``reference`` as for :func:`simulate`."""
+    """The metrics of a run without its trace (about 300 bytes a run in Rust).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's settings.
+    controller : callable or object, optional
+        As for [`simulate`][omnismc.simulate].
+    reference : callable, optional
+        As for [`simulate`][omnismc.simulate].
+    progress : bool, default False
+        Shows a tqdm bar for a run estimated over 2 s.
+
+    Returns
+    -------
+    Metrics
+        The same figures as ``simulate(scenario).metrics``.
+
+    Raises
+    ------
+    ParameterError
+        An argument that is not what it should be, naming it.
+    DivergenceError
+        The run diverged.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> m = omnismc.simulate_metrics(omnismc.paper_scenario(t_end=3.0))
+    >>> m.steady_state_error < 1e-3
+    True
+    """
     progress = flag("progress", progress)
     _warn_short([scenario])
     return _run(scenario, False, progress, controller, reference).metrics
-
-
-def simulate_batch(
-    scenarios: Sequence[Scenario],
-    threads: Optional[int] = None,
-    *,
-    trace: bool = True,
-    raise_on_divergence: bool = True,
-    controller: Any = None,
-    reference: Any = None,
-    precision: str = "exact",
-    lanes_isa: Optional[str] = None,
-) -> List[SimResult]:
-    """Runs ``scenarios`` in parallel in Rust (rayon, GIL released), results in input order,
-    bit-identical to running each with :func:`simulate` whatever ``threads`` is (None: one
-    thread per core). ``trace=False`` keeps only the metrics (the arrays are then empty).
-
-    Scenarios that differ only in the true plant, the start, the seed, the disturbance or the
-    recording step together in SIMD lanes, 8 at a time. ``precision``: ``"exact"`` (the single
-    run's arithmetic in every lane: every result bit-identical to :func:`simulate`), ``"fast"``
-    (the same as ``"exact"`` since single runs share the lanes' vector ``sin``/``cos``; kept so
-    that code asking for it keeps working), ``"f32"`` (single-precision lanes; see below) or
-    ``"one_by_one"`` (one run after another, for comparison); their speeds are on docs/benchmarks.md ("SIMD lanes").
-    ``lanes_isa``: the lanes' instruction set, ``"avx512"``, ``"avx2"`` or ``"baseline"`` (it
-    must run on this CPU); None or ``"auto"``: the environment variable ``OMNISMC_LANES_ISA``'s,
-    else the fastest on this CPU, measured once a process (:func:`omnismc.lanes_info`). It moves
-    speed only: every instruction set gives the same bits. Each result's ``lanes_isa`` says
-    which ran.
-
-    What ``"f32"`` gives: every scenario runs in the f32 lanes (a group of one fills one lane, so
-    that an f32 run is the same alone or grouped), and each result's ``precision`` says
-    ``"f32"``. Every firmware-realism option and a drifting plant run in the f32 lanes too; a
-    scenario whose values do not fit f32, and a Python ``controller`` or ``reference``, are
-    refused with :class:`omnismc.ParameterError` at ``precision`` before any run. Its tracking
-    figures differ from f64's by float rounding, which no percentage bounds where a controller
-    tracks to a few f32 ulps of the position (one ulp is
-    3e-8 m on the paper's 0.3 m circle): with a boundary layer (``tanh``, ``saturation``) the
-    steady-state error moved by at most 7 ulps, which is +23 % of the nominal SMC's 2.5e-7 m;
-    under sign switching (the paper's) the chattering amplifies it, to 16 ulps plus up to 41 % of
-    a single run's error. The measured table and the bounds the tests hold: docs/benchmarks.md
-    ("f32 accuracy"). Use it for sweeps whose errors are far above 1e-6 m, not to compare single
-    runs.
-    The first diverging scenario raises its :class:`omnismc.DivergenceError`: its message and
-    ``index`` name the scenario, its ``results`` hold every run of the batch (the others
-    complete). With ``raise_on_divergence=False`` a diverged run comes back with ``failure``
-    set. The traces together may have at most 10 million rows. With a Python ``controller`` or
-    ``reference`` (see :func:`simulate`) the runs go one by one in this thread.
-
-    Like :func:`simulate`, warns (:class:`omnismc.ShortRunWarning`) when a scenario ends before
-    its steady-state window."""
-    trace, raise_on_divergence = flag("trace", trace), flag("raise_on_divergence", raise_on_divergence)
-    if not isinstance(precision, str):  # None ran as the default
-        raise refuse("precision", precision, f"one of {_core.PRECISIONS}")
-    if not isinstance(scenarios, (str, bytes, Scenario)):
-        try:
-            scenarios = list(scenarios)
-        except TypeError:
-            pass  # the core refuses it, naming the argument
-        else:
-            _warn_short(scenarios)
-    return _batch(scenarios, threads, trace, raise_on_divergence, controller, reference, precision, lanes_isa)
-
-
-def lanes_info() -> Dict[str, Any]:
-    """Which instruction set the SIMD lanes of :func:`simulate_batch` and
-    :func:`omnismc.monte_carlo` run with here, and why: ``"available"`` (what this CPU runs,
-    widest first), ``"env"`` (``OMNISMC_LANES_ISA``, None when unset) and, for each lane
-    precision (``"exact"``, ``"fast"``, ``"f32"``), a dict of ``"isa"`` (the one a batch takes),
-    ``"source"`` (``"env"`` or ``"measured"``), ``"measured_fastest"`` and
-    ``"ns_per_lane_step"`` (the calibration's best time of one run's step on each instruction
-    set, ns). The calibration runs once a process, at the first batch (a few milliseconds a
-    precision): a wider instruction set is not always faster (docs/benchmarks.md, "SIMD
-    lanes"). Raises :class:`omnismc.ParameterError` for an ``OMNISMC_LANES_ISA`` that is not
-    one of ``"avx512"``, ``"avx2"``, ``"baseline"``, ``"auto"`` or that this CPU does not run."""
-    return _core.lanes_info()
-
-
-def _refuse_f32_in_python(precision: Any, controller: Any, reference: Any) -> None:
-    """A Python ``controller`` or ``reference`` runs one by one in f64: refused with ``"f32"``
-    (at ``precision``) rather than run in f64 under an f32 batch's name."""
-    if precision == "f32" and (controller is not None or reference is not None):
-        which = "controller" if controller is not None else "reference"
-        raise refuse(
-            "precision",
-            precision,
-            f'"exact" or "one_by_one" with a Python {which}: it runs one by one in f64, not in the f32 lanes',
-        )
-
-
-def _batch(
-    scenarios: Any,
-    threads: Optional[int],
-    trace: bool,
-    raise_on_divergence: bool,
-    controller: Any,
-    reference: Any,
-    precision: str,
-    lanes_isa: Optional[str] = None,
-) -> List[SimResult]:
-    """:func:`simulate_batch` without its warning (for the package's own batches)."""
-    _refuse_f32_in_python(precision, controller, reference)
-    if controller is not None or reference is not None:
-        if isinstance(scenarios, (str, bytes, Scenario)):
-            _core.simulate_batch(cast(Any, scenarios))  # raises the ParameterError naming the argument
-        # The runs go one by one here, but threads, precision and lanes_isa are refused as the
-        # core refuses them without a Python controller (a batch of no scenario checks them).
-        _core.simulate_batch([], threads, trace, precision, lanes_isa)
-        results = [
-            _run(s, trace, False, controller, reference)
-            if raise_on_divergence
-            else _result(s, _core.simulate(s, trace, None, controller, reference))
-            for s in scenarios
-        ]
-    else:
-        raws = _core.simulate_batch(scenarios, threads, trace, precision, lanes_isa)
-        results = [_result(s, raw) for s, raw in zip(scenarios, raws)]
-    if raise_on_divergence:
-        for i, r in enumerate(results):
-            if r.failure is not None:
-                r.failure.args = (f"scenario {i}: {r.failure.args[0]}",)
-                r.failure.index = i
-                r.failure.results = results
-                raise r.failure
-    return results
 
 
 __all__ = [
@@ -337,7 +351,5 @@ __all__ = [
     "feasibility",
     "simulate",
     "simulate_metrics",
-    "simulate_batch",
-    "lanes_info",
     "ParameterError",
 ]

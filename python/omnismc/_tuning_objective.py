@@ -1,4 +1,4 @@
-"""What :func:`omnismc.tune` minimises: the objective over a batch of plants, its penalties, and
+"""What [`omnismc.tune`][omnismc.tune] minimises: the objective over a batch of plants, its penalties, and
 the checked map of candidates to scores."""
 
 from __future__ import annotations
@@ -10,8 +10,9 @@ from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 
-from ._api import Scenario, _batch
+from ._api import Scenario
 from ._args import refuse
+from ._batch import _batch
 from ._tuning_space import Vector, _Space
 from .errors import ParameterError
 
@@ -110,7 +111,7 @@ class _Evaluate:
         return _score(self.objective, self.penalties, *_arrays(runs))
 
     def why_unscored(self, x: Vector) -> ParameterError:
-        """Why candidate ``x`` scores :data:`FAILURE`, as the error :func:`tune` raises when no
+        """Why candidate ``x`` scores `FAILURE`, as the error [`tune`][omnismc.tune] raises when no
         candidate could be scored."""
         head = "no candidate could be scored"
 
@@ -201,7 +202,7 @@ def _why_not_finite(
 
 class _Escape(Exception):
     """Carries an error of ours through the optimiser (scipy turns a ``ValueError`` raised by the
-    map into a ``RuntimeError`` of its own); :func:`tune` raises the error it carries."""
+    map into a ``RuntimeError`` of its own); [`tune`][omnismc.tune] raises the error it carries."""
 
     def __init__(self, error: BaseException) -> None:
         super().__init__(str(error))
@@ -209,7 +210,7 @@ class _Escape(Exception):
 
 
 def _is_score(v: Any) -> bool:
-    """What a candidate's score is (see :func:`_score`): a finite real number, not a bool."""
+    """What a candidate's score is (see `_score`): a finite real number, not a bool."""
     if not isinstance(v, numbers.Real) or isinstance(v, (bool, np.bool_)):
         return False
     try:

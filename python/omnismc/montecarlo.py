@@ -8,11 +8,12 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _batch, _refuse_f32_in_python, _warn_short
+from ._api import METRIC_UNITS, STEP_COST, Metrics, Scenario, SimResult, _warn_short
 from ._args import flag as _flag
 from ._args import one_of as _one_of
 from ._args import refuse as _refuse
 from ._args import whole as _whole
+from ._batch import _batch, _refuse_f32_in_python
 from ._extras import optional, require
 from ._sampling import SEED_END, _memory_limit, _sample
 from .errors import ParameterError, SweepError
@@ -27,16 +28,16 @@ BYTES_PER_RUN = 8 * (8 + 7 * 3) + 8 * 7 + 8 * 3 + 8 + 2
 
 @dataclass
 class MonteCarloResult:
-    """A sweep of ``n`` runs. ``metrics`` maps each :class:`omnismc.Metrics` field to an array of
+    """A sweep of ``n`` runs. ``metrics`` maps each [`omnismc.Metrics`][omnismc.Metrics] field to an array of
     shape (n,) or (n, 3) (NaN where a run diverged or did not complete); ``diverged`` (n,) marks
-    runs stopped by :class:`omnismc.DivergenceError`; ``completed`` (n,) marks runs that
-    finished (all of them, unless the sweep failed: see :class:`omnismc.SweepError`);
+    runs stopped by [`omnismc.DivergenceError`][omnismc.errors.DivergenceError]; ``completed`` (n,) marks runs that
+    finished (all of them, unless the sweep failed: see [`omnismc.SweepError`][omnismc.errors.SweepError]);
     ``factors`` maps each perturbed parameter to its sampled multipliers (n,); ``disturbance``
     holds the sampled constant offsets (n, 3) and ``seeds`` the noise seeds (n,), all distinct.
     ``results`` holds the runs' traces when asked for; ``lanes_isa`` the instruction sets the
     SIMD lanes ran with (sorted; empty when every run went alone: see
-    :func:`omnismc.lanes_info`); ``precision`` the floating-point types the runs ran in, as each
-    run's :attr:`omnismc.SimResult.precision` (sorted: ``("f32",)`` for a sweep with
+    `omnismc.lanes_info`); ``precision`` the floating-point types the runs ran in, as each
+    run's [`omnismc.SimResult.precision`][omnismc.SimResult.precision] (sorted: ``("f32",)`` for a sweep with
     ``precision="f32"``, ``("f64",)`` otherwise)."""
 
     metrics: Dict[str, np.ndarray]
@@ -51,7 +52,8 @@ class MonteCarloResult:
     precision: Tuple[str, ...] = ()
 
     def to_dict(self) -> Dict[str, np.ndarray]:
-        """A column per quantity (name → array, a row per run), as :meth:`to_pandas` and ``omnismc sweep
+        """A column per quantity (name → array, a row per run), as
+        [`to_pandas`][omnismc.MonteCarloResult.to_pandas] and ``omnismc sweep
         --csv`` name them: ``seed``, ``diverged``, ``completed``, each perturbed parameter's
         factor (``mass_factor`` …), the constant disturbance (``offset_x``, ``offset_y``,
         ``offset_phi``) and every metric, per-axis ones as ``iae_x``, ``iae_y``, ``iae_phi``."""
@@ -72,7 +74,8 @@ class MonteCarloResult:
 
     @property
     def units(self) -> Dict[str, str]:
-        """The unit of each column of :meth:`to_dict` (``""`` for a count, a flag or a seed, ``"1"`` for
+        """The unit of each column of [`to_dict`][omnismc.MonteCarloResult.to_dict] (``""`` for a
+        count, a flag or a seed, ``"1"`` for
         a factor); ``u`` is the wheels' drive input."""
         units: Dict[str, str] = {"run": "", "seed": "", "diverged": "", "completed": ""}
         units.update({f"{k}_factor": "1" for k in self.factors})
@@ -87,8 +90,9 @@ class MonteCarloResult:
 
     def to_pandas(self) -> Any:
         """A ``pandas.DataFrame`` with a row per run, indexed by ``run`` (0 … n − 1), the
-        columns of :meth:`to_dict`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
-        (``pip install 'omnismc[pandas]'``)."""
+        columns of [`to_dict`][omnismc.MonteCarloResult.to_dict]; ``df.attrs["units"]`` holds
+        [`units`][omnismc.MonteCarloResult.units]. Needs pandas (``pip install
+        'omnismc[pandas]'``)."""
         pd = require("pandas", "pandas", "MonteCarloResult.to_pandas()")
         df = pd.DataFrame(self.to_dict(), index=pd.RangeIndex(len(self.diverged), name="run"))
         df.attrs["units"] = self.units
@@ -140,23 +144,23 @@ def monte_carlo(
     """``n`` runs of ``scenario`` with the true plant, disturbance and noise seed sampled from
     a stream seeded by ``seed`` (a whole number in [0, 2**63), as a scenario's seed is).
 
-    ``perturb`` maps a :class:`omnismc.RobotParams` field to a relative spread ``r`` (its true
+    ``perturb`` maps a [`omnismc.RobotParams`][omnismc.RobotParams] field to a relative spread ``r`` (its true
     value is multiplied by ``U(1 − r, 1 + r)``) and ``"disturbance"`` to an amplitude ``a``
     (a constant disturbance ``U(−a, a)`` per axis, m/s², rad/s², added to the scenario's); e.g.
     ``{"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3}``. Every run gets its own noise
     seed.
 
     Runs go in chunks of ``chunk_size`` (``"auto"``: about 0.1 s of work each) through
-    ``executor.submit`` (any :class:`concurrent.futures.Executor`, e.g.
+    ``executor.submit`` (any `concurrent.futures.Executor`, e.g.
     ``dask.distributed.Client.get_executor()``), or through ``map(fn, chunks)`` (e.g. a Ray pool's
     ``map``), or, with neither, in this process on ``threads`` threads. The results are identical
     whichever way, on any number of threads and whatever the chunk size. ``progress`` shows a
     tqdm bar when tqdm is installed and there is more than one chunk. ``controller``: your own, as for
-    :func:`omnismc.simulate` (it must pickle to go to an executor's workers).
+    [`omnismc.simulate`][omnismc.simulate] (it must pickle to go to an executor's workers).
 
     The runs of a chunk step together in SIMD lanes, 8 at a time, with ``precision`` as for
-    :func:`omnismc.simulate_batch`: ``"exact"`` (the default) gives every run bit for bit as
-    :func:`omnismc.simulate` would, as does ``"fast"`` (now the same), ``"f32"`` trades that for
+    [`omnismc.simulate_batch`][omnismc.simulate_batch]: ``"exact"`` (the default) gives every run bit for bit as
+    [`omnismc.simulate`][omnismc.simulate] would, as does ``"fast"`` (now the same), ``"f32"`` trades that for
     speed: every run in the f32 lanes (a chunk's last group of one too), its tracking figures a
     few f32 ulps of the position from f64's with a boundary layer, tens of ulps and of percent
     under sign switching (the measured table: docs/benchmarks.md, "f32 accuracy"); every
@@ -164,13 +168,13 @@ def monte_carlo(
     refused with it (at ``precision``, before any run). The result's ``precision`` names the precisions the runs
     ran in. Neither the chunk size nor the threads nor the executor moves an f32 run.
     ``lanes_isa`` names the lanes' instruction set as for
-    :func:`omnismc.simulate_batch` (on an executor's workers it must run on theirs); the result's
+    [`omnismc.simulate_batch`][omnismc.simulate_batch] (on an executor's workers it must run on theirs); the result's
     ``lanes_isa`` says which ran.
 
     A sweep whose results would take more than half the physical memory is refused up front; a
     ``scenario`` that ends before its steady-state window warns
-    (:class:`omnismc.ShortRunWarning`).
-    A task that fails raises :class:`omnismc.SweepError` whose ``partial`` keeps every finished
+    ([`omnismc.ShortRunWarning`][omnismc.errors.ShortRunWarning]).
+    A task that fails raises [`omnismc.SweepError`][omnismc.errors.SweepError] whose ``partial`` keeps every finished
     run; the chunks not yet started are cancelled. Ctrl-C stops an in-process sweep within
     about 20 ms (``KeyboardInterrupt``).
     """

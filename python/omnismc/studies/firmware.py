@@ -9,7 +9,8 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .._api import paper_scenario, simulate_batch
+from .._api import paper_scenario
+from .._batch import simulate_batch
 from .._figure import LABELS, STYLES, _area, _legend_right, _matplotlib, _new_figure, _out_dir, _save
 from .claims import ClaimsReport
 
@@ -87,8 +88,9 @@ def firmware_study(
     t_end: float = 5.0, controllers: Sequence[str] = CONTROLLERS, threads: Optional[int] = None
 ) -> FirmwareReport:
     """Runs the paper's circle for each controller preset at the firmware operating point
-    :data:`FIRMWARE`, and sweeps the computation delay, the encoder resolution and the encoder
-    observer's bandwidth around it (``t_end`` s each; steady state from 2 s)."""
+    [`FIRMWARE`][omnismc.studies.firmware.FIRMWARE], and sweeps the computation delay, the encoder
+    resolution and the encoder observer's bandwidth around it (``t_end`` s each; steady state from 2
+    s)."""
     sweeps = []
     for name, values in (
         ("compute_delay", list(DELAYS)),
@@ -176,7 +178,7 @@ def plot_firmware(report: FirmwareReport, *, ax: Any = None, fig: Any = None) ->
 
 
 def write_firmware_figure(report: FirmwareReport, out: Path, fmt: str = "png") -> List[Path]:
-    """The software-in-the-loop figure (:func:`plot_firmware`), as ``fmt``."""
+    """The software-in-the-loop figure ([`plot_firmware`][omnismc.studies.firmware.plot_firmware]), as ``fmt``."""
     out = _out_dir(out, fmt)
     _matplotlib("write_firmware_figure")
     out.mkdir(parents=True, exist_ok=True)
