@@ -28,17 +28,45 @@ BYTES_PER_RUN = 8 * (8 + 7 * 3) + 8 * 7 + 8 * 3 + 8 + 2
 
 @dataclass
 class MonteCarloResult:
-    """A sweep of ``n`` runs. ``metrics`` maps each [`omnismc.Metrics`][omnismc.Metrics] field to an array of
-    shape (n,) or (n, 3) (NaN where a run diverged or did not complete); ``diverged`` (n,) marks
-    runs stopped by [`omnismc.DivergenceError`][omnismc.errors.DivergenceError]; ``completed`` (n,) marks runs that
-    finished (all of them, unless the sweep failed: see [`omnismc.SweepError`][omnismc.errors.SweepError]);
-    ``factors`` maps each perturbed parameter to its sampled multipliers (n,); ``disturbance``
-    holds the sampled constant offsets (n, 3) and ``seeds`` the noise seeds (n,), all distinct.
-    ``results`` holds the runs' traces when asked for; ``lanes_isa`` the instruction sets the
-    SIMD lanes ran with (sorted; empty when every run went alone: see
-    `omnismc.lanes_info`); ``precision`` the floating-point types the runs ran in, as each
-    run's [`omnismc.SimResult.precision`][omnismc.SimResult.precision] (sorted: ``("f32",)`` for a sweep with
-    ``precision="f32"``, ``("f64",)`` otherwise)."""
+    """A sweep of ``n`` runs (what [`monte_carlo`][omnismc.monte_carlo] returns).
+
+    Attributes
+    ----------
+    metrics : dict of str to numpy.ndarray
+        Each [`Metrics`][omnismc.Metrics] field, an array of shape (n,) or (n, 3), in the field's
+        unit (NaN where a run diverged or did not complete).
+    diverged : numpy.ndarray of bool, shape (n,)
+        The runs stopped by [`DivergenceError`][omnismc.errors.DivergenceError].
+    factors : dict of str to numpy.ndarray
+        Each perturbed parameter's sampled multipliers, shape (n,).
+    disturbance : numpy.ndarray, shape (n, 3)
+        The sampled constant offsets, m/s², m/s², rad/s².
+    seeds : numpy.ndarray, shape (n,)
+        The runs' noise seeds, all distinct.
+    chunks : int
+        The chunks the runs went in.
+    results : list of SimResult or None
+        The runs' traces, when asked for (``trajectories=True``).
+    completed : numpy.ndarray of bool or None
+        The runs that finished (all of them, unless the sweep failed: see
+        [`SweepError`][omnismc.errors.SweepError]).
+    lanes_isa : tuple of str
+        The instruction sets the SIMD lanes ran with (sorted; empty when every run went alone:
+        see [`lanes_info`][omnismc.lanes_info]).
+    precision : tuple of str
+        The floating-point types the runs ran in, as each run's
+        [`SimResult.precision`][omnismc.SimResult.precision] (sorted: ``("f32",)`` for a sweep with
+        ``precision="f32"``, ``("f64",)`` otherwise).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> sweep = omnismc.monte_carlo(omnismc.paper_scenario(t_end=3.0), 8, {"mass": 0.3}, progress=False)
+    >>> sweep.metrics["steady_state_error"].shape, bool(sweep.diverged.any())
+    ((8,), False)
+    >>> bool(((sweep.factors["mass"] >= 0.7) & (sweep.factors["mass"] <= 1.3)).all())
+    True
+    """
 
     metrics: Dict[str, np.ndarray]
     diverged: np.ndarray
@@ -52,11 +80,17 @@ class MonteCarloResult:
     precision: Tuple[str, ...] = ()
 
     def to_dict(self) -> Dict[str, np.ndarray]:
-        """A column per quantity (name → array, a row per run), as
-        [`to_pandas`][omnismc.MonteCarloResult.to_pandas] and ``omnismc sweep
-        --csv`` name them: ``seed``, ``diverged``, ``completed``, each perturbed parameter's
-        factor (``mass_factor`` …), the constant disturbance (``offset_x``, ``offset_y``,
-        ``offset_phi``) and every metric, per-axis ones as ``iae_x``, ``iae_y``, ``iae_phi``."""
+        """A column per quantity, a row per run, as [`to_pandas`][omnismc.MonteCarloResult.to_pandas]
+        and ``omnismc sweep --csv`` name them.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            ``seed``, ``diverged``, ``completed``, each perturbed parameter's factor
+            (``mass_factor`` …), the constant disturbance (``offset_x``, ``offset_y``,
+            ``offset_phi``) and every metric, per-axis ones as ``iae_x``, ``iae_y``, ``iae_phi``; their
+            units in [`units`][omnismc.MonteCarloResult.units].
+        """
         n = len(self.diverged)
         cols: Dict[str, np.ndarray] = {
             "seed": np.asarray(self.seeds, dtype=np.uint64),
@@ -74,9 +108,9 @@ class MonteCarloResult:
 
     @property
     def units(self) -> Dict[str, str]:
-        """The unit of each column of [`to_dict`][omnismc.MonteCarloResult.to_dict] (``""`` for a
-        count, a flag or a seed, ``"1"`` for
-        a factor); ``u`` is the wheels' drive input."""
+        """The unit of each column of [`to_dict`][omnismc.MonteCarloResult.to_dict]: ``""`` for a
+        count, a flag or a seed, ``"1"`` for a factor; ``u`` is the wheels' drive input.
+        """
         units: Dict[str, str] = {"run": "", "seed": "", "diverged": "", "completed": ""}
         units.update({f"{k}_factor": "1" for k in self.factors})
         units.update({"offset_x": "m/s²", "offset_y": "m/s²", "offset_phi": "rad/s²"})
@@ -89,10 +123,20 @@ class MonteCarloResult:
         return units
 
     def to_pandas(self) -> Any:
-        """A ``pandas.DataFrame`` with a row per run, indexed by ``run`` (0 … n − 1), the
-        columns of [`to_dict`][omnismc.MonteCarloResult.to_dict]; ``df.attrs["units"]`` holds
-        [`units`][omnismc.MonteCarloResult.units]. Needs pandas (``pip install
-        'omnismc[pandas]'``)."""
+        """The sweep as a ``pandas.DataFrame``, a row per run. Needs pandas (``pip install pandas``).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Indexed by ``run`` (0 … n − 1), the columns of
+            [`to_dict`][omnismc.MonteCarloResult.to_dict]; ``df.attrs["units"]`` holds
+            [`units`][omnismc.MonteCarloResult.units].
+
+        Raises
+        ------
+        MissingExtraError
+            pandas is not installed.
+        """
         pd = require("pandas", "pandas", "MonteCarloResult.to_pandas()")
         df = pd.DataFrame(self.to_dict(), index=pd.RangeIndex(len(self.diverged), name="run"))
         df.attrs["units"] = self.units
@@ -141,42 +185,82 @@ def monte_carlo(
     precision: str = "exact",
     lanes_isa: Optional[str] = None,
 ) -> MonteCarloResult:
-    """``n`` runs of ``scenario`` with the true plant, disturbance and noise seed sampled from
-    a stream seeded by ``seed`` (a whole number in [0, 2**63), as a scenario's seed is).
+    """``n`` runs of ``scenario`` with the true plant, disturbance and noise seed sampled.
 
-    ``perturb`` maps a [`omnismc.RobotParams`][omnismc.RobotParams] field to a relative spread ``r`` (its true
-    value is multiplied by ``U(1 − r, 1 + r)``) and ``"disturbance"`` to an amplitude ``a``
-    (a constant disturbance ``U(−a, a)`` per axis, m/s², rad/s², added to the scenario's); e.g.
-    ``{"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3}``. Every run gets its own noise
-    seed.
+    Runs go in chunks of ``chunk_size`` through ``executor.submit``, or through
+    ``map(fn, chunks)``, or, with neither, in this process on ``threads`` threads. The results are
+    identical whichever way, on any number of threads and whatever the chunk size. The runs of a
+    chunk step together in SIMD lanes, 8 at a time. Ctrl-C stops an in-process sweep within about
+    20 ms (``KeyboardInterrupt``).
 
-    Runs go in chunks of ``chunk_size`` (``"auto"``: about 0.1 s of work each) through
-    ``executor.submit`` (any `concurrent.futures.Executor`, e.g.
-    ``dask.distributed.Client.get_executor()``), or through ``map(fn, chunks)`` (e.g. a Ray pool's
-    ``map``), or, with neither, in this process on ``threads`` threads. The results are identical
-    whichever way, on any number of threads and whatever the chunk size. ``progress`` shows a
-    tqdm bar when tqdm is installed and there is more than one chunk. ``controller``: your own, as for
-    [`omnismc.simulate`][omnismc.simulate] (it must pickle to go to an executor's workers).
+    Parameters
+    ----------
+    scenario : Scenario
+        The nominal scenario the runs are drawn around.
+    n : int
+        The number of runs (≥ 1).
+    perturb : dict of str to float, optional
+        A [`RobotParams`][omnismc.RobotParams] field to a relative spread ``r`` (its true value is
+        multiplied by ``U(1 − r, 1 + r)``), and ``"disturbance"`` to an amplitude ``a`` (a constant
+        disturbance ``U(−a, a)`` per axis, m/s², rad/s², added to the scenario's); e.g.
+        ``{"mass": 0.3, "wheel_friction": 0.3, "body_inertia": 0.3}``. Every run gets its own
+        noise seed.
+    seed : int, default 0
+        Seeds the draws: a whole number in [0, 2**63), as a scenario's seed is.
+    executor : concurrent.futures.Executor, optional
+        Runs the chunks (e.g. ``dask.distributed.Client.get_executor()``).
+    chunk_size : int or "auto", default "auto"
+        Runs a chunk (``"auto"``: about 0.1 s of work each).
+    progress : bool, default True
+        Shows a tqdm bar when tqdm is installed and there is more than one chunk.
+    map : callable, optional
+        ``map(fn, chunks)`` in place of an executor (e.g. a Ray pool's ``map``).
+    trajectories : bool, default False
+        Keeps every run's trace in ``results``.
+    threads : int, optional
+        Threads of an in-process sweep; None: one per core.
+    controller : callable or object, optional
+        Your own, as for [`simulate`][omnismc.simulate] (it must pickle to go to an executor's
+        workers).
+    precision : str, default "exact"
+        As for [`simulate_batch`][omnismc.simulate_batch]: ``"exact"`` gives every run bit for bit
+        as [`simulate`][omnismc.simulate] would, as does ``"fast"`` (now the same); ``"f32"`` trades
+        that for speed: every run in the f32 lanes (a chunk's last group of one too), its tracking
+        figures a few f32 ulps of the position from f64's with a boundary layer, tens of ulps and
+        of percent under sign switching (the measured table: docs/benchmarks.md, "f32 accuracy");
+        every firmware-realism option and a drifting plant run in it too. Neither the chunk size
+        nor the threads nor the executor moves an f32 run.
+    lanes_isa : str, optional
+        The lanes' instruction set as for [`simulate_batch`][omnismc.simulate_batch] (on an
+        executor's workers it must run on theirs); the result's ``lanes_isa`` says which ran.
 
-    The runs of a chunk step together in SIMD lanes, 8 at a time, with ``precision`` as for
-    [`omnismc.simulate_batch`][omnismc.simulate_batch]: ``"exact"`` (the default) gives every run bit for bit as
-    [`omnismc.simulate`][omnismc.simulate] would, as does ``"fast"`` (now the same), ``"f32"`` trades that for
-    speed: every run in the f32 lanes (a chunk's last group of one too), its tracking figures a
-    few f32 ulps of the position from f64's with a boundary layer, tens of ulps and of percent
-    under sign switching (the measured table: docs/benchmarks.md, "f32 accuracy"); every
-    firmware-realism option and a drifting plant run in it too, a Python ``controller`` is
-    refused with it (at ``precision``, before any run). The result's ``precision`` names the precisions the runs
-    ran in. Neither the chunk size nor the threads nor the executor moves an f32 run.
-    ``lanes_isa`` names the lanes' instruction set as for
-    [`omnismc.simulate_batch`][omnismc.simulate_batch] (on an executor's workers it must run on theirs); the result's
-    ``lanes_isa`` says which ran.
+    Returns
+    -------
+    MonteCarloResult
+        The sampled factors, disturbances and seeds and every run's metrics.
 
-    A sweep whose results would take more than half the physical memory is refused up front; a
-    ``scenario`` that ends before its steady-state window warns
-    ([`omnismc.ShortRunWarning`][omnismc.errors.ShortRunWarning]).
-    A task that fails raises [`omnismc.SweepError`][omnismc.errors.SweepError] whose ``partial`` keeps every finished
-    run; the chunks not yet started are cancelled. Ctrl-C stops an in-process sweep within
-    about 20 ms (``KeyboardInterrupt``).
+    Raises
+    ------
+    ParameterError
+        An invalid argument, naming it; a sweep whose results would take more than half the
+        physical memory, at ``n``; a Python ``controller`` with ``"f32"``, at ``precision``;
+        all before any run.
+    SweepError
+        A task failed: its ``partial`` keeps every finished run; the chunks not yet started are
+        cancelled.
+
+    Warns
+    -----
+    ShortRunWarning
+        ``scenario`` ends before its steady-state window.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> sweep = omnismc.monte_carlo(omnismc.paper_scenario(t_end=3.0), 16, {"mass": 0.3}, seed=1, progress=False)
+    >>> df = sweep.to_pandas()
+    >>> len(df), df.attrs["units"]["steady_state_error"]
+    (16, 'm')
     """
     if not isinstance(scenario, Scenario):
         raise _refuse("scenario", scenario, "an omnismc.Scenario")
