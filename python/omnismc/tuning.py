@@ -1,10 +1,11 @@
 """Robust gain tuning: the scenario's settings tuned over a *distribution* of plants, checked on
 plants it never saw.
 
->>> import omnismc   # doctest: +SKIP
->>> r = omnismc.tune(omnismc.paper_scenario("smc", t_end=3.0), {"surface.lambda": (5, 100)},
-...                  {"mass": 0.3, "wheel_friction": 0.3}, n_plants=16, max_evaluations=200)
->>> r.test, r.baseline_test, r.best
+>>> import omnismc
+>>> r = omnismc.tune(omnismc.paper_scenario("smc", t_end=2.2), {"surface.lambda": (5, 100)},
+...                  {"mass": 0.3}, n_plants=2, max_evaluations=10, progress=False)
+>>> r.evaluations, all(5 <= v <= 100 for v in r.settings["surface.lambda"])
+(10, True)
 """
 
 from __future__ import annotations
@@ -58,9 +59,26 @@ _NEEDS = {_DE: "tune(method='differential_evolution') (scipy)", "cmaes": "tune(m
 
 
 def held_out_seed(seed: int) -> int:
-    """The seed of the held-out plants of ``tune(..., seed=seed)``: ``monte_carlo(scenario,
-    n_plants, perturb, seed=held_out_seed(seed))`` runs the plants its ``test`` (with
-    ``scenario = result.best``) and ``baseline_test`` scored."""
+    """The seed of the held-out plants [`tune`][omnismc.tune] scores its best candidate on.
+
+    Parameters
+    ----------
+    seed : int
+        The tuning's ``seed``, a whole number in [0, 2**63).
+
+    Returns
+    -------
+    int
+        A seed in [0, 2**63), distinct from ``seed``: ``monte_carlo(result.best, n_plants,
+        perturb, seed=held_out_seed(seed))`` runs the plants a result's ``test`` (with
+        ``scenario = result.best``) and ``baseline_test`` scored.
+
+    Examples
+    --------
+    >>> from omnismc.tuning import held_out_seed
+    >>> held_out_seed(0) != 0, 0 <= held_out_seed(0) < 2**63
+    (True, True)
+    """
     return int(np.random.SeedSequence([seed, 1]).generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
@@ -73,21 +91,49 @@ def _optimiser_seed(seed: int) -> int:
 
 @dataclass
 class TuneResult:
-    """A tuning. ``best`` is the tuned scenario and ``settings`` its tuned fields (path → value);
-    ``train`` its score on the tuning plants, ``test`` on as many other plants drawn from the
-    same distribution, ``baseline_train``/``baseline_test`` the untuned scenario's on the same
-    plants (lower is better, see ``objective``). ``history`` holds ``(evaluations, best score)``
-    after each generation and ``history_best`` the best candidate then, its values in the order
-    of ``parameters`` (the tuned parameters' names: a field's path, with ``[axis]`` when tuned
-    per axis); ``candidates`` every candidate scored, ``(generation, values, score)``, and
-    ``objective_unit`` the score's unit ("" when none is on record); :meth:`to_pandas` puts
-    them in a table. ``evaluations``: the candidates scored; ``seconds``: the wall time.
+    """A tuning: what [`tune`][omnismc.tune] returns. Scores: lower is better (see ``objective``).
 
-    ``seed`` drew the tuning plants and ``test_seed`` (:func:`held_out_seed` of it) the held-out
-    ones: ``monte_carlo(result.best, n_plants, perturb, seed=result.test_seed)`` runs the very
-    plants ``test`` scored, so that it can be recomputed (``baseline_test``: the same with the
-    untuned scenario). ``at_bounds`` names the tuned values within 1 % of a bound of their
-    range (a :class:`omnismc.BoundWarning` said so)."""
+    ``monte_carlo(result.best, n_plants, perturb, seed=result.test_seed)`` runs the very plants
+    ``test`` scored, so that it can be recomputed (``baseline_test``: the same with the untuned
+    scenario).
+
+    Attributes
+    ----------
+    best : Scenario
+        The tuned scenario.
+    settings : dict
+        Its tuned fields, path → value.
+    train : float
+        Its score on the tuning plants.
+    test : float
+        Its score on as many other plants drawn from the same distribution.
+    baseline_train, baseline_test : float
+        The untuned scenario's on the same plants.
+    history : list of (int, float)
+        ``(evaluations, best score)`` after each generation.
+    evaluations : int
+        The candidates scored.
+    seconds : float
+        The wall time, s.
+    method : str
+        ``"differential_evolution"`` or ``"cmaes"``.
+    seed : int
+        Drew the tuning plants.
+    test_seed : int
+        Drew the held-out ones ([`held_out_seed`][omnismc.tuning.held_out_seed] of ``seed``).
+    at_bounds : list of str
+        The tuned values within 1 % of a bound of their range (a
+        [`BoundWarning`][omnismc.errors.BoundWarning] said so).
+    parameters : list of str
+        The tuned parameters' names: a field's path, with ``[axis]`` when tuned per axis.
+    history_best : list of list of float
+        The best candidate after each generation, its values in the order of ``parameters``;
+        [`to_pandas`][omnismc.TuneResult.to_pandas] puts them together.
+    candidates : list of Candidate
+        Every candidate scored, ``(generation, values, score)``, in the order scored.
+    objective_unit : str
+        The score's unit ("" when none is on record).
+    """
 
     best: Scenario
     settings: Dict[str, Any]
@@ -116,7 +162,7 @@ class TuneResult:
             ``"candidate"``: a row per candidate scored, in the order scored (indexed by
             ``evaluation``, from 0), with ``generation`` (1, 2, …: the batches scored
             together, the initial population the first), ``candidate`` (its index in it),
-            each of :attr:`parameters` by its field path, ``objective`` (its score on the
+            each of ``parameters`` by its field path, ``objective`` (its score on the
             tuning plants, lower is better) and ``best_so_far`` (no candidate before scored
             lower). ``"generation"``: the history as before, a row per
             generation indexed by ``generation``: ``evaluations`` (candidates scored so far),
@@ -150,8 +196,18 @@ class TuneResult:
         return candidates_frame(self) if per == "candidate" else generations_frame(self)
 
     def plot(self, **kwargs: Any) -> Any:
-        """The convergence as a matplotlib ``Figure`` (``ax=`` to draw in yours; see
-        :func:`omnismc.plotting.plot_tuning`). Needs matplotlib."""
+        """The convergence as a matplotlib figure. Needs matplotlib.
+
+        Parameters
+        ----------
+        **kwargs
+            As for [`plot_tuning`][omnismc.plotting.plot_tuning]: ``ax=`` draws in yours.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn in.
+        """
         return plot_tuning(self, **kwargs)
 
     def table(self) -> str:
@@ -169,8 +225,26 @@ class TuneResult:
 
 
 def plot_tuning(result: TuneResult, *, ax: Any = None) -> Any:
-    """The convergence of a tuning (:class:`omnismc.TuneResult`): the best score against the
-    candidates scored, with the untuned and tuned held-out scores."""
+    """The convergence of a tuning: the best score against the candidates scored, with the untuned
+    and tuned held-out scores.
+
+    Parameters
+    ----------
+    result : TuneResult
+        The tuning to draw.
+    ax : matplotlib.axes.Axes, optional
+        Draws in this Axes; None: a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    MissingExtraError
+        matplotlib is not installed.
+    """
     figure, a = _one_axes(ax, (8.0, 4.0), "TuneResult.plot()")
     evals, best = zip(*result.history) if result.history else ((), ())
     a.semilogy(evals, best, "o-", ms=3, label="best on the tuning plants")
@@ -200,47 +274,91 @@ def tune(
     penalties: Optional[Dict[str, float]] = None,
     popsize: int = 10,
 ) -> TuneResult:
-    """Tunes ``scenario``'s ``space`` over ``n_plants`` plants drawn from ``perturb`` (as
-    :func:`omnismc.monte_carlo` draws them) by ``seed`` (a whole number in [0, 2**63), as
-    monte_carlo's and a scenario's seed): the same plants for every candidate.
+    """Tunes ``scenario``'s ``space`` over ``n_plants`` plants drawn from ``perturb``: the same plants
+    for every candidate.
 
-    ``space`` maps a field path of ``Scenario.to_dict()`` to ``(low, high)``: one value for all
-    axes of a vector field, or a list of bounds per axis; e.g. ``{"surface.lambda": (5, 100),
-    "surface.eta": [(5, 60), (5, 60), (5, 60)], "controller.asmc_rbf.learning_rate": (1, 1e4),
-    "surface.switching.saturation": (1e-3, 0.1)}``. Fields that set the robot, the task or the run
-    itself (``t_end``, ``dt``, ``metrics.*``, ``plant_params.*``, ``reference.*``, the start,
-    disturbance, noise and drift) are refused: tuning them games the objective.
+    The best candidate is then scored on a separate draw of ``n_plants`` plants (``test``) next to
+    the untuned scenario (``baseline_test``), so that over-fitting shows. That draw's seed is
+    [`held_out_seed(seed)`][omnismc.tuning.held_out_seed] (``result.test_seed``):
+    ``monte_carlo(result.best, n_plants, perturb, seed=result.test_seed)`` runs those plants, and
+    the objective on its metrics is ``test``. The same ``seed`` and ``max_evaluations`` give the
+    same result, serial or on any ``executor``.
 
-    ``objective``: ``"p95_steady_state_error"`` or ``"max_steady_state_error"`` (m),
-    ``"mean_iae"`` (m·s, x and y), or a callable on the metrics arrays (``{name: (n_plants,)
-    or (n_plants, 3)}``); ``penalties`` adds ``weight × mean`` of other metrics, e.g.
-    ``{"chattering": 1e-9, "control_energy": 1e-7}``. Lower is better. A candidate any of whose
-    plants diverges, or that a setting refuses, scores :data:`FAILURE`.
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to tune.
+    space : dict
+        A field path of ``Scenario.to_dict()`` to ``(low, high)``: one value for all axes of a
+        vector field, or a list of bounds per axis; e.g. ``{"surface.lambda": (5, 100),
+        "surface.eta": [(5, 60), (5, 60), (5, 60)], "controller.asmc_rbf.learning_rate": (1, 1e4),
+        "surface.switching.saturation": (1e-3, 0.1)}`` (or
+        [`gain_space`][omnismc.tuning.gain_space]'s). Fields that set the robot, the task or the
+        run itself (``t_end``, ``dt``, ``metrics.*``, ``plant_params.*``, ``reference.*``, the
+        start, disturbance, noise and drift) are refused: tuning them games the objective.
+    perturb : dict of str to float, optional
+        The plants' spreads, as [`monte_carlo`][omnismc.monte_carlo] draws them.
+    n_plants : int, default 32
+        Plants a candidate is scored on (and held-out plants).
+    objective : str or callable, default "p95_steady_state_error"
+        ``"p95_steady_state_error"`` or ``"max_steady_state_error"`` (m), ``"mean_iae"`` (m·s, x
+        and y), or a callable on the metrics arrays (``{name: (n_plants,) or (n_plants, 3)}``)
+        returning one real number. Lower is better. A candidate any of whose plants diverges, or
+        that a setting refuses, scores ``FAILURE``.
+    seed : int, default 0
+        Draws the plants: a whole number in [0, 2**63), as monte_carlo's and a scenario's seed.
+        Both methods take a 32-bit seed: below 2**32 they get ``seed`` itself, above it
+        ``numpy.random.SeedSequence(seed).generate_state(1)[0]``.
+    max_evaluations : int, optional
+        Bounds the candidates scored (default 40 per tuned parameter, at least one generation).
+    time_limit : float, optional
+        Stops after the generation that passes it, s (which makes the result depend on the
+        machine).
+    method : str, default "differential_evolution"
+        ``"differential_evolution"`` (scipy) or ``"cmaes"`` (the ``cmaes`` package).
+    executor : concurrent.futures.Executor, optional
+        Scores the candidates of a generation on its workers (the scenario must pickle).
+    progress : bool, default True
+        Shows a tqdm bar when tqdm is installed.
+    penalties : dict of str to float, optional
+        Adds ``weight × mean`` of other metrics, e.g. ``{"chattering": 1e-9,
+        "control_energy": 1e-7}``.
+    popsize : int, default 10
+        Candidates a generation, per tuned parameter (≥ 2).
 
-    ``method``: ``"differential_evolution"`` (scipy) or ``"cmaes"`` (the ``cmaes`` package). Both
-    take a 32-bit seed: below 2**32 they get ``seed`` itself, above it
-    ``numpy.random.SeedSequence(seed).generate_state(1)[0]``.
-    ``max_evaluations`` bounds the candidates scored (default 40 per tuned parameter, at least
-    one generation); ``time_limit`` (s) stops after the generation that passes it, which makes
-    the result depend on the machine. The same ``seed`` and ``max_evaluations`` give the same
-    result, serial or on any ``executor`` (a ``concurrent.futures.Executor``: candidates of a
-    generation go to its workers; the scenario must pickle).
+    Returns
+    -------
+    TuneResult
+        The tuned scenario, its scores and the search's history.
 
-    The best candidate is then scored on a separate draw of ``n_plants`` plants (``test``)
-    next to the untuned scenario (``baseline_test``), so that over-fitting shows. That draw's
-    seed is ``held_out_seed(seed)`` (``result.test_seed``): ``monte_carlo(result.best,
-    n_plants, perturb, seed=result.test_seed)`` runs those plants, and the objective on its
-    metrics is ``test``.
+    Raises
+    ------
+    ParameterError
+        Up front, naming the argument: ``n_plants`` whose runs would not fit in half the machine's
+        memory, a ``perturb`` whose draws overflow or give invalid scenarios, an objective that
+        returns anything but one real number, or that is NaN on the untuned scenario's runs for want
+        of samples (a metric window after ``t_end``), an ``executor`` whose ``map`` does not return
+        one score per candidate. When no candidate can be scored (every one has a plant that
+        diverges, or the objective is never finite), it says so and why, naming the field to change.
+    MissingExtraError
+        The method's package (scipy or cmaes) is not installed.
 
-    Refused up front, naming the argument: ``n_plants`` whose runs would not fit in half the
-    machine's memory, a ``perturb`` whose draws overflow or give invalid scenarios, an
-    objective that returns anything but one real number, and an objective that is NaN on the
-    untuned scenario's runs for want of samples (a metric window after ``t_end``). An
-    ``executor`` whose ``map`` does not return one score per candidate is an error naming it.
-    When no candidate can be scored (every one has a plant that diverges, or the objective is
-    never finite), :class:`omnismc.ParameterError` says so and why, naming the field to change.
-    A tuned value within 1 % of a bound of its range warns (:class:`omnismc.BoundWarning`):
-    the best value may lie beyond it.
+    Warns
+    -----
+    BoundWarning
+        A tuned value within 1 % of a bound of its range: the best value may lie beyond it.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> r = omnismc.tune(omnismc.paper_scenario("smc", t_end=2.2), {"surface.lambda": (5, 100)},
+    ...                  {"mass": 0.3}, n_plants=2, max_evaluations=10, progress=False)
+    >>> r.evaluations, r.parameters
+    (10, ['surface.lambda'])
+    >>> monte = omnismc.monte_carlo(r.best, 2, {"mass": 0.3}, seed=r.test_seed, progress=False)
+    >>> import numpy as np
+    >>> bool(np.percentile(monte.metrics["steady_state_error"], 95) == r.test)
+    True
     """
     if not isinstance(scenario, Scenario):
         raise _refuse("scenario", scenario, "an omnismc.Scenario")
@@ -379,7 +497,7 @@ def _touches_window(space: _Space) -> bool:
 
 
 def _at_bounds(space: _Space, x: Vector) -> List[str]:
-    """The tuned parameters within :data:`AT_BOUND` of a bound of their range, described."""
+    """The tuned parameters within `AT_BOUND` of a bound of their range, described."""
     out = []
     for name, (lo, hi), v in zip(space.names(), space.bounds, x):
         v = float(v)
