@@ -1,10 +1,17 @@
 """System identification: the robot's mass, body inertia, wheel friction and wheel inertia from a
 recorded log, with their uncertainty, for the model-based controllers and the robust tuner.
 
->>> import omnismc   # doctest: +SKIP
->>> ident = omnismc.identify(log, known={"wheel_distance": 0.2, "wheel_radius": 0.03, "drive_gain": 0.5})
->>> ident.params, ident.interval, ident.fit        # RobotParams, 95 % intervals, held-out NRMSE %
->>> omnismc.tune(ident.scenario(base), space, perturb=ident.perturb())
+>>> import omnismc
+>>> from omnismc.identify import simulate_experiment
+>>> log = simulate_experiment(omnismc.RobotParams(), duration=4.0, rate=50.0, seed=1)
+>>> known = {"wheel_distance": 0.178, "wheel_radius": 0.0245, "drive_gain": 0.448}
+>>> ident = omnismc.identify(log, known)
+>>> low, high = ident.interval["mass"]  # the 95 % interval, kg
+>>> bool(low < 9.4 < high), min(ident.fit.values()) > 90  # the true mass; held-out fit, %
+(True, True)
+>>> tuned_for_it = ident.scenario(omnismc.paper_scenario(t_end=3.0))  # the model it found
+
+Then ``omnismc.tune(tuned_for_it, space, perturb=ident.perturb())`` tunes over its uncertainty.
 
 The plant is linear in its coefficients ``a1, a2, a3, b1, b2`` (``src/params.rs``); with the wheel
 distance ``L``, the wheel radius ``r`` and the drive gain ``k`` known, ``b1 = kr/(3I_w + 2Mr²)``
@@ -13,14 +20,15 @@ the body inertia, and ``a1``, ``a3`` each the wheel friction. The four physical 
 fitted directly (in logarithms: each stays positive), so the five coefficients are consistent
 by construction.
 
-The fit is **multiple-shooting output error**: the estimation part of the log is cut into
-segments (0.5 s by default); each segment's start state (pose and velocity) is a free parameter,
-and the plant (the Rust core's, :meth:`omnismc.Plant.simulate_segments`) is simulated over the
-segment with the logged inputs held (zero-order hold); the residuals are the simulated pose minus
-the measured one, weighted by each channel's noise. Nothing is differentiated, so the noise of
-the pose does not bias the estimate (equation error on smoothed derivatives does: the smoothing
-eats the excitation; ``method="equation_error"`` is kept as the yardstick). The segment starts
-only affect their own segment: ``scipy.optimize.least_squares`` gets that sparse structure.
+The fit is **multiple-shooting output error**: the estimation part of the log is cut into segments
+(0.5 s by default); each segment's start state (pose and velocity) is a free parameter, and the
+plant (the Rust core's, [`omnismc.Plant.simulate_segments`][omnismc.Plant.simulate_segments]) is
+simulated over the segment with the logged inputs held (zero-order hold); the residuals are the
+simulated pose minus the measured one, weighted by each channel's noise. Nothing is differentiated,
+so the noise of the pose does not bias the estimate (equation error on smoothed derivatives does:
+the smoothing eats the excitation; ``method="equation_error"`` is kept as the yardstick). The
+segment starts only affect their own segment: ``scipy.optimize.least_squares`` gets that sparse
+structure.
 
 Confidence intervals come from the covariance ``σ² (JᵀJ)⁻¹`` at the optimum (the segment starts
 eliminated by their Schur complement), as intervals of the logarithms (so they stay positive);
@@ -82,11 +90,34 @@ MAX_RELATIVE_STD = 0.5
 
 
 def params_of_coefficients(coeffs: Mapping[str, float], known: Mapping[str, float]) -> Dict[str, float]:
-    """The physical parameters from the coefficients and the known ``wheel_distance``,
-    ``wheel_radius``, ``drive_gain``: ``den = kr/b1``, ``I_w = a2·den/3``, ``M = (1 − a2)·den/(2r²)``,
-    ``den_φ = krL/b2``, ``I_v = (den_φ − 3I_wL²)/r²``, and the friction as the mean of
-    ``−a1·den/3`` and ``−a3·den_φ/(3L²)`` (over-determined by one). Values may come out
-    non-positive for poor coefficients: the caller checks."""
+    """The physical parameters from the model's coefficients and the known geometry.
+
+    ``den = kr/b1``, ``I_w = a2·den/3``, ``M = (1 − a2)·den/(2r²)``, ``den_φ = krL/b2``,
+    ``I_v = (den_φ − 3I_wL²)/r²``, and the friction as the mean of ``−a1·den/3`` and
+    ``−a3·den_φ/(3L²)`` (over-determined by one).
+
+    Parameters
+    ----------
+    coeffs : mapping of str to float
+        The coefficients ``a1``, ``a2``, ``a3``, ``b1``, ``b2`` (``RobotParams.coefficients()``'s).
+    known : mapping of str to float
+        ``wheel_distance`` L (m), ``wheel_radius`` r (m) and ``drive_gain`` k.
+
+    Returns
+    -------
+    dict of str to float
+        ``mass`` (kg), ``body_inertia`` (kg·m²), ``wheel_friction`` (kg·m²/s), ``wheel_inertia``
+        (kg·m²). Values may come out non-positive for poor coefficients: the caller checks.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.identify import params_of_coefficients
+    >>> p = omnismc.RobotParams()
+    >>> known = {"wheel_distance": p.wheel_distance, "wheel_radius": p.wheel_radius, "drive_gain": p.drive_gain}
+    >>> round(params_of_coefficients(p.coefficients(), known)["mass"], 9)
+    9.4
+    """
     L, r, k = known["wheel_distance"], known["wheel_radius"], known["drive_gain"]
     den = k * r / coeffs["b1"]
     Iw = coeffs["a2"] * den / 3.0
@@ -98,9 +129,29 @@ def params_of_coefficients(coeffs: Mapping[str, float], known: Mapping[str, floa
 
 
 def noise_of(pose: Array) -> Array:
-    """Each column's white-noise standard deviation, estimated from its fourth differences (a
-    smooth motion sampled fast has almost none; white noise has variance 70σ² there), robustly
-    (median absolute deviation)."""
+    """Each column's white-noise standard deviation, estimated from its fourth differences (a smooth
+    motion sampled fast has almost none; white noise has variance 70σ² there), robustly (median
+    absolute deviation).
+
+    Parameters
+    ----------
+    pose : numpy.ndarray, shape (N, k)
+        Samples of a smooth signal with white noise (N ≥ 5), a column a channel.
+
+    Returns
+    -------
+    numpy.ndarray, shape (k,)
+        Each column's noise standard deviation, in its unit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from omnismc.identify import noise_of
+    >>> t = np.linspace(0.0, 10.0, 20001)[:, None]
+    >>> noisy = np.sin(t) + np.random.default_rng(0).normal(0.0, 1e-3, t.shape)
+    >>> bool(abs(noise_of(noisy)[0] - 1e-3) < 1e-4)
+    True
+    """
     d4 = np.diff(pose, n=4, axis=0)
     mad = np.median(np.abs(d4 - np.median(d4, axis=0)), axis=0)
     return np.asarray(mad / 0.6744897501960817 / math.sqrt(70.0), dtype=np.float64)
@@ -185,60 +236,101 @@ def identify(
     max_evaluations: int = 2000,
     strict: bool = False,
 ) -> Identification:
-    """The robot's mass, body inertia, wheel friction and wheel inertia from ``log`` (an
-    :class:`omnismc.logs.Log`), with confidence intervals.
-
-    ``known``: ``wheel_distance`` (m), ``wheel_radius`` (m) and ``drive_gain`` (required), and
-    any estimable parameter that is known too (then held). ``validation``: the fraction of the
-    log at its end held out (not fitted) to score the identified plant (``fit``); 0 for none.
-    ``segment``: the multiple-shooting segments' length, s (at least 3 samples). Each segment
-    spends six of its samples' worth of information on its start state: 0.5 s segments gave 3 to
-    5 times smaller errors and standard deviations than 0.2 s ones on a 200 Hz log (the README's
-    table); shorter ones tolerate more of what the model lacks (wheel slip, a disturbance), which
-    a segment integrates for its length. ``level``: the
-    confidence intervals' level. ``method``: ``"output_error"`` (default, see the module) or
-    ``"equation_error"`` (the yardstick: least squares on Savitzky–Golay derivatives, biased by
-    the smoothing; its intervals only say how well it fits its own biased equation).
-    ``horizon``: the held-out part is scored in windows of this many seconds, each simulated
-    open-loop from a start state fitted on its first segment (a pose integrates the velocity,
-    so any model drifts over a long open-loop run). ``substeps``: RK4 steps per sample interval
-    (default: steps of at most 5 ms over the longest interval that is not a gap). ``initial``: a
-    first guess, a dict or one number per estimated parameter in :data:`ESTIMABLE`'s order
-    (default: the equation-error estimate). ``max_evaluations``: a bound on the simulations of
-    the log. The values in ``known`` and ``initial`` must lie in a mobile robot's physical range
-    (``omnismc._identify_args.PHYSICAL``, e.g. a mass in [0.01, 10⁴] kg, a wheel friction in
-    (0, 1000] N·m·s): one outside it is refused, naming the key.
+    """The robot's mass, body inertia, wheel friction and wheel inertia from ``log``, with confidence
+    intervals.
 
     A gap in the log (a sample interval over five of its median intervals) is never integrated
     across: the segments and the held-out windows end before it and start again after it, each
-    side from its own start states (``gaps`` lists them); a log whose gaps leave fewer than
-    three segments is refused, naming them.
-
-    The fit uses the log's pose and inputs; its wheel speeds or encoder counts, when it has
-    them, are not used (they would need the encoders' own noise model), nor is its first
-    guess refined from them.
-
-    A log that does not excite the plant (a straight line, a robot at rest, a heading that never
-    changes) is refused with :class:`omnismc.ParameterError` saying what is missing, as is one whose
-    fit leaves a parameter's relative standard deviation above 50 %.
+    side from its own start states (``gaps`` lists them). The fit uses the log's pose and inputs;
+    its wheel speeds or encoder counts, when it has them, are not used (they would need the
+    encoders' own noise model), nor is its first guess refined from them.
 
     Checking the fit: the intervals assume the model is right and the residual is the sensor's
-    white noise; ``identify`` tests that on its residuals (each axis's RMS at most 1.25 times
-    the noise the log's fourth differences show, its autocorrelation at lags 1…5 under
-    ``4/√N``) and refits each given ``known`` estimable value free (χ² falling by more than 25:
-    that value disagrees with the log). A fit that fails warns with :class:`omnismc.FitWarning`
-    naming the likely cause where it can tell (a ``known`` value that disagrees with the log,
-    the wheel distance among them; saturated commands, found by refitting with the logged
-    inputs clipped; a noise-free log), or, with ``strict=True``, is refused with a
-    :class:`omnismc.ParameterError` whose ``field`` names it (``known.wheel_distance``,
-    ``log.inputs``, ``log``). The numbers are in ``check``. A noise-free log whose intervals
-    would have zero width is refused whatever ``strict`` says. The check is made of the
-    output-error fit only (``method="equation_error"``'s bias is known: its numbers are in
-    ``check``, not warned of); a failed one costs a few more fits.
+    white noise; ``identify`` tests that on its residuals (each axis's RMS at most 1.25 times the
+    noise the log's fourth differences show, its autocorrelation at lags 1…5 under ``4/√N``) and
+    refits each given ``known`` estimable value free (χ² falling by more than 25: that value
+    disagrees with the log). The numbers are in ``check``. The check is made of the output-error fit
+    only (``method="equation_error"``'s bias is known: its numbers are in ``check``, not warned
+    of); a failed one costs a few more fits.
 
-    Needs scipy
-    (``pip install 'omnismc[tune]'``, which brings threadpoolctl too: the fit runs with one
-    BLAS thread, faster, and the more so on a machine whose other cores are busy)."""
+    Needs scipy (``pip install scipy threadpoolctl``: the fit runs with one BLAS thread, faster,
+    and the more so on a machine whose other cores are busy).
+
+    Parameters
+    ----------
+    log : omnismc.logs.Log
+        The recorded run (see [`Log`][omnismc.logs.Log],
+        [`read_csv`][omnismc.logs.read_csv], [`read_rosbag`][omnismc.logs.read_rosbag]).
+    known : mapping of str to float
+        ``wheel_distance`` (m), ``wheel_radius`` (m) and ``drive_gain`` (required), and any
+        estimable parameter that is known too (then held). The values must lie in a mobile robot's
+        physical range (e.g. a mass in [0.01, 10⁴] kg, a wheel friction in (0, 1000] N·m·s).
+    validation : float, default 0.3
+        The fraction of the log at its end held out (not fitted) to score the identified plant
+        (``fit``); 0 for none.
+    segment : float, default 0.5
+        The multiple-shooting segments' length, s (at least 3 samples). Each segment spends six
+        of its samples' worth of information on its start state: 0.5 s segments gave 3 to 5 times
+        smaller errors and standard deviations than 0.2 s ones on a 200 Hz log (the README's
+        table); shorter ones tolerate more of what the model lacks (wheel slip, a disturbance),
+        which a segment integrates for its length.
+    level : float, default 0.95
+        The confidence intervals' level.
+    method : str, default "output_error"
+        ``"output_error"`` (see the module) or ``"equation_error"`` (the yardstick: least squares
+        on Savitzky–Golay derivatives, biased by the smoothing; its intervals only say how well it
+        fits its own biased equation).
+    horizon : float, default 2.0
+        The held-out part is scored in windows of this many seconds, each simulated open-loop
+        from a start state fitted on its first segment (a pose integrates the velocity, so any
+        model drifts over a long open-loop run).
+    substeps : int, optional
+        RK4 steps per sample interval (default: steps of at most 5 ms over the longest interval
+        that is not a gap).
+    initial : mapping or sequence of float, optional
+        A first guess, a dict or one number per estimated parameter in
+        [`ESTIMABLE`][omnismc.identify.ESTIMABLE]'s order (default: the equation-error estimate).
+    max_evaluations : int, default 2000
+        A bound on the simulations of the log.
+    strict : bool, default False
+        Refuses a fit that fails its check (rather than warning).
+
+    Returns
+    -------
+    Identification
+        The parameters, their intervals and covariance, the held-out fit and the check.
+
+    Raises
+    ------
+    ParameterError
+        A value in ``known`` or ``initial`` outside its physical range, naming the key; a log
+        whose gaps leave fewer than three segments, naming them; a log that does not excite the
+        plant (a straight line, a robot at rest, a heading that never changes), saying what is
+        missing, or whose fit leaves a parameter's relative standard deviation above 50 %; a
+        noise-free log whose intervals would have zero width; with ``strict=True``, a fit that
+        fails its check, its ``field`` naming the cause (``known.wheel_distance``,
+        ``log.inputs``, ``log``).
+    MissingExtraError
+        scipy is not installed.
+
+    Warns
+    -----
+    FitWarning
+        The fit fails its check, naming the likely cause where it can tell (a ``known`` value
+        that disagrees with the log, the wheel distance among them; saturated commands, found by
+        refitting with the logged inputs clipped; a noise-free log).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.identify import simulate_experiment
+    >>> heavy = omnismc.RobotParams(mass=12.0)
+    >>> log = simulate_experiment(heavy, duration=4.0, rate=50.0, seed=1)
+    >>> ident = omnismc.identify(log, {"wheel_distance": 0.178, "wheel_radius": 0.0245, "drive_gain": 0.448})
+    >>> low, high = ident.interval["mass"]
+    >>> bool(low < 12.0 < high)
+    True
+    """
     from ._extras import require
 
     require("tune", "scipy.optimize", "omnismc.identify")
