@@ -1,4 +1,5 @@
-"""Identification experiments on simulated robots: :func:`simulate_experiment` runs one (a
+"""Identification experiments on simulated robots:
+[`simulate_experiment`][omnismc.identify.simulate_experiment] runs one (a
 figure-eight with yaw tracked by computed torque, a multisine on the wheel inputs) and logs it
 like a real robot's, with pose noise."""
 
@@ -56,14 +57,53 @@ def simulate_experiment(
     excitation: float = 0.5,
     reference: Optional[Dict[str, Any]] = None,
 ) -> Log:
-    """A simulated identification experiment on the robot ``plant``: ``duration`` s of a
-    figure-eight with yaw (1 m × 1 m, one lap in 15 s, heading at 0.6 rad/s) tracked by a
-    computed-torque controller on ``model`` (default: ``plant``) at ``rate`` Hz, with a multisine
-    (20 tones, 0.1–5 Hz, random phases from ``seed``) added on each wheel input whose RMS is
-    ``excitation`` times the feed-forward's; logged at ``rate`` Hz with Gaussian pose noise
-    ``noise`` m (x, y) and ``heading_noise`` rad (default ``noise / 0.2``: two markers 0.2 m
-    apart). The inputs are logged as held (each until the next sample). ``reference``: another
-    scenario reference (e.g. ``{"line": {...}}``, an under-exciting experiment)."""
+    """A simulated identification experiment on the robot ``plant``, logged like a real robot's.
+
+    A figure-eight with yaw (1 m × 1 m, one lap in 15 s, heading at 0.6 rad/s) tracked by a
+    computed-torque controller on ``model`` at ``rate`` Hz, with a multisine (20 tones, 0.1–5 Hz,
+    random phases from ``seed``) added on each wheel input; logged at ``rate`` Hz with Gaussian
+    pose noise. The inputs are logged as held (each until the next sample).
+
+    Parameters
+    ----------
+    plant : RobotParams
+        The true robot.
+    duration : float, default 30.0
+        The experiment's length, s (> 0).
+    rate : float, default 200.0
+        The control and logging rate, Hz (> 0).
+    noise : float, default 5e-4
+        The pose noise's standard deviation on x and y, m.
+    heading_noise : float, optional
+        The heading noise's standard deviation, rad (default ``noise / 0.2``: two markers 0.2 m
+        apart).
+    seed : int, default 0
+        Seeds the multisine's phases and the noise.
+    model : RobotParams, optional
+        The controller's model (default: ``plant``).
+    excitation : float, default 0.5
+        The multisine's RMS on each wheel input, as a fraction of the feed-forward's.
+    reference : dict, optional
+        Another scenario reference (e.g. ``{"line": {...}}``, an under-exciting experiment).
+
+    Returns
+    -------
+    omnismc.logs.Log
+        The logged pose, inputs and times.
+
+    Raises
+    ------
+    ParameterError
+        A duration or rate that is not positive, naming it.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.identify import simulate_experiment
+    >>> log = simulate_experiment(omnismc.RobotParams(), duration=2.0, rate=50.0)
+    >>> log.pose.shape, log.inputs.shape
+    ((101, 3), (101, 3))
+    """
     from ._api import simulate
 
     duration, rate = positive("duration", duration), positive("rate", rate)

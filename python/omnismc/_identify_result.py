@@ -1,5 +1,7 @@
-"""What :func:`omnismc.identify.identify` returns: :class:`Identification`, with the plant
-coefficients of a parameter set (:func:`coefficients_of`) and the normal quantiles of its levels."""
+"""What [`omnismc.identify.identify`][omnismc.identify.identify] returns:
+[`Identification`][omnismc.identify.Identification], with the plant
+coefficients of a parameter set ([`coefficients_of`][omnismc.identify.coefficients_of]) and the
+normal quantiles of its levels."""
 
 from __future__ import annotations
 
@@ -26,8 +28,29 @@ def _z(level: float) -> float:
 
 
 def coefficients_of(params: Mapping[str, float]) -> Dict[str, float]:
-    """The coefficients ``a1, a2, a3, b1, b2`` of a parameter dict (as ``RobotParams.coefficients``
-    computes them, for numbers that need not make a valid ``RobotParams``)."""
+    """The model's coefficients of a parameter dict, as ``RobotParams.coefficients`` computes them,
+    for numbers that need not make a valid ``RobotParams``.
+
+    Parameters
+    ----------
+    params : mapping of str to float
+        Every [`RobotParams`][omnismc.RobotParams] field, in its SI unit.
+
+    Returns
+    -------
+    dict of str to float
+        ``a1`` (1/s), ``a2`` (1), ``a3`` (1/s), ``b1``, ``b2`` (per unit of drive input: m/s²,
+        rad/s²).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.identify import coefficients_of
+    >>> p = omnismc.RobotParams()
+    >>> ours, core = coefficients_of(p.to_dict()), p.coefficients()
+    >>> all(abs(ours[k] - core[k]) <= 1e-12 * abs(core[k]) for k in ours)
+    True
+    """
     M, Iv, L, k, c, Iw, r = (params[n] for n in ROBOT_FIELDS)
     den = 3.0 * Iw + 2.0 * M * r * r
     den_phi = 3.0 * Iw * L * L + Iv * r * r
@@ -42,33 +65,58 @@ def coefficients_of(params: Mapping[str, float]) -> Dict[str, float]:
 
 @dataclass(frozen=True, eq=False)
 class Identification:
-    """What :func:`identify` found.
+    """What [`identify`][omnismc.identify] found.
 
-    - ``params``: the identified :class:`omnismc.RobotParams` (the known values as given).
-    - ``estimate``, ``std``: each estimated parameter's value and standard deviation (linearised).
-    - ``interval``: each estimated parameter's confidence interval at ``level``, ``(low, high)``
-      (from the covariance of its logarithm: positive, asymmetric).
-    - ``coefficients``, ``coefficient_std``, ``coefficient_interval``: the same for ``a1, a2, a3,
-      b1, b2`` (symmetric intervals, by the delta method).
-    - ``covariance``: the covariance of the logarithms of ``names`` (the estimated parameters).
-    - ``fit``: the identified plant simulated with the logged inputs on the held-out part of the
-      log, NRMSE fit per axis, % (100: perfect, 0: no better than the mean; see
-      :func:`identify`'s ``horizon``); empty when ``validation=0``.
-    - ``residual_rms``: the estimation residuals' RMS per axis (m, m, rad), beside ``noise``,
-      the pose noise estimated from the log itself (its fourth differences); ``whiteness``: the
-      residuals' autocorrelation at lags 1…10 (mean over the axes and segments; near 0 when the
-      model explains the motion and only the sensor's noise is left); ``residuals`` (N, 3).
-    - ``check``: the fit's residual test (:func:`identify`'s "Checking the fit"):
-      ``residual_ratio`` (each axis's residual RMS over ``noise``), ``whiteness`` (3 axes × lags
-      1…5, pooled over the segments) against ``band`` (white noise stays under it),
-      ``noise_free``, ``passed``, ``causes`` (``(field, text)`` of each likely cause found) and
-      ``freed`` (each known value refitted free: the fall of χ² and the value the log gives it).
-    - ``segments``, ``samples``: the fit's segments and estimation samples; ``method``;
-      ``evaluations``: simulations of the log the fit took; ``substeps``: the RK4 steps per
-      sample interval it took.
-    - ``gaps``: the log's gaps, ``(time, length)`` in s (a sample interval over five of its
-      median intervals): no segment or held-out window spans one, each side is fitted from
-      its own start states.
+    Attributes
+    ----------
+    params : RobotParams
+        The identified robot (the known values as given).
+    names : tuple of str
+        The estimated parameters.
+    estimate, std : dict of str to float
+        Each estimated parameter's value and standard deviation (linearised), SI units.
+    interval : dict of str to (float, float)
+        Each estimated parameter's confidence interval at ``level``, ``(low, high)`` (from the
+        covariance of its logarithm: positive, asymmetric).
+    level : float
+        The intervals' confidence level.
+    coefficients, coefficient_std, coefficient_interval : dict
+        The same for ``a1, a2, a3, b1, b2`` (symmetric intervals, by the delta method).
+    covariance : numpy.ndarray
+        The covariance of the logarithms of ``names``.
+    fit : dict of str to float
+        The identified plant simulated with the logged inputs on the held-out part of the log,
+        NRMSE fit per axis, % (100: perfect, 0: no better than the mean; see
+        [`identify`][omnismc.identify]'s ``horizon``); empty when ``validation=0``.
+    residual_rms : tuple of float
+        The estimation residuals' RMS per axis (m, m, rad).
+    noise : tuple of float
+        The pose noise estimated from the log itself (its fourth differences), m, m, rad.
+    whiteness : numpy.ndarray
+        The residuals' autocorrelation at lags 1…10 (mean over the axes and segments; near 0 when
+        the model explains the motion and only the sensor's noise is left).
+    residuals : numpy.ndarray, shape (N, 3)
+        The estimation residuals, m, m, rad.
+    known : dict of str to float
+        The values held.
+    segments, samples : int
+        The fit's segments and estimation samples.
+    method : str
+        ``"output_error"`` or ``"equation_error"``.
+    evaluations : int
+        Simulations of the log the fit took.
+    gaps : tuple of (float, float)
+        The log's gaps, ``(time, length)`` in s (a sample interval over five of its median
+        intervals): no segment or held-out window spans one, each side is fitted from its own
+        start states.
+    substeps : int
+        The RK4 steps per sample interval the fit took.
+    check : dict
+        The fit's residual test ([`identify`][omnismc.identify]'s "Checking the fit"):
+        ``residual_ratio`` (each axis's residual RMS over ``noise``), ``whiteness`` (3 axes × lags
+        1…5, pooled over the segments) against ``band`` (white noise stays under it),
+        ``noise_free``, ``passed``, ``causes`` (``(field, text)`` of each likely cause found) and
+        ``freed`` (each known value refitted free: the fall of χ² and the value the log gives it).
     """
 
     params: RobotParams
@@ -96,22 +144,55 @@ class Identification:
     check: Dict[str, Any] = field(default_factory=dict, repr=False)
 
     def perturb(self, level: Optional[float] = None) -> Dict[str, float]:
-        """The relative spread of each estimated parameter for :func:`omnismc.monte_carlo` and
-        :func:`omnismc.tune` (``perturb=``): ``z·std/value`` at ``level`` (default: this
-        identification's), i.e. the half-width of the symmetric interval, capped at 0.99 (a
-        spread must stay under 1). The draws are then uniform over the interval, each parameter
-        on its own (their correlation, strong between mass and wheel inertia, is not kept:
-        the spread covers more than the estimate allows, which is the safe side for a robust
-        tuning). Use it with a scenario whose ``plant_params`` is :attr:`params`
-        (:meth:`scenario`)."""
+        """The relative spread of each estimated parameter, for ``perturb=`` of
+        [`monte_carlo`][omnismc.monte_carlo] and [`tune`][omnismc.tune].
+
+        The draws are then uniform over the interval, each parameter on its own (their correlation,
+        strong between mass and wheel inertia, is not kept: the spread covers more than the estimate
+        allows, which is the safe side for a robust tuning). Use it with a scenario whose
+        ``plant_params`` is ``params`` ([`scenario`][omnismc.identify.Identification.scenario]).
+
+        Parameters
+        ----------
+        level : float, optional
+            The confidence level, in (0, 1); None: this identification's.
+
+        Returns
+        -------
+        dict of str to float
+            ``z·std/value`` at ``level``, i.e. the half-width of the symmetric interval, capped at
+            0.99 (a spread must stay under 1).
+
+        Raises
+        ------
+        ParameterError
+            A level outside (0, 1), naming ``level``.
+        """
         lv = self.level if level is None else _level(level)
         z = _z(lv)
         return {n: min(0.99, z * self.std[n] / self.estimate[n]) for n in self.names}
 
     def scenario(self, base: Scenario, plant: bool = True) -> Scenario:
-        """``base`` with the controller's model (``params``) set to the identified robot and, with
-        ``plant`` (default), the true plant (``plant_params``) too, so that ``monte_carlo`` and
-        ``tune`` with :meth:`perturb` draw plants around the estimate."""
+        """``base`` with the controller's model set to the identified robot.
+
+        Parameters
+        ----------
+        base : Scenario
+            The scenario to adapt.
+        plant : bool, default True
+            Sets the true plant (``plant_params``) to it too, so that ``monte_carlo`` and ``tune``
+            with [`perturb`][omnismc.identify.Identification.perturb] draw plants around the estimate.
+
+        Returns
+        -------
+        Scenario
+            ``base`` with ``params`` (and ``plant_params``) replaced.
+
+        Raises
+        ------
+        ParameterError
+            ``base`` is not a [`Scenario`][omnismc.Scenario].
+        """
         if not isinstance(base, Scenario):
             raise refuse("base", repr(base)[:80], "an omnismc.Scenario", shown=repr(base))
         over: Dict[str, Any] = {"params": self.params.to_dict()}
@@ -120,7 +201,18 @@ class Identification:
         return base.replace(**over)
 
     def table(self, truth: Optional[RobotParams] = None) -> str:
-        """The estimates with their intervals (and their error against ``truth`` when given)."""
+        """The estimates with their intervals, as text.
+
+        Parameters
+        ----------
+        truth : RobotParams, optional
+            The true robot (of a simulated log): adds each estimate's error against it, %.
+
+        Returns
+        -------
+        str
+            A row a parameter and a coefficient, then the held-out fit and the residuals' RMS.
+        """
         pct = int(round(self.level * 100))
         head = f"{'':<16} {'estimate':>12} {f'{pct} % interval':>27}"
         rows = [head + (f" {'truth':>12} {'error':>8}" if truth is not None else "")]
