@@ -1,5 +1,5 @@
-"""The arguments of :func:`omnismc.identify.identify` that describe the robot: ``known`` (the
-values held) and ``initial`` (the fit's first guess), checked before any work, naming the key."""
+"""The arguments of ``omnismc.identify`` that describe the robot: ``known`` (the values held) and
+``initial`` (the fit's first guess), checked before any work, naming the key."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ PHYSICAL: Dict[str, Tuple[float, float, str]] = {
 
 
 def physical(name: str, key: str, v: Any) -> float:
-    """``v`` as the parameter ``key`` (a finite number in its :data:`PHYSICAL` range, > 0), the
+    """``v`` as the parameter ``key`` (a finite number in its `PHYSICAL` range, > 0), the
     refusal naming the argument ``name`` (e.g. ``known.mass``)."""
     lo, hi, unit = PHYSICAL[key]
     try:
@@ -86,7 +86,7 @@ def check_initial(initial: Any, names: Sequence[str], estimable: Sequence[str]) 
 
 
 def plausible(estimate: Dict[str, float], known: Mapping[str, float]) -> None:
-    """Refuses a fit whose estimate leaves a mobile robot's :data:`PHYSICAL` range (a known
+    """Refuses a fit whose estimate leaves a mobile robot's `PHYSICAL` range (a known
     drive gain of 1e-20 gave a mass of 1.8e-19 kg, its residuals white): the model then explains
     the log only through a known value that is wrong, which the refusal names."""
     out = [k for k, v in estimate.items() if k in PHYSICAL and not PHYSICAL[k][0] < v <= PHYSICAL[k][1]]

@@ -1,4 +1,4 @@
-"""The checks :func:`omnismc.identify.identify` makes of its data and its fit: the log's
+"""The checks [`omnismc.identify.identify`][omnismc.identify.identify] makes of its data and its fit: the log's
 excitation, and the validation of the fitted model on held-out segments."""
 
 from __future__ import annotations
@@ -381,7 +381,7 @@ def _check_fit(
 
 
 def _verdict(test: Dict[str, Any], strict: bool) -> None:
-    """Warns (:class:`omnismc.FitWarning`) of a fit that failed its residual test or whose known
+    """Warns ([`omnismc.FitWarning`][omnismc.errors.FitWarning]) of a fit that failed its residual test or whose known
     values disagree with the log, naming the likely causes; refuses it with ``strict``."""
     causes = test["causes"]
     if test["passed"] and not causes:

@@ -1,6 +1,5 @@
-"""The output-error fit behind :func:`omnismc.identify.identify`: the problem (simulated responses
-to the logged wheel inputs against the logged poses), its starts, covariance and residual
-statistics."""
+"""The output-error fit behind ``omnismc.identify``: the problem (simulated responses to the
+logged wheel inputs against the logged poses), its starts, covariance and residual statistics."""
 
 from __future__ import annotations
 
@@ -33,7 +32,7 @@ Runs = List[Tuple[int, int]]
 
 def _gaps(t: Array) -> Tuple[Index, Array]:
     """The gaps of the times ``t`` (s): the indices ``i`` whose interval ``t[i+1] − t[i]`` exceeds
-    :data:`GAP` median intervals, and the intervals, s."""
+    `GAP` median intervals, and the intervals, s."""
     d = np.diff(t)
     i = np.flatnonzero(d > GAP * float(np.median(d))).astype(np.int64)
     return i, np.asarray(d[i], dtype=np.float64)
