@@ -4,13 +4,13 @@
 A file holds scenario fields at the top level, as ``Scenario.to_toml()`` writes them (any
 subset: a missing field takes its default, the paper's nominal value), read and written by the
 Rust core; a sweep's settings go in a ``[sweep]`` table (``n``, ``seed``, ``chunk_size`` and
-``[sweep.perturb]``), a tuning's in a ``[tune]`` table (see :func:`omnismc.tune`).
-:func:`load_scenario` is the one reader of such files, for the command line and for Python
-(``Scenario.from_toml`` reads scenario fields only, and points here when it meets one of these
-tables).
+``[sweep.perturb]``), a tuning's in a ``[tune]`` table (see [`omnismc.tune`][omnismc.tune]).
+[`load_scenario`][omnismc.files.load_scenario] is the one reader of such files, for the command
+line and for Python (``Scenario.from_toml`` reads scenario fields only, and points here when it
+meets one of these tables).
 
-Output files (:class:`OutputFile`) are written whole or not at all: into a temporary file in the
-same folder, renamed over the target once complete.
+Output files ([`OutputFile`][omnismc.files.OutputFile]) are written whole or not at all: into a
+temporary file in the same folder, renamed over the target once complete.
 """
 
 from __future__ import annotations
@@ -95,8 +95,23 @@ def _shortened(e: ParameterError) -> ParameterError:
 
 
 def read_text(path: Union[str, Path]) -> str:
-    """A scenario file's text; anything but a readable regular UTF-8 file (a folder,
-    ``/dev/zero``, a FIFO) is refused at once with a :class:`omnismc.ParameterError`."""
+    """A scenario file's text.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    str
+        Its text.
+
+    Raises
+    ------
+    ParameterError
+        Anything but a readable regular UTF-8 file (a folder, ``/dev/zero``, a FIFO), at once.
+    """
     p = _args.path("path", path)
     expected = "a readable UTF-8 TOML file"
     try:
@@ -123,11 +138,41 @@ def read_text(path: Union[str, Path]) -> str:
 def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = None) -> Tuple[Scenario, Any]:
     """Reads a scenario file: its scenario fields and its ``[sweep]`` and ``[tune]`` tables.
 
-    Returns the scenario and its ``[sweep]`` table (or None). With ``tables``, the named
-    top-level tables are taken out, and returned as a dict of those present. A ``[sweep]`` or
-    ``[tune]`` table is always taken out, so that any file written for ``omnismc sweep`` or
-    ``omnismc tune`` also gives its scenario. An invalid file raises
-    :class:`omnismc.ParameterError` naming the field."""
+    A ``[sweep]`` or ``[tune]`` table is always taken out, so that any file written for
+    ``omnismc sweep`` or ``omnismc tune`` also gives its scenario.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file.
+    tables : tuple of str, optional
+        Top-level tables to take out beside the scenario's fields.
+
+    Returns
+    -------
+    scenario : Scenario
+        The file's scenario.
+    extra : dict or None
+        Without ``tables``: its ``[sweep]`` table, checked (or None). With ``tables``: a dict of
+        the named tables present.
+
+    Raises
+    ------
+    ParameterError
+        An unreadable or invalid file, naming the field (a TOML error names the file, line and
+        column).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import omnismc
+    >>> from omnismc.files import load_scenario, scenario_to_toml
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "sweep.toml"
+    >>> _ = path.write_text(scenario_to_toml(omnismc.paper_scenario(t_end=2.0), {"n": 8}))
+    >>> scenario, sweep = load_scenario(path)
+    >>> scenario.t_end, sweep
+    (2.0, {'n': 8})
+    """
     text = read_text(path)
     if tables is not None and not (isinstance(tables, (tuple, list)) and all(isinstance(t, str) for t in tables)):
         raise _args.refuse("tables", tables, "a tuple of table names, e.g. ('sweep', 'mine')")
@@ -144,13 +189,30 @@ def load_scenario(path: Union[str, Path], tables: Optional[Tuple[str, ...]] = No
     return scenario, None if sweep is None else check_sweep(sweep)
 
 
-#: The keys of a ``[sweep]`` table (the keywords of :func:`omnismc.monte_carlo` it gives).
+#: The keys of a ``[sweep]`` table (the keywords of [`omnismc.monte_carlo`][omnismc.monte_carlo] it gives).
 SWEEP_KEYS = ("n", "seed", "chunk_size", "perturb")
 
 
 def check_sweep(sweep: Any) -> Dict[str, Any]:
-    """A ``[sweep]`` table's keys checked (a typo such as ``nn = 3`` is refused, naming
-    ``sweep.nn`` and the keys it takes); its values are checked by :func:`omnismc.monte_carlo`."""
+    """A ``[sweep]`` table's keys checked; its values are checked by
+    [`monte_carlo`][omnismc.monte_carlo].
+
+    Parameters
+    ----------
+    sweep : dict or None
+        The table.
+
+    Returns
+    -------
+    dict
+        A copy of it (empty for None).
+
+    Raises
+    ------
+    ParameterError
+        A table that is not a dict, or an unknown key (a typo such as ``nn = 3``, naming
+        ``sweep.nn`` and the keys it takes).
+    """
     if sweep is None:
         return {}
     if not isinstance(sweep, dict):
@@ -160,8 +222,22 @@ def check_sweep(sweep: Any) -> Dict[str, Any]:
 
 
 def known_keys(table: str, d: Dict[str, Any], keys: Tuple[str, ...]) -> None:
-    """Refuses a file table's unknown keys (a typo), naming the first as ``table.key`` and the
-    keys the table takes."""
+    """Refuses a file table's unknown keys (a typo).
+
+    Parameters
+    ----------
+    table : str
+        The table's name, e.g. ``"sweep"``.
+    d : dict
+        The table.
+    keys : tuple of str
+        The keys it takes.
+
+    Raises
+    ------
+    ParameterError
+        An unknown key, naming the first as ``table.key`` and the keys the table takes.
+    """
     unknown = sorted(set(d) - set(keys))
     if unknown:
         raise ParameterError(
@@ -172,19 +248,53 @@ def known_keys(table: str, d: Dict[str, Any], keys: Tuple[str, ...]) -> None:
 
 
 def scenario_to_toml(scenario: Scenario, sweep: Optional[Dict[str, Any]] = None) -> str:
-    """``scenario`` as TOML with an optional ``[sweep]`` table; :func:`load_scenario` reads it
-    back equal."""
+    """``scenario`` as TOML, with an optional ``[sweep]`` table.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    sweep : dict, optional
+        The ``[sweep]`` table (the keywords of [`monte_carlo`][omnismc.monte_carlo] it gives).
+
+    Returns
+    -------
+    str
+        TOML text that [`load_scenario`][omnismc.files.load_scenario] reads back equal.
+    """
     return _core.write_toml(scenario, {"sweep": sweep} if sweep else {})
 
 
 class OutputFile:
     """A file to be written whole or not at all, checked when made (before any long work).
 
-    A regular file (or a new one) is written into a temporary file in its folder, made now,
-    and renamed over it by :meth:`write` once complete: a failed write (a full disk) leaves the
-    old file, or none. Anything else (``/dev/stdout``, a FIFO) is written directly. A failure
-    is a :class:`omnismc.ParameterError` naming ``field``. Call :meth:`discard` (or use it as a
-    context manager) when the output is not wanted after all: the temporary file goes."""
+    A regular file (or a new one) is written into a temporary file in its folder, made now, and
+    renamed over it by [`write`][omnismc.files.OutputFile.write] once complete: a failed write (a
+    full disk) leaves the old file, or none. Anything else (``/dev/stdout``, a FIFO) is written
+    directly. Call [`discard`][omnismc.files.OutputFile.discard] (or use it as a context manager)
+    when the output is not wanted after all: the temporary file goes.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write.
+    field : str
+        The argument a failure names (e.g. ``"out"``).
+
+    Raises
+    ------
+    ParameterError
+        A path that cannot be written (a folder, no permission), naming ``field``.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from omnismc.files import OutputFile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "table.csv"
+    >>> OutputFile(path, "out").write(lambda f: f.write("t,x"))
+    >>> path.read_text()
+    't,x'
+    """
 
     def __init__(self, path: Union[str, Path], field: str) -> None:
         self._tmp: Optional[str] = None  # first: __del__ discards it even when a check below raises
@@ -225,7 +335,18 @@ class OutputFile:
         )
 
     def write(self, fill: Callable[[IO[str]], None]) -> None:
-        """Writes the file with ``fill(text_file)``; on any failure nothing is left but the old file."""
+        """Writes the file with ``fill(text_file)``; on any failure nothing is left but the old file.
+
+        Parameters
+        ----------
+        fill : callable
+            ``fill(f)`` writes the text into the open text file ``f``.
+
+        Raises
+        ------
+        ParameterError
+            A write that fails (a full disk), or a second write, naming the file's ``field``.
+        """
         if self._direct:
             try:
                 with open(self._target, "w", encoding="utf-8", newline="") as f:
