@@ -1,9 +1,12 @@
 """The plant for python-control (the ``control`` extra): linearise it, compute margins, design
 an LQR baseline against the sliding-mode controllers.
 
->>> import omnismc.interop, control   # doctest: +SKIP
+>>> import numpy as np
+>>> import omnismc.interop
 >>> sys = omnismc.interop.control_system()
 >>> lin = sys.linearize([0, 0, 0, 0, 0, 0], [0, 0, 0])
+>>> np.round(np.sort(np.linalg.eigvals(lin.A).real), 3)  # the velocities' poles: a1, a3 (1/s)
+array([-7.604, -7.604, -2.051,  0.   ,  0.   ,  0.   ])
 """
 
 from __future__ import annotations
@@ -24,10 +27,41 @@ INPUTS = ("u1", "u2", "u3")
 
 
 def control_system(params: Optional[RobotParams] = None, *, name: str = "omni", disturbance: bool = False) -> Any:
-    """The world-frame plant ``β̈ = A(φ̇)β̇ + B(φ)u (+ d)`` as a ``control.NonlinearIOSystem``:
-    6 states, 3 inputs (plus ``d_x, d_y, d_phi`` with ``disturbance=True``), every state an
-    output, signals named as in :data:`STATES` and :data:`INPUTS`. ``params``: the robot
-    (Table 1 by default). The right-hand side is the Rust plant's ``Plant.derivative``."""
+    """The world-frame plant ``β̈ = A(φ̇)β̇ + B(φ)u (+ d)`` as a ``control.NonlinearIOSystem``.
+
+    Six states, three inputs (plus ``d_x, d_y, d_phi`` with ``disturbance=True``), every state an
+    output, signals named as in [`STATES`][omnismc.interop.STATES] and
+    [`INPUTS`][omnismc.interop.INPUTS]. The right-hand side is the Rust plant's
+    ``Plant.derivative``. Needs python-control (``pip install control``).
+
+    Parameters
+    ----------
+    params : RobotParams, optional
+        The robot; None: Table 1's.
+    name : str, default "omni"
+        The system's name in python-control.
+    disturbance : bool, default False
+        Adds the disturbance ``d`` (m/s², m/s², rad/s²) as three more inputs.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        The plant: states m, m, rad, m/s, m/s, rad/s; inputs the wheels' drive inputs.
+
+    Raises
+    ------
+    ParameterError
+        A name that is not a str, or a ``disturbance`` that is not a bool, naming it.
+    MissingExtraError
+        python-control is not installed.
+
+    Examples
+    --------
+    >>> import omnismc.interop
+    >>> sys = omnismc.interop.control_system(disturbance=True)
+    >>> sys.nstates, sys.ninputs, sys.noutputs
+    (6, 6, 6)
+    """
     disturbance = flag("disturbance", disturbance)
     if not isinstance(name, str):
         raise refuse("name", name, "a str (the system's name in python-control)")
