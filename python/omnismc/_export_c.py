@@ -1,5 +1,5 @@
 """A scenario's controller as C initialisers for the C API's settings structs; see
-:mod:`omnismc.export`."""
+[`omnismc.export`][omnismc.export]."""
 
 from __future__ import annotations
 
@@ -22,17 +22,46 @@ def _c_rows(rows: Sequence[Sequence[Any]], indent: str) -> str:
 def export_c(
     scenario: Scenario, path: Optional[Union[str, Path]] = None, *, source: Optional[str] = None, reference: bool = True
 ) -> str:
-    """The C header of ``scenario``'s controller for the C API (``#include "omnismc.h"``):
+    """The C header of ``scenario``'s controller for the C API (``#include "omnismc.h"``).
+
     ``static inline`` functions returning the initialised settings structs —
     ``omnismc_settings_model()`` (``OmnismcRobotParams``), ``omnismc_settings_surface()``
-    (``OmnismcSurface``), ``omnismc_settings_asmc_rbf()`` (``OmnismcAsmcRbfSettings``) or, for SMC,
-    ``OMNISMC_SETTINGS_COMPENSATION``, ``omnismc_settings_circle()`` (``OmnismcCircle``) — and
-    macros for the controller (``OMNISMC_SETTINGS_ASMC_RBF`` or ``OMNISMC_SETTINGS_SMC``), its
-    period and limits; then the simulated robot and run under ``OMNISMC_SIM_*`` and
-    ``omnismc_sim_plant()``, ``omnismc_sim_initial_state()``. Written to ``path`` when given (whole
-    or not at all); returned. ``source`` names the scenario file in the comment. ``reference=False``
-    leaves the reference out (the C API samples circles only; another reference is otherwise
-    refused)."""
+    (``OmnismcSurface``), ``omnismc_settings_asmc_rbf()`` (``OmnismcAsmcRbfSettings``) or, for
+    SMC, ``OMNISMC_SETTINGS_COMPENSATION``, ``omnismc_settings_circle()`` (``OmnismcCircle``) —
+    and macros for the controller (``OMNISMC_SETTINGS_ASMC_RBF`` or ``OMNISMC_SETTINGS_SMC``), its
+    period (s) and limits; then the simulated robot and run under ``OMNISMC_SIM_*`` and
+    ``omnismc_sim_plant()``, ``omnismc_sim_initial_state()``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose controller is exported.
+    path : str or os.PathLike, optional
+        Writes the text there too (whole or not at all).
+    source : str, optional
+        The scenario file the comment names.
+    reference : bool, default True
+        False leaves the reference out (the C API samples circles only; another reference is
+        otherwise refused).
+
+    Returns
+    -------
+    str
+        The header's text.
+
+    Raises
+    ------
+    ParameterError
+        A controller or reference the C API cannot express, an argument of the wrong type, or a
+        path that cannot be written, naming it.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> header = omnismc.export_c(omnismc.paper_scenario("asmc_rbf"))
+    >>> "#define OMNISMC_SETTINGS_ASMC_RBF 1" in header
+    True
+    """
     checked = None if path is None else _args.path("path", path)
     reference = _args.flag("reference", reference)
     if source is not None and not isinstance(source, str):
