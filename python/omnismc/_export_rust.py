@@ -1,5 +1,5 @@
-"""A scenario's controller as Rust ``const``\\ s for a ``no_std`` crate; see
-:mod:`omnismc.export`."""
+"""A scenario's controller as Rust ``const`` items for a ``no_std`` crate; see
+[`omnismc.export`][omnismc.export]."""
 
 from __future__ import annotations
 
@@ -37,16 +37,46 @@ def _r_option(v: Any) -> str:
 def export_rust(
     scenario: Scenario, path: Optional[Union[str, Path]] = None, *, source: Optional[str] = None, reference: bool = True
 ) -> str:
-    """The Rust module of ``scenario``'s controller for a ``no_std`` firmware crate that depends
-    on ``omnismc`` (``default-features = false, features = ["libm"]``): ``const``\\ s of every
-    value (``MODEL``, ``LAMBDA``, ``ETA``, ``SWITCHING``, the ASMC-RBF's nets, ``CONTROL_PERIOD``,
-    ``INPUT_LIMIT``, ``RATE_LIMIT``, the reference's), and functions generic over the scalar that
-    build them: ``model::<f32>()``, ``surface()``, ``settings()`` (ASMC-RBF), ``controller()``,
-    ``reference()`` (each value rounded to ``T`` as ``omnismc::lit`` rounds). The module ``sim``
-    holds the simulated robot and run (``PLANT``, ``DT``, ``T_END``, ``INITIAL_STATE``, the
-    software-in-the-loop fields). Written to ``path`` when given (whole or not at all); returned.
-    ``reference=False`` leaves the reference out (waypoints and sampled references need ``std``
-    and are refused otherwise)."""
+    """The Rust module of ``scenario``'s controller for a ``no_std`` firmware crate that depends on
+    ``omnismc`` (``default-features = false, features = ["libm"]``).
+
+    ``const`` items of every value (``MODEL``, ``LAMBDA``, ``ETA``, ``SWITCHING``, the ASMC-RBF's
+    nets, ``CONTROL_PERIOD``, ``INPUT_LIMIT``, ``RATE_LIMIT``, the reference's), and functions
+    generic over the scalar that build them: ``model::<f32>()``, ``surface()``, ``settings()``
+    (ASMC-RBF), ``controller()``, ``reference()`` (each value rounded to ``T`` as ``omnismc::lit``
+    rounds). The module ``sim`` holds the simulated robot and run (``PLANT``, ``DT``, ``T_END``,
+    ``INITIAL_STATE``, the software-in-the-loop fields).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose controller is exported.
+    path : str or os.PathLike, optional
+        Writes the text there too (whole or not at all).
+    source : str, optional
+        The scenario file the comment names.
+    reference : bool, default True
+        False leaves the reference out (waypoints and sampled references need ``std`` and are
+        refused otherwise).
+
+    Returns
+    -------
+    str
+        The module's text.
+
+    Raises
+    ------
+    ParameterError
+        A controller or reference the target cannot express, an argument of the wrong type, or a
+        path that cannot be written, naming it.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> module = omnismc.export_rust(omnismc.paper_scenario("smc"))
+    >>> "pub const LAMBDA" in module
+    True
+    """
     checked = None if path is None else _args.path("path", path)
     reference = _args.flag("reference", reference)
     if source is not None and not isinstance(source, str):
