@@ -1,5 +1,5 @@
-"""What both exports write, read from a scenario and checked (:class:`_Spec`), and how they
-write numbers and files; see :mod:`omnismc.export`."""
+"""What both exports write, read from a scenario and checked (`_Spec`), and how they
+write numbers and files; see [`omnismc.export`][omnismc.export]."""
 
 from __future__ import annotations
 
@@ -27,8 +27,29 @@ NOT_REPRODUCED = ("drift", "disturbance", "noise", "sensor_dropout")
 
 
 def num(v: Any) -> str:
-    """``v`` as the shortest decimal that reads back as the same double, valid C and Rust
-    (``25.0``, ``1e-05``, ``-0.6283185307179586``)."""
+    """``v`` as the shortest decimal that reads back as the same double, valid C and Rust.
+
+    Parameters
+    ----------
+    v : float
+        A finite number.
+
+    Returns
+    -------
+    str
+        Python's ``repr(float(v))``, with ``.0`` added to a whole number.
+
+    Raises
+    ------
+    ParameterError
+        ``v`` is not finite.
+
+    Examples
+    --------
+    >>> from omnismc.export import num
+    >>> num(25), num(1e-5), num(-0.6283185307179586)
+    ('25.0', '1e-05', '-0.6283185307179586')
+    """
     f = float(v)
     if not math.isfinite(f):
         raise ParameterError(f"cannot export {f!r}: not a finite number", field="", value=f, expected="a finite number")
