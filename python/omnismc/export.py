@@ -1,5 +1,6 @@
 """A scenario's controller for firmware: C initialisers for the C API's settings structs
-(:func:`export_c`) and Rust ``const``\\ s for a ``no_std`` crate (:func:`export_rust`).
+([`export_c`][omnismc.export.export_c]) and Rust ``const`` items for a ``no_std`` crate
+([`export_rust`][omnismc.export.export_rust]).
 
 What is written: the controller (SMC or ASMC-RBF with every setting resolved: ``input_scale =
 "auto"`` becomes the operating ranges the scenario's run divides by), the sliding surface, the
@@ -12,7 +13,7 @@ figure-eight), and, apart, the simulated robot and run (the true ``plant_params`
 Every value is exact: written as the shortest decimal that reads back as the same double
 (Python's ``repr(float)``), so the exported controller in ``double`` (``f64``) is the
 scenario's own, bit for bit. A scenario whose controller the target cannot express is refused
-with :class:`omnismc.ParameterError` naming what.
+with [`omnismc.ParameterError`][omnismc.errors.ParameterError] naming what.
 """
 
 from __future__ import annotations
