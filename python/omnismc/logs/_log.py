@@ -1,7 +1,8 @@
-"""The :class:`Log` type (see :mod:`omnismc.logs`): a robot's recorded run, validated when made,
-with its columns' roles and units, written as CSV by :meth:`Log.to_csv`; and the wheel speeds
-of simulated states. The readers, :func:`omnismc.logs.read_csv` and
-:func:`omnismc.logs.read_rosbag`, make one."""
+"""The [`Log`][omnismc.logs.Log] type (see [`omnismc.logs`][omnismc.logs]): a robot's recorded
+run, validated when made, with its columns' roles and units, written as CSV by
+[`Log.to_csv`][omnismc.logs.Log.to_csv]; and the wheel speeds of simulated states. The readers,
+[`read_csv`][omnismc.logs.read_csv] and [`read_rosbag`][omnismc.logs.read_rosbag], make one.
+"""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from ..errors import ParameterError
 
 Array = npt.NDArray[np.float64]
 
-#: The roles of a log's columns, in the order of :attr:`Log.columns`.
+#: The roles of a log's columns, in the order of [`Log.columns`][omnismc.logs.Log.columns].
 POSE = ("x", "y", "phi")
 INPUTS = ("u1", "u2", "u3")
 WHEELS = ("w1", "w2", "w3")
@@ -53,7 +54,7 @@ CONVERSIONS: Dict[str, Dict[str, float]] = {
 }
 
 #: The comment line that names each column's unit, as ``omnismc run --csv`` and
-#: :meth:`Log.to_csv` write it before the header: ``# units: t [s], x [m], …``.
+#: [`Log.to_csv`][omnismc.logs.Log.to_csv] write it before the header: ``# units: t [s], x [m], …``.
 UNITS_COMMENT = "# units:"
 
 #: The bound on a float encoder count's magnitude: below 2**53 every whole number is a float of
@@ -67,8 +68,9 @@ _ADOPTING = contextvars.ContextVar("omnismc_log_adopting", default=False)
 
 @contextlib.contextmanager
 def adopting() -> Iterator[None]:
-    """Within it, a :class:`Log` keeps the float64 arrays it is given rather than copy them: for
-    a reader's own arrays, which nothing else holds (a large file's log then takes its size once)."""
+    """Within it, a ``Log`` keeps the float64 arrays it is given rather than copy them: for a
+    reader's own arrays, which nothing else holds (a large file's log then takes its size once).
+    """
     token = _ADOPTING.set(True)
     try:
         yield
@@ -83,16 +85,43 @@ def _refuse(field: str, value: Any, expected: str, message: str) -> ParameterErr
 class Log:
     """A robot's recorded run, validated on construction.
 
-    ``t`` (N,) s, strictly increasing; ``pose`` (N, 3) ``[x, y, φ]`` m, m, rad (the heading may
-    be wrapped to ±π: :attr:`heading` unwraps it); ``inputs`` (N, 3) the wheel inputs in the
-    drive's units, ``inputs[i]`` held over ``[t[i], t[i+1])``; optionally ``wheel_speeds``
-    (N, 3) rad/s and ``encoder_counts`` (N, 3) integers with ``counts_per_rev``. ``columns`` names
-    each column as its source did (a CSV file's header, a bag's topic and field), so that an
-    error names what the user wrote; ``start_time`` is the absolute time of ``t = 0`` (s, e.g.
-    a bag's first stamp since the epoch), ``source`` where the log came from.
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        The samples' times, s, strictly increasing (N ≥ 2).
+    pose : array_like, shape (N, 3)
+        ``[x, y, φ]``, m, m, rad (the heading may be wrapped to ±π:
+        [`heading`][omnismc.logs.Log.heading] unwraps it).
+    inputs : array_like, shape (N, 3)
+        The wheel inputs in the drive's units, ``inputs[i]`` held over ``[t[i], t[i+1])``.
+    wheel_speeds : array_like, shape (N, 3), optional
+        The wheels' speeds, rad/s.
+    encoder_counts : array_like of int, shape (N, 3), optional
+        The wheels' encoder counts (integers), with ``counts_per_rev``.
+    counts_per_rev : int, optional
+        Encoder counts per wheel revolution (≥ 1; required with ``encoder_counts``).
+    columns : mapping of str to str, optional
+        Each column's name as its source gave it (a CSV file's header, a bag's topic and field),
+        by role (``"t"``, ``"x"`` …), so that an error names what the user wrote.
+    start_time : float, default 0.0
+        The absolute time of ``t = 0``, s (e.g. a bag's first stamp since the epoch).
+    source : str, default ""
+        Where the log came from.
 
-    Anything that is not so raises :class:`omnismc.ParameterError` naming the column and the row
-    (``field`` is e.g. ``"y[12]"``, a NaN at row 12 of the ``y`` column).
+    Raises
+    ------
+    ParameterError
+        Anything that is not so, naming the column and the row (``field`` is e.g. ``"y[12]"``, a
+        NaN at row 12 of the ``y`` column).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from omnismc.logs import Log
+    >>> t = np.linspace(0.0, 1.0, 101)
+    >>> log = Log(t, np.column_stack([0.1 * t, 0 * t, 0 * t]), np.zeros((101, 3)))
+    >>> len(log), round(log.rate, 6), log.duration
+    (101, 100.0, 1.0)
     """
 
     def __init__(
@@ -268,8 +297,25 @@ class Log:
         return len(self.t)
 
     def slice(self, start: int, stop: int) -> Log:
-        """Rows ``start`` to ``stop - 1`` as a log of its own (its time kept): whole numbers
-        with ``0 <= start``, ``start + 2 <= stop <= len(log)`` (a log has at least 2 rows)."""
+        """Rows ``start`` to ``stop - 1`` as a log of its own (its time kept).
+
+        Parameters
+        ----------
+        start : int
+            The first row (``0 <= start``).
+        stop : int
+            One past the last row (``start + 2 <= stop <= len(log)``: a log has at least 2 rows).
+
+        Returns
+        -------
+        Log
+            The rows, with this log's columns, start time and source.
+
+        Raises
+        ------
+        ParameterError
+            A bound that is not a whole number in range, naming it.
+        """
         n = len(self)
         start = whole("start", start, 0, n - 1)
         stop = whole("stop", stop, start + 2, n + 1)
@@ -290,11 +336,41 @@ class Log:
     def from_result(
         cls, result: Any, *, noise: float = 0.0, heading_noise: Optional[float] = None, seed: int = 0
     ) -> Log:
-        """A log of a simulated run (an :class:`omnismc.SimResult`): its recorded times, the true
-        pose with Gaussian noise of ``noise`` m on x and y and ``heading_noise`` rad on φ (default
-        ``noise / 0.2``: the heading of two markers 0.2 m apart), the wheel inputs in force (held
-        until the next row: record at the control period for an exact hold) and the wheel
-        speeds are not included. ``seed`` seeds the noise."""
+        """A log of a simulated run: its recorded times, the true pose with Gaussian noise and the wheel
+        inputs in force (held until the next row: record at the control period for an exact hold).
+        The wheel speeds are not included.
+
+        Parameters
+        ----------
+        result : SimResult
+            A run with its trace (``simulate(...)``, or ``simulate_batch(..., trace=True)``).
+        noise : float, default 0.0
+            The noise's standard deviation on x and y, m.
+        heading_noise : float, optional
+            The noise's standard deviation on φ, rad (default ``noise / 0.2``: the heading of two
+            markers 0.2 m apart).
+        seed : int, default 0
+            Seeds the noise.
+
+        Returns
+        -------
+        Log
+            The log, its ``source`` naming the scenario.
+
+        Raises
+        ------
+        ParameterError
+            A result without its trace, or a negative noise, naming it.
+
+        Examples
+        --------
+        >>> import omnismc
+        >>> from omnismc.logs import Log
+        >>> run = omnismc.simulate(omnismc.paper_scenario(t_end=0.5, record_every=10))
+        >>> log = Log.from_result(run, noise=1e-3, seed=1)
+        >>> len(log) == len(run.t), log.source
+        (True, 'simulated: nominal')
+        """
         if not (hasattr(result, "state") and hasattr(result, "t") and hasattr(result, "control")):
             raise _refuse(
                 "result",
@@ -321,11 +397,34 @@ class Log:
         return cls(np.array(result.t), pose, np.array(result.control), source=f"simulated: {result.scenario.name}")
 
     def to_csv(self, path: Union[str, Path]) -> None:
-        """Writes the log as CSV with :func:`read_csv`'s default columns (and ``w1..w3``,
-        ``c1..c3`` when present) after a ``# units:`` line (units in SI; as ``omnismc run --csv``
-        writes it, ``pandas.read_csv(path, comment="#")`` skips it), values in their shortest
-        round-trip text;
-        whole or not at all (see :class:`omnismc.files.OutputFile`)."""
+        """Writes the log as CSV, whole or not at all (see [`OutputFile`][omnismc.files.OutputFile]).
+
+        The columns are [`read_csv`][omnismc.logs.read_csv]'s defaults (and ``w1..w3``, ``c1..c3``
+        when present), after a ``# units:`` line (units in SI; as ``omnismc run --csv`` writes it,
+        ``pandas.read_csv(path, comment="#")`` skips it), values in their shortest round-trip text.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write.
+
+        Raises
+        ------
+        ParameterError
+            A path that cannot be written, naming ``path``.
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> import numpy as np
+        >>> from omnismc.logs import Log, read_csv
+        >>> t = np.linspace(0.0, 1.0, 11)
+        >>> log = Log(t, np.column_stack([t, 2 * t, 0 * t]), np.ones((11, 3)))
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "log.csv"
+        >>> log.to_csv(path)
+        >>> bool((read_csv(path).pose == log.pose).all())
+        True
+        """
         from ..files import OutputFile
 
         names = ["t", *POSE, *INPUTS]
@@ -359,11 +458,37 @@ class Log:
 
 
 def wheel_speeds(params: Any, state: Any) -> Array:
-    """The wheel speeds (rad/s, (N, 3)) of states ``[x, y, φ, ẋ, ẏ, φ̇]`` (N, 6) for a robot's
-    ``params`` (a :class:`omnismc.RobotParams` or its dict): ``r w = J R(φ)ᵀ β̇``, eqs (13)–(15),
-    as :meth:`omnismc.Plant.wheel_speeds` computes it, for many states at once. Another shape
-    of ``state`` (one state: ``state[None]``) or params without a positive ``wheel_distance``
-    and ``wheel_radius`` is a :class:`omnismc.ParameterError` naming them."""
+    """The wheel speeds of many states at once: ``r w = J R(φ)ᵀ β̇``, eqs (13)–(15), as
+    ``Plant.wheel_speeds`` computes it for one.
+
+    Parameters
+    ----------
+    params : RobotParams or dict
+        The robot (a [`RobotParams`][omnismc.RobotParams] or its dict), with a positive
+        ``wheel_distance`` (m) and ``wheel_radius`` (m).
+    state : array_like, shape (N, 6)
+        States ``[x, y, φ, ẋ, ẏ, φ̇]`` (m, m, rad, m/s, m/s, rad/s); one state: ``state[None]``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, 3)
+        The wheel speeds, rad/s.
+
+    Raises
+    ------
+    ParameterError
+        Another shape of ``state``, or params without a positive ``wheel_distance`` and
+        ``wheel_radius``, naming them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import omnismc
+    >>> from omnismc.logs import wheel_speeds
+    >>> state = np.array([[0.0, 0.0, 0.3, 0.1, -0.2, 0.5]])
+    >>> bool(np.allclose(wheel_speeds(omnismc.RobotParams(), state)[0], omnismc.Plant().wheel_speeds(state[0])))
+    True
+    """
     if isinstance(params, Mapping):
         p = dict(params)
     elif callable(getattr(params, "to_dict", None)):
