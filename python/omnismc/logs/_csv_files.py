@@ -1,5 +1,6 @@
-"""Logs read from CSV files (:func:`read_csv`, see :mod:`omnismc.logs`), their units converted
-to SI; :meth:`omnismc.logs.Log.to_csv` writes what this reads."""
+"""Logs read from CSV files ([`read_csv`][omnismc.logs.read_csv], see
+[`omnismc.logs`][omnismc.logs]), their units converted
+to SI; [`omnismc.logs.Log.to_csv`][omnismc.logs.Log.to_csv] writes what this reads."""
 
 from __future__ import annotations
 
@@ -67,23 +68,55 @@ def read_csv(
     delimiter: str = ",",
     counts_per_rev: Optional[int] = None,
 ) -> Log:
-    """A :class:`Log` from a CSV file (UTF-8, a byte order mark ignored) with a header line.
+    """A [`Log`][omnismc.logs.Log] from a CSV file (UTF-8, a byte order mark ignored) with a header
+    line.
 
-    ``columns`` maps a role (``t, x, y, phi, u1, u2, u3``, optionally ``w1, w2, w3`` wheel
-    speeds or ``c1, c2, c3`` encoder counts) to the file's column name; a role not given takes
-    its own name, so a file written from ``SimResult.to_pandas()`` (``df.to_csv(path)``), by
-    ``omnismc run --csv`` or by :meth:`Log.to_csv` reads as is. Lines starting with ``#`` are
-    comments; one before the header that starts ``# units:`` (``# units: t [s], x [m], …``, as
-    those two write it) gives the columns' units. A unit there, in the header itself (``x (m)``
-    or ``x [m]``), or given in ``units`` (role → unit: ``ms``, ``mm``, ``deg``, ``rpm``, …; this
-    one first) is converted to SI. Wheel speeds and counts are read when their three columns
-    are there. A cell is a number as Python writes one (``1``, ``-2.5e-3``, ``nan``), without
-    ``_`` digit separators; an empty or missing cell is NaN, refused by the log with its row.
+    Lines starting with ``#`` are comments; one before the header that starts ``# units:``
+    (``# units: t [s], x [m], …``, as ``omnismc run --csv`` and
+    [`Log.to_csv`][omnismc.logs.Log.to_csv] write it) gives the columns' units. A unit there, in
+    the header itself (``x (m)`` or ``x [m]``), or given in ``units`` (this one first) is converted
+    to SI. Wheel speeds and counts are read when their three columns are there. A cell is a number
+    as Python writes one (``1``, ``-2.5e-3``, ``nan``), without ``_`` digit separators; an empty or
+    missing cell is NaN, refused by the log with its row.
 
-    Refused (:class:`omnismc.ParameterError`) before the numbers are read: arguments of another
-    kind, a header naming a column twice, a file larger than the memory left to the process
-    (the physical memory, or ``ulimit -v``); then errors name the file's column and row (the
-    first data row is row 0) and line."""
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+    columns : mapping of str to str, optional
+        A role (``t, x, y, phi, u1, u2, u3``, optionally ``w1, w2, w3`` wheel speeds or
+        ``c1, c2, c3`` encoder counts) to the file's column name; a role not given takes its own
+        name, so a file written from ``SimResult.to_pandas()`` (``df.to_csv(path)``), by
+        ``omnismc run --csv`` or by ``Log.to_csv`` reads as is.
+    units : mapping of str to str, optional
+        A role to its unit in the file (``ms``, ``mm``, ``deg``, ``rpm``, …).
+    delimiter : str, default ","
+        The cells' separator, one character.
+    counts_per_rev : int, optional
+        Encoder counts per wheel revolution (required when the file has counts).
+
+    Returns
+    -------
+    Log
+        The log, in SI units, its ``columns`` naming the file's.
+
+    Raises
+    ------
+    ParameterError
+        Before the numbers are read: arguments of another kind, a header naming a column twice, a
+        file larger than the memory left to the process (the physical memory, or ``ulimit -v``);
+        then errors name the file's column and row (the first data row is row 0) and line.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from omnismc.logs import read_csv
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "robot.csv"
+    >>> _ = path.write_text("time (ms),x (mm),y,phi (deg),u1,u2,u3\\n0,0,0,0,1,1,1\\n10,5,0,90,1,1,1\\n")
+    >>> log = read_csv(path, columns={"t": "time"})
+    >>> log.t.tolist(), log.pose[1].round(4).tolist()
+    ([0.0, 0.01], [0.005, 0.0, 1.5708])
+    """
     p = _args.path("path", path)
     wanted = _args.name_map("columns", columns, list(UNITS), "a column name of the file (str)")
     given_units = _args.name_map("units", units, list(UNITS), "a unit (str)")

@@ -1,11 +1,11 @@
-"""The numbers of a CSV log's data lines (see :func:`omnismc.logs.read_csv`), read in blocks of
+"""The numbers of a CSV log's data lines (see [`omnismc.logs.read_csv`][omnismc.logs.read_csv]), read in blocks of
 whole lines into one array sized before the reading.
 
 A block of plain numbers (digits, signs, ``.``, ``e``, the delimiter, spaces; each line with the
 header's number of cells) is parsed at once: by pandas' C parser when pandas is installed and the
 file is large enough for its import to pay, by numpy's otherwise. Any other block (comments,
 blank lines, quotes, empty or missing cells, ``nan``, text, non-ASCII) is read line by line with
-the :mod:`csv` module, each cell checked against the grammar of a number, so that an error names
+the `csv` module, each cell checked against the grammar of a number, so that an error names
 the file's column, row and line. All three give the float Python's ``float()`` gives each cell."""
 
 from __future__ import annotations
@@ -91,9 +91,9 @@ def _pandas_numbers(block: bytes, delimiter: str, n_cells: int, lines: int, size
 
 class Cells:
     """Reads the cells ``picks`` (their indices in each line, ``names`` their columns) of the
-    data lines of ``path`` (``size`` bytes) into :attr:`out`, one C-ordered array (lines, width)
+    data lines of ``path`` (``size`` bytes) into `out`, one C-ordered array (lines, width)
     per group of ``widths`` consecutive picks, sized for ``lines`` (grown if there are more).
-    :meth:`read` returns the number of rows read."""
+    `read` returns the number of rows read."""
 
     def __init__(
         self,
@@ -178,7 +178,7 @@ class Cells:
     def _careful(self, block: bytes) -> None:
         """Line by line: comments and blank lines skipped, a short line's missing cells NaN, a
         line with more cells than the header refused (unless the extra ones are empty: a trailing
-        delimiter), each cell a number by :data:`NUMBER` or empty (NaN)."""
+        delimiter), each cell a number by `NUMBER` or empty (NaN)."""
         if not block:
             return
         try:
@@ -231,7 +231,7 @@ class Cells:
         )
 
     def _store(self, values: np.ndarray) -> None:
-        """Rows of picked cells, (n, len(picks)), after those read; :attr:`out` grown when the
+        """Rows of picked cells, (n, len(picks)), after those read; `out` grown when the
         lines counted before the reading were fewer (the file grew)."""
         n = values.shape[0]
         for k, (group, columns) in enumerate(zip(self.out, self.groups)):
