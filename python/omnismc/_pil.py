@@ -25,39 +25,63 @@ from .errors import ParameterError, SimulationError
 
 @dataclass(frozen=True)
 class PilResult:
-    """What a PIL run measured. ``instructions_per_update`` is ``{"mean", "max"}``: QEMU counts
-    instructions (``-icount``; SysTick read around each update), a lower bound on a real
-    processor's cycles (wait states, pipeline refills and FPU latencies come on top)."""
+    """What a PIL run ([`pil`][omnismc.pil]) measured.
 
-    #: ``"cortex-m4f"`` or ``"cortex-m0plus"``.
+    Attributes
+    ----------
+    target : str
+        ``"cortex-m4f"`` or ``"cortex-m0plus"``.
+    firmware : str
+        ``"rust"`` or ``"c"``.
+    controller : str
+        ``"smc"``, ``"asmc_rbf"`` or ``"asmc_rbf_normalized"``.
+    updates : int
+        Control samples exchanged.
+    sil_equal : bool
+        Whether every output (and status) equalled the host's f32 run's, bit for bit.
+    first_mismatch : int or None
+        The first sample whose output differed (None when none did).
+    steady_state_error : float
+        ``max(|e_x|, |e_y|)`` of the true plant over the metrics' steady-state window, sampled
+        each control period, m (NaN when the run ends before the window opens).
+    refused : int
+        Samples the controller refused (status 4, its output held).
+    instructions_per_update : dict of str to float
+        ``{"mean", "max"}``: QEMU counts instructions (``-icount``; SysTick read around each
+        update), a lower bound on a real processor's cycles (wait states, pipeline refills and
+        FPU latencies come on top).
+    flash_bytes : int
+        The image's code memory (vector table, code, read-only data), bytes.
+    ram_bytes : int
+        Its static RAM (.data and .bss), bytes.
+    stack_bytes : int
+        The stack's high-water mark (painted at reset), bytes.
+    elf : str
+        The image run.
+    """
+
     target: str
-    #: ``"rust"`` or ``"c"``.
     firmware: str
-    #: ``"smc"``, ``"asmc_rbf"`` or ``"asmc_rbf_normalized"``.
     controller: str
-    #: Control samples exchanged.
     updates: int
-    #: Whether every output (and status) equalled the host's f32 run's, bit for bit.
     sil_equal: bool
-    #: The first sample whose output differed (None when none did).
     first_mismatch: Optional[int]
-    #: ``max(|e_x|, |e_y|)`` of the true plant over the metrics' steady-state window, sampled
-    #: each control period, m (NaN when the run ends before the window opens).
     steady_state_error: float
-    #: Samples the controller refused (status 4, its output held).
     refused: int
     instructions_per_update: Dict[str, float]
-    #: The image's code memory (vector table, code, read-only data), bytes.
     flash_bytes: int
-    #: Its static RAM (.data and .bss), bytes.
     ram_bytes: int
-    #: The stack's high-water mark (painted at reset), bytes.
     stack_bytes: int
-    #: The image run.
     elf: str
 
     def table(self) -> str:
-        """The result as the command line prints it."""
+        """The result as the command line prints it.
+
+        Returns
+        -------
+        str
+            A line a figure.
+        """
         ins = self.instructions_per_update
         same = "yes" if self.sil_equal else f"no: the first differs at sample {self.first_mismatch}"
         return "\n".join(
@@ -144,18 +168,57 @@ def pil(
     frame_timeout: float = FRAME_TIMEOUT,
     elf: Optional[Union[str, Path]] = None,
 ) -> PilResult:
-    """Runs ``scenario`` with its controller as firmware on ``target`` (``"cortex-m4f"``:
-    QEMU's mps2-an386; ``"cortex-m0plus"``: the thumbv6m image on QEMU's mps2-an385) in QEMU,
-    against its true plant on the host, for its first ``t_end`` s (at least one control period;
-    default: all of it). ``firmware``:
-    ``"rust"`` (the crate ``firmware/``, built by cargo with ``profile`` ``"firmware"``, opt-level
-    "s", or ``"firmware-o3"``) or ``"c"`` (``firmware/c/build.sh``). Images are built into
-    ``cache`` (default ``~/.cache/omnismc/firmware``). A firmware that does not answer a frame
-    within ``frame_timeout`` s, garbage on the link, or a missing QEMU, cargo target or arm
-    toolchain raises :class:`SimulationError` saying which; Ctrl-C stops QEMU. ``elf``: an image
-    built already (by cargo in ``firmware/``, ``firmware/c/build.sh`` or a build of your own) to
-    boot instead of building one: it must speak the link protocol with the scenario's
-    controller."""
+    """Runs ``scenario`` with its controller as firmware on ``target`` in QEMU, against its true
+    plant on the host: processor in the loop.
+
+    Images are built into ``cache``; Ctrl-C stops QEMU.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to run (e.g. ``omnismc.files.load_scenario(path)[0]``).
+    target : str, default "cortex-m4f"
+        ``"cortex-m4f"`` (QEMU's mps2-an386) or ``"cortex-m0plus"`` (the thumbv6m image on QEMU's
+        mps2-an385).
+    firmware : str, default "rust"
+        ``"rust"`` (the crate ``firmware/``, built by cargo) or ``"c"`` (``firmware/c/build.sh``).
+    t_end : float, optional
+        Runs the scenario's first ``t_end`` s (at least one control period); None: all of it.
+    profile : str, default "firmware"
+        The Rust image's cargo profile: ``"firmware"`` (opt-level "s") or ``"firmware-o3"``.
+    cache : str or os.PathLike, optional
+        Where images are built (default ``~/.cache/omnismc/firmware``).
+    frame_timeout : float, default 10.0
+        Seconds the firmware has to answer a frame.
+    elf : str or os.PathLike, optional
+        An image built already (by cargo in ``firmware/``, ``firmware/c/build.sh`` or a build of
+        your own) to boot instead of building one: it must speak the link protocol with the
+        scenario's controller.
+
+    Returns
+    -------
+    PilResult
+        Whether the target's outputs equalled the host's f32 controller's, bit for bit, the
+        tracking, and the image's instructions, flash, RAM and stack.
+
+    Raises
+    ------
+    ParameterError
+        An invalid argument, naming it, before anything is built.
+    SimulationError
+        A firmware that does not answer a frame within ``frame_timeout`` s, garbage on the link, or
+        a missing QEMU, cargo target or arm toolchain, saying which.
+
+    Examples
+    --------
+    A target the package does not build for is refused before any work:
+
+    >>> import omnismc
+    >>> omnismc.pil(omnismc.paper_scenario(), target="esp32")
+    Traceback (most recent call last):
+        ...
+    omnismc.errors.ParameterError: invalid target = 'esp32': expected one of ['cortex-m4f', 'cortex-m0plus']
+    """
     if not isinstance(scenario, Scenario):
         raise _args.refuse("scenario", scenario, "an omnismc.Scenario (e.g. omnismc.files.load_scenario(path)[0])")
     target = _args.one_of("target", target, tuple(TARGETS))
