@@ -3,7 +3,7 @@
 The Rust firmware is the crate ``firmware/`` of the source tree, built by cargo for the target
 with the scenario's controller (``omnismc export rust``) into a cache folder; the C firmware is
 ``firmware/c/build.sh TARGET KIND OUT.elf SCENARIO.toml``. A missing tool (cargo, the rustup
-target, the arm toolchain) is a :class:`SimulationError` naming what to install."""
+target, the arm toolchain) is a [`SimulationError`][omnismc.errors.SimulationError] naming what to install."""
 
 from __future__ import annotations
 
