@@ -1,8 +1,8 @@
 """Processor in the loop: QEMU booted on a firmware image, and the link protocol spoken over its
-UART0 (docs/firmware.md, "The link"). The host listens on a Unix socket that QEMU's UART
-connects to; every read has a deadline, so a firmware that stops answering or sends what the
-protocol does not is a :class:`SimulationError` saying so, never a hang; QEMU is killed on any
-way out (an error, Ctrl-C)."""
+UART0 (docs/firmware.md, "The link"). The host listens on a Unix socket that QEMU's UART connects
+to; every read has a deadline, so a firmware that stops answering or sends what the protocol does
+not is a [`SimulationError`][omnismc.errors.SimulationError] saying so, never a hang; QEMU is killed
+on any way out (an error, Ctrl-C)."""
 
 from __future__ import annotations
 
