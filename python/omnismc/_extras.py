@@ -6,11 +6,11 @@ install when it is missing.
 >>> require("plot", "xyz")
 Traceback (most recent call last):
 ...
-omnismc._extras.MissingExtraError: xyz is not installed; it comes with omnismc's plot extra: pip install 'omnismc[plot]'
+omnismc._extras.MissingExtraError: xyz is not installed; it comes with omnismc's plot extra...
 
-Every optional import of the package goes through :func:`require` (or :func:`optional` for what
+Every optional import of the package goes through `require` (or `optional` for what
 can be done without, such as a progress bar), so that the message, the extra and the pip command
-are the same everywhere. The extras are those of ``pyproject.toml`` (:data:`EXTRAS`).
+are the same everywhere. The extras are those of ``pyproject.toml`` (`EXTRAS`).
 """
 
 from __future__ import annotations
@@ -38,9 +38,24 @@ EXTRAS: Dict[str, str] = {
 
 
 class MissingExtraError(ImportError):
-    """An optional dependency is not installed. ``extra`` names the extra that brings it,
-    ``command`` the pip command that installs it; ``name`` (as for any ``ImportError``) is the
-    missing module."""
+    """An optional dependency is not installed (an ``ImportError``).
+
+    Parameters
+    ----------
+    module : str
+        The missing module (``name``, as for any ``ImportError``).
+    extra : str
+        The extra that brings it (``extra``).
+    feature : str, optional
+        What needs it, e.g. ``"SimResult.to_pandas()"``.
+
+    Attributes
+    ----------
+    extra : str
+        The extra that brings the module.
+    command : str
+        The pip command that installs it.
+    """
 
     def __init__(self, module: str, extra: str, feature: Optional[str] = None) -> None:
         self.extra = extra
@@ -55,7 +70,7 @@ def command(extra: str) -> str:
 
 
 def require(extra: str, module: str, feature: Optional[str] = None) -> ModuleType:
-    """``module`` imported, or :class:`MissingExtraError` (an ``ImportError``) naming ``extra``
+    """``module`` imported, or `MissingExtraError` (an ``ImportError``) naming ``extra``
     and the pip command that installs it; ``feature`` names what needs it (e.g.
     ``"SimResult.to_pandas()"``). The top-level package is imported first, so that a missing
     one is found even when its submodules were imported before."""
@@ -79,7 +94,7 @@ class ExtraWarning(UserWarning):
 
 def optional(extra: str, module: str, feature: str) -> Optional[ModuleType]:
     """``module`` imported, or None when it is missing: ``feature`` is then done without, and an
-    :class:`ExtraWarning` says once which extra brings it (e.g. a progress bar without tqdm)."""
+    `ExtraWarning` says once which extra brings it (e.g. a progress bar without tqdm)."""
     try:
         return require(extra, module)
     except MissingExtraError as e:
