@@ -1,5 +1,6 @@
-"""The exceptions omnismc raises. Every one is an :class:`OmnismcError`; the extension creates
-them (``src/py/errors.rs``), Python code only re-raises them."""
+"""The exceptions omnismc raises. Every one is an [`OmnismcError`][omnismc.errors.OmnismcError];
+the extension creates them (``src/py/errors.rs``), Python code only re-raises them.
+"""
 
 from __future__ import annotations
 
@@ -14,12 +15,33 @@ class OmnismcError(Exception):
 
 
 class ParameterError(OmnismcError, ValueError):
-    """A setting or an input failed validation.
+    """A setting or an input failed validation (also a ``ValueError``).
 
-    Attributes: ``field`` (the API's path of the field, e.g. ``"surface.eta[1]"`` or
-    ``"reference.circle.radius"``; empty for the input as a whole), ``value`` (what it held,
-    None when there was nothing, e.g. a missing field or an unknown key) and ``expected``
-    (what it should have been; for an unknown key, the valid ones).
+    Parameters
+    ----------
+    message : str
+        What was wrong, in the user's words.
+    field : str, default ""
+        The API's path of the field, e.g. ``"surface.eta[1]"`` or ``"reference.circle.radius"``;
+        empty for the input as a whole.
+    value : object, optional
+        What it held (None when there was nothing, e.g. a missing field or an unknown key).
+    expected : str, default ""
+        What it should have been; for an unknown key, the valid ones.
+
+    Attributes
+    ----------
+    field, value, expected
+        As given.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> try:
+    ...     omnismc.paper_scenario(surface={"eta": [30, -1, 30]})
+    ... except omnismc.ParameterError as e:
+    ...     print(e.field, e.value)
+    surface.eta[1] -1.0
     """
 
     def __init__(self, message: str, *, field: str = "", value: Any = None, expected: str = "") -> None:
@@ -34,12 +56,34 @@ class SimulationError(OmnismcError, RuntimeError):
 
 
 class DivergenceError(SimulationError):
-    """The closed loop left the finite region or the state bound.
+    """The closed loop left the finite region or the state bound (a
+    [`SimulationError`][omnismc.errors.SimulationError]).
 
-    Attributes: ``time`` (s) and ``step`` of the bad state, ``state`` (the state that failed),
-    ``component`` (the name of the first component that tripped: ``x``, ``y``, ``phi``,
-    ``xdot``, ``ydot`` or ``phidot``), ``bound`` (the scenario's ``state_bound``) and
-    ``result`` (the :class:`omnismc.SimResult` up to the last good step).
+    Parameters
+    ----------
+    message : str
+        What diverged, when.
+    time : float, optional
+        The time of the bad state, s.
+    step : int, optional
+        Its integration step.
+    state : sequence of float, optional
+        The state that failed, ``[x, y, φ, ẋ, ẏ, φ̇]``.
+    component : str, default ""
+        The first component that tripped: ``x``, ``y``, ``phi``, ``xdot``, ``ydot`` or ``phidot``.
+    bound : float, optional
+        The scenario's ``state_bound``.
+    result : SimResult, optional
+        The run up to the last good step.
+
+    Attributes
+    ----------
+    time, step, state, component, bound, result
+        As given.
+    index : int or None
+        In a batch ([`simulate_batch`][omnismc.simulate_batch]): the scenario that diverged.
+    results : list of SimResult or None
+        In a batch: every run of it (the others complete).
     """
 
     def __init__(
@@ -65,9 +109,20 @@ class DivergenceError(SimulationError):
 
 
 class SweepError(OmnismcError):
-    """A Monte Carlo sweep stopped on a failed task. ``partial`` is the
-    :class:`omnismc.MonteCarloResult` of every run that finished (the others NaN, marked in its
-    ``completed``); the cause is chained (``__cause__``)."""
+    """A Monte Carlo sweep stopped on a failed task; the cause is chained (``__cause__``).
+
+    Parameters
+    ----------
+    message : str
+        Which task failed, and why.
+    partial : MonteCarloResult, optional
+        Every run that finished (the others NaN, marked in its ``completed``).
+
+    Attributes
+    ----------
+    partial : MonteCarloResult or None
+        As given.
+    """
 
     def __init__(self, message: str, *, partial: Any = None) -> None:
         super().__init__(message)
@@ -79,7 +134,7 @@ class FeasibilityWarning(UserWarning):
 
 
 class BoundWarning(UserWarning):
-    """A tuned value sits on a bound of its search range (:func:`omnismc.tune`): the best value
+    """A tuned value sits on a bound of its search range ([`omnismc.tune`][omnismc.tune]): the best value
     may lie beyond it."""
 
 
@@ -90,20 +145,26 @@ class ShortRunWarning(UserWarning):
 
 class DroppedMessagesWarning(UserWarning):
     """Messages of a ROS 2 bag's topic were left out of the log read from it
-    (:func:`omnismc.logs.read_rosbag`): the warning counts them and says why (inputs outside the
+    ([`omnismc.logs.read_rosbag`][omnismc.logs.read_rosbag]): the warning counts them and says why (inputs outside the
     span of the poses or of the wheel speeds, wheel speeds that some messages lack)."""
 
 
 class FitWarning(UserWarning):
-    """The identified model does not explain its log (:func:`omnismc.identify`): the residuals are
+    """The identified model does not explain its log ([`omnismc.identify`][omnismc.identify]): the residuals are
     larger than the log's noise or not white, the log holds no noise, or a known value disagrees
     with the log. The intervals then may exclude the truth; ``strict=True`` refuses such a fit."""
 
 
 def user_stacklevel() -> int:
-    """The ``stacklevel`` that makes a ``warnings.warn`` called by this function's caller name
-    the innermost frame outside the ``omnismc`` package: the user's line, however deep in the
-    package the warning is raised."""
+    """The ``stacklevel`` that makes a ``warnings.warn`` called by this function's caller name the
+    innermost frame outside the ``omnismc`` package: the user's line, however deep in the package
+    the warning is raised.
+
+    Returns
+    -------
+    int
+        The ``stacklevel`` to pass.
+    """
     import sys
 
     frame = sys._getframe(1)  # the caller, which calls warnings.warn (stacklevel 1)
