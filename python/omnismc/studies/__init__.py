@@ -1,7 +1,7 @@
-"""Studies built on the library: the paper's claims (:mod:`.paper`) and robustness beyond the
-paper (:mod:`.robustness`), software in the loop (:mod:`.firmware`). Each runs through the public
+"""Studies built on the library: the paper's claims (`.paper`) and robustness beyond the
+paper (`.robustness`), software in the loop ([`.firmware`][omnismc.studies.firmware]). Each runs through the public
 API and draws its figures beside it, with the package's figure helpers (``omnismc._figure``);
-:mod:`omnismc.plotting` gathers them with every other figure."""
+[`omnismc.plotting`][omnismc.plotting] gathers them with every other figure."""
 
 from .firmware import FirmwareReport, firmware_study
 from .paper import PaperReport, validate_paper

@@ -32,8 +32,18 @@ BOUNDS = (1e-3, 1e-2)
 
 @dataclass
 class Sweep:
-    """One swept field: its values and, per controller, the steady-state position (m) and
-    heading (rad) errors at each."""
+    """One swept field of [`firmware_study`][omnismc.studies.firmware_study].
+
+    Attributes
+    ----------
+    field : str
+        The scenario field swept (``compute_delay``, ``encoder_resolution``,
+        ``encoder_bandwidth``).
+    values : list
+        Its values, in the field's unit.
+    position, heading : dict of str to numpy.ndarray
+        Per controller, the steady-state position (m) and heading (rad) errors at each value.
+    """
 
     field: str
     values: List[Any]
@@ -43,14 +53,32 @@ class Sweep:
 
 @dataclass
 class FirmwareReport(ClaimsReport):
-    """The sweeps, the firmware operating point per controller (ideal 1 kHz loop beside it,
-    and with PWM quantisation and 1 % lost samples added), the checked claims and ``passed``."""
+    """What [`firmware_study`][omnismc.studies.firmware_study] found; ``str()`` is its table.
+
+    Attributes
+    ----------
+    sweeps : list of Sweep
+        The swept fields.
+    point : dict
+        Per controller, the steady-state position (m) and heading (rad) errors at the firmware
+        operating point (``"firmware"``), the ideal 1 kHz loop beside it (``"ideal"``), and with
+        PWM quantisation and 1 % lost samples added (``"harsh"``).
+    claims : list of (str, bool)
+        The checked claims, each with whether it holds; ``passed``: all of them.
+    """
 
     sweeps: List[Sweep]
     point: Dict[str, Dict[str, Tuple[float, float]]]
     claims: List[Tuple[str, bool]] = field(default_factory=list)
 
     def table(self) -> str:
+        """The report as text: the operating point per controller, the sweeps, then the claims.
+
+        Returns
+        -------
+        str
+            The table.
+        """
         rows = [
             "Firmware operating point: 1 kHz control, 1 ms delay, 4096 counts/rev, wrapped yaw "
             "(steady-state position m / heading rad)\n",
@@ -87,10 +115,39 @@ def _errors(scenarios: Sequence[Any], threads: Optional[int]) -> List[Tuple[floa
 def firmware_study(
     t_end: float = 5.0, controllers: Sequence[str] = CONTROLLERS, threads: Optional[int] = None
 ) -> FirmwareReport:
-    """Runs the paper's circle for each controller preset at the firmware operating point
-    [`FIRMWARE`][omnismc.studies.firmware.FIRMWARE], and sweeps the computation delay, the encoder
-    resolution and the encoder observer's bandwidth around it (``t_end`` s each; steady state from 2
-    s)."""
+    """The controllers at the firmware operating point and around it.
+
+    Runs the paper's circle for each controller preset at the firmware operating point
+    [`FIRMWARE`][omnismc.studies.firmware.FIRMWARE], and sweeps the computation delay, the
+    encoder resolution and the encoder observer's bandwidth around it (steady state from 2 s).
+
+    Parameters
+    ----------
+    t_end : float, default 5.0
+        Each run's length, s.
+    controllers : sequence of str
+        The presets (default: SMC, the normalised ASMC-RBF, the paper's ASMC-RBF, SMC without a
+        model).
+    threads : int, optional
+        The batches' threads; None: one per core.
+
+    Returns
+    -------
+    FirmwareReport
+        The sweeps, the operating point and the claims.
+
+    Raises
+    ------
+    ParameterError
+        An unknown preset, naming it.
+
+    Examples
+    --------
+    >>> from omnismc.studies import firmware_study
+    >>> report = firmware_study(t_end=2.2, controllers=("smc",))
+    >>> [s.field for s in report.sweeps], list(report.point)
+    (['compute_delay', 'encoder_resolution', 'encoder_bandwidth'], ['smc'])
+    """
     sweeps = []
     for name, values in (
         ("compute_delay", list(DELAYS)),
@@ -143,8 +200,35 @@ def firmware_study(
 
 
 def plot_firmware(report: FirmwareReport, *, ax: Any = None, fig: Any = None) -> Any:
-    """Steady-state error against each swept software-in-the-loop field, one line per
-    controller, the bound of the firmware operating point dashed."""
+    """Steady-state error against each swept software-in-the-loop field, one line per controller, the
+    bound of the firmware operating point dashed.
+
+    Parameters
+    ----------
+    report : FirmwareReport
+        The study to draw.
+    ax : matplotlib.axes.Axes, optional
+        Draws in the area of this Axes; None: a new figure.
+    fig : matplotlib.figure.Figure or SubFigure, optional
+        Draws in this figure instead.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    MissingExtraError
+        matplotlib is not installed.
+
+    Examples
+    --------
+    >>> from omnismc.studies import firmware_study
+    >>> from omnismc.plotting import plot_firmware
+    >>> len(plot_firmware(firmware_study(t_end=2.2, controllers=("smc",))).axes)
+    3
+    """
     figure, area = _area(ax, fig, (12.0, 4.6), "plot_firmware")
     axes = np.atleast_1d(area.subplots(1, max(len(report.sweeps), 1), sharey=True))
     titles = {
@@ -178,7 +262,30 @@ def plot_firmware(report: FirmwareReport, *, ax: Any = None, fig: Any = None) ->
 
 
 def write_firmware_figure(report: FirmwareReport, out: Path, fmt: str = "png") -> List[Path]:
-    """The software-in-the-loop figure ([`plot_firmware`][omnismc.studies.firmware.plot_firmware]), as ``fmt``."""
+    """The software-in-the-loop figure ([`plot_firmware`][omnismc.plotting.plot_firmware]), written as
+    ``fmt``.
+
+    Parameters
+    ----------
+    report : FirmwareReport
+        The study to draw.
+    out : os.PathLike
+        The folder the files go into (made when missing).
+    fmt : str, default "png"
+        The files' format (a matplotlib one: ``"png"``, ``"pdf"``, ``"svg"`` …).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    ParameterError
+        A format matplotlib does not write, or a folder that cannot be made, naming it.
+    MissingExtraError
+        matplotlib is not installed.
+    """
     out = _out_dir(out, fmt)
     _matplotlib("write_firmware_figure")
     out.mkdir(parents=True, exist_ok=True)

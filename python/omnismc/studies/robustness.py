@@ -36,14 +36,31 @@ MC_CONTROLLERS = ["smc", "asmc_rbf", "asmc_rbf_normalized"]
 
 @dataclass
 class RobustnessReport(ClaimsReport):
-    """Mismatch runs per controller, Monte Carlo sweeps per controller (common random plants),
-    the checked claims, and ``passed``."""
+    """What [`robustness_study`][omnismc.robustness_study] found; ``str()`` is its table.
+
+    Attributes
+    ----------
+    mismatch : dict of str to SimResult
+        The mismatch run (true plant mass ×1.3, wheel friction ×2, body inertia ×1.2; the
+        controllers keep Table 1) per controller.
+    monte_carlo : dict of str to MonteCarloResult
+        The Monte Carlo sweep per controller (common random plants).
+    claims : list of (str, bool)
+        The checked claims, each with whether it holds; ``passed``: all of them.
+    """
 
     mismatch: Dict[str, SimResult]
     monte_carlo: Dict[str, MonteCarloResult]
     claims: List[Tuple[str, bool]] = field(default_factory=list)
 
     def table(self) -> str:
+        """The report as text: a row per controller, then the claims.
+
+        Returns
+        -------
+        str
+            The table.
+        """
         lines = [
             "Model mismatch: true plant mass x1.3, wheel friction x2, body inertia x1.2; controllers keep Table 1\n",
             f"{'controller':<22} {'steady-state error m':>21} {'settling s':>11} {'control energy':>15}",
@@ -72,11 +89,44 @@ class RobustnessReport(ClaimsReport):
 def robustness_study(
     n: int = 200, seed: int = 0, t_end: float = 5.0, spread: float = 0.3, executor: Any = None, progress: bool = True
 ) -> RobustnessReport:
-    """Runs the mismatch scenario for every controller and a Monte Carlo of ``n`` plants with
-    mass, wheel friction and body inertia spread by ±``spread`` for SMC, the paper's ASMC-RBF
-    and the normalised ASMC-RBF (the same plants for each: common random numbers). ``n`` is a
-    whole number >= 0 (0: no Monte Carlo), ``seed`` one in [0, 2**63); both checked before
-    any run."""
+    """Runs the mismatch scenario for every controller and a Monte Carlo of plants around it.
+
+    The controllers are SMC, SMC without a model, the paper's ASMC-RBF and the normalised
+    ASMC-RBF; the Monte Carlo spreads mass, wheel friction and body inertia by ±``spread``, the
+    same plants for each controller (common random numbers).
+
+    Parameters
+    ----------
+    n : int, default 200
+        Plants of the Monte Carlo, a whole number >= 0 (0: no Monte Carlo).
+    seed : int, default 0
+        Seeds the draws, a whole number in [0, 2**63).
+    t_end : float, default 5.0
+        Each run's length, s.
+    spread : float, default 0.3
+        The parameters' relative spread.
+    executor : concurrent.futures.Executor, optional
+        Runs the sweeps' chunks (as for [`monte_carlo`][omnismc.monte_carlo]).
+    progress : bool, default True
+        Shows the sweeps' progress bars.
+
+    Returns
+    -------
+    RobustnessReport
+        The runs, the sweeps and the claims checked on them.
+
+    Raises
+    ------
+    ParameterError
+        An invalid ``n``, ``seed``, ``t_end`` or ``progress``, naming it, before any run.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> report = omnismc.robustness_study(n=0, t_end=2.5, progress=False)
+    >>> sorted(report.mismatch), report.monte_carlo
+    (['asmc_rbf', 'asmc_rbf_normalized', 'smc', 'smc_no_model'], {})
+    """
     n = _whole("n", n, 0)
     seed = _whole("seed", seed, 0, SEED_END)
     progress, t_end = _flag("progress", progress), _positive("t_end", t_end)
@@ -118,8 +168,29 @@ def robustness_study(
 
 
 def switching_study(t_end: float = 5.0, widths: Tuple[float, ...] = (0.005, 0.02, 0.1)) -> List[Dict[str, Any]]:
-    """Sign, saturation and tanh switching for the normalised ASMC-RBF: chattering index against
-    tracking error. Returns one row per (switching, width)."""
+    """Sign, saturation and tanh switching for SMC and the normalised ASMC-RBF: chattering index
+    against tracking error.
+
+    Parameters
+    ----------
+    t_end : float, default 5.0
+        Each run's length, s.
+    widths : tuple of float, default (0.005, 0.02, 0.1)
+        The boundary layers' widths of saturation and tanh (m/s: the sliding variable's unit).
+
+    Returns
+    -------
+    list of dict
+        One row per (controller, switching, width): ``controller``, ``switching``, ``width``,
+        ``chattering`` (1/s), ``steady_state_error`` (m), ``rmse_x`` (m), ``control_energy``.
+
+    Examples
+    --------
+    >>> from omnismc.studies import switching_study
+    >>> rows = switching_study(t_end=2.2, widths=(0.02,))
+    >>> [(r["controller"], r["switching"]) for r in rows][:3]
+    [('smc', 'sign'), ('asmc_rbf_normalized', 'sign'), ('smc', 'saturation')]
+    """
     rows: List[Dict[str, Any]] = []
     sweeps: List[Tuple[str, Optional[float]]] = [("sign", None)] + [
         (k, w) for k in ("saturation", "tanh") for w in widths
@@ -143,6 +214,18 @@ def switching_study(t_end: float = 5.0, widths: Tuple[float, ...] = (0.005, 0.02
 
 
 def switching_table(rows: List[Dict[str, Any]]) -> str:
+    """The rows of [`switching_study`][omnismc.studies.switching_study] as a text table.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The study's rows.
+
+    Returns
+    -------
+    str
+        A line a row, with a header.
+    """
     lines = [
         f"{'controller':<22} {'switching':<11} {'width m/s':>9} {'chattering /s':>14} "
         f"{'ss error m':>11} {'ss RMSE x m':>12}"
@@ -160,7 +243,33 @@ def switching_table(rows: List[Dict[str, Any]]) -> str:
 
 
 def plot_mismatch(report: RobustnessReport, *, ax: Any = None) -> Any:
-    """The mismatch runs' position error ``max(|e_x|, |e_y|)`` over time, log scale."""
+    """The mismatch runs' position error ``max(|e_x|, |e_y|)`` (m) over time, log scale.
+
+    Parameters
+    ----------
+    report : RobustnessReport
+        The study to draw.
+    ax : matplotlib.axes.Axes, optional
+        Draws in this Axes; None: a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    MissingExtraError
+        matplotlib is not installed.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import plot_mismatch
+    >>> figure = plot_mismatch(omnismc.robustness_study(n=0, t_end=2.5, progress=False))
+    >>> len(figure.axes)
+    1
+    """
     figure, a = _one_axes(ax, (9.0, 4.5), "plot_mismatch")
     for c, r in report.mismatch.items():
         style = STYLES.get(c, {})
@@ -188,7 +297,27 @@ def plot_mismatch(report: RobustnessReport, *, ax: Any = None) -> Any:
 
 
 def plot_monte_carlo(report: RobustnessReport, *, ax: Any = None, fig: Any = None) -> Any:
-    """The Monte Carlo distributions per controller: steady-state error (m) and control energy."""
+    """The Monte Carlo distributions per controller: steady-state error (m) and control energy.
+
+    Parameters
+    ----------
+    report : RobustnessReport
+        The study to draw (with a Monte Carlo: ``n`` > 0).
+    ax : matplotlib.axes.Axes, optional
+        Draws in the area of this Axes; None: a new figure.
+    fig : matplotlib.figure.Figure or SubFigure, optional
+        Draws in this figure instead.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    MissingExtraError
+        matplotlib is not installed.
+    """
     figure, area = _area(ax, fig, (10.0, 4.5), "plot_monte_carlo")
     axes = area.subplots(1, 2)
     names = list(report.monte_carlo)
@@ -209,7 +338,29 @@ def plot_monte_carlo(report: RobustnessReport, *, ax: Any = None, fig: Any = Non
 
 
 def write_robustness_figures(report: RobustnessReport, out: Path, fmt: str = "png") -> List[Path]:
-    """Mismatch error traces and the Monte Carlo distributions, as ``fmt``."""
+    """The mismatch error traces and the Monte Carlo distributions, written as ``fmt``.
+
+    Parameters
+    ----------
+    report : RobustnessReport
+        The study to draw.
+    out : os.PathLike
+        The folder the files go into (made when missing).
+    fmt : str, default "png"
+        The files' format (a matplotlib one: ``"png"``, ``"pdf"``, ``"svg"`` …).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    ParameterError
+        A format matplotlib does not write, or a folder that cannot be made, naming it.
+    MissingExtraError
+        matplotlib is not installed.
+    """
     out = _out_dir(out, fmt)
     _matplotlib("write_robustness_figures")
     out.mkdir(parents=True, exist_ok=True)
