@@ -2,7 +2,7 @@
 
 Every mistake (a bad argument, an unreadable or invalid file, an output that cannot be
 written) is one ``error:`` line on stderr and exit code 2, found before any long work. The
-subcommands live in :mod:`omnismc._cli`, one module a group (its docstring says how to add one)."""
+subcommands live in `omnismc._cli`, one module a group (its docstring says how to add one)."""
 
 from __future__ import annotations
 

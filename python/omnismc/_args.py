@@ -1,5 +1,5 @@
-"""The one argument checker of the Python layer: each rule refuses with a :class:`ParameterError`
-naming the argument, what it held and what it takes, before any work. The Rust core checks the
+"""The one argument checker of the Python layer: each rule refuses with a ``ParameterError`` naming
+the argument, what it held and what it takes, before any work. The Rust core checks the
 scenario's own fields; these rules are for the keywords of the Python functions (paths, counts,
 rates, sizes)."""
 
@@ -256,7 +256,7 @@ def real_array(name: str, v: Any, shape: Tuple[Optional[int], ...]) -> Any:
 
 
 def output_file(name: str, v: Any, suffixes: Tuple[str, ...] = ()) -> Path:
-    """A file to write: a :func:`path` that is not a directory, in a folder that exists and can
+    """A file to write: a `path` that is not a directory, in a folder that exists and can
     be written, ending in one of ``suffixes`` (any case; empty: any name). Checked before the
     work that fills it (an animation drawn for seconds, then not saved)."""
     p = path(name, v)
@@ -274,7 +274,7 @@ def output_file(name: str, v: Any, suffixes: Tuple[str, ...] = ()) -> Path:
 
 
 def directory(name: str, v: Any) -> Path:
-    """A folder to write into: a :func:`path` that is a directory or does not exist yet (it is
+    """A folder to write into: a `path` that is a directory or does not exist yet (it is
     made), not an existing file."""
     p = path(name, v)
     if p.exists() and not p.is_dir():
@@ -357,7 +357,7 @@ POSE_VIEWS = 10.0
 def pose(name: str, v: Any, view: Optional[Tuple[float, float, float, float]] = None) -> Tuple[float, float, float]:
     """A pose ``[x, y, φ]`` (m, m, rad): three finite numbers (more entries, e.g. a whole state,
     are ignored). With ``view`` (``(xmin, xmax, ymin, ymax)``, m), its position within
-    :data:`POSE_VIEWS` times the view's size of the view's centre."""
+    `POSE_VIEWS` times the view's size of the view's centre."""
     try:
         head = list(v[:3])
         x, y, phi = (float(c) for c in head)

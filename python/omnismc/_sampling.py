@@ -1,6 +1,6 @@
-"""What Monte Carlo sweeps (:mod:`omnismc.montecarlo`) and tunings (:mod:`omnismc.tuning`) share:
+"""What Monte Carlo sweeps (`omnismc.montecarlo`) and tunings (`omnismc.tuning`) share:
 the seeded draws of perturbed plants and the
-memory a sweep may keep (the argument rules are :mod:`omnismc._args`)."""
+memory a sweep may keep (the argument rules are `omnismc._args`)."""
 
 from __future__ import annotations
 
@@ -101,7 +101,7 @@ def _build(base: Scenario, over: Dict[str, Any], j: int, perturb: Dict[str, Any]
 def _valid_draws(
     base: Scenario, draw: Callable[[int], Dict[str, Any]], n: int, perturb: Dict[str, Any]
 ) -> List[Dict[str, Any]]:
-    """The draws of runs 0…n−1, each checked on ``base`` (see :func:`_build`)."""
+    """The draws of runs 0…n−1, each checked on ``base`` (see `_build`)."""
     out = []
     for j in range(n):
         over = draw(j)

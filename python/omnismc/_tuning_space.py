@@ -1,4 +1,4 @@
-"""The tuned fields of :func:`omnismc.tune`: their paths in a scenario's dict, sizes and bounds,
+"""The tuned fields of [`omnismc.tune`][omnismc.tune]: their paths in a scenario's dict, sizes and bounds,
 and candidates written into scenarios."""
 
 from __future__ import annotations
@@ -244,12 +244,38 @@ class _Space:
 
 
 def gain_space(scenario: Scenario, spread: float = 4.0) -> Dict[str, List[Bounds]]:
-    """A search space for :func:`omnismc.tune` over ``scenario``'s controller gains: each of
-    ``scenario.gain_paths`` (``surface.lambda`` and ``surface.eta`` for SMC and ASMC-RBF, with the
-    ASMC-RBF's learning rate; for the sliding-mode family its parts' gains, e.g.
-    ``controller.sliding_mode.surface.integral.k_i``) per axis, from its value / ``spread`` to
-    its value × ``spread`` (``spread`` > 1). A gain that is 0 on an axis (an adaptive gain's
-    ``decay`` of 0) is left out: it has no scale."""
+    """A search space for [`tune`][omnismc.tune] over ``scenario``'s controller gains.
+
+    Each of ``scenario.gain_paths`` (``surface.lambda`` and ``surface.eta`` for SMC and ASMC-RBF,
+    with the ASMC-RBF's learning rate; for the sliding-mode family its parts' gains, e.g.
+    ``controller.sliding_mode.surface.integral.k_i``) per axis, from its value / ``spread`` to its
+    value × ``spread``. A gain that is 0 on an axis (an adaptive gain's ``decay`` of 0) is left
+    out: it has no scale.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose gains span the space.
+    spread : float, default 4.0
+        The factor each bound is from the gain (> 1).
+
+    Returns
+    -------
+    dict of str to list of (float, float)
+        A field path to its bounds per axis, as ``tune``'s ``space`` takes it.
+
+    Raises
+    ------
+    ParameterError
+        ``scenario`` is not a [`Scenario`][omnismc.Scenario], or ``spread`` is not above 1.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.tuning import gain_space
+    >>> gain_space(omnismc.paper_scenario("smc"), 2.0)["surface.lambda"]
+    [(12.5, 50.0), (12.5, 50.0), (29.0, 116.0)]
+    """
     from ._args import real
 
     if not isinstance(scenario, Scenario):

@@ -244,10 +244,10 @@ class ScenarioDict(TypedDict, total=False):
       Default 1e-4.
     - ``initial_state``: ``[x, y, φ, ẋ, ẏ, φ̇]`` (m, m, rad, m/s, m/s, rad/s), or None: at rest
       on the reference's start pose (default).
-    - ``params``: the robot the controller believes in (:class:`RobotParamsDict`). Table 1.
+    - ``params``: the robot the controller believes in ([`RobotParamsDict`][omnismc.types.RobotParamsDict]). Table 1.
     - ``plant_params``: the true plant at t = 0. Table 1.
     - ``drift``: the true plant's parameters drifting to ``target`` over ``[start, start +
-      duration]`` s (:class:`DriftDict`), or None (default).
+      duration]`` s ([`DriftDict`][omnismc.types.DriftDict]), or None (default).
     - ``disturbance``: ``{"sinusoid": {offset, amplitude, frequency, phase}}`` on the
       accelerations (m/s², rad/s²; Hz; rad), or None (default).
     - ``noise``: ``{power (m²·s), sample_time (s)}`` band-limited white noise on the measured
@@ -256,9 +256,9 @@ class ScenarioDict(TypedDict, total=False):
     - ``surface``: ``lambda`` (1/s), ``eta`` (m/s², rad/s²), ``switching`` (``"sign"``,
       ``{"saturation": w}``, ``{"tanh": w}``, w in m/s). Table 2.
     - ``controller``: a preset name or ``{"smc": {...}}`` / ``{"asmc_rbf": {...}}``
-      (:class:`ControllerDict`). The paper's ASMC-RBF.
+      ([`ControllerDict`][omnismc.types.ControllerDict]). The paper's ASMC-RBF.
     - ``reference``: ``{"circle" | "line" | "figure_eight" | "waypoints" | "samples": {...}}``
-      (:class:`ReferenceDict`). The paper's circle (31).
+      ([`ReferenceDict`][omnismc.types.ReferenceDict]). The paper's circle (31).
     - ``metrics``: ``steady_state_from`` (s, default 2), ``settling_band`` (m, default 0.006).
     - ``record_every``: trace decimation (≥ 1). Default 10.
     - ``state_bound``: divergence bound on every state component, SI units. Default 1e6.

@@ -39,7 +39,7 @@ no_std crate; every value its shortest round-trip decimal.""",
 
 
 def add(command: Command) -> None:
-    """The subcommands export, made with ``command`` (see :mod:`omnismc._cli`)."""
+    """The subcommands export, made with ``command`` (see `omnismc._cli`)."""
     ex = command("export", "a scenario file's controller as C initialisers or Rust consts for firmware")
     ex.add_argument(
         "language", choices=("c", "rust"), help="c: for the C API's settings structs; rust: for a no_std crate"

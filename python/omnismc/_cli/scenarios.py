@@ -187,7 +187,7 @@ columns of MonteCarloResult.to_pandas(), its first line the units.""",
 
 
 def add(command: Command) -> None:
-    """The subcommands run and sweep, made with ``command`` (see :mod:`omnismc._cli`)."""
+    """The subcommands run and sweep, made with ``command`` (see `omnismc._cli`)."""
     run = command("run", "simulate a scenario file (TOML) and report its metrics")
     run.add_argument(
         "file",

@@ -71,7 +71,7 @@ EPILOGS = {
 
 
 def add(command: Command) -> None:
-    """The subcommands paper, robustness and firmware, made with ``command`` (see :mod:`omnismc._cli`)."""
+    """The subcommands paper, robustness and firmware, made with ``command`` (see `omnismc._cli`)."""
     p = command("paper", "reproduce the paper: Table 4 and Figures 5-10")
     figures(p, "figures")
     p.add_argument("--t-end", type=float, default=5.0, help="run length, s (default: 5; more than 2)")

@@ -65,7 +65,7 @@ EPILOGS = {
 
 
 def add(command: Command) -> None:
-    """The subcommands tune, made with ``command`` (see :mod:`omnismc._cli`)."""
+    """The subcommands tune, made with ``command`` (see `omnismc._cli`)."""
     tn = command("tune", "tune a scenario file's [tune] space over perturbed plants")
     tn.add_argument("file", help="the scenario file (TOML) with a [tune] table and its [tune.space]")
     tn.add_argument("--out", metavar="FILE", help="write the tuned scenario as TOML")
