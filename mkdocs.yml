@@ -36,6 +36,14 @@ theme:
 plugins:
   - search
   - offline
+  # The quickstart notebook (docs/quickstart.ipynb, a link to examples/notebooks/quickstart.ipynb,
+  # which is committed without outputs) executed by the build: a cell that fails fails the build.
+  - mkdocs-jupyter:
+      include: ["quickstart.ipynb"]
+      execute: true
+      allow_errors: false
+      include_source: true
+      cache: false
   - mkdocstrings:
       default_handler: python
       handlers:
@@ -91,6 +99,7 @@ validation:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Quickstart notebook: quickstart.ipynb
   - Guide: guide.md
   - The paper reproduced: paper.md
   - Beyond the paper:
