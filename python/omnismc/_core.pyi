@@ -51,11 +51,31 @@ _ERRORS: list[str]
 @final
 class RobotParams:
     """Physical parameters of the robot (Table 1 where not given), SI units; validated on
-    construction. The fields are those of a scenario's `params` table."""
-    def __new__(cls, **fields: Any) -> RobotParams:
-        """Fields of :class:`omnismc.types.RobotParamsDict`; Table 1 values where not given:
-        M 9.4 kg, I_v 11.25 kg·m², L 0.178 m, k 0.448, c 0.1889 kg·m²/s, I_w 0.02108 kg·m²,
-        r 0.0245 m."""
+    construction. The fields are those of a scenario's `params` table.
+
+    Parameters
+    ----------
+    **fields : float
+        The fields of `RobotParamsDict`; Table 1's values where
+        not given: `mass` M 9.4 kg, `body_inertia` I_v 11.25 kg·m², `wheel_distance` L 0.178 m,
+        `drive_gain` k 0.448, `wheel_friction` c 0.1889 kg·m²/s, `wheel_inertia` I_w 0.02108 kg·m²,
+        `wheel_radius` r 0.0245 m.
+
+    Raises
+    ------
+    ParameterError
+        A field that is unknown, not a number or out of its range, naming it.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> p = omnismc.RobotParams(mass=12.0)
+    >>> p.mass, p.wheel_radius
+    (12.0, 0.0245)
+    >>> omnismc.RobotParams(**p.to_dict()) == p
+    True
+    """
+    def __new__(cls, **fields: Any) -> RobotParams: ...
     def __getattr__(self, name: str) -> float: ...
     def to_dict(self) -> RobotParamsDict:
         """Every field as a dict: `RobotParams(**p.to_dict()) == p`."""
@@ -65,14 +85,60 @@ class RobotParams:
         self, mass: Optional[float] = None, wheel_friction: Optional[float] = None, body_inertia: Optional[float] = None
     ) -> RobotParams:
         """The same robot with mass, wheel friction and body inertia multiplied by factors.
-        A factor that is not a real number (a str, a bool) is refused naming it; None is 1."""
+
+        Parameters
+        ----------
+        mass : float, optional
+            The factor of the mass M (None: 1).
+        wheel_friction : float, optional
+            The factor of the wheel friction c (None: 1).
+        body_inertia : float, optional
+            The factor of the body inertia I_v (None: 1).
+
+        Returns
+        -------
+        RobotParams
+            The scaled parameters, validated.
+
+        Raises
+        ------
+        ParameterError
+            A factor that is not a real number (a str, a bool), naming it.
+
+        Examples
+        --------
+        >>> import omnismc
+        >>> round(omnismc.RobotParams().scaled(mass=1.3).mass, 6)
+        12.22
+        """
     def __reduce__(self) -> tuple[Any, tuple[RobotParamsDict]]: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
 
 @final
 class Plant:
-    """The world-frame plant β̈ = A(φ̇) β̇ + B(φ) u + d, state [x, y, φ, ẋ, ẏ, φ̇]."""
+    """The world-frame plant β̈ = A(φ̇) β̇ + B(φ) u + d, state [x, y, φ, ẋ, ẏ, φ̇] (m, m, rad,
+    m/s, m/s, rad/s).
+
+    Parameters
+    ----------
+    params : RobotParams or dict, optional
+        The robot's parameters (a dict of `RobotParamsDict`'s
+        fields); None: Table 1's.
+
+    Raises
+    ------
+    ParameterError
+        Parameters that are not valid, naming the field.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> plant = omnismc.Plant()
+    >>> states = plant.integrate([0, 0, 0, 0, 0, 0], [1.0, 1.0, 1.0], 1e-3, 10)
+    >>> states.shape
+    (11, 6)
+    """
     def __new__(cls, params: Optional[Union[RobotParams, RobotParamsDict]] = None) -> Plant: ...
     @property
     def params(self) -> RobotParams:
@@ -80,13 +146,81 @@ class Plant:
     def derivative(
         self, state: _ArrayLike, u: _ArrayLike, disturbance: Optional[_ArrayLike] = None
     ) -> npt.NDArray[np.float64]:
-        """The state derivative [ẋ, ẏ, φ̇, ẍ, ÿ, φ̈], shape (6,)."""
+        """The state derivative [ẋ, ẏ, φ̇, ẍ, ÿ, φ̈] at a state and input.
+
+        Parameters
+        ----------
+        state : array_like, shape (6,)
+            The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s.
+        u : array_like, shape (3,)
+            The wheels' drive inputs (the model's input u, held constant).
+        disturbance : array_like, shape (3,), optional
+            The additive disturbance d on [ẍ, ÿ, φ̈] (m/s², m/s², rad/s²); None: zero.
+
+        Returns
+        -------
+        numpy.ndarray, shape (6,)
+            [ẋ, ẏ, φ̇, ẍ, ÿ, φ̈]: m/s, m/s, rad/s, m/s², m/s², rad/s².
+
+        Raises
+        ------
+        ParameterError
+            An argument of the wrong shape or not finite, naming it.
+        """
     def matrices(self, state: _ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """(A, B) at the state, each (3, 3): A(φ̇) with the true yaw rate, B(φ)."""
+        """The model's matrices at a state: A(φ̇) with the true yaw rate, B(φ).
+
+        Parameters
+        ----------
+        state : array_like, shape (6,)
+            The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (A, B), each of shape (3, 3).
+
+        Raises
+        ------
+        ParameterError
+            An argument of the wrong shape or not finite, naming it.
+        """
     def wheel_speeds(self, state: _ArrayLike) -> npt.NDArray[np.float64]:
-        """Wheel angular speeds, rad/s, shape (3,)."""
+        """The wheels' angular speeds at a state.
+
+        Parameters
+        ----------
+        state : array_like, shape (6,)
+            The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,)
+            The wheel angular speeds, rad/s.
+
+        Raises
+        ------
+        ParameterError
+            An argument of the wrong shape or not finite, naming it.
+        """
     def kinetic_energy(self, state: _ArrayLike) -> float:
-        """Kinetic energy of body and wheels, J."""
+        """The kinetic energy of body and wheels at a state.
+
+        Parameters
+        ----------
+        state : array_like, shape (6,)
+            The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s.
+
+        Returns
+        -------
+        float
+            The kinetic energy, J.
+
+        Raises
+        ------
+        ParameterError
+            An argument of the wrong shape or not finite, naming it.
+        """
     def integrate(
         self,
         state: _ArrayLike,
@@ -95,7 +229,31 @@ class Plant:
         steps: int,
         disturbance: Optional[_ArrayLike] = None,
     ) -> npt.NDArray[np.float64]:
-        """RK4 with u (and the disturbance) held constant: shape (steps + 1, 6)."""
+        """RK4 integration with u (and the disturbance) held constant.
+
+        Parameters
+        ----------
+        state : array_like, shape (6,)
+            The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s. The start.
+        u : array_like, shape (3,)
+            The wheels' drive inputs (the model's input u, held constant).
+        dt : float
+            The RK4 step, s (> 0).
+        steps : int
+            The number of steps (≥ 0).
+        disturbance : array_like, shape (3,), optional
+            The additive disturbance d on [ẍ, ÿ, φ̈] (m/s², m/s², rad/s²); None: zero.
+
+        Returns
+        -------
+        numpy.ndarray, shape (steps + 1, 6)
+            The states, the start first.
+
+        Raises
+        ------
+        ParameterError
+            An argument of the wrong shape or not finite, naming it.
+        """
     def simulate_segments(
         self,
         starts: Any,
@@ -104,31 +262,160 @@ class Plant:
         first: Any,
         lengths: Any,
         substeps: Optional[int] = None,
-    ) -> npt.NDArray[np.float64]: ...
+    ) -> npt.NDArray[np.float64]:
+        """Many open-loop segments at once, each from its own start state, with the logged inputs held
+        piecewise constant (zero-order hold): the output-error model of identification. The GIL is
+        released while it runs; Ctrl-C stops a long call.
+
+        Parameters
+        ----------
+        starts : array_like, shape (M, 6)
+            Each segment's start state (m, m, rad, m/s, m/s, rad/s).
+        inputs : array_like, shape (N, 3)
+            `inputs[i]` is held over `[times[i], times[i+1])`.
+        times : array_like, shape (N,)
+            The samples' times, s, strictly increasing.
+        first : array_like of int, shape (M,)
+            Segment `j` starts at sample `first[j]`.
+        lengths : array_like of int, shape (M,)
+            Segment `j` covers `lengths[j]` samples (≥ 1, `first[j] + lengths[j] ≤ N`).
+        substeps : int, optional
+            RK4 steps of each sample interval (1 to 10 000).
+
+        Returns
+        -------
+        numpy.ndarray, shape (Σ lengths, 6)
+            The states at every segment's samples, segment after segment (the first row of a segment
+            is its start).
+
+        Raises
+        ------
+        ParameterError
+            An invalid argument, naming it (and the entry).
+        """
 
 @final
 class Scenario:
-    """A closed-loop scenario: all settings of one run, validated (see `omnismc.paper_scenario`).
-    `Scenario(**fields)` builds one from its fields (missing ones take the paper's nominal
-    values); each field is also an attribute. Every field, its unit and default:
-    `help(omnismc.types.ScenarioDict)`; the rules of `replace`: `docs/guide.md`."""
-    def __new__(cls, **fields: Any) -> Scenario:
-        """Fields of :class:`omnismc.types.ScenarioDict`; missing ones take the paper's
-        nominal values."""
+    """A closed-loop scenario: all settings of one run, validated (see
+    `paper_scenario`). Each field is also an attribute. Every field, its
+    unit and default: `ScenarioDict`; the rules of `replace`:
+    docs/guide.md.
+
+    Parameters
+    ----------
+    **fields
+        The fields of `ScenarioDict`; missing ones take the paper's
+        nominal values.
+
+    Raises
+    ------
+    ParameterError
+        A field that is unknown or invalid, naming its path (e.g. `surface.eta[1]`).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> s = omnismc.Scenario(t_end=2.0)
+    >>> s.t_end, s.name
+    (2.0, 'nominal')
+    >>> omnismc.Scenario.from_toml(s.to_toml()) == s
+    True
+    """
+    def __new__(cls, **fields: Any) -> Scenario: ...
     @staticmethod
     def paper(name: Optional[str] = None, controller: Optional[str] = None) -> Scenario:
-        """One of the paper's scenarios (`scenario_names()`) with a controller preset
-        (`controller_names()`)."""
+        """One of the paper's scenarios with a controller preset.
+
+        Parameters
+        ----------
+        name : str, optional
+            One of `scenario_names`; None: `"nominal"`.
+        controller : str, optional
+            One of `controller_names`; None: `"asmc_rbf"`.
+
+        Returns
+        -------
+        Scenario
+            The paper's scenario.
+
+        Raises
+        ------
+        ParameterError
+            An unknown name or preset, naming the argument.
+
+        Examples
+        --------
+        >>> import omnismc
+        >>> omnismc.Scenario.paper("noise", "smc").name
+        'noise'
+        """
     @staticmethod
     def from_dict(fields: ScenarioDict) -> Scenario:
-        """A scenario from a dict of fields (missing ones take their defaults)."""
+        """A scenario from a dict of fields.
+
+        Parameters
+        ----------
+        fields : dict
+            Fields of `ScenarioDict`; missing ones take their defaults.
+
+        Returns
+        -------
+        Scenario
+            The validated scenario: `Scenario.from_dict(s.to_dict()) == s`.
+
+        Raises
+        ------
+        ParameterError
+            A field that is unknown or invalid, naming its path.
+        """
     @staticmethod
     def from_toml(text: str | bytes) -> Scenario:
-        """A scenario from TOML text (the fields at the top level). A file with a `[sweep]` or
-        `[tune]` table is read by `omnismc.files.load_scenario`."""
+        """A scenario from TOML text (the fields at the top level).
+
+        Parameters
+        ----------
+        text : str or bytes
+            The TOML text. A file with a `[sweep]` or `[tune]` table is read by
+            `load_scenario`.
+
+        Returns
+        -------
+        Scenario
+            The validated scenario.
+
+        Raises
+        ------
+        ParameterError
+            Text that is not TOML, or a field that is unknown or invalid, naming it.
+        """
     def replace(self, **overrides: Any) -> Scenario:
-        """A copy with the given fields overridden by the override rules (a dict merges into the
-        current value, a new kind replaces it, None unsets), validated as a whole."""
+        """A copy with the given fields overridden, validated as a whole.
+
+        The override rules: a dict merges into the current value, a new kind replaces it, None
+        unsets.
+
+        Parameters
+        ----------
+        **overrides
+            Fields of `ScenarioDict` to override.
+
+        Returns
+        -------
+        Scenario
+            The new scenario (this one is unchanged).
+
+        Raises
+        ------
+        ParameterError
+            A field that is unknown or invalid, naming its path.
+
+        Examples
+        --------
+        >>> import omnismc
+        >>> s = omnismc.Scenario().replace(surface={"eta": [30, 30, 30]})
+        >>> s.surface["eta"], s.surface["lambda"] == omnismc.Scenario().surface["lambda"]
+        ([30.0, 30.0, 30.0], True)
+        """
     def to_dict(self) -> ScenarioDict:
         """Every field as plain data (None for unset optional fields): `Scenario(**s.to_dict()) == s`."""
     def to_toml(self) -> str:
@@ -194,16 +481,77 @@ class Stepper:
     It copies (`copy.copy`, `copy.deepcopy`) and pickles with its whole state: the plant, the
     controller, the sensor and its random streams, the time. A pickle holds the scenario, the
     seed of the last `reset` and every `step` and `builtin` since (25 bytes a step), replayed
-    when it is loaded: the copy continues bit for bit as the original would."""
+    when it is loaded: the copy continues bit for bit as the original would.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to advance.
+
+    Raises
+    ------
+    ParameterError
+        `scenario` is not a `Scenario`.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc._core import Stepper
+    >>> stepper = Stepper(omnismc.paper_scenario(t_end=0.01))
+    >>> while not stepper.done:
+    ...     stepper.step(stepper.builtin())
+    >>> round(stepper.time, 6), stepper.observe().shape
+    (0.01, (9,))
+    """
     def __new__(cls, scenario: Scenario) -> Stepper: ...
     def reset(self, seed: Optional[int] = None) -> None:
-        """Back to the start; `seed` re-seeds the sensor's random streams (noise, lost samples)."""
+        """Back to the start.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Re-seeds the sensor's random streams (noise, lost samples); None keeps the scenario's.
+
+        Raises
+        ------
+        ParameterError
+            A seed that is not a whole number in range, naming `seed`.
+        """
     def step(self, u: _ArrayLike) -> None:
-        """Holds `u` for one control period; raises `DivergenceError` as a run does."""
+        """Holds `u` for one control period on the true plant and measures.
+
+        Parameters
+        ----------
+        u : array_like, shape (3,)
+            The wheels' drive inputs.
+
+        Raises
+        ------
+        ParameterError
+            `u` is not 3 numbers, naming it.
+        DivergenceError
+            The state left the finite region or the state bound, as a run's does.
+        """
     def act(self, action: Any, bound: float, residual: bool = False) -> None:
-        """An environment's step: `action` (3 numbers, ±inf allowed, NaN refused naming `action`)
-        clipped to `[−bound, bound]`, plus the scenario's own controller's command when
-        `residual`, held for one control period; raises `DivergenceError` as a run does."""
+        """An environment's step: the action clipped, plus the scenario's own controller's command when
+        `residual`, held for one control period.
+
+        Parameters
+        ----------
+        action : array_like, shape (3,)
+            The wheels' drive inputs (±inf allowed; NaN refused naming `action`).
+        bound : float
+            The clip: the action is held within `[−bound, bound]` (≥ 0).
+        residual : bool, default False
+            Adds the scenario's own controller's command to the action.
+
+        Raises
+        ------
+        ParameterError
+            An action that is not 3 numbers or holds NaN, or a negative bound, naming it.
+        DivergenceError
+            The state left the finite region or the state bound, as a run's does.
+        """
     def observe(self) -> npt.NDArray[np.float64]:
         """`[e, ė, β̇]` from the measurement: pose error (m, m, rad), its rate (m/s, m/s, rad/s)
         and the velocity (m/s, m/s, rad/s), shape (9,). A lost sample holds the last one
@@ -217,8 +565,23 @@ class Stepper:
     def builtin(self) -> npt.NDArray[np.float64]:
         """The scenario's own controller's command now (its adaptation advances)."""
     def reference_path(self, times: _ArrayLike) -> npt.NDArray[np.float64]:
-        """The reference pose `[x_d, y_d, φ_d]` at each of `times` (s), shape (len(times), 3).
-        `times` is a sequence of numbers (a list, a 1-d array); anything else is refused naming it."""
+        """The reference pose at each of `times`.
+
+        Parameters
+        ----------
+        times : sequence of float
+            The times, s (a list, a 1-d array); anything else is refused naming it.
+
+        Returns
+        -------
+        numpy.ndarray, shape (len(times), 3)
+            The reference poses `[x_d, y_d, φ_d]`, m, m, rad.
+
+        Raises
+        ------
+        ParameterError
+            `times` is not a sequence of numbers.
+        """
     def __copy__(self) -> Stepper: ...
     def __deepcopy__(self, memo: Any) -> Stepper: ...
     def __reduce__(self) -> tuple[Any, ...]: ...

@@ -14,6 +14,28 @@ use crate::RobotParams as CoreParams;
 
 /// Physical parameters of the robot (Table 1 where not given), SI units; validated on
 /// construction. The fields are those of a scenario's `params` table.
+///
+/// Parameters
+/// ----------
+/// **fields : float
+///     The fields of `RobotParamsDict`; Table 1's values where
+///     not given: `mass` M 9.4 kg, `body_inertia` I_v 11.25 kg·m², `wheel_distance` L 0.178 m,
+///     `drive_gain` k 0.448, `wheel_friction` c 0.1889 kg·m²/s, `wheel_inertia` I_w 0.02108 kg·m²,
+///     `wheel_radius` r 0.0245 m.
+///
+/// Raises
+/// ------
+/// ParameterError
+///     A field that is unknown, not a number or out of its range, naming it.
+///
+/// Examples
+/// --------
+/// >>> import omnismc
+/// >>> p = omnismc.RobotParams(mass=12.0)
+/// >>> p.mass, p.wheel_radius
+/// (12.0, 0.0245)
+/// >>> omnismc.RobotParams(**p.to_dict()) == p
+/// True
 #[pyclass(module = "omnismc._core", frozen, eq, from_py_object)]
 #[derive(Clone, Copy, PartialEq)]
 pub struct RobotParams {
@@ -73,7 +95,31 @@ impl RobotParams {
     }
 
     /// The same robot with mass, wheel friction and body inertia multiplied by factors.
-    /// A factor that is not a real number (a str, a bool) is refused naming it; None is 1.
+    ///
+    /// Parameters
+    /// ----------
+    /// mass : float, optional
+    ///     The factor of the mass M (None: 1).
+    /// wheel_friction : float, optional
+    ///     The factor of the wheel friction c (None: 1).
+    /// body_inertia : float, optional
+    ///     The factor of the body inertia I_v (None: 1).
+    ///
+    /// Returns
+    /// -------
+    /// RobotParams
+    ///     The scaled parameters, validated.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     A factor that is not a real number (a str, a bool), naming it.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import omnismc
+    /// >>> round(omnismc.RobotParams().scaled(mass=1.3).mass, 6)
+    /// 12.22
     #[pyo3(signature = (mass=None, wheel_friction=None, body_inertia=None))]
     fn scaled(
         &self,

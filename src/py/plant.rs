@@ -57,7 +57,27 @@ fn vec_out<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
     v.to_vec().into_pyarray(py)
 }
 
-/// The world-frame plant β̈ = A(φ̇) β̇ + B(φ) u + d, state [x, y, φ, ẋ, ẏ, φ̇].
+/// The world-frame plant β̈ = A(φ̇) β̇ + B(φ) u + d, state [x, y, φ, ẋ, ẏ, φ̇] (m, m, rad,
+/// m/s, m/s, rad/s).
+///
+/// Parameters
+/// ----------
+/// params : RobotParams or dict, optional
+///     The robot's parameters (a dict of `RobotParamsDict`'s
+///     fields); None: Table 1's.
+///
+/// Raises
+/// ------
+/// ParameterError
+///     Parameters that are not valid, naming the field.
+///
+/// Examples
+/// --------
+/// >>> import omnismc
+/// >>> plant = omnismc.Plant()
+/// >>> states = plant.integrate([0, 0, 0, 0, 0, 0], [1.0, 1.0, 1.0], 1e-3, 10)
+/// >>> states.shape
+/// (11, 6)
 #[pyclass(module = "omnismc._core", frozen)]
 pub struct Plant {
     inner: CorePlant<f64>,
@@ -122,7 +142,26 @@ impl Plant {
         }
     }
 
-    /// The state derivative [ẋ, ẏ, φ̇, ẍ, ÿ, φ̈], shape (6,).
+    /// The state derivative [ẋ, ẏ, φ̇, ẍ, ÿ, φ̈] at a state and input.
+    ///
+    /// Parameters
+    /// ----------
+    /// state : array_like, shape (6,)
+    ///     The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s.
+    /// u : array_like, shape (3,)
+    ///     The wheels' drive inputs (the model's input u, held constant).
+    /// disturbance : array_like, shape (3,), optional
+    ///     The additive disturbance d on [ẍ, ÿ, φ̈] (m/s², m/s², rad/s²); None: zero.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (6,)
+    ///     [ẋ, ẏ, φ̇, ẍ, ÿ, φ̈]: m/s, m/s, rad/s, m/s², m/s², rad/s².
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     An argument of the wrong shape or not finite, naming it.
     #[pyo3(signature = (state, u, disturbance=None))]
     fn derivative<'py>(
         &self,
@@ -141,7 +180,22 @@ impl Plant {
         Ok(vec_out(py, dx.as_slice()))
     }
 
-    /// (A, B) at the state, each (3, 3): A(φ̇) with the true yaw rate, B(φ).
+    /// The model's matrices at a state: A(φ̇) with the true yaw rate, B(φ).
+    ///
+    /// Parameters
+    /// ----------
+    /// state : array_like, shape (6,)
+    ///     The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s.
+    ///
+    /// Returns
+    /// -------
+    /// tuple of numpy.ndarray
+    ///     (A, B), each of shape (3, 3).
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     An argument of the wrong shape or not finite, naming it.
     fn matrices<'py>(
         &self,
         py: Python<'py>,
@@ -154,7 +208,22 @@ impl Plant {
         ))
     }
 
-    /// Wheel angular speeds, rad/s, shape (3,).
+    /// The wheels' angular speeds at a state.
+    ///
+    /// Parameters
+    /// ----------
+    /// state : array_like, shape (6,)
+    ///     The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (3,)
+    ///     The wheel angular speeds, rad/s.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     An argument of the wrong shape or not finite, naming it.
     fn wheel_speeds<'py>(
         &self,
         py: Python<'py>,
@@ -164,14 +233,52 @@ impl Plant {
         Ok(vec_out(py, self.inner.wheel_speeds(&x).as_slice()))
     }
 
-    /// Kinetic energy of body and wheels, J.
+    /// The kinetic energy of body and wheels at a state.
+    ///
+    /// Parameters
+    /// ----------
+    /// state : array_like, shape (6,)
+    ///     The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s.
+    ///
+    /// Returns
+    /// -------
+    /// float
+    ///     The kinetic energy, J.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     An argument of the wrong shape or not finite, naming it.
     fn kinetic_energy(&self, state: &Bound<'_, PyAny>) -> PyResult<f64> {
         Ok(self
             .inner
             .kinetic_energy(&State::from(floats::<6>(state, "state")?)))
     }
 
-    /// RK4 with u (and the disturbance) held constant: shape (steps + 1, 6).
+    /// RK4 integration with u (and the disturbance) held constant.
+    ///
+    /// Parameters
+    /// ----------
+    /// state : array_like, shape (6,)
+    ///     The state [x, y, φ, ẋ, ẏ, φ̇]: m, m, rad, m/s, m/s, rad/s. The start.
+    /// u : array_like, shape (3,)
+    ///     The wheels' drive inputs (the model's input u, held constant).
+    /// dt : float
+    ///     The RK4 step, s (> 0).
+    /// steps : int
+    ///     The number of steps (≥ 0).
+    /// disturbance : array_like, shape (3,), optional
+    ///     The additive disturbance d on [ẍ, ÿ, φ̈] (m/s², m/s², rad/s²); None: zero.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (steps + 1, 6)
+    ///     The states, the start first.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     An argument of the wrong shape or not finite, naming it.
     #[pyo3(signature = (state, u, dt, steps, disturbance=None))]
     fn integrate<'py>(
         &self,
@@ -243,16 +350,35 @@ impl Plant {
         out.into_pyarray(py).reshape([steps + 1, 6])
     }
 
-    /// Many open-loop segments at once, each from its own start state, with the logged inputs
-    /// held piecewise constant (zero-order hold): the output-error model of identification.
+    /// Many open-loop segments at once, each from its own start state, with the logged inputs held
+    /// piecewise constant (zero-order hold): the output-error model of identification. The GIL is
+    /// released while it runs; Ctrl-C stops a long call.
     ///
-    /// `times` (N,) s, strictly increasing; `inputs` (N, 3): `inputs[i]` is held over
-    /// `[times[i], times[i+1])`; segment `j` starts at sample `first[j]` from `starts[j]`
-    /// (6 values) and covers `lengths[j]` samples (≥ 1, `first[j] + lengths[j] ≤ N`); each
-    /// sample interval takes `substeps` RK4 steps (1 to 10 000). Returns the states at every
-    /// segment's samples, segment after segment, shape (Σ lengths, 6) (the first row of a
-    /// segment is its start). The GIL is released while it runs; Ctrl-C stops a long call.
-    /// Invalid arguments raise `omnismc.ParameterError` naming the argument (and the entry).
+    /// Parameters
+    /// ----------
+    /// starts : array_like, shape (M, 6)
+    ///     Each segment's start state (m, m, rad, m/s, m/s, rad/s).
+    /// inputs : array_like, shape (N, 3)
+    ///     `inputs[i]` is held over `[times[i], times[i+1])`.
+    /// times : array_like, shape (N,)
+    ///     The samples' times, s, strictly increasing.
+    /// first : array_like of int, shape (M,)
+    ///     Segment `j` starts at sample `first[j]`.
+    /// lengths : array_like of int, shape (M,)
+    ///     Segment `j` covers `lengths[j]` samples (≥ 1, `first[j] + lengths[j] ≤ N`).
+    /// substeps : int, optional
+    ///     RK4 steps of each sample interval (1 to 10 000).
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (Σ lengths, 6)
+    ///     The states at every segment's samples, segment after segment (the first row of a segment
+    ///     is its start).
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     An invalid argument, naming it (and the entry).
     #[pyo3(signature = (starts, inputs, times, first, lengths, substeps=None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate_segments<'py>(

@@ -11,10 +11,30 @@ use super::convert::{headroom, input, input_to_py, kwargs, to_py};
 use super::errors;
 use crate::scenario::{self, ControllerSpec, Input, ValidScenario, PAPER_SCENARIOS};
 
-/// A closed-loop scenario: all settings of one run, validated (see `omnismc.paper_scenario`).
-/// `Scenario(**fields)` builds one from its fields (missing ones take the paper's nominal
-/// values); each field is also an attribute. Every field, its unit and default:
-/// `help(omnismc.types.ScenarioDict)`; the rules of `replace`: `docs/guide.md`.
+/// A closed-loop scenario: all settings of one run, validated (see
+/// `paper_scenario`). Each field is also an attribute. Every field, its
+/// unit and default: `ScenarioDict`; the rules of `replace`:
+/// docs/guide.md.
+///
+/// Parameters
+/// ----------
+/// **fields
+///     The fields of `ScenarioDict`; missing ones take the paper's
+///     nominal values.
+///
+/// Raises
+/// ------
+/// ParameterError
+///     A field that is unknown or invalid, naming its path (e.g. `surface.eta[1]`).
+///
+/// Examples
+/// --------
+/// >>> import omnismc
+/// >>> s = omnismc.Scenario(t_end=2.0)
+/// >>> s.t_end, s.name
+/// (2.0, 'nominal')
+/// >>> omnismc.Scenario.from_toml(s.to_toml()) == s
+/// True
 #[pyclass(module = "omnismc._core", frozen, from_py_object)]
 #[derive(Clone)]
 pub struct Scenario {
@@ -79,8 +99,30 @@ impl Scenario {
         Self::wrap(py, py.detach(|| scenario::Scenario::from_input(&fields)))
     }
 
-    /// One of the paper's scenarios (`scenario_names()`) with a controller preset
-    /// (`controller_names()`).
+    /// One of the paper's scenarios with a controller preset.
+    ///
+    /// Parameters
+    /// ----------
+    /// name : str, optional
+    ///     One of `scenario_names`; None: `"nominal"`.
+    /// controller : str, optional
+    ///     One of `controller_names`; None: `"asmc_rbf"`.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
+    ///     The paper's scenario.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     An unknown name or preset, naming the argument.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import omnismc
+    /// >>> omnismc.Scenario.paper("noise", "smc").name
+    /// 'noise'
     #[staticmethod]
     #[pyo3(signature = (name=None, controller=None))]
     fn paper(
@@ -103,7 +145,22 @@ impl Scenario {
         Self::wrap(py, scenario::Scenario::paper(&name, &controller))
     }
 
-    /// A scenario from a dict of fields (missing ones take their defaults).
+    /// A scenario from a dict of fields.
+    ///
+    /// Parameters
+    /// ----------
+    /// fields : dict
+    ///     Fields of `ScenarioDict`; missing ones take their defaults.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
+    ///     The validated scenario: `Scenario.from_dict(s.to_dict()) == s`.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     A field that is unknown or invalid, naming its path.
     #[staticmethod]
     fn from_dict(py: Python<'_>, fields: &Bound<'_, PyAny>) -> PyResult<Self> {
         let fields = input(fields)?;
@@ -111,8 +168,32 @@ impl Scenario {
         Self::wrap(py, py.detach(|| scenario::Scenario::from_input(&fields)))
     }
 
-    /// A copy with the given fields overridden by the override rules (a dict merges into the
-    /// current value, a new kind replaces it, None unsets), validated as a whole.
+    /// A copy with the given fields overridden, validated as a whole.
+    ///
+    /// The override rules: a dict merges into the current value, a new kind replaces it, None
+    /// unsets.
+    ///
+    /// Parameters
+    /// ----------
+    /// **overrides
+    ///     Fields of `ScenarioDict` to override.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
+    ///     The new scenario (this one is unchanged).
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     A field that is unknown or invalid, naming its path.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import omnismc
+    /// >>> s = omnismc.Scenario().replace(surface={"eta": [30, 30, 30]})
+    /// >>> s.surface["eta"], s.surface["lambda"] == omnismc.Scenario().surface["lambda"]
+    /// ([30.0, 30.0, 30.0], True)
     #[pyo3(signature = (**overrides))]
     fn replace(&self, py: Python<'_>, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let overrides = kwargs(overrides)?;
@@ -131,8 +212,23 @@ impl Scenario {
         self.inner.scenario().to_toml()
     }
 
-    /// A scenario from TOML text (the fields at the top level). A file with a `[sweep]` or
-    /// `[tune]` table is read by `omnismc.files.load_scenario`.
+    /// A scenario from TOML text (the fields at the top level).
+    ///
+    /// Parameters
+    /// ----------
+    /// text : str or bytes
+    ///     The TOML text. A file with a `[sweep]` or `[tune]` table is read by
+    ///     `load_scenario`.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
+    ///     The validated scenario.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     Text that is not TOML, or a field that is unknown or invalid, naming it.
     #[staticmethod]
     fn from_toml(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Self> {
         // TOML text as a str, or as UTF-8 bytes.

@@ -26,6 +26,26 @@ const STEP_BYTES: usize = 1 + 3 * 8;
 /// controller, the sensor and its random streams, the time. A pickle holds the scenario, the
 /// seed of the last `reset` and every `step` and `builtin` since (25 bytes a step), replayed
 /// when it is loaded: the copy continues bit for bit as the original would.
+///
+/// Parameters
+/// ----------
+/// scenario : Scenario
+///     The scenario to advance.
+///
+/// Raises
+/// ------
+/// ParameterError
+///     `scenario` is not a `Scenario`.
+///
+/// Examples
+/// --------
+/// >>> import omnismc
+/// >>> from omnismc._core import Stepper
+/// >>> stepper = Stepper(omnismc.paper_scenario(t_end=0.01))
+/// >>> while not stepper.done:
+/// ...     stepper.step(stepper.builtin())
+/// >>> round(stepper.time, 6), stepper.observe().shape
+/// (0.01, (9,))
 #[pyclass(module = "omnismc._core")]
 pub struct Stepper {
     scenario: Arc<ValidScenario>,
@@ -112,7 +132,17 @@ impl Stepper {
         Ok(Self::at_start(Scenario::arg(scenario, "scenario")?))
     }
 
-    /// Back to the start; `seed` re-seeds the sensor's random streams (noise, lost samples).
+    /// Back to the start.
+    ///
+    /// Parameters
+    /// ----------
+    /// seed : int, optional
+    ///     Re-seeds the sensor's random streams (noise, lost samples); None keeps the scenario's.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     A seed that is not a whole number in range, naming `seed`.
     #[pyo3(signature = (seed=None))]
     fn reset(&mut self, py: Python<'_>, seed: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         // The scenario's seed range, stated as everywhere.
@@ -140,15 +170,42 @@ impl Stepper {
         Ok(())
     }
 
-    /// Holds `u` for one control period; raises `DivergenceError` as a run does.
+    /// Holds `u` for one control period on the true plant and measures.
+    ///
+    /// Parameters
+    /// ----------
+    /// u : array_like, shape (3,)
+    ///     The wheels' drive inputs.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     `u` is not 3 numbers, naming it.
+    /// DivergenceError
+    ///     The state left the finite region or the state bound, as a run's does.
     fn step(&mut self, py: Python<'_>, u: &Bound<'_, PyAny>) -> PyResult<()> {
         let u = three(u, "u")?;
         self.do_step(&u).map_err(|e| errors::core(py, "", e))
     }
 
-    /// An environment's step: `action` (3 numbers, ±inf allowed, NaN refused naming `action`)
-    /// clipped to `[−bound, bound]`, plus the scenario's own controller's command when
-    /// `residual`, held for one control period; raises `DivergenceError` as a run does.
+    /// An environment's step: the action clipped, plus the scenario's own controller's command when
+    /// `residual`, held for one control period.
+    ///
+    /// Parameters
+    /// ----------
+    /// action : array_like, shape (3,)
+    ///     The wheels' drive inputs (±inf allowed; NaN refused naming `action`).
+    /// bound : float
+    ///     The clip: the action is held within `[−bound, bound]` (≥ 0).
+    /// residual : bool, default False
+    ///     Adds the scenario's own controller's command to the action.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     An action that is not 3 numbers or holds NaN, or a negative bound, naming it.
+    /// DivergenceError
+    ///     The state left the finite region or the state bound, as a run's does.
     #[pyo3(signature = (action, bound, residual=false))]
     fn act(
         &mut self,
@@ -211,8 +268,22 @@ impl Stepper {
         PyArray1::from_slice(py, self.do_builtin().as_slice())
     }
 
-    /// The reference pose `[x_d, y_d, φ_d]` at each of `times` (s), shape (len(times), 3).
-    /// `times` is a sequence of numbers (a list, a 1-d array); anything else is refused naming it.
+    /// The reference pose at each of `times`.
+    ///
+    /// Parameters
+    /// ----------
+    /// times : sequence of float
+    ///     The times, s (a list, a 1-d array); anything else is refused naming it.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (len(times), 3)
+    ///     The reference poses `[x_d, y_d, φ_d]`, m, m, rad.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     `times` is not a sequence of numbers.
     fn reference_path<'py>(
         &self,
         py: Python<'py>,
