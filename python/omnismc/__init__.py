@@ -23,6 +23,7 @@ from ._batch import lanes_info, simulate_batch
 from ._core import Plant, RobotParams, Scenario, __version__
 from ._extras import MissingExtraError
 from ._pil import PilResult, pil
+from .benchmark import CompareResult, compare, compare_budget
 from .errors import (
     BoundWarning,
     DivergenceError,
@@ -58,6 +59,9 @@ __all__ = [
     "robustness_study",
     "tune",
     "TuneResult",
+    "compare",
+    "compare_budget",
+    "CompareResult",
     "RobustnessReport",
     "validate_paper",
     "controller_names",

@@ -1,4 +1,4 @@
-"""Command line: ``omnismc paper|robustness|firmware|run|sweep|tune|export`` (also ``python -m omnismc``).
+"""Command line: ``omnismc paper|robustness|firmware|run|sweep|tune|compare|export`` (also ``python -m omnismc``).
 
 Every mistake (a bad argument, an unreadable or invalid file, an output that cannot be
 written) is one ``error:`` line on stderr and exit code 2, found before any long work. The

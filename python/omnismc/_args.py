@@ -111,6 +111,13 @@ def positive(name: str, v: Any, hi: float = math.inf) -> float:
     return real(name, v, 0.0, hi, open_lo=True)
 
 
+def fraction(name: str, v: Any) -> float:
+    """A finite real number in the open interval (0, 1): a relative spread, a share."""
+    if _is_real(v) and 0.0 < float(v) < 1.0:
+        return float(v)
+    raise refuse(name, v, "a number in (0, 1)")
+
+
 def positive_or_never(name: str, v: Any) -> float:
     """A real number > 0, or ``inf``: a bound that is never reached."""
     if _is_real(v) and float(v) == math.inf:
@@ -391,6 +398,7 @@ __all__ = [
     "real",
     "nonnegative",
     "positive",
+    "fraction",
     "positive_or_never",
     "positive_f32",
     "flag",

@@ -23,8 +23,8 @@ into figures of their own, without pyplot, save them and let them go.
 Each figure is written beside what it draws and gathered here: a run's in
 ``omnismc._overview`` and ``omnismc._animation`` (which ``SimResult.plot()`` and
 ``SimResult.animate()`` call), the paper's, robustness and firmware figures beside their studies
-(:mod:`omnismc.studies`), the tuning's beside :class:`omnismc.TuneResult`; all of them draw with
-``omnismc._figure``.
+(:mod:`omnismc.studies`), the tuning's beside :class:`omnismc.TuneResult`, the benchmark's beside
+:class:`omnismc.CompareResult`; all of them draw with ``omnismc._figure``.
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from ._animation import MAX_FRAMES as MAX_FRAMES
 from ._animation import animate, frame_times
 from ._api import SimResult
 from ._args import refuse
+from ._compare_result import plot_comparison
 from ._figure import BINS, FORMATS, conditions, controller_label, describe, plant_difference, shared_title
 from ._figure import LABELS as LABELS
 from ._figure import LOG_FLOOR as LOG_FLOOR
@@ -129,6 +130,7 @@ __all__ = [
     "plot_monte_carlo",
     "plot_firmware",
     "plot_tuning",
+    "plot_comparison",
     "write_figures",
     "write_robustness_figures",
     "write_firmware_figure",

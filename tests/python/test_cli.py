@@ -21,7 +21,8 @@ def _subcommands() -> dict:
 
 def test_every_option_has_help_and_every_subcommand_examples() -> None:
     commands = _subcommands()
-    assert set(commands) == {"paper", "robustness", "firmware", "run", "sweep", "tune", "export", "pil"} == set(EPILOGS)
+    names = {"paper", "robustness", "firmware", "run", "sweep", "tune", "compare", "export", "pil"}
+    assert set(commands) == names == set(EPILOGS)
     for parser in [_parser(), *commands.values()]:
         for action in parser._actions:
             assert action.help and action.help != argparse.SUPPRESS, (parser.prog, action.dest)
@@ -65,7 +66,7 @@ def test_run_prints_metrics_with_units_and_axes() -> None:
     assert "u: the wheels' input torque, N·m" in out.stdout
 
 
-@pytest.mark.parametrize("command", ["paper", "robustness", "firmware", "run", "sweep", "tune", "export"])
+@pytest.mark.parametrize("command", ["paper", "robustness", "firmware", "run", "sweep", "tune", "compare", "export"])
 def test_help_shows_the_examples(command: str) -> None:
     out = subprocess.run(
         [sys.executable, "-m", "omnismc", command, "--help"], capture_output=True, text=True, timeout=60

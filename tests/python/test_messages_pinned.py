@@ -572,6 +572,36 @@ PINNED = [
         "cannot write the bag '/nonexistent/folder/bag': No such file or directory",
         id="bag_no_folder",
     ),
+    pytest.param(
+        lambda: omnismc.compare(["smc", "pid"]),
+        "controllers",
+        "invalid controllers = ['smc', 'pid']: 'pid' is no controller preset: expected one of ['asmc_rbf', 'smc', 'smc_no_model', 'asmc_rbf_normalized', 'super_twisting', 'integral_smc', 'terminal_smc', 'nonsingular_terminal_smc', 'fast_terminal_smc', 'exponential_reaching_smc', 'power_rate_smc', 'eso_smc', 'adaptive_gain_smc']",
+        id="compare_unknown_controller",
+    ),
+    pytest.param(
+        lambda: omnismc.compare(["smc"], budget=0),
+        "budget",
+        "invalid budget = 0: expected a whole number >= 1",
+        id="compare_budget_zero",
+    ),
+    pytest.param(
+        lambda: omnismc.compare(["smc", "super_twisting"], budget=20),
+        "budget",
+        "invalid budget = 20: a generation of super_twisting is 24 candidates (2 a gain, 12 gains): expected a whole number >= 24",
+        id="compare_budget_below_a_generation",
+    ),
+    pytest.param(
+        lambda: omnismc.compare(["smc"], test_seed=0),
+        "test_seed",
+        "invalid test_seed = 0: it is seed's: the held-out plants would be the training plants",
+        id="compare_test_seed_is_seed",
+    ),
+    pytest.param(
+        lambda: _cli("compare", "--controllers", "smc,,eso_smc"),
+        "controllers",
+        "invalid controllers = ['smc', '', 'eso_smc']: '' is no controller preset: expected one of ['asmc_rbf', 'smc', 'smc_no_model', 'asmc_rbf_normalized', 'super_twisting', 'integral_smc', 'terminal_smc', 'nonsingular_terminal_smc', 'fast_terminal_smc', 'exponential_reaching_smc', 'power_rate_smc', 'eso_smc', 'adaptive_gain_smc']",
+        id="cli_compare_unknown_controller",
+    ),
 ]
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 from types import ModuleType
 from typing import Tuple
 
-from . import export, pil, scenarios, studies, tuning
+from . import compare, export, pil, scenarios, studies, tuning
 
 #: The group modules, in the order their subcommands are listed.
-GROUPS: Tuple[ModuleType, ...] = (studies, scenarios, tuning, export, pil)
+GROUPS: Tuple[ModuleType, ...] = (studies, scenarios, tuning, compare, export, pil)

@@ -152,7 +152,7 @@ def _units_line(cols: Dict[str, Any], units: Dict[str, str]) -> str:
 def _csv_rows(f: Any, cols: Dict[str, Any], whole: Any = (), comment: str = "") -> None:
     """Writes ``cols`` (name → array, one value a row) as CSV, after ``comment`` (a line
     starting with ``#``, e.g. the units, that ``pandas.read_csv(..., comment="#")`` skips):
-    flags as ``True``/``False``, integer columns, and the real ones named in ``whole``, as
+    flags as ``True``/``False``, names as they are, integer columns, and the real ones named in ``whole``, as
     integers (an empty field for NaN: no value), the others in the shortest text that reads back
     the same float64 (Python's ``repr``)."""
     import numpy as np
@@ -164,6 +164,8 @@ def _csv_rows(f: Any, cols: Dict[str, Any], whole: Any = (), comment: str = "") 
     for name, v in cols.items():
         if v.dtype == np.bool_:
             formats.append(["True" if x else "False" for x in v.tolist()])
+        elif v.dtype.kind == "U":  # names (a controller's, a scenario's), written as they are
+            formats.append([str(x) for x in v.tolist()])
         elif np.issubdtype(v.dtype, np.integer):
             formats.append([str(int(x)) for x in v.tolist()])
         elif name in whole:

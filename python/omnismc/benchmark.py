@@ -1,0 +1,255 @@
+"""A fair benchmark of the sliding-mode family: every controller tuned by :func:`omnismc.tune`
+on the same plants with the same budget, then scored on plants the tuning never saw.
+
+>>> import omnismc   # doctest: +SKIP
+>>> r = omnismc.compare(["smc", "super_twisting"], **omnismc.compare_budget("quick"))
+>>> r.to_pandas()        # a row per controller and scenario
+>>> r.plot()             # the p95 steady-state error of each, per scenario
+
+What is held equal: the training plants (``n_train`` plants, mass, body inertia and wheel friction
+each × U(1 − ``spread``, 1 + ``spread``), drawn by ``seed``), the objective (:func:`omnismc.tune`'s
+``objective``), the search (differential evolution over :func:`omnismc.tuning.gain_space`, each
+gain from its preset's value / ``gain_spread`` to × ``gain_spread``) and its budget (``budget``
+candidates a controller). What is scored: ``n_test`` held-out plants from the same spread (drawn
+by ``test_seed``) in each of the paper's four scenarios (:func:`omnismc.scenario_names`), and
+``n_monte_carlo`` plants beyond it (``monte_carlo``: ± :data:`MC_SPREAD` and a constant
+disturbance up to :data:`MC_DISTURBANCE`), each batch of plants one :func:`omnismc.simulate_batch`.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ._api import _batch, controller_names, paper_scenario, scenario_names
+from ._args import flag, fraction, one_of, real, refuse, whole
+from ._compare_result import METRICS, CompareResult, plot_comparison
+from ._extras import optional
+from ._sampling import SEED_END, _sample
+from ._tuning_objective import OBJECTIVES
+from ._tuning_space import _merge, _nested, gain_space
+from .errors import BoundWarning
+from .tuning import TuneResult, held_out_seed, tune
+
+#: The robot parameters the plants are spread over (``perturb`` keys of :func:`omnismc.monte_carlo`).
+SPREAD_PARAMETERS = ("mass", "body_inertia", "wheel_friction")
+#: The Monte Carlo row: the plants' relative spread, wider than the tuning's (±30 %, as
+#: ``omnismc robustness``), and the amplitude of a constant disturbance on each axis
+#: (m/s², m/s², rad/s²), none of which the tuning saw.
+MC_SPREAD = 0.3
+MC_DISTURBANCE = 1.0
+#: The name of the Monte Carlo row beside the paper's scenarios.
+MONTE_CARLO = "monte_carlo"
+#: Generations of differential evolution the budget is shared into: each controller's
+#: population is ``budget // (GENERATIONS × its gains)`` candidates a gain (at least 2), so that
+#: every controller gets about as many generations whatever its number of gains.
+GENERATIONS = 5
+#: The start of the steady-state window of the paper's scenarios, s (``metrics.steady_state_from``).
+STEADY_STATE_FROM = 2.0
+
+#: The budgets: ``default`` (``omnismc compare``; measured on docs/compare.md) and ``quick``
+#: (``omnismc compare --quick``, for CI: about a minute on 2 cores for every controller).
+BUDGETS: Dict[str, Dict[str, Any]] = {
+    "default": {"budget": 150, "n_train": 8, "n_test": 32, "n_monte_carlo": 128, "t_end": 5.0},
+    "quick": {"budget": 36, "n_train": 3, "n_test": 8, "n_monte_carlo": 16, "t_end": 3.0},
+}
+
+
+def compare_budget(name: str = "default") -> Dict[str, Any]:
+    """The keywords of :func:`compare` for a named budget of :data:`BUDGETS` (``"default"`` or
+    ``"quick"``), as a new dict: ``compare(**compare_budget("quick"))``."""
+    one_of("name", name, list(BUDGETS))
+    return dict(BUDGETS[name])
+
+
+def _controllers(v: Any) -> List[str]:
+    """The controller names: None (every preset), or a list or tuple of distinct preset names."""
+    known = controller_names()
+    if v is None:
+        return known
+    expected = f"a list of distinct controller names among {known}"
+    if isinstance(v, str) or not isinstance(v, (list, tuple)) or not v:
+        one = " (a str is one name: give a list)" if isinstance(v, str) else ""
+        raise refuse("controllers", v, expected + one)
+    bad = [c for c in v if not (isinstance(c, str) and c in known)]
+    if bad:
+        raise refuse("controllers", v, expected, why=f"{bad[0]!r} is no controller preset: expected one of {known}")
+    twice = sorted({c for c in v if v.count(c) > 1})
+    if twice:
+        raise refuse("controllers", v, expected, why=f"{twice[0]!r} is given twice")
+    return list(v)
+
+
+def _popsize(budget: int, gains: int) -> int:
+    """Candidates a gain in each generation: the budget shared into :data:`GENERATIONS`."""
+    return max(2, budget // (GENERATIONS * gains))
+
+
+def _patch(settings: Dict[str, Any]) -> Dict[str, Any]:
+    """A tuning's settings (field path → value) as one override of :meth:`Scenario.replace`."""
+    patch: Dict[str, Any] = {}
+    for path, value in settings.items():
+        patch = _merge(patch, _nested(path, value))
+    return patch
+
+
+def _score(scenario: Any, n: int, perturb: Dict[str, float], seed: int) -> Tuple[Dict[str, np.ndarray], float]:
+    """``n`` plants of ``scenario`` drawn from ``perturb`` by ``seed`` (as :func:`omnismc.monte_carlo`
+    draws them), run as one batch in lanes: each metric of :data:`METRICS` per plant (NaN where a
+    plant diverged) with ``diverged``, and the batch's wall time per run, s."""
+    build = _sample(scenario, n, perturb, seed)[0]
+    plants = [build(j) for j in range(n)]
+    start = time.perf_counter()
+    runs = _batch(plants, None, False, False, None, None, "exact")
+    per_run = (time.perf_counter() - start) / n
+    out: Dict[str, np.ndarray] = {}
+    diverged = np.array([r.failure is not None for r in runs])
+    for name, field in METRICS.items():
+        values = np.array([float(getattr(r.metrics, field)) for r in runs])
+        out[name] = np.where(diverged, np.nan, values)
+    out["diverged"] = diverged
+    return out, per_run
+
+
+def compare(
+    controllers: Optional[Sequence[str]] = None,
+    *,
+    budget: int = BUDGETS["default"]["budget"],
+    n_train: int = BUDGETS["default"]["n_train"],
+    n_test: int = BUDGETS["default"]["n_test"],
+    n_monte_carlo: int = BUDGETS["default"]["n_monte_carlo"],
+    t_end: float = BUDGETS["default"]["t_end"],
+    spread: float = 0.2,
+    gain_spread: float = 4.0,
+    objective: str = "p95_steady_state_error",
+    seed: int = 0,
+    test_seed: Optional[int] = None,
+    progress: bool = True,
+) -> CompareResult:
+    """Tunes each of ``controllers`` (default: every preset of :func:`omnismc.controller_names`)
+    by :func:`omnismc.tune` on the same ``n_train`` plants with the same ``budget`` (candidates
+    scored, a whole number; each controller's population is shared into :data:`GENERATIONS`
+    generations), then scores it on held-out plants: ``n_test`` of them in each of the paper's
+    scenarios and ``n_monte_carlo`` in the ``monte_carlo`` row (0: no such row). Returns a
+    :class:`CompareResult` (``.to_pandas()``: a row per controller and scenario).
+
+    ``spread``: the plants' relative spread in (0, 1) (mass, body inertia and wheel friction each
+    × U(1 − spread, 1 + spread)); ``gain_spread`` (> 1): each gain searched from its preset's value /
+    gain_spread to × gain_spread (:func:`omnismc.tuning.gain_space`); ``objective``: one of
+    :data:`omnismc.tuning.OBJECTIVES`, what the tuning minimises on the training plants. A tuning
+    that ends worse on them than the preset (the search does not start from it) keeps the preset,
+    and ``CompareResult.kept_preset`` says so. ``t_end`` (s, more than the steady-state window's
+    start, 2 s) is every run's length, tuning and scoring. ``seed`` draws the training plants and
+    ``test_seed`` (default :func:`omnismc.tuning.held_out_seed` of ``seed``, the plants of
+    ``TuneResult.test``; it must differ from ``seed``) the held-out ones, the same for every
+    controller. The same arguments give the same numbers, but for the times.
+
+    Every argument is checked before any run: an unknown controller (the known ones listed), a
+    budget smaller than one generation of the controller with the most gains, a seed out of
+    range, each refused with :class:`omnismc.ParameterError` naming it."""
+    chosen = _controllers(controllers)
+    budget = whole("budget", budget, 1)
+    n_train, n_test = whole("n_train", n_train, 1), whole("n_test", n_test, 1)
+    n_monte_carlo = whole("n_monte_carlo", n_monte_carlo, 0)
+    t_end = real("t_end", t_end, STEADY_STATE_FROM, open_lo=True)
+    spread = fraction("spread", spread)
+    gain_spread = real("gain_spread", gain_spread, 1.0, open_lo=True)
+    objective = one_of("objective", objective, OBJECTIVES)
+    seed = whole("seed", seed, 0, SEED_END)
+    test_seed = held_out_seed(seed) if test_seed is None else whole("test_seed", test_seed, 0, SEED_END)
+    if test_seed == seed:
+        why = "it is seed's: the held-out plants would be the training plants"
+        raise refuse("test_seed", test_seed, "a seed other than seed's", why=why)
+    progress = flag("progress", progress)
+    bases = {c: paper_scenario(c, t_end=t_end) for c in chosen}
+    spaces = {c: gain_space(bases[c], gain_spread) for c in chosen}
+    gains = {c: sum(len(b) for b in spaces[c].values()) for c in chosen}
+    widest = max(chosen, key=lambda c: gains[c])
+    if budget < 2 * gains[widest]:
+        raise refuse(
+            "budget",
+            budget,
+            f"a whole number >= {2 * gains[widest]}",
+            why=f"a generation of {widest} is {2 * gains[widest]} candidates (2 a gain, {gains[widest]} gains): "
+            f"expected a whole number >= {2 * gains[widest]}",
+        )
+    perturb = {k: spread for k in SPREAD_PARAMETERS}
+    mc_perturb: Dict[str, float] = {k: MC_SPREAD for k in SPREAD_PARAMETERS}
+    mc_perturb["disturbance"] = MC_DISTURBANCE
+    mc_seed = held_out_seed(test_seed)
+    scenarios = scenario_names() + ([MONTE_CARLO] if n_monte_carlo else [])
+    start = time.perf_counter()
+    tunings: Dict[str, TuneResult] = {}
+    kept: Dict[str, bool] = {}
+    samples: Dict[str, Dict[str, Dict[str, np.ndarray]]] = {}
+    per_run: Dict[str, Dict[str, float]] = {}
+    bar = _bar(progress, len(chosen))
+    try:
+        for c in chosen:
+            if bar is not None:
+                bar.set_postfix(controller=c)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", BoundWarning)  # the result keeps them: at_bounds
+                tuned = tune(
+                    bases[c],
+                    spaces[c],
+                    perturb,
+                    n_plants=n_train,
+                    objective=objective,
+                    seed=seed,
+                    max_evaluations=budget,
+                    popsize=_popsize(budget, gains[c]),
+                    progress=False,
+                )
+            tunings[c] = tuned
+            kept[c] = not tuned.train <= tuned.baseline_train
+            patch = {} if kept[c] else _patch(tuned.settings)
+            samples[c], per_run[c] = {}, {}
+            for s in scenarios:
+                sc = paper_scenario(c, "nominal" if s == MONTE_CARLO else s, t_end=t_end).replace(**patch)
+                if s == MONTE_CARLO:
+                    samples[c][s], per_run[c][s] = _score(sc, n_monte_carlo, mc_perturb, mc_seed)
+                else:
+                    samples[c][s], per_run[c][s] = _score(sc, n_test, perturb, test_seed)
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return CompareResult(
+        controllers=chosen,
+        scenarios=scenarios,
+        samples=samples,
+        seconds_per_run=per_run,
+        tunings=tunings,
+        kept_preset=kept,
+        settings={
+            "budget": budget,
+            "n_train": n_train,
+            "n_test": n_test,
+            "n_monte_carlo": n_monte_carlo,
+            "t_end": t_end,
+            "spread": spread,
+            "gain_spread": gain_spread,
+            "objective": objective,
+            "seed": seed,
+            "test_seed": test_seed,
+            "monte_carlo_seed": mc_seed,
+        },
+        train_factors=_sample(bases[chosen[0]], n_train, perturb, seed)[1],
+        test_factors=_sample(bases[chosen[0]], n_test, perturb, test_seed)[1],
+        seconds=time.perf_counter() - start,
+    )
+
+
+def _bar(progress: bool, total: int) -> Any:
+    if not progress:
+        return None
+    tqdm = optional("progress", "tqdm.auto", "the progress bar")
+    return None if tqdm is None else tqdm.tqdm(total=total, unit="controller", desc="compare")
+
+
+__all__ = ["compare", "compare_budget", "CompareResult", "plot_comparison", "BUDGETS", "MC_SPREAD", "MC_DISTURBANCE"]
