@@ -18,8 +18,10 @@ disturbance up to :data:`MC_DISTURBANCE`), each batch of plants one :func:`omnis
 
 from __future__ import annotations
 
+import os
 import time
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -96,14 +98,16 @@ def _patch(settings: Dict[str, Any]) -> Dict[str, Any]:
     return patch
 
 
-def _score(scenario: Any, n: int, perturb: Dict[str, float], seed: int) -> Tuple[Dict[str, np.ndarray], float]:
+def _score(
+    scenario: Any, n: int, perturb: Dict[str, float], seed: int, threads: int
+) -> Tuple[Dict[str, np.ndarray], float]:
     """``n`` plants of ``scenario`` drawn from ``perturb`` by ``seed`` (as :func:`omnismc.monte_carlo`
     draws them), run as one batch in lanes: each metric of :data:`METRICS` per plant (NaN where a
     plant diverged) with ``diverged``, and the batch's wall time per run, s."""
     build = _sample(scenario, n, perturb, seed)[0]
     plants = [build(j) for j in range(n)]
     start = time.perf_counter()
-    runs = _batch(plants, None, False, False, None, None, "exact")
+    runs = _batch(plants, threads, False, False, None, None, "exact")
     per_run = (time.perf_counter() - start) / n
     out: Dict[str, np.ndarray] = {}
     diverged = np.array([r.failure is not None for r in runs])
@@ -127,6 +131,7 @@ def compare(
     objective: str = "p95_steady_state_error",
     seed: int = 0,
     test_seed: Optional[int] = None,
+    threads: Optional[int] = None,
     progress: bool = True,
 ) -> CompareResult:
     """Tunes each of ``controllers`` (default: every preset of :func:`omnismc.controller_names`)
@@ -145,7 +150,10 @@ def compare(
     start, 2 s) is every run's length, tuning and scoring. ``seed`` draws the training plants and
     ``test_seed`` (default :func:`omnismc.tuning.held_out_seed` of ``seed``, the plants of
     ``TuneResult.test``; it must differ from ``seed``) the held-out ones, the same for every
-    controller. The same arguments give the same numbers, but for the times.
+    controller. ``threads`` (None: one per core): the candidates of a generation are scored on
+    that many threads at once (each a batch of the training plants in lanes, the GIL released),
+    the held-out batches on as many. The same arguments give the same numbers, on any number of
+    threads, but for the times.
 
     Every argument is checked before any run: an unknown controller (the known ones listed), a
     budget smaller than one generation of the controller with the most gains, a seed out of
@@ -163,6 +171,7 @@ def compare(
     if test_seed == seed:
         why = "it is seed's: the held-out plants would be the training plants"
         raise refuse("test_seed", test_seed, "a seed other than seed's", why=why)
+    threads = (os.cpu_count() or 1) if threads is None else whole("threads", threads, 1)
     progress = flag("progress", progress)
     bases = {c: paper_scenario(c, t_end=t_end) for c in chosen}
     spaces = {c: gain_space(bases[c], gain_spread) for c in chosen}
@@ -187,6 +196,7 @@ def compare(
     samples: Dict[str, Dict[str, Dict[str, np.ndarray]]] = {}
     per_run: Dict[str, Dict[str, float]] = {}
     bar = _bar(progress, len(chosen))
+    pool = ThreadPoolExecutor(threads) if threads > 1 else None
     try:
         for c in chosen:
             if bar is not None:
@@ -202,6 +212,7 @@ def compare(
                     seed=seed,
                     max_evaluations=budget,
                     popsize=_popsize(budget, gains[c]),
+                    executor=pool,
                     progress=False,
                 )
             tunings[c] = tuned
@@ -211,12 +222,14 @@ def compare(
             for s in scenarios:
                 sc = paper_scenario(c, "nominal" if s == MONTE_CARLO else s, t_end=t_end).replace(**patch)
                 if s == MONTE_CARLO:
-                    samples[c][s], per_run[c][s] = _score(sc, n_monte_carlo, mc_perturb, mc_seed)
+                    samples[c][s], per_run[c][s] = _score(sc, n_monte_carlo, mc_perturb, mc_seed, threads)
                 else:
-                    samples[c][s], per_run[c][s] = _score(sc, n_test, perturb, test_seed)
+                    samples[c][s], per_run[c][s] = _score(sc, n_test, perturb, test_seed, threads)
             if bar is not None:
                 bar.update(1)
     finally:
+        if pool is not None:
+            pool.shutdown()
         if bar is not None:
             bar.close()
     return CompareResult(
@@ -238,6 +251,7 @@ def compare(
             "seed": seed,
             "test_seed": test_seed,
             "monte_carlo_seed": mc_seed,
+            "threads": threads,
         },
         train_factors=_sample(bases[chosen[0]], n_train, perturb, seed)[1],
         test_factors=_sample(bases[chosen[0]], n_test, perturb, test_seed)[1],

@@ -66,8 +66,8 @@ def test_a_row_per_controller_and_scenario_with_every_figure(result: omnismc.Com
 
 def test_the_same_seeds_give_the_same_numbers_and_another_test_seed_others(result: omnismc.CompareResult) -> None:
     # smc alone gives smc's rows of the pair, bit for bit: the same seeds, the same numbers, whichever
-    # controllers are compared beside it.
-    again = compare(PAIR[:1], **SMALL)
+    # controllers are compared beside it, on one thread or several.
+    again = compare(PAIR[:1], threads=1, **SMALL)
     a, b = _numbers(result), _numbers(again)
     rows = a["controller"] == PAIR[0]
     assert a.keys() == b.keys() and rows.sum() == len(b["controller"])
@@ -160,6 +160,7 @@ def test_the_command_line_prints_the_table_and_writes_csv_and_figure(tmp_path: A
         ({"seed": -1}, "seed"),
         ({"test_seed": 0}, "test_seed"),
         ({"progress": "no"}, "progress"),
+        ({"threads": 0}, "threads"),
     ],
 )
 def test_refusals_name_the_argument_before_any_run(kw: Dict[str, Any], field: str, monkeypatch: Any) -> None:
