@@ -105,6 +105,7 @@ nav:
   - Beyond the paper:
       - Variants, sweeps and tuning: beyond.md
       - A learning law that survives large errors: adaptation.md
+      - The sliding-mode family compared: compare.md
   - Firmware and the C API: firmware.md
   - From your robot to your firmware: robot-to-firmware.md
   - Robustness of the package: robustness.md

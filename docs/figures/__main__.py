@@ -4,7 +4,8 @@
 
 Without ``--write`` it recomputes the figures and lists those a page prints differently (exit 1
 if any); with it, it writes the fresh values, and the stamps of the sources it ran, into the
-pages. ``--only`` runs only those sources (e.g. ``robot_tuned``, ``switching``): the full set
+pages, and draws the images of those sources (``doc_registry.IMAGES``) into docs/. ``--only``
+runs only those sources (e.g. ``robot_tuned``, ``switching``): the full set
 takes several minutes.
 """
 
@@ -35,6 +36,10 @@ def main(argv: list[str] | None = None) -> int:
             fresh[name] = figure.text(figure.source())
             stamps[figure.source.__name__] = doc_registry.stamp(figure.source)
     if args.write:
+        for file, image in doc_registry.IMAGES.items():
+            if chosen is None or image.source in chosen:
+                image.draw(image.source(), doc_markers.ROOT / "docs" / file)
+                print(f"wrote docs/{file}")
         for page in doc_markers.PAGES:
             path = doc_markers.ROOT / page
             text = path.read_text(encoding="utf-8")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import datetime
 import subprocess
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, Dict, List
 
 import doc_sources
@@ -291,7 +292,81 @@ def _equation_error(v: Dict[str, Any]) -> str:
     return f"{span(v['coefficients'])} on the coefficients and {span(('mass', 'body_inertia'))}"
 
 
+def _compare_rows(v: Dict[str, Any]) -> Any:
+    r = v["result"]
+    cols = r.to_dict()
+    return r, {(str(c), str(s)): i for i, (c, s) in enumerate(zip(cols["controller"], cols["scenario"]))}, cols
+
+
+def _compare_table(v: Dict[str, Any]) -> str:
+    """The p95 over the held-out plants of the steady-state error in each scenario, the best of
+    each column in bold."""
+    r, at, cols = _compare_rows(v)
+    best = r.best("steady_state_error_p95")
+    out = [
+        "| controller | " + " | ".join(s.replace("_", " ") for s in r.scenarios) + " |",
+        "|---" * (len(r.scenarios) + 1) + "|",
+    ]
+    for k, c in enumerate(r.controllers):
+        cells = []
+        for s in r.scenarios:
+            i = at[(c, s)]
+            cell = sci(cols["steady_state_error_p95"][i]) + (" m" if k == 0 else "")
+            if cols["diverged"][i]:
+                cell += f" ({cols['diverged'][i]} diverged)"
+            cells.append(f"**{cell}**" if best.get(s) == c else cell)
+        label = f"`{c}`" + (" (preset kept)" if r.kept_preset[c] else "")
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def _compare_nominal(v: Dict[str, Any]) -> str:
+    """The nominal scenario's other figures: median and p95 over the held-out plants."""
+    r, at, cols = _compare_rows(v)
+    out = [
+        "| controller | steady-state error | settling time | chattering /s | effort | tuned on the training plants |",
+        "|---|---|---|---|---|---|",
+    ]
+    for k, c in enumerate(r.controllers):
+        i = at[(c, "nominal")]
+        m, s_ = (" m", " s") if k == 0 else ("", "")
+        error, chatter, effort = (f"{sci(cols[n][i])} / {sci(cols[n + '_p95'][i])}" for n in _PAIRS)
+        settling = f"{cols['settling_time'][i]:.3f} / {cols['settling_time_p95'][i]:.3f}{s_}"
+        train = "preset kept" if r.kept_preset[c] else f"{sci(cols['baseline_train'][i])} → {sci(cols['train'][i])}"
+        out.append(f"| `{c}` | {error}{m} | {settling} | {chatter} | {effort} | {train} |")
+    return "\n".join(out)
+
+
+#: The nominal table's figures given as median / p95.
+_PAIRS = ("steady_state_error", "chattering", "effort")
+
+
+def _compare_best(v: Dict[str, Any]) -> str:
+    r = v["result"]
+    best = r.best("steady_state_error_p95")
+    return "; ".join(f"{s.replace('_', ' ')}: `{best[s]}`" for s in r.scenarios if s in best)
+
+
+def _compare_budget(v: Dict[str, Any]) -> str:
+    st = v["result"].settings
+    return (
+        f"{st['budget']} candidates a controller on {st['n_train']} training plants, scored on {st['n_test']} "
+        f"held-out plants a scenario and {st['n_monte_carlo']} in the Monte Carlo"
+    )
+
+
+def _compare_seconds(v: Dict[str, Any]) -> str:
+    r = v["result"]
+    per_run = [t for c in r.controllers for t in r.seconds_per_run[c].values()]
+    return f"{r.seconds / 60:.1f} min in all, {1e3 * min(per_run):.1f}–{1e3 * max(per_run):.1f} ms a held-out run"
+
+
 FIGURES: Dict[str, Figure] = {
+    "compare.table": Figure(doc_sources.compare_default, _compare_table),
+    "compare.nominal": Figure(doc_sources.compare_default, _compare_nominal),
+    "compare.best": Figure(doc_sources.compare_default, _compare_best),
+    "compare.budget": Figure(doc_sources.compare_default, _compare_budget),
+    "compare.seconds": Figure(doc_sources.compare_default, _compare_seconds, "timing"),
     "r2f.short_segments": Figure(doc_sources.identification_variants, _short_segments),
     "r2f.short_worst": Figure(doc_sources.identification_variants, _short_worst),
     "r2f.equation_error": Figure(doc_sources.identification_variants, _equation_error),
@@ -335,10 +410,33 @@ FIGURES: Dict[str, Figure] = {
 }
 #: Sources too slow for the test run (> ~60 s together): rechecked with OMNISMC_DOC_FIGURES=all.
 SLOW: List[Callable[[], Dict[str, Any]]] = [
+    doc_sources.compare_default,
     doc_sources.robot_tuned,
     doc_sources.tuning_study,
     doc_sources.identification_variants,
 ]
+
+
+@dataclass(frozen=True)
+class Image:
+    """A figure drawn from a source's values into ``docs/NAME`` by ``python docs/figures --write``
+    (a page shows it as ``![...](NAME)``)."""
+
+    source: Callable[[], Dict[str, Any]]
+    draw: Callable[[Dict[str, Any], Path], None]
+
+
+def _draw_compare(v: Dict[str, Any], path: Path) -> None:
+    from matplotlib.figure import Figure as MplFigure
+
+    r = v["result"]
+    fig = MplFigure(figsize=(8.0, 0.9 + 0.38 * len(r.controllers)), layout="constrained")
+    r.plot(ax=fig.add_subplot())
+    fig.savefig(path, dpi=100)
+
+
+#: The images of the pages, by file name in docs/.
+IMAGES: Dict[str, Image] = {"compare.png": Image(doc_sources.compare_default, _draw_compare)}
 
 
 def git(*args: str) -> str:

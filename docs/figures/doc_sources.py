@@ -255,3 +255,10 @@ def identification_variants() -> Dict[str, Any]:
                 err, _, _, _ = acc.identify_cell(clean, noise, method, segment, 5)
                 cells[(noise, rate, method, segment)] = err
     return {"cells": cells, "params": acc.PARAMS, "coefficients": COEFFICIENTS}
+
+
+@functools.cache
+def compare_default() -> Dict[str, Any]:
+    """docs/compare.md's tables and figure: ``omnismc.compare()`` at the default budget, what
+    ``python -m omnismc compare`` runs (every controller tuned and scored). Several minutes."""
+    return {"result": omnismc.compare(progress=False)}

@@ -83,3 +83,12 @@ def test_a_disagreement_names_page_figure_and_both_values() -> None:
     assert doc_markers.fill(filled, lambda kind, name: {"a.b": "4.3e-5 m", "t": "| 2 |"}.get(name)) == filled
     assert [m.printed for m in doc_markers.marks(page, filled)] == ["4.3e-5 m", "| 2 |"]
     assert "\n<!-- table: t -->\n\n| 2 |\n\n<!-- /table -->\n" in filled
+
+
+def test_every_image_is_drawn_into_docs_and_shown_by_a_page() -> None:
+    """The images ``python docs/figures --write`` draws (doc_registry.IMAGES) are in docs/, and a
+    page whose source's figures they draw shows them."""
+    for file, image in doc_registry.IMAGES.items():
+        assert (doc_markers.ROOT / "docs" / file).is_file(), f"docs/{file}: python docs/figures --write"
+        pages = {m.page for m in MARKS if m.kind != "stamp" and doc_registry.FIGURES[m.name].source is image.source}
+        assert pages and all(f"]({file})" in (doc_markers.ROOT / p).read_text(encoding="utf-8") for p in pages), file

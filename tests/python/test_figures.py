@@ -67,7 +67,23 @@ def reports(runs: Dict[str, omnismc.SimResult]) -> Dict[str, Any]:
         popsize=10,
         progress=False,
     )
-    return {"robustness": RobustnessReport(mismatch=runs, monte_carlo=mc), "firmware": firmware, "tune": tuned}
+    figures = {"steady_state_error": [1e-5, 3e-5], "settling_time": [0.1, np.inf], "chattering": [1e3, 2e3]}
+    figures["effort"] = [1e4, 2e4]
+    one = {k: np.array(v) for k, v in figures.items()}
+    benchmark = omnismc.CompareResult(
+        controllers=["smc"],
+        scenarios=["nominal", "noise"],
+        samples={"smc": {s: {**one, "diverged": np.array([False, s == "noise"])} for s in ("nominal", "noise")}},
+        seconds_per_run={"smc": {"nominal": 1e-3, "noise": 1e-3}},
+        tunings={"smc": tuned},
+        kept_preset={"smc": False},
+    )
+    return {
+        "robustness": RobustnessReport(mismatch=runs, monte_carlo=mc),
+        "firmware": firmware,
+        "tune": tuned,
+        "compare": benchmark,
+    }
 
 
 def _calls(runs: Dict[str, omnismc.SimResult], reports: Dict[str, Any]) -> Dict[str, Callable[..., Any]]:
@@ -88,6 +104,8 @@ def _calls(runs: Dict[str, omnismc.SimResult], reports: Dict[str, Any]) -> Dict[
         "plot_firmware": lambda **kw: plotting.plot_firmware(reports["firmware"], **kw),
         "plot_tuning": lambda **kw: plotting.plot_tuning(reports["tune"], **kw),
         "TuneResult.plot": lambda **kw: reports["tune"].plot(**kw),
+        "plot_comparison": lambda **kw: plotting.plot_comparison(reports["compare"], **kw),
+        "CompareResult.plot": lambda **kw: reports["compare"].plot(**kw),
     }
 
 
@@ -106,6 +124,8 @@ PLOTS = [
     "plot_firmware",
     "plot_tuning",
     "TuneResult.plot",
+    "plot_comparison",
+    "CompareResult.plot",
 ]
 #: Those that draw several panels, and so take fig= too.
 PANELS = [
