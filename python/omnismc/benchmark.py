@@ -185,10 +185,20 @@ def compare(
             why=f"a generation of {widest} is {2 * gains[widest]} candidates (2 a gain, {gains[widest]} gains): "
             f"expected a whole number >= {2 * gains[widest]}",
         )
-    perturb = {k: spread for k in SPREAD_PARAMETERS}
-    mc_perturb: Dict[str, float] = {k: MC_SPREAD for k in SPREAD_PARAMETERS}
-    mc_perturb["disturbance"] = MC_DISTURBANCE
-    mc_seed = held_out_seed(test_seed)
+    st: Dict[str, Any] = {
+        "budget": budget,
+        "n_train": n_train,
+        "n_test": n_test,
+        "n_monte_carlo": n_monte_carlo,
+        "t_end": t_end,
+        "spread": spread,
+        "gain_spread": gain_spread,
+        "objective": objective,
+        "seed": seed,
+        "test_seed": test_seed,
+        "monte_carlo_seed": held_out_seed(test_seed),
+        "threads": threads,
+    }
     scenarios = scenario_names() + ([MONTE_CARLO] if n_monte_carlo else [])
     start = time.perf_counter()
     tunings: Dict[str, TuneResult] = {}
@@ -201,30 +211,10 @@ def compare(
         for c in chosen:
             if bar is not None:
                 bar.set_postfix(controller=c)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", BoundWarning)  # the result keeps them: at_bounds
-                tuned = tune(
-                    bases[c],
-                    spaces[c],
-                    perturb,
-                    n_plants=n_train,
-                    objective=objective,
-                    seed=seed,
-                    max_evaluations=budget,
-                    popsize=_popsize(budget, gains[c]),
-                    executor=pool,
-                    progress=False,
-                )
-            tunings[c] = tuned
-            kept[c] = not tuned.train <= tuned.baseline_train
-            patch = {} if kept[c] else _patch(tuned.settings)
-            samples[c], per_run[c] = {}, {}
-            for s in scenarios:
-                sc = paper_scenario(c, "nominal" if s == MONTE_CARLO else s, t_end=t_end).replace(**patch)
-                if s == MONTE_CARLO:
-                    samples[c][s], per_run[c][s] = _score(sc, n_monte_carlo, mc_perturb, mc_seed, threads)
-                else:
-                    samples[c][s], per_run[c][s] = _score(sc, n_test, perturb, test_seed, threads)
+            tunings[c] = _tune(bases[c], spaces[c], _popsize(budget, gains[c]), st, pool)
+            kept[c] = not tunings[c].train <= tunings[c].baseline_train
+            patch = {} if kept[c] else _patch(tunings[c].settings)
+            samples[c], per_run[c] = _held_out(c, patch, scenarios, st)
             if bar is not None:
                 bar.update(1)
     finally:
@@ -232,6 +222,7 @@ def compare(
             pool.shutdown()
         if bar is not None:
             bar.close()
+    perturb = _perturb(spread)
     return CompareResult(
         controllers=chosen,
         scenarios=scenarios,
@@ -239,24 +230,55 @@ def compare(
         seconds_per_run=per_run,
         tunings=tunings,
         kept_preset=kept,
-        settings={
-            "budget": budget,
-            "n_train": n_train,
-            "n_test": n_test,
-            "n_monte_carlo": n_monte_carlo,
-            "t_end": t_end,
-            "spread": spread,
-            "gain_spread": gain_spread,
-            "objective": objective,
-            "seed": seed,
-            "test_seed": test_seed,
-            "monte_carlo_seed": mc_seed,
-            "threads": threads,
-        },
+        settings=st,
         train_factors=_sample(bases[chosen[0]], n_train, perturb, seed)[1],
         test_factors=_sample(bases[chosen[0]], n_test, perturb, test_seed)[1],
         seconds=time.perf_counter() - start,
     )
+
+
+def _perturb(spread: float, disturbance: float = 0.0) -> Dict[str, float]:
+    """The plants' spread as :func:`omnismc.monte_carlo`'s ``perturb`` (with a constant
+    disturbance's amplitude when it is > 0)."""
+    out = {k: spread for k in SPREAD_PARAMETERS}
+    if disturbance > 0:
+        out["disturbance"] = disturbance
+    return out
+
+
+def _tune(base: Any, space: Dict[str, Any], popsize: int, st: Dict[str, Any], pool: Any) -> TuneResult:
+    """One controller tuned on the training plants (``st``: :func:`compare`'s checked arguments)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", BoundWarning)  # the result keeps them: at_bounds
+        return tune(
+            base,
+            space,
+            _perturb(st["spread"]),
+            n_plants=st["n_train"],
+            objective=st["objective"],
+            seed=st["seed"],
+            max_evaluations=st["budget"],
+            popsize=popsize,
+            executor=pool,
+            progress=False,
+        )
+
+
+def _held_out(
+    controller: str, patch: Dict[str, Any], scenarios: List[str], st: Dict[str, Any]
+) -> Tuple[Dict[str, Dict[str, np.ndarray]], Dict[str, float]]:
+    """One controller, its tuned ``patch`` applied, scored in each scenario on the held-out plants."""
+    samples: Dict[str, Dict[str, np.ndarray]] = {}
+    per_run: Dict[str, float] = {}
+    for s in scenarios:
+        mc = s == MONTE_CARLO
+        sc = paper_scenario(controller, "nominal" if mc else s, t_end=st["t_end"]).replace(**patch)
+        if mc:
+            plants = (st["n_monte_carlo"], _perturb(MC_SPREAD, MC_DISTURBANCE), st["monte_carlo_seed"])
+        else:
+            plants = (st["n_test"], _perturb(st["spread"]), st["test_seed"])
+        samples[s], per_run[s] = _score(sc, *plants, st["threads"])
+    return samples, per_run
 
 
 def _bar(progress: bool, total: int) -> Any:
