@@ -5,6 +5,7 @@ import importlib
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import omnismc
@@ -67,11 +68,21 @@ def test_tables_name_the_pandas_extra(monkeypatch: pytest.MonkeyPatch, run: omni
     tuned = omnismc.tuning.TuneResult(
         best=run.scenario, settings={}, train=0.0, test=0.0, baseline_train=0.0, baseline_test=0.0
     )
+    one = {k: np.zeros(2) for k in ("steady_state_error", "settling_time", "chattering", "effort")}
+    benchmark = omnismc.CompareResult(
+        controllers=["smc"],
+        scenarios=["nominal"],
+        samples={"smc": {"nominal": {**one, "diverged": np.zeros(2, dtype=bool)}}},
+        seconds_per_run={"smc": {"nominal": 1e-3}},
+        tunings={"smc": tuned},
+        kept_preset={"smc": False},
+    )
     _missing(monkeypatch, "pandas")
     for call, feature in (
         (run.to_pandas, "SimResult.to_pandas()"),
         (mc.to_pandas, "MonteCarloResult.to_pandas()"),
         (tuned.to_pandas, "TuneResult.to_pandas()"),
+        (benchmark.to_pandas, "CompareResult.to_pandas()"),
     ):
         with pytest.raises(MissingExtraError) as e:
             call()
@@ -90,6 +101,16 @@ def test_tune_names_the_tune_extra_before_it_runs(monkeypatch: pytest.MonkeyPatc
         )
     _says(e, "tune", module)
     assert calls == []  # said before any plant is drawn or run
+
+
+def test_compare_names_the_tune_extra_before_it_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    import omnismc.benchmark as benchmark
+
+    _missing(monkeypatch, "scipy")
+    monkeypatch.setattr(benchmark, "_score", lambda *a: pytest.fail("a held-out batch ran"))
+    with pytest.raises(MissingExtraError) as e:
+        omnismc.compare(["smc"], budget=12, n_train=1, n_test=1, n_monte_carlo=0, t_end=2.5, progress=False)
+    _says(e, "tune", "scipy")
 
 
 def test_the_environment_names_the_gym_extra(monkeypatch: pytest.MonkeyPatch) -> None:
