@@ -159,59 +159,30 @@ def compare(
     budget smaller than one generation of the controller with the most gains, a seed out of
     range, each refused with :class:`omnismc.ParameterError` naming it."""
     chosen = _controllers(controllers)
-    budget = whole("budget", budget, 1)
-    n_train, n_test = whole("n_train", n_train, 1), whole("n_test", n_test, 1)
-    n_monte_carlo = whole("n_monte_carlo", n_monte_carlo, 0)
-    t_end = real("t_end", t_end, STEADY_STATE_FROM, open_lo=True)
-    spread = fraction("spread", spread)
-    gain_spread = real("gain_spread", gain_spread, 1.0, open_lo=True)
-    objective = one_of("objective", objective, OBJECTIVES)
-    seed = whole("seed", seed, 0, SEED_END)
-    test_seed = held_out_seed(seed) if test_seed is None else whole("test_seed", test_seed, 0, SEED_END)
-    if test_seed == seed:
-        why = "it is seed's: the held-out plants would be the training plants"
-        raise refuse("test_seed", test_seed, "a seed other than seed's", why=why)
-    threads = (os.cpu_count() or 1) if threads is None else whole("threads", threads, 1)
+    st = _settings(budget, n_train, n_test, n_monte_carlo, t_end, spread, gain_spread, objective, seed, test_seed)
+    st["threads"] = (os.cpu_count() or 1) if threads is None else whole("threads", threads, 1)
     progress = flag("progress", progress)
-    bases = {c: paper_scenario(c, t_end=t_end) for c in chosen}
-    spaces = {c: gain_space(bases[c], gain_spread) for c in chosen}
+    bases = {c: paper_scenario(c, t_end=st["t_end"]) for c in chosen}
+    spaces = {c: gain_space(bases[c], st["gain_spread"]) for c in chosen}
     gains = {c: sum(len(b) for b in spaces[c].values()) for c in chosen}
     widest = max(chosen, key=lambda c: gains[c])
-    if budget < 2 * gains[widest]:
-        raise refuse(
-            "budget",
-            budget,
-            f"a whole number >= {2 * gains[widest]}",
-            why=f"a generation of {widest} is {2 * gains[widest]} candidates (2 a gain, {gains[widest]} gains): "
-            f"expected a whole number >= {2 * gains[widest]}",
-        )
-    st: Dict[str, Any] = {
-        "budget": budget,
-        "n_train": n_train,
-        "n_test": n_test,
-        "n_monte_carlo": n_monte_carlo,
-        "t_end": t_end,
-        "spread": spread,
-        "gain_spread": gain_spread,
-        "objective": objective,
-        "seed": seed,
-        "test_seed": test_seed,
-        "monte_carlo_seed": held_out_seed(test_seed),
-        "threads": threads,
-    }
-    scenarios = scenario_names() + ([MONTE_CARLO] if n_monte_carlo else [])
+    if st["budget"] < 2 * gains[widest]:
+        least = 2 * gains[widest]
+        why = f"a generation of {widest} is {least} candidates (2 a gain, {gains[widest]} gains)"
+        raise refuse("budget", budget, f"a whole number >= {least}", why=f"{why}: expected a whole number >= {least}")
+    scenarios = scenario_names() + ([MONTE_CARLO] if st["n_monte_carlo"] else [])
     start = time.perf_counter()
     tunings: Dict[str, TuneResult] = {}
     kept: Dict[str, bool] = {}
     samples: Dict[str, Dict[str, Dict[str, np.ndarray]]] = {}
     per_run: Dict[str, Dict[str, float]] = {}
     bar = _bar(progress, len(chosen))
-    pool = ThreadPoolExecutor(threads) if threads > 1 else None
+    pool = ThreadPoolExecutor(st["threads"]) if st["threads"] > 1 else None
     try:
         for c in chosen:
             if bar is not None:
                 bar.set_postfix(controller=c)
-            tunings[c] = _tune(bases[c], spaces[c], _popsize(budget, gains[c]), st, pool)
+            tunings[c] = _tune(bases[c], spaces[c], _popsize(st["budget"], gains[c]), st, pool)
             kept[c] = not tunings[c].train <= tunings[c].baseline_train
             patch = {} if kept[c] else _patch(tunings[c].settings)
             samples[c], per_run[c] = _held_out(c, patch, scenarios, st)
@@ -222,7 +193,7 @@ def compare(
             pool.shutdown()
         if bar is not None:
             bar.close()
-    perturb = _perturb(spread)
+    perturb = _perturb(st["spread"])
     return CompareResult(
         controllers=chosen,
         scenarios=scenarios,
@@ -231,10 +202,43 @@ def compare(
         tunings=tunings,
         kept_preset=kept,
         settings=st,
-        train_factors=_sample(bases[chosen[0]], n_train, perturb, seed)[1],
-        test_factors=_sample(bases[chosen[0]], n_test, perturb, test_seed)[1],
+        train_factors=_sample(bases[chosen[0]], st["n_train"], perturb, st["seed"])[1],
+        test_factors=_sample(bases[chosen[0]], st["n_test"], perturb, st["test_seed"])[1],
         seconds=time.perf_counter() - start,
     )
+
+
+def _settings(
+    budget: Any,
+    n_train: Any,
+    n_test: Any,
+    n_monte_carlo: Any,
+    t_end: Any,
+    spread: Any,
+    gain_spread: Any,
+    objective: Any,
+    seed: Any,
+    test_seed: Any,
+) -> Dict[str, Any]:
+    """:func:`compare`'s numbers checked, by name (``CompareResult.settings``)."""
+    seed = whole("seed", seed, 0, SEED_END)
+    test_seed = held_out_seed(seed) if test_seed is None else whole("test_seed", test_seed, 0, SEED_END)
+    if test_seed == seed:
+        why = "it is seed's: the held-out plants would be the training plants"
+        raise refuse("test_seed", test_seed, "a seed other than seed's", why=why)
+    return {
+        "budget": whole("budget", budget, 1),
+        "n_train": whole("n_train", n_train, 1),
+        "n_test": whole("n_test", n_test, 1),
+        "n_monte_carlo": whole("n_monte_carlo", n_monte_carlo, 0),
+        "t_end": real("t_end", t_end, STEADY_STATE_FROM, open_lo=True),
+        "spread": fraction("spread", spread),
+        "gain_spread": real("gain_spread", gain_spread, 1.0, open_lo=True),
+        "objective": one_of("objective", objective, OBJECTIVES),
+        "seed": seed,
+        "test_seed": test_seed,
+        "monte_carlo_seed": held_out_seed(test_seed),
+    }
 
 
 def _perturb(spread: float, disturbance: float = 0.0) -> Dict[str, float]:
