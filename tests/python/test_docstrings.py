@@ -58,6 +58,9 @@ PENDING = {
     "logs/_bags_write.py",
     "logs/_bags_messages.py",
     "tuning.py",  # TuneResult.to_pandas
+    "benchmark.py",  # omnismc.compare, written at the same time
+    "_compare_result.py",
+    "_cli/compare.py",
 }
 
 
