@@ -26,8 +26,9 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ._api import _batch, controller_names, paper_scenario, scenario_names
+from ._api import controller_names, paper_scenario, scenario_names
 from ._args import flag, fraction, one_of, real, refuse, whole
+from ._batch import _batch
 from ._compare_result import METRICS, CompareResult, plot_comparison
 from ._extras import optional
 from ._sampling import SEED_END, _sample
