@@ -313,7 +313,7 @@ def axes_array(name: str, v: Any, panels: Sequence[str]) -> List[Any]:
     name : str
         The argument's name (``"ax"``).
     v : numpy.ndarray or sequence of Axes
-        Of any shape (flattened in row order); each an x-y :func:`axes`.
+        Of any shape (flattened in row order); each an x-y ``axes``.
     panels : sequence of str
         What each Axes will hold, in order: their count is the count taken.
 

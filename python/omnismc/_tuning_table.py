@@ -84,7 +84,7 @@ def candidates_frame(result: Any) -> Any:
 def generations_frame(result: Any) -> Any:
     """The search's history, a row per generation indexed by ``generation`` (1, 2, …):
     ``evaluations`` (candidates scored so far), ``best`` (the best score so far) and the best
-    candidate's value of each tuned parameter; ``attrs["units"]`` as :func:`candidates_frame`'s."""
+    candidate's value of each tuned parameter; ``attrs["units"]`` as ``candidates_frame``'s."""
     pd = require("pandas", "pandas", "TuneResult.to_pandas()")
     cols: Dict[str, Any] = {
         "evaluations": np.array([e for e, _ in result.history], dtype=np.int64),

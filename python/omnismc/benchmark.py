@@ -1,10 +1,12 @@
 """A fair benchmark of the sliding-mode family: every controller tuned by :func:`omnismc.tune`
 on the same plants with the same budget, then scored on plants the tuning never saw.
 
->>> import omnismc   # doctest: +SKIP
->>> r = omnismc.compare(["smc", "super_twisting"], **omnismc.compare_budget("quick"))
->>> r.to_pandas()        # a row per controller and scenario
->>> r.plot()             # the p95 steady-state error of each, per scenario
+```python
+import omnismc
+r = omnismc.compare(["smc", "super_twisting"], **omnismc.compare_budget("quick"))  # ≈ 30 s of CPU
+r.to_pandas()  # a row per controller and scenario
+r.plot()  # the p95 steady-state error of each, per scenario
+```
 
 What is held equal: the training plants (``n_train`` plants, mass, body inertia and wheel friction
 each × U(1 − ``spread``, 1 + ``spread``), drawn by ``seed``), the objective (:func:`omnismc.tune`'s

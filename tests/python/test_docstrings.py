@@ -45,7 +45,6 @@ PUBLIC = [
 # Files whose docstrings another change of issue 36 rewrites (figures, gymnasium, ROS bags):
 # strict, so that each one fails here once its rewrite lands, and is then taken off this list.
 PENDING = {
-    "envs.py",
     "drawing.py",
     "plotting.py",
     "_figure.py",
@@ -53,11 +52,6 @@ PENDING = {
     "_results.py",
     "_overview.py",  # plot_result, what r.plot() draws
     "studies/paper.py",
-    "logs/_bags.py",
-    "logs/_bags_read.py",
-    "logs/_bags_write.py",
-    "logs/_bags_messages.py",
-    "tuning.py",  # TuneResult.to_pandas
     "benchmark.py",  # omnismc.compare, written at the same time
     "_compare_result.py",
     "_cli/compare.py",

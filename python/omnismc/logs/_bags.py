@@ -68,6 +68,7 @@ def yaw_of(x: Any, y: Any, z: Any, w: Any) -> Any:
     Examples
     --------
     >>> import math
+    >>> from omnismc.logs import yaw_of
     >>> round(float(yaw_of(0.0, 0.0, math.sin(0.4), math.cos(0.4))), 12)
     0.8
     """

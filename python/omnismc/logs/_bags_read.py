@@ -240,7 +240,7 @@ def read_rosbag(
     --------
     >>> import pathlib, tempfile
     >>> import numpy as np
-    >>> from omnismc.logs import Log, write_rosbag
+    >>> from omnismc.logs import Log, read_rosbag, write_rosbag
     >>> t = np.arange(5) * 0.1
     >>> bag = write_rosbag(Log(t, np.c_[t, 0 * t, 0 * t], np.ones((5, 3))), pathlib.Path(tempfile.mkdtemp()) / "b")
     >>> log = read_rosbag(bag)
