@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -250,7 +251,8 @@ def gain_space(scenario: Scenario, spread: float = 4.0) -> Dict[str, List[Bounds
     with the ASMC-RBF's learning rate; for the sliding-mode family its parts' gains, e.g.
     ``controller.sliding_mode.surface.integral.k_i``) per axis, from its value / ``spread`` to its
     value × ``spread``. A gain that is 0 on an axis (an adaptive gain's ``decay`` of 0) is left
-    out: it has no scale.
+    out: it has no scale. A ``spread`` so wide that a bound is no normal finite float
+    (25 × 1e308) is refused, naming the gain it overflows.
 
     Parameters
     ----------
@@ -267,7 +269,8 @@ def gain_space(scenario: Scenario, spread: float = 4.0) -> Dict[str, List[Bounds
     Raises
     ------
     ParameterError
-        ``scenario`` is not a [`Scenario`][omnismc.Scenario], or ``spread`` is not above 1.
+        ``scenario`` is not a [`Scenario`][omnismc.Scenario], or ``spread`` is not above 1 or
+        makes a bound overflow or underflow.
 
     Examples
     --------
@@ -286,5 +289,16 @@ def gain_space(scenario: Scenario, spread: float = 4.0) -> Dict[str, List[Bounds
     for path in scenario.gain_paths:
         values = _lookup(fields, path)
         if all(isinstance(v, float) and v > 0 for v in values):
-            space[path] = [(v / spread, v * spread) for v in values]
+            bounds = [(v / spread, v * spread) for v in values]
+            # A spread so wide that a bound overflows, or underflows to a subnormal, spans no gain.
+            normal = [sys.float_info.min <= lo and hi < math.inf for lo, hi in bounds]
+            bad = next((i for i, ok in enumerate(normal) if not ok), None)
+            if bad is not None:
+                raise refuse(
+                    "spread",
+                    spread,
+                    "a spread > 1 with which each gain's value / spread and value × spread stay normal finite numbers",
+                    why=f"{path}[{bad}] = {values[bad]!r} spans {bounds[bad]}, beyond what a float holds",
+                )
+            space[path] = bounds
     return space
