@@ -31,7 +31,7 @@ fail() {
   echo "error: $*" >&2
   exit 2
 }
-[ $# -ge 3 ] && [ $# -le 4 ] || fail "usage: firmware/c/build.sh TARGET KIND OUT.elf [SCENARIO.toml] (TARGET cortex-m4f or cortex-m0plus, KIND smc, asmc_rbf or asmc_rbf_normalized)"
+[ $# -ge 3 ] && [ $# -le 4 ] || fail "usage: firmware/c/build.sh TARGET KIND OUT.elf [SCENARIO.toml | PRESET] (TARGET cortex-m4f or cortex-m0plus, KIND smc, asmc_rbf, asmc_rbf_normalized or sliding_mode)"
 case "$1" in
   cortex-m4f) triple=thumbv7em-none-eabihf board=mps2-an386
     cpu=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16) ;;
@@ -76,6 +76,29 @@ if [ "$kind" != 3 ]; then
   "$python" -c 'import omnismc' 2> /dev/null ||
     fail "'$python' cannot import omnismc (it writes settings.h): install the package, or set PYTHON to a Python that has it"
 fi
+if [ "$kind" != 3 ]; then
+# KIND names the scenario's controller (the protocol's kind byte): refused when it does not.
+held=$("$python" - "$scenario" <<'PY'
+import sys
+
+import omnismc
+
+with open(sys.argv[1], encoding="utf-8") as f:
+    c = omnismc.Scenario.from_toml(f.read()).to_dict()["controller"]
+if "smc" in c:
+    print("smc")
+elif "sliding_mode" in c:
+    print("sliding_mode")
+else:
+    scale = c["asmc_rbf"]["input_scale"]  # "auto" or 3 rows of 5
+    raw = not isinstance(scale, str) and all(v == 1.0 for row in scale for v in row)
+    print("asmc_rbf" if raw else "asmc_rbf_normalized")
+PY
+) || fail "SCENARIO '$scenario' could not be read (above)"
+[ "$held" != sliding_mode ] ||
+  fail "SCENARIO '$scenario' holds a sliding_mode controller: the C firmware builds the family's presets only (KIND sliding_mode PRESET, one of:$presets)"
+[ "$held" = "$2" ] || fail "KIND $2, but SCENARIO '$scenario' holds the $held controller: build it with KIND $held"
+fi
 
 prefix=${OMNISMC_FIRMWARE_PREFIX:-}
 if [ -z "$prefix" ]; then
@@ -92,23 +115,6 @@ if [ "$kind" = 3 ]; then
   defines=(-DOMNISMC_FW_PRESET="\"$preset\"")
 else
   defines=()
-# KIND names the scenario's controller (the protocol's kind byte): refused when it does not.
-held=$("$python" - "$scenario" <<'PY'
-import sys
-
-import omnismc
-
-with open(sys.argv[1], encoding="utf-8") as f:
-    c = omnismc.Scenario.from_toml(f.read()).to_dict()["controller"]
-if "smc" in c:
-    print("smc")
-else:
-    scale = c["asmc_rbf"]["input_scale"]  # "auto" or 3 rows of 5
-    raw = not isinstance(scale, str) and all(v == 1.0 for row in scale for v in row)
-    print("asmc_rbf" if raw else "asmc_rbf_normalized")
-PY
-) || fail "SCENARIO '$scenario' could not be read (above)"
-[ "$held" = "$2" ] || fail "KIND $2, but SCENARIO '$scenario' holds the $held controller: build it with KIND $held"
 "$python" -m omnismc export c "$scenario" --out "$work/settings.h" >&2
 fi
 common=(-std=c11 "-O$opt" -g -Wall -Wextra -Werror -DOMNISMC_FW_KIND=$kind "${defines[@]}" -I"$prefix/include" -I"$work")

@@ -1,7 +1,8 @@
 """The sliding-mode family on the microcontroller (issue 35): a preset in float in the C firmware and in the
 Rust one, in QEMU on both targets, checked bit for bit against the host reference (firmware/c/drive.py), and
-build.sh's refusal of a preset that is none."""
+build.sh's refusals of a preset that is none and of a scenario it cannot build (before building)."""
 
+import os
 import shutil
 import subprocess
 import sys
@@ -70,3 +71,33 @@ def test_drive_refuses_a_preset_without_its_kind():
         drive.run("cortex-m4f", "smc", preset="eso_smc")
     with pytest.raises(ValueError, match="--firmware rust runs a family preset"):
         drive.run("cortex-m4f", "smc", firmware="rust")
+
+
+@pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None, reason="arm-none-eabi-gcc")
+@pytest.mark.parametrize(
+    ("kind", "scenario", "says"),
+    [
+        # A family composition in a file: the C firmware builds the family's presets only.
+        ("asmc_rbf", "family_integral_eso.toml", "holds a sliding_mode controller: the C firmware builds"),
+        ("smc", "paper_nominal.toml", "KIND smc, but SCENARIO"),
+    ],
+)
+def test_build_sh_refuses_a_scenario_it_cannot_build_before_building_the_archive(tmp_path, kind, scenario, says):
+    # A PATH with what the script needs before its checks, and no cargo: the refusal must come
+    # before the C API's archive is built (which would fail here for want of cargo).
+    tools = tmp_path / "bin"
+    tools.mkdir()
+    for tool in ("dirname", "arm-none-eabi-gcc"):
+        (tools / tool).symlink_to(shutil.which(tool))
+    path = ROOT / "examples" / "scenarios" / scenario
+    env = dict(os.environ, PYTHON=sys.executable, PATH=str(tools), CARGO_TARGET_DIR=str(tmp_path / "target"))
+    r = subprocess.run(
+        ["/bin/bash", str(FW / "build.sh"), "cortex-m4f", kind, str(tmp_path / "x.elf"), str(path)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert r.returncode == 2, r.stderr
+    assert says in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not (tmp_path / "target").exists() and not (tmp_path / "x.elf").exists()
