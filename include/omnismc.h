@@ -650,7 +650,8 @@ OmnismcStatus omnismc_sliding_mode_f32_init(OmnismcSlidingModeF32 *controller,
 // reference that is not finite or beyond ±1e6, or one whose output, errors, sliding variable
 // or new internal state are not finite: the last output is held, the state kept);
 // `OMNISMC_STATUS_INVALID_PARAMETER` for a `period` outside [1e-7, 1e3] s (NaN, 0, negative,
-// subnormal: the last output is held too).
+// subnormal) or, with an ESO, one at which a bandwidth has `ω₀·period ≥ 1` (its Euler step
+// alternates in sign there, and diverges from 2): the last output is held too.
 //
 // # Safety
 // `controller` and `out` are NULL or valid and not aliased; `state` NULL or 6 doubles;

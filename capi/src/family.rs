@@ -283,8 +283,10 @@ pub unsafe extern "C" fn omnismc_sliding_mode_settings_preset(
     }
 }
 
-/// One sample; a period outside [1e-7, 1e3] s is refused as one that is not > 0 (the last
-/// output held, `OMNISMC_STATUS_INVALID_PARAMETER`).
+/// One sample; a period outside [1e-7, 1e3] s, or one at which an ESO's bandwidth has
+/// `ω₀·period ≥ 1` (`SlidingModeSettings::check_period`: its Euler step alternates in sign, and
+/// diverges from 2), is refused as one that is not > 0 (the last output held,
+/// `OMNISMC_STATUS_INVALID_PARAMETER`).
 ///
 /// # Safety
 /// As `controllers::update`.
@@ -295,7 +297,11 @@ unsafe fn update<T: CScalar, S: Slot<Value = SlidingMode<T>>>(
     period: T,
     out: *mut T::Diagnostics,
 ) -> OmnismcStatus {
-    let plausible = ranges::PERIOD.check("period", to_f64(period)).is_ok();
+    // SAFETY: the caller's contract; the reference ends before the update's.
+    let observer_fits = unsafe { read(slot.cast_const()) }
+        .and_then(|s| s.get_ref())
+        .is_none_or(|c| c.settings().check_period(period).is_ok());
+    let plausible = observer_fits && ranges::PERIOD.check("period", to_f64(period)).is_ok();
     let period = if plausible { period } else { T::zero() };
     // SAFETY: the caller's contract, passed on.
     unsafe { crate::controllers::update(slot, state, r, period, out) }
@@ -379,7 +385,8 @@ pub unsafe extern "C" fn omnismc_sliding_mode_f32_init(
 /// reference that is not finite or beyond ±1e6, or one whose output, errors, sliding variable
 /// or new internal state are not finite: the last output is held, the state kept);
 /// `OMNISMC_STATUS_INVALID_PARAMETER` for a `period` outside [1e-7, 1e3] s (NaN, 0, negative,
-/// subnormal: the last output is held too).
+/// subnormal) or, with an ESO, one at which a bandwidth has `ω₀·period ≥ 1` (its Euler step
+/// alternates in sign there, and diverges from 2): the last output is held too.
 ///
 /// # Safety
 /// `controller` and `out` are NULL or valid and not aliased; `state` NULL or 6 doubles;

@@ -240,7 +240,19 @@ fn hostile_samples_are_answered_with_a_status_and_the_held_output() {
     bad_state(0, f64::NAN, 1e-4, OmnismcStatus::HeldLast);
     bad_state(3, f64::INFINITY, 1e-4, OmnismcStatus::HeldLast);
     bad_state(4, 1e300, 1e-4, OmnismcStatus::HeldLast);
-    for period in [f64::NAN, 0.0, -1e-4, 1e-310, 1e-12, 1e300, f64::INFINITY] {
+    // Plausible periods at which the ESO's 200 rad/s has ω₀T ≥ 1 (its Euler step alternates
+    // in sign, and diverges from 2) are refused as the scenario refuses them.
+    for period in [
+        f64::NAN,
+        0.0,
+        -1e-4,
+        1e-310,
+        1e-12,
+        1e300,
+        f64::INFINITY,
+        5e-3,
+        0.02,
+    ] {
         bad_state(0, x[0], period, OmnismcStatus::InvalidParameter);
     }
     // In float: a subnormal period (1e-40) is refused too.
@@ -262,11 +274,14 @@ fn hostile_samples_are_answered_with_a_status_and_the_held_output() {
             OmnismcStatus::Ok
         );
         let held = d32.u;
-        assert_eq!(
-            omnismc_sliding_mode_f32_update(&mut *c32, x32.as_ptr(), &r32, 1e-40, &mut *d32),
-            OmnismcStatus::InvalidParameter
-        );
-        assert_eq!(d32.u, held);
+        for period in [1e-40, 5e-3] {
+            assert_eq!(
+                omnismc_sliding_mode_f32_update(&mut *c32, x32.as_ptr(), &r32, period, &mut *d32),
+                OmnismcStatus::InvalidParameter,
+                "period {period}"
+            );
+            assert_eq!(d32.u, held);
+        }
     }
 }
 

@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{Estimator, Reaching, SlidingModeSettings, Surface, Switching};
-use crate::error::{Error, Expected};
+use crate::error::Error;
 
 /// Settings of [`SlidingMode`](crate::SlidingMode) in a scenario. In a file:
 /// `[controller.sliding_mode]` with `surface`, `reaching` and `estimator` tables (e.g.
@@ -114,28 +114,10 @@ impl SlidingModeSpec {
             .collect()
     }
 
-    /// Checks what depends on the control period `period` (s): the ESO's forward-Euler step is
-    /// stable for `ω₀ T < 1` only.
+    /// Checks what depends on the control period `period` (s): the ESO's bandwidth
+    /// ([`SlidingModeSettings::check_period`]).
     pub fn check_period(&self, period: f64) -> Result<(), Error> {
-        if let Estimator::Eso { bandwidth } = self.estimator {
-            let names = [
-                "estimator.eso.bandwidth[0]",
-                "estimator.eso.bandwidth[1]",
-                "estimator.eso.bandwidth[2]",
-            ];
-            for (field, w) in names.into_iter().zip(bandwidth.iter()) {
-                if *w * period >= 1.0 {
-                    return Err(Error::InvalidParameter {
-                        field,
-                        value: *w,
-                        expected: Expected::Within(
-                            "a bandwidth below 1/control_period (the observer's Euler step is unstable beyond)",
-                        ),
-                    });
-                }
-            }
-        }
-        Ok(())
+        self.settings(None).check_period(period)
     }
 }
 

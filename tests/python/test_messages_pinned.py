@@ -110,7 +110,7 @@ PINNED = [
     pytest.param(
         lambda: paper_scenario("eso_smc", control_period=1e-2, dt=1e-3),
         "controller.sliding_mode.estimator.eso.bandwidth[0]",
-        "invalid controller.sliding_mode.estimator.eso.bandwidth[0] = 200: expected a bandwidth below 1/control_period (the observer's Euler step is unstable beyond)",
+        "invalid controller.sliding_mode.estimator.eso.bandwidth[0] = 200: expected a bandwidth below 1/control_period (the observer's Euler step alternates in sign at and beyond it, and diverges from 2/control_period)",
         id="family_eso_period",
     ),
     pytest.param(

@@ -34,7 +34,9 @@ pub enum Estimator<T: Scalar> {
     /// which this is the forward-Euler step) and the observer's poles both at `−ω₀`:
     /// `l₁ = 2ω₀`, `l₂ = ω₀²`. The control cancels `d̂ = z₂` after the step (which does not
     /// depend on `u`). `z₁` starts at the first sample's measured velocity, `z₂` at 0. Forward
-    /// Euler is stable for `ω₀ T` < 1 (at the paper's 1e-4 s: `ω₀` up to 10⁴ rad/s).
+    /// Euler puts both poles of the estimation error at `1 − ω₀T`: it converges without
+    /// alternating in sign for `ω₀T` < 1 (at the paper's 1e-4 s: `ω₀` up to 10⁴ rad/s), and a
+    /// larger bandwidth is refused ([`super::SlidingModeSettings::check_period`]).
     Eso {
         /// `ω₀` per axis, rad/s, > 0.
         bandwidth: Vector3<T>,

@@ -106,6 +106,30 @@ impl<T: Scalar> SlidingModeSettings<T> {
         Ok(())
     }
 
+    /// Checks what depends on the control period `period` (s): the ESO's forward-Euler step.
+    /// Its estimation error's two poles sit at `1 − ω₀T`: they alternate in sign from
+    /// `ω₀T = 1` and leave the unit circle at 2, so a bandwidth with `ω₀T ≥ 1` on an axis is
+    /// refused, naming that axis (`estimator.eso.bandwidth[i]`).
+    pub fn check_period(&self, period: T) -> Result<(), Error> {
+        if let Estimator::Eso { bandwidth } = self.estimator {
+            for (field, w) in idx3!("estimator.eso.bandwidth")
+                .into_iter()
+                .zip(bandwidth.iter())
+            {
+                if *w * period >= T::one() {
+                    return Err(Error::InvalidParameter {
+                        field,
+                        value: to_f64(*w),
+                        expected: Expected::Within(
+                            "a bandwidth below 1/control_period (the observer's Euler step alternates in sign at and beyond it, and diverges from 2/control_period)",
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The same settings in another precision (rounded to nearest).
     pub fn cast<U: Scalar>(&self) -> SlidingModeSettings<U> {
         SlidingModeSettings {
