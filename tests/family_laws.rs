@@ -388,7 +388,7 @@ fn validation_names_the_field() {
     if let Estimator::AdaptiveGain { eta_max, .. } = &mut s.estimator {
         eta_max.x = 0.5;
     }
-    assert_eq!(refused(s), "estimator.adaptive_gain.eta_max");
+    assert_eq!(refused(s), "estimator.adaptive_gain.eta_max[0]");
     let mut s = SlidingModeSettings::adaptive_gain_smc();
     s.reaching = SlidingModeSettings::power_rate_smc().reaching;
     assert_eq!(refused(s), "estimator.adaptive_gain");

@@ -107,7 +107,7 @@ fn a_family_refusal_names_the_fields_path() {
         ),
         (
             json!({"controller": {"sliding_mode": {"estimator": {"adaptive_gain": {"gamma": [1, 1, 1], "decay": [0, 0, 0], "band": 0.001, "eta_min": [5, 5, 5], "eta_max": [60, 2, 60]}}}}}),
-            "controller.sliding_mode.estimator.adaptive_gain.eta_max",
+            "controller.sliding_mode.estimator.adaptive_gain.eta_max[1]",
         ),
         // The ESO's Euler step at a 10 ms period alternates in sign from 100 rad/s.
         (

@@ -161,7 +161,7 @@ fn unknown_kinds_and_inconsistent_compositions_are_named() {
         ("estimator.kind", |s| s.estimator.kind = u32::MAX),
         ("reaching.switching", |s| s.reaching.switching = 3),
         ("surface.power", |s| s.surface.power = 1.0),
-        ("estimator.eta_max", |s| s.estimator.eta_max[1] = 1.0),
+        ("estimator.eta_max[1]", |s| s.estimator.eta_max[1] = 1.0),
         ("estimator.kind", |s| {
             s.reaching.kind = OMNISMC_REACHING_POWER_RATE
         }),

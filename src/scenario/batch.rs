@@ -48,17 +48,24 @@ fn lane_key(s: &Scenario) -> Scenario {
 
 impl ValidScenario {
     /// Why this scenario cannot run in [`Precision::F32`] (`None`: it can). Only the `f32`
-    /// lanes run `f32`, so a scenario they cannot take is refused rather than run in `f64`.
-    pub fn f32_refusal(&self) -> Option<&'static str> {
-        let fits = match self.controller {
-            AnyController::Smc(c) => c.cast::<f32>().is_ok(),
-            AnyController::AsmcRbf(c) => c.cast::<f32>().is_ok(),
-            AnyController::SlidingMode(c) => c.cast::<f32>().is_ok(),
+    /// lanes run `f32`, so a scenario they cannot take is refused rather than run in `f64`. A
+    /// controller the cast refuses is named with the setting and the value it rounds to (a
+    /// terminal power of 0.99999999 is 1 in `f32`, out of its interval).
+    pub fn f32_refusal(&self) -> Option<std::string::String> {
+        let controller = match self.controller {
+            AnyController::Smc(c) => c.cast::<f32>().err(),
+            AnyController::AsmcRbf(c) => c.cast::<f32>().err(),
+            AnyController::SlidingMode(c) => c.cast::<f32>().err(),
         };
+        if let Some(e) = controller {
+            return Some(std::format!(
+                "its controller in f32 is refused, a setting rounded to f32: {e}"
+            ));
+        }
         let plants = self.plant.plants();
         let plants_fit = plants.iter().all(|p| p.params().cast::<f32>().is_ok());
-        if !fits || !plants_fit || !self.sensor.fits::<f32>() {
-            return Some("its controller or plant holds a value beyond f32's range");
+        if !plants_fit || !self.sensor.fits::<f32>() {
+            return Some("its plant or sensor holds a value beyond f32's range".into());
         }
         None
     }

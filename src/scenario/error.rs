@@ -32,6 +32,17 @@ impl ParameterError {
     /// A core validation error, its field placed under `prefix` (`""`: at the top level).
     pub fn at(prefix: &str, e: Error) -> Self {
         match e {
+            // A setting refused for what goes with it, not for a number it holds (an adaptive
+            // gain's table without a reaching law it can adapt): no value to show.
+            Error::InvalidParameter {
+                field,
+                value,
+                expected: expected @ crate::error::Expected::Needs(_),
+            } if value.is_nan() => Self {
+                field: join(prefix, field),
+                value: None,
+                expected: expected.to_string(),
+            },
             Error::InvalidParameter {
                 field,
                 value,

@@ -101,13 +101,18 @@ impl<T: Scalar> Estimator<T> {
                 }
                 check("estimator.adaptive_gain.band", band, Expected::Positive)?;
                 check3(idx3!("estimator.adaptive_gain.eta_min"), &eta_min)?;
-                check3(idx3!("estimator.adaptive_gain.eta_max"), &eta_max)?;
-                if eta_max.iter().zip(eta_min.iter()).any(|(hi, lo)| hi < lo) {
-                    return Err(Error::InvalidParameter {
-                        field: "estimator.adaptive_gain.eta_max",
-                        value: crate::to_f64(eta_max.min()),
-                        expected: Expected::Within("a gain >= eta_min on each axis"),
-                    });
+                let names = idx3!("estimator.adaptive_gain.eta_max");
+                check3(names, &eta_max)?;
+                // The axis whose bounds are inverted, with its own η_max.
+                let inverted = names.into_iter().zip(eta_max.iter().zip(eta_min.iter()));
+                for (field, (hi, lo)) in inverted {
+                    if hi < lo {
+                        return Err(Error::InvalidParameter {
+                            field,
+                            value: crate::to_f64(*hi),
+                            expected: Expected::Within("a gain >= eta_min on the same axis"),
+                        });
+                    }
                 }
                 Ok(())
             }
