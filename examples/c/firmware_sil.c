@@ -11,6 +11,9 @@
  *   cc -std=c11 -Wall -Wextra -Werror -pedantic -I include -I . examples/c/firmware_sil.c \
  *      libomnismc.a -lm -lpthread -ldl -o firmware_sil && ./firmware_sil
  *
+ * The controller is the one settings.h defines: OMNISMC_SETTINGS_ASMC_RBF, OMNISMC_SETTINGS_SLIDING_MODE (a
+ * composition of the sliding-mode family) or else the classical SMC.
+ *
  * Exit codes: 0 done, 1 a call failed, 3 the scenario uses what this loop does not model. */
 #include <math.h>
 #include <stdint.h>
@@ -62,7 +65,6 @@ int main(void) {
     const long long delay = llround(OMNISMC_SIM_COMPUTE_DELAY / dt);
     const int shapes = OMNISMC_SETTINGS_INPUT_LIMIT > 0.0 || OMNISMC_SETTINGS_RATE_LIMIT > 0.0;
     const OmnismcRobotParams model = omnismc_settings_model(), robot = omnismc_sim_plant();
-    const OmnismcSurface surface = omnismc_settings_surface();
     const OmnismcCircle circle = omnismc_settings_circle();
     OmnismcParameterError error = {{0}, 0.0};
     OmnismcPlant plant, model_plant;
@@ -72,10 +74,16 @@ int main(void) {
         return 1;
     }
 #if OMNISMC_SETTINGS_ASMC_RBF
+    const OmnismcSurface surface = omnismc_settings_surface();
     const OmnismcAsmcRbfSettings settings = omnismc_settings_asmc_rbf();
     OmnismcAsmcRbf controller;
     if (failed(omnismc_asmc_rbf_init(&controller, &model, &surface, &settings, &error), "controller")) {
+#elif OMNISMC_SETTINGS_SLIDING_MODE
+    const OmnismcSlidingModeSettings settings = omnismc_settings_sliding_mode();
+    OmnismcSlidingMode controller;
+    if (failed(omnismc_sliding_mode_init(&controller, &model, &settings, &error), "controller")) {
 #else
+    const OmnismcSurface surface = omnismc_settings_surface();
     OmnismcSmc controller;
     if (failed(omnismc_smc_init(&controller, &model, &surface, OMNISMC_SETTINGS_COMPENSATION,
                                 OMNISMC_SETTINGS_INPUT_LIMIT, &error), "controller")) {
@@ -158,6 +166,8 @@ int main(void) {
             OmnismcDiagnostics d;
 #if OMNISMC_SETTINGS_ASMC_RBF
             const OmnismcStatus s = omnismc_asmc_rbf_update(&controller, m, &r, OMNISMC_SETTINGS_CONTROL_PERIOD, &d);
+#elif OMNISMC_SETTINGS_SLIDING_MODE
+            const OmnismcStatus s = omnismc_sliding_mode_update(&controller, m, &r, OMNISMC_SETTINGS_CONTROL_PERIOD, &d);
 #else
             const OmnismcStatus s = omnismc_smc_update(&controller, m, &r, OMNISMC_SETTINGS_CONTROL_PERIOD, &d);
 #endif

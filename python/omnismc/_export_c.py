@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, List, Optional, Sequence, Union
 
-from . import _args
+from . import _args, _export_family
 from ._api import ROBOT_FIELDS, Scenario
 from ._export_spec import _source_line, _Spec, _write, num
 
@@ -19,6 +19,24 @@ def _c_rows(rows: Sequence[Sequence[Any]], indent: str) -> str:
     return "{\n" + ",\n".join(indent + "    " + _c_array(r) for r in rows) + "\n" + indent + "}"
 
 
+def _surface(g: _Spec) -> List[str]:
+    """``omnismc_settings_surface()``: the scenario's sliding surface and reaching law (SMC,
+    ASMC-RBF)."""
+    return [
+        "/* The sliding surface and reaching law. */",
+        "static inline OmnismcSurface omnismc_settings_surface(void) {",
+        "    OmnismcSurface s = {.lambda = "
+        + _c_array(g.surface["lambda"])
+        + ", .eta = "
+        + _c_array(g.surface["eta"])
+        + f", .switching = OMNISMC_SWITCHING_{g.switching.upper()}, .width = {num(g.width)}"
+        + "};",
+        "    return s;",
+        "}",
+        "",
+    ]
+
+
 def export_c(
     scenario: Scenario, path: Optional[Union[str, Path]] = None, *, source: Optional[str] = None, reference: bool = True
 ) -> str:
@@ -27,9 +45,11 @@ def export_c(
     ``static inline`` functions returning the initialised settings structs —
     ``omnismc_settings_model()`` (``OmnismcRobotParams``), ``omnismc_settings_surface()``
     (``OmnismcSurface``), ``omnismc_settings_asmc_rbf()`` (``OmnismcAsmcRbfSettings``) or, for
-    SMC, ``OMNISMC_SETTINGS_COMPENSATION``, ``omnismc_settings_circle()`` (``OmnismcCircle``) —
-    and macros for the controller (``OMNISMC_SETTINGS_ASMC_RBF`` or ``OMNISMC_SETTINGS_SMC``), its
-    period (s) and limits; then the simulated robot and run under ``OMNISMC_SIM_*`` and
+    SMC, ``OMNISMC_SETTINGS_COMPENSATION``; for the sliding-mode family
+    ``omnismc_settings_sliding_mode()`` (``OmnismcSlidingModeSettings``) in place of the surface;
+    ``omnismc_settings_circle()`` (``OmnismcCircle``) — and macros for the controller
+    (``OMNISMC_SETTINGS_ASMC_RBF``, ``OMNISMC_SETTINGS_SLIDING_MODE`` or ``OMNISMC_SETTINGS_SMC``),
+    its period (s) and limits; then the simulated robot and run under ``OMNISMC_SIM_*`` and
     ``omnismc_sim_plant()``, ``omnismc_sim_initial_state()``.
 
     Parameters
@@ -85,6 +105,12 @@ def export_c(
             "/* The controller: the ASMC-RBF (omnismc_asmc_rbf_init with omnismc_settings_asmc_rbf()). */",
             "#define OMNISMC_SETTINGS_ASMC_RBF 1",
         ]
+    elif g.kind == "sliding_mode":
+        lines += [
+            "/* The controller: the sliding-mode family (omnismc_sliding_mode_init with",
+            " * omnismc_settings_sliding_mode()). */",
+            "#define OMNISMC_SETTINGS_SLIDING_MODE 1",
+        ]
     else:
         comp = "OMNISMC_COMPENSATION_NOMINAL" if s["model"] == "nominal" else "OMNISMC_COMPENSATION_NONE"
         lines += [
@@ -107,18 +133,20 @@ def export_c(
         "    return p;",
         "}",
         "",
-        "/* The sliding surface and reaching law. */",
-        "static inline OmnismcSurface omnismc_settings_surface(void) {",
-        "    OmnismcSurface s = {.lambda = "
-        + _c_array(g.surface["lambda"])
-        + ", .eta = "
-        + _c_array(g.surface["eta"])
-        + f", .switching = OMNISMC_SWITCHING_{g.switching.upper()}, .width = {num(g.width)}"
-        + "};",
-        "    return s;",
-        "}",
-        "",
     ]
+    if g.kind == "sliding_mode":
+        lines += [
+            "/* The composition: each part's kind and the fields it reads (the other kinds' zero). */",
+            "static inline OmnismcSlidingModeSettings omnismc_settings_sliding_mode(void) {",
+            "    OmnismcSlidingModeSettings s = "
+            + "\n".join(_export_family.c_initialiser(g.family, g.input_limit, num))
+            + ";",
+            "    return s;",
+            "}",
+            "",
+        ]
+    else:
+        lines += _surface(g)
     if g.kind == "asmc_rbf":
         centers = [list(col) for col in zip(*s["centers"])]  # [neuron][input]
 

@@ -4,9 +4,9 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Union, cast
 
-from . import _args
+from . import _args, _export_family
 from ._api import ROBOT_FIELDS, Scenario
 from ._export_spec import _source_line, _Spec, _write, num
 
@@ -45,7 +45,11 @@ def export_rust(
     generic over the scalar that build them: ``model::<f32>()``, ``surface()``, ``settings()``
     (ASMC-RBF), ``controller()``, ``reference()`` (each value rounded to ``T`` as ``omnismc::lit``
     rounds). The module ``sim`` holds the simulated robot and run (``PLANT``, ``DT``, ``T_END``,
-    ``INITIAL_STATE``, the software-in-the-loop fields).
+    ``INITIAL_STATE``, the software-in-the-loop fields). A composition of the sliding-mode family
+    is its parts as ``SURFACE``, ``REACHING`` and ``ESTIMATOR`` (the core's ``Surface``,
+    ``Reaching`` and ``Estimator`` in ``f64``), ``settings()`` (``SlidingModeSettings``) and
+    ``controller()`` (``SlidingMode``), in place of the scenario's surface (which is not the
+    family's).
 
     Parameters
     ----------
@@ -83,11 +87,13 @@ def export_rust(
         raise _args.refuse("source", source, "a str (the scenario file named in the comment) or None")
     spec = _Spec(scenario, "rust", reference)
     s, g = spec.settings, spec
-    uses = ["lit", "Error", "RobotParams", "Scalar", "SlidingSurface", "Switching"]
-    if g.kind == "asmc_rbf":
-        uses += ["AsmcRbf", "AsmcRbfSettings"]
+    uses = ["lit", "Error", "RobotParams", "Scalar"]
+    if g.kind == "sliding_mode":
+        uses += ["Estimator", "Reaching", "SlidingMode", "SlidingModeSettings", "Surface"]
+        uses += ["Switching"] if _export_family.uses_switching(g.family) else []
     else:
-        uses += ["ModelCompensation", "Smc"]
+        uses += ["SlidingSurface", "Switching"]
+        uses += ["AsmcRbf", "AsmcRbfSettings"] if g.kind == "asmc_rbf" else ["ModelCompensation", "Smc"]
     ref_type = {"circle": "Circle", "line": "Line", "figure_eight": "FigureEight"}.get(g.reference_kind, "")
     if g.reference is not None:
         uses.append(ref_type)
@@ -116,12 +122,10 @@ def export_rust(
         f"pub const RATE_LIMIT: Option<f64> = {_r_option(g.rate_limit)};",
         "/// The robot the controller believes in: M, I_v, L, k, c, I_w, r (`RobotParams::new`'s order).",
         f"pub const MODEL: [f64; 7] = {_r_array([g.model[k] for k in ROBOT_FIELDS])};",
-        "/// Λ, 1/s.",
-        f"pub const LAMBDA: [f64; 3] = {_r_array(g.surface['lambda'])};",
-        "/// η, m/s², m/s², rad/s².",
-        f"pub const ETA: [f64; 3] = {_r_array(g.surface['eta'])};",
-        "/// The switching function.",
-        f"pub const SWITCHING: Switching<f64> = {sw};",
+    ]
+    family = g.kind == "sliding_mode"
+    out += [] if family else _surface_consts(g, sw)
+    out += [
         "",
         "fn robot<T: Scalar>(p: &[f64; 7]) -> Result<RobotParams<T>, Error> {",
         "    let [m, iv, l, k, c, iw, r] = *p;",
@@ -133,129 +137,193 @@ def export_rust(
         "    robot(&MODEL)",
         "}",
         "",
-        "/// The sliding surface in `T`.",
-        "pub fn surface<T: Scalar>() -> SlidingSurface<T> {",
-        "    let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));",
-        "    let switching = match SWITCHING {",
-        "        Switching::Sign => Switching::Sign,",
-        "        Switching::Saturation(w) => Switching::Saturation(lit(w)),",
-        "        Switching::Tanh(w) => Switching::Tanh(lit(w)),",
-        "    };",
-        "    SlidingSurface {",
-        "        lambda: v(LAMBDA),",
-        "        eta: v(ETA),",
-        "        switching,",
+    ]
+    out += _family(g) if family else _SURFACE_FN
+    if g.kind == "asmc_rbf":
+        out += _asmc_rbf(g, s)
+    elif g.kind == "smc":
+        out += _smc(s)
+    if g.reference is not None:
+        out += _reference(g)
+    out += _sim(g)
+    text = "\n".join(out)
+    _write(checked, text)
+    return text
+
+
+def _surface_consts(g: _Spec, sw: str) -> List[str]:
+    """The scenario's sliding surface (SMC, ASMC-RBF): ``LAMBDA``, ``ETA``, ``SWITCHING``."""
+    return [
+        "/// Λ, 1/s.",
+        f"pub const LAMBDA: [f64; 3] = {_r_array(g.surface['lambda'])};",
+        "/// η, m/s², m/s², rad/s².",
+        f"pub const ETA: [f64; 3] = {_r_array(g.surface['eta'])};",
+        "/// The switching function.",
+        f"pub const SWITCHING: Switching<f64> = {sw};",
+    ]
+
+
+#: ``surface()`` of the scenario's sliding surface (SMC, ASMC-RBF).
+_SURFACE_FN = [
+    "/// The sliding surface in `T`.",
+    "pub fn surface<T: Scalar>() -> SlidingSurface<T> {",
+    "    let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));",
+    "    let switching = match SWITCHING {",
+    "        Switching::Sign => Switching::Sign,",
+    "        Switching::Saturation(w) => Switching::Saturation(lit(w)),",
+    "        Switching::Tanh(w) => Switching::Tanh(lit(w)),",
+    "    };",
+    "    SlidingSurface {",
+    "        lambda: v(LAMBDA),",
+    "        eta: v(ETA),",
+    "        switching,",
+    "    }",
+    "}",
+    "",
+]
+
+
+def _family(g: _Spec) -> List[str]:
+    """The sliding-mode family's parts as ``const``\\ s, ``settings()`` and ``controller()``."""
+    return [
+        *_export_family.rust_consts(g.family, num),
+        "",
+        "/// The composition's settings in `T` (each value rounded to `T` as `omnismc::lit` rounds).",
+        "pub fn settings<T: Scalar>() -> SlidingModeSettings<T> {",
+        "    SlidingModeSettings {",
+        "        surface: SURFACE,",
+        "        reaching: REACHING,",
+        "        estimator: ESTIMATOR,",
+        "        input_limit: INPUT_LIMIT,",
+        "    }",
+        "    .cast()",
+        "}",
+        "",
+        "/// The controller in `T`, in its initial state.",
+        "pub fn controller<T: Scalar>() -> Result<SlidingMode<T>, Error> {",
+        "    SlidingMode::new(model()?, settings())",
+        "}",
+        "",
+    ]
+
+
+def _asmc_rbf(g: _Spec, s: Dict[str, Any]) -> List[str]:
+    """The ASMC-RBF's nets and adaptation, ``settings()`` and ``controller()``."""
+    return [
+        "/// Learning rates μ of the nets W, V, Z.",
+        f"pub const LEARNING_RATE: [f64; 3] = {_r_array(s['learning_rate'])};",
+        "/// Momentum α.",
+        f"pub const MOMENTUM: f64 = {num(s['momentum'])};",
+        "/// Neuron centres: row `i` for input `i`, column `j` for neuron `j`.",
+        f"pub const CENTERS: [[f64; 5]; 5] = {_r_rows(s['centers'])};",
+        "/// Neuron widths.",
+        f"pub const WIDTHS: [f64; 5] = {_r_array(s['widths'])};",
+        "/// Initial weights: row `i` for net `i` (W, V, Z).",
+        f"pub const INITIAL_WEIGHTS: [[f64; 5]; 3] = {_r_rows(s['initial_weights'])};",
+        "/// Input scales: row `i` divides net `i`'s inputs [e, ė, β_d, β̇_d, β̈_d].",
+        f"pub const INPUT_SCALE: [[f64; 5]; 3] = {_r_rows(s['input_scale'])};",
+        "/// σ-modification, 1/s.",
+        f"pub const LEAKAGE: f64 = {num(s['leakage'])};",
+        "/// Weight projection bound.",
+        f"pub const WEIGHT_BOUND: Option<f64> = {_r_option(s['weight_bound'])};",
+        "/// Adaptation band, m/s.",
+        f"pub const ADAPTATION_BAND: Option<f64> = {_r_option(s['adaptation_band'])};",
+        "/// e-modification, 1/m.",
+        f"pub const E_MODIFICATION: f64 = {num(s['e_modification'])};",
+        "/// Physical range of the estimates κ.",
+        f"pub const ESTIMATE_RANGE: Option<f64> = {_r_option(s['estimate_range'])};",
+        "",
+        "/// The ASMC-RBF's settings in `T`.",
+        "pub fn settings<T: Scalar>() -> AsmcRbfSettings<T> {",
+        "    let o = |v: Option<f64>| v.map(lit::<T>);",
+        "    AsmcRbfSettings {",
+        "        learning_rate: Vector3::new(lit(LEARNING_RATE[0]), lit(LEARNING_RATE[1]), lit(LEARNING_RATE[2])),",
+        "        momentum: lit(MOMENTUM),",
+        "        centers: SMatrix::from_fn(|i, j| lit(CENTERS[i][j])),",
+        "        widths: SVector::from_fn(|j, _| lit(WIDTHS[j])),",
+        "        initial_weights: SMatrix::from_fn(|j, net| lit(INITIAL_WEIGHTS[net][j])),",
+        "        input_scale: SMatrix::from_fn(|i, net| lit(INPUT_SCALE[net][i])),",
+        "        leakage: lit(LEAKAGE),",
+        "        weight_bound: o(WEIGHT_BOUND),",
+        "        adaptation_band: o(ADAPTATION_BAND),",
+        "        e_modification: lit(E_MODIFICATION),",
+        "        estimate_range: o(ESTIMATE_RANGE),",
+        "        input_limit: o(INPUT_LIMIT),",
+        "    }",
+        "}",
+        "",
+        "/// The controller in `T`, in its initial state.",
+        "pub fn controller<T: Scalar>() -> Result<AsmcRbf<T>, Error> {",
+        "    AsmcRbf::new(model()?, surface(), settings())",
+        "}",
+        "",
+    ]
+
+
+def _smc(s: Dict[str, Any]) -> List[str]:
+    """The SMC's model compensation and ``controller()``."""
+    comp = "ModelCompensation::Nominal" if s["model"] == "nominal" else "ModelCompensation::None"
+    return [
+        "/// The SMC's model compensation.",
+        f"pub const COMPENSATION: ModelCompensation = {comp};",
+        "",
+        "/// The controller in `T`, in its initial state.",
+        "pub fn controller<T: Scalar>() -> Result<Smc<T>, Error> {",
+        "    let smc = Smc::new(model()?, surface(), COMPENSATION)?;",
+        "    match INPUT_LIMIT {",
+        "        Some(limit) => smc.with_input_limit(lit(limit)),",
+        "        None => Ok(smc),",
         "    }",
         "}",
         "",
     ]
-    if g.kind == "asmc_rbf":
-        out += [
-            "/// Learning rates μ of the nets W, V, Z.",
-            f"pub const LEARNING_RATE: [f64; 3] = {_r_array(s['learning_rate'])};",
-            "/// Momentum α.",
-            f"pub const MOMENTUM: f64 = {num(s['momentum'])};",
-            "/// Neuron centres: row `i` for input `i`, column `j` for neuron `j`.",
-            f"pub const CENTERS: [[f64; 5]; 5] = {_r_rows(s['centers'])};",
-            "/// Neuron widths.",
-            f"pub const WIDTHS: [f64; 5] = {_r_array(s['widths'])};",
-            "/// Initial weights: row `i` for net `i` (W, V, Z).",
-            f"pub const INITIAL_WEIGHTS: [[f64; 5]; 3] = {_r_rows(s['initial_weights'])};",
-            "/// Input scales: row `i` divides net `i`'s inputs [e, ė, β_d, β̇_d, β̈_d].",
-            f"pub const INPUT_SCALE: [[f64; 5]; 3] = {_r_rows(s['input_scale'])};",
-            "/// σ-modification, 1/s.",
-            f"pub const LEAKAGE: f64 = {num(s['leakage'])};",
-            "/// Weight projection bound.",
-            f"pub const WEIGHT_BOUND: Option<f64> = {_r_option(s['weight_bound'])};",
-            "/// Adaptation band, m/s.",
-            f"pub const ADAPTATION_BAND: Option<f64> = {_r_option(s['adaptation_band'])};",
-            "/// e-modification, 1/m.",
-            f"pub const E_MODIFICATION: f64 = {num(s['e_modification'])};",
-            "/// Physical range of the estimates κ.",
-            f"pub const ESTIMATE_RANGE: Option<f64> = {_r_option(s['estimate_range'])};",
+
+
+def _reference(g: _Spec) -> List[str]:
+    """The reference's ``const`` and ``reference()``."""
+    r = cast(Dict[str, Any], g.reference)
+    if g.reference_kind == "circle":
+        return [
+            "/// The reference: radius m, laps per second, heading rate rad/s.",
+            f"pub const CIRCLE: [f64; 3] = {_r_array([r['radius'], r['frequency'], r['yaw_rate']])};",
             "",
-            "/// The ASMC-RBF's settings in `T`.",
-            "pub fn settings<T: Scalar>() -> AsmcRbfSettings<T> {",
-            "    let o = |v: Option<f64>| v.map(lit::<T>);",
-            "    AsmcRbfSettings {",
-            "        learning_rate: Vector3::new(lit(LEARNING_RATE[0]), lit(LEARNING_RATE[1]), lit(LEARNING_RATE[2])),",
-            "        momentum: lit(MOMENTUM),",
-            "        centers: SMatrix::from_fn(|i, j| lit(CENTERS[i][j])),",
-            "        widths: SVector::from_fn(|j, _| lit(WIDTHS[j])),",
-            "        initial_weights: SMatrix::from_fn(|j, net| lit(INITIAL_WEIGHTS[net][j])),",
-            "        input_scale: SMatrix::from_fn(|i, net| lit(INPUT_SCALE[net][i])),",
-            "        leakage: lit(LEAKAGE),",
-            "        weight_bound: o(WEIGHT_BOUND),",
-            "        adaptation_band: o(ADAPTATION_BAND),",
-            "        e_modification: lit(E_MODIFICATION),",
-            "        estimate_range: o(ESTIMATE_RANGE),",
-            "        input_limit: o(INPUT_LIMIT),",
-            "    }",
+            "/// The reference in `T`.",
+            "pub fn reference<T: Scalar>() -> Result<Circle<T>, Error> {",
+            "    Circle::new(lit(CIRCLE[0]), lit(CIRCLE[1]), lit(CIRCLE[2]))",
             "}",
             "",
-            "/// The controller in `T`, in its initial state.",
-            "pub fn controller<T: Scalar>() -> Result<AsmcRbf<T>, Error> {",
-            "    AsmcRbf::new(model()?, surface(), settings())",
+        ]
+    elif g.reference_kind == "line":
+        return [
+            "/// The reference: a line from START (m, m, rad) at VELOCITY.",
+            f"pub const LINE_START: [f64; 3] = {_r_array(r['start'])};",
+            f"pub const LINE_VELOCITY: [f64; 3] = {_r_array(r['velocity'])};",
+            "",
+            "/// The reference in `T`.",
+            "pub fn reference<T: Scalar>() -> Result<Line<T>, Error> {",
+            "    let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));",
+            "    Line::new(v(LINE_START), v(LINE_VELOCITY))",
             "}",
             "",
         ]
     else:
-        comp = "ModelCompensation::Nominal" if s["model"] == "nominal" else "ModelCompensation::None"
-        out += [
-            "/// The SMC's model compensation.",
-            f"pub const COMPENSATION: ModelCompensation = {comp};",
+        return [
+            "/// The reference: a figure-eight of width m, height m, laps per second, heading rate rad/s.",
+            f"pub const FIGURE_EIGHT: [f64; 4] = {_r_array([r['width'], r['height'], r['frequency'], r['yaw_rate']])};",
             "",
-            "/// The controller in `T`, in its initial state.",
-            "pub fn controller<T: Scalar>() -> Result<Smc<T>, Error> {",
-            "    let smc = Smc::new(model()?, surface(), COMPENSATION)?;",
-            "    match INPUT_LIMIT {",
-            "        Some(limit) => smc.with_input_limit(lit(limit)),",
-            "        None => Ok(smc),",
-            "    }",
+            "/// The reference in `T`.",
+            "pub fn reference<T: Scalar>() -> Result<FigureEight<T>, Error> {",
+            "    let [w, h, f, y] = FIGURE_EIGHT;",
+            "    FigureEight::new(lit(w), lit(h), lit(f), lit(y))",
             "}",
             "",
         ]
-    if g.reference is not None:
-        r = g.reference
-        if g.reference_kind == "circle":
-            out += [
-                "/// The reference: radius m, laps per second, heading rate rad/s.",
-                f"pub const CIRCLE: [f64; 3] = {_r_array([r['radius'], r['frequency'], r['yaw_rate']])};",
-                "",
-                "/// The reference in `T`.",
-                "pub fn reference<T: Scalar>() -> Result<Circle<T>, Error> {",
-                "    Circle::new(lit(CIRCLE[0]), lit(CIRCLE[1]), lit(CIRCLE[2]))",
-                "}",
-                "",
-            ]
-        elif g.reference_kind == "line":
-            out += [
-                "/// The reference: a line from START (m, m, rad) at VELOCITY.",
-                f"pub const LINE_START: [f64; 3] = {_r_array(r['start'])};",
-                f"pub const LINE_VELOCITY: [f64; 3] = {_r_array(r['velocity'])};",
-                "",
-                "/// The reference in `T`.",
-                "pub fn reference<T: Scalar>() -> Result<Line<T>, Error> {",
-                "    let v = |a: [f64; 3]| Vector3::new(lit(a[0]), lit(a[1]), lit(a[2]));",
-                "    Line::new(v(LINE_START), v(LINE_VELOCITY))",
-                "}",
-                "",
-            ]
-        else:
-            out += [
-                "/// The reference: a figure-eight of width m, height m, laps per second, heading rate rad/s.",
-                f"pub const FIGURE_EIGHT: [f64; 4] = "
-                f"{_r_array([r['width'], r['height'], r['frequency'], r['yaw_rate']])};",
-                "",
-                "/// The reference in `T`.",
-                "pub fn reference<T: Scalar>() -> Result<FigureEight<T>, Error> {",
-                "    let [w, h, f, y] = FIGURE_EIGHT;",
-                "    FigureEight::new(lit(w), lit(h), lit(f), lit(y))",
-                "}",
-                "",
-            ]
+
+
+def _sim(g: _Spec) -> List[str]:
+    """The module ``sim``: the scenario's robot and run."""
     d = g.d
-    out += [
+    return [
         "/// Simulation only: the scenario's robot and run, to check the firmware in the loop.",
         "pub mod sim {",
         "    /// The simulated robot (the scenario's `plant_params`), in `RobotParams::new`'s order.",
@@ -281,6 +349,3 @@ def export_rust(
         "}",
         "",
     ]
-    text = "\n".join(out)
-    _write(checked, text)
-    return text

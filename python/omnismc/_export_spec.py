@@ -7,16 +7,18 @@ import math
 from pathlib import Path
 from typing import IO, Any, Dict, Optional, cast
 
-from . import _args
+from . import _args, _export_family
 from ._api import Scenario
 from ._core import ASMC_RBF_FIELDS, __version__
 from .errors import ParameterError
 
 #: The settings of each controller the C API's structs hold (``OmnismcAsmcRbfSettings``; SMC:
-#: the compensation argument of ``omnismc_smc_init``).
+#: the compensation argument of ``omnismc_smc_init``; the sliding-mode family:
+#: ``OmnismcSlidingModeSettings``' three parts, checked by :mod:`._export_family`).
 C_SETTINGS = {
     "smc": ("model",),
     "asmc_rbf": tuple(ASMC_RBF_FIELDS),
+    "sliding_mode": _export_family.PARTS,
 }
 #: The references each target can build.
 C_REFERENCES = ("circle",)
@@ -89,6 +91,8 @@ class _Spec:
             )
         self.kind = kind
         self.settings = dict(settings)
+        #: The family's parts ``{part: (kind, fields)}`` (sliding_mode only).
+        self.family = _export_family.parts(settings) if kind == "sliding_mode" else {}
         if kind == "asmc_rbf" and settings["input_scale"] == "auto":
             # What the scenario's run divides by: its operating ranges.
             self.settings["input_scale"] = scenario.input_ranges()

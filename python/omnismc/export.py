@@ -3,7 +3,9 @@
 ([`export_rust`][omnismc.export.export_rust]).
 
 What is written: the controller (SMC or ASMC-RBF with every setting resolved: ``input_scale =
-"auto"`` becomes the operating ranges the scenario's run divides by), the sliding surface, the
+"auto"`` becomes the operating ranges the scenario's run divides by) and its sliding surface, or
+a composition of the sliding-mode family (its surface, reaching law and estimator: Rust
+``const``\\ s of ``Surface``, ``Reaching``, ``Estimator``; C's ``OmnismcSlidingModeSettings``), the
 robot model (the controller's ``params``), the control period and the actuator limits, the
 reference when the target can express it (C: a circle; Rust: a circle, a line or a
 figure-eight), and, apart, the simulated robot and run (the true ``plant_params``, ``dt``,

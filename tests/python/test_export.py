@@ -175,12 +175,14 @@ def test_a_controller_the_c_api_cannot_express_is_refused(monkeypatch):
 
 
 def test_the_committed_exports_are_current():
-    """examples/c/exported/settings.h and examples/nostd/src/settings*.rs are their scenario files exported
+    """examples/c/exported/settings.h and examples/nostd/src/settings*.rs (the family's composition among
+    them) are their scenario files exported
     now (OMNISMC_BLESS=1 rewrites them)."""
     targets = [
         ("examples/scenarios/firmware_export.toml", "examples/c/exported/settings.h", export_c),
         ("examples/scenarios/firmware_export.toml", "examples/nostd/src/settings.rs", export_rust),
         ("examples/scenarios/firmware_export_smc.toml", "examples/nostd/src/settings_smc.rs", export_rust),
+        ("examples/scenarios/firmware_export_family.toml", "examples/nostd/src/settings_family.rs", export_rust),
     ]
     for source, target, export in targets:
         scenario, _ = load_scenario(ROOT / source)
@@ -211,6 +213,10 @@ def test_the_command_line(tmp_path):
     assert out.read_text() == export_c(scenario, source=str(src))
     r = run("rust", str(src))
     assert r.returncode == 0 and r.stdout == export_rust(scenario, source=str(src))
+    family = ROOT / "examples/scenarios/firmware_export_family.toml"
+    for language, export in (("rust", export_rust), ("c", export_c)):
+        r = run(language, str(family))
+        assert r.returncode == 0 and r.stdout == export(load_scenario(family)[0], source=str(family)), r.stderr
     r = run("c", str(ROOT / "examples/scenarios/smc_line_short.toml"))
     assert (
         r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("error: cannot export reference.line")
@@ -309,3 +315,137 @@ def test_a_path_that_cannot_be_written_names_path_and_source_must_be_text(tmp_pa
         with pytest.raises(omnismc.ParameterError) as e:
             export(sc, source=5)
         assert e.value.field == "source"
+
+
+# ----- The sliding-mode family (issue 35) --------------------------------------------------------
+
+FAMILY = {
+    **{name: (lambda name=name: omnismc.paper_scenario(name, t_end=2.5)) for name in omnismc.controller_names()[4:]},
+    "eso, limited, awkward gains": lambda: omnismc.paper_scenario("eso_smc", t_end=2.5, input_limit=150.0).replace(
+        controller={
+            "sliding_mode": {
+                "surface": {"linear": {"lambda": [25.0 + 1 / 3, 25.0, 58.0]}},
+                "reaching": {
+                    "constant": {"eta": [20.0 / 3.0 + 14.0, 20.0, 0.1 + 0.2], "switching": {"saturation": 0.01}}
+                },
+                "estimator": {"eso": {"bandwidth": [200.0, 1000.0 / 3.0, 200.0]}},
+            }
+        },
+    ),
+    "firmware_export_family.toml": lambda: load_scenario(ROOT / "examples/scenarios/firmware_export_family.toml")[0],
+    "family_integral_eso.toml": lambda: load_scenario(ROOT / "examples/scenarios/family_integral_eso.toml")[0],
+}
+
+
+def test_the_family_cases_are_the_presets_and_compositions():
+    assert len(FAMILY) == 12 and "super_twisting" in FAMILY and "adaptive_gain_smc" in FAMILY
+    assert "asmc_rbf_normalized" not in FAMILY
+
+
+@pytest.mark.parametrize("name", list(FAMILY))
+def test_a_family_header_reproduces_the_python_run_bit_for_bit(name, c_library, tmp_path):
+    """Every preset and three compositions (every surface, reaching law and estimator, the three
+    switchings, an input limit): the exported OmnismcSlidingModeSettings run through the C API
+    (examples/c/firmware_sil.c) to the scenario's steady-state errors exactly."""
+    scenario = FAMILY[name]()
+    text = export_c(scenario)
+    assert "#define OMNISMC_SETTINGS_SLIDING_MODE 1" in text and "omnismc_settings_surface" not in text
+    code, stdout, stderr = _run(_compile(text, c_library, tmp_path))
+    assert code == 0, stderr
+    error, yaw = _figures(stdout)
+    m = omnismc.simulate_metrics(scenario)
+    assert error == m.steady_state_error and yaw == m.steady_state_yaw_error, (name, error, m.steady_state_error)
+
+
+FIELDS = {
+    "surface": ["kind", "lambda[3]", "k_i[3]", "integral_bound[3]", "alpha[3]", "beta[3]", "power", "region"],
+    "reaching": ["kind", "eta[3]", "k[3]", "switching", "width", "alpha", "k1[3]", "k2[3]", "integrator_bound[3]"],
+    "estimator": ["kind", "bandwidth[3]", "gamma[3]", "decay[3]", "band", "eta_min[3]", "eta_max[3]"],
+}
+
+
+def test_a_presets_header_fills_the_c_settings_as_the_c_apis_preset_field_by_field(c_library, tmp_path):
+    """omnismc_settings_sliding_mode() of each preset's scenario equals what
+    omnismc_sliding_mode_settings_preset fills, every field of every part (those of the other
+    kinds zero in both)."""
+    checks = []
+    for part, fields in FIELDS.items():
+        for f in fields:
+            name, n = (f[:-3], 3) if f.endswith("[3]") else (f, 1)
+            for i in range(n):
+                at = f"{part}.{name}" + (f"[{i}]" if n == 3 else "")
+                checks.append(f'    bad += differ("{at}", (double)a.{at}, (double)b.{at});')
+    checks.append('    bad += differ("input_limit", a.input_limit, b.input_limit);')
+    for preset in omnismc.controller_names()[4:]:
+        folder = tmp_path / preset
+        folder.mkdir()
+        (folder / "settings.h").write_text(export_c(omnismc.paper_scenario(preset, t_end=0.1)))
+        (folder / "same.c").write_text(
+            '#include <stdio.h>\n#include <string.h>\n#include "settings.h"\n'
+            "static int differ(const char *f, double x, double y) {\n"
+            "    if (memcmp(&x, &y, sizeof x) == 0) return 0;\n"
+            '    printf("%s: %.17g vs %.17g\\n", f, x, y);\n    return 1;\n}\n'
+            "int main(void) {\n    OmnismcSlidingModeSettings a = omnismc_settings_sliding_mode(), b;\n"
+            f'    if (omnismc_sliding_mode_settings_preset("{preset}", &b, NULL) != OMNISMC_STATUS_OK) return 2;\n'
+            "    int bad = 0;\n" + "\n".join(checks) + "\n    return bad ? 1 : 0;\n}\n"
+        )
+        exe = folder / "same"
+        out = subprocess.run(
+            [_cc(), *STRICT, "-I", str(ROOT / "include"), "-I", str(folder), str(folder / "same.c"), str(c_library)]
+            + ["-lm", "-lpthread", "-ldl", "-o", str(exe)],
+            capture_output=True,
+            text=True,
+        )
+        assert out.returncode == 0, out.stderr
+        run = subprocess.run([str(exe)], capture_output=True, text=True)
+        assert run.returncode == 0, (preset, run.stdout)
+
+
+def test_a_family_export_writes_every_value_exactly_and_its_parts_as_the_cores():
+    scenario = FAMILY["eso, limited, awkward gains"]()
+    rust, c = export_rust(scenario), export_c(scenario)
+    for text in (rust, c):
+        for v in (25.0 + 1 / 3, 20.0 / 3.0 + 14.0, 0.1 + 0.2, 1000.0 / 3.0):
+            assert repr(v) in text, v
+    assert "pub const SURFACE: Surface<f64> = Surface::Linear {" in rust
+    assert "switching: Switching::Saturation(0.01)," in rust
+    assert "pub const ESTIMATOR: Estimator<f64> = Estimator::Eso {" in rust
+    assert "pub fn controller<T: Scalar>() -> Result<SlidingMode<T>, Error> {" in rust
+    assert "LAMBDA" not in rust and "fn surface" not in rust  # the scenario's surface is not the family's
+    assert ".switching = OMNISMC_SWITCHING_SATURATION, .width = 0.01" in c
+    assert ".estimator = {.kind = OMNISMC_ESTIMATOR_ESO, .bandwidth = {200.0, 333.3333333333333, 200.0}}" in c
+    assert ".input_limit = 150.0," in c
+    # A unit estimator, sign switching, and a scalar exponent.
+    rust = export_rust(omnismc.paper_scenario("terminal_smc"))
+    assert "pub const ESTIMATOR: Estimator<f64> = Estimator::Nominal;" in rust
+    assert "power: 0.7142857142857143," in rust and "switching: Switching::Sign," in rust
+
+
+def test_a_family_part_the_c_api_cannot_express_is_refused_naming_it(monkeypatch):
+    sc = omnismc.paper_scenario("integral_smc")
+    d = sc.to_dict()
+    family = d["controller"]["sliding_mode"]
+
+    class Fake:
+        def __init__(self, settings):
+            self.settings = settings
+
+        def to_dict(self):
+            return {**d, "controller": {"sliding_mode": self.settings}}
+
+        start_state = sc.start_state
+
+    monkeypatch.setattr("omnismc._export_spec.Scenario", Fake)
+    cases = [
+        ({**family, "surface": {"sliding_fractional": {"lambda": [1, 1, 1]}}}, "surface.sliding_fractional"),
+        ({**family, "surface": {"integral": {**family["surface"]["integral"], "k_d": 1}}}, "surface.integral.k_d"),
+        ({**family, "reaching": {"twisting": {}}}, "reaching.twisting"),
+        ({**family, "estimator": "disturbance_observer"}, "estimator.disturbance_observer"),
+        ({**family, "estimator": ["eso"]}, "estimator"),
+        ({**family, "observer": "eso"}, "observer"),
+    ]
+    for settings, field in cases:
+        with pytest.raises(omnismc.ParameterError) as e:
+            _Spec(Fake(settings), "rust", True)
+        assert e.value.field == f"controller.sliding_mode.{field}", str(e.value)
+        assert str(e.value).startswith(f"cannot export controller.sliding_mode.{field}")

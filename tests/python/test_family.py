@@ -215,9 +215,9 @@ def test_tune_searches_a_family_presets_gains_by_their_paths() -> None:
     assert "controller.sliding_mode.surface" in str(e.value)
 
 
-def test_firmware_and_export_refuse_a_family_scenario_naming_it() -> None:
-    """The C API, its exports and the firmware loop do not run the family yet: refused, naming
-    the field, before any build (not a crash on an unknown kind)."""
+def test_the_firmware_loop_refuses_a_family_scenario_which_the_exports_write() -> None:
+    """The firmware loop does not run the family yet: refused, naming the field, before any
+    build (not a crash on an unknown kind); the exports write its composition."""
     from omnismc._core import _FirmwareLoop
     from omnismc.export import export_c, export_rust
 
@@ -225,10 +225,8 @@ def test_firmware_and_export_refuse_a_family_scenario_naming_it() -> None:
     with pytest.raises(ParameterError) as e:
         _FirmwareLoop(s)
     assert e.value.field == "scenario" and "SMC or ASMC-RBF" in e.value.expected
-    for export in (export_c, export_rust):
-        with pytest.raises(ParameterError) as e:
-            export(s)
-        assert e.value.field == "controller.sliding_mode", str(e.value)
+    assert "Result<SlidingMode<T>, Error>" in export_rust(s)
+    assert "omnismc_settings_sliding_mode(void)" in export_c(s)
 
 
 @pytest.mark.parametrize("name", ["super_twisting", "eso_smc", "adaptive_gain_smc", "terminal_smc"])

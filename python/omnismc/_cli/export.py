@@ -32,6 +32,7 @@ EPILOGS = {
   omnismc export c examples/scenarios/paper_nominal.toml --out settings.h
   omnismc export rust examples/scenarios/paper_nominal.toml --out settings.rs
   omnismc export c tuned.toml --no-reference  the firmware samples its own reference
+  omnismc export rust examples/scenarios/firmware_export_family.toml  a sliding-mode family composition
 
 C: initialisers for the C API's settings structs (include/omnismc.h); Rust: consts for a
 no_std crate; every value its shortest round-trip decimal.""",
