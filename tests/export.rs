@@ -8,8 +8,11 @@ mod settings;
 #[rustfmt::skip]
 #[path = "../examples/nostd/src/settings_smc.rs"]
 mod settings_smc;
+#[rustfmt::skip]
+#[path = "../examples/nostd/src/settings_family.rs"]
+mod settings_family;
 
-use omnismc::scenario::Scenario;
+use omnismc::scenario::{AnyController, Scenario};
 use omnismc::{
     lit, ClosedLoop, Controller, MetricsRecorder, MetricsSettings, Plant, RobotParams, SimConfig,
     State, Trajectory,
@@ -95,8 +98,43 @@ fn the_exported_smc_is_its_scenarios_controller() {
 }
 
 #[test]
+fn the_exported_family_composition_is_its_scenarios_controller() {
+    use settings_family::sim;
+    let file = include_str!("../examples/scenarios/firmware_export_family.toml");
+    // Every part and value, exactly: the scenario's controller's settings.
+    let valid = Scenario::from_toml(file).expect("valid");
+    let AnyController::SlidingMode(c) = valid.controller() else {
+        panic!("the scenario's controller is the family's");
+    };
+    assert_eq!(*c.settings(), settings_family::settings::<f64>());
+    assert_eq!(c, settings_family::controller::<f64>().expect("valid"));
+    let (got, expected) = both(
+        file,
+        settings_family::controller::<f64>().expect("valid"),
+        settings_family::reference::<f64>().expect("valid"),
+        &sim::PLANT,
+        &sim::INITIAL_STATE,
+        (
+            sim::DT,
+            sim::T_END,
+            settings_family::CONTROL_PERIOD,
+            sim::STEADY_STATE_FROM,
+        ),
+        (settings_family::INPUT_LIMIT, settings_family::RATE_LIMIT),
+    );
+    const { assert!(sim::REPRODUCIBLE) };
+    assert_eq!(got.to_bits(), expected.to_bits(), "{got} vs {expected}");
+    // In f32, each value rounded to nearest: the core's cast of the scenario's.
+    assert_eq!(
+        settings_family::settings::<f32>(),
+        c.settings().cast::<f32>()
+    );
+}
+
+#[test]
 fn the_exported_settings_build_in_f32() {
     assert!(settings::controller::<f32>().is_ok() && settings_smc::controller::<f32>().is_ok());
+    assert!(settings_family::controller::<f32>().is_ok());
     let f32_model = settings::model::<f32>().expect("valid");
     assert_eq!(f32_model.mass(), settings::MODEL[0] as f32);
 }
