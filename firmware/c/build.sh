@@ -4,7 +4,7 @@
 # the settings `omnismc export c` writes from a scenario file (settings.h, made here).
 #
 # Usage: firmware/c/build.sh TARGET KIND OUT.elf [SCENARIO.toml]
-#        firmware/c/build.sh TARGET sliding_mode OUT.elf PRESET
+#        firmware/c/build.sh TARGET sliding_mode OUT.elf PRESET|SCENARIO.toml
 #   TARGET   cortex-m4f     QEMU mps2-an386, thumbv7em-none-eabihf, hard float (fpv4-sp-d16)
 #            cortex-m0plus  QEMU mps2-an385 (a Cortex-M3 running the M0+ code), thumbv6m-none-eabi
 #            host           the same main.c on this machine over standard input and output
@@ -12,10 +12,12 @@
 #                           run the firmware's outputs are checked against (firmware/c/drive.py)
 #   KIND     smc | asmc_rbf | asmc_rbf_normalized: the scenario's controller (the SMC, the
 #            ASMC-RBF with input scales all 1, any other ASMC-RBF), refused when it is not
-#            sliding_mode: a preset of the sliding-mode family (PRESET: super_twisting,
-#            integral_smc, terminal_smc, nonsingular_terminal_smc, fast_terminal_smc,
-#            exponential_reaching_smc, power_rate_smc, eso_smc, adaptive_gain_smc) on the
-#            Table 1 robot, from the C API's presets (no scenario, no Python)
+#            sliding_mode: a composition of the sliding-mode family, the scenario's (a
+#            SCENARIO.toml whose controller is a sliding_mode table or a family preset, exported
+#            as the other kinds are) or a PRESET (super_twisting, integral_smc, terminal_smc,
+#            nonsingular_terminal_smc, fast_terminal_smc, exponential_reaching_smc,
+#            power_rate_smc, eso_smc, adaptive_gain_smc) on the Table 1 robot, from the C API's
+#            presets (no scenario, no Python)
 #   OUT.elf  the image (its directory must exist)
 #   SCENARIO default: examples/scenarios/paper_nominal.toml (the paper's)
 # Environment:
@@ -50,12 +52,13 @@ esac
 out=$3
 [ -d "$(dirname "$out")" ] || fail "OUT.elf '$out': its folder does not exist"
 presets=" super_twisting integral_smc terminal_smc nonsingular_terminal_smc fast_terminal_smc exponential_reaching_smc power_rate_smc eso_smc adaptive_gain_smc "
-if [ "$kind" = 3 ]; then
+preset=
+if [ "$kind" = 3 ] && ! [ -f "${4:-}" ]; then
   preset=${4:-}
   case "$presets" in
     *" $preset "*) [ -n "$preset" ] ;;
     *) false ;;
-  esac || fail "KIND sliding_mode needs a PRESET, one of:$presets(got '$preset')"
+  esac || fail "KIND sliding_mode needs a PRESET, one of:$presets(got '$preset'), or a SCENARIO.toml file"
 else
   scenario=${4:-$root/examples/scenarios/paper_nominal.toml}
   [ -f "$scenario" ] || fail "SCENARIO '$scenario' is no file"
@@ -72,11 +75,11 @@ else
   command -v "${CC:-cc}" > /dev/null || fail "no C compiler '${CC:-cc}' for the host build: install one or set CC"
 fi
 python=${PYTHON:-python3}
-if [ "$kind" != 3 ]; then
+if [ -z "$preset" ]; then
   "$python" -c 'import omnismc' 2> /dev/null ||
     fail "'$python' cannot import omnismc (it writes settings.h): install the package, or set PYTHON to a Python that has it"
 fi
-if [ "$kind" != 3 ]; then
+if [ -z "$preset" ]; then
 # KIND names the scenario's controller (the protocol's kind byte): refused when it does not.
 held=$("$python" - "$scenario" <<'PY'
 import sys
@@ -95,8 +98,6 @@ else:
     print("asmc_rbf" if raw else "asmc_rbf_normalized")
 PY
 ) || fail "SCENARIO '$scenario' could not be read (above)"
-[ "$held" != sliding_mode ] ||
-  fail "SCENARIO '$scenario' holds a sliding_mode controller: the C firmware builds the family's presets only (KIND sliding_mode PRESET, one of:$presets)"
 [ "$held" = "$2" ] || fail "KIND $2, but SCENARIO '$scenario' holds the $held controller: build it with KIND $held"
 fi
 
@@ -111,7 +112,7 @@ archive=$prefix/lib/libomnismc_firmware.a
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-if [ "$kind" = 3 ]; then
+if [ -n "$preset" ]; then
   defines=(-DOMNISMC_FW_PRESET="\"$preset\"")
 else
   defines=()

@@ -13,8 +13,9 @@
  *
  * OMNISMC_FW_KIND (build.sh sets it, from the scenario's controller): 0 the classical SMC, 1 the
  * ASMC-RBF with input scales all 1 (the paper's), 2 the normalised ASMC-RBF (any other scale); 3 a
- * preset of the sliding-mode family on the Table 1 robot, named by OMNISMC_FW_PRESET (no
- * settings.h: the preset comes from the C API). */
+ * composition of the sliding-mode family: the scenario's (settings.h's
+ * omnismc_settings_sliding_mode() on its model) or a preset on the Table 1 robot, named by
+ * OMNISMC_FW_PRESET (no settings.h: the preset comes from the C API). */
 #include <stdint.h>
 #include <string.h>
 
@@ -24,7 +25,7 @@
 #ifndef OMNISMC_FW_KIND
 #error "OMNISMC_FW_KIND: 0 (smc), 1 (asmc_rbf), 2 (asmc_rbf_normalized) or 3 (sliding_mode); build with firmware/c/build.sh"
 #endif
-#if OMNISMC_FW_KIND != 3
+#if OMNISMC_FW_KIND != 3 || !defined(OMNISMC_FW_PRESET)
 #include "settings.h"
 #endif
 
@@ -78,18 +79,24 @@ static OmnismcStatus controller_init(void) {
     return omnismc_asmc_rbf_f32_init(&controller, &model, &surface, &settings, NULL);
 }
 #elif OMNISMC_FW_KIND == 3
-#if !defined(OMNISMC_FW_PRESET)
-#error "KIND sliding_mode needs OMNISMC_FW_PRESET, the preset's name as a string (build.sh sets it)"
+#if !defined(OMNISMC_FW_PRESET) && !defined(OMNISMC_SETTINGS_SLIDING_MODE)
+#error "KIND sliding_mode needs OMNISMC_FW_PRESET (the preset's name as a string) or a settings.h of a sliding_mode scenario (build.sh makes either)"
 #endif
 static OmnismcSlidingModeF32 controller;
-/* The internal state the preset keeps (0, 3 or 6 floats), known once it is built. */
+/* The internal state the composition keeps (0 to 12 floats), known once it is built. */
 static uint32_t adaptation_length;
 #define ADAPTATION_LENGTH adaptation_length
 #define UPDATE omnismc_sliding_mode_f32_update
 static OmnismcStatus controller_init(void) {
+#if defined(OMNISMC_FW_PRESET)
     const OmnismcRobotParams model = omnismc_robot_params_table1();
     OmnismcSlidingModeSettings settings;
     OmnismcStatus status = omnismc_sliding_mode_settings_preset(OMNISMC_FW_PRESET, &settings, NULL);
+#else
+    const OmnismcRobotParams model = omnismc_settings_model();
+    const OmnismcSlidingModeSettings settings = omnismc_settings_sliding_mode();
+    OmnismcStatus status = OMNISMC_STATUS_OK;
+#endif
     if (status == OMNISMC_STATUS_OK) {
         status = omnismc_sliding_mode_f32_init(&controller, &model, &settings, NULL);
     }

@@ -606,10 +606,11 @@ class _FirmwareLoop:
     @property
     def kind(self) -> int:
         """The protocol's controller kind: 0 SMC, 1 ASMC-RBF, 2 the normalised ASMC-RBF (input
-        scales other than 1)."""
+        scales other than 1), 3 the sliding-mode family."""
     @property
     def adaptation_len(self) -> int:
-        """Values of the controller's adaptation state (0 for SMC)."""
+        """Values of the controller's adaptation state (0 for SMC; the family's internal state, 0
+        to 12)."""
     def sample(self) -> bytes:
         """This control period's SAMPLE payload (68 bytes: t s, the measured state, the reference
         position, velocity and acceleration, the period s; each rounded to `f32`)."""

@@ -34,7 +34,8 @@ class PilResult:
     firmware : str
         ``"rust"`` or ``"c"``.
     controller : str
-        ``"smc"``, ``"asmc_rbf"`` or ``"asmc_rbf_normalized"``.
+        ``"smc"``, ``"asmc_rbf"``, ``"asmc_rbf_normalized"`` or ``"sliding_mode"`` (a
+        composition of the sliding-mode family).
     updates : int
         Control samples exchanged.
     sil_equal : bool

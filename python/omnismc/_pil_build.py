@@ -35,7 +35,7 @@ FIRMWARES = ("rust", "c")
 #: The cargo profiles of the Rust firmware: opt-level "s" (the crate's firmware profile) and 3.
 PROFILES = ("firmware", "firmware-o3")
 #: The protocol's controller kinds, by kind byte.
-KINDS = ("smc", "asmc_rbf", "asmc_rbf_normalized")
+KINDS = ("smc", "asmc_rbf", "asmc_rbf_normalized", "sliding_mode")
 #: How long one build may take, s.
 BUILD_TIMEOUT = 900.0
 

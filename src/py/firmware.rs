@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
 use super::{errors, scenario::Scenario};
-use crate::controller::{AsmcRbf, Controller, Smc, Status};
+use crate::controller::{AsmcRbf, Controller, SlidingMode, Smc, Status};
 use crate::scenario::{AnyController, Input, ParameterError, Stepper, ValidScenario};
 use crate::trajectory::Reference;
 use crate::State;
@@ -24,6 +24,7 @@ const SAMPLE_VALUES: usize = 17;
 enum HostController {
     Smc(Smc<f32>),
     AsmcRbf(AsmcRbf<f32>),
+    SlidingMode(SlidingMode<f32>),
 }
 
 /// The host's side of a PIL run: see the module documentation.
@@ -31,7 +32,8 @@ enum HostController {
 pub struct FirmwareLoop {
     stepper: Stepper,
     controller: HostController,
-    /// 0 SMC, 1 ASMC-RBF, 2 the normalised ASMC-RBF (the protocol's kind byte).
+    /// 0 SMC, 1 ASMC-RBF, 2 the normalised ASMC-RBF, 3 the sliding-mode family (the
+    /// protocol's kind byte).
     kind: u8,
     adaptation_len: usize,
     steady_from: f64,
@@ -64,13 +66,13 @@ impl FirmwareLoop {
                     len,
                 )
             }
-            AnyController::SlidingMode(_) => {
-                return Err(refuse(
-                    py,
-                    "scenario",
-                    Input::from("a sliding_mode controller"),
-                    "a scenario whose controller is SMC or ASMC-RBF (the firmware's kinds)",
-                ))
+            AnyController::SlidingMode(c) => {
+                let len = c.adaptation().len();
+                (
+                    HostController::SlidingMode(c.cast().map_err(beyond)?),
+                    3,
+                    len,
+                )
             }
         };
         Ok(Self {
@@ -104,13 +106,14 @@ impl FirmwareLoop {
     }
 
     /// The protocol's controller kind: 0 SMC, 1 ASMC-RBF, 2 the normalised ASMC-RBF (input
-    /// scales other than 1).
+    /// scales other than 1), 3 the sliding-mode family.
     #[getter]
     fn kind(&self) -> u8 {
         self.kind
     }
 
-    /// Values of the controller's adaptation state (0 for SMC).
+    /// Values of the controller's adaptation state (0 for SMC; the family's internal state, 0
+    /// to 12).
     #[getter]
     fn adaptation_len(&self) -> usize {
         self.adaptation_len
@@ -160,6 +163,7 @@ impl FirmwareLoop {
         let d = match &mut self.controller {
             HostController::Smc(c) => c.sample(t, &state, &reference, period),
             HostController::AsmcRbf(c) => c.sample(t, &state, &reference, period),
+            HostController::SlidingMode(c) => c.sample(t, &state, &reference, period),
         };
         let status = match d.status() {
             Status::Ok => 0,

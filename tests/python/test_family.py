@@ -215,16 +215,25 @@ def test_tune_searches_a_family_presets_gains_by_their_paths() -> None:
     assert "controller.sliding_mode.surface" in str(e.value)
 
 
-def test_the_firmware_loop_refuses_a_family_scenario_which_the_exports_write() -> None:
-    """The firmware loop does not run the family yet: refused, naming the field, before any
-    build (not a crash on an unknown kind); the exports write its composition."""
+@pytest.mark.parametrize(("name", "state_len"), [("super_twisting", 3), ("integral_smc", 3), ("eso_smc", 6)])
+def test_the_firmware_loop_and_the_exports_take_a_family_scenario(name: str, state_len: int) -> None:
+    """The processor-in-the-loop's host side runs the family as kind 3 (sliding_mode) with the
+    composition's internal state; the exports write its composition (they refused it before)."""
+    import struct
+
     from omnismc._core import _FirmwareLoop
     from omnismc.export import export_c, export_rust
 
-    s = paper_scenario("super_twisting", t_end=0.1)
-    with pytest.raises(ParameterError) as e:
-        _FirmwareLoop(s)
-    assert e.value.field == "scenario" and "SMC or ASMC-RBF" in e.value.expected
+    s = paper_scenario(name, t_end=0.1)
+    host = _FirmwareLoop(s)
+    assert (host.kind, host.adaptation_len) == (3, state_len)
+    outputs = set()
+    for _ in range(20):
+        u, status = host.host_update(host.sample())
+        assert status == 0 and all(np.isfinite(struct.unpack("<3f", u)))
+        outputs.add(u)
+        host.step(u)
+    assert len(outputs) == 20
     assert "Result<SlidingMode<T>, Error>" in export_rust(s)
     assert "omnismc_settings_sliding_mode(void)" in export_c(s)
 

@@ -77,8 +77,8 @@ def test_drive_refuses_a_preset_without_its_kind():
 @pytest.mark.parametrize(
     ("kind", "scenario", "says"),
     [
-        # A family composition in a file: the C firmware builds the family's presets only.
-        ("asmc_rbf", "family_integral_eso.toml", "holds a sliding_mode controller: the C firmware builds"),
+        # A family composition in a file, built as another kind.
+        ("asmc_rbf", "family_integral_eso.toml", "KIND asmc_rbf, but SCENARIO"),
         ("smc", "paper_nominal.toml", "KIND smc, but SCENARIO"),
     ],
 )

@@ -190,6 +190,37 @@ def test_smc_and_the_normalised_asmc_rbf_equal_the_hosts_run(file, controller):
     assert r.controller == controller and r.sil_equal and r.updates == 100
 
 
+def _family(name):
+    """A family scenario short enough for QEMU: 1 kHz control (the firmware operating point's),
+    600 samples, the steady-state window over the last 0.2 s (in f64: 2.5e-6 m for
+    super-twisting, 1.6e-5 m for the ESO preset)."""
+    base = omnismc.paper_scenario(name, t_end=0.6, control_period=1e-3, metrics={"steady_state_from": 0.4})
+    if name == "eso_smc":
+        # The scenario's own gains and an input limit, not the preset's: the firmware is built
+        # from the exported settings.
+        settings = base.to_dict()["controller"]["sliding_mode"]
+        settings["estimator"] = {"eso": {"bandwidth": [150.0, 150.0, 250.0]}}
+        base = base.replace(controller={"sliding_mode": settings}, input_limit=300.0)
+    return base
+
+
+@needs_qemu
+@pytest.mark.parametrize(("name", "state_len"), [("super_twisting", 3), ("eso_smc", 6)])
+def test_a_family_controller_in_qemu_tracks_and_equals_the_hosts_f32_run(name, state_len):
+    scenario = _family(name)
+    r = omnismc.pil(scenario, target="cortex-m4f")
+    assert r.controller == "sliding_mode" and r.firmware == "rust"
+    assert r.sil_equal and r.first_mismatch is None and r.updates == 600 and r.refused == 0
+    # The circle tracked in f32 on the target: within the presets' 1e-4 m (measured: 2.4e-6 m
+    # for super-twisting, 1.4e-5 m for the ESO composition; their f64 runs 2.5e-6 and 1.6e-5 m).
+    assert 0.0 < r.steady_state_error <= 1e-4, r.steady_state_error
+    assert 100 < r.instructions_per_update["mean"] <= r.instructions_per_update["max"] < 200_000
+    with Link(Path(r.elf), "mps2-an386", "cortex-m4") as link:
+        hello = link.hello()
+        assert (hello.kind, hello.adaptation_len) == (3, state_len)
+        link.bye()
+
+
 @needs_qemu
 @pytest.mark.skipif(
     not (ROOT / "firmware/c/build.sh").is_file(), reason="the C firmware (firmware/c/build.sh) is not in this tree"
@@ -198,6 +229,18 @@ def test_smc_and_the_normalised_asmc_rbf_equal_the_hosts_run(file, controller):
 def test_the_c_firmware_equals_the_hosts_f32_run_as_the_rust_one_does(target):
     r = omnismc.pil(_paper(), target=target, firmware="c", t_end=0.02)
     assert r.firmware == "c" and r.sil_equal and r.updates == 200
+
+
+@needs_qemu
+@pytest.mark.skipif(
+    not (ROOT / "firmware/c/build.sh").is_file(), reason="the C firmware (firmware/c/build.sh) is not in this tree"
+)
+def test_the_c_firmware_runs_a_family_scenarios_own_composition():
+    """build.sh takes a sliding_mode scenario (its exported OmnismcSlidingModeSettings) as it takes
+    a preset."""
+    scenario = _family("eso_smc")
+    r = omnismc.pil(scenario, target="cortex-m4f", firmware="c", t_end=0.05)
+    assert r.firmware == "c" and r.controller == "sliding_mode" and r.sil_equal and r.updates == 50
 
 
 @needs_qemu
