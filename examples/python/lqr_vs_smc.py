@@ -1,6 +1,6 @@
 """An LQR baseline against the sliding-mode controllers, with python-control.
 
-    pip install 'omnismc[control]' && python examples/python/lqr_vs_smc.py
+    pip install control && python examples/python/lqr_vs_smc.py
 
 The plant is linearised at rest (φ = 0) with ``omnismc.interop.control_system``; an LQR gain
 K = lqr(A, B, Q, R) then drives the robot from 5 cm and 0.2 rad off to rest at the origin, as

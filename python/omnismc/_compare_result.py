@@ -108,8 +108,7 @@ class CompareResult:
 
     def to_pandas(self) -> Any:
         """The columns of :meth:`to_dict` as a ``pandas.DataFrame`` indexed by ``(controller,
-        scenario)``; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas (``pip install
-        'omnismc[pandas]'``)."""
+        scenario)``; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas (``pip install pandas``)."""
         pd = require("pandas", "pandas", "CompareResult.to_pandas()")
         cols = self.to_dict()
         names = ["controller", "scenario"]

@@ -1,16 +1,20 @@
-"""Optional dependencies: one helper that imports a module of an extra, and says which extra to
-install when it is missing.
+"""Optional dependencies: one helper that imports a module of an extra, and says how to install
+it when it is missing.
 
 >>> from omnismc._extras import require
 >>> np = require("plot", "numpy")   # any module: returned as imported
->>> require("plot", "xyz")
-Traceback (most recent call last):
-...
-omnismc._extras.MissingExtraError: xyz is not installed; it comes with omnismc's plot extra...
+>>> try:
+...     require("plot", "xyz")
+... except ImportError as e:   # a MissingExtraError
+...     print(e)
+xyz is not installed: pip install xyz (or, in a source checkout of omnismc, pip install '.[plot]')
 
 Every optional import of the package goes through `require` (or `optional` for what
-can be done without, such as a progress bar), so that the message, the extra and the pip command
-are the same everywhere. The extras are those of ``pyproject.toml`` (`EXTRAS`).
+can be done without, such as a progress bar), so that the message, the extra and the pip commands
+are the same everywhere. The message names the missing package itself (``pip install
+matplotlib``) and the extra as a source checkout installs it (``pip install '.[plot]'``):
+omnismc is not on PyPI, so the requirement ``omnismc[plot]`` would fail, or install whatever
+someone registered under that name. The extras are those of ``pyproject.toml`` (`EXTRAS`).
 """
 
 from __future__ import annotations
@@ -37,6 +41,15 @@ EXTRAS: Dict[str, str] = {
 }
 
 
+#: The pip requirement of a module whose package is named otherwise (the rest: the module's name).
+PACKAGES: Dict[str, str] = {"dask": "dask[distributed]", "distributed": "dask[distributed]", "PIL": "pillow"}
+
+
+def _pip(requirement: str) -> str:
+    """``pip install`` of ``requirement``, quoted for a shell when it holds brackets."""
+    return f"pip install '{requirement}'" if "[" in requirement else f"pip install {requirement}"
+
+
 class MissingExtraError(ImportError):
     """An optional dependency is not installed (an ``ImportError``).
 
@@ -54,24 +67,32 @@ class MissingExtraError(ImportError):
     extra : str
         The extra that brings the module.
     command : str
-        The pip command that installs it.
+        The pip command that installs the missing package itself (``pip install matplotlib``).
+    checkout_command : str
+        The one that installs the extra from a source checkout of omnismc
+        (``pip install '.[plot]'``): omnismc is not on PyPI.
     """
 
     def __init__(self, module: str, extra: str, feature: Optional[str] = None) -> None:
         self.extra = extra
-        self.command = f"pip install 'omnismc[{extra}]'"
+        self.command = _pip(PACKAGES.get(module, module))
+        self.checkout_command = command(extra)
         what = f"{feature} needs {module}, which" if feature else module
-        super().__init__(f"{what} is not installed; it comes with omnismc's {extra} extra: {self.command}", name=module)
+        super().__init__(
+            f"{what} is not installed: {self.command} (or, in a source checkout of omnismc, {self.checkout_command})",
+            name=module,
+        )
 
 
 def command(extra: str) -> str:
-    """The pip command that installs ``extra``."""
-    return f"pip install 'omnismc[{extra}]'"
+    """The pip command that installs ``extra`` from a source checkout of omnismc (its folder the
+    current one): ``pip install '.[plot]'``."""
+    return _pip(f".[{extra}]")
 
 
 def require(extra: str, module: str, feature: Optional[str] = None) -> ModuleType:
-    """``module`` imported, or `MissingExtraError` (an ``ImportError``) naming ``extra``
-    and the pip command that installs it; ``feature`` names what needs it (e.g.
+    """``module`` imported, or `MissingExtraError` (an ``ImportError``) naming the pip
+    command that installs it and ``extra``; ``feature`` names what needs it (e.g.
     ``"SimResult.to_pandas()"``). The top-level package is imported first, so that a missing
     one is found even when its submodules were imported before."""
     if extra not in EXTRAS:
@@ -104,4 +125,4 @@ def optional(extra: str, module: str, feature: str) -> Optional[ModuleType]:
         return None
 
 
-__all__ = ["EXTRAS", "MissingExtraError", "ExtraWarning", "command", "require", "optional"]
+__all__ = ["EXTRAS", "PACKAGES", "MissingExtraError", "ExtraWarning", "command", "require", "optional"]

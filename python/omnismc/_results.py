@@ -289,7 +289,7 @@ class SimResult:
     def to_pandas(self) -> Any:
         """The trace as a ``pandas.DataFrame`` indexed by ``t`` (s), one column per signal of
         :attr:`columns`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
-        (``pip install 'omnismc[pandas]'``)."""
+        (``pip install pandas``)."""
         pd = require("pandas", "pandas", "SimResult.to_pandas()")
         df = pd.DataFrame(self._signals(), index=pd.Index(self.t, name="t"))
         df.attrs["units"] = self.units

@@ -5,7 +5,7 @@ once, then call its :meth:`RobotDrawing.update` per frame (it moves the artists 
 returns them, as ``matplotlib.animation.FuncAnimation`` wants).
 
 Only ``Figure`` objects and the Agg canvas are used: pyplot's state and the backend are never
-touched (needs matplotlib: ``pip install 'omnismc[plot]'``). :func:`omnismc.plotting.animate`
+touched (needs matplotlib: ``pip install matplotlib``). :func:`omnismc.plotting.animate`
 draws a run's animation with the same :class:`RobotDrawing` on a pyplot figure.
 
 The geometry is the plant's: the body is a disc of radius ``wheel_distance`` (the centre-to-wheel

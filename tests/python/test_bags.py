@@ -11,7 +11,7 @@ import omnismc
 from omnismc.logs import Log, read_rosbag, write_rosbag
 
 pytestmark = [
-    pytest.mark.skipif(importlib.util.find_spec("rosbags") is None, reason="pip install 'omnismc[ros]'"),
+    pytest.mark.skipif(importlib.util.find_spec("rosbags") is None, reason="pip install rosbags"),
     pytest.mark.filterwarnings("ignore::omnismc.ShortRunWarning"),
 ]
 

@@ -2,6 +2,7 @@
 its pip command, through one helper; the [all] extra holds them all."""
 
 import importlib
+import re
 import sys
 from pathlib import Path
 
@@ -25,8 +26,11 @@ def _missing(monkeypatch: pytest.MonkeyPatch, *modules: str) -> None:
 def _says(e: pytest.ExceptionInfo, extra: str, module: str) -> None:
     assert isinstance(e.value, ImportError) and isinstance(e.value, MissingExtraError)
     assert e.value.extra == extra and e.value.name == module
-    assert e.value.command == f"pip install 'omnismc[{extra}]'" and e.value.command in str(e.value)
-    assert module in str(e.value)
+    package = _extras.PACKAGES.get(module, module)
+    assert e.value.command == f"pip install {package}" and e.value.command in str(e.value)
+    # omnismc is not on PyPI: the extra is installed from a source checkout, never as 'omnismc[...]'.
+    assert e.value.checkout_command == f"pip install '.[{extra}]'" and e.value.checkout_command in str(e.value)
+    assert module in str(e.value) and "omnismc[" not in str(e.value)
 
 
 @pytest.fixture(scope="module")
@@ -136,7 +140,7 @@ def test_a_progress_bar_without_tqdm_says_once_which_extra_brings_it(monkeypatch
     monkeypatch.setattr(_extras, "_told", set())
     sc = omnismc.paper_scenario("smc", **QUICK)
     with pytest.warns(
-        _extras.ExtraWarning, match=r"the progress bar skipped: .*pip install 'omnismc\[progress\]'"
+        _extras.ExtraWarning, match=r"the progress bar skipped: .*pip install tqdm .*pip install '\.\[progress\]'"
     ) as w:
         mc = omnismc.monte_carlo(sc, 16, chunk_size=8, progress=True)  # two chunks: a bar, if it could
     assert len(w) == 1 and w[0].filename == __file__  # at the user's line
@@ -156,12 +160,13 @@ def test_the_cli_says_which_extra_its_figures_need(
 
     _missing(monkeypatch, "matplotlib")
     assert not _has_matplotlib()
-    assert "pip install 'omnismc[plot]'" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "pip install matplotlib" in out and "pip install '.[plot]'" in out and "omnismc[" not in out
     f = tmp_path / "s.toml"
     f.write_text("controller = 'smc'\nt_end = 0.1\n")
     assert main(["run", str(f), "--animate", str(tmp_path / "a.gif"), "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("error: --animate needs matplotlib") and "omnismc[plot]" in err
+    assert err.startswith("error: --animate needs matplotlib") and "pip install matplotlib" in err
 
 
 def test_the_all_extra_holds_every_other_extra() -> None:
@@ -194,3 +199,20 @@ def test_identify_names_the_tune_extra_before_it_reads_the_log(monkeypatch: pyte
         omnismc.identify(None, {})  # the missing scipy is said first, whatever the arguments
     _says(e, "tune", "scipy")
     assert str(e.value).startswith("omnismc.identify needs scipy")
+
+
+def test_no_text_tells_users_to_pip_install_omnismc_with_an_extra() -> None:
+    """omnismc is not on PyPI: the requirement 'omnismc[plot]' fails (or installs whatever someone registered under
+    that name). The package's messages and docstrings, the examples, the notebook and the docs name the package
+    itself or the extra from a source checkout (`pip install '.[plot]'`)."""
+    wrong = re.compile(r"pip install ['\"]?omnismc\[")
+    texts = [ROOT / "README.md"]
+    for pattern in ("python/**/*.py", "examples/**/*.py", "examples/**/*.ipynb", "docs/**/*.md", "tests/**/*.py"):
+        texts += ROOT.glob(pattern)
+    found = [
+        f"{p.relative_to(ROOT)}:{n}"
+        for p in texts
+        for n, line in enumerate(p.read_text().splitlines(), 1)
+        if wrong.search(line)
+    ]
+    assert len(texts) > 50 and found == []

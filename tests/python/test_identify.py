@@ -345,7 +345,7 @@ def test_without_threadpoolctl_the_fit_runs_and_says_once_what_it_skipped(monkey
     monkeypatch.setitem(__import__("sys").modules, "threadpoolctl", None)
     monkeypatch.setattr(_extras, "_told", set())
     log = _noisy(clean[200.0].slice(0, 2001), 5e-4, 9)
-    with pytest.warns(_extras.ExtraWarning, match=r"one BLAS thread .* skipped: .*omnismc\[tune\]"):
+    with pytest.warns(_extras.ExtraWarning, match=r"one BLAS thread .* skipped: .*pip install threadpoolctl"):
         ident = identify(log, KNOWN)
     assert _error(ident, ROBOT, "wheel_friction") < 0.01
 

@@ -213,7 +213,7 @@ def test_csv_errors_name_the_column_and_the_row(tmp_path):
 import importlib.util
 
 #: The bag tests need the `ros` extra (part of `test`).
-needs_rosbags = pytest.mark.skipif(importlib.util.find_spec("rosbags") is None, reason="pip install 'omnismc[ros]'")
+needs_rosbags = pytest.mark.skipif(importlib.util.find_spec("rosbags") is None, reason="pip install rosbags")
 
 
 @needs_rosbags

@@ -7,6 +7,7 @@ module; the core's own refusals are pinned in test_refusals_msg.py."""
 from __future__ import annotations
 
 import concurrent.futures
+import sys
 from typing import Any, Callable
 
 import numpy as np
@@ -631,3 +632,44 @@ def test_an_object_of_the_wrong_type_is_kept_as_its_repr(call: Callable[[], Any]
     with pytest.raises(ParameterError) as e:
         call()
     assert e.value.value == value
+
+
+#: What a missing optional dependency says (omnismc._extras): the package's own pip command, and the extra as a
+#: source checkout installs it. omnismc is not on PyPI, so never the requirement 'omnismc[...]'.
+MISSING_EXTRA_PINNED = [
+    pytest.param(
+        ("matplotlib",),
+        lambda: _run().plot(),
+        "SimResult.plot() needs matplotlib, which is not installed: pip install matplotlib (or, in a source checkout of omnismc, pip install '.[plot]')",
+        id="plot",
+    ),
+    pytest.param(
+        ("pandas",),
+        lambda: _run().to_pandas(),
+        "SimResult.to_pandas() needs pandas, which is not installed: pip install pandas (or, in a source checkout of omnismc, pip install '.[pandas]')",
+        id="pandas",
+    ),
+    pytest.param(
+        ("cmaes",),
+        lambda: tune(SCENARIO, SPACE, method="cmaes", max_evaluations=2),
+        "tune(method='cmaes') (cmaes) needs cmaes, which is not installed: pip install cmaes (or, in a source checkout of omnismc, pip install '.[tune]')",
+        id="tune",
+    ),
+    pytest.param(
+        ("rosbags", "rosbags.rosbag2", "rosbags.typesys"),
+        lambda: write_rosbag(_run(), "/tmp/pinned-missing-bag"),
+        "reading or writing a ROS 2 bag needs rosbags, which is not installed: pip install rosbags (or, in a source checkout of omnismc, pip install '.[ros]')",
+        id="ros",
+    ),
+]
+
+
+@pytest.mark.parametrize("modules, call, message", MISSING_EXTRA_PINNED)
+def test_a_missing_extra_names_the_pip_commands_that_work(
+    monkeypatch: pytest.MonkeyPatch, modules: Any, call: Callable[[], Any], message: str
+) -> None:
+    for m in modules:
+        monkeypatch.setitem(sys.modules, m, None)  # as if not installed
+    with pytest.raises(omnismc.MissingExtraError) as e:
+        call()
+    assert str(e.value) == message

@@ -1,5 +1,5 @@
 """ROS 2 bags (see `omnismc.logs`), sqlite3 or MCAP storage, through the ``rosbags`` library
-(``pip install 'omnismc[ros]'``), no ROS installation needed: what the reader
+(``pip install rosbags``), no ROS installation needed: what the reader
 (`._bags_read`, `read_rosbag`) and the writer (`._bags_write`,
 `write_rosbag`) share: the message types, topics and frames, and the library itself."""
 

@@ -1,5 +1,5 @@
 """Reading a ROS 2 bag into a `Log` (`read_rosbag`): sqlite3 or MCAP storage, through
-the ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed. The checks
+the ``rosbags`` library (``pip install rosbags``), no ROS installation needed. The checks
 on the messages themselves are in `._bags_messages`."""
 
 from __future__ import annotations

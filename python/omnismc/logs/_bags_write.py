@@ -1,5 +1,5 @@
 """Writing a run or a `Log` as a ROS 2 bag (`write_rosbag`): sqlite3 or MCAP storage,
-through the ``rosbags`` library (``pip install 'omnismc[ros]'``), no ROS installation needed."""
+through the ``rosbags`` library (``pip install rosbags``), no ROS installation needed."""
 
 from __future__ import annotations
 
