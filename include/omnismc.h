@@ -11,6 +11,11 @@
 #include <stdint.h>
 #include <stdlib.h>
 
+// The version as a string, "MAJOR.MINOR.PATCH" (the numbers: OMNISMC_VERSION_MAJOR, _MINOR, _PATCH).
+#define OMNISMC_VERSION OMNISMC_VERSION_TEXT_(OMNISMC_VERSION_MAJOR) "." OMNISMC_VERSION_TEXT_(OMNISMC_VERSION_MINOR) "." OMNISMC_VERSION_TEXT_(OMNISMC_VERSION_PATCH)
+#define OMNISMC_VERSION_TEXT_(n) OMNISMC_VERSION_QUOTE_(n)
+#define OMNISMC_VERSION_QUOTE_(n) #n
+
 // Linear surface `s = ė + λ e` (uses `lambda`).
 #define OMNISMC_SURFACE_LINEAR 0
 
@@ -96,6 +101,15 @@
 
 // 64-bit words of an `OmnismcSmcF32`.
 #define OMNISMC_SMC_F32_WORDS 40
+
+// The major version (semantic versioning: before 1.0, a new minor version may break the API).
+#define OMNISMC_VERSION_MAJOR 0
+
+// The minor version.
+#define OMNISMC_VERSION_MINOR 1
+
+// The patch version.
+#define OMNISMC_VERSION_PATCH 0
 
 // What a call did.
 typedef enum {

@@ -48,6 +48,7 @@ mod firmware;
 mod ranges;
 mod storage;
 mod types;
+mod version;
 
 use omnismc::nalgebra::Vector3;
 use omnismc::{
@@ -61,6 +62,7 @@ pub use family_types::*;
 pub use firmware::*;
 use storage::{read, read_array, write, write_array, Slot};
 pub use types::*;
+pub use version::*;
 
 /// Table 1 of the paper.
 #[no_mangle]
