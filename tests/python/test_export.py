@@ -449,3 +449,25 @@ def test_a_family_part_the_c_api_cannot_express_is_refused_naming_it(monkeypatch
             _Spec(Fake(settings), "rust", True)
         assert e.value.field == f"controller.sliding_mode.{field}", str(e.value)
         assert str(e.value).startswith(f"cannot export controller.sliding_mode.{field}")
+
+
+def test_an_export_names_its_file_only_so_two_machines_write_the_same_bytes(tmp_path):
+    """Issue 36: the header recorded the scenario file's path as given (an absolute one on the command line), so the
+    same TOML exported on two machines, or from two folders, gave different headers."""
+    text = (ROOT / "examples/scenarios/firmware_export.toml").read_text()
+    outputs = {}
+    for where, given in (("one", "absolute"), ("two/deeper", "absolute"), ("three", "relative")):
+        folder = tmp_path / where
+        folder.mkdir(parents=True)
+        (folder / "robot.toml").write_text(text)
+        for language in ("c", "rust"):
+            arg = str(folder / "robot.toml") if given == "absolute" else "robot.toml"
+            r = subprocess.run(
+                [sys.executable, "-m", "omnismc", "export", language, arg], capture_output=True, cwd=folder
+            )
+            assert r.returncode == 0, r.stderr
+            outputs.setdefault(language, set()).add(r.stdout)
+    for language, seen in outputs.items():
+        assert len(seen) == 1, f"{language}: the same file exported from three folders differs"
+        (out,) = seen
+        assert b" from robot.toml, " in out.splitlines()[0] and str(tmp_path).encode() not in out
