@@ -1,52 +1,86 @@
 #!/usr/bin/env bash
-# Builds the C API and installs it as C users expect, under a prefix:
-#
-#   include/omnismc.h                         the header (cbindgen, checked by a test)
-#   lib/libomnismc.so.X.Y.Z (+ .so.X, .so)    the shared library, SONAME libomnismc.so.X
-#   lib/libomnismc.a                          the static library (hosted: std; needs -lm -lpthread -ldl)
-#   lib/libomnismc_firmware.a                 with --firmware: the lean no_std archive (libm crate's
-#                                             maths, panic = "abort", LTO; needs nothing else)
-#   lib/pkgconfig/omnismc.pc                  pkg-config: `pkg-config --cflags --libs omnismc`
-#                                             (`--static` for the static library's system libraries)
-#   lib/pkgconfig/omnismc-firmware.pc         with --firmware
-#   lib/cmake/omnismc/omnismc-config.cmake    CMake: find_package(omnismc) gives omnismc::omnismc (shared),
-#                                             omnismc::static and, with --firmware, omnismc::firmware
-#   lib/cmake/omnismc/omnismc-config-version.cmake
-#
-# Usage: capi/install.sh [--prefix DIR] [--destdir DIR] [--firmware] [--target TRIPLE]
-#   --prefix   where the files will live (default /usr/local); recorded in omnismc.pc, so an
-#              absolute path without a space, #, $, backslash, quote or control character
-#   --destdir  a staging root to copy into (packaging: DESTDIR), default none
-#   --firmware also build and install the lean firmware archive
-#   --target   cross-build the firmware archive for a Rust target, e.g. thumbv7em-none-eabihf
-#              (Cortex-M4F, hard float) or thumbv6m-none-eabi (Cortex-M0/M0+): installs only the
-#              header, lib/libomnismc_firmware.a, omnismc-firmware.pc and the CMake files (one
-#              prefix per target); the target's standard library comes from
-#              `rustup target add TRIPLE`
+# Builds omnismc's C API with cargo and installs it under a prefix as C users expect (the
+# header, the shared and static libraries, pkg-config and CMake files): `capi/install.sh --help`.
 #
 # This does what cargo-c's `cargo cinstall` would, with cargo alone: cargo-c is no part of the Rust
 # toolchain and would first be built from crates.io (see docs/robot-to-firmware.md).
 set -euo pipefail
+usage() {
+  cat <<'EOF'
+Usage: capi/install.sh [--prefix DIR] [--destdir DIR] [--firmware] [--target TRIPLE]
+       capi/install.sh --help
+
+Builds omnismc's C API with cargo (release profile) and installs it under a prefix.
+
+Options:
+  --prefix DIR     where the files will live (default /usr/local). Recorded in the pkg-config
+                   files, so an absolute path of ASCII letters, digits and / . _ + - @ : ~ , =
+                   only (no space, #, $, backslash, quote or control character).
+  --destdir DIR    a staging root the files are copied into (packaging's DESTDIR): they land in
+                   DIR/PREFIX but name PREFIX. Default: none.
+  --firmware       also build and install the lean no_std archive libomnismc_firmware.a.
+  --target TRIPLE  cross-build only the firmware archive for a Rust target, e.g.
+                   thumbv7em-none-eabihf (Cortex-M4F, hard float) or thumbv6m-none-eabi
+                   (Cortex-M0/M0+); implies --firmware; one prefix per target. Needs rustc,
+                   cargo and `rustup target add TRIPLE`.
+  -h, --help       print this text and exit.
+
+Installed under PREFIX:
+  include/omnismc.h                        the header (OMNISMC_VERSION_MAJOR/MINOR/PATCH)
+  lib/libomnismc.so.X.Y.Z, .so.X, .so      the shared library (SONAME libomnismc.so.X)
+  lib/libomnismc.a                         the static library (hosted: std; needs -lm -lpthread -ldl)
+  lib/libomnismc_firmware.a                with --firmware or --target: the lean no_std archive
+                                           (libm crate's maths, panic = "abort", LTO; needs nothing)
+  lib/pkgconfig/omnismc.pc                 the shared library: pkg-config --cflags --libs omnismc
+  lib/pkgconfig/omnismc-static.pc          the static library and its system libraries:
+                                           pkg-config --cflags --libs omnismc-static
+  lib/pkgconfig/omnismc-firmware.pc        with --firmware or --target
+  lib/cmake/omnismc/omnismc-config.cmake   find_package(omnismc): omnismc::omnismc (shared),
+                                           omnismc::static, omnismc::firmware (when installed)
+  lib/cmake/omnismc/omnismc-config-version.cmake
+With --target: only the header, the firmware archive, omnismc-firmware.pc and the CMake files.
+
+Examples:
+  capi/install.sh --prefix "$HOME/.local"
+  cc app.c $(pkg-config --cflags --libs omnismc) -Wl,-rpath,"$HOME/.local/lib"   # shared
+  cc app.c $(pkg-config --cflags --libs omnismc-static)      # runs without libomnismc.so
+  cc -static app.c $(pkg-config --static --cflags --libs omnismc)   # fully static, libc too
+  sudo capi/install.sh --firmware                                   # under /usr/local
+  capi/install.sh --prefix /usr --destdir "$PWD/pkgroot"            # staged, for a package
+  capi/install.sh --target thumbv7em-none-eabihf --prefix /opt/omnismc-m4f
+
+Exit status: 0 when installed (or for --help); 2 for a refused argument, before anything is
+built or written; otherwise the failed build's.
+EOF
+}
+# A refused argument: the reason, then the usage, on standard error; exit 2.
+refuse() {
+  printf 'error: %s\n\n' "$1" >&2
+  usage >&2
+  exit 2
+}
 prefix=/usr/local
 destdir=
 firmware=0
 target=
 while [ $# -gt 0 ]; do
   case "$1" in
-    --prefix) prefix=${2:?--prefix needs a folder}; shift 2 ;;
+    --prefix) [ $# -ge 2 ] || refuse "--prefix needs a folder"; prefix=$2; shift 2 ;;
     --prefix=*) prefix=${1#--prefix=}; shift ;;
-    --destdir) destdir=${2:?--destdir needs a folder}; shift 2 ;;
+    --destdir) [ $# -ge 2 ] || refuse "--destdir needs a folder"; destdir=$2; shift 2 ;;
     --destdir=*) destdir=${1#--destdir=}; shift ;;
     --firmware) firmware=1; shift ;;
-    --target) target=${2:?--target needs a Rust target triple, e.g. thumbv7em-none-eabihf}; shift 2 ;;
+    --target)
+      [ $# -ge 2 ] || refuse "--target needs a Rust target triple, e.g. thumbv7em-none-eabihf"
+      target=$2; shift 2 ;;
     --target=*) target=${1#--target=}; shift ;;
-    -h|--help) sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-    *) echo "error: unknown argument $1 (capi/install.sh --help)" >&2; exit 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *) refuse "unknown argument $1" ;;
   esac
 done
 case "$prefix" in
   /*) ;;
-  *) echo "error: --prefix must be an absolute path (got $prefix)" >&2; exit 2 ;;
+  *) refuse "--prefix must be an absolute path (got $prefix)" ;;
 esac
 # The prefix is written into omnismc.pc, where a space splits a value, `#` starts a comment, `$`
 # names a variable, a backslash or a quote escapes, and pkg-config escapes every non-ASCII byte
@@ -119,6 +153,21 @@ Description: ASMC-RBF and SMC for a three-wheeled omnidirectional robot: the pla
 Version: $version
 Libs: -L\${libdir} -lomnismc
 Libs.private: -lm -lpthread -ldl
+Cflags: -I\${includedir}
+EOF
+  # The static library by its path (-lomnismc would pick the shared one beside it), with the
+  # system libraries it needs in Libs: a program linked so runs without libomnismc.so. (`cc
+  # -static` with `pkg-config --static omnismc` makes a fully static program, libc included.)
+  cat > "$libdir/pkgconfig/omnismc-static.pc" <<EOF
+prefix=$prefix
+exec_prefix=\${prefix}
+libdir=\${exec_prefix}/lib
+includedir=\${prefix}/include
+
+Name: omnismc-static
+Description: omnismc's C API as a static library (hosted: std), linked into the program
+Version: $version
+Libs: \${libdir}/libomnismc.a -lm -lpthread -ldl
 Cflags: -I\${includedir}
 EOF
 fi

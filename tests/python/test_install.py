@@ -139,3 +139,72 @@ def test_a_target_without_rust_names_rustup(tmp_path):
     )
     assert out.returncode == 2, out.stderr
     assert "needs rustc and cargo" in out.stderr and "rustup target add thumbv6m-none-eabi" in out.stderr
+
+
+# Issue 36: `--help` printed lines of the script's own header, and an unknown option one line without the usage.
+def test_help_is_a_usage_text_naming_every_option_what_is_installed_where_and_examples():
+    out = _install("--help")
+    assert out.returncode == 0 and out.stderr == ""
+    text = out.stdout
+    assert text.startswith("Usage: capi/install.sh ")
+    for option in ("--prefix DIR", "--destdir DIR", "--firmware", "--target TRIPLE", "-h, --help"):
+        assert f"\n  {option}" in text, option
+    for installed in ("include/omnismc.h", "lib/libomnismc.a", "omnismc-static.pc", "omnismc-config.cmake"):
+        assert installed in text, installed
+    assert "\nExamples:\n" in text and "\nExit status:" in text
+    # The usage, not the script's code: no line of it is a comment or a shell statement.
+    assert not any(line.startswith(("#", "set ", "case ", "prefix=")) for line in text.splitlines())
+    assert _install("-h").stdout == text
+
+
+@pytest.mark.parametrize("args", [["--frobnicate"], ["--prefix"], ["--target"], ["--prefix", "relative/dir"]])
+def test_a_refused_argument_prints_the_usage_on_stderr_and_exits_2(args, tmp_path):
+    out = _install(*args, "--destdir", str(tmp_path / "stage")) if args == ["--frobnicate"] else _install(*args)
+    assert out.returncode == 2 and out.stdout == ""
+    assert out.stderr.startswith("error: ") and "\nUsage: capi/install.sh " in out.stderr
+    assert "Compiling" not in out.stderr and not (tmp_path / "stage").exists()
+
+
+def _needed(binary):
+    """The shared libraries an ELF program names (readelf -d's NEEDED entries)."""
+    out = subprocess.run(["readelf", "-d", str(binary)], capture_output=True, text=True, check=True).stdout
+    return [line.split("[")[1].rstrip("]") for line in out.splitlines() if "(NEEDED)" in line]
+
+
+# Issue 36: `pkg-config --static --libs omnismc` gave -lomnismc, which picks the shared library beside the archive:
+# the "static" program needed libomnismc.so.0 and failed to start where it was not on the loader's path.
+@pytest.mark.skipif(
+    any(shutil.which(t) is None for t in ("cargo", "pkg-config", "cc", "readelf")), reason="cargo, pkg-config, cc"
+)
+def test_the_static_pkg_config_links_the_archive_and_the_program_runs_without_the_shared_library(tmp_path):
+    prefix = tmp_path / "prefix"
+    out = _install("--prefix", str(prefix))
+    assert out.returncode == 0, out.stdout + out.stderr
+    env = {"PKG_CONFIG_PATH": str(prefix / "lib" / "pkgconfig"), "PATH": "/usr/bin:/bin"}
+
+    def flags(*a):
+        r = subprocess.run(["pkg-config", "--cflags", "--libs", *a], capture_output=True, text=True, env=env)
+        assert r.returncode == 0, r.stderr
+        return r.stdout.split()
+
+    def build_and_run(name, cc_flags, pc_flags):
+        program = tmp_path / name
+        cmd = ["cc", "-std=c11", "-Wall", "-Werror", *cc_flags, str(ROOT / "examples/c/paper.c"), *pc_flags, "-lm"]
+        r = subprocess.run([*cmd, "-o", str(program)], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        # Run with no library path: the loader must not need to find libomnismc.
+        ran = subprocess.run([str(program)], capture_output=True, text=True, env={"PATH": "/usr/bin:/bin"}, timeout=600)
+        assert ran.returncode == 0, ran.stderr
+        assert "steady" in ran.stdout.splitlines()[-1]
+        return _needed(program)
+
+    assert flags("omnismc-static")[-4:] == [f"{prefix}/lib/libomnismc.a", "-lm", "-lpthread", "-ldl"]
+    needed = build_and_run("paper_static", [], flags("omnismc-static"))
+    assert needed and not any("omnismc" in n for n in needed), needed
+    # `cc -static` with omnismc.pc's --static flags: the whole program static, the C library too.
+    libc_a = subprocess.run(["cc", "-print-file-name=libc.a"], capture_output=True, text=True).stdout.strip()
+    if Path(libc_a).is_absolute():  # the C library's static archive is installed
+        assert build_and_run("paper_all_static", ["-static"], flags("--static", "omnismc")) == []
+    # The shared library, for contrast: the same check sees its NEEDED entry.
+    shared = flags("omnismc") + [f"-Wl,-rpath,{prefix}/lib"]
+    assert "libomnismc.so.0" in build_and_run("paper_shared", [], shared)
