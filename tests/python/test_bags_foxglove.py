@@ -15,7 +15,7 @@ import pytest
 import omnismc
 from omnismc.logs import Log, read_rosbag, write_rosbag
 
-pytestmark = pytest.mark.skipif(importlib.util.find_spec("rosbags") is None, reason="pip install 'omnismc[ros]'")
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("rosbags") is None, reason="pip install rosbags")
 
 START = 1_700_000_000.25  # s since the epoch: 2023-11-14 22:13:20.25 UTC
 
