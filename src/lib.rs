@@ -78,6 +78,7 @@ pub mod sim;
 mod spline;
 pub mod trajectory;
 pub mod trig;
+mod vec3;
 
 pub use angle::{angle_error, wrap_angle, HeadingUnwrapper, PhaseAccumulator};
 pub use controller::{

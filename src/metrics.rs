@@ -7,6 +7,7 @@ use nalgebra::{SimdBool, SimdValue};
 
 use crate::real::{zeros, Real, Scalar};
 use crate::sim::{Recorder, Sample};
+use crate::vec3::{add, mul_each, scale, select, sub};
 
 /// Where the metrics start counting "steady state" and what "settled" means.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -168,7 +169,8 @@ impl<V: Real<Scalar = f64>> MetricsRecorder<V> {
     #[inline(always)]
     fn record_live<T: Real<Wide = V>>(&mut self, sample: &Sample<'_, T>, live: V::Mask) {
         let keep = |new: V, old: V| new.select(live, old);
-        let keep3 = |new: Vector3<V>, old: &Vector3<V>| new.zip_map(old, &keep);
+        // Vectors entry by entry (`crate::vec3`), not through a closure: nalgebra's operators,
+        // `zip_map` and a closure called several times stayed out of line over lanes.
         let dt = V::splat(self.dt);
         let t = sample.t.widen();
         let e = sample.error().map(Real::widen);
@@ -190,21 +192,25 @@ impl<V: Real<Scalar = f64>> MetricsRecorder<V> {
             .max_num(r.y.widen().simd_abs());
         self.amplitude = keep(amplitude, self.amplitude);
         let abs = e.map(|e| e.simd_abs());
-        let sq = e.component_mul(&e);
-        self.iae = keep3(self.iae + abs * dt, &self.iae);
-        self.ise = keep3(self.ise + sq * dt, &self.ise);
-        self.itae = keep3(self.itae + abs * (t * dt), &self.itae);
+        let sq = mul_each(&e, &e);
+        self.iae = select(&add(&self.iae, &scale(&abs, dt)), live, &self.iae);
+        self.ise = select(&add(&self.ise, &scale(&sq, dt)), live, &self.ise);
+        self.itae = select(&add(&self.itae, &scale(&abs, t * dt)), live, &self.itae);
         let steady = live & t.simd_ge(V::splat(self.settings.steady_state_from));
         if steady.any() {
             let keep = |new: V, old: V| new.select(steady, old);
-            let keep3 = |new: Vector3<V>, old: &Vector3<V>| new.zip_map(old, &keep);
             self.n_ss = keep(self.n_ss + V::one(), self.n_ss);
             self.ss_err = keep(self.ss_err.max_num(pos_err), self.ss_err);
             self.ss_yaw = keep(self.ss_yaw.max_num(abs.z), self.ss_yaw);
-            self.ise_ss = keep3(self.ise_ss + sq * dt, &self.ise_ss);
-            let s_max = self.s_max.zip_map(&s, |m, s| m.max_num(s.simd_abs()));
-            self.s_max = keep3(s_max, &self.s_max);
-            self.s_sq = keep3(self.s_sq + s.component_mul(&s), &self.s_sq);
+            self.ise_ss = select(&add(&self.ise_ss, &scale(&sq, dt)), steady, &self.ise_ss);
+            let m = &self.s_max;
+            let s_max = Vector3::new(
+                m.x.max_num(s.x.simd_abs()),
+                m.y.max_num(s.y.simd_abs()),
+                m.z.max_num(s.z.simd_abs()),
+            );
+            self.s_max = select(&s_max, steady, &self.s_max);
+            self.s_sq = select(&add(&self.s_sq, &mul_each(&s, &s)), steady, &self.s_sq);
         }
         let energy = self.energy + (u.x * u.x + u.y * u.y + u.z * u.z) * dt;
         self.energy = keep(energy, self.energy);
@@ -214,11 +220,11 @@ impl<V: Real<Scalar = f64>> MetricsRecorder<V> {
                 .max_num(u.z.simd_abs());
         self.max_u = keep(self.max_u.max_num(peak), self.max_u);
         if sample.control_sample {
-            let d = u - self.last_u;
+            let d = sub(&u, &self.last_u);
             let step = d.x.simd_abs() + d.y.simd_abs() + d.z.simd_abs();
             let counts = live & self.has_last_u;
             self.variation = (self.variation + step).select(counts, self.variation);
-            self.last_u = keep3(u, &self.last_u);
+            self.last_u = select(&u, live, &self.last_u);
             self.has_last_u = self.has_last_u | live;
         }
     }

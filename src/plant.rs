@@ -82,14 +82,18 @@ fn rot_z<T: Real>(phi: T) -> Matrix3<T> {
     )
 }
 
-/// `m v`, written out column by column (as nalgebra's product sums): inlined over lanes.
+/// `m v`, written out column by column (as nalgebra's product sums, from column 0): inlined
+/// over lanes.
 #[inline(always)]
 fn times<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
-    let [c0, c1, c2] = m.data.0;
-    Vector3::from_fn(|i, _| {
-        let at = |c: &[T; 3]| c.get(i).copied().unwrap_or_else(T::zero);
-        at(&c0) * v.x + at(&c1) * v.y + at(&c2) * v.z
-    })
+    // Row by row, not through a closure or `from_fn`: called three times a closure stayed out
+    // of line over lanes (a call a row).
+    let [[a0, a1, a2], [b0, b1, b2], [c0, c1, c2]] = m.data.0;
+    Vector3::new(
+        a0 * v.x + b0 * v.y + c0 * v.z,
+        a1 * v.x + b1 * v.y + c1 * v.z,
+        a2 * v.x + b2 * v.y + c2 * v.z,
+    )
 }
 
 impl<T: Real> Plant<T> {
@@ -164,9 +168,7 @@ impl<T: Real> Plant<T> {
         let body = Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z);
         // `B_body⁻¹ · body` summed from column 0 as nalgebra's product sums it, written out:
         // over lanes nalgebra's product stayed out of line.
-        let m = &self.b_body_inverse;
-        let row = |i: usize| m[(i, 0)] * body.x + m[(i, 1)] * body.y + m[(i, 2)] * body.z;
-        Vector3::new(row(0), row(1), row(2))
+        times(&self.b_body_inverse, &body)
     }
 
     /// The world-frame acceleration `β̈ = A(φ̇) β̇ + B(φ) u + d`, with `heading` the state's φ

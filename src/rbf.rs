@@ -270,7 +270,11 @@ impl<T: Real, const J: usize, const C: usize> MomentumWeights<T, J, C> {
     /// discarded: a select, column by column).
     #[inline(always)]
     pub fn commit(&mut self, next: &SMatrix<T, J, C>, keep: &[T::Mask; C]) {
-        let all = keep.iter().fold(true, |all, k| all & k.all());
+        // A loop, not `Iter::fold`: over lanes the fold stayed out of line.
+        let mut all = true;
+        for k in keep {
+            all &= k.all();
+        }
         let columns = self
             .current
             .data

@@ -242,7 +242,7 @@ impl<T: Real> AsmcRbf<T> {
             s.z * v.z,
         );
         let rate = self.settings.learning_rate.map(T::splat);
-        let mut gain = rate.component_mul(&g) * T::splat(period);
+        let mut gain = crate::vec3::scale(&crate::vec3::mul_each(&rate, &g), T::splat(period));
         if let Some(band) = self.settings.adaptation_band {
             let band = T::splat(band);
             let scale = |size: T| band / size.simd_max(band);
@@ -412,10 +412,10 @@ impl<T: Real> Controller<T> for AsmcRbf<T> {
         let mut saturated = T::Mask::splat(false);
         if let Some(limit) = cfg.input_limit {
             let limit = T::splat(limit);
-            saturated = out
-                .u
-                .iter()
-                .fold(saturated, |any, u| any | u.simd_abs().simd_gt(limit));
+            // A loop, not `Iter::fold`: over lanes the fold stayed out of line.
+            for u in out.u.iter() {
+                saturated = saturated | u.simd_abs().simd_gt(limit);
+            }
             if saturated.any() {
                 // Saturated: keep the weights of the last sample (anti-windup).
                 keep = keep.map(|k| k & !saturated);

@@ -474,10 +474,11 @@ impl<T: Real> SlidingSurface<T> {
     /// paper's `e = β − β_d` is the same while |e_φ| < π, bit for bit.)
     #[inline(always)]
     pub fn errors(&self, state: &State<T>, reference: &Reference<T>) -> Errors<T> {
-        let mut e = state.fixed_rows::<3>(0) - reference.position;
+        use crate::vec3::{add, mul_each, sub};
+        let mut e = sub(&crate::plant::pose(state), &reference.position);
         e.z = crate::angle::wrap_angle(e.z);
-        let de = state.fixed_rows::<3>(3) - reference.velocity;
-        let s = de + self.lambda.component_mul(&e);
+        let de = sub(&crate::plant::velocity(state), &reference.velocity);
+        let s = add(&de, &mul_each(&self.lambda, &e));
         (e, de, s)
     }
 
@@ -507,10 +508,15 @@ impl<T: Real> SlidingSurface<T> {
             self.switching.apply(s.y),
             self.switching.apply(s.z),
         );
-        let v = reference.acceleration
-            - self.lambda.component_mul(&de)
-            - a_hat_v
-            - self.eta.component_mul(&sw);
+        // Written out (`crate::vec3`): nalgebra's operators stayed out of line over lanes.
+        use crate::vec3::{mul_each, sub};
+        let v = sub(
+            &sub(
+                &sub(&reference.acceleration, &mul_each(&self.lambda, &de)),
+                &a_hat_v,
+            ),
+            &mul_each(&self.eta, &sw),
+        );
         Diagnostics {
             u: model.solve_input(heading, &v),
             error: e,

@@ -208,11 +208,13 @@ impl<T: Real> LoopState<T> {
         dt: S,
         bound: T,
     ) -> T::Mask {
-        let u = &self.diagnostics.u;
-        self.x = match self.heading.take() {
-            Some(h) => plant.rk4_step(t, &self.x, &h, u, dt),
-            None => plant.rk4_step(t, &self.x, &Heading::of(&self.x), u, dt),
+        // One call, the heading chosen before it: a call in each arm inlined the plant's RK4
+        // twice into the step loop, which pushed other code out of line.
+        let heading = match self.heading.take() {
+            Some(h) => h,
+            None => Heading::of(&self.x),
         };
+        self.x = plant.rk4_step(t, &self.x, &heading, &self.diagnostics.u, dt);
         within(self.x.as_slice(), bound)
     }
 
