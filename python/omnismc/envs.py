@@ -137,6 +137,7 @@ def follow(
 
     Examples
     --------
+    >>> from omnismc.envs import follow
     >>> follow((0.0, 1.0, 0.0, 1.0), 1.2, 0.5, 0.1)
     (0.30000000000000004, 1.3, 0.0, 1.0)
     """
@@ -180,6 +181,7 @@ class OmniTrackEnv(gymnasium.Env):  # type: ignore[type-arg, unused-ignore]
 
     Examples
     --------
+    >>> from omnismc.envs import OmniTrackEnv
     >>> env = OmniTrackEnv(residual=True)
     >>> obs, info = env.reset(seed=0)
     >>> obs.dtype, env.action_space.high.tolist()
@@ -453,6 +455,8 @@ def register() -> None:
 
     Examples
     --------
+    >>> import gymnasium
+    >>> from omnismc.envs import ENV_ID, register
     >>> register()
     >>> gymnasium.spec(ENV_ID).max_episode_steps
     5000

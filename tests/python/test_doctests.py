@@ -29,9 +29,6 @@ FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 MODULES = sorted(m.name for m in pkgutil.walk_packages(omnismc.__path__, "omnismc."))
 # The examples counted when this floor was set; fewer means examples were lost (or none found).
 MIN_EXAMPLES = 180
-# A module whose examples another change of issue 36 rewrites (the gymnasium environment's):
-# strict, so that it fails here once the rewrite lands, and is then taken off this list.
-PENDING = {"omnismc.envs"}
 
 
 def module_tests(name: str) -> List[doctest.DocTest]:
@@ -71,10 +68,7 @@ def run(tests: List[doctest.DocTest]) -> int:
     return sum(len(t.examples) for t in tests)
 
 
-PENDING_MARK = pytest.mark.xfail(reason="rewritten by its own change", strict=True)
-
-
-@pytest.mark.parametrize("name", [pytest.param(m, marks=PENDING_MARK) if m in PENDING else m for m in MODULES])
+@pytest.mark.parametrize("name", MODULES)
 def test_the_examples_of_each_module_run(name: str) -> None:
     run(module_tests(name))
 
