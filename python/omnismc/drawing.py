@@ -1,18 +1,21 @@
 """Drawing the robot: its body, its three wheels, the reference path and its trail, one frame at a
 time on a matplotlib ``Axes``. The gymnasium environment's ``render()`` draws its frames with it,
-and an animation of a run can reuse it: build a :class:`RobotDrawing` on the animation's Axes
-once, then call its :meth:`RobotDrawing.update` per frame (it moves the artists it made, and
-returns them, as ``matplotlib.animation.FuncAnimation`` wants).
+and an animation of a run can reuse it: build a [`RobotDrawing`][omnismc.drawing.RobotDrawing]
+on the animation's Axes once, then call its [`update`][omnismc.drawing.RobotDrawing.update] per
+frame (it moves the artists it made, and returns them, as
+``matplotlib.animation.FuncAnimation`` wants).
 
 Only ``Figure`` objects and the Agg canvas are used: pyplot's state and the backend are never
-touched (needs matplotlib: ``pip install matplotlib``). :func:`omnismc.plotting.animate`
-draws a run's animation with the same :class:`RobotDrawing` on a pyplot figure.
+touched (needs matplotlib: ``pip install matplotlib``).
+[`omnismc.plotting.animate`][omnismc.plotting.animate] draws a run's animation with the same
+``RobotDrawing`` on a pyplot figure.
 
 The geometry is the plant's: the body is a disc of radius ``wheel_distance`` (the centre-to-wheel
 distance ``L``), with a triangle pointing along the body's x axis (the heading φ), and the wheels
 sit on its rim 120° apart, where the wheel Jacobian ``J`` of eqs (13)–(15) puts them: wheel ``i``
 rolls along ``(J[i, 0], J[i, 1])`` in the body frame, so that it sits 90° clockwise of that
-direction — at 30°, 150° and 270° from the body's x axis (:data:`WHEEL_ANGLES`).
+direction — at 30°, 150° and 270° from the body's x axis
+([`WHEEL_ANGLES`][omnismc.drawing.WHEEL_ANGLES]).
 """
 
 from __future__ import annotations
@@ -47,8 +50,32 @@ Pose = Union[Sequence[float], npt.NDArray[np.float64]]
 
 
 def wheel_positions(pose: Pose, wheel_distance: float) -> npt.NDArray[np.float64]:
-    """The centres of the three wheels, (3, 2), m, for the body at ``pose = [x, y, φ]`` (m, m,
-    rad: three finite numbers) and ``wheel_distance`` (m, > 0)."""
+    """The centres of the three wheels for the body at ``pose``.
+
+    Parameters
+    ----------
+    pose : sequence of float or numpy.ndarray
+        ``[x, y, φ]``, m, m, rad: three finite numbers.
+    wheel_distance : float
+        The centre-to-wheel distance ``L``, m (> 0).
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 2)
+        Each wheel's centre ``(x, y)``, m, wheels 1–3 in order (at
+        [`WHEEL_ANGLES`][omnismc.drawing.WHEEL_ANGLES] from the heading).
+
+    Raises
+    ------
+    ParameterError
+        ``pose`` not three finite numbers, or ``wheel_distance`` not positive.
+
+    Examples
+    --------
+    >>> from omnismc.drawing import wheel_positions
+    >>> wheel_positions([0.0, 0.0, 0.0], 0.1).round(3).tolist()
+    [[0.087, 0.05], [-0.087, 0.05], [-0.0, -0.1]]
+    """
     x, y, phi = _args.pose("pose", pose)
     wheel_distance = _args.positive("wheel_distance", wheel_distance)
     a = phi + np.asarray(WHEEL_ANGLES)
@@ -65,12 +92,46 @@ def _rectangle(centre: npt.NDArray[np.float64], along: float, length: float, wid
 
 
 class RobotDrawing:
-    """The artists of a frame on ``ax``: the reference ``path`` (an (N, 2) or (N, 3) array of
-    positions, drawn dashed), the trail of the robot, its body and its three wheels, and, when
-    :meth:`update` is given them, the wheel inputs as arrows and the reference's point now.
-    ``limits`` (``(xmin, xmax, ymin, ymax)``, m) are fixed at construction, so that frames do
-    not jump (default: the path with a margin, see :func:`view_limits`). ``input_scale``: the
-    wheel input drawn as an arrow one body radius (``wheel_distance``) long."""
+    """The artists of a frame on ``ax``: the reference path (drawn dashed), the trail of the
+    robot, its body and its three wheels, and, when
+    [`update`][omnismc.drawing.RobotDrawing.update] is given them, the wheel inputs as arrows
+    and the reference's point now.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The Axes to draw in (its limits are set to ``limits``).
+    path : array_like, shape (N, 2) or (N, 3)
+        The reference's positions, m (a third column, the heading, is ignored).
+    wheel_distance : float
+        The centre-to-wheel distance ``L``, m (> 0): the body's radius.
+    wheel_radius : float
+        The wheels' radius ``r``, m (> 0).
+    limits : tuple of float, optional
+        The view ``(xmin, xmax, ymin, ymax)``, m, fixed at construction so that frames do not
+        jump; default: the path with a margin
+        ([`view_limits`][omnismc.drawing.view_limits]).
+    input_scale : float, default 100.0
+        The wheel input (N·m) drawn as an arrow one body radius long (> 0).
+
+    Raises
+    ------
+    ParameterError
+        Naming the argument: ``ax`` not an Axes, ``path`` not an (N, 2) or (N, 3) array of
+        finite positions, a length not positive, ``limits`` not finite and increasing.
+    MissingExtraError
+        matplotlib is not installed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from matplotlib.figure import Figure
+    >>> from omnismc.drawing import RobotDrawing
+    >>> angle = np.linspace(0.0, 2 * np.pi, 50)
+    >>> drawing = RobotDrawing(Figure().add_subplot(), np.column_stack([np.cos(angle), np.sin(angle)]), 0.1, 0.03)
+    >>> len(drawing.update([1.0, 0.0, np.pi / 2], inputs=[1.0, -1.0, 0.5], reference=(1.0, 0.05)))
+    8
+    """
 
     def __init__(
         self,
@@ -124,14 +185,33 @@ class RobotDrawing:
         ax.set_ylim(ymin, ymax)
 
     def update(self, pose: Pose, trail: Any = None, inputs: Any = None, reference: Any = None) -> List[Any]:
-        """Moves the robot to ``pose = [x, y, φ]`` (m, m, rad) and the trail to ``trail`` (an
-        (N, 2) array of past positions, or None for none); ``inputs``: the three wheel inputs,
-        drawn as arrows from each wheel along its rolling direction (a positive input drives it
-        forward), ``input_scale`` to a body radius, at most :data:`MAX_ARROW`; ``reference``:
-        the reference's position now ``(x, y)``, marked by a cross. Returns the artists that
-        changed. A pose that is not three finite numbers, or whose position lies more than
-        ``omnismc._args.POSE_VIEWS`` view sizes from the view (one in millimetres, typically),
-        is refused: :class:`omnismc.ParameterError` naming ``pose``."""
+        """Moves the robot, its trail, its input arrows and the reference's mark.
+
+        Parameters
+        ----------
+        pose : sequence of float or numpy.ndarray
+            ``[x, y, φ]``, m, m, rad.
+        trail : array_like, shape (N, 2), optional
+            Past positions, m; None: no trail.
+        inputs : array_like, optional
+            The three wheel inputs, N·m, drawn as arrows from each wheel along its rolling
+            direction (a positive input drives it forward), ``input_scale`` to a body radius, at
+            most [`MAX_ARROW`][omnismc.drawing.MAX_ARROW] radii; None: the arrows as they were.
+        reference : sequence of float, optional
+            The reference's position now ``(x, y)``, m, marked by a cross.
+
+        Returns
+        -------
+        list of matplotlib.artist.Artist
+            The artists that changed (as ``FuncAnimation`` with ``blit=True`` wants them).
+
+        Raises
+        ------
+        ParameterError
+            Naming ``pose``: not three finite numbers, or a position more than
+            ``omnismc._args.POSE_VIEWS`` view sizes from the view (one in millimetres,
+            typically).
+        """
         x, y, phi = _args.pose("pose", pose, self.limits)
         L = self.wheel_distance
         self.body.center = (x, y)
@@ -176,9 +256,34 @@ def _positions(path: Any) -> npt.NDArray[np.float64]:
 
 
 def view_limits(path: Any, wheel_distance: float, aspect: float = 1.0) -> Tuple[float, float, float, float]:
-    """``(xmin, xmax, ymin, ymax)`` framing ``path`` (an (N, ≥2) array) with a margin of
-    1.5 body radii and a tenth of its extent, for a frame ``aspect`` = width / height (equal
-    scales on both axes)."""
+    """The view framing ``path`` with a margin of 1.5 body radii and a tenth of its extent,
+    equal scales on both axes.
+
+    Parameters
+    ----------
+    path : array_like, shape (N, 2) or (N, 3)
+        Positions, m (non-finite rows are left out).
+    wheel_distance : float
+        The body's radius ``L``, m.
+    aspect : float, default 1.0
+        The frame's width / height.
+
+    Returns
+    -------
+    tuple of float
+        ``(xmin, xmax, ymin, ymax)``, m.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``path``: not an (N, 2) or (N, 3) array of finite positions.
+
+    Examples
+    --------
+    >>> from omnismc.drawing import view_limits
+    >>> [round(float(v), 3) for v in view_limits([[0.0, 0.0], [1.0, 1.0]], 0.1)]
+    [-0.15, 1.15, -0.15, 1.15]
+    """
     p = _positions(path)
     p = p[np.isfinite(p).all(axis=1)]
     if len(p) == 0:
@@ -192,8 +297,41 @@ def view_limits(path: Any, wheel_distance: float, aspect: float = 1.0) -> Tuple[
 
 class FrameRenderer:
     """A figure of its own (an Agg canvas, no pyplot) that renders frames as images:
-    ``renderer(pose, trail)`` is an RGB image, a ``numpy.uint8`` array of shape
-    ``(height, width, 3)``. The arguments of :class:`RobotDrawing` give the scene."""
+    ``renderer(pose, trail, label, inputs, reference)`` (the arguments of
+    [`RobotDrawing.update`][omnismc.drawing.RobotDrawing.update], and a text at the top left)
+    is an RGB image, a ``numpy.uint8`` array of shape ``(height, width, 3)``.
+
+    Parameters
+    ----------
+    path : array_like, shape (N, 2) or (N, 3)
+        The reference's positions, m, as for [`RobotDrawing`][omnismc.drawing.RobotDrawing].
+    wheel_distance : float
+        The centre-to-wheel distance ``L``, m (> 0).
+    wheel_radius : float
+        The wheels' radius ``r``, m (> 0).
+    width, height : int, default 480
+        The image's size, pixels.
+    limits : tuple of float, optional
+        The view ``(xmin, xmax, ymin, ymax)``, m; default: the path with a margin, at the
+        image's aspect ([`view_limits`][omnismc.drawing.view_limits]).
+    input_scale : float, default 100.0
+        The wheel input (N·m) drawn one body radius long.
+
+    Raises
+    ------
+    ParameterError
+        Naming the argument, as for ``RobotDrawing``.
+    MissingExtraError
+        matplotlib is not installed.
+
+    Examples
+    --------
+    >>> from omnismc.drawing import FrameRenderer
+    >>> render = FrameRenderer([[0.0, 0.0], [1.0, 0.0]], 0.1, 0.03, width=160, height=120)
+    >>> image = render([0.5, 0.0, 0.0], label="t = 0.5 s")
+    >>> image.shape, image.dtype.name
+    ((120, 160, 3), 'uint8')
+    """
 
     def __init__(
         self,
@@ -233,7 +371,25 @@ class FrameRenderer:
         return frame
 
     def pixel(self, x: float, y: float) -> Tuple[int, int]:
-        """The ``(row, column)`` of the image where the point ``(x, y)`` (m) is drawn."""
+        """Where a point is drawn in the image.
+
+        Parameters
+        ----------
+        x, y : float
+            The point, m.
+
+        Returns
+        -------
+        tuple of int
+            Its ``(row, column)`` in the image, pixels from the top left.
+
+        Examples
+        --------
+        >>> from omnismc.drawing import FrameRenderer
+        >>> render = FrameRenderer([[0.0, 0.0], [1.0, 0.0]], 0.1, 0.03, width=160, height=120)
+        >>> render.pixel(0.5, 0.0)
+        (60, 80)
+        """
         px, py = self.ax.transData.transform((x, y))
         height = self.size[0]
         return int(height - py), int(px)
