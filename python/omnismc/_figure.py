@@ -1,11 +1,11 @@
 """What every figure of the package draws with (the ``plot`` extra: matplotlib, imported when a
 figure is drawn): the controllers' labels and line styles, the Axes or Figure to draw in
-(``ax=``/``fig=``, see :mod:`omnismc.plotting`), legends outside the data, long signals as
-their envelope, the path against the reference, titles in words, figures for files.
+(``ax=``/``fig=``, see [`omnismc.plotting`][omnismc.plotting]), legends outside the data, long
+signals as their envelope, the path against the reference, titles in words, figures for files.
 
-The bottom of the figures: a run's (:mod:`omnismc._overview`, :mod:`omnismc._animation`), the
-studies' (:mod:`omnismc.studies`), the tuning's and :mod:`omnismc.plotting`, which gathers them
-all, import it; it imports none of them.
+The bottom of the figures: a run's (``omnismc._overview``, ``omnismc._animation``), the
+studies' ([`omnismc.studies`][omnismc.studies]), the tuning's and ``omnismc.plotting``, which
+gathers them all, import it; it imports none of them.
 """
 
 from __future__ import annotations
@@ -52,8 +52,8 @@ LOG_FLOOR = 1e-9
 #: Time bins of a long signal's envelope: a signal of more than twice as many samples is drawn
 #: as the range and mean of each bin (about one bin per pixel column of a figure).
 BINS = 600
-#: Line styles of the signals of one panel in :func:`omnismc.plotting.compare` (the runs differ
-#: by colour).
+#: Line styles of the signals of one panel in ``omnismc.plotting.compare`` (the runs differ by
+#: colour).
 SIGNAL_STYLES = ("-", "--", ":", "-.")
 
 
@@ -133,10 +133,27 @@ def _log_abs(v: np.ndarray) -> np.ndarray:
 
 
 def controller_label(scenario: Any) -> str:
-    """The scenario's controller in words: ``"ASMC-RBF"``, ``"ASMC-RBF (normalised)"``,
-    ``"SMC"``, ``"SMC (no model)"``, a family preset's (``"Super-twisting SMC"``, see
-    :data:`FAMILY`) or a composition's parts (``"SMC (integral surface, exponential reaching,
-    eso model)"``)."""
+    """The scenario's controller in words.
+
+    Parameters
+    ----------
+    scenario : omnismc.Scenario
+        The scenario run.
+
+    Returns
+    -------
+    str
+        ``"ASMC-RBF"``, ``"ASMC-RBF (normalised)"``, ``"SMC"``, ``"SMC (no model)"``, a
+        sliding-mode family preset's (``"Super-twisting SMC"``: [`LABELS`][omnismc.plotting.LABELS])
+        or a composition's parts (``"SMC (integral surface, exponential reaching, eso model)"``).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import controller_label
+    >>> controller_label(omnismc.paper_scenario("asmc_rbf")), controller_label(omnismc.paper_scenario("super_twisting"))
+    ('ASMC-RBF', 'Super-twisting SMC')
+    """
     c = scenario.controller
     kind, table = (c, {}) if isinstance(c, str) else next(iter(dict(c).items()), ("controller", {}))
     fields: Dict[str, Any] = dict(table or {})
@@ -212,6 +229,14 @@ def plant_difference(model: Any, plant: Any) -> List[str]:
     list of str
         One entry per parameter that differs by more than 0.05 %, e.g. ``["M +30 %", "c ×2"]``;
         empty when the plant is the model.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import plant_difference
+    >>> model = omnismc.RobotParams()
+    >>> plant_difference(model.to_dict(), model.scaled(mass=1.3, wheel_friction=2.0).to_dict())
+    ['M +30 %', 'c ×2']
     """
     out = []
     for name, symbol in SYMBOLS.items():
@@ -270,8 +295,9 @@ def conditions(scenario: Any) -> str:
 
 
 def describe(scenario: Any) -> str:
-    """A title in words: the scenario's controller, its :func:`conditions`, its reference and
-    its length; never its name (which stays ``"nominal"`` when the plant changes).
+    """A title in words: the scenario's controller, its
+    [`conditions`][omnismc.plotting.conditions], its reference and its length; never its name
+    (which stays ``"nominal"`` when the plant changes).
 
     Parameters
     ----------
@@ -301,8 +327,9 @@ def _run_text(scenario: Any) -> str:
 
 
 def shared_title(labels: Sequence[str], scenarios: Sequence[Any]) -> str:
-    """The title of runs overlaid: their labels, then the :func:`conditions` they share (each
-    label with its own when they differ), then the reference and length when shared.
+    """The title of runs overlaid: their labels, then the
+    [`conditions`][omnismc.plotting.conditions] they share (each label with its own when they
+    differ), then the reference and length when shared.
 
     Parameters
     ----------
@@ -315,6 +342,13 @@ def shared_title(labels: Sequence[str], scenarios: Sequence[Any]) -> str:
     -------
     str
         e.g. ``"ASMC-RBF vs SMC — plant M +30 %, c ×2; circle reference, 5 s"``.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import shared_title
+    >>> shared_title(["ASMC-RBF", "SMC"], [omnismc.paper_scenario("asmc_rbf"), omnismc.paper_scenario("smc")])
+    'ASMC-RBF vs SMC — plant = model; circle reference, 5 s'
     """
     said = [conditions(s) for s in scenarios]
     runs = [_run_text(s) for s in scenarios]
@@ -325,7 +359,7 @@ def shared_title(labels: Sequence[str], scenarios: Sequence[Any]) -> str:
 
 
 def titled(title: str, scenarios: Sequence[Any]) -> str:
-    """``title`` followed by the :func:`conditions` the ``scenarios`` share (``title`` alone
+    """``title`` followed by the ``conditions`` the ``scenarios`` share (``title`` alone
     when they differ, as each run's label then says its own)."""
     said = {conditions(s) for s in scenarios}
     return f"{title} — {said.pop()}" if len(said) == 1 else title
@@ -335,7 +369,7 @@ def titled(title: str, scenarios: Sequence[Any]) -> str:
 
 
 def _bins(t: np.ndarray, y: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The centre times, minimum, maximum and mean of :data:`BINS` bins of ``y`` (NaN ignored)."""
+    """The centre times, minimum, maximum and mean of ``BINS`` bins of ``y`` (NaN ignored)."""
     starts = np.linspace(0, len(t), BINS + 1).astype(int)[:-1]
     finite = np.isfinite(y)
     counts = np.add.reduceat(finite.astype(float), starts)
@@ -419,7 +453,7 @@ SAVE_DPI = 120
 
 
 def _settle(fig: Any) -> None:
-    """Lays ``fig`` out at :data:`SAVE_DPI` before it is written: constrained layout learns
+    """Lays ``fig`` out at ``SAVE_DPI`` before it is written: constrained layout learns
     its texts' sizes from a drawing, and from the first one alone an equal-aspect panel's
     title (Figure 8's) and the legend under it end outside the picture."""
     fig.set_dpi(SAVE_DPI)
@@ -427,7 +461,7 @@ def _settle(fig: Any) -> None:
 
 
 def _save(fig: Any, path: Path, paths: List[Path]) -> None:
-    """Writes ``fig`` to ``path`` (its suffix the format), laid out first (:func:`_settle`),
+    """Writes ``fig`` to ``path`` (its suffix the format), laid out first (``_settle``),
     and adds ``path`` to ``paths``."""
     _settle(fig)
     fig.savefig(path, dpi=SAVE_DPI)

@@ -1,7 +1,8 @@
-"""Every figure of the package (needs the ``plot`` extra: matplotlib): a run at a glance
-(:func:`plot_result`, ``SimResult.plot()``), runs overlaid (:func:`compare`), a run animated
-(:func:`animate`, ``SimResult.animate()``), Figures 5–10 of the paper, the robustness, firmware
-and tuning figures.
+"""Every figure of the package (needs matplotlib: ``pip install matplotlib``): a run at a glance
+([`plot_result`][omnismc.plotting.plot_result], ``SimResult.plot()``), runs overlaid
+([`compare`][omnismc.plotting.compare]), a run animated
+([`animate`][omnismc.plotting.animate], ``SimResult.animate()``), Figures 5–10 of the paper, the
+robustness, firmware and tuning figures.
 
 They follow matplotlib's habits:
 
@@ -9,11 +10,13 @@ They follow matplotlib's habits:
   Axes' place in its grid) and, when it has several panels, ``fig=`` (a ``Figure`` or
   ``SubFigure`` to fill); without either it makes its figure through pyplot, so that
   ``plt.show()``, ``fig.show()`` and Jupyter all show it. Each returns the ``Figure`` drawn in
-  (:func:`animate`: the ``FuncAnimation``). The backend is never changed.
+  (``animate``: the ``FuncAnimation``). The backend is never changed.
 - one unit per axis (metres and radians on separate axes), legends outside the data, a title in
   words (the controller and what it faces: the plant's difference from its model, disturbance,
-  noise; see :func:`describe` and :func:`conditions`), never the scenario's name.
-- long signals are drawn as their envelope: the range of each of :data:`BINS` time bins filled,
+  noise; see [`describe`][omnismc.plotting.describe] and
+  [`conditions`][omnismc.plotting.conditions]), never the scenario's name.
+- long signals are drawn as their envelope: the range of each of
+  [`BINS`][omnismc.plotting.BINS] time bins filled,
   its mean on top, so that a chattering input reads as a band around the input it averages to;
   errors, on a log scale, as the largest ``|e|`` of each bin (the error's envelope).
 
@@ -23,8 +26,9 @@ into figures of their own, without pyplot, save them and let them go.
 Each figure is written beside what it draws and gathered here: a run's in
 ``omnismc._overview`` and ``omnismc._animation`` (which ``SimResult.plot()`` and
 ``SimResult.animate()`` call), the paper's, robustness and firmware figures beside their studies
-(:mod:`omnismc.studies`), the tuning's beside :class:`omnismc.TuneResult`, the benchmark's beside
-:class:`omnismc.CompareResult`; all of them draw with ``omnismc._figure``.
+([`omnismc.studies`][omnismc.studies]), the tuning's beside
+[`TuneResult`][omnismc.TuneResult], the benchmark's beside
+[`CompareResult`][omnismc.CompareResult]; all of them draw with ``omnismc._figure``.
 """
 
 from __future__ import annotations
@@ -78,11 +82,48 @@ def compare(
     fig: Any = None,
     title: Optional[str] = None,
 ) -> Any:
-    """Runs overlaid, one colour each (e.g. your controller against SMC); returns the
-    ``Figure``. ``runs``: SimResults, or a mapping label → SimResult; ``labels``: one per run
-    (default: each run's controller, see :func:`controller_label`). ``signals`` as for
-    :func:`plot_result`, one signal per panel but for the errors (whose signals differ by line
-    style); ``ax``/``fig`` as there."""
+    """Runs overlaid, one colour each (e.g. your controller against SMC).
+
+    Parameters
+    ----------
+    runs : sequence of SimResult, or mapping of str to SimResult
+        The runs; a mapping gives each its label.
+    labels : sequence of str, optional
+        One per run. Default: each run's controller
+        ([`controller_label`][omnismc.plotting.controller_label]), with what it faces when two
+        share one.
+    signals : sequence of str, default ("path", "error", "input")
+        As for [`plot_result`][omnismc.plotting.plot_result], one signal per panel but for the
+        errors (whose signals differ by line style).
+    ax : matplotlib.axes.Axes or numpy.ndarray of Axes, optional
+        Where to draw, as for ``plot_result``.
+    fig : matplotlib.figure.Figure or SubFigure, optional
+        A figure to fill instead.
+    title : str, optional
+        Default: the labels and the conditions they share
+        ([`shared_title`][omnismc.plotting.shared_title]).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``runs`` (one ``SimResult``, or none), ``labels`` (not one per run), ``signals``,
+        ``ax`` or ``fig``.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import compare
+    >>> short = dict(t_end=0.3, metrics={"steady_state_from": 0.1})
+    >>> runs = [omnismc.simulate(omnismc.paper_scenario(c, **short)) for c in ("asmc_rbf", "smc")]
+    >>> fig = compare(runs)
+    >>> fig.get_suptitle()
+    'ASMC-RBF vs SMC — plant = model; circle reference, 0.3 s'
+    """
     if isinstance(runs, SimResult):
         raise refuse(
             "runs",

@@ -45,8 +45,6 @@ PUBLIC = [
 # Files whose docstrings another change of issue 36 rewrites (figures, gymnasium, ROS bags):
 # strict, so that each one fails here once its rewrite lands, and is then taken off this list.
 PENDING = {
-    "plotting.py",
-    "_figure.py",
     "_animation.py",
     "_results.py",
     "_overview.py",  # plot_result, what r.plot() draws
