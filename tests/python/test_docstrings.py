@@ -48,7 +48,6 @@ PENDING = {
     "_animation.py",
     "_results.py",
     "_overview.py",  # plot_result, what r.plot() draws
-    "studies/paper.py",
     "benchmark.py",  # omnismc.compare, written at the same time
     "_compare_result.py",
     "_cli/compare.py",

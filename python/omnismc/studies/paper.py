@@ -58,8 +58,26 @@ class Check:
 
 @dataclass
 class PaperReport:
-    """Our runs against the paper. ``passed`` is False when a checked claim fails; ``results``
-    keeps every run (keyed ``"controller/scenario"``) for figures."""
+    """Our runs against the paper (what [`validate_paper`][omnismc.validate_paper] returns);
+    ``passed`` is False when a checked claim fails.
+
+    Attributes
+    ----------
+    checks : list of Check
+        Each claim: the controller, scenario and quantity, the paper's figure, ours, the bound
+        checked (None: reported only) and whether it held (None: not checked).
+    results : dict of str to SimResult
+        Every run, keyed ``"controller/scenario"`` (``"asmc_rbf/nominal"`` …), for figures.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> report = omnismc.validate_paper(t_end=2.5, scenarios=["nominal"])
+    >>> report.passed, sorted(report.results)
+    (True, ['asmc_rbf/nominal', 'smc/nominal', 'smc_no_model/nominal'])
+    >>> print(report.table().splitlines()[-1])
+    all checked claims hold
+    """
 
     checks: List[Check] = field(default_factory=list)
     results: Dict[str, SimResult] = field(default_factory=dict)
@@ -97,7 +115,33 @@ def validate_paper(t_end: float = 5.0, scenarios: Optional[List[str]] = None) ->
     Nominal: Table 4, steady-state error at or under the paper's and settling within 0.3 s
     (overshoot is reported, not checked: the paper does not define it for tracking). Disturbance,
     parameter drift and noise: the run stays bounded with the steady-state error under
-    :data:`ROBUSTNESS_BOUND` (the paper claims stability and shows figures only).
+    ``omnismc.studies.paper.ROBUSTNESS_BOUND`` (1 mm; 0.5 m under noise: the paper claims
+    stability and shows figures only). ASMC-RBF and SMC run every scenario, SMC without its
+    model the nominal one (reported, not checked).
+
+    Parameters
+    ----------
+    t_end : float, default 5.0
+        Each run's length, s: longer than the steady-state window's start (2 s).
+    scenarios : list of str, optional
+        Among ``"nominal"``, ``"disturbance"``, ``"varying"`` and ``"noise"``; None: all four.
+
+    Returns
+    -------
+    PaperReport
+        The claims checked and every run.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``t_end`` when the runs would end before the steady-state window opens.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> report = omnismc.validate_paper(t_end=2.5, scenarios=["nominal"])
+    >>> [c.passed for c in report.checks if c.controller == "asmc_rbf"]
+    [True, True, None]
     """
     steady = paper_scenario().metrics["steady_state_from"]
     if not (isinstance(t_end, (int, float)) and t_end > steady):
@@ -234,7 +278,38 @@ def _three(
 
 
 def plot_states(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
-    """Figure 5: x, y and φ of each run (``{"asmc_rbf": result, ...}``) against the reference."""
+    """Figure 5: x, y and φ of each run against the reference, three panels over time (m, m,
+    rad).
+
+    Parameters
+    ----------
+    runs : mapping of str to SimResult, or sequence of (str, SimResult)
+        The runs by controller name (``{"asmc_rbf": result, "smc": other}``); a preset's name
+        gives its label and line style.
+    ax : matplotlib.axes.Axes, optional
+        An Axes of a grid whose place the panels share.
+    fig : matplotlib.figure.Figure or SubFigure, optional
+        A figure to fill instead; with neither, a new pyplot figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``ax`` or ``fig`` (not an Axes or Figure; both given).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import plot_states
+    >>> short = dict(t_end=0.3, metrics={"steady_state_from": 0.1})
+    >>> runs = {c: omnismc.simulate(omnismc.paper_scenario(c, **short)) for c in ("asmc_rbf", "smc")}
+    >>> len(plot_states(runs).axes)
+    3
+    """
     return _three(
         runs,
         lambda r: r.state[:, :3],
@@ -248,7 +323,37 @@ def plot_states(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
 
 
 def plot_errors(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
-    """Figure 6: ``|e_x|``, ``|e_y|``, ``|e_φ|`` of each run on log scales."""
+    """Figure 6: ``|e_x|``, ``|e_y|`` (m) and ``|e_φ|`` (rad) of each run on log scales.
+
+    Parameters
+    ----------
+    runs : mapping of str to SimResult, or sequence of (str, SimResult)
+        The runs by controller name (``{"asmc_rbf": result, "smc": other}``); a preset's name
+        gives its label and line style.
+    ax : matplotlib.axes.Axes, optional
+        An Axes of a grid whose place the panels share.
+    fig : matplotlib.figure.Figure or SubFigure, optional
+        A figure to fill instead; with neither, a new pyplot figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``ax`` or ``fig`` (not an Axes or Figure; both given).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import plot_errors
+    >>> short = dict(t_end=0.3, metrics={"steady_state_from": 0.1})
+    >>> runs = {c: omnismc.simulate(omnismc.paper_scenario(c, **short)) for c in ("asmc_rbf", "smc")}
+    >>> [a.get_yscale() for a in plot_errors(runs).axes]
+    ['log', 'log', 'log']
+    """
     return _three(
         runs,
         lambda r: r.error,
@@ -262,7 +367,38 @@ def plot_errors(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
 
 
 def plot_sliding(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
-    """Figure 7: the sliding variables of each run (their chattering as a band)."""
+    """Figure 7: the sliding variables ``S_x``, ``S_y`` (m/s) and ``S_φ`` (rad/s) of each run
+    (their chattering as a band).
+
+    Parameters
+    ----------
+    runs : mapping of str to SimResult, or sequence of (str, SimResult)
+        The runs by controller name (``{"asmc_rbf": result, "smc": other}``); a preset's name
+        gives its label and line style.
+    ax : matplotlib.axes.Axes, optional
+        An Axes of a grid whose place the panels share.
+    fig : matplotlib.figure.Figure or SubFigure, optional
+        A figure to fill instead; with neither, a new pyplot figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``ax`` or ``fig`` (not an Axes or Figure; both given).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import plot_sliding
+    >>> short = dict(t_end=0.3, metrics={"steady_state_from": 0.1})
+    >>> runs = {c: omnismc.simulate(omnismc.paper_scenario(c, **short)) for c in ("asmc_rbf", "smc")}
+    >>> [a.get_ylabel() for a in plot_sliding(runs).axes]
+    ['S_x (m/s)', 'S_y (m/s)', 'S_φ (rad/s)']
+    """
     return _three(
         runs,
         lambda r: r.sliding,
@@ -275,7 +411,37 @@ def plot_sliding(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
 
 
 def plot_path(runs: Runs, *, ax: Any = None, title: str = "Figure 8: trajectory tracking") -> Any:
-    """Figure 8: each run's path against the reference."""
+    """Figure 8: each run's path against the reference (m, equal scales).
+
+    Parameters
+    ----------
+    runs : mapping of str to SimResult, or sequence of (str, SimResult)
+        The runs by controller name (``{"asmc_rbf": result, "smc": other}``); a preset's name
+        gives its label and line style.
+    ax : matplotlib.axes.Axes, optional
+        The Axes to draw in; default: a new pyplot figure's.
+    title : str, default "Figure 8: trajectory tracking"
+        Followed by the conditions the runs share.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``ax`` (not an Axes).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import plot_path
+    >>> short = dict(t_end=0.3, metrics={"steady_state_from": 0.1})
+    >>> runs = {c: omnismc.simulate(omnismc.paper_scenario(c, **short)) for c in ("asmc_rbf", "smc")}
+    >>> plot_path(runs).axes[0].get_title()
+    'Figure 8: trajectory tracking — plant = model'
+    """
     pairs = _runs(runs)
     figure, a = _one_axes(ax, (6.0, 6.5), "plot_path")
     _draw_path(a, [(LABELS.get(n, n), r, STYLES.get(n, {})) for n, r in pairs])
@@ -286,7 +452,37 @@ def plot_path(runs: Runs, *, ax: Any = None, title: str = "Figure 8: trajectory 
 
 def plot_path_zoom(runs: Runs, at: float = 3.0, *, ax: Any = None) -> Any:
     """Figure 9: a steady-state gap, magnified: the positions around time ``at`` relative to the
-    reference point then, in micrometres (the paper's figure zooms on the start-up instead)."""
+    reference point then, in micrometres (the paper's figure zooms on the start-up instead).
+
+    Parameters
+    ----------
+    runs : mapping of str to SimResult, or sequence of (str, SimResult)
+        The runs by controller name (``{"asmc_rbf": result, "smc": other}``); a preset's name
+        gives its label and line style.
+    at : float, default 3.0
+        The time looked at, s (the run's last instant when it ends before).
+    ax : matplotlib.axes.Axes, optional
+        The Axes to draw in; default: a new pyplot figure's.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``ax`` (not an Axes).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import plot_path_zoom
+    >>> short = dict(t_end=0.3, metrics={"steady_state_from": 0.1})
+    >>> runs = {c: omnismc.simulate(omnismc.paper_scenario(c, **short)) for c in ("asmc_rbf", "smc")}
+    >>> plot_path_zoom(runs, at=0.2).axes[0].get_ylabel()
+    'Δy (µm)'
+    """
     pairs = _runs(runs)
     figure, a = _one_axes(ax, (6.0, 6.5), "plot_path_zoom")
     r0 = pairs[0][1]
@@ -324,7 +520,37 @@ def plot_path_zoom(runs: Runs, at: float = 3.0, *, ax: Any = None) -> Any:
 
 
 def plot_noise(runs: Runs, *, ax: Any = None, fig: Any = None) -> Any:
-    """Figure 10: each run's path beside its noisy measured pose, one panel per run."""
+    """Figure 10: each run's path beside its noisy measured pose (m), one panel per run.
+
+    Parameters
+    ----------
+    runs : mapping of str to SimResult, or sequence of (str, SimResult)
+        The runs by controller name (``{"asmc_rbf": result, "smc": other}``); a preset's name
+        gives its label and line style.
+    ax : matplotlib.axes.Axes, optional
+        An Axes of a grid whose place the panels share.
+    fig : matplotlib.figure.Figure or SubFigure, optional
+        A figure to fill instead; with neither, a new pyplot figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``ax`` or ``fig`` (not an Axes or Figure; both given).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import plot_noise
+    >>> short = dict(t_end=0.3, metrics={"steady_state_from": 0.1})
+    >>> runs = {c: omnismc.simulate(omnismc.paper_scenario(c, "noise", **short)) for c in ("asmc_rbf", "smc")}
+    >>> len(plot_noise(runs).axes)
+    2
+    """
     pairs = _runs(runs)
     figure, area = _area(ax, fig, (5.5 * len(pairs) + 1, 6.0), "plot_noise")
     axes = area.subplots(1, len(pairs), sharex=True, sharey=True, squeeze=False)[0]
@@ -343,7 +569,8 @@ def paper_figures(report: PaperReport) -> List[Tuple[str, Any]]:
     Parameters
     ----------
     report : PaperReport
-        What :func:`validate_paper` gave (its nominal runs; its noise runs for Figure 10).
+        What [`validate_paper`][omnismc.validate_paper] gave (its nominal runs; its noise runs
+        for Figure 10).
 
     Returns
     -------
@@ -366,12 +593,12 @@ def paper_figures(report: PaperReport) -> List[Tuple[str, Any]]:
 
 
 def write_figures(report: PaperReport, out: Path, fmt: str = "png") -> List[Path]:
-    """Writes Figures 5–10 (:func:`paper_figures`) into ``out``.
+    """Writes Figures 5–10 (``paper_figures``) into ``out``.
 
     Parameters
     ----------
     report : PaperReport
-        What :func:`validate_paper` gave.
+        What [`validate_paper`][omnismc.validate_paper] gave.
     out : path
         The folder (made if needed).
     fmt : {"png", "svg", "pdf"}
@@ -381,6 +608,22 @@ def write_figures(report: PaperReport, out: Path, fmt: str = "png") -> List[Path
     -------
     list of pathlib.Path
         The files written, in order; every text of each inside its picture.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``fmt`` (not one of the three) or ``out`` (not a folder that can be made),
+        before any figure is drawn.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import omnismc
+    >>> from omnismc.plotting import write_figures
+    >>> report = omnismc.validate_paper(t_end=2.5, scenarios=["nominal"])
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     [p.name for p in write_figures(report, out)]
+    ['fig5_states.png', 'fig6_errors.png', 'fig7_sliding.png', 'fig8_path.png', 'fig9_path_zoom.png']
     """
     out = _out_dir(out, fmt)
     _matplotlib("write_figures")
