@@ -1,7 +1,8 @@
-"""The figure of a run at a glance (:func:`plot_result`, ``SimResult.plot()``) and of runs
-overlaid (:func:`omnismc.plotting.compare`): the path on the left, time panels of the signals
-asked for on the right, one unit per panel. Drawn through :mod:`omnismc._figure`; imported by
-:mod:`omnismc._api` for ``SimResult.plot()``, so it names ``SimResult`` in annotations only."""
+"""The figure of a run at a glance ([`plot_result`][omnismc.plotting.plot_result],
+``SimResult.plot()``) and of runs overlaid ([`compare`][omnismc.plotting.compare]): the path on
+the left, time panels of the signals asked for on the right, one unit per panel. Drawn through
+``omnismc._figure``; imported by ``omnismc._api`` for ``SimResult.plot()``, so it names
+``SimResult`` in annotations only."""
 
 from __future__ import annotations
 
@@ -52,7 +53,7 @@ GROUP_TITLES = {
     "estimate": "model estimate",
     "weights": "RBF weights",
 }
-#: The figure of a run at a glance: what :func:`plot_result` draws by default.
+#: The figure of a run at a glance: what ``plot_result`` draws by default.
 DEFAULT_SIGNALS = ("path", "error", "input", "sliding")
 
 
@@ -223,8 +224,8 @@ def _overview(
     title: str,
     feature: str,
 ) -> Any:
-    """The figure of :func:`plot_result` and :func:`omnismc.plotting.compare`: the path on the
-    left, the time panels stacked on the right."""
+    """The figure of ``plot_result`` and ``omnismc.plotting.compare``: the path on the left,
+    the time panels stacked on the right."""
     for label, r, _ in result_runs:
         if len(r.t) < 1:
             raise ParameterError(
@@ -292,17 +293,49 @@ def plot_result(
     fig: Any = None,
     title: Optional[str] = None,
 ) -> Any:
-    """One run at a glance; returns the ``Figure``.
+    """One run at a glance: the path on the left, time panels of the signals on the right.
 
-    ``signals``: what to draw, in order — ``"path"`` (the robot's path against the reference,
-    left), groups (``"pose"``, ``"velocity"``, ``"reference"``, ``"measured"``, ``"error"``,
-    ``"input"``, ``"sliding"``, ``"estimate"``, ``"weights"``) and column names of
-    :attr:`SimResult.columns` (e.g. ``"e_phi"``, ``"u2"``). The default: the path, the errors
-    (log scale: the steady state is 1000 times smaller than the start-up), the wheel inputs and
-    the sliding variables. Signals of one group and unit share a panel: metres and radians never
-    do. ``ax``/``fig``: where to draw (see the module's documentation); ``ax`` may also be
-    the array of Axes ``plt.subplots`` returns (any shape, flattened), one panel in each: the
-    path first, then the time panels in order, as many Axes as panels (else
-    :class:`omnismc.ParameterError` naming ``ax``); ``title``: instead of :func:`describe` of
-    the scenario."""
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    signals : sequence of str, default ("path", "error", "input", "sliding")
+        What to draw, in order: ``"path"`` (the robot's path against the reference, left),
+        groups (``"pose"``, ``"velocity"``, ``"reference"``, ``"measured"``, ``"error"``,
+        ``"input"``, ``"sliding"``, ``"estimate"``, ``"weights"``) and column names of
+        [`SimResult.columns`][omnismc.SimResult.columns] (e.g. ``"e_phi"``, ``"u2"``). The
+        default: the path, the errors (log scale: the steady state is 1000 times smaller than
+        the start-up), the wheel inputs and the sliding variables. Signals of one group and unit
+        share a panel: metres and radians never do.
+    ax : matplotlib.axes.Axes or numpy.ndarray of Axes, optional
+        An Axes of a grid whose place the panels share, or the array of Axes ``plt.subplots``
+        returns (any shape, flattened), one panel in each: the path first, then the time panels
+        in order, as many Axes as panels.
+    fig : matplotlib.figure.Figure or SubFigure, optional
+        A figure to fill instead; with neither, a new pyplot figure.
+    title : str, optional
+        Default: the scenario in words ([`describe`][omnismc.plotting.describe]).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``signals`` (an unknown one), ``ax`` (not an Axes of a grid; an array not holding
+        one Axes per panel) or ``fig``; ``ax`` and ``fig`` both given.
+    MissingExtraError
+        matplotlib is not installed.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import plot_result
+    >>> r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.3, metrics={"steady_state_from": 0.1}))
+    >>> fig = plot_result(r, ["path", "error"])  # the errors in m, then in rad: two panels
+    >>> len(fig.axes), fig.get_suptitle()
+    (3, 'SMC — plant = model; circle reference, 0.3 s')
+    """
     return _overview([("run", result, "C0")], signals, ax, fig, title or describe(result.scenario), "SimResult.plot()")

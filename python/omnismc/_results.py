@@ -1,5 +1,5 @@
-"""What a run gives: :class:`SimResult` (the trace, its units and figures) and its
-:class:`Metrics`, with their units. Made by the runs of :mod:`omnismc._api`."""
+"""What a run gives: [`SimResult`][omnismc.SimResult] (the trace, its units and figures) and its
+[`Metrics`][omnismc.Metrics], with their units. Made by the runs of ``omnismc._api``."""
 
 from __future__ import annotations
 
@@ -33,15 +33,14 @@ def _same(a: Any, b: Any) -> bool:
 
 
 def _key(v: Any) -> Any:
-    """A hashable stand-in for a value under :func:`_same` (every NaN alike)."""
+    """A hashable stand-in for a value under ``_same`` (every NaN alike)."""
     if isinstance(v, tuple):
         return tuple(_key(x) for x in v)
     return "nan" if isinstance(v, float) and v != v else v
 
 
-#: The unit of each figure of :class:`Metrics` (per-axis figures: one unit per axis, ``(x, y,
-#: φ)``); the wheels' input ``u`` is the paper's driving input torque, N·m (see
-#: :attr:`SimResult.units`).
+#: The unit of each figure of ``Metrics`` (per-axis figures: one unit per axis, ``(x, y, φ)``);
+#: the wheels' input ``u`` is the paper's driving input torque, N·m (see ``SimResult.units``).
 METRIC_UNITS: Dict[str, Union[str, Tuple[str, str, str]]] = {
     "settling_time": "s",
     "steady_state_error": "m",
@@ -70,31 +69,54 @@ class Metrics:
     with no samples (the ``steady_state_*`` and ``sliding_*`` ones when the run ends before
     ``steady_state_from``) is NaN, never 0.
 
-    Attributes:
-
-    - ``settling_time``: First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band``
-      (default 6 mm, 2 % of the radius), s; 0 if it never leaves, ``inf`` if outside at the end.
-    - ``steady_state_error``: ``max(|e_x|, |e_y|)`` over ``t ≥ steady_state_from`` (default 2 s), m:
-      the paper's "steady-state error".
-    - ``steady_state_yaw_error``: ``max |e_φ|`` over ``t ≥ steady_state_from``, rad.
-    - ``overshoot_percent``: Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference
-      amplitude ``max(|x_d|, |y_d|)``, in %. The paper does not define overshoot for tracking.
-    - ``iae``: ``∫ |eᵢ| dt`` per axis.
-    - ``ise``: ``∫ eᵢ² dt`` per axis.
-    - ``itae``: ``∫ t |eᵢ| dt`` per axis.
-    - ``rmse``: Root-mean-square error over the run, per axis.
-    - ``steady_state_rmse``: Root-mean-square error over ``t ≥ steady_state_from``, per axis.
-    - ``sliding_max``: ``max |Sᵢ|`` over ``t ≥ steady_state_from``, per axis (m/s, m/s, rad/s).
-    - ``sliding_rms``: RMS of ``Sᵢ`` over ``t ≥ steady_state_from``, per axis.
-    - ``control_energy``: ``∫ uᵀu dt`` (input units² · s).
-    - ``max_control``: ``max |uᵢ|`` over the run.
-    - ``chattering``: Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over
-      control samples (input units / s): large for sign switching, small for a boundary layer.
-    - ``duration``: Time covered, s.
-    - ``samples``: Integration steps seen, including the initial state.
+    Attributes
+    ----------
+    settling_time : float
+        First time after which ``max(|e_x|, |e_y|)`` stays inside ``settling_band`` (default
+        6 mm, 2 % of the radius), s; 0 if it never leaves, ``inf`` if outside at the end.
+    steady_state_error : float
+        ``max(|e_x|, |e_y|)`` over ``t ≥ steady_state_from`` (default 2 s), m: the paper's
+        "steady-state error".
+    steady_state_yaw_error : float
+        ``max |e_φ|`` over ``t ≥ steady_state_from``, rad.
+    overshoot_percent : float
+        Peak of ``max(|e_x|, |e_y|)`` over the run relative to the reference amplitude
+        ``max(|x_d|, |y_d|)``, %. The paper does not define overshoot for tracking.
+    iae : tuple of float
+        ``∫ |eᵢ| dt`` per axis, m·s, m·s, rad·s.
+    ise : tuple of float
+        ``∫ eᵢ² dt`` per axis, m²·s, m²·s, rad²·s.
+    itae : tuple of float
+        ``∫ t |eᵢ| dt`` per axis, m·s², m·s², rad·s².
+    rmse : tuple of float
+        Root-mean-square error over the run, per axis, m, m, rad.
+    steady_state_rmse : tuple of float
+        Root-mean-square error over ``t ≥ steady_state_from``, per axis, m, m, rad.
+    sliding_max : tuple of float
+        ``max |Sᵢ|`` over ``t ≥ steady_state_from``, per axis, m/s, m/s, rad/s.
+    sliding_rms : tuple of float
+        RMS of ``Sᵢ`` over ``t ≥ steady_state_from``, per axis, m/s, m/s, rad/s.
+    control_energy : float
+        ``∫ uᵀu dt``, N²·m²·s.
+    max_control : float
+        ``max |uᵢ|`` over the run, N·m.
+    chattering : float
+        Total variation of the input per second, ``Σₖ ‖u_k − u_{k−1}‖₁ / t_end`` over control
+        samples, N·m/s: large for sign switching, small for a boundary layer.
+    duration : float
+        Time covered, s.
+    samples : int
+        Integration steps seen, including the initial state.
 
     Two ``Metrics`` are equal when every figure is, a NaN figure equal to a NaN one (so two
     identical runs, or a ``Metrics`` and its pickled copy, compare equal).
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> m = omnismc.simulate_metrics(omnismc.paper_scenario("smc", t_end=2.5))
+    >>> m.steady_state_error < 1e-4, m.units["steady_state_error"], len(m.iae)
+    (True, 'm', 3)
     """
 
     settling_time: float
@@ -116,7 +138,7 @@ class Metrics:
 
     @property
     def units(self) -> Dict[str, Union[str, Tuple[str, str, str]]]:
-        """The unit of each figure (:data:`METRIC_UNITS`)."""
+        """The unit of each figure by name (per-axis ones as ``(x, y, φ)``)."""
         return dict(METRIC_UNITS)
 
     def __eq__(self, other: object) -> bool:
@@ -128,7 +150,14 @@ class Metrics:
         return hash(tuple(_key(getattr(self, f.name)) for f in fields(self)))
 
     def to_dict(self) -> Dict[str, Any]:
-        """Every figure by name (per-axis ones as tuples ``(x, y, φ)``)."""
+        """Every figure by name.
+
+        Returns
+        -------
+        dict of str to float or tuple of float
+            The fields, per-axis ones as tuples ``(x, y, φ)``, in the units of
+            [`units`][omnismc.Metrics.units].
+        """
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
@@ -155,28 +184,52 @@ class SimResult:
     last) and the metrics over every step. Compared by identity (its arrays have no single
     truth value).
 
-    Attributes:
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario run.
+    t : numpy.ndarray, shape (N,)
+        Time, s.
+    state : numpy.ndarray, shape (N, 6)
+        True state ``[x, y, φ, ẋ, ẏ, φ̇]``, m, m, rad, m/s, m/s, rad/s.
+    reference : numpy.ndarray, shape (N, 3)
+        Reference ``β_d = [x_d, y_d, φ_d]``, m, m, rad.
+    measured : numpy.ndarray, shape (N, 3)
+        The pose ``[x, y, φ]`` the controller measured at its latest sample: the true pose plus
+        the scenario's noise.
+    error : numpy.ndarray, shape (N, 3)
+        True tracking error ``β − β_d``, m, m, rad.
+    control : numpy.ndarray, shape (N, 3)
+        Wheel inputs in force, N·m.
+    sliding : numpy.ndarray, shape (N, 3)
+        Sliding variable ``S = ė + Λe`` at the latest control sample, m/s, m/s, rad/s.
+    estimate : numpy.ndarray, shape (N, 3)
+        Model estimate ``[f1, f2, f3]`` (≈ a1, a2, a3).
+    weights : numpy.ndarray
+        The controller's adaptation state after each sample: for ASMC-RBF the output weights
+        ``[W, V, Z]``, (N, 3, 5); for the sliding-mode family its internal state, (N, k, 3): the
+        ``k`` vectors of ``scenario.adaptation_names`` (``integral``, ``twist_v``, ``eso_z1``,
+        ``eso_z2`` or ``eta``) by axis x, y, φ; (N, 0) for SMC, which does not adapt, and for a
+        composition without state.
+    metrics : Metrics
+        The run's figures over every integration step.
+    failure : DivergenceError or None
+        Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``).
+    lanes_isa : str or None
+        The instruction set of the SIMD lanes it ran in (``"avx512"``, ``"avx2"`` or
+        ``"baseline"``; see [`lanes_info`][omnismc.lanes_info]), None when it ran alone.
+    precision : str
+        The floating-point type its plant, controller and integration ran in, as the Rust core
+        reports it: ``"f64"`` ([`simulate`][omnismc.simulate], and batches with
+        ``precision="exact"``, ``"fast"`` or ``"one_by_one"``) or ``"f32"`` (every run of a
+        ``precision="f32"`` batch).
 
-    - ``t``: Time, s, (N,).
-    - ``state``: True state ``[x, y, φ, ẋ, ẏ, φ̇]``, (N, 6).
-    - ``reference``: Reference ``β_d = [x_d, y_d, φ_d]``, (N, 3).
-    - ``measured``: The pose ``[x, y, φ]`` the controller measured at its latest sample, (N, 3): the
-      true pose plus the scenario's noise.
-    - ``error``: True tracking error ``β − β_d``, (N, 3).
-    - ``control``: Wheel inputs in force, (N, 3).
-    - ``sliding``: Sliding variable ``S = ė + Λe`` at the latest control sample, (N, 3).
-    - ``estimate``: Model estimate ``[f1, f2, f3]`` (≈ a1, a2, a3), (N, 3).
-    - ``weights``: The controller's adaptation state after each sample: for ASMC-RBF the output
-      weights ``[W, V, Z]``, (N, 3, 5); for the sliding-mode family its internal state, (N, k, 3):
-      the ``k`` vectors of ``scenario.adaptation_names`` (``integral``, ``twist_v``, ``eso_z1``,
-      ``eso_z2`` or ``eta``) by axis x, y, φ; (N, 0) for SMC, which does not adapt, and for a
-      composition without state.
-    - ``failure``: Why the run stopped early (only with ``simulate_batch(..., raise_on_divergence=False)``).
-    - ``lanes_isa``: The instruction set of the SIMD lanes it ran in (``"avx512"``, ``"avx2"`` or
-      ``"baseline"``; see :func:`omnismc.lanes_info`), None when it ran alone.
-    - ``precision``: The floating-point type its plant, controller and integration ran in, as the
-      Rust core reports it: ``"f64"`` (:func:`simulate`, and batches with ``precision="exact"``,
-      ``"fast"`` or ``"one_by_one"``) or ``"f32"`` (every run of a ``precision="f32"`` batch).
+    Examples
+    --------
+    >>> import omnismc
+    >>> r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.3, metrics={"steady_state_from": 0.1}))
+    >>> r.state.shape[1], r["e_x"].shape == r.t.shape, r.units["u1"]
+    (6, True, 'N·m')
     """
 
     scenario: Scenario
@@ -199,7 +252,7 @@ class SimResult:
     #: Names of the wheel inputs, in the order of ``control``'s columns.
     input_labels = ("u1", "u2", "u3")
 
-    #: The signal groups of :attr:`columns`, in order: names and the array whose columns they are.
+    #: The signal groups of ``columns``, in order: names and the array whose columns they are.
     _GROUPS = (
         ("state_labels", "state"),
         (("x_ref", "y_ref", "phi_ref"), "reference"),
@@ -233,11 +286,12 @@ class SimResult:
         an adaptive controller, its weights ``W0 … Z4`` (for the sliding-mode family, its internal
         state by axis: ``integral[0]`` … , ``twist_v[i]``, ``eso_z1[i]``, ``eso_z2[i]``,
         ``eta[i]``). Each one's array, (N,), is ``result[name]``
-        (``result["t"]`` too); :attr:`units` gives their units."""
+        (``result["t"]`` too); [`units`][omnismc.SimResult.units] gives their units."""
         return tuple(self._signals())
 
     def __getitem__(self, name: str) -> npt.NDArray[np.float64]:
-        """The signal ``name`` (one of :attr:`columns`, or ``"t"``) over the N recorded instants."""
+        """The signal ``name`` (one of [`columns`][omnismc.SimResult.columns], or ``"t"``) over
+        the N recorded instants (a ``KeyError`` listing them for another name)."""
         if name == "t":
             return self.t
         try:
@@ -247,7 +301,7 @@ class SimResult:
 
     @property
     def units(self) -> Dict[str, str]:
-        """The unit of each column of :attr:`columns` and of ``t``. ``u`` is each wheel's
+        """The unit of each column of [`columns`][omnismc.SimResult.columns] and of ``t``. ``u`` is each wheel's
         driving input torque, N·m, as the paper's drive model (its eq. 12, ``I_w ẇ + c w = k u −
         r D``) defines it: the wheel receives ``k·u`` (``k`` the robot's ``drive_gain``, a
         factor, 0.448 in Table 1). A motor command is ``u`` divided by the motor's torque
@@ -287,9 +341,28 @@ class SimResult:
         return units
 
     def to_pandas(self) -> Any:
-        """The trace as a ``pandas.DataFrame`` indexed by ``t`` (s), one column per signal of
-        :attr:`columns`; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas
-        (``pip install pandas``)."""
+        """The trace as a ``pandas.DataFrame``. Needs pandas (``pip install pandas``).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Indexed by ``t`` (s), one column per signal of
+            [`columns`][omnismc.SimResult.columns]; ``df.attrs["units"]`` holds
+            [`units`][omnismc.SimResult.units].
+
+        Raises
+        ------
+        MissingExtraError
+            pandas is not installed.
+
+        Examples
+        --------
+        >>> import omnismc
+        >>> r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.3, metrics={"steady_state_from": 0.1}))
+        >>> df = r.to_pandas()
+        >>> len(df) == len(r.t), df.attrs["units"]["e_x"]
+        (True, 'm')
+        """
         pd = require("pandas", "pandas", "SimResult.to_pandas()")
         df = pd.DataFrame(self._signals(), index=pd.Index(self.t, name="t"))
         df.attrs["units"] = self.units
@@ -302,12 +375,12 @@ class SimResult:
         ----------
         signals : sequence of str
             What to draw: ``"path"``, groups such as ``"pose"`` or ``"estimate"``, or names of
-            :attr:`columns`. Default: the path against the reference, the tracking errors on a
+            [`columns`][omnismc.SimResult.columns]. Default: the path against the reference, the tracking errors on a
             log scale, the wheel inputs and the sliding variables.
         **kwargs
             ``ax=`` (an Axes whose place the panels share, or the array ``plt.subplots``
             returns: one panel in each, the path first), ``fig=``, ``title=``; see
-            :func:`omnismc.plotting.plot_result`.
+            [`plot_result`][omnismc.plotting.plot_result].
 
         Returns
         -------
@@ -316,7 +389,7 @@ class SimResult:
 
         Raises
         ------
-        omnismc.ParameterError
+        ParameterError
             Naming ``ax`` when an array of Axes does not hold one per panel; naming
             ``signals`` for an unknown signal.
 
@@ -345,16 +418,17 @@ class SimResult:
             frames lasting until the next one's simulated time.
         **kwargs
             ``fps=`` (frames per second), ``ax=``, ``dpi=``, ``progress=`` (a bar on long
-            files); see :func:`omnismc.plotting.animate`.
+            files); see [`animate`][omnismc.plotting.animate].
 
         Returns
         -------
         matplotlib.animation.FuncAnimation
-            With ``frame_times`` (s) and ``drawing`` (its :class:`omnismc.drawing.RobotDrawing`).
+            With ``frame_times`` (s) and ``drawing`` (its
+            [`RobotDrawing`][omnismc.drawing.RobotDrawing]).
 
         Raises
         ------
-        omnismc.ParameterError
+        ParameterError
             Naming the argument (``path``, ``speed``, ``fps``, ``dpi``, ``ax``), before
             anything is drawn.
 

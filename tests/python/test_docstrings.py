@@ -46,8 +46,6 @@ PUBLIC = [
 # strict, so that each one fails here once its rewrite lands, and is then taken off this list.
 PENDING = {
     "_animation.py",
-    "_results.py",
-    "_overview.py",  # plot_result, what r.plot() draws
     "benchmark.py",  # omnismc.compare, written at the same time
     "_compare_result.py",
     "_cli/compare.py",
