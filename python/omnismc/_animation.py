@@ -1,7 +1,8 @@
-"""A run animated (:func:`animate`, ``SimResult.animate()``): the robot drawn by
-:class:`omnismc.drawing.RobotDrawing` at :func:`frame_times`, saved as a GIF or an MP4 whole or
-not at all. Imported by :mod:`omnismc._api` for ``SimResult.animate()``, so it names
-``SimResult`` in annotations only."""
+"""A run animated ([`animate`][omnismc.plotting.animate], ``SimResult.animate()``): the robot
+drawn by [`RobotDrawing`][omnismc.drawing.RobotDrawing] at
+[`frame_times`][omnismc.plotting.frame_times], saved as a GIF or an MP4 whole or not at all.
+Imported by ``omnismc._api`` for ``SimResult.animate()``, so it names ``SimResult`` in
+annotations only."""
 
 from __future__ import annotations
 
@@ -24,21 +25,50 @@ if TYPE_CHECKING:  # the results live in _api, which animates its runs through t
     from ._api import SimResult
 
 
-#: Frames per second of :func:`animate` (the default).
+#: Frames per second of ``animate`` (the default).
 FPS = 30
-#: An animation's frame count above which :func:`animate` refuses (lower ``fps`` or raise ``speed``).
+#: An animation's frame count above which ``animate`` refuses (lower ``fps`` or raise ``speed``).
 MAX_FRAMES = 20_000
-#: The largest ``dpi`` :func:`animate` takes: print resolution (a 5.5-inch frame of 6 600 pixels a
+#: The largest ``dpi`` ``animate`` takes: print resolution (a 5.5-inch frame of 6 600 pixels a
 #: side). A hostile pass's 3 frames at 5 000 dpi ran over 100 s at 6.6 GB before it was stopped.
 MAX_DPI = 1_200.0
-#: The size of :func:`animate`'s own figure, inches.
+#: The size of ``animate``'s own figure, inches.
 FIGSIZE = (5.5, 5.5)
 
 
 def frame_times(result: SimResult, speed: float = 1.0, fps: float = FPS) -> np.ndarray:
-    """The simulated instants :func:`animate` draws, s: from the trace's first to its last,
-    ``speed / fps`` apart (and the last one): ``1 + ceil(duration · fps / speed)`` frames. More
-    than :data:`MAX_FRAMES` are refused (before any is made)."""
+    """The simulated instants [`animate`][omnismc.plotting.animate] draws: from the trace's
+    first to its last, ``speed / fps`` apart (and the last one).
+
+    Parameters
+    ----------
+    result : SimResult
+        The run.
+    speed : float, default 1.0
+        Simulated seconds per second of animation (> 0).
+    fps : float, default 30
+        Frames per second (> 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``1 + ceil(duration · fps / speed)`` times, s (none for a run without a trace).
+
+    Raises
+    ------
+    ParameterError
+        Naming ``speed`` or ``fps``: not positive, or more than
+        [`MAX_FRAMES`][omnismc.plotting.MAX_FRAMES] frames (``fps`` when it is above the
+        default, else ``speed``), before any is made.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import frame_times
+    >>> r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.3, metrics={"steady_state_from": 0.1}))
+    >>> frame_times(r, speed=0.5, fps=10).round(2).tolist()
+    [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3]
+    """
     speed = _positive("speed", speed)
     fps = _positive("fps", fps)
     t = result.t
@@ -50,8 +80,8 @@ def frame_times(result: SimResult, speed: float = 1.0, fps: float = FPS) -> np.n
 
 
 def _frame_count(result: SimResult, speed: float, fps: float) -> int:
-    """How many frames :func:`frame_times` gives, counted without making them; more than
-    :data:`MAX_FRAMES` refused, naming ``fps`` when it is above the default, else ``speed``."""
+    """How many frames ``frame_times`` gives, counted without making them; more than
+    ``MAX_FRAMES`` refused, naming ``fps`` when it is above the default, else ``speed``."""
     t = result.t
     duration = float(t[-1] - t[0]) if len(t) else 0.0
     seconds = duration * fps / speed  # of animation; inf for an fps of 1e308
@@ -112,24 +142,60 @@ def animate(
     """The run as a ``matplotlib.animation.FuncAnimation``: the robot (its body, its heading,
     its three wheels at their angles and, as arrows along each wheel's rolling direction, the
     mean wheel input of the frame's interval: the 95th percentile of them 1.5 body radii long,
-    none longer than ``omnismc.drawing.MAX_ARROW`` radii),
-    the reference path and the reference's point now (a cross), the trail of the robot and the
-    time. Drawn by :class:`omnismc.drawing.RobotDrawing`, as the gymnasium environment's
-    frames are.
+    none longer than [`MAX_ARROW`][omnismc.drawing.MAX_ARROW] radii), the reference path and the
+    reference's point now (a cross), the trail of the robot and the time. Drawn by
+    [`RobotDrawing`][omnismc.drawing.RobotDrawing], as the gymnasium environment's frames are.
+    In Jupyter, show it with ``IPython.display.HTML(anim.to_jshtml())``.
 
-    ``speed``: simulated seconds per second of animation (0.25: four times slower); ``fps``:
-    frames per second; frames fall at :func:`frame_times` (``1 + ceil(duration · fps /
-    speed)`` of them). ``path``: also save it there, ``.gif`` (pillow) or ``.mp4`` (needs
-    ffmpeg), at ``dpi`` (a 5.5-inch figure: 440 × 440 pixels at 80; at most
-    :data:`MAX_DPI`, and the frames must fit in memory: a GIF's writer keeps them all), written
-    whole or not at all. A GIF is drawn by blitting (the still parts once, the robot, trail and
-    clock per frame) and plays at ``speed`` exactly: each frame lasts until the next one's
-    simulated time (divided by ``speed``), rounded so that the frames' durations add up to the
-    run's duration / ``speed`` to 10 ms (a GIF counts in hundredths of a second).
-    ``progress``: a progress bar (tqdm, the ``progress`` extra) while a file of more than
-    :data:`LONG` frames is written. ``ax``: draw in that Axes (default: a new pyplot figure).
-    In Jupyter, show it with ``IPython.display.HTML(anim.to_jshtml())``. Every argument, the
-    file's folder included, is checked before anything is drawn."""
+    A GIF is drawn by blitting (the still parts once, the robot, trail and clock per frame) and
+    plays at ``speed`` exactly: each frame lasts until the next one's simulated time (divided by
+    ``speed``), rounded so that the frames' durations add up to the run's duration / ``speed``
+    to 10 ms (a GIF counts in hundredths of a second).
+
+    Parameters
+    ----------
+    result : SimResult
+        The run (with a trace).
+    path : str or os.PathLike, optional
+        Also save it there, ``.gif`` (pillow) or ``.mp4`` (needs ffmpeg), written whole or not
+        at all.
+    speed : float, default 1.0
+        Simulated seconds per second of animation (0.25: four times slower).
+    fps : float, default 30
+        Frames per second; frames fall at [`frame_times`][omnismc.plotting.frame_times]
+        (``1 + ceil(duration · fps / speed)`` of them, at most
+        [`MAX_FRAMES`][omnismc.plotting.MAX_FRAMES]).
+    ax : matplotlib.axes.Axes, optional
+        The Axes to draw in; default: a new pyplot figure (5.5 × 5.5 inches).
+    dpi : float, default 80.0
+        The file's resolution, dots per inch (440 × 440 pixels at 80; at most 1200, and the
+        frames must fit in memory: a GIF's writer keeps them all).
+    progress : bool, default True
+        A progress bar (tqdm, when installed) while a file of more than 300 frames is written.
+
+    Returns
+    -------
+    matplotlib.animation.FuncAnimation
+        With ``frame_times`` (s) and ``drawing`` (its ``RobotDrawing``).
+
+    Raises
+    ------
+    ParameterError
+        Naming the argument (``path``, ``speed``, ``fps``, ``dpi``, ``ax``, ``progress``, or
+        ``result`` without a trace); every one, the file's folder included, checked before
+        anything is drawn.
+    MissingExtraError
+        matplotlib is not installed.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> from omnismc.plotting import animate
+    >>> r = omnismc.simulate(omnismc.paper_scenario("smc", t_end=0.3, metrics={"steady_state_from": 0.1}))
+    >>> anim = animate(r, speed=0.5, fps=10)
+    >>> len(anim.frame_times), anim.drawing.wheel_distance
+    (7, 0.178)
+    """
     progress = _args.flag("progress", progress)
     speed = _positive("speed", speed)
     fps = _positive("fps", fps)
@@ -169,7 +235,7 @@ def animate(
 
 
 def _animation(result: SimResult, times: np.ndarray, ax: Any, fps: float) -> Any:
-    """The FuncAnimation of :func:`animate`, its frames at ``times``, ``fps`` a second."""
+    """The FuncAnimation of ``animate``, its frames at ``times``, ``fps`` a second."""
     figure, a = _one_axes(ax, FIGSIZE, "SimResult.animate()")
     from matplotlib.animation import FuncAnimation
 
@@ -227,7 +293,7 @@ def gif_durations(times: np.ndarray, speed: float, fps: float) -> np.ndarray:
     Parameters
     ----------
     times : numpy.ndarray
-        The frames' simulated times, s, increasing (:func:`frame_times`).
+        The frames' simulated times, s, increasing (``frame_times``).
     speed : float
         Simulated seconds per second of animation.
     fps : float
@@ -251,7 +317,7 @@ def _write_gif(
 ) -> None:
     """Writes ``anim``'s frames at ``times`` as a GIF into ``tmp``, then renames it ``path``:
     on an Agg canvas of its own at ``dpi``, the still parts drawn once and the moving artists
-    blitted over them per frame; each frame shown for :func:`gif_durations`."""
+    blitted over them per frame; each frame shown for ``gif_durations``."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from PIL import Image
 

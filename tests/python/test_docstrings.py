@@ -45,7 +45,6 @@ PUBLIC = [
 # Files whose docstrings another change of issue 36 rewrites (figures, gymnasium, ROS bags):
 # strict, so that each one fails here once its rewrite lands, and is then taken off this list.
 PENDING = {
-    "_animation.py",
     "benchmark.py",  # omnismc.compare, written at the same time
     "_compare_result.py",
     "_cli/compare.py",
