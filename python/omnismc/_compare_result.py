@@ -1,4 +1,4 @@
-"""What :func:`omnismc.compare` returns: the per-plant figures of every controller in every
+"""What [`compare`][omnismc.compare] returns: the per-plant figures of every controller in every
 scenario, their summary as a table or a DataFrame, and its figure (the data and the plot apart)."""
 
 from __future__ import annotations
@@ -14,14 +14,14 @@ from ._extras import require
 from ._figure import _legend_right, _one_axes
 from .tuning import TuneResult
 
-#: The figures scored per plant: column name → :class:`omnismc.Metrics` field.
+#: The figures scored per plant: column name → ``omnismc.Metrics`` field.
 METRICS = {
     "steady_state_error": "steady_state_error",
     "settling_time": "settling_time",
     "chattering": "chattering",
     "effort": "control_energy",
 }
-#: The unit of each column of :meth:`CompareResult.to_dict` (``u``: the wheels' drive input).
+#: The unit of each column of ``CompareResult.to_dict`` (``u``: the wheels' drive input).
 UNITS = {
     "steady_state_error": "m",
     "settling_time": "s",
@@ -35,7 +35,7 @@ UNITS = {
 
 def p95(x: np.ndarray) -> float:
     """The 95th percentile of the plants that did not diverge (NaN: none did), linear between
-    samples as :func:`omnismc.tune`'s objective; with an infinite sample (a settling time never
+    samples as ``omnismc.tune``'s objective; with an infinite sample (a settling time never
     reached) the nearest sample above, so that it is ``inf`` rather than NaN."""
     x = x[~np.isnan(x)]
     if not len(x):
@@ -51,13 +51,44 @@ def median(x: np.ndarray) -> float:
 
 @dataclass
 class CompareResult:
-    """A benchmark by :func:`omnismc.compare`. ``samples[controller][scenario]`` holds each figure
-    of :data:`METRICS` per held-out plant (NaN where it diverged) and ``diverged``;
-    ``seconds_per_run`` the wall time of each scenario's batch per run, s (in SIMD lanes, on every
-    core); ``tunings`` each controller's :class:`omnismc.TuneResult` and ``kept_preset`` whether its
-    tuning ended worse on the training plants than the preset, which was then scored instead.
-    ``settings``: the arguments; ``train_factors``/``test_factors``: the training and held-out
-    plants' multipliers of each spread parameter; ``seconds``: the whole benchmark's wall time."""
+    """A benchmark by [`compare`][omnismc.compare].
+
+    Attributes
+    ----------
+    controllers : list of str
+        The controllers, in order.
+    scenarios : list of str
+        The paper's scenarios, then ``"monte_carlo"`` when that row was scored.
+    samples : dict
+        ``samples[controller][scenario]``: each scored figure (``steady_state_error``, m;
+        ``settling_time``, s; ``chattering``, u/s; ``effort``, the
+        [`Metrics`][omnismc.Metrics] ``control_energy``, u²·s) per held-out plant, an array
+        (NaN where it diverged), and ``diverged``, an array of bool.
+    seconds_per_run : dict
+        ``seconds_per_run[controller][scenario]``: the wall time of the scenario's batch per
+        run, s (in SIMD lanes, on every core).
+    tunings : dict of str to TuneResult
+        Each controller's [`TuneResult`][omnismc.TuneResult].
+    kept_preset : dict of str to bool
+        Whether the controller's tuning ended worse on the training plants than the preset,
+        which was then scored instead.
+    settings : dict
+        The arguments, checked (``budget``, ``n_train``, ``seed``, ``test_seed`` …).
+    train_factors, test_factors : dict of str to numpy.ndarray
+        The training and held-out plants' multipliers of each spread parameter.
+    seconds : float
+        The whole benchmark's wall time, s.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> small = dict(budget=12, n_train=1, n_test=2, n_monte_carlo=0, t_end=2.2, progress=False)
+    >>> r = omnismc.compare(["smc"], **small)
+    >>> r.controllers, r.kept_preset["smc"] in (True, False), r.samples["smc"]["nominal"]["diverged"].tolist()
+    (['smc'], True, [False, False])
+    >>> print(r.table().splitlines()[0])
+    nominal:
+    """
 
     controllers: List[str]
     scenarios: List[str]
@@ -72,11 +103,18 @@ class CompareResult:
 
     def to_dict(self) -> Dict[str, np.ndarray]:
         """A column per quantity, a row per controller and scenario (controllers in order, the
-        scenarios of each in order): ``controller``, ``scenario``, each figure of :data:`METRICS`
-        as its median over the plants and its ``_p95``, ``diverged`` (plants), ``plants``,
-        ``seconds_per_run`` and the tuning's ``evaluations``, ``train`` (its objective on the
-        training plants, the preset's if kept), ``baseline_train`` (the preset's) and
-        ``kept_preset``."""
+        scenarios of each in order).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            ``controller``, ``scenario``, each scored figure (``steady_state_error``,
+            ``settling_time``, ``chattering``, ``effort``) as its median over the plants and its
+            ``_p95``, ``diverged`` (plants), ``plants``, ``seconds_per_run`` and the tuning's
+            ``evaluations``, ``train`` (its objective on the training plants, the preset's if
+            kept), ``baseline_train`` (the preset's) and ``kept_preset``; their units in
+            [`units`][omnismc.CompareResult.units].
+        """
         rows: List[Dict[str, Any]] = []
         for c in self.controllers:
             t = self.tunings[c]
@@ -99,7 +137,8 @@ class CompareResult:
 
     @property
     def units(self) -> Dict[str, str]:
-        """The unit of each column of :meth:`to_dict` (``""``: a name, a count or a flag)."""
+        """The unit of each column of [`to_dict`][omnismc.CompareResult.to_dict] (``""``: a
+        name, a count or a flag; ``u``: the wheels' drive input, N·m)."""
         out = {k: "" for k in self.to_dict()}
         for k in out:
             base = k[: -len("_p95")] if k.endswith("_p95") else k
@@ -107,8 +146,20 @@ class CompareResult:
         return out
 
     def to_pandas(self) -> Any:
-        """The columns of :meth:`to_dict` as a ``pandas.DataFrame`` indexed by ``(controller,
-        scenario)``; ``df.attrs["units"]`` holds :attr:`units`. Needs pandas (``pip install pandas``)."""
+        """The benchmark as a ``pandas.DataFrame``. Needs pandas (``pip install pandas``).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Indexed by ``(controller, scenario)``, the other columns of
+            [`to_dict`][omnismc.CompareResult.to_dict]; ``df.attrs["units"]`` holds
+            [`units`][omnismc.CompareResult.units].
+
+        Raises
+        ------
+        MissingExtraError
+            pandas is not installed.
+        """
         pd = require("pandas", "pandas", "CompareResult.to_pandas()")
         cols = self.to_dict()
         names = ["controller", "scenario"]
@@ -118,8 +169,33 @@ class CompareResult:
         return df
 
     def best(self, column: str = "steady_state_error_p95") -> Dict[str, str]:
-        """Scenario → the controller with the lowest ``column`` (a figure of :data:`METRICS`,
-        with ``_p95`` or not) there; a controller any of whose plants diverged is not chosen."""
+        """The best controller of each scenario.
+
+        Parameters
+        ----------
+        column : str, default "steady_state_error_p95"
+            A scored figure, ``steady_state_error``, ``settling_time``, ``chattering`` or
+            ``effort``, with ``_p95`` (over the plants) or without (the median).
+
+        Returns
+        -------
+        dict of str to str
+            Scenario → the controller with the lowest ``column`` there; a controller any of
+            whose plants diverged is not chosen (a scenario where all did is left out).
+
+        Raises
+        ------
+        ParameterError
+            Naming ``column``: not one of those.
+
+        Examples
+        --------
+        >>> import omnismc
+        >>> small = dict(budget=12, n_train=1, n_test=2, n_monte_carlo=0, t_end=2.2, progress=False)
+        >>> r = omnismc.compare(["smc"], **small)
+        >>> r.best("settling_time")
+        {'nominal': 'smc', 'disturbance': 'smc', 'varying': 'smc', 'noise': 'smc'}
+        """
         known = [k for name in METRICS for k in (name, f"{name}_p95")]
         one_of("column", column, known)
         cols = self.to_dict()
@@ -158,19 +234,61 @@ class CompareResult:
         return "\n".join(lines[1:])
 
     def plot(self, **kwargs: Any) -> Any:
-        """The figure of :func:`plot_comparison` (``ax=`` to draw in yours). Needs matplotlib."""
+        """The figure of [`plot_comparison`][omnismc.plotting.plot_comparison]. Needs matplotlib.
+
+        Parameters
+        ----------
+        **kwargs
+            ``column=`` and ``ax=`` (an Axes to draw in), as for ``plot_comparison``.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn in.
+        """
         return plot_comparison(self, **kwargs)
 
 
-#: The marker of each scenario in :func:`plot_comparison`.
+#: The marker of each scenario in ``plot_comparison``.
 MARKERS = ("o", "s", "^", "D", "v", "P")
 
 
 def plot_comparison(result: CompareResult, column: str = "steady_state_error_p95", *, ax: Any = None) -> Any:
-    """A dot chart of a benchmark (:class:`CompareResult`): a row per controller, ``column`` (a
-    column of :meth:`CompareResult.to_dict` of :data:`METRICS`, default the p95 steady-state
-    error) on a log scale, a marker per scenario; a controller some of whose plants diverged is
-    drawn hollow. Returns the ``Figure``."""
+    """A dot chart of a benchmark: a row per controller, ``column`` on a log scale, a marker per
+    scenario; a controller some of whose plants diverged is drawn hollow.
+
+    Parameters
+    ----------
+    result : CompareResult
+        What [`compare`][omnismc.compare] gave.
+    column : str, default "steady_state_error_p95"
+        A scored figure of [`CompareResult.to_dict`][omnismc.CompareResult.to_dict]:
+        ``steady_state_error``, ``settling_time``, ``chattering`` or ``effort``, with ``_p95``
+        or without (the median).
+    ax : matplotlib.axes.Axes, optional
+        The Axes to draw in; default: a new pyplot figure's.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn in.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``column`` (not a scored figure) or ``ax`` (not an Axes).
+    MissingExtraError
+        matplotlib is not installed.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> small = dict(budget=12, n_train=1, n_test=2, n_monte_carlo=0, t_end=2.2, progress=False)
+    >>> r = omnismc.compare(["smc"], **small)
+    >>> fig = r.plot(column="settling_time")
+    >>> fig.axes[0].get_xlabel(), fig.axes[0].get_xscale()
+    ('settling time, median over plants (s)', 'log')
+    """
     known = [k for name in METRICS for k in (name, f"{name}_p95")]
     one_of("column", column, known)
     figure, a = _one_axes(ax, (8.0, 0.9 + 0.38 * len(result.controllers)), "CompareResult.plot()")

@@ -1,5 +1,5 @@
-"""A fair benchmark of the sliding-mode family: every controller tuned by :func:`omnismc.tune`
-on the same plants with the same budget, then scored on plants the tuning never saw.
+"""A fair benchmark of the sliding-mode family: every controller tuned by
+[`tune`][omnismc.tune] on the same plants with the same budget, then scored on plants the tuning never saw.
 
 ```python
 import omnismc
@@ -9,13 +9,15 @@ r.plot()  # the p95 steady-state error of each, per scenario
 ```
 
 What is held equal: the training plants (``n_train`` plants, mass, body inertia and wheel friction
-each × U(1 − ``spread``, 1 + ``spread``), drawn by ``seed``), the objective (:func:`omnismc.tune`'s
-``objective``), the search (differential evolution over :func:`omnismc.tuning.gain_space`, each
-gain from its preset's value / ``gain_spread`` to × ``gain_spread``) and its budget (``budget``
-candidates a controller). What is scored: ``n_test`` held-out plants from the same spread (drawn
-by ``test_seed``) in each of the paper's four scenarios (:func:`omnismc.scenario_names`), and
-``n_monte_carlo`` plants beyond it (``monte_carlo``: ± :data:`MC_SPREAD` and a constant
-disturbance up to :data:`MC_DISTURBANCE`), each batch of plants one :func:`omnismc.simulate_batch`.
+each × U(1 − ``spread``, 1 + ``spread``), drawn by ``seed``), the objective (``tune``'s
+``objective``), the search (differential evolution over
+[`gain_space`][omnismc.tuning.gain_space], each gain from its preset's value / ``gain_spread``
+to × ``gain_spread``) and its budget (``budget`` candidates a controller). What is scored:
+``n_test`` held-out plants from the same spread (drawn by ``test_seed``) in each of the paper's
+four scenarios ([`scenario_names`][omnismc.scenario_names]), and ``n_monte_carlo`` plants
+beyond it (``monte_carlo``: ± ``MC_SPREAD``, 30 %, and a constant disturbance up to
+``MC_DISTURBANCE``, 1 m/s² and 1 rad/s²), each batch of plants one
+[`simulate_batch`][omnismc.simulate_batch].
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ from ._tuning_space import _merge, _nested, gain_space
 from .errors import BoundWarning
 from .tuning import TuneResult, held_out_seed, tune
 
-#: The robot parameters the plants are spread over (``perturb`` keys of :func:`omnismc.monte_carlo`).
+#: The robot parameters the plants are spread over (``perturb`` keys of ``omnismc.monte_carlo``).
 SPREAD_PARAMETERS = ("mass", "body_inertia", "wheel_friction")
 #: The Monte Carlo row: the plants' relative spread, wider than the tuning's (±30 %, as
 #: ``omnismc robustness``), and the amplitude of a constant disturbance on each axis
@@ -64,8 +66,31 @@ BUDGETS: Dict[str, Dict[str, Any]] = {
 
 
 def compare_budget(name: str = "default") -> Dict[str, Any]:
-    """The keywords of :func:`compare` for a named budget of :data:`BUDGETS` (``"default"`` or
-    ``"quick"``), as a new dict: ``compare(**compare_budget("quick"))``."""
+    """The keywords of [`compare`][omnismc.compare] for a named budget.
+
+    Parameters
+    ----------
+    name : str, default "default"
+        ``"default"`` (``omnismc compare``, measured on docs/compare.md) or ``"quick"``
+        (``omnismc compare --quick``, for CI: about a minute on 2 cores for every controller).
+
+    Returns
+    -------
+    dict of str to int or float
+        ``budget``, ``n_train``, ``n_test``, ``n_monte_carlo`` and ``t_end`` (s), a new dict:
+        ``compare(**compare_budget("quick"))``.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name``: not one of the two.
+
+    Examples
+    --------
+    >>> import omnismc
+    >>> omnismc.compare_budget("quick")
+    {'budget': 36, 'n_train': 3, 'n_test': 8, 'n_monte_carlo': 16, 't_end': 3.0}
+    """
     one_of("name", name, list(BUDGETS))
     return dict(BUDGETS[name])
 
@@ -89,12 +114,12 @@ def _controllers(v: Any) -> List[str]:
 
 
 def _popsize(budget: int, gains: int) -> int:
-    """Candidates a gain in each generation: the budget shared into :data:`GENERATIONS`."""
+    """Candidates a gain in each generation: the budget shared into ``GENERATIONS``."""
     return max(2, budget // (GENERATIONS * gains))
 
 
 def _patch(settings: Dict[str, Any]) -> Dict[str, Any]:
-    """A tuning's settings (field path → value) as one override of :meth:`Scenario.replace`."""
+    """A tuning's settings (field path → value) as one override of ``Scenario.replace``."""
     patch: Dict[str, Any] = {}
     for path, value in settings.items():
         patch = _merge(patch, _nested(path, value))
@@ -104,8 +129,8 @@ def _patch(settings: Dict[str, Any]) -> Dict[str, Any]:
 def _score(
     scenario: Any, n: int, perturb: Dict[str, float], seed: int, threads: int
 ) -> Tuple[Dict[str, np.ndarray], float]:
-    """``n`` plants of ``scenario`` drawn from ``perturb`` by ``seed`` (as :func:`omnismc.monte_carlo`
-    draws them), run as one batch in lanes: each metric of :data:`METRICS` per plant (NaN where a
+    """``n`` plants of ``scenario`` drawn from ``perturb`` by ``seed`` (as ``omnismc.monte_carlo``
+    draws them), run as one batch in lanes: each metric of ``METRICS`` per plant (NaN where a
     plant diverged) with ``diverged``, and the batch's wall time per run, s."""
     build = _sample(scenario, n, perturb, seed)[0]
     plants = [build(j) for j in range(n)]
@@ -137,30 +162,78 @@ def compare(
     threads: Optional[int] = None,
     progress: bool = True,
 ) -> CompareResult:
-    """Tunes each of ``controllers`` (default: every preset of :func:`omnismc.controller_names`)
-    by :func:`omnismc.tune` on the same ``n_train`` plants with the same ``budget`` (candidates
-    scored, a whole number; each controller's population is shared into :data:`GENERATIONS`
-    generations), then scores it on held-out plants: ``n_test`` of them in each of the paper's
-    scenarios and ``n_monte_carlo`` in the ``monte_carlo`` row (0: no such row). Returns a
-    :class:`CompareResult` (``.to_pandas()``: a row per controller and scenario).
+    """Tunes each of ``controllers`` by [`tune`][omnismc.tune] on the same training plants with
+    the same budget, then scores it on held-out plants: ``n_test`` of them in each of the
+    paper's scenarios and ``n_monte_carlo`` in the ``monte_carlo`` row. A tuning that ends worse
+    on the training plants than the preset (the search does not start from it) keeps the preset,
+    and ``CompareResult.kept_preset`` says so. The same arguments give the same numbers, on any
+    number of threads, but for the times.
 
-    ``spread``: the plants' relative spread in (0, 1) (mass, body inertia and wheel friction each
-    × U(1 − spread, 1 + spread)); ``gain_spread`` (> 1): each gain searched from its preset's value /
-    gain_spread to × gain_spread (:func:`omnismc.tuning.gain_space`); ``objective``: one of
-    :data:`omnismc.tuning.OBJECTIVES`, what the tuning minimises on the training plants. A tuning
-    that ends worse on them than the preset (the search does not start from it) keeps the preset,
-    and ``CompareResult.kept_preset`` says so. ``t_end`` (s, more than the steady-state window's
-    start, 2 s) is every run's length, tuning and scoring. ``seed`` draws the training plants and
-    ``test_seed`` (default :func:`omnismc.tuning.held_out_seed` of ``seed``, the plants of
-    ``TuneResult.test``; it must differ from ``seed``) the held-out ones, the same for every
-    controller. ``threads`` (None: one per core): the candidates of a generation are scored on
-    that many threads at once (each a batch of the training plants in lanes, the GIL released),
-    the held-out batches on as many. The same arguments give the same numbers, on any number of
-    threads, but for the times.
+    Parameters
+    ----------
+    controllers : sequence of str, optional
+        Distinct preset names; None: every preset of
+        [`controller_names`][omnismc.controller_names].
+    budget : int, default 150
+        Candidates scored a controller; each one's population is shared into 5 generations (at
+        least 2 candidates a gain), so the budget must hold one generation of the controller
+        with the most gains.
+    n_train : int, default 8
+        Training plants (≥ 1).
+    n_test : int, default 32
+        Held-out plants in each of the paper's scenarios (≥ 1).
+    n_monte_carlo : int, default 128
+        Held-out plants of the ``monte_carlo`` row (±30 %, a constant disturbance up to 1 m/s²
+        and 1 rad/s²); 0: no such row.
+    t_end : float, default 5.0
+        Every run's length, tuning and scoring, s: more than the steady-state window's start
+        (2 s).
+    spread : float, default 0.2
+        The plants' relative spread in (0, 1): mass, body inertia and wheel friction each
+        × U(1 − spread, 1 + spread).
+    gain_spread : float, default 4.0
+        Each gain searched from its preset's value / gain_spread to × gain_spread (> 1;
+        [`gain_space`][omnismc.tuning.gain_space]).
+    objective : str, default "p95_steady_state_error"
+        What the tuning minimises on the training plants: one of ``omnismc.tuning.OBJECTIVES``.
+    seed : int, default 0
+        Draws the training plants, a whole number in [0, 2**63).
+    test_seed : int, optional
+        Draws the held-out plants, the same for every controller; default:
+        [`held_out_seed`][omnismc.tuning.held_out_seed] of ``seed`` (the plants of
+        ``TuneResult.test``). It must differ from ``seed``.
+    threads : int, optional
+        The candidates of a generation are scored on that many threads at once (each a batch of
+        the training plants in lanes, the GIL released), the held-out batches on as many; None:
+        one per core.
+    progress : bool, default True
+        A progress bar (tqdm, when installed), a step per controller.
 
-    Every argument is checked before any run: an unknown controller (the known ones listed), a
-    budget smaller than one generation of the controller with the most gains, a seed out of
-    range, each refused with :class:`omnismc.ParameterError` naming it."""
+    Returns
+    -------
+    CompareResult
+        ``.to_pandas()``: a row per controller and scenario.
+
+    Raises
+    ------
+    ParameterError
+        Naming the argument, before any run: an unknown controller (the known ones listed), a
+        budget smaller than one generation of the controller with the most gains, a seed out of
+        range, ``test_seed`` equal to ``seed``.
+
+    Examples
+    --------
+    A small benchmark (about 2 s; [`compare_budget`][omnismc.compare_budget] gives the real
+    ones):
+
+    >>> import omnismc
+    >>> small = dict(budget=12, n_train=1, n_test=2, n_monte_carlo=0, t_end=2.2, progress=False)
+    >>> r = omnismc.compare(["smc"], **small)
+    >>> r.scenarios
+    ['nominal', 'disturbance', 'varying', 'noise']
+    >>> int(r.to_pandas().loc[("smc", "nominal"), "plants"])
+    2
+    """
     chosen = _controllers(controllers)
     st = _settings(budget, n_train, n_test, n_monte_carlo, t_end, spread, gain_spread, objective, seed, test_seed)
     st["threads"] = (os.cpu_count() or 1) if threads is None else whole("threads", threads, 1)
@@ -223,7 +296,7 @@ def _settings(
     seed: Any,
     test_seed: Any,
 ) -> Dict[str, Any]:
-    """:func:`compare`'s numbers checked, by name (``CompareResult.settings``)."""
+    """``compare``'s numbers checked, by name (``CompareResult.settings``)."""
     seed = whole("seed", seed, 0, SEED_END)
     test_seed = held_out_seed(seed) if test_seed is None else whole("test_seed", test_seed, 0, SEED_END)
     if test_seed == seed:
@@ -245,7 +318,7 @@ def _settings(
 
 
 def _perturb(spread: float, disturbance: float = 0.0) -> Dict[str, float]:
-    """The plants' spread as :func:`omnismc.monte_carlo`'s ``perturb`` (with a constant
+    """The plants' spread as ``omnismc.monte_carlo``'s ``perturb`` (with a constant
     disturbance's amplitude when it is > 0)."""
     out = {k: spread for k in SPREAD_PARAMETERS}
     if disturbance > 0:
@@ -254,7 +327,7 @@ def _perturb(spread: float, disturbance: float = 0.0) -> Dict[str, float]:
 
 
 def _tune(base: Any, space: Dict[str, Any], popsize: int, st: Dict[str, Any], pool: Any) -> TuneResult:
-    """One controller tuned on the training plants (``st``: :func:`compare`'s checked arguments)."""
+    """One controller tuned on the training plants (``st``: ``compare``'s checked arguments)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BoundWarning)  # the result keeps them: at_bounds
         return tune(

@@ -42,26 +42,13 @@ PUBLIC = [
     "omnismc.envs",
     "omnismc.drawing",
 ]
-# Files whose docstrings another change of issue 36 rewrites (figures, gymnasium, ROS bags):
-# strict, so that each one fails here once its rewrite lands, and is then taken off this list.
-PENDING = {
-    "benchmark.py",  # omnismc.compare, written at the same time
-    "_compare_result.py",
-    "_cli/compare.py",
-}
 
 
 def relative(path: Path) -> str:
     return path.relative_to(PACKAGE).as_posix()
 
 
-def pending(name: str) -> Any:
-    return pytest.param(
-        name, marks=pytest.mark.xfail(name in PENDING, reason="rewritten by its own change", strict=True)
-    )
-
-
-@pytest.mark.parametrize("name", [pending(relative(p)) for p in SOURCES])
+@pytest.mark.parametrize("name", [relative(p) for p in SOURCES])
 def test_no_sphinx_role_or_skipped_example(name: str) -> None:
     text = (PACKAGE / name).read_text(encoding="utf-8")
     roles = [f"{n}: {line.strip()}" for n, line in enumerate(text.splitlines(), 1) if ROLE.search(line)]
@@ -149,7 +136,7 @@ def stub_missing() -> List[str]:
 MISSING = missing_sections()
 
 
-@pytest.mark.parametrize("source", [pending(s) for s in sorted({*MISSING, "_api.py", "_core.pyi"})])
+@pytest.mark.parametrize("source", sorted({*MISSING, "_api.py", "_core.pyi"}))
 def test_every_public_callable_has_a_parameters_section(source: str) -> None:
     assert not MISSING.get(source), MISSING.get(source)
 

@@ -18,7 +18,7 @@ def _names(text: Optional[str]) -> Optional[List[str]]:
 
 def write_comparison(result: Any, out: Path, fmt: str) -> List[Path]:
     """``compare.csv`` (a row per controller and scenario, units on its first line) and, with
-    matplotlib, ``compare.FMT`` (:func:`omnismc.plotting.plot_comparison`) in ``out``."""
+    matplotlib, ``compare.FMT`` (``omnismc.plotting.plot_comparison``) in ``out``."""
     paths = [out / "compare.csv"]
     cols = result.to_dict()
     with open(paths[0], "w", encoding="utf-8", newline="") as f:
@@ -60,7 +60,7 @@ EPILOGS = {
 
 
 def add(command: Command) -> None:
-    """The subcommand compare, made with ``command`` (see :mod:`omnismc._cli`)."""
+    """The subcommand compare, made with ``command`` (see ``omnismc._cli``)."""
     c = command("compare", "benchmark the controllers: each tuned alike, scored on held-out plants")
     figures(c, "table (CSV) and the figure")
     c.add_argument("--quick", action="store_true", help="the quick budget (omnismc.compare_budget('quick'))")
