@@ -51,11 +51,11 @@ from ._figure import SIGNAL_STYLES as SIGNAL_STYLES
 from ._figure import STYLES as STYLES
 from ._overview import DEFAULT_SIGNALS, GROUPS, _overview, plot_result
 from ._overview import GROUP_TITLES as GROUP_TITLES
+from ._tuning_result import plot_tuning
 from .studies.firmware import plot_firmware, write_firmware_figure
 from .studies.paper import Runs as Runs
 from .studies.paper import plot_errors, plot_noise, plot_path, plot_path_zoom, plot_sliding, plot_states, write_figures
 from .studies.robustness import plot_mismatch, plot_monte_carlo, write_robustness_figures
-from .tuning import plot_tuning
 
 
 def _labels(runs: Sequence[SimResult], labels: Optional[Sequence[str]]) -> List[str]:
