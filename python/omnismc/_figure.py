@@ -4,7 +4,7 @@ figure is drawn): the controllers' labels and line styles, the Axes or Figure to
 signals as their envelope, the path against the reference, titles in words, figures for files.
 
 The bottom of the figures: a run's (``omnismc._overview``, ``omnismc._animation``), the
-studies' ([`omnismc.studies`][omnismc.studies]), the tuning's and ``omnismc.plotting``, which
+studies' (``omnismc.studies``), the tuning's and ``omnismc.plotting``, which
 gathers them all, import it; it imports none of them.
 """
 

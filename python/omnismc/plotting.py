@@ -26,7 +26,7 @@ into figures of their own, without pyplot, save them and let them go.
 Each figure is written beside what it draws and gathered here: a run's in
 ``omnismc._overview`` and ``omnismc._animation`` (which ``SimResult.plot()`` and
 ``SimResult.animate()`` call), the paper's, robustness and firmware figures beside their studies
-([`omnismc.studies`][omnismc.studies]), the tuning's beside
+(``omnismc.studies``), the tuning's beside
 [`TuneResult`][omnismc.TuneResult], the benchmark's beside
 [`CompareResult`][omnismc.CompareResult]; all of them draw with ``omnismc._figure``.
 """
