@@ -28,7 +28,7 @@ if not STUB.exists():  # a non-editable install: the stub beside the sources
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 MODULES = sorted(m.name for m in pkgutil.walk_packages(omnismc.__path__, "omnismc."))
 # The examples counted when this floor was set; fewer means examples were lost (or none found).
-MIN_EXAMPLES = 180
+MIN_EXAMPLES = 380
 
 
 def module_tests(name: str) -> List[doctest.DocTest]:
