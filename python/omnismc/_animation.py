@@ -335,15 +335,15 @@ def _write_gif(
         figure.dpi = dpi
         for artist in moving:
             artist.set_animated(True)
-        agg.draw()  # everything that does not move, once
-        still = agg.copy_from_bbox(figure.bbox)
+        agg.draw()  # type: ignore[no-untyped-call]  # everything that does not move, once
+        still = agg.copy_from_bbox(figure.bbox)  # type: ignore[no-untyped-call]
         for k in range(len(times)):
             artists = anim.draw_frame(k)
             if durations[k] > 0:
-                agg.restore_region(still)
+                agg.restore_region(still)  # type: ignore[no-untyped-call]
                 for artist in sorted(artists, key=lambda a: a.get_zorder()):
                     figure.draw_artist(artist)
-                rgb = np.asarray(agg.buffer_rgba())[..., :3]
+                rgb = np.asarray(agg.buffer_rgba())[..., :3]  # type: ignore[no-untyped-call]
                 images.append((Image.fromarray(np.ascontiguousarray(rgb)), int(durations[k])))
             if bar is not None:
                 bar.update(1)

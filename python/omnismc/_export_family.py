@@ -1,7 +1,7 @@
 """The sliding-mode family's part of both exports: a scenario's ``controller.sliding_mode`` table
 (surface, reaching law, estimator) checked against what the C API's composite settings hold
 (``OmnismcSlidingModeSettings``, include/omnismc.h), and written as Rust ``const``\\ s of the
-core's types or as a C initialiser; see :mod:`omnismc.export`."""
+core's types or as a C initialiser; see `omnismc.export`."""
 
 from __future__ import annotations
 
@@ -54,6 +54,7 @@ def parts(settings: Dict[str, Any]) -> Dict[str, Tuple[str, Dict[str, Any]]]:
     for part in PARTS:
         value = settings[part]
         kinds = FAMILY_FIELDS[part]
+        fields: Dict[str, Any]
         if isinstance(value, str):
             kind, fields = value, {}
         elif isinstance(value, dict) and len(value) == 1:
@@ -96,7 +97,7 @@ def rust_consts(family: Dict[str, Tuple[str, Dict[str, Any]]], num: Any) -> List
             return "Switching::Sign" if name == "sign" else f"Switching::{_camel(name)}({num(width)})"
         if isinstance(v, (list, tuple)):
             return "Vector3::new(" + ", ".join(num(x) for x in v) + ")"
-        return num(v)
+        return str(num(v))
 
     docs = {
         "surface": "The sliding surface (its fields' units: `omnismc::Surface`).",
@@ -130,7 +131,7 @@ def c_initialiser(family: Dict[str, Tuple[str, Dict[str, Any]]], input_limit: An
     def c(v: Any) -> str:
         if isinstance(v, (list, tuple)):
             return "{" + ", ".join(num(x) for x in v) + "}"
-        return num(v)
+        return str(num(v))
 
     out = ["{"]
     for part in PARTS:

@@ -14,7 +14,7 @@ from .errors import ParameterError
 
 #: The settings of each controller the C API's structs hold (``OmnismcAsmcRbfSettings``; SMC:
 #: the compensation argument of ``omnismc_smc_init``; the sliding-mode family:
-#: ``OmnismcSlidingModeSettings``' three parts, checked by :mod:`._export_family`).
+#: ``OmnismcSlidingModeSettings``' three parts, checked by `_export_family`).
 C_SETTINGS = {
     "smc": ("model",),
     "asmc_rbf": tuple(ASMC_RBF_FIELDS),

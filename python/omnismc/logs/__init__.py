@@ -14,8 +14,9 @@ held so.
   reading (by pandas' parser when it is installed, numpy's otherwise, line by line where a
   block is not plain numbers): a file larger than the memory left is refused before it is read.
 - [`read_rosbag`][omnismc.logs.read_rosbag] and [`write_rosbag`][omnismc.logs.write_rosbag]:
-  ROS 2 bags, sqlite3 or MCAP storage, through the ``rosbags`` library (``pip install rosbags``), no ROS installation needed. Read strictly (unit quaternions, one frame, one
-  pose a stamp; what is left out counted in an
+  ROS 2 bags, sqlite3 or MCAP storage, through the ``rosbags`` library (``pip install
+  rosbags``), no ROS installation needed. Read strictly (unit quaternions, one frame, one pose a
+  stamp; what is left out counted in an
   [`DroppedMessagesWarning`][omnismc.errors.DroppedMessagesWarning]), written only when the bag
   will read back (ROS 2 topic names, one type a topic, stamps a ROS 2 stamp holds).
 
