@@ -2,15 +2,19 @@
 //! (super-twisting's integrator, the integral, the ESO, the adaptive gain), plain and under a
 //! firmware option (lost samples, the encoders' observer), run in lanes bit for bit as each
 //! runs alone, on every instruction set; in f32 lanes close to f64; and the stepper driven by
-//! the scenario's own controller is the run.
+//! the scenario's own controller is the run. Every preset (the other five are the surfaces and
+//! laws without state, whose fractional powers and selects must not differ by lane either) in
+//! lanes bit for bit under each option and a drifting plant.
 #![cfg(feature = "parallel")]
 
 mod common;
 
 use common::lanes::{base, variations};
 use omnismc::scenario::{
-    run_lanes, Isa, LaneSettings, Outcome, Precision, RunControl, Scenario, Stepper, ValidScenario,
+    run_lanes, DriftSpec, Isa, LaneSettings, Outcome, Precision, RunControl, Scenario, Stepper,
+    ValidScenario,
 };
+use omnismc::{RobotParams, SlidingModeSettings};
 
 const PRESETS: [&str; 4] = [
     "super_twisting",
@@ -20,7 +24,8 @@ const PRESETS: [&str; 4] = [
 ];
 
 /// `preset` with `option` (`"plain"`, `"dropout"`: 2 % of the samples lost, `"encoders"`: 2048
-/// counts read by the observer), at a 1 ms control period but for `"plain"`.
+/// counts read by the observer, both at a 1 ms control period; `"drift"`: the true plant
+/// drifting to the paper's `varying` target over the run).
 fn scenario(preset: &str, option: &str) -> Scenario {
     let mut s = base(preset);
     match option {
@@ -32,6 +37,13 @@ fn scenario(preset: &str, option: &str) -> Scenario {
         "encoders" => {
             s.control_period = 1e-3;
             s.encoder_resolution = Some(2048);
+        }
+        "drift" => {
+            s.drift = Some(DriftSpec {
+                target: RobotParams::table1().scaled(1.2, 1.25, 1.1).unwrap(),
+                start: 0.05,
+                duration: 0.2,
+            });
         }
         other => panic!("no option {other}"),
     }
@@ -47,7 +59,9 @@ fn bits(o: Outcome) -> Vec<Vec<u64>> {
         .collect()
 }
 
-fn assert_lanes_are_alone(scenarios: &[ValidScenario], what: &str) {
+/// Each of `scenarios` in lanes equals it alone: the end, the metrics and every trace column, bit
+/// for bit, on every instruction set; `stateful`: the controller's internal state moves.
+fn assert_lanes_are_alone(scenarios: &[ValidScenario], what: &str, stateful: bool) {
     for isa in Isa::available() {
         let settings = LaneSettings {
             precision: Precision::Exact,
@@ -66,7 +80,7 @@ fn assert_lanes_are_alone(scenarios: &[ValidScenario], what: &str) {
                 "{what} ({isa}): {i}: metrics"
             );
             assert!(
-                alone.trace.adaptation.iter().any(|v| *v != 0.0),
+                !stateful || alone.trace.adaptation.iter().any(|v| *v != 0.0),
                 "{what}: {i}: its state moves"
             );
             let (a, b) = (bits(alone), bits(lane));
@@ -87,7 +101,18 @@ fn family_scenarios_run_in_lanes_bit_for_bit_plain_and_under_a_firmware_option()
         for option in ["plain", "dropout", "encoders"] {
             // 10 = a group of 8 and one of 2.
             let group = variations(&scenario(preset, option), 10, k as u64 + 3);
-            assert_lanes_are_alone(&group, &format!("{preset}, {option}"));
+            assert_lanes_are_alone(&group, &format!("{preset}, {option}"), true);
+        }
+    }
+}
+
+#[test]
+fn every_family_preset_runs_in_lanes_bit_for_bit_under_each_option_and_a_drift() {
+    for (k, (preset, _)) in SlidingModeSettings::<f64>::presets().iter().enumerate() {
+        for option in ["dropout", "encoders", "drift"] {
+            // 10 = a group of 8 and one of 2.
+            let group = variations(&scenario(preset, option), 10, k as u64 + 17);
+            assert_lanes_are_alone(&group, &format!("{preset}, {option}"), false);
         }
     }
 }
