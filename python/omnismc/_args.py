@@ -325,7 +325,7 @@ def axes_array(name: str, v: Any, panels: Sequence[str]) -> List[Any]:
     Raises
     ------
     omnismc.ParameterError
-        Naming ``name``: not Axes, or not one per panel.
+        Naming ``name``: not Axes, not one per panel, or one Axes given for two panels.
     """
     try:
         grid = np.asarray(v, dtype=object)
@@ -344,6 +344,13 @@ def axes_array(name: str, v: Any, panels: Sequence[str]) -> List[Any]:
             shown=f"{len(flat)} Axes{shape}",
             why=f"expected {expected}; or one Axes, whose place they share",
         )
+    first = {id(a): i for i, a in reversed(list(enumerate(flat)))}
+    again = next((i for i, a in enumerate(flat) if first[id(a)] != i), None)
+    if again is not None:
+        i = first[id(flat[again])]
+        twice = f"panels {i + 1} and {again + 1} ({panels[i]}, {panels[again]})"
+        why = f"the same Axes for {twice}: expected one Axes a panel"
+        raise refuse(name, v, "distinct Axes, one per panel", why=why)
     return flat
 
 

@@ -73,3 +73,13 @@ def test_an_array_holding_something_else_is_refused(run: Any) -> None:
     with pytest.raises(omnismc.ParameterError) as e:
         run.plot(["error", "u1"], ax=[axs[0], "right"])
     assert e.value.field == "ax"
+
+
+def test_one_axes_given_for_two_panels_is_refused(run: Any) -> None:
+    # [ax] * 6 drew the six panels over each other in one Axes, their labels overwritten.
+    fig, axs = plt.subplots(1, 5)
+    with pytest.raises(omnismc.ParameterError) as e:
+        run.plot(ax=[*axs, axs[2]])
+    assert e.value.field == "ax"
+    assert "the same Axes for panels 3 and 6 (error in rad, sliding in rad/s)" in str(e.value)
+    assert not any(a.get_lines() or a.get_ylabel() for a in axs)
