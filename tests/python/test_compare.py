@@ -182,3 +182,18 @@ def test_an_unknown_controller_lists_the_known_ones() -> None:
         compare(["smc", "pid"], **SMALL)
     assert all(c in str(e.value) for c in omnismc.controller_names()) and "'pid'" in str(e.value)
     assert not math.isnan(compare_budget("default")["t_end"])
+
+
+def test_an_empty_out_is_refused_before_any_run(monkeypatch: Any, capsys: Any, tmp_path: Any) -> None:
+    # --out '' wrote compare.csv and compare.png into the working folder after the whole run.
+    import omnismc.benchmark as module
+    from omnismc.__main__ import main
+
+    def no_run(*args: Any, **kwargs: Any) -> Any:
+        raise AssertionError("a run before --out was checked")
+
+    monkeypatch.setattr(module, "compare", no_run)
+    monkeypatch.chdir(tmp_path)
+    assert main(["compare", "--controllers", "smc", "--out", "", "--quiet"]) == 2
+    assert capsys.readouterr().err.strip() == "error: invalid --out = '': expected a folder path"
+    assert list(tmp_path.iterdir()) == []

@@ -17,7 +17,10 @@ Command = Callable[[str, str], argparse.ArgumentParser]
 
 
 def _out_dir(path: str) -> Path:
-    """A folder figures can be written to, made now (not after the run)."""
+    """A folder figures can be written to, made now (not after the run); not ``''`` (which
+    `Path` reads as the working folder)."""
+    if path == "":
+        raise _args.refuse("out", path, "a folder path", option="--out")
     p = Path(path)
     try:
         p.mkdir(parents=True, exist_ok=True)
