@@ -357,3 +357,15 @@ def test_a_start_time_beyond_any_stamp_is_a_parameter_error(tmp_path, start_time
     with pytest.raises(omnismc.ParameterError) as e:
         write_rosbag(log, tmp_path / "bag", start_time=start_time)
     assert e.value.field == "start_time" and not (tmp_path / "bag").exists()
+
+
+def test_times_closer_than_a_nanosecond_are_refused_as_the_logs(tmp_path):
+    # Found by a hostile pass: times 1e-10 s apart were written as repeated stamps, a bag that
+    # read_rosbag then refused ("two messages stamped ...").
+    t = np.array([0.0, 1e-10, 2e-10, 1.0])
+    close = Log(t, np.zeros((4, 3)), np.ones((4, 3)), start_time=1.7e9)
+    with pytest.raises(omnismc.ParameterError, match="t\\[0\\] = 0.0 s and t\\[1\\] = 1e-10 s") as e:
+        write_rosbag(close, tmp_path / "close")
+    assert e.value.field == "run" and list(tmp_path.iterdir()) == []
+    apart = Log(t * 10, np.zeros((4, 3)), np.ones((4, 3)), start_time=1.7e9)  # 1 ns apart: kept
+    assert np.array_equal(read_rosbag(write_rosbag(apart, tmp_path / "b")).t, t * 10)

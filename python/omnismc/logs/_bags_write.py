@@ -124,7 +124,8 @@ def _start(own: Optional[float], t0: float) -> Tuple[float, str]:
 def _stamps(t: Array, start_time: float, whose: str = "") -> npt.NDArray[np.int64]:
     """The stamps (ns since the epoch) ``start_time + t``; a first one before the epoch, or a last
     one past `LAST_STAMP_SECOND`, is refused as ``start_time``'s (``whose``: where it came from
-    when not given), or as the run's when its times span more than a stamp holds."""
+    when not given), or as the run's when its times span more than a stamp holds or two of them
+    round to the same nanosecond."""
     span = float(t[-1]) - float(t[0])
     if span >= 2.0**31:
         raise _args.refuse(
@@ -152,7 +153,16 @@ def _stamps(t: Array, start_time: float, whose: str = "") -> npt.NDArray[np.int6
             "before 2**31 s since the epoch (2038-01-19 03:14:08 UTC), the end of a ROS 2 stamp (its sec is an "
             f"int32){whose}",
         )
-    return np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64) + start_ns
+    relative = np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64)
+    same = np.flatnonzero(np.diff(relative) <= 0)
+    if same.size:
+        k = int(same[0])
+        raise _args.refuse(
+            "run",
+            f"times t[{k}] = {float(t[k])!r} s and t[{k + 1}] = {float(t[k + 1])!r} s",
+            "times at least 1 ns apart: a ROS 2 stamp counts nanoseconds, and a topic holds one message a stamp",
+        )
+    return relative + start_ns
 
 
 def _topic_names(topics: Optional[Mapping[str, str]], written: Sequence[str]) -> Dict[str, str]:
