@@ -59,19 +59,27 @@ refuse() {
   usage >&2
   exit 2
 }
+# An option's value: the next argument, when there is one and it is not another option
+# (`--destdir --firmware` took --firmware as the staging folder, dropped the flag and built).
+needs() { # OPTION WHAT [NEXT]
+  [ $# -ge 3 ] || refuse "$1 needs $2"
+  case "$3" in
+    -*) refuse "$1 needs $2, not the option $3" ;;
+  esac
+}
 prefix=/usr/local
 destdir=
 firmware=0
 target=
 while [ $# -gt 0 ]; do
   case "$1" in
-    --prefix) [ $# -ge 2 ] || refuse "--prefix needs a folder"; prefix=$2; shift 2 ;;
+    --prefix) needs "$1" "a folder" "${@:2:1}"; prefix=$2; shift 2 ;;
     --prefix=*) prefix=${1#--prefix=}; shift ;;
-    --destdir) [ $# -ge 2 ] || refuse "--destdir needs a folder"; destdir=$2; shift 2 ;;
+    --destdir) needs "$1" "a folder" "${@:2:1}"; destdir=$2; shift 2 ;;
     --destdir=*) destdir=${1#--destdir=}; shift ;;
     --firmware) firmware=1; shift ;;
     --target)
-      [ $# -ge 2 ] || refuse "--target needs a Rust target triple, e.g. thumbv7em-none-eabihf"
+      needs "$1" "a Rust target triple, e.g. thumbv7em-none-eabihf" "${@:2:1}"
       target=$2; shift 2 ;;
     --target=*) target=${1#--target=}; shift ;;
     -h|--help) usage; exit 0 ;;

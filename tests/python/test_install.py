@@ -165,6 +165,22 @@ def test_a_refused_argument_prints_the_usage_on_stderr_and_exits_2(args, tmp_pat
     assert "Compiling" not in out.stderr and not (tmp_path / "stage").exists()
 
 
+# Found by a hostile pass: `--destdir --firmware` took --firmware as the staging folder, dropped the flag and
+# built, installing into ./--firmware/usr/local.
+@pytest.mark.parametrize(
+    "args, said",
+    [
+        (["--destdir", "--firmware"], "--destdir needs a folder, not the option --firmware"),
+        (["--prefix", "--destdir", "/tmp/stage"], "--prefix needs a folder, not the option --destdir"),
+        (["--target", "--firmware"], "--target needs a Rust target triple, e.g. thumbv7em-none-eabihf, not the option"),
+    ],
+)
+def test_an_option_given_as_a_value_is_refused_before_anything_is_built(args, said, tmp_path):
+    out = subprocess.run(["bash", str(INSTALL), *args], capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert out.returncode == 2 and out.stderr.startswith(f"error: {said}")
+    assert "Compiling" not in out.stderr and list(tmp_path.iterdir()) == []
+
+
 def _needed(binary):
     """The shared libraries an ELF program names (readelf -d's NEEDED entries)."""
     out = subprocess.run(["readelf", "-d", str(binary)], capture_output=True, text=True, check=True).stdout
