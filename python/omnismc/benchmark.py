@@ -39,7 +39,7 @@ from ._sampling import SEED_END, _sample
 from ._tuning_objective import OBJECTIVES
 from ._tuning_space import _merge, _nested, gain_space
 from .errors import BoundWarning
-from .tuning import TuneResult, held_out_seed, tune
+from .tuning import MAX_POPULATION, TuneResult, held_out_seed, tune
 
 #: The robot parameters the plants are spread over (``perturb`` keys of ``omnismc.monte_carlo``).
 SPREAD_PARAMETERS = ("mass", "body_inertia", "wheel_friction")
@@ -177,7 +177,8 @@ def compare(
     budget : int, default 150
         Candidates scored a controller; each one's population is shared into 5 generations (at
         least 2 candidates a gain), so the budget must hold one generation of the controller
-        with the most gains.
+        with the most gains, and at most 500 000 (a generation of at most tune's
+        ``MAX_POPULATION`` candidates).
     n_train : int, default 8
         Training plants (≥ 1).
     n_test : int, default 32
@@ -303,7 +304,8 @@ def _settings(
         why = "it is seed's: the held-out plants would be the training plants"
         raise refuse("test_seed", test_seed, "a seed other than seed's", why=why)
     return {
-        "budget": whole("budget", budget, 1),
+        # A generation is a fifth of the budget: no more than tune's MAX_POPULATION candidates.
+        "budget": whole("budget", budget, 1, GENERATIONS * MAX_POPULATION + 1),
         "n_train": whole("n_train", n_train, 1),
         "n_test": whole("n_test", n_test, 1),
         "n_monte_carlo": whole("n_monte_carlo", n_monte_carlo, 0),

@@ -151,6 +151,7 @@ def test_the_command_line_prints_the_table_and_writes_csv_and_figure(tmp_path: A
         ({"budget": 0}, "budget"),
         ({"budget": 2.5}, "budget"),
         ({"budget": 23}, "budget"),
+        ({"budget": 10**9}, "budget"),  # was refused naming popsize, which compare does not take
         ({"n_train": 0}, "n_train"),
         ({"n_test": -1}, "n_test"),
         ({"spread": 1.0}, "spread"),

@@ -582,8 +582,14 @@ PINNED = [
     pytest.param(
         lambda: omnismc.compare(["smc"], budget=0),
         "budget",
-        "invalid budget = 0: expected a whole number >= 1",
+        "invalid budget = 0: expected a whole number in [1, 500001)",
         id="compare_budget_zero",
+    ),
+    pytest.param(
+        lambda: omnismc.compare(["smc"], budget=10**9),
+        "budget",
+        "invalid budget = 1000000000: expected a whole number in [1, 500001)",
+        id="compare_budget_beyond_a_generation_of_tune",
     ),
     pytest.param(
         lambda: omnismc.compare(["smc", "super_twisting"], budget=20),
