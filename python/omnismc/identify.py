@@ -87,6 +87,9 @@ MAX_STEP = 5e-3
 #: A parameter whose estimate's relative standard deviation exceeds this is refused as not
 #: identifiable from the log.
 MAX_RELATIVE_STD = 0.5
+#: A noise-free log whose intervals' relative half-width is at most this (rounding level: no
+#: sensor resolves 1e-12 of a parameter) is refused: they would measure the integrator.
+ROUNDING_WIDTH = 1e-12
 
 
 def params_of_coefficients(coeffs: Mapping[str, float], known: Mapping[str, float]) -> Dict[str, float]:
@@ -307,7 +310,7 @@ def identify(
         whose gaps leave fewer than three segments, naming them; a log that does not excite the
         plant (a straight line, a robot at rest, a heading that never changes), saying what is
         missing, or whose fit leaves a parameter's relative standard deviation above 50 %; a
-        noise-free log whose intervals would have zero width; with ``strict=True``, a fit that
+        noise-free log whose intervals would have zero width (at rounding level); with ``strict=True``, a fit that
         fails its check, its ``field`` naming the cause (``known.wheel_distance``,
         ``log.inputs``, ``log``).
     MissingExtraError
@@ -430,10 +433,13 @@ def identify(
     free = [k for k in ESTIMABLE if k in fixed]
     check = _check_fit(problem, x, resid, noise, u, free, max(2, max_evaluations // 11), diagnose)
     z = _z(level)
-    if check["noise_free"] and not np.all(np.exp(theta + z * sd) > np.exp(theta - z * sd)):
-        # An interval of zero width is no certainty: refused whatever strict says.
+    if check["noise_free"] and np.any(z * sd <= ROUNDING_WIDTH):
+        # An interval of zero width is no certainty: refused whatever strict says. Zero at
+        # rounding level: on the integrator's own steps the fit's deviations come out at 0 or a
+        # few 1e-15, as the linear algebra's rounding falls (numpy, scipy and the CPU).
         raise ParameterError(
-            check["causes"][0][1] + f"; here the {100 * level:g} % intervals have zero width",
+            check["causes"][0][1]
+            + f"; here the {100 * level:g} % intervals have zero width (at rounding level)",
             field="log",
             value=check["residual_ratio"],
             expected="a log with the sensor's noise",

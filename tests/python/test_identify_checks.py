@@ -269,7 +269,8 @@ def test_a_noise_free_log_says_so_and_never_reports_a_zero_width_interval(clean)
         identify(clean, KNOWN, strict=True)
     assert e.value.field == "log"
     # The integrator's own steps on the log's times: residuals of 1e-15 and intervals of zero
-    # width, refused whatever strict says.
+    # width at rounding level (0 or a few 1e-14 as numpy, scipy and the CPU round), refused
+    # whatever strict says.
     plant = omnismc.Plant(ROBOT)
     start = np.concatenate([clean.pose[0, :2], [clean.heading[0]], np.zeros(3)])
     exact = plant.simulate_segments(start[None, :], clean.inputs, clean.t, [0], [len(clean)])
