@@ -2,6 +2,7 @@
 //! the controller (its input scales), the feasibility of the actuator limits.
 
 use std::string::{String, ToString};
+use std::{vec, vec::Vec};
 
 use nalgebra::SMatrix;
 
@@ -55,23 +56,32 @@ impl Feasibility {
 /// the whole run).
 pub const DENSE_SAMPLES: u32 = 50_000;
 
-/// `(max |u_ff|, max |Δu_ff| / period)` of `reference` on `plant` (see [`Feasibility`]).
+/// `(max |u_ff|, max |Δu_ff| / period)` of `reference` on each of `plants`, into `peaks` (as
+/// far as both go; see [`Feasibility`]). The reference and its heading's sine and cosine are
+/// sampled once an instant for every plant: they cost more than a plant's input.
 pub(super) fn feedforward_peaks<R: Trajectory<f64> + ?Sized>(
-    plant: &Plant<f64>,
+    plants: &[Plant<f64>],
     reference: &R,
     t_end: f64,
     period: f64,
-) -> (f64, f64) {
-    let u = |t: f64| {
+    peaks: &mut [(f64, f64)],
+) {
+    peaks.iter_mut().for_each(|p| *p = (0.0, 0.0));
+    let sample = |t: f64| {
         let r = reference.sample(t);
-        let v = r.acceleration - plant.a_matrix(r.velocity.z) * r.velocity;
-        plant.solve_input(&crate::Heading::new(r.position.z), &v)
+        (r, crate::Heading::new(r.position.z))
     };
-    let (mut input, mut rate) = (0.0f64, 0.0f64);
     let mut at = |t: f64| {
-        let (a, b) = (u(t), u(t + period));
-        input = input.max(a.amax()).max(b.amax());
-        rate = rate.max((b - a).amax() / period);
+        let ((ra, ha), (rb, hb)) = (sample(t), sample(t + period));
+        for (plant, (input, rate)) in plants.iter().zip(peaks.iter_mut()) {
+            let u = |r: &crate::Reference<f64>, h| {
+                let v = r.acceleration - plant.a_matrix(r.velocity.z) * r.velocity;
+                plant.solve_input(h, &v)
+            };
+            let (a, b) = (u(&ra, &ha), u(&rb, &hb));
+            *input = input.max(a.amax()).max(b.amax());
+            *rate = rate.max((b - a).amax() / period);
+        }
     };
     let dense = (t_end / period).min(f64::from(DENSE_SAMPLES)) as u32;
     for k in 0..=dense {
@@ -83,7 +93,6 @@ pub(super) fn feedforward_peaks<R: Trajectory<f64> + ?Sized>(
     for k in 1..=DENSE_SAMPLES {
         at((f64::from(k) * alpha).fract() * (t_end - period).max(0.0));
     }
-    (input, rate)
 }
 
 /// Refuses a reference the robot cannot follow within the scenario's state bound: one whose
@@ -199,11 +208,17 @@ pub(super) fn feasibility_of<R: Trajectory<f64> + ?Sized>(
     period: f64,
     reference: &R,
 ) -> Feasibility {
-    let (peak_input, peak_rate) = feedforward_peaks(&Plant::new(model), reference, s.t_end, period);
-    let (plant_peak_input, plant_peak_rate) = plants
+    // The model first, then the true plants (its start and drift target).
+    let all: Vec<Plant<f64>> = core::iter::once(Plant::new(model))
+        .chain(plants.iter().copied())
+        .collect();
+    let mut peaks = vec![(0.0, 0.0); all.len()];
+    feedforward_peaks(&all, reference, s.t_end, period, &mut peaks);
+    let (peak_input, peak_rate) = peaks.first().copied().unwrap_or_default();
+    let (plant_peak_input, plant_peak_rate) = peaks
         .iter()
-        .map(|p| feedforward_peaks(p, reference, s.t_end, period))
-        .fold((0.0f64, 0.0f64), |(a, b), (c, d)| (a.max(c), b.max(d)));
+        .skip(1)
+        .fold((0.0f64, 0.0f64), |(a, b), (c, d)| (a.max(*c), b.max(*d)));
     let margin = |input: f64, rate: f64| {
         [
             s.input_limit.map(|l| l / input.max(1e-300)),
