@@ -14,7 +14,7 @@ modes=("$@")
 cargo build --quiet --release --example profile_run
 bin=target/release/examples/profile_run
 # The AVX2 path, named: under valgrind the calibration would time the emulation.
-export OMNISMC_LANES_ISA=avx2
+export OMNISMC_LANES_ISA=${ISA:-avx2}
 count() { # t_end mode -> instructions
     local out
     out=$(mktemp)

@@ -119,7 +119,7 @@ impl<T: Real> EncoderObserver<T> {
     /// One sample given the counts each wheel `moved` since the previous sample (whole numbers;
     /// ignored at the first sample, which only sets the reference); returns the wheel speeds,
     /// rad/s. [`EncoderObserver::update`] is this on the counters' differences.
-    #[inline]
+    #[inline(always)]
     pub fn track(&mut self, moved: &Vector3<T>) -> Vector3<T> {
         if !self.started {
             self.started = true;

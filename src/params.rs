@@ -232,7 +232,7 @@ impl<T: Scalar> RobotParams<T> {
 impl<T: Real> RobotParams<T> {
     /// The convex combination `(1 − s)·self + s·other`, `s` in [0, 1] (clamped; run by run for
     /// lanes): every field stays valid. Used for plant parameters that drift in time.
-    #[inline]
+    #[inline(always)]
     pub fn lerp(&self, other: &Self, s: T) -> Self {
         let s = s.clamp_to(T::zero(), T::one());
         let mix = |a: T, b: T| a + (b - a) * s;
@@ -298,6 +298,7 @@ impl<T: Real> RobotParams<T> {
     }
 
     /// The plant coefficients a1, a2, a2', a3, b1, b2.
+    #[inline(always)]
     pub fn coefficients(&self) -> Coefficients<T> {
         let three: T = lit(3.0);
         let two: T = lit(2.0);

@@ -337,7 +337,7 @@ impl<T: Real> Plant<T> {
 
     /// Wheel angular speeds `w` (rad/s) of eqs (13)–(15): `r w = J [v_x, v_y, φ̇]`, with the body
     /// velocity `v = R(φ)ᵀ [ẋ, ẏ]`.
-    #[inline]
+    #[inline(always)]
     pub fn wheel_speeds(&self, state: &State<T>) -> Vector3<T> {
         let (s, c) = pose(state).z.sin_cos_each();
         let v = velocity(state);
@@ -349,7 +349,7 @@ impl<T: Real> Plant<T> {
 
     /// The inverse of [`Plant::wheel_speeds`]: the world velocity `[ẋ, ẏ, φ̇]` at heading `phi`
     /// that gives the wheel speeds `w` (rad/s).
-    #[inline]
+    #[inline(always)]
     pub fn velocity_from_wheel_speeds(&self, phi: T, w: &Vector3<T>) -> Vector3<T> {
         // J⁻¹ = diag(2/3, 2/3, 1/(3L²)) Jᵀ.
         let l = self.params.wheel_distance();

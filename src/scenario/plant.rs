@@ -270,7 +270,7 @@ impl<T: Real> Dynamics<T, f64> for LoopPlant<T> {
 impl<T: Real> LoopPlant<T> {
     /// [`Dynamics::rk4_step`] of drifting plants (kept apart from the fixed plants' step, which
     /// is inlined into the step loop).
-    #[inline]
+    #[inline(always)]
     fn drifting_step(
         &self,
         t: f64,

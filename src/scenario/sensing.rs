@@ -157,7 +157,7 @@ impl<T: Real> LoopSensor<T> {
 
 impl<T: Real> LoopEncoders<T> {
     /// The wheel speeds the observer estimates from the counts moved since the latest sample.
-    #[inline]
+    #[inline(always)]
     fn sample(&mut self) -> Vector3<T> {
         let two_pi = T::simd_two_pi();
         let mut moved: Vector3<T> = zeros();
@@ -180,7 +180,7 @@ impl<T: Real> LoopSensor<T> {
     /// [`Sensor::measure`] with a field set. Left to LLVM to inline: forced into the step loop
     /// with the rest, it pushed the ASMC-RBF's matrix builders out of line there (+40 % of an
     /// exact lane-step's instructions, without any field set).
-    #[inline]
+    #[inline(always)]
     fn measure_fields(&mut self, t: f64, state: &State<T>) -> State<T> {
         let mut m = *state;
         if self.any_noise {
@@ -201,7 +201,9 @@ impl<T: Real> LoopSensor<T> {
             let lost = Self::lost(*p, streams);
             if lost.any() {
                 let nan = T::splat(nalgebra::convert(f64::NAN));
-                m = m.map(|v| nan.select(lost, v));
+                for v in m.iter_mut() {
+                    *v = nan.select(lost, *v);
+                }
             }
         }
         m
@@ -210,7 +212,7 @@ impl<T: Real> LoopSensor<T> {
 
 impl<T: Real> LoopEncoders<T> {
     /// The wheels' turn over an integration step to time `t` (s), by the trapezoidal rule.
-    #[inline]
+    #[inline(always)]
     fn observe(&mut self, t: f64, state: &State<T>) {
         let w = self.truth.wheel_speeds(state);
         if let Some((t0, w0)) = self.last {

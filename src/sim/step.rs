@@ -50,14 +50,22 @@ impl<T: Real> Actuators<T> {
     #[inline(always)]
     pub fn actuate(&self, command: &Vector3<T>, previous: &Vector3<T>) -> Vector3<T> {
         let mut u = *command;
+        // Component loops rather than nalgebra's `map` / `zip_map`, which LLVM left out of the
+        // step loop, compiled without its instruction set.
         if let Some(step) = self.max_step {
-            u = u.zip_map(previous, |c, p| c.clamp_to(p - step, p + step));
+            for (c, p) in u.iter_mut().zip(previous.iter()) {
+                *c = c.clamp_to(*p - step, *p + step);
+            }
         }
         if let Some(max) = self.max_input {
-            u = u.map(|c| c.clamp_to(-max, max));
+            for c in u.iter_mut() {
+                *c = c.clamp_to(-max, max);
+            }
         }
         if let Some(q) = self.quantum {
-            u = u.map(|c| round(c / q) * q);
+            for c in u.iter_mut() {
+                *c = round(*c / q) * q;
+            }
         }
         u
     }
