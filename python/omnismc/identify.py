@@ -438,8 +438,7 @@ def identify(
         # rounding level: on the integrator's own steps the fit's deviations come out at 0 or a
         # few 1e-15, as the linear algebra's rounding falls (numpy, scipy and the CPU).
         raise ParameterError(
-            check["causes"][0][1]
-            + f"; here the {100 * level:g} % intervals have zero width (at rounding level)",
+            check["causes"][0][1] + f"; here the {100 * level:g} % intervals have zero width (at rounding level)",
             field="log",
             value=check["residual_ratio"],
             expected="a log with the sensor's noise",
