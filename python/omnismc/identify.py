@@ -87,8 +87,9 @@ MAX_STEP = 5e-3
 #: A parameter whose estimate's relative standard deviation exceeds this is refused as not
 #: identifiable from the log.
 MAX_RELATIVE_STD = 0.5
-#: A noise-free log whose intervals' relative half-width is at most this (rounding level: no
-#: sensor resolves 1e-12 of a parameter) is refused: they would measure the integrator.
+#: A noise-free log where an estimate's relative standard deviation is at most this (rounding
+#: level: no sensor resolves 1e-12 of a parameter) is refused: its interval would measure the
+#: integrator. On the deviation, not the interval, so that a narrow ``level`` changes nothing.
 ROUNDING_WIDTH = 1e-12
 
 
@@ -433,12 +434,14 @@ def identify(
     free = [k for k in ESTIMABLE if k in fixed]
     check = _check_fit(problem, x, resid, noise, u, free, max(2, max_evaluations // 11), diagnose)
     z = _z(level)
-    if check["noise_free"] and np.any(z * sd <= ROUNDING_WIDTH):
+    narrow = [name for name, s in zip(names, sd) if s <= ROUNDING_WIDTH]
+    if check["noise_free"] and narrow:
         # An interval of zero width is no certainty: refused whatever strict says. Zero at
         # rounding level: on the integrator's own steps the fit's deviations come out at 0 or a
         # few 1e-15, as the linear algebra's rounding falls (numpy, scipy and the CPU).
         raise ParameterError(
-            check["causes"][0][1] + f"; here the {100 * level:g} % intervals have zero width (at rounding level)",
+            check["causes"][0][1] + f"; here the {100 * level:g} % intervals of {', '.join(narrow)} have zero width"
+            " (at rounding level)",
             field="log",
             value=check["residual_ratio"],
             expected="a log with the sensor's noise",

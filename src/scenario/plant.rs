@@ -268,8 +268,9 @@ impl<T: Real> Dynamics<T, f64> for LoopPlant<T> {
 }
 
 impl<T: Real> LoopPlant<T> {
-    /// [`Dynamics::rk4_step`] of drifting plants (kept apart from the fixed plants' step, which
-    /// is inlined into the step loop).
+    /// [`Dynamics::rk4_step`] of drifting plants: each stage's coefficients at its time, or the
+    /// drift's ends outside it. Inlined into the step loop as the fixed plants' step is (out of
+    /// line it was compiled without the loop's instruction set).
     #[inline(always)]
     fn drifting_step(
         &self,

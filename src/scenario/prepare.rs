@@ -56,8 +56,8 @@ impl Feasibility {
 /// the whole run).
 pub const DENSE_SAMPLES: u32 = 50_000;
 
-/// `(max |u_ff|, max |Δu_ff| / period)` of `reference` on each of `plants`, into `peaks` (as
-/// far as both go; see [`Feasibility`]). The reference and its heading's sine and cosine are
+/// `(max |u_ff|, max |Δu_ff| / period)` of `reference` on each of `plants`, into `peaks`
+/// (every entry reset first; entries past `plants.len()` stay `(0, 0)`; see [`Feasibility`]). The reference and its heading's sine and cosine are
 /// sampled once an instant for every plant: they cost more than a plant's input.
 pub(super) fn feedforward_peaks<R: Trajectory<f64> + ?Sized>(
     plants: &[Plant<f64>],

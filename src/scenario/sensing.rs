@@ -177,9 +177,9 @@ impl<T: Real> LoopEncoders<T> {
 }
 
 impl<T: Real> LoopSensor<T> {
-    /// [`Sensor::measure`] with a field set. Left to LLVM to inline: forced into the step loop
-    /// with the rest, it pushed the ASMC-RBF's matrix builders out of line there (+40 % of an
-    /// exact lane-step's instructions, without any field set).
+    /// [`Sensor::measure`] with a field set. Forced into the step loop: left out of line it was
+    /// compiled without the loop's instruction set (the encoders' `floor` a libm call a lane);
+    /// inlined, the exact lane-step went 942 → 911 instructions (docs/benchmarks.md).
     #[inline(always)]
     fn measure_fields(&mut self, t: f64, state: &State<T>) -> State<T> {
         let mut m = *state;

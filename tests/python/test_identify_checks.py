@@ -274,9 +274,14 @@ def test_a_noise_free_log_says_so_and_never_reports_a_zero_width_interval(clean)
     plant = omnismc.Plant(ROBOT)
     start = np.concatenate([clean.pose[0, :2], [clean.heading[0]], np.zeros(3)])
     exact = plant.simulate_segments(start[None, :], clean.inputs, clean.t, [0], [len(clean)])
-    with pytest.raises(omnismc.ParameterError, match="noise-free.*zero width") as e:
+    with pytest.raises(omnismc.ParameterError, match="noise-free.*intervals of mass.* zero width") as e:
         identify(Log(clean.t, exact[:, :3], clean.inputs), KNOWN)
     assert e.value.field == "log"
+    # On the deviations, not the intervals: a narrow level does not make the clean log's
+    # deviations of ~3e-8 "zero width" (z·sd would be ~4e-13).
+    with pytest.warns(omnismc.FitWarning, match="noise-free"):
+        narrow = identify(clean, KNOWN, level=1e-5)
+    assert all(hi > lo for lo, hi in narrow.interval.values())
 
 
 def test_strict_is_checked():
